@@ -1,0 +1,1 @@
+"""Code generation: SymPy -> CasADi -> C, and the Jinja2-rendered wrappers."""

@@ -1,0 +1,269 @@
+"""Everything the paper derives for a leg, derived from a :class:`LegGeometry` alone.
+
+Each result is computed once, on first access. The route is the paper's Section 4.1,
+applied to any geometry: Lagrange's equations give the dynamics (eqs 19-20, 31-32); the
+ZMP of the ground reaction (eq 21) with the forward dynamics substituted gives the ZMP
+of the torques (eq 22); its numerator gives the constraint row (eqs 23-24, 33), whose
+null space is the input map (eqs 25-26); the trunk acceleration under the constraint is
+the reduced dynamics (eqs 27-28); the feedback law (eqs 29-30) is solved from it.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import sympy as sp
+
+from .geometry import LegGeometry
+from .trig import TrigRing
+
+
+class DerivationError(ValueError):
+    """The geometry does not fit an assumption of the derivation (named in the message)."""
+
+
+@dataclass(frozen=True)
+class ControlLaw:
+    """The ZMP-manipulation feedback law (eqs 29-30) as expressions of the state
+    (coordinates, velocities), the references, the gains, the sole and the parameters.
+
+    ``delta`` is the law before saturation, ``delta_saturated`` clamps it to the sole
+    ``[heel, toe]`` (a real robot's ZMP cannot leave it), ``u`` the vertical law and
+    ``tau = b(q, delta_saturated) u`` the joint torques (eqs 25-26)."""
+
+    delta: sp.Expr
+    delta_saturated: sp.Expr
+    u: sp.Expr
+    tau: sp.Matrix
+    references: tuple  # (x_ref, v_ref, y_ref)
+    gains: tuple  # (k_px, k_vx, k_py, k_vy)
+    sole: tuple  # (heel, toe)
+    vertical_scale: sp.Expr  # c in  c*(ydd + g) = -y*u
+
+
+X_REF, V_REF, Y_REF = sp.symbols("x_ref v_ref y_ref", real=True)
+K_PX, K_VX, K_PY, K_VY = sp.symbols("k_px k_vx k_py k_vy", positive=True)
+HEEL, TOE = sp.symbols("heel toe", real=True)
+
+
+class Leg:
+    """The derived dynamics of one leg geometry. Attribute names follow the paper."""
+
+    def __init__(self, geometry: LegGeometry):
+        self.geometry = geometry
+        self.name = geometry.name
+        self.coordinates = geometry.q
+        self.velocities = tuple(sp.Symbol(f"d{q.name}", real=True) for q in self.coordinates)
+        self.accelerations = tuple(sp.Symbol(f"dd{q.name}", real=True) for q in self.coordinates)
+        self.torques = tuple(sp.Symbol(c.force or f"tau{i + 1}", real=True)
+                             for i, c in enumerate(geometry.coordinates))
+        self.parameters = geometry.p
+        self.delta = sp.Symbol("delta", real=True)
+        self.u = sp.Symbol("u", real=True)
+        self.g = geometry.gravity
+        self.trunk = sp.Matrix(geometry.trunk)
+        angles = [q for q in self.coordinates if self._is_angle(q)]
+        self.ring = TrigRing(angles)
+
+    def _is_angle(self, q):
+        exprs = [self.trunk[0], self.trunk[1]]
+        for body in self.geometry.bodies or ():
+            exprs += list(body.position) + [body.angle]
+        trig = set().union(*(sp.expand_trig(e).atoms(sp.sin, sp.cos) for e in exprs))
+        return any(q in f.free_symbols for f in trig)
+
+    # -- kinematics ---------------------------------------------------------------------
+    @cached_property
+    def jacobian(self):
+        """d(x, y)/dq of the trunk."""
+        return self.trunk.jacobian(self.coordinates)
+
+    @cached_property
+    def trunk_velocity(self):
+        return self.jacobian * sp.Matrix(self.velocities)
+
+    def _time_derivative(self, expr):
+        """d/dt of an expression of (q, dq) by the chain rule."""
+        return sum(
+            (sp.diff(expr, q) * dq + sp.diff(expr, dq) * ddq
+             for q, dq, ddq in zip(self.coordinates, self.velocities, self.accelerations)),
+            sp.Integer(0),
+        )
+
+    @cached_property
+    def _jacobian_factors(self):
+        """Trig factors of det J: the candidates for common factors that the normal form
+        hides (e.g. sin(theta1 - theta2) in the articulated leg)."""
+        num, _, _ = self.ring._fraction(self.jacobian.det())
+        _, factors = num.factor_list()
+        return [f.as_expr() for f, _ in factors if f.as_expr().free_symbols - set(self.parameters)]
+
+    def _simplify(self, expr):
+        return self.ring.cancel(expr, self._jacobian_factors)
+
+    # -- eqs 19-20, 31-32 ----------------------------------------------------------------
+    @cached_property
+    def lagrangian(self):
+        """L = T - V summed over the bodies (the legs are massless: one body, the trunk)."""
+        T = sp.Integer(0)
+        V = sp.Integer(0)
+        for body in self.geometry.bodies:
+            pos = sp.Matrix(body.position)
+            vel = pos.jacobian(self.coordinates) * sp.Matrix(self.velocities)
+            omega = self._time_derivative(body.angle)
+            T += body.mass * (vel.T * vel)[0] / 2 + body.inertia * omega**2 / 2
+            V += body.mass * self.g * pos[1]
+        return T - V
+
+    @cached_property
+    def inverse_dynamics(self):
+        """tau(q, dq, ddq) by Lagrange's equations, d/dt dL/d(dq) - dL/dq = tau (eqs 19-20, 31-32).
+        tau is the generalised force conjugate to each coordinate."""
+        L = self.lagrangian
+        rows = [self._time_derivative(sp.diff(L, dq)) - sp.diff(L, q)
+                for q, dq in zip(self.coordinates, self.velocities)]
+        return sp.Matrix([self.ring.normal(r) for r in rows])
+
+    @cached_property
+    def mass_matrix(self):
+        return self.inverse_dynamics.jacobian(self.accelerations)
+
+    @cached_property
+    def bias(self):
+        """Coriolis, centrifugal and gravity terms: tau = M ddq + bias."""
+        return self.inverse_dynamics.xreplace({a: 0 for a in self.accelerations})
+
+    @cached_property
+    def forward_dynamics(self):
+        """ddq(q, dq, tau) = M(q)^-1 (tau - bias) (eqs 19-20, 31-32 solved for ddq)."""
+        M = self.mass_matrix
+        rhs = sp.Matrix(self.torques) - self.bias
+        sol = M.adjugate() * rhs / M.det()
+        return sol.applyfunc(self._simplify)
+
+    # -- eqs 7, 21-22 --------------------------------------------------------------------
+    @cached_property
+    def zmp_motion(self):
+        """The ZMP of the ground reaction from the motion, eq 21 (eq 7 for one point mass):
+        delta = (sum m (x (ydd + g) - y xdd) - sum I phidd) / sum m (ydd + g)."""
+        num = sp.Integer(0)
+        den = sp.Integer(0)
+        for body in self.geometry.bodies:
+            x, y = body.position
+            xdd = self._time_derivative(self._time_derivative(x))
+            ydd = self._time_derivative(self._time_derivative(y))
+            phidd = self._time_derivative(self._time_derivative(body.angle))
+            num += body.mass * (x * (ydd + self.g) - y * xdd) - body.inertia * phidd
+            den += body.mass * (ydd + self.g)
+        return num / den
+
+    def _substitute_dynamics(self, expr, tau):
+        ddq = self.forward_dynamics.xreplace(dict(zip(self.torques, tau)))
+        return expr.xreplace(dict(zip(self.accelerations, ddq)))
+
+    @cached_property
+    def zmp(self):
+        """The ZMP as a function of the joint torques, delta(q, dq, tau) (eq 22)."""
+        return self._simplify(self._substitute_dynamics(self.zmp_motion, self.torques))
+
+    # -- eqs 23-26, 33 -------------------------------------------------------------------
+    @cached_property
+    def _constraint_row(self):
+        """Primitive row a(q, delta), up to sign: a . tau = 0 exactly when the ZMP is at delta."""
+        num, den = sp.fraction(sp.together(self.zmp - self.delta))
+        num = sp.expand(self.ring.to_poly(num))
+        free = num.xreplace({t: 0 for t in self.torques})
+        if not self.ring.is_zero(self.ring.from_poly(free)):
+            raise DerivationError(
+                f"{self.name}: the ZMP constraint has a torque-free term; a(q, delta) . tau = 0 "
+                "holds only for massless legs"
+            )
+        row = [sp.diff(num, t) for t in self.torques]
+        row = self.ring.common_divide(row, self._jacobian_factors)
+        content = sp.gcd_list(row) if len(row) > 1 else row[0]
+        row = [sp.cancel(r / content) for r in row]
+        return [self.ring.normal(self.ring.from_poly(r)) for r in row]
+
+    @cached_property
+    def _sign(self):
+        """+1 or -1, chosen so that the vertical reaction is -y u / c with c > 0: u < 0 pushes
+        the trunk up, as in the paper's eq 30 (u = (... - l m g) / y)."""
+        scale = self._vertical_scale(self._reduced(1))
+        if scale.is_positive:
+            return 1
+        if (-scale).is_positive:
+            return -1
+        raise DerivationError(f"{self.name}: cannot decide the sign of the vertical scale {scale}")
+
+    @cached_property
+    def zmp_constraint(self):
+        """Row a(q, delta), 1 x n, with a . tau = 0 exactly when the ZMP is at delta (eqs 23-24, 33)."""
+        return sp.Matrix([self._sign * r for r in self._constraint_row]).T
+
+    @cached_property
+    def input_map(self):
+        """b(q, delta), n x 1, spanning the null space of the constraint: tau = b u (eqs 25-26).
+        For a row (alpha, beta) it is (beta, -alpha), which makes u the paper's u."""
+        a = self.zmp_constraint
+        return sp.Matrix([a[1], -a[0]])
+
+    # -- eqs 27-28 -----------------------------------------------------------------------
+    def _reduced(self, sign):
+        a = self._constraint_row
+        b = [sign * a[1], -sign * a[0]]
+        tau = [bi * self.u for bi in b]
+        acc = self.jacobian * sp.Matrix(self.accelerations) + self.trunk_velocity.jacobian(
+            self.coordinates) * sp.Matrix(self.velocities)
+        acc = sp.Matrix([self._simplify(self._substitute_dynamics(e, tau)) for e in acc])
+        if acc.free_symbols & set(self.velocities):
+            raise DerivationError(f"{self.name}: the reduced trunk dynamics depend on the joint velocities")
+        return acc
+
+    @cached_property
+    def reduced_dynamics(self):
+        """(xdd, ydd) of the trunk under the constraint, as a function of (q, delta, u) (eqs 27-28)."""
+        return self._reduced(self._sign)
+
+    def _vertical_scale(self, acc):
+        y = self.trunk[1]
+        dydd_du = sp.diff(acc[1], self.u)
+        scale = self._simplify(-y / dydd_du)
+        if scale.has(self.delta, self.u):
+            raise DerivationError(f"{self.name}: the vertical dynamics depend on delta: {scale}")
+        return scale
+
+    @cached_property
+    def vertical_scale(self):
+        """c in the reduced vertical dynamics c (ydd + g) = -y u (m l for the articulated leg)."""
+        return self._vertical_scale(self.reduced_dynamics)
+
+    # -- eqs 29-30 -----------------------------------------------------------------------
+    @cached_property
+    def control(self):
+        """The feedback law with the ZMP as the actuating signal (eqs 29-30), derived as in
+        Section 3: delta makes beta xdd = -k_px (x - x_ref) - k_vx (xd - v_ref) (eq 13 with
+        beta = y / (ydd + g)), u makes c ydd = -k_py (y - y_ref) - k_vy yd."""
+        x, y = self.trunk
+        xd, yd = self.trunk_velocity
+        xdd, ydd = self.reduced_dynamics
+        c = self.vertical_scale
+        vertical = sp.expand(c * ydd + K_PY * (y - Y_REF) + K_VY * yd)
+        u_law = self._simplify(_solve_linear(vertical, self.u))
+        beta_xdd = self._simplify(y * xdd / (ydd + self.g))
+        if beta_xdd.has(self.u):
+            raise DerivationError(f"{self.name}: beta * xdd depends on u: {beta_xdd}")
+        horizontal = beta_xdd + K_PX * (x - X_REF) + K_VX * (xd - V_REF)
+        delta_law = self._simplify(_solve_linear(sp.numer(sp.together(horizontal)), self.delta))
+        delta_sat = sp.Min(sp.Max(delta_law, HEEL), TOE)
+        tau = self.input_map.xreplace({self.delta: delta_sat}) * u_law
+        return ControlLaw(delta_law, delta_sat, u_law, tau, (X_REF, V_REF, Y_REF),
+                          (K_PX, K_VX, K_PY, K_VY), (HEEL, TOE), c)
+
+
+def _solve_linear(expr, unknown):
+    """The root of ``expr``, which must be affine in ``unknown``."""
+    expr = sp.expand(expr)
+    slope = sp.diff(expr, unknown)
+    if slope == 0 or slope.has(unknown):
+        raise DerivationError(f"expected an expression affine in {unknown}, got {expr}")
+    return -expr.xreplace({unknown: 0}) / slope

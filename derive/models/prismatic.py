@@ -1,0 +1,27 @@
+"""Section 4.2: the biped with a prismatic leg (Figures 10-11)."""
+import sympy as sp
+
+from ..geometry import Coordinate, LegGeometry, Parameter
+
+theta, l = sp.symbols("theta l", real=True)
+m, g = sp.symbols("m g", positive=True)
+
+GEOMETRY = LegGeometry(
+    name="prismatic",
+    section="4.2",
+    description="a telescopic leg of length l at ankle angle theta from the vertical",
+    coordinates=(
+        Coordinate(theta, "rad", force="tau", note="ankle angle of the leg, from the vertical"),
+        Coordinate(l, "m", force="f", limits=(0.2, 0.4),
+                   note="leg length: at most the 400 mm of the paper; the stroke (down to 200 mm) is assumed"),
+    ),
+    parameters=(
+        Parameter(m, "kg", 1.75, "whole robot (1.75 kg) lumped at the trunk: the legs are massless"),
+        Parameter(g, "m/s^2", 9.81, "gravity"),
+    ),
+    trunk=(l * sp.sin(theta), l * sp.cos(theta)),
+    mass=m,
+    gravity=g,
+    equations={"dynamics": "31-32", "zmp": "21", "constraint": "33", "input_map": "25-26 (by analogy)",
+               "reduced_dynamics": "27-28 (by analogy)", "control": "29-30 (by analogy)"},
+)

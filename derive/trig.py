@@ -1,0 +1,158 @@
+"""Exact simplification of expressions polynomial in sin/cos of the angle coordinates.
+
+Leg kinematics are polynomials in ``sin(q_i)``, ``cos(q_i)`` and other symbols. Writing
+``s_i = sin(q_i)``, ``c_i = cos(q_i)`` turns every derived quantity into a rational function
+over ``R = Q[s, c, ...] / (s_i**2 + c_i**2 - 1)``. The normal form of that ideal
+(``s_i**2 -> 1 - c_i**2``) decides equality exactly and quickly: this replaces whole-matrix
+``simplify()`` in the derivation.
+
+``R`` is not a unique factorisation domain, so ``cancel`` can miss a common factor such as
+``sin(theta1 - theta2)`` that the normal form spells with no visible factor.
+:meth:`TrigRing.divide` finds such quotients exactly: multiplying by the conjugate in each
+``s_k`` (``d(s_k) * d(-s_k)`` is free of ``s_k``) leaves a division by a polynomial in the
+``c_i`` alone, which is exact in an ordinary polynomial ring.
+"""
+from __future__ import annotations
+
+from math import comb
+
+import sympy as sp
+
+
+class TrigRing:
+    """Polynomials in sin/cos of ``angles`` modulo ``sin**2 + cos**2 = 1``."""
+
+    def __init__(self, angles):
+        self.angles = tuple(angles)
+        self._s = tuple(sp.Dummy(f"s_{a.name}") for a in self.angles)
+        self._c = tuple(sp.Dummy(f"c_{a.name}") for a in self.angles)
+        self._to = {}
+        for a, s, c in zip(self.angles, self._s, self._c):
+            self._to[sp.sin(a)] = s
+            self._to[sp.cos(a)] = c
+        self._back = {v: k for k, v in self._to.items()}
+
+    # -- conversion ---------------------------------------------------------------------
+    def to_poly(self, expr):
+        """``expr`` with sin/cos of the angles replaced by the generators s_i, c_i."""
+        out = sp.expand_trig(sp.sympify(expr)).xreplace(self._to)
+        for f in out.atoms(sp.sin, sp.cos, sp.tan):
+            if f.args[0].free_symbols & set(self.angles):
+                raise ValueError(f"cannot write {f} as a polynomial in sin/cos of {self.angles}")
+        return out
+
+    def from_poly(self, expr):
+        return expr.xreplace(self._back)
+
+    def _gens(self, *exprs):
+        others = set().union(*(sp.sympify(e).free_symbols for e in exprs)) - set(self._s) - set(self._c)
+        gens = self._s + self._c + tuple(sorted(others, key=str))
+        return gens or (sp.Dummy("constant"),)
+
+    def _as_poly(self, expr, gens):
+        return sp.Poly(expr, *gens)
+
+    # -- normal form --------------------------------------------------------------------
+    def _reduce(self, poly):
+        """Normal form of a Poly whose first generators are (s..., c...)."""
+        k = len(self._s)
+        terms = poly.terms()
+        if all(m[i] < 2 for m, _ in terms for i in range(k)):
+            return poly
+        out = {}
+        for monom, coeff in terms:
+            expansions = [(list(monom), coeff)]
+            for i in range(k):
+                half = monom[i] // 2
+                if not half:
+                    continue
+                nxt = []
+                for mono, cf in expansions:
+                    for j in range(half + 1):
+                        m2 = list(mono)
+                        m2[i] = monom[i] % 2
+                        m2[k + i] = mono[k + i] + 2 * j
+                        nxt.append((m2, cf * comb(half, j) * (-1) ** j))
+                expansions = nxt
+            for mono, cf in expansions:
+                key = tuple(mono)
+                out[key] = out.get(key, 0) + cf
+        out = {m: c for m, c in out.items() if c != 0}
+        return sp.Poly.from_dict(out or {(0,) * len(poly.gens): 0}, *poly.gens, domain=poly.domain)
+
+    def _conjugate(self, poly, i):
+        """poly with s_i -> -s_i."""
+        return sp.Poly.from_dict({m: (-c if m[i] % 2 else c) for m, c in poly.terms()}, *poly.gens,
+                                 domain=poly.domain)
+
+    def _divide_polys(self, num, den):
+        """Exact quotient num/den in the ring (Polys on the same generators), or None."""
+        num, den = self._reduce(num), self._reduce(den)
+        if num.is_zero:
+            return num
+        for i in range(len(self._s)):
+            if den.degree(self._s[i]) > 0:
+                conj = self._conjugate(den, i)
+                num, den = self._reduce(num * conj), self._reduce(den * conj)
+        quotient, rem = sp.div(num, den)
+        if not rem.is_zero:
+            return None
+        return self._reduce(quotient)
+
+    def _fraction(self, expr, extra=()):
+        num, den = sp.fraction(sp.cancel(sp.together(self.to_poly(expr))))
+        gens = self._gens(num, den, *extra)
+        return self._reduce(self._as_poly(num, gens)), self._reduce(self._as_poly(den, gens)), gens
+
+    # -- public -------------------------------------------------------------------------
+    def normal(self, expr):
+        """The normal form of a polynomial expression, in sin/cos."""
+        num, den, _ = self._fraction(expr)
+        return self.from_poly(num.as_expr() / den.as_expr())
+
+    def divide(self, num, den):
+        """The ring element ``num / den`` (both in generator form), or ``None`` when ``den``
+        does not divide ``num``."""
+        gens = self._gens(num, den)
+        q = self._divide_polys(self._as_poly(num, gens), self._as_poly(den, gens))
+        return None if q is None else q.as_expr()
+
+    def cancel(self, expr, candidates=()):
+        """``expr`` as num/den in normal form with common trig factors divided out of both:
+        the trig factors of the denominator, and each of ``candidates`` (generator form)
+        that divides both. Returns an expression in sin/cos."""
+        num, den, gens = self._fraction(expr, candidates)
+        if num.is_zero:
+            return sp.Integer(0)
+        trig = set(self._s) | set(self._c)
+        _, factors = den.factor_list()
+        trial = [f for f, k in factors for _ in range(k) if set(f.free_symbols) & trig]
+        trial += [self._as_poly(c, gens) for c in candidates for _ in range(4)]
+        for factor in trial:
+            w_den = self._divide_polys(den, factor)
+            if w_den is None:
+                continue
+            w_num = self._divide_polys(num, factor)
+            if w_num is None:
+                continue
+            num, den = w_num, w_den
+        return self.from_poly(sp.cancel(num.as_expr() / den.as_expr()))
+
+    def is_zero(self, expr):
+        """Exact test that ``expr`` vanishes identically (given sin**2 + cos**2 = 1)."""
+        num, _, _ = self._fraction(expr)
+        return num.is_zero
+
+    def common_divide(self, row, candidates):
+        """Divide every entry of ``row`` (generator form) by each candidate while it divides
+        them all: makes a constraint row free of hidden common factors."""
+        gens = self._gens(*row, *candidates)
+        polys = [self._reduce(self._as_poly(r, gens)) for r in row]
+        for cand in candidates:
+            cand = self._as_poly(cand, gens)
+            while True:
+                quotients = [self._divide_polys(p, cand) for p in polys]
+                if any(q is None for q in quotients) or all(q.is_zero for q in quotients):
+                    break
+                polys = quotients
+        return [p.as_expr() for p in polys]

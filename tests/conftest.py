@@ -1,0 +1,71 @@
+import numpy as np
+import pytest
+import sympy as sp
+
+N_POINTS = 200
+
+
+def sample(symbols, n=N_POINTS, seed=0):
+    """Seeded random values for ``symbols``: angles of the articulated leg keep the knee bent
+    (away from the singular straight leg), positive symbols stay positive."""
+    rng = np.random.default_rng(seed)
+    values = {}
+    for s in sorted(symbols, key=str):
+        name = s.name
+        if name == "theta1":
+            values[s] = rng.uniform(0.1, 0.9, n)
+        elif name == "theta2":
+            values[s] = rng.uniform(-0.9, -0.1, n)
+        elif s.is_positive:
+            values[s] = rng.uniform(0.5, 2.0, n)
+        else:
+            values[s] = rng.uniform(-1.0, 1.0, n)
+    return values
+
+
+def evaluate(expr, values):
+    symbols = sorted(values, key=str)
+    fn = sp.lambdify(symbols, expr, "numpy")
+    out = fn(*(values[s] for s in symbols))
+    return np.broadcast_to(np.asarray(out, dtype=float), next(iter(values.values())).shape)
+
+
+def numeric_difference(a, b, seed=0):
+    """max |a - b| / (1 + |b|) over seeded random points."""
+    expr = sp.sympify(a) - sp.sympify(b)
+    values = sample(expr.free_symbols | sp.sympify(b).free_symbols, seed=seed)
+    if not values:
+        return abs(float(expr))
+    da = evaluate(sp.sympify(a), values)
+    db = evaluate(sp.sympify(b), values)
+    return float(np.max(np.abs(da - db) / (1 + np.abs(db))))
+
+
+def assert_same(ring, derived, printed, seed=0):
+    """Symbolically equal (difference normalises to zero) and at 200 seeded points."""
+    assert ring.is_zero(sp.sympify(derived) - sp.sympify(printed)), f"{derived} != {printed}"
+    assert numeric_difference(derived, printed, seed) < 1e-10
+
+
+def assert_differs(ring, derived, printed, seed=0):
+    """The printed form is wrong: not symbolically equal, and off at the random points."""
+    assert not ring.is_zero(sp.sympify(derived) - sp.sympify(printed))
+    assert numeric_difference(derived, printed, seed) > 1e-3
+
+
+@pytest.fixture(scope="session")
+def articulated():
+    from zmpkit import derive
+    return derive.model("articulated")
+
+
+@pytest.fixture(scope="session")
+def prismatic():
+    from zmpkit import derive
+    return derive.model("prismatic")
+
+
+@pytest.fixture(scope="session")
+def pm():
+    from zmpkit import derive
+    return derive.point_mass()
