@@ -17,7 +17,24 @@ def build_parser():
     p.add_argument("name", help="articulated, prismatic or point_mass")
     p.add_argument("--latex", action="store_true", help="print LaTeX instead of plain text")
     p.set_defaults(run=_cmd_derive)
+    p = sub.add_parser("regenerate", help="rederive and rewrite generated/, then rebuild the runtime in place")
+    _regenerate_arguments(p)
     return parser
+
+
+def _regenerate_arguments(parser):
+    try:
+        from zmpkit.derive.codegen import regenerate
+    except ImportError:  # the derive extra is not installed
+        parser.set_defaults(run=lambda args: _missing_derive())
+        return
+    regenerate.add_arguments(parser)
+    parser.set_defaults(run=regenerate.command)
+
+
+def _missing_derive():
+    print("zmpkit: error: regenerate needs the derive extra: pip install 'zmpkit[derive]'", file=sys.stderr)
+    return 2
 
 
 def main(argv=None):
