@@ -1,0 +1,153 @@
+"""The compiled functions against their SymPy expressions, the paper's closed forms, and CasADi."""
+import ctypes
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import sympy as sp
+from numpy.testing import assert_allclose
+
+from zmpkit import runtime
+from zmpkit.derive import paper
+from zmpkit.derive.codegen.functions import all_specs
+from conftest import sample
+
+ROOT = Path(__file__).resolve().parents[1]
+GENERATED = ROOT / "generated"
+SPECS = {spec.name: spec for spec in all_specs()}
+N = 1000
+
+
+def inputs_for(spec, fn, seed):
+    """Seeded random inputs (N points) for a generated function, p excluded."""
+    symbols = [s for port in fn.inputs[:-1] for s in port.symbols]
+    values = sample(symbols, n=N, seed=seed)
+    return [np.column_stack([values[s] for s in port.symbols]) for port in fn.inputs[:-1]], values
+
+
+def sympy_outputs(fn, values, params):
+    outs = []
+    for port in fn.outputs:
+        cols = []
+        for expr in port.symbols:
+            expr = expr.xreplace(params)
+            syms = sorted(expr.free_symbols, key=str)
+            f = sp.lambdify(syms, expr, "numpy")
+            cols.append(np.broadcast_to(np.asarray(f(*(values[s] for s in syms)), dtype=float), (N,)))
+        outs.append(np.column_stack(cols) if len(cols) > 1 else cols[0])
+    return outs
+
+
+def all_functions():
+    return [(m, fn) for m, spec in SPECS.items() for fn in spec.functions]
+
+
+@pytest.mark.parametrize("model,fn", all_functions(), ids=lambda v: getattr(v, "name", v))
+def test_compiled_matches_sympy(model, fn):
+    leg = runtime.load(model)
+    params = {s: leg.parameters[s.name] for s in fn.inputs[-1].symbols}
+    args, values = inputs_for(SPECS[model], fn, seed=hash(fn.name) % 1000)
+    got = getattr(leg, fn.name[len(model) + 1:])(*args)
+    got = got if isinstance(got, tuple) else (got,)
+    want = sympy_outputs(fn, values, params)
+    for g, w in zip(got, want):
+        assert_allclose(g, w, rtol=1e-12, atol=1e-12)
+
+
+def test_batch_equals_loop_of_single_calls():
+    leg = runtime.load("articulated")
+    fn = SPECS["articulated"].functions[-1]  # control: several inputs and outputs
+    args, _ = inputs_for(SPECS["articulated"], fn, seed=3)
+    batch = leg.control(*args)
+    for k in range(0, N, 97):
+        single = leg.control(*(a[k] for a in args))
+        assert_allclose(batch[0][k], single[0], rtol=0, atol=0)
+        assert batch[1][k] == single[1] and batch[2][k] == single[2]
+
+
+def test_paper_closed_forms_through_compiled_code():
+    rng = np.random.default_rng(7)
+    art = runtime.load("articulated")
+    m, l, g = (art.parameters[k] for k in ("m", "l", "g"))
+    q = np.column_stack([rng.uniform(0.1, 0.9, N), rng.uniform(-0.9, -0.1, N)])
+    tau = rng.uniform(-1, 1, (N, 2))
+    delta, u = rng.uniform(-0.05, 0.05, N), rng.uniform(-3, -1, N)
+    t1, t2 = q.T
+    S = np.sin(t1 - t2)
+    # eq 22
+    eq22 = (tau[:, 0] + tau[:, 1]) * S * l / (np.cos(t2) * tau[:, 0] - np.cos(t1) * tau[:, 1])
+    assert_allclose(art.zmp(q, np.zeros(2), tau), eq22, rtol=1e-12)
+    # eqs 27-28 as corrected in docs/ERRATA.md
+    x, y = l * (np.sin(t1) + np.sin(t2)), l * (np.cos(t1) + np.cos(t2))
+    acc = art.reduced_dynamics(q, delta, u)
+    assert_allclose(m * l * acc[:, 0], -(x - delta) * u, rtol=1e-12, atol=1e-14)
+    assert_allclose(m * l * (acc[:, 1] + g), -y * u, rtol=1e-12, atol=1e-14)
+    # eq 33
+    pri = runtime.load("prismatic")
+    qp = np.column_stack([rng.uniform(-0.5, 0.5, N), rng.uniform(0.2, 0.4, N)])
+    th, lp = qp.T
+    a = pri.zmp_constraint(qp, delta)
+    tf = rng.uniform(-1, 1, (N, 2))
+    eq33 = delta * lp * tf[:, 1] * np.cos(th) + (lp - delta * np.sin(th)) * tf[:, 0]
+    assert_allclose((a * tf).sum(axis=1), eq33, rtol=1e-12, atol=1e-15)
+
+
+def test_casadi_external_loads_every_function():
+    casadi = pytest.importorskip("casadi")
+    for model, entry in runtime.manifest()["models"].items():
+        leg = runtime.load(model)
+        for spec in entry["functions"]:
+            ext = casadi.external(spec["symbol"], runtime.library_path())
+            rng = np.random.default_rng(1)
+            args = [rng.uniform(0.1, 0.5, port["size"]) for port in spec["inputs"][:-1]]
+            got = getattr(leg, spec["name"])(*args)
+            got = got if isinstance(got, tuple) else (got,)
+            want = ext(*args, leg.p)
+            want = want if isinstance(want, tuple) else (want,)
+            for g_, w in zip(got, want):
+                assert_allclose(np.ravel(g_), np.ravel(np.array(w)), rtol=1e-15, atol=1e-15)
+
+
+C_FILES = sorted(p for p in GENERATED.glob("*.c") if p.name != "zmpkit_module.c")
+STRICT = ["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"]
+
+
+@pytest.mark.parametrize("real", ["double", "float"])
+def test_c_compiles_warning_free(real, tmp_path):
+    for c in C_FILES:
+        subprocess.run(STRICT + [f"-Dcasadi_real={real}", "-c", str(c), "-o", str(tmp_path / (c.stem + ".o"))],
+                       check=True, capture_output=True, text=True)
+
+
+def test_float_build_matches_double(tmp_path):
+    lib = tmp_path / "libzmpkit_float.so"
+    subprocess.run(STRICT + ["-Dcasadi_real=float", "-O2", "-shared", "-fPIC", "-o", str(lib)]
+                   + [str(c) for c in C_FILES] + ["-lm"], check=True, capture_output=True, text=True)
+    cdll = ctypes.CDLL(str(lib))
+    for model, spec in SPECS.items():
+        leg = runtime.load(model)
+        for fn in spec.functions:
+            args, _ = inputs_for(spec, fn, seed=11)
+            # the double reference sees the same float-rounded inputs: only arithmetic is compared
+            args = [a.astype(np.float32).astype(float) for a in args]
+            want = getattr(leg, fn.name[len(model) + 1:])(*args)
+            want = want if isinstance(want, tuple) else (want,)
+            ins = [np.ascontiguousarray(a, dtype=np.float32) for a in args] + [leg.p.astype(np.float32)]
+            outs = [np.zeros((N, port.size), dtype=np.float32) for port in fn.outputs]
+            ptr = ctypes.POINTER(ctypes.c_float)
+            arg = (ptr * len(ins))(*[a.ctypes.data_as(ptr) for a in ins])
+            res = (ptr * len(outs))(*[o.ctypes.data_as(ptr) for o in outs])
+            stride = (ctypes.c_longlong * len(ins))(*([port.size for port in fn.inputs[:-1]] + [0]))
+            assert getattr(cdll, fn.name + "_batch")(arg, stride, res, ctypes.c_longlong(N)) == 0
+            for o, w in zip(outs, want):
+                w = np.asarray(w).reshape(N, -1)
+                scale = np.maximum(1.0, np.abs(w))
+                assert np.max(np.abs(o - w) / scale) < 1e-4, fn.name
+
+
+def test_import_runtime_pulls_in_no_derivation_tools():
+    code = "import sys, zmpkit.runtime; print([m for m in ('sympy', 'casadi', 'jinja2') if m in sys.modules])"
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout
+    assert out.strip() == "[]"

@@ -1,0 +1,99 @@
+"""The runtime's API and its answers to bad input."""
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from zmpkit import runtime
+
+Q, DQ, TAU = np.array([0.3, -0.3]), np.zeros(2), np.array([0.1, -0.2])
+
+
+def test_models_and_parameters():
+    assert runtime.models() == ["articulated", "point_mass", "prismatic"]
+    leg = runtime.load("articulated")
+    assert leg.parameters == {"m": 1.54, "l": 0.138, "g": 9.81}
+    assert runtime.load("articulated", m=1.2).parameters["m"] == 1.2
+    assert runtime.load("prismatic").parameters == {"m": 1.75, "g": 9.81}
+
+
+def test_single_and_batch_shapes():
+    leg = runtime.load("articulated")
+    assert isinstance(leg.zmp(Q, DQ, TAU), float)
+    assert leg.zmp(np.tile(Q, (4, 1)), DQ, TAU).shape == (4,)
+    assert leg.inverse_dynamics(Q, DQ, DQ).shape == (2,)
+    assert leg.inverse_dynamics(np.tile(Q, (4, 1)), DQ, DQ).shape == (4, 2)
+    assert leg.reduced_dynamics(Q, [0.01, 0.02, 0.03], -2.0).shape == (3, 2)
+    assert leg.zmp(list(Q), [0, 0], [0.1, -0.2]) == leg.zmp(Q, DQ, TAU)  # lists and ints convert
+
+
+@pytest.mark.parametrize("args,error,match", [
+    (([0.3], DQ, TAU), ValueError, "argument 'q' must have shape \\(2,\\) or \\(N, 2\\)"),
+    ((Q, DQ, np.zeros(3)), ValueError, "argument 'tau' must have shape"),
+    ((Q, "fast", TAU), TypeError, "argument 'dq' must be real numbers"),
+    ((Q, DQ, [np.inf, 0.0]), ValueError, "argument 'tau' has a non-finite value"),
+    ((Q, [np.nan, 0.0], TAU), ValueError, "argument 'dq' has a non-finite value"),
+    ((np.zeros((3, 2)), np.zeros((4, 2)), TAU), ValueError, "argument 'dq' has 4 points"),
+    ((np.zeros((3, 2, 1)), DQ, TAU), ValueError, "argument 'q' must have shape"),
+    ((Q, DQ, np.array([1 + 2j, 0])), TypeError, "argument 'tau' must be real numbers"),
+])
+def test_bad_input_is_named(args, error, match):
+    with pytest.raises(error, match=match):
+        runtime.load("articulated").zmp(*args)
+
+
+def test_missing_argument_is_named():
+    with pytest.raises(TypeError, match="tau"):
+        runtime.load("articulated").zmp(Q, DQ)
+
+
+def test_unknown_names():
+    with pytest.raises(ValueError, match="known models: articulated, point_mass, prismatic"):
+        runtime.load("hopper")
+    with pytest.raises(ValueError, match="no parameter 'k'; its parameters: m, l, g"):
+        runtime.load("articulated", k=1.0)
+    with pytest.raises(ValueError, match="'m' must be finite"):
+        runtime.load("articulated", m=float("nan"))
+    with pytest.raises(TypeError, match="'m' must be a real number"):
+        runtime.load("articulated", m="heavy")
+
+
+def test_stale_build_fails_at_load_naming_the_rebuild(tmp_path):
+    pkg = tmp_path / "zmpkit" / "runtime"
+    src = Path(runtime.__file__).parent
+    shutil.copytree(src, pkg, ignore=shutil.ignore_patterns("__pycache__", "manifest.json"))
+    manifest = runtime.manifest()
+    manifest["models"]["articulated"]["parameters"][0]["value"] = 2.0
+    (pkg / "manifest.json").write_text(json.dumps(manifest))
+    code = "from zmpkit import runtime; runtime.load('articulated')"
+    proc = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True,
+                          env={"PYTHONPATH": str(tmp_path), "PATH": "/usr/bin:/bin"})
+    assert proc.returncode != 0
+    assert "StaleBuildError" in proc.stderr and "pip install -e ." in proc.stderr
+
+
+def test_manifest_describes_every_function():
+    manifest = runtime.manifest()
+    art = manifest["models"]["articulated"]
+    assert [c["name"] for c in art["coordinates"]] == ["theta1", "theta2"]
+    assert {p["name"]: p["unit"] for p in art["parameters"]} == {"m": "kg", "l": "m", "g": "m/s^2"}
+    control = next(f for f in art["functions"] if f["name"] == "control")
+    assert [(p["name"], p["size"]) for p in control["inputs"]] == [
+        ("q", 2), ("dq", 2), ("ref", 3), ("gains", 4), ("sole", 2), ("p", 3)]
+    assert [(p["name"], p["size"]) for p in control["outputs"]] == [("tau", 2), ("delta", 1), ("u", 1)]
+    assert control["equations"] == "29-30" and len(control["derivation"]) == 16
+
+
+def test_control_saturates_delta_to_the_sole():
+    leg = runtime.load("articulated")
+    heel, toe = -0.01, 0.02
+    gains = [1.0, 0.3, 100.0, 10.0]
+    tau, delta, u = leg.control(Q, DQ, [-1.0, 0.0, 0.25], gains, [heel, toe])  # far ahead: law wants the toe+
+    assert delta == toe
+    assert leg.zmp(Q, DQ, tau) == pytest.approx(toe, abs=1e-12)
+    tau, delta, u = leg.control(Q, DQ, [1.0, 0.0, 0.25], gains, [heel, toe])
+    assert delta == heel and leg.zmp(Q, DQ, tau) == pytest.approx(heel, abs=1e-12)
