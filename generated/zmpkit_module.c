@@ -31,7 +31,8 @@
 #define NPY_NO_DEPRECATED_API NPY_1_7_API_VERSION
 #include <numpy/arrayobject.h>
 #include <math.h>
-#include "zmpkit_batch.h"
+#include <string.h>
+#include "zmpkit_rollout.h"
 
 #define ZK_MAX_PORTS 6
 
@@ -296,7 +297,84 @@ done:
   return result;
 }
 
+typedef int (*zk_walker)(const casadi_real*, const casadi_real*, casadi_real*, casadi_int, casadi_int*);
+
+static const struct { const char* name; zk_walker fn; int n; } ZK_WALKERS[] = {
+  {"articulated", articulated_walk, 2},
+  {"prismatic", prismatic_walk, 2},
+};
+
+/* A writable C-contiguous float64 array argument, checked; NULL with the error set. */
+static double* zk_buffer(PyObject* obj, const char* what, npy_intp min_size, int writable) {
+  PyArrayObject* a = (PyArrayObject*)obj;
+  if (!PyArray_Check(obj) || PyArray_TYPE(a) != NPY_DOUBLE || !PyArray_IS_C_CONTIGUOUS(a) ||
+      (writable && !PyArray_ISWRITEABLE(a)) || PyArray_SIZE(a) < min_size) {
+    PyErr_Format(PyExc_ValueError, "%s must be a %sC-contiguous float64 array of at least %zd values", what,
+                 writable ? "writable " : "", (Py_ssize_t)min_size);
+    return NULL;
+  }
+  return (double*)PyArray_DATA(a);
+}
+
+/* walk(name, p, opt, rec) -> (event code, rows written); rec is (n_max, width) float64. */
+static PyObject* zk_walk(PyObject* self, PyObject* args) {
+  const char* name;
+  PyObject *p_obj, *opt_obj, *rec_obj;
+  double *p, *opt, *rec;
+  casadi_int n_out = 0;
+  npy_intp n_max;
+  size_t i;
+  int event;
+  (void)self;
+  if (!PyArg_ParseTuple(args, "sOOO", &name, &p_obj, &opt_obj, &rec_obj)) return NULL;
+  for (i = 0; i < sizeof(ZK_WALKERS) / sizeof(ZK_WALKERS[0]); ++i) {
+    if (strcmp(ZK_WALKERS[i].name, name) != 0) continue;
+    p = zk_buffer(p_obj, "p", 1, 0);
+    opt = p ? zk_buffer(opt_obj, "opt", ZK_OPT_COUNT + 2 * ZK_WALKERS[i].n, 0) : NULL;
+    rec = opt ? zk_buffer(rec_obj, "rec", ZK_REC_WIDTH(ZK_WALKERS[i].n), 1) : NULL;
+    if (rec == NULL) return NULL;
+    if (PyArray_NDIM((PyArrayObject*)rec_obj) != 2 ||
+        PyArray_DIM((PyArrayObject*)rec_obj, 1) != ZK_REC_WIDTH(ZK_WALKERS[i].n)) {
+      PyErr_Format(PyExc_ValueError, "rec must have shape (n, %d)", ZK_REC_WIDTH(ZK_WALKERS[i].n));
+      return NULL;
+    }
+    n_max = PyArray_DIM((PyArrayObject*)rec_obj, 0);
+    Py_BEGIN_ALLOW_THREADS
+    event = ZK_WALKERS[i].fn(p, opt, rec, (casadi_int)n_max, &n_out);
+    Py_END_ALLOW_THREADS
+    return Py_BuildValue("in", event, (Py_ssize_t)n_out);
+  }
+  PyErr_Format(PyExc_ValueError, "no compiled walker for model %s", name);
+  return NULL;
+}
+
+/* point_mass_rollout(p, opt, rec) -> (event code, rows written); rec is (n, 7) float64. */
+static PyObject* zk_point_mass(PyObject* self, PyObject* args) {
+  PyObject *p_obj, *opt_obj, *rec_obj;
+  double *p, *opt, *rec;
+  int event;
+  npy_intp n;
+  casadi_int n_out = 0;
+  (void)self;
+  if (!PyArg_ParseTuple(args, "OOO", &p_obj, &opt_obj, &rec_obj)) return NULL;
+  p = zk_buffer(p_obj, "p", 2, 0);
+  opt = p ? zk_buffer(opt_obj, "opt", 9, 0) : NULL;
+  rec = opt ? zk_buffer(rec_obj, "rec", 7, 1) : NULL;
+  if (rec == NULL) return NULL;
+  if (PyArray_NDIM((PyArrayObject*)rec_obj) != 2 || PyArray_DIM((PyArrayObject*)rec_obj, 1) != 7) {
+    PyErr_SetString(PyExc_ValueError, "rec must have shape (n, 7)");
+    return NULL;
+  }
+  n = PyArray_DIM((PyArrayObject*)rec_obj, 0);
+  Py_BEGIN_ALLOW_THREADS
+  event = point_mass_rollout(p, opt, rec, (casadi_int)n, &n_out);
+  Py_END_ALLOW_THREADS
+  return Py_BuildValue("in", event, (Py_ssize_t)n_out);
+}
+
 static PyMethodDef zk_methods[] = {
+  {"walk", zk_walk, METH_VARARGS, "walk(name, p, opt, rec) -> (event, rows): closed-loop walking in C"},
+  {"point_mass_rollout", zk_point_mass, METH_VARARGS, "point_mass_rollout(p, opt, rec) -> (event, rows)"},
   {"call", (PyCFunction)(void (*)(void))zk_call, METH_FASTCALL, "call(index, *inputs): a generated function"},
   {NULL, NULL, 0, NULL}
 };

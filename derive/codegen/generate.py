@@ -119,6 +119,9 @@ def render_shared(models):
         "digest": manifest_digest(manifest_text),
         "headers": [models[name]["header"] for name in sorted(models)],
         "max_ports": max(max(len(f["inputs"]), len(f["outputs"])) for f in functions),
+        "walkers": [{"name": name, "n": len(models[name]["coordinates"]),
+                     "limits": [_c_limits(c["limits"]) for c in models[name]["coordinates"]]}
+                    for name in sorted(models) if any(f["name"] == "control" for f in models[name]["functions"])],
     }
     env = _environment()
     files = {"manifest.json": manifest_text}
@@ -128,7 +131,14 @@ def render_shared(models):
 
 
 WRAPPERS = (("zmpkit_batch.h", "batch.h.jinja"), ("zmpkit_batch.c", "batch.c.jinja"),
+            ("zmpkit_rollout.h", "rollout.h.jinja"), ("zmpkit_rollout.c", "rollout.c.jinja"),
             ("zmpkit_module.c", "module.c.jinja"))
+
+
+def _c_limits(limits):
+    """A coordinate's range as C literals; unbounded is +-HUGE_VAL."""
+    lo, hi = limits if limits else (None, None)
+    return ("-HUGE_VAL" if lo is None else repr(float(lo)), "HUGE_VAL" if hi is None else repr(float(hi)))
 
 
 def manifest_digest(manifest_text):
