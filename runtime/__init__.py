@@ -144,4 +144,10 @@ def load(name, **overrides):
     return Model(name, entry, [values[p["name"]] for p in entry["parameters"]])
 
 
-__all__ = ["load", "models", "manifest", "library_path", "Model", "StaleBuildError"]
+def simulate(name="articulated", **options):
+    """Closed-loop walking (or the point mass); see :mod:`zmpkit.runtime.walk`."""
+    from .walk import simulate as _simulate
+    return _simulate(name, **options)
+
+
+__all__ = ["load", "models", "manifest", "library_path", "simulate", "Model", "StaleBuildError"]

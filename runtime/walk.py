@@ -33,10 +33,10 @@ EVENTS = {
 DEFAULTS = {
     "articulated": dict(v_ref=0.15, y_ref=0.24, step_length=0.10, heel=-0.03, toe=0.05,
                         k_px=0.22, k_vx=0.15, k_py=85.0, k_vy=6.0, steps=20, dt=1e-3,
-                        x0=0.0, vx0=0.0, y_min=0.15, singular_min=0.1, q_guess=(0.5, -0.5)),
+                        x0=0.0, y0=None, vx0=0.0, vy0=0.0, y_min=0.15, singular_min=0.1, q_guess=(0.5, -0.5)),
     "prismatic": dict(v_ref=0.20, y_ref=0.36, step_length=0.12, heel=-0.03, toe=0.05,
                       k_px=0.33, k_vx=0.22, k_py=700.0, k_vy=49.0, steps=20, dt=1e-3,
-                      x0=0.0, vx0=0.0, y_min=0.2, singular_min=0.1, q_guess=(0.0, 0.36)),
+                      x0=0.0, y0=None, vx0=0.0, vy0=0.0, y_min=0.2, singular_min=0.1, q_guess=(0.0, 0.36)),
 }
 POINT_MASS_DEFAULTS = dict(law="velocity", v_ref=0.3, x_ref=1.0, h_ref=0.8, duration=20.0, dt=1e-3,
                            x0=0.0, y0=0.8, vx0=0.0, vy0=0.0)
@@ -92,7 +92,7 @@ def walk_options(name, **options):
         raise ValueError(f"unknown option(s) {unknown}; options: {', '.join(sorted(opts))}")
     opts.update(options)
     for key in ("v_ref", "k_px", "k_vx", "k_py", "k_vy"):
-        opts[key] = _check_number(key, opts[key], 0.0, strict_low=key != "v_ref")
+        opts[key] = _check_number(key, opts[key], 0.0, strict_low=True)
     opts["y_ref"] = _check_number("y_ref", opts["y_ref"], 0.0, strict_low=True)
     opts["step_length"] = _check_number("step_length", opts["step_length"], 0.0, 10.0, strict_low=True)
     opts["dt"] = _check_number("dt", opts["dt"], 0.0, 0.05, strict_low=True)
@@ -100,8 +100,9 @@ def walk_options(name, **options):
     opts["toe"] = _check_number("toe", opts["toe"], -1.0, 1.0)
     if opts["heel"] >= opts["toe"]:
         raise ValueError(f"option 'heel' ({opts['heel']}) must be behind option 'toe' ({opts['toe']})")
-    for key in ("x0", "vx0"):
+    for key in ("x0", "vx0", "vy0"):
         opts[key] = _check_number(key, opts[key], -1.0, 1.0)
+    opts["y0"] = opts["y_ref"] if opts["y0"] is None else _check_number("y0", opts["y0"], 0.0, strict_low=True)
     opts["y_min"] = _check_number("y_min", opts["y_min"], 0.0)
     opts["singular_min"] = _check_number("singular_min", opts["singular_min"], 0.0, 1.0)
     steps = opts["steps"]
@@ -116,19 +117,20 @@ def walk_options(name, **options):
 
 
 def initial_state(model, opts):
-    """The stance leg's (q, dq) with the trunk at (x0, y_ref) moving at (vx0, 0): Newton on the
+    """The stance leg's (q, dq) with the trunk at (x0, y0) moving at (vx0, vy0): Newton on the
     compiled kinematics, from the robot's ``q_guess`` posture."""
     q = np.array(opts["q_guess"], dtype=float)
-    target = np.array([opts["x0"], opts["y_ref"]])
+    target = np.array([opts["x0"], opts["y0"]])
     for _ in range(50):
         err = model.trunk(q) - target
         if np.max(np.abs(err)) < 1e-13:
             break
         q = q - np.linalg.solve(model.trunk_jacobian(q).reshape(2, 2), err)
     else:
-        raise ValueError(f"the trunk cannot start at x0={opts['x0']}, y_ref={opts['y_ref']}: out of the leg's reach")
+        raise ValueError(f"options 'x0', 'y0': the trunk cannot start at ({opts['x0']}, {opts['y0']}), "
+                         "out of the leg's reach")
     J = model.trunk_jacobian(q).reshape(2, 2)
-    dq = np.linalg.solve(J, [opts["vx0"], 0.0])
+    dq = np.linalg.solve(J, [opts["vx0"], opts["vy0"]])
     return q, dq
 
 
@@ -149,9 +151,9 @@ def _pack(opts, q0, dq0):
 
 
 def max_samples(opts):
-    """Time allowed: three times the nominal walk, plus 2 s."""
-    nominal = opts["steps"] * opts["step_length"] / max(opts["v_ref"], 1e-3)
-    return int((3 * nominal + 2.0) / opts["dt"]) + 1
+    """Time allowed: three times the nominal walk plus 2 s, at most 600 s (then: timeout)."""
+    nominal = opts["steps"] * opts["step_length"] / opts["v_ref"]
+    return int(min(3 * nominal + 2.0, 600.0) / opts["dt"]) + 1
 
 
 def simulate(name="articulated", **options):

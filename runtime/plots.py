@@ -1,0 +1,99 @@
+"""The paper's figures from simulation results (matplotlib, imported only when plotting)."""
+from __future__ import annotations
+
+import numpy as np
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def figure9(r, path=None):
+    """Analog of Figure 9: trunk x and y with their references, and delta with the sole shaded
+    and the step instants marked."""
+    plt = _plt()
+    o = r.options
+    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 7))
+    x_ref = r.x[0] + o["v_ref"] * r.t
+    axes[0].plot(r.t, r.x, label="x")
+    axes[0].plot(r.t, x_ref, "--", label="x_ref")
+    axes[0].set_ylabel("trunk x [m]")
+    axes[1].plot(r.t, r.y * 1e3, label="y")
+    axes[1].axhline(o["y_ref"] * 1e3, ls="--", color="C1", label="y_ref")
+    axes[1].set_ylabel("trunk y [mm]")
+    axes[2].axhspan(o["heel"] * 1e3, o["toe"] * 1e3, color="0.9", label="sole")
+    axes[2].plot(r.t, r.delta * 1e3, label="delta")
+    axes[2].set_ylabel("delta [mm]")
+    axes[2].set_xlabel("t [s]")
+    for ax in axes:
+        for ts in r.step_times:
+            ax.axvline(ts, color="0.7", lw=0.5)
+        ax.legend(loc="upper left", fontsize=8)
+    fig.suptitle(f"{r.name}: ZMP manipulation walk ({r.steps} steps)")
+    fig.tight_layout()
+    if path:
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+    return fig
+
+
+def figure3(section2, simulated, path=None):
+    """Analog of Figure 3: Section 2's closed-form x(t) against a simulated point mass whose ZMP
+    follows the ramp. ``section2`` is (t, x_closed_form, delta_ramp), ``simulated`` (t, x)."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7, 4))
+    t, x_cf, ramp = section2
+    ax.plot(t, x_cf, label="x(t), Section 2 closed form")
+    ax.plot(simulated[0], simulated[1], "--", label="x, simulated (eq 8, RK4)")
+    ax.plot(t, ramp, ":", label="delta(t), the ZMP ramp")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("[m]")
+    ax.legend()
+    fig.tight_layout()
+    if path:
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+    return fig
+
+
+def animate(r, path, model, fps=25):
+    """A stick-figure GIF of the walk: stance leg, trunk, sole, and the ZMP as a moving dot."""
+    plt = _plt()
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    o = r.options
+    every = max(1, int(round(1.0 / (fps * o["dt"]))))
+    frames = range(0, len(r.t), every)
+    fig, ax = plt.subplots(figsize=(8, 3))
+    ax.set_aspect("equal")
+    ax.set_xlim(r.x.min() - 0.15, r.x.max() + 0.15)
+    ax.set_ylim(-0.02, max(r.y.max(), o["y_ref"]) + 0.08)
+    ax.axhline(0, color="k", lw=0.8)
+    leg_line, = ax.plot([], [], "-o", color="C0", lw=2)
+    sole_line, = ax.plot([], [], "-", color="C2", lw=4)
+    trunk_dot, = ax.plot([], [], "s", color="C3", ms=12)
+    zmp_dot, = ax.plot([], [], "o", color="C1", ms=6)
+    title = ax.set_title("")
+
+    def points(k):
+        q = r.q[k]
+        if model.name == "articulated":
+            l = model.parameters["l"]
+            knee = (l * np.sin(q[0]), l * np.cos(q[0]))
+            return [(0, 0), knee, (r.x[k] - r.foot[k], r.y[k])]
+        return [(0, 0), (r.x[k] - r.foot[k], r.y[k])]
+
+    def draw(k):
+        pts = np.array(points(k)) + [r.foot[k], 0]
+        leg_line.set_data(pts[:, 0], pts[:, 1])
+        sole_line.set_data([r.foot[k] + o["heel"], r.foot[k] + o["toe"]], [0, 0])
+        trunk_dot.set_data([r.x[k]], [r.y[k]])
+        zmp_dot.set_data([r.foot[k] + r.delta[k]], [0])
+        title.set_text(f"{r.name}  t = {r.t[k]:.2f} s")
+        return leg_line, sole_line, trunk_dot, zmp_dot, title
+
+    FuncAnimation(fig, draw, frames=frames, blit=True).save(path, writer=PillowWriter(fps=fps))
+    plt.close(fig)

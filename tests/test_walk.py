@@ -1,0 +1,137 @@
+"""Closed-loop walking of both robots: the default walks, the physics of the samples, the printed
+law, every event, the compiled rollout against the Python reference, the CLI."""
+import csv
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from zmpkit import runtime
+from zmpkit.runtime import reference, walk
+
+ROBOTS = ["articulated", "prismatic"]
+
+
+@pytest.fixture(scope="module", params=ROBOTS)
+def default_walk(request):
+    return walk.simulate(request.param)
+
+
+def test_default_walk(default_walk):
+    r, s = default_walk, default_walk.summary
+    assert r.event is None and r.steps >= 20
+    heel, toe = r.options["heel"], r.options["toe"]
+    assert np.all((r.delta >= heel) & (r.delta <= toe))
+    assert abs(s["mean_speed"] - r.options["v_ref"]) <= 0.02 * r.options["v_ref"]
+    assert s["rms_height_error"] <= 1e-3
+    # dynamic walking: the step is longer than the sole, and the ZMP does saturate
+    assert r.options["step_length"] > toe - heel
+    assert r.delta_saturated.any()
+
+
+def test_acceleration_points_along_the_zmp_line(default_walk):
+    """Eqs 27-28: (xdd, ydd + g) is parallel to (x - delta, y) relative to the stance ankle."""
+    r = default_walk
+    leg = runtime.load(r.name)
+    g = leg.parameters["g"]
+    ddq = leg.forward_dynamics(r.q, r.dq, r.tau)
+    J = leg.trunk_jacobian(r.q).reshape(-1, 2, 2)
+    # trunk acceleration J ddq + dJ/dt dq by central differences of the velocity is noisy; use the
+    # exact kinematics instead: p'' = J ddq + (d/dt J) dq, (d/dt J) dq from a small step along dq
+    eps = 1e-6
+    Jp = leg.trunk_jacobian(r.q + eps * r.dq).reshape(-1, 2, 2)
+    acc = np.einsum("nij,nj->ni", J, ddq) + np.einsum("nij,nj->ni", (Jp - J) / eps, r.dq)
+    rel = np.column_stack([r.x - r.foot - r.delta, r.y])
+    cross = acc[:, 0] * rel[:, 1] - (acc[:, 1] + g) * rel[:, 0]
+    scale = np.hypot(acc[:, 0], acc[:, 1] + g) * np.hypot(rel[:, 0], rel[:, 1])
+    away = ~(r.stepped | np.roll(r.stepped, -1))
+    assert np.max(np.abs(cross[away]) / scale[away]) < 1e-5
+
+
+def test_printed_law_is_the_derived_law_with_k_px_negated_and_no_v_ref():
+    from zmpkit import derive
+    from zmpkit.derive import paper
+    leg = derive.model("articulated")
+    law = leg.control.delta
+    x, xd = leg.trunk[0], leg.trunk_velocity[0]
+    printed = paper.PRINTED[29].rhs.xreplace({sp.Symbol("x", real=True): x, sp.Symbol("xd", real=True): xd})
+    mapped = law.xreplace({paper.K_PX: -paper.K_PX}).xreplace({paper.V_REF: 0})
+    assert leg.ring.is_zero(mapped - printed)
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_printed_law_fails_where_the_derived_law_walks(name):
+    derived = walk.simulate(name)
+    printed = walk.simulate(name, law="printed")
+    assert derived.event is None and derived.steps == 20
+    assert printed.event is not None and printed.steps < 2
+
+
+@pytest.mark.parametrize("name,options,event", [
+    ("articulated", dict(y0=0.27), "foot_lift"),
+    ("articulated", dict(y_ref=0.274), "singular"),
+    ("articulated", dict(step_length=0.3), "singular"),
+    ("prismatic", dict(y_ref=0.39, step_length=0.3), "out_of_range"),
+    ("articulated", dict(y_ref=0.14, y0=0.24, k_py=10.0), "fell"),
+    ("articulated", dict(params={"m": 1e-320}), "not_finite"),
+    ("articulated", dict(k_px=1e-9, k_vx=1e-9, steps=1), "timeout"),
+])
+def test_each_event_fires(name, options, event):
+    r = walk.simulate(name, **options)
+    assert r.event is not None and r.event[0] == event
+    assert np.isfinite(r.t).all()
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_compiled_rollout_equals_python_reference(name):
+    opts = walk.walk_options(name, steps=3)
+    model = runtime.load(name)
+    q0, dq0 = walk.initial_state(model, opts)
+    compiled = walk.simulate(name, steps=3)
+    limits = [tuple(c["limits"]) if c["limits"] else (-np.inf, np.inf)
+              for c in runtime.manifest()["models"][name]["coordinates"]]
+    rows, event = reference.rollout(model, opts, q0, dq0, limits, walk.max_samples(opts))
+    assert event is None and len(rows) == len(compiled.t)
+    ours = np.column_stack([compiled.t, compiled.x, compiled.y, compiled.vx, compiled.vy, compiled.foot,
+                            compiled.delta, compiled.u, compiled.delta_saturated, compiled.stepped,
+                            compiled.tau, compiled.q, compiled.dq])
+    np.testing.assert_allclose(ours, rows, rtol=1e-9, atol=1e-9)
+
+
+@pytest.mark.parametrize("options,match", [
+    (dict(v_ref=-1.0), "'v_ref'"),
+    (dict(steps=0), "'steps'"),
+    (dict(dt=1.0), "'dt'"),
+    (dict(heel=0.1, toe=0.05), "'heel'"),
+    (dict(speed=1.0), "unknown option"),
+    (dict(law="mine"), "'law'"),
+    (dict(x0=0.5), "'x0', 'y0'"),
+    (dict(k_px=float("nan")), "'k_px'"),
+])
+def test_bad_options_fail_before_the_rollout(options, match):
+    with pytest.raises(ValueError, match=match):
+        walk.simulate("articulated", **options)
+
+
+def test_point_mass_laws_converge():
+    r = walk.simulate("point_mass", law="velocity", v_ref=0.3)
+    assert r.event is None and abs(r.vx[-1] - 0.3) < 1e-6 and abs(r.y[-1] - 0.8) < 1e-6  # eq 17, eq 10
+    r = walk.simulate("point_mass", law="regulation", x_ref=1.0)
+    assert r.event is None and abs(r.x[-1] - 1.0) < 1e-6 and abs(r.vx[-1]) < 1e-6
+
+
+def test_cli_simulate_writes_table_csv_and_plot(tmp_path):
+    csv_path, png = tmp_path / "walk.csv", tmp_path / "walk.png"
+    proc = subprocess.run([sys.executable, "-m", "zmpkit.runtime.cli", "simulate", "prismatic", "--steps", "4",
+                           "--csv", str(csv_path), "--plot", str(png)], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert "steps walked" in proc.stdout and "event" in proc.stdout
+    with open(csv_path) as fh:
+        header = next(csv.reader(fh))
+    assert header == ["t", "x", "y", "vx", "vy", "foot", "delta", "u", "tau1", "tau2"]
+    assert png.stat().st_size > 10_000
+    bad = subprocess.run([sys.executable, "-m", "zmpkit.runtime.cli", "simulate", "--v-ref", "-1"],
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "'v_ref'" in bad.stderr
