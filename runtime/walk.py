@@ -255,3 +255,23 @@ def simulate_point_mass(**options):
     res.summary = {"final_x": float(res.x[-1]), "final_vx": float(res.vx[-1]), "final_y": float(res.y[-1]),
                    "law": opts["law"], "event": None if res.event is None else res.event[0], "wall_time": wall}
     return res
+
+
+def ramp_point_mass(x0=0.0, v0=0.0, delta_lo=-0.05, delta_hi=0.05, T=1.0, y=0.8, g=9.81, dt=1e-3):
+    """Section 2 / Figure 3: the point mass at constant height whose ZMP moves from delta_lo to
+    delta_hi at constant velocity, xdd = g (x - delta(t)) / y (eq 8), by RK4. Returns (t, x, delta)."""
+    n = int(round(T / dt)) + 1
+    t = np.arange(n) * dt
+    ramp = lambda s: delta_lo + (delta_hi - delta_lo) / T * s  # noqa: E731
+    f = lambda s, z: np.array([z[1], g * (z[0] - ramp(s)) / y])  # noqa: E731
+    z = np.array([x0, v0], dtype=float)
+    xs = np.empty(n)
+    for k in range(n):
+        xs[k] = z[0]
+        s = t[k]
+        k1 = f(s, z)
+        k2 = f(s + dt / 2, z + dt / 2 * k1)
+        k3 = f(s + dt / 2, z + dt / 2 * k2)
+        k4 = f(s + dt, z + dt * k3)
+        z = z + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return t, xs, ramp(t)

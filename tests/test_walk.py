@@ -135,3 +135,16 @@ def test_cli_simulate_writes_table_csv_and_plot(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "zmpkit.runtime.cli", "simulate", "--v-ref", "-1"],
                          capture_output=True, text=True)
     assert bad.returncode == 2 and "'v_ref'" in bad.stderr
+
+
+def test_section_2_closed_form_matches_the_simulated_point_mass(tmp_path):
+    """Figure 3: the closed-form x(t) of Section 2 against RK4 on eq 8 with the ZMP ramp."""
+    from zmpkit.derive import paper
+    from zmpkit.derive import pointmass as P
+    from zmpkit.runtime import plots
+    t, x, ramp = walk.ramp_point_mass(x0=0.01, v0=0.02, delta_lo=-0.05, delta_hi=0.05, T=1.0, y=0.8, g=9.81)
+    vals = {P.x0: 0.01, P.v0: 0.02, P.delta_lo: -0.05, P.delta_hi: 0.05, P.T: 1.0, P.alpha: np.sqrt(0.8 / 9.81)}
+    closed = sp.lambdify(P.t, paper.SECTION_2_TRAJECTORY.rhs.xreplace(vals), "numpy")(t)
+    np.testing.assert_allclose(x, closed, rtol=0, atol=1e-9)
+    plots.figure3((t, closed, ramp), (t, x), tmp_path / "fig3.png")
+    assert (tmp_path / "fig3.png").stat().st_size > 10_000
