@@ -89,7 +89,7 @@ int articulated_walk(const casadi_real* p, const casadi_real* opt, casadi_real* 
   casadi_real s[4], k1[4], k2[4], k3[4], k4[4], tmp[4];
   casadi_real pos[2], J[4], vel[2], ref[3], tau[2], delta, u, foot = 0, x_ref0, t, det, norm;
   casadi_int k, steps = 0;
-  int i, stepped = 0, event = ZK_EVENT_TIMEOUT;
+  int i, stepped = 0;
   for (i = 0; i < 4; ++i) s[i] = q0[i];
   articulated_pos(s, p, pos, J);
   x_ref0 = pos[0];
@@ -142,7 +142,6 @@ int articulated_walk(const casadi_real* p, const casadi_real* opt, casadi_real* 
       stepped = 1;
     }
   }
-  (void)event;
   return ZK_EVENT_TIMEOUT;
 }
 
@@ -204,7 +203,7 @@ int prismatic_walk(const casadi_real* p, const casadi_real* opt, casadi_real* re
   casadi_real s[4], k1[4], k2[4], k3[4], k4[4], tmp[4];
   casadi_real pos[2], J[4], vel[2], ref[3], tau[2], delta, u, foot = 0, x_ref0, t, det, norm;
   casadi_int k, steps = 0;
-  int i, stepped = 0, event = ZK_EVENT_TIMEOUT;
+  int i, stepped = 0;
   for (i = 0; i < 4; ++i) s[i] = q0[i];
   prismatic_pos(s, p, pos, J);
   x_ref0 = pos[0];
@@ -257,7 +256,6 @@ int prismatic_walk(const casadi_real* p, const casadi_real* opt, casadi_real* re
       stepped = 1;
     }
   }
-  (void)event;
   return ZK_EVENT_TIMEOUT;
 }
 
