@@ -188,7 +188,7 @@ class Leg:
     def _sign(self):
         """+1 or -1, chosen so that the vertical reaction is -y u / c with c > 0: u < 0 pushes
         the trunk up, as in the paper's eq 30 (u = (... - l m g) / y)."""
-        scale = self._vertical_scale(self._reduced(1))
+        scale = self._vertical_scale(self._reduced_unsigned)
         if scale.is_positive:
             return 1
         if (-scale).is_positive:
@@ -208,13 +208,19 @@ class Leg:
         return sp.Matrix([a[1], -a[0]])
 
     # -- eqs 27-28 -----------------------------------------------------------------------
-    def _reduced(self, sign):
-        a = self._constraint_row
-        b = [sign * a[1], -sign * a[0]]
-        tau = [bi * self.u for bi in b]
-        acc = self.jacobian * sp.Matrix(self.accelerations) + self.trunk_velocity.jacobian(
+    @cached_property
+    def trunk_acceleration(self):
+        """(xdd, ydd) of the trunk as a function of (q, dq, ddq): J ddq + (dJ/dt) dq."""
+        return self.jacobian * sp.Matrix(self.accelerations) + self.trunk_velocity.jacobian(
             self.coordinates) * sp.Matrix(self.velocities)
-        acc = sp.Matrix([self._simplify(self._substitute_dynamics(e, tau)) for e in acc])
+
+    @cached_property
+    def _reduced_unsigned(self):
+        """The trunk acceleration for tau = (a2, -a1) u with the row a before its sign is chosen;
+        the other sign is the same with u -> -u, since tau is linear in u."""
+        a = self._constraint_row
+        tau = [a[1] * self.u, -a[0] * self.u]
+        acc = sp.Matrix([self._simplify(self._substitute_dynamics(e, tau)) for e in self.trunk_acceleration])
         if acc.free_symbols & set(self.velocities):
             raise DerivationError(f"{self.name}: the reduced trunk dynamics depend on the joint velocities")
         return acc
@@ -222,7 +228,7 @@ class Leg:
     @cached_property
     def reduced_dynamics(self):
         """(xdd, ydd) of the trunk under the constraint, as a function of (q, delta, u) (eqs 27-28)."""
-        return self._reduced(self._sign)
+        return self._reduced_unsigned.xreplace({self.u: self._sign * self.u})
 
     def _vertical_scale(self, acc):
         y = self.trunk[1]
