@@ -126,17 +126,19 @@ class TrigRing:
             return sp.Integer(0)
         trig = set(self._s) | set(self._c)
         _, factors = den.factor_list()
-        trial = [f for f, k in factors for _ in range(k) if set(f.free_symbols) & trig]
-        trial += [self._as_poly(c, gens) for c in candidates for _ in range(4)]
+        trial = [f for f, _ in factors if set(f.free_symbols) & trig]
+        trial += [self._as_poly(c, gens) for c in candidates]
         for factor in trial:
-            w_den = self._divide_polys(den, factor)
-            if w_den is None:
-                continue
-            w_num = self._divide_polys(num, factor)
-            if w_num is None:
-                continue
-            num, den = w_num, w_den
+            num, den = self._divide_out([num, den], factor)
         return self.from_poly(sp.cancel(num.as_expr() / den.as_expr()))
+
+    def _divide_out(self, polys, factor):
+        """``polys`` divided by ``factor`` as often as it divides every one of them."""
+        while True:
+            quotients = [self._divide_polys(p, factor) for p in polys]
+            if any(q is None for q in quotients) or all(q.is_zero for q in quotients):
+                return polys
+            polys = quotients
 
     def is_zero(self, expr):
         """Exact test that ``expr`` vanishes identically (given sin**2 + cos**2 = 1)."""
@@ -149,10 +151,5 @@ class TrigRing:
         gens = self._gens(*row, *candidates)
         polys = [self._reduce(self._as_poly(r, gens)) for r in row]
         for cand in candidates:
-            cand = self._as_poly(cand, gens)
-            while True:
-                quotients = [self._divide_polys(p, cand) for p in polys]
-                if any(q is None for q in quotients) or all(q.is_zero for q in quotients):
-                    break
-                polys = quotients
+            polys = self._divide_out(polys, self._as_poly(cand, gens))
         return [p.as_expr() for p in polys]
