@@ -299,9 +299,9 @@ done:
 
 typedef int (*zk_walker)(const casadi_real*, const casadi_real*, casadi_real*, casadi_int, casadi_int*);
 
-static const struct { const char* name; zk_walker fn; int n; } ZK_WALKERS[] = {
-  {"articulated", articulated_walk, 2},
-  {"prismatic", prismatic_walk, 2},
+static const struct { const char* name; zk_walker fn; int n, n_p; } ZK_WALKERS[] = {
+  {"articulated", articulated_walk, 2, 3},
+  {"prismatic", prismatic_walk, 2, 2},
 };
 
 /* A writable C-contiguous float64 array argument, checked; NULL with the error set. */
@@ -329,7 +329,7 @@ static PyObject* zk_walk(PyObject* self, PyObject* args) {
   if (!PyArg_ParseTuple(args, "sOOO", &name, &p_obj, &opt_obj, &rec_obj)) return NULL;
   for (i = 0; i < sizeof(ZK_WALKERS) / sizeof(ZK_WALKERS[0]); ++i) {
     if (strcmp(ZK_WALKERS[i].name, name) != 0) continue;
-    p = zk_buffer(p_obj, "p", 1, 0);
+    p = zk_buffer(p_obj, "p", ZK_WALKERS[i].n_p, 0);
     opt = p ? zk_buffer(opt_obj, "opt", ZK_OPT_COUNT + 2 * ZK_WALKERS[i].n, 0) : NULL;
     rec = opt ? zk_buffer(rec_obj, "rec", ZK_REC_WIDTH(ZK_WALKERS[i].n), 1) : NULL;
     if (rec == NULL) return NULL;

@@ -95,7 +95,7 @@ def test_paper_closed_forms_through_compiled_code():
 
 
 def test_casadi_external_loads_every_function():
-    casadi = pytest.importorskip("casadi")
+    import casadi  # the dev extra installs it: a missing casadi is a failure, not a skip
     for model, entry in runtime.manifest()["models"].items():
         leg = runtime.load(model)
         for spec in entry["functions"]:

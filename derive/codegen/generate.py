@@ -119,7 +119,7 @@ def render_shared(models):
         "digest": manifest_digest(manifest_text),
         "headers": [models[name]["header"] for name in sorted(models)],
         "max_ports": max(max(len(f["inputs"]), len(f["outputs"])) for f in functions),
-        "walkers": [{"name": name, "n": len(models[name]["coordinates"]),
+        "walkers": [{"name": name, "n": len(models[name]["coordinates"]), "n_p": len(models[name]["parameters"]),
                      "limits": [_c_limits(c["limits"]) for c in models[name]["coordinates"]]}
                     for name in sorted(models) if any(f["name"] == "control" for f in models[name]["functions"])],
     }
