@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .walk import law_inputs
+from .walk import law_inputs, solve_trunk
 
 
 def rollout(fns, opts, q0, dq0, limits, n_max):
@@ -57,17 +57,10 @@ def rollout(fns, opts, q0, dq0, limits, n_max):
         stepped = 0
         pos, J, vel = kin(s)
         if pos[0] >= half and vel[0] > 0:
-            target = np.array([pos[0] - 2 * half, pos[1]])
-            q = np.array(q0, dtype=float)
-            for _ in range(50):
-                p_, J_, _v = kin(np.concatenate([q, s[n:]]))
-                err = p_ - target
-                if np.sum(np.abs(err)) < 1e-12:
-                    break
-                q = q - np.linalg.solve(J_, err)
-            else:
+            q = solve_trunk(fns, q0, np.array([pos[0] - 2 * half, pos[1]]))
+            if q is None:
                 return np.array(rows), "unreachable"
-            _, J, _v = kin(np.concatenate([q, s[n:]]))
+            J = np.asarray(fns.trunk_jacobian(q)).reshape(2, 2)
             s = np.concatenate([q, np.linalg.solve(J, vel)])
             foot += 2 * half
             steps += 1

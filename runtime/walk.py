@@ -116,17 +116,23 @@ def walk_options(name, **options):
     return opts
 
 
-def initial_state(model, opts):
-    """The stance leg's (q, dq) with the trunk at (x0, y0) moving at (vx0, vy0): Newton on the
-    compiled kinematics, from the robot's ``q_guess`` posture."""
-    q = np.array(opts["q_guess"], dtype=float)
-    target = np.array([opts["x0"], opts["y0"]])
-    for _ in range(50):
+def solve_trunk(model, q_guess, target, tol=1e-12, iterations=50):
+    """The coordinates that put the trunk at ``target``, by Newton's method on the compiled
+    kinematics from ``q_guess`` (as the C rollout does at a step), or None if it fails."""
+    q = np.array(q_guess, dtype=float)
+    for _ in range(iterations):
         err = model.trunk(q) - target
-        if np.max(np.abs(err)) < 1e-13:
-            break
+        if np.sum(np.abs(err)) < tol:
+            return q
         q = q - np.linalg.solve(model.trunk_jacobian(q).reshape(2, 2), err)
-    else:
+    return None
+
+
+def initial_state(model, opts):
+    """The stance leg's (q, dq) with the trunk at (x0, y0) moving at (vx0, vy0), solved from the
+    robot's ``q_guess`` posture."""
+    q = solve_trunk(model, opts["q_guess"], np.array([opts["x0"], opts["y0"]]), tol=1e-13)
+    if q is None:
         raise ValueError(f"options 'x0', 'y0': the trunk cannot start at ({opts['x0']}, {opts['y0']}), "
                          "out of the leg's reach")
     J = model.trunk_jacobian(q).reshape(2, 2)
