@@ -84,7 +84,7 @@ int articulated_walk(const casadi_real* p, const casadi_real* opt, casadi_real* 
                       casadi_int* n_out) {
   static const casadi_real lo[2] = {-HUGE_VAL, -HUGE_VAL};
   static const casadi_real hi[2] = {HUGE_VAL, HUGE_VAL};
-  const casadi_real dt = opt[ZK_OPT_DT], half = 0.5 * opt[ZK_OPT_STEP_LENGTH];
+  const casadi_real dt = opt[ZK_OPT_DT], step = opt[ZK_OPT_STEP_LENGTH];
   const casadi_real* q0 = opt + ZK_OPT_COUNT;
   casadi_real s[4], k1[4], k2[4], k3[4], k4[4], tmp[4];
   casadi_real pos[2], J[4], vel[2], ref[3], tau[2], delta, u, foot = 0, x_ref0, t, det, norm;
@@ -123,21 +123,21 @@ int articulated_walk(const casadi_real* p, const casadi_real* opt, casadi_real* 
     for (i = 0; i < 4; ++i) tmp[i] = s[i] + dt * k3[i];
     articulated_deriv(tmp, tau, p, k4);
     for (i = 0; i < 4; ++i) s[i] += dt / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
-    /* step: the swing foot lands one step ahead once the trunk is half a step past the ankle */
+    /* step: the swing foot lands one step ahead once the trunk is step_trigger past the ankle */
     stepped = 0;
     articulated_pos(s, p, pos, J);
     vel[0] = J[0] * s[2] + J[1] * s[3];
     vel[1] = J[2] * s[2] + J[3] * s[3];
-    if (pos[0] >= half && vel[0] > 0) {
+    if (pos[0] >= opt[ZK_OPT_STEP_TRIGGER] && vel[0] > 0) {
       casadi_real target[2];
-      target[0] = pos[0] - 2 * half; target[1] = pos[1];
+      target[0] = pos[0] - step; target[1] = pos[1];
       for (i = 0; i < 2; ++i) s[i] = q0[i];
       if (articulated_ik(s, target, p)) { *n_out = k + 1; return ZK_EVENT_UNREACHABLE; }
       articulated_pos(s, p, pos, J);
       det = J[0] * J[3] - J[1] * J[2];
       s[2] = (J[3] * vel[0] - J[1] * vel[1]) / det;
       s[3] = (-J[2] * vel[0] + J[0] * vel[1]) / det;
-      foot += 2 * half;
+      foot += step;
       steps += 1;
       stepped = 1;
     }
@@ -198,7 +198,7 @@ int prismatic_walk(const casadi_real* p, const casadi_real* opt, casadi_real* re
                       casadi_int* n_out) {
   static const casadi_real lo[2] = {-HUGE_VAL, 0.2};
   static const casadi_real hi[2] = {HUGE_VAL, 0.4};
-  const casadi_real dt = opt[ZK_OPT_DT], half = 0.5 * opt[ZK_OPT_STEP_LENGTH];
+  const casadi_real dt = opt[ZK_OPT_DT], step = opt[ZK_OPT_STEP_LENGTH];
   const casadi_real* q0 = opt + ZK_OPT_COUNT;
   casadi_real s[4], k1[4], k2[4], k3[4], k4[4], tmp[4];
   casadi_real pos[2], J[4], vel[2], ref[3], tau[2], delta, u, foot = 0, x_ref0, t, det, norm;
@@ -237,21 +237,21 @@ int prismatic_walk(const casadi_real* p, const casadi_real* opt, casadi_real* re
     for (i = 0; i < 4; ++i) tmp[i] = s[i] + dt * k3[i];
     prismatic_deriv(tmp, tau, p, k4);
     for (i = 0; i < 4; ++i) s[i] += dt / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
-    /* step: the swing foot lands one step ahead once the trunk is half a step past the ankle */
+    /* step: the swing foot lands one step ahead once the trunk is step_trigger past the ankle */
     stepped = 0;
     prismatic_pos(s, p, pos, J);
     vel[0] = J[0] * s[2] + J[1] * s[3];
     vel[1] = J[2] * s[2] + J[3] * s[3];
-    if (pos[0] >= half && vel[0] > 0) {
+    if (pos[0] >= opt[ZK_OPT_STEP_TRIGGER] && vel[0] > 0) {
       casadi_real target[2];
-      target[0] = pos[0] - 2 * half; target[1] = pos[1];
+      target[0] = pos[0] - step; target[1] = pos[1];
       for (i = 0; i < 2; ++i) s[i] = q0[i];
       if (prismatic_ik(s, target, p)) { *n_out = k + 1; return ZK_EVENT_UNREACHABLE; }
       prismatic_pos(s, p, pos, J);
       det = J[0] * J[3] - J[1] * J[2];
       s[2] = (J[3] * vel[0] - J[1] * vel[1]) / det;
       s[3] = (-J[2] * vel[0] + J[0] * vel[1]) / det;
-      foot += 2 * half;
+      foot += step;
       steps += 1;
       stepped = 1;
     }

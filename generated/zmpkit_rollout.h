@@ -32,11 +32,14 @@
 
 /* Closed-loop walking: NAME_control and NAME_forward_dynamics integrated together, fixed-step
  * RK4 with the control held over each step, the controller evaluated at every step.
- * opt (ZK_OPT_* below, then q0[n], dq0[n]; LAW_V_REF is the v_ref the law sees, V_REF moves x_ref); rec: one row of ZK_REC_WIDTH(n) per sample:
+ * opt (ZK_OPT_* below, then q0[n], dq0[n]; LAW_V_REF is the v_ref the law sees, V_REF moves x_ref;
+ * STEP_TRIGGER is how far past the stance ankle the trunk is when the swing foot lands);
+ * rec: one row of ZK_REC_WIDTH(n) per sample:
  * t, x, y, vx, vy, foot, delta, u, saturated, stepped, tau[n], q[n], dq[n].
  * Returns the event code (ZK_EVENT_*); *n_out is the number of rows written. */
 enum { ZK_OPT_DT, ZK_OPT_STEPS, ZK_OPT_V_REF, ZK_OPT_Y_REF, ZK_OPT_STEP_LENGTH, ZK_OPT_HEEL, ZK_OPT_TOE,
-       ZK_OPT_K_PX, ZK_OPT_K_VX, ZK_OPT_K_PY, ZK_OPT_K_VY, ZK_OPT_LAW_V_REF, ZK_OPT_Y_MIN, ZK_OPT_SINGULAR_MIN, ZK_OPT_COUNT };
+       ZK_OPT_K_PX, ZK_OPT_K_VX, ZK_OPT_K_PY, ZK_OPT_K_VY, ZK_OPT_LAW_V_REF, ZK_OPT_Y_MIN, ZK_OPT_SINGULAR_MIN,
+       ZK_OPT_STEP_TRIGGER, ZK_OPT_COUNT };
 enum { ZK_EVENT_NONE, ZK_EVENT_FOOT_LIFT, ZK_EVENT_SINGULAR, ZK_EVENT_UNREACHABLE, ZK_EVENT_OUT_OF_RANGE,
        ZK_EVENT_FELL, ZK_EVENT_NOT_FINITE, ZK_EVENT_TIMEOUT };
 #define ZK_REC_WIDTH(n) (10 + 3 * (n))

@@ -67,7 +67,7 @@ def _table(rows):
 def _simulate_arguments(p):
     p.add_argument("name", nargs="?", default="articulated", choices=["articulated", "prismatic", "point_mass"])
     floats = ["v_ref", "y_ref", "step_length", "heel", "toe", "k_px", "k_vx", "k_py", "k_vy", "dt",
-              "x0", "y0", "vx0", "vy0", "y_min"]
+              "x0", "y0", "vx0", "vy0", "y_min", "singular_min", "step_trigger"]
     p.add_argument("--steps", type=int, help="steps to walk (default 20)")
     for name in floats:
         p.add_argument("--" + name.replace("_", "-"), dest=name, type=float,

@@ -15,7 +15,7 @@ def rollout(fns, opts, q0, dq0, limits, n_max):
     k_px, law_v_ref = law_inputs(opts)
     gains = np.array([k_px, opts["k_vx"], opts["k_py"], opts["k_vy"]])
     sole = np.array([opts["heel"], opts["toe"]])
-    dt, half = opts["dt"], 0.5 * opts["step_length"]
+    dt, step = opts["dt"], opts["step_length"]
     s = np.concatenate([q0, dq0]).astype(float)
     foot, steps, stepped = 0.0, 0, 0
     x_ref0 = fns.trunk(s[:n])[0]
@@ -56,13 +56,13 @@ def rollout(fns, opts, q0, dq0, limits, n_max):
         s = s + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
         stepped = 0
         pos, J, vel = kin(s)
-        if pos[0] >= half and vel[0] > 0:
-            q = solve_trunk(fns, q0, np.array([pos[0] - 2 * half, pos[1]]))
+        if pos[0] >= opts["step_trigger"] and vel[0] > 0:
+            q = solve_trunk(fns, q0, np.array([pos[0] - step, pos[1]]))
             if q is None:
                 return np.array(rows), "unreachable"
             J = np.asarray(fns.trunk_jacobian(q)).reshape(2, 2)
             s = np.concatenate([q, np.linalg.solve(J, vel)])
-            foot += 2 * half
+            foot += step
             steps += 1
             stepped = 1
     return np.array(rows), "timeout"

@@ -4,7 +4,8 @@ One call runs a whole rollout in compiled C (``zmpkit_rollout.c``): the controll
 (NAME_control, eqs 29-30, ZMP saturated to the sole) and the dynamics (NAME_forward_dynamics)
 integrated by fixed-step RK4, the control held over each step. No Python runs per step.
 
-The gait: the stance ankle stays put; once the trunk is half a step past it (moving forward),
+The gait: the stance ankle stays put; once the trunk is ``step_trigger`` past it (moving forward;
+by default half a step, a symmetric gait),
 the swing foot lands one step length ahead and becomes the stance foot; the new stance leg's
 joint coordinates follow from the trunk position by inverse kinematics (massless legs).
 """
@@ -33,10 +34,12 @@ EVENTS = {
 DEFAULTS = {
     "articulated": dict(v_ref=0.15, y_ref=0.24, step_length=0.10, heel=-0.03, toe=0.05,
                         k_px=0.22, k_vx=0.15, k_py=85.0, k_vy=6.0, steps=20, dt=1e-3,
-                        x0=0.0, y0=None, vx0=0.0, vy0=0.0, y_min=0.15, singular_min=0.1, q_guess=(0.5, -0.5)),
+                        x0=0.0, y0=None, vx0=0.0, vy0=0.0, y_min=0.15, singular_min=0.1, step_trigger=None,
+                        q_guess=(0.5, -0.5)),
     "prismatic": dict(v_ref=0.20, y_ref=0.36, step_length=0.12, heel=-0.03, toe=0.05,
                       k_px=0.33, k_vx=0.22, k_py=700.0, k_vy=49.0, steps=20, dt=1e-3,
-                      x0=0.0, y0=None, vx0=0.0, vy0=0.0, y_min=0.2, singular_min=0.1, q_guess=(0.0, 0.36)),
+                      x0=0.0, y0=None, vx0=0.0, vy0=0.0, y_min=0.2, singular_min=0.1, step_trigger=None,
+                      q_guess=(0.0, 0.36)),
 }
 POINT_MASS_DEFAULTS = dict(law="velocity", v_ref=0.3, x_ref=1.0, h_ref=0.8, duration=20.0, dt=1e-3,
                            x0=0.0, y0=0.8, vx0=0.0, vy0=0.0)
@@ -105,6 +108,9 @@ def walk_options(name, **options):
     opts["y0"] = opts["y_ref"] if opts["y0"] is None else _check_number("y0", opts["y0"], 0.0, strict_low=True)
     opts["y_min"] = _check_number("y_min", opts["y_min"], 0.0)
     opts["singular_min"] = _check_number("singular_min", opts["singular_min"], 0.0, 1.0)
+    half = opts["step_length"] / 2
+    opts["step_trigger"] = half if opts["step_trigger"] is None else _check_number(
+        "step_trigger", opts["step_trigger"], -half, opts["step_length"])
     steps = opts["steps"]
     if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or not 1 <= steps <= 10_000:
         raise ValueError(f"option 'steps' must be a whole number from 1 to 10000, got {steps!r}")
@@ -152,7 +158,8 @@ def law_inputs(opts):
 def _pack(opts, q0, dq0):
     k_px, law_v_ref = law_inputs(opts)
     head = [opts["dt"], opts["steps"], opts["v_ref"], opts["y_ref"], opts["step_length"], opts["heel"], opts["toe"],
-            k_px, opts["k_vx"], opts["k_py"], opts["k_vy"], law_v_ref, opts["y_min"], opts["singular_min"]]
+            k_px, opts["k_vx"], opts["k_py"], opts["k_vy"], law_v_ref, opts["y_min"], opts["singular_min"],
+            opts["step_trigger"]]
     return np.ascontiguousarray(head + list(q0) + list(dq0), dtype=float)
 
 

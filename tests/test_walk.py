@@ -77,6 +77,9 @@ def test_printed_law_fails_where_the_derived_law_walks(name):
     ("articulated", dict(y_ref=0.14, y0=0.24, k_py=10.0), "fell"),
     ("articulated", dict(params={"m": 1e-320}), "not_finite"),
     ("articulated", dict(k_px=1e-9, k_vx=1e-9, steps=1), "timeout"),
+    # landing with the trunk directly above the old ankle puts it a whole step (0.14 m) behind the new
+    # one, at y = 0.24: sqrt(0.14**2 + 0.24**2) = 0.278 m > 2 l = 0.276 m, out of reach
+    ("articulated", dict(step_length=0.14, step_trigger=0.0), "unreachable"),
 ])
 def test_each_event_fires(name, options, event):
     r = walk.simulate(name, **options)
@@ -109,6 +112,7 @@ def test_compiled_rollout_equals_python_reference(name):
     (dict(law="mine"), "'law'"),
     (dict(x0=0.5), "'x0', 'y0'"),
     (dict(k_px=float("nan")), "'k_px'"),
+    (dict(step_trigger=0.5), "'step_trigger'"),
 ])
 def test_bad_options_fail_before_the_rollout(options, match):
     with pytest.raises(ValueError, match=match):
