@@ -85,15 +85,28 @@ def _check_number(name, value, low=-math.inf, high=math.inf, strict_low=False):
     return value
 
 
+MAX_SAMPLES = 20_000_000  # about 2.5 GB of records for a leg: refuse more rather than exhaust memory
+
+
+def _merge(defaults, options):
+    """``defaults`` updated by ``options``, refusing any option it does not know."""
+    unknown = sorted(set(options) - set(defaults))
+    if unknown:
+        raise ValueError(f"unknown option(s) {unknown}; options: {', '.join(sorted(defaults))}")
+    return {**defaults, **options}
+
+
+def _check_samples(n, what):
+    if n > MAX_SAMPLES:
+        raise ValueError(f"{what} needs {n} samples, more than {MAX_SAMPLES}: use a larger 'dt'")
+    return n
+
+
 def walk_options(name, **options):
     """Every option as used: the robot's defaults updated by ``options``, checked."""
     if name not in DEFAULTS:
         raise ValueError(f"no walking defaults for {name!r}; walking models: {', '.join(sorted(DEFAULTS))}")
-    opts = dict(DEFAULTS[name], law="derived", params={})
-    unknown = sorted(set(options) - set(opts))
-    if unknown:
-        raise ValueError(f"unknown option(s) {unknown}; options: {', '.join(sorted(opts))}")
-    opts.update(options)
+    opts = _merge(dict(DEFAULTS[name], law="derived", params={}), options)
     for key in ("v_ref", "k_px", "k_vx", "k_py", "k_vy"):
         opts[key] = _check_number(key, opts[key], 0.0, strict_low=True)
     opts["y_ref"] = _check_number("y_ref", opts["y_ref"], 0.0, strict_low=True)
@@ -166,7 +179,7 @@ def _pack(opts, q0, dq0):
 def max_samples(opts):
     """Time allowed: three times the nominal walk plus 2 s, at most 600 s (then: timeout)."""
     nominal = opts["steps"] * opts["step_length"] / opts["v_ref"]
-    return int(min(3 * nominal + 2.0, 600.0) / opts["dt"]) + 1
+    return _check_samples(int(min(3 * nominal + 2.0, 600.0) / opts["dt"]) + 1, "the walk")
 
 
 def simulate(name="articulated", **options):
@@ -240,11 +253,7 @@ class PointMassResult:
 def simulate_point_mass(**options):
     """Eqs 1-2 under eq 9 with eq 14 (law="velocity": xd -> v_ref, eq 17) or eq 18
     (law="regulation": x -> x_ref), by RK4 in compiled C."""
-    opts = dict(POINT_MASS_DEFAULTS, params={})
-    unknown = sorted(set(options) - set(opts))
-    if unknown:
-        raise ValueError(f"unknown option(s) {unknown}; options: {', '.join(sorted(opts))}")
-    opts.update(options)
+    opts = _merge(dict(POINT_MASS_DEFAULTS, params={}), options)
     if opts["law"] not in ("velocity", "regulation"):
         raise ValueError(f"option 'law' must be 'velocity' (eq 14) or 'regulation' (eq 18), got {opts['law']!r}")
     for key in ("v_ref", "x_ref", "x0", "vx0", "vy0"):
@@ -254,7 +263,7 @@ def simulate_point_mass(**options):
     opts["duration"] = _check_number("duration", opts["duration"], 0.0, 1e4, strict_low=True)
     opts["dt"] = _check_number("dt", opts["dt"], 0.0, 0.05, strict_low=True)
     model = load("point_mass", **opts["params"])
-    n = int(round(opts["duration"] / opts["dt"])) + 1
+    n = _check_samples(int(round(opts["duration"] / opts["dt"])) + 1, f"option 'duration' = {opts['duration']} s")
     rec = np.empty((n, 7))
     head = [opts["dt"], 0.0 if opts["law"] == "velocity" else 1.0, opts["v_ref"], opts["x_ref"], opts["h_ref"],
             opts["x0"], opts["y0"], opts["vx0"], opts["vy0"]]

@@ -113,10 +113,16 @@ def test_compiled_rollout_equals_python_reference(name):
     (dict(x0=0.5), "'x0', 'y0'"),
     (dict(k_px=float("nan")), "'k_px'"),
     (dict(step_trigger=0.5), "'step_trigger'"),
+    (dict(dt=1e-9), "larger 'dt'"),
 ])
 def test_bad_options_fail_before_the_rollout(options, match):
     with pytest.raises(ValueError, match=match):
         walk.simulate("articulated", **options)
+
+
+def test_point_mass_refuses_a_run_too_long_for_memory():
+    with pytest.raises(ValueError, match="option 'duration'.*larger 'dt'"):
+        walk.simulate("point_mass", duration=1e4, dt=1e-6)
 
 
 def test_point_mass_laws_converge():
