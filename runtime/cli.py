@@ -2,6 +2,7 @@
 ``regenerate`` are developer tools that import zmpkit.derive (the ``derive`` extra)."""
 import argparse
 import sys
+from pathlib import Path
 
 
 def _cmd_derive(args):
@@ -19,6 +20,10 @@ def _cmd_simulate(args):
     if args.law:
         options["law"] = args.law
     if args.name == "point_mass":
+        outputs = [flag for flag, value in (("--csv", args.csv), ("--plot", args.plot), ("--animate", args.animate))
+                   if value]
+        if outputs:
+            raise ValueError(f"not available for point_mass (only for the walking robots): {', '.join(outputs)}")
         allowed = {k: v for k, v in options.items() if k in walk.POINT_MASS_DEFAULTS}
         if set(options) - set(allowed):
             raise ValueError(f"option(s) {sorted(set(options) - set(allowed))} do not apply to point_mass")
@@ -27,6 +32,9 @@ def _cmd_simulate(args):
                       "final vx [m/s]": r.summary["final_vx"], "final y [m]": r.summary["final_y"],
                       "event": r.summary["event"] or "none", "wall time [s]": r.summary["wall_time"]}))
         return 0
+    for flag, path in (("--csv", args.csv), ("--plot", args.plot), ("--animate", args.animate)):
+        if path and not Path(path).resolve().parent.is_dir():
+            raise ValueError(f"{flag} {path}: the directory {Path(path).resolve().parent} does not exist")
     r = walk.simulate(args.name, **options)
     s = r.summary
     print(_table({
@@ -41,22 +49,36 @@ def _cmd_simulate(args):
         "wall time [ms]": f"{s['wall_time'] * 1e3:.2f}",
     }))
     if args.csv:
-        n = r.tau.shape[1]
-        with open(args.csv, "w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow(["t", "x", "y", "vx", "vy", "foot", "delta", "u"] + [f"tau{i + 1}" for i in range(n)])
-            cols = [r.t, r.x, r.y, r.vx, r.vy, r.foot, r.delta, r.u] + [r.tau[:, i] for i in range(n)]
-            w.writerows(zip(*[c.tolist() for c in cols]))
-        print(f"wrote {args.csv}")
+        def write_csv(path):
+            n = r.tau.shape[1]
+            with open(path, "w", newline="") as fh:
+                w = csv.writer(fh)
+                w.writerow(["t", "x", "y", "vx", "vy", "foot", "delta", "u"] + [f"tau{i + 1}" for i in range(n)])
+                cols = [r.t, r.x, r.y, r.vx, r.vy, r.foot, r.delta, r.u] + [r.tau[:, i] for i in range(n)]
+                w.writerows(zip(*[c.tolist() for c in cols]))
+        _write_whole(args.csv, write_csv)
+    if args.plot or args.animate:
+        from zmpkit.runtime import plots
     if args.plot:
-        from zmpkit.runtime import plots
-        plots.figure9(r, args.plot)
-        print(f"wrote {args.plot}")
+        _write_whole(args.plot, lambda path: plots.figure9(r, path))
     if args.animate:
-        from zmpkit.runtime import plots
-        plots.animate(r, args.animate, load(r.name, **r.options["params"]))
-        print(f"wrote {args.animate}")
+        _write_whole(args.animate, lambda path: plots.animate(r, path, load(r.name, **r.options["params"])))
     return 0
+
+
+def _write_whole(path, write):
+    """Write through a sibling temporary file (same extension) renamed over ``path``: an
+    interrupted or failed write never leaves a half-written file."""
+    import os
+
+    target = Path(path)
+    partial = target.with_name(f".partial-{target.name}")
+    try:
+        write(str(partial))
+        os.replace(partial, target)
+    finally:
+        partial.unlink(missing_ok=True)
+    print(f"wrote {target}")
 
 
 def _table(rows):
@@ -111,7 +133,7 @@ def main(argv=None):
     args = build_parser().parse_args(argv)
     try:
         return args.run(args)
-    except (ValueError, TypeError) as exc:
+    except (ValueError, TypeError, OSError) as exc:
         print(f"zmpkit: error: {exc}", file=sys.stderr)
         return 2
 

@@ -158,3 +158,15 @@ def test_section_2_closed_form_matches_the_simulated_point_mass(tmp_path):
     np.testing.assert_allclose(x, closed, rtol=0, atol=1e-9)
     plots.figure3((t, closed, ramp), (t, x), tmp_path / "fig3.png")
     assert (tmp_path / "fig3.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("argv,match", [
+    (["simulate", "--plot", "/nonexistent-dir/walk.png"], "does not exist"),
+    (["simulate", "point_mass", "--csv", "pm.csv"], "not available for point_mass"),
+    (["simulate", "--steps", "0"], "'steps'"),
+])
+def test_cli_rejects_bad_requests_without_writing(argv, match, tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "zmpkit.runtime.cli", *argv], capture_output=True, text=True,
+                          cwd=tmp_path)
+    assert proc.returncode == 2 and match in proc.stderr and "Traceback" not in proc.stderr
+    assert list(tmp_path.iterdir()) == []
