@@ -2,6 +2,7 @@
 import ctypes
 import subprocess
 import sys
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -20,7 +21,7 @@ SPECS = {spec.name: spec for spec in all_specs()}
 N = 1000
 
 
-def inputs_for(spec, fn, seed):
+def inputs_for(fn, seed):
     """Seeded random inputs (N points) for a generated function, p excluded."""
     symbols = [s for port in fn.inputs[:-1] for s in port.symbols]
     values = sample(symbols, n=N, seed=seed)
@@ -48,7 +49,7 @@ def all_functions():
 def test_compiled_matches_sympy(model, fn):
     leg = runtime.load(model)
     params = {s: leg.parameters[s.name] for s in fn.inputs[-1].symbols}
-    args, values = inputs_for(SPECS[model], fn, seed=hash(fn.name) % 1000)
+    args, values = inputs_for(fn, seed=zlib.crc32(fn.name.encode()))
     got = getattr(leg, fn.name[len(model) + 1:])(*args)
     got = got if isinstance(got, tuple) else (got,)
     want = sympy_outputs(fn, values, params)
@@ -59,7 +60,7 @@ def test_compiled_matches_sympy(model, fn):
 def test_batch_equals_loop_of_single_calls():
     leg = runtime.load("articulated")
     fn = SPECS["articulated"].functions[-1]  # control: several inputs and outputs
-    args, _ = inputs_for(SPECS["articulated"], fn, seed=3)
+    args, _ = inputs_for(fn, seed=3)
     batch = leg.control(*args)
     for k in range(0, N, 97):
         single = leg.control(*(a[k] for a in args))
@@ -129,7 +130,7 @@ def test_float_build_matches_double(tmp_path):
     for model, spec in SPECS.items():
         leg = runtime.load(model)
         for fn in spec.functions:
-            args, _ = inputs_for(spec, fn, seed=11)
+            args, _ = inputs_for(fn, seed=11)
             # the double reference sees the same float-rounded inputs: only arithmetic is compared
             args = [a.astype(np.float32).astype(float) for a in args]
             want = getattr(leg, fn.name[len(model) + 1:])(*args)
