@@ -101,10 +101,11 @@ def validate(geometry):
                 raise GeometryError(f"{name}: {group} must be {kind.__name__} objects, got {item!r}")
             if not isinstance(item.symbol, sp.Symbol):
                 raise GeometryError(f"{name}: {group} entry {item!r} must wrap a sympy Symbol")
-    names = [c.name for c in geometry.coordinates] + [p.name for p in geometry.parameters]
+    forces = [c.force for c in geometry.coordinates if c.force]
+    names = [c.name for c in geometry.coordinates] + [p.name for p in geometry.parameters] + forces
     dupes = sorted({n for n in names if names.count(n) > 1})
     if dupes:
-        raise GeometryError(f"{name}: duplicate symbol name(s) {dupes} among coordinates and parameters")
+        raise GeometryError(f"{name}: duplicate symbol name(s) {dupes} among coordinates, forces and parameters")
     if len(geometry.coordinates) != 2:
         raise GeometryError(
             f"{name}: a planar leg with one free input u needs exactly 2 coordinates, got {len(geometry.coordinates)}"

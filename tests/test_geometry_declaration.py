@@ -33,6 +33,11 @@ def test_duplicate_name():
         declare(parameters=PARAMS + (Parameter(sp.Symbol("a"), "m", 1.0),))
 
 
+def test_force_named_like_a_parameter():
+    with pytest.raises(GeometryError, match=r"duplicate symbol name\(s\) \['m'\]"):
+        declare(coordinates=(Coordinate(a, "rad", force="m"), Coordinate(b, "rad")))
+
+
 def test_kinematics_not_expressions():
     with pytest.raises(GeometryError, match="trunk x must be a sympy expression"):
         declare(trunk=("l*sin(a)", l * sp.cos(b)))
