@@ -3,7 +3,6 @@ equations they implement, as SymPy expressions. This is the only place that deci
 is generated; the C, the wrappers and the manifest all follow from it."""
 from __future__ import annotations
 
-import hashlib
 from dataclasses import dataclass
 
 import sympy as sp
@@ -11,31 +10,7 @@ import sympy as sp
 from .. import model, models, point_mass
 from ..pointmass import PARAMETERS as POINT_MASS_PARAMETERS
 from .. import pointmass as P
-
-
-@dataclass(frozen=True)
-class Port:
-    name: str
-    symbols: tuple  # inputs: SymPy Symbols; outputs: SymPy expressions
-
-    @property
-    def size(self):
-        return len(self.symbols)
-
-
-@dataclass(frozen=True)
-class Spec:
-    name: str  # the C symbol
-    inputs: tuple
-    outputs: tuple
-    equations: str
-    doc: str
-
-    @property
-    def digest(self):
-        """Hash of the derivation: the exact SymPy expressions and their argument order."""
-        text = repr([(p.name, [sp.srepr(s) for s in p.symbols]) for p in self.inputs + self.outputs])
-        return hashlib.sha256(text.encode()).hexdigest()[:16]
+from ..spec import Port, Spec
 
 
 @dataclass(frozen=True)
