@@ -1,28 +1,37 @@
-"""zmpkit.derive: the paper's systems derived with SymPy from one declaration per leg geometry.
+"""zmpkit.derive: the paper's systems derived with SymPy, one declaration file per system.
 
 >>> from zmpkit import derive
+>>> derive.models()
+['articulated', 'point_mass', 'prismatic']
 >>> leg = derive.model("articulated")
->>> leg.zmp_constraint        # eqs 23-24
+>>> leg.zmp_constraint.shape        # eqs 23-24: one row a(q, delta)
+(1, 2)
 """
 from functools import lru_cache
 
-from .geometry import Body, Coordinate, GeometryError, LegGeometry, Parameter
+from .geometry import Body, Coordinate, Gait, GeometryError, LegGeometry, Parameter
 from .leg import ControlLaw, DerivationError, Leg
-from .models import GEOMETRIES
-from .pointmass import PointMass, point_mass
+from .models import geometries
+from .pointmass import PointMass, PointMassGeometry
 
-__all__ = ["models", "model", "point_mass", "Leg", "LegGeometry", "Coordinate", "Parameter", "Body",
-           "GeometryError", "DerivationError", "ControlLaw", "PointMass", "GEOMETRIES"]
+__all__ = ["models", "model", "point_mass", "geometries", "Leg", "LegGeometry", "Coordinate", "Parameter",
+           "Body", "Gait", "GeometryError", "DerivationError", "ControlLaw", "PointMass", "PointMassGeometry"]
 
 
 def models():
-    """Names of the declared leg geometries."""
-    return sorted(GEOMETRIES)
+    """Names of the declared systems (every ``GEOMETRY`` in derive/models/)."""
+    return sorted(geometries())
 
 
 @lru_cache(maxsize=None)
 def model(name):
-    """The derived :class:`Leg` of a declared geometry (results computed on first use)."""
-    if name not in GEOMETRIES:
+    """The derived system of a declaration (results computed on first use)."""
+    declared = geometries()
+    if name not in declared:
         raise ValueError(f"unknown model {name!r}; known models: {', '.join(models())}")
-    return Leg(GEOMETRIES[name])
+    return declared[name].derive()
+
+
+def point_mass():
+    """The point mass of Sections 2-3 (eqs 1-18)."""
+    return model("point_mass")

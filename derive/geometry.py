@@ -1,43 +1,79 @@
 """The one declaration a planar leg geometry needs: coordinates, parameters, trunk kinematics.
 
-Everything else (dynamics, ZMP, constraint, input map, reduced dynamics, feedback law) is
-derived from this by :mod:`zmpkit.derive.leg`. Conventions: stance ankle at the origin,
-x forward, y up, angles measured from the vertical, SI units.
+Everything else (dynamics, ZMP, constraint, input map, reduced dynamics, feedback law, walking
+defaults) is derived from this by :mod:`zmpkit.derive.leg`. Conventions: stance ankle at the
+origin, x forward, y up, angles measured from the vertical, SI units. A declaration is checked
+when it is made, and every problem is a :class:`GeometryError` that names the field or symbol:
+
+>>> import sympy as sp
+>>> a, b = sp.symbols("a b", real=True)
+>>> l, m, g = sp.symbols("l m g", positive=True)
+>>> leg = LegGeometry(name="demo", coordinates=(Coordinate(a, "rad"), Coordinate(b, "rad")),
+...                   parameters=(Parameter(m, "kg", 1.0), Parameter(l, "m", 0.1), Parameter(g, "m/s^2", 9.81)),
+...                   trunk=(l * (sp.sin(a) + sp.sin(b)), l * (sp.cos(a) + sp.cos(b))), mass=m, gravity=g)
+>>> [c.force for c in leg.coordinates]          # default force names are resolved here
+['tau1', 'tau2']
+>>> LegGeometry(name="demo", coordinates=leg.coordinates, parameters=leg.parameters, mass=m, gravity=g)
+Traceback (most recent call last):
+...
+zmpkit.derive.geometry.GeometryError: demo: missing required field 'trunk'
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import sympy as sp
 
 
+class GeometryError(ValueError):
+    """A geometry was declared wrongly (the message names the field or symbol)."""
+
+
 @dataclass(frozen=True)
 class Parameter:
-    """A physical parameter with its unit, the paper's value, and where that value comes from."""
+    """A physical parameter with its unit, the paper's value, and where that value comes from.
+    ``positive`` (default: a unit of mass, length or acceleration) makes the runtime refuse
+    values that are not > 0."""
 
     symbol: sp.Symbol
     unit: str
     value: float
     note: str = ""
+    positive: bool | None = None
+
+    def __post_init__(self):
+        if self.positive is None:
+            object.__setattr__(self, "positive", self.unit in ("kg", "m", "m/s^2", "kg m^2"))
 
     @property
     def name(self):
         return self.symbol.name
+
+
+ANGLE_UNITS = ("rad",)
 
 
 @dataclass(frozen=True)
 class Coordinate:
-    """A joint coordinate; ``limits`` is the physical range (None: unbounded)."""
+    """A joint coordinate. ``unit`` "rad" makes it an angle (its sin and cos are simplified
+    exactly); ``limits`` is the physical range (None: unbounded); ``sample`` the working range
+    that tests sample and inverse kinematics starts in (default: ``limits``)."""
 
     symbol: sp.Symbol
     unit: str
-    force: str = ""  # name of the generalised force conjugate to it (default tau1, tau2, ...)
+    force: str = ""  # the generalised force conjugate to it (resolved to tau1, tau2, ... if empty)
     limits: tuple | None = None
     note: str = ""
+    sample: tuple | None = None
 
     @property
     def name(self):
         return self.symbol.name
+
+    @property
+    def is_angle(self):
+        return self.unit in ANGLE_UNITS
 
 
 @dataclass(frozen=True)
@@ -53,28 +89,67 @@ class Body:
     inertia: sp.Expr = sp.Integer(0)
 
 
-class GeometryError(ValueError):
-    """A leg geometry was declared wrongly."""
+GAIT_FIELDS = ("v_ref", "y_ref", "step_length", "heel", "toe", "k_px", "k_vx", "k_py", "k_vy", "y_min",
+               "singular_min", "q_guess")
+
+
+@dataclass(frozen=True)
+class Gait:
+    """What walking needs: the reference speed and height, the step, the sole [heel, toe] (from
+    the ankle), gains, the fall height, and a starting guess for inverse kinematics. Any field
+    left None is derived by :meth:`zmpkit.derive.leg.Leg.gait` (gains from the derived closed
+    loop, see there)."""
+
+    v_ref: float
+    y_ref: float
+    step_length: float
+    heel: float = -0.03
+    toe: float = 0.05
+    k_px: float | None = None
+    k_vx: float | None = None
+    k_py: float | None = None
+    k_vy: float | None = None
+    y_min: float | None = None
+    singular_min: float = 0.1
+    q_guess: tuple | None = None
+
+
+REQUIRED = ("name", "coordinates", "parameters", "trunk", "mass", "gravity", "gait")
 
 
 @dataclass(frozen=True)
 class LegGeometry:
     """A planar leg geometry. ``trunk`` is the forward kinematics p(q) = (x, y) of the trunk
-    point mass in the stance-foot frame. ``bodies`` defaults to that point mass, of mass
-    ``mass``; ``gravity`` is the parameter that is g."""
+    point in the stance-ankle frame; ``joints`` the points drawn between the ankle and the trunk
+    (e.g. the knee), for pictures only. ``bodies`` defaults to the trunk point mass of mass
+    ``mass``; ``gravity`` is the parameter that is g. ``ankle_height`` is the ankle's height above
+    the ground (the sole), a number or a parameter: the ZMP lies on the ground plane, y = -h.
+    ``section`` and ``equations`` (result -> the paper's equation numbers) are optional labels."""
 
-    name: str
-    section: str
-    coordinates: tuple
-    parameters: tuple
-    trunk: tuple
-    mass: sp.Symbol
-    gravity: sp.Symbol
+    name: str | None = None
+    coordinates: tuple | None = None
+    parameters: tuple | None = None
+    trunk: tuple | None = None
+    mass: sp.Symbol | None = None
+    gravity: sp.Symbol | None = None
+    gait: Gait | None = None
+    section: str = ""
     equations: dict = field(default_factory=dict)
     description: str = ""
     bodies: tuple | None = None
+    joints: tuple = ()
+    ankle_height: sp.Expr | float = 0
 
     def __post_init__(self):
+        for key in REQUIRED:
+            if getattr(self, key) is None:
+                raise GeometryError(f"{self.name or 'geometry'}: missing required field {key!r}")
+        coords = tuple(self.coordinates)
+        resolved = tuple(c if c.force else dataclasses.replace(c, force=f"tau{i + 1}")
+                         for i, c in enumerate(coords) if isinstance(c, Coordinate))
+        if len(resolved) == len(coords):
+            object.__setattr__(self, "coordinates", resolved)
+        object.__setattr__(self, "ankle_height", sp.sympify(self.ankle_height))
         validate(self)
         if self.bodies is None:
             object.__setattr__(self, "bodies", (Body("trunk", self.mass, tuple(self.trunk)),))
@@ -87,25 +162,44 @@ class LegGeometry:
     def p(self):
         return tuple(p.symbol for p in self.parameters)
 
+    def derive(self):
+        """The derived system (:class:`zmpkit.derive.leg.Leg`)."""
+        from .leg import Leg
+        return Leg(self)
 
-def validate(geometry):
-    """Reject a declaration that cannot describe a leg, naming what is wrong."""
-    name = geometry.name
-    if not name.isidentifier():
+
+def validate_symbols(name, coordinates, parameters, forces):
+    """Coordinates and parameters are the declared kinds wrapping Symbols, and no two of
+    them, nor a generalised force, share a name."""
+    if not isinstance(name, str) or not name.isidentifier():
         raise GeometryError(f"geometry name {name!r} must be a Python identifier (it names C symbols)")
-    for group in ("coordinates", "parameters"):
-        items = getattr(geometry, group)
-        kind = Coordinate if group == "coordinates" else Parameter
+    for group, items, kind in (("coordinates", coordinates, Coordinate), ("parameters", parameters, Parameter)):
         for item in items:
             if not isinstance(item, kind):
                 raise GeometryError(f"{name}: {group} must be {kind.__name__} objects, got {item!r}")
             if not isinstance(item.symbol, sp.Symbol):
                 raise GeometryError(f"{name}: {group} entry {item!r} must wrap a sympy Symbol")
-    forces = [c.force for c in geometry.coordinates if c.force]
-    names = [c.name for c in geometry.coordinates] + [p.name for p in geometry.parameters] + forces
+    names = [c.name for c in coordinates] + [p.name for p in parameters] + list(forces)
     dupes = sorted({n for n in names if names.count(n) > 1})
     if dupes:
         raise GeometryError(f"{name}: duplicate symbol name(s) {dupes} among coordinates, forces and parameters")
+
+
+def _check_expressions(name, what, exprs, known):
+    for i, expr in enumerate(exprs):
+        if not isinstance(expr, sp.Expr):
+            raise GeometryError(f"{name}: {what[i] if isinstance(what, tuple) else what} must be a sympy "
+                                f"expression of the coordinates, got {expr!r}")
+        unknown = expr.free_symbols - known
+        if unknown:
+            label = what[i] if isinstance(what, tuple) else what
+            raise GeometryError(f"{name}: {label} uses undeclared symbol(s) {sorted(map(str, unknown))}")
+
+
+def validate(geometry):
+    """Reject a declaration that cannot describe a leg, naming what is wrong."""
+    name = geometry.name
+    validate_symbols(name, geometry.coordinates, geometry.parameters, [c.force for c in geometry.coordinates])
     if len(geometry.coordinates) != 2:
         raise GeometryError(
             f"{name}: a planar leg with one free input u needs exactly 2 coordinates, got {len(geometry.coordinates)}"
@@ -114,12 +208,12 @@ def validate(geometry):
         raise GeometryError(f"{name}: trunk kinematics must be (x, y), got {len(geometry.trunk)} entries")
     q = {c.symbol for c in geometry.coordinates}
     known = q | {p.symbol for p in geometry.parameters}
-    for axis, expr in zip("xy", geometry.trunk):
-        if not isinstance(expr, sp.Expr):
-            raise GeometryError(f"{name}: trunk {axis} must be a sympy expression of the coordinates, got {expr!r}")
-        unknown = expr.free_symbols - known
-        if unknown:
-            raise GeometryError(f"{name}: trunk {axis} uses undeclared symbol(s) {sorted(map(str, unknown))}")
+    _check_expressions(name, ("trunk x", "trunk y"), tuple(geometry.trunk), known)
+    for j, point in enumerate(geometry.joints):
+        if len(point) != 2:
+            raise GeometryError(f"{name}: joint {j} must be a point (x, y), got {point!r}")
+        _check_expressions(name, f"joint {j}", tuple(point), known)
+    _check_expressions(name, "ankle_height", (geometry.ankle_height,), {p.symbol for p in geometry.parameters})
     used = set().union(*(e.free_symbols for e in geometry.trunk))
     missing = [c.name for c in geometry.coordinates if c.symbol not in used]
     if missing:
@@ -130,3 +224,13 @@ def validate(geometry):
     for role in ("mass", "gravity"):
         if getattr(geometry, role) not in {p.symbol for p in geometry.parameters}:
             raise GeometryError(f"{name}: {role} {getattr(geometry, role)} is not one of the parameters")
+    for c in geometry.coordinates:
+        for key in ("limits", "sample"):
+            span = getattr(c, key)
+            if span is not None and not (len(span) == 2 and float(span[0]) < float(span[1])):
+                raise GeometryError(f"{name}: coordinate {c.name} {key} must be (low, high) with low < high, got {span!r}")
+    if not isinstance(geometry.gait, Gait):
+        raise GeometryError(f"{name}: gait must be a Gait, got {geometry.gait!r}")
+    if geometry.gait.q_guess is not None and len(geometry.gait.q_guess) != len(geometry.coordinates):
+        raise GeometryError(f"{name}: gait q_guess needs {len(geometry.coordinates)} values, "
+                            f"got {geometry.gait.q_guess!r}")

@@ -15,6 +15,7 @@ from functools import cached_property
 import sympy as sp
 
 from .geometry import LegGeometry
+from .spec import Port, Spec
 from .trig import TrigRing
 
 
@@ -47,7 +48,15 @@ HEEL, TOE = sp.symbols("heel toe", real=True)
 
 
 class Leg:
-    """The derived dynamics of one leg geometry. Attribute names follow the paper."""
+    """The derived dynamics of one leg geometry. Attribute names follow the paper.
+
+    Like every system (:class:`zmpkit.derive.pointmass.PointMass` too) it has ``name``,
+    ``geometry`` (the declaration: parameters, coordinates, section), ``rollout`` (the kind of
+    compiled rollout that walks it), :meth:`gait` (walking defaults), :meth:`functions` (what is
+    generated) and :meth:`results` (what ``zmpkit derive`` prints).
+    """
+
+    rollout = "leg"
 
     def __init__(self, geometry: LegGeometry):
         self.geometry = geometry
@@ -55,22 +64,14 @@ class Leg:
         self.coordinates = geometry.q
         self.velocities = tuple(sp.Symbol(f"d{q.name}", real=True) for q in self.coordinates)
         self.accelerations = tuple(sp.Symbol(f"dd{q.name}", real=True) for q in self.coordinates)
-        self.torques = tuple(sp.Symbol(c.force or f"tau{i + 1}", real=True)
-                             for i, c in enumerate(geometry.coordinates))
+        self.torques = tuple(sp.Symbol(c.force, real=True) for c in geometry.coordinates)
         self.parameters = geometry.p
         self.delta = sp.Symbol("delta", real=True)
         self.u = sp.Symbol("u", real=True)
         self.g = geometry.gravity
         self.trunk = sp.Matrix(geometry.trunk)
-        angles = [q for q in self.coordinates if self._is_angle(q)]
-        self.ring = TrigRing(angles)
-
-    def _is_angle(self, q):
-        exprs = [self.trunk[0], self.trunk[1]]
-        for body in self.geometry.bodies or ():
-            exprs += list(body.position) + [body.angle]
-        trig = set().union(*(sp.expand_trig(e).atoms(sp.sin, sp.cos) for e in exprs))
-        return any(q in f.free_symbols for f in trig)
+        self.ankle_height = geometry.ankle_height
+        self.ring = TrigRing([c.symbol for c in geometry.coordinates if c.is_angle])
 
     # -- kinematics ---------------------------------------------------------------------
     @cached_property
@@ -145,7 +146,8 @@ class Leg:
     @cached_property
     def zmp_motion(self):
         """The ZMP of the ground reaction from the motion, eq 21 (eq 7 for one point mass):
-        delta = (sum m (x (ydd + g) - y xdd) - sum I phidd) / sum m (ydd + g)."""
+        delta = (sum m (x (ydd + g) - (y + h) xdd) - sum I phidd) / sum m (ydd + g), where the
+        ground is h (the declared ankle height) below the ankle: the ZMP lies on the ground."""
         num = sp.Integer(0)
         den = sp.Integer(0)
         for body in self.geometry.bodies:
@@ -153,7 +155,7 @@ class Leg:
             xdd = self._time_derivative(self._time_derivative(x))
             ydd = self._time_derivative(self._time_derivative(y))
             phidd = self._time_derivative(self._time_derivative(body.angle))
-            num += body.mass * (x * (ydd + self.g) - y * xdd) - body.inertia * phidd
+            num += body.mass * (x * (ydd + self.g) - (y + self.ankle_height) * xdd) - body.inertia * phidd
             den += body.mass * (ydd + self.g)
         return num / den
 
@@ -264,6 +266,101 @@ class Leg:
         tau = self.input_map.xreplace({self.delta: delta_sat}) * u_law
         return ControlLaw(delta_law, delta_sat, u_law, tau, (X_REF, V_REF, Y_REF),
                           (K_PX, K_VX, K_PY, K_VY), (HEEL, TOE), c)
+
+
+    # -- the system interface ---------------------------------------------------------------
+    def _label(self, key):
+        return self.geometry.equations.get(key, "derived")
+
+    @cached_property
+    def skeleton(self):
+        """The points drawn from the ankle to the trunk: ankle, declared joints, trunk."""
+        points = [(sp.Integer(0), sp.Integer(0))] + [tuple(j) for j in self.geometry.joints] + [tuple(self.trunk)]
+        return tuple(sp.sympify(c) for point in points for c in point)
+
+    def gait(self):
+        """The walking defaults: the declaration's gait, with every field it leaves out derived.
+        Gains: the closed loops beta xdd = -k_px (x - x_ref) - k_vx (xd - v_ref) with
+        beta = y_ref / g, and c ydd = -k_py (y - y_ref) - k_vy yd with c the derived vertical
+        scale at the declared parameters, get the paper robots' dynamics: k_px / beta = 9,
+        k_vx / beta = 6 (omega 3 rad/s, critically damped), k_py / c = 400, k_vy / c = 28
+        (omega 20 rad/s, damping 0.7). The fall height is 0.6 y_ref; the inverse kinematics starts
+        at the middle of each coordinate's sample range (or limits, or 0)."""
+        declared = self.geometry.gait
+        values = {p.symbol: p.value for p in self.geometry.parameters}
+        beta = declared.y_ref / float(self.g.xreplace(values))
+        c = float(self.vertical_scale.xreplace(values))
+        derived = dict(k_px=9.0 * beta, k_vx=6.0 * beta, k_py=400.0 * c, k_vy=28.0 * c, y_min=0.6 * declared.y_ref)
+        gait = {}
+        for key, value in vars(declared).items():
+            gait[key] = derived.get(key) if value is None and key in derived else value
+        if gait["q_guess"] is None:
+            gait["q_guess"] = tuple(_middle(c.sample or c.limits) for c in self.geometry.coordinates)
+        gait["q_guess"] = [float(v) for v in gait["q_guess"]]
+        return {k: (float(v) if isinstance(v, (int, float)) else v) for k, v in gait.items()}
+
+    def functions(self):
+        """The generated functions, each a :class:`Spec` (parameters ``p`` last)."""
+        name = self.name
+        q = Port("q", self.coordinates)
+        dq = Port("dq", self.velocities)
+        p = Port("p", self.parameters)
+        delta = Port("delta", (self.delta,))
+        law = self.control
+        J = self.jacobian
+        label = self._label
+        return (
+            Spec(f"{name}_trunk", (q, p), (Port("pos", tuple(self.trunk)),), "kinematics",
+                 "trunk position (x, y) in the stance-foot frame"),
+            Spec(f"{name}_trunk_jacobian", (q, p), (Port("J", tuple(J[i, j] for i in range(2) for j in range(2))),),
+                 "kinematics", "d(x, y)/dq, row-major"),
+            Spec(f"{name}_skeleton", (q, p), (Port("points", self.skeleton),), "kinematics",
+                 "the points drawn from the ankle to the trunk, (x, y) each"),
+            Spec(f"{name}_inverse_dynamics", (q, dq, Port("ddq", self.accelerations), p),
+                 (Port("tau", tuple(self.inverse_dynamics)),), label("dynamics"), "tau(q, dq, ddq) by Lagrange"),
+            Spec(f"{name}_forward_dynamics", (q, dq, Port("tau", self.torques), p),
+                 (Port("ddq", tuple(self.forward_dynamics)),), label("dynamics"), "ddq(q, dq, tau)"),
+            Spec(f"{name}_zmp", (q, dq, Port("tau", self.torques), p), (Port("delta", (self.zmp,)),),
+                 label("zmp"), "the ZMP of the joint torques"),
+            Spec(f"{name}_zmp_constraint", (q, delta, p), (Port("a", tuple(self.zmp_constraint)),),
+                 label("constraint"), "row a with a . tau = 0 iff the ZMP is at delta"),
+            Spec(f"{name}_input_map", (q, delta, p), (Port("b", tuple(self.input_map)),),
+                 label("input_map"), "tau = b u"),
+            Spec(f"{name}_reduced_dynamics", (q, delta, Port("u", (self.u,)), p),
+                 (Port("acc", tuple(self.reduced_dynamics)),), label("reduced_dynamics"),
+                 "trunk acceleration under the ZMP constraint"),
+            Spec(f"{name}_control", (q, dq, Port("ref", law.references), Port("gains", law.gains),
+                                     Port("sole", law.sole), p),
+                 (Port("tau", tuple(law.tau)), Port("delta", (law.delta_saturated,)), Port("u", (law.u,))),
+                 label("control"), "feedback law, delta saturated to the sole [heel, toe]"),
+        )
+
+    def results(self):
+        """Every derived result as (title, paper equations, expression): ``zmpkit derive NAME``."""
+        label = self._label
+        tau = sp.Matrix(self.torques)
+        acc = sp.Matrix(sp.symbols("xdd ydd", real=True))
+        law = self.control
+        return [
+            ("trunk kinematics (x, y)", "", self.trunk),
+            ("Lagrangian L = T - V", "", self.lagrangian),
+            ("inverse dynamics tau(q, dq, ddq)", label("dynamics"), sp.Eq(tau, self.inverse_dynamics)),
+            ("forward dynamics ddq(q, dq, tau)", label("dynamics"),
+             sp.Eq(sp.Matrix(self.accelerations), self.forward_dynamics)),
+            ("ZMP of the motion", "21", sp.Eq(self.delta, self.zmp_motion)),
+            ("ZMP of the torques", label("zmp"), sp.Eq(self.delta, self.zmp)),
+            ("ZMP constraint a(q, delta) . tau = 0", label("constraint"), sp.Eq((self.zmp_constraint * tau)[0], 0)),
+            ("input map tau = b(q, delta) u", label("input_map"), sp.Eq(tau, self.input_map * self.u)),
+            ("reduced trunk dynamics (xdd, ydd)(q, delta, u)", label("reduced_dynamics"),
+             sp.Eq(acc, self.reduced_dynamics)),
+            ("vertical scale c in c (ydd + g) = -y u", label("reduced_dynamics"), self.vertical_scale),
+            ("feedback law: delta", label("control"), sp.Eq(self.delta, law.delta)),
+            ("feedback law: u", label("control"), sp.Eq(self.u, law.u)),
+        ]
+
+
+def _middle(span):
+    return 0.0 if span is None else (float(span[0]) + float(span[1])) / 2
 
 
 def _solve_linear(expr, unknown):

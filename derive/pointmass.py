@@ -7,11 +7,13 @@ Section 3 are the paper's choices (eqs 9, 14, 18); what follows from them (eqs 1
 """
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from functools import cached_property
 
 import sympy as sp
 
-from .geometry import Parameter
+from .geometry import Coordinate, Parameter, validate_symbols
+from .spec import Port, Spec
 
 t = sp.Symbol("t", real=True)
 x, y, xd, yd, xdd, ydd = sp.symbols("x y xd yd xdd ydd", real=True)
@@ -22,18 +24,40 @@ x0, v0 = sp.symbols("x_0 nu_0", real=True)
 delta_lo, delta_hi, T = sp.symbols("delta_lo delta_hi T", real=True)
 alpha = sp.Symbol("alpha", positive=True)
 
-PARAMETERS = (
-    Parameter(m, "kg", 1.0, "Sections 2-3 give no value: a 1 kg mass, for illustration"),
-    Parameter(g, "m/s^2", 9.81, "gravity"),
-)
+STATE = (Coordinate(x, "m", note="horizontal position"), Coordinate(y, "m", note="height"),
+         Coordinate(xd, "m/s", note="horizontal velocity"), Coordinate(yd, "m/s", note="vertical velocity"))
+
+
+@dataclass(frozen=True)
+class PointMassGeometry:
+    """The declaration of the point mass of Sections 2-3: its parameters (a mass ``m`` and the
+    gravity ``g``), and its defaults (``gait``: law, references, duration, initial height)."""
+
+    name: str
+    parameters: tuple
+    gait: dict = field(default_factory=dict)
+    section: str = ""
+    coordinates: tuple = STATE
+
+    def __post_init__(self):
+        validate_symbols(self.name, self.coordinates, self.parameters, ())
+
+    def derive(self):
+        return PointMass(self)
 
 
 class PointMass:
-    """Derived results of Sections 2-3 for the point mass at (x, y) with ZMP delta."""
+    """Derived results of Sections 2-3 for the point mass at (x, y) with ZMP delta. A system
+    like :class:`zmpkit.derive.leg.Leg`: ``geometry``, ``rollout``, ``gait()``, ``functions()``,
+    ``results()``."""
 
-    name = "point_mass"
-    parameters = tuple(p.symbol for p in PARAMETERS)
+    rollout = "point_mass"
     state = (x, y, xd, yd)
+
+    def __init__(self, geometry):
+        self.geometry = geometry
+        self.name = geometry.name
+        self.parameters = tuple(p.symbol for p in geometry.parameters)
 
     @cached_property
     def reaction(self):
@@ -116,5 +140,42 @@ class PointMass:
         return sp.factor(sp.diff(self.lyapunov, xd) * self.acceleration(self.velocity_law))
 
 
-def point_mass():
-    return PointMass()
+    # -- the system interface ---------------------------------------------------------------
+    def gait(self):
+        return dict(self.geometry.gait)
+
+    def functions(self):
+        """The generated functions (parameters ``p`` last)."""
+        name = self.name
+        state = Port("state", self.state)
+        p = Port("p", self.parameters)
+        fy = sp.Symbol("f_y", real=True)
+        accel = sp.Matrix([(x - delta) / y * fy / m, fy / m - g])  # eqs 1-2 with eqs 3-6 (eq 11)
+        return (
+            Spec(f"{name}_zmp", (Port("pos", (x, y)), Port("acc", (xdd, ydd)), p),
+                 (Port("delta", (self.zmp,)),), "7", "the ZMP of the point mass"),
+            Spec(f"{name}_dynamics", (state, Port("delta", (delta,)), Port("f_y", (fy,)), p),
+                 (Port("acc", tuple(accel)),), "1-6, 11", "acceleration for a ZMP and a vertical reaction"),
+            Spec(f"{name}_vertical_law", (state, Port("h_ref", (h_ref,)), p),
+                 (Port("f_y", (self.vertical_law,)),), "9", "vertical reaction law"),
+            Spec(f"{name}_velocity_law", (state, Port("v_ref", (v_ref,)), p),
+                 (Port("delta", (self.velocity_law,)),), "14", "ZMP law for a velocity reference"),
+            Spec(f"{name}_regulation_law", (state, Port("x_ref", (x_ref,)), p),
+                 (Port("delta", (self.regulation_law,)),), "18", "ZMP law for a position reference"),
+        )
+
+    def results(self):
+        """Every derived result as (title, paper equations, expression): ``zmpkit derive NAME``."""
+        return [
+            ("ZMP of the point mass", "7", sp.Eq(delta, self.zmp)),
+            ("ZMP at constant height", "8", sp.Eq(delta, self.zmp_constant_height)),
+            ("x(t) for a ZMP ramp, alpha = sqrt(y/g)", "Section 2", sp.Eq(sp.Function("x")(t), self.trajectory)),
+            ("vertical law f_y", "9", self.vertical_law),
+            ("vertical closed loop (= 0)", "10", self.vertical_closed_loop),
+            ("beta", "12", self.beta),
+            ("horizontal dynamics (= 0)", "13", self.horizontal_dynamics),
+            ("velocity law delta", "14", self.velocity_law),
+            ("Lyapunov function V", "15", self.lyapunov),
+            ("dV/dt along eqs 13-14", "16", self.lyapunov_rate),
+            ("regulation law delta", "18", self.regulation_law),
+        ]

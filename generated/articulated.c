@@ -3,6 +3,7 @@
  * Operation counts (CasADi instructions):
  *   articulated_trunk: 13
  *   articulated_trunk_jacobian: 17
+ *   articulated_skeleton: 20
  *   articulated_inverse_dynamics: 70
  *   articulated_forward_dynamics: 142
  *   articulated_zmp: 29
@@ -51,12 +52,14 @@ extern "C" {
 #define casadi_f6 CASADI_PREFIX(f6)
 #define casadi_f7 CASADI_PREFIX(f7)
 #define casadi_f8 CASADI_PREFIX(f8)
+#define casadi_f9 CASADI_PREFIX(f9)
 #define casadi_fmax CASADI_PREFIX(fmax)
 #define casadi_fmin CASADI_PREFIX(fmin)
 #define casadi_s0 CASADI_PREFIX(s0)
 #define casadi_s1 CASADI_PREFIX(s1)
 #define casadi_s2 CASADI_PREFIX(s2)
 #define casadi_s3 CASADI_PREFIX(s3)
+#define casadi_s4 CASADI_PREFIX(s4)
 #define casadi_sq CASADI_PREFIX(sq)
 
 /* Symbol visibility in DLLs */
@@ -106,7 +109,8 @@ CASADI_SYMBOL_EXPORT int articulated_casadi_real_size(void) { return (int) sizeo
 static const casadi_int casadi_s0[3] = {2, 1, 1};
 static const casadi_int casadi_s1[3] = {3, 1, 1};
 static const casadi_int casadi_s2[3] = {4, 1, 1};
-static const casadi_int casadi_s3[3] = {1, 1, 1};
+static const casadi_int casadi_s3[3] = {6, 1, 1};
+static const casadi_int casadi_s4[3] = {1, 1, 1};
 
 /* articulated_trunk:(q[2],p[3])->(pos[2]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
@@ -300,8 +304,109 @@ CASADI_SYMBOL_EXPORT int articulated_trunk_jacobian_work_bytes(casadi_int *sz_ar
   return 0;
 }
 
-/* articulated_inverse_dynamics:(q[2],dq[2],ddq[2],p[3])->(tau[2]) */
+/* articulated_skeleton:(q[2],p[3])->(points[6]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a0, a1, a2, a3, a4;
+  a0=0.;
+  if (res[0]!=0) res[0][0]=a0;
+  if (res[0]!=0) res[0][1]=a0;
+  a0=arg[1]? arg[1][1] : 0;
+  a1=arg[0]? arg[0][0] : 0;
+  a2=sin(a1);
+  a3=(a0*a2);
+  if (res[0]!=0) res[0][2]=a3;
+  a1=cos(a1);
+  a3=(a0*a1);
+  if (res[0]!=0) res[0][3]=a3;
+  a3=arg[0]? arg[0][1] : 0;
+  a4=sin(a3);
+  a2=(a2+a4);
+  a2=(a0*a2);
+  if (res[0]!=0) res[0][4]=a2;
+  a3=cos(a3);
+  a1=(a1+a3);
+  a0=(a0*a1);
+  if (res[0]!=0) res[0][5]=a0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int articulated_skeleton(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f2(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int articulated_skeleton_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void articulated_skeleton_release(int mem) {
+  (void)mem;
+}
+
+CASADI_SYMBOL_EXPORT void articulated_skeleton_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void articulated_skeleton_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int articulated_skeleton_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int articulated_skeleton_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real articulated_skeleton_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* articulated_skeleton_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* articulated_skeleton_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "points";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* articulated_skeleton_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* articulated_skeleton_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int articulated_skeleton_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int articulated_skeleton_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* articulated_inverse_dynamics:(q[2],dq[2],ddq[2],p[3])->(tau[2]) */
+static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12;
@@ -379,7 +484,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int articulated_inverse_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f2(arg, res, iw, w, mem);
+  return casadi_f3(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_inverse_dynamics_checkout(void) {
@@ -457,7 +562,7 @@ CASADI_SYMBOL_EXPORT int articulated_inverse_dynamics_work_bytes(casadi_int *sz_
 }
 
 /* articulated_forward_dynamics:(q[2],dq[2],tau[2],p[3])->(ddq[2]) */
-static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18;
@@ -607,7 +712,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int articulated_forward_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f3(arg, res, iw, w, mem);
+  return casadi_f4(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_forward_dynamics_checkout(void) {
@@ -685,7 +790,7 @@ CASADI_SYMBOL_EXPORT int articulated_forward_dynamics_work_bytes(casadi_int *sz_
 }
 
 /* articulated_zmp:(q[2],dq[2],tau[2],p[3])->(delta) */
-static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=arg[2]? arg[2][0] : 0;
@@ -721,7 +826,7 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int articulated_zmp(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f4(arg, res, iw, w, mem);
+  return casadi_f5(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_zmp_checkout(void) {
@@ -777,7 +882,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* articulated_zmp_sparsity_in(casadi_int i)
 
 CASADI_SYMBOL_EXPORT const casadi_int* articulated_zmp_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s3;
+    case 0: return casadi_s4;
     default: return 0;
   }
 }
@@ -799,7 +904,7 @@ CASADI_SYMBOL_EXPORT int articulated_zmp_work_bytes(casadi_int *sz_arg, casadi_i
 }
 
 /* articulated_zmp_constraint:(q[2],delta,p[3])->(a[2]) */
-static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2, a3, a4, a5;
   a0=arg[2]? arg[2][1] : 0;
@@ -826,7 +931,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int articulated_zmp_constraint(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f5(arg, res, iw, w, mem);
+  return casadi_f6(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_zmp_constraint_checkout(void) {
@@ -872,7 +977,7 @@ CASADI_SYMBOL_EXPORT const char* articulated_zmp_constraint_name_out(casadi_int 
 CASADI_SYMBOL_EXPORT const casadi_int* articulated_zmp_constraint_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s3;
+    case 1: return casadi_s4;
     case 2: return casadi_s1;
     default: return 0;
   }
@@ -902,7 +1007,7 @@ CASADI_SYMBOL_EXPORT int articulated_zmp_constraint_work_bytes(casadi_int *sz_ar
 }
 
 /* articulated_input_map:(q[2],delta,p[3])->(b[2]) */
-static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7;
   a0=arg[1]? arg[1][0] : 0;
@@ -933,7 +1038,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int articulated_input_map(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f6(arg, res, iw, w, mem);
+  return casadi_f7(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_input_map_checkout(void) {
@@ -979,7 +1084,7 @@ CASADI_SYMBOL_EXPORT const char* articulated_input_map_name_out(casadi_int i) {
 CASADI_SYMBOL_EXPORT const casadi_int* articulated_input_map_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s3;
+    case 1: return casadi_s4;
     case 2: return casadi_s1;
     default: return 0;
   }
@@ -1009,7 +1114,7 @@ CASADI_SYMBOL_EXPORT int articulated_input_map_work_bytes(casadi_int *sz_arg, ca
 }
 
 /* articulated_reduced_dynamics:(q[2],delta,u,p[3])->(acc[2]) */
-static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7;
   a0=arg[3]? arg[3][1] : 0;
@@ -1046,7 +1151,7 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int articulated_reduced_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f7(arg, res, iw, w, mem);
+  return casadi_f8(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_reduced_dynamics_checkout(void) {
@@ -1093,8 +1198,8 @@ CASADI_SYMBOL_EXPORT const char* articulated_reduced_dynamics_name_out(casadi_in
 CASADI_SYMBOL_EXPORT const casadi_int* articulated_reduced_dynamics_sparsity_in(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s3;
-    case 2: return casadi_s3;
+    case 1: return casadi_s4;
+    case 2: return casadi_s4;
     case 3: return casadi_s1;
     default: return 0;
   }
@@ -1124,7 +1229,7 @@ CASADI_SYMBOL_EXPORT int articulated_reduced_dynamics_work_bytes(casadi_int *sz_
 }
 
 /* articulated_control:(q[2],dq[2],ref[3],gains[4],sole[2],p[3])->(tau[2],delta,u) */
-static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12;
@@ -1219,7 +1324,7 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int articulated_control(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f8(arg, res, iw, w, mem);
+  return casadi_f9(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_control_checkout(void) {
@@ -1282,8 +1387,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* articulated_control_sparsity_in(casadi_in
 CASADI_SYMBOL_EXPORT const casadi_int* articulated_control_sparsity_out(casadi_int i) {
   switch (i) {
     case 0: return casadi_s0;
-    case 1: return casadi_s3;
-    case 2: return casadi_s3;
+    case 1: return casadi_s4;
+    case 2: return casadi_s4;
     default: return 0;
   }
 }

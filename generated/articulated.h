@@ -3,6 +3,7 @@
  * Operation counts (CasADi instructions):
  *   articulated_trunk: 13
  *   articulated_trunk_jacobian: 17
+ *   articulated_skeleton: 20
  *   articulated_inverse_dynamics: 70
  *   articulated_forward_dynamics: 142
  *   articulated_zmp: 29
@@ -66,6 +67,24 @@ int articulated_trunk_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_res
 #define articulated_trunk_jacobian_SZ_RES 1
 #define articulated_trunk_jacobian_SZ_IW 0
 #define articulated_trunk_jacobian_SZ_W 0
+int articulated_skeleton(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int articulated_skeleton_checkout(void);
+void articulated_skeleton_release(int mem);
+void articulated_skeleton_incref(void);
+void articulated_skeleton_decref(void);
+casadi_int articulated_skeleton_n_in(void);
+casadi_int articulated_skeleton_n_out(void);
+casadi_real articulated_skeleton_default_in(casadi_int i);
+const char* articulated_skeleton_name_in(casadi_int i);
+const char* articulated_skeleton_name_out(casadi_int i);
+const casadi_int* articulated_skeleton_sparsity_in(casadi_int i);
+const casadi_int* articulated_skeleton_sparsity_out(casadi_int i);
+int articulated_skeleton_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int articulated_skeleton_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define articulated_skeleton_SZ_ARG 2
+#define articulated_skeleton_SZ_RES 1
+#define articulated_skeleton_SZ_IW 0
+#define articulated_skeleton_SZ_W 0
 int articulated_inverse_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int articulated_inverse_dynamics_checkout(void);
 void articulated_inverse_dynamics_release(int mem);

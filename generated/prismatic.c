@@ -3,6 +3,7 @@
  * Operation counts (CasADi instructions):
  *   prismatic_trunk: 8
  *   prismatic_trunk_jacobian: 11
+ *   prismatic_skeleton: 11
  *   prismatic_inverse_dynamics: 32
  *   prismatic_forward_dynamics: 34
  *   prismatic_zmp: 14
@@ -51,6 +52,7 @@ extern "C" {
 #define casadi_f6 CASADI_PREFIX(f6)
 #define casadi_f7 CASADI_PREFIX(f7)
 #define casadi_f8 CASADI_PREFIX(f8)
+#define casadi_f9 CASADI_PREFIX(f9)
 #define casadi_fmax CASADI_PREFIX(fmax)
 #define casadi_fmin CASADI_PREFIX(fmin)
 #define casadi_s0 CASADI_PREFIX(s0)
@@ -289,8 +291,100 @@ CASADI_SYMBOL_EXPORT int prismatic_trunk_jacobian_work_bytes(casadi_int *sz_arg,
   return 0;
 }
 
-/* prismatic_inverse_dynamics:(q[2],dq[2],ddq[2],p[2])->(tau[2]) */
+/* prismatic_skeleton:(q[2],p[2])->(points[4]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a0, a1, a2;
+  a0=0.;
+  if (res[0]!=0) res[0][0]=a0;
+  if (res[0]!=0) res[0][1]=a0;
+  a0=arg[0]? arg[0][1] : 0;
+  a1=arg[0]? arg[0][0] : 0;
+  a2=sin(a1);
+  a2=(a0*a2);
+  if (res[0]!=0) res[0][2]=a2;
+  a1=cos(a1);
+  a0=(a0*a1);
+  if (res[0]!=0) res[0][3]=a0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_skeleton(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f2(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_skeleton_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void prismatic_skeleton_release(int mem) {
+  (void)mem;
+}
+
+CASADI_SYMBOL_EXPORT void prismatic_skeleton_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void prismatic_skeleton_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int prismatic_skeleton_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int prismatic_skeleton_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real prismatic_skeleton_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* prismatic_skeleton_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* prismatic_skeleton_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "points";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* prismatic_skeleton_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* prismatic_skeleton_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_skeleton_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_skeleton_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* prismatic_inverse_dynamics:(q[2],dq[2],ddq[2],p[2])->(tau[2]) */
+static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2, a3, a4, a5, a6;
   a0=arg[2]? arg[2][0] : 0;
@@ -329,7 +423,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_inverse_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f2(arg, res, iw, w, mem);
+  return casadi_f3(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_inverse_dynamics_checkout(void) {
@@ -407,7 +501,7 @@ CASADI_SYMBOL_EXPORT int prismatic_inverse_dynamics_work_bytes(casadi_int *sz_ar
 }
 
 /* prismatic_forward_dynamics:(q[2],dq[2],tau[2],p[2])->(ddq[2]) */
-static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7;
   a0=arg[0]? arg[0][1] : 0;
@@ -448,7 +542,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_forward_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f3(arg, res, iw, w, mem);
+  return casadi_f4(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_forward_dynamics_checkout(void) {
@@ -526,7 +620,7 @@ CASADI_SYMBOL_EXPORT int prismatic_forward_dynamics_work_bytes(casadi_int *sz_ar
 }
 
 /* prismatic_zmp:(q[2],dq[2],tau[2],p[2])->(delta) */
-static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2, a3, a4;
   a0=arg[0]? arg[0][1] : 0;
@@ -547,7 +641,7 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_zmp(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f4(arg, res, iw, w, mem);
+  return casadi_f5(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_zmp_checkout(void) {
@@ -625,7 +719,7 @@ CASADI_SYMBOL_EXPORT int prismatic_zmp_work_bytes(casadi_int *sz_arg, casadi_int
 }
 
 /* prismatic_zmp_constraint:(q[2],delta,p[2])->(a[2]) */
-static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2, a3;
   a0=arg[0]? arg[0][1] : 0;
@@ -643,7 +737,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_zmp_constraint(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f5(arg, res, iw, w, mem);
+  return casadi_f6(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_zmp_constraint_checkout(void) {
@@ -719,7 +813,7 @@ CASADI_SYMBOL_EXPORT int prismatic_zmp_constraint_work_bytes(casadi_int *sz_arg,
 }
 
 /* prismatic_input_map:(q[2],delta,p[2])->(b[2]) */
-static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2, a3, a4;
   a0=arg[1]? arg[1][0] : 0;
@@ -737,7 +831,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_input_map(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f6(arg, res, iw, w, mem);
+  return casadi_f7(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_input_map_checkout(void) {
@@ -813,7 +907,7 @@ CASADI_SYMBOL_EXPORT int prismatic_input_map_work_bytes(casadi_int *sz_arg, casa
 }
 
 /* prismatic_reduced_dynamics:(q[2],delta,u,p[2])->(acc[2]) */
-static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2, a3, a4, a5;
   a0=arg[1]? arg[1][0] : 0;
@@ -841,7 +935,7 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_reduced_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f7(arg, res, iw, w, mem);
+  return casadi_f8(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_reduced_dynamics_checkout(void) {
@@ -919,7 +1013,7 @@ CASADI_SYMBOL_EXPORT int prismatic_reduced_dynamics_work_bytes(casadi_int *sz_ar
 }
 
 /* prismatic_control:(q[2],dq[2],ref[3],gains[4],sole[2],p[2])->(tau[2],delta,u) */
-static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   a00=arg[1]? arg[1][1] : 0;
@@ -986,7 +1080,7 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_control(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f8(arg, res, iw, w, mem);
+  return casadi_f9(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_control_checkout(void) {

@@ -3,6 +3,7 @@
  * Operation counts (CasADi instructions):
  *   prismatic_trunk: 8
  *   prismatic_trunk_jacobian: 11
+ *   prismatic_skeleton: 11
  *   prismatic_inverse_dynamics: 32
  *   prismatic_forward_dynamics: 34
  *   prismatic_zmp: 14
@@ -66,6 +67,24 @@ int prismatic_trunk_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, 
 #define prismatic_trunk_jacobian_SZ_RES 1
 #define prismatic_trunk_jacobian_SZ_IW 0
 #define prismatic_trunk_jacobian_SZ_W 0
+int prismatic_skeleton(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int prismatic_skeleton_checkout(void);
+void prismatic_skeleton_release(int mem);
+void prismatic_skeleton_incref(void);
+void prismatic_skeleton_decref(void);
+casadi_int prismatic_skeleton_n_in(void);
+casadi_int prismatic_skeleton_n_out(void);
+casadi_real prismatic_skeleton_default_in(casadi_int i);
+const char* prismatic_skeleton_name_in(casadi_int i);
+const char* prismatic_skeleton_name_out(casadi_int i);
+const casadi_int* prismatic_skeleton_sparsity_in(casadi_int i);
+const casadi_int* prismatic_skeleton_sparsity_out(casadi_int i);
+int prismatic_skeleton_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int prismatic_skeleton_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define prismatic_skeleton_SZ_ARG 2
+#define prismatic_skeleton_SZ_RES 1
+#define prismatic_skeleton_SZ_IW 0
+#define prismatic_skeleton_SZ_W 0
 int prismatic_inverse_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int prismatic_inverse_dynamics_checkout(void);
 void prismatic_inverse_dynamics_release(int mem);

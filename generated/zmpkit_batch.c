@@ -3,6 +3,7 @@
  * Operation counts (CasADi instructions):
  *   articulated_trunk: 13
  *   articulated_trunk_jacobian: 17
+ *   articulated_skeleton: 20
  *   articulated_inverse_dynamics: 70
  *   articulated_forward_dynamics: 142
  *   articulated_zmp: 29
@@ -17,6 +18,7 @@
  *   point_mass_regulation_law: 7
  *   prismatic_trunk: 8
  *   prismatic_trunk_jacobian: 11
+ *   prismatic_skeleton: 11
  *   prismatic_inverse_dynamics: 32
  *   prismatic_forward_dynamics: 34
  *   prismatic_zmp: 14
@@ -55,6 +57,22 @@ int articulated_trunk_jacobian_batch(const casadi_real** arg, const casadi_int* 
     a[1] = arg[1] + k * stride[1];
     r[0] = res[0] + k * 4;
     if (articulated_trunk_jacobian(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* the points drawn from the ankle to the trunk, (x, y) each (eq kinematics) */
+int articulated_skeleton_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[articulated_skeleton_SZ_IW + 1];
+  casadi_real w[articulated_skeleton_SZ_W + 1];
+  const casadi_real* a[articulated_skeleton_SZ_ARG];
+  casadi_real* r[articulated_skeleton_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    r[0] = res[0] + k * 6;
+    if (articulated_skeleton(a, r, iw, w, 0)) return 1;
   }
   return 0;
 }
@@ -301,6 +319,22 @@ int prismatic_trunk_jacobian_batch(const casadi_real** arg, const casadi_int* st
     a[1] = arg[1] + k * stride[1];
     r[0] = res[0] + k * 4;
     if (prismatic_trunk_jacobian(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* the points drawn from the ankle to the trunk, (x, y) each (eq kinematics) */
+int prismatic_skeleton_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[prismatic_skeleton_SZ_IW + 1];
+  casadi_real w[prismatic_skeleton_SZ_W + 1];
+  const casadi_real* a[prismatic_skeleton_SZ_ARG];
+  casadi_real* r[prismatic_skeleton_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    r[0] = res[0] + k * 4;
+    if (prismatic_skeleton(a, r, iw, w, 0)) return 1;
   }
   return 0;
 }

@@ -3,6 +3,7 @@
  * Operation counts (CasADi instructions):
  *   articulated_trunk: 13
  *   articulated_trunk_jacobian: 17
+ *   articulated_skeleton: 20
  *   articulated_inverse_dynamics: 70
  *   articulated_forward_dynamics: 142
  *   articulated_zmp: 29
@@ -17,6 +18,7 @@
  *   point_mass_regulation_law: 7
  *   prismatic_trunk: 8
  *   prismatic_trunk_jacobian: 11
+ *   prismatic_skeleton: 11
  *   prismatic_inverse_dynamics: 32
  *   prismatic_forward_dynamics: 34
  *   prismatic_zmp: 14
@@ -37,6 +39,7 @@
  * res[j] holds output j for point k at res[j] + k * size_j. Returns 0, or 1 on failure. */
 int articulated_trunk_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int articulated_trunk_jacobian_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int articulated_skeleton_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int articulated_inverse_dynamics_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int articulated_forward_dynamics_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int articulated_zmp_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
@@ -51,6 +54,7 @@ int point_mass_velocity_law_batch(const casadi_real** arg, const casadi_int* str
 int point_mass_regulation_law_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int prismatic_trunk_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int prismatic_trunk_jacobian_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int prismatic_skeleton_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int prismatic_inverse_dynamics_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int prismatic_forward_dynamics_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int prismatic_zmp_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);

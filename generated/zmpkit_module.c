@@ -3,6 +3,7 @@
  * Operation counts (CasADi instructions):
  *   articulated_trunk: 13
  *   articulated_trunk_jacobian: 17
+ *   articulated_skeleton: 20
  *   articulated_inverse_dynamics: 70
  *   articulated_forward_dynamics: 142
  *   articulated_zmp: 29
@@ -17,6 +18,7 @@
  *   point_mass_regulation_law: 7
  *   prismatic_trunk: 8
  *   prismatic_trunk_jacobian: 11
+ *   prismatic_skeleton: 11
  *   prismatic_inverse_dynamics: 32
  *   prismatic_forward_dynamics: 34
  *   prismatic_zmp: 14
@@ -59,6 +61,11 @@ static const zk_function ZK_FUNCTIONS[] = {
    {2, 3},
    {"J"},
    {4}},
+  {"articulated_skeleton", articulated_skeleton_batch, 2, 1,
+   {"q", "p"},
+   {2, 3},
+   {"points"},
+   {6}},
   {"articulated_inverse_dynamics", articulated_inverse_dynamics_batch, 4, 1,
    {"q", "dq", "ddq", "p"},
    {2, 2, 2, 3},
@@ -128,6 +135,11 @@ static const zk_function ZK_FUNCTIONS[] = {
    {"q", "p"},
    {2, 2},
    {"J"},
+   {4}},
+  {"prismatic_skeleton", prismatic_skeleton_batch, 2, 1,
+   {"q", "p"},
+   {2, 2},
+   {"points"},
    {4}},
   {"prismatic_inverse_dynamics", prismatic_inverse_dynamics_batch, 4, 1,
    {"q", "dq", "ddq", "p"},
@@ -297,27 +309,28 @@ done:
   return result;
 }
 
-typedef int (*zk_walker)(const casadi_real*, const casadi_real*, casadi_real*, casadi_int, casadi_int*);
+typedef int (*zk_rollout_fn)(const casadi_real*, const casadi_real*, casadi_real*, casadi_int, casadi_int*);
 
-static const struct { const char* name; zk_walker fn; int n, n_p; } ZK_WALKERS[] = {
-  {"articulated", articulated_walk, 2, 3},
-  {"prismatic", prismatic_walk, 2, 2},
+static const struct { const char* name; zk_rollout_fn fn; int n_p, n_opt, width; } ZK_ROLLOUTS[] = {
+  {"articulated", articulated_rollout, 3, ZK_ARTICULATED_N_OPT, ZK_ARTICULATED_REC_WIDTH},
+  {"point_mass", point_mass_rollout, 2, ZK_POINT_MASS_N_OPT, ZK_POINT_MASS_REC_WIDTH},
+  {"prismatic", prismatic_rollout, 2, ZK_PRISMATIC_N_OPT, ZK_PRISMATIC_REC_WIDTH},
 };
 
-/* A writable C-contiguous float64 array argument, checked; NULL with the error set. */
+/* A C-contiguous float64 array argument (writable if asked), checked; NULL with the error set. */
 static double* zk_buffer(PyObject* obj, const char* what, npy_intp min_size, int writable) {
   PyArrayObject* a = (PyArrayObject*)obj;
   if (!PyArray_Check(obj) || PyArray_TYPE(a) != NPY_DOUBLE || !PyArray_IS_C_CONTIGUOUS(a) ||
-      (writable && !PyArray_ISWRITEABLE(a)) || PyArray_SIZE(a) < min_size) {
-    PyErr_Format(PyExc_ValueError, "%s must be a %sC-contiguous float64 array of at least %zd values", what,
+      !PyArray_ISNOTSWAPPED(a) || (writable && !PyArray_ISWRITEABLE(a)) || PyArray_SIZE(a) < min_size) {
+    PyErr_Format(PyExc_ValueError, "%s must be a %sC-contiguous native float64 array of at least %zd values", what,
                  writable ? "writable " : "", (Py_ssize_t)min_size);
     return NULL;
   }
   return (double*)PyArray_DATA(a);
 }
 
-/* walk(name, p, opt, rec) -> (event code, rows written); rec is (n_max, width) float64. */
-static PyObject* zk_walk(PyObject* self, PyObject* args) {
+/* rollout(name, p, opt, rec) -> (event code, rows written); rec is (n_max, width) float64. */
+static PyObject* zk_rollout(PyObject* self, PyObject* args) {
   const char* name;
   PyObject *p_obj, *opt_obj, *rec_obj;
   double *p, *opt, *rec;
@@ -327,54 +340,29 @@ static PyObject* zk_walk(PyObject* self, PyObject* args) {
   int event;
   (void)self;
   if (!PyArg_ParseTuple(args, "sOOO", &name, &p_obj, &opt_obj, &rec_obj)) return NULL;
-  for (i = 0; i < sizeof(ZK_WALKERS) / sizeof(ZK_WALKERS[0]); ++i) {
-    if (strcmp(ZK_WALKERS[i].name, name) != 0) continue;
-    p = zk_buffer(p_obj, "p", ZK_WALKERS[i].n_p, 0);
-    opt = p ? zk_buffer(opt_obj, "opt", ZK_OPT_COUNT + 2 * ZK_WALKERS[i].n, 0) : NULL;
-    rec = opt ? zk_buffer(rec_obj, "rec", ZK_REC_WIDTH(ZK_WALKERS[i].n), 1) : NULL;
+  for (i = 0; i < sizeof(ZK_ROLLOUTS) / sizeof(ZK_ROLLOUTS[0]); ++i) {
+    if (strcmp(ZK_ROLLOUTS[i].name, name) != 0) continue;
+    p = zk_buffer(p_obj, "p", ZK_ROLLOUTS[i].n_p, 0);
+    opt = p ? zk_buffer(opt_obj, "opt", ZK_ROLLOUTS[i].n_opt, 0) : NULL;
+    rec = opt ? zk_buffer(rec_obj, "rec", ZK_ROLLOUTS[i].width, 1) : NULL;
     if (rec == NULL) return NULL;
     if (PyArray_NDIM((PyArrayObject*)rec_obj) != 2 ||
-        PyArray_DIM((PyArrayObject*)rec_obj, 1) != ZK_REC_WIDTH(ZK_WALKERS[i].n)) {
-      PyErr_Format(PyExc_ValueError, "rec must have shape (n, %d)", ZK_REC_WIDTH(ZK_WALKERS[i].n));
+        PyArray_DIM((PyArrayObject*)rec_obj, 1) != ZK_ROLLOUTS[i].width) {
+      PyErr_Format(PyExc_ValueError, "rec must have shape (n, %d)", ZK_ROLLOUTS[i].width);
       return NULL;
     }
     n_max = PyArray_DIM((PyArrayObject*)rec_obj, 0);
     Py_BEGIN_ALLOW_THREADS
-    event = ZK_WALKERS[i].fn(p, opt, rec, (casadi_int)n_max, &n_out);
+    event = ZK_ROLLOUTS[i].fn(p, opt, rec, (casadi_int)n_max, &n_out);
     Py_END_ALLOW_THREADS
     return Py_BuildValue("in", event, (Py_ssize_t)n_out);
   }
-  PyErr_Format(PyExc_ValueError, "no compiled walker for model %s", name);
+  PyErr_Format(PyExc_ValueError, "no compiled rollout for model %s", name);
   return NULL;
 }
 
-/* point_mass_rollout(p, opt, rec) -> (event code, rows written); rec is (n, 7) float64. */
-static PyObject* zk_point_mass(PyObject* self, PyObject* args) {
-  PyObject *p_obj, *opt_obj, *rec_obj;
-  double *p, *opt, *rec;
-  int event;
-  npy_intp n;
-  casadi_int n_out = 0;
-  (void)self;
-  if (!PyArg_ParseTuple(args, "OOO", &p_obj, &opt_obj, &rec_obj)) return NULL;
-  p = zk_buffer(p_obj, "p", 2, 0);
-  opt = p ? zk_buffer(opt_obj, "opt", 9, 0) : NULL;
-  rec = opt ? zk_buffer(rec_obj, "rec", 7, 1) : NULL;
-  if (rec == NULL) return NULL;
-  if (PyArray_NDIM((PyArrayObject*)rec_obj) != 2 || PyArray_DIM((PyArrayObject*)rec_obj, 1) != 7) {
-    PyErr_SetString(PyExc_ValueError, "rec must have shape (n, 7)");
-    return NULL;
-  }
-  n = PyArray_DIM((PyArrayObject*)rec_obj, 0);
-  Py_BEGIN_ALLOW_THREADS
-  event = point_mass_rollout(p, opt, rec, (casadi_int)n, &n_out);
-  Py_END_ALLOW_THREADS
-  return Py_BuildValue("in", event, (Py_ssize_t)n_out);
-}
-
 static PyMethodDef zk_methods[] = {
-  {"walk", zk_walk, METH_VARARGS, "walk(name, p, opt, rec) -> (event, rows): closed-loop walking in C"},
-  {"point_mass_rollout", zk_point_mass, METH_VARARGS, "point_mass_rollout(p, opt, rec) -> (event, rows)"},
+  {"rollout", zk_rollout, METH_VARARGS, "rollout(name, p, opt, rec) -> (event, rows): a model's compiled rollout"},
   {"call", (PyCFunction)(void (*)(void))zk_call, METH_FASTCALL, "call(index, *inputs): a generated function"},
   {NULL, NULL, 0, NULL}
 };
@@ -393,6 +381,6 @@ PyMODINIT_FUNC PyInit__zmpkit(void) {
   if (names == NULL) return NULL;
   for (i = 0; i < ZK_N_FUNCTIONS; ++i) PyTuple_SET_ITEM(names, i, PyUnicode_FromString(ZK_FUNCTIONS[i].name));
   PyModule_AddObject(m, "FUNCTIONS", names);
-  PyModule_AddStringConstant(m, "DIGEST", "2d61a32749593463");
+  PyModule_AddStringConstant(m, "DIGEST", "49b0be835f9aad6d");
   return m;
 }

@@ -3,6 +3,7 @@
  * Operation counts (CasADi instructions):
  *   articulated_trunk: 13
  *   articulated_trunk_jacobian: 17
+ *   articulated_skeleton: 20
  *   articulated_inverse_dynamics: 70
  *   articulated_forward_dynamics: 142
  *   articulated_zmp: 29
@@ -17,6 +18,7 @@
  *   point_mass_regulation_law: 7
  *   prismatic_trunk: 8
  *   prismatic_trunk_jacobian: 11
+ *   prismatic_skeleton: 11
  *   prismatic_inverse_dynamics: 32
  *   prismatic_forward_dynamics: 34
  *   prismatic_zmp: 14
@@ -28,10 +30,36 @@
 #include <math.h>
 #include "zmpkit_rollout.h"
 
-#define ZK_NEWTON_ITERATIONS 50
-#define ZK_NEWTON_TOLERANCE 1e-12
+/* Solve A x = b in place (A n x n, row-major; b becomes x) by Gaussian elimination with partial
+ * pivoting; returns 1 if A is singular or not finite. *det receives det A. */
+static int zk_solve(int n, casadi_real* A, casadi_real* b, casadi_real* det) {
+  int i, j, k, piv;
+  casadi_real t, d = 1;
+  for (k = 0; k < n; ++k) {
+    piv = k;
+    for (i = k + 1; i < n; ++i) if (fabs(A[i * n + k]) > fabs(A[piv * n + k])) piv = i;
+    if (piv != k) {
+      for (j = 0; j < n; ++j) { t = A[k * n + j]; A[k * n + j] = A[piv * n + j]; A[piv * n + j] = t; }
+      t = b[k]; b[k] = b[piv]; b[piv] = t;
+      d = -d;
+    }
+    d *= A[k * n + k];
+    if (A[k * n + k] == 0 || !isfinite(A[k * n + k])) { *det = 0; return 1; }
+    for (i = k + 1; i < n; ++i) {
+      t = A[i * n + k] / A[k * n + k];
+      for (j = k; j < n; ++j) A[i * n + j] -= t * A[k * n + j];
+      b[i] -= t * b[k];
+    }
+  }
+  for (k = n - 1; k >= 0; --k) {
+    for (j = k + 1; j < n; ++j) b[k] -= A[k * n + j] * b[j];
+    b[k] /= A[k * n + k];
+  }
+  *det = d;
+  return 0;
+}
 
-/* ---- articulated ------------------------------------------------------------------ */
+/* ---- articulated: walking ------------------------------------------------------------------ */
 static void articulated_pos(const casadi_real* q, const casadi_real* p, casadi_real* pos, casadi_real* J) {
   casadi_int iw[articulated_trunk_jacobian_SZ_IW + articulated_trunk_SZ_IW + 1];
   casadi_real w[articulated_trunk_jacobian_SZ_W + articulated_trunk_SZ_W + 1];
@@ -53,67 +81,95 @@ static void articulated_deriv(const casadi_real* s, const casadi_real* tau, cons
   for (i = 0; i < 2; ++i) ds[i] = s[2 + i];
 }
 
-static void articulated_ctl(const casadi_real* s, const casadi_real* ref, const casadi_real* opt,
-                             const casadi_real* p, casadi_real* tau, casadi_real* delta, casadi_real* u) {
+static void articulated_ctl(const casadi_real* s, const casadi_real* ref, const casadi_real* gains,
+                            const casadi_real* sole, const casadi_real* p, casadi_real* tau, casadi_real* delta,
+                            casadi_real* u) {
   casadi_int iw[articulated_control_SZ_IW + 1];
   casadi_real w[articulated_control_SZ_W + 1];
   const casadi_real* arg[articulated_control_SZ_ARG];
   casadi_real* res[articulated_control_SZ_RES];
-  arg[0] = s; arg[1] = s + 2; arg[2] = ref; arg[3] = opt + ZK_OPT_K_PX; arg[4] = opt + ZK_OPT_HEEL; arg[5] = p;
+  arg[0] = s; arg[1] = s + 2; arg[2] = ref; arg[3] = gains; arg[4] = sole; arg[5] = p;
   res[0] = tau; res[1] = delta; res[2] = u;
   articulated_control(arg, res, iw, w, 0);
 }
 
+/* trunk velocity J dq */
+static void articulated_vel(const casadi_real* J, const casadi_real* dq, casadi_real* vel) {
+  int i, j;
+  for (i = 0; i < 2; ++i) {
+    vel[i] = 0;
+    for (j = 0; j < 2; ++j) vel[i] += J[i * 2 + j] * dq[j];
+  }
+}
+
 /* Solve trunk(q) = target by Newton's method from q (in place); 0 on success. */
 static int articulated_ik(casadi_real* q, const casadi_real* target, const casadi_real* p) {
-  casadi_real pos[2], J[4], det, e0, e1;
-  int it;
-  for (it = 0; it < ZK_NEWTON_ITERATIONS; ++it) {
+  casadi_real pos[2], J[4], e[2], det, err;
+  int it, i;
+  for (it = 0; it < ZK_LEG_NEWTON_ITERATIONS; ++it) {
     articulated_pos(q, p, pos, J);
-    e0 = pos[0] - target[0]; e1 = pos[1] - target[1];
-    if (fabs(e0) + fabs(e1) < ZK_NEWTON_TOLERANCE) return 0;
-    det = J[0] * J[3] - J[1] * J[2];
-    if (det == 0 || !isfinite(det)) return 1;
-    q[0] -= (J[3] * e0 - J[1] * e1) / det;
-    q[1] -= (-J[2] * e0 + J[0] * e1) / det;
+    err = 0;
+    for (i = 0; i < 2; ++i) { e[i] = pos[i] - target[i]; err += fabs(e[i]); }
+    if (err < ZK_LEG_NEWTON_TOLERANCE) return 0;
+    if (zk_solve(2, J, e, &det)) return 1;
+    for (i = 0; i < 2; ++i) q[i] -= e[i];
   }
   return 1;
 }
 
-int articulated_walk(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n_max,
-                      casadi_int* n_out) {
+/* |det J| / (|J1| |J2|): 0 when the leg is singular, 1 when its columns are orthogonal */
+static casadi_real articulated_regularity(const casadi_real* J) {
+  casadi_real A[4], b[2] = {0, 0}, det, norm = 1, col;
+  int i, j;
+  for (i = 0; i < 4; ++i) A[i] = J[i];
+  if (zk_solve(2, A, b, &det)) return 0;
+  for (j = 0; j < 2; ++j) {
+    col = 0;
+    for (i = 0; i < 2; ++i) col += J[i * 2 + j] * J[i * 2 + j];
+    norm *= col;
+  }
+  return fabs(det) / sqrt(norm);
+}
+
+int articulated_rollout(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n_max,
+                        casadi_int* n_out) {
   static const casadi_real lo[2] = {-HUGE_VAL, -HUGE_VAL};
   static const casadi_real hi[2] = {HUGE_VAL, HUGE_VAL};
-  const casadi_real dt = opt[ZK_OPT_DT], step = opt[ZK_OPT_STEP_LENGTH];
-  const casadi_real* q0 = opt + ZK_OPT_COUNT;
+  const casadi_real dt = opt[ZK_ARTICULATED_OPT_DT], step = opt[ZK_ARTICULATED_OPT_STEP_LENGTH];
+  const casadi_real* q0 = opt + ZK_ARTICULATED_OPT_Q0;
+  const int printed = opt[ZK_ARTICULATED_OPT_LAW] == 1;  /* eq 29 as printed: the derived law with k_px negated, v_ref 0 */
   casadi_real s[4], k1[4], k2[4], k3[4], k4[4], tmp[4];
-  casadi_real pos[2], J[4], vel[2], ref[3], tau[2], delta, u, foot = 0, x_ref0, t, det, norm;
+  casadi_real pos[2], J[4], vel[2], ref[3], gains[4], sole[2], tau[2], delta, u, foot = 0, x_ref0, t;
   casadi_int k, steps = 0;
   int i, stepped = 0;
-  for (i = 0; i < 4; ++i) s[i] = q0[i];
+  gains[0] = printed ? -opt[ZK_ARTICULATED_OPT_K_PX] : opt[ZK_ARTICULATED_OPT_K_PX];
+  gains[1] = opt[ZK_ARTICULATED_OPT_K_VX]; gains[2] = opt[ZK_ARTICULATED_OPT_K_PY]; gains[3] = opt[ZK_ARTICULATED_OPT_K_VY];
+  sole[0] = opt[ZK_ARTICULATED_OPT_HEEL]; sole[1] = opt[ZK_ARTICULATED_OPT_TOE];
+  for (i = 0; i < 2; ++i) { s[i] = q0[i]; s[2 + i] = opt[ZK_ARTICULATED_OPT_DQ0 + i]; }
   articulated_pos(s, p, pos, J);
   x_ref0 = pos[0];
   for (k = 0; k < n_max; ++k) {
-    casadi_real* row = rec + k * ZK_REC_WIDTH(2);
+    casadi_real* row = rec + k * ZK_ARTICULATED_REC_WIDTH;
     t = (casadi_real)k * dt;
     articulated_pos(s, p, pos, J);
-    vel[0] = J[0] * s[2] + J[1] * s[3];
-    vel[1] = J[2] * s[2] + J[3] * s[3];
-    ref[0] = x_ref0 + opt[ZK_OPT_V_REF] * t - foot; ref[1] = opt[ZK_OPT_LAW_V_REF]; ref[2] = opt[ZK_OPT_Y_REF];
-    articulated_ctl(s, ref, opt, p, tau, &delta, &u);
-    row[0] = t; row[1] = foot + pos[0]; row[2] = pos[1]; row[3] = vel[0]; row[4] = vel[1]; row[5] = foot;
-    row[6] = delta; row[7] = u; row[8] = (delta <= opt[ZK_OPT_HEEL] || delta >= opt[ZK_OPT_TOE]); row[9] = stepped;
-    for (i = 0; i < 2; ++i) { row[10 + i] = tau[i]; row[12 + i] = s[i]; row[14 + i] = s[2 + i]; }
+    articulated_vel(J, s + 2, vel);
+    ref[0] = x_ref0 + opt[ZK_ARTICULATED_OPT_V_REF] * t - foot; ref[1] = printed ? 0 : opt[ZK_ARTICULATED_OPT_V_REF]; ref[2] = opt[ZK_ARTICULATED_OPT_Y_REF];
+    articulated_ctl(s, ref, gains, sole, p, tau, &delta, &u);
+    row[ZK_ARTICULATED_REC_T] = t; row[ZK_ARTICULATED_REC_X] = foot + pos[0]; row[ZK_ARTICULATED_REC_Y] = pos[1];
+    row[ZK_ARTICULATED_REC_VX] = vel[0]; row[ZK_ARTICULATED_REC_VY] = vel[1]; row[ZK_ARTICULATED_REC_FOOT] = foot;
+    row[ZK_ARTICULATED_REC_DELTA] = delta; row[ZK_ARTICULATED_REC_U] = u;
+    row[ZK_ARTICULATED_REC_DELTA_SATURATED] = (delta <= sole[0] || delta >= sole[1]); row[ZK_ARTICULATED_REC_STEPPED] = stepped;
+    for (i = 0; i < 2; ++i) {
+      row[ZK_ARTICULATED_REC_TAU + i] = tau[i]; row[ZK_ARTICULATED_REC_Q + i] = s[i]; row[ZK_ARTICULATED_REC_DQ + i] = s[2 + i];
+    }
     *n_out = k + 1;
-    for (i = 0; i < ZK_REC_WIDTH(2); ++i) if (!isfinite(row[i])) return ZK_EVENT_NOT_FINITE;
+    for (i = 0; i < ZK_ARTICULATED_REC_WIDTH; ++i) if (!isfinite(row[i])) return ZK_EVENT_NOT_FINITE;
     /* the vertical reaction is -y u / c with c > 0 (derived): u >= 0 means beta <= 0, the foot lifts */
     if (u >= 0) return ZK_EVENT_FOOT_LIFT;
-    det = J[0] * J[3] - J[1] * J[2];
-    norm = sqrt((J[0] * J[0] + J[2] * J[2]) * (J[1] * J[1] + J[3] * J[3]));
-    if (fabs(det) < opt[ZK_OPT_SINGULAR_MIN] * norm) return ZK_EVENT_SINGULAR;
+    if (articulated_regularity(J) < opt[ZK_ARTICULATED_OPT_SINGULAR_MIN]) return ZK_EVENT_SINGULAR;
     for (i = 0; i < 2; ++i) if (s[i] < lo[i] || s[i] > hi[i]) return ZK_EVENT_OUT_OF_RANGE;
-    if (pos[1] < opt[ZK_OPT_Y_MIN]) return ZK_EVENT_FELL;
-    if (steps >= (casadi_int)opt[ZK_OPT_STEPS]) return ZK_EVENT_NONE;
+    if (pos[1] < opt[ZK_ARTICULATED_OPT_Y_MIN]) return ZK_EVENT_FELL;
+    if (steps >= (casadi_int)opt[ZK_ARTICULATED_OPT_STEPS]) return ZK_EVENT_NONE;
     /* RK4, the control held over the step */
     articulated_deriv(s, tau, p, k1);
     for (i = 0; i < 4; ++i) tmp[i] = s[i] + 0.5 * dt * k1[i];
@@ -126,17 +182,15 @@ int articulated_walk(const casadi_real* p, const casadi_real* opt, casadi_real* 
     /* step: the swing foot lands one step ahead once the trunk is step_trigger past the ankle */
     stepped = 0;
     articulated_pos(s, p, pos, J);
-    vel[0] = J[0] * s[2] + J[1] * s[3];
-    vel[1] = J[2] * s[2] + J[3] * s[3];
-    if (pos[0] >= opt[ZK_OPT_STEP_TRIGGER] && vel[0] > 0) {
-      casadi_real target[2];
+    articulated_vel(J, s + 2, vel);
+    if (pos[0] >= opt[ZK_ARTICULATED_OPT_STEP_TRIGGER] && vel[0] > 0) {
+      casadi_real target[2], det;
       target[0] = pos[0] - step; target[1] = pos[1];
       for (i = 0; i < 2; ++i) s[i] = q0[i];
       if (articulated_ik(s, target, p)) { *n_out = k + 1; return ZK_EVENT_UNREACHABLE; }
       articulated_pos(s, p, pos, J);
-      det = J[0] * J[3] - J[1] * J[2];
-      s[2] = (J[3] * vel[0] - J[1] * vel[1]) / det;
-      s[3] = (-J[2] * vel[0] + J[0] * vel[1]) / det;
+      if (zk_solve(2, J, vel, &det)) { *n_out = k + 1; return ZK_EVENT_SINGULAR; }
+      for (i = 0; i < 2; ++i) s[2 + i] = vel[i];
       foot += step;
       steps += 1;
       stepped = 1;
@@ -145,7 +199,61 @@ int articulated_walk(const casadi_real* p, const casadi_real* opt, casadi_real* 
   return ZK_EVENT_TIMEOUT;
 }
 
-/* ---- prismatic ------------------------------------------------------------------ */
+/* ---- point_mass: Sections 2-3 ------------------------------------------------------------ */
+static void point_mass_deriv(const casadi_real* s, casadi_real delta, casadi_real fy, const casadi_real* p,
+                             casadi_real* ds) {
+  casadi_int iw[point_mass_dynamics_SZ_IW + 1];
+  casadi_real w[point_mass_dynamics_SZ_W + 1];
+  const casadi_real* arg[point_mass_dynamics_SZ_ARG];
+  casadi_real* res[point_mass_dynamics_SZ_RES];
+  arg[0] = s; arg[1] = &delta; arg[2] = &fy; arg[3] = p; res[0] = ds + 2;
+  point_mass_dynamics(arg, res, iw, w, 0);
+  ds[0] = s[2]; ds[1] = s[3];
+}
+
+/* delta by eq 14 (law 0, velocity) or eq 18 (law 1, regulation); f_y by eq 9 */
+static void point_mass_laws(const casadi_real* s, const casadi_real* opt, const casadi_real* p, casadi_real* delta,
+                            casadi_real* fy) {
+  casadi_int iw[point_mass_velocity_law_SZ_IW + point_mass_regulation_law_SZ_IW + point_mass_vertical_law_SZ_IW + 1];
+  casadi_real w[point_mass_velocity_law_SZ_W + point_mass_regulation_law_SZ_W + point_mass_vertical_law_SZ_W + 1];
+  const casadi_real* arg[point_mass_vertical_law_SZ_ARG + point_mass_velocity_law_SZ_ARG + point_mass_regulation_law_SZ_ARG];
+  casadi_real* res[point_mass_vertical_law_SZ_RES + point_mass_velocity_law_SZ_RES + point_mass_regulation_law_SZ_RES];
+  arg[0] = s; arg[2] = p;
+  res[0] = delta;
+  if (opt[ZK_POINT_MASS_OPT_LAW] == 0) { arg[1] = &opt[ZK_POINT_MASS_OPT_V_REF]; point_mass_velocity_law(arg, res, iw, w, 0); }
+  else { arg[1] = &opt[ZK_POINT_MASS_OPT_X_REF]; point_mass_regulation_law(arg, res, iw, w, 0); }
+  arg[1] = &opt[ZK_POINT_MASS_OPT_H_REF]; res[0] = fy;
+  point_mass_vertical_law(arg, res, iw, w, 0);
+}
+
+int point_mass_rollout(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n_max,
+                       casadi_int* n_out) {
+  const casadi_real dt = opt[ZK_POINT_MASS_OPT_DT];
+  casadi_real s[4], k1[4], k2[4], k3[4], k4[4], tmp[4], delta, fy;
+  casadi_int k;
+  int i;
+  for (i = 0; i < 4; ++i) s[i] = opt[ZK_POINT_MASS_OPT_STATE0 + i];
+  for (k = 0; k < n_max; ++k) {
+    casadi_real* row = rec + ZK_POINT_MASS_REC_WIDTH * k;
+    point_mass_laws(s, opt, p, &delta, &fy);
+    row[ZK_POINT_MASS_REC_T] = (casadi_real)k * dt; row[ZK_POINT_MASS_REC_X] = s[0]; row[ZK_POINT_MASS_REC_Y] = s[1]; row[ZK_POINT_MASS_REC_VX] = s[2];
+    row[ZK_POINT_MASS_REC_VY] = s[3]; row[ZK_POINT_MASS_REC_DELTA] = delta; row[ZK_POINT_MASS_REC_F_Y] = fy;
+    *n_out = k + 1;
+    for (i = 0; i < ZK_POINT_MASS_REC_WIDTH; ++i) if (!isfinite(row[i])) return ZK_EVENT_NOT_FINITE;
+    if (fy <= 0) return ZK_EVENT_FOOT_LIFT;
+    point_mass_deriv(s, delta, fy, p, k1);
+    for (i = 0; i < 4; ++i) tmp[i] = s[i] + 0.5 * dt * k1[i];
+    point_mass_laws(tmp, opt, p, &delta, &fy); point_mass_deriv(tmp, delta, fy, p, k2);
+    for (i = 0; i < 4; ++i) tmp[i] = s[i] + 0.5 * dt * k2[i];
+    point_mass_laws(tmp, opt, p, &delta, &fy); point_mass_deriv(tmp, delta, fy, p, k3);
+    for (i = 0; i < 4; ++i) tmp[i] = s[i] + dt * k3[i];
+    point_mass_laws(tmp, opt, p, &delta, &fy); point_mass_deriv(tmp, delta, fy, p, k4);
+    for (i = 0; i < 4; ++i) s[i] += dt / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+  }
+  return ZK_EVENT_NONE;
+}
+
+/* ---- prismatic: walking ------------------------------------------------------------------ */
 static void prismatic_pos(const casadi_real* q, const casadi_real* p, casadi_real* pos, casadi_real* J) {
   casadi_int iw[prismatic_trunk_jacobian_SZ_IW + prismatic_trunk_SZ_IW + 1];
   casadi_real w[prismatic_trunk_jacobian_SZ_W + prismatic_trunk_SZ_W + 1];
@@ -167,67 +275,95 @@ static void prismatic_deriv(const casadi_real* s, const casadi_real* tau, const 
   for (i = 0; i < 2; ++i) ds[i] = s[2 + i];
 }
 
-static void prismatic_ctl(const casadi_real* s, const casadi_real* ref, const casadi_real* opt,
-                             const casadi_real* p, casadi_real* tau, casadi_real* delta, casadi_real* u) {
+static void prismatic_ctl(const casadi_real* s, const casadi_real* ref, const casadi_real* gains,
+                          const casadi_real* sole, const casadi_real* p, casadi_real* tau, casadi_real* delta,
+                          casadi_real* u) {
   casadi_int iw[prismatic_control_SZ_IW + 1];
   casadi_real w[prismatic_control_SZ_W + 1];
   const casadi_real* arg[prismatic_control_SZ_ARG];
   casadi_real* res[prismatic_control_SZ_RES];
-  arg[0] = s; arg[1] = s + 2; arg[2] = ref; arg[3] = opt + ZK_OPT_K_PX; arg[4] = opt + ZK_OPT_HEEL; arg[5] = p;
+  arg[0] = s; arg[1] = s + 2; arg[2] = ref; arg[3] = gains; arg[4] = sole; arg[5] = p;
   res[0] = tau; res[1] = delta; res[2] = u;
   prismatic_control(arg, res, iw, w, 0);
 }
 
+/* trunk velocity J dq */
+static void prismatic_vel(const casadi_real* J, const casadi_real* dq, casadi_real* vel) {
+  int i, j;
+  for (i = 0; i < 2; ++i) {
+    vel[i] = 0;
+    for (j = 0; j < 2; ++j) vel[i] += J[i * 2 + j] * dq[j];
+  }
+}
+
 /* Solve trunk(q) = target by Newton's method from q (in place); 0 on success. */
 static int prismatic_ik(casadi_real* q, const casadi_real* target, const casadi_real* p) {
-  casadi_real pos[2], J[4], det, e0, e1;
-  int it;
-  for (it = 0; it < ZK_NEWTON_ITERATIONS; ++it) {
+  casadi_real pos[2], J[4], e[2], det, err;
+  int it, i;
+  for (it = 0; it < ZK_LEG_NEWTON_ITERATIONS; ++it) {
     prismatic_pos(q, p, pos, J);
-    e0 = pos[0] - target[0]; e1 = pos[1] - target[1];
-    if (fabs(e0) + fabs(e1) < ZK_NEWTON_TOLERANCE) return 0;
-    det = J[0] * J[3] - J[1] * J[2];
-    if (det == 0 || !isfinite(det)) return 1;
-    q[0] -= (J[3] * e0 - J[1] * e1) / det;
-    q[1] -= (-J[2] * e0 + J[0] * e1) / det;
+    err = 0;
+    for (i = 0; i < 2; ++i) { e[i] = pos[i] - target[i]; err += fabs(e[i]); }
+    if (err < ZK_LEG_NEWTON_TOLERANCE) return 0;
+    if (zk_solve(2, J, e, &det)) return 1;
+    for (i = 0; i < 2; ++i) q[i] -= e[i];
   }
   return 1;
 }
 
-int prismatic_walk(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n_max,
+/* |det J| / (|J1| |J2|): 0 when the leg is singular, 1 when its columns are orthogonal */
+static casadi_real prismatic_regularity(const casadi_real* J) {
+  casadi_real A[4], b[2] = {0, 0}, det, norm = 1, col;
+  int i, j;
+  for (i = 0; i < 4; ++i) A[i] = J[i];
+  if (zk_solve(2, A, b, &det)) return 0;
+  for (j = 0; j < 2; ++j) {
+    col = 0;
+    for (i = 0; i < 2; ++i) col += J[i * 2 + j] * J[i * 2 + j];
+    norm *= col;
+  }
+  return fabs(det) / sqrt(norm);
+}
+
+int prismatic_rollout(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n_max,
                       casadi_int* n_out) {
   static const casadi_real lo[2] = {-HUGE_VAL, 0.2};
   static const casadi_real hi[2] = {HUGE_VAL, 0.4};
-  const casadi_real dt = opt[ZK_OPT_DT], step = opt[ZK_OPT_STEP_LENGTH];
-  const casadi_real* q0 = opt + ZK_OPT_COUNT;
+  const casadi_real dt = opt[ZK_PRISMATIC_OPT_DT], step = opt[ZK_PRISMATIC_OPT_STEP_LENGTH];
+  const casadi_real* q0 = opt + ZK_PRISMATIC_OPT_Q0;
+  const int printed = opt[ZK_PRISMATIC_OPT_LAW] == 1;  /* eq 29 as printed: the derived law with k_px negated, v_ref 0 */
   casadi_real s[4], k1[4], k2[4], k3[4], k4[4], tmp[4];
-  casadi_real pos[2], J[4], vel[2], ref[3], tau[2], delta, u, foot = 0, x_ref0, t, det, norm;
+  casadi_real pos[2], J[4], vel[2], ref[3], gains[4], sole[2], tau[2], delta, u, foot = 0, x_ref0, t;
   casadi_int k, steps = 0;
   int i, stepped = 0;
-  for (i = 0; i < 4; ++i) s[i] = q0[i];
+  gains[0] = printed ? -opt[ZK_PRISMATIC_OPT_K_PX] : opt[ZK_PRISMATIC_OPT_K_PX];
+  gains[1] = opt[ZK_PRISMATIC_OPT_K_VX]; gains[2] = opt[ZK_PRISMATIC_OPT_K_PY]; gains[3] = opt[ZK_PRISMATIC_OPT_K_VY];
+  sole[0] = opt[ZK_PRISMATIC_OPT_HEEL]; sole[1] = opt[ZK_PRISMATIC_OPT_TOE];
+  for (i = 0; i < 2; ++i) { s[i] = q0[i]; s[2 + i] = opt[ZK_PRISMATIC_OPT_DQ0 + i]; }
   prismatic_pos(s, p, pos, J);
   x_ref0 = pos[0];
   for (k = 0; k < n_max; ++k) {
-    casadi_real* row = rec + k * ZK_REC_WIDTH(2);
+    casadi_real* row = rec + k * ZK_PRISMATIC_REC_WIDTH;
     t = (casadi_real)k * dt;
     prismatic_pos(s, p, pos, J);
-    vel[0] = J[0] * s[2] + J[1] * s[3];
-    vel[1] = J[2] * s[2] + J[3] * s[3];
-    ref[0] = x_ref0 + opt[ZK_OPT_V_REF] * t - foot; ref[1] = opt[ZK_OPT_LAW_V_REF]; ref[2] = opt[ZK_OPT_Y_REF];
-    prismatic_ctl(s, ref, opt, p, tau, &delta, &u);
-    row[0] = t; row[1] = foot + pos[0]; row[2] = pos[1]; row[3] = vel[0]; row[4] = vel[1]; row[5] = foot;
-    row[6] = delta; row[7] = u; row[8] = (delta <= opt[ZK_OPT_HEEL] || delta >= opt[ZK_OPT_TOE]); row[9] = stepped;
-    for (i = 0; i < 2; ++i) { row[10 + i] = tau[i]; row[12 + i] = s[i]; row[14 + i] = s[2 + i]; }
+    prismatic_vel(J, s + 2, vel);
+    ref[0] = x_ref0 + opt[ZK_PRISMATIC_OPT_V_REF] * t - foot; ref[1] = printed ? 0 : opt[ZK_PRISMATIC_OPT_V_REF]; ref[2] = opt[ZK_PRISMATIC_OPT_Y_REF];
+    prismatic_ctl(s, ref, gains, sole, p, tau, &delta, &u);
+    row[ZK_PRISMATIC_REC_T] = t; row[ZK_PRISMATIC_REC_X] = foot + pos[0]; row[ZK_PRISMATIC_REC_Y] = pos[1];
+    row[ZK_PRISMATIC_REC_VX] = vel[0]; row[ZK_PRISMATIC_REC_VY] = vel[1]; row[ZK_PRISMATIC_REC_FOOT] = foot;
+    row[ZK_PRISMATIC_REC_DELTA] = delta; row[ZK_PRISMATIC_REC_U] = u;
+    row[ZK_PRISMATIC_REC_DELTA_SATURATED] = (delta <= sole[0] || delta >= sole[1]); row[ZK_PRISMATIC_REC_STEPPED] = stepped;
+    for (i = 0; i < 2; ++i) {
+      row[ZK_PRISMATIC_REC_TAU + i] = tau[i]; row[ZK_PRISMATIC_REC_Q + i] = s[i]; row[ZK_PRISMATIC_REC_DQ + i] = s[2 + i];
+    }
     *n_out = k + 1;
-    for (i = 0; i < ZK_REC_WIDTH(2); ++i) if (!isfinite(row[i])) return ZK_EVENT_NOT_FINITE;
+    for (i = 0; i < ZK_PRISMATIC_REC_WIDTH; ++i) if (!isfinite(row[i])) return ZK_EVENT_NOT_FINITE;
     /* the vertical reaction is -y u / c with c > 0 (derived): u >= 0 means beta <= 0, the foot lifts */
     if (u >= 0) return ZK_EVENT_FOOT_LIFT;
-    det = J[0] * J[3] - J[1] * J[2];
-    norm = sqrt((J[0] * J[0] + J[2] * J[2]) * (J[1] * J[1] + J[3] * J[3]));
-    if (fabs(det) < opt[ZK_OPT_SINGULAR_MIN] * norm) return ZK_EVENT_SINGULAR;
+    if (prismatic_regularity(J) < opt[ZK_PRISMATIC_OPT_SINGULAR_MIN]) return ZK_EVENT_SINGULAR;
     for (i = 0; i < 2; ++i) if (s[i] < lo[i] || s[i] > hi[i]) return ZK_EVENT_OUT_OF_RANGE;
-    if (pos[1] < opt[ZK_OPT_Y_MIN]) return ZK_EVENT_FELL;
-    if (steps >= (casadi_int)opt[ZK_OPT_STEPS]) return ZK_EVENT_NONE;
+    if (pos[1] < opt[ZK_PRISMATIC_OPT_Y_MIN]) return ZK_EVENT_FELL;
+    if (steps >= (casadi_int)opt[ZK_PRISMATIC_OPT_STEPS]) return ZK_EVENT_NONE;
     /* RK4, the control held over the step */
     prismatic_deriv(s, tau, p, k1);
     for (i = 0; i < 4; ++i) tmp[i] = s[i] + 0.5 * dt * k1[i];
@@ -240,17 +376,15 @@ int prismatic_walk(const casadi_real* p, const casadi_real* opt, casadi_real* re
     /* step: the swing foot lands one step ahead once the trunk is step_trigger past the ankle */
     stepped = 0;
     prismatic_pos(s, p, pos, J);
-    vel[0] = J[0] * s[2] + J[1] * s[3];
-    vel[1] = J[2] * s[2] + J[3] * s[3];
-    if (pos[0] >= opt[ZK_OPT_STEP_TRIGGER] && vel[0] > 0) {
-      casadi_real target[2];
+    prismatic_vel(J, s + 2, vel);
+    if (pos[0] >= opt[ZK_PRISMATIC_OPT_STEP_TRIGGER] && vel[0] > 0) {
+      casadi_real target[2], det;
       target[0] = pos[0] - step; target[1] = pos[1];
       for (i = 0; i < 2; ++i) s[i] = q0[i];
       if (prismatic_ik(s, target, p)) { *n_out = k + 1; return ZK_EVENT_UNREACHABLE; }
       prismatic_pos(s, p, pos, J);
-      det = J[0] * J[3] - J[1] * J[2];
-      s[2] = (J[3] * vel[0] - J[1] * vel[1]) / det;
-      s[3] = (-J[2] * vel[0] + J[0] * vel[1]) / det;
+      if (zk_solve(2, J, vel, &det)) { *n_out = k + 1; return ZK_EVENT_SINGULAR; }
+      for (i = 0; i < 2; ++i) s[2 + i] = vel[i];
       foot += step;
       steps += 1;
       stepped = 1;
@@ -259,54 +393,3 @@ int prismatic_walk(const casadi_real* p, const casadi_real* opt, casadi_real* re
   return ZK_EVENT_TIMEOUT;
 }
 
-/* ---- point mass ------------------------------------------------------------------------ */
-static void pm_deriv(const casadi_real* s, casadi_real delta, casadi_real fy, const casadi_real* p, casadi_real* ds) {
-  casadi_int iw[point_mass_dynamics_SZ_IW + 1];
-  casadi_real w[point_mass_dynamics_SZ_W + 1];
-  const casadi_real* arg[point_mass_dynamics_SZ_ARG];
-  casadi_real* res[point_mass_dynamics_SZ_RES];
-  arg[0] = s; arg[1] = &delta; arg[2] = &fy; arg[3] = p; res[0] = ds + 2;
-  point_mass_dynamics(arg, res, iw, w, 0);
-  ds[0] = s[2]; ds[1] = s[3];
-}
-
-static void pm_laws(const casadi_real* s, const casadi_real* opt, const casadi_real* p, casadi_real* delta,
-                    casadi_real* fy) {
-  casadi_int iw[point_mass_velocity_law_SZ_IW + point_mass_regulation_law_SZ_IW + point_mass_vertical_law_SZ_IW + 1];
-  casadi_real w[point_mass_velocity_law_SZ_W + point_mass_regulation_law_SZ_W + point_mass_vertical_law_SZ_W + 1];
-  const casadi_real* arg[point_mass_vertical_law_SZ_ARG + point_mass_velocity_law_SZ_ARG + point_mass_regulation_law_SZ_ARG];
-  casadi_real* res[point_mass_vertical_law_SZ_RES + point_mass_velocity_law_SZ_RES + point_mass_regulation_law_SZ_RES];
-  arg[0] = s; arg[2] = p;
-  res[0] = delta;
-  if (opt[1] == 0) { arg[1] = opt + 2; point_mass_velocity_law(arg, res, iw, w, 0); }
-  else { arg[1] = opt + 3; point_mass_regulation_law(arg, res, iw, w, 0); }
-  arg[1] = opt + 4; res[0] = fy;
-  point_mass_vertical_law(arg, res, iw, w, 0);
-}
-
-int point_mass_rollout(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n,
-                       casadi_int* n_out) {
-  const casadi_real dt = opt[0];
-  casadi_real s[4], k1[4], k2[4], k3[4], k4[4], tmp[4], delta, fy;
-  casadi_int k;
-  int i;
-  for (i = 0; i < 4; ++i) s[i] = opt[5 + i];
-  for (k = 0; k < n; ++k) {
-    casadi_real* row = rec + 7 * k;
-    pm_laws(s, opt, p, &delta, &fy);
-    row[0] = (casadi_real)k * dt; row[1] = s[0]; row[2] = s[1]; row[3] = s[2]; row[4] = s[3];
-    row[5] = delta; row[6] = fy;
-    *n_out = k + 1;
-    for (i = 0; i < 7; ++i) if (!isfinite(row[i])) return ZK_EVENT_NOT_FINITE;
-    if (fy <= 0) return ZK_EVENT_FOOT_LIFT;
-    pm_deriv(s, delta, fy, p, k1);
-    for (i = 0; i < 4; ++i) tmp[i] = s[i] + 0.5 * dt * k1[i];
-    pm_laws(tmp, opt, p, &delta, &fy); pm_deriv(tmp, delta, fy, p, k2);
-    for (i = 0; i < 4; ++i) tmp[i] = s[i] + 0.5 * dt * k2[i];
-    pm_laws(tmp, opt, p, &delta, &fy); pm_deriv(tmp, delta, fy, p, k3);
-    for (i = 0; i < 4; ++i) tmp[i] = s[i] + dt * k3[i];
-    pm_laws(tmp, opt, p, &delta, &fy); pm_deriv(tmp, delta, fy, p, k4);
-    for (i = 0; i < 4; ++i) s[i] += dt / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
-  }
-  return ZK_EVENT_NONE;
-}

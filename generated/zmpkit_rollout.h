@@ -3,6 +3,7 @@
  * Operation counts (CasADi instructions):
  *   articulated_trunk: 13
  *   articulated_trunk_jacobian: 17
+ *   articulated_skeleton: 20
  *   articulated_inverse_dynamics: 70
  *   articulated_forward_dynamics: 142
  *   articulated_zmp: 29
@@ -17,6 +18,7 @@
  *   point_mass_regulation_law: 7
  *   prismatic_trunk: 8
  *   prismatic_trunk_jacobian: 11
+ *   prismatic_skeleton: 11
  *   prismatic_inverse_dynamics: 32
  *   prismatic_forward_dynamics: 34
  *   prismatic_zmp: 14
@@ -30,28 +32,126 @@
 
 #include "zmpkit_batch.h"
 
-/* Closed-loop walking: NAME_control and NAME_forward_dynamics integrated together, fixed-step
- * RK4 with the control held over each step, the controller evaluated at every step.
- * opt (ZK_OPT_* below, then q0[n], dq0[n]; LAW_V_REF is the v_ref the law sees, V_REF moves x_ref;
- * STEP_TRIGGER is how far past the stance ankle the trunk is when the swing foot lands);
- * rec: one row of ZK_REC_WIDTH(n) per sample:
- * t, x, y, vx, vy, foot, delta, u, saturated, stepped, tau[n], q[n], dq[n].
- * Returns the event code (ZK_EVENT_*); *n_out is the number of rows written. */
-enum { ZK_OPT_DT, ZK_OPT_STEPS, ZK_OPT_V_REF, ZK_OPT_Y_REF, ZK_OPT_STEP_LENGTH, ZK_OPT_HEEL, ZK_OPT_TOE,
-       ZK_OPT_K_PX, ZK_OPT_K_VX, ZK_OPT_K_PY, ZK_OPT_K_VY, ZK_OPT_LAW_V_REF, ZK_OPT_Y_MIN, ZK_OPT_SINGULAR_MIN,
-       ZK_OPT_STEP_TRIGGER, ZK_OPT_COUNT };
-enum { ZK_EVENT_NONE, ZK_EVENT_FOOT_LIFT, ZK_EVENT_SINGULAR, ZK_EVENT_UNREACHABLE, ZK_EVENT_OUT_OF_RANGE,
-       ZK_EVENT_FELL, ZK_EVENT_NOT_FINITE, ZK_EVENT_TIMEOUT };
-#define ZK_REC_WIDTH(n) (10 + 3 * (n))
+/* Compiled rollouts, one per model: its controller and dynamics integrated together by fixed-step
+ * RK4. Every layout below is rendered from derive/codegen/layouts.py, the one owner, which
+ * manifest.json carries too. NAME_rollout(p, opt, rec, n_max, &n_out): p the parameters, opt the
+ * packed options (ZK_NAME_OPT_*), rec n_max rows of ZK_NAME_REC_WIDTH (columns ZK_NAME_REC_*);
+ * returns the event code (ZK_EVENT_*); *n_out is the number of rows written. */
+enum {
+  ZK_EVENT_NONE,  /* the walk completed its steps (the point mass: its duration) */
+  ZK_EVENT_FOOT_LIFT,  /* the vertical reaction would not be positive (beta <= 0): the foot lifts */
+  ZK_EVENT_SINGULAR,  /* the leg's Jacobian is near singular: |det J| < singular_min |J1| |J2| */
+  ZK_EVENT_UNREACHABLE,  /* no stance configuration puts the trunk where it is (out of the leg's reach) */
+  ZK_EVENT_OUT_OF_RANGE,  /* a coordinate left its declared range (the prismatic leg's length) */
+  ZK_EVENT_FELL,  /* the trunk is below y_min */
+  ZK_EVENT_NOT_FINITE,  /* a state or input is not finite */
+  ZK_EVENT_TIMEOUT  /* the steps were not completed in the time allowed */
+};
 
-int articulated_walk(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n_max,
-                      casadi_int* n_out);
-int prismatic_walk(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n_max,
-                      casadi_int* n_out);
+#define ZK_LEG_NEWTON_ITERATIONS 50
+#define ZK_LEG_NEWTON_TOLERANCE 1e-12
 
-/* The point mass of Sections 2-3: eqs 1-2 under eq 9, with eq 14 (mode 0) or eq 18 (mode 1).
- * opt: dt, mode, v_ref, x_ref, h_ref, state0[4]; rec rows: t, x, y, vx, vy, delta, f_y. */
-int point_mass_rollout(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n,
+/* articulated (leg rollout, 2 coordinates) */
+enum {
+  ZK_ARTICULATED_OPT_DT = 0,
+  ZK_ARTICULATED_OPT_STEPS = 1,
+  ZK_ARTICULATED_OPT_V_REF = 2,
+  ZK_ARTICULATED_OPT_Y_REF = 3,
+  ZK_ARTICULATED_OPT_STEP_LENGTH = 4,
+  ZK_ARTICULATED_OPT_HEEL = 5,
+  ZK_ARTICULATED_OPT_TOE = 6,
+  ZK_ARTICULATED_OPT_K_PX = 7,
+  ZK_ARTICULATED_OPT_K_VX = 8,
+  ZK_ARTICULATED_OPT_K_PY = 9,
+  ZK_ARTICULATED_OPT_K_VY = 10,
+  ZK_ARTICULATED_OPT_LAW = 11,
+  ZK_ARTICULATED_OPT_Y_MIN = 12,
+  ZK_ARTICULATED_OPT_SINGULAR_MIN = 13,
+  ZK_ARTICULATED_OPT_STEP_TRIGGER = 14,
+  ZK_ARTICULATED_OPT_Q0 = 15,  /* 2 values */
+  ZK_ARTICULATED_OPT_DQ0 = 17,  /* 2 values */
+  ZK_ARTICULATED_N_OPT = 19
+};
+enum {
+  ZK_ARTICULATED_REC_T = 0,
+  ZK_ARTICULATED_REC_X = 1,
+  ZK_ARTICULATED_REC_Y = 2,
+  ZK_ARTICULATED_REC_VX = 3,
+  ZK_ARTICULATED_REC_VY = 4,
+  ZK_ARTICULATED_REC_FOOT = 5,
+  ZK_ARTICULATED_REC_DELTA = 6,
+  ZK_ARTICULATED_REC_U = 7,
+  ZK_ARTICULATED_REC_DELTA_SATURATED = 8,
+  ZK_ARTICULATED_REC_STEPPED = 9,
+  ZK_ARTICULATED_REC_TAU = 10,  /* 2 values */
+  ZK_ARTICULATED_REC_Q = 12,  /* 2 values */
+  ZK_ARTICULATED_REC_DQ = 14,  /* 2 values */
+  ZK_ARTICULATED_REC_WIDTH = 16
+};
+int articulated_rollout(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n_max,
+                        casadi_int* n_out);
+
+/* point_mass (point_mass rollout, 4 coordinates) */
+enum {
+  ZK_POINT_MASS_OPT_DT = 0,
+  ZK_POINT_MASS_OPT_LAW = 1,
+  ZK_POINT_MASS_OPT_V_REF = 2,
+  ZK_POINT_MASS_OPT_X_REF = 3,
+  ZK_POINT_MASS_OPT_H_REF = 4,
+  ZK_POINT_MASS_OPT_STATE0 = 5,  /* 4 values */
+  ZK_POINT_MASS_N_OPT = 9
+};
+enum {
+  ZK_POINT_MASS_REC_T = 0,
+  ZK_POINT_MASS_REC_X = 1,
+  ZK_POINT_MASS_REC_Y = 2,
+  ZK_POINT_MASS_REC_VX = 3,
+  ZK_POINT_MASS_REC_VY = 4,
+  ZK_POINT_MASS_REC_DELTA = 5,
+  ZK_POINT_MASS_REC_F_Y = 6,
+  ZK_POINT_MASS_REC_WIDTH = 7
+};
+int point_mass_rollout(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n_max,
                        casadi_int* n_out);
+
+/* prismatic (leg rollout, 2 coordinates) */
+enum {
+  ZK_PRISMATIC_OPT_DT = 0,
+  ZK_PRISMATIC_OPT_STEPS = 1,
+  ZK_PRISMATIC_OPT_V_REF = 2,
+  ZK_PRISMATIC_OPT_Y_REF = 3,
+  ZK_PRISMATIC_OPT_STEP_LENGTH = 4,
+  ZK_PRISMATIC_OPT_HEEL = 5,
+  ZK_PRISMATIC_OPT_TOE = 6,
+  ZK_PRISMATIC_OPT_K_PX = 7,
+  ZK_PRISMATIC_OPT_K_VX = 8,
+  ZK_PRISMATIC_OPT_K_PY = 9,
+  ZK_PRISMATIC_OPT_K_VY = 10,
+  ZK_PRISMATIC_OPT_LAW = 11,
+  ZK_PRISMATIC_OPT_Y_MIN = 12,
+  ZK_PRISMATIC_OPT_SINGULAR_MIN = 13,
+  ZK_PRISMATIC_OPT_STEP_TRIGGER = 14,
+  ZK_PRISMATIC_OPT_Q0 = 15,  /* 2 values */
+  ZK_PRISMATIC_OPT_DQ0 = 17,  /* 2 values */
+  ZK_PRISMATIC_N_OPT = 19
+};
+enum {
+  ZK_PRISMATIC_REC_T = 0,
+  ZK_PRISMATIC_REC_X = 1,
+  ZK_PRISMATIC_REC_Y = 2,
+  ZK_PRISMATIC_REC_VX = 3,
+  ZK_PRISMATIC_REC_VY = 4,
+  ZK_PRISMATIC_REC_FOOT = 5,
+  ZK_PRISMATIC_REC_DELTA = 6,
+  ZK_PRISMATIC_REC_U = 7,
+  ZK_PRISMATIC_REC_DELTA_SATURATED = 8,
+  ZK_PRISMATIC_REC_STEPPED = 9,
+  ZK_PRISMATIC_REC_TAU = 10,  /* 2 values */
+  ZK_PRISMATIC_REC_Q = 12,  /* 2 values */
+  ZK_PRISMATIC_REC_DQ = 14,  /* 2 values */
+  ZK_PRISMATIC_REC_WIDTH = 16
+};
+int prismatic_rollout(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n_max,
+                      casadi_int* n_out);
 
 #endif

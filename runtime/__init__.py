@@ -138,9 +138,16 @@ def load(name, **overrides):
             raise ValueError(f"{name} has no parameter {key!r}; its parameters: {', '.join(values)}")
         if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
             raise TypeError(f"parameter {key!r} must be a real number, got {type(value).__name__}")
+        try:
+            value = float(value)
+        except OverflowError:
+            raise ValueError(f"parameter {key!r} = {value:.3g} is too large for a float") from None
         if not math.isfinite(value):
             raise ValueError(f"parameter {key!r} must be finite, got {value}")
-        values[key] = float(value)
+        values[key] = value
+    for spec in entry["parameters"]:
+        if spec.get("positive") and not values[spec["name"]] > 0:
+            raise ValueError(f"parameter {spec['name']!r} ({spec['unit']}) must be positive, got {values[spec['name']]}")
     return Model(name, entry, [values[p["name"]] for p in entry["parameters"]])
 
 

@@ -1,43 +1,80 @@
-"""The ``zmpkit`` command. ``simulate`` uses the compiled runtime only; ``derive`` and
-``regenerate`` are developer tools that import zmpkit.derive (the ``derive`` extra)."""
+"""The ``zmpkit`` command. ``simulate`` uses the compiled runtime only (its models, options and
+their ranges come from the manifest); ``derive`` and ``regenerate`` are developer tools that
+import zmpkit.derive (the ``derive`` extra), only when they run."""
 import argparse
 import sys
 from pathlib import Path
 
+DERIVE_TOOLS = {"derive": "print every derived result of a model, labelled with the paper's equations",
+                "regenerate": "rederive and rewrite generated/, then rebuild the runtime in place"}
+MISSING_DERIVE = ("sympy", "casadi", "jinja2")
 
-def _cmd_derive(args):
+
+def _cmd_derive(argv):
+    parser = argparse.ArgumentParser(prog="zmpkit derive", description=DERIVE_TOOLS["derive"])
+    parser.add_argument("name", help="a declared model (zmpkit.derive.models())")
+    parser.add_argument("--latex", action="store_true", help="print LaTeX instead of plain text")
+    args = parser.parse_args(argv)
     from zmpkit.derive import report
     print(report.render(args.name, latex=args.latex))
     return 0
 
 
+def _cmd_regenerate(argv):
+    from zmpkit.derive.codegen import regenerate
+    return regenerate.main(argv)
+
+
 def _cmd_simulate(args):
-    import csv
+    from zmpkit.runtime import walk
 
-    from zmpkit.runtime import load, walk
+    table = {o["name"]: o for o in walk.option_table(args.name)}
+    given = {k: v for k, v in vars(args).items() if k in _FLAGS and v is not None}
+    if "params" in given:
+        given["params"] = dict(given["params"])
+    foreign = sorted(set(given) - set(table))
+    if foreign:
+        raise ValueError(f"option(s) {', '.join('--' + k.replace('_', '-') for k in foreign)} do not apply to "
+                         f"{args.name}")
+    walking = "stepped" in _columns(args.name)
+    outputs = {flag: path for flag, path in (("--csv", args.csv), ("--plot", args.plot), ("--animate", args.animate))
+               if path is not None}
+    for flag, path in outputs.items():
+        _check_output(flag, path, walking)
+    r = walk.simulate(args.name, **given)
+    print(_table(_summary_rows(r, walking)))
+    writers = {"--csv": lambda path: _write_csv(r, path)}
+    if walking and ("--plot" in outputs or "--animate" in outputs):
+        from zmpkit.runtime import load, plots
+        writers["--plot"] = lambda path: plots.figure9(r, path)
+        writers["--animate"] = lambda path: plots.animate(r, path, load(r.name, **r.options["params"]))
+    for flag, path in outputs.items():
+        _write_whole(path, writers[flag])
+    return 0
 
-    options = {k: v for k, v in vars(args).items() if k in walk.DEFAULTS["articulated"] and v is not None}
-    if args.law:
-        options["law"] = args.law
-    if args.name == "point_mass":
-        outputs = [flag for flag, value in (("--csv", args.csv), ("--plot", args.plot), ("--animate", args.animate))
-                   if value]
-        if outputs:
-            raise ValueError(f"not available for point_mass (only for the walking robots): {', '.join(outputs)}")
-        allowed = {k: v for k, v in options.items() if k in walk.POINT_MASS_DEFAULTS}
-        if set(options) - set(allowed):
-            raise ValueError(f"option(s) {sorted(set(options) - set(allowed))} do not apply to point_mass")
-        r = walk.simulate_point_mass(**allowed)
-        print(_table({"law": r.summary["law"], "final x [m]": r.summary["final_x"],
-                      "final vx [m/s]": r.summary["final_vx"], "final y [m]": r.summary["final_y"],
-                      "event": r.summary["event"] or "none", "wall time [s]": r.summary["wall_time"]}))
-        return 0
-    for flag, path in (("--csv", args.csv), ("--plot", args.plot), ("--animate", args.animate)):
-        if path and not Path(path).resolve().parent.is_dir():
-            raise ValueError(f"{flag} {path}: the directory {Path(path).resolve().parent} does not exist")
-    r = walk.simulate(args.name, **options)
+
+def _columns(name):
+    from zmpkit.runtime import manifest
+    m = manifest()
+    return [c["name"] for c in m["rollouts"][m["models"][name]["rollout"]["kind"]]["record"]]
+
+
+def _check_output(flag, path, walking):
+    if not path:
+        raise ValueError(f"{flag}: give a file name")
+    if flag != "--csv" and not walking:
+        raise ValueError(f"{flag} is not available for this model: it does not walk (only --csv is)")
+    parent = Path(path).resolve().parent
+    if not parent.is_dir():
+        raise ValueError(f"{flag} {path}: the directory {parent} does not exist")
+
+
+def _summary_rows(r, walking):
     s = r.summary
-    print(_table({
+    if not walking:
+        return {"law": s["law"], "final x [m]": s["final_x"], "final vx [m/s]": s["final_vx"],
+                "final y [m]": s["final_y"], "event": s["event"] or "none", "wall time [s]": s["wall_time"]}
+    return {
         "robot": r.name,
         "steps walked": s["steps"],
         "mean speed (last 10 steps) [m/s]": f"{s['mean_speed']:.4f} (v_ref {s['v_ref']:.4f})",
@@ -47,23 +84,30 @@ def _cmd_simulate(args):
         "time saturated": f"{s['time_saturated'] * 100:.1f} %",
         "event": s["event"] or "none",
         "wall time [ms]": f"{s['wall_time'] * 1e3:.2f}",
-    }))
-    if args.csv:
-        def write_csv(path):
-            n = r.tau.shape[1]
-            with open(path, "w", newline="") as fh:
-                w = csv.writer(fh)
-                w.writerow(["t", "x", "y", "vx", "vy", "foot", "delta", "u"] + [f"tau{i + 1}" for i in range(n)])
-                cols = [r.t, r.x, r.y, r.vx, r.vy, r.foot, r.delta, r.u] + [r.tau[:, i] for i in range(n)]
-                w.writerows(zip(*[c.tolist() for c in cols]))
-        _write_whole(args.csv, write_csv)
-    if args.plot or args.animate:
-        from zmpkit.runtime import plots
-    if args.plot:
-        _write_whole(args.plot, lambda path: plots.figure9(r, path))
-    if args.animate:
-        _write_whole(args.animate, lambda path: plots.animate(r, path, load(r.name, **r.options["params"])))
-    return 0
+    }
+
+
+def _write_csv(r, path):
+    """Every record column; a column per coordinate is headed by the coordinate's (or its
+    force's) name: tau -> tau1, tau2 (or tau, f), q -> theta1, theta2, dq -> dtheta1, dtheta2."""
+    import csv
+
+    from zmpkit.runtime import manifest
+    coords = manifest()["models"][r.name]["coordinates"]
+    names = {"tau": [c["force"] for c in coords], "q": [c["name"] for c in coords],
+             "dq": ["d" + c["name"] for c in coords]}
+    header, cols = [], []
+    for key, values in r.columns.items():
+        if values.ndim == 1:
+            header.append(key)
+            cols.append(values.astype(float))
+        else:
+            header += names.get(key, [f"{key}{i + 1}" for i in range(values.shape[1])])
+            cols += [values[:, i] for i in range(values.shape[1])]
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(header)
+        w.writerows(zip(*[c.tolist() for c in cols]))
 
 
 def _write_whole(path, write):
@@ -86,52 +130,80 @@ def _table(rows):
     return "\n".join(f"{k:<{width}}  {v if not isinstance(v, float) else f'{v:.6g}'}" for k, v in rows.items())
 
 
+_FLAGS = {}  # option name -> its manifest entry, for every option that is a flag of some model
+
+
 def _simulate_arguments(p):
-    p.add_argument("name", nargs="?", default="articulated", choices=["articulated", "prismatic", "point_mass"])
-    floats = ["v_ref", "y_ref", "step_length", "heel", "toe", "k_px", "k_vx", "k_py", "k_vy", "dt",
-              "x0", "y0", "vx0", "vy0", "y_min", "singular_min", "step_trigger"]
-    p.add_argument("--steps", type=int, help="steps to walk (default 20)")
-    for name in floats:
-        p.add_argument("--" + name.replace("_", "-"), dest=name, type=float,
-                       help=f"{name} (default: the robot's, see README)")
-    p.add_argument("--law", help="derived (default) or printed (eq 29 as printed); point_mass: velocity or regulation")
+    from zmpkit.runtime import manifest
+    m = manifest()
+    names = sorted(m["models"])
+    p.add_argument("name", nargs="?", default="articulated", choices=names, help="the model (default: articulated)")
+    for kind in sorted(m["rollouts"]):
+        for opt in m["rollouts"][kind]["options"]:
+            if not opt["flag"] or opt["computed"]:
+                continue
+            if opt["name"] in _FLAGS:
+                if opt["kind"] == "choice":
+                    _FLAGS[opt["name"]]["choices"] = _FLAGS[opt["name"]]["choices"] + opt["choices"]
+                continue
+            _FLAGS[opt["name"]] = dict(opt)
+    for key, opt in _FLAGS.items():
+        flag = "--" + key.replace("_", "-")
+        doc = opt["doc"].replace("%", "%%")
+        if opt["kind"] == "params":
+            p.add_argument("--param", dest=key, type=_param, action="append", metavar="NAME=VALUE", help=doc)
+        elif opt["kind"] == "vector":
+            p.add_argument(flag, dest=key, type=float, nargs="+", help=doc)
+        elif opt["kind"] == "choice":
+            p.add_argument(flag, dest=key, choices=list(dict.fromkeys(opt["choices"])), help=doc)
+        else:
+            p.add_argument(flag, dest=key, type=int if opt["kind"] == "count" else float,
+                           help=f"{doc} (default: the model's, see README)")
     p.add_argument("--csv", help="write the samples to this CSV file")
-    p.add_argument("--plot", help="write the Figure 9 analog to this PNG file")
-    p.add_argument("--animate", help="write a stick-figure animation to this GIF file")
+    p.add_argument("--plot", help="write the Figure 9 analog to this PNG file (walking models)")
+    p.add_argument("--animate", help="write a stick-figure animation to this GIF file (walking models)")
     p.set_defaults(run=_cmd_simulate)
+
+
+def _param(text):
+    """NAME=VALUE of --param, as (name, float)."""
+    name, sep, value = text.partition("=")
+    try:
+        if not sep or not name.isidentifier():
+            raise ValueError
+        return name, float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE with a number, e.g. m=1.2, got {text!r}") from None
 
 
 def build_parser():
     parser = argparse.ArgumentParser(prog="zmpkit", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     _simulate_arguments(sub.add_parser("simulate", help="walk a robot in closed loop (default: articulated, 20 steps)"))
-    p = sub.add_parser("derive", help="print every derived result of a model, labelled with the paper's equations")
-    p.add_argument("name", help="articulated, prismatic or point_mass")
-    p.add_argument("--latex", action="store_true", help="print LaTeX instead of plain text")
-    p.set_defaults(run=_cmd_derive)
-    p = sub.add_parser("regenerate", help="rederive and rewrite generated/, then rebuild the runtime in place")
-    _regenerate_arguments(p)
+    for tool, help_text in DERIVE_TOOLS.items():
+        p = sub.add_parser(tool, help=help_text, add_help=False)
+        p.add_argument("argv", nargs=argparse.REMAINDER)
+        p.set_defaults(tool=tool)
     return parser
 
 
-def _regenerate_arguments(parser):
+def _run_tool(tool, argv):
     try:
-        from zmpkit.derive.codegen import regenerate
-    except ImportError:  # the derive extra is not installed
-        parser.set_defaults(run=lambda args: _missing_derive())
-        return
-    regenerate.add_arguments(parser)
-    parser.set_defaults(run=regenerate.command)
-
-
-def _missing_derive():
-    print("zmpkit: error: regenerate needs the derive extra: pip install 'zmpkit[derive]'", file=sys.stderr)
-    return 2
+        return (_cmd_derive if tool == "derive" else _cmd_regenerate)(argv)
+    except ModuleNotFoundError as exc:
+        if exc.name and exc.name.split(".")[0] in MISSING_DERIVE:
+            print(f"zmpkit {tool}: error: needs the derive extra ({exc.name} is not installed): "
+                  "pip install 'zmpkit[derive]'", file=sys.stderr)
+            return 2
+        raise
 
 
 def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
     args = build_parser().parse_args(argv)
     try:
+        if getattr(args, "tool", None):
+            return _run_tool(args.tool, args.argv)
         return args.run(args)
     except (ValueError, TypeError, OSError) as exc:
         print(f"zmpkit: error: {exc}", file=sys.stderr)

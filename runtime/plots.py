@@ -1,12 +1,13 @@
-"""The paper's figures from simulation results (matplotlib, imported only when plotting)."""
+"""The paper's figures from simulation results (matplotlib, imported only when plotting).
+
+No backend is forced: in Jupyter the figures show inline, and headless (no display) matplotlib
+picks its file backend by itself; with a ``path`` the figure is written and closed."""
 from __future__ import annotations
 
 import numpy as np
 
 
 def _plt():
-    import matplotlib
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     return plt
 
@@ -60,7 +61,8 @@ def figure3(section2, simulated, path=None):
 
 
 def animate(r, path, model, fps=25):
-    """A stick-figure GIF of the walk: stance leg, trunk, sole, and the ZMP as a moving dot."""
+    """A stick-figure GIF of the walk: the stance leg's links as declared (``NAME_skeleton``), the
+    trunk, the sole, and the ZMP as a moving dot."""
     plt = _plt()
     from matplotlib.animation import FuncAnimation, PillowWriter
 
@@ -78,16 +80,12 @@ def animate(r, path, model, fps=25):
     zmp_dot, = ax.plot([], [], "o", color="C1", ms=6)
     title = ax.set_title("")
 
-    def points(k):
-        q = r.q[k]
-        if model.name == "articulated":
-            l = model.parameters["l"]
-            knee = (l * np.sin(q[0]), l * np.cos(q[0]))
-            return [(0, 0), knee, (r.x[k] - r.foot[k], r.y[k])]
-        return [(0, 0), (r.x[k] - r.foot[k], r.y[k])]
+    # the declared skeleton (ankle, joints, trunk) of every sample drawn, in the stance-ankle frame
+    skeleton = np.asarray(model.skeleton(r.q[list(frames)])).reshape(len(frames), -1, 2)
+    index = {k: i for i, k in enumerate(frames)}
 
     def draw(k):
-        pts = np.array(points(k)) + [r.foot[k], 0]
+        pts = skeleton[index[k]] + [r.foot[k], 0]
         leg_line.set_data(pts[:, 0], pts[:, 1])
         sole_line.set_data([r.foot[k] + o["heel"], r.foot[k] + o["toe"]], [0, 0])
         trunk_dot.set_data([r.x[k]], [r.y[k]])

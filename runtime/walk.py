@@ -1,216 +1,260 @@
-"""Closed-loop walking of the paper's robots (Section 4) and the point mass (Section 3).
+"""Closed-loop rollouts in compiled C: the walking legs of Section 4 and the point mass of Section 3.
 
-One call runs a whole rollout in compiled C (``zmpkit_rollout.c``): the controller
-(NAME_control, eqs 29-30, ZMP saturated to the sole) and the dynamics (NAME_forward_dynamics)
-integrated by fixed-step RK4, the control held over each step. No Python runs per step.
+One call runs a whole rollout (``NAME_rollout`` in ``zmpkit_rollout.c``): for a leg, the
+controller (NAME_control, eqs 29-30, the ZMP saturated to the sole) and the dynamics
+(NAME_forward_dynamics) integrated by fixed-step RK4, the control held over each step. No Python
+runs per step. Everything this module knows of a rollout (its options and their defaults and
+ranges, its record columns, its events) it reads from the manifest.
 
-The gait: the stance ankle stays put; once the trunk is ``step_trigger`` past it (moving forward;
-by default half a step, a symmetric gait),
-the swing foot lands one step length ahead and becomes the stance foot; the new stance leg's
-joint coordinates follow from the trunk position by inverse kinematics (massless legs).
+The gait of a leg: the stance ankle stays put; once the trunk is ``step_trigger`` past it (moving
+forward; by default half a step, a symmetric gait), the swing foot lands one step length ahead and
+becomes the stance foot; the new stance leg's coordinates follow from the trunk position by inverse
+kinematics (massless legs).
+
+>>> from zmpkit import runtime
+>>> r = runtime.simulate("articulated", steps=2)
+>>> r.steps, r.event
+(2, None)
+>>> r.q.shape[1], r.summary["steps"]
+(2, 2)
 """
 from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _zmpkit, load
-
-EVENTS = {
-    1: "foot_lift",  # the vertical reaction would not be positive: beta <= 0
-    2: "singular",  # the leg's Jacobian is (near) singular: sin(theta1 - theta2) ~ 0 for the articulated leg
-    3: "unreachable",  # no stance-leg configuration puts the trunk where it is (out of reach)
-    4: "out_of_range",  # a coordinate left its range (the prismatic leg's length)
-    5: "fell",  # the trunk is below the height bound y_min
-    6: "not_finite",  # a state or input is not finite
-    7: "timeout",  # the steps were not completed in the time allowed
-}
-
-# Documented defaults per robot (README, "Walking"). Gains: the closed loop of the derived law is
-# beta xdd = -k_px (x - x_ref) - k_vx (xd - v_ref) and c ydd = -k_py (y - y_ref) - k_vy yd.
-DEFAULTS = {
-    "articulated": dict(v_ref=0.15, y_ref=0.24, step_length=0.10, heel=-0.03, toe=0.05,
-                        k_px=0.22, k_vx=0.15, k_py=85.0, k_vy=6.0, steps=20, dt=1e-3,
-                        x0=0.0, y0=None, vx0=0.0, vy0=0.0, y_min=0.15, singular_min=0.1, step_trigger=None,
-                        q_guess=(0.5, -0.5)),
-    "prismatic": dict(v_ref=0.20, y_ref=0.36, step_length=0.12, heel=-0.03, toe=0.05,
-                      k_px=0.33, k_vx=0.22, k_py=700.0, k_vy=49.0, steps=20, dt=1e-3,
-                      x0=0.0, y0=None, vx0=0.0, vy0=0.0, y_min=0.2, singular_min=0.1, step_trigger=None,
-                      q_guess=(0.0, 0.36)),
-}
-POINT_MASS_DEFAULTS = dict(law="velocity", v_ref=0.3, x_ref=1.0, h_ref=0.8, duration=20.0, dt=1e-3,
-                           x0=0.0, y0=0.8, vx0=0.0, vy0=0.0)
-LAWS = ("derived", "printed")
+from . import _zmpkit, _models, load, manifest
 
 
-@dataclass
-class WalkResult:
-    """A rollout: arrays per sample (world frame for the trunk; delta relative to the stance ankle)."""
+def _kind(name):
+    models = _models()
+    if name not in models:
+        raise ValueError(f"unknown model {name!r}; known models: {', '.join(sorted(models))}")
+    entry = models[name]
+    return entry, _tables()["rollouts"][entry["rollout"]["kind"]]
 
-    name: str
-    t: np.ndarray
-    x: np.ndarray
-    y: np.ndarray
-    vx: np.ndarray
-    vy: np.ndarray
-    foot: np.ndarray
-    delta: np.ndarray
-    delta_saturated: np.ndarray
-    u: np.ndarray
-    tau: np.ndarray
-    q: np.ndarray
-    dq: np.ndarray
-    stepped: np.ndarray
-    steps: int
-    event: tuple | None
-    options: dict
-    summary: dict = field(default_factory=dict)
+
+_TABLES = {}
+
+
+def _tables():
+    if not _TABLES:
+        m = manifest()
+        _TABLES.update(rollouts=m["rollouts"], events=[e["name"] for e in m["events"]], max_samples=m["max_samples"])
+    return _TABLES
+
+
+def option_table(name):
+    """The options of ``name``'s rollout, as the manifest lists them (name, doc, kind, default...)."""
+    return _kind(name)[1]["options"]
+
+
+def _bound(bound, values):
+    """A bound or default from the manifest: a number, None, or [option, factor]."""
+    if isinstance(bound, list):
+        return values[bound[0]] * bound[1]
+    return bound
+
+
+def _check_number(name, value, low, high, strict):
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"option {name!r} must be a real number, got {type(value).__name__}")
+    try:
+        value = float(value)
+    except OverflowError:
+        value = math.inf
+    low = -math.inf if low is None else low
+    high = math.inf if high is None else high
+    if not math.isfinite(value) or value < low or value > high or (strict and value == low):
+        bound = f"{'>' if strict else '>='} {low:g}" if math.isfinite(low) else ""
+        upper = f"<= {high:g}" if math.isfinite(high) else ""
+        shown = f"{value:.6g}" if math.isfinite(value) else str(value)
+        raise ValueError(f"option {name!r} = {shown} is out of range (expected {' and '.join(filter(None, [bound, upper]))})")
+    return value
+
+
+def _check(opt, value, values, n):
+    name, kind = opt["name"], opt["kind"]
+    if kind == "real":
+        return _check_number(name, value, _bound(opt["low"], values), _bound(opt["high"], values), opt["strict"])
+    if kind == "count":
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not opt["low"] <= value <= opt["high"]:
+            raise ValueError(f"option {name!r} must be a whole number from {opt['low']} to {opt['high']}, got {value!r}")
+        return int(value)
+    if kind == "choice":
+        if value not in opt["choices"]:
+            raise ValueError(f"option {name!r} must be one of {tuple(opt['choices'])}, got {value!r}")
+        return value
+    if kind == "vector":
+        try:
+            vec = [float(v) for v in value]
+        except (TypeError, ValueError, OverflowError):
+            raise ValueError(f"option {name!r} must be {n} real numbers, got {value!r}") from None
+        if len(vec) != n or not all(map(math.isfinite, vec)):
+            raise ValueError(f"option {name!r} must be {n} finite real numbers, got {value!r}")
+        return vec
+    if not isinstance(value, dict):
+        raise TypeError(f"option {name!r} must be a dict of parameter overrides")
+    return dict(value)
+
+
+def walk_options(name, **options):
+    """Every option of ``name``'s rollout as used: the manifest's defaults (the model's gait, or
+    the rollout's own) updated by ``options``, each checked against its range."""
+    entry, table = _kind(name)
+    gait = entry["gait"]
+    n = len(entry["coordinates"])
+    user = [o for o in table["options"] if not o["computed"]]
+    known = {o["name"] for o in user}
+    unknown = sorted(set(options) - known)
+    if unknown:
+        raise ValueError(f"unknown option(s) {unknown} for {name}; options: {', '.join(sorted(known))}")
+    values = {}
+    # plain options first, then those whose default or bounds refer to another option
+    refers = lambda o: any(isinstance(o[k], list) for k in ("default", "low", "high"))  # noqa: E731
+    for opt in sorted(user, key=refers):
+        key = opt["name"]
+        if key in options and options[key] is not None:
+            value = options[key]
+        elif opt["default"] is not None:
+            value = _bound(opt["default"], values)
+        elif key in gait:
+            value = gait[key]
+        else:
+            raise ValueError(f"{name}: option {key!r} has no default: give it")
+        values[key] = _check(opt, value, values, n)
+    for a, b in table["behind"]:
+        if values[a] >= values[b]:
+            raise ValueError(f"option {a!r} ({values[a]}) must be less than option {b!r} ({values[b]})")
+    return {o["name"]: values[o["name"]] for o in user}
+
+
+def solve_trunk(model, q_guess, target, tol, iterations):
+    """The coordinates that put the trunk at ``target``, by Newton's method on the compiled
+    kinematics from ``q_guess``, or None if it fails or meets a singular Jacobian."""
+    q = np.array(q_guess, dtype=float)
+    for _ in range(iterations):
+        err = model.trunk(q) - target
+        if not np.all(np.isfinite(err)):
+            return None
+        if np.sum(np.abs(err)) < tol:
+            return q
+        J = model.trunk_jacobian(q).reshape(2, -1)
+        if abs(np.linalg.det(J)) < 1e-12 * max(1.0, np.abs(J).max() ** 2):
+            return None
+        q = q - np.linalg.solve(J, err)
+    return None
+
+
+def initial_state(model, opts, constants):
+    """A leg's stance (q, dq) with the trunk at (x0, y0) moving at (vx0, vy0), solved from
+    ``q_guess`` by Newton's method to a tenth of the rollout's own tolerance."""
+    target = np.array([opts["x0"], opts["y0"]])
+    q = solve_trunk(model, opts["q_guess"], target, constants["newton_tolerance"] / 10,
+                    constants["newton_iterations"])
+    if q is None:
+        raise ValueError(f"options 'x0', 'y0': no stance from 'q_guess' {tuple(opts['q_guess'])} puts the trunk at "
+                         f"({opts['x0']}, {opts['y0']}): out of the leg's reach, or q_guess is singular")
+    J = model.trunk_jacobian(q).reshape(2, -1)
+    dq = np.linalg.solve(J, [opts["vx0"], opts["vy0"]])
+    return q, dq
+
+
+def _computed(kind, model, opts, constants):
+    """The computed (initial-state) options of a rollout kind."""
+    if kind == "leg":
+        q0, dq0 = initial_state(model, opts, constants)
+        return {"q0": q0, "dq0": dq0}
+    return {"state0": [opts["x0"], opts["y0"], opts["vx0"], opts["vy0"]]}
+
+
+def horizon(table, opts):
+    """Rows to allocate: a walk gets three times its nominal duration plus 2 s, at most 600 s (then
+    it ends in timeout); the point mass its duration."""
+    rule = table["horizon"]
+    if rule["rule"] == "walk":
+        nominal = opts["steps"] * opts["step_length"] / opts["v_ref"]
+        seconds, what = min(rule["factor"] * nominal + rule["margin"], rule["cap"]), "the walk"
+    else:
+        seconds, what = opts["duration"], f"option 'duration' = {opts['duration']} s"
+    n = int(round(seconds / opts["dt"])) + 1
+    if n > _tables()["max_samples"]:
+        raise ValueError(f"{what} needs {n} samples at dt = {opts['dt']:g} s, more than {_tables()['max_samples']}: "
+                         "use a larger 'dt'")
+    return n
+
+
+def pack(table, layout, values):
+    """The opt vector of a rollout, laid out as the manifest says."""
+    opt = np.zeros(layout["n_opt"])
+    by_name = {o["name"]: o for o in table["options"]}
+    for slot in layout["options"]:
+        value = values[slot["name"]]
+        choices = by_name[slot["name"]]["choices"]
+        opt[slot["offset"]:slot["offset"] + slot["size"]] = choices.index(value) if choices else value
+    return opt
+
+
+class Rollout:
+    """A rollout's samples, one attribute per record column (``r.t``, ``r.x``, ``r.tau`` ...: a
+    column of size n is an (N, n) array), with ``name``, ``event`` ((name, t) or None),
+    ``options`` (every option as used), ``summary`` and, for a walk, ``steps``."""
+
+    def __init__(self, name, columns, event, options):
+        self.name, self.columns, self.event, self.options = name, columns, event, options
+        self.summary = {}
+
+    def __getattr__(self, key):
+        columns = self.__dict__.get("columns", {})
+        if key in columns:
+            return columns[key]
+        raise AttributeError(f"rollout of {self.__dict__.get('name')} has no {key!r}; columns: {', '.join(columns)}")
+
+    @property
+    def steps(self):
+        return int(self.stepped.sum()) if "stepped" in self.columns else 0
 
     @property
     def step_times(self):
         return self.t[self.stepped]
 
 
-def _check_number(name, value, low=-math.inf, high=math.inf, strict_low=False):
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"option {name!r} must be a real number, got {type(value).__name__}")
-    value = float(value)
-    if not math.isfinite(value) or value < low or value > high or (strict_low and value == low):
-        bound = f"{'>' if strict_low else '>='} {low}" if math.isfinite(low) else ""
-        upper = f"<= {high}" if math.isfinite(high) else ""
-        raise ValueError(f"option {name!r} = {value} is out of range (expected {' and '.join(filter(None, [bound, upper]))})")
-    return value
-
-
-MAX_SAMPLES = 20_000_000  # about 2.5 GB of records for a leg: refuse more rather than exhaust memory
-
-
-def _merge(defaults, options):
-    """``defaults`` updated by ``options``, refusing any option it does not know."""
-    unknown = sorted(set(options) - set(defaults))
-    if unknown:
-        raise ValueError(f"unknown option(s) {unknown}; options: {', '.join(sorted(defaults))}")
-    return {**defaults, **options}
-
-
-def _check_samples(n, what):
-    if n > MAX_SAMPLES:
-        raise ValueError(f"{what} needs {n} samples, more than {MAX_SAMPLES}: use a larger 'dt'")
-    return n
-
-
-def walk_options(name, **options):
-    """Every option as used: the robot's defaults updated by ``options``, checked."""
-    if name not in DEFAULTS:
-        raise ValueError(f"no walking defaults for {name!r}; walking models: {', '.join(sorted(DEFAULTS))}")
-    opts = _merge(dict(DEFAULTS[name], law="derived", params={}), options)
-    for key in ("v_ref", "k_px", "k_vx", "k_py", "k_vy"):
-        opts[key] = _check_number(key, opts[key], 0.0, strict_low=True)
-    opts["y_ref"] = _check_number("y_ref", opts["y_ref"], 0.0, strict_low=True)
-    opts["step_length"] = _check_number("step_length", opts["step_length"], 0.0, 10.0, strict_low=True)
-    opts["dt"] = _check_number("dt", opts["dt"], 0.0, 0.05, strict_low=True)
-    opts["heel"] = _check_number("heel", opts["heel"], -1.0, 1.0)
-    opts["toe"] = _check_number("toe", opts["toe"], -1.0, 1.0)
-    if opts["heel"] >= opts["toe"]:
-        raise ValueError(f"option 'heel' ({opts['heel']}) must be behind option 'toe' ({opts['toe']})")
-    for key in ("x0", "vx0", "vy0"):
-        opts[key] = _check_number(key, opts[key], -1.0, 1.0)
-    opts["y0"] = opts["y_ref"] if opts["y0"] is None else _check_number("y0", opts["y0"], 0.0, strict_low=True)
-    opts["y_min"] = _check_number("y_min", opts["y_min"], 0.0)
-    opts["singular_min"] = _check_number("singular_min", opts["singular_min"], 0.0, 1.0)
-    half = opts["step_length"] / 2
-    opts["step_trigger"] = half if opts["step_trigger"] is None else _check_number(
-        "step_trigger", opts["step_trigger"], -half, opts["step_length"])
-    steps = opts["steps"]
-    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or not 1 <= steps <= 10_000:
-        raise ValueError(f"option 'steps' must be a whole number from 1 to 10000, got {steps!r}")
-    if opts["law"] not in LAWS:
-        raise ValueError(f"option 'law' must be one of {LAWS}, got {opts['law']!r}")
-    if not isinstance(opts["params"], dict):
-        raise TypeError("option 'params' must be a dict of parameter overrides")
-    opts["q_guess"] = tuple(float(v) for v in opts["q_guess"])
-    return opts
-
-
-def solve_trunk(model, q_guess, target, tol=1e-12, iterations=50):
-    """The coordinates that put the trunk at ``target``, by Newton's method on the compiled
-    kinematics from ``q_guess`` (as the C rollout does at a step), or None if it fails."""
-    q = np.array(q_guess, dtype=float)
-    for _ in range(iterations):
-        err = model.trunk(q) - target
-        if np.sum(np.abs(err)) < tol:
-            return q
-        q = q - np.linalg.solve(model.trunk_jacobian(q).reshape(2, 2), err)
-    return None
-
-
-def initial_state(model, opts):
-    """The stance leg's (q, dq) with the trunk at (x0, y0) moving at (vx0, vy0), solved from the
-    robot's ``q_guess`` posture."""
-    q = solve_trunk(model, opts["q_guess"], np.array([opts["x0"], opts["y0"]]), tol=1e-13)
-    if q is None:
-        raise ValueError(f"options 'x0', 'y0': the trunk cannot start at ({opts['x0']}, {opts['y0']}), "
-                         "out of the leg's reach")
-    J = model.trunk_jacobian(q).reshape(2, 2)
-    dq = np.linalg.solve(J, [opts["vx0"], opts["vy0"]])
-    return q, dq
-
-
-def law_inputs(opts):
-    """The gains and v_ref the compiled law sees. The derived law (eq 29 as corrected) is used as
-    is; the printed eq 29, delta = x - k_px (x - x_ref) + k_vx xd, is the derived law with k_px
-    negated and v_ref = 0 (tests/test_walk.py checks this identity symbolically)."""
-    if opts["law"] == "printed":
-        return -opts["k_px"], 0.0
-    return opts["k_px"], opts["v_ref"]
-
-
-def _pack(opts, q0, dq0):
-    k_px, law_v_ref = law_inputs(opts)
-    head = [opts["dt"], opts["steps"], opts["v_ref"], opts["y_ref"], opts["step_length"], opts["heel"], opts["toe"],
-            k_px, opts["k_vx"], opts["k_py"], opts["k_vy"], law_v_ref, opts["y_min"], opts["singular_min"],
-            opts["step_trigger"]]
-    return np.ascontiguousarray(head + list(q0) + list(dq0), dtype=float)
-
-
-def max_samples(opts):
-    """Time allowed: three times the nominal walk plus 2 s, at most 600 s (then: timeout)."""
-    nominal = opts["steps"] * opts["step_length"] / opts["v_ref"]
-    return _check_samples(int(min(3 * nominal + 2.0, 600.0) / opts["dt"]) + 1, "the walk")
+def _columns(table, layout, rec):
+    """The record's columns by name: a column declared of size 1 is 1-D, of size n is (N, n)."""
+    declared = {c["name"]: c for c in table["record"]}
+    out = {}
+    for slot in layout["record"]:
+        block = rec[:, slot["offset"]:slot["offset"] + slot["size"]]
+        column = declared[slot["name"]]
+        block = block[:, 0] if column["size"] == 1 else block
+        out[slot["name"]] = block.astype(bool) if column["kind"] == "bool" else block
+    return out
 
 
 def simulate(name="articulated", **options):
-    """Walk ``name`` (articulated, prismatic) or run the point mass (point_mass); see the module
-    docstring. Returns a :class:`WalkResult` whose ``summary`` has the figures of the run."""
-    if name == "point_mass":
-        return simulate_point_mass(**options)
+    """Run ``name``'s compiled rollout (a walk for a leg, Sections 2-3 for the point mass) with
+    ``options`` (see the README's tables, or :func:`option_table`). Returns a :class:`Rollout`
+    whose ``summary`` has the figures of the run."""
+    entry, table = _kind(name)
     opts = walk_options(name, **options)
     model = load(name, **opts["params"])
-    q0, dq0 = initial_state(model, opts)
-    n = len(q0)
-    rec = np.empty((max_samples(opts), 10 + 3 * n))
+    values = {**opts, **_computed(entry["rollout"]["kind"], model, opts, table["constants"])}
+    layout = entry["rollout"]
+    rec = np.empty((horizon(table, opts), layout["width"]))
     start = time.perf_counter()
-    code, rows = _zmpkit.walk(name, model.p, _pack(opts, q0, dq0), rec)
+    code, rows = _zmpkit.rollout(name, model.p, pack(table, layout, values), rec)
     wall = time.perf_counter() - start
-    return _result(name, rec[:rows], n, code, opts, wall)
-
-
-def _result(name, rec, n, code, opts, wall):
-    stepped = rec[:, 9].astype(bool)
-    event = None if code == 0 else (EVENTS[code], float(rec[-1, 0]))
-    result = WalkResult(
-        name=name, t=rec[:, 0], x=rec[:, 1], y=rec[:, 2], vx=rec[:, 3], vy=rec[:, 4], foot=rec[:, 5],
-        delta=rec[:, 6], u=rec[:, 7], delta_saturated=rec[:, 8].astype(bool), stepped=stepped,
-        tau=rec[:, 10:10 + n], q=rec[:, 10 + n:10 + 2 * n], dq=rec[:, 10 + 2 * n:10 + 3 * n],
-        steps=int(stepped.sum()), event=event, options=opts)
-    result.summary = summarize(result, wall)
+    rec = rec[:rows]
+    events = _tables()["events"]
+    event = None if code == 0 else (events[code], float(rec[-1, 0]))
+    result = Rollout(name, _columns(table, layout, rec), event, opts)
+    result.summary = SUMMARIES[layout["kind"]](result, wall)
     return result
 
 
-def summarize(r, wall):
+def summarize_walk(r, wall):
     """The figures of a walk: steps, mean speed over the last 10 steps, RMS height error after the
     first step, the ZMP's range against the sole, the time saturated, the event, the wall time."""
     o = r.options
@@ -236,47 +280,13 @@ def summarize(r, wall):
     }
 
 
-@dataclass
-class PointMassResult:
-    t: np.ndarray
-    x: np.ndarray
-    y: np.ndarray
-    vx: np.ndarray
-    vy: np.ndarray
-    delta: np.ndarray
-    f_y: np.ndarray
-    event: tuple | None
-    options: dict
-    summary: dict = field(default_factory=dict)
+def summarize_point_mass(r, wall):
+    """The figures of a point-mass run: where it ended, the law, the event, the wall time."""
+    return {"final_x": float(r.x[-1]), "final_vx": float(r.vx[-1]), "final_y": float(r.y[-1]),
+            "law": r.options["law"], "event": None if r.event is None else r.event[0], "wall_time": wall}
 
 
-def simulate_point_mass(**options):
-    """Eqs 1-2 under eq 9 with eq 14 (law="velocity": xd -> v_ref, eq 17) or eq 18
-    (law="regulation": x -> x_ref), by RK4 in compiled C."""
-    opts = _merge(dict(POINT_MASS_DEFAULTS, params={}), options)
-    if opts["law"] not in ("velocity", "regulation"):
-        raise ValueError(f"option 'law' must be 'velocity' (eq 14) or 'regulation' (eq 18), got {opts['law']!r}")
-    for key in ("v_ref", "x_ref", "x0", "vx0", "vy0"):
-        opts[key] = _check_number(key, opts[key], -100.0, 100.0)
-    for key in ("h_ref", "y0"):
-        opts[key] = _check_number(key, opts[key], 0.0, 100.0, strict_low=True)
-    opts["duration"] = _check_number("duration", opts["duration"], 0.0, 1e4, strict_low=True)
-    opts["dt"] = _check_number("dt", opts["dt"], 0.0, 0.05, strict_low=True)
-    model = load("point_mass", **opts["params"])
-    n = _check_samples(int(round(opts["duration"] / opts["dt"])) + 1, f"option 'duration' = {opts['duration']} s")
-    rec = np.empty((n, 7))
-    head = [opts["dt"], 0.0 if opts["law"] == "velocity" else 1.0, opts["v_ref"], opts["x_ref"], opts["h_ref"],
-            opts["x0"], opts["y0"], opts["vx0"], opts["vy0"]]
-    start = time.perf_counter()
-    code, rows = _zmpkit.point_mass_rollout(model.p, np.array(head, dtype=float), rec)
-    wall = time.perf_counter() - start
-    rec = rec[:rows]
-    res = PointMassResult(t=rec[:, 0], x=rec[:, 1], y=rec[:, 2], vx=rec[:, 3], vy=rec[:, 4], delta=rec[:, 5],
-                          f_y=rec[:, 6], event=None if code == 0 else (EVENTS[code], float(rec[rows - 1, 0])),
-                          options=opts)
-    res.summary = {"final_x": float(res.x[-1]), "final_vx": float(res.vx[-1]), "final_y": float(res.y[-1]),
-                   "law": opts["law"], "event": None if res.event is None else res.event[0], "wall_time": wall}
-    return res
+SUMMARIES = {"leg": summarize_walk, "point_mass": summarize_point_mass}
 
 
 def ramp_point_mass(x0=0.0, v0=0.0, delta_lo=-0.05, delta_hi=0.05, T=1.0, y=0.8, g=9.81, dt=1e-3):

@@ -5,17 +5,28 @@ import sympy as sp
 N_POINTS = 200
 
 
+def declared_ranges():
+    """{coordinate symbol: (low, high)} of every declared model: its sample range, else its limits
+    (the working range, away from singular postures such as the articulated leg's straight knee)."""
+    from zmpkit import derive
+    ranges = {}
+    for declaration in derive.geometries().values():
+        for c in declaration.coordinates:
+            span = c.sample or c.limits
+            if span is not None:
+                ranges[c.symbol] = tuple(map(float, span))
+    return ranges
+
+
 def sample(symbols, n=N_POINTS, seed=0):
-    """Seeded random values for ``symbols``: angles of the articulated leg keep the knee bent
-    (away from the singular straight leg), positive symbols stay positive."""
+    """Seeded random values for ``symbols``: each coordinate in its declared range, positive symbols
+    positive, the rest in [-1, 1]."""
     rng = np.random.default_rng(seed)
+    ranges = declared_ranges()
     values = {}
     for s in sorted(symbols, key=str):
-        name = s.name
-        if name == "theta1":
-            values[s] = rng.uniform(0.1, 0.9, n)
-        elif name == "theta2":
-            values[s] = rng.uniform(-0.9, -0.1, n)
+        if s in ranges:
+            values[s] = rng.uniform(*ranges[s], n)
         elif s.is_positive:
             values[s] = rng.uniform(0.5, 2.0, n)
         else:

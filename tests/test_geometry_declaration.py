@@ -3,7 +3,7 @@ import pytest
 import sympy as sp
 
 from zmpkit import derive
-from zmpkit.derive import Coordinate, GeometryError, LegGeometry, Parameter
+from zmpkit.derive import Coordinate, Gait, GeometryError, LegGeometry, Parameter
 
 a, b = sp.symbols("a b", real=True)
 m, l, g = sp.symbols("m l g", positive=True)
@@ -13,7 +13,7 @@ PARAMS = (Parameter(m, "kg", 1.0), Parameter(l, "m", 0.1), Parameter(g, "m/s^2",
 def declare(**overrides):
     spec = dict(name="test_leg", section="-", coordinates=(Coordinate(a, "rad"), Coordinate(b, "rad")),
                 parameters=PARAMS, trunk=(l * (sp.sin(a) + sp.sin(b)), l * (sp.cos(a) + sp.cos(b))),
-                mass=m, gravity=g)
+                mass=m, gravity=g, gait=Gait(v_ref=0.1, y_ref=0.15, step_length=0.05))
     spec.update(overrides)
     return LegGeometry(**spec)
 
@@ -64,5 +64,69 @@ def test_mass_must_be_a_parameter():
 
 
 def test_unknown_model_lists_known():
-    with pytest.raises(ValueError, match="known models: articulated, prismatic"):
+    with pytest.raises(ValueError, match="known models: .*articulated.*point_mass.*prismatic"):
         derive.model("hopper")
+
+
+@pytest.mark.parametrize("field", ["trunk", "gait", "mass", "gravity", "coordinates", "parameters"])
+def test_missing_required_field_is_named(field):
+    with pytest.raises(GeometryError, match=f"missing required field '{field}'"):
+        declare(**{field: None})
+
+
+def test_optional_labels_default_to_derived():
+    leg = derive.Leg(declare(section="", equations={}))
+    assert {f.equations for f in leg.functions()} == {"kinematics", "derived"}
+    assert all(label in ("", "21", "derived") for _, label, _ in leg.results())
+
+
+def test_default_force_names_are_resolved_in_the_declaration():
+    with pytest.raises(GeometryError, match=r"duplicate symbol name\(s\) \['tau1'\]"):
+        declare(parameters=PARAMS + (Parameter(sp.Symbol("tau1", positive=True), "m", 1.0),))
+
+
+def test_angles_are_what_the_declaration_says():
+    """A coordinate in metres is not an angle even where sin/cos of it would be legal sympy."""
+    leg = derive.Leg(declare())
+    assert leg.ring.angles == (a, b)
+    metres = derive.Leg(declare(coordinates=(Coordinate(a, "rad"), Coordinate(b, "m")),
+                                trunk=(b * sp.sin(a), b * sp.cos(a))))
+    assert metres.ring.angles == (a,)
+
+
+def test_gait_fields_left_out_are_derived():
+    """Gains from the derived closed loop: k_px = 9 y_ref / g, k_py = 400 c with c = m l here."""
+    gait = derive.Leg(declare()).gait()
+    assert gait["k_px"] == pytest.approx(9 * 0.15 / 9.81) and gait["k_vx"] == pytest.approx(6 * 0.15 / 9.81)
+    assert gait["k_py"] == pytest.approx(400 * 1.0 * 0.1) and gait["k_vy"] == pytest.approx(28 * 1.0 * 0.1)
+    assert gait["y_min"] == pytest.approx(0.6 * 0.15) and gait["q_guess"] == [0.0, 0.0]
+
+
+def test_ankle_height_puts_the_zmp_on_the_ground():
+    """With the ankle h above the sole, eq 21 takes moments about the ground point: the ZMP of a
+    point mass moves by -h xdd / (ydd + g) against the ankle-plane formula."""
+    h = sp.Symbol("h", positive=True)
+    raised = derive.Leg(declare(parameters=PARAMS + (Parameter(h, "m", 0.02),), ankle_height=h))
+    flat = derive.Leg(declare())
+    x, y = flat.trunk
+    xdd, ydd = flat.trunk_acceleration
+    assert raised.ring.is_zero(raised.zmp_motion - (flat.zmp_motion - h * xdd / (ydd + g)))
+    assert not raised.ring.is_zero(raised.zmp - flat.zmp)
+
+
+def test_broken_declaration_file_is_named(tmp_path, monkeypatch):
+    import importlib
+    models = importlib.import_module("zmpkit.derive.models")
+    bad = tmp_path / "broken_leg.py"
+    bad.write_text("GEOMETRY = (\n")
+    monkeypatch.setattr(models, "__path__", [str(tmp_path)])
+    models.geometries.cache_clear()
+    try:
+        with pytest.raises(GeometryError, match=r"broken_leg.py:\d+: syntax error"):
+            models.geometries()
+        bad.write_text("X = 1\n")
+        with pytest.raises(GeometryError, match="broken_leg.py: declares no GEOMETRY"):
+            models.geometries()
+    finally:
+        monkeypatch.undo()
+        models.geometries.cache_clear()

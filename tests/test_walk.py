@@ -8,10 +8,12 @@ import numpy as np
 import pytest
 import sympy as sp
 
+import reference
 from zmpkit import runtime
-from zmpkit.runtime import reference, walk
+from zmpkit.runtime import walk
 
-ROBOTS = ["articulated", "prismatic"]
+MANIFEST = runtime.manifest()
+ROBOTS = [name for name, entry in MANIFEST["models"].items() if entry["rollout"]["kind"] == "leg"]
 
 
 @pytest.fixture(scope="module", params=ROBOTS)
@@ -87,16 +89,30 @@ def test_each_event_fires(name, options, event):
     assert np.isfinite(r.t).all()
 
 
-@pytest.mark.parametrize("name", ROBOTS)
-def test_compiled_rollout_equals_python_reference(name):
-    opts = walk.walk_options(name, steps=3)
-    model = runtime.load(name)
-    q0, dq0 = walk.initial_state(model, opts)
-    compiled = walk.simulate(name, steps=3)
-    limits = [tuple(c["limits"]) if c["limits"] else (-np.inf, np.inf)
-              for c in runtime.manifest()["models"][name]["coordinates"]]
-    rows, event = reference.rollout(model, opts, q0, dq0, limits, walk.max_samples(opts))
-    assert event is None and len(rows) == len(compiled.t)
+REFERENCE_CASES = [
+    ("articulated", dict(steps=3)),
+    ("prismatic", dict(steps=3)),
+    ("articulated", dict(steps=4, v_ref=0.2, y_ref=0.23, step_length=0.08, k_px=0.3, x0=0.01, vx0=0.05, vy0=-0.01)),
+    ("prismatic", dict(steps=3, heel=-0.02, toe=0.04, k_py=500.0, k_vy=40.0, step_trigger=0.05, dt=2e-3)),
+    ("articulated", dict(law="printed")),
+    ("articulated", dict(y0=0.27)),
+    ("articulated", dict(step_length=0.14, step_trigger=0.0)),
+    ("prismatic", dict(y_ref=0.39, step_length=0.3)),
+    ("articulated", dict(y_ref=0.14, y0=0.24, k_py=10.0)),
+]
+
+
+@pytest.mark.parametrize("name,options", REFERENCE_CASES, ids=lambda v: v if isinstance(v, str) else
+                         ",".join(f"{k}={x}" for k, x in v.items()))
+def test_compiled_rollout_equals_python_reference(name, options):
+    """Every sample and the event, for default and non-default options and runs ending in events."""
+    opts = walk.walk_options(name, **options)
+    compiled = walk.simulate(name, **options)
+    limits = [tuple(c["limits"]) if c["limits"] else (-np.inf, np.inf) for c in MANIFEST["models"][name]["coordinates"]]
+    table = MANIFEST["rollouts"]["leg"]
+    rows, event = reference.rollout(runtime.load(name), opts, limits, walk.horizon(table, opts))
+    assert event == (compiled.event[0] if compiled.event else "none")
+    assert len(rows) == len(compiled.t)
     ours = np.column_stack([compiled.t, compiled.x, compiled.y, compiled.vx, compiled.vy, compiled.foot,
                             compiled.delta, compiled.u, compiled.delta_saturated, compiled.stepped,
                             compiled.tau, compiled.q, compiled.dq])
@@ -109,6 +125,8 @@ def test_compiled_rollout_equals_python_reference(name):
     (dict(dt=1.0), "'dt'"),
     (dict(heel=0.1, toe=0.05), "'heel'"),
     (dict(speed=1.0), "unknown option"),
+    (dict(q_guess=(0.5,)), "'q_guess' must be 2"),
+    (dict(params={"m": -1.0}), "'m' .* must be positive"),
     (dict(law="mine"), "'law'"),
     (dict(x0=0.5), "'x0', 'y0'"),
     (dict(k_px=float("nan")), "'k_px'"),
@@ -140,7 +158,8 @@ def test_cli_simulate_writes_table_csv_and_plot(tmp_path):
     assert "steps walked" in proc.stdout and "event" in proc.stdout
     with open(csv_path) as fh:
         header = next(csv.reader(fh))
-    assert header == ["t", "x", "y", "vx", "vy", "foot", "delta", "u", "tau1", "tau2"]
+    assert header == ["t", "x", "y", "vx", "vy", "foot", "delta", "u", "delta_saturated", "stepped", "tau", "f",
+                      "theta", "l", "dtheta", "dl"]
     assert png.stat().st_size > 10_000
     bad = subprocess.run([sys.executable, "-m", "zmpkit.runtime.cli", "simulate", "--v-ref", "-1"],
                          capture_output=True, text=True)
@@ -162,7 +181,8 @@ def test_section_2_closed_form_matches_the_simulated_point_mass(tmp_path):
 
 @pytest.mark.parametrize("argv,match", [
     (["simulate", "--plot", "/nonexistent-dir/walk.png"], "does not exist"),
-    (["simulate", "point_mass", "--csv", "pm.csv"], "not available for point_mass"),
+    (["simulate", "point_mass", "--plot", "pm.png"], "--plot is not available for this model"),
+    (["simulate", "point_mass", "--steps", "3"], "--steps do not apply to point_mass"),
     (["simulate", "--steps", "0"], "'steps'"),
 ])
 def test_cli_rejects_bad_requests_without_writing(argv, match, tmp_path):

@@ -17,6 +17,7 @@ import casadi as ca
 import jinja2
 import sympy as sp
 
+from . import layouts
 from .functions import all_specs
 from .to_casadi import Translator
 
@@ -92,23 +93,35 @@ def render_model(spec):
     entry = {
         "section": spec.section,
         "header": f"{spec.name}.h",
-        "coordinates": [{"name": n, "unit": u, "limits": list(lim) if lim else None, "note": note}
-                        for n, u, lim, note in spec.coordinates],
-        "parameters": [{"name": n, "unit": u, "value": v, "note": note} for n, u, v, note in spec.parameters],
+        "coordinates": [{"name": n, "unit": u, "limits": list(lim) if lim else None, "note": note, "force": f}
+                        for n, u, lim, note, f in spec.coordinates],
+        "parameters": [{"name": n, "unit": u, "value": v, "note": note, "positive": pos}
+                       for n, u, v, note, pos in spec.parameters],
         "functions": [
             {"name": f.name[len(spec.name) + 1:], "symbol": f.name, "doc": f.doc, "equations": f.equations,
              "inputs": _port_data(f.inputs), "outputs": _port_data(f.outputs),
              "operations": int(casadi_fn.n_instructions()), "derivation": f.digest}
             for f, casadi_fn in zip(spec.functions, functions)
         ],
+        "gait": spec.gait,
+        "rollout": layouts.model_layout(spec.rollout, len(spec.coordinates)),
     }
     return sources, entry
 
 
+def _rollout_context(name, entry):
+    """What the rollout templates need of one model: its layout and its coordinates' ranges."""
+    layout = entry["rollout"]
+    return {"name": name, "kind": layout["kind"], "n": len(entry["coordinates"]), "n_p": len(entry["parameters"]),
+            "options": layout["options"], "n_opt": layout["n_opt"], "record": layout["record"],
+            "width": layout["width"], "limits": [_c_limits(c["limits"]) for c in entry["coordinates"]]}
+
+
 def render_shared(models):
     """The manifest and the Jinja2-rendered wrappers, from the manifest entries of all models."""
-    manifest = {"generator": "zmpkit regenerate (derive/codegen/generate.py); DO NOT EDIT",
+    manifest = {"_generated_by": "zmpkit regenerate (derive/codegen/generate.py); DO NOT EDIT",
                 "versions": {"sympy": sp.__version__, "casadi": ca.__version__},
+                **layouts.manifest_tables(),
                 "models": {name: models[name] for name in sorted(models)}}
     manifest_text = json.dumps(manifest, indent=1, sort_keys=True) + "\n"
     functions = [f for name in sorted(models) for f in models[name]["functions"]]
@@ -119,9 +132,10 @@ def render_shared(models):
         "digest": manifest_digest(manifest_text),
         "headers": [models[name]["header"] for name in sorted(models)],
         "max_ports": max(max(len(f["inputs"]), len(f["outputs"])) for f in functions),
-        "walkers": [{"name": name, "n": len(models[name]["coordinates"]), "n_p": len(models[name]["parameters"]),
-                     "limits": [_c_limits(c["limits"]) for c in models[name]["coordinates"]]}
-                    for name in sorted(models) if any(f["name"] == "control" for f in models[name]["functions"])],
+        "rollouts": [_rollout_context(name, models[name]) for name in sorted(models)],
+        "events": manifest["events"],
+        "kind_constants": [(kind, [(k, repr(v)) for k, v in sorted(layout["constants"].items())])
+                           for kind, layout in sorted(layouts.KINDS.items())],
     }
     env = _environment()
     files = {"manifest.json": manifest_text}

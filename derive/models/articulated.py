@@ -1,7 +1,7 @@
 """Section 4.1: the biped with articulated joints (Figures 5-6)."""
 import sympy as sp
 
-from ..geometry import Coordinate, LegGeometry, Parameter
+from ..geometry import Coordinate, Gait, LegGeometry, Parameter
 
 theta1, theta2 = sp.symbols("theta1 theta2", real=True)
 m, l, g = sp.symbols("m l g", positive=True)
@@ -11,8 +11,8 @@ GEOMETRY = LegGeometry(
     section="4.1",
     description="two links of length l; theta1, theta2 are the links' absolute angles from the vertical",
     coordinates=(
-        Coordinate(theta1, "rad", note="lower link (ankle to knee), from the vertical"),
-        Coordinate(theta2, "rad", note="upper link (knee to trunk), from the vertical"),
+        Coordinate(theta1, "rad", note="lower link (ankle to knee), from the vertical", sample=(0.1, 0.9)),
+        Coordinate(theta2, "rad", note="upper link (knee to trunk), from the vertical", sample=(-0.9, -0.1)),
     ),
     parameters=(
         Parameter(m, "kg", 1.54, "whole robot (1.54 kg) lumped at the trunk: the legs are massless"),
@@ -20,8 +20,11 @@ GEOMETRY = LegGeometry(
         Parameter(g, "m/s^2", 9.81, "gravity"),
     ),
     trunk=(l * (sp.sin(theta1) + sp.sin(theta2)), l * (sp.cos(theta1) + sp.cos(theta2))),
+    joints=((l * sp.sin(theta1), l * sp.cos(theta1)),),  # the knee
     mass=m,
     gravity=g,
+    gait=Gait(v_ref=0.15, y_ref=0.24, step_length=0.10, heel=-0.03, toe=0.05,
+              k_px=0.22, k_vx=0.15, k_py=85.0, k_vy=6.0, y_min=0.15, q_guess=(0.5, -0.5)),
     equations={"dynamics": "19-20", "zmp": "21-22", "constraint": "23-24", "input_map": "25-26",
                "reduced_dynamics": "27-28", "control": "29-30"},
 )

@@ -1,7 +1,7 @@
 """Section 4.2: the biped with a prismatic leg (Figures 10-11)."""
 import sympy as sp
 
-from ..geometry import Coordinate, LegGeometry, Parameter
+from ..geometry import Coordinate, Gait, LegGeometry, Parameter
 
 theta, l = sp.symbols("theta l", real=True)
 m, g = sp.symbols("m g", positive=True)
@@ -11,7 +11,7 @@ GEOMETRY = LegGeometry(
     section="4.2",
     description="a telescopic leg of length l at ankle angle theta from the vertical",
     coordinates=(
-        Coordinate(theta, "rad", force="tau", note="ankle angle of the leg, from the vertical"),
+        Coordinate(theta, "rad", force="tau", note="ankle angle of the leg, from the vertical", sample=(-0.5, 0.5)),
         Coordinate(l, "m", force="f", limits=(0.2, 0.4),
                    note="leg length: at most the 400 mm of the paper; the stroke (down to 200 mm) is assumed"),
     ),
@@ -22,6 +22,8 @@ GEOMETRY = LegGeometry(
     trunk=(l * sp.sin(theta), l * sp.cos(theta)),
     mass=m,
     gravity=g,
+    gait=Gait(v_ref=0.20, y_ref=0.36, step_length=0.12, heel=-0.03, toe=0.05,
+              k_px=0.33, k_vx=0.22, k_py=700.0, k_vy=49.0, y_min=0.2, q_guess=(0.0, 0.36)),
     equations={"dynamics": "31-32", "zmp": "21", "constraint": "33", "input_map": "25-26 (by analogy)",
                "reduced_dynamics": "27-28 (by analogy)", "control": "29-30 (by analogy)"},
 )

@@ -1,0 +1,177 @@
+"""The one owner of every layout that the compiled rollouts and Python share.
+
+A rollout kind (``leg``: the walking legs of Section 4; ``point_mass``: Sections 2-3) has
+options (those marked ``packed`` travel to C, in this order, in one ``opt`` vector), record
+columns (one row per sample), constants, and a horizon rule. The events are common to all
+kinds. The templates render the C enums from this table, ``manifest.json`` carries it, and the
+runtime packs options, names events and reads records from the manifest alone.
+
+A default or bound is a number, ``None`` (the model's gait gives it), or ``(option, factor)``:
+that option's value times the factor (``step_trigger`` defaults to half the step length).
+Sizes are 1 or ``"n"``, the model's coordinate count.
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from math import inf
+
+
+@dataclass(frozen=True)
+class Option:
+    name: str
+    doc: str
+    kind: str = "real"  # real | count | choice | vector | params
+    default: object = None  # a value, None (from the model's gait), or (option, factor)
+    low: object = -inf
+    high: object = inf
+    strict: bool = False  # low is excluded
+    choices: tuple = ()
+    packed: bool = True  # travels to C in the opt vector
+    computed: bool = False  # set by the runtime (the initial state), not by the user
+    size: object = 1
+    flag: bool = True  # a `zmpkit simulate` flag
+
+
+@dataclass(frozen=True)
+class Column:
+    name: str
+    doc: str
+    size: object = 1
+    kind: str = "real"  # real | bool
+
+
+EVENTS = (
+    ("none", "the walk completed its steps (the point mass: its duration)"),
+    ("foot_lift", "the vertical reaction would not be positive (beta <= 0): the foot lifts"),
+    ("singular", "the leg's Jacobian is near singular: |det J| < singular_min |J1| |J2|"),
+    ("unreachable", "no stance configuration puts the trunk where it is (out of the leg's reach)"),
+    ("out_of_range", "a coordinate left its declared range (the prismatic leg's length)"),
+    ("fell", "the trunk is below y_min"),
+    ("not_finite", "a state or input is not finite"),
+    ("timeout", "the steps were not completed in the time allowed"),
+)
+
+STATE = (Option("x0", "initial trunk x [m], from the stance ankle", default=0.0, low=-1.0, high=1.0, packed=False),
+         Option("y0", "initial trunk y [m] (default: y_ref)", default=("y_ref", 1.0), low=0.0, strict=True,
+                packed=False),
+         Option("vx0", "initial trunk x velocity [m/s]", default=0.0, low=-1.0, high=1.0, packed=False),
+         Option("vy0", "initial trunk y velocity [m/s]", default=0.0, low=-1.0, high=1.0, packed=False))
+PARAMS = Option("params", "parameter overrides by name, e.g. {'m': 1.2} (flag: --param m=1.2, repeatable)",
+                kind="params", default={}, packed=False)
+
+LEG = dict(
+    options=(
+        Option("dt", "integration step [s] (RK4, the control held over a step)", default=1e-3, low=0.0, high=0.05,
+               strict=True),
+        Option("steps", "steps to walk", kind="count", default=20, low=1, high=10_000),
+        Option("v_ref", "reference speed [m/s]", low=0.0, strict=True),
+        Option("y_ref", "reference trunk height [m]", low=0.0, strict=True),
+        Option("step_length", "step length [m]", low=0.0, high=10.0, strict=True),
+        Option("heel", "sole's rear edge from the ankle [m]", low=-1.0, high=1.0),
+        Option("toe", "sole's front edge from the ankle [m]", low=-1.0, high=1.0),
+        Option("k_px", "position gain of beta xdd = -k_px (x - x_ref) - k_vx (xd - v_ref)", low=0.0, strict=True),
+        Option("k_vx", "velocity gain of the horizontal closed loop", low=0.0, strict=True),
+        Option("k_py", "position gain of c ydd = -k_py (y - y_ref) - k_vy yd", low=0.0, strict=True),
+        Option("k_vy", "velocity gain of the vertical closed loop", low=0.0, strict=True),
+        Option("law", "derived (eq 29 as derived) or printed (eq 29 as printed: k_px negated, no v_ref)",
+               kind="choice", default="derived", choices=("derived", "printed")),
+        Option("y_min", "fall height [m]: the walk ends (fell) below it", low=0.0),
+        Option("singular_min", "singularity bound of |det J| / (|J1| |J2|)", low=0.0, high=1.0),
+        Option("step_trigger", "how far past the stance ankle the trunk is when the swing foot lands [m] "
+               "(default: half a step)", default=("step_length", 0.5), low=("step_length", -0.5),
+               high=("step_length", 1.0)),
+        Option("q0", "initial coordinates (from x0, y0 by inverse kinematics)", kind="vector", size="n",
+               computed=True, flag=False),
+        Option("dq0", "initial velocities (from vx0, vy0)", kind="vector", size="n", computed=True, flag=False),
+        *STATE,
+        Option("q_guess", "starting guess of the inverse kinematics for the initial stance", kind="vector",
+               size="n", packed=False),
+        PARAMS,
+    ),
+    record=(
+        Column("t", "time [s]"), Column("x", "trunk x, world frame [m]"), Column("y", "trunk y [m]"),
+        Column("vx", "trunk x velocity [m/s]"), Column("vy", "trunk y velocity [m/s]"),
+        Column("foot", "stance ankle x, world frame [m]"), Column("delta", "the ZMP commanded, from the ankle [m]"),
+        Column("u", "the free input of eqs 25-26"), Column("delta_saturated", "delta at the sole's edge", kind="bool"),
+        Column("stepped", "the swing foot landed at this sample", kind="bool"),
+        Column("tau", "generalised forces", size="n"), Column("q", "coordinates", size="n"),
+        Column("dq", "velocities", size="n"),
+    ),
+    constants=dict(newton_iterations=50, newton_tolerance=1e-12),
+    horizon=dict(rule="walk", factor=3.0, margin=2.0, cap=600.0),
+    behind=(("heel", "toe"),),  # (a, b): option a must be less than option b
+)
+
+POINT_MASS = dict(
+    options=(
+        Option("dt", "integration step [s] (RK4)", default=1e-3, low=0.0, high=0.05, strict=True),
+        Option("law", "velocity (eq 14: xd -> v_ref) or regulation (eq 18: x -> x_ref)", kind="choice",
+               choices=("velocity", "regulation")),
+        Option("v_ref", "velocity reference of eq 14 [m/s]", low=-100.0, high=100.0),
+        Option("x_ref", "position reference of eq 18 [m]", low=-100.0, high=100.0),
+        Option("h_ref", "height reference of eq 9 [m]", low=0.0, high=100.0, strict=True),
+        Option("state0", "initial (x, y, xd, yd)", kind="vector", size=4, computed=True, flag=False),
+        Option("duration", "simulated time [s]", low=0.0, high=1e4, strict=True, packed=False),
+        Option("x0", "initial x [m]", default=0.0, low=-100.0, high=100.0, packed=False),
+        Option("y0", "initial y [m]", low=0.0, high=100.0, strict=True, packed=False),
+        Option("vx0", "initial x velocity [m/s]", default=0.0, low=-100.0, high=100.0, packed=False),
+        Option("vy0", "initial y velocity [m/s]", default=0.0, low=-100.0, high=100.0, packed=False),
+        PARAMS,
+    ),
+    record=(
+        Column("t", "time [s]"), Column("x", "x [m]"), Column("y", "y [m]"), Column("vx", "x velocity [m/s]"),
+        Column("vy", "y velocity [m/s]"), Column("delta", "the ZMP [m]"), Column("f_y", "vertical reaction [N]"),
+    ),
+    constants={},
+    horizon=dict(rule="duration"),
+    behind=(),
+)
+
+KINDS = {"leg": LEG, "point_mass": POINT_MASS}
+MAX_SAMPLES = 20_000_000  # about 2.5 GB of records for a leg: refuse more rather than exhaust memory
+
+
+def _size(size, n):
+    return n if size == "n" else int(size)
+
+
+def offsets(items, n):
+    """[(name, offset, size)] of options (packed only) or columns laid end to end, for n coordinates."""
+    out, at = [], 0
+    for item in items:
+        if isinstance(item, Option) and not item.packed:
+            continue
+        size = _size(item.size, n)
+        out.append({"name": item.name, "offset": at, "size": size})
+        at += size
+    return out, at
+
+
+def model_layout(kind, n):
+    """The concrete layout of one model's rollout: offsets of the packed options and the columns."""
+    layout = KINDS[kind]
+    options, n_opt = offsets(layout["options"], n)
+    record, width = offsets(layout["record"], n)
+    return {"kind": kind, "options": options, "n_opt": n_opt, "record": record, "width": width}
+
+
+def manifest_tables():
+    """What the manifest carries of this table: every kind's options, columns, constants, horizon,
+    and the events."""
+    def plain(item):
+        d = asdict(item)
+        for key in ("low", "high"):
+            if d.get(key) in (inf, -inf):
+                d[key] = None
+        return d
+    kinds = {kind: {"options": [plain(o) for o in layout["options"]],
+                    "record": [plain(c) for c in layout["record"]],
+                    "constants": layout["constants"], "horizon": layout["horizon"],
+                    "behind": [list(pair) for pair in layout["behind"]]}
+             for kind, layout in KINDS.items()}
+    return {"rollouts": kinds, "events": [{"code": i, "name": n, "doc": d} for i, (n, d) in enumerate(EVENTS)],
+            "max_samples": MAX_SAMPLES}
+
+
+def c_name(name):
+    return name.upper()
