@@ -3,14 +3,19 @@ loop in Python over sympy.lambdify functions, and scipy's solve_ivp on the same 
 
 Run: python benchmarks/walk_speed.py
 """
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import sympy as sp
 from scipy.integrate import solve_ivp
 
 from zmpkit import derive, runtime
-from zmpkit.runtime import reference, walk
+from zmpkit.runtime import walk
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+import reference  # noqa: E402  (the test oracle: the same loop in Python)
 
 NAME = "articulated"
 
@@ -48,7 +53,7 @@ def main():
     # 10 s at the default v_ref and step length is 15 steps; walk far enough to fill 10 s
     opts = walk.walk_options(NAME, steps=15)
     model = runtime.load(NAME)
-    q0, dq0 = walk.initial_state(model, opts)
+    q0, dq0 = reference.start(model, opts)
     best = min(_timed(lambda: walk.simulate(NAME, steps=15)) for _ in range(20))
     r = walk.simulate(NAME, steps=15)
     simulated = r.t[-1]
@@ -59,7 +64,7 @@ def main():
     lam = Lambdified(NAME, model.p)
     limits = [(-np.inf, np.inf)] * 2
     n = int(round(1.0 / opts["dt"]))  # 1 s of the Python loop, scaled to 10 s
-    py = _timed(lambda: reference.rollout(lam, dict(opts, steps=10_000), q0, dq0, limits, n))
+    py = _timed(lambda: reference.rollout(lam, dict(opts, steps=10_000), limits, n))
     py_10s = py * duration / ((n - 1) * opts["dt"])
     print(f"Python RK4 loop over sympy.lambdify: 10 s of walking in {py_10s:.2f} s "
           f"-> compiled is {py_10s / c_10s:.0f}x faster (goal >= 100x)")

@@ -9,6 +9,8 @@ the reduced dynamics (eqs 27-28); the feedback law (eqs 29-30) is solved from it
 """
 from __future__ import annotations
 
+import itertools
+import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -39,7 +41,7 @@ class ControlLaw:
     references: tuple  # (x_ref, v_ref, y_ref)
     gains: tuple  # (k_px, k_vx, k_py, k_vy)
     sole: tuple  # (heel, toe)
-    vertical_scale: sp.Expr  # c in  c*(ydd + g) = -y*u
+    vertical_scale: sp.Expr  # c in  c*(ydd + g) = -(y + h)*u
 
 
 X_REF, V_REF, Y_REF = sp.symbols("x_ref v_ref y_ref", real=True)
@@ -188,14 +190,38 @@ class Leg:
 
     @cached_property
     def _sign(self):
-        """+1 or -1, chosen so that the vertical reaction is -y u / c with c > 0: u < 0 pushes
-        the trunk up, as in the paper's eq 30 (u = (... - l m g) / y)."""
+        """+1 or -1, chosen so that the vertical reaction is -(y + h) u / c with c > 0: u < 0
+        pushes the trunk up, as in the paper's eq 30 (u = (... - l m g) / y). Decided exactly
+        where SymPy can, else at a grid of postures over the declared working ranges (the sign
+        must be the same at every one)."""
         scale = self._vertical_scale(self._reduced_unsigned)
         if scale.is_positive:
             return 1
         if (-scale).is_positive:
             return -1
-        raise DerivationError(f"{self.name}: cannot decide the sign of the vertical scale {scale}")
+        values = [v for v in self._at_working_postures(scale) if math.isfinite(v)]
+        if values and all(v > 0 for v in values):
+            return 1
+        if values and all(v < 0 for v in values):
+            return -1
+        raise DerivationError(f"{self.name}: the vertical scale {scale} changes sign over the declared ranges")
+
+    def _at_working_postures(self, expr, per_axis=5):
+        """``expr`` at the declared parameter values and a grid of postures spanning each
+        coordinate's sample range (or limits, or [-1, 1])."""
+        params = {p.symbol: p.value for p in self.geometry.parameters}
+        axes = []
+        for c in self.geometry.coordinates:
+            lo, hi = map(float, c.sample or c.limits or (-1.0, 1.0))
+            axes.append([lo + (hi - lo) * (k + 0.5) / per_axis for k in range(per_axis)])
+        fn = sp.lambdify(self.coordinates, expr.xreplace(params), "math")
+        out = []
+        for point in itertools.product(*axes):
+            try:
+                out.append(float(fn(*point)))
+            except (ZeroDivisionError, ValueError, OverflowError):
+                continue
+        return out
 
     @cached_property
     def zmp_constraint(self):
@@ -233,7 +259,7 @@ class Leg:
         return self._reduced_unsigned.xreplace({self.u: self._sign * self.u})
 
     def _vertical_scale(self, acc):
-        y = self.trunk[1]
+        y = self.trunk[1] + self.ankle_height  # the trunk's height above the ground
         dydd_du = sp.diff(acc[1], self.u)
         scale = self._simplify(-y / dydd_du)
         if scale.has(self.delta, self.u):
@@ -242,7 +268,8 @@ class Leg:
 
     @cached_property
     def vertical_scale(self):
-        """c in the reduced vertical dynamics c (ydd + g) = -y u (m l for the articulated leg)."""
+        """c in the reduced vertical dynamics c (ydd + g) = -(y + h) u, h the ankle height (m l for
+        the articulated leg)."""
         return self._vertical_scale(self.reduced_dynamics)
 
     # -- eqs 29-30 -----------------------------------------------------------------------
@@ -250,14 +277,15 @@ class Leg:
     def control(self):
         """The feedback law with the ZMP as the actuating signal (eqs 29-30), derived as in
         Section 3: delta makes beta xdd = -k_px (x - x_ref) - k_vx (xd - v_ref) (eq 13 with
-        beta = y / (ydd + g)), u makes c ydd = -k_py (y - y_ref) - k_vy yd."""
+        beta = (y + h) / (ydd + g), h the ankle height: the trunk's height above the ground), u makes
+        c ydd = -k_py (y - y_ref) - k_vy yd."""
         x, y = self.trunk
         xd, yd = self.trunk_velocity
         xdd, ydd = self.reduced_dynamics
         c = self.vertical_scale
         vertical = sp.expand(c * ydd + K_PY * (y - Y_REF) + K_VY * yd)
         u_law = self._simplify(_solve_linear(vertical, self.u))
-        beta_xdd = self._simplify(y * xdd / (ydd + self.g))
+        beta_xdd = self._simplify((y + self.ankle_height) * xdd / (ydd + self.g))
         if beta_xdd.has(self.u):
             raise DerivationError(f"{self.name}: beta * xdd depends on u: {beta_xdd}")
         horizontal = beta_xdd + K_PX * (x - X_REF) + K_VX * (xd - V_REF)
@@ -289,7 +317,9 @@ class Leg:
         declared = self.geometry.gait
         values = {p.symbol: p.value for p in self.geometry.parameters}
         beta = declared.y_ref / float(self.g.xreplace(values))
-        c = float(self.vertical_scale.xreplace(values))
+        posture = dict(zip(self.coordinates, declared.q_guess or [_middle(c.sample or c.limits)
+                                                                   for c in self.geometry.coordinates]))
+        c = float(self.vertical_scale.xreplace({**values, **posture}))
         derived = dict(k_px=9.0 * beta, k_vx=6.0 * beta, k_py=400.0 * c, k_vy=28.0 * c, y_min=0.6 * declared.y_ref)
         gait = {}
         for key, value in vars(declared).items():
@@ -353,7 +383,7 @@ class Leg:
             ("input map tau = b(q, delta) u", label("input_map"), sp.Eq(tau, self.input_map * self.u)),
             ("reduced trunk dynamics (xdd, ydd)(q, delta, u)", label("reduced_dynamics"),
              sp.Eq(acc, self.reduced_dynamics)),
-            ("vertical scale c in c (ydd + g) = -y u", label("reduced_dynamics"), self.vertical_scale),
+            ("vertical scale c in c (ydd + g) = -(y + h) u", label("reduced_dynamics"), self.vertical_scale),
             ("feedback law: delta", label("control"), sp.Eq(self.delta, law.delta)),
             ("feedback law: u", label("control"), sp.Eq(self.u, law.u)),
         ]

@@ -180,10 +180,8 @@ def build_parser():
     parser = argparse.ArgumentParser(prog="zmpkit", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     _simulate_arguments(sub.add_parser("simulate", help="walk a robot in closed loop (default: articulated, 20 steps)"))
-    for tool, help_text in DERIVE_TOOLS.items():
-        p = sub.add_parser(tool, help=help_text, add_help=False)
-        p.add_argument("argv", nargs=argparse.REMAINDER)
-        p.set_defaults(tool=tool)
+    for tool, help_text in DERIVE_TOOLS.items():  # listed here; their own parsers read their arguments
+        sub.add_parser(tool, help=help_text, add_help=False)
     return parser
 
 
@@ -199,11 +197,11 @@ def _run_tool(tool, argv):
 
 
 def main(argv=None):
-    argv = sys.argv[1:] if argv is None else argv
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
     try:
-        if getattr(args, "tool", None):
-            return _run_tool(args.tool, args.argv)
+        if argv and argv[0] in DERIVE_TOOLS:
+            return _run_tool(argv[0], argv[1:])
+        args = build_parser().parse_args(argv)
         return args.run(args)
     except (ValueError, TypeError, OSError) as exc:
         print(f"zmpkit: error: {exc}", file=sys.stderr)

@@ -1,0 +1,70 @@
+"""A new geometry is one file: dropped into derive/models/ of a copy of the repository, it
+derives, regenerates, loads, walks 20 steps with derived gains from `zmpkit simulate`, animates
+with its declared links, and is among the models every test is parametrised over."""
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+FIXTURE = Path(__file__).parent / "fixtures" / "relative_leg.py"
+
+
+@pytest.fixture(scope="module")
+def checkout(tmp_path_factory):
+    """A copy of the tracked files with the fixture dropped in, and a path entry that makes it
+    the zmpkit package (zmpkit.derive -> derive/, zmpkit.runtime -> runtime/)."""
+    root = tmp_path_factory.mktemp("repo")
+    files = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
+    for name in files:
+        (root / name).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(ROOT / name, root / name)
+    shutil.copy(FIXTURE, root / "derive" / "models" / FIXTURE.name)
+    pkg = root / "_path" / "zmpkit"
+    pkg.mkdir(parents=True)
+    (pkg / "derive").symlink_to(root / "derive")
+    (pkg / "runtime").symlink_to(root / "runtime")
+    env = dict(os.environ, PYTHONPATH=str(root / "_path"))
+    proc = subprocess.run([sys.executable, "-m", "zmpkit.derive.codegen.regenerate", "--root", str(root)],
+                          cwd=root, env=env, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "relative_leg" in proc.stdout
+    return root, env
+
+
+def run(checkout, *argv):
+    root, env = checkout
+    return subprocess.run([sys.executable, "-m", "zmpkit.runtime.cli", *argv], cwd=root, env=env,
+                          capture_output=True, text=True)
+
+
+def test_the_new_model_derives_and_is_listed(checkout):
+    proc = run(checkout, "derive", "relative_leg")
+    assert proc.returncode == 0, proc.stderr
+    assert "[derived] ZMP constraint" in proc.stdout
+    root, env = checkout
+    code = "from zmpkit import runtime; print(runtime.models())"
+    out = subprocess.run([sys.executable, "-c", code], cwd=root, env=env, capture_output=True, text=True).stdout
+    assert "relative_leg" in out
+
+
+def test_the_new_model_walks_20_steps_and_animates(checkout):
+    root, _ = checkout
+    proc = run(checkout, "simulate", "relative_leg", "--animate", "walk.gif", "--csv", "walk.csv")
+    assert proc.returncode == 0, proc.stderr
+    rows = dict(line.split("  ", 1) for line in proc.stdout.splitlines() if "  " in line)
+    assert rows["steps walked"].strip() == "20" and rows["event"].strip() == "none"
+    assert (root / "walk.gif").stat().st_size > 10_000
+    header = (root / "walk.csv").read_text().splitlines()[0].split(",")
+    assert header[-6:] == ["tau1", "tau2", "phi", "kappa", "dphi", "dkappa"]
+
+
+def test_the_new_model_gets_the_parametrised_tests(checkout):
+    root, env = checkout
+    proc = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q", "tests/test_generated.py",
+                           "tests/test_walk.py"], cwd=root, env=env, capture_output=True, text=True)
+    collected = [line for line in proc.stdout.splitlines() if "relative_leg" in line]
+    assert len(collected) >= 12, proc.stdout[-2000:]
