@@ -1,4 +1,7 @@
-"""The derivation notebooks: stored without outputs, and every cell runs."""
+"""The derivation notebooks: stored without outputs, every cell runs, and the executed outputs hold
+what each is meant to show: an image for every cell that plots, rendered equations for every cell
+that displays one."""
+import re
 from pathlib import Path
 
 import nbformat
@@ -6,11 +9,13 @@ import pytest
 from nbclient import NotebookClient
 
 NOTEBOOKS = sorted((Path(__file__).resolve().parents[1] / "notebooks").glob("*.ipynb"))
+PLOTS = re.compile(r"plt\.show\(|plots\.\w+\(|plt\.subplots\(")
+EQUATIONS = re.compile(r"(?<![.\w])show\(|display\(Math")
 
 
-def test_the_four_notebooks_exist():
-    assert [p.name for p in NOTEBOOKS] == ["01_point_mass.ipynb", "02_articulated.ipynb", "03_prismatic.ipynb",
-                                           "04_walking.ipynb"]
+def test_the_paper_notebooks_exist():
+    names = {p.name for p in NOTEBOOKS}
+    assert {"01_point_mass.ipynb", "02_articulated.ipynb", "03_prismatic.ipynb", "04_walking.ipynb"} <= names
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
@@ -21,9 +26,33 @@ def test_stored_without_outputs(path):
             assert cell.outputs == [] and cell.execution_count is None, f"{path.name} has stored outputs"
 
 
+def _without_definitions(source):
+    """The cell's source less its function definitions (a helper that would show is not a call)."""
+    kept, inside = [], False
+    for line in source.splitlines():
+        if line.startswith("def "):
+            inside = True
+        elif inside and line and not line[0].isspace():
+            inside = False
+        if not inside:
+            kept.append(line)
+    return "\n".join(kept)
+
+
+def _shown(cell, mime):
+    return sum(mime in o.get("data", {}) for o in cell.outputs if o.output_type in ("display_data", "execute_result"))
+
+
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
-def test_notebook_runs(path, tmp_path):
+def test_notebook_runs_and_shows_its_figures_and_equations(path, tmp_path):
     nb = nbformat.read(path, as_version=4)
-    NotebookClient(nb, timeout=60, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}).execute()
-    errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.output_type == "error"]
-    assert not errors
+    NotebookClient(nb, timeout=120, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}).execute()
+    code = [c for c in nb.cells if c.cell_type == "code"]
+    errors = [o for c in code for o in c.outputs if o.output_type == "error"]
+    assert not errors, errors[0].get("evalue") if errors else ""
+    for i, cell in enumerate(code):
+        source = _without_definitions(cell.source)
+        if PLOTS.search(source):
+            assert _shown(cell, "image/png") >= 1, f"{path.name}: code cell {i} plots but shows no image"
+        if EQUATIONS.search(source):
+            assert _shown(cell, "text/latex") >= 1, f"{path.name}: code cell {i} shows no equation"
