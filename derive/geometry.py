@@ -10,10 +10,12 @@ when it is made, and every problem is a :class:`GeometryError` that names the fi
 >>> l, m, g = sp.symbols("l m g", positive=True)
 >>> leg = LegGeometry(name="demo", coordinates=(Coordinate(a, "rad"), Coordinate(b, "rad")),
 ...                   parameters=(Parameter(m, "kg", 1.0), Parameter(l, "m", 0.1), Parameter(g, "m/s^2", 9.81)),
-...                   trunk=(l * (sp.sin(a) + sp.sin(b)), l * (sp.cos(a) + sp.cos(b))), mass=m, gravity=g)
+...                   trunk=(l * (sp.sin(a) + sp.sin(b)), l * (sp.cos(a) + sp.cos(b))), mass=m, gravity=g,
+...                   gait=Gait(v_ref=0.1, y_ref=0.15, step_length=0.05))
 >>> [c.force for c in leg.coordinates]          # default force names are resolved here
 ['tau1', 'tau2']
->>> LegGeometry(name="demo", coordinates=leg.coordinates, parameters=leg.parameters, mass=m, gravity=g)
+>>> LegGeometry(name="demo", coordinates=leg.coordinates, parameters=leg.parameters, mass=m, gravity=g,
+...             gait=leg.gait)
 Traceback (most recent call last):
 ...
 zmpkit.derive.geometry.GeometryError: demo: missing required field 'trunk'

@@ -11,6 +11,16 @@ over ``R = Q[s, c, ...] / (s_i**2 + c_i**2 - 1)``. The normal form of that ideal
 :meth:`TrigRing.divide` finds such quotients exactly: multiplying by the conjugate in each
 ``s_k`` (``d(s_k) * d(-s_k)`` is free of ``s_k``) leaves a division by a polynomial in the
 ``c_i`` alone, which is exact in an ordinary polynomial ring.
+
+>>> import sympy as sp
+>>> a, b = sp.symbols("a b", real=True)
+>>> ring = TrigRing([a, b])
+>>> ring.is_zero(sp.sin(a)**2 + sp.cos(a)**2 - 1)
+True
+>>> ring.is_zero(sp.sin(a - b) - (sp.sin(a) * sp.cos(b) - sp.cos(a) * sp.sin(b)))
+True
+>>> ring.cancel((sp.sin(a) * sp.cos(b) - sp.cos(a) * sp.sin(b)) / sp.sin(a - b))
+1
 """
 from __future__ import annotations
 

@@ -188,12 +188,15 @@ def build_parser():
 def _run_tool(tool, argv):
     try:
         return (_cmd_derive if tool == "derive" else _cmd_regenerate)(argv)
-    except ModuleNotFoundError as exc:
-        if exc.name and exc.name.split(".")[0] in MISSING_DERIVE:
-            print(f"zmpkit {tool}: error: needs the derive extra ({exc.name} is not installed): "
+    except ImportError as exc:
+        missing = getattr(exc, "name", None) or ""
+        if isinstance(exc, ModuleNotFoundError) and missing.split(".")[0] in MISSING_DERIVE:
+            print(f"zmpkit {tool}: error: needs the derive extra ({missing} is not installed): "
                   "pip install 'zmpkit[derive]'", file=sys.stderr)
-            return 2
-        raise
+        else:
+            print(f"zmpkit {tool}: error: cannot import the derivation ({exc}): reinstall zmpkit with the derive "
+                  "extra, pip install -e '.[derive]' in a checkout", file=sys.stderr)
+        return 2
 
 
 def main(argv=None):

@@ -1,0 +1,77 @@
+"""Docs that run: every ``>>>`` example in the modules of zmpkit.derive and zmpkit.runtime, and the
+README's Python examples, as doctests."""
+import doctest
+import importlib
+import pkgutil
+from pathlib import Path
+
+import pytest
+
+import zmpkit.derive
+import zmpkit.runtime
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+
+
+def _modules():
+    for package in (zmpkit.derive, zmpkit.runtime):
+        yield package.__name__
+        for info in pkgutil.walk_packages(package.__path__, package.__name__ + "."):
+            if not info.name.startswith(("zmpkit.runtime._", "zmpkit.runtime.libzmpkit")):
+                yield info.name
+
+
+MODULES = sorted(set(_modules()))
+
+
+def test_the_modules_have_examples():
+    with_examples = [name for name in MODULES if doctest.DocTestFinder().find(importlib.import_module(name))
+                     and any(t.examples for t in doctest.DocTestFinder().find(importlib.import_module(name)))]
+    assert {"zmpkit.derive", "zmpkit.derive.geometry", "zmpkit.derive.trig", "zmpkit.runtime",
+            "zmpkit.runtime.walk"} <= set(with_examples)
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_module_examples_run(name):
+    result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    assert result.failed == 0
+
+
+def test_readme_examples_run():
+    result = doctest.testfile(str(README), module_relative=False, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    assert result.attempted > 0 and result.failed == 0
+
+
+def _table_rows(heading):
+    """The body rows of the first Markdown table after ``heading`` in the README, as lists of cells."""
+    lines = README.read_text().split(heading, 1)[1].splitlines()
+    first = next(i for i, line in enumerate(lines) if line.startswith("|"))
+    block = []
+    for line in lines[first:]:
+        if not line.startswith("|"):
+            break
+        block.append([c.strip() for c in line.strip().strip("|").split("|")])
+    return block[2:]  # less the header and the rule
+
+
+def test_readme_states_every_option():
+    """Every user option of every rollout kind is in the README, by its name in backticks."""
+    text = README.read_text()
+    for kind, table in zmpkit.runtime.manifest()["rollouts"].items():
+        for opt in table["options"]:
+            if not opt["computed"]:
+                assert f"`{opt['name']}`" in text, f"README does not state option {opt['name']!r} ({kind})"
+
+
+def test_readme_gait_table_is_the_manifests():
+    """The README's table of the paper robots' gaits holds the defaults the runtime uses."""
+    from zmpkit.runtime import walk
+    rows = _table_rows("The paper robots' gaits")
+    header = ["articulated", "prismatic"]
+    for row in rows:
+        keys = [k.strip() for k in row[0].split(",")]
+        for name, cell in zip(header, row[1:]):
+            opts = walk.walk_options(name)
+            values = [float(v) for v in cell.split(",")]
+            want = [x for k in keys for x in (opts[k] if isinstance(opts[k], list) else [opts[k]])]
+            assert values == want, (row[0], name)
