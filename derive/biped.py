@@ -1,0 +1,444 @@
+"""The whole biped in single support, legs with mass (issue 9), derived from a :class:`BipedGeometry`.
+
+The stance foot is flat on the ground at the origin and massless; every other part is a body of
+the declaration. The route is the paper's Section 4.1 without its massless-leg assumption:
+
+- Lagrange's equations over all bodies give tau = M(q) ddq + b(q, dq) (eqs 19-20, 31-32 for n
+  coordinates); the forward dynamics solve M by a symbolic LDL^T factorisation (M is symmetric
+  positive definite for positive masses), kept as shared subexpressions, never expanded.
+- Eq 21 over every body, rotational inertia included, is the ZMP of the motion; it is affine in
+  the accelerations, so with the forward dynamics it gives the ZMP of the torques (eq 22) and the
+  affine constraint a(q, dq, delta) . tau = c(q, dq, delta) that puts the ZMP at delta (eq 23 with
+  massive legs; c vanishes with the leg masses).
+- The mass-aware law (eqs 29-30 for the whole robot): the trunk (x, y) and the swing coordinates
+  are the outputs; their accelerations are chosen, the ZMP equation (linear in the accelerations)
+  gives the delta a desired xdd needs and the xdd a saturated delta allows, and tau = M ddq + b.
+
+Angles of the bodies are the declaration's absolute angles from the upward vertical, positive
+forward (clockwise for x forward, y up): the sign of the inertia term of eq 21 follows from that.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import sympy as sp
+
+from .geometry import Body, Coordinate, GeometryError, LegGeometry, Parameter
+from .leg import HEEL, K_PX, K_PY, K_VX, K_VY, TOE, V_REF, X_REF, Y_REF, DerivationError, Leg
+from .spec import Port, Spec
+from .trig import TrigRing
+
+MARGIN = sp.Symbol("margin", real=True)
+K_PS, K_VS = sp.symbols("k_ps k_vs", positive=True)
+XDD, YDD = sp.symbols("xdd ydd", real=True)
+MASSLESS_MASS = sp.Symbol("m", positive=True)  # the lumped mass of the massless model (all of the robot)
+
+
+@dataclass(frozen=True)
+class BipedGeometry:
+    """A planar biped in single support. ``stance`` coordinates place the trunk (the hip,
+    ``trunk`` = (x, y) of them alone), ``swing`` coordinates place the swing leg; ``swing_foot``
+    is (x, y) of the swing foot. ``bodies`` lists every body with mass (the trunk among them);
+    ``leg_masses`` are the parameters that vanish for the paper's massless legs."""
+
+    name: str
+    section: str
+    stance: tuple
+    swing: tuple
+    parameters: tuple
+    trunk: tuple
+    swing_foot: tuple
+    bodies: tuple
+    leg_masses: tuple
+    gravity: sp.Symbol
+    equations: dict = field(default_factory=dict)
+    description: str = ""
+
+    def __post_init__(self):
+        validate(self)
+
+    @property
+    def coordinates(self):
+        return tuple(self.stance) + tuple(self.swing)
+
+    @property
+    def q(self):
+        return tuple(c.symbol for c in self.coordinates)
+
+    @property
+    def p(self):
+        return tuple(p.symbol for p in self.parameters)
+
+
+def validate(geometry):
+    """Reject a biped declaration that cannot be derived, naming what is wrong."""
+    name = geometry.name
+    if not name.isidentifier():
+        raise GeometryError(f"biped name {name!r} must be a Python identifier (it names C symbols)")
+    for group, kind in (("stance", Coordinate), ("swing", Coordinate), ("parameters", Parameter), ("bodies", Body)):
+        for item in getattr(geometry, group):
+            if not isinstance(item, kind):
+                raise GeometryError(f"{name}: {group} must be {kind.__name__} objects, got {item!r}")
+    if len(geometry.stance) != 2:
+        raise GeometryError(f"{name}: the stance chain places the trunk (x, y): it needs 2 coordinates, "
+                            f"got {len(geometry.stance)}")
+    if not geometry.swing:
+        raise GeometryError(f"{name}: a biped needs at least one swing coordinate")
+    forces = [c.force for c in geometry.coordinates if c.force]
+    names = ([c.name for c in geometry.coordinates] + [p.name for p in geometry.parameters] + forces
+             + [MASSLESS_MASS.name])
+    dupes = sorted({n for n in names if names.count(n) > 1})
+    if dupes:
+        raise GeometryError(f"{name}: duplicate symbol name(s) {dupes} among coordinates, forces and "
+                            f"parameters ({MASSLESS_MASS.name!r} is reserved for the massless model)")
+    params = set(geometry.p)
+    known = set(geometry.q) | params
+    stance = {c.symbol for c in geometry.stance}
+    exprs = {"trunk x": geometry.trunk[0], "trunk y": geometry.trunk[1],
+             "swing_foot x": geometry.swing_foot[0], "swing_foot y": geometry.swing_foot[1]}
+    if len(geometry.trunk) != 2 or len(geometry.swing_foot) != 2:
+        raise GeometryError(f"{name}: trunk and swing_foot must be (x, y)")
+    for body in geometry.bodies:
+        exprs.update({f"body {body.name} x": body.position[0], f"body {body.name} y": body.position[1],
+                      f"body {body.name} angle": body.angle, f"body {body.name} mass": body.mass,
+                      f"body {body.name} inertia": body.inertia})
+    for what, expr in exprs.items():
+        unknown = sp.sympify(expr).free_symbols - known
+        if unknown:
+            raise GeometryError(f"{name}: {what} uses undeclared symbol(s) {sorted(map(str, unknown))}")
+    if set().union(*(e.free_symbols for e in geometry.trunk)) - params - stance:
+        raise GeometryError(f"{name}: the trunk must depend on the stance coordinates only")
+    if sp.Matrix(geometry.trunk).jacobian([c.symbol for c in geometry.stance]).det() == 0:
+        raise GeometryError(f"{name}: the trunk kinematics have a singular Jacobian everywhere")
+    for role, symbols in (("gravity", (geometry.gravity,)), ("leg_masses", geometry.leg_masses)):
+        for s in symbols:
+            if s not in params:
+                raise GeometryError(f"{name}: {role} {s} is not one of the parameters")
+
+
+def _ldl(M):
+    """Symbolic LDL^T of a symmetric positive definite matrix: (L, D) with unit lower L."""
+    n = M.shape[0]
+    L = [[sp.Integer(0)] * n for _ in range(n)]
+    D = [sp.Integer(0)] * n
+    for j in range(n):
+        D[j] = M[j, j] - sum((L[j][k] ** 2 * D[k] for k in range(j)), sp.Integer(0))
+        for i in range(j + 1, n):
+            L[i][j] = (M[i, j] - sum((L[i][k] * L[j][k] * D[k] for k in range(j)), sp.Integer(0))) / D[j]
+    return L, D
+
+
+def _ldl_solve(factors, rhs):
+    """x with M x = rhs from the factors of :func:`_ldl`: no inverse, no expansion."""
+    L, D = factors
+    n = len(D)
+    z = []
+    for i in range(n):
+        z.append(rhs[i] - sum((L[i][k] * z[k] for k in range(i)), sp.Integer(0)))
+    x = [sp.Integer(0)] * n
+    for i in reversed(range(n)):
+        x[i] = z[i] / D[i] - sum((L[k][i] * x[k] for k in range(i + 1, n)), sp.Integer(0))
+    return sp.Matrix(x)
+
+
+@dataclass(frozen=True)
+class BipedLaw:
+    """The mass-aware ZMP-manipulation law as expressions of the state, the references, the
+    gains, the sole, the swing references and the parameters. ``delta`` is the commanded ZMP
+    (saturated to [heel + margin, toe - margin]), ``delta_free`` the one the desired xdd needs,
+    ``ddq`` the commanded accelerations and ``tau = M ddq + b``."""
+
+    tau: sp.Matrix
+    delta: sp.Expr
+    delta_free: sp.Expr
+    ddq: sp.Matrix
+    trunk_acceleration: tuple  # (xdd, ydd) commanded
+    references: tuple  # (x_ref, v_ref, y_ref)
+    gains: tuple  # (k_px, k_vx, k_py, k_vy)
+    sole: tuple  # (heel, toe, margin)
+    swing_references: tuple  # (q_s_ref..., dq_s_ref..., ddq_s_ref...)
+    swing_gains: tuple  # (k_ps, k_vs)
+    vertical_scale: sp.Expr  # c in c ydd = -k_py (y - y_ref) - k_vy yd
+
+
+class Biped:
+    """The derived dynamics of one biped declaration. Attribute names follow the paper."""
+
+    def __init__(self, geometry: BipedGeometry):
+        self.geometry = geometry
+        self.name = geometry.name
+        self.coordinates = geometry.q
+        self.n = len(self.coordinates)
+        self.k = len(geometry.stance)
+        self.velocities = tuple(sp.Symbol(f"d{q.name}", real=True) for q in self.coordinates)
+        self.accelerations = tuple(sp.Symbol(f"dd{q.name}", real=True) for q in self.coordinates)
+        self.torques = tuple(sp.Symbol(c.force or f"tau{i + 1}", real=True)
+                             for i, c in enumerate(geometry.coordinates))
+        self.parameters = geometry.p
+        self.delta = sp.Symbol("delta", real=True)
+        self.g = geometry.gravity
+        self.trunk = sp.Matrix(geometry.trunk)
+        self.swing_foot = sp.Matrix(geometry.swing_foot)
+        self.bodies = geometry.bodies
+        trig = set().union(*(sp.expand_trig(sp.sympify(e)).atoms(sp.sin, sp.cos)
+                             for b in self.bodies for e in (*b.position, b.angle)))
+        self.ring = TrigRing([q for q in self.coordinates if any(q in f.free_symbols for f in trig)])
+        self.stance_coordinates = self.coordinates[:self.k]
+        self.swing_coordinates = self.coordinates[self.k:]
+
+    # -- kinematics ---------------------------------------------------------------------
+    def _time_derivative(self, expr):
+        """d/dt of an expression of (q, dq) by the chain rule."""
+        return sum((sp.diff(expr, q) * dq + sp.diff(expr, dq) * ddq
+                    for q, dq, ddq in zip(self.coordinates, self.velocities, self.accelerations)),
+                   sp.Integer(0))
+
+    @cached_property
+    def trunk_jacobian(self):
+        """d(x, y)/d(stance coordinates), 2 x 2."""
+        return self.trunk.jacobian(self.stance_coordinates)
+
+    @cached_property
+    def trunk_velocity(self):
+        return self.trunk_jacobian * sp.Matrix(self.velocities[:self.k])
+
+    @cached_property
+    def swing_foot_jacobian(self):
+        """d(swing foot)/dq, 2 x n."""
+        return self.swing_foot.jacobian(self.coordinates)
+
+    @cached_property
+    def _body_accelerations(self):
+        """Per body (xdd, ydd, phidd), affine in ddq, in the ring's normal form."""
+        out = []
+        for body in self.bodies:
+            parts = (*body.position, body.angle)
+            out.append(tuple(self.ring.normal(self._time_derivative(self._time_derivative(e))) for e in parts))
+        return out
+
+    # -- eqs 19-20, 31-32 for the whole robot --------------------------------------------
+    @cached_property
+    def lagrangian(self):
+        """L = T - V summed over every body (point masses and rods)."""
+        T = sp.Integer(0)
+        V = sp.Integer(0)
+        for body in self.bodies:
+            pos = sp.Matrix(body.position)
+            vel = pos.jacobian(self.coordinates) * sp.Matrix(self.velocities)
+            omega = self._time_derivative(body.angle)
+            T += body.mass * (vel.T * vel)[0] / 2 + body.inertia * omega**2 / 2
+            V += body.mass * self.g * pos[1]
+        return T - V
+
+    @cached_property
+    def inverse_dynamics(self):
+        """tau(q, dq, ddq) by Lagrange's equations, d/dt dL/d(dq) - dL/dq = tau."""
+        L = self.lagrangian
+        rows = [self._time_derivative(sp.diff(L, dq)) - sp.diff(L, q)
+                for q, dq in zip(self.coordinates, self.velocities)]
+        return sp.Matrix([self.ring.normal(r) for r in rows])
+
+    @cached_property
+    def mass_matrix(self):
+        return self.inverse_dynamics.jacobian(self.accelerations)
+
+    @cached_property
+    def bias(self):
+        """Coriolis, centrifugal and gravity terms: tau = M ddq + bias."""
+        return self.inverse_dynamics.xreplace({a: 0 for a in self.accelerations})
+
+    @cached_property
+    def _factors(self):
+        return _ldl(self.mass_matrix)
+
+    def solve_mass_matrix(self, rhs):
+        """M^-1 rhs by the symbolic LDL^T of M (shared subexpressions, no inverse formed)."""
+        return _ldl_solve(self._factors, list(rhs))
+
+    @cached_property
+    def forward_dynamics(self):
+        """ddq(q, dq, tau) = M^-1 (tau - b)."""
+        return self.solve_mass_matrix(sp.Matrix(self.torques) - self.bias)
+
+    # -- eq 21 over every body, eq 22 --------------------------------------------------
+    @cached_property
+    def _zmp_terms(self):
+        """(numerator, denominator) of eq 21 over every body, each affine in ddq:
+        delta = (sum m (x (ydd + g) - y xdd) - sum I phidd) / sum m (ydd + g).
+        The denominator is the vertical ground reaction."""
+        num = sp.Integer(0)
+        den = sp.Integer(0)
+        for body, (xdd, ydd, phidd) in zip(self.bodies, self._body_accelerations):
+            x, y = body.position
+            num += body.mass * (x * (ydd + self.g) - y * xdd) - body.inertia * phidd
+            den += body.mass * (ydd + self.g)
+        return self.ring.normal(num), self.ring.normal(den)
+
+    def _affine(self, expr):
+        """(coefficients of ddq, free term) of an expression affine in ddq."""
+        zero = {a: 0 for a in self.accelerations}
+        return [sp.diff(expr, a) for a in self.accelerations], expr.xreplace(zero)
+
+    @cached_property
+    def zmp_motion(self):
+        """The ZMP of the motion (eq 21 over every body) as a function of (q, dq, ddq)."""
+        num, den = self._zmp_terms
+        return num / den
+
+    @cached_property
+    def reaction_motion(self):
+        """The ground reaction (f_x, f_y) = sum m (xdd, ydd + g) as a function of (q, dq, ddq)."""
+        fx = sum((b.mass * acc[0] for b, acc in zip(self.bodies, self._body_accelerations)), sp.Integer(0))
+        return sp.Matrix([self.ring.normal(fx), self._zmp_terms[1]])
+
+    def _under_dynamics(self, expr):
+        return expr.xreplace(dict(zip(self.accelerations, self.forward_dynamics)))
+
+    @cached_property
+    def zmp(self):
+        """The ZMP as a function of the torques, delta(q, dq, tau) (eq 22 for the whole robot)."""
+        return self._under_dynamics(self.zmp_motion)
+
+    @cached_property
+    def ground_reaction(self):
+        """(f_x, f_y)(q, dq, tau): the ground reaction under the forward dynamics."""
+        return self._under_dynamics(self.reaction_motion)
+
+    # -- eq 23 with massive legs ---------------------------------------------------------
+    @cached_property
+    def zmp_constraint(self):
+        """(a, c) with a(q, dq, delta) . tau = c(q, dq, delta) exactly when the ZMP is at delta.
+
+        delta f_y - (numerator of eq 21) = w . ddq + w0 vanishes exactly at ZMP = delta; with
+        ddq = M^-1 (tau - b) that is a . tau = c, a = M^-1 w, c = a . b - w0. At delta = 0,
+        a . tau is the ankle torque. For massless legs the stance part of a is the paper's row
+        (eq 24) up to a factor and c -> 0: with every joint limp the ground carries nothing."""
+        num, den = self._zmp_terms
+        w, w0 = self._affine(sp.expand(self.delta * den - num))
+        a = self.solve_mass_matrix([self.ring.normal(x) for x in w])
+        c = (a.T * self.bias)[0] - self.ring.normal(w0)
+        return a, c
+
+    # -- the massless model of the same declaration ----------------------------------------
+    @cached_property
+    def total_mass(self):
+        return sum((b.mass for b in self.bodies), sp.Integer(0))
+
+    @cached_property
+    def massless(self):
+        """The paper's model of this biped: the stance chain with the whole mass m at the trunk."""
+        geo = self.geometry
+        masses = {b.mass for b in self.bodies}
+        keep = tuple(p for p in geo.parameters if p.symbol not in masses and p.symbol not in geo.leg_masses)
+        total = float(self.total_mass.xreplace({p.symbol: p.value for p in geo.parameters}))
+        mass = Parameter(MASSLESS_MASS, "kg", total, "whole robot lumped at the trunk: the legs are massless")
+        return Leg(LegGeometry(name=f"{geo.name}_massless", section=geo.section, coordinates=tuple(geo.stance),
+                               parameters=(mass,) + keep, trunk=tuple(geo.trunk), mass=MASSLESS_MASS,
+                               gravity=geo.gravity))
+
+    @cached_property
+    def vertical_scale(self):
+        """c of the massless model's vertical law (eq 30: c ydd = -k_py (y - y_ref) - k_vy yd),
+        with m the whole robot's mass: the mass-aware law keeps the same vertical closed loop."""
+        return self.massless.vertical_scale.xreplace({MASSLESS_MASS: self.total_mass})
+
+    # -- eqs 29-30 for the whole robot -------------------------------------------------------
+    @cached_property
+    def swing_references(self):
+        names = [q.name for q in self.swing_coordinates]
+        return tuple(sp.Symbol(f"{prefix}{n}_ref", real=True) for prefix in ("", "d", "dd") for n in names)
+
+    @cached_property
+    def _stance_accelerations(self):
+        """ddq of the stance chain for a trunk acceleration (xdd, ydd): J^-1 ((xdd, ydd) - Jdot dq)."""
+        J = self.trunk_jacobian
+        jdot_dq = self.trunk_velocity.jacobian(self.stance_coordinates) * sp.Matrix(self.velocities[:self.k])
+        inverse = J.adjugate() / J.det()
+        rhs = sp.Matrix([XDD, YDD]) - jdot_dq
+        return [self.ring.cancel(sum((inverse[i, j] * rhs[j] for j in range(2)), sp.Integer(0)))
+                for i in range(self.k)]
+
+    @cached_property
+    def control(self):
+        """The mass-aware ZMP-manipulation law. Outputs: the trunk (x, y) and the swing coordinates.
+
+        - swing: computed torque, ddq_s = ddq_s_ref + k_ps (q_s_ref - q_s) + k_vs (dq_s_ref - dq_s);
+        - vertical: c ydd = -k_py (y - y_ref) - k_vy yd, c of the massless model (eq 30's loop);
+        - horizontal: beta xdd = -k_px (x - x_ref) - k_vx (xd - v_ref), beta = y / (ydd + g)
+          (eq 29's loop); eq 21 over every body, linear in the accelerations, gives the delta it
+          needs; delta is saturated to [heel + margin, toe - margin] and xdd solved back from it;
+        - stance ddq from the trunk acceleration, tau = M ddq + b: the ZMP is then the delta."""
+        x, y = self.trunk
+        xd, yd = self.trunk_velocity
+        ns = self.n - self.k
+        q_ref, dq_ref, ddq_ref = (self.swing_references[i * ns:(i + 1) * ns] for i in range(3))
+        q_s, dq_s = self.swing_coordinates, self.velocities[self.k:]
+        ddq_swing = [a + K_PS * (r - q) + K_VS * (dr - dq)
+                     for a, r, q, dr, dq in zip(ddq_ref, q_ref, q_s, dq_ref, dq_s)]
+        c = self.vertical_scale
+        ydd = (-K_PY * (y - Y_REF) - K_VY * yd) / c
+        xdd_desired = (-K_PX * (x - X_REF) - K_VX * (xd - V_REF)) * (ydd + self.g) / y
+
+        # eq 21's numerator and denominator as affine functions of xdd, given ydd and the swing
+        ddq_trunk = self._stance_accelerations
+        plan = dict(zip(self.accelerations, list(ddq_trunk) + ddq_swing))
+        num, den = self._zmp_terms
+        (wn, n0), (wd, d0) = self._affine(num), self._affine(den)
+        ddq_x = [sp.diff(e, XDD) for e in ddq_trunk] + [0] * ns  # d ddq / d xdd
+        ddq_0 = [e.xreplace({XDD: 0}) for e in ddq_trunk] + ddq_swing
+        n1 = sum((w * s for w, s in zip(wn, ddq_x)), sp.Integer(0))
+        d1 = sum((w * s for w, s in zip(wd, ddq_x)), sp.Integer(0))
+        n0 = (n0 + sum((w * s for w, s in zip(wn, ddq_0)), sp.Integer(0))).xreplace({YDD: ydd})
+        d0 = (d0 + sum((w * s for w, s in zip(wd, ddq_0)), sp.Integer(0))).xreplace({YDD: ydd})
+        n1, d1 = n1.xreplace({YDD: ydd}), d1.xreplace({YDD: ydd})
+
+        delta_free = (n0 + n1 * xdd_desired) / (d0 + d1 * xdd_desired)
+        delta = sp.Min(sp.Max(delta_free, HEEL + MARGIN), TOE - MARGIN)
+        xdd = (delta * d0 - n0) / (n1 - delta * d1)
+        ddq = sp.Matrix([e.xreplace({XDD: xdd, YDD: ydd}) for e in plan.values()])
+        tau = self.mass_matrix * ddq + self.bias
+        if tau.has(*self.accelerations):
+            raise DerivationError(f"{self.name}: the law's torques still depend on the accelerations")
+        return BipedLaw(tau, delta, delta_free, ddq, (xdd, ydd), (X_REF, V_REF, Y_REF),
+                        (K_PX, K_VX, K_PY, K_VY), (HEEL, TOE, MARGIN), self.swing_references, (K_PS, K_VS), c)
+
+    # -- what is generated ------------------------------------------------------------------
+    def functions(self):
+        """The generated functions of this biped, p the last input port of each."""
+        name, eqs = self.name, self.geometry.equations
+        q = Port("q", self.coordinates)
+        dq = Port("dq", self.velocities)
+        tau = Port("tau", self.torques)
+        p = Port("p", self.parameters)
+        delta = Port("delta", (self.delta,))
+        law = self.control
+        a, c = self.zmp_constraint
+        Jt, Jf = self.trunk_jacobian, self.swing_foot_jacobian
+        return (
+            Spec(f"{name}_trunk", (q, p), (Port("pos", tuple(self.trunk)),), "kinematics",
+                 "trunk (hip) position (x, y) in the stance-foot frame"),
+            Spec(f"{name}_trunk_jacobian", (q, p), (Port("J", tuple(Jt)),), "kinematics",
+                 "d(x, y)/d(stance coordinates), row-major 2 x 2"),
+            Spec(f"{name}_swing_foot", (q, p), (Port("pos", tuple(self.swing_foot)),), "kinematics",
+                 "swing foot position (x, y) in the stance-foot frame"),
+            Spec(f"{name}_swing_foot_jacobian", (q, p), (Port("J", tuple(Jf)),), "kinematics",
+                 f"d(swing foot)/dq, row-major 2 x {self.n}"),
+            Spec(f"{name}_inverse_dynamics", (q, dq, Port("ddq", self.accelerations), p),
+                 (Port("tau", tuple(self.inverse_dynamics)),), eqs.get("dynamics", ""),
+                 "tau(q, dq, ddq) by Lagrange over every body"),
+            Spec(f"{name}_forward_dynamics", (q, dq, tau, p), (Port("ddq", tuple(self.forward_dynamics)),),
+                 eqs.get("dynamics", ""), "ddq(q, dq, tau) by the LDL^T of M"),
+            Spec(f"{name}_zmp", (q, dq, tau, p), (Port("delta", (self.zmp,)),), eqs.get("zmp", ""),
+                 "the ZMP of the joint torques, every body's inertia included"),
+            Spec(f"{name}_ground_reaction", (q, dq, tau, p), (Port("f", tuple(self.ground_reaction)),),
+                 eqs.get("zmp", ""), "ground reaction (f_x, f_y) on the stance foot"),
+            Spec(f"{name}_zmp_constraint", (q, dq, delta, p), (Port("a", tuple(a)), Port("c", (c,))),
+                 eqs.get("constraint", ""), "a . tau = c exactly when the ZMP is at delta"),
+            Spec(f"{name}_control",
+                 (q, dq, Port("ref", law.references), Port("gains", law.gains), Port("sole", law.sole),
+                  Port("swing_ref", law.swing_references), Port("swing_gains", law.swing_gains), p),
+                 (Port("tau", tuple(law.tau)), Port("delta", (law.delta,)), Port("ddq", tuple(law.ddq))),
+                 eqs.get("control", ""),
+                 "mass-aware law: ZMP at delta saturated to [heel + margin, toe - margin]"),
+        )

@@ -1,0 +1,59 @@
+"""Issue 9: the articulated biped of Section 4.1 as a whole robot with massive links, in single support."""
+import sympy as sp
+
+from ..biped import BipedGeometry
+from ..geometry import Body, Coordinate, Parameter
+
+theta1, theta2, theta3, theta4 = sp.symbols("theta1 theta2 theta3 theta4", real=True)
+l, m_link, m_trunk, g = sp.symbols("l m_link m_trunk g", positive=True)
+
+
+def _up(angle):
+    """Unit vector of a link's axis from its foot end to its hip end, at ``angle`` from the vertical."""
+    return sp.Matrix([sp.sin(angle), sp.cos(angle)])
+
+
+knee = l * _up(theta1)
+hip = knee + l * _up(theta2)
+swing_knee = hip - l * _up(theta3)
+swing_foot = swing_knee - l * _up(theta4)
+rod = m_link * l**2 / 12  # uniform rod about its centre
+
+
+def _link(name, lower, angle):
+    return Body(name, m_link, tuple(lower + l / 2 * _up(angle)), angle, rod)
+
+
+GEOMETRY = BipedGeometry(
+    name="articulated_biped",
+    section="4.1 (legs with mass)",
+    description="two legs of two uniform links of length l; theta1..theta4 the links' absolute angles "
+                "from the vertical, each link's axis pointing up the leg",
+    stance=(
+        Coordinate(theta1, "rad", note="stance shank (ankle to knee), from the vertical"),
+        Coordinate(theta2, "rad", note="stance thigh (knee to hip), from the vertical"),
+    ),
+    swing=(
+        Coordinate(theta3, "rad", note="swing thigh (swing knee to hip), from the vertical"),
+        Coordinate(theta4, "rad", note="swing shank (swing foot to swing knee), from the vertical"),
+    ),
+    parameters=(
+        Parameter(l, "m", 0.138, "link length, 138 mm"),
+        Parameter(m_link, "kg", 0.16, "each link, a uniform rod (0.32 kg a leg)"),
+        Parameter(m_trunk, "kg", 0.90, "trunk, a point mass at the hip (1.54 kg in all)"),
+        Parameter(g, "m/s^2", 9.81, "gravity"),
+    ),
+    trunk=tuple(hip),
+    swing_foot=tuple(swing_foot),
+    bodies=(
+        _link("stance_shank", sp.zeros(2, 1), theta1),
+        _link("stance_thigh", knee, theta2),
+        Body("trunk", m_trunk, tuple(hip)),
+        _link("swing_thigh", swing_knee, theta3),
+        _link("swing_shank", swing_foot, theta4),
+    ),
+    leg_masses=(m_link,),
+    gravity=g,
+    equations={"dynamics": "19-20 (all bodies)", "zmp": "21-22 (all bodies)", "constraint": "23 (affine)",
+               "control": "29-30 (mass-aware)"},
+)

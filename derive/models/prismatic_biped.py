@@ -1,0 +1,48 @@
+"""Issue 9: the prismatic biped of Section 4.2 as a whole robot with massive legs, in single support."""
+import sympy as sp
+
+from ..biped import BipedGeometry
+from ..geometry import Body, Coordinate, Parameter
+
+theta, l, theta_s, l_s = sp.symbols("theta l theta_s l_s", real=True)
+m_leg, m_trunk, g = sp.symbols("m_leg m_trunk g", positive=True)
+
+
+def _up(angle):
+    """Unit vector of a leg's axis from its foot end to its hip end, at ``angle`` from the vertical."""
+    return sp.Matrix([sp.sin(angle), sp.cos(angle)])
+
+
+hip = l * _up(theta)
+swing_foot = hip - l_s * _up(theta_s)
+
+GEOMETRY = BipedGeometry(
+    name="prismatic_biped",
+    section="4.2 (legs with mass)",
+    description="two telescopic legs, (theta, l) stance and (theta_s, l_s) swing, each axis from the foot "
+                "end to the hip end; each leg's mass a point at mid-leg",
+    stance=(
+        Coordinate(theta, "rad", force="tau", note="stance leg angle, from the vertical"),
+        Coordinate(l, "m", force="f", limits=(0.2, 0.4), note="stance leg length"),
+    ),
+    swing=(
+        Coordinate(theta_s, "rad", force="tau_s", note="swing leg angle, from the vertical"),
+        Coordinate(l_s, "m", force="f_s", limits=(0.2, 0.4), note="swing leg length"),
+    ),
+    parameters=(
+        Parameter(m_leg, "kg", 0.16, "each leg, a point at mid-leg"),
+        Parameter(m_trunk, "kg", 1.43, "trunk, a point mass at the hip (1.75 kg in all)"),
+        Parameter(g, "m/s^2", 9.81, "gravity"),
+    ),
+    trunk=tuple(hip),
+    swing_foot=tuple(swing_foot),
+    bodies=(
+        Body("stance_leg", m_leg, tuple(l / 2 * _up(theta))),
+        Body("trunk", m_trunk, tuple(hip)),
+        Body("swing_leg", m_leg, tuple(hip - l_s / 2 * _up(theta_s))),
+    ),
+    leg_masses=(m_leg,),
+    gravity=g,
+    equations={"dynamics": "31-32 (all bodies)", "zmp": "21 (all bodies)", "constraint": "33 (affine)",
+               "control": "29-30 (mass-aware, by analogy)"},
+)
