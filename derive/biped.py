@@ -210,43 +210,48 @@ class Biped:
 
     @cached_property
     def _body_accelerations(self):
-        """Per body (xdd, ydd, phidd), affine in ddq, in the ring's normal form."""
+        """Per body (xdd, ydd, phidd), affine in ddq (left factored: compact, and only ever
+        differentiated or evaluated)."""
         out = []
         for body in self.bodies:
             parts = (*body.position, body.angle)
-            out.append(tuple(self.ring.normal(self._time_derivative(self._time_derivative(e))) for e in parts))
+            out.append(tuple(self._time_derivative(self._time_derivative(e)) for e in parts))
         return out
 
     # -- eqs 19-20, 31-32 for the whole robot --------------------------------------------
     @cached_property
-    def lagrangian(self):
-        """L = T - V summed over every body (point masses and rods)."""
-        T = sp.Integer(0)
-        V = sp.Integer(0)
-        for body in self.bodies:
-            pos = sp.Matrix(body.position)
-            vel = pos.jacobian(self.coordinates) * sp.Matrix(self.velocities)
-            omega = self._time_derivative(body.angle)
-            T += body.mass * (vel.T * vel)[0] / 2 + body.inertia * omega**2 / 2
-            V += body.mass * self.g * pos[1]
-        return T - V
-
-    @cached_property
-    def inverse_dynamics(self):
-        """tau(q, dq, ddq) by Lagrange's equations, d/dt dL/d(dq) - dL/dq = tau."""
-        L = self.lagrangian
-        rows = [self._time_derivative(sp.diff(L, dq)) - sp.diff(L, q)
-                for q, dq in zip(self.coordinates, self.velocities)]
-        return sp.Matrix([self.ring.normal(r) for r in rows])
+    def potential(self):
+        """V = sum m g y over every body."""
+        return sum((b.mass * self.g * b.position[1] for b in self.bodies), sp.Integer(0))
 
     @cached_property
     def mass_matrix(self):
-        return self.inverse_dynamics.jacobian(self.accelerations)
+        """M(q) of the kinetic energy T = dq' M dq / 2 = sum (m |v|^2 + I omega^2) / 2 over every body."""
+        M = sp.zeros(self.n, self.n)
+        for body in self.bodies:
+            J = sp.Matrix(body.position).jacobian(self.coordinates)
+            j_phi = sp.Matrix([body.angle]).jacobian(self.coordinates)
+            M += body.mass * J.T * J + body.inertia * j_phi.T * j_phi
+        return M.applyfunc(self.ring.normal)
 
     @cached_property
     def bias(self):
-        """Coriolis, centrifugal and gravity terms: tau = M ddq + bias."""
-        return self.inverse_dynamics.xreplace({a: 0 for a in self.accelerations})
+        """Coriolis, centrifugal and gravity terms of Lagrange's equations for L = T - V:
+        b_i = sum_jk (dM_ij/dq_k - dM_jk/dq_i / 2) dq_j dq_k + dV/dq_i, so tau = M ddq + b."""
+        M, q, dq = self.mass_matrix, self.coordinates, self.velocities
+        dM = [M.diff(qk) for qk in q]
+        rows = []
+        for i in range(self.n):
+            quadratic = sum((dq[j] * dq[k] * (dM[k][i, j] - dM[i][j, k] / 2)
+                             for j in range(self.n) for k in range(self.n)), sp.Integer(0))
+            rows.append(self.ring.normal(quadratic + sp.diff(self.potential, q[i])))
+        return sp.Matrix(rows)
+
+    @cached_property
+    def inverse_dynamics(self):
+        """tau(q, dq, ddq) = M ddq + b, Lagrange's equations d/dt dL/d(dq) - dL/dq = tau over
+        every body; tau is the generalised force conjugate to each coordinate."""
+        return self.mass_matrix * sp.Matrix(self.accelerations) + self.bias
 
     @cached_property
     def _factors(self):
@@ -273,12 +278,13 @@ class Biped:
             x, y = body.position
             num += body.mass * (x * (ydd + self.g) - y * xdd) - body.inertia * phidd
             den += body.mass * (ydd + self.g)
-        return self.ring.normal(num), self.ring.normal(den)
+        return num, den
 
-    def _affine(self, expr):
-        """(coefficients of ddq, free term) of an expression affine in ddq."""
+    @cached_property
+    def _zmp_affine(self):
+        """((coefficients of ddq, free term) of the numerator of eq 21, the same of its denominator)."""
         zero = {a: 0 for a in self.accelerations}
-        return [sp.diff(expr, a) for a in self.accelerations], expr.xreplace(zero)
+        return tuple(([sp.diff(e, a) for a in self.accelerations], e.xreplace(zero)) for e in self._zmp_terms)
 
     @cached_property
     def zmp_motion(self):
@@ -290,7 +296,7 @@ class Biped:
     def reaction_motion(self):
         """The ground reaction (f_x, f_y) = sum m (xdd, ydd + g) as a function of (q, dq, ddq)."""
         fx = sum((b.mass * acc[0] for b, acc in zip(self.bodies, self._body_accelerations)), sp.Integer(0))
-        return sp.Matrix([self.ring.normal(fx), self._zmp_terms[1]])
+        return sp.Matrix([fx, self._zmp_terms[1]])
 
     def _under_dynamics(self, expr):
         return expr.xreplace(dict(zip(self.accelerations, self.forward_dynamics)))
@@ -314,10 +320,9 @@ class Biped:
         ddq = M^-1 (tau - b) that is a . tau = c, a = M^-1 w, c = a . b - w0. At delta = 0,
         a . tau is the ankle torque. For massless legs the stance part of a is the paper's row
         (eq 24) up to a factor and c -> 0: with every joint limp the ground carries nothing."""
-        num, den = self._zmp_terms
-        w, w0 = self._affine(sp.expand(self.delta * den - num))
-        a = self.solve_mass_matrix([self.ring.normal(x) for x in w])
-        c = (a.T * self.bias)[0] - self.ring.normal(w0)
+        (wn, n0), (wd, d0) = self._zmp_affine
+        a = self.solve_mass_matrix([self.delta * d - n for d, n in zip(wd, wn)])
+        c = (a.T * self.bias)[0] - (self.delta * d0 - n0)
         return a, c
 
     # -- the massless model of the same declaration ----------------------------------------
@@ -383,8 +388,7 @@ class Biped:
         # eq 21's numerator and denominator as affine functions of xdd, given ydd and the swing
         ddq_trunk = self._stance_accelerations
         plan = dict(zip(self.accelerations, list(ddq_trunk) + ddq_swing))
-        num, den = self._zmp_terms
-        (wn, n0), (wd, d0) = self._affine(num), self._affine(den)
+        (wn, n0), (wd, d0) = self._zmp_affine
         ddq_x = [sp.diff(e, XDD) for e in ddq_trunk] + [0] * ns  # d ddq / d xdd
         ddq_0 = [e.xreplace({XDD: 0}) for e in ddq_trunk] + ddq_swing
         n1 = sum((w * s for w, s in zip(wn, ddq_x)), sp.Integer(0))
@@ -394,7 +398,7 @@ class Biped:
         n1, d1 = n1.xreplace({YDD: ydd}), d1.xreplace({YDD: ydd})
 
         delta_free = (n0 + n1 * xdd_desired) / (d0 + d1 * xdd_desired)
-        delta = sp.Min(sp.Max(delta_free, HEEL + MARGIN), TOE - MARGIN)
+        delta = sp.Min(sp.Max(delta_free, HEEL + MARGIN, evaluate=False), TOE - MARGIN, evaluate=False)
         xdd = (delta * d0 - n0) / (n1 - delta * d1)
         ddq = sp.Matrix([e.xreplace({XDD: xdd, YDD: ydd}) for e in plan.values()])
         tau = self.mass_matrix * ddq + self.bias
