@@ -298,31 +298,63 @@ class Biped:
         fx = sum((b.mass * acc[0] for b, acc in zip(self.bodies, self._body_accelerations)), sp.Integer(0))
         return sp.Matrix([fx, self._zmp_terms[1]])
 
-    def _under_dynamics(self, expr):
-        return expr.xreplace(dict(zip(self.accelerations, self.forward_dynamics)))
+    @cached_property
+    def ankle_rotation(self):
+        """r = dq/dphi of a rigid rotation of the whole robot about the ankle (clockwise):
+        every point (x, y) moves along (y, -x) and every angle turns at 1. Then r . tau is the
+        ankle torque, and by Lagrange's equations r . (M ddq + b) = -(numerator of eq 21)."""
+        def turn(p):
+            return sp.Matrix([p[1], -p[0]])
+        q_st, q_sw = self.stance_coordinates, self.swing_coordinates
+        foot = self.swing_foot
+        J_sw = foot.jacobian(q_sw)
+        if J_sw.shape != (2, 2):
+            raise DerivationError(f"{self.name}: the rigid rotation about the ankle needs 2 swing coordinates")
+        r_st = self.trunk_jacobian.adjugate() * turn(self.trunk) / self.trunk_jacobian.det()
+        r_sw = J_sw.adjugate() * (turn(foot) - foot.jacobian(q_st) * r_st) / J_sw.det()
+        r = sp.Matrix([self.ring.cancel(e) for e in list(r_st) + list(r_sw)])
+        for body in self.bodies:
+            checks = (sp.Matrix(body.position).jacobian(self.coordinates) * r - turn(body.position)).T.tolist()[0]
+            if body.inertia != 0:  # a rigid body turns with the robot; a point mass has no orientation
+                checks.append((sp.Matrix([body.angle]).jacobian(self.coordinates) * r)[0] - 1)
+            if not all(self.ring.is_zero(e) for e in checks):
+                raise DerivationError(f"{self.name}: body {body.name} does not follow a rigid rotation about the ankle")
+        return r
 
     @cached_property
-    def zmp(self):
-        """The ZMP as a function of the torques, delta(q, dq, tau) (eq 22 for the whole robot)."""
-        return self._under_dynamics(self.zmp_motion)
+    def _reaction_affine(self):
+        """The ground reaction (f_x, f_y) as (M^-1 df/d(ddq), the value at ddq = 0) per
+        component: under the dynamics f = u . (tau - b) + f0."""
+        zero = {a: 0 for a in self.accelerations}
+        out = []
+        for f in self.reaction_motion:
+            out.append((self.solve_mass_matrix([sp.diff(f, a) for a in self.accelerations]), f.xreplace(zero)))
+        return out
 
     @cached_property
     def ground_reaction(self):
-        """(f_x, f_y)(q, dq, tau): the ground reaction under the forward dynamics."""
-        return self._under_dynamics(self.reaction_motion)
+        """(f_x, f_y)(q, dq, tau): the ground reaction on the stance foot under the forward dynamics."""
+        tau_b = sp.Matrix(self.torques) - self.bias
+        return sp.Matrix([(u.T * tau_b)[0] + f0 for u, f0 in self._reaction_affine])
+
+    @cached_property
+    def zmp(self):
+        """The ZMP as a function of the torques, delta(q, dq, tau) (eq 22 for the whole robot):
+        eq 21 under the forward dynamics, whose numerator is minus the ankle torque r . tau."""
+        return -(self.ankle_rotation.T * sp.Matrix(self.torques))[0] / self.ground_reaction[1]
 
     # -- eq 23 with massive legs ---------------------------------------------------------
     @cached_property
     def zmp_constraint(self):
-        """(a, c) with a(q, dq, delta) . tau = c(q, dq, delta) exactly when the ZMP is at delta.
+        """(a, c) with a(q, delta) . tau = c(q, dq, delta) exactly when the ZMP is at delta.
 
-        delta f_y - (numerator of eq 21) = w . ddq + w0 vanishes exactly at ZMP = delta; with
-        ddq = M^-1 (tau - b) that is a . tau = c, a = M^-1 w, c = a . b - w0. At delta = 0,
-        a . tau is the ankle torque. For massless legs the stance part of a is the paper's row
-        (eq 24) up to a factor and c -> 0: with every joint limp the ground carries nothing."""
-        (wn, n0), (wd, d0) = self._zmp_affine
-        a = self.solve_mass_matrix([self.delta * d - n for d, n in zip(wd, wn)])
-        c = (a.T * self.bias)[0] - (self.delta * d0 - n0)
+        delta f_y + r . tau (the ankle torque) vanishes exactly at ZMP = delta; with
+        f_y = v . (tau - b) + f_y0 that is a = r + delta v, c = delta (v . b - f_y0): minus delta
+        times the vertical reaction with every joint limp. For massless legs that reaction is
+        zero, so c -> 0, and the stance part of a is the paper's row (eq 24) up to a factor."""
+        v, fy0 = self._reaction_affine[1]
+        a = self.ankle_rotation + self.delta * v
+        c = self.delta * ((v.T * self.bias)[0] - fy0)
         return a, c
 
     # -- the massless model of the same declaration ----------------------------------------
