@@ -15,7 +15,7 @@ from zmpkit.derive.geometry import Coordinate, GeometryError
 from zmpkit.derive.models import articulated_biped, prismatic_biped
 
 N = 200
-TOL = 1e-10  # what the code reaches: ~1e-14 (relative); 1e-10 leaves room for conditioning
+TOL = 1e-10  # reached: 4e-16 (dynamics) to 1.3e-12 (the ZMP, a ratio over f_y, small at some random torques)
 E_Y = np.array([0.0, 1.0])
 
 
