@@ -2,7 +2,7 @@
 
 >>> from zmpkit import derive
 >>> derive.models()
-['articulated', 'point_mass', 'prismatic']
+['articulated', 'articulated_biped', 'point_mass', 'prismatic', 'prismatic_biped']
 >>> leg = derive.model("articulated")
 >>> leg.zmp_constraint.shape        # eqs 23-24: one row a(q, delta)
 (1, 2)

@@ -54,9 +54,14 @@ class BipedGeometry:
     gravity: sp.Symbol
     equations: dict = field(default_factory=dict)
     description: str = ""
+    gait: dict = field(default_factory=dict)
 
     def __post_init__(self):
         validate(self)
+
+    def derive(self):
+        """The derived system (:class:`Biped`)."""
+        return Biped(self)
 
     @property
     def coordinates(self):
@@ -163,7 +168,11 @@ class BipedLaw:
 
 
 class Biped:
-    """The derived dynamics of one biped declaration. Attribute names follow the paper."""
+    """The derived dynamics of one biped declaration. Attribute names follow the paper. A system
+    like :class:`zmpkit.derive.leg.Leg`: ``geometry``, ``rollout``, ``gait()``, ``functions()``,
+    ``results()``."""
+
+    rollout = None  # no compiled rollout yet: its functions are generated, it does not walk
 
     def __init__(self, geometry: BipedGeometry):
         self.geometry = geometry
@@ -438,6 +447,25 @@ class Biped:
             raise DerivationError(f"{self.name}: the law's torques still depend on the accelerations")
         return BipedLaw(tau, delta, delta_free, ddq, (xdd, ydd), (X_REF, V_REF, Y_REF),
                         (K_PX, K_VX, K_PY, K_VY), (HEEL, TOE, MARGIN), self.swing_references, (K_PS, K_VS), c)
+
+    # -- the system interface ---------------------------------------------------------------
+    def gait(self):
+        return dict(self.geometry.gait)
+
+    def results(self):
+        """Every derived result as (title, paper equations, expression): ``zmpkit derive NAME``."""
+        eqs = self.geometry.equations
+        tau = sp.Matrix(self.torques)
+        a, c = self.zmp_constraint
+        return [
+            ("trunk (hip) kinematics (x, y)", "", sp.Matrix(self.trunk)),
+            ("swing foot (x, y)", "", sp.Matrix(self.swing_foot)),
+            ("mass matrix M(q)", eqs.get("dynamics", "derived"), self.mass_matrix),
+            ("bias b(q, dq): tau = M ddq + b", eqs.get("dynamics", "derived"), self.bias),
+            ("ZMP of the motion, every body", "21", sp.Eq(self.delta, self.zmp_motion)),
+            ("ZMP constraint a . tau = c", eqs.get("constraint", "derived"), sp.Eq((a * tau)[0], c)),
+            ("vertical scale c of the massless model", eqs.get("control", "derived"), self.vertical_scale),
+        ]
 
     # -- what is generated ------------------------------------------------------------------
     def functions(self):

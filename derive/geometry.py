@@ -35,18 +35,22 @@ class GeometryError(ValueError):
 @dataclass(frozen=True)
 class Parameter:
     """A physical parameter with its unit, the paper's value, and where that value comes from.
-    ``positive`` (default: a unit of mass, length or acceleration) makes the runtime refuse
-    values that are not > 0."""
+    ``bound`` is what the runtime accepts: "positive" (> 0; the default for a unit of mass,
+    length or acceleration), "nonnegative" (>= 0: a mass that may vanish, as the legs' do in the
+    paper's model) or "" (any real)."""
 
     symbol: sp.Symbol
     unit: str
     value: float
     note: str = ""
-    positive: bool | None = None
+    bound: str | None = None
 
     def __post_init__(self):
-        if self.positive is None:
-            object.__setattr__(self, "positive", self.unit in ("kg", "m", "m/s^2", "kg m^2"))
+        if self.bound is None:
+            object.__setattr__(self, "bound", "positive" if self.unit in ("kg", "m", "m/s^2", "kg m^2") else "")
+        if self.bound not in ("positive", "nonnegative", ""):
+            raise GeometryError(f"parameter {self.symbol}: bound must be 'positive', 'nonnegative' or '', "
+                                f"got {self.bound!r}")
 
     @property
     def name(self):
@@ -116,7 +120,7 @@ class Gait:
     q_guess: tuple | None = None
 
 
-REQUIRED = ("name", "coordinates", "parameters", "trunk", "mass", "gravity", "gait")
+REQUIRED = ("name", "coordinates", "parameters", "trunk", "mass", "gravity")
 
 
 @dataclass(frozen=True)
@@ -126,7 +130,8 @@ class LegGeometry:
     (e.g. the knee), for pictures only. ``bodies`` defaults to the trunk point mass of mass
     ``mass``; ``gravity`` is the parameter that is g. ``ankle_height`` is the ankle's height above
     the ground (the sole), a number or a parameter: the ZMP lies on the ground plane, y = -h.
-    ``section`` and ``equations`` (result -> the paper's equation numbers) are optional labels."""
+    ``section`` and ``equations`` (result -> the paper's equation numbers) are optional labels;
+    without a ``gait`` the leg derives but every walking option must be given when it walks."""
 
     name: str | None = None
     coordinates: tuple | None = None
@@ -231,6 +236,8 @@ def validate(geometry):
             span = getattr(c, key)
             if span is not None and not (len(span) == 2 and float(span[0]) < float(span[1])):
                 raise GeometryError(f"{name}: coordinate {c.name} {key} must be (low, high) with low < high, got {span!r}")
+    if geometry.gait is None:
+        return
     if not isinstance(geometry.gait, Gait):
         raise GeometryError(f"{name}: gait must be a Gait, got {geometry.gait!r}")
     if geometry.gait.q_guess is not None and len(geometry.gait.q_guess) != len(geometry.coordinates):

@@ -315,6 +315,8 @@ class Leg:
         (omega 20 rad/s, damping 0.7). The fall height is 0.6 y_ref; the inverse kinematics starts
         at the middle of each coordinate's sample range (or limits, or 0)."""
         declared = self.geometry.gait
+        if declared is None:
+            return {}
         values = {p.symbol: p.value for p in self.geometry.parameters}
         beta = declared.y_ref / float(self.g.xreplace(values))
         posture = dict(zip(self.coordinates, declared.q_guess or [_middle(c.sample or c.limits)

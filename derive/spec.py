@@ -30,6 +30,26 @@ class Spec:
 
     @property
     def digest(self):
-        """Hash of the derivation: the exact SymPy expressions and their argument order."""
-        text = repr([(p.name, [sp.srepr(s) for s in p.symbols]) for p in self.inputs + self.outputs])
-        return hashlib.sha256(text.encode()).hexdigest()[:16]
+        """Hash of the derivation: the exact SymPy expressions and their argument order. Each
+        distinct subexpression is hashed once (the derived trees share most of theirs)."""
+        memo = {}
+        parts = [(p.name, [_node_digest(s, memo) for s in p.symbols]) for p in self.inputs + self.outputs]
+        return hashlib.sha256(repr(parts).encode()).hexdigest()[:16]
+
+
+def _node_digest(expr, memo):
+    """sha256 of an expression tree, built from its node types, atoms and children's digests."""
+    stack = [expr]
+    while stack:
+        node = stack[-1]
+        if node in memo:
+            stack.pop()
+            continue
+        pending = [a for a in node.args if a not in memo]
+        if pending:
+            stack.extend(pending)
+            continue
+        stack.pop()
+        head = type(node).__name__ + (sp.srepr(node) if not node.args else "")
+        memo[node] = hashlib.sha256((head + "(" + ",".join(memo[a] for a in node.args) + ")").encode()).hexdigest()
+    return memo[expr]

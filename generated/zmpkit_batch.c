@@ -11,6 +11,16 @@
  *   articulated_input_map: 24
  *   articulated_reduced_dynamics: 30
  *   articulated_control: 87
+ *   articulated_biped_trunk: 15
+ *   articulated_biped_trunk_jacobian: 17
+ *   articulated_biped_swing_foot: 29
+ *   articulated_biped_swing_foot_jacobian: 33
+ *   articulated_biped_inverse_dynamics: 337
+ *   articulated_biped_forward_dynamics: 385
+ *   articulated_biped_zmp: 453
+ *   articulated_biped_ground_reaction: 552
+ *   articulated_biped_zmp_constraint: 455
+ *   articulated_biped_control: 756
  *   point_mass_zmp: 13
  *   point_mass_dynamics: 14
  *   point_mass_vertical_law: 10
@@ -26,6 +36,16 @@
  *   prismatic_input_map: 11
  *   prismatic_reduced_dynamics: 21
  *   prismatic_control: 60
+ *   prismatic_biped_trunk: 8
+ *   prismatic_biped_trunk_jacobian: 11
+ *   prismatic_biped_swing_foot: 16
+ *   prismatic_biped_swing_foot_jacobian: 24
+ *   prismatic_biped_inverse_dynamics: 248
+ *   prismatic_biped_forward_dynamics: 287
+ *   prismatic_biped_zmp: 350
+ *   prismatic_biped_ground_reaction: 445
+ *   prismatic_biped_zmp_constraint: 354
+ *   prismatic_biped_control: 533
  */
 #include "zmpkit_batch.h"
 
@@ -201,6 +221,185 @@ int articulated_control_batch(const casadi_real** arg, const casadi_int* stride,
     r[1] = res[1] + k * 1;
     r[2] = res[2] + k * 1;
     if (articulated_control(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* trunk (hip) position (x, y) in the stance-foot frame (eq kinematics) */
+int articulated_biped_trunk_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[articulated_biped_trunk_SZ_IW + 1];
+  casadi_real w[articulated_biped_trunk_SZ_W + 1];
+  const casadi_real* a[articulated_biped_trunk_SZ_ARG];
+  casadi_real* r[articulated_biped_trunk_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    r[0] = res[0] + k * 2;
+    if (articulated_biped_trunk(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* d(x, y)/d(stance coordinates), row-major 2 x 2 (eq kinematics) */
+int articulated_biped_trunk_jacobian_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[articulated_biped_trunk_jacobian_SZ_IW + 1];
+  casadi_real w[articulated_biped_trunk_jacobian_SZ_W + 1];
+  const casadi_real* a[articulated_biped_trunk_jacobian_SZ_ARG];
+  casadi_real* r[articulated_biped_trunk_jacobian_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    r[0] = res[0] + k * 4;
+    if (articulated_biped_trunk_jacobian(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* swing foot position (x, y) in the stance-foot frame (eq kinematics) */
+int articulated_biped_swing_foot_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[articulated_biped_swing_foot_SZ_IW + 1];
+  casadi_real w[articulated_biped_swing_foot_SZ_W + 1];
+  const casadi_real* a[articulated_biped_swing_foot_SZ_ARG];
+  casadi_real* r[articulated_biped_swing_foot_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    r[0] = res[0] + k * 2;
+    if (articulated_biped_swing_foot(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* d(swing foot)/dq, row-major 2 x 4 (eq kinematics) */
+int articulated_biped_swing_foot_jacobian_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[articulated_biped_swing_foot_jacobian_SZ_IW + 1];
+  casadi_real w[articulated_biped_swing_foot_jacobian_SZ_W + 1];
+  const casadi_real* a[articulated_biped_swing_foot_jacobian_SZ_ARG];
+  casadi_real* r[articulated_biped_swing_foot_jacobian_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    r[0] = res[0] + k * 8;
+    if (articulated_biped_swing_foot_jacobian(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* tau(q, dq, ddq) by Lagrange over every body (eq 19-20 (all bodies)) */
+int articulated_biped_inverse_dynamics_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[articulated_biped_inverse_dynamics_SZ_IW + 1];
+  casadi_real w[articulated_biped_inverse_dynamics_SZ_W + 1];
+  const casadi_real* a[articulated_biped_inverse_dynamics_SZ_ARG];
+  casadi_real* r[articulated_biped_inverse_dynamics_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    a[2] = arg[2] + k * stride[2];
+    a[3] = arg[3] + k * stride[3];
+    r[0] = res[0] + k * 4;
+    if (articulated_biped_inverse_dynamics(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* ddq(q, dq, tau) by the LDL^T of M (eq 19-20 (all bodies)) */
+int articulated_biped_forward_dynamics_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[articulated_biped_forward_dynamics_SZ_IW + 1];
+  casadi_real w[articulated_biped_forward_dynamics_SZ_W + 1];
+  const casadi_real* a[articulated_biped_forward_dynamics_SZ_ARG];
+  casadi_real* r[articulated_biped_forward_dynamics_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    a[2] = arg[2] + k * stride[2];
+    a[3] = arg[3] + k * stride[3];
+    r[0] = res[0] + k * 4;
+    if (articulated_biped_forward_dynamics(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* the ZMP of the joint torques, every body's inertia included (eq 21-22 (all bodies)) */
+int articulated_biped_zmp_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[articulated_biped_zmp_SZ_IW + 1];
+  casadi_real w[articulated_biped_zmp_SZ_W + 1];
+  const casadi_real* a[articulated_biped_zmp_SZ_ARG];
+  casadi_real* r[articulated_biped_zmp_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    a[2] = arg[2] + k * stride[2];
+    a[3] = arg[3] + k * stride[3];
+    r[0] = res[0] + k * 1;
+    if (articulated_biped_zmp(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* ground reaction (f_x, f_y) on the stance foot (eq 21-22 (all bodies)) */
+int articulated_biped_ground_reaction_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[articulated_biped_ground_reaction_SZ_IW + 1];
+  casadi_real w[articulated_biped_ground_reaction_SZ_W + 1];
+  const casadi_real* a[articulated_biped_ground_reaction_SZ_ARG];
+  casadi_real* r[articulated_biped_ground_reaction_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    a[2] = arg[2] + k * stride[2];
+    a[3] = arg[3] + k * stride[3];
+    r[0] = res[0] + k * 2;
+    if (articulated_biped_ground_reaction(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* a . tau = c exactly when the ZMP is at delta (eq 23 (affine)) */
+int articulated_biped_zmp_constraint_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[articulated_biped_zmp_constraint_SZ_IW + 1];
+  casadi_real w[articulated_biped_zmp_constraint_SZ_W + 1];
+  const casadi_real* a[articulated_biped_zmp_constraint_SZ_ARG];
+  casadi_real* r[articulated_biped_zmp_constraint_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    a[2] = arg[2] + k * stride[2];
+    a[3] = arg[3] + k * stride[3];
+    r[0] = res[0] + k * 4;
+    r[1] = res[1] + k * 1;
+    if (articulated_biped_zmp_constraint(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* mass-aware law: ZMP at delta saturated to [heel + margin, toe - margin] (eq 29-30 (mass-aware)) */
+int articulated_biped_control_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[articulated_biped_control_SZ_IW + 1];
+  casadi_real w[articulated_biped_control_SZ_W + 1];
+  const casadi_real* a[articulated_biped_control_SZ_ARG];
+  casadi_real* r[articulated_biped_control_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    a[2] = arg[2] + k * stride[2];
+    a[3] = arg[3] + k * stride[3];
+    a[4] = arg[4] + k * stride[4];
+    a[5] = arg[5] + k * stride[5];
+    a[6] = arg[6] + k * stride[6];
+    a[7] = arg[7] + k * stride[7];
+    r[0] = res[0] + k * 4;
+    r[1] = res[1] + k * 1;
+    r[2] = res[2] + k * 4;
+    if (articulated_biped_control(a, r, iw, w, 0)) return 1;
   }
   return 0;
 }
@@ -463,6 +662,185 @@ int prismatic_control_batch(const casadi_real** arg, const casadi_int* stride, c
     r[1] = res[1] + k * 1;
     r[2] = res[2] + k * 1;
     if (prismatic_control(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* trunk (hip) position (x, y) in the stance-foot frame (eq kinematics) */
+int prismatic_biped_trunk_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[prismatic_biped_trunk_SZ_IW + 1];
+  casadi_real w[prismatic_biped_trunk_SZ_W + 1];
+  const casadi_real* a[prismatic_biped_trunk_SZ_ARG];
+  casadi_real* r[prismatic_biped_trunk_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    r[0] = res[0] + k * 2;
+    if (prismatic_biped_trunk(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* d(x, y)/d(stance coordinates), row-major 2 x 2 (eq kinematics) */
+int prismatic_biped_trunk_jacobian_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[prismatic_biped_trunk_jacobian_SZ_IW + 1];
+  casadi_real w[prismatic_biped_trunk_jacobian_SZ_W + 1];
+  const casadi_real* a[prismatic_biped_trunk_jacobian_SZ_ARG];
+  casadi_real* r[prismatic_biped_trunk_jacobian_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    r[0] = res[0] + k * 4;
+    if (prismatic_biped_trunk_jacobian(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* swing foot position (x, y) in the stance-foot frame (eq kinematics) */
+int prismatic_biped_swing_foot_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[prismatic_biped_swing_foot_SZ_IW + 1];
+  casadi_real w[prismatic_biped_swing_foot_SZ_W + 1];
+  const casadi_real* a[prismatic_biped_swing_foot_SZ_ARG];
+  casadi_real* r[prismatic_biped_swing_foot_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    r[0] = res[0] + k * 2;
+    if (prismatic_biped_swing_foot(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* d(swing foot)/dq, row-major 2 x 4 (eq kinematics) */
+int prismatic_biped_swing_foot_jacobian_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[prismatic_biped_swing_foot_jacobian_SZ_IW + 1];
+  casadi_real w[prismatic_biped_swing_foot_jacobian_SZ_W + 1];
+  const casadi_real* a[prismatic_biped_swing_foot_jacobian_SZ_ARG];
+  casadi_real* r[prismatic_biped_swing_foot_jacobian_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    r[0] = res[0] + k * 8;
+    if (prismatic_biped_swing_foot_jacobian(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* tau(q, dq, ddq) by Lagrange over every body (eq 31-32 (all bodies)) */
+int prismatic_biped_inverse_dynamics_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[prismatic_biped_inverse_dynamics_SZ_IW + 1];
+  casadi_real w[prismatic_biped_inverse_dynamics_SZ_W + 1];
+  const casadi_real* a[prismatic_biped_inverse_dynamics_SZ_ARG];
+  casadi_real* r[prismatic_biped_inverse_dynamics_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    a[2] = arg[2] + k * stride[2];
+    a[3] = arg[3] + k * stride[3];
+    r[0] = res[0] + k * 4;
+    if (prismatic_biped_inverse_dynamics(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* ddq(q, dq, tau) by the LDL^T of M (eq 31-32 (all bodies)) */
+int prismatic_biped_forward_dynamics_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[prismatic_biped_forward_dynamics_SZ_IW + 1];
+  casadi_real w[prismatic_biped_forward_dynamics_SZ_W + 1];
+  const casadi_real* a[prismatic_biped_forward_dynamics_SZ_ARG];
+  casadi_real* r[prismatic_biped_forward_dynamics_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    a[2] = arg[2] + k * stride[2];
+    a[3] = arg[3] + k * stride[3];
+    r[0] = res[0] + k * 4;
+    if (prismatic_biped_forward_dynamics(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* the ZMP of the joint torques, every body's inertia included (eq 21 (all bodies)) */
+int prismatic_biped_zmp_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[prismatic_biped_zmp_SZ_IW + 1];
+  casadi_real w[prismatic_biped_zmp_SZ_W + 1];
+  const casadi_real* a[prismatic_biped_zmp_SZ_ARG];
+  casadi_real* r[prismatic_biped_zmp_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    a[2] = arg[2] + k * stride[2];
+    a[3] = arg[3] + k * stride[3];
+    r[0] = res[0] + k * 1;
+    if (prismatic_biped_zmp(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* ground reaction (f_x, f_y) on the stance foot (eq 21 (all bodies)) */
+int prismatic_biped_ground_reaction_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[prismatic_biped_ground_reaction_SZ_IW + 1];
+  casadi_real w[prismatic_biped_ground_reaction_SZ_W + 1];
+  const casadi_real* a[prismatic_biped_ground_reaction_SZ_ARG];
+  casadi_real* r[prismatic_biped_ground_reaction_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    a[2] = arg[2] + k * stride[2];
+    a[3] = arg[3] + k * stride[3];
+    r[0] = res[0] + k * 2;
+    if (prismatic_biped_ground_reaction(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* a . tau = c exactly when the ZMP is at delta (eq 33 (affine)) */
+int prismatic_biped_zmp_constraint_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[prismatic_biped_zmp_constraint_SZ_IW + 1];
+  casadi_real w[prismatic_biped_zmp_constraint_SZ_W + 1];
+  const casadi_real* a[prismatic_biped_zmp_constraint_SZ_ARG];
+  casadi_real* r[prismatic_biped_zmp_constraint_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    a[2] = arg[2] + k * stride[2];
+    a[3] = arg[3] + k * stride[3];
+    r[0] = res[0] + k * 4;
+    r[1] = res[1] + k * 1;
+    if (prismatic_biped_zmp_constraint(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* mass-aware law: ZMP at delta saturated to [heel + margin, toe - margin] (eq 29-30 (mass-aware, by analogy)) */
+int prismatic_biped_control_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[prismatic_biped_control_SZ_IW + 1];
+  casadi_real w[prismatic_biped_control_SZ_W + 1];
+  const casadi_real* a[prismatic_biped_control_SZ_ARG];
+  casadi_real* r[prismatic_biped_control_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    a[2] = arg[2] + k * stride[2];
+    a[3] = arg[3] + k * stride[3];
+    a[4] = arg[4] + k * stride[4];
+    a[5] = arg[5] + k * stride[5];
+    a[6] = arg[6] + k * stride[6];
+    a[7] = arg[7] + k * stride[7];
+    r[0] = res[0] + k * 4;
+    r[1] = res[1] + k * 1;
+    r[2] = res[2] + k * 4;
+    if (prismatic_biped_control(a, r, iw, w, 0)) return 1;
   }
   return 0;
 }

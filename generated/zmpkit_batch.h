@@ -11,6 +11,16 @@
  *   articulated_input_map: 24
  *   articulated_reduced_dynamics: 30
  *   articulated_control: 87
+ *   articulated_biped_trunk: 15
+ *   articulated_biped_trunk_jacobian: 17
+ *   articulated_biped_swing_foot: 29
+ *   articulated_biped_swing_foot_jacobian: 33
+ *   articulated_biped_inverse_dynamics: 337
+ *   articulated_biped_forward_dynamics: 385
+ *   articulated_biped_zmp: 453
+ *   articulated_biped_ground_reaction: 552
+ *   articulated_biped_zmp_constraint: 455
+ *   articulated_biped_control: 756
  *   point_mass_zmp: 13
  *   point_mass_dynamics: 14
  *   point_mass_vertical_law: 10
@@ -26,13 +36,25 @@
  *   prismatic_input_map: 11
  *   prismatic_reduced_dynamics: 21
  *   prismatic_control: 60
+ *   prismatic_biped_trunk: 8
+ *   prismatic_biped_trunk_jacobian: 11
+ *   prismatic_biped_swing_foot: 16
+ *   prismatic_biped_swing_foot_jacobian: 24
+ *   prismatic_biped_inverse_dynamics: 248
+ *   prismatic_biped_forward_dynamics: 287
+ *   prismatic_biped_zmp: 350
+ *   prismatic_biped_ground_reaction: 445
+ *   prismatic_biped_zmp_constraint: 354
+ *   prismatic_biped_control: 533
  */
 #ifndef ZMPKIT_BATCH_H
 #define ZMPKIT_BATCH_H
 
 #include "articulated.h"
+#include "articulated_biped.h"
 #include "point_mass.h"
 #include "prismatic.h"
+#include "prismatic_biped.h"
 
 /* Batch loops: evaluate a generated function at n points. arg[i] points at input i, whose
  * values for point k start at arg[i] + k * stride[i] (stride 0 broadcasts one value);
@@ -47,6 +69,16 @@ int articulated_zmp_constraint_batch(const casadi_real** arg, const casadi_int* 
 int articulated_input_map_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int articulated_reduced_dynamics_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int articulated_control_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int articulated_biped_trunk_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int articulated_biped_trunk_jacobian_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int articulated_biped_swing_foot_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int articulated_biped_swing_foot_jacobian_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int articulated_biped_inverse_dynamics_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int articulated_biped_forward_dynamics_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int articulated_biped_zmp_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int articulated_biped_ground_reaction_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int articulated_biped_zmp_constraint_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int articulated_biped_control_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int point_mass_zmp_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int point_mass_dynamics_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int point_mass_vertical_law_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
@@ -62,5 +94,15 @@ int prismatic_zmp_constraint_batch(const casadi_real** arg, const casadi_int* st
 int prismatic_input_map_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int prismatic_reduced_dynamics_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int prismatic_control_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int prismatic_biped_trunk_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int prismatic_biped_trunk_jacobian_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int prismatic_biped_swing_foot_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int prismatic_biped_swing_foot_jacobian_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int prismatic_biped_inverse_dynamics_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int prismatic_biped_forward_dynamics_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int prismatic_biped_zmp_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int prismatic_biped_ground_reaction_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int prismatic_biped_zmp_constraint_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int prismatic_biped_control_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 
 #endif

@@ -11,6 +11,16 @@
  *   articulated_input_map: 24
  *   articulated_reduced_dynamics: 30
  *   articulated_control: 87
+ *   articulated_biped_trunk: 15
+ *   articulated_biped_trunk_jacobian: 17
+ *   articulated_biped_swing_foot: 29
+ *   articulated_biped_swing_foot_jacobian: 33
+ *   articulated_biped_inverse_dynamics: 337
+ *   articulated_biped_forward_dynamics: 385
+ *   articulated_biped_zmp: 453
+ *   articulated_biped_ground_reaction: 552
+ *   articulated_biped_zmp_constraint: 455
+ *   articulated_biped_control: 756
  *   point_mass_zmp: 13
  *   point_mass_dynamics: 14
  *   point_mass_vertical_law: 10
@@ -26,6 +36,16 @@
  *   prismatic_input_map: 11
  *   prismatic_reduced_dynamics: 21
  *   prismatic_control: 60
+ *   prismatic_biped_trunk: 8
+ *   prismatic_biped_trunk_jacobian: 11
+ *   prismatic_biped_swing_foot: 16
+ *   prismatic_biped_swing_foot_jacobian: 24
+ *   prismatic_biped_inverse_dynamics: 248
+ *   prismatic_biped_forward_dynamics: 287
+ *   prismatic_biped_zmp: 350
+ *   prismatic_biped_ground_reaction: 445
+ *   prismatic_biped_zmp_constraint: 354
+ *   prismatic_biped_control: 533
  */
 /* The CPython binding of the generated functions: numpy in, numpy out, checked. */
 #define PY_SSIZE_T_CLEAN
@@ -36,7 +56,7 @@
 #include <string.h>
 #include "zmpkit_rollout.h"
 
-#define ZK_MAX_PORTS 6
+#define ZK_MAX_PORTS 8
 
 typedef int (*zk_batch)(const casadi_real**, const casadi_int*, casadi_real**, casadi_int);
 
@@ -101,6 +121,56 @@ static const zk_function ZK_FUNCTIONS[] = {
    {2, 2, 3, 4, 2, 3},
    {"tau", "delta", "u"},
    {2, 1, 1}},
+  {"articulated_biped_trunk", articulated_biped_trunk_batch, 2, 1,
+   {"q", "p"},
+   {4, 4},
+   {"pos"},
+   {2}},
+  {"articulated_biped_trunk_jacobian", articulated_biped_trunk_jacobian_batch, 2, 1,
+   {"q", "p"},
+   {4, 4},
+   {"J"},
+   {4}},
+  {"articulated_biped_swing_foot", articulated_biped_swing_foot_batch, 2, 1,
+   {"q", "p"},
+   {4, 4},
+   {"pos"},
+   {2}},
+  {"articulated_biped_swing_foot_jacobian", articulated_biped_swing_foot_jacobian_batch, 2, 1,
+   {"q", "p"},
+   {4, 4},
+   {"J"},
+   {8}},
+  {"articulated_biped_inverse_dynamics", articulated_biped_inverse_dynamics_batch, 4, 1,
+   {"q", "dq", "ddq", "p"},
+   {4, 4, 4, 4},
+   {"tau"},
+   {4}},
+  {"articulated_biped_forward_dynamics", articulated_biped_forward_dynamics_batch, 4, 1,
+   {"q", "dq", "tau", "p"},
+   {4, 4, 4, 4},
+   {"ddq"},
+   {4}},
+  {"articulated_biped_zmp", articulated_biped_zmp_batch, 4, 1,
+   {"q", "dq", "tau", "p"},
+   {4, 4, 4, 4},
+   {"delta"},
+   {1}},
+  {"articulated_biped_ground_reaction", articulated_biped_ground_reaction_batch, 4, 1,
+   {"q", "dq", "tau", "p"},
+   {4, 4, 4, 4},
+   {"f"},
+   {2}},
+  {"articulated_biped_zmp_constraint", articulated_biped_zmp_constraint_batch, 4, 2,
+   {"q", "dq", "delta", "p"},
+   {4, 4, 1, 4},
+   {"a", "c"},
+   {4, 1}},
+  {"articulated_biped_control", articulated_biped_control_batch, 8, 3,
+   {"q", "dq", "ref", "gains", "sole", "swing_ref", "swing_gains", "p"},
+   {4, 4, 3, 4, 3, 6, 2, 4},
+   {"tau", "delta", "ddq"},
+   {4, 1, 4}},
   {"point_mass_zmp", point_mass_zmp_batch, 3, 1,
    {"pos", "acc", "p"},
    {2, 2, 2},
@@ -176,6 +246,56 @@ static const zk_function ZK_FUNCTIONS[] = {
    {2, 2, 3, 4, 2, 2},
    {"tau", "delta", "u"},
    {2, 1, 1}},
+  {"prismatic_biped_trunk", prismatic_biped_trunk_batch, 2, 1,
+   {"q", "p"},
+   {4, 3},
+   {"pos"},
+   {2}},
+  {"prismatic_biped_trunk_jacobian", prismatic_biped_trunk_jacobian_batch, 2, 1,
+   {"q", "p"},
+   {4, 3},
+   {"J"},
+   {4}},
+  {"prismatic_biped_swing_foot", prismatic_biped_swing_foot_batch, 2, 1,
+   {"q", "p"},
+   {4, 3},
+   {"pos"},
+   {2}},
+  {"prismatic_biped_swing_foot_jacobian", prismatic_biped_swing_foot_jacobian_batch, 2, 1,
+   {"q", "p"},
+   {4, 3},
+   {"J"},
+   {8}},
+  {"prismatic_biped_inverse_dynamics", prismatic_biped_inverse_dynamics_batch, 4, 1,
+   {"q", "dq", "ddq", "p"},
+   {4, 4, 4, 3},
+   {"tau"},
+   {4}},
+  {"prismatic_biped_forward_dynamics", prismatic_biped_forward_dynamics_batch, 4, 1,
+   {"q", "dq", "tau", "p"},
+   {4, 4, 4, 3},
+   {"ddq"},
+   {4}},
+  {"prismatic_biped_zmp", prismatic_biped_zmp_batch, 4, 1,
+   {"q", "dq", "tau", "p"},
+   {4, 4, 4, 3},
+   {"delta"},
+   {1}},
+  {"prismatic_biped_ground_reaction", prismatic_biped_ground_reaction_batch, 4, 1,
+   {"q", "dq", "tau", "p"},
+   {4, 4, 4, 3},
+   {"f"},
+   {2}},
+  {"prismatic_biped_zmp_constraint", prismatic_biped_zmp_constraint_batch, 4, 2,
+   {"q", "dq", "delta", "p"},
+   {4, 4, 1, 3},
+   {"a", "c"},
+   {4, 1}},
+  {"prismatic_biped_control", prismatic_biped_control_batch, 8, 3,
+   {"q", "dq", "ref", "gains", "sole", "swing_ref", "swing_gains", "p"},
+   {4, 4, 3, 4, 3, 6, 2, 3},
+   {"tau", "delta", "ddq"},
+   {4, 1, 4}},
 };
 #define ZK_N_FUNCTIONS ((Py_ssize_t)(sizeof(ZK_FUNCTIONS) / sizeof(ZK_FUNCTIONS[0])))
 
@@ -381,6 +501,6 @@ PyMODINIT_FUNC PyInit__zmpkit(void) {
   if (names == NULL) return NULL;
   for (i = 0; i < ZK_N_FUNCTIONS; ++i) PyTuple_SET_ITEM(names, i, PyUnicode_FromString(ZK_FUNCTIONS[i].name));
   PyModule_AddObject(m, "FUNCTIONS", names);
-  PyModule_AddStringConstant(m, "DIGEST", "49b0be835f9aad6d");
+  PyModule_AddStringConstant(m, "DIGEST", "f4ddbe8c82043c2e");
   return m;
 }

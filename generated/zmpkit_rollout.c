@@ -11,6 +11,16 @@
  *   articulated_input_map: 24
  *   articulated_reduced_dynamics: 30
  *   articulated_control: 87
+ *   articulated_biped_trunk: 15
+ *   articulated_biped_trunk_jacobian: 17
+ *   articulated_biped_swing_foot: 29
+ *   articulated_biped_swing_foot_jacobian: 33
+ *   articulated_biped_inverse_dynamics: 337
+ *   articulated_biped_forward_dynamics: 385
+ *   articulated_biped_zmp: 453
+ *   articulated_biped_ground_reaction: 552
+ *   articulated_biped_zmp_constraint: 455
+ *   articulated_biped_control: 756
  *   point_mass_zmp: 13
  *   point_mass_dynamics: 14
  *   point_mass_vertical_law: 10
@@ -26,6 +36,16 @@
  *   prismatic_input_map: 11
  *   prismatic_reduced_dynamics: 21
  *   prismatic_control: 60
+ *   prismatic_biped_trunk: 8
+ *   prismatic_biped_trunk_jacobian: 11
+ *   prismatic_biped_swing_foot: 16
+ *   prismatic_biped_swing_foot_jacobian: 24
+ *   prismatic_biped_inverse_dynamics: 248
+ *   prismatic_biped_forward_dynamics: 287
+ *   prismatic_biped_zmp: 350
+ *   prismatic_biped_ground_reaction: 445
+ *   prismatic_biped_zmp_constraint: 354
+ *   prismatic_biped_control: 533
  */
 #include <math.h>
 #include "zmpkit_rollout.h"

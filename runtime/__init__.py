@@ -151,8 +151,9 @@ def load(name, **overrides):
             raise ValueError(f"parameter {key!r} must be finite, got {value}")
         values[key] = value
     for spec in entry["parameters"]:
-        if spec.get("positive") and not values[spec["name"]] > 0:
-            raise ValueError(f"parameter {spec['name']!r} ({spec['unit']}) must be positive, got {values[spec['name']]}")
+        value, bound = values[spec["name"]], spec["bound"]
+        if (bound == "positive" and not value > 0) or (bound == "nonnegative" and not value >= 0):
+            raise ValueError(f"parameter {spec['name']!r} ({spec['unit']}) must be {bound}, got {value}")
     return Model(name, entry, [values[p["name"]] for p in entry["parameters"]])
 
 

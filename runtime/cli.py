@@ -56,7 +56,7 @@ def _cmd_simulate(args):
 def _columns(name):
     from zmpkit.runtime import manifest
     m = manifest()
-    return [c["name"] for c in m["rollouts"][m["models"][name]["rollout"]["kind"]]["record"]]
+    return [c["name"] for c in m["rollouts"][m["models"][name]["rollout"]["kind"]]["record"]]  # name has a rollout
 
 
 def _check_output(flag, path, walking):
@@ -136,7 +136,7 @@ _FLAGS = {}  # option name -> its manifest entry, for every option that is a fla
 def _simulate_arguments(p):
     from zmpkit.runtime import manifest
     m = manifest()
-    names = sorted(m["models"])
+    names = sorted(name for name, entry in m["models"].items() if entry["rollout"])
     p.add_argument("name", nargs="?", default="articulated", choices=names, help="the model (default: articulated)")
     for kind in sorted(m["rollouts"]):
         for opt in m["rollouts"][kind]["options"]:

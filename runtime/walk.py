@@ -33,6 +33,9 @@ def _kind(name):
     if name not in models:
         raise ValueError(f"unknown model {name!r}; known models: {', '.join(sorted(models))}")
     entry = models[name]
+    if entry["rollout"] is None:
+        walking = sorted(n for n, e in models.items() if e["rollout"])
+        raise ValueError(f"model {name!r} has no compiled rollout; models that run: {', '.join(walking)}")
     return entry, _tables()["rollouts"][entry["rollout"]["kind"]]
 
 

@@ -21,10 +21,23 @@ SPECS = {spec.name: spec for spec in all_specs()}
 N = 1000
 
 
-def inputs_for(fn, seed):
-    """Seeded random inputs (N points) for a generated function, p excluded."""
+def inputs_for(fn, seed, model):
+    """Seeded random inputs (N points) for a generated function of ``model``, p excluded. The
+    generalised forces ``tau`` are those of a plausible motion, the model's inverse dynamics at
+    random accelerations in [-1, 1]: a robot with massive legs then presses on the ground as it does
+    when it walks (near zero vertical reaction its ZMP runs off to infinity, ill-conditioned for any
+    evaluation, while the massless legs' ZMP, eq 22, does not depend on the forces' scale)."""
     symbols = [s for port in fn.inputs[:-1] for s in port.symbols]
     values = sample(symbols, n=N, seed=seed)
+    ports = {port.name: port for port in fn.inputs[:-1]}
+    if "tau" in ports and "q" in ports:
+        compiled = runtime.load(model)
+        column = lambda name: np.column_stack([values[s] for s in ports[name].symbols])  # noqa: E731
+        q = column("q")
+        dq = column("dq") if "dq" in ports else np.zeros_like(q)
+        ddq = np.random.default_rng(seed + 1).uniform(-1.0, 1.0, q.shape)
+        tau = compiled.inverse_dynamics(q, dq, ddq)
+        values.update({s: tau[:, i] for i, s in enumerate(ports["tau"].symbols)})
     return [np.column_stack([values[s] for s in port.symbols]) for port in fn.inputs[:-1]], values
 
 
@@ -49,7 +62,7 @@ def all_functions():
 def test_compiled_matches_sympy(model, fn):
     leg = runtime.load(model)
     params = {s: leg.parameters[s.name] for s in fn.inputs[-1].symbols}
-    args, values = inputs_for(fn, seed=zlib.crc32(fn.name.encode()))
+    args, values = inputs_for(fn, zlib.crc32(fn.name.encode()), model)
     got = getattr(leg, fn.name[len(model) + 1:])(*args)
     got = got if isinstance(got, tuple) else (got,)
     want = sympy_outputs(fn, values, params)
@@ -60,7 +73,7 @@ def test_compiled_matches_sympy(model, fn):
 def test_batch_equals_loop_of_single_calls():
     leg = runtime.load("articulated")
     fn = SPECS["articulated"].functions[-1]  # control: several inputs and outputs
-    args, _ = inputs_for(fn, seed=3)
+    args, _ = inputs_for(fn, 3, "articulated")
     batch = leg.control(*args)
     for k in range(0, N, 97):
         single = leg.control(*(a[k] for a in args))
@@ -130,7 +143,7 @@ def test_float_build_matches_double(tmp_path):
     for model, spec in SPECS.items():
         leg = runtime.load(model)
         for fn in spec.functions:
-            args, _ = inputs_for(fn, seed=11)
+            args, _ = inputs_for(fn, 11, model)
             # the double reference sees the same float-rounded inputs: only arithmetic is compared
             args = [a.astype(np.float32).astype(float) for a in args]
             want = getattr(leg, fn.name[len(model) + 1:])(*args)

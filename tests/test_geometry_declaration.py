@@ -68,7 +68,7 @@ def test_unknown_model_lists_known():
         derive.model("hopper")
 
 
-@pytest.mark.parametrize("field", ["trunk", "gait", "mass", "gravity", "coordinates", "parameters"])
+@pytest.mark.parametrize("field", ["trunk", "mass", "gravity", "coordinates", "parameters"])
 def test_missing_required_field_is_named(field):
     with pytest.raises(GeometryError, match=f"missing required field '{field}'"):
         declare(**{field: None})

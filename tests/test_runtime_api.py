@@ -14,7 +14,7 @@ Q, DQ, TAU = np.array([0.3, -0.3]), np.zeros(2), np.array([0.1, -0.2])
 
 
 def test_models_and_parameters():
-    assert runtime.models() == ["articulated", "point_mass", "prismatic"]
+    assert runtime.models() == ["articulated", "articulated_biped", "point_mass", "prismatic", "prismatic_biped"]
     leg = runtime.load("articulated")
     assert leg.parameters == {"m": 1.54, "l": 0.138, "g": 9.81}
     assert runtime.load("articulated", m=1.2).parameters["m"] == 1.2
@@ -52,7 +52,7 @@ def test_missing_argument_is_named():
 
 
 def test_unknown_names():
-    with pytest.raises(ValueError, match="known models: articulated, point_mass, prismatic"):
+    with pytest.raises(ValueError, match="known models: articulated, articulated_biped, point_mass, prismatic, prismatic_biped"):
         runtime.load("hopper")
     with pytest.raises(ValueError, match="no parameter 'k'; its parameters: m, l, g"):
         runtime.load("articulated", k=1.0)

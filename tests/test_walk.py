@@ -13,7 +13,7 @@ from zmpkit import runtime
 from zmpkit.runtime import walk
 
 MANIFEST = runtime.manifest()
-ROBOTS = [name for name, entry in MANIFEST["models"].items() if entry["rollout"]["kind"] == "leg"]
+ROBOTS = [name for name, entry in MANIFEST["models"].items() if (entry["rollout"] or {}).get("kind") == "leg"]
 
 
 @pytest.fixture(scope="module", params=ROBOTS)

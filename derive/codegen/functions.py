@@ -12,7 +12,7 @@ from .. import model, models
 class ModelSpec:
     name: str
     coordinates: tuple  # (name, unit, limits, note, force)
-    parameters: tuple  # (name, unit, value, note, positive)
+    parameters: tuple  # (name, unit, value, note, bound)
     functions: tuple
     section: str
     rollout: str  # the kind of compiled rollout (codegen/layouts.py)
@@ -23,7 +23,7 @@ def model_spec(name):
     system = model(name)
     geometry = system.geometry
     coords = tuple((c.name, c.unit, c.limits, c.note, c.force or None) for c in geometry.coordinates)
-    params = tuple((x.name, x.unit, x.value, x.note, x.positive) for x in geometry.parameters)
+    params = tuple((x.name, x.unit, x.value, x.note, x.bound) for x in geometry.parameters)
     return ModelSpec(name, coords, params, system.functions(), geometry.section, system.rollout, system.gait())
 
 

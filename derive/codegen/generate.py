@@ -95,8 +95,8 @@ def render_model(spec):
         "header": f"{spec.name}.h",
         "coordinates": [{"name": n, "unit": u, "limits": list(lim) if lim else None, "note": note, "force": f}
                         for n, u, lim, note, f in spec.coordinates],
-        "parameters": [{"name": n, "unit": u, "value": v, "note": note, "positive": pos}
-                       for n, u, v, note, pos in spec.parameters],
+        "parameters": [{"name": n, "unit": u, "value": v, "note": note, "bound": bound}
+                       for n, u, v, note, bound in spec.parameters],
         "functions": [
             {"name": f.name[len(spec.name) + 1:], "symbol": f.name, "doc": f.doc, "equations": f.equations,
              "inputs": _port_data(f.inputs), "outputs": _port_data(f.outputs),
@@ -104,7 +104,7 @@ def render_model(spec):
             for f, casadi_fn in zip(spec.functions, functions)
         ],
         "gait": spec.gait,
-        "rollout": layouts.model_layout(spec.rollout, len(spec.coordinates)),
+        "rollout": layouts.model_layout(spec.rollout, len(spec.coordinates)) if spec.rollout else None,
     }
     return sources, entry
 
@@ -132,7 +132,7 @@ def render_shared(models):
         "digest": manifest_digest(manifest_text),
         "headers": [models[name]["header"] for name in sorted(models)],
         "max_ports": max(max(len(f["inputs"]), len(f["outputs"])) for f in functions),
-        "rollouts": [_rollout_context(name, models[name]) for name in sorted(models)],
+        "rollouts": [_rollout_context(name, models[name]) for name in sorted(models) if models[name]["rollout"]],
         "events": manifest["events"],
         "kind_constants": [(kind, [(k, repr(v)) for k, v in sorted(layout["constants"].items())])
                            for kind, layout in sorted(layouts.KINDS.items())],

@@ -39,7 +39,7 @@ GEOMETRY = BipedGeometry(
     ),
     parameters=(
         Parameter(l, "m", 0.138, "link length, 138 mm"),
-        Parameter(m_link, "kg", 0.16, "each link, a uniform rod (0.32 kg a leg)"),
+        Parameter(m_link, "kg", 0.16, "each link, a uniform rod (0.32 kg a leg)", bound="nonnegative"),
         Parameter(m_trunk, "kg", 0.90, "trunk, a point mass at the hip (1.54 kg in all)"),
         Parameter(g, "m/s^2", 9.81, "gravity"),
     ),

@@ -30,7 +30,7 @@ GEOMETRY = BipedGeometry(
         Coordinate(l_s, "m", force="f_s", limits=(0.2, 0.4), note="swing leg length"),
     ),
     parameters=(
-        Parameter(m_leg, "kg", 0.16, "each leg, a point at mid-leg"),
+        Parameter(m_leg, "kg", 0.16, "each leg, a point at mid-leg", bound="nonnegative"),
         Parameter(m_trunk, "kg", 1.43, "trunk, a point mass at the hip (1.75 kg in all)"),
         Parameter(g, "m/s^2", 9.81, "gravity"),
     ),
