@@ -1,16 +1,85 @@
 """Compiles generated/ into the runtime: the CPython binding ``zmpkit.runtime._zmpkit`` and
-the plain C library ``zmpkit.runtime.libzmpkit`` (for casadi.external and C users)."""
+the plain C library ``zmpkit.runtime.libzmpkit`` (for casadi.external and C users).
+
+Stale builds cannot pass unnoticed. generated/manifest.json records a digest of every other
+generated file; before compiling, this checks generated/ against it (refusing a hand-edited or
+half-written tree) and compiles the manifest's own digest into both binaries as the C string
+``zmpkit_build_digest``. The runtime compares that string with the digest of the manifest it
+reads from its own package directory: a copy made here for a wheel (build_py), a link to
+generated/manifest.json for an in-place or editable build (build_ext --inplace), so that a
+generated/ regenerated but not rebuilt raises StaleBuildError at load.
+"""
+import hashlib
+import json
+import os
 import shutil
 from pathlib import Path
 
 import numpy
 from setuptools import Extension, setup
+from setuptools.command.build_ext import build_ext
 from setuptools.command.build_py import build_py
 
 GENERATED = Path("generated")
+MANIFEST = GENERATED / "manifest.json"
 BINDING = "zmpkit_module.c"
 C_SOURCES = sorted(str(p) for p in GENERATED.glob("*.c") if p.name != BINDING)
 FLAGS = ["-std=c99", "-O2"]
+DIGEST_SYMBOL = "zmpkit_build_digest"  # read by zmpkit.runtime (_compiled_digest)
+
+
+def _digest(data):
+    return hashlib.sha256(data).hexdigest()[:16]
+
+
+def verified_manifest_digest():
+    """The digest of generated/manifest.json, once every file it lists matches it."""
+    text = MANIFEST.read_bytes()
+    recorded = json.loads(text).get("sources")
+    if recorded is None:
+        raise SystemExit("error: generated/manifest.json records no file digests (an older zmpkit "
+                         "regenerate wrote it): run zmpkit regenerate")
+    present = {p.name: p for p in GENERATED.iterdir() if p.name != MANIFEST.name}
+    problems = []
+    for name in sorted(set(present) | set(recorded)):
+        if name not in recorded:
+            problems.append(f"{name} is not in the manifest")
+        elif name not in present:
+            problems.append(f"{name} is missing")
+        elif not present[name].is_file() or _digest(present[name].read_bytes()) != recorded[name]:
+            problems.append(f"{name} differs from its digest in the manifest")
+    if problems:
+        raise SystemExit(f"error: generated/ does not match generated/manifest.json ({'; '.join(problems)}): "
+                         "edited by hand or half-written; run zmpkit regenerate (never edit generated/)")
+    return _digest(text)
+
+
+class BuildExtWithDigest(build_ext):
+    """Compiles the manifest's digest into both binaries; in place, links the manifest beside them."""
+
+    def run(self):
+        unit = Path(self.build_temp, "zmpkit_build_digest.c")
+        code = (f"/* setup.py: the digest of the generated/manifest.json these binaries were built from */\n"
+                f'const char {DIGEST_SYMBOL}[] = "{verified_manifest_digest()}";\n')
+        unit.parent.mkdir(parents=True, exist_ok=True)
+        if not unit.is_file() or unit.read_text() != code:  # unchanged: an up-to-date build is skipped
+            unit.write_text(code)
+        for ext in self.extensions:
+            if str(unit) not in ext.sources:
+                ext.sources.append(str(unit))
+        super().run()
+
+    def copy_extensions_to_source(self):
+        super().copy_extensions_to_source()
+        package = Path(self.get_finalized_command("build_py").get_package_dir("zmpkit.runtime"))
+        target, tmp = package / "manifest.json", package / ".manifest.json.tmp"
+        if tmp.is_symlink() or tmp.exists():
+            tmp.unlink()
+        try:
+            tmp.symlink_to(os.path.relpath(MANIFEST, package))
+        except OSError:  # no symlinks here: a copy (zmpkit regenerate rebuilds after every change)
+            shutil.copyfile(MANIFEST, tmp)
+        os.replace(tmp, target)
 
 
 class BuildPyWithManifest(build_py):
@@ -20,7 +89,9 @@ class BuildPyWithManifest(build_py):
         super().run()
         target = Path(self.build_lib, "zmpkit", "runtime", "manifest.json")
         target.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(GENERATED / "manifest.json", target)
+        if target.is_symlink():
+            target.unlink()
+        shutil.copyfile(MANIFEST, target)
 
 
 setup(
@@ -30,5 +101,5 @@ setup(
         Extension("zmpkit.runtime.libzmpkit", sources=C_SOURCES, include_dirs=[str(GENERATED)],
                   extra_compile_args=FLAGS),
     ],
-    cmdclass={"build_py": BuildPyWithManifest},
+    cmdclass={"build_py": BuildPyWithManifest, "build_ext": BuildExtWithDigest},
 )

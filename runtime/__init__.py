@@ -18,7 +18,8 @@ from pathlib import Path
 import numpy as np
 
 _HERE = Path(__file__).resolve().parent
-REBUILD = "pip install -e . (or, in a checkout, zmpkit regenerate)"
+REBUILD = "zmpkit regenerate (in a checkout installed with pip install -e .), or reinstall: pip install ."
+_DIGEST_SYMBOL = "zmpkit_build_digest"  # compiled in by setup.py (BuildExtWithDigest)
 
 try:
     from . import _zmpkit
@@ -27,24 +28,44 @@ except ImportError as exc:  # pragma: no cover - exercised only on a broken inst
 
 
 class StaleBuildError(RuntimeError):
-    """The compiled library was built from another manifest than the one beside it."""
+    """The compiled library was built from another generated/ than the manifest beside it."""
 
 
 def _manifest_path():
-    installed = _HERE / "manifest.json"  # a wheel install carries its own copy
-    return installed if installed.is_file() else _HERE.parent / "generated" / "manifest.json"
+    """The manifest in this package: a copy in a wheel, a link to generated/ in an in-place build."""
+    return _HERE / "manifest.json"
+
+
+def _compiled_digest(binary):
+    """The digest of the manifest that ``binary`` was built from (setup.py compiles it in)."""
+    import ctypes
+
+    try:
+        return ctypes.string_at(ctypes.addressof(ctypes.c_char.in_dll(ctypes.CDLL(str(binary)), _DIGEST_SYMBOL))).decode()
+    except (OSError, ValueError) as exc:
+        raise StaleBuildError(f"{binary} records no build digest ({exc}): it predates this runtime; "
+                              f"rebuild it with: {REBUILD}") from exc
+
+
+def _check_built_from(binary, text):
+    digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+    built = _compiled_digest(binary)
+    if built != digest:
+        raise StaleBuildError(
+            f"the compiled runtime {binary} was built from another generated/ than {_manifest_path()} "
+            f"(built {built}, manifest {digest}): rebuild it with: {REBUILD}"
+        )
 
 
 @lru_cache(maxsize=None)
 def _manifest_text():
     path = _manifest_path()
-    text = path.read_text()
-    digest = hashlib.sha256(text.encode()).hexdigest()[:16]
-    if digest != _zmpkit.DIGEST:
-        raise StaleBuildError(
-            f"the compiled runtime ({_zmpkit.__file__}) was built from another generated/ than {path} "
-            f"(digest {_zmpkit.DIGEST}, manifest {digest}): rebuild it with: {REBUILD}"
-        )
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise StaleBuildError(f"cannot read the runtime's manifest {path} ({exc.strerror or exc}): "
+                              f"rebuild it with: {REBUILD}") from exc
+    _check_built_from(_zmpkit.__file__, text)
     return text
 
 
@@ -65,10 +86,11 @@ def models():
 
 def library_path():
     """The compiled shared library of every generated function, plain C: load one with
-    ``casadi.external(symbol, runtime.library_path())``."""
+    ``casadi.external(symbol, runtime.library_path())``. Checked to be built from the manifest."""
     found = sorted(_HERE.glob("libzmpkit*.so")) + sorted(_HERE.glob("libzmpkit*.pyd"))
     if not found:
         raise FileNotFoundError(f"no compiled libzmpkit beside {__file__}; rebuild it with: {REBUILD}")
+    _check_built_from(found[0], _manifest_text())
     return str(found[0])
 
 

@@ -110,7 +110,7 @@ def render_shared(models):
     manifest = {"generator": "zmpkit regenerate (derive/codegen/generate.py); DO NOT EDIT",
                 "versions": {"sympy": sp.__version__, "casadi": ca.__version__},
                 "models": {name: models[name] for name in sorted(models)}}
-    manifest_text = json.dumps(manifest, indent=1, sort_keys=True) + "\n"
+    manifest_text = _json(manifest)
     functions = [f for name in sorted(models) for f in models[name]["functions"]]
     context = {
         "functions": [{"name": f["symbol"], "doc": f["doc"], "equations": f["equations"],
@@ -141,9 +141,24 @@ def _c_limits(limits):
     return ("-HUGE_VAL" if lo is None else repr(float(lo)), "HUGE_VAL" if hi is None else repr(float(hi)))
 
 
-def manifest_digest(manifest_text):
-    """What the compiled runtime records of the manifest it was built from."""
-    return hashlib.sha256(manifest_text.encode()).hexdigest()[:16]
+def manifest_digest(text):
+    """sha256 of a generated text, 16 hex digits."""
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _json(manifest):
+    return json.dumps(manifest, indent=1, sort_keys=True) + "\n"
+
+
+def seal_manifest(files):
+    """``files`` with manifest.json, rendered last, recording the digest of every other file.
+
+    setup.py refuses to compile a generated/ that disagrees with these digests and compiles the
+    manifest's own digest into the binaries, so the runtime, comparing that with the manifest it
+    reads, sees any change to generated/ (a template's output included) that was not rebuilt."""
+    manifest = json.loads(files["manifest.json"])
+    manifest["sources"] = {name: manifest_digest(text) for name, text in sorted(files.items()) if name != "manifest.json"}
+    return {**files, "manifest.json": _json(manifest)}
 
 
 def render(names=None, previous=None, progress=print):
@@ -163,4 +178,4 @@ def render(names=None, previous=None, progress=print):
             progress(f"  {spec.name:12s} {len(spec.functions)} functions derived and generated"
                      f"  {time.perf_counter() - start:5.2f} s")
     files.update(render_shared(entries))
-    return files
+    return seal_manifest(files)
