@@ -1,27 +1,14 @@
-"""zmpkit regenerate: --check catches hand edits, two runs are byte-identical, writes are whole."""
-import shutil
-import subprocess
-import sys
-from pathlib import Path
-
+"""zmpkit regenerate: --check describes every difference, two runs are byte-identical, unknown
+entries are never deleted silently."""
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def regenerate(root, *args):
-    cmd = [sys.executable, "-m", "zmpkit.derive.codegen.regenerate", "--root", str(root), "--no-build", *args]
-    return subprocess.run(cmd, capture_output=True, text=True)
+from regenerate_checkout import ROOT, copy_checkout, regenerate, tree
 
 
 @pytest.fixture(scope="module")
 def checkout(tmp_path_factory):
     """A copy of the repository's inputs to generation, and its generated/."""
-    root = tmp_path_factory.mktemp("repo")
-    shutil.copy(ROOT / "pyproject.toml", root)
-    shutil.copytree(ROOT / "derive", root / "derive", ignore=shutil.ignore_patterns("__pycache__"))
-    shutil.copytree(ROOT / "generated", root / "generated")
-    return root
+    return copy_checkout(tmp_path_factory.mktemp("repo"))
 
 
 def test_checked_in_generated_is_current(checkout):
@@ -29,29 +16,64 @@ def test_checked_in_generated_is_current(checkout):
     assert proc.returncode == 0, proc.stdout + proc.stderr
 
 
-def test_check_names_a_hand_edited_file(checkout):
-    target = checkout / "generated" / "prismatic.c"
-    original = target.read_text()
+def test_check_describes_every_kind_of_difference(checkout):
+    generated = checkout / "generated"
+    before = tree(generated)
+    edited = before["prismatic.c"].replace(b"casadi_real", b"double", 1)
+    (generated / "prismatic.c").write_bytes(edited)
+    (generated / "articulated.h").write_bytes(before["articulated.h"].replace(b"\n", b"\r\n"))
+    (generated / "stray.c").write_text("int x;\n")
+    (generated / "blob.bin").write_bytes(b"\x89PNG\r\n\x1a\n\0\0")
+    (generated / "sub").mkdir()
+    (generated / "sub" / "notes.txt").write_text("mine\n")
     try:
-        target.write_text(original.replace("casadi_real", "double", 1))
-        (checkout / "generated" / "stray.c").write_text("int x;\n")
         proc = regenerate(checkout, "--check")
         assert proc.returncode == 1
-        assert "generated/prismatic.c" in proc.stdout and "generated/stray.c" in proc.stdout
-        assert "generated/articulated.c" not in proc.stdout
-        assert target.read_text() != original  # --check wrote nothing
+        out = proc.stdout
+        assert "generated/sub: a directory that zmpkit regenerate does not write" in out
+        assert "generated/blob.bin: a binary file zmpkit regenerate does not write" in out
+        assert "generated/stray.c: a file zmpkit regenerate does not write" in out
+        assert "generated/articulated.h: line endings differ (CR/CRLF where zmpkit regenerate writes LF)" in out
+        assert "--- a/generated/prismatic.c\n+++ b/generated/prismatic.c\n@@ " in out  # a unified diff
+        removed = next(line for line in out.splitlines() if line.startswith("-") and "double" in line)
+        assert "+" + removed[1:].replace("double", "casadi_real", 1) in out.splitlines()
+        assert "generated/articulated.c" not in out and "generated/manifest.json" not in out
+        assert proc.stderr.splitlines() == [
+            "zmpkit regenerate: error: generated/ is out of date (5 entries differ): run zmpkit regenerate"]
+        assert (generated / "prismatic.c").read_bytes() == edited  # --check wrote nothing
+
+        # Writing refuses the unknown subdirectory, naming it, and changes nothing.
+        proc = regenerate(checkout)
+        assert proc.returncode == 2
+        assert proc.stderr.splitlines() == [
+            "zmpkit regenerate: error: generated/sub (a directory): not written by zmpkit regenerate, which "
+            "replaces the whole tree and would delete it; move it out of generated/ first (nothing was changed)"]
+        assert (generated / "prismatic.c").read_bytes() == edited and (generated / "sub" / "notes.txt").is_file()
+
+        # Without it, regenerate restores the tree and names each stray file it removes.
+        (generated / "sub" / "notes.txt").unlink()
+        (generated / "sub").rmdir()
+        proc = regenerate(checkout)
+        assert proc.returncode == 0, proc.stderr
+        assert "removed generated/blob.bin (not generated)" in proc.stdout
+        assert "removed generated/stray.c (not generated)" in proc.stdout
+        assert tree(generated) == before
     finally:
-        target.write_text(original)
-        (checkout / "generated" / "stray.c").unlink()
+        for name, data in before.items():
+            (generated / name).write_bytes(data)
+        for name in ("stray.c", "blob.bin", "sub/notes.txt"):
+            (generated / name).unlink(missing_ok=True)
+        if (generated / "sub").exists():
+            (generated / "sub").rmdir()
 
 
 def test_two_regenerations_are_byte_identical(checkout):
-    files = lambda: {p.name: p.read_bytes() for p in sorted((checkout / "generated").iterdir())}  # noqa: E731
+    generated = checkout / "generated"
     assert regenerate(checkout).returncode == 0
-    first = files()
+    first = tree(generated)
     assert regenerate(checkout).returncode == 0
-    assert files() == first
-    assert first == {p.name: p.read_bytes() for p in sorted((ROOT / "generated").iterdir())}
+    assert tree(generated) == first
+    assert first == tree(ROOT / "generated")
     assert not any(p.name.startswith(".generated") for p in checkout.iterdir())  # no leftovers
 
 
@@ -64,6 +86,7 @@ def test_model_option_rederives_one_model(checkout):
 def test_unknown_model_and_wrong_root(checkout, tmp_path):
     proc = regenerate(checkout, "--model", "hopper")
     assert proc.returncode == 2 and "known models" in proc.stderr
+    assert len(proc.stderr.splitlines()) == 1
     proc = regenerate(tmp_path)
     assert proc.returncode == 2 and "not the zmpkit repository root" in proc.stderr
 

@@ -169,7 +169,7 @@ def child(root, argv):
     root = Path(root)
     try:
         args = parser().parse_args(argv)
-        return run(root, args.model, args.check, build=not args.no_build)
+        return run(root, args.model, args.check, build=not args.no_build, out=lambda line: print(line, flush=True))
     except KeyboardInterrupt:
         print("zmpkit regenerate: interrupted; generated/ holds the old or the new tree", file=sys.stderr)
         return 130
@@ -185,9 +185,9 @@ def describe_error(exc, root):
         return str(exc)
     if isinstance(exc, ImportError) and exc.name and exc.name.split(".")[0] in ("sympy", "casadi", "jinja2"):
         return (f"deriving needs the derive extra ({exc}): install the checkout with {INSTALL}")
-    if isinstance(exc, SyntaxError) and exc.filename:
+    if getattr(exc, "filename", None) and getattr(exc, "lineno", None):  # SyntaxError, a template's syntax
         where = f"{_relative(exc.filename, root)}, line {exc.lineno}"
-        return f"{where}: {type(exc).__name__}: {exc.msg}"
+        return f"{where}: {type(exc).__name__}: {getattr(exc, 'msg', None) or getattr(exc, 'message', None) or exc}"
     message = str(exc) if type(exc) is ValueError else f"{type(exc).__name__}: {exc}".rstrip(": ")
     where = _origin(exc, root)
     if where and where.split(":")[0] not in message:
