@@ -58,13 +58,19 @@ def _check_built_from(binary, text):
 
 
 @lru_cache(maxsize=None)
-def _manifest_text():
+def _read_manifest():
     path = _manifest_path()
     try:
-        text = path.read_text()
+        return path.read_text()
     except OSError as exc:
         raise StaleBuildError(f"cannot read the runtime's manifest {path} ({exc.strerror or exc}): "
                               f"rebuild it with: {REBUILD}") from exc
+
+
+@lru_cache(maxsize=None)
+def _manifest_text():
+    """The manifest, once checked to be the one the binding was built from."""
+    text = _read_manifest()
     _check_built_from(_zmpkit.__file__, text)
     return text
 
@@ -90,7 +96,7 @@ def library_path():
     found = sorted(_HERE.glob("libzmpkit*.so")) + sorted(_HERE.glob("libzmpkit*.pyd"))
     if not found:
         raise FileNotFoundError(f"no compiled libzmpkit beside {__file__}; rebuild it with: {REBUILD}")
-    _check_built_from(found[0], _manifest_text())
+    _check_built_from(found[0], _read_manifest())
     return str(found[0])
 
 

@@ -1,0 +1,107 @@
+"""Builds of generated/: a stale build is caught at load, setup.py refuses a tree that
+disagrees with its manifest, and a non-editable install carries its own manifest and passes
+``zmpkit regenerate --check`` on its checkout (what CI runs)."""
+import os
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+from regenerate_checkout import BUILD, copy_checkout, environment, regenerate
+
+# zmpkit.runtime loaded from a checkout's runtime/ (as an in-place build is), whatever is installed.
+LOAD = """
+import importlib.util, sys, types
+sys.modules['zmpkit'] = zmpkit = types.ModuleType('zmpkit'); zmpkit.__path__ = []
+spec = importlib.util.spec_from_file_location('zmpkit.runtime', sys.argv[1] + '/runtime/__init__.py',
+                                              submodule_search_locations=[sys.argv[1] + '/runtime'])
+runtime = sys.modules['zmpkit.runtime'] = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(runtime)
+for call in (lambda: runtime.load('articulated'), runtime.library_path):
+    try:
+        call()
+        print('ok')
+    except runtime.StaleBuildError as exc:
+        print('StaleBuildError:', exc)
+"""
+
+
+def load_in(root):
+    proc = subprocess.run([sys.executable, "-P", "-c", LOAD, str(root)], capture_output=True, text=True, cwd=root)
+    assert proc.returncode == 0, proc.stderr
+    return proc.stdout.splitlines()
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    """A checkout built in place by zmpkit regenerate."""
+    root = copy_checkout(tmp_path_factory.mktemp("built"), BUILD)
+    proc = regenerate(root, build=True)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "rebuilt the runtime in place" in proc.stdout
+    return root
+
+
+def test_an_in_place_build_reads_the_manifest_beside_it(built):
+    link = built / "runtime" / "manifest.json"
+    assert link.is_symlink() and os.readlink(link) == os.path.join("..", "generated", "manifest.json")
+    assert load_in(built) == ["ok", "ok"]
+
+
+def test_a_changed_template_without_a_rebuild_is_a_stale_build(built):
+    template = built / "derive" / "codegen" / "templates" / "rollout.c.jinja"
+    original, generated = template.read_text(), (built / "generated").resolve()
+    saved = {p.name: p.read_bytes() for p in generated.iterdir()}
+    template.write_text(original + "/* a changed rollout */\n")
+    try:
+        proc = regenerate(built)  # --no-build
+        assert proc.returncode == 0, proc.stderr
+        assert "(12 files, 2 changed)" in proc.stdout  # zmpkit_rollout.c and the manifest sealing it
+        stale = load_in(built)
+        assert len(stale) == 2 and all(line.startswith("StaleBuildError: the compiled runtime ") for line in stale)
+        assert "_zmpkit" in stale[0] and "libzmpkit" in stale[1] and "zmpkit regenerate" in stale[0]
+    finally:
+        template.write_text(original)
+        for name, data in saved.items():
+            (generated / name).write_bytes(data)
+    assert load_in(built) == ["ok", "ok"]
+
+
+def test_setup_refuses_a_generated_tree_that_disagrees_with_its_manifest(built):
+    source = built / "generated" / "zmpkit_batch.c"
+    original = source.read_bytes()
+    source.write_bytes(original.replace(b"casadi_real", b"double", 1))
+    try:
+        proc = subprocess.run([sys.executable, "setup.py", "-q", "build_ext", "--inplace"], cwd=built,
+                              capture_output=True, text=True)
+        assert proc.returncode != 0
+        assert ("error: generated/ does not match generated/manifest.json (zmpkit_batch.c differs from its "
+                "digest in the manifest): edited by hand or half-written; run zmpkit regenerate") in proc.stderr
+    finally:
+        source.write_bytes(original)
+    assert load_in(built) == ["ok", "ok"]
+
+
+def test_a_non_editable_install_carries_its_manifest_and_checks_its_checkout(tmp_path):
+    """What CI runs: pip install (not editable), then zmpkit regenerate --check on the checkout.
+    The install is what a wheel holds: setup.py build's build_py and build_ext, into SITE."""
+    root = copy_checkout(tmp_path / "clone", BUILD)
+    site = tmp_path / "site"
+    proc = subprocess.run([sys.executable, "setup.py", "-q", "build", "--build-lib", str(site),
+                           "--build-temp", str(tmp_path / "temp")], capture_output=True, text=True, cwd=root)
+    assert proc.returncode == 0, proc.stderr
+    manifest = site / "zmpkit" / "runtime" / "manifest.json"
+    assert manifest.is_file() and not manifest.is_symlink()
+    assert manifest.read_bytes() == (root / "generated" / "manifest.json").read_bytes()
+    env = environment(PYTHONPATH=str(site))
+    proc = regenerate(root, "--check", env=env, cwd=root)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+
+    shutil.rmtree(root)  # the installed runtime never reads the repository
+    code = ("from zmpkit import runtime; print(runtime.__file__); print(runtime.load('prismatic')); "
+            "print(runtime.library_path())")
+    proc = subprocess.run([sys.executable, "-P", "-c", code], capture_output=True, text=True, env=env, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.splitlines()[0] == str(site / "zmpkit" / "runtime" / "__init__.py")
+    assert proc.stdout.splitlines()[1].startswith("<zmpkit model prismatic")

@@ -1,0 +1,117 @@
+"""zmpkit regenerate runs the checkout's own code, never the caller's directory's or an installed
+copy's, and reports every failure as one line (a traceback only with --debug)."""
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+from regenerate_checkout import ROOT, copy_checkout, environment, load_regenerate_module, regenerate, tree
+
+
+@pytest.fixture(scope="module")
+def checkout(tmp_path_factory):
+    return copy_checkout(tmp_path_factory.mktemp("repo"))
+
+
+def test_code_in_the_current_directory_is_never_run(checkout, tmp_path):
+    marker = tmp_path / "ran"
+    for module in ("jinja2", "sympy", "casadi", "numpy", "zmpkit"):
+        (tmp_path / f"{module}.py").write_text(f"open({str(marker)!r}, 'a').write('{module} ')\n")
+    proc = regenerate(checkout, "--check", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert not marker.exists(), f"imported from the current directory: {marker.read_text()}"
+
+
+def test_derives_from_the_checkout_not_an_installed_copy(checkout, tmp_path):
+    """With an installed (non-editable) copy of derive on the path, --check of a checkout whose
+    declaration was edited fails: it derived from the checkout."""
+    site = tmp_path / "site"
+    shutil.copytree(ROOT / "derive", site / "zmpkit" / "derive", ignore=shutil.ignore_patterns("__pycache__"))
+    declaration = checkout / "derive" / "models" / "prismatic.py"
+    original = declaration.read_text()
+    assert "1.75," in original
+    declaration.write_text(original.replace("1.75,", "1.80,", 1))
+    try:
+        env = environment(PYTHONPATH=str(site))
+        where = subprocess.run([sys.executable, "-P", "-c", "import zmpkit.derive; print(zmpkit.derive.__file__)"],
+                               capture_output=True, text=True, env=env, cwd=tmp_path)
+        assert where.stdout.strip() == str(site / "zmpkit" / "derive" / "__init__.py")  # the installed copy
+        proc = regenerate(checkout, "--check", env=env, cwd=tmp_path)
+        assert proc.returncode == 1, proc.stdout + proc.stderr
+        assert "generated/manifest.json: differs" in proc.stdout
+        assert '-     "value": 1.75' in proc.stdout.splitlines() and '+     "value": 1.8' in proc.stdout.splitlines()
+    finally:
+        declaration.write_text(original)
+
+
+def test_a_syntax_error_in_a_geometry_is_one_line_and_writes_nothing(checkout):
+    declaration = checkout / "derive" / "models" / "prismatic.py"
+    original = declaration.read_text()
+    before = tree(checkout / "generated")
+    lines = original.splitlines(keepends=True)
+    broken = next(i for i, line in enumerate(lines) if line.startswith("GEOMETRY = LegGeometry("))
+    lines.insert(broken, "def oops(:\n")
+    declaration.write_text("".join(lines))
+    try:
+        proc = regenerate(checkout)
+        assert proc.returncode == 2
+        assert proc.stderr.splitlines() == [
+            f"zmpkit regenerate: error: derive/models/prismatic.py, line {broken + 1}: SyntaxError: invalid "
+            "syntax; generated/ is unchanged"]
+        assert tree(checkout / "generated") == before
+        assert sorted(p.name for p in checkout.iterdir()) == [".regenerate.lock", "derive", "generated",
+                                                               "pyproject.toml"]
+
+        proc = regenerate(checkout, "--debug")
+        assert proc.returncode == 2 and "Traceback (most recent call last)" in proc.stderr
+        assert proc.stderr.splitlines()[-1].startswith("zmpkit regenerate: error: derive/models/prismatic.py, line")
+    finally:
+        declaration.write_text(original)
+
+
+def test_an_invalid_declaration_is_one_line_naming_the_file(checkout):
+    declaration = checkout / "derive" / "models" / "prismatic.py"
+    original = declaration.read_text()
+    before = tree(checkout / "generated")
+    declaration.write_text(original.replace('name="prismatic"', 'name="pris-matic"', 1))
+    try:
+        proc = regenerate(checkout)
+        assert proc.returncode == 2
+        assert len(proc.stderr.splitlines()) == 1 and "Traceback" not in proc.stderr
+        line = proc.stderr.strip()
+        assert line.startswith("zmpkit regenerate: error: derive/models/prismatic.py:")
+        assert "GeometryError: geometry name 'pris-matic' must be a Python identifier" in line
+        assert tree(checkout / "generated") == before
+    finally:
+        declaration.write_text(original)
+
+
+def test_an_error_in_rendering_is_one_line_and_writes_nothing(checkout):
+    template = checkout / "derive" / "codegen" / "templates" / "rollout.h.jinja"
+    original = template.read_text()
+    before = tree(checkout / "generated")
+    template.write_text(original + "{% for x in %}\n")
+    try:
+        proc = regenerate(checkout)
+        assert proc.returncode == 2
+        assert len(proc.stderr.splitlines()) == 1 and "Traceback" not in proc.stderr
+        assert "rollout.h.jinja" in proc.stderr and "TemplateSyntaxError" in proc.stderr
+        assert "generated/ is unchanged" in proc.stderr
+        assert tree(checkout / "generated") == before
+    finally:
+        template.write_text(original)
+
+
+def test_bad_arguments_are_one_line():
+    proc = regenerate(ROOT, "--bogus")
+    assert proc.returncode == 2
+    assert proc.stderr.splitlines() == ["zmpkit regenerate: error: unrecognized arguments: --bogus"]
+
+
+def test_importing_regenerate_imports_no_derivation_library():
+    code = ("import sys; sys.path.insert(0, sys.argv[1]); from regenerate_checkout import load_regenerate_module; "
+            "load_regenerate_module(); print(sorted({'sympy', 'casadi', 'jinja2'} & set(sys.modules)))")
+    proc = subprocess.run([sys.executable, "-c", code, str(ROOT / "tests")], capture_output=True, text=True)
+    assert proc.stdout.strip() == "[]", proc.stderr
+    assert callable(load_regenerate_module().main)
