@@ -83,6 +83,21 @@ def test_model_option_rederives_one_model(checkout):
     assert "prismatic" in proc.stdout and "articulated " not in proc.stdout
 
 
+def test_model_option_refuses_to_keep_a_hand_edited_file(checkout):
+    target = checkout / "generated" / "prismatic.c"
+    original = target.read_bytes()
+    target.write_bytes(original + b"/* edited */\n")
+    try:
+        proc = regenerate(checkout, "--model", "point_mass")
+        assert proc.returncode == 2
+        assert proc.stderr.splitlines() == [
+            "zmpkit regenerate: error: generated/prismatic.c differs from its digest in the manifest: --model keeps "
+            "the other files as they are; run a full zmpkit regenerate (nothing was changed)"]
+        assert target.read_bytes() == original + b"/* edited */\n"
+    finally:
+        target.write_bytes(original)
+
+
 def test_unknown_model_and_wrong_root(checkout, tmp_path):
     proc = regenerate(checkout, "--model", "hopper")
     assert proc.returncode == 2 and "known models" in proc.stderr

@@ -18,7 +18,7 @@ def test_code_in_the_current_directory_is_never_run(checkout, tmp_path):
     marker = tmp_path / "ran"
     for module in ("jinja2", "sympy", "casadi", "numpy", "zmpkit"):
         (tmp_path / f"{module}.py").write_text(f"open({str(marker)!r}, 'a').write('{module} ')\n")
-    proc = regenerate(checkout, "--check", cwd=tmp_path)
+    proc = regenerate(checkout, "--model", "point_mass", "--check", cwd=tmp_path)  # renders: imports jinja2
     assert proc.returncode == 0, proc.stderr
     assert not marker.exists(), f"imported from the current directory: {marker.read_text()}"
 
@@ -37,7 +37,7 @@ def test_derives_from_the_checkout_not_an_installed_copy(checkout, tmp_path):
         where = subprocess.run([sys.executable, "-P", "-c", "import zmpkit.derive; print(zmpkit.derive.__file__)"],
                                capture_output=True, text=True, env=env, cwd=tmp_path)
         assert where.stdout.strip() == str(site / "zmpkit" / "derive" / "__init__.py")  # the installed copy
-        proc = regenerate(checkout, "--check", env=env, cwd=tmp_path)
+        proc = regenerate(checkout, "--model", "prismatic", "--check", env=env, cwd=tmp_path)
         assert proc.returncode == 1, proc.stdout + proc.stderr
         assert "generated/manifest.json: differs" in proc.stdout
         assert '-     "value": 1.75' in proc.stdout.splitlines() and '+     "value": 1.8' in proc.stdout.splitlines()
@@ -93,7 +93,7 @@ def test_an_error_in_rendering_is_one_line_and_writes_nothing(checkout):
     before = tree(checkout / "generated")
     template.write_text(original + "{% for x in %}\n")
     try:
-        proc = regenerate(checkout)
+        proc = regenerate(checkout, "--model", "point_mass")
         assert proc.returncode == 2
         assert len(proc.stderr.splitlines()) == 1 and "Traceback" not in proc.stderr
         assert "rollout.h.jinja" in proc.stderr and "TemplateSyntaxError" in proc.stderr

@@ -182,13 +182,13 @@ def test_symlinked_generated_and_read_only_checkout_fail_first(checkout, tmp_pat
 
 def test_a_second_regenerate_waits_for_the_first(checkout):
     """While another run holds the lock, regenerate waits and writes nothing; then it runs."""
-    target = checkout / "generated" / "prismatic.c"
+    target = checkout / "generated" / "point_mass.c"
     original = target.read_bytes()
     target.write_bytes(original + b"/* edited */\n")
     with open(checkout / ".regenerate.lock", "w") as held:
         fcntl.flock(held, fcntl.LOCK_EX)
         cmd = [sys.executable, "-P", "-c", "import sys; from zmpkit.derive.codegen.regenerate import main; "
-               "sys.exit(main(sys.argv[1:]))", "--root", str(checkout), "--no-build"]
+               "sys.exit(main(sys.argv[1:]))", "--root", str(checkout), "--no-build", "--model", "point_mass"]
         proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         first = proc.stdout.readline()  # the child flushes each line; today's code prints no such line
         assert "waiting for another zmpkit regenerate" in first, first + proc.stderr.read()

@@ -279,8 +279,7 @@ def run(root, model=None, check=False, build=True, out=print):
             generate = _generate(root)
             files = generate.render([model] if model else None, previous=previous, progress=out)
             if model:
-                kept = {name: current[name].decode() for name in previous["sources"] if name in current}
-                files = generate.seal_manifest({**kept, **files})
+                files = generate.seal_manifest({**_kept(current, previous, files, generate), **files})
         except RegenerateError:
             raise
         except Exception as exc:
@@ -304,6 +303,21 @@ def run(root, model=None, check=False, build=True, out=print):
                 out(note)
     out(f"done in {time.perf_counter() - start:.2f} s")
     return 0
+
+
+def _kept(current, previous, rendered, generate):
+    """The files a --model run keeps: the manifest's others than those ``rendered``, as it records
+    them (a hand edit is refused, not sealed into the new manifest)."""
+    names = [name for name in previous["sources"] if name not in rendered]
+    kept = {name: current[name].decode(errors="replace") for name in names if name in current}
+    edited = [name for name, text in kept.items() if generate.manifest_digest(text) != previous["sources"][name]]
+    missing = sorted(set(names) - set(kept))
+    if edited or missing:
+        named = ", ".join([f"generated/{n} differs from its digest in the manifest" for n in edited]
+                          + [f"generated/{n} is missing" for n in missing])
+        raise RegenerateError(f"{named}: --model keeps the other files as they are; run a full zmpkit "
+                              "regenerate (nothing was changed)")
+    return kept
 
 
 # ---------------------------------------------------------------- what is there, what differs
