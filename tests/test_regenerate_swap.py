@@ -75,7 +75,7 @@ def test_kill_at_every_step_leaves_the_old_or_the_new_tree(tmp_path, method):
         if method == "exchange" or not journal:
             assert tree(generated) in (OLD, NEW), f"killed at call {kill_at}: {tree(generated)}"
         regen.recover(root)  # what the next run does first, under the lock
-        assert tree(generated) == (NEW if journal else tree(generated)) and tree(generated) in (OLD, NEW)
+        assert tree(generated) in ((NEW,) if journal else (OLD, NEW)), f"killed at call {kill_at}"
         assert leftovers(root) == [], f"killed at call {kill_at}"
         outcomes.add("new" if tree(generated) == NEW else "old")
     assert outcomes == {"old", "new"}
