@@ -125,7 +125,7 @@ def test_broken_declaration_file_is_named(tmp_path, monkeypatch):
         with pytest.raises(GeometryError, match=r"broken_leg.py:\d+: syntax error"):
             models.geometries()
         bad.write_text("X = 1\n")
-        with pytest.raises(GeometryError, match="broken_leg.py: declares no GEOMETRY"):
+        with pytest.raises(GeometryError, match=r"broken_leg.py:1: declares no GEOMETRY"):
             models.geometries()
     finally:
         monkeypatch.undo()

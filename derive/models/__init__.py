@@ -6,10 +6,25 @@ from __future__ import annotations
 
 import importlib
 import pkgutil
+import traceback
 from functools import lru_cache
 from pathlib import Path
 
 from ..geometry import GeometryError
+
+
+def _located(path, exc):
+    """A GeometryError "path:line: problem" for ``exc`` raised by the declaration file ``path``; it
+    keeps ``filename``, ``lineno`` and ``msg`` (the problem alone) for tools that say where."""
+    if isinstance(exc, SyntaxError):
+        line, problem = exc.lineno, f"syntax error: {exc.msg}"
+    else:
+        frames = [f for f in traceback.extract_tb(exc.__traceback__) if Path(f.filename) == path]
+        line = frames[-1].lineno if frames else 1
+        problem = str(exc) if isinstance(exc, GeometryError) else f"{type(exc).__name__}: {exc}"
+    error = GeometryError(f"{path}:{line}: {problem}")
+    error.filename, error.lineno, error.msg = str(path), line, problem
+    return error
 
 
 @lru_cache(maxsize=None)
@@ -20,16 +35,12 @@ def geometries():
         path = Path(__path__[0], f"{info.name}.py")
         try:
             module = importlib.import_module(f"{__name__}.{info.name}")
-        except GeometryError as exc:
-            raise GeometryError(f"{path}: {exc}") from exc
-        except SyntaxError as exc:
-            raise GeometryError(f"{path}:{exc.lineno}: syntax error: {exc.msg}") from exc
-        except Exception as exc:  # any failure of a declaration file is named with the file
-            raise GeometryError(f"{path}: {type(exc).__name__}: {exc}") from exc
+        except Exception as exc:  # any failure of a declaration file is named with the file and line
+            raise _located(path, exc) from exc
         declaration = getattr(module, "GEOMETRY", None)
         if declaration is None or not hasattr(declaration, "derive"):
-            raise GeometryError(f"{path}: declares no GEOMETRY (a LegGeometry or another declaration)")
+            raise _located(path, GeometryError("declares no GEOMETRY (a LegGeometry or another declaration)"))
         if declaration.name in found:
-            raise GeometryError(f"{path}: a model named {declaration.name!r} is declared twice")
+            raise _located(path, GeometryError(f"a model named {declaration.name!r} is declared twice"))
         found[declaration.name] = declaration
     return found
