@@ -157,4 +157,11 @@ def simulate(name="articulated", **options):
     return _simulate(name, **options)
 
 
-__all__ = ["load", "models", "manifest", "library_path", "simulate", "Model", "StaleBuildError"]
+def sweep(name="articulated", **options):
+    """simulate over a grid of options and/or random samples, a summary row per run; see
+    :mod:`zmpkit.runtime.sweeps`."""
+    from .sweeps import sweep as _sweep
+    return _sweep(name, **options)
+
+
+__all__ = ["load", "models", "manifest", "library_path", "simulate", "sweep", "Model", "StaleBuildError"]

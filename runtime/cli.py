@@ -182,6 +182,8 @@ def build_parser():
     _simulate_arguments(sub.add_parser("simulate", help="walk a robot in closed loop (default: articulated, 20 steps)"))
     for tool, help_text in DERIVE_TOOLS.items():  # listed here; their own parsers read their arguments
         sub.add_parser(tool, help=help_text, add_help=False)
+    from zmpkit.runtime import sweeps
+    sweeps.add_arguments(sub.add_parser("sweep", help="gait map: simulate over a grid of options, a summary row each"))
     return parser
 
 

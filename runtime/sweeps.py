@@ -1,0 +1,421 @@
+"""Gait maps: :func:`runtime.simulate <zmpkit.runtime.simulate>` over a grid of options and/or
+seeded random samples, one summary row per rollout (never the per-sample arrays).
+
+A sweepable option is any option of ``simulate`` or ``params.NAME`` for a model parameter (the
+parameters the controller and the plant share today; issue 9's plant/controller mismatch becomes
+one more option). The grid is the product of its options' values; ``n_samples`` random draws of
+``samples`` (seeded, the same draws at every grid point) are crossed with it.
+
+Runs go to threads on this machine (the compiled rollout releases the GIL) or, with ``client``,
+to a ``dask.distributed.Client`` as tasks over chunks of runs. Rows come back in run order, so
+the table is the same whatever the number of workers and equal to serial ``simulate`` calls.
+
+The module is ``sweeps`` (plural) so that it does not shadow the function ``runtime.sweep``.
+"""
+from __future__ import annotations
+
+import csv
+import itertools
+import math
+import os
+import time
+from concurrent.futures import ThreadPoolExecutor
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from . import load, simulate
+from .walk import walk_options
+
+PARAM = "params."
+# kind -> (number of arguments, what they are): each sample spec is (kind, *arguments)
+DISTRIBUTIONS = {
+    "uniform": (2, "LO, HI with LO < HI"),
+    "loguniform": (2, "LO, HI with 0 < LO < HI"),
+    "normal": (2, "MEAN, SIGMA with SIGMA > 0"),
+    "integers": (2, "LO, HI whole numbers with LO < HI (HI excluded)"),
+    "choice": (1, "a non-empty list of values"),
+}
+COLUMNS = ("event", "t_end", "steps", "speed_error", "rms_height_error", "zmp_error_max", "zmp_margin_min",
+           "time_saturated")
+MAX_RUNS = 10_000_000  # rows are small, but the option dicts of 10^7 runs are ~10 GB: refuse more
+PROGRESS_FROM = 500  # runs from which a progress bar is shown when ``progress`` is None
+
+
+def sweep(name="articulated", grid=None, samples=None, n_samples=None, seed=0, workers=None, client=None,
+          progress=None, chunk=None, **fixed):
+    """Run ``simulate(name, **fixed, **point)`` for every point of ``grid`` (dict option -> values,
+    product) crossed with ``n_samples`` seeded draws of ``samples`` (dict option -> (kind, *args),
+    kind in :data:`DISTRIBUTIONS`). Returns a pandas DataFrame (a dict of numpy columns without
+    pandas): the swept options, then :data:`COLUMNS` (see :func:`summarize`), one row per run.
+
+    ``workers``: threads on this machine (default: every core); ``client``: a
+    ``dask.distributed.Client`` that runs chunks of ``chunk`` runs as tasks instead;
+    ``progress``: a tqdm bar (default: for sweeps of at least 500 runs, if tqdm is installed)."""
+    swept, runs = plan(name, grid, samples, n_samples, seed, **fixed)
+    bar = _progress(progress, len(runs))
+    try:
+        if client is not None:
+            rows = _on_dask(client, name, runs, chunk, bar)
+        else:
+            rows = _on_threads(name, runs, _workers(workers), bar)
+    finally:
+        if bar is not None:
+            bar.close()
+    columns = {key: values for key, values in swept.items()}
+    columns.update({key: [row[key] for row in rows] for key in COLUMNS})
+    return _table(columns)
+
+
+def plan(name, grid=None, samples=None, n_samples=None, seed=0, **fixed):
+    """The sweep's runs, checked before any runs: ({swept option: value per run}, [simulate's
+    options per run]). Every run's options pass ``walk_options``, so a sweep fails at once, not
+    half-way."""
+    known = sweepable(name)
+    if grid is None and samples is None:
+        raise ValueError("sweep needs a grid (option -> values) or samples (option -> distribution)")
+    grid = _checked_grid(name, {} if grid is None else grid, known)
+    draws = _draws(name, {} if samples is None else samples, n_samples, seed, known)
+    for key in fixed:
+        if key != "params" and key not in known:
+            raise ValueError(f"unknown option {key!r} for {name}; sweepable: {', '.join(sorted(known))}")
+        if key in grid or key in draws:
+            raise ValueError(f"option {key!r} is both swept and fixed")
+    both = sorted(set(grid) & set(draws))
+    if both:
+        raise ValueError(f"option(s) {both} are both in the grid and in the samples")
+    n_draws = n_samples if draws else 1
+    total = math.prod(len(v) for v in grid.values()) * n_draws
+    if total > MAX_RUNS:
+        raise ValueError(f"the sweep has {total} runs, more than {MAX_RUNS}: split it")
+    swept = {key: [] for key in [*grid, *draws]}
+    runs = []
+    for point in itertools.product(*grid.values()):
+        for j in range(n_draws):
+            values = dict(zip(grid, point), **{key: column[j] for key, column in draws.items()})
+            for key, value in values.items():
+                swept[key].append(value)
+            runs.append(_simulate_options(name, fixed, values, len(runs)))
+    return swept, runs
+
+
+def sweepable(name):
+    """Every option a sweep of ``name`` may vary: simulate's options and ``params.NAME``."""
+    options = set(walk_options(name)) - {"params"}
+    return options | {PARAM + key for key in load(name).parameters}
+
+
+def _checked_grid(name, grid, known):
+    if not isinstance(grid, dict):
+        raise ValueError(f"grid must be a dict of option -> values, got {type(grid).__name__}")
+    checked = {}
+    for key, values in grid.items():
+        if key not in known:
+            raise ValueError(f"unknown grid option {key!r} for {name}; sweepable: {', '.join(sorted(known))}")
+        if isinstance(values, (str, bytes, dict)) or not hasattr(values, "__iter__"):
+            raise ValueError(f"grid option {key!r} needs a list of values, got {values!r}")
+        values = [_plain(v) for v in values]
+        if not values:
+            raise ValueError(f"grid option {key!r} has no values")
+        if key.startswith(PARAM):
+            for value in values:  # a few values: check each as the model would
+                load(name, **{key[len(PARAM):]: value})
+        checked[key] = values
+    return checked
+
+
+def _draws(name, samples, n_samples, seed, known):
+    """{option: n_samples values}, drawn in the order of ``samples`` from one seeded generator."""
+    if not isinstance(samples, dict):
+        raise ValueError(f"samples must be a dict of option -> (kind, *args), got {type(samples).__name__}")
+    if not samples:
+        if n_samples is not None:
+            raise ValueError("n_samples is given but samples is empty")
+        return {}
+    if isinstance(n_samples, bool) or not isinstance(n_samples, (int, np.integer)) or n_samples < 1:
+        raise ValueError(f"samples need n_samples, a whole number >= 1, got {n_samples!r}")
+    rng = np.random.default_rng(seed)
+    draws = {}
+    for key, spec in samples.items():
+        if key not in known:
+            raise ValueError(f"unknown sample option {key!r} for {name}; sweepable: {', '.join(sorted(known))}")
+        draws[key] = [_plain(v) for v in _draw(rng, key, spec, int(n_samples))]
+    return draws
+
+
+def _draw(rng, key, spec, n):
+    if not isinstance(spec, (tuple, list)) or not spec or spec[0] not in DISTRIBUTIONS:
+        raise ValueError(f"sample option {key!r}: expected (kind, *args) with kind one of "
+                         f"{', '.join(DISTRIBUTIONS)}, got {spec!r}")
+    kind, args = spec[0], tuple(spec[1:])
+    arity, expected = DISTRIBUTIONS[kind]
+    bad = ValueError(f"sample option {key!r}: {kind} takes {expected}, got {args!r}")
+    if len(args) != arity:
+        raise bad
+    if kind == "choice":
+        values = list(args[0]) if isinstance(args[0], (list, tuple)) else []
+        if not values:
+            raise bad
+        return [values[i] for i in rng.integers(0, len(values), n)]
+    if not all(isinstance(a, (int, float, np.integer, np.floating)) and not isinstance(a, bool)
+               and math.isfinite(a) for a in args):
+        raise bad
+    a, b = (float(v) for v in args)
+    if kind == "normal":
+        if b <= 0:
+            raise bad
+        return rng.normal(a, b, n)
+    if a >= b or (kind == "loguniform" and a <= 0) or (kind == "integers" and not (a.is_integer() and b.is_integer())):
+        raise bad
+    if kind == "integers":
+        return rng.integers(int(a), int(b), n)
+    if kind == "loguniform":
+        return np.exp(rng.uniform(math.log(a), math.log(b), n))
+    return rng.uniform(a, b, n)
+
+
+def _plain(value):
+    """A numpy scalar as the Python scalar (small to pickle, plain in the table)."""
+    return value.item() if isinstance(value, np.generic) else value
+
+
+def _simulate_options(name, fixed, values, index):
+    """simulate's options for one run: ``params.NAME`` entries folded into ``params``; checked."""
+    options = {key: value for key, value in {**fixed, **values}.items() if not key.startswith(PARAM)}
+    params = dict(fixed.get("params", {}))
+    params.update({key[len(PARAM):]: value for key, value in {**fixed, **values}.items() if key.startswith(PARAM)})
+    if params:
+        options["params"] = params
+    try:
+        walk_options(name, **options)
+    except (ValueError, TypeError) as exc:
+        raise ValueError(f"run {index} ({_describe(values)}): {exc}") from None
+    return options
+
+
+def _describe(values):
+    return ", ".join(f"{key}={value!r}" for key, value in values.items())
+
+
+@lru_cache(maxsize=256)
+def _model(name, params):
+    return load(name, **dict(params))
+
+
+def summarize(result, model):
+    """One row of a walk: the event ("none" if it walked every step), the time it ended, steps
+    walked, mean speed minus v_ref, RMS height error, max |ZMP - delta| and the least margin of the
+    ZMP to the sole's edges (heel, toe) where the ZMP is that of the torques actually applied
+    (``model.zmp(q, dq, tau)``, eq 22), and the fraction of the time delta was saturated."""
+    s, o = result.summary, result.options
+    zmp = np.atleast_1d(model.zmp(result.q, result.dq, result.tau))
+    finite = np.isfinite(zmp) & np.isfinite(result.delta)  # a not_finite walk ends on a NaN sample
+    zmp, delta = zmp[finite], result.delta[finite]
+    return {
+        "event": "none" if result.event is None else result.event[0],
+        "t_end": float(result.t[-1]),
+        "steps": int(result.steps),
+        "speed_error": float(s["mean_speed"] - s["v_ref"]),
+        "rms_height_error": float(s["rms_height_error"]),
+        "zmp_error_max": float(np.max(np.abs(zmp - delta))) if len(zmp) else math.nan,
+        "zmp_margin_min": float(np.min(np.minimum(zmp - o["heel"], o["toe"] - zmp))) if len(zmp) else math.nan,
+        "time_saturated": float(s["time_saturated"]),
+    }
+
+
+def run(name, options):
+    """One run's row: ``simulate(name, **options)`` summarized by :func:`summarize`."""
+    result = simulate(name, **options)
+    return summarize(result, _model(name, tuple(sorted(options.get("params", {}).items()))))
+
+
+def run_chunk(name, runs):
+    """The rows of a list of runs (a Dask task)."""
+    return [run(name, options) for options in runs]
+
+
+def _workers(workers):
+    if workers is None:
+        return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
+        raise ValueError(f"workers must be a whole number >= 1, got {workers!r}")
+    return int(workers)
+
+
+def _on_threads(name, runs, workers, bar):
+    def one(options):
+        row = run(name, options)
+        if bar is not None:
+            bar.update()
+        return row
+    if workers == 1:
+        return [one(options) for options in runs]
+    with ThreadPoolExecutor(workers) as pool:
+        futures = [pool.submit(one, options) for options in runs]
+        try:
+            return [future.result() for future in futures]
+        except BaseException:
+            for future in futures:
+                future.cancel()
+            raise
+
+
+def _on_dask(client, name, runs, chunk, bar):
+    from distributed import as_completed
+
+    if chunk is None:  # about four tasks a thread: balanced, few enough to keep the scheduler idle
+        threads = max(1, sum(client.nthreads().values()))
+        chunk = max(1, math.ceil(len(runs) / (4 * threads)))
+    elif isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
+        raise ValueError(f"chunk must be a whole number >= 1, got {chunk!r}")
+    chunks = [runs[i:i + chunk] for i in range(0, len(runs), chunk)]
+    futures = client.map(run_chunk, [name] * len(chunks), chunks, pure=False)
+    try:
+        if bar is not None:
+            for future in as_completed(futures):
+                bar.update(len(chunks[futures.index(future)]))
+        return [row for rows in client.gather(futures) for row in rows]
+    finally:
+        client.cancel(futures)
+
+
+def _progress(progress, total):
+    if progress is False or (progress is None and total < PROGRESS_FROM):
+        return None
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        if progress:
+            raise ValueError("progress=True needs tqdm: pip install tqdm") from None
+        return None
+    return tqdm(total=total, unit="run", desc="sweep")
+
+
+def _table(columns):
+    try:
+        import pandas as pd
+    except ImportError:
+        return {key: np.asarray(values) for key, values in columns.items()}
+    return pd.DataFrame(columns)
+
+
+def write_csv(table, path):
+    """The table (DataFrame or dict of columns) as CSV, a header row then one row per run."""
+    keys = list(table)
+    with open(path, "w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(keys)
+        writer.writerows(zip(*[np.asarray(table[key]).tolist() for key in keys]))
+
+
+def default_gait(name, keys, **fixed):
+    """The value of each option in ``keys`` in the gait the sweep varies (defaults plus ``fixed``)."""
+    opts = walk_options(name, **_simulate_options(name, fixed, {}, 0))
+    parameters = load(name, **opts["params"]).parameters
+    return [parameters[key[len(PARAM):]] if key.startswith(PARAM) else opts[key] for key in keys]
+
+
+# --- the ``zmpkit sweep`` command ---------------------------------------------------------------
+
+def parse_assignment(text, flag):
+    """'OPTION=SPEC' -> (OPTION, SPEC)."""
+    key, sep, spec = text.partition("=")
+    if not sep or not key.strip() or not spec.strip():
+        raise ValueError(f"{flag} {text!r}: expected OPTION=SPEC")
+    return key.strip(), spec.strip()
+
+
+def parse_grid(text):
+    """'v_ref=0.1:0.4:16' (16 values from 0.1 to 0.4) or 'law=derived,printed' -> (option, values)."""
+    key, spec = parse_assignment(text, "--grid")
+    if ":" not in spec:
+        return key, [_scalar(item) for item in spec.split(",")]
+    parts = spec.split(":")
+    try:
+        lo, hi, n = float(parts[0]), float(parts[1]), int(parts[2])
+        if len(parts) != 3 or n < 1 or not (math.isfinite(lo) and math.isfinite(hi)):
+            raise ValueError
+    except (ValueError, IndexError):
+        raise ValueError(f"--grid {text!r}: expected OPTION=LO:HI:N (N >= 1 values from LO to HI) "
+                         "or OPTION=A,B,C") from None
+    return key, np.linspace(lo, hi, n).tolist()
+
+
+def parse_sample(text):
+    """'params.m=uniform:1.2:1.8' or 'law=choice:derived,printed' -> (option, (kind, *args))."""
+    key, spec = parse_assignment(text, "--sample")
+    kind, _, rest = spec.partition(":")
+    if kind == "choice":
+        return key, (kind, [_scalar(item) for item in rest.split(",")])
+    return key, (kind, *[_scalar(item) for item in rest.split(":")])
+
+
+def _scalar(text):
+    text = text.strip()
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+def add_arguments(parser):
+    """The ``zmpkit sweep`` arguments."""
+    parser.add_argument("name", nargs="?", default="articulated", help="walking model (default articulated)")
+    parser.add_argument("--grid", action="append", default=[], metavar="OPTION=LO:HI:N",
+                        help="swept option: N values from LO to HI, or OPTION=A,B,C; repeat for a product")
+    parser.add_argument("--sample", action="append", default=[], metavar="OPTION=KIND:ARGS",
+                        help=f"randomly drawn option, KIND one of {', '.join(DISTRIBUTIONS)} "
+                             "(e.g. params.m=uniform:1.2:1.8, law=choice:derived,printed)")
+    parser.add_argument("--n-samples", type=int, help="number of random draws (with --sample)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the random draws (default 0)")
+    parser.add_argument("--set", action="append", default=[], metavar="OPTION=VALUE",
+                        help="a fixed option of every run, e.g. steps=10 or params.m=1.6")
+    parser.add_argument("--workers", type=int, help="threads (default: every core)")
+    parser.add_argument("--dask", metavar="ADDRESS", help="run on the Dask scheduler at ADDRESS instead")
+    parser.add_argument("--csv", help="write the table to this CSV file")
+    parser.add_argument("--plot", help="write the feasibility map over the first two swept options to this PNG")
+    parser.add_argument("--color", default="steps", choices=["steps", "zmp_margin_min"],
+                        help="what the map's colour shows (default steps)")
+    parser.set_defaults(run=command)
+
+
+def command(args):
+    """``zmpkit sweep``: run the sweep, print what ended how, write the CSV and the map."""
+    from .cli import _write_whole
+
+    grid = dict(parse_grid(text) for text in args.grid)
+    samples = dict(parse_sample(text) for text in args.sample)
+    fixed = {key: _scalar(value) for key, value in (parse_assignment(t, "--set") for t in args.set)}
+    swept = [*grid, *samples]
+    if args.plot and len(swept) < 2:
+        raise ValueError(f"--plot needs two swept options (--grid or --sample), got {swept}")
+    for flag, path in (("--csv", args.csv), ("--plot", args.plot)):
+        if path and not Path(path).resolve().parent.is_dir():
+            raise ValueError(f"{flag} {path}: the directory {Path(path).resolve().parent} does not exist")
+    client = None
+    if args.dask:
+        from distributed import Client
+        client = Client(args.dask)
+    start = time.perf_counter()
+    try:
+        table = sweep(args.name, grid=grid or None, samples=samples or None, n_samples=args.n_samples,
+                      seed=args.seed, workers=args.workers, client=client, **fixed)
+    finally:
+        if client is not None:
+            client.close()
+    wall = time.perf_counter() - start
+    events = np.asarray(table["event"])
+    n = len(events)
+    counts = ", ".join(f"{event} {int(np.sum(events == event))}" for event in sorted(set(events.tolist())))
+    print(f"{n} runs of {args.name} in {wall:.2f} s ({n / wall:.0f} rollouts/s); ended: {counts}")
+    if args.csv:
+        _write_whole(args.csv, lambda path: write_csv(table, path))
+    if args.plot:
+        from .sweep_plot import feasibility_map
+        default = default_gait(args.name, swept[:2], **fixed)
+        _write_whole(args.plot, lambda path: feasibility_map(table, *swept[:2], color=args.color, default=default,
+                                                             title=f"{args.name}: {n} gaits", path=path))
+    return 0
