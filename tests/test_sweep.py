@@ -1,0 +1,179 @@
+"""Gait maps: a sweep's rows are serial simulate's, whatever the workers and through Dask; the
+seeded samples; the ZMP figures; every bad input; the command and its outputs."""
+import csv
+import sys
+
+import numpy as np
+import pytest
+
+from zmpkit import runtime
+from zmpkit.runtime import cli, sweeps
+
+# short walks keep the suite fast; step_length 0.16 at v_ref 0.1 ends singular (a failing gait)
+GRID = {"v_ref": [0.1, 0.25], "step_length": [0.08, 0.16]}
+FIXED = {"steps": 3}
+
+
+def serial_row(name, options):
+    """The row from one simulate call, the ZMP of the applied torques computed here."""
+    r = runtime.simulate(name, **options)
+    leg = runtime.load(name, **options.get("params", {}))
+    zmp = leg.zmp(r.q, r.dq, r.tau)
+    o, s = r.options, r.summary
+    return {"event": "none" if r.event is None else r.event[0], "t_end": r.t[-1], "steps": r.steps,
+            "speed_error": s["mean_speed"] - o["v_ref"], "rms_height_error": s["rms_height_error"],
+            "zmp_error_max": np.max(np.abs(zmp - r.delta)),
+            "zmp_margin_min": np.min(np.minimum(zmp - o["heel"], o["toe"] - zmp)),
+            "time_saturated": s["time_saturated"]}
+
+
+def rows(table):
+    keys = list(table)
+    return [dict(zip(keys, values)) for values in zip(*[np.asarray(table[k]).tolist() for k in keys])]
+
+
+@pytest.fixture(scope="module")
+def expected():
+    out = []
+    for v_ref in GRID["v_ref"]:
+        for step_length in GRID["step_length"]:
+            row = {"v_ref": v_ref, "step_length": step_length}
+            row.update(serial_row("articulated", dict(FIXED, v_ref=v_ref, step_length=step_length)))
+            out.append(row)
+    return out
+
+
+@pytest.mark.parametrize("workers", [1, 2, 3])
+def test_rows_equal_serial_simulate_for_any_workers(expected, workers):
+    table = runtime.sweep("articulated", grid=GRID, workers=workers, **FIXED)
+    assert list(table) == ["v_ref", "step_length", *sweeps.COLUMNS]
+    assert rows(table) == expected  # exactly: the same compiled rollouts, in run order
+    assert {r["event"] for r in expected} == {"none", "singular"}  # the grid has both outcomes
+
+
+def test_rows_equal_serial_simulate_through_dask(expected):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        table = runtime.sweep("articulated", grid=GRID, client=client, chunk=3, progress=True, **FIXED)
+    assert rows(table) == expected
+
+
+def test_zmp_of_the_applied_torques_is_the_commanded_delta_on_the_sole(expected):
+    walked = [r for r in expected if r["event"] == "none"]
+    # the controller puts the ZMP at delta (eqs 23-26): achieved ~5e-17, bound 100x that
+    assert max(r["zmp_error_max"] for r in walked) < 1e-14
+    # delta is saturated to the sole, so the least margin is ~0 (at an edge), never beyond it
+    assert all(-1e-14 < r["zmp_margin_min"] < 1e-14 for r in walked if r["time_saturated"] > 0)
+
+
+def test_a_parameter_is_an_option_like_any_other():
+    table = runtime.sweep("articulated", grid={"params.m": [1.2, 1.8]}, workers=2, **FIXED)
+    assert rows(table) == [dict({"params.m": m}, **serial_row("articulated", dict(FIXED, params={"m": m})))
+                           for m in (1.2, 1.8)]
+
+
+def test_samples_are_seeded_bounded_and_crossed_with_the_grid():
+    samples = {"k_px": ("uniform", 0.18, 0.26), "params.m": ("normal", 1.54, 0.05), "law": ("choice", ["derived"])}
+    a = runtime.sweep("articulated", grid={"steps": [1, 2]}, samples=samples, n_samples=3, seed=7, workers=2)
+    b = runtime.sweep("articulated", grid={"steps": [1, 2]}, samples=samples, n_samples=3, seed=7, workers=1)
+    c = runtime.sweep("articulated", grid={"steps": [1, 2]}, samples=samples, n_samples=3, seed=8)
+    assert rows(a) == rows(b)
+    k_px = np.asarray(a["k_px"])
+    assert len(k_px) == 6 and np.all((k_px >= 0.18) & (k_px < 0.26))
+    assert np.array_equal(k_px[:3], k_px[3:])  # the same draws at every grid point
+    assert not np.array_equal(k_px, np.asarray(c["k_px"]))
+    first = rows(a)[4]
+    options = {"steps": 2, "k_px": first["k_px"], "law": "derived", "params": {"m": first["params.m"]}}
+    assert {k: first[k] for k in sweeps.COLUMNS} == serial_row("articulated", options)
+
+
+def test_without_pandas_the_table_is_a_dict_of_numpy_columns(monkeypatch, expected):
+    monkeypatch.setitem(sys.modules, "pandas", None)
+    table = runtime.sweep("articulated", grid=GRID, **FIXED)
+    assert isinstance(table, dict) and all(isinstance(v, np.ndarray) for v in table.values())
+    assert rows(table) == expected
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    (dict(grid={"speed": [0.1]}), "unknown grid option 'speed'"),
+    (dict(grid={"params.mass": [1.0]}), "unknown grid option 'params.mass'"),
+    (dict(), "needs a grid"),
+    (dict(grid={"v_ref": []}), "grid option 'v_ref' has no values"),
+    (dict(grid={"v_ref": "0.1:0.4:16"}), "grid option 'v_ref' needs a list"),
+    (dict(grid=[("v_ref", [0.1])]), "grid must be a dict"),
+    (dict(grid={"v_ref": [-0.1]}), r"run 0 \(v_ref=-0.1\): option 'v_ref'"),
+    (dict(grid={"heel": [0.0, 0.06]}), r"run 1 \(heel=0.06\): option 'heel'"),
+    (dict(grid={"params.m": [float("nan")]}), "parameter 'm' must be finite"),
+    (dict(grid={"v_ref": [0.1]}, v_ref=0.2), "'v_ref' is both swept and fixed"),
+    (dict(grid={"v_ref": [0.1]}, colour=1), "unknown option 'colour'"),
+    (dict(samples={"v_ref": ("gauss", 0.1, 0.2)}, n_samples=2), "kind one of uniform"),
+    (dict(samples={"v_ref": ("uniform", 0.3, 0.1)}, n_samples=2), "uniform takes LO, HI"),
+    (dict(samples={"v_ref": ("uniform", 0.1)}, n_samples=2), "uniform takes LO, HI"),
+    (dict(samples={"v_ref": ("loguniform", 0.0, 0.1)}, n_samples=2), "loguniform takes"),
+    (dict(samples={"k_vx": ("normal", 0.1, 0.0)}, n_samples=2), "normal takes"),
+    (dict(samples={"steps": ("integers", 1.5, 3)}, n_samples=2), "integers takes"),
+    (dict(samples={"law": ("choice", [])}, n_samples=2), "choice takes"),
+    (dict(samples={"v_ref": ("uniform", 0.1, 0.2)}), "samples need n_samples"),
+    (dict(samples={"v_ref": ("uniform", 0.1, 0.2)}, grid={"v_ref": [0.1]}, n_samples=2), "both in the grid"),
+    (dict(grid={"v_ref": [0.1]}, workers=0), "workers must be"),
+])
+def test_bad_input_is_one_line_naming_it(kwargs, match):
+    with pytest.raises(ValueError, match=match) as info:
+        runtime.sweep("articulated", **kwargs)
+    assert "\n" not in str(info.value)
+
+
+def test_only_walking_models_sweep():
+    with pytest.raises(ValueError, match="no walking defaults for 'point_mass'"):
+        runtime.sweep("point_mass", grid={"v_ref": [0.1]})
+
+
+@pytest.mark.parametrize("text,match", [
+    ("v_ref", "expected OPTION=SPEC"), ("v_ref=0.1:0.4", "expected OPTION=LO:HI:N"),
+    ("v_ref=0.1:x:4", "expected OPTION=LO:HI:N"), ("v_ref=0.1:0.4:0", "expected OPTION=LO:HI:N"),
+    ("v_ref=0.1:0.4:2.5", "expected OPTION=LO:HI:N"), ("v_ref=0.1:0.4:3:1", "expected OPTION=LO:HI:N"),
+])
+def test_bad_grid_spec(text, match):
+    with pytest.raises(ValueError, match=match):
+        sweeps.parse_grid(text)
+
+
+def test_grid_and_sample_specs():
+    assert sweeps.parse_grid("v_ref=0.1:0.4:4") == ("v_ref", pytest.approx([0.1, 0.2, 0.3, 0.4]))
+    assert sweeps.parse_grid("law=derived,printed") == ("law", ["derived", "printed"])
+    assert sweeps.parse_grid("steps=5,10") == ("steps", [5, 10])
+    assert sweeps.parse_sample("params.m=uniform:1.2:1.8") == ("params.m", ("uniform", 1.2, 1.8))
+    assert sweeps.parse_sample("law=choice:derived,printed") == ("law", ("choice", ["derived", "printed"]))
+
+
+def test_command_writes_the_table_and_the_map(tmp_path, capsys, expected):
+    table, png = tmp_path / "map.csv", tmp_path / "map.png"
+    code = cli.main(["sweep", "--grid", "v_ref=0.1,0.25", "--grid", "step_length=0.08,0.16", "--set", "steps=3",
+                     "--workers", "2", "--csv", str(table), "--plot", str(png)])
+    assert code == 0
+    assert "4 runs of articulated" in capsys.readouterr().out
+    with open(table) as fh:
+        written = list(csv.DictReader(fh))
+    assert [{k: type(v)(w[k]) for k, v in row.items()} for row, w in zip(expected, written)] == expected
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["map.csv", "map.png"]  # no partial file left
+
+
+@pytest.mark.parametrize("argv,match", [
+    (["--grid", "v_ref=0.1:0.4"], "expected OPTION=LO:HI:N"),
+    (["--grid", "speed=0.1,0.2"], "unknown grid option 'speed'"),
+    (["--grid", "v_ref=0.1,0.2", "--plot", "map.png"], "--plot needs two swept options"),
+    (["--grid", "v_ref=0.1,0.2", "--csv", "nowhere/map.csv"], "does not exist"),
+])
+def test_command_bad_input(argv, match, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(["sweep", *argv]) == 2
+    err = capsys.readouterr().err
+    assert match in err and err.count("\n") == 1
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_default_gait_is_the_defaults_with_the_fixed_options():
+    assert sweeps.default_gait("articulated", ["v_ref", "params.m"], step_length=0.12) == [0.15, 1.54]
+    assert sweeps.default_gait("articulated", ["v_ref", "params.m"], **{"params.m": 1.7}) == [0.15, 1.7]
