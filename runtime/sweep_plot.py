@@ -8,7 +8,8 @@ from .walk import EVENTS
 
 # one marker per ending event, in the order of walk.EVENTS; "none" (walked every step) first
 MARKERS = dict(zip(["none", *EVENTS.values()], ["o", "X", "s", "^", "v", "D", "P", "*"]))
-LABELS = {"steps": "steps walked", "zmp_margin_min": "least ZMP margin to the sole's edge [m]"}
+LABELS = {"steps": "steps walked", "zmp_margin_min": "least ZMP margin to the sole's edge [m]",
+          "speed_error": "mean speed - v_ref [m/s]", "time_saturated": "fraction of the time saturated"}
 
 
 def feasibility_map(table, x, y, color="steps", default=None, title=None, path=None):
@@ -36,6 +37,7 @@ def feasibility_map(table, x, y, color="steps", default=None, title=None, path=N
     ax.set_ylabel(y)
     legend = ax.legend(title="ended by", fontsize=8, loc="upper left", bbox_to_anchor=(1.25, 1.0))
     for handle in legend.legend_handles[:len(set(events.tolist()))]:  # markers, not colours, name the events
+        handle.set_array(None)
         handle.set_facecolor("0.8")
     ax.set_title(title or f"{len(xs)} gaits")
     fig.tight_layout()
