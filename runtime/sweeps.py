@@ -82,6 +82,8 @@ def plan(name, grid=None, samples=None, n_samples=None, seed=0, **fixed):
             raise ValueError(f"unknown option {key!r} for {name}; sweepable: {', '.join(sorted(known))}")
         if key in grid or key in draws:
             raise ValueError(f"option {key!r} is both swept and fixed")
+    if not grid and not draws:
+        raise ValueError("the sweep has nothing to vary: its grid and samples are empty")
     both = sorted(set(grid) & set(draws))
     if both:
         raise ValueError(f"option(s) {both} are both in the grid and in the samples")
@@ -226,7 +228,10 @@ def summarize(result, model):
 
 def run(name, options):
     """One run's row: ``simulate(name, **options)`` summarized by :func:`summarize`."""
-    result = simulate(name, **options)
+    try:
+        result = simulate(name, **options)
+    except ValueError as exc:  # what only the rollout can tell, e.g. a start out of the leg's reach
+        raise ValueError(f"run ({_describe(options)}): {exc}") from None
     return summarize(result, _model(name, tuple(sorted(options.get("params", {}).items()))))
 
 
@@ -271,10 +276,11 @@ def _on_dask(client, name, runs, chunk, bar):
         raise ValueError(f"chunk must be a whole number >= 1, got {chunk!r}")
     chunks = [runs[i:i + chunk] for i in range(0, len(runs), chunk)]
     futures = client.map(run_chunk, [name] * len(chunks), chunks, pure=False)
+    sizes = {future.key: len(runs) for future, runs in zip(futures, chunks)}
     try:
         if bar is not None:
             for future in as_completed(futures):
-                bar.update(len(chunks[futures.index(future)]))
+                bar.update(sizes[future.key])
         return [row for rows in client.gather(futures) for row in rows]
     finally:
         client.cancel(futures)

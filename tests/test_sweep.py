@@ -99,6 +99,8 @@ def test_without_pandas_the_table_is_a_dict_of_numpy_columns(monkeypatch, expect
     (dict(grid={"speed": [0.1]}), "unknown grid option 'speed'"),
     (dict(grid={"params.mass": [1.0]}), "unknown grid option 'params.mass'"),
     (dict(), "needs a grid"),
+    (dict(grid={}), "nothing to vary"),
+    (dict(grid={"y_ref": [0.2, 0.5]}), r"run \(y_ref=0.5\): options 'x0', 'y0'"),
     (dict(grid={"v_ref": []}), "grid option 'v_ref' has no values"),
     (dict(grid={"v_ref": "0.1:0.4:16"}), "grid option 'v_ref' needs a list"),
     (dict(grid=[("v_ref", [0.1])]), "grid must be a dict"),
@@ -177,3 +179,11 @@ def test_command_bad_input(argv, match, tmp_path, capsys, monkeypatch):
 def test_default_gait_is_the_defaults_with_the_fixed_options():
     assert sweeps.default_gait("articulated", ["v_ref", "params.m"], step_length=0.12) == [0.15, 1.54]
     assert sweeps.default_gait("articulated", ["v_ref", "params.m"], **{"params.m": 1.7}) == [0.15, 1.7]
+
+
+def test_progress_bar_counts_every_run(capsys):
+    pytest.importorskip("tqdm")
+    runtime.sweep("articulated", grid={"steps": [1, 2, 3]}, workers=2, progress=True)
+    assert "3/3" in capsys.readouterr().err
+    runtime.sweep("articulated", grid={"steps": [1, 2, 3]}, workers=2)  # short sweeps: no bar by default
+    assert capsys.readouterr().err == ""
