@@ -39,7 +39,7 @@ DISTRIBUTIONS = {
 }
 COLUMNS = ("event", "t_end", "steps", "speed_error", "rms_height_error", "zmp_error_max", "zmp_margin_min",
            "time_saturated")
-MAX_RUNS = 10_000_000  # rows are small, but the option dicts of 10^7 runs are ~10 GB: refuse more
+MAX_RUNS = 10_000_000  # each run's options and row take ~0.5 kB: 10^7 runs are ~5 GB, refuse more
 PROGRESS_FROM = 500  # runs from which a progress bar is shown when ``progress`` is None
 
 
@@ -53,6 +53,8 @@ def sweep(name="articulated", grid=None, samples=None, n_samples=None, seed=0, w
     ``workers``: threads on this machine (default: every core); ``client``: a
     ``dask.distributed.Client`` that runs chunks of ``chunk`` runs as tasks instead;
     ``progress``: a tqdm bar (default: for sweeps of at least 500 runs, if tqdm is installed)."""
+    if client is not None and workers is not None:
+        raise ValueError("workers is for threads on this machine; with client, the cluster's workers run the sweep")
     swept, runs = plan(name, grid, samples, n_samples, seed, **fixed)
     bar = _progress(progress, len(runs))
     try:
@@ -122,7 +124,10 @@ def _checked_grid(name, grid, known):
             raise ValueError(f"grid option {key!r} has no values")
         if key.startswith(PARAM):
             for value in values:  # a few values: check each as the model would
-                load(name, **{key[len(PARAM):]: value})
+                try:
+                    load(name, **{key[len(PARAM):]: value})
+                except TypeError as exc:
+                    raise ValueError(f"grid option {key!r}: {exc}") from None
         checked[key] = values
     return checked
 

@@ -107,6 +107,7 @@ def test_without_pandas_the_table_is_a_dict_of_numpy_columns(monkeypatch, expect
     (dict(grid={"v_ref": [-0.1]}), r"run 0 \(v_ref=-0.1\): option 'v_ref'"),
     (dict(grid={"heel": [0.0, 0.06]}), r"run 1 \(heel=0.06\): option 'heel'"),
     (dict(grid={"params.m": [float("nan")]}), "parameter 'm' must be finite"),
+    (dict(grid={"params.m": ["heavy"]}), "grid option 'params.m': parameter 'm' must be a real number"),
     (dict(grid={"v_ref": [0.1]}, v_ref=0.2), "'v_ref' is both swept and fixed"),
     (dict(grid={"v_ref": [0.1]}, colour=1), "unknown option 'colour'"),
     (dict(samples={"v_ref": ("gauss", 0.1, 0.2)}, n_samples=2), "kind one of uniform"),
@@ -119,6 +120,7 @@ def test_without_pandas_the_table_is_a_dict_of_numpy_columns(monkeypatch, expect
     (dict(samples={"v_ref": ("uniform", 0.1, 0.2)}), "samples need n_samples"),
     (dict(samples={"v_ref": ("uniform", 0.1, 0.2)}, grid={"v_ref": [0.1]}, n_samples=2), "both in the grid"),
     (dict(grid={"v_ref": [0.1]}, workers=0), "workers must be"),
+    (dict(grid={"v_ref": [0.1]}, workers=2, client=object()), "with client, the cluster's workers"),
 ])
 def test_bad_input_is_one_line_naming_it(kwargs, match):
     with pytest.raises(ValueError, match=match) as info:
