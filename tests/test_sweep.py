@@ -53,7 +53,7 @@ def test_rows_equal_serial_simulate_for_any_workers(expected, workers):
 
 def test_rows_equal_serial_simulate_through_dask(expected):
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None) as cluster, \
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=":0") as cluster, \
             distributed.Client(cluster) as client:
         table = runtime.sweep("articulated", grid=GRID, client=client, chunk=3, progress=True, **FIXED)
     assert rows(table) == expected
