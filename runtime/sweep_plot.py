@@ -4,10 +4,9 @@ from __future__ import annotations
 import numpy as np
 
 from .plots import _plt
-from .walk import EVENTS
+from .sweeps import events
 
-# one marker per ending event, in the order of walk.EVENTS; "none" (walked every step) first
-MARKERS = dict(zip(["none", *EVENTS.values()], ["o", "X", "s", "^", "v", "D", "P", "*"]))
+SHAPES = ["o", "X", "s", "^", "v", "D", "P", "*", "<", ">", "p", "h"]  # by event code: "none" (walked) a disc
 LABELS = {"steps": "steps walked", "zmp_margin_min": "least ZMP margin to the sole's edge [m]",
           "speed_error": "mean speed - v_ref [m/s]", "time_saturated": "fraction of the time saturated"}
 
@@ -21,14 +20,15 @@ def feasibility_map(table, x, y, color="steps", default=None, title=None, path=N
         if key not in table:
             raise ValueError(f"the table has no column {key!r}; columns: {', '.join(table)}")
     xs, ys, cs = (np.asarray(table[key], dtype=float) for key in (x, y, color))
-    events = np.asarray(table["event"]).astype(str)
     fig, ax = plt.subplots(figsize=(8, 5.5))
     finite = cs[np.isfinite(cs)]
     norm = plt.Normalize(*(finite.min(), finite.max()) if len(finite) else (0, 1))
-    order = list(MARKERS)
-    for event in sorted(set(events.tolist()), key=lambda e: order.index(e) if e in order else len(order)):
-        sel = events == event
-        ax.scatter(xs[sel], ys[sel], c=cs[sel], cmap="viridis", norm=norm, marker=MARKERS.get(event, "h"), s=60,
+    codes = events()
+    ended = np.asarray(table["event"]).astype(str)
+    for event in sorted(set(ended.tolist()), key=codes.index):
+        sel = ended == event
+        shape = SHAPES[codes.index(event) % len(SHAPES)]
+        ax.scatter(xs[sel], ys[sel], c=cs[sel], cmap="viridis", norm=norm, marker=shape, s=60,
                    edgecolors="k", linewidths=0.4, label=f"{event} ({int(sel.sum())})")
     fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap="viridis"), ax=ax, label=LABELS.get(color, color))
     if default is not None:
@@ -36,7 +36,7 @@ def feasibility_map(table, x, y, color="steps", default=None, title=None, path=N
     ax.set_xlabel(x)
     ax.set_ylabel(y)
     legend = ax.legend(title="ended by", fontsize=8, loc="upper left", bbox_to_anchor=(1.25, 1.0))
-    for handle in legend.legend_handles[:len(set(events.tolist()))]:  # markers, not colours, name the events
+    for handle in legend.legend_handles[:len(set(ended.tolist()))]:  # markers, not colours, name the events
         handle.set_array(None)
         handle.set_facecolor("0.8")
     ax.set_title(title or f"{len(xs)} gaits")

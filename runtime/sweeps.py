@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import load, simulate
+from . import load, manifest, simulate
 from .walk import walk_options
 
 PARAM = "params."
@@ -37,6 +37,7 @@ DISTRIBUTIONS = {
     "integers": (2, "LO, HI whole numbers with LO < HI (HI excluded)"),
     "choice": (1, "a non-empty list of values"),
 }
+NEEDS = ("t", "delta", "delta_saturated", "stepped", "tau", "q", "dq")  # record columns a row is made of
 COLUMNS = ("event", "t_end", "steps", "speed_error", "rms_height_error", "zmp_error_max", "zmp_margin_min",
            "time_saturated")
 MAX_RUNS = 10_000_000  # each run's options and row take ~0.5 kB: 10^7 runs are ~5 GB, refuse more
@@ -105,8 +106,14 @@ def plan(name, grid=None, samples=None, n_samples=None, seed=0, **fixed):
 
 
 def sweepable(name):
-    """Every option a sweep of ``name`` may vary: simulate's options and ``params.NAME``."""
+    """Every option a sweep of ``name`` may vary: simulate's options and ``params.NAME``. Only a
+    walk (a rollout recording :data:`NEEDS`) can be summarized in a row."""
     options = set(walk_options(name)) - {"params"}
+    m = manifest()
+    recorded = {column["name"] for column in m["rollouts"][m["models"][name]["rollout"]["kind"]]["record"]}
+    missing = [column for column in NEEDS if column not in recorded]
+    if missing:
+        raise ValueError(f"sweep summarizes walks; {name}'s rollout records no {', '.join(missing)}")
     return options | {PARAM + key for key in load(name).parameters}
 
 
@@ -205,13 +212,19 @@ def _describe(values):
     return ", ".join(f"{key}={value!r}" for key, value in values.items())
 
 
+@lru_cache(maxsize=None)
+def events():
+    """The rollouts' event names by code, from the manifest; code 0 ("none"): the walk completed."""
+    return tuple(e["name"] for e in sorted(manifest()["events"], key=lambda e: e["code"]))
+
+
 @lru_cache(maxsize=256)
 def _model(name, params):
     return load(name, **dict(params))
 
 
 def summarize(result, model):
-    """One row of a walk: the event ("none" if it walked every step), the time it ended, steps
+    """One row of a walk: the event (events()[0], "none", if it walked every step), the time it ended, steps
     walked, mean speed minus v_ref, RMS height error, max |ZMP - delta| and the least margin of the
     ZMP to the sole's edges (heel, toe) where the ZMP is that of the torques actually applied
     (``model.zmp(q, dq, tau)``, eq 22), and the fraction of the time delta was saturated."""
@@ -220,7 +233,7 @@ def summarize(result, model):
     finite = np.isfinite(zmp) & np.isfinite(result.delta)  # a not_finite walk ends on a NaN sample
     zmp, delta = zmp[finite], result.delta[finite]
     return {
-        "event": "none" if result.event is None else result.event[0],
+        "event": events()[0] if result.event is None else result.event[0],
         "t_end": float(result.t[-1]),
         "steps": int(result.steps),
         "speed_error": float(s["mean_speed"] - s["v_ref"]),

@@ -53,8 +53,8 @@ def test_rows_equal_serial_simulate_for_any_workers(expected, workers):
 
 def test_rows_equal_serial_simulate_through_dask(expected):
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=":0") as cluster, \
-            distributed.Client(cluster) as client:
+    cluster = dict(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=":0")
+    with distributed.LocalCluster(**cluster) as local, distributed.Client(local) as client:
         table = runtime.sweep("articulated", grid=GRID, client=client, chunk=3, progress=True, **FIXED)
     assert rows(table) == expected
 
@@ -129,7 +129,7 @@ def test_bad_input_is_one_line_naming_it(kwargs, match):
 
 
 def test_only_walking_models_sweep():
-    with pytest.raises(ValueError, match="no walking defaults for 'point_mass'"):
+    with pytest.raises(ValueError, match="point_mass.s rollout records no delta_saturated, stepped, tau, q, dq"):
         runtime.sweep("point_mass", grid={"v_ref": [0.1]})
 
 
