@@ -429,7 +429,12 @@ done:
   return result;
 }
 
-typedef int (*zk_rollout_fn)(const casadi_real*, const casadi_real*, casadi_real*, casadi_int, casadi_int*);
+typedef int (*zk_rollout_fn)(const casadi_real*, const casadi_real*, casadi_real*, casadi_int, casadi_int*,
+                             const volatile sig_atomic_t*);
+
+/* Ctrl-C during a rollout: the handler sets the flag the rollout polls at every sample */
+static volatile sig_atomic_t zk_stop = 0;
+static void zk_on_sigint(int sig) { (void)sig; zk_stop = 1; }
 
 static const struct { const char* name; zk_rollout_fn fn; int n_p, n_opt, width; } ZK_ROLLOUTS[] = {
   {"articulated", articulated_rollout, 3, ZK_ARTICULATED_N_OPT, ZK_ARTICULATED_REC_WIDTH},
@@ -449,7 +454,8 @@ static double* zk_buffer(PyObject* obj, const char* what, npy_intp min_size, int
   return (double*)PyArray_DATA(a);
 }
 
-/* rollout(name, p, opt, rec) -> (event code, rows written); rec is (n_max, width) float64. */
+/* rollout(name, p, opt, rec, interruptible) -> (event code, rows written); rec is (n_max, width)
+ * float64. An interruptible rollout (called from the main thread) ends at Ctrl-C: KeyboardInterrupt. */
 static PyObject* zk_rollout(PyObject* self, PyObject* args) {
   const char* name;
   PyObject *p_obj, *opt_obj, *rec_obj;
@@ -457,9 +463,10 @@ static PyObject* zk_rollout(PyObject* self, PyObject* args) {
   casadi_int n_out = 0;
   npy_intp n_max;
   size_t i;
-  int event;
+  int event, interruptible = 0;
+  PyOS_sighandler_t previous = NULL;
   (void)self;
-  if (!PyArg_ParseTuple(args, "sOOO", &name, &p_obj, &opt_obj, &rec_obj)) return NULL;
+  if (!PyArg_ParseTuple(args, "sOOO|p", &name, &p_obj, &opt_obj, &rec_obj, &interruptible)) return NULL;
   for (i = 0; i < sizeof(ZK_ROLLOUTS) / sizeof(ZK_ROLLOUTS[0]); ++i) {
     if (strcmp(ZK_ROLLOUTS[i].name, name) != 0) continue;
     p = zk_buffer(p_obj, "p", ZK_ROLLOUTS[i].n_p, 0);
@@ -472,9 +479,18 @@ static PyObject* zk_rollout(PyObject* self, PyObject* args) {
       return NULL;
     }
     n_max = PyArray_DIM((PyArrayObject*)rec_obj, 0);
+    if (interruptible) {
+      zk_stop = 0;
+      previous = PyOS_setsig(SIGINT, zk_on_sigint);
+    }
     Py_BEGIN_ALLOW_THREADS
-    event = ZK_ROLLOUTS[i].fn(p, opt, rec, (casadi_int)n_max, &n_out);
+    event = ZK_ROLLOUTS[i].fn(p, opt, rec, (casadi_int)n_max, &n_out, interruptible ? &zk_stop : NULL);
     Py_END_ALLOW_THREADS
+    if (interruptible) PyOS_setsig(SIGINT, previous);
+    if (event == ZK_EVENT_INTERRUPTED) {
+      PyErr_SetNone(PyExc_KeyboardInterrupt);
+      return NULL;
+    }
     return Py_BuildValue("in", event, (Py_ssize_t)n_out);
   }
   PyErr_Format(PyExc_ValueError, "no compiled rollout for model %s", name);
@@ -501,6 +517,6 @@ PyMODINIT_FUNC PyInit__zmpkit(void) {
   if (names == NULL) return NULL;
   for (i = 0; i < ZK_N_FUNCTIONS; ++i) PyTuple_SET_ITEM(names, i, PyUnicode_FromString(ZK_FUNCTIONS[i].name));
   PyModule_AddObject(m, "FUNCTIONS", names);
-  PyModule_AddStringConstant(m, "DIGEST", "f4ddbe8c82043c2e");
+  PyModule_AddStringConstant(m, "DIGEST", "dbf95bbb4e4a309c");
   return m;
 }

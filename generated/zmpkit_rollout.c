@@ -152,7 +152,7 @@ static casadi_real articulated_regularity(const casadi_real* J) {
 }
 
 int articulated_rollout(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n_max,
-                        casadi_int* n_out) {
+                        casadi_int* n_out, const volatile sig_atomic_t* stop) {
   static const casadi_real lo[2] = {-HUGE_VAL, -HUGE_VAL};
   static const casadi_real hi[2] = {HUGE_VAL, HUGE_VAL};
   const casadi_real dt = opt[ZK_ARTICULATED_OPT_DT], step = opt[ZK_ARTICULATED_OPT_STEP_LENGTH];
@@ -183,6 +183,7 @@ int articulated_rollout(const casadi_real* p, const casadi_real* opt, casadi_rea
       row[ZK_ARTICULATED_REC_TAU + i] = tau[i]; row[ZK_ARTICULATED_REC_Q + i] = s[i]; row[ZK_ARTICULATED_REC_DQ + i] = s[2 + i];
     }
     *n_out = k + 1;
+    if (stop && *stop) return ZK_EVENT_INTERRUPTED;
     for (i = 0; i < ZK_ARTICULATED_REC_WIDTH; ++i) if (!isfinite(row[i])) return ZK_EVENT_NOT_FINITE;
     /* the vertical reaction is -y u / c with c > 0 (derived): u >= 0 means beta <= 0, the foot lifts */
     if (u >= 0) return ZK_EVENT_FOOT_LIFT;
@@ -247,7 +248,7 @@ static void point_mass_laws(const casadi_real* s, const casadi_real* opt, const 
 }
 
 int point_mass_rollout(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n_max,
-                       casadi_int* n_out) {
+                       casadi_int* n_out, const volatile sig_atomic_t* stop) {
   const casadi_real dt = opt[ZK_POINT_MASS_OPT_DT];
   casadi_real s[4], k1[4], k2[4], k3[4], k4[4], tmp[4], delta, fy;
   casadi_int k;
@@ -259,6 +260,7 @@ int point_mass_rollout(const casadi_real* p, const casadi_real* opt, casadi_real
     row[ZK_POINT_MASS_REC_T] = (casadi_real)k * dt; row[ZK_POINT_MASS_REC_X] = s[0]; row[ZK_POINT_MASS_REC_Y] = s[1]; row[ZK_POINT_MASS_REC_VX] = s[2];
     row[ZK_POINT_MASS_REC_VY] = s[3]; row[ZK_POINT_MASS_REC_DELTA] = delta; row[ZK_POINT_MASS_REC_F_Y] = fy;
     *n_out = k + 1;
+    if (stop && *stop) return ZK_EVENT_INTERRUPTED;
     for (i = 0; i < ZK_POINT_MASS_REC_WIDTH; ++i) if (!isfinite(row[i])) return ZK_EVENT_NOT_FINITE;
     if (fy <= 0) return ZK_EVENT_FOOT_LIFT;
     point_mass_deriv(s, delta, fy, p, k1);
@@ -346,7 +348,7 @@ static casadi_real prismatic_regularity(const casadi_real* J) {
 }
 
 int prismatic_rollout(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n_max,
-                      casadi_int* n_out) {
+                      casadi_int* n_out, const volatile sig_atomic_t* stop) {
   static const casadi_real lo[2] = {-HUGE_VAL, 0.2};
   static const casadi_real hi[2] = {HUGE_VAL, 0.4};
   const casadi_real dt = opt[ZK_PRISMATIC_OPT_DT], step = opt[ZK_PRISMATIC_OPT_STEP_LENGTH];
@@ -377,6 +379,7 @@ int prismatic_rollout(const casadi_real* p, const casadi_real* opt, casadi_real*
       row[ZK_PRISMATIC_REC_TAU + i] = tau[i]; row[ZK_PRISMATIC_REC_Q + i] = s[i]; row[ZK_PRISMATIC_REC_DQ + i] = s[2 + i];
     }
     *n_out = k + 1;
+    if (stop && *stop) return ZK_EVENT_INTERRUPTED;
     for (i = 0; i < ZK_PRISMATIC_REC_WIDTH; ++i) if (!isfinite(row[i])) return ZK_EVENT_NOT_FINITE;
     /* the vertical reaction is -y u / c with c > 0 (derived): u >= 0 means beta <= 0, the foot lifts */
     if (u >= 0) return ZK_EVENT_FOOT_LIFT;

@@ -50,13 +50,15 @@
 #ifndef ZMPKIT_ROLLOUT_H
 #define ZMPKIT_ROLLOUT_H
 
+#include <signal.h>
 #include "zmpkit_batch.h"
 
 /* Compiled rollouts, one per model: its controller and dynamics integrated together by fixed-step
  * RK4. Every layout below is rendered from derive/codegen/layouts.py, the one owner, which
- * manifest.json carries too. NAME_rollout(p, opt, rec, n_max, &n_out): p the parameters, opt the
- * packed options (ZK_NAME_OPT_*), rec n_max rows of ZK_NAME_REC_WIDTH (columns ZK_NAME_REC_*);
- * returns the event code (ZK_EVENT_*); *n_out is the number of rows written. */
+ * manifest.json carries too. NAME_rollout(p, opt, rec, n_max, &n_out, stop): p the parameters, opt
+ * the packed options (ZK_NAME_OPT_*), rec n_max rows of ZK_NAME_REC_WIDTH (columns ZK_NAME_REC_*);
+ * returns the event code (ZK_EVENT_*); *n_out is the number of rows written. A nonzero *stop (NULL:
+ * never), set by a signal handler say, ends the rollout at the next sample: ZK_EVENT_INTERRUPTED. */
 enum {
   ZK_EVENT_NONE,  /* the walk completed its steps (the point mass: its duration) */
   ZK_EVENT_FOOT_LIFT,  /* the vertical reaction would not be positive (beta <= 0): the foot lifts */
@@ -65,7 +67,8 @@ enum {
   ZK_EVENT_OUT_OF_RANGE,  /* a coordinate left its declared range (the prismatic leg's length) */
   ZK_EVENT_FELL,  /* the trunk is below y_min */
   ZK_EVENT_NOT_FINITE,  /* a state or input is not finite */
-  ZK_EVENT_TIMEOUT  /* the steps were not completed in the time allowed */
+  ZK_EVENT_TIMEOUT,  /* the steps were not completed in the time allowed */
+  ZK_EVENT_INTERRUPTED  /* stopped by the caller (Ctrl-C): the binding raises KeyboardInterrupt */
 };
 
 #define ZK_LEG_NEWTON_ITERATIONS 50
@@ -109,7 +112,7 @@ enum {
   ZK_ARTICULATED_REC_WIDTH = 16
 };
 int articulated_rollout(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n_max,
-                        casadi_int* n_out);
+                        casadi_int* n_out, const volatile sig_atomic_t* stop);
 
 /* point_mass (point_mass rollout, 4 coordinates) */
 enum {
@@ -132,7 +135,7 @@ enum {
   ZK_POINT_MASS_REC_WIDTH = 7
 };
 int point_mass_rollout(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n_max,
-                       casadi_int* n_out);
+                       casadi_int* n_out, const volatile sig_atomic_t* stop);
 
 /* prismatic (leg rollout, 2 coordinates) */
 enum {
@@ -172,6 +175,6 @@ enum {
   ZK_PRISMATIC_REC_WIDTH = 16
 };
 int prismatic_rollout(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n_max,
-                      casadi_int* n_out);
+                      casadi_int* n_out, const volatile sig_atomic_t* stop);
 
 #endif

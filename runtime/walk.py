@@ -21,6 +21,7 @@ kinematics (massless legs).
 from __future__ import annotations
 
 import math
+import threading
 import time
 
 import numpy as np
@@ -247,7 +248,10 @@ def simulate(name="articulated", **options):
     layout = entry["rollout"]
     rec = np.empty((horizon(table, opts), layout["width"]))
     start = time.perf_counter()
-    code, rows = _zmpkit.rollout(name, model.p, pack(table, layout, values), rec)
+    # Ctrl-C reaches a rollout only in the main thread (where Python takes signals); a sweep's worker
+    # threads finish their rollout and the main thread stops the sweep
+    interruptible = threading.current_thread() is threading.main_thread()
+    code, rows = _zmpkit.rollout(name, model.p, pack(table, layout, values), rec, interruptible)
     wall = time.perf_counter() - start
     rec = rec[:rows]
     events = _tables()["events"]

@@ -49,6 +49,7 @@ EVENTS = (
     ("fell", "the trunk is below y_min"),
     ("not_finite", "a state or input is not finite"),
     ("timeout", "the steps were not completed in the time allowed"),
+    ("interrupted", "stopped by the caller (Ctrl-C): the binding raises KeyboardInterrupt"),
 )
 
 STATE = (Option("x0", "initial trunk x [m], from the stance ankle", default=0.0, low=-1.0, high=1.0, packed=False),
