@@ -3,27 +3,27 @@
  * Operation counts (CasADi instructions):
  *   articulated_trunk: 13
  *   articulated_trunk_jacobian: 17
- *   articulated_inverse_dynamics: 70
- *   articulated_forward_dynamics: 142
- *   articulated_zmp: 29
- *   articulated_zmp_constraint: 20
- *   articulated_input_map: 24
- *   articulated_reduced_dynamics: 30
- *   articulated_control: 87
- *   point_mass_zmp: 13
+ *   articulated_inverse_dynamics: 35
+ *   articulated_forward_dynamics: 45
+ *   articulated_zmp: 17
+ *   articulated_zmp_constraint: 15
+ *   articulated_input_map: 15
+ *   articulated_reduced_dynamics: 25
+ *   articulated_control: 66
+ *   point_mass_zmp: 11
  *   point_mass_dynamics: 14
  *   point_mass_vertical_law: 10
  *   point_mass_velocity_law: 6
  *   point_mass_regulation_law: 7
  *   prismatic_trunk: 8
  *   prismatic_trunk_jacobian: 11
- *   prismatic_inverse_dynamics: 32
- *   prismatic_forward_dynamics: 34
- *   prismatic_zmp: 14
+ *   prismatic_inverse_dynamics: 26
+ *   prismatic_forward_dynamics: 31
+ *   prismatic_zmp: 13
  *   prismatic_zmp_constraint: 11
  *   prismatic_input_map: 11
- *   prismatic_reduced_dynamics: 21
- *   prismatic_control: 60
+ *   prismatic_reduced_dynamics: 20
+ *   prismatic_control: 53
  */
 #ifndef ZMPKIT_ROLLOUT_H
 #define ZMPKIT_ROLLOUT_H

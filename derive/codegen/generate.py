@@ -18,6 +18,7 @@ import jinja2
 import sympy as sp
 
 from .functions import all_specs
+from .compact import operation_counts, translate_outputs, used_inputs
 from .to_casadi import Translator
 
 TEMPLATES = Path(__file__).parent / "templates"
@@ -34,7 +35,7 @@ def casadi_function(spec):
         for i, s in enumerate(port.symbols):
             symbols[s] = sx[i]
     translate = Translator(symbols)
-    sx_outputs = [ca.vertcat(*[translate(e) for e in port.symbols]) for port in spec.outputs]
+    sx_outputs = translate_outputs(translate, spec.outputs)  # from the compact form (compact.py)
     return ca.Function(spec.name, sx_inputs, sx_outputs, [p.name for p in spec.inputs],
                        [p.name for p in spec.outputs])
 
@@ -97,8 +98,8 @@ def render_model(spec):
         "parameters": [{"name": n, "unit": u, "value": v, "note": note} for n, u, v, note in spec.parameters],
         "functions": [
             {"name": f.name[len(spec.name) + 1:], "symbol": f.name, "doc": f.doc, "equations": f.equations,
-             "inputs": _port_data(f.inputs), "outputs": _port_data(f.outputs),
-             "operations": int(casadi_fn.n_instructions()), "derivation": f.digest}
+             "inputs": [dict(port, used=used) for port, used in zip(_port_data(f.inputs), used_inputs(casadi_fn))],
+             "outputs": _port_data(f.outputs), **operation_counts(casadi_fn), "derivation": f.digest}
             for f, casadi_fn in zip(spec.functions, functions)
         ],
     }

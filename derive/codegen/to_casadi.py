@@ -27,6 +27,10 @@ class Translator:
         """``symbols``: mapping from SymPy Symbol to the CasADi SX that stands for it."""
         self._memo = dict(symbols)
 
+    def define(self, symbol, sx):
+        """Let ``symbol`` stand for ``sx`` from now on (a shared subexpression)."""
+        self._memo[symbol] = sx
+
     def __call__(self, expr):
         expr = sp.sympify(expr)
         stack = [expr]

@@ -1,0 +1,251 @@
+"""Compact forms of the derived expressions, for code generation only.
+
+The derivation keeps every expression in the trig normal form of :mod:`zmpkit.derive.trig`
+(polynomials in sin/cos of single angles): it decides zero and cancels exactly. Expanded, that
+form is long: the articulated forward dynamics have 126 arithmetic operations in it. The C is
+generated from a factored form of the same function instead:
+
+1. each polynomial is split by its non-angle monomials (torques, velocities, parameters);
+   each trig coefficient is rewritten as sin/cos of sums (product-to-sum, then sum-to-product,
+   e.g. ``sin(theta1)cos(theta2) - sin(theta2)cos(theta1) -> sin(theta1 - theta2)``), multiple
+   angles brought back to the single one (``sin(2u) -> 2 sin(u) cos(u)``);
+2. the result is factored by a greedy multivariate Horner scheme (common monomials and numeric
+   content pulled out first), so ``l**2*m`` and ``sin(theta1 - theta2)`` are multiplied once;
+3. ``sympy.cse`` across all outputs of a function shares what they have in common (the
+   determinant of the mass matrix, the trig calls).
+
+Every compacted polynomial is checked equal to its normal form exactly in the trig ring, so a
+bug here fails the regeneration rather than the numbers.
+"""
+from __future__ import annotations
+
+import casadi as ca
+import sympy as sp
+from sympy.simplify.fu import TR8, TR9
+
+from ..trig import TrigRing
+
+_TRIG = (sp.sin, sp.cos)
+
+
+class CompactionError(AssertionError):
+    """A compacted expression differs from the one it replaces (a bug in this module)."""
+
+
+def compact_function(outputs):
+    """``(replacements, outputs)`` as :func:`sympy.cse` returns them, for a list of output
+    expressions: the compact form of each, with what they share pulled out in order."""
+    angles = sorted(set().union(*(_angles(e) for e in outputs)), key=str)
+    compactor = _Compactor(TrigRing(angles))
+    exprs = _economise_trig([_absorb_sign(compactor(sp.sympify(e))) for e in outputs])
+    symbols = sp.numbered_symbols("zk_", real=True)
+    return sp.cse(exprs, symbols=symbols, order="canonical")
+
+
+def _economise_trig(exprs):
+    """sin/cos of a sum by the addition formula wherever sin/cos of its terms are computed
+    anyway: two products and a sum cost far less than one more trig call."""
+    while True:
+        calls = set().union(*(e.atoms(*_TRIG) for e in exprs))
+        rules = {}
+        for call in calls:
+            if call.args[0].is_Add:
+                expanded = sp.expand_trig(call)
+                if expanded != call and expanded.atoms(*_TRIG) <= calls:
+                    rules[call] = expanded
+        if not rules:
+            return exprs
+        exprs = [e.xreplace(rules) for e in exprs]
+
+
+def _absorb_sign(expr):
+    """``expr`` with the signs of its products moved into sums, where they cost nothing
+    (``-(a*(b - c)) -> a*(c - b)``); bottom up, so at most one negation is left per output."""
+    if expr.is_Atom or expr.func in _TRIG:
+        return expr
+    expr = expr.func(*[_absorb_sign(a) for a in expr.args])
+    if not isinstance(expr, sp.Mul):
+        return expr
+    factors = list(expr.args)
+    sign = 1
+    for i, f in enumerate(factors):  # a sum of negative terms only: its sign goes to the product
+        base, exp = f.as_base_exp()
+        if isinstance(base, sp.Add) and exp.is_Integer and exp % 2 and all(
+                t.could_extract_minus_sign() for t in base.args):
+            factors[i] = _negate(base)**exp
+            sign = -sign
+    coeff = sp.Mul(*[f for f in factors if f.is_Number]) * sign
+    factors = [f for f in factors if not f.is_Number]
+    if coeff.is_negative:
+        for i, f in enumerate(factors):  # a mixed sum takes the sign for free
+            base, exp = f.as_base_exp()
+            if isinstance(base, sp.Add) and exp.is_Integer and exp % 2:
+                factors[i] = _negate(base)**exp
+                coeff = -coeff
+                break
+    return sp.Mul(coeff, *factors)
+
+
+def _negate(add):
+    return sp.Add(*[-t for t in add.args])
+
+
+def _angles(expr):
+    """The symbols that appear inside sin/cos."""
+    return set().union(set(), *(f.args[0].free_symbols for f in sp.sympify(expr).atoms(*_TRIG)))
+
+
+class _Compactor:
+    def __init__(self, ring):
+        self.ring = ring
+        self._memo = {}
+
+    def __call__(self, expr):
+        if expr not in self._memo:
+            self._memo[expr] = self._compact(expr)
+        return self._memo[expr]
+
+    def _compact(self, expr):
+        if expr.is_Atom or expr.func in _TRIG:
+            return expr
+        if isinstance(expr, sp.Mul):
+            return sp.Mul(*[self(a) for a in expr.args])
+        if isinstance(expr, sp.Pow) and expr.exp.is_Integer:
+            return sp.Pow(self(expr.base), expr.exp)
+        if isinstance(expr, sp.Add):
+            return self._sum(expr)
+        return expr.func(*[self(a) for a in expr.args])  # Min, Max, sqrt, Piecewise ...
+
+    def _sum(self, expr):
+        """A sum: compacted as a polynomial in its atoms, with non-polynomial parts (Min, Max,
+        a quotient) made atoms after compacting them on their own."""
+        atoms = {}
+        poly = self._atomize(expr, atoms)
+        num, den = sp.fraction(sp.together(poly))
+        out = self._polynomial(num) / (self._polynomial(den) if den != 1 else 1)
+        if not self.ring.is_zero(poly - out):
+            raise CompactionError(f"compact form {out} differs from {poly}")
+        return out.xreplace({d: self(node) for d, node in atoms.items()})
+
+    def _atomize(self, expr, atoms):
+        if expr.is_Atom or expr.func in _TRIG:
+            return expr
+        if isinstance(expr, (sp.Add, sp.Mul)) or (isinstance(expr, sp.Pow) and expr.exp.is_Integer):
+            return expr.func(*[self._atomize(a, atoms) for a in expr.args])
+        dummy = sp.Dummy("atom")
+        atoms[dummy] = expr
+        return dummy
+
+    def _polynomial(self, expr):
+        """The compact form of a polynomial in sin/cos of the angles and other symbols."""
+        expr = sp.expand(expr)
+        if expr.is_Atom:
+            return expr
+        others = sorted(expr.free_symbols - set(self.ring.angles), key=str)
+        terms = sp.Poly(expr, *others).terms() if others else [((), expr)]
+        trig = {}
+        total = sp.Integer(0)
+        for monom, coeff in terms:
+            mono = sp.Mul(*[s**k for s, k in zip(others, monom)])
+            total += mono * self._trig(coeff.as_expr() if hasattr(coeff, "as_expr") else coeff)
+        # trig calls become generators of one polynomial, factored as a whole
+        calls = sorted(total.atoms(*_TRIG), key=sp.default_sort_key)
+        for call in calls:
+            trig[call] = sp.Dummy(str(call))
+        gens = [trig[c] for c in calls] + others
+        body = sp.expand(total.xreplace(trig))
+        if not gens:
+            return body
+        out = _horner(sp.Poly(body, *gens))
+        return out.xreplace({v: k for k, v in trig.items()})
+
+    def _trig(self, coeff):
+        """A trig polynomial as few sin/cos of sums as product-to-sum, sum-to-product and the
+        double-angle rule give; the normal form if that is no shorter."""
+        candidate = sp.factor(_single_angles(TR9(sp.expand(TR8(coeff)))))
+        return min((coeff, candidate), key=sp.count_ops)
+
+
+def _single_angles(expr):
+    """sin/cos of an integer multiple k*u (k = 2) written in sin/cos of u."""
+    def rule(f):
+        content, u = f.args[0].as_content_primitive()
+        if content != 2:
+            return f
+        s, c = sp.sin(u), sp.cos(u)
+        return 2 * s * c if f.func is sp.sin else 1 - 2 * s**2
+    return expr.replace(lambda e: e.func in _TRIG, rule)
+
+
+def _horner(poly):
+    """Greedy multivariate Horner form of a Poly: pull out the monomial gcd and the numeric
+    content, then factor the generator that occurs in the most terms out of those terms."""
+    if poly.is_zero:
+        return sp.Integer(0)
+    gens = poly.gens
+    common, poly = poly.terms_gcd()
+    content, poly = poly.primitive()
+    head = sp.Mul(content, *[g**k for g, k in zip(gens, common)])
+    terms = poly.terms()
+    if len(terms) == 1:
+        return head * poly.as_expr()
+    counts = [sum(1 for m, _ in terms if m[i]) for i in range(len(gens))]
+    best = max(range(len(gens)), key=lambda i: (counts[i], -i))
+    if counts[best] <= 1:
+        return head * poly.as_expr()
+    x = gens[best]
+    with_x = {tuple(k - (j == best) for j, k in enumerate(m)): c for m, c in terms if m[best]}
+    rest = {m: c for m, c in terms if not m[best]}
+    inner = _horner(sp.Poly.from_dict(with_x, *gens, domain=poly.domain))
+    tail = _horner(sp.Poly.from_dict(rest, *gens, domain=poly.domain)) if rest else sp.Integer(0)
+    return head * (x * inner + tail)
+
+
+def translate_outputs(translate, ports):
+    """The CasADi SX of each output port, from the compact form of all outputs at once, or
+    from the normal form in the rare case that is cheaper (by :func:`cost`); ``translate`` is
+    a :class:`~.to_casadi.Translator` over the inputs."""
+    flat = [e for port in ports for e in port.symbols]
+    replacements, exprs = compact_function(flat)
+    for symbol, expr in replacements:
+        translate.define(symbol, translate(expr))
+    compact = [translate(e) for e in exprs]
+    plain = [translate(e) for e in flat]
+    sx = min((compact, plain), key=lambda outs: cost(_function(outs)))
+    out, start = [], 0
+    for port in ports:
+        out.append(ca.vertcat(*sx[start:start + port.size]))
+        start += port.size
+    return out
+
+
+def _function(outputs):
+    return ca.Function("cost", ca.symvar(ca.vertcat(*outputs)), outputs)
+
+
+_ARITHMETIC = {ca.OP_ADD, ca.OP_SUB, ca.OP_MUL, ca.OP_DIV, ca.OP_NEG, ca.OP_SQ, ca.OP_TWICE, ca.OP_INV,
+               ca.OP_CONSTPOW, ca.OP_POW}
+_TRIG_OPS = {ca.OP_SIN, ca.OP_COS, ca.OP_TAN, ca.OP_ASIN, ca.OP_ACOS, ca.OP_ATAN, ca.OP_ATAN2}
+
+
+def operation_counts(function):
+    """Counts of a CasADi SX Function's instructions: ``operations`` all of them (inputs,
+    outputs and constants included, as CasADi counts), ``arithmetic`` the +, -, *, /, negation,
+    square and integer powers, ``trig`` the sin/cos/tan calls and their inverses."""
+    ops = [function.instruction_id(k) for k in range(function.n_instructions())]
+    return {"operations": len(ops), "arithmetic": sum(op in _ARITHMETIC for op in ops),
+            "trig": sum(op in _TRIG_OPS for op in ops)}
+
+
+def cost(function):
+    """What the generated code minimises: trig calls first (each costs as much as tens of
+    products), then arithmetic, then everything else."""
+    counts = operation_counts(function)
+    return counts["trig"], counts["arithmetic"], counts["operations"]
+
+
+def used_inputs(function):
+    """For each input of a CasADi SX Function, the indices of its elements the outputs depend
+    on: the only ones whose finiteness the runtime needs to check."""
+    outputs = ca.vertcat(*function.sx_out())
+    return [[j for j in range(sx.numel()) if ca.depends_on(outputs, sx[j])] for sx in function.sx_in()]

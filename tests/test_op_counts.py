@@ -1,0 +1,29 @@
+"""The size of the generated code: no function may grow beyond tests/op_counts.json."""
+import json
+from pathlib import Path
+
+import pytest
+
+from zmpkit import runtime
+
+BASELINE = json.loads((Path(__file__).with_name("op_counts.json")).read_text())["functions"]
+FUNCTIONS = {f["symbol"]: f for entry in runtime.manifest()["models"].values() for f in entry["functions"]}
+COUNTS = ("operations", "arithmetic", "trig")
+
+
+@pytest.mark.parametrize("symbol", sorted(FUNCTIONS))
+def test_function_does_not_grow(symbol):
+    assert symbol in BASELINE, f"{symbol} has no baseline in tests/op_counts.json: add its counts"
+    got = {k: FUNCTIONS[symbol][k] for k in COUNTS}
+    grown = {k: (BASELINE[symbol][k], got[k]) for k in COUNTS if got[k] > BASELINE[symbol][k]}
+    assert not grown, f"{symbol} grew (baseline, now): {grown}"
+
+
+def test_baseline_names_only_generated_functions():
+    assert sorted(BASELINE) == sorted(FUNCTIONS)
+
+
+def test_goal_figures_of_the_articulated_leg():
+    # issue 11: forward dynamics in at most 45 arithmetic operations, the ZMP in at most 3 trig calls
+    assert FUNCTIONS["articulated_forward_dynamics"]["arithmetic"] <= 45
+    assert FUNCTIONS["articulated_zmp"]["trig"] <= 3
