@@ -25,6 +25,7 @@
  *   prismatic_reduced_dynamics: 20
  *   prismatic_control: 53
  */
+#include <math.h>
 #include "zmpkit_batch.h"
 
 /* trunk position (x, y) in the stance-foot frame (eq kinematics) */
@@ -34,11 +35,17 @@ int articulated_trunk_batch(const casadi_real** arg, const casadi_int* stride, c
   const casadi_real* a[articulated_trunk_SZ_ARG];
   casadi_real* r[articulated_trunk_SZ_RES];
   casadi_int k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[1] == 0 && !(isfinite(arg[1][1]))) return ZK_BATCH_NONFINITE;
   for (k = 0; k < n; ++k) {
     a[0] = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(a[0][0]) && isfinite(a[0][1]))) return ZK_BATCH_NONFINITE;
     a[1] = arg[1] + k * stride[1];
+    if (stride[1] && !(isfinite(a[1][1]))) return ZK_BATCH_NONFINITE;
     r[0] = res[0] + k * 2;
-    if (articulated_trunk(a, r, iw, w, 0)) return 1;
+    if (articulated_trunk(a, r, iw, w, 0)) return ZK_BATCH_FAILED;
   }
   return 0;
 }
@@ -50,11 +57,17 @@ int articulated_trunk_jacobian_batch(const casadi_real** arg, const casadi_int* 
   const casadi_real* a[articulated_trunk_jacobian_SZ_ARG];
   casadi_real* r[articulated_trunk_jacobian_SZ_RES];
   casadi_int k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[1] == 0 && !(isfinite(arg[1][1]))) return ZK_BATCH_NONFINITE;
   for (k = 0; k < n; ++k) {
     a[0] = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(a[0][0]) && isfinite(a[0][1]))) return ZK_BATCH_NONFINITE;
     a[1] = arg[1] + k * stride[1];
+    if (stride[1] && !(isfinite(a[1][1]))) return ZK_BATCH_NONFINITE;
     r[0] = res[0] + k * 4;
-    if (articulated_trunk_jacobian(a, r, iw, w, 0)) return 1;
+    if (articulated_trunk_jacobian(a, r, iw, w, 0)) return ZK_BATCH_FAILED;
   }
   return 0;
 }
@@ -66,13 +79,23 @@ int articulated_inverse_dynamics_batch(const casadi_real** arg, const casadi_int
   const casadi_real* a[articulated_inverse_dynamics_SZ_ARG];
   casadi_real* r[articulated_inverse_dynamics_SZ_RES];
   casadi_int k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[1] == 0 && !(isfinite(arg[1][0]) && isfinite(arg[1][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[2] == 0 && !(isfinite(arg[2][0]) && isfinite(arg[2][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[3] == 0 && !(isfinite(arg[3][0]) && isfinite(arg[3][1]) && isfinite(arg[3][2]))) return ZK_BATCH_NONFINITE;
   for (k = 0; k < n; ++k) {
     a[0] = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(a[0][0]) && isfinite(a[0][1]))) return ZK_BATCH_NONFINITE;
     a[1] = arg[1] + k * stride[1];
+    if (stride[1] && !(isfinite(a[1][0]) && isfinite(a[1][1]))) return ZK_BATCH_NONFINITE;
     a[2] = arg[2] + k * stride[2];
+    if (stride[2] && !(isfinite(a[2][0]) && isfinite(a[2][1]))) return ZK_BATCH_NONFINITE;
     a[3] = arg[3] + k * stride[3];
+    if (stride[3] && !(isfinite(a[3][0]) && isfinite(a[3][1]) && isfinite(a[3][2]))) return ZK_BATCH_NONFINITE;
     r[0] = res[0] + k * 2;
-    if (articulated_inverse_dynamics(a, r, iw, w, 0)) return 1;
+    if (articulated_inverse_dynamics(a, r, iw, w, 0)) return ZK_BATCH_FAILED;
   }
   return 0;
 }
@@ -84,13 +107,23 @@ int articulated_forward_dynamics_batch(const casadi_real** arg, const casadi_int
   const casadi_real* a[articulated_forward_dynamics_SZ_ARG];
   casadi_real* r[articulated_forward_dynamics_SZ_RES];
   casadi_int k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[1] == 0 && !(isfinite(arg[1][0]) && isfinite(arg[1][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[2] == 0 && !(isfinite(arg[2][0]) && isfinite(arg[2][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[3] == 0 && !(isfinite(arg[3][0]) && isfinite(arg[3][1]) && isfinite(arg[3][2]))) return ZK_BATCH_NONFINITE;
   for (k = 0; k < n; ++k) {
     a[0] = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(a[0][0]) && isfinite(a[0][1]))) return ZK_BATCH_NONFINITE;
     a[1] = arg[1] + k * stride[1];
+    if (stride[1] && !(isfinite(a[1][0]) && isfinite(a[1][1]))) return ZK_BATCH_NONFINITE;
     a[2] = arg[2] + k * stride[2];
+    if (stride[2] && !(isfinite(a[2][0]) && isfinite(a[2][1]))) return ZK_BATCH_NONFINITE;
     a[3] = arg[3] + k * stride[3];
+    if (stride[3] && !(isfinite(a[3][0]) && isfinite(a[3][1]) && isfinite(a[3][2]))) return ZK_BATCH_NONFINITE;
     r[0] = res[0] + k * 2;
-    if (articulated_forward_dynamics(a, r, iw, w, 0)) return 1;
+    if (articulated_forward_dynamics(a, r, iw, w, 0)) return ZK_BATCH_FAILED;
   }
   return 0;
 }
@@ -102,13 +135,21 @@ int articulated_zmp_batch(const casadi_real** arg, const casadi_int* stride, cas
   const casadi_real* a[articulated_zmp_SZ_ARG];
   casadi_real* r[articulated_zmp_SZ_RES];
   casadi_int k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[2] == 0 && !(isfinite(arg[2][0]) && isfinite(arg[2][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[3] == 0 && !(isfinite(arg[3][1]))) return ZK_BATCH_NONFINITE;
   for (k = 0; k < n; ++k) {
     a[0] = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(a[0][0]) && isfinite(a[0][1]))) return ZK_BATCH_NONFINITE;
     a[1] = arg[1] + k * stride[1];
     a[2] = arg[2] + k * stride[2];
+    if (stride[2] && !(isfinite(a[2][0]) && isfinite(a[2][1]))) return ZK_BATCH_NONFINITE;
     a[3] = arg[3] + k * stride[3];
+    if (stride[3] && !(isfinite(a[3][1]))) return ZK_BATCH_NONFINITE;
     r[0] = res[0] + k * 1;
-    if (articulated_zmp(a, r, iw, w, 0)) return 1;
+    if (articulated_zmp(a, r, iw, w, 0)) return ZK_BATCH_FAILED;
   }
   return 0;
 }
@@ -120,12 +161,20 @@ int articulated_zmp_constraint_batch(const casadi_real** arg, const casadi_int* 
   const casadi_real* a[articulated_zmp_constraint_SZ_ARG];
   casadi_real* r[articulated_zmp_constraint_SZ_RES];
   casadi_int k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[1] == 0 && !(isfinite(arg[1][0]))) return ZK_BATCH_NONFINITE;
+  if (stride[2] == 0 && !(isfinite(arg[2][1]))) return ZK_BATCH_NONFINITE;
   for (k = 0; k < n; ++k) {
     a[0] = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(a[0][0]) && isfinite(a[0][1]))) return ZK_BATCH_NONFINITE;
     a[1] = arg[1] + k * stride[1];
+    if (stride[1] && !(isfinite(a[1][0]))) return ZK_BATCH_NONFINITE;
     a[2] = arg[2] + k * stride[2];
+    if (stride[2] && !(isfinite(a[2][1]))) return ZK_BATCH_NONFINITE;
     r[0] = res[0] + k * 2;
-    if (articulated_zmp_constraint(a, r, iw, w, 0)) return 1;
+    if (articulated_zmp_constraint(a, r, iw, w, 0)) return ZK_BATCH_FAILED;
   }
   return 0;
 }
@@ -137,12 +186,20 @@ int articulated_input_map_batch(const casadi_real** arg, const casadi_int* strid
   const casadi_real* a[articulated_input_map_SZ_ARG];
   casadi_real* r[articulated_input_map_SZ_RES];
   casadi_int k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[1] == 0 && !(isfinite(arg[1][0]))) return ZK_BATCH_NONFINITE;
+  if (stride[2] == 0 && !(isfinite(arg[2][1]))) return ZK_BATCH_NONFINITE;
   for (k = 0; k < n; ++k) {
     a[0] = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(a[0][0]) && isfinite(a[0][1]))) return ZK_BATCH_NONFINITE;
     a[1] = arg[1] + k * stride[1];
+    if (stride[1] && !(isfinite(a[1][0]))) return ZK_BATCH_NONFINITE;
     a[2] = arg[2] + k * stride[2];
+    if (stride[2] && !(isfinite(a[2][1]))) return ZK_BATCH_NONFINITE;
     r[0] = res[0] + k * 2;
-    if (articulated_input_map(a, r, iw, w, 0)) return 1;
+    if (articulated_input_map(a, r, iw, w, 0)) return ZK_BATCH_FAILED;
   }
   return 0;
 }
@@ -154,13 +211,23 @@ int articulated_reduced_dynamics_batch(const casadi_real** arg, const casadi_int
   const casadi_real* a[articulated_reduced_dynamics_SZ_ARG];
   casadi_real* r[articulated_reduced_dynamics_SZ_RES];
   casadi_int k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[1] == 0 && !(isfinite(arg[1][0]))) return ZK_BATCH_NONFINITE;
+  if (stride[2] == 0 && !(isfinite(arg[2][0]))) return ZK_BATCH_NONFINITE;
+  if (stride[3] == 0 && !(isfinite(arg[3][0]) && isfinite(arg[3][1]) && isfinite(arg[3][2]))) return ZK_BATCH_NONFINITE;
   for (k = 0; k < n; ++k) {
     a[0] = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(a[0][0]) && isfinite(a[0][1]))) return ZK_BATCH_NONFINITE;
     a[1] = arg[1] + k * stride[1];
+    if (stride[1] && !(isfinite(a[1][0]))) return ZK_BATCH_NONFINITE;
     a[2] = arg[2] + k * stride[2];
+    if (stride[2] && !(isfinite(a[2][0]))) return ZK_BATCH_NONFINITE;
     a[3] = arg[3] + k * stride[3];
+    if (stride[3] && !(isfinite(a[3][0]) && isfinite(a[3][1]) && isfinite(a[3][2]))) return ZK_BATCH_NONFINITE;
     r[0] = res[0] + k * 2;
-    if (articulated_reduced_dynamics(a, r, iw, w, 0)) return 1;
+    if (articulated_reduced_dynamics(a, r, iw, w, 0)) return ZK_BATCH_FAILED;
   }
   return 0;
 }
@@ -172,17 +239,31 @@ int articulated_control_batch(const casadi_real** arg, const casadi_int* stride,
   const casadi_real* a[articulated_control_SZ_ARG];
   casadi_real* r[articulated_control_SZ_RES];
   casadi_int k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[1] == 0 && !(isfinite(arg[1][0]) && isfinite(arg[1][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[2] == 0 && !(isfinite(arg[2][0]) && isfinite(arg[2][1]) && isfinite(arg[2][2]))) return ZK_BATCH_NONFINITE;
+  if (stride[3] == 0 && !(isfinite(arg[3][0]) && isfinite(arg[3][1]) && isfinite(arg[3][2]) && isfinite(arg[3][3]))) return ZK_BATCH_NONFINITE;
+  if (stride[4] == 0 && !(isfinite(arg[4][0]) && isfinite(arg[4][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[5] == 0 && !(isfinite(arg[5][0]) && isfinite(arg[5][1]) && isfinite(arg[5][2]))) return ZK_BATCH_NONFINITE;
   for (k = 0; k < n; ++k) {
     a[0] = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(a[0][0]) && isfinite(a[0][1]))) return ZK_BATCH_NONFINITE;
     a[1] = arg[1] + k * stride[1];
+    if (stride[1] && !(isfinite(a[1][0]) && isfinite(a[1][1]))) return ZK_BATCH_NONFINITE;
     a[2] = arg[2] + k * stride[2];
+    if (stride[2] && !(isfinite(a[2][0]) && isfinite(a[2][1]) && isfinite(a[2][2]))) return ZK_BATCH_NONFINITE;
     a[3] = arg[3] + k * stride[3];
+    if (stride[3] && !(isfinite(a[3][0]) && isfinite(a[3][1]) && isfinite(a[3][2]) && isfinite(a[3][3]))) return ZK_BATCH_NONFINITE;
     a[4] = arg[4] + k * stride[4];
+    if (stride[4] && !(isfinite(a[4][0]) && isfinite(a[4][1]))) return ZK_BATCH_NONFINITE;
     a[5] = arg[5] + k * stride[5];
+    if (stride[5] && !(isfinite(a[5][0]) && isfinite(a[5][1]) && isfinite(a[5][2]))) return ZK_BATCH_NONFINITE;
     r[0] = res[0] + k * 2;
     r[1] = res[1] + k * 1;
     r[2] = res[2] + k * 1;
-    if (articulated_control(a, r, iw, w, 0)) return 1;
+    if (articulated_control(a, r, iw, w, 0)) return ZK_BATCH_FAILED;
   }
   return 0;
 }
@@ -194,12 +275,20 @@ int point_mass_zmp_batch(const casadi_real** arg, const casadi_int* stride, casa
   const casadi_real* a[point_mass_zmp_SZ_ARG];
   casadi_real* r[point_mass_zmp_SZ_RES];
   casadi_int k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[1] == 0 && !(isfinite(arg[1][0]) && isfinite(arg[1][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[2] == 0 && !(isfinite(arg[2][1]))) return ZK_BATCH_NONFINITE;
   for (k = 0; k < n; ++k) {
     a[0] = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(a[0][0]) && isfinite(a[0][1]))) return ZK_BATCH_NONFINITE;
     a[1] = arg[1] + k * stride[1];
+    if (stride[1] && !(isfinite(a[1][0]) && isfinite(a[1][1]))) return ZK_BATCH_NONFINITE;
     a[2] = arg[2] + k * stride[2];
+    if (stride[2] && !(isfinite(a[2][1]))) return ZK_BATCH_NONFINITE;
     r[0] = res[0] + k * 1;
-    if (point_mass_zmp(a, r, iw, w, 0)) return 1;
+    if (point_mass_zmp(a, r, iw, w, 0)) return ZK_BATCH_FAILED;
   }
   return 0;
 }
@@ -211,13 +300,23 @@ int point_mass_dynamics_batch(const casadi_real** arg, const casadi_int* stride,
   const casadi_real* a[point_mass_dynamics_SZ_ARG];
   casadi_real* r[point_mass_dynamics_SZ_RES];
   casadi_int k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[1] == 0 && !(isfinite(arg[1][0]))) return ZK_BATCH_NONFINITE;
+  if (stride[2] == 0 && !(isfinite(arg[2][0]))) return ZK_BATCH_NONFINITE;
+  if (stride[3] == 0 && !(isfinite(arg[3][0]) && isfinite(arg[3][1]))) return ZK_BATCH_NONFINITE;
   for (k = 0; k < n; ++k) {
     a[0] = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(a[0][0]) && isfinite(a[0][1]))) return ZK_BATCH_NONFINITE;
     a[1] = arg[1] + k * stride[1];
+    if (stride[1] && !(isfinite(a[1][0]))) return ZK_BATCH_NONFINITE;
     a[2] = arg[2] + k * stride[2];
+    if (stride[2] && !(isfinite(a[2][0]))) return ZK_BATCH_NONFINITE;
     a[3] = arg[3] + k * stride[3];
+    if (stride[3] && !(isfinite(a[3][0]) && isfinite(a[3][1]))) return ZK_BATCH_NONFINITE;
     r[0] = res[0] + k * 2;
-    if (point_mass_dynamics(a, r, iw, w, 0)) return 1;
+    if (point_mass_dynamics(a, r, iw, w, 0)) return ZK_BATCH_FAILED;
   }
   return 0;
 }
@@ -229,12 +328,20 @@ int point_mass_vertical_law_batch(const casadi_real** arg, const casadi_int* str
   const casadi_real* a[point_mass_vertical_law_SZ_ARG];
   casadi_real* r[point_mass_vertical_law_SZ_RES];
   casadi_int k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][1]) && isfinite(arg[0][3]))) return ZK_BATCH_NONFINITE;
+  if (stride[1] == 0 && !(isfinite(arg[1][0]))) return ZK_BATCH_NONFINITE;
+  if (stride[2] == 0 && !(isfinite(arg[2][0]) && isfinite(arg[2][1]))) return ZK_BATCH_NONFINITE;
   for (k = 0; k < n; ++k) {
     a[0] = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(a[0][1]) && isfinite(a[0][3]))) return ZK_BATCH_NONFINITE;
     a[1] = arg[1] + k * stride[1];
+    if (stride[1] && !(isfinite(a[1][0]))) return ZK_BATCH_NONFINITE;
     a[2] = arg[2] + k * stride[2];
+    if (stride[2] && !(isfinite(a[2][0]) && isfinite(a[2][1]))) return ZK_BATCH_NONFINITE;
     r[0] = res[0] + k * 1;
-    if (point_mass_vertical_law(a, r, iw, w, 0)) return 1;
+    if (point_mass_vertical_law(a, r, iw, w, 0)) return ZK_BATCH_FAILED;
   }
   return 0;
 }
@@ -246,12 +353,18 @@ int point_mass_velocity_law_batch(const casadi_real** arg, const casadi_int* str
   const casadi_real* a[point_mass_velocity_law_SZ_ARG];
   casadi_real* r[point_mass_velocity_law_SZ_RES];
   casadi_int k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][2]))) return ZK_BATCH_NONFINITE;
+  if (stride[1] == 0 && !(isfinite(arg[1][0]))) return ZK_BATCH_NONFINITE;
   for (k = 0; k < n; ++k) {
     a[0] = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(a[0][0]) && isfinite(a[0][2]))) return ZK_BATCH_NONFINITE;
     a[1] = arg[1] + k * stride[1];
+    if (stride[1] && !(isfinite(a[1][0]))) return ZK_BATCH_NONFINITE;
     a[2] = arg[2] + k * stride[2];
     r[0] = res[0] + k * 1;
-    if (point_mass_velocity_law(a, r, iw, w, 0)) return 1;
+    if (point_mass_velocity_law(a, r, iw, w, 0)) return ZK_BATCH_FAILED;
   }
   return 0;
 }
@@ -263,12 +376,18 @@ int point_mass_regulation_law_batch(const casadi_real** arg, const casadi_int* s
   const casadi_real* a[point_mass_regulation_law_SZ_ARG];
   casadi_real* r[point_mass_regulation_law_SZ_RES];
   casadi_int k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][2]))) return ZK_BATCH_NONFINITE;
+  if (stride[1] == 0 && !(isfinite(arg[1][0]))) return ZK_BATCH_NONFINITE;
   for (k = 0; k < n; ++k) {
     a[0] = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(a[0][0]) && isfinite(a[0][2]))) return ZK_BATCH_NONFINITE;
     a[1] = arg[1] + k * stride[1];
+    if (stride[1] && !(isfinite(a[1][0]))) return ZK_BATCH_NONFINITE;
     a[2] = arg[2] + k * stride[2];
     r[0] = res[0] + k * 1;
-    if (point_mass_regulation_law(a, r, iw, w, 0)) return 1;
+    if (point_mass_regulation_law(a, r, iw, w, 0)) return ZK_BATCH_FAILED;
   }
   return 0;
 }
@@ -280,11 +399,15 @@ int prismatic_trunk_batch(const casadi_real** arg, const casadi_int* stride, cas
   const casadi_real* a[prismatic_trunk_SZ_ARG];
   casadi_real* r[prismatic_trunk_SZ_RES];
   casadi_int k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
   for (k = 0; k < n; ++k) {
     a[0] = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(a[0][0]) && isfinite(a[0][1]))) return ZK_BATCH_NONFINITE;
     a[1] = arg[1] + k * stride[1];
     r[0] = res[0] + k * 2;
-    if (prismatic_trunk(a, r, iw, w, 0)) return 1;
+    if (prismatic_trunk(a, r, iw, w, 0)) return ZK_BATCH_FAILED;
   }
   return 0;
 }
@@ -296,11 +419,15 @@ int prismatic_trunk_jacobian_batch(const casadi_real** arg, const casadi_int* st
   const casadi_real* a[prismatic_trunk_jacobian_SZ_ARG];
   casadi_real* r[prismatic_trunk_jacobian_SZ_RES];
   casadi_int k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
   for (k = 0; k < n; ++k) {
     a[0] = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(a[0][0]) && isfinite(a[0][1]))) return ZK_BATCH_NONFINITE;
     a[1] = arg[1] + k * stride[1];
     r[0] = res[0] + k * 4;
-    if (prismatic_trunk_jacobian(a, r, iw, w, 0)) return 1;
+    if (prismatic_trunk_jacobian(a, r, iw, w, 0)) return ZK_BATCH_FAILED;
   }
   return 0;
 }
@@ -312,13 +439,23 @@ int prismatic_inverse_dynamics_batch(const casadi_real** arg, const casadi_int* 
   const casadi_real* a[prismatic_inverse_dynamics_SZ_ARG];
   casadi_real* r[prismatic_inverse_dynamics_SZ_RES];
   casadi_int k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[1] == 0 && !(isfinite(arg[1][0]) && isfinite(arg[1][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[2] == 0 && !(isfinite(arg[2][0]) && isfinite(arg[2][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[3] == 0 && !(isfinite(arg[3][0]) && isfinite(arg[3][1]))) return ZK_BATCH_NONFINITE;
   for (k = 0; k < n; ++k) {
     a[0] = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(a[0][0]) && isfinite(a[0][1]))) return ZK_BATCH_NONFINITE;
     a[1] = arg[1] + k * stride[1];
+    if (stride[1] && !(isfinite(a[1][0]) && isfinite(a[1][1]))) return ZK_BATCH_NONFINITE;
     a[2] = arg[2] + k * stride[2];
+    if (stride[2] && !(isfinite(a[2][0]) && isfinite(a[2][1]))) return ZK_BATCH_NONFINITE;
     a[3] = arg[3] + k * stride[3];
+    if (stride[3] && !(isfinite(a[3][0]) && isfinite(a[3][1]))) return ZK_BATCH_NONFINITE;
     r[0] = res[0] + k * 2;
-    if (prismatic_inverse_dynamics(a, r, iw, w, 0)) return 1;
+    if (prismatic_inverse_dynamics(a, r, iw, w, 0)) return ZK_BATCH_FAILED;
   }
   return 0;
 }
@@ -330,13 +467,23 @@ int prismatic_forward_dynamics_batch(const casadi_real** arg, const casadi_int* 
   const casadi_real* a[prismatic_forward_dynamics_SZ_ARG];
   casadi_real* r[prismatic_forward_dynamics_SZ_RES];
   casadi_int k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[1] == 0 && !(isfinite(arg[1][0]) && isfinite(arg[1][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[2] == 0 && !(isfinite(arg[2][0]) && isfinite(arg[2][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[3] == 0 && !(isfinite(arg[3][0]) && isfinite(arg[3][1]))) return ZK_BATCH_NONFINITE;
   for (k = 0; k < n; ++k) {
     a[0] = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(a[0][0]) && isfinite(a[0][1]))) return ZK_BATCH_NONFINITE;
     a[1] = arg[1] + k * stride[1];
+    if (stride[1] && !(isfinite(a[1][0]) && isfinite(a[1][1]))) return ZK_BATCH_NONFINITE;
     a[2] = arg[2] + k * stride[2];
+    if (stride[2] && !(isfinite(a[2][0]) && isfinite(a[2][1]))) return ZK_BATCH_NONFINITE;
     a[3] = arg[3] + k * stride[3];
+    if (stride[3] && !(isfinite(a[3][0]) && isfinite(a[3][1]))) return ZK_BATCH_NONFINITE;
     r[0] = res[0] + k * 2;
-    if (prismatic_forward_dynamics(a, r, iw, w, 0)) return 1;
+    if (prismatic_forward_dynamics(a, r, iw, w, 0)) return ZK_BATCH_FAILED;
   }
   return 0;
 }
@@ -348,13 +495,19 @@ int prismatic_zmp_batch(const casadi_real** arg, const casadi_int* stride, casad
   const casadi_real* a[prismatic_zmp_SZ_ARG];
   casadi_real* r[prismatic_zmp_SZ_RES];
   casadi_int k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[2] == 0 && !(isfinite(arg[2][0]) && isfinite(arg[2][1]))) return ZK_BATCH_NONFINITE;
   for (k = 0; k < n; ++k) {
     a[0] = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(a[0][0]) && isfinite(a[0][1]))) return ZK_BATCH_NONFINITE;
     a[1] = arg[1] + k * stride[1];
     a[2] = arg[2] + k * stride[2];
+    if (stride[2] && !(isfinite(a[2][0]) && isfinite(a[2][1]))) return ZK_BATCH_NONFINITE;
     a[3] = arg[3] + k * stride[3];
     r[0] = res[0] + k * 1;
-    if (prismatic_zmp(a, r, iw, w, 0)) return 1;
+    if (prismatic_zmp(a, r, iw, w, 0)) return ZK_BATCH_FAILED;
   }
   return 0;
 }
@@ -366,12 +519,18 @@ int prismatic_zmp_constraint_batch(const casadi_real** arg, const casadi_int* st
   const casadi_real* a[prismatic_zmp_constraint_SZ_ARG];
   casadi_real* r[prismatic_zmp_constraint_SZ_RES];
   casadi_int k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[1] == 0 && !(isfinite(arg[1][0]))) return ZK_BATCH_NONFINITE;
   for (k = 0; k < n; ++k) {
     a[0] = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(a[0][0]) && isfinite(a[0][1]))) return ZK_BATCH_NONFINITE;
     a[1] = arg[1] + k * stride[1];
+    if (stride[1] && !(isfinite(a[1][0]))) return ZK_BATCH_NONFINITE;
     a[2] = arg[2] + k * stride[2];
     r[0] = res[0] + k * 2;
-    if (prismatic_zmp_constraint(a, r, iw, w, 0)) return 1;
+    if (prismatic_zmp_constraint(a, r, iw, w, 0)) return ZK_BATCH_FAILED;
   }
   return 0;
 }
@@ -383,12 +542,18 @@ int prismatic_input_map_batch(const casadi_real** arg, const casadi_int* stride,
   const casadi_real* a[prismatic_input_map_SZ_ARG];
   casadi_real* r[prismatic_input_map_SZ_RES];
   casadi_int k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[1] == 0 && !(isfinite(arg[1][0]))) return ZK_BATCH_NONFINITE;
   for (k = 0; k < n; ++k) {
     a[0] = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(a[0][0]) && isfinite(a[0][1]))) return ZK_BATCH_NONFINITE;
     a[1] = arg[1] + k * stride[1];
+    if (stride[1] && !(isfinite(a[1][0]))) return ZK_BATCH_NONFINITE;
     a[2] = arg[2] + k * stride[2];
     r[0] = res[0] + k * 2;
-    if (prismatic_input_map(a, r, iw, w, 0)) return 1;
+    if (prismatic_input_map(a, r, iw, w, 0)) return ZK_BATCH_FAILED;
   }
   return 0;
 }
@@ -400,13 +565,23 @@ int prismatic_reduced_dynamics_batch(const casadi_real** arg, const casadi_int* 
   const casadi_real* a[prismatic_reduced_dynamics_SZ_ARG];
   casadi_real* r[prismatic_reduced_dynamics_SZ_RES];
   casadi_int k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[1] == 0 && !(isfinite(arg[1][0]))) return ZK_BATCH_NONFINITE;
+  if (stride[2] == 0 && !(isfinite(arg[2][0]))) return ZK_BATCH_NONFINITE;
+  if (stride[3] == 0 && !(isfinite(arg[3][0]) && isfinite(arg[3][1]))) return ZK_BATCH_NONFINITE;
   for (k = 0; k < n; ++k) {
     a[0] = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(a[0][0]) && isfinite(a[0][1]))) return ZK_BATCH_NONFINITE;
     a[1] = arg[1] + k * stride[1];
+    if (stride[1] && !(isfinite(a[1][0]))) return ZK_BATCH_NONFINITE;
     a[2] = arg[2] + k * stride[2];
+    if (stride[2] && !(isfinite(a[2][0]))) return ZK_BATCH_NONFINITE;
     a[3] = arg[3] + k * stride[3];
+    if (stride[3] && !(isfinite(a[3][0]) && isfinite(a[3][1]))) return ZK_BATCH_NONFINITE;
     r[0] = res[0] + k * 2;
-    if (prismatic_reduced_dynamics(a, r, iw, w, 0)) return 1;
+    if (prismatic_reduced_dynamics(a, r, iw, w, 0)) return ZK_BATCH_FAILED;
   }
   return 0;
 }
@@ -418,17 +593,31 @@ int prismatic_control_batch(const casadi_real** arg, const casadi_int* stride, c
   const casadi_real* a[prismatic_control_SZ_ARG];
   casadi_real* r[prismatic_control_SZ_RES];
   casadi_int k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[1] == 0 && !(isfinite(arg[1][0]) && isfinite(arg[1][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[2] == 0 && !(isfinite(arg[2][0]) && isfinite(arg[2][1]) && isfinite(arg[2][2]))) return ZK_BATCH_NONFINITE;
+  if (stride[3] == 0 && !(isfinite(arg[3][0]) && isfinite(arg[3][1]) && isfinite(arg[3][2]) && isfinite(arg[3][3]))) return ZK_BATCH_NONFINITE;
+  if (stride[4] == 0 && !(isfinite(arg[4][0]) && isfinite(arg[4][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[5] == 0 && !(isfinite(arg[5][0]) && isfinite(arg[5][1]))) return ZK_BATCH_NONFINITE;
   for (k = 0; k < n; ++k) {
     a[0] = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(a[0][0]) && isfinite(a[0][1]))) return ZK_BATCH_NONFINITE;
     a[1] = arg[1] + k * stride[1];
+    if (stride[1] && !(isfinite(a[1][0]) && isfinite(a[1][1]))) return ZK_BATCH_NONFINITE;
     a[2] = arg[2] + k * stride[2];
+    if (stride[2] && !(isfinite(a[2][0]) && isfinite(a[2][1]) && isfinite(a[2][2]))) return ZK_BATCH_NONFINITE;
     a[3] = arg[3] + k * stride[3];
+    if (stride[3] && !(isfinite(a[3][0]) && isfinite(a[3][1]) && isfinite(a[3][2]) && isfinite(a[3][3]))) return ZK_BATCH_NONFINITE;
     a[4] = arg[4] + k * stride[4];
+    if (stride[4] && !(isfinite(a[4][0]) && isfinite(a[4][1]))) return ZK_BATCH_NONFINITE;
     a[5] = arg[5] + k * stride[5];
+    if (stride[5] && !(isfinite(a[5][0]) && isfinite(a[5][1]))) return ZK_BATCH_NONFINITE;
     r[0] = res[0] + k * 2;
     r[1] = res[1] + k * 1;
     r[2] = res[2] + k * 1;
-    if (prismatic_control(a, r, iw, w, 0)) return 1;
+    if (prismatic_control(a, r, iw, w, 0)) return ZK_BATCH_FAILED;
   }
   return 0;
 }

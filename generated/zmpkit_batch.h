@@ -34,7 +34,11 @@
 
 /* Batch loops: evaluate a generated function at n points. arg[i] points at input i, whose
  * values for point k start at arg[i] + k * stride[i] (stride 0 broadcasts one value);
- * res[j] holds output j for point k at res[j] + k * size_j. Returns 0, or 1 on failure. */
+ * res[j] holds output j for point k at res[j] + k * size_j. Returns 0; ZK_BATCH_NONFINITE
+ * when an input value the outputs depend on is not finite (the outputs from that point on
+ * are not written); ZK_BATCH_FAILED if the generated function fails. */
+#define ZK_BATCH_FAILED 1
+#define ZK_BATCH_NONFINITE 2
 int articulated_trunk_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int articulated_trunk_jacobian_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int articulated_inverse_dynamics_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);

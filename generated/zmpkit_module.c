@@ -44,6 +44,7 @@ typedef struct {
   int n_in, n_out;
   const char* in_name[ZK_MAX_PORTS];
   int in_size[ZK_MAX_PORTS];
+  unsigned long long in_used[ZK_MAX_PORTS]; /* bit j: the outputs depend on element j */
   const char* out_name[ZK_MAX_PORTS];
   int out_size[ZK_MAX_PORTS];
 } zk_function;
@@ -52,128 +53,178 @@ static const zk_function ZK_FUNCTIONS[] = {
   {"articulated_trunk", articulated_trunk_batch, 2, 1,
    {"q", "p"},
    {2, 3},
+   {(1ULL << 0) | (1ULL << 1), (1ULL << 1)},
    {"pos"},
    {2}},
   {"articulated_trunk_jacobian", articulated_trunk_jacobian_batch, 2, 1,
    {"q", "p"},
    {2, 3},
+   {(1ULL << 0) | (1ULL << 1), (1ULL << 1)},
    {"J"},
    {4}},
   {"articulated_inverse_dynamics", articulated_inverse_dynamics_batch, 4, 1,
    {"q", "dq", "ddq", "p"},
    {2, 2, 2, 3},
+   {(1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2)},
    {"tau"},
    {2}},
   {"articulated_forward_dynamics", articulated_forward_dynamics_batch, 4, 1,
    {"q", "dq", "tau", "p"},
    {2, 2, 2, 3},
+   {(1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2)},
    {"ddq"},
    {2}},
   {"articulated_zmp", articulated_zmp_batch, 4, 1,
    {"q", "dq", "tau", "p"},
    {2, 2, 2, 3},
+   {(1ULL << 0) | (1ULL << 1), 0ULL, (1ULL << 0) | (1ULL << 1), (1ULL << 1)},
    {"delta"},
    {1}},
   {"articulated_zmp_constraint", articulated_zmp_constraint_batch, 3, 1,
    {"q", "delta", "p"},
    {2, 1, 3},
+   {(1ULL << 0) | (1ULL << 1), (1ULL << 0), (1ULL << 1)},
    {"a"},
    {2}},
   {"articulated_input_map", articulated_input_map_batch, 3, 1,
    {"q", "delta", "p"},
    {2, 1, 3},
+   {(1ULL << 0) | (1ULL << 1), (1ULL << 0), (1ULL << 1)},
    {"b"},
    {2}},
   {"articulated_reduced_dynamics", articulated_reduced_dynamics_batch, 4, 1,
    {"q", "delta", "u", "p"},
    {2, 1, 1, 3},
+   {(1ULL << 0) | (1ULL << 1), (1ULL << 0), (1ULL << 0), (1ULL << 0) | (1ULL << 1) | (1ULL << 2)},
    {"acc"},
    {2}},
   {"articulated_control", articulated_control_batch, 6, 3,
    {"q", "dq", "ref", "gains", "sole", "p"},
    {2, 2, 3, 4, 2, 3},
+   {(1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2)},
    {"tau", "delta", "u"},
    {2, 1, 1}},
   {"point_mass_zmp", point_mass_zmp_batch, 3, 1,
    {"pos", "acc", "p"},
    {2, 2, 2},
+   {(1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1), (1ULL << 1)},
    {"delta"},
    {1}},
   {"point_mass_dynamics", point_mass_dynamics_batch, 4, 1,
    {"state", "delta", "f_y", "p"},
    {4, 1, 1, 2},
+   {(1ULL << 0) | (1ULL << 1), (1ULL << 0), (1ULL << 0), (1ULL << 0) | (1ULL << 1)},
    {"acc"},
    {2}},
   {"point_mass_vertical_law", point_mass_vertical_law_batch, 3, 1,
    {"state", "h_ref", "p"},
    {4, 1, 2},
+   {(1ULL << 1) | (1ULL << 3), (1ULL << 0), (1ULL << 0) | (1ULL << 1)},
    {"f_y"},
    {1}},
   {"point_mass_velocity_law", point_mass_velocity_law_batch, 3, 1,
    {"state", "v_ref", "p"},
    {4, 1, 2},
+   {(1ULL << 0) | (1ULL << 2), (1ULL << 0), 0ULL},
    {"delta"},
    {1}},
   {"point_mass_regulation_law", point_mass_regulation_law_batch, 3, 1,
    {"state", "x_ref", "p"},
    {4, 1, 2},
+   {(1ULL << 0) | (1ULL << 2), (1ULL << 0), 0ULL},
    {"delta"},
    {1}},
   {"prismatic_trunk", prismatic_trunk_batch, 2, 1,
    {"q", "p"},
    {2, 2},
+   {(1ULL << 0) | (1ULL << 1), 0ULL},
    {"pos"},
    {2}},
   {"prismatic_trunk_jacobian", prismatic_trunk_jacobian_batch, 2, 1,
    {"q", "p"},
    {2, 2},
+   {(1ULL << 0) | (1ULL << 1), 0ULL},
    {"J"},
    {4}},
   {"prismatic_inverse_dynamics", prismatic_inverse_dynamics_batch, 4, 1,
    {"q", "dq", "ddq", "p"},
    {2, 2, 2, 2},
+   {(1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1)},
    {"tau"},
    {2}},
   {"prismatic_forward_dynamics", prismatic_forward_dynamics_batch, 4, 1,
    {"q", "dq", "tau", "p"},
    {2, 2, 2, 2},
+   {(1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1)},
    {"ddq"},
    {2}},
   {"prismatic_zmp", prismatic_zmp_batch, 4, 1,
    {"q", "dq", "tau", "p"},
    {2, 2, 2, 2},
+   {(1ULL << 0) | (1ULL << 1), 0ULL, (1ULL << 0) | (1ULL << 1), 0ULL},
    {"delta"},
    {1}},
   {"prismatic_zmp_constraint", prismatic_zmp_constraint_batch, 3, 1,
    {"q", "delta", "p"},
    {2, 1, 2},
+   {(1ULL << 0) | (1ULL << 1), (1ULL << 0), 0ULL},
    {"a"},
    {2}},
   {"prismatic_input_map", prismatic_input_map_batch, 3, 1,
    {"q", "delta", "p"},
    {2, 1, 2},
+   {(1ULL << 0) | (1ULL << 1), (1ULL << 0), 0ULL},
    {"b"},
    {2}},
   {"prismatic_reduced_dynamics", prismatic_reduced_dynamics_batch, 4, 1,
    {"q", "delta", "u", "p"},
    {2, 1, 1, 2},
+   {(1ULL << 0) | (1ULL << 1), (1ULL << 0), (1ULL << 0), (1ULL << 0) | (1ULL << 1)},
    {"acc"},
    {2}},
   {"prismatic_control", prismatic_control_batch, 6, 3,
    {"q", "dq", "ref", "gains", "sole", "p"},
    {2, 2, 3, 4, 2, 2},
+   {(1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1)},
    {"tau", "delta", "u"},
    {2, 1, 1}},
 };
 #define ZK_N_FUNCTIONS ((Py_ssize_t)(sizeof(ZK_FUNCTIONS) / sizeof(ZK_FUNCTIONS[0])))
 
-/* An input as a C-contiguous float64 array (a new reference), or NULL with the error set. */
+/* 1 if obj is a numpy.ma.MaskedArray (a subclass of ndarray, possible only once numpy.ma is
+ * imported), 0 if not, -1 with the error set. */
+static int zk_is_masked(PyObject* obj) {
+  PyObject *name, *ma, *cls;
+  int masked;
+  if (!PyArray_Check(obj) || PyArray_CheckExact(obj)) return 0;
+  name = PyUnicode_FromString("numpy.ma");
+  if (name == NULL) return -1;
+  ma = PyImport_GetModule(name);
+  Py_DECREF(name);
+  if (ma == NULL) return PyErr_Occurred() ? -1 : 0;
+  cls = PyObject_GetAttrString(ma, "MaskedArray");
+  Py_DECREF(ma);
+  if (cls == NULL) return -1;
+  masked = PyObject_IsInstance(obj, cls);
+  Py_DECREF(cls);
+  return masked;
+}
+
+/* An input as an aligned, C-contiguous, native-byte-order float64 array (a new reference),
+ * or NULL with the error set. Anything else (big-endian, float32, integers, strided views,
+ * lists) is converted first; masked arrays are refused, since converting drops the mask. */
 static PyArrayObject* zk_as_array(PyObject* obj, const zk_function* f, int i) {
   PyArrayObject* arr;
   if (PyArray_CheckExact(obj) && PyArray_TYPE((PyArrayObject*)obj) == NPY_DOUBLE &&
-      PyArray_IS_C_CONTIGUOUS((PyArrayObject*)obj)) {
+      PyArray_ISCARRAY_RO((PyArrayObject*)obj)) {
     Py_INCREF(obj);
     return (PyArrayObject*)obj;
+  }
+  if (zk_is_masked(obj)) {
+    if (!PyErr_Occurred())
+      PyErr_Format(PyExc_TypeError, "%s: argument '%s' is a masked array; pass plain values "
+                   "(e.g. .filled(...) or .compressed()), masks are not supported", f->name, f->in_name[i]);
+    return NULL;
   }
   arr = (PyArrayObject*)PyArray_FROM_O(obj);
   if (arr == NULL || !(PyArray_ISINTEGER(arr) || PyArray_ISFLOAT(arr) || PyArray_ISBOOL(arr))) {
@@ -186,6 +237,26 @@ static PyArrayObject* zk_as_array(PyObject* obj, const zk_function* f, int i) {
   obj = PyArray_FROM_OTF((PyObject*)arr, NPY_DOUBLE, NPY_ARRAY_IN_ARRAY);
   Py_DECREF(arr);
   return (PyArrayObject*)obj;
+}
+
+/* After the batch loop stopped at a non-finite used input: name the first one. */
+static void zk_name_non_finite(const zk_function* f, PyArrayObject* const* in, const casadi_int* stride,
+                               Py_ssize_t n) {
+  int i;
+  Py_ssize_t k, j;
+  for (k = 0; k < n; ++k) {
+    for (i = 0; i < f->n_in; ++i) {
+      const double* v = (const double*)PyArray_DATA(in[i]) + k * stride[i];
+      for (j = 0; j < f->in_size[i]; ++j) {
+        if ((f->in_used[i] >> j & 1ULL) && !isfinite(v[j])) {
+          PyErr_Format(PyExc_ValueError, "%s: argument '%s' has a non-finite value at flat index %zd",
+                       f->name, f->in_name[i], (Py_ssize_t)(k * stride[i] + j));
+          return;
+        }
+      }
+    }
+  }
+  PyErr_Format(PyExc_ValueError, "%s: an argument has a non-finite value", f->name);
 }
 
 /* zk_call(index, *inputs): inputs as the manifest orders them, p last. */
@@ -242,17 +313,6 @@ static PyObject* zk_call(PyObject* self, PyObject* const* args, Py_ssize_t nargs
                    "and last length %zd", f->name, f->in_name[i], (int)k, (int)k, nd, (Py_ssize_t)len);
       goto done;
     }
-    {
-      const double* v = (const double*)PyArray_DATA(in[i]);
-      npy_intp m = PyArray_SIZE(in[i]), t;
-      for (t = 0; t < m; ++t) {
-        if (!isfinite(v[t])) {
-          PyErr_Format(PyExc_ValueError, "%s: argument '%s' has a non-finite value at flat index %zd",
-                       f->name, f->in_name[i], (Py_ssize_t)t);
-          goto done;
-        }
-      }
-    }
     arg[i] = (const casadi_real*)PyArray_DATA(in[i]);
   }
   for (j = 0; j < f->n_out; ++j) {
@@ -268,9 +328,16 @@ static PyObject* zk_call(PyObject* self, PyObject* const* args, Py_ssize_t nargs
     if (out[j] == NULL) goto done;
     res[j] = (casadi_real*)PyArray_DATA((PyArrayObject*)out[j]);
   }
-  if (n > 0 && f->fn(arg, stride, res, (casadi_int)n)) {
-    PyErr_Format(PyExc_RuntimeError, "%s failed", f->name);
-    goto done;
+  if (n > 0) {
+    int status = f->fn(arg, stride, res, (casadi_int)n);  /* checks the used inputs as it goes */
+    if (status == ZK_BATCH_NONFINITE) {
+      zk_name_non_finite(f, in, stride, n);
+      goto done;
+    }
+    if (status) {
+      PyErr_Format(PyExc_RuntimeError, "%s failed", f->name);
+      goto done;
+    }
   }
   for (j = 0; j < f->n_out; ++j) {
     if (single_scalar[j]) {
@@ -393,6 +460,6 @@ PyMODINIT_FUNC PyInit__zmpkit(void) {
   if (names == NULL) return NULL;
   for (i = 0; i < ZK_N_FUNCTIONS; ++i) PyTuple_SET_ITEM(names, i, PyUnicode_FromString(ZK_FUNCTIONS[i].name));
   PyModule_AddObject(m, "FUNCTIONS", names);
-  PyModule_AddStringConstant(m, "DIGEST", "85f3d181af71f47c");
+  PyModule_AddStringConstant(m, "DIGEST", "9912d46c4768f84c");
   return m;
 }

@@ -36,7 +36,7 @@ def test_single_and_batch_shapes():
     ((Q, DQ, np.zeros(3)), ValueError, "argument 'tau' must have shape"),
     ((Q, "fast", TAU), TypeError, "argument 'dq' must be real numbers"),
     ((Q, DQ, [np.inf, 0.0]), ValueError, "argument 'tau' has a non-finite value"),
-    ((Q, [np.nan, 0.0], TAU), ValueError, "argument 'dq' has a non-finite value"),
+    (([0.3, np.nan], DQ, TAU), ValueError, "argument 'q' has a non-finite value at flat index 1"),
     ((np.zeros((3, 2)), np.zeros((4, 2)), TAU), ValueError, "argument 'dq' has 4 points"),
     ((np.zeros((3, 2, 1)), DQ, TAU), ValueError, "argument 'q' must have shape"),
     ((Q, DQ, np.array([1 + 2j, 0])), TypeError, "argument 'tau' must be real numbers"),

@@ -247,5 +247,6 @@ def cost(function):
 def used_inputs(function):
     """For each input of a CasADi SX Function, the indices of its elements the outputs depend
     on: the only ones whose finiteness the runtime needs to check."""
-    outputs = ca.vertcat(*function.sx_out())
-    return [[j for j in range(sx.numel()) if ca.depends_on(outputs, sx[j])] for sx in function.sx_in()]
+    inputs = function.sx_in()
+    outputs = ca.vertcat(*function.call(inputs))
+    return [[j for j in range(sx.numel()) if ca.depends_on(outputs, sx[j])] for sx in inputs]

@@ -1,0 +1,92 @@
+"""How the binding takes its inputs: any dtype, byte order and layout converted to native
+float64 first; the points of a batch; masked arrays refused; finiteness of the used inputs."""
+import numpy as np
+import pytest
+from numpy.testing import assert_array_equal
+
+from zmpkit import runtime
+
+RNG = np.random.default_rng(5)
+Q = np.column_stack([RNG.uniform(0.1, 0.9, 50), RNG.uniform(-0.9, -0.1, 50)])
+DQ = RNG.uniform(-1, 1, (50, 2))
+TAU = RNG.uniform(-1, 1, (50, 2))
+
+
+def variants(a):
+    """The same float64 values big-endian, as a strided view, Fortran-ordered and as a
+    negatively strided view; each must give the native answer."""
+    wide = np.zeros((a.shape[0], 2 * a.shape[1]))
+    wide[:, ::2] = a
+    return {
+        ">f8": a.astype(">f8"),
+        "strided": wide[:, ::2],
+        "fortran": np.asfortranarray(a),
+        "negative strides": a[::-1].copy()[::-1],
+    }
+
+
+@pytest.mark.parametrize("kind", list(variants(Q)))
+def test_any_layout_gives_the_native_answer(kind):
+    leg = runtime.load("articulated")
+    want = leg.forward_dynamics(Q, DQ, TAU)
+    got = leg.forward_dynamics(variants(Q)[kind], variants(DQ)[kind], variants(TAU)[kind])
+    assert_array_equal(got, want)
+    assert_array_equal(leg.forward_dynamics(variants(Q)[kind][3], DQ[3], TAU[3]), want[3])
+
+
+def test_float32_and_integer_inputs_are_converted():
+    leg = runtime.load("articulated")
+    q32 = Q.astype(np.float32)
+    assert_array_equal(leg.zmp(q32, DQ, TAU), leg.zmp(q32.astype(float), DQ, TAU))
+    ints = np.array([[1, -1], [2, 0]])
+    assert_array_equal(leg.inverse_dynamics(ints, ints, ints), leg.inverse_dynamics(ints * 1.0, ints * 1.0, ints * 1.0))
+
+
+def test_big_endian_non_finite_is_caught():
+    q = Q.astype(">f8")
+    q[7, 1] = np.nan
+    with pytest.raises(ValueError, match="argument 'q' has a non-finite value at flat index 15"):
+        runtime.load("articulated").zmp(q, DQ, TAU)
+
+
+def test_masked_arrays_are_refused():
+    leg = runtime.load("articulated")
+    with pytest.raises(TypeError, match="argument 'tau' is a masked array"):
+        leg.zmp(Q[0], DQ[0], np.ma.masked_array(TAU[0], mask=[True, False]))
+    with pytest.raises(TypeError, match="argument 'q' is a masked array"):
+        leg.zmp(np.ma.masked_array(Q), DQ, TAU)
+
+
+def test_points_and_batches_of_size_one_ports():
+    pm = runtime.load("point_mass")
+    state = np.array([0.0, 0.3, 0.1, 0.0])
+    one = pm.velocity_law(state, 0.5)
+    assert isinstance(one, float)
+    assert pm.velocity_law(state, [0.5]) == one  # 1-D of length 1 to a size-1 port: one point
+    batch = pm.velocity_law(state[None], [[0.5]])  # a batch of one is (1, k)
+    assert batch.shape == (1,) and batch[0] == one
+    assert pm.velocity_law(state, [0.5, 0.5]).shape == (2,)  # 1-D of length N > 1: N points
+    leg = runtime.load("articulated")
+    assert leg.zmp(Q[:1], DQ[0], TAU[0]).shape == (1,)
+    assert leg.forward_dynamics(Q[:1], DQ[0], TAU[0]).shape == (1, 2)
+    assert leg.reduced_dynamics(Q[0], [0.01], -2.0).shape == (2,)
+
+
+def test_batched_non_finite_is_located():
+    q = Q.copy()
+    q[5, 1] = np.inf
+    with pytest.raises(ValueError, match="argument 'q' has a non-finite value at flat index 11"):
+        runtime.load("articulated").forward_dynamics(q, DQ, TAU)
+    tau = TAU.copy()
+    tau[49, 0] = np.nan
+    with pytest.raises(ValueError, match="argument 'tau' has a non-finite value at flat index 98"):
+        runtime.load("articulated").forward_dynamics(Q, DQ, tau)
+
+
+def test_inputs_a_function_does_not_use_are_not_checked():
+    # the articulated ZMP does not depend on dq (massless legs; manifest: used = [])
+    entry = runtime.manifest()["models"]["articulated"]
+    zmp = next(f for f in entry["functions"] if f["name"] == "zmp")
+    assert next(p for p in zmp["inputs"] if p["name"] == "dq")["used"] == []
+    leg = runtime.load("articulated")
+    assert_array_equal(leg.zmp(Q, np.full((50, 2), np.nan), TAU), leg.zmp(Q, DQ, TAU))
