@@ -1,0 +1,279 @@
+"""zmpkit against the tools a researcher would use instead, side by side in one run.
+
+Run: pip install -e ".[bench]" && python benchmarks/peers.py [--n 1000000]
+
+A batch of n points for the articulated leg's zmp, inverse and forward dynamics, each peer
+checked first to compute the same values as zmpkit (to 1e-9, relative to max(1, |value|)),
+then timed (best of 5). Ratios are peer time / zmpkit time: above 1, zmpkit is faster.
+- zmpkit: the runtime's batch call from Python (numpy in, numpy out, finiteness checked)
+- plain C loop: a C loop over zmpkit's generated function, no checks (gcc -O2, as setup.py)
+- SymForce: C++ that SymForce generates from the derived SymPy expressions (g++ -O2), in a loop
+- numba: @njit loop over the same compact closed form zmpkit generates from
+- pydy: its generated ODE right-hand side (cython) of a KanesMethod model (forward dynamics)
+- Pinocchio: rnea / aba of a 2-joint planar chain (inverse / forward dynamics)
+pydy and Pinocchio are called point by point from Python (what their APIs offer): they are
+timed on a subset of the points and reported per point.
+"""
+from __future__ import annotations
+
+import argparse
+import ctypes
+import subprocess
+import sys
+import tempfile
+import timeit
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+MODEL = "articulated"
+FUNCTIONS = ("zmp", "inverse_dynamics", "forward_dynamics")
+TOLERANCE = 1e-9
+SUBSET = 20_000  # points for the peers called point by point from Python
+
+
+def best(fn, repeat=5):
+    return min(timeit.repeat(fn, number=1, repeat=repeat))
+
+
+def agree(got, want):
+    got, want = np.asarray(got, dtype=float).reshape(want.shape), np.asarray(want)
+    return float(np.max(np.abs(got - want) / np.maximum(1.0, np.abs(want))))
+
+
+def sample(entry, n, rng):
+    """Inputs of a manifest function (p excluded) at n points: angles in the leg's working
+    range, everything else uniform in [-1, 1]."""
+    out = []
+    for port in entry["inputs"][:-1]:
+        if port["name"] == "q":
+            out.append(np.column_stack([rng.uniform(0.1, 0.9, n), rng.uniform(-0.9, -0.1, n)]))
+        else:
+            out.append(rng.uniform(-1.0, 1.0, (n, port["size"])))
+    return out
+
+
+# -- peers ---------------------------------------------------------------------------------
+def plain_c(entries, tmp):
+    """{name: fn(args, p) -> output}: a C loop over the generated function, no checks."""
+    loops = []
+    for e in entries:
+        sym = e["symbol"]
+        n_in, size = len(e["inputs"]), e["outputs"][0]["size"]
+        params = ", ".join(f"const double* in{i}" for i in range(n_in))
+        sets = " ".join(f"arg[{i}] = in{i} + k * {p['size'] if i < n_in - 1 else 0};"
+                        for i, p in enumerate(e["inputs"]))
+        loops.append(f"""
+void run_{sym}(long n, {params}, double* out) {{
+  casadi_int iw[{sym}_SZ_IW + 1]; double w[{sym}_SZ_W + 1];
+  const double* arg[{sym}_SZ_ARG]; double* res[{sym}_SZ_RES]; long k;
+  for (k = 0; k < n; ++k) {{ {sets} res[0] = out + k * {size}; {sym}(arg, res, iw, w, 0); }}
+}}""")
+    src = Path(tmp, "plain.c")
+    src.write_text(f'#include "{MODEL}.h"\n' + "\n".join(loops) + "\n")
+    lib = Path(tmp, "libplain.so")
+    subprocess.run(["gcc", "-std=c99", "-O2", "-shared", "-fPIC", "-I", str(ROOT / "generated"), "-o", str(lib),
+                    str(src), str(ROOT / "generated" / f"{MODEL}.c"), "-lm"], check=True)
+    return _ctypes_runners(ctypes.CDLL(str(lib)), entries, lambda e: f"run_{e['symbol']}")
+
+
+def _ctypes_runners(cdll, entries, name_of):
+    runners = {}
+    for e in entries:
+        fn = getattr(cdll, name_of(e))
+        size = e["outputs"][0]["size"]
+
+        def run(args, p, fn=fn, size=size):
+            n = len(args[0])
+            out = np.empty((n, size))
+            ptrs = [np.ascontiguousarray(a).ctypes.data_as(ctypes.c_void_p) for a in (*args, p)]
+            fn(ctypes.c_long(n), *ptrs, out.ctypes.data_as(ctypes.c_void_p))
+            return out
+        runners[e["name"]] = run
+    return runners
+
+
+def symforce_cpp(entries, specs, tmp):
+    """{name: fn}: SymForce's C++ of the derived expressions, called in a C++ loop."""
+    import casadi
+    import symforce
+    symforce.set_symbolic_api("sympy")
+    symforce.set_epsilon_to_number()  # the expressions use no epsilon; this only silences a warning
+    from symforce import codegen
+    import symforce.symbolic as sf
+    from symforce.values import Values
+
+    loops, includes = [], []
+    for e in entries:
+        spec = specs[e["symbol"]]
+        ports = spec.inputs
+
+        inputs = Values(**{f"in{i}": sf.Matrix(port.size, 1, list(port.symbols)) for i, port in enumerate(ports)})
+        outputs = Values(res=sf.Matrix(spec.outputs[0].size, 1, list(spec.outputs[0].symbols)))
+        gen = codegen.Codegen(inputs=inputs, outputs=outputs, config=codegen.CppConfig(), name=e["symbol"])
+        data = gen.generate_function(output_dir=tmp, skip_directory_nesting=True)
+        header = Path(data.generated_files[0])
+        includes.append(f'#include "{header.name}"')
+        cpp_name = "".join(w.capitalize() for w in e["symbol"].split("_"))
+        n_in, size = len(ports), spec.outputs[0].size
+        params = ", ".join(f"const double* in{i}" for i in range(n_in))
+        maps = ", ".join(f"Eigen::Map<const Eigen::Matrix<double, {p.size}, 1>>(in{i} + k * {p.size if i < n_in - 1 else 0})"
+                         for i, p in enumerate(ports))
+        loops.append(f"""
+extern "C" void run_{e['symbol']}(long n, {params}, double* out) {{
+  Eigen::Matrix<double, {size}, 1> r;
+  for (long k = 0; k < n; ++k) {{
+    sym::{cpp_name}<double>({maps}, &r);
+    Eigen::Map<Eigen::Matrix<double, {size}, 1>>(out + k * {size}) = r;
+  }}
+}}""")
+        for h in Path(tmp).rglob("*.h"):
+            if h.parent != Path(tmp):
+                h.rename(Path(tmp, h.name))
+    src = Path(tmp, "symforce_loops.cc")
+    src.write_text("#include <Eigen/Core>\n" + "\n".join(includes) + "\n" + "\n".join(loops) + "\n")
+    lib = Path(tmp, "libsymforce.so")
+    eigen = Path(casadi.__file__).parent / "include" / "eigen3"
+    subprocess.run(["g++", "-std=c++14", "-O2", "-shared", "-fPIC", "-DNDEBUG", "-I", str(eigen), "-I", tmp,
+                    "-o", str(lib), str(src)], check=True)
+    return _ctypes_runners(ctypes.CDLL(str(lib)), entries, lambda e: f"run_{e['symbol']}")
+
+
+def numba_loops(entries, specs):
+    """{name: fn}: an @njit loop over the compact closed form of each function."""
+    import numba
+    import sympy as sp
+    from sympy.printing.pycode import PythonCodePrinter
+    from zmpkit.derive.codegen.compact import compact_function
+
+    runners = {}
+    for e in entries:
+        spec = specs[e["symbol"]]
+        replacements, exprs = compact_function(list(spec.outputs[0].symbols))
+        lines = [f"def kernel({', '.join(f'in{i}' for i in range(len(spec.inputs)))}, out):",
+                 "    for k in range(out.shape[0]):"]
+        for i, port in enumerate(spec.inputs):
+            row = "0" if i == len(spec.inputs) - 1 else "k"
+            for j, s in enumerate(port.symbols):
+                lines.append(f"        {s.name} = in{i}[{row}, {j}]")
+        printer = PythonCodePrinter({"fully_qualified_modules": False})
+        for sym, expr in replacements:
+            lines.append(f"        {sym} = {printer.doprint(expr)}")
+        for j, expr in enumerate(exprs):
+            lines.append(f"        out[k, {j}] = {printer.doprint(expr)}")
+        namespace = {}
+        exec("from math import sin, cos, sqrt\n" + "\n".join(lines), namespace)  # noqa: S102
+        kernel = numba.njit(cache=False, fastmath=False)(namespace["kernel"])
+
+        def run(args, p, kernel=kernel, size=spec.outputs[0].size):
+            out = np.empty((len(args[0]), size))
+            kernel(*args, p.reshape(1, -1), out)
+            return out
+        runners[e["name"]] = run
+    return runners
+
+
+def pydy_rhs():
+    """{name: fn}: pydy's generated right-hand side (forward dynamics) of the KanesMethod model."""
+    from pydy.codegen.ode_function_generators import generate_ode_function
+    from kane_articulated import articulated_kane
+
+    kane, q, u, constants, tau = articulated_kane()
+    try:
+        import Cython  # noqa: F401
+        generator = "cython"
+    except ImportError:
+        generator = "lambdify"
+    rhs = generate_ode_function(kane.forcing_full, q, u, constants, mass_matrix=kane.mass_matrix_full,
+                                specifieds=tau, generator=generator)
+
+    def run(args, p):
+        Q, DQ, TAU = args
+        out = np.empty((len(Q), 2))
+        for k in range(len(Q)):
+            out[k] = rhs(np.concatenate([Q[k], DQ[k]]), 0.0, TAU[k], p)[2:]
+        return out
+    return {"forward_dynamics": run}, generator
+
+
+def pinocchio_chain(p):
+    """{name: fn}: Pinocchio's rnea / aba of a planar chain of two revolute joints about z,
+    massless links of length l, the mass m at the end. Pinocchio's joint angles are relative
+    and turn the other way: q_pin = -(theta1, theta2 - theta1); the torques map by T^T."""
+    import pinocchio as pin
+
+    m, l, g = p
+    model = pin.Model()
+    tiny = pin.Inertia(0.0, np.zeros(3), np.zeros((3, 3)))
+    j1 = model.addJoint(0, pin.JointModelRZ(), pin.SE3.Identity(), "ankle")
+    model.appendBodyToJoint(j1, tiny, pin.SE3.Identity())
+    j2 = model.addJoint(j1, pin.JointModelRZ(), pin.SE3(np.eye(3), np.array([0.0, l, 0.0])), "knee")
+    model.appendBodyToJoint(j2, pin.Inertia(m, np.array([0.0, l, 0.0]), np.zeros((3, 3))), pin.SE3.Identity())
+    model.gravity.linear = np.array([0.0, -g, 0.0])
+    data = model.createData()
+    T = np.array([[-1.0, 0.0], [1.0, -1.0]])  # q_pin = T theta, so tau_pin = T^-T tau, theta'' = T^-1 q_pin''
+    T_inv = np.linalg.inv(T)
+
+    def inverse(args, p_):
+        Q, DQ, DDQ = args
+        out = np.empty((len(Q), 2))
+        for k in range(len(Q)):
+            out[k] = T.T @ pin.rnea(model, data, T @ Q[k], T @ DQ[k], T @ DDQ[k])
+        return out
+
+    def forward(args, p_):
+        Q, DQ, TAU = args
+        out = np.empty((len(Q), 2))
+        for k in range(len(Q)):
+            out[k] = T_inv @ pin.aba(model, data, T @ Q[k], T @ DQ[k], T_inv.T @ TAU[k])
+        return out
+    return {"inverse_dynamics": inverse, "forward_dynamics": forward}
+
+
+# -- the run ------------------------------------------------------------------------------
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--n", type=int, default=1_000_000, help="points per batch (default 10^6)")
+    n = parser.parse_args(argv).n
+    from zmpkit import runtime
+    from zmpkit.derive.codegen.functions import all_specs
+
+    leg = runtime.load(MODEL)
+    entries = [f for f in runtime.manifest()["models"][MODEL]["functions"] if f["name"] in FUNCTIONS]
+    specs = {f.name: f for f in next(all_specs([MODEL])).functions}
+    rng = np.random.default_rng(0)
+    inputs = {e["name"]: sample(e, n, rng) for e in entries}
+    p = leg.p.copy()
+
+    with tempfile.TemporaryDirectory() as tmp:
+        peers = {"plain C loop": plain_c(entries, tmp), "SymForce C++": symforce_cpp(entries, specs, tmp),
+                 "numba": numba_loops(entries, specs)}
+        pydy, generator = pydy_rhs()
+        peers[f"pydy ({generator})"] = pydy
+        peers["Pinocchio"] = pinocchio_chain(p)
+        looped = {f"pydy ({generator})", "Pinocchio"}
+        print(f"{MODEL}: batch of {n} points, ns per point (best of 5); ratio = peer time / zmpkit time")
+        for e in entries:
+            name, args = e["name"], inputs[e["name"]]
+            zmpkit_fn = getattr(leg, name)
+            want = np.asarray(zmpkit_fn(*args)).reshape(n, -1)
+            t_zk = best(lambda: zmpkit_fn(*args)) / n
+            print(f"\n{name}\n  {'zmpkit':22s} {t_zk * 1e9:9.1f} ns")
+            for peer, fns in peers.items():
+                if name not in fns:
+                    print(f"  {peer:22s}       n/a")
+                    continue
+                m = SUBSET if peer in looped else n
+                sub = [a[:m] for a in args]
+                err = agree(fns[name](sub, p), want[:m])
+                if err > TOLERANCE:
+                    raise SystemExit(f"{peer} disagrees with zmpkit on {name}: {err:.2e} > {TOLERANCE:g}")
+                t = best(lambda: fns[name](sub, p), repeat=3 if peer in looped else 5) / m
+                note = f"  (a Python loop, timed on {m} points)" if peer in looped else ""
+                print(f"  {peer:22s} {t * 1e9:9.1f} ns  ratio {t / t_zk:6.2f}  agrees to {err:.0e}{note}")
+
+
+if __name__ == "__main__":
+    main()
