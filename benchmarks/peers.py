@@ -4,7 +4,7 @@ Run: pip install -e ".[bench]" && python benchmarks/peers.py [--n 1000000]
 
 A batch of n points for the articulated leg's zmp, inverse and forward dynamics, each peer
 checked first to compute the same values as zmpkit (to 1e-9, relative to max(1, |value|)),
-then timed (best of 5). Ratios are peer time / zmpkit time: above 1, zmpkit is faster.
+then timed (best of 7 interleaved rounds). Ratios are peer time / zmpkit time: above 1, zmpkit is faster.
 - zmpkit: the runtime's batch call from Python (numpy in, numpy out, finiteness checked)
 - plain C loop: a C loop over zmpkit's generated function, no checks (gcc -O2, as setup.py)
 - SymForce: C++ that SymForce generates from the derived SymPy expressions (g++ -O2), in a loop
@@ -254,26 +254,46 @@ def main(argv=None):
         peers[f"pydy ({generator})"] = pydy
         peers["Pinocchio"] = pinocchio_chain(p)
         looped = {f"pydy ({generator})", "Pinocchio"}
-        print(f"{MODEL}: batch of {n} points, ns per point (best of 5); ratio = peer time / zmpkit time")
+        print(f"{MODEL}: batch of {n} points, ns per point, best of {ROUNDS} interleaved rounds; "
+              "ratio = peer time / zmpkit time")
         for e in entries:
             name, args = e["name"], inputs[e["name"]]
-            zmpkit_fn = getattr(leg, name)
-            want = np.asarray(zmpkit_fn(*args)).reshape(n, -1)
-            t_zk = best(lambda: zmpkit_fn(*args)) / n
-            print(f"\n{name}\n  {'zmpkit':22s} {t_zk * 1e9:9.1f} ns")
+            want = np.asarray(getattr(leg, name)(*args)).reshape(n, -1)
+            runs = {"zmpkit": (lambda args_, p_, fn=getattr(leg, name): fn(*args_), n)}
             for peer, fns in peers.items():
-                if name not in fns:
+                if name in fns:
+                    m = SUBSET if peer in looped else n
+                    err = agree(fns[name]([a[:m] for a in args], p), want[:m])
+                    if err > TOLERANCE:
+                        raise SystemExit(f"{peer} disagrees with zmpkit on {name}: {err:.2e} > {TOLERANCE:g}")
+                    runs[peer] = (fns[name], m, err)
+            times = interleaved(runs, args, p)
+            print(f"\n{name}")
+            for peer in ["zmpkit", *peers]:
+                if peer not in runs:
                     print(f"  {peer:22s}       n/a")
                     continue
-                m = SUBSET if peer in looped else n
-                sub = [a[:m] for a in args]
-                err = agree(fns[name](sub, p), want[:m])
-                if err > TOLERANCE:
-                    raise SystemExit(f"{peer} disagrees with zmpkit on {name}: {err:.2e} > {TOLERANCE:g}")
-                t = best(lambda: fns[name](sub, p), repeat=3 if peer in looped else 5) / m
-                note = f"  (a Python loop, timed on {m} points)" if peer in looped else ""
-                print(f"  {peer:22s} {t * 1e9:9.1f} ns  ratio {t / t_zk:6.2f}  agrees to {err:.0e}{note}")
+                t = times[peer]
+                line = f"  {peer:22s} {t * 1e9:9.1f} ns"
+                if peer != "zmpkit":
+                    line += f"  ratio {t / times['zmpkit']:6.2f}  agrees to {runs[peer][2]:.0e}"
+                    if peer in looped:
+                        line += f"  (a Python loop, timed on {runs[peer][1]} points)"
+                print(line)
 
+
+ROUNDS = 7
+
+
+def interleaved(runs, args, p):
+    """Seconds per point of each run, best of ROUNDS rounds that take every run in turn, so
+    that load from elsewhere on the machine falls on all of them alike."""
+    best_ = {peer: float("inf") for peer in runs}
+    for _ in range(ROUNDS):
+        for peer, (fn, m, *_) in runs.items():
+            sub = [a[:m] for a in args]
+            best_[peer] = min(best_[peer], best(lambda: fn(sub, p), repeat=1) / m)
+    return best_
 
 if __name__ == "__main__":
     main()

@@ -3,11 +3,11 @@
  * Operation counts (CasADi instructions):
  *   articulated_trunk: 13
  *   articulated_trunk_jacobian: 17
- *   articulated_inverse_dynamics: 35
- *   articulated_forward_dynamics: 45
- *   articulated_zmp: 17
- *   articulated_zmp_constraint: 15
- *   articulated_input_map: 15
+ *   articulated_inverse_dynamics: 40
+ *   articulated_forward_dynamics: 50
+ *   articulated_zmp: 20
+ *   articulated_zmp_constraint: 18
+ *   articulated_input_map: 18
  *   articulated_reduced_dynamics: 25
  *   articulated_control: 66
  */
@@ -310,33 +310,38 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a2=arg[2]? arg[2][0] : 0;
   a3=arg[2]? arg[2][1] : 0;
   a4=arg[0]? arg[0][0] : 0;
-  a5=arg[0]? arg[0][1] : 0;
-  a6=(a4-a5);
-  a7=cos(a6);
-  a8=(a3*a7);
-  a8=(a2+a8);
-  a6=sin(a6);
-  a9=arg[1]? arg[1][1] : 0;
-  a9=casadi_sq(a9);
-  a9=(a6*a9);
+  a5=sin(a4);
+  a6=arg[0]? arg[0][1] : 0;
+  a7=sin(a6);
+  a8=(a5*a7);
+  a4=cos(a4);
+  a6=cos(a6);
+  a9=(a4*a6);
   a8=(a8+a9);
-  a8=(a0*a8);
-  a9=arg[3]? arg[3][2] : 0;
-  a4=sin(a4);
-  a4=(a9*a4);
-  a8=(a8-a4);
-  a8=(a1*a8);
-  if (res[0]!=0) res[0][0]=a8;
-  a2=(a2*a7);
+  a9=(a3*a8);
+  a9=(a2+a9);
+  a6=(a5*a6);
+  a4=(a7*a4);
+  a6=(a6-a4);
+  a4=arg[1]? arg[1][1] : 0;
+  a4=casadi_sq(a4);
+  a4=(a6*a4);
+  a9=(a9+a4);
+  a9=(a0*a9);
+  a4=arg[3]? arg[3][2] : 0;
+  a5=(a5*a4);
+  a9=(a9-a5);
+  a9=(a1*a9);
+  if (res[0]!=0) res[0][0]=a9;
+  a2=(a2*a8);
   a3=(a3+a2);
   a2=arg[1]? arg[1][0] : 0;
   a2=casadi_sq(a2);
   a6=(a6*a2);
   a3=(a3-a6);
   a0=(a0*a3);
-  a5=sin(a5);
-  a9=(a9*a5);
-  a0=(a0-a9);
+  a7=(a7*a4);
+  a0=(a0-a7);
   a1=(a1*a0);
   if (res[0]!=0) res[0][1]=a1;
   return 0;
@@ -426,50 +431,55 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12;
   a00=arg[0]? arg[0][0] : 0;
-  a01=arg[0]? arg[0][1] : 0;
-  a02=(a00-a01);
-  a03=sin(a02);
-  a04=casadi_sq(a03);
-  a04=(1./a04);
-  a05=arg[3]? arg[3][1] : 0;
-  a06=casadi_sq(a05);
-  a04=(a04/a06);
-  a06=arg[3]? arg[3][0] : 0;
-  a04=(a04/a06);
-  a07=arg[2]? arg[2][0] : 0;
-  a08=arg[2]? arg[2][1] : 0;
-  a02=cos(a02);
-  a09=(a08*a02);
-  a09=(a07-a09);
-  a03=(a03*a05);
-  a03=(a03*a06);
-  a06=arg[1]? arg[1][1] : 0;
-  a06=casadi_sq(a06);
+  a01=sin(a00);
+  a02=arg[0]? arg[0][1] : 0;
+  a03=cos(a02);
+  a04=(a01*a03);
+  a02=sin(a02);
+  a00=cos(a00);
+  a05=(a02*a00);
+  a04=(a04-a05);
+  a05=casadi_sq(a04);
+  a05=(1./a05);
+  a06=arg[3]? arg[3][1] : 0;
+  a07=casadi_sq(a06);
+  a05=(a05/a07);
+  a07=arg[3]? arg[3][0] : 0;
+  a05=(a05/a07);
+  a08=arg[2]? arg[2][0] : 0;
+  a09=arg[2]? arg[2][1] : 0;
+  a01=(a01*a02);
+  a02=(a00*a03);
+  a01=(a01+a02);
+  a02=(a09*a01);
+  a02=(a08-a02);
+  a04=(a04*a06);
+  a04=(a04*a07);
+  a07=arg[1]? arg[1][1] : 0;
+  a07=casadi_sq(a07);
   a10=arg[1]? arg[1][0] : 0;
   a10=casadi_sq(a10);
-  a11=(a02*a10);
-  a11=(a06+a11);
-  a11=(a05*a11);
+  a11=(a01*a10);
+  a11=(a07+a11);
+  a11=(a06*a11);
   a12=arg[3]? arg[3][2] : 0;
-  a01=cos(a01);
-  a01=(a12*a01);
-  a11=(a11-a01);
-  a11=(a03*a11);
-  a09=(a09-a11);
-  a09=(a04*a09);
-  if (res[0]!=0) res[0][0]=a09;
-  a07=(a07*a02);
-  a08=(a08-a07);
-  a00=cos(a00);
-  a12=(a12*a00);
-  a02=(a02*a06);
-  a10=(a10+a02);
-  a05=(a05*a10);
-  a12=(a12-a05);
   a03=(a03*a12);
-  a08=(a08-a03);
-  a04=(a04*a08);
-  if (res[0]!=0) res[0][1]=a04;
+  a11=(a11-a03);
+  a11=(a04*a11);
+  a02=(a02-a11);
+  a02=(a05*a02);
+  if (res[0]!=0) res[0][0]=a02;
+  a08=(a08*a01);
+  a09=(a09-a08);
+  a00=(a00*a12);
+  a01=(a01*a07);
+  a10=(a10+a01);
+  a06=(a06*a10);
+  a00=(a00-a06);
+  a04=(a04*a00);
+  a09=(a09-a04);
+  a05=(a05*a09);
+  if (res[0]!=0) res[0][1]=a05;
   return 0;
 }
 
@@ -554,23 +564,26 @@ CASADI_SYMBOL_EXPORT int articulated_forward_dynamics_work_bytes(casadi_int *sz_
 /* articulated_zmp:(q[2],dq[2],tau[2],p[3])->(delta) */
 static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  casadi_real a0, a1, a2, a3, a4, a5, a6;
+  casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
   a0=arg[3]? arg[3][1] : 0;
   a1=arg[2]? arg[2][0] : 0;
   a2=arg[0]? arg[0][1] : 0;
   a3=cos(a2);
-  a3=(a1*a3);
-  a4=arg[2]? arg[2][1] : 0;
-  a5=arg[0]? arg[0][0] : 0;
-  a6=cos(a5);
-  a6=(a4*a6);
-  a3=(a3-a6);
-  a0=(a0/a3);
-  a1=(a1+a4);
+  a4=(a1*a3);
+  a5=arg[2]? arg[2][1] : 0;
+  a6=arg[0]? arg[0][0] : 0;
+  a7=cos(a6);
+  a8=(a5*a7);
+  a4=(a4-a8);
+  a0=(a0/a4);
+  a1=(a1+a5);
   a0=(a0*a1);
-  a5=(a5-a2);
-  a5=sin(a5);
-  a0=(a0*a5);
+  a6=sin(a6);
+  a3=(a3*a6);
+  a2=sin(a2);
+  a7=(a7*a2);
+  a3=(a3-a7);
+  a0=(a0*a3);
   if (res[0]!=0) res[0][0]=a0;
   return 0;
 }
@@ -657,21 +670,24 @@ CASADI_SYMBOL_EXPORT int articulated_zmp_work_bytes(casadi_int *sz_arg, casadi_i
 static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2, a3;
-  a0=arg[0]? arg[0][0] : 0;
-  a1=arg[0]? arg[0][1] : 0;
-  a2=(a0-a1);
-  a2=sin(a2);
-  a3=arg[2]? arg[2][1] : 0;
-  a2=(a2*a3);
-  a3=arg[1]? arg[1][0] : 0;
-  a1=cos(a1);
-  a1=(a3*a1);
-  a1=(a2-a1);
-  if (res[0]!=0) res[0][0]=a1;
-  a0=cos(a0);
+  a0=arg[0]? arg[0][1] : 0;
+  a1=cos(a0);
+  a2=arg[0]? arg[0][0] : 0;
+  a3=sin(a2);
+  a3=(a1*a3);
+  a2=cos(a2);
+  a0=sin(a0);
+  a0=(a2*a0);
+  a3=(a3-a0);
+  a0=arg[2]? arg[2][1] : 0;
   a3=(a3*a0);
-  a3=(a3+a2);
-  if (res[0]!=0) res[0][1]=a3;
+  a0=arg[1]? arg[1][0] : 0;
+  a1=(a0*a1);
+  a1=(a3-a1);
+  if (res[0]!=0) res[0][0]=a1;
+  a0=(a0*a2);
+  a0=(a0+a3);
+  if (res[0]!=0) res[0][1]=a0;
   return 0;
 }
 
@@ -754,22 +770,25 @@ CASADI_SYMBOL_EXPORT int articulated_zmp_constraint_work_bytes(casadi_int *sz_ar
 /* articulated_input_map:(q[2],delta,p[3])->(b[2]) */
 static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  casadi_real a0, a1, a2, a3;
+  casadi_real a0, a1, a2, a3, a4;
   a0=arg[2]? arg[2][1] : 0;
-  a1=arg[0]? arg[0][0] : 0;
-  a2=arg[0]? arg[0][1] : 0;
-  a3=(a1-a2);
-  a3=sin(a3);
-  a0=(a0*a3);
-  a3=arg[1]? arg[1][0] : 0;
-  a1=cos(a1);
+  a1=arg[0]? arg[0][1] : 0;
+  a2=cos(a1);
+  a3=arg[0]? arg[0][0] : 0;
+  a4=sin(a3);
+  a4=(a2*a4);
+  a3=cos(a3);
+  a1=sin(a1);
   a1=(a3*a1);
-  a1=(a0+a1);
-  if (res[0]!=0) res[0][0]=a1;
-  a2=cos(a2);
-  a3=(a3*a2);
-  a3=(a3-a0);
-  if (res[0]!=0) res[0][1]=a3;
+  a4=(a4-a1);
+  a0=(a0*a4);
+  a4=arg[1]? arg[1][0] : 0;
+  a3=(a4*a3);
+  a3=(a0+a3);
+  if (res[0]!=0) res[0][0]=a3;
+  a4=(a4*a2);
+  a4=(a4-a0);
+  if (res[0]!=0) res[0][1]=a4;
   return 0;
 }
 

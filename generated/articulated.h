@@ -3,11 +3,11 @@
  * Operation counts (CasADi instructions):
  *   articulated_trunk: 13
  *   articulated_trunk_jacobian: 17
- *   articulated_inverse_dynamics: 35
- *   articulated_forward_dynamics: 45
- *   articulated_zmp: 17
- *   articulated_zmp_constraint: 15
- *   articulated_input_map: 15
+ *   articulated_inverse_dynamics: 40
+ *   articulated_forward_dynamics: 50
+ *   articulated_zmp: 20
+ *   articulated_zmp_constraint: 18
+ *   articulated_input_map: 18
  *   articulated_reduced_dynamics: 25
  *   articulated_control: 66
  */

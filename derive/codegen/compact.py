@@ -24,6 +24,7 @@ import sympy as sp
 from sympy.simplify.fu import TR8, TR9
 
 from ..trig import TrigRing
+from .to_casadi import Translator
 
 _TRIG = (sp.sin, sp.cos)
 
@@ -34,12 +35,20 @@ class CompactionError(AssertionError):
 
 def compact_function(outputs):
     """``(replacements, outputs)`` as :func:`sympy.cse` returns them, for a list of output
-    expressions: the compact form of each, with what they share pulled out in order."""
+    expressions: the cheapest (by :func:`cost`) of the compact form with sin/cos of angle sums
+    (``sin(theta1 - theta2)``), the same with every sum expanded into sin/cos of single angles
+    (fewer distinct arguments, each one sincos call), and the normal form as it is."""
+    outputs = [sp.sympify(e) for e in outputs]
     angles = sorted(set().union(*(_angles(e) for e in outputs)), key=str)
     compactor = _Compactor(TrigRing(angles))
-    exprs = _economise_trig([_absorb_sign(compactor(sp.sympify(e))) for e in outputs])
-    symbols = sp.numbered_symbols("zk_", real=True)
-    return sp.cse(exprs, symbols=symbols, order="canonical")
+    sums = _economise_trig([_absorb_sign(compactor(e)) for e in outputs])
+    singles = [e.xreplace({f: sp.expand_trig(f) for f in e.atoms(*_TRIG) if f.args[0].is_Add}) for e in sums]
+    candidates = [_cse(sums), _cse(singles), ([], outputs)]
+    return min(candidates, key=lambda form: cost(_function(*form)))
+
+
+def _cse(exprs):
+    return sp.cse(exprs, symbols=sp.numbered_symbols("zk_", real=True), order="canonical")
 
 
 def _economise_trig(exprs):
@@ -202,16 +211,9 @@ def _horner(poly):
 
 
 def translate_outputs(translate, ports):
-    """The CasADi SX of each output port, from the compact form of all outputs at once, or
-    from the normal form in the rare case that is cheaper (by :func:`cost`); ``translate`` is
-    a :class:`~.to_casadi.Translator` over the inputs."""
-    flat = [e for port in ports for e in port.symbols]
-    replacements, exprs = compact_function(flat)
-    for symbol, expr in replacements:
-        translate.define(symbol, translate(expr))
-    compact = [translate(e) for e in exprs]
-    plain = [translate(e) for e in flat]
-    sx = min((compact, plain), key=lambda outs: cost(_function(outs)))
+    """The CasADi SX of each output port, from :func:`compact_function` of all outputs at
+    once; ``translate`` is a :class:`~.to_casadi.Translator` over the inputs."""
+    sx = _translate(translate, *compact_function([e for port in ports for e in port.symbols]))
     out, start = [], 0
     for port in ports:
         out.append(ca.vertcat(*sx[start:start + port.size]))
@@ -219,8 +221,18 @@ def translate_outputs(translate, ports):
     return out
 
 
-def _function(outputs):
-    return ca.Function("cost", ca.symvar(ca.vertcat(*outputs)), outputs)
+def _translate(translate, replacements, exprs):
+    for symbol, expr in replacements:
+        translate.define(symbol, translate(expr))
+    return [translate(e) for e in exprs]
+
+
+def _function(replacements, exprs):
+    """A CasADi Function of a form, over its free symbols, to count its operations."""
+    free = sorted(set().union(*(e.free_symbols for e in exprs), *(e.free_symbols for _, e in replacements))
+                  - {s for s, _ in replacements}, key=str)
+    inputs = [ca.SX.sym(s.name) for s in free]
+    return ca.Function("cost", inputs, _translate(Translator(dict(zip(free, inputs))), replacements, exprs))
 
 
 _ARITHMETIC = {ca.OP_ADD, ca.OP_SUB, ca.OP_MUL, ca.OP_DIV, ca.OP_NEG, ca.OP_SQ, ca.OP_TWICE, ca.OP_INV,
@@ -231,17 +243,26 @@ _TRIG_OPS = {ca.OP_SIN, ca.OP_COS, ca.OP_TAN, ca.OP_ASIN, ca.OP_ACOS, ca.OP_ATAN
 def operation_counts(function):
     """Counts of a CasADi SX Function's instructions: ``operations`` all of them (inputs,
     outputs and constants included, as CasADi counts), ``arithmetic`` the +, -, *, /, negation,
-    square and integer powers, ``trig`` the sin/cos/tan calls and their inverses."""
+    square and integer powers, ``trig`` the sin/cos/tan instructions and their inverses, and
+    ``trig_calls`` their distinct arguments: the library calls a C compiler emits, since gcc
+    fuses sin(x) and cos(x) into one sincos(x)."""
     ops = [function.instruction_id(k) for k in range(function.n_instructions())]
+    writer, arguments = {}, set()
+    for k, op in enumerate(ops):
+        if op in _TRIG_OPS:
+            arguments.add(writer[function.instruction_input(k)[0]])
+        if op != ca.OP_OUTPUT:  # an output's "output" is (port, element), not a work index
+            for w in function.instruction_output(k):
+                writer[w] = k
     return {"operations": len(ops), "arithmetic": sum(op in _ARITHMETIC for op in ops),
-            "trig": sum(op in _TRIG_OPS for op in ops)}
+            "trig": sum(op in _TRIG_OPS for op in ops), "trig_calls": len(arguments)}
 
 
 def cost(function):
-    """What the generated code minimises: trig calls first (each costs as much as tens of
-    products), then arithmetic, then everything else."""
+    """What the generated code minimises: trig library calls first (each costs as much as tens
+    of products), then arithmetic, then everything else."""
     counts = operation_counts(function)
-    return counts["trig"], counts["arithmetic"], counts["operations"]
+    return counts["trig_calls"], counts["arithmetic"], counts["operations"]
 
 
 def used_inputs(function):
