@@ -6,7 +6,8 @@ A batch of n points for the articulated leg's zmp, inverse and forward dynamics,
 checked first to compute the same values as zmpkit (to 1e-9, relative to max(1, |value|)),
 then timed (best of 7 interleaved rounds). Ratios are peer time / zmpkit time: above 1, zmpkit is faster.
 - zmpkit: the runtime's batch call from Python (numpy in, numpy out, finiteness checked)
-- plain C loop: a C loop over zmpkit's generated function, no checks (gcc -O2, as setup.py)
+- C loop over _eval: a C loop calling zmpkit's typed NAME_FN_eval (gcc -O2, as setup.py)
+- C loop, CasADi conv.: a C loop over zmpkit's CasADi-convention function, no checks
 - SymForce: C++ that SymForce generates from the derived SymPy expressions (g++ -O2), in a loop
 - numba: @njit loop over the same compact closed form zmpkit generates from
 - pydy: its generated ODE right-hand side (cython) of a KanesMethod model (forward dynamics)
@@ -56,24 +57,31 @@ def sample(entry, n, rng):
 
 
 # -- peers ---------------------------------------------------------------------------------
-def plain_c(entries, tmp):
-    """{name: fn(args, p) -> output}: a C loop over the generated function, no checks."""
+def plain_c(entries, tmp, typed):
+    """{name: fn(args, p) -> output}: a C loop over the generated function, nothing else:
+    the typed NAME_FN_eval (``typed``, which checks finiteness) or the CasADi convention."""
     loops = []
     for e in entries:
         sym = e["symbol"]
         n_in, size = len(e["inputs"]), e["outputs"][0]["size"]
         params = ", ".join(f"const double* in{i}" for i in range(n_in))
-        sets = " ".join(f"arg[{i}] = in{i} + k * {p['size'] if i < n_in - 1 else 0};"
-                        for i, p in enumerate(e["inputs"]))
+        offsets = [f"in{i} + k * {p['size'] if i < n_in - 1 else 0}" for i, p in enumerate(e["inputs"])]
+        if typed:
+            body = f"{sym}_eval({', '.join(offsets)}, out + k * {size});"
+            setup = ""
+        else:
+            body = " ".join(f"arg[{i}] = {o};" for i, o in enumerate(offsets))
+            body += f" res[0] = out + k * {size}; {sym}(arg, res, iw, w, 0);"
+            setup = (f"casadi_int iw[{sym}_SZ_IW + 1]; double w[{sym}_SZ_W + 1]; "
+                     f"const double* arg[{sym}_SZ_ARG]; double* res[{sym}_SZ_RES];")
         loops.append(f"""
 void run_{sym}(long n, {params}, double* out) {{
-  casadi_int iw[{sym}_SZ_IW + 1]; double w[{sym}_SZ_W + 1];
-  const double* arg[{sym}_SZ_ARG]; double* res[{sym}_SZ_RES]; long k;
-  for (k = 0; k < n; ++k) {{ {sets} res[0] = out + k * {size}; {sym}(arg, res, iw, w, 0); }}
+  {setup} long k;
+  for (k = 0; k < n; ++k) {{ {body} }}
 }}""")
-    src = Path(tmp, "plain.c")
+    src = Path(tmp, f"plain_{typed}.c")
     src.write_text(f'#include "{MODEL}.h"\n' + "\n".join(loops) + "\n")
-    lib = Path(tmp, "libplain.so")
+    lib = Path(tmp, f"libplain_{typed}.so")
     subprocess.run(["gcc", "-std=c99", "-O2", "-shared", "-fPIC", "-I", str(ROOT / "generated"), "-o", str(lib),
                     str(src), str(ROOT / "generated" / f"{MODEL}.c"), "-lm"], check=True)
     return _ctypes_runners(ctypes.CDLL(str(lib)), entries, lambda e: f"run_{e['symbol']}")
@@ -248,7 +256,8 @@ def main(argv=None):
     p = leg.p.copy()
 
     with tempfile.TemporaryDirectory() as tmp:
-        peers = {"plain C loop": plain_c(entries, tmp), "SymForce C++": symforce_cpp(entries, specs, tmp),
+        peers = {"C loop over _eval": plain_c(entries, tmp, typed=True),
+                 "C loop, CasADi conv.": plain_c(entries, tmp, typed=False), "SymForce C++": symforce_cpp(entries, specs, tmp),
                  "numba": numba_loops(entries, specs)}
         pydy, generator = pydy_rhs()
         peers[f"pydy ({generator})"] = pydy

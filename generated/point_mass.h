@@ -122,3 +122,99 @@ int point_mass_casadi_real_size(void);
 #ifdef __cplusplus
 } /* extern "C" */
 #endif
+
+/* ---- Typed functions (derive/codegen/templates/model.h.jinja) --------------------------
+ * Usable alone: compile point_mass.c with this header, nothing else (libm). No allocation,
+ * no globals, reentrant. Ports in manifest order, units SI where the declaration gives them.
+ * NAME_FN_eval returns ZK_OK, ZK_ERR_INPUT (a used input is not finite; nothing written) or
+ * ZK_ERR_OUTPUT (an output is not finite). NAME_FN_batch evaluates n points: input i of
+ * point k at arg[i] + k * stride[i] (stride 0: one value for all points), output j at
+ * res[j] + k * size_j; it returns 0, or ZK_BATCH_NONFINITE at the first non-finite used input. */
+#ifndef POINT_MASS_TYPED_H
+#define POINT_MASS_TYPED_H
+#ifndef ZK_REAL_PRELUDE
+#define ZK_REAL_PRELUDE
+#include <math.h>
+/* zk_real is double, or float when compiled with -DZK_REAL=float (then sinf, cosf, sqrtf ...
+ * are called and nothing is promoted to double). No other type is supported. */
+#ifndef ZK_REAL
+#define ZK_REAL double
+#endif
+typedef ZK_REAL zk_real;
+typedef long long zk_index;
+#define ZK_CAT_(a, b) a##b
+#define ZK_CAT(a, b) ZK_CAT_(a, b)
+#define ZK_IS_float 1
+#if ZK_CAT(ZK_IS_, ZK_REAL)
+#define ZK_SIN sinf
+#define ZK_COS cosf
+#define ZK_TAN tanf
+#define ZK_ASIN asinf
+#define ZK_ACOS acosf
+#define ZK_ATAN atanf
+#define ZK_EXP expf
+#define ZK_LOG logf
+#define ZK_SQRT sqrtf
+#define ZK_FABS fabsf
+#define ZK_SINH sinhf
+#define ZK_COSH coshf
+#define ZK_TANH tanhf
+#define ZK_FMIN fminf
+#define ZK_FMAX fmaxf
+#else
+#define ZK_SIN sin
+#define ZK_COS cos
+#define ZK_TAN tan
+#define ZK_ASIN asin
+#define ZK_ACOS acos
+#define ZK_ATAN atan
+#define ZK_EXP exp
+#define ZK_LOG log
+#define ZK_SQRT sqrt
+#define ZK_FABS fabs
+#define ZK_SINH sinh
+#define ZK_COSH cosh
+#define ZK_TANH tanh
+#define ZK_FMIN fmin
+#define ZK_FMAX fmax
+#endif
+#define ZK_C(x) ((zk_real)(x))
+/* return codes of NAME_FN_eval */
+#define ZK_OK 0
+#define ZK_ERR_INPUT (-1)  /* an input value the outputs depend on is not finite */
+#define ZK_ERR_OUTPUT (-2) /* an output is not finite (e.g. at a singular configuration) */
+/* return code of NAME_FN_batch */
+#define ZK_BATCH_NONFINITE 2
+#endif
+
+/* the ZMP of the point mass (eq 7)
+ *   pos[2] (x m, y m), acc[2] (xdd, ydd), p[2] (m kg, g m/s^2)
+ *   -> delta[1] */
+int point_mass_zmp_eval(const zk_real* pos, const zk_real* acc, const zk_real* p, zk_real* delta);
+int point_mass_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* acceleration for a ZMP and a vertical reaction (eq 1-6, 11)
+ *   state[4] (x m, y m, xd m/s, yd m/s), delta[1] (delta), f_y[1] (f_y), p[2] (m kg, g m/s^2)
+ *   -> acc[2] */
+int point_mass_dynamics_eval(const zk_real* state, const zk_real* delta, const zk_real* f_y, const zk_real* p, zk_real* acc);
+int point_mass_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* vertical reaction law (eq 9)
+ *   state[4] (x m, y m, xd m/s, yd m/s), h_ref[1] (h_ref), p[2] (m kg, g m/s^2)
+ *   -> f_y[1] */
+int point_mass_vertical_law_eval(const zk_real* state, const zk_real* h_ref, const zk_real* p, zk_real* f_y);
+int point_mass_vertical_law_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* ZMP law for a velocity reference (eq 14)
+ *   state[4] (x m, y m, xd m/s, yd m/s), v_ref[1] (v_ref), p[2] (m kg, g m/s^2)
+ *   -> delta[1] */
+int point_mass_velocity_law_eval(const zk_real* state, const zk_real* v_ref, const zk_real* p, zk_real* delta);
+int point_mass_velocity_law_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* ZMP law for a position reference (eq 18)
+ *   state[4] (x m, y m, xd m/s, yd m/s), x_ref[1] (x_ref), p[2] (m kg, g m/s^2)
+ *   -> delta[1] */
+int point_mass_regulation_law_eval(const zk_real* state, const zk_real* x_ref, const zk_real* p, zk_real* delta);
+int point_mass_regulation_law_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+#endif

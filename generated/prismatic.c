@@ -1057,3 +1057,336 @@ CASADI_SYMBOL_EXPORT int prismatic_control_work_bytes(casadi_int *sz_arg, casadi
 #ifdef __cplusplus
 } /* extern "C" */
 #endif
+
+/* ---- Typed functions (derive/codegen/templates/model.c.jinja) -------------------------- */
+#include "prismatic.h"
+
+/* trunk position (x, y) in the stance-foot frame (eq kinematics): the compact form, no checks */
+static void prismatic_trunk_kernel(const zk_real* q, const zk_real* p, zk_real* pos) {
+  (void)p;
+  pos[0] = q[1]*ZK_SIN(q[0]);
+  pos[1] = q[1]*ZK_COS(q[0]);
+}
+
+int prismatic_trunk_eval(const zk_real* q, const zk_real* p, zk_real* pos) {
+  if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
+  prismatic_trunk_kernel(q, p, pos);
+  if (!(isfinite(pos[0]) && isfinite(pos[1]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;
+}
+
+int prismatic_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
+  zk_index k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[1] + k * stride[1];
+    prismatic_trunk_kernel(q, p, res[0] + k * 2);
+  }
+  return 0;
+}
+
+/* d(x, y)/dq, row-major (eq kinematics): the compact form, no checks */
+static void prismatic_trunk_jacobian_kernel(const zk_real* q, const zk_real* p, zk_real* J) {
+  (void)p;
+  const zk_real zk_0 = ZK_COS(q[0]);
+  const zk_real zk_1 = ZK_SIN(q[0]);
+  J[0] = q[1]*zk_0;
+  J[1] = zk_1;
+  J[2] = -q[1]*zk_1;
+  J[3] = zk_0;
+}
+
+int prismatic_trunk_jacobian_eval(const zk_real* q, const zk_real* p, zk_real* J) {
+  if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
+  prismatic_trunk_jacobian_kernel(q, p, J);
+  if (!(isfinite(J[0]) && isfinite(J[1]) && isfinite(J[2]) && isfinite(J[3]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;
+}
+
+int prismatic_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
+  zk_index k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[1] + k * stride[1];
+    prismatic_trunk_jacobian_kernel(q, p, res[0] + k * 4);
+  }
+  return 0;
+}
+
+/* tau(q, dq, ddq) by Lagrange (eq 31-32): the compact form, no checks */
+static void prismatic_inverse_dynamics_kernel(const zk_real* q, const zk_real* dq, const zk_real* ddq, const zk_real* p, zk_real* tau) {
+  tau[0] = q[1]*p[0]*(ddq[0]*q[1] + ZK_C(2.0)*dq[1]*dq[0] - p[1]*ZK_SIN(q[0]));
+  tau[1] = p[0]*(ddq[1] - (dq[0]*dq[0])*q[1] + p[1]*ZK_COS(q[0]));
+}
+
+int prismatic_inverse_dynamics_eval(const zk_real* q, const zk_real* dq, const zk_real* ddq, const zk_real* p, zk_real* tau) {
+  if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(ddq[0]) && isfinite(ddq[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_ERR_INPUT;
+  prismatic_inverse_dynamics_kernel(q, dq, ddq, p, tau);
+  if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;
+}
+
+int prismatic_inverse_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
+  zk_index k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[1] == 0 && !(isfinite(arg[1][0]) && isfinite(arg[1][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[2] == 0 && !(isfinite(arg[2][0]) && isfinite(arg[2][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[3] == 0 && !(isfinite(arg[3][0]) && isfinite(arg[3][1]))) return ZK_BATCH_NONFINITE;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    if (stride[1] && !(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* ddq = arg[2] + k * stride[2];
+    if (stride[2] && !(isfinite(ddq[0]) && isfinite(ddq[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[3] + k * stride[3];
+    if (stride[3] && !(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+    prismatic_inverse_dynamics_kernel(q, dq, ddq, p, res[0] + k * 2);
+  }
+  return 0;
+}
+
+/* ddq(q, dq, tau) (eq 31-32): the compact form, no checks */
+static void prismatic_forward_dynamics_kernel(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* ddq) {
+  const zk_real zk_0 = (ZK_C(1.0)/p[0]);
+  ddq[0] = zk_0*(q[1]*p[0]*(-ZK_C(2.0)*dq[1]*dq[0] + p[1]*ZK_SIN(q[0])) + tau[0])/(q[1]*q[1]);
+  ddq[1] = zk_0*(tau[1] + p[0]*((dq[0]*dq[0])*q[1] - p[1]*ZK_COS(q[0])));
+}
+
+int prismatic_forward_dynamics_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* ddq) {
+  if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_ERR_INPUT;
+  prismatic_forward_dynamics_kernel(q, dq, tau, p, ddq);
+  if (!(isfinite(ddq[0]) && isfinite(ddq[1]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;
+}
+
+int prismatic_forward_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
+  zk_index k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[1] == 0 && !(isfinite(arg[1][0]) && isfinite(arg[1][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[2] == 0 && !(isfinite(arg[2][0]) && isfinite(arg[2][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[3] == 0 && !(isfinite(arg[3][0]) && isfinite(arg[3][1]))) return ZK_BATCH_NONFINITE;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    if (stride[1] && !(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* tau = arg[2] + k * stride[2];
+    if (stride[2] && !(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[3] + k * stride[3];
+    if (stride[3] && !(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+    prismatic_forward_dynamics_kernel(q, dq, tau, p, res[0] + k * 2);
+  }
+  return 0;
+}
+
+/* the ZMP of the joint torques (eq 21): the compact form, no checks */
+static void prismatic_zmp_kernel(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta) {
+  (void)dq;
+  (void)p;
+  delta[0] = q[1]*tau[0]/(-tau[1]*q[1]*ZK_COS(q[0]) + tau[0]*ZK_SIN(q[0]));
+}
+
+int prismatic_zmp_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta) {
+  if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_ERR_INPUT;
+  prismatic_zmp_kernel(q, dq, tau, p, delta);
+  if (!(isfinite(delta[0]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;
+}
+
+int prismatic_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
+  zk_index k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[2] == 0 && !(isfinite(arg[2][0]) && isfinite(arg[2][1]))) return ZK_BATCH_NONFINITE;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    const zk_real* tau = arg[2] + k * stride[2];
+    if (stride[2] && !(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[3] + k * stride[3];
+    prismatic_zmp_kernel(q, dq, tau, p, res[0] + k * 1);
+  }
+  return 0;
+}
+
+/* row a with a . tau = 0 iff the ZMP is at delta (eq 33): the compact form, no checks */
+static void prismatic_zmp_constraint_kernel(const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* a) {
+  (void)p;
+  a[0] = -delta[0]*ZK_SIN(q[0]) + q[1];
+  a[1] = delta[0]*q[1]*ZK_COS(q[0]);
+}
+
+int prismatic_zmp_constraint_eval(const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* a) {
+  if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(delta[0]))) return ZK_ERR_INPUT;
+  prismatic_zmp_constraint_kernel(q, delta, p, a);
+  if (!(isfinite(a[0]) && isfinite(a[1]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;
+}
+
+int prismatic_zmp_constraint_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
+  zk_index k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[1] == 0 && !(isfinite(arg[1][0]))) return ZK_BATCH_NONFINITE;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* delta = arg[1] + k * stride[1];
+    if (stride[1] && !(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[2] + k * stride[2];
+    prismatic_zmp_constraint_kernel(q, delta, p, res[0] + k * 2);
+  }
+  return 0;
+}
+
+/* tau = b u (eq 25-26 (by analogy)): the compact form, no checks */
+static void prismatic_input_map_kernel(const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* b) {
+  (void)p;
+  b[0] = delta[0]*q[1]*ZK_COS(q[0]);
+  b[1] = delta[0]*ZK_SIN(q[0]) - q[1];
+}
+
+int prismatic_input_map_eval(const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* b) {
+  if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(delta[0]))) return ZK_ERR_INPUT;
+  prismatic_input_map_kernel(q, delta, p, b);
+  if (!(isfinite(b[0]) && isfinite(b[1]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;
+}
+
+int prismatic_input_map_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
+  zk_index k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[1] == 0 && !(isfinite(arg[1][0]))) return ZK_BATCH_NONFINITE;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* delta = arg[1] + k * stride[1];
+    if (stride[1] && !(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[2] + k * stride[2];
+    prismatic_input_map_kernel(q, delta, p, res[0] + k * 2);
+  }
+  return 0;
+}
+
+/* trunk acceleration under the ZMP constraint (eq 27-28 (by analogy)): the compact form, no checks */
+static void prismatic_reduced_dynamics_kernel(const zk_real* q, const zk_real* delta, const zk_real* u, const zk_real* p, zk_real* acc) {
+  const zk_real zk_0 = (ZK_C(1.0)/p[0]);
+  acc[0] = u[0]*zk_0*(delta[0] - q[1]*ZK_SIN(q[0]));
+  acc[1] = zk_0*(-p[1]*p[0] - q[1]*u[0]*ZK_COS(q[0]));
+}
+
+int prismatic_reduced_dynamics_eval(const zk_real* q, const zk_real* delta, const zk_real* u, const zk_real* p, zk_real* acc) {
+  if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(delta[0]))) return ZK_ERR_INPUT;
+  if (!(isfinite(u[0]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_ERR_INPUT;
+  prismatic_reduced_dynamics_kernel(q, delta, u, p, acc);
+  if (!(isfinite(acc[0]) && isfinite(acc[1]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;
+}
+
+int prismatic_reduced_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
+  zk_index k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[1] == 0 && !(isfinite(arg[1][0]))) return ZK_BATCH_NONFINITE;
+  if (stride[2] == 0 && !(isfinite(arg[2][0]))) return ZK_BATCH_NONFINITE;
+  if (stride[3] == 0 && !(isfinite(arg[3][0]) && isfinite(arg[3][1]))) return ZK_BATCH_NONFINITE;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* delta = arg[1] + k * stride[1];
+    if (stride[1] && !(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
+    const zk_real* u = arg[2] + k * stride[2];
+    if (stride[2] && !(isfinite(u[0]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[3] + k * stride[3];
+    if (stride[3] && !(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+    prismatic_reduced_dynamics_kernel(q, delta, u, p, res[0] + k * 2);
+  }
+  return 0;
+}
+
+/* feedback law, delta saturated to the sole [heel, toe] (eq 29-30 (by analogy)): the compact form, no checks */
+static void prismatic_control_kernel(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* u) {
+  const zk_real zk_0 = ZK_SIN(q[0]);
+  const zk_real zk_1 = dq[0]*q[1];
+  const zk_real zk_2 = ZK_COS(q[0]);
+  const zk_real zk_3 = -p[1]*p[0] - gains[2]*ref[2] - gains[3]*zk_0*zk_1 + zk_2*(dq[1]*gains[3] + gains[2]*q[1]);
+  const zk_real zk_4 = ZK_FMIN(sole[1], ZK_FMAX(sole[0], -gains[0]*ref[0] + gains[1]*(-ref[1] + zk_1*zk_2) + zk_0*(dq[1]*gains[1] + q[1]*(gains[0] + ZK_C(1.0)))));
+  const zk_real zk_5 = zk_3/(q[1]*zk_2);
+  tau[0] = zk_3*zk_4;
+  tau[1] = zk_5*(-q[1] + zk_0*zk_4);
+  delta[0] = zk_4;
+  u[0] = zk_5;
+}
+
+int prismatic_control_eval(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* u) {
+  if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_ERR_INPUT;
+  if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(sole[0]) && isfinite(sole[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_ERR_INPUT;
+  prismatic_control_kernel(q, dq, ref, gains, sole, p, tau, delta, u);
+  if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(delta[0]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(u[0]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;
+}
+
+int prismatic_control_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
+  zk_index k;
+  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
+   * point by point in the loop that reads them anyway */
+  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[1] == 0 && !(isfinite(arg[1][0]) && isfinite(arg[1][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[2] == 0 && !(isfinite(arg[2][0]) && isfinite(arg[2][1]) && isfinite(arg[2][2]))) return ZK_BATCH_NONFINITE;
+  if (stride[3] == 0 && !(isfinite(arg[3][0]) && isfinite(arg[3][1]) && isfinite(arg[3][2]) && isfinite(arg[3][3]))) return ZK_BATCH_NONFINITE;
+  if (stride[4] == 0 && !(isfinite(arg[4][0]) && isfinite(arg[4][1]))) return ZK_BATCH_NONFINITE;
+  if (stride[5] == 0 && !(isfinite(arg[5][0]) && isfinite(arg[5][1]))) return ZK_BATCH_NONFINITE;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (stride[0] && !(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    if (stride[1] && !(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* ref = arg[2] + k * stride[2];
+    if (stride[2] && !(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
+    const zk_real* gains = arg[3] + k * stride[3];
+    if (stride[3] && !(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* sole = arg[4] + k * stride[4];
+    if (stride[4] && !(isfinite(sole[0]) && isfinite(sole[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[5] + k * stride[5];
+    if (stride[5] && !(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+    prismatic_control_kernel(q, dq, ref, gains, sole, p, res[0] + k * 2, res[1] + k * 1, res[2] + k * 1);
+  }
+  return 0;
+}
+

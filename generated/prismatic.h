@@ -198,3 +198,123 @@ int prismatic_casadi_real_size(void);
 #ifdef __cplusplus
 } /* extern "C" */
 #endif
+
+/* ---- Typed functions (derive/codegen/templates/model.h.jinja) --------------------------
+ * Usable alone: compile prismatic.c with this header, nothing else (libm). No allocation,
+ * no globals, reentrant. Ports in manifest order, units SI where the declaration gives them.
+ * NAME_FN_eval returns ZK_OK, ZK_ERR_INPUT (a used input is not finite; nothing written) or
+ * ZK_ERR_OUTPUT (an output is not finite). NAME_FN_batch evaluates n points: input i of
+ * point k at arg[i] + k * stride[i] (stride 0: one value for all points), output j at
+ * res[j] + k * size_j; it returns 0, or ZK_BATCH_NONFINITE at the first non-finite used input. */
+#ifndef PRISMATIC_TYPED_H
+#define PRISMATIC_TYPED_H
+#ifndef ZK_REAL_PRELUDE
+#define ZK_REAL_PRELUDE
+#include <math.h>
+/* zk_real is double, or float when compiled with -DZK_REAL=float (then sinf, cosf, sqrtf ...
+ * are called and nothing is promoted to double). No other type is supported. */
+#ifndef ZK_REAL
+#define ZK_REAL double
+#endif
+typedef ZK_REAL zk_real;
+typedef long long zk_index;
+#define ZK_CAT_(a, b) a##b
+#define ZK_CAT(a, b) ZK_CAT_(a, b)
+#define ZK_IS_float 1
+#if ZK_CAT(ZK_IS_, ZK_REAL)
+#define ZK_SIN sinf
+#define ZK_COS cosf
+#define ZK_TAN tanf
+#define ZK_ASIN asinf
+#define ZK_ACOS acosf
+#define ZK_ATAN atanf
+#define ZK_EXP expf
+#define ZK_LOG logf
+#define ZK_SQRT sqrtf
+#define ZK_FABS fabsf
+#define ZK_SINH sinhf
+#define ZK_COSH coshf
+#define ZK_TANH tanhf
+#define ZK_FMIN fminf
+#define ZK_FMAX fmaxf
+#else
+#define ZK_SIN sin
+#define ZK_COS cos
+#define ZK_TAN tan
+#define ZK_ASIN asin
+#define ZK_ACOS acos
+#define ZK_ATAN atan
+#define ZK_EXP exp
+#define ZK_LOG log
+#define ZK_SQRT sqrt
+#define ZK_FABS fabs
+#define ZK_SINH sinh
+#define ZK_COSH cosh
+#define ZK_TANH tanh
+#define ZK_FMIN fmin
+#define ZK_FMAX fmax
+#endif
+#define ZK_C(x) ((zk_real)(x))
+/* return codes of NAME_FN_eval */
+#define ZK_OK 0
+#define ZK_ERR_INPUT (-1)  /* an input value the outputs depend on is not finite */
+#define ZK_ERR_OUTPUT (-2) /* an output is not finite (e.g. at a singular configuration) */
+/* return code of NAME_FN_batch */
+#define ZK_BATCH_NONFINITE 2
+#endif
+
+/* trunk position (x, y) in the stance-foot frame (eq kinematics)
+ *   q[2] (theta rad, l m), p[2] (m kg, g m/s^2)
+ *   -> pos[2] */
+int prismatic_trunk_eval(const zk_real* q, const zk_real* p, zk_real* pos);
+int prismatic_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* d(x, y)/dq, row-major (eq kinematics)
+ *   q[2] (theta rad, l m), p[2] (m kg, g m/s^2)
+ *   -> J[4] */
+int prismatic_trunk_jacobian_eval(const zk_real* q, const zk_real* p, zk_real* J);
+int prismatic_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* tau(q, dq, ddq) by Lagrange (eq 31-32)
+ *   q[2] (theta rad, l m), dq[2] (dtheta, dl), ddq[2] (ddtheta, ddl), p[2] (m kg, g m/s^2)
+ *   -> tau[2] */
+int prismatic_inverse_dynamics_eval(const zk_real* q, const zk_real* dq, const zk_real* ddq, const zk_real* p, zk_real* tau);
+int prismatic_inverse_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* ddq(q, dq, tau) (eq 31-32)
+ *   q[2] (theta rad, l m), dq[2] (dtheta, dl), tau[2] (tau, f), p[2] (m kg, g m/s^2)
+ *   -> ddq[2] */
+int prismatic_forward_dynamics_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* ddq);
+int prismatic_forward_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* the ZMP of the joint torques (eq 21)
+ *   q[2] (theta rad, l m), dq[2] (dtheta, dl), tau[2] (tau, f), p[2] (m kg, g m/s^2)
+ *   -> delta[1] */
+int prismatic_zmp_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta);
+int prismatic_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* row a with a . tau = 0 iff the ZMP is at delta (eq 33)
+ *   q[2] (theta rad, l m), delta[1] (delta), p[2] (m kg, g m/s^2)
+ *   -> a[2] */
+int prismatic_zmp_constraint_eval(const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* a);
+int prismatic_zmp_constraint_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* tau = b u (eq 25-26 (by analogy))
+ *   q[2] (theta rad, l m), delta[1] (delta), p[2] (m kg, g m/s^2)
+ *   -> b[2] */
+int prismatic_input_map_eval(const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* b);
+int prismatic_input_map_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* trunk acceleration under the ZMP constraint (eq 27-28 (by analogy))
+ *   q[2] (theta rad, l m), delta[1] (delta), u[1] (u), p[2] (m kg, g m/s^2)
+ *   -> acc[2] */
+int prismatic_reduced_dynamics_eval(const zk_real* q, const zk_real* delta, const zk_real* u, const zk_real* p, zk_real* acc);
+int prismatic_reduced_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* feedback law, delta saturated to the sole [heel, toe] (eq 29-30 (by analogy))
+ *   q[2] (theta rad, l m), dq[2] (dtheta, dl), ref[3] (x_ref, v_ref, y_ref), gains[4] (k_px, k_vx, k_py, k_vy), sole[2] (heel, toe), p[2] (m kg, g m/s^2)
+ *   -> tau[2], delta[1], u[1] */
+int prismatic_control_eval(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* u);
+int prismatic_control_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+#endif

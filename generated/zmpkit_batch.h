@@ -32,35 +32,7 @@
 #include "point_mass.h"
 #include "prismatic.h"
 
-/* Batch loops: evaluate a generated function at n points. arg[i] points at input i, whose
- * values for point k start at arg[i] + k * stride[i] (stride 0 broadcasts one value);
- * res[j] holds output j for point k at res[j] + k * size_j. Returns 0; ZK_BATCH_NONFINITE
- * when an input value the outputs depend on is not finite (the outputs from that point on
- * are not written); ZK_BATCH_FAILED if the generated function fails. */
-#define ZK_BATCH_FAILED 1
-#define ZK_BATCH_NONFINITE 2
-int articulated_trunk_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
-int articulated_trunk_jacobian_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
-int articulated_inverse_dynamics_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
-int articulated_forward_dynamics_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
-int articulated_zmp_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
-int articulated_zmp_constraint_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
-int articulated_input_map_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
-int articulated_reduced_dynamics_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
-int articulated_control_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
-int point_mass_zmp_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
-int point_mass_dynamics_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
-int point_mass_vertical_law_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
-int point_mass_velocity_law_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
-int point_mass_regulation_law_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
-int prismatic_trunk_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
-int prismatic_trunk_jacobian_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
-int prismatic_inverse_dynamics_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
-int prismatic_forward_dynamics_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
-int prismatic_zmp_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
-int prismatic_zmp_constraint_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
-int prismatic_input_map_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
-int prismatic_reduced_dynamics_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
-int prismatic_control_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+/* Every model's functions: the CasADi calling convention and the typed ones, with their
+ * batch loops NAME_FN_batch (declared in each model's header). */
 
 #endif

@@ -35,8 +35,10 @@
 #include "zmpkit_rollout.h"
 
 #define ZK_MAX_PORTS 6
+/* numpy float64 in and out: the binding is built with zk_real = double */
+typedef char zk_real_must_be_double[sizeof(zk_real) == sizeof(double) ? 1 : -1];
 
-typedef int (*zk_batch)(const casadi_real**, const casadi_int*, casadi_real**, casadi_int);
+typedef int (*zk_batch)(const zk_real**, const zk_index*, zk_real**, zk_index);
 
 typedef struct {
   const char* name;
@@ -240,7 +242,7 @@ static PyArrayObject* zk_as_array(PyObject* obj, const zk_function* f, int i) {
 }
 
 /* After the batch loop stopped at a non-finite used input: name the first one. */
-static void zk_name_non_finite(const zk_function* f, PyArrayObject* const* in, const casadi_int* stride,
+static void zk_name_non_finite(const zk_function* f, PyArrayObject* const* in, const zk_index* stride,
                                Py_ssize_t n) {
   int i;
   Py_ssize_t k, j;
@@ -264,10 +266,10 @@ static PyObject* zk_call(PyObject* self, PyObject* const* args, Py_ssize_t nargs
   const zk_function* f;
   PyArrayObject* in[ZK_MAX_PORTS] = {0};
   PyObject* out[ZK_MAX_PORTS] = {0};
-  const casadi_real* arg[ZK_MAX_PORTS];
-  casadi_real* res[ZK_MAX_PORTS];
-  casadi_int stride[ZK_MAX_PORTS];
-  casadi_real scalar[ZK_MAX_PORTS];
+  const zk_real* arg[ZK_MAX_PORTS];
+  zk_real* res[ZK_MAX_PORTS];
+  zk_index stride[ZK_MAX_PORTS];
+  zk_real scalar[ZK_MAX_PORTS];
   Py_ssize_t index, n = 1, i, j;
   int batch = 0, single_scalar[ZK_MAX_PORTS];
   PyObject* result = NULL;
@@ -313,7 +315,7 @@ static PyObject* zk_call(PyObject* self, PyObject* const* args, Py_ssize_t nargs
                    "and last length %zd", f->name, f->in_name[i], (int)k, (int)k, nd, (Py_ssize_t)len);
       goto done;
     }
-    arg[i] = (const casadi_real*)PyArray_DATA(in[i]);
+    arg[i] = (const zk_real*)PyArray_DATA(in[i]);
   }
   for (j = 0; j < f->n_out; ++j) {
     npy_intp dims[2];
@@ -326,10 +328,10 @@ static PyObject* zk_call(PyObject* self, PyObject* const* args, Py_ssize_t nargs
     dims[1] = f->out_size[j];
     out[j] = PyArray_SimpleNew((batch && f->out_size[j] > 1) ? 2 : 1, dims, NPY_DOUBLE);
     if (out[j] == NULL) goto done;
-    res[j] = (casadi_real*)PyArray_DATA((PyArrayObject*)out[j]);
+    res[j] = (zk_real*)PyArray_DATA((PyArrayObject*)out[j]);
   }
   if (n > 0) {
-    int status = f->fn(arg, stride, res, (casadi_int)n);  /* checks the used inputs as it goes */
+    int status = f->fn(arg, stride, res, (zk_index)n);  /* checks the used inputs as it goes */
     if (status == ZK_BATCH_NONFINITE) {
       zk_name_non_finite(f, in, stride, n);
       goto done;

@@ -124,7 +124,7 @@ def test_c_compiles_warning_free(real, tmp_path):
 
 def test_float_build_matches_double(tmp_path):
     lib = tmp_path / "libzmpkit_float.so"
-    subprocess.run(STRICT + ["-Dcasadi_real=float", "-O2", "-shared", "-fPIC", "-o", str(lib)]
+    subprocess.run(STRICT + ["-Dcasadi_real=float", "-DZK_REAL=float", "-O2", "-shared", "-fPIC", "-o", str(lib)]
                    + [str(c) for c in C_FILES] + ["-lm"], check=True, capture_output=True, text=True)
     cdll = ctypes.CDLL(str(lib))
     for model, spec in SPECS.items():

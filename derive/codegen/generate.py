@@ -18,6 +18,7 @@ import jinja2
 import sympy as sp
 
 from .functions import all_specs
+from . import typed
 from .compact import operation_counts, translate_outputs, used_inputs
 from .to_casadi import Translator
 
@@ -103,6 +104,9 @@ def render_model(spec):
             for f, casadi_fn in zip(spec.functions, functions)
         ],
     }
+    c_typed, h_typed = typed.render(spec, entry, _environment())
+    sources[f"{spec.name}.c"] += c_typed
+    sources[f"{spec.name}.h"] += h_typed
     return sources, entry
 
 
@@ -131,7 +135,7 @@ def render_shared(models):
     return files
 
 
-WRAPPERS = (("zmpkit_batch.h", "batch.h.jinja"), ("zmpkit_batch.c", "batch.c.jinja"),
+WRAPPERS = (("zmpkit_batch.h", "batch.h.jinja"),
             ("zmpkit_rollout.h", "rollout.h.jinja"), ("zmpkit_rollout.c", "rollout.c.jinja"),
             ("zmpkit_module.c", "module.c.jinja"))
 

@@ -1,0 +1,89 @@
+"""C99 statements for one generated function, in ``zk_real`` (float or double at compile time).
+
+The statements come from the same compact form the CasADi code is generated from
+(:func:`.compact.compact_function`): shared subexpressions as ``const zk_real zk_N = ...;``,
+then one assignment per output element. Math goes through the ``ZK_SIN``... macros and every
+constant through ``ZK_C(...)``, so a float build calls sinf/cosf/sqrtf and promotes nothing
+to double (the macros are in util.jinja's ``real_prelude``).
+"""
+from __future__ import annotations
+
+import sympy as sp
+from sympy.printing.c import C99CodePrinter
+
+from .compact import compact_function
+
+_MATH = {"sin": "ZK_SIN", "cos": "ZK_COS", "tan": "ZK_TAN", "asin": "ZK_ASIN", "acos": "ZK_ACOS",
+         "atan": "ZK_ATAN", "exp": "ZK_EXP", "log": "ZK_LOG", "Abs": "ZK_FABS", "sinh": "ZK_SINH",
+         "cosh": "ZK_COSH", "tanh": "ZK_TANH"}
+
+
+class EmitError(ValueError):
+    """A function that cannot be written as typed C (named in the message)."""
+
+
+class _Printer(C99CodePrinter):
+    """C99 with every constant and math call in zk_real; names from ``names``."""
+
+    def __init__(self, names):
+        super().__init__({"strict": True})
+        self._names = names
+
+    def _print_Symbol(self, expr):
+        return self._names.get(expr, expr.name)
+
+    def _print_Integer(self, expr):
+        return f"ZK_C({float(expr)!r})"
+
+    _print_Rational = _print_Float = _print_Integer
+    _print_NegativeOne = _print_One = _print_Zero = _print_Half = _print_Integer
+
+    def _print_Pi(self, expr):
+        return f"ZK_C({float(sp.pi)!r})"
+
+    def _print_Pow(self, expr):
+        base, exp = expr.args
+        b = self.parenthesize(base, 100)  # always in parentheses: the product below is flat
+        if exp == sp.Rational(1, 2):
+            return f"ZK_SQRT({self._print(base)})"
+        if exp.is_Integer and exp > 0:
+            return "(" + "*".join([b] * int(exp)) + ")"
+        if exp.is_Integer and exp < 0:
+            return f"(ZK_C(1.0)/{self._print(base ** -exp)})"
+        raise EmitError(f"no typed C for the power {expr}")
+
+    def _print_Function(self, expr):
+        name = type(expr).__name__
+        if name not in _MATH:
+            raise EmitError(f"no typed C for the function {name} in {expr}")
+        return f"{_MATH[name]}({', '.join(self._print(a) for a in expr.args)})"
+
+    def _print_Min(self, expr):
+        return self._fold("ZK_FMIN", expr.args)
+
+    def _print_Max(self, expr):
+        return self._fold("ZK_FMAX", expr.args)
+
+    def _fold(self, fn, args):
+        out = self._print(args[0])
+        for a in args[1:]:
+            out = f"{fn}({out}, {self._print(a)})"
+        return out
+
+
+for _name in _MATH:  # C99CodePrinter prints these itself, in double: take them over
+    setattr(_Printer, f"_print_{_name}", _Printer._print_Function)
+
+
+def function_body(spec):
+    """{"locals": [C statements], "assignments": [C statements]} computing ``spec``'s outputs from
+    its inputs, ports addressed by name (``q[0]``, ``delta[0]``)."""
+    names = [p.name for p in spec.inputs + spec.outputs]
+    if len(set(names)) != len(names):
+        raise EmitError(f"{spec.name}: port names {names} must differ to be C parameters")
+    symbols = {s: f"{port.name}[{i}]" for port in spec.inputs for i, s in enumerate(port.symbols)}
+    replacements, exprs = compact_function([e for port in spec.outputs for e in port.symbols])
+    printer = _Printer(symbols)
+    local = [f"const zk_real {s.name} = {printer.doprint(e)};" for s, e in replacements]
+    targets = [f"{port.name}[{i}]" for port in spec.outputs for i in range(port.size)]
+    return {"locals": local, "assignments": [f"{t} = {printer.doprint(e)};" for t, e in zip(targets, exprs)]}

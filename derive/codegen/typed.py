@@ -1,0 +1,36 @@
+"""The typed, embedded-ready part of a model's C (appended to NAME.c / NAME.h): for every
+function, in manifest order, a pure kernel, ``int NAME_FN_eval(const zk_real *in..., zk_real
+*out...)`` that checks its inputs and outputs, and the batch loop the CPython binding calls.
+No allocation, no globals, reentrant; ``zk_real`` is float or double at compile time.
+
+The templates (model.c.jinja, model.h.jinja) get plain data from :func:`context`: port names,
+sizes and the symbols (with units, where the manifest has them) they carry, and the C
+statements of :mod:`.c_emit`."""
+from __future__ import annotations
+
+from .c_emit import function_body
+
+
+def _units(entry):
+    """{symbol name: unit} of the coordinates and parameters in a manifest entry."""
+    return {c["name"]: c["unit"] for c in entry["coordinates"] + entry["parameters"] if c.get("unit")}
+
+
+def context(spec, entry):
+    """Template data of one model: its specs, with their manifest entries (``used``)."""
+    units = _units(entry)
+    functions = []
+    for fn, manifest_fn in zip(spec.functions, entry["functions"]):
+        inputs = [{"name": p.name, "size": p.size, "used": m["used"],
+                   "symbols": [{"name": s.name, "unit": units.get(s.name, "")} for s in p.symbols]}
+                  for p, m in zip(fn.inputs, manifest_fn["inputs"])]
+        outputs = [{"name": p.name, "size": p.size} for p in fn.outputs]
+        functions.append({"name": fn.name, "short": manifest_fn["name"], "doc": fn.doc, "equations": fn.equations,
+                          "inputs": inputs, "outputs": outputs, **function_body(fn)})
+    return {"model": spec.name, "functions": functions}
+
+
+def render(spec, entry, env):
+    """(text appended to NAME.c, text appended to NAME.h)."""
+    data = context(spec, entry)
+    return env.get_template("model.c.jinja").render(**data), env.get_template("model.h.jinja").render(**data)

@@ -1,0 +1,117 @@
+"""One model's C alone: NAME.c and NAME.h with a tiny main, strict C99, double and float.
+
+The main (written here from the manifest) calls every typed NAME_FN_eval at one point and
+prints the outputs; they are compared with the runtime at the same point. The point's values
+are multiples of 1/64, exact in float, so the float build is compared on arithmetic alone."""
+import subprocess
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from test_generated import GENERATED
+from zmpkit import runtime
+
+MODELS = sorted(runtime.manifest()["models"])
+STRICT = ["gcc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic"]
+FLOAT = ["-DZK_REAL=float", "-Wdouble-promotion", "-Wfloat-conversion"]
+
+
+def point(entry, fn):
+    """Values for every input port of fn but p: q in the leg's working range, the rest small."""
+    rng = np.random.default_rng(len(fn["symbol"]))
+    values = []
+    for port in fn["inputs"][:-1]:
+        limits = [c["limits"] for c in entry["coordinates"]] if port["name"] == "q" else [None] * port["size"]
+        v = [rng.uniform(*(lim if lim else (0.1, 0.5))) for lim in limits]
+        values.append(np.round(np.array(v) * 64) / 64)
+    return values
+
+
+def main_source(model, entry, nan_input=False):
+    lines = ['#include <stdio.h>', f'#include "{model}.h"', "int main(void) {", "  int code;"]
+    p = ", ".join(f"(zk_real){float(x['value'])!r}" for x in entry["parameters"])
+    lines.append(f"  const zk_real p[{len(entry['parameters'])}] = {{{p}}};")
+    for fn in entry["functions"]:
+        lines.append("  {")
+        for port, v in zip(fn["inputs"][:-1], point(entry, fn)):
+            v = np.full_like(v, np.nan) if nan_input else v
+            values = ", ".join("NAN" if np.isnan(x) else f"(zk_real){float(x)!r}" for x in v)
+            lines.append(f"    const zk_real {port['name']}[{port['size']}] = {{{values}}};")
+        for port in fn["outputs"]:
+            lines.append(f"    zk_real {port['name']}[{port['size']}];")
+        args = ", ".join(port["name"] for port in fn["inputs"] + fn["outputs"])
+        lines.append(f"    code = {fn['symbol']}_eval({args});")
+        lines.append(f'    printf("{fn["symbol"]} %d", code);')
+        for port in fn["outputs"]:
+            for j in range(port["size"]):
+                lines.append(f'    printf(" %.17g", (double){port["name"]}[{j}]);')
+        lines.append('    printf("\\n");')
+        lines.append("  }")
+    lines += ["  return 0;", "}"]
+    return "\n".join(lines) + "\n"
+
+
+def build_and_run(model, tmp_path, flags, nan_input=False):
+    entry = runtime.manifest()["models"][model]
+    main = tmp_path / "main.c"
+    main.write_text(main_source(model, entry, nan_input))
+    exe = tmp_path / model
+    # NAME.c alone: linking needs nothing but libm
+    subprocess.run(STRICT + flags + ["-I", str(GENERATED), "-o", str(exe), str(main), str(GENERATED / f"{model}.c"),
+                                     "-lm"], check=True, capture_output=True, text=True)
+    out = subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout
+    return entry, {line.split()[0]: (int(line.split()[1]), np.array(line.split()[2:], dtype=float))
+                   for line in out.splitlines()}
+
+
+@pytest.mark.parametrize("real", ["double", "float"])
+@pytest.mark.parametrize("model", MODELS)
+def test_one_model_alone_matches_runtime(model, real, tmp_path):
+    entry, got = build_and_run(model, tmp_path, FLOAT if real == "float" else [])
+    leg = runtime.load(model)
+    for fn in entry["functions"]:
+        want = getattr(leg, fn["name"])(*point(entry, fn))
+        want = np.concatenate([np.ravel(w) for w in (want if isinstance(want, tuple) else (want,))])
+        code, values = got[fn["symbol"]]
+        assert code == 0, fn["symbol"]
+        if real == "double":  # the same expressions: equal to rounding
+            assert_allclose(values, want, rtol=1e-13, atol=1e-15, err_msg=fn["symbol"])
+        else:  # float, relative to max(1, |value|): measured 4.5e-6 (articulated), <= 1e-7 others
+            assert np.max(np.abs(values - want) / np.maximum(1.0, np.abs(want))) < 1e-4, fn["symbol"]
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_non_finite_input_is_refused(model, tmp_path):
+    entry, got = build_and_run(model, tmp_path, [], nan_input=True)
+    for fn in entry["functions"]:
+        uses = any(port["used"] for port in fn["inputs"][:-1])
+        assert got[fn["symbol"]][0] == (-1 if uses else 0), fn["symbol"]
+
+
+def test_non_finite_output_is_reported(tmp_path):
+    # the articulated leg stretched straight (theta1 = theta2) is singular: ddq is not finite
+    main = tmp_path / "main.c"
+    main.write_text('#include <stdio.h>\n#include "articulated.h"\nint main(void) {\n'
+                    "  const zk_real q[2] = {0.2, 0.2}, dq[2] = {0, 0}, tau[2] = {0.1, 0.0}, p[3] = {1.54, 0.138, 9.81};\n"
+                    "  zk_real ddq[2];\n  printf(\"%d\\n\", articulated_forward_dynamics_eval(q, dq, tau, p, ddq));\n"
+                    "  return 0;\n}\n")
+    exe = tmp_path / "singular"
+    subprocess.run(STRICT + ["-I", str(GENERATED), "-o", str(exe), str(main), str(GENERATED / "articulated.c"), "-lm"],
+                   check=True, capture_output=True, text=True)
+    assert subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout.strip() == "-2"
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_no_globals_no_allocation_float_math(model, tmp_path):
+    obj = tmp_path / f"{model}.o"
+    subprocess.run(STRICT + FLOAT + ["-c", "-o", str(obj), str(GENERATED / f"{model}.c")], check=True,
+                   capture_output=True, text=True)
+    symbols = [line.split() for line in subprocess.run(["nm", str(obj)], check=True, capture_output=True,
+                                                        text=True).stdout.splitlines()]
+    writable = [s for s in symbols if len(s) == 3 and s[1] in "BbDdCc"]
+    assert writable == [], f"writable data (globals) in {model}.c: {writable}"
+    undefined = {s[-1] for s in symbols if s[0] == "U"}
+    assert not undefined & {"malloc", "calloc", "realloc", "free"}
+    if model != "point_mass":  # the legs' typed functions call the float functions
+        assert {"sinf", "cosf"} <= undefined
