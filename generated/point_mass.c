@@ -565,21 +565,17 @@ int point_mass_zmp_eval(const zk_real* pos, const zk_real* acc, const zk_real* p
 
 int point_mass_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
-   * point by point in the loop that reads them anyway */
-  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
-  if (stride[1] == 0 && !(isfinite(arg[1][0]) && isfinite(arg[1][1]))) return ZK_BATCH_NONFINITE;
-  if (stride[2] == 0 && !(isfinite(arg[2][1]))) return ZK_BATCH_NONFINITE;
+  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
   for (k = 0; k < n; ++k) {
     const zk_real* pos = arg[0] + k * stride[0];
-    if (stride[0] && !(isfinite(pos[0]) && isfinite(pos[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* acc = arg[1] + k * stride[1];
-    if (stride[1] && !(isfinite(acc[0]) && isfinite(acc[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[2] + k * stride[2];
-    if (stride[2] && !(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+    nonfinite += (pos[0] - pos[0]) + (pos[1] - pos[1]) + (acc[0] - acc[0]) + (acc[1] - acc[1]) + (p[1] - p[1]);
     point_mass_zmp_kernel(pos, acc, p, res[0] + k * 1);
   }
-  return 0;
+  /* checked in the loop that reads the values anyway, without a branch; the binding then
+   * finds and names the first one */
+  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
 }
 
 /* acceleration for a ZMP and a vertical reaction (eq 1-6, 11): the compact form, no checks */
@@ -600,24 +596,18 @@ int point_mass_dynamics_eval(const zk_real* state, const zk_real* delta, const z
 
 int point_mass_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
-   * point by point in the loop that reads them anyway */
-  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
-  if (stride[1] == 0 && !(isfinite(arg[1][0]))) return ZK_BATCH_NONFINITE;
-  if (stride[2] == 0 && !(isfinite(arg[2][0]))) return ZK_BATCH_NONFINITE;
-  if (stride[3] == 0 && !(isfinite(arg[3][0]) && isfinite(arg[3][1]))) return ZK_BATCH_NONFINITE;
+  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
   for (k = 0; k < n; ++k) {
     const zk_real* state = arg[0] + k * stride[0];
-    if (stride[0] && !(isfinite(state[0]) && isfinite(state[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* delta = arg[1] + k * stride[1];
-    if (stride[1] && !(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
     const zk_real* f_y = arg[2] + k * stride[2];
-    if (stride[2] && !(isfinite(f_y[0]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[3] + k * stride[3];
-    if (stride[3] && !(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+    nonfinite += (state[0] - state[0]) + (state[1] - state[1]) + (delta[0] - delta[0]) + (f_y[0] - f_y[0]) + (p[0] - p[0]) + (p[1] - p[1]);
     point_mass_dynamics_kernel(state, delta, f_y, p, res[0] + k * 2);
   }
-  return 0;
+  /* checked in the loop that reads the values anyway, without a branch; the binding then
+   * finds and names the first one */
+  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
 }
 
 /* vertical reaction law (eq 9): the compact form, no checks */
@@ -636,21 +626,17 @@ int point_mass_vertical_law_eval(const zk_real* state, const zk_real* h_ref, con
 
 int point_mass_vertical_law_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
-   * point by point in the loop that reads them anyway */
-  if (stride[0] == 0 && !(isfinite(arg[0][1]) && isfinite(arg[0][3]))) return ZK_BATCH_NONFINITE;
-  if (stride[1] == 0 && !(isfinite(arg[1][0]))) return ZK_BATCH_NONFINITE;
-  if (stride[2] == 0 && !(isfinite(arg[2][0]) && isfinite(arg[2][1]))) return ZK_BATCH_NONFINITE;
+  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
   for (k = 0; k < n; ++k) {
     const zk_real* state = arg[0] + k * stride[0];
-    if (stride[0] && !(isfinite(state[1]) && isfinite(state[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* h_ref = arg[1] + k * stride[1];
-    if (stride[1] && !(isfinite(h_ref[0]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[2] + k * stride[2];
-    if (stride[2] && !(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+    nonfinite += (state[1] - state[1]) + (state[3] - state[3]) + (h_ref[0] - h_ref[0]) + (p[0] - p[0]) + (p[1] - p[1]);
     point_mass_vertical_law_kernel(state, h_ref, p, res[0] + k * 1);
   }
-  return 0;
+  /* checked in the loop that reads the values anyway, without a branch; the binding then
+   * finds and names the first one */
+  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
 }
 
 /* ZMP law for a velocity reference (eq 14): the compact form, no checks */
@@ -669,19 +655,17 @@ int point_mass_velocity_law_eval(const zk_real* state, const zk_real* v_ref, con
 
 int point_mass_velocity_law_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
-   * point by point in the loop that reads them anyway */
-  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][2]))) return ZK_BATCH_NONFINITE;
-  if (stride[1] == 0 && !(isfinite(arg[1][0]))) return ZK_BATCH_NONFINITE;
+  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
   for (k = 0; k < n; ++k) {
     const zk_real* state = arg[0] + k * stride[0];
-    if (stride[0] && !(isfinite(state[0]) && isfinite(state[2]))) return ZK_BATCH_NONFINITE;
     const zk_real* v_ref = arg[1] + k * stride[1];
-    if (stride[1] && !(isfinite(v_ref[0]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[2] + k * stride[2];
+    nonfinite += (state[0] - state[0]) + (state[2] - state[2]) + (v_ref[0] - v_ref[0]);
     point_mass_velocity_law_kernel(state, v_ref, p, res[0] + k * 1);
   }
-  return 0;
+  /* checked in the loop that reads the values anyway, without a branch; the binding then
+   * finds and names the first one */
+  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
 }
 
 /* ZMP law for a position reference (eq 18): the compact form, no checks */
@@ -700,18 +684,16 @@ int point_mass_regulation_law_eval(const zk_real* state, const zk_real* x_ref, c
 
 int point_mass_regulation_law_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
-   * point by point in the loop that reads them anyway */
-  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][2]))) return ZK_BATCH_NONFINITE;
-  if (stride[1] == 0 && !(isfinite(arg[1][0]))) return ZK_BATCH_NONFINITE;
+  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
   for (k = 0; k < n; ++k) {
     const zk_real* state = arg[0] + k * stride[0];
-    if (stride[0] && !(isfinite(state[0]) && isfinite(state[2]))) return ZK_BATCH_NONFINITE;
     const zk_real* x_ref = arg[1] + k * stride[1];
-    if (stride[1] && !(isfinite(x_ref[0]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[2] + k * stride[2];
+    nonfinite += (state[0] - state[0]) + (state[2] - state[2]) + (x_ref[0] - x_ref[0]);
     point_mass_regulation_law_kernel(state, x_ref, p, res[0] + k * 1);
   }
-  return 0;
+  /* checked in the loop that reads the values anyway, without a branch; the binding then
+   * finds and names the first one */
+  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
 }
 

@@ -129,7 +129,8 @@ int point_mass_casadi_real_size(void);
  * NAME_FN_eval returns ZK_OK, ZK_ERR_INPUT (a used input is not finite; nothing written) or
  * ZK_ERR_OUTPUT (an output is not finite). NAME_FN_batch evaluates n points: input i of
  * point k at arg[i] + k * stride[i] (stride 0: one value for all points), output j at
- * res[j] + k * size_j; it returns 0, or ZK_BATCH_NONFINITE at the first non-finite used input. */
+ * res[j] + k * size_j; it returns 0, or ZK_BATCH_NONFINITE if a used input value is not
+ * finite (all n points are still evaluated). */
 #ifndef POINT_MASS_TYPED_H
 #define POINT_MASS_TYPED_H
 #ifndef ZK_REAL_PRELUDE

@@ -1077,16 +1077,16 @@ int prismatic_trunk_eval(const zk_real* q, const zk_real* p, zk_real* pos) {
 
 int prismatic_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
-   * point by point in the loop that reads them anyway */
-  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
-    if (stride[0] && !(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[1] + k * stride[1];
+    nonfinite += (q[0] - q[0]) + (q[1] - q[1]);
     prismatic_trunk_kernel(q, p, res[0] + k * 2);
   }
-  return 0;
+  /* checked in the loop that reads the values anyway, without a branch; the binding then
+   * finds and names the first one */
+  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
 }
 
 /* d(x, y)/dq, row-major (eq kinematics): the compact form, no checks */
@@ -1109,16 +1109,16 @@ int prismatic_trunk_jacobian_eval(const zk_real* q, const zk_real* p, zk_real* J
 
 int prismatic_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
-   * point by point in the loop that reads them anyway */
-  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
+  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
-    if (stride[0] && !(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[1] + k * stride[1];
+    nonfinite += (q[0] - q[0]) + (q[1] - q[1]);
     prismatic_trunk_jacobian_kernel(q, p, res[0] + k * 4);
   }
-  return 0;
+  /* checked in the loop that reads the values anyway, without a branch; the binding then
+   * finds and names the first one */
+  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
 }
 
 /* tau(q, dq, ddq) by Lagrange (eq 31-32): the compact form, no checks */
@@ -1139,24 +1139,18 @@ int prismatic_inverse_dynamics_eval(const zk_real* q, const zk_real* dq, const z
 
 int prismatic_inverse_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
-   * point by point in the loop that reads them anyway */
-  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
-  if (stride[1] == 0 && !(isfinite(arg[1][0]) && isfinite(arg[1][1]))) return ZK_BATCH_NONFINITE;
-  if (stride[2] == 0 && !(isfinite(arg[2][0]) && isfinite(arg[2][1]))) return ZK_BATCH_NONFINITE;
-  if (stride[3] == 0 && !(isfinite(arg[3][0]) && isfinite(arg[3][1]))) return ZK_BATCH_NONFINITE;
+  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
-    if (stride[0] && !(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* dq = arg[1] + k * stride[1];
-    if (stride[1] && !(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* ddq = arg[2] + k * stride[2];
-    if (stride[2] && !(isfinite(ddq[0]) && isfinite(ddq[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[3] + k * stride[3];
-    if (stride[3] && !(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (dq[0] - dq[0]) + (dq[1] - dq[1]) + (ddq[0] - ddq[0]) + (ddq[1] - ddq[1]) + (p[0] - p[0]) + (p[1] - p[1]);
     prismatic_inverse_dynamics_kernel(q, dq, ddq, p, res[0] + k * 2);
   }
-  return 0;
+  /* checked in the loop that reads the values anyway, without a branch; the binding then
+   * finds and names the first one */
+  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
 }
 
 /* ddq(q, dq, tau) (eq 31-32): the compact form, no checks */
@@ -1178,24 +1172,18 @@ int prismatic_forward_dynamics_eval(const zk_real* q, const zk_real* dq, const z
 
 int prismatic_forward_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
-   * point by point in the loop that reads them anyway */
-  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
-  if (stride[1] == 0 && !(isfinite(arg[1][0]) && isfinite(arg[1][1]))) return ZK_BATCH_NONFINITE;
-  if (stride[2] == 0 && !(isfinite(arg[2][0]) && isfinite(arg[2][1]))) return ZK_BATCH_NONFINITE;
-  if (stride[3] == 0 && !(isfinite(arg[3][0]) && isfinite(arg[3][1]))) return ZK_BATCH_NONFINITE;
+  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
-    if (stride[0] && !(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* dq = arg[1] + k * stride[1];
-    if (stride[1] && !(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* tau = arg[2] + k * stride[2];
-    if (stride[2] && !(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[3] + k * stride[3];
-    if (stride[3] && !(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (dq[0] - dq[0]) + (dq[1] - dq[1]) + (tau[0] - tau[0]) + (tau[1] - tau[1]) + (p[0] - p[0]) + (p[1] - p[1]);
     prismatic_forward_dynamics_kernel(q, dq, tau, p, res[0] + k * 2);
   }
-  return 0;
+  /* checked in the loop that reads the values anyway, without a branch; the binding then
+   * finds and names the first one */
+  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
 }
 
 /* the ZMP of the joint torques (eq 21): the compact form, no checks */
@@ -1215,20 +1203,18 @@ int prismatic_zmp_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, 
 
 int prismatic_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
-   * point by point in the loop that reads them anyway */
-  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
-  if (stride[2] == 0 && !(isfinite(arg[2][0]) && isfinite(arg[2][1]))) return ZK_BATCH_NONFINITE;
+  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
-    if (stride[0] && !(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* dq = arg[1] + k * stride[1];
     const zk_real* tau = arg[2] + k * stride[2];
-    if (stride[2] && !(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[3] + k * stride[3];
+    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (tau[0] - tau[0]) + (tau[1] - tau[1]);
     prismatic_zmp_kernel(q, dq, tau, p, res[0] + k * 1);
   }
-  return 0;
+  /* checked in the loop that reads the values anyway, without a branch; the binding then
+   * finds and names the first one */
+  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
 }
 
 /* row a with a . tau = 0 iff the ZMP is at delta (eq 33): the compact form, no checks */
@@ -1248,19 +1234,17 @@ int prismatic_zmp_constraint_eval(const zk_real* q, const zk_real* delta, const 
 
 int prismatic_zmp_constraint_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
-   * point by point in the loop that reads them anyway */
-  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
-  if (stride[1] == 0 && !(isfinite(arg[1][0]))) return ZK_BATCH_NONFINITE;
+  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
-    if (stride[0] && !(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* delta = arg[1] + k * stride[1];
-    if (stride[1] && !(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[2] + k * stride[2];
+    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (delta[0] - delta[0]);
     prismatic_zmp_constraint_kernel(q, delta, p, res[0] + k * 2);
   }
-  return 0;
+  /* checked in the loop that reads the values anyway, without a branch; the binding then
+   * finds and names the first one */
+  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
 }
 
 /* tau = b u (eq 25-26 (by analogy)): the compact form, no checks */
@@ -1280,19 +1264,17 @@ int prismatic_input_map_eval(const zk_real* q, const zk_real* delta, const zk_re
 
 int prismatic_input_map_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
-   * point by point in the loop that reads them anyway */
-  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
-  if (stride[1] == 0 && !(isfinite(arg[1][0]))) return ZK_BATCH_NONFINITE;
+  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
-    if (stride[0] && !(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* delta = arg[1] + k * stride[1];
-    if (stride[1] && !(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[2] + k * stride[2];
+    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (delta[0] - delta[0]);
     prismatic_input_map_kernel(q, delta, p, res[0] + k * 2);
   }
-  return 0;
+  /* checked in the loop that reads the values anyway, without a branch; the binding then
+   * finds and names the first one */
+  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
 }
 
 /* trunk acceleration under the ZMP constraint (eq 27-28 (by analogy)): the compact form, no checks */
@@ -1314,24 +1296,18 @@ int prismatic_reduced_dynamics_eval(const zk_real* q, const zk_real* delta, cons
 
 int prismatic_reduced_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
-   * point by point in the loop that reads them anyway */
-  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
-  if (stride[1] == 0 && !(isfinite(arg[1][0]))) return ZK_BATCH_NONFINITE;
-  if (stride[2] == 0 && !(isfinite(arg[2][0]))) return ZK_BATCH_NONFINITE;
-  if (stride[3] == 0 && !(isfinite(arg[3][0]) && isfinite(arg[3][1]))) return ZK_BATCH_NONFINITE;
+  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
-    if (stride[0] && !(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* delta = arg[1] + k * stride[1];
-    if (stride[1] && !(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
     const zk_real* u = arg[2] + k * stride[2];
-    if (stride[2] && !(isfinite(u[0]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[3] + k * stride[3];
-    if (stride[3] && !(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (delta[0] - delta[0]) + (u[0] - u[0]) + (p[0] - p[0]) + (p[1] - p[1]);
     prismatic_reduced_dynamics_kernel(q, delta, u, p, res[0] + k * 2);
   }
-  return 0;
+  /* checked in the loop that reads the values anyway, without a branch; the binding then
+   * finds and names the first one */
+  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
 }
 
 /* feedback law, delta saturated to the sole [heel, toe] (eq 29-30 (by analogy)): the compact form, no checks */
@@ -1364,29 +1340,19 @@ int prismatic_control_eval(const zk_real* q, const zk_real* dq, const zk_real* r
 
 int prismatic_control_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* only the inputs the outputs depend on are checked: broadcast ones once, batched ones
-   * point by point in the loop that reads them anyway */
-  if (stride[0] == 0 && !(isfinite(arg[0][0]) && isfinite(arg[0][1]))) return ZK_BATCH_NONFINITE;
-  if (stride[1] == 0 && !(isfinite(arg[1][0]) && isfinite(arg[1][1]))) return ZK_BATCH_NONFINITE;
-  if (stride[2] == 0 && !(isfinite(arg[2][0]) && isfinite(arg[2][1]) && isfinite(arg[2][2]))) return ZK_BATCH_NONFINITE;
-  if (stride[3] == 0 && !(isfinite(arg[3][0]) && isfinite(arg[3][1]) && isfinite(arg[3][2]) && isfinite(arg[3][3]))) return ZK_BATCH_NONFINITE;
-  if (stride[4] == 0 && !(isfinite(arg[4][0]) && isfinite(arg[4][1]))) return ZK_BATCH_NONFINITE;
-  if (stride[5] == 0 && !(isfinite(arg[5][0]) && isfinite(arg[5][1]))) return ZK_BATCH_NONFINITE;
+  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
-    if (stride[0] && !(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* dq = arg[1] + k * stride[1];
-    if (stride[1] && !(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* ref = arg[2] + k * stride[2];
-    if (stride[2] && !(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
     const zk_real* gains = arg[3] + k * stride[3];
-    if (stride[3] && !(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* sole = arg[4] + k * stride[4];
-    if (stride[4] && !(isfinite(sole[0]) && isfinite(sole[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[5] + k * stride[5];
-    if (stride[5] && !(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (dq[0] - dq[0]) + (dq[1] - dq[1]) + (ref[0] - ref[0]) + (ref[1] - ref[1]) + (ref[2] - ref[2]) + (gains[0] - gains[0]) + (gains[1] - gains[1]) + (gains[2] - gains[2]) + (gains[3] - gains[3]) + (sole[0] - sole[0]) + (sole[1] - sole[1]) + (p[0] - p[0]) + (p[1] - p[1]);
     prismatic_control_kernel(q, dq, ref, gains, sole, p, res[0] + k * 2, res[1] + k * 1, res[2] + k * 1);
   }
-  return 0;
+  /* checked in the loop that reads the values anyway, without a branch; the binding then
+   * finds and names the first one */
+  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
 }
 
