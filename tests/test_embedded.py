@@ -115,3 +115,12 @@ def test_no_globals_no_allocation_float_math(model, tmp_path):
     assert not undefined & {"malloc", "calloc", "realloc", "free"}
     if model != "point_mass":  # the legs' typed functions call the float functions
         assert {"sinf", "cosf"} <= undefined
+
+
+def test_doc_lists_every_port_as_the_headers_do():
+    import re
+    doc = (GENERATED.parent / "docs" / "EMBEDDED.md").read_text()
+    for model in MODELS:
+        header = (GENERATED / f"{model}.h").read_text()
+        for ins, outs, symbol in re.findall(r" \*   (.*?)\n \*   -> (.*?) \*/\nint (\w+)_eval", header):
+            assert f"| `{symbol}_eval` | `{ins}` | `{outs}` |" in doc, f"docs/EMBEDDED.md: {symbol} is out of date"
