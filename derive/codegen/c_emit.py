@@ -75,14 +75,15 @@ for _name in _MATH:  # C99CodePrinter prints these itself, in double: take them 
     setattr(_Printer, f"_print_{_name}", _Printer._print_Function)
 
 
-def function_body(spec):
+def function_body(spec, form=None):
     """{"locals": [C statements], "assignments": [C statements]} computing ``spec``'s outputs from
-    its inputs, ports addressed by name (``q[0]``, ``delta[0]``)."""
+    its inputs, ports addressed by name (``q[0]``, ``delta[0]``); from ``form`` (replacements,
+    outputs) if given, else from :func:`.compact.compact_function`."""
     names = [p.name for p in spec.inputs + spec.outputs]
     if len(set(names)) != len(names):
         raise EmitError(f"{spec.name}: port names {names} must differ to be C parameters")
     symbols = {s: f"{port.name}[{i}]" for port in spec.inputs for i, s in enumerate(port.symbols)}
-    replacements, exprs = compact_function([e for port in spec.outputs for e in port.symbols])
+    replacements, exprs = form or compact_function([e for port in spec.outputs for e in port.symbols])
     printer = _Printer(symbols)
     local = [f"const zk_real {s.name} = {printer.doprint(e)};" for s, e in replacements]
     targets = [f"{port.name}[{i}]" for port in spec.outputs for i in range(port.size)]

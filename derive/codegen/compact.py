@@ -38,13 +38,22 @@ def compact_function(outputs):
     expressions: the cheapest (by :func:`cost`) of the compact form with sin/cos of angle sums
     (``sin(theta1 - theta2)``), the same with every sum expanded into sin/cos of single angles
     (fewer distinct arguments, each one sincos call), and the normal form as it is."""
+    return min(candidates(outputs).values(), key=lambda form: cost(_function(*form)))
+
+
+def candidates(outputs):
+    """{name: (replacements, outputs)}: the forms :func:`compact_function` chooses from."""
     outputs = [sp.sympify(e) for e in outputs]
     angles = sorted(set().union(*(_angles(e) for e in outputs)), key=str)
     compactor = _Compactor(TrigRing(angles))
     sums = _economise_trig([_absorb_sign(compactor(e)) for e in outputs])
     singles = [e.xreplace({f: sp.expand_trig(f) for f in e.atoms(*_TRIG) if f.args[0].is_Add}) for e in sums]
-    candidates = [_cse(sums), _cse(singles), ([], outputs)]
-    return min(candidates, key=lambda form: cost(_function(*form)))
+    return {"angle sums": _cse(sums), "single angles": _cse(singles), "normal form": ([], outputs)}
+
+
+def form_counts(form):
+    """:func:`operation_counts` of a form."""
+    return operation_counts(_function(*form))
 
 
 def _cse(exprs):
