@@ -13,11 +13,15 @@ TAU = RNG.uniform(-1, 1, (50, 2))
 
 
 def variants(a):
-    """The same float64 values big-endian, as a strided view, Fortran-ordered and as a
-    negatively strided view; each must give the native answer."""
+    """The same float64 values unaligned, big-endian, as a strided view, Fortran-ordered and
+    as a negatively strided view; each must give the native answer."""
     wide = np.zeros((a.shape[0], 2 * a.shape[1]))
     wide[:, ::2] = a
+    unaligned = np.zeros(a.size * 8 + 1, dtype=np.uint8)[1:].view(np.float64).reshape(a.shape)
+    unaligned[...] = a
+    assert not unaligned.flags.aligned
     return {
+        "unaligned": unaligned,
         ">f8": a.astype(">f8"),
         "strided": wide[:, ::2],
         "fortran": np.asfortranarray(a),
