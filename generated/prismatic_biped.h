@@ -5,7 +5,7 @@
  *   prismatic_biped_trunk_jacobian: 11
  *   prismatic_biped_swing_foot: 16
  *   prismatic_biped_swing_foot_jacobian: 24
- *   prismatic_biped_inverse_dynamics: 248
+ *   prismatic_biped_inverse_dynamics: 113
  *   prismatic_biped_forward_dynamics: 287
  *   prismatic_biped_zmp: 350
  *   prismatic_biped_ground_reaction: 445
@@ -216,4 +216,131 @@ int prismatic_biped_casadi_int_size(void);
 int prismatic_biped_casadi_real_size(void);
 #ifdef __cplusplus
 } /* extern "C" */
+#endif
+
+/* ---- Typed functions (derive/codegen/templates/model.h.jinja) --------------------------
+ * Usable alone: compile prismatic_biped.c with this header, nothing else (libm). No allocation,
+ * no globals, reentrant. Ports in manifest order, units SI where the declaration gives them.
+ * NAME_FN_eval returns ZK_OK, ZK_ERR_INPUT (a used input is not finite; nothing written) or
+ * ZK_ERR_OUTPUT (an output is not finite). NAME_FN_batch evaluates n points: input i of
+ * point k at arg[i] + k * stride[i] (stride 0: one value for all points), output j at
+ * res[j] + k * size_j; it returns 0, or ZK_BATCH_NONFINITE if a used input value is not
+ * finite (all n points are still evaluated). */
+#ifndef PRISMATIC_BIPED_TYPED_H
+#define PRISMATIC_BIPED_TYPED_H
+#ifndef ZK_REAL_PRELUDE
+#define ZK_REAL_PRELUDE
+#include <math.h>
+/* zk_real is double, or float when compiled with -DZK_REAL=float (then sinf, cosf, sqrtf ...
+ * are called and nothing is promoted to double). No other type is supported. */
+#ifndef ZK_REAL
+#define ZK_REAL double
+#endif
+typedef ZK_REAL zk_real;
+typedef long long zk_index;
+#define ZK_CAT_(a, b) a##b
+#define ZK_CAT(a, b) ZK_CAT_(a, b)
+#define ZK_IS_float 1
+#if ZK_CAT(ZK_IS_, ZK_REAL)
+#define ZK_SIN sinf
+#define ZK_COS cosf
+#define ZK_TAN tanf
+#define ZK_ASIN asinf
+#define ZK_ACOS acosf
+#define ZK_ATAN atanf
+#define ZK_EXP expf
+#define ZK_LOG logf
+#define ZK_SQRT sqrtf
+#define ZK_FABS fabsf
+#define ZK_SINH sinhf
+#define ZK_COSH coshf
+#define ZK_TANH tanhf
+#define ZK_FMIN fminf
+#define ZK_FMAX fmaxf
+#else
+#define ZK_SIN sin
+#define ZK_COS cos
+#define ZK_TAN tan
+#define ZK_ASIN asin
+#define ZK_ACOS acos
+#define ZK_ATAN atan
+#define ZK_EXP exp
+#define ZK_LOG log
+#define ZK_SQRT sqrt
+#define ZK_FABS fabs
+#define ZK_SINH sinh
+#define ZK_COSH cosh
+#define ZK_TANH tanh
+#define ZK_FMIN fmin
+#define ZK_FMAX fmax
+#endif
+#define ZK_C(x) ((zk_real)(x))
+/* return codes of NAME_FN_eval */
+#define ZK_OK 0
+#define ZK_ERR_INPUT (-1)  /* an input value the outputs depend on is not finite */
+#define ZK_ERR_OUTPUT (-2) /* an output is not finite (e.g. at a singular configuration) */
+/* return code of NAME_FN_batch */
+#define ZK_BATCH_NONFINITE 2
+#endif
+
+/* trunk (hip) position (x, y) in the stance-foot frame (eq kinematics)
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), p[3] (m_leg kg, m_trunk kg, g m/s^2)
+ *   -> pos[2] */
+int prismatic_biped_trunk_eval(const zk_real* q, const zk_real* p, zk_real* pos);
+int prismatic_biped_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* d(x, y)/d(stance coordinates), row-major 2 x 2 (eq kinematics)
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), p[3] (m_leg kg, m_trunk kg, g m/s^2)
+ *   -> J[4] */
+int prismatic_biped_trunk_jacobian_eval(const zk_real* q, const zk_real* p, zk_real* J);
+int prismatic_biped_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* swing foot position (x, y) in the stance-foot frame (eq kinematics)
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), p[3] (m_leg kg, m_trunk kg, g m/s^2)
+ *   -> pos[2] */
+int prismatic_biped_swing_foot_eval(const zk_real* q, const zk_real* p, zk_real* pos);
+int prismatic_biped_swing_foot_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* d(swing foot)/dq, row-major 2 x 4 (eq kinematics)
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), p[3] (m_leg kg, m_trunk kg, g m/s^2)
+ *   -> J[8] */
+int prismatic_biped_swing_foot_jacobian_eval(const zk_real* q, const zk_real* p, zk_real* J);
+int prismatic_biped_swing_foot_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* tau(q, dq, ddq) by Lagrange over every body (eq 31-32 (all bodies))
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), dq[4] (dtheta, dl, dtheta_s, dl_s), ddq[4] (ddtheta, ddl, ddtheta_s, ddl_s), p[3] (m_leg kg, m_trunk kg, g m/s^2)
+ *   -> tau[4] */
+int prismatic_biped_inverse_dynamics_eval(const zk_real* q, const zk_real* dq, const zk_real* ddq, const zk_real* p, zk_real* tau);
+int prismatic_biped_inverse_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* ddq(q, dq, tau) by the LDL^T of M (eq 31-32 (all bodies))
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), dq[4] (dtheta, dl, dtheta_s, dl_s), tau[4] (tau, f, tau_s, f_s), p[3] (m_leg kg, m_trunk kg, g m/s^2)
+ *   -> ddq[4] */
+int prismatic_biped_forward_dynamics_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* ddq);
+int prismatic_biped_forward_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* the ZMP of the joint torques, every body's inertia included (eq 21 (all bodies))
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), dq[4] (dtheta, dl, dtheta_s, dl_s), tau[4] (tau, f, tau_s, f_s), p[3] (m_leg kg, m_trunk kg, g m/s^2)
+ *   -> delta[1] */
+int prismatic_biped_zmp_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta);
+int prismatic_biped_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* ground reaction (f_x, f_y) on the stance foot (eq 21 (all bodies))
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), dq[4] (dtheta, dl, dtheta_s, dl_s), tau[4] (tau, f, tau_s, f_s), p[3] (m_leg kg, m_trunk kg, g m/s^2)
+ *   -> f[2] */
+int prismatic_biped_ground_reaction_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* f);
+int prismatic_biped_ground_reaction_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* a . tau = c exactly when the ZMP is at delta (eq 33 (affine))
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), dq[4] (dtheta, dl, dtheta_s, dl_s), delta[1] (delta), p[3] (m_leg kg, m_trunk kg, g m/s^2)
+ *   -> a[4], c[1] */
+int prismatic_biped_zmp_constraint_eval(const zk_real* q, const zk_real* dq, const zk_real* delta, const zk_real* p, zk_real* a, zk_real* c);
+int prismatic_biped_zmp_constraint_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* mass-aware law: ZMP at delta saturated to [heel + margin, toe - margin] (eq 29-30 (mass-aware, by analogy))
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), dq[4] (dtheta, dl, dtheta_s, dl_s), ref[3] (x_ref, v_ref, y_ref), gains[4] (k_px, k_vx, k_py, k_vy), sole[3] (heel, toe, margin), swing_ref[6] (theta_s_ref, l_s_ref, dtheta_s_ref, dl_s_ref, ddtheta_s_ref, ddl_s_ref), swing_gains[2] (k_ps, k_vs), p[3] (m_leg kg, m_trunk kg, g m/s^2)
+ *   -> tau[4], delta[1], ddq[4] */
+int prismatic_biped_control_eval(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* swing_ref, const zk_real* swing_gains, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* ddq);
+int prismatic_biped_control_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
 #endif

@@ -4,24 +4,24 @@
  *   articulated_trunk: 13
  *   articulated_trunk_jacobian: 17
  *   articulated_skeleton: 20
- *   articulated_inverse_dynamics: 70
- *   articulated_forward_dynamics: 142
- *   articulated_zmp: 29
- *   articulated_zmp_constraint: 20
- *   articulated_input_map: 24
- *   articulated_reduced_dynamics: 30
- *   articulated_control: 87
- *   articulated_biped_trunk: 15
+ *   articulated_inverse_dynamics: 40
+ *   articulated_forward_dynamics: 50
+ *   articulated_zmp: 20
+ *   articulated_zmp_constraint: 18
+ *   articulated_input_map: 18
+ *   articulated_reduced_dynamics: 25
+ *   articulated_control: 66
+ *   articulated_biped_trunk: 13
  *   articulated_biped_trunk_jacobian: 17
- *   articulated_biped_swing_foot: 29
+ *   articulated_biped_swing_foot: 23
  *   articulated_biped_swing_foot_jacobian: 33
- *   articulated_biped_inverse_dynamics: 337
+ *   articulated_biped_inverse_dynamics: 192
  *   articulated_biped_forward_dynamics: 385
  *   articulated_biped_zmp: 453
  *   articulated_biped_ground_reaction: 552
  *   articulated_biped_zmp_constraint: 455
  *   articulated_biped_control: 756
- *   point_mass_zmp: 13
+ *   point_mass_zmp: 11
  *   point_mass_dynamics: 14
  *   point_mass_vertical_law: 10
  *   point_mass_velocity_law: 6
@@ -29,18 +29,18 @@
  *   prismatic_trunk: 8
  *   prismatic_trunk_jacobian: 11
  *   prismatic_skeleton: 11
- *   prismatic_inverse_dynamics: 32
- *   prismatic_forward_dynamics: 34
- *   prismatic_zmp: 14
+ *   prismatic_inverse_dynamics: 26
+ *   prismatic_forward_dynamics: 31
+ *   prismatic_zmp: 13
  *   prismatic_zmp_constraint: 11
  *   prismatic_input_map: 11
- *   prismatic_reduced_dynamics: 21
- *   prismatic_control: 60
+ *   prismatic_reduced_dynamics: 20
+ *   prismatic_control: 53
  *   prismatic_biped_trunk: 8
  *   prismatic_biped_trunk_jacobian: 11
  *   prismatic_biped_swing_foot: 16
  *   prismatic_biped_swing_foot_jacobian: 24
- *   prismatic_biped_inverse_dynamics: 248
+ *   prismatic_biped_inverse_dynamics: 113
  *   prismatic_biped_forward_dynamics: 287
  *   prismatic_biped_zmp: 350
  *   prismatic_biped_ground_reaction: 445

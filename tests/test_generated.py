@@ -120,8 +120,11 @@ def test_casadi_external_loads_every_function():
             got = got if isinstance(got, tuple) else (got,)
             want = ext(*args, leg.p)
             want = want if isinstance(want, tuple) else (want,)
+            # the binding runs the typed kernels (derive/codegen/c_emit.py), casadi.external CasADi's own
+            # C of the same expressions: they agree to rounding, at most 1.1e-14 relative (the bipeds'
+            # larger expressions), 1e-15 for the legs; 1e-13 leaves a 10x margin
             for g_, w in zip(got, want):
-                assert_allclose(np.ravel(g_), np.ravel(np.array(w)), rtol=1e-15, atol=1e-15)
+                assert_allclose(np.ravel(g_), np.ravel(np.array(w)), rtol=1e-13, atol=1e-15)
 
 
 C_FILES = sorted(p for p in GENERATED.glob("*.c") if p.name != "zmpkit_module.c")
@@ -137,7 +140,7 @@ def test_c_compiles_warning_free(real, tmp_path):
 
 def test_float_build_matches_double(tmp_path):
     lib = tmp_path / "libzmpkit_float.so"
-    subprocess.run(STRICT + ["-Dcasadi_real=float", "-O2", "-shared", "-fPIC", "-o", str(lib)]
+    subprocess.run(STRICT + ["-Dcasadi_real=float", "-DZK_REAL=float", "-O2", "-shared", "-fPIC", "-o", str(lib)]
                    + [str(c) for c in C_FILES] + ["-lm"], check=True, capture_output=True, text=True)
     cdll = ctypes.CDLL(str(lib))
     for model, spec in SPECS.items():

@@ -69,14 +69,14 @@ def test_a_changed_template_without_a_rebuild_is_a_stale_build(built):
 
 
 def test_setup_refuses_a_generated_tree_that_disagrees_with_its_manifest(built):
-    source = built / "generated" / "zmpkit_batch.c"
+    source = built / "generated" / "zmpkit_rollout.c"
     original = source.read_bytes()
     source.write_bytes(original.replace(b"casadi_real", b"double", 1))
     try:
         proc = subprocess.run([sys.executable, "setup.py", "-q", "build_ext", "--inplace"], cwd=built,
                               capture_output=True, text=True)
         assert proc.returncode != 0
-        assert ("error: generated/ does not match generated/manifest.json (zmpkit_batch.c differs from its "
+        assert ("error: generated/ does not match generated/manifest.json (zmpkit_rollout.c differs from its "
                 "digest in the manifest): edited by hand or half-written; run zmpkit regenerate") in proc.stderr
     finally:
         source.write_bytes(original)

@@ -19,6 +19,8 @@ import sympy as sp
 
 from . import layouts
 from .functions import all_specs
+from . import typed
+from .compact import operation_counts, translate_outputs, used_inputs
 from .to_casadi import Translator
 
 TEMPLATES = Path(__file__).parent / "templates"
@@ -35,7 +37,7 @@ def casadi_function(spec):
         for i, s in enumerate(port.symbols):
             symbols[s] = sx[i]
     translate = Translator(symbols)
-    sx_outputs = [ca.vertcat(*[translate(e) for e in port.symbols]) for port in spec.outputs]
+    sx_outputs = translate_outputs(translate, spec.outputs)  # from the compact form (compact.py)
     return ca.Function(spec.name, sx_inputs, sx_outputs, [p.name for p in spec.inputs],
                        [p.name for p in spec.outputs])
 
@@ -99,13 +101,16 @@ def render_model(spec):
                        for n, u, v, note, bound in spec.parameters],
         "functions": [
             {"name": f.name[len(spec.name) + 1:], "symbol": f.name, "doc": f.doc, "equations": f.equations,
-             "inputs": _port_data(f.inputs), "outputs": _port_data(f.outputs),
-             "operations": int(casadi_fn.n_instructions()), "derivation": f.digest}
+             "inputs": [dict(port, used=used) for port, used in zip(_port_data(f.inputs), used_inputs(casadi_fn))],
+             "outputs": _port_data(f.outputs), **operation_counts(casadi_fn), "derivation": f.digest}
             for f, casadi_fn in zip(spec.functions, functions)
         ],
         "gait": spec.gait,
         "rollout": layouts.model_layout(spec.rollout, len(spec.coordinates)) if spec.rollout else None,
     }
+    c_typed, h_typed = typed.render(spec, entry, _environment())
+    sources[f"{spec.name}.c"] += c_typed
+    sources[f"{spec.name}.h"] += h_typed
     return sources, entry
 
 
@@ -144,7 +149,7 @@ def render_shared(models):
     return files
 
 
-WRAPPERS = (("zmpkit_batch.h", "batch.h.jinja"), ("zmpkit_batch.c", "batch.c.jinja"),
+WRAPPERS = (("zmpkit_batch.h", "batch.h.jinja"),
             ("zmpkit_rollout.h", "rollout.h.jinja"), ("zmpkit_rollout.c", "rollout.c.jinja"),
             ("zmpkit_module.c", "module.c.jinja"))
 
