@@ -24,8 +24,8 @@ from functools import cached_property
 
 import sympy as sp
 
-from .geometry import Body, Coordinate, GeometryError, LegGeometry, Parameter
-from .leg import HEEL, K_PX, K_PY, K_VX, K_VY, TOE, V_REF, X_REF, Y_REF, DerivationError, Leg
+from .geometry import Body, Coordinate, Gait, GeometryError, LegGeometry, Parameter
+from .leg import HEEL, K_PX, K_PY, K_VX, K_VY, TOE, V_REF, X_REF, Y_REF, DerivationError, Leg, _middle
 from .spec import Port, Spec
 from .trig import TrigRing
 
@@ -33,6 +33,7 @@ MARGIN = sp.Symbol("margin", real=True)
 K_PS, K_VS = sp.symbols("k_ps k_vs", positive=True)
 XDD, YDD = sp.symbols("xdd ydd", real=True)
 MASSLESS_MASS = sp.Symbol("m", positive=True)  # the lumped mass of the massless model (all of the robot)
+SWING_OMEGA = 20.0  # rad/s: the swing servo's closed loop by default (critically damped), as fast as the vertical
 
 
 @dataclass(frozen=True)
@@ -40,7 +41,8 @@ class BipedGeometry:
     """A planar biped in single support. ``stance`` coordinates place the trunk (the hip,
     ``trunk`` = (x, y) of them alone), ``swing`` coordinates place the swing leg; ``swing_foot``
     is (x, y) of the swing foot. ``bodies`` lists every body with mass (the trunk among them);
-    ``leg_masses`` are the parameters that vanish for the paper's massless legs."""
+    ``leg_masses`` are the parameters that vanish for the paper's massless legs. ``gait`` is the
+    paper's gait of the massless model (a :class:`Gait`, its ``q_guess`` over the stance chain)."""
 
     name: str
     section: str
@@ -54,7 +56,7 @@ class BipedGeometry:
     gravity: sp.Symbol
     equations: dict = field(default_factory=dict)
     description: str = ""
-    gait: dict = field(default_factory=dict)
+    gait: Gait | None = None
 
     def __post_init__(self):
         validate(self)
@@ -116,6 +118,11 @@ def validate(geometry):
         raise GeometryError(f"{name}: the trunk must depend on the stance coordinates only")
     if sp.Matrix(geometry.trunk).jacobian([c.symbol for c in geometry.stance]).det() == 0:
         raise GeometryError(f"{name}: the trunk kinematics have a singular Jacobian everywhere")
+    if geometry.gait is not None and not isinstance(geometry.gait, Gait):
+        raise GeometryError(f"{name}: gait must be a Gait, got {geometry.gait!r}")
+    if len(geometry.swing) != 2:
+        raise GeometryError(f"{name}: the swing chain places the swing foot (x, y): it needs 2 coordinates, "
+                            f"got {len(geometry.swing)}")
     for role, symbols in (("gravity", (geometry.gravity,)), ("leg_masses", geometry.leg_masses)):
         for s in symbols:
             if s not in params:
@@ -172,7 +179,7 @@ class Biped:
     like :class:`zmpkit.derive.leg.Leg`: ``geometry``, ``rollout``, ``gait()``, ``functions()``,
     ``results()``."""
 
-    rollout = None  # no compiled rollout yet: its functions are generated, it does not walk
+    rollout = "biped"  # derive/codegen/layouts.py: plant and controller apart, the legs swap at landing
 
     def __init__(self, geometry: BipedGeometry):
         self.geometry = geometry
@@ -381,7 +388,7 @@ class Biped:
         mass = Parameter(MASSLESS_MASS, "kg", total, "whole robot lumped at the trunk: the legs are massless")
         return Leg(LegGeometry(name=f"{geo.name}_massless", section=geo.section, coordinates=tuple(geo.stance),
                                parameters=(mass,) + keep, trunk=tuple(geo.trunk), mass=MASSLESS_MASS,
-                               gravity=geo.gravity))
+                               gravity=geo.gravity, gait=geo.gait))
 
     @cached_property
     def vertical_scale(self):
@@ -418,10 +425,7 @@ class Biped:
         x, y = self.trunk
         xd, yd = self.trunk_velocity
         ns = self.n - self.k
-        q_ref, dq_ref, ddq_ref = (self.swing_references[i * ns:(i + 1) * ns] for i in range(3))
-        q_s, dq_s = self.swing_coordinates, self.velocities[self.k:]
-        ddq_swing = [a + K_PS * (r - q) + K_VS * (dr - dq)
-                     for a, r, q, dr, dq in zip(ddq_ref, q_ref, q_s, dq_ref, dq_s)]
+        ddq_swing = self._swing_servo
         c = self.vertical_scale
         ydd = (-K_PY * (y - Y_REF) - K_VY * yd) / c
         xdd_desired = (-K_PX * (x - X_REF) - K_VX * (xd - V_REF)) * (ydd + self.g) / y
@@ -448,9 +452,53 @@ class Biped:
         return BipedLaw(tau, delta, delta_free, ddq, (xdd, ydd), (X_REF, V_REF, Y_REF),
                         (K_PX, K_VX, K_PY, K_VY), (HEEL, TOE, MARGIN), self.swing_references, (K_PS, K_VS), c)
 
+    @cached_property
+    def stance_acceleration_estimate(self):
+        """Symbols of the stance accelerations that the massless law's swing servo is given (the
+        rollout gives it the plant's of the last step: the massless model cannot predict them)."""
+        return tuple(sp.Symbol(f"{a.name}_est", real=True) for a in self.accelerations[:self.k])
+
+    @cached_property
+    def massless_control(self):
+        """The paper's law on this biped (its experiment): the stance torques are the massless
+        model's eqs 29-30, tau = b(q, delta) u with m the whole robot's mass and delta saturated
+        to the sole; the swing leg follows the same swing references under a servo of its own,
+        computed torque on the whole robot's M and b given an estimate of the stance accelerations
+        (:attr:`stance_acceleration_estimate`). Returns (tau over all n coordinates, delta, u).
+        With zero leg masses the swing torques vanish and the stance torques are the paper's."""
+        law = self.massless.control
+        lumped = {MASSLESS_MASS: self.total_mass}
+        tau_stance = [e.xreplace(lumped) for e in law.tau]
+        ddq = sp.Matrix(list(self.stance_acceleration_estimate) + self._swing_servo)
+        tau_swing = self.mass_matrix[self.k:, :] * ddq + self.bias[self.k:, :]
+        return (sp.Matrix(tau_stance + list(tau_swing)), law.delta_saturated.xreplace(lumped), law.u.xreplace(lumped))
+
+    @property
+    def _swing_servo(self):
+        """ddq_s = ddq_s_ref + k_ps (q_s_ref - q_s) + k_vs (dq_s_ref - dq_s)."""
+        ns = self.n - self.k
+        q_ref, dq_ref, ddq_ref = (self.swing_references[i * ns:(i + 1) * ns] for i in range(3))
+        q_s, dq_s = self.swing_coordinates, self.velocities[self.k:]
+        return [a + K_PS * (r - q) + K_VS * (dr - dq) for a, r, q, dr, dq in zip(ddq_ref, q_ref, q_s, dq_ref, dq_s)]
+
+    @cached_property
+    def swing_foot_drift(self):
+        """d/dt(J) dq of the swing foot: its acceleration is J ddq + this."""
+        zero = {a: 0 for a in self.accelerations}
+        return (self.swing_foot_jacobian * sp.Matrix(self.velocities)).applyfunc(
+            lambda e: self._time_derivative(e).xreplace(zero))
+
     # -- the system interface ---------------------------------------------------------------
     def gait(self):
-        return dict(self.geometry.gait)
+        """The walking defaults: the massless model's gait (:meth:`Leg.gait`: the declared paper
+        gait, missing gains derived), the swing servo's gains (k_ps = omega^2, k_vs = 2 omega with
+        omega = SWING_OMEGA: critically damped) and the starting guess extended over the swing chain
+        (the middle of each swing coordinate's sample range, or limits, or 0)."""
+        gait = self.massless.gait()
+        if not gait:
+            return {}
+        gait["q_guess"] = gait["q_guess"] + [_middle(c.sample or c.limits) for c in self.geometry.swing]
+        return {**gait, "k_ps": SWING_OMEGA ** 2, "k_vs": 2 * SWING_OMEGA}
 
     def results(self):
         """Every derived result as (title, paper equations, expression): ``zmpkit derive NAME``."""
@@ -477,6 +525,7 @@ class Biped:
         p = Port("p", self.parameters)
         delta = Port("delta", (self.delta,))
         law = self.control
+        massless = self.massless_control
         a, c = self.zmp_constraint
         Jt, Jf = self.trunk_jacobian, self.swing_foot_jacobian
         return (
@@ -502,7 +551,17 @@ class Biped:
             Spec(f"{name}_control",
                  (q, dq, Port("ref", law.references), Port("gains", law.gains), Port("sole", law.sole),
                   Port("swing_ref", law.swing_references), Port("swing_gains", law.swing_gains), p),
-                 (Port("tau", tuple(law.tau)), Port("delta", (law.delta,)), Port("ddq", tuple(law.ddq))),
+                 (Port("tau", tuple(law.tau)), Port("delta", (law.delta,)), Port("ddq", tuple(law.ddq)),
+                  Port("acc", tuple(law.trunk_acceleration))),
                  eqs.get("control", ""),
                  "mass-aware law: ZMP at delta saturated to [heel + margin, toe - margin]"),
+            Spec(f"{name}_massless_control",
+                 (q, dq, Port("ref", law.references), Port("gains", law.gains), Port("sole", (HEEL, TOE)),
+                  Port("swing_ref", law.swing_references), Port("swing_gains", law.swing_gains),
+                  Port("ddq_stance", self.stance_acceleration_estimate), p),
+                 (Port("tau", tuple(massless[0])), Port("delta", (massless[1],)), Port("u", (massless[2],))),
+                 self.massless.geometry.equations.get("control", "29-30"),
+                 "the paper's massless law on the stance leg, the swing leg under its own computed-torque servo"),
+            Spec(f"{name}_swing_foot_drift", (q, dq, p), (Port("a", tuple(self.swing_foot_drift)),), "kinematics",
+                 "d/dt(swing foot Jacobian) dq: the swing foot's acceleration is J ddq + this"),
         )

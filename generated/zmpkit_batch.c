@@ -20,7 +20,9 @@
  *   articulated_biped_zmp: 453
  *   articulated_biped_ground_reaction: 552
  *   articulated_biped_zmp_constraint: 455
- *   articulated_biped_control: 756
+ *   articulated_biped_control: 759
+ *   articulated_biped_massless_control: 279
+ *   articulated_biped_swing_foot_drift: 45
  *   point_mass_zmp: 13
  *   point_mass_dynamics: 14
  *   point_mass_vertical_law: 10
@@ -45,7 +47,9 @@
  *   prismatic_biped_zmp: 350
  *   prismatic_biped_ground_reaction: 445
  *   prismatic_biped_zmp_constraint: 354
- *   prismatic_biped_control: 533
+ *   prismatic_biped_control: 537
+ *   prismatic_biped_massless_control: 215
+ *   prismatic_biped_swing_foot_drift: 48
  */
 #include "zmpkit_batch.h"
 
@@ -399,7 +403,50 @@ int articulated_biped_control_batch(const casadi_real** arg, const casadi_int* s
     r[0] = res[0] + k * 4;
     r[1] = res[1] + k * 1;
     r[2] = res[2] + k * 4;
+    r[3] = res[3] + k * 2;
     if (articulated_biped_control(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* the paper's massless law on the stance leg, the swing leg under its own computed-torque servo (eq 29-30) */
+int articulated_biped_massless_control_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[articulated_biped_massless_control_SZ_IW + 1];
+  casadi_real w[articulated_biped_massless_control_SZ_W + 1];
+  const casadi_real* a[articulated_biped_massless_control_SZ_ARG];
+  casadi_real* r[articulated_biped_massless_control_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    a[2] = arg[2] + k * stride[2];
+    a[3] = arg[3] + k * stride[3];
+    a[4] = arg[4] + k * stride[4];
+    a[5] = arg[5] + k * stride[5];
+    a[6] = arg[6] + k * stride[6];
+    a[7] = arg[7] + k * stride[7];
+    a[8] = arg[8] + k * stride[8];
+    r[0] = res[0] + k * 4;
+    r[1] = res[1] + k * 1;
+    r[2] = res[2] + k * 1;
+    if (articulated_biped_massless_control(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* d/dt(swing foot Jacobian) dq: the swing foot's acceleration is J ddq + this (eq kinematics) */
+int articulated_biped_swing_foot_drift_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[articulated_biped_swing_foot_drift_SZ_IW + 1];
+  casadi_real w[articulated_biped_swing_foot_drift_SZ_W + 1];
+  const casadi_real* a[articulated_biped_swing_foot_drift_SZ_ARG];
+  casadi_real* r[articulated_biped_swing_foot_drift_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    a[2] = arg[2] + k * stride[2];
+    r[0] = res[0] + k * 2;
+    if (articulated_biped_swing_foot_drift(a, r, iw, w, 0)) return 1;
   }
   return 0;
 }
@@ -840,7 +887,50 @@ int prismatic_biped_control_batch(const casadi_real** arg, const casadi_int* str
     r[0] = res[0] + k * 4;
     r[1] = res[1] + k * 1;
     r[2] = res[2] + k * 4;
+    r[3] = res[3] + k * 2;
     if (prismatic_biped_control(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* the paper's massless law on the stance leg, the swing leg under its own computed-torque servo (eq 29-30) */
+int prismatic_biped_massless_control_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[prismatic_biped_massless_control_SZ_IW + 1];
+  casadi_real w[prismatic_biped_massless_control_SZ_W + 1];
+  const casadi_real* a[prismatic_biped_massless_control_SZ_ARG];
+  casadi_real* r[prismatic_biped_massless_control_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    a[2] = arg[2] + k * stride[2];
+    a[3] = arg[3] + k * stride[3];
+    a[4] = arg[4] + k * stride[4];
+    a[5] = arg[5] + k * stride[5];
+    a[6] = arg[6] + k * stride[6];
+    a[7] = arg[7] + k * stride[7];
+    a[8] = arg[8] + k * stride[8];
+    r[0] = res[0] + k * 4;
+    r[1] = res[1] + k * 1;
+    r[2] = res[2] + k * 1;
+    if (prismatic_biped_massless_control(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* d/dt(swing foot Jacobian) dq: the swing foot's acceleration is J ddq + this (eq kinematics) */
+int prismatic_biped_swing_foot_drift_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[prismatic_biped_swing_foot_drift_SZ_IW + 1];
+  casadi_real w[prismatic_biped_swing_foot_drift_SZ_W + 1];
+  const casadi_real* a[prismatic_biped_swing_foot_drift_SZ_ARG];
+  casadi_real* r[prismatic_biped_swing_foot_drift_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    a[2] = arg[2] + k * stride[2];
+    r[0] = res[0] + k * 2;
+    if (prismatic_biped_swing_foot_drift(a, r, iw, w, 0)) return 1;
   }
   return 0;
 }

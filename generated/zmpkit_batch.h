@@ -20,7 +20,9 @@
  *   articulated_biped_zmp: 453
  *   articulated_biped_ground_reaction: 552
  *   articulated_biped_zmp_constraint: 455
- *   articulated_biped_control: 756
+ *   articulated_biped_control: 759
+ *   articulated_biped_massless_control: 279
+ *   articulated_biped_swing_foot_drift: 45
  *   point_mass_zmp: 13
  *   point_mass_dynamics: 14
  *   point_mass_vertical_law: 10
@@ -45,7 +47,9 @@
  *   prismatic_biped_zmp: 350
  *   prismatic_biped_ground_reaction: 445
  *   prismatic_biped_zmp_constraint: 354
- *   prismatic_biped_control: 533
+ *   prismatic_biped_control: 537
+ *   prismatic_biped_massless_control: 215
+ *   prismatic_biped_swing_foot_drift: 48
  */
 #ifndef ZMPKIT_BATCH_H
 #define ZMPKIT_BATCH_H
@@ -79,6 +83,8 @@ int articulated_biped_zmp_batch(const casadi_real** arg, const casadi_int* strid
 int articulated_biped_ground_reaction_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int articulated_biped_zmp_constraint_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int articulated_biped_control_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int articulated_biped_massless_control_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int articulated_biped_swing_foot_drift_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int point_mass_zmp_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int point_mass_dynamics_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int point_mass_vertical_law_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
@@ -104,5 +110,7 @@ int prismatic_biped_zmp_batch(const casadi_real** arg, const casadi_int* stride,
 int prismatic_biped_ground_reaction_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int prismatic_biped_zmp_constraint_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int prismatic_biped_control_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int prismatic_biped_massless_control_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int prismatic_biped_swing_foot_drift_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 
 #endif

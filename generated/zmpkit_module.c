@@ -20,7 +20,9 @@
  *   articulated_biped_zmp: 453
  *   articulated_biped_ground_reaction: 552
  *   articulated_biped_zmp_constraint: 455
- *   articulated_biped_control: 756
+ *   articulated_biped_control: 759
+ *   articulated_biped_massless_control: 279
+ *   articulated_biped_swing_foot_drift: 45
  *   point_mass_zmp: 13
  *   point_mass_dynamics: 14
  *   point_mass_vertical_law: 10
@@ -45,7 +47,9 @@
  *   prismatic_biped_zmp: 350
  *   prismatic_biped_ground_reaction: 445
  *   prismatic_biped_zmp_constraint: 354
- *   prismatic_biped_control: 533
+ *   prismatic_biped_control: 537
+ *   prismatic_biped_massless_control: 215
+ *   prismatic_biped_swing_foot_drift: 48
  */
 /* The CPython binding of the generated functions: numpy in, numpy out, checked. */
 #define PY_SSIZE_T_CLEAN
@@ -56,7 +60,7 @@
 #include <string.h>
 #include "zmpkit_rollout.h"
 
-#define ZK_MAX_PORTS 8
+#define ZK_MAX_PORTS 9
 
 typedef int (*zk_batch)(const casadi_real**, const casadi_int*, casadi_real**, casadi_int);
 
@@ -166,11 +170,21 @@ static const zk_function ZK_FUNCTIONS[] = {
    {4, 4, 1, 4},
    {"a", "c"},
    {4, 1}},
-  {"articulated_biped_control", articulated_biped_control_batch, 8, 3,
+  {"articulated_biped_control", articulated_biped_control_batch, 8, 4,
    {"q", "dq", "ref", "gains", "sole", "swing_ref", "swing_gains", "p"},
    {4, 4, 3, 4, 3, 6, 2, 4},
-   {"tau", "delta", "ddq"},
-   {4, 1, 4}},
+   {"tau", "delta", "ddq", "acc"},
+   {4, 1, 4, 2}},
+  {"articulated_biped_massless_control", articulated_biped_massless_control_batch, 9, 3,
+   {"q", "dq", "ref", "gains", "sole", "swing_ref", "swing_gains", "ddq_stance", "p"},
+   {4, 4, 3, 4, 2, 6, 2, 2, 4},
+   {"tau", "delta", "u"},
+   {4, 1, 1}},
+  {"articulated_biped_swing_foot_drift", articulated_biped_swing_foot_drift_batch, 3, 1,
+   {"q", "dq", "p"},
+   {4, 4, 4},
+   {"a"},
+   {2}},
   {"point_mass_zmp", point_mass_zmp_batch, 3, 1,
    {"pos", "acc", "p"},
    {2, 2, 2},
@@ -291,11 +305,21 @@ static const zk_function ZK_FUNCTIONS[] = {
    {4, 4, 1, 3},
    {"a", "c"},
    {4, 1}},
-  {"prismatic_biped_control", prismatic_biped_control_batch, 8, 3,
+  {"prismatic_biped_control", prismatic_biped_control_batch, 8, 4,
    {"q", "dq", "ref", "gains", "sole", "swing_ref", "swing_gains", "p"},
    {4, 4, 3, 4, 3, 6, 2, 3},
-   {"tau", "delta", "ddq"},
-   {4, 1, 4}},
+   {"tau", "delta", "ddq", "acc"},
+   {4, 1, 4, 2}},
+  {"prismatic_biped_massless_control", prismatic_biped_massless_control_batch, 9, 3,
+   {"q", "dq", "ref", "gains", "sole", "swing_ref", "swing_gains", "ddq_stance", "p"},
+   {4, 4, 3, 4, 2, 6, 2, 2, 3},
+   {"tau", "delta", "u"},
+   {4, 1, 1}},
+  {"prismatic_biped_swing_foot_drift", prismatic_biped_swing_foot_drift_batch, 3, 1,
+   {"q", "dq", "p"},
+   {4, 4, 3},
+   {"a"},
+   {2}},
 };
 #define ZK_N_FUNCTIONS ((Py_ssize_t)(sizeof(ZK_FUNCTIONS) / sizeof(ZK_FUNCTIONS[0])))
 
@@ -433,8 +457,10 @@ typedef int (*zk_rollout_fn)(const casadi_real*, const casadi_real*, casadi_real
 
 static const struct { const char* name; zk_rollout_fn fn; int n_p, n_opt, width; } ZK_ROLLOUTS[] = {
   {"articulated", articulated_rollout, 3, ZK_ARTICULATED_N_OPT, ZK_ARTICULATED_REC_WIDTH},
+  {"articulated_biped", articulated_biped_rollout, 4, ZK_ARTICULATED_BIPED_N_OPT, ZK_ARTICULATED_BIPED_REC_WIDTH},
   {"point_mass", point_mass_rollout, 2, ZK_POINT_MASS_N_OPT, ZK_POINT_MASS_REC_WIDTH},
   {"prismatic", prismatic_rollout, 2, ZK_PRISMATIC_N_OPT, ZK_PRISMATIC_REC_WIDTH},
+  {"prismatic_biped", prismatic_biped_rollout, 3, ZK_PRISMATIC_BIPED_N_OPT, ZK_PRISMATIC_BIPED_REC_WIDTH},
 };
 
 /* A C-contiguous float64 array argument (writable if asked), checked; NULL with the error set. */
@@ -501,6 +527,6 @@ PyMODINIT_FUNC PyInit__zmpkit(void) {
   if (names == NULL) return NULL;
   for (i = 0; i < ZK_N_FUNCTIONS; ++i) PyTuple_SET_ITEM(names, i, PyUnicode_FromString(ZK_FUNCTIONS[i].name));
   PyModule_AddObject(m, "FUNCTIONS", names);
-  PyModule_AddStringConstant(m, "DIGEST", "f4ddbe8c82043c2e");
+  PyModule_AddStringConstant(m, "DIGEST", "dbdb6d7a8fbe8a35");
   return m;
 }

@@ -20,7 +20,9 @@
  *   articulated_biped_zmp: 453
  *   articulated_biped_ground_reaction: 552
  *   articulated_biped_zmp_constraint: 455
- *   articulated_biped_control: 756
+ *   articulated_biped_control: 759
+ *   articulated_biped_massless_control: 279
+ *   articulated_biped_swing_foot_drift: 45
  *   point_mass_zmp: 13
  *   point_mass_dynamics: 14
  *   point_mass_vertical_law: 10
@@ -45,10 +47,14 @@
  *   prismatic_biped_zmp: 350
  *   prismatic_biped_ground_reaction: 445
  *   prismatic_biped_zmp_constraint: 354
- *   prismatic_biped_control: 533
+ *   prismatic_biped_control: 537
+ *   prismatic_biped_massless_control: 215
+ *   prismatic_biped_swing_foot_drift: 48
  */
 #include <math.h>
 #include "zmpkit_rollout.h"
+
+#define ZK_MAX_STATE 8
 
 /* Solve A x = b in place (A n x n, row-major; b becomes x) by Gaussian elimination with partial
  * pivoting; returns 1 if A is singular or not finite. *det receives det A. */
@@ -77,6 +83,36 @@ static int zk_solve(int n, casadi_real* A, casadi_real* b, casadi_real* det) {
   }
   *det = d;
   return 0;
+}
+
+/* |det J| / (|J1| |J2|) of a 2 x n Jacobian (row-major; n = 2 for a square chain): 0 when the chain
+ * is singular, 1 when its columns are orthogonal */
+static casadi_real zk_regularity(int n, const casadi_real* J) {
+  casadi_real A[4], b[2] = {0, 0}, det, norm = 1, col;
+  int i, j;
+  for (i = 0; i < 2; ++i) for (j = 0; j < 2; ++j) A[i * 2 + j] = J[i * n + j];
+  if (zk_solve(2, A, b, &det)) return 0;
+  for (j = 0; j < 2; ++j) {
+    col = 0;
+    for (i = 0; i < 2; ++i) col += J[i * n + j] * J[i * n + j];
+    norm *= col;
+  }
+  return fabs(det) / sqrt(norm);
+}
+
+/* One classical RK4 step of ds = f(s) over n states, in place; ctx carries what f holds fixed. */
+typedef void (*zk_rhs)(const casadi_real* s, const void* ctx, casadi_real* ds);
+static void zk_rk4(int n, casadi_real* s, casadi_real dt, zk_rhs f, const void* ctx) {
+  casadi_real k1[ZK_MAX_STATE], k2[ZK_MAX_STATE], k3[ZK_MAX_STATE], k4[ZK_MAX_STATE], tmp[ZK_MAX_STATE];
+  int i;
+  f(s, ctx, k1);
+  for (i = 0; i < n; ++i) tmp[i] = s[i] + 0.5 * dt * k1[i];
+  f(tmp, ctx, k2);
+  for (i = 0; i < n; ++i) tmp[i] = s[i] + 0.5 * dt * k2[i];
+  f(tmp, ctx, k3);
+  for (i = 0; i < n; ++i) tmp[i] = s[i] + dt * k3[i];
+  f(tmp, ctx, k4);
+  for (i = 0; i < n; ++i) s[i] += dt / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
 }
 
 /* ---- articulated: walking ------------------------------------------------------------------ */
@@ -137,20 +173,6 @@ static int articulated_ik(casadi_real* q, const casadi_real* target, const casad
   return 1;
 }
 
-/* |det J| / (|J1| |J2|): 0 when the leg is singular, 1 when its columns are orthogonal */
-static casadi_real articulated_regularity(const casadi_real* J) {
-  casadi_real A[4], b[2] = {0, 0}, det, norm = 1, col;
-  int i, j;
-  for (i = 0; i < 4; ++i) A[i] = J[i];
-  if (zk_solve(2, A, b, &det)) return 0;
-  for (j = 0; j < 2; ++j) {
-    col = 0;
-    for (i = 0; i < 2; ++i) col += J[i * 2 + j] * J[i * 2 + j];
-    norm *= col;
-  }
-  return fabs(det) / sqrt(norm);
-}
-
 int articulated_rollout(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n_max,
                         casadi_int* n_out) {
   static const casadi_real lo[2] = {-HUGE_VAL, -HUGE_VAL};
@@ -186,7 +208,7 @@ int articulated_rollout(const casadi_real* p, const casadi_real* opt, casadi_rea
     for (i = 0; i < ZK_ARTICULATED_REC_WIDTH; ++i) if (!isfinite(row[i])) return ZK_EVENT_NOT_FINITE;
     /* the vertical reaction is -y u / c with c > 0 (derived): u >= 0 means beta <= 0, the foot lifts */
     if (u >= 0) return ZK_EVENT_FOOT_LIFT;
-    if (articulated_regularity(J) < opt[ZK_ARTICULATED_OPT_SINGULAR_MIN]) return ZK_EVENT_SINGULAR;
+    if (zk_regularity(2, J) < opt[ZK_ARTICULATED_OPT_SINGULAR_MIN]) return ZK_EVENT_SINGULAR;
     for (i = 0; i < 2; ++i) if (s[i] < lo[i] || s[i] > hi[i]) return ZK_EVENT_OUT_OF_RANGE;
     if (pos[1] < opt[ZK_ARTICULATED_OPT_Y_MIN]) return ZK_EVENT_FELL;
     if (steps >= (casadi_int)opt[ZK_ARTICULATED_OPT_STEPS]) return ZK_EVENT_NONE;
@@ -214,6 +236,355 @@ int articulated_rollout(const casadi_real* p, const casadi_real* opt, casadi_rea
       foot += step;
       steps += 1;
       stepped = 1;
+    }
+  }
+  return ZK_EVENT_TIMEOUT;
+}
+
+/* ---- articulated_biped: walking, plant and controller apart ------------------------------------------- */
+/* (x, y) and the 2 x 2 Jacobian of a chain: chain 0 places the trunk by coordinates 0, 1; chain 1
+ * the swing foot by coordinates 2, 3 (the columns of its Jacobian that belong to them) */
+static void articulated_biped_chain(int chain, const casadi_real* q, const casadi_real* p, casadi_real* pos, casadi_real* J) {
+  casadi_real Jf[8];
+  int i, j;
+  if (chain == 0) {
+    {
+    casadi_int iw_[articulated_biped_trunk_SZ_IW + 1];
+    casadi_real w_[articulated_biped_trunk_SZ_W + 1];
+    const casadi_real* arg_[articulated_biped_trunk_SZ_ARG];
+    casadi_real* res_[articulated_biped_trunk_SZ_RES];
+    arg_[0] = q;
+    arg_[1] = p;
+    res_[0] = pos;
+    articulated_biped_trunk(arg_, res_, iw_, w_, 0);
+  }
+    {
+    casadi_int iw_[articulated_biped_trunk_jacobian_SZ_IW + 1];
+    casadi_real w_[articulated_biped_trunk_jacobian_SZ_W + 1];
+    const casadi_real* arg_[articulated_biped_trunk_jacobian_SZ_ARG];
+    casadi_real* res_[articulated_biped_trunk_jacobian_SZ_RES];
+    arg_[0] = q;
+    arg_[1] = p;
+    res_[0] = J;
+    articulated_biped_trunk_jacobian(arg_, res_, iw_, w_, 0);
+  }
+    return;
+  }
+  {
+    casadi_int iw_[articulated_biped_swing_foot_SZ_IW + 1];
+    casadi_real w_[articulated_biped_swing_foot_SZ_W + 1];
+    const casadi_real* arg_[articulated_biped_swing_foot_SZ_ARG];
+    casadi_real* res_[articulated_biped_swing_foot_SZ_RES];
+    arg_[0] = q;
+    arg_[1] = p;
+    res_[0] = pos;
+    articulated_biped_swing_foot(arg_, res_, iw_, w_, 0);
+  }
+  {
+    casadi_int iw_[articulated_biped_swing_foot_jacobian_SZ_IW + 1];
+    casadi_real w_[articulated_biped_swing_foot_jacobian_SZ_W + 1];
+    const casadi_real* arg_[articulated_biped_swing_foot_jacobian_SZ_ARG];
+    casadi_real* res_[articulated_biped_swing_foot_jacobian_SZ_RES];
+    arg_[0] = q;
+    arg_[1] = p;
+    res_[0] = Jf;
+    articulated_biped_swing_foot_jacobian(arg_, res_, iw_, w_, 0);
+  }
+  for (i = 0; i < 2; ++i) for (j = 0; j < 2; ++j) J[i * 2 + j] = Jf[i * 4 + 2 + j];
+}
+
+/* Put a chain's end at target by Newton's method over its two coordinates of q (in place); 0 on success */
+static int articulated_biped_solve(int chain, casadi_real* q, const casadi_real* target, const casadi_real* p) {
+  casadi_real pos[2], J[4], e[2], det, err;
+  int it, i;
+  for (it = 0; it < ZK_BIPED_NEWTON_ITERATIONS; ++it) {
+    articulated_biped_chain(chain, q, p, pos, J);
+    err = 0;
+    for (i = 0; i < 2; ++i) { e[i] = pos[i] - target[i]; err += fabs(e[i]); }
+    if (!isfinite(err)) return 1;
+    if (err < ZK_BIPED_NEWTON_TOLERANCE) return 0;
+    if (zk_solve(2, J, e, &det)) return 1;
+    for (i = 0; i < 2; ++i) q[2 * chain + i] -= e[i];
+  }
+  return 1;
+}
+
+/* The swing coordinates' velocities that give the swing foot the velocity vf, given the stance's:
+ * J_swing dq_swing = vf - J_stance dq_stance (row-major 2 x n foot Jacobian) */
+static int articulated_biped_swing_rates(const casadi_real* q, const casadi_real* dq, const casadi_real* vf, const casadi_real* p,
+                                        casadi_real* dq_swing) {
+  casadi_real Jf[8], A[4], det;
+  int i;
+  {
+    casadi_int iw_[articulated_biped_swing_foot_jacobian_SZ_IW + 1];
+    casadi_real w_[articulated_biped_swing_foot_jacobian_SZ_W + 1];
+    const casadi_real* arg_[articulated_biped_swing_foot_jacobian_SZ_ARG];
+    casadi_real* res_[articulated_biped_swing_foot_jacobian_SZ_RES];
+    arg_[0] = q;
+    arg_[1] = p;
+    res_[0] = Jf;
+    articulated_biped_swing_foot_jacobian(arg_, res_, iw_, w_, 0);
+  }
+  for (i = 0; i < 2; ++i) {
+    dq_swing[i] = vf[i] - Jf[i * 4] * dq[0] - Jf[i * 4 + 1] * dq[1];
+    A[i * 2] = Jf[i * 4 + 2]; A[i * 2 + 1] = Jf[i * 4 + 3];
+  }
+  return zk_solve(2, A, dq_swing, &det);
+}
+
+/* Single support begins (at the start and at every landing): the stance chain puts the trunk at
+ * trunk[0..1] moving at trunk_v, the swing chain puts its foot at rest on the ground at x = rear (the
+ * stance foot it leaves); each solved from q_guess. 0 on success. */
+static int articulated_biped_support(casadi_real* s, const casadi_real* trunk, const casadi_real* trunk_v, casadi_real rear,
+                                    const casadi_real* q_guess, const casadi_real* p) {
+  casadi_real pos[2], J[4], det, v[2], foot[2], at_rest[2] = {0, 0};
+  int i;
+  for (i = 0; i < 4; ++i) s[i] = q_guess[i];
+  foot[0] = rear; foot[1] = 0;
+  if (articulated_biped_solve(0, s, trunk, p) || articulated_biped_solve(1, s, foot, p)) return 1;
+  articulated_biped_chain(0, s, p, pos, J);
+  v[0] = trunk_v[0]; v[1] = trunk_v[1];
+  if (zk_solve(2, J, v, &det)) return 1;
+  s[4] = v[0]; s[4 + 1] = v[1];
+  return articulated_biped_swing_rates(s, s + 4, at_rest, p, s + 4 + 2);
+}
+
+/* What the plant holds over an RK4 step: its parameters, the control and the joint friction. */
+typedef struct { const casadi_real *p, *tau, *viscous, *coulomb; } articulated_biped_plant;
+
+/* The generalised forces the plant feels: the control minus viscous and Coulomb friction */
+static void articulated_biped_forces(const articulated_biped_plant* c, const casadi_real* dq, casadi_real* f) {
+  int i;
+  for (i = 0; i < 4; ++i)
+    f[i] = c->tau[i] - c->viscous[i] * dq[i] - c->coulomb[i] * (dq[i] > 0 ? 1.0 : (dq[i] < 0 ? -1.0 : 0.0));
+}
+
+static void articulated_biped_deriv(const casadi_real* s, const void* ctx, casadi_real* ds) {
+  const articulated_biped_plant* c = (const articulated_biped_plant*)ctx;
+  casadi_real f[4];
+  int i;
+  articulated_biped_forces(c, s + 4, f);
+  {
+    casadi_int iw_[articulated_biped_forward_dynamics_SZ_IW + 1];
+    casadi_real w_[articulated_biped_forward_dynamics_SZ_W + 1];
+    const casadi_real* arg_[articulated_biped_forward_dynamics_SZ_ARG];
+    casadi_real* res_[articulated_biped_forward_dynamics_SZ_RES];
+    arg_[0] = s;
+    arg_[1] = s + 4;
+    arg_[2] = f;
+    arg_[3] = c->p;
+    res_[0] = ds + 4;
+    articulated_biped_forward_dynamics(arg_, res_, iw_, w_, 0);
+  }
+  for (i = 0; i < 4; ++i) ds[i] = s[4 + i];
+}
+
+/* The swing foot's path at phase sigma in [0, 1] (the trunk's progress through the step), from
+ * x = rear on the ground to x = front: x by a smoothstep, y = clearance 16 sigma^2 (1 - sigma)^2; both
+ * have zero slope at the ends, so the foot lifts and lands at rest. Position, d/dsigma, d2/dsigma2. */
+static void articulated_biped_path(casadi_real sigma, casadi_real rear, casadi_real front, casadi_real clearance,
+                               casadi_real* at, casadi_real* slope, casadi_real* curve) {
+  const casadi_real span = front - rear, a = sigma * (1 - sigma);
+  at[0] = rear + span * sigma * sigma * (3 - 2 * sigma);
+  slope[0] = span * 6 * a;
+  curve[0] = span * (6 - 12 * sigma);
+  at[1] = clearance * 16 * a * a;
+  slope[1] = clearance * 32 * a * (1 - 2 * sigma);
+  curve[1] = clearance * 32 * (1 - 6 * a);
+}
+
+int articulated_biped_rollout(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n_max,
+                              casadi_int* n_out) {
+  static const casadi_real lo[4] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  static const casadi_real hi[4] = {HUGE_VAL, HUGE_VAL, HUGE_VAL, HUGE_VAL};
+  const casadi_real dt = opt[ZK_ARTICULATED_BIPED_OPT_DT], step = opt[ZK_ARTICULATED_BIPED_OPT_STEP_LENGTH], trigger = opt[ZK_ARTICULATED_BIPED_OPT_STEP_TRIGGER];
+  const casadi_real heel = opt[ZK_ARTICULATED_BIPED_OPT_HEEL], toe = opt[ZK_ARTICULATED_BIPED_OPT_TOE], margin = opt[ZK_ARTICULATED_BIPED_OPT_MARGIN];
+  const casadi_real low = heel + margin, high = toe - margin;  /* where delta saturates */
+  const casadi_real* q_guess = opt + ZK_ARTICULATED_BIPED_OPT_Q_GUESS;
+  const casadi_real* pc = opt + ZK_ARTICULATED_BIPED_OPT_P_CTL;  /* the controller's parameters */
+  const int massless = opt[ZK_ARTICULATED_BIPED_OPT_CONTROLLER] == 1;
+  casadi_real s[8], tau[4], f[4], ddq[4], dq_prev[4], drift[2], fr[2];
+  casadi_real pos[2], J[4], vel[2], ref[3], gains[4], sole[3], swing_ref[6], swing_gains[2], foot_ref[2], slope[2];
+  casadi_real curve[2], acc[2], trunk_acc[2], sw[2], q_ref[4], dq_ref[4], start[2], delta, u, zmp, sigma, rate, x_ref0, t;
+  casadi_real foot = 0, rear = -step, x_start, vx_prev = 0;
+  articulated_biped_plant plant;
+  casadi_int k, steps = 0;
+  int i, pass, stepped = 0, fresh = 1;
+  plant.p = p; plant.tau = tau; plant.viscous = opt + ZK_ARTICULATED_BIPED_OPT_VISCOUS; plant.coulomb = opt + ZK_ARTICULATED_BIPED_OPT_COULOMB;
+  gains[0] = opt[ZK_ARTICULATED_BIPED_OPT_K_PX]; gains[1] = opt[ZK_ARTICULATED_BIPED_OPT_K_VX]; gains[2] = opt[ZK_ARTICULATED_BIPED_OPT_K_PY]; gains[3] = opt[ZK_ARTICULATED_BIPED_OPT_K_VY];
+  swing_gains[0] = opt[ZK_ARTICULATED_BIPED_OPT_K_PS]; swing_gains[1] = opt[ZK_ARTICULATED_BIPED_OPT_K_VS];
+  /* the massless law saturates to [heel, toe]: the margin narrows that interval (the paper's remedy) */
+  sole[0] = massless ? low : heel; sole[1] = massless ? high : toe; sole[2] = margin;
+  start[0] = opt[ZK_ARTICULATED_BIPED_OPT_X0]; start[1] = opt[ZK_ARTICULATED_BIPED_OPT_Y0]; vel[0] = opt[ZK_ARTICULATED_BIPED_OPT_VX0]; vel[1] = opt[ZK_ARTICULATED_BIPED_OPT_VY0];
+  *n_out = 0;
+  if (articulated_biped_support(s, start, vel, rear, q_guess, p)) return ZK_EVENT_UNREACHABLE;
+  x_start = start[0];
+  x_ref0 = start[0];
+  for (i = 0; i < 4; ++i) dq_prev[i] = s[4 + i];
+  for (k = 0; k < n_max; ++k) {
+    casadi_real* row = rec + k * ZK_ARTICULATED_BIPED_REC_WIDTH;
+    t = (casadi_real)k * dt;
+    /* the controller: the trunk's progress sigma through the step drives the swing foot's path, whose
+     * swing coordinates follow by inverse kinematics (from the present ones), their rates and
+     * accelerations by the Jacobian; the stance accelerations and sigma's are the last step's */
+    articulated_biped_chain(0, s, pc, pos, J);
+    vel[0] = J[0] * s[4] + J[1] * s[4 + 1]; vel[1] = J[2] * s[4] + J[3] * s[4 + 1];
+    rate = trigger > x_start ? 1 / (trigger - x_start) : 0;  /* a step begun past the trigger is over */
+    sigma = rate > 0 ? fmin(fmax((pos[0] - x_start) * rate, 0), 1) : 1;
+    articulated_biped_path(sigma, rear, step, opt[ZK_ARTICULATED_BIPED_OPT_CLEARANCE], foot_ref, slope, curve);
+    for (i = 0; i < 4; ++i) { q_ref[i] = s[i]; dq_ref[i] = s[4 + i]; }
+    if (articulated_biped_solve(1, q_ref, foot_ref, pc)) { *n_out = k; return ZK_EVENT_UNREACHABLE; }
+    for (i = 0; i < 2; ++i) acc[i] = slope[i] * vel[0] * rate;  /* the foot's velocity */
+    if (articulated_biped_swing_rates(q_ref, dq_ref, acc, pc, dq_ref + 2)) { *n_out = k; return ZK_EVENT_SINGULAR; }
+    {
+    casadi_int iw_[articulated_biped_swing_foot_drift_SZ_IW + 1];
+    casadi_real w_[articulated_biped_swing_foot_drift_SZ_W + 1];
+    const casadi_real* arg_[articulated_biped_swing_foot_drift_SZ_ARG];
+    casadi_real* res_[articulated_biped_swing_foot_drift_SZ_RES];
+    arg_[0] = q_ref;
+    arg_[1] = dq_ref;
+    arg_[2] = pc;
+    res_[0] = drift;
+    articulated_biped_swing_foot_drift(arg_, res_, iw_, w_, 0);
+  }
+    swing_ref[0] = q_ref[2]; swing_ref[1] = q_ref[3]; swing_ref[2] = dq_ref[2]; swing_ref[3] = dq_ref[3];
+    /* the swing accelerations need the stance's and the trunk's: first those of the last step */
+    for (i = 0; i < 4; ++i) ddq[i] = fresh ? 0 : (s[4 + i] - dq_prev[i]) / dt;
+    trunk_acc[0] = fresh ? 0 : (vel[0] - vx_prev) / dt;
+    vx_prev = vel[0];
+    ref[0] = x_ref0 + opt[ZK_ARTICULATED_BIPED_OPT_V_REF] * t - foot; ref[1] = opt[ZK_ARTICULATED_BIPED_OPT_V_REF]; ref[2] = opt[ZK_ARTICULATED_BIPED_OPT_Y_REF];
+    for (pass = 0; pass < 2 - massless; ++pass) {
+      /* the mass-aware law is solved twice: the second time with the stance and trunk accelerations
+       * it commanded the first (the swing's feedforward is then exact up to how it moves those) */
+      for (i = 0; i < 2; ++i) {
+        acc[i] = curve[i] * (vel[0] * rate) * (vel[0] * rate) + slope[i] * trunk_acc[0] * rate - drift[i];
+      }
+      if (articulated_biped_swing_rates(q_ref, ddq, acc, pc, swing_ref + 4)) { *n_out = k; return ZK_EVENT_SINGULAR; }
+      if (massless) {
+        {
+    casadi_int iw_[articulated_biped_massless_control_SZ_IW + 1];
+    casadi_real w_[articulated_biped_massless_control_SZ_W + 1];
+    const casadi_real* arg_[articulated_biped_massless_control_SZ_ARG];
+    casadi_real* res_[articulated_biped_massless_control_SZ_RES];
+    arg_[0] = s;
+    arg_[1] = s + 4;
+    arg_[2] = ref;
+    arg_[3] = gains;
+    arg_[4] = sole;
+    arg_[5] = swing_ref;
+    arg_[6] = swing_gains;
+    arg_[7] = ddq;
+    arg_[8] = pc;
+    res_[0] = tau;
+    res_[1] = &delta;
+    res_[2] = &u;
+    articulated_biped_massless_control(arg_, res_, iw_, w_, 0);
+  }
+      } else {
+        {
+    casadi_int iw_[articulated_biped_control_SZ_IW + 1];
+    casadi_real w_[articulated_biped_control_SZ_W + 1];
+    const casadi_real* arg_[articulated_biped_control_SZ_ARG];
+    casadi_real* res_[articulated_biped_control_SZ_RES];
+    arg_[0] = s;
+    arg_[1] = s + 4;
+    arg_[2] = ref;
+    arg_[3] = gains;
+    arg_[4] = sole;
+    arg_[5] = swing_ref;
+    arg_[6] = swing_gains;
+    arg_[7] = pc;
+    res_[0] = tau;
+    res_[1] = &delta;
+    res_[2] = ddq;
+    res_[3] = trunk_acc;
+    articulated_biped_control(arg_, res_, iw_, w_, 0);
+  }
+      }
+    }
+    /* the plant: its actual ZMP and ground reaction under the control and its friction */
+    articulated_biped_forces(&plant, s + 4, f);
+    {
+    casadi_int iw_[articulated_biped_zmp_SZ_IW + 1];
+    casadi_real w_[articulated_biped_zmp_SZ_W + 1];
+    const casadi_real* arg_[articulated_biped_zmp_SZ_ARG];
+    casadi_real* res_[articulated_biped_zmp_SZ_RES];
+    arg_[0] = s;
+    arg_[1] = s + 4;
+    arg_[2] = f;
+    arg_[3] = p;
+    res_[0] = &zmp;
+    articulated_biped_zmp(arg_, res_, iw_, w_, 0);
+  }
+    {
+    casadi_int iw_[articulated_biped_ground_reaction_SZ_IW + 1];
+    casadi_real w_[articulated_biped_ground_reaction_SZ_W + 1];
+    const casadi_real* arg_[articulated_biped_ground_reaction_SZ_ARG];
+    casadi_real* res_[articulated_biped_ground_reaction_SZ_RES];
+    arg_[0] = s;
+    arg_[1] = s + 4;
+    arg_[2] = f;
+    arg_[3] = p;
+    res_[0] = fr;
+    articulated_biped_ground_reaction(arg_, res_, iw_, w_, 0);
+  }
+    articulated_biped_chain(0, s, p, pos, J);
+    vel[0] = J[0] * s[4] + J[1] * s[4 + 1]; vel[1] = J[2] * s[4] + J[3] * s[4 + 1];
+    {
+    casadi_int iw_[articulated_biped_swing_foot_SZ_IW + 1];
+    casadi_real w_[articulated_biped_swing_foot_SZ_W + 1];
+    const casadi_real* arg_[articulated_biped_swing_foot_SZ_ARG];
+    casadi_real* res_[articulated_biped_swing_foot_SZ_RES];
+    arg_[0] = s;
+    arg_[1] = p;
+    res_[0] = sw;
+    articulated_biped_swing_foot(arg_, res_, iw_, w_, 0);
+  }
+    row[ZK_ARTICULATED_BIPED_REC_T] = t; row[ZK_ARTICULATED_BIPED_REC_X] = foot + pos[0]; row[ZK_ARTICULATED_BIPED_REC_Y] = pos[1];
+    row[ZK_ARTICULATED_BIPED_REC_VX] = vel[0]; row[ZK_ARTICULATED_BIPED_REC_VY] = vel[1]; row[ZK_ARTICULATED_BIPED_REC_FOOT] = foot;
+    row[ZK_ARTICULATED_BIPED_REC_DELTA] = delta; row[ZK_ARTICULATED_BIPED_REC_DELTA_SATURATED] = (delta <= low || delta >= high);
+    row[ZK_ARTICULATED_BIPED_REC_STEPPED] = stepped; row[ZK_ARTICULATED_BIPED_REC_ZMP] = zmp; row[ZK_ARTICULATED_BIPED_REC_F_X] = fr[0]; row[ZK_ARTICULATED_BIPED_REC_F_Y] = fr[1];
+    row[ZK_ARTICULATED_BIPED_REC_PHASE] = sigma; row[ZK_ARTICULATED_BIPED_REC_SWING_X] = foot + sw[0]; row[ZK_ARTICULATED_BIPED_REC_SWING_Y] = sw[1];
+    for (i = 0; i < 4; ++i) {
+      row[ZK_ARTICULATED_BIPED_REC_TAU + i] = tau[i]; row[ZK_ARTICULATED_BIPED_REC_Q + i] = s[i]; row[ZK_ARTICULATED_BIPED_REC_DQ + i] = s[4 + i];
+    }
+    *n_out = k + 1;
+    for (i = 0; i < ZK_ARTICULATED_BIPED_REC_WIDTH; ++i) if (!isfinite(row[i])) return ZK_EVENT_NOT_FINITE;
+    if (fr[1] <= 0) return ZK_EVENT_FOOT_LIFT;
+    if (zmp < heel - ZK_BIPED_ZMP_TOLERANCE || zmp > toe + ZK_BIPED_ZMP_TOLERANCE) return ZK_EVENT_TIP;
+    if (fabs(fr[0]) > opt[ZK_ARTICULATED_BIPED_OPT_MU] * fr[1]) return ZK_EVENT_SLIP;
+    if (zk_regularity(2, J) < opt[ZK_ARTICULATED_BIPED_OPT_SINGULAR_MIN]) return ZK_EVENT_SINGULAR;
+    for (i = 0; i < 4; ++i) if (s[i] < lo[i] || s[i] > hi[i]) return ZK_EVENT_OUT_OF_RANGE;
+    if (pos[1] < opt[ZK_ARTICULATED_BIPED_OPT_Y_MIN]) return ZK_EVENT_FELL;
+    if (sw[1] < -ZK_BIPED_GROUND_TOLERANCE) return ZK_EVENT_SCUFF;
+    if (steps >= (casadi_int)opt[ZK_ARTICULATED_BIPED_OPT_STEPS]) return ZK_EVENT_NONE;
+    for (i = 0; i < 4; ++i) dq_prev[i] = s[4 + i];
+    fresh = 0;
+    zk_rk4(8, s, dt, articulated_biped_deriv, &plant);
+    /* landing: once the trunk is step_trigger past the stance ankle (moving forward) the swing foot,
+     * where it is, becomes the stance foot; the old stance foot is the new swing foot, at rest */
+    stepped = 0;
+    articulated_biped_chain(0, s, p, pos, J);
+    vel[0] = J[0] * s[4] + J[1] * s[4 + 1]; vel[1] = J[2] * s[4] + J[3] * s[4 + 1];
+    if (pos[0] >= trigger && vel[0] > 0) {
+      {
+    casadi_int iw_[articulated_biped_swing_foot_SZ_IW + 1];
+    casadi_real w_[articulated_biped_swing_foot_SZ_W + 1];
+    const casadi_real* arg_[articulated_biped_swing_foot_SZ_ARG];
+    casadi_real* res_[articulated_biped_swing_foot_SZ_RES];
+    arg_[0] = s;
+    arg_[1] = p;
+    res_[0] = sw;
+    articulated_biped_swing_foot(arg_, res_, iw_, w_, 0);
+  }
+      pos[0] -= sw[0];
+      if (articulated_biped_support(s, pos, vel, -sw[0], q_guess, p)) { *n_out = k + 1; return ZK_EVENT_UNREACHABLE; }
+      foot += sw[0];
+      rear = -sw[0];
+      x_start = pos[0];
+      steps += 1;
+      stepped = 1;
+      fresh = 1;
     }
   }
   return ZK_EVENT_TIMEOUT;
@@ -331,20 +702,6 @@ static int prismatic_ik(casadi_real* q, const casadi_real* target, const casadi_
   return 1;
 }
 
-/* |det J| / (|J1| |J2|): 0 when the leg is singular, 1 when its columns are orthogonal */
-static casadi_real prismatic_regularity(const casadi_real* J) {
-  casadi_real A[4], b[2] = {0, 0}, det, norm = 1, col;
-  int i, j;
-  for (i = 0; i < 4; ++i) A[i] = J[i];
-  if (zk_solve(2, A, b, &det)) return 0;
-  for (j = 0; j < 2; ++j) {
-    col = 0;
-    for (i = 0; i < 2; ++i) col += J[i * 2 + j] * J[i * 2 + j];
-    norm *= col;
-  }
-  return fabs(det) / sqrt(norm);
-}
-
 int prismatic_rollout(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n_max,
                       casadi_int* n_out) {
   static const casadi_real lo[2] = {-HUGE_VAL, 0.2};
@@ -380,7 +737,7 @@ int prismatic_rollout(const casadi_real* p, const casadi_real* opt, casadi_real*
     for (i = 0; i < ZK_PRISMATIC_REC_WIDTH; ++i) if (!isfinite(row[i])) return ZK_EVENT_NOT_FINITE;
     /* the vertical reaction is -y u / c with c > 0 (derived): u >= 0 means beta <= 0, the foot lifts */
     if (u >= 0) return ZK_EVENT_FOOT_LIFT;
-    if (prismatic_regularity(J) < opt[ZK_PRISMATIC_OPT_SINGULAR_MIN]) return ZK_EVENT_SINGULAR;
+    if (zk_regularity(2, J) < opt[ZK_PRISMATIC_OPT_SINGULAR_MIN]) return ZK_EVENT_SINGULAR;
     for (i = 0; i < 2; ++i) if (s[i] < lo[i] || s[i] > hi[i]) return ZK_EVENT_OUT_OF_RANGE;
     if (pos[1] < opt[ZK_PRISMATIC_OPT_Y_MIN]) return ZK_EVENT_FELL;
     if (steps >= (casadi_int)opt[ZK_PRISMATIC_OPT_STEPS]) return ZK_EVENT_NONE;
@@ -408,6 +765,355 @@ int prismatic_rollout(const casadi_real* p, const casadi_real* opt, casadi_real*
       foot += step;
       steps += 1;
       stepped = 1;
+    }
+  }
+  return ZK_EVENT_TIMEOUT;
+}
+
+/* ---- prismatic_biped: walking, plant and controller apart ------------------------------------------- */
+/* (x, y) and the 2 x 2 Jacobian of a chain: chain 0 places the trunk by coordinates 0, 1; chain 1
+ * the swing foot by coordinates 2, 3 (the columns of its Jacobian that belong to them) */
+static void prismatic_biped_chain(int chain, const casadi_real* q, const casadi_real* p, casadi_real* pos, casadi_real* J) {
+  casadi_real Jf[8];
+  int i, j;
+  if (chain == 0) {
+    {
+    casadi_int iw_[prismatic_biped_trunk_SZ_IW + 1];
+    casadi_real w_[prismatic_biped_trunk_SZ_W + 1];
+    const casadi_real* arg_[prismatic_biped_trunk_SZ_ARG];
+    casadi_real* res_[prismatic_biped_trunk_SZ_RES];
+    arg_[0] = q;
+    arg_[1] = p;
+    res_[0] = pos;
+    prismatic_biped_trunk(arg_, res_, iw_, w_, 0);
+  }
+    {
+    casadi_int iw_[prismatic_biped_trunk_jacobian_SZ_IW + 1];
+    casadi_real w_[prismatic_biped_trunk_jacobian_SZ_W + 1];
+    const casadi_real* arg_[prismatic_biped_trunk_jacobian_SZ_ARG];
+    casadi_real* res_[prismatic_biped_trunk_jacobian_SZ_RES];
+    arg_[0] = q;
+    arg_[1] = p;
+    res_[0] = J;
+    prismatic_biped_trunk_jacobian(arg_, res_, iw_, w_, 0);
+  }
+    return;
+  }
+  {
+    casadi_int iw_[prismatic_biped_swing_foot_SZ_IW + 1];
+    casadi_real w_[prismatic_biped_swing_foot_SZ_W + 1];
+    const casadi_real* arg_[prismatic_biped_swing_foot_SZ_ARG];
+    casadi_real* res_[prismatic_biped_swing_foot_SZ_RES];
+    arg_[0] = q;
+    arg_[1] = p;
+    res_[0] = pos;
+    prismatic_biped_swing_foot(arg_, res_, iw_, w_, 0);
+  }
+  {
+    casadi_int iw_[prismatic_biped_swing_foot_jacobian_SZ_IW + 1];
+    casadi_real w_[prismatic_biped_swing_foot_jacobian_SZ_W + 1];
+    const casadi_real* arg_[prismatic_biped_swing_foot_jacobian_SZ_ARG];
+    casadi_real* res_[prismatic_biped_swing_foot_jacobian_SZ_RES];
+    arg_[0] = q;
+    arg_[1] = p;
+    res_[0] = Jf;
+    prismatic_biped_swing_foot_jacobian(arg_, res_, iw_, w_, 0);
+  }
+  for (i = 0; i < 2; ++i) for (j = 0; j < 2; ++j) J[i * 2 + j] = Jf[i * 4 + 2 + j];
+}
+
+/* Put a chain's end at target by Newton's method over its two coordinates of q (in place); 0 on success */
+static int prismatic_biped_solve(int chain, casadi_real* q, const casadi_real* target, const casadi_real* p) {
+  casadi_real pos[2], J[4], e[2], det, err;
+  int it, i;
+  for (it = 0; it < ZK_BIPED_NEWTON_ITERATIONS; ++it) {
+    prismatic_biped_chain(chain, q, p, pos, J);
+    err = 0;
+    for (i = 0; i < 2; ++i) { e[i] = pos[i] - target[i]; err += fabs(e[i]); }
+    if (!isfinite(err)) return 1;
+    if (err < ZK_BIPED_NEWTON_TOLERANCE) return 0;
+    if (zk_solve(2, J, e, &det)) return 1;
+    for (i = 0; i < 2; ++i) q[2 * chain + i] -= e[i];
+  }
+  return 1;
+}
+
+/* The swing coordinates' velocities that give the swing foot the velocity vf, given the stance's:
+ * J_swing dq_swing = vf - J_stance dq_stance (row-major 2 x n foot Jacobian) */
+static int prismatic_biped_swing_rates(const casadi_real* q, const casadi_real* dq, const casadi_real* vf, const casadi_real* p,
+                                      casadi_real* dq_swing) {
+  casadi_real Jf[8], A[4], det;
+  int i;
+  {
+    casadi_int iw_[prismatic_biped_swing_foot_jacobian_SZ_IW + 1];
+    casadi_real w_[prismatic_biped_swing_foot_jacobian_SZ_W + 1];
+    const casadi_real* arg_[prismatic_biped_swing_foot_jacobian_SZ_ARG];
+    casadi_real* res_[prismatic_biped_swing_foot_jacobian_SZ_RES];
+    arg_[0] = q;
+    arg_[1] = p;
+    res_[0] = Jf;
+    prismatic_biped_swing_foot_jacobian(arg_, res_, iw_, w_, 0);
+  }
+  for (i = 0; i < 2; ++i) {
+    dq_swing[i] = vf[i] - Jf[i * 4] * dq[0] - Jf[i * 4 + 1] * dq[1];
+    A[i * 2] = Jf[i * 4 + 2]; A[i * 2 + 1] = Jf[i * 4 + 3];
+  }
+  return zk_solve(2, A, dq_swing, &det);
+}
+
+/* Single support begins (at the start and at every landing): the stance chain puts the trunk at
+ * trunk[0..1] moving at trunk_v, the swing chain puts its foot at rest on the ground at x = rear (the
+ * stance foot it leaves); each solved from q_guess. 0 on success. */
+static int prismatic_biped_support(casadi_real* s, const casadi_real* trunk, const casadi_real* trunk_v, casadi_real rear,
+                                  const casadi_real* q_guess, const casadi_real* p) {
+  casadi_real pos[2], J[4], det, v[2], foot[2], at_rest[2] = {0, 0};
+  int i;
+  for (i = 0; i < 4; ++i) s[i] = q_guess[i];
+  foot[0] = rear; foot[1] = 0;
+  if (prismatic_biped_solve(0, s, trunk, p) || prismatic_biped_solve(1, s, foot, p)) return 1;
+  prismatic_biped_chain(0, s, p, pos, J);
+  v[0] = trunk_v[0]; v[1] = trunk_v[1];
+  if (zk_solve(2, J, v, &det)) return 1;
+  s[4] = v[0]; s[4 + 1] = v[1];
+  return prismatic_biped_swing_rates(s, s + 4, at_rest, p, s + 4 + 2);
+}
+
+/* What the plant holds over an RK4 step: its parameters, the control and the joint friction. */
+typedef struct { const casadi_real *p, *tau, *viscous, *coulomb; } prismatic_biped_plant;
+
+/* The generalised forces the plant feels: the control minus viscous and Coulomb friction */
+static void prismatic_biped_forces(const prismatic_biped_plant* c, const casadi_real* dq, casadi_real* f) {
+  int i;
+  for (i = 0; i < 4; ++i)
+    f[i] = c->tau[i] - c->viscous[i] * dq[i] - c->coulomb[i] * (dq[i] > 0 ? 1.0 : (dq[i] < 0 ? -1.0 : 0.0));
+}
+
+static void prismatic_biped_deriv(const casadi_real* s, const void* ctx, casadi_real* ds) {
+  const prismatic_biped_plant* c = (const prismatic_biped_plant*)ctx;
+  casadi_real f[4];
+  int i;
+  prismatic_biped_forces(c, s + 4, f);
+  {
+    casadi_int iw_[prismatic_biped_forward_dynamics_SZ_IW + 1];
+    casadi_real w_[prismatic_biped_forward_dynamics_SZ_W + 1];
+    const casadi_real* arg_[prismatic_biped_forward_dynamics_SZ_ARG];
+    casadi_real* res_[prismatic_biped_forward_dynamics_SZ_RES];
+    arg_[0] = s;
+    arg_[1] = s + 4;
+    arg_[2] = f;
+    arg_[3] = c->p;
+    res_[0] = ds + 4;
+    prismatic_biped_forward_dynamics(arg_, res_, iw_, w_, 0);
+  }
+  for (i = 0; i < 4; ++i) ds[i] = s[4 + i];
+}
+
+/* The swing foot's path at phase sigma in [0, 1] (the trunk's progress through the step), from
+ * x = rear on the ground to x = front: x by a smoothstep, y = clearance 16 sigma^2 (1 - sigma)^2; both
+ * have zero slope at the ends, so the foot lifts and lands at rest. Position, d/dsigma, d2/dsigma2. */
+static void prismatic_biped_path(casadi_real sigma, casadi_real rear, casadi_real front, casadi_real clearance,
+                             casadi_real* at, casadi_real* slope, casadi_real* curve) {
+  const casadi_real span = front - rear, a = sigma * (1 - sigma);
+  at[0] = rear + span * sigma * sigma * (3 - 2 * sigma);
+  slope[0] = span * 6 * a;
+  curve[0] = span * (6 - 12 * sigma);
+  at[1] = clearance * 16 * a * a;
+  slope[1] = clearance * 32 * a * (1 - 2 * sigma);
+  curve[1] = clearance * 32 * (1 - 6 * a);
+}
+
+int prismatic_biped_rollout(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n_max,
+                            casadi_int* n_out) {
+  static const casadi_real lo[4] = {-HUGE_VAL, 0.2, -HUGE_VAL, 0.2};
+  static const casadi_real hi[4] = {HUGE_VAL, 0.4, HUGE_VAL, 0.4};
+  const casadi_real dt = opt[ZK_PRISMATIC_BIPED_OPT_DT], step = opt[ZK_PRISMATIC_BIPED_OPT_STEP_LENGTH], trigger = opt[ZK_PRISMATIC_BIPED_OPT_STEP_TRIGGER];
+  const casadi_real heel = opt[ZK_PRISMATIC_BIPED_OPT_HEEL], toe = opt[ZK_PRISMATIC_BIPED_OPT_TOE], margin = opt[ZK_PRISMATIC_BIPED_OPT_MARGIN];
+  const casadi_real low = heel + margin, high = toe - margin;  /* where delta saturates */
+  const casadi_real* q_guess = opt + ZK_PRISMATIC_BIPED_OPT_Q_GUESS;
+  const casadi_real* pc = opt + ZK_PRISMATIC_BIPED_OPT_P_CTL;  /* the controller's parameters */
+  const int massless = opt[ZK_PRISMATIC_BIPED_OPT_CONTROLLER] == 1;
+  casadi_real s[8], tau[4], f[4], ddq[4], dq_prev[4], drift[2], fr[2];
+  casadi_real pos[2], J[4], vel[2], ref[3], gains[4], sole[3], swing_ref[6], swing_gains[2], foot_ref[2], slope[2];
+  casadi_real curve[2], acc[2], trunk_acc[2], sw[2], q_ref[4], dq_ref[4], start[2], delta, u, zmp, sigma, rate, x_ref0, t;
+  casadi_real foot = 0, rear = -step, x_start, vx_prev = 0;
+  prismatic_biped_plant plant;
+  casadi_int k, steps = 0;
+  int i, pass, stepped = 0, fresh = 1;
+  plant.p = p; plant.tau = tau; plant.viscous = opt + ZK_PRISMATIC_BIPED_OPT_VISCOUS; plant.coulomb = opt + ZK_PRISMATIC_BIPED_OPT_COULOMB;
+  gains[0] = opt[ZK_PRISMATIC_BIPED_OPT_K_PX]; gains[1] = opt[ZK_PRISMATIC_BIPED_OPT_K_VX]; gains[2] = opt[ZK_PRISMATIC_BIPED_OPT_K_PY]; gains[3] = opt[ZK_PRISMATIC_BIPED_OPT_K_VY];
+  swing_gains[0] = opt[ZK_PRISMATIC_BIPED_OPT_K_PS]; swing_gains[1] = opt[ZK_PRISMATIC_BIPED_OPT_K_VS];
+  /* the massless law saturates to [heel, toe]: the margin narrows that interval (the paper's remedy) */
+  sole[0] = massless ? low : heel; sole[1] = massless ? high : toe; sole[2] = margin;
+  start[0] = opt[ZK_PRISMATIC_BIPED_OPT_X0]; start[1] = opt[ZK_PRISMATIC_BIPED_OPT_Y0]; vel[0] = opt[ZK_PRISMATIC_BIPED_OPT_VX0]; vel[1] = opt[ZK_PRISMATIC_BIPED_OPT_VY0];
+  *n_out = 0;
+  if (prismatic_biped_support(s, start, vel, rear, q_guess, p)) return ZK_EVENT_UNREACHABLE;
+  x_start = start[0];
+  x_ref0 = start[0];
+  for (i = 0; i < 4; ++i) dq_prev[i] = s[4 + i];
+  for (k = 0; k < n_max; ++k) {
+    casadi_real* row = rec + k * ZK_PRISMATIC_BIPED_REC_WIDTH;
+    t = (casadi_real)k * dt;
+    /* the controller: the trunk's progress sigma through the step drives the swing foot's path, whose
+     * swing coordinates follow by inverse kinematics (from the present ones), their rates and
+     * accelerations by the Jacobian; the stance accelerations and sigma's are the last step's */
+    prismatic_biped_chain(0, s, pc, pos, J);
+    vel[0] = J[0] * s[4] + J[1] * s[4 + 1]; vel[1] = J[2] * s[4] + J[3] * s[4 + 1];
+    rate = trigger > x_start ? 1 / (trigger - x_start) : 0;  /* a step begun past the trigger is over */
+    sigma = rate > 0 ? fmin(fmax((pos[0] - x_start) * rate, 0), 1) : 1;
+    prismatic_biped_path(sigma, rear, step, opt[ZK_PRISMATIC_BIPED_OPT_CLEARANCE], foot_ref, slope, curve);
+    for (i = 0; i < 4; ++i) { q_ref[i] = s[i]; dq_ref[i] = s[4 + i]; }
+    if (prismatic_biped_solve(1, q_ref, foot_ref, pc)) { *n_out = k; return ZK_EVENT_UNREACHABLE; }
+    for (i = 0; i < 2; ++i) acc[i] = slope[i] * vel[0] * rate;  /* the foot's velocity */
+    if (prismatic_biped_swing_rates(q_ref, dq_ref, acc, pc, dq_ref + 2)) { *n_out = k; return ZK_EVENT_SINGULAR; }
+    {
+    casadi_int iw_[prismatic_biped_swing_foot_drift_SZ_IW + 1];
+    casadi_real w_[prismatic_biped_swing_foot_drift_SZ_W + 1];
+    const casadi_real* arg_[prismatic_biped_swing_foot_drift_SZ_ARG];
+    casadi_real* res_[prismatic_biped_swing_foot_drift_SZ_RES];
+    arg_[0] = q_ref;
+    arg_[1] = dq_ref;
+    arg_[2] = pc;
+    res_[0] = drift;
+    prismatic_biped_swing_foot_drift(arg_, res_, iw_, w_, 0);
+  }
+    swing_ref[0] = q_ref[2]; swing_ref[1] = q_ref[3]; swing_ref[2] = dq_ref[2]; swing_ref[3] = dq_ref[3];
+    /* the swing accelerations need the stance's and the trunk's: first those of the last step */
+    for (i = 0; i < 4; ++i) ddq[i] = fresh ? 0 : (s[4 + i] - dq_prev[i]) / dt;
+    trunk_acc[0] = fresh ? 0 : (vel[0] - vx_prev) / dt;
+    vx_prev = vel[0];
+    ref[0] = x_ref0 + opt[ZK_PRISMATIC_BIPED_OPT_V_REF] * t - foot; ref[1] = opt[ZK_PRISMATIC_BIPED_OPT_V_REF]; ref[2] = opt[ZK_PRISMATIC_BIPED_OPT_Y_REF];
+    for (pass = 0; pass < 2 - massless; ++pass) {
+      /* the mass-aware law is solved twice: the second time with the stance and trunk accelerations
+       * it commanded the first (the swing's feedforward is then exact up to how it moves those) */
+      for (i = 0; i < 2; ++i) {
+        acc[i] = curve[i] * (vel[0] * rate) * (vel[0] * rate) + slope[i] * trunk_acc[0] * rate - drift[i];
+      }
+      if (prismatic_biped_swing_rates(q_ref, ddq, acc, pc, swing_ref + 4)) { *n_out = k; return ZK_EVENT_SINGULAR; }
+      if (massless) {
+        {
+    casadi_int iw_[prismatic_biped_massless_control_SZ_IW + 1];
+    casadi_real w_[prismatic_biped_massless_control_SZ_W + 1];
+    const casadi_real* arg_[prismatic_biped_massless_control_SZ_ARG];
+    casadi_real* res_[prismatic_biped_massless_control_SZ_RES];
+    arg_[0] = s;
+    arg_[1] = s + 4;
+    arg_[2] = ref;
+    arg_[3] = gains;
+    arg_[4] = sole;
+    arg_[5] = swing_ref;
+    arg_[6] = swing_gains;
+    arg_[7] = ddq;
+    arg_[8] = pc;
+    res_[0] = tau;
+    res_[1] = &delta;
+    res_[2] = &u;
+    prismatic_biped_massless_control(arg_, res_, iw_, w_, 0);
+  }
+      } else {
+        {
+    casadi_int iw_[prismatic_biped_control_SZ_IW + 1];
+    casadi_real w_[prismatic_biped_control_SZ_W + 1];
+    const casadi_real* arg_[prismatic_biped_control_SZ_ARG];
+    casadi_real* res_[prismatic_biped_control_SZ_RES];
+    arg_[0] = s;
+    arg_[1] = s + 4;
+    arg_[2] = ref;
+    arg_[3] = gains;
+    arg_[4] = sole;
+    arg_[5] = swing_ref;
+    arg_[6] = swing_gains;
+    arg_[7] = pc;
+    res_[0] = tau;
+    res_[1] = &delta;
+    res_[2] = ddq;
+    res_[3] = trunk_acc;
+    prismatic_biped_control(arg_, res_, iw_, w_, 0);
+  }
+      }
+    }
+    /* the plant: its actual ZMP and ground reaction under the control and its friction */
+    prismatic_biped_forces(&plant, s + 4, f);
+    {
+    casadi_int iw_[prismatic_biped_zmp_SZ_IW + 1];
+    casadi_real w_[prismatic_biped_zmp_SZ_W + 1];
+    const casadi_real* arg_[prismatic_biped_zmp_SZ_ARG];
+    casadi_real* res_[prismatic_biped_zmp_SZ_RES];
+    arg_[0] = s;
+    arg_[1] = s + 4;
+    arg_[2] = f;
+    arg_[3] = p;
+    res_[0] = &zmp;
+    prismatic_biped_zmp(arg_, res_, iw_, w_, 0);
+  }
+    {
+    casadi_int iw_[prismatic_biped_ground_reaction_SZ_IW + 1];
+    casadi_real w_[prismatic_biped_ground_reaction_SZ_W + 1];
+    const casadi_real* arg_[prismatic_biped_ground_reaction_SZ_ARG];
+    casadi_real* res_[prismatic_biped_ground_reaction_SZ_RES];
+    arg_[0] = s;
+    arg_[1] = s + 4;
+    arg_[2] = f;
+    arg_[3] = p;
+    res_[0] = fr;
+    prismatic_biped_ground_reaction(arg_, res_, iw_, w_, 0);
+  }
+    prismatic_biped_chain(0, s, p, pos, J);
+    vel[0] = J[0] * s[4] + J[1] * s[4 + 1]; vel[1] = J[2] * s[4] + J[3] * s[4 + 1];
+    {
+    casadi_int iw_[prismatic_biped_swing_foot_SZ_IW + 1];
+    casadi_real w_[prismatic_biped_swing_foot_SZ_W + 1];
+    const casadi_real* arg_[prismatic_biped_swing_foot_SZ_ARG];
+    casadi_real* res_[prismatic_biped_swing_foot_SZ_RES];
+    arg_[0] = s;
+    arg_[1] = p;
+    res_[0] = sw;
+    prismatic_biped_swing_foot(arg_, res_, iw_, w_, 0);
+  }
+    row[ZK_PRISMATIC_BIPED_REC_T] = t; row[ZK_PRISMATIC_BIPED_REC_X] = foot + pos[0]; row[ZK_PRISMATIC_BIPED_REC_Y] = pos[1];
+    row[ZK_PRISMATIC_BIPED_REC_VX] = vel[0]; row[ZK_PRISMATIC_BIPED_REC_VY] = vel[1]; row[ZK_PRISMATIC_BIPED_REC_FOOT] = foot;
+    row[ZK_PRISMATIC_BIPED_REC_DELTA] = delta; row[ZK_PRISMATIC_BIPED_REC_DELTA_SATURATED] = (delta <= low || delta >= high);
+    row[ZK_PRISMATIC_BIPED_REC_STEPPED] = stepped; row[ZK_PRISMATIC_BIPED_REC_ZMP] = zmp; row[ZK_PRISMATIC_BIPED_REC_F_X] = fr[0]; row[ZK_PRISMATIC_BIPED_REC_F_Y] = fr[1];
+    row[ZK_PRISMATIC_BIPED_REC_PHASE] = sigma; row[ZK_PRISMATIC_BIPED_REC_SWING_X] = foot + sw[0]; row[ZK_PRISMATIC_BIPED_REC_SWING_Y] = sw[1];
+    for (i = 0; i < 4; ++i) {
+      row[ZK_PRISMATIC_BIPED_REC_TAU + i] = tau[i]; row[ZK_PRISMATIC_BIPED_REC_Q + i] = s[i]; row[ZK_PRISMATIC_BIPED_REC_DQ + i] = s[4 + i];
+    }
+    *n_out = k + 1;
+    for (i = 0; i < ZK_PRISMATIC_BIPED_REC_WIDTH; ++i) if (!isfinite(row[i])) return ZK_EVENT_NOT_FINITE;
+    if (fr[1] <= 0) return ZK_EVENT_FOOT_LIFT;
+    if (zmp < heel - ZK_BIPED_ZMP_TOLERANCE || zmp > toe + ZK_BIPED_ZMP_TOLERANCE) return ZK_EVENT_TIP;
+    if (fabs(fr[0]) > opt[ZK_PRISMATIC_BIPED_OPT_MU] * fr[1]) return ZK_EVENT_SLIP;
+    if (zk_regularity(2, J) < opt[ZK_PRISMATIC_BIPED_OPT_SINGULAR_MIN]) return ZK_EVENT_SINGULAR;
+    for (i = 0; i < 4; ++i) if (s[i] < lo[i] || s[i] > hi[i]) return ZK_EVENT_OUT_OF_RANGE;
+    if (pos[1] < opt[ZK_PRISMATIC_BIPED_OPT_Y_MIN]) return ZK_EVENT_FELL;
+    if (sw[1] < -ZK_BIPED_GROUND_TOLERANCE) return ZK_EVENT_SCUFF;
+    if (steps >= (casadi_int)opt[ZK_PRISMATIC_BIPED_OPT_STEPS]) return ZK_EVENT_NONE;
+    for (i = 0; i < 4; ++i) dq_prev[i] = s[4 + i];
+    fresh = 0;
+    zk_rk4(8, s, dt, prismatic_biped_deriv, &plant);
+    /* landing: once the trunk is step_trigger past the stance ankle (moving forward) the swing foot,
+     * where it is, becomes the stance foot; the old stance foot is the new swing foot, at rest */
+    stepped = 0;
+    prismatic_biped_chain(0, s, p, pos, J);
+    vel[0] = J[0] * s[4] + J[1] * s[4 + 1]; vel[1] = J[2] * s[4] + J[3] * s[4 + 1];
+    if (pos[0] >= trigger && vel[0] > 0) {
+      {
+    casadi_int iw_[prismatic_biped_swing_foot_SZ_IW + 1];
+    casadi_real w_[prismatic_biped_swing_foot_SZ_W + 1];
+    const casadi_real* arg_[prismatic_biped_swing_foot_SZ_ARG];
+    casadi_real* res_[prismatic_biped_swing_foot_SZ_RES];
+    arg_[0] = s;
+    arg_[1] = p;
+    res_[0] = sw;
+    prismatic_biped_swing_foot(arg_, res_, iw_, w_, 0);
+  }
+      pos[0] -= sw[0];
+      if (prismatic_biped_support(s, pos, vel, -sw[0], q_guess, p)) { *n_out = k + 1; return ZK_EVENT_UNREACHABLE; }
+      foot += sw[0];
+      rear = -sw[0];
+      x_start = pos[0];
+      steps += 1;
+      stepped = 1;
+      fresh = 1;
     }
   }
   return ZK_EVENT_TIMEOUT;

@@ -20,7 +20,9 @@
  *   articulated_biped_zmp: 453
  *   articulated_biped_ground_reaction: 552
  *   articulated_biped_zmp_constraint: 455
- *   articulated_biped_control: 756
+ *   articulated_biped_control: 759
+ *   articulated_biped_massless_control: 279
+ *   articulated_biped_swing_foot_drift: 45
  *   point_mass_zmp: 13
  *   point_mass_dynamics: 14
  *   point_mass_vertical_law: 10
@@ -45,7 +47,9 @@
  *   prismatic_biped_zmp: 350
  *   prismatic_biped_ground_reaction: 445
  *   prismatic_biped_zmp_constraint: 354
- *   prismatic_biped_control: 533
+ *   prismatic_biped_control: 537
+ *   prismatic_biped_massless_control: 215
+ *   prismatic_biped_swing_foot_drift: 48
  */
 #ifndef ZMPKIT_ROLLOUT_H
 #define ZMPKIT_ROLLOUT_H
@@ -59,15 +63,22 @@
  * returns the event code (ZK_EVENT_*); *n_out is the number of rows written. */
 enum {
   ZK_EVENT_NONE,  /* the walk completed its steps (the point mass: its duration) */
-  ZK_EVENT_FOOT_LIFT,  /* the vertical reaction would not be positive (beta <= 0): the foot lifts */
+  ZK_EVENT_FOOT_LIFT,  /* the vertical reaction would not be positive (beta <= 0, f_y <= 0): the foot lifts */
   ZK_EVENT_SINGULAR,  /* the leg's Jacobian is near singular: |det J| < singular_min |J1| |J2| */
   ZK_EVENT_UNREACHABLE,  /* no stance configuration puts the trunk where it is (out of the leg's reach) */
   ZK_EVENT_OUT_OF_RANGE,  /* a coordinate left its declared range (the prismatic leg's length) */
   ZK_EVENT_FELL,  /* the trunk is below y_min */
+  ZK_EVENT_TIP,  /* the plant's actual ZMP left the sole [heel, toe]: the foot would rotate */
+  ZK_EVENT_SLIP,  /* the horizontal ground reaction exceeds mu times the vertical: the foot would slide */
+  ZK_EVENT_SCUFF,  /* the swing foot went below the ground before landing */
   ZK_EVENT_NOT_FINITE,  /* a state or input is not finite */
   ZK_EVENT_TIMEOUT  /* the steps were not completed in the time allowed */
 };
 
+#define ZK_BIPED_GROUND_TOLERANCE 0.001
+#define ZK_BIPED_NEWTON_ITERATIONS 50
+#define ZK_BIPED_NEWTON_TOLERANCE 1e-12
+#define ZK_BIPED_ZMP_TOLERANCE 1e-09
 #define ZK_LEG_NEWTON_ITERATIONS 50
 #define ZK_LEG_NEWTON_TOLERANCE 1e-12
 
@@ -110,6 +121,62 @@ enum {
 };
 int articulated_rollout(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n_max,
                         casadi_int* n_out);
+
+/* articulated_biped (biped rollout, 4 coordinates) */
+enum {
+  ZK_ARTICULATED_BIPED_OPT_DT = 0,
+  ZK_ARTICULATED_BIPED_OPT_STEPS = 1,
+  ZK_ARTICULATED_BIPED_OPT_V_REF = 2,
+  ZK_ARTICULATED_BIPED_OPT_Y_REF = 3,
+  ZK_ARTICULATED_BIPED_OPT_STEP_LENGTH = 4,
+  ZK_ARTICULATED_BIPED_OPT_HEEL = 5,
+  ZK_ARTICULATED_BIPED_OPT_TOE = 6,
+  ZK_ARTICULATED_BIPED_OPT_K_PX = 7,
+  ZK_ARTICULATED_BIPED_OPT_K_VX = 8,
+  ZK_ARTICULATED_BIPED_OPT_K_PY = 9,
+  ZK_ARTICULATED_BIPED_OPT_K_VY = 10,
+  ZK_ARTICULATED_BIPED_OPT_Y_MIN = 11,
+  ZK_ARTICULATED_BIPED_OPT_SINGULAR_MIN = 12,
+  ZK_ARTICULATED_BIPED_OPT_STEP_TRIGGER = 13,
+  ZK_ARTICULATED_BIPED_OPT_X0 = 14,
+  ZK_ARTICULATED_BIPED_OPT_Y0 = 15,
+  ZK_ARTICULATED_BIPED_OPT_VX0 = 16,
+  ZK_ARTICULATED_BIPED_OPT_VY0 = 17,
+  ZK_ARTICULATED_BIPED_OPT_Q_GUESS = 18,  /* 4 values */
+  ZK_ARTICULATED_BIPED_OPT_CONTROLLER = 22,
+  ZK_ARTICULATED_BIPED_OPT_MARGIN = 23,
+  ZK_ARTICULATED_BIPED_OPT_CLEARANCE = 24,
+  ZK_ARTICULATED_BIPED_OPT_MU = 25,
+  ZK_ARTICULATED_BIPED_OPT_K_PS = 26,
+  ZK_ARTICULATED_BIPED_OPT_K_VS = 27,
+  ZK_ARTICULATED_BIPED_OPT_VISCOUS = 28,  /* 4 values */
+  ZK_ARTICULATED_BIPED_OPT_COULOMB = 32,  /* 4 values */
+  ZK_ARTICULATED_BIPED_OPT_P_CTL = 36,  /* 4 values */
+  ZK_ARTICULATED_BIPED_N_OPT = 40
+};
+enum {
+  ZK_ARTICULATED_BIPED_REC_T = 0,
+  ZK_ARTICULATED_BIPED_REC_X = 1,
+  ZK_ARTICULATED_BIPED_REC_Y = 2,
+  ZK_ARTICULATED_BIPED_REC_VX = 3,
+  ZK_ARTICULATED_BIPED_REC_VY = 4,
+  ZK_ARTICULATED_BIPED_REC_FOOT = 5,
+  ZK_ARTICULATED_BIPED_REC_DELTA = 6,
+  ZK_ARTICULATED_BIPED_REC_DELTA_SATURATED = 7,
+  ZK_ARTICULATED_BIPED_REC_STEPPED = 8,
+  ZK_ARTICULATED_BIPED_REC_ZMP = 9,
+  ZK_ARTICULATED_BIPED_REC_F_X = 10,
+  ZK_ARTICULATED_BIPED_REC_F_Y = 11,
+  ZK_ARTICULATED_BIPED_REC_PHASE = 12,
+  ZK_ARTICULATED_BIPED_REC_SWING_X = 13,
+  ZK_ARTICULATED_BIPED_REC_SWING_Y = 14,
+  ZK_ARTICULATED_BIPED_REC_TAU = 15,  /* 4 values */
+  ZK_ARTICULATED_BIPED_REC_Q = 19,  /* 4 values */
+  ZK_ARTICULATED_BIPED_REC_DQ = 23,  /* 4 values */
+  ZK_ARTICULATED_BIPED_REC_WIDTH = 27
+};
+int articulated_biped_rollout(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n_max,
+                              casadi_int* n_out);
 
 /* point_mass (point_mass rollout, 4 coordinates) */
 enum {
@@ -173,5 +240,61 @@ enum {
 };
 int prismatic_rollout(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n_max,
                       casadi_int* n_out);
+
+/* prismatic_biped (biped rollout, 4 coordinates) */
+enum {
+  ZK_PRISMATIC_BIPED_OPT_DT = 0,
+  ZK_PRISMATIC_BIPED_OPT_STEPS = 1,
+  ZK_PRISMATIC_BIPED_OPT_V_REF = 2,
+  ZK_PRISMATIC_BIPED_OPT_Y_REF = 3,
+  ZK_PRISMATIC_BIPED_OPT_STEP_LENGTH = 4,
+  ZK_PRISMATIC_BIPED_OPT_HEEL = 5,
+  ZK_PRISMATIC_BIPED_OPT_TOE = 6,
+  ZK_PRISMATIC_BIPED_OPT_K_PX = 7,
+  ZK_PRISMATIC_BIPED_OPT_K_VX = 8,
+  ZK_PRISMATIC_BIPED_OPT_K_PY = 9,
+  ZK_PRISMATIC_BIPED_OPT_K_VY = 10,
+  ZK_PRISMATIC_BIPED_OPT_Y_MIN = 11,
+  ZK_PRISMATIC_BIPED_OPT_SINGULAR_MIN = 12,
+  ZK_PRISMATIC_BIPED_OPT_STEP_TRIGGER = 13,
+  ZK_PRISMATIC_BIPED_OPT_X0 = 14,
+  ZK_PRISMATIC_BIPED_OPT_Y0 = 15,
+  ZK_PRISMATIC_BIPED_OPT_VX0 = 16,
+  ZK_PRISMATIC_BIPED_OPT_VY0 = 17,
+  ZK_PRISMATIC_BIPED_OPT_Q_GUESS = 18,  /* 4 values */
+  ZK_PRISMATIC_BIPED_OPT_CONTROLLER = 22,
+  ZK_PRISMATIC_BIPED_OPT_MARGIN = 23,
+  ZK_PRISMATIC_BIPED_OPT_CLEARANCE = 24,
+  ZK_PRISMATIC_BIPED_OPT_MU = 25,
+  ZK_PRISMATIC_BIPED_OPT_K_PS = 26,
+  ZK_PRISMATIC_BIPED_OPT_K_VS = 27,
+  ZK_PRISMATIC_BIPED_OPT_VISCOUS = 28,  /* 4 values */
+  ZK_PRISMATIC_BIPED_OPT_COULOMB = 32,  /* 4 values */
+  ZK_PRISMATIC_BIPED_OPT_P_CTL = 36,  /* 3 values */
+  ZK_PRISMATIC_BIPED_N_OPT = 39
+};
+enum {
+  ZK_PRISMATIC_BIPED_REC_T = 0,
+  ZK_PRISMATIC_BIPED_REC_X = 1,
+  ZK_PRISMATIC_BIPED_REC_Y = 2,
+  ZK_PRISMATIC_BIPED_REC_VX = 3,
+  ZK_PRISMATIC_BIPED_REC_VY = 4,
+  ZK_PRISMATIC_BIPED_REC_FOOT = 5,
+  ZK_PRISMATIC_BIPED_REC_DELTA = 6,
+  ZK_PRISMATIC_BIPED_REC_DELTA_SATURATED = 7,
+  ZK_PRISMATIC_BIPED_REC_STEPPED = 8,
+  ZK_PRISMATIC_BIPED_REC_ZMP = 9,
+  ZK_PRISMATIC_BIPED_REC_F_X = 10,
+  ZK_PRISMATIC_BIPED_REC_F_Y = 11,
+  ZK_PRISMATIC_BIPED_REC_PHASE = 12,
+  ZK_PRISMATIC_BIPED_REC_SWING_X = 13,
+  ZK_PRISMATIC_BIPED_REC_SWING_Y = 14,
+  ZK_PRISMATIC_BIPED_REC_TAU = 15,  /* 4 values */
+  ZK_PRISMATIC_BIPED_REC_Q = 19,  /* 4 values */
+  ZK_PRISMATIC_BIPED_REC_DQ = 23,  /* 4 values */
+  ZK_PRISMATIC_BIPED_REC_WIDTH = 27
+};
+int prismatic_biped_rollout(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n_max,
+                            casadi_int* n_out);
 
 #endif

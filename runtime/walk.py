@@ -91,12 +91,17 @@ def _check(opt, value, values, n):
             raise ValueError(f"option {name!r} must be one of {tuple(opt['choices'])}, got {value!r}")
         return value
     if kind == "vector":
+        if isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool):
+            value = [value] * n  # one number for every coordinate
         try:
             vec = [float(v) for v in value]
         except (TypeError, ValueError, OverflowError):
             raise ValueError(f"option {name!r} must be {n} real numbers, got {value!r}") from None
         if len(vec) != n or not all(map(math.isfinite, vec)):
             raise ValueError(f"option {name!r} must be {n} finite real numbers, got {value!r}")
+        low = -math.inf if opt.get("low") is None else opt["low"]
+        if any(v < low for v in vec):
+            raise ValueError(f"option {name!r} must be {n} numbers >= {low:g}, got {value!r}")
         return vec
     if not isinstance(value, dict):
         raise TypeError(f"option {name!r} must be a dict of parameter overrides")
@@ -166,10 +171,13 @@ def initial_state(model, opts, constants):
 
 
 def _computed(kind, model, opts, constants):
-    """The computed (initial-state) options of a rollout kind."""
+    """The computed options of a rollout kind: a leg's initial state; a biped's controller
+    parameters (its initial state is solved in C, as at every landing)."""
     if kind == "leg":
         q0, dq0 = initial_state(model, opts, constants)
         return {"q0": q0, "dq0": dq0}
+    if kind == "biped":
+        return {"p_ctl": load(model.name, **opts["controller_params"]).p}
     return {"state0": [opts["x0"], opts["y0"], opts["vx0"], opts["vy0"]]}
 
 
@@ -251,6 +259,10 @@ def simulate(name="articulated", **options):
     wall = time.perf_counter() - start
     rec = rec[:rows]
     events = _tables()["events"]
+    if rows == 0:  # the rollout could not begin: the compiled initial stance (a biped's) is out of reach
+        raise ValueError(f"options 'x0', 'y0', 'q_guess': {events[code]}: no posture from q_guess "
+                         f"{tuple(opts['q_guess'])} puts the trunk at ({opts['x0']}, {opts['y0']}) with the "
+                         f"swing foot a step behind")
     event = None if code == 0 else (events[code], float(rec[-1, 0]))
     result = Rollout(name, _columns(table, layout, rec), event, opts)
     result.summary = SUMMARIES[layout["kind"]](result, wall)
@@ -289,7 +301,18 @@ def summarize_point_mass(r, wall):
             "law": r.options["law"], "event": None if r.event is None else r.event[0], "wall_time": wall}
 
 
-SUMMARIES = {"leg": summarize_walk, "point_mass": summarize_point_mass}
+def summarize_biped(r, wall):
+    """A walk's figures (:func:`summarize_walk`) and the plant's actual ZMP against the commanded
+    delta: the maximum and RMS of zmp - delta, the actual ZMP's range, the largest friction use
+    |f_x| / f_y, the controller."""
+    error = r.zmp - r.delta
+    return {**summarize_walk(r, wall), "controller": r.options["controller"],
+            "zmp_error_max": float(np.max(np.abs(error))), "zmp_error_rms": float(np.sqrt(np.mean(error ** 2))),
+            "zmp_min": float(r.zmp.min()), "zmp_max": float(r.zmp.max()),
+            "friction_used": float(np.max(np.abs(r.f_x) / r.f_y))}
+
+
+SUMMARIES = {"leg": summarize_walk, "biped": summarize_biped, "point_mass": summarize_point_mass}
 
 
 def ramp_point_mass(x0=0.0, v0=0.0, delta_lo=-0.05, delta_hi=0.05, T=1.0, y=0.8, g=9.81, dt=1e-3):

@@ -104,7 +104,8 @@ def render_model(spec):
             for f, casadi_fn in zip(spec.functions, functions)
         ],
         "gait": spec.gait,
-        "rollout": layouts.model_layout(spec.rollout, len(spec.coordinates)) if spec.rollout else None,
+        "rollout": (layouts.model_layout(spec.rollout, len(spec.coordinates), len(spec.parameters))
+                    if spec.rollout else None),
     }
     return sources, entry
 

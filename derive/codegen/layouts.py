@@ -1,6 +1,7 @@
 """The one owner of every layout that the compiled rollouts and Python share.
 
-A rollout kind (``leg``: the walking legs of Section 4; ``point_mass``: Sections 2-3) has
+A rollout kind (``leg``: the walking legs of Section 4; ``biped``: the whole robot with massive
+legs, plant and controller apart (issue 9); ``point_mass``: Sections 2-3) has
 options (those marked ``packed`` travel to C, in this order, in one ``opt`` vector), record
 columns (one row per sample), constants, and a horizon rule. The events are common to all
 kinds. The templates render the C enums from this table, ``manifest.json`` carries it, and the
@@ -8,11 +9,11 @@ runtime packs options, names events and reads records from the manifest alone.
 
 A default or bound is a number, ``None`` (the model's gait gives it), or ``(option, factor)``:
 that option's value times the factor (``step_trigger`` defaults to half the step length).
-Sizes are 1 or ``"n"``, the model's coordinate count.
+Sizes are 1, ``"n"`` (the model's coordinate count) or ``"n_p"`` (its parameter count).
 """
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from math import inf
 
 
@@ -42,11 +43,14 @@ class Column:
 
 EVENTS = (
     ("none", "the walk completed its steps (the point mass: its duration)"),
-    ("foot_lift", "the vertical reaction would not be positive (beta <= 0): the foot lifts"),
+    ("foot_lift", "the vertical reaction would not be positive (beta <= 0, f_y <= 0): the foot lifts"),
     ("singular", "the leg's Jacobian is near singular: |det J| < singular_min |J1| |J2|"),
     ("unreachable", "no stance configuration puts the trunk where it is (out of the leg's reach)"),
     ("out_of_range", "a coordinate left its declared range (the prismatic leg's length)"),
     ("fell", "the trunk is below y_min"),
+    ("tip", "the plant's actual ZMP left the sole [heel, toe]: the foot would rotate"),
+    ("slip", "the horizontal ground reaction exceeds mu times the vertical: the foot would slide"),
+    ("scuff", "the swing foot went below the ground before landing"),
     ("not_finite", "a state or input is not finite"),
     ("timeout", "the steps were not completed in the time allowed"),
 )
@@ -102,6 +106,48 @@ LEG = dict(
     behind=(("heel", "toe"),),  # (a, b): option a must be less than option b
 )
 
+_NOT_BIPED = ("law", "q0", "dq0")  # the printed law is the massless leg's; a biped's state is solved in C
+BIPED = dict(
+    options=(
+        *(replace(o, packed=True) if o in STATE or o.name == "q_guess" else o
+          for o in LEG["options"] if o.name not in _NOT_BIPED and o is not PARAMS),
+        Option("controller", "mass_aware (the ZMP exactly at delta, every body's inertia included) or massless "
+               "(the paper's law of the massless model; the swing leg under its own servo)", kind="choice",
+               default="mass_aware", choices=("mass_aware", "massless")),
+        Option("margin", "sole margin [m]: delta is saturated to [heel + margin, toe - margin]", default=0.0,
+               low=0.0, high=0.5),
+        Option("clearance", "swing foot's highest point above the ground [m]", default=0.02, low=0.0, high=0.2),
+        Option("mu", "friction coefficient of the stance foot: slip if |f_x| > mu f_y", default=0.6, low=0.0,
+               strict=True),
+        Option("k_ps", "swing servo position gain: ddq_s = ddq_s_ref + k_ps (q_s_ref - q_s) + k_vs (...)", low=0.0,
+               strict=True),
+        Option("k_vs", "swing servo velocity gain", low=0.0, strict=True),
+        Option("viscous", "plant's viscous friction per coordinate [force per unit velocity]", kind="vector",
+               size="n", default=0.0, low=0.0),
+        Option("coulomb", "plant's Coulomb friction per coordinate [force]", kind="vector", size="n", default=0.0,
+               low=0.0),
+        Option("p_ctl", "the controller's parameters (from controller_params)", kind="vector", size="n_p",
+               computed=True, flag=False),
+        PARAMS,
+        Option("controller_params", "the controller's parameter overrides by name (default: the plant's, params; "
+               "flag: --controller-param m_link=0, repeatable)", kind="params", default={}, packed=False),
+    ),
+    record=(
+        *(c for c in LEG["record"] if c.name not in ("u", "tau", "q", "dq")),
+        Column("zmp", "the plant's actual ZMP, from its accelerations and torques, from the stance ankle [m]"),
+        Column("f_x", "horizontal ground reaction on the stance foot [N]"),
+        Column("f_y", "vertical ground reaction on the stance foot [N]"),
+        Column("phase", "the trunk's progress through the step, 0 at lift to 1 at landing"),
+        Column("swing_x", "swing foot x, world frame [m]"), Column("swing_y", "swing foot height [m]"),
+        *(c for c in LEG["record"] if c.name in ("tau", "q", "dq")),
+    ),
+    # zmp_tolerance: how far past the sole's edge the actual ZMP may be (rounding) before it tips;
+    # ground_tolerance: how far below the ground the swing foot may be (tracking) before it scuffs
+    constants=dict(newton_iterations=50, newton_tolerance=1e-12, zmp_tolerance=1e-9, ground_tolerance=1e-3),
+    horizon=LEG["horizon"],
+    behind=LEG["behind"],
+)
+
 POINT_MASS = dict(
     options=(
         Option("dt", "integration step [s] (RK4)", default=1e-3, low=0.0, high=0.05, strict=True),
@@ -127,31 +173,32 @@ POINT_MASS = dict(
     behind=(),
 )
 
-KINDS = {"leg": LEG, "point_mass": POINT_MASS}
+KINDS = {"leg": LEG, "biped": BIPED, "point_mass": POINT_MASS}
 MAX_SAMPLES = 20_000_000  # about 2.5 GB of records for a leg: refuse more rather than exhaust memory
 
 
-def _size(size, n):
-    return n if size == "n" else int(size)
+def _size(size, n, n_p):
+    return {"n": n, "n_p": n_p}.get(size, size) if isinstance(size, str) else int(size)
 
 
-def offsets(items, n):
-    """[(name, offset, size)] of options (packed only) or columns laid end to end, for n coordinates."""
+def offsets(items, n, n_p=0):
+    """[(name, offset, size)] of options (packed only) or columns laid end to end, for n coordinates
+    and n_p parameters."""
     out, at = [], 0
     for item in items:
         if isinstance(item, Option) and not item.packed:
             continue
-        size = _size(item.size, n)
+        size = _size(item.size, n, n_p)
         out.append({"name": item.name, "offset": at, "size": size})
         at += size
     return out, at
 
 
-def model_layout(kind, n):
+def model_layout(kind, n, n_p):
     """The concrete layout of one model's rollout: offsets of the packed options and the columns."""
     layout = KINDS[kind]
-    options, n_opt = offsets(layout["options"], n)
-    record, width = offsets(layout["record"], n)
+    options, n_opt = offsets(layout["options"], n, n_p)
+    record, width = offsets(layout["record"], n, n_p)
     return {"kind": kind, "options": options, "n_opt": n_opt, "record": record, "width": width}
 
 

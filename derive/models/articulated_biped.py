@@ -3,6 +3,7 @@ import sympy as sp
 
 from ..biped import BipedGeometry
 from ..geometry import Body, Coordinate, Parameter
+from .articulated import GEOMETRY as PAPER  # the paper's robot: its gait
 
 theta1, theta2, theta3, theta4 = sp.symbols("theta1 theta2 theta3 theta4", real=True)
 l, m_link, m_trunk, g = sp.symbols("l m_link m_trunk g", positive=True)
@@ -30,12 +31,12 @@ GEOMETRY = BipedGeometry(
     description="two legs of two uniform links of length l; theta1..theta4 the links' absolute angles "
                 "from the vertical, each link's axis pointing up the leg",
     stance=(
-        Coordinate(theta1, "rad", note="stance shank (ankle to knee), from the vertical"),
-        Coordinate(theta2, "rad", note="stance thigh (knee to hip), from the vertical"),
+        Coordinate(theta1, "rad", note="stance shank (ankle to knee), from the vertical", sample=(0.1, 0.9)),
+        Coordinate(theta2, "rad", note="stance thigh (knee to hip), from the vertical", sample=(-0.9, -0.1)),
     ),
     swing=(
-        Coordinate(theta3, "rad", note="swing thigh (swing knee to hip), from the vertical"),
-        Coordinate(theta4, "rad", note="swing shank (swing foot to swing knee), from the vertical"),
+        Coordinate(theta3, "rad", note="swing thigh (swing knee to hip), from the vertical", sample=(-0.9, -0.1)),
+        Coordinate(theta4, "rad", note="swing shank (swing foot to swing knee), from the vertical", sample=(0.1, 0.9)),
     ),
     parameters=(
         Parameter(l, "m", 0.138, "link length, 138 mm"),
@@ -54,6 +55,7 @@ GEOMETRY = BipedGeometry(
     ),
     leg_masses=(m_link,),
     gravity=g,
+    gait=PAPER.gait,
     equations={"dynamics": "19-20 (all bodies)", "zmp": "21-22 (all bodies)", "constraint": "23 (affine)",
                "control": "29-30 (mass-aware)"},
 )

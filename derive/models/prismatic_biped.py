@@ -3,6 +3,7 @@ import sympy as sp
 
 from ..biped import BipedGeometry
 from ..geometry import Body, Coordinate, Parameter
+from .prismatic import GEOMETRY as PAPER  # the paper's robot: its gait
 
 theta, l, theta_s, l_s = sp.symbols("theta l theta_s l_s", real=True)
 m_leg, m_trunk, g = sp.symbols("m_leg m_trunk g", positive=True)
@@ -26,7 +27,7 @@ GEOMETRY = BipedGeometry(
         Coordinate(l, "m", force="f", limits=(0.2, 0.4), note="stance leg length"),
     ),
     swing=(
-        Coordinate(theta_s, "rad", force="tau_s", note="swing leg angle, from the vertical"),
+        Coordinate(theta_s, "rad", force="tau_s", note="swing leg angle, from the vertical", sample=(-0.5, 0.5)),
         Coordinate(l_s, "m", force="f_s", limits=(0.2, 0.4), note="swing leg length"),
     ),
     parameters=(
@@ -43,6 +44,7 @@ GEOMETRY = BipedGeometry(
     ),
     leg_masses=(m_leg,),
     gravity=g,
+    gait=PAPER.gait,
     equations={"dynamics": "31-32 (all bodies)", "zmp": "21 (all bodies)", "constraint": "33 (affine)",
                "control": "29-30 (mass-aware, by analogy)"},
 )
