@@ -19,6 +19,7 @@ forward (clockwise for x forward, y up): the sign of the inertia term of eq 21 f
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -59,6 +60,12 @@ class BipedGeometry:
     gait: Gait | None = None
 
     def __post_init__(self):
+        # default force names tau1, tau2, ... resolved here, as a LegGeometry does
+        for group, offset in (("stance", 0), ("swing", len(self.stance))):
+            coords = tuple(getattr(self, group))
+            if all(isinstance(c, Coordinate) for c in coords):
+                object.__setattr__(self, group, tuple(c if c.force else dataclasses.replace(c, force=f"tau{offset + i + 1}")
+                                                      for i, c in enumerate(coords)))
         validate(self)
 
     def derive(self):

@@ -527,6 +527,6 @@ PyMODINIT_FUNC PyInit__zmpkit(void) {
   if (names == NULL) return NULL;
   for (i = 0; i < ZK_N_FUNCTIONS; ++i) PyTuple_SET_ITEM(names, i, PyUnicode_FromString(ZK_FUNCTIONS[i].name));
   PyModule_AddObject(m, "FUNCTIONS", names);
-  PyModule_AddStringConstant(m, "DIGEST", "dbdb6d7a8fbe8a35");
+  PyModule_AddStringConstant(m, "DIGEST", "964ce9663ef7e2ab");
   return m;
 }

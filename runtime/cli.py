@@ -30,8 +30,9 @@ def _cmd_simulate(args):
 
     table = {o["name"]: o for o in walk.option_table(args.name)}
     given = {k: v for k, v in vars(args).items() if k in _FLAGS and v is not None}
-    if "params" in given:
-        given["params"] = dict(given["params"])
+    for key in given:
+        if _FLAGS[key]["kind"] == "params":
+            given[key] = dict(given[key])
     foreign = sorted(set(given) - set(table))
     if foreign:
         raise ValueError(f"option(s) {', '.join('--' + k.replace('_', '-') for k in foreign)} do not apply to "
@@ -41,12 +42,14 @@ def _cmd_simulate(args):
                if path is not None}
     for flag, path in outputs.items():
         _check_output(flag, path, walking)
+    if "--animate" in outputs and "skeleton" not in _functions(args.name):
+        raise ValueError(f"--animate is not available for {args.name}: it declares no skeleton to draw")
     r = walk.simulate(args.name, **given)
     print(_table(_summary_rows(r, walking)))
     writers = {"--csv": lambda path: _write_csv(r, path)}
     if walking and ("--plot" in outputs or "--animate" in outputs):
         from zmpkit.runtime import load, plots
-        writers["--plot"] = lambda path: plots.figure9(r, path)
+        writers["--plot"] = lambda path: (plots.figure9 if "zmp" not in r.columns else plots.zmp_figure)(r, path)
         writers["--animate"] = lambda path: plots.animate(r, path, load(r.name, **r.options["params"]))
     for flag, path in outputs.items():
         _write_whole(path, writers[flag])
@@ -57,6 +60,11 @@ def _columns(name):
     from zmpkit.runtime import manifest
     m = manifest()
     return [c["name"] for c in m["rollouts"][m["models"][name]["rollout"]["kind"]]["record"]]  # name has a rollout
+
+
+def _functions(name):
+    from zmpkit.runtime import manifest
+    return [f["name"] for f in manifest()["models"][name]["functions"]]
 
 
 def _check_output(flag, path, walking):
@@ -82,6 +90,11 @@ def _summary_rows(r, walking):
         "ZMP range [mm]": f"{s['delta_min'] * 1e3:.1f} .. {s['delta_max'] * 1e3:.1f} "
                           f"(sole {s['heel'] * 1e3:.1f} .. {s['toe'] * 1e3:.1f})",
         "time saturated": f"{s['time_saturated'] * 100:.1f} %",
+        **({} if "zmp_error_max" not in s else {
+            "controller": s["controller"],
+            "actual ZMP range [mm]": f"{s['zmp_min'] * 1e3:.1f} .. {s['zmp_max'] * 1e3:.1f}",
+            "ZMP error max |zmp - delta| [mm]": f"{s['zmp_error_max'] * 1e3:.3g}",
+            "ZMP error RMS [mm]": f"{s['zmp_error_rms'] * 1e3:.3g}"}),
         "event": s["event"] or "none",
         "wall time [ms]": f"{s['wall_time'] * 1e3:.2f}",
     }
@@ -151,7 +164,7 @@ def _simulate_arguments(p):
         flag = "--" + key.replace("_", "-")
         doc = opt["doc"].replace("%", "%%")
         if opt["kind"] == "params":
-            p.add_argument("--param", dest=key, type=_param, action="append", metavar="NAME=VALUE", help=doc)
+            p.add_argument(flag[:-1], dest=key, type=_param, action="append", metavar="NAME=VALUE", help=doc)
         elif opt["kind"] == "vector":
             p.add_argument(flag, dest=key, type=float, nargs="+", help=doc)
         elif opt["kind"] == "choice":

@@ -41,6 +41,39 @@ def figure9(r, path=None):
     return fig
 
 
+def zmp_figure(r, path=None):
+    """A biped's walk: trunk x and y with their references, and the plant's actual ZMP beside the
+    commanded delta against the sole (shaded; the margin's interval dashed), the steps marked."""
+    plt = _plt()
+    o = r.options
+    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 7))
+    axes[0].plot(r.t, r.x, label="x")
+    axes[0].plot(r.t, r.x[0] + o["v_ref"] * r.t, "--", label="x_ref")
+    axes[0].set_ylabel("trunk x [m]")
+    axes[1].plot(r.t, r.y * 1e3, label="y")
+    axes[1].axhline(o["y_ref"] * 1e3, ls="--", color="C1", label="y_ref")
+    axes[1].set_ylabel("trunk y [mm]")
+    axes[2].axhspan(o["heel"] * 1e3, o["toe"] * 1e3, color="0.9", label="sole")
+    if o["margin"] > 0:
+        for edge in (o["heel"] + o["margin"], o["toe"] - o["margin"]):
+            axes[2].axhline(edge * 1e3, ls="--", color="0.5", lw=0.8)
+    axes[2].plot(r.t, r.delta * 1e3, label="delta (commanded)")
+    axes[2].plot(r.t, r.zmp * 1e3, label="zmp (actual)", lw=0.8)
+    axes[2].set_ylabel("ZMP [mm]")
+    axes[2].set_xlabel("t [s]")
+    for ax in axes:
+        for ts in r.step_times:
+            ax.axvline(ts, color="0.7", lw=0.5)
+        ax.legend(loc="upper left", fontsize=8)
+    event = f", {r.event[0]} at {r.event[1]:.2f} s" if r.event else ""
+    fig.suptitle(f"{r.name}, {o['controller']} controller: {r.steps} steps{event}")
+    fig.tight_layout()
+    if path:
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+    return fig
+
+
 def figure3(section2, simulated, path=None):
     """Analog of Figure 3: Section 2's closed-form x(t) against a simulated point mass whose ZMP
     follows the ramp. ``section2`` is (t, x_closed_form, delta_ramp), ``simulated`` (t, x)."""

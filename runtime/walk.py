@@ -91,12 +91,15 @@ def _check(opt, value, values, n):
             raise ValueError(f"option {name!r} must be one of {tuple(opt['choices'])}, got {value!r}")
         return value
     if kind == "vector":
-        if isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool):
-            value = [value] * n  # one number for every coordinate
+        per_coordinate = opt.get("low") is not None  # a bounded vector (friction): one number serves all
+        if per_coordinate and isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool):
+            value = [value]
         try:
             vec = [float(v) for v in value]
         except (TypeError, ValueError, OverflowError):
             raise ValueError(f"option {name!r} must be {n} real numbers, got {value!r}") from None
+        if per_coordinate and len(vec) == 1:
+            vec = vec * n
         if len(vec) != n or not all(map(math.isfinite, vec)):
             raise ValueError(f"option {name!r} must be {n} finite real numbers, got {value!r}")
         low = -math.inf if opt.get("low") is None else opt["low"]
@@ -177,7 +180,7 @@ def _computed(kind, model, opts, constants):
         q0, dq0 = initial_state(model, opts, constants)
         return {"q0": q0, "dq0": dq0}
     if kind == "biped":
-        return {"p_ctl": load(model.name, **opts["controller_params"]).p}
+        return {"p_ctl": load(model.name, **{**opts["params"], **opts["controller_params"]}).p}
     return {"state0": [opts["x0"], opts["y0"], opts["vx0"], opts["vy0"]]}
 
 

@@ -1,0 +1,88 @@
+"""Issue 9's figures, from one run: the paper's massless law on the real-mass plant (its ZMP error and
+the step at which it tips), the paper's remedy (a narrower ZMP interval: sweep the sole margin)
+against the mass-aware law, the margin the mass-aware law needs with joint friction in the plant,
+and the speed of a 10 s biped walk in compiled C against a Python RK4 over the same compiled calls.
+
+Run: python benchmarks/biped_walk.py [NAME]   (default articulated_biped)
+"""
+import sys
+import time
+
+import numpy as np
+
+from zmpkit import runtime
+from zmpkit.runtime import walk
+
+MARGINS = (0.0, 0.0025, 0.005, 0.0075, 0.01, 0.0125, 0.015, 0.02)
+# Joint friction of a small hobby servo's gear train: Coulomb ~0.01 N m (about 1 % of a 1 N m stall
+# torque), viscous ~0.002 N m s/rad; on every coordinate.
+COULOMB, VISCOUS = 0.01, 0.002
+
+
+def row(r):
+    s = r.summary
+    event = f"{r.event[0]} in step {r.steps + 1}" if r.event else "none"
+    return (f"{r.steps:5d}  {event:18s} {s['zmp_error_max'] * 1e3:9.3g} {s['zmp_error_rms'] * 1e3:9.3g} "
+            f"{s['mean_speed']:7.4f} {s['rms_height_error'] * 1e3:8.3f}")
+
+
+HEADER = "steps  event              max|e| mm  RMS e mm   speed   RMS dy mm"
+
+
+def python_rk4(name, seconds):
+    """The plant alone (whole-robot forward dynamics, RK4 at 1 kHz), the control evaluated every
+    step by the compiled law, all through the Python binding: what the C rollout does per step
+    without its swing references and events (so a lower bound of a Python rollout's time)."""
+    opts = walk.walk_options(name)
+    r = walk.simulate(name, steps=1)
+    model = runtime.load(name)
+    q, dq = r.q[0].copy(), r.dq[0].copy()
+    dt = opts["dt"]
+    ref, gains = np.array([0.0, opts["v_ref"], opts["y_ref"]]), np.array([opts[k] for k in ("k_px", "k_vx", "k_py", "k_vy")])
+    sole, sg = np.array([opts["heel"], opts["toe"], 0.0]), np.array([opts["k_ps"], opts["k_vs"]])
+    swing = np.concatenate([q[2:], np.zeros(4)])
+    start = time.perf_counter()
+    for k in range(int(round(seconds / dt))):
+        tau, _, _, _ = model.control(q, dq, ref, gains, sole, swing, sg)
+        model.zmp(q, dq, tau)
+        model.ground_reaction(q, dq, tau)
+
+        def f(q_, dq_):
+            return dq_, model.forward_dynamics(q_, dq_, tau)
+        a1, b1 = f(q, dq)
+        a2, b2 = f(q + dt / 2 * a1, dq + dt / 2 * b1)
+        a3, b3 = f(q + dt / 2 * a2, dq + dt / 2 * b2)
+        a4, b4 = f(q + dt * a3, dq + dt * b3)
+        q, dq = q + dt / 6 * (a1 + 2 * a2 + 2 * a3 + a4), dq + dt / 6 * (b1 + 2 * b2 + 2 * b3 + b4)
+    return time.perf_counter() - start
+
+
+def main(name="articulated_biped"):
+    print(f"{name}: the paper's massless law on the plant with the real masses (default gait)")
+    print(HEADER)
+    print(row(walk.simulate(name, controller="massless")))
+    print("\nthe paper's remedy, a narrower ZMP interval [heel + margin, toe - margin], against the mass-aware law")
+    print("margin mm  controller   " + HEADER)
+    for margin in MARGINS:
+        for controller in ("massless", "mass_aware"):
+            print(f"{margin * 1e3:8.2f}   {controller:11s}  " + row(walk.simulate(name, controller=controller, margin=margin)))
+    print(f"\njoint friction in the plant (Coulomb {COULOMB} N m, viscous {VISCOUS} N m s/rad per coordinate), "
+          "mass-aware law")
+    print("margin mm  " + HEADER)
+    for margin in MARGINS:
+        print(f"{margin * 1e3:8.2f}   " + row(walk.simulate(name, margin=margin, coulomb=COULOMB, viscous=VISCOUS)))
+
+    steps = int(np.ceil(10.0 * walk.walk_options(name)["v_ref"] / walk.walk_options(name)["step_length"])) + 1
+    best, simulated = np.inf, 0.0
+    for _ in range(10):
+        r = walk.simulate(name, steps=steps)
+        best, simulated = min(best, r.summary["wall_time"]), r.t[-1]
+    c_10s = best * 10.0 / simulated
+    py_1s = python_rk4(name, 1.0)
+    print(f"\nspeed: a 10 s walk ({simulated:.2f} s simulated, {steps} steps) in compiled C: {c_10s * 1e3:.1f} ms "
+          f"(best of 10); a Python RK4 over the same compiled calls: {py_1s * 10:.2f} s per 10 s "
+          f"(1 s measured); ratio {py_1s * 10 / c_10s:.0f}x")
+
+
+if __name__ == "__main__":
+    main(*sys.argv[1:])
