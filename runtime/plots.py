@@ -12,38 +12,8 @@ def _plt():
     return plt
 
 
-def figure9(r, path=None):
-    """Analog of Figure 9: trunk x and y with their references, and delta with the sole shaded
-    and the step instants marked."""
-    plt = _plt()
-    o = r.options
-    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 7))
-    x_ref = r.x[0] + o["v_ref"] * r.t
-    axes[0].plot(r.t, r.x, label="x")
-    axes[0].plot(r.t, x_ref, "--", label="x_ref")
-    axes[0].set_ylabel("trunk x [m]")
-    axes[1].plot(r.t, r.y * 1e3, label="y")
-    axes[1].axhline(o["y_ref"] * 1e3, ls="--", color="C1", label="y_ref")
-    axes[1].set_ylabel("trunk y [mm]")
-    axes[2].axhspan(o["heel"] * 1e3, o["toe"] * 1e3, color="0.9", label="sole")
-    axes[2].plot(r.t, r.delta * 1e3, label="delta")
-    axes[2].set_ylabel("delta [mm]")
-    axes[2].set_xlabel("t [s]")
-    for ax in axes:
-        for ts in r.step_times:
-            ax.axvline(ts, color="0.7", lw=0.5)
-        ax.legend(loc="upper left", fontsize=8)
-    fig.suptitle(f"{r.name}: ZMP manipulation walk ({r.steps} steps)")
-    fig.tight_layout()
-    if path:
-        fig.savefig(path, dpi=100)
-        plt.close(fig)
-    return fig
-
-
-def zmp_figure(r, path=None):
-    """A biped's walk: trunk x and y with their references, and the plant's actual ZMP beside the
-    commanded delta against the sole (shaded; the margin's interval dashed), the steps marked."""
+def _walk_figure(r, zmp_label):
+    """Three axes: trunk x and y with their references, and the ZMP axis with the sole shaded."""
     plt = _plt()
     o = r.options
     fig, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 7))
@@ -54,24 +24,45 @@ def zmp_figure(r, path=None):
     axes[1].axhline(o["y_ref"] * 1e3, ls="--", color="C1", label="y_ref")
     axes[1].set_ylabel("trunk y [mm]")
     axes[2].axhspan(o["heel"] * 1e3, o["toe"] * 1e3, color="0.9", label="sole")
+    axes[2].set_ylabel(zmp_label)
+    axes[2].set_xlabel("t [s]")
+    return fig, axes
+
+
+def _finish(fig, axes, r, title, path):
+    """Step instants marked, legends, the title; written and closed if ``path``."""
+    for ax in axes:
+        for ts in r.step_times:
+            ax.axvline(ts, color="0.7", lw=0.5)
+        ax.legend(loc="upper left", fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    if path:
+        fig.savefig(path, dpi=100)
+        _plt().close(fig)
+    return fig
+
+
+def figure9(r, path=None):
+    """Analog of Figure 9: trunk x and y with their references, and delta with the sole shaded
+    and the step instants marked."""
+    fig, axes = _walk_figure(r, "delta [mm]")
+    axes[2].plot(r.t, r.delta * 1e3, label="delta")
+    return _finish(fig, axes, r, f"{r.name}: ZMP manipulation walk ({r.steps} steps)", path)
+
+
+def zmp_figure(r, path=None):
+    """A biped's walk: trunk x and y with their references, and the plant's actual ZMP beside the
+    commanded delta against the sole (shaded; the margin's interval dashed), the steps marked."""
+    o = r.options
+    fig, axes = _walk_figure(r, "ZMP [mm]")
     if o["margin"] > 0:
         for edge in (o["heel"] + o["margin"], o["toe"] - o["margin"]):
             axes[2].axhline(edge * 1e3, ls="--", color="0.5", lw=0.8)
     axes[2].plot(r.t, r.delta * 1e3, label="delta (commanded)")
     axes[2].plot(r.t, r.zmp * 1e3, label="zmp (actual)", lw=0.8)
-    axes[2].set_ylabel("ZMP [mm]")
-    axes[2].set_xlabel("t [s]")
-    for ax in axes:
-        for ts in r.step_times:
-            ax.axvline(ts, color="0.7", lw=0.5)
-        ax.legend(loc="upper left", fontsize=8)
     event = f", {r.event[0]} at {r.event[1]:.2f} s" if r.event else ""
-    fig.suptitle(f"{r.name}, {o['controller']} controller: {r.steps} steps{event}")
-    fig.tight_layout()
-    if path:
-        fig.savefig(path, dpi=100)
-        plt.close(fig)
-    return fig
+    return _finish(fig, axes, r, f"{r.name}, {o['controller']} controller: {r.steps} steps{event}", path)
 
 
 def figure3(section2, simulated, path=None):
