@@ -20,7 +20,9 @@
  *   articulated_biped_zmp: 453
  *   articulated_biped_ground_reaction: 552
  *   articulated_biped_zmp_constraint: 455
- *   articulated_biped_control: 756
+ *   articulated_biped_control: 759
+ *   articulated_biped_massless_control: 216
+ *   articulated_biped_swing_foot_drift: 39
  *   point_mass_zmp: 11
  *   point_mass_dynamics: 14
  *   point_mass_vertical_law: 10
@@ -45,7 +47,9 @@
  *   prismatic_biped_zmp: 350
  *   prismatic_biped_ground_reaction: 445
  *   prismatic_biped_zmp_constraint: 354
- *   prismatic_biped_control: 533
+ *   prismatic_biped_control: 537
+ *   prismatic_biped_massless_control: 135
+ *   prismatic_biped_swing_foot_drift: 37
  */
 /* The CPython binding of the generated functions: numpy in, numpy out, checked. */
 #define PY_SSIZE_T_CLEAN
@@ -56,7 +60,7 @@
 #include <string.h>
 #include "zmpkit_rollout.h"
 
-#define ZK_MAX_PORTS 8
+#define ZK_MAX_PORTS 9
 /* numpy float64 in and out: the binding is built with zk_real = double */
 typedef char zk_real_must_be_double[sizeof(zk_real) == sizeof(double) ? 1 : -1];
 
@@ -188,12 +192,24 @@ static const zk_function ZK_FUNCTIONS[] = {
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3)},
    {"a", "c"},
    {4, 1}},
-  {"articulated_biped_control", articulated_biped_control_batch, 8, 3,
+  {"articulated_biped_control", articulated_biped_control_batch, 8, 4,
    {"q", "dq", "ref", "gains", "sole", "swing_ref", "swing_gains", "p"},
    {4, 4, 3, 4, 3, 6, 2, 4},
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3) | (1ULL << 4) | (1ULL << 5), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3)},
-   {"tau", "delta", "ddq"},
-   {4, 1, 4}},
+   {"tau", "delta", "ddq", "acc"},
+   {4, 1, 4, 2}},
+  {"articulated_biped_massless_control", articulated_biped_massless_control_batch, 9, 3,
+   {"q", "dq", "ref", "gains", "sole", "swing_ref", "swing_gains", "ddq_stance", "p"},
+   {4, 4, 3, 4, 2, 6, 2, 2, 4},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3) | (1ULL << 4) | (1ULL << 5), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3)},
+   {"tau", "delta", "u"},
+   {4, 1, 1}},
+  {"articulated_biped_swing_foot_drift", articulated_biped_swing_foot_drift_batch, 3, 1,
+   {"q", "dq", "p"},
+   {4, 4, 4},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0)},
+   {"a"},
+   {2}},
   {"point_mass_zmp", point_mass_zmp_batch, 3, 1,
    {"pos", "acc", "p"},
    {2, 2, 2},
@@ -338,12 +354,24 @@ static const zk_function ZK_FUNCTIONS[] = {
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0), (1ULL << 0) | (1ULL << 1) | (1ULL << 2)},
    {"a", "c"},
    {4, 1}},
-  {"prismatic_biped_control", prismatic_biped_control_batch, 8, 3,
+  {"prismatic_biped_control", prismatic_biped_control_batch, 8, 4,
    {"q", "dq", "ref", "gains", "sole", "swing_ref", "swing_gains", "p"},
    {4, 4, 3, 4, 3, 6, 2, 3},
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3) | (1ULL << 4) | (1ULL << 5), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2)},
-   {"tau", "delta", "ddq"},
-   {4, 1, 4}},
+   {"tau", "delta", "ddq", "acc"},
+   {4, 1, 4, 2}},
+  {"prismatic_biped_massless_control", prismatic_biped_massless_control_batch, 9, 3,
+   {"q", "dq", "ref", "gains", "sole", "swing_ref", "swing_gains", "ddq_stance", "p"},
+   {4, 4, 3, 4, 2, 6, 2, 2, 3},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3) | (1ULL << 4) | (1ULL << 5), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2)},
+   {"tau", "delta", "u"},
+   {4, 1, 1}},
+  {"prismatic_biped_swing_foot_drift", prismatic_biped_swing_foot_drift_batch, 3, 1,
+   {"q", "dq", "p"},
+   {4, 4, 3},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), 0ULL},
+   {"a"},
+   {2}},
 };
 #define ZK_N_FUNCTIONS ((Py_ssize_t)(sizeof(ZK_FUNCTIONS) / sizeof(ZK_FUNCTIONS[0])))
 
@@ -529,8 +557,10 @@ static void zk_on_sigint(int sig) { (void)sig; zk_stop = 1; }
 
 static const struct { const char* name; zk_rollout_fn fn; int n_p, n_opt, width; } ZK_ROLLOUTS[] = {
   {"articulated", articulated_rollout, 3, ZK_ARTICULATED_N_OPT, ZK_ARTICULATED_REC_WIDTH},
+  {"articulated_biped", articulated_biped_rollout, 4, ZK_ARTICULATED_BIPED_N_OPT, ZK_ARTICULATED_BIPED_REC_WIDTH},
   {"point_mass", point_mass_rollout, 2, ZK_POINT_MASS_N_OPT, ZK_POINT_MASS_REC_WIDTH},
   {"prismatic", prismatic_rollout, 2, ZK_PRISMATIC_N_OPT, ZK_PRISMATIC_REC_WIDTH},
+  {"prismatic_biped", prismatic_biped_rollout, 3, ZK_PRISMATIC_BIPED_N_OPT, ZK_PRISMATIC_BIPED_REC_WIDTH},
 };
 
 /* A C-contiguous float64 array argument (writable if asked), checked; NULL with the error set. */
@@ -608,6 +638,6 @@ PyMODINIT_FUNC PyInit__zmpkit(void) {
   if (names == NULL) return NULL;
   for (i = 0; i < ZK_N_FUNCTIONS; ++i) PyTuple_SET_ITEM(names, i, PyUnicode_FromString(ZK_FUNCTIONS[i].name));
   PyModule_AddObject(m, "FUNCTIONS", names);
-  PyModule_AddStringConstant(m, "DIGEST", "1ff59b9ef55505a7");
+  PyModule_AddStringConstant(m, "DIGEST", "76baf70efc7b8249");
   return m;
 }

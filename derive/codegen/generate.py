@@ -106,7 +106,8 @@ def render_model(spec):
             for f, casadi_fn in zip(spec.functions, functions)
         ],
         "gait": spec.gait,
-        "rollout": layouts.model_layout(spec.rollout, len(spec.coordinates)) if spec.rollout else None,
+        "rollout": (layouts.model_layout(spec.rollout, len(spec.coordinates), len(spec.parameters))
+                    if spec.rollout else None),
     }
     c_typed, h_typed = typed.render(spec, entry, _environment())
     sources[f"{spec.name}.c"] += c_typed
