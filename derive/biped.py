@@ -55,6 +55,10 @@ class BipedGeometry:
     equations: dict = field(default_factory=dict)
     description: str = ""
     gait: dict = field(default_factory=dict)
+    # the skeleton's points between the stance ankle and the trunk, and between the trunk and the swing
+    # foot (e.g. the knees): the MuJoCo export derives its joint chain from them (derive/chain.py)
+    joints: tuple = ()
+    swing_joints: tuple = ()
 
     def __post_init__(self):
         validate(self)

@@ -11,6 +11,10 @@
  *   articulated_input_map: 24
  *   articulated_reduced_dynamics: 30
  *   articulated_control: 87
+ *   articulated_joint_map: 5
+ *   articulated_joint_jacobian: 7
+ *   articulated_joint_forces: 5
+ *   articulated_mjcf_geometry: 13
  *   articulated_biped_trunk: 15
  *   articulated_biped_trunk_jacobian: 17
  *   articulated_biped_swing_foot: 29
@@ -21,6 +25,10 @@
  *   articulated_biped_ground_reaction: 552
  *   articulated_biped_zmp_constraint: 455
  *   articulated_biped_control: 756
+ *   articulated_biped_joint_map: 11
+ *   articulated_biped_joint_jacobian: 19
+ *   articulated_biped_joint_forces: 14
+ *   articulated_biped_mjcf_geometry: 46
  *   point_mass_zmp: 13
  *   point_mass_dynamics: 14
  *   point_mass_vertical_law: 10
@@ -36,6 +44,10 @@
  *   prismatic_input_map: 11
  *   prismatic_reduced_dynamics: 21
  *   prismatic_control: 60
+ *   prismatic_joint_map: 4
+ *   prismatic_joint_jacobian: 6
+ *   prismatic_joint_forces: 4
+ *   prismatic_mjcf_geometry: 10
  *   prismatic_biped_trunk: 8
  *   prismatic_biped_trunk_jacobian: 11
  *   prismatic_biped_swing_foot: 16
@@ -225,6 +237,76 @@ int articulated_control_batch(const casadi_real** arg, const casadi_int* stride,
   return 0;
 }
 
+/* MuJoCo joint values of the coordinates (relative angles and lengths, from q = 0) (eq MuJoCo chain) */
+int articulated_joint_map_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[articulated_joint_map_SZ_IW + 1];
+  casadi_real w[articulated_joint_map_SZ_W + 1];
+  const casadi_real* a[articulated_joint_map_SZ_ARG];
+  casadi_real* r[articulated_joint_map_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    r[0] = res[0] + k * 2;
+    if (articulated_joint_map(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* ds/dq of the joint map, row-major 2 x 2 (eq MuJoCo chain) */
+int articulated_joint_jacobian_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[articulated_joint_jacobian_SZ_IW + 1];
+  casadi_real w[articulated_joint_jacobian_SZ_W + 1];
+  const casadi_real* a[articulated_joint_jacobian_SZ_ARG];
+  casadi_real* r[articulated_joint_jacobian_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    r[0] = res[0] + k * 4;
+    if (articulated_joint_jacobian(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* MuJoCo joint forces of the generalised forces, by virtual work: J^-T tau (eq MuJoCo chain) */
+int articulated_joint_forces_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[articulated_joint_forces_SZ_IW + 1];
+  casadi_real w[articulated_joint_forces_SZ_W + 1];
+  const casadi_real* a[articulated_joint_forces_SZ_ARG];
+  casadi_real* r[articulated_joint_forces_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    a[2] = arg[2] + k * stride[2];
+    r[0] = res[0] + k * 2;
+    if (articulated_joint_forces(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* per segment its fixed turn and length at q = 0; per body mass, inertia, offset (x, z) and tilt in its link frame; the ankle's height above the sole (eq MuJoCo chain) */
+int articulated_mjcf_geometry_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[articulated_mjcf_geometry_SZ_IW + 1];
+  casadi_real w[articulated_mjcf_geometry_SZ_W + 1];
+  const casadi_real* a[articulated_mjcf_geometry_SZ_ARG];
+  casadi_real* r[articulated_mjcf_geometry_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    r[0] = res[0] + k * 2;
+    r[1] = res[1] + k * 2;
+    r[2] = res[2] + k * 1;
+    r[3] = res[3] + k * 1;
+    r[4] = res[4] + k * 2;
+    r[5] = res[5] + k * 1;
+    r[6] = res[6] + k * 1;
+    if (articulated_mjcf_geometry(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
 /* trunk (hip) position (x, y) in the stance-foot frame (eq kinematics) */
 int articulated_biped_trunk_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
   casadi_int iw[articulated_biped_trunk_SZ_IW + 1];
@@ -400,6 +482,76 @@ int articulated_biped_control_batch(const casadi_real** arg, const casadi_int* s
     r[1] = res[1] + k * 1;
     r[2] = res[2] + k * 4;
     if (articulated_biped_control(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* MuJoCo joint values of the coordinates (relative angles and lengths, from q = 0) (eq MuJoCo chain) */
+int articulated_biped_joint_map_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[articulated_biped_joint_map_SZ_IW + 1];
+  casadi_real w[articulated_biped_joint_map_SZ_W + 1];
+  const casadi_real* a[articulated_biped_joint_map_SZ_ARG];
+  casadi_real* r[articulated_biped_joint_map_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    r[0] = res[0] + k * 4;
+    if (articulated_biped_joint_map(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* ds/dq of the joint map, row-major 4 x 4 (eq MuJoCo chain) */
+int articulated_biped_joint_jacobian_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[articulated_biped_joint_jacobian_SZ_IW + 1];
+  casadi_real w[articulated_biped_joint_jacobian_SZ_W + 1];
+  const casadi_real* a[articulated_biped_joint_jacobian_SZ_ARG];
+  casadi_real* r[articulated_biped_joint_jacobian_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    r[0] = res[0] + k * 16;
+    if (articulated_biped_joint_jacobian(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* MuJoCo joint forces of the generalised forces, by virtual work: J^-T tau (eq MuJoCo chain) */
+int articulated_biped_joint_forces_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[articulated_biped_joint_forces_SZ_IW + 1];
+  casadi_real w[articulated_biped_joint_forces_SZ_W + 1];
+  const casadi_real* a[articulated_biped_joint_forces_SZ_ARG];
+  casadi_real* r[articulated_biped_joint_forces_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    a[2] = arg[2] + k * stride[2];
+    r[0] = res[0] + k * 4;
+    if (articulated_biped_joint_forces(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* per segment its fixed turn and length at q = 0; per body mass, inertia, offset (x, z) and tilt in its link frame; the ankle's height above the sole (eq MuJoCo chain) */
+int articulated_biped_mjcf_geometry_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[articulated_biped_mjcf_geometry_SZ_IW + 1];
+  casadi_real w[articulated_biped_mjcf_geometry_SZ_W + 1];
+  const casadi_real* a[articulated_biped_mjcf_geometry_SZ_ARG];
+  casadi_real* r[articulated_biped_mjcf_geometry_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    r[0] = res[0] + k * 4;
+    r[1] = res[1] + k * 4;
+    r[2] = res[2] + k * 5;
+    r[3] = res[3] + k * 5;
+    r[4] = res[4] + k * 10;
+    r[5] = res[5] + k * 5;
+    r[6] = res[6] + k * 1;
+    if (articulated_biped_mjcf_geometry(a, r, iw, w, 0)) return 1;
   }
   return 0;
 }
@@ -662,6 +814,76 @@ int prismatic_control_batch(const casadi_real** arg, const casadi_int* stride, c
     r[1] = res[1] + k * 1;
     r[2] = res[2] + k * 1;
     if (prismatic_control(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* MuJoCo joint values of the coordinates (relative angles and lengths, from q = 0) (eq MuJoCo chain) */
+int prismatic_joint_map_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[prismatic_joint_map_SZ_IW + 1];
+  casadi_real w[prismatic_joint_map_SZ_W + 1];
+  const casadi_real* a[prismatic_joint_map_SZ_ARG];
+  casadi_real* r[prismatic_joint_map_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    r[0] = res[0] + k * 2;
+    if (prismatic_joint_map(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* ds/dq of the joint map, row-major 2 x 2 (eq MuJoCo chain) */
+int prismatic_joint_jacobian_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[prismatic_joint_jacobian_SZ_IW + 1];
+  casadi_real w[prismatic_joint_jacobian_SZ_W + 1];
+  const casadi_real* a[prismatic_joint_jacobian_SZ_ARG];
+  casadi_real* r[prismatic_joint_jacobian_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    r[0] = res[0] + k * 4;
+    if (prismatic_joint_jacobian(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* MuJoCo joint forces of the generalised forces, by virtual work: J^-T tau (eq MuJoCo chain) */
+int prismatic_joint_forces_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[prismatic_joint_forces_SZ_IW + 1];
+  casadi_real w[prismatic_joint_forces_SZ_W + 1];
+  const casadi_real* a[prismatic_joint_forces_SZ_ARG];
+  casadi_real* r[prismatic_joint_forces_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    a[1] = arg[1] + k * stride[1];
+    a[2] = arg[2] + k * stride[2];
+    r[0] = res[0] + k * 2;
+    if (prismatic_joint_forces(a, r, iw, w, 0)) return 1;
+  }
+  return 0;
+}
+
+/* per segment its fixed turn and length at q = 0; per body mass, inertia, offset (x, z) and tilt in its link frame; the ankle's height above the sole (eq MuJoCo chain) */
+int prismatic_mjcf_geometry_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
+  casadi_int iw[prismatic_mjcf_geometry_SZ_IW + 1];
+  casadi_real w[prismatic_mjcf_geometry_SZ_W + 1];
+  const casadi_real* a[prismatic_mjcf_geometry_SZ_ARG];
+  casadi_real* r[prismatic_mjcf_geometry_SZ_RES];
+  casadi_int k;
+  for (k = 0; k < n; ++k) {
+    a[0] = arg[0] + k * stride[0];
+    r[0] = res[0] + k * 1;
+    r[1] = res[1] + k * 1;
+    r[2] = res[2] + k * 1;
+    r[3] = res[3] + k * 1;
+    r[4] = res[4] + k * 2;
+    r[5] = res[5] + k * 1;
+    r[6] = res[6] + k * 1;
+    if (prismatic_mjcf_geometry(a, r, iw, w, 0)) return 1;
   }
   return 0;
 }

@@ -11,6 +11,10 @@
  *   articulated_input_map: 24
  *   articulated_reduced_dynamics: 30
  *   articulated_control: 87
+ *   articulated_joint_map: 5
+ *   articulated_joint_jacobian: 7
+ *   articulated_joint_forces: 5
+ *   articulated_mjcf_geometry: 13
  *   articulated_biped_trunk: 15
  *   articulated_biped_trunk_jacobian: 17
  *   articulated_biped_swing_foot: 29
@@ -21,6 +25,10 @@
  *   articulated_biped_ground_reaction: 552
  *   articulated_biped_zmp_constraint: 455
  *   articulated_biped_control: 756
+ *   articulated_biped_joint_map: 11
+ *   articulated_biped_joint_jacobian: 19
+ *   articulated_biped_joint_forces: 14
+ *   articulated_biped_mjcf_geometry: 46
  *   point_mass_zmp: 13
  *   point_mass_dynamics: 14
  *   point_mass_vertical_law: 10
@@ -36,6 +44,10 @@
  *   prismatic_input_map: 11
  *   prismatic_reduced_dynamics: 21
  *   prismatic_control: 60
+ *   prismatic_joint_map: 4
+ *   prismatic_joint_jacobian: 6
+ *   prismatic_joint_forces: 4
+ *   prismatic_mjcf_geometry: 10
  *   prismatic_biped_trunk: 8
  *   prismatic_biped_trunk_jacobian: 11
  *   prismatic_biped_swing_foot: 16
@@ -69,6 +81,10 @@ int articulated_zmp_constraint_batch(const casadi_real** arg, const casadi_int* 
 int articulated_input_map_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int articulated_reduced_dynamics_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int articulated_control_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int articulated_joint_map_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int articulated_joint_jacobian_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int articulated_joint_forces_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int articulated_mjcf_geometry_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int articulated_biped_trunk_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int articulated_biped_trunk_jacobian_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int articulated_biped_swing_foot_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
@@ -79,6 +95,10 @@ int articulated_biped_zmp_batch(const casadi_real** arg, const casadi_int* strid
 int articulated_biped_ground_reaction_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int articulated_biped_zmp_constraint_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int articulated_biped_control_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int articulated_biped_joint_map_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int articulated_biped_joint_jacobian_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int articulated_biped_joint_forces_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int articulated_biped_mjcf_geometry_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int point_mass_zmp_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int point_mass_dynamics_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int point_mass_vertical_law_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
@@ -94,6 +114,10 @@ int prismatic_zmp_constraint_batch(const casadi_real** arg, const casadi_int* st
 int prismatic_input_map_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int prismatic_reduced_dynamics_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int prismatic_control_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int prismatic_joint_map_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int prismatic_joint_jacobian_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int prismatic_joint_forces_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
+int prismatic_mjcf_geometry_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int prismatic_biped_trunk_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int prismatic_biped_trunk_jacobian_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);
 int prismatic_biped_swing_foot_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n);

@@ -11,6 +11,10 @@
  *   articulated_input_map: 24
  *   articulated_reduced_dynamics: 30
  *   articulated_control: 87
+ *   articulated_joint_map: 5
+ *   articulated_joint_jacobian: 7
+ *   articulated_joint_forces: 5
+ *   articulated_mjcf_geometry: 13
  *   articulated_biped_trunk: 15
  *   articulated_biped_trunk_jacobian: 17
  *   articulated_biped_swing_foot: 29
@@ -21,6 +25,10 @@
  *   articulated_biped_ground_reaction: 552
  *   articulated_biped_zmp_constraint: 455
  *   articulated_biped_control: 756
+ *   articulated_biped_joint_map: 11
+ *   articulated_biped_joint_jacobian: 19
+ *   articulated_biped_joint_forces: 14
+ *   articulated_biped_mjcf_geometry: 46
  *   point_mass_zmp: 13
  *   point_mass_dynamics: 14
  *   point_mass_vertical_law: 10
@@ -36,6 +44,10 @@
  *   prismatic_input_map: 11
  *   prismatic_reduced_dynamics: 21
  *   prismatic_control: 60
+ *   prismatic_joint_map: 4
+ *   prismatic_joint_jacobian: 6
+ *   prismatic_joint_forces: 4
+ *   prismatic_mjcf_geometry: 10
  *   prismatic_biped_trunk: 8
  *   prismatic_biped_trunk_jacobian: 11
  *   prismatic_biped_swing_foot: 16
@@ -121,6 +133,26 @@ static const zk_function ZK_FUNCTIONS[] = {
    {2, 2, 3, 4, 2, 3},
    {"tau", "delta", "u"},
    {2, 1, 1}},
+  {"articulated_joint_map", articulated_joint_map_batch, 2, 1,
+   {"q", "p"},
+   {2, 3},
+   {"s"},
+   {2}},
+  {"articulated_joint_jacobian", articulated_joint_jacobian_batch, 2, 1,
+   {"q", "p"},
+   {2, 3},
+   {"J"},
+   {4}},
+  {"articulated_joint_forces", articulated_joint_forces_batch, 3, 1,
+   {"q", "tau", "p"},
+   {2, 2, 3},
+   {"tau_s"},
+   {2}},
+  {"articulated_mjcf_geometry", articulated_mjcf_geometry_batch, 1, 7,
+   {"p"},
+   {3},
+   {"angle", "length", "mass", "inertia", "offset", "tilt", "ankle_height"},
+   {2, 2, 1, 1, 2, 1, 1}},
   {"articulated_biped_trunk", articulated_biped_trunk_batch, 2, 1,
    {"q", "p"},
    {4, 4},
@@ -171,6 +203,26 @@ static const zk_function ZK_FUNCTIONS[] = {
    {4, 4, 3, 4, 3, 6, 2, 4},
    {"tau", "delta", "ddq"},
    {4, 1, 4}},
+  {"articulated_biped_joint_map", articulated_biped_joint_map_batch, 2, 1,
+   {"q", "p"},
+   {4, 4},
+   {"s"},
+   {4}},
+  {"articulated_biped_joint_jacobian", articulated_biped_joint_jacobian_batch, 2, 1,
+   {"q", "p"},
+   {4, 4},
+   {"J"},
+   {16}},
+  {"articulated_biped_joint_forces", articulated_biped_joint_forces_batch, 3, 1,
+   {"q", "tau", "p"},
+   {4, 4, 4},
+   {"tau_s"},
+   {4}},
+  {"articulated_biped_mjcf_geometry", articulated_biped_mjcf_geometry_batch, 1, 7,
+   {"p"},
+   {4},
+   {"angle", "length", "mass", "inertia", "offset", "tilt", "ankle_height"},
+   {4, 4, 5, 5, 10, 5, 1}},
   {"point_mass_zmp", point_mass_zmp_batch, 3, 1,
    {"pos", "acc", "p"},
    {2, 2, 2},
@@ -246,6 +298,26 @@ static const zk_function ZK_FUNCTIONS[] = {
    {2, 2, 3, 4, 2, 2},
    {"tau", "delta", "u"},
    {2, 1, 1}},
+  {"prismatic_joint_map", prismatic_joint_map_batch, 2, 1,
+   {"q", "p"},
+   {2, 2},
+   {"s"},
+   {2}},
+  {"prismatic_joint_jacobian", prismatic_joint_jacobian_batch, 2, 1,
+   {"q", "p"},
+   {2, 2},
+   {"J"},
+   {4}},
+  {"prismatic_joint_forces", prismatic_joint_forces_batch, 3, 1,
+   {"q", "tau", "p"},
+   {2, 2, 2},
+   {"tau_s"},
+   {2}},
+  {"prismatic_mjcf_geometry", prismatic_mjcf_geometry_batch, 1, 7,
+   {"p"},
+   {2},
+   {"angle", "length", "mass", "inertia", "offset", "tilt", "ankle_height"},
+   {1, 1, 1, 1, 2, 1, 1}},
   {"prismatic_biped_trunk", prismatic_biped_trunk_batch, 2, 1,
    {"q", "p"},
    {4, 3},
@@ -517,6 +589,6 @@ PyMODINIT_FUNC PyInit__zmpkit(void) {
   if (names == NULL) return NULL;
   for (i = 0; i < ZK_N_FUNCTIONS; ++i) PyTuple_SET_ITEM(names, i, PyUnicode_FromString(ZK_FUNCTIONS[i].name));
   PyModule_AddObject(m, "FUNCTIONS", names);
-  PyModule_AddStringConstant(m, "DIGEST", "dbf95bbb4e4a309c");
+  PyModule_AddStringConstant(m, "DIGEST", "a510d17e9cd325e9");
   return m;
 }

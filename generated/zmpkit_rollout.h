@@ -11,6 +11,10 @@
  *   articulated_input_map: 24
  *   articulated_reduced_dynamics: 30
  *   articulated_control: 87
+ *   articulated_joint_map: 5
+ *   articulated_joint_jacobian: 7
+ *   articulated_joint_forces: 5
+ *   articulated_mjcf_geometry: 13
  *   articulated_biped_trunk: 15
  *   articulated_biped_trunk_jacobian: 17
  *   articulated_biped_swing_foot: 29
@@ -21,6 +25,10 @@
  *   articulated_biped_ground_reaction: 552
  *   articulated_biped_zmp_constraint: 455
  *   articulated_biped_control: 756
+ *   articulated_biped_joint_map: 11
+ *   articulated_biped_joint_jacobian: 19
+ *   articulated_biped_joint_forces: 14
+ *   articulated_biped_mjcf_geometry: 46
  *   point_mass_zmp: 13
  *   point_mass_dynamics: 14
  *   point_mass_vertical_law: 10
@@ -36,6 +44,10 @@
  *   prismatic_input_map: 11
  *   prismatic_reduced_dynamics: 21
  *   prismatic_control: 60
+ *   prismatic_joint_map: 4
+ *   prismatic_joint_jacobian: 6
+ *   prismatic_joint_forces: 4
+ *   prismatic_mjcf_geometry: 10
  *   prismatic_biped_trunk: 8
  *   prismatic_biped_trunk_jacobian: 11
  *   prismatic_biped_swing_foot: 16

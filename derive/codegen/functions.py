@@ -6,6 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .. import model, models
+from ..chain import mjcf_functions
 
 
 @dataclass(frozen=True)
@@ -17,6 +18,7 @@ class ModelSpec:
     section: str
     rollout: str  # the kind of compiled rollout (codegen/layouts.py)
     gait: dict  # the walking defaults
+    mjcf: dict  # the MuJoCo joint chain (derive/chain.py), or {"error": why there is none}
 
 
 def model_spec(name):
@@ -24,7 +26,9 @@ def model_spec(name):
     geometry = system.geometry
     coords = tuple((c.name, c.unit, c.limits, c.note, c.force or None) for c in geometry.coordinates)
     params = tuple((x.name, x.unit, x.value, x.note, x.bound) for x in geometry.parameters)
-    return ModelSpec(name, coords, params, system.functions(), geometry.section, system.rollout, system.gait())
+    chain_functions, mjcf = mjcf_functions(system)
+    return ModelSpec(name, coords, params, system.functions() + tuple(chain_functions), geometry.section,
+                     system.rollout, system.gait(), mjcf)
 
 
 def all_specs(names=None):

@@ -104,6 +104,7 @@ def render_model(spec):
             for f, casadi_fn in zip(spec.functions, functions)
         ],
         "gait": spec.gait,
+        "mjcf": spec.mjcf,
         "rollout": layouts.model_layout(spec.rollout, len(spec.coordinates)) if spec.rollout else None,
     }
     return sources, entry

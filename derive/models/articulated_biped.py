@@ -45,6 +45,8 @@ GEOMETRY = BipedGeometry(
     ),
     trunk=tuple(hip),
     swing_foot=tuple(swing_foot),
+    joints=(tuple(knee),),
+    swing_joints=(tuple(swing_knee),),
     bodies=(
         _link("stance_shank", sp.zeros(2, 1), theta1),
         _link("stance_thigh", knee, theta2),
