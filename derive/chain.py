@@ -155,16 +155,19 @@ class Chain:
                                       "(its centre is not fixed in any link frame)")
         return out
 
-    def description(self):
-        """What the manifest says of the chain: the segments' joints and parents, the bodies' frames."""
+    def description(self, trunk_point):
+        """What the manifest says of the chain: the segments' joints and parents, the bodies' frames,
+        the frames whose origins are the trunk and (a biped's) swing foot."""
         _, names = self.joint_values
         return {
+            "trunk_frame": 2 * trunk_point - 1,
+            "end_frame": 2 * len(self.segments) - 1,
             "segments": [{"hinge": s.hinge, "slide": s.slide, "parent": s.parent} for s in self.segments],
             "joints": names,
             "bodies": [{"name": b.name, "frame": a[0]} for b, a in zip(self.bodies, self.attachments)],
         }
 
-    def functions(self, prefix, tau_symbols, ankle_height):
+    def functions(self, prefix, tau_symbols, ankle_height, gravity):
         """The generated functions of the chain: joint map, its Jacobian, joint forces, MJCF geometry."""
         q = Port("q", self.q)
         p = Port("p", self.parameters)
@@ -181,7 +184,7 @@ class Chain:
                     Port("inertia", tuple(sp.sympify(b.inertia) for b in self.bodies)),
                     Port("offset", tuple(v for a in att for v in (a[1], a[2]))),
                     Port("tilt", tuple(sp.sympify(a[3]) for a in att)),
-                    Port("ankle_height", (sp.sympify(ankle_height),)))
+                    Port("ankle_height", (sp.sympify(ankle_height),)), Port("gravity", (gravity,)))
         return (
             Spec(f"{prefix}_joint_map", (q, p), (Port("s", tuple(s)),), "MuJoCo chain",
                  "MuJoCo joint values of the coordinates (relative angles and lengths, from q = 0)"),
@@ -192,7 +195,7 @@ class Chain:
                  "MuJoCo joint forces of the generalised forces, by virtual work: J^-T tau"),
             Spec(f"{prefix}_mjcf_geometry", (p,), geometry, "MuJoCo chain",
                  "per segment its fixed turn and length at q = 0; per body mass, inertia, offset (x, z) and tilt "
-                 "in its link frame; the ankle's height above the sole"),
+                 "in its link frame; the ankle's height above the sole; gravity"),
         )
 
 
@@ -229,7 +232,7 @@ def mjcf_functions(system):
         return (), {"error": f"{system.name} is not a chain of links"}
     try:
         c = chain(system)
-        specs = c.functions(system.name, system.torques, getattr(system.geometry, "ankle_height", 0))
-        return specs, c.description()
+        specs = c.functions(system.name, system.torques, getattr(system.geometry, "ankle_height", 0), system.g)
+        return specs, c.description(len(system.geometry.joints) + 1)
     except DerivationError as exc:
         return (), {"error": str(exc)}

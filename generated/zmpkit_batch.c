@@ -14,7 +14,7 @@
  *   articulated_joint_map: 5
  *   articulated_joint_jacobian: 7
  *   articulated_joint_forces: 5
- *   articulated_mjcf_geometry: 13
+ *   articulated_mjcf_geometry: 15
  *   articulated_biped_trunk: 15
  *   articulated_biped_trunk_jacobian: 17
  *   articulated_biped_swing_foot: 29
@@ -28,7 +28,7 @@
  *   articulated_biped_joint_map: 11
  *   articulated_biped_joint_jacobian: 19
  *   articulated_biped_joint_forces: 14
- *   articulated_biped_mjcf_geometry: 46
+ *   articulated_biped_mjcf_geometry: 48
  *   point_mass_zmp: 13
  *   point_mass_dynamics: 14
  *   point_mass_vertical_law: 10
@@ -47,7 +47,7 @@
  *   prismatic_joint_map: 4
  *   prismatic_joint_jacobian: 6
  *   prismatic_joint_forces: 4
- *   prismatic_mjcf_geometry: 10
+ *   prismatic_mjcf_geometry: 12
  *   prismatic_biped_trunk: 8
  *   prismatic_biped_trunk_jacobian: 11
  *   prismatic_biped_swing_foot: 16
@@ -286,7 +286,7 @@ int articulated_joint_forces_batch(const casadi_real** arg, const casadi_int* st
   return 0;
 }
 
-/* per segment its fixed turn and length at q = 0; per body mass, inertia, offset (x, z) and tilt in its link frame; the ankle's height above the sole (eq MuJoCo chain) */
+/* per segment its fixed turn and length at q = 0; per body mass, inertia, offset (x, z) and tilt in its link frame; the ankle's height above the sole; gravity (eq MuJoCo chain) */
 int articulated_mjcf_geometry_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
   casadi_int iw[articulated_mjcf_geometry_SZ_IW + 1];
   casadi_real w[articulated_mjcf_geometry_SZ_W + 1];
@@ -302,6 +302,7 @@ int articulated_mjcf_geometry_batch(const casadi_real** arg, const casadi_int* s
     r[4] = res[4] + k * 2;
     r[5] = res[5] + k * 1;
     r[6] = res[6] + k * 1;
+    r[7] = res[7] + k * 1;
     if (articulated_mjcf_geometry(a, r, iw, w, 0)) return 1;
   }
   return 0;
@@ -535,7 +536,7 @@ int articulated_biped_joint_forces_batch(const casadi_real** arg, const casadi_i
   return 0;
 }
 
-/* per segment its fixed turn and length at q = 0; per body mass, inertia, offset (x, z) and tilt in its link frame; the ankle's height above the sole (eq MuJoCo chain) */
+/* per segment its fixed turn and length at q = 0; per body mass, inertia, offset (x, z) and tilt in its link frame; the ankle's height above the sole; gravity (eq MuJoCo chain) */
 int articulated_biped_mjcf_geometry_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
   casadi_int iw[articulated_biped_mjcf_geometry_SZ_IW + 1];
   casadi_real w[articulated_biped_mjcf_geometry_SZ_W + 1];
@@ -551,6 +552,7 @@ int articulated_biped_mjcf_geometry_batch(const casadi_real** arg, const casadi_
     r[4] = res[4] + k * 10;
     r[5] = res[5] + k * 5;
     r[6] = res[6] + k * 1;
+    r[7] = res[7] + k * 1;
     if (articulated_biped_mjcf_geometry(a, r, iw, w, 0)) return 1;
   }
   return 0;
@@ -867,7 +869,7 @@ int prismatic_joint_forces_batch(const casadi_real** arg, const casadi_int* stri
   return 0;
 }
 
-/* per segment its fixed turn and length at q = 0; per body mass, inertia, offset (x, z) and tilt in its link frame; the ankle's height above the sole (eq MuJoCo chain) */
+/* per segment its fixed turn and length at q = 0; per body mass, inertia, offset (x, z) and tilt in its link frame; the ankle's height above the sole; gravity (eq MuJoCo chain) */
 int prismatic_mjcf_geometry_batch(const casadi_real** arg, const casadi_int* stride, casadi_real** res, casadi_int n) {
   casadi_int iw[prismatic_mjcf_geometry_SZ_IW + 1];
   casadi_real w[prismatic_mjcf_geometry_SZ_W + 1];
@@ -883,6 +885,7 @@ int prismatic_mjcf_geometry_batch(const casadi_real** arg, const casadi_int* str
     r[4] = res[4] + k * 2;
     r[5] = res[5] + k * 1;
     r[6] = res[6] + k * 1;
+    r[7] = res[7] + k * 1;
     if (prismatic_mjcf_geometry(a, r, iw, w, 0)) return 1;
   }
   return 0;

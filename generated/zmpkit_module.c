@@ -14,7 +14,7 @@
  *   articulated_joint_map: 5
  *   articulated_joint_jacobian: 7
  *   articulated_joint_forces: 5
- *   articulated_mjcf_geometry: 13
+ *   articulated_mjcf_geometry: 15
  *   articulated_biped_trunk: 15
  *   articulated_biped_trunk_jacobian: 17
  *   articulated_biped_swing_foot: 29
@@ -28,7 +28,7 @@
  *   articulated_biped_joint_map: 11
  *   articulated_biped_joint_jacobian: 19
  *   articulated_biped_joint_forces: 14
- *   articulated_biped_mjcf_geometry: 46
+ *   articulated_biped_mjcf_geometry: 48
  *   point_mass_zmp: 13
  *   point_mass_dynamics: 14
  *   point_mass_vertical_law: 10
@@ -47,7 +47,7 @@
  *   prismatic_joint_map: 4
  *   prismatic_joint_jacobian: 6
  *   prismatic_joint_forces: 4
- *   prismatic_mjcf_geometry: 10
+ *   prismatic_mjcf_geometry: 12
  *   prismatic_biped_trunk: 8
  *   prismatic_biped_trunk_jacobian: 11
  *   prismatic_biped_swing_foot: 16
@@ -148,11 +148,11 @@ static const zk_function ZK_FUNCTIONS[] = {
    {2, 2, 3},
    {"tau_s"},
    {2}},
-  {"articulated_mjcf_geometry", articulated_mjcf_geometry_batch, 1, 7,
+  {"articulated_mjcf_geometry", articulated_mjcf_geometry_batch, 1, 8,
    {"p"},
    {3},
-   {"angle", "length", "mass", "inertia", "offset", "tilt", "ankle_height"},
-   {2, 2, 1, 1, 2, 1, 1}},
+   {"angle", "length", "mass", "inertia", "offset", "tilt", "ankle_height", "gravity"},
+   {2, 2, 1, 1, 2, 1, 1, 1}},
   {"articulated_biped_trunk", articulated_biped_trunk_batch, 2, 1,
    {"q", "p"},
    {4, 4},
@@ -218,11 +218,11 @@ static const zk_function ZK_FUNCTIONS[] = {
    {4, 4, 4},
    {"tau_s"},
    {4}},
-  {"articulated_biped_mjcf_geometry", articulated_biped_mjcf_geometry_batch, 1, 7,
+  {"articulated_biped_mjcf_geometry", articulated_biped_mjcf_geometry_batch, 1, 8,
    {"p"},
    {4},
-   {"angle", "length", "mass", "inertia", "offset", "tilt", "ankle_height"},
-   {4, 4, 5, 5, 10, 5, 1}},
+   {"angle", "length", "mass", "inertia", "offset", "tilt", "ankle_height", "gravity"},
+   {4, 4, 5, 5, 10, 5, 1, 1}},
   {"point_mass_zmp", point_mass_zmp_batch, 3, 1,
    {"pos", "acc", "p"},
    {2, 2, 2},
@@ -313,11 +313,11 @@ static const zk_function ZK_FUNCTIONS[] = {
    {2, 2, 2},
    {"tau_s"},
    {2}},
-  {"prismatic_mjcf_geometry", prismatic_mjcf_geometry_batch, 1, 7,
+  {"prismatic_mjcf_geometry", prismatic_mjcf_geometry_batch, 1, 8,
    {"p"},
    {2},
-   {"angle", "length", "mass", "inertia", "offset", "tilt", "ankle_height"},
-   {1, 1, 1, 1, 2, 1, 1}},
+   {"angle", "length", "mass", "inertia", "offset", "tilt", "ankle_height", "gravity"},
+   {1, 1, 1, 1, 2, 1, 1, 1}},
   {"prismatic_biped_trunk", prismatic_biped_trunk_batch, 2, 1,
    {"q", "p"},
    {4, 3},
@@ -589,6 +589,6 @@ PyMODINIT_FUNC PyInit__zmpkit(void) {
   if (names == NULL) return NULL;
   for (i = 0; i < ZK_N_FUNCTIONS; ++i) PyTuple_SET_ITEM(names, i, PyUnicode_FromString(ZK_FUNCTIONS[i].name));
   PyModule_AddObject(m, "FUNCTIONS", names);
-  PyModule_AddStringConstant(m, "DIGEST", "a510d17e9cd325e9");
+  PyModule_AddStringConstant(m, "DIGEST", "1f1fbaffd3b2e8fc");
   return m;
 }

@@ -14,7 +14,7 @@
  *   articulated_joint_map: 5
  *   articulated_joint_jacobian: 7
  *   articulated_joint_forces: 5
- *   articulated_mjcf_geometry: 13
+ *   articulated_mjcf_geometry: 15
  *   articulated_biped_trunk: 15
  *   articulated_biped_trunk_jacobian: 17
  *   articulated_biped_swing_foot: 29
@@ -28,7 +28,7 @@
  *   articulated_biped_joint_map: 11
  *   articulated_biped_joint_jacobian: 19
  *   articulated_biped_joint_forces: 14
- *   articulated_biped_mjcf_geometry: 46
+ *   articulated_biped_mjcf_geometry: 48
  *   point_mass_zmp: 13
  *   point_mass_dynamics: 14
  *   point_mass_vertical_law: 10
@@ -47,7 +47,7 @@
  *   prismatic_joint_map: 4
  *   prismatic_joint_jacobian: 6
  *   prismatic_joint_forces: 4
- *   prismatic_mjcf_geometry: 10
+ *   prismatic_mjcf_geometry: 12
  *   prismatic_biped_trunk: 8
  *   prismatic_biped_trunk_jacobian: 11
  *   prismatic_biped_swing_foot: 16
