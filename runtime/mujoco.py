@@ -37,7 +37,7 @@ FOOT_MASS = 1e-3  # kg: the stance foot
 INERTIA_FLOOR = 1e-10  # kg m^2: the least rotational inertia of a moving body (MuJoCo's check)
 SOLE_THICKNESS = 0.01  # m
 SOLE_HALF_WIDTH = 0.02  # m, across the plane of motion
-CONTACT = dict(solref=(0.002, 1.0), solimp=(0.99, 0.999, 0.001), noslip_iterations=10, friction=1.0)
+CONTACT = dict(solref=(0.002, 1.0), solimp=(0.99, 0.999, 1e-6), noslip_iterations=10, friction=1.0)
 TIMESTEP = 2.5e-4  # s: MuJoCo's step, and the controller's period
 MARGIN = 1e-3  # m: the controller keeps delta this far inside the sole (at the edge the foot rocks)
 CONTACT_SETTLE = 2e-3  # s: the CoP figures are also given without this long after a change of contact set
@@ -140,7 +140,7 @@ def model(name, *, heel=None, toe=None, link_mass=LINK_MASS, foot_mass=FOOT_MASS
         closers += ["  " * depth + "</body>", "  " * (depth + 1) + "</body>"]
         depth += 2
     if "swing_foot" in [f["name"] for f in entry["functions"]]:  # a biped: its swing foot, welded to the last link
-        lines.append("  " * depth + f'<geom name="swing_sole" type="box" pos="{_f(-(heel + toe) / 2, 0, h + SOLE_THICKNESS / 2)}" '
+        lines.append("  " * depth + f'<geom name="swing_sole" type="box" pos="{_f(-(heel + toe) / 2, 0, h - SOLE_THICKNESS / 2)}" '
                      f'size="{_f((toe - heel) / 2, SOLE_HALF_WIDTH, SOLE_THICKNESS / 2)}"/>')
     lines += list(reversed(closers))
     foot_inertia = foot_mass * ((toe - heel) ** 2 + SOLE_THICKNESS ** 2) / 12
@@ -158,8 +158,8 @@ def model(name, *, heel=None, toe=None, link_mass=LINK_MASS, foot_mass=FOOT_MASS
       <joint name="foot_x" type="slide" axis="1 0 0"/>
       <joint name="foot_z" type="slide" axis="0 0 1"/>
       <joint name="foot_pitch" type="hinge" axis="0 1 0"/>
-      <inertial pos="{_f((heel + toe) / 2, 0, -h - SOLE_THICKNESS / 2)}" mass="{_f(foot_mass)}" diaginertia="{_f(foot_inertia, foot_inertia, foot_inertia)}"/>
-      <geom name="sole" type="box" pos="{_f((heel + toe) / 2, 0, -h - SOLE_THICKNESS / 2)}" size="{_f((toe - heel) / 2, SOLE_HALF_WIDTH, SOLE_THICKNESS / 2)}"/>
+      <inertial pos="{_f((heel + toe) / 2, 0, -h + SOLE_THICKNESS / 2)}" mass="{_f(foot_mass)}" diaginertia="{_f(foot_inertia, foot_inertia, foot_inertia)}"/>
+      <geom name="sole" type="box" pos="{_f((heel + toe) / 2, 0, -h + SOLE_THICKNESS / 2)}" size="{_f((toe - heel) / 2, SOLE_HALF_WIDTH, SOLE_THICKNESS / 2)}"/>
 """
     tail = "    </body>\n  </worldbody>\n  <actuator>\n" + "".join(
         f'    <motor name="{j}" joint="{j}"/>\n' for j in chain["joints"]) + "  </actuator>\n</mujoco>\n"
@@ -185,6 +185,43 @@ def set_state(mj, data, leg, q, dq):
     mujoco.mj_forward(mj, data)
 
 
+def settle(mj, data, iterations=30):
+    """Sink and pitch the stance foot into the ground until, under the forces in ``data.ctrl``, it
+    does not accelerate (Newton's method on foot_z, foot_pitch): the walk then starts in contact
+    equilibrium instead of dropping the robot onto an unloaded contact. Where the contact set
+    changes on the way (delta at the sole's edge) Newton may not converge: the best point found is
+    kept, and the start counts as a change of the contact set in the CoP figures. Returns the
+    residual foot acceleration."""
+    mujoco = _mujoco()
+    dofs = [1, 2]
+
+    def residual(x):
+        data.qpos[dofs] = x
+        mujoco.mj_forward(mj, data)
+        return data.qacc[dofs].copy()
+
+    x = data.qpos[dofs] + [-1e-4, 0.0]  # in contact: an unloaded contact has no stiffness to solve with
+    r = residual(x)
+    best = (np.abs(r).max(), x)
+    for _ in range(iterations):
+        if best[0] < 1e-9:
+            break
+        J = np.empty((2, 2))
+        for j, eps in enumerate((1e-9, 1e-8)):
+            probe = x.copy()
+            probe[j] += eps
+            J[:, j] = (residual(probe) - r) / eps
+        try:
+            step = np.linalg.solve(J, r)
+        except np.linalg.LinAlgError:
+            break
+        x = x - step * min(1.0, 0.5 * abs(x[0]) / max(abs(step[0]), 1e-300))  # at most halfway out of the ground
+        r = residual(x)
+        best = min(best, (np.abs(r).max(), x), key=lambda b: b[0])
+    residual(best[1])
+    return best[0]
+
+
 def read_state(data, leg, q_guess):
     """zmpkit's (q, dq) of MuJoCo's joint values, by Newton's method on the joint map from ``q_guess``
     (one iteration is exact for the linear maps of the paper's models)."""
@@ -200,9 +237,11 @@ def read_state(data, leg, q_guess):
     return q, np.linalg.solve(leg.joint_jacobian(q).reshape(n, n), ds)
 
 
-def contact_pressure(mj, data, geom):
+def contact_pressure(mj, data, geom, body=None):
     """(centre of pressure x in the world, vertical force, contact set) of the contacts of ``geom``
-    with the ground: the point on the ground about which the contact forces have no moment."""
+    with the ground: the point on the ground about which the contact forces have no moment. With
+    ``body`` (the stance foot, at rest on the ground) its own weight is taken off: what is left is
+    the pressure of the robot the controller knows, which stands on the foot."""
     mujoco = _mujoco()
     force = np.zeros(6)
     fz = moment = 0.0
@@ -218,6 +257,10 @@ def contact_pressure(mj, data, geom):
         fz += f[2]
         moment += c.pos[0] * f[2] - c.pos[2] * f[0]
         points.append(round(float(c.pos[0]) * 1e4))
+    if body is not None:
+        weight = mj.body_mass[body] * -mj.opt.gravity[2]
+        fz -= weight
+        moment -= weight * data.xipos[body][0]
     return (moment / fz if fz > 0 else math.nan), fz, tuple(sorted(points))
 
 
@@ -259,6 +302,9 @@ def simulate(name="articulated", controller="massless", **options):
     gains = [(-1 if printed else 1) * opts["k_px"], opts["k_vx"], opts["k_py"], opts["k_vy"]]
     sole = [heel, toe]
     x_ref0 = float(leg.trunk(q)[0])
+    tau, _, _ = leg.control(q, dq, [x_ref0, 0.0 if printed else opts["v_ref"], opts["y_ref"]], gains, sole)
+    data.ctrl[:] = leg.joint_forces(q, tau)
+    settle(mj, data)
     sole_geom = mj.geom("sole").id
     trunk_site = mj.site("trunk").id
     foot_body = mj.body("foot").id
@@ -277,7 +323,7 @@ def simulate(name="articulated", controller="massless", **options):
         ref = [x_ref0 + opts["v_ref"] * t, 0.0 if printed else opts["v_ref"], opts["y_ref"]]
         tau, delta, u = leg.control(q, dq, ref, gains, sole)
         data.ctrl[:] = leg.joint_forces(q, tau)
-        cop, fz, contact_set = contact_pressure(mj, data, sole_geom)
+        cop, fz, contact_set = contact_pressure(mj, data, sole_geom, foot_body)
         ankle = data.xpos[foot_body]
         trunk = data.site_xpos[trunk_site]
         vel = leg.trunk_jacobian(q).reshape(2, n) @ dq
@@ -312,11 +358,11 @@ def simulate(name="articulated", controller="massless", **options):
     return result
 
 
-def _after_changes(t, changed, window):
+def after_changes(t, changed, window):
     """Samples within ``window`` s after a sample where ``changed`` is True (the first sample counts)."""
     near = np.zeros(len(t), bool)
     for t0 in t[np.flatnonzero(changed)]:
-        near |= (t >= t0) & (t < t0 + window)
+        near |= (t >= t0) & (t <= t0 + window + 1e-12)
     return near
 
 
@@ -342,7 +388,7 @@ def cop_summary(r):
     """max, RMS and 99th percentile of |cop - delta|, all samples and without the CONTACT_SETTLE s after
     each change of the set of contact points (the start included)."""
     out = {}
-    for label, exclude in (("", None), ("_settled", _after_changes(r.t, contact_changes(r), CONTACT_SETTLE))):
+    for label, exclude in (("", None), ("_settled", after_changes(r.t, contact_changes(r), CONTACT_SETTLE))):
         err = cop_errors(r, exclude)
         err = err[np.isfinite(err)] if err.size else err
         if not err.size:
