@@ -41,15 +41,31 @@ def _cmd_simulate(args):
                if path is not None}
     for flag, path in outputs.items():
         _check_output(flag, path, walking)
-    r = walk.simulate(args.name, **given)
-    print(_table(_summary_rows(r, walking)))
+    if args.engine == "mujoco":
+        from zmpkit.runtime import mujoco
+        r = mujoco.simulate(args.name, **given)
+        print(_table({**_summary_rows(r, walking), **mujoco.summary_rows(r)}))
+    else:
+        r = walk.simulate(args.name, **given)
+        print(_table(_summary_rows(r, walking)))
     writers = {"--csv": lambda path: _write_csv(r, path)}
     if walking and ("--plot" in outputs or "--animate" in outputs):
         from zmpkit.runtime import load, plots
-        writers["--plot"] = lambda path: plots.figure9(r, path)
+        writers["--plot"] = lambda path: (mujoco.plot_cop(r, path) if args.engine == "mujoco" else plots.figure9(r, path))
         writers["--animate"] = lambda path: plots.animate(r, path, load(r.name, **r.options["params"]))
     for flag, path in outputs.items():
         _write_whole(path, writers[flag])
+    return 0
+
+
+def _cmd_export(args):
+    from zmpkit.runtime import mujoco
+    text = mujoco.model(args.name)
+    if args.output is None:
+        print(text, end="")
+        return 0
+    _check_output("-o", args.output, True)
+    _write_whole(args.output, lambda path: Path(path).write_text(text))
     return 0
 
 
@@ -159,6 +175,9 @@ def _simulate_arguments(p):
         else:
             p.add_argument(flag, dest=key, type=int if opt["kind"] == "count" else float,
                            help=f"{doc} (default: the model's, see README)")
+    p.add_argument("--engine", choices=("compiled", "mujoco"), default="compiled",
+                   help="compiled: zmpkit's own rollout; mujoco: the compiled controller against MuJoCo's contact "
+                        "(one single-support phase; needs the mujoco extra)")
     p.add_argument("--csv", help="write the samples to this CSV file")
     p.add_argument("--plot", help="write the Figure 9 analog to this PNG file (walking models)")
     p.add_argument("--animate", help="write a stick-figure animation to this GIF file (walking models)")
@@ -182,6 +201,10 @@ def build_parser():
     _simulate_arguments(sub.add_parser("simulate", help="walk a robot in closed loop (default: articulated, 20 steps)"))
     for tool, help_text in DERIVE_TOOLS.items():  # listed here; their own parsers read their arguments
         sub.add_parser(tool, help=help_text, add_help=False)
+    export = sub.add_parser("export-mjcf", help="write a model's MJCF (MuJoCo) file, generated from its declaration")
+    export.add_argument("name", help="a model with a joint chain (see the manifest's mjcf entries)")
+    export.add_argument("-o", "--output", help="the file to write (default: print it)")
+    export.set_defaults(run=_cmd_export)
     from zmpkit.runtime import sweeps
     sweeps.add_arguments(sub.add_parser("sweep", help="gait map: simulate over a grid of options, a summary row each"))
     return parser
@@ -208,7 +231,7 @@ def main(argv=None):
             return _run_tool(argv[0], argv[1:])
         args = build_parser().parse_args(argv)
         return args.run(args)
-    except (ValueError, TypeError, OSError) as exc:
+    except (ValueError, TypeError, OSError, ImportError) as exc:  # ImportError: an optional extra (mujoco) missing
         print(f"zmpkit: error: {exc}", file=sys.stderr)
         return 2
 

@@ -18,9 +18,11 @@ The MJCF model, planar in MuJoCo's x-z plane (zmpkit's y is MuJoCo's z):
   ``INERTIA_FLOOR``; the stance foot has ``foot_mass`` (default 1 g). A biped's swing foot is a
   massless box welded to the end of its swing chain, level when that link points straight down.
 
-Contact defaults (measured for the issue with a prototype, verified by the tests): ``solref``
-(0.002, 1), ``solimp`` (0.99, 0.999, 0.001), ``noslip_iterations`` 10, friction 1, timestep
-0.25 ms, Euler. MuJoCo's default softness lets a flat foot pitch and slip visibly.
+Contact defaults (the issue's prototype figures, verified by the tests): ``solref`` (0.002, 1),
+``solimp`` (0.99, 0.999, width 1e-6), ``noslip_iterations`` 10, friction 1, timestep 0.25 ms, Euler.
+The impedance width is ours: the issue's prototype did not say it, and MuJoCo's default (1 mm, far
+more than the micrometre penetrations here) leaves the articulated foot pitching 8e-4 rad and the
+prismatic CoP 1 mm off; 1e-6 gives 7e-5 rad and 0.1 mm (see tests/test_mujoco.py).
 """
 from __future__ import annotations
 
@@ -403,3 +405,36 @@ def cop_summary(r):
 
 __all__ = ["model", "compile_model", "simulate", "set_state", "read_state", "contact_pressure", "cop_summary",
            "CONTACT", "TIMESTEP", "MARGIN", "LINK_MASS", "FOOT_MASS", "INERTIA_FLOOR"]
+
+
+def summary_rows(r):
+    """The CoP rows `zmpkit simulate --engine mujoco` adds to the table."""
+    s = r.summary
+    return {
+        "CoP - delta max / RMS / p99 [mm]": f"{s['cop_error_max'] * 1e3:.4f} / {s['cop_error_rms'] * 1e3:.4f} / "
+                                             f"{s['cop_error_p99'] * 1e3:.4f}",
+        f"  without {CONTACT_SETTLE * 1e3:g} ms after contact changes [mm]":
+            f"{s['cop_error_max_settled'] * 1e3:.4f} / {s['cop_error_rms_settled'] * 1e3:.4f} / "
+            f"{s['cop_error_p99_settled'] * 1e3:.4f}",
+        "foot pitch max [rad]": f"{s['foot_pitch_max']:.2e}",
+        "foot slip max [mm]": f"{s['foot_slip_max'] * 1e3:.2e}",
+    }
+
+
+def plot_cop(r, path):
+    """The centre of pressure measured in MuJoCo next to the commanded delta, against the sole."""
+    from .plots import _plt
+    plt = _plt()
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+    top.plot(r.t, r.delta * 1e3, label="delta (commanded)")
+    top.plot(r.t, r.cop * 1e3, "--", label="CoP (MuJoCo contact)")
+    for edge in (r.options["heel"], r.options["toe"]):
+        top.axhline(edge * 1e3, color="k", lw=0.5)
+    top.set_ylabel("from the ankle [mm]")
+    top.legend()
+    bottom.plot(r.t, (r.cop - r.delta) * 1e3)
+    bottom.set_ylabel("CoP - delta [mm]")
+    bottom.set_xlabel("t [s]")
+    fig.tight_layout()
+    fig.savefig(path, format="png")
+    plt.close(fig)

@@ -46,7 +46,7 @@ def sympy_outputs(fn, values, params):
     for port in fn.outputs:
         cols = []
         for expr in port.symbols:
-            expr = expr.xreplace(params)
+            expr = sp.sympify(expr.xreplace(params))  # a bare parameter becomes a Python float
             syms = sorted(expr.free_symbols, key=str)
             f = sp.lambdify(syms, expr, "numpy")
             cols.append(np.broadcast_to(np.asarray(f(*(values[s] for s in syms)), dtype=float), (N,)))
@@ -67,12 +67,13 @@ def test_compiled_matches_sympy(model, fn):
     got = got if isinstance(got, tuple) else (got,)
     want = sympy_outputs(fn, values, params)
     for g, w in zip(got, want):
+        g = g if args else np.broadcast_to(g, np.shape(w))  # a function of p alone returns one point
         assert_allclose(g, w, rtol=1e-12, atol=1e-12)
 
 
 def test_batch_equals_loop_of_single_calls():
     leg = runtime.load("articulated")
-    fn = SPECS["articulated"].functions[-1]  # control: several inputs and outputs
+    fn = next(f for f in SPECS["articulated"].functions if f.name == "articulated_control")  # several in and out
     args, _ = inputs_for(fn, 3, "articulated")
     batch = leg.control(*args)
     for k in range(0, N, 97):
@@ -156,7 +157,7 @@ def test_float_build_matches_double(tmp_path):
             stride = (ctypes.c_longlong * len(ins))(*([port.size for port in fn.inputs[:-1]] + [0]))
             assert getattr(cdll, fn.name + "_batch")(arg, stride, res, ctypes.c_longlong(N)) == 0
             for o, w in zip(outs, want):
-                w = np.asarray(w).reshape(N, -1)
+                w = np.broadcast_to(np.asarray(w).reshape(N if args else 1, -1), o.shape)  # p alone: one point
                 scale = np.maximum(1.0, np.abs(w))
                 assert np.max(np.abs(o - w) / scale) < 1e-4, fn.name
 
