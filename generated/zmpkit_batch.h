@@ -11,6 +11,10 @@
  *   articulated_input_map: 18
  *   articulated_reduced_dynamics: 25
  *   articulated_control: 66
+ *   articulated_joint_map: 5
+ *   articulated_joint_jacobian: 7
+ *   articulated_joint_forces: 5
+ *   articulated_mjcf_geometry: 15
  *   articulated_biped_trunk: 13
  *   articulated_biped_trunk_jacobian: 17
  *   articulated_biped_swing_foot: 23
@@ -23,6 +27,10 @@
  *   articulated_biped_control: 759
  *   articulated_biped_massless_control: 216
  *   articulated_biped_swing_foot_drift: 39
+ *   articulated_biped_joint_map: 11
+ *   articulated_biped_joint_jacobian: 19
+ *   articulated_biped_joint_forces: 11
+ *   articulated_biped_mjcf_geometry: 48
  *   point_mass_zmp: 11
  *   point_mass_dynamics: 14
  *   point_mass_vertical_law: 10
@@ -38,6 +46,10 @@
  *   prismatic_input_map: 11
  *   prismatic_reduced_dynamics: 20
  *   prismatic_control: 53
+ *   prismatic_joint_map: 4
+ *   prismatic_joint_jacobian: 6
+ *   prismatic_joint_forces: 4
+ *   prismatic_mjcf_geometry: 12
  *   prismatic_biped_trunk: 8
  *   prismatic_biped_trunk_jacobian: 11
  *   prismatic_biped_swing_foot: 16

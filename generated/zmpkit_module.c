@@ -11,6 +11,10 @@
  *   articulated_input_map: 18
  *   articulated_reduced_dynamics: 25
  *   articulated_control: 66
+ *   articulated_joint_map: 5
+ *   articulated_joint_jacobian: 7
+ *   articulated_joint_forces: 5
+ *   articulated_mjcf_geometry: 15
  *   articulated_biped_trunk: 13
  *   articulated_biped_trunk_jacobian: 17
  *   articulated_biped_swing_foot: 23
@@ -23,6 +27,10 @@
  *   articulated_biped_control: 759
  *   articulated_biped_massless_control: 216
  *   articulated_biped_swing_foot_drift: 39
+ *   articulated_biped_joint_map: 11
+ *   articulated_biped_joint_jacobian: 19
+ *   articulated_biped_joint_forces: 11
+ *   articulated_biped_mjcf_geometry: 48
  *   point_mass_zmp: 11
  *   point_mass_dynamics: 14
  *   point_mass_vertical_law: 10
@@ -38,6 +46,10 @@
  *   prismatic_input_map: 11
  *   prismatic_reduced_dynamics: 20
  *   prismatic_control: 53
+ *   prismatic_joint_map: 4
+ *   prismatic_joint_jacobian: 6
+ *   prismatic_joint_forces: 4
+ *   prismatic_mjcf_geometry: 12
  *   prismatic_biped_trunk: 8
  *   prismatic_biped_trunk_jacobian: 11
  *   prismatic_biped_swing_foot: 16
@@ -138,6 +150,30 @@ static const zk_function ZK_FUNCTIONS[] = {
    {(1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2)},
    {"tau", "delta", "u"},
    {2, 1, 1}},
+  {"articulated_joint_map", articulated_joint_map_batch, 2, 1,
+   {"q", "p"},
+   {2, 3},
+   {(1ULL << 0) | (1ULL << 1), 0ULL},
+   {"s"},
+   {2}},
+  {"articulated_joint_jacobian", articulated_joint_jacobian_batch, 2, 1,
+   {"q", "p"},
+   {2, 3},
+   {0ULL, 0ULL},
+   {"J"},
+   {4}},
+  {"articulated_joint_forces", articulated_joint_forces_batch, 3, 1,
+   {"q", "tau", "p"},
+   {2, 2, 3},
+   {0ULL, (1ULL << 0) | (1ULL << 1), 0ULL},
+   {"tau_s"},
+   {2}},
+  {"articulated_mjcf_geometry", articulated_mjcf_geometry_batch, 1, 8,
+   {"p"},
+   {3},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2)},
+   {"angle", "length", "mass", "inertia", "offset", "tilt", "ankle_height", "gravity"},
+   {2, 2, 1, 1, 2, 1, 1, 1}},
   {"articulated_biped_trunk", articulated_biped_trunk_batch, 2, 1,
    {"q", "p"},
    {4, 4},
@@ -210,6 +246,30 @@ static const zk_function ZK_FUNCTIONS[] = {
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0)},
    {"a"},
    {2}},
+  {"articulated_biped_joint_map", articulated_biped_joint_map_batch, 2, 1,
+   {"q", "p"},
+   {4, 4},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), 0ULL},
+   {"s"},
+   {4}},
+  {"articulated_biped_joint_jacobian", articulated_biped_joint_jacobian_batch, 2, 1,
+   {"q", "p"},
+   {4, 4},
+   {0ULL, 0ULL},
+   {"J"},
+   {16}},
+  {"articulated_biped_joint_forces", articulated_biped_joint_forces_batch, 3, 1,
+   {"q", "tau", "p"},
+   {4, 4, 4},
+   {0ULL, (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), 0ULL},
+   {"tau_s"},
+   {4}},
+  {"articulated_biped_mjcf_geometry", articulated_biped_mjcf_geometry_batch, 1, 8,
+   {"p"},
+   {4},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3)},
+   {"angle", "length", "mass", "inertia", "offset", "tilt", "ankle_height", "gravity"},
+   {4, 4, 5, 5, 10, 5, 1, 1}},
   {"point_mass_zmp", point_mass_zmp_batch, 3, 1,
    {"pos", "acc", "p"},
    {2, 2, 2},
@@ -300,6 +360,30 @@ static const zk_function ZK_FUNCTIONS[] = {
    {(1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1)},
    {"tau", "delta", "u"},
    {2, 1, 1}},
+  {"prismatic_joint_map", prismatic_joint_map_batch, 2, 1,
+   {"q", "p"},
+   {2, 2},
+   {(1ULL << 0) | (1ULL << 1), 0ULL},
+   {"s"},
+   {2}},
+  {"prismatic_joint_jacobian", prismatic_joint_jacobian_batch, 2, 1,
+   {"q", "p"},
+   {2, 2},
+   {0ULL, 0ULL},
+   {"J"},
+   {4}},
+  {"prismatic_joint_forces", prismatic_joint_forces_batch, 3, 1,
+   {"q", "tau", "p"},
+   {2, 2, 2},
+   {0ULL, (1ULL << 0) | (1ULL << 1), 0ULL},
+   {"tau_s"},
+   {2}},
+  {"prismatic_mjcf_geometry", prismatic_mjcf_geometry_batch, 1, 8,
+   {"p"},
+   {2},
+   {(1ULL << 0) | (1ULL << 1)},
+   {"angle", "length", "mass", "inertia", "offset", "tilt", "ankle_height", "gravity"},
+   {1, 1, 1, 1, 2, 1, 1, 1}},
   {"prismatic_biped_trunk", prismatic_biped_trunk_batch, 2, 1,
    {"q", "p"},
    {4, 3},
@@ -638,6 +722,6 @@ PyMODINIT_FUNC PyInit__zmpkit(void) {
   if (names == NULL) return NULL;
   for (i = 0; i < ZK_N_FUNCTIONS; ++i) PyTuple_SET_ITEM(names, i, PyUnicode_FromString(ZK_FUNCTIONS[i].name));
   PyModule_AddObject(m, "FUNCTIONS", names);
-  PyModule_AddStringConstant(m, "DIGEST", "76baf70efc7b8249");
+  PyModule_AddStringConstant(m, "DIGEST", "e2c7001d3abdfddf");
   return m;
 }

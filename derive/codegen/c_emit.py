@@ -26,7 +26,7 @@ class _Printer(C99CodePrinter):
     """C99 with every constant and math call in zk_real; names from ``names``."""
 
     def __init__(self, names):
-        super().__init__({"strict": True})
+        super().__init__({"strict": True, "math_macros": {}})  # no M_PI_2...: not C99
         self._names = names
 
     def _print_Symbol(self, expr):
