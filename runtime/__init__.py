@@ -154,6 +154,12 @@ class Model:
     def coordinates(self):
         return [c["name"] for c in self._entry["coordinates"]]
 
+    @property
+    def limits(self):
+        """{coordinate: (low, high)} of the declared ranges (infinite where unbounded)."""
+        return {c["name"]: tuple(c["limits"]) if c["limits"] else (-math.inf, math.inf)
+                for c in self._entry["coordinates"]}
+
     def __repr__(self):
         params = ", ".join(f"{k}={v:g}" for k, v in self.parameters.items())
         return f"<zmpkit model {self.name} ({params})>"
@@ -174,7 +180,7 @@ def load(name, **overrides):
         try:
             value = float(value)
         except OverflowError:
-            raise ValueError(f"parameter {key!r} = {value:.3g} is too large for a float") from None
+            raise ValueError(f"parameter {key!r} is too large for a float ({len(str(value))} digits)") from None
         if not math.isfinite(value):
             raise ValueError(f"parameter {key!r} must be finite, got {value}")
         values[key] = value

@@ -40,8 +40,11 @@ def _cmd_simulate(args):
     walking = "stepped" in _columns(args.name)
     outputs = {flag: path for flag, path in (("--csv", args.csv), ("--plot", args.plot), ("--animate", args.animate))
                if path is not None}
-    for flag, path in outputs.items():
-        _check_output(flag, path, walking)
+    for flag in outputs:
+        if flag != "--csv" and not walking:
+            raise ValueError(f"{flag} is not available for this model: it does not walk (only --csv is)")
+    from zmpkit.runtime import outputs as files
+    files.check({flag: (path, SUFFIXES[flag]) for flag, path in outputs.items()})
     if "--animate" in outputs and "skeleton" not in _functions(args.name):
         raise ValueError(f"--animate is not available for {args.name}: it declares no skeleton to draw")
     if args.engine == "mujoco":
@@ -53,14 +56,14 @@ def _cmd_simulate(args):
         print(_table(_summary_rows(r, walking)))
     writers = {"--csv": lambda path: _write_csv(r, path)}
     if walking and ("--plot" in outputs or "--animate" in outputs):
+        r = r.finite_part()  # a run that ended not_finite is drawn up to its last finite sample
         from zmpkit.runtime import load, plots
         if args.engine == "mujoco":
             writers["--plot"] = lambda path: mujoco.plot_cop(r, path)
         else:
             writers["--plot"] = lambda path: (plots.figure9 if "zmp" not in r.columns else plots.zmp_figure)(r, path)
         writers["--animate"] = lambda path: plots.animate(r, path, load(r.name, **r.options["params"]))
-    for flag, path in outputs.items():
-        _write_whole(path, writers[flag])
+    files.write_all([(path, writers[flag]) for flag, path in outputs.items()])
     return 0
 
 
@@ -70,8 +73,9 @@ def _cmd_export(args):
     if args.output is None:
         print(text, end="")
         return 0
-    _check_output("-o", args.output, True)
-    _write_whole(args.output, lambda path: Path(path).write_text(text))
+    from zmpkit.runtime import outputs as files
+    files.check({"-o": (args.output, SUFFIXES["-o"])})
+    files.write_all([(args.output, lambda path: Path(path).write_text(text))])
     return 0
 
 
@@ -86,14 +90,7 @@ def _functions(name):
     return [f["name"] for f in manifest()["models"][name]["functions"]]
 
 
-def _check_output(flag, path, walking):
-    if not path:
-        raise ValueError(f"{flag}: give a file name")
-    if flag != "--csv" and not walking:
-        raise ValueError(f"{flag} is not available for this model: it does not walk (only --csv is)")
-    parent = Path(path).resolve().parent
-    if not parent.is_dir():
-        raise ValueError(f"{flag} {path}: the directory {parent} does not exist")
+SUFFIXES = {"--csv": (), "--plot": (".png",), "--animate": (".gif",), "-o": (".xml",)}
 
 
 def _summary_rows(r, walking):
@@ -140,21 +137,6 @@ def _write_csv(r, path):
         w = csv.writer(fh)
         w.writerow(header)
         w.writerows(zip(*[c.tolist() for c in cols]))
-
-
-def _write_whole(path, write):
-    """Write through a sibling temporary file (same extension) renamed over ``path``: an
-    interrupted or failed write never leaves a half-written file."""
-    import os
-
-    target = Path(path)
-    partial = target.with_name(f".partial-{target.name}")
-    try:
-        write(str(partial))
-        os.replace(partial, target)
-    finally:
-        partial.unlink(missing_ok=True)
-    print(f"wrote {target}")
 
 
 def _table(rows):
@@ -212,8 +194,9 @@ def _param(text):
 
 
 def build_parser():
-    parser = argparse.ArgumentParser(prog="zmpkit", description=__doc__)
-    sub = parser.add_subparsers(dest="command", required=True)
+    parser = _Parser(prog="zmpkit", description=__doc__)
+    parser.add_argument("--debug", action="store_true", help="show the traceback of an error (anywhere in the line)")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     _simulate_arguments(sub.add_parser("simulate", help="walk a robot in closed loop (default: articulated, 20 steps)"))
     for tool, help_text in DERIVE_TOOLS.items():  # listed here; their own parsers read their arguments
         sub.add_parser(tool, help=help_text, add_help=False)
@@ -240,15 +223,36 @@ def _run_tool(tool, argv):
         return 2
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors in one line (no usage block): every error here is one line."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
 def main(argv=None):
+    """Every error is one line on stderr and exit 2 (Ctrl-C: one line, exit 130); ``--debug``
+    anywhere in the arguments shows the traceback too."""
     argv = sys.argv[1:] if argv is None else list(argv)
+    debug = "--debug" in argv
+    argv = [a for a in argv if a != "--debug"]
     try:
         if argv and argv[0] in DERIVE_TOOLS:
-            return _run_tool(argv[0], argv[1:])
+            return _run_tool(argv[0], argv[1:] + (["--debug"] if debug and argv[0] == "regenerate" else []))
         args = build_parser().parse_args(argv)
         return args.run(args)
-    except (ValueError, TypeError, OSError, ImportError) as exc:  # ImportError: an optional extra (mujoco) missing
-        print(f"zmpkit: error: {exc}", file=sys.stderr)
+    except KeyboardInterrupt:
+        if debug:
+            raise
+        print("zmpkit: interrupted; no output was written", file=sys.stderr)
+        return 130
+    except Exception as exc:  # noqa: BLE001 - every failure becomes one line; --debug shows the traceback
+        if debug:
+            raise
+        text = " ".join(str(exc).split()) or type(exc).__name__
+        known = isinstance(exc, (ValueError, TypeError, OSError, ImportError))  # ImportError: an optional extra
+        print(f"zmpkit: error: {text}" + ("" if known else f" ({type(exc).__name__}; --debug shows where)"),
+              file=sys.stderr)
         return 2
 
 

@@ -408,7 +408,7 @@ def add_arguments(parser):
 
 def command(args):
     """``zmpkit sweep``: run the sweep, print what ended how, write the CSV and the map."""
-    from .cli import _write_whole
+    from . import outputs as files
 
     grid = dict(parse_grid(text) for text in args.grid)
     samples = dict(parse_sample(text) for text in args.sample)
@@ -416,9 +416,8 @@ def command(args):
     swept = [*grid, *samples]
     if args.plot and len(swept) < 2:
         raise ValueError(f"--plot needs two swept options (--grid or --sample), got {swept}")
-    for flag, path in (("--csv", args.csv), ("--plot", args.plot)):
-        if path and not Path(path).resolve().parent.is_dir():
-            raise ValueError(f"{flag} {path}: the directory {Path(path).resolve().parent} does not exist")
+    files.check({flag: (path, suffixes) for flag, path, suffixes in (("--csv", args.csv, ()), ("--plot", args.plot, (".png",)))
+                 if path is not None})
     client = None
     if args.dask:
         from distributed import Client
@@ -435,11 +434,13 @@ def command(args):
     n = len(events)
     counts = ", ".join(f"{event} {int(np.sum(events == event))}" for event in sorted(set(events.tolist())))
     print(f"{n} runs of {args.name} in {wall:.2f} s ({n / wall:.0f} rollouts/s); ended: {counts}")
+    writes = []
     if args.csv:
-        _write_whole(args.csv, lambda path: write_csv(table, path))
+        writes.append((args.csv, lambda path: write_csv(table, path)))
     if args.plot:
         from .sweep_plot import feasibility_map
         default = default_gait(args.name, swept[:2], **fixed)
-        _write_whole(args.plot, lambda path: feasibility_map(table, *swept[:2], color=args.color, default=default,
-                                                             title=f"{args.name}: {n} gaits", path=path))
+        writes.append((args.plot, lambda path: feasibility_map(table, *swept[:2], color=args.color, default=default,
+                                                                title=f"{args.name}: {n} gaits", path=path)))
+    files.write_all(writes)
     return 0

@@ -169,9 +169,24 @@ def initial_state(model, opts, constants):
     if q is None:
         raise ValueError(f"options 'x0', 'y0': no stance from 'q_guess' {tuple(opts['q_guess'])} puts the trunk at "
                          f"({opts['x0']}, {opts['y0']}): out of the leg's reach, or q_guess is singular")
+    _check_within_limits(model, q, "options 'x0', 'y0'", (opts["x0"], opts["y0"]))
+    held = solve_trunk(model, q, np.array([0.0, opts["y_ref"]]), constants["newton_tolerance"] / 10,
+                       constants["newton_iterations"])
+    if held is None:
+        raise ValueError(f"option 'y_ref' = {opts['y_ref']:g} m: the leg cannot hold the trunk that high above the "
+                         "ankle (out of its reach)")
+    _check_within_limits(model, held, "option 'y_ref'", (0.0, opts["y_ref"]))
     J = model.trunk_jacobian(q).reshape(2, -1)
     dq = np.linalg.solve(J, [opts["vx0"], opts["vy0"]])
     return q, dq
+
+
+def _check_within_limits(model, q, what, trunk):
+    """The posture q (trunk at ``trunk``) keeps every coordinate inside its declared limits."""
+    for value, (name, (lo, hi)) in zip(q, model.limits.items()):
+        if not lo <= value <= hi:
+            raise ValueError(f"{what}: the trunk at ({trunk[0]:g}, {trunk[1]:g}) needs {name} = {value:.4g}, "
+                             f"outside its range [{lo:g}, {hi:g}]")
 
 
 def _computed(kind, model, opts, constants):
@@ -191,14 +206,18 @@ def horizon(table, opts):
     rule = table["horizon"]
     if rule["rule"] == "walk":
         nominal = opts["steps"] * opts["step_length"] / opts["v_ref"]
+        if nominal > rule["cap"]:
+            raise ValueError(f"option 'steps' = {opts['steps']} needs {nominal:.4g} s of walking at step_length "
+                             f"{opts['step_length']:g} m and v_ref {opts['v_ref']:g} m/s, more than the "
+                             f"{rule['cap']:g} s a walk may take: fewer steps, or a faster or longer step")
         seconds, what = min(rule["factor"] * nominal + rule["margin"], rule["cap"]), "the walk"
     else:
-        seconds, what = opts["duration"], f"option 'duration' = {opts['duration']} s"
-    n = int(round(seconds / opts["dt"])) + 1
-    if n > _tables()["max_samples"]:
-        raise ValueError(f"{what} needs {n} samples at dt = {opts['dt']:g} s, more than {_tables()['max_samples']}: "
-                         "use a larger 'dt'")
-    return n
+        seconds, what = opts["duration"], f"option 'duration' = {opts['duration']:g} s"
+    samples = seconds / opts["dt"] + 1  # a float first: a tiny dt must not overflow int()
+    if samples > _tables()["max_samples"]:
+        raise ValueError(f"{what} needs {samples:.3g} samples at dt = {opts['dt']:.3g} s, more than "
+                         f"{_tables()['max_samples']}: use a larger 'dt'")
+    return int(round(seconds / opts["dt"])) + 1
 
 
 def pack(table, layout, values):
@@ -234,6 +253,18 @@ class Rollout:
     @property
     def step_times(self):
         return self.t[self.stepped]
+
+    def finite_part(self):
+        """This rollout up to its last sample whose every column is finite (a not_finite run's
+        tail dropped), for drawing."""
+        rows = np.ones(len(self.t), dtype=bool)
+        for values in self.columns.values():
+            finite = np.isfinite(values) if values.ndim == 1 else np.isfinite(values).all(axis=1)
+            rows &= finite
+        keep = len(rows) if rows.all() else int(np.argmin(rows))
+        part = Rollout(self.name, {k: v[:keep] for k, v in self.columns.items()}, self.event, self.options)
+        part.summary = self.summary
+        return part
 
 
 def _columns(table, layout, rec):

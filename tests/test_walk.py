@@ -131,7 +131,7 @@ def test_compiled_rollout_equals_python_reference(name, options):
     (dict(x0=0.5), "'x0', 'y0'"),
     (dict(k_px=float("nan")), "'k_px'"),
     (dict(step_trigger=0.5), "'step_trigger'"),
-    (dict(dt=1e-9), "larger 'dt'"),
+    (dict(dt=1e-9), "'dt' = 1e-09 is out of range"),
 ])
 def test_bad_options_fail_before_the_rollout(options, match):
     with pytest.raises(ValueError, match=match):

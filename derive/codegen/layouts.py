@@ -66,18 +66,17 @@ PARAMS = Option("params", "parameter overrides by name, e.g. {'m': 1.2} (flag: -
 
 LEG = dict(
     options=(
-        Option("dt", "integration step [s] (RK4, the control held over a step)", default=1e-3, low=0.0, high=0.05,
-               strict=True),
+        Option("dt", "integration step [s] (RK4, the control held over a step)", default=1e-3, low=1e-6, high=0.05),
         Option("steps", "steps to walk", kind="count", default=20, low=1, high=10_000),
-        Option("v_ref", "reference speed [m/s]", low=0.0, strict=True),
-        Option("y_ref", "reference trunk height [m]", low=0.0, strict=True),
+        Option("v_ref", "reference speed [m/s]", low=0.0, high=10.0, strict=True),
+        Option("y_ref", "reference trunk height [m]", low=0.0, high=10.0, strict=True),
         Option("step_length", "step length [m]", low=0.0, high=10.0, strict=True),
         Option("heel", "sole's rear edge from the ankle [m]", low=-1.0, high=1.0),
         Option("toe", "sole's front edge from the ankle [m]", low=-1.0, high=1.0),
-        Option("k_px", "position gain of beta xdd = -k_px (x - x_ref) - k_vx (xd - v_ref)", low=0.0, strict=True),
-        Option("k_vx", "velocity gain of the horizontal closed loop", low=0.0, strict=True),
-        Option("k_py", "position gain of c ydd = -k_py (y - y_ref) - k_vy yd", low=0.0, strict=True),
-        Option("k_vy", "velocity gain of the vertical closed loop", low=0.0, strict=True),
+        Option("k_px", "position gain of beta xdd = -k_px (x - x_ref) - k_vx (xd - v_ref)", low=0.0, high=1e6, strict=True),
+        Option("k_vx", "velocity gain of the horizontal closed loop", low=0.0, high=1e6, strict=True),
+        Option("k_py", "position gain of c ydd = -k_py (y - y_ref) - k_vy yd", low=0.0, high=1e6, strict=True),
+        Option("k_vy", "velocity gain of the vertical closed loop", low=0.0, high=1e6, strict=True),
         Option("law", "derived (eq 29 as derived) or printed (eq 29 as printed: k_px negated, no v_ref)",
                kind="choice", default="derived", choices=("derived", "printed")),
         Option("y_min", "fall height [m]: the walk ends (fell) below it", low=0.0),
@@ -151,7 +150,7 @@ BIPED = dict(
 
 POINT_MASS = dict(
     options=(
-        Option("dt", "integration step [s] (RK4)", default=1e-3, low=0.0, high=0.05, strict=True),
+        Option("dt", "integration step [s] (RK4)", default=1e-3, low=1e-6, high=0.05),
         Option("law", "velocity (eq 14: xd -> v_ref) or regulation (eq 18: x -> x_ref)", kind="choice",
                choices=("velocity", "regulation")),
         Option("v_ref", "velocity reference of eq 14 [m/s]", low=-100.0, high=100.0),
