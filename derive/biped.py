@@ -25,7 +25,7 @@ from functools import cached_property
 
 import sympy as sp
 
-from .geometry import Body, Coordinate, Gait, GeometryError, LegGeometry, Parameter
+from .geometry import Body, Coordinate, Declaration, Gait, GeometryError, LegGeometry, Parameter
 from .leg import HEEL, K_PX, K_PY, K_VX, K_VY, TOE, V_REF, X_REF, Y_REF, DerivationError, Leg, _middle
 from .spec import Port, Spec
 from .trig import TrigRing
@@ -38,7 +38,7 @@ SWING_OMEGA = 20.0  # rad/s: the swing servo's closed loop by default (criticall
 
 
 @dataclass(frozen=True)
-class BipedGeometry:
+class BipedGeometry(Declaration):
     """A planar biped in single support. ``stance`` coordinates place the trunk (the hip,
     ``trunk`` = (x, y) of them alone), ``swing`` coordinates place the swing leg; ``swing_foot``
     is (x, y) of the swing foot. ``bodies`` lists every body with mass (the trunk among them);
@@ -79,14 +79,6 @@ class BipedGeometry:
     @property
     def coordinates(self):
         return tuple(self.stance) + tuple(self.swing)
-
-    @property
-    def q(self):
-        return tuple(c.symbol for c in self.coordinates)
-
-    @property
-    def p(self):
-        return tuple(p.symbol for p in self.parameters)
 
 
 def validate(geometry):

@@ -120,11 +120,23 @@ class Gait:
     q_guess: tuple | None = None
 
 
+class Declaration:
+    """What every declaration offers: the coordinates' and parameters' symbols, in order."""
+
+    @property
+    def q(self):
+        return tuple(c.symbol for c in self.coordinates)
+
+    @property
+    def p(self):
+        return tuple(p.symbol for p in self.parameters)
+
+
 REQUIRED = ("name", "coordinates", "parameters", "trunk", "mass", "gravity")
 
 
 @dataclass(frozen=True)
-class LegGeometry:
+class LegGeometry(Declaration):
     """A planar leg geometry. ``trunk`` is the forward kinematics p(q) = (x, y) of the trunk
     point in the stance-ankle frame; ``joints`` the points drawn between the ankle and the trunk
     (e.g. the knee), for pictures only. ``bodies`` defaults to the trunk point mass of mass
@@ -160,14 +172,6 @@ class LegGeometry:
         validate(self)
         if self.bodies is None:
             object.__setattr__(self, "bodies", (Body("trunk", self.mass, tuple(self.trunk)),))
-
-    @property
-    def q(self):
-        return tuple(c.symbol for c in self.coordinates)
-
-    @property
-    def p(self):
-        return tuple(p.symbol for p in self.parameters)
 
     def derive(self):
         """The derived system (:class:`zmpkit.derive.leg.Leg`)."""
