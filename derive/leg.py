@@ -16,7 +16,6 @@ from functools import cached_property
 
 import sympy as sp
 
-from .geometry import LegGeometry
 from .spec import Port, Spec
 from .trig import TrigRing
 
@@ -60,7 +59,7 @@ class Leg:
 
     rollout = "leg"
 
-    def __init__(self, geometry: LegGeometry):
+    def __init__(self, geometry):  # a zmpkit.derive.geometry.LegGeometry (whose derive() builds this)
         self.geometry = geometry
         self.name = geometry.name
         self.coordinates = geometry.q

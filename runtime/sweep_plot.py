@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from .plots import _plt
-from .sweeps import events
+from .walk import event_names
 
 SHAPES = ["o", "X", "s", "^", "v", "D", "P", "*", "<", ">", "p", "h"]  # by event code: "none" (walked) a disc
 LABELS = {"steps": "steps walked", "zmp_margin_min": "least ZMP margin to the sole's edge [m]",
@@ -23,7 +23,7 @@ def feasibility_map(table, x, y, color="steps", default=None, title=None, path=N
     fig, ax = plt.subplots(figsize=(8, 5.5))
     finite = cs[np.isfinite(cs)]
     norm = plt.Normalize(*(finite.min(), finite.max()) if len(finite) else (0, 1))
-    codes = events()
+    codes = event_names()
     ended = np.asarray(table["event"]).astype(str)
     for event in sorted(set(ended.tolist()), key=codes.index):
         sel = ended == event

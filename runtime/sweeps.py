@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from . import load, manifest, simulate
-from .walk import walk_options
+from .walk import event_names, walk_options
 
 PARAM = "params."
 # kind -> (number of arguments, what they are): each sample spec is (kind, *arguments)
@@ -213,18 +213,13 @@ def _describe(values):
 
 
 @lru_cache(maxsize=None)
-def events():
-    """The rollouts' event names by code, from the manifest; code 0 ("none"): the walk completed."""
-    return tuple(e["name"] for e in sorted(manifest()["events"], key=lambda e: e["code"]))
-
-
 @lru_cache(maxsize=256)
 def _model(name, params):
     return load(name, **dict(params))
 
 
 def summarize(result, model):
-    """One row of a walk: the event (events()[0], "none", if it walked every step), the time it ended, steps
+    """One row of a walk: the event (event_names()[0], "none", if it walked every step), the time it ended, steps
     walked, mean speed minus v_ref, RMS height error, max |ZMP - delta| and the least margin of the
     ZMP to the sole's edges (heel, toe) where the ZMP is that of the torques actually applied
     (``model.zmp(q, dq, tau)``, eq 22), and the fraction of the time delta was saturated."""
@@ -233,7 +228,7 @@ def summarize(result, model):
     finite = np.isfinite(zmp) & np.isfinite(result.delta)  # a not_finite walk ends on a NaN sample
     zmp, delta = zmp[finite], result.delta[finite]
     return {
-        "event": events()[0] if result.event is None else result.event[0],
+        "event": event_names()[0] if result.event is None else result.event[0],
         "t_end": float(result.t[-1]),
         "steps": int(result.steps),
         "speed_error": float(s["mean_speed"] - s["v_ref"]),

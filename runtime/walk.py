@@ -50,6 +50,11 @@ def _tables():
     return _TABLES
 
 
+def event_names():
+    """The rollouts' event names by code, from the manifest; code 0 ("none"): the walk completed."""
+    return tuple(_tables()["events"])
+
+
 def option_table(name):
     """The options of ``name``'s rollout, as the manifest lists them (name, doc, kind, default...)."""
     return _kind(name)[1]["options"]
