@@ -113,8 +113,8 @@ def test_no_globals_no_allocation_float_math(model, tmp_path):
     assert writable == [], f"writable data (globals) in {model}.c: {writable}"
     undefined = {s[-1] for s in symbols if s[0] == "U"}
     assert not undefined & {"malloc", "calloc", "realloc", "free"}
-    if model != "point_mass":  # the legs' typed functions call the float functions
-        assert {"sinf", "cosf"} <= undefined
+    if any(f["trig"] for f in runtime.manifest()["models"][model]["functions"]):  # it computes sin/cos:
+        assert {"sinf", "cosf"} <= undefined  # the typed functions in float (the CasADi-convention ones stay double)
 
 
 def test_the_docs_example_is_the_header():
