@@ -1,9 +1,10 @@
 """Gait maps: :func:`runtime.simulate <zmpkit.runtime.simulate>` over a grid of options and/or
 seeded random samples, one summary row per rollout (never the per-sample arrays).
 
-A sweepable option is any option of ``simulate`` or ``params.NAME`` for a model parameter (the
-parameters the controller and the plant share today; issue 9's plant/controller mismatch becomes
-one more option). The grid is the product of its options' values; ``n_samples`` random draws of
+A sweepable option is any option of ``simulate`` or ``OVERRIDES.NAME`` for one model parameter of an
+option of parameter overrides (kind ``params`` in the manifest): ``params.m`` for the model's (a
+biped's plant), ``controller_params.m_link`` for a biped's controller, so a plant/controller mismatch
+is one more option. The grid is the product of its options' values; ``n_samples`` random draws of
 ``samples`` (seeded, the same draws at every grid point) are crossed with it.
 
 Runs go to threads on this machine (the compiled rollout releases the GIL) or, with ``client``,
@@ -26,9 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from . import load, manifest, simulate
-from .walk import walk_options
+from .walk import option_table, walk_options
 
-PARAM = "params."
 # kind -> (number of arguments, what they are): each sample spec is (kind, *arguments)
 DISTRIBUTIONS = {
     "uniform": (2, "LO, HI with LO < HI"),
@@ -81,7 +81,7 @@ def plan(name, grid=None, samples=None, n_samples=None, seed=0, **fixed):
     grid = _checked_grid(name, {} if grid is None else grid, known)
     draws = _draws(name, {} if samples is None else samples, n_samples, seed, known)
     for key in fixed:
-        if key != "params" and key not in known:
+        if key not in known and key not in _overrides(name):
             raise ValueError(f"unknown option {key!r} for {name}; sweepable: {', '.join(sorted(known))}")
         if key in grid or key in draws:
             raise ValueError(f"option {key!r} is both swept and fixed")
@@ -105,16 +105,30 @@ def plan(name, grid=None, samples=None, n_samples=None, seed=0, **fixed):
     return swept, runs
 
 
+@lru_cache(maxsize=None)
+def _overrides(name):
+    """The options of ``name``'s rollout that are parameter overrides by name (kind ``params``)."""
+    return tuple(o["name"] for o in option_table(name) if o["kind"] == "params")
+
+
+def _split(name, key):
+    """'OVERRIDES.NAME' -> ('OVERRIDES', 'NAME') for an option of parameter overrides, else None."""
+    option, dot, parameter = key.partition(".")
+    return (option, parameter) if dot and option in _overrides(name) else None
+
+
 def sweepable(name):
-    """Every option a sweep of ``name`` may vary: simulate's options and ``params.NAME``. Only a
-    walk (a rollout recording :data:`NEEDS`) can be summarized in a row."""
-    options = set(walk_options(name)) - {"params"}
+    """Every option a sweep of ``name`` may vary: simulate's options and ``OVERRIDES.NAME`` for
+    each option of parameter overrides (``params.m``, ``controller_params.m_link``). Only a walk
+    (a rollout recording :data:`NEEDS`) can be summarized in a row."""
+    overrides = _overrides(name)
+    options = set(walk_options(name)) - set(overrides)
     m = manifest()
     recorded = {column["name"] for column in m["rollouts"][m["models"][name]["rollout"]["kind"]]["record"]}
     missing = [column for column in NEEDS if column not in recorded]
     if missing:
         raise ValueError(f"sweep summarizes walks; {name}'s rollout records no {', '.join(missing)}")
-    return options | {PARAM + key for key in load(name).parameters}
+    return options | {f"{option}.{key}" for option in overrides for key in load(name).parameters}
 
 
 def _checked_grid(name, grid, known):
@@ -129,10 +143,10 @@ def _checked_grid(name, grid, known):
         values = [_plain(v) for v in values]
         if not values:
             raise ValueError(f"grid option {key!r} has no values")
-        if key.startswith(PARAM):
+        if _split(name, key):
             for value in values:  # a few values: check each as the model would
                 try:
-                    load(name, **{key[len(PARAM):]: value})
+                    load(name, **{_split(name, key)[1]: value})
                 except TypeError as exc:
                     raise ValueError(f"grid option {key!r}: {exc}") from None
         checked[key] = values
@@ -195,12 +209,17 @@ def _plain(value):
 
 
 def _simulate_options(name, fixed, values, index):
-    """simulate's options for one run: ``params.NAME`` entries folded into ``params``; checked."""
-    options = {key: value for key, value in {**fixed, **values}.items() if not key.startswith(PARAM)}
-    params = dict(fixed.get("params", {}))
-    params.update({key[len(PARAM):]: value for key, value in {**fixed, **values}.items() if key.startswith(PARAM)})
-    if params:
-        options["params"] = params
+    """simulate's options for one run: ``OVERRIDES.NAME`` entries folded into the dict ``OVERRIDES``
+    (over the fixed one); checked."""
+    given = {**fixed, **values}
+    options = {key: value for key, value in given.items() if _split(name, key) is None}
+    for key, value in given.items():
+        if _split(name, key):
+            option, parameter = _split(name, key)
+            base = options.get(option, {})
+            if not isinstance(base, dict):
+                raise ValueError(f"option {option!r} must be a dict of parameter overrides, got {base!r}")
+            options[option] = {**base, parameter: value}
     try:
         walk_options(name, **options)
     except (ValueError, TypeError) as exc:
@@ -226,10 +245,11 @@ def _model(name, params):
 def summarize(result, model):
     """One row of a walk: the event (events()[0], "none", if it walked every step), the time it ended, steps
     walked, mean speed minus v_ref, RMS height error, max |ZMP - delta| and the least margin of the
-    ZMP to the sole's edges (heel, toe) where the ZMP is that of the torques actually applied
-    (``model.zmp(q, dq, tau)``, eq 22), and the fraction of the time delta was saturated."""
+    ZMP to the sole's edges (heel, toe) where the ZMP is the plant's actual one where the rollout records
+    it (a biped's ``zmp``: its friction included), else that of the torques applied (``model.zmp(q, dq,
+    tau)``, eq 22), and the fraction of the time delta was saturated."""
     s, o = result.summary, result.options
-    zmp = np.atleast_1d(model.zmp(result.q, result.dq, result.tau))
+    zmp = np.atleast_1d(result.zmp if "zmp" in result.columns else model.zmp(result.q, result.dq, result.tau))
     finite = np.isfinite(zmp) & np.isfinite(result.delta)  # a not_finite walk ends on a NaN sample
     zmp, delta = zmp[finite], result.delta[finite]
     return {
@@ -334,10 +354,19 @@ def write_csv(table, path):
 
 
 def default_gait(name, keys, **fixed):
-    """The value of each option in ``keys`` in the gait the sweep varies (defaults plus ``fixed``)."""
+    """The value of each option in ``keys`` in the gait the sweep varies (defaults plus ``fixed``); a
+    parameter not overridden is the model's (for a biped's controller: the plant's, its default)."""
     opts = walk_options(name, **_simulate_options(name, fixed, {}, 0))
-    parameters = load(name, **opts["params"]).parameters
-    return [parameters[key[len(PARAM):]] if key.startswith(PARAM) else opts[key] for key in keys]
+    parameters = load(name, **opts.get("params", {})).parameters
+
+    def value(key):
+        split = _split(name, key)
+        if split is None:  # a per-coordinate option (friction) equal on every coordinate is that one number
+            same = isinstance(opts[key], list) and len(set(opts[key])) == 1
+            return opts[key][0] if same else opts[key]
+        option, parameter = split
+        return opts[option].get(parameter, parameters[parameter])
+    return [value(key) for key in keys]
 
 
 # --- the ``zmpkit sweep`` command ---------------------------------------------------------------

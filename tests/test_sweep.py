@@ -18,7 +18,7 @@ def serial_row(name, options):
     """The row from one simulate call, the ZMP of the applied torques computed here."""
     r = runtime.simulate(name, **options)
     leg = runtime.load(name, **options.get("params", {}))
-    zmp = leg.zmp(r.q, r.dq, r.tau)
+    zmp = r.zmp if "zmp" in r.columns else leg.zmp(r.q, r.dq, r.tau)  # a biped records its plant's actual ZMP
     o, s = r.options, r.summary
     return {"event": "none" if r.event is None else r.event[0], "t_end": r.t[-1], "steps": r.steps,
             "speed_error": s["mean_speed"] - o["v_ref"], "rms_height_error": s["rms_height_error"],
@@ -73,6 +73,28 @@ def test_a_parameter_is_an_option_like_any_other():
                            for m in (1.2, 1.8)]
 
 
+BIPED = {"controller": ["mass_aware", "massless"], "controller_params.m_link": [0.08, 0.16]}
+
+
+def test_a_controller_parameter_is_an_option_like_any_other():
+    # the plant keeps m_link 0.16; the controller's model is swept (issue 13's leg-mass error)
+    table = runtime.sweep("articulated_biped", grid=BIPED, workers=2, steps=3, controller_params={"m_trunk": 0.9})
+    expected = [dict({"controller": c, "controller_params.m_link": m},
+                     **serial_row("articulated_biped", dict(steps=3, controller=c,
+                                                            controller_params={"m_trunk": 0.9, "m_link": m})))
+                for c in BIPED["controller"] for m in BIPED["controller_params.m_link"]]
+    assert rows(table) == expected
+    # only the mass-aware law with the plant's leg mass walks: the grid has both outcomes
+    assert [r["event"] for r in expected] == ["scuff", "none", "scuff", "tip"]
+
+
+def test_a_biped_row_has_its_plants_zmp_friction_included():
+    r = runtime.simulate("articulated_biped", steps=3, coulomb=0.02)
+    row = rows(runtime.sweep("articulated_biped", grid={"coulomb": [0.02]}, steps=3, workers=1))[0]
+    # the torques put the ZMP at delta (~5e-17); the friction the plant adds moves it off by ~5 mm
+    assert row["zmp_error_max"] == r.summary["zmp_error_max"] > 1e-3
+
+
 def test_samples_are_seeded_bounded_and_crossed_with_the_grid():
     samples = {"k_px": ("uniform", 0.18, 0.26), "params.m": ("normal", 1.54, 0.05), "law": ("choice", ["derived"])}
     a = runtime.sweep("articulated", grid={"steps": [1, 2]}, samples=samples, n_samples=3, seed=7, workers=2)
@@ -108,6 +130,7 @@ def test_without_pandas_the_table_is_a_dict_of_numpy_columns(monkeypatch, expect
     (dict(grid={"heel": [0.0, 0.06]}), r"run 1 \(heel=0.06\): option 'heel'"),
     (dict(grid={"params.m": [float("nan")]}), "parameter 'm' must be finite"),
     (dict(grid={"params.m": ["heavy"]}), "grid option 'params.m': parameter 'm' must be a real number"),
+    (dict(grid={"controller_params.m": [1.0]}), "unknown grid option 'controller_params.m'"),
     (dict(grid={"v_ref": [0.1]}, v_ref=0.2), "'v_ref' is both swept and fixed"),
     (dict(grid={"v_ref": [0.1]}, colour=1), "unknown option 'colour'"),
     (dict(samples={"v_ref": ("gauss", 0.1, 0.2)}, n_samples=2), "kind one of uniform"),
@@ -181,6 +204,13 @@ def test_command_bad_input(argv, match, tmp_path, capsys, monkeypatch):
 def test_default_gait_is_the_defaults_with_the_fixed_options():
     assert sweeps.default_gait("articulated", ["v_ref", "params.m"], step_length=0.12) == [0.15, 1.54]
     assert sweeps.default_gait("articulated", ["v_ref", "params.m"], **{"params.m": 1.7}) == [0.15, 1.7]
+    # a biped's controller has the plant's parameters unless told otherwise
+    keys = ["controller_params.m_link", "params.m_link"]
+    assert sweeps.default_gait("articulated_biped", keys) == [0.16, 0.16]
+    assert sweeps.default_gait("articulated_biped", keys, controller_params={"m_link": 0.1}) == [0.1, 0.16]
+    assert sweeps.default_gait("articulated_biped", keys, **{"params.m_link": 0.2}) == [0.2, 0.2]
+    # friction on every coordinate alike is one number, as a sweep gives it
+    assert sweeps.default_gait("articulated_biped", ["coulomb", "viscous"], viscous=[0, 0.1, 0, 0]) == [0.0, [0, 0.1, 0, 0]]
 
 
 def test_progress_bar_counts_every_run(capsys):
