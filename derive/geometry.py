@@ -58,6 +58,7 @@ class Parameter:
 
 
 ANGLE_UNITS = ("rad",)
+COORDINATE_UNITS = ("rad", "m")  # an angle in radians, or a length in metres (SI, as everywhere)
 
 
 @dataclass(frozen=True)
@@ -235,6 +236,17 @@ def validate(geometry):
     for role in ("mass", "gravity"):
         if getattr(geometry, role) not in {p.symbol for p in geometry.parameters}:
             raise GeometryError(f"{name}: {role} {getattr(geometry, role)} is not one of the parameters")
+    for c in geometry.coordinates:
+        if c.unit not in COORDINATE_UNITS:
+            raise GeometryError(f"{name}: coordinate {c.name} has unit {c.unit!r}; a coordinate is an angle in 'rad' "
+                                "or a length in 'm'")
+    angles = {c.symbol for c in geometry.coordinates if c.is_angle}
+    for expr in list(geometry.trunk) + [e for point in geometry.joints for e in point]:
+        for f in sp.sympify(expr).atoms(sp.sin, sp.cos, sp.tan):
+            wrong = sorted(str(s) for s in f.args[0].free_symbols & set(geometry.q) - angles)
+            if wrong:
+                raise GeometryError(f"{name}: {f} takes the sin/cos of coordinate(s) {wrong}, declared as lengths; "
+                                    "declare an angle with unit 'rad'")
     for c in geometry.coordinates:
         for key in ("limits", "sample"):
             span = getattr(c, key)

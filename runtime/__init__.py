@@ -204,4 +204,13 @@ def sweep(name="articulated", **options):
     return _sweep(name, **options)
 
 
+def __getattr__(name):
+    """``runtime.mujoco`` and ``runtime.sweeps`` on first use (the mujoco package itself only loads when
+    a MuJoCo function runs)."""
+    if name in ("mujoco", "sweeps", "plots", "walk"):
+        import importlib
+        return importlib.import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
 __all__ = ["load", "models", "manifest", "library_path", "simulate", "sweep", "Model", "StaleBuildError"]

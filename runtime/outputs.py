@@ -40,13 +40,18 @@ def write_all(items, say=print):
     symlink is followed); only when all succeeded are they renamed over their targets. On any failure
     (Ctrl-C included) the temporary files are removed and no target is touched."""
     written = []
+    umask = os.umask(0)
+    os.umask(umask)
     try:
         for path, write in items:
-            target = Path(path)
-            fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix, dir=target.resolve().parent)
+            target = Path(os.path.realpath(path))  # a target that is a symlink: its file is replaced, the link kept
+            fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix, dir=target.parent)
             os.close(fd)
             written.append((tmp, target))
             write(tmp)
+            # mkstemp makes the file private (0600): give it the mode the target has, else the umask's
+            mode = target.stat().st_mode & 0o7777 if target.exists() else 0o666 & ~umask
+            os.chmod(tmp, mode)
         for tmp, target in written:
             os.replace(tmp, target)
     finally:

@@ -145,6 +145,9 @@ def walk_options(name, **options):
     for a, b in table["behind"]:
         if values[a] >= values[b]:
             raise ValueError(f"option {a!r} ({values[a]}) must be less than option {b!r} ({values[b]})")
+    if "margin" in values and values["heel"] + 2 * values["margin"] >= values["toe"]:
+        raise ValueError(f"option 'margin' ({values['margin']}) leaves no sole: delta is kept in [heel + margin, "
+                         f"toe - margin] = [{values['heel'] + values['margin']:g}, {values['toe'] - values['margin']:g}]")
     return {o["name"]: values[o["name"]] for o in user}
 
 

@@ -128,3 +128,52 @@ def test_a_vanishing_leg_mass_is_allowed_a_negative_one_is_not():
     assert runtime.load("articulated_biped", m_link=0.0).parameters["m_link"] == 0.0
     with pytest.raises(ValueError, match="'m_link' .* must be nonnegative"):
         runtime.load("articulated_biped", m_link=-0.1)
+
+
+def test_outputs_get_the_umask_or_the_existing_mode_and_a_linked_target_keeps_its_link(tmp_path):
+    from zmpkit.runtime import outputs
+    old = os.umask(0o022)
+    try:
+        (tmp_path / "kept.csv").write_text("x")
+        os.chmod(tmp_path / "kept.csv", 0o640)
+        real = tmp_path / "real.csv"
+        real.write_text("x")
+        (tmp_path / "link.csv").symlink_to(real)
+        write = lambda p: open(p, "w").write("new")  # noqa: E731
+        outputs.write_all([(tmp_path / "new.csv", write), (tmp_path / "kept.csv", write),
+                           (tmp_path / "link.csv", write)], say=lambda _: None)
+    finally:
+        os.umask(old)
+    assert (tmp_path / "new.csv").stat().st_mode & 0o777 == 0o644
+    assert (tmp_path / "kept.csv").stat().st_mode & 0o777 == 0o640
+    assert (tmp_path / "link.csv").is_symlink() and real.read_text() == "new"
+
+
+@pytest.mark.parametrize("name,options,says", [
+    ("articulated_biped", dict(margin=0.05), "option 'margin' (0.05) leaves no sole"),
+    ("articulated", dict(y_min=1.0), "option 'y_min' (1.0) must be less than option 'y_ref'"),
+])
+def test_options_that_cannot_go_together_are_refused(name, options, says):
+    with pytest.raises(ValueError) as info:
+        runtime.simulate(name, **options)
+    assert says in str(info.value)
+
+
+def test_a_coordinate_unit_must_be_rad_or_m_and_sin_takes_only_angles():
+    import sympy as sp
+    from zmpkit.derive import Coordinate, Gait, GeometryError, LegGeometry, Parameter
+    a, b = sp.symbols("a b", real=True)
+    m, l, g = sp.symbols("m l g", positive=True)
+    spec = dict(name="demo", parameters=(Parameter(m, "kg", 1.0), Parameter(l, "m", 0.1), Parameter(g, "m/s^2", 9.81)),
+                trunk=(l * (sp.sin(a) + sp.sin(b)), l * (sp.cos(a) + sp.cos(b))), mass=m, gravity=g,
+                gait=Gait(v_ref=0.1, y_ref=0.15, step_length=0.05))
+    with pytest.raises(GeometryError, match="coordinate a has unit 'deg'"):
+        LegGeometry(coordinates=(Coordinate(a, "deg"), Coordinate(b, "rad")), **spec)
+    with pytest.raises(GeometryError, match=r"coordinate\(s\) \['b'\], declared as lengths"):
+        LegGeometry(coordinates=(Coordinate(a, "rad"), Coordinate(b, "m")), **spec)
+
+
+def test_the_optional_modules_are_attributes_of_the_runtime():
+    code = ("import sys; from zmpkit import runtime; assert 'mujoco' not in sys.modules; "
+            "assert callable(runtime.mujoco.model) and callable(runtime.sweeps.sweep)")
+    subprocess.run([sys.executable, "-c", code], check=True)

@@ -76,7 +76,8 @@ def test_printed_law_fails_where_the_derived_law_walks(name):
     ("articulated", dict(y_ref=0.274), "singular"),
     ("articulated", dict(step_length=0.3), "singular"),
     ("prismatic", dict(y_ref=0.39, step_length=0.3), "out_of_range"),
-    ("articulated", dict(y_ref=0.14, y0=0.24, k_py=10.0), "fell"),
+    # an underdamped vertical loop overshoots the reference by more than the 5 mm to y_min
+    ("articulated", dict(y_ref=0.22, y0=0.23, k_py=85.0, k_vy=0.3, y_min=0.215), "fell"),
     ("articulated", dict(params={"m": 1e-320}), "not_finite"),
     ("articulated", dict(k_px=1e-9, k_vx=1e-9, steps=1), "timeout"),
     # landing with the trunk directly above the old ankle puts it a whole step (0.14 m) behind the new
@@ -98,7 +99,7 @@ REFERENCE_CASES = [
     ("articulated", dict(y0=0.27)),
     ("articulated", dict(step_length=0.14, step_trigger=0.0)),
     ("prismatic", dict(y_ref=0.39, step_length=0.3)),
-    ("articulated", dict(y_ref=0.14, y0=0.24, k_py=10.0)),
+    ("articulated", dict(y_ref=0.22, y0=0.23, k_py=85.0, k_vy=0.3, y_min=0.215)),
 ]
 
 

@@ -103,7 +103,7 @@ LEG = dict(
     ),
     constants=dict(newton_iterations=50, newton_tolerance=1e-12),
     horizon=dict(rule="walk", factor=3.0, margin=2.0, cap=600.0),
-    behind=(("heel", "toe"),),  # (a, b): option a must be less than option b
+    behind=(("heel", "toe"), ("y_min", "y_ref")),  # (a, b): option a must be less than option b
 )
 
 _NOT_BIPED = ("law", "q0", "dq0")  # the printed law is the massless leg's; a biped's state is solved in C
