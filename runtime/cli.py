@@ -2,6 +2,7 @@
 their ranges come from the manifest); ``derive`` and ``regenerate`` are developer tools that
 import zmpkit.derive (the ``derive`` extra), only when they run."""
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -93,6 +94,11 @@ def _functions(name):
 SUFFIXES = {"--csv": (), "--plot": (".png",), "--animate": (".gif",), "-o": (".xml",)}
 
 
+def _over(count, label):
+    """What a walk figure was measured over: ``label`` with the count, or the whole run."""
+    return label.format(count) if count else "whole run"
+
+
 def _summary_rows(r, walking):
     s = r.summary
     if not walking:
@@ -101,8 +107,8 @@ def _summary_rows(r, walking):
     return {
         "robot": r.name,
         "steps walked": s["steps"],
-        "mean speed (last 10 steps) [m/s]": f"{s['mean_speed']:.4f} (v_ref {s['v_ref']:.4f})",
-        "RMS height error after step 1 [mm]": f"{s['rms_height_error'] * 1e3:.4f}",
+        f"mean speed ({_over(s['speed_steps'], 'last {} steps')}) [m/s]": f"{s['mean_speed']:.4f} (v_ref {s['v_ref']:.4f})",
+        f"RMS height error ({_over(s['steps'], 'after step 1')}) [mm]": f"{s['rms_height_error'] * 1e3:.4f}",
         "ZMP range [mm]": f"{s['delta_min'] * 1e3:.1f} .. {s['delta_max'] * 1e3:.1f} "
                           f"(sole {s['heel'] * 1e3:.1f} .. {s['toe'] * 1e3:.1f})",
         "time saturated": f"{s['time_saturated'] * 100:.1f} %",
@@ -241,6 +247,9 @@ def main(argv=None):
             return _run_tool(argv[0], argv[1:] + (["--debug"] if debug and argv[0] == "regenerate" else []))
         args = build_parser().parse_args(argv)
         return args.run(args)
+    except BrokenPipeError:  # the reader went away (| head): nothing more to say
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except KeyboardInterrupt:
         if debug:
             raise

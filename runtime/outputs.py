@@ -28,6 +28,12 @@ def check(outputs):
         parent = target.resolve().parent
         if not parent.is_dir():
             raise ValueError(f"{flag} {path}: the directory {parent} does not exist")
+        try:  # a file that cannot be made is refused now, not after the work
+            fd, probe = tempfile.mkstemp(prefix=".zmpkit-probe-", dir=parent)
+            os.close(fd)
+            os.unlink(probe)
+        except OSError as exc:
+            raise ValueError(f"{flag} {path}: cannot write in {parent} ({exc.strerror})") from None
         key = target.resolve()
         if key in seen:
             raise ValueError(f"{flag} and {seen[key]} name the same file {path}: give each its own")

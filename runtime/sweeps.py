@@ -163,6 +163,8 @@ def _draws(name, samples, n_samples, seed, known):
         return {}
     if isinstance(n_samples, bool) or not isinstance(n_samples, (int, np.integer)) or n_samples < 1:
         raise ValueError(f"samples need n_samples, a whole number >= 1, got {n_samples!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"option 'seed' must be a whole number >= 0, got {seed!r}")
     rng = np.random.default_rng(seed)
     draws = {}
     for key, spec in samples.items():

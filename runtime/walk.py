@@ -324,11 +324,13 @@ def summarize_walk(r, wall):
         a, b = idx[max(0, len(idx) - 11)], idx[-1]
         speed = (r.x[b] - r.x[a]) / (r.t[b] - r.t[a])
     else:
+        a, b = 0, 0
         speed = (r.x[-1] - r.x[0]) / max(r.t[-1] - r.t[0], 1e-12)
     after = slice(idx[0], None) if len(idx) else slice(0, None)
     return {
         "steps": r.steps,
         "mean_speed": float(speed),
+        "speed_steps": int(np.sum(r.stepped[a:b + 1]) - 1) if len(idx) >= 2 else 0,  # 0: over the whole run
         "v_ref": o["v_ref"],
         "rms_height_error": float(np.sqrt(np.mean((r.y[after] - o["y_ref"]) ** 2))),
         "delta_min": float(r.delta.min()),

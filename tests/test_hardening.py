@@ -177,3 +177,8 @@ def test_the_optional_modules_are_attributes_of_the_runtime():
     code = ("import sys; from zmpkit import runtime; assert 'mujoco' not in sys.modules; "
             "assert callable(runtime.mujoco.model) and callable(runtime.sweeps.sweep)")
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_an_output_that_cannot_be_written_is_refused_before_the_rollout(tmp_path):
+    one_line_error(zmpkit("simulate", "--csv", "/proc/walk.csv", cwd=tmp_path), "cannot write in /proc")
+    assert list(tmp_path.iterdir()) == []
