@@ -38,7 +38,7 @@ def _cmd_simulate(args):
     if foreign:
         raise ValueError(f"option(s) {', '.join('--' + k.replace('_', '-') for k in foreign)} do not apply to "
                          f"{args.name}")
-    walking = "stepped" in _columns(args.name)
+    walking = "stepped" in walk.record_names(args.name)
     outputs = {flag: path for flag, path in (("--csv", args.csv), ("--plot", args.plot), ("--animate", args.animate))
                if path is not None}
     for flag in outputs:
@@ -78,12 +78,6 @@ def _cmd_export(args):
     files.check({"-o": (args.output, SUFFIXES["-o"])})
     files.write_all([(args.output, lambda path: Path(path).write_text(text))])
     return 0
-
-
-def _columns(name):
-    from zmpkit.runtime import manifest
-    m = manifest()
-    return [c["name"] for c in m["rollouts"][m["models"][name]["rollout"]["kind"]]["record"]]  # name has a rollout
 
 
 def _functions(name):

@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 import threading
 import time
+from functools import lru_cache
 
 import numpy as np
 
@@ -40,14 +41,11 @@ def _kind(name):
     return entry, _tables()["rollouts"][entry["rollout"]["kind"]]
 
 
-_TABLES = {}
-
-
+@lru_cache(maxsize=None)
 def _tables():
-    if not _TABLES:
-        m = manifest()
-        _TABLES.update(rollouts=m["rollouts"], events=[e["name"] for e in m["events"]], max_samples=m["max_samples"])
-    return _TABLES
+    """The manifest's rollout tables, event names (by code) and sample cap, read once."""
+    m = manifest()
+    return {"rollouts": m["rollouts"], "events": [e["name"] for e in m["events"]], "max_samples": m["max_samples"]}
 
 
 def event_names():
@@ -58,6 +56,11 @@ def event_names():
 def option_table(name):
     """The options of ``name``'s rollout, as the manifest lists them (name, doc, kind, default...)."""
     return _kind(name)[1]["options"]
+
+
+def record_names(name):
+    """The names of the record columns of ``name``'s rollout, as the manifest lists them."""
+    return [c["name"] for c in _kind(name)[1]["record"]]
 
 
 def _bound(bound, values):
