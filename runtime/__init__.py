@@ -52,8 +52,12 @@ def _compiled_digest(binary):
                               f"rebuild it with: {REBUILD}") from exc
 
 
+def _digest(text):
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
 def _check_built_from(binary, text):
-    digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+    digest = _digest(text)
     built = _compiled_digest(binary)
     if built != digest:
         raise StaleBuildError(
@@ -83,6 +87,12 @@ def _manifest_text():
 def manifest():
     """The manifest of the generated code, as a dict (a fresh copy)."""
     return json.loads(_manifest_text())
+
+
+def digest():
+    """The digest of the generated code this runtime runs (its manifest's sha256, 16 hex digits),
+    the one compiled into the binding."""
+    return _digest(_manifest_text())
 
 
 @lru_cache(maxsize=None)

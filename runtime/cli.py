@@ -193,9 +193,25 @@ def _param(text):
         raise argparse.ArgumentTypeError(f"expected NAME=VALUE with a number, e.g. m=1.2, got {text!r}") from None
 
 
+def _version():
+    """zmpkit's installed version and the generated code's digest (which derivation it runs)."""
+    from importlib import metadata
+
+    from zmpkit.runtime import digest
+    try:
+        version = metadata.version("zmpkit")
+    except metadata.PackageNotFoundError:  # imported from a checkout that was never installed
+        version = "(not installed)"
+    return f"zmpkit {version} (generated code {digest()})"
+
+
 def build_parser():
-    parser = _Parser(prog="zmpkit", description=__doc__)
+    parser = _Parser(prog="zmpkit", description="ZMP control of walking robots (Mitobe, Capi and Nasu, Robotica "
+                     "2000): walk the paper's robots in closed loop, map gaits, export MuJoCo models; derive and "
+                     "regenerate are developer tools (the derive extra)")
     parser.add_argument("--debug", action="store_true", help="show the traceback of an error (anywhere in the line)")
+    parser.add_argument("--version", action="version", version=_version(),
+                        help="print zmpkit's version and the digest of the generated code it runs, then exit")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     _simulate_arguments(sub.add_parser("simulate", help="walk a robot in closed loop (default: articulated, 20 steps)"))
     for tool, help_text in DERIVE_TOOLS.items():  # listed here; their own parsers read their arguments

@@ -105,9 +105,9 @@ def test_debug_shows_the_traceback(tmp_path):
 
 @pytest.mark.parametrize("name,options,says", [
     ("prismatic", dict(y_ref=0.5), "needs l = 0.5, outside its range [0.2, 0.4]"),
-    ("articulated", dict(y_ref=0.3), "out of the leg's reach"),
+    ("articulated", dict(y_ref=0.3), "out of the reach of the leg with m=1.54, l=0.138"),
     ("articulated", dict(q_guess=(0.3, 0.3)), "q_guess is singular"),
-    ("articulated", dict(y0=1e300), "out of the leg's reach"),
+    ("articulated", dict(y0=1e300), "out of the reach of the leg with m=1.54, l=0.138"),
     ("articulated", dict(vx0=1e300), "'vx0'"),
 ])
 def test_simulate_refuses_what_the_leg_cannot_do_before_the_rollout(name, options, says):

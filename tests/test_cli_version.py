@@ -1,0 +1,16 @@
+"""``zmpkit --version``: the installed version and the digest of the generated code it runs."""
+import subprocess
+import sys
+from importlib import metadata
+
+from zmpkit import runtime
+
+
+def test_version_names_the_package_and_the_generated_code():
+    proc = subprocess.run([sys.executable, "-m", "zmpkit.runtime.cli", "--version"], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == f"zmpkit {metadata.version('zmpkit')} (generated code {runtime.digest()})"
+
+
+def test_digest_is_the_one_compiled_into_the_binding():
+    assert runtime.digest() == runtime._compiled_digest(runtime._zmpkit.__file__)
