@@ -491,6 +491,39 @@ class Biped:
         return (self.swing_foot_jacobian * sp.Matrix(self.velocities)).applyfunc(
             lambda e: self._time_derivative(e).xreplace(zero))
 
+    # -- the swing foot's path ------------------------------------------------------------------
+    @cached_property
+    def swing_path_ports(self):
+        """The symbols of :attr:`swing_path`: the trunk (x, xd, xdd) from the stance ankle, and the
+        step (x_start, trigger, rear, front, clearance, sink)."""
+        trunk = sp.symbols("x xd xdd", real=True)
+        step = sp.symbols("x_start trigger rear front clearance sink", real=True)
+        return trunk, step
+
+    @cached_property
+    def swing_path(self):
+        """The swing foot's path, driven by the trunk's progress through the step, and its first two
+        time derivatives: (sigma, position, velocity, acceleration).
+
+        sigma = (x - x_start) / (trigger - x_start) clamped to [0, 1] (1 for a step begun past the
+        trigger); from x = rear on the ground to x = front, x by a smoothstep S = sigma^2 (3 - 2 sigma),
+        y = clearance 16 sigma^2 (1 - sigma)^2 - sink S. Both have zero slope at the ends, so the foot
+        lifts and lands at rest; ``sink`` ends the path that far below the ground (a contact simulator
+        needs the foot pressed in to carry load). Past sigma = 1 the foot is held: no derivatives."""
+        (x, xd, xdd), (x_start, trigger, rear, front, clearance, sink) = self.swing_path_ports
+        s = sp.Symbol("sigma", real=True)
+        smooth = s ** 2 * (3 - 2 * s)
+        path = sp.Matrix([rear + (front - rear) * smooth, clearance * 16 * s ** 2 * (1 - s) ** 2 - sink * smooth])
+        raw = (x - x_start) / (trigger - x_start)
+        # nested, not flat: SymPy merges flat branches of equal value into an Or (no CasADi node)
+        sigma = sp.Piecewise((1, trigger <= x_start), (sp.Min(sp.Max(raw, 0), 1), True))
+        moving = sp.Piecewise((0, trigger <= x_start), (sp.Piecewise((1, raw < 1), (0, True)), True))
+        rate, accel = moving * xd / (trigger - x_start), moving * xdd / (trigger - x_start)
+        slope, curve = path.diff(s), path.diff(s, 2)
+        at = lambda e: e.xreplace({s: sigma})  # noqa: E731
+        return (sigma, path.applyfunc(at), (slope * rate).applyfunc(at),
+                (curve * rate ** 2 + slope * accel).applyfunc(at))
+
     # -- the system interface ---------------------------------------------------------------
     def gait(self):
         """The walking defaults: the massless model's gait (:meth:`Leg.gait`: the declared paper
@@ -565,6 +598,10 @@ class Biped:
                  (Port("tau", tuple(massless[0])), Port("delta", (massless[1],)), Port("u", (massless[2],))),
                  self.massless.geometry.equations.get("control", "29-30"),
                  "the paper's massless law on the stance leg, the swing leg under its own computed-torque servo"),
+            Spec(f"{name}_swing_path", (Port("trunk", self.swing_path_ports[0]), Port("step", self.swing_path_ports[1]), p),
+                 (Port("sigma", (self.swing_path[0],)), Port("pos", tuple(self.swing_path[1])),
+                  Port("vel", tuple(self.swing_path[2])), Port("acc", tuple(self.swing_path[3]))), "swing",
+                 "the swing foot's path at the trunk's progress sigma through the step, and its time derivatives"),
             Spec(f"{name}_swing_foot_drift", (q, dq, p), (Port("a", tuple(self.swing_foot_drift)),), "kinematics",
                  "d/dt(swing foot Jacobian) dq: the swing foot's acceleration is J ddq + this"),
         )

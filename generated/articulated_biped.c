@@ -12,6 +12,7 @@
  *   articulated_biped_zmp_constraint: 455
  *   articulated_biped_control: 759
  *   articulated_biped_massless_control: 216
+ *   articulated_biped_swing_path: 126
  *   articulated_biped_swing_foot_drift: 39
  *   articulated_biped_joint_map: 11
  *   articulated_biped_joint_jacobian: 19
@@ -57,6 +58,7 @@ extern "C" {
 #define casadi_f13 CASADI_PREFIX(f13)
 #define casadi_f14 CASADI_PREFIX(f14)
 #define casadi_f15 CASADI_PREFIX(f15)
+#define casadi_f16 CASADI_PREFIX(f16)
 #define casadi_f2 CASADI_PREFIX(f2)
 #define casadi_f3 CASADI_PREFIX(f3)
 #define casadi_f4 CASADI_PREFIX(f4)
@@ -4201,8 +4203,224 @@ CASADI_SYMBOL_EXPORT int articulated_biped_massless_control_work_bytes(casadi_in
   return 0;
 }
 
-/* articulated_biped_swing_foot_drift:(q[4],dq[4],p[4])->(a[2]) */
+/* articulated_biped_swing_path:(trunk[3],step[6],p[4])->(sigma,pos[2],vel[2],acc[2]) */
 static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17;
+  a00=arg[1]? arg[1][1] : 0;
+  a01=arg[1]? arg[1][0] : 0;
+  a02=(a00<=a01);
+  a03=1.;
+  a04=(a02?a03:0);
+  a05=(!a02);
+  a06=0.;
+  a07=arg[0]? arg[0][0] : 0;
+  a07=(a07-a01);
+  a00=(a00-a01);
+  a07=(a07/a00);
+  a06=casadi_fmax(a06,a07);
+  a06=casadi_fmin(a03,a06);
+  a05=(a05?a06:0);
+  a04=(a04+a05);
+  if (res[0]!=0) res[0][0]=a04;
+  a05=arg[1]? arg[1][2] : 0;
+  a01=3.;
+  a08=-2.;
+  a09=(a08*a04);
+  a01=(a01+a09);
+  a09=arg[1]? arg[1][3] : 0;
+  a09=(a09-a05);
+  a10=(a01*a09);
+  a11=(a02?a03:0);
+  a12=(!a02);
+  a06=casadi_sq(a06);
+  a12=(a12?a06:0);
+  a11=(a11+a12);
+  a10=(a10*a11);
+  a05=(a05+a10);
+  if (res[1]!=0) res[1][0]=a05;
+  a05=16.;
+  a10=arg[1]? arg[1][4] : 0;
+  a12=(a05*a10);
+  a06=(a03-a04);
+  a06=casadi_sq(a06);
+  a12=(a12*a06);
+  a12=(a12*a11);
+  a13=arg[1]? arg[1][5] : 0;
+  a14=(a13*a01);
+  a14=(a14*a11);
+  a12=(a12-a14);
+  if (res[1]!=0) res[1][1]=a12;
+  a02=(!a02);
+  a07=(a07<a03);
+  a03=arg[0]? arg[0][1] : 0;
+  a12=(a03/a00);
+  a14=(a08*a09);
+  a14=(a14*a11);
+  a15=(2.*a01);
+  a15=(a15*a09);
+  a15=(a15*a04);
+  a14=(a14+a15);
+  a12=(a12*a14);
+  a12=(a07?a12:0);
+  a12=(a02?a12:0);
+  if (res[2]!=0) res[2][0]=a12;
+  a12=(a03/a00);
+  a15=(2.*a13);
+  a15=(a15*a11);
+  a16=(a08*a13);
+  a16=(a16*a01);
+  a16=(a16*a04);
+  a15=(a15+a16);
+  a16=(a05*a10);
+  a01=(2.*a04);
+  a17=(a08+a01);
+  a16=(a16*a17);
+  a16=(a16*a11);
+  a15=(a15+a16);
+  a16=32.;
+  a16=(a16*a10);
+  a16=(a16*a06);
+  a16=(a16*a04);
+  a15=(a15+a16);
+  a12=(a12*a15);
+  a12=(a07?a12:0);
+  a12=(a02?a12:0);
+  if (res[2]!=0) res[2][1]=a12;
+  a12=arg[0]? arg[0][2] : 0;
+  a16=(a12/a00);
+  a16=(a16*a14);
+  a03=casadi_sq(a03);
+  a08=(a08*a03);
+  a14=casadi_sq(a00);
+  a08=(a08/a14);
+  a06=-3.;
+  a17=6.;
+  a17=(a17*a04);
+  a17=(a06+a17);
+  a08=(a08*a17);
+  a08=(a08*a09);
+  a16=(a16+a08);
+  a16=(a07?a16:0);
+  a16=(a02?a16:0);
+  if (res[3]!=0) res[3][0]=a16;
+  a12=(a12/a00);
+  a12=(a12*a15);
+  a03=(2.*a03);
+  a03=(a03/a14);
+  a06=(a06+a01);
+  a06=(a13*a06);
+  a01=4.;
+  a01=(a01*a13);
+  a01=(a01*a04);
+  a06=(a06+a01);
+  a01=(a05*a10);
+  a13=-1.;
+  a13=(a13+a04);
+  a14=casadi_sq(a13);
+  a01=(a01*a14);
+  a06=(a06+a01);
+  a05=(a05*a10);
+  a05=(a05*a11);
+  a06=(a06+a05);
+  a05=64.;
+  a05=(a05*a10);
+  a05=(a05*a13);
+  a05=(a05*a04);
+  a06=(a06+a05);
+  a03=(a03*a06);
+  a12=(a12+a03);
+  a07=(a07?a12:0);
+  a02=(a02?a07:0);
+  if (res[3]!=0) res[3][1]=a02;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int articulated_biped_swing_path(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f11(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int articulated_biped_swing_path_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void articulated_biped_swing_path_release(int mem) {
+  (void)mem;
+}
+
+CASADI_SYMBOL_EXPORT void articulated_biped_swing_path_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void articulated_biped_swing_path_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int articulated_biped_swing_path_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int articulated_biped_swing_path_n_out(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_real articulated_biped_swing_path_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* articulated_biped_swing_path_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "trunk";
+    case 1: return "step";
+    case 2: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* articulated_biped_swing_path_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "sigma";
+    case 1: return "pos";
+    case 2: return "vel";
+    case 3: return "acc";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* articulated_biped_swing_path_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    case 1: return casadi_s5;
+    case 2: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* articulated_biped_swing_path_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s1;
+    case 2: return casadi_s1;
+    case 3: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int articulated_biped_swing_path_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 4;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int articulated_biped_swing_path_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 4*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* articulated_biped_swing_foot_drift:(q[4],dq[4],p[4])->(a[2]) */
+static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10;
   a00=arg[2]? arg[2][0] : 0;
@@ -4248,7 +4466,7 @@ static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_swing_foot_drift(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f11(arg, res, iw, w, mem);
+  return casadi_f12(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_swing_foot_drift_checkout(void) {
@@ -4324,7 +4542,7 @@ CASADI_SYMBOL_EXPORT int articulated_biped_swing_foot_drift_work_bytes(casadi_in
 }
 
 /* articulated_biped_joint_map:(q[4],p[4])->(s[4]) */
-static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1;
   a0=arg[0]? arg[0][0] : 0;
@@ -4342,7 +4560,7 @@ static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_joint_map(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f12(arg, res, iw, w, mem);
+  return casadi_f13(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_joint_map_checkout(void) {
@@ -4416,7 +4634,7 @@ CASADI_SYMBOL_EXPORT int articulated_biped_joint_map_work_bytes(casadi_int *sz_a
 }
 
 /* articulated_biped_joint_jacobian:(q[4],p[4])->(J[16]) */
-static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2;
   a0=1.;
@@ -4442,7 +4660,7 @@ static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_joint_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f13(arg, res, iw, w, mem);
+  return casadi_f14(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_joint_jacobian_checkout(void) {
@@ -4516,7 +4734,7 @@ CASADI_SYMBOL_EXPORT int articulated_biped_joint_jacobian_work_bytes(casadi_int 
 }
 
 /* articulated_biped_joint_forces:(q[4],tau[4],p[4])->(tau_s[4]) */
-static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2, a3;
   a0=arg[1]? arg[1][0] : 0;
@@ -4534,7 +4752,7 @@ static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_joint_forces(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f14(arg, res, iw, w, mem);
+  return casadi_f15(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_joint_forces_checkout(void) {
@@ -4610,7 +4828,7 @@ CASADI_SYMBOL_EXPORT int articulated_biped_joint_forces_work_bytes(casadi_int *s
 }
 
 /* articulated_biped_mjcf_geometry:(p[4])->(angle[4],length[4],mass[5],inertia[5],offset[10],tilt[5],ankle_height,gravity) */
-static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2, a3;
   a0=0.;
@@ -4665,7 +4883,7 @@ static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_mjcf_geometry(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f15(arg, res, iw, w, mem);
+  return casadi_f16(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_mjcf_geometry_checkout(void) {
@@ -5192,6 +5410,294 @@ int articulated_biped_massless_control_batch(const zk_real** arg, const zk_index
     const zk_real* p = arg[8] + k * stride[8];
     nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]) + (dq[0] - dq[0]) + (dq[1] - dq[1]) + (dq[2] - dq[2]) + (dq[3] - dq[3]) + (ref[0] - ref[0]) + (ref[1] - ref[1]) + (ref[2] - ref[2]) + (gains[0] - gains[0]) + (gains[1] - gains[1]) + (gains[2] - gains[2]) + (gains[3] - gains[3]) + (sole[0] - sole[0]) + (sole[1] - sole[1]) + (swing_ref[0] - swing_ref[0]) + (swing_ref[1] - swing_ref[1]) + (swing_ref[2] - swing_ref[2]) + (swing_ref[3] - swing_ref[3]) + (swing_ref[4] - swing_ref[4]) + (swing_ref[5] - swing_ref[5]) + (swing_gains[0] - swing_gains[0]) + (swing_gains[1] - swing_gains[1]) + (ddq_stance[0] - ddq_stance[0]) + (ddq_stance[1] - ddq_stance[1]) + (p[0] - p[0]) + (p[1] - p[1]) + (p[2] - p[2]) + (p[3] - p[3]);
     articulated_biped_massless_control_kernel(q, dq, ref, gains, sole, swing_ref, swing_gains, ddq_stance, p, res[0] + k * 4, res[1] + k * 1, res[2] + k * 1);
+  }
+  /* checked in the loop that reads the values anyway, without a branch; the binding then
+   * finds and names the first one */
+  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+}
+
+/* the swing foot's path at the trunk's progress sigma through the step, and its time derivatives (eq swing): the compact form, no checks */
+static void articulated_biped_swing_path_kernel(const zk_real* trunk, const zk_real* step, const zk_real* p, zk_real* sigma, zk_real* pos, zk_real* vel, zk_real* acc) {
+  (void)p;
+  sigma[0] = ((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+));
+  pos[0] = step[2] + (ZK_C(3.0) - ZK_C(2.0)*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+)))*(step[3] - step[2])*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   (ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))*ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0]))))
+));
+  pos[1] = ZK_C(16.0)*step[4]*((ZK_C(1.0) - ((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+)))*(ZK_C(1.0) - ((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+))))*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   (ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))*ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0]))))
+)) - step[5]*(ZK_C(3.0) - ZK_C(2.0)*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+)))*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   (ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))*ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0]))))
+));
+  vel[0] = trunk[1]*(ZK_C(2.0)*(ZK_C(3.0) - ZK_C(2.0)*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+)))*(step[3] - step[2])*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+)) - ZK_C(2.0)*(step[3] - step[2])*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   (ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))*ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0]))))
+)))*((step[1] <= step[0]) ? (
+   ZK_C(0.0)
+)
+: (
+   (((trunk[0] - step[0])/(step[1] - step[0]) < ZK_C(1.0)) ? (
+      ZK_C(1.0)
+   )
+   : (
+      ZK_C(0.0)
+   ))
+))/(step[1] - step[0]);
+  vel[1] = trunk[1]*(ZK_C(32.0)*step[4]*((ZK_C(1.0) - ((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+)))*(ZK_C(1.0) - ((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+))))*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+)) + ZK_C(16.0)*step[4]*(ZK_C(2.0)*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+)) + ZK_C(-2.0))*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   (ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))*ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0]))))
+)) - ZK_C(2.0)*step[5]*(ZK_C(3.0) - ZK_C(2.0)*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+)))*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+)) + ZK_C(2.0)*step[5]*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   (ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))*ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0]))))
+)))*((step[1] <= step[0]) ? (
+   ZK_C(0.0)
+)
+: (
+   (((trunk[0] - step[0])/(step[1] - step[0]) < ZK_C(1.0)) ? (
+      ZK_C(1.0)
+   )
+   : (
+      ZK_C(0.0)
+   ))
+))/(step[1] - step[0]);
+  acc[0] = -ZK_C(2.0)*(trunk[1]*trunk[1])*(step[3] - step[2])*(ZK_C(6.0)*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+)) + ZK_C(-3.0))*((step[1] <= step[0]) ? (
+   ZK_C(0.0)
+)
+: (
+   (((trunk[0] - step[0])/(step[1] - step[0]) < ZK_C(1.0)) ? (
+      ZK_C(1.0)
+   )
+   : (
+      ZK_C(0.0)
+   ))
+))/((step[1] - step[0])*(step[1] - step[0])) + trunk[2]*(ZK_C(2.0)*(ZK_C(3.0) - ZK_C(2.0)*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+)))*(step[3] - step[2])*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+)) - ZK_C(2.0)*(step[3] - step[2])*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   (ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))*ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0]))))
+)))*((step[1] <= step[0]) ? (
+   ZK_C(0.0)
+)
+: (
+   (((trunk[0] - step[0])/(step[1] - step[0]) < ZK_C(1.0)) ? (
+      ZK_C(1.0)
+   )
+   : (
+      ZK_C(0.0)
+   ))
+))/(step[1] - step[0]);
+  acc[1] = ZK_C(2.0)*(trunk[1]*trunk[1])*(ZK_C(16.0)*step[4]*((((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+)) + ZK_C(-1.0))*(((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+)) + ZK_C(-1.0))) + ZK_C(64.0)*step[4]*(((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+)) + ZK_C(-1.0))*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+)) + ZK_C(16.0)*step[4]*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   (ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))*ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0]))))
+)) + step[5]*(ZK_C(2.0)*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+)) + ZK_C(-3.0)) + ZK_C(4.0)*step[5]*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+)))*((step[1] <= step[0]) ? (
+   ZK_C(0.0)
+)
+: (
+   (((trunk[0] - step[0])/(step[1] - step[0]) < ZK_C(1.0)) ? (
+      ZK_C(1.0)
+   )
+   : (
+      ZK_C(0.0)
+   ))
+))/((step[1] - step[0])*(step[1] - step[0])) + trunk[2]*(ZK_C(32.0)*step[4]*((ZK_C(1.0) - ((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+)))*(ZK_C(1.0) - ((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+))))*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+)) + ZK_C(16.0)*step[4]*(ZK_C(2.0)*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+)) + ZK_C(-2.0))*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   (ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))*ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0]))))
+)) - ZK_C(2.0)*step[5]*(ZK_C(3.0) - ZK_C(2.0)*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+)))*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))
+)) + ZK_C(2.0)*step[5]*((step[1] <= step[0]) ? (
+   ZK_C(1.0)
+)
+: (
+   (ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0])))*ZK_FMIN(ZK_C(1.0), ZK_FMAX(ZK_C(0.0), (trunk[0] - step[0])/(step[1] - step[0]))))
+)))*((step[1] <= step[0]) ? (
+   ZK_C(0.0)
+)
+: (
+   (((trunk[0] - step[0])/(step[1] - step[0]) < ZK_C(1.0)) ? (
+      ZK_C(1.0)
+   )
+   : (
+      ZK_C(0.0)
+   ))
+))/(step[1] - step[0]);
+}
+
+int articulated_biped_swing_path_eval(const zk_real* trunk, const zk_real* step, const zk_real* p, zk_real* sigma, zk_real* pos, zk_real* vel, zk_real* acc) {
+  if (!(isfinite(trunk[0]) && isfinite(trunk[1]) && isfinite(trunk[2]))) return ZK_ERR_INPUT;
+  if (!(isfinite(step[0]) && isfinite(step[1]) && isfinite(step[2]) && isfinite(step[3]) && isfinite(step[4]) && isfinite(step[5]))) return ZK_ERR_INPUT;
+  articulated_biped_swing_path_kernel(trunk, step, p, sigma, pos, vel, acc);
+  if (!(isfinite(sigma[0]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(pos[0]) && isfinite(pos[1]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(vel[0]) && isfinite(vel[1]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(acc[0]) && isfinite(acc[1]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;
+}
+
+int articulated_biped_swing_path_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
+  zk_index k;
+  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  for (k = 0; k < n; ++k) {
+    const zk_real* trunk = arg[0] + k * stride[0];
+    const zk_real* step = arg[1] + k * stride[1];
+    const zk_real* p = arg[2] + k * stride[2];
+    nonfinite += (trunk[0] - trunk[0]) + (trunk[1] - trunk[1]) + (trunk[2] - trunk[2]) + (step[0] - step[0]) + (step[1] - step[1]) + (step[2] - step[2]) + (step[3] - step[3]) + (step[4] - step[4]) + (step[5] - step[5]);
+    articulated_biped_swing_path_kernel(trunk, step, p, res[0] + k * 1, res[1] + k * 2, res[2] + k * 2, res[3] + k * 2);
   }
   /* checked in the loop that reads the values anyway, without a branch; the binding then
    * finds and names the first one */

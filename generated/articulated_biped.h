@@ -12,6 +12,7 @@
  *   articulated_biped_zmp_constraint: 455
  *   articulated_biped_control: 759
  *   articulated_biped_massless_control: 216
+ *   articulated_biped_swing_path: 126
  *   articulated_biped_swing_foot_drift: 39
  *   articulated_biped_joint_map: 11
  *   articulated_biped_joint_jacobian: 19
@@ -235,6 +236,24 @@ int articulated_biped_massless_control_work_bytes(casadi_int *sz_arg, casadi_int
 #define articulated_biped_massless_control_SZ_RES 3
 #define articulated_biped_massless_control_SZ_IW 0
 #define articulated_biped_massless_control_SZ_W 0
+int articulated_biped_swing_path(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int articulated_biped_swing_path_checkout(void);
+void articulated_biped_swing_path_release(int mem);
+void articulated_biped_swing_path_incref(void);
+void articulated_biped_swing_path_decref(void);
+casadi_int articulated_biped_swing_path_n_in(void);
+casadi_int articulated_biped_swing_path_n_out(void);
+casadi_real articulated_biped_swing_path_default_in(casadi_int i);
+const char* articulated_biped_swing_path_name_in(casadi_int i);
+const char* articulated_biped_swing_path_name_out(casadi_int i);
+const casadi_int* articulated_biped_swing_path_sparsity_in(casadi_int i);
+const casadi_int* articulated_biped_swing_path_sparsity_out(casadi_int i);
+int articulated_biped_swing_path_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int articulated_biped_swing_path_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define articulated_biped_swing_path_SZ_ARG 3
+#define articulated_biped_swing_path_SZ_RES 4
+#define articulated_biped_swing_path_SZ_IW 0
+#define articulated_biped_swing_path_SZ_W 0
 int articulated_biped_swing_foot_drift(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int articulated_biped_swing_foot_drift_checkout(void);
 void articulated_biped_swing_foot_drift_release(int mem);
@@ -462,6 +481,12 @@ int articulated_biped_control_batch(const zk_real** arg, const zk_index* stride,
  *   -> tau[4], delta[1], u[1] */
 int articulated_biped_massless_control_eval(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* swing_ref, const zk_real* swing_gains, const zk_real* ddq_stance, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* u);
 int articulated_biped_massless_control_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* the swing foot's path at the trunk's progress sigma through the step, and its time derivatives (eq swing)
+ *   trunk[3] (x, xd, xdd), step[6] (x_start, trigger, rear, front, clearance, sink), p[4] (l m, m_link kg, m_trunk kg, g m/s^2)
+ *   -> sigma[1], pos[2], vel[2], acc[2] */
+int articulated_biped_swing_path_eval(const zk_real* trunk, const zk_real* step, const zk_real* p, zk_real* sigma, zk_real* pos, zk_real* vel, zk_real* acc);
+int articulated_biped_swing_path_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* d/dt(swing foot Jacobian) dq: the swing foot's acceleration is J ddq + this (eq kinematics)
  *   q[4] (theta1 rad, theta2 rad, theta3 rad, theta4 rad), dq[4] (dtheta1, dtheta2, dtheta3, dtheta4), p[4] (l m, m_link kg, m_trunk kg, g m/s^2)

@@ -26,6 +26,7 @@
  *   articulated_biped_zmp_constraint: 455
  *   articulated_biped_control: 759
  *   articulated_biped_massless_control: 216
+ *   articulated_biped_swing_path: 126
  *   articulated_biped_swing_foot_drift: 39
  *   articulated_biped_joint_map: 11
  *   articulated_biped_joint_jacobian: 19
@@ -61,6 +62,7 @@
  *   prismatic_biped_zmp_constraint: 354
  *   prismatic_biped_control: 537
  *   prismatic_biped_massless_control: 135
+ *   prismatic_biped_swing_path: 126
  *   prismatic_biped_swing_foot_drift: 37
  */
 #ifndef ZMPKIT_BATCH_H

@@ -26,6 +26,7 @@
  *   articulated_biped_zmp_constraint: 455
  *   articulated_biped_control: 759
  *   articulated_biped_massless_control: 216
+ *   articulated_biped_swing_path: 126
  *   articulated_biped_swing_foot_drift: 39
  *   articulated_biped_joint_map: 11
  *   articulated_biped_joint_jacobian: 19
@@ -61,6 +62,7 @@
  *   prismatic_biped_zmp_constraint: 354
  *   prismatic_biped_control: 537
  *   prismatic_biped_massless_control: 135
+ *   prismatic_biped_swing_path: 126
  *   prismatic_biped_swing_foot_drift: 37
  */
 /* The CPython binding of the generated functions: numpy in, numpy out, checked. */
@@ -240,6 +242,12 @@ static const zk_function ZK_FUNCTIONS[] = {
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3) | (1ULL << 4) | (1ULL << 5), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3)},
    {"tau", "delta", "u"},
    {4, 1, 1}},
+  {"articulated_biped_swing_path", articulated_biped_swing_path_batch, 3, 4,
+   {"trunk", "step", "p"},
+   {3, 6, 4},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3) | (1ULL << 4) | (1ULL << 5), 0ULL},
+   {"sigma", "pos", "vel", "acc"},
+   {1, 2, 2, 2}},
   {"articulated_biped_swing_foot_drift", articulated_biped_swing_foot_drift_batch, 3, 1,
    {"q", "dq", "p"},
    {4, 4, 4},
@@ -450,6 +458,12 @@ static const zk_function ZK_FUNCTIONS[] = {
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3) | (1ULL << 4) | (1ULL << 5), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2)},
    {"tau", "delta", "u"},
    {4, 1, 1}},
+  {"prismatic_biped_swing_path", prismatic_biped_swing_path_batch, 3, 4,
+   {"trunk", "step", "p"},
+   {3, 6, 3},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3) | (1ULL << 4) | (1ULL << 5), 0ULL},
+   {"sigma", "pos", "vel", "acc"},
+   {1, 2, 2, 2}},
   {"prismatic_biped_swing_foot_drift", prismatic_biped_swing_foot_drift_batch, 3, 1,
    {"q", "dq", "p"},
    {4, 4, 3},
@@ -722,6 +736,6 @@ PyMODINIT_FUNC PyInit__zmpkit(void) {
   if (names == NULL) return NULL;
   for (i = 0; i < ZK_N_FUNCTIONS; ++i) PyTuple_SET_ITEM(names, i, PyUnicode_FromString(ZK_FUNCTIONS[i].name));
   PyModule_AddObject(m, "FUNCTIONS", names);
-  PyModule_AddStringConstant(m, "DIGEST", "4ec92d7f4d110439");
+  PyModule_AddStringConstant(m, "DIGEST", "cd2cef12d2c0af11");
   return m;
 }

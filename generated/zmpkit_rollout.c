@@ -26,6 +26,7 @@
  *   articulated_biped_zmp_constraint: 455
  *   articulated_biped_control: 759
  *   articulated_biped_massless_control: 216
+ *   articulated_biped_swing_path: 126
  *   articulated_biped_swing_foot_drift: 39
  *   articulated_biped_joint_map: 11
  *   articulated_biped_joint_jacobian: 19
@@ -61,6 +62,7 @@
  *   prismatic_biped_zmp_constraint: 354
  *   prismatic_biped_control: 537
  *   prismatic_biped_massless_control: 135
+ *   prismatic_biped_swing_path: 126
  *   prismatic_biped_swing_foot_drift: 37
  */
 #include <math.h>
@@ -392,20 +394,6 @@ static void articulated_biped_deriv(const casadi_real* s, const void* ctx, casad
   for (i = 0; i < 4; ++i) ds[i] = s[4 + i];
 }
 
-/* The swing foot's path at phase sigma in [0, 1] (the trunk's progress through the step), from
- * x = rear on the ground to x = front: x by a smoothstep, y = clearance 16 sigma^2 (1 - sigma)^2; both
- * have zero slope at the ends, so the foot lifts and lands at rest. Position, d/dsigma, d2/dsigma2. */
-static void articulated_biped_path(casadi_real sigma, casadi_real rear, casadi_real front, casadi_real clearance,
-                               casadi_real* at, casadi_real* slope, casadi_real* curve) {
-  const casadi_real span = front - rear, a = sigma * (1 - sigma);
-  at[0] = rear + span * sigma * sigma * (3 - 2 * sigma);
-  slope[0] = span * 6 * a;
-  curve[0] = span * (6 - 12 * sigma);
-  at[1] = clearance * 16 * a * a;
-  slope[1] = clearance * 32 * a * (1 - 2 * sigma);
-  curve[1] = clearance * 32 * (1 - 6 * a);
-}
-
 int articulated_biped_rollout(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n_max,
                               casadi_int* n_out, const volatile sig_atomic_t* stop) {
   static const casadi_real lo[4] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
@@ -418,7 +406,8 @@ int articulated_biped_rollout(const casadi_real* p, const casadi_real* opt, casa
   const int massless = opt[ZK_ARTICULATED_BIPED_OPT_CONTROLLER] == 1;
   casadi_real s[8], tau[4], f[4], ddq[4], dq_prev[4], drift[2], fr[2];
   casadi_real pos[2], J[4], vel[2], ref[3], gains[4], sole[3], swing_ref[6], swing_gains[2], foot_ref[2], slope[2];
-  casadi_real curve[2], acc[2], trunk_acc[2], sw[2], q_ref[4], dq_ref[4], start[2], delta, u, zmp, sigma, rate, x_ref0, t;
+  casadi_real curve[2], acc[2], trunk_acc[2], sw[2], q_ref[4], dq_ref[4], start[2], delta, u, zmp, sigma, x_ref0, t;
+  casadi_real trunk_x[3], path[6];
   casadi_real foot = 0, rear = -step, x_start, vx_prev = 0;
   articulated_biped_plant plant;
   casadi_int k, steps = 0;
@@ -442,13 +431,26 @@ int articulated_biped_rollout(const casadi_real* p, const casadi_real* opt, casa
      * accelerations by the Jacobian; the stance accelerations and sigma's are the last step's */
     articulated_biped_chain(0, s, pc, pos, J);
     vel[0] = J[0] * s[4] + J[1] * s[4 + 1]; vel[1] = J[2] * s[4] + J[3] * s[4 + 1];
-    rate = trigger > x_start ? 1 / (trigger - x_start) : 0;  /* a step begun past the trigger is over */
-    sigma = rate > 0 ? fmin(fmax((pos[0] - x_start) * rate, 0), 1) : 1;
-    articulated_biped_path(sigma, rear, step, opt[ZK_ARTICULATED_BIPED_OPT_CLEARANCE], foot_ref, slope, curve);
+    /* the derived path (NAME_swing_path): the foot's position and velocity, its acceleration below */
+    trunk_x[0] = pos[0]; trunk_x[1] = vel[0]; trunk_x[2] = 0;
+    path[0] = x_start; path[1] = trigger; path[2] = rear; path[3] = step; path[4] = opt[ZK_ARTICULATED_BIPED_OPT_CLEARANCE]; path[5] = 0;
+    {
+    casadi_int iw_[articulated_biped_swing_path_SZ_IW + 1];
+    casadi_real w_[articulated_biped_swing_path_SZ_W + 1];
+    const casadi_real* arg_[articulated_biped_swing_path_SZ_ARG];
+    casadi_real* res_[articulated_biped_swing_path_SZ_RES];
+    arg_[0] = trunk_x;
+    arg_[1] = path;
+    arg_[2] = pc;
+    res_[0] = &sigma;
+    res_[1] = foot_ref;
+    res_[2] = slope;
+    res_[3] = curve;
+    articulated_biped_swing_path(arg_, res_, iw_, w_, 0);
+  }
     for (i = 0; i < 4; ++i) { q_ref[i] = s[i]; dq_ref[i] = s[4 + i]; }
     if (articulated_biped_solve(1, q_ref, foot_ref, pc)) { *n_out = k; return ZK_EVENT_UNREACHABLE; }
-    for (i = 0; i < 2; ++i) acc[i] = slope[i] * vel[0] * rate;  /* the foot's velocity */
-    if (articulated_biped_swing_rates(q_ref, dq_ref, acc, pc, dq_ref + 2)) { *n_out = k; return ZK_EVENT_SINGULAR; }
+    if (articulated_biped_swing_rates(q_ref, dq_ref, slope, pc, dq_ref + 2)) { *n_out = k; return ZK_EVENT_SINGULAR; }
     {
     casadi_int iw_[articulated_biped_swing_foot_drift_SZ_IW + 1];
     casadi_real w_[articulated_biped_swing_foot_drift_SZ_W + 1];
@@ -469,9 +471,22 @@ int articulated_biped_rollout(const casadi_real* p, const casadi_real* opt, casa
     for (pass = 0; pass < 2 - massless; ++pass) {
       /* the mass-aware law is solved twice: the second time with the stance and trunk accelerations
        * it commanded the first (the swing's feedforward is then exact up to how it moves those) */
-      for (i = 0; i < 2; ++i) {
-        acc[i] = curve[i] * (vel[0] * rate) * (vel[0] * rate) + slope[i] * trunk_acc[0] * rate - drift[i];
-      }
+      trunk_x[2] = trunk_acc[0];
+      {
+    casadi_int iw_[articulated_biped_swing_path_SZ_IW + 1];
+    casadi_real w_[articulated_biped_swing_path_SZ_W + 1];
+    const casadi_real* arg_[articulated_biped_swing_path_SZ_ARG];
+    casadi_real* res_[articulated_biped_swing_path_SZ_RES];
+    arg_[0] = trunk_x;
+    arg_[1] = path;
+    arg_[2] = pc;
+    res_[0] = &sigma;
+    res_[1] = foot_ref;
+    res_[2] = slope;
+    res_[3] = acc;
+    articulated_biped_swing_path(arg_, res_, iw_, w_, 0);
+  }
+      for (i = 0; i < 2; ++i) acc[i] -= drift[i];
       if (articulated_biped_swing_rates(q_ref, ddq, acc, pc, swing_ref + 4)) { *n_out = k; return ZK_EVENT_SINGULAR; }
       if (massless) {
         {
@@ -924,20 +939,6 @@ static void prismatic_biped_deriv(const casadi_real* s, const void* ctx, casadi_
   for (i = 0; i < 4; ++i) ds[i] = s[4 + i];
 }
 
-/* The swing foot's path at phase sigma in [0, 1] (the trunk's progress through the step), from
- * x = rear on the ground to x = front: x by a smoothstep, y = clearance 16 sigma^2 (1 - sigma)^2; both
- * have zero slope at the ends, so the foot lifts and lands at rest. Position, d/dsigma, d2/dsigma2. */
-static void prismatic_biped_path(casadi_real sigma, casadi_real rear, casadi_real front, casadi_real clearance,
-                             casadi_real* at, casadi_real* slope, casadi_real* curve) {
-  const casadi_real span = front - rear, a = sigma * (1 - sigma);
-  at[0] = rear + span * sigma * sigma * (3 - 2 * sigma);
-  slope[0] = span * 6 * a;
-  curve[0] = span * (6 - 12 * sigma);
-  at[1] = clearance * 16 * a * a;
-  slope[1] = clearance * 32 * a * (1 - 2 * sigma);
-  curve[1] = clearance * 32 * (1 - 6 * a);
-}
-
 int prismatic_biped_rollout(const casadi_real* p, const casadi_real* opt, casadi_real* rec, casadi_int n_max,
                             casadi_int* n_out, const volatile sig_atomic_t* stop) {
   static const casadi_real lo[4] = {-HUGE_VAL, 0.2, -HUGE_VAL, 0.2};
@@ -950,7 +951,8 @@ int prismatic_biped_rollout(const casadi_real* p, const casadi_real* opt, casadi
   const int massless = opt[ZK_PRISMATIC_BIPED_OPT_CONTROLLER] == 1;
   casadi_real s[8], tau[4], f[4], ddq[4], dq_prev[4], drift[2], fr[2];
   casadi_real pos[2], J[4], vel[2], ref[3], gains[4], sole[3], swing_ref[6], swing_gains[2], foot_ref[2], slope[2];
-  casadi_real curve[2], acc[2], trunk_acc[2], sw[2], q_ref[4], dq_ref[4], start[2], delta, u, zmp, sigma, rate, x_ref0, t;
+  casadi_real curve[2], acc[2], trunk_acc[2], sw[2], q_ref[4], dq_ref[4], start[2], delta, u, zmp, sigma, x_ref0, t;
+  casadi_real trunk_x[3], path[6];
   casadi_real foot = 0, rear = -step, x_start, vx_prev = 0;
   prismatic_biped_plant plant;
   casadi_int k, steps = 0;
@@ -974,13 +976,26 @@ int prismatic_biped_rollout(const casadi_real* p, const casadi_real* opt, casadi
      * accelerations by the Jacobian; the stance accelerations and sigma's are the last step's */
     prismatic_biped_chain(0, s, pc, pos, J);
     vel[0] = J[0] * s[4] + J[1] * s[4 + 1]; vel[1] = J[2] * s[4] + J[3] * s[4 + 1];
-    rate = trigger > x_start ? 1 / (trigger - x_start) : 0;  /* a step begun past the trigger is over */
-    sigma = rate > 0 ? fmin(fmax((pos[0] - x_start) * rate, 0), 1) : 1;
-    prismatic_biped_path(sigma, rear, step, opt[ZK_PRISMATIC_BIPED_OPT_CLEARANCE], foot_ref, slope, curve);
+    /* the derived path (NAME_swing_path): the foot's position and velocity, its acceleration below */
+    trunk_x[0] = pos[0]; trunk_x[1] = vel[0]; trunk_x[2] = 0;
+    path[0] = x_start; path[1] = trigger; path[2] = rear; path[3] = step; path[4] = opt[ZK_PRISMATIC_BIPED_OPT_CLEARANCE]; path[5] = 0;
+    {
+    casadi_int iw_[prismatic_biped_swing_path_SZ_IW + 1];
+    casadi_real w_[prismatic_biped_swing_path_SZ_W + 1];
+    const casadi_real* arg_[prismatic_biped_swing_path_SZ_ARG];
+    casadi_real* res_[prismatic_biped_swing_path_SZ_RES];
+    arg_[0] = trunk_x;
+    arg_[1] = path;
+    arg_[2] = pc;
+    res_[0] = &sigma;
+    res_[1] = foot_ref;
+    res_[2] = slope;
+    res_[3] = curve;
+    prismatic_biped_swing_path(arg_, res_, iw_, w_, 0);
+  }
     for (i = 0; i < 4; ++i) { q_ref[i] = s[i]; dq_ref[i] = s[4 + i]; }
     if (prismatic_biped_solve(1, q_ref, foot_ref, pc)) { *n_out = k; return ZK_EVENT_UNREACHABLE; }
-    for (i = 0; i < 2; ++i) acc[i] = slope[i] * vel[0] * rate;  /* the foot's velocity */
-    if (prismatic_biped_swing_rates(q_ref, dq_ref, acc, pc, dq_ref + 2)) { *n_out = k; return ZK_EVENT_SINGULAR; }
+    if (prismatic_biped_swing_rates(q_ref, dq_ref, slope, pc, dq_ref + 2)) { *n_out = k; return ZK_EVENT_SINGULAR; }
     {
     casadi_int iw_[prismatic_biped_swing_foot_drift_SZ_IW + 1];
     casadi_real w_[prismatic_biped_swing_foot_drift_SZ_W + 1];
@@ -1001,9 +1016,22 @@ int prismatic_biped_rollout(const casadi_real* p, const casadi_real* opt, casadi
     for (pass = 0; pass < 2 - massless; ++pass) {
       /* the mass-aware law is solved twice: the second time with the stance and trunk accelerations
        * it commanded the first (the swing's feedforward is then exact up to how it moves those) */
-      for (i = 0; i < 2; ++i) {
-        acc[i] = curve[i] * (vel[0] * rate) * (vel[0] * rate) + slope[i] * trunk_acc[0] * rate - drift[i];
-      }
+      trunk_x[2] = trunk_acc[0];
+      {
+    casadi_int iw_[prismatic_biped_swing_path_SZ_IW + 1];
+    casadi_real w_[prismatic_biped_swing_path_SZ_W + 1];
+    const casadi_real* arg_[prismatic_biped_swing_path_SZ_ARG];
+    casadi_real* res_[prismatic_biped_swing_path_SZ_RES];
+    arg_[0] = trunk_x;
+    arg_[1] = path;
+    arg_[2] = pc;
+    res_[0] = &sigma;
+    res_[1] = foot_ref;
+    res_[2] = slope;
+    res_[3] = acc;
+    prismatic_biped_swing_path(arg_, res_, iw_, w_, 0);
+  }
+      for (i = 0; i < 2; ++i) acc[i] -= drift[i];
       if (prismatic_biped_swing_rates(q_ref, ddq, acc, pc, swing_ref + 4)) { *n_out = k; return ZK_EVENT_SINGULAR; }
       if (massless) {
         {
