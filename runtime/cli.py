@@ -175,7 +175,7 @@ def _simulate_arguments(p):
                            help=f"{doc} (default: the model's, see README)")
     p.add_argument("--engine", choices=("compiled", "mujoco"), default="compiled",
                    help="compiled: zmpkit's own rollout; mujoco: the compiled controller against MuJoCo's contact "
-                        "(one single-support phase; needs the mujoco extra)")
+                        "(a biped walks its steps, a massless leg one single-support phase; needs the mujoco extra)")
     p.add_argument("--csv", help="write the samples to this CSV file")
     p.add_argument("--plot", help="write the Figure 9 analog to this PNG file (walking models)")
     p.add_argument("--animate", help="write a stick-figure animation to this GIF file (walking models)")

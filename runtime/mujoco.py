@@ -44,6 +44,14 @@ TIMESTEP = 2.5e-4  # s: MuJoCo's step, and the controller's period
 MARGIN = 1e-3  # m: the controller keeps delta this far inside the sole (at the edge the foot rocks)
 CONTACT_SETTLE = 2e-3  # s: the CoP figures are also given without this long after a change of contact set
 BASE = ("foot_x", "foot_z", "foot_pitch")
+SWING_ANKLE = "swing_ankle"  # a biped's MuJoCo-only joint: the swing foot's hinge, servoed level
+SWING_FOOT_OMEGA = 1000.0  # rad/s: the swing ankle's level-holding servo (critically damped)
+SINK = 3e-5  # m: the swing path ends this far below the ground, so that the landing foot takes load
+LANDING_PHASE = 0.9  # support is exchanged once the path is this far through the step ...
+LANDING_LOAD = 0.01  # ... and the swing sole carries this share of the robot's weight
+LANDING_SETTLE = 0.02  # s: the CoP's RMS and 99th percentile leave out this long after each landing
+TIP_PITCH = 0.02  # rad: the stance foot pitching further has tipped (event tip)
+SLIP = 1e-3  # m: the stance foot sliding further in one step has slipped (event slip)
 
 
 def _mujoco():
@@ -93,11 +101,26 @@ def _inertial(parts, extra_mass):
     return f'<inertial pos="{_f(cx, 0, cz)}" mass="{_f(mass)}" diaginertia="{_f(inertia, inertia, inertia)}"/>'
 
 
+def _biped(entry):
+    return entry["rollout"] is not None and entry["rollout"]["kind"] == "biped"
+
+
+def _foot(heel, toe, h, mass):
+    """The lines of a foot body's inertia and sole box (the frame at the ankle, the sole h below it)."""
+    centre = _f((heel + toe) / 2, 0, -h + SOLE_THICKNESS / 2)
+    inertia = max(mass * ((toe - heel) ** 2 + SOLE_THICKNESS ** 2) / 12, INERTIA_FLOOR)
+    return lambda geom: [f'<inertial pos="{centre}" mass="{_f(mass)}" diaginertia="{_f(inertia, inertia, inertia)}"/>',
+                         f'<geom name="{geom}" type="box" pos="{centre}" contype="2" conaffinity="1" '
+                         f'size="{_f((toe - heel) / 2, SOLE_HALF_WIDTH, SOLE_THICKNESS / 2)}"/>']
+
+
 def model(name, *, heel=None, toe=None, link_mass=LINK_MASS, foot_mass=FOOT_MASS, timestep=TIMESTEP,
           solref=CONTACT["solref"], solimp=CONTACT["solimp"], noslip_iterations=CONTACT["noslip_iterations"],
-          friction=CONTACT["friction"], **params):
+          friction=CONTACT["friction"], damping=None, frictionloss=None, **params):
     """The MJCF text of model ``name`` with its parameters (any overridden by name, as
-    :func:`zmpkit.runtime.load`), deterministic. See the module's docstring for what it holds."""
+    :func:`zmpkit.runtime.load`), deterministic. See the module's docstring for what it holds.
+    ``damping`` and ``frictionloss`` (one per derived joint, MuJoCo's viscous and Coulomb joint
+    friction) are left out where zero."""
     entry = _entry(name)
     heel, toe = _sole(entry, heel, toe)
     for key, value in (("link_mass", link_mass), ("foot_mass", foot_mass), ("timestep", timestep)):
@@ -122,7 +145,10 @@ def model(name, *, heel=None, toe=None, link_mass=LINK_MASS, foot_mass=FOOT_MASS
         if joint:
             jname = next(joint_names)
             kind, axis = ("hinge", "0 1 0") if jname.startswith("hinge") else ("slide", "0 0 1")
-            lines.append(f'{pad}  <joint name="{jname}" type="{kind}" axis="{axis}"/>')
+            k = chain["joints"].index(jname)
+            loss = "".join(f' {key}="{_f(v[k])}"' for key, v in (("damping", damping), ("frictionloss", frictionloss))
+                           if v is not None and v[k] != 0)
+            lines.append(f'{pad}  <joint name="{jname}" type="{kind}" axis="{axis}"{loss}/>')
             lines.append(f"{pad}  {_inertial(frames.get(frame, []), link_mass)}")
         elif frame in frames:
             lines.append(f"{pad}  {_inertial(frames[frame], 0.0)}")
@@ -141,11 +167,15 @@ def model(name, *, heel=None, toe=None, link_mass=LINK_MASS, foot_mass=FOOT_MASS
         body(2 * k + 1, depth + 1, (0.0, 0.0, float(length[k])), 0.0, seg["slide"])
         closers += ["  " * depth + "</body>", "  " * (depth + 1) + "</body>"]
         depth += 2
-    if "swing_foot" in [f["name"] for f in entry["functions"]]:  # a biped: its swing foot, welded to the last link
-        lines.append("  " * depth + f'<geom name="swing_sole" type="box" pos="{_f(-(heel + toe) / 2, 0, h - SOLE_THICKNESS / 2)}" '
-                     f'size="{_f((toe - heel) / 2, SOLE_HALF_WIDTH, SOLE_THICKNESS / 2)}"/>')
+    foot = _foot(heel, toe, h, foot_mass)
+    actuated = list(chain["joints"])
+    if _biped(entry):  # its swing foot: the stance foot's twin on a hinge at the end of the chain, level at q = 0
+        pad = "  " * depth
+        lines += [f'{pad}<body name="swing_foot" pos="0 0 0" euler="{_f(0, -sum(float(a) for a in angle), 0)}">',
+                  f'{pad}  <joint name="{SWING_ANKLE}" type="hinge" axis="0 1 0"/>',
+                  *(f"{pad}  {line}" for line in foot("swing_sole")), f"{pad}</body>"]
+        actuated.append(SWING_ANKLE)
     lines += list(reversed(closers))
-    foot_inertia = foot_mass * ((toe - heel) ** 2 + SOLE_THICKNESS ** 2) / 12
     head = f"""<mujoco model="{name}">
   <!-- DO NOT EDIT: written by zmpkit export-mjcf from the manifest's derived chain (runtime/mujoco.py) -->
   <compiler angle="radian" inertiafromgeom="false"/>
@@ -160,11 +190,9 @@ def model(name, *, heel=None, toe=None, link_mass=LINK_MASS, foot_mass=FOOT_MASS
       <joint name="foot_x" type="slide" axis="1 0 0"/>
       <joint name="foot_z" type="slide" axis="0 0 1"/>
       <joint name="foot_pitch" type="hinge" axis="0 1 0"/>
-      <inertial pos="{_f((heel + toe) / 2, 0, -h + SOLE_THICKNESS / 2)}" mass="{_f(foot_mass)}" diaginertia="{_f(foot_inertia, foot_inertia, foot_inertia)}"/>
-      <geom name="sole" type="box" pos="{_f((heel + toe) / 2, 0, -h + SOLE_THICKNESS / 2)}" size="{_f((toe - heel) / 2, SOLE_HALF_WIDTH, SOLE_THICKNESS / 2)}"/>
-"""
+""" + "".join(f"      {line}\n" for line in foot("sole"))
     tail = "    </body>\n  </worldbody>\n  <actuator>\n" + "".join(
-        f'    <motor name="{j}" joint="{j}"/>\n' for j in chain["joints"]) + "  </actuator>\n</mujoco>\n"
+        f'    <motor name="{j}" joint="{j}"/>\n' for j in actuated) + "  </actuator>\n</mujoco>\n"
     return head + "\n".join(lines) + "\n" + tail
 
 
@@ -180,11 +208,45 @@ def set_state(mj, data, leg, q, dq):
     """MuJoCo's state for zmpkit's (q, dq), the stance foot flat at the origin: s = joint_map(q),
     ds = J dq."""
     mujoco = _mujoco()
+    n = len(q)
     data.qpos[:] = 0
     data.qvel[:] = 0
-    data.qpos[len(BASE):] = leg.joint_map(q)
-    data.qvel[len(BASE):] = leg.joint_jacobian(q).reshape(len(q), len(q)) @ np.asarray(dq, float)
+    data.qpos[len(BASE):len(BASE) + n] = leg.joint_map(q)
+    data.qvel[len(BASE):len(BASE) + n] = leg.joint_jacobian(q).reshape(n, n) @ np.asarray(dq, float)
+    if mj.njnt > len(BASE) + n:  # a biped's swing foot: level, at rest
+        turn, rate = swing_foot_pitch(data, hinges(mj))
+        data.qpos[-1] -= turn
+        data.qvel[-1] -= rate
     mujoco.mj_forward(mj, data)
+
+
+def hinges(mj):
+    """(qpos addresses, dof addresses) of every hinge of the model."""
+    mujoco = _mujoco()
+    joints = [j for j in range(mj.njnt) if mj.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
+    return np.array([mj.jnt_qposadr[j] for j in joints]), np.array([mj.jnt_dofadr[j] for j in joints])
+
+
+def swing_foot_pitch(data, hinge_addresses):
+    """A biped's swing foot's (pitch, pitch rate) in the world: the sum of the turns of every hinge
+    (:func:`hinges`) from the stance foot's on (the export makes it level with every joint at zero)."""
+    return float(data.qpos[hinge_addresses[0]].sum()), float(data.qvel[hinge_addresses[1]].sum())
+
+
+def _solve(A, b):
+    """A^-1 b; a 2 x 2 by Cramer's rule (numpy's solve costs more than a MuJoCo step at this size)."""
+    if A.shape != (2, 2):
+        return np.linalg.solve(A, b)
+    det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
+    if not (math.isfinite(det) and det != 0):
+        raise np.linalg.LinAlgError("singular matrix")
+    return np.array([A[1, 1] * b[0] - A[0, 1] * b[1], A[0, 0] * b[1] - A[1, 0] * b[0]]) / det
+
+
+def pitch(data, body):
+    """A body's turn about y in the world (zmpkit's angle sign: z turned towards +x)."""
+    R = data.xmat[body].reshape(3, 3)
+    return math.atan2(R[0, 2], R[0, 0])
 
 
 def settle(mj, data, iterations=30):
@@ -228,7 +290,7 @@ def read_state(data, leg, q_guess):
     """zmpkit's (q, dq) of MuJoCo's joint values, by Newton's method on the joint map from ``q_guess``
     (one iteration is exact for the linear maps of the paper's models)."""
     n = len(q_guess)
-    s, ds = data.qpos[len(BASE):], data.qvel[len(BASE):]
+    s, ds = data.qpos[len(BASE):len(BASE) + n], data.qvel[len(BASE):len(BASE) + n]
     q = np.array(q_guess, float)
     for _ in range(20):
         J = leg.joint_jacobian(q).reshape(n, n)
@@ -240,13 +302,13 @@ def read_state(data, leg, q_guess):
 
 
 def contact_pressure(mj, data, geom, body=None):
-    """(centre of pressure x in the world, vertical force, contact set) of the contacts of ``geom``
+    """(centre of pressure x in the world, vertical force, contact set, horizontal force) of the contacts of ``geom``
     with the ground: the point on the ground about which the contact forces have no moment. With
     ``body`` (the stance foot, at rest on the ground) its own weight is taken off: what is left is
     the pressure of the robot the controller knows, which stands on the foot."""
     mujoco = _mujoco()
     force = np.zeros(6)
-    fz = moment = 0.0
+    fz = fx = moment = 0.0
     points = []
     for i in range(data.ncon):
         c = data.contact[i]
@@ -257,37 +319,57 @@ def contact_pressure(mj, data, geom, body=None):
         if c.geom1 == geom:  # the force on geom2: the foot must receive it
             f = -f
         fz += f[2]
+        fx += f[0]
         moment += c.pos[0] * f[2] - c.pos[2] * f[0]
         points.append(round(float(c.pos[0]) * 1e4))
     if body is not None:
         weight = mj.body_mass[body] * -mj.opt.gravity[2]
         fz -= weight
         moment -= weight * data.xipos[body][0]
-    return (moment / fz if fz > 0 else math.nan), fz, tuple(sorted(points))
+    return (moment / fz if fz > 0 else math.nan), fz, tuple(sorted(points)), fx
 
 
-def simulate(name="articulated", controller="massless", **options):
-    """The compiled controller ``NAME_control`` (eqs 29-30) walking ``name`` in MuJoCo, one single
-    support phase (until the trunk is ``step_trigger`` past the ankle). Each MuJoCo step reads (q, dq)
-    from the joints, calls the controller, applies the mapped joint forces J^-T tau and steps.
+def simulate(name="articulated", **options):
+    """The compiled controller walking ``name`` in MuJoCo, the kind of loop decided by the manifest's
+    rollout kind: a massless leg (kind ``leg``) one single-support phase (:func:`single_support`), a
+    biped (kind ``biped``) its steps with landings and support exchange (:func:`walk_biped`).
 
-    Options: those of :func:`zmpkit.runtime.simulate` (checked the same way; ``dt`` is MuJoCo's
-    timestep and the control period, default 0.25 ms), ``margin`` (the controller's sole is
-    [heel + margin, toe - margin], default 1 mm) and the MJCF's contact settings (:func:`model`).
-    Returns a :class:`zmpkit.runtime.walk.Rollout` with the columns of runtime.simulate plus ``cop``
-    (the centre of pressure from the ankle), ``foot_pitch``, ``foot_slip`` and ``contacts`` (the
-    number of contact points); the summary adds the CoP error figures."""
+    Options: those of :func:`zmpkit.runtime.simulate` for the model (checked the same way; ``dt`` is
+    MuJoCo's timestep and the control period, default 0.25 ms; ``margin`` default 1 mm) and the
+    MJCF's settings (:func:`model`). Returns a :class:`zmpkit.runtime.walk.Rollout` with the columns
+    of runtime.simulate plus ``cop`` (the centre of pressure from the ankle), ``foot_pitch``,
+    ``foot_slip`` and ``contacts`` (the number of contact points); the summary adds the CoP error
+    figures (:func:`cop_summary`)."""
     entry = _entry(name)
-    if entry["rollout"] is None or entry["rollout"]["kind"] != "leg":
-        raise ValueError(f"model {name!r}: the MuJoCo closed loop runs the massless legs' controller; "
+    kind = entry["rollout"]["kind"] if entry["rollout"] else None
+    loops = {"leg": single_support, "biped": walk_biped}
+    if kind not in loops:
+        raise ValueError(f"model {name!r}: the MuJoCo closed loop runs the walking models' controllers; "
                          f"{name} has none compiled")
+    return loops[kind](name, entry, **options)
+
+
+def _export_options(options):
+    return {k: options.pop(k) for k in ("link_mass", "foot_mass", "solref", "solimp", "noslip_iterations",
+                                        "friction") if k in options}
+
+
+def single_support(name, entry, controller="massless", **options):
+    """A massless leg's controller ``NAME_control`` (eqs 29-30) in MuJoCo, one single support phase
+    (until the trunk is ``step_trigger`` past the ankle: the leg has no swing leg to land). Each MuJoCo
+    step reads (q, dq) from the joints, calls the controller, applies the mapped joint forces
+    J^-T tau and steps. ``margin`` (not a leg rollout option) narrows the controller's sole."""
     if controller != "massless":
         raise ValueError(f"option 'controller' must be 'massless' for {name} (its only law), got {controller!r}")
-    export = {k: options.pop(k) for k in ("link_mass", "foot_mass", "solref", "solimp", "noslip_iterations",
-                                          "friction") if k in options}
+    steps = options.pop("steps", 1)
+    walk.walk_options(name, steps=steps)  # the runtime's check of its type and range first
+    if steps != 1:
+        raise ValueError(f"option 'steps' = {steps}: in MuJoCo the massless leg {name} walks one single-support "
+                         "phase (it has no swing leg to land on); give steps=1")
+    export = _export_options(options)
     margin = walk._check_number("margin", options.pop("margin", MARGIN), 0.0, 0.1, False)
     options.setdefault("dt", TIMESTEP)
-    opts = walk.walk_options(name, **options)
+    opts = walk.walk_options(name, steps=1, **options)
     table = walk._kind(name)[1]
     mujoco = _mujoco()
     heel, toe = opts["heel"] + margin, opts["toe"] - margin
@@ -310,7 +392,7 @@ def simulate(name="articulated", controller="massless", **options):
     sole_geom = mj.geom("sole").id
     trunk_site = mj.site("trunk").id
     foot_body = mj.body("foot").id
-    rows = walk.horizon(table, {**opts, "steps": 1})
+    rows = walk.horizon(table, opts)
     cols = {k: np.zeros(rows) for k in ("t", "x", "y", "vx", "vy", "foot", "delta", "u", "cop", "foot_pitch",
                                         "foot_slip", "contacts")}
     cols.update(delta_saturated=np.zeros(rows, bool), stepped=np.zeros(rows, bool),
@@ -325,7 +407,7 @@ def simulate(name="articulated", controller="massless", **options):
         ref = [x_ref0 + opts["v_ref"] * t, 0.0 if printed else opts["v_ref"], opts["y_ref"]]
         tau, delta, u = leg.control(q, dq, ref, gains, sole)
         data.ctrl[:] = leg.joint_forces(q, tau)
-        cop, fz, contact_set = contact_pressure(mj, data, sole_geom, foot_body)
+        cop, fz, contact_set, _ = contact_pressure(mj, data, sole_geom, foot_body)
         ankle = data.xpos[foot_body]
         trunk = data.site_xpos[trunk_site]
         vel = leg.trunk_jacobian(q).reshape(2, n) @ dq
@@ -360,6 +442,299 @@ def simulate(name="articulated", controller="massless", **options):
     return result
 
 
+def _newton(f, jac, q, cols, target, constants):
+    """q with f(q) = target by Newton's method over the coordinates ``cols`` of q (the others held),
+    to the rollout's tolerance (the manifest's Newton constants); None if it fails."""
+    q = np.array(q, float)
+    for _ in range(constants["newton_iterations"]):
+        err = np.atleast_1d(f(q)) - target
+        if not np.all(np.isfinite(err)):
+            return None
+        if np.sum(np.abs(err)) < constants["newton_tolerance"]:
+            return q
+        try:
+            q[cols] -= _solve(jac(q)[:, cols], err)
+        except np.linalg.LinAlgError:
+            return None
+    return None
+
+
+class _Chains:
+    """A biped's two chains through its compiled kinematics (as the C rollout has them): the stance
+    coordinates place the trunk, the swing coordinates the swing foot."""
+
+    def __init__(self, model, constants):
+        self.model, self.constants = model, constants
+        self.n = len(model.coordinates)
+        self.k = int(round(math.sqrt(len(model.trunk_jacobian(np.zeros(self.n))))))  # the stance chain's size
+        self.stance, self.swing = list(range(self.k)), list(range(self.k, self.n))
+
+    def trunk(self, q, dq):
+        J = self.model.trunk_jacobian(q).reshape(2, self.k)
+        return self.model.trunk(q), J @ dq[:self.k]
+
+    def foot_jacobian(self, q):
+        return self.model.swing_foot_jacobian(q).reshape(2, self.n)
+
+    def place_trunk(self, q, target):
+        pad = lambda J: np.hstack([J.reshape(2, self.k), np.zeros((2, self.n - self.k))])  # noqa: E731
+        return _newton(self.model.trunk, lambda x: pad(self.model.trunk_jacobian(x)), q, self.stance, target,
+                       self.constants)
+
+    def place_foot(self, q, target):
+        return _newton(self.model.swing_foot, self.foot_jacobian, q, self.swing, target, self.constants)
+
+    def swing_rates(self, q, stance_rates, foot_rates):
+        """The swing coordinates' rates (or accelerations) that give the swing foot ``foot_rates``
+        given the stance's: J_swing r = foot_rates - J_stance stance_rates."""
+        J = self.foot_jacobian(q)
+        return _solve(J[:, self.swing], foot_rates - J[:, self.stance] @ stance_rates)
+
+    def support(self, trunk, trunk_v, rear, q_guess):
+        """Single support begins: the trunk at ``trunk`` moving at ``trunk_v``, the swing foot at rest
+        on the ground at x = ``rear``; (q, dq) or None if out of reach."""
+        q = self.place_trunk(q_guess, trunk)
+        q = None if q is None else self.place_foot(q, [rear, 0.0])
+        if q is None:
+            return None
+        dq = np.zeros(self.n)
+        dq[self.stance] = _solve(self.model.trunk_jacobian(q).reshape(2, self.k), np.asarray(trunk_v, float))
+        dq[self.swing] = self.swing_rates(q, dq[self.stance], np.zeros(2))
+        return q, dq
+
+
+class _BipedController:
+    """The biped rollout's controller (derive/codegen/templates/rollout_biped.c.jinja), one call per
+    sample: the trunk's progress drives the swing foot's path (the generated NAME_swing_path), the
+    swing references follow by inverse kinematics and the Jacobian, then the compiled law
+    (NAME_control, solved twice with the accelerations it commanded, or NAME_massless_control)."""
+
+    def __init__(self, model, opts, constants, sink):
+        self.chains = _Chains(model, constants)
+        self.model, self.opts, self.massless = model, opts, opts["controller"] == "massless"
+        low, high = opts["heel"] + opts["margin"], opts["toe"] - opts["margin"]
+        self.sole = [low, high] if self.massless else [opts["heel"], opts["toe"], opts["margin"]]
+        self.gains = [opts["k_px"], opts["k_vx"], opts["k_py"], opts["k_vy"]]
+        self.swing_gains = [opts["k_ps"], opts["k_vs"]]
+        self.sink = sink
+        self.step(foot=0.0, rear=-opts["step_length"], x_start=opts["x0"])
+
+    def step(self, foot, rear, x_start):
+        """A single support phase begins: the stance ankle at x = foot, the swing foot at rear from it."""
+        self.foot, self.fresh = foot, True
+        self.path = [x_start, self.opts["step_trigger"], rear, self.opts["step_length"], self.opts["clearance"],
+                     self.sink]
+
+    def __call__(self, q, dq, t):
+        """(tau, delta, sigma, swing foot reference) at time t; None where the swing foot's path is out
+        of reach or singular (the C's unreachable and singular)."""
+        c, model, o = self.chains, self.model, self.opts
+        pos, vel = c.trunk(q, dq)
+        sigma, foot_ref, foot_vel, _ = model.swing_path([pos[0], vel[0], 0.0], self.path)
+        q_ref = c.place_foot(q, foot_ref)
+        if q_ref is None:
+            return None
+        dq_ref = np.array(dq, float)
+        try:
+            dq_ref[c.swing] = c.swing_rates(q_ref, dq[c.stance], foot_vel)
+        except np.linalg.LinAlgError:
+            return None
+        drift = model.swing_foot_drift(q_ref, dq_ref)
+        ddq = np.zeros(c.n) if self.fresh else (dq - self.dq_prev) / o["dt"]
+        trunk_acc = 0.0 if self.fresh else (vel[0] - self.vx_prev) / o["dt"]
+        self.dq_prev, self.vx_prev, self.fresh = np.array(dq, float), vel[0], False
+        ref = [o["x0"] + o["v_ref"] * t - self.foot, o["v_ref"], o["y_ref"]]
+        for _ in range(1 if self.massless else 2):
+            acc = model.swing_path([pos[0], vel[0], trunk_acc], self.path)[3] - drift
+            swing_ref = np.concatenate([q_ref[c.swing], dq_ref[c.swing], c.swing_rates(q_ref, ddq[c.stance], acc)])
+            if self.massless:
+                tau, delta, _ = model.massless_control(q, dq, ref, self.gains, self.sole, swing_ref, self.swing_gains,
+                                                       ddq[c.stance])
+            else:
+                tau, delta, ddq, trunk = model.control(q, dq, ref, self.gains, self.sole, swing_ref, self.swing_gains)
+                trunk_acc = trunk[0]
+        return tau, float(delta), float(sigma), foot_ref
+
+
+def _reroot(mj, data, chains, q_guess):
+    """Support exchange: the same robot, in the same configuration and motion, with MuJoCo's tree
+    rooted at the other foot (the export's tree always hangs from the stance foot): the new stance
+    foot takes the swing foot's pose, the coordinates are solved for the trunk and the old stance foot
+    (now the swing foot) in its frame, the swing ankle keeps that foot's pitch, and the velocities
+    give every body origin and both feet the velocity they had. Returns (q, dq), or None if out of reach."""
+    mujoco = _mujoco()
+    mujoco.mj_forward(mj, data)
+    n = chains.n
+    old, new = mj.body("foot").id, mj.body("swing_foot").id
+    points = data.xpos[1:].copy()
+    velocity = np.zeros((mj.nbody, 6))
+    for b in range(1, mj.nbody):
+        mujoco.mj_objectVelocity(mj, data, mujoco.mjtObj.mjOBJ_XBODY, b, velocity[b], 0)
+    R, ankle = data.xmat[new].reshape(3, 3).copy(), data.xpos[new].copy()
+    local = lambda w: (R.T @ (w - ankle))[[0, 2]]  # noqa: E731
+    trunk = local(data.site_xpos[mj.site("trunk").id])
+    rear = local(data.xpos[old])
+    q = chains.place_trunk(q_guess, trunk)
+    q = None if q is None else chains.place_foot(q, rear)
+    if q is None:
+        return None
+    old_pitch = pitch(data, old)
+    data.qpos[:] = 0
+    data.qpos[:len(BASE)] = [ankle[0], ankle[2] - mj.body_pos[old][2], pitch(data, new)]
+    data.qpos[len(BASE):len(BASE) + n] = chains.model.joint_map(q)
+    data.qpos[-1] = old_pitch - swing_foot_pitch(data, hinges(mj))[0]
+    mujoco.mj_kinematics(mj, data)
+    mujoco.mj_comPos(mj, data)
+    rows, rhs = [], []
+    jacp, jacr = np.zeros((3, mj.nv)), np.zeros((3, mj.nv))
+    for point, v in zip(points, velocity[1:]):
+        owner = int(np.argmin(np.abs(data.xpos[1:] - point).sum(axis=1))) + 1  # a body of the new tree there
+        mujoco.mj_jac(mj, data, jacp, jacr, point, owner)
+        rows += [jacp[0].copy(), jacp[2].copy()]
+        rhs += [v[3], v[5]]
+    for body, turning in ((new, velocity[old][1]), (old, velocity[new][1])):  # the feet have swapped bodies
+        mujoco.mj_jacBody(mj, data, jacp, jacr, body)
+        rows.append(jacr[1].copy())
+        rhs.append(turning)
+    data.qvel[:] = np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)[0]
+    mujoco.mj_forward(mj, data)
+    return read_state(data, chains.model, q)
+
+
+def walk_biped(name, entry, **options):
+    """A biped walking its steps in MuJoCo under the compiled controller of its rollout
+    (``controller`` mass_aware or massless, :class:`_BipedController`). Each MuJoCo step reads (q, dq)
+    in the stance foot's frame from the joints, calls the controller, applies the mapped joint forces
+    J^-T tau (and a level-holding servo on the swing ankle, a joint of MuJoCo's only) and steps. The
+    swing path ends ``sink`` (default SINK) below the ground; support is exchanged at touchdown: once
+    the swing foot carries load (LANDING_LOAD of the robot's weight) with the path past LANDING_PHASE.
+    The plant's parameters are ``params``, the controller's ``controller_params`` on top; ``mu`` is
+    the contact's friction; ``viscous`` and ``coulomb`` friction act in MuJoCo's joints (damping,
+    frictionloss), joint k for coordinate k. ``dt`` is the control period, ``substeps`` MuJoCo steps
+    in each (default 1: dt = TIMESTEP). Events: the runtime's, measured in MuJoCo: tip (the
+    stance foot pitches past TIP_PITCH), slip (it slides SLIP in a step), foot_lift (its sole carries
+    nothing), scuff (the swing sole touches the ground with its path above ground_tolerance), fell,
+    out_of_range, unreachable, singular, not_finite, timeout."""
+    export = _export_options(options)
+    sink = walk._check_number("sink", options.pop("sink", SINK), 0.0, 1e-2, False)
+    substeps = options.pop("substeps", 1)
+    if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or not 1 <= substeps <= 100:
+        raise ValueError(f"option 'substeps' must be a whole number from 1 to 100, got {substeps!r}")
+    options.setdefault("dt", TIMESTEP * substeps)
+    options.setdefault("margin", MARGIN)
+    opts = walk.walk_options(name, **options)
+    table = walk._kind(name)[1]
+    constants = table["constants"]
+    mujoco = _mujoco()
+    n = len(entry["coordinates"])
+    mj = mujoco.MjModel.from_xml_string(model(
+        name, heel=opts["heel"], toe=opts["toe"], timestep=opts["dt"] / substeps, friction=opts["mu"], damping=opts["viscous"],
+        frictionloss=opts["coulomb"], **export, **opts["params"]))
+    data = mujoco.MjData(mj)
+    plant = load(name, **opts["params"])
+    controller = _BipedController(load(name, **{**opts["params"], **opts["controller_params"]}), opts, constants,
+                                  sink)
+    chains = _Chains(plant, constants)
+    start = chains.support([opts["x0"], opts["y0"]], [opts["vx0"], opts["vy0"]], -opts["step_length"],
+                           opts["q_guess"])
+    if start is None:
+        raise ValueError(f"options 'x0', 'y0', 'q_guess': unreachable: no posture from q_guess {tuple(opts['q_guess'])} "
+                         f"puts the trunk at ({opts['x0']}, {opts['y0']}) with the swing foot a step behind")
+    q, dq = start
+    set_state(mj, data, plant, q, dq)
+    first = controller(q, dq, 0.0)
+    controller.fresh = True
+    data.ctrl[:n] = plant.joint_forces(q, first[0])
+    settle(mj, data)
+    ids = {key: mj.geom(key).id for key in ("sole", "swing_sole")}
+    stance_foot, swing_foot, trunk_site = mj.body("foot").id, mj.body("swing_foot").id, mj.site("trunk").id
+    weight = float(mj.body_subtreemass[stance_foot] * -mj.opt.gravity[2])
+    ipos = mj.body_ipos[swing_foot]
+    servo_inertia = mj.body_inertia[swing_foot][1] + mj.body_mass[swing_foot] * (ipos[0] ** 2 + ipos[2] ** 2)
+    hinge_addresses = hinges(mj)
+    low, high = opts["heel"] + opts["margin"], opts["toe"] - opts["margin"]
+    limits = np.array(list(plant.limits.values()))
+    rows = walk.horizon(table, opts)
+    names = ["t", "x", "y", "vx", "vy", "foot", "delta", "zmp", "f_x", "f_y", "phase", "swing_x", "swing_y",
+             "cop", "foot_pitch", "foot_slip", "contacts"]
+    cols = {key: np.zeros(rows) for key in names}
+    cols.update(delta_saturated=np.zeros(rows, bool), stepped=np.zeros(rows, bool), landing=np.zeros(rows, bool),
+                tau=np.zeros((rows, n)), q=np.zeros((rows, n)), dq=np.zeros((rows, n)))
+    event, steps, stepped, landing, k = "timeout", 0, False, True, 0
+    planted = data.qpos[0]
+    begun = time.perf_counter()
+    for k in range(rows):
+        t = k * opts["dt"]
+        q, dq = read_state(data, plant, q)
+        out = controller(q, dq, t) if np.all(np.isfinite(q)) and np.all(np.isfinite(dq)) else None
+        if out is None:
+            event = "unreachable" if np.all(np.isfinite(q)) else "not_finite"
+            break
+        tau, delta, sigma, foot_ref = out
+        data.ctrl[:n] = plant.joint_forces(q, tau)
+        foot_x, foot_pitch = data.qpos[0], data.qpos[2]
+        for sub in range(substeps):  # the control held over the sample; the swing ankle's servo at every step
+            turn, rate = swing_foot_pitch(data, hinge_addresses)
+            data.ctrl[n] = -servo_inertia * (SWING_FOOT_OMEGA ** 2 * turn + 2 * SWING_FOOT_OMEGA * rate)
+            mujoco.mj_step(mj, data)  # the first: its contact forces and positions are those of this sample
+            if sub == 0:
+                cop, fz, contact_set, fx = contact_pressure(mj, data, ids["sole"], stance_foot)
+                _, swing_load, _, _ = contact_pressure(mj, data, ids["swing_sole"])
+                ankle, trunk = data.xpos[stance_foot].copy(), data.site_xpos[trunk_site].copy()
+                swing = data.xpos[swing_foot].copy()
+        vel = chains.trunk(q, dq)[1]
+        row = dict(t=t, x=trunk[0], y=trunk[2] - ankle[2], vx=vel[0], vy=vel[1], foot=ankle[0], delta=delta,
+                   zmp=cop - ankle[0], f_x=fx, f_y=fz, phase=sigma, swing_x=swing[0], swing_y=swing[2] - ankle[2],
+                   cop=cop - ankle[0], foot_pitch=foot_pitch, foot_slip=foot_x - planted,
+                   contacts=len(contact_set), delta_saturated=delta <= low or delta >= high, stepped=stepped,
+                   landing=landing, tau=tau, q=q, dq=dq)
+        for key, value in row.items():
+            cols[key][k] = value
+        stepped = landing = False
+        if not all(np.all(np.isfinite(v)) for v in (tau, delta, data.qpos, data.qvel)):
+            event = "not_finite"
+            break
+        if fz <= 0:
+            event = "foot_lift"
+            break
+        if abs(row["foot_pitch"]) > TIP_PITCH:
+            event = "tip"
+            break
+        if abs(row["foot_slip"]) > SLIP:
+            event = "slip"
+            break
+        if np.any(q < limits[:, 0]) or np.any(q > limits[:, 1]):
+            event = "out_of_range"
+            break
+        if row["y"] < opts["y_min"]:
+            event = "fell"
+            break
+        if swing_load > 0 and foot_ref[1] > constants["ground_tolerance"]:
+            event = "scuff"
+            break
+        if steps >= opts["steps"]:
+            event = "none"
+            break
+        if sigma >= LANDING_PHASE and swing_load >= LANDING_LOAD * weight:  # touchdown: the legs swap roles
+            landed = _reroot(mj, data, chains, opts["q_guess"])
+            if landed is None:
+                event = "unreachable"
+                break
+            q = landed[0]
+            planted = data.qpos[0]
+            controller.step(foot=data.qpos[0], rear=chains.model.swing_foot(q)[0],
+                            x_start=chains.trunk(q, landed[1])[0][0])
+            steps += 1
+            stepped = landing = True
+    wall = time.perf_counter() - begun
+    cols = {key: value[:k + 1] for key, value in cols.items()}
+    result = walk.Rollout(name, cols, None if event == "none" else (event, float(cols["t"][-1])),
+                          {**opts, "sink": sink, "substeps": substeps, "engine": "mujoco"})
+    # the runtime's figures over the samples with a centre of pressure (none once the foot carries nothing)
+    result.summary = {**walk.SUMMARIES["biped"](result.finite_part(), wall), **cop_summary(result)}
+    return result
+
+
 def after_changes(t, changed, window):
     """Samples within ``window`` s after a sample where ``changed`` is True (the first sample counts)."""
     near = np.zeros(len(t), bool)
@@ -387,20 +762,29 @@ def saturation_changes(r):
 
 
 def cop_summary(r):
-    """max, RMS and 99th percentile of |cop - delta|, all samples and without the CONTACT_SETTLE s after
-    each change of the set of contact points (the start included)."""
-    out = {}
-    for label, exclude in (("", None), ("_settled", after_changes(r.t, contact_changes(r), CONTACT_SETTLE))):
-        err = cop_errors(r, exclude)
-        err = err[np.isfinite(err)] if err.size else err
-        if not err.size:
-            err = np.array([math.nan])
-        out[f"cop_error_max{label}"] = float(err.max())
-        out[f"cop_error_rms{label}"] = float(np.sqrt(np.mean(err ** 2)))
-        out[f"cop_error_p99{label}"] = float(np.percentile(err, 99))
+    """max, RMS and 99th percentile of |cop - delta|: over the samples outside the LANDING_SETTLE s
+    after each landing (a biped's start, double support, counts as one; a leg has none), and
+    ``_settled`` also without the CONTACT_SETTLE s after each change of the set of contact points
+    (the start included); ``cop_error_max_all`` over every sample. The stance foot's largest pitch
+    and slip."""
+    landed = r.columns.get("landing")
+    landing = np.zeros(len(r.t), bool) if landed is None else after_changes(r.t, landed, LANDING_SETTLE)
+    settling = landing | after_changes(r.t, contact_changes(r), CONTACT_SETTLE)
+    out = {"cop_error_max_all": _figures(cop_errors(r))[0]}
+    for label, exclude in (("", landing), ("_settled", settling)):
+        for key, value in zip(("max", "rms", "p99"), _figures(cop_errors(r, exclude))):
+            out[f"cop_error_{key}{label}"] = value
     out["foot_pitch_max"] = float(np.abs(r.foot_pitch).max())
     out["foot_slip_max"] = float(np.abs(r.foot_slip).max())
     return out
+
+
+def _figures(err):
+    """(max, RMS, 99th percentile) of the finite errors, NaN if none."""
+    err = err[np.isfinite(err)]
+    if not err.size:
+        return math.nan, math.nan, math.nan
+    return float(err.max()), float(np.sqrt(np.mean(err ** 2))), float(np.percentile(err, 99))
 
 
 __all__ = ["model", "compile_model", "simulate", "set_state", "read_state", "contact_pressure", "cop_summary",
@@ -410,9 +794,11 @@ __all__ = ["model", "compile_model", "simulate", "set_state", "read_state", "con
 def summary_rows(r):
     """The CoP rows `zmpkit simulate --engine mujoco` adds to the table."""
     s = r.summary
+    landings = f" (without {LANDING_SETTLE * 1e3:g} ms after each landing)" if "landing" in r.columns else ""
     return {
-        "CoP - delta max / RMS / p99 [mm]": f"{s['cop_error_max'] * 1e3:.4f} / {s['cop_error_rms'] * 1e3:.4f} / "
-                                             f"{s['cop_error_p99'] * 1e3:.4f}",
+        "CoP - delta max, every sample [mm]": f"{s['cop_error_max_all'] * 1e3:.4f}",
+        f"CoP - delta max / RMS / p99{landings} [mm]": f"{s['cop_error_max'] * 1e3:.4f} / "
+                                                     f"{s['cop_error_rms'] * 1e3:.4f} / {s['cop_error_p99'] * 1e3:.4f}",
         f"  without {CONTACT_SETTLE * 1e3:g} ms after contact changes [mm]":
             f"{s['cop_error_max_settled'] * 1e3:.4f} / {s['cop_error_rms_settled'] * 1e3:.4f} / "
             f"{s['cop_error_p99_settled'] * 1e3:.4f}",

@@ -54,11 +54,13 @@ def _states(name, n, rng):
 @pytest.mark.parametrize("name", EXPORTED)
 def test_mujoco_kinematics_and_dynamics_equal_zmpkits(name):
     """The trunk site is the runtime's trunk; mj_fullM and qfrc_bias of the chain equal
-    J^-T M J^-1 and J^-T (b - M J^-1 Jdot dq) of zmpkit's dynamics (with 1e-12 kg links, so that the
-    massless legs are massless; the inertia floor 1e-10 kg m^2 is the remaining difference)."""
-    mj = mujoco.MjModel.from_xml_string(zm.model(name, heel=-0.03, toe=0.05, link_mass=1e-12))
+    J^-T M J^-1 and J^-T (b - M J^-1 Jdot dq) of zmpkit's dynamics (with 1e-12 kg links and 1e-14 kg feet, so
+    that the massless legs and feet are massless; the inertia floor 1e-10 kg m^2 is the remaining
+    difference). A biped's swing ankle, MuJoCo's only, is the last joint and left out."""
+    mj = mujoco.MjModel.from_xml_string(zm.model(name, heel=-0.03, toe=0.05, link_mass=1e-12, foot_mass=1e-14))
     data = mujoco.MjData(mj)
-    n = mj.nv - len(zm.BASE)
+    n = len(runtime.manifest()["models"][name]["coordinates"])
+    assert mj.nv == len(zm.BASE) + n + (name.endswith("biped"))
     states, leg = _states(name, n, np.random.default_rng(2))
     zero = np.zeros(n)
     for q, dq in states:
@@ -74,8 +76,9 @@ def test_mujoco_kinematics_and_dynamics_equal_zmpkits(name):
         Jdot = (leg.joint_jacobian(q + eps * dq) - leg.joint_jacobian(q - eps * dq)).reshape(n, n) / (2 * eps)
         bias = Ji.T @ (leg.inverse_dynamics(q, dq, zero) - Mq @ Ji @ Jdot @ dq)
         expected = Ji.T @ Mq @ Ji
-        assert np.abs(M[3:, 3:] - expected).max() < 1e-7 * np.abs(expected).max()
-        assert np.abs(data.qfrc_bias[3:] - bias).max() < 1e-12 * max(1.0, np.abs(bias).max())
+        chain = slice(len(zm.BASE), len(zm.BASE) + n)
+        assert np.abs(M[chain, chain] - expected).max() < 1e-7 * np.abs(expected).max()
+        assert np.abs(data.qfrc_bias[chain] - bias).max() < 1e-12 * max(1.0, np.abs(bias).max())
 
 
 @pytest.fixture(scope="module", params=["articulated", "prismatic"])
@@ -103,21 +106,44 @@ def test_single_support_in_mujoco_puts_the_cop_at_delta(walked):
         assert len(getattr(r, key)) == len(r.t)
 
 
-@pytest.mark.parametrize("options,says", [
-    (dict(name="nope"), "unknown model 'nope'"),
+MUJOCO_ONLY = [  # refusals of what only the MuJoCo loop has or cannot do
     (dict(name="point_mass"), "no MuJoCo export"),
-    (dict(name="articulated_biped"), "has none compiled"),
-    (dict(steps=1.5), "option 'steps'"),
-    (dict(v_ref=-1.0), "option 'v_ref'"),
-    (dict(bogus=1), "unknown option"),
-    (dict(params={"m": 0.0}), "parameter 'm'"),
+    (dict(name="articulated_biped", substeps=0), "option 'substeps'"),
+    (dict(name="articulated_biped", sink=-1.0), "option 'sink'"),
+    (dict(steps=3), "walks one single-support phase"),
     (dict(margin=0.05), "leaves no sole"),
     (dict(controller="mass_aware"), "option 'controller'"),
-])
-def test_bad_input_gets_the_runtimes_errors(options, says):
+]
+SHARED = [  # refused by runtime.simulate too: the MuJoCo loop says the same
+    dict(name="nope"),
+    dict(name="articulated_biped", controller="bogus"),
+    dict(name="articulated_biped", steps=0),
+    dict(name="articulated_biped", margin=0.05),
+    dict(name="articulated_biped", params={"m_link": -1.0}),
+    dict(name="articulated_biped", controller_params={"l": 0.0}),
+    dict(name="articulated_biped", viscous=[1.0, 2.0]),
+    dict(steps=1.5),
+    dict(v_ref=-1.0),
+    dict(bogus=1),
+    dict(params={"m": 0.0}),
+]
+
+
+@pytest.mark.parametrize("options,says", MUJOCO_ONLY)
+def test_bad_input_to_the_mujoco_loop_is_one_clear_error(options, says):
     name = options.pop("name", "articulated")
     with pytest.raises((ValueError, TypeError), match=says):
         zm.simulate(name, **options)
+
+
+@pytest.mark.parametrize("options", SHARED)
+def test_bad_input_gets_the_runtimes_errors(options):
+    name = options.pop("name", "articulated")
+    with pytest.raises((ValueError, TypeError)) as compiled:
+        runtime.simulate(name, **options)
+    with pytest.raises(type(compiled.value)) as caught:
+        zm.simulate(name, **options)
+    assert str(caught.value) == str(compiled.value) and "\n" not in str(caught.value)
 
 
 def test_cli_simulate_engine_mujoco_and_export(tmp_path):
@@ -134,3 +160,95 @@ def test_cli_simulate_engine_mujoco_and_export(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "zmpkit.runtime.cli", "export-mjcf", "prismatic_biped"],
                          capture_output=True, text=True)
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "stance_leg" in bad.stderr
+
+
+@pytest.fixture(scope="module")
+def biped_walks():
+    """articulated_biped with the paper's masses, 20 steps in MuJoCo, under each controller."""
+    return {law: zm.simulate("articulated_biped", controller=law) for law in ("mass_aware", "massless")}
+
+
+def test_the_mass_aware_law_walks_20_steps_in_mujoco_with_the_cop_at_delta(biped_walks):
+    """Issue 10's goal: no fall, CoP - delta RMS <= 0.5 mm and p99 <= 1 mm (20 ms after each landing
+    left out), foot pitch < 0.01 rad. Measured: RMS 0.02 mm, p99 0.004 mm, pitch 7e-4 rad (at the
+    landings), max 0.12 mm without 2 ms after each change of the contact set; held here ~10x tighter
+    than the goal where the code allows."""
+    r = biped_walks["mass_aware"]
+    s = r.summary
+    assert r.event is None and r.steps == 20 and s["controller"] == "mass_aware"
+    assert s["cop_error_rms"] <= 0.2e-3 and s["cop_error_p99"] <= 0.1e-3
+    assert s["cop_error_max_settled"] <= 1e-3
+    assert s["foot_pitch_max"] < 0.01 and s["foot_slip_max"] < 0.5e-3
+    assert abs(s["mean_speed"] - s["v_ref"]) <= 0.02 * s["v_ref"] and s["rms_height_error"] <= 1e-3
+    assert np.flatnonzero(r.landing)[0] == 0 and r.landing.sum() == r.steps + 1  # the start and every landing
+    assert np.all(np.diff(r.foot[r.stepped]) > 0.5 * r.options["step_length"])  # each landing a step ahead
+    for key in ("cop", "foot_pitch", "foot_slip", "q", "tau", "delta", "x", "y", "zmp", "phase", "swing_y"):
+        assert len(getattr(r, key)) == len(r.t)
+
+
+def test_the_massless_law_falls_in_its_first_step_in_mujoco(biped_walks):
+    """The paper's law on the robot with massive legs: it falls before its second step (zmpkit's own
+    rollout at the same 0.25 ms step tips in step 1 too), with the CoP far from delta."""
+    r, aware = biped_walks["massless"], biped_walks["mass_aware"]
+    assert r.event is not None and r.event[0] in ("tip", "foot_lift", "fell") and r.steps == 0
+    assert r.summary["cop_error_rms"] > 20 * aware.summary["cop_error_rms"]
+    compiled = runtime.simulate("articulated_biped", controller="massless", dt=zm.TIMESTEP, margin=zm.MARGIN)
+    assert compiled.event[0] == "tip" and compiled.steps == r.steps
+
+
+def test_support_exchange_keeps_every_body_where_it_is_and_as_it_moves():
+    """Rerooting MuJoCo's tree at the swing foot changes coordinates, not the robot: every body origin's
+    position and velocity and both feet's pitch and pitch rate are kept (to rounding), and the feet
+    swap roles."""
+    mj, data, leg = zm.compile_model("articulated_biped")
+    chains = zm._Chains(leg, runtime.walk._kind("articulated_biped")[1]["constants"])
+    rng = np.random.default_rng(3)
+    q = np.array([0.3, -0.45, -0.2, 0.35])
+    zm.set_state(mj, data, leg, q, rng.uniform(-1, 1, 4))
+    data.qvel[:3] = rng.uniform(-0.1, 0.1, 3)
+    data.qvel[-1] = 0.3
+    mujoco.mj_forward(mj, data)
+    before = _bodies(mj, data)
+    feet = [mj.body("foot").id, mj.body("swing_foot").id]
+    turns = [(zm.pitch(data, b), _velocity(mj, data, b)[1]) for b in feet]
+    assert zm._reroot(mj, data, chains, [0.5, -0.5, -0.5, 0.5]) is not None
+    after = _bodies(mj, data)
+    for point, v in zip(*before):  # each point is still some body's origin, moving as before
+        k = np.argmin(np.abs(after[0] - point).sum(axis=1))
+        assert np.abs(after[0][k] - point).max() < 1e-12 and np.abs(after[1][k] - v).max() < 1e-9
+    swapped = [(zm.pitch(data, b), _velocity(mj, data, b)[1]) for b in reversed(feet)]
+    assert np.allclose(swapped, turns, rtol=0, atol=1e-9)
+
+
+def _velocity(mj, data, body):
+    v = np.zeros(6)
+    mujoco.mj_objectVelocity(mj, data, mujoco.mjtObj.mjOBJ_XBODY, body, v, 0)  # at the body frame's origin
+    return v
+
+
+def _bodies(mj, data):
+    """Every body origin that is a chain point (position, linear velocity)."""
+    return data.xpos[1:].copy(), np.array([_velocity(mj, data, b)[3:] for b in range(1, mj.nbody)])
+
+
+def test_cli_walks_a_biped_in_mujoco_with_its_options(tmp_path):
+    from zmpkit.runtime import cli
+    csv, png = tmp_path / "b.csv", tmp_path / "b.png"
+    proc = subprocess.run([sys.executable, "-m", "zmpkit.runtime.cli", "simulate", "articulated_biped", "--engine",
+                           "mujoco", "--steps", "1", "--controller", "mass_aware", "--csv", str(csv), "--plot", str(png)],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert "steps walked" in proc.stdout and "20 ms after each landing" in proc.stdout
+    rows = proc.stdout.splitlines()
+    assert next(r for r in rows if r.startswith("steps walked")).split()[-1] == "1"
+    assert "mass_aware" in proc.stdout and png.stat().st_size > 0
+    header = csv.read_text().splitlines()[0].split(",")
+    assert {"cop", "foot_pitch", "foot_slip", "zmp", "theta4"} <= set(header)
+    for argv, says in ((["articulated", "--steps", "3"], "single-support phase"),
+                       (["articulated", "--controller", "massless"], "do not apply to articulated"),
+                       (["articulated_biped", "--param", "m_link=-1"], "parameter 'm_link'"),
+                       (["articulated_biped", "--animate", str(tmp_path / "a.gif")], "no skeleton")):
+        bad = subprocess.run([sys.executable, "-m", "zmpkit.runtime.cli", "simulate", *argv, "--engine", "mujoco"],
+                             capture_output=True, text=True)
+        assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and says in bad.stderr, bad.stderr
+    assert cli  # imported in-process too: the flags are built from the manifest
