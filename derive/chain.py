@@ -57,6 +57,7 @@ class Chain:
         self.bodies = bodies
         self.samples = samples  # [{symbol: value}] postures (and parameter values) to check signs at
         self.ring = TrigRing(angles)
+        self._couplings = []
 
     def _zero(self, expr):
         return self.ring.is_zero(expr)
@@ -135,25 +136,61 @@ class Chain:
             out.append((self.points[k + 1], seg.phi))
         return out
 
+    def _local(self, body, origin, phi):
+        """(x, z, tilt) of a body in the frame at ``origin`` turned by ``phi``."""
+        r = sp.Matrix(body.position) - origin
+        return (r[0] * sp.cos(phi) - r[1] * sp.sin(phi), r[0] * sp.sin(phi) + r[1] * sp.cos(phi),
+                sp.sympify(body.angle) - phi)
+
     @cached_property
     def attachments(self):
-        """Per body: (frame index, local x, local z, tilt), constants of the parameters."""
+        """Per body: (frame index, local x, local z, tilt), constants of the parameters. A body fixed in
+        no link frame but sliding along a telescopic segment at a fixed share c of its length (a
+        telescopic leg's mass at mid-leg) gets a frame of its own, a slide coupled to the segment's by
+        c (:attr:`couplings`); its index follows the links' frames."""
         out = []
         for body in self.bodies:
-            pos = sp.Matrix(body.position)
             for f, (origin, phi) in enumerate(self.frames):
-                r = pos - origin
-                x = r[0] * sp.cos(phi) - r[1] * sp.sin(phi)
-                z = r[0] * sp.sin(phi) + r[1] * sp.cos(phi)
-                tilt = sp.sympify(body.angle) - phi
+                x, z, tilt = self._local(body, origin, phi)
                 checks = (x, z) + ((tilt,) if body.inertia != 0 else ())
                 if all(self._constant(e) for e in checks):
                     out.append((f, self._at_zero(x), self._at_zero(z), self._at_zero(tilt) if body.inertia != 0 else 0))
                     break
             else:
-                raise DerivationError(f"{self.name}: body {body.name} moves with no link of the MuJoCo chain "
-                                      "(its centre is not fixed in any link frame)")
+                out.append(self._coupled(body))
         return out
+
+    def _coupled(self, body):
+        for k, seg in enumerate(self.segments):
+            if not seg.slide:
+                continue
+            x, z, tilt = self._local(body, self.points[k], seg.phi)
+            share = self.ring.cancel(sp.diff(z, self.q[self.q_index(seg.length)])) if self.q_index(seg.length) is not None else None
+            if share is None or not self._constant(share):
+                continue
+            rest = z - share * seg.length
+            checks = (x, rest, share) + ((tilt,) if body.inertia != 0 else ())
+            if all(self._constant(e) for e in checks):
+                index = 2 * len(self.segments) + len(self._couplings)
+                self._couplings.append({"name": f"share{k}_{len(self._couplings)}", "joint": f"slide{k}",
+                                        "segment": k, "ratio": float(self._at_zero(share))})
+                return (index, self._at_zero(x), self._at_zero(z), self._at_zero(tilt) if body.inertia != 0 else 0)
+        raise DerivationError(f"{self.name}: body {body.name} moves with no link of the MuJoCo chain "
+                              "(its centre is fixed in no link frame, nor at a fixed share of a telescopic segment)")
+
+    def q_index(self, length):
+        """The coordinate a segment's length is (a telescopic leg's), or None."""
+        for i, q in enumerate(self.q):
+            if self._zero(sp.sympify(length) - q):
+                return i
+        return None
+
+    @cached_property
+    def couplings(self):
+        """Per coupled frame (:attr:`attachments`): its slide's name, the segment slide it follows and
+        the share: MuJoCo keeps share = ratio * slide by an equality constraint."""
+        self.attachments  # noqa: B018 - fills _couplings
+        return list(self._couplings)
 
     def description(self, trunk_point):
         """What the manifest says of the chain: the segments' joints and parents, the bodies' frames,
@@ -165,6 +202,7 @@ class Chain:
             "segments": [{"hinge": s.hinge, "slide": s.slide, "parent": s.parent} for s in self.segments],
             "joints": names,
             "bodies": [{"name": b.name, "frame": a[0]} for b, a in zip(self.bodies, self.attachments)],
+            "couplings": self.couplings,
         }
 
     def functions(self, prefix, tau_symbols, ankle_height, gravity):

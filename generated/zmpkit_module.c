@@ -64,6 +64,10 @@
  *   prismatic_biped_massless_control: 135
  *   prismatic_biped_swing_path: 126
  *   prismatic_biped_swing_foot_drift: 37
+ *   prismatic_biped_joint_map: 9
+ *   prismatic_biped_joint_jacobian: 19
+ *   prismatic_biped_joint_forces: 9
+ *   prismatic_biped_mjcf_geometry: 26
  */
 /* The CPython binding of the generated functions: numpy in, numpy out, checked. */
 #define PY_SSIZE_T_CLEAN
@@ -470,6 +474,30 @@ static const zk_function ZK_FUNCTIONS[] = {
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), 0ULL},
    {"a"},
    {2}},
+  {"prismatic_biped_joint_map", prismatic_biped_joint_map_batch, 2, 1,
+   {"q", "p"},
+   {4, 3},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), 0ULL},
+   {"s"},
+   {4}},
+  {"prismatic_biped_joint_jacobian", prismatic_biped_joint_jacobian_batch, 2, 1,
+   {"q", "p"},
+   {4, 3},
+   {0ULL, 0ULL},
+   {"J"},
+   {16}},
+  {"prismatic_biped_joint_forces", prismatic_biped_joint_forces_batch, 3, 1,
+   {"q", "tau", "p"},
+   {4, 4, 3},
+   {0ULL, (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), 0ULL},
+   {"tau_s"},
+   {4}},
+  {"prismatic_biped_mjcf_geometry", prismatic_biped_mjcf_geometry_batch, 1, 8,
+   {"p"},
+   {3},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2)},
+   {"angle", "length", "mass", "inertia", "offset", "tilt", "ankle_height", "gravity"},
+   {2, 2, 3, 3, 6, 3, 1, 1}},
 };
 #define ZK_N_FUNCTIONS ((Py_ssize_t)(sizeof(ZK_FUNCTIONS) / sizeof(ZK_FUNCTIONS[0])))
 
@@ -736,6 +764,6 @@ PyMODINIT_FUNC PyInit__zmpkit(void) {
   if (names == NULL) return NULL;
   for (i = 0; i < ZK_N_FUNCTIONS; ++i) PyTuple_SET_ITEM(names, i, PyUnicode_FromString(ZK_FUNCTIONS[i].name));
   PyModule_AddObject(m, "FUNCTIONS", names);
-  PyModule_AddStringConstant(m, "DIGEST", "cd2cef12d2c0af11");
+  PyModule_AddStringConstant(m, "DIGEST", "7492acb20b1fba90");
   return m;
 }

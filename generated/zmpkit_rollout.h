@@ -64,6 +64,10 @@
  *   prismatic_biped_massless_control: 135
  *   prismatic_biped_swing_path: 126
  *   prismatic_biped_swing_foot_drift: 37
+ *   prismatic_biped_joint_map: 9
+ *   prismatic_biped_joint_jacobian: 19
+ *   prismatic_biped_joint_forces: 9
+ *   prismatic_biped_mjcf_geometry: 26
  */
 #ifndef ZMPKIT_ROLLOUT_H
 #define ZMPKIT_ROLLOUT_H

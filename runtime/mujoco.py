@@ -31,11 +31,12 @@ import time
 
 import numpy as np
 
-from . import load, manifest
+from . import _models, load
 from . import walk
 
-LINK_MASS = 1e-3  # kg: a link without declared mass (MuJoCo needs mass on every moving body)
-FOOT_MASS = 1e-3  # kg: the stance foot
+LINK_MASS = 1e-3  # kg: a massless leg's link (the issue's 1 g links; MuJoCo needs mass on every moving body)
+FOOT_MASS = 1e-3  # kg: the stance foot (its weight is taken off the CoP; MuJoCo's contact softness grows as it lightens)
+FILLER_MASS = 1e-6  # kg: a biped's body without declared mass, and its swing foot: negligible against its legs
 INERTIA_FLOOR = 1e-10  # kg m^2: the least rotational inertia of a moving body (MuJoCo's check)
 SOLE_THICKNESS = 0.01  # m
 SOLE_HALF_WIDTH = 0.02  # m, across the plane of motion
@@ -63,7 +64,7 @@ def _mujoco():
 
 
 def _entry(name):
-    models = manifest()["models"]
+    models = _models()  # read only: the cached manifest's models
     if name not in models:
         raise ValueError(f"unknown model {name!r}; known models: {', '.join(sorted(models))}")
     entry = models[name]
@@ -114,7 +115,8 @@ def _foot(heel, toe, h, mass):
                          f'size="{_f((toe - heel) / 2, SOLE_HALF_WIDTH, SOLE_THICKNESS / 2)}"/>']
 
 
-def model(name, *, heel=None, toe=None, link_mass=LINK_MASS, foot_mass=FOOT_MASS, timestep=TIMESTEP,
+def model(name, *, heel=None, toe=None, link_mass=None, foot_mass=FOOT_MASS, swing_foot_mass=FILLER_MASS,
+          timestep=TIMESTEP,
           solref=CONTACT["solref"], solimp=CONTACT["solimp"], noslip_iterations=CONTACT["noslip_iterations"],
           friction=CONTACT["friction"], damping=None, frictionloss=None, **params):
     """The MJCF text of model ``name`` with its parameters (any overridden by name, as
@@ -123,7 +125,10 @@ def model(name, *, heel=None, toe=None, link_mass=LINK_MASS, foot_mass=FOOT_MASS
     friction) are left out where zero."""
     entry = _entry(name)
     heel, toe = _sole(entry, heel, toe)
-    for key, value in (("link_mass", link_mass), ("foot_mass", foot_mass), ("timestep", timestep)):
+    if link_mass is None:
+        link_mass = FILLER_MASS if _biped(entry) else LINK_MASS
+    for key, value in (("link_mass", link_mass), ("foot_mass", foot_mass), ("swing_foot_mass", swing_foot_mass),
+                       ("timestep", timestep)):
         walk._check_number(key, value, 0.0, 1.0, True)
     leg = load(name, **params)
     chain = entry["mjcf"]
@@ -164,6 +169,12 @@ def model(name, *, heel=None, toe=None, link_mass=LINK_MASS, foot_mass=FOOT_MASS
         if not seg["slide"]:
             lines.append(f'{pad}  <geom type="capsule" fromto="{_f(0, 0, 0, 0, 0, length[k])}" size="0.004" '
                          'contype="0" conaffinity="0" group="1"/>')
+        for j, share in enumerate(chain["couplings"]):  # a body at a share of this telescopic segment
+            if share["segment"] == k:
+                frame = 2 * len(chain["segments"]) + j
+                lines += [f'{pad}  <body name="{share["name"]}" pos="0 0 0">',
+                          f'{pad}    <joint name="{share["name"]}" type="slide" axis="0 0 1"/>',
+                          f"{pad}    {_inertial(frames.get(frame, []), link_mass)}", f"{pad}  </body>"]
         body(2 * k + 1, depth + 1, (0.0, 0.0, float(length[k])), 0.0, seg["slide"])
         closers += ["  " * depth + "</body>", "  " * (depth + 1) + "</body>"]
         depth += 2
@@ -173,7 +184,7 @@ def model(name, *, heel=None, toe=None, link_mass=LINK_MASS, foot_mass=FOOT_MASS
         pad = "  " * depth
         lines += [f'{pad}<body name="swing_foot" pos="0 0 0" euler="{_f(0, -sum(float(a) for a in angle), 0)}">',
                   f'{pad}  <joint name="{SWING_ANKLE}" type="hinge" axis="0 1 0"/>',
-                  *(f"{pad}  {line}" for line in foot("swing_sole")), f"{pad}</body>"]
+                  *(f"{pad}  {line}" for line in _foot(heel, toe, h, swing_foot_mass)("swing_sole")), f"{pad}</body>"]
         actuated.append(SWING_ANKLE)
     lines += list(reversed(closers))
     head = f"""<mujoco model="{name}">
@@ -191,7 +202,11 @@ def model(name, *, heel=None, toe=None, link_mass=LINK_MASS, foot_mass=FOOT_MASS
       <joint name="foot_z" type="slide" axis="0 0 1"/>
       <joint name="foot_pitch" type="hinge" axis="0 1 0"/>
 """ + "".join(f"      {line}\n" for line in foot("sole"))
-    tail = "    </body>\n  </worldbody>\n  <actuator>\n" + "".join(
+    # each share slide held at its ratio of the segment's slide, as stiff as the contact
+    equality = "".join(f'    <joint joint1="{c["name"]}" joint2="{c["joint"]}" polycoef="0 {_f(c["ratio"])} 0 0 0" '
+                       f'solref="{_f(*solref)}" solimp="{_f(*solimp)}"/>\n' for c in chain["couplings"])
+    tail = "    </body>\n  </worldbody>\n" + (f"  <equality>\n{equality}  </equality>\n" if equality else "") + \
+        "  <actuator>\n" + "".join(
         f'    <motor name="{j}" joint="{j}"/>\n' for j in actuated) + "  </actuator>\n</mujoco>\n"
     return head + "\n".join(lines) + "\n" + tail
 
@@ -204,6 +219,25 @@ def compile_model(name, **options):
     return mj, mujoco.MjData(mj), load(name, **params)
 
 
+def joints(mj, name):
+    """(qpos addresses, dof addresses) of the derived chain's joints of model ``name`` in ``mj``, in
+    the manifest's order, and the couplings [(qpos, dof, followed chain index, ratio)] of its share
+    slides."""
+    chain = _entry(name)["mjcf"]
+    ids = [mj.joint(j).id for j in chain["joints"]]
+    shares = [(mj.jnt_qposadr[mj.joint(c["name"]).id], mj.jnt_dofadr[mj.joint(c["name"]).id],
+               chain["joints"].index(c["joint"]), c["ratio"]) for c in chain["couplings"]]
+    return np.array([mj.jnt_qposadr[i] for i in ids]), np.array([mj.jnt_dofadr[i] for i in ids]), shares
+
+
+def _set_joints(mj, data, name, s, ds):
+    """MuJoCo's joint values of the chain's ``s`` and rates ``ds``, the share slides at their ratio."""
+    qpos, dofs, shares = joints(mj, name)
+    data.qpos[qpos], data.qvel[dofs] = s, ds
+    for adr, dof, follows, ratio in shares:
+        data.qpos[adr], data.qvel[dof] = ratio * s[follows], ratio * ds[follows]
+
+
 def set_state(mj, data, leg, q, dq):
     """MuJoCo's state for zmpkit's (q, dq), the stance foot flat at the origin: s = joint_map(q),
     ds = J dq."""
@@ -211,12 +245,12 @@ def set_state(mj, data, leg, q, dq):
     n = len(q)
     data.qpos[:] = 0
     data.qvel[:] = 0
-    data.qpos[len(BASE):len(BASE) + n] = leg.joint_map(q)
-    data.qvel[len(BASE):len(BASE) + n] = leg.joint_jacobian(q).reshape(n, n) @ np.asarray(dq, float)
-    if mj.njnt > len(BASE) + n:  # a biped's swing foot: level, at rest
+    _set_joints(mj, data, leg.name, leg.joint_map(q), leg.joint_jacobian(q).reshape(n, n) @ np.asarray(dq, float))
+    if _biped(_entry(leg.name)):  # its swing foot: level, at rest
         turn, rate = swing_foot_pitch(data, hinges(mj))
-        data.qpos[-1] -= turn
-        data.qvel[-1] -= rate
+        ankle = mj.joint(SWING_ANKLE)
+        data.qpos[ankle.qposadr[0]] -= turn
+        data.qvel[ankle.dofadr[0]] -= rate
     mujoco.mj_forward(mj, data)
 
 
@@ -286,11 +320,13 @@ def settle(mj, data, iterations=30):
     return best[0]
 
 
-def read_state(data, leg, q_guess):
+def read_state(data, leg, q_guess, addresses=None):
     """zmpkit's (q, dq) of MuJoCo's joint values, by Newton's method on the joint map from ``q_guess``
-    (one iteration is exact for the linear maps of the paper's models)."""
+    (one iteration is exact for the linear maps of the paper's models). ``addresses``: :func:`joints`'
+    of the model, if known."""
     n = len(q_guess)
-    s, ds = data.qpos[len(BASE):len(BASE) + n], data.qvel[len(BASE):len(BASE) + n]
+    qpos, dofs, _ = joints(data.model, leg.name) if addresses is None else addresses
+    s, ds = data.qpos[qpos], data.qvel[dofs]
     q = np.array(q_guess, float)
     for _ in range(20):
         J = leg.joint_jacobian(q).reshape(n, n)
@@ -350,8 +386,8 @@ def simulate(name="articulated", **options):
 
 
 def _export_options(options):
-    return {k: options.pop(k) for k in ("link_mass", "foot_mass", "solref", "solimp", "noslip_iterations",
-                                        "friction") if k in options}
+    keys = ("link_mass", "foot_mass", "swing_foot_mass", "solref", "solimp", "noslip_iterations", "friction")
+    return {k: options.pop(k) for k in keys if k in options}
 
 
 def single_support(name, entry, controller="massless", **options):
@@ -556,7 +592,7 @@ class _BipedController:
         return tau, float(delta), float(sigma), foot_ref
 
 
-def _reroot(mj, data, chains, q_guess):
+def _reroot(mj, data, chains, q_guess, addresses=None):
     """Support exchange: the same robot, in the same configuration and motion, with MuJoCo's tree
     rooted at the other foot (the export's tree always hangs from the stance foot): the new stance
     foot takes the swing foot's pose, the coordinates are solved for the trunk and the old stance foot
@@ -581,8 +617,8 @@ def _reroot(mj, data, chains, q_guess):
     old_pitch = pitch(data, old)
     data.qpos[:] = 0
     data.qpos[:len(BASE)] = [ankle[0], ankle[2] - mj.body_pos[old][2], pitch(data, new)]
-    data.qpos[len(BASE):len(BASE) + n] = chains.model.joint_map(q)
-    data.qpos[-1] = old_pitch - swing_foot_pitch(data, hinges(mj))[0]
+    _set_joints(mj, data, chains.model.name, chains.model.joint_map(q), np.zeros(n))
+    data.qpos[mj.joint(SWING_ANKLE).qposadr[0]] = old_pitch - swing_foot_pitch(data, hinges(mj))[0]
     mujoco.mj_kinematics(mj, data)
     mujoco.mj_comPos(mj, data)
     rows, rhs = [], []
@@ -598,7 +634,7 @@ def _reroot(mj, data, chains, q_guess):
         rhs.append(turning)
     data.qvel[:] = np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)[0]
     mujoco.mj_forward(mj, data)
-    return read_state(data, chains.model, q)
+    return read_state(data, chains.model, q, addresses)
 
 
 def walk_biped(name, entry, **options):
@@ -651,7 +687,7 @@ def walk_biped(name, entry, **options):
     weight = float(mj.body_subtreemass[stance_foot] * -mj.opt.gravity[2])
     ipos = mj.body_ipos[swing_foot]
     servo_inertia = mj.body_inertia[swing_foot][1] + mj.body_mass[swing_foot] * (ipos[0] ** 2 + ipos[2] ** 2)
-    hinge_addresses = hinges(mj)
+    hinge_addresses, addresses = hinges(mj), joints(mj, name)
     low, high = opts["heel"] + opts["margin"], opts["toe"] - opts["margin"]
     limits = np.array(list(plant.limits.values()))
     rows = walk.horizon(table, opts)
@@ -665,7 +701,7 @@ def walk_biped(name, entry, **options):
     begun = time.perf_counter()
     for k in range(rows):
         t = k * opts["dt"]
-        q, dq = read_state(data, plant, q)
+        q, dq = read_state(data, plant, q, addresses)
         out = controller(q, dq, t) if np.all(np.isfinite(q)) and np.all(np.isfinite(dq)) else None
         if out is None:
             event = "unreachable" if np.all(np.isfinite(q)) else "not_finite"
@@ -716,7 +752,7 @@ def walk_biped(name, entry, **options):
             event = "none"
             break
         if sigma >= LANDING_PHASE and swing_load >= LANDING_LOAD * weight:  # touchdown: the legs swap roles
-            landed = _reroot(mj, data, chains, opts["q_guess"])
+            landed = _reroot(mj, data, chains, opts["q_guess"], addresses)
             if landed is None:
                 event = "unreachable"
                 break

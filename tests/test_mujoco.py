@@ -10,7 +10,7 @@ mujoco = pytest.importorskip("mujoco", reason="the mujoco extra is in dev: pip i
 from zmpkit import runtime  # noqa: E402
 from zmpkit.runtime import mujoco as zm  # noqa: E402
 
-EXPORTED = ["articulated", "prismatic", "articulated_biped"]
+EXPORTED = ["articulated", "prismatic", "articulated_biped", "prismatic_biped"]
 
 
 def test_joint_map_of_the_articulated_leg_is_derived():
@@ -35,8 +35,8 @@ def test_joint_forces_do_the_work_of_the_generalised_forces(name):
 def test_export_is_deterministic_and_says_what_it_cannot_export():
     assert zm.model("articulated") == zm.model("articulated")
     assert zm.model("articulated", m=2.0) != zm.model("articulated")
-    with pytest.raises(ValueError, match="prismatic_biped.*stance_leg"):
-        zm.model("prismatic_biped")
+    with pytest.raises(ValueError, match="point_mass is not a chain of links"):
+        zm.model("point_mass")
     with pytest.raises(ValueError, match="unknown model 'nope'"):
         zm.model("nope")
     with pytest.raises(ValueError, match="parameter 'm'"):
@@ -53,32 +53,40 @@ def _states(name, n, rng):
 
 @pytest.mark.parametrize("name", EXPORTED)
 def test_mujoco_kinematics_and_dynamics_equal_zmpkits(name):
-    """The trunk site is the runtime's trunk; mj_fullM and qfrc_bias of the chain equal
-    J^-T M J^-1 and J^-T (b - M J^-1 Jdot dq) of zmpkit's dynamics (with 1e-12 kg links and 1e-14 kg feet, so
-    that the massless legs and feet are massless; the inertia floor 1e-10 kg m^2 is the remaining
-    difference). A biped's swing ankle, MuJoCo's only, is the last joint and left out."""
-    mj = mujoco.MjModel.from_xml_string(zm.model(name, heel=-0.03, toe=0.05, link_mass=1e-12, foot_mass=1e-14))
+    """The trunk site is the runtime's trunk; in zmpkit's coordinates through the derived joint map's
+    Jacobian J (of every MuJoCo joint of the chain, a telescopic leg's share slides included: the
+    manifest's ratio of the slide they follow), mj_fullM and qfrc_bias equal zmpkit's dynamics:
+    J' M_mj J = M and J' (c_mj + M_mj Jdot dq) = b (with 1e-12 kg links and 1e-14 kg feet, so that
+    the massless legs and feet are massless; the inertia floor 1e-10 kg m^2 is the remaining
+    difference). The stance foot and a biped's swing ankle, MuJoCo's only, are held."""
+    mj = mujoco.MjModel.from_xml_string(zm.model(name, heel=-0.03, toe=0.05, link_mass=1e-12, foot_mass=1e-14,
+                                                  swing_foot_mass=1e-14))
     data = mujoco.MjData(mj)
     n = len(runtime.manifest()["models"][name]["coordinates"])
-    assert mj.nv == len(zm.BASE) + n + (name.endswith("biped"))
+    _, dofs, shares = zm.joints(mj, name)
+    chain = list(dofs) + [s[1] for s in shares]
+    assert mj.nv == len(zm.BASE) + len(chain) + (name.endswith("biped"))
     states, leg = _states(name, n, np.random.default_rng(2))
     zero = np.zeros(n)
+
+    def jacobian(q):  # d(every chain joint)/dq
+        J = leg.joint_jacobian(q).reshape(n, n)
+        return np.vstack([J] + [ratio * J[follows] for _, _, follows, ratio in shares])
+
     for q, dq in states:
         zm.set_state(mj, data, leg, q, dq)
         site = data.site_xpos[mj.site("trunk").id]
         assert np.abs([site[0], site[2]] - leg.trunk(q)).max() < 1e-14
-        M = np.zeros((mj.nv, mj.nv))
-        mujoco.mj_fullM(mj, data, M)
-        J = leg.joint_jacobian(q).reshape(n, n)
-        Ji = np.linalg.inv(J)
-        Mq = np.array([leg.inverse_dynamics(q, zero, e) - leg.inverse_dynamics(q, zero, zero) for e in np.eye(n)]).T
+        full = np.zeros((mj.nv, mj.nv))
+        mujoco.mj_fullM(mj, data, full)
+        M_mj, c_mj = full[np.ix_(chain, chain)], data.qfrc_bias[chain]
+        J = jacobian(q)
         eps = 1e-6
-        Jdot = (leg.joint_jacobian(q + eps * dq) - leg.joint_jacobian(q - eps * dq)).reshape(n, n) / (2 * eps)
-        bias = Ji.T @ (leg.inverse_dynamics(q, dq, zero) - Mq @ Ji @ Jdot @ dq)
-        expected = Ji.T @ Mq @ Ji
-        chain = slice(len(zm.BASE), len(zm.BASE) + n)
-        assert np.abs(M[chain, chain] - expected).max() < 1e-7 * np.abs(expected).max()
-        assert np.abs(data.qfrc_bias[chain] - bias).max() < 1e-12 * max(1.0, np.abs(bias).max())
+        Jdot = (jacobian(q + eps * dq) - jacobian(q - eps * dq)) / (2 * eps)
+        M = np.array([leg.inverse_dynamics(q, zero, e) - leg.inverse_dynamics(q, zero, zero) for e in np.eye(n)]).T
+        b = leg.inverse_dynamics(q, dq, zero)
+        assert np.abs(J.T @ M_mj @ J - M).max() < 1e-7 * np.abs(M).max()
+        assert np.abs(J.T @ (c_mj + M_mj @ Jdot @ dq) - b).max() < 1e-8 * max(1.0, np.abs(b).max())
 
 
 @pytest.fixture(scope="module", params=["articulated", "prismatic"])
@@ -157,9 +165,9 @@ def test_cli_simulate_engine_mujoco_and_export(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert "CoP - delta" in proc.stdout and (tmp_path / "w.png").stat().st_size > 0
     assert "cop" in (tmp_path / "w.csv").read_text().splitlines()[0].split(",")
-    bad = subprocess.run([sys.executable, "-m", "zmpkit.runtime.cli", "export-mjcf", "prismatic_biped"],
+    bad = subprocess.run([sys.executable, "-m", "zmpkit.runtime.cli", "export-mjcf", "point_mass"],
                          capture_output=True, text=True)
-    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "stance_leg" in bad.stderr
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "not a chain of links" in bad.stderr
 
 
 @pytest.fixture(scope="module")
