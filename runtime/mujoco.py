@@ -12,11 +12,20 @@ The MJCF model, planar in MuJoCo's x-z plane (zmpkit's y is MuJoCo's z):
   planar joints ``foot_x``, ``foot_z``, ``foot_pitch``) so that MuJoCo measures whether it holds;
 - one body per link of the chain: a hinge about y where a segment's relative angle varies, a slide
   along the link where its length does, each driven by a motor (``ctrl`` = the joint force);
-- each declared body with mass is merged into the inertia of the link that carries it. MuJoCo
-  refuses a moving body without mass: a link carrying no declared mass (the paper's massless
-  legs) gets ``link_mass`` (default 1 g) at its joint, and every inertia is at least
-  ``INERTIA_FLOOR``; the stance foot has ``foot_mass`` (default 1 g). A biped's swing foot is a
-  massless box welded to the end of its swing chain, level when that link points straight down.
+- each declared body with mass is merged into the inertia of the link that carries it; a body at a
+  fixed share of a telescopic segment (the prismatic biped's mid-leg masses) rides a slide of its
+  own, held at that share of the segment's slide by an equality constraint (``couplings``, derived);
+- MuJoCo refuses a moving body without mass: a link carrying no declared mass gets ``link_mass`` at
+  its joint (default 1 g for the massless legs, the issue's "1 g links"; ``FILLER_MASS`` 1e-6 kg for
+  a biped, whose declared bodies carry its mass), and every inertia is at least ``INERTIA_FLOOR``;
+- the stance foot has ``foot_mass`` (1 g: its weight goes straight to the ground and is taken off
+  the CoP; lighter, MuJoCo's contact softens, its regularisation growing with the inverse inertia);
+- a biped's swing foot is the stance foot's twin on a hinge (``swing_ankle``, MuJoCo's only joint,
+  servoed level) at the end of its swing chain, of ``swing_foot_mass`` (1 g: a lighter foot makes
+  MuJoCo's contact problem ill-conditioned at touchdown, 1e-6 kg lost all contact force once): the
+  feet are negligible in the export (1 g against the 1.54 kg robot), the declarations have them
+  massless. At each landing the tree is rerooted at the landing foot (:func:`_reroot`), so the
+  stance foot is always the body ``foot``.
 
 Contact defaults (the issue's prototype figures, verified by the tests): ``solref`` (0.002, 1),
 ``solimp`` (0.99, 0.999, width 1e-6), ``noslip_iterations`` 10, friction 1, timestep 0.25 ms, Euler.
@@ -26,6 +35,7 @@ prismatic CoP 1 mm off; 1e-6 gives 7e-5 rad and 0.1 mm (see tests/test_mujoco.py
 """
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 
@@ -36,7 +46,7 @@ from . import walk
 
 LINK_MASS = 1e-3  # kg: a massless leg's link (the issue's 1 g links; MuJoCo needs mass on every moving body)
 FOOT_MASS = 1e-3  # kg: the stance foot (its weight is taken off the CoP; MuJoCo's contact softness grows as it lightens)
-FILLER_MASS = 1e-6  # kg: a biped's body without declared mass, and its swing foot: negligible against its legs
+FILLER_MASS = 1e-6  # kg: a biped's body without declared mass: negligible against its legs
 INERTIA_FLOOR = 1e-10  # kg m^2: the least rotational inertia of a moving body (MuJoCo's check)
 SOLE_THICKNESS = 0.01  # m
 SOLE_HALF_WIDTH = 0.02  # m, across the plane of motion
@@ -115,7 +125,7 @@ def _foot(heel, toe, h, mass):
                          f'size="{_f((toe - heel) / 2, SOLE_HALF_WIDTH, SOLE_THICKNESS / 2)}"/>']
 
 
-def model(name, *, heel=None, toe=None, link_mass=None, foot_mass=FOOT_MASS, swing_foot_mass=FILLER_MASS,
+def model(name, *, heel=None, toe=None, link_mass=None, foot_mass=FOOT_MASS, swing_foot_mass=FOOT_MASS,
           timestep=TIMESTEP,
           solref=CONTACT["solref"], solimp=CONTACT["solimp"], noslip_iterations=CONTACT["noslip_iterations"],
           friction=CONTACT["friction"], damping=None, frictionloss=None, **params):
@@ -365,6 +375,24 @@ def contact_pressure(mj, data, geom, body=None):
     return (moment / fz if fz > 0 else math.nan), fz, tuple(sorted(points)), fx
 
 
+@contextlib.contextmanager
+def _warnings_kept(kept):
+    """MuJoCo's warnings (an unstable simulation, which it resets) appended to ``kept`` instead of
+    printed and logged to MUJOCO_LOG.TXT in the working directory; the previous handler restored."""
+    mujoco = _mujoco()
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(kept.append)
+    try:
+        yield kept
+    finally:
+        mujoco.set_mju_user_warning(previous)
+
+
+def _unstable(warned):
+    """MuJoCo said the simulation went unstable (and reset it): the run is over (event not_finite)."""
+    return any("unstable" in w.lower() or "nan" in w.lower() for w in warned)
+
+
 def simulate(name="articulated", **options):
     """The compiled controller walking ``name`` in MuJoCo, the kind of loop decided by the manifest's
     rollout kind: a massless leg (kind ``leg``) one single-support phase (:func:`single_support`), a
@@ -382,7 +410,9 @@ def simulate(name="articulated", **options):
     if kind not in loops:
         raise ValueError(f"model {name!r}: the MuJoCo closed loop runs the walking models' controllers; "
                          f"{name} has none compiled")
-    return loops[kind](name, entry, **options)
+    with _warnings_kept([]) as warned:
+        result = loops[kind](name, entry, warned, **options)
+    return result
 
 
 def _export_options(options):
@@ -390,7 +420,7 @@ def _export_options(options):
     return {k: options.pop(k) for k in keys if k in options}
 
 
-def single_support(name, entry, controller="massless", **options):
+def single_support(name, entry, warned, controller="massless", **options):
     """A massless leg's controller ``NAME_control`` (eqs 29-30) in MuJoCo, one single support phase
     (until the trunk is ``step_trigger`` past the ankle: the leg has no swing leg to land). Each MuJoCo
     step reads (q, dq) from the joints, calls the controller, applies the mapped joint forces
@@ -455,7 +485,7 @@ def single_support(name, entry, controller="massless", **options):
         cols["delta_saturated"][k] = delta <= heel or delta >= toe
         cols["tau"][k], cols["q"][k], cols["dq"][k] = tau, q, dq
         prev_set = contact_set
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(tau))):
+        if _unstable(warned) or not (np.all(np.isfinite(q)) and np.all(np.isfinite(tau))):
             event = "not_finite"
             break
         if u >= 0:
@@ -637,7 +667,7 @@ def _reroot(mj, data, chains, q_guess, addresses=None):
     return read_state(data, chains.model, q, addresses)
 
 
-def walk_biped(name, entry, **options):
+def walk_biped(name, entry, warned, **options):
     """A biped walking its steps in MuJoCo under the compiled controller of its rollout
     (``controller`` mass_aware or massless, :class:`_BipedController`). Each MuJoCo step reads (q, dq)
     in the stance foot's frame from the joints, calls the controller, applies the mapped joint forces
@@ -727,7 +757,7 @@ def walk_biped(name, entry, **options):
         for key, value in row.items():
             cols[key][k] = value
         stepped = landing = False
-        if not all(np.all(np.isfinite(v)) for v in (tau, delta, data.qpos, data.qvel)):
+        if _unstable(warned) or not all(np.all(np.isfinite(v)) for v in (tau, delta, data.qpos, data.qvel)):
             event = "not_finite"
             break
         if fz <= 0:
