@@ -793,7 +793,8 @@ def walk_biped(name, entry, warned, **options):
             steps += 1
             stepped = landing = True
     wall = time.perf_counter() - begun
-    cols = {key: value[:k + 1] for key, value in cols.items()}
+    order = [key for key in walk.record_names(name) if key in cols] + sorted(set(cols) - set(walk.record_names(name)))
+    cols = {key: cols[key][:k + 1] for key in order}  # the runtime's record columns first, in its order
     result = walk.Rollout(name, cols, None if event == "none" else (event, float(cols["t"][-1])),
                           {**opts, "sink": sink, "substeps": substeps, "engine": "mujoco"})
     # the runtime's figures over the samples with a centre of pressure (none once the foot carries nothing)
