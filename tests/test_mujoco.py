@@ -260,3 +260,15 @@ def test_cli_walks_a_biped_in_mujoco_with_its_options(tmp_path):
                              capture_output=True, text=True)
         assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and says in bad.stderr, bad.stderr
     assert cli  # imported in-process too: the flags are built from the manifest
+
+
+def test_the_plants_joint_friction_and_mu_go_into_the_mjcf():
+    """viscous/coulomb per coordinate become MuJoCo damping/frictionloss of the k-th derived joint,
+    left out where zero; mu is the contact's friction."""
+    text = zm.model("articulated_biped", damping=[0.002, 0, 0, 0], frictionloss=[0, 0.01, 0, 0], friction=0.6)
+    assert '<joint name="hinge0" type="hinge" axis="0 1 0" damping="0.002"/>' in text
+    assert '<joint name="hinge1" type="hinge" axis="0 1 0" frictionloss="0.01"/>' in text
+    assert '<joint name="hinge2" type="hinge" axis="0 1 0"/>' in text and 'friction="0.6 0.005 0.0001"' in text
+    mj = mujoco.MjModel.from_xml_string(text)
+    assert mj.dof_damping[mj.joint("hinge0").dofadr[0]] == 0.002
+    assert mj.dof_frictionloss[mj.joint("hinge1").dofadr[0]] == 0.01
