@@ -2,8 +2,10 @@
 
 The point mass has no joints, so it has its own shape: :class:`PointMass` holds the
 derived results as attributes named after the paper's quantities. The feedback laws of
-Section 3 are the paper's choices (eqs 9, 14, 18); what follows from them (eqs 10, 12-13,
-16) is derived here.
+Section 3 are derived as the legs' laws are (:mod:`zmpkit.derive.leg`): each is solved from the
+point mass's dynamics (eqs 1-6) for the closed loop the paper asks of it, with its unit gains
+(eq 10 for f_y, beta xdd = -(xd - v_ref) for eq 14, beta xdd = -(x - x_ref) - xd for eq 18);
+beta (eq 12) is read off eq 11.
 """
 from __future__ import annotations
 
@@ -13,6 +15,7 @@ from functools import cached_property
 import sympy as sp
 
 from .geometry import Coordinate, Parameter, validate_symbols
+from .leg import _solve_linear
 from .spec import Port, Spec
 
 t = sp.Symbol("t", real=True)
@@ -23,6 +26,7 @@ h_ref, v_ref, x_ref = sp.symbols("h_ref v_ref x_ref", real=True)
 x0, v0 = sp.symbols("x_0 nu_0", real=True)
 delta_lo, delta_hi, T = sp.symbols("delta_lo delta_hi T", real=True)
 alpha = sp.Symbol("alpha", positive=True)
+f_y = sp.Symbol("f_y", real=True)
 
 STATE = (Coordinate(x, "m", note="horizontal position"), Coordinate(y, "m", note="height"),
          Coordinate(xd, "m/s", note="horizontal velocity"), Coordinate(yd, "m/s", note="vertical velocity"))
@@ -90,40 +94,56 @@ class PointMass:
         sol = sp.dsolve(ode, X(t), ics={X(0): x0, X(t).diff(t).subs(t, 0): v0}).rhs
         return sp.expand(sol.xreplace({y: alpha**2 * g}))
 
-    # -- Section 3: the laws and what follows from them --------------------------------
+    # -- Section 3: the laws, solved from the dynamics for the closed loops asked of them -----
+    @cached_property
+    def newton(self):
+        """Eqs 1-6 (= 0): m xdd = f_x, m ydd = f_y - m g, with the reaction along the line from the
+        ZMP (delta, 0) to the mass, f_x = (x - delta) f_y / y."""
+        return sp.Matrix([m * xdd - (x - delta) / y * f_y, m * ydd - (f_y - m * g)])
+
+    @cached_property
+    def dynamics(self):
+        """(xdd, ydd) for a ZMP delta and a vertical reaction f_y: eqs 1-6 solved (eq 11)."""
+        xdd_, ydd_ = (_solve_linear(row, a) for row, a in zip(self.newton, (xdd, ydd)))
+        return sp.Matrix([sp.factor(xdd_), sp.expand(ydd_)])
+
     @cached_property
     def vertical_law(self):
-        """Eq 9 (the paper's law): f_y = h_ref - y - yd + m g."""
-        return h_ref - y - yd + m * g
+        """Eq 9: f_y solved from eq 2 for the closed loop m ydd = -(y - h_ref) - yd (eq 10)."""
+        return sp.expand(_solve_linear(self.newton[1].xreplace({ydd: (-(y - h_ref) - yd) / m}), f_y))
 
     @cached_property
     def vertical_closed_loop(self):
         """Eq 10: eq 2 under eq 9, as m ydd + yd + y - h_ref (= 0)."""
-        return sp.expand(m * ydd - (self.vertical_law - m * g))
+        return sp.expand(self.newton[1].xreplace({f_y: self.vertical_law}))
 
     @cached_property
     def beta(self):
-        """Eq 12: beta = m y / f_y with f_y from eq 9, the coefficient in eq 13."""
-        return m * y / self.vertical_law
+        """Eq 12: eq 11 (eq 1 with f_y of eq 9) divided by the coefficient of delta reads
+        beta xdd - x + delta = 0: beta = m y / f_y, the coefficient of xdd."""
+        eq11 = self.newton[0].xreplace({f_y: self.vertical_law})
+        return sp.cancel(sp.diff(eq11, xdd) / sp.diff(eq11, delta))
 
     @cached_property
     def horizontal_dynamics(self):
-        """Eq 13: eq 11 (eq 1 with eqs 3-6 and f_y of eq 9) times y / f_y, as
-        beta xdd - x + delta (= 0)."""
-        fy = self.vertical_law
-        eq11 = m * xdd - (x - delta) / y * fy
-        parts = sp.collect(sp.expand(eq11 * y / fy), xdd, evaluate=False)
-        return sp.cancel(parts[xdd]) * xdd + sp.cancel(parts[sp.S.One])
+        """Eq 13: eq 11 divided by the coefficient of delta, as beta xdd - x + delta (= 0)."""
+        eq11 = self.newton[0].xreplace({f_y: self.vertical_law})
+        rest = sp.cancel(sp.expand(eq11 - sp.diff(eq11, xdd) * xdd) / sp.diff(eq11, delta))
+        return self.beta * xdd + rest
+
+    def _zmp_law(self, closed_loop):
+        """delta solved from eq 13 for the closed loop beta xdd = ``closed_loop``."""
+        return sp.expand(_solve_linear(self.horizontal_dynamics.xreplace({xdd: closed_loop / self.beta}), delta))
 
     @cached_property
     def velocity_law(self):
-        """Eq 14 (the paper's law): delta = x + xd - v_ref."""
-        return x + xd - v_ref
+        """Eq 14: delta for the closed loop beta xdd = -(xd - v_ref), whose V (eq 15) decays (eq 16)."""
+        return self._zmp_law(-(xd - v_ref))
 
     @cached_property
     def regulation_law(self):
-        """Eq 18 (the paper's law): delta = 2 x - x_ref + xd."""
-        return 2 * x - x_ref + xd
+        """Eq 18: delta for the closed loop beta xdd = -(x - x_ref) - xd."""
+        return self._zmp_law(-(x - x_ref) - xd)
 
     def acceleration(self, law):
         """xdd from eq 13 with delta given by ``law``."""
@@ -149,8 +169,8 @@ class PointMass:
         name = self.name
         state = Port("state", self.state)
         p = Port("p", self.parameters)
-        fy = sp.Symbol("f_y", real=True)
-        accel = sp.Matrix([(x - delta) / y * fy / m, fy / m - g])  # eqs 1-2 with eqs 3-6 (eq 11)
+        fy = f_y
+        accel = self.dynamics
         return (
             Spec(f"{name}_zmp", (Port("pos", (x, y)), Port("acc", (xdd, ydd)), p),
                  (Port("delta", (self.zmp,)),), "7", "the ZMP of the point mass"),
