@@ -68,6 +68,10 @@ PRISMATIC = {
     33: sp.Eq(delta * l_p * f * cos(th) + (l_p - delta * sin(th)) * tau, 0),
 }
 
+# Not in the transcription (it stops at eq 33): the prismatic leg's reduced dynamics as docs/ERRATA.md
+# states them (its notes), m xdd = -(x - delta) u and m (ydd + g) = -y u.
+PRISMATIC_REDUCED = (sp.Eq(m_p * xdd, -(x - delta) * u), sp.Eq(m_p * (ydd + g_p), -y * u))
+
 PRINTED = {**POINT_MASS, **ARTICULATED, **PRISMATIC}
 
 # The derived forms of the equations whose print slips (docs/ERRATA.md).

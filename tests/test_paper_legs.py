@@ -111,6 +111,15 @@ def test_eq_33_prismatic_constraint(prismatic):
     assert_same(leg.ring, lhs, paper.PRINTED[33].lhs)
 
 
+def test_prismatic_reduced_dynamics_are_the_errata_form(prismatic):
+    """docs/ERRATA.md: m xdd = -(x - delta) u and m (ydd + g) = -y u, with the trunk's (x, y)."""
+    leg, sub = prismatic, trunk_motion(prismatic)
+    xdd, ydd = leg.reduced_dynamics
+    horizontal, vertical = (e.rhs.xreplace(sub) for e in paper.PRISMATIC_REDUCED)
+    assert_same(leg.ring, paper.m_p * xdd, horizontal)
+    assert_same(leg.ring, paper.m_p * (ydd + paper.g_p), vertical)
+
+
 def test_prismatic_law_by_the_same_route(prismatic):
     """The law the paper's text does not reach: the same closed loop as eqs 29-30,
     beta xdd = -k_px (x - x_ref) - k_vx (xd - v_ref) and m ydd = -k_py (y - y_ref) - k_vy yd."""
