@@ -21,16 +21,32 @@ def default_walk(request):
     return walk.simulate(request.param)
 
 
+# achieved RMS height error after step 1: articulated 2.38e-6 m, prismatic 1.44e-7 m (~13x margin each)
+RMS_HEIGHT = {"articulated": 3e-5, "prismatic": 2e-6}
+
+
 def test_default_walk(default_walk):
     r, s = default_walk, default_walk.summary
     assert r.event is None and r.steps >= 20
     heel, toe = r.options["heel"], r.options["toe"]
     assert np.all((r.delta >= heel) & (r.delta <= toe))
-    assert abs(s["mean_speed"] - r.options["v_ref"]) <= 0.02 * r.options["v_ref"]
-    assert s["rms_height_error"] <= 1e-3
+    # achieved |mean speed - v_ref| / v_ref: articulated 1.2e-4, prismatic 3.0e-4 (25x, 10x margin)
+    assert abs(s["mean_speed"] - r.options["v_ref"]) <= 3e-3 * r.options["v_ref"]
+    assert s["rms_height_error"] <= RMS_HEIGHT[r.name]
     # dynamic walking: the step is longer than the sole, and the ZMP does saturate
     assert r.options["step_length"] > toe - heel
     assert r.delta_saturated.any()
+
+
+def test_applied_torques_put_the_zmp_at_the_saturated_delta(default_walk):
+    """The compiled ZMP of the recorded torques (eq 22), not the reported delta, is on the sole:
+    at delta everywhere, at heel or toe wherever saturated (achieved max |zmp - delta| 2.8e-17 m)."""
+    r = default_walk
+    zmp = runtime.load(r.name).zmp(r.q, r.dq, r.tau)
+    np.testing.assert_allclose(zmp, r.delta, rtol=0, atol=1e-15)
+    heel, toe = r.options["heel"], r.options["toe"]
+    edge = np.minimum(np.abs(zmp - heel), np.abs(zmp - toe))
+    assert r.delta_saturated.mean() > 0.3 and np.max(edge[r.delta_saturated]) < 1e-15
 
 
 def test_acceleration_points_along_the_zmp_line(default_walk):
@@ -49,7 +65,7 @@ def test_acceleration_points_along_the_zmp_line(default_walk):
     cross = acc[:, 0] * rel[:, 1] - (acc[:, 1] + g) * rel[:, 0]
     scale = np.hypot(acc[:, 0], acc[:, 1] + g) * np.hypot(rel[:, 0], rel[:, 1])
     away = ~(r.stepped | np.roll(r.stepped, -1))
-    assert np.max(np.abs(cross[away]) / scale[away]) < 1e-5
+    assert np.max(np.abs(cross[away]) / scale[away]) < 1e-7  # achieved 7.3e-9 (finite-difference dJ/dt)
 
 
 def test_printed_law_is_the_derived_law_with_k_px_negated_and_no_v_ref():
@@ -97,6 +113,7 @@ REFERENCE_CASES = [
     ("prismatic", dict(steps=3, heel=-0.02, toe=0.04, k_py=500.0, k_vy=40.0, step_trigger=0.05, dt=2e-3)),
     ("articulated", dict(law="printed")),
     ("articulated", dict(y0=0.27)),
+    ("articulated", dict(y_ref=0.274)),
     ("articulated", dict(step_length=0.14, step_trigger=0.0)),
     ("prismatic", dict(y_ref=0.39, step_length=0.3)),
     ("articulated", dict(y_ref=0.22, y0=0.23, k_py=85.0, k_vy=0.3, y_min=0.215)),
@@ -117,7 +134,8 @@ def test_compiled_rollout_equals_python_reference(name, options):
     ours = np.column_stack([compiled.t, compiled.x, compiled.y, compiled.vx, compiled.vy, compiled.foot,
                             compiled.delta, compiled.u, compiled.delta_saturated, compiled.stepped,
                             compiled.tau, compiled.q, compiled.dq])
-    np.testing.assert_allclose(ours, rows, rtol=1e-9, atol=1e-9)
+    # achieved max |difference| / (1 + |value|) over the cases: 6.8e-15 (~15x margin)
+    np.testing.assert_allclose(ours, rows, rtol=1e-13, atol=1e-13)
 
 
 @pytest.mark.parametrize("options,match", [
@@ -146,9 +164,11 @@ def test_point_mass_refuses_a_run_too_long_for_memory():
 
 def test_point_mass_laws_converge():
     r = walk.simulate("point_mass", law="velocity", v_ref=0.3)
-    assert r.event is None and abs(r.vx[-1] - 0.3) < 1e-6 and abs(r.y[-1] - 0.8) < 1e-6  # eq 17, eq 10
+    # eq 17, eq 10; achieved |vx - v_ref| 2.1e-15, |y - h_ref| 0 after 20 s (~50x margin)
+    assert r.event is None and abs(r.vx[-1] - 0.3) < 1e-13 and abs(r.y[-1] - 0.8) < 1e-13
     r = walk.simulate("point_mass", law="regulation", x_ref=1.0)
-    assert r.event is None and abs(r.x[-1] - 1.0) < 1e-6 and abs(r.vx[-1]) < 1e-6
+    # achieved |x - x_ref| 3.2e-10, |vx| 3.5e-10 after 20 s (~30x margin)
+    assert r.event is None and abs(r.x[-1] - 1.0) < 1e-8 and abs(r.vx[-1]) < 1e-8
 
 
 def test_cli_simulate_writes_table_csv_and_plot(tmp_path):
@@ -175,7 +195,7 @@ def test_section_2_closed_form_matches_the_simulated_point_mass(tmp_path):
     t, x, ramp = walk.ramp_point_mass(x0=0.01, v0=0.02, delta_lo=-0.05, delta_hi=0.05, T=1.0, y=0.8, g=9.81)
     vals = {P.x0: 0.01, P.v0: 0.02, P.delta_lo: -0.05, P.delta_hi: 0.05, P.T: 1.0, P.alpha: np.sqrt(0.8 / 9.81)}
     closed = sp.lambdify(P.t, paper.SECTION_2_TRAJECTORY.rhs.xreplace(vals), "numpy")(t)
-    np.testing.assert_allclose(x, closed, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(x, closed, rtol=0, atol=1e-10)  # achieved 2.7e-12 m (RK4 at dt 1 ms)
     plots.figure3((t, closed, ramp), (t, x), tmp_path / "fig3.png")
     assert (tmp_path / "fig3.png").stat().st_size > 10_000
 
