@@ -3,6 +3,7 @@ README's Python examples, as doctests."""
 import doctest
 import importlib
 import pkgutil
+import re
 from pathlib import Path
 
 import pytest
@@ -50,7 +51,7 @@ def _table_rows(heading):
     for line in lines[first:]:
         if not line.startswith("|"):
             break
-        block.append([c.strip() for c in line.strip().strip("|").split("|")])
+        block.append([c.strip() for c in re.split(r"(?<!\\)\|", line.strip().strip("|"))])  # not at \|
     return block[2:]  # less the header and the rule
 
 
@@ -75,3 +76,49 @@ def test_readme_gait_table_is_the_manifests():
             values = [float(v) for v in cell.split(",")]
             want = [x for k in keys for x in (opts[k] if isinstance(opts[k], list) else [opts[k]])]
             assert values == want, (row[0], name)
+
+
+def _default_matches(cell, key, opts, gait):
+    """One option's README default ``cell`` against the value the runtime uses: a number, a word, {},
+    "gait" (the model's gait, given in the gait table), "gait (v)", another option's name, or
+    "step_length / 2"."""
+    value = opts[key]
+    if cell == "gait" or cell.startswith("gait ("):
+        if key not in gait or value != gait[key]:
+            return False
+        return cell == "gait" or float(cell[6:-1]) == value
+    if cell == "{}":
+        return value == {}
+    if cell in opts:
+        return value == opts[cell]
+    if cell.endswith(" / 2") and cell[:-4] in opts:
+        return value == opts[cell[:-4]] / 2
+    if cell == "the plant's":
+        return value == {}
+    try:
+        number = float(cell)
+    except ValueError:
+        return value == cell
+    return value == number or (isinstance(value, list) and value == [number] * len(value))
+
+
+@pytest.mark.parametrize("heading,model", [
+    ("The options of a walking leg", "articulated"),
+    ("The options of a walking leg", "prismatic"),
+    ("options are the walking leg's", "articulated_biped"),
+    ("The point mass (`zmpkit simulate point_mass`)", "point_mass"),
+])
+def test_readme_option_defaults_are_the_manifests(heading, model):
+    """The default column of each option table: a changed default (dt, steps, a gain, mu...) fails."""
+    from zmpkit.runtime import walk
+    opts = walk.walk_options(model)
+    gait = zmpkit.runtime.manifest()["models"][model]["gait"]
+    checked = 0
+    for names, _, defaults in _table_rows(heading):
+        keys = [k.strip(" `") for k in names.split(",")]
+        cells = [c.strip() for c in defaults.split(",")] if len(keys) > 1 else [defaults]
+        cells = cells if len(cells) == len(keys) else cells * len(keys)  # one default for all ("gait", "0")
+        for key, cell in zip(keys, cells):
+            assert _default_matches(cell, key, opts, gait), (model, key, cell, opts[key])
+            checked += 1
+    assert checked >= 6
