@@ -26,6 +26,19 @@ def test_stored_without_outputs(path):
             assert cell.outputs == [] and cell.execution_count is None, f"{path.name} has stored outputs"
 
 
+COMPARES = re.compile(r"is_zero\(|simplify\(.*\) == 0|np\.max\(np\.abs\(")
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_every_comparison_is_asserted(path):
+    """A cell that compares (a symbolic identity, a numeric difference) asserts the result: a printed
+    False would pass."""
+    nb = nbformat.read(path, as_version=4)
+    for i, cell in enumerate(c for c in nb.cells if c.cell_type == "code"):
+        if COMPARES.search(cell.source):
+            assert "assert " in cell.source, f"{path.name}: code cell {i} compares without asserting"
+
+
 def _without_definitions(source):
     """The cell's source less its function definitions (a helper that would show is not a call)."""
     kept, inside = [], False
