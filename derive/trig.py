@@ -44,12 +44,21 @@ class TrigRing:
 
     # -- conversion ---------------------------------------------------------------------
     def to_poly(self, expr):
-        """``expr`` with sin/cos of the angles replaced by the generators s_i, c_i."""
+        """``expr`` with sin/cos of the angles replaced by the generators s_i, c_i, and any other
+        function (e.g. cos of a parameter) by a symbol of its own, so it is a polynomial."""
         out = sp.expand_trig(sp.sympify(expr)).xreplace(self._to)
         for f in out.atoms(sp.sin, sp.cos, sp.tan):
             if f.args[0].free_symbols & set(self.angles):
                 raise ValueError(f"cannot write {f} as a polynomial in sin/cos of {self.angles}")
-        return out
+        opaque = {f: self._opaque(f) for f in out.atoms(sp.Function)}
+        return out.xreplace(opaque) if opaque else out
+
+    def _opaque(self, f):
+        """The symbol standing for the function ``f`` of no angle (the same one every time)."""
+        if f not in self._to:
+            self._to[f] = sp.Dummy(f"f_{len(self._to)}", real=f.is_real)
+            self._back[self._to[f]] = f
+        return self._to[f]
 
     def from_poly(self, expr):
         return expr.xreplace(self._back)

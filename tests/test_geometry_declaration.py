@@ -130,3 +130,12 @@ def test_broken_declaration_file_is_named(tmp_path, monkeypatch):
     finally:
         monkeypatch.undo()
         models.geometries.cache_clear()
+
+
+def test_a_trig_function_of_a_parameter_derives():
+    """cos of a parameter (a tilted link) is a symbol to the trig normal form, not a PolynomialError."""
+    phi = sp.Symbol("phi", positive=True)
+    leg = derive.Leg(declare(parameters=PARAMS + (Parameter(phi, "rad", 0.1),),
+                             trunk=(l * (sp.sin(a) + sp.cos(phi) * sp.sin(b)), l * (sp.cos(a) + sp.cos(b)))))
+    tau = leg.input_map.xreplace({leg.u: 1})
+    assert leg.ring.is_zero(leg.zmp.xreplace(dict(zip(leg.torques, tau))) - leg.delta)

@@ -1,0 +1,95 @@
+"""The trig normal form (derive/trig.py) on its own: the reduction s**2 -> 1 - c**2, exact zero
+tests, exact division in the ring (where cancel cannot see a factor), and what it refuses."""
+import pytest
+import sympy as sp
+
+from zmpkit.derive.trig import TrigRing
+
+a, b, x, y = sp.symbols("a b x y", real=True)
+S = sp.sin(a) * sp.cos(b) - sp.cos(a) * sp.sin(b)  # sin(a - b), spelled with no visible factor
+RING = TrigRing([a, b])
+
+
+def same(p, q):
+    return sp.expand(p - q) == 0
+
+
+@pytest.mark.parametrize("expr,normal", [
+    (sp.sin(a) ** 2, 1 - sp.cos(a) ** 2),
+    (sp.sin(a) ** 3, sp.sin(a) - sp.sin(a) * sp.cos(a) ** 2),
+    (sp.sin(a) ** 4, 1 - 2 * sp.cos(a) ** 2 + sp.cos(a) ** 4),
+    (sp.sin(a) ** 2 * sp.sin(b) ** 2, (1 - sp.cos(a) ** 2) * (1 - sp.cos(b) ** 2)),
+    (x * sp.sin(a) ** 2 + x * sp.cos(a) ** 2, x),
+    (sp.sin(2 * a), 2 * sp.sin(a) * sp.cos(a)),  # multiple angles expanded first
+    (sp.cos(a + b), sp.cos(a) * sp.cos(b) - sp.sin(a) * sp.sin(b)),
+])
+def test_normal_form_has_no_square_of_a_sine(expr, normal):
+    out = RING.normal(expr)
+    assert same(out, normal), out
+    assert all(p.exp < 2 for p in sp.expand(out).atoms(sp.Pow) if p.base in (sp.sin(a), sp.sin(b)))
+
+
+def test_normal_form_of_a_fraction_reduces_numerator_and_denominator():
+    out = RING.normal(sp.sin(a) ** 2 / (x * sp.sin(b) ** 2))
+    num, den = sp.fraction(sp.together(out))
+    assert same(num * (1 - sp.cos(b) ** 2) * x, den * (1 - sp.cos(a) ** 2))
+
+
+def test_is_zero_decides_identities_exactly():
+    assert RING.is_zero(sp.sin(a - b) - S)
+    assert RING.is_zero(sp.sin(a) ** 4 - sp.cos(a) ** 4 + sp.cos(2 * a))
+    assert RING.is_zero((sp.sin(a) ** 2 + sp.cos(a) ** 2 - 1) / (x + sp.cos(b)))
+    assert not RING.is_zero(sp.sin(a) - sp.cos(a))
+    assert not RING.is_zero(sp.sin(a) ** 2 - sp.cos(a) ** 2)
+    assert not RING.is_zero(sp.sin(a) * sp.cos(b) - sp.sin(b) * sp.cos(a) + 1e-30 * x)
+
+
+def test_a_coordinate_not_declared_an_angle_is_left_alone():
+    """Only the ring's angles are reduced: with b not among them, sin(b)**2 + cos(b)**2 is not 1."""
+    ring = TrigRing([a])
+    assert ring.is_zero(sp.sin(a) ** 2 + sp.cos(a) ** 2 - 1)
+    assert not ring.is_zero(x * (sp.sin(b) ** 2 + sp.cos(b) ** 2) - x)
+
+
+@pytest.mark.parametrize("expr", [sp.tan(a), sp.sin(a ** 2), sp.sin(sp.sqrt(a))])
+def test_a_function_of_an_angle_that_is_not_a_polynomial_in_sin_cos_is_named(expr):
+    with pytest.raises(ValueError, match=r"cannot write .* as a polynomial in sin/cos of \(a, b\)"):
+        RING.to_poly(expr)
+
+
+def test_divide_finds_a_quotient_cancel_cannot_see():
+    """S sin a in normal form, (1 - c_a**2) c_b - c_a s_a s_b, shows no factor S = sin(a - b);
+    divide finds the quotient sin a exactly; a non-divisor gives None."""
+    num, den = RING.to_poly(RING.normal(S * sp.sin(a))), RING.to_poly(S)
+    assert sp.denom(sp.cancel(num / den)) != 1  # a plain cancel misses it
+    quotient = RING.divide(num, den)
+    assert RING.is_zero(RING.from_poly(quotient) - sp.sin(a))
+    assert RING.divide(RING.to_poly(sp.sin(a)), RING.to_poly(sp.cos(a))) is None
+    assert RING.divide(RING.to_poly(sp.sin(a) ** 2 + sp.cos(a) ** 2 - 1), den) == 0
+
+
+def test_a_function_of_a_parameter_is_a_symbol_of_its_own():
+    """cos(phi) of a parameter phi beside phi itself: no PolynomialError, and it comes back."""
+    phi = sp.Symbol("phi", positive=True)
+    expr = phi * sp.cos(phi) * sp.sin(a) ** 2 / (phi + sp.cos(phi))
+    out = RING.normal(expr)
+    assert out.has(sp.cos(phi)) and RING.is_zero(out - phi * sp.cos(phi) * (1 - sp.cos(a) ** 2) / (phi + sp.cos(phi)))
+    assert not RING.is_zero(sp.cos(phi) - phi)
+
+
+def test_cancel_divides_out_candidates_and_trig_factors_of_the_denominator():
+    cand = [RING.to_poly(S)]
+    out = RING.cancel(sp.expand(S * x * sp.cos(b)) / sp.expand(S * y), cand)
+    assert out == x * sp.cos(b) / y
+    assert RING.cancel(S / sp.sin(a - b)) == 1  # the denominator's own trig factor
+    assert RING.cancel((sp.sin(a) ** 2 + sp.cos(a) ** 2 - 1) / S) == 0
+
+
+def test_common_divide_removes_a_factor_of_every_entry_only():
+    cand = [RING.to_poly(S)]
+    row = [RING.to_poly(sp.expand(S * sp.cos(a))), RING.to_poly(sp.expand(S ** 2 * x))]
+    out = [RING.from_poly(r) for r in RING.common_divide(row, cand)]
+    assert RING.is_zero(out[0] - sp.cos(a)) and RING.is_zero(out[1] - S * x)
+    row = [RING.to_poly(sp.expand(S * sp.cos(a))), RING.to_poly(x)]  # S does not divide x
+    out = [RING.from_poly(r) for r in RING.common_divide(row, cand)]
+    assert RING.is_zero(out[0] - S * sp.cos(a)) and out[1] == x
