@@ -105,10 +105,10 @@ def validate(geometry):
     params = set(geometry.p)
     known = set(geometry.q) | params
     stance = {c.symbol for c in geometry.stance}
-    exprs = {"trunk x": geometry.trunk[0], "trunk y": geometry.trunk[1],
-             "swing_foot x": geometry.swing_foot[0], "swing_foot y": geometry.swing_foot[1]}
     if len(geometry.trunk) != 2 or len(geometry.swing_foot) != 2:
         raise GeometryError(f"{name}: trunk and swing_foot must be (x, y)")
+    exprs = {"trunk x": geometry.trunk[0], "trunk y": geometry.trunk[1],
+             "swing_foot x": geometry.swing_foot[0], "swing_foot y": geometry.swing_foot[1]}
     for body in geometry.bodies:
         exprs.update({f"body {body.name} x": body.position[0], f"body {body.name} y": body.position[1],
                       f"body {body.name} angle": body.angle, f"body {body.name} mass": body.mass,

@@ -211,7 +211,9 @@ def _check_expressions(name, what, exprs, known):
 def validate(geometry):
     """Reject a declaration that cannot describe a leg, naming what is wrong."""
     name = geometry.name
-    validate_symbols(name, geometry.coordinates, geometry.parameters, [c.force for c in geometry.coordinates])
+    # forces read only from Coordinates: anything else is named by validate_symbols
+    validate_symbols(name, geometry.coordinates, geometry.parameters,
+                     [c.force for c in geometry.coordinates if isinstance(c, Coordinate)])
     if len(geometry.coordinates) != 2:
         raise GeometryError(
             f"{name}: a planar leg with one free input u needs exactly 2 coordinates, got {len(geometry.coordinates)}"

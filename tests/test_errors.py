@@ -1,0 +1,217 @@
+"""Every GeometryError and DerivationError path, one case each, the message naming the offending
+model, field, symbol or body. (Raise sites: ``grep -n "raise \\(GeometryError\\|DerivationError\\)"
+derive/``.) Paths no declaration can reach (its checks come first) are driven by putting a derived
+intermediate in the instance's cache, which is where a derivation reads it."""
+import dataclasses
+
+import pytest
+import sympy as sp
+
+from zmpkit import derive
+from zmpkit.derive import Coordinate, Gait, GeometryError, LegGeometry, Parameter
+from zmpkit.derive.biped import Biped
+from zmpkit.derive.chain import Chain, chain
+from zmpkit.derive.geometry import Body
+from zmpkit.derive.leg import DerivationError, _solve_linear
+from zmpkit.derive.models.articulated_biped import GEOMETRY as BIPED
+from zmpkit.derive.pointmass import PointMassGeometry
+
+a, b, z = sp.symbols("a b z", real=True)
+m, l, g, M = sp.symbols("m l g M", positive=True)
+PARAMS = (Parameter(m, "kg", 1.0), Parameter(l, "m", 0.1), Parameter(g, "m/s^2", 9.81))
+TWO_LINKS = (l * (sp.sin(a) + sp.sin(b)), l * (sp.cos(a) + sp.cos(b)))
+KNEE = ((l * sp.sin(a), l * sp.cos(a)),)
+
+
+def declare(**overrides):
+    spec = dict(name="test_leg", coordinates=(Coordinate(a, "rad", sample=(0.1, 0.9)),
+                                              Coordinate(b, "rad", sample=(-0.9, -0.1))),
+                parameters=PARAMS, trunk=TWO_LINKS, mass=m, gravity=g, joints=KNEE,
+                gait=Gait(v_ref=0.1, y_ref=0.15, step_length=0.05))
+    spec.update(overrides)
+    return LegGeometry(**spec)
+
+
+LEG_CASES = [
+    (dict(name=None), "geometry: missing required field 'name'"),
+    (dict(trunk=None), "test_leg: missing required field 'trunk'"),
+    (dict(name="test-leg"), "geometry name 'test-leg' must be a Python identifier"),
+    (dict(coordinates=(a, Coordinate(b, "rad"))), "test_leg: coordinates must be Coordinate objects, got a"),
+    (dict(parameters=(m, l, g)), "test_leg: parameters must be Parameter objects, got m"),
+    (dict(parameters=PARAMS + (Parameter(2 * l, "m", 1.0),)), r"parameters entry .*2\*l.* must wrap a sympy Symbol"),
+    (dict(parameters=PARAMS + (Parameter(a, "m", 1.0),)), r"duplicate symbol name\(s\) \['a'\]"),
+    (dict(coordinates=(Coordinate(a, "rad"),), trunk=(l * sp.sin(a), l * sp.cos(a))),
+     "test_leg: a planar leg with one free input u needs exactly 2 coordinates, got 1"),
+    (dict(trunk=TWO_LINKS + (l,)), r"test_leg: trunk kinematics must be \(x, y\), got 3 entries"),
+    (dict(trunk=("l*sin(a)", TWO_LINKS[1])), "test_leg: trunk x must be a sympy expression"),
+    (dict(trunk=(TWO_LINKS[0], z * sp.cos(b))), r"test_leg: trunk y uses undeclared symbol\(s\) \['z'\]"),
+    (dict(joints=((l,),)), r"test_leg: joint 0 must be a point \(x, y\)"),
+    (dict(joints=((z, l),)), r"test_leg: joint 0 uses undeclared symbol\(s\) \['z'\]"),
+    (dict(ankle_height=a), r"test_leg: ankle_height uses undeclared symbol\(s\) \['a'\]"),
+    (dict(trunk=(l * sp.sin(a), l * sp.cos(a))), r"test_leg: coordinate\(s\) \['b'\] do not appear"),
+    (dict(trunk=(l * sp.sin(a + b), l * sp.cos(a + b))), "test_leg: the trunk kinematics have a singular Jacobian"),
+    (dict(mass=M), "test_leg: mass M is not one of the parameters"),
+    (dict(gravity=M), "test_leg: gravity M is not one of the parameters"),
+    (dict(coordinates=(Coordinate(a, "deg"), Coordinate(b, "rad"))), "test_leg: coordinate a has unit 'deg'"),
+    (dict(coordinates=(Coordinate(a, "rad"), Coordinate(b, "m"))),
+     r"test_leg: sin\(b\) takes the sin/cos of coordinate\(s\) \['b'\], declared as lengths"),
+    (dict(coordinates=(Coordinate(a, "rad", limits=(1.0, 0.0)), Coordinate(b, "rad"))),
+     r"test_leg: coordinate a limits must be \(low, high\) with low < high, got \(1.0, 0.0\)"),
+    (dict(coordinates=(Coordinate(a, "rad"), Coordinate(b, "rad", sample=(0.5,)))),
+     r"test_leg: coordinate b sample must be \(low, high\)"),
+    (dict(gait={"v_ref": 0.1}), "test_leg: gait must be a Gait, got {'v_ref': 0.1}"),
+    (dict(gait=Gait(v_ref=0.1, y_ref=0.15, step_length=0.05, q_guess=(0.5,))),
+     r"test_leg: gait q_guess needs 2 values, got \(0.5,\)"),
+]
+
+
+@pytest.mark.parametrize("overrides,match", LEG_CASES, ids=[m for _, m in LEG_CASES])
+def test_leg_declaration_errors_name_the_problem(overrides, match):
+    with pytest.raises(GeometryError, match=match):
+        declare(**overrides)
+
+
+def test_parameter_bound_is_named():
+    with pytest.raises(GeometryError, match="parameter m: bound must be 'positive', 'nonnegative' or '', got 'big'"):
+        Parameter(m, "kg", 1.0, bound="big")
+
+
+def test_point_mass_declaration_is_checked():
+    with pytest.raises(GeometryError, match="geometry name 'point mass' must be a Python identifier"):
+        PointMassGeometry(name="point mass", parameters=PARAMS)
+    with pytest.raises(GeometryError, match=r"point_mass2: duplicate symbol name\(s\) \['m'\]"):
+        PointMassGeometry(name="point_mass2", parameters=PARAMS + (Parameter(sp.Symbol("m"), "kg", 1.0),))
+
+
+TH = sp.symbols("theta1:6", real=True)
+BIPED_CASES = [
+    (dict(name="two legs"), "biped name 'two legs' must be a Python identifier"),
+    (dict(swing=(TH[2], BIPED.swing[1])), "articulated_biped: swing must be Coordinate objects, got theta3"),
+    (dict(bodies=BIPED.bodies + ("foot",)), "articulated_biped: bodies must be Body objects, got 'foot'"),
+    (dict(stance=BIPED.stance[:1]), "the stance chain places the trunk .* needs 2 coordinates, got 1"),
+    (dict(swing=()), "articulated_biped: a biped needs at least one swing coordinate"),
+    (dict(parameters=BIPED.parameters + (Parameter(sp.Symbol("m", positive=True), "kg", 1.0),)),
+     r"articulated_biped: duplicate symbol name\(s\) \['m'\] .*'m' is reserved"),
+    (dict(trunk=BIPED.trunk[:1]), r"articulated_biped: trunk and swing_foot must be \(x, y\)"),
+    (dict(swing_foot=BIPED.swing_foot + (l,)), r"articulated_biped: trunk and swing_foot must be \(x, y\)"),
+    (dict(bodies=BIPED.bodies + (Body("bag", M, (0, l)),)),
+     r"articulated_biped: body bag mass uses undeclared symbol\(s\) \['M'\]"),
+    (dict(trunk=(BIPED.trunk[0] + TH[2] * 0 + l * sp.sin(TH[2]), BIPED.trunk[1])),
+     "articulated_biped: the trunk must depend on the stance coordinates only"),
+    (dict(trunk=(l * sp.sin(TH[0] + TH[1]), l * sp.cos(TH[0] + TH[1]))),
+     "articulated_biped: the trunk kinematics have a singular Jacobian everywhere"),
+    (dict(gait="slow"), "articulated_biped: gait must be a Gait, got 'slow'"),
+    (dict(swing=BIPED.swing + (Coordinate(TH[4], "rad"),)),
+     "articulated_biped: the swing chain places the swing foot .* needs 2 coordinates, got 3"),
+    (dict(gravity=M), "articulated_biped: gravity M is not one of the parameters"),
+    (dict(leg_masses=(M,)), "articulated_biped: leg_masses M is not one of the parameters"),
+]
+
+
+@pytest.mark.parametrize("overrides,match", BIPED_CASES, ids=[m for _, m in BIPED_CASES])
+def test_biped_declaration_errors_name_the_problem(overrides, match):
+    with pytest.raises(GeometryError, match=match):
+        dataclasses.replace(BIPED, **overrides)
+
+
+# -- DerivationError: leg.py ----------------------------------------------------------------
+def test_massive_legs_have_a_torque_free_zmp_term():
+    shank = Body("shank", m, (l / 2 * sp.sin(a), l / 2 * sp.cos(a)))
+    leg = derive.Leg(declare(bodies=(Body("trunk", m, TWO_LINKS), shank)))
+    with pytest.raises(DerivationError, match="test_leg: the ZMP constraint has a torque-free term.*massless legs"):
+        leg.zmp_constraint
+
+
+def cached(leg, **values):
+    """``leg`` with derived intermediates set, as if derived so (a cached_property reads __dict__)."""
+    leg.__dict__.update(values)
+    return leg
+
+
+def test_a_vertical_scale_that_changes_sign_is_named():
+    leg = derive.Leg(declare())
+    # a + b spans (-0.8, 0.8) over the declared samples: sin(a + b) takes both signs
+    leg = cached(leg, _reduced_unsigned=sp.Matrix([0, leg.u * sp.sin(a + b)]))
+    with pytest.raises(DerivationError, match=r"test_leg: the vertical scale \(-l\*cos\(a\) - l\*cos\(b\)\)/\(sin\(a\)\*cos\(b\) .*\) changes sign over"):
+        leg.zmp_constraint
+
+
+def test_reduced_dynamics_that_depend_on_velocities_are_named():
+    leg = derive.Leg(declare())
+    da = leg.velocities[0]
+    leg = cached(leg, _constraint_row=[1 + da, sp.Integer(1)])
+    with pytest.raises(DerivationError, match="test_leg: the reduced trunk dynamics depend on the joint velocities"):
+        leg.reduced_dynamics
+
+
+def test_vertical_dynamics_that_depend_on_delta_are_named():
+    leg = derive.Leg(declare())
+    leg = cached(leg, _reduced_unsigned=sp.Matrix([0, leg.u * leg.delta]))
+    with pytest.raises(DerivationError, match=r"test_leg: the vertical dynamics depend on delta: .*delta"):
+        leg.vertical_scale
+
+
+def test_a_horizontal_law_through_u_is_named():
+    leg = derive.Leg(declare())
+    u, y = leg.u, leg.trunk[1]
+    leg = cached(leg, reduced_dynamics=sp.Matrix([u ** 2, -y * u / m - g]))
+    with pytest.raises(DerivationError, match=r"test_leg: beta \* xdd depends on u: .*u"):
+        leg.control
+
+
+def test_solving_for_an_unknown_that_is_not_affine_is_named():
+    with pytest.raises(DerivationError, match=r"expected an expression affine in a, got a\*\*2 \+ 1"):
+        _solve_linear(a ** 2 + 1, a)
+    with pytest.raises(DerivationError, match="expected an expression affine in b"):
+        _solve_linear(a + 1, b)
+
+
+# -- DerivationError: biped.py ----------------------------------------------------------------
+def test_a_body_that_does_not_turn_with_the_robot_is_named():
+    fixed = Body("anchor", BIPED.bodies[0].mass, (sp.Rational(1, 20), 0))
+    biped = Biped(dataclasses.replace(BIPED, bodies=BIPED.bodies + (fixed,)))
+    with pytest.raises(DerivationError, match="articulated_biped: body anchor does not follow a rigid rotation"):
+        biped.ankle_rotation
+
+
+def test_the_rigid_rotation_needs_two_swing_coordinates():
+    """Not reachable by a declaration (it is checked first): a swing chain cut after the check."""
+    geometry = dataclasses.replace(BIPED)
+    object.__setattr__(geometry, "swing", BIPED.swing[:1])
+    with pytest.raises(DerivationError, match="articulated_biped: the rigid rotation about the ankle needs 2 swing"):
+        Biped(geometry).ankle_rotation
+
+
+# -- DerivationError: chain.py (the MuJoCo chain) ----------------------------------------------
+def test_a_segment_along_no_coordinate_angle_is_named():
+    leg = derive.Leg(declare(joints=()))  # ankle straight to the trunk: along neither link
+    with pytest.raises(DerivationError, match=r"test_leg: segment 0 = .* points along no angle"):
+        chain(leg).segments
+
+
+def test_a_skeleton_with_the_wrong_number_of_joints_is_named():
+    """A prismatic leg drawn with a midpoint: hinge + slide, then a second slide: 3 joints for 2."""
+    theta, r = sp.symbols("theta r", real=True)
+    leg = derive.Leg(LegGeometry(
+        name="test_pole", coordinates=(Coordinate(theta, "rad"), Coordinate(r, "m", limits=(0.1, 0.3))),
+        parameters=PARAMS, trunk=(r * sp.sin(theta), r * sp.cos(theta)), mass=m, gravity=g,
+        joints=((r / 2 * sp.sin(theta), r / 2 * sp.cos(theta)),)))
+    with pytest.raises(DerivationError, match=r"test_pole: the skeleton gives 3 MuJoCo joints \(hinge0, slide0, "
+                                              r"slide1\) for 2 coordinates"):
+        chain(leg).joint_values
+
+
+def test_a_singular_joint_map_is_named():
+    """Not reachable from a valid leg (its trunk Jacobian would be singular too): a chain of two
+    hinges that both turn with a alone."""
+    up = lambda angle: sp.Matrix([sp.sin(angle), sp.cos(angle)])  # noqa: E731
+    points = [(0, 0), tuple(l * up(a)), tuple(l * up(a) + l * up(2 * a))]
+    c = Chain("test_chain", (a, b), (a, b), (l,), points, (), [{a: 0.3, b: 0.2, l: 0.1}])
+    with pytest.raises(DerivationError, match="test_chain: the joint map of the MuJoCo chain is singular"):
+        c.jacobian
+
+
+def test_a_body_fixed_in_no_link_is_named():
+    leg = derive.Leg(declare(bodies=(Body("trunk", m, TWO_LINKS), Body("loose", m, (l * sp.sin(a) * sp.cos(b), l)))))
+    with pytest.raises(DerivationError, match="test_leg: body loose moves with no link of the MuJoCo chain"):
+        chain(leg).attachments
