@@ -1,14 +1,17 @@
 """Builds of generated/: a stale build is caught at load, setup.py refuses a tree that
 disagrees with its manifest, and a non-editable install carries its own manifest and passes
 ``zmpkit regenerate --check`` on its checkout (what CI runs)."""
+import base64
+import hashlib
 import os
 import shutil
 import subprocess
 import sys
+import zipfile
 
 import pytest
 
-from regenerate_checkout import BUILD, copy_checkout, environment, regenerate
+from regenerate_checkout import BUILD, ROOT, copy_checkout, environment, regenerate
 
 # zmpkit.runtime loaded from a checkout's runtime/ (as an in-place build is), whatever is installed.
 LOAD = """
@@ -83,17 +86,32 @@ def test_setup_refuses_a_generated_tree_that_disagrees_with_its_manifest(built):
     assert load_in(built) == ["ok", "ok"]
 
 
-def test_a_non_editable_install_carries_its_manifest_and_checks_its_checkout(tmp_path):
-    """What CI runs: pip install (not editable), then zmpkit regenerate --check on the checkout.
-    The install is what a wheel holds: setup.py build's build_py and build_ext, into SITE."""
+def test_a_wheel_carries_its_manifest_and_checks_its_checkout(tmp_path):
+    """What CI runs: a non-editable install (here a wheel built by pip and unpacked, which is what
+    pip install puts in site-packages), then zmpkit regenerate --check on the checkout. The wheel's
+    manifest is a copy equal to the checkout's, its RECORD hash is the checkout manifest's, and both
+    binaries carry that manifest's digest. (The one C build of this file's tests that pip does:
+    ~60 s on the shared machine.)"""
+    from zmpkit.runtime import _compiled_digest
     root = copy_checkout(tmp_path / "clone", BUILD)
-    site = tmp_path / "site"
-    proc = subprocess.run([sys.executable, "setup.py", "-q", "build", "--build-lib", str(site),
-                           "--build-temp", str(tmp_path / "temp")], capture_output=True, text=True, cwd=root)
+    dist = tmp_path / "dist"
+    proc = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(dist), str(root)],
+                          capture_output=True, text=True, cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
+    (wheel,) = dist.glob("zmpkit-*.whl")
+    site = tmp_path / "site"
+    with zipfile.ZipFile(wheel) as zf:
+        zf.extractall(site)
+        record = zf.read(next(n for n in zf.namelist() if n.endswith(".dist-info/RECORD"))).decode()
+    expected = (ROOT / "generated" / "manifest.json").read_bytes()
+    assert (root / "generated" / "manifest.json").read_bytes() == expected
     manifest = site / "zmpkit" / "runtime" / "manifest.json"
-    assert manifest.is_file() and not manifest.is_symlink()
-    assert manifest.read_bytes() == (root / "generated" / "manifest.json").read_bytes()
+    assert manifest.is_file() and not manifest.is_symlink() and manifest.read_bytes() == expected
+    sha = base64.urlsafe_b64encode(hashlib.sha256(expected).digest()).rstrip(b"=").decode()
+    assert f"zmpkit/runtime/manifest.json,sha256={sha},{len(expected)}" in record.splitlines()
+    binaries = sorted((site / "zmpkit" / "runtime").glob("*.so"))
+    assert {b.name.split(".")[0] for b in binaries} == {"_zmpkit", "libzmpkit"}
+    assert {_compiled_digest(b) for b in binaries} == {hashlib.sha256(expected).hexdigest()[:16]}
     env = environment(PYTHONPATH=str(site))
     proc = regenerate(root, "--check", env=env, cwd=root)
     assert proc.returncode == 0, proc.stdout + proc.stderr
