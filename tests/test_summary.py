@@ -1,0 +1,109 @@
+"""The figures a rollout reports, each against a computation by hand from its record; step_times;
+every batch function given an empty batch (N = 0); the inertia term of eq 21 for a rigid body."""
+import dataclasses
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from zmpkit import derive, runtime
+from zmpkit.runtime import walk
+
+
+@pytest.fixture(scope="module")
+def twelve_steps():
+    return walk.simulate("prismatic", steps=12)
+
+
+def test_step_times_are_the_landings(twelve_steps):
+    r = twelve_steps
+    landed = np.flatnonzero(np.diff(r.foot) != 0) + 1  # the samples where the stance foot moved
+    np.testing.assert_array_equal(r.step_times, r.t[landed])
+    assert len(r.step_times) == r.steps == 12
+    np.testing.assert_allclose(np.diff(r.foot[landed]), r.options["step_length"], rtol=0, atol=1e-15)
+    # landings come once the trunk is step_trigger past the ankle: the world x of the trunk then
+    assert np.all(r.x[landed] - r.foot[landed - 1] >= r.options["step_trigger"])
+
+
+def test_walk_summary_figures_by_hand(twelve_steps):
+    r, s, o = twelve_steps, twelve_steps.summary, twelve_steps.options
+    assert s["steps"] == 12 and s["speed_steps"] == 10 and s["event"] is None
+    # 10 steps of step_length between the 2nd and the 12th landing, each landing at most one sample
+    # (v dt = 0.2 mm) late: achieved relative difference 1.6e-5; 4e-4 (25x) is the 2 v dt / (10 S) bound
+    t = r.step_times
+    assert s["mean_speed"] == pytest.approx(10 * o["step_length"] / (t[-1] - t[1]), rel=4e-4)
+    first = int(np.argmax(r.stepped))
+    after = [(y - o["y_ref"]) ** 2 for y in r.y[first:]]
+    assert s["rms_height_error"] == pytest.approx((sum(after) / len(after)) ** 0.5, rel=1e-12)
+    assert (s["delta_min"], s["delta_max"]) == (min(r.delta), max(r.delta))
+    at_edge = [d <= o["heel"] or d >= o["toe"] for d in r.delta]
+    assert s["time_saturated"] == pytest.approx(sum(at_edge) / len(at_edge), rel=1e-12)
+    assert (s["v_ref"], s["heel"], s["toe"]) == (o["v_ref"], o["heel"], o["toe"])
+    assert s["wall_time"] > 0
+
+
+def test_a_walk_too_short_for_two_landings_reports_its_whole_run():
+    r = walk.simulate("articulated", y0=0.27)  # foot_lift at once
+    s = r.summary
+    assert s["steps"] == 0 and s["speed_steps"] == 0
+    assert s["mean_speed"] == pytest.approx((r.x[-1] - r.x[0]) / max(r.t[-1] - r.t[0], 1e-12))
+    assert s["event"] == f"foot_lift at t = {r.t[-1]:.3f} s"
+    assert s["rms_height_error"] == pytest.approx(np.sqrt(np.mean((r.y - r.options["y_ref"]) ** 2)), rel=1e-12)
+
+
+def test_biped_summary_figures_by_hand():
+    r = walk.simulate("articulated_biped", controller="massless")  # tips: the ZMP error is large
+    s = r.summary
+    error = [abs(z - d) for z, d in zip(r.zmp, r.delta)]
+    assert s["zmp_error_max"] == max(error) > 1e-3
+    assert s["zmp_error_rms"] == pytest.approx((sum(e * e for e in error) / len(error)) ** 0.5, rel=1e-12)
+    assert (s["zmp_min"], s["zmp_max"]) == (min(r.zmp), max(r.zmp))
+    assert s["friction_used"] == max(abs(fx) / fy for fx, fy in zip(r.f_x, r.f_y))
+    assert s["controller"] == "massless" and s["event"].startswith("tip at t = ")
+
+
+BATCH = [(name, spec) for name in runtime.models() for spec in runtime.manifest()["models"][name]["functions"]
+         if len(spec["inputs"]) > 1]  # every function with an input besides p
+
+
+@pytest.mark.parametrize("name,spec", BATCH, ids=[f"{n}.{s['name']}" for n, s in BATCH])
+def test_an_empty_batch_gives_empty_outputs(name, spec):
+    """N = 0 for every input, or for one beside single points: each output has N = 0 rows."""
+    fn = getattr(runtime.load(name), spec["name"])
+    sizes = [port["size"] for port in spec["inputs"][:-1]]
+    expected = [(0,) if port["size"] == 1 else (0, port["size"]) for port in spec["outputs"]]
+    for inputs in ([np.zeros((0, n)) for n in sizes], [np.zeros((0, sizes[0]))] + [np.zeros(n) for n in sizes[1:]]):
+        out = fn(*inputs)
+        out = out if isinstance(out, tuple) else (out,)
+        assert [o.shape for o in out] == expected
+
+
+def _up(angle):
+    return sp.Matrix([sp.sin(angle), sp.cos(angle)])
+
+
+def test_the_inertia_term_of_a_rigid_body_is_that_of_its_mass_distribution():
+    """Eq 21 with a rigid link: a rod of mass m_r and inertia m_r d**2 about its centre moves the ZMP
+    as two point masses m_r / 2 at +-d along it do (point masses need no inertia term). The sign of
+    -I phidd in eq 21 follows; here for the leg (derive/leg.py) and the biped (derive/biped.py)."""
+    from zmpkit.derive.biped import Biped
+    from zmpkit.derive.geometry import Body
+    from zmpkit.derive.models import articulated_biped as art_b
+    rod = art_b.GEOMETRY.bodies[0]  # the stance shank, m_link l**2 / 12 about its centre
+    centre, d = sp.Matrix(rod.position), art_b.l / (2 * sp.sqrt(3))
+    ends = tuple(Body(f"end{k}", rod.mass / 2, tuple(centre + sign * d * _up(rod.angle)))
+                 for k, sign in enumerate((1, -1)))
+    rigid, points = (Biped(dataclasses.replace(art_b.GEOMETRY, bodies=bodies + art_b.GEOMETRY.bodies[1:]))
+                     for bodies in ((rod,), ends))
+    assert rod.inertia != 0 and rigid.ring.is_zero(rigid.zmp_motion - points.zmp_motion)
+
+    geometry = derive.model("articulated").geometry
+    theta1, theta2 = geometry.q
+    m, l = geometry.mass, geometry.p[1]
+    centre = l / 2 * _up(theta1)
+    rod = Body("shank", m, tuple(centre), theta1, m * l**2 / 12)
+    trunk = Body("trunk", m, tuple(geometry.trunk))
+    ends = tuple(Body(f"end{k}", m / 2, tuple(centre + sign * l / (2 * sp.sqrt(3)) * _up(theta1)))
+                 for k, sign in enumerate((1, -1)))
+    rigid, points = (derive.Leg(dataclasses.replace(geometry, bodies=(trunk,) + bodies)) for bodies in ((rod,), ends))
+    assert rigid.ring.is_zero(rigid.zmp_motion - points.zmp_motion)
