@@ -9,12 +9,17 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from test_generated import GENERATED
+from test_generated import GENERATED, float_tolerance
 from zmpkit import runtime
 
 MODELS = sorted(runtime.manifest()["models"])
 STRICT = ["gcc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic"]
 FLOAT = ["-DZK_REAL=float", "-Wdouble-promotion", "-Wfloat-conversion"]
+
+
+# achieved: 4.5e-6 (articulated forward_dynamics), 3.5e-6 (articulated_biped zmp_constraint) where a solve
+# amplifies (test_generated.SOLVES), <= 1.1e-7 for every other function; bounds ~20x those
+EMBEDDED_FLOAT_TOL = {"solves": 1e-4, "other": 2e-6}
 
 
 def point(entry, fn):
@@ -75,10 +80,11 @@ def test_one_model_alone_matches_runtime(model, real, tmp_path):
         want = np.concatenate([np.ravel(w) for w in (want if isinstance(want, tuple) else (want,))])
         code, values = got[fn["symbol"]]
         assert code == 0, fn["symbol"]
-        if real == "double":  # the same expressions: equal to rounding
-            assert_allclose(values, want, rtol=1e-13, atol=1e-15, err_msg=fn["symbol"])
-        else:  # float, relative to max(1, |value|): measured 4.5e-6 (articulated), <= 1e-7 others
-            assert np.max(np.abs(values - want) / np.maximum(1.0, np.abs(want))) < 1e-4, fn["symbol"]
+        if real == "double":  # the same C and flags as the runtime's: achieved bit-identical; 2 ulp allowed
+            assert_allclose(values, want, rtol=4.5e-16, atol=0, err_msg=fn["symbol"])
+        else:  # float, relative to max(1, |value|), at this one point
+            error = np.max(np.abs(values - want) / np.maximum(1.0, np.abs(want)))
+            assert error < float_tolerance(fn["name"], EMBEDDED_FLOAT_TOL), fn["symbol"]
 
 
 @pytest.mark.parametrize("model", MODELS)

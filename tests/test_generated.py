@@ -139,6 +139,18 @@ def test_c_compiles_warning_free(real, tmp_path):
                        check=True, capture_output=True, text=True)
 
 
+# Float error, relative to max(1, |value|), against double on the same float-rounded inputs. A solve (the
+# mass matrix, the ZMP's denominator f_y) amplifies it where the random postures come near singular:
+# achieved 5.8e-5 (articulated forward_dynamics), 2.1e-5, 1.1e-5 (the bipeds' forward_dynamics, control),
+# against <= 2.3e-7 for every other function. Bounds ~20x those.
+SOLVES = ("forward_dynamics", "control", "massless_control", "zmp_constraint", "ground_reaction")
+FLOAT_TOL = {"solves": 1e-3, "other": 5e-6}
+
+
+def float_tolerance(function, table=FLOAT_TOL):
+    return table["solves" if function in SOLVES else "other"]
+
+
 def test_float_build_matches_double(tmp_path):
     lib = tmp_path / "libzmpkit_float.so"
     subprocess.run(STRICT + ["-Dcasadi_real=float", "-DZK_REAL=float", "-O2", "-shared", "-fPIC", "-o", str(lib)]
@@ -162,7 +174,7 @@ def test_float_build_matches_double(tmp_path):
             for o, w in zip(outs, want):
                 w = np.broadcast_to(np.asarray(w).reshape(N if args else 1, -1), o.shape)  # p alone: one point
                 scale = np.maximum(1.0, np.abs(w))
-                assert np.max(np.abs(o - w) / scale) < 1e-4, fn.name
+                assert np.max(np.abs(o - w) / scale) < float_tolerance(fn.name[len(model) + 1:]), fn.name
 
 
 def test_import_runtime_pulls_in_no_derivation_tools():
