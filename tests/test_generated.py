@@ -68,7 +68,7 @@ def test_compiled_matches_sympy(model, fn):
     want = sympy_outputs(fn, values, params)
     for g, w in zip(got, want):
         g = g if args else np.broadcast_to(g, np.shape(w))  # a function of p alone returns one point
-        assert_allclose(g, w, rtol=1e-12, atol=1e-12)
+        assert_allclose(g, w, rtol=1e-12, atol=1e-12)  # achieved <= 0.11 of this (forward dynamics), ~10x
 
 
 def test_batch_equals_loop_of_single_calls():
@@ -93,12 +93,13 @@ def test_paper_closed_forms_through_compiled_code():
     S = np.sin(t1 - t2)
     # eq 22
     eq22 = (tau[:, 0] + tau[:, 1]) * S * l / (np.cos(t2) * tau[:, 0] - np.cos(t1) * tau[:, 1])
-    assert_allclose(art.zmp(q, np.zeros(2), tau), eq22, rtol=1e-12)
+    assert_allclose(art.zmp(q, np.zeros(2), tau), eq22, rtol=1e-14)  # achieved 4.8e-16 relative
     # eqs 27-28 as corrected in docs/ERRATA.md
     x, y = l * (np.sin(t1) + np.sin(t2)), l * (np.cos(t1) + np.cos(t2))
     acc = art.reduced_dynamics(q, delta, u)
-    assert_allclose(m * l * acc[:, 0], -(x - delta) * u, rtol=1e-12, atol=1e-14)
-    assert_allclose(m * l * (acc[:, 1] + g), -y * u, rtol=1e-12, atol=1e-14)
+    # achieved max |difference| 5.6e-17 (eq 27) and 4.4e-16 (eq 28); bounds ~20x
+    assert_allclose(m * l * acc[:, 0], -(x - delta) * u, rtol=0, atol=1e-15)
+    assert_allclose(m * l * (acc[:, 1] + g), -y * u, rtol=0, atol=1e-14)
     # eq 33
     pri = runtime.load("prismatic")
     qp = np.column_stack([rng.uniform(-0.5, 0.5, N), rng.uniform(0.2, 0.4, N)])
@@ -106,7 +107,7 @@ def test_paper_closed_forms_through_compiled_code():
     a = pri.zmp_constraint(qp, delta)
     tf = rng.uniform(-1, 1, (N, 2))
     eq33 = delta * lp * tf[:, 1] * np.cos(th) + (lp - delta * np.sin(th)) * tf[:, 0]
-    assert_allclose((a * tf).sum(axis=1), eq33, rtol=1e-12, atol=1e-15)
+    assert_allclose((a * tf).sum(axis=1), eq33, rtol=0, atol=1e-15)  # achieved 5.6e-17
 
 
 def test_casadi_external_loads_every_function():
