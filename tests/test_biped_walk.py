@@ -35,7 +35,7 @@ def test_mass_aware_law_walks_with_the_zmp_exactly_at_delta(mass_aware):
     assert s["rms_height_error"] <= HEIGHT_TOL
     assert r.delta_saturated.any()  # the ZMP does reach the sole's edges: the exactness matters there
     # the swing foot lifts and lands: it is on the ground at every landing and above it mid-step
-    assert np.all(np.abs(r.swing_y[r.stepped]) < 1e-9)
+    assert np.all(np.abs(r.swing_y[r.stepped]) < 1e-11)  # achieved 4.3e-13 m (articulated), 1.3e-14 m
     assert np.all(r.swing_y[(r.phase > 0.4) & (r.phase < 0.6)] > 0.5 * o["clearance"])
 
 
@@ -90,9 +90,10 @@ def test_recorded_zmp_equals_newton_euler(monkeypatch, name, friction):
     ddq = model.forward_dynamics(r.q, r.dq, forces)
     monkeypatch.setattr(hand, "N", len(r.t))
     tau, force, ankle = hand.NEWTON_EULER[name](r.q.T, r.dq.T, ddq.T, model.p)
-    assert hand.close(tau, forces.T) < 1e-10
-    assert np.max(np.abs(ankle / force[1] - r.zmp)) < 1e-12
-    assert hand.close(force, np.array([r.f_x, r.f_y])) < 1e-12
+    # achieved 4.2e-16 (torques), 3.5e-17 m (ZMP), 8.7e-16 (reaction); bounds ~25x
+    assert hand.close(tau, forces.T) < 1e-14
+    assert np.max(np.abs(ankle / force[1] - r.zmp)) < 1e-15
+    assert hand.close(force, np.array([r.f_x, r.f_y])) < 2e-14
 
 
 def test_plant_and_controller_parameters_apart():
