@@ -212,11 +212,12 @@ def test_constraint_tends_to_the_massless_row(bipeds, name):
         w = {**v, **{s: v[s] * eps for s in b.geometry.leg_masses}}
         values.append(evaluate(w))
     ratio = values[1][-1] / values[0][-1]
-    assert np.max(np.abs(ratio - 1e-2)) < 1e-3  # c = O(mass): shrinks with it
+    assert np.max(np.abs(ratio - 1e-2)) < 3e-5  # c = O(mass): shrinks with it (achieved 1.3e-6)
     w = {**v, MASSLESS_MASS: v[next(body.mass for body in b.bodies if body.name == "trunk")]}
     massless = row(w)
     stance = values[1][:b.k]
     parallel = stance[0] * massless[1] - stance[1] * massless[0]
+    # achieved 3.5e-5 (articulated_biped: O(mass) at masses 1e-6 of the paper's, over seeded states)
     assert np.max(np.abs(parallel) / (np.abs(stance[0] * massless[1]) + 1e-300)) < 1e-4
 
 
