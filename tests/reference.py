@@ -1,12 +1,40 @@
 """The test oracle of the compiled leg rollout, in Python: the same RK4, control hold, stepping and
 events as ``rollout_leg.c.jinja``, written again from the README's description with its own Newton
-step and law mapping, over any set of model functions (the compiled ones, or sympy.lambdify ones
+step, law mapping, option defaults and horizon, over any set of model functions (the compiled ones, or sympy.lambdify ones
 for the benchmark). Only the tests and benchmarks use it; it is not in the wheel."""
 from __future__ import annotations
 
 import numpy as np
 
 EVENTS = ("none", "foot_lift", "singular", "unreachable", "out_of_range", "fell", "not_finite", "timeout")
+
+
+def options(manifest, name, **given):
+    """Every option of ``name``'s walk as README states them: each given one, else the rollout's
+    default (a number, or [option, factor]: step_trigger = step_length / 2, y0 = y_ref), else the
+    model's gait."""
+    table = manifest["rollouts"]["leg"]["options"]
+    gait = manifest["models"][name]["gait"]
+    out = {}
+    for refers in (False, True):  # plain defaults first, then those that refer to another option
+        for opt in table:
+            default = opt["default"]
+            if opt["computed"] or isinstance(default, list) != refers:
+                continue
+            key = opt["name"]
+            if given.get(key) is not None:
+                out[key] = given[key]
+            elif isinstance(default, list):
+                out[key] = out[default[0]] * default[1]
+            else:
+                out[key] = default if default is not None else gait[key]
+    return out
+
+
+def horizon(opts):
+    """Samples allotted (README: three times the nominal walk plus 2 s, at most 600 s)."""
+    seconds = min(3 * opts["steps"] * opts["step_length"] / opts["v_ref"] + 2, 600)
+    return int(round(seconds / opts["dt"])) + 1
 
 
 def newton(fns, q, target, tol=1e-12, iterations=50):

@@ -112,6 +112,7 @@ REFERENCE_CASES = [
     ("articulated", dict(steps=4, v_ref=0.2, y_ref=0.23, step_length=0.08, k_px=0.3, x0=0.01, vx0=0.05, vy0=-0.01)),
     ("prismatic", dict(steps=3, heel=-0.02, toe=0.04, k_py=500.0, k_vy=40.0, step_trigger=0.05, dt=2e-3)),
     ("articulated", dict(law="printed")),
+    ("prismatic", dict(steps=2, params={"m": 2.0}, singular_min=0.2, y_min=0.25, q_guess=(0.1, 0.3), vx0=0.02)),
     ("articulated", dict(y0=0.27)),
     ("articulated", dict(y_ref=0.274)),
     ("articulated", dict(step_length=0.14, step_trigger=0.0)),
@@ -124,11 +125,11 @@ REFERENCE_CASES = [
                          ",".join(f"{k}={x}" for k, x in v.items()))
 def test_compiled_rollout_equals_python_reference(name, options):
     """Every sample and the event, for default and non-default options and runs ending in events."""
-    opts = walk.walk_options(name, **options)
+    opts = reference.options(MANIFEST, name, **options)
     compiled = walk.simulate(name, **options)
+    assert {k: v for k, v in compiled.options.items() if k != "params"} == {k: v for k, v in opts.items() if k != "params"}
     limits = [tuple(c["limits"]) if c["limits"] else (-np.inf, np.inf) for c in MANIFEST["models"][name]["coordinates"]]
-    table = MANIFEST["rollouts"]["leg"]
-    rows, event = reference.rollout(runtime.load(name), opts, limits, walk.horizon(table, opts))
+    rows, event = reference.rollout(runtime.load(name, **opts["params"]), opts, limits, reference.horizon(opts))
     assert event == (compiled.event[0] if compiled.event else "none")
     assert len(rows) == len(compiled.t)
     ours = np.column_stack([compiled.t, compiled.x, compiled.y, compiled.vx, compiled.vy, compiled.foot,
