@@ -112,7 +112,7 @@ REFERENCE_CASES = [
     ("articulated", dict(steps=4, v_ref=0.2, y_ref=0.23, step_length=0.08, k_px=0.3, x0=0.01, vx0=0.05, vy0=-0.01)),
     ("prismatic", dict(steps=3, heel=-0.02, toe=0.04, k_py=500.0, k_vy=40.0, step_trigger=0.05, dt=2e-3)),
     ("articulated", dict(law="printed")),
-    ("prismatic", dict(steps=2, params={"m": 2.0}, singular_min=0.2, y_min=0.25, q_guess=(0.1, 0.3), vx0=0.02)),
+    ("prismatic", dict(steps=2, params={"m": 2.0}, singular_min=0.2, y_min=0.25, q_guess=[0.1, 0.3], vx0=0.02)),
     ("articulated", dict(y0=0.27)),
     ("articulated", dict(y_ref=0.274)),
     ("articulated", dict(step_length=0.14, step_trigger=0.0)),
