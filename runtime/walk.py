@@ -1,6 +1,6 @@
 """Closed-loop rollouts in compiled C: the walking legs of Section 4 and the point mass of Section 3.
 
-One call runs a whole rollout (``NAME_rollout`` in ``zmpkit_rollout.c``): for a leg, the
+One call runs a whole rollout (``NAME_rollout`` in ``generated/NAME_rollout.c``): for a leg, the
 controller (NAME_control, eqs 29-30, the ZMP saturated to the sole) and the dynamics
 (NAME_forward_dynamics) integrated by fixed-step RK4, the control held over each step. No Python
 runs per step. Everything this module knows of a rollout (its options and their defaults and

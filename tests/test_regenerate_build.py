@@ -50,14 +50,14 @@ def test_an_in_place_build_reads_the_manifest_beside_it(built):
 
 
 def test_a_changed_template_without_a_rebuild_is_a_stale_build(built):
-    template = built / "derive" / "codegen" / "templates" / "rollout.c.jinja"
+    template = built / "derive" / "codegen" / "templates" / "rollout_point_mass.c.jinja"
     original, generated = template.read_text(), (built / "generated").resolve()
     saved = {p.name: p.read_bytes() for p in generated.iterdir()}
     template.write_text(original + "/* a changed rollout */\n")
     try:
         proc = regenerate(built)  # --no-build
         assert proc.returncode == 0, proc.stderr
-        assert ", 2 changed)" in proc.stdout  # zmpkit_rollout.c and the manifest sealing it
+        assert ", 2 changed)" in proc.stdout  # point_mass_rollout.c and the manifest sealing it
         stale = load_in(built)
         assert len(stale) == 2 and all(line.startswith("StaleBuildError: the compiled runtime ") for line in stale)
         assert "_zmpkit" in stale[0] and "libzmpkit" in stale[1] and "zmpkit regenerate" in stale[0]
@@ -69,14 +69,14 @@ def test_a_changed_template_without_a_rebuild_is_a_stale_build(built):
 
 
 def test_setup_refuses_a_generated_tree_that_disagrees_with_its_manifest(built):
-    source = built / "generated" / "zmpkit_rollout.c"
+    source = built / "generated" / "articulated_rollout.c"
     original = source.read_bytes()
-    source.write_bytes(original.replace(b"casadi_real", b"double", 1))
+    source.write_bytes(original.replace(b"zk_real", b"double", 1))
     try:
         proc = subprocess.run([sys.executable, "setup.py", "-q", "build_ext", "--inplace"], cwd=built,
                               capture_output=True, text=True)
         assert proc.returncode != 0
-        assert ("error: generated/ does not match generated/manifest.json (zmpkit_rollout.c differs from its "
+        assert ("error: generated/ does not match generated/manifest.json (articulated_rollout.c differs from its "
                 "digest in the manifest): edited by hand or half-written; run zmpkit regenerate") in proc.stderr
     finally:
         source.write_bytes(original)

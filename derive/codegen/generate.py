@@ -117,11 +117,38 @@ def render_model(spec):
 
 
 def _rollout_context(name, entry):
-    """What the rollout templates need of one model: its layout and its coordinates' ranges."""
+    """What the rollout templates need of one model: its layout, its coordinates' ranges, its
+    functions' output sizes, its default parameters and options, and the record as a CSV header."""
     layout = entry["rollout"]
+    values = default_options(layout["kind"], entry)
+    packed = [v for o in layout["options"] for v in values.get(o["name"], [0.0] * o["size"])]
+    header = [c["name"] if c["size"] == 1 else f"{c['name']}[{i}]" for c in layout["record"] for i in range(c["size"])]
     return {"name": name, "kind": layout["kind"], "n": len(entry["coordinates"]), "n_p": len(entry["parameters"]),
             "options": layout["options"], "n_opt": layout["n_opt"], "record": layout["record"],
-            "width": layout["width"], "limits": [_c_limits(c["limits"]) for c in entry["coordinates"]]}
+            "width": layout["width"], "limits": [_c_limits(c["limits"]) for c in entry["coordinates"]],
+            "outputs": {f["name"]: [o["size"] for o in f["outputs"]] for f in entry["functions"]},
+            "p_default": [repr(float(x["value"])) for x in entry["parameters"]],
+            "user_default": {k: [repr(v) for v in vs] for k, vs in values.items()},
+            "opt_default": [repr(v) for v in packed], "csv_header": ",".join(header)}
+
+
+def default_options(kind, entry):
+    """{option: [values]} of every option of a rollout kind that the user may give (the computed ones
+    and parameter overrides aside), at its default: the option's own, another option's value times a
+    factor, or the model's gait; a choice as its index. The runtime resolves the same rule from the
+    manifest (zmpkit.runtime.walk.walk_options); tests/test_embedded_example.py checks they agree."""
+    sizes = {"n": len(entry["coordinates"]), "n_p": len(entry["parameters"])}
+    user = [o for o in layouts.KINDS[kind]["options"] if not o.computed and o.kind != "params"]
+    values = {}
+    for o in sorted(user, key=lambda o: isinstance(o.default, tuple)):  # those referring to another last
+        if isinstance(o.default, tuple):
+            value = values[o.default[0]][0] * o.default[1]
+        else:
+            value = entry["gait"][o.name] if o.default is None else o.default
+        value = o.choices.index(value) if o.choices else value
+        size = sizes.get(o.size, o.size)
+        values[o.name] = [float(v) for v in (value if isinstance(value, (list, tuple)) else [value] * size)]
+    return values
 
 
 def render_shared(models):
@@ -148,12 +175,17 @@ def render_shared(models):
     files = {"manifest.json": manifest_text}
     for out, template in WRAPPERS:
         files[out] = env.get_template(template).render(template=f"{TEMPLATE_DIR}/{template}", **context)
+    for m in context["rollouts"]:  # one model's rollout, compiled with its NAME.c alone
+        for out, template in ROLLOUT:
+            files[out.format(m["name"])] = env.get_template(template).render(
+                template=f"{TEMPLATE_DIR}/{template}", m=m, events=context["events"],
+                kind_constants=context["kind_constants"])
     return files
 
 
-WRAPPERS = (("zmpkit_batch.h", "batch.h.jinja"),
-            ("zmpkit_rollout.h", "rollout.h.jinja"), ("zmpkit_rollout.c", "rollout.c.jinja"),
+WRAPPERS = (("zmpkit_batch.h", "batch.h.jinja"), ("zmpkit_rollout.h", "rollouts.h.jinja"),
             ("zmpkit_module.c", "module.c.jinja"))
+ROLLOUT = (("{}_rollout.h", "rollout.h.jinja"), ("{}_rollout.c", "rollout.c.jinja"))
 
 
 def _c_limits(limits):

@@ -1,0 +1,111 @@
+"""examples/embedded: one model's controller and rollout from its generated C alone (MODEL.c,
+MODEL_rollout.c and their headers), built by its Makefile with strict C99 in double and float,
+run for 10 s, and compared with runtime.simulate of the same model at the same (default) options.
+
+Double is the same code as the runtime's rollout: equal to 1e-12 (measured: bit-identical).
+Float agrees with double to 1e-4 only where nothing discrete intervenes. Measured (one run, relative
+to max(1, |value|)): the point mass, all 10 s, 7.1e-5; the walks over their first second 6.7e-6
+(prismatic) to 1.3e-4 (articulated_biped's swing velocity). Over 10 s a float walk does NOT stay
+within 1e-4: from 1.9-5 s on, a landing falls up to 2 samples (ms) away from double's, and a
+saturation of delta switches a sample early or late; past these the samples differ at the 1e-3 to 1
+level (tau, f_x, dq jump at a landing). The trunk, which does not jump at a landing, stays within
+4.7e-4 m in x and 4e-7 m in y over the 10 s. Those are the figures asserted below, each ~10x above
+what was measured."""
+import subprocess
+
+import numpy as np
+import pytest
+
+from test_generated import GENERATED
+from zmpkit import runtime
+from zmpkit.runtime import walk
+
+EXAMPLE = GENERATED.parent / "examples" / "embedded"
+MODELS = sorted(name for name, entry in runtime.manifest()["models"].items() if entry["rollout"])
+STRICT = "-std=c99 -O2 -Wall -Wextra -Werror -pedantic"
+FLOAT = "-DZK_REAL=float -Wdouble-promotion -Wfloat-conversion"
+SECONDS = 10.0
+
+
+def build(model, real, out, extra=""):
+    flags = STRICT + (" " + FLOAT if real == "float" else "")
+    proc = subprocess.run(["make", "-s", "-C", str(EXAMPLE), f"MODEL={model}", f"REAL={real}", f"OUT={out}",
+                           f"GENERATED={GENERATED}", f"CFLAGS={flags}", f"EXTRA_CFLAGS={extra}"],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return out / f"walk_{model}_{real}"
+
+
+def run(exe):
+    """(column names, samples) of the example's CSV."""
+    proc = subprocess.run([str(exe), str(SECONDS)], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    header, *rows = proc.stdout.splitlines()
+    return header.split(","), np.array([row.split(",") for row in rows], dtype=float)
+
+
+def reference(model, names):
+    """runtime.simulate of the model at its defaults, as the example's columns (name or name[i])."""
+    r = walk.simulate(model)
+    columns = {}
+    for key, value in r.columns.items():
+        value = np.asarray(value, dtype=float).reshape(len(r.t), -1)
+        columns.update({key: value[:, 0]} if value.shape[1] == 1 else
+                       {f"{key}[{i}]": value[:, i] for i in range(value.shape[1])})
+    assert names == list(columns), "the rendered CSV header differs from the runtime's record columns"
+    return np.column_stack([columns[n] for n in names])
+
+
+def error(got, want):
+    return np.abs(got - want) / np.maximum(1.0, np.abs(want))
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_double_example_equals_the_runtime(model, tmp_path):
+    names, got = run(build(model, "double", tmp_path))
+    want = reference(model, names)
+    assert len(got) == min(len(want), round(SECONDS / 1e-3) + 1)  # 10 s at the default dt, or the walk's end
+    assert np.max(error(got, want[:len(got)])) <= 1e-12  # measured 0: the runtime runs the same C
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_float_example_against_the_runtime(model, tmp_path):
+    names, got = run(build(model, "float", tmp_path))
+    want = reference(model, names)[:len(got)]
+    assert len(got) == round(SECONDS / 1e-3) + 1
+    kinds = {c["name"]: c["kind"] for c in runtime.manifest()["rollouts"][
+        runtime.manifest()["models"][model]["rollout"]["kind"]]["record"]}
+    real = [i for i, n in enumerate(names) if kinds[n.split("[")[0]] == "real"]
+    if "stepped" not in names:  # no discrete event: every sample, the whole 10 s (measured 7.1e-5)
+        assert np.max(error(got, want)) < 1e-4
+        return
+    first = got[:, 0] <= 1.0
+    assert np.max(error(got[first][:, real], want[first][:, real])) < 2e-3  # measured <= 1.3e-4
+    s = names.index("stepped")
+    landed, landed_double = np.flatnonzero(got[:, s]), np.flatnonzero(want[:, s])
+    assert len(landed) == len(landed_double) >= 10
+    assert np.max(np.abs(landed - landed_double)) <= 5  # samples; measured <= 2
+    x, y = names.index("x"), names.index("y")
+    assert np.max(np.abs(got[:, x] - want[:, x])) < 5e-3  # m; measured 4.7e-4
+    assert np.max(np.abs(got[:, y] - want[:, y])) < 5e-6  # m; measured 3.9e-7
+
+
+def test_example_is_clean_under_the_sanitizers(tmp_path):
+    exe = build("articulated", "double", tmp_path, "-fsanitize=address,undefined -fno-sanitize-recover=all -g")
+    names, got = run(exe)
+    assert np.isfinite(got).all() and len(got) == round(SECONDS / 1e-3) + 1
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_rollout_has_no_globals_no_allocation(model, tmp_path):
+    obj = tmp_path / f"{model}_rollout.o"
+    subprocess.run(["gcc"] + STRICT.split() + FLOAT.split() + ["-c", "-o", str(obj), str(GENERATED / f"{model}_rollout.c")],
+                   check=True, capture_output=True, text=True)
+    symbols = [line.split() for line in subprocess.run(["nm", str(obj)], check=True, capture_output=True,
+                                                        text=True).stdout.splitlines()]
+    assert [s for s in symbols if len(s) == 3 and s[1] in "BbDdCc"] == [], "writable data (globals)"
+    undefined = {s[-1] for s in symbols if s[0] == "U"}
+    assert not undefined & {"malloc", "calloc", "realloc", "free"}
+    # the rollout calls the model's typed functions, not the CasADi-convention copies
+    functions = {f["symbol"] for f in runtime.manifest()["models"][model]["functions"]}
+    assert undefined & functions == set() and any(u.endswith("_eval") for u in undefined)
