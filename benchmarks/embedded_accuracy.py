@@ -1,9 +1,14 @@
 """Float vs double accuracy of the typed C (docs/EMBEDDED.md), from one run.
 
 Run: python benchmarks/embedded_accuracy.py
-Builds every model's NAME.c with -DZK_REAL=float, evaluates each function's batch loop at
-10^4 seeded points whose inputs are exact in float (so only the arithmetic differs) and
-prints the largest error against the double runtime, relative to max(1, |value|).
+1. Functions: builds every model's NAME.c with -DZK_REAL=float, evaluates each function's batch
+   loop at 10^4 seeded points whose inputs are exact in float (so only the arithmetic differs) and
+   prints the largest error against the double runtime, relative to max(1, |value|).
+2. Rollouts: builds examples/embedded (NAME.c + NAME_rollout.c alone) in double and float for every
+   model with a rollout, runs 10 s at the default options and compares with runtime.simulate: the
+   largest error (relative to max(1, |value|)) over all samples and over the first second, the
+   landings and how many samples apart float's are from double's, and the trunk's largest x and y
+   error in m over the 10 s.
 """
 import ctypes
 import subprocess
@@ -13,9 +18,11 @@ from pathlib import Path
 import numpy as np
 
 from zmpkit import runtime
+from zmpkit.runtime import walk
 
 ROOT = Path(__file__).resolve().parents[1]
 N = 10_000
+SECONDS = 10.0
 
 
 def inputs(entry, fn, rng):
@@ -39,6 +46,8 @@ def main():
                             str(ROOT / "generated" / f"{model}.c"), "-lm"], check=True)
             cdll, leg = ctypes.CDLL(str(lib)), runtime.load(model)
             for fn in entry["functions"]:
+                if len(fn["inputs"]) == 1:  # of the parameters alone (mjcf_geometry): no points to vary
+                    continue
                 args = inputs(entry, fn, rng)
                 want = getattr(leg, fn["name"])(*args)
                 want = want if isinstance(want, tuple) else (want,)
@@ -54,5 +63,44 @@ def main():
                 print(f"  {fn['symbol']:32s} {err:9.2e}")
 
 
+def example(model, real, out):
+    """(column names, samples) of examples/embedded run for SECONDS in ``real``."""
+    subprocess.run(["make", "-s", "-C", str(ROOT / "examples" / "embedded"), f"MODEL={model}", f"REAL={real}",
+                    f"OUT={out}"], check=True, capture_output=True)
+    lines = subprocess.run([str(Path(out, f"walk_{model}_{real}")), str(SECONDS)], check=True, capture_output=True,
+                           text=True).stdout.splitlines()
+    return lines[0].split(","), np.loadtxt(lines[1:], delimiter=",", ndmin=2)
+
+
+def rollouts():
+    print(f"\nexamples/embedded, {SECONDS:g} s at the default options, against runtime.simulate "
+          "(error: |C - runtime| / max(1, |runtime|), real columns)")
+    print(f"  {'model':18s} {'real':6s} {'all':>9s} {'t <= 1 s':>9s} {'landings':>9s} {'shift':>6s} "
+          f"{'x [m]':>9s} {'y [m]':>9s}")
+    with tempfile.TemporaryDirectory() as tmp:
+        for model, entry in sorted(runtime.manifest()["models"].items()):
+            if not entry["rollout"]:
+                continue
+            r = walk.simulate(model)
+            record = runtime.manifest()["rollouts"][entry["rollout"]["kind"]]["record"]
+            kinds = {c["name"]: c["kind"] for c in record}
+            want = np.column_stack([np.asarray(r.columns[c["name"]], dtype=float).reshape(len(r.t), -1)
+                                    for c in record])
+            for real in ("double", "float"):
+                names, got = example(model, real, tmp)
+                w = want[:len(got)]
+                cols = [i for i, n in enumerate(names) if kinds[n.split("[")[0]] == "real"]
+                err = np.abs(got - w)[:, cols] / np.maximum(1, np.abs(w[:, cols]))
+                steps, shift = "-", "-"
+                if "stepped" in names:
+                    a, b = np.flatnonzero(got[:, names.index("stepped")]), np.flatnonzero(w[:, names.index("stepped")])
+                    steps = f"{len(a)}/{len(b)}"
+                    shift = str(int(np.max(np.abs(a - b)))) if len(a) == len(b) else "n/a"
+                dx, dy = (float(np.max(np.abs(got[:, names.index(c)] - w[:, names.index(c)]))) for c in ("x", "y"))
+                print(f"  {model:18s} {real:6s} {err.max():9.2e} {err[got[:, 0] <= 1].max():9.2e} {steps:>9s} "
+                      f"{shift:>6s} {dx:9.2e} {dy:9.2e}")
+
+
 if __name__ == "__main__":
     main()
+    rollouts()

@@ -26,6 +26,8 @@ enum {
   ZK_EVENT_TIMEOUT,  /* the steps were not completed in the time allowed */
   ZK_EVENT_INTERRUPTED  /* stopped by the caller (Ctrl-C): the binding raises KeyboardInterrupt */
 };
+/* their names, in code order: static const char* const names[] = ZK_EVENT_NAMES; */
+#define ZK_EVENT_NAMES {"none", "foot_lift", "singular", "unreachable", "out_of_range", "fell", "tip", "slip", "scuff", "not_finite", "timeout", "interrupted"}
 
 #define ZK_BIPED_GROUND_TOLERANCE 0.001
 #define ZK_BIPED_NEWTON_ITERATIONS 50

@@ -109,3 +109,17 @@ def test_rollout_has_no_globals_no_allocation(model, tmp_path):
     # the rollout calls the model's typed functions, not the CasADi-convention copies
     functions = {f["symbol"] for f in runtime.manifest()["models"][model]["functions"]}
     assert undefined & functions == set() and any(u.endswith("_eval") for u in undefined)
+
+
+@pytest.mark.parametrize("real", ["double", "float"])
+def test_the_docs_control_loop_compiles(real, tmp_path):
+    """docs/EMBEDDED.md's control-loop block, as it stands, against the generated headers."""
+    import re
+    doc = (GENERATED.parent / "docs" / "EMBEDDED.md").read_text()
+    block = re.search(r"### The controller in a control loop.*?```c\n(.*?)```", doc, re.S)
+    assert block, "docs/EMBEDDED.md shows no control-loop block"
+    source = tmp_path / "control_step.c"
+    source.write_text(block.group(1))
+    flags = STRICT.split() + (FLOAT.split() if real == "float" else [])
+    subprocess.run(["gcc"] + flags + ["-I", str(GENERATED), "-c", "-o", str(tmp_path / "control_step.o"), str(source)],
+                   check=True, capture_output=True, text=True)

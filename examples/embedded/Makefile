@@ -20,12 +20,15 @@ EXE = $(OUT)/walk_$(MODEL)_$(REAL)
 
 all: $(EXE)
 
+# recipes print to stderr only, so that `make run > walk.csv` is the CSV alone
 $(EXE): $(SOURCES) $(GENERATED)/$(MODEL).h $(GENERATED)/$(MODEL)_rollout.h
-	$(CC) $(CFLAGS) $(REAL_FLAGS) $(EXTRA_CFLAGS) -I$(GENERATED) -DZK_MODEL=$(MODEL) -DZK_MODEL_UPPER=$(UPPER) \
+	@mkdir -p $(OUT)
+	@echo "$(CC) $(CFLAGS) $(REAL_FLAGS) $(EXTRA_CFLAGS) ... -o $@" >&2
+	@$(CC) $(CFLAGS) $(REAL_FLAGS) $(EXTRA_CFLAGS) -I$(GENERATED) -DZK_MODEL=$(MODEL) -DZK_MODEL_UPPER=$(UPPER) \
 	    '-DZK_MODEL_HEADER="$(MODEL)_rollout.h"' -o $@ $(SOURCES) -lm
 
 run: $(EXE)
-	$(EXE) $(SECONDS)
+	@$(EXE) $(SECONDS)
 
 clean:
 	rm -f $(OUT)/walk_*_double $(OUT)/walk_*_float

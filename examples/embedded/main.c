@@ -20,6 +20,7 @@
 #define ZK_STR(x) ZK_STR_(x)
 
 int main(int argc, char** argv) {
+  static const char* const events[] = ZK_EVENT_NAMES;
   zk_real p[ZK_ID(_N_P)], opt[ZK_ID(_N_OPT)];
   zk_real* rec;
   zk_index rows, n_out = 0, k;
@@ -31,7 +32,7 @@ int main(int argc, char** argv) {
   }
   event = ZK_FN(_defaults)(p, opt);
   if (event != ZK_EVENT_NONE) {
-    fprintf(stderr, ZK_STR(ZK_MODEL) ": no default start (event %d)\n", event);
+    fprintf(stderr, ZK_STR(ZK_MODEL) ": no default start (%s)\n", events[event]);
     return 1;
   }
   rows = (zk_index)(seconds / (double)opt[ZK_ID(_OPT_DT)] + 0.5) + 1;  /* t = 0, dt, ..., seconds */
@@ -47,8 +48,8 @@ int main(int argc, char** argv) {
     for (i = 0; i < ZK_ID(_REC_WIDTH); ++i) printf(i ? ",%.17g" : "%.17g", (double)row[i]);
     printf("\n");
   }
-  fprintf(stderr, ZK_STR(ZK_MODEL) ": %lld samples to t = %g s, event %d\n", n_out,
-          n_out ? (double)rec[(n_out - 1) * ZK_ID(_REC_WIDTH) + ZK_ID(_REC_T)] : 0.0, event);
+  fprintf(stderr, ZK_STR(ZK_MODEL) ": %lld samples to t = %g s, event %s\n", n_out,
+          n_out ? (double)rec[(n_out - 1) * ZK_ID(_REC_WIDTH) + ZK_ID(_REC_T)] : 0.0, events[event]);
   free(rec);
   /* a walk still under way at the last sample ends in ZK_EVENT_TIMEOUT: that is the 10 s asked for */
   return event == ZK_EVENT_NONE || event == ZK_EVENT_TIMEOUT ? 0 : 1;
