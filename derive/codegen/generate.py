@@ -129,7 +129,8 @@ def _rollout_context(name, entry):
             "outputs": {f["name"]: [o["size"] for o in f["outputs"]] for f in entry["functions"]},
             "p_default": [repr(float(x["value"])) for x in entry["parameters"]],
             "user_default": {k: [repr(v) for v in vs] for k, vs in values.items()},
-            "opt_default": [repr(v) for v in packed], "csv_header": ",".join(header)}
+            "opt_default": [repr(v) for v in packed], "csv_header": ",".join(header),
+            "ops": [(f["symbol"], f["operations"]) for f in entry["functions"]]}
 
 
 def default_options(kind, entry):
