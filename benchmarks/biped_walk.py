@@ -1,17 +1,23 @@
 """Issue 9's figures, from one run: the paper's massless law on the real-mass plant (its ZMP error and
 the step at which it tips), the paper's remedy (a narrower ZMP interval: sweep the sole margin)
 against the mass-aware law, the margin the mass-aware law needs with joint friction in the plant,
-and the speed of a 10 s biped walk in compiled C against a Python RK4 over the same compiled calls.
+and the speed of a 10 s biped walk in compiled C against the same walk in Python over the same compiled
+calls (tests/reference_biped.py: the controller, swing references, plant RK4, events and landings, the
+independent rollout the tests check the compiled one against), side by side in one run.
 
 Run: python benchmarks/biped_walk.py [NAME]   (default articulated_biped)
 """
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
 from zmpkit import runtime
 from zmpkit.runtime import walk
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+import reference_biped  # noqa: E402 - the Python rollout lives with the tests it is the oracle of
 
 MARGINS = (0.0, 0.0025, 0.005, 0.0075, 0.01, 0.0125, 0.015, 0.02)
 # Joint friction of a small hobby servo's gear train: Coulomb ~0.01 N m (about 1 % of a 1 N m stall
@@ -30,7 +36,7 @@ HEADER = "steps  event              max|e| mm  RMS e mm   speed   RMS dy mm"
 
 
 def python_rk4(name, seconds):
-    """The plant alone (whole-robot forward dynamics, RK4 at 1 kHz), the control evaluated every
+    """A lower bound of a Python rollout: the plant alone (whole-robot forward dynamics, RK4 at 1 kHz), the control evaluated every
     step by the compiled law, all through the Python binding: what the C rollout does per step
     without its swing references and events (so a lower bound of a Python rollout's time)."""
     opts = walk.walk_options(name)
@@ -78,11 +84,20 @@ def main(name="articulated_biped"):
         r = walk.simulate(name, steps=steps)
         best, simulated = min(best, r.summary["wall_time"]), r.t[-1]
     c_10s = best * 10.0 / simulated
-    py_1s = python_rk4(name, 1.0)
-    print(f"\nspeed: a 10 s walk ({simulated:.2f} s simulated, {steps} steps) in compiled C: {c_10s * 1e3:.1f} ms "
-          f"(best of 10); a Python RK4 over the same compiled calls: {py_1s * 10:.2f} s per 10 s "
-          f"(1 s measured); ratio {py_1s * 10 / c_10s:.0f}x")
-
+    py_best = np.inf
+    for _ in range(3):
+        start = time.perf_counter()
+        columns, event, _ = reference_biped.rollout(name, r.options)
+        py_best = min(py_best, time.perf_counter() - start)
+    py_10s = py_best * 10.0 / simulated
+    assert event == "none" and len(columns["t"]) == len(r.t), (event, len(columns["t"]), len(r.t))
+    bound_10s = python_rk4(name, 1.0) * 10
+    print(f"\nspeed: a 10 s walk ({simulated:.2f} s simulated, {steps} steps, {len(r.t)} samples) in compiled C: "
+          f"{c_10s * 1e3:.1f} ms (best of 10, {best / len(r.t) * 1e6:.2f} us a sample)")
+    print(f"  the same walk in Python over the same compiled calls (tests/reference_biped.py): {py_10s:.2f} s "
+          f"(best of 3, {py_best / len(r.t) * 1e6:.0f} us a sample); ratio {py_10s / c_10s:.0f}x")
+    print(f"  lower bound of a Python rollout (plant RK4 and the control call only, 1 s measured): {bound_10s:.2f} s "
+          f"per 10 s; ratio {bound_10s / c_10s:.0f}x")
 
 if __name__ == "__main__":
     main(*sys.argv[1:])
