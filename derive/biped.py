@@ -492,6 +492,15 @@ class Biped:
             lambda e: self._time_derivative(e).xreplace(zero))
 
     # -- the system interface ---------------------------------------------------------------
+    @cached_property
+    def skeleton(self):
+        """The points drawn, (x, y) each, in the stance-ankle frame: the stance leg (ankle, declared
+        joints, trunk) and the swing leg (trunk, declared swing joints, swing foot)."""
+        geo = self.geometry
+        stance = [(sp.Integer(0), sp.Integer(0))] + [tuple(j) for j in geo.joints] + [tuple(self.trunk)]
+        swing = [tuple(self.trunk)] + [tuple(j) for j in geo.swing_joints] + [tuple(self.swing_foot)]
+        return tuple(tuple(sp.sympify(c) for point in leg for c in point) for leg in (stance, swing))
+
     def gait(self):
         """The walking defaults: the massless model's gait (:meth:`Leg.gait`: the declared paper
         gait, missing gains derived), the swing servo's gains (k_ps = omega^2, k_vs = 2 omega with
@@ -567,4 +576,7 @@ class Biped:
                  "the paper's massless law on the stance leg, the swing leg under its own computed-torque servo"),
             Spec(f"{name}_swing_foot_drift", (q, dq, p), (Port("a", tuple(self.swing_foot_drift)),), "kinematics",
                  "d/dt(swing foot Jacobian) dq: the swing foot's acceleration is J ddq + this"),
+            Spec(f"{name}_skeleton", (q, p), (Port("points", self.skeleton[0]), Port("swing_points", self.skeleton[1])),
+                 "kinematics", "the points drawn, (x, y) each: the stance leg from the ankle to the trunk, "
+                 "the swing leg from the trunk to the swing foot"),
         )

@@ -13,6 +13,7 @@
  *   articulated_biped_control: 759
  *   articulated_biped_massless_control: 216
  *   articulated_biped_swing_foot_drift: 39
+ *   articulated_biped_skeleton: 40
  *   articulated_biped_joint_map: 11
  *   articulated_biped_joint_jacobian: 19
  *   articulated_biped_joint_forces: 11
@@ -57,6 +58,7 @@ extern "C" {
 #define casadi_f13 CASADI_PREFIX(f13)
 #define casadi_f14 CASADI_PREFIX(f14)
 #define casadi_f15 CASADI_PREFIX(f15)
+#define casadi_f16 CASADI_PREFIX(f16)
 #define casadi_f2 CASADI_PREFIX(f2)
 #define casadi_f3 CASADI_PREFIX(f3)
 #define casadi_f4 CASADI_PREFIX(f4)
@@ -4323,8 +4325,131 @@ CASADI_SYMBOL_EXPORT int articulated_biped_swing_foot_drift_work_bytes(casadi_in
   return 0;
 }
 
-/* articulated_biped_joint_map:(q[4],p[4])->(s[4]) */
+/* articulated_biped_skeleton:(q[4],p[4])->(points[6],swing_points[6]) */
 static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a0, a1, a2, a3, a4;
+  a0=0.;
+  if (res[0]!=0) res[0][0]=a0;
+  if (res[0]!=0) res[0][1]=a0;
+  a0=arg[0]? arg[0][0] : 0;
+  a1=sin(a0);
+  a2=arg[1]? arg[1][0] : 0;
+  a3=(a1*a2);
+  if (res[0]!=0) res[0][2]=a3;
+  a0=cos(a0);
+  a3=(a0*a2);
+  if (res[0]!=0) res[0][3]=a3;
+  a3=arg[0]? arg[0][1] : 0;
+  a4=sin(a3);
+  a1=(a1+a4);
+  a4=(a1*a2);
+  if (res[0]!=0) res[0][4]=a4;
+  a3=cos(a3);
+  a0=(a0+a3);
+  a3=(a0*a2);
+  if (res[0]!=0) res[0][5]=a3;
+  if (res[1]!=0) res[1][0]=a4;
+  if (res[1]!=0) res[1][1]=a3;
+  a3=arg[0]? arg[0][2] : 0;
+  a4=sin(a3);
+  a1=(a1-a4);
+  a4=(a1*a2);
+  if (res[1]!=0) res[1][2]=a4;
+  a3=cos(a3);
+  a0=(a0-a3);
+  a3=(a0*a2);
+  if (res[1]!=0) res[1][3]=a3;
+  a3=arg[0]? arg[0][3] : 0;
+  a4=sin(a3);
+  a1=(a1-a4);
+  a1=(a2*a1);
+  if (res[1]!=0) res[1][4]=a1;
+  a3=cos(a3);
+  a0=(a0-a3);
+  a2=(a2*a0);
+  if (res[1]!=0) res[1][5]=a2;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int articulated_biped_skeleton(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f12(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int articulated_biped_skeleton_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void articulated_biped_skeleton_release(int mem) {
+  (void)mem;
+}
+
+CASADI_SYMBOL_EXPORT void articulated_biped_skeleton_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void articulated_biped_skeleton_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int articulated_biped_skeleton_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int articulated_biped_skeleton_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real articulated_biped_skeleton_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* articulated_biped_skeleton_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* articulated_biped_skeleton_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "points";
+    case 1: return "swing_points";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* articulated_biped_skeleton_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* articulated_biped_skeleton_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s5;
+    case 1: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int articulated_biped_skeleton_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int articulated_biped_skeleton_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* articulated_biped_joint_map:(q[4],p[4])->(s[4]) */
+static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1;
   a0=arg[0]? arg[0][0] : 0;
@@ -4342,7 +4467,7 @@ static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_joint_map(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f12(arg, res, iw, w, mem);
+  return casadi_f13(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_joint_map_checkout(void) {
@@ -4416,7 +4541,7 @@ CASADI_SYMBOL_EXPORT int articulated_biped_joint_map_work_bytes(casadi_int *sz_a
 }
 
 /* articulated_biped_joint_jacobian:(q[4],p[4])->(J[16]) */
-static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2;
   a0=1.;
@@ -4442,7 +4567,7 @@ static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_joint_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f13(arg, res, iw, w, mem);
+  return casadi_f14(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_joint_jacobian_checkout(void) {
@@ -4516,7 +4641,7 @@ CASADI_SYMBOL_EXPORT int articulated_biped_joint_jacobian_work_bytes(casadi_int 
 }
 
 /* articulated_biped_joint_forces:(q[4],tau[4],p[4])->(tau_s[4]) */
-static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2, a3;
   a0=arg[1]? arg[1][0] : 0;
@@ -4534,7 +4659,7 @@ static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_joint_forces(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f14(arg, res, iw, w, mem);
+  return casadi_f15(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_joint_forces_checkout(void) {
@@ -4610,7 +4735,7 @@ CASADI_SYMBOL_EXPORT int articulated_biped_joint_forces_work_bytes(casadi_int *s
 }
 
 /* articulated_biped_mjcf_geometry:(p[4])->(angle[4],length[4],mass[5],inertia[5],offset[10],tilt[5],ankle_height,gravity) */
-static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2, a3;
   a0=0.;
@@ -4665,7 +4790,7 @@ static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_mjcf_geometry(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f15(arg, res, iw, w, mem);
+  return casadi_f16(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_mjcf_geometry_checkout(void) {
@@ -5226,6 +5351,53 @@ int articulated_biped_swing_foot_drift_batch(const zk_real** arg, const zk_index
     const zk_real* p = arg[2] + k * stride[2];
     nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]) + (dq[0] - dq[0]) + (dq[1] - dq[1]) + (dq[2] - dq[2]) + (dq[3] - dq[3]) + (p[0] - p[0]);
     articulated_biped_swing_foot_drift_kernel(q, dq, p, res[0] + k * 2);
+  }
+  /* checked in the loop that reads the values anyway, without a branch; the binding then
+   * finds and names the first one */
+  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+}
+
+/* the points drawn, (x, y) each: the stance leg from the ankle to the trunk, the swing leg from the trunk to the swing foot (eq kinematics): the compact form, no checks */
+static void articulated_biped_skeleton_kernel(const zk_real* q, const zk_real* p, zk_real* points, zk_real* swing_points) {
+  const zk_real zk_0 = ZK_SIN(q[0]);
+  const zk_real zk_1 = ZK_COS(q[0]);
+  const zk_real zk_2 = zk_0 + ZK_SIN(q[1]);
+  const zk_real zk_3 = p[0]*zk_2;
+  const zk_real zk_4 = zk_1 + ZK_COS(q[1]);
+  const zk_real zk_5 = p[0]*zk_4;
+  const zk_real zk_6 = zk_2 - ZK_SIN(q[2]);
+  const zk_real zk_7 = zk_4 - ZK_COS(q[2]);
+  points[0] = ZK_C(0.0);
+  points[1] = ZK_C(0.0);
+  points[2] = p[0]*zk_0;
+  points[3] = p[0]*zk_1;
+  points[4] = zk_3;
+  points[5] = zk_5;
+  swing_points[0] = zk_3;
+  swing_points[1] = zk_5;
+  swing_points[2] = p[0]*zk_6;
+  swing_points[3] = p[0]*zk_7;
+  swing_points[4] = p[0]*(zk_6 - ZK_SIN(q[3]));
+  swing_points[5] = p[0]*(zk_7 - ZK_COS(q[3]));
+}
+
+int articulated_biped_skeleton_eval(const zk_real* q, const zk_real* p, zk_real* points, zk_real* swing_points) {
+  if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]))) return ZK_ERR_INPUT;
+  articulated_biped_skeleton_kernel(q, p, points, swing_points);
+  if (!(isfinite(points[0]) && isfinite(points[1]) && isfinite(points[2]) && isfinite(points[3]) && isfinite(points[4]) && isfinite(points[5]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(swing_points[0]) && isfinite(swing_points[1]) && isfinite(swing_points[2]) && isfinite(swing_points[3]) && isfinite(swing_points[4]) && isfinite(swing_points[5]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;
+}
+
+int articulated_biped_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
+  zk_index k;
+  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    const zk_real* p = arg[1] + k * stride[1];
+    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]) + (p[0] - p[0]);
+    articulated_biped_skeleton_kernel(q, p, res[0] + k * 6, res[1] + k * 6);
   }
   /* checked in the loop that reads the values anyway, without a branch; the binding then
    * finds and names the first one */

@@ -13,6 +13,7 @@
  *   articulated_biped_control: 759
  *   articulated_biped_massless_control: 216
  *   articulated_biped_swing_foot_drift: 39
+ *   articulated_biped_skeleton: 40
  *   articulated_biped_joint_map: 11
  *   articulated_biped_joint_jacobian: 19
  *   articulated_biped_joint_forces: 11
@@ -253,6 +254,24 @@ int articulated_biped_swing_foot_drift_work_bytes(casadi_int *sz_arg, casadi_int
 #define articulated_biped_swing_foot_drift_SZ_RES 1
 #define articulated_biped_swing_foot_drift_SZ_IW 0
 #define articulated_biped_swing_foot_drift_SZ_W 0
+int articulated_biped_skeleton(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int articulated_biped_skeleton_checkout(void);
+void articulated_biped_skeleton_release(int mem);
+void articulated_biped_skeleton_incref(void);
+void articulated_biped_skeleton_decref(void);
+casadi_int articulated_biped_skeleton_n_in(void);
+casadi_int articulated_biped_skeleton_n_out(void);
+casadi_real articulated_biped_skeleton_default_in(casadi_int i);
+const char* articulated_biped_skeleton_name_in(casadi_int i);
+const char* articulated_biped_skeleton_name_out(casadi_int i);
+const casadi_int* articulated_biped_skeleton_sparsity_in(casadi_int i);
+const casadi_int* articulated_biped_skeleton_sparsity_out(casadi_int i);
+int articulated_biped_skeleton_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int articulated_biped_skeleton_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define articulated_biped_skeleton_SZ_ARG 2
+#define articulated_biped_skeleton_SZ_RES 2
+#define articulated_biped_skeleton_SZ_IW 0
+#define articulated_biped_skeleton_SZ_W 0
 int articulated_biped_joint_map(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int articulated_biped_joint_map_checkout(void);
 void articulated_biped_joint_map_release(int mem);
@@ -468,6 +487,12 @@ int articulated_biped_massless_control_batch(const zk_real** arg, const zk_index
  *   -> a[2] */
 int articulated_biped_swing_foot_drift_eval(const zk_real* q, const zk_real* dq, const zk_real* p, zk_real* a);
 int articulated_biped_swing_foot_drift_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* the points drawn, (x, y) each: the stance leg from the ankle to the trunk, the swing leg from the trunk to the swing foot (eq kinematics)
+ *   q[4] (theta1 rad, theta2 rad, theta3 rad, theta4 rad), p[4] (l m, m_link kg, m_trunk kg, g m/s^2)
+ *   -> points[6], swing_points[6] */
+int articulated_biped_skeleton_eval(const zk_real* q, const zk_real* p, zk_real* points, zk_real* swing_points);
+int articulated_biped_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* MuJoCo joint values of the coordinates (relative angles and lengths, from q = 0) (eq MuJoCo chain)
  *   q[4] (theta1 rad, theta2 rad, theta3 rad, theta4 rad), p[4] (l m, m_link kg, m_trunk kg, g m/s^2)

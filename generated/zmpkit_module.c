@@ -27,6 +27,7 @@
  *   articulated_biped_control: 759
  *   articulated_biped_massless_control: 216
  *   articulated_biped_swing_foot_drift: 39
+ *   articulated_biped_skeleton: 40
  *   articulated_biped_joint_map: 11
  *   articulated_biped_joint_jacobian: 19
  *   articulated_biped_joint_forces: 11
@@ -62,6 +63,7 @@
  *   prismatic_biped_control: 537
  *   prismatic_biped_massless_control: 135
  *   prismatic_biped_swing_foot_drift: 37
+ *   prismatic_biped_skeleton: 23
  */
 /* The CPython binding of the generated functions: numpy in, numpy out, checked. */
 #define PY_SSIZE_T_CLEAN
@@ -246,6 +248,12 @@ static const zk_function ZK_FUNCTIONS[] = {
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0)},
    {"a"},
    {2}},
+  {"articulated_biped_skeleton", articulated_biped_skeleton_batch, 2, 2,
+   {"q", "p"},
+   {4, 4},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0)},
+   {"points", "swing_points"},
+   {6, 6}},
   {"articulated_biped_joint_map", articulated_biped_joint_map_batch, 2, 1,
    {"q", "p"},
    {4, 4},
@@ -456,6 +464,12 @@ static const zk_function ZK_FUNCTIONS[] = {
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), 0ULL},
    {"a"},
    {2}},
+  {"prismatic_biped_skeleton", prismatic_biped_skeleton_batch, 2, 2,
+   {"q", "p"},
+   {4, 3},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), 0ULL},
+   {"points", "swing_points"},
+   {4, 4}},
 };
 #define ZK_N_FUNCTIONS ((Py_ssize_t)(sizeof(ZK_FUNCTIONS) / sizeof(ZK_FUNCTIONS[0])))
 
@@ -722,6 +736,6 @@ PyMODINIT_FUNC PyInit__zmpkit(void) {
   if (names == NULL) return NULL;
   for (i = 0; i < ZK_N_FUNCTIONS; ++i) PyTuple_SET_ITEM(names, i, PyUnicode_FromString(ZK_FUNCTIONS[i].name));
   PyModule_AddObject(m, "FUNCTIONS", names);
-  PyModule_AddStringConstant(m, "DIGEST", "4ec92d7f4d110439");
+  PyModule_AddStringConstant(m, "DIGEST", "c80fa605cbd7b2ed");
   return m;
 }

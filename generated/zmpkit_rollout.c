@@ -27,6 +27,7 @@
  *   articulated_biped_control: 759
  *   articulated_biped_massless_control: 216
  *   articulated_biped_swing_foot_drift: 39
+ *   articulated_biped_skeleton: 40
  *   articulated_biped_joint_map: 11
  *   articulated_biped_joint_jacobian: 19
  *   articulated_biped_joint_forces: 11
@@ -62,6 +63,7 @@
  *   prismatic_biped_control: 537
  *   prismatic_biped_massless_control: 135
  *   prismatic_biped_swing_foot_drift: 37
+ *   prismatic_biped_skeleton: 23
  */
 #include <math.h>
 #include "zmpkit_rollout.h"

@@ -85,8 +85,9 @@ def figure3(section2, simulated, path=None):
 
 
 def animate(r, path, model, fps=25):
-    """A stick-figure GIF of the walk: the stance leg's links as declared (``NAME_skeleton``), the
-    trunk, the sole, and the ZMP as a moving dot."""
+    """A stick-figure GIF of the walk: the links as declared (``NAME_skeleton``: the stance leg,
+    and a biped's swing leg, whose foot becomes the stance foot at each landing), the trunk, the
+    sole, and the ZMP as a moving dot (a biped's: the plant's actual ZMP)."""
     plt = _plt()
     from matplotlib.animation import FuncAnimation, PillowWriter
 
@@ -98,24 +99,27 @@ def animate(r, path, model, fps=25):
     ax.set_xlim(r.x.min() - 0.15, r.x.max() + 0.15)
     ax.set_ylim(-0.02, max(r.y.max(), o["y_ref"]) + 0.08)
     ax.axhline(0, color="k", lw=0.8)
-    leg_line, = ax.plot([], [], "-o", color="C0", lw=2)
+    # the declared skeleton of every sample drawn, in the stance-ankle frame: one polyline per output
+    # of NAME_skeleton (a leg: ankle, joints, trunk; a biped also trunk, swing joints, swing foot)
+    drawn = model.skeleton(r.q[list(frames)])
+    legs = [np.asarray(points).reshape(len(frames), -1, 2) for points in (drawn if isinstance(drawn, tuple) else (drawn,))]
+    lines = [ax.plot([], [], "-o", color=f"C{4 * i}", lw=2)[0] for i in range(len(legs))]
     sole_line, = ax.plot([], [], "-", color="C2", lw=4)
     trunk_dot, = ax.plot([], [], "s", color="C3", ms=12)
     zmp_dot, = ax.plot([], [], "o", color="C1", ms=6)
     title = ax.set_title("")
-
-    # the declared skeleton (ankle, joints, trunk) of every sample drawn, in the stance-ankle frame
-    skeleton = np.asarray(model.skeleton(r.q[list(frames)])).reshape(len(frames), -1, 2)
+    zmp = r.zmp if "zmp" in r.columns else r.delta
     index = {k: i for i, k in enumerate(frames)}
 
     def draw(k):
-        pts = skeleton[index[k]] + [r.foot[k], 0]
-        leg_line.set_data(pts[:, 0], pts[:, 1])
+        for line, points in zip(lines, legs):
+            pts = points[index[k]] + [r.foot[k], 0]
+            line.set_data(pts[:, 0], pts[:, 1])
         sole_line.set_data([r.foot[k] + o["heel"], r.foot[k] + o["toe"]], [0, 0])
         trunk_dot.set_data([r.x[k]], [r.y[k]])
-        zmp_dot.set_data([r.foot[k] + r.delta[k]], [0])
+        zmp_dot.set_data([r.foot[k] + zmp[k]], [0])
         title.set_text(f"{r.name}  t = {r.t[k]:.2f} s")
-        return leg_line, sole_line, trunk_dot, zmp_dot, title
+        return (*lines, sole_line, trunk_dot, zmp_dot, title)
 
     FuncAnimation(fig, draw, frames=frames, blit=True).save(path, writer=PillowWriter(fps=fps))
     plt.close(fig)

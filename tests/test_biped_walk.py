@@ -127,3 +127,32 @@ def test_cli_prints_the_zmp_error_and_writes_csv_and_plot(tmp_path):
     header = csv_path.read_text().splitlines()[0].split(",")
     assert {"zmp", "delta", "f_x", "f_y", "tau4", "theta4", "dtheta4"} <= set(header)
     assert png.stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("name", BIPEDS)
+def test_skeleton_draws_both_legs_as_recorded(name):
+    """NAME_skeleton, derived from the declared joints: the stance leg from its ankle to the trunk and
+    the swing leg from the trunk to the swing foot, where the rollout records them (reached 5.6e-17 m)."""
+    r = walk.simulate(name, steps=2)
+    stance, swing = (np.asarray(points).reshape(len(r.t), -1, 2) for points in runtime.load(name).skeleton(r.q))
+    origin = np.c_[r.foot, np.zeros_like(r.foot)]
+    np.testing.assert_allclose(stance[:, 0], 0, atol=1e-14)
+    np.testing.assert_allclose(stance[:, -1] + origin, np.c_[r.x, r.y], atol=1e-14)
+    np.testing.assert_allclose(swing[:, 0], stance[:, -1], atol=1e-14)
+    np.testing.assert_allclose(swing[:, -1] + origin, np.c_[r.swing_x, r.swing_y], atol=1e-14)
+    # at each landing the swing foot, where it was a sample before (it moves by its tracking error:
+    # reached 2.4e-6 m), is the new stance ankle, and the old stance ankle the new swing foot (reached
+    # 4.2e-13 m): the drawn feet swap
+    for k in np.flatnonzero(r.stepped):
+        assert abs(swing[k - 1, -1, 0] + r.foot[k - 1] - r.foot[k]) < 1e-4
+        np.testing.assert_allclose(swing[k, -1] + origin[k], [r.foot[k - 1], 0], atol=1e-11)
+
+
+def test_cli_animates_a_biped(tmp_path):
+    from PIL import Image
+    out = subprocess.run([sys.executable, "-m", "zmpkit.runtime.cli", "simulate", "articulated_biped", "--steps", "1",
+                          "--animate", str(tmp_path / "walk.gif")], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    r = walk.simulate("articulated_biped", steps=1)
+    with Image.open(tmp_path / "walk.gif") as gif:
+        assert gif.n_frames == len(range(0, len(r.t), 40))  # 25 frames a second of 1 ms samples
