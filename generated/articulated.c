@@ -1903,7 +1903,7 @@ int articulated_input_map_batch(const zk_real** arg, const zk_index* stride, zk_
 
 /* trunk acceleration under the ZMP constraint (eq 27-28): the compact form, no checks */
 static void articulated_reduced_dynamics_kernel(const zk_real* q, const zk_real* delta, const zk_real* u, const zk_real* p, zk_real* acc) {
-  const zk_real zk_0 = (ZK_C(1.0)/p[0]);
+  const zk_real zk_0 = (ZK_C(1.0)/(p[0]));
   acc[0] = u[0]*zk_0*(delta[0] + p[1]*(-ZK_SIN(q[0]) - ZK_SIN(q[1])))/p[1];
   acc[1] = zk_0*(-p[2]*p[0] + u[0]*(-ZK_COS(q[0]) - ZK_COS(q[1])));
 }

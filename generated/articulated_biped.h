@@ -6,11 +6,11 @@
  *   articulated_biped_swing_foot: 23
  *   articulated_biped_swing_foot_jacobian: 33
  *   articulated_biped_inverse_dynamics: 192
- *   articulated_biped_forward_dynamics: 385
- *   articulated_biped_zmp: 453
- *   articulated_biped_ground_reaction: 552
- *   articulated_biped_zmp_constraint: 455
- *   articulated_biped_control: 759
+ *   articulated_biped_forward_dynamics: 256
+ *   articulated_biped_zmp: 317
+ *   articulated_biped_ground_reaction: 379
+ *   articulated_biped_zmp_constraint: 320
+ *   articulated_biped_control: 480
  *   articulated_biped_massless_control: 216
  *   articulated_biped_swing_foot_drift: 39
  *   articulated_biped_skeleton: 40

@@ -1651,7 +1651,7 @@ int prismatic_inverse_dynamics_batch(const zk_real** arg, const zk_index* stride
 
 /* ddq(q, dq, tau) (eq 31-32): the compact form, no checks */
 static void prismatic_forward_dynamics_kernel(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* ddq) {
-  const zk_real zk_0 = (ZK_C(1.0)/p[0]);
+  const zk_real zk_0 = (ZK_C(1.0)/(p[0]));
   ddq[0] = zk_0*(q[1]*p[0]*(-ZK_C(2.0)*dq[1]*dq[0] + p[1]*ZK_SIN(q[0])) + tau[0])/(q[1]*q[1]);
   ddq[1] = zk_0*(tau[1] + p[0]*((dq[0]*dq[0])*q[1] - p[1]*ZK_COS(q[0])));
 }
@@ -1775,7 +1775,7 @@ int prismatic_input_map_batch(const zk_real** arg, const zk_index* stride, zk_re
 
 /* trunk acceleration under the ZMP constraint (eq 27-28 (by analogy)): the compact form, no checks */
 static void prismatic_reduced_dynamics_kernel(const zk_real* q, const zk_real* delta, const zk_real* u, const zk_real* p, zk_real* acc) {
-  const zk_real zk_0 = (ZK_C(1.0)/p[0]);
+  const zk_real zk_0 = (ZK_C(1.0)/(p[0]));
   acc[0] = u[0]*zk_0*(delta[0] - q[1]*ZK_SIN(q[0]));
   acc[1] = zk_0*(-p[1]*p[0] - q[1]*u[0]*ZK_COS(q[0]));
 }

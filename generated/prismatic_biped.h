@@ -6,11 +6,11 @@
  *   prismatic_biped_swing_foot: 16
  *   prismatic_biped_swing_foot_jacobian: 24
  *   prismatic_biped_inverse_dynamics: 113
- *   prismatic_biped_forward_dynamics: 287
- *   prismatic_biped_zmp: 350
- *   prismatic_biped_ground_reaction: 445
- *   prismatic_biped_zmp_constraint: 354
- *   prismatic_biped_control: 537
+ *   prismatic_biped_forward_dynamics: 212
+ *   prismatic_biped_zmp: 240
+ *   prismatic_biped_ground_reaction: 304
+ *   prismatic_biped_zmp_constraint: 256
+ *   prismatic_biped_control: 365
  *   prismatic_biped_massless_control: 135
  *   prismatic_biped_swing_foot_drift: 37
  *   prismatic_biped_skeleton: 23

@@ -20,11 +20,11 @@
  *   articulated_biped_swing_foot: 23
  *   articulated_biped_swing_foot_jacobian: 33
  *   articulated_biped_inverse_dynamics: 192
- *   articulated_biped_forward_dynamics: 385
- *   articulated_biped_zmp: 453
- *   articulated_biped_ground_reaction: 552
- *   articulated_biped_zmp_constraint: 455
- *   articulated_biped_control: 759
+ *   articulated_biped_forward_dynamics: 256
+ *   articulated_biped_zmp: 317
+ *   articulated_biped_ground_reaction: 379
+ *   articulated_biped_zmp_constraint: 320
+ *   articulated_biped_control: 480
  *   articulated_biped_massless_control: 216
  *   articulated_biped_swing_foot_drift: 39
  *   articulated_biped_skeleton: 40
@@ -56,11 +56,11 @@
  *   prismatic_biped_swing_foot: 16
  *   prismatic_biped_swing_foot_jacobian: 24
  *   prismatic_biped_inverse_dynamics: 113
- *   prismatic_biped_forward_dynamics: 287
- *   prismatic_biped_zmp: 350
- *   prismatic_biped_ground_reaction: 445
- *   prismatic_biped_zmp_constraint: 354
- *   prismatic_biped_control: 537
+ *   prismatic_biped_forward_dynamics: 212
+ *   prismatic_biped_zmp: 240
+ *   prismatic_biped_ground_reaction: 304
+ *   prismatic_biped_zmp_constraint: 256
+ *   prismatic_biped_control: 365
  *   prismatic_biped_massless_control: 135
  *   prismatic_biped_swing_foot_drift: 37
  *   prismatic_biped_skeleton: 23

@@ -48,8 +48,8 @@ class _Printer(C99CodePrinter):
             return f"ZK_SQRT({self._print(base)})"
         if exp.is_Integer and exp > 0:
             return "(" + "*".join([b] * int(exp)) + ")"
-        if exp.is_Integer and exp < 0:
-            return f"(ZK_C(1.0)/{self._print(base ** -exp)})"
+        if exp.is_Integer and exp < 0:  # the divisor in parentheses: it may be a sum
+            return f"(ZK_C(1.0)/({self._print(base ** -exp)}))"
         raise EmitError(f"no typed C for the power {expr}")
 
     def _print_Function(self, expr):

@@ -16,10 +16,16 @@ generated from a factored form of the same function instead:
 
 Every compacted polynomial is checked equal to its normal form exactly in the trig ring, so a
 bug here fails the regeneration rather than the numbers.
+
+Functions too big to expand (the bipeds', shared factors of an LDL^T solve) keep their derived form
+and get step 3 alone: ``sympy.cse`` over the graph, which rewrites nothing but where a value is
+computed (and the sign a sum is written with); that form is checked against the graph it came
+from at seeded random points (a slip in how it is put together fails the regeneration).
 """
 from __future__ import annotations
 
 import casadi as ca
+import numpy as np
 import sympy as sp
 from sympy.simplify.fu import TR8, TR9
 
@@ -51,7 +57,7 @@ def candidates(outputs):
     them into polynomials to refactor them would take minutes and undo the sharing."""
     outputs = [sp.sympify(e) for e in outputs]
     if _tree_nodes(outputs, MAX_NODES) > MAX_NODES:
-        return {"normal form": ([], outputs)}
+        return {"normal form, shared": _same_values(_cse(outputs), outputs), "normal form": ([], outputs)}
     angles = sorted(set().union(*(_angles(e) for e in outputs)), key=str)
     compactor = _Compactor(TrigRing(angles))
     sums = _economise_trig([_absorb_sign(compactor(e)) for e in outputs])
@@ -67,6 +73,26 @@ def _tree_nodes(exprs, limit):
         count += 1
         stack.extend(stack.pop().args)
     return count
+
+
+CHECK_POINTS = 5  # seeded random points a shared form is compared with its graph at
+CHECK_TOLERANCE = 1e-9  # relative: the forms differ by rounding only (~1e-15)
+
+
+def _same_values(form, outputs):
+    """``form`` (a cse of ``outputs``), once its values equal those of ``outputs`` at
+    CHECK_POINTS seeded random points (every input in [0.5, 1.5]); CompactionError if not."""
+    free = _free(*form)
+    if free != _free([], outputs):
+        raise CompactionError(f"shared form has inputs {free}, its graph {_free([], outputs)}")
+    shared, plain = _function(*form), _function([], outputs)
+    rng = np.random.default_rng(0)
+    for _ in range(CHECK_POINTS):
+        point = list(rng.uniform(0.5, 1.5, len(free)))
+        a, b = (np.array([float(v) for v in f.call(point)]) for f in (shared, plain))
+        if not np.allclose(a, b, rtol=CHECK_TOLERANCE, atol=CHECK_TOLERANCE * max(1.0, np.abs(b).max())):
+            raise CompactionError(f"shared form differs from its graph at {dict(zip(free, point))}: {a} != {b}")
+    return form
 
 
 def form_counts(form):
@@ -254,10 +280,15 @@ def _translate(translate, replacements, exprs):
     return [translate(e) for e in exprs]
 
 
-def _function(replacements, exprs):
-    """A CasADi Function of a form, over its free symbols, to count its operations."""
-    free = sorted(set().union(*(e.free_symbols for e in exprs), *(e.free_symbols for _, e in replacements))
+def _free(replacements, exprs):
+    """The free symbols of a form, sorted by name: its inputs."""
+    return sorted(set().union(*(e.free_symbols for e in exprs), *(e.free_symbols for _, e in replacements))
                   - {s for s, _ in replacements}, key=str)
+
+
+def _function(replacements, exprs):
+    """A CasADi Function of a form, over its free symbols (:func:`_free`), to count its operations."""
+    free = _free(replacements, exprs)
     inputs = [ca.SX.sym(s.name) for s in free]
     return ca.Function("cost", inputs, _translate(Translator(dict(zip(free, inputs))), replacements, exprs))
 
