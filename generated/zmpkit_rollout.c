@@ -258,9 +258,10 @@ int articulated_rollout(const casadi_real* p, const casadi_real* opt, casadi_rea
 
 /* ---- articulated_biped: walking, plant and controller apart ------------------------------------------- */
 /* (x, y) and the 2 x 2 Jacobian of a chain: chain 0 places the trunk by coordinates 0, 1; chain 1
- * the swing foot by coordinates 2, 3 (the columns of its Jacobian that belong to them) */
-static void articulated_biped_chain(int chain, const casadi_real* q, const casadi_real* p, casadi_real* pos, casadi_real* J) {
-  casadi_real Jf[8];
+ * the swing foot by coordinates 2, 3 (the columns of its Jacobian that belong to them; chain 1 also
+ * leaves the whole 2 x n foot Jacobian in Jf, which the swing rates at that posture are solved with) */
+static void articulated_biped_chain(int chain, const casadi_real* q, const casadi_real* p, casadi_real* pos, casadi_real* J,
+                                   casadi_real* Jf) {
   int i, j;
   if (chain == 0) {
     {
@@ -308,12 +309,13 @@ static void articulated_biped_chain(int chain, const casadi_real* q, const casad
   for (i = 0; i < 2; ++i) for (j = 0; j < 2; ++j) J[i * 2 + j] = Jf[i * 4 + 2 + j];
 }
 
-/* Put a chain's end at target by Newton's method over its two coordinates of q (in place); 0 on success */
-static int articulated_biped_solve(int chain, casadi_real* q, const casadi_real* target, const casadi_real* p) {
+/* Put a chain's end at target by Newton's method over its two coordinates of q (in place); 0 on success.
+ * Jf: the swing foot's Jacobian at the last q evaluated (at the solution, on success) */
+static int articulated_biped_solve(int chain, casadi_real* q, const casadi_real* target, const casadi_real* p, casadi_real* Jf) {
   casadi_real pos[2], J[4], e[2], det, err;
   int it, i;
   for (it = 0; it < ZK_BIPED_NEWTON_ITERATIONS; ++it) {
-    articulated_biped_chain(chain, q, p, pos, J);
+    articulated_biped_chain(chain, q, p, pos, J, Jf);
     err = 0;
     for (i = 0; i < 2; ++i) { e[i] = pos[i] - target[i]; err += fabs(e[i]); }
     if (!isfinite(err)) return 1;
@@ -325,21 +327,10 @@ static int articulated_biped_solve(int chain, casadi_real* q, const casadi_real*
 }
 
 /* The swing coordinates' velocities that give the swing foot the velocity vf, given the stance's:
- * J_swing dq_swing = vf - J_stance dq_stance (row-major 2 x n foot Jacobian) */
-static int articulated_biped_swing_rates(const casadi_real* q, const casadi_real* dq, const casadi_real* vf, const casadi_real* p,
-                                        casadi_real* dq_swing) {
-  casadi_real Jf[8], A[4], det;
+ * J_swing dq_swing = vf - J_stance dq_stance (Jf the row-major 2 x n foot Jacobian at the posture) */
+static int articulated_biped_swing_rates(const casadi_real* Jf, const casadi_real* dq, const casadi_real* vf, casadi_real* dq_swing) {
+  casadi_real A[4], det;
   int i;
-  {
-    casadi_int iw_[articulated_biped_swing_foot_jacobian_SZ_IW + 1];
-    casadi_real w_[articulated_biped_swing_foot_jacobian_SZ_W + 1];
-    const casadi_real* arg_[articulated_biped_swing_foot_jacobian_SZ_ARG];
-    casadi_real* res_[articulated_biped_swing_foot_jacobian_SZ_RES];
-    arg_[0] = q;
-    arg_[1] = p;
-    res_[0] = Jf;
-    articulated_biped_swing_foot_jacobian(arg_, res_, iw_, w_, 0);
-  }
   for (i = 0; i < 2; ++i) {
     dq_swing[i] = vf[i] - Jf[i * 4] * dq[0] - Jf[i * 4 + 1] * dq[1];
     A[i * 2] = Jf[i * 4 + 2]; A[i * 2 + 1] = Jf[i * 4 + 3];
@@ -352,16 +343,16 @@ static int articulated_biped_swing_rates(const casadi_real* q, const casadi_real
  * stance foot it leaves); each solved from q_guess. 0 on success. */
 static int articulated_biped_support(casadi_real* s, const casadi_real* trunk, const casadi_real* trunk_v, casadi_real rear,
                                     const casadi_real* q_guess, const casadi_real* p) {
-  casadi_real pos[2], J[4], det, v[2], foot[2], at_rest[2] = {0, 0};
+  casadi_real pos[2], J[4], Jf[8], det, v[2], foot[2], at_rest[2] = {0, 0};
   int i;
   for (i = 0; i < 4; ++i) s[i] = q_guess[i];
   foot[0] = rear; foot[1] = 0;
-  if (articulated_biped_solve(0, s, trunk, p) || articulated_biped_solve(1, s, foot, p)) return 1;
-  articulated_biped_chain(0, s, p, pos, J);
+  if (articulated_biped_solve(0, s, trunk, p, Jf) || articulated_biped_solve(1, s, foot, p, Jf)) return 1;
+  articulated_biped_chain(0, s, p, pos, J, Jf);
   v[0] = trunk_v[0]; v[1] = trunk_v[1];
   if (zk_solve(2, J, v, &det)) return 1;
   s[4] = v[0]; s[4 + 1] = v[1];
-  return articulated_biped_swing_rates(s, s + 4, at_rest, p, s + 4 + 2);
+  return articulated_biped_swing_rates(Jf, s + 4, at_rest, s + 4 + 2);
 }
 
 /* What the plant holds over an RK4 step: its parameters, the control and the joint friction. */
@@ -418,7 +409,7 @@ int articulated_biped_rollout(const casadi_real* p, const casadi_real* opt, casa
   const casadi_real* q_guess = opt + ZK_ARTICULATED_BIPED_OPT_Q_GUESS;
   const casadi_real* pc = opt + ZK_ARTICULATED_BIPED_OPT_P_CTL;  /* the controller's parameters */
   const int massless = opt[ZK_ARTICULATED_BIPED_OPT_CONTROLLER] == 1;
-  casadi_real s[8], tau[4], f[4], ddq[4], dq_prev[4], drift[2], fr[2];
+  casadi_real s[8], tau[4], f[4], ddq[4], dq_prev[4], drift[2], fr[2], Jf[8];
   casadi_real pos[2], J[4], vel[2], ref[3], gains[4], sole[3], swing_ref[6], swing_gains[2], foot_ref[2], slope[2];
   casadi_real curve[2], acc[2], trunk_acc[2], sw[2], q_ref[4], dq_ref[4], start[2], delta, u, zmp, sigma, rate, x_ref0, t;
   casadi_real foot = 0, rear = -step, x_start, vx_prev = 0;
@@ -442,15 +433,16 @@ int articulated_biped_rollout(const casadi_real* p, const casadi_real* opt, casa
     /* the controller: the trunk's progress sigma through the step drives the swing foot's path, whose
      * swing coordinates follow by inverse kinematics (from the present ones), their rates and
      * accelerations by the Jacobian; the stance accelerations and sigma's are the last step's */
-    articulated_biped_chain(0, s, pc, pos, J);
+    articulated_biped_chain(0, s, pc, pos, J, Jf);
     vel[0] = J[0] * s[4] + J[1] * s[4 + 1]; vel[1] = J[2] * s[4] + J[3] * s[4 + 1];
     rate = trigger > x_start ? 1 / (trigger - x_start) : 0;  /* a step begun past the trigger is over */
     sigma = rate > 0 ? fmin(fmax((pos[0] - x_start) * rate, 0), 1) : 1;
     articulated_biped_path(sigma, rear, step, opt[ZK_ARTICULATED_BIPED_OPT_CLEARANCE], foot_ref, slope, curve);
     for (i = 0; i < 4; ++i) { q_ref[i] = s[i]; dq_ref[i] = s[4 + i]; }
-    if (articulated_biped_solve(1, q_ref, foot_ref, pc)) { *n_out = k; return ZK_EVENT_UNREACHABLE; }
+    /* Jf: the swing foot's Jacobian at q_ref, where the inverse kinematics ended */
+    if (articulated_biped_solve(1, q_ref, foot_ref, pc, Jf)) { *n_out = k; return ZK_EVENT_UNREACHABLE; }
     for (i = 0; i < 2; ++i) acc[i] = slope[i] * vel[0] * rate;  /* the foot's velocity */
-    if (articulated_biped_swing_rates(q_ref, dq_ref, acc, pc, dq_ref + 2)) { *n_out = k; return ZK_EVENT_SINGULAR; }
+    if (articulated_biped_swing_rates(Jf, dq_ref, acc, dq_ref + 2)) { *n_out = k; return ZK_EVENT_SINGULAR; }
     {
     casadi_int iw_[articulated_biped_swing_foot_drift_SZ_IW + 1];
     casadi_real w_[articulated_biped_swing_foot_drift_SZ_W + 1];
@@ -474,7 +466,7 @@ int articulated_biped_rollout(const casadi_real* p, const casadi_real* opt, casa
       for (i = 0; i < 2; ++i) {
         acc[i] = curve[i] * (vel[0] * rate) * (vel[0] * rate) + slope[i] * trunk_acc[0] * rate - drift[i];
       }
-      if (articulated_biped_swing_rates(q_ref, ddq, acc, pc, swing_ref + 4)) { *n_out = k; return ZK_EVENT_SINGULAR; }
+      if (articulated_biped_swing_rates(Jf, ddq, acc, swing_ref + 4)) { *n_out = k; return ZK_EVENT_SINGULAR; }
       if (massless) {
         {
     casadi_int iw_[articulated_biped_massless_control_SZ_IW + 1];
@@ -543,7 +535,7 @@ int articulated_biped_rollout(const casadi_real* p, const casadi_real* opt, casa
     res_[0] = fr;
     articulated_biped_ground_reaction(arg_, res_, iw_, w_, 0);
   }
-    articulated_biped_chain(0, s, p, pos, J);
+    articulated_biped_chain(0, s, p, pos, J, Jf);
     vel[0] = J[0] * s[4] + J[1] * s[4 + 1]; vel[1] = J[2] * s[4] + J[3] * s[4 + 1];
     {
     casadi_int iw_[articulated_biped_swing_foot_SZ_IW + 1];
@@ -580,7 +572,7 @@ int articulated_biped_rollout(const casadi_real* p, const casadi_real* opt, casa
     /* landing: once the trunk is step_trigger past the stance ankle (moving forward) the swing foot,
      * where it is, becomes the stance foot; the old stance foot is the new swing foot, at rest */
     stepped = 0;
-    articulated_biped_chain(0, s, p, pos, J);
+    articulated_biped_chain(0, s, p, pos, J, Jf);
     vel[0] = J[0] * s[4] + J[1] * s[4 + 1]; vel[1] = J[2] * s[4] + J[3] * s[4 + 1];
     if (pos[0] >= trigger && vel[0] > 0) {
       {
@@ -790,9 +782,10 @@ int prismatic_rollout(const casadi_real* p, const casadi_real* opt, casadi_real*
 
 /* ---- prismatic_biped: walking, plant and controller apart ------------------------------------------- */
 /* (x, y) and the 2 x 2 Jacobian of a chain: chain 0 places the trunk by coordinates 0, 1; chain 1
- * the swing foot by coordinates 2, 3 (the columns of its Jacobian that belong to them) */
-static void prismatic_biped_chain(int chain, const casadi_real* q, const casadi_real* p, casadi_real* pos, casadi_real* J) {
-  casadi_real Jf[8];
+ * the swing foot by coordinates 2, 3 (the columns of its Jacobian that belong to them; chain 1 also
+ * leaves the whole 2 x n foot Jacobian in Jf, which the swing rates at that posture are solved with) */
+static void prismatic_biped_chain(int chain, const casadi_real* q, const casadi_real* p, casadi_real* pos, casadi_real* J,
+                                 casadi_real* Jf) {
   int i, j;
   if (chain == 0) {
     {
@@ -840,12 +833,13 @@ static void prismatic_biped_chain(int chain, const casadi_real* q, const casadi_
   for (i = 0; i < 2; ++i) for (j = 0; j < 2; ++j) J[i * 2 + j] = Jf[i * 4 + 2 + j];
 }
 
-/* Put a chain's end at target by Newton's method over its two coordinates of q (in place); 0 on success */
-static int prismatic_biped_solve(int chain, casadi_real* q, const casadi_real* target, const casadi_real* p) {
+/* Put a chain's end at target by Newton's method over its two coordinates of q (in place); 0 on success.
+ * Jf: the swing foot's Jacobian at the last q evaluated (at the solution, on success) */
+static int prismatic_biped_solve(int chain, casadi_real* q, const casadi_real* target, const casadi_real* p, casadi_real* Jf) {
   casadi_real pos[2], J[4], e[2], det, err;
   int it, i;
   for (it = 0; it < ZK_BIPED_NEWTON_ITERATIONS; ++it) {
-    prismatic_biped_chain(chain, q, p, pos, J);
+    prismatic_biped_chain(chain, q, p, pos, J, Jf);
     err = 0;
     for (i = 0; i < 2; ++i) { e[i] = pos[i] - target[i]; err += fabs(e[i]); }
     if (!isfinite(err)) return 1;
@@ -857,21 +851,10 @@ static int prismatic_biped_solve(int chain, casadi_real* q, const casadi_real* t
 }
 
 /* The swing coordinates' velocities that give the swing foot the velocity vf, given the stance's:
- * J_swing dq_swing = vf - J_stance dq_stance (row-major 2 x n foot Jacobian) */
-static int prismatic_biped_swing_rates(const casadi_real* q, const casadi_real* dq, const casadi_real* vf, const casadi_real* p,
-                                      casadi_real* dq_swing) {
-  casadi_real Jf[8], A[4], det;
+ * J_swing dq_swing = vf - J_stance dq_stance (Jf the row-major 2 x n foot Jacobian at the posture) */
+static int prismatic_biped_swing_rates(const casadi_real* Jf, const casadi_real* dq, const casadi_real* vf, casadi_real* dq_swing) {
+  casadi_real A[4], det;
   int i;
-  {
-    casadi_int iw_[prismatic_biped_swing_foot_jacobian_SZ_IW + 1];
-    casadi_real w_[prismatic_biped_swing_foot_jacobian_SZ_W + 1];
-    const casadi_real* arg_[prismatic_biped_swing_foot_jacobian_SZ_ARG];
-    casadi_real* res_[prismatic_biped_swing_foot_jacobian_SZ_RES];
-    arg_[0] = q;
-    arg_[1] = p;
-    res_[0] = Jf;
-    prismatic_biped_swing_foot_jacobian(arg_, res_, iw_, w_, 0);
-  }
   for (i = 0; i < 2; ++i) {
     dq_swing[i] = vf[i] - Jf[i * 4] * dq[0] - Jf[i * 4 + 1] * dq[1];
     A[i * 2] = Jf[i * 4 + 2]; A[i * 2 + 1] = Jf[i * 4 + 3];
@@ -884,16 +867,16 @@ static int prismatic_biped_swing_rates(const casadi_real* q, const casadi_real* 
  * stance foot it leaves); each solved from q_guess. 0 on success. */
 static int prismatic_biped_support(casadi_real* s, const casadi_real* trunk, const casadi_real* trunk_v, casadi_real rear,
                                   const casadi_real* q_guess, const casadi_real* p) {
-  casadi_real pos[2], J[4], det, v[2], foot[2], at_rest[2] = {0, 0};
+  casadi_real pos[2], J[4], Jf[8], det, v[2], foot[2], at_rest[2] = {0, 0};
   int i;
   for (i = 0; i < 4; ++i) s[i] = q_guess[i];
   foot[0] = rear; foot[1] = 0;
-  if (prismatic_biped_solve(0, s, trunk, p) || prismatic_biped_solve(1, s, foot, p)) return 1;
-  prismatic_biped_chain(0, s, p, pos, J);
+  if (prismatic_biped_solve(0, s, trunk, p, Jf) || prismatic_biped_solve(1, s, foot, p, Jf)) return 1;
+  prismatic_biped_chain(0, s, p, pos, J, Jf);
   v[0] = trunk_v[0]; v[1] = trunk_v[1];
   if (zk_solve(2, J, v, &det)) return 1;
   s[4] = v[0]; s[4 + 1] = v[1];
-  return prismatic_biped_swing_rates(s, s + 4, at_rest, p, s + 4 + 2);
+  return prismatic_biped_swing_rates(Jf, s + 4, at_rest, s + 4 + 2);
 }
 
 /* What the plant holds over an RK4 step: its parameters, the control and the joint friction. */
@@ -950,7 +933,7 @@ int prismatic_biped_rollout(const casadi_real* p, const casadi_real* opt, casadi
   const casadi_real* q_guess = opt + ZK_PRISMATIC_BIPED_OPT_Q_GUESS;
   const casadi_real* pc = opt + ZK_PRISMATIC_BIPED_OPT_P_CTL;  /* the controller's parameters */
   const int massless = opt[ZK_PRISMATIC_BIPED_OPT_CONTROLLER] == 1;
-  casadi_real s[8], tau[4], f[4], ddq[4], dq_prev[4], drift[2], fr[2];
+  casadi_real s[8], tau[4], f[4], ddq[4], dq_prev[4], drift[2], fr[2], Jf[8];
   casadi_real pos[2], J[4], vel[2], ref[3], gains[4], sole[3], swing_ref[6], swing_gains[2], foot_ref[2], slope[2];
   casadi_real curve[2], acc[2], trunk_acc[2], sw[2], q_ref[4], dq_ref[4], start[2], delta, u, zmp, sigma, rate, x_ref0, t;
   casadi_real foot = 0, rear = -step, x_start, vx_prev = 0;
@@ -974,15 +957,16 @@ int prismatic_biped_rollout(const casadi_real* p, const casadi_real* opt, casadi
     /* the controller: the trunk's progress sigma through the step drives the swing foot's path, whose
      * swing coordinates follow by inverse kinematics (from the present ones), their rates and
      * accelerations by the Jacobian; the stance accelerations and sigma's are the last step's */
-    prismatic_biped_chain(0, s, pc, pos, J);
+    prismatic_biped_chain(0, s, pc, pos, J, Jf);
     vel[0] = J[0] * s[4] + J[1] * s[4 + 1]; vel[1] = J[2] * s[4] + J[3] * s[4 + 1];
     rate = trigger > x_start ? 1 / (trigger - x_start) : 0;  /* a step begun past the trigger is over */
     sigma = rate > 0 ? fmin(fmax((pos[0] - x_start) * rate, 0), 1) : 1;
     prismatic_biped_path(sigma, rear, step, opt[ZK_PRISMATIC_BIPED_OPT_CLEARANCE], foot_ref, slope, curve);
     for (i = 0; i < 4; ++i) { q_ref[i] = s[i]; dq_ref[i] = s[4 + i]; }
-    if (prismatic_biped_solve(1, q_ref, foot_ref, pc)) { *n_out = k; return ZK_EVENT_UNREACHABLE; }
+    /* Jf: the swing foot's Jacobian at q_ref, where the inverse kinematics ended */
+    if (prismatic_biped_solve(1, q_ref, foot_ref, pc, Jf)) { *n_out = k; return ZK_EVENT_UNREACHABLE; }
     for (i = 0; i < 2; ++i) acc[i] = slope[i] * vel[0] * rate;  /* the foot's velocity */
-    if (prismatic_biped_swing_rates(q_ref, dq_ref, acc, pc, dq_ref + 2)) { *n_out = k; return ZK_EVENT_SINGULAR; }
+    if (prismatic_biped_swing_rates(Jf, dq_ref, acc, dq_ref + 2)) { *n_out = k; return ZK_EVENT_SINGULAR; }
     {
     casadi_int iw_[prismatic_biped_swing_foot_drift_SZ_IW + 1];
     casadi_real w_[prismatic_biped_swing_foot_drift_SZ_W + 1];
@@ -1006,7 +990,7 @@ int prismatic_biped_rollout(const casadi_real* p, const casadi_real* opt, casadi
       for (i = 0; i < 2; ++i) {
         acc[i] = curve[i] * (vel[0] * rate) * (vel[0] * rate) + slope[i] * trunk_acc[0] * rate - drift[i];
       }
-      if (prismatic_biped_swing_rates(q_ref, ddq, acc, pc, swing_ref + 4)) { *n_out = k; return ZK_EVENT_SINGULAR; }
+      if (prismatic_biped_swing_rates(Jf, ddq, acc, swing_ref + 4)) { *n_out = k; return ZK_EVENT_SINGULAR; }
       if (massless) {
         {
     casadi_int iw_[prismatic_biped_massless_control_SZ_IW + 1];
@@ -1075,7 +1059,7 @@ int prismatic_biped_rollout(const casadi_real* p, const casadi_real* opt, casadi
     res_[0] = fr;
     prismatic_biped_ground_reaction(arg_, res_, iw_, w_, 0);
   }
-    prismatic_biped_chain(0, s, p, pos, J);
+    prismatic_biped_chain(0, s, p, pos, J, Jf);
     vel[0] = J[0] * s[4] + J[1] * s[4 + 1]; vel[1] = J[2] * s[4] + J[3] * s[4 + 1];
     {
     casadi_int iw_[prismatic_biped_swing_foot_SZ_IW + 1];
@@ -1112,7 +1096,7 @@ int prismatic_biped_rollout(const casadi_real* p, const casadi_real* opt, casadi
     /* landing: once the trunk is step_trigger past the stance ankle (moving forward) the swing foot,
      * where it is, becomes the stance foot; the old stance foot is the new swing foot, at rest */
     stepped = 0;
-    prismatic_biped_chain(0, s, p, pos, J);
+    prismatic_biped_chain(0, s, p, pos, J, Jf);
     vel[0] = J[0] * s[4] + J[1] * s[4 + 1]; vel[1] = J[2] * s[4] + J[3] * s[4 + 1];
     if (pos[0] >= trigger && vel[0] > 0) {
       {
