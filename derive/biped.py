@@ -549,6 +549,12 @@ class Biped:
                  "swing foot position (x, y) in the stance-foot frame"),
             Spec(f"{name}_swing_foot_jacobian", (q, p), (Port("J", tuple(Jf)),), "kinematics",
                  f"d(swing foot)/dq, row-major 2 x {self.n}"),
+            # each chain's end and Jacobian in one call (the rollout's inverse kinematics needs both:
+            # one evaluation of the sines and cosines serves both)
+            Spec(f"{name}_trunk_chain", (q, p), (Port("pos", tuple(self.trunk)), Port("J", tuple(Jt))), "kinematics",
+                 "trunk position (x, y) and d(x, y)/d(stance coordinates), row-major 2 x 2"),
+            Spec(f"{name}_swing_chain", (q, p), (Port("pos", tuple(self.swing_foot)), Port("J", tuple(Jf))),
+                 "kinematics", f"swing foot position (x, y) and d(swing foot)/dq, row-major 2 x {self.n}"),
             Spec(f"{name}_inverse_dynamics", (q, dq, Port("ddq", self.accelerations), p),
                  (Port("tau", tuple(self.inverse_dynamics)),), eqs.get("dynamics", ""),
                  "tau(q, dq, ddq) by Lagrange over every body"),

@@ -5,6 +5,8 @@
  *   articulated_biped_trunk_jacobian: 17
  *   articulated_biped_swing_foot: 23
  *   articulated_biped_swing_foot_jacobian: 33
+ *   articulated_biped_trunk_chain: 23
+ *   articulated_biped_swing_chain: 43
  *   articulated_biped_inverse_dynamics: 192
  *   articulated_biped_forward_dynamics: 256
  *   articulated_biped_zmp: 317
@@ -59,6 +61,8 @@ extern "C" {
 #define casadi_f14 CASADI_PREFIX(f14)
 #define casadi_f15 CASADI_PREFIX(f15)
 #define casadi_f16 CASADI_PREFIX(f16)
+#define casadi_f17 CASADI_PREFIX(f17)
+#define casadi_f18 CASADI_PREFIX(f18)
 #define casadi_f2 CASADI_PREFIX(f2)
 #define casadi_f3 CASADI_PREFIX(f3)
 #define casadi_f4 CASADI_PREFIX(f4)
@@ -544,8 +548,240 @@ CASADI_SYMBOL_EXPORT int articulated_biped_swing_foot_jacobian_work_bytes(casadi
   return 0;
 }
 
-/* articulated_biped_inverse_dynamics:(q[4],dq[4],ddq[4],p[4])->(tau[4]) */
+/* articulated_biped_trunk_chain:(q[4],p[4])->(pos[2],J[4]) */
 static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a0, a1, a2, a3, a4, a5;
+  a0=arg[1]? arg[1][0] : 0;
+  a1=arg[0]? arg[0][0] : 0;
+  a2=sin(a1);
+  a3=arg[0]? arg[0][1] : 0;
+  a4=sin(a3);
+  a5=(a2+a4);
+  a5=(a0*a5);
+  if (res[0]!=0) res[0][0]=a5;
+  a1=cos(a1);
+  a3=cos(a3);
+  a5=(a1+a3);
+  a5=(a0*a5);
+  if (res[0]!=0) res[0][1]=a5;
+  a1=(a1*a0);
+  if (res[1]!=0) res[1][0]=a1;
+  a3=(a3*a0);
+  if (res[1]!=0) res[1][1]=a3;
+  a2=(a2*a0);
+  a2=(-a2);
+  if (res[1]!=0) res[1][2]=a2;
+  a4=(a4*a0);
+  a4=(-a4);
+  if (res[1]!=0) res[1][3]=a4;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int articulated_biped_trunk_chain(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f4(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int articulated_biped_trunk_chain_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void articulated_biped_trunk_chain_release(int mem) {
+  (void)mem;
+}
+
+CASADI_SYMBOL_EXPORT void articulated_biped_trunk_chain_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void articulated_biped_trunk_chain_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int articulated_biped_trunk_chain_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int articulated_biped_trunk_chain_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real articulated_biped_trunk_chain_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* articulated_biped_trunk_chain_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* articulated_biped_trunk_chain_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "pos";
+    case 1: return "J";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* articulated_biped_trunk_chain_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* articulated_biped_trunk_chain_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s1;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int articulated_biped_trunk_chain_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int articulated_biped_trunk_chain_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* articulated_biped_swing_chain:(q[4],p[4])->(pos[2],J[8]) */
+static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8, a9;
+  a0=arg[1]? arg[1][0] : 0;
+  a1=arg[0]? arg[0][0] : 0;
+  a2=sin(a1);
+  a3=arg[0]? arg[0][1] : 0;
+  a4=sin(a3);
+  a5=(a2+a4);
+  a6=arg[0]? arg[0][2] : 0;
+  a7=sin(a6);
+  a5=(a5-a7);
+  a8=arg[0]? arg[0][3] : 0;
+  a9=sin(a8);
+  a5=(a5-a9);
+  a5=(a0*a5);
+  if (res[0]!=0) res[0][0]=a5;
+  a1=cos(a1);
+  a3=cos(a3);
+  a5=(a1+a3);
+  a6=cos(a6);
+  a5=(a5-a6);
+  a8=cos(a8);
+  a5=(a5-a8);
+  a5=(a0*a5);
+  if (res[0]!=0) res[0][1]=a5;
+  a1=(a1*a0);
+  if (res[1]!=0) res[1][0]=a1;
+  a3=(a3*a0);
+  if (res[1]!=0) res[1][1]=a3;
+  a6=(a6*a0);
+  a6=(-a6);
+  if (res[1]!=0) res[1][2]=a6;
+  a8=(a8*a0);
+  a8=(-a8);
+  if (res[1]!=0) res[1][3]=a8;
+  a2=(a2*a0);
+  a2=(-a2);
+  if (res[1]!=0) res[1][4]=a2;
+  a4=(a4*a0);
+  a4=(-a4);
+  if (res[1]!=0) res[1][5]=a4;
+  a7=(a7*a0);
+  if (res[1]!=0) res[1][6]=a7;
+  a9=(a9*a0);
+  if (res[1]!=0) res[1][7]=a9;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int articulated_biped_swing_chain(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f5(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int articulated_biped_swing_chain_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void articulated_biped_swing_chain_release(int mem) {
+  (void)mem;
+}
+
+CASADI_SYMBOL_EXPORT void articulated_biped_swing_chain_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void articulated_biped_swing_chain_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int articulated_biped_swing_chain_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int articulated_biped_swing_chain_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real articulated_biped_swing_chain_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* articulated_biped_swing_chain_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* articulated_biped_swing_chain_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "pos";
+    case 1: return "J";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* articulated_biped_swing_chain_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* articulated_biped_swing_chain_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s1;
+    case 1: return casadi_s2;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int articulated_biped_swing_chain_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int articulated_biped_swing_chain_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* articulated_biped_inverse_dynamics:(q[4],dq[4],ddq[4],p[4])->(tau[4]) */
+static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -746,7 +982,7 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_inverse_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f4(arg, res, iw, w, mem);
+  return casadi_f6(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_inverse_dynamics_checkout(void) {
@@ -824,7 +1060,7 @@ CASADI_SYMBOL_EXPORT int articulated_biped_inverse_dynamics_work_bytes(casadi_in
 }
 
 /* articulated_biped_forward_dynamics:(q[4],dq[4],tau[4],p[4])->(ddq[4]) */
-static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -1090,7 +1326,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_forward_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f5(arg, res, iw, w, mem);
+  return casadi_f7(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_forward_dynamics_checkout(void) {
@@ -1168,7 +1404,7 @@ CASADI_SYMBOL_EXPORT int articulated_biped_forward_dynamics_work_bytes(casadi_in
 }
 
 /* articulated_biped_zmp:(q[4],dq[4],tau[4],p[4])->(delta) */
-static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -1496,7 +1732,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_zmp(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f6(arg, res, iw, w, mem);
+  return casadi_f8(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_zmp_checkout(void) {
@@ -1574,7 +1810,7 @@ CASADI_SYMBOL_EXPORT int articulated_biped_zmp_work_bytes(casadi_int *sz_arg, ca
 }
 
 /* articulated_biped_ground_reaction:(q[4],dq[4],tau[4],p[4])->(f[2]) */
-static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -1964,7 +2200,7 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_ground_reaction(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f7(arg, res, iw, w, mem);
+  return casadi_f9(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_ground_reaction_checkout(void) {
@@ -2042,7 +2278,7 @@ CASADI_SYMBOL_EXPORT int articulated_biped_ground_reaction_work_bytes(casadi_int
 }
 
 /* articulated_biped_zmp_constraint:(q[4],dq[4],delta,p[4])->(a[4],c) */
-static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -2373,7 +2609,7 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_zmp_constraint(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f8(arg, res, iw, w, mem);
+  return casadi_f10(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_zmp_constraint_checkout(void) {
@@ -2453,7 +2689,7 @@ CASADI_SYMBOL_EXPORT int articulated_biped_zmp_constraint_work_bytes(casadi_int 
 }
 
 /* articulated_biped_control:(q[4],dq[4],ref[3],gains[4],sole[3],swing_ref[6],swing_gains[2],p[4])->(tau[4],delta,ddq[4],acc[2]) */
-static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -2945,7 +3181,7 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_control(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f9(arg, res, iw, w, mem);
+  return casadi_f11(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_control_checkout(void) {
@@ -3037,7 +3273,7 @@ CASADI_SYMBOL_EXPORT int articulated_biped_control_work_bytes(casadi_int *sz_arg
 }
 
 /* articulated_biped_massless_control:(q[4],dq[4],ref[3],gains[4],sole[2],swing_ref[6],swing_gains[2],ddq_stance[2],p[4])->(tau[4],delta,u) */
-static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -3263,7 +3499,7 @@ static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_massless_control(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f10(arg, res, iw, w, mem);
+  return casadi_f12(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_massless_control_checkout(void) {
@@ -3355,7 +3591,7 @@ CASADI_SYMBOL_EXPORT int articulated_biped_massless_control_work_bytes(casadi_in
 }
 
 /* articulated_biped_swing_foot_drift:(q[4],dq[4],p[4])->(a[2]) */
-static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10;
   a00=arg[2]? arg[2][0] : 0;
@@ -3401,7 +3637,7 @@ static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_swing_foot_drift(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f11(arg, res, iw, w, mem);
+  return casadi_f13(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_swing_foot_drift_checkout(void) {
@@ -3477,7 +3713,7 @@ CASADI_SYMBOL_EXPORT int articulated_biped_swing_foot_drift_work_bytes(casadi_in
 }
 
 /* articulated_biped_skeleton:(q[4],p[4])->(points[6],swing_points[6]) */
-static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2, a3, a4;
   a0=0.;
@@ -3524,7 +3760,7 @@ static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_skeleton(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f12(arg, res, iw, w, mem);
+  return casadi_f14(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_skeleton_checkout(void) {
@@ -3600,7 +3836,7 @@ CASADI_SYMBOL_EXPORT int articulated_biped_skeleton_work_bytes(casadi_int *sz_ar
 }
 
 /* articulated_biped_joint_map:(q[4],p[4])->(s[4]) */
-static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1;
   a0=arg[0]? arg[0][0] : 0;
@@ -3618,7 +3854,7 @@ static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_joint_map(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f13(arg, res, iw, w, mem);
+  return casadi_f15(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_joint_map_checkout(void) {
@@ -3692,7 +3928,7 @@ CASADI_SYMBOL_EXPORT int articulated_biped_joint_map_work_bytes(casadi_int *sz_a
 }
 
 /* articulated_biped_joint_jacobian:(q[4],p[4])->(J[16]) */
-static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2;
   a0=1.;
@@ -3718,7 +3954,7 @@ static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_joint_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f14(arg, res, iw, w, mem);
+  return casadi_f16(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_joint_jacobian_checkout(void) {
@@ -3792,7 +4028,7 @@ CASADI_SYMBOL_EXPORT int articulated_biped_joint_jacobian_work_bytes(casadi_int 
 }
 
 /* articulated_biped_joint_forces:(q[4],tau[4],p[4])->(tau_s[4]) */
-static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2, a3;
   a0=arg[1]? arg[1][0] : 0;
@@ -3810,7 +4046,7 @@ static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_joint_forces(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f15(arg, res, iw, w, mem);
+  return casadi_f17(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_joint_forces_checkout(void) {
@@ -3886,7 +4122,7 @@ CASADI_SYMBOL_EXPORT int articulated_biped_joint_forces_work_bytes(casadi_int *s
 }
 
 /* articulated_biped_mjcf_geometry:(p[4])->(angle[4],length[4],mass[5],inertia[5],offset[10],tilt[5],ankle_height,gravity) */
-static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2, a3;
   a0=0.;
@@ -3941,7 +4177,7 @@ static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_mjcf_geometry(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f16(arg, res, iw, w, mem);
+  return casadi_f18(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_mjcf_geometry_checkout(void) {
@@ -4148,6 +4384,88 @@ int articulated_biped_swing_foot_jacobian_batch(const zk_real** arg, const zk_in
     const zk_real* p = arg[1] + k * stride[1];
     nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]) + (p[0] - p[0]);
     articulated_biped_swing_foot_jacobian_kernel(q, p, res[0] + k * 8);
+  }
+  /* checked in the loop that reads the values anyway, without a branch; the binding then
+   * finds and names the first one */
+  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+}
+
+/* trunk position (x, y) and d(x, y)/d(stance coordinates), row-major 2 x 2 (eq kinematics): the compact form, no checks */
+static void articulated_biped_trunk_chain_kernel(const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J) {
+  const zk_real zk_0 = ZK_SIN(q[0]);
+  const zk_real zk_1 = ZK_SIN(q[1]);
+  const zk_real zk_2 = ZK_COS(q[0]);
+  const zk_real zk_3 = ZK_COS(q[1]);
+  pos[0] = p[0]*(zk_0 + zk_1);
+  pos[1] = p[0]*(zk_2 + zk_3);
+  J[0] = p[0]*zk_2;
+  J[1] = p[0]*zk_3;
+  J[2] = -p[0]*zk_0;
+  J[3] = -p[0]*zk_1;
+}
+
+int articulated_biped_trunk_chain_eval(const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J) {
+  if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]))) return ZK_ERR_INPUT;
+  articulated_biped_trunk_chain_kernel(q, p, pos, J);
+  if (!(isfinite(pos[0]) && isfinite(pos[1]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(J[0]) && isfinite(J[1]) && isfinite(J[2]) && isfinite(J[3]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;
+}
+
+int articulated_biped_trunk_chain_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
+  zk_index k;
+  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    const zk_real* p = arg[1] + k * stride[1];
+    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (p[0] - p[0]);
+    articulated_biped_trunk_chain_kernel(q, p, res[0] + k * 2, res[1] + k * 4);
+  }
+  /* checked in the loop that reads the values anyway, without a branch; the binding then
+   * finds and names the first one */
+  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+}
+
+/* swing foot position (x, y) and d(swing foot)/dq, row-major 2 x 4 (eq kinematics): the compact form, no checks */
+static void articulated_biped_swing_chain_kernel(const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J) {
+  const zk_real zk_0 = ZK_SIN(q[0]);
+  const zk_real zk_1 = ZK_SIN(q[1]);
+  const zk_real zk_2 = ZK_SIN(q[2]);
+  const zk_real zk_3 = ZK_SIN(q[3]);
+  const zk_real zk_4 = ZK_COS(q[0]);
+  const zk_real zk_5 = ZK_COS(q[1]);
+  const zk_real zk_6 = ZK_COS(q[2]);
+  const zk_real zk_7 = ZK_COS(q[3]);
+  pos[0] = p[0]*(zk_0 + zk_1 - zk_2 - zk_3);
+  pos[1] = p[0]*(zk_4 + zk_5 - zk_6 - zk_7);
+  J[0] = p[0]*zk_4;
+  J[1] = p[0]*zk_5;
+  J[2] = -p[0]*zk_6;
+  J[3] = -p[0]*zk_7;
+  J[4] = -p[0]*zk_0;
+  J[5] = -p[0]*zk_1;
+  J[6] = p[0]*zk_2;
+  J[7] = p[0]*zk_3;
+}
+
+int articulated_biped_swing_chain_eval(const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J) {
+  if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]))) return ZK_ERR_INPUT;
+  articulated_biped_swing_chain_kernel(q, p, pos, J);
+  if (!(isfinite(pos[0]) && isfinite(pos[1]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(J[0]) && isfinite(J[1]) && isfinite(J[2]) && isfinite(J[3]) && isfinite(J[4]) && isfinite(J[5]) && isfinite(J[6]) && isfinite(J[7]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;
+}
+
+int articulated_biped_swing_chain_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
+  zk_index k;
+  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    const zk_real* p = arg[1] + k * stride[1];
+    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]) + (p[0] - p[0]);
+    articulated_biped_swing_chain_kernel(q, p, res[0] + k * 2, res[1] + k * 8);
   }
   /* checked in the loop that reads the values anyway, without a branch; the binding then
    * finds and names the first one */

@@ -5,6 +5,8 @@
  *   articulated_biped_trunk_jacobian: 17
  *   articulated_biped_swing_foot: 23
  *   articulated_biped_swing_foot_jacobian: 33
+ *   articulated_biped_trunk_chain: 23
+ *   articulated_biped_swing_chain: 43
  *   articulated_biped_inverse_dynamics: 192
  *   articulated_biped_forward_dynamics: 256
  *   articulated_biped_zmp: 317
@@ -110,6 +112,42 @@ int articulated_biped_swing_foot_jacobian_work_bytes(casadi_int *sz_arg, casadi_
 #define articulated_biped_swing_foot_jacobian_SZ_RES 1
 #define articulated_biped_swing_foot_jacobian_SZ_IW 0
 #define articulated_biped_swing_foot_jacobian_SZ_W 0
+int articulated_biped_trunk_chain(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int articulated_biped_trunk_chain_checkout(void);
+void articulated_biped_trunk_chain_release(int mem);
+void articulated_biped_trunk_chain_incref(void);
+void articulated_biped_trunk_chain_decref(void);
+casadi_int articulated_biped_trunk_chain_n_in(void);
+casadi_int articulated_biped_trunk_chain_n_out(void);
+casadi_real articulated_biped_trunk_chain_default_in(casadi_int i);
+const char* articulated_biped_trunk_chain_name_in(casadi_int i);
+const char* articulated_biped_trunk_chain_name_out(casadi_int i);
+const casadi_int* articulated_biped_trunk_chain_sparsity_in(casadi_int i);
+const casadi_int* articulated_biped_trunk_chain_sparsity_out(casadi_int i);
+int articulated_biped_trunk_chain_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int articulated_biped_trunk_chain_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define articulated_biped_trunk_chain_SZ_ARG 2
+#define articulated_biped_trunk_chain_SZ_RES 2
+#define articulated_biped_trunk_chain_SZ_IW 0
+#define articulated_biped_trunk_chain_SZ_W 0
+int articulated_biped_swing_chain(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int articulated_biped_swing_chain_checkout(void);
+void articulated_biped_swing_chain_release(int mem);
+void articulated_biped_swing_chain_incref(void);
+void articulated_biped_swing_chain_decref(void);
+casadi_int articulated_biped_swing_chain_n_in(void);
+casadi_int articulated_biped_swing_chain_n_out(void);
+casadi_real articulated_biped_swing_chain_default_in(casadi_int i);
+const char* articulated_biped_swing_chain_name_in(casadi_int i);
+const char* articulated_biped_swing_chain_name_out(casadi_int i);
+const casadi_int* articulated_biped_swing_chain_sparsity_in(casadi_int i);
+const casadi_int* articulated_biped_swing_chain_sparsity_out(casadi_int i);
+int articulated_biped_swing_chain_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int articulated_biped_swing_chain_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define articulated_biped_swing_chain_SZ_ARG 2
+#define articulated_biped_swing_chain_SZ_RES 2
+#define articulated_biped_swing_chain_SZ_IW 0
+#define articulated_biped_swing_chain_SZ_W 0
 int articulated_biped_inverse_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int articulated_biped_inverse_dynamics_checkout(void);
 void articulated_biped_inverse_dynamics_release(int mem);
@@ -439,6 +477,18 @@ int articulated_biped_swing_foot_batch(const zk_real** arg, const zk_index* stri
  *   -> J[8] */
 int articulated_biped_swing_foot_jacobian_eval(const zk_real* q, const zk_real* p, zk_real* J);
 int articulated_biped_swing_foot_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* trunk position (x, y) and d(x, y)/d(stance coordinates), row-major 2 x 2 (eq kinematics)
+ *   q[4] (theta1 rad, theta2 rad, theta3 rad, theta4 rad), p[4] (l m, m_link kg, m_trunk kg, g m/s^2)
+ *   -> pos[2], J[4] */
+int articulated_biped_trunk_chain_eval(const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J);
+int articulated_biped_trunk_chain_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* swing foot position (x, y) and d(swing foot)/dq, row-major 2 x 4 (eq kinematics)
+ *   q[4] (theta1 rad, theta2 rad, theta3 rad, theta4 rad), p[4] (l m, m_link kg, m_trunk kg, g m/s^2)
+ *   -> pos[2], J[8] */
+int articulated_biped_swing_chain_eval(const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J);
+int articulated_biped_swing_chain_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* tau(q, dq, ddq) by Lagrange over every body (eq 19-20 (all bodies))
  *   q[4] (theta1 rad, theta2 rad, theta3 rad, theta4 rad), dq[4] (dtheta1, dtheta2, dtheta3, dtheta4), ddq[4] (ddtheta1, ddtheta2, ddtheta3, ddtheta4), p[4] (l m, m_link kg, m_trunk kg, g m/s^2)

@@ -5,6 +5,8 @@
  *   prismatic_biped_trunk_jacobian: 11
  *   prismatic_biped_swing_foot: 16
  *   prismatic_biped_swing_foot_jacobian: 24
+ *   prismatic_biped_trunk_chain: 13
+ *   prismatic_biped_swing_chain: 28
  *   prismatic_biped_inverse_dynamics: 113
  *   prismatic_biped_forward_dynamics: 212
  *   prismatic_biped_zmp: 240
@@ -51,6 +53,8 @@ extern "C" {
 #define casadi_f10 CASADI_PREFIX(f10)
 #define casadi_f11 CASADI_PREFIX(f11)
 #define casadi_f12 CASADI_PREFIX(f12)
+#define casadi_f13 CASADI_PREFIX(f13)
+#define casadi_f14 CASADI_PREFIX(f14)
 #define casadi_f2 CASADI_PREFIX(f2)
 #define casadi_f3 CASADI_PREFIX(f3)
 #define casadi_f4 CASADI_PREFIX(f4)
@@ -503,8 +507,215 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_swing_foot_jacobian_work_bytes(casadi_i
   return 0;
 }
 
-/* prismatic_biped_inverse_dynamics:(q[4],dq[4],ddq[4],p[3])->(tau[4]) */
+/* prismatic_biped_trunk_chain:(q[4],p[3])->(pos[2],J[4]) */
 static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a0, a1, a2, a3;
+  a0=arg[0]? arg[0][1] : 0;
+  a1=arg[0]? arg[0][0] : 0;
+  a2=sin(a1);
+  a3=(a0*a2);
+  if (res[0]!=0) res[0][0]=a3;
+  a1=cos(a1);
+  a0=(a0*a1);
+  if (res[0]!=0) res[0][1]=a0;
+  if (res[1]!=0) res[1][0]=a0;
+  if (res[1]!=0) res[1][1]=a2;
+  a3=(-a3);
+  if (res[1]!=0) res[1][2]=a3;
+  if (res[1]!=0) res[1][3]=a1;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_trunk_chain(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f4(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_trunk_chain_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void prismatic_biped_trunk_chain_release(int mem) {
+  (void)mem;
+}
+
+CASADI_SYMBOL_EXPORT void prismatic_biped_trunk_chain_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void prismatic_biped_trunk_chain_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int prismatic_biped_trunk_chain_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int prismatic_biped_trunk_chain_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real prismatic_biped_trunk_chain_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* prismatic_biped_trunk_chain_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* prismatic_biped_trunk_chain_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "pos";
+    case 1: return "J";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* prismatic_biped_trunk_chain_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* prismatic_biped_trunk_chain_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s2;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_trunk_chain_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_trunk_chain_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* prismatic_biped_swing_chain:(q[4],p[3])->(pos[2],J[8]) */
+static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
+  a0=arg[0]? arg[0][1] : 0;
+  a1=arg[0]? arg[0][0] : 0;
+  a2=sin(a1);
+  a3=(a0*a2);
+  a4=arg[0]? arg[0][3] : 0;
+  a5=arg[0]? arg[0][2] : 0;
+  a6=sin(a5);
+  a7=(a4*a6);
+  a8=(a3-a7);
+  if (res[0]!=0) res[0][0]=a8;
+  a1=cos(a1);
+  a0=(a0*a1);
+  a5=cos(a5);
+  a4=(a4*a5);
+  a8=(a0-a4);
+  if (res[0]!=0) res[0][1]=a8;
+  if (res[1]!=0) res[1][0]=a0;
+  if (res[1]!=0) res[1][1]=a2;
+  a4=(-a4);
+  if (res[1]!=0) res[1][2]=a4;
+  a6=(-a6);
+  if (res[1]!=0) res[1][3]=a6;
+  a3=(-a3);
+  if (res[1]!=0) res[1][4]=a3;
+  if (res[1]!=0) res[1][5]=a1;
+  if (res[1]!=0) res[1][6]=a7;
+  a5=(-a5);
+  if (res[1]!=0) res[1][7]=a5;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_swing_chain(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f5(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_swing_chain_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void prismatic_biped_swing_chain_release(int mem) {
+  (void)mem;
+}
+
+CASADI_SYMBOL_EXPORT void prismatic_biped_swing_chain_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void prismatic_biped_swing_chain_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int prismatic_biped_swing_chain_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int prismatic_biped_swing_chain_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real prismatic_biped_swing_chain_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* prismatic_biped_swing_chain_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* prismatic_biped_swing_chain_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "pos";
+    case 1: return "J";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* prismatic_biped_swing_chain_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* prismatic_biped_swing_chain_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s2;
+    case 1: return casadi_s3;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_swing_chain_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_swing_chain_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* prismatic_biped_inverse_dynamics:(q[4],dq[4],ddq[4],p[3])->(tau[4]) */
+static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -626,7 +837,7 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_inverse_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f4(arg, res, iw, w, mem);
+  return casadi_f6(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_inverse_dynamics_checkout(void) {
@@ -704,7 +915,7 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_inverse_dynamics_work_bytes(casadi_int 
 }
 
 /* prismatic_biped_forward_dynamics:(q[4],dq[4],tau[4],p[3])->(ddq[4]) */
-static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -926,7 +1137,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_forward_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f5(arg, res, iw, w, mem);
+  return casadi_f7(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_forward_dynamics_checkout(void) {
@@ -1004,7 +1215,7 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_forward_dynamics_work_bytes(casadi_int 
 }
 
 /* prismatic_biped_zmp:(q[4],dq[4],tau[4],p[3])->(delta) */
-static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -1255,7 +1466,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_zmp(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f6(arg, res, iw, w, mem);
+  return casadi_f8(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_zmp_checkout(void) {
@@ -1333,7 +1544,7 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_zmp_work_bytes(casadi_int *sz_arg, casa
 }
 
 /* prismatic_biped_ground_reaction:(q[4],dq[4],tau[4],p[3])->(f[2]) */
-static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -1649,7 +1860,7 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_ground_reaction(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f7(arg, res, iw, w, mem);
+  return casadi_f9(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_ground_reaction_checkout(void) {
@@ -1727,7 +1938,7 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_ground_reaction_work_bytes(casadi_int *
 }
 
 /* prismatic_biped_zmp_constraint:(q[4],dq[4],delta,p[3])->(a[4],c) */
-static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -1993,7 +2204,7 @@ static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_zmp_constraint(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f8(arg, res, iw, w, mem);
+  return casadi_f10(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_zmp_constraint_checkout(void) {
@@ -2073,7 +2284,7 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_zmp_constraint_work_bytes(casadi_int *s
 }
 
 /* prismatic_biped_control:(q[4],dq[4],ref[3],gains[4],sole[3],swing_ref[6],swing_gains[2],p[3])->(tau[4],delta,ddq[4],acc[2]) */
-static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -2450,7 +2661,7 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_control(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f9(arg, res, iw, w, mem);
+  return casadi_f11(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_control_checkout(void) {
@@ -2542,7 +2753,7 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_control_work_bytes(casadi_int *sz_arg, 
 }
 
 /* prismatic_biped_massless_control:(q[4],dq[4],ref[3],gains[4],sole[2],swing_ref[6],swing_gains[2],ddq_stance[2],p[3])->(tau[4],delta,u) */
-static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22;
@@ -2685,7 +2896,7 @@ static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_massless_control(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f10(arg, res, iw, w, mem);
+  return casadi_f12(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_massless_control_checkout(void) {
@@ -2777,7 +2988,7 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_massless_control_work_bytes(casadi_int 
 }
 
 /* prismatic_biped_swing_foot_drift:(q[4],dq[4],p[3])->(a[2]) */
-static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12;
@@ -2822,7 +3033,7 @@ static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_swing_foot_drift(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f11(arg, res, iw, w, mem);
+  return casadi_f13(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_swing_foot_drift_checkout(void) {
@@ -2898,7 +3109,7 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_swing_foot_drift_work_bytes(casadi_int 
 }
 
 /* prismatic_biped_skeleton:(q[4],p[3])->(points[4],swing_points[4]) */
-static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2, a3, a4;
   a0=0.;
@@ -2928,7 +3139,7 @@ static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_skeleton(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f12(arg, res, iw, w, mem);
+  return casadi_f14(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_skeleton_checkout(void) {
@@ -3131,6 +3342,88 @@ int prismatic_biped_swing_foot_jacobian_batch(const zk_real** arg, const zk_inde
     const zk_real* p = arg[1] + k * stride[1];
     nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]);
     prismatic_biped_swing_foot_jacobian_kernel(q, p, res[0] + k * 8);
+  }
+  /* checked in the loop that reads the values anyway, without a branch; the binding then
+   * finds and names the first one */
+  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+}
+
+/* trunk position (x, y) and d(x, y)/d(stance coordinates), row-major 2 x 2 (eq kinematics): the compact form, no checks */
+static void prismatic_biped_trunk_chain_kernel(const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J) {
+  (void)p;
+  const zk_real zk_0 = ZK_SIN(q[0]);
+  const zk_real zk_1 = q[1]*zk_0;
+  const zk_real zk_2 = ZK_COS(q[0]);
+  const zk_real zk_3 = q[1]*zk_2;
+  pos[0] = zk_1;
+  pos[1] = zk_3;
+  J[0] = zk_3;
+  J[1] = zk_0;
+  J[2] = -zk_1;
+  J[3] = zk_2;
+}
+
+int prismatic_biped_trunk_chain_eval(const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J) {
+  if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
+  prismatic_biped_trunk_chain_kernel(q, p, pos, J);
+  if (!(isfinite(pos[0]) && isfinite(pos[1]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(J[0]) && isfinite(J[1]) && isfinite(J[2]) && isfinite(J[3]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;
+}
+
+int prismatic_biped_trunk_chain_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
+  zk_index k;
+  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    const zk_real* p = arg[1] + k * stride[1];
+    nonfinite += (q[0] - q[0]) + (q[1] - q[1]);
+    prismatic_biped_trunk_chain_kernel(q, p, res[0] + k * 2, res[1] + k * 4);
+  }
+  /* checked in the loop that reads the values anyway, without a branch; the binding then
+   * finds and names the first one */
+  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+}
+
+/* swing foot position (x, y) and d(swing foot)/dq, row-major 2 x 4 (eq kinematics): the compact form, no checks */
+static void prismatic_biped_swing_chain_kernel(const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J) {
+  (void)p;
+  const zk_real zk_0 = ZK_SIN(q[0]);
+  const zk_real zk_1 = q[1]*zk_0;
+  const zk_real zk_2 = ZK_SIN(q[2]);
+  const zk_real zk_3 = q[3]*zk_2;
+  const zk_real zk_4 = ZK_COS(q[0]);
+  const zk_real zk_5 = q[1]*zk_4;
+  const zk_real zk_6 = ZK_COS(q[2]);
+  const zk_real zk_7 = -q[3]*zk_6;
+  pos[0] = zk_1 - zk_3;
+  pos[1] = zk_5 + zk_7;
+  J[0] = zk_5;
+  J[1] = zk_0;
+  J[2] = zk_7;
+  J[3] = -zk_2;
+  J[4] = -zk_1;
+  J[5] = zk_4;
+  J[6] = zk_3;
+  J[7] = -zk_6;
+}
+
+int prismatic_biped_swing_chain_eval(const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J) {
+  if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
+  prismatic_biped_swing_chain_kernel(q, p, pos, J);
+  if (!(isfinite(pos[0]) && isfinite(pos[1]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(J[0]) && isfinite(J[1]) && isfinite(J[2]) && isfinite(J[3]) && isfinite(J[4]) && isfinite(J[5]) && isfinite(J[6]) && isfinite(J[7]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;
+}
+
+int prismatic_biped_swing_chain_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
+  zk_index k;
+  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    const zk_real* p = arg[1] + k * stride[1];
+    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]);
+    prismatic_biped_swing_chain_kernel(q, p, res[0] + k * 2, res[1] + k * 8);
   }
   /* checked in the loop that reads the values anyway, without a branch; the binding then
    * finds and names the first one */

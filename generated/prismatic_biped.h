@@ -5,6 +5,8 @@
  *   prismatic_biped_trunk_jacobian: 11
  *   prismatic_biped_swing_foot: 16
  *   prismatic_biped_swing_foot_jacobian: 24
+ *   prismatic_biped_trunk_chain: 13
+ *   prismatic_biped_swing_chain: 28
  *   prismatic_biped_inverse_dynamics: 113
  *   prismatic_biped_forward_dynamics: 212
  *   prismatic_biped_zmp: 240
@@ -106,6 +108,42 @@ int prismatic_biped_swing_foot_jacobian_work_bytes(casadi_int *sz_arg, casadi_in
 #define prismatic_biped_swing_foot_jacobian_SZ_RES 1
 #define prismatic_biped_swing_foot_jacobian_SZ_IW 0
 #define prismatic_biped_swing_foot_jacobian_SZ_W 0
+int prismatic_biped_trunk_chain(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int prismatic_biped_trunk_chain_checkout(void);
+void prismatic_biped_trunk_chain_release(int mem);
+void prismatic_biped_trunk_chain_incref(void);
+void prismatic_biped_trunk_chain_decref(void);
+casadi_int prismatic_biped_trunk_chain_n_in(void);
+casadi_int prismatic_biped_trunk_chain_n_out(void);
+casadi_real prismatic_biped_trunk_chain_default_in(casadi_int i);
+const char* prismatic_biped_trunk_chain_name_in(casadi_int i);
+const char* prismatic_biped_trunk_chain_name_out(casadi_int i);
+const casadi_int* prismatic_biped_trunk_chain_sparsity_in(casadi_int i);
+const casadi_int* prismatic_biped_trunk_chain_sparsity_out(casadi_int i);
+int prismatic_biped_trunk_chain_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int prismatic_biped_trunk_chain_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define prismatic_biped_trunk_chain_SZ_ARG 2
+#define prismatic_biped_trunk_chain_SZ_RES 2
+#define prismatic_biped_trunk_chain_SZ_IW 0
+#define prismatic_biped_trunk_chain_SZ_W 0
+int prismatic_biped_swing_chain(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int prismatic_biped_swing_chain_checkout(void);
+void prismatic_biped_swing_chain_release(int mem);
+void prismatic_biped_swing_chain_incref(void);
+void prismatic_biped_swing_chain_decref(void);
+casadi_int prismatic_biped_swing_chain_n_in(void);
+casadi_int prismatic_biped_swing_chain_n_out(void);
+casadi_real prismatic_biped_swing_chain_default_in(casadi_int i);
+const char* prismatic_biped_swing_chain_name_in(casadi_int i);
+const char* prismatic_biped_swing_chain_name_out(casadi_int i);
+const casadi_int* prismatic_biped_swing_chain_sparsity_in(casadi_int i);
+const casadi_int* prismatic_biped_swing_chain_sparsity_out(casadi_int i);
+int prismatic_biped_swing_chain_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int prismatic_biped_swing_chain_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define prismatic_biped_swing_chain_SZ_ARG 2
+#define prismatic_biped_swing_chain_SZ_RES 2
+#define prismatic_biped_swing_chain_SZ_IW 0
+#define prismatic_biped_swing_chain_SZ_W 0
 int prismatic_biped_inverse_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int prismatic_biped_inverse_dynamics_checkout(void);
 void prismatic_biped_inverse_dynamics_release(int mem);
@@ -363,6 +401,18 @@ int prismatic_biped_swing_foot_batch(const zk_real** arg, const zk_index* stride
  *   -> J[8] */
 int prismatic_biped_swing_foot_jacobian_eval(const zk_real* q, const zk_real* p, zk_real* J);
 int prismatic_biped_swing_foot_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* trunk position (x, y) and d(x, y)/d(stance coordinates), row-major 2 x 2 (eq kinematics)
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), p[3] (m_leg kg, m_trunk kg, g m/s^2)
+ *   -> pos[2], J[4] */
+int prismatic_biped_trunk_chain_eval(const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J);
+int prismatic_biped_trunk_chain_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* swing foot position (x, y) and d(swing foot)/dq, row-major 2 x 4 (eq kinematics)
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), p[3] (m_leg kg, m_trunk kg, g m/s^2)
+ *   -> pos[2], J[8] */
+int prismatic_biped_swing_chain_eval(const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J);
+int prismatic_biped_swing_chain_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* tau(q, dq, ddq) by Lagrange over every body (eq 31-32 (all bodies))
  *   q[4] (theta rad, l m, theta_s rad, l_s m), dq[4] (dtheta, dl, dtheta_s, dl_s), ddq[4] (ddtheta, ddl, ddtheta_s, ddl_s), p[3] (m_leg kg, m_trunk kg, g m/s^2)

@@ -19,6 +19,8 @@
  *   articulated_biped_trunk_jacobian: 17
  *   articulated_biped_swing_foot: 23
  *   articulated_biped_swing_foot_jacobian: 33
+ *   articulated_biped_trunk_chain: 23
+ *   articulated_biped_swing_chain: 43
  *   articulated_biped_inverse_dynamics: 192
  *   articulated_biped_forward_dynamics: 256
  *   articulated_biped_zmp: 317
@@ -55,6 +57,8 @@
  *   prismatic_biped_trunk_jacobian: 11
  *   prismatic_biped_swing_foot: 16
  *   prismatic_biped_swing_foot_jacobian: 24
+ *   prismatic_biped_trunk_chain: 13
+ *   prismatic_biped_swing_chain: 28
  *   prismatic_biped_inverse_dynamics: 113
  *   prismatic_biped_forward_dynamics: 212
  *   prismatic_biped_zmp: 240

@@ -19,6 +19,8 @@
  *   articulated_biped_trunk_jacobian: 17
  *   articulated_biped_swing_foot: 23
  *   articulated_biped_swing_foot_jacobian: 33
+ *   articulated_biped_trunk_chain: 23
+ *   articulated_biped_swing_chain: 43
  *   articulated_biped_inverse_dynamics: 192
  *   articulated_biped_forward_dynamics: 256
  *   articulated_biped_zmp: 317
@@ -55,6 +57,8 @@
  *   prismatic_biped_trunk_jacobian: 11
  *   prismatic_biped_swing_foot: 16
  *   prismatic_biped_swing_foot_jacobian: 24
+ *   prismatic_biped_trunk_chain: 13
+ *   prismatic_biped_swing_chain: 28
  *   prismatic_biped_inverse_dynamics: 113
  *   prismatic_biped_forward_dynamics: 212
  *   prismatic_biped_zmp: 240
@@ -200,6 +204,18 @@ static const zk_function ZK_FUNCTIONS[] = {
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0)},
    {"J"},
    {8}},
+  {"articulated_biped_trunk_chain", articulated_biped_trunk_chain_batch, 2, 2,
+   {"q", "p"},
+   {4, 4},
+   {(1ULL << 0) | (1ULL << 1), (1ULL << 0)},
+   {"pos", "J"},
+   {2, 4}},
+  {"articulated_biped_swing_chain", articulated_biped_swing_chain_batch, 2, 2,
+   {"q", "p"},
+   {4, 4},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0)},
+   {"pos", "J"},
+   {2, 8}},
   {"articulated_biped_inverse_dynamics", articulated_biped_inverse_dynamics_batch, 4, 1,
    {"q", "dq", "ddq", "p"},
    {4, 4, 4, 4},
@@ -416,6 +432,18 @@ static const zk_function ZK_FUNCTIONS[] = {
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), 0ULL},
    {"J"},
    {8}},
+  {"prismatic_biped_trunk_chain", prismatic_biped_trunk_chain_batch, 2, 2,
+   {"q", "p"},
+   {4, 3},
+   {(1ULL << 0) | (1ULL << 1), 0ULL},
+   {"pos", "J"},
+   {2, 4}},
+  {"prismatic_biped_swing_chain", prismatic_biped_swing_chain_batch, 2, 2,
+   {"q", "p"},
+   {4, 3},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), 0ULL},
+   {"pos", "J"},
+   {2, 8}},
   {"prismatic_biped_inverse_dynamics", prismatic_biped_inverse_dynamics_batch, 4, 1,
    {"q", "dq", "ddq", "p"},
    {4, 4, 4, 3},
@@ -736,6 +764,6 @@ PyMODINIT_FUNC PyInit__zmpkit(void) {
   if (names == NULL) return NULL;
   for (i = 0; i < ZK_N_FUNCTIONS; ++i) PyTuple_SET_ITEM(names, i, PyUnicode_FromString(ZK_FUNCTIONS[i].name));
   PyModule_AddObject(m, "FUNCTIONS", names);
-  PyModule_AddStringConstant(m, "DIGEST", "e29cded6bcd63e86");
+  PyModule_AddStringConstant(m, "DIGEST", "d6e423f30fc1d85c");
   return m;
 }

@@ -19,6 +19,8 @@
  *   articulated_biped_trunk_jacobian: 17
  *   articulated_biped_swing_foot: 23
  *   articulated_biped_swing_foot_jacobian: 33
+ *   articulated_biped_trunk_chain: 23
+ *   articulated_biped_swing_chain: 43
  *   articulated_biped_inverse_dynamics: 192
  *   articulated_biped_forward_dynamics: 256
  *   articulated_biped_zmp: 317
@@ -55,6 +57,8 @@
  *   prismatic_biped_trunk_jacobian: 11
  *   prismatic_biped_swing_foot: 16
  *   prismatic_biped_swing_foot_jacobian: 24
+ *   prismatic_biped_trunk_chain: 13
+ *   prismatic_biped_swing_chain: 28
  *   prismatic_biped_inverse_dynamics: 113
  *   prismatic_biped_forward_dynamics: 212
  *   prismatic_biped_zmp: 240
@@ -265,46 +269,28 @@ static void articulated_biped_chain(int chain, const casadi_real* q, const casad
   int i, j;
   if (chain == 0) {
     {
-    casadi_int iw_[articulated_biped_trunk_SZ_IW + 1];
-    casadi_real w_[articulated_biped_trunk_SZ_W + 1];
-    const casadi_real* arg_[articulated_biped_trunk_SZ_ARG];
-    casadi_real* res_[articulated_biped_trunk_SZ_RES];
+    casadi_int iw_[articulated_biped_trunk_chain_SZ_IW + 1];
+    casadi_real w_[articulated_biped_trunk_chain_SZ_W + 1];
+    const casadi_real* arg_[articulated_biped_trunk_chain_SZ_ARG];
+    casadi_real* res_[articulated_biped_trunk_chain_SZ_RES];
     arg_[0] = q;
     arg_[1] = p;
     res_[0] = pos;
-    articulated_biped_trunk(arg_, res_, iw_, w_, 0);
-  }
-    {
-    casadi_int iw_[articulated_biped_trunk_jacobian_SZ_IW + 1];
-    casadi_real w_[articulated_biped_trunk_jacobian_SZ_W + 1];
-    const casadi_real* arg_[articulated_biped_trunk_jacobian_SZ_ARG];
-    casadi_real* res_[articulated_biped_trunk_jacobian_SZ_RES];
-    arg_[0] = q;
-    arg_[1] = p;
-    res_[0] = J;
-    articulated_biped_trunk_jacobian(arg_, res_, iw_, w_, 0);
+    res_[1] = J;
+    articulated_biped_trunk_chain(arg_, res_, iw_, w_, 0);
   }
     return;
   }
   {
-    casadi_int iw_[articulated_biped_swing_foot_SZ_IW + 1];
-    casadi_real w_[articulated_biped_swing_foot_SZ_W + 1];
-    const casadi_real* arg_[articulated_biped_swing_foot_SZ_ARG];
-    casadi_real* res_[articulated_biped_swing_foot_SZ_RES];
+    casadi_int iw_[articulated_biped_swing_chain_SZ_IW + 1];
+    casadi_real w_[articulated_biped_swing_chain_SZ_W + 1];
+    const casadi_real* arg_[articulated_biped_swing_chain_SZ_ARG];
+    casadi_real* res_[articulated_biped_swing_chain_SZ_RES];
     arg_[0] = q;
     arg_[1] = p;
     res_[0] = pos;
-    articulated_biped_swing_foot(arg_, res_, iw_, w_, 0);
-  }
-  {
-    casadi_int iw_[articulated_biped_swing_foot_jacobian_SZ_IW + 1];
-    casadi_real w_[articulated_biped_swing_foot_jacobian_SZ_W + 1];
-    const casadi_real* arg_[articulated_biped_swing_foot_jacobian_SZ_ARG];
-    casadi_real* res_[articulated_biped_swing_foot_jacobian_SZ_RES];
-    arg_[0] = q;
-    arg_[1] = p;
-    res_[0] = Jf;
-    articulated_biped_swing_foot_jacobian(arg_, res_, iw_, w_, 0);
+    res_[1] = Jf;
+    articulated_biped_swing_chain(arg_, res_, iw_, w_, 0);
   }
   for (i = 0; i < 2; ++i) for (j = 0; j < 2; ++j) J[i * 2 + j] = Jf[i * 4 + 2 + j];
 }
@@ -789,46 +775,28 @@ static void prismatic_biped_chain(int chain, const casadi_real* q, const casadi_
   int i, j;
   if (chain == 0) {
     {
-    casadi_int iw_[prismatic_biped_trunk_SZ_IW + 1];
-    casadi_real w_[prismatic_biped_trunk_SZ_W + 1];
-    const casadi_real* arg_[prismatic_biped_trunk_SZ_ARG];
-    casadi_real* res_[prismatic_biped_trunk_SZ_RES];
+    casadi_int iw_[prismatic_biped_trunk_chain_SZ_IW + 1];
+    casadi_real w_[prismatic_biped_trunk_chain_SZ_W + 1];
+    const casadi_real* arg_[prismatic_biped_trunk_chain_SZ_ARG];
+    casadi_real* res_[prismatic_biped_trunk_chain_SZ_RES];
     arg_[0] = q;
     arg_[1] = p;
     res_[0] = pos;
-    prismatic_biped_trunk(arg_, res_, iw_, w_, 0);
-  }
-    {
-    casadi_int iw_[prismatic_biped_trunk_jacobian_SZ_IW + 1];
-    casadi_real w_[prismatic_biped_trunk_jacobian_SZ_W + 1];
-    const casadi_real* arg_[prismatic_biped_trunk_jacobian_SZ_ARG];
-    casadi_real* res_[prismatic_biped_trunk_jacobian_SZ_RES];
-    arg_[0] = q;
-    arg_[1] = p;
-    res_[0] = J;
-    prismatic_biped_trunk_jacobian(arg_, res_, iw_, w_, 0);
+    res_[1] = J;
+    prismatic_biped_trunk_chain(arg_, res_, iw_, w_, 0);
   }
     return;
   }
   {
-    casadi_int iw_[prismatic_biped_swing_foot_SZ_IW + 1];
-    casadi_real w_[prismatic_biped_swing_foot_SZ_W + 1];
-    const casadi_real* arg_[prismatic_biped_swing_foot_SZ_ARG];
-    casadi_real* res_[prismatic_biped_swing_foot_SZ_RES];
+    casadi_int iw_[prismatic_biped_swing_chain_SZ_IW + 1];
+    casadi_real w_[prismatic_biped_swing_chain_SZ_W + 1];
+    const casadi_real* arg_[prismatic_biped_swing_chain_SZ_ARG];
+    casadi_real* res_[prismatic_biped_swing_chain_SZ_RES];
     arg_[0] = q;
     arg_[1] = p;
     res_[0] = pos;
-    prismatic_biped_swing_foot(arg_, res_, iw_, w_, 0);
-  }
-  {
-    casadi_int iw_[prismatic_biped_swing_foot_jacobian_SZ_IW + 1];
-    casadi_real w_[prismatic_biped_swing_foot_jacobian_SZ_W + 1];
-    const casadi_real* arg_[prismatic_biped_swing_foot_jacobian_SZ_ARG];
-    casadi_real* res_[prismatic_biped_swing_foot_jacobian_SZ_RES];
-    arg_[0] = q;
-    arg_[1] = p;
-    res_[0] = Jf;
-    prismatic_biped_swing_foot_jacobian(arg_, res_, iw_, w_, 0);
+    res_[1] = Jf;
+    prismatic_biped_swing_chain(arg_, res_, iw_, w_, 0);
   }
   for (i = 0; i < 2; ++i) for (j = 0; j < 2; ++j) J[i * 2 + j] = Jf[i * 4 + 2 + j];
 }
