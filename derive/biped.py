@@ -564,6 +564,10 @@ class Biped:
                  "the ZMP of the joint torques, every body's inertia included"),
             Spec(f"{name}_ground_reaction", (q, dq, tau, p), (Port("f", tuple(self.ground_reaction)),),
                  eqs.get("zmp", ""), "ground reaction (f_x, f_y) on the stance foot"),
+            # both in one call, as the rollout records them: the ZMP's denominator is f_y
+            Spec(f"{name}_zmp_reaction", (q, dq, tau, p),
+                 (Port("delta", (self.zmp,)), Port("f", tuple(self.ground_reaction))), eqs.get("zmp", ""),
+                 "the ZMP of the joint torques and the ground reaction (f_x, f_y), computed together"),
             Spec(f"{name}_zmp_constraint", (q, dq, delta, p), (Port("a", tuple(a)), Port("c", (c,))),
                  eqs.get("constraint", ""), "a . tau = c exactly when the ZMP is at delta"),
             Spec(f"{name}_control",

@@ -11,6 +11,7 @@
  *   articulated_biped_forward_dynamics: 256
  *   articulated_biped_zmp: 317
  *   articulated_biped_ground_reaction: 379
+ *   articulated_biped_zmp_reaction: 385
  *   articulated_biped_zmp_constraint: 320
  *   articulated_biped_control: 480
  *   articulated_biped_massless_control: 216
@@ -63,6 +64,7 @@ extern "C" {
 #define casadi_f16 CASADI_PREFIX(f16)
 #define casadi_f17 CASADI_PREFIX(f17)
 #define casadi_f18 CASADI_PREFIX(f18)
+#define casadi_f19 CASADI_PREFIX(f19)
 #define casadi_f2 CASADI_PREFIX(f2)
 #define casadi_f3 CASADI_PREFIX(f3)
 #define casadi_f4 CASADI_PREFIX(f4)
@@ -2277,8 +2279,484 @@ CASADI_SYMBOL_EXPORT int articulated_biped_ground_reaction_work_bytes(casadi_int
   return 0;
 }
 
-/* articulated_biped_zmp_constraint:(q[4],dq[4],delta,p[4])->(a[4],c) */
+/* articulated_biped_zmp_reaction:(q[4],dq[4],tau[4],p[4])->(delta,f[2]) */
 static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  a00=arg[2]? arg[2][0] : 0;
+  a01=arg[2]? arg[2][1] : 0;
+  a02=(a00+a01);
+  a03=arg[2]? arg[2][2] : 0;
+  a02=(a02+a03);
+  a04=arg[2]? arg[2][3] : 0;
+  a02=(a02+a04);
+  a05=5.0000000000000000e-01;
+  a06=arg[0]? arg[0][3] : 0;
+  a07=sin(a06);
+  a08=(a05*a07);
+  a09=arg[3]? arg[3][0] : 0;
+  a08=(a08*a09);
+  a10=arg[3]? arg[3][1] : 0;
+  a08=(a08*a10);
+  a11=arg[0]? arg[0][0] : 0;
+  a12=cos(a11);
+  a06=cos(a06);
+  a13=casadi_sq(a09);
+  a14=(a13*a10);
+  a15=(a05*a14);
+  a16=(a06*a15);
+  a17=(a12*a16);
+  a11=sin(a11);
+  a15=(a07*a15);
+  a18=(a11*a15);
+  a17=(a17+a18);
+  a18=arg[3]? arg[3][2] : 0;
+  a19=(a09*a18);
+  a20=(a11*a19);
+  a21=3.5000000000000000e+00;
+  a22=(a09*a10);
+  a21=(a21*a22);
+  a23=(a11*a21);
+  a24=(a20+a23);
+  a25=(a13*a18);
+  a26=3.3333333333333335e+00;
+  a26=(a26*a14);
+  a26=(a25+a26);
+  a24=(a24/a26);
+  a27=(a17*a24);
+  a28=arg[0]? arg[0][1] : 0;
+  a29=sin(a28);
+  a30=(a11*a29);
+  a31=(a25*a30);
+  a28=cos(a28);
+  a32=(a12*a28);
+  a33=(a25*a32);
+  a31=(a31+a33);
+  a33=2.5000000000000000e+00;
+  a34=(a33*a14);
+  a30=(a30*a34);
+  a31=(a31+a30);
+  a32=(a32*a34);
+  a31=(a31+a32);
+  a32=(a31/a26);
+  a30=(a17*a32);
+  a35=(a15*a29);
+  a36=(a16*a28);
+  a35=(a35+a36);
+  a30=(a30-a35);
+  a35=(a24*a31);
+  a36=(a19*a29);
+  a33=(a33*a22);
+  a37=(a29*a33);
+  a38=(a36+a37);
+  a35=(a35-a38);
+  a38=2.3333333333333335e+00;
+  a38=(a38*a14);
+  a38=(a25+a38);
+  a39=casadi_sq(a31);
+  a39=(a39/a26);
+  a38=(a38-a39);
+  a35=(a35/a38);
+  a39=(a30*a35);
+  a27=(a27+a39);
+  a39=arg[0]? arg[0][2] : 0;
+  a40=cos(a39);
+  a41=(a40*a16);
+  a39=sin(a39);
+  a42=(a15*a39);
+  a41=(a41+a42);
+  a42=1.5000000000000000e+00;
+  a14=(a42*a14);
+  a43=(a40*a14);
+  a44=(a12*a43);
+  a14=(a39*a14);
+  a45=(a11*a14);
+  a44=(a44+a45);
+  a45=(a44/a26);
+  a46=(a17*a45);
+  a41=(a41-a46);
+  a46=(a32*a44);
+  a47=(a29*a14);
+  a46=(a46-a47);
+  a47=(a43*a28);
+  a46=(a46-a47);
+  a47=(a46/a38);
+  a48=(a30*a47);
+  a41=(a41-a48);
+  a48=(a42*a39);
+  a48=(a48*a09);
+  a48=(a48*a10);
+  a49=(a24*a44);
+  a50=(a35*a46);
+  a49=(a49+a50);
+  a48=(a48-a49);
+  a49=1.3333333333333333e+00;
+  a49=(a49*a13);
+  a49=(a49*a10);
+  a50=casadi_sq(a44);
+  a50=(a50/a26);
+  a51=casadi_sq(a46);
+  a51=(a51/a38);
+  a50=(a50+a51);
+  a49=(a49-a50);
+  a48=(a48/a49);
+  a50=(a41*a48);
+  a27=(a27+a50);
+  a08=(a08-a27);
+  a27=arg[1]? arg[1][2] : 0;
+  a27=casadi_sq(a27);
+  a50=(a40*a27);
+  a50=(a50*a15);
+  a04=(a04-a50);
+  a50=(a05*a09);
+  a51=(a50*a10);
+  a52=(a07*a51);
+  a53=arg[3]? arg[3][3] : 0;
+  a52=(a52*a53);
+  a04=(a04-a52);
+  a52=arg[1]? arg[1][0] : 0;
+  a52=casadi_sq(a52);
+  a54=(a11*a52);
+  a54=(a54*a16);
+  a04=(a04-a54);
+  a54=(a16*a29);
+  a55=arg[1]? arg[1][1] : 0;
+  a55=casadi_sq(a55);
+  a54=(a54*a55);
+  a04=(a04-a54);
+  a54=(a05*a12);
+  a54=(a54*a07);
+  a54=(a54*a13);
+  a54=(a54*a52);
+  a54=(a54*a10);
+  a04=(a04+a54);
+  a54=(a05*a27);
+  a54=(a54*a06);
+  a54=(a54*a13);
+  a54=(a54*a39);
+  a54=(a54*a10);
+  a04=(a04+a54);
+  a54=(a05*a07);
+  a54=(a54*a13);
+  a54=(a54*a28);
+  a54=(a54*a55);
+  a54=(a54*a10);
+  a04=(a04+a54);
+  a54=3.3333333333333331e-01;
+  a54=(a54*a13);
+  a54=(a54*a10);
+  a56=casadi_sq(a17);
+  a56=(a56/a26);
+  a57=casadi_sq(a30);
+  a57=(a57/a38);
+  a56=(a56+a57);
+  a57=casadi_sq(a41);
+  a57=(a57/a49);
+  a56=(a56+a57);
+  a54=(a54-a56);
+  a04=(a04/a54);
+  a56=(a08*a04);
+  a57=(a11*a43);
+  a58=(a52*a57);
+  a03=(a03-a58);
+  a58=arg[1]? arg[1][3] : 0;
+  a58=casadi_sq(a58);
+  a16=(a58*a16);
+  a59=(a39*a16);
+  a03=(a03-a59);
+  a43=(a29*a43);
+  a59=(a55*a43);
+  a03=(a03-a59);
+  a22=(a42*a22);
+  a59=(a39*a22);
+  a59=(a59*a53);
+  a03=(a03-a59);
+  a59=(a05*a40);
+  a59=(a59*a58);
+  a59=(a59*a07);
+  a59=(a59*a13);
+  a59=(a59*a10);
+  a03=(a03+a59);
+  a59=(a42*a12);
+  a59=(a59*a13);
+  a59=(a59*a52);
+  a59=(a59*a39);
+  a59=(a59*a10);
+  a03=(a03+a59);
+  a42=(a42*a13);
+  a42=(a42*a39);
+  a42=(a42*a28);
+  a42=(a42*a55);
+  a42=(a42*a10);
+  a03=(a03+a42);
+  a08=(a08/a54);
+  a42=(a41/a49);
+  a13=(a08*a42);
+  a48=(a48-a13);
+  a13=(a03*a48);
+  a56=(a56+a13);
+  a43=(a27*a43);
+  a01=(a01+a43);
+  a43=(a29*a16);
+  a01=(a01+a43);
+  a36=(a36*a53);
+  a01=(a01+a36);
+  a37=(a37*a53);
+  a01=(a01+a37);
+  a37=(a52*a25);
+  a36=(a11*a28);
+  a43=(a37*a36);
+  a01=(a01+a43);
+  a43=(a52*a34);
+  a13=(a36*a43);
+  a01=(a01+a13);
+  a15=(a58*a15);
+  a13=(a28*a15);
+  a01=(a01-a13);
+  a13=(a12*a29);
+  a37=(a37*a13);
+  a01=(a01-a37);
+  a43=(a43*a13);
+  a01=(a01-a43);
+  a43=(a27*a14);
+  a43=(a43*a28);
+  a01=(a01-a43);
+  a43=(a47*a48);
+  a35=(a35-a43);
+  a43=(a30/a38);
+  a37=(a08*a43);
+  a35=(a35-a37);
+  a37=(a01*a35);
+  a56=(a56+a37);
+  a57=(a27*a57);
+  a00=(a00+a57);
+  a16=(a11*a16);
+  a00=(a00+a16);
+  a20=(a20*a53);
+  a00=(a00+a20);
+  a23=(a23*a53);
+  a00=(a00+a23);
+  a25=(a25*a55);
+  a23=(a13*a25);
+  a00=(a00+a23);
+  a34=(a34*a55);
+  a13=(a13*a34);
+  a00=(a00+a13);
+  a15=(a12*a15);
+  a00=(a00-a15);
+  a25=(a36*a25);
+  a00=(a00-a25);
+  a36=(a36*a34);
+  a00=(a00-a36);
+  a36=(a12*a27);
+  a36=(a36*a14);
+  a00=(a00-a36);
+  a48=(a45*a48);
+  a35=(a32*a35);
+  a24=(a24+a35);
+  a48=(a48-a24);
+  a24=(a17/a26);
+  a08=(a08*a24);
+  a48=(a48+a08);
+  a48=(a00*a48);
+  a56=(a56+a48);
+  a48=-5.0000000000000000e-01;
+  a52=(a52*a09);
+  a08=(a12*a52);
+  a35=(a48*a08);
+  a35=(a53+a35);
+  a35=(a10*a35);
+  a56=(a56+a35);
+  a35=(a05*a40);
+  a35=(a35*a27);
+  a35=(a35*a09);
+  a55=(a55*a09);
+  a36=(a28*a55);
+  a14=(a08-a53);
+  a34=(a36+a14);
+  a35=(a35-a34);
+  a35=(a10*a35);
+  a56=(a56+a35);
+  a35=(a48*a36);
+  a35=(a35-a14);
+  a35=(a10*a35);
+  a56=(a56+a35);
+  a53=(a53-a08);
+  a53=(a53-a36);
+  a36=(a40*a27);
+  a36=(a36*a09);
+  a53=(a53+a36);
+  a36=(a06*a58);
+  a36=(a36*a50);
+  a53=(a53+a36);
+  a53=(a10*a53);
+  a56=(a56+a53);
+  a34=(a34*a18);
+  a56=(a56-a34);
+  a02=(a02/a56);
+  a02=(-a02);
+  if (res[0]!=0) res[0][0]=a02;
+  a02=(a12*a19);
+  a12=(a12*a21);
+  a02=(a02+a12);
+  a02=(a02/a26);
+  a17=(a17*a02);
+  a06=(a06*a51);
+  a17=(a17-a06);
+  a19=(a19*a28);
+  a33=(a33*a28);
+  a19=(a19+a33);
+  a31=(a31*a02);
+  a19=(a19-a31);
+  a19=(a19/a38);
+  a30=(a30*a19);
+  a17=(a17-a30);
+  a44=(a44*a02);
+  a40=(a40*a22);
+  a44=(a44-a40);
+  a46=(a46*a19);
+  a44=(a44-a46);
+  a44=(a44/a49);
+  a41=(a41*a44);
+  a17=(a17-a41);
+  a04=(a04*a17);
+  a17=(a17/a54);
+  a42=(a42*a17);
+  a44=(a44-a42);
+  a03=(a03*a44);
+  a04=(a04+a03);
+  a47=(a47*a44);
+  a19=(a19-a47);
+  a43=(a43*a17);
+  a19=(a19-a43);
+  a01=(a01*a19);
+  a04=(a04+a01);
+  a32=(a32*a19);
+  a02=(a02-a32);
+  a45=(a45*a44);
+  a02=(a02+a45);
+  a24=(a24*a17);
+  a02=(a02+a24);
+  a00=(a00*a02);
+  a04=(a04+a00);
+  a29=(a29*a55);
+  a55=(a48*a29);
+  a11=(a11*a52);
+  a55=(a55-a11);
+  a55=(a10*a55);
+  a04=(a04+a55);
+  a55=(a05*a27);
+  a55=(a55*a39);
+  a55=(a55*a09);
+  a29=(a11+a29);
+  a55=(a55-a29);
+  a55=(a10*a55);
+  a04=(a04+a55);
+  a27=(a27*a39);
+  a27=(a27*a09);
+  a27=(a27-a29);
+  a05=(a05*a58);
+  a05=(a05*a07);
+  a05=(a05*a09);
+  a27=(a27+a05);
+  a27=(a10*a27);
+  a04=(a04+a27);
+  a29=(a29*a18);
+  a04=(a04-a29);
+  a48=(a48*a11);
+  a48=(a48*a10);
+  a04=(a04+a48);
+  if (res[1]!=0) res[1][0]=a04;
+  if (res[1]!=0) res[1][1]=a56;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int articulated_biped_zmp_reaction(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f10(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int articulated_biped_zmp_reaction_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void articulated_biped_zmp_reaction_release(int mem) {
+  (void)mem;
+}
+
+CASADI_SYMBOL_EXPORT void articulated_biped_zmp_reaction_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void articulated_biped_zmp_reaction_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int articulated_biped_zmp_reaction_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int articulated_biped_zmp_reaction_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real articulated_biped_zmp_reaction_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* articulated_biped_zmp_reaction_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "dq";
+    case 2: return "tau";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* articulated_biped_zmp_reaction_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "delta";
+    case 1: return "f";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* articulated_biped_zmp_reaction_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* articulated_biped_zmp_reaction_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int articulated_biped_zmp_reaction_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int articulated_biped_zmp_reaction_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* articulated_biped_zmp_constraint:(q[4],dq[4],delta,p[4])->(a[4],c) */
+static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -2609,7 +3087,7 @@ static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_zmp_constraint(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f10(arg, res, iw, w, mem);
+  return casadi_f11(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_zmp_constraint_checkout(void) {
@@ -2689,7 +3167,7 @@ CASADI_SYMBOL_EXPORT int articulated_biped_zmp_constraint_work_bytes(casadi_int 
 }
 
 /* articulated_biped_control:(q[4],dq[4],ref[3],gains[4],sole[3],swing_ref[6],swing_gains[2],p[4])->(tau[4],delta,ddq[4],acc[2]) */
-static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -3181,7 +3659,7 @@ static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_control(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f11(arg, res, iw, w, mem);
+  return casadi_f12(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_control_checkout(void) {
@@ -3273,7 +3751,7 @@ CASADI_SYMBOL_EXPORT int articulated_biped_control_work_bytes(casadi_int *sz_arg
 }
 
 /* articulated_biped_massless_control:(q[4],dq[4],ref[3],gains[4],sole[2],swing_ref[6],swing_gains[2],ddq_stance[2],p[4])->(tau[4],delta,u) */
-static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -3499,7 +3977,7 @@ static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_massless_control(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f12(arg, res, iw, w, mem);
+  return casadi_f13(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_massless_control_checkout(void) {
@@ -3591,7 +4069,7 @@ CASADI_SYMBOL_EXPORT int articulated_biped_massless_control_work_bytes(casadi_in
 }
 
 /* articulated_biped_swing_foot_drift:(q[4],dq[4],p[4])->(a[2]) */
-static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10;
   a00=arg[2]? arg[2][0] : 0;
@@ -3637,7 +4115,7 @@ static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_swing_foot_drift(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f13(arg, res, iw, w, mem);
+  return casadi_f14(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_swing_foot_drift_checkout(void) {
@@ -3713,7 +4191,7 @@ CASADI_SYMBOL_EXPORT int articulated_biped_swing_foot_drift_work_bytes(casadi_in
 }
 
 /* articulated_biped_skeleton:(q[4],p[4])->(points[6],swing_points[6]) */
-static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2, a3, a4;
   a0=0.;
@@ -3760,7 +4238,7 @@ static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_skeleton(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f14(arg, res, iw, w, mem);
+  return casadi_f15(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_skeleton_checkout(void) {
@@ -3836,7 +4314,7 @@ CASADI_SYMBOL_EXPORT int articulated_biped_skeleton_work_bytes(casadi_int *sz_ar
 }
 
 /* articulated_biped_joint_map:(q[4],p[4])->(s[4]) */
-static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1;
   a0=arg[0]? arg[0][0] : 0;
@@ -3854,7 +4332,7 @@ static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_joint_map(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f15(arg, res, iw, w, mem);
+  return casadi_f16(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_joint_map_checkout(void) {
@@ -3928,7 +4406,7 @@ CASADI_SYMBOL_EXPORT int articulated_biped_joint_map_work_bytes(casadi_int *sz_a
 }
 
 /* articulated_biped_joint_jacobian:(q[4],p[4])->(J[16]) */
-static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2;
   a0=1.;
@@ -3954,7 +4432,7 @@ static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_joint_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f16(arg, res, iw, w, mem);
+  return casadi_f17(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_joint_jacobian_checkout(void) {
@@ -4028,7 +4506,7 @@ CASADI_SYMBOL_EXPORT int articulated_biped_joint_jacobian_work_bytes(casadi_int 
 }
 
 /* articulated_biped_joint_forces:(q[4],tau[4],p[4])->(tau_s[4]) */
-static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2, a3;
   a0=arg[1]? arg[1][0] : 0;
@@ -4046,7 +4524,7 @@ static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_joint_forces(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f17(arg, res, iw, w, mem);
+  return casadi_f18(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_joint_forces_checkout(void) {
@@ -4122,7 +4600,7 @@ CASADI_SYMBOL_EXPORT int articulated_biped_joint_forces_work_bytes(casadi_int *s
 }
 
 /* articulated_biped_mjcf_geometry:(p[4])->(angle[4],length[4],mass[5],inertia[5],offset[10],tilt[5],ankle_height,gravity) */
-static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2, a3;
   a0=0.;
@@ -4177,7 +4655,7 @@ static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_mjcf_geometry(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f18(arg, res, iw, w, mem);
+  return casadi_f19(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int articulated_biped_mjcf_geometry_checkout(void) {
@@ -4856,6 +5334,134 @@ int articulated_biped_ground_reaction_batch(const zk_real** arg, const zk_index*
     const zk_real* p = arg[3] + k * stride[3];
     nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]) + (dq[0] - dq[0]) + (dq[1] - dq[1]) + (dq[2] - dq[2]) + (dq[3] - dq[3]) + (tau[0] - tau[0]) + (tau[1] - tau[1]) + (tau[2] - tau[2]) + (tau[3] - tau[3]) + (p[0] - p[0]) + (p[1] - p[1]) + (p[2] - p[2]) + (p[3] - p[3]);
     articulated_biped_ground_reaction_kernel(q, dq, tau, p, res[0] + k * 2);
+  }
+  /* checked in the loop that reads the values anyway, without a branch; the binding then
+   * finds and names the first one */
+  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+}
+
+/* the ZMP of the joint torques and the ground reaction (f_x, f_y), computed together (eq 21-22 (all bodies)): the compact form, no checks */
+static void articulated_biped_zmp_reaction_kernel(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta, zk_real* f) {
+  const zk_real zk_0 = -p[3];
+  const zk_real zk_1 = ZK_COS(q[0]);
+  const zk_real zk_2 = (dq[0]*dq[0]);
+  const zk_real zk_3 = p[0]*zk_2;
+  const zk_real zk_4 = zk_1*zk_3;
+  const zk_real zk_5 = ZK_COS(q[1]);
+  const zk_real zk_6 = (dq[1]*dq[1]);
+  const zk_real zk_7 = p[0]*zk_6;
+  const zk_real zk_8 = zk_5*zk_7;
+  const zk_real zk_9 = zk_0 + zk_4;
+  const zk_real zk_10 = zk_8 + zk_9;
+  const zk_real zk_11 = ZK_COS(q[2]);
+  const zk_real zk_12 = (dq[2]*dq[2]);
+  const zk_real zk_13 = ZK_COS(q[3]);
+  const zk_real zk_14 = (dq[3]*dq[3]);
+  const zk_real zk_15 = (ZK_C(0.5))*p[0];
+  const zk_real zk_16 = ZK_SIN(q[3]);
+  const zk_real zk_17 = ZK_SIN(q[0]);
+  const zk_real zk_18 = (p[0]*p[0]);
+  const zk_real zk_19 = p[1]*zk_18;
+  const zk_real zk_20 = (ZK_C(0.5))*zk_19;
+  const zk_real zk_21 = zk_16*zk_20;
+  const zk_real zk_22 = zk_13*zk_20;
+  const zk_real zk_23 = -zk_1*zk_22 - zk_17*zk_21;
+  const zk_real zk_24 = p[0]*p[2];
+  const zk_real zk_25 = zk_17*zk_24;
+  const zk_real zk_26 = p[0]*p[1];
+  const zk_real zk_27 = (ZK_C(3.5))*zk_26;
+  const zk_real zk_28 = zk_17*zk_27;
+  const zk_real zk_29 = -zk_25 - zk_28;
+  const zk_real zk_30 = p[2]*zk_18;
+  const zk_real zk_31 = (ZK_C(1.0)/((ZK_C(3.3333333333333335))*zk_19 + zk_30));
+  const zk_real zk_32 = zk_29*zk_31;
+  const zk_real zk_33 = ZK_SIN(q[1]);
+  const zk_real zk_34 = zk_17*zk_33;
+  const zk_real zk_35 = zk_1*zk_5;
+  const zk_real zk_36 = (ZK_C(2.5))*zk_19;
+  const zk_real zk_37 = zk_30*zk_34 + zk_30*zk_35 + zk_34*zk_36 + zk_35*zk_36;
+  const zk_real zk_38 = zk_31*zk_37;
+  const zk_real zk_39 = -zk_21*zk_33 - zk_22*zk_5 - zk_23*zk_38;
+  const zk_real zk_40 = (ZK_C(1.0)/((ZK_C(2.3333333333333335))*zk_19 + zk_30 - zk_31*(zk_37*zk_37)));
+  const zk_real zk_41 = zk_24*zk_33;
+  const zk_real zk_42 = (ZK_C(2.5))*zk_26;
+  const zk_real zk_43 = zk_33*zk_42;
+  const zk_real zk_44 = -zk_32*zk_37 - zk_41 - zk_43;
+  const zk_real zk_45 = zk_40*zk_44;
+  const zk_real zk_46 = ZK_SIN(q[2]);
+  const zk_real zk_47 = (ZK_C(1.5))*zk_19;
+  const zk_real zk_48 = zk_46*zk_47;
+  const zk_real zk_49 = zk_11*zk_47;
+  const zk_real zk_50 = -zk_1*zk_49 - zk_17*zk_48;
+  const zk_real zk_51 = zk_31*zk_50;
+  const zk_real zk_52 = -zk_33*zk_48 - zk_38*zk_50 - zk_49*zk_5;
+  const zk_real zk_53 = zk_40*zk_52;
+  const zk_real zk_54 = zk_11*zk_22 + zk_21*zk_46 - zk_23*zk_51 - zk_39*zk_53;
+  const zk_real zk_55 = (ZK_C(1.0)/((ZK_C(1.3333333333333333))*p[1]*zk_18 - zk_31*(zk_50*zk_50) - zk_40*(zk_52*zk_52)));
+  const zk_real zk_56 = zk_55*((ZK_C(1.5))*p[0]*p[1]*zk_46 - zk_32*zk_50 - zk_45*zk_52);
+  const zk_real zk_57 = (ZK_C(0.5))*p[0]*p[1]*zk_16 - zk_23*zk_32 - zk_39*zk_45 - zk_54*zk_56;
+  const zk_real zk_58 = (ZK_C(1.0)/((ZK_C(0.3333333333333333))*p[1]*zk_18 - (zk_23*zk_23)*zk_31 - (zk_39*zk_39)*zk_40 - (zk_54*zk_54)*zk_55));
+  const zk_real zk_59 = p[1]*zk_15;
+  const zk_real zk_60 = zk_58*(-p[3]*zk_16*zk_59 + (ZK_C(0.5))*p[1]*zk_1*zk_16*zk_18*zk_2 + (ZK_C(0.5))*p[1]*zk_12*zk_13*zk_18*zk_46 + (ZK_C(0.5))*p[1]*zk_16*zk_18*zk_5*zk_6 + tau[3] - zk_11*zk_12*zk_21 - zk_17*zk_2*zk_22 - zk_22*zk_33*zk_6);
+  const zk_real zk_61 = (ZK_C(1.5))*zk_26;
+  const zk_real zk_62 = zk_17*zk_49;
+  const zk_real zk_63 = zk_33*zk_49;
+  const zk_real zk_64 = zk_14*zk_22;
+  const zk_real zk_65 = -p[3]*zk_46*zk_61 + (ZK_C(1.5))*p[1]*zk_1*zk_18*zk_2*zk_46 + (ZK_C(0.5))*p[1]*zk_11*zk_14*zk_16*zk_18 + (ZK_C(1.5))*p[1]*zk_18*zk_46*zk_5*zk_6 + tau[2] - zk_2*zk_62 - zk_46*zk_64 - zk_6*zk_63;
+  const zk_real zk_66 = zk_57*zk_58;
+  const zk_real zk_67 = zk_54*zk_55;
+  const zk_real zk_68 = zk_56 - zk_66*zk_67;
+  const zk_real zk_69 = zk_2*zk_30;
+  const zk_real zk_70 = zk_17*zk_5;
+  const zk_real zk_71 = zk_2*zk_36;
+  const zk_real zk_72 = zk_1*zk_33;
+  const zk_real zk_73 = zk_14*zk_21;
+  const zk_real zk_74 = p[3]*zk_41 + p[3]*zk_43 + tau[1] - zk_12*zk_48*zk_5 + zk_12*zk_63 + zk_33*zk_64 - zk_5*zk_73 + zk_69*zk_70 - zk_69*zk_72 + zk_70*zk_71 - zk_71*zk_72;
+  const zk_real zk_75 = zk_39*zk_40;
+  const zk_real zk_76 = zk_40*zk_44 - zk_53*zk_68 - zk_66*zk_75;
+  const zk_real zk_77 = zk_30*zk_6;
+  const zk_real zk_78 = zk_36*zk_6;
+  const zk_real zk_79 = p[3]*zk_25 + p[3]*zk_28 + tau[0] - zk_1*zk_12*zk_48 - zk_1*zk_73 + zk_12*zk_62 + zk_17*zk_64 - zk_70*zk_77 - zk_70*zk_78 + zk_72*zk_77 + zk_72*zk_78;
+  const zk_real zk_80 = zk_23*zk_31;
+  const zk_real zk_81 = p[1]*(-zk_0 - ZK_C(0.5)*zk_4) + p[1]*(-ZK_C(0.5)*zk_8 - zk_9) + p[1]*((ZK_C(0.5))*p[0]*zk_11*zk_12 - zk_10) + p[1]*(p[3] + p[0]*zk_11*zk_12 + zk_13*zk_14*zk_15 - zk_4 - zk_8) - p[2]*zk_10 + zk_57*zk_60 + zk_65*zk_68 + zk_74*zk_76 + zk_79*(zk_29*zk_31 - zk_38*zk_76 - zk_51*zk_68 - zk_66*zk_80);
+  const zk_real zk_82 = zk_17*zk_3;
+  const zk_real zk_83 = zk_33*zk_7;
+  const zk_real zk_84 = zk_82 + zk_83;
+  const zk_real zk_85 = zk_1*zk_24 + zk_1*zk_27;
+  const zk_real zk_86 = zk_31*zk_85;
+  const zk_real zk_87 = zk_24*zk_5 - zk_37*zk_86 + zk_42*zk_5;
+  const zk_real zk_88 = zk_40*zk_87;
+  const zk_real zk_89 = zk_55*(-zk_11*zk_61 - zk_50*zk_86 - zk_52*zk_88);
+  const zk_real zk_90 = -zk_13*zk_59 - zk_23*zk_86 - zk_39*zk_88 - zk_54*zk_89;
+  const zk_real zk_91 = zk_58*zk_90;
+  const zk_real zk_92 = -zk_67*zk_91 + zk_89;
+  const zk_real zk_93 = zk_40*zk_87 - zk_53*zk_92 - zk_75*zk_91;
+  delta[0] = (-tau[0] - tau[1] - tau[2] - tau[3])/zk_81;
+  f[0] = -ZK_C(0.5)*p[1]*zk_82 + p[1]*(-zk_82 - ZK_C(0.5)*zk_83) + p[1]*((ZK_C(0.5))*p[0]*zk_12*zk_46 - zk_84) + p[1]*(p[0]*zk_12*zk_46 + (ZK_C(0.5))*p[0]*zk_14*zk_16 - zk_84) - p[2]*zk_84 + zk_60*zk_90 + zk_65*zk_92 + zk_74*zk_93 + zk_79*(zk_31*zk_85 - zk_38*zk_93 - zk_51*zk_92 - zk_80*zk_91);
+  f[1] = zk_81;
+}
+
+int articulated_biped_zmp_reaction_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta, zk_real* f) {
+  if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_ERR_INPUT;
+  articulated_biped_zmp_reaction_kernel(q, dq, tau, p, delta, f);
+  if (!(isfinite(delta[0]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(f[0]) && isfinite(f[1]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;
+}
+
+int articulated_biped_zmp_reaction_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
+  zk_index k;
+  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    const zk_real* dq = arg[1] + k * stride[1];
+    const zk_real* tau = arg[2] + k * stride[2];
+    const zk_real* p = arg[3] + k * stride[3];
+    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]) + (dq[0] - dq[0]) + (dq[1] - dq[1]) + (dq[2] - dq[2]) + (dq[3] - dq[3]) + (tau[0] - tau[0]) + (tau[1] - tau[1]) + (tau[2] - tau[2]) + (tau[3] - tau[3]) + (p[0] - p[0]) + (p[1] - p[1]) + (p[2] - p[2]) + (p[3] - p[3]);
+    articulated_biped_zmp_reaction_kernel(q, dq, tau, p, res[0] + k * 1, res[1] + k * 2);
   }
   /* checked in the loop that reads the values anyway, without a branch; the binding then
    * finds and names the first one */

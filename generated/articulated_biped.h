@@ -11,6 +11,7 @@
  *   articulated_biped_forward_dynamics: 256
  *   articulated_biped_zmp: 317
  *   articulated_biped_ground_reaction: 379
+ *   articulated_biped_zmp_reaction: 385
  *   articulated_biped_zmp_constraint: 320
  *   articulated_biped_control: 480
  *   articulated_biped_massless_control: 216
@@ -220,6 +221,24 @@ int articulated_biped_ground_reaction_work_bytes(casadi_int *sz_arg, casadi_int*
 #define articulated_biped_ground_reaction_SZ_RES 1
 #define articulated_biped_ground_reaction_SZ_IW 0
 #define articulated_biped_ground_reaction_SZ_W 0
+int articulated_biped_zmp_reaction(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int articulated_biped_zmp_reaction_checkout(void);
+void articulated_biped_zmp_reaction_release(int mem);
+void articulated_biped_zmp_reaction_incref(void);
+void articulated_biped_zmp_reaction_decref(void);
+casadi_int articulated_biped_zmp_reaction_n_in(void);
+casadi_int articulated_biped_zmp_reaction_n_out(void);
+casadi_real articulated_biped_zmp_reaction_default_in(casadi_int i);
+const char* articulated_biped_zmp_reaction_name_in(casadi_int i);
+const char* articulated_biped_zmp_reaction_name_out(casadi_int i);
+const casadi_int* articulated_biped_zmp_reaction_sparsity_in(casadi_int i);
+const casadi_int* articulated_biped_zmp_reaction_sparsity_out(casadi_int i);
+int articulated_biped_zmp_reaction_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int articulated_biped_zmp_reaction_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define articulated_biped_zmp_reaction_SZ_ARG 4
+#define articulated_biped_zmp_reaction_SZ_RES 2
+#define articulated_biped_zmp_reaction_SZ_IW 0
+#define articulated_biped_zmp_reaction_SZ_W 0
 int articulated_biped_zmp_constraint(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int articulated_biped_zmp_constraint_checkout(void);
 void articulated_biped_zmp_constraint_release(int mem);
@@ -513,6 +532,12 @@ int articulated_biped_zmp_batch(const zk_real** arg, const zk_index* stride, zk_
  *   -> f[2] */
 int articulated_biped_ground_reaction_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* f);
 int articulated_biped_ground_reaction_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* the ZMP of the joint torques and the ground reaction (f_x, f_y), computed together (eq 21-22 (all bodies))
+ *   q[4] (theta1 rad, theta2 rad, theta3 rad, theta4 rad), dq[4] (dtheta1, dtheta2, dtheta3, dtheta4), tau[4] (tau1, tau2, tau3, tau4), p[4] (l m, m_link kg, m_trunk kg, g m/s^2)
+ *   -> delta[1], f[2] */
+int articulated_biped_zmp_reaction_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta, zk_real* f);
+int articulated_biped_zmp_reaction_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* a . tau = c exactly when the ZMP is at delta (eq 23 (affine))
  *   q[4] (theta1 rad, theta2 rad, theta3 rad, theta4 rad), dq[4] (dtheta1, dtheta2, dtheta3, dtheta4), delta[1] (delta), p[4] (l m, m_link kg, m_trunk kg, g m/s^2)

@@ -11,6 +11,7 @@
  *   prismatic_biped_forward_dynamics: 212
  *   prismatic_biped_zmp: 240
  *   prismatic_biped_ground_reaction: 304
+ *   prismatic_biped_zmp_reaction: 308
  *   prismatic_biped_zmp_constraint: 256
  *   prismatic_biped_control: 365
  *   prismatic_biped_massless_control: 135
@@ -55,6 +56,7 @@ extern "C" {
 #define casadi_f12 CASADI_PREFIX(f12)
 #define casadi_f13 CASADI_PREFIX(f13)
 #define casadi_f14 CASADI_PREFIX(f14)
+#define casadi_f15 CASADI_PREFIX(f15)
 #define casadi_f2 CASADI_PREFIX(f2)
 #define casadi_f3 CASADI_PREFIX(f3)
 #define casadi_f4 CASADI_PREFIX(f4)
@@ -1937,8 +1939,408 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_ground_reaction_work_bytes(casadi_int *
   return 0;
 }
 
-/* prismatic_biped_zmp_constraint:(q[4],dq[4],delta,p[3])->(a[4],c) */
+/* prismatic_biped_zmp_reaction:(q[4],dq[4],tau[4],p[3])->(delta,f[2]) */
 static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62;
+  a00=arg[2]? arg[2][0] : 0;
+  a01=arg[2]? arg[2][2] : 0;
+  a02=(a00+a01);
+  a03=arg[0]? arg[0][0] : 0;
+  a04=sin(a03);
+  a05=5.0000000000000000e-01;
+  a06=arg[3]? arg[3][0] : 0;
+  a07=(a05*a06);
+  a08=arg[0]? arg[0][2] : 0;
+  a09=sin(a08);
+  a10=(a07*a09);
+  a11=(a04*a10);
+  a08=cos(a08);
+  a07=(a08*a07);
+  a03=cos(a03);
+  a12=(a07*a03);
+  a13=(a11+a12);
+  a14=arg[3]? arg[3][1] : 0;
+  a15=(a03*a14);
+  a16=1.5000000000000000e+00;
+  a16=(a16*a06);
+  a17=(a16*a03);
+  a18=(a15+a17);
+  a19=1.2500000000000000e+00;
+  a20=(a19*a06);
+  a21=(a20+a14);
+  a18=(a18/a21);
+  a22=(a13*a18);
+  a22=(a22-a07);
+  a23=arg[0]? arg[0][1] : 0;
+  a24=(a23*a04);
+  a25=(a07*a24);
+  a26=(a23*a03);
+  a27=(a10*a26);
+  a27=(a25-a27);
+  a28=(a04*a14);
+  a29=(a23*a28);
+  a16=(a04*a16);
+  a30=(a23*a16);
+  a31=(a29+a30);
+  a32=casadi_sq(a23);
+  a20=(a20*a32);
+  a32=(a32*a14);
+  a20=(a20+a32);
+  a31=(a31/a20);
+  a32=(a27*a31);
+  a22=(a22+a32);
+  a32=arg[0]? arg[0][3] : 0;
+  a33=(a05*a32);
+  a33=(a33*a03);
+  a33=(a33*a09);
+  a33=(a33*a06);
+  a34=(a32*a07);
+  a35=(a04*a34);
+  a33=(a33-a35);
+  a36=(a33/a21);
+  a37=(a13*a36);
+  a38=(a32*a10);
+  a39=(a24*a38);
+  a40=(a23*a32);
+  a40=(a40*a12);
+  a39=(a39+a40);
+  a40=(a39/a20);
+  a41=(a27*a40);
+  a37=(a37+a41);
+  a41=2.5000000000000000e-01;
+  a42=(a41*a06);
+  a43=casadi_sq(a32);
+  a42=(a42*a43);
+  a43=casadi_sq(a33);
+  a43=(a43/a21);
+  a44=casadi_sq(a39);
+  a44=(a44/a20);
+  a43=(a43+a44);
+  a42=(a42-a43);
+  a43=(a37/a42);
+  a44=(a05*a32);
+  a44=(a44*a09);
+  a44=(a44*a06);
+  a45=(a18*a33);
+  a46=(a31*a39);
+  a45=(a45+a46);
+  a44=(a44-a45);
+  a43=(a43*a44);
+  a22=(a22-a43);
+  a43=arg[2]? arg[2][3] : 0;
+  a45=arg[3]? arg[3][2] : 0;
+  a07=(a07*a45);
+  a43=(a43+a07);
+  a07=arg[1]? arg[1][0] : 0;
+  a46=arg[1]? arg[1][1] : 0;
+  a47=(a46*a03);
+  a48=(a07*a47);
+  a49=(a09*a06);
+  a50=(a48*a49);
+  a43=(a43+a50);
+  a50=casadi_sq(a07);
+  a51=(a23*a50);
+  a11=(a11*a51);
+  a43=(a43-a11);
+  a11=(a12*a51);
+  a43=(a43-a11);
+  a11=(a08*a06);
+  a52=(a46*a04);
+  a53=(a07*a52);
+  a54=(a11*a53);
+  a43=(a43-a54);
+  a54=arg[1]? arg[1][2] : 0;
+  a55=casadi_sq(a54);
+  a56=(a32*a55);
+  a57=(a41*a56);
+  a57=(a57*a06);
+  a43=(a43+a57);
+  a41=(a41*a06);
+  a57=casadi_sq(a13);
+  a57=(a57/a21);
+  a41=(a41-a57);
+  a57=casadi_sq(a27);
+  a57=(a57/a20);
+  a41=(a41-a57);
+  a57=casadi_sq(a37);
+  a57=(a57/a42);
+  a41=(a41-a57);
+  a43=(a43/a41);
+  a57=(a22*a43);
+  a58=(a03*a38);
+  a59=(a51*a58);
+  a01=(a01+a59);
+  a35=(a35*a51);
+  a01=(a01-a35);
+  a35=(a38*a45);
+  a01=(a01-a35);
+  a35=(a32*a48);
+  a35=(a35*a11);
+  a01=(a01+a35);
+  a35=(a32*a49);
+  a35=(a35*a53);
+  a01=(a01+a35);
+  a35=(a54*a32);
+  a51=arg[1]? arg[1][3] : 0;
+  a59=(a05*a51);
+  a60=(a35*a59);
+  a60=(a60*a06);
+  a01=(a01-a60);
+  a44=(a44/a42);
+  a22=(a22/a41);
+  a60=(a37/a42);
+  a61=(a22*a60);
+  a44=(a44-a61);
+  a61=(a01*a44);
+  a57=(a57+a61);
+  a61=arg[2]? arg[2][1] : 0;
+  a12=(a12*a56);
+  a61=(a61-a12);
+  a12=(a15*a45);
+  a61=(a61-a12);
+  a12=(a17*a45);
+  a61=(a61-a12);
+  a12=(a51*a54);
+  a49=(a49*a12);
+  a62=(a03*a49);
+  a61=(a61-a62);
+  a62=(a23*a50);
+  a62=(a62*a14);
+  a61=(a61+a62);
+  a38=(a04*a38);
+  a38=(a38*a55);
+  a61=(a61-a38);
+  a19=(a19*a23);
+  a19=(a19*a50);
+  a19=(a19*a06);
+  a61=(a61+a19);
+  a51=(a51*a54);
+  a51=(a51*a04);
+  a51=(a51*a08);
+  a51=(a51*a06);
+  a61=(a61+a51);
+  a51=(a36*a44);
+  a18=(a18-a51);
+  a51=(a13/a21);
+  a19=(a22*a51);
+  a18=(a18+a19);
+  a18=(a61*a18);
+  a57=(a57+a18);
+  a24=(a24*a49);
+  a00=(a00+a24);
+  a25=(a25*a56);
+  a00=(a00+a25);
+  a29=(a29*a45);
+  a00=(a00+a29);
+  a30=(a30*a45);
+  a00=(a00+a30);
+  a30=-2.;
+  a29=(a07*a23);
+  a46=(a46*a29);
+  a30=(a30*a46);
+  a30=(a30*a14);
+  a00=(a00+a30);
+  a30=-2.5000000000000000e+00;
+  a30=(a30*a46);
+  a30=(a30*a06);
+  a00=(a00+a30);
+  a26=(a26*a11);
+  a26=(a26*a12);
+  a00=(a00+a26);
+  a55=(a23*a55);
+  a55=(a55*a58);
+  a00=(a00-a55);
+  a44=(a40*a44);
+  a44=(a44-a31);
+  a31=(a27/a20);
+  a22=(a22*a31);
+  a44=(a44-a22);
+  a44=(a00*a44);
+  a57=(a57+a44);
+  a53=(a45-a53);
+  a03=(a03*a29);
+  a44=(a52+a03);
+  a44=(a07*a44);
+  a53=(a53-a44);
+  a44=(a53*a14);
+  a57=(a57+a44);
+  a44=(a09*a59);
+  a22=(a54*a44);
+  a53=(a53+a22);
+  a22=(a05*a08);
+  a22=(a22*a35);
+  a44=(a44+a22);
+  a44=(a54*a44);
+  a53=(a53+a44);
+  a53=(a06*a53);
+  a57=(a57+a53);
+  a53=-5.0000000000000000e-01;
+  a03=(a53*a03);
+  a52=(a05*a52);
+  a03=(a03-a52);
+  a03=(a07*a03);
+  a45=(a45+a03);
+  a52=(a07*a52);
+  a45=(a45-a52);
+  a45=(a06*a45);
+  a57=(a57+a45);
+  a02=(a02/a57);
+  a02=(-a02);
+  if (res[0]!=0) res[0][0]=a02;
+  a28=(a28+a16);
+  a28=(a28/a21);
+  a13=(a13*a28);
+  a13=(a13-a10);
+  a15=(a23*a15);
+  a23=(a23*a17);
+  a15=(a15+a23);
+  a15=(a15/a20);
+  a27=(a27*a15);
+  a13=(a13-a27);
+  a37=(a37/a42);
+  a39=(a39*a15);
+  a33=(a33*a28);
+  a34=(a34+a33);
+  a39=(a39-a34);
+  a37=(a37*a39);
+  a13=(a13-a37);
+  a43=(a43*a13);
+  a39=(a39/a42);
+  a13=(a13/a41);
+  a60=(a60*a13);
+  a39=(a39-a60);
+  a01=(a01*a39);
+  a43=(a43+a01);
+  a36=(a36*a39);
+  a28=(a28-a36);
+  a51=(a51*a13);
+  a28=(a28+a51);
+  a61=(a61*a28);
+  a43=(a43+a61);
+  a40=(a40*a39);
+  a15=(a15+a40);
+  a31=(a31*a13);
+  a15=(a15-a31);
+  a00=(a00*a15);
+  a43=(a43+a00);
+  a04=(a04*a29);
+  a29=(a47-a04);
+  a29=(a07*a29);
+  a48=(a48+a29);
+  a14=(a48*a14);
+  a43=(a43+a14);
+  a47=(a05*a47);
+  a14=(a07*a47);
+  a53=(a53*a04);
+  a47=(a47+a53);
+  a07=(a07*a47);
+  a14=(a14+a07);
+  a14=(a06*a14);
+  a43=(a43+a14);
+  a05=(a05*a54);
+  a05=(a05*a32);
+  a05=(a05*a09);
+  a08=(a08*a59);
+  a05=(a05-a08);
+  a05=(a54*a05);
+  a48=(a48+a05);
+  a54=(a54*a08);
+  a48=(a48-a54);
+  a06=(a06*a48);
+  a43=(a43+a06);
+  if (res[1]!=0) res[1][0]=a43;
+  if (res[1]!=0) res[1][1]=a57;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_zmp_reaction(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f10(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_zmp_reaction_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void prismatic_biped_zmp_reaction_release(int mem) {
+  (void)mem;
+}
+
+CASADI_SYMBOL_EXPORT void prismatic_biped_zmp_reaction_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void prismatic_biped_zmp_reaction_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int prismatic_biped_zmp_reaction_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int prismatic_biped_zmp_reaction_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real prismatic_biped_zmp_reaction_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* prismatic_biped_zmp_reaction_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "dq";
+    case 2: return "tau";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* prismatic_biped_zmp_reaction_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "delta";
+    case 1: return "f";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* prismatic_biped_zmp_reaction_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* prismatic_biped_zmp_reaction_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    case 1: return casadi_s2;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_zmp_reaction_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_zmp_reaction_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* prismatic_biped_zmp_constraint:(q[4],dq[4],delta,p[3])->(a[4],c) */
+static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -2204,7 +2606,7 @@ static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_zmp_constraint(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f10(arg, res, iw, w, mem);
+  return casadi_f11(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_zmp_constraint_checkout(void) {
@@ -2284,7 +2686,7 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_zmp_constraint_work_bytes(casadi_int *s
 }
 
 /* prismatic_biped_control:(q[4],dq[4],ref[3],gains[4],sole[3],swing_ref[6],swing_gains[2],p[3])->(tau[4],delta,ddq[4],acc[2]) */
-static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -2661,7 +3063,7 @@ static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_control(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f11(arg, res, iw, w, mem);
+  return casadi_f12(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_control_checkout(void) {
@@ -2753,7 +3155,7 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_control_work_bytes(casadi_int *sz_arg, 
 }
 
 /* prismatic_biped_massless_control:(q[4],dq[4],ref[3],gains[4],sole[2],swing_ref[6],swing_gains[2],ddq_stance[2],p[3])->(tau[4],delta,u) */
-static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22;
@@ -2896,7 +3298,7 @@ static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_massless_control(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f12(arg, res, iw, w, mem);
+  return casadi_f13(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_massless_control_checkout(void) {
@@ -2988,7 +3390,7 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_massless_control_work_bytes(casadi_int 
 }
 
 /* prismatic_biped_swing_foot_drift:(q[4],dq[4],p[3])->(a[2]) */
-static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12;
@@ -3033,7 +3435,7 @@ static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_swing_foot_drift(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f13(arg, res, iw, w, mem);
+  return casadi_f14(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_swing_foot_drift_checkout(void) {
@@ -3109,7 +3511,7 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_swing_foot_drift_work_bytes(casadi_int 
 }
 
 /* prismatic_biped_skeleton:(q[4],p[3])->(points[4],swing_points[4]) */
-static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2, a3, a4;
   a0=0.;
@@ -3139,7 +3541,7 @@ static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_skeleton(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f14(arg, res, iw, w, mem);
+  return casadi_f15(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_skeleton_checkout(void) {
@@ -3762,6 +4164,124 @@ int prismatic_biped_ground_reaction_batch(const zk_real** arg, const zk_index* s
     const zk_real* p = arg[3] + k * stride[3];
     nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]) + (dq[0] - dq[0]) + (dq[1] - dq[1]) + (dq[2] - dq[2]) + (dq[3] - dq[3]) + (tau[0] - tau[0]) + (tau[1] - tau[1]) + (tau[2] - tau[2]) + (tau[3] - tau[3]) + (p[0] - p[0]) + (p[1] - p[1]) + (p[2] - p[2]);
     prismatic_biped_ground_reaction_kernel(q, dq, tau, p, res[0] + k * 2);
+  }
+  /* checked in the loop that reads the values anyway, without a branch; the binding then
+   * finds and names the first one */
+  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+}
+
+/* the ZMP of the joint torques and the ground reaction (f_x, f_y), computed together (eq 21 (all bodies)): the compact form, no checks */
+static void prismatic_biped_zmp_reaction_kernel(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta, zk_real* f) {
+  const zk_real zk_0 = ZK_SIN(q[0]);
+  const zk_real zk_1 = dq[1]*zk_0;
+  const zk_real zk_2 = (ZK_C(0.5))*zk_1;
+  const zk_real zk_3 = ZK_COS(q[0]);
+  const zk_real zk_4 = dq[0]*q[1];
+  const zk_real zk_5 = zk_3*zk_4;
+  const zk_real zk_6 = dq[0]*zk_1;
+  const zk_real zk_7 = dq[0]*(-zk_1 - zk_5) + p[2] - zk_6;
+  const zk_real zk_8 = ZK_SIN(q[2]);
+  const zk_real zk_9 = (ZK_C(0.5))*dq[3];
+  const zk_real zk_10 = zk_8*zk_9;
+  const zk_real zk_11 = ZK_COS(q[2]);
+  const zk_real zk_12 = dq[2]*q[3];
+  const zk_real zk_13 = (ZK_C(0.5))*p[0];
+  const zk_real zk_14 = zk_11*zk_13;
+  const zk_real zk_15 = zk_13*zk_8;
+  const zk_real zk_16 = zk_0*zk_15;
+  const zk_real zk_17 = zk_14*zk_3;
+  const zk_real zk_18 = -zk_16 - zk_17;
+  const zk_real zk_19 = (ZK_C(1.25))*p[0];
+  const zk_real zk_20 = (ZK_C(1.0)/(p[1] + zk_19));
+  const zk_real zk_21 = p[1]*zk_3;
+  const zk_real zk_22 = (ZK_C(1.5))*p[0];
+  const zk_real zk_23 = zk_22*zk_3;
+  const zk_real zk_24 = zk_21 + zk_23;
+  const zk_real zk_25 = zk_20*zk_24;
+  const zk_real zk_26 = q[1]*zk_0;
+  const zk_real zk_27 = zk_14*zk_26;
+  const zk_real zk_28 = q[1]*zk_3;
+  const zk_real zk_29 = -zk_15*zk_28 + zk_27;
+  const zk_real zk_30 = p[1]*zk_0;
+  const zk_real zk_31 = q[1]*zk_30;
+  const zk_real zk_32 = zk_0*zk_22;
+  const zk_real zk_33 = q[1]*zk_32;
+  const zk_real zk_34 = -zk_31 - zk_33;
+  const zk_real zk_35 = (q[1]*q[1]);
+  const zk_real zk_36 = (ZK_C(1.0)/(p[1]*zk_35 + zk_19*zk_35));
+  const zk_real zk_37 = zk_34*zk_36;
+  const zk_real zk_38 = q[3]*zk_14;
+  const zk_real zk_39 = zk_0*zk_38;
+  const zk_real zk_40 = (ZK_C(0.5))*q[3]*p[0]*zk_3*zk_8 - zk_39;
+  const zk_real zk_41 = zk_20*zk_40;
+  const zk_real zk_42 = q[3]*zk_15;
+  const zk_real zk_43 = -q[1]*q[3]*zk_17 - zk_26*zk_42;
+  const zk_real zk_44 = zk_36*zk_43;
+  const zk_real zk_45 = -zk_18*zk_41 - zk_29*zk_44;
+  const zk_real zk_46 = (ZK_C(1.0)/((ZK_C(0.25))*(q[3]*q[3])*p[0] - zk_20*(zk_40*zk_40) - zk_36*(zk_43*zk_43)));
+  const zk_real zk_47 = (ZK_C(0.5))*q[3]*p[0]*zk_8 - zk_25*zk_40 - zk_37*zk_43;
+  const zk_real zk_48 = -zk_14 - zk_18*zk_25 - zk_29*zk_37 - zk_45*zk_46*zk_47;
+  const zk_real zk_49 = (ZK_C(1.0)/((ZK_C(0.25))*p[0] - (zk_18*zk_18)*zk_20 - (zk_29*zk_29)*zk_36 - (zk_45*zk_45)*zk_46));
+  const zk_real zk_50 = (dq[2]*dq[2]);
+  const zk_real zk_51 = q[3]*zk_50;
+  const zk_real zk_52 = dq[1]*zk_3;
+  const zk_real zk_53 = dq[0]*zk_52;
+  const zk_real zk_54 = p[0]*zk_8;
+  const zk_real zk_55 = p[0]*zk_11;
+  const zk_real zk_56 = (dq[0]*dq[0]);
+  const zk_real zk_57 = q[1]*zk_56;
+  const zk_real zk_58 = zk_49*(tau[3] + p[2]*zk_14 + (ZK_C(0.25))*p[0]*zk_51 - zk_16*zk_57 - zk_17*zk_57 + zk_53*zk_54 - zk_55*zk_6);
+  const zk_real zk_59 = zk_3*zk_42;
+  const zk_real zk_60 = -p[2]*zk_42 + q[3]*zk_53*zk_55 + q[3]*zk_54*zk_6 - p[0]*zk_12*zk_9 + tau[2] - zk_39*zk_57 + zk_57*zk_59;
+  const zk_real zk_61 = zk_48*zk_49;
+  const zk_real zk_62 = zk_45*zk_46;
+  const zk_real zk_63 = zk_46*zk_47 - zk_61*zk_62;
+  const zk_real zk_64 = dq[3]*dq[2];
+  const zk_real zk_65 = zk_54*zk_64;
+  const zk_real zk_66 = dq[3]*dq[2]*p[0]*zk_0*zk_11 + tau[1] - p[2]*zk_21 - p[2]*zk_23 + (ZK_C(1.25))*q[1]*p[0]*zk_56 + q[1]*p[1]*zk_56 - zk_0*zk_42*zk_50 - zk_17*zk_51 - zk_3*zk_65;
+  const zk_real zk_67 = zk_18*zk_20;
+  const zk_real zk_68 = dq[1]*zk_4;
+  const zk_real zk_69 = p[2]*zk_31 + p[2]*zk_33 - q[1]*zk_50*zk_59 - ZK_C(2.5)*p[0]*zk_68 - ZK_C(2.0)*p[1]*zk_68 + tau[0] + zk_26*zk_65 + zk_27*zk_51 + zk_28*zk_55*zk_64;
+  const zk_real zk_70 = zk_29*zk_36;
+  const zk_real zk_71 = p[0]*(-dq[0]*zk_2 + dq[0]*(-zk_2 - ZK_C(0.5)*zk_5) + p[2]) + p[0]*(dq[2]*zk_10 + dq[2]*(zk_10 + (ZK_C(0.5))*zk_11*zk_12) + zk_7) + p[1]*zk_7 + zk_48*zk_58 + zk_60*zk_63 + zk_66*(zk_20*zk_24 - zk_41*zk_63 - zk_61*zk_67) + zk_69*(zk_34*zk_36 - zk_44*zk_63 - zk_61*zk_70);
+  const zk_real zk_72 = zk_0*zk_4;
+  const zk_real zk_73 = dq[0]*(zk_52 - zk_72) + zk_53;
+  const zk_real zk_74 = (ZK_C(0.5))*zk_52;
+  const zk_real zk_75 = zk_11*zk_9;
+  const zk_real zk_76 = zk_30 + zk_32;
+  const zk_real zk_77 = zk_20*zk_76;
+  const zk_real zk_78 = q[1]*zk_21 + q[1]*zk_23;
+  const zk_real zk_79 = zk_36*zk_78;
+  const zk_real zk_80 = -zk_38 - zk_40*zk_77 - zk_43*zk_79;
+  const zk_real zk_81 = -zk_15 - zk_18*zk_77 - zk_29*zk_79 - zk_45*zk_46*zk_80;
+  const zk_real zk_82 = zk_49*zk_81;
+  const zk_real zk_83 = zk_46*zk_80 - zk_62*zk_82;
+  delta[0] = (-tau[0] - tau[2])/zk_71;
+  f[0] = p[0]*(dq[0]*zk_74 + dq[0]*(-ZK_C(0.5)*zk_72 + zk_74)) + p[0]*(-dq[2]*zk_75 + dq[2]*((ZK_C(0.5))*dq[2]*q[3]*zk_8 - zk_75) + zk_73) + p[1]*zk_73 + zk_58*zk_81 + zk_60*zk_83 + zk_66*(zk_20*zk_76 - zk_41*zk_83 - zk_67*zk_82) + zk_69*(zk_36*zk_78 - zk_44*zk_83 - zk_70*zk_82);
+  f[1] = zk_71;
+}
+
+int prismatic_biped_zmp_reaction_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta, zk_real* f) {
+  if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_ERR_INPUT;
+  prismatic_biped_zmp_reaction_kernel(q, dq, tau, p, delta, f);
+  if (!(isfinite(delta[0]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(f[0]) && isfinite(f[1]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;
+}
+
+int prismatic_biped_zmp_reaction_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
+  zk_index k;
+  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    const zk_real* dq = arg[1] + k * stride[1];
+    const zk_real* tau = arg[2] + k * stride[2];
+    const zk_real* p = arg[3] + k * stride[3];
+    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]) + (dq[0] - dq[0]) + (dq[1] - dq[1]) + (dq[2] - dq[2]) + (dq[3] - dq[3]) + (tau[0] - tau[0]) + (tau[1] - tau[1]) + (tau[2] - tau[2]) + (tau[3] - tau[3]) + (p[0] - p[0]) + (p[1] - p[1]) + (p[2] - p[2]);
+    prismatic_biped_zmp_reaction_kernel(q, dq, tau, p, res[0] + k * 1, res[1] + k * 2);
   }
   /* checked in the loop that reads the values anyway, without a branch; the binding then
    * finds and names the first one */

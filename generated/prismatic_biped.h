@@ -11,6 +11,7 @@
  *   prismatic_biped_forward_dynamics: 212
  *   prismatic_biped_zmp: 240
  *   prismatic_biped_ground_reaction: 304
+ *   prismatic_biped_zmp_reaction: 308
  *   prismatic_biped_zmp_constraint: 256
  *   prismatic_biped_control: 365
  *   prismatic_biped_massless_control: 135
@@ -216,6 +217,24 @@ int prismatic_biped_ground_reaction_work_bytes(casadi_int *sz_arg, casadi_int* s
 #define prismatic_biped_ground_reaction_SZ_RES 1
 #define prismatic_biped_ground_reaction_SZ_IW 0
 #define prismatic_biped_ground_reaction_SZ_W 0
+int prismatic_biped_zmp_reaction(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int prismatic_biped_zmp_reaction_checkout(void);
+void prismatic_biped_zmp_reaction_release(int mem);
+void prismatic_biped_zmp_reaction_incref(void);
+void prismatic_biped_zmp_reaction_decref(void);
+casadi_int prismatic_biped_zmp_reaction_n_in(void);
+casadi_int prismatic_biped_zmp_reaction_n_out(void);
+casadi_real prismatic_biped_zmp_reaction_default_in(casadi_int i);
+const char* prismatic_biped_zmp_reaction_name_in(casadi_int i);
+const char* prismatic_biped_zmp_reaction_name_out(casadi_int i);
+const casadi_int* prismatic_biped_zmp_reaction_sparsity_in(casadi_int i);
+const casadi_int* prismatic_biped_zmp_reaction_sparsity_out(casadi_int i);
+int prismatic_biped_zmp_reaction_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int prismatic_biped_zmp_reaction_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define prismatic_biped_zmp_reaction_SZ_ARG 4
+#define prismatic_biped_zmp_reaction_SZ_RES 2
+#define prismatic_biped_zmp_reaction_SZ_IW 0
+#define prismatic_biped_zmp_reaction_SZ_W 0
 int prismatic_biped_zmp_constraint(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int prismatic_biped_zmp_constraint_checkout(void);
 void prismatic_biped_zmp_constraint_release(int mem);
@@ -437,6 +456,12 @@ int prismatic_biped_zmp_batch(const zk_real** arg, const zk_index* stride, zk_re
  *   -> f[2] */
 int prismatic_biped_ground_reaction_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* f);
 int prismatic_biped_ground_reaction_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* the ZMP of the joint torques and the ground reaction (f_x, f_y), computed together (eq 21 (all bodies))
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), dq[4] (dtheta, dl, dtheta_s, dl_s), tau[4] (tau, f, tau_s, f_s), p[3] (m_leg kg, m_trunk kg, g m/s^2)
+ *   -> delta[1], f[2] */
+int prismatic_biped_zmp_reaction_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta, zk_real* f);
+int prismatic_biped_zmp_reaction_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* a . tau = c exactly when the ZMP is at delta (eq 33 (affine))
  *   q[4] (theta rad, l m, theta_s rad, l_s m), dq[4] (dtheta, dl, dtheta_s, dl_s), delta[1] (delta), p[3] (m_leg kg, m_trunk kg, g m/s^2)

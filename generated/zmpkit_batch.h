@@ -25,6 +25,7 @@
  *   articulated_biped_forward_dynamics: 256
  *   articulated_biped_zmp: 317
  *   articulated_biped_ground_reaction: 379
+ *   articulated_biped_zmp_reaction: 385
  *   articulated_biped_zmp_constraint: 320
  *   articulated_biped_control: 480
  *   articulated_biped_massless_control: 216
@@ -63,6 +64,7 @@
  *   prismatic_biped_forward_dynamics: 212
  *   prismatic_biped_zmp: 240
  *   prismatic_biped_ground_reaction: 304
+ *   prismatic_biped_zmp_reaction: 308
  *   prismatic_biped_zmp_constraint: 256
  *   prismatic_biped_control: 365
  *   prismatic_biped_massless_control: 135

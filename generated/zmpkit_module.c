@@ -25,6 +25,7 @@
  *   articulated_biped_forward_dynamics: 256
  *   articulated_biped_zmp: 317
  *   articulated_biped_ground_reaction: 379
+ *   articulated_biped_zmp_reaction: 385
  *   articulated_biped_zmp_constraint: 320
  *   articulated_biped_control: 480
  *   articulated_biped_massless_control: 216
@@ -63,6 +64,7 @@
  *   prismatic_biped_forward_dynamics: 212
  *   prismatic_biped_zmp: 240
  *   prismatic_biped_ground_reaction: 304
+ *   prismatic_biped_zmp_reaction: 308
  *   prismatic_biped_zmp_constraint: 256
  *   prismatic_biped_control: 365
  *   prismatic_biped_massless_control: 135
@@ -240,6 +242,12 @@ static const zk_function ZK_FUNCTIONS[] = {
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3)},
    {"f"},
    {2}},
+  {"articulated_biped_zmp_reaction", articulated_biped_zmp_reaction_batch, 4, 2,
+   {"q", "dq", "tau", "p"},
+   {4, 4, 4, 4},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3)},
+   {"delta", "f"},
+   {1, 2}},
   {"articulated_biped_zmp_constraint", articulated_biped_zmp_constraint_batch, 4, 2,
    {"q", "dq", "delta", "p"},
    {4, 4, 1, 4},
@@ -468,6 +476,12 @@ static const zk_function ZK_FUNCTIONS[] = {
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2)},
    {"f"},
    {2}},
+  {"prismatic_biped_zmp_reaction", prismatic_biped_zmp_reaction_batch, 4, 2,
+   {"q", "dq", "tau", "p"},
+   {4, 4, 4, 3},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2)},
+   {"delta", "f"},
+   {1, 2}},
   {"prismatic_biped_zmp_constraint", prismatic_biped_zmp_constraint_batch, 4, 2,
    {"q", "dq", "delta", "p"},
    {4, 4, 1, 3},
@@ -764,6 +778,6 @@ PyMODINIT_FUNC PyInit__zmpkit(void) {
   if (names == NULL) return NULL;
   for (i = 0; i < ZK_N_FUNCTIONS; ++i) PyTuple_SET_ITEM(names, i, PyUnicode_FromString(ZK_FUNCTIONS[i].name));
   PyModule_AddObject(m, "FUNCTIONS", names);
-  PyModule_AddStringConstant(m, "DIGEST", "d6e423f30fc1d85c");
+  PyModule_AddStringConstant(m, "DIGEST", "30a21f11764198f1");
   return m;
 }

@@ -25,6 +25,7 @@
  *   articulated_biped_forward_dynamics: 256
  *   articulated_biped_zmp: 317
  *   articulated_biped_ground_reaction: 379
+ *   articulated_biped_zmp_reaction: 385
  *   articulated_biped_zmp_constraint: 320
  *   articulated_biped_control: 480
  *   articulated_biped_massless_control: 216
@@ -63,6 +64,7 @@
  *   prismatic_biped_forward_dynamics: 212
  *   prismatic_biped_zmp: 240
  *   prismatic_biped_ground_reaction: 304
+ *   prismatic_biped_zmp_reaction: 308
  *   prismatic_biped_zmp_constraint: 256
  *   prismatic_biped_control: 365
  *   prismatic_biped_massless_control: 135
@@ -498,28 +500,17 @@ int articulated_biped_rollout(const casadi_real* p, const casadi_real* opt, casa
     /* the plant: its actual ZMP and ground reaction under the control and its friction */
     articulated_biped_forces(&plant, s + 4, f);
     {
-    casadi_int iw_[articulated_biped_zmp_SZ_IW + 1];
-    casadi_real w_[articulated_biped_zmp_SZ_W + 1];
-    const casadi_real* arg_[articulated_biped_zmp_SZ_ARG];
-    casadi_real* res_[articulated_biped_zmp_SZ_RES];
+    casadi_int iw_[articulated_biped_zmp_reaction_SZ_IW + 1];
+    casadi_real w_[articulated_biped_zmp_reaction_SZ_W + 1];
+    const casadi_real* arg_[articulated_biped_zmp_reaction_SZ_ARG];
+    casadi_real* res_[articulated_biped_zmp_reaction_SZ_RES];
     arg_[0] = s;
     arg_[1] = s + 4;
     arg_[2] = f;
     arg_[3] = p;
     res_[0] = &zmp;
-    articulated_biped_zmp(arg_, res_, iw_, w_, 0);
-  }
-    {
-    casadi_int iw_[articulated_biped_ground_reaction_SZ_IW + 1];
-    casadi_real w_[articulated_biped_ground_reaction_SZ_W + 1];
-    const casadi_real* arg_[articulated_biped_ground_reaction_SZ_ARG];
-    casadi_real* res_[articulated_biped_ground_reaction_SZ_RES];
-    arg_[0] = s;
-    arg_[1] = s + 4;
-    arg_[2] = f;
-    arg_[3] = p;
-    res_[0] = fr;
-    articulated_biped_ground_reaction(arg_, res_, iw_, w_, 0);
+    res_[1] = fr;
+    articulated_biped_zmp_reaction(arg_, res_, iw_, w_, 0);
   }
     articulated_biped_chain(0, s, p, pos, J, Jf);
     vel[0] = J[0] * s[4] + J[1] * s[4 + 1]; vel[1] = J[2] * s[4] + J[3] * s[4 + 1];
@@ -1004,28 +995,17 @@ int prismatic_biped_rollout(const casadi_real* p, const casadi_real* opt, casadi
     /* the plant: its actual ZMP and ground reaction under the control and its friction */
     prismatic_biped_forces(&plant, s + 4, f);
     {
-    casadi_int iw_[prismatic_biped_zmp_SZ_IW + 1];
-    casadi_real w_[prismatic_biped_zmp_SZ_W + 1];
-    const casadi_real* arg_[prismatic_biped_zmp_SZ_ARG];
-    casadi_real* res_[prismatic_biped_zmp_SZ_RES];
+    casadi_int iw_[prismatic_biped_zmp_reaction_SZ_IW + 1];
+    casadi_real w_[prismatic_biped_zmp_reaction_SZ_W + 1];
+    const casadi_real* arg_[prismatic_biped_zmp_reaction_SZ_ARG];
+    casadi_real* res_[prismatic_biped_zmp_reaction_SZ_RES];
     arg_[0] = s;
     arg_[1] = s + 4;
     arg_[2] = f;
     arg_[3] = p;
     res_[0] = &zmp;
-    prismatic_biped_zmp(arg_, res_, iw_, w_, 0);
-  }
-    {
-    casadi_int iw_[prismatic_biped_ground_reaction_SZ_IW + 1];
-    casadi_real w_[prismatic_biped_ground_reaction_SZ_W + 1];
-    const casadi_real* arg_[prismatic_biped_ground_reaction_SZ_ARG];
-    casadi_real* res_[prismatic_biped_ground_reaction_SZ_RES];
-    arg_[0] = s;
-    arg_[1] = s + 4;
-    arg_[2] = f;
-    arg_[3] = p;
-    res_[0] = fr;
-    prismatic_biped_ground_reaction(arg_, res_, iw_, w_, 0);
+    res_[1] = fr;
+    prismatic_biped_zmp_reaction(arg_, res_, iw_, w_, 0);
   }
     prismatic_biped_chain(0, s, p, pos, J, Jf);
     vel[0] = J[0] * s[4] + J[1] * s[4 + 1]; vel[1] = J[2] * s[4] + J[3] * s[4 + 1];
