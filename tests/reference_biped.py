@@ -1,8 +1,10 @@
 """An independent Python rollout of a whole biped (issue 9), over the compiled functions.
 
-Written from issue 9's specification and the manifest, not from runtime/walk.py or the C template:
-the oracle of the compiled rollout (tests/test_biped_reference.py) and the Python side of the
-speed comparison (benchmarks/biped_walk.py). Per sample, as the issue asks of the rollout:
+Written from issue 9's specification and the manifest, importing nothing of runtime/walk.py: the
+oracle of the compiled rollout (tests/test_biped_reference.py) and the Python side of the speed
+comparison (benchmarks/biped_walk.py). Where the issue leaves a choice open (the order the events
+are checked in, how a 2 x 2 system is solved, how the swing path's polynomials are written) it makes
+the compiled rollout's documented one, so that the two differ by rounding only. Per sample:
 
 - the controller, with the controller's parameters: the trunk's progress sigma through the step
   drives the swing foot's path (rear -> one step ahead, clearance 16 sigma^2 (1 - sigma)^2, zero
@@ -208,7 +210,7 @@ def rollout(name, options):
         rows.append(np.concatenate([[t, foot + pos[0], pos[1], vel[0], vel[1], foot, delta,
                                      delta <= low or delta >= high, stepped, zmp, f_x, f_y, sigma,
                                      foot + sw[0], sw[1]], tau, q, dq]))
-        # -- the events, in the order the issue lists them after not_finite -----------------------
+        # -- the events: the first that holds ends the walk (not_finite first, then the plant's own) --
         if not np.all(np.isfinite(rows[-1])):
             event = "not_finite"
         elif f_y <= 0:
@@ -253,11 +255,10 @@ def rollout(name, options):
             q, dq = state
             foot, rear, x_start = foot + sw[0], -sw[0], trunk[0]
             steps, stepped, fresh = steps + 1, True, True
-    names = [c for c in table["record"]]
     n = len(plant_model.coordinates)
     rec = np.array(rows).reshape(len(rows), -1)
     columns, at = {}, 0
-    for c in names:
+    for c in table["record"]:
         size = n if c["size"] == "n" else c["size"]
         block = rec[:, at:at + size]
         columns[c["name"]] = block[:, 0] if size == 1 and c["size"] == 1 else block
