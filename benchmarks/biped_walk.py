@@ -23,6 +23,7 @@ MARGINS = (0.0, 0.0025, 0.005, 0.0075, 0.01, 0.0125, 0.015, 0.02)
 # Joint friction of a small hobby servo's gear train: Coulomb ~0.01 N m (about 1 % of a 1 N m stall
 # torque), viscous ~0.002 N m s/rad; on every coordinate.
 COULOMB, VISCOUS = 0.01, 0.002
+REPEATS = 30  # the compiled walk's best of: it takes ~15 ms, so a busy machine's pauses hit single runs
 
 
 def row(r):
@@ -80,7 +81,7 @@ def main(name="articulated_biped"):
 
     steps = int(np.ceil(10.0 * walk.walk_options(name)["v_ref"] / walk.walk_options(name)["step_length"])) + 1
     best, simulated = np.inf, 0.0
-    for _ in range(10):
+    for _ in range(REPEATS):
         r = walk.simulate(name, steps=steps)
         best, simulated = min(best, r.summary["wall_time"]), r.t[-1]
     c_10s = best * 10.0 / simulated
@@ -93,7 +94,7 @@ def main(name="articulated_biped"):
     assert event == "none" and len(columns["t"]) == len(r.t), (event, len(columns["t"]), len(r.t))
     bound_10s = python_rk4(name, 1.0) * 10
     print(f"\nspeed: a 10 s walk ({simulated:.2f} s simulated, {steps} steps, {len(r.t)} samples) in compiled C: "
-          f"{c_10s * 1e3:.1f} ms (best of 10, {best / len(r.t) * 1e6:.2f} us a sample)")
+          f"{c_10s * 1e3:.1f} ms (best of {REPEATS}, {best / len(r.t) * 1e6:.2f} us a sample)")
     print(f"  the same walk in Python over the same compiled calls (tests/reference_biped.py): {py_10s:.2f} s "
           f"(best of 3, {py_best / len(r.t) * 1e6:.0f} us a sample); ratio {py_10s / c_10s:.0f}x")
     print(f"  lower bound of a Python rollout (plant RK4 and the control call only, 1 s measured): {bound_10s:.2f} s "
