@@ -80,16 +80,19 @@ def main(name="articulated_biped"):
         print(f"{margin * 1e3:8.2f}   " + row(walk.simulate(name, margin=margin, coulomb=COULOMB, viscous=VISCOUS)))
 
     steps = int(np.ceil(10.0 * walk.walk_options(name)["v_ref"] / walk.walk_options(name)["step_length"])) + 1
-    best, simulated = np.inf, 0.0
+    # wall time (the summary's, the rollout call alone) and this thread's CPU time (what other
+    # processes on a shared machine do not add to), each the best of its repeats
+    best, cpu, simulated = np.inf, np.inf, 0.0
     for _ in range(REPEATS):
+        start = time.thread_time()
         r = walk.simulate(name, steps=steps)
-        best, simulated = min(best, r.summary["wall_time"]), r.t[-1]
+        best, cpu, simulated = min(best, r.summary["wall_time"]), min(cpu, time.thread_time() - start), r.t[-1]
     c_10s = best * 10.0 / simulated
-    py_best = np.inf
+    py_best, py_cpu = np.inf, np.inf
     for _ in range(3):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.thread_time()
         columns, event, _ = reference_biped.rollout(name, r.options)
-        py_best = min(py_best, time.perf_counter() - start)
+        py_best, py_cpu = min(py_best, time.perf_counter() - start), min(py_cpu, time.thread_time() - start_cpu)
     py_10s = py_best * 10.0 / simulated
     assert event == "none" and len(columns["t"]) == len(r.t), (event, len(columns["t"]), len(r.t))
     bound_10s = python_rk4(name, 1.0) * 10
@@ -97,6 +100,8 @@ def main(name="articulated_biped"):
           f"{c_10s * 1e3:.1f} ms (best of {REPEATS}, {best / len(r.t) * 1e6:.2f} us a sample)")
     print(f"  the same walk in Python over the same compiled calls (tests/reference_biped.py): {py_10s:.2f} s "
           f"(best of 3, {py_best / len(r.t) * 1e6:.0f} us a sample); ratio {py_10s / c_10s:.0f}x")
+    print(f"  in CPU time of this thread (simulate() whole against the Python rollout): compiled "
+          f"{cpu / len(r.t) * 1e6:.2f} us a sample, Python {py_cpu / len(r.t) * 1e6:.0f} us; ratio {py_cpu / cpu:.0f}x")
     print(f"  lower bound of a Python rollout (plant RK4 and the control call only, 1 s measured): {bound_10s:.2f} s "
           f"per 10 s; ratio {bound_10s / c_10s:.0f}x")
 
