@@ -525,6 +525,15 @@ class Biped:
                 (curve * rate ** 2 + slope * accel).applyfunc(at))
 
     # -- the system interface ---------------------------------------------------------------
+    @cached_property
+    def skeleton(self):
+        """The points drawn, (x, y) each, in the stance-ankle frame: the stance leg (ankle, declared
+        joints, trunk) and the swing leg (trunk, declared swing joints, swing foot)."""
+        geo = self.geometry
+        stance = [(sp.Integer(0), sp.Integer(0))] + [tuple(j) for j in geo.joints] + [tuple(self.trunk)]
+        swing = [tuple(self.trunk)] + [tuple(j) for j in geo.swing_joints] + [tuple(self.swing_foot)]
+        return tuple(tuple(sp.sympify(c) for point in leg for c in point) for leg in (stance, swing))
+
     def gait(self):
         """The walking defaults: the massless model's gait (:meth:`Leg.gait`: the declared paper
         gait, missing gains derived), the swing servo's gains (k_ps = omega^2, k_vs = 2 omega with
@@ -573,6 +582,12 @@ class Biped:
                  "swing foot position (x, y) in the stance-foot frame"),
             Spec(f"{name}_swing_foot_jacobian", (q, p), (Port("J", tuple(Jf)),), "kinematics",
                  f"d(swing foot)/dq, row-major 2 x {self.n}"),
+            # each chain's end and Jacobian in one call (the rollout's inverse kinematics needs both:
+            # one evaluation of the sines and cosines serves both)
+            Spec(f"{name}_trunk_chain", (q, p), (Port("pos", tuple(self.trunk)), Port("J", tuple(Jt))), "kinematics",
+                 "trunk position (x, y) and d(x, y)/d(stance coordinates), row-major 2 x 2"),
+            Spec(f"{name}_swing_chain", (q, p), (Port("pos", tuple(self.swing_foot)), Port("J", tuple(Jf))),
+                 "kinematics", f"swing foot position (x, y) and d(swing foot)/dq, row-major 2 x {self.n}"),
             Spec(f"{name}_inverse_dynamics", (q, dq, Port("ddq", self.accelerations), p),
                  (Port("tau", tuple(self.inverse_dynamics)),), eqs.get("dynamics", ""),
                  "tau(q, dq, ddq) by Lagrange over every body"),
@@ -582,6 +597,10 @@ class Biped:
                  "the ZMP of the joint torques, every body's inertia included"),
             Spec(f"{name}_ground_reaction", (q, dq, tau, p), (Port("f", tuple(self.ground_reaction)),),
                  eqs.get("zmp", ""), "ground reaction (f_x, f_y) on the stance foot"),
+            # both in one call, as the rollout records them: the ZMP's denominator is f_y
+            Spec(f"{name}_zmp_reaction", (q, dq, tau, p),
+                 (Port("delta", (self.zmp,)), Port("f", tuple(self.ground_reaction))), eqs.get("zmp", ""),
+                 "the ZMP of the joint torques and the ground reaction (f_x, f_y), computed together"),
             Spec(f"{name}_zmp_constraint", (q, dq, delta, p), (Port("a", tuple(a)), Port("c", (c,))),
                  eqs.get("constraint", ""), "a . tau = c exactly when the ZMP is at delta"),
             Spec(f"{name}_control",
@@ -604,4 +623,7 @@ class Biped:
                  "the swing foot's path at the trunk's progress sigma through the step, and its time derivatives"),
             Spec(f"{name}_swing_foot_drift", (q, dq, p), (Port("a", tuple(self.swing_foot_drift)),), "kinematics",
                  "d/dt(swing foot Jacobian) dq: the swing foot's acceleration is J ddq + this"),
+            Spec(f"{name}_skeleton", (q, p), (Port("points", self.skeleton[0]), Port("swing_points", self.skeleton[1])),
+                 "kinematics", "the points drawn, (x, y) each: the stance leg from the ankle to the trunk, "
+                 "the swing leg from the trunk to the swing foot"),
         )

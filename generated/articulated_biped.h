@@ -5,15 +5,19 @@
  *   articulated_biped_trunk_jacobian: 17
  *   articulated_biped_swing_foot: 23
  *   articulated_biped_swing_foot_jacobian: 33
+ *   articulated_biped_trunk_chain: 23
+ *   articulated_biped_swing_chain: 43
  *   articulated_biped_inverse_dynamics: 192
- *   articulated_biped_forward_dynamics: 385
- *   articulated_biped_zmp: 453
- *   articulated_biped_ground_reaction: 552
- *   articulated_biped_zmp_constraint: 455
- *   articulated_biped_control: 759
+ *   articulated_biped_forward_dynamics: 256
+ *   articulated_biped_zmp: 317
+ *   articulated_biped_ground_reaction: 379
+ *   articulated_biped_zmp_reaction: 385
+ *   articulated_biped_zmp_constraint: 320
+ *   articulated_biped_control: 480
  *   articulated_biped_massless_control: 216
  *   articulated_biped_swing_path: 126
  *   articulated_biped_swing_foot_drift: 39
+ *   articulated_biped_skeleton: 40
  *   articulated_biped_joint_map: 11
  *   articulated_biped_joint_jacobian: 19
  *   articulated_biped_joint_forces: 11
@@ -110,6 +114,42 @@ int articulated_biped_swing_foot_jacobian_work_bytes(casadi_int *sz_arg, casadi_
 #define articulated_biped_swing_foot_jacobian_SZ_RES 1
 #define articulated_biped_swing_foot_jacobian_SZ_IW 0
 #define articulated_biped_swing_foot_jacobian_SZ_W 0
+int articulated_biped_trunk_chain(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int articulated_biped_trunk_chain_checkout(void);
+void articulated_biped_trunk_chain_release(int mem);
+void articulated_biped_trunk_chain_incref(void);
+void articulated_biped_trunk_chain_decref(void);
+casadi_int articulated_biped_trunk_chain_n_in(void);
+casadi_int articulated_biped_trunk_chain_n_out(void);
+casadi_real articulated_biped_trunk_chain_default_in(casadi_int i);
+const char* articulated_biped_trunk_chain_name_in(casadi_int i);
+const char* articulated_biped_trunk_chain_name_out(casadi_int i);
+const casadi_int* articulated_biped_trunk_chain_sparsity_in(casadi_int i);
+const casadi_int* articulated_biped_trunk_chain_sparsity_out(casadi_int i);
+int articulated_biped_trunk_chain_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int articulated_biped_trunk_chain_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define articulated_biped_trunk_chain_SZ_ARG 2
+#define articulated_biped_trunk_chain_SZ_RES 2
+#define articulated_biped_trunk_chain_SZ_IW 0
+#define articulated_biped_trunk_chain_SZ_W 0
+int articulated_biped_swing_chain(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int articulated_biped_swing_chain_checkout(void);
+void articulated_biped_swing_chain_release(int mem);
+void articulated_biped_swing_chain_incref(void);
+void articulated_biped_swing_chain_decref(void);
+casadi_int articulated_biped_swing_chain_n_in(void);
+casadi_int articulated_biped_swing_chain_n_out(void);
+casadi_real articulated_biped_swing_chain_default_in(casadi_int i);
+const char* articulated_biped_swing_chain_name_in(casadi_int i);
+const char* articulated_biped_swing_chain_name_out(casadi_int i);
+const casadi_int* articulated_biped_swing_chain_sparsity_in(casadi_int i);
+const casadi_int* articulated_biped_swing_chain_sparsity_out(casadi_int i);
+int articulated_biped_swing_chain_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int articulated_biped_swing_chain_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define articulated_biped_swing_chain_SZ_ARG 2
+#define articulated_biped_swing_chain_SZ_RES 2
+#define articulated_biped_swing_chain_SZ_IW 0
+#define articulated_biped_swing_chain_SZ_W 0
 int articulated_biped_inverse_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int articulated_biped_inverse_dynamics_checkout(void);
 void articulated_biped_inverse_dynamics_release(int mem);
@@ -182,6 +222,24 @@ int articulated_biped_ground_reaction_work_bytes(casadi_int *sz_arg, casadi_int*
 #define articulated_biped_ground_reaction_SZ_RES 1
 #define articulated_biped_ground_reaction_SZ_IW 0
 #define articulated_biped_ground_reaction_SZ_W 0
+int articulated_biped_zmp_reaction(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int articulated_biped_zmp_reaction_checkout(void);
+void articulated_biped_zmp_reaction_release(int mem);
+void articulated_biped_zmp_reaction_incref(void);
+void articulated_biped_zmp_reaction_decref(void);
+casadi_int articulated_biped_zmp_reaction_n_in(void);
+casadi_int articulated_biped_zmp_reaction_n_out(void);
+casadi_real articulated_biped_zmp_reaction_default_in(casadi_int i);
+const char* articulated_biped_zmp_reaction_name_in(casadi_int i);
+const char* articulated_biped_zmp_reaction_name_out(casadi_int i);
+const casadi_int* articulated_biped_zmp_reaction_sparsity_in(casadi_int i);
+const casadi_int* articulated_biped_zmp_reaction_sparsity_out(casadi_int i);
+int articulated_biped_zmp_reaction_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int articulated_biped_zmp_reaction_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define articulated_biped_zmp_reaction_SZ_ARG 4
+#define articulated_biped_zmp_reaction_SZ_RES 2
+#define articulated_biped_zmp_reaction_SZ_IW 0
+#define articulated_biped_zmp_reaction_SZ_W 0
 int articulated_biped_zmp_constraint(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int articulated_biped_zmp_constraint_checkout(void);
 void articulated_biped_zmp_constraint_release(int mem);
@@ -272,6 +330,24 @@ int articulated_biped_swing_foot_drift_work_bytes(casadi_int *sz_arg, casadi_int
 #define articulated_biped_swing_foot_drift_SZ_RES 1
 #define articulated_biped_swing_foot_drift_SZ_IW 0
 #define articulated_biped_swing_foot_drift_SZ_W 0
+int articulated_biped_skeleton(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int articulated_biped_skeleton_checkout(void);
+void articulated_biped_skeleton_release(int mem);
+void articulated_biped_skeleton_incref(void);
+void articulated_biped_skeleton_decref(void);
+casadi_int articulated_biped_skeleton_n_in(void);
+casadi_int articulated_biped_skeleton_n_out(void);
+casadi_real articulated_biped_skeleton_default_in(casadi_int i);
+const char* articulated_biped_skeleton_name_in(casadi_int i);
+const char* articulated_biped_skeleton_name_out(casadi_int i);
+const casadi_int* articulated_biped_skeleton_sparsity_in(casadi_int i);
+const casadi_int* articulated_biped_skeleton_sparsity_out(casadi_int i);
+int articulated_biped_skeleton_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int articulated_biped_skeleton_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define articulated_biped_skeleton_SZ_ARG 2
+#define articulated_biped_skeleton_SZ_RES 2
+#define articulated_biped_skeleton_SZ_IW 0
+#define articulated_biped_skeleton_SZ_W 0
 int articulated_biped_joint_map(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int articulated_biped_joint_map_checkout(void);
 void articulated_biped_joint_map_release(int mem);
@@ -440,6 +516,18 @@ int articulated_biped_swing_foot_batch(const zk_real** arg, const zk_index* stri
 int articulated_biped_swing_foot_jacobian_eval(const zk_real* q, const zk_real* p, zk_real* J);
 int articulated_biped_swing_foot_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
+/* trunk position (x, y) and d(x, y)/d(stance coordinates), row-major 2 x 2 (eq kinematics)
+ *   q[4] (theta1 rad, theta2 rad, theta3 rad, theta4 rad), p[4] (l m, m_link kg, m_trunk kg, g m/s^2)
+ *   -> pos[2], J[4] */
+int articulated_biped_trunk_chain_eval(const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J);
+int articulated_biped_trunk_chain_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* swing foot position (x, y) and d(swing foot)/dq, row-major 2 x 4 (eq kinematics)
+ *   q[4] (theta1 rad, theta2 rad, theta3 rad, theta4 rad), p[4] (l m, m_link kg, m_trunk kg, g m/s^2)
+ *   -> pos[2], J[8] */
+int articulated_biped_swing_chain_eval(const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J);
+int articulated_biped_swing_chain_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
 /* tau(q, dq, ddq) by Lagrange over every body (eq 19-20 (all bodies))
  *   q[4] (theta1 rad, theta2 rad, theta3 rad, theta4 rad), dq[4] (dtheta1, dtheta2, dtheta3, dtheta4), ddq[4] (ddtheta1, ddtheta2, ddtheta3, ddtheta4), p[4] (l m, m_link kg, m_trunk kg, g m/s^2)
  *   -> tau[4] */
@@ -463,6 +551,12 @@ int articulated_biped_zmp_batch(const zk_real** arg, const zk_index* stride, zk_
  *   -> f[2] */
 int articulated_biped_ground_reaction_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* f);
 int articulated_biped_ground_reaction_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* the ZMP of the joint torques and the ground reaction (f_x, f_y), computed together (eq 21-22 (all bodies))
+ *   q[4] (theta1 rad, theta2 rad, theta3 rad, theta4 rad), dq[4] (dtheta1, dtheta2, dtheta3, dtheta4), tau[4] (tau1, tau2, tau3, tau4), p[4] (l m, m_link kg, m_trunk kg, g m/s^2)
+ *   -> delta[1], f[2] */
+int articulated_biped_zmp_reaction_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta, zk_real* f);
+int articulated_biped_zmp_reaction_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* a . tau = c exactly when the ZMP is at delta (eq 23 (affine))
  *   q[4] (theta1 rad, theta2 rad, theta3 rad, theta4 rad), dq[4] (dtheta1, dtheta2, dtheta3, dtheta4), delta[1] (delta), p[4] (l m, m_link kg, m_trunk kg, g m/s^2)
@@ -493,6 +587,12 @@ int articulated_biped_swing_path_batch(const zk_real** arg, const zk_index* stri
  *   -> a[2] */
 int articulated_biped_swing_foot_drift_eval(const zk_real* q, const zk_real* dq, const zk_real* p, zk_real* a);
 int articulated_biped_swing_foot_drift_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
+
+/* the points drawn, (x, y) each: the stance leg from the ankle to the trunk, the swing leg from the trunk to the swing foot (eq kinematics)
+ *   q[4] (theta1 rad, theta2 rad, theta3 rad, theta4 rad), p[4] (l m, m_link kg, m_trunk kg, g m/s^2)
+ *   -> points[6], swing_points[6] */
+int articulated_biped_skeleton_eval(const zk_real* q, const zk_real* p, zk_real* points, zk_real* swing_points);
+int articulated_biped_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* MuJoCo joint values of the coordinates (relative angles and lengths, from q = 0) (eq MuJoCo chain)
  *   q[4] (theta1 rad, theta2 rad, theta3 rad, theta4 rad), p[4] (l m, m_link kg, m_trunk kg, g m/s^2)

@@ -5,15 +5,19 @@
  *   prismatic_biped_trunk_jacobian: 11
  *   prismatic_biped_swing_foot: 16
  *   prismatic_biped_swing_foot_jacobian: 24
+ *   prismatic_biped_trunk_chain: 13
+ *   prismatic_biped_swing_chain: 28
  *   prismatic_biped_inverse_dynamics: 113
- *   prismatic_biped_forward_dynamics: 287
- *   prismatic_biped_zmp: 350
- *   prismatic_biped_ground_reaction: 445
- *   prismatic_biped_zmp_constraint: 354
- *   prismatic_biped_control: 537
+ *   prismatic_biped_forward_dynamics: 212
+ *   prismatic_biped_zmp: 240
+ *   prismatic_biped_ground_reaction: 304
+ *   prismatic_biped_zmp_reaction: 308
+ *   prismatic_biped_zmp_constraint: 256
+ *   prismatic_biped_control: 365
  *   prismatic_biped_massless_control: 135
  *   prismatic_biped_swing_path: 126
  *   prismatic_biped_swing_foot_drift: 37
+ *   prismatic_biped_skeleton: 23
  *   prismatic_biped_joint_map: 9
  *   prismatic_biped_joint_jacobian: 19
  *   prismatic_biped_joint_forces: 9
@@ -59,7 +63,11 @@ extern "C" {
 #define casadi_f14 CASADI_PREFIX(f14)
 #define casadi_f15 CASADI_PREFIX(f15)
 #define casadi_f16 CASADI_PREFIX(f16)
+#define casadi_f17 CASADI_PREFIX(f17)
+#define casadi_f18 CASADI_PREFIX(f18)
+#define casadi_f19 CASADI_PREFIX(f19)
 #define casadi_f2 CASADI_PREFIX(f2)
+#define casadi_f20 CASADI_PREFIX(f20)
 #define casadi_f3 CASADI_PREFIX(f3)
 #define casadi_f4 CASADI_PREFIX(f4)
 #define casadi_f5 CASADI_PREFIX(f5)
@@ -513,8 +521,215 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_swing_foot_jacobian_work_bytes(casadi_i
   return 0;
 }
 
-/* prismatic_biped_inverse_dynamics:(q[4],dq[4],ddq[4],p[3])->(tau[4]) */
+/* prismatic_biped_trunk_chain:(q[4],p[3])->(pos[2],J[4]) */
 static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a0, a1, a2, a3;
+  a0=arg[0]? arg[0][1] : 0;
+  a1=arg[0]? arg[0][0] : 0;
+  a2=sin(a1);
+  a3=(a0*a2);
+  if (res[0]!=0) res[0][0]=a3;
+  a1=cos(a1);
+  a0=(a0*a1);
+  if (res[0]!=0) res[0][1]=a0;
+  if (res[1]!=0) res[1][0]=a0;
+  if (res[1]!=0) res[1][1]=a2;
+  a3=(-a3);
+  if (res[1]!=0) res[1][2]=a3;
+  if (res[1]!=0) res[1][3]=a1;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_trunk_chain(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f4(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_trunk_chain_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void prismatic_biped_trunk_chain_release(int mem) {
+  (void)mem;
+}
+
+CASADI_SYMBOL_EXPORT void prismatic_biped_trunk_chain_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void prismatic_biped_trunk_chain_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int prismatic_biped_trunk_chain_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int prismatic_biped_trunk_chain_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real prismatic_biped_trunk_chain_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* prismatic_biped_trunk_chain_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* prismatic_biped_trunk_chain_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "pos";
+    case 1: return "J";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* prismatic_biped_trunk_chain_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* prismatic_biped_trunk_chain_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s2;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_trunk_chain_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_trunk_chain_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* prismatic_biped_swing_chain:(q[4],p[3])->(pos[2],J[8]) */
+static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a0, a1, a2, a3, a4, a5, a6, a7, a8;
+  a0=arg[0]? arg[0][1] : 0;
+  a1=arg[0]? arg[0][0] : 0;
+  a2=sin(a1);
+  a3=(a0*a2);
+  a4=arg[0]? arg[0][3] : 0;
+  a5=arg[0]? arg[0][2] : 0;
+  a6=sin(a5);
+  a7=(a4*a6);
+  a8=(a3-a7);
+  if (res[0]!=0) res[0][0]=a8;
+  a1=cos(a1);
+  a0=(a0*a1);
+  a5=cos(a5);
+  a4=(a4*a5);
+  a8=(a0-a4);
+  if (res[0]!=0) res[0][1]=a8;
+  if (res[1]!=0) res[1][0]=a0;
+  if (res[1]!=0) res[1][1]=a2;
+  a4=(-a4);
+  if (res[1]!=0) res[1][2]=a4;
+  a6=(-a6);
+  if (res[1]!=0) res[1][3]=a6;
+  a3=(-a3);
+  if (res[1]!=0) res[1][4]=a3;
+  if (res[1]!=0) res[1][5]=a1;
+  if (res[1]!=0) res[1][6]=a7;
+  a5=(-a5);
+  if (res[1]!=0) res[1][7]=a5;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_swing_chain(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f5(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_swing_chain_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void prismatic_biped_swing_chain_release(int mem) {
+  (void)mem;
+}
+
+CASADI_SYMBOL_EXPORT void prismatic_biped_swing_chain_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void prismatic_biped_swing_chain_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int prismatic_biped_swing_chain_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int prismatic_biped_swing_chain_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real prismatic_biped_swing_chain_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* prismatic_biped_swing_chain_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* prismatic_biped_swing_chain_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "pos";
+    case 1: return "J";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* prismatic_biped_swing_chain_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* prismatic_biped_swing_chain_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s2;
+    case 1: return casadi_s3;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_swing_chain_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_swing_chain_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* prismatic_biped_inverse_dynamics:(q[4],dq[4],ddq[4],p[3])->(tau[4]) */
+static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -636,7 +851,7 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_inverse_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f4(arg, res, iw, w, mem);
+  return casadi_f6(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_inverse_dynamics_checkout(void) {
@@ -714,303 +929,229 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_inverse_dynamics_work_bytes(casadi_int 
 }
 
 /* prismatic_biped_forward_dynamics:(q[4],dq[4],tau[4],p[3])->(ddq[4]) */
-static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
-  casadi_real a24, a25, a26, a27, a28, a29, a30;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37;
   a00=arg[2]? arg[2][0] : 0;
-  a01=arg[0]? arg[0][1] : 0;
-  a02=arg[3]? arg[3][2] : 0;
-  a03=(a01*a02);
-  a04=arg[3]? arg[3][1] : 0;
-  a03=(a03*a04);
-  a05=arg[0]? arg[0][0] : 0;
-  a06=sin(a05);
-  a03=(a03*a06);
-  a00=(a00+a03);
-  a03=-2.;
-  a07=arg[1]? arg[1][1] : 0;
-  a03=(a03*a07);
-  a08=arg[1]? arg[1][0] : 0;
-  a03=(a03*a08);
-  a03=(a03*a01);
-  a03=(a03*a04);
-  a00=(a00+a03);
-  a03=-2.5000000000000000e+00;
-  a03=(a03*a07);
-  a03=(a03*a08);
-  a03=(a03*a01);
+  a01=arg[0]? arg[0][3] : 0;
+  a02=arg[1]? arg[1][2] : 0;
+  a03=casadi_sq(a02);
+  a04=(a01*a03);
+  a05=arg[0]? arg[0][1] : 0;
+  a06=arg[0]? arg[0][2] : 0;
+  a07=cos(a06);
+  a08=5.0000000000000000e-01;
   a09=arg[3]? arg[3][0] : 0;
-  a03=(a03*a09);
-  a00=(a00+a03);
-  a03=1.5000000000000000e+00;
-  a03=(a03*a01);
-  a03=(a03*a02);
-  a03=(a03*a09);
-  a03=(a03*a06);
-  a00=(a00+a03);
-  a03=arg[1]? arg[1][3] : 0;
-  a10=arg[1]? arg[1][2] : 0;
-  a11=(a03*a10);
-  a11=(a11*a01);
-  a11=(a11*a09);
-  a05=cos(a05);
-  a11=(a11*a05);
-  a12=arg[0]? arg[0][2] : 0;
-  a13=cos(a12);
-  a11=(a11*a13);
-  a00=(a00+a11);
-  a11=(a03*a10);
-  a11=(a11*a01);
-  a11=(a11*a09);
-  a11=(a11*a06);
-  a12=sin(a12);
-  a11=(a11*a12);
-  a00=(a00+a11);
-  a11=5.0000000000000000e-01;
-  a14=(a11*a01);
-  a15=arg[0]? arg[0][3] : 0;
-  a14=(a14*a15);
-  a14=(a14*a09);
-  a16=casadi_sq(a10);
-  a14=(a14*a16);
-  a14=(a14*a13);
-  a14=(a14*a06);
-  a00=(a00+a14);
-  a14=-5.0000000000000000e-01;
-  a17=(a14*a01);
-  a17=(a17*a15);
-  a17=(a17*a09);
-  a17=(a17*a16);
-  a17=(a17*a05);
-  a17=(a17*a12);
-  a00=(a00+a17);
-  a17=casadi_sq(a01);
-  a18=(a04*a17);
-  a19=1.2500000000000000e+00;
-  a20=(a19*a09);
-  a20=(a20*a17);
-  a18=(a18+a20);
-  a20=(a00/a18);
-  a17=arg[2]? arg[2][2] : 0;
-  a21=(a11*a15);
-  a21=(a21*a09);
-  a21=(a21*a05);
-  a21=(a21*a12);
-  a22=(a14*a15);
-  a22=(a22*a09);
-  a22=(a22*a13);
-  a22=(a22*a06);
-  a21=(a21+a22);
-  a22=(a19*a09);
-  a22=(a04+a22);
-  a23=(a21/a22);
-  a24=arg[2]? arg[2][1] : 0;
-  a25=(a01*a04);
-  a26=casadi_sq(a08);
-  a25=(a25*a26);
-  a24=(a24+a25);
-  a04=(a02*a04);
-  a04=(a04*a05);
-  a24=(a24-a04);
-  a04=-1.5000000000000000e+00;
-  a04=(a04*a02);
-  a04=(a04*a09);
-  a04=(a04*a05);
-  a24=(a24+a04);
-  a19=(a19*a01);
-  a19=(a19*a09);
-  a19=(a19*a26);
-  a24=(a24+a19);
-  a19=(a03*a10);
-  a19=(a19*a09);
-  a19=(a19*a13);
-  a19=(a19*a06);
-  a24=(a24+a19);
-  a19=(a03*a10);
-  a19=(a19*a09);
-  a19=(a19*a05);
-  a19=(a19*a12);
-  a24=(a24-a19);
-  a19=(a14*a15);
-  a19=(a19*a09);
-  a19=(a19*a16);
-  a19=(a19*a05);
-  a19=(a19*a13);
-  a24=(a24+a19);
-  a19=(a14*a15);
-  a19=(a19*a09);
-  a19=(a19*a16);
-  a19=(a19*a06);
-  a19=(a19*a12);
-  a24=(a24+a19);
-  a23=(a23*a24);
-  a17=(a17-a23);
-  a23=(a14*a01);
-  a23=(a23*a15);
-  a23=(a23*a09);
+  a10=(a08*a09);
+  a11=(a07*a10);
+  a12=arg[0]? arg[0][0] : 0;
+  a13=sin(a12);
+  a14=(a11*a13);
+  a15=(a05*a14);
+  a16=(a04*a15);
+  a00=(a00+a16);
+  a16=arg[3]? arg[3][1] : 0;
+  a17=(a05*a16);
+  a18=arg[3]? arg[3][2] : 0;
+  a19=(a13*a18);
+  a20=(a17*a19);
+  a00=(a00+a20);
+  a12=cos(a12);
+  a20=(a05*a12);
+  a06=sin(a06);
+  a21=(a06*a10);
+  a22=(a20*a21);
+  a23=(a04*a22);
+  a00=(a00-a23);
+  a23=-2.;
+  a24=arg[1]? arg[1][1] : 0;
+  a25=arg[1]? arg[1][0] : 0;
+  a26=(a24*a25);
+  a23=(a23*a26);
+  a23=(a23*a17);
+  a00=(a00+a23);
+  a23=-2.5000000000000000e+00;
   a23=(a23*a05);
-  a23=(a23*a13);
-  a19=(a14*a01);
-  a19=(a19*a15);
-  a19=(a19*a09);
-  a19=(a19*a06);
-  a19=(a19*a12);
-  a23=(a23+a19);
-  a19=(a23/a18);
-  a19=(a19*a00);
-  a17=(a17-a19);
-  a03=(a14*a03);
-  a03=(a03*a10);
-  a03=(a03*a15);
-  a03=(a03*a09);
-  a17=(a17+a03);
-  a03=(a14*a15);
-  a03=(a03*a02);
-  a03=(a03*a09);
-  a03=(a03*a12);
-  a17=(a17+a03);
-  a03=(a07*a08);
-  a03=(a03*a15);
-  a03=(a03*a09);
-  a03=(a03*a05);
-  a03=(a03*a13);
-  a17=(a17+a03);
-  a03=(a07*a08);
-  a03=(a03*a15);
-  a03=(a03*a09);
-  a03=(a03*a06);
-  a03=(a03*a12);
-  a17=(a17+a03);
-  a03=(a11*a01);
-  a03=(a03*a15);
-  a03=(a03*a09);
-  a03=(a03*a26);
-  a03=(a03*a05);
-  a03=(a03*a12);
-  a17=(a17+a03);
-  a03=(a14*a01);
-  a03=(a03*a15);
-  a03=(a03*a09);
-  a03=(a03*a26);
-  a03=(a03*a13);
-  a03=(a03*a06);
-  a17=(a17+a03);
-  a03=2.5000000000000000e-01;
-  a10=(a03*a09);
-  a19=casadi_sq(a15);
-  a10=(a10*a19);
-  a19=casadi_sq(a21);
-  a19=(a19/a22);
-  a04=casadi_sq(a23);
-  a04=(a04/a18);
-  a19=(a19+a04);
-  a10=(a10-a19);
-  a19=(a17/a10);
-  a04=(1./a10);
-  a25=(a03*a09);
-  a27=(a14*a09);
-  a27=(a27*a05);
-  a27=(a27*a13);
-  a28=(a14*a09);
+  a26=(a26*a09);
+  a23=(a23*a26);
+  a00=(a00+a23);
+  a19=(a05*a19);
+  a23=1.5000000000000000e+00;
+  a23=(a23*a09);
+  a19=(a19*a23);
+  a00=(a00+a19);
+  a19=arg[1]? arg[1][3] : 0;
+  a17=(a19*a02);
+  a27=(a17*a09);
+  a28=(a27*a07);
+  a28=(a28*a20);
+  a00=(a00+a28);
+  a28=(a05*a27);
   a28=(a28*a06);
-  a28=(a28*a12);
-  a27=(a27+a28);
-  a28=casadi_sq(a27);
-  a28=(a28/a22);
-  a25=(a25-a28);
-  a28=(a11*a01);
-  a28=(a28*a09);
   a28=(a28*a13);
-  a28=(a28*a06);
-  a29=(a14*a01);
-  a29=(a29*a09);
-  a29=(a29*a05);
-  a29=(a29*a12);
-  a28=(a28+a29);
-  a29=casadi_sq(a28);
-  a29=(a29/a18);
-  a25=(a25-a29);
-  a29=(a27/a22);
-  a29=(a29*a21);
-  a30=(a28/a18);
-  a30=(a30*a23);
-  a29=(a29+a30);
-  a30=casadi_sq(a29);
-  a30=(a30/a10);
-  a25=(a25-a30);
-  a04=(a04/a25);
-  a04=(a04*a29);
-  a30=arg[2]? arg[2][3] : 0;
-  a11=(a11*a02);
-  a11=(a11*a09);
-  a11=(a11*a13);
-  a30=(a30+a11);
-  a11=(a27/a22);
-  a11=(a11*a24);
-  a30=(a30-a11);
-  a11=(a28/a18);
-  a11=(a11*a00);
-  a30=(a30-a11);
-  a29=(a29/a10);
-  a29=(a29*a17);
-  a30=(a30+a29);
-  a03=(a03*a15);
-  a03=(a03*a09);
-  a03=(a03*a16);
-  a30=(a30+a03);
-  a03=(a07*a08);
-  a03=(a03*a09);
-  a03=(a03*a05);
-  a03=(a03*a12);
-  a30=(a30+a03);
-  a07=(a07*a08);
-  a07=(a07*a09);
-  a07=(a07*a13);
-  a07=(a07*a06);
-  a30=(a30-a07);
-  a07=(a14*a01);
-  a07=(a07*a09);
+  a00=(a00+a28);
+  a28=casadi_sq(a05);
+  a20=1.2500000000000000e+00;
+  a29=(a20*a09);
+  a30=(a28*a29);
+  a28=(a28*a16);
+  a30=(a30+a28);
+  a00=(a00/a30);
+  a28=(a21*a13);
+  a31=(a05*a01);
+  a32=(a28*a31);
+  a11=(a12*a11);
+  a31=(a11*a31);
+  a32=(a32+a31);
+  a31=(a32/a30);
+  a33=arg[2]? arg[2][2] : 0;
+  a14=(a01*a14);
+  a34=casadi_sq(a25);
+  a35=(a05*a34);
+  a36=(a14*a35);
+  a33=(a33-a36);
+  a36=(a08*a01);
+  a36=(a36*a06);
+  a36=(a36*a12);
+  a36=(a36*a09);
+  a36=(a36-a14);
+  a14=arg[2]? arg[2][1] : 0;
+  a37=(a04*a28);
+  a14=(a14-a37);
+  a04=(a04*a11);
+  a14=(a14-a04);
+  a04=(a12*a18);
+  a23=(a04*a23);
+  a14=(a14-a23);
+  a04=(a04*a16);
+  a14=(a14-a04);
+  a04=(a05*a34);
+  a04=(a04*a16);
+  a14=(a14+a04);
+  a27=(a27*a06);
+  a27=(a27*a12);
+  a14=(a14-a27);
+  a20=(a20*a05);
+  a20=(a20*a34);
+  a20=(a20*a09);
+  a14=(a14+a20);
+  a19=(a19*a02);
+  a19=(a19*a07);
+  a19=(a19*a13);
+  a19=(a19*a09);
+  a14=(a14+a19);
+  a29=(a29+a16);
+  a14=(a14/a29);
+  a16=(a36*a14);
+  a33=(a33-a16);
+  a16=(a32*a00);
+  a33=(a33+a16);
+  a10=(a01*a10);
+  a10=(a10*a17);
+  a33=(a33-a10);
+  a21=(a01*a21);
+  a21=(a21*a18);
+  a33=(a33-a21);
+  a21=(a24*a25);
+  a21=(a21*a01);
+  a21=(a21*a06);
+  a21=(a21*a13);
+  a21=(a21*a09);
+  a33=(a33+a21);
+  a21=(a24*a25);
+  a21=(a21*a01);
+  a21=(a21*a07);
+  a21=(a21*a12);
+  a21=(a21*a09);
+  a33=(a33+a21);
+  a05=(a08*a05);
+  a05=(a05*a01);
+  a05=(a05*a06);
+  a05=(a05*a12);
+  a05=(a05*a34);
+  a05=(a05*a09);
+  a33=(a33+a05);
+  a05=2.5000000000000000e-01;
+  a34=(a05*a09);
+  a21=casadi_sq(a01);
+  a34=(a34*a21);
+  a32=casadi_sq(a32);
+  a32=(a32/a30);
+  a21=casadi_sq(a36);
+  a21=(a21/a29);
+  a32=(a32+a21);
+  a34=(a34-a32);
+  a32=(a33/a34);
+  a15=(a15-a22);
+  a22=(a15*a31);
+  a21=(a28+a11);
+  a36=(a36/a29);
+  a10=(a21*a36);
+  a22=(a22+a10);
+  a10=(a22/a34);
+  a17=arg[2]? arg[2][3] : 0;
+  a16=(a15*a00);
+  a17=(a17-a16);
+  a28=(a28*a35);
+  a17=(a17-a28);
+  a11=(a11*a35);
+  a17=(a17-a11);
+  a11=(a21*a14);
+  a17=(a17+a11);
+  a08=(a08*a07);
+  a08=(a08*a18);
+  a08=(a08*a09);
+  a17=(a17+a08);
   a07=(a07*a26);
-  a07=(a07*a05);
   a07=(a07*a13);
-  a30=(a30+a07);
-  a14=(a14*a01);
-  a14=(a14*a09);
-  a14=(a14*a26);
-  a14=(a14*a06);
-  a14=(a14*a12);
-  a30=(a30+a14);
-  a04=(a04*a30);
-  a19=(a19+a04);
-  a04=(a19/a18);
-  a04=(a04*a23);
-  a20=(a20-a04);
-  a18=(1./a18);
-  a18=(a18/a25);
-  a18=(a18*a28);
-  a18=(a18*a30);
-  a20=(a20-a18);
-  if (res[0]!=0) res[0][0]=a20;
-  a24=(a24/a22);
-  a20=(a19/a22);
-  a20=(a20*a21);
-  a24=(a24-a20);
-  a22=(1./a22);
-  a22=(a22/a25);
-  a22=(a22*a27);
-  a22=(a22*a30);
-  a24=(a24-a22);
-  if (res[0]!=0) res[0][1]=a24;
-  if (res[0]!=0) res[0][2]=a19;
-  a30=(a30/a25);
-  if (res[0]!=0) res[0][3]=a30;
+  a17=(a17-a07);
+  a07=(a22/a34);
+  a07=(a07*a33);
+  a17=(a17-a07);
+  a01=(a05*a01);
+  a01=(a01*a03);
+  a01=(a01*a09);
+  a17=(a17+a01);
+  a24=(a24*a25);
+  a24=(a24*a06);
+  a24=(a24*a12);
+  a24=(a24*a09);
+  a17=(a17+a24);
+  a05=(a05*a09);
+  a09=casadi_sq(a15);
+  a09=(a09/a30);
+  a05=(a05-a09);
+  a09=casadi_sq(a21);
+  a09=(a09/a29);
+  a05=(a05-a09);
+  a22=casadi_sq(a22);
+  a22=(a22/a34);
+  a05=(a05-a22);
+  a17=(a17/a05);
+  a10=(a10*a17);
+  a32=(a32-a10);
+  a31=(a31*a32);
+  a00=(a00+a31);
+  a15=(a15/a30);
+  a15=(a15*a17);
+  a00=(a00-a15);
+  if (res[0]!=0) res[0][0]=a00;
+  a36=(a36*a32);
+  a14=(a14-a36);
+  a21=(a21/a29);
+  a21=(a21*a17);
+  a14=(a14+a21);
+  if (res[0]!=0) res[0][1]=a14;
+  if (res[0]!=0) res[0][2]=a32;
+  if (res[0]!=0) res[0][3]=a17;
   return 0;
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_forward_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f5(arg, res, iw, w, mem);
+  return casadi_f7(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_forward_dynamics_checkout(void) {
@@ -1088,367 +1229,258 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_forward_dynamics_work_bytes(casadi_int 
 }
 
 /* prismatic_biped_zmp:(q[4],dq[4],tau[4],p[3])->(delta) */
-static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
-  casadi_real a36, a37, a38;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53;
   a00=arg[2]? arg[2][0] : 0;
   a01=arg[2]? arg[2][2] : 0;
   a02=(a00+a01);
-  a03=arg[3]? arg[3][0] : 0;
-  a04=arg[3]? arg[3][2] : 0;
-  a05=arg[1]? arg[1][0] : 0;
-  a06=-5.0000000000000000e-01;
-  a07=arg[1]? arg[1][1] : 0;
+  a03=5.0000000000000000e-01;
+  a04=arg[0]? arg[0][2] : 0;
+  a05=cos(a04);
+  a06=(a03*a05);
+  a07=arg[3]? arg[3][0] : 0;
   a08=(a06*a07);
   a09=arg[0]? arg[0][0] : 0;
-  a10=sin(a09);
-  a08=(a08*a10);
-  a11=(a06*a05);
-  a12=arg[0]? arg[0][1] : 0;
-  a11=(a11*a12);
-  a09=cos(a09);
-  a11=(a11*a09);
-  a08=(a08+a11);
-  a08=(a05*a08);
-  a08=(a04+a08);
-  a11=(a06*a07);
-  a11=(a11*a05);
-  a11=(a11*a10);
-  a08=(a08+a11);
-  a08=(a03*a08);
-  a11=(a07*a10);
-  a13=(a05*a12);
-  a13=(a13*a09);
-  a11=(a11+a13);
-  a11=(a05*a11);
-  a13=(a04-a11);
-  a14=arg[1]? arg[1][2] : 0;
-  a15=5.0000000000000000e-01;
-  a16=arg[1]? arg[1][3] : 0;
-  a17=(a15*a16);
-  a18=arg[0]? arg[0][2] : 0;
-  a19=sin(a18);
-  a17=(a17*a19);
-  a20=(a15*a14);
-  a21=arg[0]? arg[0][3] : 0;
-  a20=(a20*a21);
-  a18=cos(a18);
-  a20=(a20*a18);
-  a17=(a17+a20);
-  a17=(a14*a17);
-  a13=(a13+a17);
-  a17=(a15*a16);
-  a17=(a17*a14);
-  a17=(a17*a19);
-  a13=(a13+a17);
-  a17=(a07*a05);
-  a17=(a17*a10);
-  a13=(a13-a17);
-  a13=(a03*a13);
-  a08=(a08+a13);
-  a13=arg[3]? arg[3][1] : 0;
-  a11=(a04-a11);
-  a11=(a11-a17);
-  a11=(a13*a11);
-  a08=(a08+a11);
-  a11=(a15*a21);
-  a11=(a11*a03);
-  a11=(a11*a19);
-  a17=(a13*a09);
-  a20=1.5000000000000000e+00;
-  a22=(a20*a03);
-  a22=(a22*a09);
-  a17=(a17+a22);
-  a22=1.2500000000000000e+00;
-  a23=(a22*a03);
-  a23=(a13+a23);
-  a24=(a17/a23);
-  a25=(a15*a21);
-  a25=(a25*a03);
-  a25=(a25*a09);
-  a25=(a25*a19);
-  a26=(a06*a21);
-  a26=(a26*a03);
-  a26=(a26*a18);
-  a26=(a26*a10);
-  a25=(a25+a26);
-  a24=(a24*a25);
-  a11=(a11-a24);
-  a24=-1.5000000000000000e+00;
-  a26=(a24*a12);
-  a26=(a26*a03);
-  a26=(a26*a10);
-  a27=(a12*a13);
-  a27=(a27*a10);
-  a26=(a26-a27);
-  a27=casadi_sq(a12);
+  a10=cos(a09);
+  a11=(a08*a10);
+  a09=sin(a09);
+  a04=sin(a04);
+  a12=(a03*a04);
+  a13=(a12*a07);
+  a14=(a09*a13);
+  a14=(a11+a14);
+  a15=arg[3]? arg[3][1] : 0;
+  a16=(a10*a15);
+  a17=1.5000000000000000e+00;
+  a17=(a17*a07);
+  a18=(a10*a17);
+  a19=(a16+a18);
+  a20=1.2500000000000000e+00;
+  a21=(a20*a07);
+  a22=(a21+a15);
+  a19=(a19/a22);
+  a23=(a14*a19);
+  a23=(a23-a08);
+  a24=arg[0]? arg[0][1] : 0;
+  a25=(a24*a09);
+  a26=(a08*a25);
+  a27=(a24*a10);
   a28=(a13*a27);
-  a29=(a22*a03);
-  a29=(a29*a27);
-  a28=(a28+a29);
-  a29=(a26/a28);
-  a27=(a06*a12);
-  a27=(a27*a21);
-  a27=(a27*a03);
-  a27=(a27*a09);
-  a27=(a27*a18);
-  a30=(a06*a12);
-  a30=(a30*a21);
-  a30=(a30*a03);
-  a30=(a30*a10);
-  a30=(a30*a19);
-  a27=(a27+a30);
-  a29=(a29*a27);
-  a11=(a11-a29);
-  a29=2.5000000000000000e-01;
-  a30=(a29*a03);
-  a31=casadi_sq(a21);
-  a30=(a30*a31);
-  a31=casadi_sq(a25);
-  a31=(a31/a23);
-  a32=casadi_sq(a27);
-  a32=(a32/a28);
-  a31=(a31+a32);
-  a30=(a30-a31);
-  a31=(a11/a30);
-  a32=(1./a30);
-  a33=(a29*a03);
-  a34=(a06*a03);
-  a34=(a34*a09);
-  a34=(a34*a18);
-  a35=(a06*a03);
-  a35=(a35*a10);
-  a35=(a35*a19);
-  a34=(a34+a35);
-  a35=casadi_sq(a34);
-  a35=(a35/a23);
+  a28=(a26-a28);
+  a29=(a24*a15);
+  a30=(a09*a29);
+  a17=(a25*a17);
+  a31=(a30+a17);
+  a32=casadi_sq(a24);
+  a21=(a21*a32);
+  a32=(a32*a15);
+  a21=(a21+a32);
+  a31=(a31/a21);
+  a32=(a28*a31);
+  a23=(a23+a32);
+  a32=arg[0]? arg[0][3] : 0;
+  a33=(a03*a32);
+  a33=(a33*a10);
+  a33=(a33*a04);
+  a33=(a33*a07);
+  a34=(a32*a08);
+  a35=(a09*a34);
   a33=(a33-a35);
-  a35=(a15*a12);
-  a35=(a35*a03);
-  a35=(a35*a18);
-  a35=(a35*a10);
-  a36=(a06*a12);
-  a36=(a36*a03);
+  a35=(a33/a22);
+  a36=(a14*a35);
+  a37=(a32*a13);
+  a38=(a25*a37);
+  a39=(a34*a27);
+  a38=(a38+a39);
+  a39=(a38/a21);
+  a40=(a28*a39);
+  a36=(a36+a40);
+  a40=2.5000000000000000e-01;
+  a41=(a40*a07);
+  a42=casadi_sq(a32);
+  a41=(a41*a42);
+  a42=casadi_sq(a33);
+  a42=(a42/a22);
+  a43=casadi_sq(a38);
+  a43=(a43/a21);
+  a42=(a42+a43);
+  a41=(a41-a42);
+  a42=(a36/a41);
+  a43=(a03*a32);
+  a43=(a43*a04);
+  a43=(a43*a07);
+  a33=(a33*a19);
+  a38=(a38*a31);
+  a33=(a33+a38);
+  a43=(a43-a33);
+  a42=(a42*a43);
+  a23=(a23-a42);
+  a42=(a40*a07);
+  a33=casadi_sq(a14);
+  a33=(a33/a22);
+  a42=(a42-a33);
+  a33=casadi_sq(a28);
+  a33=(a33/a21);
+  a42=(a42-a33);
+  a33=casadi_sq(a36);
+  a33=(a33/a41);
+  a42=(a42-a33);
+  a23=(a23/a42);
+  a42=arg[2]? arg[2][3] : 0;
+  a33=arg[3]? arg[3][2] : 0;
+  a38=(a08*a33);
+  a42=(a42+a38);
+  a38=(a10*a04);
+  a44=arg[1]? arg[1][1] : 0;
+  a45=arg[1]? arg[1][0] : 0;
+  a46=(a44*a45);
+  a47=(a46*a07);
+  a48=(a38*a47);
+  a42=(a42+a48);
+  a44=(a44*a09);
+  a48=(a45*a44);
+  a49=(a48*a07);
+  a50=(a05*a49);
+  a42=(a42-a50);
+  a50=casadi_sq(a45);
+  a51=(a50*a27);
+  a08=(a08*a51);
+  a42=(a42-a08);
+  a08=(a50*a25);
+  a13=(a13*a08);
+  a42=(a42-a13);
+  a13=arg[1]? arg[1][2] : 0;
+  a52=casadi_sq(a13);
+  a53=(a32*a52);
+  a40=(a40*a53);
+  a40=(a40*a07);
+  a42=(a42+a40);
+  a42=(a23*a42);
+  a43=(a43/a41);
+  a36=(a36/a41);
+  a36=(a36*a23);
+  a43=(a43-a36);
+  a51=(a51*a37);
+  a01=(a01+a51);
+  a08=(a08*a34);
+  a01=(a01-a08);
+  a08=(a37*a33);
+  a01=(a01-a08);
+  a08=-5.0000000000000000e-01;
+  a34=(a13*a32);
+  a51=(a08*a34);
+  a36=arg[1]? arg[1][3] : 0;
+  a41=(a36*a07);
+  a51=(a51*a41);
+  a01=(a01+a51);
+  a49=(a32*a49);
+  a49=(a49*a04);
+  a01=(a01+a49);
+  a32=(a32*a05);
+  a32=(a32*a47);
+  a32=(a32*a10);
+  a01=(a01+a32);
+  a01=(a43*a01);
+  a42=(a42+a01);
+  a48=(a33-a48);
+  a01=(a45*a27);
+  a32=(a44+a01);
+  a32=(a45*a32);
+  a48=(a48-a32);
+  a32=(a48*a15);
+  a42=(a42+a32);
+  a12=(a36*a12);
+  a32=(a13*a12);
+  a48=(a48+a32);
+  a06=(a06*a34);
+  a12=(a12+a06);
+  a12=(a13*a12);
+  a48=(a48+a12);
+  a48=(a07*a48);
+  a42=(a42+a48);
+  a08=(a08*a01);
+  a03=(a03*a44);
+  a08=(a08-a03);
+  a08=(a45*a08);
+  a08=(a33+a08);
+  a45=(a45*a03);
+  a08=(a08-a45);
+  a08=(a07*a08);
+  a42=(a42+a08);
+  a35=(a35*a43);
+  a19=(a19-a35);
+  a14=(a14/a22);
+  a14=(a14*a23);
+  a19=(a19+a14);
+  a14=arg[2]? arg[2][1] : 0;
+  a52=(a52*a37);
+  a37=(a09*a52);
+  a14=(a14-a37);
+  a11=(a53*a11);
+  a14=(a14-a11);
+  a41=(a13*a41);
+  a38=(a38*a41);
+  a14=(a14-a38);
+  a16=(a16*a33);
+  a14=(a14-a16);
+  a18=(a18*a33);
+  a14=(a14-a18);
+  a18=(a24*a50);
+  a18=(a18*a15);
+  a14=(a14+a18);
+  a20=(a20*a24);
+  a20=(a20*a50);
+  a20=(a20*a07);
+  a14=(a14+a20);
+  a36=(a36*a13);
   a36=(a36*a09);
-  a36=(a36*a19);
-  a35=(a35+a36);
-  a36=casadi_sq(a35);
-  a36=(a36/a28);
-  a33=(a33-a36);
-  a36=(a34/a23);
-  a36=(a36*a25);
-  a37=(a35/a28);
-  a37=(a37*a27);
-  a36=(a36+a37);
-  a37=casadi_sq(a36);
-  a37=(a37/a30);
-  a33=(a33-a37);
-  a32=(a32/a33);
-  a32=(a32*a36);
-  a37=(a06*a03);
-  a37=(a37*a18);
-  a38=(a17/a23);
-  a38=(a38*a34);
-  a37=(a37-a38);
-  a38=(a26/a28);
-  a38=(a38*a35);
-  a37=(a37-a38);
-  a36=(a36/a30);
-  a36=(a36*a11);
-  a37=(a37+a36);
-  a32=(a32*a37);
-  a31=(a31+a32);
-  a32=(a06*a16);
-  a32=(a32*a14);
-  a32=(a32*a21);
-  a32=(a32*a03);
-  a01=(a01+a32);
-  a32=(a06*a21);
-  a32=(a32*a04);
-  a32=(a32*a03);
-  a32=(a32*a19);
-  a01=(a01+a32);
-  a32=(a07*a05);
-  a32=(a32*a21);
-  a32=(a32*a03);
-  a32=(a32*a09);
-  a32=(a32*a18);
-  a01=(a01+a32);
-  a32=(a07*a05);
-  a32=(a32*a21);
-  a32=(a32*a03);
-  a32=(a32*a10);
-  a32=(a32*a19);
-  a01=(a01+a32);
-  a32=(a15*a12);
-  a32=(a32*a21);
-  a32=(a32*a03);
-  a36=casadi_sq(a05);
-  a32=(a32*a36);
-  a32=(a32*a09);
-  a32=(a32*a19);
-  a01=(a01+a32);
-  a32=(a06*a12);
-  a32=(a32*a21);
-  a32=(a32*a03);
-  a32=(a32*a36);
-  a32=(a32*a18);
-  a32=(a32*a10);
-  a01=(a01+a32);
-  a01=(a31*a01);
-  a08=(a08+a01);
-  a17=(a17/a23);
-  a01=(a31/a23);
-  a01=(a01*a25);
-  a17=(a17-a01);
-  a23=(1./a23);
-  a23=(a23/a33);
-  a23=(a23*a34);
-  a23=(a23*a37);
-  a17=(a17-a23);
-  a23=arg[2]? arg[2][1] : 0;
-  a34=(a12*a13);
-  a34=(a34*a36);
-  a23=(a23+a34);
-  a34=(a04*a13);
-  a34=(a34*a09);
-  a23=(a23-a34);
-  a24=(a24*a04);
-  a24=(a24*a03);
-  a24=(a24*a09);
-  a23=(a23+a24);
-  a22=(a22*a12);
-  a22=(a22*a03);
-  a22=(a22*a36);
-  a23=(a23+a22);
-  a22=(a16*a14);
-  a22=(a22*a03);
-  a22=(a22*a18);
-  a22=(a22*a10);
-  a23=(a23+a22);
-  a22=(a16*a14);
-  a22=(a22*a03);
-  a22=(a22*a09);
-  a22=(a22*a19);
-  a23=(a23-a22);
-  a22=(a06*a21);
-  a22=(a22*a03);
-  a24=casadi_sq(a14);
-  a22=(a22*a24);
-  a22=(a22*a09);
-  a22=(a22*a18);
-  a23=(a23+a22);
-  a22=(a06*a21);
-  a22=(a22*a03);
-  a22=(a22*a24);
-  a22=(a22*a10);
-  a22=(a22*a19);
-  a23=(a23+a22);
-  a17=(a17*a23);
-  a08=(a08+a17);
-  a26=(a26/a28);
-  a31=(a31/a28);
-  a31=(a31*a27);
-  a26=(a26-a31);
-  a28=(1./a28);
-  a28=(a28/a33);
-  a28=(a28*a35);
-  a28=(a28*a37);
-  a26=(a26-a28);
-  a28=(a12*a04);
-  a28=(a28*a13);
-  a28=(a28*a10);
-  a00=(a00+a28);
-  a28=-2.;
-  a28=(a28*a07);
-  a28=(a28*a05);
-  a28=(a28*a12);
-  a28=(a28*a13);
-  a00=(a00+a28);
-  a28=-2.5000000000000000e+00;
-  a28=(a28*a07);
-  a28=(a28*a05);
-  a28=(a28*a12);
-  a28=(a28*a03);
-  a00=(a00+a28);
-  a20=(a20*a12);
-  a20=(a20*a04);
-  a20=(a20*a03);
-  a20=(a20*a10);
-  a00=(a00+a20);
-  a20=(a16*a14);
-  a20=(a20*a12);
-  a20=(a20*a03);
-  a20=(a20*a09);
-  a20=(a20*a18);
-  a00=(a00+a20);
-  a16=(a16*a14);
-  a16=(a16*a12);
-  a16=(a16*a03);
-  a16=(a16*a10);
-  a16=(a16*a19);
-  a00=(a00+a16);
-  a16=(a15*a12);
-  a16=(a16*a21);
-  a16=(a16*a03);
-  a16=(a16*a24);
-  a16=(a16*a18);
-  a16=(a16*a10);
-  a00=(a00+a16);
-  a16=(a06*a12);
-  a16=(a16*a21);
-  a16=(a16*a03);
-  a16=(a16*a24);
-  a16=(a16*a09);
-  a16=(a16*a19);
-  a00=(a00+a16);
-  a26=(a26*a00);
-  a08=(a08+a26);
-  a37=(a37/a33);
-  a33=arg[2]? arg[2][3] : 0;
-  a15=(a15*a04);
-  a15=(a15*a03);
-  a15=(a15*a18);
-  a33=(a33+a15);
-  a29=(a29*a21);
-  a29=(a29*a03);
-  a29=(a29*a24);
-  a33=(a33+a29);
-  a29=(a07*a05);
-  a29=(a29*a03);
-  a29=(a29*a09);
-  a29=(a29*a19);
-  a33=(a33+a29);
-  a07=(a07*a05);
-  a07=(a07*a03);
-  a07=(a07*a18);
-  a07=(a07*a10);
-  a33=(a33-a07);
-  a07=(a06*a12);
-  a07=(a07*a03);
-  a07=(a07*a36);
-  a07=(a07*a09);
-  a07=(a07*a18);
-  a33=(a33+a07);
-  a06=(a06*a12);
-  a06=(a06*a03);
-  a06=(a06*a36);
-  a06=(a06*a10);
-  a06=(a06*a19);
-  a33=(a33+a06);
-  a37=(a37*a33);
-  a08=(a08+a37);
-  a02=(a02/a08);
+  a36=(a36*a05);
+  a36=(a36*a07);
+  a14=(a14+a36);
+  a19=(a19*a14);
+  a42=(a42+a19);
+  a39=(a39*a43);
+  a39=(a39-a31);
+  a28=(a28/a21);
+  a28=(a28*a23);
+  a39=(a39-a28);
+  a53=(a53*a26);
+  a00=(a00+a53);
+  a30=(a30*a33);
+  a00=(a00+a30);
+  a17=(a17*a33);
+  a00=(a00+a17);
+  a52=(a27*a52);
+  a00=(a00-a52);
+  a52=-2.;
+  a52=(a52*a46);
+  a52=(a52*a29);
+  a00=(a00+a52);
+  a52=-2.5000000000000000e+00;
+  a52=(a52*a24);
+  a52=(a52*a47);
+  a00=(a00+a52);
+  a05=(a05*a27);
+  a05=(a05*a41);
+  a00=(a00+a05);
+  a25=(a25*a41);
+  a25=(a25*a04);
+  a00=(a00+a25);
+  a39=(a39*a00);
+  a42=(a42+a39);
+  a02=(a02/a42);
   a02=(-a02);
   if (res[0]!=0) res[0][0]=a02;
   return 0;
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_zmp(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f6(arg, res, iw, w, mem);
+  return casadi_f8(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_zmp_checkout(void) {
@@ -1526,462 +1558,323 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_zmp_work_bytes(casadi_int *sz_arg, casa
 }
 
 /* prismatic_biped_ground_reaction:(q[4],dq[4],tau[4],p[3])->(f[2]) */
-static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
-  casadi_real a36, a37, a38;
-  a00=arg[3]? arg[3][0] : 0;
-  a01=arg[1]? arg[1][0] : 0;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60;
+  a00=arg[0]? arg[0][2] : 0;
+  a01=sin(a00);
   a02=5.0000000000000000e-01;
-  a03=arg[1]? arg[1][1] : 0;
+  a03=arg[3]? arg[3][0] : 0;
   a04=(a02*a03);
-  a05=arg[0]? arg[0][0] : 0;
-  a06=cos(a05);
-  a04=(a04*a06);
-  a07=-5.0000000000000000e-01;
-  a08=(a07*a01);
-  a09=arg[0]? arg[0][1] : 0;
-  a08=(a08*a09);
-  a05=sin(a05);
-  a08=(a08*a05);
-  a04=(a04+a08);
-  a04=(a01*a04);
-  a08=(a02*a03);
-  a08=(a08*a01);
-  a08=(a08*a06);
-  a04=(a04+a08);
-  a04=(a00*a04);
-  a08=(a03*a06);
-  a10=(a01*a09);
-  a10=(a10*a05);
-  a08=(a08-a10);
-  a08=(a01*a08);
-  a10=arg[1]? arg[1][2] : 0;
-  a11=arg[1]? arg[1][3] : 0;
+  a05=(a01*a04);
+  a06=arg[0]? arg[0][0] : 0;
+  a07=sin(a06);
+  a08=(a05*a07);
+  a06=cos(a06);
+  a00=cos(a00);
+  a04=(a04*a00);
+  a09=(a06*a04);
+  a10=(a08+a09);
+  a11=arg[3]? arg[3][1] : 0;
   a12=(a07*a11);
-  a13=arg[0]? arg[0][2] : 0;
-  a14=cos(a13);
-  a12=(a12*a14);
-  a15=(a02*a10);
-  a16=arg[0]? arg[0][3] : 0;
-  a15=(a15*a16);
-  a13=sin(a13);
-  a15=(a15*a13);
-  a12=(a12+a15);
-  a12=(a10*a12);
-  a12=(a08+a12);
-  a15=(a03*a01);
-  a15=(a15*a06);
-  a12=(a12+a15);
-  a17=(a07*a11);
-  a17=(a17*a10);
-  a17=(a17*a14);
-  a12=(a12+a17);
-  a12=(a00*a12);
-  a04=(a04+a12);
-  a12=arg[3]? arg[3][1] : 0;
-  a08=(a08+a15);
-  a08=(a12*a08);
-  a04=(a04+a08);
-  a08=(a07*a16);
-  a08=(a08*a00);
-  a08=(a08*a14);
-  a15=(a12*a05);
-  a17=1.5000000000000000e+00;
-  a18=(a17*a00);
-  a18=(a18*a05);
-  a15=(a15+a18);
-  a18=1.2500000000000000e+00;
-  a19=(a18*a00);
-  a19=(a12+a19);
-  a20=(a15/a19);
-  a21=(a02*a16);
-  a21=(a21*a00);
-  a21=(a21*a06);
-  a21=(a21*a13);
-  a22=(a07*a16);
-  a22=(a22*a00);
-  a22=(a22*a14);
-  a22=(a22*a05);
-  a21=(a21+a22);
-  a20=(a20*a21);
-  a22=(a09*a12);
-  a22=(a22*a06);
-  a23=(a17*a09);
-  a23=(a23*a00);
-  a23=(a23*a06);
-  a22=(a22+a23);
-  a23=casadi_sq(a09);
-  a24=(a12*a23);
-  a25=(a18*a00);
-  a25=(a25*a23);
-  a24=(a24+a25);
-  a25=(a22/a24);
-  a23=(a07*a09);
-  a23=(a23*a16);
-  a23=(a23*a00);
-  a23=(a23*a06);
-  a23=(a23*a14);
-  a26=(a07*a09);
-  a26=(a26*a16);
-  a26=(a26*a00);
-  a26=(a26*a05);
-  a26=(a26*a13);
-  a23=(a23+a26);
-  a25=(a25*a23);
-  a20=(a20+a25);
-  a08=(a08-a20);
-  a20=2.5000000000000000e-01;
-  a25=(a20*a00);
-  a26=casadi_sq(a16);
-  a25=(a25*a26);
-  a26=casadi_sq(a21);
-  a26=(a26/a19);
-  a27=casadi_sq(a23);
-  a27=(a27/a24);
+  a13=1.5000000000000000e+00;
+  a13=(a13*a03);
+  a14=(a13*a07);
+  a15=(a12+a14);
+  a16=1.2500000000000000e+00;
+  a17=(a16*a03);
+  a18=(a17+a11);
+  a15=(a15/a18);
+  a19=(a10*a15);
+  a19=(a19-a05);
+  a20=arg[0]? arg[0][1] : 0;
+  a21=(a20*a07);
+  a22=(a04*a21);
+  a23=(a20*a06);
+  a24=(a05*a23);
+  a22=(a22-a24);
+  a25=(a06*a11);
+  a26=(a20*a25);
+  a13=(a06*a13);
+  a27=(a20*a13);
   a26=(a26+a27);
-  a25=(a25-a26);
-  a26=(a08/a25);
-  a27=(1./a25);
-  a28=(a20*a00);
-  a29=(a07*a00);
-  a29=(a29*a06);
-  a29=(a29*a14);
-  a30=(a07*a00);
-  a30=(a30*a05);
-  a30=(a30*a13);
-  a29=(a29+a30);
-  a30=casadi_sq(a29);
-  a30=(a30/a19);
+  a27=casadi_sq(a20);
+  a17=(a17*a27);
+  a27=(a27*a11);
+  a17=(a17+a27);
+  a26=(a26/a17);
+  a27=(a22*a26);
+  a19=(a19-a27);
+  a27=arg[0]? arg[0][3] : 0;
+  a28=(a02*a27);
+  a28=(a28*a06);
+  a28=(a28*a01);
+  a28=(a28*a03);
+  a29=(a27*a04);
+  a30=(a07*a29);
   a28=(a28-a30);
-  a30=(a02*a09);
-  a30=(a30*a00);
-  a30=(a30*a14);
-  a30=(a30*a05);
-  a31=(a07*a09);
-  a31=(a31*a00);
-  a31=(a31*a06);
-  a31=(a31*a13);
-  a30=(a30+a31);
-  a31=casadi_sq(a30);
-  a31=(a31/a24);
-  a28=(a28-a31);
-  a31=(a29/a19);
-  a31=(a31*a21);
-  a32=(a30/a24);
-  a32=(a32*a23);
-  a31=(a31+a32);
-  a32=casadi_sq(a31);
-  a32=(a32/a25);
-  a28=(a28-a32);
-  a32=(a27/a28);
-  a32=(a32*a31);
-  a33=(a07*a00);
-  a33=(a33*a13);
-  a34=(a15/a19);
-  a34=(a34*a29);
-  a33=(a33-a34);
-  a34=(a22/a24);
-  a34=(a34*a30);
-  a33=(a33-a34);
-  a34=(a31/a25);
+  a31=(a28/a18);
+  a32=(a10*a31);
+  a33=(a23*a29);
+  a34=(a20*a27);
   a34=(a34*a08);
   a33=(a33+a34);
-  a32=(a32*a33);
-  a26=(a26+a32);
-  a32=arg[2]? arg[2][2] : 0;
-  a34=(a07*a11);
-  a34=(a34*a10);
-  a34=(a34*a16);
-  a34=(a34*a00);
-  a32=(a32+a34);
-  a34=(a07*a16);
-  a08=arg[3]? arg[3][2] : 0;
-  a34=(a34*a08);
-  a34=(a34*a00);
-  a34=(a34*a13);
-  a32=(a32+a34);
-  a34=(a03*a01);
-  a34=(a34*a16);
-  a34=(a34*a00);
-  a34=(a34*a06);
-  a34=(a34*a14);
-  a32=(a32+a34);
-  a34=(a03*a01);
-  a34=(a34*a16);
-  a34=(a34*a00);
-  a34=(a34*a05);
-  a34=(a34*a13);
-  a32=(a32+a34);
-  a34=(a02*a09);
-  a34=(a34*a16);
-  a34=(a34*a00);
-  a35=casadi_sq(a01);
-  a34=(a34*a35);
-  a34=(a34*a06);
-  a34=(a34*a13);
-  a32=(a32+a34);
-  a34=(a07*a09);
-  a34=(a34*a16);
-  a34=(a34*a00);
-  a34=(a34*a35);
-  a34=(a34*a14);
-  a34=(a34*a05);
-  a32=(a32+a34);
-  a34=(a26*a32);
-  a04=(a04+a34);
-  a15=(a15/a19);
-  a34=(a26/a19);
-  a34=(a34*a21);
-  a15=(a15-a34);
-  a34=(1./a19);
-  a36=(a34/a28);
-  a36=(a36*a29);
-  a36=(a36*a33);
-  a15=(a15-a36);
-  a36=arg[2]? arg[2][1] : 0;
-  a37=(a09*a12);
-  a37=(a37*a35);
-  a36=(a36+a37);
-  a37=(a08*a12);
-  a37=(a37*a06);
+  a34=(a33/a17);
+  a35=(a22*a34);
+  a32=(a32+a35);
+  a35=2.5000000000000000e-01;
+  a36=(a35*a03);
+  a37=casadi_sq(a27);
+  a36=(a36*a37);
+  a37=casadi_sq(a28);
+  a37=(a37/a18);
+  a38=casadi_sq(a33);
+  a38=(a38/a17);
+  a37=(a37+a38);
   a36=(a36-a37);
-  a37=-1.5000000000000000e+00;
-  a38=(a37*a08);
-  a38=(a38*a00);
-  a38=(a38*a06);
-  a36=(a36+a38);
-  a18=(a18*a09);
-  a18=(a18*a00);
-  a18=(a18*a35);
-  a36=(a36+a18);
-  a18=(a11*a10);
-  a18=(a18*a00);
-  a18=(a18*a14);
-  a18=(a18*a05);
-  a36=(a36+a18);
-  a18=(a11*a10);
-  a18=(a18*a00);
-  a18=(a18*a06);
-  a18=(a18*a13);
-  a36=(a36-a18);
-  a18=(a07*a16);
-  a18=(a18*a00);
-  a38=casadi_sq(a10);
-  a18=(a18*a38);
-  a18=(a18*a06);
-  a18=(a18*a14);
-  a36=(a36+a18);
-  a18=(a07*a16);
-  a18=(a18*a00);
-  a18=(a18*a38);
-  a18=(a18*a05);
-  a18=(a18*a13);
-  a36=(a36+a18);
-  a15=(a15*a36);
-  a04=(a04+a15);
-  a22=(a22/a24);
-  a26=(a26/a24);
-  a26=(a26*a23);
-  a22=(a22-a26);
-  a26=(1./a24);
-  a15=(a26/a28);
-  a15=(a15*a30);
-  a15=(a15*a33);
-  a22=(a22-a15);
+  a37=(a32/a36);
+  a38=(a26*a33);
+  a39=(a15*a28);
+  a39=(a29+a39);
+  a38=(a38-a39);
+  a37=(a37*a38);
+  a19=(a19-a37);
+  a37=arg[2]? arg[2][3] : 0;
+  a39=arg[3]? arg[3][2] : 0;
+  a40=(a04*a39);
+  a37=(a37+a40);
+  a40=arg[1]? arg[1][0] : 0;
+  a41=arg[1]? arg[1][1] : 0;
+  a42=(a41*a06);
+  a43=(a40*a42);
+  a44=(a01*a03);
+  a45=(a43*a44);
+  a37=(a37+a45);
+  a45=casadi_sq(a40);
+  a46=(a20*a45);
+  a47=(a08*a46);
+  a37=(a37-a47);
+  a09=(a09*a46);
+  a37=(a37-a09);
+  a09=(a41*a07);
+  a47=(a40*a09);
+  a48=(a00*a03);
+  a49=(a47*a48);
+  a37=(a37-a49);
+  a49=arg[1]? arg[1][2] : 0;
+  a50=casadi_sq(a49);
+  a51=(a27*a50);
+  a52=(a35*a51);
+  a52=(a52*a03);
+  a37=(a37+a52);
+  a35=(a35*a03);
+  a52=casadi_sq(a10);
+  a52=(a52/a18);
+  a35=(a35-a52);
+  a52=casadi_sq(a22);
+  a52=(a52/a17);
+  a35=(a35-a52);
+  a52=casadi_sq(a32);
+  a52=(a52/a36);
+  a35=(a35-a52);
+  a37=(a37/a35);
+  a52=(a19*a37);
+  a53=arg[2]? arg[2][2] : 0;
+  a54=(a30*a46);
+  a53=(a53-a54);
+  a05=(a27*a05);
+  a54=(a05*a39);
+  a53=(a53-a54);
+  a54=(a27*a43);
+  a54=(a54*a48);
+  a53=(a53+a54);
+  a54=(a27*a44);
+  a54=(a54*a47);
+  a53=(a53+a54);
+  a46=(a06*a46);
+  a46=(a46*a05);
+  a53=(a53+a46);
+  a46=(a49*a27);
+  a05=arg[1]? arg[1][3] : 0;
+  a54=(a02*a05);
+  a55=(a46*a54);
+  a55=(a55*a03);
+  a53=(a53-a55);
+  a38=(a38/a36);
+  a19=(a19/a35);
+  a55=(a32/a36);
+  a56=(a19*a55);
+  a38=(a38-a56);
+  a56=(a53*a38);
+  a52=(a52+a56);
+  a56=(a40*a20);
+  a57=(a07*a56);
+  a58=(a42-a57);
+  a58=(a40*a58);
+  a43=(a43+a58);
+  a58=(a43*a11);
+  a52=(a52+a58);
+  a58=arg[2]? arg[2][1] : 0;
+  a59=(a05*a49);
+  a44=(a44*a59);
+  a60=(a06*a44);
+  a58=(a58-a60);
+  a08=(a08*a51);
+  a58=(a58-a08);
+  a08=(a25*a39);
+  a58=(a58-a08);
+  a08=(a13*a39);
+  a58=(a58-a08);
+  a08=(a20*a45);
+  a08=(a08*a11);
+  a58=(a58+a08);
+  a29=(a06*a29);
+  a29=(a29*a50);
+  a58=(a58-a29);
+  a16=(a16*a20);
+  a16=(a16*a45);
+  a16=(a16*a03);
+  a58=(a58+a16);
+  a05=(a05*a49);
+  a05=(a05*a07);
+  a05=(a05*a00);
+  a05=(a05*a03);
+  a58=(a58+a05);
+  a05=(a31*a38);
+  a15=(a15-a05);
+  a05=(a10/a18);
+  a07=(a19*a05);
+  a15=(a15+a07);
+  a15=(a58*a15);
+  a52=(a52+a15);
   a15=arg[2]? arg[2][0] : 0;
-  a18=(a09*a08);
-  a18=(a18*a12);
-  a18=(a18*a05);
-  a15=(a15+a18);
-  a18=-2.;
-  a18=(a18*a03);
-  a18=(a18*a01);
-  a18=(a18*a09);
-  a18=(a18*a12);
-  a15=(a15+a18);
-  a18=-2.5000000000000000e+00;
-  a18=(a18*a03);
-  a18=(a18*a01);
-  a18=(a18*a09);
-  a18=(a18*a00);
-  a15=(a15+a18);
-  a18=(a17*a09);
-  a18=(a18*a08);
-  a18=(a18*a00);
-  a18=(a18*a05);
-  a15=(a15+a18);
-  a18=(a11*a10);
-  a18=(a18*a09);
-  a18=(a18*a00);
-  a18=(a18*a06);
-  a18=(a18*a14);
-  a15=(a15+a18);
-  a18=(a11*a10);
-  a18=(a18*a09);
-  a18=(a18*a00);
-  a18=(a18*a05);
-  a18=(a18*a13);
-  a15=(a15+a18);
-  a18=(a02*a09);
-  a18=(a18*a16);
-  a18=(a18*a00);
-  a18=(a18*a38);
-  a18=(a18*a14);
-  a18=(a18*a05);
-  a15=(a15+a18);
-  a18=(a07*a09);
-  a18=(a18*a16);
-  a18=(a18*a00);
-  a18=(a18*a38);
-  a18=(a18*a06);
-  a18=(a18*a13);
-  a15=(a15+a18);
-  a22=(a22*a15);
-  a04=(a04+a22);
-  a33=(a33/a28);
-  a22=arg[2]? arg[2][3] : 0;
-  a18=(a02*a08);
-  a18=(a18*a00);
-  a18=(a18*a14);
-  a22=(a22+a18);
-  a20=(a20*a16);
-  a20=(a20*a00);
-  a20=(a20*a38);
-  a22=(a22+a20);
-  a20=(a03*a01);
-  a20=(a20*a00);
-  a20=(a20*a06);
-  a20=(a20*a13);
-  a22=(a22+a20);
-  a20=(a03*a01);
-  a20=(a20*a00);
-  a20=(a20*a14);
-  a20=(a20*a05);
-  a22=(a22-a20);
-  a20=(a07*a09);
-  a20=(a20*a00);
-  a20=(a20*a35);
-  a20=(a20*a06);
-  a20=(a20*a14);
-  a22=(a22+a20);
-  a20=(a07*a09);
-  a20=(a20*a00);
-  a20=(a20*a35);
-  a20=(a20*a05);
-  a20=(a20*a13);
-  a22=(a22+a20);
-  a33=(a33*a22);
-  a04=(a04+a33);
-  if (res[0]!=0) res[0][0]=a04;
-  a04=(a07*a03);
-  a04=(a04*a05);
-  a33=(a07*a01);
-  a33=(a33*a09);
-  a33=(a33*a06);
-  a04=(a04+a33);
-  a04=(a01*a04);
-  a04=(a08+a04);
-  a33=(a07*a03);
-  a33=(a33*a01);
-  a33=(a33*a05);
-  a04=(a04+a33);
-  a04=(a00*a04);
-  a33=(a03*a05);
-  a20=(a01*a09);
-  a20=(a20*a06);
-  a33=(a33+a20);
-  a33=(a01*a33);
-  a20=(a08-a33);
-  a35=(a02*a11);
-  a35=(a35*a13);
-  a38=(a02*a10);
-  a38=(a38*a16);
-  a38=(a38*a14);
-  a35=(a35+a38);
-  a35=(a10*a35);
-  a20=(a20+a35);
-  a11=(a02*a11);
-  a11=(a11*a10);
-  a11=(a11*a13);
-  a20=(a20+a11);
-  a03=(a03*a01);
-  a03=(a03*a05);
-  a20=(a20-a03);
-  a20=(a00*a20);
-  a04=(a04+a20);
-  a08=(a08-a33);
-  a08=(a08-a03);
-  a08=(a12*a08);
-  a04=(a04+a08);
-  a02=(a02*a16);
-  a02=(a02*a00);
-  a02=(a02*a13);
-  a13=(a12*a06);
-  a17=(a17*a00);
-  a17=(a17*a06);
-  a13=(a13+a17);
-  a17=(a13/a19);
-  a17=(a17*a21);
-  a02=(a02-a17);
-  a37=(a37*a09);
-  a37=(a37*a00);
-  a37=(a37*a05);
-  a09=(a09*a12);
-  a09=(a09*a05);
-  a37=(a37-a09);
-  a09=(a37/a24);
-  a09=(a09*a23);
-  a02=(a02-a09);
-  a09=(a02/a25);
-  a27=(a27/a28);
-  a27=(a27*a31);
-  a07=(a07*a00);
-  a07=(a07*a14);
-  a14=(a13/a19);
-  a14=(a14*a29);
-  a07=(a07-a14);
-  a14=(a37/a24);
-  a14=(a14*a30);
-  a07=(a07-a14);
-  a31=(a31/a25);
-  a31=(a31*a02);
-  a07=(a07+a31);
-  a27=(a27*a07);
-  a09=(a09+a27);
-  a32=(a09*a32);
-  a04=(a04+a32);
-  a13=(a13/a19);
-  a19=(a09/a19);
-  a19=(a19*a21);
-  a13=(a13-a19);
-  a34=(a34/a28);
-  a34=(a34*a29);
-  a34=(a34*a07);
-  a13=(a13-a34);
-  a13=(a13*a36);
-  a04=(a04+a13);
-  a37=(a37/a24);
-  a09=(a09/a24);
-  a09=(a09*a23);
-  a37=(a37-a09);
-  a26=(a26/a28);
-  a26=(a26*a30);
-  a26=(a26*a07);
-  a37=(a37-a26);
-  a37=(a37*a15);
-  a04=(a04+a37);
-  a07=(a07/a28);
-  a07=(a07*a22);
-  a04=(a04+a07);
-  if (res[0]!=0) res[0][1]=a04;
+  a21=(a21*a44);
+  a15=(a15+a21);
+  a12=(a20*a12);
+  a21=(a12*a39);
+  a15=(a15+a21);
+  a14=(a20*a14);
+  a21=(a14*a39);
+  a15=(a15+a21);
+  a24=(a24*a51);
+  a15=(a15-a24);
+  a24=-2.;
+  a41=(a41*a56);
+  a24=(a24*a41);
+  a24=(a24*a11);
+  a15=(a15+a24);
+  a24=-2.5000000000000000e+00;
+  a24=(a24*a41);
+  a24=(a24*a03);
+  a15=(a15+a24);
+  a20=(a20*a30);
+  a20=(a20*a50);
+  a15=(a15+a20);
+  a23=(a23*a48);
+  a23=(a23*a59);
+  a15=(a15+a23);
+  a38=(a34*a38);
+  a26=(a26+a38);
+  a38=(a22/a17);
+  a19=(a19*a38);
+  a26=(a26-a19);
+  a26=(a15*a26);
+  a52=(a52+a26);
+  a42=(a02*a42);
+  a26=(a40*a42);
+  a19=-5.0000000000000000e-01;
+  a57=(a19*a57);
+  a42=(a42+a57);
+  a42=(a40*a42);
+  a26=(a26+a42);
+  a26=(a03*a26);
+  a52=(a52+a26);
+  a26=(a02*a49);
+  a26=(a26*a27);
+  a26=(a26*a01);
+  a42=(a00*a54);
+  a26=(a26-a42);
+  a26=(a49*a26);
+  a43=(a43+a26);
+  a42=(a49*a42);
+  a43=(a43-a42);
+  a43=(a03*a43);
+  a52=(a52+a43);
+  if (res[0]!=0) res[0][0]=a52;
+  a25=(a25+a13);
+  a25=(a25/a18);
+  a10=(a10*a25);
+  a10=(a10-a04);
+  a12=(a12+a14);
+  a12=(a12/a17);
+  a22=(a22*a12);
+  a10=(a10+a22);
+  a32=(a32/a36);
+  a27=(a02*a27);
+  a27=(a27*a01);
+  a27=(a27*a03);
+  a28=(a28*a25);
+  a33=(a33*a12);
+  a28=(a28+a33);
+  a27=(a27-a28);
+  a32=(a32*a27);
+  a10=(a10-a32);
+  a37=(a37*a10);
+  a27=(a27/a36);
+  a10=(a10/a35);
+  a55=(a55*a10);
+  a27=(a27-a55);
+  a53=(a53*a27);
+  a37=(a37+a53);
+  a31=(a31*a27);
+  a25=(a25-a31);
+  a05=(a05*a10);
+  a25=(a25+a05);
+  a58=(a58*a25);
+  a37=(a37+a58);
+  a34=(a34*a27);
+  a34=(a34-a12);
+  a38=(a38*a10);
+  a34=(a34-a38);
+  a15=(a15*a34);
+  a37=(a37+a15);
+  a47=(a39-a47);
+  a06=(a06*a56);
+  a56=(a09+a06);
+  a56=(a40*a56);
+  a47=(a47-a56);
+  a11=(a47*a11);
+  a37=(a37+a11);
+  a01=(a01*a54);
+  a54=(a49*a01);
+  a47=(a47+a54);
+  a46=(a02*a46);
+  a46=(a46*a00);
+  a01=(a01+a46);
+  a49=(a49*a01);
+  a47=(a47+a49);
+  a47=(a03*a47);
+  a37=(a37+a47);
+  a19=(a19*a06);
+  a02=(a02*a09);
+  a19=(a19-a02);
+  a19=(a40*a19);
+  a39=(a39+a19);
+  a40=(a40*a02);
+  a39=(a39-a40);
+  a03=(a03*a39);
+  a37=(a37+a03);
+  if (res[0]!=0) res[0][1]=a37;
   return 0;
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_ground_reaction(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f7(arg, res, iw, w, mem);
+  return casadi_f9(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_ground_reaction_checkout(void) {
@@ -2058,371 +1951,674 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_ground_reaction_work_bytes(casadi_int *
   return 0;
 }
 
-/* prismatic_biped_zmp_constraint:(q[4],dq[4],delta,p[3])->(a[4],c) */
-static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+/* prismatic_biped_zmp_reaction:(q[4],dq[4],tau[4],p[3])->(delta,f[2]) */
+static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
-  casadi_real a24, a25, a26, a27, a28, a29, a30;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62;
+  a00=arg[2]? arg[2][0] : 0;
+  a01=arg[2]? arg[2][2] : 0;
+  a02=(a00+a01);
+  a03=arg[0]? arg[0][0] : 0;
+  a04=sin(a03);
+  a05=5.0000000000000000e-01;
+  a06=arg[3]? arg[3][0] : 0;
+  a07=(a05*a06);
+  a08=arg[0]? arg[0][2] : 0;
+  a09=sin(a08);
+  a10=(a07*a09);
+  a11=(a04*a10);
+  a08=cos(a08);
+  a07=(a08*a07);
+  a03=cos(a03);
+  a12=(a07*a03);
+  a13=(a11+a12);
+  a14=arg[3]? arg[3][1] : 0;
+  a15=(a03*a14);
+  a16=1.5000000000000000e+00;
+  a16=(a16*a06);
+  a17=(a16*a03);
+  a18=(a15+a17);
+  a19=1.2500000000000000e+00;
+  a20=(a19*a06);
+  a21=(a20+a14);
+  a18=(a18/a21);
+  a22=(a13*a18);
+  a22=(a22-a07);
+  a23=arg[0]? arg[0][1] : 0;
+  a24=(a23*a04);
+  a25=(a07*a24);
+  a26=(a23*a03);
+  a27=(a10*a26);
+  a27=(a25-a27);
+  a28=(a04*a14);
+  a29=(a23*a28);
+  a16=(a04*a16);
+  a30=(a23*a16);
+  a31=(a29+a30);
+  a32=casadi_sq(a23);
+  a20=(a20*a32);
+  a32=(a32*a14);
+  a20=(a20+a32);
+  a31=(a31/a20);
+  a32=(a27*a31);
+  a22=(a22+a32);
+  a32=arg[0]? arg[0][3] : 0;
+  a33=(a05*a32);
+  a33=(a33*a03);
+  a33=(a33*a09);
+  a33=(a33*a06);
+  a34=(a32*a07);
+  a35=(a04*a34);
+  a33=(a33-a35);
+  a36=(a33/a21);
+  a37=(a13*a36);
+  a38=(a32*a10);
+  a39=(a24*a38);
+  a40=(a23*a32);
+  a40=(a40*a12);
+  a39=(a39+a40);
+  a40=(a39/a20);
+  a41=(a27*a40);
+  a37=(a37+a41);
+  a41=2.5000000000000000e-01;
+  a42=(a41*a06);
+  a43=casadi_sq(a32);
+  a42=(a42*a43);
+  a43=casadi_sq(a33);
+  a43=(a43/a21);
+  a44=casadi_sq(a39);
+  a44=(a44/a20);
+  a43=(a43+a44);
+  a42=(a42-a43);
+  a43=(a37/a42);
+  a44=(a05*a32);
+  a44=(a44*a09);
+  a44=(a44*a06);
+  a45=(a18*a33);
+  a46=(a31*a39);
+  a45=(a45+a46);
+  a44=(a44-a45);
+  a43=(a43*a44);
+  a22=(a22-a43);
+  a43=arg[2]? arg[2][3] : 0;
+  a45=arg[3]? arg[3][2] : 0;
+  a07=(a07*a45);
+  a43=(a43+a07);
+  a07=arg[1]? arg[1][0] : 0;
+  a46=arg[1]? arg[1][1] : 0;
+  a47=(a46*a03);
+  a48=(a07*a47);
+  a49=(a09*a06);
+  a50=(a48*a49);
+  a43=(a43+a50);
+  a50=casadi_sq(a07);
+  a51=(a23*a50);
+  a11=(a11*a51);
+  a43=(a43-a11);
+  a11=(a12*a51);
+  a43=(a43-a11);
+  a11=(a08*a06);
+  a52=(a46*a04);
+  a53=(a07*a52);
+  a54=(a11*a53);
+  a43=(a43-a54);
+  a54=arg[1]? arg[1][2] : 0;
+  a55=casadi_sq(a54);
+  a56=(a32*a55);
+  a57=(a41*a56);
+  a57=(a57*a06);
+  a43=(a43+a57);
+  a41=(a41*a06);
+  a57=casadi_sq(a13);
+  a57=(a57/a21);
+  a41=(a41-a57);
+  a57=casadi_sq(a27);
+  a57=(a57/a20);
+  a41=(a41-a57);
+  a57=casadi_sq(a37);
+  a57=(a57/a42);
+  a41=(a41-a57);
+  a43=(a43/a41);
+  a57=(a22*a43);
+  a58=(a03*a38);
+  a59=(a51*a58);
+  a01=(a01+a59);
+  a35=(a35*a51);
+  a01=(a01-a35);
+  a35=(a38*a45);
+  a01=(a01-a35);
+  a35=(a32*a48);
+  a35=(a35*a11);
+  a01=(a01+a35);
+  a35=(a32*a49);
+  a35=(a35*a53);
+  a01=(a01+a35);
+  a35=(a54*a32);
+  a51=arg[1]? arg[1][3] : 0;
+  a59=(a05*a51);
+  a60=(a35*a59);
+  a60=(a60*a06);
+  a01=(a01-a60);
+  a44=(a44/a42);
+  a22=(a22/a41);
+  a60=(a37/a42);
+  a61=(a22*a60);
+  a44=(a44-a61);
+  a61=(a01*a44);
+  a57=(a57+a61);
+  a61=arg[2]? arg[2][1] : 0;
+  a12=(a12*a56);
+  a61=(a61-a12);
+  a12=(a15*a45);
+  a61=(a61-a12);
+  a12=(a17*a45);
+  a61=(a61-a12);
+  a12=(a51*a54);
+  a49=(a49*a12);
+  a62=(a03*a49);
+  a61=(a61-a62);
+  a62=(a23*a50);
+  a62=(a62*a14);
+  a61=(a61+a62);
+  a38=(a04*a38);
+  a38=(a38*a55);
+  a61=(a61-a38);
+  a19=(a19*a23);
+  a19=(a19*a50);
+  a19=(a19*a06);
+  a61=(a61+a19);
+  a51=(a51*a54);
+  a51=(a51*a04);
+  a51=(a51*a08);
+  a51=(a51*a06);
+  a61=(a61+a51);
+  a51=(a36*a44);
+  a18=(a18-a51);
+  a51=(a13/a21);
+  a19=(a22*a51);
+  a18=(a18+a19);
+  a18=(a61*a18);
+  a57=(a57+a18);
+  a24=(a24*a49);
+  a00=(a00+a24);
+  a25=(a25*a56);
+  a00=(a00+a25);
+  a29=(a29*a45);
+  a00=(a00+a29);
+  a30=(a30*a45);
+  a00=(a00+a30);
+  a30=-2.;
+  a29=(a07*a23);
+  a46=(a46*a29);
+  a30=(a30*a46);
+  a30=(a30*a14);
+  a00=(a00+a30);
+  a30=-2.5000000000000000e+00;
+  a30=(a30*a46);
+  a30=(a30*a06);
+  a00=(a00+a30);
+  a26=(a26*a11);
+  a26=(a26*a12);
+  a00=(a00+a26);
+  a55=(a23*a55);
+  a55=(a55*a58);
+  a00=(a00-a55);
+  a44=(a40*a44);
+  a44=(a44-a31);
+  a31=(a27/a20);
+  a22=(a22*a31);
+  a44=(a44-a22);
+  a44=(a00*a44);
+  a57=(a57+a44);
+  a53=(a45-a53);
+  a03=(a03*a29);
+  a44=(a52+a03);
+  a44=(a07*a44);
+  a53=(a53-a44);
+  a44=(a53*a14);
+  a57=(a57+a44);
+  a44=(a09*a59);
+  a22=(a54*a44);
+  a53=(a53+a22);
+  a22=(a05*a08);
+  a22=(a22*a35);
+  a44=(a44+a22);
+  a44=(a54*a44);
+  a53=(a53+a44);
+  a53=(a06*a53);
+  a57=(a57+a53);
+  a53=-5.0000000000000000e-01;
+  a03=(a53*a03);
+  a52=(a05*a52);
+  a03=(a03-a52);
+  a03=(a07*a03);
+  a45=(a45+a03);
+  a52=(a07*a52);
+  a45=(a45-a52);
+  a45=(a06*a45);
+  a57=(a57+a45);
+  a02=(a02/a57);
+  a02=(-a02);
+  if (res[0]!=0) res[0][0]=a02;
+  a28=(a28+a16);
+  a28=(a28/a21);
+  a13=(a13*a28);
+  a13=(a13-a10);
+  a15=(a23*a15);
+  a23=(a23*a17);
+  a15=(a15+a23);
+  a15=(a15/a20);
+  a27=(a27*a15);
+  a13=(a13-a27);
+  a37=(a37/a42);
+  a39=(a39*a15);
+  a33=(a33*a28);
+  a34=(a34+a33);
+  a39=(a39-a34);
+  a37=(a37*a39);
+  a13=(a13-a37);
+  a43=(a43*a13);
+  a39=(a39/a42);
+  a13=(a13/a41);
+  a60=(a60*a13);
+  a39=(a39-a60);
+  a01=(a01*a39);
+  a43=(a43+a01);
+  a36=(a36*a39);
+  a28=(a28-a36);
+  a51=(a51*a13);
+  a28=(a28+a51);
+  a61=(a61*a28);
+  a43=(a43+a61);
+  a40=(a40*a39);
+  a15=(a15+a40);
+  a31=(a31*a13);
+  a15=(a15-a31);
+  a00=(a00*a15);
+  a43=(a43+a00);
+  a04=(a04*a29);
+  a29=(a47-a04);
+  a29=(a07*a29);
+  a48=(a48+a29);
+  a14=(a48*a14);
+  a43=(a43+a14);
+  a47=(a05*a47);
+  a14=(a07*a47);
+  a53=(a53*a04);
+  a47=(a47+a53);
+  a07=(a07*a47);
+  a14=(a14+a07);
+  a14=(a06*a14);
+  a43=(a43+a14);
+  a05=(a05*a54);
+  a05=(a05*a32);
+  a05=(a05*a09);
+  a08=(a08*a59);
+  a05=(a05-a08);
+  a05=(a54*a05);
+  a48=(a48+a05);
+  a54=(a54*a08);
+  a48=(a48-a54);
+  a06=(a06*a48);
+  a43=(a43+a06);
+  if (res[1]!=0) res[1][0]=a43;
+  if (res[1]!=0) res[1][1]=a57;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_zmp_reaction(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f10(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_zmp_reaction_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void prismatic_biped_zmp_reaction_release(int mem) {
+  (void)mem;
+}
+
+CASADI_SYMBOL_EXPORT void prismatic_biped_zmp_reaction_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void prismatic_biped_zmp_reaction_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int prismatic_biped_zmp_reaction_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int prismatic_biped_zmp_reaction_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real prismatic_biped_zmp_reaction_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* prismatic_biped_zmp_reaction_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "dq";
+    case 2: return "tau";
+    case 3: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* prismatic_biped_zmp_reaction_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "delta";
+    case 1: return "f";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* prismatic_biped_zmp_reaction_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* prismatic_biped_zmp_reaction_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    case 1: return casadi_s2;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_zmp_reaction_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_zmp_reaction_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* prismatic_biped_zmp_constraint:(q[4],dq[4],delta,p[3])->(a[4],c) */
+static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39;
   a00=1.;
   a01=arg[2]? arg[2][0] : 0;
-  a02=-1.5000000000000000e+00;
-  a03=arg[0]? arg[0][1] : 0;
-  a04=(a02*a03);
-  a05=arg[3]? arg[3][0] : 0;
-  a04=(a04*a05);
-  a06=arg[0]? arg[0][0] : 0;
-  a07=sin(a06);
-  a04=(a04*a07);
-  a08=arg[3]? arg[3][1] : 0;
-  a09=(a03*a08);
-  a09=(a09*a07);
-  a04=(a04-a09);
-  a09=casadi_sq(a03);
-  a10=(a08*a09);
-  a11=1.2500000000000000e+00;
-  a12=(a11*a05);
-  a12=(a12*a09);
-  a10=(a10+a12);
-  a12=(a04/a10);
+  a02=arg[0]? arg[0][1] : 0;
+  a03=arg[0]? arg[0][0] : 0;
+  a04=cos(a03);
+  a05=(a02*a04);
+  a06=arg[0]? arg[0][3] : 0;
+  a07=arg[0]? arg[0][2] : 0;
+  a08=cos(a07);
   a09=5.0000000000000000e-01;
-  a13=arg[0]? arg[0][3] : 0;
-  a14=(a09*a13);
-  a14=(a14*a05);
-  a15=arg[0]? arg[0][2] : 0;
-  a16=sin(a15);
-  a14=(a14*a16);
-  a06=cos(a06);
-  a17=(a08*a06);
-  a18=1.5000000000000000e+00;
-  a19=(a18*a05);
-  a19=(a19*a06);
-  a17=(a17+a19);
-  a11=(a11*a05);
-  a11=(a08+a11);
-  a19=(a17/a11);
-  a20=(a09*a13);
-  a20=(a20*a05);
-  a20=(a20*a06);
-  a20=(a20*a16);
-  a21=-5.0000000000000000e-01;
-  a22=(a21*a13);
-  a22=(a22*a05);
-  a15=cos(a15);
-  a22=(a22*a15);
-  a22=(a22*a07);
-  a20=(a20+a22);
-  a19=(a19*a20);
-  a14=(a14-a19);
-  a19=(a04/a10);
-  a22=(a21*a03);
-  a22=(a22*a13);
-  a22=(a22*a05);
-  a22=(a22*a06);
-  a22=(a22*a15);
-  a23=(a21*a03);
-  a23=(a23*a13);
-  a23=(a23*a05);
-  a23=(a23*a07);
-  a23=(a23*a16);
-  a22=(a22+a23);
-  a19=(a19*a22);
-  a14=(a14-a19);
-  a19=2.5000000000000000e-01;
-  a23=(a19*a05);
-  a24=casadi_sq(a13);
-  a23=(a23*a24);
-  a24=casadi_sq(a20);
-  a24=(a24/a11);
-  a25=casadi_sq(a22);
-  a25=(a25/a10);
-  a24=(a24+a25);
-  a23=(a23-a24);
-  a24=(a14/a23);
-  a25=(1./a23);
-  a19=(a19*a05);
-  a26=(a21*a05);
-  a26=(a26*a06);
-  a26=(a26*a15);
-  a27=(a21*a05);
-  a27=(a27*a07);
-  a27=(a27*a16);
-  a26=(a26+a27);
-  a27=casadi_sq(a26);
-  a27=(a27/a11);
-  a19=(a19-a27);
-  a27=(a09*a03);
-  a27=(a27*a05);
-  a27=(a27*a15);
-  a27=(a27*a07);
-  a28=(a21*a03);
-  a28=(a28*a05);
-  a28=(a28*a06);
-  a28=(a28*a16);
-  a27=(a27+a28);
-  a28=casadi_sq(a27);
-  a28=(a28/a10);
-  a19=(a19-a28);
-  a28=(a26/a11);
-  a28=(a28*a20);
-  a29=(a27/a10);
-  a29=(a29*a22);
-  a28=(a28+a29);
-  a29=casadi_sq(a28);
-  a29=(a29/a23);
-  a19=(a19-a29);
-  a25=(a25/a19);
-  a25=(a25*a28);
-  a29=(a21*a05);
-  a29=(a29*a15);
-  a30=(a17/a11);
-  a30=(a30*a26);
-  a29=(a29-a30);
-  a04=(a04/a10);
-  a04=(a04*a27);
-  a29=(a29-a04);
-  a28=(a28/a23);
-  a28=(a28*a14);
-  a29=(a29+a28);
-  a25=(a25*a29);
-  a24=(a24+a25);
-  a25=(a24/a10);
-  a25=(a25*a22);
-  a12=(a12-a25);
-  a10=(1./a10);
-  a10=(a10/a19);
-  a10=(a10*a27);
-  a10=(a10*a29);
-  a12=(a12-a10);
-  a10=(a01*a12);
-  a10=(a00+a10);
-  if (res[0]!=0) res[0][0]=a10;
-  a17=(a17/a11);
-  a10=(a24/a11);
-  a10=(a10*a20);
-  a17=(a17-a10);
-  a11=(1./a11);
-  a11=(a11/a19);
-  a11=(a11*a26);
-  a11=(a11*a29);
-  a17=(a17-a11);
-  a11=(a01*a17);
-  if (res[0]!=0) res[0][1]=a11;
-  a11=(a01*a24);
-  a00=(a00+a11);
-  if (res[0]!=0) res[0][2]=a00;
-  a00=(a01/a19);
-  a00=(a00*a29);
-  if (res[0]!=0) res[0][3]=a00;
-  a00=arg[1]? arg[1][3] : 0;
-  a11=(a09*a00);
-  a26=arg[1]? arg[1][2] : 0;
-  a11=(a11*a26);
-  a11=(a11*a13);
-  a11=(a11*a05);
-  a10=(a09*a13);
-  a20=arg[3]? arg[3][2] : 0;
-  a10=(a10*a20);
-  a10=(a10*a05);
-  a10=(a10*a16);
-  a11=(a11+a10);
-  a10=(a09*a03);
-  a10=(a10*a13);
-  a10=(a10*a05);
-  a27=arg[1]? arg[1][0] : 0;
-  a25=casadi_sq(a27);
-  a10=(a10*a25);
-  a10=(a10*a15);
-  a10=(a10*a07);
-  a11=(a11+a10);
-  a10=arg[1]? arg[1][1] : 0;
-  a22=(a10*a27);
-  a22=(a22*a13);
-  a22=(a22*a05);
-  a22=(a22*a06);
-  a22=(a22*a15);
-  a11=(a11-a22);
-  a22=(a10*a27);
-  a22=(a22*a13);
-  a22=(a22*a05);
-  a22=(a22*a07);
-  a22=(a22*a16);
-  a11=(a11-a22);
-  a22=(a21*a03);
-  a22=(a22*a13);
-  a22=(a22*a05);
-  a22=(a22*a25);
-  a22=(a22*a06);
-  a22=(a22*a16);
-  a11=(a11+a22);
-  a24=(a24*a11);
-  a11=(a20*a08);
-  a11=(a11*a06);
-  a22=(a03*a08);
-  a22=(a22*a25);
-  a11=(a11-a22);
-  a22=-1.2500000000000000e+00;
-  a22=(a22*a03);
-  a22=(a22*a05);
-  a22=(a22*a25);
-  a11=(a11+a22);
-  a18=(a18*a20);
-  a18=(a18*a05);
-  a18=(a18*a06);
-  a11=(a11+a18);
-  a18=(a00*a26);
-  a18=(a18*a05);
-  a18=(a18*a06);
-  a18=(a18*a16);
-  a11=(a11+a18);
-  a18=(a09*a13);
-  a18=(a18*a05);
-  a22=casadi_sq(a26);
-  a18=(a18*a22);
-  a18=(a18*a06);
-  a18=(a18*a15);
-  a11=(a11+a18);
-  a18=(a09*a13);
-  a18=(a18*a05);
-  a18=(a18*a22);
-  a18=(a18*a07);
-  a18=(a18*a16);
-  a11=(a11+a18);
-  a18=(a00*a26);
-  a18=(a18*a05);
-  a18=(a18*a15);
-  a18=(a18*a07);
-  a11=(a11-a18);
-  a17=(a17*a11);
-  a24=(a24+a17);
-  a17=(2.*a10);
-  a17=(a17*a27);
-  a17=(a17*a03);
-  a17=(a17*a08);
-  a11=(a03*a20);
-  a11=(a11*a08);
+  a10=arg[3]? arg[3][0] : 0;
+  a11=(a09*a10);
+  a12=(a08*a11);
+  a13=(a06*a12);
+  a14=(a05*a13);
+  a07=sin(a07);
   a11=(a11*a07);
-  a17=(a17-a11);
-  a02=(a02*a03);
-  a02=(a02*a20);
-  a02=(a02*a05);
-  a02=(a02*a07);
-  a17=(a17+a02);
-  a02=2.5000000000000000e+00;
-  a02=(a02*a10);
-  a02=(a02*a27);
-  a02=(a02*a03);
-  a02=(a02*a05);
-  a17=(a17+a02);
-  a02=(a09*a03);
-  a02=(a02*a13);
-  a02=(a02*a05);
-  a02=(a02*a22);
-  a02=(a02*a06);
-  a02=(a02*a16);
-  a17=(a17+a02);
-  a02=(a00*a26);
-  a02=(a02*a03);
-  a02=(a02*a05);
-  a02=(a02*a06);
-  a02=(a02*a15);
-  a17=(a17-a02);
-  a02=(a00*a26);
-  a02=(a02*a03);
-  a02=(a02*a05);
-  a02=(a02*a07);
-  a02=(a02*a16);
-  a17=(a17-a02);
-  a02=(a21*a03);
-  a02=(a02*a13);
-  a02=(a02*a05);
-  a02=(a02*a22);
-  a02=(a02*a15);
-  a02=(a02*a07);
-  a17=(a17+a02);
-  a12=(a12*a17);
-  a24=(a24+a12);
-  a12=(a21*a10);
-  a12=(a12*a07);
-  a17=(a21*a27);
-  a17=(a17*a03);
-  a17=(a17*a06);
-  a12=(a12+a17);
-  a12=(a27*a12);
-  a12=(a20+a12);
-  a17=(a21*a10);
-  a17=(a17*a27);
-  a17=(a17*a07);
-  a12=(a12+a17);
-  a12=(a05*a12);
-  a24=(a24-a12);
-  a12=(a10*a07);
-  a17=(a27*a03);
-  a17=(a17*a06);
-  a12=(a12+a17);
-  a12=(a27*a12);
-  a17=(a20-a12);
-  a02=(a09*a00);
-  a02=(a02*a16);
-  a11=(a09*a26);
-  a11=(a11*a13);
-  a11=(a11*a15);
-  a02=(a02+a11);
-  a02=(a26*a02);
-  a17=(a17+a02);
-  a00=(a09*a00);
-  a00=(a00*a26);
-  a00=(a00*a16);
-  a17=(a17+a00);
-  a00=(a10*a27);
-  a00=(a00*a07);
-  a17=(a17-a00);
-  a17=(a05*a17);
-  a24=(a24-a17);
-  a12=(a20-a12);
-  a12=(a12-a00);
-  a08=(a08*a12);
-  a24=(a24-a08);
-  a29=(a29/a19);
-  a21=(a21*a20);
-  a21=(a21*a05);
-  a21=(a21*a15);
-  a20=-2.5000000000000000e-01;
-  a20=(a20*a13);
-  a20=(a20*a05);
-  a20=(a20*a22);
-  a21=(a21+a20);
-  a20=(a10*a27);
-  a20=(a20*a05);
-  a20=(a20*a15);
-  a20=(a20*a07);
-  a21=(a21+a20);
-  a20=(a09*a03);
-  a20=(a20*a05);
-  a20=(a20*a25);
+  a15=(a06*a11);
+  a03=sin(a03);
+  a16=(a02*a03);
+  a17=(a15*a16);
+  a14=(a14+a17);
+  a17=casadi_sq(a02);
+  a18=1.2500000000000000e+00;
+  a18=(a18*a10);
+  a19=(a17*a18);
+  a20=arg[3]? arg[3][1] : 0;
+  a17=(a17*a20);
+  a19=(a19+a17);
+  a17=(a14/a19);
+  a21=(a09*a06);
+  a21=(a21*a07);
+  a21=(a21*a10);
+  a22=(a09*a06);
+  a22=(a22*a04);
+  a22=(a22*a07);
+  a22=(a22*a10);
+  a13=(a03*a13);
+  a22=(a22-a13);
+  a13=(a04*a20);
+  a23=1.5000000000000000e+00;
+  a23=(a23*a10);
+  a24=(a04*a23);
+  a25=(a13+a24);
+  a26=(a18+a20);
+  a25=(a25/a26);
+  a27=(a22*a25);
+  a28=(a02*a20);
+  a29=(a03*a28);
+  a23=(a23*a16);
+  a30=(a29+a23);
+  a30=(a30/a19);
+  a31=(a14*a30);
+  a27=(a27+a31);
+  a21=(a21-a27);
+  a27=2.5000000000000000e-01;
+  a31=(a27*a10);
+  a32=casadi_sq(a06);
+  a31=(a31*a32);
+  a32=casadi_sq(a22);
+  a32=(a32/a26);
+  a14=casadi_sq(a14);
+  a14=(a14/a19);
+  a32=(a32+a14);
+  a31=(a31-a32);
+  a32=(a21/a31);
+  a14=(a12*a16);
+  a33=(a05*a11);
+  a33=(a14-a33);
+  a34=(a33*a17);
+  a35=(a12*a04);
+  a36=(a03*a11);
+  a36=(a35+a36);
+  a22=(a22/a26);
+  a37=(a36*a22);
+  a34=(a34+a37);
+  a37=(a34/a31);
+  a38=(a33*a30);
+  a38=(a38-a12);
+  a39=(a36*a25);
+  a38=(a38+a39);
+  a39=(a34/a31);
+  a39=(a39*a21);
+  a38=(a38-a39);
+  a27=(a27*a10);
+  a39=casadi_sq(a36);
+  a39=(a39/a26);
+  a27=(a27-a39);
+  a34=casadi_sq(a34);
+  a34=(a34/a31);
+  a27=(a27-a34);
+  a34=casadi_sq(a33);
+  a34=(a34/a19);
+  a27=(a27-a34);
+  a38=(a38/a27);
+  a37=(a37*a38);
+  a32=(a32-a37);
+  a17=(a17*a32);
+  a17=(a17-a30);
+  a33=(a33*a38);
+  a33=(a33/a19);
+  a17=(a17-a33);
+  a33=(a01*a17);
+  a33=(a00+a33);
+  if (res[0]!=0) res[0][0]=a33;
+  a22=(a22*a32);
+  a25=(a25-a22);
+  a36=(a36/a26);
+  a36=(a36*a38);
+  a25=(a25+a36);
+  a36=(a01*a25);
+  if (res[0]!=0) res[0][1]=a36;
+  a36=(a01*a32);
+  a00=(a00+a36);
+  if (res[0]!=0) res[0][2]=a00;
+  a00=(a01*a38);
+  if (res[0]!=0) res[0][3]=a00;
+  a00=arg[1]? arg[1][0] : 0;
+  a36=arg[1]? arg[1][1] : 0;
+  a26=(a36*a03);
+  a22=(a00*a26);
+  a33=(a22*a10);
+  a19=(a08*a33);
+  a30=casadi_sq(a00);
+  a37=(a05*a30);
+  a27=(a12*a37);
+  a19=(a19+a27);
+  a27=arg[3]? arg[3][2] : 0;
+  a12=(a12*a27);
+  a19=(a19-a12);
+  a12=(a36*a00);
+  a12=(a12*a04);
+  a12=(a12*a10);
+  a34=(a07*a12);
+  a19=(a19-a34);
+  a34=-2.5000000000000000e-01;
+  a31=arg[1]? arg[1][2] : 0;
+  a39=casadi_sq(a31);
+  a21=(a06*a39);
+  a34=(a34*a21);
+  a34=(a34*a10);
+  a19=(a19+a34);
+  a11=(a11*a16);
+  a11=(a11*a30);
+  a19=(a19+a11);
+  a38=(a38*a19);
+  a19=arg[1]? arg[1][3] : 0;
+  a11=(a09*a19);
+  a11=(a11*a31);
+  a11=(a11*a06);
+  a11=(a11*a10);
+  a37=(a15*a37);
+  a34=(a06*a08);
+  a34=(a34*a12);
+  a37=(a37+a34);
+  a34=(a06*a07);
+  a34=(a34*a33);
+  a37=(a37+a34);
+  a11=(a11-a37);
+  a37=(a09*a06);
+  a37=(a37*a07);
+  a37=(a37*a27);
+  a37=(a37*a10);
+  a11=(a11+a37);
+  a37=(a09*a02);
+  a37=(a37*a06);
+  a37=(a37*a03);
+  a37=(a37*a08);
+  a37=(a37*a30);
+  a37=(a37*a10);
+  a11=(a11+a37);
+  a32=(a32*a11);
+  a38=(a38+a32);
+  a32=(2.*a36);
+  a32=(a32*a00);
+  a32=(a32*a02);
+  a32=(a32*a20);
+  a14=(a14*a21);
+  a11=(a19*a08);
+  a37=(a31*a10);
+  a11=(a11*a37);
+  a34=(a05*a11);
+  a14=(a14+a34);
+  a29=(a29*a27);
+  a14=(a14+a29);
+  a19=(a19*a07);
+  a37=(a19*a37);
+  a16=(a16*a37);
+  a14=(a14+a16);
+  a23=(a23*a27);
+  a14=(a14+a23);
+  a32=(a32-a14);
+  a14=2.5000000000000000e+00;
+  a14=(a14*a36);
+  a14=(a14*a00);
+  a14=(a14*a02);
+  a14=(a14*a10);
+  a32=(a32+a14);
+  a14=(a09*a02);
+  a14=(a14*a06);
+  a14=(a14*a04);
+  a14=(a14*a07);
+  a14=(a14*a39);
+  a14=(a14*a10);
+  a32=(a32+a14);
+  a17=(a17*a32);
+  a38=(a38+a17);
+  a04=(a04*a37);
+  a35=(a35*a21);
+  a04=(a04+a35);
+  a13=(a13*a27);
+  a04=(a04+a13);
+  a24=(a24*a27);
+  a04=(a04+a24);
+  a11=(a03*a11);
+  a04=(a04-a11);
+  a28=(a28*a30);
+  a04=(a04-a28);
+  a03=(a03*a15);
+  a03=(a03*a39);
+  a04=(a04+a03);
+  a02=(a02*a30);
+  a02=(a02*a18);
+  a04=(a04-a02);
+  a25=(a25*a04);
+  a38=(a38+a25);
+  a22=(a27-a22);
+  a05=(a00*a05);
+  a25=(a26+a05);
+  a25=(a00*a25);
+  a22=(a22-a25);
+  a20=(a22*a20);
+  a38=(a38-a20);
+  a19=(a09*a19);
+  a20=(a31*a19);
+  a22=(a22+a20);
+  a20=(a09*a31);
   a20=(a20*a06);
-  a20=(a20*a15);
-  a21=(a21+a20);
-  a09=(a09*a03);
-  a09=(a09*a05);
-  a09=(a09*a25);
-  a09=(a09*a07);
-  a09=(a09*a16);
-  a21=(a21+a09);
+  a20=(a20*a08);
+  a19=(a19+a20);
+  a31=(a31*a19);
+  a22=(a22+a31);
+  a22=(a10*a22);
+  a38=(a38-a22);
+  a22=-5.0000000000000000e-01;
+  a22=(a22*a05);
+  a09=(a09*a26);
+  a22=(a22-a09);
+  a22=(a00*a22);
+  a27=(a27+a22);
+  a00=(a00*a09);
+  a27=(a27-a00);
   a10=(a10*a27);
-  a10=(a10*a05);
-  a10=(a10*a06);
-  a10=(a10*a16);
-  a21=(a21-a10);
-  a29=(a29*a21);
-  a24=(a24+a29);
-  a01=(a01*a24);
+  a38=(a38-a10);
+  a01=(a01*a38);
   if (res[1]!=0) res[1][0]=a01;
   return 0;
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_zmp_constraint(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f8(arg, res, iw, w, mem);
+  return casadi_f11(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_zmp_constraint_checkout(void) {
@@ -2502,555 +2698,384 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_zmp_constraint_work_bytes(casadi_int *s
 }
 
 /* prismatic_biped_control:(q[4],dq[4],ref[3],gains[4],sole[3],swing_ref[6],swing_gains[2],p[3])->(tau[4],delta,ddq[4],acc[2]) */
-static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
   casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
   casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
-  a00=5.0000000000000000e-01;
-  a01=arg[0]? arg[0][1] : 0;
-  a02=(a00*a01);
-  a03=arg[7]? arg[7][0] : 0;
-  a02=(a02*a03);
-  a04=arg[0]? arg[0][2] : 0;
-  a05=cos(a04);
-  a02=(a02*a05);
-  a06=arg[0]? arg[0][0] : 0;
-  a07=sin(a06);
-  a02=(a02*a07);
-  a08=-5.0000000000000000e-01;
-  a09=(a08*a01);
-  a09=(a09*a03);
-  a06=cos(a06);
-  a09=(a09*a06);
-  a10=sin(a04);
-  a09=(a09*a10);
-  a02=(a02+a09);
-  a09=arg[5]? arg[5][5] : 0;
-  a11=arg[6]? arg[6][0] : 0;
-  a12=arg[5]? arg[5][1] : 0;
-  a13=arg[0]? arg[0][3] : 0;
-  a12=(a12-a13);
-  a12=(a11*a12);
-  a09=(a09+a12);
-  a12=arg[6]? arg[6][1] : 0;
-  a14=arg[5]? arg[5][3] : 0;
-  a15=arg[1]? arg[1][3] : 0;
-  a14=(a14-a15);
-  a14=(a12*a14);
-  a09=(a09+a14);
-  a14=(a02*a09);
-  a16=(a08*a01);
-  a16=(a16*a13);
-  a16=(a16*a03);
-  a16=(a16*a06);
-  a16=(a16*a05);
-  a17=(a08*a01);
-  a17=(a17*a13);
-  a17=(a17*a03);
-  a17=(a17*a07);
-  a17=(a17*a10);
-  a16=(a16+a17);
-  a17=arg[5]? arg[5][4] : 0;
-  a18=arg[5]? arg[5][0] : 0;
-  a18=(a18-a04);
-  a11=(a11*a18);
-  a17=(a17+a11);
-  a11=arg[5]? arg[5][2] : 0;
-  a18=arg[1]? arg[1][2] : 0;
-  a11=(a11-a18);
-  a12=(a12*a11);
-  a17=(a17+a12);
-  a12=(a16*a17);
-  a14=(a14+a12);
-  a12=arg[7]? arg[7][1] : 0;
-  a11=casadi_sq(a01);
-  a04=(a12*a11);
-  a19=1.2500000000000000e+00;
-  a20=(a19*a03);
-  a20=(a20*a11);
-  a04=(a04+a20);
-  a04=(a04/a01);
-  a20=-2.;
-  a21=arg[1]? arg[1][1] : 0;
-  a20=(a20*a21);
-  a22=arg[1]? arg[1][0] : 0;
-  a20=(a20*a22);
-  a23=arg[7]? arg[7][2] : 0;
-  a24=(a08*a21);
-  a24=(a24*a07);
-  a25=(a08*a22);
-  a25=(a25*a01);
-  a25=(a25*a06);
-  a24=(a24+a25);
-  a24=(a22*a24);
-  a24=(a23+a24);
-  a25=(a08*a21);
-  a25=(a25*a22);
-  a25=(a25*a07);
-  a24=(a24+a25);
-  a25=(a03*a24);
-  a26=(a21*a07);
-  a27=(a22*a01);
-  a27=(a27*a06);
-  a26=(a26+a27);
-  a26=(a22*a26);
-  a27=(a23-a26);
-  a28=(a00*a15);
-  a28=(a28*a10);
-  a29=(a00*a18);
-  a29=(a29*a13);
-  a29=(a29*a05);
-  a28=(a28+a29);
-  a28=(a18*a28);
+  casadi_real a60, a61;
+  a00=arg[5]? arg[5][5] : 0;
+  a01=arg[6]? arg[6][0] : 0;
+  a02=arg[5]? arg[5][1] : 0;
+  a03=arg[0]? arg[0][3] : 0;
+  a02=(a02-a03);
+  a02=(a01*a02);
+  a00=(a00+a02);
+  a02=arg[6]? arg[6][1] : 0;
+  a04=arg[5]? arg[5][3] : 0;
+  a05=arg[1]? arg[1][3] : 0;
+  a04=(a04-a05);
+  a04=(a02*a04);
+  a00=(a00+a04);
+  a04=5.0000000000000000e-01;
+  a06=arg[0]? arg[0][2] : 0;
+  a07=cos(a06);
+  a08=(a04*a07);
+  a09=arg[7]? arg[7][0] : 0;
+  a10=(a08*a09);
+  a11=arg[0]? arg[0][1] : 0;
+  a12=arg[0]? arg[0][0] : 0;
+  a13=sin(a12);
+  a14=(a11*a13);
+  a15=(a10*a14);
+  a12=cos(a12);
+  a16=(a11*a12);
+  a17=sin(a06);
+  a18=(a04*a17);
+  a19=(a18*a09);
+  a20=(a16*a19);
+  a15=(a15-a20);
+  a20=(a00*a15);
+  a21=arg[5]? arg[5][4] : 0;
+  a22=arg[5]? arg[5][0] : 0;
+  a22=(a22-a06);
+  a01=(a01*a22);
+  a21=(a21+a01);
+  a01=arg[5]? arg[5][2] : 0;
+  a22=arg[1]? arg[1][2] : 0;
+  a01=(a01-a22);
+  a02=(a02*a01);
+  a21=(a21+a02);
+  a02=(a16*a09);
+  a01=(a03*a08);
+  a06=(a02*a01);
+  a23=(a03*a18);
+  a24=(a23*a09);
+  a25=(a24*a14);
+  a06=(a06+a25);
+  a25=(a21*a06);
+  a20=(a20-a25);
+  a25=-2.5000000000000000e-01;
+  a26=casadi_sq(a11);
+  a27=casadi_sq(a13);
+  a27=(a26*a27);
+  a27=(a25*a27);
+  a28=casadi_sq(a12);
+  a28=(a26*a28);
+  a28=(a25*a28);
   a27=(a27+a28);
-  a28=(a00*a15);
-  a28=(a28*a18);
-  a28=(a28*a10);
-  a27=(a27+a28);
-  a28=(a21*a22);
-  a28=(a28*a07);
-  a27=(a27-a28);
-  a29=(a03*a27);
-  a30=(a25+a29);
-  a26=(a23-a26);
-  a26=(a26-a28);
-  a28=(a12*a26);
-  a30=(a30+a28);
-  a31=casadi_sq(a22);
-  a32=(a01*a31);
-  a33=arg[3]? arg[3][2] : 0;
-  a34=(a01*a06);
-  a35=arg[2]? arg[2][2] : 0;
-  a35=(a34-a35);
-  a33=(a33*a35);
-  a35=arg[3]? arg[3][3] : 0;
-  a36=(a21*a06);
-  a37=(a22*a01);
-  a37=(a37*a07);
-  a36=(a36-a37);
-  a35=(a35*a36);
-  a33=(a33+a35);
-  a35=(2.*a03);
-  a35=(a12+a35);
-  a37=(a33/a35);
-  a37=(a37*a06);
-  a38=(a32-a37);
-  a39=(a12*a06);
-  a40=1.5000000000000000e+00;
-  a41=(a40*a03);
-  a41=(a41*a06);
-  a39=(a39+a41);
-  a41=(a38*a39);
-  a30=(a30+a41);
-  a42=(a33/a35);
-  a42=(a42*a07);
-  a43=(a20+a42);
-  a44=(a43/a01);
-  a45=-1.5000000000000000e+00;
-  a46=(a45*a01);
-  a46=(a46*a03);
-  a46=(a46*a07);
-  a47=(a01*a12);
-  a47=(a47*a07);
-  a46=(a46-a47);
-  a44=(a44*a46);
-  a30=(a30+a44);
-  a47=(a08*a03);
-  a47=(a47*a09);
-  a47=(a47*a05);
-  a30=(a30+a47);
-  a48=(a00*a13);
-  a48=(a48*a03);
-  a48=(a48*a17);
-  a48=(a48*a10);
-  a30=(a30+a48);
-  a49=arg[4]? arg[4][1] : 0;
-  a50=arg[4]? arg[4][2] : 0;
-  a49=(a49-a50);
-  a51=arg[4]? arg[4][0] : 0;
-  a51=(a51+a50);
-  a50=(a01*a07);
-  a52=(a08*a13);
-  a52=(a52*a10);
-  a52=(a50+a52);
-  a27=(a52*a27);
-  a53=(a08*a13);
-  a53=(a53*a05);
-  a34=(a34+a53);
-  a36=(a22*a36);
-  a53=(a08*a15);
-  a53=(a53*a05);
-  a54=(a00*a18);
-  a54=(a54*a13);
-  a54=(a54*a10);
-  a53=(a53+a54);
-  a53=(a18*a53);
-  a53=(a36+a53);
-  a54=(a21*a22);
-  a54=(a54*a06);
-  a53=(a53+a54);
-  a55=(a08*a15);
-  a55=(a55*a18);
-  a55=(a55*a05);
-  a53=(a53+a55);
-  a53=(a34*a53);
-  a27=(a27-a53);
-  a53=(a03*a27);
-  a55=(a00*a01);
-  a55=(a55*a24);
-  a55=(a55*a07);
-  a24=(a08*a01);
-  a56=(a00*a21);
-  a56=(a56*a06);
-  a57=(a08*a22);
-  a57=(a57*a01);
-  a57=(a57*a07);
-  a56=(a56+a57);
-  a56=(a22*a56);
-  a57=(a00*a21);
-  a57=(a57*a22);
-  a57=(a57*a06);
-  a56=(a56+a57);
-  a24=(a24*a56);
-  a24=(a24*a06);
-  a55=(a55+a24);
-  a24=(a03*a55);
-  a53=(a53+a24);
-  a26=(a01*a26);
-  a26=(a26*a07);
-  a36=(a36+a54);
-  a36=(a01*a36);
-  a36=(a36*a06);
-  a26=(a26-a36);
-  a36=(a12*a26);
-  a53=(a53+a36);
-  a36=(a03*a38);
-  a54=(a52*a06);
-  a24=(a34*a07);
-  a54=(a54-a24);
-  a36=(a36*a54);
-  a53=(a53+a36);
-  a36=(a00*a34);
-  a36=(a36*a10);
-  a24=(a08*a52);
-  a24=(a24*a05);
-  a36=(a36+a24);
-  a24=(a03*a36);
-  a24=(a24*a09);
-  a53=(a53+a24);
-  a24=(a00*a13);
-  a24=(a24*a34);
-  a24=(a24*a05);
-  a56=(a00*a13);
-  a56=(a56*a52);
-  a56=(a56*a10);
-  a24=(a24+a56);
-  a56=(a03*a24);
-  a56=(a56*a17);
-  a53=(a53+a56);
-  a56=(a43/a01);
-  a57=-2.5000000000000000e-01;
-  a58=(a57*a11);
-  a58=(a03*a58);
-  a34=(a01*a34);
-  a34=(a34*a06);
-  a52=(a01*a52);
-  a52=(a52*a07);
-  a34=(a34+a52);
-  a34=(a03*a34);
-  a58=(a58-a34);
-  a11=(a12*a11);
-  a58=(a58-a11);
-  a56=(a56*a58);
-  a53=(a53+a56);
-  a56=(1./a01);
-  a11=(a56/a06);
-  a33=(a33/a35);
-  a35=(a23-a33);
-  a11=(a11*a35);
-  a34=arg[3]? arg[3][0] : 0;
-  a52=arg[2]? arg[2][0] : 0;
-  a50=(a50-a52);
-  a34=(a34*a50);
-  a50=arg[3]? arg[3][1] : 0;
-  a52=(a21*a07);
-  a59=arg[2]? arg[2][1] : 0;
-  a52=(a52-a59);
-  a59=(a22*a01);
-  a59=(a59*a06);
-  a52=(a52+a59);
-  a50=(a50*a52);
-  a34=(a34+a50);
-  a11=(a11*a34);
-  a50=(a03*a54);
-  a50=(a50*a07);
-  a52=(a58/a01);
-  a52=(a52*a06);
-  a59=(a50+a52);
-  a11=(a11*a59);
-  a53=(a53-a11);
-  a25=(a25+a29);
-  a25=(a25+a28);
-  a25=(a25+a41);
-  a25=(a25+a44);
-  a25=(a25+a47);
-  a25=(a25+a48);
-  a56=(a56/a06);
-  a56=(a56*a35);
-  a39=(a39*a07);
-  a46=(a46/a01);
-  a46=(a46*a06);
-  a39=(a39+a46);
-  a56=(a56*a39);
-  a56=(a56*a34);
-  a25=(a25-a56);
-  a53=(a53/a25);
-  a51=casadi_fmax(a51,a53);
-  a49=casadi_fmin(a49,a51);
-  a30=(a30*a49);
-  a27=(a03*a27);
-  a30=(a30-a27);
-  a55=(a03*a55);
-  a30=(a30-a55);
-  a26=(a12*a26);
-  a30=(a30-a26);
-  a38=(a03*a38);
-  a38=(a38*a54);
-  a30=(a30-a38);
-  a36=(a03*a36);
-  a36=(a36*a09);
-  a30=(a30-a36);
-  a24=(a03*a24);
-  a24=(a24*a17);
-  a30=(a30-a24);
-  a43=(a43/a01);
-  a43=(a43*a58);
-  a30=(a30-a43);
-  a39=(a39*a49);
-  a50=(a50-a39);
-  a50=(a50+a52);
-  a52=(a30/a50);
-  a52=(a52*a06);
-  a20=(a20+a52);
-  a20=(a20+a42);
-  a04=(a04*a20);
-  a14=(a14+a04);
-  a04=(a01*a23);
-  a04=(a04*a12);
-  a04=(a04*a07);
-  a14=(a14-a04);
-  a04=(2.*a21);
-  a04=(a04*a22);
-  a04=(a04*a01);
-  a04=(a04*a12);
-  a14=(a14+a04);
-  a45=(a45*a01);
-  a45=(a45*a23);
-  a45=(a45*a03);
-  a45=(a45*a07);
-  a14=(a14+a45);
-  a45=2.5000000000000000e+00;
-  a45=(a45*a21);
-  a45=(a45*a22);
-  a45=(a45*a01);
-  a45=(a45*a03);
-  a14=(a14+a45);
-  a45=(a00*a01);
-  a45=(a45*a13);
-  a45=(a45*a03);
-  a04=casadi_sq(a18);
-  a45=(a45*a04);
-  a45=(a45*a06);
-  a45=(a45*a10);
-  a14=(a14+a45);
-  a45=(a15*a18);
-  a45=(a45*a01);
-  a45=(a45*a03);
-  a45=(a45*a06);
-  a45=(a45*a05);
-  a14=(a14-a45);
-  a45=(a15*a18);
-  a45=(a45*a01);
-  a45=(a45*a03);
-  a45=(a45*a07);
-  a45=(a45*a10);
-  a14=(a14-a45);
-  a45=(a08*a01);
-  a45=(a45*a13);
-  a45=(a45*a03);
-  a45=(a45*a04);
-  a45=(a45*a05);
-  a45=(a45*a07);
-  a14=(a14+a45);
-  if (res[0]!=0) res[0][0]=a14;
-  a19=(a19*a03);
-  a19=(a12+a19);
-  a32=(a32-a37);
-  a37=(a30/a50);
-  a37=(a37*a07);
-  a32=(a32+a37);
-  a19=(a19*a32);
-  a37=(a08*a03);
-  a37=(a37*a06);
-  a37=(a37*a05);
-  a14=(a08*a03);
-  a14=(a14*a07);
-  a14=(a14*a10);
-  a37=(a37+a14);
-  a14=(a37*a09);
-  a19=(a19+a14);
-  a14=(a00*a13);
-  a14=(a14*a03);
-  a14=(a14*a06);
-  a14=(a14*a10);
-  a45=(a08*a13);
-  a45=(a45*a03);
-  a45=(a45*a05);
-  a45=(a45*a07);
-  a14=(a14+a45);
-  a45=(a14*a17);
-  a19=(a19+a45);
-  a45=(a23*a12);
-  a45=(a45*a06);
-  a19=(a19+a45);
-  a12=(a01*a12);
-  a12=(a12*a31);
-  a19=(a19-a12);
-  a12=-1.2500000000000000e+00;
-  a12=(a12*a01);
-  a12=(a12*a03);
-  a12=(a12*a31);
-  a19=(a19+a12);
-  a40=(a40*a23);
-  a40=(a40*a03);
-  a40=(a40*a06);
-  a19=(a19+a40);
-  a40=(a15*a18);
-  a40=(a40*a03);
-  a40=(a40*a06);
-  a40=(a40*a10);
-  a19=(a19+a40);
-  a40=(a00*a13);
-  a40=(a40*a03);
-  a40=(a40*a04);
-  a40=(a40*a06);
-  a40=(a40*a05);
-  a19=(a19+a40);
-  a40=(a00*a13);
-  a40=(a40*a03);
-  a40=(a40*a04);
-  a40=(a40*a07);
-  a40=(a40*a10);
-  a19=(a19+a40);
-  a40=(a15*a18);
-  a40=(a40*a03);
-  a40=(a40*a05);
-  a40=(a40*a07);
-  a19=(a19-a40);
-  if (res[0]!=0) res[0][1]=a19;
-  a14=(a14*a32);
-  a16=(a16/a01);
-  a16=(a16*a20);
-  a14=(a14+a16);
-  a16=2.5000000000000000e-01;
-  a19=(a16*a03);
-  a40=casadi_sq(a13);
-  a19=(a19*a40);
-  a19=(a19*a17);
-  a14=(a14+a19);
-  a15=(a00*a15);
-  a15=(a15*a18);
-  a15=(a15*a13);
-  a15=(a15*a03);
-  a14=(a14+a15);
-  a15=(a00*a13);
-  a15=(a15*a23);
-  a15=(a15*a03);
-  a15=(a15*a10);
-  a14=(a14+a15);
-  a15=(a00*a01);
-  a15=(a15*a13);
-  a15=(a15*a03);
-  a15=(a15*a31);
-  a15=(a15*a05);
-  a15=(a15*a07);
-  a14=(a14+a15);
-  a15=(a21*a22);
-  a15=(a15*a13);
-  a15=(a15*a03);
-  a15=(a15*a06);
-  a15=(a15*a05);
-  a14=(a14-a15);
-  a15=(a21*a22);
-  a15=(a15*a13);
-  a15=(a15*a03);
-  a15=(a15*a07);
-  a15=(a15*a10);
-  a14=(a14-a15);
-  a15=(a08*a01);
-  a15=(a15*a13);
-  a15=(a15*a03);
-  a15=(a15*a31);
-  a15=(a15*a06);
-  a15=(a15*a10);
-  a14=(a14+a15);
-  if (res[0]!=0) res[0][2]=a14;
-  a37=(a37*a32);
-  a16=(a16*a03);
+  a27=(a09*a27);
+  a28=(a16-a01);
+  a29=(a16*a28);
+  a30=(a14-a23);
+  a31=(a14*a30);
+  a29=(a29+a31);
+  a29=(a09*a29);
+  a27=(a27-a29);
+  a29=arg[7]? arg[7][1] : 0;
+  a31=(a29*a26);
+  a27=(a27-a31);
+  a27=(a27/a11);
+  a31=(a12*a27);
+  a32=(a12*a30);
+  a33=(a13*a28);
+  a32=(a32-a33);
+  a32=(a09*a32);
+  a33=(a13*a32);
+  a31=(a31+a33);
+  a33=(a12*a29);
+  a34=1.5000000000000000e+00;
+  a34=(a34*a09);
+  a35=(a12*a34);
+  a36=(a33+a35);
+  a37=(a13*a36);
+  a34=(a14*a34);
+  a38=(a14*a29);
+  a39=(a34+a38);
+  a39=(a39/a11);
+  a40=(a12*a39);
+  a37=(a37-a40);
+  a40=arg[4]? arg[4][1] : 0;
+  a41=arg[4]? arg[4][2] : 0;
+  a40=(a40-a41);
+  a42=arg[4]? arg[4][0] : 0;
+  a42=(a42+a41);
+  a41=(a00*a09);
+  a43=(a04*a28);
+  a43=(a43*a17);
+  a44=(a08*a30);
+  a43=(a43-a44);
+  a43=(a41*a43);
+  a44=(a21*a09);
+  a45=(a01*a28);
+  a46=(a23*a30);
+  a45=(a45+a46);
+  a45=(a44*a45);
+  a43=(a43+a45);
+  a45=arg[1]? arg[1][0] : 0;
+  a46=casadi_sq(a45);
+  a46=(a11*a46);
+  a47=arg[1]? arg[1][1] : 0;
+  a48=(a47*a12);
+  a49=(a45*a14);
+  a50=(a48-a49);
+  a51=arg[3]? arg[3][3] : 0;
+  a51=(a50*a51);
+  a52=arg[3]? arg[3][2] : 0;
+  a53=arg[2]? arg[2][2] : 0;
+  a53=(a16-a53);
+  a52=(a52*a53);
+  a51=(a51+a52);
+  a52=(2.*a09);
+  a52=(a29+a52);
+  a51=(a51/a52);
+  a52=(a12*a51);
+  a52=(a46-a52);
+  a32=(a52*a32);
+  a43=(a43+a32);
+  a32=(a47*a45);
+  a53=(2.*a32);
+  a54=(a13*a51);
+  a54=(a53-a54);
+  a27=(a54*a27);
+  a43=(a43-a27);
+  a27=arg[7]? arg[7][2] : 0;
+  a47=(a47*a13);
+  a55=(a45*a47);
+  a56=(a27-a55);
+  a57=(a45*a16);
+  a58=(a47+a57);
+  a59=(a45*a58);
+  a56=(a56-a59);
+  a18=(a05*a18);
+  a59=(a22*a18);
+  a59=(a56+a59);
+  a60=(a22*a01);
+  a18=(a18+a60);
+  a18=(a22*a18);
+  a59=(a59+a18);
+  a30=(a59*a30);
+  a18=(a45*a48);
+  a50=(a45*a50);
+  a50=(a18+a50);
+  a60=(a04*a22);
+  a60=(a60*a03);
+  a60=(a60*a17);
+  a61=(a05*a08);
+  a60=(a60-a61);
+  a60=(a22*a60);
+  a60=(a50+a60);
+  a61=(a22*a61);
+  a60=(a60-a61);
+  a28=(a28*a60);
+  a30=(a30-a28);
+  a30=(a09*a30);
+  a43=(a43+a30);
+  a30=-5.0000000000000000e-01;
+  a28=(a30*a16);
+  a60=(a04*a18);
+  a48=(a04*a48);
+  a49=(a30*a49);
+  a48=(a48+a49);
+  a48=(a45*a48);
+  a60=(a60+a48);
+  a28=(a28*a60);
+  a60=(a04*a11);
+  a60=(a60*a13);
+  a30=(a30*a57);
+  a47=(a04*a47);
+  a30=(a30-a47);
+  a30=(a45*a30);
+  a30=(a27+a30);
+  a45=(a45*a47);
+  a30=(a30-a45);
+  a60=(a60*a30);
+  a28=(a28+a60);
+  a28=(a09*a28);
+  a43=(a43+a28);
+  a28=(a11*a13);
+  a28=(a28*a56);
+  a50=(a16*a50);
+  a28=(a28-a50);
+  a28=(a29*a28);
+  a43=(a43+a28);
+  a28=(1./a11);
+  a28=(a28/a12);
+  a50=(a27-a51);
+  a28=(a28*a50);
+  a50=arg[3]? arg[3][0] : 0;
+  a60=arg[2]? arg[2][0] : 0;
+  a60=(a14-a60);
+  a50=(a50*a60);
+  a60=arg[3]? arg[3][1] : 0;
+  a45=arg[2]? arg[2][1] : 0;
+  a58=(a58-a45);
+  a60=(a60*a58);
+  a50=(a50+a60);
+  a28=(a28*a50);
+  a50=(a28*a31);
+  a50=(a43-a50);
+  a60=(a23*a44);
+  a36=(a36*a52);
+  a60=(a60+a36);
+  a39=(a39*a54);
+  a60=(a60+a39);
+  a30=(a30*a09);
+  a60=(a60+a30);
+  a56=(a56*a29);
+  a60=(a60+a56);
+  a59=(a59*a09);
+  a60=(a60+a59);
+  a08=(a08*a41);
+  a60=(a60-a08);
+  a28=(a37*a28);
+  a28=(a60-a28);
+  a50=(a50/a28);
+  a42=casadi_fmax(a42,a50);
+  a40=casadi_fmin(a40,a42);
+  a37=(a37*a40);
+  a31=(a31-a37);
+  a37=(a12/a31);
+  a60=(a60*a40);
+  a60=(a60-a43);
+  a37=(a37*a60);
+  a37=(a37-a54);
+  a37=(a37/a11);
+  a54=1.2500000000000000e+00;
+  a54=(a54*a09);
+  a43=(a26*a54);
+  a26=(a26*a29);
+  a43=(a43+a26);
+  a43=(a37*a43);
+  a20=(a20+a43);
+  a14=(a14*a09);
+  a43=casadi_sq(a22);
+  a26=(a43*a01);
+  a42=(a14*a26);
+  a20=(a20-a42);
+  a05=(a05*a22);
+  a22=(a17*a05);
+  a14=(a14*a22);
+  a20=(a20-a14);
+  a14=(a07*a05);
+  a02=(a14*a02);
+  a20=(a20-a02);
+  a34=(a34*a27);
+  a20=(a20-a34);
+  a38=(a38*a27);
+  a20=(a20-a38);
+  a53=(a11*a53);
+  a53=(a53*a29);
+  a20=(a20+a53);
+  a16=(a16*a43);
+  a16=(a16*a24);
+  a20=(a20+a16);
+  a16=2.5000000000000000e+00;
+  a16=(a16*a11);
+  a16=(a16*a32);
   a16=(a16*a09);
-  a37=(a37+a16);
-  a02=(a02/a01);
-  a02=(a02*a20);
-  a37=(a37+a02);
-  a08=(a08*a23);
-  a08=(a08*a03);
-  a08=(a08*a05);
-  a37=(a37+a08);
-  a57=(a57*a13);
-  a57=(a57*a03);
-  a57=(a57*a04);
-  a37=(a37+a57);
-  a57=(a21*a22);
-  a57=(a57*a03);
-  a57=(a57*a05);
-  a57=(a57*a07);
-  a37=(a37+a57);
-  a57=(a00*a01);
-  a57=(a57*a03);
-  a57=(a57*a31);
-  a57=(a57*a06);
-  a57=(a57*a05);
-  a37=(a37+a57);
-  a00=(a00*a01);
-  a00=(a00*a03);
-  a00=(a00*a31);
-  a00=(a00*a07);
-  a00=(a00*a10);
-  a37=(a37+a00);
-  a21=(a21*a22);
-  a21=(a21*a03);
-  a21=(a21*a06);
-  a21=(a21*a10);
-  a37=(a37-a21);
-  if (res[0]!=0) res[0][3]=a37;
-  if (res[1]!=0) res[1][0]=a49;
-  a20=(a20/a01);
-  if (res[2]!=0) res[2][0]=a20;
-  if (res[2]!=0) res[2][1]=a32;
-  if (res[2]!=0) res[2][2]=a17;
-  if (res[2]!=0) res[2][3]=a09;
-  a30=(a30/a50);
-  if (res[3]!=0) res[3][0]=a30;
-  a33=(-a33);
-  if (res[3]!=0) res[3][1]=a33;
+  a20=(a20+a16);
+  if (res[0]!=0) res[0][0]=a20;
+  a20=(a12*a09);
+  a26=(a26*a20);
+  a19=(a13*a19);
+  a16=(a12*a10);
+  a32=(a19+a16);
+  a11=(a00*a32);
+  a26=(a26-a11);
+  a11=(a04*a03);
+  a11=(a11*a12);
+  a11=(a11*a17);
+  a11=(a11*a09);
+  a12=(a13*a09);
+  a01=(a01*a12);
+  a11=(a11-a01);
+  a53=(a21*a11);
+  a26=(a26+a53);
+  a33=(a33*a27);
+  a26=(a26+a33);
+  a35=(a35*a27);
+  a26=(a26+a35);
+  a22=(a20*a22);
+  a26=(a26+a22);
+  a60=(a60/a31);
+  a13=(a13*a60);
+  a52=(a52+a13);
+  a13=(a54+a29);
+  a13=(a52*a13);
+  a26=(a26+a13);
+  a14=(a14*a12);
+  a26=(a26-a14);
+  a54=(a54*a46);
+  a26=(a26-a54);
+  a29=(a46*a29);
+  a26=(a26-a29);
+  a29=(a43*a23);
+  a29=(a29*a12);
+  a26=(a26+a29);
+  if (res[0]!=0) res[0][1]=a26;
+  a24=(a24*a27);
+  a06=(a06*a37);
+  a24=(a24-a06);
+  a01=(a46*a01);
+  a24=(a24+a01);
+  a11=(a11*a52);
+  a24=(a24+a11);
+  a04=(a04*a05);
+  a05=(a03*a09);
+  a04=(a04*a05);
+  a24=(a24+a04);
+  a04=2.5000000000000000e-01;
+  a44=(a04*a44);
+  a03=casadi_sq(a03);
+  a44=(a44*a03);
+  a24=(a24+a44);
+  a44=(a07*a18);
+  a44=(a44*a05);
+  a24=(a24-a44);
+  a23=(a23*a46);
+  a23=(a23*a20);
+  a24=(a24-a23);
+  a23=(a55*a17);
+  a23=(a23*a05);
+  a24=(a24-a23);
+  if (res[0]!=0) res[0][2]=a24;
+  a04=(a04*a41);
+  a15=(a15*a37);
+  a04=(a04+a15);
+  a19=(a46*a19);
+  a04=(a04+a19);
+  a46=(a46*a16);
+  a04=(a04+a46);
+  a32=(a32*a52);
+  a04=(a04-a32);
+  a10=(a10*a27);
+  a04=(a04-a10);
+  a25=(a25*a43);
+  a25=(a25*a05);
+  a04=(a04+a25);
+  a07=(a07*a55);
+  a07=(a07*a09);
+  a04=(a04+a07);
+  a18=(a18*a17);
+  a18=(a18*a09);
+  a04=(a04-a18);
+  if (res[0]!=0) res[0][3]=a04;
+  if (res[1]!=0) res[1][0]=a40;
+  if (res[2]!=0) res[2][0]=a37;
+  if (res[2]!=0) res[2][1]=a52;
+  if (res[2]!=0) res[2][2]=a21;
+  if (res[2]!=0) res[2][3]=a00;
+  if (res[3]!=0) res[3][0]=a60;
+  a51=(-a51);
+  if (res[3]!=0) res[3][1]=a51;
   return 0;
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_control(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f9(arg, res, iw, w, mem);
+  return casadi_f12(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_control_checkout(void) {
@@ -3142,7 +3167,7 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_control_work_bytes(casadi_int *sz_arg, 
 }
 
 /* prismatic_biped_massless_control:(q[4],dq[4],ref[3],gains[4],sole[2],swing_ref[6],swing_gains[2],ddq_stance[2],p[3])->(tau[4],delta,u) */
-static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22;
@@ -3285,7 +3310,7 @@ static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_massless_control(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f10(arg, res, iw, w, mem);
+  return casadi_f13(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_massless_control_checkout(void) {
@@ -3377,7 +3402,7 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_massless_control_work_bytes(casadi_int 
 }
 
 /* prismatic_biped_swing_path:(trunk[3],step[6],p[3])->(sigma,pos[2],vel[2],acc[2]) */
-static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17;
@@ -3511,7 +3536,7 @@ static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_swing_path(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f11(arg, res, iw, w, mem);
+  return casadi_f14(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_swing_path_checkout(void) {
@@ -3593,7 +3618,7 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_swing_path_work_bytes(casadi_int *sz_ar
 }
 
 /* prismatic_biped_swing_foot_drift:(q[4],dq[4],p[3])->(a[2]) */
-static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12;
@@ -3638,7 +3663,7 @@ static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_swing_foot_drift(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f12(arg, res, iw, w, mem);
+  return casadi_f15(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_swing_foot_drift_checkout(void) {
@@ -3713,8 +3738,114 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_swing_foot_drift_work_bytes(casadi_int 
   return 0;
 }
 
+/* prismatic_biped_skeleton:(q[4],p[3])->(points[4],swing_points[4]) */
+static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a0, a1, a2, a3, a4;
+  a0=0.;
+  if (res[0]!=0) res[0][0]=a0;
+  if (res[0]!=0) res[0][1]=a0;
+  a0=arg[0]? arg[0][1] : 0;
+  a1=arg[0]? arg[0][0] : 0;
+  a2=sin(a1);
+  a2=(a0*a2);
+  if (res[0]!=0) res[0][2]=a2;
+  a1=cos(a1);
+  a0=(a0*a1);
+  if (res[0]!=0) res[0][3]=a0;
+  if (res[1]!=0) res[1][0]=a2;
+  if (res[1]!=0) res[1][1]=a0;
+  a1=arg[0]? arg[0][3] : 0;
+  a3=arg[0]? arg[0][2] : 0;
+  a4=sin(a3);
+  a4=(a1*a4);
+  a2=(a2-a4);
+  if (res[1]!=0) res[1][2]=a2;
+  a3=cos(a3);
+  a1=(a1*a3);
+  a0=(a0-a1);
+  if (res[1]!=0) res[1][3]=a0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_skeleton(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f16(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_skeleton_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void prismatic_biped_skeleton_release(int mem) {
+  (void)mem;
+}
+
+CASADI_SYMBOL_EXPORT void prismatic_biped_skeleton_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void prismatic_biped_skeleton_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int prismatic_biped_skeleton_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int prismatic_biped_skeleton_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real prismatic_biped_skeleton_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* prismatic_biped_skeleton_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "q";
+    case 1: return "p";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* prismatic_biped_skeleton_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "points";
+    case 1: return "swing_points";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* prismatic_biped_skeleton_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* prismatic_biped_skeleton_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_skeleton_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int prismatic_biped_skeleton_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
 /* prismatic_biped_joint_map:(q[4],p[3])->(s[4]) */
-static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1;
   a0=arg[0]? arg[0][0] : 0;
@@ -3730,7 +3861,7 @@ static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_joint_map(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f13(arg, res, iw, w, mem);
+  return casadi_f17(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_joint_map_checkout(void) {
@@ -3804,7 +3935,7 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_joint_map_work_bytes(casadi_int *sz_arg
 }
 
 /* prismatic_biped_joint_jacobian:(q[4],p[3])->(J[16]) */
-static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2;
   a0=1.;
@@ -3830,7 +3961,7 @@ static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_joint_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f14(arg, res, iw, w, mem);
+  return casadi_f18(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_joint_jacobian_checkout(void) {
@@ -3904,7 +4035,7 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_joint_jacobian_work_bytes(casadi_int *s
 }
 
 /* prismatic_biped_joint_forces:(q[4],tau[4],p[3])->(tau_s[4]) */
-static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1;
   a0=arg[1]? arg[1][0] : 0;
@@ -3920,7 +4051,7 @@ static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_joint_forces(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f15(arg, res, iw, w, mem);
+  return casadi_f19(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_joint_forces_checkout(void) {
@@ -3996,7 +4127,7 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_joint_forces_work_bytes(casadi_int *sz_
 }
 
 /* prismatic_biped_mjcf_geometry:(p[3])->(angle[2],length[2],mass[3],inertia[3],offset[6],tilt[3],ankle_height,gravity) */
-static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a0, a1, a2;
   a0=0.;
@@ -4029,7 +4160,7 @@ static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_mjcf_geometry(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f16(arg, res, iw, w, mem);
+  return casadi_f20(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int prismatic_biped_mjcf_geometry_checkout(void) {
@@ -4248,6 +4379,88 @@ int prismatic_biped_swing_foot_jacobian_batch(const zk_real** arg, const zk_inde
   return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
 }
 
+/* trunk position (x, y) and d(x, y)/d(stance coordinates), row-major 2 x 2 (eq kinematics): the compact form, no checks */
+static void prismatic_biped_trunk_chain_kernel(const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J) {
+  (void)p;
+  const zk_real zk_0 = ZK_SIN(q[0]);
+  const zk_real zk_1 = q[1]*zk_0;
+  const zk_real zk_2 = ZK_COS(q[0]);
+  const zk_real zk_3 = q[1]*zk_2;
+  pos[0] = zk_1;
+  pos[1] = zk_3;
+  J[0] = zk_3;
+  J[1] = zk_0;
+  J[2] = -zk_1;
+  J[3] = zk_2;
+}
+
+int prismatic_biped_trunk_chain_eval(const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J) {
+  if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
+  prismatic_biped_trunk_chain_kernel(q, p, pos, J);
+  if (!(isfinite(pos[0]) && isfinite(pos[1]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(J[0]) && isfinite(J[1]) && isfinite(J[2]) && isfinite(J[3]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;
+}
+
+int prismatic_biped_trunk_chain_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
+  zk_index k;
+  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    const zk_real* p = arg[1] + k * stride[1];
+    nonfinite += (q[0] - q[0]) + (q[1] - q[1]);
+    prismatic_biped_trunk_chain_kernel(q, p, res[0] + k * 2, res[1] + k * 4);
+  }
+  /* checked in the loop that reads the values anyway, without a branch; the binding then
+   * finds and names the first one */
+  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+}
+
+/* swing foot position (x, y) and d(swing foot)/dq, row-major 2 x 4 (eq kinematics): the compact form, no checks */
+static void prismatic_biped_swing_chain_kernel(const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J) {
+  (void)p;
+  const zk_real zk_0 = ZK_SIN(q[0]);
+  const zk_real zk_1 = q[1]*zk_0;
+  const zk_real zk_2 = ZK_SIN(q[2]);
+  const zk_real zk_3 = q[3]*zk_2;
+  const zk_real zk_4 = ZK_COS(q[0]);
+  const zk_real zk_5 = q[1]*zk_4;
+  const zk_real zk_6 = ZK_COS(q[2]);
+  const zk_real zk_7 = -q[3]*zk_6;
+  pos[0] = zk_1 - zk_3;
+  pos[1] = zk_5 + zk_7;
+  J[0] = zk_5;
+  J[1] = zk_0;
+  J[2] = zk_7;
+  J[3] = -zk_2;
+  J[4] = -zk_1;
+  J[5] = zk_4;
+  J[6] = zk_3;
+  J[7] = -zk_6;
+}
+
+int prismatic_biped_swing_chain_eval(const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J) {
+  if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
+  prismatic_biped_swing_chain_kernel(q, p, pos, J);
+  if (!(isfinite(pos[0]) && isfinite(pos[1]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(J[0]) && isfinite(J[1]) && isfinite(J[2]) && isfinite(J[3]) && isfinite(J[4]) && isfinite(J[5]) && isfinite(J[6]) && isfinite(J[7]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;
+}
+
+int prismatic_biped_swing_chain_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
+  zk_index k;
+  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    const zk_real* p = arg[1] + k * stride[1];
+    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]);
+    prismatic_biped_swing_chain_kernel(q, p, res[0] + k * 2, res[1] + k * 8);
+  }
+  /* checked in the loop that reads the values anyway, without a branch; the binding then
+   * finds and names the first one */
+  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+}
+
 /* tau(q, dq, ddq) by Lagrange over every body (eq 31-32 (all bodies)): the compact form, no checks */
 static void prismatic_biped_inverse_dynamics_kernel(const zk_real* q, const zk_real* dq, const zk_real* ddq, const zk_real* p, zk_real* tau) {
   const zk_real zk_0 = ddq[0]*q[1];
@@ -4305,10 +4518,56 @@ int prismatic_biped_inverse_dynamics_batch(const zk_real** arg, const zk_index* 
 
 /* ddq(q, dq, tau) by the LDL^T of M (eq 31-32 (all bodies)): the compact form, no checks */
 static void prismatic_biped_forward_dynamics_kernel(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* ddq) {
-  ddq[0] = -((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-dq[1]*dq[0]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + dq[1]*dq[0]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.25))*(dq[2]*dq[2])*q[3]*p[0] + tau[3] + (ZK_C(0.5))*p[2]*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(dq[1]*dq[0]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[1]*dq[0]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*dq[3]*dq[2]*q[3]*p[0] - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) - ZK_C(0.5)*p[2]*q[3]*p[0]*ZK_SIN(q[2]) + tau[2] - (-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(2.5)*dq[1]*dq[0]*q[1]*p[0] - ZK_C(2.0)*dq[1]*dq[0]*q[1]*p[1] + dq[3]*dq[2]*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[3]*dq[2]*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.5))*p[2]*q[1]*p[0]*ZK_SIN(q[0]) + p[2]*q[1]*p[1]*ZK_SIN(q[0]) + tau[0])/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(dq[3]*dq[2]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - dq[3]*dq[2]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.25))*(dq[0]*dq[0])*q[1]*p[0] + (dq[0]*dq[0])*q[1]*p[1] - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + tau[1] - ZK_C(1.5)*p[2]*p[0]*ZK_COS(q[0]) - p[2]*p[1]*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - ((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(2.5)*dq[1]*dq[0]*q[1]*p[0] - ZK_C(2.0)*dq[1]*dq[0]*q[1]*p[1] + dq[3]*dq[2]*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[3]*dq[2]*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.5))*p[2]*q[1]*p[0]*ZK_SIN(q[0]) + p[2]*q[1]*p[1]*ZK_SIN(q[0]) + tau[0])/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(dq[3]*dq[2]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - dq[3]*dq[2]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.25))*(dq[0]*dq[0])*q[1]*p[0] + (dq[0]*dq[0])*q[1]*p[1] - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + tau[1] - ZK_C(1.5)*p[2]*p[0]*ZK_COS(q[0]) - p[2]*p[1]*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1])*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) - (-(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-dq[1]*dq[0]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + dq[1]*dq[0]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.25))*(dq[2]*dq[2])*q[3]*p[0] + tau[3] + (ZK_C(0.5))*p[2]*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(dq[1]*dq[0]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[1]*dq[0]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*dq[3]*dq[2]*q[3]*p[0] - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) - ZK_C(0.5)*p[2]*q[3]*p[0]*ZK_SIN(q[2]) + tau[2] - (-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(2.5)*dq[1]*dq[0]*q[1]*p[0] - ZK_C(2.0)*dq[1]*dq[0]*q[1]*p[1] + dq[3]*dq[2]*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[3]*dq[2]*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.5))*p[2]*q[1]*p[0]*ZK_SIN(q[0]) + p[2]*q[1]*p[1]*ZK_SIN(q[0]) + tau[0])/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(dq[3]*dq[2]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - dq[3]*dq[2]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.25))*(dq[0]*dq[0])*q[1]*p[0] + (dq[0]*dq[0])*q[1]*p[1] - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + tau[1] - ZK_C(1.5)*p[2]*p[0]*ZK_COS(q[0]) - p[2]*p[1]*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - ((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(2.5)*dq[1]*dq[0]*q[1]*p[0] - ZK_C(2.0)*dq[1]*dq[0]*q[1]*p[1] + dq[3]*dq[2]*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[3]*dq[2]*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.5))*p[2]*q[1]*p[0]*ZK_SIN(q[0]) + p[2]*q[1]*p[1]*ZK_SIN(q[0]) + tau[0])/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(dq[3]*dq[2]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - dq[3]*dq[2]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.25))*(dq[0]*dq[0])*q[1]*p[0] + (dq[0]*dq[0])*q[1]*p[1] - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + tau[1] - ZK_C(1.5)*p[2]*p[0]*ZK_COS(q[0]) - p[2]*p[1]*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) + (dq[1]*dq[0]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[1]*dq[0]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*dq[3]*dq[2]*q[3]*p[0] - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) - ZK_C(0.5)*p[2]*q[3]*p[0]*ZK_SIN(q[2]) + tau[2] - (-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(2.5)*dq[1]*dq[0]*q[1]*p[0] - ZK_C(2.0)*dq[1]*dq[0]*q[1]*p[1] + dq[3]*dq[2]*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[3]*dq[2]*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.5))*p[2]*q[1]*p[0]*ZK_SIN(q[0]) + p[2]*q[1]*p[1]*ZK_SIN(q[0]) + tau[0])/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(dq[3]*dq[2]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - dq[3]*dq[2]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.25))*(dq[0]*dq[0])*q[1]*p[0] + (dq[0]*dq[0])*q[1]*p[1] - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + tau[1] - ZK_C(1.5)*p[2]*p[0]*ZK_COS(q[0]) - p[2]*p[1]*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) + (-ZK_C(2.5)*dq[1]*dq[0]*q[1]*p[0] - ZK_C(2.0)*dq[1]*dq[0]*q[1]*p[1] + dq[3]*dq[2]*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[3]*dq[2]*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.5))*p[2]*q[1]*p[0]*ZK_SIN(q[0]) + p[2]*q[1]*p[1]*ZK_SIN(q[0]) + tau[0])/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]);
-  ddq[1] = -(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-dq[1]*dq[0]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + dq[1]*dq[0]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.25))*(dq[2]*dq[2])*q[3]*p[0] + tau[3] + (ZK_C(0.5))*p[2]*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(dq[1]*dq[0]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[1]*dq[0]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*dq[3]*dq[2]*q[3]*p[0] - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) - ZK_C(0.5)*p[2]*q[3]*p[0]*ZK_SIN(q[2]) + tau[2] - (-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(2.5)*dq[1]*dq[0]*q[1]*p[0] - ZK_C(2.0)*dq[1]*dq[0]*q[1]*p[1] + dq[3]*dq[2]*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[3]*dq[2]*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.5))*p[2]*q[1]*p[0]*ZK_SIN(q[0]) + p[2]*q[1]*p[1]*ZK_SIN(q[0]) + tau[0])/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(dq[3]*dq[2]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - dq[3]*dq[2]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.25))*(dq[0]*dq[0])*q[1]*p[0] + (dq[0]*dq[0])*q[1]*p[1] - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + tau[1] - ZK_C(1.5)*p[2]*p[0]*ZK_COS(q[0]) - p[2]*p[1]*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - ((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(2.5)*dq[1]*dq[0]*q[1]*p[0] - ZK_C(2.0)*dq[1]*dq[0]*q[1]*p[1] + dq[3]*dq[2]*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[3]*dq[2]*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.5))*p[2]*q[1]*p[0]*ZK_SIN(q[0]) + p[2]*q[1]*p[1]*ZK_SIN(q[0]) + tau[0])/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(dq[3]*dq[2]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - dq[3]*dq[2]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.25))*(dq[0]*dq[0])*q[1]*p[0] + (dq[0]*dq[0])*q[1]*p[1] - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + tau[1] - ZK_C(1.5)*p[2]*p[0]*ZK_COS(q[0]) - p[2]*p[1]*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(1.25))*p[0] + p[1])*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) - (-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-dq[1]*dq[0]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + dq[1]*dq[0]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.25))*(dq[2]*dq[2])*q[3]*p[0] + tau[3] + (ZK_C(0.5))*p[2]*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(dq[1]*dq[0]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[1]*dq[0]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*dq[3]*dq[2]*q[3]*p[0] - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) - ZK_C(0.5)*p[2]*q[3]*p[0]*ZK_SIN(q[2]) + tau[2] - (-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(2.5)*dq[1]*dq[0]*q[1]*p[0] - ZK_C(2.0)*dq[1]*dq[0]*q[1]*p[1] + dq[3]*dq[2]*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[3]*dq[2]*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.5))*p[2]*q[1]*p[0]*ZK_SIN(q[0]) + p[2]*q[1]*p[1]*ZK_SIN(q[0]) + tau[0])/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(dq[3]*dq[2]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - dq[3]*dq[2]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.25))*(dq[0]*dq[0])*q[1]*p[0] + (dq[0]*dq[0])*q[1]*p[1] - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + tau[1] - ZK_C(1.5)*p[2]*p[0]*ZK_COS(q[0]) - p[2]*p[1]*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - ((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(2.5)*dq[1]*dq[0]*q[1]*p[0] - ZK_C(2.0)*dq[1]*dq[0]*q[1]*p[1] + dq[3]*dq[2]*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[3]*dq[2]*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.5))*p[2]*q[1]*p[0]*ZK_SIN(q[0]) + p[2]*q[1]*p[1]*ZK_SIN(q[0]) + tau[0])/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(dq[3]*dq[2]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - dq[3]*dq[2]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.25))*(dq[0]*dq[0])*q[1]*p[0] + (dq[0]*dq[0])*q[1]*p[1] - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + tau[1] - ZK_C(1.5)*p[2]*p[0]*ZK_COS(q[0]) - p[2]*p[1]*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) + (dq[1]*dq[0]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[1]*dq[0]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*dq[3]*dq[2]*q[3]*p[0] - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) - ZK_C(0.5)*p[2]*q[3]*p[0]*ZK_SIN(q[2]) + tau[2] - (-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(2.5)*dq[1]*dq[0]*q[1]*p[0] - ZK_C(2.0)*dq[1]*dq[0]*q[1]*p[1] + dq[3]*dq[2]*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[3]*dq[2]*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.5))*p[2]*q[1]*p[0]*ZK_SIN(q[0]) + p[2]*q[1]*p[1]*ZK_SIN(q[0]) + tau[0])/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(dq[3]*dq[2]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - dq[3]*dq[2]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.25))*(dq[0]*dq[0])*q[1]*p[0] + (dq[0]*dq[0])*q[1]*p[1] - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + tau[1] - ZK_C(1.5)*p[2]*p[0]*ZK_COS(q[0]) - p[2]*p[1]*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(1.25))*p[0] + p[1]) + (dq[3]*dq[2]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - dq[3]*dq[2]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.25))*(dq[0]*dq[0])*q[1]*p[0] + (dq[0]*dq[0])*q[1]*p[1] - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + tau[1] - ZK_C(1.5)*p[2]*p[0]*ZK_COS(q[0]) - p[2]*p[1]*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]);
-  ddq[2] = -(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-dq[1]*dq[0]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + dq[1]*dq[0]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.25))*(dq[2]*dq[2])*q[3]*p[0] + tau[3] + (ZK_C(0.5))*p[2]*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(dq[1]*dq[0]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[1]*dq[0]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*dq[3]*dq[2]*q[3]*p[0] - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) - ZK_C(0.5)*p[2]*q[3]*p[0]*ZK_SIN(q[2]) + tau[2] - (-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(2.5)*dq[1]*dq[0]*q[1]*p[0] - ZK_C(2.0)*dq[1]*dq[0]*q[1]*p[1] + dq[3]*dq[2]*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[3]*dq[2]*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.5))*p[2]*q[1]*p[0]*ZK_SIN(q[0]) + p[2]*q[1]*p[1]*ZK_SIN(q[0]) + tau[0])/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(dq[3]*dq[2]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - dq[3]*dq[2]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.25))*(dq[0]*dq[0])*q[1]*p[0] + (dq[0]*dq[0])*q[1]*p[1] - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + tau[1] - ZK_C(1.5)*p[2]*p[0]*ZK_COS(q[0]) - p[2]*p[1]*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - ((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(2.5)*dq[1]*dq[0]*q[1]*p[0] - ZK_C(2.0)*dq[1]*dq[0]*q[1]*p[1] + dq[3]*dq[2]*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[3]*dq[2]*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.5))*p[2]*q[1]*p[0]*ZK_SIN(q[0]) + p[2]*q[1]*p[1]*ZK_SIN(q[0]) + tau[0])/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(dq[3]*dq[2]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - dq[3]*dq[2]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.25))*(dq[0]*dq[0])*q[1]*p[0] + (dq[0]*dq[0])*q[1]*p[1] - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + tau[1] - ZK_C(1.5)*p[2]*p[0]*ZK_COS(q[0]) - p[2]*p[1]*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) + (dq[1]*dq[0]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[1]*dq[0]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*dq[3]*dq[2]*q[3]*p[0] - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) - ZK_C(0.5)*p[2]*q[3]*p[0]*ZK_SIN(q[2]) + tau[2] - (-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(2.5)*dq[1]*dq[0]*q[1]*p[0] - ZK_C(2.0)*dq[1]*dq[0]*q[1]*p[1] + dq[3]*dq[2]*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[3]*dq[2]*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.5))*p[2]*q[1]*p[0]*ZK_SIN(q[0]) + p[2]*q[1]*p[1]*ZK_SIN(q[0]) + tau[0])/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(dq[3]*dq[2]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - dq[3]*dq[2]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.25))*(dq[0]*dq[0])*q[1]*p[0] + (dq[0]*dq[0])*q[1]*p[1] - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + tau[1] - ZK_C(1.5)*p[2]*p[0]*ZK_COS(q[0]) - p[2]*p[1]*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1]));
-  ddq[3] = (-dq[1]*dq[0]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + dq[1]*dq[0]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.25))*(dq[2]*dq[2])*q[3]*p[0] + tau[3] + (ZK_C(0.5))*p[2]*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(dq[1]*dq[0]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[1]*dq[0]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*dq[3]*dq[2]*q[3]*p[0] - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) - ZK_C(0.5)*p[2]*q[3]*p[0]*ZK_SIN(q[2]) + tau[2] - (-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(2.5)*dq[1]*dq[0]*q[1]*p[0] - ZK_C(2.0)*dq[1]*dq[0]*q[1]*p[1] + dq[3]*dq[2]*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[3]*dq[2]*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.5))*p[2]*q[1]*p[0]*ZK_SIN(q[0]) + p[2]*q[1]*p[1]*ZK_SIN(q[0]) + tau[0])/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(dq[3]*dq[2]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - dq[3]*dq[2]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.25))*(dq[0]*dq[0])*q[1]*p[0] + (dq[0]*dq[0])*q[1]*p[1] - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + tau[1] - ZK_C(1.5)*p[2]*p[0]*ZK_COS(q[0]) - p[2]*p[1]*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - ((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(2.5)*dq[1]*dq[0]*q[1]*p[0] - ZK_C(2.0)*dq[1]*dq[0]*q[1]*p[1] + dq[3]*dq[2]*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[3]*dq[2]*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.5))*p[2]*q[1]*p[0]*ZK_SIN(q[0]) + p[2]*q[1]*p[1]*ZK_SIN(q[0]) + tau[0])/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(dq[3]*dq[2]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - dq[3]*dq[2]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.25))*(dq[0]*dq[0])*q[1]*p[0] + (dq[0]*dq[0])*q[1]*p[1] - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + tau[1] - ZK_C(1.5)*p[2]*p[0]*ZK_COS(q[0]) - p[2]*p[1]*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]));
+  const zk_real zk_0 = (q[1]*q[1]);
+  const zk_real zk_1 = (ZK_C(1.25))*p[0];
+  const zk_real zk_2 = (ZK_C(1.0)/(p[1]*zk_0 + zk_0*zk_1));
+  const zk_real zk_3 = dq[1]*dq[0];
+  const zk_real zk_4 = p[0]*zk_3;
+  const zk_real zk_5 = q[1]*p[1];
+  const zk_real zk_6 = ZK_SIN(q[0]);
+  const zk_real zk_7 = p[2]*zk_6;
+  const zk_real zk_8 = (ZK_C(1.5))*p[0];
+  const zk_real zk_9 = dq[3]*dq[2];
+  const zk_real zk_10 = p[0]*zk_9;
+  const zk_real zk_11 = ZK_SIN(q[2]);
+  const zk_real zk_12 = ZK_COS(q[2]);
+  const zk_real zk_13 = ZK_COS(q[0]);
+  const zk_real zk_14 = q[1]*zk_13;
+  const zk_real zk_15 = (dq[2]*dq[2]);
+  const zk_real zk_16 = q[3]*zk_15;
+  const zk_real zk_17 = (ZK_C(0.5))*p[0];
+  const zk_real zk_18 = zk_12*zk_17;
+  const zk_real zk_19 = zk_18*zk_6;
+  const zk_real zk_20 = q[1]*zk_19;
+  const zk_real zk_21 = zk_11*zk_17;
+  const zk_real zk_22 = zk_14*zk_21;
+  const zk_real zk_23 = q[1]*zk_10*zk_11*zk_6 - ZK_C(2.5)*q[1]*zk_4 + q[1]*zk_7*zk_8 + tau[0] + zk_10*zk_12*zk_14 + zk_16*zk_20 - zk_16*zk_22 - ZK_C(2.0)*zk_3*zk_5 + zk_5*zk_7;
+  const zk_real zk_24 = zk_20 - zk_22;
+  const zk_real zk_25 = (ZK_C(1.0)/(p[1] + zk_1));
+  const zk_real zk_26 = zk_21*zk_6;
+  const zk_real zk_27 = zk_13*zk_18;
+  const zk_real zk_28 = -zk_26 - zk_27;
+  const zk_real zk_29 = q[3]*zk_19;
+  const zk_real zk_30 = (ZK_C(0.5))*q[3]*p[0]*zk_11*zk_13 - zk_29;
+  const zk_real zk_31 = q[1]*q[3];
+  const zk_real zk_32 = -zk_26*zk_31 - zk_27*zk_31;
+  const zk_real zk_33 = (ZK_C(1.0)/((ZK_C(0.25))*(q[3]*q[3])*p[0] - zk_2*(zk_32*zk_32) - zk_25*(zk_30*zk_30)));
+  const zk_real zk_34 = zk_25*zk_30;
+  const zk_real zk_35 = zk_2*zk_32;
+  const zk_real zk_36 = -zk_24*zk_35 - zk_28*zk_34;
+  const zk_real zk_37 = (dq[0]*dq[0]);
+  const zk_real zk_38 = q[1]*zk_37;
+  const zk_real zk_39 = p[2]*zk_13;
+  const zk_real zk_40 = dq[3]*dq[2]*p[0]*zk_12*zk_6 + tau[1] + (ZK_C(1.25))*q[1]*p[0]*zk_37 + q[1]*p[1]*zk_37 - p[1]*zk_39 - zk_10*zk_11*zk_13 - zk_16*zk_26 - zk_16*zk_27 - zk_39*zk_8;
+  const zk_real zk_41 = zk_25*zk_40;
+  const zk_real zk_42 = zk_2*zk_23;
+  const zk_real zk_43 = dq[1]*dq[0]*q[3]*p[0]*zk_11*zk_6 + dq[1]*dq[0]*q[3]*p[0]*zk_12*zk_13 - p[2]*q[3]*zk_21 + (ZK_C(0.5))*q[1]*q[3]*p[0]*zk_11*zk_13*zk_37 - q[3]*zk_17*zk_9 + tau[2] - zk_29*zk_38 - zk_30*zk_41 - zk_32*zk_42;
+  const zk_real zk_44 = (dq[1]*dq[0]*p[0]*zk_11*zk_13 + tau[3] + (ZK_C(0.5))*p[2]*p[0]*zk_12 + (ZK_C(0.25))*q[3]*p[0]*zk_15 - zk_12*zk_4*zk_6 - zk_24*zk_42 - zk_26*zk_38 - zk_27*zk_38 - zk_28*zk_41 - zk_33*zk_36*zk_43)/((ZK_C(0.25))*p[0] - zk_2*(zk_24*zk_24) - zk_25*(zk_28*zk_28) - zk_33*(zk_36*zk_36));
+  const zk_real zk_45 = -zk_33*zk_36*zk_44 + zk_33*zk_43;
+  ddq[0] = zk_2*zk_23 - zk_2*zk_24*zk_44 - zk_35*zk_45;
+  ddq[1] = -zk_25*zk_28*zk_44 + zk_25*zk_40 - zk_34*zk_45;
+  ddq[2] = zk_45;
+  ddq[3] = zk_44;
 }
 
 int prismatic_biped_forward_dynamics_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* ddq) {
@@ -4339,7 +4598,65 @@ int prismatic_biped_forward_dynamics_batch(const zk_real** arg, const zk_index* 
 
 /* the ZMP of the joint torques, every body's inertia included (eq 21 (all bodies)): the compact form, no checks */
 static void prismatic_biped_zmp_kernel(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta) {
-  delta[0] = (-tau[0] - tau[2])/(p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + (-(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-ZK_C(0.5)*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) + ((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])))*(dq[1]*dq[0]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[1]*dq[0]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*dq[3]*dq[2]*q[3]*p[0] - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) - ZK_C(0.5)*p[2]*q[3]*p[0]*ZK_SIN(q[2]) + tau[2]) + (((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(1.25))*p[0] + p[1])*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) - (-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-ZK_C(0.5)*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) + ((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(1.25))*p[0] + p[1]))*(dq[3]*dq[2]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - dq[3]*dq[2]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.25))*(dq[0]*dq[0])*q[1]*p[0] + (dq[0]*dq[0])*q[1]*p[1] - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + tau[1] - ZK_C(1.5)*p[2]*p[0]*ZK_COS(q[0]) - p[2]*p[1]*ZK_COS(q[0])) + ((-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1])*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) - (-(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-ZK_C(0.5)*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) + ((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]))*(-ZK_C(2.5)*dq[1]*dq[0]*q[1]*p[0] - ZK_C(2.0)*dq[1]*dq[0]*q[1]*p[1] + dq[3]*dq[2]*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[3]*dq[2]*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.5))*p[2]*q[1]*p[0]*ZK_SIN(q[0]) + p[2]*q[1]*p[1]*ZK_SIN(q[0]) + tau[0]) + (-ZK_C(0.5)*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))*(-dq[1]*dq[0]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + dq[1]*dq[0]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.25))*(dq[2]*dq[2])*q[3]*p[0] + tau[3] + (ZK_C(0.5))*p[2]*p[0]*ZK_COS(q[2]))/((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1])));
+  const zk_real zk_0 = ZK_SIN(q[0]);
+  const zk_real zk_1 = dq[1]*zk_0;
+  const zk_real zk_2 = (ZK_C(0.5))*zk_1;
+  const zk_real zk_3 = ZK_COS(q[0]);
+  const zk_real zk_4 = q[1]*zk_3;
+  const zk_real zk_5 = dq[0]*zk_4;
+  const zk_real zk_6 = dq[0]*zk_1;
+  const zk_real zk_7 = dq[0]*(-zk_1 - zk_5) + p[2] - zk_6;
+  const zk_real zk_8 = ZK_SIN(q[2]);
+  const zk_real zk_9 = (ZK_C(0.5))*zk_8;
+  const zk_real zk_10 = dq[3]*zk_9;
+  const zk_real zk_11 = ZK_COS(q[2]);
+  const zk_real zk_12 = (ZK_C(0.5))*zk_11;
+  const zk_real zk_13 = dq[2]*q[3];
+  const zk_real zk_14 = p[0]*zk_12;
+  const zk_real zk_15 = (dq[2]*dq[2]);
+  const zk_real zk_16 = q[3]*zk_15;
+  const zk_real zk_17 = zk_3*zk_8;
+  const zk_real zk_18 = dq[1]*dq[0];
+  const zk_real zk_19 = p[0]*zk_18;
+  const zk_real zk_20 = p[0]*zk_6;
+  const zk_real zk_21 = p[0]*zk_9;
+  const zk_real zk_22 = (dq[0]*dq[0]);
+  const zk_real zk_23 = q[1]*zk_0;
+  const zk_real zk_24 = zk_22*zk_23;
+  const zk_real zk_25 = zk_22*zk_4;
+  const zk_real zk_26 = (ZK_C(1.25))*p[0];
+  const zk_real zk_27 = (ZK_C(1.0)/(p[1] + zk_26));
+  const zk_real zk_28 = zk_14*zk_3;
+  const zk_real zk_29 = -zk_0*zk_21 - zk_28;
+  const zk_real zk_30 = (q[1]*q[1]);
+  const zk_real zk_31 = (ZK_C(1.0)/(p[1]*zk_30 + zk_26*zk_30));
+  const zk_real zk_32 = zk_14*zk_23;
+  const zk_real zk_33 = -zk_21*zk_4 + zk_32;
+  const zk_real zk_34 = q[3]*zk_14;
+  const zk_real zk_35 = (ZK_C(0.5))*q[3]*p[0]*zk_3*zk_8 - zk_0*zk_34;
+  const zk_real zk_36 = q[3]*zk_21;
+  const zk_real zk_37 = -zk_23*zk_36 - zk_34*zk_4;
+  const zk_real zk_38 = (ZK_C(1.0)/((ZK_C(0.25))*(q[3]*q[3])*p[0] - zk_27*(zk_35*zk_35) - zk_31*(zk_37*zk_37)));
+  const zk_real zk_39 = zk_27*zk_35;
+  const zk_real zk_40 = zk_31*zk_37;
+  const zk_real zk_41 = -zk_29*zk_39 - zk_33*zk_40;
+  const zk_real zk_42 = p[1]*zk_3;
+  const zk_real zk_43 = (ZK_C(1.5))*p[0];
+  const zk_real zk_44 = zk_3*zk_43;
+  const zk_real zk_45 = zk_42 + zk_44;
+  const zk_real zk_46 = zk_27*zk_45;
+  const zk_real zk_47 = q[1]*p[1];
+  const zk_real zk_48 = zk_0*zk_47;
+  const zk_real zk_49 = zk_23*zk_43;
+  const zk_real zk_50 = -zk_48 - zk_49;
+  const zk_real zk_51 = zk_31*zk_50;
+  const zk_real zk_52 = (ZK_C(0.5))*q[3]*p[0]*zk_8 - zk_35*zk_46 - zk_37*zk_51;
+  const zk_real zk_53 = (-zk_14 - zk_29*zk_46 - zk_33*zk_51 - zk_38*zk_41*zk_52)/((ZK_C(0.25))*p[0] - zk_27*(zk_29*zk_29) - zk_31*(zk_33*zk_33) - zk_38*(zk_41*zk_41));
+  const zk_real zk_54 = dq[3]*p[0];
+  const zk_real zk_55 = -zk_38*zk_41*zk_53 + zk_38*zk_52;
+  const zk_real zk_56 = dq[2]*zk_54;
+  const zk_real zk_57 = zk_15*zk_36;
+  delta[0] = (-tau[0] - tau[2])/(p[0]*(-dq[0]*zk_2 + dq[0]*(-zk_2 - ZK_C(0.5)*zk_5) + p[2]) + p[0]*(dq[2]*zk_10 + dq[2]*(zk_10 + zk_12*zk_13) + zk_7) + p[1]*zk_7 + zk_53*(tau[3] + p[2]*zk_14 + (ZK_C(0.25))*p[0]*zk_16 - zk_11*zk_20 - zk_14*zk_25 + zk_17*zk_19 - zk_21*zk_24) + zk_55*(-p[2]*zk_36 + q[3]*zk_11*zk_19*zk_3 + q[3]*zk_20*zk_8 + tau[2] - ZK_C(0.5)*zk_13*zk_54 - zk_24*zk_34 + zk_25*zk_36) + (-zk_27*zk_29*zk_53 + zk_27*zk_45 - zk_39*zk_55)*(dq[3]*dq[2]*p[0]*zk_0*zk_11 + tau[1] - p[2]*zk_42 - p[2]*zk_44 + (ZK_C(1.25))*q[1]*p[0]*zk_22 + q[1]*p[1]*zk_22 - zk_0*zk_57 - zk_16*zk_28 - zk_17*zk_56) + (-zk_31*zk_33*zk_53 + zk_31*zk_50 - zk_40*zk_55)*(p[2]*zk_48 + p[2]*zk_49 - ZK_C(2.5)*q[1]*zk_19 + tau[0] + zk_11*zk_4*zk_56 + zk_16*zk_32 - ZK_C(2.0)*zk_18*zk_47 + zk_23*zk_56*zk_8 - zk_4*zk_57));
 }
 
 int prismatic_biped_zmp_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta) {
@@ -4370,8 +4687,90 @@ int prismatic_biped_zmp_batch(const zk_real** arg, const zk_index* stride, zk_re
 
 /* ground reaction (f_x, f_y) on the stance foot (eq 21 (all bodies)): the compact form, no checks */
 static void prismatic_biped_ground_reaction_kernel(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* f) {
-  f[0] = p[0]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0]))) + p[0]*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2]))) + p[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0]))) + (-(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_COS(q[2]) - ((ZK_C(1.5))*q[1]*p[0]*ZK_COS(q[0]) + q[1]*p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_SIN(q[0]) + p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - ((ZK_C(1.5))*q[1]*p[0]*ZK_COS(q[0]) + q[1]*p[1]*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_SIN(q[0]) + p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) + (-ZK_C(0.5)*q[3]*p[0]*ZK_COS(q[2]) - ((ZK_C(1.5))*q[1]*p[0]*ZK_COS(q[0]) + q[1]*p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_SIN(q[0]) + p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])))*(dq[1]*dq[0]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[1]*dq[0]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*dq[3]*dq[2]*q[3]*p[0] - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) - ZK_C(0.5)*p[2]*q[3]*p[0]*ZK_SIN(q[2]) + tau[2]) + (((ZK_C(1.5))*p[0]*ZK_SIN(q[0]) + p[1]*ZK_SIN(q[0]))/((ZK_C(1.25))*p[0] + p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_COS(q[2]) - ((ZK_C(1.5))*q[1]*p[0]*ZK_COS(q[0]) + q[1]*p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_SIN(q[0]) + p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - ((ZK_C(1.5))*q[1]*p[0]*ZK_COS(q[0]) + q[1]*p[1]*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_SIN(q[0]) + p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(1.25))*p[0] + p[1])*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) - (-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_COS(q[2]) - ((ZK_C(1.5))*q[1]*p[0]*ZK_COS(q[0]) + q[1]*p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_SIN(q[0]) + p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - ((ZK_C(1.5))*q[1]*p[0]*ZK_COS(q[0]) + q[1]*p[1]*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_SIN(q[0]) + p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) + (-ZK_C(0.5)*q[3]*p[0]*ZK_COS(q[2]) - ((ZK_C(1.5))*q[1]*p[0]*ZK_COS(q[0]) + q[1]*p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_SIN(q[0]) + p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(1.25))*p[0] + p[1]))*(dq[3]*dq[2]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - dq[3]*dq[2]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.25))*(dq[0]*dq[0])*q[1]*p[0] + (dq[0]*dq[0])*q[1]*p[1] - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + tau[1] - ZK_C(1.5)*p[2]*p[0]*ZK_COS(q[0]) - p[2]*p[1]*ZK_COS(q[0])) + (((ZK_C(1.5))*q[1]*p[0]*ZK_COS(q[0]) + q[1]*p[1]*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_COS(q[2]) - ((ZK_C(1.5))*q[1]*p[0]*ZK_COS(q[0]) + q[1]*p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_SIN(q[0]) + p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - ((ZK_C(1.5))*q[1]*p[0]*ZK_COS(q[0]) + q[1]*p[1]*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_SIN(q[0]) + p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1])*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) - (-(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_COS(q[2]) - ((ZK_C(1.5))*q[1]*p[0]*ZK_COS(q[0]) + q[1]*p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_SIN(q[0]) + p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - ((ZK_C(1.5))*q[1]*p[0]*ZK_COS(q[0]) + q[1]*p[1]*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_SIN(q[0]) + p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) + (-ZK_C(0.5)*q[3]*p[0]*ZK_COS(q[2]) - ((ZK_C(1.5))*q[1]*p[0]*ZK_COS(q[0]) + q[1]*p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_SIN(q[0]) + p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]))*(-ZK_C(2.5)*dq[1]*dq[0]*q[1]*p[0] - ZK_C(2.0)*dq[1]*dq[0]*q[1]*p[1] + dq[3]*dq[2]*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[3]*dq[2]*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.5))*p[2]*q[1]*p[0]*ZK_SIN(q[0]) + p[2]*q[1]*p[1]*ZK_SIN(q[0]) + tau[0]) + (-ZK_C(0.5)*p[0]*ZK_SIN(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_COS(q[2]) - ((ZK_C(1.5))*q[1]*p[0]*ZK_COS(q[0]) + q[1]*p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_SIN(q[0]) + p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - ((ZK_C(1.5))*q[1]*p[0]*ZK_COS(q[0]) + q[1]*p[1]*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_SIN(q[0]) + p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))*(-dq[1]*dq[0]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + dq[1]*dq[0]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.25))*(dq[2]*dq[2])*q[3]*p[0] + tau[3] + (ZK_C(0.5))*p[2]*p[0]*ZK_COS(q[2]))/((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]));
-  f[1] = p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + (-(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-ZK_C(0.5)*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) + ((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])))*(dq[1]*dq[0]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[1]*dq[0]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*dq[3]*dq[2]*q[3]*p[0] - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) - ZK_C(0.5)*p[2]*q[3]*p[0]*ZK_SIN(q[2]) + tau[2]) + (((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(1.25))*p[0] + p[1])*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) - (-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-ZK_C(0.5)*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) + ((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(1.25))*p[0] + p[1]))*(dq[3]*dq[2]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - dq[3]*dq[2]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.25))*(dq[0]*dq[0])*q[1]*p[0] + (dq[0]*dq[0])*q[1]*p[1] - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + tau[1] - ZK_C(1.5)*p[2]*p[0]*ZK_COS(q[0]) - p[2]*p[1]*ZK_COS(q[0])) + ((-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1])*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) - (-(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-ZK_C(0.5)*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) + ((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]))*(-ZK_C(2.5)*dq[1]*dq[0]*q[1]*p[0] - ZK_C(2.0)*dq[1]*dq[0]*q[1]*p[1] + dq[3]*dq[2]*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + dq[3]*dq[2]*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(1.5))*p[2]*q[1]*p[0]*ZK_SIN(q[0]) + p[2]*q[1]*p[1]*ZK_SIN(q[0]) + tau[0]) + (-ZK_C(0.5)*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))*(-dq[1]*dq[0]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + dq[1]*dq[0]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.25))*(dq[2]*dq[2])*q[3]*p[0] + tau[3] + (ZK_C(0.5))*p[2]*p[0]*ZK_COS(q[2]))/((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]));
+  const zk_real zk_0 = ZK_COS(q[0]);
+  const zk_real zk_1 = dq[1]*zk_0;
+  const zk_real zk_2 = dq[0]*zk_1;
+  const zk_real zk_3 = ZK_SIN(q[0]);
+  const zk_real zk_4 = dq[0]*q[1];
+  const zk_real zk_5 = zk_3*zk_4;
+  const zk_real zk_6 = dq[0]*(zk_1 - zk_5) + zk_2;
+  const zk_real zk_7 = (ZK_C(0.5))*zk_1;
+  const zk_real zk_8 = ZK_COS(q[2]);
+  const zk_real zk_9 = (ZK_C(0.5))*dq[3];
+  const zk_real zk_10 = zk_8*zk_9;
+  const zk_real zk_11 = ZK_SIN(q[2]);
+  const zk_real zk_12 = (ZK_C(0.5))*p[0];
+  const zk_real zk_13 = zk_11*zk_12;
+  const zk_real zk_14 = zk_13*zk_3;
+  const zk_real zk_15 = zk_12*zk_8;
+  const zk_real zk_16 = zk_0*zk_15;
+  const zk_real zk_17 = -zk_14 - zk_16;
+  const zk_real zk_18 = (ZK_C(1.25))*p[0];
+  const zk_real zk_19 = (ZK_C(1.0)/(p[1] + zk_18));
+  const zk_real zk_20 = p[1]*zk_3;
+  const zk_real zk_21 = (ZK_C(1.5))*p[0];
+  const zk_real zk_22 = zk_21*zk_3;
+  const zk_real zk_23 = zk_20 + zk_22;
+  const zk_real zk_24 = zk_19*zk_23;
+  const zk_real zk_25 = q[1]*zk_3;
+  const zk_real zk_26 = q[1]*zk_0;
+  const zk_real zk_27 = zk_13*zk_26;
+  const zk_real zk_28 = zk_15*zk_25 - zk_27;
+  const zk_real zk_29 = p[1]*zk_0;
+  const zk_real zk_30 = zk_0*zk_21;
+  const zk_real zk_31 = q[1]*zk_29 + q[1]*zk_30;
+  const zk_real zk_32 = (q[1]*q[1]);
+  const zk_real zk_33 = (ZK_C(1.0)/(p[1]*zk_32 + zk_18*zk_32));
+  const zk_real zk_34 = zk_31*zk_33;
+  const zk_real zk_35 = q[3]*zk_15;
+  const zk_real zk_36 = zk_3*zk_35;
+  const zk_real zk_37 = (ZK_C(0.5))*q[3]*p[0]*zk_0*zk_11 - zk_36;
+  const zk_real zk_38 = zk_19*zk_37;
+  const zk_real zk_39 = -q[1]*q[3]*zk_14 - zk_26*zk_35;
+  const zk_real zk_40 = zk_33*zk_39;
+  const zk_real zk_41 = -zk_17*zk_38 - zk_28*zk_40;
+  const zk_real zk_42 = (ZK_C(1.0)/((ZK_C(0.25))*(q[3]*q[3])*p[0] - zk_19*(zk_37*zk_37) - zk_33*(zk_39*zk_39)));
+  const zk_real zk_43 = -zk_24*zk_37 - zk_34*zk_39 - zk_35;
+  const zk_real zk_44 = -zk_13 - zk_17*zk_24 - zk_28*zk_34 - zk_41*zk_42*zk_43;
+  const zk_real zk_45 = (ZK_C(1.0)/((ZK_C(0.25))*p[0] - (zk_17*zk_17)*zk_19 - (zk_28*zk_28)*zk_33 - (zk_41*zk_41)*zk_42));
+  const zk_real zk_46 = (dq[2]*dq[2]);
+  const zk_real zk_47 = q[3]*zk_46;
+  const zk_real zk_48 = p[0]*zk_11;
+  const zk_real zk_49 = dq[1]*zk_3;
+  const zk_real zk_50 = dq[0]*zk_49;
+  const zk_real zk_51 = p[0]*zk_8;
+  const zk_real zk_52 = (dq[0]*dq[0]);
+  const zk_real zk_53 = q[1]*zk_52;
+  const zk_real zk_54 = zk_45*(tau[3] + p[2]*zk_15 + (ZK_C(0.25))*p[0]*zk_47 - zk_14*zk_53 - zk_16*zk_53 + zk_2*zk_48 - zk_50*zk_51);
+  const zk_real zk_55 = dq[2]*q[3];
+  const zk_real zk_56 = q[3]*zk_13;
+  const zk_real zk_57 = -p[2]*zk_56 + q[3]*zk_2*zk_51 + q[3]*zk_48*zk_50 - p[0]*zk_55*zk_9 + tau[2] + zk_0*zk_53*zk_56 - zk_36*zk_53;
+  const zk_real zk_58 = zk_44*zk_45;
+  const zk_real zk_59 = zk_41*zk_42;
+  const zk_real zk_60 = zk_42*zk_43 - zk_58*zk_59;
+  const zk_real zk_61 = dq[3]*dq[2];
+  const zk_real zk_62 = zk_48*zk_61;
+  const zk_real zk_63 = dq[3]*dq[2]*p[0]*zk_3*zk_8 + tau[1] - p[2]*zk_29 - p[2]*zk_30 + (ZK_C(1.25))*q[1]*p[0]*zk_52 + q[1]*p[1]*zk_52 - zk_0*zk_35*zk_46 - zk_0*zk_62 - zk_14*zk_47;
+  const zk_real zk_64 = zk_17*zk_19;
+  const zk_real zk_65 = dq[1]*zk_4;
+  const zk_real zk_66 = q[1]*zk_20;
+  const zk_real zk_67 = q[1]*zk_22;
+  const zk_real zk_68 = p[2]*zk_66 + p[2]*zk_67 + q[1]*zk_36*zk_46 - ZK_C(2.5)*p[0]*zk_65 - ZK_C(2.0)*p[1]*zk_65 + tau[0] + zk_25*zk_62 + zk_26*zk_51*zk_61 - zk_27*zk_47;
+  const zk_real zk_69 = zk_28*zk_33;
+  const zk_real zk_70 = (ZK_C(0.5))*zk_49;
+  const zk_real zk_71 = zk_0*zk_4;
+  const zk_real zk_72 = dq[0]*(-zk_49 - zk_71) + p[2] - zk_50;
+  const zk_real zk_73 = zk_11*zk_9;
+  const zk_real zk_74 = zk_29 + zk_30;
+  const zk_real zk_75 = zk_19*zk_74;
+  const zk_real zk_76 = -zk_66 - zk_67;
+  const zk_real zk_77 = zk_33*zk_76;
+  const zk_real zk_78 = (ZK_C(0.5))*q[3]*p[0]*zk_11 - zk_37*zk_75 - zk_39*zk_77;
+  const zk_real zk_79 = -zk_15 - zk_17*zk_75 - zk_28*zk_77 - zk_41*zk_42*zk_78;
+  const zk_real zk_80 = zk_45*zk_79;
+  const zk_real zk_81 = zk_42*zk_78 - zk_59*zk_80;
+  f[0] = p[0]*(dq[0]*zk_7 + dq[0]*(-ZK_C(0.5)*zk_5 + zk_7)) + p[0]*(-dq[2]*zk_10 + dq[2]*((ZK_C(0.5))*dq[2]*q[3]*zk_11 - zk_10) + zk_6) + p[1]*zk_6 + zk_44*zk_54 + zk_57*zk_60 + zk_63*(zk_19*zk_23 - zk_38*zk_60 - zk_58*zk_64) + zk_68*(zk_31*zk_33 - zk_40*zk_60 - zk_58*zk_69);
+  f[1] = p[0]*(-dq[0]*zk_70 + dq[0]*(-zk_70 - ZK_C(0.5)*zk_71) + p[2]) + p[0]*(dq[2]*zk_73 + dq[2]*((ZK_C(0.5))*zk_55*zk_8 + zk_73) + zk_72) + p[1]*zk_72 + zk_54*zk_79 + zk_57*zk_81 + zk_63*(zk_19*zk_74 - zk_38*zk_81 - zk_64*zk_80) + zk_68*(zk_33*zk_76 - zk_40*zk_81 - zk_69*zk_80);
 }
 
 int prismatic_biped_ground_reaction_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* f) {
@@ -4400,13 +4799,187 @@ int prismatic_biped_ground_reaction_batch(const zk_real** arg, const zk_index* s
   return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
 }
 
+/* the ZMP of the joint torques and the ground reaction (f_x, f_y), computed together (eq 21 (all bodies)): the compact form, no checks */
+static void prismatic_biped_zmp_reaction_kernel(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta, zk_real* f) {
+  const zk_real zk_0 = ZK_SIN(q[0]);
+  const zk_real zk_1 = dq[1]*zk_0;
+  const zk_real zk_2 = (ZK_C(0.5))*zk_1;
+  const zk_real zk_3 = ZK_COS(q[0]);
+  const zk_real zk_4 = dq[0]*q[1];
+  const zk_real zk_5 = zk_3*zk_4;
+  const zk_real zk_6 = dq[0]*zk_1;
+  const zk_real zk_7 = dq[0]*(-zk_1 - zk_5) + p[2] - zk_6;
+  const zk_real zk_8 = ZK_SIN(q[2]);
+  const zk_real zk_9 = (ZK_C(0.5))*dq[3];
+  const zk_real zk_10 = zk_8*zk_9;
+  const zk_real zk_11 = ZK_COS(q[2]);
+  const zk_real zk_12 = dq[2]*q[3];
+  const zk_real zk_13 = (ZK_C(0.5))*p[0];
+  const zk_real zk_14 = zk_11*zk_13;
+  const zk_real zk_15 = zk_13*zk_8;
+  const zk_real zk_16 = zk_0*zk_15;
+  const zk_real zk_17 = zk_14*zk_3;
+  const zk_real zk_18 = -zk_16 - zk_17;
+  const zk_real zk_19 = (ZK_C(1.25))*p[0];
+  const zk_real zk_20 = (ZK_C(1.0)/(p[1] + zk_19));
+  const zk_real zk_21 = p[1]*zk_3;
+  const zk_real zk_22 = (ZK_C(1.5))*p[0];
+  const zk_real zk_23 = zk_22*zk_3;
+  const zk_real zk_24 = zk_21 + zk_23;
+  const zk_real zk_25 = zk_20*zk_24;
+  const zk_real zk_26 = q[1]*zk_0;
+  const zk_real zk_27 = zk_14*zk_26;
+  const zk_real zk_28 = q[1]*zk_3;
+  const zk_real zk_29 = -zk_15*zk_28 + zk_27;
+  const zk_real zk_30 = p[1]*zk_0;
+  const zk_real zk_31 = q[1]*zk_30;
+  const zk_real zk_32 = zk_0*zk_22;
+  const zk_real zk_33 = q[1]*zk_32;
+  const zk_real zk_34 = -zk_31 - zk_33;
+  const zk_real zk_35 = (q[1]*q[1]);
+  const zk_real zk_36 = (ZK_C(1.0)/(p[1]*zk_35 + zk_19*zk_35));
+  const zk_real zk_37 = zk_34*zk_36;
+  const zk_real zk_38 = q[3]*zk_14;
+  const zk_real zk_39 = zk_0*zk_38;
+  const zk_real zk_40 = (ZK_C(0.5))*q[3]*p[0]*zk_3*zk_8 - zk_39;
+  const zk_real zk_41 = zk_20*zk_40;
+  const zk_real zk_42 = q[3]*zk_15;
+  const zk_real zk_43 = -q[1]*q[3]*zk_17 - zk_26*zk_42;
+  const zk_real zk_44 = zk_36*zk_43;
+  const zk_real zk_45 = -zk_18*zk_41 - zk_29*zk_44;
+  const zk_real zk_46 = (ZK_C(1.0)/((ZK_C(0.25))*(q[3]*q[3])*p[0] - zk_20*(zk_40*zk_40) - zk_36*(zk_43*zk_43)));
+  const zk_real zk_47 = (ZK_C(0.5))*q[3]*p[0]*zk_8 - zk_25*zk_40 - zk_37*zk_43;
+  const zk_real zk_48 = -zk_14 - zk_18*zk_25 - zk_29*zk_37 - zk_45*zk_46*zk_47;
+  const zk_real zk_49 = (ZK_C(1.0)/((ZK_C(0.25))*p[0] - (zk_18*zk_18)*zk_20 - (zk_29*zk_29)*zk_36 - (zk_45*zk_45)*zk_46));
+  const zk_real zk_50 = (dq[2]*dq[2]);
+  const zk_real zk_51 = q[3]*zk_50;
+  const zk_real zk_52 = dq[1]*zk_3;
+  const zk_real zk_53 = dq[0]*zk_52;
+  const zk_real zk_54 = p[0]*zk_8;
+  const zk_real zk_55 = p[0]*zk_11;
+  const zk_real zk_56 = (dq[0]*dq[0]);
+  const zk_real zk_57 = q[1]*zk_56;
+  const zk_real zk_58 = zk_49*(tau[3] + p[2]*zk_14 + (ZK_C(0.25))*p[0]*zk_51 - zk_16*zk_57 - zk_17*zk_57 + zk_53*zk_54 - zk_55*zk_6);
+  const zk_real zk_59 = zk_3*zk_42;
+  const zk_real zk_60 = -p[2]*zk_42 + q[3]*zk_53*zk_55 + q[3]*zk_54*zk_6 - p[0]*zk_12*zk_9 + tau[2] - zk_39*zk_57 + zk_57*zk_59;
+  const zk_real zk_61 = zk_48*zk_49;
+  const zk_real zk_62 = zk_45*zk_46;
+  const zk_real zk_63 = zk_46*zk_47 - zk_61*zk_62;
+  const zk_real zk_64 = dq[3]*dq[2];
+  const zk_real zk_65 = zk_54*zk_64;
+  const zk_real zk_66 = dq[3]*dq[2]*p[0]*zk_0*zk_11 + tau[1] - p[2]*zk_21 - p[2]*zk_23 + (ZK_C(1.25))*q[1]*p[0]*zk_56 + q[1]*p[1]*zk_56 - zk_0*zk_42*zk_50 - zk_17*zk_51 - zk_3*zk_65;
+  const zk_real zk_67 = zk_18*zk_20;
+  const zk_real zk_68 = dq[1]*zk_4;
+  const zk_real zk_69 = p[2]*zk_31 + p[2]*zk_33 - q[1]*zk_50*zk_59 - ZK_C(2.5)*p[0]*zk_68 - ZK_C(2.0)*p[1]*zk_68 + tau[0] + zk_26*zk_65 + zk_27*zk_51 + zk_28*zk_55*zk_64;
+  const zk_real zk_70 = zk_29*zk_36;
+  const zk_real zk_71 = p[0]*(-dq[0]*zk_2 + dq[0]*(-zk_2 - ZK_C(0.5)*zk_5) + p[2]) + p[0]*(dq[2]*zk_10 + dq[2]*(zk_10 + (ZK_C(0.5))*zk_11*zk_12) + zk_7) + p[1]*zk_7 + zk_48*zk_58 + zk_60*zk_63 + zk_66*(zk_20*zk_24 - zk_41*zk_63 - zk_61*zk_67) + zk_69*(zk_34*zk_36 - zk_44*zk_63 - zk_61*zk_70);
+  const zk_real zk_72 = zk_0*zk_4;
+  const zk_real zk_73 = dq[0]*(zk_52 - zk_72) + zk_53;
+  const zk_real zk_74 = (ZK_C(0.5))*zk_52;
+  const zk_real zk_75 = zk_11*zk_9;
+  const zk_real zk_76 = zk_30 + zk_32;
+  const zk_real zk_77 = zk_20*zk_76;
+  const zk_real zk_78 = q[1]*zk_21 + q[1]*zk_23;
+  const zk_real zk_79 = zk_36*zk_78;
+  const zk_real zk_80 = -zk_38 - zk_40*zk_77 - zk_43*zk_79;
+  const zk_real zk_81 = -zk_15 - zk_18*zk_77 - zk_29*zk_79 - zk_45*zk_46*zk_80;
+  const zk_real zk_82 = zk_49*zk_81;
+  const zk_real zk_83 = zk_46*zk_80 - zk_62*zk_82;
+  delta[0] = (-tau[0] - tau[2])/zk_71;
+  f[0] = p[0]*(dq[0]*zk_74 + dq[0]*(-ZK_C(0.5)*zk_72 + zk_74)) + p[0]*(-dq[2]*zk_75 + dq[2]*((ZK_C(0.5))*dq[2]*q[3]*zk_8 - zk_75) + zk_73) + p[1]*zk_73 + zk_58*zk_81 + zk_60*zk_83 + zk_66*(zk_20*zk_76 - zk_41*zk_83 - zk_67*zk_82) + zk_69*(zk_36*zk_78 - zk_44*zk_83 - zk_70*zk_82);
+  f[1] = zk_71;
+}
+
+int prismatic_biped_zmp_reaction_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta, zk_real* f) {
+  if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_ERR_INPUT;
+  prismatic_biped_zmp_reaction_kernel(q, dq, tau, p, delta, f);
+  if (!(isfinite(delta[0]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(f[0]) && isfinite(f[1]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;
+}
+
+int prismatic_biped_zmp_reaction_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
+  zk_index k;
+  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    const zk_real* dq = arg[1] + k * stride[1];
+    const zk_real* tau = arg[2] + k * stride[2];
+    const zk_real* p = arg[3] + k * stride[3];
+    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]) + (dq[0] - dq[0]) + (dq[1] - dq[1]) + (dq[2] - dq[2]) + (dq[3] - dq[3]) + (tau[0] - tau[0]) + (tau[1] - tau[1]) + (tau[2] - tau[2]) + (tau[3] - tau[3]) + (p[0] - p[0]) + (p[1] - p[1]) + (p[2] - p[2]);
+    prismatic_biped_zmp_reaction_kernel(q, dq, tau, p, res[0] + k * 1, res[1] + k * 2);
+  }
+  /* checked in the loop that reads the values anyway, without a branch; the binding then
+   * finds and names the first one */
+  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+}
+
 /* a . tau = c exactly when the ZMP is at delta (eq 33 (affine)): the compact form, no checks */
 static void prismatic_biped_zmp_constraint_kernel(const zk_real* q, const zk_real* dq, const zk_real* delta, const zk_real* p, zk_real* a, zk_real* c) {
-  a[0] = delta[0]*((-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1])*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) - (-(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-ZK_C(0.5)*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) + ((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1])) + ZK_C(1.0);
-  a[1] = delta[0]*(((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(1.25))*p[0] + p[1])*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) - (-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-ZK_C(0.5)*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) + ((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(1.25))*p[0] + p[1]));
-  a[2] = delta[0]*(-(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-ZK_C(0.5)*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) + ((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1]))) + ZK_C(1.0);
-  a[3] = delta[0]*(-ZK_C(0.5)*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]));
-  c[0] = delta[0]*(-p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) - p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + (-(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-ZK_C(0.5)*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) + ((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])))*(-dq[1]*dq[0]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - dq[1]*dq[0]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*dq[3]*dq[2]*q[3]*p[0] + (ZK_C(0.5))*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(0.5))*p[2]*q[3]*p[0]*ZK_SIN(q[2])) + (((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(1.25))*p[0] + p[1])*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) - (-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-ZK_C(0.5)*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) + ((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(1.25))*p[0] + p[1]))*(-dq[3]*dq[2]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + dq[3]*dq[2]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) - ZK_C(1.25)*(dq[0]*dq[0])*q[1]*p[0] - (dq[0]*dq[0])*q[1]*p[1] + (ZK_C(0.5))*(dq[2]*dq[2])*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + (ZK_C(0.5))*(dq[2]*dq[2])*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(1.5))*p[2]*p[0]*ZK_COS(q[0]) + p[2]*p[1]*ZK_COS(q[0])) + ((-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1])*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) - (-(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-ZK_C(0.5)*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))/(((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1]))) + ((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]))*((ZK_C(2.5))*dq[1]*dq[0]*q[1]*p[0] + ZK_C(2.0)*dq[1]*dq[0]*q[1]*p[1] - dq[3]*dq[2]*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - dq[3]*dq[2]*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) - ZK_C(1.5)*p[2]*q[1]*p[0]*ZK_SIN(q[0]) - p[2]*q[1]*p[1]*ZK_SIN(q[0])) + (-ZK_C(0.5)*p[0]*ZK_COS(q[2]) - (-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*((ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2]) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*p[0] + p[1]))*(dq[1]*dq[0]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - dq[1]*dq[0]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(0.5))*(dq[0]*dq[0])*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + (ZK_C(0.5))*(dq[0]*dq[0])*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) - ZK_C(0.25)*(dq[2]*dq[2])*q[3]*p[0] - ZK_C(0.5)*p[2]*p[0]*ZK_COS(q[2]))/((ZK_C(0.25))*p[0] - ((-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1]))*(-((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))/((ZK_C(1.25))*p[0] + p[1])))/((ZK_C(0.25))*(q[3]*q[3])*p[0] - ((-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*p[0] + p[1])) - (((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0])))/((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1]) - ((-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2])))/((ZK_C(1.25))*p[0] + p[1])));
+  const zk_real zk_0 = ZK_SIN(q[0]);
+  const zk_real zk_1 = q[1]*p[1];
+  const zk_real zk_2 = zk_0*zk_1;
+  const zk_real zk_3 = (ZK_C(1.5))*p[0];
+  const zk_real zk_4 = q[1]*zk_0;
+  const zk_real zk_5 = zk_3*zk_4;
+  const zk_real zk_6 = -zk_2 - zk_5;
+  const zk_real zk_7 = (q[1]*q[1]);
+  const zk_real zk_8 = (ZK_C(1.25))*p[0];
+  const zk_real zk_9 = (ZK_C(1.0)/(p[1]*zk_7 + zk_7*zk_8));
+  const zk_real zk_10 = ZK_COS(q[2]);
+  const zk_real zk_11 = (ZK_C(0.5))*p[0];
+  const zk_real zk_12 = zk_10*zk_11;
+  const zk_real zk_13 = zk_12*zk_4;
+  const zk_real zk_14 = ZK_COS(q[0]);
+  const zk_real zk_15 = q[1]*zk_14;
+  const zk_real zk_16 = ZK_SIN(q[2]);
+  const zk_real zk_17 = zk_11*zk_16;
+  const zk_real zk_18 = zk_13 - zk_15*zk_17;
+  const zk_real zk_19 = (ZK_C(1.0)/(p[1] + zk_8));
+  const zk_real zk_20 = zk_12*zk_14;
+  const zk_real zk_21 = -zk_0*zk_17 - zk_20;
+  const zk_real zk_22 = q[3]*zk_12;
+  const zk_real zk_23 = (ZK_C(0.5))*q[3]*p[0]*zk_14*zk_16 - zk_0*zk_22;
+  const zk_real zk_24 = q[3]*zk_17;
+  const zk_real zk_25 = -zk_15*zk_22 - zk_24*zk_4;
+  const zk_real zk_26 = (ZK_C(1.0)/((ZK_C(0.25))*(q[3]*q[3])*p[0] - zk_19*(zk_23*zk_23) - (zk_25*zk_25)*zk_9));
+  const zk_real zk_27 = zk_19*zk_23;
+  const zk_real zk_28 = zk_25*zk_9;
+  const zk_real zk_29 = -zk_18*zk_28 - zk_21*zk_27;
+  const zk_real zk_30 = p[1]*zk_14;
+  const zk_real zk_31 = zk_14*zk_3;
+  const zk_real zk_32 = zk_30 + zk_31;
+  const zk_real zk_33 = zk_19*zk_32;
+  const zk_real zk_34 = zk_6*zk_9;
+  const zk_real zk_35 = (ZK_C(0.5))*q[3]*p[0]*zk_16 - zk_23*zk_33 - zk_25*zk_34;
+  const zk_real zk_36 = (-zk_12 - zk_18*zk_34 - zk_21*zk_33 - zk_26*zk_29*zk_35)/((ZK_C(0.25))*p[0] - (zk_18*zk_18)*zk_9 - zk_19*(zk_21*zk_21) - zk_26*(zk_29*zk_29));
+  const zk_real zk_37 = -zk_26*zk_29*zk_36 + zk_26*zk_35;
+  const zk_real zk_38 = -zk_18*zk_36*zk_9 - zk_28*zk_37 + zk_6*zk_9;
+  const zk_real zk_39 = -zk_19*zk_21*zk_36 + zk_19*zk_32 - zk_27*zk_37;
+  const zk_real zk_40 = dq[1]*zk_0;
+  const zk_real zk_41 = (ZK_C(0.5))*zk_40;
+  const zk_real zk_42 = dq[0]*zk_15;
+  const zk_real zk_43 = dq[0]*zk_40;
+  const zk_real zk_44 = dq[0]*(-zk_40 - zk_42) + p[2] - zk_43;
+  const zk_real zk_45 = dq[3]*zk_16;
+  const zk_real zk_46 = (ZK_C(0.5))*zk_45;
+  const zk_real zk_47 = (dq[2]*dq[2]);
+  const zk_real zk_48 = q[3]*zk_47;
+  const zk_real zk_49 = p[0]*zk_43;
+  const zk_real zk_50 = dq[1]*dq[0]*p[0]*zk_14;
+  const zk_real zk_51 = (dq[0]*dq[0]);
+  const zk_real zk_52 = zk_15*zk_51;
+  const zk_real zk_53 = dq[2]*p[0];
+  const zk_real zk_54 = zk_45*zk_53;
+  const zk_real zk_55 = dq[3]*zk_10*zk_53;
+  a[0] = delta[0]*zk_38 + ZK_C(1.0);
+  a[1] = delta[0]*zk_39;
+  a[2] = delta[0]*zk_37 + ZK_C(1.0);
+  a[3] = delta[0]*zk_36;
+  c[0] = delta[0]*(-p[0]*(-dq[0]*zk_41 + dq[0]*(-zk_41 - ZK_C(0.5)*zk_42) + p[2]) - p[0]*(dq[2]*zk_46 + dq[2]*((ZK_C(0.5))*dq[2]*q[3]*zk_10 + zk_46) + zk_44) - p[1]*zk_44 + zk_36*(-p[2]*zk_12 - ZK_C(0.25)*p[0]*zk_48 + zk_10*zk_49 + zk_12*zk_52 - zk_16*zk_50 + zk_17*zk_4*zk_51) + zk_37*((ZK_C(0.5))*dq[3]*dq[2]*q[3]*p[0] + (ZK_C(0.5))*p[2]*q[3]*p[0]*zk_16 + (ZK_C(0.5))*q[1]*q[3]*p[0]*zk_0*zk_10*zk_51 - q[3]*zk_10*zk_50 - q[3]*zk_16*zk_49 - zk_24*zk_52) + zk_38*((ZK_C(2.5))*dq[1]*dq[0]*q[1]*p[0] + ZK_C(2.0)*dq[1]*dq[0]*q[1]*p[1] - p[2]*zk_2 - p[2]*zk_5 + (ZK_C(0.5))*q[1]*q[3]*p[0]*zk_14*zk_16*zk_47 - zk_13*zk_48 - zk_15*zk_55 - zk_4*zk_54) + zk_39*(p[2]*zk_30 + p[2]*zk_31 - q[1]*zk_51*zk_8 + zk_0*zk_24*zk_47 - zk_0*zk_55 - zk_1*zk_51 + zk_14*zk_54 + zk_20*zk_48));
 }
 
 int prismatic_biped_zmp_constraint_eval(const zk_real* q, const zk_real* dq, const zk_real* delta, const zk_real* p, zk_real* a, zk_real* c) {
@@ -4438,17 +5011,100 @@ int prismatic_biped_zmp_constraint_batch(const zk_real** arg, const zk_index* st
 
 /* mass-aware law: ZMP at delta saturated to [heel + margin, toe - margin] (eq 29-30 (mass-aware, by analogy)): the compact form, no checks */
 static void prismatic_biped_control_kernel(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* swing_ref, const zk_real* swing_gains, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* ddq, zk_real* acc) {
-  tau[0] = (ZK_C(2.5))*dq[1]*dq[0]*q[1]*p[0] + ZK_C(2.0)*dq[1]*dq[0]*q[1]*p[1] - dq[3]*dq[2]*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - dq[3]*dq[2]*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*(dq[2]*dq[2])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) - ZK_C(1.5)*p[2]*q[1]*p[0]*ZK_SIN(q[0]) - p[2]*q[1]*p[1]*ZK_SIN(q[0]) + ((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) + (-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) + ((ZK_C(1.25))*(q[1]*q[1])*p[0] + (q[1]*q[1])*p[1])*(-ZK_C(2.0)*dq[1]*dq[0] + (-p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) - p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) - p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) - p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) - p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) - p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + ((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1])*ZK_FMIN(-sole[2] + sole[1], ZK_FMAX(sole[0] + sole[2], (p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) + p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) + p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) + p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) + p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])/((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1]))) - (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])*ZK_COS(q[0])/(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) - (((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])*ZK_FMIN(-sole[2] + sole[1], ZK_FMAX(sole[0] + sole[2], (p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) + p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) + p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) + p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) + p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])/((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1]))) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1]) - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))/q[1];
-  tau[1] = -dq[3]*dq[2]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + dq[3]*dq[2]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) - ZK_C(1.25)*(dq[0]*dq[0])*q[1]*p[0] - (dq[0]*dq[0])*q[1]*p[1] + (ZK_C(0.5))*(dq[2]*dq[2])*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + (ZK_C(0.5))*(dq[2]*dq[2])*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(1.5))*p[2]*p[0]*ZK_COS(q[0]) + p[2]*p[1]*ZK_COS(q[0]) + ((ZK_C(1.25))*p[0] + p[1])*((dq[0]*dq[0])*q[1] + (-p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) - p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) - p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) - p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) - p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) - p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + ((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1])*ZK_FMIN(-sole[2] + sole[1], ZK_FMAX(sole[0] + sole[2], (p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) + p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) + p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) + p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) + p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])/((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1]))) - (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])*ZK_SIN(q[0])/(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) - (((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])*ZK_FMIN(-sole[2] + sole[1], ZK_FMAX(sole[0] + sole[2], (p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) + p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) + p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) + p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) + p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])/((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1]))) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1]) + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1])) + (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) + (-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]));
-  tau[2] = -dq[1]*dq[0]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - dq[1]*dq[0]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*dq[3]*dq[2]*q[3]*p[0] + (ZK_C(0.5))*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*(dq[0]*dq[0])*q[1]*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(0.5))*p[2]*q[3]*p[0]*ZK_SIN(q[2]) + (ZK_C(0.25))*(q[3]*q[3])*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) + (-ZK_C(0.5)*q[3]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) + (ZK_C(0.5))*q[3]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*((dq[0]*dq[0])*q[1] + (-p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) - p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) - p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) - p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) - p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) - p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + ((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1])*ZK_FMIN(-sole[2] + sole[1], ZK_FMAX(sole[0] + sole[2], (p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) + p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) + p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) + p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) + p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])/((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1]))) - (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])*ZK_SIN(q[0])/(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) - (((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])*ZK_FMIN(-sole[2] + sole[1], ZK_FMAX(sole[0] + sole[2], (p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) + p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) + p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) + p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) + p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])/((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1]))) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1]) + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1])) + (-ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*q[1]*q[3]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*(-ZK_C(2.0)*dq[1]*dq[0] + (-p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) - p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) - p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) - p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) - p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) - p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + ((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1])*ZK_FMIN(-sole[2] + sole[1], ZK_FMAX(sole[0] + sole[2], (p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) + p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) + p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) + p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) + p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])/((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1]))) - (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])*ZK_COS(q[0])/(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) - (((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])*ZK_FMIN(-sole[2] + sole[1], ZK_FMAX(sole[0] + sole[2], (p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) + p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) + p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) + p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) + p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])/((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1]))) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1]) - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))/q[1];
-  tau[3] = dq[1]*dq[0]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - dq[1]*dq[0]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]) + (ZK_C(0.5))*(dq[0]*dq[0])*q[1]*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) + (ZK_C(0.5))*(dq[0]*dq[0])*q[1]*p[0]*ZK_COS(q[0])*ZK_COS(q[2]) - ZK_C(0.25)*(dq[2]*dq[2])*q[3]*p[0] - ZK_C(0.5)*p[2]*p[0]*ZK_COS(q[2]) + (ZK_C(0.25))*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) + (-ZK_C(0.5)*p[0]*ZK_SIN(q[0])*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*ZK_COS(q[0])*ZK_COS(q[2]))*((dq[0]*dq[0])*q[1] + (-p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) - p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) - p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) - p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) - p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) - p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + ((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1])*ZK_FMIN(-sole[2] + sole[1], ZK_FMAX(sole[0] + sole[2], (p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) + p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) + p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) + p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) + p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])/((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1]))) - (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])*ZK_SIN(q[0])/(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) - (((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])*ZK_FMIN(-sole[2] + sole[1], ZK_FMAX(sole[0] + sole[2], (p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) + p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) + p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) + p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) + p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])/((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1]))) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1]) + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1])) + ((ZK_C(0.5))*q[1]*p[0]*ZK_SIN(q[0])*ZK_COS(q[2]) - ZK_C(0.5)*q[1]*p[0]*ZK_SIN(q[2])*ZK_COS(q[0]))*(-ZK_C(2.0)*dq[1]*dq[0] + (-p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) - p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) - p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) - p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) - p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) - p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + ((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1])*ZK_FMIN(-sole[2] + sole[1], ZK_FMAX(sole[0] + sole[2], (p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) + p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) + p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) + p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) + p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])/((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1]))) - (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])*ZK_COS(q[0])/(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) - (((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])*ZK_FMIN(-sole[2] + sole[1], ZK_FMAX(sole[0] + sole[2], (p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) + p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) + p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) + p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) + p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])/((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1]))) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1]) - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))/q[1];
-  delta[0] = ZK_FMIN(-sole[2] + sole[1], ZK_FMAX(sole[0] + sole[2], (p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) + p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) + p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) + p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) + p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])/((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1])));
-  ddq[0] = (-ZK_C(2.0)*dq[1]*dq[0] + (-p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) - p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) - p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) - p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) - p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) - p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + ((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1])*ZK_FMIN(-sole[2] + sole[1], ZK_FMAX(sole[0] + sole[2], (p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) + p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) + p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) + p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) + p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])/((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1]))) - (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])*ZK_COS(q[0])/(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) - (((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])*ZK_FMIN(-sole[2] + sole[1], ZK_FMAX(sole[0] + sole[2], (p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) + p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) + p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) + p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) + p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])/((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1]))) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1]) - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))/q[1];
-  ddq[1] = (dq[0]*dq[0])*q[1] + (-p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) - p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) - p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) - p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) - p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) - p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + ((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1])*ZK_FMIN(-sole[2] + sole[1], ZK_FMAX(sole[0] + sole[2], (p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) + p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) + p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) + p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) + p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])/((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1]))) - (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])*ZK_SIN(q[0])/(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) - (((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])*ZK_FMIN(-sole[2] + sole[1], ZK_FMAX(sole[0] + sole[2], (p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) + p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) + p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) + p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) + p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])/((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1]))) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1]) + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]);
-  ddq[2] = swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]);
-  ddq[3] = swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]);
-  acc[0] = (-p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) - p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) - p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) - p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) - p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) - p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + ((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1])*ZK_FMIN(-sole[2] + sole[1], ZK_FMAX(sole[0] + sole[2], (p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) + p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) + p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) + p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) + p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])/((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1]))) - (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])/(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) - (((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])*ZK_FMIN(-sole[2] + sole[1], ZK_FMAX(sole[0] + sole[2], (p[0]*((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0])) + p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*(dq[1]*dq[0]*ZK_COS(q[0]) - ZK_C(0.5)*dq[3]*dq[2]*ZK_COS(q[2]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])) + dq[2]*(-ZK_C(0.5)*dq[3]*ZK_COS(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_SIN(q[2])))) + p[0]*(-ZK_C(0.5)*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[2]) + (ZK_C(0.5))*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[2]))*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3])) + p[0]*(-ZK_C(0.5)*q[1]*((ZK_C(0.5))*dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*((ZK_C(0.5))*dq[1]*ZK_COS(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + (ZK_C(0.5))*q[1]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + p[0]*((ZK_C(0.5))*q[3]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[2]) + (ZK_C(0.5))*q[3]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[2]))*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2])) + p[1]*(-q[1]*(dq[1]*dq[0]*ZK_COS(q[0]) + dq[0]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0]) + q[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2])*ZK_SIN(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(p[0]*((q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_COS(q[0]) - (q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_SIN(q[0]))*ZK_SIN(q[0]) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))/q[1])/((ZK_C(0.5))*q[3]*p[0]*(swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]))*ZK_SIN(q[2]) - ZK_C(0.5)*p[0]*(swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]))*ZK_COS(q[2]) + p[0]*(-ZK_C(0.5)*dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-ZK_C(0.5)*dq[1]*ZK_SIN(q[0]) - ZK_C(0.5)*dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + p[0]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + (ZK_C(0.5))*dq[3]*dq[2]*ZK_SIN(q[2]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + dq[2]*((ZK_C(0.5))*dq[3]*ZK_SIN(q[2]) + (ZK_C(0.5))*dq[2]*q[3]*ZK_COS(q[2])) + p[2]) + p[1]*(-dq[1]*dq[0]*ZK_SIN(q[0]) + dq[0]*(-dq[1]*ZK_SIN(q[0]) - dq[0]*q[1]*ZK_COS(q[0])) + p[2]) + ((dq[0]*dq[0])*q[1] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_COS(q[0])/(ZK_C(2.0)*p[0] + p[1]))*((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0])) + (p[2] + (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]))*(-gains[0]*(q[1]*ZK_SIN(q[0]) - ref[0]) - gains[1]*(dq[1]*ZK_SIN(q[0]) + dq[0]*q[1]*ZK_COS(q[0]) - ref[1]))*(((ZK_C(1.5))*p[0]*ZK_COS(q[0]) + p[1]*ZK_COS(q[0]))*ZK_SIN(q[0]) + (-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))*ZK_COS(q[0])/q[1])/(q[1]*ZK_COS(q[0])) + (-ZK_C(2.0)*dq[1]*dq[0] - (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))*ZK_SIN(q[0])/(ZK_C(2.0)*p[0] + p[1]))*(-ZK_C(1.5)*q[1]*p[0]*ZK_SIN(q[0]) - q[1]*p[1]*ZK_SIN(q[0]))/q[1]))) + (p[0]*(-ZK_C(0.25)*(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - ZK_C(0.25)*(q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))) + p[0]*(-q[1]*(q[1]*ZK_SIN(q[0]) - ZK_C(0.5)*q[3]*ZK_SIN(q[2]))*ZK_SIN(q[0]) - q[1]*(q[1]*ZK_COS(q[0]) - ZK_C(0.5)*q[3]*ZK_COS(q[2]))*ZK_COS(q[0])) + p[1]*(-(q[1]*q[1])*((ZK_SIN(q[0]))*(ZK_SIN(q[0]))) - (q[1]*q[1])*((ZK_COS(q[0]))*(ZK_COS(q[0])))))*ZK_COS(q[0])/q[1]);
-  acc[1] = (-gains[2]*(q[1]*ZK_COS(q[0]) - ref[2]) - gains[3]*(dq[1]*ZK_COS(q[0]) - dq[0]*q[1]*ZK_SIN(q[0])))/(ZK_C(2.0)*p[0] + p[1]);
+  const zk_real zk_0 = dq[1]*dq[0];
+  const zk_real zk_1 = ZK_C(2.0)*zk_0;
+  const zk_real zk_2 = ZK_SIN(q[0]);
+  const zk_real zk_3 = q[1]*zk_2;
+  const zk_real zk_4 = (ZK_C(1.5))*p[0];
+  const zk_real zk_5 = zk_3*zk_4;
+  const zk_real zk_6 = p[1]*zk_3;
+  const zk_real zk_7 = ZK_SIN(q[2]);
+  const zk_real zk_8 = dq[3]*dq[2];
+  const zk_real zk_9 = zk_7*zk_8;
+  const zk_real zk_10 = p[0]*zk_3;
+  const zk_real zk_11 = ZK_COS(q[2]);
+  const zk_real zk_12 = zk_11*zk_8;
+  const zk_real zk_13 = ZK_COS(q[0]);
+  const zk_real zk_14 = q[1]*zk_13;
+  const zk_real zk_15 = p[0]*zk_14;
+  const zk_real zk_16 = (dq[2]*dq[2]);
+  const zk_real zk_17 = (ZK_C(0.5))*zk_11;
+  const zk_real zk_18 = q[3]*zk_17;
+  const zk_real zk_19 = zk_16*zk_18;
+  const zk_real zk_20 = (ZK_C(0.5))*zk_7;
+  const zk_real zk_21 = q[3]*zk_20;
+  const zk_real zk_22 = p[0]*zk_21;
+  const zk_real zk_23 = swing_ref[5] + swing_gains[0]*(-q[3] + swing_ref[1]) + swing_gains[1]*(-dq[3] + swing_ref[3]);
+  const zk_real zk_24 = p[0]*zk_17;
+  const zk_real zk_25 = p[0]*zk_20;
+  const zk_real zk_26 = -zk_14*zk_25 + zk_24*zk_3;
+  const zk_real zk_27 = swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]);
+  const zk_real zk_28 = -zk_15*zk_18 - zk_22*zk_3;
+  const zk_real zk_29 = (q[1]*q[1]);
+  const zk_real zk_30 = (ZK_C(1.25))*p[0];
+  const zk_real zk_31 = (ZK_C(1.0)/(q[1]));
+  const zk_real zk_32 = p[1]*zk_13;
+  const zk_real zk_33 = zk_13*zk_4;
+  const zk_real zk_34 = zk_32 + zk_33;
+  const zk_real zk_35 = zk_31*(-zk_5 - zk_6);
+  const zk_real zk_36 = zk_13*zk_35 + zk_2*zk_34;
+  const zk_real zk_37 = dq[1]*zk_13;
+  const zk_real zk_38 = dq[0]*zk_3;
+  const zk_real zk_39 = zk_37 - zk_38;
+  const zk_real zk_40 = (-gains[2]*(-ref[2] + zk_14) - gains[3]*zk_39)/(ZK_C(2.0)*p[0] + p[1]);
+  const zk_real zk_41 = dq[1]*zk_2;
+  const zk_real zk_42 = dq[0]*zk_14;
+  const zk_real zk_43 = zk_41 + zk_42;
+  const zk_real zk_44 = zk_31*(p[2] + zk_40)*(-gains[0]*(-ref[0] + zk_3) - gains[1]*(-ref[1] + zk_43))/zk_13;
+  const zk_real zk_45 = p[0]*zk_23;
+  const zk_real zk_46 = p[0]*zk_27;
+  const zk_real zk_47 = (ZK_C(0.5))*zk_41;
+  const zk_real zk_48 = -dq[0]*zk_47 + dq[0]*(-ZK_C(0.5)*zk_42 - zk_47) + p[2];
+  const zk_real zk_49 = dq[0]*zk_41;
+  const zk_real zk_50 = -dq[0]*zk_43 + p[2] - zk_49;
+  const zk_real zk_51 = dq[3]*zk_20;
+  const zk_real zk_52 = dq[2]*zk_51 + dq[2]*(dq[2]*zk_18 + zk_51) + zk_50;
+  const zk_real zk_53 = (dq[0]*dq[0])*q[1];
+  const zk_real zk_54 = zk_13*zk_40 + zk_53;
+  const zk_real zk_55 = zk_1 + zk_2*zk_40;
+  const zk_real zk_56 = -zk_55;
+  const zk_real zk_57 = p[0]*zk_48 + p[0]*zk_52 + p[1]*zk_50 - zk_17*zk_45 + zk_21*zk_46 + zk_34*zk_54 + zk_35*zk_56;
+  const zk_real zk_58 = -zk_21 + zk_3;
+  const zk_real zk_59 = zk_14 - zk_18;
+  const zk_real zk_60 = p[0]*(zk_13*zk_58 - zk_2*zk_59);
+  const zk_real zk_61 = (zk_2*zk_2)*zk_29;
+  const zk_real zk_62 = (zk_13*zk_13)*zk_29;
+  const zk_real zk_63 = zk_31*(p[0]*(-ZK_C(0.25)*zk_61 - ZK_C(0.25)*zk_62) + p[0]*(-zk_14*zk_59 - zk_3*zk_58) + p[1]*(-zk_61 - zk_62));
+  const zk_real zk_64 = zk_13*zk_63 + zk_2*zk_60;
+  const zk_real zk_65 = dq[3]*zk_17;
+  const zk_real zk_66 = dq[0]*zk_37;
+  const zk_real zk_67 = dq[0]*zk_39 + zk_66;
+  const zk_real zk_68 = p[0]*(zk_52*zk_58 - zk_59*(-dq[2]*zk_65 + dq[2]*((ZK_C(0.5))*dq[2]*q[3]*zk_7 - zk_65) + zk_67)) + p[0]*((ZK_C(0.5))*q[1]*zk_2*zk_48 - ZK_C(0.5)*zk_14*(dq[0]*((ZK_C(0.5))*zk_37 - ZK_C(0.5)*zk_38) + (ZK_C(0.5))*zk_66)) + p[1]*(q[1]*zk_2*zk_50 - zk_14*zk_67) + zk_45*(-zk_17*zk_58 + (ZK_C(0.5))*zk_59*zk_7) + zk_46*(zk_18*zk_59 + zk_21*zk_58) + zk_54*zk_60 + zk_56*zk_63;
+  const zk_real zk_69 = ZK_FMIN(-sole[2] + sole[1], ZK_FMAX(sole[0] + sole[2], (zk_44*zk_64 + zk_68)/(zk_36*zk_44 + zk_57)));
+  const zk_real zk_70 = (ZK_C(1.0)/(-zk_36*zk_69 + zk_64));
+  const zk_real zk_71 = zk_57*zk_69 - zk_68;
+  const zk_real zk_72 = zk_31*(zk_13*zk_70*zk_71 - zk_55);
+  const zk_real zk_73 = p[0]*zk_13;
+  const zk_real zk_74 = p[0]*zk_2;
+  const zk_real zk_75 = zk_2*zk_25;
+  const zk_real zk_76 = zk_13*zk_24;
+  const zk_real zk_77 = -zk_75 - zk_76;
+  const zk_real zk_78 = zk_18*zk_74;
+  const zk_real zk_79 = (ZK_C(0.5))*q[3]*p[0]*zk_13*zk_7 - zk_78;
+  const zk_real zk_80 = zk_70*zk_71;
+  const zk_real zk_81 = zk_2*zk_80 + zk_54;
+  const zk_real zk_82 = q[3]*p[0];
+  tau[0] = -p[2]*zk_5 - p[2]*zk_6 + (ZK_C(2.5))*q[1]*p[0]*zk_0 + q[1]*p[1]*zk_1 - zk_10*zk_19 - zk_10*zk_9 - zk_12*zk_15 + zk_14*zk_16*zk_22 + zk_23*zk_26 + zk_27*zk_28 + zk_72*(p[1]*zk_29 + zk_29*zk_30);
+  tau[1] = p[2]*zk_32 + p[2]*zk_33 - p[1]*zk_53 - zk_12*zk_74 + zk_16*zk_21*zk_74 + zk_19*zk_73 + zk_23*zk_77 + zk_27*zk_79 - zk_30*zk_53 + zk_73*zk_9 + zk_81*(p[1] + zk_30);
+  tau[2] = p[2]*zk_22 + (ZK_C(0.25))*(q[3]*q[3])*zk_46 - zk_11*zk_66*zk_82 - zk_21*zk_53*zk_73 + zk_28*zk_72 - zk_49*zk_7*zk_82 + zk_53*zk_78 + zk_79*zk_81 + (ZK_C(0.5))*zk_8*zk_82;
+  tau[3] = -p[2]*zk_24 + p[0]*zk_11*zk_49 - p[0]*zk_66*zk_7 - ZK_C(0.25)*zk_16*zk_82 + zk_26*zk_72 + (ZK_C(0.25))*zk_45 + zk_53*zk_75 + zk_53*zk_76 + zk_77*zk_81;
+  delta[0] = zk_69;
+  ddq[0] = zk_72;
+  ddq[1] = zk_81;
+  ddq[2] = zk_27;
+  ddq[3] = zk_23;
+  acc[0] = zk_80;
+  acc[1] = zk_40;
 }
 
 int prismatic_biped_control_eval(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* swing_ref, const zk_real* swing_gains, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* ddq, zk_real* acc) {
@@ -4870,6 +5526,43 @@ int prismatic_biped_swing_foot_drift_batch(const zk_real** arg, const zk_index* 
     const zk_real* p = arg[2] + k * stride[2];
     nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]) + (dq[0] - dq[0]) + (dq[1] - dq[1]) + (dq[2] - dq[2]) + (dq[3] - dq[3]);
     prismatic_biped_swing_foot_drift_kernel(q, dq, p, res[0] + k * 2);
+  }
+  /* checked in the loop that reads the values anyway, without a branch; the binding then
+   * finds and names the first one */
+  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+}
+
+/* the points drawn, (x, y) each: the stance leg from the ankle to the trunk, the swing leg from the trunk to the swing foot (eq kinematics): the compact form, no checks */
+static void prismatic_biped_skeleton_kernel(const zk_real* q, const zk_real* p, zk_real* points, zk_real* swing_points) {
+  (void)p;
+  const zk_real zk_0 = q[1]*ZK_SIN(q[0]);
+  const zk_real zk_1 = q[1]*ZK_COS(q[0]);
+  points[0] = ZK_C(0.0);
+  points[1] = ZK_C(0.0);
+  points[2] = zk_0;
+  points[3] = zk_1;
+  swing_points[0] = zk_0;
+  swing_points[1] = zk_1;
+  swing_points[2] = -q[3]*ZK_SIN(q[2]) + zk_0;
+  swing_points[3] = -q[3]*ZK_COS(q[2]) + zk_1;
+}
+
+int prismatic_biped_skeleton_eval(const zk_real* q, const zk_real* p, zk_real* points, zk_real* swing_points) {
+  if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
+  prismatic_biped_skeleton_kernel(q, p, points, swing_points);
+  if (!(isfinite(points[0]) && isfinite(points[1]) && isfinite(points[2]) && isfinite(points[3]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(swing_points[0]) && isfinite(swing_points[1]) && isfinite(swing_points[2]) && isfinite(swing_points[3]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;
+}
+
+int prismatic_biped_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
+  zk_index k;
+  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    const zk_real* p = arg[1] + k * stride[1];
+    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]);
+    prismatic_biped_skeleton_kernel(q, p, res[0] + k * 4, res[1] + k * 4);
   }
   /* checked in the loop that reads the values anyway, without a branch; the binding then
    * finds and names the first one */

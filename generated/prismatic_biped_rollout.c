@@ -5,15 +5,19 @@
  *   prismatic_biped_trunk_jacobian: 11
  *   prismatic_biped_swing_foot: 16
  *   prismatic_biped_swing_foot_jacobian: 24
+ *   prismatic_biped_trunk_chain: 13
+ *   prismatic_biped_swing_chain: 28
  *   prismatic_biped_inverse_dynamics: 113
- *   prismatic_biped_forward_dynamics: 287
- *   prismatic_biped_zmp: 350
- *   prismatic_biped_ground_reaction: 445
- *   prismatic_biped_zmp_constraint: 354
- *   prismatic_biped_control: 537
+ *   prismatic_biped_forward_dynamics: 212
+ *   prismatic_biped_zmp: 240
+ *   prismatic_biped_ground_reaction: 304
+ *   prismatic_biped_zmp_reaction: 308
+ *   prismatic_biped_zmp_constraint: 256
+ *   prismatic_biped_control: 365
  *   prismatic_biped_massless_control: 135
  *   prismatic_biped_swing_path: 126
  *   prismatic_biped_swing_foot_drift: 37
+ *   prismatic_biped_skeleton: 23
  *   prismatic_biped_joint_map: 9
  *   prismatic_biped_joint_jacobian: 19
  *   prismatic_biped_joint_forces: 9
@@ -92,26 +96,26 @@ static void zk_rk4(zk_real* s, zk_real dt, zk_rhs f, const void* ctx) {
 
 /* ---- prismatic_biped: walking, plant and controller apart ------------------------------------------- */
 /* (x, y) and the 2 x 2 Jacobian of a chain: chain 0 places the trunk by coordinates 0, 1; chain 1
- * the swing foot by coordinates 2, 3 (the columns of its Jacobian that belong to them) */
-static void prismatic_biped_chain(int chain, const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J) {
-  zk_real Jf[8];
+ * the swing foot by coordinates 2, 3 (the columns of its Jacobian that belong to them; chain 1 also
+ * leaves the whole 2 x n foot Jacobian in Jf, which the swing rates at that posture are solved with) */
+static void prismatic_biped_chain(int chain, const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J,
+                                 zk_real* Jf) {
   int i, j;
   if (chain == 0) {
-    if (prismatic_biped_trunk_eval(q, p, pos) == ZK_ERR_INPUT) { zk_nan(pos, 2); }
-    if (prismatic_biped_trunk_jacobian_eval(q, p, J) == ZK_ERR_INPUT) { zk_nan(J, 4); }
+    if (prismatic_biped_trunk_chain_eval(q, p, pos, J) == ZK_ERR_INPUT) { zk_nan(pos, 2); zk_nan(J, 4); }
     return;
   }
-  if (prismatic_biped_swing_foot_eval(q, p, pos) == ZK_ERR_INPUT) { zk_nan(pos, 2); }
-  if (prismatic_biped_swing_foot_jacobian_eval(q, p, Jf) == ZK_ERR_INPUT) { zk_nan(Jf, 8); }
+  if (prismatic_biped_swing_chain_eval(q, p, pos, Jf) == ZK_ERR_INPUT) { zk_nan(pos, 2); zk_nan(Jf, 8); }
   for (i = 0; i < 2; ++i) for (j = 0; j < 2; ++j) J[i * 2 + j] = Jf[i * 4 + 2 + j];
 }
 
-/* Put a chain's end at target by Newton's method over its two coordinates of q (in place); 0 on success */
-static int prismatic_biped_solve(int chain, zk_real* q, const zk_real* target, const zk_real* p) {
+/* Put a chain's end at target by Newton's method over its two coordinates of q (in place); 0 on success.
+ * Jf: the swing foot's Jacobian at the last q evaluated (at the solution, on success) */
+static int prismatic_biped_solve(int chain, zk_real* q, const zk_real* target, const zk_real* p, zk_real* Jf) {
   zk_real pos[2], J[4], e[2], det, err;
   int it, i;
   for (it = 0; it < ZK_BIPED_NEWTON_ITERATIONS; ++it) {
-    prismatic_biped_chain(chain, q, p, pos, J);
+    prismatic_biped_chain(chain, q, p, pos, J, Jf);
     err = 0;
     for (i = 0; i < 2; ++i) { e[i] = pos[i] - target[i]; err += ZK_FABS(e[i]); }
     if (!isfinite(err)) return 1;
@@ -123,12 +127,10 @@ static int prismatic_biped_solve(int chain, zk_real* q, const zk_real* target, c
 }
 
 /* The swing coordinates' velocities that give the swing foot the velocity vf, given the stance's:
- * J_swing dq_swing = vf - J_stance dq_stance (row-major 2 x n foot Jacobian) */
-static int prismatic_biped_swing_rates(const zk_real* q, const zk_real* dq, const zk_real* vf, const zk_real* p,
-                                      zk_real* dq_swing) {
-  zk_real Jf[8], A[4], det;
+ * J_swing dq_swing = vf - J_stance dq_stance (Jf the row-major 2 x n foot Jacobian at the posture) */
+static int prismatic_biped_swing_rates(const zk_real* Jf, const zk_real* dq, const zk_real* vf, zk_real* dq_swing) {
+  zk_real A[4], det;
   int i;
-  if (prismatic_biped_swing_foot_jacobian_eval(q, p, Jf) == ZK_ERR_INPUT) { zk_nan(Jf, 8); }
   for (i = 0; i < 2; ++i) {
     dq_swing[i] = vf[i] - Jf[i * 4] * dq[0] - Jf[i * 4 + 1] * dq[1];
     A[i * 2] = Jf[i * 4 + 2]; A[i * 2 + 1] = Jf[i * 4 + 3];
@@ -141,16 +143,16 @@ static int prismatic_biped_swing_rates(const zk_real* q, const zk_real* dq, cons
  * stance foot it leaves); each solved from q_guess. 0 on success. */
 static int prismatic_biped_support(zk_real* s, const zk_real* trunk, const zk_real* trunk_v, zk_real rear,
                                   const zk_real* q_guess, const zk_real* p) {
-  zk_real pos[2], J[4], det, v[2], foot[2], at_rest[2] = {0, 0};
+  zk_real pos[2], J[4], Jf[8], det, v[2], foot[2], at_rest[2] = {0, 0};
   int i;
   for (i = 0; i < 4; ++i) s[i] = q_guess[i];
   foot[0] = rear; foot[1] = 0;
-  if (prismatic_biped_solve(0, s, trunk, p) || prismatic_biped_solve(1, s, foot, p)) return 1;
-  prismatic_biped_chain(0, s, p, pos, J);
+  if (prismatic_biped_solve(0, s, trunk, p, Jf) || prismatic_biped_solve(1, s, foot, p, Jf)) return 1;
+  prismatic_biped_chain(0, s, p, pos, J, Jf);
   v[0] = trunk_v[0]; v[1] = trunk_v[1];
   if (zk_solve(2, J, v, &det)) return 1;
   s[4] = v[0]; s[4 + 1] = v[1];
-  return prismatic_biped_swing_rates(s, s + 4, at_rest, p, s + 4 + 2);
+  return prismatic_biped_swing_rates(Jf, s + 4, at_rest, s + 4 + 2);
 }
 
 /* What the plant holds over an RK4 step: its parameters, the control and the joint friction. */
@@ -192,7 +194,7 @@ int prismatic_biped_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, 
   const zk_real* q_guess = opt + ZK_PRISMATIC_BIPED_OPT_Q_GUESS;
   const zk_real* pc = opt + ZK_PRISMATIC_BIPED_OPT_P_CTL;  /* the controller's parameters */
   const int massless = opt[ZK_PRISMATIC_BIPED_OPT_CONTROLLER] == 1;
-  zk_real s[8], tau[4], f[4], ddq[4], dq_prev[4], drift[2], fr[2];
+  zk_real s[8], tau[4], f[4], ddq[4], dq_prev[4], drift[2], fr[2], Jf[8];
   zk_real pos[2], J[4], vel[2], ref[3], gains[4], sole[3], swing_ref[6], swing_gains[2], foot_ref[2], slope[2];
   zk_real curve[2], acc[2], trunk_acc[2], sw[2], q_ref[4], dq_ref[4], start[2], delta, u, zmp, sigma, x_ref0, t;
   zk_real trunk_x[3], path[6];
@@ -217,15 +219,16 @@ int prismatic_biped_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, 
     /* the controller: the trunk's progress sigma through the step drives the swing foot's path, whose
      * swing coordinates follow by inverse kinematics (from the present ones), their rates and
      * accelerations by the Jacobian; the stance accelerations and sigma's are the last step's */
-    prismatic_biped_chain(0, s, pc, pos, J);
+    prismatic_biped_chain(0, s, pc, pos, J, Jf);
     vel[0] = J[0] * s[4] + J[1] * s[4 + 1]; vel[1] = J[2] * s[4] + J[3] * s[4 + 1];
     /* the derived path (NAME_swing_path): the foot's position and velocity, its acceleration below */
     trunk_x[0] = pos[0]; trunk_x[1] = vel[0]; trunk_x[2] = 0;
     path[0] = x_start; path[1] = trigger; path[2] = rear; path[3] = step; path[4] = opt[ZK_PRISMATIC_BIPED_OPT_CLEARANCE]; path[5] = 0;
     if (prismatic_biped_swing_path_eval(trunk_x, path, pc, &sigma, foot_ref, slope, curve) == ZK_ERR_INPUT) { zk_nan(&sigma, 1); zk_nan(foot_ref, 2); zk_nan(slope, 2); zk_nan(curve, 2); }
     for (i = 0; i < 4; ++i) { q_ref[i] = s[i]; dq_ref[i] = s[4 + i]; }
-    if (prismatic_biped_solve(1, q_ref, foot_ref, pc)) { *n_out = k; return ZK_EVENT_UNREACHABLE; }
-    if (prismatic_biped_swing_rates(q_ref, dq_ref, slope, pc, dq_ref + 2)) { *n_out = k; return ZK_EVENT_SINGULAR; }
+    /* Jf: the swing foot's Jacobian at q_ref, where the inverse kinematics ended */
+    if (prismatic_biped_solve(1, q_ref, foot_ref, pc, Jf)) { *n_out = k; return ZK_EVENT_UNREACHABLE; }
+    if (prismatic_biped_swing_rates(Jf, dq_ref, slope, dq_ref + 2)) { *n_out = k; return ZK_EVENT_SINGULAR; }
     if (prismatic_biped_swing_foot_drift_eval(q_ref, dq_ref, pc, drift) == ZK_ERR_INPUT) { zk_nan(drift, 2); }
     swing_ref[0] = q_ref[2]; swing_ref[1] = q_ref[3]; swing_ref[2] = dq_ref[2]; swing_ref[3] = dq_ref[3];
     /* the swing accelerations need the stance's and the trunk's: first those of the last step */
@@ -239,7 +242,7 @@ int prismatic_biped_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, 
       trunk_x[2] = trunk_acc[0];
       if (prismatic_biped_swing_path_eval(trunk_x, path, pc, &sigma, foot_ref, slope, acc) == ZK_ERR_INPUT) { zk_nan(&sigma, 1); zk_nan(foot_ref, 2); zk_nan(slope, 2); zk_nan(acc, 2); }
       for (i = 0; i < 2; ++i) acc[i] -= drift[i];
-      if (prismatic_biped_swing_rates(q_ref, ddq, acc, pc, swing_ref + 4)) { *n_out = k; return ZK_EVENT_SINGULAR; }
+      if (prismatic_biped_swing_rates(Jf, ddq, acc, swing_ref + 4)) { *n_out = k; return ZK_EVENT_SINGULAR; }
       if (massless) {
         if (prismatic_biped_massless_control_eval(s, s + 4, ref, gains, sole, swing_ref, swing_gains, ddq, pc, tau, &delta, &u) == ZK_ERR_INPUT) { zk_nan(tau, 4); zk_nan(&delta, 1); zk_nan(&u, 1); }
       } else {
@@ -248,9 +251,8 @@ int prismatic_biped_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, 
     }
     /* the plant: its actual ZMP and ground reaction under the control and its friction */
     prismatic_biped_forces(&plant, s + 4, f);
-    if (prismatic_biped_zmp_eval(s, s + 4, f, p, &zmp) == ZK_ERR_INPUT) { zk_nan(&zmp, 1); }
-    if (prismatic_biped_ground_reaction_eval(s, s + 4, f, p, fr) == ZK_ERR_INPUT) { zk_nan(fr, 2); }
-    prismatic_biped_chain(0, s, p, pos, J);
+    if (prismatic_biped_zmp_reaction_eval(s, s + 4, f, p, &zmp, fr) == ZK_ERR_INPUT) { zk_nan(&zmp, 1); zk_nan(fr, 2); }
+    prismatic_biped_chain(0, s, p, pos, J, Jf);
     vel[0] = J[0] * s[4] + J[1] * s[4 + 1]; vel[1] = J[2] * s[4] + J[3] * s[4 + 1];
     if (prismatic_biped_swing_foot_eval(s, p, sw) == ZK_ERR_INPUT) { zk_nan(sw, 2); }
     row[ZK_PRISMATIC_BIPED_REC_T] = t; row[ZK_PRISMATIC_BIPED_REC_X] = foot + pos[0]; row[ZK_PRISMATIC_BIPED_REC_Y] = pos[1];
@@ -278,7 +280,7 @@ int prismatic_biped_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, 
     /* landing: once the trunk is step_trigger past the stance ankle (moving forward) the swing foot,
      * where it is, becomes the stance foot; the old stance foot is the new swing foot, at rest */
     stepped = 0;
-    prismatic_biped_chain(0, s, p, pos, J);
+    prismatic_biped_chain(0, s, p, pos, J, Jf);
     vel[0] = J[0] * s[4] + J[1] * s[4 + 1]; vel[1] = J[2] * s[4] + J[3] * s[4 + 1];
     if (pos[0] >= trigger && vel[0] > 0) {
       if (prismatic_biped_swing_foot_eval(s, p, sw) == ZK_ERR_INPUT) { zk_nan(sw, 2); }

@@ -19,15 +19,19 @@
  *   articulated_biped_trunk_jacobian: 17
  *   articulated_biped_swing_foot: 23
  *   articulated_biped_swing_foot_jacobian: 33
+ *   articulated_biped_trunk_chain: 23
+ *   articulated_biped_swing_chain: 43
  *   articulated_biped_inverse_dynamics: 192
- *   articulated_biped_forward_dynamics: 385
- *   articulated_biped_zmp: 453
- *   articulated_biped_ground_reaction: 552
- *   articulated_biped_zmp_constraint: 455
- *   articulated_biped_control: 759
+ *   articulated_biped_forward_dynamics: 256
+ *   articulated_biped_zmp: 317
+ *   articulated_biped_ground_reaction: 379
+ *   articulated_biped_zmp_reaction: 385
+ *   articulated_biped_zmp_constraint: 320
+ *   articulated_biped_control: 480
  *   articulated_biped_massless_control: 216
  *   articulated_biped_swing_path: 126
  *   articulated_biped_swing_foot_drift: 39
+ *   articulated_biped_skeleton: 40
  *   articulated_biped_joint_map: 11
  *   articulated_biped_joint_jacobian: 19
  *   articulated_biped_joint_forces: 11
@@ -55,15 +59,19 @@
  *   prismatic_biped_trunk_jacobian: 11
  *   prismatic_biped_swing_foot: 16
  *   prismatic_biped_swing_foot_jacobian: 24
+ *   prismatic_biped_trunk_chain: 13
+ *   prismatic_biped_swing_chain: 28
  *   prismatic_biped_inverse_dynamics: 113
- *   prismatic_biped_forward_dynamics: 287
- *   prismatic_biped_zmp: 350
- *   prismatic_biped_ground_reaction: 445
- *   prismatic_biped_zmp_constraint: 354
- *   prismatic_biped_control: 537
+ *   prismatic_biped_forward_dynamics: 212
+ *   prismatic_biped_zmp: 240
+ *   prismatic_biped_ground_reaction: 304
+ *   prismatic_biped_zmp_reaction: 308
+ *   prismatic_biped_zmp_constraint: 256
+ *   prismatic_biped_control: 365
  *   prismatic_biped_massless_control: 135
  *   prismatic_biped_swing_path: 126
  *   prismatic_biped_swing_foot_drift: 37
+ *   prismatic_biped_skeleton: 23
  *   prismatic_biped_joint_map: 9
  *   prismatic_biped_joint_jacobian: 19
  *   prismatic_biped_joint_forces: 9
@@ -204,6 +212,18 @@ static const zk_function ZK_FUNCTIONS[] = {
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0)},
    {"J"},
    {8}},
+  {"articulated_biped_trunk_chain", articulated_biped_trunk_chain_batch, 2, 2,
+   {"q", "p"},
+   {4, 4},
+   {(1ULL << 0) | (1ULL << 1), (1ULL << 0)},
+   {"pos", "J"},
+   {2, 4}},
+  {"articulated_biped_swing_chain", articulated_biped_swing_chain_batch, 2, 2,
+   {"q", "p"},
+   {4, 4},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0)},
+   {"pos", "J"},
+   {2, 8}},
   {"articulated_biped_inverse_dynamics", articulated_biped_inverse_dynamics_batch, 4, 1,
    {"q", "dq", "ddq", "p"},
    {4, 4, 4, 4},
@@ -228,6 +248,12 @@ static const zk_function ZK_FUNCTIONS[] = {
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3)},
    {"f"},
    {2}},
+  {"articulated_biped_zmp_reaction", articulated_biped_zmp_reaction_batch, 4, 2,
+   {"q", "dq", "tau", "p"},
+   {4, 4, 4, 4},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3)},
+   {"delta", "f"},
+   {1, 2}},
   {"articulated_biped_zmp_constraint", articulated_biped_zmp_constraint_batch, 4, 2,
    {"q", "dq", "delta", "p"},
    {4, 4, 1, 4},
@@ -258,6 +284,12 @@ static const zk_function ZK_FUNCTIONS[] = {
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0)},
    {"a"},
    {2}},
+  {"articulated_biped_skeleton", articulated_biped_skeleton_batch, 2, 2,
+   {"q", "p"},
+   {4, 4},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0)},
+   {"points", "swing_points"},
+   {6, 6}},
   {"articulated_biped_joint_map", articulated_biped_joint_map_batch, 2, 1,
    {"q", "p"},
    {4, 4},
@@ -420,6 +452,18 @@ static const zk_function ZK_FUNCTIONS[] = {
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), 0ULL},
    {"J"},
    {8}},
+  {"prismatic_biped_trunk_chain", prismatic_biped_trunk_chain_batch, 2, 2,
+   {"q", "p"},
+   {4, 3},
+   {(1ULL << 0) | (1ULL << 1), 0ULL},
+   {"pos", "J"},
+   {2, 4}},
+  {"prismatic_biped_swing_chain", prismatic_biped_swing_chain_batch, 2, 2,
+   {"q", "p"},
+   {4, 3},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), 0ULL},
+   {"pos", "J"},
+   {2, 8}},
   {"prismatic_biped_inverse_dynamics", prismatic_biped_inverse_dynamics_batch, 4, 1,
    {"q", "dq", "ddq", "p"},
    {4, 4, 4, 3},
@@ -444,6 +488,12 @@ static const zk_function ZK_FUNCTIONS[] = {
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2)},
    {"f"},
    {2}},
+  {"prismatic_biped_zmp_reaction", prismatic_biped_zmp_reaction_batch, 4, 2,
+   {"q", "dq", "tau", "p"},
+   {4, 4, 4, 3},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2)},
+   {"delta", "f"},
+   {1, 2}},
   {"prismatic_biped_zmp_constraint", prismatic_biped_zmp_constraint_batch, 4, 2,
    {"q", "dq", "delta", "p"},
    {4, 4, 1, 3},
@@ -474,6 +524,12 @@ static const zk_function ZK_FUNCTIONS[] = {
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), 0ULL},
    {"a"},
    {2}},
+  {"prismatic_biped_skeleton", prismatic_biped_skeleton_batch, 2, 2,
+   {"q", "p"},
+   {4, 3},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), 0ULL},
+   {"points", "swing_points"},
+   {4, 4}},
   {"prismatic_biped_joint_map", prismatic_biped_joint_map_batch, 2, 1,
    {"q", "p"},
    {4, 3},
@@ -764,6 +820,6 @@ PyMODINIT_FUNC PyInit__zmpkit(void) {
   if (names == NULL) return NULL;
   for (i = 0; i < ZK_N_FUNCTIONS; ++i) PyTuple_SET_ITEM(names, i, PyUnicode_FromString(ZK_FUNCTIONS[i].name));
   PyModule_AddObject(m, "FUNCTIONS", names);
-  PyModule_AddStringConstant(m, "DIGEST", "7492acb20b1fba90");
+  PyModule_AddStringConstant(m, "DIGEST", "adba2b42cc548eaf");
   return m;
 }

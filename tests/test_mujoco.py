@@ -241,21 +241,21 @@ def _bodies(mj, data):
 
 def test_cli_walks_a_biped_in_mujoco_with_its_options(tmp_path):
     from zmpkit.runtime import cli
-    csv, png = tmp_path / "b.csv", tmp_path / "b.png"
+    csv, png, gif = tmp_path / "b.csv", tmp_path / "b.png", tmp_path / "b.gif"
     proc = subprocess.run([sys.executable, "-m", "zmpkit.runtime.cli", "simulate", "articulated_biped", "--engine",
-                           "mujoco", "--steps", "1", "--controller", "mass_aware", "--csv", str(csv), "--plot", str(png)],
+                           "mujoco", "--steps", "1", "--controller", "mass_aware", "--csv", str(csv), "--plot", str(png),
+                           "--animate", str(gif)],
                           capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     assert "steps walked" in proc.stdout and "20 ms after each landing" in proc.stdout
     rows = proc.stdout.splitlines()
     assert next(r for r in rows if r.startswith("steps walked")).split()[-1] == "1"
-    assert "mass_aware" in proc.stdout and png.stat().st_size > 0
+    assert "mass_aware" in proc.stdout and png.stat().st_size > 0 and gif.read_bytes()[:6] == b"GIF89a"
     header = csv.read_text().splitlines()[0].split(",")
     assert {"cop", "foot_pitch", "foot_slip", "zmp", "theta4"} <= set(header)
     for argv, says in ((["articulated", "--steps", "3"], "single-support phase"),
                        (["articulated", "--controller", "massless"], "do not apply to articulated"),
-                       (["articulated_biped", "--param", "m_link=-1"], "parameter 'm_link'"),
-                       (["articulated_biped", "--animate", str(tmp_path / "a.gif")], "no skeleton")):
+                       (["articulated_biped", "--param", "m_link=-1"], "parameter 'm_link'")):
         bad = subprocess.run([sys.executable, "-m", "zmpkit.runtime.cli", "simulate", *argv, "--engine", "mujoco"],
                              capture_output=True, text=True)
         assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and says in bad.stderr, bad.stderr
