@@ -27,6 +27,64 @@ from __future__ import annotations
 from math import comb
 
 import sympy as sp
+from sympy.polys.domains import ZZ
+from sympy.polys.fields import FracField
+from sympy.polys.polyerrors import CoercionFailed
+from sympy.polys.polyutils import _sort_gens
+
+
+class _NotRational(Exception):
+    """An expression that is not a rational function of its symbols over the rationals."""
+
+
+def cancelled(expr):
+    """``sympy.cancel(expr)``, the same expression, for a rational function of its symbols:
+    computed in sympy's field of rational functions (one gcd per operation, shared subtrees
+    converted once) instead of on the expression tree, several times faster. The result is
+    cancel's own canonical form: numerator and denominator coprime over ZZ, the denominator's
+    leading coefficient positive in the generator order cancel uses (``_sort_gens``). Anything
+    else (a Float, sqrt, Min ...) goes to ``sympy.cancel`` itself."""
+    expr = sp.sympify(expr)
+    symbols = expr.free_symbols
+    if symbols:
+        field = FracField(_sort_gens(symbols), ZZ)
+        try:
+            f = _to_field(expr, field)
+        except (_NotRational, CoercionFailed):
+            pass
+        else:
+            return f.numer.as_expr() / f.denom.as_expr()
+    return sp.cancel(sp.together(expr))
+
+
+def _to_field(expr, field):
+    gens = dict(zip(field.symbols, field.gens))
+    memo = {}
+
+    def convert(e):
+        out = memo.get(e)
+        if out is not None:
+            return out
+        if e.is_Add:
+            out = field.zero
+            for a in e.args:
+                out += convert(a)
+        elif e.is_Mul:
+            out = field.one
+            for a in e.args:
+                out *= convert(a)
+        elif e.is_Pow and e.exp.is_Integer:
+            out = convert(e.base) ** int(e.exp)
+        elif e.is_Symbol:
+            out = gens[e]
+        elif e.is_Rational:
+            out = field(e)
+        else:
+            raise _NotRational(e)
+        memo[e] = out
+        return out
+
+    return convert(expr)
 
 
 class TrigRing:
@@ -110,7 +168,7 @@ class TrigRing:
         return self._reduce(quotient)
 
     def _fraction(self, expr, extra=()):
-        num, den = sp.fraction(sp.cancel(sp.together(self.to_poly(expr))))
+        num, den = sp.fraction(cancelled(self.to_poly(expr)))
         gens = self._gens(num, den, *extra)
         return self._reduce(self._as_poly(num, gens)), self._reduce(self._as_poly(den, gens)), gens
 
@@ -140,7 +198,7 @@ class TrigRing:
         trial += [self._as_poly(c, gens) for c in candidates]
         for factor in trial:
             num, den = self._divide_out([num, den], factor)
-        return self.from_poly(sp.cancel(num.as_expr() / den.as_expr()))
+        return self.from_poly(cancelled(num.as_expr() / den.as_expr()))
 
     def _divide_out(self, polys, factor):
         """``polys`` divided by ``factor`` as often as it divides every one of them."""
