@@ -514,7 +514,7 @@ class Biped:
             ("mass matrix M(q)", eqs.get("dynamics", "derived"), self.mass_matrix),
             ("bias b(q, dq): tau = M ddq + b", eqs.get("dynamics", "derived"), self.bias),
             ("ZMP of the motion, every body", "21", sp.Eq(self.delta, self.zmp_motion)),
-            ("ZMP constraint a . tau = c", eqs.get("constraint", "derived"), sp.Eq((a * tau)[0], c)),
+            ("ZMP constraint a . tau = c", eqs.get("constraint", "derived"), sp.Eq((a.T * tau)[0], c)),
             ("vertical scale c of the massless model", eqs.get("control", "derived"), self.vertical_scale),
         ]
 
