@@ -9,6 +9,7 @@ the reduced dynamics (eqs 27-28); the feedback law (eqs 29-30) is solved from it
 """
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 from dataclasses import dataclass
@@ -47,6 +48,32 @@ X_REF, V_REF, Y_REF = sp.symbols("x_ref v_ref y_ref", real=True)
 K_PX, K_VX, K_PY, K_VY = sp.symbols("k_px k_vx k_py k_vy", positive=True)
 HEEL, TOE = sp.symbols("heel toe", real=True)
 
+# The results of every Leg derived in this process that are canonical (in the trig ring's normal or
+# cancelled form), by what they are derived from (Leg._content: the symbols, and the kinematics and
+# bodies as polynomials in sin/cos): a biped's massless model is a paper leg again, derived once.
+_SHARED = {}
+
+
+def _polynomial(expr):
+    """``expr`` expanded, sin/cos of sums too: equal for two spellings of one polynomial in sin/cos."""
+    return sp.expand(sp.expand_trig(sp.sympify(expr)))
+
+
+def _shared(by_sign=False):
+    """A cached property whose value every Leg with the same content shares (and, with
+    ``by_sign``, the same sign of the constraint row, which the declared values decide). Only for
+    results in canonical form, which do not depend on how the declaration spells its expressions."""
+    def decorate(method):
+        @functools.wraps(method)
+        def get(self):
+            key = (method.__name__, self._sign) if by_sign else method.__name__
+            if key not in self._store:
+                self._store[key] = method(self)
+            value = self._store[key]
+            return value.copy() if isinstance(value, sp.MatrixBase) else value  # a Leg's own to change
+        return cached_property(get)
+    return decorate
+
 
 class Leg:
     """The derived dynamics of one leg geometry. Attribute names follow the paper.
@@ -72,7 +99,12 @@ class Leg:
         self.g = geometry.gravity
         self.trunk = sp.Matrix(geometry.trunk)
         self.ankle_height = geometry.ankle_height
-        self.ring = TrigRing([c.symbol for c in geometry.coordinates if c.is_angle])
+        angles = tuple(c.symbol for c in geometry.coordinates if c.is_angle)
+        self._content = (self.coordinates, angles, self.torques, self.parameters, self.g, self.ankle_height,
+                         *map(_polynomial, self.trunk),
+                         *(_polynomial(e) for b in geometry.bodies for e in (b.mass, *b.position, b.angle, b.inertia)))
+        self._store = _SHARED.setdefault(self._content, {"ring": TrigRing(angles)})
+        self.ring = self._store["ring"]
 
     # -- kinematics ---------------------------------------------------------------------
     @cached_property
@@ -92,7 +124,7 @@ class Leg:
             sp.Integer(0),
         )
 
-    @cached_property
+    @_shared()
     def _jacobian_factors(self):
         """Trig factors of det J: the candidates for common factors that the normal form
         hides (e.g. sin(theta1 - theta2) in the articulated leg)."""
@@ -117,7 +149,7 @@ class Leg:
             V += body.mass * self.g * pos[1]
         return T - V
 
-    @cached_property
+    @_shared()
     def inverse_dynamics(self):
         """tau(q, dq, ddq) by Lagrange's equations, d/dt dL/d(dq) - dL/dq = tau (eqs 19-20, 31-32).
         tau is the generalised force conjugate to each coordinate."""
@@ -126,16 +158,16 @@ class Leg:
                 for q, dq in zip(self.coordinates, self.velocities)]
         return sp.Matrix([self.ring.normal(r) for r in rows])
 
-    @cached_property
+    @_shared()
     def mass_matrix(self):
         return self.inverse_dynamics.jacobian(self.accelerations)
 
-    @cached_property
+    @_shared()
     def bias(self):
         """Coriolis, centrifugal and gravity terms: tau = M ddq + bias."""
         return self.inverse_dynamics.xreplace({a: 0 for a in self.accelerations})
 
-    @cached_property
+    @_shared()
     def forward_dynamics(self):
         """ddq(q, dq, tau) = M(q)^-1 (tau - bias) (eqs 19-20, 31-32 solved for ddq)."""
         M = self.mass_matrix
@@ -164,13 +196,13 @@ class Leg:
         ddq = self.forward_dynamics.xreplace(dict(zip(self.torques, tau)))
         return expr.xreplace(dict(zip(self.accelerations, ddq)))
 
-    @cached_property
+    @_shared()
     def zmp(self):
         """The ZMP as a function of the joint torques, delta(q, dq, tau) (eq 22)."""
         return self._simplify(self._substitute_dynamics(self.zmp_motion, self.torques))
 
     # -- eqs 23-26, 33 -------------------------------------------------------------------
-    @cached_property
+    @_shared()
     def _constraint_row(self):
         """Primitive row a(q, delta), up to sign: a . tau = 0 exactly when the ZMP is at delta."""
         num, den = sp.fraction(sp.together(self.zmp - self.delta))
@@ -241,7 +273,7 @@ class Leg:
         return self.jacobian * sp.Matrix(self.accelerations) + self.trunk_velocity.jacobian(
             self.coordinates) * sp.Matrix(self.velocities)
 
-    @cached_property
+    @_shared()
     def _reduced_unsigned(self):
         """The trunk acceleration for tau = (a2, -a1) u with the row a before its sign is chosen;
         the other sign is the same with u -> -u, since tau is linear in u."""
@@ -265,14 +297,14 @@ class Leg:
             raise DerivationError(f"{self.name}: the vertical dynamics depend on delta: {scale}")
         return scale
 
-    @cached_property
+    @_shared(by_sign=True)
     def vertical_scale(self):
         """c in the reduced vertical dynamics c (ydd + g) = -(y + h) u, h the ankle height (m l for
         the articulated leg)."""
         return self._vertical_scale(self.reduced_dynamics)
 
     # -- eqs 29-30 -----------------------------------------------------------------------
-    @cached_property
+    @_shared(by_sign=True)
     def control(self):
         """The feedback law with the ZMP as the actuating signal (eqs 29-30), derived as in
         Section 3: delta makes beta xdd = -k_px (x - x_ref) - k_vx (xd - v_ref) (eq 13 with
@@ -283,12 +315,12 @@ class Leg:
         xdd, ydd = self.reduced_dynamics
         c = self.vertical_scale
         vertical = sp.expand(c * ydd + K_PY * (y - Y_REF) + K_VY * yd)
-        u_law = self._simplify(_solve_linear(vertical, self.u))
+        u_law = self._simplify(solve_linear(vertical, self.u))
         beta_xdd = self._simplify((y + self.ankle_height) * xdd / (ydd + self.g))
         if beta_xdd.has(self.u):
             raise DerivationError(f"{self.name}: beta * xdd depends on u: {beta_xdd}")
         horizontal = beta_xdd + K_PX * (x - X_REF) + K_VX * (xd - V_REF)
-        delta_law = self._simplify(_solve_linear(sp.numer(sp.together(horizontal)), self.delta))
+        delta_law = self._simplify(solve_linear(sp.numer(sp.together(horizontal)), self.delta))
         delta_sat = sp.Min(sp.Max(delta_law, HEEL), TOE)
         tau = self.input_map.xreplace({self.delta: delta_sat}) * u_law
         return ControlLaw(delta_law, delta_sat, u_law, tau, (X_REF, V_REF, Y_REF),
@@ -394,7 +426,7 @@ def _middle(span):
     return 0.0 if span is None else (float(span[0]) + float(span[1])) / 2
 
 
-def _solve_linear(expr, unknown):
+def solve_linear(expr, unknown):
     """The root of ``expr``, which must be affine in ``unknown``."""
     expr = sp.expand(expr)
     slope = sp.diff(expr, unknown)

@@ -13,6 +13,7 @@ from functools import cached_property
 import sympy as sp
 
 from .geometry import Coordinate, Parameter, validate_symbols
+from .leg import solve_linear
 from .spec import Port, Spec
 
 t = sp.Symbol("t", real=True)
@@ -69,7 +70,7 @@ class PointMass:
         """Eq 7: where the line of the reaction force, through the mass, meets the ground.
         The force points from (delta, 0) to (x, y) (eqs 3-6): f_x / f_y = (x - delta) / y."""
         fx, fy = self.reaction
-        return sp.cancel(sp.solve(sp.Eq(fx * y, fy * (x - delta)), delta)[0])
+        return sp.cancel(solve_linear(fx * y - fy * (x - delta), delta))  # affine in delta: no sp.solve
 
     @cached_property
     def zmp_constant_height(self):
@@ -87,7 +88,10 @@ class PointMass:
         xd(0) = nu_0, written with alpha = sqrt(y / g)."""
         X = sp.Function("X")
         ode = sp.Eq(self.zmp_constant_height.xreplace({x: X(t), xdd: X(t).diff(t, 2)}), self.ramp)
-        sol = sp.dsolve(ode, X(t), ics={X(0): x0, X(t).diff(t).subs(t, 0): v0}).rhs
+        # linear, constant coefficients, polynomial forcing: the hint dsolve picks first, named so that
+        # it does not try every other one
+        sol = sp.dsolve(ode, X(t), ics={X(0): x0, X(t).diff(t).subs(t, 0): v0},
+                        hint="nth_linear_constant_coeff_undetermined_coefficients").rhs
         return sp.expand(sol.xreplace({y: alpha**2 * g}))
 
     # -- Section 3: the laws and what follows from them --------------------------------
