@@ -237,10 +237,10 @@ def _horner(poly):
     return head * (x * inner + tail)
 
 
-def translate_outputs(translate, ports):
-    """The CasADi SX of each output port, from :func:`compact_function` of all outputs at
-    once; ``translate`` is a :class:`~.to_casadi.Translator` over the inputs."""
-    sx = _translate(translate, *compact_function([e for port in ports for e in port.symbols]))
+def translate_outputs(translate, ports, form=None):
+    """The CasADi SX of each output port, from ``form`` (default :func:`compact_function` of all
+    outputs at once); ``translate`` is a :class:`~.to_casadi.Translator` over the inputs."""
+    sx = _translate(translate, *(form or compact_function([e for port in ports for e in port.symbols])))
     out, start = [], 0
     for port in ports:
         out.append(ca.vertcat(*sx[start:start + port.size]))

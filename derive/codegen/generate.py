@@ -20,15 +20,16 @@ import sympy as sp
 from . import layouts
 from .functions import all_specs
 from . import typed
-from .compact import operation_counts, translate_outputs, used_inputs
+from .compact import compact_function, operation_counts, translate_outputs, used_inputs
 from .to_casadi import Translator
 
 TEMPLATES = Path(__file__).parent / "templates"
 TEMPLATE_DIR = "derive/codegen/templates"
 
 
-def casadi_function(spec):
-    """A CasADi Function with named inputs and outputs from a :class:`Spec`."""
+def casadi_function(spec, form=None):
+    """A CasADi Function with named inputs and outputs from a :class:`Spec` (from its compact
+    ``form`` when given, see compact.py)."""
     symbols = {}
     sx_inputs = []
     for port in spec.inputs:
@@ -37,7 +38,7 @@ def casadi_function(spec):
         for i, s in enumerate(port.symbols):
             symbols[s] = sx[i]
     translate = Translator(symbols)
-    sx_outputs = translate_outputs(translate, spec.outputs)  # from the compact form (compact.py)
+    sx_outputs = translate_outputs(translate, spec.outputs, form)  # from the compact form (compact.py)
     return ca.Function(spec.name, sx_inputs, sx_outputs, [p.name for p in spec.inputs],
                        [p.name for p in spec.outputs])
 
@@ -90,7 +91,9 @@ def _port_data(ports):
 
 def render_model(spec):
     """The CasADi sources of one model and its manifest entry."""
-    functions = [casadi_function(f) for f in spec.functions]
+    # each function compacted once: its CasADi C and its typed C are written from the same form
+    forms = {f.name: compact_function([e for port in f.outputs for e in port.symbols]) for f in spec.functions}
+    functions = [casadi_function(f, forms[f.name]) for f in spec.functions]
     sources, _ = _casadi_sources(spec.name, functions)
     entry = {
         "section": spec.section,
@@ -110,7 +113,7 @@ def render_model(spec):
         "rollout": (layouts.model_layout(spec.rollout, len(spec.coordinates), len(spec.parameters))
                     if spec.rollout else None),
     }
-    c_typed, h_typed = typed.render(spec, entry, _environment())
+    c_typed, h_typed = typed.render(spec, entry, _environment(), forms)
     sources[f"{spec.name}.c"] += c_typed
     sources[f"{spec.name}.h"] += h_typed
     return sources, entry

@@ -16,8 +16,9 @@ def _units(entry):
     return {c["name"]: c["unit"] for c in entry["coordinates"] + entry["parameters"] if c.get("unit")}
 
 
-def context(spec, entry):
-    """Template data of one model: its specs, with their manifest entries (``used``)."""
+def context(spec, entry, forms=None):
+    """Template data of one model: its specs, with their manifest entries (``used``); ``forms``
+    {function name: compact form} when computed already (else each is compacted here)."""
     units = _units(entry)
     functions = []
     for fn, manifest_fn in zip(spec.functions, entry["functions"]):
@@ -26,11 +27,11 @@ def context(spec, entry):
                   for p, m in zip(fn.inputs, manifest_fn["inputs"])]
         outputs = [{"name": p.name, "size": p.size} for p in fn.outputs]
         functions.append({"name": fn.name, "short": manifest_fn["name"], "doc": fn.doc, "equations": fn.equations,
-                          "inputs": inputs, "outputs": outputs, **function_body(fn)})
+                          "inputs": inputs, "outputs": outputs, **function_body(fn, (forms or {}).get(fn.name))})
     return {"model": spec.name, "functions": functions}
 
 
-def render(spec, entry, env):
+def render(spec, entry, env, forms=None):
     """(text appended to NAME.c, text appended to NAME.h)."""
-    data = context(spec, entry)
+    data = context(spec, entry, forms)
     return env.get_template("model.c.jinja").render(**data), env.get_template("model.h.jinja").render(**data)
