@@ -8,11 +8,20 @@ half-written tree) and compiles the manifest's own digest into both binaries as 
 reads from its own package directory: a copy made here for a wheel (build_py), a link to
 generated/manifest.json for an in-place or editable build (build_ext --inplace), so that a
 generated/ regenerated but not rebuilt raises StaleBuildError at load.
+
+Build speed: the sources are compiled in parallel (one job per core, the largest first), and each
+object is kept in build/ under a digest of everything it is compiled from (the source, the
+generated headers it includes, the command line, Python's and numpy's versions): a source that did not change
+is not compiled again, neither for the second extension (the library shares the binding's C) nor
+by the next ``zmpkit regenerate``.
 """
 import hashlib
 import json
 import os
+import re
 import shutil
+import sys
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy
@@ -30,6 +39,53 @@ DIGEST_SYMBOL = "zmpkit_build_digest"  # read by zmpkit.runtime (_compiled_diges
 
 def _digest(data):
     return hashlib.sha256(data).hexdigest()[:16]
+
+
+def _with_local_headers(source, seen=None):
+    """The bytes of ``source`` and of every header it includes from generated/ ("..."), recursively."""
+    seen = set() if seen is None else seen
+    data = source.read_bytes()
+    out = [source.name.encode(), data]
+    for name in re.findall(rb'^\s*#\s*include\s+"([^"]+)"', data, re.M):
+        header = GENERATED / name.decode()
+        if header.is_file() and header not in seen:
+            seen.add(header)
+            out.append(_with_local_headers(header, seen))
+    return b"\0".join(out)
+
+
+def cached_parallel_compile(compiler, cache, used):
+    """``compiler.compile`` with each source compiled on its own (up to one job per core, the
+    largest first) and its object reused from ``cache`` when what it is compiled from is
+    unchanged; ``used`` collects (source, the name of its cached object)."""
+    serial = compiler.compile
+
+    def compile(sources, output_dir=None, macros=None, include_dirs=None, debug=False, extra_preargs=None,
+                extra_postargs=None, depends=None):
+        objects = compiler.object_filenames(sources, strip_dir=False, output_dir=output_dir)
+        command = repr((compiler.compiler_so, macros, include_dirs, debug, extra_preargs, extra_postargs,
+                        sys.version, numpy.__version__)).encode()
+
+        def one(source, obj):
+            cached = cache / f"{_digest(_with_local_headers(Path(source)) + command)}.o"
+            if cached.is_file():
+                Path(obj).parent.mkdir(parents=True, exist_ok=True)
+                shutil.copyfile(cached, obj)
+            else:
+                serial([source], output_dir, macros, include_dirs, debug, extra_preargs, extra_postargs, depends)
+                partial = cached.with_suffix(f".{os.getpid()}.tmp")
+                shutil.copyfile(obj, partial)
+                os.replace(partial, cached)
+            used.add((source, cached.name))
+
+        jobs = sorted(zip(sources, objects), key=lambda job: -os.path.getsize(job[0]))
+        cache.mkdir(parents=True, exist_ok=True)
+        with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+            for future in [pool.submit(one, *job) for job in jobs]:
+                future.result()  # a compile error is raised here
+        return objects
+
+    return compile
 
 
 def verified_manifest_digest():
@@ -69,6 +125,16 @@ class BuildExtWithDigest(build_ext):
                 ext.sources.append(str(unit))
         super().run()
 
+    def build_extensions(self):
+        cache, used = Path(self.build_temp, "object-cache"), set()
+        self.compiler.compile = cached_parallel_compile(self.compiler, cache, used)
+        super().build_extensions()
+        if {source for ext in self.extensions for source in ext.sources} <= {source for source, _ in used}:
+            keep = {name for _, name in used}
+            for stale in cache.glob("*"):  # every extension was compiled: keep only this build's objects
+                if stale.name not in keep:
+                    stale.unlink()
+
     def copy_extensions_to_source(self):
         super().copy_extensions_to_source()
         package = Path(self.get_finalized_command("build_py").get_package_dir("zmpkit.runtime"))
@@ -98,7 +164,8 @@ setup(
     ext_modules=[
         Extension("zmpkit.runtime._zmpkit", sources=C_SOURCES + [str(GENERATED / BINDING)],
                   include_dirs=[str(GENERATED), numpy.get_include()], extra_compile_args=FLAGS),
-        Extension("zmpkit.runtime.libzmpkit", sources=C_SOURCES, include_dirs=[str(GENERATED)],
+        # the same include path as the binding (numpy's unused here): the same objects, compiled once
+        Extension("zmpkit.runtime.libzmpkit", sources=C_SOURCES, include_dirs=[str(GENERATED), numpy.get_include()],
                   extra_compile_args=FLAGS),
     ],
     cmdclass={"build_py": BuildPyWithManifest, "build_ext": BuildExtWithDigest},
