@@ -14,8 +14,6 @@ of :func:`load`'s result, with the parameter vector ``p`` bound:
 """
 from __future__ import annotations
 
-import hashlib
-import json
 import math
 from functools import lru_cache
 from pathlib import Path
@@ -53,6 +51,8 @@ def _compiled_digest(binary):
 
 
 def _check_built_from(binary, text):
+    import hashlib  # here, not at import: import zmpkit.runtime stays numpy and the binding alone
+
     digest = hashlib.sha256(text.encode()).hexdigest()[:16]
     built = _compiled_digest(binary)
     if built != digest:
@@ -82,6 +82,8 @@ def _manifest_text():
 
 def manifest():
     """The manifest of the generated code, as a dict (a fresh copy)."""
+    import json
+
     return json.loads(_manifest_text())
 
 
