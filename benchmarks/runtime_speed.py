@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from import_speed import import_seconds
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -54,10 +56,9 @@ def main():
     print(f"  zmpkit runtime       {n / t_batch / 1e6:8.1f} M points/s (goal >= 20)")
     print(f"  plain C loop         {n / t_c / 1e6:8.1f} M points/s  runtime/C time ratio {t_batch / t_c:5.2f} (goal <= 1.5)")
 
-    code = "import time; t = time.perf_counter(); import zmpkit.runtime; print(time.perf_counter() - t)"
-    imports = [float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout)
-               for _ in range(5)]
-    print(f"import zmpkit.runtime  {min(imports) * 1e3:8.1f} ms (best of 5; goal <= 150 ms)")
+    wall, cpu = import_seconds("zmpkit.runtime")
+    print(f"import zmpkit.runtime  {wall * 1e3:8.1f} ms ({cpu * 1e3:.1f} ms CPU; best of 7; goal <= 150 ms; "
+          "benchmarks/import_speed.py has it beside numpy's)")
 
     print(f"zmpkit regenerate      {regenerate_seconds():8.1f} s  (all models, compile included; goal <= 20 s)")
 

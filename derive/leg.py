@@ -154,9 +154,11 @@ class Leg:
         """tau(q, dq, ddq) by Lagrange's equations, d/dt dL/d(dq) - dL/dq = tau (eqs 19-20, 31-32).
         tau is the generalised force conjugate to each coordinate."""
         L = self.lagrangian
-        rows = [self._time_derivative(sp.diff(L, dq)) - sp.diff(L, q)
-                for q, dq in zip(self.coordinates, self.velocities)]
-        return sp.Matrix([self.ring.normal(r) for r in rows])
+        rows = self.ring.lagrange(L, self.coordinates, self.velocities, self.accelerations)
+        if rows is None:  # L is no polynomial in sin/cos and the other symbols: by expressions
+            rows = [self.ring.normal(self._time_derivative(sp.diff(L, dq)) - sp.diff(L, q))
+                    for q, dq in zip(self.coordinates, self.velocities)]
+        return sp.Matrix(rows)
 
     @_shared()
     def mass_matrix(self):

@@ -123,10 +123,17 @@ class TrigRing:
     # -- normal form --------------------------------------------------------------------
     def _reduce(self, poly):
         """Normal form of a Poly whose first generators are (s..., c...)."""
-        k = len(self._s)
-        terms = poly.terms()
-        if all(m[i] < 2 for m, _ in terms for i in range(k)):
+        out = self._reduced_terms(poly.terms())
+        if out is None:
             return poly
+        return sp.Poly.from_dict(out or {(0,) * len(poly.gens): 0}, *poly.gens, domain=poly.domain)
+
+    def _reduced_terms(self, terms):
+        """{monomial: coefficient} of the normal form of the polynomial with ``terms`` (monomials over
+        (s..., c..., others)): every s_i**2 written 1 - c_i**2. None when it is in normal form already."""
+        k = len(self._s)
+        if all(m[i] < 2 for m, _ in terms for i in range(k)):
+            return None
         out = {}
         for monom, coeff in terms:
             expansions = [(list(monom), coeff)]
@@ -145,8 +152,41 @@ class TrigRing:
             for mono, cf in expansions:
                 key = tuple(mono)
                 out[key] = out.get(key, 0) + cf
-        out = {m: c for m, c in out.items() if c != 0}
-        return sp.Poly.from_dict(out or {(0,) * len(poly.gens): 0}, *poly.gens, domain=poly.domain)
+        return {m: c for m, c in out.items() if c != 0}
+
+    def lagrange(self, lagrangian, coordinates, velocities, accelerations):
+        """The rows d/dt dL/d(dq_i) - dL/dq_i of Lagrange's equations, each as :meth:`normal` gives
+        it, computed in the sparse polynomial ring QQ[s, c, velocities, ...]: L is converted once and
+        differentiated there (d s_i/d q_i = c_i, d c_i/d q_i = -s_i), no expression tree expanded.
+        None when L is not a polynomial in sin/cos of the angles and its other symbols."""
+        expr = sp.expand(self.to_poly(lagrangian))
+        others = sorted((expr.free_symbols | set(coordinates) | set(velocities) | set(accelerations))
+                        - set(self._s) - set(self._c), key=str)
+        R = sp.polys.rings.PolyRing(self._s + self._c + tuple(others), sp.QQ)
+        try:
+            L = R.from_expr(expr)
+        except (ValueError, sp.polys.polyerrors.CoercionFailed):
+            return None
+        gen = dict(zip(R.symbols, R.gens))
+        trig = {a: (gen[s], gen[c]) for a, s, c in zip(self.angles, self._s, self._c)}
+
+        def d_dq(f, q):
+            out = f.diff(gen[q])
+            if q in trig:
+                s, c = trig[q]
+                out += c * f.diff(s) - s * f.diff(c)
+            return out
+
+        def d_dt(f):
+            return sum((d_dq(f, q) * gen[dq] + f.diff(gen[dq]) * gen[ddq]
+                        for q, dq, ddq in zip(coordinates, velocities, accelerations)), R.zero)
+
+        rows = []
+        for q, dq in zip(coordinates, velocities):
+            row = d_dt(L.diff(gen[dq])) - d_dq(L, q)
+            reduced = self._reduced_terms(row.terms())
+            rows.append(self.from_poly((row if reduced is None else R.from_dict(reduced)).as_expr()))
+        return rows
 
     def _conjugate(self, poly, i):
         """poly with s_i -> -s_i."""
