@@ -89,9 +89,9 @@ class PointMass:
         X = sp.Function("X")
         ode = sp.Eq(self.zmp_constant_height.xreplace({x: X(t), xdd: X(t).diff(t, 2)}), self.ramp)
         # linear, constant coefficients, polynomial forcing: the hint dsolve picks first, named so that
-        # it does not try every other one
+        # it does not try every other one; not simplified, since it is expanded below anyway
         sol = sp.dsolve(ode, X(t), ics={X(0): x0, X(t).diff(t).subs(t, 0): v0},
-                        hint="nth_linear_constant_coeff_undetermined_coefficients").rhs
+                        hint="nth_linear_constant_coeff_undetermined_coefficients", simplify=False).rhs
         return sp.expand(sol.xreplace({y: alpha**2 * g}))
 
     # -- Section 3: the laws and what follows from them --------------------------------

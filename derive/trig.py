@@ -31,6 +31,7 @@ from sympy.polys.domains import ZZ
 from sympy.polys.fields import FracField
 from sympy.polys.polyerrors import CoercionFailed
 from sympy.polys.polyutils import _sort_gens
+from sympy.polys.rings import PolyRing
 
 
 class _NotRational(Exception):
@@ -162,7 +163,7 @@ class TrigRing:
         expr = sp.expand(self.to_poly(lagrangian))
         others = sorted((expr.free_symbols | set(coordinates) | set(velocities) | set(accelerations))
                         - set(self._s) - set(self._c), key=str)
-        R = sp.polys.rings.PolyRing(self._s + self._c + tuple(others), sp.QQ)
+        R = PolyRing(self._s + self._c + tuple(others), sp.QQ)
         try:
             L = R.from_expr(expr)
         except (ValueError, sp.polys.polyerrors.CoercionFailed):
@@ -188,24 +189,31 @@ class TrigRing:
             rows.append(self.from_poly((row if reduced is None else R.from_dict(reduced)).as_expr()))
         return rows
 
-    def _conjugate(self, poly, i):
-        """poly with s_i -> -s_i."""
-        return sp.Poly.from_dict({m: (-c if m[i] % 2 else c) for m, c in poly.terms()}, *poly.gens,
-                                 domain=poly.domain)
+    def _sparse(self, f):
+        """The Poly ``f`` as an element of the sparse polynomial ring over QQ on its generators."""
+        return PolyRing(f.gens, sp.QQ).from_dict(dict(f.terms()))
+
+    def _reduce_sparse(self, f):
+        reduced = self._reduced_terms(f.terms())
+        return f if reduced is None else f.ring.from_dict(reduced)
 
     def _divide_polys(self, num, den):
-        """Exact quotient num/den in the ring (Polys on the same generators), or None."""
+        """Exact quotient num/den in the ring (Polys on the same generators), or None. The arithmetic
+        is sparse (the dense recursive Polys are slow with a dozen generators); division is over QQ,
+        as sympy.div does it, and exact division has one quotient."""
         num, den = self._reduce(num), self._reduce(den)
         if num.is_zero:
             return num
+        n, d = self._sparse(num), self._sparse(den)
         for i in range(len(self._s)):
-            if den.degree(self._s[i]) > 0:
-                conj = self._conjugate(den, i)
-                num, den = self._reduce(num * conj), self._reduce(den * conj)
-        quotient, rem = sp.div(num, den)
-        if not rem.is_zero:
+            if d.degree(i) > 0:
+                conj = d.ring.from_dict({m: (-c if m[i] % 2 else c) for m, c in d.terms()})  # s_i -> -s_i
+                n, d = self._reduce_sparse(n * conj), self._reduce_sparse(d * conj)
+        quotient, rem = n.div(d)
+        if rem:
             return None
-        return self._reduce(quotient)
+        terms = dict(self._reduce_sparse(quotient).terms())
+        return sp.Poly.from_dict(terms or {(0,) * len(num.gens): 0}, *num.gens, domain=sp.QQ)
 
     def _fraction(self, expr, extra=()):
         num, den = sp.fraction(cancelled(self.to_poly(expr)))
