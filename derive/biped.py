@@ -256,8 +256,13 @@ class Biped:
     @cached_property
     def bias(self):
         """Coriolis, centrifugal and gravity terms of Lagrange's equations for L = T - V:
-        b_i = sum_jk (dM_ij/dq_k - dM_jk/dq_i / 2) dq_j dq_k + dV/dq_i, so tau = M ddq + b."""
+        b_i = sum_jk (dM_ij/dq_k - dM_jk/dq_i / 2) dq_j dq_k + dV/dq_i, so tau = M ddq + b: the rows
+        of Lagrange's equations at ddq = 0, computed in the trig ring's polynomials (where they are)."""
         M, q, dq = self.mass_matrix, self.coordinates, self.velocities
+        velocity = sp.Matrix(dq)
+        rows = self.ring.lagrange((velocity.T * M * velocity)[0] / 2 - self.potential, q, dq, self.accelerations)
+        if rows is not None:
+            return sp.Matrix(rows).xreplace({a: 0 for a in self.accelerations})
         dM = [M.diff(qk) for qk in q]
         rows = []
         for i in range(self.n):
