@@ -4,7 +4,7 @@ Run: python benchmarks/runtime_speed.py
 - one leg.zmp call from Python vs casadi.external vs sympy.lambdify (math module)
 - batched leg.zmp over 10^6 points vs a plain C loop over the same generated function
 - import zmpkit.runtime
-- zmpkit regenerate for all models, compile included (in a temporary copy of the repo)
+- zmpkit regenerate for all models, compile included (in a temporary copy of the repo), then again
 """
 import shutil
 import subprocess
@@ -60,7 +60,9 @@ def main():
     print(f"import zmpkit.runtime  {wall * 1e3:8.1f} ms ({cpu * 1e3:.1f} ms CPU; best of 7; goal <= 150 ms; "
           "benchmarks/import_speed.py has it beside numpy's)")
 
-    print(f"zmpkit regenerate      {regenerate_seconds():8.1f} s  (all models, compile included; goal <= 20 s)")
+    cold, again = regenerate_seconds()
+    print(f"zmpkit regenerate      {cold:8.1f} s  (all models, every source compiled; goal <= 20 s)")
+    print(f"  and again            {again:8.1f} s  (rederived, nothing changed: no source recompiled)")
 
 
 def plain_c_loop(n):
@@ -108,10 +110,13 @@ def regenerate_seconds():
             shutil.copy(ROOT / name, tmp)
         for name in ("derive", "runtime", "generated"):
             shutil.copytree(ROOT / name, Path(tmp, name), ignore=shutil.ignore_patterns("__pycache__", "*.so"))
-        start = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "zmpkit.derive.codegen.regenerate", "--root", tmp],
-                       check=True, capture_output=True)
-        return time.perf_counter() - start
+        seconds = []
+        for _ in range(2):
+            start = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "zmpkit.derive.codegen.regenerate", "--root", tmp],
+                           check=True, capture_output=True)
+            seconds.append(time.perf_counter() - start)
+        return seconds
 
 
 if __name__ == "__main__":

@@ -8,15 +8,19 @@ from __future__ import annotations
 
 import hashlib
 import json
+import multiprocessing
+import os
 import re
 import tempfile
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import casadi as ca
 import jinja2
 import sympy as sp
 
+from .. import geometries, models
 from . import layouts
 from .functions import all_specs
 from . import typed
@@ -190,16 +194,43 @@ def render(names=None, previous=None, progress=print):
     the others' manifest entries come from ``previous`` (the current manifest)."""
     files = {}
     entries = dict((previous or {}).get("models", {}))
-    specs = all_specs(names)
-    while True:
-        start = time.perf_counter()
-        spec = next(specs, None)  # derives the model
-        if spec is None:
-            break
-        sources, entries[spec.name] = render_model(spec)
+    for name, (sources, entries[name], count, seconds) in _render_models(list(names or models())):
         files.update(sources)
         if progress:
-            progress(f"  {spec.name:12s} {len(spec.functions)} functions derived and generated"
-                     f"  {time.perf_counter() - start:5.2f} s")
+            progress(f"  {name:12s} {count} functions derived and generated  {seconds:5.2f} s")
     files.update(render_shared(entries))
     return seal_manifest(files)
+
+
+def _rendered(name):
+    """(sources, manifest entry, number of functions, seconds) of one model, derived here."""
+    start = time.perf_counter()
+    spec = next(all_specs([name]))
+    sources, entry = render_model(spec)
+    return sources, entry, len(spec.functions), time.perf_counter() - start
+
+
+def _render_models(names):
+    """(name, :func:`_rendered` of it) for each of ``names``, in order. With more than one core the
+    models are rendered in forked worker processes (the same code, modules and PYTHONHASHSEED; every
+    result is in a canonical form, so it does not depend on what else a process derived), those with
+    the most coordinates first. A model whose worker fails is rendered again in this process, so
+    that its error is raised here, with its traceback."""
+    jobs = min(len(names), os.cpu_count() or 1)
+    if jobs < 2 or "fork" not in multiprocessing.get_all_start_methods():
+        for name in names:
+            yield name, _rendered(name)
+        return
+    declared = geometries()  # a declaration's error is raised here, before any worker starts
+    order = sorted(names, key=lambda n: -len(getattr(declared.get(n), "coordinates", ())))
+    pool = ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("fork"))
+    try:
+        futures = {name: pool.submit(_rendered, name) for name in order}
+        for name in names:
+            try:
+                result = futures[name].result()
+            except Exception:  # noqa: BLE001 - rendered again here, where its error keeps its traceback
+                result = _rendered(name)
+            yield name, result
+    finally:
+        pool.shutdown(cancel_futures=True)
