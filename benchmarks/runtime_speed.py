@@ -4,7 +4,7 @@ Run: python benchmarks/runtime_speed.py
 - one leg.zmp call from Python vs casadi.external vs sympy.lambdify (math module)
 - batched leg.zmp over 10^6 points vs a plain C loop over the same generated function
 - import zmpkit.runtime
-- zmpkit regenerate for all models, compile included (in a temporary copy of the repo)
+- zmpkit regenerate for all models, compile included (in a temporary copy of the repo), then again
 """
 import shutil
 import subprocess
@@ -16,6 +16,8 @@ import timeit
 from pathlib import Path
 
 import numpy as np
+
+from import_speed import import_seconds
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -54,12 +56,13 @@ def main():
     print(f"  zmpkit runtime       {n / t_batch / 1e6:8.1f} M points/s (goal >= 20)")
     print(f"  plain C loop         {n / t_c / 1e6:8.1f} M points/s  runtime/C time ratio {t_batch / t_c:5.2f} (goal <= 1.5)")
 
-    code = "import time; t = time.perf_counter(); import zmpkit.runtime; print(time.perf_counter() - t)"
-    imports = [float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout)
-               for _ in range(5)]
-    print(f"import zmpkit.runtime  {min(imports) * 1e3:8.1f} ms (best of 5; goal <= 150 ms)")
+    wall, cpu = import_seconds("zmpkit.runtime")
+    print(f"import zmpkit.runtime  {wall * 1e3:8.1f} ms ({cpu * 1e3:.1f} ms CPU; best of 7; goal <= 150 ms; "
+          "benchmarks/import_speed.py has it beside numpy's)")
 
-    print(f"zmpkit regenerate      {regenerate_seconds():8.1f} s  (all models, compile included; goal <= 20 s)")
+    cold, again = regenerate_seconds()
+    print(f"zmpkit regenerate      {cold:8.1f} s  (all models, every source compiled; goal <= 20 s)")
+    print(f"  and again            {again:8.1f} s  (rederived, nothing changed: no source recompiled)")
 
 
 def plain_c_loop(n):
@@ -107,10 +110,13 @@ def regenerate_seconds():
             shutil.copy(ROOT / name, tmp)
         for name in ("derive", "runtime", "generated"):
             shutil.copytree(ROOT / name, Path(tmp, name), ignore=shutil.ignore_patterns("__pycache__", "*.so"))
-        start = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "zmpkit.derive.codegen.regenerate", "--root", tmp],
-                       check=True, capture_output=True)
-        return time.perf_counter() - start
+        seconds = []
+        for _ in range(2):
+            start = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "zmpkit.derive.codegen.regenerate", "--root", tmp],
+                           check=True, capture_output=True)
+            seconds.append(time.perf_counter() - start)
+        return seconds
 
 
 if __name__ == "__main__":

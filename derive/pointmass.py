@@ -15,7 +15,7 @@ from functools import cached_property
 import sympy as sp
 
 from .geometry import Coordinate, Parameter, validate_symbols
-from .leg import _solve_linear
+from .leg import solve_linear
 from .spec import Port, Spec
 
 t = sp.Symbol("t", real=True)
@@ -73,7 +73,7 @@ class PointMass:
         """Eq 7: where the line of the reaction force, through the mass, meets the ground.
         The force points from (delta, 0) to (x, y) (eqs 3-6): f_x / f_y = (x - delta) / y."""
         fx, fy = self.reaction
-        return sp.cancel(sp.solve(sp.Eq(fx * y, fy * (x - delta)), delta)[0])
+        return sp.cancel(solve_linear(fx * y - fy * (x - delta), delta))  # affine in delta: no sp.solve
 
     @cached_property
     def zmp_constant_height(self):
@@ -91,7 +91,10 @@ class PointMass:
         xd(0) = nu_0, written with alpha = sqrt(y / g)."""
         X = sp.Function("X")
         ode = sp.Eq(self.zmp_constant_height.xreplace({x: X(t), xdd: X(t).diff(t, 2)}), self.ramp)
-        sol = sp.dsolve(ode, X(t), ics={X(0): x0, X(t).diff(t).subs(t, 0): v0}).rhs
+        # linear, constant coefficients, polynomial forcing: the hint dsolve picks first, named so that
+        # it does not try every other one; not simplified, since it is expanded below anyway
+        sol = sp.dsolve(ode, X(t), ics={X(0): x0, X(t).diff(t).subs(t, 0): v0},
+                        hint="nth_linear_constant_coeff_undetermined_coefficients", simplify=False).rhs
         return sp.expand(sol.xreplace({y: alpha**2 * g}))
 
     # -- Section 3: the laws, solved from the dynamics for the closed loops asked of them -----
@@ -104,13 +107,13 @@ class PointMass:
     @cached_property
     def dynamics(self):
         """(xdd, ydd) for a ZMP delta and a vertical reaction f_y: eqs 1-6 solved (eq 11)."""
-        xdd_, ydd_ = (_solve_linear(row, a) for row, a in zip(self.newton, (xdd, ydd)))
+        xdd_, ydd_ = (solve_linear(row, a) for row, a in zip(self.newton, (xdd, ydd)))
         return sp.Matrix([sp.factor(xdd_), sp.expand(ydd_)])
 
     @cached_property
     def vertical_law(self):
         """Eq 9: f_y solved from eq 2 for the closed loop m ydd = -(y - h_ref) - yd (eq 10)."""
-        return sp.expand(_solve_linear(self.newton[1].xreplace({ydd: (-(y - h_ref) - yd) / m}), f_y))
+        return sp.expand(solve_linear(self.newton[1].xreplace({ydd: (-(y - h_ref) - yd) / m}), f_y))
 
     @cached_property
     def vertical_closed_loop(self):
@@ -133,7 +136,7 @@ class PointMass:
 
     def _zmp_law(self, closed_loop):
         """delta solved from eq 13 for the closed loop beta xdd = ``closed_loop``."""
-        return sp.expand(_solve_linear(self.horizontal_dynamics.xreplace({xdd: closed_loop / self.beta}), delta))
+        return sp.expand(solve_linear(self.horizontal_dynamics.xreplace({xdd: closed_loop / self.beta}), delta))
 
     @cached_property
     def velocity_law(self):

@@ -27,6 +27,65 @@ from __future__ import annotations
 from math import comb
 
 import sympy as sp
+from sympy.polys.domains import ZZ
+from sympy.polys.fields import FracField
+from sympy.polys.polyerrors import CoercionFailed
+from sympy.polys.polyutils import _sort_gens
+from sympy.polys.rings import PolyRing
+
+
+class _NotRational(Exception):
+    """An expression that is not a rational function of its symbols over the rationals."""
+
+
+def cancelled(expr):
+    """``sympy.cancel(expr)``, the same expression, for a rational function of its symbols:
+    computed in sympy's field of rational functions (one gcd per operation, shared subtrees
+    converted once) instead of on the expression tree, several times faster. The result is
+    cancel's own canonical form: numerator and denominator coprime over ZZ, the denominator's
+    leading coefficient positive in the generator order cancel uses (``_sort_gens``). Anything
+    else (a Float, sqrt, Min ...) goes to ``sympy.cancel`` itself."""
+    expr = sp.sympify(expr)
+    symbols = expr.free_symbols
+    if symbols:
+        field = FracField(_sort_gens(symbols), ZZ)
+        try:
+            f = _to_field(expr, field)
+        except (_NotRational, CoercionFailed):
+            pass
+        else:
+            return f.numer.as_expr() / f.denom.as_expr()
+    return sp.cancel(sp.together(expr))
+
+
+def _to_field(expr, field):
+    gens = dict(zip(field.symbols, field.gens))
+    memo = {}
+
+    def convert(e):
+        out = memo.get(e)
+        if out is not None:
+            return out
+        if e.is_Add:
+            out = field.zero
+            for a in e.args:
+                out += convert(a)
+        elif e.is_Mul:
+            out = field.one
+            for a in e.args:
+                out *= convert(a)
+        elif e.is_Pow and e.exp.is_Integer:
+            out = convert(e.base) ** int(e.exp)
+        elif e.is_Symbol:
+            out = gens[e]
+        elif e.is_Rational:
+            out = field(e)
+        else:
+            raise _NotRational(e)
+        memo[e] = out
+        return out
+
+    return convert(expr)
 
 
 class TrigRing:
@@ -74,10 +133,17 @@ class TrigRing:
     # -- normal form --------------------------------------------------------------------
     def _reduce(self, poly):
         """Normal form of a Poly whose first generators are (s..., c...)."""
-        k = len(self._s)
-        terms = poly.terms()
-        if all(m[i] < 2 for m, _ in terms for i in range(k)):
+        out = self._reduced_terms(poly.terms())
+        if out is None:
             return poly
+        return sp.Poly.from_dict(out or {(0,) * len(poly.gens): 0}, *poly.gens, domain=poly.domain)
+
+    def _reduced_terms(self, terms):
+        """{monomial: coefficient} of the normal form of the polynomial with ``terms`` (monomials over
+        (s..., c..., others)): every s_i**2 written 1 - c_i**2. None when it is in normal form already."""
+        k = len(self._s)
+        if all(m[i] < 2 for m, _ in terms for i in range(k)):
+            return None
         out = {}
         for monom, coeff in terms:
             expansions = [(list(monom), coeff)]
@@ -96,30 +162,70 @@ class TrigRing:
             for mono, cf in expansions:
                 key = tuple(mono)
                 out[key] = out.get(key, 0) + cf
-        out = {m: c for m, c in out.items() if c != 0}
-        return sp.Poly.from_dict(out or {(0,) * len(poly.gens): 0}, *poly.gens, domain=poly.domain)
+        return {m: c for m, c in out.items() if c != 0}
 
-    def _conjugate(self, poly, i):
-        """poly with s_i -> -s_i."""
-        return sp.Poly.from_dict({m: (-c if m[i] % 2 else c) for m, c in poly.terms()}, *poly.gens,
-                                 domain=poly.domain)
+    def lagrange(self, lagrangian, coordinates, velocities, accelerations):
+        """The rows d/dt dL/d(dq_i) - dL/dq_i of Lagrange's equations, each as :meth:`normal` gives
+        it, computed in the sparse polynomial ring QQ[s, c, velocities, ...]: L is converted once and
+        differentiated there (d s_i/d q_i = c_i, d c_i/d q_i = -s_i), no expression tree expanded.
+        None when L is not a polynomial in sin/cos of the angles and its other symbols."""
+        expr = sp.expand(self.to_poly(lagrangian))
+        others = sorted((expr.free_symbols | set(coordinates) | set(velocities) | set(accelerations))
+                        - set(self._s) - set(self._c), key=str)
+        R = PolyRing(self._s + self._c + tuple(others), sp.QQ)
+        try:
+            L = R.from_expr(expr)
+        except (ValueError, sp.polys.polyerrors.CoercionFailed):
+            return None
+        gen = dict(zip(R.symbols, R.gens))
+        trig = {a: (gen[s], gen[c]) for a, s, c in zip(self.angles, self._s, self._c)}
+
+        def d_dq(f, q):
+            out = f.diff(gen[q])
+            if q in trig:
+                s, c = trig[q]
+                out += c * f.diff(s) - s * f.diff(c)
+            return out
+
+        def d_dt(f):
+            return sum((d_dq(f, q) * gen[dq] + f.diff(gen[dq]) * gen[ddq]
+                        for q, dq, ddq in zip(coordinates, velocities, accelerations)), R.zero)
+
+        rows = []
+        for q, dq in zip(coordinates, velocities):
+            row = d_dt(L.diff(gen[dq])) - d_dq(L, q)
+            reduced = self._reduced_terms(row.terms())
+            rows.append(self.from_poly((row if reduced is None else R.from_dict(reduced)).as_expr()))
+        return rows
+
+    def _sparse(self, f):
+        """The Poly ``f`` as an element of the sparse polynomial ring over QQ on its generators."""
+        return PolyRing(f.gens, sp.QQ).from_dict(dict(f.terms()))
+
+    def _reduce_sparse(self, f):
+        reduced = self._reduced_terms(f.terms())
+        return f if reduced is None else f.ring.from_dict(reduced)
 
     def _divide_polys(self, num, den):
-        """Exact quotient num/den in the ring (Polys on the same generators), or None."""
+        """Exact quotient num/den in the ring (Polys on the same generators), or None. The arithmetic
+        is sparse (the dense recursive Polys are slow with a dozen generators); division is over QQ,
+        as sympy.div does it, and exact division has one quotient."""
         num, den = self._reduce(num), self._reduce(den)
         if num.is_zero:
             return num
+        n, d = self._sparse(num), self._sparse(den)
         for i in range(len(self._s)):
-            if den.degree(self._s[i]) > 0:
-                conj = self._conjugate(den, i)
-                num, den = self._reduce(num * conj), self._reduce(den * conj)
-        quotient, rem = sp.div(num, den)
-        if not rem.is_zero:
+            if d.degree(i) > 0:
+                conj = d.ring.from_dict({m: (-c if m[i] % 2 else c) for m, c in d.terms()})  # s_i -> -s_i
+                n, d = self._reduce_sparse(n * conj), self._reduce_sparse(d * conj)
+        quotient, rem = n.div(d)
+        if rem:
             return None
-        return self._reduce(quotient)
+        terms = dict(self._reduce_sparse(quotient).terms())
+        return sp.Poly.from_dict(terms or {(0,) * len(num.gens): 0}, *num.gens, domain=sp.QQ)
 
     def _fraction(self, expr, extra=()):
-        num, den = sp.fraction(sp.cancel(sp.together(self.to_poly(expr))))
+        num, den = sp.fraction(cancelled(self.to_poly(expr)))
         gens = self._gens(num, den, *extra)
         return self._reduce(self._as_poly(num, gens)), self._reduce(self._as_poly(den, gens)), gens
 
@@ -149,7 +255,7 @@ class TrigRing:
         trial += [self._as_poly(c, gens) for c in candidates]
         for factor in trial:
             num, den = self._divide_out([num, den], factor)
-        return self.from_poly(sp.cancel(num.as_expr() / den.as_expr()))
+        return self.from_poly(cancelled(num.as_expr() / den.as_expr()))
 
     def _divide_out(self, polys, factor):
         """``polys`` divided by ``factor`` as often as it divides every one of them."""

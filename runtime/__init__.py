@@ -14,8 +14,6 @@ of :func:`load`'s result, with the parameter vector ``p`` bound:
 """
 from __future__ import annotations
 
-import hashlib
-import json
 import math
 from functools import lru_cache
 from pathlib import Path
@@ -53,6 +51,8 @@ def _compiled_digest(binary):
 
 
 def _digest(text):
+    import hashlib  # here, not at import: import zmpkit.runtime stays numpy and the binding alone
+
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
@@ -86,6 +86,8 @@ def _manifest_text():
 
 def manifest():
     """The manifest of the generated code, as a dict (a fresh copy)."""
+    import json
+
     return json.loads(_manifest_text())
 
 

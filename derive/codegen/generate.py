@@ -8,27 +8,32 @@ from __future__ import annotations
 
 import hashlib
 import json
+import multiprocessing
+import os
 import re
 import tempfile
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import casadi as ca
 import jinja2
 import sympy as sp
 
+from .. import geometries, models
 from . import layouts
 from .functions import all_specs
 from . import typed
-from .compact import operation_counts, translate_outputs, used_inputs
+from .compact import compact_function, operation_counts, translate_outputs, used_inputs
 from .to_casadi import Translator
 
 TEMPLATES = Path(__file__).parent / "templates"
 TEMPLATE_DIR = "derive/codegen/templates"
 
 
-def casadi_function(spec):
-    """A CasADi Function with named inputs and outputs from a :class:`Spec`."""
+def casadi_function(spec, form=None):
+    """A CasADi Function with named inputs and outputs from a :class:`Spec` (from its compact
+    ``form`` when given, see compact.py)."""
     symbols = {}
     sx_inputs = []
     for port in spec.inputs:
@@ -37,7 +42,7 @@ def casadi_function(spec):
         for i, s in enumerate(port.symbols):
             symbols[s] = sx[i]
     translate = Translator(symbols)
-    sx_outputs = translate_outputs(translate, spec.outputs)  # from the compact form (compact.py)
+    sx_outputs = translate_outputs(translate, spec.outputs, form)  # from the compact form (compact.py)
     return ca.Function(spec.name, sx_inputs, sx_outputs, [p.name for p in spec.inputs],
                        [p.name for p in spec.outputs])
 
@@ -90,7 +95,9 @@ def _port_data(ports):
 
 def render_model(spec):
     """The CasADi sources of one model and its manifest entry."""
-    functions = [casadi_function(f) for f in spec.functions]
+    # each function compacted once: its CasADi C and its typed C are written from the same form
+    forms = {f.name: compact_function([e for port in f.outputs for e in port.symbols]) for f in spec.functions}
+    functions = [casadi_function(f, forms[f.name]) for f in spec.functions]
     sources, _ = _casadi_sources(spec.name, functions)
     entry = {
         "section": spec.section,
@@ -110,7 +117,7 @@ def render_model(spec):
         "rollout": (layouts.model_layout(spec.rollout, len(spec.coordinates), len(spec.parameters))
                     if spec.rollout else None),
     }
-    c_typed, h_typed = typed.render(spec, entry, _environment())
+    c_typed, h_typed = typed.render(spec, entry, _environment(), forms)
     sources[f"{spec.name}.c"] += c_typed
     sources[f"{spec.name}.h"] += h_typed
     return sources, entry
@@ -220,16 +227,43 @@ def render(names=None, previous=None, progress=print):
     the others' manifest entries come from ``previous`` (the current manifest)."""
     files = {}
     entries = dict((previous or {}).get("models", {}))
-    specs = all_specs(names)
-    while True:
-        start = time.perf_counter()
-        spec = next(specs, None)  # derives the model
-        if spec is None:
-            break
-        sources, entries[spec.name] = render_model(spec)
+    for name, (sources, entries[name], count, seconds) in _render_models(list(names or models())):
         files.update(sources)
         if progress:
-            progress(f"  {spec.name:12s} {len(spec.functions)} functions derived and generated"
-                     f"  {time.perf_counter() - start:5.2f} s")
+            progress(f"  {name:12s} {count} functions derived and generated  {seconds:5.2f} s")
     files.update(render_shared(entries))
     return seal_manifest(files)
+
+
+def _rendered(name):
+    """(sources, manifest entry, number of functions, seconds) of one model, derived here."""
+    start = time.perf_counter()
+    spec = next(all_specs([name]))
+    sources, entry = render_model(spec)
+    return sources, entry, len(spec.functions), time.perf_counter() - start
+
+
+def _render_models(names):
+    """(name, :func:`_rendered` of it) for each of ``names``, in order. With more than one core the
+    models are rendered in forked worker processes (the same code, modules and PYTHONHASHSEED; every
+    result is in a canonical form, so it does not depend on what else a process derived), those with
+    the most coordinates first. A model whose worker fails is rendered again in this process, so
+    that its error is raised here, with its traceback."""
+    jobs = min(len(names), os.cpu_count() or 1)
+    if jobs < 2 or "fork" not in multiprocessing.get_all_start_methods():
+        for name in names:
+            yield name, _rendered(name)
+        return
+    declared = geometries()  # a declaration's error is raised here, before any worker starts
+    order = sorted(names, key=lambda n: -len(getattr(declared.get(n), "coordinates", ())))
+    pool = ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("fork"))
+    try:
+        futures = {name: pool.submit(_rendered, name) for name in order}
+        for name in names:
+            try:
+                result = futures[name].result()
+            except Exception:  # noqa: BLE001 - rendered again here, where its error keeps its traceback
+                result = _rendered(name)
+            yield name, result
+    finally:
+        pool.shutdown(cancel_futures=True)
