@@ -1,10 +1,13 @@
 """zmpkit against the tools a researcher would use instead, side by side in one run.
 
-Run: pip install -e ".[bench]" && python benchmarks/peers.py [--n 1000000]
+Run: pip install -e ".[bench]" && python benchmarks/peers.py [--n 1000000] [--runs 3]
 
 A batch of n points for the articulated leg's zmp, inverse and forward dynamics, each peer
 checked first to compute the same values as zmpkit (to 1e-9, relative to max(1, |value|)),
-then timed (best of 7 interleaved rounds). Ratios are peer time / zmpkit time: above 1, zmpkit is faster.
+then timed: in each of --runs runs, the best of 7 interleaved rounds; medians over the runs
+are reported. Ratios are peer time / zmpkit time, taken within each run: above 1, zmpkit is
+faster. A last table gives the figures issue 11 sets goals for (SymForce and numba over zmpkit,
+zmpkit over the faster plain C loop, one call from Python).
 - zmpkit: the runtime's batch call from Python (numpy in, numpy out, finiteness checked)
 - C loop over _eval: a C loop calling zmpkit's typed NAME_FN_eval (gcc -O2, as setup.py)
 - C loop, CasADi conv.: a C loop over zmpkit's CasADi-convention function, no checks
@@ -241,10 +244,19 @@ def pinocchio_chain(p):
 
 
 # -- the run ------------------------------------------------------------------------------
+ROUNDS = 7  # interleaved rounds per run; a run reports each peer's best round
+PLAIN_C = ("C loop over _eval", "C loop, CasADi conv.")
+SINGLE_GOAL_US = 0.25
+PLAIN_C_GOAL = 1.15
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=1_000_000, help="points per batch (default 10^6)")
-    n = parser.parse_args(argv).n
+    parser.add_argument("--runs", type=int, default=3,
+                        help="independent timing runs (default 3); medians over them are reported")
+    options = parser.parse_args(argv)
+    n, n_runs = options.n, options.runs
     from zmpkit import runtime
     from zmpkit.derive.codegen.functions import all_specs
 
@@ -256,19 +268,20 @@ def main(argv=None):
     p = leg.p.copy()
 
     with tempfile.TemporaryDirectory() as tmp:
-        peers = {"C loop over _eval": plain_c(entries, tmp, typed=True),
-                 "C loop, CasADi conv.": plain_c(entries, tmp, typed=False), "SymForce C++": symforce_cpp(entries, specs, tmp),
-                 "numba": numba_loops(entries, specs)}
+        peers = {PLAIN_C[0]: plain_c(entries, tmp, typed=True), PLAIN_C[1]: plain_c(entries, tmp, typed=False),
+                 "SymForce C++": symforce_cpp(entries, specs, tmp), "numba": numba_loops(entries, specs)}
         pydy, generator = pydy_rhs()
         peers[f"pydy ({generator})"] = pydy
         peers["Pinocchio"] = pinocchio_chain(p)
         looped = {f"pydy ({generator})", "Pinocchio"}
-        print(f"{MODEL}: batch of {n} points, ns per point, best of {ROUNDS} interleaved rounds; "
-              "ratio = peer time / zmpkit time")
+        print(f"{MODEL}: batch of {n} points, ns per point: median over {n_runs} runs of the best of "
+              f"{ROUNDS} interleaved rounds; ratio = peer time / zmpkit time, within each run (median)")
+        goals = {}
         for e in entries:
             name, args = e["name"], inputs[e["name"]]
-            want = np.asarray(getattr(leg, name)(*args)).reshape(n, -1)
-            runs = {"zmpkit": (lambda args_, p_, fn=getattr(leg, name): fn(*args_), n)}
+            fn = getattr(leg, name)
+            want = np.asarray(fn(*args)).reshape(n, -1)
+            runs = {"zmpkit": (lambda args_, p_, fn=fn: fn(*args_), n)}
             for peer, fns in peers.items():
                 if name in fns:
                     m = SUBSET if peer in looped else n
@@ -276,22 +289,46 @@ def main(argv=None):
                     if err > TOLERANCE:
                         raise SystemExit(f"{peer} disagrees with zmpkit on {name}: {err:.2e} > {TOLERANCE:g}")
                     runs[peer] = (fns[name], m, err)
-            times = interleaved(runs, args, p)
+            per_run = [interleaved(runs, args, p) for _ in range(n_runs)]
+            times = {peer: float(np.median([r[peer] for r in per_run])) for peer in runs}
+            ratios = {peer: float(np.median([r[peer] / r["zmpkit"] for r in per_run])) for peer in runs}
             print(f"\n{name}")
             for peer in ["zmpkit", *peers]:
                 if peer not in runs:
                     print(f"  {peer:22s}       n/a")
                     continue
-                t = times[peer]
-                line = f"  {peer:22s} {t * 1e9:9.1f} ns"
+                line = f"  {peer:22s} {times[peer] * 1e9:9.1f} ns"
                 if peer != "zmpkit":
-                    line += f"  ratio {t / times['zmpkit']:6.2f}  agrees to {runs[peer][2]:.0e}"
+                    line += f"  ratio {ratios[peer]:6.2f}  agrees to {runs[peer][2]:.0e}"
                     if peer in looped:
                         line += f"  (a Python loop, timed on {runs[peer][1]} points)"
                 print(line)
+            point = [a[0] for a in args]
+            single = float(np.median([min(timeit.repeat(lambda: fn(*point), number=20_000, repeat=5)) / 20_000
+                                      for _ in range(n_runs)]))  # one point from Python, as runtime_speed.py
+            goals[name] = (ratios, single)
+        print_goals(goals)
 
 
-ROUNDS = 7
+def print_goals(goals):
+    """The figures issue 11 sets goals for, one row per function: SymForce's and numba's time
+    over zmpkit's (goal > 1), zmpkit's over the faster plain C loop over the same generated
+    function (goal <= 1.15), and one call from Python (goal <= 0.25 us)."""
+    print(f"\ngoals (issue 11): batch faster than SymForce C++ and numba (ratio > 1), within {PLAIN_C_GOAL}x "
+          f"of a plain C loop (zmpkit / C loop), single call <= {SINGLE_GOAL_US} us")
+    print(f"  {'function':18s} {'SymForce/zmpkit':>16s} {'numba/zmpkit':>13s} {'zmpkit/C loop':>14s} "
+          f"{'single call':>12s}")
+    for name, (ratios, single) in goals.items():
+        plain = 1.0 / min(ratios[peer] for peer in PLAIN_C)  # against the faster of the two loops
+        cells = [_goal(f"{ratios['SymForce C++']:.2f}", ratios["SymForce C++"] > 1),
+                 _goal(f"{ratios['numba']:.2f}", ratios["numba"] > 1),
+                 _goal(f"{plain:.2f}", plain <= PLAIN_C_GOAL),
+                 _goal(f"{single * 1e6:.3f} us", single * 1e6 <= SINGLE_GOAL_US)]
+        print(f"  {name:18s} {cells[0]:>16s} {cells[1]:>13s} {cells[2]:>14s} {cells[3]:>12s}")
+
+
+def _goal(text, met):
+    return f"{text} {'ok' if met else 'NO'}"
 
 
 def interleaved(runs, args, p):
@@ -303,6 +340,7 @@ def interleaved(runs, args, p):
             sub = [a[:m] for a in args]
             best_[peer] = min(best_[peer], best(lambda: fn(sub, p), repeat=1) / m)
     return best_
+
 
 if __name__ == "__main__":
     main()

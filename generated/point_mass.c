@@ -548,8 +548,17 @@ CASADI_SYMBOL_EXPORT int point_mass_regulation_law_work_bytes(casadi_int *sz_arg
 /* ---- Typed functions (derive/codegen/templates/model.c.jinja) -------------------------- */
 #include "point_mass.h"
 
+/* The kernels are inlined into the batch loops: no call per point, and the work on a port
+ * broadcast to every point (stride 0) is hoisted out of the loop. */
+#ifndef ZK_KERNEL
+#if defined(__GNUC__)
+#define ZK_KERNEL static inline __attribute__((always_inline))
+#else
+#define ZK_KERNEL static inline
+#endif
+#endif
 /* the ZMP of the point mass (eq 7): the compact form, no checks */
-static void point_mass_zmp_kernel(const zk_real* pos, const zk_real* acc, const zk_real* p, zk_real* delta) {
+ZK_KERNEL void point_mass_zmp_kernel(const zk_real* pos, const zk_real* acc, const zk_real* p, zk_real* delta) {
   const zk_real zk_0 = p[1] + acc[1];
   delta[0] = (pos[0]*zk_0 - acc[0]*pos[1])/zk_0;
 }
@@ -565,21 +574,47 @@ int point_mass_zmp_eval(const zk_real* pos, const zk_real* acc, const zk_real* p
 
 int point_mass_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[2] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[2];
+    p_[0] = arg[2][0];
+    p_[1] = arg[2][1];
+    sum = p_[1];
+    for (k = 0; k < n; ++k) {
+      const zk_real* pos = arg[0] + k * stride[0];
+      const zk_real* acc = arg[1] + k * stride[1];
+      const zk_real* p = p_;
+      sum += pos[0] + pos[1] + acc[0] + acc[1];
+      point_mass_zmp_kernel(pos, acc, p, res[0] + k * 1);
+    }
+  } else {
+    for (k = 0; k < n; ++k) {
+      const zk_real* pos = arg[0] + k * stride[0];
+      const zk_real* acc = arg[1] + k * stride[1];
+      const zk_real* p = arg[2] + k * stride[2];
+      sum += pos[0] + pos[1] + acc[0] + acc[1] + p[1];
+      point_mass_zmp_kernel(pos, acc, p, res[0] + k * 1);
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* pos = arg[0] + k * stride[0];
+    if (!(isfinite(pos[0]) && isfinite(pos[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* acc = arg[1] + k * stride[1];
+    if (!(isfinite(acc[0]) && isfinite(acc[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[2] + k * stride[2];
-    nonfinite += (pos[0] - pos[0]) + (pos[1] - pos[1]) + (acc[0] - acc[0]) + (acc[1] - acc[1]) + (p[1] - p[1]);
-    point_mass_zmp_kernel(pos, acc, p, res[0] + k * 1);
+    if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
 /* acceleration for a ZMP and a vertical reaction (eq 1-6, 11): the compact form, no checks */
-static void point_mass_dynamics_kernel(const zk_real* state, const zk_real* delta, const zk_real* f_y, const zk_real* p, zk_real* acc) {
+ZK_KERNEL void point_mass_dynamics_kernel(const zk_real* state, const zk_real* delta, const zk_real* f_y, const zk_real* p, zk_real* acc) {
   acc[0] = f_y[0]*(-delta[0] + state[0])/(p[0]*state[1]);
   acc[1] = f_y[0]/p[0] - p[1];
 }
@@ -596,22 +631,51 @@ int point_mass_dynamics_eval(const zk_real* state, const zk_real* delta, const z
 
 int point_mass_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[3] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[2];
+    p_[0] = arg[3][0];
+    p_[1] = arg[3][1];
+    sum = p_[0] + p_[1];
+    for (k = 0; k < n; ++k) {
+      const zk_real* state = arg[0] + k * stride[0];
+      const zk_real* delta = arg[1] + k * stride[1];
+      const zk_real* f_y = arg[2] + k * stride[2];
+      const zk_real* p = p_;
+      sum += state[0] + state[1] + delta[0] + f_y[0];
+      point_mass_dynamics_kernel(state, delta, f_y, p, res[0] + k * 2);
+    }
+  } else {
+    for (k = 0; k < n; ++k) {
+      const zk_real* state = arg[0] + k * stride[0];
+      const zk_real* delta = arg[1] + k * stride[1];
+      const zk_real* f_y = arg[2] + k * stride[2];
+      const zk_real* p = arg[3] + k * stride[3];
+      sum += state[0] + state[1] + delta[0] + f_y[0] + p[0] + p[1];
+      point_mass_dynamics_kernel(state, delta, f_y, p, res[0] + k * 2);
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* state = arg[0] + k * stride[0];
+    if (!(isfinite(state[0]) && isfinite(state[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* delta = arg[1] + k * stride[1];
+    if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
     const zk_real* f_y = arg[2] + k * stride[2];
+    if (!(isfinite(f_y[0]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[3] + k * stride[3];
-    nonfinite += (state[0] - state[0]) + (state[1] - state[1]) + (delta[0] - delta[0]) + (f_y[0] - f_y[0]) + (p[0] - p[0]) + (p[1] - p[1]);
-    point_mass_dynamics_kernel(state, delta, f_y, p, res[0] + k * 2);
+    if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
 /* vertical reaction law (eq 9): the compact form, no checks */
-static void point_mass_vertical_law_kernel(const zk_real* state, const zk_real* h_ref, const zk_real* p, zk_real* f_y) {
+ZK_KERNEL void point_mass_vertical_law_kernel(const zk_real* state, const zk_real* h_ref, const zk_real* p, zk_real* f_y) {
   f_y[0] = p[1]*p[0] + h_ref[0] - state[1] - state[3];
 }
 
@@ -626,21 +690,47 @@ int point_mass_vertical_law_eval(const zk_real* state, const zk_real* h_ref, con
 
 int point_mass_vertical_law_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[2] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[2];
+    p_[0] = arg[2][0];
+    p_[1] = arg[2][1];
+    sum = p_[0] + p_[1];
+    for (k = 0; k < n; ++k) {
+      const zk_real* state = arg[0] + k * stride[0];
+      const zk_real* h_ref = arg[1] + k * stride[1];
+      const zk_real* p = p_;
+      sum += state[1] + state[3] + h_ref[0];
+      point_mass_vertical_law_kernel(state, h_ref, p, res[0] + k * 1);
+    }
+  } else {
+    for (k = 0; k < n; ++k) {
+      const zk_real* state = arg[0] + k * stride[0];
+      const zk_real* h_ref = arg[1] + k * stride[1];
+      const zk_real* p = arg[2] + k * stride[2];
+      sum += state[1] + state[3] + h_ref[0] + p[0] + p[1];
+      point_mass_vertical_law_kernel(state, h_ref, p, res[0] + k * 1);
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* state = arg[0] + k * stride[0];
+    if (!(isfinite(state[1]) && isfinite(state[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* h_ref = arg[1] + k * stride[1];
+    if (!(isfinite(h_ref[0]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[2] + k * stride[2];
-    nonfinite += (state[1] - state[1]) + (state[3] - state[3]) + (h_ref[0] - h_ref[0]) + (p[0] - p[0]) + (p[1] - p[1]);
-    point_mass_vertical_law_kernel(state, h_ref, p, res[0] + k * 1);
+    if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
 /* ZMP law for a velocity reference (eq 14): the compact form, no checks */
-static void point_mass_velocity_law_kernel(const zk_real* state, const zk_real* v_ref, const zk_real* p, zk_real* delta) {
+ZK_KERNEL void point_mass_velocity_law_kernel(const zk_real* state, const zk_real* v_ref, const zk_real* p, zk_real* delta) {
   (void)p;
   delta[0] = -v_ref[0] + state[0] + state[2];
 }
@@ -655,21 +745,44 @@ int point_mass_velocity_law_eval(const zk_real* state, const zk_real* v_ref, con
 
 int point_mass_velocity_law_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[2] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[2];
+    p_[0] = arg[2][0];
+    p_[1] = arg[2][1];
+    for (k = 0; k < n; ++k) {
+      const zk_real* state = arg[0] + k * stride[0];
+      const zk_real* v_ref = arg[1] + k * stride[1];
+      const zk_real* p = p_;
+      sum += state[0] + state[2] + v_ref[0];
+      point_mass_velocity_law_kernel(state, v_ref, p, res[0] + k * 1);
+    }
+  } else {
+    for (k = 0; k < n; ++k) {
+      const zk_real* state = arg[0] + k * stride[0];
+      const zk_real* v_ref = arg[1] + k * stride[1];
+      const zk_real* p = arg[2] + k * stride[2];
+      sum += state[0] + state[2] + v_ref[0];
+      point_mass_velocity_law_kernel(state, v_ref, p, res[0] + k * 1);
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* state = arg[0] + k * stride[0];
+    if (!(isfinite(state[0]) && isfinite(state[2]))) return ZK_BATCH_NONFINITE;
     const zk_real* v_ref = arg[1] + k * stride[1];
-    const zk_real* p = arg[2] + k * stride[2];
-    nonfinite += (state[0] - state[0]) + (state[2] - state[2]) + (v_ref[0] - v_ref[0]);
-    point_mass_velocity_law_kernel(state, v_ref, p, res[0] + k * 1);
+    if (!(isfinite(v_ref[0]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
 /* ZMP law for a position reference (eq 18): the compact form, no checks */
-static void point_mass_regulation_law_kernel(const zk_real* state, const zk_real* x_ref, const zk_real* p, zk_real* delta) {
+ZK_KERNEL void point_mass_regulation_law_kernel(const zk_real* state, const zk_real* x_ref, const zk_real* p, zk_real* delta) {
   (void)p;
   delta[0] = ZK_C(2.0)*state[0] - x_ref[0] + state[2];
 }
@@ -684,16 +797,39 @@ int point_mass_regulation_law_eval(const zk_real* state, const zk_real* x_ref, c
 
 int point_mass_regulation_law_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[2] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[2];
+    p_[0] = arg[2][0];
+    p_[1] = arg[2][1];
+    for (k = 0; k < n; ++k) {
+      const zk_real* state = arg[0] + k * stride[0];
+      const zk_real* x_ref = arg[1] + k * stride[1];
+      const zk_real* p = p_;
+      sum += state[0] + state[2] + x_ref[0];
+      point_mass_regulation_law_kernel(state, x_ref, p, res[0] + k * 1);
+    }
+  } else {
+    for (k = 0; k < n; ++k) {
+      const zk_real* state = arg[0] + k * stride[0];
+      const zk_real* x_ref = arg[1] + k * stride[1];
+      const zk_real* p = arg[2] + k * stride[2];
+      sum += state[0] + state[2] + x_ref[0];
+      point_mass_regulation_law_kernel(state, x_ref, p, res[0] + k * 1);
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* state = arg[0] + k * stride[0];
+    if (!(isfinite(state[0]) && isfinite(state[2]))) return ZK_BATCH_NONFINITE;
     const zk_real* x_ref = arg[1] + k * stride[1];
-    const zk_real* p = arg[2] + k * stride[2];
-    nonfinite += (state[0] - state[0]) + (state[2] - state[2]) + (x_ref[0] - x_ref[0]);
-    point_mass_regulation_law_kernel(state, x_ref, p, res[0] + k * 1);
+    if (!(isfinite(x_ref[0]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 

@@ -1527,8 +1527,17 @@ CASADI_SYMBOL_EXPORT int prismatic_mjcf_geometry_work_bytes(casadi_int *sz_arg, 
 /* ---- Typed functions (derive/codegen/templates/model.c.jinja) -------------------------- */
 #include "prismatic.h"
 
+/* The kernels are inlined into the batch loops: no call per point, and the work on a port
+ * broadcast to every point (stride 0) is hoisted out of the loop. */
+#ifndef ZK_KERNEL
+#if defined(__GNUC__)
+#define ZK_KERNEL static inline __attribute__((always_inline))
+#else
+#define ZK_KERNEL static inline
+#endif
+#endif
 /* trunk position (x, y) in the stance-foot frame (eq kinematics): the compact form, no checks */
-static void prismatic_trunk_kernel(const zk_real* q, const zk_real* p, zk_real* pos) {
+ZK_KERNEL void prismatic_trunk_kernel(const zk_real* q, const zk_real* p, zk_real* pos) {
   (void)p;
   pos[0] = q[1]*ZK_SIN(q[0]);
   pos[1] = q[1]*ZK_COS(q[0]);
@@ -1543,20 +1552,40 @@ int prismatic_trunk_eval(const zk_real* q, const zk_real* p, zk_real* pos) {
 
 int prismatic_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[1] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[2];
+    p_[0] = arg[1][0];
+    p_[1] = arg[1][1];
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* p = p_;
+      sum += q[0] + q[1];
+      prismatic_trunk_kernel(q, p, res[0] + k * 2);
+    }
+  } else {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* p = arg[1] + k * stride[1];
+      sum += q[0] + q[1];
+      prismatic_trunk_kernel(q, p, res[0] + k * 2);
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
-    const zk_real* p = arg[1] + k * stride[1];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]);
-    prismatic_trunk_kernel(q, p, res[0] + k * 2);
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
 /* d(x, y)/dq, row-major (eq kinematics): the compact form, no checks */
-static void prismatic_trunk_jacobian_kernel(const zk_real* q, const zk_real* p, zk_real* J) {
+ZK_KERNEL void prismatic_trunk_jacobian_kernel(const zk_real* q, const zk_real* p, zk_real* J) {
   (void)p;
   const zk_real zk_0 = ZK_COS(q[0]);
   const zk_real zk_1 = ZK_SIN(q[0]);
@@ -1575,20 +1604,40 @@ int prismatic_trunk_jacobian_eval(const zk_real* q, const zk_real* p, zk_real* J
 
 int prismatic_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[1] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[2];
+    p_[0] = arg[1][0];
+    p_[1] = arg[1][1];
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* p = p_;
+      sum += q[0] + q[1];
+      prismatic_trunk_jacobian_kernel(q, p, res[0] + k * 4);
+    }
+  } else {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* p = arg[1] + k * stride[1];
+      sum += q[0] + q[1];
+      prismatic_trunk_jacobian_kernel(q, p, res[0] + k * 4);
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
-    const zk_real* p = arg[1] + k * stride[1];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]);
-    prismatic_trunk_jacobian_kernel(q, p, res[0] + k * 4);
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
 /* the points drawn from the ankle to the trunk, (x, y) each (eq kinematics): the compact form, no checks */
-static void prismatic_skeleton_kernel(const zk_real* q, const zk_real* p, zk_real* points) {
+ZK_KERNEL void prismatic_skeleton_kernel(const zk_real* q, const zk_real* p, zk_real* points) {
   (void)p;
   points[0] = ZK_C(0.0);
   points[1] = ZK_C(0.0);
@@ -1605,20 +1654,40 @@ int prismatic_skeleton_eval(const zk_real* q, const zk_real* p, zk_real* points)
 
 int prismatic_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[1] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[2];
+    p_[0] = arg[1][0];
+    p_[1] = arg[1][1];
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* p = p_;
+      sum += q[0] + q[1];
+      prismatic_skeleton_kernel(q, p, res[0] + k * 4);
+    }
+  } else {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* p = arg[1] + k * stride[1];
+      sum += q[0] + q[1];
+      prismatic_skeleton_kernel(q, p, res[0] + k * 4);
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
-    const zk_real* p = arg[1] + k * stride[1];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]);
-    prismatic_skeleton_kernel(q, p, res[0] + k * 4);
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
 /* tau(q, dq, ddq) by Lagrange (eq 31-32): the compact form, no checks */
-static void prismatic_inverse_dynamics_kernel(const zk_real* q, const zk_real* dq, const zk_real* ddq, const zk_real* p, zk_real* tau) {
+ZK_KERNEL void prismatic_inverse_dynamics_kernel(const zk_real* q, const zk_real* dq, const zk_real* ddq, const zk_real* p, zk_real* tau) {
   tau[0] = q[1]*p[0]*(ddq[0]*q[1] + ZK_C(2.0)*dq[1]*dq[0] - p[1]*ZK_SIN(q[0]));
   tau[1] = p[0]*(ddq[1] - (dq[0]*dq[0])*q[1] + p[1]*ZK_COS(q[0]));
 }
@@ -1635,22 +1704,51 @@ int prismatic_inverse_dynamics_eval(const zk_real* q, const zk_real* dq, const z
 
 int prismatic_inverse_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[3] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[2];
+    p_[0] = arg[3][0];
+    p_[1] = arg[3][1];
+    sum = p_[0] + p_[1];
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* dq = arg[1] + k * stride[1];
+      const zk_real* ddq = arg[2] + k * stride[2];
+      const zk_real* p = p_;
+      sum += q[0] + q[1] + dq[0] + dq[1] + ddq[0] + ddq[1];
+      prismatic_inverse_dynamics_kernel(q, dq, ddq, p, res[0] + k * 2);
+    }
+  } else {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* dq = arg[1] + k * stride[1];
+      const zk_real* ddq = arg[2] + k * stride[2];
+      const zk_real* p = arg[3] + k * stride[3];
+      sum += q[0] + q[1] + dq[0] + dq[1] + ddq[0] + ddq[1] + p[0] + p[1];
+      prismatic_inverse_dynamics_kernel(q, dq, ddq, p, res[0] + k * 2);
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* ddq = arg[2] + k * stride[2];
+    if (!(isfinite(ddq[0]) && isfinite(ddq[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[3] + k * stride[3];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (dq[0] - dq[0]) + (dq[1] - dq[1]) + (ddq[0] - ddq[0]) + (ddq[1] - ddq[1]) + (p[0] - p[0]) + (p[1] - p[1]);
-    prismatic_inverse_dynamics_kernel(q, dq, ddq, p, res[0] + k * 2);
+    if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
 /* ddq(q, dq, tau) (eq 31-32): the compact form, no checks */
-static void prismatic_forward_dynamics_kernel(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* ddq) {
+ZK_KERNEL void prismatic_forward_dynamics_kernel(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* ddq) {
   const zk_real zk_0 = (ZK_C(1.0)/p[0]);
   ddq[0] = zk_0*(q[1]*p[0]*(-ZK_C(2.0)*dq[1]*dq[0] + p[1]*ZK_SIN(q[0])) + tau[0])/(q[1]*q[1]);
   ddq[1] = zk_0*(tau[1] + p[0]*((dq[0]*dq[0])*q[1] - p[1]*ZK_COS(q[0])));
@@ -1668,22 +1766,51 @@ int prismatic_forward_dynamics_eval(const zk_real* q, const zk_real* dq, const z
 
 int prismatic_forward_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[3] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[2];
+    p_[0] = arg[3][0];
+    p_[1] = arg[3][1];
+    sum = p_[0] + p_[1];
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* dq = arg[1] + k * stride[1];
+      const zk_real* tau = arg[2] + k * stride[2];
+      const zk_real* p = p_;
+      sum += q[0] + q[1] + dq[0] + dq[1] + tau[0] + tau[1];
+      prismatic_forward_dynamics_kernel(q, dq, tau, p, res[0] + k * 2);
+    }
+  } else {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* dq = arg[1] + k * stride[1];
+      const zk_real* tau = arg[2] + k * stride[2];
+      const zk_real* p = arg[3] + k * stride[3];
+      sum += q[0] + q[1] + dq[0] + dq[1] + tau[0] + tau[1] + p[0] + p[1];
+      prismatic_forward_dynamics_kernel(q, dq, tau, p, res[0] + k * 2);
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* tau = arg[2] + k * stride[2];
+    if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[3] + k * stride[3];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (dq[0] - dq[0]) + (dq[1] - dq[1]) + (tau[0] - tau[0]) + (tau[1] - tau[1]) + (p[0] - p[0]) + (p[1] - p[1]);
-    prismatic_forward_dynamics_kernel(q, dq, tau, p, res[0] + k * 2);
+    if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
 /* the ZMP of the joint torques (eq 21): the compact form, no checks */
-static void prismatic_zmp_kernel(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta) {
+ZK_KERNEL void prismatic_zmp_kernel(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta) {
   (void)dq;
   (void)p;
   delta[0] = q[1]*tau[0]/(-tau[1]*q[1]*ZK_COS(q[0]) + tau[0]*ZK_SIN(q[0]));
@@ -1699,22 +1826,46 @@ int prismatic_zmp_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, 
 
 int prismatic_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[3] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[2];
+    p_[0] = arg[3][0];
+    p_[1] = arg[3][1];
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* dq = arg[1] + k * stride[1];
+      const zk_real* tau = arg[2] + k * stride[2];
+      const zk_real* p = p_;
+      sum += q[0] + q[1] + tau[0] + tau[1];
+      prismatic_zmp_kernel(q, dq, tau, p, res[0] + k * 1);
+    }
+  } else {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* dq = arg[1] + k * stride[1];
+      const zk_real* tau = arg[2] + k * stride[2];
+      const zk_real* p = arg[3] + k * stride[3];
+      sum += q[0] + q[1] + tau[0] + tau[1];
+      prismatic_zmp_kernel(q, dq, tau, p, res[0] + k * 1);
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
-    const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* tau = arg[2] + k * stride[2];
-    const zk_real* p = arg[3] + k * stride[3];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (tau[0] - tau[0]) + (tau[1] - tau[1]);
-    prismatic_zmp_kernel(q, dq, tau, p, res[0] + k * 1);
+    if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
 /* row a with a . tau = 0 iff the ZMP is at delta (eq 33): the compact form, no checks */
-static void prismatic_zmp_constraint_kernel(const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* a) {
+ZK_KERNEL void prismatic_zmp_constraint_kernel(const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* a) {
   (void)p;
   a[0] = -delta[0]*ZK_SIN(q[0]) + q[1];
   a[1] = delta[0]*q[1]*ZK_COS(q[0]);
@@ -1730,21 +1881,44 @@ int prismatic_zmp_constraint_eval(const zk_real* q, const zk_real* delta, const 
 
 int prismatic_zmp_constraint_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[2] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[2];
+    p_[0] = arg[2][0];
+    p_[1] = arg[2][1];
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* delta = arg[1] + k * stride[1];
+      const zk_real* p = p_;
+      sum += q[0] + q[1] + delta[0];
+      prismatic_zmp_constraint_kernel(q, delta, p, res[0] + k * 2);
+    }
+  } else {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* delta = arg[1] + k * stride[1];
+      const zk_real* p = arg[2] + k * stride[2];
+      sum += q[0] + q[1] + delta[0];
+      prismatic_zmp_constraint_kernel(q, delta, p, res[0] + k * 2);
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* delta = arg[1] + k * stride[1];
-    const zk_real* p = arg[2] + k * stride[2];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (delta[0] - delta[0]);
-    prismatic_zmp_constraint_kernel(q, delta, p, res[0] + k * 2);
+    if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
 /* tau = b u (eq 25-26 (by analogy)): the compact form, no checks */
-static void prismatic_input_map_kernel(const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* b) {
+ZK_KERNEL void prismatic_input_map_kernel(const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* b) {
   (void)p;
   b[0] = delta[0]*q[1]*ZK_COS(q[0]);
   b[1] = delta[0]*ZK_SIN(q[0]) - q[1];
@@ -1760,21 +1934,44 @@ int prismatic_input_map_eval(const zk_real* q, const zk_real* delta, const zk_re
 
 int prismatic_input_map_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[2] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[2];
+    p_[0] = arg[2][0];
+    p_[1] = arg[2][1];
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* delta = arg[1] + k * stride[1];
+      const zk_real* p = p_;
+      sum += q[0] + q[1] + delta[0];
+      prismatic_input_map_kernel(q, delta, p, res[0] + k * 2);
+    }
+  } else {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* delta = arg[1] + k * stride[1];
+      const zk_real* p = arg[2] + k * stride[2];
+      sum += q[0] + q[1] + delta[0];
+      prismatic_input_map_kernel(q, delta, p, res[0] + k * 2);
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* delta = arg[1] + k * stride[1];
-    const zk_real* p = arg[2] + k * stride[2];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (delta[0] - delta[0]);
-    prismatic_input_map_kernel(q, delta, p, res[0] + k * 2);
+    if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
 /* trunk acceleration under the ZMP constraint (eq 27-28 (by analogy)): the compact form, no checks */
-static void prismatic_reduced_dynamics_kernel(const zk_real* q, const zk_real* delta, const zk_real* u, const zk_real* p, zk_real* acc) {
+ZK_KERNEL void prismatic_reduced_dynamics_kernel(const zk_real* q, const zk_real* delta, const zk_real* u, const zk_real* p, zk_real* acc) {
   const zk_real zk_0 = (ZK_C(1.0)/p[0]);
   acc[0] = u[0]*zk_0*(delta[0] - q[1]*ZK_SIN(q[0]));
   acc[1] = zk_0*(-p[1]*p[0] - q[1]*u[0]*ZK_COS(q[0]));
@@ -1792,22 +1989,51 @@ int prismatic_reduced_dynamics_eval(const zk_real* q, const zk_real* delta, cons
 
 int prismatic_reduced_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[3] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[2];
+    p_[0] = arg[3][0];
+    p_[1] = arg[3][1];
+    sum = p_[0] + p_[1];
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* delta = arg[1] + k * stride[1];
+      const zk_real* u = arg[2] + k * stride[2];
+      const zk_real* p = p_;
+      sum += q[0] + q[1] + delta[0] + u[0];
+      prismatic_reduced_dynamics_kernel(q, delta, u, p, res[0] + k * 2);
+    }
+  } else {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* delta = arg[1] + k * stride[1];
+      const zk_real* u = arg[2] + k * stride[2];
+      const zk_real* p = arg[3] + k * stride[3];
+      sum += q[0] + q[1] + delta[0] + u[0] + p[0] + p[1];
+      prismatic_reduced_dynamics_kernel(q, delta, u, p, res[0] + k * 2);
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* delta = arg[1] + k * stride[1];
+    if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
     const zk_real* u = arg[2] + k * stride[2];
+    if (!(isfinite(u[0]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[3] + k * stride[3];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (delta[0] - delta[0]) + (u[0] - u[0]) + (p[0] - p[0]) + (p[1] - p[1]);
-    prismatic_reduced_dynamics_kernel(q, delta, u, p, res[0] + k * 2);
+    if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
 /* feedback law, delta saturated to the sole [heel, toe] (eq 29-30 (by analogy)): the compact form, no checks */
-static void prismatic_control_kernel(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* u) {
+ZK_KERNEL void prismatic_control_kernel(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* u) {
   const zk_real zk_0 = ZK_SIN(q[0]);
   const zk_real zk_1 = dq[0]*q[1];
   const zk_real zk_2 = ZK_COS(q[0]);
@@ -1836,24 +2062,59 @@ int prismatic_control_eval(const zk_real* q, const zk_real* dq, const zk_real* r
 
 int prismatic_control_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[5] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[2];
+    p_[0] = arg[5][0];
+    p_[1] = arg[5][1];
+    sum = p_[0] + p_[1];
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* dq = arg[1] + k * stride[1];
+      const zk_real* ref = arg[2] + k * stride[2];
+      const zk_real* gains = arg[3] + k * stride[3];
+      const zk_real* sole = arg[4] + k * stride[4];
+      const zk_real* p = p_;
+      sum += q[0] + q[1] + dq[0] + dq[1] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1];
+      prismatic_control_kernel(q, dq, ref, gains, sole, p, res[0] + k * 2, res[1] + k * 1, res[2] + k * 1);
+    }
+  } else {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* dq = arg[1] + k * stride[1];
+      const zk_real* ref = arg[2] + k * stride[2];
+      const zk_real* gains = arg[3] + k * stride[3];
+      const zk_real* sole = arg[4] + k * stride[4];
+      const zk_real* p = arg[5] + k * stride[5];
+      sum += q[0] + q[1] + dq[0] + dq[1] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + p[0] + p[1];
+      prismatic_control_kernel(q, dq, ref, gains, sole, p, res[0] + k * 2, res[1] + k * 1, res[2] + k * 1);
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* ref = arg[2] + k * stride[2];
+    if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
     const zk_real* gains = arg[3] + k * stride[3];
+    if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* sole = arg[4] + k * stride[4];
+    if (!(isfinite(sole[0]) && isfinite(sole[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[5] + k * stride[5];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (dq[0] - dq[0]) + (dq[1] - dq[1]) + (ref[0] - ref[0]) + (ref[1] - ref[1]) + (ref[2] - ref[2]) + (gains[0] - gains[0]) + (gains[1] - gains[1]) + (gains[2] - gains[2]) + (gains[3] - gains[3]) + (sole[0] - sole[0]) + (sole[1] - sole[1]) + (p[0] - p[0]) + (p[1] - p[1]);
-    prismatic_control_kernel(q, dq, ref, gains, sole, p, res[0] + k * 2, res[1] + k * 1, res[2] + k * 1);
+    if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
 /* MuJoCo joint values of the coordinates (relative angles and lengths, from q = 0) (eq MuJoCo chain): the compact form, no checks */
-static void prismatic_joint_map_kernel(const zk_real* q, const zk_real* p, zk_real* s) {
+ZK_KERNEL void prismatic_joint_map_kernel(const zk_real* q, const zk_real* p, zk_real* s) {
   (void)p;
   s[0] = q[0];
   s[1] = q[1];
@@ -1868,20 +2129,40 @@ int prismatic_joint_map_eval(const zk_real* q, const zk_real* p, zk_real* s) {
 
 int prismatic_joint_map_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[1] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[2];
+    p_[0] = arg[1][0];
+    p_[1] = arg[1][1];
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* p = p_;
+      sum += q[0] + q[1];
+      prismatic_joint_map_kernel(q, p, res[0] + k * 2);
+    }
+  } else {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* p = arg[1] + k * stride[1];
+      sum += q[0] + q[1];
+      prismatic_joint_map_kernel(q, p, res[0] + k * 2);
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
-    const zk_real* p = arg[1] + k * stride[1];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]);
-    prismatic_joint_map_kernel(q, p, res[0] + k * 2);
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
 /* ds/dq of the joint map, row-major 2 x 2 (eq MuJoCo chain): the compact form, no checks */
-static void prismatic_joint_jacobian_kernel(const zk_real* q, const zk_real* p, zk_real* J) {
+ZK_KERNEL void prismatic_joint_jacobian_kernel(const zk_real* q, const zk_real* p, zk_real* J) {
   (void)q;
   (void)p;
   J[0] = ZK_C(1.0);
@@ -1898,19 +2179,36 @@ int prismatic_joint_jacobian_eval(const zk_real* q, const zk_real* p, zk_real* J
 
 int prismatic_joint_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    const zk_real* p = arg[1] + k * stride[1];
-    prismatic_joint_jacobian_kernel(q, p, res[0] + k * 4);
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[1] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[2];
+    p_[0] = arg[1][0];
+    p_[1] = arg[1][1];
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* p = p_;
+      prismatic_joint_jacobian_kernel(q, p, res[0] + k * 4);
+    }
+  } else {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* p = arg[1] + k * stride[1];
+      prismatic_joint_jacobian_kernel(q, p, res[0] + k * 4);
+    }
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+  }
+  return 0; /* the sum overflowed: every value is finite */
 }
 
 /* MuJoCo joint forces of the generalised forces, by virtual work: J^-T tau (eq MuJoCo chain): the compact form, no checks */
-static void prismatic_joint_forces_kernel(const zk_real* q, const zk_real* tau, const zk_real* p, zk_real* tau_s) {
+ZK_KERNEL void prismatic_joint_forces_kernel(const zk_real* q, const zk_real* tau, const zk_real* p, zk_real* tau_s) {
   (void)q;
   (void)p;
   tau_s[0] = tau[0];
@@ -1926,21 +2224,42 @@ int prismatic_joint_forces_eval(const zk_real* q, const zk_real* tau, const zk_r
 
 int prismatic_joint_forces_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    const zk_real* tau = arg[1] + k * stride[1];
-    const zk_real* p = arg[2] + k * stride[2];
-    nonfinite += (tau[0] - tau[0]) + (tau[1] - tau[1]);
-    prismatic_joint_forces_kernel(q, tau, p, res[0] + k * 2);
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[2] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[2];
+    p_[0] = arg[2][0];
+    p_[1] = arg[2][1];
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* tau = arg[1] + k * stride[1];
+      const zk_real* p = p_;
+      sum += tau[0] + tau[1];
+      prismatic_joint_forces_kernel(q, tau, p, res[0] + k * 2);
+    }
+  } else {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* tau = arg[1] + k * stride[1];
+      const zk_real* p = arg[2] + k * stride[2];
+      sum += tau[0] + tau[1];
+      prismatic_joint_forces_kernel(q, tau, p, res[0] + k * 2);
+    }
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* tau = arg[1] + k * stride[1];
+    if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
+  }
+  return 0; /* the sum overflowed: every value is finite */
 }
 
 /* per segment its fixed turn and length at q = 0; per body mass, inertia, offset (x, z) and tilt in its link frame; the ankle's height above the sole; gravity (eq MuJoCo chain): the compact form, no checks */
-static void prismatic_mjcf_geometry_kernel(const zk_real* p, zk_real* angle, zk_real* length, zk_real* mass, zk_real* inertia, zk_real* offset, zk_real* tilt, zk_real* ankle_height, zk_real* gravity) {
+ZK_KERNEL void prismatic_mjcf_geometry_kernel(const zk_real* p, zk_real* angle, zk_real* length, zk_real* mass, zk_real* inertia, zk_real* offset, zk_real* tilt, zk_real* ankle_height, zk_real* gravity) {
   angle[0] = ZK_C(0.0);
   length[0] = ZK_C(0.0);
   mass[0] = p[0];
@@ -1968,14 +2287,33 @@ int prismatic_mjcf_geometry_eval(const zk_real* p, zk_real* angle, zk_real* leng
 
 int prismatic_mjcf_geometry_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[0] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[2];
+    p_[0] = arg[0][0];
+    p_[1] = arg[0][1];
+    sum = p_[0] + p_[1];
+    for (k = 0; k < n; ++k) {
+      const zk_real* p = p_;
+      prismatic_mjcf_geometry_kernel(p, res[0] + k * 1, res[1] + k * 1, res[2] + k * 1, res[3] + k * 1, res[4] + k * 2, res[5] + k * 1, res[6] + k * 1, res[7] + k * 1);
+    }
+  } else {
+    for (k = 0; k < n; ++k) {
+      const zk_real* p = arg[0] + k * stride[0];
+      sum += p[0] + p[1];
+      prismatic_mjcf_geometry_kernel(p, res[0] + k * 1, res[1] + k * 1, res[2] + k * 1, res[3] + k * 1, res[4] + k * 2, res[5] + k * 1, res[6] + k * 1, res[7] + k * 1);
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* p = arg[0] + k * stride[0];
-    nonfinite += (p[0] - p[0]) + (p[1] - p[1]);
-    prismatic_mjcf_geometry_kernel(p, res[0] + k * 1, res[1] + k * 1, res[2] + k * 1, res[3] + k * 1, res[4] + k * 2, res[5] + k * 1, res[6] + k * 1, res[7] + k * 1);
+    if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 

@@ -87,6 +87,20 @@ def test_batched_non_finite_is_located():
         runtime.load("articulated").forward_dynamics(Q, DQ, tau)
 
 
+def test_finite_inputs_whose_sum_overflows_are_accepted():
+    # the batch loop checks finiteness through the sum of the used inputs (generated/NAME.c):
+    # finite values that overflow it are told apart from a non-finite one by a scan
+    leg = runtime.load("articulated")
+    tau = TAU.copy()
+    tau[:, 1] = 1.5e308  # every point's own sum, and the running sum, overflow
+    tau[7, 0] = 1.5e308
+    batch = leg.forward_dynamics(Q, DQ, tau)
+    assert_array_equal(batch, [leg.forward_dynamics(Q[k], DQ[k], tau[k]) for k in range(len(Q))])
+    tau[9, 0] = np.nan
+    with pytest.raises(ValueError, match="argument 'tau' has a non-finite value at flat index 18"):
+        leg.forward_dynamics(Q, DQ, tau)
+
+
 def test_inputs_a_function_does_not_use_are_not_checked():
     # the articulated ZMP does not depend on dq (massless legs; manifest: used = [])
     entry = runtime.manifest()["models"]["articulated"]
