@@ -1638,10 +1638,37 @@ CASADI_SYMBOL_EXPORT int articulated_mjcf_geometry_work_bytes(casadi_int *sz_arg
 #define ZK_KERNEL static inline
 #endif
 #endif
+
+/* Points per block of a batch loop: the sin/cos calls of a block are made in one pass, its
+ * arithmetic in a second, free of calls, that the compiler can vectorise. The sin/cos values
+ * of a block are on the stack: ZK_BLOCK times the function's sin/cos count. */
+#ifndef ZK_BLOCK
+#define ZK_BLOCK 32
+#endif
+
+/* articulated_trunk: its 4 sin/cos calls */
+ZK_KERNEL void articulated_trunk_trig(const zk_real* q, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)p;
+  zk_t[0] = ZK_SIN(q[0]);
+  zk_t[1] = ZK_SIN(q[1]);
+  zk_t[2] = ZK_COS(q[0]);
+  zk_t[3] = ZK_COS(q[1]);
+}
+
+/* articulated_trunk: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void articulated_trunk_rest(const zk_real* zk_t, const zk_real* q, const zk_real* p, zk_real* pos) {
+  (void)q;
+  (void)p;
+  pos[0] = p[1]*(zk_t[0] + zk_t[1]);
+  pos[1] = p[1]*(zk_t[2] + zk_t[3]);
+}
+
 /* trunk position (x, y) in the stance-foot frame (eq kinematics): the compact form, no checks */
 ZK_KERNEL void articulated_trunk_kernel(const zk_real* q, const zk_real* p, zk_real* pos) {
-  pos[0] = p[1]*(ZK_SIN(q[0]) + ZK_SIN(q[1]));
-  pos[1] = p[1]*(ZK_COS(q[0]) + ZK_COS(q[1]));
+  zk_real zk_t[4];
+  articulated_trunk_trig(q, p, zk_t);
+  articulated_trunk_rest(zk_t, q, p, pos);
 }
 
 int articulated_trunk_eval(const zk_real* q, const zk_real* p, zk_real* pos) {
@@ -1654,6 +1681,8 @@ int articulated_trunk_eval(const zk_real* q, const zk_real* p, zk_real* pos) {
 
 int articulated_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 4];
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
@@ -1666,18 +1695,34 @@ int articulated_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real
     p_[1] = arg[1][1];
     p_[2] = arg[1][2];
     sum = p_[1];
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* p = p_;
-      sum += q[0] + q[1];
-      articulated_trunk_kernel(q, p, res[0] + k * 2);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = p_;
+        articulated_trunk_trig(q, p, zk_t + (k - zk_k0) * 4);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = p_;
+        sum += q[0] + q[1];
+        articulated_trunk_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 2);
+      }
     }
   } else {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* p = arg[1] + k * stride[1];
-      sum += q[0] + q[1] + p[1];
-      articulated_trunk_kernel(q, p, res[0] + k * 2);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = arg[1] + k * stride[1];
+        articulated_trunk_trig(q, p, zk_t + (k - zk_k0) * 4);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = arg[1] + k * stride[1];
+        sum += q[0] + q[1] + p[1];
+        articulated_trunk_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 2);
+      }
     }
   }
   if (sum - sum == ZK_C(0.0)) return 0;
@@ -1690,12 +1735,31 @@ int articulated_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real
   return 0; /* the sum overflowed: every value is finite */
 }
 
+/* articulated_trunk_jacobian: its 4 sin/cos calls */
+ZK_KERNEL void articulated_trunk_jacobian_trig(const zk_real* q, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)p;
+  zk_t[0] = ZK_COS(q[0]);
+  zk_t[1] = ZK_COS(q[1]);
+  zk_t[2] = ZK_SIN(q[0]);
+  zk_t[3] = ZK_SIN(q[1]);
+}
+
+/* articulated_trunk_jacobian: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void articulated_trunk_jacobian_rest(const zk_real* zk_t, const zk_real* q, const zk_real* p, zk_real* J) {
+  (void)q;
+  (void)p;
+  J[0] = zk_t[0]*p[1];
+  J[1] = zk_t[1]*p[1];
+  J[2] = -zk_t[2]*p[1];
+  J[3] = -zk_t[3]*p[1];
+}
+
 /* d(x, y)/dq, row-major (eq kinematics): the compact form, no checks */
 ZK_KERNEL void articulated_trunk_jacobian_kernel(const zk_real* q, const zk_real* p, zk_real* J) {
-  J[0] = p[1]*ZK_COS(q[0]);
-  J[1] = p[1]*ZK_COS(q[1]);
-  J[2] = -p[1]*ZK_SIN(q[0]);
-  J[3] = -p[1]*ZK_SIN(q[1]);
+  zk_real zk_t[4];
+  articulated_trunk_jacobian_trig(q, p, zk_t);
+  articulated_trunk_jacobian_rest(zk_t, q, p, J);
 }
 
 int articulated_trunk_jacobian_eval(const zk_real* q, const zk_real* p, zk_real* J) {
@@ -1708,6 +1772,8 @@ int articulated_trunk_jacobian_eval(const zk_real* q, const zk_real* p, zk_real*
 
 int articulated_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 4];
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
@@ -1720,18 +1786,34 @@ int articulated_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride
     p_[1] = arg[1][1];
     p_[2] = arg[1][2];
     sum = p_[1];
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* p = p_;
-      sum += q[0] + q[1];
-      articulated_trunk_jacobian_kernel(q, p, res[0] + k * 4);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = p_;
+        articulated_trunk_jacobian_trig(q, p, zk_t + (k - zk_k0) * 4);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = p_;
+        sum += q[0] + q[1];
+        articulated_trunk_jacobian_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 4);
+      }
     }
   } else {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* p = arg[1] + k * stride[1];
-      sum += q[0] + q[1] + p[1];
-      articulated_trunk_jacobian_kernel(q, p, res[0] + k * 4);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = arg[1] + k * stride[1];
+        articulated_trunk_jacobian_trig(q, p, zk_t + (k - zk_k0) * 4);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = arg[1] + k * stride[1];
+        sum += q[0] + q[1] + p[1];
+        articulated_trunk_jacobian_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 4);
+      }
     }
   }
   if (sum - sum == ZK_C(0.0)) return 0;
@@ -1744,16 +1826,35 @@ int articulated_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride
   return 0; /* the sum overflowed: every value is finite */
 }
 
-/* the points drawn from the ankle to the trunk, (x, y) each (eq kinematics): the compact form, no checks */
-ZK_KERNEL void articulated_skeleton_kernel(const zk_real* q, const zk_real* p, zk_real* points) {
-  const zk_real zk_0 = ZK_SIN(q[0]);
-  const zk_real zk_1 = ZK_COS(q[0]);
+/* articulated_skeleton: its 4 sin/cos calls */
+ZK_KERNEL void articulated_skeleton_trig(const zk_real* q, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)p;
+  zk_t[0] = ZK_SIN(q[0]);
+  zk_t[1] = ZK_COS(q[0]);
+  zk_t[2] = ZK_SIN(q[1]);
+  zk_t[3] = ZK_COS(q[1]);
+}
+
+/* articulated_skeleton: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void articulated_skeleton_rest(const zk_real* zk_t, const zk_real* q, const zk_real* p, zk_real* points) {
+  (void)q;
+  (void)p;
+  const zk_real zk_0 = zk_t[0];
+  const zk_real zk_1 = zk_t[1];
   points[0] = ZK_C(0.0);
   points[1] = ZK_C(0.0);
   points[2] = p[1]*zk_0;
   points[3] = p[1]*zk_1;
-  points[4] = p[1]*(zk_0 + ZK_SIN(q[1]));
-  points[5] = p[1]*(zk_1 + ZK_COS(q[1]));
+  points[4] = p[1]*(zk_t[2] + zk_0);
+  points[5] = p[1]*(zk_t[3] + zk_1);
+}
+
+/* the points drawn from the ankle to the trunk, (x, y) each (eq kinematics): the compact form, no checks */
+ZK_KERNEL void articulated_skeleton_kernel(const zk_real* q, const zk_real* p, zk_real* points) {
+  zk_real zk_t[4];
+  articulated_skeleton_trig(q, p, zk_t);
+  articulated_skeleton_rest(zk_t, q, p, points);
 }
 
 int articulated_skeleton_eval(const zk_real* q, const zk_real* p, zk_real* points) {
@@ -1766,6 +1867,8 @@ int articulated_skeleton_eval(const zk_real* q, const zk_real* p, zk_real* point
 
 int articulated_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 4];
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
@@ -1778,18 +1881,34 @@ int articulated_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_r
     p_[1] = arg[1][1];
     p_[2] = arg[1][2];
     sum = p_[1];
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* p = p_;
-      sum += q[0] + q[1];
-      articulated_skeleton_kernel(q, p, res[0] + k * 6);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = p_;
+        articulated_skeleton_trig(q, p, zk_t + (k - zk_k0) * 4);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = p_;
+        sum += q[0] + q[1];
+        articulated_skeleton_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 6);
+      }
     }
   } else {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* p = arg[1] + k * stride[1];
-      sum += q[0] + q[1] + p[1];
-      articulated_skeleton_kernel(q, p, res[0] + k * 6);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = arg[1] + k * stride[1];
+        articulated_skeleton_trig(q, p, zk_t + (k - zk_k0) * 4);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = arg[1] + k * stride[1];
+        sum += q[0] + q[1] + p[1];
+        articulated_skeleton_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 6);
+      }
     }
   }
   if (sum - sum == ZK_C(0.0)) return 0;
@@ -1802,17 +1921,40 @@ int articulated_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_r
   return 0; /* the sum overflowed: every value is finite */
 }
 
-/* tau(q, dq, ddq) by Lagrange (eq 19-20): the compact form, no checks */
-ZK_KERNEL void articulated_inverse_dynamics_kernel(const zk_real* q, const zk_real* dq, const zk_real* ddq, const zk_real* p, zk_real* tau) {
-  const zk_real zk_0 = ZK_SIN(q[0]);
-  const zk_real zk_1 = ZK_SIN(q[1]);
-  const zk_real zk_2 = ZK_COS(q[0]);
-  const zk_real zk_3 = ZK_COS(q[1]);
+/* articulated_inverse_dynamics: its 4 sin/cos calls */
+ZK_KERNEL void articulated_inverse_dynamics_trig(const zk_real* q, const zk_real* dq, const zk_real* ddq, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)dq;
+  (void)ddq;
+  (void)p;
+  zk_t[0] = ZK_SIN(q[0]);
+  zk_t[1] = ZK_SIN(q[1]);
+  zk_t[2] = ZK_COS(q[0]);
+  zk_t[3] = ZK_COS(q[1]);
+}
+
+/* articulated_inverse_dynamics: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void articulated_inverse_dynamics_rest(const zk_real* zk_t, const zk_real* q, const zk_real* dq, const zk_real* ddq, const zk_real* p, zk_real* tau) {
+  (void)q;
+  (void)dq;
+  (void)ddq;
+  (void)p;
+  const zk_real zk_0 = zk_t[0];
+  const zk_real zk_1 = zk_t[1];
+  const zk_real zk_2 = zk_t[2];
+  const zk_real zk_3 = zk_t[3];
   const zk_real zk_4 = zk_0*zk_1 + zk_2*zk_3;
   const zk_real zk_5 = zk_0*zk_3 - zk_1*zk_2;
   const zk_real zk_6 = p[1]*p[0];
   tau[0] = zk_6*(-p[2]*zk_0 + p[1]*(ddq[0] + ddq[1]*zk_4 + (dq[1]*dq[1])*zk_5));
   tau[1] = zk_6*(-p[2]*zk_1 + p[1]*(ddq[0]*zk_4 + ddq[1] - (dq[0]*dq[0])*zk_5));
+}
+
+/* tau(q, dq, ddq) by Lagrange (eq 19-20): the compact form, no checks */
+ZK_KERNEL void articulated_inverse_dynamics_kernel(const zk_real* q, const zk_real* dq, const zk_real* ddq, const zk_real* p, zk_real* tau) {
+  zk_real zk_t[4];
+  articulated_inverse_dynamics_trig(q, dq, ddq, p, zk_t);
+  articulated_inverse_dynamics_rest(zk_t, q, dq, ddq, p, tau);
 }
 
 int articulated_inverse_dynamics_eval(const zk_real* q, const zk_real* dq, const zk_real* ddq, const zk_real* p, zk_real* tau) {
@@ -1827,6 +1969,8 @@ int articulated_inverse_dynamics_eval(const zk_real* q, const zk_real* dq, const
 
 int articulated_inverse_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 4];
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
@@ -1839,22 +1983,42 @@ int articulated_inverse_dynamics_batch(const zk_real** arg, const zk_index* stri
     p_[1] = arg[3][1];
     p_[2] = arg[3][2];
     sum = p_[0] + p_[1] + p_[2];
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* dq = arg[1] + k * stride[1];
-      const zk_real* ddq = arg[2] + k * stride[2];
-      const zk_real* p = p_;
-      sum += q[0] + q[1] + dq[0] + dq[1] + ddq[0] + ddq[1];
-      articulated_inverse_dynamics_kernel(q, dq, ddq, p, res[0] + k * 2);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ddq = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        articulated_inverse_dynamics_trig(q, dq, ddq, p, zk_t + (k - zk_k0) * 4);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ddq = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        sum += q[0] + q[1] + dq[0] + dq[1] + ddq[0] + ddq[1];
+        articulated_inverse_dynamics_rest(zk_t + (k - zk_k0) * 4, q, dq, ddq, p, res[0] + k * 2);
+      }
     }
   } else {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* dq = arg[1] + k * stride[1];
-      const zk_real* ddq = arg[2] + k * stride[2];
-      const zk_real* p = arg[3] + k * stride[3];
-      sum += q[0] + q[1] + dq[0] + dq[1] + ddq[0] + ddq[1] + p[0] + p[1] + p[2];
-      articulated_inverse_dynamics_kernel(q, dq, ddq, p, res[0] + k * 2);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ddq = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        articulated_inverse_dynamics_trig(q, dq, ddq, p, zk_t + (k - zk_k0) * 4);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ddq = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        sum += q[0] + q[1] + dq[0] + dq[1] + ddq[0] + ddq[1] + p[0] + p[1] + p[2];
+        articulated_inverse_dynamics_rest(zk_t + (k - zk_k0) * 4, q, dq, ddq, p, res[0] + k * 2);
+      }
     }
   }
   if (sum - sum == ZK_C(0.0)) return 0;
@@ -1871,12 +2035,28 @@ int articulated_inverse_dynamics_batch(const zk_real** arg, const zk_index* stri
   return 0; /* the sum overflowed: every value is finite */
 }
 
-/* ddq(q, dq, tau) (eq 19-20): the compact form, no checks */
-ZK_KERNEL void articulated_forward_dynamics_kernel(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* ddq) {
-  const zk_real zk_0 = ZK_SIN(q[0]);
-  const zk_real zk_1 = ZK_SIN(q[1]);
-  const zk_real zk_2 = ZK_COS(q[0]);
-  const zk_real zk_3 = ZK_COS(q[1]);
+/* articulated_forward_dynamics: its 4 sin/cos calls */
+ZK_KERNEL void articulated_forward_dynamics_trig(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)dq;
+  (void)tau;
+  (void)p;
+  zk_t[0] = ZK_SIN(q[0]);
+  zk_t[1] = ZK_SIN(q[1]);
+  zk_t[2] = ZK_COS(q[0]);
+  zk_t[3] = ZK_COS(q[1]);
+}
+
+/* articulated_forward_dynamics: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void articulated_forward_dynamics_rest(const zk_real* zk_t, const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* ddq) {
+  (void)q;
+  (void)dq;
+  (void)tau;
+  (void)p;
+  const zk_real zk_0 = zk_t[0];
+  const zk_real zk_1 = zk_t[1];
+  const zk_real zk_2 = zk_t[2];
+  const zk_real zk_3 = zk_t[3];
   const zk_real zk_4 = zk_0*zk_1 + zk_2*zk_3;
   const zk_real zk_5 = (dq[1]*dq[1]);
   const zk_real zk_6 = (dq[0]*dq[0]);
@@ -1885,6 +2065,13 @@ ZK_KERNEL void articulated_forward_dynamics_kernel(const zk_real* q, const zk_re
   const zk_real zk_9 = ZK_C(1.0)/((p[1]*p[1])*p[0]*(zk_7*zk_7));
   ddq[0] = zk_9*(tau[0] - tau[1]*zk_4 - zk_8*(-p[2]*zk_3 + p[1]*(zk_4*zk_6 + zk_5)));
   ddq[1] = zk_9*(-tau[0]*zk_4 + tau[1] - zk_8*(p[2]*zk_2 + p[1]*(-zk_4*zk_5 - zk_6)));
+}
+
+/* ddq(q, dq, tau) (eq 19-20): the compact form, no checks */
+ZK_KERNEL void articulated_forward_dynamics_kernel(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* ddq) {
+  zk_real zk_t[4];
+  articulated_forward_dynamics_trig(q, dq, tau, p, zk_t);
+  articulated_forward_dynamics_rest(zk_t, q, dq, tau, p, ddq);
 }
 
 int articulated_forward_dynamics_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* ddq) {
@@ -1899,6 +2086,8 @@ int articulated_forward_dynamics_eval(const zk_real* q, const zk_real* dq, const
 
 int articulated_forward_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 4];
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
@@ -1911,22 +2100,42 @@ int articulated_forward_dynamics_batch(const zk_real** arg, const zk_index* stri
     p_[1] = arg[3][1];
     p_[2] = arg[3][2];
     sum = p_[0] + p_[1] + p_[2];
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* dq = arg[1] + k * stride[1];
-      const zk_real* tau = arg[2] + k * stride[2];
-      const zk_real* p = p_;
-      sum += q[0] + q[1] + dq[0] + dq[1] + tau[0] + tau[1];
-      articulated_forward_dynamics_kernel(q, dq, tau, p, res[0] + k * 2);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        articulated_forward_dynamics_trig(q, dq, tau, p, zk_t + (k - zk_k0) * 4);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        sum += q[0] + q[1] + dq[0] + dq[1] + tau[0] + tau[1];
+        articulated_forward_dynamics_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 2);
+      }
     }
   } else {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* dq = arg[1] + k * stride[1];
-      const zk_real* tau = arg[2] + k * stride[2];
-      const zk_real* p = arg[3] + k * stride[3];
-      sum += q[0] + q[1] + dq[0] + dq[1] + tau[0] + tau[1] + p[0] + p[1] + p[2];
-      articulated_forward_dynamics_kernel(q, dq, tau, p, res[0] + k * 2);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        articulated_forward_dynamics_trig(q, dq, tau, p, zk_t + (k - zk_k0) * 4);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        sum += q[0] + q[1] + dq[0] + dq[1] + tau[0] + tau[1] + p[0] + p[1] + p[2];
+        articulated_forward_dynamics_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 2);
+      }
     }
   }
   if (sum - sum == ZK_C(0.0)) return 0;
@@ -1943,12 +2152,34 @@ int articulated_forward_dynamics_batch(const zk_real** arg, const zk_index* stri
   return 0; /* the sum overflowed: every value is finite */
 }
 
+/* articulated_zmp: its 4 sin/cos calls */
+ZK_KERNEL void articulated_zmp_trig(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)dq;
+  (void)tau;
+  (void)p;
+  zk_t[0] = ZK_COS(q[1]);
+  zk_t[1] = ZK_COS(q[0]);
+  zk_t[2] = ZK_SIN(q[0]);
+  zk_t[3] = ZK_SIN(q[1]);
+}
+
+/* articulated_zmp: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void articulated_zmp_rest(const zk_real* zk_t, const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta) {
+  (void)q;
+  (void)dq;
+  (void)tau;
+  (void)p;
+  const zk_real zk_0 = zk_t[0];
+  const zk_real zk_1 = zk_t[1];
+  delta[0] = p[1]*(tau[0] + tau[1])*(zk_t[2]*zk_0 - zk_t[3]*zk_1)/(tau[0]*zk_0 - tau[1]*zk_1);
+}
+
 /* the ZMP of the joint torques (eq 21-22): the compact form, no checks */
 ZK_KERNEL void articulated_zmp_kernel(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta) {
-  (void)dq;
-  const zk_real zk_0 = ZK_COS(q[1]);
-  const zk_real zk_1 = ZK_COS(q[0]);
-  delta[0] = p[1]*(tau[0] + tau[1])*(zk_0*ZK_SIN(q[0]) - zk_1*ZK_SIN(q[1]))/(tau[0]*zk_0 - tau[1]*zk_1);
+  zk_real zk_t[4];
+  articulated_zmp_trig(q, dq, tau, p, zk_t);
+  articulated_zmp_rest(zk_t, q, dq, tau, p, delta);
 }
 
 int articulated_zmp_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta) {
@@ -1962,6 +2193,8 @@ int articulated_zmp_eval(const zk_real* q, const zk_real* dq, const zk_real* tau
 
 int articulated_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 4];
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
@@ -1974,22 +2207,42 @@ int articulated_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real**
     p_[1] = arg[3][1];
     p_[2] = arg[3][2];
     sum = p_[1];
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* dq = arg[1] + k * stride[1];
-      const zk_real* tau = arg[2] + k * stride[2];
-      const zk_real* p = p_;
-      sum += q[0] + q[1] + tau[0] + tau[1];
-      articulated_zmp_kernel(q, dq, tau, p, res[0] + k * 1);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        articulated_zmp_trig(q, dq, tau, p, zk_t + (k - zk_k0) * 4);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        sum += q[0] + q[1] + tau[0] + tau[1];
+        articulated_zmp_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 1);
+      }
     }
   } else {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* dq = arg[1] + k * stride[1];
-      const zk_real* tau = arg[2] + k * stride[2];
-      const zk_real* p = arg[3] + k * stride[3];
-      sum += q[0] + q[1] + tau[0] + tau[1] + p[1];
-      articulated_zmp_kernel(q, dq, tau, p, res[0] + k * 1);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        articulated_zmp_trig(q, dq, tau, p, zk_t + (k - zk_k0) * 4);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        sum += q[0] + q[1] + tau[0] + tau[1] + p[1];
+        articulated_zmp_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 1);
+      }
     }
   }
   if (sum - sum == ZK_C(0.0)) return 0;
@@ -2004,13 +2257,34 @@ int articulated_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real**
   return 0; /* the sum overflowed: every value is finite */
 }
 
-/* row a with a . tau = 0 iff the ZMP is at delta (eq 23-24): the compact form, no checks */
-ZK_KERNEL void articulated_zmp_constraint_kernel(const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* a) {
-  const zk_real zk_0 = ZK_COS(q[1]);
-  const zk_real zk_1 = ZK_COS(q[0]);
-  const zk_real zk_2 = zk_0*ZK_SIN(q[0]) - zk_1*ZK_SIN(q[1]);
+/* articulated_zmp_constraint: its 4 sin/cos calls */
+ZK_KERNEL void articulated_zmp_constraint_trig(const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)delta;
+  (void)p;
+  zk_t[0] = ZK_COS(q[1]);
+  zk_t[1] = ZK_COS(q[0]);
+  zk_t[2] = ZK_SIN(q[0]);
+  zk_t[3] = ZK_SIN(q[1]);
+}
+
+/* articulated_zmp_constraint: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void articulated_zmp_constraint_rest(const zk_real* zk_t, const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* a) {
+  (void)q;
+  (void)delta;
+  (void)p;
+  const zk_real zk_0 = zk_t[0];
+  const zk_real zk_1 = zk_t[1];
+  const zk_real zk_2 = zk_t[2]*zk_0 - zk_t[3]*zk_1;
   a[0] = -delta[0]*zk_0 + p[1]*zk_2;
   a[1] = delta[0]*zk_1 + p[1]*zk_2;
+}
+
+/* row a with a . tau = 0 iff the ZMP is at delta (eq 23-24): the compact form, no checks */
+ZK_KERNEL void articulated_zmp_constraint_kernel(const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* a) {
+  zk_real zk_t[4];
+  articulated_zmp_constraint_trig(q, delta, p, zk_t);
+  articulated_zmp_constraint_rest(zk_t, q, delta, p, a);
 }
 
 int articulated_zmp_constraint_eval(const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* a) {
@@ -2024,6 +2298,8 @@ int articulated_zmp_constraint_eval(const zk_real* q, const zk_real* delta, cons
 
 int articulated_zmp_constraint_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 4];
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
@@ -2036,20 +2312,38 @@ int articulated_zmp_constraint_batch(const zk_real** arg, const zk_index* stride
     p_[1] = arg[2][1];
     p_[2] = arg[2][2];
     sum = p_[1];
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* delta = arg[1] + k * stride[1];
-      const zk_real* p = p_;
-      sum += q[0] + q[1] + delta[0];
-      articulated_zmp_constraint_kernel(q, delta, p, res[0] + k * 2);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* delta = arg[1] + k * stride[1];
+        const zk_real* p = p_;
+        articulated_zmp_constraint_trig(q, delta, p, zk_t + (k - zk_k0) * 4);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* delta = arg[1] + k * stride[1];
+        const zk_real* p = p_;
+        sum += q[0] + q[1] + delta[0];
+        articulated_zmp_constraint_rest(zk_t + (k - zk_k0) * 4, q, delta, p, res[0] + k * 2);
+      }
     }
   } else {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* delta = arg[1] + k * stride[1];
-      const zk_real* p = arg[2] + k * stride[2];
-      sum += q[0] + q[1] + delta[0] + p[1];
-      articulated_zmp_constraint_kernel(q, delta, p, res[0] + k * 2);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* delta = arg[1] + k * stride[1];
+        const zk_real* p = arg[2] + k * stride[2];
+        articulated_zmp_constraint_trig(q, delta, p, zk_t + (k - zk_k0) * 4);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* delta = arg[1] + k * stride[1];
+        const zk_real* p = arg[2] + k * stride[2];
+        sum += q[0] + q[1] + delta[0] + p[1];
+        articulated_zmp_constraint_rest(zk_t + (k - zk_k0) * 4, q, delta, p, res[0] + k * 2);
+      }
     }
   }
   if (sum - sum == ZK_C(0.0)) return 0;
@@ -2064,13 +2358,34 @@ int articulated_zmp_constraint_batch(const zk_real** arg, const zk_index* stride
   return 0; /* the sum overflowed: every value is finite */
 }
 
-/* tau = b u (eq 25-26): the compact form, no checks */
-ZK_KERNEL void articulated_input_map_kernel(const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* b) {
-  const zk_real zk_0 = ZK_COS(q[0]);
-  const zk_real zk_1 = ZK_COS(q[1]);
-  const zk_real zk_2 = p[1]*(-zk_0*ZK_SIN(q[1]) + zk_1*ZK_SIN(q[0]));
+/* articulated_input_map: its 4 sin/cos calls */
+ZK_KERNEL void articulated_input_map_trig(const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)delta;
+  (void)p;
+  zk_t[0] = ZK_COS(q[0]);
+  zk_t[1] = ZK_COS(q[1]);
+  zk_t[2] = ZK_SIN(q[0]);
+  zk_t[3] = ZK_SIN(q[1]);
+}
+
+/* articulated_input_map: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void articulated_input_map_rest(const zk_real* zk_t, const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* b) {
+  (void)q;
+  (void)delta;
+  (void)p;
+  const zk_real zk_0 = zk_t[0];
+  const zk_real zk_1 = zk_t[1];
+  const zk_real zk_2 = p[1]*(zk_t[2]*zk_1 - zk_t[3]*zk_0);
   b[0] = delta[0]*zk_0 + zk_2;
   b[1] = delta[0]*zk_1 - zk_2;
+}
+
+/* tau = b u (eq 25-26): the compact form, no checks */
+ZK_KERNEL void articulated_input_map_kernel(const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* b) {
+  zk_real zk_t[4];
+  articulated_input_map_trig(q, delta, p, zk_t);
+  articulated_input_map_rest(zk_t, q, delta, p, b);
 }
 
 int articulated_input_map_eval(const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* b) {
@@ -2084,6 +2399,8 @@ int articulated_input_map_eval(const zk_real* q, const zk_real* delta, const zk_
 
 int articulated_input_map_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 4];
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
@@ -2096,20 +2413,38 @@ int articulated_input_map_batch(const zk_real** arg, const zk_index* stride, zk_
     p_[1] = arg[2][1];
     p_[2] = arg[2][2];
     sum = p_[1];
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* delta = arg[1] + k * stride[1];
-      const zk_real* p = p_;
-      sum += q[0] + q[1] + delta[0];
-      articulated_input_map_kernel(q, delta, p, res[0] + k * 2);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* delta = arg[1] + k * stride[1];
+        const zk_real* p = p_;
+        articulated_input_map_trig(q, delta, p, zk_t + (k - zk_k0) * 4);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* delta = arg[1] + k * stride[1];
+        const zk_real* p = p_;
+        sum += q[0] + q[1] + delta[0];
+        articulated_input_map_rest(zk_t + (k - zk_k0) * 4, q, delta, p, res[0] + k * 2);
+      }
     }
   } else {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* delta = arg[1] + k * stride[1];
-      const zk_real* p = arg[2] + k * stride[2];
-      sum += q[0] + q[1] + delta[0] + p[1];
-      articulated_input_map_kernel(q, delta, p, res[0] + k * 2);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* delta = arg[1] + k * stride[1];
+        const zk_real* p = arg[2] + k * stride[2];
+        articulated_input_map_trig(q, delta, p, zk_t + (k - zk_k0) * 4);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* delta = arg[1] + k * stride[1];
+        const zk_real* p = arg[2] + k * stride[2];
+        sum += q[0] + q[1] + delta[0] + p[1];
+        articulated_input_map_rest(zk_t + (k - zk_k0) * 4, q, delta, p, res[0] + k * 2);
+      }
     }
   }
   if (sum - sum == ZK_C(0.0)) return 0;
@@ -2124,11 +2459,34 @@ int articulated_input_map_batch(const zk_real** arg, const zk_index* stride, zk_
   return 0; /* the sum overflowed: every value is finite */
 }
 
+/* articulated_reduced_dynamics: its 4 sin/cos calls */
+ZK_KERNEL void articulated_reduced_dynamics_trig(const zk_real* q, const zk_real* delta, const zk_real* u, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)delta;
+  (void)u;
+  (void)p;
+  zk_t[0] = ZK_SIN(q[0]);
+  zk_t[1] = ZK_SIN(q[1]);
+  zk_t[2] = ZK_COS(q[0]);
+  zk_t[3] = ZK_COS(q[1]);
+}
+
+/* articulated_reduced_dynamics: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void articulated_reduced_dynamics_rest(const zk_real* zk_t, const zk_real* q, const zk_real* delta, const zk_real* u, const zk_real* p, zk_real* acc) {
+  (void)q;
+  (void)delta;
+  (void)u;
+  (void)p;
+  const zk_real zk_0 = (ZK_C(1.0)/p[0]);
+  acc[0] = u[0]*zk_0*(delta[0] + p[1]*(-zk_t[0] - zk_t[1]))/p[1];
+  acc[1] = zk_0*(-p[2]*p[0] + u[0]*(-zk_t[2] - zk_t[3]));
+}
+
 /* trunk acceleration under the ZMP constraint (eq 27-28): the compact form, no checks */
 ZK_KERNEL void articulated_reduced_dynamics_kernel(const zk_real* q, const zk_real* delta, const zk_real* u, const zk_real* p, zk_real* acc) {
-  const zk_real zk_0 = (ZK_C(1.0)/p[0]);
-  acc[0] = u[0]*zk_0*(delta[0] + p[1]*(-ZK_SIN(q[0]) - ZK_SIN(q[1])))/p[1];
-  acc[1] = zk_0*(-p[2]*p[0] + u[0]*(-ZK_COS(q[0]) - ZK_COS(q[1])));
+  zk_real zk_t[4];
+  articulated_reduced_dynamics_trig(q, delta, u, p, zk_t);
+  articulated_reduced_dynamics_rest(zk_t, q, delta, u, p, acc);
 }
 
 int articulated_reduced_dynamics_eval(const zk_real* q, const zk_real* delta, const zk_real* u, const zk_real* p, zk_real* acc) {
@@ -2143,6 +2501,8 @@ int articulated_reduced_dynamics_eval(const zk_real* q, const zk_real* delta, co
 
 int articulated_reduced_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 4];
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
@@ -2155,22 +2515,42 @@ int articulated_reduced_dynamics_batch(const zk_real** arg, const zk_index* stri
     p_[1] = arg[3][1];
     p_[2] = arg[3][2];
     sum = p_[0] + p_[1] + p_[2];
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* delta = arg[1] + k * stride[1];
-      const zk_real* u = arg[2] + k * stride[2];
-      const zk_real* p = p_;
-      sum += q[0] + q[1] + delta[0] + u[0];
-      articulated_reduced_dynamics_kernel(q, delta, u, p, res[0] + k * 2);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* delta = arg[1] + k * stride[1];
+        const zk_real* u = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        articulated_reduced_dynamics_trig(q, delta, u, p, zk_t + (k - zk_k0) * 4);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* delta = arg[1] + k * stride[1];
+        const zk_real* u = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        sum += q[0] + q[1] + delta[0] + u[0];
+        articulated_reduced_dynamics_rest(zk_t + (k - zk_k0) * 4, q, delta, u, p, res[0] + k * 2);
+      }
     }
   } else {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* delta = arg[1] + k * stride[1];
-      const zk_real* u = arg[2] + k * stride[2];
-      const zk_real* p = arg[3] + k * stride[3];
-      sum += q[0] + q[1] + delta[0] + u[0] + p[0] + p[1] + p[2];
-      articulated_reduced_dynamics_kernel(q, delta, u, p, res[0] + k * 2);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* delta = arg[1] + k * stride[1];
+        const zk_real* u = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        articulated_reduced_dynamics_trig(q, delta, u, p, zk_t + (k - zk_k0) * 4);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* delta = arg[1] + k * stride[1];
+        const zk_real* u = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        sum += q[0] + q[1] + delta[0] + u[0] + p[0] + p[1] + p[2];
+        articulated_reduced_dynamics_rest(zk_t + (k - zk_k0) * 4, q, delta, u, p, res[0] + k * 2);
+      }
     }
   }
   if (sum - sum == ZK_C(0.0)) return 0;
@@ -2187,12 +2567,32 @@ int articulated_reduced_dynamics_batch(const zk_real** arg, const zk_index* stri
   return 0; /* the sum overflowed: every value is finite */
 }
 
-/* feedback law, delta saturated to the sole [heel, toe] (eq 29-30): the compact form, no checks */
-ZK_KERNEL void articulated_control_kernel(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* u) {
-  const zk_real zk_0 = ZK_SIN(q[0]);
-  const zk_real zk_1 = ZK_COS(q[1]);
-  const zk_real zk_2 = ZK_SIN(q[1]);
-  const zk_real zk_3 = ZK_COS(q[0]);
+/* articulated_control: its 4 sin/cos calls */
+ZK_KERNEL void articulated_control_trig(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)dq;
+  (void)ref;
+  (void)gains;
+  (void)sole;
+  (void)p;
+  zk_t[0] = ZK_SIN(q[0]);
+  zk_t[1] = ZK_COS(q[1]);
+  zk_t[2] = ZK_SIN(q[1]);
+  zk_t[3] = ZK_COS(q[0]);
+}
+
+/* articulated_control: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void articulated_control_rest(const zk_real* zk_t, const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* u) {
+  (void)q;
+  (void)dq;
+  (void)ref;
+  (void)gains;
+  (void)sole;
+  (void)p;
+  const zk_real zk_0 = zk_t[0];
+  const zk_real zk_1 = zk_t[1];
+  const zk_real zk_2 = zk_t[2];
+  const zk_real zk_3 = zk_t[3];
   const zk_real zk_4 = p[1]*(zk_0*zk_1 - zk_2*zk_3);
   const zk_real zk_5 = gains[0] + ZK_C(1.0);
   const zk_real zk_6 = ZK_FMIN(sole[1], ZK_FMAX(sole[0], -gains[0]*ref[0] - gains[1]*ref[1] + p[1]*(gains[1]*(dq[0]*zk_3 + dq[1]*zk_1) + zk_0*zk_5 + zk_2*zk_5)));
@@ -2202,6 +2602,13 @@ ZK_KERNEL void articulated_control_kernel(const zk_real* q, const zk_real* dq, c
   tau[1] = zk_8*(zk_1*zk_6 - zk_4);
   delta[0] = zk_6;
   u[0] = zk_8;
+}
+
+/* feedback law, delta saturated to the sole [heel, toe] (eq 29-30): the compact form, no checks */
+ZK_KERNEL void articulated_control_kernel(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* u) {
+  zk_real zk_t[4];
+  articulated_control_trig(q, dq, ref, gains, sole, p, zk_t);
+  articulated_control_rest(zk_t, q, dq, ref, gains, sole, p, tau, delta, u);
 }
 
 int articulated_control_eval(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* u) {
@@ -2220,6 +2627,8 @@ int articulated_control_eval(const zk_real* q, const zk_real* dq, const zk_real*
 
 int articulated_control_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 4];
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
@@ -2232,26 +2641,50 @@ int articulated_control_batch(const zk_real** arg, const zk_index* stride, zk_re
     p_[1] = arg[5][1];
     p_[2] = arg[5][2];
     sum = p_[0] + p_[1] + p_[2];
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* dq = arg[1] + k * stride[1];
-      const zk_real* ref = arg[2] + k * stride[2];
-      const zk_real* gains = arg[3] + k * stride[3];
-      const zk_real* sole = arg[4] + k * stride[4];
-      const zk_real* p = p_;
-      sum += q[0] + q[1] + dq[0] + dq[1] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1];
-      articulated_control_kernel(q, dq, ref, gains, sole, p, res[0] + k * 2, res[1] + k * 1, res[2] + k * 1);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ref = arg[2] + k * stride[2];
+        const zk_real* gains = arg[3] + k * stride[3];
+        const zk_real* sole = arg[4] + k * stride[4];
+        const zk_real* p = p_;
+        articulated_control_trig(q, dq, ref, gains, sole, p, zk_t + (k - zk_k0) * 4);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ref = arg[2] + k * stride[2];
+        const zk_real* gains = arg[3] + k * stride[3];
+        const zk_real* sole = arg[4] + k * stride[4];
+        const zk_real* p = p_;
+        sum += q[0] + q[1] + dq[0] + dq[1] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1];
+        articulated_control_rest(zk_t + (k - zk_k0) * 4, q, dq, ref, gains, sole, p, res[0] + k * 2, res[1] + k * 1, res[2] + k * 1);
+      }
     }
   } else {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* dq = arg[1] + k * stride[1];
-      const zk_real* ref = arg[2] + k * stride[2];
-      const zk_real* gains = arg[3] + k * stride[3];
-      const zk_real* sole = arg[4] + k * stride[4];
-      const zk_real* p = arg[5] + k * stride[5];
-      sum += q[0] + q[1] + dq[0] + dq[1] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + p[0] + p[1] + p[2];
-      articulated_control_kernel(q, dq, ref, gains, sole, p, res[0] + k * 2, res[1] + k * 1, res[2] + k * 1);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ref = arg[2] + k * stride[2];
+        const zk_real* gains = arg[3] + k * stride[3];
+        const zk_real* sole = arg[4] + k * stride[4];
+        const zk_real* p = arg[5] + k * stride[5];
+        articulated_control_trig(q, dq, ref, gains, sole, p, zk_t + (k - zk_k0) * 4);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ref = arg[2] + k * stride[2];
+        const zk_real* gains = arg[3] + k * stride[3];
+        const zk_real* sole = arg[4] + k * stride[4];
+        const zk_real* p = arg[5] + k * stride[5];
+        sum += q[0] + q[1] + dq[0] + dq[1] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + p[0] + p[1] + p[2];
+        articulated_control_rest(zk_t + (k - zk_k0) * 4, q, dq, ref, gains, sole, p, res[0] + k * 2, res[1] + k * 1, res[2] + k * 1);
+      }
     }
   }
   if (sum - sum == ZK_C(0.0)) return 0;

@@ -557,6 +557,14 @@ CASADI_SYMBOL_EXPORT int point_mass_regulation_law_work_bytes(casadi_int *sz_arg
 #define ZK_KERNEL static inline
 #endif
 #endif
+
+/* Points per block of a batch loop: the sin/cos calls of a block are made in one pass, its
+ * arithmetic in a second, free of calls, that the compiler can vectorise. The sin/cos values
+ * of a block are on the stack: ZK_BLOCK times the function's sin/cos count. */
+#ifndef ZK_BLOCK
+#define ZK_BLOCK 32
+#endif
+
 /* the ZMP of the point mass (eq 7): the compact form, no checks */
 ZK_KERNEL void point_mass_zmp_kernel(const zk_real* pos, const zk_real* acc, const zk_real* p, zk_real* delta) {
   const zk_real zk_0 = p[1] + acc[1];

@@ -1536,11 +1536,35 @@ CASADI_SYMBOL_EXPORT int prismatic_mjcf_geometry_work_bytes(casadi_int *sz_arg, 
 #define ZK_KERNEL static inline
 #endif
 #endif
+
+/* Points per block of a batch loop: the sin/cos calls of a block are made in one pass, its
+ * arithmetic in a second, free of calls, that the compiler can vectorise. The sin/cos values
+ * of a block are on the stack: ZK_BLOCK times the function's sin/cos count. */
+#ifndef ZK_BLOCK
+#define ZK_BLOCK 32
+#endif
+
+/* prismatic_trunk: its 2 sin/cos calls */
+ZK_KERNEL void prismatic_trunk_trig(const zk_real* q, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)p;
+  zk_t[0] = ZK_SIN(q[0]);
+  zk_t[1] = ZK_COS(q[0]);
+}
+
+/* prismatic_trunk: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void prismatic_trunk_rest(const zk_real* zk_t, const zk_real* q, const zk_real* p, zk_real* pos) {
+  (void)q;
+  (void)p;
+  pos[0] = zk_t[0]*q[1];
+  pos[1] = zk_t[1]*q[1];
+}
+
 /* trunk position (x, y) in the stance-foot frame (eq kinematics): the compact form, no checks */
 ZK_KERNEL void prismatic_trunk_kernel(const zk_real* q, const zk_real* p, zk_real* pos) {
-  (void)p;
-  pos[0] = q[1]*ZK_SIN(q[0]);
-  pos[1] = q[1]*ZK_COS(q[0]);
+  zk_real zk_t[2];
+  prismatic_trunk_trig(q, p, zk_t);
+  prismatic_trunk_rest(zk_t, q, p, pos);
 }
 
 int prismatic_trunk_eval(const zk_real* q, const zk_real* p, zk_real* pos) {
@@ -1552,6 +1576,8 @@ int prismatic_trunk_eval(const zk_real* q, const zk_real* p, zk_real* pos) {
 
 int prismatic_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 2];
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
@@ -1562,18 +1588,34 @@ int prismatic_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real**
     zk_real p_[2];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* p = p_;
-      sum += q[0] + q[1];
-      prismatic_trunk_kernel(q, p, res[0] + k * 2);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = p_;
+        prismatic_trunk_trig(q, p, zk_t + (k - zk_k0) * 2);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = p_;
+        sum += q[0] + q[1];
+        prismatic_trunk_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 2);
+      }
     }
   } else {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* p = arg[1] + k * stride[1];
-      sum += q[0] + q[1];
-      prismatic_trunk_kernel(q, p, res[0] + k * 2);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = arg[1] + k * stride[1];
+        prismatic_trunk_trig(q, p, zk_t + (k - zk_k0) * 2);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = arg[1] + k * stride[1];
+        sum += q[0] + q[1];
+        prismatic_trunk_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 2);
+      }
     }
   }
   if (sum - sum == ZK_C(0.0)) return 0;
@@ -1584,15 +1626,31 @@ int prismatic_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real**
   return 0; /* the sum overflowed: every value is finite */
 }
 
-/* d(x, y)/dq, row-major (eq kinematics): the compact form, no checks */
-ZK_KERNEL void prismatic_trunk_jacobian_kernel(const zk_real* q, const zk_real* p, zk_real* J) {
+/* prismatic_trunk_jacobian: its 2 sin/cos calls */
+ZK_KERNEL void prismatic_trunk_jacobian_trig(const zk_real* q, const zk_real* p, zk_real* zk_t) {
+  (void)q;
   (void)p;
-  const zk_real zk_0 = ZK_COS(q[0]);
-  const zk_real zk_1 = ZK_SIN(q[0]);
+  zk_t[0] = ZK_COS(q[0]);
+  zk_t[1] = ZK_SIN(q[0]);
+}
+
+/* prismatic_trunk_jacobian: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void prismatic_trunk_jacobian_rest(const zk_real* zk_t, const zk_real* q, const zk_real* p, zk_real* J) {
+  (void)q;
+  (void)p;
+  const zk_real zk_0 = zk_t[0];
+  const zk_real zk_1 = zk_t[1];
   J[0] = q[1]*zk_0;
   J[1] = zk_1;
   J[2] = -q[1]*zk_1;
   J[3] = zk_0;
+}
+
+/* d(x, y)/dq, row-major (eq kinematics): the compact form, no checks */
+ZK_KERNEL void prismatic_trunk_jacobian_kernel(const zk_real* q, const zk_real* p, zk_real* J) {
+  zk_real zk_t[2];
+  prismatic_trunk_jacobian_trig(q, p, zk_t);
+  prismatic_trunk_jacobian_rest(zk_t, q, p, J);
 }
 
 int prismatic_trunk_jacobian_eval(const zk_real* q, const zk_real* p, zk_real* J) {
@@ -1604,6 +1662,8 @@ int prismatic_trunk_jacobian_eval(const zk_real* q, const zk_real* p, zk_real* J
 
 int prismatic_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 2];
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
@@ -1614,18 +1674,34 @@ int prismatic_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride, 
     zk_real p_[2];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* p = p_;
-      sum += q[0] + q[1];
-      prismatic_trunk_jacobian_kernel(q, p, res[0] + k * 4);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = p_;
+        prismatic_trunk_jacobian_trig(q, p, zk_t + (k - zk_k0) * 2);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = p_;
+        sum += q[0] + q[1];
+        prismatic_trunk_jacobian_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 4);
+      }
     }
   } else {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* p = arg[1] + k * stride[1];
-      sum += q[0] + q[1];
-      prismatic_trunk_jacobian_kernel(q, p, res[0] + k * 4);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = arg[1] + k * stride[1];
+        prismatic_trunk_jacobian_trig(q, p, zk_t + (k - zk_k0) * 2);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = arg[1] + k * stride[1];
+        sum += q[0] + q[1];
+        prismatic_trunk_jacobian_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 4);
+      }
     }
   }
   if (sum - sum == ZK_C(0.0)) return 0;
@@ -1636,13 +1712,29 @@ int prismatic_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride, 
   return 0; /* the sum overflowed: every value is finite */
 }
 
-/* the points drawn from the ankle to the trunk, (x, y) each (eq kinematics): the compact form, no checks */
-ZK_KERNEL void prismatic_skeleton_kernel(const zk_real* q, const zk_real* p, zk_real* points) {
+/* prismatic_skeleton: its 2 sin/cos calls */
+ZK_KERNEL void prismatic_skeleton_trig(const zk_real* q, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)p;
+  zk_t[0] = ZK_SIN(q[0]);
+  zk_t[1] = ZK_COS(q[0]);
+}
+
+/* prismatic_skeleton: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void prismatic_skeleton_rest(const zk_real* zk_t, const zk_real* q, const zk_real* p, zk_real* points) {
+  (void)q;
   (void)p;
   points[0] = ZK_C(0.0);
   points[1] = ZK_C(0.0);
-  points[2] = q[1]*ZK_SIN(q[0]);
-  points[3] = q[1]*ZK_COS(q[0]);
+  points[2] = zk_t[0]*q[1];
+  points[3] = zk_t[1]*q[1];
+}
+
+/* the points drawn from the ankle to the trunk, (x, y) each (eq kinematics): the compact form, no checks */
+ZK_KERNEL void prismatic_skeleton_kernel(const zk_real* q, const zk_real* p, zk_real* points) {
+  zk_real zk_t[2];
+  prismatic_skeleton_trig(q, p, zk_t);
+  prismatic_skeleton_rest(zk_t, q, p, points);
 }
 
 int prismatic_skeleton_eval(const zk_real* q, const zk_real* p, zk_real* points) {
@@ -1654,6 +1746,8 @@ int prismatic_skeleton_eval(const zk_real* q, const zk_real* p, zk_real* points)
 
 int prismatic_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 2];
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
@@ -1664,18 +1758,34 @@ int prismatic_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_rea
     zk_real p_[2];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* p = p_;
-      sum += q[0] + q[1];
-      prismatic_skeleton_kernel(q, p, res[0] + k * 4);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = p_;
+        prismatic_skeleton_trig(q, p, zk_t + (k - zk_k0) * 2);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = p_;
+        sum += q[0] + q[1];
+        prismatic_skeleton_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 4);
+      }
     }
   } else {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* p = arg[1] + k * stride[1];
-      sum += q[0] + q[1];
-      prismatic_skeleton_kernel(q, p, res[0] + k * 4);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = arg[1] + k * stride[1];
+        prismatic_skeleton_trig(q, p, zk_t + (k - zk_k0) * 2);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = arg[1] + k * stride[1];
+        sum += q[0] + q[1];
+        prismatic_skeleton_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 4);
+      }
     }
   }
   if (sum - sum == ZK_C(0.0)) return 0;
@@ -1686,10 +1796,31 @@ int prismatic_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_rea
   return 0; /* the sum overflowed: every value is finite */
 }
 
+/* prismatic_inverse_dynamics: its 2 sin/cos calls */
+ZK_KERNEL void prismatic_inverse_dynamics_trig(const zk_real* q, const zk_real* dq, const zk_real* ddq, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)dq;
+  (void)ddq;
+  (void)p;
+  zk_t[0] = ZK_SIN(q[0]);
+  zk_t[1] = ZK_COS(q[0]);
+}
+
+/* prismatic_inverse_dynamics: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void prismatic_inverse_dynamics_rest(const zk_real* zk_t, const zk_real* q, const zk_real* dq, const zk_real* ddq, const zk_real* p, zk_real* tau) {
+  (void)q;
+  (void)dq;
+  (void)ddq;
+  (void)p;
+  tau[0] = q[1]*p[0]*(-zk_t[0]*p[1] + ddq[0]*q[1] + ZK_C(2.0)*dq[1]*dq[0]);
+  tau[1] = p[0]*(zk_t[1]*p[1] + ddq[1] - (dq[0]*dq[0])*q[1]);
+}
+
 /* tau(q, dq, ddq) by Lagrange (eq 31-32): the compact form, no checks */
 ZK_KERNEL void prismatic_inverse_dynamics_kernel(const zk_real* q, const zk_real* dq, const zk_real* ddq, const zk_real* p, zk_real* tau) {
-  tau[0] = q[1]*p[0]*(ddq[0]*q[1] + ZK_C(2.0)*dq[1]*dq[0] - p[1]*ZK_SIN(q[0]));
-  tau[1] = p[0]*(ddq[1] - (dq[0]*dq[0])*q[1] + p[1]*ZK_COS(q[0]));
+  zk_real zk_t[2];
+  prismatic_inverse_dynamics_trig(q, dq, ddq, p, zk_t);
+  prismatic_inverse_dynamics_rest(zk_t, q, dq, ddq, p, tau);
 }
 
 int prismatic_inverse_dynamics_eval(const zk_real* q, const zk_real* dq, const zk_real* ddq, const zk_real* p, zk_real* tau) {
@@ -1704,6 +1835,8 @@ int prismatic_inverse_dynamics_eval(const zk_real* q, const zk_real* dq, const z
 
 int prismatic_inverse_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 2];
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
@@ -1715,22 +1848,42 @@ int prismatic_inverse_dynamics_batch(const zk_real** arg, const zk_index* stride
     p_[0] = arg[3][0];
     p_[1] = arg[3][1];
     sum = p_[0] + p_[1];
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* dq = arg[1] + k * stride[1];
-      const zk_real* ddq = arg[2] + k * stride[2];
-      const zk_real* p = p_;
-      sum += q[0] + q[1] + dq[0] + dq[1] + ddq[0] + ddq[1];
-      prismatic_inverse_dynamics_kernel(q, dq, ddq, p, res[0] + k * 2);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ddq = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        prismatic_inverse_dynamics_trig(q, dq, ddq, p, zk_t + (k - zk_k0) * 2);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ddq = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        sum += q[0] + q[1] + dq[0] + dq[1] + ddq[0] + ddq[1];
+        prismatic_inverse_dynamics_rest(zk_t + (k - zk_k0) * 2, q, dq, ddq, p, res[0] + k * 2);
+      }
     }
   } else {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* dq = arg[1] + k * stride[1];
-      const zk_real* ddq = arg[2] + k * stride[2];
-      const zk_real* p = arg[3] + k * stride[3];
-      sum += q[0] + q[1] + dq[0] + dq[1] + ddq[0] + ddq[1] + p[0] + p[1];
-      prismatic_inverse_dynamics_kernel(q, dq, ddq, p, res[0] + k * 2);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ddq = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        prismatic_inverse_dynamics_trig(q, dq, ddq, p, zk_t + (k - zk_k0) * 2);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ddq = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        sum += q[0] + q[1] + dq[0] + dq[1] + ddq[0] + ddq[1] + p[0] + p[1];
+        prismatic_inverse_dynamics_rest(zk_t + (k - zk_k0) * 2, q, dq, ddq, p, res[0] + k * 2);
+      }
     }
   }
   if (sum - sum == ZK_C(0.0)) return 0;
@@ -1747,11 +1900,32 @@ int prismatic_inverse_dynamics_batch(const zk_real** arg, const zk_index* stride
   return 0; /* the sum overflowed: every value is finite */
 }
 
+/* prismatic_forward_dynamics: its 2 sin/cos calls */
+ZK_KERNEL void prismatic_forward_dynamics_trig(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)dq;
+  (void)tau;
+  (void)p;
+  zk_t[0] = ZK_SIN(q[0]);
+  zk_t[1] = ZK_COS(q[0]);
+}
+
+/* prismatic_forward_dynamics: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void prismatic_forward_dynamics_rest(const zk_real* zk_t, const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* ddq) {
+  (void)q;
+  (void)dq;
+  (void)tau;
+  (void)p;
+  const zk_real zk_0 = (ZK_C(1.0)/p[0]);
+  ddq[0] = zk_0*(q[1]*p[0]*(zk_t[0]*p[1] - ZK_C(2.0)*dq[1]*dq[0]) + tau[0])/(q[1]*q[1]);
+  ddq[1] = zk_0*(tau[1] + p[0]*(-zk_t[1]*p[1] + (dq[0]*dq[0])*q[1]));
+}
+
 /* ddq(q, dq, tau) (eq 31-32): the compact form, no checks */
 ZK_KERNEL void prismatic_forward_dynamics_kernel(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* ddq) {
-  const zk_real zk_0 = (ZK_C(1.0)/p[0]);
-  ddq[0] = zk_0*(q[1]*p[0]*(-ZK_C(2.0)*dq[1]*dq[0] + p[1]*ZK_SIN(q[0])) + tau[0])/(q[1]*q[1]);
-  ddq[1] = zk_0*(tau[1] + p[0]*((dq[0]*dq[0])*q[1] - p[1]*ZK_COS(q[0])));
+  zk_real zk_t[2];
+  prismatic_forward_dynamics_trig(q, dq, tau, p, zk_t);
+  prismatic_forward_dynamics_rest(zk_t, q, dq, tau, p, ddq);
 }
 
 int prismatic_forward_dynamics_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* ddq) {
@@ -1766,6 +1940,8 @@ int prismatic_forward_dynamics_eval(const zk_real* q, const zk_real* dq, const z
 
 int prismatic_forward_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 2];
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
@@ -1777,22 +1953,42 @@ int prismatic_forward_dynamics_batch(const zk_real** arg, const zk_index* stride
     p_[0] = arg[3][0];
     p_[1] = arg[3][1];
     sum = p_[0] + p_[1];
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* dq = arg[1] + k * stride[1];
-      const zk_real* tau = arg[2] + k * stride[2];
-      const zk_real* p = p_;
-      sum += q[0] + q[1] + dq[0] + dq[1] + tau[0] + tau[1];
-      prismatic_forward_dynamics_kernel(q, dq, tau, p, res[0] + k * 2);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        prismatic_forward_dynamics_trig(q, dq, tau, p, zk_t + (k - zk_k0) * 2);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        sum += q[0] + q[1] + dq[0] + dq[1] + tau[0] + tau[1];
+        prismatic_forward_dynamics_rest(zk_t + (k - zk_k0) * 2, q, dq, tau, p, res[0] + k * 2);
+      }
     }
   } else {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* dq = arg[1] + k * stride[1];
-      const zk_real* tau = arg[2] + k * stride[2];
-      const zk_real* p = arg[3] + k * stride[3];
-      sum += q[0] + q[1] + dq[0] + dq[1] + tau[0] + tau[1] + p[0] + p[1];
-      prismatic_forward_dynamics_kernel(q, dq, tau, p, res[0] + k * 2);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        prismatic_forward_dynamics_trig(q, dq, tau, p, zk_t + (k - zk_k0) * 2);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        sum += q[0] + q[1] + dq[0] + dq[1] + tau[0] + tau[1] + p[0] + p[1];
+        prismatic_forward_dynamics_rest(zk_t + (k - zk_k0) * 2, q, dq, tau, p, res[0] + k * 2);
+      }
     }
   }
   if (sum - sum == ZK_C(0.0)) return 0;
@@ -1809,11 +2005,30 @@ int prismatic_forward_dynamics_batch(const zk_real** arg, const zk_index* stride
   return 0; /* the sum overflowed: every value is finite */
 }
 
+/* prismatic_zmp: its 2 sin/cos calls */
+ZK_KERNEL void prismatic_zmp_trig(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)dq;
+  (void)tau;
+  (void)p;
+  zk_t[0] = ZK_SIN(q[0]);
+  zk_t[1] = ZK_COS(q[0]);
+}
+
+/* prismatic_zmp: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void prismatic_zmp_rest(const zk_real* zk_t, const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta) {
+  (void)q;
+  (void)dq;
+  (void)tau;
+  (void)p;
+  delta[0] = q[1]*tau[0]/(zk_t[0]*tau[0] - zk_t[1]*tau[1]*q[1]);
+}
+
 /* the ZMP of the joint torques (eq 21): the compact form, no checks */
 ZK_KERNEL void prismatic_zmp_kernel(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta) {
-  (void)dq;
-  (void)p;
-  delta[0] = q[1]*tau[0]/(-tau[1]*q[1]*ZK_COS(q[0]) + tau[0]*ZK_SIN(q[0]));
+  zk_real zk_t[2];
+  prismatic_zmp_trig(q, dq, tau, p, zk_t);
+  prismatic_zmp_rest(zk_t, q, dq, tau, p, delta);
 }
 
 int prismatic_zmp_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta) {
@@ -1826,6 +2041,8 @@ int prismatic_zmp_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, 
 
 int prismatic_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 2];
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
@@ -1836,22 +2053,42 @@ int prismatic_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** r
     zk_real p_[2];
     p_[0] = arg[3][0];
     p_[1] = arg[3][1];
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* dq = arg[1] + k * stride[1];
-      const zk_real* tau = arg[2] + k * stride[2];
-      const zk_real* p = p_;
-      sum += q[0] + q[1] + tau[0] + tau[1];
-      prismatic_zmp_kernel(q, dq, tau, p, res[0] + k * 1);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        prismatic_zmp_trig(q, dq, tau, p, zk_t + (k - zk_k0) * 2);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        sum += q[0] + q[1] + tau[0] + tau[1];
+        prismatic_zmp_rest(zk_t + (k - zk_k0) * 2, q, dq, tau, p, res[0] + k * 1);
+      }
     }
   } else {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* dq = arg[1] + k * stride[1];
-      const zk_real* tau = arg[2] + k * stride[2];
-      const zk_real* p = arg[3] + k * stride[3];
-      sum += q[0] + q[1] + tau[0] + tau[1];
-      prismatic_zmp_kernel(q, dq, tau, p, res[0] + k * 1);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        prismatic_zmp_trig(q, dq, tau, p, zk_t + (k - zk_k0) * 2);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        sum += q[0] + q[1] + tau[0] + tau[1];
+        prismatic_zmp_rest(zk_t + (k - zk_k0) * 2, q, dq, tau, p, res[0] + k * 1);
+      }
     }
   }
   if (sum - sum == ZK_C(0.0)) return 0;
@@ -1864,11 +2101,29 @@ int prismatic_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** r
   return 0; /* the sum overflowed: every value is finite */
 }
 
+/* prismatic_zmp_constraint: its 2 sin/cos calls */
+ZK_KERNEL void prismatic_zmp_constraint_trig(const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)delta;
+  (void)p;
+  zk_t[0] = ZK_SIN(q[0]);
+  zk_t[1] = ZK_COS(q[0]);
+}
+
+/* prismatic_zmp_constraint: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void prismatic_zmp_constraint_rest(const zk_real* zk_t, const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* a) {
+  (void)q;
+  (void)delta;
+  (void)p;
+  a[0] = -zk_t[0]*delta[0] + q[1];
+  a[1] = zk_t[1]*delta[0]*q[1];
+}
+
 /* row a with a . tau = 0 iff the ZMP is at delta (eq 33): the compact form, no checks */
 ZK_KERNEL void prismatic_zmp_constraint_kernel(const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* a) {
-  (void)p;
-  a[0] = -delta[0]*ZK_SIN(q[0]) + q[1];
-  a[1] = delta[0]*q[1]*ZK_COS(q[0]);
+  zk_real zk_t[2];
+  prismatic_zmp_constraint_trig(q, delta, p, zk_t);
+  prismatic_zmp_constraint_rest(zk_t, q, delta, p, a);
 }
 
 int prismatic_zmp_constraint_eval(const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* a) {
@@ -1881,6 +2136,8 @@ int prismatic_zmp_constraint_eval(const zk_real* q, const zk_real* delta, const 
 
 int prismatic_zmp_constraint_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 2];
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
@@ -1891,20 +2148,38 @@ int prismatic_zmp_constraint_batch(const zk_real** arg, const zk_index* stride, 
     zk_real p_[2];
     p_[0] = arg[2][0];
     p_[1] = arg[2][1];
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* delta = arg[1] + k * stride[1];
-      const zk_real* p = p_;
-      sum += q[0] + q[1] + delta[0];
-      prismatic_zmp_constraint_kernel(q, delta, p, res[0] + k * 2);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* delta = arg[1] + k * stride[1];
+        const zk_real* p = p_;
+        prismatic_zmp_constraint_trig(q, delta, p, zk_t + (k - zk_k0) * 2);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* delta = arg[1] + k * stride[1];
+        const zk_real* p = p_;
+        sum += q[0] + q[1] + delta[0];
+        prismatic_zmp_constraint_rest(zk_t + (k - zk_k0) * 2, q, delta, p, res[0] + k * 2);
+      }
     }
   } else {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* delta = arg[1] + k * stride[1];
-      const zk_real* p = arg[2] + k * stride[2];
-      sum += q[0] + q[1] + delta[0];
-      prismatic_zmp_constraint_kernel(q, delta, p, res[0] + k * 2);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* delta = arg[1] + k * stride[1];
+        const zk_real* p = arg[2] + k * stride[2];
+        prismatic_zmp_constraint_trig(q, delta, p, zk_t + (k - zk_k0) * 2);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* delta = arg[1] + k * stride[1];
+        const zk_real* p = arg[2] + k * stride[2];
+        sum += q[0] + q[1] + delta[0];
+        prismatic_zmp_constraint_rest(zk_t + (k - zk_k0) * 2, q, delta, p, res[0] + k * 2);
+      }
     }
   }
   if (sum - sum == ZK_C(0.0)) return 0;
@@ -1917,11 +2192,29 @@ int prismatic_zmp_constraint_batch(const zk_real** arg, const zk_index* stride, 
   return 0; /* the sum overflowed: every value is finite */
 }
 
+/* prismatic_input_map: its 2 sin/cos calls */
+ZK_KERNEL void prismatic_input_map_trig(const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)delta;
+  (void)p;
+  zk_t[0] = ZK_COS(q[0]);
+  zk_t[1] = ZK_SIN(q[0]);
+}
+
+/* prismatic_input_map: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void prismatic_input_map_rest(const zk_real* zk_t, const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* b) {
+  (void)q;
+  (void)delta;
+  (void)p;
+  b[0] = zk_t[0]*delta[0]*q[1];
+  b[1] = zk_t[1]*delta[0] - q[1];
+}
+
 /* tau = b u (eq 25-26 (by analogy)): the compact form, no checks */
 ZK_KERNEL void prismatic_input_map_kernel(const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* b) {
-  (void)p;
-  b[0] = delta[0]*q[1]*ZK_COS(q[0]);
-  b[1] = delta[0]*ZK_SIN(q[0]) - q[1];
+  zk_real zk_t[2];
+  prismatic_input_map_trig(q, delta, p, zk_t);
+  prismatic_input_map_rest(zk_t, q, delta, p, b);
 }
 
 int prismatic_input_map_eval(const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* b) {
@@ -1934,6 +2227,8 @@ int prismatic_input_map_eval(const zk_real* q, const zk_real* delta, const zk_re
 
 int prismatic_input_map_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 2];
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
@@ -1944,20 +2239,38 @@ int prismatic_input_map_batch(const zk_real** arg, const zk_index* stride, zk_re
     zk_real p_[2];
     p_[0] = arg[2][0];
     p_[1] = arg[2][1];
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* delta = arg[1] + k * stride[1];
-      const zk_real* p = p_;
-      sum += q[0] + q[1] + delta[0];
-      prismatic_input_map_kernel(q, delta, p, res[0] + k * 2);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* delta = arg[1] + k * stride[1];
+        const zk_real* p = p_;
+        prismatic_input_map_trig(q, delta, p, zk_t + (k - zk_k0) * 2);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* delta = arg[1] + k * stride[1];
+        const zk_real* p = p_;
+        sum += q[0] + q[1] + delta[0];
+        prismatic_input_map_rest(zk_t + (k - zk_k0) * 2, q, delta, p, res[0] + k * 2);
+      }
     }
   } else {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* delta = arg[1] + k * stride[1];
-      const zk_real* p = arg[2] + k * stride[2];
-      sum += q[0] + q[1] + delta[0];
-      prismatic_input_map_kernel(q, delta, p, res[0] + k * 2);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* delta = arg[1] + k * stride[1];
+        const zk_real* p = arg[2] + k * stride[2];
+        prismatic_input_map_trig(q, delta, p, zk_t + (k - zk_k0) * 2);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* delta = arg[1] + k * stride[1];
+        const zk_real* p = arg[2] + k * stride[2];
+        sum += q[0] + q[1] + delta[0];
+        prismatic_input_map_rest(zk_t + (k - zk_k0) * 2, q, delta, p, res[0] + k * 2);
+      }
     }
   }
   if (sum - sum == ZK_C(0.0)) return 0;
@@ -1970,11 +2283,32 @@ int prismatic_input_map_batch(const zk_real** arg, const zk_index* stride, zk_re
   return 0; /* the sum overflowed: every value is finite */
 }
 
+/* prismatic_reduced_dynamics: its 2 sin/cos calls */
+ZK_KERNEL void prismatic_reduced_dynamics_trig(const zk_real* q, const zk_real* delta, const zk_real* u, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)delta;
+  (void)u;
+  (void)p;
+  zk_t[0] = ZK_SIN(q[0]);
+  zk_t[1] = ZK_COS(q[0]);
+}
+
+/* prismatic_reduced_dynamics: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void prismatic_reduced_dynamics_rest(const zk_real* zk_t, const zk_real* q, const zk_real* delta, const zk_real* u, const zk_real* p, zk_real* acc) {
+  (void)q;
+  (void)delta;
+  (void)u;
+  (void)p;
+  const zk_real zk_0 = (ZK_C(1.0)/p[0]);
+  acc[0] = u[0]*zk_0*(-zk_t[0]*q[1] + delta[0]);
+  acc[1] = zk_0*(-zk_t[1]*q[1]*u[0] - p[1]*p[0]);
+}
+
 /* trunk acceleration under the ZMP constraint (eq 27-28 (by analogy)): the compact form, no checks */
 ZK_KERNEL void prismatic_reduced_dynamics_kernel(const zk_real* q, const zk_real* delta, const zk_real* u, const zk_real* p, zk_real* acc) {
-  const zk_real zk_0 = (ZK_C(1.0)/p[0]);
-  acc[0] = u[0]*zk_0*(delta[0] - q[1]*ZK_SIN(q[0]));
-  acc[1] = zk_0*(-p[1]*p[0] - q[1]*u[0]*ZK_COS(q[0]));
+  zk_real zk_t[2];
+  prismatic_reduced_dynamics_trig(q, delta, u, p, zk_t);
+  prismatic_reduced_dynamics_rest(zk_t, q, delta, u, p, acc);
 }
 
 int prismatic_reduced_dynamics_eval(const zk_real* q, const zk_real* delta, const zk_real* u, const zk_real* p, zk_real* acc) {
@@ -1989,6 +2323,8 @@ int prismatic_reduced_dynamics_eval(const zk_real* q, const zk_real* delta, cons
 
 int prismatic_reduced_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 2];
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
@@ -2000,22 +2336,42 @@ int prismatic_reduced_dynamics_batch(const zk_real** arg, const zk_index* stride
     p_[0] = arg[3][0];
     p_[1] = arg[3][1];
     sum = p_[0] + p_[1];
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* delta = arg[1] + k * stride[1];
-      const zk_real* u = arg[2] + k * stride[2];
-      const zk_real* p = p_;
-      sum += q[0] + q[1] + delta[0] + u[0];
-      prismatic_reduced_dynamics_kernel(q, delta, u, p, res[0] + k * 2);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* delta = arg[1] + k * stride[1];
+        const zk_real* u = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        prismatic_reduced_dynamics_trig(q, delta, u, p, zk_t + (k - zk_k0) * 2);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* delta = arg[1] + k * stride[1];
+        const zk_real* u = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        sum += q[0] + q[1] + delta[0] + u[0];
+        prismatic_reduced_dynamics_rest(zk_t + (k - zk_k0) * 2, q, delta, u, p, res[0] + k * 2);
+      }
     }
   } else {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* delta = arg[1] + k * stride[1];
-      const zk_real* u = arg[2] + k * stride[2];
-      const zk_real* p = arg[3] + k * stride[3];
-      sum += q[0] + q[1] + delta[0] + u[0] + p[0] + p[1];
-      prismatic_reduced_dynamics_kernel(q, delta, u, p, res[0] + k * 2);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* delta = arg[1] + k * stride[1];
+        const zk_real* u = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        prismatic_reduced_dynamics_trig(q, delta, u, p, zk_t + (k - zk_k0) * 2);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* delta = arg[1] + k * stride[1];
+        const zk_real* u = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        sum += q[0] + q[1] + delta[0] + u[0] + p[0] + p[1];
+        prismatic_reduced_dynamics_rest(zk_t + (k - zk_k0) * 2, q, delta, u, p, res[0] + k * 2);
+      }
     }
   }
   if (sum - sum == ZK_C(0.0)) return 0;
@@ -2032,11 +2388,29 @@ int prismatic_reduced_dynamics_batch(const zk_real** arg, const zk_index* stride
   return 0; /* the sum overflowed: every value is finite */
 }
 
-/* feedback law, delta saturated to the sole [heel, toe] (eq 29-30 (by analogy)): the compact form, no checks */
-ZK_KERNEL void prismatic_control_kernel(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* u) {
-  const zk_real zk_0 = ZK_SIN(q[0]);
+/* prismatic_control: its 2 sin/cos calls */
+ZK_KERNEL void prismatic_control_trig(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)dq;
+  (void)ref;
+  (void)gains;
+  (void)sole;
+  (void)p;
+  zk_t[0] = ZK_SIN(q[0]);
+  zk_t[1] = ZK_COS(q[0]);
+}
+
+/* prismatic_control: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void prismatic_control_rest(const zk_real* zk_t, const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* u) {
+  (void)q;
+  (void)dq;
+  (void)ref;
+  (void)gains;
+  (void)sole;
+  (void)p;
+  const zk_real zk_0 = zk_t[0];
   const zk_real zk_1 = dq[0]*q[1];
-  const zk_real zk_2 = ZK_COS(q[0]);
+  const zk_real zk_2 = zk_t[1];
   const zk_real zk_3 = -p[1]*p[0] - gains[2]*ref[2] - gains[3]*zk_0*zk_1 + zk_2*(dq[1]*gains[3] + gains[2]*q[1]);
   const zk_real zk_4 = ZK_FMIN(sole[1], ZK_FMAX(sole[0], -gains[0]*ref[0] + gains[1]*(-ref[1] + zk_1*zk_2) + zk_0*(dq[1]*gains[1] + q[1]*(gains[0] + ZK_C(1.0)))));
   const zk_real zk_5 = zk_3/(q[1]*zk_2);
@@ -2044,6 +2418,13 @@ ZK_KERNEL void prismatic_control_kernel(const zk_real* q, const zk_real* dq, con
   tau[1] = zk_5*(-q[1] + zk_0*zk_4);
   delta[0] = zk_4;
   u[0] = zk_5;
+}
+
+/* feedback law, delta saturated to the sole [heel, toe] (eq 29-30 (by analogy)): the compact form, no checks */
+ZK_KERNEL void prismatic_control_kernel(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* u) {
+  zk_real zk_t[2];
+  prismatic_control_trig(q, dq, ref, gains, sole, p, zk_t);
+  prismatic_control_rest(zk_t, q, dq, ref, gains, sole, p, tau, delta, u);
 }
 
 int prismatic_control_eval(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* u) {
@@ -2062,6 +2443,8 @@ int prismatic_control_eval(const zk_real* q, const zk_real* dq, const zk_real* r
 
 int prismatic_control_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 2];
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
@@ -2073,26 +2456,50 @@ int prismatic_control_batch(const zk_real** arg, const zk_index* stride, zk_real
     p_[0] = arg[5][0];
     p_[1] = arg[5][1];
     sum = p_[0] + p_[1];
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* dq = arg[1] + k * stride[1];
-      const zk_real* ref = arg[2] + k * stride[2];
-      const zk_real* gains = arg[3] + k * stride[3];
-      const zk_real* sole = arg[4] + k * stride[4];
-      const zk_real* p = p_;
-      sum += q[0] + q[1] + dq[0] + dq[1] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1];
-      prismatic_control_kernel(q, dq, ref, gains, sole, p, res[0] + k * 2, res[1] + k * 1, res[2] + k * 1);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ref = arg[2] + k * stride[2];
+        const zk_real* gains = arg[3] + k * stride[3];
+        const zk_real* sole = arg[4] + k * stride[4];
+        const zk_real* p = p_;
+        prismatic_control_trig(q, dq, ref, gains, sole, p, zk_t + (k - zk_k0) * 2);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ref = arg[2] + k * stride[2];
+        const zk_real* gains = arg[3] + k * stride[3];
+        const zk_real* sole = arg[4] + k * stride[4];
+        const zk_real* p = p_;
+        sum += q[0] + q[1] + dq[0] + dq[1] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1];
+        prismatic_control_rest(zk_t + (k - zk_k0) * 2, q, dq, ref, gains, sole, p, res[0] + k * 2, res[1] + k * 1, res[2] + k * 1);
+      }
     }
   } else {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      const zk_real* dq = arg[1] + k * stride[1];
-      const zk_real* ref = arg[2] + k * stride[2];
-      const zk_real* gains = arg[3] + k * stride[3];
-      const zk_real* sole = arg[4] + k * stride[4];
-      const zk_real* p = arg[5] + k * stride[5];
-      sum += q[0] + q[1] + dq[0] + dq[1] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + p[0] + p[1];
-      prismatic_control_kernel(q, dq, ref, gains, sole, p, res[0] + k * 2, res[1] + k * 1, res[2] + k * 1);
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ref = arg[2] + k * stride[2];
+        const zk_real* gains = arg[3] + k * stride[3];
+        const zk_real* sole = arg[4] + k * stride[4];
+        const zk_real* p = arg[5] + k * stride[5];
+        prismatic_control_trig(q, dq, ref, gains, sole, p, zk_t + (k - zk_k0) * 2);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ref = arg[2] + k * stride[2];
+        const zk_real* gains = arg[3] + k * stride[3];
+        const zk_real* sole = arg[4] + k * stride[4];
+        const zk_real* p = arg[5] + k * stride[5];
+        sum += q[0] + q[1] + dq[0] + dq[1] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + p[0] + p[1];
+        prismatic_control_rest(zk_t + (k - zk_k0) * 2, q, dq, ref, gains, sole, p, res[0] + k * 2, res[1] + k * 1, res[2] + k * 1);
+      }
     }
   }
   if (sum - sum == ZK_C(0.0)) return 0;

@@ -114,7 +114,9 @@ def test_no_globals_no_allocation_float_math(model, tmp_path):
     undefined = {s[-1] for s in symbols if s[0] == "U"}
     assert not undefined & {"malloc", "calloc", "realloc", "free"}
     if any(f["trig"] for f in runtime.manifest()["models"][model]["functions"]):  # it computes sin/cos:
-        assert {"sinf", "cosf"} <= undefined  # the typed functions in float (the CasADi-convention ones stay double)
+        # the typed functions in float (the CasADi-convention ones stay double); gcc makes sinf(x)
+        # and cosf(x) of one x a single sincosf(x) call
+        assert {"sinf", "cosf"} <= undefined | ({"sinf", "cosf"} if "sincosf" in undefined else set())
 
 
 def test_the_docs_example_is_the_header():

@@ -32,6 +32,8 @@ class _Printer(C99CodePrinter):
     def _print_Symbol(self, expr):
         return self._names.get(expr, expr.name)
 
+    _print_Dummy = _print_Symbol
+
     def _print_Integer(self, expr):
         return f"ZK_C({float(expr)!r})"
 
@@ -75,16 +77,54 @@ for _name in _MATH:  # C99CodePrinter prints these itself, in double: take them 
     setattr(_Printer, f"_print_{_name}", _Printer._print_Function)
 
 
+TRIG_ARRAY = "zk_t"  # the values of a function's sin/cos calls, in model.c.jinja
+_RESERVED = {TRIG_ARRAY, "zk_k0", "zk_end", "k", "n", "arg", "res", "stride", "sum"}  # the batch loop's own names
+
+
 def function_body(spec, form=None):
-    """{"locals": [C statements], "assignments": [C statements]} computing ``spec``'s outputs from
-    its inputs, ports addressed by name (``q[0]``, ``delta[0]``); from ``form`` (replacements,
-    outputs) if given, else from :func:`.compact.compact_function`."""
+    """{"trig": [C expressions], "locals": [C statements], "assignments": [C statements]}
+    computing ``spec``'s outputs from its inputs, ports addressed by name (``q[0]``,
+    ``delta[0]``); from ``form`` (replacements, outputs) if given, else from
+    :func:`.compact.compact_function`. Every sin/cos call is one of ``trig``, written in the
+    inputs alone, and read by the locals and assignments as ``zk_t[j]``: the batch loop makes
+    the calls for a block of points in one pass and the arithmetic in another."""
     names = [p.name for p in spec.inputs + spec.outputs]
-    if len(set(names)) != len(names):
-        raise EmitError(f"{spec.name}: port names {names} must differ to be C parameters")
+    if len(set(names)) != len(names) or _RESERVED & set(names):
+        raise EmitError(f"{spec.name}: port names {names} must differ, and differ from {sorted(_RESERVED)}, "
+                        "to be C parameters")
     symbols = {s: f"{port.name}[{i}]" for port in spec.inputs for i, s in enumerate(port.symbols)}
     replacements, exprs = form or compact_function([e for port in spec.outputs for e in port.symbols])
+    calls, trig_symbols, replacements, exprs = _hoist_trig(replacements, exprs)
     printer = _Printer(symbols)
+    trig = [printer.doprint(c) for c in calls]
+    printer = _Printer({**symbols, **{t: f"{TRIG_ARRAY}[{j}]" for j, t in enumerate(trig_symbols)}})
     local = [f"const zk_real {s.name} = {printer.doprint(e)};" for s, e in replacements]
     targets = [f"{port.name}[{i}]" for port in spec.outputs for i in range(port.size)]
-    return {"locals": local, "assignments": [f"{t} = {printer.doprint(e)};" for t, e in zip(targets, exprs)]}
+    return {"trig": trig, "locals": local,
+            "assignments": [f"{t} = {printer.doprint(e)};" for t, e in zip(targets, exprs)]}
+
+
+_TRIG = (sp.sin, sp.cos)
+
+
+def _hoist_trig(replacements, exprs):
+    """(calls, symbols, replacements, exprs): the distinct sin/cos calls of a form in order of
+    first use, their arguments written in the inputs alone (the replacements substituted
+    back), a symbol for each, and the form with every call replaced by its symbol."""
+    definition, whole, calls, index = dict(replacements), {}, [], {}
+
+    def in_inputs(expr):  # only arguments of sin/cos are expanded: small, unlike a whole form
+        if expr not in whole:
+            whole[expr] = expr.xreplace({s: in_inputs(definition[s]) for s in expr.free_symbols if s in definition})
+        return whole[expr]
+
+    for expr in [e for _, e in replacements] + list(exprs):
+        for call in sorted(expr.atoms(*_TRIG), key=sp.default_sort_key):
+            if call not in index:
+                full = call.func(in_inputs(call.args[0]))
+                if full not in calls:
+                    calls.append(full)
+                index[call] = calls.index(full)
+    symbols = [sp.Dummy(f"trig{j}") for j in range(len(calls))]
+    rules = {call: symbols[j] for call, j in index.items()}
+    return calls, symbols, [(s, e.xreplace(rules)) for s, e in replacements], [e.xreplace(rules) for e in exprs]
