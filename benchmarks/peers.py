@@ -304,8 +304,10 @@ def main(argv=None):
                         line += f"  (a Python loop, timed on {runs[peer][1]} points)"
                 print(line)
             point = [a[0] for a in args]
-            single = float(np.median([min(timeit.repeat(lambda: fn(*point), number=20_000, repeat=5)) / 20_000
-                                      for _ in range(n_runs)]))  # one point from Python, as runtime_speed.py
+            # one point from Python, as runtime_speed.py, in many short repeats: on a loaded machine
+            # the best of them is the one the least interrupted
+            single = float(np.median([min(timeit.repeat(lambda: fn(*point), number=2_000, repeat=50)) / 2_000
+                                      for _ in range(n_runs)]))
             goals[name] = (ratios, single)
         print_goals(goals)
 
