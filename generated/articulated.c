@@ -1749,10 +1749,10 @@ ZK_KERNEL void articulated_trunk_jacobian_trig(const zk_real* q, const zk_real* 
 ZK_KERNEL void articulated_trunk_jacobian_rest(const zk_real* zk_t, const zk_real* q, const zk_real* p, zk_real* J) {
   (void)q;
   (void)p;
-  J[0] = zk_t[0]*p[1];
-  J[1] = zk_t[1]*p[1];
-  J[2] = -zk_t[2]*p[1];
-  J[3] = -zk_t[3]*p[1];
+  J[0] = p[1]*zk_t[0];
+  J[1] = p[1]*zk_t[1];
+  J[2] = -p[1]*zk_t[2];
+  J[3] = -p[1]*zk_t[3];
 }
 
 /* d(x, y)/dq, row-major (eq kinematics): the compact form, no checks */
@@ -1846,8 +1846,8 @@ ZK_KERNEL void articulated_skeleton_rest(const zk_real* zk_t, const zk_real* q, 
   points[1] = ZK_C(0.0);
   points[2] = p[1]*zk_0;
   points[3] = p[1]*zk_1;
-  points[4] = p[1]*(zk_t[2] + zk_0);
-  points[5] = p[1]*(zk_t[3] + zk_1);
+  points[4] = p[1]*(zk_0 + zk_t[2]);
+  points[5] = p[1]*(zk_1 + zk_t[3]);
 }
 
 /* the points drawn from the ankle to the trunk, (x, y) each (eq kinematics): the compact form, no checks */
@@ -2172,7 +2172,7 @@ ZK_KERNEL void articulated_zmp_rest(const zk_real* zk_t, const zk_real* q, const
   (void)p;
   const zk_real zk_0 = zk_t[0];
   const zk_real zk_1 = zk_t[1];
-  delta[0] = p[1]*(tau[0] + tau[1])*(zk_t[2]*zk_0 - zk_t[3]*zk_1)/(tau[0]*zk_0 - tau[1]*zk_1);
+  delta[0] = p[1]*(tau[0] + tau[1])*(zk_0*zk_t[2] - zk_1*zk_t[3])/(tau[0]*zk_0 - tau[1]*zk_1);
 }
 
 /* the ZMP of the joint torques (eq 21-22): the compact form, no checks */
@@ -2275,7 +2275,7 @@ ZK_KERNEL void articulated_zmp_constraint_rest(const zk_real* zk_t, const zk_rea
   (void)p;
   const zk_real zk_0 = zk_t[0];
   const zk_real zk_1 = zk_t[1];
-  const zk_real zk_2 = zk_t[2]*zk_0 - zk_t[3]*zk_1;
+  const zk_real zk_2 = zk_0*zk_t[2] - zk_1*zk_t[3];
   a[0] = -delta[0]*zk_0 + p[1]*zk_2;
   a[1] = delta[0]*zk_1 + p[1]*zk_2;
 }
@@ -2376,7 +2376,7 @@ ZK_KERNEL void articulated_input_map_rest(const zk_real* zk_t, const zk_real* q,
   (void)p;
   const zk_real zk_0 = zk_t[0];
   const zk_real zk_1 = zk_t[1];
-  const zk_real zk_2 = p[1]*(zk_t[2]*zk_1 - zk_t[3]*zk_0);
+  const zk_real zk_2 = p[1]*(-zk_0*zk_t[3] + zk_1*zk_t[2]);
   b[0] = delta[0]*zk_0 + zk_2;
   b[1] = delta[0]*zk_1 - zk_2;
 }

@@ -1556,8 +1556,8 @@ ZK_KERNEL void prismatic_trunk_trig(const zk_real* q, const zk_real* p, zk_real*
 ZK_KERNEL void prismatic_trunk_rest(const zk_real* zk_t, const zk_real* q, const zk_real* p, zk_real* pos) {
   (void)q;
   (void)p;
-  pos[0] = zk_t[0]*q[1];
-  pos[1] = zk_t[1]*q[1];
+  pos[0] = q[1]*zk_t[0];
+  pos[1] = q[1]*zk_t[1];
 }
 
 /* trunk position (x, y) in the stance-foot frame (eq kinematics): the compact form, no checks */
@@ -1726,8 +1726,8 @@ ZK_KERNEL void prismatic_skeleton_rest(const zk_real* zk_t, const zk_real* q, co
   (void)p;
   points[0] = ZK_C(0.0);
   points[1] = ZK_C(0.0);
-  points[2] = zk_t[0]*q[1];
-  points[3] = zk_t[1]*q[1];
+  points[2] = q[1]*zk_t[0];
+  points[3] = q[1]*zk_t[1];
 }
 
 /* the points drawn from the ankle to the trunk, (x, y) each (eq kinematics): the compact form, no checks */
@@ -1812,8 +1812,8 @@ ZK_KERNEL void prismatic_inverse_dynamics_rest(const zk_real* zk_t, const zk_rea
   (void)dq;
   (void)ddq;
   (void)p;
-  tau[0] = q[1]*p[0]*(-zk_t[0]*p[1] + ddq[0]*q[1] + ZK_C(2.0)*dq[1]*dq[0]);
-  tau[1] = p[0]*(zk_t[1]*p[1] + ddq[1] - (dq[0]*dq[0])*q[1]);
+  tau[0] = q[1]*p[0]*(ddq[0]*q[1] + ZK_C(2.0)*dq[1]*dq[0] - p[1]*zk_t[0]);
+  tau[1] = p[0]*(ddq[1] - (dq[0]*dq[0])*q[1] + p[1]*zk_t[1]);
 }
 
 /* tau(q, dq, ddq) by Lagrange (eq 31-32): the compact form, no checks */
@@ -1917,8 +1917,8 @@ ZK_KERNEL void prismatic_forward_dynamics_rest(const zk_real* zk_t, const zk_rea
   (void)tau;
   (void)p;
   const zk_real zk_0 = (ZK_C(1.0)/p[0]);
-  ddq[0] = zk_0*(q[1]*p[0]*(zk_t[0]*p[1] - ZK_C(2.0)*dq[1]*dq[0]) + tau[0])/(q[1]*q[1]);
-  ddq[1] = zk_0*(tau[1] + p[0]*(-zk_t[1]*p[1] + (dq[0]*dq[0])*q[1]));
+  ddq[0] = zk_0*(q[1]*p[0]*(-ZK_C(2.0)*dq[1]*dq[0] + p[1]*zk_t[0]) + tau[0])/(q[1]*q[1]);
+  ddq[1] = zk_0*(tau[1] + p[0]*((dq[0]*dq[0])*q[1] - p[1]*zk_t[1]));
 }
 
 /* ddq(q, dq, tau) (eq 31-32): the compact form, no checks */
@@ -2021,7 +2021,7 @@ ZK_KERNEL void prismatic_zmp_rest(const zk_real* zk_t, const zk_real* q, const z
   (void)dq;
   (void)tau;
   (void)p;
-  delta[0] = q[1]*tau[0]/(zk_t[0]*tau[0] - zk_t[1]*tau[1]*q[1]);
+  delta[0] = q[1]*tau[0]/(-tau[1]*q[1]*zk_t[1] + tau[0]*zk_t[0]);
 }
 
 /* the ZMP of the joint torques (eq 21): the compact form, no checks */
@@ -2115,8 +2115,8 @@ ZK_KERNEL void prismatic_zmp_constraint_rest(const zk_real* zk_t, const zk_real*
   (void)q;
   (void)delta;
   (void)p;
-  a[0] = -zk_t[0]*delta[0] + q[1];
-  a[1] = zk_t[1]*delta[0]*q[1];
+  a[0] = -delta[0]*zk_t[0] + q[1];
+  a[1] = delta[0]*q[1]*zk_t[1];
 }
 
 /* row a with a . tau = 0 iff the ZMP is at delta (eq 33): the compact form, no checks */
@@ -2206,8 +2206,8 @@ ZK_KERNEL void prismatic_input_map_rest(const zk_real* zk_t, const zk_real* q, c
   (void)q;
   (void)delta;
   (void)p;
-  b[0] = zk_t[0]*delta[0]*q[1];
-  b[1] = zk_t[1]*delta[0] - q[1];
+  b[0] = delta[0]*q[1]*zk_t[0];
+  b[1] = delta[0]*zk_t[1] - q[1];
 }
 
 /* tau = b u (eq 25-26 (by analogy)): the compact form, no checks */
@@ -2300,8 +2300,8 @@ ZK_KERNEL void prismatic_reduced_dynamics_rest(const zk_real* zk_t, const zk_rea
   (void)u;
   (void)p;
   const zk_real zk_0 = (ZK_C(1.0)/p[0]);
-  acc[0] = u[0]*zk_0*(-zk_t[0]*q[1] + delta[0]);
-  acc[1] = zk_0*(-zk_t[1]*q[1]*u[0] - p[1]*p[0]);
+  acc[0] = u[0]*zk_0*(delta[0] - q[1]*zk_t[0]);
+  acc[1] = zk_0*(-p[1]*p[0] - q[1]*u[0]*zk_t[1]);
 }
 
 /* trunk acceleration under the ZMP constraint (eq 27-28 (by analogy)): the compact form, no checks */

@@ -25,9 +25,10 @@ class EmitError(ValueError):
 class _Printer(C99CodePrinter):
     """C99 with every constant and math call in zk_real; names from ``names``."""
 
-    def __init__(self, names):
+    def __init__(self, names, calls=None):
         super().__init__({"strict": True, "math_macros": {}})  # no M_PI_2...: not C99
         self._names = names
+        self._calls = calls or {}  # {sin/cos call: the C name of its value}
 
     def _print_Symbol(self, expr):
         return self._names.get(expr, expr.name)
@@ -55,6 +56,8 @@ class _Printer(C99CodePrinter):
         raise EmitError(f"no typed C for the power {expr}")
 
     def _print_Function(self, expr):
+        if expr in self._calls:
+            return self._calls[expr]
         name = type(expr).__name__
         if name not in _MATH:
             raise EmitError(f"no typed C for the function {name} in {expr}")
@@ -94,10 +97,11 @@ def function_body(spec, form=None):
                         "to be C parameters")
     symbols = {s: f"{port.name}[{i}]" for port in spec.inputs for i, s in enumerate(port.symbols)}
     replacements, exprs = form or compact_function([e for port in spec.outputs for e in port.symbols])
-    calls, trig_symbols, replacements, exprs = _hoist_trig(replacements, exprs)
-    printer = _Printer(symbols)
-    trig = [printer.doprint(c) for c in calls]
-    printer = _Printer({**symbols, **{t: f"{TRIG_ARRAY}[{j}]" for j, t in enumerate(trig_symbols)}})
+    calls, index = _trig_calls(replacements, exprs)
+    trig = [_Printer(symbols).doprint(c) for c in calls]
+    # the calls are named where they are printed, not substituted: the expressions, and so the
+    # order of their operations and their rounding, stay what they were
+    printer = _Printer(symbols, {call: f"{TRIG_ARRAY}[{j}]" for call, j in index.items()})
     local = [f"const zk_real {s.name} = {printer.doprint(e)};" for s, e in replacements]
     targets = [f"{port.name}[{i}]" for port in spec.outputs for i in range(port.size)]
     return {"trig": trig, "locals": local,
@@ -107,10 +111,10 @@ def function_body(spec, form=None):
 _TRIG = (sp.sin, sp.cos)
 
 
-def _hoist_trig(replacements, exprs):
-    """(calls, symbols, replacements, exprs): the distinct sin/cos calls of a form in order of
-    first use, their arguments written in the inputs alone (the replacements substituted
-    back), a symbol for each, and the form with every call replaced by its symbol."""
+def _trig_calls(replacements, exprs):
+    """(calls, index): the distinct sin/cos calls of a form in order of first use, their
+    arguments written in the inputs alone (the replacements substituted back), and for every
+    call as it occurs in the form, its position in ``calls``."""
     definition, whole, calls, index = dict(replacements), {}, [], {}
 
     def in_inputs(expr):  # only arguments of sin/cos are expanded: small, unlike a whole form
@@ -125,6 +129,4 @@ def _hoist_trig(replacements, exprs):
                 if full not in calls:
                     calls.append(full)
                 index[call] = calls.index(full)
-    symbols = [sp.Dummy(f"trig{j}") for j in range(len(calls))]
-    rules = {call: symbols[j] for call, j in index.items()}
-    return calls, symbols, [(s, e.xreplace(rules)) for s, e in replacements], [e.xreplace(rules) for e in exprs]
+    return calls, index
