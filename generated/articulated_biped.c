@@ -4966,10 +4966,46 @@ CASADI_SYMBOL_EXPORT int articulated_biped_mjcf_geometry_work_bytes(casadi_int *
 /* ---- Typed functions (derive/codegen/templates/model.c.jinja) -------------------------- */
 #include "articulated_biped.h"
 
+/* The kernels are inlined into the batch loops: no call per point, and the work on a port
+ * broadcast to every point (stride 0) is hoisted out of the loop. */
+#ifndef ZK_KERNEL
+#if defined(__GNUC__)
+#define ZK_KERNEL static inline __attribute__((always_inline))
+#else
+#define ZK_KERNEL static inline
+#endif
+#endif
+
+/* Points per block of a batch loop: the sin/cos calls of a block are made in one pass, its
+ * arithmetic in a second, free of calls, that the compiler can vectorise. The sin/cos values
+ * of a block are on the stack: ZK_BLOCK times the function's sin/cos count. */
+#ifndef ZK_BLOCK
+#define ZK_BLOCK 32
+#endif
+
+/* articulated_biped_trunk: its 4 sin/cos calls */
+ZK_KERNEL void articulated_biped_trunk_trig(const zk_real* q, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)p;
+  zk_t[0] = ZK_SIN(q[0]);
+  zk_t[1] = ZK_SIN(q[1]);
+  zk_t[2] = ZK_COS(q[0]);
+  zk_t[3] = ZK_COS(q[1]);
+}
+
+/* articulated_biped_trunk: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void articulated_biped_trunk_rest(const zk_real* zk_t, const zk_real* q, const zk_real* p, zk_real* pos) {
+  (void)q;
+  (void)p;
+  pos[0] = p[0]*(zk_t[0] + zk_t[1]);
+  pos[1] = p[0]*(zk_t[2] + zk_t[3]);
+}
+
 /* trunk (hip) position (x, y) in the stance-foot frame (eq kinematics): the compact form, no checks */
-static void articulated_biped_trunk_kernel(const zk_real* q, const zk_real* p, zk_real* pos) {
-  pos[0] = p[0]*(ZK_SIN(q[0]) + ZK_SIN(q[1]));
-  pos[1] = p[0]*(ZK_COS(q[0]) + ZK_COS(q[1]));
+ZK_KERNEL void articulated_biped_trunk_kernel(const zk_real* q, const zk_real* p, zk_real* pos) {
+  zk_real zk_t[4];
+  articulated_biped_trunk_trig(q, p, zk_t);
+  articulated_biped_trunk_rest(zk_t, q, p, pos);
 }
 
 int articulated_biped_trunk_eval(const zk_real* q, const zk_real* p, zk_real* pos) {
@@ -4982,24 +5018,86 @@ int articulated_biped_trunk_eval(const zk_real* q, const zk_real* p, zk_real* po
 
 int articulated_biped_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 4];
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[1] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[4];
+    p_[0] = arg[1][0];
+    p_[1] = arg[1][1];
+    p_[2] = arg[1][2];
+    p_[3] = arg[1][3];
+    sum = p_[0];
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = p_;
+        articulated_biped_trunk_trig(q, p, zk_t + (k - zk_k0) * 4);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = p_;
+        sum += q[0] + q[1];
+        articulated_biped_trunk_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 2);
+      }
+    }
+  } else {
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = arg[1] + k * stride[1];
+        articulated_biped_trunk_trig(q, p, zk_t + (k - zk_k0) * 4);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = arg[1] + k * stride[1];
+        sum += q[0] + q[1] + p[0];
+        articulated_biped_trunk_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 2);
+      }
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[1] + k * stride[1];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (p[0] - p[0]);
-    articulated_biped_trunk_kernel(q, p, res[0] + k * 2);
+    if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
+}
+
+/* articulated_biped_trunk_jacobian: its 4 sin/cos calls */
+ZK_KERNEL void articulated_biped_trunk_jacobian_trig(const zk_real* q, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)p;
+  zk_t[0] = ZK_COS(q[0]);
+  zk_t[1] = ZK_COS(q[1]);
+  zk_t[2] = ZK_SIN(q[0]);
+  zk_t[3] = ZK_SIN(q[1]);
+}
+
+/* articulated_biped_trunk_jacobian: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void articulated_biped_trunk_jacobian_rest(const zk_real* zk_t, const zk_real* q, const zk_real* p, zk_real* J) {
+  (void)q;
+  (void)p;
+  J[0] = p[0]*zk_t[0];
+  J[1] = p[0]*zk_t[1];
+  J[2] = -p[0]*zk_t[2];
+  J[3] = -p[0]*zk_t[3];
 }
 
 /* d(x, y)/d(stance coordinates), row-major 2 x 2 (eq kinematics): the compact form, no checks */
-static void articulated_biped_trunk_jacobian_kernel(const zk_real* q, const zk_real* p, zk_real* J) {
-  J[0] = p[0]*ZK_COS(q[0]);
-  J[1] = p[0]*ZK_COS(q[1]);
-  J[2] = -p[0]*ZK_SIN(q[0]);
-  J[3] = -p[0]*ZK_SIN(q[1]);
+ZK_KERNEL void articulated_biped_trunk_jacobian_kernel(const zk_real* q, const zk_real* p, zk_real* J) {
+  zk_real zk_t[4];
+  articulated_biped_trunk_jacobian_trig(q, p, zk_t);
+  articulated_biped_trunk_jacobian_rest(zk_t, q, p, J);
 }
 
 int articulated_biped_trunk_jacobian_eval(const zk_real* q, const zk_real* p, zk_real* J) {
@@ -5012,22 +5110,88 @@ int articulated_biped_trunk_jacobian_eval(const zk_real* q, const zk_real* p, zk
 
 int articulated_biped_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 4];
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[1] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[4];
+    p_[0] = arg[1][0];
+    p_[1] = arg[1][1];
+    p_[2] = arg[1][2];
+    p_[3] = arg[1][3];
+    sum = p_[0];
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = p_;
+        articulated_biped_trunk_jacobian_trig(q, p, zk_t + (k - zk_k0) * 4);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = p_;
+        sum += q[0] + q[1];
+        articulated_biped_trunk_jacobian_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 4);
+      }
+    }
+  } else {
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = arg[1] + k * stride[1];
+        articulated_biped_trunk_jacobian_trig(q, p, zk_t + (k - zk_k0) * 4);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = arg[1] + k * stride[1];
+        sum += q[0] + q[1] + p[0];
+        articulated_biped_trunk_jacobian_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 4);
+      }
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[1] + k * stride[1];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (p[0] - p[0]);
-    articulated_biped_trunk_jacobian_kernel(q, p, res[0] + k * 4);
+    if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
+}
+
+/* articulated_biped_swing_foot: its 8 sin/cos calls */
+ZK_KERNEL void articulated_biped_swing_foot_trig(const zk_real* q, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)p;
+  zk_t[0] = ZK_SIN(q[0]);
+  zk_t[1] = ZK_SIN(q[1]);
+  zk_t[2] = ZK_SIN(q[2]);
+  zk_t[3] = ZK_SIN(q[3]);
+  zk_t[4] = ZK_COS(q[0]);
+  zk_t[5] = ZK_COS(q[1]);
+  zk_t[6] = ZK_COS(q[2]);
+  zk_t[7] = ZK_COS(q[3]);
+}
+
+/* articulated_biped_swing_foot: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void articulated_biped_swing_foot_rest(const zk_real* zk_t, const zk_real* q, const zk_real* p, zk_real* pos) {
+  (void)q;
+  (void)p;
+  pos[0] = p[0]*(zk_t[0] + zk_t[1] - zk_t[2] - zk_t[3]);
+  pos[1] = p[0]*(zk_t[4] + zk_t[5] - zk_t[6] - zk_t[7]);
 }
 
 /* swing foot position (x, y) in the stance-foot frame (eq kinematics): the compact form, no checks */
-static void articulated_biped_swing_foot_kernel(const zk_real* q, const zk_real* p, zk_real* pos) {
-  pos[0] = p[0]*(ZK_SIN(q[0]) + ZK_SIN(q[1]) - ZK_SIN(q[2]) - ZK_SIN(q[3]));
-  pos[1] = p[0]*(ZK_COS(q[0]) + ZK_COS(q[1]) - ZK_COS(q[2]) - ZK_COS(q[3]));
+ZK_KERNEL void articulated_biped_swing_foot_kernel(const zk_real* q, const zk_real* p, zk_real* pos) {
+  zk_real zk_t[8];
+  articulated_biped_swing_foot_trig(q, p, zk_t);
+  articulated_biped_swing_foot_rest(zk_t, q, p, pos);
 }
 
 int articulated_biped_swing_foot_eval(const zk_real* q, const zk_real* p, zk_real* pos) {
@@ -5040,28 +5204,94 @@ int articulated_biped_swing_foot_eval(const zk_real* q, const zk_real* p, zk_rea
 
 int articulated_biped_swing_foot_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 8];
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[1] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[4];
+    p_[0] = arg[1][0];
+    p_[1] = arg[1][1];
+    p_[2] = arg[1][2];
+    p_[3] = arg[1][3];
+    sum = p_[0];
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = p_;
+        articulated_biped_swing_foot_trig(q, p, zk_t + (k - zk_k0) * 8);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = p_;
+        sum += q[0] + q[1] + q[2] + q[3];
+        articulated_biped_swing_foot_rest(zk_t + (k - zk_k0) * 8, q, p, res[0] + k * 2);
+      }
+    }
+  } else {
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = arg[1] + k * stride[1];
+        articulated_biped_swing_foot_trig(q, p, zk_t + (k - zk_k0) * 8);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = arg[1] + k * stride[1];
+        sum += q[0] + q[1] + q[2] + q[3] + p[0];
+        articulated_biped_swing_foot_rest(zk_t + (k - zk_k0) * 8, q, p, res[0] + k * 2);
+      }
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[1] + k * stride[1];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]) + (p[0] - p[0]);
-    articulated_biped_swing_foot_kernel(q, p, res[0] + k * 2);
+    if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
+}
+
+/* articulated_biped_swing_foot_jacobian: its 8 sin/cos calls */
+ZK_KERNEL void articulated_biped_swing_foot_jacobian_trig(const zk_real* q, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)p;
+  zk_t[0] = ZK_COS(q[0]);
+  zk_t[1] = ZK_COS(q[1]);
+  zk_t[2] = ZK_COS(q[2]);
+  zk_t[3] = ZK_COS(q[3]);
+  zk_t[4] = ZK_SIN(q[0]);
+  zk_t[5] = ZK_SIN(q[1]);
+  zk_t[6] = ZK_SIN(q[2]);
+  zk_t[7] = ZK_SIN(q[3]);
+}
+
+/* articulated_biped_swing_foot_jacobian: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void articulated_biped_swing_foot_jacobian_rest(const zk_real* zk_t, const zk_real* q, const zk_real* p, zk_real* J) {
+  (void)q;
+  (void)p;
+  J[0] = p[0]*zk_t[0];
+  J[1] = p[0]*zk_t[1];
+  J[2] = -p[0]*zk_t[2];
+  J[3] = -p[0]*zk_t[3];
+  J[4] = -p[0]*zk_t[4];
+  J[5] = -p[0]*zk_t[5];
+  J[6] = p[0]*zk_t[6];
+  J[7] = p[0]*zk_t[7];
 }
 
 /* d(swing foot)/dq, row-major 2 x 4 (eq kinematics): the compact form, no checks */
-static void articulated_biped_swing_foot_jacobian_kernel(const zk_real* q, const zk_real* p, zk_real* J) {
-  J[0] = p[0]*ZK_COS(q[0]);
-  J[1] = p[0]*ZK_COS(q[1]);
-  J[2] = -p[0]*ZK_COS(q[2]);
-  J[3] = -p[0]*ZK_COS(q[3]);
-  J[4] = -p[0]*ZK_SIN(q[0]);
-  J[5] = -p[0]*ZK_SIN(q[1]);
-  J[6] = p[0]*ZK_SIN(q[2]);
-  J[7] = p[0]*ZK_SIN(q[3]);
+ZK_KERNEL void articulated_biped_swing_foot_jacobian_kernel(const zk_real* q, const zk_real* p, zk_real* J) {
+  zk_real zk_t[8];
+  articulated_biped_swing_foot_jacobian_trig(q, p, zk_t);
+  articulated_biped_swing_foot_jacobian_rest(zk_t, q, p, J);
 }
 
 int articulated_biped_swing_foot_jacobian_eval(const zk_real* q, const zk_real* p, zk_real* J) {
@@ -5074,30 +5304,92 @@ int articulated_biped_swing_foot_jacobian_eval(const zk_real* q, const zk_real* 
 
 int articulated_biped_swing_foot_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 8];
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[1] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[4];
+    p_[0] = arg[1][0];
+    p_[1] = arg[1][1];
+    p_[2] = arg[1][2];
+    p_[3] = arg[1][3];
+    sum = p_[0];
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = p_;
+        articulated_biped_swing_foot_jacobian_trig(q, p, zk_t + (k - zk_k0) * 8);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = p_;
+        sum += q[0] + q[1] + q[2] + q[3];
+        articulated_biped_swing_foot_jacobian_rest(zk_t + (k - zk_k0) * 8, q, p, res[0] + k * 8);
+      }
+    }
+  } else {
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = arg[1] + k * stride[1];
+        articulated_biped_swing_foot_jacobian_trig(q, p, zk_t + (k - zk_k0) * 8);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = arg[1] + k * stride[1];
+        sum += q[0] + q[1] + q[2] + q[3] + p[0];
+        articulated_biped_swing_foot_jacobian_rest(zk_t + (k - zk_k0) * 8, q, p, res[0] + k * 8);
+      }
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[1] + k * stride[1];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]) + (p[0] - p[0]);
-    articulated_biped_swing_foot_jacobian_kernel(q, p, res[0] + k * 8);
+    if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
-/* trunk position (x, y) and d(x, y)/d(stance coordinates), row-major 2 x 2 (eq kinematics): the compact form, no checks */
-static void articulated_biped_trunk_chain_kernel(const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J) {
-  const zk_real zk_0 = ZK_SIN(q[0]);
-  const zk_real zk_1 = ZK_SIN(q[1]);
-  const zk_real zk_2 = ZK_COS(q[0]);
-  const zk_real zk_3 = ZK_COS(q[1]);
+/* articulated_biped_trunk_chain: its 4 sin/cos calls */
+ZK_KERNEL void articulated_biped_trunk_chain_trig(const zk_real* q, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)p;
+  zk_t[0] = ZK_SIN(q[0]);
+  zk_t[1] = ZK_SIN(q[1]);
+  zk_t[2] = ZK_COS(q[0]);
+  zk_t[3] = ZK_COS(q[1]);
+}
+
+/* articulated_biped_trunk_chain: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void articulated_biped_trunk_chain_rest(const zk_real* zk_t, const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J) {
+  (void)q;
+  (void)p;
+  const zk_real zk_0 = zk_t[0];
+  const zk_real zk_1 = zk_t[1];
+  const zk_real zk_2 = zk_t[2];
+  const zk_real zk_3 = zk_t[3];
   pos[0] = p[0]*(zk_0 + zk_1);
   pos[1] = p[0]*(zk_2 + zk_3);
   J[0] = p[0]*zk_2;
   J[1] = p[0]*zk_3;
   J[2] = -p[0]*zk_0;
   J[3] = -p[0]*zk_1;
+}
+
+/* trunk position (x, y) and d(x, y)/d(stance coordinates), row-major 2 x 2 (eq kinematics): the compact form, no checks */
+ZK_KERNEL void articulated_biped_trunk_chain_kernel(const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J) {
+  zk_real zk_t[4];
+  articulated_biped_trunk_chain_trig(q, p, zk_t);
+  articulated_biped_trunk_chain_rest(zk_t, q, p, pos, J);
 }
 
 int articulated_biped_trunk_chain_eval(const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J) {
@@ -5111,28 +5403,87 @@ int articulated_biped_trunk_chain_eval(const zk_real* q, const zk_real* p, zk_re
 
 int articulated_biped_trunk_chain_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 4];
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[1] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[4];
+    p_[0] = arg[1][0];
+    p_[1] = arg[1][1];
+    p_[2] = arg[1][2];
+    p_[3] = arg[1][3];
+    sum = p_[0];
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = p_;
+        articulated_biped_trunk_chain_trig(q, p, zk_t + (k - zk_k0) * 4);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = p_;
+        sum += q[0] + q[1];
+        articulated_biped_trunk_chain_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 2, res[1] + k * 4);
+      }
+    }
+  } else {
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = arg[1] + k * stride[1];
+        articulated_biped_trunk_chain_trig(q, p, zk_t + (k - zk_k0) * 4);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = arg[1] + k * stride[1];
+        sum += q[0] + q[1] + p[0];
+        articulated_biped_trunk_chain_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 2, res[1] + k * 4);
+      }
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[1] + k * stride[1];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (p[0] - p[0]);
-    articulated_biped_trunk_chain_kernel(q, p, res[0] + k * 2, res[1] + k * 4);
+    if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
-/* swing foot position (x, y) and d(swing foot)/dq, row-major 2 x 4 (eq kinematics): the compact form, no checks */
-static void articulated_biped_swing_chain_kernel(const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J) {
-  const zk_real zk_0 = ZK_SIN(q[0]);
-  const zk_real zk_1 = ZK_SIN(q[1]);
-  const zk_real zk_2 = ZK_SIN(q[2]);
-  const zk_real zk_3 = ZK_SIN(q[3]);
-  const zk_real zk_4 = ZK_COS(q[0]);
-  const zk_real zk_5 = ZK_COS(q[1]);
-  const zk_real zk_6 = ZK_COS(q[2]);
-  const zk_real zk_7 = ZK_COS(q[3]);
+/* articulated_biped_swing_chain: its 8 sin/cos calls */
+ZK_KERNEL void articulated_biped_swing_chain_trig(const zk_real* q, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)p;
+  zk_t[0] = ZK_SIN(q[0]);
+  zk_t[1] = ZK_SIN(q[1]);
+  zk_t[2] = ZK_SIN(q[2]);
+  zk_t[3] = ZK_SIN(q[3]);
+  zk_t[4] = ZK_COS(q[0]);
+  zk_t[5] = ZK_COS(q[1]);
+  zk_t[6] = ZK_COS(q[2]);
+  zk_t[7] = ZK_COS(q[3]);
+}
+
+/* articulated_biped_swing_chain: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void articulated_biped_swing_chain_rest(const zk_real* zk_t, const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J) {
+  (void)q;
+  (void)p;
+  const zk_real zk_0 = zk_t[0];
+  const zk_real zk_1 = zk_t[1];
+  const zk_real zk_2 = zk_t[2];
+  const zk_real zk_3 = zk_t[3];
+  const zk_real zk_4 = zk_t[4];
+  const zk_real zk_5 = zk_t[5];
+  const zk_real zk_6 = zk_t[6];
+  const zk_real zk_7 = zk_t[7];
   pos[0] = p[0]*(zk_0 + zk_1 - zk_2 - zk_3);
   pos[1] = p[0]*(zk_4 + zk_5 - zk_6 - zk_7);
   J[0] = p[0]*zk_4;
@@ -5143,6 +5494,13 @@ static void articulated_biped_swing_chain_kernel(const zk_real* q, const zk_real
   J[5] = -p[0]*zk_1;
   J[6] = p[0]*zk_2;
   J[7] = p[0]*zk_3;
+}
+
+/* swing foot position (x, y) and d(swing foot)/dq, row-major 2 x 4 (eq kinematics): the compact form, no checks */
+ZK_KERNEL void articulated_biped_swing_chain_kernel(const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J) {
+  zk_real zk_t[8];
+  articulated_biped_swing_chain_trig(q, p, zk_t);
+  articulated_biped_swing_chain_rest(zk_t, q, p, pos, J);
 }
 
 int articulated_biped_swing_chain_eval(const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J) {
@@ -5156,36 +5514,99 @@ int articulated_biped_swing_chain_eval(const zk_real* q, const zk_real* p, zk_re
 
 int articulated_biped_swing_chain_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 8];
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[1] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[4];
+    p_[0] = arg[1][0];
+    p_[1] = arg[1][1];
+    p_[2] = arg[1][2];
+    p_[3] = arg[1][3];
+    sum = p_[0];
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = p_;
+        articulated_biped_swing_chain_trig(q, p, zk_t + (k - zk_k0) * 8);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = p_;
+        sum += q[0] + q[1] + q[2] + q[3];
+        articulated_biped_swing_chain_rest(zk_t + (k - zk_k0) * 8, q, p, res[0] + k * 2, res[1] + k * 8);
+      }
+    }
+  } else {
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = arg[1] + k * stride[1];
+        articulated_biped_swing_chain_trig(q, p, zk_t + (k - zk_k0) * 8);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = arg[1] + k * stride[1];
+        sum += q[0] + q[1] + q[2] + q[3] + p[0];
+        articulated_biped_swing_chain_rest(zk_t + (k - zk_k0) * 8, q, p, res[0] + k * 2, res[1] + k * 8);
+      }
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[1] + k * stride[1];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]) + (p[0] - p[0]);
-    articulated_biped_swing_chain_kernel(q, p, res[0] + k * 2, res[1] + k * 8);
+    if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
-/* tau(q, dq, ddq) by Lagrange over every body (eq 19-20 (all bodies)): the compact form, no checks */
-static void articulated_biped_inverse_dynamics_kernel(const zk_real* q, const zk_real* dq, const zk_real* ddq, const zk_real* p, zk_real* tau) {
-  const zk_real zk_0 = ZK_SIN(q[0]);
+/* articulated_biped_inverse_dynamics: its 8 sin/cos calls */
+ZK_KERNEL void articulated_biped_inverse_dynamics_trig(const zk_real* q, const zk_real* dq, const zk_real* ddq, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)dq;
+  (void)ddq;
+  (void)p;
+  zk_t[0] = ZK_SIN(q[0]);
+  zk_t[1] = ZK_SIN(q[1]);
+  zk_t[2] = ZK_COS(q[0]);
+  zk_t[3] = ZK_COS(q[1]);
+  zk_t[4] = ZK_SIN(q[2]);
+  zk_t[5] = ZK_COS(q[2]);
+  zk_t[6] = ZK_SIN(q[3]);
+  zk_t[7] = ZK_COS(q[3]);
+}
+
+/* articulated_biped_inverse_dynamics: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void articulated_biped_inverse_dynamics_rest(const zk_real* zk_t, const zk_real* q, const zk_real* dq, const zk_real* ddq, const zk_real* p, zk_real* tau) {
+  (void)q;
+  (void)dq;
+  (void)ddq;
+  (void)p;
+  const zk_real zk_0 = zk_t[0];
   const zk_real zk_1 = ZK_C(2.0)*p[2];
   const zk_real zk_2 = ZK_C(3.0)*p[3];
-  const zk_real zk_3 = ZK_SIN(q[1]);
-  const zk_real zk_4 = ZK_COS(q[0]);
-  const zk_real zk_5 = ZK_COS(q[1]);
+  const zk_real zk_3 = zk_t[1];
+  const zk_real zk_4 = zk_t[2];
+  const zk_real zk_5 = zk_t[3];
   const zk_real zk_6 = zk_0*zk_3 + zk_4*zk_5;
   const zk_real zk_7 = (dq[1]*dq[1]);
   const zk_real zk_8 = zk_0*zk_5 - zk_3*zk_4;
   const zk_real zk_9 = ZK_C(6.0)*p[2];
-  const zk_real zk_10 = ZK_SIN(q[2]);
-  const zk_real zk_11 = ZK_COS(q[2]);
+  const zk_real zk_10 = zk_t[4];
+  const zk_real zk_11 = zk_t[5];
   const zk_real zk_12 = zk_0*zk_10 + zk_11*zk_4;
   const zk_real zk_13 = ZK_C(9.0)*ddq[2];
-  const zk_real zk_14 = ZK_SIN(q[3]);
-  const zk_real zk_15 = ZK_COS(q[3]);
+  const zk_real zk_14 = zk_t[6];
+  const zk_real zk_15 = zk_t[7];
   const zk_real zk_16 = zk_0*zk_14 + zk_15*zk_4;
   const zk_real zk_17 = ZK_C(3.0)*ddq[3];
   const zk_real zk_18 = zk_0*zk_11 - zk_10*zk_4;
@@ -5209,6 +5630,13 @@ static void articulated_biped_inverse_dynamics_kernel(const zk_real* q, const zk
   tau[3] = zk_32*(p[0]*(-ZK_C(3.0)*ddq[0]*zk_16 - ZK_C(3.0)*ddq[1]*zk_27 + ZK_C(3.0)*ddq[2]*zk_30 + ZK_C(2.0)*ddq[3] - ZK_C(3.0)*zk_19*zk_31 + ZK_C(3.0)*zk_21*zk_24 + ZK_C(3.0)*zk_29*zk_7) + zk_14*zk_2);
 }
 
+/* tau(q, dq, ddq) by Lagrange over every body (eq 19-20 (all bodies)): the compact form, no checks */
+ZK_KERNEL void articulated_biped_inverse_dynamics_kernel(const zk_real* q, const zk_real* dq, const zk_real* ddq, const zk_real* p, zk_real* tau) {
+  zk_real zk_t[8];
+  articulated_biped_inverse_dynamics_trig(q, dq, ddq, p, zk_t);
+  articulated_biped_inverse_dynamics_rest(zk_t, q, dq, ddq, p, tau);
+}
+
 int articulated_biped_inverse_dynamics_eval(const zk_real* q, const zk_real* dq, const zk_real* ddq, const zk_real* p, zk_real* tau) {
   if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
   if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_ERR_INPUT;
@@ -5221,36 +5649,109 @@ int articulated_biped_inverse_dynamics_eval(const zk_real* q, const zk_real* dq,
 
 int articulated_biped_inverse_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 8];
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[3] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[4];
+    p_[0] = arg[3][0];
+    p_[1] = arg[3][1];
+    p_[2] = arg[3][2];
+    p_[3] = arg[3][3];
+    sum = p_[0] + p_[1] + p_[2] + p_[3];
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ddq = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        articulated_biped_inverse_dynamics_trig(q, dq, ddq, p, zk_t + (k - zk_k0) * 8);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ddq = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ddq[0] + ddq[1] + ddq[2] + ddq[3];
+        articulated_biped_inverse_dynamics_rest(zk_t + (k - zk_k0) * 8, q, dq, ddq, p, res[0] + k * 4);
+      }
+    }
+  } else {
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ddq = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        articulated_biped_inverse_dynamics_trig(q, dq, ddq, p, zk_t + (k - zk_k0) * 8);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ddq = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ddq[0] + ddq[1] + ddq[2] + ddq[3] + p[0] + p[1] + p[2] + p[3];
+        articulated_biped_inverse_dynamics_rest(zk_t + (k - zk_k0) * 8, q, dq, ddq, p, res[0] + k * 4);
+      }
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* ddq = arg[2] + k * stride[2];
+    if (!(isfinite(ddq[0]) && isfinite(ddq[1]) && isfinite(ddq[2]) && isfinite(ddq[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[3] + k * stride[3];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]) + (dq[0] - dq[0]) + (dq[1] - dq[1]) + (dq[2] - dq[2]) + (dq[3] - dq[3]) + (ddq[0] - ddq[0]) + (ddq[1] - ddq[1]) + (ddq[2] - ddq[2]) + (ddq[3] - ddq[3]) + (p[0] - p[0]) + (p[1] - p[1]) + (p[2] - p[2]) + (p[3] - p[3]);
-    articulated_biped_inverse_dynamics_kernel(q, dq, ddq, p, res[0] + k * 4);
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
-/* ddq(q, dq, tau) by the LDL^T of M (eq 19-20 (all bodies)): the compact form, no checks */
-static void articulated_biped_forward_dynamics_kernel(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* ddq) {
+/* articulated_biped_forward_dynamics: its 8 sin/cos calls */
+ZK_KERNEL void articulated_biped_forward_dynamics_trig(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)dq;
+  (void)tau;
+  (void)p;
+  zk_t[0] = ZK_SIN(q[0]);
+  zk_t[1] = ZK_SIN(q[1]);
+  zk_t[2] = ZK_COS(q[0]);
+  zk_t[3] = ZK_COS(q[1]);
+  zk_t[4] = ZK_COS(q[2]);
+  zk_t[5] = ZK_SIN(q[2]);
+  zk_t[6] = ZK_COS(q[3]);
+  zk_t[7] = ZK_SIN(q[3]);
+}
+
+/* articulated_biped_forward_dynamics: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void articulated_biped_forward_dynamics_rest(const zk_real* zk_t, const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* ddq) {
+  (void)q;
+  (void)dq;
+  (void)tau;
+  (void)p;
   const zk_real zk_0 = (p[0]*p[0]);
   const zk_real zk_1 = p[2]*zk_0;
   const zk_real zk_2 = p[1]*zk_0;
   const zk_real zk_3 = (ZK_C(1.0)/(zk_1 + (ZK_C(3.3333333333333335))*zk_2));
-  const zk_real zk_4 = ZK_SIN(q[0]);
+  const zk_real zk_4 = zk_t[0];
   const zk_real zk_5 = p[3]*p[0];
   const zk_real zk_6 = p[2]*zk_5;
   const zk_real zk_7 = p[1]*zk_5;
   const zk_real zk_8 = (dq[1]*dq[1]);
-  const zk_real zk_9 = ZK_SIN(q[1]);
-  const zk_real zk_10 = ZK_COS(q[0]);
+  const zk_real zk_9 = zk_t[1];
+  const zk_real zk_10 = zk_t[2];
   const zk_real zk_11 = zk_1*zk_10;
   const zk_real zk_12 = zk_11*zk_9;
-  const zk_real zk_13 = ZK_COS(q[1]);
+  const zk_real zk_13 = zk_t[3];
   const zk_real zk_14 = (ZK_C(2.5))*zk_2;
   const zk_real zk_15 = zk_13*zk_14;
   const zk_real zk_16 = zk_15*zk_4;
@@ -5259,19 +5760,19 @@ static void articulated_biped_forward_dynamics_kernel(const zk_real* q, const zk
   const zk_real zk_19 = zk_1*zk_4;
   const zk_real zk_20 = zk_13*zk_19;
   const zk_real zk_21 = (dq[2]*dq[2]);
-  const zk_real zk_22 = ZK_COS(q[2]);
+  const zk_real zk_22 = zk_t[4];
   const zk_real zk_23 = (ZK_C(1.5))*zk_2;
   const zk_real zk_24 = zk_22*zk_23;
   const zk_real zk_25 = zk_21*zk_24;
-  const zk_real zk_26 = ZK_SIN(q[2]);
+  const zk_real zk_26 = zk_t[5];
   const zk_real zk_27 = zk_23*zk_26;
   const zk_real zk_28 = zk_21*zk_27;
   const zk_real zk_29 = (dq[3]*dq[3]);
-  const zk_real zk_30 = ZK_COS(q[3]);
+  const zk_real zk_30 = zk_t[6];
   const zk_real zk_31 = (ZK_C(0.5))*zk_2;
   const zk_real zk_32 = zk_30*zk_31;
   const zk_real zk_33 = zk_29*zk_32;
-  const zk_real zk_34 = ZK_SIN(q[3]);
+  const zk_real zk_34 = zk_t[7];
   const zk_real zk_35 = zk_31*zk_34;
   const zk_real zk_36 = zk_29*zk_35;
   const zk_real zk_37 = tau[0] - zk_10*zk_28 - zk_10*zk_36 + zk_12*zk_8 - zk_16*zk_8 + zk_18*zk_8 - zk_20*zk_8 + zk_25*zk_4 + zk_33*zk_4 + zk_4*zk_6 + (ZK_C(3.5))*zk_4*zk_7;
@@ -5302,6 +5803,13 @@ static void articulated_biped_forward_dynamics_kernel(const zk_real* q, const zk
   ddq[3] = zk_56;
 }
 
+/* ddq(q, dq, tau) by the LDL^T of M (eq 19-20 (all bodies)): the compact form, no checks */
+ZK_KERNEL void articulated_biped_forward_dynamics_kernel(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* ddq) {
+  zk_real zk_t[8];
+  articulated_biped_forward_dynamics_trig(q, dq, tau, p, zk_t);
+  articulated_biped_forward_dynamics_rest(zk_t, q, dq, tau, p, ddq);
+}
+
 int articulated_biped_forward_dynamics_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* ddq) {
   if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
   if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_ERR_INPUT;
@@ -5314,50 +5822,123 @@ int articulated_biped_forward_dynamics_eval(const zk_real* q, const zk_real* dq,
 
 int articulated_biped_forward_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 8];
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[3] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[4];
+    p_[0] = arg[3][0];
+    p_[1] = arg[3][1];
+    p_[2] = arg[3][2];
+    p_[3] = arg[3][3];
+    sum = p_[0] + p_[1] + p_[2] + p_[3];
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        articulated_biped_forward_dynamics_trig(q, dq, tau, p, zk_t + (k - zk_k0) * 8);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3];
+        articulated_biped_forward_dynamics_rest(zk_t + (k - zk_k0) * 8, q, dq, tau, p, res[0] + k * 4);
+      }
+    }
+  } else {
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        articulated_biped_forward_dynamics_trig(q, dq, tau, p, zk_t + (k - zk_k0) * 8);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3] + p[0] + p[1] + p[2] + p[3];
+        articulated_biped_forward_dynamics_rest(zk_t + (k - zk_k0) * 8, q, dq, tau, p, res[0] + k * 4);
+      }
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* tau = arg[2] + k * stride[2];
+    if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[3] + k * stride[3];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]) + (dq[0] - dq[0]) + (dq[1] - dq[1]) + (dq[2] - dq[2]) + (dq[3] - dq[3]) + (tau[0] - tau[0]) + (tau[1] - tau[1]) + (tau[2] - tau[2]) + (tau[3] - tau[3]) + (p[0] - p[0]) + (p[1] - p[1]) + (p[2] - p[2]) + (p[3] - p[3]);
-    articulated_biped_forward_dynamics_kernel(q, dq, tau, p, res[0] + k * 4);
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
-/* the ZMP of the joint torques, every body's inertia included (eq 21-22 (all bodies)): the compact form, no checks */
-static void articulated_biped_zmp_kernel(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta) {
+/* articulated_biped_zmp: its 8 sin/cos calls */
+ZK_KERNEL void articulated_biped_zmp_trig(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)dq;
+  (void)tau;
+  (void)p;
+  zk_t[0] = ZK_COS(q[0]);
+  zk_t[1] = ZK_COS(q[1]);
+  zk_t[2] = ZK_COS(q[2]);
+  zk_t[3] = ZK_COS(q[3]);
+  zk_t[4] = ZK_SIN(q[3]);
+  zk_t[5] = ZK_SIN(q[0]);
+  zk_t[6] = ZK_SIN(q[1]);
+  zk_t[7] = ZK_SIN(q[2]);
+}
+
+/* articulated_biped_zmp: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void articulated_biped_zmp_rest(const zk_real* zk_t, const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta) {
+  (void)q;
+  (void)dq;
+  (void)tau;
+  (void)p;
   const zk_real zk_0 = -p[3];
   const zk_real zk_1 = (dq[0]*dq[0]);
-  const zk_real zk_2 = ZK_COS(q[0]);
+  const zk_real zk_2 = zk_t[0];
   const zk_real zk_3 = zk_1*zk_2;
   const zk_real zk_4 = p[0]*zk_3;
   const zk_real zk_5 = (dq[1]*dq[1]);
-  const zk_real zk_6 = ZK_COS(q[1]);
+  const zk_real zk_6 = zk_t[1];
   const zk_real zk_7 = zk_5*zk_6;
   const zk_real zk_8 = p[0]*zk_7;
   const zk_real zk_9 = zk_0 + zk_4;
   const zk_real zk_10 = zk_8 + zk_9;
-  const zk_real zk_11 = ZK_COS(q[2]);
+  const zk_real zk_11 = zk_t[2];
   const zk_real zk_12 = (dq[2]*dq[2]);
   const zk_real zk_13 = zk_11*zk_12;
   const zk_real zk_14 = (ZK_C(0.5))*p[0];
   const zk_real zk_15 = (dq[3]*dq[3]);
-  const zk_real zk_16 = ZK_COS(q[3]);
+  const zk_real zk_16 = zk_t[3];
   const zk_real zk_17 = zk_15*zk_16;
-  const zk_real zk_18 = ZK_SIN(q[3]);
+  const zk_real zk_18 = zk_t[4];
   const zk_real zk_19 = (ZK_C(0.5))*zk_16;
-  const zk_real zk_20 = ZK_SIN(q[0]);
+  const zk_real zk_20 = zk_t[5];
   const zk_real zk_21 = (p[0]*p[0]);
   const zk_real zk_22 = p[1]*zk_21;
   const zk_real zk_23 = zk_20*zk_22;
   const zk_real zk_24 = zk_1*zk_23;
-  const zk_real zk_25 = ZK_SIN(q[1]);
+  const zk_real zk_25 = zk_t[6];
   const zk_real zk_26 = zk_19*zk_22;
-  const zk_real zk_27 = ZK_SIN(q[2]);
+  const zk_real zk_27 = zk_t[7];
   const zk_real zk_28 = (ZK_C(0.5))*zk_18;
   const zk_real zk_29 = zk_22*zk_28;
   const zk_real zk_30 = p[2]*zk_21;
@@ -5407,6 +5988,13 @@ static void articulated_biped_zmp_kernel(const zk_real* q, const zk_real* dq, co
   delta[0] = (-tau[0] - tau[1] - tau[2] - tau[3])/(p[1]*(-zk_0 - ZK_C(0.5)*zk_4) + p[1]*(-ZK_C(0.5)*zk_8 - zk_9) + p[1]*((ZK_C(0.5))*p[0]*zk_11*zk_12 - zk_10) + p[1]*(p[3] + p[0]*zk_13 + zk_14*zk_17 - zk_4 - zk_8) - p[2]*zk_10 + zk_63*(-p[3]*p[1]*zk_14*zk_18 + (ZK_C(0.5))*p[1]*zk_1*zk_18*zk_2*zk_21 + (ZK_C(0.5))*p[1]*zk_12*zk_16*zk_21*zk_27 + (ZK_C(0.5))*p[1]*zk_18*zk_21*zk_5*zk_6 + tau[3] - zk_13*zk_29 - zk_19*zk_24 - zk_25*zk_26*zk_5) + zk_66*(-p[3]*zk_42*zk_53 + (ZK_C(1.5))*p[1]*zk_1*zk_2*zk_21*zk_27 + (ZK_C(0.5))*p[1]*zk_11*zk_15*zk_18*zk_21 + (ZK_C(1.5))*p[1]*zk_21*zk_27*zk_5*zk_6 + tau[2] - zk_22*zk_27*zk_65 - zk_24*zk_44 - zk_44*zk_5*zk_64) + zk_73*(p[3]*zk_57 + p[3]*zk_59 + tau[1] - zk_12*zk_43*zk_6 - zk_22*zk_3*zk_58 - zk_3*zk_70 - zk_39*zk_72 + zk_64*zk_65 + zk_64*zk_71 + zk_67*zk_68 + zk_68*zk_69) + (-zk_31*zk_33*zk_63 + zk_31*zk_55 - zk_40*zk_73 - zk_48*zk_66)*(p[3]*zk_52 + p[3]*zk_54 + tau[0] - zk_12*zk_32*zk_42 + zk_2*zk_5*zk_70 + zk_23*zk_65 + zk_23*zk_71 + zk_32*zk_5*zk_58 - zk_32*zk_72 - zk_67*zk_7 - zk_69*zk_7));
 }
 
+/* the ZMP of the joint torques, every body's inertia included (eq 21-22 (all bodies)): the compact form, no checks */
+ZK_KERNEL void articulated_biped_zmp_kernel(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta) {
+  zk_real zk_t[8];
+  articulated_biped_zmp_trig(q, dq, tau, p, zk_t);
+  articulated_biped_zmp_rest(zk_t, q, dq, tau, p, delta);
+}
+
 int articulated_biped_zmp_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta) {
   if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
   if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_ERR_INPUT;
@@ -5419,43 +6007,116 @@ int articulated_biped_zmp_eval(const zk_real* q, const zk_real* dq, const zk_rea
 
 int articulated_biped_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 8];
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[3] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[4];
+    p_[0] = arg[3][0];
+    p_[1] = arg[3][1];
+    p_[2] = arg[3][2];
+    p_[3] = arg[3][3];
+    sum = p_[0] + p_[1] + p_[2] + p_[3];
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        articulated_biped_zmp_trig(q, dq, tau, p, zk_t + (k - zk_k0) * 8);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3];
+        articulated_biped_zmp_rest(zk_t + (k - zk_k0) * 8, q, dq, tau, p, res[0] + k * 1);
+      }
+    }
+  } else {
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        articulated_biped_zmp_trig(q, dq, tau, p, zk_t + (k - zk_k0) * 8);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3] + p[0] + p[1] + p[2] + p[3];
+        articulated_biped_zmp_rest(zk_t + (k - zk_k0) * 8, q, dq, tau, p, res[0] + k * 1);
+      }
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* tau = arg[2] + k * stride[2];
+    if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[3] + k * stride[3];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]) + (dq[0] - dq[0]) + (dq[1] - dq[1]) + (dq[2] - dq[2]) + (dq[3] - dq[3]) + (tau[0] - tau[0]) + (tau[1] - tau[1]) + (tau[2] - tau[2]) + (tau[3] - tau[3]) + (p[0] - p[0]) + (p[1] - p[1]) + (p[2] - p[2]) + (p[3] - p[3]);
-    articulated_biped_zmp_kernel(q, dq, tau, p, res[0] + k * 1);
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
-/* ground reaction (f_x, f_y) on the stance foot (eq 21-22 (all bodies)): the compact form, no checks */
-static void articulated_biped_ground_reaction_kernel(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* f) {
-  const zk_real zk_0 = ZK_SIN(q[0]);
+/* articulated_biped_ground_reaction: its 8 sin/cos calls */
+ZK_KERNEL void articulated_biped_ground_reaction_trig(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)dq;
+  (void)tau;
+  (void)p;
+  zk_t[0] = ZK_SIN(q[0]);
+  zk_t[1] = ZK_SIN(q[1]);
+  zk_t[2] = ZK_SIN(q[2]);
+  zk_t[3] = ZK_SIN(q[3]);
+  zk_t[4] = ZK_COS(q[3]);
+  zk_t[5] = ZK_COS(q[0]);
+  zk_t[6] = ZK_COS(q[1]);
+  zk_t[7] = ZK_COS(q[2]);
+}
+
+/* articulated_biped_ground_reaction: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void articulated_biped_ground_reaction_rest(const zk_real* zk_t, const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* f) {
+  (void)q;
+  (void)dq;
+  (void)tau;
+  (void)p;
+  const zk_real zk_0 = zk_t[0];
   const zk_real zk_1 = (dq[0]*dq[0]);
   const zk_real zk_2 = p[0]*zk_1;
   const zk_real zk_3 = zk_0*zk_2;
-  const zk_real zk_4 = ZK_SIN(q[1]);
+  const zk_real zk_4 = zk_t[1];
   const zk_real zk_5 = (dq[1]*dq[1]);
   const zk_real zk_6 = p[0]*zk_5;
   const zk_real zk_7 = zk_4*zk_6;
   const zk_real zk_8 = zk_3 + zk_7;
-  const zk_real zk_9 = ZK_SIN(q[2]);
+  const zk_real zk_9 = zk_t[2];
   const zk_real zk_10 = (dq[2]*dq[2]);
-  const zk_real zk_11 = ZK_SIN(q[3]);
+  const zk_real zk_11 = zk_t[3];
   const zk_real zk_12 = (dq[3]*dq[3]);
-  const zk_real zk_13 = ZK_COS(q[3]);
+  const zk_real zk_13 = zk_t[4];
   const zk_real zk_14 = (ZK_C(0.5))*p[0];
   const zk_real zk_15 = p[1]*zk_14;
   const zk_real zk_16 = (p[0]*p[0]);
   const zk_real zk_17 = p[1]*zk_16;
   const zk_real zk_18 = (ZK_C(0.5))*zk_17;
   const zk_real zk_19 = zk_11*zk_18;
-  const zk_real zk_20 = ZK_COS(q[0]);
+  const zk_real zk_20 = zk_t[5];
   const zk_real zk_21 = zk_13*zk_18;
   const zk_real zk_22 = -zk_0*zk_19 - zk_20*zk_21;
   const zk_real zk_23 = p[0]*p[2];
@@ -5465,7 +6126,7 @@ static void articulated_biped_ground_reaction_kernel(const zk_real* q, const zk_
   const zk_real zk_27 = p[2]*zk_16;
   const zk_real zk_28 = (ZK_C(1.0)/((ZK_C(3.3333333333333335))*zk_17 + zk_27));
   const zk_real zk_29 = zk_26*zk_28;
-  const zk_real zk_30 = ZK_COS(q[1]);
+  const zk_real zk_30 = zk_t[6];
   const zk_real zk_31 = zk_0*zk_4;
   const zk_real zk_32 = zk_20*zk_30;
   const zk_real zk_33 = (ZK_C(2.5))*zk_17;
@@ -5476,7 +6137,7 @@ static void articulated_biped_ground_reaction_kernel(const zk_real* q, const zk_
   const zk_real zk_38 = (ZK_C(2.5))*zk_24;
   const zk_real zk_39 = zk_23*zk_30 - zk_29*zk_34 + zk_30*zk_38;
   const zk_real zk_40 = zk_37*zk_39;
-  const zk_real zk_41 = ZK_COS(q[2]);
+  const zk_real zk_41 = zk_t[7];
   const zk_real zk_42 = (ZK_C(1.5))*zk_17;
   const zk_real zk_43 = zk_42*zk_9;
   const zk_real zk_44 = zk_41*zk_42;
@@ -5532,6 +6193,13 @@ static void articulated_biped_ground_reaction_kernel(const zk_real* q, const zk_
   f[1] = p[1]*(-zk_79 - ZK_C(0.5)*zk_80) + p[1]*(-ZK_C(0.5)*zk_81 - zk_82) + p[1]*((ZK_C(0.5))*p[0]*zk_10*zk_41 - zk_83) + p[1]*(p[3] + p[0]*zk_10*zk_41 + zk_12*zk_13*zk_14 - zk_80 - zk_81) - p[2]*zk_83 + zk_55*zk_89 + zk_59*zk_91 + zk_70*zk_92 + zk_77*(zk_28*zk_84 - zk_35*zk_92 - zk_46*zk_91 - zk_78*zk_90);
 }
 
+/* ground reaction (f_x, f_y) on the stance foot (eq 21-22 (all bodies)): the compact form, no checks */
+ZK_KERNEL void articulated_biped_ground_reaction_kernel(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* f) {
+  zk_real zk_t[8];
+  articulated_biped_ground_reaction_trig(q, dq, tau, p, zk_t);
+  articulated_biped_ground_reaction_rest(zk_t, q, dq, tau, p, f);
+}
+
 int articulated_biped_ground_reaction_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* f) {
   if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
   if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_ERR_INPUT;
@@ -5544,40 +6212,113 @@ int articulated_biped_ground_reaction_eval(const zk_real* q, const zk_real* dq, 
 
 int articulated_biped_ground_reaction_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 8];
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[3] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[4];
+    p_[0] = arg[3][0];
+    p_[1] = arg[3][1];
+    p_[2] = arg[3][2];
+    p_[3] = arg[3][3];
+    sum = p_[0] + p_[1] + p_[2] + p_[3];
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        articulated_biped_ground_reaction_trig(q, dq, tau, p, zk_t + (k - zk_k0) * 8);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3];
+        articulated_biped_ground_reaction_rest(zk_t + (k - zk_k0) * 8, q, dq, tau, p, res[0] + k * 2);
+      }
+    }
+  } else {
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        articulated_biped_ground_reaction_trig(q, dq, tau, p, zk_t + (k - zk_k0) * 8);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3] + p[0] + p[1] + p[2] + p[3];
+        articulated_biped_ground_reaction_rest(zk_t + (k - zk_k0) * 8, q, dq, tau, p, res[0] + k * 2);
+      }
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* tau = arg[2] + k * stride[2];
+    if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[3] + k * stride[3];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]) + (dq[0] - dq[0]) + (dq[1] - dq[1]) + (dq[2] - dq[2]) + (dq[3] - dq[3]) + (tau[0] - tau[0]) + (tau[1] - tau[1]) + (tau[2] - tau[2]) + (tau[3] - tau[3]) + (p[0] - p[0]) + (p[1] - p[1]) + (p[2] - p[2]) + (p[3] - p[3]);
-    articulated_biped_ground_reaction_kernel(q, dq, tau, p, res[0] + k * 2);
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
-/* the ZMP of the joint torques and the ground reaction (f_x, f_y), computed together (eq 21-22 (all bodies)): the compact form, no checks */
-static void articulated_biped_zmp_reaction_kernel(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta, zk_real* f) {
+/* articulated_biped_zmp_reaction: its 8 sin/cos calls */
+ZK_KERNEL void articulated_biped_zmp_reaction_trig(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)dq;
+  (void)tau;
+  (void)p;
+  zk_t[0] = ZK_COS(q[0]);
+  zk_t[1] = ZK_COS(q[1]);
+  zk_t[2] = ZK_COS(q[2]);
+  zk_t[3] = ZK_COS(q[3]);
+  zk_t[4] = ZK_SIN(q[3]);
+  zk_t[5] = ZK_SIN(q[0]);
+  zk_t[6] = ZK_SIN(q[1]);
+  zk_t[7] = ZK_SIN(q[2]);
+}
+
+/* articulated_biped_zmp_reaction: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void articulated_biped_zmp_reaction_rest(const zk_real* zk_t, const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta, zk_real* f) {
+  (void)q;
+  (void)dq;
+  (void)tau;
+  (void)p;
   const zk_real zk_0 = -p[3];
-  const zk_real zk_1 = ZK_COS(q[0]);
+  const zk_real zk_1 = zk_t[0];
   const zk_real zk_2 = (dq[0]*dq[0]);
   const zk_real zk_3 = p[0]*zk_2;
   const zk_real zk_4 = zk_1*zk_3;
-  const zk_real zk_5 = ZK_COS(q[1]);
+  const zk_real zk_5 = zk_t[1];
   const zk_real zk_6 = (dq[1]*dq[1]);
   const zk_real zk_7 = p[0]*zk_6;
   const zk_real zk_8 = zk_5*zk_7;
   const zk_real zk_9 = zk_0 + zk_4;
   const zk_real zk_10 = zk_8 + zk_9;
-  const zk_real zk_11 = ZK_COS(q[2]);
+  const zk_real zk_11 = zk_t[2];
   const zk_real zk_12 = (dq[2]*dq[2]);
-  const zk_real zk_13 = ZK_COS(q[3]);
+  const zk_real zk_13 = zk_t[3];
   const zk_real zk_14 = (dq[3]*dq[3]);
   const zk_real zk_15 = (ZK_C(0.5))*p[0];
-  const zk_real zk_16 = ZK_SIN(q[3]);
-  const zk_real zk_17 = ZK_SIN(q[0]);
+  const zk_real zk_16 = zk_t[4];
+  const zk_real zk_17 = zk_t[5];
   const zk_real zk_18 = (p[0]*p[0]);
   const zk_real zk_19 = p[1]*zk_18;
   const zk_real zk_20 = (ZK_C(0.5))*zk_19;
@@ -5593,7 +6334,7 @@ static void articulated_biped_zmp_reaction_kernel(const zk_real* q, const zk_rea
   const zk_real zk_30 = p[2]*zk_18;
   const zk_real zk_31 = (ZK_C(1.0)/((ZK_C(3.3333333333333335))*zk_19 + zk_30));
   const zk_real zk_32 = zk_29*zk_31;
-  const zk_real zk_33 = ZK_SIN(q[1]);
+  const zk_real zk_33 = zk_t[6];
   const zk_real zk_34 = zk_17*zk_33;
   const zk_real zk_35 = zk_1*zk_5;
   const zk_real zk_36 = (ZK_C(2.5))*zk_19;
@@ -5606,7 +6347,7 @@ static void articulated_biped_zmp_reaction_kernel(const zk_real* q, const zk_rea
   const zk_real zk_43 = zk_33*zk_42;
   const zk_real zk_44 = -zk_32*zk_37 - zk_41 - zk_43;
   const zk_real zk_45 = zk_40*zk_44;
-  const zk_real zk_46 = ZK_SIN(q[2]);
+  const zk_real zk_46 = zk_t[7];
   const zk_real zk_47 = (ZK_C(1.5))*zk_19;
   const zk_real zk_48 = zk_46*zk_47;
   const zk_real zk_49 = zk_11*zk_47;
@@ -5659,6 +6400,13 @@ static void articulated_biped_zmp_reaction_kernel(const zk_real* q, const zk_rea
   f[1] = zk_81;
 }
 
+/* the ZMP of the joint torques and the ground reaction (f_x, f_y), computed together (eq 21-22 (all bodies)): the compact form, no checks */
+ZK_KERNEL void articulated_biped_zmp_reaction_kernel(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta, zk_real* f) {
+  zk_real zk_t[8];
+  articulated_biped_zmp_reaction_trig(q, dq, tau, p, zk_t);
+  articulated_biped_zmp_reaction_rest(zk_t, q, dq, tau, p, delta, f);
+}
+
 int articulated_biped_zmp_reaction_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta, zk_real* f) {
   if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
   if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_ERR_INPUT;
@@ -5672,23 +6420,96 @@ int articulated_biped_zmp_reaction_eval(const zk_real* q, const zk_real* dq, con
 
 int articulated_biped_zmp_reaction_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 8];
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[3] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[4];
+    p_[0] = arg[3][0];
+    p_[1] = arg[3][1];
+    p_[2] = arg[3][2];
+    p_[3] = arg[3][3];
+    sum = p_[0] + p_[1] + p_[2] + p_[3];
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        articulated_biped_zmp_reaction_trig(q, dq, tau, p, zk_t + (k - zk_k0) * 8);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3];
+        articulated_biped_zmp_reaction_rest(zk_t + (k - zk_k0) * 8, q, dq, tau, p, res[0] + k * 1, res[1] + k * 2);
+      }
+    }
+  } else {
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        articulated_biped_zmp_reaction_trig(q, dq, tau, p, zk_t + (k - zk_k0) * 8);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* tau = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3] + p[0] + p[1] + p[2] + p[3];
+        articulated_biped_zmp_reaction_rest(zk_t + (k - zk_k0) * 8, q, dq, tau, p, res[0] + k * 1, res[1] + k * 2);
+      }
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* tau = arg[2] + k * stride[2];
+    if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[3] + k * stride[3];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]) + (dq[0] - dq[0]) + (dq[1] - dq[1]) + (dq[2] - dq[2]) + (dq[3] - dq[3]) + (tau[0] - tau[0]) + (tau[1] - tau[1]) + (tau[2] - tau[2]) + (tau[3] - tau[3]) + (p[0] - p[0]) + (p[1] - p[1]) + (p[2] - p[2]) + (p[3] - p[3]);
-    articulated_biped_zmp_reaction_kernel(q, dq, tau, p, res[0] + k * 1, res[1] + k * 2);
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
-/* a . tau = c exactly when the ZMP is at delta (eq 23 (affine)): the compact form, no checks */
-static void articulated_biped_zmp_constraint_kernel(const zk_real* q, const zk_real* dq, const zk_real* delta, const zk_real* p, zk_real* a, zk_real* c) {
-  const zk_real zk_0 = ZK_SIN(q[0]);
+/* articulated_biped_zmp_constraint: its 8 sin/cos calls */
+ZK_KERNEL void articulated_biped_zmp_constraint_trig(const zk_real* q, const zk_real* dq, const zk_real* delta, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)dq;
+  (void)delta;
+  (void)p;
+  zk_t[0] = ZK_SIN(q[0]);
+  zk_t[1] = ZK_SIN(q[3]);
+  zk_t[2] = ZK_COS(q[3]);
+  zk_t[3] = ZK_COS(q[0]);
+  zk_t[4] = ZK_SIN(q[1]);
+  zk_t[5] = ZK_COS(q[1]);
+  zk_t[6] = ZK_SIN(q[2]);
+  zk_t[7] = ZK_COS(q[2]);
+}
+
+/* articulated_biped_zmp_constraint: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void articulated_biped_zmp_constraint_rest(const zk_real* zk_t, const zk_real* q, const zk_real* dq, const zk_real* delta, const zk_real* p, zk_real* a, zk_real* c) {
+  (void)q;
+  (void)dq;
+  (void)delta;
+  (void)p;
+  const zk_real zk_0 = zk_t[0];
   const zk_real zk_1 = p[0]*p[2];
   const zk_real zk_2 = zk_0*zk_1;
   const zk_real zk_3 = p[0]*p[1];
@@ -5698,16 +6519,16 @@ static void articulated_biped_zmp_constraint_kernel(const zk_real* q, const zk_r
   const zk_real zk_7 = p[2]*zk_6;
   const zk_real zk_8 = p[1]*zk_6;
   const zk_real zk_9 = (ZK_C(1.0)/(zk_7 + (ZK_C(3.3333333333333335))*zk_8));
-  const zk_real zk_10 = ZK_SIN(q[3]);
+  const zk_real zk_10 = zk_t[1];
   const zk_real zk_11 = (ZK_C(0.5))*zk_10;
   const zk_real zk_12 = zk_11*zk_8;
-  const zk_real zk_13 = (ZK_C(0.5))*ZK_COS(q[3]);
-  const zk_real zk_14 = ZK_COS(q[0]);
+  const zk_real zk_13 = (ZK_C(0.5))*zk_t[2];
+  const zk_real zk_14 = zk_t[3];
   const zk_real zk_15 = zk_14*zk_8;
   const zk_real zk_16 = -zk_0*zk_12 - zk_13*zk_15;
-  const zk_real zk_17 = ZK_SIN(q[1]);
+  const zk_real zk_17 = zk_t[4];
   const zk_real zk_18 = zk_0*zk_17;
-  const zk_real zk_19 = ZK_COS(q[1]);
+  const zk_real zk_19 = zk_t[5];
   const zk_real zk_20 = zk_14*zk_19;
   const zk_real zk_21 = (ZK_C(2.5))*zk_8;
   const zk_real zk_22 = zk_18*zk_21 + zk_18*zk_7 + zk_20*zk_21 + zk_20*zk_7;
@@ -5715,10 +6536,10 @@ static void articulated_biped_zmp_constraint_kernel(const zk_real* q, const zk_r
   const zk_real zk_24 = zk_19*zk_8;
   const zk_real zk_25 = zk_22*zk_9;
   const zk_real zk_26 = -zk_12*zk_17 - zk_13*zk_24 - zk_16*zk_25;
-  const zk_real zk_27 = ZK_SIN(q[2]);
+  const zk_real zk_27 = zk_t[6];
   const zk_real zk_28 = (ZK_C(1.5))*zk_27;
   const zk_real zk_29 = zk_28*zk_8;
-  const zk_real zk_30 = ZK_COS(q[2]);
+  const zk_real zk_30 = zk_t[7];
   const zk_real zk_31 = (ZK_C(1.5))*zk_30;
   const zk_real zk_32 = -zk_0*zk_29 - zk_15*zk_31;
   const zk_real zk_33 = -zk_17*zk_29 - zk_24*zk_31 - zk_25*zk_32;
@@ -5766,6 +6587,13 @@ static void articulated_biped_zmp_constraint_kernel(const zk_real* q, const zk_r
   c[0] = delta[0]*(-p[1]*(-zk_52 - ZK_C(0.5)*zk_55) - p[1]*(-ZK_C(0.5)*zk_58 - zk_59) - p[1]*((ZK_C(0.5))*p[0]*zk_30*zk_61 - zk_60) - p[1]*(p[3] + p[0]*zk_62 + p[0]*zk_64 - zk_55 - zk_58) + p[2]*zk_60 + zk_39*zk_47*(p[3]*zk_11*zk_3 - zk_12*zk_54 - zk_12*zk_57 + zk_12*zk_62 - zk_27*zk_35*zk_61 + zk_35*zk_65 + zk_35*zk_66) + zk_49*(p[3]*zk_28*zk_3 - zk_12*zk_30*zk_63 + zk_27*zk_68 - zk_29*zk_54 - zk_29*zk_57 + zk_65*zk_67 + zk_66*zk_67) + zk_50*(-p[3]*zk_41 - p[3]*zk_43 + (ZK_C(0.5))*p[1]*zk_10*zk_19*zk_6*zk_63 + (ZK_C(2.5))*p[1]*zk_14*zk_17*zk_53*zk_6 + (ZK_C(1.5))*p[1]*zk_19*zk_27*zk_6*zk_61 + p[2]*zk_14*zk_17*zk_53*zk_6 - zk_0*zk_21*zk_69 - zk_0*zk_69*zk_7 - zk_17*zk_68 - zk_17*zk_70) + zk_51*(-p[3]*zk_2 - p[3]*zk_4 + (ZK_C(2.5))*p[1]*zk_0*zk_19*zk_56*zk_6 + (ZK_C(0.5))*p[1]*zk_10*zk_14*zk_6*zk_63 + (ZK_C(1.5))*p[1]*zk_14*zk_27*zk_6*zk_61 + p[2]*zk_0*zk_19*zk_56*zk_6 - zk_0*zk_68 - zk_0*zk_70 - zk_14*zk_17*zk_56*zk_7 - zk_15*zk_42*zk_56));
 }
 
+/* a . tau = c exactly when the ZMP is at delta (eq 23 (affine)): the compact form, no checks */
+ZK_KERNEL void articulated_biped_zmp_constraint_kernel(const zk_real* q, const zk_real* dq, const zk_real* delta, const zk_real* p, zk_real* a, zk_real* c) {
+  zk_real zk_t[8];
+  articulated_biped_zmp_constraint_trig(q, dq, delta, p, zk_t);
+  articulated_biped_zmp_constraint_rest(zk_t, q, dq, delta, p, a, c);
+}
+
 int articulated_biped_zmp_constraint_eval(const zk_real* q, const zk_real* dq, const zk_real* delta, const zk_real* p, zk_real* a, zk_real* c) {
   if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
   if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_ERR_INPUT;
@@ -5779,23 +6607,104 @@ int articulated_biped_zmp_constraint_eval(const zk_real* q, const zk_real* dq, c
 
 int articulated_biped_zmp_constraint_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 8];
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[3] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[4];
+    p_[0] = arg[3][0];
+    p_[1] = arg[3][1];
+    p_[2] = arg[3][2];
+    p_[3] = arg[3][3];
+    sum = p_[0] + p_[1] + p_[2] + p_[3];
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* delta = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        articulated_biped_zmp_constraint_trig(q, dq, delta, p, zk_t + (k - zk_k0) * 8);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* delta = arg[2] + k * stride[2];
+        const zk_real* p = p_;
+        sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + delta[0];
+        articulated_biped_zmp_constraint_rest(zk_t + (k - zk_k0) * 8, q, dq, delta, p, res[0] + k * 4, res[1] + k * 1);
+      }
+    }
+  } else {
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* delta = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        articulated_biped_zmp_constraint_trig(q, dq, delta, p, zk_t + (k - zk_k0) * 8);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* delta = arg[2] + k * stride[2];
+        const zk_real* p = arg[3] + k * stride[3];
+        sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + delta[0] + p[0] + p[1] + p[2] + p[3];
+        articulated_biped_zmp_constraint_rest(zk_t + (k - zk_k0) * 8, q, dq, delta, p, res[0] + k * 4, res[1] + k * 1);
+      }
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* delta = arg[2] + k * stride[2];
+    if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[3] + k * stride[3];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]) + (dq[0] - dq[0]) + (dq[1] - dq[1]) + (dq[2] - dq[2]) + (dq[3] - dq[3]) + (delta[0] - delta[0]) + (p[0] - p[0]) + (p[1] - p[1]) + (p[2] - p[2]) + (p[3] - p[3]);
-    articulated_biped_zmp_constraint_kernel(q, dq, delta, p, res[0] + k * 4, res[1] + k * 1);
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
-/* mass-aware law: ZMP at delta saturated to [heel + margin, toe - margin] (eq 29-30 (mass-aware)): the compact form, no checks */
-static void articulated_biped_control_kernel(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* swing_ref, const zk_real* swing_gains, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* ddq, zk_real* acc) {
-  const zk_real zk_0 = ZK_SIN(q[0]);
+/* articulated_biped_control: its 8 sin/cos calls */
+ZK_KERNEL void articulated_biped_control_trig(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* swing_ref, const zk_real* swing_gains, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)dq;
+  (void)ref;
+  (void)gains;
+  (void)sole;
+  (void)swing_ref;
+  (void)swing_gains;
+  (void)p;
+  zk_t[0] = ZK_SIN(q[0]);
+  zk_t[1] = ZK_COS(q[1]);
+  zk_t[2] = ZK_COS(q[0]);
+  zk_t[3] = ZK_SIN(q[1]);
+  zk_t[4] = ZK_COS(q[2]);
+  zk_t[5] = ZK_SIN(q[2]);
+  zk_t[6] = ZK_COS(q[3]);
+  zk_t[7] = ZK_SIN(q[3]);
+}
+
+/* articulated_biped_control: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void articulated_biped_control_rest(const zk_real* zk_t, const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* swing_ref, const zk_real* swing_gains, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* ddq, zk_real* acc) {
+  (void)q;
+  (void)dq;
+  (void)ref;
+  (void)gains;
+  (void)sole;
+  (void)swing_ref;
+  (void)swing_gains;
+  (void)p;
+  const zk_real zk_0 = zk_t[0];
   const zk_real zk_1 = p[0]*zk_0;
   const zk_real zk_2 = (ZK_C(3.5))*p[1]*zk_1;
   const zk_real zk_3 = p[2]*zk_1;
@@ -5803,28 +6712,28 @@ static void articulated_biped_control_kernel(const zk_real* q, const zk_real* dq
   const zk_real zk_5 = (p[0]*p[0]);
   const zk_real zk_6 = p[2]*zk_5;
   const zk_real zk_7 = zk_4*zk_6;
-  const zk_real zk_8 = ZK_COS(q[1]);
+  const zk_real zk_8 = zk_t[1];
   const zk_real zk_9 = zk_0*zk_8;
   const zk_real zk_10 = p[1]*zk_5;
   const zk_real zk_11 = (ZK_C(2.5))*zk_10;
   const zk_real zk_12 = zk_11*zk_4;
-  const zk_real zk_13 = ZK_COS(q[0]);
-  const zk_real zk_14 = ZK_SIN(q[1]);
+  const zk_real zk_13 = zk_t[2];
+  const zk_real zk_14 = zk_t[3];
   const zk_real zk_15 = zk_13*zk_14;
   const zk_real zk_16 = (dq[2]*dq[2]);
-  const zk_real zk_17 = ZK_COS(q[2]);
+  const zk_real zk_17 = zk_t[4];
   const zk_real zk_18 = (ZK_C(1.5))*zk_10;
   const zk_real zk_19 = zk_17*zk_18;
   const zk_real zk_20 = zk_16*zk_19;
-  const zk_real zk_21 = ZK_SIN(q[2]);
+  const zk_real zk_21 = zk_t[5];
   const zk_real zk_22 = zk_18*zk_21;
   const zk_real zk_23 = zk_16*zk_22;
   const zk_real zk_24 = (dq[3]*dq[3]);
-  const zk_real zk_25 = ZK_COS(q[3]);
+  const zk_real zk_25 = zk_t[6];
   const zk_real zk_26 = (ZK_C(0.5))*zk_10;
   const zk_real zk_27 = zk_25*zk_26;
   const zk_real zk_28 = zk_24*zk_27;
-  const zk_real zk_29 = ZK_SIN(q[3]);
+  const zk_real zk_29 = zk_t[7];
   const zk_real zk_30 = zk_26*zk_29;
   const zk_real zk_31 = zk_24*zk_30;
   const zk_real zk_32 = swing_ref[4] + swing_gains[0]*(-q[2] + swing_ref[0]) + swing_gains[1]*(-dq[2] + swing_ref[2]);
@@ -5917,6 +6826,13 @@ static void articulated_biped_control_kernel(const zk_real* q, const zk_real* dq
   acc[1] = zk_46;
 }
 
+/* mass-aware law: ZMP at delta saturated to [heel + margin, toe - margin] (eq 29-30 (mass-aware)): the compact form, no checks */
+ZK_KERNEL void articulated_biped_control_kernel(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* swing_ref, const zk_real* swing_gains, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* ddq, zk_real* acc) {
+  zk_real zk_t[8];
+  articulated_biped_control_trig(q, dq, ref, gains, sole, swing_ref, swing_gains, p, zk_t);
+  articulated_biped_control_rest(zk_t, q, dq, ref, gains, sole, swing_ref, swing_gains, p, tau, delta, ddq, acc);
+}
+
 int articulated_biped_control_eval(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* swing_ref, const zk_real* swing_gains, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* ddq, zk_real* acc) {
   if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
   if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_ERR_INPUT;
@@ -5936,41 +6852,144 @@ int articulated_biped_control_eval(const zk_real* q, const zk_real* dq, const zk
 
 int articulated_biped_control_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 8];
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[7] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[4];
+    p_[0] = arg[7][0];
+    p_[1] = arg[7][1];
+    p_[2] = arg[7][2];
+    p_[3] = arg[7][3];
+    sum = p_[0] + p_[1] + p_[2] + p_[3];
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ref = arg[2] + k * stride[2];
+        const zk_real* gains = arg[3] + k * stride[3];
+        const zk_real* sole = arg[4] + k * stride[4];
+        const zk_real* swing_ref = arg[5] + k * stride[5];
+        const zk_real* swing_gains = arg[6] + k * stride[6];
+        const zk_real* p = p_;
+        articulated_biped_control_trig(q, dq, ref, gains, sole, swing_ref, swing_gains, p, zk_t + (k - zk_k0) * 8);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ref = arg[2] + k * stride[2];
+        const zk_real* gains = arg[3] + k * stride[3];
+        const zk_real* sole = arg[4] + k * stride[4];
+        const zk_real* swing_ref = arg[5] + k * stride[5];
+        const zk_real* swing_gains = arg[6] + k * stride[6];
+        const zk_real* p = p_;
+        sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + sole[2] + swing_ref[0] + swing_ref[1] + swing_ref[2] + swing_ref[3] + swing_ref[4] + swing_ref[5] + swing_gains[0] + swing_gains[1];
+        articulated_biped_control_rest(zk_t + (k - zk_k0) * 8, q, dq, ref, gains, sole, swing_ref, swing_gains, p, res[0] + k * 4, res[1] + k * 1, res[2] + k * 4, res[3] + k * 2);
+      }
+    }
+  } else {
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ref = arg[2] + k * stride[2];
+        const zk_real* gains = arg[3] + k * stride[3];
+        const zk_real* sole = arg[4] + k * stride[4];
+        const zk_real* swing_ref = arg[5] + k * stride[5];
+        const zk_real* swing_gains = arg[6] + k * stride[6];
+        const zk_real* p = arg[7] + k * stride[7];
+        articulated_biped_control_trig(q, dq, ref, gains, sole, swing_ref, swing_gains, p, zk_t + (k - zk_k0) * 8);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ref = arg[2] + k * stride[2];
+        const zk_real* gains = arg[3] + k * stride[3];
+        const zk_real* sole = arg[4] + k * stride[4];
+        const zk_real* swing_ref = arg[5] + k * stride[5];
+        const zk_real* swing_gains = arg[6] + k * stride[6];
+        const zk_real* p = arg[7] + k * stride[7];
+        sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + sole[2] + swing_ref[0] + swing_ref[1] + swing_ref[2] + swing_ref[3] + swing_ref[4] + swing_ref[5] + swing_gains[0] + swing_gains[1] + p[0] + p[1] + p[2] + p[3];
+        articulated_biped_control_rest(zk_t + (k - zk_k0) * 8, q, dq, ref, gains, sole, swing_ref, swing_gains, p, res[0] + k * 4, res[1] + k * 1, res[2] + k * 4, res[3] + k * 2);
+      }
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* ref = arg[2] + k * stride[2];
+    if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
     const zk_real* gains = arg[3] + k * stride[3];
+    if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* sole = arg[4] + k * stride[4];
+    if (!(isfinite(sole[0]) && isfinite(sole[1]) && isfinite(sole[2]))) return ZK_BATCH_NONFINITE;
     const zk_real* swing_ref = arg[5] + k * stride[5];
+    if (!(isfinite(swing_ref[0]) && isfinite(swing_ref[1]) && isfinite(swing_ref[2]) && isfinite(swing_ref[3]) && isfinite(swing_ref[4]) && isfinite(swing_ref[5]))) return ZK_BATCH_NONFINITE;
     const zk_real* swing_gains = arg[6] + k * stride[6];
+    if (!(isfinite(swing_gains[0]) && isfinite(swing_gains[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[7] + k * stride[7];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]) + (dq[0] - dq[0]) + (dq[1] - dq[1]) + (dq[2] - dq[2]) + (dq[3] - dq[3]) + (ref[0] - ref[0]) + (ref[1] - ref[1]) + (ref[2] - ref[2]) + (gains[0] - gains[0]) + (gains[1] - gains[1]) + (gains[2] - gains[2]) + (gains[3] - gains[3]) + (sole[0] - sole[0]) + (sole[1] - sole[1]) + (sole[2] - sole[2]) + (swing_ref[0] - swing_ref[0]) + (swing_ref[1] - swing_ref[1]) + (swing_ref[2] - swing_ref[2]) + (swing_ref[3] - swing_ref[3]) + (swing_ref[4] - swing_ref[4]) + (swing_ref[5] - swing_ref[5]) + (swing_gains[0] - swing_gains[0]) + (swing_gains[1] - swing_gains[1]) + (p[0] - p[0]) + (p[1] - p[1]) + (p[2] - p[2]) + (p[3] - p[3]);
-    articulated_biped_control_kernel(q, dq, ref, gains, sole, swing_ref, swing_gains, p, res[0] + k * 4, res[1] + k * 1, res[2] + k * 4, res[3] + k * 2);
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
-/* the paper's massless law on the stance leg, the swing leg under its own computed-torque servo (eq 29-30): the compact form, no checks */
-static void articulated_biped_massless_control_kernel(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* swing_ref, const zk_real* swing_gains, const zk_real* ddq_stance, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* u) {
-  const zk_real zk_0 = ZK_SIN(q[0]);
-  const zk_real zk_1 = ZK_COS(q[1]);
-  const zk_real zk_2 = ZK_SIN(q[1]);
-  const zk_real zk_3 = ZK_COS(q[0]);
+/* articulated_biped_massless_control: its 8 sin/cos calls */
+ZK_KERNEL void articulated_biped_massless_control_trig(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* swing_ref, const zk_real* swing_gains, const zk_real* ddq_stance, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)dq;
+  (void)ref;
+  (void)gains;
+  (void)sole;
+  (void)swing_ref;
+  (void)swing_gains;
+  (void)ddq_stance;
+  (void)p;
+  zk_t[0] = ZK_SIN(q[0]);
+  zk_t[1] = ZK_COS(q[1]);
+  zk_t[2] = ZK_SIN(q[1]);
+  zk_t[3] = ZK_COS(q[0]);
+  zk_t[4] = ZK_SIN(q[2]);
+  zk_t[5] = ZK_COS(q[2]);
+  zk_t[6] = ZK_COS(q[3]);
+  zk_t[7] = ZK_SIN(q[3]);
+}
+
+/* articulated_biped_massless_control: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void articulated_biped_massless_control_rest(const zk_real* zk_t, const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* swing_ref, const zk_real* swing_gains, const zk_real* ddq_stance, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* u) {
+  (void)q;
+  (void)dq;
+  (void)ref;
+  (void)gains;
+  (void)sole;
+  (void)swing_ref;
+  (void)swing_gains;
+  (void)ddq_stance;
+  (void)p;
+  const zk_real zk_0 = zk_t[0];
+  const zk_real zk_1 = zk_t[1];
+  const zk_real zk_2 = zk_t[2];
+  const zk_real zk_3 = zk_t[3];
   const zk_real zk_4 = p[0]*(zk_0*zk_1 - zk_2*zk_3);
   const zk_real zk_5 = gains[0] + ZK_C(1.0);
   const zk_real zk_6 = ZK_FMIN(sole[1], ZK_FMAX(sole[0], -gains[0]*ref[0] - gains[1]*ref[1] + p[0]*(gains[1]*(dq[0]*zk_3 + dq[1]*zk_1) + zk_0*zk_5 + zk_2*zk_5)));
   const zk_real zk_7 = zk_1 + zk_3;
   const zk_real zk_8 = (-gains[2]*ref[2] + p[0]*(p[3]*(-ZK_C(4.0)*p[1] - p[2]) + gains[2]*zk_7 + gains[3]*(-dq[0]*zk_0 - dq[1]*zk_2)))/(p[0]*zk_7);
-  const zk_real zk_9 = ZK_SIN(q[2]);
-  const zk_real zk_10 = ZK_COS(q[2]);
+  const zk_real zk_9 = zk_t[4];
+  const zk_real zk_10 = zk_t[5];
   const zk_real zk_11 = (dq[0]*dq[0]);
   const zk_real zk_12 = (dq[1]*dq[1]);
-  const zk_real zk_13 = ZK_COS(q[3]);
-  const zk_real zk_14 = ZK_SIN(q[3]);
+  const zk_real zk_13 = zk_t[6];
+  const zk_real zk_14 = zk_t[7];
   const zk_real zk_15 = -ZK_C(3.0)*zk_10*zk_14 + ZK_C(3.0)*zk_13*zk_9;
   const zk_real zk_16 = zk_10*zk_13 + zk_14*zk_9;
   const zk_real zk_17 = ZK_C(3.0)*swing_gains[0];
@@ -5982,6 +7001,13 @@ static void articulated_biped_massless_control_kernel(const zk_real* q, const zk
   tau[3] = zk_19*(ZK_C(3.0)*p[3]*zk_14 + p[0]*(-ZK_C(3.0)*ddq_stance[0]*(zk_0*zk_14 + zk_13*zk_3) - ZK_C(3.0)*ddq_stance[1]*(zk_1*zk_13 + zk_14*zk_2) + ZK_C(2.0)*swing_ref[5] - (dq[2]*dq[2])*zk_15 + swing_gains[0]*(-ZK_C(2.0)*q[3] + ZK_C(2.0)*swing_ref[1]) + swing_gains[1]*(-ZK_C(2.0)*dq[3] + ZK_C(2.0)*swing_ref[3]) + ZK_C(3.0)*zk_11*(zk_0*zk_13 - zk_14*zk_3) + ZK_C(3.0)*zk_12*(-zk_1*zk_14 + zk_13*zk_2) + zk_16*(ZK_C(3.0)*swing_ref[4] + zk_17*(-q[2] + swing_ref[0]) + zk_18*(-dq[2] + swing_ref[2]))));
   delta[0] = zk_6;
   u[0] = zk_8;
+}
+
+/* the paper's massless law on the stance leg, the swing leg under its own computed-torque servo (eq 29-30): the compact form, no checks */
+ZK_KERNEL void articulated_biped_massless_control_kernel(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* swing_ref, const zk_real* swing_gains, const zk_real* ddq_stance, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* u) {
+  zk_real zk_t[8];
+  articulated_biped_massless_control_trig(q, dq, ref, gains, sole, swing_ref, swing_gains, ddq_stance, p, zk_t);
+  articulated_biped_massless_control_rest(zk_t, q, dq, ref, gains, sole, swing_ref, swing_gains, ddq_stance, p, tau, delta, u);
 }
 
 int articulated_biped_massless_control_eval(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* swing_ref, const zk_real* swing_gains, const zk_real* ddq_stance, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* u) {
@@ -6003,27 +7029,105 @@ int articulated_biped_massless_control_eval(const zk_real* q, const zk_real* dq,
 
 int articulated_biped_massless_control_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 8];
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[8] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[4];
+    p_[0] = arg[8][0];
+    p_[1] = arg[8][1];
+    p_[2] = arg[8][2];
+    p_[3] = arg[8][3];
+    sum = p_[0] + p_[1] + p_[2] + p_[3];
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ref = arg[2] + k * stride[2];
+        const zk_real* gains = arg[3] + k * stride[3];
+        const zk_real* sole = arg[4] + k * stride[4];
+        const zk_real* swing_ref = arg[5] + k * stride[5];
+        const zk_real* swing_gains = arg[6] + k * stride[6];
+        const zk_real* ddq_stance = arg[7] + k * stride[7];
+        const zk_real* p = p_;
+        articulated_biped_massless_control_trig(q, dq, ref, gains, sole, swing_ref, swing_gains, ddq_stance, p, zk_t + (k - zk_k0) * 8);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ref = arg[2] + k * stride[2];
+        const zk_real* gains = arg[3] + k * stride[3];
+        const zk_real* sole = arg[4] + k * stride[4];
+        const zk_real* swing_ref = arg[5] + k * stride[5];
+        const zk_real* swing_gains = arg[6] + k * stride[6];
+        const zk_real* ddq_stance = arg[7] + k * stride[7];
+        const zk_real* p = p_;
+        sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + swing_ref[0] + swing_ref[1] + swing_ref[2] + swing_ref[3] + swing_ref[4] + swing_ref[5] + swing_gains[0] + swing_gains[1] + ddq_stance[0] + ddq_stance[1];
+        articulated_biped_massless_control_rest(zk_t + (k - zk_k0) * 8, q, dq, ref, gains, sole, swing_ref, swing_gains, ddq_stance, p, res[0] + k * 4, res[1] + k * 1, res[2] + k * 1);
+      }
+    }
+  } else {
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ref = arg[2] + k * stride[2];
+        const zk_real* gains = arg[3] + k * stride[3];
+        const zk_real* sole = arg[4] + k * stride[4];
+        const zk_real* swing_ref = arg[5] + k * stride[5];
+        const zk_real* swing_gains = arg[6] + k * stride[6];
+        const zk_real* ddq_stance = arg[7] + k * stride[7];
+        const zk_real* p = arg[8] + k * stride[8];
+        articulated_biped_massless_control_trig(q, dq, ref, gains, sole, swing_ref, swing_gains, ddq_stance, p, zk_t + (k - zk_k0) * 8);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* ref = arg[2] + k * stride[2];
+        const zk_real* gains = arg[3] + k * stride[3];
+        const zk_real* sole = arg[4] + k * stride[4];
+        const zk_real* swing_ref = arg[5] + k * stride[5];
+        const zk_real* swing_gains = arg[6] + k * stride[6];
+        const zk_real* ddq_stance = arg[7] + k * stride[7];
+        const zk_real* p = arg[8] + k * stride[8];
+        sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + swing_ref[0] + swing_ref[1] + swing_ref[2] + swing_ref[3] + swing_ref[4] + swing_ref[5] + swing_gains[0] + swing_gains[1] + ddq_stance[0] + ddq_stance[1] + p[0] + p[1] + p[2] + p[3];
+        articulated_biped_massless_control_rest(zk_t + (k - zk_k0) * 8, q, dq, ref, gains, sole, swing_ref, swing_gains, ddq_stance, p, res[0] + k * 4, res[1] + k * 1, res[2] + k * 1);
+      }
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* ref = arg[2] + k * stride[2];
+    if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
     const zk_real* gains = arg[3] + k * stride[3];
+    if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* sole = arg[4] + k * stride[4];
+    if (!(isfinite(sole[0]) && isfinite(sole[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* swing_ref = arg[5] + k * stride[5];
+    if (!(isfinite(swing_ref[0]) && isfinite(swing_ref[1]) && isfinite(swing_ref[2]) && isfinite(swing_ref[3]) && isfinite(swing_ref[4]) && isfinite(swing_ref[5]))) return ZK_BATCH_NONFINITE;
     const zk_real* swing_gains = arg[6] + k * stride[6];
+    if (!(isfinite(swing_gains[0]) && isfinite(swing_gains[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* ddq_stance = arg[7] + k * stride[7];
+    if (!(isfinite(ddq_stance[0]) && isfinite(ddq_stance[1]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[8] + k * stride[8];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]) + (dq[0] - dq[0]) + (dq[1] - dq[1]) + (dq[2] - dq[2]) + (dq[3] - dq[3]) + (ref[0] - ref[0]) + (ref[1] - ref[1]) + (ref[2] - ref[2]) + (gains[0] - gains[0]) + (gains[1] - gains[1]) + (gains[2] - gains[2]) + (gains[3] - gains[3]) + (sole[0] - sole[0]) + (sole[1] - sole[1]) + (swing_ref[0] - swing_ref[0]) + (swing_ref[1] - swing_ref[1]) + (swing_ref[2] - swing_ref[2]) + (swing_ref[3] - swing_ref[3]) + (swing_ref[4] - swing_ref[4]) + (swing_ref[5] - swing_ref[5]) + (swing_gains[0] - swing_gains[0]) + (swing_gains[1] - swing_gains[1]) + (ddq_stance[0] - ddq_stance[0]) + (ddq_stance[1] - ddq_stance[1]) + (p[0] - p[0]) + (p[1] - p[1]) + (p[2] - p[2]) + (p[3] - p[3]);
-    articulated_biped_massless_control_kernel(q, dq, ref, gains, sole, swing_ref, swing_gains, ddq_stance, p, res[0] + k * 4, res[1] + k * 1, res[2] + k * 1);
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
 /* the swing foot's path at the trunk's progress sigma through the step, and its time derivatives (eq swing): the compact form, no checks */
-static void articulated_biped_swing_path_kernel(const zk_real* trunk, const zk_real* step, const zk_real* p, zk_real* sigma, zk_real* pos, zk_real* vel, zk_real* acc) {
+ZK_KERNEL void articulated_biped_swing_path_kernel(const zk_real* trunk, const zk_real* step, const zk_real* p, zk_real* sigma, zk_real* pos, zk_real* vel, zk_real* acc) {
   (void)p;
   sigma[0] = ((step[1] <= step[0]) ? (
    ZK_C(1.0)
@@ -6297,27 +7401,77 @@ int articulated_biped_swing_path_eval(const zk_real* trunk, const zk_real* step,
 
 int articulated_biped_swing_path_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[2] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[4];
+    p_[0] = arg[2][0];
+    p_[1] = arg[2][1];
+    p_[2] = arg[2][2];
+    p_[3] = arg[2][3];
+    for (k = 0; k < n; ++k) {
+      const zk_real* trunk = arg[0] + k * stride[0];
+      const zk_real* step = arg[1] + k * stride[1];
+      const zk_real* p = p_;
+      sum += trunk[0] + trunk[1] + trunk[2] + step[0] + step[1] + step[2] + step[3] + step[4] + step[5];
+      articulated_biped_swing_path_kernel(trunk, step, p, res[0] + k * 1, res[1] + k * 2, res[2] + k * 2, res[3] + k * 2);
+    }
+  } else {
+    for (k = 0; k < n; ++k) {
+      const zk_real* trunk = arg[0] + k * stride[0];
+      const zk_real* step = arg[1] + k * stride[1];
+      const zk_real* p = arg[2] + k * stride[2];
+      sum += trunk[0] + trunk[1] + trunk[2] + step[0] + step[1] + step[2] + step[3] + step[4] + step[5];
+      articulated_biped_swing_path_kernel(trunk, step, p, res[0] + k * 1, res[1] + k * 2, res[2] + k * 2, res[3] + k * 2);
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* trunk = arg[0] + k * stride[0];
+    if (!(isfinite(trunk[0]) && isfinite(trunk[1]) && isfinite(trunk[2]))) return ZK_BATCH_NONFINITE;
     const zk_real* step = arg[1] + k * stride[1];
-    const zk_real* p = arg[2] + k * stride[2];
-    nonfinite += (trunk[0] - trunk[0]) + (trunk[1] - trunk[1]) + (trunk[2] - trunk[2]) + (step[0] - step[0]) + (step[1] - step[1]) + (step[2] - step[2]) + (step[3] - step[3]) + (step[4] - step[4]) + (step[5] - step[5]);
-    articulated_biped_swing_path_kernel(trunk, step, p, res[0] + k * 1, res[1] + k * 2, res[2] + k * 2, res[3] + k * 2);
+    if (!(isfinite(step[0]) && isfinite(step[1]) && isfinite(step[2]) && isfinite(step[3]) && isfinite(step[4]) && isfinite(step[5]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
-/* d/dt(swing foot Jacobian) dq: the swing foot's acceleration is J ddq + this (eq kinematics): the compact form, no checks */
-static void articulated_biped_swing_foot_drift_kernel(const zk_real* q, const zk_real* dq, const zk_real* p, zk_real* a) {
+/* articulated_biped_swing_foot_drift: its 8 sin/cos calls */
+ZK_KERNEL void articulated_biped_swing_foot_drift_trig(const zk_real* q, const zk_real* dq, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)dq;
+  (void)p;
+  zk_t[0] = ZK_SIN(q[0]);
+  zk_t[1] = ZK_SIN(q[1]);
+  zk_t[2] = ZK_SIN(q[2]);
+  zk_t[3] = ZK_SIN(q[3]);
+  zk_t[4] = ZK_COS(q[0]);
+  zk_t[5] = ZK_COS(q[1]);
+  zk_t[6] = ZK_COS(q[2]);
+  zk_t[7] = ZK_COS(q[3]);
+}
+
+/* articulated_biped_swing_foot_drift: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void articulated_biped_swing_foot_drift_rest(const zk_real* zk_t, const zk_real* q, const zk_real* dq, const zk_real* p, zk_real* a) {
+  (void)q;
+  (void)dq;
+  (void)p;
   const zk_real zk_0 = (dq[0]*dq[0]);
   const zk_real zk_1 = (dq[1]*dq[1]);
   const zk_real zk_2 = (dq[2]*dq[2]);
   const zk_real zk_3 = (dq[3]*dq[3]);
-  a[0] = p[0]*(-zk_0*ZK_SIN(q[0]) - zk_1*ZK_SIN(q[1]) + zk_2*ZK_SIN(q[2]) + zk_3*ZK_SIN(q[3]));
-  a[1] = p[0]*(-zk_0*ZK_COS(q[0]) - zk_1*ZK_COS(q[1]) + zk_2*ZK_COS(q[2]) + zk_3*ZK_COS(q[3]));
+  a[0] = p[0]*(-zk_0*zk_t[0] - zk_1*zk_t[1] + zk_2*zk_t[2] + zk_3*zk_t[3]);
+  a[1] = p[0]*(-zk_0*zk_t[4] - zk_1*zk_t[5] + zk_2*zk_t[6] + zk_3*zk_t[7]);
+}
+
+/* d/dt(swing foot Jacobian) dq: the swing foot's acceleration is J ddq + this (eq kinematics): the compact form, no checks */
+ZK_KERNEL void articulated_biped_swing_foot_drift_kernel(const zk_real* q, const zk_real* dq, const zk_real* p, zk_real* a) {
+  zk_real zk_t[8];
+  articulated_biped_swing_foot_drift_trig(q, dq, p, zk_t);
+  articulated_biped_swing_foot_drift_rest(zk_t, q, dq, p, a);
 }
 
 int articulated_biped_swing_foot_drift_eval(const zk_real* q, const zk_real* dq, const zk_real* p, zk_real* a) {
@@ -6331,29 +7485,93 @@ int articulated_biped_swing_foot_drift_eval(const zk_real* q, const zk_real* dq,
 
 int articulated_biped_swing_foot_drift_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 8];
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[2] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[4];
+    p_[0] = arg[2][0];
+    p_[1] = arg[2][1];
+    p_[2] = arg[2][2];
+    p_[3] = arg[2][3];
+    sum = p_[0];
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* p = p_;
+        articulated_biped_swing_foot_drift_trig(q, dq, p, zk_t + (k - zk_k0) * 8);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* p = p_;
+        sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3];
+        articulated_biped_swing_foot_drift_rest(zk_t + (k - zk_k0) * 8, q, dq, p, res[0] + k * 2);
+      }
+    }
+  } else {
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* p = arg[2] + k * stride[2];
+        articulated_biped_swing_foot_drift_trig(q, dq, p, zk_t + (k - zk_k0) * 8);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* dq = arg[1] + k * stride[1];
+        const zk_real* p = arg[2] + k * stride[2];
+        sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + p[0];
+        articulated_biped_swing_foot_drift_rest(zk_t + (k - zk_k0) * 8, q, dq, p, res[0] + k * 2);
+      }
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[2] + k * stride[2];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]) + (dq[0] - dq[0]) + (dq[1] - dq[1]) + (dq[2] - dq[2]) + (dq[3] - dq[3]) + (p[0] - p[0]);
-    articulated_biped_swing_foot_drift_kernel(q, dq, p, res[0] + k * 2);
+    if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
-/* the points drawn, (x, y) each: the stance leg from the ankle to the trunk, the swing leg from the trunk to the swing foot (eq kinematics): the compact form, no checks */
-static void articulated_biped_skeleton_kernel(const zk_real* q, const zk_real* p, zk_real* points, zk_real* swing_points) {
-  const zk_real zk_0 = ZK_SIN(q[0]);
-  const zk_real zk_1 = ZK_COS(q[0]);
-  const zk_real zk_2 = zk_0 + ZK_SIN(q[1]);
+/* articulated_biped_skeleton: its 8 sin/cos calls */
+ZK_KERNEL void articulated_biped_skeleton_trig(const zk_real* q, const zk_real* p, zk_real* zk_t) {
+  (void)q;
+  (void)p;
+  zk_t[0] = ZK_SIN(q[0]);
+  zk_t[1] = ZK_COS(q[0]);
+  zk_t[2] = ZK_SIN(q[1]);
+  zk_t[3] = ZK_COS(q[1]);
+  zk_t[4] = ZK_SIN(q[2]);
+  zk_t[5] = ZK_COS(q[2]);
+  zk_t[6] = ZK_SIN(q[3]);
+  zk_t[7] = ZK_COS(q[3]);
+}
+
+/* articulated_biped_skeleton: the rest, from the values of its sin/cos calls */
+ZK_KERNEL void articulated_biped_skeleton_rest(const zk_real* zk_t, const zk_real* q, const zk_real* p, zk_real* points, zk_real* swing_points) {
+  (void)q;
+  (void)p;
+  const zk_real zk_0 = zk_t[0];
+  const zk_real zk_1 = zk_t[1];
+  const zk_real zk_2 = zk_0 + zk_t[2];
   const zk_real zk_3 = p[0]*zk_2;
-  const zk_real zk_4 = zk_1 + ZK_COS(q[1]);
+  const zk_real zk_4 = zk_1 + zk_t[3];
   const zk_real zk_5 = p[0]*zk_4;
-  const zk_real zk_6 = zk_2 - ZK_SIN(q[2]);
-  const zk_real zk_7 = zk_4 - ZK_COS(q[2]);
+  const zk_real zk_6 = zk_2 - zk_t[4];
+  const zk_real zk_7 = zk_4 - zk_t[5];
   points[0] = ZK_C(0.0);
   points[1] = ZK_C(0.0);
   points[2] = p[0]*zk_0;
@@ -6364,8 +7582,15 @@ static void articulated_biped_skeleton_kernel(const zk_real* q, const zk_real* p
   swing_points[1] = zk_5;
   swing_points[2] = p[0]*zk_6;
   swing_points[3] = p[0]*zk_7;
-  swing_points[4] = p[0]*(zk_6 - ZK_SIN(q[3]));
-  swing_points[5] = p[0]*(zk_7 - ZK_COS(q[3]));
+  swing_points[4] = p[0]*(zk_6 - zk_t[6]);
+  swing_points[5] = p[0]*(zk_7 - zk_t[7]);
+}
+
+/* the points drawn, (x, y) each: the stance leg from the ankle to the trunk, the swing leg from the trunk to the swing foot (eq kinematics): the compact form, no checks */
+ZK_KERNEL void articulated_biped_skeleton_kernel(const zk_real* q, const zk_real* p, zk_real* points, zk_real* swing_points) {
+  zk_real zk_t[8];
+  articulated_biped_skeleton_trig(q, p, zk_t);
+  articulated_biped_skeleton_rest(zk_t, q, p, points, swing_points);
 }
 
 int articulated_biped_skeleton_eval(const zk_real* q, const zk_real* p, zk_real* points, zk_real* swing_points) {
@@ -6379,20 +7604,63 @@ int articulated_biped_skeleton_eval(const zk_real* q, const zk_real* p, zk_real*
 
 int articulated_biped_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  zk_index zk_k0;
+  zk_real zk_t[ZK_BLOCK * 8];
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[1] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[4];
+    p_[0] = arg[1][0];
+    p_[1] = arg[1][1];
+    p_[2] = arg[1][2];
+    p_[3] = arg[1][3];
+    sum = p_[0];
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = p_;
+        articulated_biped_skeleton_trig(q, p, zk_t + (k - zk_k0) * 8);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = p_;
+        sum += q[0] + q[1] + q[2] + q[3];
+        articulated_biped_skeleton_rest(zk_t + (k - zk_k0) * 8, q, p, res[0] + k * 6, res[1] + k * 6);
+      }
+    }
+  } else {
+    for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
+      const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = arg[1] + k * stride[1];
+        articulated_biped_skeleton_trig(q, p, zk_t + (k - zk_k0) * 8);
+      }
+      for (k = zk_k0; k < zk_end; ++k) {
+        const zk_real* q = arg[0] + k * stride[0];
+        const zk_real* p = arg[1] + k * stride[1];
+        sum += q[0] + q[1] + q[2] + q[3] + p[0];
+        articulated_biped_skeleton_rest(zk_t + (k - zk_k0) * 8, q, p, res[0] + k * 6, res[1] + k * 6);
+      }
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
     const zk_real* p = arg[1] + k * stride[1];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]) + (p[0] - p[0]);
-    articulated_biped_skeleton_kernel(q, p, res[0] + k * 6, res[1] + k * 6);
+    if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
 /* MuJoCo joint values of the coordinates (relative angles and lengths, from q = 0) (eq MuJoCo chain): the compact form, no checks */
-static void articulated_biped_joint_map_kernel(const zk_real* q, const zk_real* p, zk_real* s) {
+ZK_KERNEL void articulated_biped_joint_map_kernel(const zk_real* q, const zk_real* p, zk_real* s) {
   (void)p;
   s[0] = q[0];
   s[1] = -q[0] + q[1];
@@ -6409,20 +7677,42 @@ int articulated_biped_joint_map_eval(const zk_real* q, const zk_real* p, zk_real
 
 int articulated_biped_joint_map_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[1] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[4];
+    p_[0] = arg[1][0];
+    p_[1] = arg[1][1];
+    p_[2] = arg[1][2];
+    p_[3] = arg[1][3];
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* p = p_;
+      sum += q[0] + q[1] + q[2] + q[3];
+      articulated_biped_joint_map_kernel(q, p, res[0] + k * 4);
+    }
+  } else {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* p = arg[1] + k * stride[1];
+      sum += q[0] + q[1] + q[2] + q[3];
+      articulated_biped_joint_map_kernel(q, p, res[0] + k * 4);
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* q = arg[0] + k * stride[0];
-    const zk_real* p = arg[1] + k * stride[1];
-    nonfinite += (q[0] - q[0]) + (q[1] - q[1]) + (q[2] - q[2]) + (q[3] - q[3]);
-    articulated_biped_joint_map_kernel(q, p, res[0] + k * 4);
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
 /* ds/dq of the joint map, row-major 4 x 4 (eq MuJoCo chain): the compact form, no checks */
-static void articulated_biped_joint_jacobian_kernel(const zk_real* q, const zk_real* p, zk_real* J) {
+ZK_KERNEL void articulated_biped_joint_jacobian_kernel(const zk_real* q, const zk_real* p, zk_real* J) {
   (void)q;
   (void)p;
   J[0] = ZK_C(1.0);
@@ -6451,19 +7741,38 @@ int articulated_biped_joint_jacobian_eval(const zk_real* q, const zk_real* p, zk
 
 int articulated_biped_joint_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    const zk_real* p = arg[1] + k * stride[1];
-    articulated_biped_joint_jacobian_kernel(q, p, res[0] + k * 16);
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[1] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[4];
+    p_[0] = arg[1][0];
+    p_[1] = arg[1][1];
+    p_[2] = arg[1][2];
+    p_[3] = arg[1][3];
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* p = p_;
+      articulated_biped_joint_jacobian_kernel(q, p, res[0] + k * 16);
+    }
+  } else {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* p = arg[1] + k * stride[1];
+      articulated_biped_joint_jacobian_kernel(q, p, res[0] + k * 16);
+    }
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+  }
+  return 0; /* the sum overflowed: every value is finite */
 }
 
 /* MuJoCo joint forces of the generalised forces, by virtual work: J^-T tau (eq MuJoCo chain): the compact form, no checks */
-static void articulated_biped_joint_forces_kernel(const zk_real* q, const zk_real* tau, const zk_real* p, zk_real* tau_s) {
+ZK_KERNEL void articulated_biped_joint_forces_kernel(const zk_real* q, const zk_real* tau, const zk_real* p, zk_real* tau_s) {
   (void)q;
   (void)p;
   const zk_real zk_0 = tau[2] + tau[3];
@@ -6483,21 +7792,44 @@ int articulated_biped_joint_forces_eval(const zk_real* q, const zk_real* tau, co
 
 int articulated_biped_joint_forces_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    const zk_real* tau = arg[1] + k * stride[1];
-    const zk_real* p = arg[2] + k * stride[2];
-    nonfinite += (tau[0] - tau[0]) + (tau[1] - tau[1]) + (tau[2] - tau[2]) + (tau[3] - tau[3]);
-    articulated_biped_joint_forces_kernel(q, tau, p, res[0] + k * 4);
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[2] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[4];
+    p_[0] = arg[2][0];
+    p_[1] = arg[2][1];
+    p_[2] = arg[2][2];
+    p_[3] = arg[2][3];
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* tau = arg[1] + k * stride[1];
+      const zk_real* p = p_;
+      sum += tau[0] + tau[1] + tau[2] + tau[3];
+      articulated_biped_joint_forces_kernel(q, tau, p, res[0] + k * 4);
+    }
+  } else {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      const zk_real* tau = arg[1] + k * stride[1];
+      const zk_real* p = arg[2] + k * stride[2];
+      sum += tau[0] + tau[1] + tau[2] + tau[3];
+      articulated_biped_joint_forces_kernel(q, tau, p, res[0] + k * 4);
+    }
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* tau = arg[1] + k * stride[1];
+    if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
+  }
+  return 0; /* the sum overflowed: every value is finite */
 }
 
 /* per segment its fixed turn and length at q = 0; per body mass, inertia, offset (x, z) and tilt in its link frame; the ankle's height above the sole; gravity (eq MuJoCo chain): the compact form, no checks */
-static void articulated_biped_mjcf_geometry_kernel(const zk_real* p, zk_real* angle, zk_real* length, zk_real* mass, zk_real* inertia, zk_real* offset, zk_real* tilt, zk_real* ankle_height, zk_real* gravity) {
+ZK_KERNEL void articulated_biped_mjcf_geometry_kernel(const zk_real* p, zk_real* angle, zk_real* length, zk_real* mass, zk_real* inertia, zk_real* offset, zk_real* tilt, zk_real* ankle_height, zk_real* gravity) {
   const zk_real zk_0 = (ZK_C(0.08333333333333333))*(p[0]*p[0])*p[1];
   const zk_real zk_1 = (ZK_C(0.5))*p[0];
   const zk_real zk_2 = -ZK_C(3.141592653589793);
@@ -6554,14 +7886,35 @@ int articulated_biped_mjcf_geometry_eval(const zk_real* p, zk_real* angle, zk_re
 
 int articulated_biped_mjcf_geometry_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  zk_real nonfinite = ZK_C(0.0); /* sum of x - x over the used inputs: 0, or NaN if one is not finite */
+  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
+   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
+   * of finite values overflowed, which the scan at the end tells apart. */
+  zk_real sum = ZK_C(0.0);
+  if (stride[0] == 0) {
+    /* the last port (p) is one value for all points: a local copy, checked once;
+     * whatever the kernel computes from it alone is then loop-invariant */
+    zk_real p_[4];
+    p_[0] = arg[0][0];
+    p_[1] = arg[0][1];
+    p_[2] = arg[0][2];
+    p_[3] = arg[0][3];
+    sum = p_[0] + p_[1] + p_[2] + p_[3];
+    for (k = 0; k < n; ++k) {
+      const zk_real* p = p_;
+      articulated_biped_mjcf_geometry_kernel(p, res[0] + k * 4, res[1] + k * 4, res[2] + k * 5, res[3] + k * 5, res[4] + k * 10, res[5] + k * 5, res[6] + k * 1, res[7] + k * 1);
+    }
+  } else {
+    for (k = 0; k < n; ++k) {
+      const zk_real* p = arg[0] + k * stride[0];
+      sum += p[0] + p[1] + p[2] + p[3];
+      articulated_biped_mjcf_geometry_kernel(p, res[0] + k * 4, res[1] + k * 4, res[2] + k * 5, res[3] + k * 5, res[4] + k * 10, res[5] + k * 5, res[6] + k * 1, res[7] + k * 1);
+    }
+  }
+  if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* p = arg[0] + k * stride[0];
-    nonfinite += (p[0] - p[0]) + (p[1] - p[1]) + (p[2] - p[2]) + (p[3] - p[3]);
-    articulated_biped_mjcf_geometry_kernel(p, res[0] + k * 4, res[1] + k * 4, res[2] + k * 5, res[3] + k * 5, res[4] + k * 10, res[5] + k * 5, res[6] + k * 1, res[7] + k * 1);
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
   }
-  /* checked in the loop that reads the values anyway, without a branch; the binding then
-   * finds and names the first one */
-  return nonfinite == nonfinite ? 0 : ZK_BATCH_NONFINITE;
+  return 0; /* the sum overflowed: every value is finite */
 }
 
