@@ -12,7 +12,7 @@ from zmpkit.derive import Coordinate, Gait, GeometryError, LegGeometry, Paramete
 from zmpkit.derive.biped import Biped
 from zmpkit.derive.chain import Chain, chain
 from zmpkit.derive.geometry import Body
-from zmpkit.derive.leg import DerivationError, _solve_linear
+from zmpkit.derive.leg import DerivationError, solve_linear
 from zmpkit.derive.models.articulated_biped import GEOMETRY as BIPED
 from zmpkit.derive.pointmass import PointMassGeometry
 
@@ -161,9 +161,9 @@ def test_a_horizontal_law_through_u_is_named():
 
 def test_solving_for_an_unknown_that_is_not_affine_is_named():
     with pytest.raises(DerivationError, match=r"expected an expression affine in a, got a\*\*2 \+ 1"):
-        _solve_linear(a ** 2 + 1, a)
+        solve_linear(a ** 2 + 1, a)
     with pytest.raises(DerivationError, match="expected an expression affine in b"):
-        _solve_linear(a + 1, b)
+        solve_linear(a + 1, b)
 
 
 # -- DerivationError: biped.py ----------------------------------------------------------------
