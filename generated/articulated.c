@@ -1686,7 +1686,7 @@ int articulated_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -1707,6 +1707,7 @@ int articulated_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real
         const zk_real* p = p_;
         sum += q[0] + q[1];
         articulated_trunk_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -1722,17 +1723,24 @@ int articulated_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + p[1];
         articulated_trunk_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[1] + k * stride[1];
-    if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[1] + k * stride[1];
+      if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* articulated_trunk_jacobian: its 4 sin/cos calls */
@@ -1777,7 +1785,7 @@ int articulated_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -1798,6 +1806,7 @@ int articulated_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = p_;
         sum += q[0] + q[1];
         articulated_trunk_jacobian_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 4);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   } else {
@@ -1813,17 +1822,24 @@ int articulated_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + p[1];
         articulated_trunk_jacobian_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 4);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[1] + k * stride[1];
-    if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[1] + k * stride[1];
+      if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* articulated_skeleton: its 4 sin/cos calls */
@@ -1872,7 +1888,7 @@ int articulated_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_r
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -1893,6 +1909,7 @@ int articulated_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_r
         const zk_real* p = p_;
         sum += q[0] + q[1];
         articulated_skeleton_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 6);
+        out_sum += res[0][k * 6 + 0] + res[0][k * 6 + 1] + res[0][k * 6 + 2] + res[0][k * 6 + 3] + res[0][k * 6 + 4] + res[0][k * 6 + 5];
       }
     }
   } else {
@@ -1908,17 +1925,24 @@ int articulated_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_r
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + p[1];
         articulated_skeleton_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 6);
+        out_sum += res[0][k * 6 + 0] + res[0][k * 6 + 1] + res[0][k * 6 + 2] + res[0][k * 6 + 3] + res[0][k * 6 + 4] + res[0][k * 6 + 5];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[1] + k * stride[1];
-    if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[1] + k * stride[1];
+      if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 6)[0]) && isfinite((res[0] + k * 6)[1]) && isfinite((res[0] + k * 6)[2]) && isfinite((res[0] + k * 6)[3]) && isfinite((res[0] + k * 6)[4]) && isfinite((res[0] + k * 6)[5]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* articulated_inverse_dynamics: its 4 sin/cos calls */
@@ -1974,7 +1998,7 @@ int articulated_inverse_dynamics_batch(const zk_real** arg, const zk_index* stri
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -1999,6 +2023,7 @@ int articulated_inverse_dynamics_batch(const zk_real** arg, const zk_index* stri
         const zk_real* p = p_;
         sum += q[0] + q[1] + dq[0] + dq[1] + ddq[0] + ddq[1];
         articulated_inverse_dynamics_rest(zk_t + (k - zk_k0) * 4, q, dq, ddq, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -2018,21 +2043,28 @@ int articulated_inverse_dynamics_batch(const zk_real** arg, const zk_index* stri
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + dq[0] + dq[1] + ddq[0] + ddq[1] + p[0] + p[1] + p[2];
         articulated_inverse_dynamics_rest(zk_t + (k - zk_k0) * 4, q, dq, ddq, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* dq = arg[1] + k * stride[1];
-    if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* ddq = arg[2] + k * stride[2];
-    if (!(isfinite(ddq[0]) && isfinite(ddq[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[3] + k * stride[3];
-    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* dq = arg[1] + k * stride[1];
+      if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* ddq = arg[2] + k * stride[2];
+      if (!(isfinite(ddq[0]) && isfinite(ddq[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[3] + k * stride[3];
+      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* articulated_forward_dynamics: its 4 sin/cos calls */
@@ -2091,7 +2123,7 @@ int articulated_forward_dynamics_batch(const zk_real** arg, const zk_index* stri
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2116,6 +2148,7 @@ int articulated_forward_dynamics_batch(const zk_real** arg, const zk_index* stri
         const zk_real* p = p_;
         sum += q[0] + q[1] + dq[0] + dq[1] + tau[0] + tau[1];
         articulated_forward_dynamics_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -2135,21 +2168,28 @@ int articulated_forward_dynamics_batch(const zk_real** arg, const zk_index* stri
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + dq[0] + dq[1] + tau[0] + tau[1] + p[0] + p[1] + p[2];
         articulated_forward_dynamics_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* dq = arg[1] + k * stride[1];
-    if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* tau = arg[2] + k * stride[2];
-    if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[3] + k * stride[3];
-    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* dq = arg[1] + k * stride[1];
+      if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* tau = arg[2] + k * stride[2];
+      if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[3] + k * stride[3];
+      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* articulated_zmp: its 4 sin/cos calls */
@@ -2198,7 +2238,7 @@ int articulated_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real**
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2223,6 +2263,7 @@ int articulated_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real**
         const zk_real* p = p_;
         sum += q[0] + q[1] + tau[0] + tau[1];
         articulated_zmp_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 1);
+        out_sum += res[0][k * 1 + 0];
       }
     }
   } else {
@@ -2242,19 +2283,26 @@ int articulated_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real**
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + tau[0] + tau[1] + p[1];
         articulated_zmp_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 1);
+        out_sum += res[0][k * 1 + 0];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* tau = arg[2] + k * stride[2];
-    if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[3] + k * stride[3];
-    if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* tau = arg[2] + k * stride[2];
+      if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[3] + k * stride[3];
+      if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* articulated_zmp_constraint: its 4 sin/cos calls */
@@ -2303,7 +2351,7 @@ int articulated_zmp_constraint_batch(const zk_real** arg, const zk_index* stride
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2326,6 +2374,7 @@ int articulated_zmp_constraint_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = p_;
         sum += q[0] + q[1] + delta[0];
         articulated_zmp_constraint_rest(zk_t + (k - zk_k0) * 4, q, delta, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -2343,19 +2392,26 @@ int articulated_zmp_constraint_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = arg[2] + k * stride[2];
         sum += q[0] + q[1] + delta[0] + p[1];
         articulated_zmp_constraint_rest(zk_t + (k - zk_k0) * 4, q, delta, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* delta = arg[1] + k * stride[1];
-    if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[2] + k * stride[2];
-    if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* delta = arg[1] + k * stride[1];
+      if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[2] + k * stride[2];
+      if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* articulated_input_map: its 4 sin/cos calls */
@@ -2404,7 +2460,7 @@ int articulated_input_map_batch(const zk_real** arg, const zk_index* stride, zk_
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2427,6 +2483,7 @@ int articulated_input_map_batch(const zk_real** arg, const zk_index* stride, zk_
         const zk_real* p = p_;
         sum += q[0] + q[1] + delta[0];
         articulated_input_map_rest(zk_t + (k - zk_k0) * 4, q, delta, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -2444,19 +2501,26 @@ int articulated_input_map_batch(const zk_real** arg, const zk_index* stride, zk_
         const zk_real* p = arg[2] + k * stride[2];
         sum += q[0] + q[1] + delta[0] + p[1];
         articulated_input_map_rest(zk_t + (k - zk_k0) * 4, q, delta, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* delta = arg[1] + k * stride[1];
-    if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[2] + k * stride[2];
-    if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* delta = arg[1] + k * stride[1];
+      if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[2] + k * stride[2];
+      if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* articulated_reduced_dynamics: its 4 sin/cos calls */
@@ -2506,7 +2570,7 @@ int articulated_reduced_dynamics_batch(const zk_real** arg, const zk_index* stri
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2531,6 +2595,7 @@ int articulated_reduced_dynamics_batch(const zk_real** arg, const zk_index* stri
         const zk_real* p = p_;
         sum += q[0] + q[1] + delta[0] + u[0];
         articulated_reduced_dynamics_rest(zk_t + (k - zk_k0) * 4, q, delta, u, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -2550,21 +2615,28 @@ int articulated_reduced_dynamics_batch(const zk_real** arg, const zk_index* stri
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + delta[0] + u[0] + p[0] + p[1] + p[2];
         articulated_reduced_dynamics_rest(zk_t + (k - zk_k0) * 4, q, delta, u, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* delta = arg[1] + k * stride[1];
-    if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
-    const zk_real* u = arg[2] + k * stride[2];
-    if (!(isfinite(u[0]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[3] + k * stride[3];
-    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* delta = arg[1] + k * stride[1];
+      if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
+      const zk_real* u = arg[2] + k * stride[2];
+      if (!(isfinite(u[0]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[3] + k * stride[3];
+      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* articulated_control: its 4 sin/cos calls */
@@ -2632,7 +2704,7 @@ int articulated_control_batch(const zk_real** arg, const zk_index* stride, zk_re
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[5] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2661,6 +2733,7 @@ int articulated_control_batch(const zk_real** arg, const zk_index* stride, zk_re
         const zk_real* p = p_;
         sum += q[0] + q[1] + dq[0] + dq[1] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1];
         articulated_control_rest(zk_t + (k - zk_k0) * 4, q, dq, ref, gains, sole, p, res[0] + k * 2, res[1] + k * 1, res[2] + k * 1);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 1 + 0] + res[2][k * 1 + 0];
       }
     }
   } else {
@@ -2684,25 +2757,34 @@ int articulated_control_batch(const zk_real** arg, const zk_index* stride, zk_re
         const zk_real* p = arg[5] + k * stride[5];
         sum += q[0] + q[1] + dq[0] + dq[1] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + p[0] + p[1] + p[2];
         articulated_control_rest(zk_t + (k - zk_k0) * 4, q, dq, ref, gains, sole, p, res[0] + k * 2, res[1] + k * 1, res[2] + k * 1);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 1 + 0] + res[2][k * 1 + 0];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* dq = arg[1] + k * stride[1];
-    if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* ref = arg[2] + k * stride[2];
-    if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
-    const zk_real* gains = arg[3] + k * stride[3];
-    if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* sole = arg[4] + k * stride[4];
-    if (!(isfinite(sole[0]) && isfinite(sole[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[5] + k * stride[5];
-    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* dq = arg[1] + k * stride[1];
+      if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* ref = arg[2] + k * stride[2];
+      if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
+      const zk_real* gains = arg[3] + k * stride[3];
+      if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* sole = arg[4] + k * stride[4];
+      if (!(isfinite(sole[0]) && isfinite(sole[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[5] + k * stride[5];
+      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[1] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[2] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* MuJoCo joint values of the coordinates (relative angles and lengths, from q = 0) (eq MuJoCo chain): the compact form, no checks */
@@ -2724,7 +2806,7 @@ int articulated_joint_map_batch(const zk_real** arg, const zk_index* stride, zk_
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2737,6 +2819,7 @@ int articulated_joint_map_batch(const zk_real** arg, const zk_index* stride, zk_
       const zk_real* p = p_;
       sum += q[0] + q[1];
       articulated_joint_map_kernel(q, p, res[0] + k * 2);
+      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -2744,14 +2827,21 @@ int articulated_joint_map_batch(const zk_real** arg, const zk_index* stride, zk_
       const zk_real* p = arg[1] + k * stride[1];
       sum += q[0] + q[1];
       articulated_joint_map_kernel(q, p, res[0] + k * 2);
+      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* ds/dq of the joint map, row-major 2 x 2 (eq MuJoCo chain): the compact form, no checks */
@@ -2775,7 +2865,7 @@ int articulated_joint_jacobian_batch(const zk_real** arg, const zk_index* stride
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2787,18 +2877,26 @@ int articulated_joint_jacobian_batch(const zk_real** arg, const zk_index* stride
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* p = p_;
       articulated_joint_jacobian_kernel(q, p, res[0] + k * 4);
+      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
     }
   } else {
     for (k = 0; k < n; ++k) {
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* p = arg[1] + k * stride[1];
       articulated_joint_jacobian_kernel(q, p, res[0] + k * 4);
+      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* MuJoCo joint forces of the generalised forces, by virtual work: J^-T tau (eq MuJoCo chain): the compact form, no checks */
@@ -2821,7 +2919,7 @@ int articulated_joint_forces_batch(const zk_real** arg, const zk_index* stride, 
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2835,6 +2933,7 @@ int articulated_joint_forces_batch(const zk_real** arg, const zk_index* stride, 
       const zk_real* p = p_;
       sum += tau[0] + tau[1];
       articulated_joint_forces_kernel(q, tau, p, res[0] + k * 2);
+      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -2843,14 +2942,21 @@ int articulated_joint_forces_batch(const zk_real** arg, const zk_index* stride, 
       const zk_real* p = arg[2] + k * stride[2];
       sum += tau[0] + tau[1];
       articulated_joint_forces_kernel(q, tau, p, res[0] + k * 2);
+      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* tau = arg[1] + k * stride[1];
-    if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* tau = arg[1] + k * stride[1];
+      if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* per segment its fixed turn and length at q = 0; per body mass, inertia, offset (x, z) and tilt in its link frame; the ankle's height above the sole; gravity (eq MuJoCo chain): the compact form, no checks */
@@ -2887,7 +2993,7 @@ int articulated_mjcf_geometry_batch(const zk_real** arg, const zk_index* stride,
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[0] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2899,19 +3005,34 @@ int articulated_mjcf_geometry_batch(const zk_real** arg, const zk_index* stride,
     for (k = 0; k < n; ++k) {
       const zk_real* p = p_;
       articulated_mjcf_geometry_kernel(p, res[0] + k * 2, res[1] + k * 2, res[2] + k * 1, res[3] + k * 1, res[4] + k * 2, res[5] + k * 1, res[6] + k * 1, res[7] + k * 1);
+      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 2 + 0] + res[1][k * 2 + 1] + res[2][k * 1 + 0] + res[3][k * 1 + 0] + res[4][k * 2 + 0] + res[4][k * 2 + 1] + res[5][k * 1 + 0] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
     }
   } else {
     for (k = 0; k < n; ++k) {
       const zk_real* p = arg[0] + k * stride[0];
       sum += p[0] + p[1] + p[2];
       articulated_mjcf_geometry_kernel(p, res[0] + k * 2, res[1] + k * 2, res[2] + k * 1, res[3] + k * 1, res[4] + k * 2, res[5] + k * 1, res[6] + k * 1, res[7] + k * 1);
+      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 2 + 0] + res[1][k * 2 + 1] + res[2][k * 1 + 0] + res[3][k * 1 + 0] + res[4][k * 2 + 0] + res[4][k * 2 + 1] + res[5][k * 1 + 0] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* p = arg[0] + k * stride[0];
-    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* p = arg[0] + k * stride[0];
+      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[1] + k * 2)[0]) && isfinite((res[1] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[2] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[3] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[4] + k * 2)[0]) && isfinite((res[4] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[5] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[6] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[7] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 

@@ -5023,7 +5023,7 @@ int articulated_biped_trunk_batch(const zk_real** arg, const zk_index* stride, z
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -5045,6 +5045,7 @@ int articulated_biped_trunk_batch(const zk_real** arg, const zk_index* stride, z
         const zk_real* p = p_;
         sum += q[0] + q[1];
         articulated_biped_trunk_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -5060,17 +5061,24 @@ int articulated_biped_trunk_batch(const zk_real** arg, const zk_index* stride, z
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + p[0];
         articulated_biped_trunk_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[1] + k * stride[1];
-    if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[1] + k * stride[1];
+      if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* articulated_biped_trunk_jacobian: its 4 sin/cos calls */
@@ -5115,7 +5123,7 @@ int articulated_biped_trunk_jacobian_batch(const zk_real** arg, const zk_index* 
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -5137,6 +5145,7 @@ int articulated_biped_trunk_jacobian_batch(const zk_real** arg, const zk_index* 
         const zk_real* p = p_;
         sum += q[0] + q[1];
         articulated_biped_trunk_jacobian_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 4);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   } else {
@@ -5152,17 +5161,24 @@ int articulated_biped_trunk_jacobian_batch(const zk_real** arg, const zk_index* 
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + p[0];
         articulated_biped_trunk_jacobian_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 4);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[1] + k * stride[1];
-    if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[1] + k * stride[1];
+      if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* articulated_biped_swing_foot: its 8 sin/cos calls */
@@ -5209,7 +5225,7 @@ int articulated_biped_swing_foot_batch(const zk_real** arg, const zk_index* stri
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -5231,6 +5247,7 @@ int articulated_biped_swing_foot_batch(const zk_real** arg, const zk_index* stri
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3];
         articulated_biped_swing_foot_rest(zk_t + (k - zk_k0) * 8, q, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -5246,17 +5263,24 @@ int articulated_biped_swing_foot_batch(const zk_real** arg, const zk_index* stri
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + q[2] + q[3] + p[0];
         articulated_biped_swing_foot_rest(zk_t + (k - zk_k0) * 8, q, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[1] + k * stride[1];
-    if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[1] + k * stride[1];
+      if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* articulated_biped_swing_foot_jacobian: its 8 sin/cos calls */
@@ -5309,7 +5333,7 @@ int articulated_biped_swing_foot_jacobian_batch(const zk_real** arg, const zk_in
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -5331,6 +5355,7 @@ int articulated_biped_swing_foot_jacobian_batch(const zk_real** arg, const zk_in
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3];
         articulated_biped_swing_foot_jacobian_rest(zk_t + (k - zk_k0) * 8, q, p, res[0] + k * 8);
+        out_sum += res[0][k * 8 + 0] + res[0][k * 8 + 1] + res[0][k * 8 + 2] + res[0][k * 8 + 3] + res[0][k * 8 + 4] + res[0][k * 8 + 5] + res[0][k * 8 + 6] + res[0][k * 8 + 7];
       }
     }
   } else {
@@ -5346,17 +5371,24 @@ int articulated_biped_swing_foot_jacobian_batch(const zk_real** arg, const zk_in
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + q[2] + q[3] + p[0];
         articulated_biped_swing_foot_jacobian_rest(zk_t + (k - zk_k0) * 8, q, p, res[0] + k * 8);
+        out_sum += res[0][k * 8 + 0] + res[0][k * 8 + 1] + res[0][k * 8 + 2] + res[0][k * 8 + 3] + res[0][k * 8 + 4] + res[0][k * 8 + 5] + res[0][k * 8 + 6] + res[0][k * 8 + 7];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[1] + k * stride[1];
-    if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[1] + k * stride[1];
+      if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 8)[0]) && isfinite((res[0] + k * 8)[1]) && isfinite((res[0] + k * 8)[2]) && isfinite((res[0] + k * 8)[3]) && isfinite((res[0] + k * 8)[4]) && isfinite((res[0] + k * 8)[5]) && isfinite((res[0] + k * 8)[6]) && isfinite((res[0] + k * 8)[7]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* articulated_biped_trunk_chain: its 4 sin/cos calls */
@@ -5408,7 +5440,7 @@ int articulated_biped_trunk_chain_batch(const zk_real** arg, const zk_index* str
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -5430,6 +5462,7 @@ int articulated_biped_trunk_chain_batch(const zk_real** arg, const zk_index* str
         const zk_real* p = p_;
         sum += q[0] + q[1];
         articulated_biped_trunk_chain_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 2, res[1] + k * 4);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 4 + 0] + res[1][k * 4 + 1] + res[1][k * 4 + 2] + res[1][k * 4 + 3];
       }
     }
   } else {
@@ -5445,17 +5478,25 @@ int articulated_biped_trunk_chain_batch(const zk_real** arg, const zk_index* str
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + p[0];
         articulated_biped_trunk_chain_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 2, res[1] + k * 4);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 4 + 0] + res[1][k * 4 + 1] + res[1][k * 4 + 2] + res[1][k * 4 + 3];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[1] + k * stride[1];
-    if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[1] + k * stride[1];
+      if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[1] + k * 4)[0]) && isfinite((res[1] + k * 4)[1]) && isfinite((res[1] + k * 4)[2]) && isfinite((res[1] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* articulated_biped_swing_chain: its 8 sin/cos calls */
@@ -5519,7 +5560,7 @@ int articulated_biped_swing_chain_batch(const zk_real** arg, const zk_index* str
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -5541,6 +5582,7 @@ int articulated_biped_swing_chain_batch(const zk_real** arg, const zk_index* str
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3];
         articulated_biped_swing_chain_rest(zk_t + (k - zk_k0) * 8, q, p, res[0] + k * 2, res[1] + k * 8);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 8 + 0] + res[1][k * 8 + 1] + res[1][k * 8 + 2] + res[1][k * 8 + 3] + res[1][k * 8 + 4] + res[1][k * 8 + 5] + res[1][k * 8 + 6] + res[1][k * 8 + 7];
       }
     }
   } else {
@@ -5556,17 +5598,25 @@ int articulated_biped_swing_chain_batch(const zk_real** arg, const zk_index* str
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + q[2] + q[3] + p[0];
         articulated_biped_swing_chain_rest(zk_t + (k - zk_k0) * 8, q, p, res[0] + k * 2, res[1] + k * 8);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 8 + 0] + res[1][k * 8 + 1] + res[1][k * 8 + 2] + res[1][k * 8 + 3] + res[1][k * 8 + 4] + res[1][k * 8 + 5] + res[1][k * 8 + 6] + res[1][k * 8 + 7];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[1] + k * stride[1];
-    if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[1] + k * stride[1];
+      if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[1] + k * 8)[0]) && isfinite((res[1] + k * 8)[1]) && isfinite((res[1] + k * 8)[2]) && isfinite((res[1] + k * 8)[3]) && isfinite((res[1] + k * 8)[4]) && isfinite((res[1] + k * 8)[5]) && isfinite((res[1] + k * 8)[6]) && isfinite((res[1] + k * 8)[7]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* articulated_biped_inverse_dynamics: its 8 sin/cos calls */
@@ -5654,7 +5704,7 @@ int articulated_biped_inverse_dynamics_batch(const zk_real** arg, const zk_index
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -5680,6 +5730,7 @@ int articulated_biped_inverse_dynamics_batch(const zk_real** arg, const zk_index
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ddq[0] + ddq[1] + ddq[2] + ddq[3];
         articulated_biped_inverse_dynamics_rest(zk_t + (k - zk_k0) * 8, q, dq, ddq, p, res[0] + k * 4);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   } else {
@@ -5699,21 +5750,28 @@ int articulated_biped_inverse_dynamics_batch(const zk_real** arg, const zk_index
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ddq[0] + ddq[1] + ddq[2] + ddq[3] + p[0] + p[1] + p[2] + p[3];
         articulated_biped_inverse_dynamics_rest(zk_t + (k - zk_k0) * 8, q, dq, ddq, p, res[0] + k * 4);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* dq = arg[1] + k * stride[1];
-    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* ddq = arg[2] + k * stride[2];
-    if (!(isfinite(ddq[0]) && isfinite(ddq[1]) && isfinite(ddq[2]) && isfinite(ddq[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[3] + k * stride[3];
-    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* dq = arg[1] + k * stride[1];
+      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* ddq = arg[2] + k * stride[2];
+      if (!(isfinite(ddq[0]) && isfinite(ddq[1]) && isfinite(ddq[2]) && isfinite(ddq[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[3] + k * stride[3];
+      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* articulated_biped_forward_dynamics: its 8 sin/cos calls */
@@ -5827,7 +5885,7 @@ int articulated_biped_forward_dynamics_batch(const zk_real** arg, const zk_index
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -5853,6 +5911,7 @@ int articulated_biped_forward_dynamics_batch(const zk_real** arg, const zk_index
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3];
         articulated_biped_forward_dynamics_rest(zk_t + (k - zk_k0) * 8, q, dq, tau, p, res[0] + k * 4);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   } else {
@@ -5872,21 +5931,28 @@ int articulated_biped_forward_dynamics_batch(const zk_real** arg, const zk_index
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3] + p[0] + p[1] + p[2] + p[3];
         articulated_biped_forward_dynamics_rest(zk_t + (k - zk_k0) * 8, q, dq, tau, p, res[0] + k * 4);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* dq = arg[1] + k * stride[1];
-    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* tau = arg[2] + k * stride[2];
-    if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[3] + k * stride[3];
-    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* dq = arg[1] + k * stride[1];
+      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* tau = arg[2] + k * stride[2];
+      if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[3] + k * stride[3];
+      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* articulated_biped_zmp: its 8 sin/cos calls */
@@ -6012,7 +6078,7 @@ int articulated_biped_zmp_batch(const zk_real** arg, const zk_index* stride, zk_
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -6038,6 +6104,7 @@ int articulated_biped_zmp_batch(const zk_real** arg, const zk_index* stride, zk_
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3];
         articulated_biped_zmp_rest(zk_t + (k - zk_k0) * 8, q, dq, tau, p, res[0] + k * 1);
+        out_sum += res[0][k * 1 + 0];
       }
     }
   } else {
@@ -6057,21 +6124,28 @@ int articulated_biped_zmp_batch(const zk_real** arg, const zk_index* stride, zk_
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3] + p[0] + p[1] + p[2] + p[3];
         articulated_biped_zmp_rest(zk_t + (k - zk_k0) * 8, q, dq, tau, p, res[0] + k * 1);
+        out_sum += res[0][k * 1 + 0];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* dq = arg[1] + k * stride[1];
-    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* tau = arg[2] + k * stride[2];
-    if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[3] + k * stride[3];
-    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* dq = arg[1] + k * stride[1];
+      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* tau = arg[2] + k * stride[2];
+      if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[3] + k * stride[3];
+      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* articulated_biped_ground_reaction: its 8 sin/cos calls */
@@ -6217,7 +6291,7 @@ int articulated_biped_ground_reaction_batch(const zk_real** arg, const zk_index*
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -6243,6 +6317,7 @@ int articulated_biped_ground_reaction_batch(const zk_real** arg, const zk_index*
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3];
         articulated_biped_ground_reaction_rest(zk_t + (k - zk_k0) * 8, q, dq, tau, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -6262,21 +6337,28 @@ int articulated_biped_ground_reaction_batch(const zk_real** arg, const zk_index*
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3] + p[0] + p[1] + p[2] + p[3];
         articulated_biped_ground_reaction_rest(zk_t + (k - zk_k0) * 8, q, dq, tau, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* dq = arg[1] + k * stride[1];
-    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* tau = arg[2] + k * stride[2];
-    if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[3] + k * stride[3];
-    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* dq = arg[1] + k * stride[1];
+      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* tau = arg[2] + k * stride[2];
+      if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[3] + k * stride[3];
+      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* articulated_biped_zmp_reaction: its 8 sin/cos calls */
@@ -6425,7 +6507,7 @@ int articulated_biped_zmp_reaction_batch(const zk_real** arg, const zk_index* st
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -6451,6 +6533,7 @@ int articulated_biped_zmp_reaction_batch(const zk_real** arg, const zk_index* st
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3];
         articulated_biped_zmp_reaction_rest(zk_t + (k - zk_k0) * 8, q, dq, tau, p, res[0] + k * 1, res[1] + k * 2);
+        out_sum += res[0][k * 1 + 0] + res[1][k * 2 + 0] + res[1][k * 2 + 1];
       }
     }
   } else {
@@ -6470,21 +6553,29 @@ int articulated_biped_zmp_reaction_batch(const zk_real** arg, const zk_index* st
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3] + p[0] + p[1] + p[2] + p[3];
         articulated_biped_zmp_reaction_rest(zk_t + (k - zk_k0) * 8, q, dq, tau, p, res[0] + k * 1, res[1] + k * 2);
+        out_sum += res[0][k * 1 + 0] + res[1][k * 2 + 0] + res[1][k * 2 + 1];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* dq = arg[1] + k * stride[1];
-    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* tau = arg[2] + k * stride[2];
-    if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[3] + k * stride[3];
-    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* dq = arg[1] + k * stride[1];
+      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* tau = arg[2] + k * stride[2];
+      if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[3] + k * stride[3];
+      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[1] + k * 2)[0]) && isfinite((res[1] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* articulated_biped_zmp_constraint: its 8 sin/cos calls */
@@ -6612,7 +6703,7 @@ int articulated_biped_zmp_constraint_batch(const zk_real** arg, const zk_index* 
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -6638,6 +6729,7 @@ int articulated_biped_zmp_constraint_batch(const zk_real** arg, const zk_index* 
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + delta[0];
         articulated_biped_zmp_constraint_rest(zk_t + (k - zk_k0) * 8, q, dq, delta, p, res[0] + k * 4, res[1] + k * 1);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0];
       }
     }
   } else {
@@ -6657,21 +6749,29 @@ int articulated_biped_zmp_constraint_batch(const zk_real** arg, const zk_index* 
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + delta[0] + p[0] + p[1] + p[2] + p[3];
         articulated_biped_zmp_constraint_rest(zk_t + (k - zk_k0) * 8, q, dq, delta, p, res[0] + k * 4, res[1] + k * 1);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* dq = arg[1] + k * stride[1];
-    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* delta = arg[2] + k * stride[2];
-    if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[3] + k * stride[3];
-    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* dq = arg[1] + k * stride[1];
+      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* delta = arg[2] + k * stride[2];
+      if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[3] + k * stride[3];
+      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[1] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* articulated_biped_control: its 8 sin/cos calls */
@@ -6857,7 +6957,7 @@ int articulated_biped_control_batch(const zk_real** arg, const zk_index* stride,
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[7] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -6891,6 +6991,7 @@ int articulated_biped_control_batch(const zk_real** arg, const zk_index* stride,
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + sole[2] + swing_ref[0] + swing_ref[1] + swing_ref[2] + swing_ref[3] + swing_ref[4] + swing_ref[5] + swing_gains[0] + swing_gains[1];
         articulated_biped_control_rest(zk_t + (k - zk_k0) * 8, q, dq, ref, gains, sole, swing_ref, swing_gains, p, res[0] + k * 4, res[1] + k * 1, res[2] + k * 4, res[3] + k * 2);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0] + res[2][k * 4 + 0] + res[2][k * 4 + 1] + res[2][k * 4 + 2] + res[2][k * 4 + 3] + res[3][k * 2 + 0] + res[3][k * 2 + 1];
       }
     }
   } else {
@@ -6918,29 +7019,39 @@ int articulated_biped_control_batch(const zk_real** arg, const zk_index* stride,
         const zk_real* p = arg[7] + k * stride[7];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + sole[2] + swing_ref[0] + swing_ref[1] + swing_ref[2] + swing_ref[3] + swing_ref[4] + swing_ref[5] + swing_gains[0] + swing_gains[1] + p[0] + p[1] + p[2] + p[3];
         articulated_biped_control_rest(zk_t + (k - zk_k0) * 8, q, dq, ref, gains, sole, swing_ref, swing_gains, p, res[0] + k * 4, res[1] + k * 1, res[2] + k * 4, res[3] + k * 2);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0] + res[2][k * 4 + 0] + res[2][k * 4 + 1] + res[2][k * 4 + 2] + res[2][k * 4 + 3] + res[3][k * 2 + 0] + res[3][k * 2 + 1];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* dq = arg[1] + k * stride[1];
-    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* ref = arg[2] + k * stride[2];
-    if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
-    const zk_real* gains = arg[3] + k * stride[3];
-    if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* sole = arg[4] + k * stride[4];
-    if (!(isfinite(sole[0]) && isfinite(sole[1]) && isfinite(sole[2]))) return ZK_BATCH_NONFINITE;
-    const zk_real* swing_ref = arg[5] + k * stride[5];
-    if (!(isfinite(swing_ref[0]) && isfinite(swing_ref[1]) && isfinite(swing_ref[2]) && isfinite(swing_ref[3]) && isfinite(swing_ref[4]) && isfinite(swing_ref[5]))) return ZK_BATCH_NONFINITE;
-    const zk_real* swing_gains = arg[6] + k * stride[6];
-    if (!(isfinite(swing_gains[0]) && isfinite(swing_gains[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[7] + k * stride[7];
-    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* dq = arg[1] + k * stride[1];
+      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* ref = arg[2] + k * stride[2];
+      if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
+      const zk_real* gains = arg[3] + k * stride[3];
+      if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* sole = arg[4] + k * stride[4];
+      if (!(isfinite(sole[0]) && isfinite(sole[1]) && isfinite(sole[2]))) return ZK_BATCH_NONFINITE;
+      const zk_real* swing_ref = arg[5] + k * stride[5];
+      if (!(isfinite(swing_ref[0]) && isfinite(swing_ref[1]) && isfinite(swing_ref[2]) && isfinite(swing_ref[3]) && isfinite(swing_ref[4]) && isfinite(swing_ref[5]))) return ZK_BATCH_NONFINITE;
+      const zk_real* swing_gains = arg[6] + k * stride[6];
+      if (!(isfinite(swing_gains[0]) && isfinite(swing_gains[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[7] + k * stride[7];
+      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[1] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[2] + k * 4)[0]) && isfinite((res[2] + k * 4)[1]) && isfinite((res[2] + k * 4)[2]) && isfinite((res[2] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[3] + k * 2)[0]) && isfinite((res[3] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* articulated_biped_massless_control: its 8 sin/cos calls */
@@ -7034,7 +7145,7 @@ int articulated_biped_massless_control_batch(const zk_real** arg, const zk_index
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[8] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -7070,6 +7181,7 @@ int articulated_biped_massless_control_batch(const zk_real** arg, const zk_index
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + swing_ref[0] + swing_ref[1] + swing_ref[2] + swing_ref[3] + swing_ref[4] + swing_ref[5] + swing_gains[0] + swing_gains[1] + ddq_stance[0] + ddq_stance[1];
         articulated_biped_massless_control_rest(zk_t + (k - zk_k0) * 8, q, dq, ref, gains, sole, swing_ref, swing_gains, ddq_stance, p, res[0] + k * 4, res[1] + k * 1, res[2] + k * 1);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0] + res[2][k * 1 + 0];
       }
     }
   } else {
@@ -7099,31 +7211,40 @@ int articulated_biped_massless_control_batch(const zk_real** arg, const zk_index
         const zk_real* p = arg[8] + k * stride[8];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + swing_ref[0] + swing_ref[1] + swing_ref[2] + swing_ref[3] + swing_ref[4] + swing_ref[5] + swing_gains[0] + swing_gains[1] + ddq_stance[0] + ddq_stance[1] + p[0] + p[1] + p[2] + p[3];
         articulated_biped_massless_control_rest(zk_t + (k - zk_k0) * 8, q, dq, ref, gains, sole, swing_ref, swing_gains, ddq_stance, p, res[0] + k * 4, res[1] + k * 1, res[2] + k * 1);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0] + res[2][k * 1 + 0];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* dq = arg[1] + k * stride[1];
-    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* ref = arg[2] + k * stride[2];
-    if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
-    const zk_real* gains = arg[3] + k * stride[3];
-    if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* sole = arg[4] + k * stride[4];
-    if (!(isfinite(sole[0]) && isfinite(sole[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* swing_ref = arg[5] + k * stride[5];
-    if (!(isfinite(swing_ref[0]) && isfinite(swing_ref[1]) && isfinite(swing_ref[2]) && isfinite(swing_ref[3]) && isfinite(swing_ref[4]) && isfinite(swing_ref[5]))) return ZK_BATCH_NONFINITE;
-    const zk_real* swing_gains = arg[6] + k * stride[6];
-    if (!(isfinite(swing_gains[0]) && isfinite(swing_gains[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* ddq_stance = arg[7] + k * stride[7];
-    if (!(isfinite(ddq_stance[0]) && isfinite(ddq_stance[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[8] + k * stride[8];
-    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* dq = arg[1] + k * stride[1];
+      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* ref = arg[2] + k * stride[2];
+      if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
+      const zk_real* gains = arg[3] + k * stride[3];
+      if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* sole = arg[4] + k * stride[4];
+      if (!(isfinite(sole[0]) && isfinite(sole[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* swing_ref = arg[5] + k * stride[5];
+      if (!(isfinite(swing_ref[0]) && isfinite(swing_ref[1]) && isfinite(swing_ref[2]) && isfinite(swing_ref[3]) && isfinite(swing_ref[4]) && isfinite(swing_ref[5]))) return ZK_BATCH_NONFINITE;
+      const zk_real* swing_gains = arg[6] + k * stride[6];
+      if (!(isfinite(swing_gains[0]) && isfinite(swing_gains[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* ddq_stance = arg[7] + k * stride[7];
+      if (!(isfinite(ddq_stance[0]) && isfinite(ddq_stance[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[8] + k * stride[8];
+      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[1] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[2] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* the swing foot's path at the trunk's progress sigma through the step, and its time derivatives (eq swing): the compact form, no checks */
@@ -7404,7 +7525,7 @@ int articulated_biped_swing_path_batch(const zk_real** arg, const zk_index* stri
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -7419,6 +7540,7 @@ int articulated_biped_swing_path_batch(const zk_real** arg, const zk_index* stri
       const zk_real* p = p_;
       sum += trunk[0] + trunk[1] + trunk[2] + step[0] + step[1] + step[2] + step[3] + step[4] + step[5];
       articulated_biped_swing_path_kernel(trunk, step, p, res[0] + k * 1, res[1] + k * 2, res[2] + k * 2, res[3] + k * 2);
+      out_sum += res[0][k * 1 + 0] + res[1][k * 2 + 0] + res[1][k * 2 + 1] + res[2][k * 2 + 0] + res[2][k * 2 + 1] + res[3][k * 2 + 0] + res[3][k * 2 + 1];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -7427,16 +7549,26 @@ int articulated_biped_swing_path_batch(const zk_real** arg, const zk_index* stri
       const zk_real* p = arg[2] + k * stride[2];
       sum += trunk[0] + trunk[1] + trunk[2] + step[0] + step[1] + step[2] + step[3] + step[4] + step[5];
       articulated_biped_swing_path_kernel(trunk, step, p, res[0] + k * 1, res[1] + k * 2, res[2] + k * 2, res[3] + k * 2);
+      out_sum += res[0][k * 1 + 0] + res[1][k * 2 + 0] + res[1][k * 2 + 1] + res[2][k * 2 + 0] + res[2][k * 2 + 1] + res[3][k * 2 + 0] + res[3][k * 2 + 1];
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* trunk = arg[0] + k * stride[0];
-    if (!(isfinite(trunk[0]) && isfinite(trunk[1]) && isfinite(trunk[2]))) return ZK_BATCH_NONFINITE;
-    const zk_real* step = arg[1] + k * stride[1];
-    if (!(isfinite(step[0]) && isfinite(step[1]) && isfinite(step[2]) && isfinite(step[3]) && isfinite(step[4]) && isfinite(step[5]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* trunk = arg[0] + k * stride[0];
+      if (!(isfinite(trunk[0]) && isfinite(trunk[1]) && isfinite(trunk[2]))) return ZK_BATCH_NONFINITE;
+      const zk_real* step = arg[1] + k * stride[1];
+      if (!(isfinite(step[0]) && isfinite(step[1]) && isfinite(step[2]) && isfinite(step[3]) && isfinite(step[4]) && isfinite(step[5]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[1] + k * 2)[0]) && isfinite((res[1] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[2] + k * 2)[0]) && isfinite((res[2] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[3] + k * 2)[0]) && isfinite((res[3] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* articulated_biped_swing_foot_drift: its 8 sin/cos calls */
@@ -7490,7 +7622,7 @@ int articulated_biped_swing_foot_drift_batch(const zk_real** arg, const zk_index
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -7514,6 +7646,7 @@ int articulated_biped_swing_foot_drift_batch(const zk_real** arg, const zk_index
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3];
         articulated_biped_swing_foot_drift_rest(zk_t + (k - zk_k0) * 8, q, dq, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -7531,19 +7664,26 @@ int articulated_biped_swing_foot_drift_batch(const zk_real** arg, const zk_index
         const zk_real* p = arg[2] + k * stride[2];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + p[0];
         articulated_biped_swing_foot_drift_rest(zk_t + (k - zk_k0) * 8, q, dq, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* dq = arg[1] + k * stride[1];
-    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[2] + k * stride[2];
-    if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* dq = arg[1] + k * stride[1];
+      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[2] + k * stride[2];
+      if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* articulated_biped_skeleton: its 8 sin/cos calls */
@@ -7609,7 +7749,7 @@ int articulated_biped_skeleton_batch(const zk_real** arg, const zk_index* stride
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -7631,6 +7771,7 @@ int articulated_biped_skeleton_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3];
         articulated_biped_skeleton_rest(zk_t + (k - zk_k0) * 8, q, p, res[0] + k * 6, res[1] + k * 6);
+        out_sum += res[0][k * 6 + 0] + res[0][k * 6 + 1] + res[0][k * 6 + 2] + res[0][k * 6 + 3] + res[0][k * 6 + 4] + res[0][k * 6 + 5] + res[1][k * 6 + 0] + res[1][k * 6 + 1] + res[1][k * 6 + 2] + res[1][k * 6 + 3] + res[1][k * 6 + 4] + res[1][k * 6 + 5];
       }
     }
   } else {
@@ -7646,17 +7787,25 @@ int articulated_biped_skeleton_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + q[2] + q[3] + p[0];
         articulated_biped_skeleton_rest(zk_t + (k - zk_k0) * 8, q, p, res[0] + k * 6, res[1] + k * 6);
+        out_sum += res[0][k * 6 + 0] + res[0][k * 6 + 1] + res[0][k * 6 + 2] + res[0][k * 6 + 3] + res[0][k * 6 + 4] + res[0][k * 6 + 5] + res[1][k * 6 + 0] + res[1][k * 6 + 1] + res[1][k * 6 + 2] + res[1][k * 6 + 3] + res[1][k * 6 + 4] + res[1][k * 6 + 5];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[1] + k * stride[1];
-    if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[1] + k * stride[1];
+      if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 6)[0]) && isfinite((res[0] + k * 6)[1]) && isfinite((res[0] + k * 6)[2]) && isfinite((res[0] + k * 6)[3]) && isfinite((res[0] + k * 6)[4]) && isfinite((res[0] + k * 6)[5]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[1] + k * 6)[0]) && isfinite((res[1] + k * 6)[1]) && isfinite((res[1] + k * 6)[2]) && isfinite((res[1] + k * 6)[3]) && isfinite((res[1] + k * 6)[4]) && isfinite((res[1] + k * 6)[5]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* MuJoCo joint values of the coordinates (relative angles and lengths, from q = 0) (eq MuJoCo chain): the compact form, no checks */
@@ -7680,7 +7829,7 @@ int articulated_biped_joint_map_batch(const zk_real** arg, const zk_index* strid
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -7694,6 +7843,7 @@ int articulated_biped_joint_map_batch(const zk_real** arg, const zk_index* strid
       const zk_real* p = p_;
       sum += q[0] + q[1] + q[2] + q[3];
       articulated_biped_joint_map_kernel(q, p, res[0] + k * 4);
+      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -7701,14 +7851,21 @@ int articulated_biped_joint_map_batch(const zk_real** arg, const zk_index* strid
       const zk_real* p = arg[1] + k * stride[1];
       sum += q[0] + q[1] + q[2] + q[3];
       articulated_biped_joint_map_kernel(q, p, res[0] + k * 4);
+      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* ds/dq of the joint map, row-major 4 x 4 (eq MuJoCo chain): the compact form, no checks */
@@ -7744,7 +7901,7 @@ int articulated_biped_joint_jacobian_batch(const zk_real** arg, const zk_index* 
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -7757,18 +7914,26 @@ int articulated_biped_joint_jacobian_batch(const zk_real** arg, const zk_index* 
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* p = p_;
       articulated_biped_joint_jacobian_kernel(q, p, res[0] + k * 16);
+      out_sum += res[0][k * 16 + 0] + res[0][k * 16 + 1] + res[0][k * 16 + 2] + res[0][k * 16 + 3] + res[0][k * 16 + 4] + res[0][k * 16 + 5] + res[0][k * 16 + 6] + res[0][k * 16 + 7] + res[0][k * 16 + 8] + res[0][k * 16 + 9] + res[0][k * 16 + 10] + res[0][k * 16 + 11] + res[0][k * 16 + 12] + res[0][k * 16 + 13] + res[0][k * 16 + 14] + res[0][k * 16 + 15];
     }
   } else {
     for (k = 0; k < n; ++k) {
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* p = arg[1] + k * stride[1];
       articulated_biped_joint_jacobian_kernel(q, p, res[0] + k * 16);
+      out_sum += res[0][k * 16 + 0] + res[0][k * 16 + 1] + res[0][k * 16 + 2] + res[0][k * 16 + 3] + res[0][k * 16 + 4] + res[0][k * 16 + 5] + res[0][k * 16 + 6] + res[0][k * 16 + 7] + res[0][k * 16 + 8] + res[0][k * 16 + 9] + res[0][k * 16 + 10] + res[0][k * 16 + 11] + res[0][k * 16 + 12] + res[0][k * 16 + 13] + res[0][k * 16 + 14] + res[0][k * 16 + 15];
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 16)[0]) && isfinite((res[0] + k * 16)[1]) && isfinite((res[0] + k * 16)[2]) && isfinite((res[0] + k * 16)[3]) && isfinite((res[0] + k * 16)[4]) && isfinite((res[0] + k * 16)[5]) && isfinite((res[0] + k * 16)[6]) && isfinite((res[0] + k * 16)[7]) && isfinite((res[0] + k * 16)[8]) && isfinite((res[0] + k * 16)[9]) && isfinite((res[0] + k * 16)[10]) && isfinite((res[0] + k * 16)[11]) && isfinite((res[0] + k * 16)[12]) && isfinite((res[0] + k * 16)[13]) && isfinite((res[0] + k * 16)[14]) && isfinite((res[0] + k * 16)[15]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* MuJoCo joint forces of the generalised forces, by virtual work: J^-T tau (eq MuJoCo chain): the compact form, no checks */
@@ -7795,7 +7960,7 @@ int articulated_biped_joint_forces_batch(const zk_real** arg, const zk_index* st
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -7810,6 +7975,7 @@ int articulated_biped_joint_forces_batch(const zk_real** arg, const zk_index* st
       const zk_real* p = p_;
       sum += tau[0] + tau[1] + tau[2] + tau[3];
       articulated_biped_joint_forces_kernel(q, tau, p, res[0] + k * 4);
+      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -7818,14 +7984,21 @@ int articulated_biped_joint_forces_batch(const zk_real** arg, const zk_index* st
       const zk_real* p = arg[2] + k * stride[2];
       sum += tau[0] + tau[1] + tau[2] + tau[3];
       articulated_biped_joint_forces_kernel(q, tau, p, res[0] + k * 4);
+      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* tau = arg[1] + k * stride[1];
-    if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* tau = arg[1] + k * stride[1];
+      if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* per segment its fixed turn and length at q = 0; per body mass, inertia, offset (x, z) and tilt in its link frame; the ankle's height above the sole; gravity (eq MuJoCo chain): the compact form, no checks */
@@ -7889,7 +8062,7 @@ int articulated_biped_mjcf_geometry_batch(const zk_real** arg, const zk_index* s
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[0] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -7902,19 +8075,34 @@ int articulated_biped_mjcf_geometry_batch(const zk_real** arg, const zk_index* s
     for (k = 0; k < n; ++k) {
       const zk_real* p = p_;
       articulated_biped_mjcf_geometry_kernel(p, res[0] + k * 4, res[1] + k * 4, res[2] + k * 5, res[3] + k * 5, res[4] + k * 10, res[5] + k * 5, res[6] + k * 1, res[7] + k * 1);
+      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 4 + 0] + res[1][k * 4 + 1] + res[1][k * 4 + 2] + res[1][k * 4 + 3] + res[2][k * 5 + 0] + res[2][k * 5 + 1] + res[2][k * 5 + 2] + res[2][k * 5 + 3] + res[2][k * 5 + 4] + res[3][k * 5 + 0] + res[3][k * 5 + 1] + res[3][k * 5 + 2] + res[3][k * 5 + 3] + res[3][k * 5 + 4] + res[4][k * 10 + 0] + res[4][k * 10 + 1] + res[4][k * 10 + 2] + res[4][k * 10 + 3] + res[4][k * 10 + 4] + res[4][k * 10 + 5] + res[4][k * 10 + 6] + res[4][k * 10 + 7] + res[4][k * 10 + 8] + res[4][k * 10 + 9] + res[5][k * 5 + 0] + res[5][k * 5 + 1] + res[5][k * 5 + 2] + res[5][k * 5 + 3] + res[5][k * 5 + 4] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
     }
   } else {
     for (k = 0; k < n; ++k) {
       const zk_real* p = arg[0] + k * stride[0];
       sum += p[0] + p[1] + p[2] + p[3];
       articulated_biped_mjcf_geometry_kernel(p, res[0] + k * 4, res[1] + k * 4, res[2] + k * 5, res[3] + k * 5, res[4] + k * 10, res[5] + k * 5, res[6] + k * 1, res[7] + k * 1);
+      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 4 + 0] + res[1][k * 4 + 1] + res[1][k * 4 + 2] + res[1][k * 4 + 3] + res[2][k * 5 + 0] + res[2][k * 5 + 1] + res[2][k * 5 + 2] + res[2][k * 5 + 3] + res[2][k * 5 + 4] + res[3][k * 5 + 0] + res[3][k * 5 + 1] + res[3][k * 5 + 2] + res[3][k * 5 + 3] + res[3][k * 5 + 4] + res[4][k * 10 + 0] + res[4][k * 10 + 1] + res[4][k * 10 + 2] + res[4][k * 10 + 3] + res[4][k * 10 + 4] + res[4][k * 10 + 5] + res[4][k * 10 + 6] + res[4][k * 10 + 7] + res[4][k * 10 + 8] + res[4][k * 10 + 9] + res[5][k * 5 + 0] + res[5][k * 5 + 1] + res[5][k * 5 + 2] + res[5][k * 5 + 3] + res[5][k * 5 + 4] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* p = arg[0] + k * stride[0];
-    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* p = arg[0] + k * stride[0];
+      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[1] + k * 4)[0]) && isfinite((res[1] + k * 4)[1]) && isfinite((res[1] + k * 4)[2]) && isfinite((res[1] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[2] + k * 5)[0]) && isfinite((res[2] + k * 5)[1]) && isfinite((res[2] + k * 5)[2]) && isfinite((res[2] + k * 5)[3]) && isfinite((res[2] + k * 5)[4]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[3] + k * 5)[0]) && isfinite((res[3] + k * 5)[1]) && isfinite((res[3] + k * 5)[2]) && isfinite((res[3] + k * 5)[3]) && isfinite((res[3] + k * 5)[4]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[4] + k * 10)[0]) && isfinite((res[4] + k * 10)[1]) && isfinite((res[4] + k * 10)[2]) && isfinite((res[4] + k * 10)[3]) && isfinite((res[4] + k * 10)[4]) && isfinite((res[4] + k * 10)[5]) && isfinite((res[4] + k * 10)[6]) && isfinite((res[4] + k * 10)[7]) && isfinite((res[4] + k * 10)[8]) && isfinite((res[4] + k * 10)[9]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[5] + k * 5)[0]) && isfinite((res[5] + k * 5)[1]) && isfinite((res[5] + k * 5)[2]) && isfinite((res[5] + k * 5)[3]) && isfinite((res[5] + k * 5)[4]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[6] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[7] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 

@@ -585,7 +585,7 @@ int point_mass_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** 
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -599,6 +599,7 @@ int point_mass_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** 
       const zk_real* p = p_;
       sum += pos[0] + pos[1] + acc[0] + acc[1];
       point_mass_zmp_kernel(pos, acc, p, res[0] + k * 1);
+      out_sum += res[0][k * 1 + 0];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -607,18 +608,25 @@ int point_mass_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** 
       const zk_real* p = arg[2] + k * stride[2];
       sum += pos[0] + pos[1] + acc[0] + acc[1] + p[1];
       point_mass_zmp_kernel(pos, acc, p, res[0] + k * 1);
+      out_sum += res[0][k * 1 + 0];
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* pos = arg[0] + k * stride[0];
-    if (!(isfinite(pos[0]) && isfinite(pos[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* acc = arg[1] + k * stride[1];
-    if (!(isfinite(acc[0]) && isfinite(acc[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[2] + k * stride[2];
-    if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* pos = arg[0] + k * stride[0];
+      if (!(isfinite(pos[0]) && isfinite(pos[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* acc = arg[1] + k * stride[1];
+      if (!(isfinite(acc[0]) && isfinite(acc[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[2] + k * stride[2];
+      if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* acceleration for a ZMP and a vertical reaction (eq 1-6, 11): the compact form, no checks */
@@ -642,7 +650,7 @@ int point_mass_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_re
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -657,6 +665,7 @@ int point_mass_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_re
       const zk_real* p = p_;
       sum += state[0] + state[1] + delta[0] + f_y[0];
       point_mass_dynamics_kernel(state, delta, f_y, p, res[0] + k * 2);
+      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -666,20 +675,27 @@ int point_mass_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_re
       const zk_real* p = arg[3] + k * stride[3];
       sum += state[0] + state[1] + delta[0] + f_y[0] + p[0] + p[1];
       point_mass_dynamics_kernel(state, delta, f_y, p, res[0] + k * 2);
+      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* state = arg[0] + k * stride[0];
-    if (!(isfinite(state[0]) && isfinite(state[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* delta = arg[1] + k * stride[1];
-    if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
-    const zk_real* f_y = arg[2] + k * stride[2];
-    if (!(isfinite(f_y[0]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[3] + k * stride[3];
-    if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* state = arg[0] + k * stride[0];
+      if (!(isfinite(state[0]) && isfinite(state[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* delta = arg[1] + k * stride[1];
+      if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
+      const zk_real* f_y = arg[2] + k * stride[2];
+      if (!(isfinite(f_y[0]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[3] + k * stride[3];
+      if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* vertical reaction law (eq 9): the compact form, no checks */
@@ -701,7 +717,7 @@ int point_mass_vertical_law_batch(const zk_real** arg, const zk_index* stride, z
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -715,6 +731,7 @@ int point_mass_vertical_law_batch(const zk_real** arg, const zk_index* stride, z
       const zk_real* p = p_;
       sum += state[1] + state[3] + h_ref[0];
       point_mass_vertical_law_kernel(state, h_ref, p, res[0] + k * 1);
+      out_sum += res[0][k * 1 + 0];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -723,18 +740,25 @@ int point_mass_vertical_law_batch(const zk_real** arg, const zk_index* stride, z
       const zk_real* p = arg[2] + k * stride[2];
       sum += state[1] + state[3] + h_ref[0] + p[0] + p[1];
       point_mass_vertical_law_kernel(state, h_ref, p, res[0] + k * 1);
+      out_sum += res[0][k * 1 + 0];
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* state = arg[0] + k * stride[0];
-    if (!(isfinite(state[1]) && isfinite(state[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* h_ref = arg[1] + k * stride[1];
-    if (!(isfinite(h_ref[0]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[2] + k * stride[2];
-    if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* state = arg[0] + k * stride[0];
+      if (!(isfinite(state[1]) && isfinite(state[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* h_ref = arg[1] + k * stride[1];
+      if (!(isfinite(h_ref[0]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[2] + k * stride[2];
+      if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* ZMP law for a velocity reference (eq 14): the compact form, no checks */
@@ -756,7 +780,7 @@ int point_mass_velocity_law_batch(const zk_real** arg, const zk_index* stride, z
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -769,6 +793,7 @@ int point_mass_velocity_law_batch(const zk_real** arg, const zk_index* stride, z
       const zk_real* p = p_;
       sum += state[0] + state[2] + v_ref[0];
       point_mass_velocity_law_kernel(state, v_ref, p, res[0] + k * 1);
+      out_sum += res[0][k * 1 + 0];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -777,16 +802,23 @@ int point_mass_velocity_law_batch(const zk_real** arg, const zk_index* stride, z
       const zk_real* p = arg[2] + k * stride[2];
       sum += state[0] + state[2] + v_ref[0];
       point_mass_velocity_law_kernel(state, v_ref, p, res[0] + k * 1);
+      out_sum += res[0][k * 1 + 0];
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* state = arg[0] + k * stride[0];
-    if (!(isfinite(state[0]) && isfinite(state[2]))) return ZK_BATCH_NONFINITE;
-    const zk_real* v_ref = arg[1] + k * stride[1];
-    if (!(isfinite(v_ref[0]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* state = arg[0] + k * stride[0];
+      if (!(isfinite(state[0]) && isfinite(state[2]))) return ZK_BATCH_NONFINITE;
+      const zk_real* v_ref = arg[1] + k * stride[1];
+      if (!(isfinite(v_ref[0]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* ZMP law for a position reference (eq 18): the compact form, no checks */
@@ -808,7 +840,7 @@ int point_mass_regulation_law_batch(const zk_real** arg, const zk_index* stride,
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -821,6 +853,7 @@ int point_mass_regulation_law_batch(const zk_real** arg, const zk_index* stride,
       const zk_real* p = p_;
       sum += state[0] + state[2] + x_ref[0];
       point_mass_regulation_law_kernel(state, x_ref, p, res[0] + k * 1);
+      out_sum += res[0][k * 1 + 0];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -829,15 +862,22 @@ int point_mass_regulation_law_batch(const zk_real** arg, const zk_index* stride,
       const zk_real* p = arg[2] + k * stride[2];
       sum += state[0] + state[2] + x_ref[0];
       point_mass_regulation_law_kernel(state, x_ref, p, res[0] + k * 1);
+      out_sum += res[0][k * 1 + 0];
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* state = arg[0] + k * stride[0];
-    if (!(isfinite(state[0]) && isfinite(state[2]))) return ZK_BATCH_NONFINITE;
-    const zk_real* x_ref = arg[1] + k * stride[1];
-    if (!(isfinite(x_ref[0]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* state = arg[0] + k * stride[0];
+      if (!(isfinite(state[0]) && isfinite(state[2]))) return ZK_BATCH_NONFINITE;
+      const zk_real* x_ref = arg[1] + k * stride[1];
+      if (!(isfinite(x_ref[0]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 

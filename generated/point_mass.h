@@ -129,8 +129,9 @@ int point_mass_casadi_real_size(void);
  * NAME_FN_eval returns ZK_OK, ZK_ERR_INPUT (a used input is not finite; nothing written) or
  * ZK_ERR_OUTPUT (an output is not finite). NAME_FN_batch evaluates n points: input i of
  * point k at arg[i] + k * stride[i] (stride 0: one value for all points), output j at
- * res[j] + k * size_j; it returns 0, or ZK_BATCH_NONFINITE if a used input value is not
- * finite (all n points are still evaluated). */
+ * res[j] + k * size_j; it returns 0, ZK_BATCH_NONFINITE if a used input value is not finite,
+ * or ZK_BATCH_NONFINITE_OUTPUT if the inputs are but an output is not (all n points are still
+ * evaluated). */
 #ifndef POINT_MASS_TYPED_H
 #define POINT_MASS_TYPED_H
 #ifndef ZK_REAL_PRELUDE
@@ -185,7 +186,8 @@ typedef long long zk_index;
 #define ZK_ERR_INPUT (-1)  /* an input value the outputs depend on is not finite */
 #define ZK_ERR_OUTPUT (-2) /* an output is not finite (e.g. at a singular configuration) */
 /* return code of NAME_FN_batch */
-#define ZK_BATCH_NONFINITE 2
+#define ZK_BATCH_NONFINITE 2        /* a used input value is not finite */
+#define ZK_BATCH_NONFINITE_OUTPUT 3 /* the inputs are finite, an output is not (undefined there) */
 #endif
 
 /* the ZMP of the point mass (eq 7)

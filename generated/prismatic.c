@@ -1581,7 +1581,7 @@ int prismatic_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real**
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -1600,6 +1600,7 @@ int prismatic_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real**
         const zk_real* p = p_;
         sum += q[0] + q[1];
         prismatic_trunk_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -1615,15 +1616,22 @@ int prismatic_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real**
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1];
         prismatic_trunk_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* prismatic_trunk_jacobian: its 2 sin/cos calls */
@@ -1667,7 +1675,7 @@ int prismatic_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride, 
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -1686,6 +1694,7 @@ int prismatic_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride, 
         const zk_real* p = p_;
         sum += q[0] + q[1];
         prismatic_trunk_jacobian_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 4);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   } else {
@@ -1701,15 +1710,22 @@ int prismatic_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride, 
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1];
         prismatic_trunk_jacobian_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 4);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* prismatic_skeleton: its 2 sin/cos calls */
@@ -1751,7 +1767,7 @@ int prismatic_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_rea
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -1770,6 +1786,7 @@ int prismatic_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_rea
         const zk_real* p = p_;
         sum += q[0] + q[1];
         prismatic_skeleton_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 4);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   } else {
@@ -1785,15 +1802,22 @@ int prismatic_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_rea
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1];
         prismatic_skeleton_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 4);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* prismatic_inverse_dynamics: its 2 sin/cos calls */
@@ -1840,7 +1864,7 @@ int prismatic_inverse_dynamics_batch(const zk_real** arg, const zk_index* stride
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -1864,6 +1888,7 @@ int prismatic_inverse_dynamics_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = p_;
         sum += q[0] + q[1] + dq[0] + dq[1] + ddq[0] + ddq[1];
         prismatic_inverse_dynamics_rest(zk_t + (k - zk_k0) * 2, q, dq, ddq, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -1883,21 +1908,28 @@ int prismatic_inverse_dynamics_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + dq[0] + dq[1] + ddq[0] + ddq[1] + p[0] + p[1];
         prismatic_inverse_dynamics_rest(zk_t + (k - zk_k0) * 2, q, dq, ddq, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* dq = arg[1] + k * stride[1];
-    if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* ddq = arg[2] + k * stride[2];
-    if (!(isfinite(ddq[0]) && isfinite(ddq[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[3] + k * stride[3];
-    if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* dq = arg[1] + k * stride[1];
+      if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* ddq = arg[2] + k * stride[2];
+      if (!(isfinite(ddq[0]) && isfinite(ddq[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[3] + k * stride[3];
+      if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* prismatic_forward_dynamics: its 2 sin/cos calls */
@@ -1945,7 +1977,7 @@ int prismatic_forward_dynamics_batch(const zk_real** arg, const zk_index* stride
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -1969,6 +2001,7 @@ int prismatic_forward_dynamics_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = p_;
         sum += q[0] + q[1] + dq[0] + dq[1] + tau[0] + tau[1];
         prismatic_forward_dynamics_rest(zk_t + (k - zk_k0) * 2, q, dq, tau, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -1988,21 +2021,28 @@ int prismatic_forward_dynamics_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + dq[0] + dq[1] + tau[0] + tau[1] + p[0] + p[1];
         prismatic_forward_dynamics_rest(zk_t + (k - zk_k0) * 2, q, dq, tau, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* dq = arg[1] + k * stride[1];
-    if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* tau = arg[2] + k * stride[2];
-    if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[3] + k * stride[3];
-    if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* dq = arg[1] + k * stride[1];
+      if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* tau = arg[2] + k * stride[2];
+      if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[3] + k * stride[3];
+      if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* prismatic_zmp: its 2 sin/cos calls */
@@ -2046,7 +2086,7 @@ int prismatic_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** r
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2069,6 +2109,7 @@ int prismatic_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** r
         const zk_real* p = p_;
         sum += q[0] + q[1] + tau[0] + tau[1];
         prismatic_zmp_rest(zk_t + (k - zk_k0) * 2, q, dq, tau, p, res[0] + k * 1);
+        out_sum += res[0][k * 1 + 0];
       }
     }
   } else {
@@ -2088,17 +2129,24 @@ int prismatic_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** r
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + tau[0] + tau[1];
         prismatic_zmp_rest(zk_t + (k - zk_k0) * 2, q, dq, tau, p, res[0] + k * 1);
+        out_sum += res[0][k * 1 + 0];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* tau = arg[2] + k * stride[2];
-    if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* tau = arg[2] + k * stride[2];
+      if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* prismatic_zmp_constraint: its 2 sin/cos calls */
@@ -2141,7 +2189,7 @@ int prismatic_zmp_constraint_batch(const zk_real** arg, const zk_index* stride, 
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2162,6 +2210,7 @@ int prismatic_zmp_constraint_batch(const zk_real** arg, const zk_index* stride, 
         const zk_real* p = p_;
         sum += q[0] + q[1] + delta[0];
         prismatic_zmp_constraint_rest(zk_t + (k - zk_k0) * 2, q, delta, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -2179,17 +2228,24 @@ int prismatic_zmp_constraint_batch(const zk_real** arg, const zk_index* stride, 
         const zk_real* p = arg[2] + k * stride[2];
         sum += q[0] + q[1] + delta[0];
         prismatic_zmp_constraint_rest(zk_t + (k - zk_k0) * 2, q, delta, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* delta = arg[1] + k * stride[1];
-    if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* delta = arg[1] + k * stride[1];
+      if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* prismatic_input_map: its 2 sin/cos calls */
@@ -2232,7 +2288,7 @@ int prismatic_input_map_batch(const zk_real** arg, const zk_index* stride, zk_re
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2253,6 +2309,7 @@ int prismatic_input_map_batch(const zk_real** arg, const zk_index* stride, zk_re
         const zk_real* p = p_;
         sum += q[0] + q[1] + delta[0];
         prismatic_input_map_rest(zk_t + (k - zk_k0) * 2, q, delta, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -2270,17 +2327,24 @@ int prismatic_input_map_batch(const zk_real** arg, const zk_index* stride, zk_re
         const zk_real* p = arg[2] + k * stride[2];
         sum += q[0] + q[1] + delta[0];
         prismatic_input_map_rest(zk_t + (k - zk_k0) * 2, q, delta, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* delta = arg[1] + k * stride[1];
-    if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* delta = arg[1] + k * stride[1];
+      if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* prismatic_reduced_dynamics: its 2 sin/cos calls */
@@ -2328,7 +2392,7 @@ int prismatic_reduced_dynamics_batch(const zk_real** arg, const zk_index* stride
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2352,6 +2416,7 @@ int prismatic_reduced_dynamics_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = p_;
         sum += q[0] + q[1] + delta[0] + u[0];
         prismatic_reduced_dynamics_rest(zk_t + (k - zk_k0) * 2, q, delta, u, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -2371,21 +2436,28 @@ int prismatic_reduced_dynamics_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + delta[0] + u[0] + p[0] + p[1];
         prismatic_reduced_dynamics_rest(zk_t + (k - zk_k0) * 2, q, delta, u, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* delta = arg[1] + k * stride[1];
-    if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
-    const zk_real* u = arg[2] + k * stride[2];
-    if (!(isfinite(u[0]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[3] + k * stride[3];
-    if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* delta = arg[1] + k * stride[1];
+      if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
+      const zk_real* u = arg[2] + k * stride[2];
+      if (!(isfinite(u[0]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[3] + k * stride[3];
+      if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* prismatic_control: its 2 sin/cos calls */
@@ -2448,7 +2520,7 @@ int prismatic_control_batch(const zk_real** arg, const zk_index* stride, zk_real
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[5] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2476,6 +2548,7 @@ int prismatic_control_batch(const zk_real** arg, const zk_index* stride, zk_real
         const zk_real* p = p_;
         sum += q[0] + q[1] + dq[0] + dq[1] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1];
         prismatic_control_rest(zk_t + (k - zk_k0) * 2, q, dq, ref, gains, sole, p, res[0] + k * 2, res[1] + k * 1, res[2] + k * 1);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 1 + 0] + res[2][k * 1 + 0];
       }
     }
   } else {
@@ -2499,25 +2572,34 @@ int prismatic_control_batch(const zk_real** arg, const zk_index* stride, zk_real
         const zk_real* p = arg[5] + k * stride[5];
         sum += q[0] + q[1] + dq[0] + dq[1] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + p[0] + p[1];
         prismatic_control_rest(zk_t + (k - zk_k0) * 2, q, dq, ref, gains, sole, p, res[0] + k * 2, res[1] + k * 1, res[2] + k * 1);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 1 + 0] + res[2][k * 1 + 0];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* dq = arg[1] + k * stride[1];
-    if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* ref = arg[2] + k * stride[2];
-    if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
-    const zk_real* gains = arg[3] + k * stride[3];
-    if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* sole = arg[4] + k * stride[4];
-    if (!(isfinite(sole[0]) && isfinite(sole[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[5] + k * stride[5];
-    if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* dq = arg[1] + k * stride[1];
+      if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* ref = arg[2] + k * stride[2];
+      if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
+      const zk_real* gains = arg[3] + k * stride[3];
+      if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* sole = arg[4] + k * stride[4];
+      if (!(isfinite(sole[0]) && isfinite(sole[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[5] + k * stride[5];
+      if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[1] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[2] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* MuJoCo joint values of the coordinates (relative angles and lengths, from q = 0) (eq MuJoCo chain): the compact form, no checks */
@@ -2539,7 +2621,7 @@ int prismatic_joint_map_batch(const zk_real** arg, const zk_index* stride, zk_re
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2551,6 +2633,7 @@ int prismatic_joint_map_batch(const zk_real** arg, const zk_index* stride, zk_re
       const zk_real* p = p_;
       sum += q[0] + q[1];
       prismatic_joint_map_kernel(q, p, res[0] + k * 2);
+      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -2558,14 +2641,21 @@ int prismatic_joint_map_batch(const zk_real** arg, const zk_index* stride, zk_re
       const zk_real* p = arg[1] + k * stride[1];
       sum += q[0] + q[1];
       prismatic_joint_map_kernel(q, p, res[0] + k * 2);
+      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* ds/dq of the joint map, row-major 2 x 2 (eq MuJoCo chain): the compact form, no checks */
@@ -2589,7 +2679,7 @@ int prismatic_joint_jacobian_batch(const zk_real** arg, const zk_index* stride, 
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2600,18 +2690,26 @@ int prismatic_joint_jacobian_batch(const zk_real** arg, const zk_index* stride, 
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* p = p_;
       prismatic_joint_jacobian_kernel(q, p, res[0] + k * 4);
+      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
     }
   } else {
     for (k = 0; k < n; ++k) {
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* p = arg[1] + k * stride[1];
       prismatic_joint_jacobian_kernel(q, p, res[0] + k * 4);
+      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* MuJoCo joint forces of the generalised forces, by virtual work: J^-T tau (eq MuJoCo chain): the compact form, no checks */
@@ -2634,7 +2732,7 @@ int prismatic_joint_forces_batch(const zk_real** arg, const zk_index* stride, zk
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2647,6 +2745,7 @@ int prismatic_joint_forces_batch(const zk_real** arg, const zk_index* stride, zk
       const zk_real* p = p_;
       sum += tau[0] + tau[1];
       prismatic_joint_forces_kernel(q, tau, p, res[0] + k * 2);
+      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -2655,14 +2754,21 @@ int prismatic_joint_forces_batch(const zk_real** arg, const zk_index* stride, zk
       const zk_real* p = arg[2] + k * stride[2];
       sum += tau[0] + tau[1];
       prismatic_joint_forces_kernel(q, tau, p, res[0] + k * 2);
+      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* tau = arg[1] + k * stride[1];
-    if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* tau = arg[1] + k * stride[1];
+      if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* per segment its fixed turn and length at q = 0; per body mass, inertia, offset (x, z) and tilt in its link frame; the ankle's height above the sole; gravity (eq MuJoCo chain): the compact form, no checks */
@@ -2697,7 +2803,7 @@ int prismatic_mjcf_geometry_batch(const zk_real** arg, const zk_index* stride, z
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[0] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2708,19 +2814,34 @@ int prismatic_mjcf_geometry_batch(const zk_real** arg, const zk_index* stride, z
     for (k = 0; k < n; ++k) {
       const zk_real* p = p_;
       prismatic_mjcf_geometry_kernel(p, res[0] + k * 1, res[1] + k * 1, res[2] + k * 1, res[3] + k * 1, res[4] + k * 2, res[5] + k * 1, res[6] + k * 1, res[7] + k * 1);
+      out_sum += res[0][k * 1 + 0] + res[1][k * 1 + 0] + res[2][k * 1 + 0] + res[3][k * 1 + 0] + res[4][k * 2 + 0] + res[4][k * 2 + 1] + res[5][k * 1 + 0] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
     }
   } else {
     for (k = 0; k < n; ++k) {
       const zk_real* p = arg[0] + k * stride[0];
       sum += p[0] + p[1];
       prismatic_mjcf_geometry_kernel(p, res[0] + k * 1, res[1] + k * 1, res[2] + k * 1, res[3] + k * 1, res[4] + k * 2, res[5] + k * 1, res[6] + k * 1, res[7] + k * 1);
+      out_sum += res[0][k * 1 + 0] + res[1][k * 1 + 0] + res[2][k * 1 + 0] + res[3][k * 1 + 0] + res[4][k * 2 + 0] + res[4][k * 2 + 1] + res[5][k * 1 + 0] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* p = arg[0] + k * stride[0];
-    if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* p = arg[0] + k * stride[0];
+      if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[1] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[2] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[3] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[4] + k * 2)[0]) && isfinite((res[4] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[5] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[6] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[7] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 

@@ -4307,7 +4307,7 @@ int prismatic_biped_trunk_batch(const zk_real** arg, const zk_index* stride, zk_
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -4327,6 +4327,7 @@ int prismatic_biped_trunk_batch(const zk_real** arg, const zk_index* stride, zk_
         const zk_real* p = p_;
         sum += q[0] + q[1];
         prismatic_biped_trunk_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -4342,15 +4343,22 @@ int prismatic_biped_trunk_batch(const zk_real** arg, const zk_index* stride, zk_
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1];
         prismatic_biped_trunk_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* prismatic_biped_trunk_jacobian: its 2 sin/cos calls */
@@ -4394,7 +4402,7 @@ int prismatic_biped_trunk_jacobian_batch(const zk_real** arg, const zk_index* st
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -4414,6 +4422,7 @@ int prismatic_biped_trunk_jacobian_batch(const zk_real** arg, const zk_index* st
         const zk_real* p = p_;
         sum += q[0] + q[1];
         prismatic_biped_trunk_jacobian_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 4);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   } else {
@@ -4429,15 +4438,22 @@ int prismatic_biped_trunk_jacobian_batch(const zk_real** arg, const zk_index* st
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1];
         prismatic_biped_trunk_jacobian_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 4);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* prismatic_biped_swing_foot: its 4 sin/cos calls */
@@ -4479,7 +4495,7 @@ int prismatic_biped_swing_foot_batch(const zk_real** arg, const zk_index* stride
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -4499,6 +4515,7 @@ int prismatic_biped_swing_foot_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3];
         prismatic_biped_swing_foot_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -4514,15 +4531,22 @@ int prismatic_biped_swing_foot_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + q[2] + q[3];
         prismatic_biped_swing_foot_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* prismatic_biped_swing_foot_jacobian: its 4 sin/cos calls */
@@ -4574,7 +4598,7 @@ int prismatic_biped_swing_foot_jacobian_batch(const zk_real** arg, const zk_inde
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -4594,6 +4618,7 @@ int prismatic_biped_swing_foot_jacobian_batch(const zk_real** arg, const zk_inde
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3];
         prismatic_biped_swing_foot_jacobian_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 8);
+        out_sum += res[0][k * 8 + 0] + res[0][k * 8 + 1] + res[0][k * 8 + 2] + res[0][k * 8 + 3] + res[0][k * 8 + 4] + res[0][k * 8 + 5] + res[0][k * 8 + 6] + res[0][k * 8 + 7];
       }
     }
   } else {
@@ -4609,15 +4634,22 @@ int prismatic_biped_swing_foot_jacobian_batch(const zk_real** arg, const zk_inde
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + q[2] + q[3];
         prismatic_biped_swing_foot_jacobian_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 8);
+        out_sum += res[0][k * 8 + 0] + res[0][k * 8 + 1] + res[0][k * 8 + 2] + res[0][k * 8 + 3] + res[0][k * 8 + 4] + res[0][k * 8 + 5] + res[0][k * 8 + 6] + res[0][k * 8 + 7];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 8)[0]) && isfinite((res[0] + k * 8)[1]) && isfinite((res[0] + k * 8)[2]) && isfinite((res[0] + k * 8)[3]) && isfinite((res[0] + k * 8)[4]) && isfinite((res[0] + k * 8)[5]) && isfinite((res[0] + k * 8)[6]) && isfinite((res[0] + k * 8)[7]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* prismatic_biped_trunk_chain: its 2 sin/cos calls */
@@ -4666,7 +4698,7 @@ int prismatic_biped_trunk_chain_batch(const zk_real** arg, const zk_index* strid
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -4686,6 +4718,7 @@ int prismatic_biped_trunk_chain_batch(const zk_real** arg, const zk_index* strid
         const zk_real* p = p_;
         sum += q[0] + q[1];
         prismatic_biped_trunk_chain_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 2, res[1] + k * 4);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 4 + 0] + res[1][k * 4 + 1] + res[1][k * 4 + 2] + res[1][k * 4 + 3];
       }
     }
   } else {
@@ -4701,15 +4734,23 @@ int prismatic_biped_trunk_chain_batch(const zk_real** arg, const zk_index* strid
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1];
         prismatic_biped_trunk_chain_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 2, res[1] + k * 4);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 4 + 0] + res[1][k * 4 + 1] + res[1][k * 4 + 2] + res[1][k * 4 + 3];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[1] + k * 4)[0]) && isfinite((res[1] + k * 4)[1]) && isfinite((res[1] + k * 4)[2]) && isfinite((res[1] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* prismatic_biped_swing_chain: its 4 sin/cos calls */
@@ -4768,7 +4809,7 @@ int prismatic_biped_swing_chain_batch(const zk_real** arg, const zk_index* strid
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -4788,6 +4829,7 @@ int prismatic_biped_swing_chain_batch(const zk_real** arg, const zk_index* strid
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3];
         prismatic_biped_swing_chain_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 2, res[1] + k * 8);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 8 + 0] + res[1][k * 8 + 1] + res[1][k * 8 + 2] + res[1][k * 8 + 3] + res[1][k * 8 + 4] + res[1][k * 8 + 5] + res[1][k * 8 + 6] + res[1][k * 8 + 7];
       }
     }
   } else {
@@ -4803,15 +4845,23 @@ int prismatic_biped_swing_chain_batch(const zk_real** arg, const zk_index* strid
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + q[2] + q[3];
         prismatic_biped_swing_chain_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 2, res[1] + k * 8);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 8 + 0] + res[1][k * 8 + 1] + res[1][k * 8 + 2] + res[1][k * 8 + 3] + res[1][k * 8 + 4] + res[1][k * 8 + 5] + res[1][k * 8 + 6] + res[1][k * 8 + 7];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[1] + k * 8)[0]) && isfinite((res[1] + k * 8)[1]) && isfinite((res[1] + k * 8)[2]) && isfinite((res[1] + k * 8)[3]) && isfinite((res[1] + k * 8)[4]) && isfinite((res[1] + k * 8)[5]) && isfinite((res[1] + k * 8)[6]) && isfinite((res[1] + k * 8)[7]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* prismatic_biped_inverse_dynamics: its 4 sin/cos calls */
@@ -4883,7 +4933,7 @@ int prismatic_biped_inverse_dynamics_batch(const zk_real** arg, const zk_index* 
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -4908,6 +4958,7 @@ int prismatic_biped_inverse_dynamics_batch(const zk_real** arg, const zk_index* 
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ddq[0] + ddq[1] + ddq[2] + ddq[3];
         prismatic_biped_inverse_dynamics_rest(zk_t + (k - zk_k0) * 4, q, dq, ddq, p, res[0] + k * 4);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   } else {
@@ -4927,21 +4978,28 @@ int prismatic_biped_inverse_dynamics_batch(const zk_real** arg, const zk_index* 
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ddq[0] + ddq[1] + ddq[2] + ddq[3] + p[0] + p[1] + p[2];
         prismatic_biped_inverse_dynamics_rest(zk_t + (k - zk_k0) * 4, q, dq, ddq, p, res[0] + k * 4);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* dq = arg[1] + k * stride[1];
-    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* ddq = arg[2] + k * stride[2];
-    if (!(isfinite(ddq[0]) && isfinite(ddq[1]) && isfinite(ddq[2]) && isfinite(ddq[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[3] + k * stride[3];
-    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* dq = arg[1] + k * stride[1];
+      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* ddq = arg[2] + k * stride[2];
+      if (!(isfinite(ddq[0]) && isfinite(ddq[1]) && isfinite(ddq[2]) && isfinite(ddq[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[3] + k * stride[3];
+      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* prismatic_biped_forward_dynamics: its 4 sin/cos calls */
@@ -5038,7 +5096,7 @@ int prismatic_biped_forward_dynamics_batch(const zk_real** arg, const zk_index* 
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -5063,6 +5121,7 @@ int prismatic_biped_forward_dynamics_batch(const zk_real** arg, const zk_index* 
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3];
         prismatic_biped_forward_dynamics_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 4);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   } else {
@@ -5082,21 +5141,28 @@ int prismatic_biped_forward_dynamics_batch(const zk_real** arg, const zk_index* 
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3] + p[0] + p[1] + p[2];
         prismatic_biped_forward_dynamics_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 4);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* dq = arg[1] + k * stride[1];
-    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* tau = arg[2] + k * stride[2];
-    if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[3] + k * stride[3];
-    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* dq = arg[1] + k * stride[1];
+      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* tau = arg[2] + k * stride[2];
+      if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[3] + k * stride[3];
+      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* prismatic_biped_zmp: its 4 sin/cos calls */
@@ -5202,7 +5268,7 @@ int prismatic_biped_zmp_batch(const zk_real** arg, const zk_index* stride, zk_re
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -5227,6 +5293,7 @@ int prismatic_biped_zmp_batch(const zk_real** arg, const zk_index* stride, zk_re
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3];
         prismatic_biped_zmp_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 1);
+        out_sum += res[0][k * 1 + 0];
       }
     }
   } else {
@@ -5246,21 +5313,28 @@ int prismatic_biped_zmp_batch(const zk_real** arg, const zk_index* stride, zk_re
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3] + p[0] + p[1] + p[2];
         prismatic_biped_zmp_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 1);
+        out_sum += res[0][k * 1 + 0];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* dq = arg[1] + k * stride[1];
-    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* tau = arg[2] + k * stride[2];
-    if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[3] + k * stride[3];
-    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* dq = arg[1] + k * stride[1];
+      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* tau = arg[2] + k * stride[2];
+      if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[3] + k * stride[3];
+      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* prismatic_biped_ground_reaction: its 4 sin/cos calls */
@@ -5391,7 +5465,7 @@ int prismatic_biped_ground_reaction_batch(const zk_real** arg, const zk_index* s
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -5416,6 +5490,7 @@ int prismatic_biped_ground_reaction_batch(const zk_real** arg, const zk_index* s
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3];
         prismatic_biped_ground_reaction_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -5435,21 +5510,28 @@ int prismatic_biped_ground_reaction_batch(const zk_real** arg, const zk_index* s
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3] + p[0] + p[1] + p[2];
         prismatic_biped_ground_reaction_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* dq = arg[1] + k * stride[1];
-    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* tau = arg[2] + k * stride[2];
-    if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[3] + k * stride[3];
-    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* dq = arg[1] + k * stride[1];
+      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* tau = arg[2] + k * stride[2];
+      if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[3] + k * stride[3];
+      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* prismatic_biped_zmp_reaction: its 4 sin/cos calls */
@@ -5584,7 +5666,7 @@ int prismatic_biped_zmp_reaction_batch(const zk_real** arg, const zk_index* stri
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -5609,6 +5691,7 @@ int prismatic_biped_zmp_reaction_batch(const zk_real** arg, const zk_index* stri
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3];
         prismatic_biped_zmp_reaction_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 1, res[1] + k * 2);
+        out_sum += res[0][k * 1 + 0] + res[1][k * 2 + 0] + res[1][k * 2 + 1];
       }
     }
   } else {
@@ -5628,21 +5711,29 @@ int prismatic_biped_zmp_reaction_batch(const zk_real** arg, const zk_index* stri
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3] + p[0] + p[1] + p[2];
         prismatic_biped_zmp_reaction_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 1, res[1] + k * 2);
+        out_sum += res[0][k * 1 + 0] + res[1][k * 2 + 0] + res[1][k * 2 + 1];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* dq = arg[1] + k * stride[1];
-    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* tau = arg[2] + k * stride[2];
-    if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[3] + k * stride[3];
-    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* dq = arg[1] + k * stride[1];
+      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* tau = arg[2] + k * stride[2];
+      if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[3] + k * stride[3];
+      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[1] + k * 2)[0]) && isfinite((res[1] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* prismatic_biped_zmp_constraint: its 4 sin/cos calls */
@@ -5751,7 +5842,7 @@ int prismatic_biped_zmp_constraint_batch(const zk_real** arg, const zk_index* st
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -5776,6 +5867,7 @@ int prismatic_biped_zmp_constraint_batch(const zk_real** arg, const zk_index* st
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + delta[0];
         prismatic_biped_zmp_constraint_rest(zk_t + (k - zk_k0) * 4, q, dq, delta, p, res[0] + k * 4, res[1] + k * 1);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0];
       }
     }
   } else {
@@ -5795,21 +5887,29 @@ int prismatic_biped_zmp_constraint_batch(const zk_real** arg, const zk_index* st
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + delta[0] + p[0] + p[1] + p[2];
         prismatic_biped_zmp_constraint_rest(zk_t + (k - zk_k0) * 4, q, dq, delta, p, res[0] + k * 4, res[1] + k * 1);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* dq = arg[1] + k * stride[1];
-    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* delta = arg[2] + k * stride[2];
-    if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[3] + k * stride[3];
-    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* dq = arg[1] + k * stride[1];
+      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* delta = arg[2] + k * stride[2];
+      if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[3] + k * stride[3];
+      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[1] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* prismatic_biped_control: its 4 sin/cos calls */
@@ -5965,7 +6065,7 @@ int prismatic_biped_control_batch(const zk_real** arg, const zk_index* stride, z
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[7] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -5998,6 +6098,7 @@ int prismatic_biped_control_batch(const zk_real** arg, const zk_index* stride, z
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + sole[2] + swing_ref[0] + swing_ref[1] + swing_ref[2] + swing_ref[3] + swing_ref[4] + swing_ref[5] + swing_gains[0] + swing_gains[1];
         prismatic_biped_control_rest(zk_t + (k - zk_k0) * 4, q, dq, ref, gains, sole, swing_ref, swing_gains, p, res[0] + k * 4, res[1] + k * 1, res[2] + k * 4, res[3] + k * 2);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0] + res[2][k * 4 + 0] + res[2][k * 4 + 1] + res[2][k * 4 + 2] + res[2][k * 4 + 3] + res[3][k * 2 + 0] + res[3][k * 2 + 1];
       }
     }
   } else {
@@ -6025,29 +6126,39 @@ int prismatic_biped_control_batch(const zk_real** arg, const zk_index* stride, z
         const zk_real* p = arg[7] + k * stride[7];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + sole[2] + swing_ref[0] + swing_ref[1] + swing_ref[2] + swing_ref[3] + swing_ref[4] + swing_ref[5] + swing_gains[0] + swing_gains[1] + p[0] + p[1] + p[2];
         prismatic_biped_control_rest(zk_t + (k - zk_k0) * 4, q, dq, ref, gains, sole, swing_ref, swing_gains, p, res[0] + k * 4, res[1] + k * 1, res[2] + k * 4, res[3] + k * 2);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0] + res[2][k * 4 + 0] + res[2][k * 4 + 1] + res[2][k * 4 + 2] + res[2][k * 4 + 3] + res[3][k * 2 + 0] + res[3][k * 2 + 1];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* dq = arg[1] + k * stride[1];
-    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* ref = arg[2] + k * stride[2];
-    if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
-    const zk_real* gains = arg[3] + k * stride[3];
-    if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* sole = arg[4] + k * stride[4];
-    if (!(isfinite(sole[0]) && isfinite(sole[1]) && isfinite(sole[2]))) return ZK_BATCH_NONFINITE;
-    const zk_real* swing_ref = arg[5] + k * stride[5];
-    if (!(isfinite(swing_ref[0]) && isfinite(swing_ref[1]) && isfinite(swing_ref[2]) && isfinite(swing_ref[3]) && isfinite(swing_ref[4]) && isfinite(swing_ref[5]))) return ZK_BATCH_NONFINITE;
-    const zk_real* swing_gains = arg[6] + k * stride[6];
-    if (!(isfinite(swing_gains[0]) && isfinite(swing_gains[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[7] + k * stride[7];
-    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* dq = arg[1] + k * stride[1];
+      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* ref = arg[2] + k * stride[2];
+      if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
+      const zk_real* gains = arg[3] + k * stride[3];
+      if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* sole = arg[4] + k * stride[4];
+      if (!(isfinite(sole[0]) && isfinite(sole[1]) && isfinite(sole[2]))) return ZK_BATCH_NONFINITE;
+      const zk_real* swing_ref = arg[5] + k * stride[5];
+      if (!(isfinite(swing_ref[0]) && isfinite(swing_ref[1]) && isfinite(swing_ref[2]) && isfinite(swing_ref[3]) && isfinite(swing_ref[4]) && isfinite(swing_ref[5]))) return ZK_BATCH_NONFINITE;
+      const zk_real* swing_gains = arg[6] + k * stride[6];
+      if (!(isfinite(swing_gains[0]) && isfinite(swing_gains[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[7] + k * stride[7];
+      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[1] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[2] + k * 4)[0]) && isfinite((res[2] + k * 4)[1]) && isfinite((res[2] + k * 4)[2]) && isfinite((res[2] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[3] + k * 2)[0]) && isfinite((res[3] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* prismatic_biped_massless_control: its 4 sin/cos calls */
@@ -6132,7 +6243,7 @@ int prismatic_biped_massless_control_batch(const zk_real** arg, const zk_index* 
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[8] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -6167,6 +6278,7 @@ int prismatic_biped_massless_control_batch(const zk_real** arg, const zk_index* 
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + swing_ref[0] + swing_ref[1] + swing_ref[2] + swing_ref[3] + swing_ref[4] + swing_ref[5] + swing_gains[0] + swing_gains[1] + ddq_stance[0] + ddq_stance[1];
         prismatic_biped_massless_control_rest(zk_t + (k - zk_k0) * 4, q, dq, ref, gains, sole, swing_ref, swing_gains, ddq_stance, p, res[0] + k * 4, res[1] + k * 1, res[2] + k * 1);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0] + res[2][k * 1 + 0];
       }
     }
   } else {
@@ -6196,31 +6308,40 @@ int prismatic_biped_massless_control_batch(const zk_real** arg, const zk_index* 
         const zk_real* p = arg[8] + k * stride[8];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + swing_ref[0] + swing_ref[1] + swing_ref[2] + swing_ref[3] + swing_ref[4] + swing_ref[5] + swing_gains[0] + swing_gains[1] + ddq_stance[0] + ddq_stance[1] + p[0] + p[1] + p[2];
         prismatic_biped_massless_control_rest(zk_t + (k - zk_k0) * 4, q, dq, ref, gains, sole, swing_ref, swing_gains, ddq_stance, p, res[0] + k * 4, res[1] + k * 1, res[2] + k * 1);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0] + res[2][k * 1 + 0];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* dq = arg[1] + k * stride[1];
-    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* ref = arg[2] + k * stride[2];
-    if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
-    const zk_real* gains = arg[3] + k * stride[3];
-    if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* sole = arg[4] + k * stride[4];
-    if (!(isfinite(sole[0]) && isfinite(sole[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* swing_ref = arg[5] + k * stride[5];
-    if (!(isfinite(swing_ref[0]) && isfinite(swing_ref[1]) && isfinite(swing_ref[2]) && isfinite(swing_ref[3]) && isfinite(swing_ref[4]) && isfinite(swing_ref[5]))) return ZK_BATCH_NONFINITE;
-    const zk_real* swing_gains = arg[6] + k * stride[6];
-    if (!(isfinite(swing_gains[0]) && isfinite(swing_gains[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* ddq_stance = arg[7] + k * stride[7];
-    if (!(isfinite(ddq_stance[0]) && isfinite(ddq_stance[1]))) return ZK_BATCH_NONFINITE;
-    const zk_real* p = arg[8] + k * stride[8];
-    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* dq = arg[1] + k * stride[1];
+      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* ref = arg[2] + k * stride[2];
+      if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
+      const zk_real* gains = arg[3] + k * stride[3];
+      if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* sole = arg[4] + k * stride[4];
+      if (!(isfinite(sole[0]) && isfinite(sole[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* swing_ref = arg[5] + k * stride[5];
+      if (!(isfinite(swing_ref[0]) && isfinite(swing_ref[1]) && isfinite(swing_ref[2]) && isfinite(swing_ref[3]) && isfinite(swing_ref[4]) && isfinite(swing_ref[5]))) return ZK_BATCH_NONFINITE;
+      const zk_real* swing_gains = arg[6] + k * stride[6];
+      if (!(isfinite(swing_gains[0]) && isfinite(swing_gains[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* ddq_stance = arg[7] + k * stride[7];
+      if (!(isfinite(ddq_stance[0]) && isfinite(ddq_stance[1]))) return ZK_BATCH_NONFINITE;
+      const zk_real* p = arg[8] + k * stride[8];
+      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[1] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[2] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* the swing foot's path at the trunk's progress sigma through the step, and its time derivatives (eq swing): the compact form, no checks */
@@ -6501,7 +6622,7 @@ int prismatic_biped_swing_path_batch(const zk_real** arg, const zk_index* stride
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -6515,6 +6636,7 @@ int prismatic_biped_swing_path_batch(const zk_real** arg, const zk_index* stride
       const zk_real* p = p_;
       sum += trunk[0] + trunk[1] + trunk[2] + step[0] + step[1] + step[2] + step[3] + step[4] + step[5];
       prismatic_biped_swing_path_kernel(trunk, step, p, res[0] + k * 1, res[1] + k * 2, res[2] + k * 2, res[3] + k * 2);
+      out_sum += res[0][k * 1 + 0] + res[1][k * 2 + 0] + res[1][k * 2 + 1] + res[2][k * 2 + 0] + res[2][k * 2 + 1] + res[3][k * 2 + 0] + res[3][k * 2 + 1];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -6523,16 +6645,26 @@ int prismatic_biped_swing_path_batch(const zk_real** arg, const zk_index* stride
       const zk_real* p = arg[2] + k * stride[2];
       sum += trunk[0] + trunk[1] + trunk[2] + step[0] + step[1] + step[2] + step[3] + step[4] + step[5];
       prismatic_biped_swing_path_kernel(trunk, step, p, res[0] + k * 1, res[1] + k * 2, res[2] + k * 2, res[3] + k * 2);
+      out_sum += res[0][k * 1 + 0] + res[1][k * 2 + 0] + res[1][k * 2 + 1] + res[2][k * 2 + 0] + res[2][k * 2 + 1] + res[3][k * 2 + 0] + res[3][k * 2 + 1];
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* trunk = arg[0] + k * stride[0];
-    if (!(isfinite(trunk[0]) && isfinite(trunk[1]) && isfinite(trunk[2]))) return ZK_BATCH_NONFINITE;
-    const zk_real* step = arg[1] + k * stride[1];
-    if (!(isfinite(step[0]) && isfinite(step[1]) && isfinite(step[2]) && isfinite(step[3]) && isfinite(step[4]) && isfinite(step[5]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* trunk = arg[0] + k * stride[0];
+      if (!(isfinite(trunk[0]) && isfinite(trunk[1]) && isfinite(trunk[2]))) return ZK_BATCH_NONFINITE;
+      const zk_real* step = arg[1] + k * stride[1];
+      if (!(isfinite(step[0]) && isfinite(step[1]) && isfinite(step[2]) && isfinite(step[3]) && isfinite(step[4]) && isfinite(step[5]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[1] + k * 2)[0]) && isfinite((res[1] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[2] + k * 2)[0]) && isfinite((res[2] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[3] + k * 2)[0]) && isfinite((res[3] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* prismatic_biped_swing_foot_drift: its 4 sin/cos calls */
@@ -6584,7 +6716,7 @@ int prismatic_biped_swing_foot_drift_batch(const zk_real** arg, const zk_index* 
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -6606,6 +6738,7 @@ int prismatic_biped_swing_foot_drift_batch(const zk_real** arg, const zk_index* 
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3];
         prismatic_biped_swing_foot_drift_rest(zk_t + (k - zk_k0) * 4, q, dq, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -6623,17 +6756,24 @@ int prismatic_biped_swing_foot_drift_batch(const zk_real** arg, const zk_index* 
         const zk_real* p = arg[2] + k * stride[2];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3];
         prismatic_biped_swing_foot_drift_rest(zk_t + (k - zk_k0) * 4, q, dq, p, res[0] + k * 2);
+        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    const zk_real* dq = arg[1] + k * stride[1];
-    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+      const zk_real* dq = arg[1] + k * stride[1];
+      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* prismatic_biped_skeleton: its 4 sin/cos calls */
@@ -6684,7 +6824,7 @@ int prismatic_biped_skeleton_batch(const zk_real** arg, const zk_index* stride, 
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -6704,6 +6844,7 @@ int prismatic_biped_skeleton_batch(const zk_real** arg, const zk_index* stride, 
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3];
         prismatic_biped_skeleton_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 4, res[1] + k * 4);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 4 + 0] + res[1][k * 4 + 1] + res[1][k * 4 + 2] + res[1][k * 4 + 3];
       }
     }
   } else {
@@ -6719,15 +6860,23 @@ int prismatic_biped_skeleton_batch(const zk_real** arg, const zk_index* stride, 
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + q[2] + q[3];
         prismatic_biped_skeleton_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 4, res[1] + k * 4);
+        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 4 + 0] + res[1][k * 4 + 1] + res[1][k * 4 + 2] + res[1][k * 4 + 3];
       }
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[1] + k * 4)[0]) && isfinite((res[1] + k * 4)[1]) && isfinite((res[1] + k * 4)[2]) && isfinite((res[1] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* MuJoCo joint values of the coordinates (relative angles and lengths, from q = 0) (eq MuJoCo chain): the compact form, no checks */
@@ -6751,7 +6900,7 @@ int prismatic_biped_joint_map_batch(const zk_real** arg, const zk_index* stride,
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -6764,6 +6913,7 @@ int prismatic_biped_joint_map_batch(const zk_real** arg, const zk_index* stride,
       const zk_real* p = p_;
       sum += q[0] + q[1] + q[2] + q[3];
       prismatic_biped_joint_map_kernel(q, p, res[0] + k * 4);
+      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -6771,14 +6921,21 @@ int prismatic_biped_joint_map_batch(const zk_real** arg, const zk_index* stride,
       const zk_real* p = arg[1] + k * stride[1];
       sum += q[0] + q[1] + q[2] + q[3];
       prismatic_biped_joint_map_kernel(q, p, res[0] + k * 4);
+      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* q = arg[0] + k * stride[0];
-    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* q = arg[0] + k * stride[0];
+      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* ds/dq of the joint map, row-major 4 x 4 (eq MuJoCo chain): the compact form, no checks */
@@ -6814,7 +6971,7 @@ int prismatic_biped_joint_jacobian_batch(const zk_real** arg, const zk_index* st
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -6826,18 +6983,26 @@ int prismatic_biped_joint_jacobian_batch(const zk_real** arg, const zk_index* st
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* p = p_;
       prismatic_biped_joint_jacobian_kernel(q, p, res[0] + k * 16);
+      out_sum += res[0][k * 16 + 0] + res[0][k * 16 + 1] + res[0][k * 16 + 2] + res[0][k * 16 + 3] + res[0][k * 16 + 4] + res[0][k * 16 + 5] + res[0][k * 16 + 6] + res[0][k * 16 + 7] + res[0][k * 16 + 8] + res[0][k * 16 + 9] + res[0][k * 16 + 10] + res[0][k * 16 + 11] + res[0][k * 16 + 12] + res[0][k * 16 + 13] + res[0][k * 16 + 14] + res[0][k * 16 + 15];
     }
   } else {
     for (k = 0; k < n; ++k) {
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* p = arg[1] + k * stride[1];
       prismatic_biped_joint_jacobian_kernel(q, p, res[0] + k * 16);
+      out_sum += res[0][k * 16 + 0] + res[0][k * 16 + 1] + res[0][k * 16 + 2] + res[0][k * 16 + 3] + res[0][k * 16 + 4] + res[0][k * 16 + 5] + res[0][k * 16 + 6] + res[0][k * 16 + 7] + res[0][k * 16 + 8] + res[0][k * 16 + 9] + res[0][k * 16 + 10] + res[0][k * 16 + 11] + res[0][k * 16 + 12] + res[0][k * 16 + 13] + res[0][k * 16 + 14] + res[0][k * 16 + 15];
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 16)[0]) && isfinite((res[0] + k * 16)[1]) && isfinite((res[0] + k * 16)[2]) && isfinite((res[0] + k * 16)[3]) && isfinite((res[0] + k * 16)[4]) && isfinite((res[0] + k * 16)[5]) && isfinite((res[0] + k * 16)[6]) && isfinite((res[0] + k * 16)[7]) && isfinite((res[0] + k * 16)[8]) && isfinite((res[0] + k * 16)[9]) && isfinite((res[0] + k * 16)[10]) && isfinite((res[0] + k * 16)[11]) && isfinite((res[0] + k * 16)[12]) && isfinite((res[0] + k * 16)[13]) && isfinite((res[0] + k * 16)[14]) && isfinite((res[0] + k * 16)[15]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* MuJoCo joint forces of the generalised forces, by virtual work: J^-T tau (eq MuJoCo chain): the compact form, no checks */
@@ -6862,7 +7027,7 @@ int prismatic_biped_joint_forces_batch(const zk_real** arg, const zk_index* stri
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -6876,6 +7041,7 @@ int prismatic_biped_joint_forces_batch(const zk_real** arg, const zk_index* stri
       const zk_real* p = p_;
       sum += tau[0] + tau[1] + tau[2] + tau[3];
       prismatic_biped_joint_forces_kernel(q, tau, p, res[0] + k * 4);
+      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -6884,14 +7050,21 @@ int prismatic_biped_joint_forces_batch(const zk_real** arg, const zk_index* stri
       const zk_real* p = arg[2] + k * stride[2];
       sum += tau[0] + tau[1] + tau[2] + tau[3];
       prismatic_biped_joint_forces_kernel(q, tau, p, res[0] + k * 4);
+      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* tau = arg[1] + k * stride[1];
-    if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* tau = arg[1] + k * stride[1];
+      if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 
 /* per segment its fixed turn and length at q = 0; per body mass, inertia, offset (x, z) and tilt in its link frame; the ankle's height above the sole; gravity (eq MuJoCo chain): the compact form, no checks */
@@ -6938,7 +7111,7 @@ int prismatic_biped_mjcf_geometry_batch(const zk_real** arg, const zk_index* str
   /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
    * branch: the sum of all used values is finite unless one of them is not, or unless a sum
    * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0);
+  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
   if (stride[0] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -6950,19 +7123,34 @@ int prismatic_biped_mjcf_geometry_batch(const zk_real** arg, const zk_index* str
     for (k = 0; k < n; ++k) {
       const zk_real* p = p_;
       prismatic_biped_mjcf_geometry_kernel(p, res[0] + k * 2, res[1] + k * 2, res[2] + k * 3, res[3] + k * 3, res[4] + k * 6, res[5] + k * 3, res[6] + k * 1, res[7] + k * 1);
+      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 2 + 0] + res[1][k * 2 + 1] + res[2][k * 3 + 0] + res[2][k * 3 + 1] + res[2][k * 3 + 2] + res[3][k * 3 + 0] + res[3][k * 3 + 1] + res[3][k * 3 + 2] + res[4][k * 6 + 0] + res[4][k * 6 + 1] + res[4][k * 6 + 2] + res[4][k * 6 + 3] + res[4][k * 6 + 4] + res[4][k * 6 + 5] + res[5][k * 3 + 0] + res[5][k * 3 + 1] + res[5][k * 3 + 2] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
     }
   } else {
     for (k = 0; k < n; ++k) {
       const zk_real* p = arg[0] + k * stride[0];
       sum += p[0] + p[1] + p[2];
       prismatic_biped_mjcf_geometry_kernel(p, res[0] + k * 2, res[1] + k * 2, res[2] + k * 3, res[3] + k * 3, res[4] + k * 6, res[5] + k * 3, res[6] + k * 1, res[7] + k * 1);
+      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 2 + 0] + res[1][k * 2 + 1] + res[2][k * 3 + 0] + res[2][k * 3 + 1] + res[2][k * 3 + 2] + res[3][k * 3 + 0] + res[3][k * 3 + 1] + res[3][k * 3 + 2] + res[4][k * 6 + 0] + res[4][k * 6 + 1] + res[4][k * 6 + 2] + res[4][k * 6 + 3] + res[4][k * 6 + 4] + res[4][k * 6 + 5] + res[5][k * 3 + 0] + res[5][k * 3 + 1] + res[5][k * 3 + 2] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
     }
   }
-  if (sum - sum == ZK_C(0.0)) return 0;
-  for (k = 0; k < n; ++k) {
-    const zk_real* p = arg[0] + k * stride[0];
-    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  if (sum - sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      const zk_real* p = arg[0] + k * stride[0];
+      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+    }
+  }  /* else the sum overflowed: every input is finite */
+  if (out_sum - out_sum != ZK_C(0.0)) {
+    for (k = 0; k < n; ++k) {
+      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[1] + k * 2)[0]) && isfinite((res[1] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[2] + k * 3)[0]) && isfinite((res[2] + k * 3)[1]) && isfinite((res[2] + k * 3)[2]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[3] + k * 3)[0]) && isfinite((res[3] + k * 3)[1]) && isfinite((res[3] + k * 3)[2]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[4] + k * 6)[0]) && isfinite((res[4] + k * 6)[1]) && isfinite((res[4] + k * 6)[2]) && isfinite((res[4] + k * 6)[3]) && isfinite((res[4] + k * 6)[4]) && isfinite((res[4] + k * 6)[5]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[5] + k * 3)[0]) && isfinite((res[5] + k * 3)[1]) && isfinite((res[5] + k * 3)[2]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[6] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+      if (!(isfinite((res[7] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    }
   }
-  return 0; /* the sum overflowed: every value is finite */
+  return 0;
 }
 

@@ -625,6 +625,36 @@ static void zk_name_non_finite(const zk_function* f, PyArrayObject* const* in, c
   PyErr_Format(PyExc_ValueError, "%s: an argument has a non-finite value", f->name);
 }
 
+/* After the batch loop found finite inputs giving a non-finite output: name the first one and
+ * its point (a function is undefined there: a singular configuration, a zero denominator of the
+ * ZMP, or an overflow), rather than hand back a silent NaN or inf. */
+static void zk_name_non_finite_output(const zk_function* f, PyObject* const* out, const double* scalar,
+                                      Py_ssize_t n, int batch) {
+  int j;
+  Py_ssize_t k, i;
+  for (k = 0; k < n; ++k) {
+    for (j = 0; j < f->n_out; ++j) {
+      const double* v = out[j] != NULL ? (const double*)PyArray_DATA((PyArrayObject*)out[j]) + k * f->out_size[j]
+                                       : &scalar[j];
+      for (i = 0; i < f->out_size[j]; ++i) {
+        if (!isfinite(v[i])) {
+          const char* what = isnan(v[i]) ? "nan" : v[i] > 0 ? "inf" : "-inf";
+          if (batch)
+            PyErr_Format(PyExc_ValueError, "%s: output '%s' is %s at point %zd: the function is undefined "
+                         "there (a singular configuration, a zero denominator or an overflow)",
+                         f->name, f->out_name[j], what, k);
+          else
+            PyErr_Format(PyExc_ValueError, "%s: output '%s' is %s at these inputs: the function is undefined "
+                         "there (a singular configuration, a zero denominator or an overflow)",
+                         f->name, f->out_name[j], what);
+          return;
+        }
+      }
+    }
+  }
+  PyErr_Format(PyExc_ValueError, "%s: an output is not finite", f->name);
+}
+
 /* zk_call(index, *inputs): inputs as the manifest orders them, p last. */
 static PyObject* zk_call(PyObject* self, PyObject* const* args, Py_ssize_t nargs) {
   const zk_function* f;
@@ -698,6 +728,10 @@ static PyObject* zk_call(PyObject* self, PyObject* const* args, Py_ssize_t nargs
     int status = f->fn(arg, stride, res, (zk_index)n);  /* checks the used inputs as it goes */
     if (status == ZK_BATCH_NONFINITE) {
       zk_name_non_finite(f, in, stride, n);
+      goto done;
+    }
+    if (status == ZK_BATCH_NONFINITE_OUTPUT) {
+      zk_name_non_finite_output(f, out, scalar, n, batch);
       goto done;
     }
     if (status) {

@@ -89,16 +89,33 @@ def test_batched_non_finite_is_located():
 
 def test_finite_inputs_whose_sum_overflows_are_accepted():
     # the batch loop checks finiteness through the sum of the used inputs (generated/NAME.c):
-    # finite values that overflow it are told apart from a non-finite one by a scan
+    # finite values that overflow it are told apart from a non-finite one by a scan (the trunk's
+    # position is finite at any finite angle, so only the input sum overflows)
     leg = runtime.load("articulated")
-    tau = TAU.copy()
-    tau[:, 1] = 1.5e308  # every point's own sum, and the running sum, overflow
-    tau[7, 0] = 1.5e308
-    batch = leg.forward_dynamics(Q, DQ, tau)
-    assert_array_equal(batch, [leg.forward_dynamics(Q[k], DQ[k], tau[k]) for k in range(len(Q))])
-    tau[9, 0] = np.nan
-    with pytest.raises(ValueError, match="argument 'tau' has a non-finite value at flat index 18"):
-        leg.forward_dynamics(Q, DQ, tau)
+    q = Q.copy()
+    q[:, 1] = 1.5e308  # every point's own sum, and the running sum, overflow
+    q[7, 0] = 1.5e308
+    batch = leg.trunk(q)
+    assert np.all(np.isfinite(batch))
+    assert_array_equal(batch, [leg.trunk(q[k]) for k in range(len(q))])
+    q[9, 0] = np.nan
+    with pytest.raises(ValueError, match="argument 'q' has a non-finite value at flat index 18"):
+        leg.trunk(q)
+
+
+def test_a_non_finite_output_is_an_error_naming_it_and_its_point():
+    # finite inputs where a function is undefined (here the straight leg, theta1 = theta2, where the
+    # ZMP's reduced dynamics are singular) or overflows: a ValueError, never a silent NaN or inf
+    leg = runtime.load("articulated")
+    with pytest.raises(ValueError, match=r"^articulated_zmp: output 'delta' is nan at these inputs"):
+        leg.zmp(np.zeros(2), np.zeros(2), np.zeros(2))
+    q, tau = Q.copy(), TAU.copy()
+    q[5], tau[5] = 0.0, 0.0
+    with pytest.raises(ValueError, match=r"^articulated_zmp: output 'delta' is nan at point 5:"):
+        leg.zmp(q, DQ, tau)
+    with pytest.raises(ValueError, match=r"output 'ddq' is (-)?inf at point 0"):
+        leg.forward_dynamics(Q, DQ, np.full_like(TAU, 1.5e308))
+    assert np.all(np.isfinite(leg.zmp(Q, DQ, TAU)))  # elsewhere defined, no error
 
 
 def test_inputs_a_function_does_not_use_are_not_checked():
