@@ -123,7 +123,10 @@ def test_massive_legs_have_a_torque_free_zmp_term():
 
 
 def cached(leg, **values):
-    """``leg`` with derived intermediates set, as if derived so (a cached_property reads __dict__)."""
+    """``leg`` with derived intermediates set, as if derived so (a cached_property reads __dict__).
+    Its results then follow from the fakes, so it gets a store of its own: what it derives must not
+    reach the other Legs of the same content that share results (derive/leg.py, _SHARED)."""
+    leg._store = {"ring": leg.ring}
     leg.__dict__.update(values)
     return leg
 
