@@ -1683,10 +1683,11 @@ int articulated_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 4];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -1707,7 +1708,7 @@ int articulated_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real
         const zk_real* p = p_;
         sum += q[0] + q[1];
         articulated_trunk_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -1723,22 +1724,19 @@ int articulated_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + p[1];
         articulated_trunk_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[1] + k * stride[1];
-      if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[1] + k * stride[1];
+    if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -1782,10 +1780,11 @@ int articulated_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 4];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -1806,7 +1805,7 @@ int articulated_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = p_;
         sum += q[0] + q[1];
         articulated_trunk_jacobian_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 4);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   } else {
@@ -1822,22 +1821,19 @@ int articulated_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + p[1];
         articulated_trunk_jacobian_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 4);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[1] + k * stride[1];
-      if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[1] + k * stride[1];
+    if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -1885,10 +1881,11 @@ int articulated_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_r
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 4];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -1909,7 +1906,7 @@ int articulated_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_r
         const zk_real* p = p_;
         sum += q[0] + q[1];
         articulated_skeleton_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 6);
-        out_sum += res[0][k * 6 + 0] + res[0][k * 6 + 1] + res[0][k * 6 + 2] + res[0][k * 6 + 3] + res[0][k * 6 + 4] + res[0][k * 6 + 5];
+        sum += res[0][k * 6 + 0] + res[0][k * 6 + 1] + res[0][k * 6 + 2] + res[0][k * 6 + 3] + res[0][k * 6 + 4] + res[0][k * 6 + 5];
       }
     }
   } else {
@@ -1925,22 +1922,19 @@ int articulated_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_r
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + p[1];
         articulated_skeleton_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 6);
-        out_sum += res[0][k * 6 + 0] + res[0][k * 6 + 1] + res[0][k * 6 + 2] + res[0][k * 6 + 3] + res[0][k * 6 + 4] + res[0][k * 6 + 5];
+        sum += res[0][k * 6 + 0] + res[0][k * 6 + 1] + res[0][k * 6 + 2] + res[0][k * 6 + 3] + res[0][k * 6 + 4] + res[0][k * 6 + 5];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[1] + k * stride[1];
-      if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 6)[0]) && isfinite((res[0] + k * 6)[1]) && isfinite((res[0] + k * 6)[2]) && isfinite((res[0] + k * 6)[3]) && isfinite((res[0] + k * 6)[4]) && isfinite((res[0] + k * 6)[5]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[1] + k * stride[1];
+    if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 6)[0]) && isfinite((res[0] + k * 6)[1]) && isfinite((res[0] + k * 6)[2]) && isfinite((res[0] + k * 6)[3]) && isfinite((res[0] + k * 6)[4]) && isfinite((res[0] + k * 6)[5]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -1995,10 +1989,11 @@ int articulated_inverse_dynamics_batch(const zk_real** arg, const zk_index* stri
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 4];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2023,7 +2018,7 @@ int articulated_inverse_dynamics_batch(const zk_real** arg, const zk_index* stri
         const zk_real* p = p_;
         sum += q[0] + q[1] + dq[0] + dq[1] + ddq[0] + ddq[1];
         articulated_inverse_dynamics_rest(zk_t + (k - zk_k0) * 4, q, dq, ddq, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -2043,26 +2038,23 @@ int articulated_inverse_dynamics_batch(const zk_real** arg, const zk_index* stri
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + dq[0] + dq[1] + ddq[0] + ddq[1] + p[0] + p[1] + p[2];
         articulated_inverse_dynamics_rest(zk_t + (k - zk_k0) * 4, q, dq, ddq, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* dq = arg[1] + k * stride[1];
-      if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* ddq = arg[2] + k * stride[2];
-      if (!(isfinite(ddq[0]) && isfinite(ddq[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[3] + k * stride[3];
-      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* ddq = arg[2] + k * stride[2];
+    if (!(isfinite(ddq[0]) && isfinite(ddq[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[3] + k * stride[3];
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -2120,10 +2112,11 @@ int articulated_forward_dynamics_batch(const zk_real** arg, const zk_index* stri
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 4];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2148,7 +2141,7 @@ int articulated_forward_dynamics_batch(const zk_real** arg, const zk_index* stri
         const zk_real* p = p_;
         sum += q[0] + q[1] + dq[0] + dq[1] + tau[0] + tau[1];
         articulated_forward_dynamics_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -2168,26 +2161,23 @@ int articulated_forward_dynamics_batch(const zk_real** arg, const zk_index* stri
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + dq[0] + dq[1] + tau[0] + tau[1] + p[0] + p[1] + p[2];
         articulated_forward_dynamics_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* dq = arg[1] + k * stride[1];
-      if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* tau = arg[2] + k * stride[2];
-      if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[3] + k * stride[3];
-      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* tau = arg[2] + k * stride[2];
+    if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[3] + k * stride[3];
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -2235,10 +2225,11 @@ int articulated_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real**
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 4];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2263,7 +2254,7 @@ int articulated_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real**
         const zk_real* p = p_;
         sum += q[0] + q[1] + tau[0] + tau[1];
         articulated_zmp_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 1);
-        out_sum += res[0][k * 1 + 0];
+        sum += res[0][k * 1 + 0];
       }
     }
   } else {
@@ -2283,24 +2274,21 @@ int articulated_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real**
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + tau[0] + tau[1] + p[1];
         articulated_zmp_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 1);
-        out_sum += res[0][k * 1 + 0];
+        sum += res[0][k * 1 + 0];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* tau = arg[2] + k * stride[2];
-      if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[3] + k * stride[3];
-      if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* tau = arg[2] + k * stride[2];
+    if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[3] + k * stride[3];
+    if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -2348,10 +2336,11 @@ int articulated_zmp_constraint_batch(const zk_real** arg, const zk_index* stride
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 4];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2374,7 +2363,7 @@ int articulated_zmp_constraint_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = p_;
         sum += q[0] + q[1] + delta[0];
         articulated_zmp_constraint_rest(zk_t + (k - zk_k0) * 4, q, delta, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -2392,24 +2381,21 @@ int articulated_zmp_constraint_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = arg[2] + k * stride[2];
         sum += q[0] + q[1] + delta[0] + p[1];
         articulated_zmp_constraint_rest(zk_t + (k - zk_k0) * 4, q, delta, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* delta = arg[1] + k * stride[1];
-      if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[2] + k * stride[2];
-      if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* delta = arg[1] + k * stride[1];
+    if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[2] + k * stride[2];
+    if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -2457,10 +2443,11 @@ int articulated_input_map_batch(const zk_real** arg, const zk_index* stride, zk_
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 4];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2483,7 +2470,7 @@ int articulated_input_map_batch(const zk_real** arg, const zk_index* stride, zk_
         const zk_real* p = p_;
         sum += q[0] + q[1] + delta[0];
         articulated_input_map_rest(zk_t + (k - zk_k0) * 4, q, delta, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -2501,24 +2488,21 @@ int articulated_input_map_batch(const zk_real** arg, const zk_index* stride, zk_
         const zk_real* p = arg[2] + k * stride[2];
         sum += q[0] + q[1] + delta[0] + p[1];
         articulated_input_map_rest(zk_t + (k - zk_k0) * 4, q, delta, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* delta = arg[1] + k * stride[1];
-      if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[2] + k * stride[2];
-      if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* delta = arg[1] + k * stride[1];
+    if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[2] + k * stride[2];
+    if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -2567,10 +2551,11 @@ int articulated_reduced_dynamics_batch(const zk_real** arg, const zk_index* stri
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 4];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2595,7 +2580,7 @@ int articulated_reduced_dynamics_batch(const zk_real** arg, const zk_index* stri
         const zk_real* p = p_;
         sum += q[0] + q[1] + delta[0] + u[0];
         articulated_reduced_dynamics_rest(zk_t + (k - zk_k0) * 4, q, delta, u, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -2615,26 +2600,23 @@ int articulated_reduced_dynamics_batch(const zk_real** arg, const zk_index* stri
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + delta[0] + u[0] + p[0] + p[1] + p[2];
         articulated_reduced_dynamics_rest(zk_t + (k - zk_k0) * 4, q, delta, u, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* delta = arg[1] + k * stride[1];
-      if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
-      const zk_real* u = arg[2] + k * stride[2];
-      if (!(isfinite(u[0]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[3] + k * stride[3];
-      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* delta = arg[1] + k * stride[1];
+    if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
+    const zk_real* u = arg[2] + k * stride[2];
+    if (!(isfinite(u[0]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[3] + k * stride[3];
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -2701,10 +2683,11 @@ int articulated_control_batch(const zk_real** arg, const zk_index* stride, zk_re
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 4];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[5] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2733,7 +2716,7 @@ int articulated_control_batch(const zk_real** arg, const zk_index* stride, zk_re
         const zk_real* p = p_;
         sum += q[0] + q[1] + dq[0] + dq[1] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1];
         articulated_control_rest(zk_t + (k - zk_k0) * 4, q, dq, ref, gains, sole, p, res[0] + k * 2, res[1] + k * 1, res[2] + k * 1);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 1 + 0] + res[2][k * 1 + 0];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 1 + 0] + res[2][k * 1 + 0];
       }
     }
   } else {
@@ -2757,32 +2740,29 @@ int articulated_control_batch(const zk_real** arg, const zk_index* stride, zk_re
         const zk_real* p = arg[5] + k * stride[5];
         sum += q[0] + q[1] + dq[0] + dq[1] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + p[0] + p[1] + p[2];
         articulated_control_rest(zk_t + (k - zk_k0) * 4, q, dq, ref, gains, sole, p, res[0] + k * 2, res[1] + k * 1, res[2] + k * 1);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 1 + 0] + res[2][k * 1 + 0];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 1 + 0] + res[2][k * 1 + 0];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* dq = arg[1] + k * stride[1];
-      if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* ref = arg[2] + k * stride[2];
-      if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
-      const zk_real* gains = arg[3] + k * stride[3];
-      if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* sole = arg[4] + k * stride[4];
-      if (!(isfinite(sole[0]) && isfinite(sole[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[5] + k * stride[5];
-      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[1] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[2] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* ref = arg[2] + k * stride[2];
+    if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
+    const zk_real* gains = arg[3] + k * stride[3];
+    if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* sole = arg[4] + k * stride[4];
+    if (!(isfinite(sole[0]) && isfinite(sole[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[5] + k * stride[5];
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[1] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[2] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -2803,10 +2783,11 @@ int articulated_joint_map_eval(const zk_real* q, const zk_real* p, zk_real* s) {
 
 int articulated_joint_map_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2819,7 +2800,7 @@ int articulated_joint_map_batch(const zk_real** arg, const zk_index* stride, zk_
       const zk_real* p = p_;
       sum += q[0] + q[1];
       articulated_joint_map_kernel(q, p, res[0] + k * 2);
-      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+      sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -2827,19 +2808,16 @@ int articulated_joint_map_batch(const zk_real** arg, const zk_index* stride, zk_
       const zk_real* p = arg[1] + k * stride[1];
       sum += q[0] + q[1];
       articulated_joint_map_kernel(q, p, res[0] + k * 2);
-      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+      sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -2862,10 +2840,11 @@ int articulated_joint_jacobian_eval(const zk_real* q, const zk_real* p, zk_real*
 
 int articulated_joint_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2877,24 +2856,21 @@ int articulated_joint_jacobian_batch(const zk_real** arg, const zk_index* stride
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* p = p_;
       articulated_joint_jacobian_kernel(q, p, res[0] + k * 4);
-      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+      sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
     }
   } else {
     for (k = 0; k < n; ++k) {
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* p = arg[1] + k * stride[1];
       articulated_joint_jacobian_kernel(q, p, res[0] + k * 4);
-      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+      sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -2916,10 +2892,11 @@ int articulated_joint_forces_eval(const zk_real* q, const zk_real* tau, const zk
 
 int articulated_joint_forces_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2933,7 +2910,7 @@ int articulated_joint_forces_batch(const zk_real** arg, const zk_index* stride, 
       const zk_real* p = p_;
       sum += tau[0] + tau[1];
       articulated_joint_forces_kernel(q, tau, p, res[0] + k * 2);
-      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+      sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -2942,19 +2919,16 @@ int articulated_joint_forces_batch(const zk_real** arg, const zk_index* stride, 
       const zk_real* p = arg[2] + k * stride[2];
       sum += tau[0] + tau[1];
       articulated_joint_forces_kernel(q, tau, p, res[0] + k * 2);
-      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+      sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* tau = arg[1] + k * stride[1];
-      if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* tau = arg[1] + k * stride[1];
+    if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -2990,10 +2964,11 @@ int articulated_mjcf_geometry_eval(const zk_real* p, zk_real* angle, zk_real* le
 
 int articulated_mjcf_geometry_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[0] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -3005,33 +2980,30 @@ int articulated_mjcf_geometry_batch(const zk_real** arg, const zk_index* stride,
     for (k = 0; k < n; ++k) {
       const zk_real* p = p_;
       articulated_mjcf_geometry_kernel(p, res[0] + k * 2, res[1] + k * 2, res[2] + k * 1, res[3] + k * 1, res[4] + k * 2, res[5] + k * 1, res[6] + k * 1, res[7] + k * 1);
-      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 2 + 0] + res[1][k * 2 + 1] + res[2][k * 1 + 0] + res[3][k * 1 + 0] + res[4][k * 2 + 0] + res[4][k * 2 + 1] + res[5][k * 1 + 0] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
+      sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 2 + 0] + res[1][k * 2 + 1] + res[2][k * 1 + 0] + res[3][k * 1 + 0] + res[4][k * 2 + 0] + res[4][k * 2 + 1] + res[5][k * 1 + 0] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
     }
   } else {
     for (k = 0; k < n; ++k) {
       const zk_real* p = arg[0] + k * stride[0];
       sum += p[0] + p[1] + p[2];
       articulated_mjcf_geometry_kernel(p, res[0] + k * 2, res[1] + k * 2, res[2] + k * 1, res[3] + k * 1, res[4] + k * 2, res[5] + k * 1, res[6] + k * 1, res[7] + k * 1);
-      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 2 + 0] + res[1][k * 2 + 1] + res[2][k * 1 + 0] + res[3][k * 1 + 0] + res[4][k * 2 + 0] + res[4][k * 2 + 1] + res[5][k * 1 + 0] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
+      sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 2 + 0] + res[1][k * 2 + 1] + res[2][k * 1 + 0] + res[3][k * 1 + 0] + res[4][k * 2 + 0] + res[4][k * 2 + 1] + res[5][k * 1 + 0] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* p = arg[0] + k * stride[0];
-      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[1] + k * 2)[0]) && isfinite((res[1] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[2] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[3] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[4] + k * 2)[0]) && isfinite((res[4] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[5] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[6] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[7] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* p = arg[0] + k * stride[0];
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[1] + k * 2)[0]) && isfinite((res[1] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[2] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[3] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[4] + k * 2)[0]) && isfinite((res[4] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[5] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[6] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[7] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }

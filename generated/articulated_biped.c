@@ -5020,10 +5020,11 @@ int articulated_biped_trunk_batch(const zk_real** arg, const zk_index* stride, z
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 4];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -5045,7 +5046,7 @@ int articulated_biped_trunk_batch(const zk_real** arg, const zk_index* stride, z
         const zk_real* p = p_;
         sum += q[0] + q[1];
         articulated_biped_trunk_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -5061,22 +5062,19 @@ int articulated_biped_trunk_batch(const zk_real** arg, const zk_index* stride, z
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + p[0];
         articulated_biped_trunk_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[1] + k * stride[1];
-      if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[1] + k * stride[1];
+    if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -5120,10 +5118,11 @@ int articulated_biped_trunk_jacobian_batch(const zk_real** arg, const zk_index* 
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 4];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -5145,7 +5144,7 @@ int articulated_biped_trunk_jacobian_batch(const zk_real** arg, const zk_index* 
         const zk_real* p = p_;
         sum += q[0] + q[1];
         articulated_biped_trunk_jacobian_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 4);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   } else {
@@ -5161,22 +5160,19 @@ int articulated_biped_trunk_jacobian_batch(const zk_real** arg, const zk_index* 
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + p[0];
         articulated_biped_trunk_jacobian_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 4);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[1] + k * stride[1];
-      if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[1] + k * stride[1];
+    if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -5222,10 +5218,11 @@ int articulated_biped_swing_foot_batch(const zk_real** arg, const zk_index* stri
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 8];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -5247,7 +5244,7 @@ int articulated_biped_swing_foot_batch(const zk_real** arg, const zk_index* stri
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3];
         articulated_biped_swing_foot_rest(zk_t + (k - zk_k0) * 8, q, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -5263,22 +5260,19 @@ int articulated_biped_swing_foot_batch(const zk_real** arg, const zk_index* stri
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + q[2] + q[3] + p[0];
         articulated_biped_swing_foot_rest(zk_t + (k - zk_k0) * 8, q, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[1] + k * stride[1];
-      if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[1] + k * stride[1];
+    if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -5330,10 +5324,11 @@ int articulated_biped_swing_foot_jacobian_batch(const zk_real** arg, const zk_in
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 8];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -5355,7 +5350,7 @@ int articulated_biped_swing_foot_jacobian_batch(const zk_real** arg, const zk_in
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3];
         articulated_biped_swing_foot_jacobian_rest(zk_t + (k - zk_k0) * 8, q, p, res[0] + k * 8);
-        out_sum += res[0][k * 8 + 0] + res[0][k * 8 + 1] + res[0][k * 8 + 2] + res[0][k * 8 + 3] + res[0][k * 8 + 4] + res[0][k * 8 + 5] + res[0][k * 8 + 6] + res[0][k * 8 + 7];
+        sum += res[0][k * 8 + 0] + res[0][k * 8 + 1] + res[0][k * 8 + 2] + res[0][k * 8 + 3] + res[0][k * 8 + 4] + res[0][k * 8 + 5] + res[0][k * 8 + 6] + res[0][k * 8 + 7];
       }
     }
   } else {
@@ -5371,22 +5366,19 @@ int articulated_biped_swing_foot_jacobian_batch(const zk_real** arg, const zk_in
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + q[2] + q[3] + p[0];
         articulated_biped_swing_foot_jacobian_rest(zk_t + (k - zk_k0) * 8, q, p, res[0] + k * 8);
-        out_sum += res[0][k * 8 + 0] + res[0][k * 8 + 1] + res[0][k * 8 + 2] + res[0][k * 8 + 3] + res[0][k * 8 + 4] + res[0][k * 8 + 5] + res[0][k * 8 + 6] + res[0][k * 8 + 7];
+        sum += res[0][k * 8 + 0] + res[0][k * 8 + 1] + res[0][k * 8 + 2] + res[0][k * 8 + 3] + res[0][k * 8 + 4] + res[0][k * 8 + 5] + res[0][k * 8 + 6] + res[0][k * 8 + 7];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[1] + k * stride[1];
-      if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 8)[0]) && isfinite((res[0] + k * 8)[1]) && isfinite((res[0] + k * 8)[2]) && isfinite((res[0] + k * 8)[3]) && isfinite((res[0] + k * 8)[4]) && isfinite((res[0] + k * 8)[5]) && isfinite((res[0] + k * 8)[6]) && isfinite((res[0] + k * 8)[7]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[1] + k * stride[1];
+    if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 8)[0]) && isfinite((res[0] + k * 8)[1]) && isfinite((res[0] + k * 8)[2]) && isfinite((res[0] + k * 8)[3]) && isfinite((res[0] + k * 8)[4]) && isfinite((res[0] + k * 8)[5]) && isfinite((res[0] + k * 8)[6]) && isfinite((res[0] + k * 8)[7]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -5437,10 +5429,11 @@ int articulated_biped_trunk_chain_batch(const zk_real** arg, const zk_index* str
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 4];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -5462,7 +5455,7 @@ int articulated_biped_trunk_chain_batch(const zk_real** arg, const zk_index* str
         const zk_real* p = p_;
         sum += q[0] + q[1];
         articulated_biped_trunk_chain_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 2, res[1] + k * 4);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 4 + 0] + res[1][k * 4 + 1] + res[1][k * 4 + 2] + res[1][k * 4 + 3];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 4 + 0] + res[1][k * 4 + 1] + res[1][k * 4 + 2] + res[1][k * 4 + 3];
       }
     }
   } else {
@@ -5478,23 +5471,20 @@ int articulated_biped_trunk_chain_batch(const zk_real** arg, const zk_index* str
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + p[0];
         articulated_biped_trunk_chain_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 2, res[1] + k * 4);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 4 + 0] + res[1][k * 4 + 1] + res[1][k * 4 + 2] + res[1][k * 4 + 3];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 4 + 0] + res[1][k * 4 + 1] + res[1][k * 4 + 2] + res[1][k * 4 + 3];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[1] + k * stride[1];
-      if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[1] + k * 4)[0]) && isfinite((res[1] + k * 4)[1]) && isfinite((res[1] + k * 4)[2]) && isfinite((res[1] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[1] + k * stride[1];
+    if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[1] + k * 4)[0]) && isfinite((res[1] + k * 4)[1]) && isfinite((res[1] + k * 4)[2]) && isfinite((res[1] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -5557,10 +5547,11 @@ int articulated_biped_swing_chain_batch(const zk_real** arg, const zk_index* str
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 8];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -5582,7 +5573,7 @@ int articulated_biped_swing_chain_batch(const zk_real** arg, const zk_index* str
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3];
         articulated_biped_swing_chain_rest(zk_t + (k - zk_k0) * 8, q, p, res[0] + k * 2, res[1] + k * 8);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 8 + 0] + res[1][k * 8 + 1] + res[1][k * 8 + 2] + res[1][k * 8 + 3] + res[1][k * 8 + 4] + res[1][k * 8 + 5] + res[1][k * 8 + 6] + res[1][k * 8 + 7];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 8 + 0] + res[1][k * 8 + 1] + res[1][k * 8 + 2] + res[1][k * 8 + 3] + res[1][k * 8 + 4] + res[1][k * 8 + 5] + res[1][k * 8 + 6] + res[1][k * 8 + 7];
       }
     }
   } else {
@@ -5598,23 +5589,20 @@ int articulated_biped_swing_chain_batch(const zk_real** arg, const zk_index* str
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + q[2] + q[3] + p[0];
         articulated_biped_swing_chain_rest(zk_t + (k - zk_k0) * 8, q, p, res[0] + k * 2, res[1] + k * 8);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 8 + 0] + res[1][k * 8 + 1] + res[1][k * 8 + 2] + res[1][k * 8 + 3] + res[1][k * 8 + 4] + res[1][k * 8 + 5] + res[1][k * 8 + 6] + res[1][k * 8 + 7];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 8 + 0] + res[1][k * 8 + 1] + res[1][k * 8 + 2] + res[1][k * 8 + 3] + res[1][k * 8 + 4] + res[1][k * 8 + 5] + res[1][k * 8 + 6] + res[1][k * 8 + 7];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[1] + k * stride[1];
-      if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[1] + k * 8)[0]) && isfinite((res[1] + k * 8)[1]) && isfinite((res[1] + k * 8)[2]) && isfinite((res[1] + k * 8)[3]) && isfinite((res[1] + k * 8)[4]) && isfinite((res[1] + k * 8)[5]) && isfinite((res[1] + k * 8)[6]) && isfinite((res[1] + k * 8)[7]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[1] + k * stride[1];
+    if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[1] + k * 8)[0]) && isfinite((res[1] + k * 8)[1]) && isfinite((res[1] + k * 8)[2]) && isfinite((res[1] + k * 8)[3]) && isfinite((res[1] + k * 8)[4]) && isfinite((res[1] + k * 8)[5]) && isfinite((res[1] + k * 8)[6]) && isfinite((res[1] + k * 8)[7]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -5701,10 +5689,11 @@ int articulated_biped_inverse_dynamics_batch(const zk_real** arg, const zk_index
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 8];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -5730,7 +5719,7 @@ int articulated_biped_inverse_dynamics_batch(const zk_real** arg, const zk_index
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ddq[0] + ddq[1] + ddq[2] + ddq[3];
         articulated_biped_inverse_dynamics_rest(zk_t + (k - zk_k0) * 8, q, dq, ddq, p, res[0] + k * 4);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   } else {
@@ -5750,26 +5739,23 @@ int articulated_biped_inverse_dynamics_batch(const zk_real** arg, const zk_index
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ddq[0] + ddq[1] + ddq[2] + ddq[3] + p[0] + p[1] + p[2] + p[3];
         articulated_biped_inverse_dynamics_rest(zk_t + (k - zk_k0) * 8, q, dq, ddq, p, res[0] + k * 4);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* dq = arg[1] + k * stride[1];
-      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* ddq = arg[2] + k * stride[2];
-      if (!(isfinite(ddq[0]) && isfinite(ddq[1]) && isfinite(ddq[2]) && isfinite(ddq[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[3] + k * stride[3];
-      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* ddq = arg[2] + k * stride[2];
+    if (!(isfinite(ddq[0]) && isfinite(ddq[1]) && isfinite(ddq[2]) && isfinite(ddq[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[3] + k * stride[3];
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -5882,10 +5868,11 @@ int articulated_biped_forward_dynamics_batch(const zk_real** arg, const zk_index
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 8];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -5911,7 +5898,7 @@ int articulated_biped_forward_dynamics_batch(const zk_real** arg, const zk_index
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3];
         articulated_biped_forward_dynamics_rest(zk_t + (k - zk_k0) * 8, q, dq, tau, p, res[0] + k * 4);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   } else {
@@ -5931,26 +5918,23 @@ int articulated_biped_forward_dynamics_batch(const zk_real** arg, const zk_index
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3] + p[0] + p[1] + p[2] + p[3];
         articulated_biped_forward_dynamics_rest(zk_t + (k - zk_k0) * 8, q, dq, tau, p, res[0] + k * 4);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* dq = arg[1] + k * stride[1];
-      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* tau = arg[2] + k * stride[2];
-      if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[3] + k * stride[3];
-      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* tau = arg[2] + k * stride[2];
+    if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[3] + k * stride[3];
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -6075,10 +6059,11 @@ int articulated_biped_zmp_batch(const zk_real** arg, const zk_index* stride, zk_
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 8];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -6104,7 +6089,7 @@ int articulated_biped_zmp_batch(const zk_real** arg, const zk_index* stride, zk_
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3];
         articulated_biped_zmp_rest(zk_t + (k - zk_k0) * 8, q, dq, tau, p, res[0] + k * 1);
-        out_sum += res[0][k * 1 + 0];
+        sum += res[0][k * 1 + 0];
       }
     }
   } else {
@@ -6124,26 +6109,23 @@ int articulated_biped_zmp_batch(const zk_real** arg, const zk_index* stride, zk_
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3] + p[0] + p[1] + p[2] + p[3];
         articulated_biped_zmp_rest(zk_t + (k - zk_k0) * 8, q, dq, tau, p, res[0] + k * 1);
-        out_sum += res[0][k * 1 + 0];
+        sum += res[0][k * 1 + 0];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* dq = arg[1] + k * stride[1];
-      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* tau = arg[2] + k * stride[2];
-      if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[3] + k * stride[3];
-      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* tau = arg[2] + k * stride[2];
+    if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[3] + k * stride[3];
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -6288,10 +6270,11 @@ int articulated_biped_ground_reaction_batch(const zk_real** arg, const zk_index*
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 8];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -6317,7 +6300,7 @@ int articulated_biped_ground_reaction_batch(const zk_real** arg, const zk_index*
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3];
         articulated_biped_ground_reaction_rest(zk_t + (k - zk_k0) * 8, q, dq, tau, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -6337,26 +6320,23 @@ int articulated_biped_ground_reaction_batch(const zk_real** arg, const zk_index*
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3] + p[0] + p[1] + p[2] + p[3];
         articulated_biped_ground_reaction_rest(zk_t + (k - zk_k0) * 8, q, dq, tau, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* dq = arg[1] + k * stride[1];
-      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* tau = arg[2] + k * stride[2];
-      if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[3] + k * stride[3];
-      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* tau = arg[2] + k * stride[2];
+    if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[3] + k * stride[3];
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -6504,10 +6484,11 @@ int articulated_biped_zmp_reaction_batch(const zk_real** arg, const zk_index* st
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 8];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -6533,7 +6514,7 @@ int articulated_biped_zmp_reaction_batch(const zk_real** arg, const zk_index* st
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3];
         articulated_biped_zmp_reaction_rest(zk_t + (k - zk_k0) * 8, q, dq, tau, p, res[0] + k * 1, res[1] + k * 2);
-        out_sum += res[0][k * 1 + 0] + res[1][k * 2 + 0] + res[1][k * 2 + 1];
+        sum += res[0][k * 1 + 0] + res[1][k * 2 + 0] + res[1][k * 2 + 1];
       }
     }
   } else {
@@ -6553,27 +6534,24 @@ int articulated_biped_zmp_reaction_batch(const zk_real** arg, const zk_index* st
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3] + p[0] + p[1] + p[2] + p[3];
         articulated_biped_zmp_reaction_rest(zk_t + (k - zk_k0) * 8, q, dq, tau, p, res[0] + k * 1, res[1] + k * 2);
-        out_sum += res[0][k * 1 + 0] + res[1][k * 2 + 0] + res[1][k * 2 + 1];
+        sum += res[0][k * 1 + 0] + res[1][k * 2 + 0] + res[1][k * 2 + 1];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* dq = arg[1] + k * stride[1];
-      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* tau = arg[2] + k * stride[2];
-      if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[3] + k * stride[3];
-      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[1] + k * 2)[0]) && isfinite((res[1] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* tau = arg[2] + k * stride[2];
+    if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[3] + k * stride[3];
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[1] + k * 2)[0]) && isfinite((res[1] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -6700,10 +6678,11 @@ int articulated_biped_zmp_constraint_batch(const zk_real** arg, const zk_index* 
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 8];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -6729,7 +6708,7 @@ int articulated_biped_zmp_constraint_batch(const zk_real** arg, const zk_index* 
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + delta[0];
         articulated_biped_zmp_constraint_rest(zk_t + (k - zk_k0) * 8, q, dq, delta, p, res[0] + k * 4, res[1] + k * 1);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0];
       }
     }
   } else {
@@ -6749,27 +6728,24 @@ int articulated_biped_zmp_constraint_batch(const zk_real** arg, const zk_index* 
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + delta[0] + p[0] + p[1] + p[2] + p[3];
         articulated_biped_zmp_constraint_rest(zk_t + (k - zk_k0) * 8, q, dq, delta, p, res[0] + k * 4, res[1] + k * 1);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* dq = arg[1] + k * stride[1];
-      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* delta = arg[2] + k * stride[2];
-      if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[3] + k * stride[3];
-      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[1] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* delta = arg[2] + k * stride[2];
+    if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[3] + k * stride[3];
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[1] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -6954,10 +6930,11 @@ int articulated_biped_control_batch(const zk_real** arg, const zk_index* stride,
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 8];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[7] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -6991,7 +6968,7 @@ int articulated_biped_control_batch(const zk_real** arg, const zk_index* stride,
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + sole[2] + swing_ref[0] + swing_ref[1] + swing_ref[2] + swing_ref[3] + swing_ref[4] + swing_ref[5] + swing_gains[0] + swing_gains[1];
         articulated_biped_control_rest(zk_t + (k - zk_k0) * 8, q, dq, ref, gains, sole, swing_ref, swing_gains, p, res[0] + k * 4, res[1] + k * 1, res[2] + k * 4, res[3] + k * 2);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0] + res[2][k * 4 + 0] + res[2][k * 4 + 1] + res[2][k * 4 + 2] + res[2][k * 4 + 3] + res[3][k * 2 + 0] + res[3][k * 2 + 1];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0] + res[2][k * 4 + 0] + res[2][k * 4 + 1] + res[2][k * 4 + 2] + res[2][k * 4 + 3] + res[3][k * 2 + 0] + res[3][k * 2 + 1];
       }
     }
   } else {
@@ -7019,37 +6996,34 @@ int articulated_biped_control_batch(const zk_real** arg, const zk_index* stride,
         const zk_real* p = arg[7] + k * stride[7];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + sole[2] + swing_ref[0] + swing_ref[1] + swing_ref[2] + swing_ref[3] + swing_ref[4] + swing_ref[5] + swing_gains[0] + swing_gains[1] + p[0] + p[1] + p[2] + p[3];
         articulated_biped_control_rest(zk_t + (k - zk_k0) * 8, q, dq, ref, gains, sole, swing_ref, swing_gains, p, res[0] + k * 4, res[1] + k * 1, res[2] + k * 4, res[3] + k * 2);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0] + res[2][k * 4 + 0] + res[2][k * 4 + 1] + res[2][k * 4 + 2] + res[2][k * 4 + 3] + res[3][k * 2 + 0] + res[3][k * 2 + 1];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0] + res[2][k * 4 + 0] + res[2][k * 4 + 1] + res[2][k * 4 + 2] + res[2][k * 4 + 3] + res[3][k * 2 + 0] + res[3][k * 2 + 1];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* dq = arg[1] + k * stride[1];
-      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* ref = arg[2] + k * stride[2];
-      if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
-      const zk_real* gains = arg[3] + k * stride[3];
-      if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* sole = arg[4] + k * stride[4];
-      if (!(isfinite(sole[0]) && isfinite(sole[1]) && isfinite(sole[2]))) return ZK_BATCH_NONFINITE;
-      const zk_real* swing_ref = arg[5] + k * stride[5];
-      if (!(isfinite(swing_ref[0]) && isfinite(swing_ref[1]) && isfinite(swing_ref[2]) && isfinite(swing_ref[3]) && isfinite(swing_ref[4]) && isfinite(swing_ref[5]))) return ZK_BATCH_NONFINITE;
-      const zk_real* swing_gains = arg[6] + k * stride[6];
-      if (!(isfinite(swing_gains[0]) && isfinite(swing_gains[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[7] + k * stride[7];
-      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[1] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[2] + k * 4)[0]) && isfinite((res[2] + k * 4)[1]) && isfinite((res[2] + k * 4)[2]) && isfinite((res[2] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[3] + k * 2)[0]) && isfinite((res[3] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* ref = arg[2] + k * stride[2];
+    if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
+    const zk_real* gains = arg[3] + k * stride[3];
+    if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* sole = arg[4] + k * stride[4];
+    if (!(isfinite(sole[0]) && isfinite(sole[1]) && isfinite(sole[2]))) return ZK_BATCH_NONFINITE;
+    const zk_real* swing_ref = arg[5] + k * stride[5];
+    if (!(isfinite(swing_ref[0]) && isfinite(swing_ref[1]) && isfinite(swing_ref[2]) && isfinite(swing_ref[3]) && isfinite(swing_ref[4]) && isfinite(swing_ref[5]))) return ZK_BATCH_NONFINITE;
+    const zk_real* swing_gains = arg[6] + k * stride[6];
+    if (!(isfinite(swing_gains[0]) && isfinite(swing_gains[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[7] + k * stride[7];
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[1] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[2] + k * 4)[0]) && isfinite((res[2] + k * 4)[1]) && isfinite((res[2] + k * 4)[2]) && isfinite((res[2] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[3] + k * 2)[0]) && isfinite((res[3] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -7142,10 +7116,11 @@ int articulated_biped_massless_control_batch(const zk_real** arg, const zk_index
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 8];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[8] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -7181,7 +7156,7 @@ int articulated_biped_massless_control_batch(const zk_real** arg, const zk_index
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + swing_ref[0] + swing_ref[1] + swing_ref[2] + swing_ref[3] + swing_ref[4] + swing_ref[5] + swing_gains[0] + swing_gains[1] + ddq_stance[0] + ddq_stance[1];
         articulated_biped_massless_control_rest(zk_t + (k - zk_k0) * 8, q, dq, ref, gains, sole, swing_ref, swing_gains, ddq_stance, p, res[0] + k * 4, res[1] + k * 1, res[2] + k * 1);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0] + res[2][k * 1 + 0];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0] + res[2][k * 1 + 0];
       }
     }
   } else {
@@ -7211,38 +7186,35 @@ int articulated_biped_massless_control_batch(const zk_real** arg, const zk_index
         const zk_real* p = arg[8] + k * stride[8];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + swing_ref[0] + swing_ref[1] + swing_ref[2] + swing_ref[3] + swing_ref[4] + swing_ref[5] + swing_gains[0] + swing_gains[1] + ddq_stance[0] + ddq_stance[1] + p[0] + p[1] + p[2] + p[3];
         articulated_biped_massless_control_rest(zk_t + (k - zk_k0) * 8, q, dq, ref, gains, sole, swing_ref, swing_gains, ddq_stance, p, res[0] + k * 4, res[1] + k * 1, res[2] + k * 1);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0] + res[2][k * 1 + 0];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0] + res[2][k * 1 + 0];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* dq = arg[1] + k * stride[1];
-      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* ref = arg[2] + k * stride[2];
-      if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
-      const zk_real* gains = arg[3] + k * stride[3];
-      if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* sole = arg[4] + k * stride[4];
-      if (!(isfinite(sole[0]) && isfinite(sole[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* swing_ref = arg[5] + k * stride[5];
-      if (!(isfinite(swing_ref[0]) && isfinite(swing_ref[1]) && isfinite(swing_ref[2]) && isfinite(swing_ref[3]) && isfinite(swing_ref[4]) && isfinite(swing_ref[5]))) return ZK_BATCH_NONFINITE;
-      const zk_real* swing_gains = arg[6] + k * stride[6];
-      if (!(isfinite(swing_gains[0]) && isfinite(swing_gains[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* ddq_stance = arg[7] + k * stride[7];
-      if (!(isfinite(ddq_stance[0]) && isfinite(ddq_stance[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[8] + k * stride[8];
-      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[1] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[2] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* ref = arg[2] + k * stride[2];
+    if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
+    const zk_real* gains = arg[3] + k * stride[3];
+    if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* sole = arg[4] + k * stride[4];
+    if (!(isfinite(sole[0]) && isfinite(sole[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* swing_ref = arg[5] + k * stride[5];
+    if (!(isfinite(swing_ref[0]) && isfinite(swing_ref[1]) && isfinite(swing_ref[2]) && isfinite(swing_ref[3]) && isfinite(swing_ref[4]) && isfinite(swing_ref[5]))) return ZK_BATCH_NONFINITE;
+    const zk_real* swing_gains = arg[6] + k * stride[6];
+    if (!(isfinite(swing_gains[0]) && isfinite(swing_gains[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* ddq_stance = arg[7] + k * stride[7];
+    if (!(isfinite(ddq_stance[0]) && isfinite(ddq_stance[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[8] + k * stride[8];
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[1] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[2] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -7522,10 +7494,11 @@ int articulated_biped_swing_path_eval(const zk_real* trunk, const zk_real* step,
 
 int articulated_biped_swing_path_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -7540,7 +7513,7 @@ int articulated_biped_swing_path_batch(const zk_real** arg, const zk_index* stri
       const zk_real* p = p_;
       sum += trunk[0] + trunk[1] + trunk[2] + step[0] + step[1] + step[2] + step[3] + step[4] + step[5];
       articulated_biped_swing_path_kernel(trunk, step, p, res[0] + k * 1, res[1] + k * 2, res[2] + k * 2, res[3] + k * 2);
-      out_sum += res[0][k * 1 + 0] + res[1][k * 2 + 0] + res[1][k * 2 + 1] + res[2][k * 2 + 0] + res[2][k * 2 + 1] + res[3][k * 2 + 0] + res[3][k * 2 + 1];
+      sum += res[0][k * 1 + 0] + res[1][k * 2 + 0] + res[1][k * 2 + 1] + res[2][k * 2 + 0] + res[2][k * 2 + 1] + res[3][k * 2 + 0] + res[3][k * 2 + 1];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -7549,24 +7522,21 @@ int articulated_biped_swing_path_batch(const zk_real** arg, const zk_index* stri
       const zk_real* p = arg[2] + k * stride[2];
       sum += trunk[0] + trunk[1] + trunk[2] + step[0] + step[1] + step[2] + step[3] + step[4] + step[5];
       articulated_biped_swing_path_kernel(trunk, step, p, res[0] + k * 1, res[1] + k * 2, res[2] + k * 2, res[3] + k * 2);
-      out_sum += res[0][k * 1 + 0] + res[1][k * 2 + 0] + res[1][k * 2 + 1] + res[2][k * 2 + 0] + res[2][k * 2 + 1] + res[3][k * 2 + 0] + res[3][k * 2 + 1];
+      sum += res[0][k * 1 + 0] + res[1][k * 2 + 0] + res[1][k * 2 + 1] + res[2][k * 2 + 0] + res[2][k * 2 + 1] + res[3][k * 2 + 0] + res[3][k * 2 + 1];
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* trunk = arg[0] + k * stride[0];
-      if (!(isfinite(trunk[0]) && isfinite(trunk[1]) && isfinite(trunk[2]))) return ZK_BATCH_NONFINITE;
-      const zk_real* step = arg[1] + k * stride[1];
-      if (!(isfinite(step[0]) && isfinite(step[1]) && isfinite(step[2]) && isfinite(step[3]) && isfinite(step[4]) && isfinite(step[5]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[1] + k * 2)[0]) && isfinite((res[1] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[2] + k * 2)[0]) && isfinite((res[2] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[3] + k * 2)[0]) && isfinite((res[3] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* trunk = arg[0] + k * stride[0];
+    if (!(isfinite(trunk[0]) && isfinite(trunk[1]) && isfinite(trunk[2]))) return ZK_BATCH_NONFINITE;
+    const zk_real* step = arg[1] + k * stride[1];
+    if (!(isfinite(step[0]) && isfinite(step[1]) && isfinite(step[2]) && isfinite(step[3]) && isfinite(step[4]) && isfinite(step[5]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[1] + k * 2)[0]) && isfinite((res[1] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[2] + k * 2)[0]) && isfinite((res[2] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[3] + k * 2)[0]) && isfinite((res[3] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -7619,10 +7589,11 @@ int articulated_biped_swing_foot_drift_batch(const zk_real** arg, const zk_index
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 8];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -7646,7 +7617,7 @@ int articulated_biped_swing_foot_drift_batch(const zk_real** arg, const zk_index
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3];
         articulated_biped_swing_foot_drift_rest(zk_t + (k - zk_k0) * 8, q, dq, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -7664,24 +7635,21 @@ int articulated_biped_swing_foot_drift_batch(const zk_real** arg, const zk_index
         const zk_real* p = arg[2] + k * stride[2];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + p[0];
         articulated_biped_swing_foot_drift_rest(zk_t + (k - zk_k0) * 8, q, dq, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* dq = arg[1] + k * stride[1];
-      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[2] + k * stride[2];
-      if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[2] + k * stride[2];
+    if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -7746,10 +7714,11 @@ int articulated_biped_skeleton_batch(const zk_real** arg, const zk_index* stride
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 8];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -7771,7 +7740,7 @@ int articulated_biped_skeleton_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3];
         articulated_biped_skeleton_rest(zk_t + (k - zk_k0) * 8, q, p, res[0] + k * 6, res[1] + k * 6);
-        out_sum += res[0][k * 6 + 0] + res[0][k * 6 + 1] + res[0][k * 6 + 2] + res[0][k * 6 + 3] + res[0][k * 6 + 4] + res[0][k * 6 + 5] + res[1][k * 6 + 0] + res[1][k * 6 + 1] + res[1][k * 6 + 2] + res[1][k * 6 + 3] + res[1][k * 6 + 4] + res[1][k * 6 + 5];
+        sum += res[0][k * 6 + 0] + res[0][k * 6 + 1] + res[0][k * 6 + 2] + res[0][k * 6 + 3] + res[0][k * 6 + 4] + res[0][k * 6 + 5] + res[1][k * 6 + 0] + res[1][k * 6 + 1] + res[1][k * 6 + 2] + res[1][k * 6 + 3] + res[1][k * 6 + 4] + res[1][k * 6 + 5];
       }
     }
   } else {
@@ -7787,23 +7756,20 @@ int articulated_biped_skeleton_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + q[2] + q[3] + p[0];
         articulated_biped_skeleton_rest(zk_t + (k - zk_k0) * 8, q, p, res[0] + k * 6, res[1] + k * 6);
-        out_sum += res[0][k * 6 + 0] + res[0][k * 6 + 1] + res[0][k * 6 + 2] + res[0][k * 6 + 3] + res[0][k * 6 + 4] + res[0][k * 6 + 5] + res[1][k * 6 + 0] + res[1][k * 6 + 1] + res[1][k * 6 + 2] + res[1][k * 6 + 3] + res[1][k * 6 + 4] + res[1][k * 6 + 5];
+        sum += res[0][k * 6 + 0] + res[0][k * 6 + 1] + res[0][k * 6 + 2] + res[0][k * 6 + 3] + res[0][k * 6 + 4] + res[0][k * 6 + 5] + res[1][k * 6 + 0] + res[1][k * 6 + 1] + res[1][k * 6 + 2] + res[1][k * 6 + 3] + res[1][k * 6 + 4] + res[1][k * 6 + 5];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[1] + k * stride[1];
-      if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 6)[0]) && isfinite((res[0] + k * 6)[1]) && isfinite((res[0] + k * 6)[2]) && isfinite((res[0] + k * 6)[3]) && isfinite((res[0] + k * 6)[4]) && isfinite((res[0] + k * 6)[5]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[1] + k * 6)[0]) && isfinite((res[1] + k * 6)[1]) && isfinite((res[1] + k * 6)[2]) && isfinite((res[1] + k * 6)[3]) && isfinite((res[1] + k * 6)[4]) && isfinite((res[1] + k * 6)[5]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[1] + k * stride[1];
+    if (!(isfinite(p[0]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 6)[0]) && isfinite((res[0] + k * 6)[1]) && isfinite((res[0] + k * 6)[2]) && isfinite((res[0] + k * 6)[3]) && isfinite((res[0] + k * 6)[4]) && isfinite((res[0] + k * 6)[5]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[1] + k * 6)[0]) && isfinite((res[1] + k * 6)[1]) && isfinite((res[1] + k * 6)[2]) && isfinite((res[1] + k * 6)[3]) && isfinite((res[1] + k * 6)[4]) && isfinite((res[1] + k * 6)[5]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -7826,10 +7792,11 @@ int articulated_biped_joint_map_eval(const zk_real* q, const zk_real* p, zk_real
 
 int articulated_biped_joint_map_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -7843,7 +7810,7 @@ int articulated_biped_joint_map_batch(const zk_real** arg, const zk_index* strid
       const zk_real* p = p_;
       sum += q[0] + q[1] + q[2] + q[3];
       articulated_biped_joint_map_kernel(q, p, res[0] + k * 4);
-      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+      sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -7851,19 +7818,16 @@ int articulated_biped_joint_map_batch(const zk_real** arg, const zk_index* strid
       const zk_real* p = arg[1] + k * stride[1];
       sum += q[0] + q[1] + q[2] + q[3];
       articulated_biped_joint_map_kernel(q, p, res[0] + k * 4);
-      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+      sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -7898,10 +7862,11 @@ int articulated_biped_joint_jacobian_eval(const zk_real* q, const zk_real* p, zk
 
 int articulated_biped_joint_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -7914,24 +7879,21 @@ int articulated_biped_joint_jacobian_batch(const zk_real** arg, const zk_index* 
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* p = p_;
       articulated_biped_joint_jacobian_kernel(q, p, res[0] + k * 16);
-      out_sum += res[0][k * 16 + 0] + res[0][k * 16 + 1] + res[0][k * 16 + 2] + res[0][k * 16 + 3] + res[0][k * 16 + 4] + res[0][k * 16 + 5] + res[0][k * 16 + 6] + res[0][k * 16 + 7] + res[0][k * 16 + 8] + res[0][k * 16 + 9] + res[0][k * 16 + 10] + res[0][k * 16 + 11] + res[0][k * 16 + 12] + res[0][k * 16 + 13] + res[0][k * 16 + 14] + res[0][k * 16 + 15];
+      sum += res[0][k * 16 + 0] + res[0][k * 16 + 1] + res[0][k * 16 + 2] + res[0][k * 16 + 3] + res[0][k * 16 + 4] + res[0][k * 16 + 5] + res[0][k * 16 + 6] + res[0][k * 16 + 7] + res[0][k * 16 + 8] + res[0][k * 16 + 9] + res[0][k * 16 + 10] + res[0][k * 16 + 11] + res[0][k * 16 + 12] + res[0][k * 16 + 13] + res[0][k * 16 + 14] + res[0][k * 16 + 15];
     }
   } else {
     for (k = 0; k < n; ++k) {
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* p = arg[1] + k * stride[1];
       articulated_biped_joint_jacobian_kernel(q, p, res[0] + k * 16);
-      out_sum += res[0][k * 16 + 0] + res[0][k * 16 + 1] + res[0][k * 16 + 2] + res[0][k * 16 + 3] + res[0][k * 16 + 4] + res[0][k * 16 + 5] + res[0][k * 16 + 6] + res[0][k * 16 + 7] + res[0][k * 16 + 8] + res[0][k * 16 + 9] + res[0][k * 16 + 10] + res[0][k * 16 + 11] + res[0][k * 16 + 12] + res[0][k * 16 + 13] + res[0][k * 16 + 14] + res[0][k * 16 + 15];
+      sum += res[0][k * 16 + 0] + res[0][k * 16 + 1] + res[0][k * 16 + 2] + res[0][k * 16 + 3] + res[0][k * 16 + 4] + res[0][k * 16 + 5] + res[0][k * 16 + 6] + res[0][k * 16 + 7] + res[0][k * 16 + 8] + res[0][k * 16 + 9] + res[0][k * 16 + 10] + res[0][k * 16 + 11] + res[0][k * 16 + 12] + res[0][k * 16 + 13] + res[0][k * 16 + 14] + res[0][k * 16 + 15];
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 16)[0]) && isfinite((res[0] + k * 16)[1]) && isfinite((res[0] + k * 16)[2]) && isfinite((res[0] + k * 16)[3]) && isfinite((res[0] + k * 16)[4]) && isfinite((res[0] + k * 16)[5]) && isfinite((res[0] + k * 16)[6]) && isfinite((res[0] + k * 16)[7]) && isfinite((res[0] + k * 16)[8]) && isfinite((res[0] + k * 16)[9]) && isfinite((res[0] + k * 16)[10]) && isfinite((res[0] + k * 16)[11]) && isfinite((res[0] + k * 16)[12]) && isfinite((res[0] + k * 16)[13]) && isfinite((res[0] + k * 16)[14]) && isfinite((res[0] + k * 16)[15]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 16)[0]) && isfinite((res[0] + k * 16)[1]) && isfinite((res[0] + k * 16)[2]) && isfinite((res[0] + k * 16)[3]) && isfinite((res[0] + k * 16)[4]) && isfinite((res[0] + k * 16)[5]) && isfinite((res[0] + k * 16)[6]) && isfinite((res[0] + k * 16)[7]) && isfinite((res[0] + k * 16)[8]) && isfinite((res[0] + k * 16)[9]) && isfinite((res[0] + k * 16)[10]) && isfinite((res[0] + k * 16)[11]) && isfinite((res[0] + k * 16)[12]) && isfinite((res[0] + k * 16)[13]) && isfinite((res[0] + k * 16)[14]) && isfinite((res[0] + k * 16)[15]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -7957,10 +7919,11 @@ int articulated_biped_joint_forces_eval(const zk_real* q, const zk_real* tau, co
 
 int articulated_biped_joint_forces_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -7975,7 +7938,7 @@ int articulated_biped_joint_forces_batch(const zk_real** arg, const zk_index* st
       const zk_real* p = p_;
       sum += tau[0] + tau[1] + tau[2] + tau[3];
       articulated_biped_joint_forces_kernel(q, tau, p, res[0] + k * 4);
-      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+      sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -7984,19 +7947,16 @@ int articulated_biped_joint_forces_batch(const zk_real** arg, const zk_index* st
       const zk_real* p = arg[2] + k * stride[2];
       sum += tau[0] + tau[1] + tau[2] + tau[3];
       articulated_biped_joint_forces_kernel(q, tau, p, res[0] + k * 4);
-      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+      sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* tau = arg[1] + k * stride[1];
-      if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* tau = arg[1] + k * stride[1];
+    if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -8059,10 +8019,11 @@ int articulated_biped_mjcf_geometry_eval(const zk_real* p, zk_real* angle, zk_re
 
 int articulated_biped_mjcf_geometry_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[0] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -8075,33 +8036,30 @@ int articulated_biped_mjcf_geometry_batch(const zk_real** arg, const zk_index* s
     for (k = 0; k < n; ++k) {
       const zk_real* p = p_;
       articulated_biped_mjcf_geometry_kernel(p, res[0] + k * 4, res[1] + k * 4, res[2] + k * 5, res[3] + k * 5, res[4] + k * 10, res[5] + k * 5, res[6] + k * 1, res[7] + k * 1);
-      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 4 + 0] + res[1][k * 4 + 1] + res[1][k * 4 + 2] + res[1][k * 4 + 3] + res[2][k * 5 + 0] + res[2][k * 5 + 1] + res[2][k * 5 + 2] + res[2][k * 5 + 3] + res[2][k * 5 + 4] + res[3][k * 5 + 0] + res[3][k * 5 + 1] + res[3][k * 5 + 2] + res[3][k * 5 + 3] + res[3][k * 5 + 4] + res[4][k * 10 + 0] + res[4][k * 10 + 1] + res[4][k * 10 + 2] + res[4][k * 10 + 3] + res[4][k * 10 + 4] + res[4][k * 10 + 5] + res[4][k * 10 + 6] + res[4][k * 10 + 7] + res[4][k * 10 + 8] + res[4][k * 10 + 9] + res[5][k * 5 + 0] + res[5][k * 5 + 1] + res[5][k * 5 + 2] + res[5][k * 5 + 3] + res[5][k * 5 + 4] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
+      sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 4 + 0] + res[1][k * 4 + 1] + res[1][k * 4 + 2] + res[1][k * 4 + 3] + res[2][k * 5 + 0] + res[2][k * 5 + 1] + res[2][k * 5 + 2] + res[2][k * 5 + 3] + res[2][k * 5 + 4] + res[3][k * 5 + 0] + res[3][k * 5 + 1] + res[3][k * 5 + 2] + res[3][k * 5 + 3] + res[3][k * 5 + 4] + res[4][k * 10 + 0] + res[4][k * 10 + 1] + res[4][k * 10 + 2] + res[4][k * 10 + 3] + res[4][k * 10 + 4] + res[4][k * 10 + 5] + res[4][k * 10 + 6] + res[4][k * 10 + 7] + res[4][k * 10 + 8] + res[4][k * 10 + 9] + res[5][k * 5 + 0] + res[5][k * 5 + 1] + res[5][k * 5 + 2] + res[5][k * 5 + 3] + res[5][k * 5 + 4] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
     }
   } else {
     for (k = 0; k < n; ++k) {
       const zk_real* p = arg[0] + k * stride[0];
       sum += p[0] + p[1] + p[2] + p[3];
       articulated_biped_mjcf_geometry_kernel(p, res[0] + k * 4, res[1] + k * 4, res[2] + k * 5, res[3] + k * 5, res[4] + k * 10, res[5] + k * 5, res[6] + k * 1, res[7] + k * 1);
-      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 4 + 0] + res[1][k * 4 + 1] + res[1][k * 4 + 2] + res[1][k * 4 + 3] + res[2][k * 5 + 0] + res[2][k * 5 + 1] + res[2][k * 5 + 2] + res[2][k * 5 + 3] + res[2][k * 5 + 4] + res[3][k * 5 + 0] + res[3][k * 5 + 1] + res[3][k * 5 + 2] + res[3][k * 5 + 3] + res[3][k * 5 + 4] + res[4][k * 10 + 0] + res[4][k * 10 + 1] + res[4][k * 10 + 2] + res[4][k * 10 + 3] + res[4][k * 10 + 4] + res[4][k * 10 + 5] + res[4][k * 10 + 6] + res[4][k * 10 + 7] + res[4][k * 10 + 8] + res[4][k * 10 + 9] + res[5][k * 5 + 0] + res[5][k * 5 + 1] + res[5][k * 5 + 2] + res[5][k * 5 + 3] + res[5][k * 5 + 4] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
+      sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 4 + 0] + res[1][k * 4 + 1] + res[1][k * 4 + 2] + res[1][k * 4 + 3] + res[2][k * 5 + 0] + res[2][k * 5 + 1] + res[2][k * 5 + 2] + res[2][k * 5 + 3] + res[2][k * 5 + 4] + res[3][k * 5 + 0] + res[3][k * 5 + 1] + res[3][k * 5 + 2] + res[3][k * 5 + 3] + res[3][k * 5 + 4] + res[4][k * 10 + 0] + res[4][k * 10 + 1] + res[4][k * 10 + 2] + res[4][k * 10 + 3] + res[4][k * 10 + 4] + res[4][k * 10 + 5] + res[4][k * 10 + 6] + res[4][k * 10 + 7] + res[4][k * 10 + 8] + res[4][k * 10 + 9] + res[5][k * 5 + 0] + res[5][k * 5 + 1] + res[5][k * 5 + 2] + res[5][k * 5 + 3] + res[5][k * 5 + 4] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* p = arg[0] + k * stride[0];
-      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[1] + k * 4)[0]) && isfinite((res[1] + k * 4)[1]) && isfinite((res[1] + k * 4)[2]) && isfinite((res[1] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[2] + k * 5)[0]) && isfinite((res[2] + k * 5)[1]) && isfinite((res[2] + k * 5)[2]) && isfinite((res[2] + k * 5)[3]) && isfinite((res[2] + k * 5)[4]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[3] + k * 5)[0]) && isfinite((res[3] + k * 5)[1]) && isfinite((res[3] + k * 5)[2]) && isfinite((res[3] + k * 5)[3]) && isfinite((res[3] + k * 5)[4]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[4] + k * 10)[0]) && isfinite((res[4] + k * 10)[1]) && isfinite((res[4] + k * 10)[2]) && isfinite((res[4] + k * 10)[3]) && isfinite((res[4] + k * 10)[4]) && isfinite((res[4] + k * 10)[5]) && isfinite((res[4] + k * 10)[6]) && isfinite((res[4] + k * 10)[7]) && isfinite((res[4] + k * 10)[8]) && isfinite((res[4] + k * 10)[9]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[5] + k * 5)[0]) && isfinite((res[5] + k * 5)[1]) && isfinite((res[5] + k * 5)[2]) && isfinite((res[5] + k * 5)[3]) && isfinite((res[5] + k * 5)[4]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[6] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[7] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* p = arg[0] + k * stride[0];
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[1] + k * 4)[0]) && isfinite((res[1] + k * 4)[1]) && isfinite((res[1] + k * 4)[2]) && isfinite((res[1] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[2] + k * 5)[0]) && isfinite((res[2] + k * 5)[1]) && isfinite((res[2] + k * 5)[2]) && isfinite((res[2] + k * 5)[3]) && isfinite((res[2] + k * 5)[4]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[3] + k * 5)[0]) && isfinite((res[3] + k * 5)[1]) && isfinite((res[3] + k * 5)[2]) && isfinite((res[3] + k * 5)[3]) && isfinite((res[3] + k * 5)[4]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[4] + k * 10)[0]) && isfinite((res[4] + k * 10)[1]) && isfinite((res[4] + k * 10)[2]) && isfinite((res[4] + k * 10)[3]) && isfinite((res[4] + k * 10)[4]) && isfinite((res[4] + k * 10)[5]) && isfinite((res[4] + k * 10)[6]) && isfinite((res[4] + k * 10)[7]) && isfinite((res[4] + k * 10)[8]) && isfinite((res[4] + k * 10)[9]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[5] + k * 5)[0]) && isfinite((res[5] + k * 5)[1]) && isfinite((res[5] + k * 5)[2]) && isfinite((res[5] + k * 5)[3]) && isfinite((res[5] + k * 5)[4]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[6] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[7] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }

@@ -582,10 +582,11 @@ int point_mass_zmp_eval(const zk_real* pos, const zk_real* acc, const zk_real* p
 
 int point_mass_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -599,7 +600,7 @@ int point_mass_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** 
       const zk_real* p = p_;
       sum += pos[0] + pos[1] + acc[0] + acc[1];
       point_mass_zmp_kernel(pos, acc, p, res[0] + k * 1);
-      out_sum += res[0][k * 1 + 0];
+      sum += res[0][k * 1 + 0];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -608,23 +609,20 @@ int point_mass_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** 
       const zk_real* p = arg[2] + k * stride[2];
       sum += pos[0] + pos[1] + acc[0] + acc[1] + p[1];
       point_mass_zmp_kernel(pos, acc, p, res[0] + k * 1);
-      out_sum += res[0][k * 1 + 0];
+      sum += res[0][k * 1 + 0];
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* pos = arg[0] + k * stride[0];
-      if (!(isfinite(pos[0]) && isfinite(pos[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* acc = arg[1] + k * stride[1];
-      if (!(isfinite(acc[0]) && isfinite(acc[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[2] + k * stride[2];
-      if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* pos = arg[0] + k * stride[0];
+    if (!(isfinite(pos[0]) && isfinite(pos[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* acc = arg[1] + k * stride[1];
+    if (!(isfinite(acc[0]) && isfinite(acc[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[2] + k * stride[2];
+    if (!(isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -647,10 +645,11 @@ int point_mass_dynamics_eval(const zk_real* state, const zk_real* delta, const z
 
 int point_mass_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -665,7 +664,7 @@ int point_mass_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_re
       const zk_real* p = p_;
       sum += state[0] + state[1] + delta[0] + f_y[0];
       point_mass_dynamics_kernel(state, delta, f_y, p, res[0] + k * 2);
-      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+      sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -675,25 +674,22 @@ int point_mass_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_re
       const zk_real* p = arg[3] + k * stride[3];
       sum += state[0] + state[1] + delta[0] + f_y[0] + p[0] + p[1];
       point_mass_dynamics_kernel(state, delta, f_y, p, res[0] + k * 2);
-      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+      sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* state = arg[0] + k * stride[0];
-      if (!(isfinite(state[0]) && isfinite(state[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* delta = arg[1] + k * stride[1];
-      if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
-      const zk_real* f_y = arg[2] + k * stride[2];
-      if (!(isfinite(f_y[0]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[3] + k * stride[3];
-      if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* state = arg[0] + k * stride[0];
+    if (!(isfinite(state[0]) && isfinite(state[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* delta = arg[1] + k * stride[1];
+    if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
+    const zk_real* f_y = arg[2] + k * stride[2];
+    if (!(isfinite(f_y[0]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[3] + k * stride[3];
+    if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -714,10 +710,11 @@ int point_mass_vertical_law_eval(const zk_real* state, const zk_real* h_ref, con
 
 int point_mass_vertical_law_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -731,7 +728,7 @@ int point_mass_vertical_law_batch(const zk_real** arg, const zk_index* stride, z
       const zk_real* p = p_;
       sum += state[1] + state[3] + h_ref[0];
       point_mass_vertical_law_kernel(state, h_ref, p, res[0] + k * 1);
-      out_sum += res[0][k * 1 + 0];
+      sum += res[0][k * 1 + 0];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -740,23 +737,20 @@ int point_mass_vertical_law_batch(const zk_real** arg, const zk_index* stride, z
       const zk_real* p = arg[2] + k * stride[2];
       sum += state[1] + state[3] + h_ref[0] + p[0] + p[1];
       point_mass_vertical_law_kernel(state, h_ref, p, res[0] + k * 1);
-      out_sum += res[0][k * 1 + 0];
+      sum += res[0][k * 1 + 0];
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* state = arg[0] + k * stride[0];
-      if (!(isfinite(state[1]) && isfinite(state[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* h_ref = arg[1] + k * stride[1];
-      if (!(isfinite(h_ref[0]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[2] + k * stride[2];
-      if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* state = arg[0] + k * stride[0];
+    if (!(isfinite(state[1]) && isfinite(state[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* h_ref = arg[1] + k * stride[1];
+    if (!(isfinite(h_ref[0]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[2] + k * stride[2];
+    if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -777,10 +771,11 @@ int point_mass_velocity_law_eval(const zk_real* state, const zk_real* v_ref, con
 
 int point_mass_velocity_law_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -793,7 +788,7 @@ int point_mass_velocity_law_batch(const zk_real** arg, const zk_index* stride, z
       const zk_real* p = p_;
       sum += state[0] + state[2] + v_ref[0];
       point_mass_velocity_law_kernel(state, v_ref, p, res[0] + k * 1);
-      out_sum += res[0][k * 1 + 0];
+      sum += res[0][k * 1 + 0];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -802,21 +797,18 @@ int point_mass_velocity_law_batch(const zk_real** arg, const zk_index* stride, z
       const zk_real* p = arg[2] + k * stride[2];
       sum += state[0] + state[2] + v_ref[0];
       point_mass_velocity_law_kernel(state, v_ref, p, res[0] + k * 1);
-      out_sum += res[0][k * 1 + 0];
+      sum += res[0][k * 1 + 0];
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* state = arg[0] + k * stride[0];
-      if (!(isfinite(state[0]) && isfinite(state[2]))) return ZK_BATCH_NONFINITE;
-      const zk_real* v_ref = arg[1] + k * stride[1];
-      if (!(isfinite(v_ref[0]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* state = arg[0] + k * stride[0];
+    if (!(isfinite(state[0]) && isfinite(state[2]))) return ZK_BATCH_NONFINITE;
+    const zk_real* v_ref = arg[1] + k * stride[1];
+    if (!(isfinite(v_ref[0]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -837,10 +829,11 @@ int point_mass_regulation_law_eval(const zk_real* state, const zk_real* x_ref, c
 
 int point_mass_regulation_law_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -853,7 +846,7 @@ int point_mass_regulation_law_batch(const zk_real** arg, const zk_index* stride,
       const zk_real* p = p_;
       sum += state[0] + state[2] + x_ref[0];
       point_mass_regulation_law_kernel(state, x_ref, p, res[0] + k * 1);
-      out_sum += res[0][k * 1 + 0];
+      sum += res[0][k * 1 + 0];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -862,21 +855,18 @@ int point_mass_regulation_law_batch(const zk_real** arg, const zk_index* stride,
       const zk_real* p = arg[2] + k * stride[2];
       sum += state[0] + state[2] + x_ref[0];
       point_mass_regulation_law_kernel(state, x_ref, p, res[0] + k * 1);
-      out_sum += res[0][k * 1 + 0];
+      sum += res[0][k * 1 + 0];
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* state = arg[0] + k * stride[0];
-      if (!(isfinite(state[0]) && isfinite(state[2]))) return ZK_BATCH_NONFINITE;
-      const zk_real* x_ref = arg[1] + k * stride[1];
-      if (!(isfinite(x_ref[0]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* state = arg[0] + k * stride[0];
+    if (!(isfinite(state[0]) && isfinite(state[2]))) return ZK_BATCH_NONFINITE;
+    const zk_real* x_ref = arg[1] + k * stride[1];
+    if (!(isfinite(x_ref[0]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }

@@ -1578,10 +1578,11 @@ int prismatic_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real**
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 2];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -1600,7 +1601,7 @@ int prismatic_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real**
         const zk_real* p = p_;
         sum += q[0] + q[1];
         prismatic_trunk_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -1616,20 +1617,17 @@ int prismatic_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real**
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1];
         prismatic_trunk_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -1672,10 +1670,11 @@ int prismatic_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride, 
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 2];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -1694,7 +1693,7 @@ int prismatic_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride, 
         const zk_real* p = p_;
         sum += q[0] + q[1];
         prismatic_trunk_jacobian_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 4);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   } else {
@@ -1710,20 +1709,17 @@ int prismatic_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride, 
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1];
         prismatic_trunk_jacobian_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 4);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -1764,10 +1760,11 @@ int prismatic_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_rea
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 2];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -1786,7 +1783,7 @@ int prismatic_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_rea
         const zk_real* p = p_;
         sum += q[0] + q[1];
         prismatic_skeleton_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 4);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   } else {
@@ -1802,20 +1799,17 @@ int prismatic_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_rea
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1];
         prismatic_skeleton_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 4);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -1861,10 +1855,11 @@ int prismatic_inverse_dynamics_batch(const zk_real** arg, const zk_index* stride
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 2];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -1888,7 +1883,7 @@ int prismatic_inverse_dynamics_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = p_;
         sum += q[0] + q[1] + dq[0] + dq[1] + ddq[0] + ddq[1];
         prismatic_inverse_dynamics_rest(zk_t + (k - zk_k0) * 2, q, dq, ddq, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -1908,26 +1903,23 @@ int prismatic_inverse_dynamics_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + dq[0] + dq[1] + ddq[0] + ddq[1] + p[0] + p[1];
         prismatic_inverse_dynamics_rest(zk_t + (k - zk_k0) * 2, q, dq, ddq, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* dq = arg[1] + k * stride[1];
-      if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* ddq = arg[2] + k * stride[2];
-      if (!(isfinite(ddq[0]) && isfinite(ddq[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[3] + k * stride[3];
-      if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* ddq = arg[2] + k * stride[2];
+    if (!(isfinite(ddq[0]) && isfinite(ddq[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[3] + k * stride[3];
+    if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -1974,10 +1966,11 @@ int prismatic_forward_dynamics_batch(const zk_real** arg, const zk_index* stride
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 2];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2001,7 +1994,7 @@ int prismatic_forward_dynamics_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = p_;
         sum += q[0] + q[1] + dq[0] + dq[1] + tau[0] + tau[1];
         prismatic_forward_dynamics_rest(zk_t + (k - zk_k0) * 2, q, dq, tau, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -2021,26 +2014,23 @@ int prismatic_forward_dynamics_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + dq[0] + dq[1] + tau[0] + tau[1] + p[0] + p[1];
         prismatic_forward_dynamics_rest(zk_t + (k - zk_k0) * 2, q, dq, tau, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* dq = arg[1] + k * stride[1];
-      if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* tau = arg[2] + k * stride[2];
-      if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[3] + k * stride[3];
-      if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* tau = arg[2] + k * stride[2];
+    if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[3] + k * stride[3];
+    if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -2083,10 +2073,11 @@ int prismatic_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** r
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 2];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2109,7 +2100,7 @@ int prismatic_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** r
         const zk_real* p = p_;
         sum += q[0] + q[1] + tau[0] + tau[1];
         prismatic_zmp_rest(zk_t + (k - zk_k0) * 2, q, dq, tau, p, res[0] + k * 1);
-        out_sum += res[0][k * 1 + 0];
+        sum += res[0][k * 1 + 0];
       }
     }
   } else {
@@ -2129,22 +2120,19 @@ int prismatic_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** r
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + tau[0] + tau[1];
         prismatic_zmp_rest(zk_t + (k - zk_k0) * 2, q, dq, tau, p, res[0] + k * 1);
-        out_sum += res[0][k * 1 + 0];
+        sum += res[0][k * 1 + 0];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* tau = arg[2] + k * stride[2];
-      if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* tau = arg[2] + k * stride[2];
+    if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -2186,10 +2174,11 @@ int prismatic_zmp_constraint_batch(const zk_real** arg, const zk_index* stride, 
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 2];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2210,7 +2199,7 @@ int prismatic_zmp_constraint_batch(const zk_real** arg, const zk_index* stride, 
         const zk_real* p = p_;
         sum += q[0] + q[1] + delta[0];
         prismatic_zmp_constraint_rest(zk_t + (k - zk_k0) * 2, q, delta, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -2228,22 +2217,19 @@ int prismatic_zmp_constraint_batch(const zk_real** arg, const zk_index* stride, 
         const zk_real* p = arg[2] + k * stride[2];
         sum += q[0] + q[1] + delta[0];
         prismatic_zmp_constraint_rest(zk_t + (k - zk_k0) * 2, q, delta, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* delta = arg[1] + k * stride[1];
-      if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* delta = arg[1] + k * stride[1];
+    if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -2285,10 +2271,11 @@ int prismatic_input_map_batch(const zk_real** arg, const zk_index* stride, zk_re
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 2];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2309,7 +2296,7 @@ int prismatic_input_map_batch(const zk_real** arg, const zk_index* stride, zk_re
         const zk_real* p = p_;
         sum += q[0] + q[1] + delta[0];
         prismatic_input_map_rest(zk_t + (k - zk_k0) * 2, q, delta, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -2327,22 +2314,19 @@ int prismatic_input_map_batch(const zk_real** arg, const zk_index* stride, zk_re
         const zk_real* p = arg[2] + k * stride[2];
         sum += q[0] + q[1] + delta[0];
         prismatic_input_map_rest(zk_t + (k - zk_k0) * 2, q, delta, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* delta = arg[1] + k * stride[1];
-      if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* delta = arg[1] + k * stride[1];
+    if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -2389,10 +2373,11 @@ int prismatic_reduced_dynamics_batch(const zk_real** arg, const zk_index* stride
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 2];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2416,7 +2401,7 @@ int prismatic_reduced_dynamics_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = p_;
         sum += q[0] + q[1] + delta[0] + u[0];
         prismatic_reduced_dynamics_rest(zk_t + (k - zk_k0) * 2, q, delta, u, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -2436,26 +2421,23 @@ int prismatic_reduced_dynamics_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + delta[0] + u[0] + p[0] + p[1];
         prismatic_reduced_dynamics_rest(zk_t + (k - zk_k0) * 2, q, delta, u, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* delta = arg[1] + k * stride[1];
-      if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
-      const zk_real* u = arg[2] + k * stride[2];
-      if (!(isfinite(u[0]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[3] + k * stride[3];
-      if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* delta = arg[1] + k * stride[1];
+    if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
+    const zk_real* u = arg[2] + k * stride[2];
+    if (!(isfinite(u[0]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[3] + k * stride[3];
+    if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -2517,10 +2499,11 @@ int prismatic_control_batch(const zk_real** arg, const zk_index* stride, zk_real
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 2];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[5] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2548,7 +2531,7 @@ int prismatic_control_batch(const zk_real** arg, const zk_index* stride, zk_real
         const zk_real* p = p_;
         sum += q[0] + q[1] + dq[0] + dq[1] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1];
         prismatic_control_rest(zk_t + (k - zk_k0) * 2, q, dq, ref, gains, sole, p, res[0] + k * 2, res[1] + k * 1, res[2] + k * 1);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 1 + 0] + res[2][k * 1 + 0];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 1 + 0] + res[2][k * 1 + 0];
       }
     }
   } else {
@@ -2572,32 +2555,29 @@ int prismatic_control_batch(const zk_real** arg, const zk_index* stride, zk_real
         const zk_real* p = arg[5] + k * stride[5];
         sum += q[0] + q[1] + dq[0] + dq[1] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + p[0] + p[1];
         prismatic_control_rest(zk_t + (k - zk_k0) * 2, q, dq, ref, gains, sole, p, res[0] + k * 2, res[1] + k * 1, res[2] + k * 1);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 1 + 0] + res[2][k * 1 + 0];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 1 + 0] + res[2][k * 1 + 0];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* dq = arg[1] + k * stride[1];
-      if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* ref = arg[2] + k * stride[2];
-      if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
-      const zk_real* gains = arg[3] + k * stride[3];
-      if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* sole = arg[4] + k * stride[4];
-      if (!(isfinite(sole[0]) && isfinite(sole[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[5] + k * stride[5];
-      if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[1] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[2] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* ref = arg[2] + k * stride[2];
+    if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
+    const zk_real* gains = arg[3] + k * stride[3];
+    if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* sole = arg[4] + k * stride[4];
+    if (!(isfinite(sole[0]) && isfinite(sole[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[5] + k * stride[5];
+    if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[1] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[2] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -2618,10 +2598,11 @@ int prismatic_joint_map_eval(const zk_real* q, const zk_real* p, zk_real* s) {
 
 int prismatic_joint_map_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2633,7 +2614,7 @@ int prismatic_joint_map_batch(const zk_real** arg, const zk_index* stride, zk_re
       const zk_real* p = p_;
       sum += q[0] + q[1];
       prismatic_joint_map_kernel(q, p, res[0] + k * 2);
-      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+      sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -2641,19 +2622,16 @@ int prismatic_joint_map_batch(const zk_real** arg, const zk_index* stride, zk_re
       const zk_real* p = arg[1] + k * stride[1];
       sum += q[0] + q[1];
       prismatic_joint_map_kernel(q, p, res[0] + k * 2);
-      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+      sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -2676,10 +2654,11 @@ int prismatic_joint_jacobian_eval(const zk_real* q, const zk_real* p, zk_real* J
 
 int prismatic_joint_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2690,24 +2669,21 @@ int prismatic_joint_jacobian_batch(const zk_real** arg, const zk_index* stride, 
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* p = p_;
       prismatic_joint_jacobian_kernel(q, p, res[0] + k * 4);
-      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+      sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
     }
   } else {
     for (k = 0; k < n; ++k) {
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* p = arg[1] + k * stride[1];
       prismatic_joint_jacobian_kernel(q, p, res[0] + k * 4);
-      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+      sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -2729,10 +2705,11 @@ int prismatic_joint_forces_eval(const zk_real* q, const zk_real* tau, const zk_r
 
 int prismatic_joint_forces_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2745,7 +2722,7 @@ int prismatic_joint_forces_batch(const zk_real** arg, const zk_index* stride, zk
       const zk_real* p = p_;
       sum += tau[0] + tau[1];
       prismatic_joint_forces_kernel(q, tau, p, res[0] + k * 2);
-      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+      sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -2754,19 +2731,16 @@ int prismatic_joint_forces_batch(const zk_real** arg, const zk_index* stride, zk
       const zk_real* p = arg[2] + k * stride[2];
       sum += tau[0] + tau[1];
       prismatic_joint_forces_kernel(q, tau, p, res[0] + k * 2);
-      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+      sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* tau = arg[1] + k * stride[1];
-      if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* tau = arg[1] + k * stride[1];
+    if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -2800,10 +2774,11 @@ int prismatic_mjcf_geometry_eval(const zk_real* p, zk_real* angle, zk_real* leng
 
 int prismatic_mjcf_geometry_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[0] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -2814,33 +2789,30 @@ int prismatic_mjcf_geometry_batch(const zk_real** arg, const zk_index* stride, z
     for (k = 0; k < n; ++k) {
       const zk_real* p = p_;
       prismatic_mjcf_geometry_kernel(p, res[0] + k * 1, res[1] + k * 1, res[2] + k * 1, res[3] + k * 1, res[4] + k * 2, res[5] + k * 1, res[6] + k * 1, res[7] + k * 1);
-      out_sum += res[0][k * 1 + 0] + res[1][k * 1 + 0] + res[2][k * 1 + 0] + res[3][k * 1 + 0] + res[4][k * 2 + 0] + res[4][k * 2 + 1] + res[5][k * 1 + 0] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
+      sum += res[0][k * 1 + 0] + res[1][k * 1 + 0] + res[2][k * 1 + 0] + res[3][k * 1 + 0] + res[4][k * 2 + 0] + res[4][k * 2 + 1] + res[5][k * 1 + 0] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
     }
   } else {
     for (k = 0; k < n; ++k) {
       const zk_real* p = arg[0] + k * stride[0];
       sum += p[0] + p[1];
       prismatic_mjcf_geometry_kernel(p, res[0] + k * 1, res[1] + k * 1, res[2] + k * 1, res[3] + k * 1, res[4] + k * 2, res[5] + k * 1, res[6] + k * 1, res[7] + k * 1);
-      out_sum += res[0][k * 1 + 0] + res[1][k * 1 + 0] + res[2][k * 1 + 0] + res[3][k * 1 + 0] + res[4][k * 2 + 0] + res[4][k * 2 + 1] + res[5][k * 1 + 0] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
+      sum += res[0][k * 1 + 0] + res[1][k * 1 + 0] + res[2][k * 1 + 0] + res[3][k * 1 + 0] + res[4][k * 2 + 0] + res[4][k * 2 + 1] + res[5][k * 1 + 0] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* p = arg[0] + k * stride[0];
-      if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[1] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[2] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[3] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[4] + k * 2)[0]) && isfinite((res[4] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[5] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[6] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[7] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* p = arg[0] + k * stride[0];
+    if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[1] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[2] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[3] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[4] + k * 2)[0]) && isfinite((res[4] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[5] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[6] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[7] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }

@@ -4304,10 +4304,11 @@ int prismatic_biped_trunk_batch(const zk_real** arg, const zk_index* stride, zk_
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 2];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -4327,7 +4328,7 @@ int prismatic_biped_trunk_batch(const zk_real** arg, const zk_index* stride, zk_
         const zk_real* p = p_;
         sum += q[0] + q[1];
         prismatic_biped_trunk_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -4343,20 +4344,17 @@ int prismatic_biped_trunk_batch(const zk_real** arg, const zk_index* stride, zk_
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1];
         prismatic_biped_trunk_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -4399,10 +4397,11 @@ int prismatic_biped_trunk_jacobian_batch(const zk_real** arg, const zk_index* st
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 2];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -4422,7 +4421,7 @@ int prismatic_biped_trunk_jacobian_batch(const zk_real** arg, const zk_index* st
         const zk_real* p = p_;
         sum += q[0] + q[1];
         prismatic_biped_trunk_jacobian_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 4);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   } else {
@@ -4438,20 +4437,17 @@ int prismatic_biped_trunk_jacobian_batch(const zk_real** arg, const zk_index* st
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1];
         prismatic_biped_trunk_jacobian_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 4);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -4492,10 +4488,11 @@ int prismatic_biped_swing_foot_batch(const zk_real** arg, const zk_index* stride
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 4];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -4515,7 +4512,7 @@ int prismatic_biped_swing_foot_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3];
         prismatic_biped_swing_foot_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -4531,20 +4528,17 @@ int prismatic_biped_swing_foot_batch(const zk_real** arg, const zk_index* stride
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + q[2] + q[3];
         prismatic_biped_swing_foot_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -4595,10 +4589,11 @@ int prismatic_biped_swing_foot_jacobian_batch(const zk_real** arg, const zk_inde
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 4];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -4618,7 +4613,7 @@ int prismatic_biped_swing_foot_jacobian_batch(const zk_real** arg, const zk_inde
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3];
         prismatic_biped_swing_foot_jacobian_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 8);
-        out_sum += res[0][k * 8 + 0] + res[0][k * 8 + 1] + res[0][k * 8 + 2] + res[0][k * 8 + 3] + res[0][k * 8 + 4] + res[0][k * 8 + 5] + res[0][k * 8 + 6] + res[0][k * 8 + 7];
+        sum += res[0][k * 8 + 0] + res[0][k * 8 + 1] + res[0][k * 8 + 2] + res[0][k * 8 + 3] + res[0][k * 8 + 4] + res[0][k * 8 + 5] + res[0][k * 8 + 6] + res[0][k * 8 + 7];
       }
     }
   } else {
@@ -4634,20 +4629,17 @@ int prismatic_biped_swing_foot_jacobian_batch(const zk_real** arg, const zk_inde
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + q[2] + q[3];
         prismatic_biped_swing_foot_jacobian_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 8);
-        out_sum += res[0][k * 8 + 0] + res[0][k * 8 + 1] + res[0][k * 8 + 2] + res[0][k * 8 + 3] + res[0][k * 8 + 4] + res[0][k * 8 + 5] + res[0][k * 8 + 6] + res[0][k * 8 + 7];
+        sum += res[0][k * 8 + 0] + res[0][k * 8 + 1] + res[0][k * 8 + 2] + res[0][k * 8 + 3] + res[0][k * 8 + 4] + res[0][k * 8 + 5] + res[0][k * 8 + 6] + res[0][k * 8 + 7];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 8)[0]) && isfinite((res[0] + k * 8)[1]) && isfinite((res[0] + k * 8)[2]) && isfinite((res[0] + k * 8)[3]) && isfinite((res[0] + k * 8)[4]) && isfinite((res[0] + k * 8)[5]) && isfinite((res[0] + k * 8)[6]) && isfinite((res[0] + k * 8)[7]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 8)[0]) && isfinite((res[0] + k * 8)[1]) && isfinite((res[0] + k * 8)[2]) && isfinite((res[0] + k * 8)[3]) && isfinite((res[0] + k * 8)[4]) && isfinite((res[0] + k * 8)[5]) && isfinite((res[0] + k * 8)[6]) && isfinite((res[0] + k * 8)[7]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -4695,10 +4687,11 @@ int prismatic_biped_trunk_chain_batch(const zk_real** arg, const zk_index* strid
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 2];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -4718,7 +4711,7 @@ int prismatic_biped_trunk_chain_batch(const zk_real** arg, const zk_index* strid
         const zk_real* p = p_;
         sum += q[0] + q[1];
         prismatic_biped_trunk_chain_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 2, res[1] + k * 4);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 4 + 0] + res[1][k * 4 + 1] + res[1][k * 4 + 2] + res[1][k * 4 + 3];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 4 + 0] + res[1][k * 4 + 1] + res[1][k * 4 + 2] + res[1][k * 4 + 3];
       }
     }
   } else {
@@ -4734,21 +4727,18 @@ int prismatic_biped_trunk_chain_batch(const zk_real** arg, const zk_index* strid
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1];
         prismatic_biped_trunk_chain_rest(zk_t + (k - zk_k0) * 2, q, p, res[0] + k * 2, res[1] + k * 4);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 4 + 0] + res[1][k * 4 + 1] + res[1][k * 4 + 2] + res[1][k * 4 + 3];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 4 + 0] + res[1][k * 4 + 1] + res[1][k * 4 + 2] + res[1][k * 4 + 3];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[1] + k * 4)[0]) && isfinite((res[1] + k * 4)[1]) && isfinite((res[1] + k * 4)[2]) && isfinite((res[1] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[1] + k * 4)[0]) && isfinite((res[1] + k * 4)[1]) && isfinite((res[1] + k * 4)[2]) && isfinite((res[1] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -4806,10 +4796,11 @@ int prismatic_biped_swing_chain_batch(const zk_real** arg, const zk_index* strid
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 4];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -4829,7 +4820,7 @@ int prismatic_biped_swing_chain_batch(const zk_real** arg, const zk_index* strid
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3];
         prismatic_biped_swing_chain_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 2, res[1] + k * 8);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 8 + 0] + res[1][k * 8 + 1] + res[1][k * 8 + 2] + res[1][k * 8 + 3] + res[1][k * 8 + 4] + res[1][k * 8 + 5] + res[1][k * 8 + 6] + res[1][k * 8 + 7];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 8 + 0] + res[1][k * 8 + 1] + res[1][k * 8 + 2] + res[1][k * 8 + 3] + res[1][k * 8 + 4] + res[1][k * 8 + 5] + res[1][k * 8 + 6] + res[1][k * 8 + 7];
       }
     }
   } else {
@@ -4845,21 +4836,18 @@ int prismatic_biped_swing_chain_batch(const zk_real** arg, const zk_index* strid
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + q[2] + q[3];
         prismatic_biped_swing_chain_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 2, res[1] + k * 8);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 8 + 0] + res[1][k * 8 + 1] + res[1][k * 8 + 2] + res[1][k * 8 + 3] + res[1][k * 8 + 4] + res[1][k * 8 + 5] + res[1][k * 8 + 6] + res[1][k * 8 + 7];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 8 + 0] + res[1][k * 8 + 1] + res[1][k * 8 + 2] + res[1][k * 8 + 3] + res[1][k * 8 + 4] + res[1][k * 8 + 5] + res[1][k * 8 + 6] + res[1][k * 8 + 7];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[1] + k * 8)[0]) && isfinite((res[1] + k * 8)[1]) && isfinite((res[1] + k * 8)[2]) && isfinite((res[1] + k * 8)[3]) && isfinite((res[1] + k * 8)[4]) && isfinite((res[1] + k * 8)[5]) && isfinite((res[1] + k * 8)[6]) && isfinite((res[1] + k * 8)[7]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[1] + k * 8)[0]) && isfinite((res[1] + k * 8)[1]) && isfinite((res[1] + k * 8)[2]) && isfinite((res[1] + k * 8)[3]) && isfinite((res[1] + k * 8)[4]) && isfinite((res[1] + k * 8)[5]) && isfinite((res[1] + k * 8)[6]) && isfinite((res[1] + k * 8)[7]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -4930,10 +4918,11 @@ int prismatic_biped_inverse_dynamics_batch(const zk_real** arg, const zk_index* 
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 4];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -4958,7 +4947,7 @@ int prismatic_biped_inverse_dynamics_batch(const zk_real** arg, const zk_index* 
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ddq[0] + ddq[1] + ddq[2] + ddq[3];
         prismatic_biped_inverse_dynamics_rest(zk_t + (k - zk_k0) * 4, q, dq, ddq, p, res[0] + k * 4);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   } else {
@@ -4978,26 +4967,23 @@ int prismatic_biped_inverse_dynamics_batch(const zk_real** arg, const zk_index* 
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ddq[0] + ddq[1] + ddq[2] + ddq[3] + p[0] + p[1] + p[2];
         prismatic_biped_inverse_dynamics_rest(zk_t + (k - zk_k0) * 4, q, dq, ddq, p, res[0] + k * 4);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* dq = arg[1] + k * stride[1];
-      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* ddq = arg[2] + k * stride[2];
-      if (!(isfinite(ddq[0]) && isfinite(ddq[1]) && isfinite(ddq[2]) && isfinite(ddq[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[3] + k * stride[3];
-      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* ddq = arg[2] + k * stride[2];
+    if (!(isfinite(ddq[0]) && isfinite(ddq[1]) && isfinite(ddq[2]) && isfinite(ddq[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[3] + k * stride[3];
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -5093,10 +5079,11 @@ int prismatic_biped_forward_dynamics_batch(const zk_real** arg, const zk_index* 
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 4];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -5121,7 +5108,7 @@ int prismatic_biped_forward_dynamics_batch(const zk_real** arg, const zk_index* 
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3];
         prismatic_biped_forward_dynamics_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 4);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   } else {
@@ -5141,26 +5128,23 @@ int prismatic_biped_forward_dynamics_batch(const zk_real** arg, const zk_index* 
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3] + p[0] + p[1] + p[2];
         prismatic_biped_forward_dynamics_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 4);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* dq = arg[1] + k * stride[1];
-      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* tau = arg[2] + k * stride[2];
-      if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[3] + k * stride[3];
-      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* tau = arg[2] + k * stride[2];
+    if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[3] + k * stride[3];
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -5265,10 +5249,11 @@ int prismatic_biped_zmp_batch(const zk_real** arg, const zk_index* stride, zk_re
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 4];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -5293,7 +5278,7 @@ int prismatic_biped_zmp_batch(const zk_real** arg, const zk_index* stride, zk_re
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3];
         prismatic_biped_zmp_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 1);
-        out_sum += res[0][k * 1 + 0];
+        sum += res[0][k * 1 + 0];
       }
     }
   } else {
@@ -5313,26 +5298,23 @@ int prismatic_biped_zmp_batch(const zk_real** arg, const zk_index* stride, zk_re
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3] + p[0] + p[1] + p[2];
         prismatic_biped_zmp_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 1);
-        out_sum += res[0][k * 1 + 0];
+        sum += res[0][k * 1 + 0];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* dq = arg[1] + k * stride[1];
-      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* tau = arg[2] + k * stride[2];
-      if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[3] + k * stride[3];
-      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* tau = arg[2] + k * stride[2];
+    if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[3] + k * stride[3];
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -5462,10 +5444,11 @@ int prismatic_biped_ground_reaction_batch(const zk_real** arg, const zk_index* s
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 4];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -5490,7 +5473,7 @@ int prismatic_biped_ground_reaction_batch(const zk_real** arg, const zk_index* s
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3];
         prismatic_biped_ground_reaction_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -5510,26 +5493,23 @@ int prismatic_biped_ground_reaction_batch(const zk_real** arg, const zk_index* s
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3] + p[0] + p[1] + p[2];
         prismatic_biped_ground_reaction_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* dq = arg[1] + k * stride[1];
-      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* tau = arg[2] + k * stride[2];
-      if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[3] + k * stride[3];
-      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* tau = arg[2] + k * stride[2];
+    if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[3] + k * stride[3];
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -5663,10 +5643,11 @@ int prismatic_biped_zmp_reaction_batch(const zk_real** arg, const zk_index* stri
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 4];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -5691,7 +5672,7 @@ int prismatic_biped_zmp_reaction_batch(const zk_real** arg, const zk_index* stri
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3];
         prismatic_biped_zmp_reaction_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 1, res[1] + k * 2);
-        out_sum += res[0][k * 1 + 0] + res[1][k * 2 + 0] + res[1][k * 2 + 1];
+        sum += res[0][k * 1 + 0] + res[1][k * 2 + 0] + res[1][k * 2 + 1];
       }
     }
   } else {
@@ -5711,27 +5692,24 @@ int prismatic_biped_zmp_reaction_batch(const zk_real** arg, const zk_index* stri
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + tau[0] + tau[1] + tau[2] + tau[3] + p[0] + p[1] + p[2];
         prismatic_biped_zmp_reaction_rest(zk_t + (k - zk_k0) * 4, q, dq, tau, p, res[0] + k * 1, res[1] + k * 2);
-        out_sum += res[0][k * 1 + 0] + res[1][k * 2 + 0] + res[1][k * 2 + 1];
+        sum += res[0][k * 1 + 0] + res[1][k * 2 + 0] + res[1][k * 2 + 1];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* dq = arg[1] + k * stride[1];
-      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* tau = arg[2] + k * stride[2];
-      if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[3] + k * stride[3];
-      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[1] + k * 2)[0]) && isfinite((res[1] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* tau = arg[2] + k * stride[2];
+    if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[3] + k * stride[3];
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[1] + k * 2)[0]) && isfinite((res[1] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -5839,10 +5817,11 @@ int prismatic_biped_zmp_constraint_batch(const zk_real** arg, const zk_index* st
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 4];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -5867,7 +5846,7 @@ int prismatic_biped_zmp_constraint_batch(const zk_real** arg, const zk_index* st
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + delta[0];
         prismatic_biped_zmp_constraint_rest(zk_t + (k - zk_k0) * 4, q, dq, delta, p, res[0] + k * 4, res[1] + k * 1);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0];
       }
     }
   } else {
@@ -5887,27 +5866,24 @@ int prismatic_biped_zmp_constraint_batch(const zk_real** arg, const zk_index* st
         const zk_real* p = arg[3] + k * stride[3];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + delta[0] + p[0] + p[1] + p[2];
         prismatic_biped_zmp_constraint_rest(zk_t + (k - zk_k0) * 4, q, dq, delta, p, res[0] + k * 4, res[1] + k * 1);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* dq = arg[1] + k * stride[1];
-      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* delta = arg[2] + k * stride[2];
-      if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[3] + k * stride[3];
-      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[1] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* delta = arg[2] + k * stride[2];
+    if (!(isfinite(delta[0]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[3] + k * stride[3];
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[1] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -6062,10 +6038,11 @@ int prismatic_biped_control_batch(const zk_real** arg, const zk_index* stride, z
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 4];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[7] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -6098,7 +6075,7 @@ int prismatic_biped_control_batch(const zk_real** arg, const zk_index* stride, z
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + sole[2] + swing_ref[0] + swing_ref[1] + swing_ref[2] + swing_ref[3] + swing_ref[4] + swing_ref[5] + swing_gains[0] + swing_gains[1];
         prismatic_biped_control_rest(zk_t + (k - zk_k0) * 4, q, dq, ref, gains, sole, swing_ref, swing_gains, p, res[0] + k * 4, res[1] + k * 1, res[2] + k * 4, res[3] + k * 2);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0] + res[2][k * 4 + 0] + res[2][k * 4 + 1] + res[2][k * 4 + 2] + res[2][k * 4 + 3] + res[3][k * 2 + 0] + res[3][k * 2 + 1];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0] + res[2][k * 4 + 0] + res[2][k * 4 + 1] + res[2][k * 4 + 2] + res[2][k * 4 + 3] + res[3][k * 2 + 0] + res[3][k * 2 + 1];
       }
     }
   } else {
@@ -6126,37 +6103,34 @@ int prismatic_biped_control_batch(const zk_real** arg, const zk_index* stride, z
         const zk_real* p = arg[7] + k * stride[7];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + sole[2] + swing_ref[0] + swing_ref[1] + swing_ref[2] + swing_ref[3] + swing_ref[4] + swing_ref[5] + swing_gains[0] + swing_gains[1] + p[0] + p[1] + p[2];
         prismatic_biped_control_rest(zk_t + (k - zk_k0) * 4, q, dq, ref, gains, sole, swing_ref, swing_gains, p, res[0] + k * 4, res[1] + k * 1, res[2] + k * 4, res[3] + k * 2);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0] + res[2][k * 4 + 0] + res[2][k * 4 + 1] + res[2][k * 4 + 2] + res[2][k * 4 + 3] + res[3][k * 2 + 0] + res[3][k * 2 + 1];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0] + res[2][k * 4 + 0] + res[2][k * 4 + 1] + res[2][k * 4 + 2] + res[2][k * 4 + 3] + res[3][k * 2 + 0] + res[3][k * 2 + 1];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* dq = arg[1] + k * stride[1];
-      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* ref = arg[2] + k * stride[2];
-      if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
-      const zk_real* gains = arg[3] + k * stride[3];
-      if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* sole = arg[4] + k * stride[4];
-      if (!(isfinite(sole[0]) && isfinite(sole[1]) && isfinite(sole[2]))) return ZK_BATCH_NONFINITE;
-      const zk_real* swing_ref = arg[5] + k * stride[5];
-      if (!(isfinite(swing_ref[0]) && isfinite(swing_ref[1]) && isfinite(swing_ref[2]) && isfinite(swing_ref[3]) && isfinite(swing_ref[4]) && isfinite(swing_ref[5]))) return ZK_BATCH_NONFINITE;
-      const zk_real* swing_gains = arg[6] + k * stride[6];
-      if (!(isfinite(swing_gains[0]) && isfinite(swing_gains[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[7] + k * stride[7];
-      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[1] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[2] + k * 4)[0]) && isfinite((res[2] + k * 4)[1]) && isfinite((res[2] + k * 4)[2]) && isfinite((res[2] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[3] + k * 2)[0]) && isfinite((res[3] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* ref = arg[2] + k * stride[2];
+    if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
+    const zk_real* gains = arg[3] + k * stride[3];
+    if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* sole = arg[4] + k * stride[4];
+    if (!(isfinite(sole[0]) && isfinite(sole[1]) && isfinite(sole[2]))) return ZK_BATCH_NONFINITE;
+    const zk_real* swing_ref = arg[5] + k * stride[5];
+    if (!(isfinite(swing_ref[0]) && isfinite(swing_ref[1]) && isfinite(swing_ref[2]) && isfinite(swing_ref[3]) && isfinite(swing_ref[4]) && isfinite(swing_ref[5]))) return ZK_BATCH_NONFINITE;
+    const zk_real* swing_gains = arg[6] + k * stride[6];
+    if (!(isfinite(swing_gains[0]) && isfinite(swing_gains[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[7] + k * stride[7];
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[1] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[2] + k * 4)[0]) && isfinite((res[2] + k * 4)[1]) && isfinite((res[2] + k * 4)[2]) && isfinite((res[2] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[3] + k * 2)[0]) && isfinite((res[3] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -6240,10 +6214,11 @@ int prismatic_biped_massless_control_batch(const zk_real** arg, const zk_index* 
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 4];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[8] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -6278,7 +6253,7 @@ int prismatic_biped_massless_control_batch(const zk_real** arg, const zk_index* 
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + swing_ref[0] + swing_ref[1] + swing_ref[2] + swing_ref[3] + swing_ref[4] + swing_ref[5] + swing_gains[0] + swing_gains[1] + ddq_stance[0] + ddq_stance[1];
         prismatic_biped_massless_control_rest(zk_t + (k - zk_k0) * 4, q, dq, ref, gains, sole, swing_ref, swing_gains, ddq_stance, p, res[0] + k * 4, res[1] + k * 1, res[2] + k * 1);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0] + res[2][k * 1 + 0];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0] + res[2][k * 1 + 0];
       }
     }
   } else {
@@ -6308,38 +6283,35 @@ int prismatic_biped_massless_control_batch(const zk_real** arg, const zk_index* 
         const zk_real* p = arg[8] + k * stride[8];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3] + ref[0] + ref[1] + ref[2] + gains[0] + gains[1] + gains[2] + gains[3] + sole[0] + sole[1] + swing_ref[0] + swing_ref[1] + swing_ref[2] + swing_ref[3] + swing_ref[4] + swing_ref[5] + swing_gains[0] + swing_gains[1] + ddq_stance[0] + ddq_stance[1] + p[0] + p[1] + p[2];
         prismatic_biped_massless_control_rest(zk_t + (k - zk_k0) * 4, q, dq, ref, gains, sole, swing_ref, swing_gains, ddq_stance, p, res[0] + k * 4, res[1] + k * 1, res[2] + k * 1);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0] + res[2][k * 1 + 0];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 1 + 0] + res[2][k * 1 + 0];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* dq = arg[1] + k * stride[1];
-      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* ref = arg[2] + k * stride[2];
-      if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
-      const zk_real* gains = arg[3] + k * stride[3];
-      if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* sole = arg[4] + k * stride[4];
-      if (!(isfinite(sole[0]) && isfinite(sole[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* swing_ref = arg[5] + k * stride[5];
-      if (!(isfinite(swing_ref[0]) && isfinite(swing_ref[1]) && isfinite(swing_ref[2]) && isfinite(swing_ref[3]) && isfinite(swing_ref[4]) && isfinite(swing_ref[5]))) return ZK_BATCH_NONFINITE;
-      const zk_real* swing_gains = arg[6] + k * stride[6];
-      if (!(isfinite(swing_gains[0]) && isfinite(swing_gains[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* ddq_stance = arg[7] + k * stride[7];
-      if (!(isfinite(ddq_stance[0]) && isfinite(ddq_stance[1]))) return ZK_BATCH_NONFINITE;
-      const zk_real* p = arg[8] + k * stride[8];
-      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[1] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[2] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* ref = arg[2] + k * stride[2];
+    if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_BATCH_NONFINITE;
+    const zk_real* gains = arg[3] + k * stride[3];
+    if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* sole = arg[4] + k * stride[4];
+    if (!(isfinite(sole[0]) && isfinite(sole[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* swing_ref = arg[5] + k * stride[5];
+    if (!(isfinite(swing_ref[0]) && isfinite(swing_ref[1]) && isfinite(swing_ref[2]) && isfinite(swing_ref[3]) && isfinite(swing_ref[4]) && isfinite(swing_ref[5]))) return ZK_BATCH_NONFINITE;
+    const zk_real* swing_gains = arg[6] + k * stride[6];
+    if (!(isfinite(swing_gains[0]) && isfinite(swing_gains[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* ddq_stance = arg[7] + k * stride[7];
+    if (!(isfinite(ddq_stance[0]) && isfinite(ddq_stance[1]))) return ZK_BATCH_NONFINITE;
+    const zk_real* p = arg[8] + k * stride[8];
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[1] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[2] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -6619,10 +6591,11 @@ int prismatic_biped_swing_path_eval(const zk_real* trunk, const zk_real* step, c
 
 int prismatic_biped_swing_path_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -6636,7 +6609,7 @@ int prismatic_biped_swing_path_batch(const zk_real** arg, const zk_index* stride
       const zk_real* p = p_;
       sum += trunk[0] + trunk[1] + trunk[2] + step[0] + step[1] + step[2] + step[3] + step[4] + step[5];
       prismatic_biped_swing_path_kernel(trunk, step, p, res[0] + k * 1, res[1] + k * 2, res[2] + k * 2, res[3] + k * 2);
-      out_sum += res[0][k * 1 + 0] + res[1][k * 2 + 0] + res[1][k * 2 + 1] + res[2][k * 2 + 0] + res[2][k * 2 + 1] + res[3][k * 2 + 0] + res[3][k * 2 + 1];
+      sum += res[0][k * 1 + 0] + res[1][k * 2 + 0] + res[1][k * 2 + 1] + res[2][k * 2 + 0] + res[2][k * 2 + 1] + res[3][k * 2 + 0] + res[3][k * 2 + 1];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -6645,24 +6618,21 @@ int prismatic_biped_swing_path_batch(const zk_real** arg, const zk_index* stride
       const zk_real* p = arg[2] + k * stride[2];
       sum += trunk[0] + trunk[1] + trunk[2] + step[0] + step[1] + step[2] + step[3] + step[4] + step[5];
       prismatic_biped_swing_path_kernel(trunk, step, p, res[0] + k * 1, res[1] + k * 2, res[2] + k * 2, res[3] + k * 2);
-      out_sum += res[0][k * 1 + 0] + res[1][k * 2 + 0] + res[1][k * 2 + 1] + res[2][k * 2 + 0] + res[2][k * 2 + 1] + res[3][k * 2 + 0] + res[3][k * 2 + 1];
+      sum += res[0][k * 1 + 0] + res[1][k * 2 + 0] + res[1][k * 2 + 1] + res[2][k * 2 + 0] + res[2][k * 2 + 1] + res[3][k * 2 + 0] + res[3][k * 2 + 1];
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* trunk = arg[0] + k * stride[0];
-      if (!(isfinite(trunk[0]) && isfinite(trunk[1]) && isfinite(trunk[2]))) return ZK_BATCH_NONFINITE;
-      const zk_real* step = arg[1] + k * stride[1];
-      if (!(isfinite(step[0]) && isfinite(step[1]) && isfinite(step[2]) && isfinite(step[3]) && isfinite(step[4]) && isfinite(step[5]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[1] + k * 2)[0]) && isfinite((res[1] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[2] + k * 2)[0]) && isfinite((res[2] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[3] + k * 2)[0]) && isfinite((res[3] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* trunk = arg[0] + k * stride[0];
+    if (!(isfinite(trunk[0]) && isfinite(trunk[1]) && isfinite(trunk[2]))) return ZK_BATCH_NONFINITE;
+    const zk_real* step = arg[1] + k * stride[1];
+    if (!(isfinite(step[0]) && isfinite(step[1]) && isfinite(step[2]) && isfinite(step[3]) && isfinite(step[4]) && isfinite(step[5]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[1] + k * 2)[0]) && isfinite((res[1] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[2] + k * 2)[0]) && isfinite((res[2] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[3] + k * 2)[0]) && isfinite((res[3] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -6713,10 +6683,11 @@ int prismatic_biped_swing_foot_drift_batch(const zk_real** arg, const zk_index* 
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 4];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -6738,7 +6709,7 @@ int prismatic_biped_swing_foot_drift_batch(const zk_real** arg, const zk_index* 
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3];
         prismatic_biped_swing_foot_drift_rest(zk_t + (k - zk_k0) * 4, q, dq, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   } else {
@@ -6756,22 +6727,19 @@ int prismatic_biped_swing_foot_drift_batch(const zk_real** arg, const zk_index* 
         const zk_real* p = arg[2] + k * stride[2];
         sum += q[0] + q[1] + q[2] + q[3] + dq[0] + dq[1] + dq[2] + dq[3];
         prismatic_biped_swing_foot_drift_rest(zk_t + (k - zk_k0) * 4, q, dq, p, res[0] + k * 2);
-        out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
+        sum += res[0][k * 2 + 0] + res[0][k * 2 + 1];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-      const zk_real* dq = arg[1] + k * stride[1];
-      if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+    const zk_real* dq = arg[1] + k * stride[1];
+    if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -6821,10 +6789,11 @@ int prismatic_biped_skeleton_batch(const zk_real** arg, const zk_index* stride, 
   zk_index k;
   zk_index zk_k0;
   zk_real zk_t[ZK_BLOCK * 4];
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -6844,7 +6813,7 @@ int prismatic_biped_skeleton_batch(const zk_real** arg, const zk_index* stride, 
         const zk_real* p = p_;
         sum += q[0] + q[1] + q[2] + q[3];
         prismatic_biped_skeleton_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 4, res[1] + k * 4);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 4 + 0] + res[1][k * 4 + 1] + res[1][k * 4 + 2] + res[1][k * 4 + 3];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 4 + 0] + res[1][k * 4 + 1] + res[1][k * 4 + 2] + res[1][k * 4 + 3];
       }
     }
   } else {
@@ -6860,21 +6829,18 @@ int prismatic_biped_skeleton_batch(const zk_real** arg, const zk_index* stride, 
         const zk_real* p = arg[1] + k * stride[1];
         sum += q[0] + q[1] + q[2] + q[3];
         prismatic_biped_skeleton_rest(zk_t + (k - zk_k0) * 4, q, p, res[0] + k * 4, res[1] + k * 4);
-        out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 4 + 0] + res[1][k * 4 + 1] + res[1][k * 4 + 2] + res[1][k * 4 + 3];
+        sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 4 + 0] + res[1][k * 4 + 1] + res[1][k * 4 + 2] + res[1][k * 4 + 3];
       }
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[1] + k * 4)[0]) && isfinite((res[1] + k * 4)[1]) && isfinite((res[1] + k * 4)[2]) && isfinite((res[1] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[1] + k * 4)[0]) && isfinite((res[1] + k * 4)[1]) && isfinite((res[1] + k * 4)[2]) && isfinite((res[1] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -6897,10 +6863,11 @@ int prismatic_biped_joint_map_eval(const zk_real* q, const zk_real* p, zk_real* 
 
 int prismatic_biped_joint_map_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -6913,7 +6880,7 @@ int prismatic_biped_joint_map_batch(const zk_real** arg, const zk_index* stride,
       const zk_real* p = p_;
       sum += q[0] + q[1] + q[2] + q[3];
       prismatic_biped_joint_map_kernel(q, p, res[0] + k * 4);
-      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+      sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -6921,19 +6888,16 @@ int prismatic_biped_joint_map_batch(const zk_real** arg, const zk_index* stride,
       const zk_real* p = arg[1] + k * stride[1];
       sum += q[0] + q[1] + q[2] + q[3];
       prismatic_biped_joint_map_kernel(q, p, res[0] + k * 4);
-      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+      sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* q = arg[0] + k * stride[0];
-      if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* q = arg[0] + k * stride[0];
+    if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -6968,10 +6932,11 @@ int prismatic_biped_joint_jacobian_eval(const zk_real* q, const zk_real* p, zk_r
 
 int prismatic_biped_joint_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -6983,24 +6948,21 @@ int prismatic_biped_joint_jacobian_batch(const zk_real** arg, const zk_index* st
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* p = p_;
       prismatic_biped_joint_jacobian_kernel(q, p, res[0] + k * 16);
-      out_sum += res[0][k * 16 + 0] + res[0][k * 16 + 1] + res[0][k * 16 + 2] + res[0][k * 16 + 3] + res[0][k * 16 + 4] + res[0][k * 16 + 5] + res[0][k * 16 + 6] + res[0][k * 16 + 7] + res[0][k * 16 + 8] + res[0][k * 16 + 9] + res[0][k * 16 + 10] + res[0][k * 16 + 11] + res[0][k * 16 + 12] + res[0][k * 16 + 13] + res[0][k * 16 + 14] + res[0][k * 16 + 15];
+      sum += res[0][k * 16 + 0] + res[0][k * 16 + 1] + res[0][k * 16 + 2] + res[0][k * 16 + 3] + res[0][k * 16 + 4] + res[0][k * 16 + 5] + res[0][k * 16 + 6] + res[0][k * 16 + 7] + res[0][k * 16 + 8] + res[0][k * 16 + 9] + res[0][k * 16 + 10] + res[0][k * 16 + 11] + res[0][k * 16 + 12] + res[0][k * 16 + 13] + res[0][k * 16 + 14] + res[0][k * 16 + 15];
     }
   } else {
     for (k = 0; k < n; ++k) {
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* p = arg[1] + k * stride[1];
       prismatic_biped_joint_jacobian_kernel(q, p, res[0] + k * 16);
-      out_sum += res[0][k * 16 + 0] + res[0][k * 16 + 1] + res[0][k * 16 + 2] + res[0][k * 16 + 3] + res[0][k * 16 + 4] + res[0][k * 16 + 5] + res[0][k * 16 + 6] + res[0][k * 16 + 7] + res[0][k * 16 + 8] + res[0][k * 16 + 9] + res[0][k * 16 + 10] + res[0][k * 16 + 11] + res[0][k * 16 + 12] + res[0][k * 16 + 13] + res[0][k * 16 + 14] + res[0][k * 16 + 15];
+      sum += res[0][k * 16 + 0] + res[0][k * 16 + 1] + res[0][k * 16 + 2] + res[0][k * 16 + 3] + res[0][k * 16 + 4] + res[0][k * 16 + 5] + res[0][k * 16 + 6] + res[0][k * 16 + 7] + res[0][k * 16 + 8] + res[0][k * 16 + 9] + res[0][k * 16 + 10] + res[0][k * 16 + 11] + res[0][k * 16 + 12] + res[0][k * 16 + 13] + res[0][k * 16 + 14] + res[0][k * 16 + 15];
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 16)[0]) && isfinite((res[0] + k * 16)[1]) && isfinite((res[0] + k * 16)[2]) && isfinite((res[0] + k * 16)[3]) && isfinite((res[0] + k * 16)[4]) && isfinite((res[0] + k * 16)[5]) && isfinite((res[0] + k * 16)[6]) && isfinite((res[0] + k * 16)[7]) && isfinite((res[0] + k * 16)[8]) && isfinite((res[0] + k * 16)[9]) && isfinite((res[0] + k * 16)[10]) && isfinite((res[0] + k * 16)[11]) && isfinite((res[0] + k * 16)[12]) && isfinite((res[0] + k * 16)[13]) && isfinite((res[0] + k * 16)[14]) && isfinite((res[0] + k * 16)[15]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 16)[0]) && isfinite((res[0] + k * 16)[1]) && isfinite((res[0] + k * 16)[2]) && isfinite((res[0] + k * 16)[3]) && isfinite((res[0] + k * 16)[4]) && isfinite((res[0] + k * 16)[5]) && isfinite((res[0] + k * 16)[6]) && isfinite((res[0] + k * 16)[7]) && isfinite((res[0] + k * 16)[8]) && isfinite((res[0] + k * 16)[9]) && isfinite((res[0] + k * 16)[10]) && isfinite((res[0] + k * 16)[11]) && isfinite((res[0] + k * 16)[12]) && isfinite((res[0] + k * 16)[13]) && isfinite((res[0] + k * 16)[14]) && isfinite((res[0] + k * 16)[15]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -7024,10 +6986,11 @@ int prismatic_biped_joint_forces_eval(const zk_real* q, const zk_real* tau, cons
 
 int prismatic_biped_joint_forces_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -7041,7 +7004,7 @@ int prismatic_biped_joint_forces_batch(const zk_real** arg, const zk_index* stri
       const zk_real* p = p_;
       sum += tau[0] + tau[1] + tau[2] + tau[3];
       prismatic_biped_joint_forces_kernel(q, tau, p, res[0] + k * 4);
-      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+      sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
     }
   } else {
     for (k = 0; k < n; ++k) {
@@ -7050,19 +7013,16 @@ int prismatic_biped_joint_forces_batch(const zk_real** arg, const zk_index* stri
       const zk_real* p = arg[2] + k * stride[2];
       sum += tau[0] + tau[1] + tau[2] + tau[3];
       prismatic_biped_joint_forces_kernel(q, tau, p, res[0] + k * 4);
-      out_sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
+      sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3];
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* tau = arg[1] + k * stride[1];
-      if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* tau = arg[1] + k * stride[1];
+    if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
@@ -7108,10 +7068,11 @@ int prismatic_biped_mjcf_geometry_eval(const zk_real* p, zk_real* angle, zk_real
 
 int prismatic_biped_mjcf_geometry_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
-  /* Finiteness of the used inputs, checked in the loop that reads them anyway, without a
-   * branch: the sum of all used values is finite unless one of them is not, or unless a sum
-   * of finite values overflowed, which the scan at the end tells apart. */
-  zk_real sum = ZK_C(0.0), out_sum = ZK_C(0.0);
+  /* Finiteness of the used inputs and of the outputs, checked in the loop that reads and writes
+   * them anyway, without a branch: the sum of all those values is finite unless one of them is
+   * not, or unless a sum of finite values overflowed, which the scans at the end tell apart
+   * (inputs first: a non-finite input is the caller's, a non-finite output the function's). */
+  zk_real sum = ZK_C(0.0);
   if (stride[0] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
@@ -7123,33 +7084,30 @@ int prismatic_biped_mjcf_geometry_batch(const zk_real** arg, const zk_index* str
     for (k = 0; k < n; ++k) {
       const zk_real* p = p_;
       prismatic_biped_mjcf_geometry_kernel(p, res[0] + k * 2, res[1] + k * 2, res[2] + k * 3, res[3] + k * 3, res[4] + k * 6, res[5] + k * 3, res[6] + k * 1, res[7] + k * 1);
-      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 2 + 0] + res[1][k * 2 + 1] + res[2][k * 3 + 0] + res[2][k * 3 + 1] + res[2][k * 3 + 2] + res[3][k * 3 + 0] + res[3][k * 3 + 1] + res[3][k * 3 + 2] + res[4][k * 6 + 0] + res[4][k * 6 + 1] + res[4][k * 6 + 2] + res[4][k * 6 + 3] + res[4][k * 6 + 4] + res[4][k * 6 + 5] + res[5][k * 3 + 0] + res[5][k * 3 + 1] + res[5][k * 3 + 2] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
+      sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 2 + 0] + res[1][k * 2 + 1] + res[2][k * 3 + 0] + res[2][k * 3 + 1] + res[2][k * 3 + 2] + res[3][k * 3 + 0] + res[3][k * 3 + 1] + res[3][k * 3 + 2] + res[4][k * 6 + 0] + res[4][k * 6 + 1] + res[4][k * 6 + 2] + res[4][k * 6 + 3] + res[4][k * 6 + 4] + res[4][k * 6 + 5] + res[5][k * 3 + 0] + res[5][k * 3 + 1] + res[5][k * 3 + 2] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
     }
   } else {
     for (k = 0; k < n; ++k) {
       const zk_real* p = arg[0] + k * stride[0];
       sum += p[0] + p[1] + p[2];
       prismatic_biped_mjcf_geometry_kernel(p, res[0] + k * 2, res[1] + k * 2, res[2] + k * 3, res[3] + k * 3, res[4] + k * 6, res[5] + k * 3, res[6] + k * 1, res[7] + k * 1);
-      out_sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 2 + 0] + res[1][k * 2 + 1] + res[2][k * 3 + 0] + res[2][k * 3 + 1] + res[2][k * 3 + 2] + res[3][k * 3 + 0] + res[3][k * 3 + 1] + res[3][k * 3 + 2] + res[4][k * 6 + 0] + res[4][k * 6 + 1] + res[4][k * 6 + 2] + res[4][k * 6 + 3] + res[4][k * 6 + 4] + res[4][k * 6 + 5] + res[5][k * 3 + 0] + res[5][k * 3 + 1] + res[5][k * 3 + 2] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
+      sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 2 + 0] + res[1][k * 2 + 1] + res[2][k * 3 + 0] + res[2][k * 3 + 1] + res[2][k * 3 + 2] + res[3][k * 3 + 0] + res[3][k * 3 + 1] + res[3][k * 3 + 2] + res[4][k * 6 + 0] + res[4][k * 6 + 1] + res[4][k * 6 + 2] + res[4][k * 6 + 3] + res[4][k * 6 + 4] + res[4][k * 6 + 5] + res[5][k * 3 + 0] + res[5][k * 3 + 1] + res[5][k * 3 + 2] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
     }
   }
-  if (sum - sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      const zk_real* p = arg[0] + k * stride[0];
-      if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
-    }
-  }  /* else the sum overflowed: every input is finite */
-  if (out_sum - out_sum != ZK_C(0.0)) {
-    for (k = 0; k < n; ++k) {
-      if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[1] + k * 2)[0]) && isfinite((res[1] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[2] + k * 3)[0]) && isfinite((res[2] + k * 3)[1]) && isfinite((res[2] + k * 3)[2]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[3] + k * 3)[0]) && isfinite((res[3] + k * 3)[1]) && isfinite((res[3] + k * 3)[2]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[4] + k * 6)[0]) && isfinite((res[4] + k * 6)[1]) && isfinite((res[4] + k * 6)[2]) && isfinite((res[4] + k * 6)[3]) && isfinite((res[4] + k * 6)[4]) && isfinite((res[4] + k * 6)[5]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[5] + k * 3)[0]) && isfinite((res[5] + k * 3)[1]) && isfinite((res[5] + k * 3)[2]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[6] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-      if (!(isfinite((res[7] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
-    }
+  if (sum - sum == ZK_C(0.0)) return 0;
+  for (k = 0; k < n; ++k) {
+    const zk_real* p = arg[0] + k * stride[0];
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+  }
+  for (k = 0; k < n; ++k) {
+    if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[1] + k * 2)[0]) && isfinite((res[1] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[2] + k * 3)[0]) && isfinite((res[2] + k * 3)[1]) && isfinite((res[2] + k * 3)[2]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[3] + k * 3)[0]) && isfinite((res[3] + k * 3)[1]) && isfinite((res[3] + k * 3)[2]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[4] + k * 6)[0]) && isfinite((res[4] + k * 6)[1]) && isfinite((res[4] + k * 6)[2]) && isfinite((res[4] + k * 6)[3]) && isfinite((res[4] + k * 6)[4]) && isfinite((res[4] + k * 6)[5]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[5] + k * 3)[0]) && isfinite((res[5] + k * 3)[1]) && isfinite((res[5] + k * 3)[2]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[6] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
+    if (!(isfinite((res[7] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
   }
   return 0;
 }
