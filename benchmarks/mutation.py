@@ -1,0 +1,342 @@
+"""The mutation score of zmpkit (issue 14): mutmut over derive/ and runtime/, and hand-chosen
+mutants of the Jinja templates that render the C (benchmarks/template_mutants.toml).
+
+    pip install -e ".[dev,mutation]"
+    python benchmarks/mutation.py                          # everything (hours on a shared machine)
+    python benchmarks/mutation.py --python 'zmpkit.runtime.walk.*' 'zmpkit.derive.trig.*'
+    python benchmarks/mutation.py --templates              # the template mutants only
+    python benchmarks/mutation.py --templates pm-rk4-weight leg-record-dq
+
+Python mutants (mutmut, configured in pyproject.toml's [tool.mutmut]). mutmut names a mutant by
+its file's path, and the tests import ``zmpkit.derive`` and ``zmpkit.runtime`` (package-dir
+mapping), so the run happens in a staging tree, build/mutation/python/, where derive/ and runtime/
+(with its compiled library and manifest) sit at src/zmpkit/derive and src/zmpkit/runtime: mutmut
+copies that into mutants/, which goes first on sys.path (and on PYTHONPATH, for the tests that
+start ``python -m zmpkit.runtime.cli``). mutmut runs, for each mutant, only the tests that called
+its function (with a timeout of 15x their clean time); the selection is the tests that do not
+regenerate or execute notebooks. Patterns select mutants by name (fnmatch), e.g.
+'zmpkit.runtime.walk.*'; without any, all of derive/ and runtime/. A mutant none of the selected
+tests reaches is counted apart ("no tests"), not as killed.
+
+Template mutants. Each is applied to a copy of the checkout (build/mutation/templates/checkout/), which
+is regenerated with ``zmpkit regenerate --model MODEL`` (the shared wrappers re-rendered, MODEL
+rederived) and rebuilt; its tests then run against that copy (PYTHONPATH names a directory whose
+zmpkit/derive and zmpkit/runtime link to the copy's). ccache, when installed, makes the rebuilds
+incremental.
+
+Prints the score per module and the run time; exit status 0 when every non-equivalent mutant run
+was killed, 1 otherwise.
+"""
+from __future__ import annotations
+
+import argparse
+import fnmatch
+import json
+import os
+import random
+import re
+import shutil
+import subprocess
+import sys
+import time
+import tomllib
+from collections import Counter, defaultdict
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+WORK = ROOT / "build" / "mutation"
+TEMPLATE_MUTANTS = ROOT / "benchmarks" / "template_mutants.toml"
+TEMPLATES = "derive/codegen/templates"
+# What a template mutant's copy needs: deriving and building, and what its tests read.
+CHECKOUT = ("pyproject.toml", "setup.py", "README.md", "derive/", "generated/", "runtime/", "tests/", "docs/")
+# What the python stage copies beside src/ (mutmut copies tests/ and pyproject.toml itself, and
+# [tool.mutmut] also_copy from here into mutants/).
+STAGED = ("README.md", "generated/", "docs/", "tests/", "pyproject.toml")
+IGNORE = shutil.ignore_patterns("__pycache__", "*.pyc")
+KILLED = {"killed", "timeout", "segfault", "caught by type check"}
+
+
+def killed(status):
+    return status in KILLED or status.startswith("killed")
+
+
+# ---------------------------------------------------------------- python mutants (mutmut)
+
+def stage_python(fresh, tests=None):
+    """build/mutation/python: src/zmpkit/{derive,runtime} and what the tests read; ``tests``
+    replaces [tool.mutmut] pytest_add_cli_args_test_selection in the staged pyproject.toml."""
+    stage = WORK / "python"
+    if fresh and stage.exists():
+        shutil.rmtree(stage)
+    src = stage / "src" / "zmpkit"
+    if not src.exists():
+        src.mkdir(parents=True)
+        shutil.copytree(ROOT / "derive", src / "derive", ignore=IGNORE)
+        # symlinks=False: the in-place build's manifest.json link becomes a copy of the manifest
+        shutil.copytree(ROOT / "runtime", src / "runtime", ignore=IGNORE)
+        for name in STAGED:
+            source = ROOT / name
+            if source.is_dir():
+                shutil.copytree(source, stage / name, ignore=IGNORE)
+            else:
+                shutil.copy2(source, stage / name)
+    if tests:
+        pyproject = stage / "pyproject.toml"
+        text, n = re.subn(r"(?ms)^pytest_add_cli_args_test_selection = \[.*?^\]", 
+                          "pytest_add_cli_args_test_selection = " + repr(list(tests)).replace("'", '"'),
+                          pyproject.read_text())
+        assert n == 1, "pyproject.toml has no [tool.mutmut] pytest_add_cli_args_test_selection"
+        pyproject.write_text(text)
+    return stage
+
+
+# On PYTHONPATH, for the python processes a test starts: while mutmut collects which tests call which
+# function (MUTANT_UNDER_TEST=stats), such a process runs the unmutated code rather than record stats
+# it cannot keep (its cwd has no [tool.mutmut]); for a mutant, it runs that mutant.
+SITECUSTOMIZE = """# written by benchmarks/mutation.py (see there)
+import os
+if os.environ.get("MUTANT_UNDER_TEST") == "stats":
+    os.environ["MUTANT_UNDER_TEST"] = ""
+"""
+
+
+def mutmut(stage, *args, capture=False):
+    hook = stage / "_subprocess"
+    hook.mkdir(exist_ok=True)
+    (hook / "sitecustomize.py").write_text(SITECUSTOMIZE)
+    path = [str(hook), str(stage / "mutants" / "src"), os.environ.get("PYTHONPATH")]
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, path)))
+    exe = Path(sys.executable).with_name("mutmut")
+    cmd = [str(exe) if exe.exists() else "mutmut", *args]
+    return subprocess.run(cmd, cwd=stage, env=env, text=True, capture_output=capture)
+
+
+def module_of(mutant):
+    """zmpkit.derive.trig of zmpkit.derive.trig.xǁTrigRingǁnormal__mutmut_3."""
+    return mutant.partition("__mutmut_")[0].rsplit(".", 1)[0]
+
+
+def python_results(stage):
+    """{mutant name: status} of the stage's last mutmut run."""
+    proc = mutmut(stage, "results", "--all", "true", capture=True)
+    results = {}
+    for line in proc.stdout.splitlines():
+        name, sep, status = line.strip().rpartition(": ")
+        if sep and "__mutmut_" in name:
+            results[name] = status
+    return results
+
+
+# mutmut generates every mutant at the start of `mutmut run`; this does only that (to sample from them).
+GENERATE = ("import mutmut.__main__ as m, os; os.makedirs('mutants', exist_ok=True); m.copy_src_dir(); "
+            "m.create_mutants({children})")
+
+
+def generated_mutants(stage, max_children):
+    """The names of every mutant mutmut generates in ``stage`` (generating them if need be)."""
+    subprocess.run([sys.executable, "-c", GENERATE.format(children=max_children)], cwd=stage, check=True,
+                   capture_output=True)
+    names = []
+    for meta in sorted((stage / "mutants").rglob("*.py.meta")):
+        names += sorted(json.loads(meta.read_text())["exit_code_by_key"])
+    return names
+
+
+def sample(names, patterns, fraction, seed):
+    """A seeded random ``fraction`` of each module's mutants matching ``patterns`` (at least one each)."""
+    chosen = [n for n in names if not patterns or any(fnmatch.fnmatch(n, p) for p in patterns)]
+    by_module = defaultdict(list)
+    for name in chosen:
+        by_module[module_of(name)].append(name)
+    rng = random.Random(seed)
+    return sorted(n for module in sorted(by_module) for n in
+                  rng.sample(by_module[module], max(1, round(fraction * len(by_module[module])))))
+
+
+def run_python(patterns, max_children, fresh, tests, fraction=None, seed=0):
+    stage = stage_python(fresh, tests)
+    start = time.perf_counter()
+    if fraction is not None:
+        patterns = sample(generated_mutants(stage, max_children), patterns, fraction, seed)
+        print(f"mutmut: a sample of {len(patterns)} mutants ({fraction:.0%} of each module's, seed {seed})", flush=True)
+    proc = mutmut(stage, "run", "--max-children", str(max_children), *patterns)
+    elapsed = time.perf_counter() - start
+    results = python_results(stage)
+    if patterns:
+        results = {k: v for k, v in results.items() if any(fnmatch.fnmatch(k, p) for p in patterns)}
+    if proc.returncode:  # e.g. a test fails unmutated, or under mutmut's stats collection
+        raise SystemExit(f"error: mutmut run failed (exit {proc.returncode}); see its output above "
+                         "(debug = true in [tool.mutmut] shows the tests' output)")
+    return results, elapsed
+
+
+# ---------------------------------------------------------------- template mutants
+
+def load_template_mutants(ids=()):
+    mutants = tomllib.loads(TEMPLATE_MUTANTS.read_text())["mutant"]
+    known = {m["id"] for m in mutants}
+    unknown = sorted(set(ids) - known)
+    if unknown:
+        raise SystemExit(f"error: unknown template mutant(s) {', '.join(unknown)}; "
+                         f"{TEMPLATE_MUTANTS.relative_to(ROOT)} lists {', '.join(sorted(known))}")
+    for m in mutants:
+        text = (ROOT / TEMPLATES / m["template"]).read_text()
+        if text.count(m["find"]) != 1:
+            raise SystemExit(f"error: template mutant {m['id']}: its find text occurs {text.count(m['find'])} "
+                             f"times in {TEMPLATES}/{m['template']}, not once")
+    return [m for m in mutants if not ids or m["id"] in ids]
+
+
+def copy_checkout(dest):
+    """The tracked files under CHECKOUT (as in the working tree) and the build's objects, into dest."""
+    if dest.exists():
+        shutil.rmtree(dest)
+    listed = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, check=True).stdout
+    for name in filter(None, listed.decode().split("\0")):
+        if name.startswith(CHECKOUT) and (ROOT / name).is_file():
+            (dest / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(ROOT / name, dest / name)
+    # the import path of the copy: zmpkit/derive and zmpkit/runtime linked to the copy's packages
+    package = dest / "_path" / "zmpkit"
+    package.mkdir(parents=True)
+    for name in ("derive", "runtime"):
+        (package / name).symlink_to(Path("..", "..", name))
+    return dest
+
+
+def _environment(copy):
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONHASHSEED"}
+    env["PYTHONPATH"] = str(copy / "_path")
+    if shutil.which("ccache") and "CC" not in env:
+        env["CC"] = "ccache gcc"
+    return env
+
+
+REGENERATE = "import sys; from zmpkit.derive.codegen.regenerate import main; sys.exit(main(sys.argv[1:]))"
+WHERE = "import zmpkit.runtime as r, zmpkit.derive as d; print(r.__file__); print(d.__file__)"
+
+
+def run_template_mutant(m, timeout):
+    """'killed', 'survived' or 'killed (regenerate failed)' ..., and the seconds it took."""
+    start = time.perf_counter()
+    copy = copy_checkout(WORK / "templates" / "checkout")  # one path: ccache hits across mutants
+    template = copy / TEMPLATES / m["template"]
+    template.write_text(template.read_text().replace(m["find"], m["replace"]))
+    env = _environment(copy)
+    regen = subprocess.run([sys.executable, "-P", "-c", REGENERATE, "--root", str(copy), "--model",
+                            m.get("model", "point_mass")], cwd=copy, env=env, capture_output=True, text=True)
+    if regen.returncode:
+        return f"killed (regenerate or build failed: {regen.stderr.strip().splitlines()[-1:]})", time.perf_counter() - start
+    where = subprocess.run([sys.executable, "-P", "-c", WHERE], cwd=copy, env=env, capture_output=True, text=True)
+    if not all(Path(line).resolve().is_relative_to(copy.resolve()) for line in where.stdout.split()) or where.returncode:
+        raise SystemExit(f"error: the copy {copy} does not import its own zmpkit ({where.stdout}{where.stderr})")
+    try:
+        tests = subprocess.run([sys.executable, "-P", "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", *m["tests"]],
+                               cwd=copy, env=env, capture_output=True, text=True, timeout=timeout)
+        failed = re.search(r"^FAILED (\S+)", tests.stdout, re.M)
+        status = ("survived" if tests.returncode == 0 else f"killed by {failed.group(1)}" if failed and
+                  tests.returncode == 1 else f"error (pytest exit {tests.returncode})")
+        if tests.returncode == 5:
+            raise SystemExit(f"error: template mutant {m['id']}: its tests {m['tests']} select nothing")
+    except subprocess.TimeoutExpired:
+        status = "timeout"
+    shutil.rmtree(copy)
+    return status, time.perf_counter() - start
+
+
+def run_templates(ids, timeout):
+    """{id: status}, after a baseline: the unchanged copy must pass every mutant's tests."""
+    results = {}
+    start = time.perf_counter()
+    mutants = load_template_mutants(ids)
+    tests = [arg for m in mutants for arg in m["tests"] if arg.startswith("tests/")]  # whole files
+    baseline = {"id": "baseline", "template": mutants[0]["template"], "find": "", "replace": "",
+                "tests": list(dict.fromkeys(tests))}
+    status, seconds = run_template_mutant(baseline, timeout)
+    print(f"  template {'(none: baseline)':24s} {seconds:6.1f} s  {'passes' if status == 'survived' else status}",
+          flush=True)
+    if status != "survived":
+        raise SystemExit(f"error: the unmutated copy fails its tests ({status}): no template mutant can be scored")
+    for m in mutants:
+        status, seconds = run_template_mutant(m, timeout)
+        if status == "survived" and m.get("equivalent"):
+            status = "equivalent"
+        results[m["id"]] = status
+        print(f"  template {m['id']:24s} {seconds:6.1f} s  {status}  ({m['what']})", flush=True)
+    return results, time.perf_counter() - start
+
+
+# ---------------------------------------------------------------- the score
+
+def score_table(by_module):
+    """Lines: per module killed / survived / equivalent / no tests / other, and the score."""
+    lines = [f"{'module':40s} {'mutants':>7s} {'killed':>7s} {'survived':>8s} {'equiv':>6s} {'no tests':>8s} "
+             f"{'other':>6s} {'score':>7s}"]
+    total = Counter()
+    for module in sorted(by_module):
+        c = Counter()
+        for status in by_module[module]:
+            c["killed" if killed(status) else status if status in ("survived", "equivalent", "no tests")
+              else "other"] += 1
+        total.update(c)
+        lines.append(_row(module, c))
+    lines.append(_row("total", total))
+    return lines, total
+
+
+def _row(name, c):
+    n = sum(c.values())
+    tested = c["killed"] + c["survived"]
+    score = f"{100 * c['killed'] / tested:6.1f}%" if tested else "     -"
+    return (f"{name:40s} {n:7d} {c['killed']:7d} {c['survived']:8d} {c['equivalent']:6d} {c['no tests']:8d} "
+            f"{c['other']:6d} {score:>7s}")
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--python", nargs="*", metavar="PATTERN",
+                        help="run mutmut only (on the mutants matching PATTERNs; none: all of derive/ and runtime/)")
+    parser.add_argument("--tests", nargs="+", metavar="FILE",
+                        help="the python mutants' test selection instead of pyproject.toml's (e.g. to run one module fast)")
+    parser.add_argument("--sample", type=float, metavar="FRACTION",
+                        help="run a seeded random FRACTION of each module's python mutants (e.g. 0.1)")
+    parser.add_argument("--seed", type=int, default=0, help="the sample's seed (default %(default)s)")
+    parser.add_argument("--templates", nargs="*", metavar="ID", help="run the template mutants only (those IDs)")
+    parser.add_argument("--equivalent", default=str(ROOT / "docs" / "MUTATION.md"),
+                        help="the file listing equivalent python mutants, one `name` per table row (default %(default)s)")
+    parser.add_argument("--max-children", type=int, default=os.cpu_count() or 2)
+    parser.add_argument("--resume", action="store_true", help="keep build/mutation/python and mutmut's results in it")
+    parser.add_argument("--test-timeout", type=float, default=900, help="seconds for a template mutant's tests")
+    args = parser.parse_args(argv)
+    both = args.python is None and args.templates is None
+    start = time.perf_counter()
+    by_module = defaultdict(list)
+    survivors = []
+    if both or args.python is not None:
+        equivalent = set(re.findall(r"`(zmpkit\.[\w.ǁ]+__mutmut_\d+)`.*equivalent",
+                                    Path(args.equivalent).read_text() if Path(args.equivalent).is_file() else ""))
+        results, seconds = run_python(args.python or [], args.max_children, not args.resume, args.tests,
+                                      args.sample, args.seed)
+        for name, status in sorted(results.items()):
+            status = "equivalent" if status == "survived" and name in equivalent else status
+            by_module[module_of(name)].append(status)
+            if status == "survived":
+                survivors.append(name)
+        print(f"mutmut: {len(results)} mutants in {seconds:.0f} s")
+    if both or args.templates is not None:
+        results, seconds = run_templates(args.templates or [], args.test_timeout)
+        for name, status in results.items():
+            by_module["templates (" + TEMPLATES + ")"].append(status)
+            if status == "survived":
+                survivors.append(f"template {name}")
+        print(f"templates: {len(results)} mutants in {seconds:.0f} s")
+    lines, total = score_table(by_module)
+    print("\n".join(lines))
+    for name in survivors:
+        print(f"survived: {name}")
+    print(f"run time: {time.perf_counter() - start:.0f} s")
+    return 0 if total["survived"] == 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,42 @@
+"""What tests/test_sweep.py leaves open: the command sweeps the model it is given and reports a
+wall time it measured, a bad --sample is named as such, a bad Dask chunk is refused, and the
+biped summary's figures are those of its record."""
+import re
+import time
+
+import numpy as np
+import pytest
+
+from zmpkit.runtime import cli, sweeps, walk
+
+
+def test_the_command_sweeps_the_named_model_and_reports_its_own_wall_time(capsys):
+    start = time.perf_counter()
+    assert cli.main(["sweep", "prismatic", "--grid", "v_ref=0.1,0.2", "--set", "steps=2", "--workers", "1"]) == 0
+    elapsed = time.perf_counter() - start
+    out = capsys.readouterr().out
+    found = re.search(r"2 runs of prismatic in ([0-9.]+) s", out)
+    assert found, out
+    assert 0 < float(found.group(1)) <= elapsed
+
+
+def test_a_bad_sample_spec_names_the_sample_flag():
+    with pytest.raises(ValueError, match=r"^--sample 'v_ref': expected OPTION=SPEC$"):
+        sweeps.parse_sample("v_ref")
+
+
+@pytest.mark.parametrize("chunk", [0, -1, 1.5, True])
+def test_a_chunk_that_is_not_a_whole_number_from_1_is_refused(chunk):
+    class Client:  # the refusal comes before the cluster is asked anything
+        def map(self, *args, **kwargs):
+            raise AssertionError("chunk not checked")
+
+    with pytest.raises(ValueError, match=r"chunk must be a whole number >= 1"):
+        sweeps._on_dask(Client(), "articulated", [{}], chunk, None)
+
+
+def test_the_biped_summary_is_computed_from_its_record():
+    r = walk.simulate("articulated_biped", steps=2)
+    s = r.summary
+    assert s["controller"] == r.options["controller"]
+    assert s["friction_used"] == pytest.approx(np.max(np.abs(r.f_x) / r.f_y), rel=1e-12)
