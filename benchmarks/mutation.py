@@ -53,6 +53,12 @@ CHECKOUT = ("pyproject.toml", "setup.py", "README.md", "derive/", "generated/", 
 # [tool.mutmut] also_copy from here into mutants/).
 STAGED = ("README.md", "generated/", "docs/", "tests/", "pyproject.toml")
 IGNORE = shutil.ignore_patterns("__pycache__", "*.pyc")
+# What mutmut's fork server imports before forking a worker per mutant ([tool.mutmut]
+# preload_modules_file): the heavy libraries, not zmpkit, whose models are declared at import
+# (a mutant of a declaration must be imported with that mutant active).
+PRELOAD = "mutation_preload.txt"
+PRELOADED = ("numpy", "scipy.integrate", "sympy", "matplotlib", "matplotlib.pyplot", "casadi", "jinja2", "pandas",
+             "PIL.Image", "pytest")
 KILLED = {"killed", "timeout", "segfault", "caught by type check"}
 
 
@@ -74,12 +80,13 @@ def stage_python(fresh, tests=None):
         shutil.copytree(ROOT / "derive", src / "derive", ignore=IGNORE)
         # symlinks=False: the in-place build's manifest.json link becomes a copy of the manifest
         shutil.copytree(ROOT / "runtime", src / "runtime", ignore=IGNORE)
-        for name in STAGED:
-            source = ROOT / name
-            if source.is_dir():
-                shutil.copytree(source, stage / name, ignore=IGNORE)
-            else:
-                shutil.copy2(source, stage / name)
+    for name in STAGED:  # refreshed on --resume too (mutmut copies them on into mutants/)
+        source = ROOT / name
+        if source.is_dir():
+            shutil.copytree(source, stage / name, ignore=IGNORE, dirs_exist_ok=True)
+        else:
+            shutil.copy2(source, stage / name)
+    (stage / PRELOAD).write_text("\n".join(PRELOADED) + "\n")
     if tests:
         pyproject = stage / "pyproject.toml"
         text, n = re.subn(r"(?ms)^pytest_add_cli_args_test_selection = \[.*?^\]", 
