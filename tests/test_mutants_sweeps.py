@@ -40,3 +40,23 @@ def test_the_biped_summary_is_computed_from_its_record():
     s = r.summary
     assert s["controller"] == r.options["controller"]
     assert s["friction_used"] == pytest.approx(np.max(np.abs(r.f_x) / r.f_y), rel=1e-12)
+
+
+def test_the_command_table_is_the_named_models_sweep(tmp_path):
+    out = tmp_path / "map.csv"
+    assert cli.main(["sweep", "prismatic", "--grid", "v_ref=0.1,0.2", "--set", "steps=2", "--workers", "1",
+                     "--csv", str(out)]) == 0
+    table = sweeps.sweep("prismatic", grid={"v_ref": [0.1, 0.2]}, steps=2, workers=1, progress=False)
+    rows = out.read_text().splitlines()
+    assert [float(v) for v in (line.split(",")[list(table).index("t_end")] for line in rows[1:])] == \
+        pytest.approx(list(table["t_end"]), rel=1e-12)
+
+
+def test_an_out_of_range_option_names_its_range():
+    with pytest.raises(ValueError, match=r"^option 'v_ref' = -1 is out of range \(expected > 0 and <= 10\)$"):
+        walk.simulate("articulated", v_ref=-1.0)
+
+
+def test_the_walk_summary_reports_the_record_extremes():
+    r = walk.simulate("articulated", steps=3)
+    assert (r.summary["delta_min"], r.summary["delta_max"]) == (r.delta.min(), r.delta.max())
