@@ -60,3 +60,18 @@ def test_an_out_of_range_option_names_its_range():
 def test_the_walk_summary_reports_the_record_extremes():
     r = walk.simulate("articulated", steps=3)
     assert (r.summary["delta_min"], r.summary["delta_max"]) == (r.delta.min(), r.delta.max())
+
+
+@pytest.mark.parametrize("options,says", [
+    (dict(steps=10000, v_ref=0.05), r"^option 'steps' = 10000 needs 2e\+04 s of walking at step_length 0.1 m and "
+                                    r"v_ref 0.05 m/s, more than the 600 s a walk may take"),
+    (dict(y_ref=0.28, y0=0.25), r"^option 'y_ref' = 0.28 m: the leg cannot hold the trunk that high above the ankle"),
+])
+def test_what_the_leg_cannot_do_is_refused_in_process_naming_the_option(options, says):
+    with pytest.raises(ValueError, match=says):
+        walk.simulate("articulated", **options)
+
+
+def test_the_optional_modules_are_attributes_in_process():
+    from zmpkit import runtime
+    assert runtime.mujoco.__name__ == "zmpkit.runtime.mujoco" and runtime.sweeps is sweeps
