@@ -17,7 +17,7 @@ def test_the_command_sweeps_the_named_model_and_reports_its_own_wall_time(capsys
     out = capsys.readouterr().out
     found = re.search(r"2 runs of prismatic in ([0-9.]+) s", out)
     assert found, out
-    assert 0 < float(found.group(1)) <= elapsed + 0.005  # printed to 0.01 s
+    assert 0 <= float(found.group(1)) <= elapsed + 0.005  # printed to 0.01 s
 
 
 def test_a_bad_sample_spec_names_the_sample_flag():
