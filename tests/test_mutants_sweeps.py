@@ -1,0 +1,77 @@
+"""What tests/test_sweep.py leaves open: the command sweeps the model it is given and reports a
+wall time it measured, a bad --sample is named as such, a bad Dask chunk is refused, and the
+biped summary's figures are those of its record."""
+import re
+import time
+
+import numpy as np
+import pytest
+
+from zmpkit.runtime import cli, sweeps, walk
+
+
+def test_the_command_sweeps_the_named_model_and_reports_its_own_wall_time(capsys):
+    start = time.perf_counter()
+    assert cli.main(["sweep", "prismatic", "--grid", "v_ref=0.1,0.2", "--set", "steps=2", "--workers", "1"]) == 0
+    elapsed = time.perf_counter() - start
+    out = capsys.readouterr().out
+    found = re.search(r"2 runs of prismatic in ([0-9.]+) s", out)
+    assert found, out
+    assert 0 <= float(found.group(1)) <= elapsed + 0.005  # printed to 0.01 s
+
+
+def test_a_bad_sample_spec_names_the_sample_flag():
+    with pytest.raises(ValueError, match=r"^--sample 'v_ref': expected OPTION=SPEC$"):
+        sweeps.parse_sample("v_ref")
+
+
+@pytest.mark.parametrize("chunk", [0, -1, 1.5, True])
+def test_a_chunk_that_is_not_a_whole_number_from_1_is_refused(chunk):
+    class Client:  # the refusal comes before the cluster is asked anything
+        def map(self, *args, **kwargs):
+            raise AssertionError("chunk not checked")
+
+    with pytest.raises(ValueError, match=r"chunk must be a whole number >= 1"):
+        sweeps._on_dask(Client(), "articulated", [{}], chunk, None)
+
+
+def test_the_biped_summary_is_computed_from_its_record():
+    r = walk.simulate("articulated_biped", steps=2)
+    s = r.summary
+    assert s["controller"] == r.options["controller"]
+    assert s["friction_used"] == pytest.approx(np.max(np.abs(r.f_x) / r.f_y), rel=1e-12)
+
+
+def test_the_command_table_is_the_named_models_sweep(tmp_path):
+    out = tmp_path / "map.csv"
+    assert cli.main(["sweep", "prismatic", "--grid", "v_ref=0.1,0.2", "--set", "steps=2", "--workers", "1",
+                     "--csv", str(out)]) == 0
+    table = sweeps.sweep("prismatic", grid={"v_ref": [0.1, 0.2]}, steps=2, workers=1, progress=False)
+    rows = out.read_text().splitlines()
+    assert [float(v) for v in (line.split(",")[list(table).index("t_end")] for line in rows[1:])] == \
+        pytest.approx(list(table["t_end"]), rel=1e-12)
+
+
+def test_an_out_of_range_option_names_its_range():
+    with pytest.raises(ValueError, match=r"^option 'v_ref' = -1 is out of range \(expected > 0 and <= 10\)$"):
+        walk.simulate("articulated", v_ref=-1.0)
+
+
+def test_the_walk_summary_reports_the_record_extremes():
+    r = walk.simulate("articulated", steps=3)
+    assert (r.summary["delta_min"], r.summary["delta_max"]) == (r.delta.min(), r.delta.max())
+
+
+@pytest.mark.parametrize("options,says", [
+    (dict(steps=10000, v_ref=0.05), r"^option 'steps' = 10000 needs 2e\+04 s of walking at step_length 0.1 m and "
+                                    r"v_ref 0.05 m/s, more than the 600 s a walk may take"),
+    (dict(y_ref=0.28, y0=0.25), r"^option 'y_ref' = 0.28 m: the leg cannot hold the trunk that high above the ankle"),
+])
+def test_what_the_leg_cannot_do_is_refused_in_process_naming_the_option(options, says):
+    with pytest.raises(ValueError, match=says):
+        walk.simulate("articulated", **options)
+
+
+def test_the_optional_modules_are_attributes_in_process():
+    from zmpkit import runtime
+    assert runtime.mujoco.__name__ == "zmpkit.runtime.mujoco" and runtime.sweeps is sweeps
