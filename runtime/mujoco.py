@@ -466,12 +466,16 @@ def single_support(name, entry, warned, controller="massless", **options):
     event = "timeout"
     prev_set = None
     start = time.perf_counter()
-    k = 0
+    k = kept = 0
     for k in range(rows):
         t = k * opts["dt"]
         q, dq = read_state(data, leg, q)
         ref = [x_ref0 + opts["v_ref"] * t, 0.0 if printed else opts["v_ref"], opts["y_ref"]]
-        tau, delta, u = leg.control(q, dq, ref, gains, sole)
+        try:
+            tau, delta, u = leg.control(q, dq, ref, gains, sole)
+        except ValueError:  # the law undefined at this state (an output not finite): the C's not_finite
+            event = "not_finite"
+            break
         data.ctrl[:] = leg.joint_forces(q, tau)
         cop, fz, contact_set, _ = contact_pressure(mj, data, sole_geom, foot_body)
         ankle = data.xpos[foot_body]
@@ -484,6 +488,7 @@ def single_support(name, entry, warned, controller="massless", **options):
             cols[key][k] = value
         cols["delta_saturated"][k] = delta <= heel or delta >= toe
         cols["tau"][k], cols["q"][k], cols["dq"][k] = tau, q, dq
+        kept = k + 1  # the samples recorded (a run that ends before recording sample k keeps k)
         prev_set = contact_set
         if _unstable(warned) or not (np.all(np.isfinite(q)) and np.all(np.isfinite(tau))):
             event = "not_finite"
@@ -500,8 +505,8 @@ def single_support(name, entry, warned, controller="massless", **options):
         mujoco.mj_step(mj, data)
     wall = time.perf_counter() - start
     del prev_set
-    cols = {key: value[:k + 1] for key, value in cols.items()}
-    result = walk.Rollout(name, cols, None if event == "none" else (event, float(cols["t"][-1])),
+    cols = {key: value[:kept] for key, value in cols.items()}
+    result = walk.Rollout(name, cols, None if event == "none" else (event, k * opts["dt"]),
                           {**opts, "margin": margin, "controller": controller, "engine": "mujoco"})
     result.summary = {**walk.summarize_walk(result, wall), **cop_summary(result)}
     result.summary["heel"], result.summary["toe"] = opts["heel"], opts["toe"]
@@ -726,13 +731,17 @@ def walk_biped(name, entry, warned, **options):
     cols = {key: np.zeros(rows) for key in names}
     cols.update(delta_saturated=np.zeros(rows, bool), stepped=np.zeros(rows, bool), landing=np.zeros(rows, bool),
                 tau=np.zeros((rows, n)), q=np.zeros((rows, n)), dq=np.zeros((rows, n)))
-    event, steps, stepped, landing, k = "timeout", 0, False, True, 0
+    event, steps, stepped, landing, k, kept = "timeout", 0, False, True, 0, 0
     planted = data.qpos[0]
     begun = time.perf_counter()
     for k in range(rows):
         t = k * opts["dt"]
         q, dq = read_state(data, plant, q, addresses)
-        out = controller(q, dq, t) if np.all(np.isfinite(q)) and np.all(np.isfinite(dq)) else None
+        try:
+            out = controller(q, dq, t) if np.all(np.isfinite(q)) and np.all(np.isfinite(dq)) else None
+        except ValueError:  # a compiled call undefined at this state (an output not finite): the C's not_finite
+            event = "not_finite"
+            break
         if out is None:
             event = "unreachable" if np.all(np.isfinite(q)) else "not_finite"
             break
@@ -756,6 +765,7 @@ def walk_biped(name, entry, warned, **options):
                    landing=landing, tau=tau, q=q, dq=dq)
         for key, value in row.items():
             cols[key][k] = value
+        kept = k + 1  # the samples recorded (a run that ends before recording sample k keeps k)
         stepped = landing = False
         if _unstable(warned) or not all(np.all(np.isfinite(v)) for v in (tau, delta, data.qpos, data.qvel)):
             event = "not_finite"
@@ -794,8 +804,8 @@ def walk_biped(name, entry, warned, **options):
             stepped = landing = True
     wall = time.perf_counter() - begun
     order = [key for key in walk.record_names(name) if key in cols] + sorted(set(cols) - set(walk.record_names(name)))
-    cols = {key: cols[key][:k + 1] for key in order}  # the runtime's record columns first, in its order
-    result = walk.Rollout(name, cols, None if event == "none" else (event, float(cols["t"][-1])),
+    cols = {key: cols[key][:kept] for key in order}  # the runtime's record columns first, in its order
+    result = walk.Rollout(name, cols, None if event == "none" else (event, k * opts["dt"]),
                           {**opts, "sink": sink, "substeps": substeps, "engine": "mujoco"})
     # the runtime's figures over the samples with a centre of pressure (none once the foot carries nothing)
     result.summary = {**walk.SUMMARIES["biped"](result.finite_part(), wall), **cop_summary(result)}

@@ -272,3 +272,31 @@ def test_the_plants_joint_friction_and_mu_go_into_the_mjcf():
     mj = mujoco.MjModel.from_xml_string(text)
     assert mj.dof_damping[mj.joint("hinge0").dofadr[0]] == 0.002
     assert mj.dof_frictionloss[mj.joint("hinge1").dofadr[0]] == 0.01
+
+
+class _UndefinedAfter:
+    """A compiled model whose control law turns undefined (its ValueError for a non-finite output)
+    from its ``n``th call on: what the loop meets at a singular state."""
+
+    def __init__(self, model, n):
+        self._model, self._left = model, n
+
+    def __getattr__(self, name):
+        return getattr(self._model, name)
+
+    def control(self, *args):
+        self._left -= 1
+        if self._left < 0:
+            raise ValueError("articulated_control: output 'tau' is nan at these inputs")
+        return self._model.control(*args)
+
+
+def test_a_law_undefined_at_the_state_ends_the_mujoco_run_as_not_finite(monkeypatch):
+    from zmpkit.runtime import mujoco as loop
+    real = loop.load
+    monkeypatch.setattr(loop, "load", lambda name, **params: _UndefinedAfter(real(name, **params), 40))
+    r = loop.simulate("articulated")
+    # the settling call and 39 samples had a law; the 40th sample's is undefined: the run ends there,
+    # at that sample's time, with the 39 samples recorded
+    assert r.event == ("not_finite", 39 * r.options["dt"]) and len(r.t) == 39 and np.all(np.isfinite(r.tau))
+    assert np.all(np.diff(r.t) > 0)
