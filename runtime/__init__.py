@@ -121,13 +121,18 @@ def _index():
     return {name: i for i, name in enumerate(_zmpkit.FUNCTIONS)}
 
 
+@lru_cache(maxsize=None)
+def _binding_code(index, name, args):
+    """The compiled definition of a binding (compiled once: every load of a model re-binds its p)."""
+    source = f"def {name}({args}):\n    return _call({index}, {args}{', ' if args else ''}_p)\n"
+    return compile(source, f"<zmpkit binding {name}>", "exec")
+
+
 def _bind(index, spec, p):
     """A function with the generated function's argument names, p bound, calling the C."""
-    names = [port["name"] for port in spec["inputs"][:-1]]
-    args = ", ".join(names)
-    source = f"def {spec['name']}({args}):\n    return _call({index}, {args}{', ' if args else ''}_p)\n"
+    args = ", ".join(port["name"] for port in spec["inputs"][:-1])
     namespace = {"_call": _zmpkit.call, "_p": p}
-    exec(source, namespace)  # noqa: S102 - a fixed template over manifest names (identifiers)
+    exec(_binding_code(index, spec["name"], args), namespace)  # noqa: S102 - a fixed template over manifest names
     fn = namespace[spec["name"]]
     shapes = ", ".join(f"{port['name']}[{port['size']}]" for port in spec["inputs"][:-1])
     outs = ", ".join(f"{port['name']}[{port['size']}]" for port in spec["outputs"])
