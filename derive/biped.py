@@ -80,6 +80,12 @@ class BipedGeometry(Declaration):
     def coordinates(self):
         return tuple(self.stance) + tuple(self.swing)
 
+    def limbs(self):
+        """The points of the skeleton, (x, y) each, one list per limb: the stance leg (ankle,
+        declared joints, trunk) and the swing leg (trunk, declared swing joints, swing foot)."""
+        return ([(sp.Integer(0), sp.Integer(0)), *map(tuple, self.joints), tuple(self.trunk)],
+                [tuple(self.trunk), *map(tuple, self.swing_joints), tuple(self.swing_foot)])
+
 
 def validate(geometry):
     """Reject a biped declaration that cannot be derived, naming what is wrong."""
@@ -534,10 +540,7 @@ class Biped:
     def skeleton(self):
         """The points drawn, (x, y) each, in the stance-ankle frame: the stance leg (ankle, declared
         joints, trunk) and the swing leg (trunk, declared swing joints, swing foot)."""
-        geo = self.geometry
-        stance = [(sp.Integer(0), sp.Integer(0))] + [tuple(j) for j in geo.joints] + [tuple(self.trunk)]
-        swing = [tuple(self.trunk)] + [tuple(j) for j in geo.swing_joints] + [tuple(self.swing_foot)]
-        return tuple(tuple(sp.sympify(c) for point in leg for c in point) for leg in (stance, swing))
+        return tuple(tuple(sp.sympify(c) for point in limb for c in point) for limb in self.geometry.limbs())
 
     def gait(self):
         """The walking defaults: the massless model's gait (:meth:`Leg.gait`: the declared paper

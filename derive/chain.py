@@ -255,9 +255,8 @@ def chain(system):
     """The chain of a leg (ankle, declared joints, trunk) or a biped (on from the trunk through its
     swing joints to the swing foot)."""
     geo = system.geometry
-    points = [(0, 0)] + [tuple(j) for j in geo.joints] + [tuple(geo.trunk)]
-    if hasattr(geo, "swing_foot"):
-        points += [tuple(j) for j in geo.swing_joints] + [tuple(geo.swing_foot)]
+    first, *others = geo.limbs()
+    points = first + [point for limb in others for point in limb[1:]]  # each further limb starts where one ended
     angles = [c.symbol for c in geo.coordinates if c.is_angle]
     return Chain(system.name, system.coordinates, angles, system.parameters, points, geo.bodies,
                  working_samples(geo.coordinates, geo.parameters))

@@ -179,6 +179,11 @@ class LegGeometry(Declaration):
         from .leg import Leg
         return Leg(self)
 
+    def limbs(self):
+        """The points of the skeleton, (x, y) each, one list per limb: the leg, from the ankle
+        through the declared joints to the trunk (drawn, and the MuJoCo chain's segments)."""
+        return ([(sp.Integer(0), sp.Integer(0)), *map(tuple, self.joints), tuple(self.trunk)],)
+
 
 def validate_symbols(name, coordinates, parameters, forces):
     """Coordinates and parameters are the declared kinds wrapping Symbols, and no two of

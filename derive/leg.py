@@ -336,7 +336,7 @@ class Leg:
     @cached_property
     def skeleton(self):
         """The points drawn from the ankle to the trunk: ankle, declared joints, trunk."""
-        points = [(sp.Integer(0), sp.Integer(0))] + [tuple(j) for j in self.geometry.joints] + [tuple(self.trunk)]
+        (points,) = self.geometry.limbs()
         return tuple(sp.sympify(c) for point in points for c in point)
 
     def gait(self):
