@@ -177,9 +177,13 @@ class Model:
         return {c["name"]: tuple(c["limits"]) if c["limits"] else (-math.inf, math.inf)
                 for c in self._entry["coordinates"]}
 
+    @property
+    def parameter_text(self):
+        """The bound parameters as ``m=1.54, l=0.138, g=9.81`` (as its repr and its errors name them)."""
+        return ", ".join(f"{k}={v:g}" for k, v in self.parameters.items())
+
     def __repr__(self):
-        params = ", ".join(f"{k}={v:g}" for k, v in self.parameters.items())
-        return f"<zmpkit model {self.name} ({params})>"
+        return f"<zmpkit model {self.name} ({self.parameter_text})>"
 
 
 def load(name, **overrides):

@@ -179,23 +179,18 @@ def initial_state(model, opts, constants):
                     constants["newton_iterations"])
     if q is None:
         raise ValueError(f"options 'x0', 'y0': no stance from 'q_guess' {tuple(opts['q_guess'])} puts the trunk at "
-                         f"({opts['x0']}, {opts['y0']}): out of the reach of the leg with {_params(model)}, or q_guess is "
-                         "singular")
+                         f"({opts['x0']}, {opts['y0']}): out of the reach of the leg with {model.parameter_text}, "
+                         "or q_guess is singular")
     _check_within_limits(model, q, "options 'x0', 'y0'", (opts["x0"], opts["y0"]))
     held = solve_trunk(model, q, np.array([0.0, opts["y_ref"]]), constants["newton_tolerance"] / 10,
                        constants["newton_iterations"])
     if held is None:
         raise ValueError(f"option 'y_ref' = {opts['y_ref']:g} m: the leg cannot hold the trunk that high above the "
-                         f"ankle with {_params(model)} (out of its reach)")
+                         f"ankle with {model.parameter_text} (out of its reach)")
     _check_within_limits(model, held, "option 'y_ref'", (0.0, opts["y_ref"]))
     J = model.trunk_jacobian(q).reshape(2, -1)
     dq = np.linalg.solve(J, [opts["vx0"], opts["vy0"]])
     return q, dq
-
-
-def _params(model):
-    """The bound parameters, as a reach error names them (a changed l is the usual cause)."""
-    return ", ".join(f"{k}={v:g}" for k, v in model.parameters.items())
 
 
 def _check_within_limits(model, q, what, trunk):
