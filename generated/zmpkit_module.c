@@ -639,14 +639,11 @@ static void zk_name_non_finite_output(const zk_function* f, PyObject* const* out
       for (i = 0; i < f->out_size[j]; ++i) {
         if (!isfinite(v[i])) {
           const char* what = isnan(v[i]) ? "nan" : v[i] > 0 ? "inf" : "-inf";
-          if (batch)
-            PyErr_Format(PyExc_ValueError, "%s: output '%s' is %s at point %zd: the function is undefined "
-                         "there (a singular configuration, a zero denominator or an overflow)",
-                         f->name, f->out_name[j], what, k);
-          else
-            PyErr_Format(PyExc_ValueError, "%s: output '%s' is %s at these inputs: the function is undefined "
-                         "there (a singular configuration, a zero denominator or an overflow)",
-                         f->name, f->out_name[j], what);
+          char where[48] = "these inputs";
+          if (batch) PyOS_snprintf(where, sizeof where, "point %zd", k);
+          PyErr_Format(PyExc_ValueError, "%s: output '%s' is %s at %s: the function is undefined there "
+                       "(a singular configuration, a zero denominator or an overflow)",
+                       f->name, f->out_name[j], what, where);
           return;
         }
       }
