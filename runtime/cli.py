@@ -205,12 +205,20 @@ def _version():
     return f"zmpkit {version} (generated code {digest()})"
 
 
+class _Version(argparse.Action):
+    """--version, looked up only when asked for (the package metadata costs tens of ms)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        print(_version())  # on stdout, as argparse's own version action prints
+        parser.exit()
+
+
 def build_parser():
     parser = _Parser(prog="zmpkit", description="ZMP control of walking robots (Mitobe, Capi and Nasu, Robotica "
                      "2000): walk the paper's robots in closed loop, map gaits, export MuJoCo models; derive and "
                      "regenerate are developer tools (the derive extra)")
     parser.add_argument("--debug", action="store_true", help="show the traceback of an error (anywhere in the line)")
-    parser.add_argument("--version", action="version", version=_version(),
+    parser.add_argument("--version", action=_Version, nargs=0,
                         help="print zmpkit's version and the digest of the generated code it runs, then exit")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     _simulate_arguments(sub.add_parser("simulate", help="walk a robot in closed loop (default: articulated, 20 steps)"))
