@@ -104,13 +104,14 @@ enum {
   ZK_ARTICULATED_BIPED_OPT_CONTROLLER = 22,
   ZK_ARTICULATED_BIPED_OPT_MARGIN = 23,
   ZK_ARTICULATED_BIPED_OPT_CLEARANCE = 24,
-  ZK_ARTICULATED_BIPED_OPT_MU = 25,
-  ZK_ARTICULATED_BIPED_OPT_K_PS = 26,
-  ZK_ARTICULATED_BIPED_OPT_K_VS = 27,
-  ZK_ARTICULATED_BIPED_OPT_VISCOUS = 28,  /* 4 values */
-  ZK_ARTICULATED_BIPED_OPT_COULOMB = 32,  /* 4 values */
-  ZK_ARTICULATED_BIPED_OPT_P_CTL = 36,  /* 4 values */
-  ZK_ARTICULATED_BIPED_N_OPT = 40
+  ZK_ARTICULATED_BIPED_OPT_SINK = 25,
+  ZK_ARTICULATED_BIPED_OPT_MU = 26,
+  ZK_ARTICULATED_BIPED_OPT_K_PS = 27,
+  ZK_ARTICULATED_BIPED_OPT_K_VS = 28,
+  ZK_ARTICULATED_BIPED_OPT_VISCOUS = 29,  /* 4 values */
+  ZK_ARTICULATED_BIPED_OPT_COULOMB = 33,  /* 4 values */
+  ZK_ARTICULATED_BIPED_OPT_P_CTL = 37,  /* 4 values */
+  ZK_ARTICULATED_BIPED_N_OPT = 41
 };
 enum {
   ZK_ARTICULATED_BIPED_REC_T = 0,
@@ -140,5 +141,53 @@ enum {
 int articulated_biped_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, zk_index n_max,
                               zk_index* n_out, const volatile sig_atomic_t* stop);
 int articulated_biped_defaults(zk_real* p, zk_real* opt);
+
+/* articulated_biped's controller step: the one its rollout calls every sample (and zmpkit's MuJoCo loop, through
+ * the Python binding), for a control loop on the robot. No allocation, no globals, reentrant.
+ *
+ * articulated_biped_controller_begin(mem, foot, rear, x_start) begins a single-support phase (at the start
+ * and at every landing): the stance ankle at x = foot (world frame), the swing foot lifting at rear and
+ * the trunk at x_start (both from the stance ankle); the accelerations of the phase's first sample are
+ * taken as 0. The rollout begins with (0, -step_length, x0).
+ *
+ * articulated_biped_controller_step(opt, mem, ports...) once per control period, the state measured in the
+ * stance foot's frame: the trunk's progress sigma drives the swing foot's path (NAME_swing_path), the
+ * swing references follow by Newton inverse kinematics and the foot Jacobian, the stance and trunk
+ * accelerations by finite difference of the last sample, then the law: mass-aware (NAME_control,
+ * solved twice with the accelerations it commanded) or massless (NAME_massless_control), as
+ * opt[ZK_ARTICULATED_BIPED_OPT_CONTROLLER] says; opt is the rollout's (its p_ctl the controller's
+ * parameters). Returns ZK_EVENT_NONE; ZK_EVENT_UNREACHABLE (no swing posture reaches the path) or
+ * ZK_EVENT_SINGULAR (the swing chain's Jacobian is singular there), tau and delta then unwritten and
+ * mem unchanged; ZK_EVENT_NOT_FINITE if an output is not finite (mem advanced). Ports:
+ *   q[4]: coordinates (stance 0, 1; swing 2, 3)
+ *   dq[4]: velocities
+ *   t[1]: time [s]: the trunk's reference is x0 + v_ref t - foot
+ *   tau[4]: generalised forces
+ *   delta[1]: the ZMP commanded, from the stance ankle [m]
+ *   sigma[1]: the trunk's progress through the step, 0 at lift to 1 at landing
+ *   foot_ref[2]: the swing foot's reference (x, y), from the stance ankle [m]
+ * The memory mem[ZK_ARTICULATED_BIPED_N_MEM] it carries from one sample to the next (ZK_ARTICULATED_BIPED_MEM_*):
+ *   dq_prev[4]: the velocities of the last sample (the accelerations by finite difference)
+ *   vx_prev[1]: the trunk's x velocity of the last sample
+ *   fresh[1]: 1 at a support phase's first sample (no last sample: accelerations 0)
+ *   foot[1]: the stance ankle's x, world frame [m]
+ *   rear[1]: where the swing foot lifted, from the stance ankle [m]
+ *   x_start[1]: the trunk's x at the phase's start, from the stance ankle [m]
+ *
+ * articulated_biped_trunk_regularity(q, p): |det J| / (|J1| |J2|) of the trunk chain's Jacobian; the rollout
+ * ends in ZK_EVENT_SINGULAR when it is below opt[ZK_ARTICULATED_BIPED_OPT_SINGULAR_MIN]. */
+enum {
+  ZK_ARTICULATED_BIPED_MEM_DQ_PREV = 0,  /* 4 values */
+  ZK_ARTICULATED_BIPED_MEM_VX_PREV = 4,
+  ZK_ARTICULATED_BIPED_MEM_FRESH = 5,
+  ZK_ARTICULATED_BIPED_MEM_FOOT = 6,
+  ZK_ARTICULATED_BIPED_MEM_REAR = 7,
+  ZK_ARTICULATED_BIPED_MEM_X_START = 8,
+  ZK_ARTICULATED_BIPED_N_MEM = 9
+};
+void articulated_biped_controller_begin(zk_real* mem, zk_real foot, zk_real rear, zk_real x_start);
+int articulated_biped_controller_step(const zk_real* opt, zk_real* mem,
+                                      const zk_real* q, const zk_real* dq, const zk_real* t, zk_real* tau, zk_real* delta, zk_real* sigma, zk_real* foot_ref);
+zk_real articulated_biped_trunk_regularity(const zk_real* q, const zk_real* p);
 
 #endif

@@ -174,12 +174,81 @@ static void prismatic_biped_deriv(const zk_real* s, const void* ctx, zk_real* ds
   for (i = 0; i < 4; ++i) ds[i] = s[4 + i];
 }
 
+/* ---- prismatic_biped: the controller step (NAME_rollout.h documents it) -------------------------------- */
+void prismatic_biped_controller_begin(zk_real* mem, zk_real foot, zk_real rear, zk_real x_start) {
+  int i;
+  for (i = 0; i < 4; ++i) mem[ZK_PRISMATIC_BIPED_MEM_DQ_PREV + i] = 0;
+  mem[ZK_PRISMATIC_BIPED_MEM_VX_PREV] = 0; mem[ZK_PRISMATIC_BIPED_MEM_FRESH] = 1;
+  mem[ZK_PRISMATIC_BIPED_MEM_FOOT] = foot; mem[ZK_PRISMATIC_BIPED_MEM_REAR] = rear; mem[ZK_PRISMATIC_BIPED_MEM_X_START] = x_start;
+}
+
+zk_real prismatic_biped_trunk_regularity(const zk_real* q, const zk_real* p) {
+  zk_real pos[2], J[4], Jf[8];
+  prismatic_biped_chain(0, q, p, pos, J, Jf);
+  return zk_regularity(2, J);
+}
+
+int prismatic_biped_controller_step(const zk_real* opt, zk_real* mem,
+                                    const zk_real* q, const zk_real* dq, const zk_real* t, zk_real* tau, zk_real* delta, zk_real* sigma, zk_real* foot_ref) {
+  const zk_real dt = opt[ZK_PRISMATIC_BIPED_OPT_DT], heel = opt[ZK_PRISMATIC_BIPED_OPT_HEEL], toe = opt[ZK_PRISMATIC_BIPED_OPT_TOE], margin = opt[ZK_PRISMATIC_BIPED_OPT_MARGIN];
+  const zk_real* pc = opt + ZK_PRISMATIC_BIPED_OPT_P_CTL;  /* the controller's parameters */
+  const int massless = opt[ZK_PRISMATIC_BIPED_OPT_CONTROLLER] == 1, fresh = mem[ZK_PRISMATIC_BIPED_MEM_FRESH] != 0;
+  zk_real pos[2], J[4], Jf[8], vel[2], ref[3], gains[4], sole[3], swing_ref[6], swing_gains[2];
+  zk_real slope[2], acc[2], drift[2], trunk_acc[2], trunk_x[3], path[6], ddq[4], q_ref[4], dq_ref[4];
+  zk_real again[5], u;  /* again: the outputs of the second path call that the first gave (sigma, pos, vel) */
+  int i, pass;
+  gains[0] = opt[ZK_PRISMATIC_BIPED_OPT_K_PX]; gains[1] = opt[ZK_PRISMATIC_BIPED_OPT_K_VX]; gains[2] = opt[ZK_PRISMATIC_BIPED_OPT_K_PY]; gains[3] = opt[ZK_PRISMATIC_BIPED_OPT_K_VY];
+  swing_gains[0] = opt[ZK_PRISMATIC_BIPED_OPT_K_PS]; swing_gains[1] = opt[ZK_PRISMATIC_BIPED_OPT_K_VS];
+  /* the massless law saturates to [heel, toe]: the margin narrows that interval (the paper's remedy) */
+  sole[0] = massless ? heel + margin : heel; sole[1] = massless ? toe - margin : toe; sole[2] = margin;
+  /* the trunk's progress sigma through the step drives the swing foot's path, whose swing coordinates
+   * follow by inverse kinematics (from the present ones), their rates and accelerations by the
+   * Jacobian; the stance accelerations and the trunk's are first the last step's (finite difference) */
+  prismatic_biped_chain(0, q, pc, pos, J, Jf);
+  vel[0] = J[0] * dq[0] + J[1] * dq[1]; vel[1] = J[2] * dq[0] + J[3] * dq[1];
+  for (i = 0; i < 4; ++i) ddq[i] = fresh ? 0 : (dq[i] - mem[ZK_PRISMATIC_BIPED_MEM_DQ_PREV + i]) / dt;
+  trunk_acc[0] = fresh ? 0 : (vel[0] - mem[ZK_PRISMATIC_BIPED_MEM_VX_PREV]) / dt;
+  /* the derived path (NAME_swing_path): the foot's position, velocity and acceleration */
+  trunk_x[0] = pos[0]; trunk_x[1] = vel[0]; trunk_x[2] = trunk_acc[0];
+  path[0] = mem[ZK_PRISMATIC_BIPED_MEM_X_START]; path[1] = opt[ZK_PRISMATIC_BIPED_OPT_STEP_TRIGGER]; path[2] = mem[ZK_PRISMATIC_BIPED_MEM_REAR]; path[3] = opt[ZK_PRISMATIC_BIPED_OPT_STEP_LENGTH];
+  path[4] = opt[ZK_PRISMATIC_BIPED_OPT_CLEARANCE]; path[5] = opt[ZK_PRISMATIC_BIPED_OPT_SINK];
+  if (prismatic_biped_swing_path_eval(trunk_x, path, pc, sigma, foot_ref, slope, acc) == ZK_ERR_INPUT) { zk_nan(sigma, 1); zk_nan(foot_ref, 2); zk_nan(slope, 2); zk_nan(acc, 2); }
+  for (i = 0; i < 4; ++i) { q_ref[i] = q[i]; dq_ref[i] = dq[i]; }
+  /* Jf: the swing foot's Jacobian at q_ref, where the inverse kinematics ended */
+  if (prismatic_biped_solve(1, q_ref, foot_ref, pc, Jf)) return ZK_EVENT_UNREACHABLE;
+  if (prismatic_biped_swing_rates(Jf, dq_ref, slope, dq_ref + 2)) return ZK_EVENT_SINGULAR;
+  if (prismatic_biped_swing_foot_drift_eval(q_ref, dq_ref, pc, drift) == ZK_ERR_INPUT) { zk_nan(drift, 2); }
+  swing_ref[0] = q_ref[2]; swing_ref[1] = q_ref[3]; swing_ref[2] = dq_ref[2]; swing_ref[3] = dq_ref[3];
+  ref[0] = opt[ZK_PRISMATIC_BIPED_OPT_X0] + opt[ZK_PRISMATIC_BIPED_OPT_V_REF] * t[0] - mem[ZK_PRISMATIC_BIPED_MEM_FOOT]; ref[1] = opt[ZK_PRISMATIC_BIPED_OPT_V_REF]; ref[2] = opt[ZK_PRISMATIC_BIPED_OPT_Y_REF];
+  for (pass = 0; pass < 2 - massless; ++pass) {
+    /* the mass-aware law is solved twice: the second time with the stance and trunk accelerations
+     * it commanded the first (the swing's feedforward is then exact up to how it moves those) */
+    if (pass) {
+      trunk_x[2] = trunk_acc[0];
+      if (prismatic_biped_swing_path_eval(trunk_x, path, pc, again, again + 1, again + 3, acc) == ZK_ERR_INPUT) { zk_nan(again, 1); zk_nan(again + 1, 2); zk_nan(again + 3, 2); zk_nan(acc, 2); }
+    }
+    for (i = 0; i < 2; ++i) acc[i] -= drift[i];
+    if (prismatic_biped_swing_rates(Jf, ddq, acc, swing_ref + 4)) return ZK_EVENT_SINGULAR;
+    if (massless) {
+      if (prismatic_biped_massless_control_eval(q, dq, ref, gains, sole, swing_ref, swing_gains, ddq, pc, tau, delta, &u) == ZK_ERR_INPUT) { zk_nan(tau, 4); zk_nan(delta, 1); zk_nan(&u, 1); }
+    } else {
+      if (prismatic_biped_control_eval(q, dq, ref, gains, sole, swing_ref, swing_gains, pc, tau, delta, ddq, trunk_acc) == ZK_ERR_INPUT) { zk_nan(tau, 4); zk_nan(delta, 1); zk_nan(ddq, 4); zk_nan(trunk_acc, 2); }
+    }
+  }
+  for (i = 0; i < 4; ++i) mem[ZK_PRISMATIC_BIPED_MEM_DQ_PREV + i] = dq[i];
+  mem[ZK_PRISMATIC_BIPED_MEM_VX_PREV] = vel[0]; mem[ZK_PRISMATIC_BIPED_MEM_FRESH] = 0;
+  if (!isfinite(delta[0]) || !isfinite(sigma[0]) || !isfinite(foot_ref[0]) || !isfinite(foot_ref[1]))
+    return ZK_EVENT_NOT_FINITE;
+  for (i = 0; i < 4; ++i) if (!isfinite(tau[i])) return ZK_EVENT_NOT_FINITE;
+  return ZK_EVENT_NONE;
+}
+
 int prismatic_biped_defaults(zk_real* p, zk_real* opt) {
   static const zk_real p0[3] = {ZK_C(0.16), ZK_C(1.43), ZK_C(9.81)};
-  static const zk_real opt0[39] = {ZK_C(0.001), ZK_C(20.0), ZK_C(0.2), ZK_C(0.36), ZK_C(0.12), ZK_C(-0.03), ZK_C(0.05), ZK_C(0.33), ZK_C(0.22), ZK_C(700.0), ZK_C(49.0), ZK_C(0.2), ZK_C(0.1), ZK_C(0.06), ZK_C(0.0), ZK_C(0.36), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.36), ZK_C(0.0), ZK_C(0.30000000000000004), ZK_C(0.0), ZK_C(0.0), ZK_C(0.02), ZK_C(0.6), ZK_C(400.0), ZK_C(40.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0)};
+  static const zk_real opt0[40] = {ZK_C(0.001), ZK_C(20.0), ZK_C(0.2), ZK_C(0.36), ZK_C(0.12), ZK_C(-0.03), ZK_C(0.05), ZK_C(0.33), ZK_C(0.22), ZK_C(700.0), ZK_C(49.0), ZK_C(0.2), ZK_C(0.1), ZK_C(0.06), ZK_C(0.0), ZK_C(0.36), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.36), ZK_C(0.0), ZK_C(0.30000000000000004), ZK_C(0.0), ZK_C(0.0), ZK_C(0.02), ZK_C(0.0), ZK_C(0.6), ZK_C(400.0), ZK_C(40.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0)};
   int i;
   for (i = 0; i < 3; ++i) p[i] = p0[i];
-  for (i = 0; i < 39; ++i) opt[i] = opt0[i];
+  for (i = 0; i < 40; ++i) opt[i] = opt0[i];
   for (i = 0; i < 3; ++i) opt[ZK_PRISMATIC_BIPED_OPT_P_CTL + i] = p[i];  /* the controller's parameters: the plant's */
   return 0;
 }
@@ -188,67 +257,26 @@ int prismatic_biped_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, 
                             zk_index* n_out, const volatile sig_atomic_t* stop) {
   static const zk_real lo[4] = {ZK_C(-HUGE_VAL), ZK_C(0.2), ZK_C(-HUGE_VAL), ZK_C(0.2)};
   static const zk_real hi[4] = {ZK_C(HUGE_VAL), ZK_C(0.4), ZK_C(HUGE_VAL), ZK_C(0.4)};
-  const zk_real dt = opt[ZK_PRISMATIC_BIPED_OPT_DT], step = opt[ZK_PRISMATIC_BIPED_OPT_STEP_LENGTH], trigger = opt[ZK_PRISMATIC_BIPED_OPT_STEP_TRIGGER];
+  const zk_real dt = opt[ZK_PRISMATIC_BIPED_OPT_DT], trigger = opt[ZK_PRISMATIC_BIPED_OPT_STEP_TRIGGER];
   const zk_real heel = opt[ZK_PRISMATIC_BIPED_OPT_HEEL], toe = opt[ZK_PRISMATIC_BIPED_OPT_TOE], margin = opt[ZK_PRISMATIC_BIPED_OPT_MARGIN];
   const zk_real low = heel + margin, high = toe - margin;  /* where delta saturates */
   const zk_real* q_guess = opt + ZK_PRISMATIC_BIPED_OPT_Q_GUESS;
-  const zk_real* pc = opt + ZK_PRISMATIC_BIPED_OPT_P_CTL;  /* the controller's parameters */
-  const int massless = opt[ZK_PRISMATIC_BIPED_OPT_CONTROLLER] == 1;
-  zk_real s[8], tau[4], f[4], ddq[4], dq_prev[4], drift[2], fr[2], Jf[8];
-  zk_real pos[2], J[4], vel[2], ref[3], gains[4], sole[3], swing_ref[6], swing_gains[2], foot_ref[2], slope[2];
-  zk_real curve[2], acc[2], trunk_acc[2], sw[2], q_ref[4], dq_ref[4], start[2], delta, u, zmp, sigma, x_ref0, t;
-  zk_real trunk_x[3], path[6];
-  zk_real foot = 0, rear = -step, x_start, vx_prev = 0;
+  zk_real s[8], mem[ZK_PRISMATIC_BIPED_N_MEM], tau[4], f[4], fr[2], Jf[8], pos[2], J[4], vel[2];
+  zk_real foot_ref[2], sw[2], start[2], delta, zmp, sigma, t, foot = 0;
   prismatic_biped_plant plant;
   zk_index k, steps = 0;
-  int i, pass, stepped = 0, fresh = 1;
+  int i, event, stepped = 0;
   plant.p = p; plant.tau = tau; plant.viscous = opt + ZK_PRISMATIC_BIPED_OPT_VISCOUS; plant.coulomb = opt + ZK_PRISMATIC_BIPED_OPT_COULOMB;
-  gains[0] = opt[ZK_PRISMATIC_BIPED_OPT_K_PX]; gains[1] = opt[ZK_PRISMATIC_BIPED_OPT_K_VX]; gains[2] = opt[ZK_PRISMATIC_BIPED_OPT_K_PY]; gains[3] = opt[ZK_PRISMATIC_BIPED_OPT_K_VY];
-  swing_gains[0] = opt[ZK_PRISMATIC_BIPED_OPT_K_PS]; swing_gains[1] = opt[ZK_PRISMATIC_BIPED_OPT_K_VS];
-  /* the massless law saturates to [heel, toe]: the margin narrows that interval (the paper's remedy) */
-  sole[0] = massless ? low : heel; sole[1] = massless ? high : toe; sole[2] = margin;
   start[0] = opt[ZK_PRISMATIC_BIPED_OPT_X0]; start[1] = opt[ZK_PRISMATIC_BIPED_OPT_Y0]; vel[0] = opt[ZK_PRISMATIC_BIPED_OPT_VX0]; vel[1] = opt[ZK_PRISMATIC_BIPED_OPT_VY0];
   *n_out = 0;
-  if (prismatic_biped_support(s, start, vel, rear, q_guess, p)) return ZK_EVENT_UNREACHABLE;
-  x_start = start[0];
-  x_ref0 = start[0];
-  for (i = 0; i < 4; ++i) dq_prev[i] = s[4 + i];
+  if (prismatic_biped_support(s, start, vel, -opt[ZK_PRISMATIC_BIPED_OPT_STEP_LENGTH], q_guess, p)) return ZK_EVENT_UNREACHABLE;
+  prismatic_biped_controller_begin(mem, foot, -opt[ZK_PRISMATIC_BIPED_OPT_STEP_LENGTH], start[0]);
   for (k = 0; k < n_max; ++k) {
     zk_real* row = rec + k * ZK_PRISMATIC_BIPED_REC_WIDTH;
     t = (zk_real)k * dt;
-    /* the controller: the trunk's progress sigma through the step drives the swing foot's path, whose
-     * swing coordinates follow by inverse kinematics (from the present ones), their rates and
-     * accelerations by the Jacobian; the stance accelerations and sigma's are the last step's */
-    prismatic_biped_chain(0, s, pc, pos, J, Jf);
-    vel[0] = J[0] * s[4] + J[1] * s[4 + 1]; vel[1] = J[2] * s[4] + J[3] * s[4 + 1];
-    /* the derived path (NAME_swing_path): the foot's position and velocity, its acceleration below */
-    trunk_x[0] = pos[0]; trunk_x[1] = vel[0]; trunk_x[2] = 0;
-    path[0] = x_start; path[1] = trigger; path[2] = rear; path[3] = step; path[4] = opt[ZK_PRISMATIC_BIPED_OPT_CLEARANCE]; path[5] = 0;
-    if (prismatic_biped_swing_path_eval(trunk_x, path, pc, &sigma, foot_ref, slope, curve) == ZK_ERR_INPUT) { zk_nan(&sigma, 1); zk_nan(foot_ref, 2); zk_nan(slope, 2); zk_nan(curve, 2); }
-    for (i = 0; i < 4; ++i) { q_ref[i] = s[i]; dq_ref[i] = s[4 + i]; }
-    /* Jf: the swing foot's Jacobian at q_ref, where the inverse kinematics ended */
-    if (prismatic_biped_solve(1, q_ref, foot_ref, pc, Jf)) { *n_out = k; return ZK_EVENT_UNREACHABLE; }
-    if (prismatic_biped_swing_rates(Jf, dq_ref, slope, dq_ref + 2)) { *n_out = k; return ZK_EVENT_SINGULAR; }
-    if (prismatic_biped_swing_foot_drift_eval(q_ref, dq_ref, pc, drift) == ZK_ERR_INPUT) { zk_nan(drift, 2); }
-    swing_ref[0] = q_ref[2]; swing_ref[1] = q_ref[3]; swing_ref[2] = dq_ref[2]; swing_ref[3] = dq_ref[3];
-    /* the swing accelerations need the stance's and the trunk's: first those of the last step */
-    for (i = 0; i < 4; ++i) ddq[i] = fresh ? 0 : (s[4 + i] - dq_prev[i]) / dt;
-    trunk_acc[0] = fresh ? 0 : (vel[0] - vx_prev) / dt;
-    vx_prev = vel[0];
-    ref[0] = x_ref0 + opt[ZK_PRISMATIC_BIPED_OPT_V_REF] * t - foot; ref[1] = opt[ZK_PRISMATIC_BIPED_OPT_V_REF]; ref[2] = opt[ZK_PRISMATIC_BIPED_OPT_Y_REF];
-    for (pass = 0; pass < 2 - massless; ++pass) {
-      /* the mass-aware law is solved twice: the second time with the stance and trunk accelerations
-       * it commanded the first (the swing's feedforward is then exact up to how it moves those) */
-      trunk_x[2] = trunk_acc[0];
-      if (prismatic_biped_swing_path_eval(trunk_x, path, pc, &sigma, foot_ref, slope, acc) == ZK_ERR_INPUT) { zk_nan(&sigma, 1); zk_nan(foot_ref, 2); zk_nan(slope, 2); zk_nan(acc, 2); }
-      for (i = 0; i < 2; ++i) acc[i] -= drift[i];
-      if (prismatic_biped_swing_rates(Jf, ddq, acc, swing_ref + 4)) { *n_out = k; return ZK_EVENT_SINGULAR; }
-      if (massless) {
-        if (prismatic_biped_massless_control_eval(s, s + 4, ref, gains, sole, swing_ref, swing_gains, ddq, pc, tau, &delta, &u) == ZK_ERR_INPUT) { zk_nan(tau, 4); zk_nan(&delta, 1); zk_nan(&u, 1); }
-      } else {
-        if (prismatic_biped_control_eval(s, s + 4, ref, gains, sole, swing_ref, swing_gains, pc, tau, &delta, ddq, trunk_acc) == ZK_ERR_INPUT) { zk_nan(tau, 4); zk_nan(&delta, 1); zk_nan(ddq, 4); zk_nan(trunk_acc, 2); }
-      }
-    }
+    /* the controller (its own parameters, opt's p_ctl); an output not finite ends the sample below */
+    event = prismatic_biped_controller_step(opt, mem, s, s + 4, &t, tau, &delta, &sigma, foot_ref);
+    if (event == ZK_EVENT_UNREACHABLE || event == ZK_EVENT_SINGULAR) { *n_out = k; return event; }
     /* the plant: its actual ZMP and ground reaction under the control and its friction */
     prismatic_biped_forces(&plant, s + 4, f);
     if (prismatic_biped_zmp_reaction_eval(s, s + 4, f, p, &zmp, fr) == ZK_ERR_INPUT) { zk_nan(&zmp, 1); zk_nan(fr, 2); }
@@ -274,8 +302,6 @@ int prismatic_biped_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, 
     if (pos[1] < opt[ZK_PRISMATIC_BIPED_OPT_Y_MIN]) return ZK_EVENT_FELL;
     if (sw[1] < -ZK_C(ZK_BIPED_GROUND_TOLERANCE)) return ZK_EVENT_SCUFF;
     if (steps >= (zk_index)opt[ZK_PRISMATIC_BIPED_OPT_STEPS]) return ZK_EVENT_NONE;
-    for (i = 0; i < 4; ++i) dq_prev[i] = s[4 + i];
-    fresh = 0;
     zk_rk4(s, dt, prismatic_biped_deriv, &plant);
     /* landing: once the trunk is step_trigger past the stance ankle (moving forward) the swing foot,
      * where it is, becomes the stance foot; the old stance foot is the new swing foot, at rest */
@@ -287,11 +313,9 @@ int prismatic_biped_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, 
       pos[0] -= sw[0];
       if (prismatic_biped_support(s, pos, vel, -sw[0], q_guess, p)) { *n_out = k + 1; return ZK_EVENT_UNREACHABLE; }
       foot += sw[0];
-      rear = -sw[0];
-      x_start = pos[0];
+      prismatic_biped_controller_begin(mem, foot, -sw[0], pos[0]);
       steps += 1;
       stepped = 1;
-      fresh = 1;
     }
   }
   return ZK_EVENT_TIMEOUT;

@@ -579,7 +579,7 @@ static int zk_is_masked(PyObject* obj) {
 /* An input as an aligned, C-contiguous, native-byte-order float64 array (a new reference),
  * or NULL with the error set. Anything else (big-endian, float32, integers, strided views,
  * lists) is converted first; masked arrays are refused, since converting drops the mask. */
-static PyArrayObject* zk_as_array(PyObject* obj, const zk_function* f, int i) {
+static PyArrayObject* zk_as_array(PyObject* obj, const char* fn, const char* name) {
   PyArrayObject* arr;
   if (PyArray_CheckExact(obj) && PyArray_TYPE((PyArrayObject*)obj) == NPY_DOUBLE &&
       PyArray_ISCARRAY_RO((PyArrayObject*)obj)) {
@@ -589,7 +589,7 @@ static PyArrayObject* zk_as_array(PyObject* obj, const zk_function* f, int i) {
   if (zk_is_masked(obj)) {
     if (!PyErr_Occurred())
       PyErr_Format(PyExc_TypeError, "%s: argument '%s' is a masked array; pass plain values "
-                   "(e.g. .filled(...) or .compressed()), masks are not supported", f->name, f->in_name[i]);
+                   "(e.g. .filled(...) or .compressed()), masks are not supported", fn, name);
     return NULL;
   }
   arr = (PyArrayObject*)PyArray_FROM_O(obj);
@@ -597,7 +597,7 @@ static PyArrayObject* zk_as_array(PyObject* obj, const zk_function* f, int i) {
     Py_XDECREF(arr);
     PyErr_Clear();
     PyErr_Format(PyExc_TypeError, "%s: argument '%s' must be real numbers, got %.80s",
-                 f->name, f->in_name[i], Py_TYPE(obj)->tp_name);
+                 fn, name, Py_TYPE(obj)->tp_name);
     return NULL;
   }
   obj = PyArray_FROM_OTF((PyObject*)arr, NPY_DOUBLE, NPY_ARRAY_IN_ARRAY);
@@ -682,7 +682,7 @@ static PyObject* zk_call(PyObject* self, PyObject* const* args, Py_ssize_t nargs
   for (i = 0; i < f->n_in; ++i) {
     npy_intp len, k = f->in_size[i];
     int nd;
-    in[i] = zk_as_array(args[i + 1], f, (int)i);
+    in[i] = zk_as_array(args[i + 1], f->name, f->in_name[i]);
     if (in[i] == NULL) goto done;
     nd = PyArray_NDIM(in[i]);
     len = nd == 0 ? 1 : PyArray_DIM(in[i], nd - 1);
@@ -831,9 +831,177 @@ static PyObject* zk_rollout(PyObject* self, PyObject* args) {
   return NULL;
 }
 
+/* ---- the bipeds' controller steps (NAME_controller_step of NAME_rollout.c): ports and memory as the
+ * manifest's controller table lays them out (derive/codegen/layouts.py) ---------------------------- */
+#define ZK_STEP_IN 3
+#define ZK_STEP_OUT 4
+typedef int (*zk_step_fn)(const zk_real*, zk_real*, const zk_real*, const zk_real*, const zk_real*, zk_real*, zk_real*, zk_real*, zk_real*);
+static const char* const ZK_STEP_IN_NAME[ZK_STEP_IN] = {"q", "dq", "t"};
+static const char* const ZK_STEP_OUT_NAME[ZK_STEP_OUT] = {"tau", "delta", "sigma", "foot_ref"};
+
+static const struct {
+  const char *name, *step_name;
+  zk_step_fn step;
+  void (*begin)(zk_real*, zk_real, zk_real, zk_real);
+  zk_real (*regularity)(const zk_real*, const zk_real*);
+  int n_p, n_opt, n_mem, n;
+  int in_size[ZK_STEP_IN], out_size[ZK_STEP_OUT];
+} ZK_CONTROLLERS[] = {
+  {"articulated_biped", "articulated_biped_controller_step", articulated_biped_controller_step, articulated_biped_controller_begin,
+   articulated_biped_trunk_regularity, 4, ZK_ARTICULATED_BIPED_N_OPT, ZK_ARTICULATED_BIPED_N_MEM, 4,
+   {4, 4, 1},
+   {4, 1, 1, 2}},
+  {"prismatic_biped", "prismatic_biped_controller_step", prismatic_biped_controller_step, prismatic_biped_controller_begin,
+   prismatic_biped_trunk_regularity, 3, ZK_PRISMATIC_BIPED_N_OPT, ZK_PRISMATIC_BIPED_N_MEM, 4,
+   {4, 4, 1},
+   {4, 1, 1, 2}},
+};
+#define ZK_N_CONTROLLERS (sizeof(ZK_CONTROLLERS) / sizeof(ZK_CONTROLLERS[0]))
+
+/* The index of name's controller step, or -1 with the error set. */
+static int zk_controller(const char* name) {
+  size_t i;
+  for (i = 0; i < ZK_N_CONTROLLERS; ++i) if (strcmp(ZK_CONTROLLERS[i].name, name) == 0) return (int)i;
+  PyErr_Format(PyExc_ValueError, "no compiled controller step for model %s (the bipeds have one)", name);
+  return -1;
+}
+
+/* An input of exactly size finite values (shape (size,), or a scalar when size is 1) as a float64
+ * array (a new reference), or NULL with a one-line error naming fn's argument. */
+static PyArrayObject* zk_port(PyObject* obj, const char* fn, const char* name, npy_intp size) {
+  PyArrayObject* a = zk_as_array(obj, fn, name);
+  npy_intp j;
+  const double* v;
+  if (a == NULL) return NULL;
+  if (!((PyArray_NDIM(a) == 1 && PyArray_DIM(a, 0) == size) || (PyArray_NDIM(a) == 0 && size == 1))) {
+    PyErr_Format(PyExc_ValueError, "%s: argument '%s' must have shape (%zd,), got an array of %d dimension(s) "
+                 "and %zd values", fn, name, (Py_ssize_t)size, PyArray_NDIM(a), (Py_ssize_t)PyArray_SIZE(a));
+    Py_DECREF(a);
+    return NULL;
+  }
+  v = (const double*)PyArray_DATA(a);
+  for (j = 0; j < size; ++j) {
+    if (!isfinite(v[j])) {
+      PyErr_Format(PyExc_ValueError, "%s: argument '%s' has a non-finite value at index %zd", fn, name, (Py_ssize_t)j);
+      Py_DECREF(a);
+      return NULL;
+    }
+  }
+  return a;
+}
+
+/* The controller's memory: a writable C-contiguous native float64 array of shape (n_mem,), used in
+ * place (it carries the step's state from one call to the next); NULL with the error set. */
+static double* zk_memory(PyObject* obj, const char* fn, int n_mem) {
+  PyArrayObject* a = (PyArrayObject*)obj;
+  if (!PyArray_CheckExact(obj) || PyArray_TYPE(a) != NPY_DOUBLE || !PyArray_IS_C_CONTIGUOUS(a) ||
+      !PyArray_ISNOTSWAPPED(a) || !PyArray_ISWRITEABLE(a) || PyArray_NDIM(a) != 1 || PyArray_DIM(a, 0) != n_mem) {
+    PyErr_Format(PyExc_ValueError, "%s: argument 'mem' must be a writable C-contiguous native float64 array "
+                 "of shape (%d,) (it is updated in place)", fn, n_mem);
+    return NULL;
+  }
+  return (double*)PyArray_DATA(a);
+}
+
+/* controller_step(name, opt, mem, q, dq, t) -> (event code, tau, delta, sigma, foot_ref); mem updated in
+ * place. The outputs of an unreachable or singular step are NaN where the step wrote nothing. */
+static PyObject* zk_controller_step(PyObject* self, PyObject* args) {
+  const char* name;
+  PyObject *opt_obj, *mem_obj, *in_obj[ZK_STEP_IN], *out[ZK_STEP_OUT] = {0}, *result = NULL;
+  PyArrayObject *opt = NULL, *in[ZK_STEP_IN] = {0};
+  zk_real* res[ZK_STEP_OUT];
+  double* mem;
+  int c, i, j, event;
+  (void)self;
+  if (!PyArg_ParseTuple(args, "sOOOOO", &name, &opt_obj, &mem_obj, &in_obj[0], &in_obj[1], &in_obj[2])) return NULL;
+  if ((c = zk_controller(name)) < 0) return NULL;
+  opt = zk_port(opt_obj, ZK_CONTROLLERS[c].step_name, "opt", ZK_CONTROLLERS[c].n_opt);
+  mem = opt ? zk_memory(mem_obj, ZK_CONTROLLERS[c].step_name, ZK_CONTROLLERS[c].n_mem) : NULL;
+  if (mem == NULL) goto done;
+  for (i = 0; i < ZK_STEP_IN; ++i) {
+    in[i] = zk_port(in_obj[i], ZK_CONTROLLERS[c].step_name, ZK_STEP_IN_NAME[i], ZK_CONTROLLERS[c].in_size[i]);
+    if (in[i] == NULL) goto done;
+  }
+  for (j = 0; j < ZK_STEP_OUT; ++j) {
+    npy_intp dims[1];
+    dims[0] = ZK_CONTROLLERS[c].out_size[j];
+    out[j] = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+    if (out[j] == NULL) goto done;
+    res[j] = (zk_real*)PyArray_DATA((PyArrayObject*)out[j]);
+    for (i = 0; i < dims[0]; ++i) res[j][i] = NAN;
+  }
+  event = ZK_CONTROLLERS[c].step((const zk_real*)PyArray_DATA(opt), mem,
+                                 (const zk_real*)PyArray_DATA(in[0]),
+                                 (const zk_real*)PyArray_DATA(in[1]),
+                                 (const zk_real*)PyArray_DATA(in[2]), res[0], res[1], res[2], res[3]);
+  result = PyTuple_New(ZK_STEP_OUT + 1);
+  if (result == NULL) goto done;
+  PyTuple_SET_ITEM(result, 0, PyLong_FromLong(event));
+  for (j = 0; j < ZK_STEP_OUT; ++j) {
+    PyObject* value = out[j];
+    if (ZK_CONTROLLERS[c].out_size[j] == 1) {
+      value = PyFloat_FromDouble(res[j][0]);
+      Py_DECREF(out[j]);
+    }
+    out[j] = NULL;
+    if (value == NULL) {
+      Py_CLEAR(result);
+      goto done;
+    }
+    PyTuple_SET_ITEM(result, j + 1, value);
+  }
+done:
+  Py_XDECREF(opt);
+  for (i = 0; i < ZK_STEP_IN; ++i) Py_XDECREF(in[i]);
+  for (j = 0; j < ZK_STEP_OUT; ++j) Py_XDECREF(out[j]);
+  return result;
+}
+
+/* controller_begin(name, mem, foot, rear, x_start): a single-support phase begins (mem in place). */
+static PyObject* zk_controller_begin(PyObject* self, PyObject* args) {
+  const char* name;
+  PyObject* mem_obj;
+  double foot, rear, x_start, *mem;
+  int c;
+  (void)self;
+  if (!PyArg_ParseTuple(args, "sOddd", &name, &mem_obj, &foot, &rear, &x_start)) return NULL;
+  if ((c = zk_controller(name)) < 0) return NULL;
+  if (!isfinite(foot) || !isfinite(rear) || !isfinite(x_start)) {
+    PyErr_Format(PyExc_ValueError, "%s_controller_begin: foot, rear and x_start must be finite, got %g, %g, %g",
+                 name, foot, rear, x_start);
+    return NULL;
+  }
+  if ((mem = zk_memory(mem_obj, ZK_CONTROLLERS[c].step_name, ZK_CONTROLLERS[c].n_mem)) == NULL) return NULL;
+  ZK_CONTROLLERS[c].begin(mem, foot, rear, x_start);
+  Py_RETURN_NONE;
+}
+
+/* trunk_regularity(name, q, p) -> |det J| / (|J1| |J2|) of the trunk chain at q. */
+static PyObject* zk_trunk_regularity(PyObject* self, PyObject* args) {
+  const char* name;
+  PyObject *q_obj, *p_obj, *result = NULL;
+  PyArrayObject *q = NULL, *p = NULL;
+  int c;
+  (void)self;
+  if (!PyArg_ParseTuple(args, "sOO", &name, &q_obj, &p_obj)) return NULL;
+  if ((c = zk_controller(name)) < 0) return NULL;
+  q = zk_port(q_obj, "trunk_regularity", "q", ZK_CONTROLLERS[c].n);
+  p = q ? zk_port(p_obj, "trunk_regularity", "p", ZK_CONTROLLERS[c].n_p) : NULL;
+  if (p != NULL)
+    result = PyFloat_FromDouble(ZK_CONTROLLERS[c].regularity((const zk_real*)PyArray_DATA(q), (const zk_real*)PyArray_DATA(p)));
+  Py_XDECREF(q);
+  Py_XDECREF(p);
+  return result;
+}
+
 static PyMethodDef zk_methods[] = {
   {"rollout", zk_rollout, METH_VARARGS, "rollout(name, p, opt, rec) -> (event, rows): a model's compiled rollout"},
   {"call", (PyCFunction)(void (*)(void))zk_call, METH_FASTCALL, "call(index, *inputs): a generated function"},
+  {"controller_step", zk_controller_step, METH_VARARGS,
+   "controller_step(name, opt, mem, q, dq, t) -> (event, tau, delta, sigma, foot_ref): a biped's compiled controller step"},
+  {"controller_begin", zk_controller_begin, METH_VARARGS,
+   "controller_begin(name, mem, foot, rear, x_start): a biped's single-support phase begins"},
+  {"trunk_regularity", zk_trunk_regularity, METH_VARARGS, "trunk_regularity(name, q, p): the trunk chain's regularity"},
   {NULL, NULL, 0, NULL}
 };
 
@@ -851,6 +1019,6 @@ PyMODINIT_FUNC PyInit__zmpkit(void) {
   if (names == NULL) return NULL;
   for (i = 0; i < ZK_N_FUNCTIONS; ++i) PyTuple_SET_ITEM(names, i, PyUnicode_FromString(ZK_FUNCTIONS[i].name));
   PyModule_AddObject(m, "FUNCTIONS", names);
-  PyModule_AddStringConstant(m, "DIGEST", "adba2b42cc548eaf");
+  PyModule_AddStringConstant(m, "DIGEST", "2a356f3416a47ebb");
   return m;
 }

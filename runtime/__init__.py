@@ -228,7 +228,7 @@ def sweep(name="articulated", **options):
 def __getattr__(name):
     """``runtime.mujoco`` and ``runtime.sweeps`` on first use (the mujoco package itself only loads when
     a MuJoCo function runs)."""
-    if name in ("mujoco", "sweeps", "plots", "walk"):
+    if name in ("mujoco", "sweeps", "plots", "walk", "controller"):
         import importlib
         return importlib.import_module(f"{__name__}.{name}")
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -42,6 +42,7 @@ import time
 import numpy as np
 
 from . import _models, load
+from .controller import Controller, trunk_regularity
 from . import walk
 
 LINK_MASS = 1e-3  # kg: a massless leg's link (the issue's 1 g links; MuJoCo needs mass on every moving body)
@@ -574,59 +575,6 @@ class _Chains:
         return q, dq
 
 
-class _BipedController:
-    """The biped rollout's controller (derive/codegen/templates/rollout_biped.c.jinja), one call per
-    sample: the trunk's progress drives the swing foot's path (the generated NAME_swing_path), the
-    swing references follow by inverse kinematics and the Jacobian, then the compiled law
-    (NAME_control, solved twice with the accelerations it commanded, or NAME_massless_control)."""
-
-    def __init__(self, model, opts, constants, sink):
-        self.chains = _Chains(model, constants)
-        self.model, self.opts, self.massless = model, opts, opts["controller"] == "massless"
-        low, high = opts["heel"] + opts["margin"], opts["toe"] - opts["margin"]
-        self.sole = [low, high] if self.massless else [opts["heel"], opts["toe"], opts["margin"]]
-        self.gains = [opts["k_px"], opts["k_vx"], opts["k_py"], opts["k_vy"]]
-        self.swing_gains = [opts["k_ps"], opts["k_vs"]]
-        self.sink = sink
-        self.step(foot=0.0, rear=-opts["step_length"], x_start=opts["x0"])
-
-    def step(self, foot, rear, x_start):
-        """A single support phase begins: the stance ankle at x = foot, the swing foot at rear from it."""
-        self.foot, self.fresh = foot, True
-        self.path = [x_start, self.opts["step_trigger"], rear, self.opts["step_length"], self.opts["clearance"],
-                     self.sink]
-
-    def __call__(self, q, dq, t):
-        """(tau, delta, sigma, swing foot reference) at time t; None where the swing foot's path is out
-        of reach or singular (the C's unreachable and singular)."""
-        c, model, o = self.chains, self.model, self.opts
-        pos, vel = c.trunk(q, dq)
-        sigma, foot_ref, foot_vel, _ = model.swing_path([pos[0], vel[0], 0.0], self.path)
-        q_ref = c.place_foot(q, foot_ref)
-        if q_ref is None:
-            return None
-        dq_ref = np.array(dq, float)
-        try:
-            dq_ref[c.swing] = c.swing_rates(q_ref, dq[c.stance], foot_vel)
-        except np.linalg.LinAlgError:
-            return None
-        drift = model.swing_foot_drift(q_ref, dq_ref)
-        ddq = np.zeros(c.n) if self.fresh else (dq - self.dq_prev) / o["dt"]
-        trunk_acc = 0.0 if self.fresh else (vel[0] - self.vx_prev) / o["dt"]
-        self.dq_prev, self.vx_prev, self.fresh = np.array(dq, float), vel[0], False
-        ref = [o["x0"] + o["v_ref"] * t - self.foot, o["v_ref"], o["y_ref"]]
-        for _ in range(1 if self.massless else 2):
-            acc = model.swing_path([pos[0], vel[0], trunk_acc], self.path)[3] - drift
-            swing_ref = np.concatenate([q_ref[c.swing], dq_ref[c.swing], c.swing_rates(q_ref, ddq[c.stance], acc)])
-            if self.massless:
-                tau, delta, _ = model.massless_control(q, dq, ref, self.gains, self.sole, swing_ref, self.swing_gains,
-                                                       ddq[c.stance])
-            else:
-                tau, delta, ddq, trunk = model.control(q, dq, ref, self.gains, self.sole, swing_ref, self.swing_gains)
-                trunk_acc = trunk[0]
-        return tau, float(delta), float(sigma), foot_ref
-
-
 def _reroot(mj, data, chains, q_guess, addresses=None):
     """Support exchange: the same robot, in the same configuration and motion, with MuJoCo's tree
     rooted at the other foot (the export's tree always hangs from the stance foot): the new stance
@@ -674,7 +622,8 @@ def _reroot(mj, data, chains, q_guess, addresses=None):
 
 def walk_biped(name, entry, warned, **options):
     """A biped walking its steps in MuJoCo under the compiled controller of its rollout
-    (``controller`` mass_aware or massless, :class:`_BipedController`). Each MuJoCo step reads (q, dq)
+    (``controller`` mass_aware or massless: NAME_controller_step, the C rollout's own, through
+    :class:`zmpkit.runtime.controller.Controller`). Each MuJoCo step reads (q, dq)
     in the stance foot's frame from the joints, calls the controller, applies the mapped joint forces
     J^-T tau (and a level-holding servo on the swing ankle, a joint of MuJoCo's only) and steps. The
     swing path ends ``sink`` (default SINK) below the ground; support is exchanged at touchdown: once
@@ -685,9 +634,10 @@ def walk_biped(name, entry, warned, **options):
     in each (default 1: dt = TIMESTEP). Events: the runtime's, measured in MuJoCo: tip (the
     stance foot pitches past TIP_PITCH), slip (it slides SLIP in a step), foot_lift (its sole carries
     nothing), scuff (the swing sole touches the ground with its path above ground_tolerance), fell,
-    out_of_range, unreachable, singular, not_finite, timeout."""
+    out_of_range, unreachable, singular (as the C rollout: the swing chain's Jacobian singular in the
+    controller, or the trunk chain's regularity below singular_min), not_finite, timeout."""
     export = _export_options(options)
-    sink = walk._check_number("sink", options.pop("sink", SINK), 0.0, 1e-2, False)
+    options.setdefault("sink", SINK)
     substeps = options.pop("substeps", 1)
     if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or not 1 <= substeps <= 100:
         raise ValueError(f"option 'substeps' must be a whole number from 1 to 100, got {substeps!r}")
@@ -703,8 +653,7 @@ def walk_biped(name, entry, warned, **options):
         frictionloss=opts["coulomb"], **export, **opts["params"]))
     data = mujoco.MjData(mj)
     plant = load(name, **opts["params"])
-    controller = _BipedController(load(name, **{**opts["params"], **opts["controller_params"]}), opts, constants,
-                                  sink)
+    controller = Controller(name, **opts)
     chains = _Chains(plant, constants)
     start = chains.support([opts["x0"], opts["y0"]], [opts["vx0"], opts["vy0"]], -opts["step_length"],
                            opts["q_guess"])
@@ -713,9 +662,11 @@ def walk_biped(name, entry, warned, **options):
                          f"puts the trunk at ({opts['x0']}, {opts['y0']}) with the swing foot a step behind")
     q, dq = start
     set_state(mj, data, plant, q, dq)
-    first = controller(q, dq, 0.0)
-    controller.fresh = True
-    data.ctrl[:n] = plant.joint_forces(q, first[0])
+    first = controller(q, dq, 0.0)  # the torques MuJoCo settles under; the walk's first sample begins afresh
+    if first[0] is not None:
+        raise ValueError(f"options 'x0', 'y0', 'q_guess': the controller cannot begin at the start ({first[0]})")
+    controller.begin(0.0, -opts["step_length"], opts["x0"])
+    data.ctrl[:n] = plant.joint_forces(q, first[1])
     settle(mj, data)
     ids = {key: mj.geom(key).id for key in ("sole", "swing_sole")}
     stance_foot, swing_foot, trunk_site = mj.body("foot").id, mj.body("swing_foot").id, mj.site("trunk").id
@@ -737,15 +688,13 @@ def walk_biped(name, entry, warned, **options):
     for k in range(rows):
         t = k * opts["dt"]
         q, dq = read_state(data, plant, q, addresses)
-        try:
-            out = controller(q, dq, t) if np.all(np.isfinite(q)) and np.all(np.isfinite(dq)) else None
-        except ValueError:  # a compiled call undefined at this state (an output not finite): the C's not_finite
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq))):
             event = "not_finite"
             break
-        if out is None:
-            event = "unreachable" if np.all(np.isfinite(q)) else "not_finite"
+        failed, tau, delta, sigma, foot_ref = controller(q, dq, t)
+        if failed:  # unreachable, singular (the swing chain's Jacobian) or not_finite, as in the C rollout
+            event = failed
             break
-        tau, delta, sigma, foot_ref = out
         data.ctrl[:n] = plant.joint_forces(q, tau)
         foot_x, foot_pitch = data.qpos[0], data.qpos[2]
         for sub in range(substeps):  # the control held over the sample; the swing ankle's servo at every step
@@ -779,6 +728,9 @@ def walk_biped(name, entry, warned, **options):
         if abs(row["foot_slip"]) > SLIP:
             event = "slip"
             break
+        if trunk_regularity(plant, q) < opts["singular_min"]:
+            event = "singular"
+            break
         if np.any(q < limits[:, 0]) or np.any(q > limits[:, 1]):
             event = "out_of_range"
             break
@@ -798,15 +750,15 @@ def walk_biped(name, entry, warned, **options):
                 break
             q = landed[0]
             planted = data.qpos[0]
-            controller.step(foot=data.qpos[0], rear=chains.model.swing_foot(q)[0],
-                            x_start=chains.trunk(q, landed[1])[0][0])
+            controller.begin(foot=data.qpos[0], rear=chains.model.swing_foot(q)[0],
+                             x_start=chains.trunk(q, landed[1])[0][0])
             steps += 1
             stepped = landing = True
     wall = time.perf_counter() - begun
     order = [key for key in walk.record_names(name) if key in cols] + sorted(set(cols) - set(walk.record_names(name)))
     cols = {key: cols[key][:kept] for key in order}  # the runtime's record columns first, in its order
     result = walk.Rollout(name, cols, None if event == "none" else (event, k * opts["dt"]),
-                          {**opts, "sink": sink, "substeps": substeps, "engine": "mujoco"})
+                          {**opts, "substeps": substeps, "engine": "mujoco"})
     # the runtime's figures over the samples with a centre of pressure (none once the foot carries nothing)
     result.summary = {**walk.SUMMARIES["biped"](result.finite_part(), wall), **cop_summary(result)}
     return result

@@ -131,6 +131,66 @@ def _n_max(options, rule):
     return int(round(min(rule["factor"] * nominal + rule["margin"], rule["cap"]) / options["dt"])) + 1
 
 
+class Controller:
+    """The controller of one sample (its own parameters), with the memory it keeps between samples
+    (the last sample's velocities and trunk speed, the support phase): the oracle of the compiled
+    NAME_controller_step. ``options`` as :func:`rollout` takes them."""
+
+    def __init__(self, name, options, constants):
+        o = self.o = options
+        if o.get("sink", 0.0) != 0.0:
+            raise ValueError("the reference's swing path ends on the ground: option 'sink' must be 0")
+        self.model = runtime.load(name, **{**o["params"], **o["controller_params"]})
+        self.chains = _Chains(self.model, constants)
+        self.massless = o["controller"] == "massless"
+        self.gains = np.array([o["k_px"], o["k_vx"], o["k_py"], o["k_vy"]])
+        self.swing_gains = np.array([o["k_ps"], o["k_vs"]])
+        low, high = o["heel"] + o["margin"], o["toe"] - o["margin"]
+        self.sole = np.array([low, high]) if self.massless else np.array([o["heel"], o["toe"], o["margin"]])
+        self.begin(0.0, -o["step_length"], o["x0"])
+
+    def begin(self, foot, rear, x_start):
+        """A single support phase begins: its first sample has no last one to difference."""
+        self.foot, self.rear, self.x_start, self.fresh = foot, rear, x_start, True
+
+    def step(self, q, dq, t):
+        """(event, tau, delta, sigma, foot_ref): event None, "unreachable" or "singular"."""
+        o, ctl, ctl_model = self.o, self.chains, self.model
+        dt, step, trigger = o["dt"], o["step_length"], o["step_trigger"]
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq))):
+            return "unreachable", None, None, None, None  # no swing posture is solved from a state not finite
+        pos, J = ctl.trunk(q)
+        vx = J[0, 0] * dq[0] + J[0, 1] * dq[1]
+        rate = 1 / (trigger - self.x_start) if trigger > self.x_start else 0.0  # a step begun past the trigger is over
+        sigma = min(max((pos[0] - self.x_start) * rate, 0.0), 1.0) if rate > 0 else 1.0
+        foot_ref, slope, curve = swing_path(sigma, self.rear, step, o["clearance"])
+        q_ref = ctl.place(1, q, foot_ref)
+        if q_ref is None:
+            return "unreachable", None, None, sigma, foot_ref
+        dq_ref, dq_swing = dq.copy(), ctl.swing_rates(q_ref, dq, slope * vx * rate)
+        if dq_swing is None:
+            return "singular", None, None, sigma, foot_ref
+        dq_ref[2:] = dq_swing
+        drift = ctl_model.swing_foot_drift(q_ref, dq_ref)
+        ddq = np.zeros(4) if self.fresh else (dq - self.dq_prev) / dt
+        xdd = 0.0 if self.fresh else (vx - self.vx_prev) / dt
+        ref = np.array([o["x0"] + o["v_ref"] * t - self.foot, o["v_ref"], o["y_ref"]])
+        for _ in range(1 if self.massless else 2):
+            foot_acc = curve * (vx * rate) * (vx * rate) + slope * xdd * rate - drift
+            ddq_swing = ctl.swing_rates(q_ref, ddq, foot_acc)
+            if ddq_swing is None:
+                return "singular", None, None, sigma, foot_ref
+            swing_ref = np.concatenate([q_ref[2:], dq_ref[2:], ddq_swing])
+            if self.massless:
+                tau, delta, _ = ctl_model.massless_control(q, dq, ref, self.gains, self.sole, swing_ref,
+                                                           self.swing_gains, ddq[:2])
+            else:
+                tau, delta, ddq, acc = ctl_model.control(q, dq, ref, self.gains, self.sole, swing_ref, self.swing_gains)
+                xdd = acc[0]
+        self.dq_prev, self.vx_prev, self.fresh = np.array(dq, float), vx, False
+        return None, tau, delta, sigma, foot_ref
+
+
 def rollout(name, options):
     """(record columns {name: array}, event name, event time or None) of ``name``'s walk with
     ``options``; the event "none" when the steps were walked."""
@@ -139,66 +199,27 @@ def rollout(name, options):
     constants, events = table["constants"], [e["name"] for e in man["events"]]
     o = options
     plant_model = runtime.load(name, **o["params"])
-    ctl_model = runtime.load(name, **{**o["params"], **o["controller_params"]})
-    plant, ctl = _Chains(plant_model, constants), _Chains(ctl_model, constants)
+    plant, controller = _Chains(plant_model, constants), Controller(name, o, constants)
     limits = list(plant_model.limits.values())
-    massless = o["controller"] == "massless"
     dt, step, trigger = o["dt"], o["step_length"], o["step_trigger"]
     low, high = o["heel"] + o["margin"], o["toe"] - o["margin"]
-    gains = np.array([o["k_px"], o["k_vx"], o["k_py"], o["k_vy"]])
-    swing_gains = np.array([o["k_ps"], o["k_vs"]])
-    sole = np.array([low, high]) if massless else np.array([o["heel"], o["toe"], o["margin"]])
     viscous, coulomb = np.array(o["viscous"]), np.array(o["coulomb"])
 
     def forces(tau, dq):
         return tau - viscous * dq - coulomb * np.sign(dq)
 
-    rear, foot, steps, stepped, fresh = -step, 0.0, 0, False, True
-    start = plant.support(np.array([o["x0"], o["y0"]]), np.array([o["vx0"], o["vy0"]]), rear, o["q_guess"])
+    foot, steps, stepped = 0.0, 0, False
+    start = plant.support(np.array([o["x0"], o["y0"]]), np.array([o["vx0"], o["vy0"]]), -step, o["q_guess"])
     if start is None:
         raise ValueError(f"{name}: no initial support posture from q_guess {o['q_guess']}")
     q, dq = start
-    x_start = x_ref0 = o["x0"]
-    dq_prev, vx_prev = dq.copy(), 0.0
     rows, event = [], "timeout"
     for k in range(_n_max(o, table["horizon"])):
         t = k * dt
         # -- the controller (its own parameters) ----------------------------------------------
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq))):
-            event = "unreachable"  # no swing posture can be solved from a state that is not finite
-            break
-        pos, J = ctl.trunk(q)
-        vx = J[0, 0] * dq[0] + J[0, 1] * dq[1]
-        rate = 1 / (trigger - x_start) if trigger > x_start else 0.0  # a step begun past the trigger is over
-        sigma = min(max((pos[0] - x_start) * rate, 0.0), 1.0) if rate > 0 else 1.0
-        foot_ref, slope, curve = swing_path(sigma, rear, step, o["clearance"])
-        q_ref = ctl.place(1, q, foot_ref)
-        if q_ref is None:
-            event = "unreachable"
-            break
-        dq_ref, dq_swing = dq.copy(), ctl.swing_rates(q_ref, dq, slope * vx * rate)
-        if dq_swing is None:
-            event = "singular"
-            break
-        dq_ref[2:] = dq_swing
-        drift = ctl_model.swing_foot_drift(q_ref, dq_ref)
-        ddq = np.zeros(4) if fresh else (dq - dq_prev) / dt
-        xdd = 0.0 if fresh else (vx - vx_prev) / dt
-        vx_prev = vx
-        ref = np.array([x_ref0 + o["v_ref"] * t - foot, o["v_ref"], o["y_ref"]])
-        for _ in range(1 if massless else 2):
-            foot_acc = curve * (vx * rate) * (vx * rate) + slope * xdd * rate - drift
-            ddq_swing = ctl.swing_rates(q_ref, ddq, foot_acc)
-            if ddq_swing is None:
-                break
-            swing_ref = np.concatenate([q_ref[2:], dq_ref[2:], ddq_swing])
-            if massless:
-                tau, delta, _ = ctl_model.massless_control(q, dq, ref, gains, sole, swing_ref, swing_gains, ddq[:2])
-            else:
-                tau, delta, ddq, acc = ctl_model.control(q, dq, ref, gains, sole, swing_ref, swing_gains)
-                xdd = acc[0]
-        if ddq_swing is None:
-            event = "singular"
+        failed, tau, delta, sigma, _ = controller.step(q, dq, t)
+        if failed:
+            event = failed
             break
         # -- the plant (its own parameters): what it does under the control ----------------------
         f = forces(tau, dq)
@@ -231,7 +252,6 @@ def rollout(name, options):
             event = "none"
         if event != "timeout":
             break
-        dq_prev, fresh = dq.copy(), False
         # RK4 of the plant, the control held, the friction of each stage's velocities
         def deriv(q_, dq_):
             return dq_, plant_model.forward_dynamics(q_, dq_, forces(tau, dq_))
@@ -253,8 +273,9 @@ def rollout(name, options):
                 event = "unreachable"
                 break
             q, dq = state
-            foot, rear, x_start = foot + sw[0], -sw[0], trunk[0]
-            steps, stepped, fresh = steps + 1, True, True
+            foot = foot + sw[0]
+            controller.begin(foot, -sw[0], trunk[0])
+            steps, stepped = steps + 1, True
     n = len(plant_model.coordinates)
     rec = np.array(rows).reshape(len(rows), -1)
     columns, at = {}, 0

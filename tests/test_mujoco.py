@@ -204,6 +204,22 @@ def test_the_massless_law_falls_in_its_first_step_in_mujoco(biped_walks):
     assert compiled.event[0] == "tip" and compiled.steps == r.steps
 
 
+def test_a_biped_walk_in_mujoco_ends_singular_where_the_trunk_chain_is():
+    """The C rollout's singular test in the MuJoCo loop: the trunk chain's regularity below singular_min
+    (the default walk's falls from 0.859 to 0.816 in its first steps) ends both runs singular, the
+    MuJoCo one at the first sample whose measured coordinates are below it."""
+    from zmpkit.runtime.controller import trunk_regularity
+    SINGULAR_MIN = 0.84
+    r = zm.simulate("articulated_biped", singular_min=SINGULAR_MIN, steps=3)
+    compiled = runtime.simulate("articulated_biped", singular_min=SINGULAR_MIN, dt=zm.TIMESTEP, margin=zm.MARGIN,
+                                steps=3)
+    assert r.event[0] == compiled.event[0] == "singular" and r.t[-1] > 0.1
+    leg = runtime.load("articulated_biped")
+    regularity = [trunk_regularity(leg, q) for q in r.q]
+    assert regularity[-1] < SINGULAR_MIN <= min(regularity[:-1])
+    assert abs(r.event[1] - compiled.event[1]) <= 10 * zm.TIMESTEP  # measured: the same sample (0.347 s)
+
+
 def test_support_exchange_keeps_every_body_where_it_is_and_as_it_moves():
     """Rerooting MuJoCo's tree at the swing foot changes coordinates, not the robot: every body origin's
     position and velocity and both feet's pitch and pitch rate are kept (to rounding), and the feet

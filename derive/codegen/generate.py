@@ -137,7 +137,18 @@ def _rollout_context(name, entry):
             "p_default": [repr(float(x["value"])) for x in entry["parameters"]],
             "user_default": {k: [repr(v) for v in vs] for k, vs in values.items()},
             "opt_default": [repr(v) for v in packed], "csv_header": ",".join(header),
-            "ops": [(f["symbol"], f["operations"]) for f in entry["functions"]]}
+            "ops": [(f["symbol"], f["operations"]) for f in entry["functions"]],
+            "controller": _controller_context(layout)}
+
+
+def _controller_context(layout):
+    """A biped's controller step for the templates: its ports and memory (offset, size, doc)."""
+    if "controller" not in layout:
+        return None
+    docs = {c.name: c.doc for part in layouts.KINDS[layout["kind"]]["controller"].values() for c in part}
+    step = layout["controller"]
+    return {**{key: [{**c, "doc": docs[c["name"]]} for c in step[key]] for key in ("inputs", "outputs", "memory")},
+            "n_memory": step["n_memory"]}
 
 
 def default_options(kind, entry):

@@ -3,7 +3,9 @@
 A rollout kind (``leg``: the walking legs of Section 4; ``biped``: the whole robot with massive
 legs, plant and controller apart (issue 9); ``point_mass``: Sections 2-3) has
 options (those marked ``packed`` travel to C, in this order, in one ``opt`` vector), record
-columns (one row per sample), constants, and a horizon rule. The events are common to all
+columns (one row per sample), constants, and a horizon rule; a biped also its controller step's
+ports and memory (``controller``: NAME_controller_step, which its rollout, the MuJoCo loop and an
+embedded loop call). The events are common to all
 kinds. The templates render the C enums from this table, ``manifest.json`` carries it, and the
 runtime packs options, names events and reads records from the manifest alone.
 
@@ -117,6 +119,8 @@ BIPED = dict(
         Option("margin", "sole margin [m]: delta is saturated to [heel + margin, toe - margin]", default=0.0,
                low=0.0, high=0.5),
         Option("clearance", "swing foot's highest point above the ground [m]", default=0.02, low=0.0, high=0.2),
+        Option("sink", "how far below the ground the swing foot's path ends [m] (in MuJoCo, so that the landing "
+               "foot takes load; default there 3e-5)", default=0.0, low=0.0, high=1e-2),
         Option("mu", "friction coefficient of the stance foot: slip if |f_x| > mu f_y", default=0.6, low=0.0,
                strict=True),
         Option("k_ps", "swing servo position gain: ddq_s = ddq_s_ref + k_ps (q_s_ref - q_s) + k_vs (...)", low=0.0,
@@ -146,6 +150,23 @@ BIPED = dict(
     constants=dict(newton_iterations=50, newton_tolerance=1e-12, zmp_tolerance=1e-9, ground_tolerance=1e-3),
     horizon=LEG["horizon"],
     behind=LEG["behind"],
+    # The controller step (NAME_controller_step in NAME_rollout.c, one call per sample; the rollout's and
+    # MuJoCo's): its ports besides opt and memory, and the memory it carries from sample to sample.
+    controller=dict(
+        inputs=(Column("q", "coordinates (stance 0, 1; swing 2, 3)", size="n"), Column("dq", "velocities", size="n"),
+                Column("t", "time [s]: the trunk's reference is x0 + v_ref t - foot")),
+        outputs=(Column("tau", "generalised forces", size="n"),
+                 Column("delta", "the ZMP commanded, from the stance ankle [m]"),
+                 Column("sigma", "the trunk's progress through the step, 0 at lift to 1 at landing"),
+                 Column("foot_ref", "the swing foot's reference (x, y), from the stance ankle [m]", size=2)),
+        memory=(Column("dq_prev", "the velocities of the last sample (the accelerations by finite difference)",
+                       size="n"),
+                Column("vx_prev", "the trunk's x velocity of the last sample"),
+                Column("fresh", "1 at a support phase's first sample (no last sample: accelerations 0)", kind="bool"),
+                Column("foot", "the stance ankle's x, world frame [m]"),
+                Column("rear", "where the swing foot lifted, from the stance ankle [m]"),
+                Column("x_start", "the trunk's x at the phase's start, from the stance ankle [m]")),
+    ),
 )
 
 POINT_MASS = dict(
@@ -199,7 +220,12 @@ def model_layout(kind, n, n_p):
     layout = KINDS[kind]
     options, n_opt = offsets(layout["options"], n, n_p)
     record, width = offsets(layout["record"], n, n_p)
-    return {"kind": kind, "options": options, "n_opt": n_opt, "record": record, "width": width}
+    out = {"kind": kind, "options": options, "n_opt": n_opt, "record": record, "width": width}
+    if "controller" in layout:  # the controller step's ports and memory, laid out for this model
+        ports = layout["controller"]
+        out["controller"] = {"inputs": offsets(ports["inputs"], n, n_p)[0], "outputs": offsets(ports["outputs"], n, n_p)[0],
+                             "memory": offsets(ports["memory"], n, n_p)[0], "n_memory": offsets(ports["memory"], n, n_p)[1]}
+    return out
 
 
 def manifest_tables():
@@ -214,7 +240,9 @@ def manifest_tables():
     kinds = {kind: {"options": [plain(o) for o in layout["options"]],
                     "record": [plain(c) for c in layout["record"]],
                     "constants": layout["constants"], "horizon": layout["horizon"],
-                    "behind": [list(pair) for pair in layout["behind"]]}
+                    "behind": [list(pair) for pair in layout["behind"]],
+                    **({"controller": {key: [plain(c) for c in ports] for key, ports in layout["controller"].items()}}
+                       if "controller" in layout else {})}
              for kind, layout in KINDS.items()}
     return {"rollouts": kinds, "events": [{"code": i, "name": n, "doc": d} for i, (n, d) in enumerate(EVENTS)],
             "max_samples": MAX_SAMPLES}
