@@ -14,22 +14,23 @@ generated from a factored form of the same function instead:
 3. ``sympy.cse`` across all outputs of a function shares what they have in common (the
    determinant of the mass matrix, the trig calls).
 
-Every compacted polynomial is checked equal to its normal form exactly in the trig ring, so a
-bug here fails the regeneration rather than the numbers.
+The form generated is checked to compute the normal form exactly (same_form.py): in the trig ring,
+its shared subexpressions substituted back, so a bug in any step here fails the regeneration
+rather than the numbers.
 
 Functions too big to expand (the bipeds', shared factors of an LDL^T solve) keep their derived form
 and get step 3 alone: ``sympy.cse`` over the graph, which rewrites nothing but where a value is
-computed (and the sign a sum is written with); that form is checked against the graph it came
-from at seeded random points (a slip in how it is put together fails the regeneration).
+computed (and the sign a sum is written with); that form is checked exactly too, as the same graph
+once both are in a canonical form (a slip in how it is put together fails the regeneration).
 """
 from __future__ import annotations
 
 import casadi as ca
-import numpy as np
 import sympy as sp
 from sympy.simplify.fu import TR8, TR9
 
 from ..trig import TrigRing
+from .same_form import equal_as_graphs, equal_in_ring
 from .to_casadi import Translator
 
 _TRIG = (sp.sin, sp.cos)
@@ -44,7 +45,8 @@ def compact_function(outputs):
     expressions: the cheapest (by :func:`cost`) of the compact form with sin/cos of angle sums
     (``sin(theta1 - theta2)``), the same with every sum expanded into sin/cos of single angles
     (fewer distinct arguments, each one sincos call), and the normal form as it is."""
-    return min(candidates(outputs).values(), key=lambda form: cost(_function(*form)))
+    outputs = [sp.sympify(e) for e in outputs]
+    return check(min(candidates(outputs).values(), key=lambda form: cost(_function(*form))), outputs)
 
 
 MAX_NODES = 2000  # tree nodes past which the expanded-polynomial rewriting is not tried
@@ -57,9 +59,8 @@ def candidates(outputs):
     them into polynomials to refactor them would take minutes and undo the sharing."""
     outputs = [sp.sympify(e) for e in outputs]
     if _tree_nodes(outputs, MAX_NODES) > MAX_NODES:
-        return {"normal form, shared": _same_values(_cse(outputs), outputs), "normal form": ([], outputs)}
-    angles = sorted(set().union(*(_angles(e) for e in outputs)), key=str)
-    compactor = _Compactor(TrigRing(angles))
+        return {"normal form, shared": _cse(outputs), "normal form": ([], outputs)}
+    compactor = _Compactor(TrigRing(_angles_of(outputs)))
     sums = _economise_trig([_absorb_sign(compactor(e)) for e in outputs])
     singles = [e.xreplace({f: sp.expand_trig(f) for f in e.atoms(*_TRIG) if f.args[0].is_Add}) for e in sums]
     return {"angle sums": _cse(sums), "single angles": _cse(singles), "normal form": ([], outputs)}
@@ -75,24 +76,24 @@ def _tree_nodes(exprs, limit):
     return count
 
 
-CHECK_POINTS = 5  # seeded random points a shared form is compared with its graph at
-CHECK_TOLERANCE = 1e-9  # relative: the forms differ by rounding only (~1e-15)
-
-
-def _same_values(form, outputs):
-    """``form`` (a cse of ``outputs``), once its values equal those of ``outputs`` at
-    CHECK_POINTS seeded random points (every input in [0.5, 1.5]); CompactionError if not."""
-    free = _free(*form)
-    if free != _free([], outputs):
-        raise CompactionError(f"shared form has inputs {free}, its graph {_free([], outputs)}")
-    shared, plain = _function(*form), _function([], outputs)
-    rng = np.random.default_rng(0)
-    for _ in range(CHECK_POINTS):
-        point = list(rng.uniform(0.5, 1.5, len(free)))
-        a, b = (np.array([float(v) for v in f.call(point)]) for f in (shared, plain))
-        if not np.allclose(a, b, rtol=CHECK_TOLERANCE, atol=CHECK_TOLERANCE * max(1.0, np.abs(b).max())):
-            raise CompactionError(f"shared form differs from its graph at {dict(zip(free, point))}: {a} != {b}")
+def check(form, outputs):
+    """``form``, once it is shown exactly to compute ``outputs`` (same_form.py): in the trig ring,
+    or for trees past MAX_NODES (cse of the graph alone) as the same canonical graph; a
+    CompactionError naming the first output that differs if not."""
+    outputs = [sp.sympify(e) for e in outputs]
+    if _tree_nodes(outputs, MAX_NODES) > MAX_NODES:
+        wrong, where = equal_as_graphs(form, outputs), "as a graph"
+    else:
+        wrong, where = equal_in_ring(form, outputs, TrigRing(_angles_of(outputs))), "in the trig ring"
+    if wrong is not None:
+        raise CompactionError(f"compact form of output {wrong} differs from it {where}: "
+                              f"{_short(form[1][wrong])} != {_short(outputs[wrong])}")
     return form
+
+
+def _short(expr, limit=200):
+    text = str(expr)
+    return text if len(text) <= limit else text[:limit] + " ..."
 
 
 def form_counts(form):
@@ -157,6 +158,10 @@ def _angles(expr):
     return set().union(set(), *(f.args[0].free_symbols for f in sp.sympify(expr).atoms(*_TRIG)))
 
 
+def _angles_of(exprs):
+    return sorted(set().union(*(_angles(e) for e in exprs)), key=str)
+
+
 class _Compactor:
     def __init__(self, ring):
         self.ring = ring
@@ -185,8 +190,6 @@ class _Compactor:
         poly = self._atomize(expr, atoms)
         num, den = sp.fraction(sp.together(poly))
         out = self._polynomial(num) / (self._polynomial(den) if den != 1 else 1)
-        if not self.ring.is_zero(poly - out):
-            raise CompactionError(f"compact form {out} differs from {poly}")
         return out.xreplace({d: self(node) for d, node in atoms.items()})
 
     def _atomize(self, expr, atoms):

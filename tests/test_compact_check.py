@@ -1,0 +1,109 @@
+"""The compact form of every generated function is checked exactly (derive/codegen/same_form.py):
+a right form passes, and a wrong one fails, including one wrong by far less than any numeric
+comparison at a few points would notice."""
+import pytest
+import sympy as sp
+
+from zmpkit import derive
+from zmpkit.derive.codegen.compact import MAX_NODES, CompactionError, _tree_nodes, check, compact_function
+
+TINY = sp.Rational(1, 10**15)  # a product changed by 1e-15: rounding, to a numeric check
+
+
+def outputs(model, name):
+    function = next(f for f in derive.model(model).functions() if f.name == f"{model}_{name}")
+    return [sp.sympify(e) for port in function.outputs for e in port.symbols]
+
+
+@pytest.fixture(scope="module")
+def small():
+    """A function compacted by rewriting (angle sums, Horner), checked in the trig ring."""
+    exprs = outputs("articulated", "forward_dynamics")
+    assert _tree_nodes(exprs, MAX_NODES) <= MAX_NODES
+    return exprs, compact_function(exprs)
+
+
+@pytest.fixture(scope="module")
+def saturated():
+    """One with Min/Max of compacted arguments (the saturated delta)."""
+    exprs = outputs("articulated", "control")
+    assert any(e.has(sp.Min) for e in exprs)
+    return exprs, compact_function(exprs)
+
+
+@pytest.fixture(scope="module")
+def big():
+    """A biped graph past MAX_NODES, compacted by cse alone, checked as a canonical graph."""
+    exprs = outputs("prismatic_biped", "forward_dynamics")
+    assert _tree_nodes(exprs, MAX_NODES) > MAX_NODES
+    form = compact_function(exprs)
+    assert form[0], "the biped's form shares subexpressions"
+    return exprs, form
+
+
+def mutated(form, change):
+    """``form`` with the first replacement (else output) that ``change`` alters replaced."""
+    replacements, exprs = form
+    for i, (symbol, expr) in enumerate(replacements):
+        new = change(expr)
+        if new is not None and new != expr:
+            return replacements[:i] + [(symbol, new)] + replacements[i + 1:], exprs
+    for i, expr in enumerate(exprs):
+        new = change(expr)
+        if new is not None and new != expr:
+            return replacements, exprs[:i] + [new] + exprs[i + 1:]
+    raise AssertionError("no part of the form could be changed")
+
+
+def nudge_product(expr):
+    """The first product times 1 + TINY."""
+    mul = next((a for a in sp.preorder_traversal(expr) if a.is_Mul), None)
+    return None if mul is None else expr.xreplace({mul: mul * (1 + TINY)})
+
+
+def sin_to_cos(expr):
+    calls = sorted(expr.atoms(sp.sin), key=sp.default_sort_key)
+    return expr.xreplace({calls[0]: sp.cos(calls[0].args[0])}) if calls else None
+
+
+def swap_order(expr):
+    """a - b -> b - a in the first subtraction (a sign cse never moves alone)."""
+    add = next((a for a in sp.preorder_traversal(expr) if a.is_Add and len(a.args) == 2), None)
+    return None if add is None else expr.xreplace({add: -add})
+
+
+def test_right_forms_pass(small, saturated, big):
+    for exprs, form in (small, saturated, big):
+        assert check(form, exprs) is form
+
+
+@pytest.mark.parametrize("change", [nudge_product, sin_to_cos, swap_order])
+@pytest.mark.parametrize("which", ["small", "saturated", "big"])
+def test_a_wrong_form_fails(request, which, change):
+    exprs, form = request.getfixturevalue(which)
+    with pytest.raises(CompactionError, match="differs from it"):
+        check(mutated(form, change), exprs)
+
+
+def test_a_wrong_argument_of_min_fails(saturated):
+    exprs, form = saturated
+
+    def wrong_bound(expr):
+        m = next((a for a in sp.preorder_traversal(expr) if isinstance(a, sp.Min)), None)
+        return None if m is None else expr.xreplace({m: m.func(*[a + TINY if a.is_Symbol else a for a in m.args])})
+    with pytest.raises(CompactionError, match="in the trig ring"):
+        check(mutated(form, wrong_bound), exprs)
+
+
+def test_the_graph_check_accepts_what_cse_does_and_no_other_rewrite():
+    a, b, g, m, t = sp.symbols("a b g m t", real=True)
+    s = -a**2 * sp.cos(t) - b + g  # cse writes m*(...) as -m*(a**2*cos(t) + b - g)
+    exprs = [m * s + sp.sin(-a - b) / (m * s)**2, sp.Min(a, m * s) * (a + b + g), (a + b) * sp.cos(b - a)]
+    exprs += [e * sp.Integer(10) ** 40 for e in exprs]  # same sums again: shared, not re-expanded
+    padded = [e + sp.Add(*[sp.Symbol(f"x{i}") for i in range(MAX_NODES)]) for e in exprs]  # past MAX_NODES
+    form = sp.cse(padded, symbols=sp.numbered_symbols("zk_", real=True), order="canonical")
+    assert form[0]
+    assert check(form, padded) is form
+    expanded = [sp.expand(padded[0])] + padded[1:]  # equal, but a rewrite cse does not make
+    with pytest.raises(CompactionError, match="output 0 differs from it as a graph"):
+        check(([], expanded), padded)
