@@ -5,7 +5,8 @@ Run: python benchmarks/compact_forms.py [MODEL]
 For every function of the model, each candidate (sin/cos of angle sums, the same expanded into
 single angles, the normal form as derived) is written as typed C (derive/codegen/c_emit.py),
 compiled with gcc -O2 and timed over 10^6 seeded points (best of 7); the form the generator
-picks (fewest trig library calls, then arithmetic) is marked.
+picks (fewest trig library calls, then arithmetic) is marked. Every candidate is checked exactly
+against the normal form first (compact.check).
 """
 import ctypes
 import subprocess
@@ -17,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from zmpkit.derive.codegen.c_emit import function_body
-from zmpkit.derive.codegen.compact import candidates, compact_function, form_counts
+from zmpkit.derive.codegen.compact import candidates, check, compact_function, form_counts
 from zmpkit.derive.codegen.functions import all_specs
 
 N = 1_000_000
@@ -30,7 +31,8 @@ def c_source(spec, form, name):
                       + [f"out{j} + k * {p.size}" for j, p in enumerate(spec.outputs)])
     loop_params = ", ".join([f"const double* in{i}" for i in range(len(spec.inputs))]
                             + [f"double* out{j}" for j in range(len(spec.outputs))])
-    lines = [f"static void {name}_kernel({params}) {{"] + [f"  {s}" for s in body["locals"] + body["assignments"]]
+    trig = [f"zk_real zk_t[{max(1, len(body['trig']))}];"] + [f"zk_t[{j}] = {c};" for j, c in enumerate(body["trig"])]
+    lines = [f"static void {name}_kernel({params}) {{"] + [f"  {s}" for s in trig + body["locals"] + body["assignments"]]
     lines += ["}", f"void {name}(long n, {loop_params}) {{ long k; for (k = 0; k < n; ++k) {name}_kernel({calls}); }}"]
     return "\n".join(lines)
 
@@ -41,7 +43,7 @@ def main(model="articulated"):
     rng = np.random.default_rng(0)
     for spec in next(all_specs([model])).functions:
         flat = [e for port in spec.outputs for e in port.symbols]
-        forms = candidates(flat)
+        forms = {label: check(form, flat) for label, form in candidates(flat).items()}  # each exact
         chosen = compact_function(flat)
         with tempfile.TemporaryDirectory() as tmp:
             src = prelude + "\n".join(c_source(spec, form, f"f{i}") for i, form in enumerate(forms.values()))
