@@ -28,31 +28,14 @@ static void zk_nan(zk_real* x, int n) {
   for (i = 0; i < n; ++i) x[i] = ZK_C(NAN);
 }
 
-/* Solve A x = b in place (A n x n, row-major; b becomes x) by Gaussian elimination with partial
- * pivoting; returns 1 if A is singular or not finite. *det receives det A. */
-static int zk_solve(int n, zk_real* A, zk_real* b, zk_real* det) {
-  int i, j, k, piv;
-  zk_real t, d = 1;
-  for (k = 0; k < n; ++k) {
-    piv = k;
-    for (i = k + 1; i < n; ++i) if (ZK_FABS(A[i * n + k]) > ZK_FABS(A[piv * n + k])) piv = i;
-    if (piv != k) {
-      for (j = 0; j < n; ++j) { t = A[k * n + j]; A[k * n + j] = A[piv * n + j]; A[piv * n + j] = t; }
-      t = b[k]; b[k] = b[piv]; b[piv] = t;
-      d = -d;
-    }
-    d *= A[k * n + k];
-    if (A[k * n + k] == 0 || !isfinite(A[k * n + k])) { *det = 0; return 1; }
-    for (i = k + 1; i < n; ++i) {
-      t = A[i * n + k] / A[k * n + k];
-      for (j = k; j < n; ++j) A[i * n + j] -= t * A[k * n + j];
-      b[i] -= t * b[k];
-    }
-  }
-  for (k = n - 1; k >= 0; --k) {
-    for (j = k + 1; j < n; ++j) b[k] -= A[k * n + j] * b[j];
-    b[k] /= A[k * n + k];
-  }
+/* Solve A x = b in place for a 2 x 2 A (row-major; b becomes x) by Cramer's rule, forward stable for
+ * 2 x 2 (Higham, Accuracy and Stability of Numerical Algorithms, 2002, s1.10.1); returns 1 if det A
+ * is zero or not finite (so it is whenever an entry of A is). *det receives det A. */
+static int zk_solve2(const zk_real* A, zk_real* b, zk_real* det) {
+  const zk_real d = A[0] * A[3] - A[1] * A[2], x = A[3] * b[0] - A[1] * b[1];
+  if (d == 0 || !isfinite(d)) { *det = 0; return 1; }
+  b[1] = (A[0] * b[1] - A[2] * b[0]) / d;
+  b[0] = x / d;
   *det = d;
   return 0;
 }
@@ -63,7 +46,7 @@ static zk_real zk_regularity(int n, const zk_real* J) {
   zk_real A[4], b[2] = {0, 0}, det, norm = 1, col;
   int i, j;
   for (i = 0; i < 2; ++i) for (j = 0; j < 2; ++j) A[i * 2 + j] = J[i * n + j];
-  if (zk_solve(2, A, b, &det)) return 0;
+  if (zk_solve2(A, b, &det)) return 0;
   for (j = 0; j < 2; ++j) {
     col = 0;
     for (i = 0; i < 2; ++i) col += J[i * n + j] * J[i * n + j];
@@ -121,7 +104,7 @@ static int prismatic_ik(zk_real* q, const zk_real* target, const zk_real* p, zk_
     err = 0;
     for (i = 0; i < 2; ++i) { e[i] = pos[i] - target[i]; err += ZK_FABS(e[i]); }
     if (err < tol) return 0;
-    if (zk_solve(2, J, e, &det)) return 1;
+    if (zk_solve2(J, e, &det)) return 1;
     for (i = 0; i < 2; ++i) q[i] -= e[i];
   }
   return 1;
@@ -143,7 +126,7 @@ int prismatic_defaults(zk_real* p, zk_real* opt) {
     q[1] = ZK_C(0.36);
     if (prismatic_ik(q, trunk, p, ZK_TOLERANCE(ZK_LEG_NEWTON_TOLERANCE / 10))) return ZK_EVENT_UNREACHABLE;
     prismatic_pos(q, p, pos, J);
-    if (zk_solve(2, J, v, &det)) return ZK_EVENT_SINGULAR;
+    if (zk_solve2(J, v, &det)) return ZK_EVENT_SINGULAR;
     for (i = 0; i < 2; ++i) opt[ZK_PRISMATIC_OPT_DQ0 + i] = v[i];
   }
   return 0;
@@ -202,7 +185,7 @@ int prismatic_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, zk_ind
       for (i = 0; i < 2; ++i) s[i] = q0[i];
       if (prismatic_ik(s, target, p, ZK_TOLERANCE(ZK_LEG_NEWTON_TOLERANCE))) { *n_out = k + 1; return ZK_EVENT_UNREACHABLE; }
       prismatic_pos(s, p, pos, J);
-      if (zk_solve(2, J, vel, &det)) { *n_out = k + 1; return ZK_EVENT_SINGULAR; }
+      if (zk_solve2(J, vel, &det)) { *n_out = k + 1; return ZK_EVENT_SINGULAR; }
       for (i = 0; i < 2; ++i) s[2 + i] = vel[i];
       foot += step;
       steps += 1;

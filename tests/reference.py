@@ -37,6 +37,16 @@ def horizon(opts):
     return int(round(seconds / opts["dt"])) + 1
 
 
+def solve2(J, v):
+    """x with J x = v for a 2 x 2 J by Cramer's rule (the compiled rollout's method, in its order of
+    operations), None if det J is zero or not finite."""
+    (a, b), (c, d) = J
+    det = a * d - b * c
+    if det == 0 or not np.isfinite(det):
+        return None
+    return np.array([d * v[0] - b * v[1], a * v[1] - c * v[0]]) / det
+
+
 def newton(fns, q, target, tol=1e-12, iterations=50):
     """trunk(q) = target from q by Newton's method, or None."""
     q = np.array(q, dtype=float)
@@ -44,20 +54,17 @@ def newton(fns, q, target, tol=1e-12, iterations=50):
         e = np.asarray(fns.trunk(q)) - target
         if np.sum(np.abs(e)) < tol:
             return q
-        J = np.asarray(fns.trunk_jacobian(q)).reshape(2, 2)
-        a, b, c, d = J.ravel()
-        det = a * d - b * c
-        if det == 0 or not np.isfinite(det):
+        step = solve2(np.asarray(fns.trunk_jacobian(q)).reshape(2, 2), e)
+        if step is None:
             return None
-        q = q - np.array([d * e[0] - b * e[1], -c * e[0] + a * e[1]]) / det
+        q = q - step
     return None
 
 
 def start(fns, opts):
     """(q0, dq0) with the trunk at (x0, y0) moving at (vx0, vy0), from q_guess."""
     q = newton(fns, opts["q_guess"], np.array([opts["x0"], opts["y0"]]), tol=1e-13)
-    J = np.asarray(fns.trunk_jacobian(q)).reshape(2, 2)
-    return q, np.linalg.solve(J, [opts["vx0"], opts["vy0"]])
+    return q, solve2(np.asarray(fns.trunk_jacobian(q)).reshape(2, 2), [opts["vx0"], opts["vy0"]])
 
 
 def rollout(fns, opts, limits, n_max):
@@ -117,8 +124,7 @@ def rollout(fns, opts, limits, n_max):
             q = newton(fns, q0, np.array([pos[0] - step, pos[1]]))
             if q is None:
                 return done("unreachable")
-            J = np.asarray(fns.trunk_jacobian(q)).reshape(2, 2)
-            s = np.concatenate([q, np.linalg.solve(J, vel)])
+            s = np.concatenate([q, solve2(np.asarray(fns.trunk_jacobian(q)).reshape(2, 2), vel)])
             foot += step
             steps += 1
             stepped = 1

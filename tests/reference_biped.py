@@ -32,21 +32,15 @@ from zmpkit import runtime
 
 
 def _solve2(A, b):
-    """x with A x = b for a 2 x 2 A by Gaussian elimination with partial pivoting, None if a pivot
-    is zero or not finite. (The C's method, so that rounding does not part the two rollouts where
-    the walk amplifies it: the massless law's, for one.)"""
+    """x with A x = b for a 2 x 2 A by Cramer's rule, None if det A is zero or not finite. (The C's
+    method and order of operations, so that rounding does not part the two rollouts where the walk
+    amplifies it: the massless law's, for one.)"""
     (a, b_), (c, d) = A
     x, y = b
-    if abs(c) > abs(a):
-        (a, b_, x), (c, d, y) = (c, d, y), (a, b_, x)
-    if a == 0 or not math.isfinite(a):
+    det = a * d - b_ * c
+    if det == 0 or not math.isfinite(det):
         return None
-    t = c / a
-    d, y = d - t * b_, y - t * x
-    if d == 0 or not math.isfinite(d):
-        return None
-    y = y / d
-    return np.array([(x - b_ * y) / a, y])
+    return np.array([(d * x - b_ * y) / det, (a * y - c * x) / det])
 
 
 def swing_path(sigma, rear, front, clearance):

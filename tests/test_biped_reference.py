@@ -3,8 +3,8 @@
 every record column, the event, the step and the time it ends at.
 
 The two differ only by rounding: the Python binding calls the typed C kernels, the rollout the CasADi
-C of the same expressions. Achieved over these runs: at most 1.8e-11 of a column's largest value (vy
-of the slip run; every other run 5.6e-12 or less); the bound is 1e-9, ~55x that. (The paper's massless law at
+C of the same expressions. Achieved over these runs: at most 6.8e-12 of a column's largest value (vy
+of the prismatic run with friction; every other run 4.9e-12 or less); the bound is 1e-9, ~150x that. (The paper's massless law at
 its default gait is left out: between its 150th and 300th sample its estimate of the stance
 accelerations by difference quotients amplifies a rounding difference tenfold every 10 samples, to
 2 % of a column, so that stretch of it is rounding, in either rollout.)"""

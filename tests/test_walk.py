@@ -135,7 +135,8 @@ def test_compiled_rollout_equals_python_reference(name, options):
     ours = np.column_stack([compiled.t, compiled.x, compiled.y, compiled.vx, compiled.vy, compiled.foot,
                             compiled.delta, compiled.u, compiled.delta_saturated, compiled.stepped,
                             compiled.tau, compiled.q, compiled.dq])
-    # achieved max |difference| / (1 + |value|) over the cases: 6.8e-15 (~15x margin)
+    # achieved max |difference| / (1 + |value|) over the cases: 1.5e-15 (~70x margin; both solve 2 x 2
+    # systems by Cramer's rule in the same order)
     np.testing.assert_allclose(ours, rows, rtol=1e-13, atol=1e-13)
 
 
