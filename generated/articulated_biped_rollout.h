@@ -66,6 +66,14 @@ enum {
 #define ZK_EPSILON DBL_EPSILON
 #endif
 #define ZK_TOLERANCE(tol) ZK_FMAX(ZK_C(tol), ZK_C(16.0) * ZK_EPSILON)
+/* Newton steps taken past that tolerance: one in float, where the tolerance is the precision's floor
+ * and quadratic convergence can stop just under it (a stance or swing posture off by ~1e-6, which the
+ * walk amplifies); the next step reaches float's resolution. None in double (1e-12 is far above it). */
+#if ZK_CAT(ZK_IS_, ZK_REAL)
+#define ZK_NEWTON_POLISH 1
+#else
+#define ZK_NEWTON_POLISH 0
+#endif
 #endif
 
 /* articulated_biped: the biped rollout, 4 coordinates, 4 parameters, its controller and

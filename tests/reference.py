@@ -6,6 +6,14 @@ from __future__ import annotations
 
 import numpy as np
 
+def compensated_add(s, inc, carry):
+    """s + inc by compensated (Kahan) summation, as the generated RK4 adds its increment: carry is what
+    the previous additions lost to rounding (zeros when s is set anew). Returns (sum, carry)."""
+    inc = inc - carry
+    total = s + inc
+    return total, (total - s) - inc
+
+
 EVENTS = ("none", "foot_lift", "singular", "unreachable", "out_of_range", "fell", "not_finite", "timeout")
 
 
@@ -71,6 +79,7 @@ def rollout(fns, opts, limits, n_max):
     sole = np.array([opts["heel"], opts["toe"]])
     dt, step = opts["dt"], opts["step_length"]
     s = np.concatenate([q0, dq0]).astype(float)
+    carry = np.zeros_like(s)
     foot, steps, stepped = 0.0, 0, 0
     x_ref0 = fns.trunk(s[:n])[0]
     rows = []
@@ -110,7 +119,7 @@ def rollout(fns, opts, limits, n_max):
         k2 = deriv(s + 0.5 * dt * k1, tau)
         k3 = deriv(s + 0.5 * dt * k2, tau)
         k4 = deriv(s + dt * k3, tau)
-        s = s + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        s, carry = compensated_add(s, dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4), carry)
         stepped = 0
         pos, J, vel = kin(s)
         if pos[0] >= opts["step_trigger"] and vel[0] > 0:
@@ -119,6 +128,7 @@ def rollout(fns, opts, limits, n_max):
                 return done("unreachable")
             J = np.asarray(fns.trunk_jacobian(q)).reshape(2, 2)
             s = np.concatenate([q, np.linalg.solve(J, vel)])
+            carry = np.zeros_like(s)
             foot += step
             steps += 1
             stepped = 1

@@ -28,6 +28,7 @@ import math
 
 import numpy as np
 
+from reference import compensated_add
 from zmpkit import runtime
 
 
@@ -231,6 +232,8 @@ def rollout(name, options):
             event = "none"
         if event != "timeout":
             break
+        if fresh:  # the state set anew: nothing lost to rounding pending
+            carry_q, carry_dq = np.zeros_like(q), np.zeros_like(dq)
         dq_prev, fresh = dq.copy(), False
         # RK4 of the plant, the control held, the friction of each stage's velocities
         def deriv(q_, dq_):
@@ -239,8 +242,8 @@ def rollout(name, options):
         k2 = deriv(q + 0.5 * dt * k1[0], dq + 0.5 * dt * k1[1])
         k3 = deriv(q + 0.5 * dt * k2[0], dq + 0.5 * dt * k2[1])
         k4 = deriv(q + dt * k3[0], dq + dt * k3[1])
-        q = q + dt / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
-        dq = dq + dt / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+        q, carry_q = compensated_add(q, dt / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0]), carry_q)
+        dq, carry_dq = compensated_add(dq, dt / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1]), carry_dq)
         # -- landing: the swing foot becomes the stance foot, the robot relabelled ---------------
         stepped = False
         pos, J = plant.trunk(q)

@@ -3,9 +3,9 @@
 every record column, the event, the step and the time it ends at.
 
 The two differ only by rounding: the Python binding calls the typed C kernels, the rollout the CasADi
-C of the same expressions. Achieved over these runs: at most 1.8e-11 of a column's largest value (vy
-of the slip run; every other run 5.6e-12 or less); the bound is 1e-9, ~55x that. (The paper's massless law at
-its default gait is left out: between its 150th and 300th sample its estimate of the stance
+C of the same expressions. Achieved over these runs: at most 5.2e-12 of a column's largest value (vy
+of prismatic_biped at steps=2; the slip run 2.5e-12); the bound is 1e-10, ~20x that. (The paper's
+massless law at its default gait is left out: between its 150th and 300th sample its estimate of the stance
 accelerations by difference quotients amplifies a rounding difference tenfold every 10 samples, to
 2 % of a column, so that stretch of it is rounding, in either rollout.)"""
 import numpy as np
@@ -14,7 +14,7 @@ import pytest
 import reference_biped
 from zmpkit.runtime import walk
 
-REL_TOL = 1e-9
+REL_TOL = 1e-10
 
 RUNS = [
     ("articulated_biped", {"steps": 2}, None),

@@ -4,6 +4,7 @@ summary figures."""
 import numpy as np
 import pytest
 
+from reference import compensated_add
 from zmpkit.runtime import walk
 
 
@@ -25,6 +26,7 @@ def independent_rollout(o, m, g):
     """Rows (t, x, y, vx, vy, delta, f_y) and the event: foot_lift when f_y <= 0, else none."""
     dt, n = o["dt"], int(round(o["duration"] / o["dt"])) + 1
     s = np.array([o["x0"], o["y0"], o["vx0"], o["vy0"]], dtype=float)
+    carry = np.zeros(4)
     rows = []
     for k in range(n):
         delta, f_y = laws(s, o, m, g)
@@ -35,7 +37,7 @@ def independent_rollout(o, m, g):
         k2 = deriv(s + dt / 2 * k1, o, m, g)
         k3 = deriv(s + dt / 2 * k2, o, m, g)
         k4 = deriv(s + dt * k3, o, m, g)
-        s = s + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        s, carry = compensated_add(s, dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4), carry)  # as the C adds it
     return np.array(rows), "none"
 
 
@@ -63,9 +65,10 @@ def test_compiled_point_mass_equals_an_independent_rk4(options):
     rows, event = independent_rollout(o, m, g)
     assert event == "none" and r.event is None
     assert record(r).shape == rows.shape
-    # achieved: max |difference| 5.6e-17 over the three cases (rounding only); tolerance ~90x that. A g
-    # off by 1e-6 or a wrong RK4 weight moves the samples by > 1e-8 within 0.5 s.
-    np.testing.assert_allclose(record(r), rows, rtol=0, atol=TOL)
+    # achieved: max |difference| / max(1, |value|) 2.5e-16 over the three cases (rounding only: 1.8e-15
+    # of f_y ~ 12); tolerance ~20x that. A g off by 1e-6 or a wrong RK4 weight moves the samples by
+    # > 1e-8 within 0.5 s.
+    np.testing.assert_allclose(record(r), rows, rtol=TOL, atol=TOL)
 
 
 @pytest.mark.parametrize("side", [-1, 1])
@@ -82,7 +85,7 @@ def test_foot_lift_fires_when_f_y_is_not_positive(side):
     else:
         assert len(r.t) > 1 and r.f_y[0] == pytest.approx(1e-6, abs=1e-12)
     assert (r.event[0] if r.event else "none") == event and len(r.t) == len(rows)
-    np.testing.assert_allclose(record(r), rows, rtol=0, atol=TOL)
+    np.testing.assert_allclose(record(r), rows, rtol=TOL, atol=TOL)
     if event == "foot_lift":
         assert r.f_y[-1] <= 0 < r.f_y[:-1].min(initial=np.inf)
 

@@ -135,7 +135,7 @@ def test_compiled_rollout_equals_python_reference(name, options):
     ours = np.column_stack([compiled.t, compiled.x, compiled.y, compiled.vx, compiled.vy, compiled.foot,
                             compiled.delta, compiled.u, compiled.delta_saturated, compiled.stepped,
                             compiled.tau, compiled.q, compiled.dq])
-    # achieved max |difference| / (1 + |value|) over the cases: 6.8e-15 (~15x margin)
+    # achieved max |difference| / (1 + |value|) over the cases: 4.9e-15 (~20x margin)
     np.testing.assert_allclose(ours, rows, rtol=1e-13, atol=1e-13)
 
 
