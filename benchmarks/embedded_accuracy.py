@@ -6,9 +6,11 @@ Run: python benchmarks/embedded_accuracy.py
    prints the largest error against the double runtime, relative to max(1, |value|).
 2. Rollouts: builds examples/embedded (NAME.c + NAME_rollout.c alone) in double and float for every
    model with a rollout, runs 10 s at the default options and compares with runtime.simulate: the
-   largest error (relative to max(1, |value|)) over all samples and over the first second, the
-   landings and how many samples apart float's are from double's, and the trunk's largest x and y
-   error in m over the 10 s.
+   largest error (relative to max(1, |value|)) over all samples and over the first second, how long
+   it stays within 1e-4, the landings and how many samples apart float's are from double's, and the
+   trunk's largest x and y error in m over the 10 s. A third row, "floor", is the double build given
+   the float build's inputs (-DZK_FLOAT_INPUTS: parameters and options rounded to float): double
+   arithmetic on exactly what float starts from, the closest any float arithmetic can come.
 """
 import ctypes
 import subprocess
@@ -63,10 +65,11 @@ def main():
                 print(f"  {fn['symbol']:32s} {err:9.2e}")
 
 
-def example(model, real, out):
-    """(column names, samples) of examples/embedded run for SECONDS in ``real``."""
+def example(model, real, out, extra=""):
+    """(column names, samples) of examples/embedded run for SECONDS in ``real`` (built with ``extra``)."""
+    out = Path(out, real + extra.replace(" ", ""))
     subprocess.run(["make", "-s", "-C", str(ROOT / "examples" / "embedded"), f"MODEL={model}", f"REAL={real}",
-                    f"OUT={out}"], check=True, capture_output=True)
+                    f"OUT={out}", f"EXTRA_CFLAGS={extra}"], check=True, capture_output=True)
     lines = subprocess.run([str(Path(out, f"walk_{model}_{real}")), str(SECONDS)], check=True, capture_output=True,
                            text=True).stdout.splitlines()
     return lines[0].split(","), np.loadtxt(lines[1:], delimiter=",", ndmin=2)
@@ -75,7 +78,7 @@ def example(model, real, out):
 def rollouts():
     print(f"\nexamples/embedded, {SECONDS:g} s at the default options, against runtime.simulate "
           "(error: |C - runtime| / max(1, |runtime|), real columns)")
-    print(f"  {'model':18s} {'real':6s} {'all':>9s} {'t <= 1 s':>9s} {'landings':>9s} {'shift':>6s} "
+    print(f"  {'model':18s} {'real':6s} {'all':>9s} {'t <= 1 s':>9s} {'1e-4 to':>8s} {'landings':>9s} {'shift':>6s} "
           f"{'x [m]':>9s} {'y [m]':>9s}")
     with tempfile.TemporaryDirectory() as tmp:
         for model, entry in sorted(runtime.manifest()["models"].items()):
@@ -86,18 +89,20 @@ def rollouts():
             kinds = {c["name"]: c["kind"] for c in record}
             want = np.column_stack([np.asarray(r.columns[c["name"]], dtype=float).reshape(len(r.t), -1)
                                     for c in record])
-            for real in ("double", "float"):
-                names, got = example(model, real, tmp)
+            for real, extra in (("double", ""), ("float", ""), ("floor", "-DZK_FLOAT_INPUTS")):
+                names, got = example(model, "double" if real == "floor" else real, tmp, extra)
                 w = want[:len(got)]
                 cols = [i for i, n in enumerate(names) if kinds[n.split("[")[0]] == "real"]
                 err = np.abs(got - w)[:, cols] / np.maximum(1, np.abs(w[:, cols]))
+                over = np.flatnonzero(err.max(axis=1) >= 1e-4)  # the first sample off by 1e-4 or more
+                until = f"{got[over[0], 0]:.3f}" if len(over) else "all"
                 steps, shift = "-", "-"
                 if "stepped" in names:
                     a, b = np.flatnonzero(got[:, names.index("stepped")]), np.flatnonzero(w[:, names.index("stepped")])
                     steps = f"{len(a)}/{len(b)}"
                     shift = str(int(np.max(np.abs(a - b)))) if len(a) == len(b) else "n/a"
                 dx, dy = (float(np.max(np.abs(got[:, names.index(c)] - w[:, names.index(c)]))) for c in ("x", "y"))
-                print(f"  {model:18s} {real:6s} {err.max():9.2e} {err[got[:, 0] <= 1].max():9.2e} {steps:>9s} "
+                print(f"  {model:18s} {real:6s} {err.max():9.2e} {err[got[:, 0] <= 1].max():9.2e} {until:>8s} {steps:>9s} "
                       f"{shift:>6s} {dx:9.2e} {dy:9.2e}")
 
 

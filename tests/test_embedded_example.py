@@ -3,14 +3,14 @@ MODEL_rollout.c and their headers), built by its Makefile with strict C99 in dou
 run for 10 s, and compared with runtime.simulate of the same model at the same (default) options.
 
 Double is the same code as the runtime's rollout: equal to 1e-12 (measured: bit-identical).
-Float agrees with double to 1e-4 only where nothing discrete intervenes. Measured (one run, relative
-to max(1, |value|)): the point mass, all 10 s, 7.1e-5; the walks over their first second 6.7e-6
-(prismatic) to 1.3e-4 (articulated_biped's swing velocity). Over 10 s a float walk does NOT stay
-within 1e-4: from 1.9-5 s on, a landing falls up to 2 samples (ms) away from double's, and a
-saturation of delta switches a sample early or late; past these the samples differ at the 1e-3 to 1
-level (tau, f_x, dq jump at a landing). The trunk, which does not jump at a landing, stays within
-4.7e-4 m in x and 4e-7 m in y over the 10 s. Those are the figures asserted below, each ~10x above
-what was measured."""
+Float (benchmarks/embedded_accuracy.py, docs/EMBEDDED.md; relative to max(1, |value|)): the point
+mass 2.1e-7 over all 10 s; the walks 2.1e-6 to 4.5e-6 over their first second. Over 10 s a walk
+cannot stay within 1e-4 in float, by any arithmetic: the double build given the float build's
+inputs (-DZK_FLOAT_INPUTS: p and opt rounded to float, the "floor") leaves 1e-4 at 2.8-5.1 s too,
+its landings up to 3 samples from double's, because the gait amplifies a perturbation of its start
+~3-7x a second. Float leaves 1e-4 at 0.91-1.27x the floor's time (2.8-6.3 s): it is at the floor.
+Asserted below, each with its margin: the point mass and the first second ~10x, float's 1e-4 time
+at least half the floor's, the landings and the trunk as before."""
 import subprocess
 
 import numpy as np
@@ -68,6 +68,12 @@ def test_double_example_equals_the_runtime(model, tmp_path):
     assert np.max(error(got, want[:len(got)])) <= 1e-12  # measured 0: the runtime runs the same C
 
 
+def within(got, want, real):
+    """The time of the first sample whose real columns are 1e-4 or more off (inf: none is)."""
+    over = np.flatnonzero(np.max(error(got[:, real], want[:, real]), axis=1) >= 1e-4)
+    return got[over[0], 0] if len(over) else np.inf
+
+
 @pytest.mark.parametrize("model", MODELS)
 def test_float_example_against_the_runtime(model, tmp_path):
     names, got = run(build(model, "float", tmp_path))
@@ -76,18 +82,23 @@ def test_float_example_against_the_runtime(model, tmp_path):
     kinds = {c["name"]: c["kind"] for c in runtime.manifest()["rollouts"][
         runtime.manifest()["models"][model]["rollout"]["kind"]]["record"]}
     real = [i for i, n in enumerate(names) if kinds[n.split("[")[0]] == "real"]
-    if "stepped" not in names:  # no discrete event: every sample, the whole 10 s (measured 7.1e-5)
-        assert np.max(error(got, want)) < 1e-4
+    if "stepped" not in names:  # no discrete event: every sample, the whole 10 s (measured 2.1e-7)
+        assert np.max(error(got, want)) < 2e-6
         return
     first = got[:, 0] <= 1.0
-    assert np.max(error(got[first][:, real], want[first][:, real])) < 2e-3  # measured <= 1.3e-4
+    assert np.max(error(got[first][:, real], want[first][:, real])) < 5e-5  # measured <= 4.5e-6
+    # the floor: double arithmetic on the float build's inputs; float keeps 1e-4 about as long
+    # (measured 0.91-1.27x; at the growth of ~3-7x a second, half the time is ~5x the error)
+    names_floor, floor = run(build(model, "double", tmp_path / "floor", "-DZK_FLOAT_INPUTS"))
+    assert names_floor == names and len(floor) == len(got)
+    assert within(got, want, real) >= 0.5 * within(floor, want, real)
     s = names.index("stepped")
     landed, landed_double = np.flatnonzero(got[:, s]), np.flatnonzero(want[:, s])
     assert len(landed) == len(landed_double) >= 10
-    assert np.max(np.abs(landed - landed_double)) <= 5  # samples; measured <= 2
+    assert np.max(np.abs(landed - landed_double)) <= 5  # samples; measured <= 2 (the floor's <= 3)
     x, y = names.index("x"), names.index("y")
-    assert np.max(np.abs(got[:, x] - want[:, x])) < 5e-3  # m; measured 4.7e-4
-    assert np.max(np.abs(got[:, y] - want[:, y])) < 5e-6  # m; measured 3.9e-7
+    assert np.max(np.abs(got[:, x] - want[:, x])) < 5e-3  # m; measured 4.9e-4 (the floor's 5.9e-4)
+    assert np.max(np.abs(got[:, y] - want[:, y])) < 2e-6  # m; measured 2.0e-7
 
 
 def test_example_is_clean_under_the_sanitizers(tmp_path):

@@ -8,7 +8,11 @@
  * and prints every sample as CSV on stdout, one column per record value under the rendered header
  * ZK_MODEL_REC_HEADER (t, trunk x, y, vx, vy, foot, delta, ..., the coordinates). The event that
  * ended the rollout goes to stderr. Every index comes from the rendered enums of MODEL_rollout.h
- * (derive/codegen/layouts.py), none is typed here. */
+ * (derive/codegen/layouts.py), none is typed here.
+ *
+ * -DZK_FLOAT_INPUTS (in a double build) rounds the parameters and options to float before the run: the
+ * double rollout of exactly what the float build is given, the floor of how close float can come to
+ * double (docs/EMBEDDED.md, "Float vs double accuracy measured"). */
 #include <stdio.h>
 #include <stdlib.h>
 #include ZK_MODEL_HEADER
@@ -35,6 +39,10 @@ int main(int argc, char** argv) {
     fprintf(stderr, ZK_STR(ZK_MODEL) ": no default start (%s)\n", events[event]);
     return 1;
   }
+#ifdef ZK_FLOAT_INPUTS
+  for (i = 0; i < ZK_ID(_N_P); ++i) p[i] = (zk_real)(float)p[i];
+  for (i = 0; i < ZK_ID(_N_OPT); ++i) opt[i] = (zk_real)(float)opt[i];
+#endif
   rows = (zk_index)(seconds / (double)opt[ZK_ID(_OPT_DT)] + 0.5) + 1;  /* t = 0, dt, ..., seconds */
   rec = (zk_real*)malloc((size_t)rows * ZK_ID(_REC_WIDTH) * sizeof(zk_real));
   if (!rec) {
