@@ -28,6 +28,7 @@ import math
 
 import numpy as np
 
+from reference import compensated_add
 from zmpkit import runtime
 
 
@@ -207,6 +208,7 @@ def rollout(name, options):
     if start is None:
         raise ValueError(f"{name}: no initial support posture from q_guess {o['q_guess']}")
     q, dq = start
+    carry_q, carry_dq = np.zeros_like(q), np.zeros_like(dq)  # the state set anew: no rounding pending
     rows, event = [], "timeout"
     for k in range(_n_max(o, table["horizon"])):
         t = k * dt
@@ -253,8 +255,8 @@ def rollout(name, options):
         k2 = deriv(q + 0.5 * dt * k1[0], dq + 0.5 * dt * k1[1])
         k3 = deriv(q + 0.5 * dt * k2[0], dq + 0.5 * dt * k2[1])
         k4 = deriv(q + dt * k3[0], dq + dt * k3[1])
-        q = q + dt / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
-        dq = dq + dt / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+        q, carry_q = compensated_add(q, dt / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0]), carry_q)
+        dq, carry_dq = compensated_add(dq, dt / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1]), carry_dq)
         # -- landing: the swing foot becomes the stance foot, the robot relabelled ---------------
         stepped = False
         pos, J = plant.trunk(q)
@@ -267,6 +269,7 @@ def rollout(name, options):
                 event = "unreachable"
                 break
             q, dq = state
+            carry_q, carry_dq = np.zeros_like(q), np.zeros_like(dq)
             foot = foot + sw[0]
             controller.begin(foot, -sw[0], trunk[0])
             steps, stepped = steps + 1, True
