@@ -208,17 +208,19 @@ def test_constraint_tends_to_the_massless_row(bipeds, name):
     evaluate = compile_(list(a) + [c], symbols)
     row = compile_(leg.zmp_constraint, sorted(set(leg.coordinates) | set(leg.parameters) | {b.delta}, key=str))
     values = []
-    for eps in (1e-4, 1e-6):
+    for eps in (1e-4, 1e-6, 1e-8):
         w = {**v, **{s: v[s] * eps for s in b.geometry.leg_masses}}
         values.append(evaluate(w))
     ratio = values[1][-1] / values[0][-1]
     assert np.max(np.abs(ratio - 1e-2)) < 3e-5  # c = O(mass): shrinks with it (achieved 1.3e-6)
     w = {**v, MASSLESS_MASS: v[next(body.mass for body in b.bodies if body.name == "trunk")]}
     massless = row(w)
-    stance = values[1][:b.k]
-    parallel = stance[0] * massless[1] - stance[1] * massless[0]
-    # achieved 3.5e-5 (articulated_biped: O(mass) at masses 1e-6 of the paper's, over seeded states)
-    assert np.max(np.abs(parallel) / (np.abs(stance[0] * massless[1]) + 1e-300)) < 1e-4
+    # a's stance part x the massless row (2-D cross product), at masses 1e-6 and 1e-8 of the paper's
+    parallel = [value[0] * massless[1] - value[1] * massless[0] for value in (values[1][:b.k], values[2][:b.k])]
+    relative = np.abs(parallel[1]) / (np.abs(values[2][0] * massless[1]) + 1e-300)
+    assert np.max(relative) < 1e-5  # achieved 3.5e-7 (articulated_biped; 1.2e-9 prismatic_biped): 30x
+    # ... and it vanishes linearly with the mass (the -> parallel of eq 33, not a fixed small angle)
+    assert np.max(np.abs(parallel[1] / parallel[0] - 1e-2)) < 1e-4  # achieved 9.8e-7: 100x
 
 
 # -- the mass-aware law ------------------------------------------------------------------
