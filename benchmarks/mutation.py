@@ -160,12 +160,13 @@ def sample(names, patterns, fraction, seed):
                   rng.sample(by_module[module], max(1, round(fraction * len(by_module[module])))))
 
 
-def run_python(patterns, max_children, fresh, tests, fraction=None, seed=0):
+def run_python(patterns, max_children, fresh, tests, fraction=None, seed=0, plus=()):
     stage = stage_python(fresh, tests)
     start = time.perf_counter()
     if fraction is not None:
         patterns = sample(generated_mutants(stage, max_children), patterns, fraction, seed)
         print(f"mutmut: a sample of {len(patterns)} mutants ({fraction:.0%} of each module's, seed {seed})", flush=True)
+        patterns = sorted(set(patterns) | set(plus))
     proc = mutmut(stage, "run", "--max-children", str(max_children), *patterns)
     elapsed = time.perf_counter() - start
     results = python_results(stage)
@@ -308,6 +309,8 @@ def main(argv=None):
     parser.add_argument("--sample", type=float, metavar="FRACTION",
                         help="run a seeded random FRACTION of each module's python mutants (e.g. 0.1)")
     parser.add_argument("--seed", type=int, default=0, help="the sample's seed (default %(default)s)")
+    parser.add_argument("--plus", nargs="+", default=(), metavar="NAME",
+                        help="with --sample: these mutants too (e.g. an earlier sample's survivors)")
     parser.add_argument("--templates", nargs="*", metavar="ID", help="run the template mutants only (those IDs)")
     parser.add_argument("--equivalent", default=str(ROOT / "docs" / "MUTATION.md"),
                         help="the file listing equivalent python mutants, one `name` per table row (default %(default)s)")
@@ -323,7 +326,7 @@ def main(argv=None):
         equivalent = set(re.findall(r"`(zmpkit\.[\w.ǁ]+__mutmut_\d+)`.*equivalent",
                                     Path(args.equivalent).read_text() if Path(args.equivalent).is_file() else ""))
         results, seconds = run_python(args.python or [], args.max_children, not args.resume, args.tests,
-                                      args.sample, args.seed)
+                                      args.sample, args.seed, args.plus)
         for name, status in sorted(results.items()):
             status = "equivalent" if status == "survived" and name in equivalent else status
             by_module[module_of(name)].append(status)

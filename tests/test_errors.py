@@ -52,7 +52,7 @@ LEG_CASES = [
     (dict(trunk=(l * sp.sin(a + b), l * sp.cos(a + b))), "test_leg: the trunk kinematics have a singular Jacobian"),
     (dict(mass=M), "test_leg: mass M is not one of the parameters"),
     (dict(gravity=M), "test_leg: gravity M is not one of the parameters"),
-    (dict(coordinates=(Coordinate(a, "deg"), Coordinate(b, "rad"))), "test_leg: coordinate a has unit 'deg'"),
+    (dict(coordinates=(Coordinate(a, "deg"), Coordinate(b, "rad"))), "test_leg: coordinate a has unit 'deg'; a coordinate is an angle in 'rad' or a length in 'm'"),
     (dict(coordinates=(Coordinate(a, "rad"), Coordinate(b, "m"))),
      r"test_leg: sin\(b\) takes the sin/cos of coordinate\(s\) \['b'\], declared as lengths"),
     (dict(coordinates=(Coordinate(a, "rad", limits=(1.0, 0.0)), Coordinate(b, "rad"))),
@@ -103,6 +103,7 @@ BIPED_CASES = [
     (dict(gait="slow"), "articulated_biped: gait must be a Gait, got 'slow'"),
     (dict(swing=BIPED.swing + (Coordinate(TH[4], "rad"),)),
      "articulated_biped: the swing chain places the swing foot .* needs 2 coordinates, got 3"),
+    (dict(trunk=(BIPED.trunk[0] + z, BIPED.trunk[1])), r"articulated_biped: trunk x uses undeclared symbol\(s\) \['z'\]"),
     (dict(gravity=M), "articulated_biped: gravity M is not one of the parameters"),
     (dict(leg_masses=(M,)), "articulated_biped: leg_masses M is not one of the parameters"),
 ]

@@ -81,3 +81,60 @@ def test_an_error_without_a_message_is_named_by_its_type(monkeypatch, capsys):
     monkeypatch.setattr(runtime, "simulate", fail)
     assert cli.main(["simulate", "--steps", "1"]) == 2
     assert capsys.readouterr().err.startswith("zmpkit: error: RuntimeError")
+
+
+def test_figure9_layout_sole_band_behind_and_legends_upper_left(short_walk):
+    """The sole is a light grey band (the ZMP trace over it stays readable), and every panel's legend
+    sits in its upper left corner, as in the paper's Figure 9."""
+    import matplotlib.colors as mcolors
+    import matplotlib.pyplot as plt
+    fig = plots.figure9(short_walk)
+    sole = next(p for p in fig.axes[2].patches if p.get_label() == "sole")
+    r, g, b, _ = sole.get_facecolor()
+    assert r == g == b and r >= 0.85, mcolors.to_hex(sole.get_facecolor())
+    fig.canvas.draw()
+    for ax in fig.axes:
+        box = ax.get_legend().get_window_extent().transformed(ax.transAxes.inverted())
+        assert box.x0 < 0.05 and box.y1 > 0.95, (ax.get_ylabel(), box)
+    plt.close(fig)
+
+
+def test_animation_draws_the_declared_skeleton_with_its_joints(short_walk, monkeypatch, tmp_path):
+    """The first frame's stick figure is NAME_skeleton of the first sample, shifted to the stance
+    foot, each joint marked; the ZMP dot sits on the ground at foot + zmp."""
+    from matplotlib.animation import FuncAnimation
+    drawn = {}
+
+    def save(self, path, writer=None):  # draw the first frame instead of writing a GIF
+        drawn["artists"] = self._func(0)
+    monkeypatch.setattr(FuncAnimation, "save", save)
+    r = short_walk
+    model = runtime.load("articulated")
+    plots.animate(r, tmp_path / "a.gif", model)
+    leg, sole, trunk, zmp, title = drawn["artists"]
+    expected = np.asarray(model.skeleton(r.q[[0]])).reshape(-1, 2) + [r.foot[0], 0]
+    np.testing.assert_allclose(leg.get_xydata(), expected)
+    assert leg.get_marker() == "o" and leg.get_linestyle() == "-"
+    assert trunk.get_xydata().tolist() == [[r.x[0], r.y[0]]]
+    zmp_x = r.zmp[0] if "zmp" in r.columns else r.delta[0]
+    assert zmp.get_xydata().tolist() == [[r.foot[0] + zmp_x, 0]]
+    assert sole.get_xydata()[:, 0].tolist() == [r.foot[0] + r.options["heel"], r.foot[0] + r.options["toe"]]
+
+
+def test_feasibility_map_shares_one_colour_scale_and_marks_the_default_gait():
+    import matplotlib.pyplot as plt
+    from zmpkit.runtime import sweep_plot
+    codes = walk.event_names()
+    events = [codes[0], codes[1], codes[0], codes[1]]
+    table = {"v_ref": [0.1, 0.2, 0.3, 0.4], "step_length": [0.05, 0.06, 0.07, 0.08],
+             "steps": [1.0, 2.0, 30.0, 40.0], "event": events}
+    fig = sweep_plot.feasibility_map(table, "v_ref", "step_length", default=(0.25, 0.065))
+    ax = fig.axes[0]
+    scales = {(c.norm.vmin, c.norm.vmax) for c in ax.collections}
+    assert len(ax.collections) == 2 and scales == {(1.0, 40.0)}  # one scale: a colour means one value
+    (cross,) = [line for line in ax.get_lines() if line.get_label() == "default gait"]
+    assert cross.get_xydata().tolist() == [[0.25, 0.065]]
+    assert cross.get_marker() == "+" and cross.get_linestyle() == "None"
+    runs = ax.collections[0].get_sizes()[0] ** 0.5  # a scatter's size is in points^2
+    assert cross.get_markersize() > 2 * runs  # the cross stands out over the run markers
+    plt.close(fig)

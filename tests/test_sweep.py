@@ -56,7 +56,9 @@ def test_rows_equal_serial_simulate_through_dask(expected):
     cluster = dict(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=":0")
     with distributed.LocalCluster(**cluster) as local, distributed.Client(local) as client:
         table = runtime.sweep("articulated", grid=GRID, client=client, chunk=3, progress=True, **FIXED)
+        default = runtime.sweep("articulated", grid=GRID, client=client, **FIXED)  # chunk from the threads
     assert rows(table) == expected
+    assert rows(default) == expected
 
 
 def test_zmp_of_the_applied_torques_is_the_commanded_delta_on_the_sole(expected):
@@ -216,6 +218,7 @@ def test_default_gait_is_the_defaults_with_the_fixed_options():
 def test_progress_bar_counts_every_run(capsys):
     pytest.importorskip("tqdm")
     runtime.sweep("articulated", grid={"steps": [1, 2, 3]}, workers=2, progress=True)
-    assert "3/3" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "sweep: 100%" in err and "3/3" in err and ("run/s" in err or "s/run" in err)  # counted in runs
     runtime.sweep("articulated", grid={"steps": [1, 2, 3]}, workers=2)  # short sweeps: no bar by default
     assert capsys.readouterr().err == ""

@@ -1,0 +1,113 @@
+"""What the user reads, pinned to what it should say (issue 14's survivors of the mutation sample):
+a parameter's default bound per unit, ``zmpkit derive``'s titles and equation labels for the legs,
+the run-able models listed in an error, a generated function's doc, ``runtime.mujoco`` on first
+use, a walk's mean speed away from x = 0, and the help of the CLI's output files."""
+import sys
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from zmpkit import derive, runtime
+from zmpkit.derive import Parameter
+from zmpkit.runtime import cli, walk
+
+k = sp.Symbol("k", positive=True)
+
+
+@pytest.mark.parametrize("unit", ["kg", "m", "m/s^2", "kg m^2"])
+def test_a_mass_length_acceleration_or_inertia_is_positive_by_default(unit):
+    assert Parameter(k, unit, 1.0).bound == "positive"
+
+
+@pytest.mark.parametrize("unit", ["N m/rad", "", "rad"])
+def test_other_units_take_any_real_by_default(unit):
+    assert Parameter(k, unit, 1.0).bound == ""
+
+
+# What `zmpkit derive NAME` prints for a leg: each title, and under it the paper's equations as the
+# declaration labels them (eqs 19-26 for the articulated leg, 31-33 for the prismatic one).
+LEG_TITLES = [
+    "trunk kinematics (x, y)", "Lagrangian L = T - V", "inverse dynamics tau(q, dq, ddq)",
+    "forward dynamics ddq(q, dq, tau)", "ZMP of the motion", "ZMP of the torques",
+    "ZMP constraint a(q, delta) . tau = 0", "input map tau = b(q, delta) u",
+    "reduced trunk dynamics (xdd, ydd)(q, delta, u)", "vertical scale c in c (ydd + g) = -(y + h) u",
+    "feedback law: delta", "feedback law: u",
+]
+KEYS = {"inverse dynamics tau(q, dq, ddq)": "dynamics", "forward dynamics ddq(q, dq, tau)": "dynamics",
+        "ZMP of the torques": "zmp", "ZMP constraint a(q, delta) . tau = 0": "constraint",
+        "input map tau = b(q, delta) u": "input_map", "reduced trunk dynamics (xdd, ydd)(q, delta, u)":
+        "reduced_dynamics", "vertical scale c in c (ydd + g) = -(y + h) u": "reduced_dynamics",
+        "feedback law: delta": "control", "feedback law: u": "control"}
+
+
+@pytest.mark.parametrize("name", ["articulated", "prismatic"])
+def test_derive_prints_each_leg_result_under_its_title_and_equations(name):
+    leg = derive.model(name)
+    results = leg.results()
+    assert [title for title, _, _ in results] == LEG_TITLES
+    labels = {title: label for title, label, _ in results}
+    for title, key in KEYS.items():
+        assert labels[title] == leg.geometry.equations[key], title
+    assert labels["ZMP of the motion"] == "21"
+    # every equation the declaration labels is printed under some result
+    assert set(leg.geometry.equations) <= set(KEYS.values())
+    exprs = {title: expr for title, _, expr in results}
+    tau = sp.Matrix(leg.torques)
+    assert exprs["input map tau = b(q, delta) u"] == sp.Eq(tau, leg.input_map * leg.u)
+    assert exprs["feedback law: delta"] == sp.Eq(leg.delta, leg.control.delta)
+
+
+def test_a_model_without_a_rollout_is_refused_listing_those_that_run(monkeypatch):
+    models = {"a": {"rollout": {"kind": "leg"}}, "b": {"rollout": {"kind": "leg"}}, "still": {"rollout": None}}
+    monkeypatch.setattr(walk, "_models", lambda: models)
+    with pytest.raises(ValueError) as err:
+        walk._kind("still")
+    assert str(err.value) == "model 'still' has no compiled rollout; models that run: a, b"
+
+
+def test_a_generated_functions_doc_names_its_equations_and_ports():
+    m = runtime.load("articulated")
+    for spec in runtime.manifest()["models"]["articulated"]["functions"]:
+        doc = getattr(m, spec["name"]).__doc__
+        ports = lambda group: ", ".join(f"{p['name']}[{p['size']}]" for p in group)  # noqa: E731
+        assert doc.startswith(f"{spec['doc']} (eq {spec['equations']}): ({ports(spec['inputs'][:-1])}) -> "
+                              f"{ports(spec['outputs'])}. "), spec["name"]
+        assert f"{spec['inputs'][-1]['name']}[" not in doc  # p is bound, not an argument
+
+
+def test_runtime_mujoco_loads_on_first_use(monkeypatch):
+    """``zmpkit.runtime.mujoco`` with the submodule not yet imported goes through the package's
+    __getattr__ (which must not import the mujoco package itself)."""
+    monkeypatch.delitem(sys.modules, "zmpkit.runtime.mujoco", raising=False)
+    monkeypatch.delattr(runtime, "mujoco", raising=False)
+    module = runtime.mujoco
+    assert module.__name__ == "zmpkit.runtime.mujoco" and callable(module.model)
+    with pytest.raises(AttributeError, match="module 'zmpkit.runtime' has no attribute 'mujocoo'"):
+        runtime.mujocoo  # noqa: B018
+
+
+def test_mean_speed_of_a_walk_that_never_stepped_is_its_displacement_over_time():
+    """Fewer than two steps: (x[-1] - x[0]) / (t[-1] - t[0]), also when x starts away from 0."""
+    t = np.linspace(0.0, 2.0, 5)
+    r = SimpleNamespace(options={"v_ref": 0.2, "y_ref": 0.5, "heel": -0.05, "toe": 0.1}, steps=0,
+                        stepped=np.zeros(5, bool), t=t, x=1.0 + 0.3 * t, y=np.full(5, 0.5),
+                        delta=np.zeros(5), delta_saturated=np.zeros(5, bool), event=None)
+    summary = walk.summarize_walk(r, wall=0.0)
+    assert summary["mean_speed"] == pytest.approx(0.3, rel=1e-12)
+    assert summary["speed_steps"] == 0
+
+
+@pytest.mark.parametrize("flag, fmt", [("--csv", "CSV"), ("--plot", "PNG"), ("--animate", "GIF")])
+def test_an_output_files_help_names_its_format_as_the_readme_does(flag, fmt):
+    simulate = cli.build_parser()._subparsers._group_actions[0].choices["simulate"]
+    (action,) = [a for a in simulate._actions if flag in a.option_strings]
+    assert f"this {fmt} file" in action.help
+
+
+def test_every_help_is_a_phrase_in_lower_case():
+    """argparse's own style ("show this help message and exit"), kept by every option of every command."""
+    for name, command in cli.build_parser()._subparsers._group_actions[0].choices.items():
+        for action in command._actions:
+            assert action.help and action.help[0].islower(), (name, action.option_strings, action.help)
