@@ -12,7 +12,9 @@ from the stance ankle to the trunk, and on for a biped to the swing foot) this m
 - the joint map s(q), its Jacobian J = ds/dq (square: one joint per coordinate) and the joint
   forces by virtual work, tau . dq = tau_s . ds, so tau_s = J^-T tau;
 - every body with mass, attached to the first link frame in which its centre (and, for a body
-  with inertia, its angle) is constant: its offset (x, z) and tilt in that frame.
+  with inertia, its angle) is constant: its offset (x, z) and tilt in that frame;
+- a biped's foot: the point mass centred at the chain's free end (the swing foot), which MuJoCo
+  carries in a foot body of its own (the stance foot its twin).
 
 Frames: segment k has a base frame at its first point, axis z along the segment (after its hinge),
 and an end frame at its second point (after its slide; rigidly L0 further along z without one).
@@ -49,8 +51,9 @@ class Chain:
     """The joint chain of ``points`` (the skeleton) for coordinates ``q``,
     the stance ankle first."""
 
-    def __init__(self, name, q, angles, parameters, points, bodies, samples):
+    def __init__(self, name, q, angles, parameters, points, bodies, samples, foot=None):
         self.name = name
+        self.foot_point = None if foot is None else sp.Matrix(foot)  # a biped's swing foot: the free end
         self.q = tuple(q)
         self.parameters = tuple(parameters)
         self.points = [sp.Matrix(p) for p in points]
@@ -192,9 +195,19 @@ class Chain:
         self.attachments  # noqa: B018 - fills _couplings
         return list(self._couplings)
 
+    @cached_property
+    def foot(self):
+        """The index of the body that is a biped's foot (a point mass centred at the swing foot), or None."""
+        if self.foot_point is None:
+            return None
+        for k, body in enumerate(self.bodies):
+            if body.inertia == 0 and all(self._zero(e) for e in sp.Matrix(body.position) - self.foot_point):
+                return k
+        return None
+
     def description(self, trunk_point):
         """What the manifest says of the chain: the segments' joints and parents, the bodies' frames,
-        the frames whose origins are the trunk and (a biped's) swing foot."""
+        the frames whose origins are the trunk and (a biped's) swing foot, the body that is its foot."""
         _, names = self.joint_values
         return {
             "trunk_frame": 2 * trunk_point - 1,
@@ -203,6 +216,7 @@ class Chain:
             "joints": names,
             "bodies": [{"name": b.name, "frame": a[0]} for b, a in zip(self.bodies, self.attachments)],
             "couplings": self.couplings,
+            "foot": self.foot,
         }
 
     def functions(self, prefix, tau_symbols, ankle_height, gravity):
@@ -259,7 +273,7 @@ def chain(system):
     points = first + [point for limb in others for point in limb[1:]]  # each further limb starts where one ended
     angles = [c.symbol for c in geo.coordinates if c.is_angle]
     return Chain(system.name, system.coordinates, angles, system.parameters, points, geo.bodies,
-                 working_samples(geo.coordinates, geo.parameters))
+                 working_samples(geo.coordinates, geo.parameters), foot=points[-1] if others else None)
 
 
 def mjcf_functions(system):

@@ -7,21 +7,21 @@
  *   articulated_biped_swing_foot_jacobian: 33
  *   articulated_biped_trunk_chain: 23
  *   articulated_biped_swing_chain: 43
- *   articulated_biped_inverse_dynamics: 192
- *   articulated_biped_forward_dynamics: 256
- *   articulated_biped_zmp: 317
- *   articulated_biped_ground_reaction: 379
- *   articulated_biped_zmp_reaction: 385
- *   articulated_biped_zmp_constraint: 320
- *   articulated_biped_control: 480
- *   articulated_biped_massless_control: 216
+ *   articulated_biped_inverse_dynamics: 267
+ *   articulated_biped_forward_dynamics: 371
+ *   articulated_biped_zmp: 440
+ *   articulated_biped_ground_reaction: 524
+ *   articulated_biped_zmp_reaction: 530
+ *   articulated_biped_zmp_constraint: 450
+ *   articulated_biped_control: 624
+ *   articulated_biped_massless_control: 271
  *   articulated_biped_swing_path: 126
  *   articulated_biped_swing_foot_drift: 39
  *   articulated_biped_skeleton: 40
  *   articulated_biped_joint_map: 11
  *   articulated_biped_joint_jacobian: 19
  *   articulated_biped_joint_forces: 11
- *   articulated_biped_mjcf_geometry: 48
+ *   articulated_biped_mjcf_geometry: 54
  */
 /* The compiled rollout of articulated_biped (a biped rollout): it calls the model's typed functions
  * articulated_biped_FN_eval of articulated_biped.c, so articulated_biped.c, this file and their headers compile
@@ -175,12 +175,12 @@ static void articulated_biped_deriv(const zk_real* s, const void* ctx, zk_real* 
 }
 
 int articulated_biped_defaults(zk_real* p, zk_real* opt) {
-  static const zk_real p0[4] = {ZK_C(0.138), ZK_C(0.16), ZK_C(0.9), ZK_C(9.81)};
-  static const zk_real opt0[40] = {ZK_C(0.001), ZK_C(20.0), ZK_C(0.15), ZK_C(0.24), ZK_C(0.1), ZK_C(-0.03), ZK_C(0.05), ZK_C(0.22), ZK_C(0.15), ZK_C(85.0), ZK_C(6.0), ZK_C(0.15), ZK_C(0.1), ZK_C(0.05), ZK_C(0.0), ZK_C(0.24), ZK_C(0.0), ZK_C(0.0), ZK_C(0.5), ZK_C(-0.5), ZK_C(-0.5), ZK_C(0.5), ZK_C(0.0), ZK_C(0.0), ZK_C(0.02), ZK_C(0.6), ZK_C(400.0), ZK_C(40.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0)};
+  static const zk_real p0[5] = {ZK_C(0.138), ZK_C(0.16), ZK_C(0.01), ZK_C(0.9), ZK_C(9.81)};
+  static const zk_real opt0[41] = {ZK_C(0.001), ZK_C(20.0), ZK_C(0.15), ZK_C(0.24), ZK_C(0.1), ZK_C(-0.03), ZK_C(0.05), ZK_C(0.22), ZK_C(0.15), ZK_C(85.0), ZK_C(6.0), ZK_C(0.15), ZK_C(0.1), ZK_C(0.05), ZK_C(0.0), ZK_C(0.24), ZK_C(0.0), ZK_C(0.0), ZK_C(0.5), ZK_C(-0.5), ZK_C(-0.5), ZK_C(0.5), ZK_C(0.0), ZK_C(0.0), ZK_C(0.02), ZK_C(0.6), ZK_C(400.0), ZK_C(40.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0)};
   int i;
-  for (i = 0; i < 4; ++i) p[i] = p0[i];
-  for (i = 0; i < 40; ++i) opt[i] = opt0[i];
-  for (i = 0; i < 4; ++i) opt[ZK_ARTICULATED_BIPED_OPT_P_CTL + i] = p[i];  /* the controller's parameters: the plant's */
+  for (i = 0; i < 5; ++i) p[i] = p0[i];
+  for (i = 0; i < 41; ++i) opt[i] = opt0[i];
+  for (i = 0; i < 5; ++i) opt[ZK_ARTICULATED_BIPED_OPT_P_CTL + i] = p[i];  /* the controller's parameters: the plant's */
   return 0;
 }
 

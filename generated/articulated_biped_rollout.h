@@ -7,21 +7,21 @@
  *   articulated_biped_swing_foot_jacobian: 33
  *   articulated_biped_trunk_chain: 23
  *   articulated_biped_swing_chain: 43
- *   articulated_biped_inverse_dynamics: 192
- *   articulated_biped_forward_dynamics: 256
- *   articulated_biped_zmp: 317
- *   articulated_biped_ground_reaction: 379
- *   articulated_biped_zmp_reaction: 385
- *   articulated_biped_zmp_constraint: 320
- *   articulated_biped_control: 480
- *   articulated_biped_massless_control: 216
+ *   articulated_biped_inverse_dynamics: 267
+ *   articulated_biped_forward_dynamics: 371
+ *   articulated_biped_zmp: 440
+ *   articulated_biped_ground_reaction: 524
+ *   articulated_biped_zmp_reaction: 530
+ *   articulated_biped_zmp_constraint: 450
+ *   articulated_biped_control: 624
+ *   articulated_biped_massless_control: 271
  *   articulated_biped_swing_path: 126
  *   articulated_biped_swing_foot_drift: 39
  *   articulated_biped_skeleton: 40
  *   articulated_biped_joint_map: 11
  *   articulated_biped_joint_jacobian: 19
  *   articulated_biped_joint_forces: 11
- *   articulated_biped_mjcf_geometry: 48
+ *   articulated_biped_mjcf_geometry: 54
  */
 #ifndef ARTICULATED_BIPED_ROLLOUT_H
 #define ARTICULATED_BIPED_ROLLOUT_H
@@ -68,10 +68,10 @@ enum {
 #define ZK_TOLERANCE(tol) ZK_FMAX(ZK_C(tol), ZK_C(16.0) * ZK_EPSILON)
 #endif
 
-/* articulated_biped: the biped rollout, 4 coordinates, 4 parameters, its controller and
+/* articulated_biped: the biped rollout, 4 coordinates, 5 parameters, its controller and
  * dynamics integrated together by fixed-step RK4.
  *
- * articulated_biped_rollout(p, opt, rec, n_max, &n_out, stop): p the 4 parameters (as NAME.h's
+ * articulated_biped_rollout(p, opt, rec, n_max, &n_out, stop): p the 5 parameters (as NAME.h's
  * functions take them), opt the ZK_ARTICULATED_BIPED_N_OPT packed options (offsets ZK_ARTICULATED_BIPED_OPT_*), rec room for
  * n_max rows of ZK_ARTICULATED_BIPED_REC_WIDTH values (columns ZK_ARTICULATED_BIPED_REC_*). Writes one row per sample, from
  * t = 0 every dt; returns the event code (ZK_EVENT_*: ZK_EVENT_TIMEOUT when n_max rows are written
@@ -109,8 +109,8 @@ enum {
   ZK_ARTICULATED_BIPED_OPT_K_VS = 27,
   ZK_ARTICULATED_BIPED_OPT_VISCOUS = 28,  /* 4 values */
   ZK_ARTICULATED_BIPED_OPT_COULOMB = 32,  /* 4 values */
-  ZK_ARTICULATED_BIPED_OPT_P_CTL = 36,  /* 4 values */
-  ZK_ARTICULATED_BIPED_N_OPT = 40
+  ZK_ARTICULATED_BIPED_OPT_P_CTL = 36,  /* 5 values */
+  ZK_ARTICULATED_BIPED_N_OPT = 41
 };
 enum {
   ZK_ARTICULATED_BIPED_REC_T = 0,
@@ -133,7 +133,7 @@ enum {
   ZK_ARTICULATED_BIPED_REC_DQ = 23,  /* 4 values */
   ZK_ARTICULATED_BIPED_REC_WIDTH = 27
 };
-#define ZK_ARTICULATED_BIPED_N_P 4
+#define ZK_ARTICULATED_BIPED_N_P 5
 /* the record's columns in order, as a CSV header (a column of k values: name[0], ..., name[k-1]) */
 #define ZK_ARTICULATED_BIPED_REC_HEADER "t,x,y,vx,vy,foot,delta,delta_saturated,stepped,zmp,f_x,f_y,phase,swing_x,swing_y,tau[0],tau[1],tau[2],tau[3],q[0],q[1],q[2],q[3],dq[0],dq[1],dq[2],dq[3]"
 

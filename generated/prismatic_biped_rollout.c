@@ -7,21 +7,21 @@
  *   prismatic_biped_swing_foot_jacobian: 24
  *   prismatic_biped_trunk_chain: 13
  *   prismatic_biped_swing_chain: 28
- *   prismatic_biped_inverse_dynamics: 113
- *   prismatic_biped_forward_dynamics: 212
- *   prismatic_biped_zmp: 240
- *   prismatic_biped_ground_reaction: 304
- *   prismatic_biped_zmp_reaction: 308
- *   prismatic_biped_zmp_constraint: 256
- *   prismatic_biped_control: 365
- *   prismatic_biped_massless_control: 135
+ *   prismatic_biped_inverse_dynamics: 164
+ *   prismatic_biped_forward_dynamics: 323
+ *   prismatic_biped_zmp: 343
+ *   prismatic_biped_ground_reaction: 421
+ *   prismatic_biped_zmp_reaction: 423
+ *   prismatic_biped_zmp_constraint: 368
+ *   prismatic_biped_control: 517
+ *   prismatic_biped_massless_control: 171
  *   prismatic_biped_swing_path: 126
  *   prismatic_biped_swing_foot_drift: 37
  *   prismatic_biped_skeleton: 23
  *   prismatic_biped_joint_map: 9
  *   prismatic_biped_joint_jacobian: 19
  *   prismatic_biped_joint_forces: 9
- *   prismatic_biped_mjcf_geometry: 26
+ *   prismatic_biped_mjcf_geometry: 32
  */
 /* The compiled rollout of prismatic_biped (a biped rollout): it calls the model's typed functions
  * prismatic_biped_FN_eval of prismatic_biped.c, so prismatic_biped.c, this file and their headers compile
@@ -175,12 +175,12 @@ static void prismatic_biped_deriv(const zk_real* s, const void* ctx, zk_real* ds
 }
 
 int prismatic_biped_defaults(zk_real* p, zk_real* opt) {
-  static const zk_real p0[3] = {ZK_C(0.16), ZK_C(1.43), ZK_C(9.81)};
-  static const zk_real opt0[39] = {ZK_C(0.001), ZK_C(20.0), ZK_C(0.2), ZK_C(0.36), ZK_C(0.12), ZK_C(-0.03), ZK_C(0.05), ZK_C(0.33), ZK_C(0.22), ZK_C(700.0), ZK_C(49.0), ZK_C(0.2), ZK_C(0.1), ZK_C(0.06), ZK_C(0.0), ZK_C(0.36), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.36), ZK_C(0.0), ZK_C(0.30000000000000004), ZK_C(0.0), ZK_C(0.0), ZK_C(0.02), ZK_C(0.6), ZK_C(400.0), ZK_C(40.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0)};
+  static const zk_real p0[4] = {ZK_C(0.16), ZK_C(0.01), ZK_C(1.43), ZK_C(9.81)};
+  static const zk_real opt0[40] = {ZK_C(0.001), ZK_C(20.0), ZK_C(0.2), ZK_C(0.36), ZK_C(0.12), ZK_C(-0.03), ZK_C(0.05), ZK_C(0.33), ZK_C(0.22), ZK_C(700.0), ZK_C(49.0), ZK_C(0.2), ZK_C(0.1), ZK_C(0.06), ZK_C(0.0), ZK_C(0.36), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.36), ZK_C(0.0), ZK_C(0.30000000000000004), ZK_C(0.0), ZK_C(0.0), ZK_C(0.02), ZK_C(0.6), ZK_C(400.0), ZK_C(40.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0)};
   int i;
-  for (i = 0; i < 3; ++i) p[i] = p0[i];
-  for (i = 0; i < 39; ++i) opt[i] = opt0[i];
-  for (i = 0; i < 3; ++i) opt[ZK_PRISMATIC_BIPED_OPT_P_CTL + i] = p[i];  /* the controller's parameters: the plant's */
+  for (i = 0; i < 4; ++i) p[i] = p0[i];
+  for (i = 0; i < 40; ++i) opt[i] = opt0[i];
+  for (i = 0; i < 4; ++i) opt[ZK_PRISMATIC_BIPED_OPT_P_CTL + i] = p[i];  /* the controller's parameters: the plant's */
   return 0;
 }
 

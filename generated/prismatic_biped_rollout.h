@@ -7,21 +7,21 @@
  *   prismatic_biped_swing_foot_jacobian: 24
  *   prismatic_biped_trunk_chain: 13
  *   prismatic_biped_swing_chain: 28
- *   prismatic_biped_inverse_dynamics: 113
- *   prismatic_biped_forward_dynamics: 212
- *   prismatic_biped_zmp: 240
- *   prismatic_biped_ground_reaction: 304
- *   prismatic_biped_zmp_reaction: 308
- *   prismatic_biped_zmp_constraint: 256
- *   prismatic_biped_control: 365
- *   prismatic_biped_massless_control: 135
+ *   prismatic_biped_inverse_dynamics: 164
+ *   prismatic_biped_forward_dynamics: 323
+ *   prismatic_biped_zmp: 343
+ *   prismatic_biped_ground_reaction: 421
+ *   prismatic_biped_zmp_reaction: 423
+ *   prismatic_biped_zmp_constraint: 368
+ *   prismatic_biped_control: 517
+ *   prismatic_biped_massless_control: 171
  *   prismatic_biped_swing_path: 126
  *   prismatic_biped_swing_foot_drift: 37
  *   prismatic_biped_skeleton: 23
  *   prismatic_biped_joint_map: 9
  *   prismatic_biped_joint_jacobian: 19
  *   prismatic_biped_joint_forces: 9
- *   prismatic_biped_mjcf_geometry: 26
+ *   prismatic_biped_mjcf_geometry: 32
  */
 #ifndef PRISMATIC_BIPED_ROLLOUT_H
 #define PRISMATIC_BIPED_ROLLOUT_H
@@ -68,10 +68,10 @@ enum {
 #define ZK_TOLERANCE(tol) ZK_FMAX(ZK_C(tol), ZK_C(16.0) * ZK_EPSILON)
 #endif
 
-/* prismatic_biped: the biped rollout, 4 coordinates, 3 parameters, its controller and
+/* prismatic_biped: the biped rollout, 4 coordinates, 4 parameters, its controller and
  * dynamics integrated together by fixed-step RK4.
  *
- * prismatic_biped_rollout(p, opt, rec, n_max, &n_out, stop): p the 3 parameters (as NAME.h's
+ * prismatic_biped_rollout(p, opt, rec, n_max, &n_out, stop): p the 4 parameters (as NAME.h's
  * functions take them), opt the ZK_PRISMATIC_BIPED_N_OPT packed options (offsets ZK_PRISMATIC_BIPED_OPT_*), rec room for
  * n_max rows of ZK_PRISMATIC_BIPED_REC_WIDTH values (columns ZK_PRISMATIC_BIPED_REC_*). Writes one row per sample, from
  * t = 0 every dt; returns the event code (ZK_EVENT_*: ZK_EVENT_TIMEOUT when n_max rows are written
@@ -109,8 +109,8 @@ enum {
   ZK_PRISMATIC_BIPED_OPT_K_VS = 27,
   ZK_PRISMATIC_BIPED_OPT_VISCOUS = 28,  /* 4 values */
   ZK_PRISMATIC_BIPED_OPT_COULOMB = 32,  /* 4 values */
-  ZK_PRISMATIC_BIPED_OPT_P_CTL = 36,  /* 3 values */
-  ZK_PRISMATIC_BIPED_N_OPT = 39
+  ZK_PRISMATIC_BIPED_OPT_P_CTL = 36,  /* 4 values */
+  ZK_PRISMATIC_BIPED_N_OPT = 40
 };
 enum {
   ZK_PRISMATIC_BIPED_REC_T = 0,
@@ -133,7 +133,7 @@ enum {
   ZK_PRISMATIC_BIPED_REC_DQ = 23,  /* 4 values */
   ZK_PRISMATIC_BIPED_REC_WIDTH = 27
 };
-#define ZK_PRISMATIC_BIPED_N_P 3
+#define ZK_PRISMATIC_BIPED_N_P 4
 /* the record's columns in order, as a CSV header (a column of k values: name[0], ..., name[k-1]) */
 #define ZK_PRISMATIC_BIPED_REC_HEADER "t,x,y,vx,vy,foot,delta,delta_saturated,stepped,zmp,f_x,f_y,phase,swing_x,swing_y,tau[0],tau[1],tau[2],tau[3],q[0],q[1],q[2],q[3],dq[0],dq[1],dq[2],dq[3]"
 

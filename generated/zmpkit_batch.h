@@ -21,21 +21,21 @@
  *   articulated_biped_swing_foot_jacobian: 33
  *   articulated_biped_trunk_chain: 23
  *   articulated_biped_swing_chain: 43
- *   articulated_biped_inverse_dynamics: 192
- *   articulated_biped_forward_dynamics: 256
- *   articulated_biped_zmp: 317
- *   articulated_biped_ground_reaction: 379
- *   articulated_biped_zmp_reaction: 385
- *   articulated_biped_zmp_constraint: 320
- *   articulated_biped_control: 480
- *   articulated_biped_massless_control: 216
+ *   articulated_biped_inverse_dynamics: 267
+ *   articulated_biped_forward_dynamics: 371
+ *   articulated_biped_zmp: 440
+ *   articulated_biped_ground_reaction: 524
+ *   articulated_biped_zmp_reaction: 530
+ *   articulated_biped_zmp_constraint: 450
+ *   articulated_biped_control: 624
+ *   articulated_biped_massless_control: 271
  *   articulated_biped_swing_path: 126
  *   articulated_biped_swing_foot_drift: 39
  *   articulated_biped_skeleton: 40
  *   articulated_biped_joint_map: 11
  *   articulated_biped_joint_jacobian: 19
  *   articulated_biped_joint_forces: 11
- *   articulated_biped_mjcf_geometry: 48
+ *   articulated_biped_mjcf_geometry: 54
  *   point_mass_zmp: 11
  *   point_mass_dynamics: 14
  *   point_mass_vertical_law: 10
@@ -61,21 +61,21 @@
  *   prismatic_biped_swing_foot_jacobian: 24
  *   prismatic_biped_trunk_chain: 13
  *   prismatic_biped_swing_chain: 28
- *   prismatic_biped_inverse_dynamics: 113
- *   prismatic_biped_forward_dynamics: 212
- *   prismatic_biped_zmp: 240
- *   prismatic_biped_ground_reaction: 304
- *   prismatic_biped_zmp_reaction: 308
- *   prismatic_biped_zmp_constraint: 256
- *   prismatic_biped_control: 365
- *   prismatic_biped_massless_control: 135
+ *   prismatic_biped_inverse_dynamics: 164
+ *   prismatic_biped_forward_dynamics: 323
+ *   prismatic_biped_zmp: 343
+ *   prismatic_biped_ground_reaction: 421
+ *   prismatic_biped_zmp_reaction: 423
+ *   prismatic_biped_zmp_constraint: 368
+ *   prismatic_biped_control: 517
+ *   prismatic_biped_massless_control: 171
  *   prismatic_biped_swing_path: 126
  *   prismatic_biped_swing_foot_drift: 37
  *   prismatic_biped_skeleton: 23
  *   prismatic_biped_joint_map: 9
  *   prismatic_biped_joint_jacobian: 19
  *   prismatic_biped_joint_forces: 9
- *   prismatic_biped_mjcf_geometry: 26
+ *   prismatic_biped_mjcf_geometry: 32
  */
 #ifndef ZMPKIT_BATCH_H
 #define ZMPKIT_BATCH_H

@@ -21,21 +21,21 @@
  *   articulated_biped_swing_foot_jacobian: 33
  *   articulated_biped_trunk_chain: 23
  *   articulated_biped_swing_chain: 43
- *   articulated_biped_inverse_dynamics: 192
- *   articulated_biped_forward_dynamics: 256
- *   articulated_biped_zmp: 317
- *   articulated_biped_ground_reaction: 379
- *   articulated_biped_zmp_reaction: 385
- *   articulated_biped_zmp_constraint: 320
- *   articulated_biped_control: 480
- *   articulated_biped_massless_control: 216
+ *   articulated_biped_inverse_dynamics: 267
+ *   articulated_biped_forward_dynamics: 371
+ *   articulated_biped_zmp: 440
+ *   articulated_biped_ground_reaction: 524
+ *   articulated_biped_zmp_reaction: 530
+ *   articulated_biped_zmp_constraint: 450
+ *   articulated_biped_control: 624
+ *   articulated_biped_massless_control: 271
  *   articulated_biped_swing_path: 126
  *   articulated_biped_swing_foot_drift: 39
  *   articulated_biped_skeleton: 40
  *   articulated_biped_joint_map: 11
  *   articulated_biped_joint_jacobian: 19
  *   articulated_biped_joint_forces: 11
- *   articulated_biped_mjcf_geometry: 48
+ *   articulated_biped_mjcf_geometry: 54
  *   point_mass_zmp: 11
  *   point_mass_dynamics: 14
  *   point_mass_vertical_law: 10
@@ -61,21 +61,21 @@
  *   prismatic_biped_swing_foot_jacobian: 24
  *   prismatic_biped_trunk_chain: 13
  *   prismatic_biped_swing_chain: 28
- *   prismatic_biped_inverse_dynamics: 113
- *   prismatic_biped_forward_dynamics: 212
- *   prismatic_biped_zmp: 240
- *   prismatic_biped_ground_reaction: 304
- *   prismatic_biped_zmp_reaction: 308
- *   prismatic_biped_zmp_constraint: 256
- *   prismatic_biped_control: 365
- *   prismatic_biped_massless_control: 135
+ *   prismatic_biped_inverse_dynamics: 164
+ *   prismatic_biped_forward_dynamics: 323
+ *   prismatic_biped_zmp: 343
+ *   prismatic_biped_ground_reaction: 421
+ *   prismatic_biped_zmp_reaction: 423
+ *   prismatic_biped_zmp_constraint: 368
+ *   prismatic_biped_control: 517
+ *   prismatic_biped_massless_control: 171
  *   prismatic_biped_swing_path: 126
  *   prismatic_biped_swing_foot_drift: 37
  *   prismatic_biped_skeleton: 23
  *   prismatic_biped_joint_map: 9
  *   prismatic_biped_joint_jacobian: 19
  *   prismatic_biped_joint_forces: 9
- *   prismatic_biped_mjcf_geometry: 26
+ *   prismatic_biped_mjcf_geometry: 32
  */
 /* The CPython binding of the generated functions: numpy in, numpy out, checked. */
 #define PY_SSIZE_T_CLEAN
@@ -190,130 +190,130 @@ static const zk_function ZK_FUNCTIONS[] = {
    {2, 2, 1, 1, 2, 1, 1, 1}},
   {"articulated_biped_trunk", articulated_biped_trunk_batch, 2, 1,
    {"q", "p"},
-   {4, 4},
+   {4, 5},
    {(1ULL << 0) | (1ULL << 1), (1ULL << 0)},
    {"pos"},
    {2}},
   {"articulated_biped_trunk_jacobian", articulated_biped_trunk_jacobian_batch, 2, 1,
    {"q", "p"},
-   {4, 4},
+   {4, 5},
    {(1ULL << 0) | (1ULL << 1), (1ULL << 0)},
    {"J"},
    {4}},
   {"articulated_biped_swing_foot", articulated_biped_swing_foot_batch, 2, 1,
    {"q", "p"},
-   {4, 4},
+   {4, 5},
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0)},
    {"pos"},
    {2}},
   {"articulated_biped_swing_foot_jacobian", articulated_biped_swing_foot_jacobian_batch, 2, 1,
    {"q", "p"},
-   {4, 4},
+   {4, 5},
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0)},
    {"J"},
    {8}},
   {"articulated_biped_trunk_chain", articulated_biped_trunk_chain_batch, 2, 2,
    {"q", "p"},
-   {4, 4},
+   {4, 5},
    {(1ULL << 0) | (1ULL << 1), (1ULL << 0)},
    {"pos", "J"},
    {2, 4}},
   {"articulated_biped_swing_chain", articulated_biped_swing_chain_batch, 2, 2,
    {"q", "p"},
-   {4, 4},
+   {4, 5},
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0)},
    {"pos", "J"},
    {2, 8}},
   {"articulated_biped_inverse_dynamics", articulated_biped_inverse_dynamics_batch, 4, 1,
    {"q", "dq", "ddq", "p"},
-   {4, 4, 4, 4},
-   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3)},
+   {4, 4, 4, 5},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3) | (1ULL << 4)},
    {"tau"},
    {4}},
   {"articulated_biped_forward_dynamics", articulated_biped_forward_dynamics_batch, 4, 1,
    {"q", "dq", "tau", "p"},
-   {4, 4, 4, 4},
-   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3)},
+   {4, 4, 4, 5},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3) | (1ULL << 4)},
    {"ddq"},
    {4}},
   {"articulated_biped_zmp", articulated_biped_zmp_batch, 4, 1,
    {"q", "dq", "tau", "p"},
-   {4, 4, 4, 4},
-   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3)},
+   {4, 4, 4, 5},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3) | (1ULL << 4)},
    {"delta"},
    {1}},
   {"articulated_biped_ground_reaction", articulated_biped_ground_reaction_batch, 4, 1,
    {"q", "dq", "tau", "p"},
-   {4, 4, 4, 4},
-   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3)},
+   {4, 4, 4, 5},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3) | (1ULL << 4)},
    {"f"},
    {2}},
   {"articulated_biped_zmp_reaction", articulated_biped_zmp_reaction_batch, 4, 2,
    {"q", "dq", "tau", "p"},
-   {4, 4, 4, 4},
-   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3)},
+   {4, 4, 4, 5},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3) | (1ULL << 4)},
    {"delta", "f"},
    {1, 2}},
   {"articulated_biped_zmp_constraint", articulated_biped_zmp_constraint_batch, 4, 2,
    {"q", "dq", "delta", "p"},
-   {4, 4, 1, 4},
-   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3)},
+   {4, 4, 1, 5},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3) | (1ULL << 4)},
    {"a", "c"},
    {4, 1}},
   {"articulated_biped_control", articulated_biped_control_batch, 8, 4,
    {"q", "dq", "ref", "gains", "sole", "swing_ref", "swing_gains", "p"},
-   {4, 4, 3, 4, 3, 6, 2, 4},
-   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3) | (1ULL << 4) | (1ULL << 5), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3)},
+   {4, 4, 3, 4, 3, 6, 2, 5},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3) | (1ULL << 4) | (1ULL << 5), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3) | (1ULL << 4)},
    {"tau", "delta", "ddq", "acc"},
    {4, 1, 4, 2}},
   {"articulated_biped_massless_control", articulated_biped_massless_control_batch, 9, 3,
    {"q", "dq", "ref", "gains", "sole", "swing_ref", "swing_gains", "ddq_stance", "p"},
-   {4, 4, 3, 4, 2, 6, 2, 2, 4},
-   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3) | (1ULL << 4) | (1ULL << 5), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3)},
+   {4, 4, 3, 4, 2, 6, 2, 2, 5},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3) | (1ULL << 4) | (1ULL << 5), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3) | (1ULL << 4)},
    {"tau", "delta", "u"},
    {4, 1, 1}},
   {"articulated_biped_swing_path", articulated_biped_swing_path_batch, 3, 4,
    {"trunk", "step", "p"},
-   {3, 6, 4},
+   {3, 6, 5},
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3) | (1ULL << 4) | (1ULL << 5), 0ULL},
    {"sigma", "pos", "vel", "acc"},
    {1, 2, 2, 2}},
   {"articulated_biped_swing_foot_drift", articulated_biped_swing_foot_drift_batch, 3, 1,
    {"q", "dq", "p"},
-   {4, 4, 4},
+   {4, 4, 5},
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0)},
    {"a"},
    {2}},
   {"articulated_biped_skeleton", articulated_biped_skeleton_batch, 2, 2,
    {"q", "p"},
-   {4, 4},
+   {4, 5},
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0)},
    {"points", "swing_points"},
    {6, 6}},
   {"articulated_biped_joint_map", articulated_biped_joint_map_batch, 2, 1,
    {"q", "p"},
-   {4, 4},
+   {4, 5},
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), 0ULL},
    {"s"},
    {4}},
   {"articulated_biped_joint_jacobian", articulated_biped_joint_jacobian_batch, 2, 1,
    {"q", "p"},
-   {4, 4},
+   {4, 5},
    {0ULL, 0ULL},
    {"J"},
    {16}},
   {"articulated_biped_joint_forces", articulated_biped_joint_forces_batch, 3, 1,
    {"q", "tau", "p"},
-   {4, 4, 4},
+   {4, 4, 5},
    {0ULL, (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), 0ULL},
    {"tau_s"},
    {4}},
   {"articulated_biped_mjcf_geometry", articulated_biped_mjcf_geometry_batch, 1, 8,
    {"p"},
-   {4},
-   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3)},
+   {5},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3) | (1ULL << 4)},
    {"angle", "length", "mass", "inertia", "offset", "tilt", "ankle_height", "gravity"},
-   {4, 4, 5, 5, 10, 5, 1, 1}},
+   {4, 4, 6, 6, 12, 6, 1, 1}},
   {"point_mass_zmp", point_mass_zmp_batch, 3, 1,
    {"pos", "acc", "p"},
    {2, 2, 2},
@@ -430,130 +430,130 @@ static const zk_function ZK_FUNCTIONS[] = {
    {1, 1, 1, 1, 2, 1, 1, 1}},
   {"prismatic_biped_trunk", prismatic_biped_trunk_batch, 2, 1,
    {"q", "p"},
-   {4, 3},
+   {4, 4},
    {(1ULL << 0) | (1ULL << 1), 0ULL},
    {"pos"},
    {2}},
   {"prismatic_biped_trunk_jacobian", prismatic_biped_trunk_jacobian_batch, 2, 1,
    {"q", "p"},
-   {4, 3},
+   {4, 4},
    {(1ULL << 0) | (1ULL << 1), 0ULL},
    {"J"},
    {4}},
   {"prismatic_biped_swing_foot", prismatic_biped_swing_foot_batch, 2, 1,
    {"q", "p"},
-   {4, 3},
+   {4, 4},
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), 0ULL},
    {"pos"},
    {2}},
   {"prismatic_biped_swing_foot_jacobian", prismatic_biped_swing_foot_jacobian_batch, 2, 1,
    {"q", "p"},
-   {4, 3},
+   {4, 4},
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), 0ULL},
    {"J"},
    {8}},
   {"prismatic_biped_trunk_chain", prismatic_biped_trunk_chain_batch, 2, 2,
    {"q", "p"},
-   {4, 3},
+   {4, 4},
    {(1ULL << 0) | (1ULL << 1), 0ULL},
    {"pos", "J"},
    {2, 4}},
   {"prismatic_biped_swing_chain", prismatic_biped_swing_chain_batch, 2, 2,
    {"q", "p"},
-   {4, 3},
+   {4, 4},
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), 0ULL},
    {"pos", "J"},
    {2, 8}},
   {"prismatic_biped_inverse_dynamics", prismatic_biped_inverse_dynamics_batch, 4, 1,
    {"q", "dq", "ddq", "p"},
-   {4, 4, 4, 3},
-   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2)},
+   {4, 4, 4, 4},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3)},
    {"tau"},
    {4}},
   {"prismatic_biped_forward_dynamics", prismatic_biped_forward_dynamics_batch, 4, 1,
    {"q", "dq", "tau", "p"},
-   {4, 4, 4, 3},
-   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2)},
+   {4, 4, 4, 4},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3)},
    {"ddq"},
    {4}},
   {"prismatic_biped_zmp", prismatic_biped_zmp_batch, 4, 1,
    {"q", "dq", "tau", "p"},
-   {4, 4, 4, 3},
-   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2)},
+   {4, 4, 4, 4},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3)},
    {"delta"},
    {1}},
   {"prismatic_biped_ground_reaction", prismatic_biped_ground_reaction_batch, 4, 1,
    {"q", "dq", "tau", "p"},
-   {4, 4, 4, 3},
-   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2)},
+   {4, 4, 4, 4},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3)},
    {"f"},
    {2}},
   {"prismatic_biped_zmp_reaction", prismatic_biped_zmp_reaction_batch, 4, 2,
    {"q", "dq", "tau", "p"},
-   {4, 4, 4, 3},
-   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2)},
+   {4, 4, 4, 4},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3)},
    {"delta", "f"},
    {1, 2}},
   {"prismatic_biped_zmp_constraint", prismatic_biped_zmp_constraint_batch, 4, 2,
    {"q", "dq", "delta", "p"},
-   {4, 4, 1, 3},
-   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0), (1ULL << 0) | (1ULL << 1) | (1ULL << 2)},
+   {4, 4, 1, 4},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3)},
    {"a", "c"},
    {4, 1}},
   {"prismatic_biped_control", prismatic_biped_control_batch, 8, 4,
    {"q", "dq", "ref", "gains", "sole", "swing_ref", "swing_gains", "p"},
-   {4, 4, 3, 4, 3, 6, 2, 3},
-   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3) | (1ULL << 4) | (1ULL << 5), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2)},
+   {4, 4, 3, 4, 3, 6, 2, 4},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3) | (1ULL << 4) | (1ULL << 5), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3)},
    {"tau", "delta", "ddq", "acc"},
    {4, 1, 4, 2}},
   {"prismatic_biped_massless_control", prismatic_biped_massless_control_batch, 9, 3,
    {"q", "dq", "ref", "gains", "sole", "swing_ref", "swing_gains", "ddq_stance", "p"},
-   {4, 4, 3, 4, 2, 6, 2, 2, 3},
-   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3) | (1ULL << 4) | (1ULL << 5), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2)},
+   {4, 4, 3, 4, 2, 6, 2, 2, 4},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3) | (1ULL << 4) | (1ULL << 5), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3)},
    {"tau", "delta", "u"},
    {4, 1, 1}},
   {"prismatic_biped_swing_path", prismatic_biped_swing_path_batch, 3, 4,
    {"trunk", "step", "p"},
-   {3, 6, 3},
+   {3, 6, 4},
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3) | (1ULL << 4) | (1ULL << 5), 0ULL},
    {"sigma", "pos", "vel", "acc"},
    {1, 2, 2, 2}},
   {"prismatic_biped_swing_foot_drift", prismatic_biped_swing_foot_drift_batch, 3, 1,
    {"q", "dq", "p"},
-   {4, 4, 3},
+   {4, 4, 4},
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), 0ULL},
    {"a"},
    {2}},
   {"prismatic_biped_skeleton", prismatic_biped_skeleton_batch, 2, 2,
    {"q", "p"},
-   {4, 3},
+   {4, 4},
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), 0ULL},
    {"points", "swing_points"},
    {4, 4}},
   {"prismatic_biped_joint_map", prismatic_biped_joint_map_batch, 2, 1,
    {"q", "p"},
-   {4, 3},
+   {4, 4},
    {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), 0ULL},
    {"s"},
    {4}},
   {"prismatic_biped_joint_jacobian", prismatic_biped_joint_jacobian_batch, 2, 1,
    {"q", "p"},
-   {4, 3},
+   {4, 4},
    {0ULL, 0ULL},
    {"J"},
    {16}},
   {"prismatic_biped_joint_forces", prismatic_biped_joint_forces_batch, 3, 1,
    {"q", "tau", "p"},
-   {4, 4, 3},
+   {4, 4, 4},
    {0ULL, (1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3), 0ULL},
    {"tau_s"},
    {4}},
   {"prismatic_biped_mjcf_geometry", prismatic_biped_mjcf_geometry_batch, 1, 8,
    {"p"},
-   {3},
-   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2)},
+   {4},
+   {(1ULL << 0) | (1ULL << 1) | (1ULL << 2) | (1ULL << 3)},
    {"angle", "length", "mass", "inertia", "offset", "tilt", "ankle_height", "gravity"},
-   {2, 2, 3, 3, 6, 3, 1, 1}},
+   {2, 2, 4, 4, 8, 4, 1, 1}},
 };
 #define ZK_N_FUNCTIONS ((Py_ssize_t)(sizeof(ZK_FUNCTIONS) / sizeof(ZK_FUNCTIONS[0])))
 
@@ -770,10 +770,10 @@ static void zk_on_sigint(int sig) { (void)sig; zk_stop = 1; }
 
 static const struct { const char* name; zk_rollout_fn fn; int n_p, n_opt, width; } ZK_ROLLOUTS[] = {
   {"articulated", articulated_rollout, 3, ZK_ARTICULATED_N_OPT, ZK_ARTICULATED_REC_WIDTH},
-  {"articulated_biped", articulated_biped_rollout, 4, ZK_ARTICULATED_BIPED_N_OPT, ZK_ARTICULATED_BIPED_REC_WIDTH},
+  {"articulated_biped", articulated_biped_rollout, 5, ZK_ARTICULATED_BIPED_N_OPT, ZK_ARTICULATED_BIPED_REC_WIDTH},
   {"point_mass", point_mass_rollout, 2, ZK_POINT_MASS_N_OPT, ZK_POINT_MASS_REC_WIDTH},
   {"prismatic", prismatic_rollout, 2, ZK_PRISMATIC_N_OPT, ZK_PRISMATIC_REC_WIDTH},
-  {"prismatic_biped", prismatic_biped_rollout, 3, ZK_PRISMATIC_BIPED_N_OPT, ZK_PRISMATIC_BIPED_REC_WIDTH},
+  {"prismatic_biped", prismatic_biped_rollout, 4, ZK_PRISMATIC_BIPED_N_OPT, ZK_PRISMATIC_BIPED_REC_WIDTH},
 };
 
 /* A C-contiguous float64 array argument (writable if asked), checked; NULL with the error set. */
@@ -851,6 +851,6 @@ PyMODINIT_FUNC PyInit__zmpkit(void) {
   if (names == NULL) return NULL;
   for (i = 0; i < ZK_N_FUNCTIONS; ++i) PyTuple_SET_ITEM(names, i, PyUnicode_FromString(ZK_FUNCTIONS[i].name));
   PyModule_AddObject(m, "FUNCTIONS", names);
-  PyModule_AddStringConstant(m, "DIGEST", "adba2b42cc548eaf");
+  PyModule_AddStringConstant(m, "DIGEST", "1a0033643401744b");
   return m;
 }

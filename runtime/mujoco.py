@@ -18,13 +18,16 @@ The MJCF model, planar in MuJoCo's x-z plane (zmpkit's y is MuJoCo's z):
 - MuJoCo refuses a moving body without mass: a link carrying no declared mass gets ``link_mass`` at
   its joint (default 1 g for the massless legs, the issue's "1 g links"; ``FILLER_MASS`` 1e-6 kg for
   a biped, whose declared bodies carry its mass), and every inertia is at least ``INERTIA_FLOOR``;
-- the stance foot has ``foot_mass`` (1 g: its weight goes straight to the ground and is taken off
-  the CoP; lighter, MuJoCo's contact softens, its regularisation growing with the inverse inertia);
+- a massless leg's stance foot has ``foot_mass`` (1 g: its weight goes straight to the ground and is
+  taken off the CoP; lighter, MuJoCo's contact softens, its regularisation growing with the inverse
+  inertia), its centre of mass at the sole box's centre;
 - a biped's swing foot is the stance foot's twin on a hinge (``swing_ankle``, MuJoCo's only joint,
-  servoed level) at the end of its swing chain, of ``swing_foot_mass`` (1 g: a lighter foot makes
-  MuJoCo's contact problem ill-conditioned at touchdown, 1e-6 kg lost all contact force once): the
-  feet are negligible in the export (1 g against the 1.54 kg robot), the declarations have them
-  massless. At each landing the tree is rerooted at the landing foot (:func:`_reroot`), so the
+  servoed level) at the end of its swing chain. Its mass is the declaration's: the body centred at
+  the swing foot (the manifest's ``mjcf.foot``; ``m_foot`` = 10 g in both bipeds), so the
+  controller's model holds it; the stance foot, its twin, has the same (their roles swap at each
+  landing), both centred at the ankle as declared. (With 1 g feet MuJoCo's contact flickers at the
+  sole's lightly loaded end and the foot, light against the ankle torque, flips: foot_lift.) At
+  each landing the tree is rerooted at the landing foot (:func:`_reroot`), so the
   stance foot is always the body ``foot``.
 
 Contact defaults (the issue's prototype figures, verified by the tests): ``solref`` (0.002, 1),
@@ -116,37 +119,49 @@ def _biped(entry):
     return entry["rollout"] is not None and entry["rollout"]["kind"] == "biped"
 
 
-def _foot(heel, toe, h, mass):
-    """The lines of a foot body's inertia and sole box (the frame at the ankle, the sole h below it)."""
+def _foot(heel, toe, h, mass, at_ankle):
+    """The lines of a foot body's inertia and sole box (the frame at the ankle, the sole h below it):
+    its centre of mass at the box's centre, or ``at_ankle`` (a declared foot, a point at its ankle)."""
     centre = _f((heel + toe) / 2, 0, -h + SOLE_THICKNESS / 2)
     inertia = max(mass * ((toe - heel) ** 2 + SOLE_THICKNESS ** 2) / 12, INERTIA_FLOOR)
-    return lambda geom: [f'<inertial pos="{centre}" mass="{_f(mass)}" diaginertia="{_f(inertia, inertia, inertia)}"/>',
+    com = _f(0, 0, 0) if at_ankle else centre
+    return lambda geom: [f'<inertial pos="{com}" mass="{_f(mass)}" diaginertia="{_f(inertia, inertia, inertia)}"/>',
                          f'<geom name="{geom}" type="box" pos="{centre}" contype="2" conaffinity="1" '
                          f'size="{_f((toe - heel) / 2, SOLE_HALF_WIDTH, SOLE_THICKNESS / 2)}"/>']
 
 
-def model(name, *, heel=None, toe=None, link_mass=None, foot_mass=FOOT_MASS, swing_foot_mass=FOOT_MASS,
-          timestep=TIMESTEP,
+def model(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, timestep=TIMESTEP,
           solref=CONTACT["solref"], solimp=CONTACT["solimp"], noslip_iterations=CONTACT["noslip_iterations"],
           friction=CONTACT["friction"], damping=None, frictionloss=None, **params):
     """The MJCF text of model ``name`` with its parameters (any overridden by name, as
     :func:`zmpkit.runtime.load`), deterministic. See the module's docstring for what it holds.
     ``damping`` and ``frictionloss`` (one per derived joint, MuJoCo's viscous and Coulomb joint
-    friction) are left out where zero."""
+    friction) are left out where zero. ``foot_mass`` is the feet's mass where the declaration has
+    none (default FOOT_MASS); a biped that declares its foot (a body centred at the swing foot) has
+    both feet of its mass (they swap roles at every landing), centred at the ankle."""
     entry = _entry(name)
     heel, toe = _sole(entry, heel, toe)
+    chain = entry["mjcf"]
+    declared = chain.get("foot")
+    if declared is not None and foot_mass is not None:
+        raise ValueError(f"option 'foot_mass': {name} declares its feet's mass, a parameter of the model: set that")
     if link_mass is None:
         link_mass = FILLER_MASS if _biped(entry) else LINK_MASS
-    for key, value in (("link_mass", link_mass), ("foot_mass", foot_mass), ("swing_foot_mass", swing_foot_mass),
+    for key, value in (("link_mass", link_mass), ("foot_mass", FOOT_MASS if foot_mass is None else foot_mass),
                        ("timestep", timestep)):
         walk._check_number(key, value, 0.0, 1.0, True)
     leg = load(name, **params)
-    chain = entry["mjcf"]
     angle, length, mass, inertia, offset, tilt, ankle_height, gravity = (
         np.atleast_1d(v) for v in leg.mjcf_geometry())
     h = float(ankle_height[0])
+    if declared is not None:  # MuJoCo refuses a massless moving body: a declared 0 gets the filler
+        foot_mass = max(float(mass[declared]), FILLER_MASS)
+    elif foot_mass is None:
+        foot_mass = FOOT_MASS
     frames = {}
     for k, body in enumerate(chain["bodies"]):
+        if k == declared:  # carried by MuJoCo's swing foot body, below
+            continue
         frames.setdefault(body["frame"], []).append(
             (float(mass[k]), float(offset[2 * k]), float(offset[2 * k + 1]), float(inertia[k])))
     sites = {chain["trunk_frame"]: "trunk"}
@@ -188,13 +203,13 @@ def model(name, *, heel=None, toe=None, link_mass=None, foot_mass=FOOT_MASS, swi
         body(2 * k + 1, depth + 1, (0.0, 0.0, float(length[k])), 0.0, seg["slide"])
         closers += ["  " * depth + "</body>", "  " * (depth + 1) + "</body>"]
         depth += 2
-    foot = _foot(heel, toe, h, foot_mass)
+    foot = _foot(heel, toe, h, foot_mass, declared is not None)
     actuated = list(chain["joints"])
     if _biped(entry):  # its swing foot: the stance foot's twin on a hinge at the end of the chain, level at q = 0
         pad = "  " * depth
         lines += [f'{pad}<body name="swing_foot" pos="0 0 0" euler="{_f(0, -sum(float(a) for a in angle), 0)}">',
                   f'{pad}  <joint name="{SWING_ANKLE}" type="hinge" axis="0 1 0"/>',
-                  *(f"{pad}  {line}" for line in _foot(heel, toe, h, swing_foot_mass)("swing_sole")), f"{pad}</body>"]
+                  *(f"{pad}  {line}" for line in foot("swing_sole")), f"{pad}</body>"]
         actuated.append(SWING_ANKLE)
     lines += list(reversed(closers))
     head = f"""<mujoco model="{name}">
@@ -416,7 +431,7 @@ def simulate(name="articulated", **options):
 
 
 def _export_options(options):
-    keys = ("link_mass", "foot_mass", "swing_foot_mass", "solref", "solimp", "noslip_iterations", "friction")
+    keys = ("link_mass", "foot_mass", "solref", "solimp", "noslip_iterations", "friction")
     return {k: options.pop(k) for k in keys if k in options}
 
 

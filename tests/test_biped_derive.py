@@ -82,7 +82,7 @@ def point_on(base, w, al, r, rd=0.0, rdd=0.0):
 
 def newton_euler_articulated(q, dq, ddq, p):
     """(generalised forces, ground force, ankle moment) of the articulated biped."""
-    l, m_link, m_trunk, g = p
+    l, m_link, m_foot, m_trunk, g = p
     w, al = -dq, -ddq  # the angles are clockwise; the recursion turns counter-clockwise
     inertia = m_link * l**2 / 12
     joint = (np.zeros((2, N)), np.zeros((2, N)))
@@ -92,7 +92,8 @@ def newton_euler_articulated(q, dq, ddq, p):
         links.append((joint, point_on(joint, w[i], al[i], r / 2), point_on(joint, w[i], al[i], r)))
         joint = links[-1][2]
     hip = links[1][2]
-    force, torque = np.zeros((2, N)), np.zeros(N)  # what each link gets from its parent
+    # what each link gets from its parent; the swing shank's far end carries the swing foot, a point mass
+    force, torque = m_foot * (links[3][2][1] + g * E_Y[:, None]), np.zeros(N)
     torques = [None] * 4
     for i in reversed(range(4)):
         (j_pos, _), (c_pos, c_acc), (f_pos, _) = links[i]
@@ -106,7 +107,7 @@ def newton_euler_articulated(q, dq, ddq, p):
 
 def newton_euler_prismatic(q, dq, ddq, p):
     """(generalised forces, ground force, ankle moment) of the prismatic biped."""
-    m_leg, m_trunk, g = p
+    m_leg, m_foot, m_trunk, g = p
     th, l, th_s, l_s = q
     w, w_s = -dq[0], -dq[2]
     al, al_s = -ddq[0], -ddq[2]
@@ -116,16 +117,18 @@ def newton_euler_prismatic(q, dq, ddq, p):
     mid = point_on(origin, w, al, l / 2 * u, *rate)
     hip = point_on(origin, w, al, l * u, *rate)
     swing_mid = point_on(hip, w_s, al_s, -l_s / 2 * u_s, *rate_s)
+    foot = point_on(hip, w_s, al_s, -l_s * u_s, *rate_s)
     gravity = g * E_Y[:, None]
-    f_leg, f_trunk, f_swing = (m * (acc + gravity) for m, (_, acc) in
-                               ((m_leg, mid), (m_trunk, hip), (m_leg, swing_mid)))
-    hip_torque = cross(swing_mid[0] - hip[0], f_swing)  # counter-clockwise, on the swing leg
-    ankle_torque = hip_torque + cross(hip[0], f_trunk + f_swing) + cross(mid[0], f_leg)
-    # axial forces: each mid-leg mass moves along its leg at half the extension rate
-    f = np.sum((f_trunk + f_swing + f_leg / 2) * u, axis=0)
-    f_s = -np.sum(f_swing * u_s, axis=0) / 2
+    f_leg, f_trunk, f_swing, f_foot = (m * (acc + gravity) for m, (_, acc) in
+                                       ((m_leg, mid), (m_trunk, hip), (m_leg, swing_mid), (m_foot, foot)))
+    # counter-clockwise, on the swing leg (its mid-leg mass and its foot)
+    hip_torque = cross(swing_mid[0] - hip[0], f_swing) + cross(foot[0] - hip[0], f_foot)
+    ankle_torque = hip_torque + cross(hip[0], f_trunk + f_swing + f_foot) + cross(mid[0], f_leg)
+    # axial forces: each mid-leg mass moves along its leg at half the extension rate, the foot at all of it
+    f = np.sum((f_trunk + f_swing + f_foot + f_leg / 2) * u, axis=0)
+    f_s = -np.sum((f_swing / 2 + f_foot) * u_s, axis=0)
     tau = np.array([-ankle_torque + hip_torque, f, -hip_torque, f_s])
-    return tau, f_leg + f_trunk + f_swing, ankle_torque
+    return tau, f_leg + f_trunk + f_swing + f_foot, ankle_torque
 
 
 NEWTON_EULER = {"articulated_biped": newton_euler_articulated, "prismatic_biped": newton_euler_prismatic}

@@ -39,24 +39,27 @@ def test_mass_aware_law_walks_with_the_zmp_exactly_at_delta(mass_aware):
     assert np.all(r.swing_y[(r.phase > 0.4) & (r.phase < 0.6)] > 0.5 * o["clearance"])
 
 
-@pytest.mark.parametrize("name, tipped_in_step", [("articulated_biped", 1), ("prismatic_biped", 0)])
+@pytest.mark.parametrize("name, tipped_in_step", [("articulated_biped", 0), ("prismatic_biped", 0)])
 def test_massless_law_on_the_real_plant_tips(name, tipped_in_step):
-    """The paper's experiment: its law neglects the legs' masses, the actual ZMP misses delta by
-    millimetres (RMS 7.8 mm articulated, 3.9 mm prismatic) and leaves the sole."""
+    """The paper's experiment: its law neglects the legs' masses (and the 10 g feet), the actual ZMP
+    misses delta by millimetres (RMS 6.0 mm articulated, 4.5 mm prismatic) and leaves the sole in
+    the first step (with massless feet the articulated biped tipped in its second)."""
     r = walk.simulate(name, controller="massless")
     assert r.event is not None and r.event[0] == "tip"
     assert r.steps == tipped_in_step
     assert r.summary["zmp_error_rms"] > 2e-3
 
 
-@pytest.mark.parametrize("name, paper, masses", [("articulated_biped", "articulated", ("m_link",) * 4),
-                                                 ("prismatic_biped", "prismatic", ("m_leg",) * 2)])
+@pytest.mark.parametrize("name, paper, masses", [("articulated_biped", "articulated", {"m_link": 4, "m_foot": 1}),
+                                                 ("prismatic_biped", "prismatic", {"m_leg": 2, "m_foot": 1})])
 def test_vanishing_leg_masses_walk_as_the_massless_model(name, paper, masses):
-    """Links of 1e-4 kg (zero makes the plant's mass matrix singular), the whole mass at the trunk:
-    the biped's trunk follows the massless model's 20 steps (reached: x within 5.2e-4 m, the feet
-    landing where the swing foot is, within its tracking error of a step ahead; y within 2.6e-7 m)."""
+    """Links (and the swing foot) of 1e-4 kg (zero makes the plant's mass matrix singular), the whole
+    mass at the trunk: the biped's trunk follows the massless model's 20 steps (reached: x within
+    5.2e-4 m, the feet landing where the swing foot is, within its tracking error of a step ahead;
+    y within 2.6e-7 m). ``masses``: each leg mass parameter and how many bodies have it."""
     trunk = runtime.load(paper).parameters["m"]
-    biped = walk.simulate(name, params={masses[0]: 1e-4, "m_trunk": trunk - 1e-4 * len(masses)})
+    light = {key: 1e-4 for key in masses}
+    biped = walk.simulate(name, params={**light, "m_trunk": trunk - 1e-4 * sum(masses.values())})
     leg = walk.simulate(paper)
     assert biped.event is None and biped.steps == leg.steps == 20
     n = min(len(biped.t), len(leg.t))

@@ -56,22 +56,27 @@ def test_mujoco_kinematics_and_dynamics_equal_zmpkits(name):
     """The trunk site is the runtime's trunk; in zmpkit's coordinates through the derived joint map's
     Jacobian J (of every MuJoCo joint of the chain, a telescopic leg's share slides included: the
     manifest's ratio of the slide they follow), mj_fullM and qfrc_bias equal zmpkit's dynamics:
-    J' M_mj J = M and J' (c_mj + M_mj Jdot dq) = b (with 1e-12 kg links and 1e-14 kg feet, so that
-    the massless legs and feet are massless; the inertia floor 1e-10 kg m^2 is the remaining
-    difference). The stance foot and a biped's swing ankle, MuJoCo's only, are held."""
-    mj = mujoco.MjModel.from_xml_string(zm.model(name, heel=-0.03, toe=0.05, link_mass=1e-12, foot_mass=1e-14,
-                                                  swing_foot_mass=1e-14))
+    J' M_mj J = M and J' (c_mj + M_mj Jdot dq) = b (with 1e-12 kg links, so that the massless legs
+    are massless, and their feet 1e-14 kg; a biped's feet are its declared ones, the swing foot held
+    level by its ankle, MuJoCo's only joint, as its servo holds it: ankle rate = -(sum of the chain's
+    hinge rates); the inertia floor 1e-10 kg m^2 is the remaining difference). The stance foot is held."""
+    biped = name.endswith("biped")
+    mj = mujoco.MjModel.from_xml_string(zm.model(name, heel=-0.03, toe=0.05, link_mass=1e-12,
+                                                  **({} if biped else dict(foot_mass=1e-14))))
     data = mujoco.MjData(mj)
     n = len(runtime.manifest()["models"][name]["coordinates"])
     _, dofs, shares = zm.joints(mj, name)
-    chain = list(dofs) + [s[1] for s in shares]
-    assert mj.nv == len(zm.BASE) + len(chain) + (name.endswith("biped"))
+    ankle = [mj.joint(zm.SWING_ANKLE).dofadr[0]] if biped else []
+    chain = list(dofs) + [s[1] for s in shares] + ankle
+    assert mj.nv == len(zm.BASE) + len(chain)
+    hinge_rows = [k for k, j in enumerate(runtime.manifest()["models"][name]["mjcf"]["joints"]) if j.startswith("hinge")]
     states, leg = _states(name, n, np.random.default_rng(2))
     zero = np.zeros(n)
 
-    def jacobian(q):  # d(every chain joint)/dq
+    def jacobian(q):  # d(every chain joint)/dq, the swing ankle's keeping the swing foot level
         J = leg.joint_jacobian(q).reshape(n, n)
-        return np.vstack([J] + [ratio * J[follows] for _, _, follows, ratio in shares])
+        level = [-J[hinge_rows].sum(axis=0)] if biped else []
+        return np.vstack([J] + [ratio * J[follows] for _, _, follows, ratio in shares] + level)
 
     for q, dq in states:
         zm.set_state(mj, data, leg, q, dq)
@@ -170,23 +175,29 @@ def test_cli_simulate_engine_mujoco_and_export(tmp_path):
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "not a chain of links" in bad.stderr
 
 
-@pytest.fixture(scope="module")
-def biped_walks():
-    """articulated_biped with the paper's masses, 20 steps in MuJoCo, under each controller."""
-    return {law: zm.simulate("articulated_biped", controller=law) for law in ("mass_aware", "massless")}
+# achieved (python benchmarks/mujoco_walk.py; 10 g feet, declared): CoP - delta RMS / p99 without 20 ms
+# after each landing 0.080 / 0.132 mm (articulated_biped), 0.082 / 0.234 mm (prismatic_biped); max
+# without 2 ms after each contact change 0.097 / 0.118 mm; foot pitch 3.4e-5 / 1.9e-4 rad; slip 0.035 /
+# 0.048 mm. Bounds: the issue's goal (RMS 0.5 mm, p99 1 mm, pitch 0.01 rad), ~2-4x tighter where it allows.
+BIPED_BOUNDS = {"cop_error_rms": 0.3e-3, "cop_error_p99": 1e-3, "cop_error_max_settled": 0.5e-3,
+                "foot_pitch_max": 2e-3, "foot_slip_max": 0.5e-3}
+
+
+@pytest.fixture(scope="module", params=["articulated_biped", "prismatic_biped"])
+def biped_walks(request):
+    """Each biped with the paper's masses (and 10 g feet), 20 steps in MuJoCo, under each controller."""
+    return request.param, {law: zm.simulate(request.param, controller=law) for law in ("mass_aware", "massless")}
 
 
 def test_the_mass_aware_law_walks_20_steps_in_mujoco_with_the_cop_at_delta(biped_walks):
     """Issue 10's goal: no fall, CoP - delta RMS <= 0.5 mm and p99 <= 1 mm (20 ms after each landing
-    left out), foot pitch < 0.01 rad. Measured: RMS 0.02 mm, p99 0.004 mm, pitch 7e-4 rad (at the
-    landings), max 0.12 mm without 2 ms after each change of the contact set; held here ~10x tighter
-    than the goal where the code allows."""
-    r = biped_walks["mass_aware"]
+    left out), foot pitch < 0.01 rad; held to BIPED_BOUNDS."""
+    _, walks = biped_walks
+    r = walks["mass_aware"]
     s = r.summary
     assert r.event is None and r.steps == 20 and s["controller"] == "mass_aware"
-    assert s["cop_error_rms"] <= 0.2e-3 and s["cop_error_p99"] <= 0.1e-3
-    assert s["cop_error_max_settled"] <= 1e-3
-    assert s["foot_pitch_max"] < 0.01 and s["foot_slip_max"] < 0.5e-3
+    for key, bound in BIPED_BOUNDS.items():
+        assert s[key] <= bound, (key, s[key])
     assert abs(s["mean_speed"] - s["v_ref"]) <= 0.02 * s["v_ref"] and s["rms_height_error"] <= 1e-3
     assert np.flatnonzero(r.landing)[0] == 0 and r.landing.sum() == r.steps + 1  # the start and every landing
     assert np.all(np.diff(r.foot[r.stepped]) > 0.5 * r.options["step_length"])  # each landing a step ahead
@@ -196,11 +207,17 @@ def test_the_mass_aware_law_walks_20_steps_in_mujoco_with_the_cop_at_delta(biped
 
 def test_the_massless_law_falls_in_its_first_step_in_mujoco(biped_walks):
     """The paper's law on the robot with massive legs: it falls before its second step (zmpkit's own
-    rollout at the same 0.25 ms step tips in step 1 too), with the CoP far from delta."""
-    r, aware = biped_walks["massless"], biped_walks["mass_aware"]
+    rollout at the same 0.25 ms step tips in step 1 too), with the CoP far from delta: the articulated
+    biped's RMS over 20 x the mass-aware law's; the prismatic biped's ankle torque lifts its foot at
+    once (foot_lift in the first millisecond, reached 0.5 ms, where its rollout tips at t = 0)."""
+    name, walks = biped_walks
+    r, aware = walks["massless"], walks["mass_aware"]
     assert r.event is not None and r.event[0] in ("tip", "foot_lift", "fell") and r.steps == 0
-    assert r.summary["cop_error_rms"] > 20 * aware.summary["cop_error_rms"]
-    compiled = runtime.simulate("articulated_biped", controller="massless", dt=zm.TIMESTEP, margin=zm.MARGIN)
+    if name == "prismatic_biped":
+        assert r.event[0] == "foot_lift" and r.event[1] <= 1e-3
+    else:
+        assert r.summary["cop_error_rms"] > 20 * aware.summary["cop_error_rms"]
+    compiled = runtime.simulate(name, controller="massless", dt=zm.TIMESTEP, margin=zm.MARGIN)
     assert compiled.event[0] == "tip" and compiled.steps == r.steps
 
 

@@ -6,7 +6,7 @@ from ..geometry import Body, Coordinate, Parameter
 from .articulated import GEOMETRY as PAPER  # the paper's robot: its gait
 
 theta1, theta2, theta3, theta4 = sp.symbols("theta1 theta2 theta3 theta4", real=True)
-l, m_link, m_trunk, g = sp.symbols("l m_link m_trunk g", positive=True)
+l, m_link, m_foot, m_trunk, g = sp.symbols("l m_link m_foot m_trunk g", positive=True)
 
 
 def _up(angle):
@@ -29,7 +29,7 @@ GEOMETRY = BipedGeometry(
     name="articulated_biped",
     section="4.1 (legs with mass)",
     description="two legs of two uniform links of length l; theta1..theta4 the links' absolute angles "
-                "from the vertical, each link's axis pointing up the leg",
+                "from the vertical, each link's axis pointing up the leg; each foot a point mass at its ankle",
     stance=(
         Coordinate(theta1, "rad", note="stance shank (ankle to knee), from the vertical", sample=(0.1, 0.9)),
         Coordinate(theta2, "rad", note="stance thigh (knee to hip), from the vertical", sample=(-0.9, -0.1)),
@@ -41,7 +41,11 @@ GEOMETRY = BipedGeometry(
     parameters=(
         Parameter(l, "m", 0.138, "link length, 138 mm"),
         Parameter(m_link, "kg", 0.16, "each link, a uniform rod (0.32 kg a leg)", bound="nonnegative"),
-        Parameter(m_trunk, "kg", 0.90, "trunk, a point mass at the hip (1.54 kg in all)"),
+        # the feet are the export's (runtime/mujoco.py): the stance foot's weight goes straight to the
+        # ground; the swing foot's moves the ZMP, so the law must know it; 10 g, as the MuJoCo
+        # contact of a 1 g foot flickers and lets it flip under the ankle torque
+        Parameter(m_foot, "kg", 0.01, "each foot, a point at its ankle (10 g)", bound="nonnegative"),
+        Parameter(m_trunk, "kg", 0.90, "trunk, a point mass at the hip (1.54 kg in all, feet aside)"),
         Parameter(g, "m/s^2", 9.81, "gravity"),
     ),
     trunk=tuple(hip),
@@ -54,8 +58,9 @@ GEOMETRY = BipedGeometry(
         Body("trunk", m_trunk, tuple(hip)),
         _link("swing_thigh", swing_knee, theta3),
         _link("swing_shank", swing_foot, theta4),
+        Body("swing_foot", m_foot, tuple(swing_foot)),
     ),
-    leg_masses=(m_link,),
+    leg_masses=(m_link, m_foot),
     gravity=g,
     gait=PAPER.gait,
     equations={"dynamics": "19-20 (all bodies)", "zmp": "21-22 (all bodies)", "constraint": "23 (affine)",

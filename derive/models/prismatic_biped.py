@@ -6,7 +6,7 @@ from ..geometry import Body, Coordinate, Parameter
 from .prismatic import GEOMETRY as PAPER  # the paper's robot: its gait
 
 theta, l, theta_s, l_s = sp.symbols("theta l theta_s l_s", real=True)
-m_leg, m_trunk, g = sp.symbols("m_leg m_trunk g", positive=True)
+m_leg, m_foot, m_trunk, g = sp.symbols("m_leg m_foot m_trunk g", positive=True)
 
 
 def _up(angle):
@@ -21,7 +21,7 @@ GEOMETRY = BipedGeometry(
     name="prismatic_biped",
     section="4.2 (legs with mass)",
     description="two telescopic legs, (theta, l) stance and (theta_s, l_s) swing, each axis from the foot "
-                "end to the hip end; each leg's mass a point at mid-leg",
+                "end to the hip end; each leg's mass a point at mid-leg, each foot's a point at its ankle",
     stance=(
         Coordinate(theta, "rad", force="tau", note="stance leg angle, from the vertical"),
         Coordinate(l, "m", force="f", limits=(0.2, 0.4), note="stance leg length"),
@@ -32,7 +32,11 @@ GEOMETRY = BipedGeometry(
     ),
     parameters=(
         Parameter(m_leg, "kg", 0.16, "each leg, a point at mid-leg", bound="nonnegative"),
-        Parameter(m_trunk, "kg", 1.43, "trunk, a point mass at the hip (1.75 kg in all)"),
+        # the feet are the export's (runtime/mujoco.py): the stance foot's weight goes straight to the
+        # ground; the swing foot's moves the ZMP (0.65 mm at 10 g), so the law must know it; 10 g, as the
+        # MuJoCo contact of a 1 g foot flickers and lets it flip under the ankle torque
+        Parameter(m_foot, "kg", 0.01, "each foot, a point at its ankle (10 g)", bound="nonnegative"),
+        Parameter(m_trunk, "kg", 1.43, "trunk, a point mass at the hip (1.75 kg in all, feet aside)"),
         Parameter(g, "m/s^2", 9.81, "gravity"),
     ),
     trunk=tuple(hip),
@@ -41,8 +45,9 @@ GEOMETRY = BipedGeometry(
         Body("stance_leg", m_leg, tuple(l / 2 * _up(theta))),
         Body("trunk", m_trunk, tuple(hip)),
         Body("swing_leg", m_leg, tuple(hip - l_s / 2 * _up(theta_s))),
+        Body("swing_foot", m_foot, tuple(swing_foot)),
     ),
-    leg_masses=(m_leg,),
+    leg_masses=(m_leg, m_foot),
     gravity=g,
     gait=PAPER.gait,
     equations={"dynamics": "31-32 (all bodies)", "zmp": "21 (all bodies)", "constraint": "33 (affine)",
