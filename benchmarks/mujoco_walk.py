@@ -1,9 +1,10 @@
-"""The bipeds walking in MuJoCo (issue 10): per controller, steps walked, the event, CoP - delta
-(max over every sample; max, RMS and 99th percentile without the 20 ms after each landing; the max
-also without the 2 ms after each change of the contact set), the stance foot's pitch and slip, and
-the same walk in zmpkit's own rollout at the same step; then the sole margin against the foot's pitch.
+"""The bipeds walking in MuJoCo (issue 10): per biped and controller, steps walked, the event (for the
+massless law: the step and time at which it tips or falls), CoP - delta (max over every sample; max,
+RMS and 99th percentile without the 20 ms after each landing; the max also without the 2 ms after
+each change of the contact set), the stance foot's pitch and slip, and the same walk in zmpkit's own
+rollout at the same step; then the sole margin against the foot's pitch.
 
-    python benchmarks/mujoco_walk.py [--model articulated_biped] [--steps 20] [--margins 0 0.0005 0.001 0.002]
+    python benchmarks/mujoco_walk.py [--model NAME ...] [--steps 20] [--margins 0 0.0005 0.001 0.002]
 """
 import argparse
 
@@ -22,22 +23,26 @@ def row(label, r):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--model", default="articulated_biped")
+    parser.add_argument("--model", nargs="*", default=None, help="bipeds to walk (default: every biped)")
     parser.add_argument("--steps", type=int, default=20)
     parser.add_argument("--margins", type=float, nargs="*", default=[0.0, 0.0005, 0.001, 0.002],
                         help="sole margins [m] for the mass-aware law (4 steps each)")
     args = parser.parse_args(argv)
+    models = args.model or [n for n in runtime.models()
+                            if (runtime.manifest()["models"][n]["rollout"] or {}).get("kind") == "biped"]
     print(f"{'run':24s} {'steps':>5s}  {'event':24s} {'max all':>8s} {'max':>8s} {'RMS':>8s} {'p99':>8s} "
           f"{'settled':>8s} {'pitch':>9s} {'slip':>8s}   (CoP - delta and slip in mm, pitch in rad)")
-    for law in ("mass_aware", "massless"):
-        r = zm.simulate(args.model, controller=law, steps=args.steps)
-        print(row(f"{law}", r), flush=True)
-        own = runtime.simulate(args.model, controller=law, steps=args.steps, dt=zm.TIMESTEP, margin=zm.MARGIN)
-        ending = "none" if own.event is None else f"{own.event[0]} at {own.event[1]:.4f} s"
-        print(f"{'  zmpkit rollout':24s} {own.steps:5d}  {ending:24s} (same step and margin)", flush=True)
-    for margin in args.margins:
-        print(row(f"mass_aware margin {margin * 1e3:g} mm", zm.simulate(args.model, steps=4, margin=margin)),
-              flush=True)
+    for name in models:
+        print(f"{name}  ({runtime.load(name).parameter_text})", flush=True)
+        for law in ("mass_aware", "massless"):
+            r = zm.simulate(name, controller=law, steps=args.steps)
+            print(row(f"{law}", r), flush=True)
+            own = runtime.simulate(name, controller=law, steps=args.steps, dt=zm.TIMESTEP, margin=zm.MARGIN)
+            ending = "none" if own.event is None else f"{own.event[0]} at {own.event[1]:.4f} s"
+            print(f"{'  zmpkit rollout':24s} {own.steps:5d}  {ending:24s} (same step and margin)", flush=True)
+        for margin in args.margins:
+            print(row(f"mass_aware margin {margin * 1e3:g} mm", zm.simulate(name, steps=4, margin=margin)),
+                  flush=True)
 
 
 if __name__ == "__main__":

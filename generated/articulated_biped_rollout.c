@@ -175,7 +175,7 @@ static void articulated_biped_deriv(const zk_real* s, const void* ctx, zk_real* 
 }
 
 int articulated_biped_defaults(zk_real* p, zk_real* opt) {
-  static const zk_real p0[5] = {ZK_C(0.138), ZK_C(0.16), ZK_C(0.01), ZK_C(0.9), ZK_C(9.81)};
+  static const zk_real p0[5] = {ZK_C(0.138), ZK_C(0.16), ZK_C(0.003), ZK_C(0.9), ZK_C(9.81)};
   static const zk_real opt0[41] = {ZK_C(0.001), ZK_C(20.0), ZK_C(0.15), ZK_C(0.24), ZK_C(0.1), ZK_C(-0.03), ZK_C(0.05), ZK_C(0.22), ZK_C(0.15), ZK_C(85.0), ZK_C(6.0), ZK_C(0.15), ZK_C(0.1), ZK_C(0.05), ZK_C(0.0), ZK_C(0.24), ZK_C(0.0), ZK_C(0.0), ZK_C(0.5), ZK_C(-0.5), ZK_C(-0.5), ZK_C(0.5), ZK_C(0.0), ZK_C(0.0), ZK_C(0.02), ZK_C(0.6), ZK_C(400.0), ZK_C(40.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0)};
   int i;
   for (i = 0; i < 5; ++i) p[i] = p0[i];

@@ -175,7 +175,7 @@ static void prismatic_biped_deriv(const zk_real* s, const void* ctx, zk_real* ds
 }
 
 int prismatic_biped_defaults(zk_real* p, zk_real* opt) {
-  static const zk_real p0[4] = {ZK_C(0.16), ZK_C(0.01), ZK_C(1.43), ZK_C(9.81)};
+  static const zk_real p0[4] = {ZK_C(0.16), ZK_C(0.003), ZK_C(1.43), ZK_C(9.81)};
   static const zk_real opt0[40] = {ZK_C(0.001), ZK_C(20.0), ZK_C(0.2), ZK_C(0.36), ZK_C(0.12), ZK_C(-0.03), ZK_C(0.05), ZK_C(0.33), ZK_C(0.22), ZK_C(700.0), ZK_C(49.0), ZK_C(0.2), ZK_C(0.1), ZK_C(0.06), ZK_C(0.0), ZK_C(0.36), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.36), ZK_C(0.0), ZK_C(0.30000000000000004), ZK_C(0.0), ZK_C(0.0), ZK_C(0.02), ZK_C(0.6), ZK_C(400.0), ZK_C(40.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0)};
   int i;
   for (i = 0; i < 4; ++i) p[i] = p0[i];

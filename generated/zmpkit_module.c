@@ -851,6 +851,6 @@ PyMODINIT_FUNC PyInit__zmpkit(void) {
   if (names == NULL) return NULL;
   for (i = 0; i < ZK_N_FUNCTIONS; ++i) PyTuple_SET_ITEM(names, i, PyUnicode_FromString(ZK_FUNCTIONS[i].name));
   PyModule_AddObject(m, "FUNCTIONS", names);
-  PyModule_AddStringConstant(m, "DIGEST", "1a0033643401744b");
+  PyModule_AddStringConstant(m, "DIGEST", "a621fd663d7683d5");
   return m;
 }

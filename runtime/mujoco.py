@@ -23,7 +23,7 @@ The MJCF model, planar in MuJoCo's x-z plane (zmpkit's y is MuJoCo's z):
   inertia), its centre of mass at the sole box's centre;
 - a biped's swing foot is the stance foot's twin on a hinge (``swing_ankle``, MuJoCo's only joint,
   servoed level) at the end of its swing chain. Its mass is the declaration's: the body centred at
-  the swing foot (the manifest's ``mjcf.foot``; ``m_foot`` = 10 g in both bipeds), so the
+  the swing foot (the manifest's ``mjcf.foot``; ``m_foot`` = 3 g in both bipeds), so the
   controller's model holds it; the stance foot, its twin, has the same (their roles swap at each
   landing), both centred at the ankle as declared. (With 1 g feet MuJoCo's contact flickers at the
   sole's lightly loaded end and the foot, light against the ankle torque, flips: foot_lift.) At

@@ -39,11 +39,10 @@ def test_mass_aware_law_walks_with_the_zmp_exactly_at_delta(mass_aware):
     assert np.all(r.swing_y[(r.phase > 0.4) & (r.phase < 0.6)] > 0.5 * o["clearance"])
 
 
-@pytest.mark.parametrize("name, tipped_in_step", [("articulated_biped", 0), ("prismatic_biped", 0)])
+@pytest.mark.parametrize("name, tipped_in_step", [("articulated_biped", 1), ("prismatic_biped", 0)])
 def test_massless_law_on_the_real_plant_tips(name, tipped_in_step):
-    """The paper's experiment: its law neglects the legs' masses (and the 10 g feet), the actual ZMP
-    misses delta by millimetres (RMS 6.0 mm articulated, 4.5 mm prismatic) and leaves the sole in
-    the first step (with massless feet the articulated biped tipped in its second)."""
+    """The paper's experiment: its law neglects the legs' masses (and the 3 g feet), the actual ZMP
+    misses delta by millimetres (RMS 7.9 mm articulated, 4.1 mm prismatic) and leaves the sole."""
     r = walk.simulate(name, controller="massless")
     assert r.event is not None and r.event[0] == "tip"
     assert r.steps == tipped_in_step

@@ -17,8 +17,9 @@ STRICT = ["gcc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic"]
 FLOAT = ["-DZK_REAL=float", "-Wdouble-promotion", "-Wfloat-conversion"]
 
 
-# achieved: 4.5e-6 (articulated forward_dynamics), 3.5e-6 (articulated_biped zmp_constraint) where a solve
-# amplifies (test_generated.SOLVES), <= 1.1e-7 for every other function; bounds ~20x those
+# achieved: 4.5e-6 (articulated forward_dynamics), 3.5e-6 (articulated_biped zmp_constraint), 3.4e-6
+# (prismatic_biped zmp_reaction, since its 3 g swing foot) where a solve amplifies (test_generated.SOLVES),
+# <= 1.1e-7 for every other function; bounds ~20x those
 EMBEDDED_FLOAT_TOL = {"solves": 1e-4, "other": 2e-6}
 
 

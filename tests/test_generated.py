@@ -144,7 +144,8 @@ def test_c_compiles_warning_free(real, tmp_path):
 # mass matrix, the ZMP's denominator f_y) amplifies it where the random postures come near singular:
 # achieved 5.8e-5 (articulated forward_dynamics), 2.1e-5, 1.1e-5 (the bipeds' forward_dynamics, control),
 # against <= 2.3e-7 for every other function. Bounds ~20x those.
-SOLVES = ("forward_dynamics", "control", "massless_control", "zmp_constraint", "ground_reaction")
+# zmp_reaction is ground_reaction and the ZMP over it in one call: a solve of M too
+SOLVES = ("forward_dynamics", "control", "massless_control", "zmp_constraint", "ground_reaction", "zmp_reaction")
 FLOAT_TOL = {"solves": 1e-3, "other": 5e-6}
 
 

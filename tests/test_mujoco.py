@@ -42,6 +42,11 @@ def test_export_is_deterministic_and_says_what_it_cannot_export():
     with pytest.raises(ValueError, match="parameter 'm'"):
         zm.model("articulated", m=-1.0)
     assert "<mujoco" in zm.model("articulated_biped")  # its sole comes from its gait
+    # a biped's declared foot: both MuJoCo feet of its mass, centred at the ankle; its links carry none of it
+    light = zm.model("prismatic_biped", m_foot=0.02)
+    assert light.count('<inertial pos="0.0 0.0 0.0" mass="0.02"') == 2 and light != zm.model("prismatic_biped")
+    assert runtime.manifest()["models"]["prismatic_biped"]["mjcf"]["foot"] == 3  # bodies[3]: swing_foot
+    assert runtime.manifest()["models"]["articulated"]["mjcf"]["foot"] is None
 
 
 def _states(name, n, rng):
@@ -126,6 +131,8 @@ MUJOCO_ONLY = [  # refusals of what only the MuJoCo loop has or cannot do
     (dict(steps=3), "walks one single-support phase"),
     (dict(margin=0.05), "leaves no sole"),
     (dict(controller="mass_aware"), "option 'controller'"),
+    # a biped's feet are its declared ones (m_foot): the export's foot_mass is for a model without
+    (dict(name="prismatic_biped", foot_mass=0.01), "option 'foot_mass': prismatic_biped declares its feet"),
 ]
 SHARED = [  # refused by runtime.simulate too: the MuJoCo loop says the same
     dict(name="nope"),
@@ -175,17 +182,17 @@ def test_cli_simulate_engine_mujoco_and_export(tmp_path):
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "not a chain of links" in bad.stderr
 
 
-# achieved (python benchmarks/mujoco_walk.py; 10 g feet, declared): CoP - delta RMS / p99 without 20 ms
-# after each landing 0.080 / 0.132 mm (articulated_biped), 0.082 / 0.234 mm (prismatic_biped); max
-# without 2 ms after each contact change 0.097 / 0.118 mm; foot pitch 3.4e-5 / 1.9e-4 rad; slip 0.035 /
-# 0.048 mm. Bounds: the issue's goal (RMS 0.5 mm, p99 1 mm, pitch 0.01 rad), ~2-4x tighter where it allows.
+# achieved (python benchmarks/mujoco_walk.py; 3 g feet, declared): CoP - delta RMS / p99 without 20 ms
+# after each landing 0.092 / 0.178 mm (articulated_biped), 0.072 / 0.201 mm (prismatic_biped); max
+# without 2 ms after each contact change 0.17 / 0.10 mm; foot pitch 4.6e-5 / 8.3e-5 rad; slip ~0.03-0.05
+# mm. Bounds: the issue's goal (RMS 0.5 mm, p99 1 mm, pitch 0.01 rad), ~3-5x tighter where it allows.
 BIPED_BOUNDS = {"cop_error_rms": 0.3e-3, "cop_error_p99": 1e-3, "cop_error_max_settled": 0.5e-3,
                 "foot_pitch_max": 2e-3, "foot_slip_max": 0.5e-3}
 
 
 @pytest.fixture(scope="module", params=["articulated_biped", "prismatic_biped"])
 def biped_walks(request):
-    """Each biped with the paper's masses (and 10 g feet), 20 steps in MuJoCo, under each controller."""
+    """Each biped with the paper's masses (and 3 g feet), 20 steps in MuJoCo, under each controller."""
     return request.param, {law: zm.simulate(request.param, controller=law) for law in ("mass_aware", "massless")}
 
 
@@ -208,13 +215,13 @@ def test_the_mass_aware_law_walks_20_steps_in_mujoco_with_the_cop_at_delta(biped
 def test_the_massless_law_falls_in_its_first_step_in_mujoco(biped_walks):
     """The paper's law on the robot with massive legs: it falls before its second step (zmpkit's own
     rollout at the same 0.25 ms step tips in step 1 too), with the CoP far from delta: the articulated
-    biped's RMS over 20 x the mass-aware law's; the prismatic biped's ankle torque lifts its foot at
-    once (foot_lift in the first millisecond, reached 0.5 ms, where its rollout tips at t = 0)."""
+    biped's RMS over 20 x the mass-aware law's; the prismatic biped's ankle torque tips its foot at
+    once (in the first millisecond, reached 0.8 ms, where its rollout tips at t = 0)."""
     name, walks = biped_walks
     r, aware = walks["massless"], walks["mass_aware"]
     assert r.event is not None and r.event[0] in ("tip", "foot_lift", "fell") and r.steps == 0
     if name == "prismatic_biped":
-        assert r.event[0] == "foot_lift" and r.event[1] <= 1e-3
+        assert r.event[1] <= 1e-3
     else:
         assert r.summary["cop_error_rms"] > 20 * aware.summary["cop_error_rms"]
     compiled = runtime.simulate(name, controller="massless", dt=zm.TIMESTEP, margin=zm.MARGIN)

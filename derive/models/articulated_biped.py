@@ -42,9 +42,10 @@ GEOMETRY = BipedGeometry(
         Parameter(l, "m", 0.138, "link length, 138 mm"),
         Parameter(m_link, "kg", 0.16, "each link, a uniform rod (0.32 kg a leg)", bound="nonnegative"),
         # the feet are the export's (runtime/mujoco.py): the stance foot's weight goes straight to the
-        # ground; the swing foot's moves the ZMP, so the law must know it; 10 g, as the MuJoCo
-        # contact of a 1 g foot flickers and lets it flip under the ankle torque
-        Parameter(m_foot, "kg", 0.01, "each foot, a point at its ankle (10 g)", bound="nonnegative"),
+        # ground; the swing foot's moves the ZMP, so the law must know it; 3 g, as the MuJoCo
+        # contact of a 1 g foot flickers and lets it flip under the ankle torque, and 5 g feet already
+        # topple the paper's massless law at every sole margin (notebook 05)
+        Parameter(m_foot, "kg", 0.003, "each foot, a point at its ankle (3 g)", bound="nonnegative"),
         Parameter(m_trunk, "kg", 0.90, "trunk, a point mass at the hip (1.54 kg in all, feet aside)"),
         Parameter(g, "m/s^2", 9.81, "gravity"),
     ),
