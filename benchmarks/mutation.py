@@ -48,7 +48,7 @@ WORK = ROOT / "build" / "mutation"
 TEMPLATE_MUTANTS = ROOT / "benchmarks" / "template_mutants.toml"
 TEMPLATES = "derive/codegen/templates"
 # What a template mutant's copy needs: deriving and building, and what its tests read.
-CHECKOUT = ("pyproject.toml", "setup.py", "README.md", "derive/", "generated/", "runtime/", "tests/", "docs/")
+CHECKOUT = ("pyproject.toml", "setup.py", "README.md", "derive/", "generated/", "runtime/", "tests/", "docs/", "examples/")
 # What the python stage copies beside src/ (mutmut copies tests/ and pyproject.toml itself, and
 # [tool.mutmut] also_copy from here into mutants/).
 STAGED = ("README.md", "generated/", "docs/", "tests/", "pyproject.toml")
