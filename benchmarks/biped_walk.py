@@ -95,14 +95,16 @@ def main(name="articulated_biped"):
         py_best, py_cpu = min(py_best, time.perf_counter() - start), min(py_cpu, time.thread_time() - start_cpu)
     py_10s = py_best * 10.0 / simulated
     assert event == "none" and len(columns["t"]) == len(r.t), (event, len(columns["t"]), len(r.t))
-    bound_10s = python_rk4(name, 1.0) * 10
+    # 0.2 s measured: with its swing references held the robot falls, and by 1 s its state leaves
+    # where the dynamics are defined (forward_dynamics refuses the NaN)
+    bound_10s = python_rk4(name, 0.2) * 50
     print(f"\nspeed: a 10 s walk ({simulated:.2f} s simulated, {steps} steps, {len(r.t)} samples) in compiled C: "
           f"{c_10s * 1e3:.1f} ms (best of {REPEATS}, {best / len(r.t) * 1e6:.2f} us a sample)")
     print(f"  the same walk in Python over the same compiled calls (tests/reference_biped.py): {py_10s:.2f} s "
           f"(best of 3, {py_best / len(r.t) * 1e6:.0f} us a sample); ratio {py_10s / c_10s:.0f}x")
     print(f"  in CPU time of this thread (simulate() whole against the Python rollout): compiled "
           f"{cpu / len(r.t) * 1e6:.2f} us a sample, Python {py_cpu / len(r.t) * 1e6:.0f} us; ratio {py_cpu / cpu:.0f}x")
-    print(f"  lower bound of a Python rollout (plant RK4 and the control call only, 1 s measured): {bound_10s:.2f} s "
+    print(f"  lower bound of a Python rollout (plant RK4 and the control call only, 0.2 s measured): {bound_10s:.2f} s "
           f"per 10 s; ratio {bound_10s / c_10s:.0f}x")
 
 if __name__ == "__main__":
