@@ -27,7 +27,7 @@ import sympy as sp
 
 from .geometry import Body, Coordinate, Declaration, Gait, GeometryError, LegGeometry, Parameter
 from .leg import HEEL, K_PX, K_PY, K_VX, K_VY, TOE, V_REF, X_REF, Y_REF, DerivationError, Leg, _middle
-from .spec import Port, Spec
+from .spec import Port, Spec, equation
 from .trig import TrigRing
 
 MARGIN = sp.Symbol("margin", real=True)
@@ -563,8 +563,8 @@ class Biped:
             ("swing foot (x, y)", "", sp.Matrix(self.swing_foot)),
             ("mass matrix M(q)", eqs.get("dynamics", "derived"), self.mass_matrix),
             ("bias b(q, dq): tau = M ddq + b", eqs.get("dynamics", "derived"), self.bias),
-            ("ZMP of the motion, every body", "21", sp.Eq(self.delta, self.zmp_motion)),
-            ("ZMP constraint a . tau = c", eqs.get("constraint", "derived"), sp.Eq((a.T * tau)[0], c)),
+            ("ZMP of the motion, every body", "21", equation(self.delta, self.zmp_motion)),
+            ("ZMP constraint a . tau = c", eqs.get("constraint", "derived"), equation((a.T * tau)[0], c)),
             ("vertical scale c of the massless model", eqs.get("control", "derived"), self.vertical_scale),
         ]
 

@@ -17,7 +17,7 @@ from functools import cached_property
 
 import sympy as sp
 
-from .spec import Port, Spec
+from .spec import Port, Spec, equation
 from .trig import TrigRing
 
 
@@ -409,18 +409,18 @@ class Leg:
         return [
             ("trunk kinematics (x, y)", "", self.trunk),
             ("Lagrangian L = T - V", "", self.lagrangian),
-            ("inverse dynamics tau(q, dq, ddq)", label("dynamics"), sp.Eq(tau, self.inverse_dynamics)),
+            ("inverse dynamics tau(q, dq, ddq)", label("dynamics"), equation(tau, self.inverse_dynamics)),
             ("forward dynamics ddq(q, dq, tau)", label("dynamics"),
-             sp.Eq(sp.Matrix(self.accelerations), self.forward_dynamics)),
-            ("ZMP of the motion", "21", sp.Eq(self.delta, self.zmp_motion)),
-            ("ZMP of the torques", label("zmp"), sp.Eq(self.delta, self.zmp)),
-            ("ZMP constraint a(q, delta) . tau = 0", label("constraint"), sp.Eq((self.zmp_constraint * tau)[0], 0)),
-            ("input map tau = b(q, delta) u", label("input_map"), sp.Eq(tau, self.input_map * self.u)),
+             equation(sp.Matrix(self.accelerations), self.forward_dynamics)),
+            ("ZMP of the motion", "21", equation(self.delta, self.zmp_motion)),
+            ("ZMP of the torques", label("zmp"), equation(self.delta, self.zmp)),
+            ("ZMP constraint a(q, delta) . tau = 0", label("constraint"), equation((self.zmp_constraint * tau)[0], 0)),
+            ("input map tau = b(q, delta) u", label("input_map"), equation(tau, self.input_map * self.u)),
             ("reduced trunk dynamics (xdd, ydd)(q, delta, u)", label("reduced_dynamics"),
-             sp.Eq(acc, self.reduced_dynamics)),
+             equation(acc, self.reduced_dynamics)),
             ("vertical scale c in c (ydd + g) = -(y + h) u", label("reduced_dynamics"), self.vertical_scale),
-            ("feedback law: delta", label("control"), sp.Eq(self.delta, law.delta)),
-            ("feedback law: u", label("control"), sp.Eq(self.u, law.u)),
+            ("feedback law: delta", label("control"), equation(self.delta, law.delta)),
+            ("feedback law: u", label("control"), equation(self.u, law.u)),
         ]
 
 

@@ -16,7 +16,7 @@ import sympy as sp
 
 from .geometry import Coordinate, Parameter, validate_symbols
 from .leg import solve_linear
-from .spec import Port, Spec
+from .spec import Port, Spec, equation
 
 t = sp.Symbol("t", real=True)
 x, y, xd, yd, xdd, ydd = sp.symbols("x y xd yd xdd ydd", real=True)
@@ -190,9 +190,9 @@ class PointMass:
     def results(self):
         """Every derived result as (title, paper equations, expression): ``zmpkit derive NAME``."""
         return [
-            ("ZMP of the point mass", "7", sp.Eq(delta, self.zmp)),
-            ("ZMP at constant height", "8", sp.Eq(delta, self.zmp_constant_height)),
-            ("x(t) for a ZMP ramp, alpha = sqrt(y/g)", "Section 2", sp.Eq(sp.Function("x")(t), self.trajectory)),
+            ("ZMP of the point mass", "7", equation(delta, self.zmp)),
+            ("ZMP at constant height", "8", equation(delta, self.zmp_constant_height)),
+            ("x(t) for a ZMP ramp, alpha = sqrt(y/g)", "Section 2", equation(sp.Function("x")(t), self.trajectory)),
             ("vertical law f_y", "9", self.vertical_law),
             ("vertical closed loop (= 0)", "10", self.vertical_closed_loop),
             ("beta", "12", self.beta),

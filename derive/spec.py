@@ -53,3 +53,9 @@ def _node_digest(expr, memo):
         head = type(node).__name__ + (sp.srepr(node) if not node.args else "")
         memo[node] = hashlib.sha256((head + "(" + ",".join(memo[a] for a in node.args) + ")").encode()).hexdigest()
     return memo[expr]
+
+
+def equation(lhs, rhs):
+    """``lhs = rhs`` as a result to show (``zmpkit derive``), unevaluated: an evaluated ``Eq`` asks
+    SymPy's assumptions whether the two sides are equal, which took longer than deriving them."""
+    return sp.Eq(lhs, rhs, evaluate=False)
