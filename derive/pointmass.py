@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 import sympy as sp
+from sympy.solvers.ode.single import NthLinearConstantCoeffUndeterminedCoefficients, SingleODEProblem
 
 from .geometry import Coordinate, Parameter, validate_symbols
 from .leg import solve_linear
@@ -90,12 +91,16 @@ class PointMass:
         """Section 2's x(t): eq 8 solved for x with delta(t) the ramp, x(0) = x_0,
         xd(0) = nu_0, written with alpha = sqrt(y / g)."""
         X = sp.Function("X")
-        ode = sp.Eq(self.zmp_constant_height.xreplace({x: X(t), xdd: X(t).diff(t, 2)}), self.ramp)
-        # linear, constant coefficients, polynomial forcing: the hint dsolve picks first, named so that
-        # it does not try every other one; not simplified, since it is expanded below anyway
-        sol = sp.dsolve(ode, X(t), ics={X(0): x0, X(t).diff(t).subs(t, 0): v0},
-                        hint="nth_linear_constant_coeff_undetermined_coefficients", simplify=False).rhs
-        return sp.expand(sol.xreplace({y: alpha**2 * g}))
+        ode = self.zmp_constant_height.xreplace({y: alpha**2 * g, x: X(t), xdd: X(t).diff(t, 2)}) - self.ramp
+        # linear, constant coefficients, polynomial forcing: SymPy's solver for that class, called
+        # directly (dsolve would first try every other class, three times the whole derivation of x(t));
+        # the constants then from the initial conditions
+        solver = NthLinearConstantCoeffUndeterminedCoefficients(SingleODEProblem(ode, X(t), t))
+        solver.matches()  # reads off the coefficients it solves with (eq 8's always match)
+        general = solver.get_general_solution(simplify=False)[0].rhs
+        constants = sorted(general.free_symbols - ode.free_symbols - {t}, key=str)
+        ics = sp.solve([general.subs(t, 0) - x0, general.diff(t).subs(t, 0) - v0], constants, dict=True)[0]
+        return sp.expand(general.xreplace(ics))
 
     # -- Section 3: the laws, solved from the dynamics for the closed loops asked of them -----
     @cached_property
