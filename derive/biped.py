@@ -26,7 +26,7 @@ from functools import cached_property
 import sympy as sp
 
 from .geometry import Body, Coordinate, Declaration, Gait, GeometryError, LegGeometry, Parameter
-from .leg import HEEL, K_PX, K_PY, K_VX, K_VY, TOE, V_REF, X_REF, Y_REF, DerivationError, Leg, _middle
+from .leg import HEEL, K_PX, K_PY, K_VX, K_VY, TOE, V_REF, X_REF, Y_REF, DerivationError, Leg, _middle, time_derivative
 from .spec import Port, Spec, equation
 from .trig import TrigRing
 
@@ -144,9 +144,9 @@ def _ldl(M):
     L = [[sp.Integer(0)] * n for _ in range(n)]
     D = [sp.Integer(0)] * n
     for j in range(n):
-        D[j] = M[j, j] - sum((L[j][k] ** 2 * D[k] for k in range(j)), sp.Integer(0))
+        D[j] = M[j, j] - sp.Add(*(L[j][k] ** 2 * D[k] for k in range(j)))
         for i in range(j + 1, n):
-            L[i][j] = (M[i, j] - sum((L[i][k] * L[j][k] * D[k] for k in range(j)), sp.Integer(0))) / D[j]
+            L[i][j] = (M[i, j] - sp.Add(*(L[i][k] * L[j][k] * D[k] for k in range(j)))) / D[j]
     return L, D
 
 
@@ -156,10 +156,10 @@ def _ldl_solve(factors, rhs):
     n = len(D)
     z = []
     for i in range(n):
-        z.append(rhs[i] - sum((L[i][k] * z[k] for k in range(i)), sp.Integer(0)))
+        z.append(rhs[i] - sp.Add(*(L[i][k] * z[k] for k in range(i))))
     x = [sp.Integer(0)] * n
     for i in reversed(range(n)):
-        x[i] = z[i] / D[i] - sum((L[k][i] * x[k] for k in range(i + 1, n)), sp.Integer(0))
+        x[i] = z[i] / D[i] - sp.Add(*(L[k][i] * x[k] for k in range(i + 1, n)))
     return sp.Matrix(x)
 
 
@@ -214,10 +214,7 @@ class Biped:
 
     # -- kinematics ---------------------------------------------------------------------
     def _time_derivative(self, expr):
-        """d/dt of an expression of (q, dq) by the chain rule."""
-        return sum((sp.diff(expr, q) * dq + sp.diff(expr, dq) * ddq
-                    for q, dq, ddq in zip(self.coordinates, self.velocities, self.accelerations)),
-                   sp.Integer(0))
+        return time_derivative(expr, self.coordinates, self.velocities, self.accelerations)
 
     @cached_property
     def trunk_jacobian(self):
@@ -247,7 +244,7 @@ class Biped:
     @cached_property
     def potential(self):
         """V = sum m g y over every body."""
-        return sum((b.mass * self.g * b.position[1] for b in self.bodies), sp.Integer(0))
+        return sp.Add(*(b.mass * self.g * b.position[1] for b in self.bodies))
 
     @cached_property
     def mass_matrix(self):
@@ -272,8 +269,8 @@ class Biped:
         dM = [M.diff(qk) for qk in q]
         rows = []
         for i in range(self.n):
-            quadratic = sum((dq[j] * dq[k] * (dM[k][i, j] - dM[i][j, k] / 2)
-                             for j in range(self.n) for k in range(self.n)), sp.Integer(0))
+            quadratic = sp.Add(*(dq[j] * dq[k] * (dM[k][i, j] - dM[i][j, k] / 2)
+                             for j in range(self.n) for k in range(self.n)))
             rows.append(self.ring.normal(quadratic + sp.diff(self.potential, q[i])))
         return sp.Matrix(rows)
 
@@ -325,7 +322,7 @@ class Biped:
     @cached_property
     def reaction_motion(self):
         """The ground reaction (f_x, f_y) = sum m (xdd, ydd + g) as a function of (q, dq, ddq)."""
-        fx = sum((b.mass * acc[0] for b, acc in zip(self.bodies, self._body_accelerations)), sp.Integer(0))
+        fx = sp.Add(*(b.mass * acc[0] for b, acc in zip(self.bodies, self._body_accelerations)))
         return sp.Matrix([fx, self._zmp_terms[1]])
 
     @cached_property
@@ -390,7 +387,7 @@ class Biped:
     # -- the massless model of the same declaration ----------------------------------------
     @cached_property
     def total_mass(self):
-        return sum((b.mass for b in self.bodies), sp.Integer(0))
+        return sp.Add(*(b.mass for b in self.bodies))
 
     @cached_property
     def massless(self):
@@ -423,7 +420,7 @@ class Biped:
         jdot_dq = self.trunk_velocity.jacobian(self.stance_coordinates) * sp.Matrix(self.velocities[:self.k])
         inverse = J.adjugate() / J.det()
         rhs = sp.Matrix([XDD, YDD]) - jdot_dq
-        return [self.ring.cancel(sum((inverse[i, j] * rhs[j] for j in range(2)), sp.Integer(0)))
+        return [self.ring.cancel(sp.Add(*(inverse[i, j] * rhs[j] for j in range(2))))
                 for i in range(self.k)]
 
     @cached_property
@@ -450,10 +447,10 @@ class Biped:
         (wn, n0), (wd, d0) = self._zmp_affine
         ddq_x = [sp.diff(e, XDD) for e in ddq_trunk] + [0] * ns  # d ddq / d xdd
         ddq_0 = [e.xreplace({XDD: 0}) for e in ddq_trunk] + ddq_swing
-        n1 = sum((w * s for w, s in zip(wn, ddq_x)), sp.Integer(0))
-        d1 = sum((w * s for w, s in zip(wd, ddq_x)), sp.Integer(0))
-        n0 = (n0 + sum((w * s for w, s in zip(wn, ddq_0)), sp.Integer(0))).xreplace({YDD: ydd})
-        d0 = (d0 + sum((w * s for w, s in zip(wd, ddq_0)), sp.Integer(0))).xreplace({YDD: ydd})
+        n1 = sp.Add(*(w * s for w, s in zip(wn, ddq_x)))
+        d1 = sp.Add(*(w * s for w, s in zip(wd, ddq_x)))
+        n0 = (n0 + sp.Add(*(w * s for w, s in zip(wn, ddq_0)))).xreplace({YDD: ydd})
+        d0 = (d0 + sp.Add(*(w * s for w, s in zip(wd, ddq_0)))).xreplace({YDD: ydd})
         n1, d1 = n1.xreplace({YDD: ydd}), d1.xreplace({YDD: ydd})
 
         delta_free = (n0 + n1 * xdd_desired) / (d0 + d1 * xdd_desired)

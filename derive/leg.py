@@ -21,6 +21,13 @@ from .spec import Port, Spec, equation
 from .trig import TrigRing
 
 
+def time_derivative(expr, coordinates, velocities, accelerations):
+    """d/dt of an expression of (q, dq) by the chain rule (one Add: summing term by term
+    re-flattens the growing sum at every term)."""
+    return sp.Add(*(sp.diff(expr, q) * dq + sp.diff(expr, dq) * ddq
+                    for q, dq, ddq in zip(coordinates, velocities, accelerations)))
+
+
 class DerivationError(ValueError):
     """The geometry does not fit an assumption of the derivation (named in the message)."""
 
@@ -117,12 +124,7 @@ class Leg:
         return self.jacobian * sp.Matrix(self.velocities)
 
     def _time_derivative(self, expr):
-        """d/dt of an expression of (q, dq) by the chain rule."""
-        return sum(
-            (sp.diff(expr, q) * dq + sp.diff(expr, dq) * ddq
-             for q, dq, ddq in zip(self.coordinates, self.velocities, self.accelerations)),
-            sp.Integer(0),
-        )
+        return time_derivative(expr, self.coordinates, self.velocities, self.accelerations)
 
     @_shared()
     def _jacobian_factors(self):

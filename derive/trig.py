@@ -46,16 +46,23 @@ def cancelled(expr):
     leading coefficient positive in the generator order cancel uses (``_sort_gens``). Anything
     else (a Float, sqrt, Min ...) goes to ``sympy.cancel`` itself."""
     expr = sp.sympify(expr)
-    symbols = expr.free_symbols
-    if symbols:
-        field = FracField(_sort_gens(symbols), ZZ)
-        try:
-            f = _to_field(expr, field)
-        except (_NotRational, CoercionFailed):
-            pass
-        else:
-            return f.numer.as_expr() / f.denom.as_expr()
+    f = _in_field(expr)
+    if f is not None:
+        return f.numer.as_expr() / f.denom.as_expr()
     return sp.cancel(sp.together(expr))
+
+
+def _in_field(expr):
+    """``expr`` as an element of sympy's field of rational functions over ZZ in its symbols (in
+    ``_sort_gens`` order), cancelled; None when it is no rational function of them or has no symbol."""
+    symbols = expr.free_symbols
+    if not symbols:
+        return None
+    field = FracField(_sort_gens(symbols), ZZ)
+    try:
+        return _to_field(expr, field)
+    except (_NotRational, CoercionFailed):
+        return None
 
 
 def _to_field(expr, field):
@@ -225,9 +232,33 @@ class TrigRing:
         return sp.Poly.from_dict(terms or {(0,) * len(num.gens): 0}, *num.gens, domain=sp.QQ)
 
     def _fraction(self, expr, extra=()):
-        num, den = sp.fraction(cancelled(self.to_poly(expr)))
-        gens = self._gens(num, den, *extra)
-        return self._reduce(self._as_poly(num, gens)), self._reduce(self._as_poly(den, gens)), gens
+        """Numerator and denominator of ``expr`` as cancelled coprime Polys in normal form, on the
+        generators :meth:`_gens` gives them and ``extra``."""
+        expr = sp.sympify(self.to_poly(expr))
+        f = _in_field(expr)
+        if f is None:
+            num, den = sp.fraction(cancelled(expr))
+            gens = self._gens(num, den, *extra)
+            return self._reduce(self._as_poly(num, gens)), self._reduce(self._as_poly(den, gens)), gens
+        # the field's numerator and denominator carried over to the ring's generators as they are:
+        # the same Polys as converting them to expressions and back, without the expression trees
+        numer, denom = f.numer, f.denom
+        symbols = f.field.symbols
+        used = {symbols[i] for p in (numer, denom) for m in p.keys() for i, e in enumerate(m) if e}
+        gens = self._gens(*used, *extra)
+        where = [gens.index(s) if s in used else None for s in symbols]
+
+        def carried(p):
+            terms = {}
+            for monom, coeff in p.terms():
+                key = [0] * len(gens)
+                for i, e in enumerate(monom):
+                    if e:
+                        key[where[i]] = e
+                terms[tuple(key)] = coeff
+            return self._reduce(sp.Poly.from_dict(terms or {(0,) * len(gens): 0}, *gens, domain=ZZ))
+
+        return carried(numer), carried(denom), gens
 
     # -- public -------------------------------------------------------------------------
     def normal(self, expr):
