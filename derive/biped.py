@@ -25,8 +25,9 @@ from functools import cached_property
 
 import sympy as sp
 
+from .differentiate import derivative
 from .geometry import Body, Coordinate, Declaration, Gait, GeometryError, LegGeometry, Parameter
-from .leg import HEEL, K_PX, K_PY, K_VX, K_VY, TOE, V_REF, X_REF, Y_REF, DerivationError, Leg, _middle, time_derivative
+from .leg import HEEL, K_PX, K_PY, K_VX, K_VY, TOE, V_REF, X_REF, Y_REF, DerivationError, Leg, _middle, dot, time_derivative
 from .spec import Port, Spec, equation
 from .trig import TrigRing
 
@@ -249,12 +250,14 @@ class Biped:
     @cached_property
     def mass_matrix(self):
         """M(q) of the kinetic energy T = dq' M dq / 2 = sum (m |v|^2 + I omega^2) / 2 over every body."""
-        M = sp.zeros(self.n, self.n)
+        terms = [[[] for _ in range(self.n)] for _ in range(self.n)]
         for body in self.bodies:
             J = sp.Matrix(body.position).jacobian(self.coordinates)
             j_phi = sp.Matrix([body.angle]).jacobian(self.coordinates)
-            M += body.mass * J.T * J + body.inertia * j_phi.T * j_phi
-        return M.applyfunc(self.ring.normal)
+            for i in range(self.n):
+                for j in range(self.n):
+                    terms[i][j].append(body.mass * dot(J[:, i], J[:, j]) + body.inertia * j_phi[i] * j_phi[j])
+        return sp.Matrix([[self.ring.normal(sp.Add(*t)) for t in row] for row in terms])
 
     @cached_property
     def bias(self):
@@ -271,7 +274,7 @@ class Biped:
         for i in range(self.n):
             quadratic = sp.Add(*(dq[j] * dq[k] * (dM[k][i, j] - dM[i][j, k] / 2)
                              for j in range(self.n) for k in range(self.n)))
-            rows.append(self.ring.normal(quadratic + sp.diff(self.potential, q[i])))
+            rows.append(self.ring.normal(quadratic + derivative(self.potential, q[i])))
         return sp.Matrix(rows)
 
     @cached_property
@@ -311,7 +314,7 @@ class Biped:
     def _zmp_affine(self):
         """((coefficients of ddq, free term) of the numerator of eq 21, the same of its denominator)."""
         zero = {a: 0 for a in self.accelerations}
-        return tuple(([sp.diff(e, a) for a in self.accelerations], e.xreplace(zero)) for e in self._zmp_terms)
+        return tuple(([derivative(e, a) for a in self.accelerations], e.xreplace(zero)) for e in self._zmp_terms)
 
     @cached_property
     def zmp_motion(self):
@@ -341,9 +344,10 @@ class Biped:
         r_sw = J_sw.adjugate() * (turn(foot) - foot.jacobian(q_st) * r_st) / J_sw.det()
         r = sp.Matrix([self.ring.cancel(e) for e in list(r_st) + list(r_sw)])
         for body in self.bodies:
-            checks = (sp.Matrix(body.position).jacobian(self.coordinates) * r - turn(body.position)).T.tolist()[0]
+            J = sp.Matrix(body.position).jacobian(self.coordinates)
+            checks = [dot(J[i, :], r) - t for i, t in enumerate(turn(body.position))]
             if body.inertia != 0:  # a rigid body turns with the robot; a point mass has no orientation
-                checks.append((sp.Matrix([body.angle]).jacobian(self.coordinates) * r)[0] - 1)
+                checks.append(dot(sp.Matrix([body.angle]).jacobian(self.coordinates), r) - 1)
             if not all(self.ring.is_zero(e) for e in checks):
                 raise DerivationError(f"{self.name}: body {body.name} does not follow a rigid rotation about the ankle")
         return r
@@ -355,20 +359,20 @@ class Biped:
         zero = {a: 0 for a in self.accelerations}
         out = []
         for f in self.reaction_motion:
-            out.append((self.solve_mass_matrix([sp.diff(f, a) for a in self.accelerations]), f.xreplace(zero)))
+            out.append((self.solve_mass_matrix([derivative(f, a) for a in self.accelerations]), f.xreplace(zero)))
         return out
 
     @cached_property
     def ground_reaction(self):
         """(f_x, f_y)(q, dq, tau): the ground reaction on the stance foot under the forward dynamics."""
         tau_b = sp.Matrix(self.torques) - self.bias
-        return sp.Matrix([(u.T * tau_b)[0] + f0 for u, f0 in self._reaction_affine])
+        return sp.Matrix([dot(u, tau_b) + f0 for u, f0 in self._reaction_affine])
 
     @cached_property
     def zmp(self):
         """The ZMP as a function of the torques, delta(q, dq, tau) (eq 22 for the whole robot):
         eq 21 under the forward dynamics, whose numerator is minus the ankle torque r . tau."""
-        return -(self.ankle_rotation.T * sp.Matrix(self.torques))[0] / self.ground_reaction[1]
+        return -dot(self.ankle_rotation, self.torques) / self.ground_reaction[1]
 
     # -- eq 23 with massive legs ---------------------------------------------------------
     @cached_property
@@ -381,7 +385,7 @@ class Biped:
         zero, so c -> 0, and the stance part of a is the paper's row (eq 24) up to a factor."""
         v, fy0 = self._reaction_affine[1]
         a = self.ankle_rotation + self.delta * v
-        c = self.delta * ((v.T * self.bias)[0] - fy0)
+        c = self.delta * (dot(v, self.bias) - fy0)
         return a, c
 
     # -- the massless model of the same declaration ----------------------------------------
@@ -445,7 +449,7 @@ class Biped:
         ddq_trunk = self._stance_accelerations
         plan = dict(zip(self.accelerations, list(ddq_trunk) + ddq_swing))
         (wn, n0), (wd, d0) = self._zmp_affine
-        ddq_x = [sp.diff(e, XDD) for e in ddq_trunk] + [0] * ns  # d ddq / d xdd
+        ddq_x = [derivative(e, XDD) for e in ddq_trunk] + [0] * ns  # d ddq / d xdd
         ddq_0 = [e.xreplace({XDD: 0}) for e in ddq_trunk] + ddq_swing
         n1 = sp.Add(*(w * s for w, s in zip(wn, ddq_x)))
         d1 = sp.Add(*(w * s for w, s in zip(wd, ddq_x)))
@@ -561,7 +565,7 @@ class Biped:
             ("mass matrix M(q)", eqs.get("dynamics", "derived"), self.mass_matrix),
             ("bias b(q, dq): tau = M ddq + b", eqs.get("dynamics", "derived"), self.bias),
             ("ZMP of the motion, every body", "21", equation(self.delta, self.zmp_motion)),
-            ("ZMP constraint a . tau = c", eqs.get("constraint", "derived"), equation((a.T * tau)[0], c)),
+            ("ZMP constraint a . tau = c", eqs.get("constraint", "derived"), equation(dot(a, tau), c)),
             ("vertical scale c of the massless model", eqs.get("control", "derived"), self.vertical_scale),
         ]
 

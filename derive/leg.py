@@ -17,6 +17,7 @@ from functools import cached_property
 
 import sympy as sp
 
+from .differentiate import derivative
 from .spec import Port, Spec, equation
 from .trig import TrigRing
 
@@ -24,8 +25,14 @@ from .trig import TrigRing
 def time_derivative(expr, coordinates, velocities, accelerations):
     """d/dt of an expression of (q, dq) by the chain rule (one Add: summing term by term
     re-flattens the growing sum at every term)."""
-    return sp.Add(*(sp.diff(expr, q) * dq + sp.diff(expr, dq) * ddq
+    return sp.Add(*(derivative(expr, q) * dq + derivative(expr, dq) * ddq
                     for q, dq, ddq in zip(coordinates, velocities, accelerations)))
+
+
+def dot(a, b):
+    """sum a_i b_i as one Add: a Matrix product of a row and a column asks SymPy's assumptions about
+    every term, thousands of times slower on the bipeds' long entries."""
+    return sp.Add(*(x * y for x, y in zip(a, b)))
 
 
 class DerivationError(ValueError):
@@ -217,7 +224,7 @@ class Leg:
                 f"{self.name}: the ZMP constraint has a torque-free term; a(q, delta) . tau = 0 "
                 "holds only for massless legs"
             )
-        row = [sp.diff(num, t) for t in self.torques]
+        row = [derivative(num, t) for t in self.torques]
         row = self.ring.common_divide(row, self._jacobian_factors)
         content = sp.gcd_list(row) if len(row) > 1 else row[0]
         row = [sp.cancel(r / content) for r in row]
@@ -295,7 +302,7 @@ class Leg:
 
     def _vertical_scale(self, acc):
         y = self.trunk[1] + self.ankle_height  # the trunk's height above the ground
-        dydd_du = sp.diff(acc[1], self.u)
+        dydd_du = derivative(acc[1], self.u)
         scale = self._simplify(-y / dydd_du)
         if scale.has(self.delta, self.u):
             raise DerivationError(f"{self.name}: the vertical dynamics depend on delta: {scale}")
@@ -325,7 +332,7 @@ class Leg:
             raise DerivationError(f"{self.name}: beta * xdd depends on u: {beta_xdd}")
         horizontal = beta_xdd + K_PX * (x - X_REF) + K_VX * (xd - V_REF)
         delta_law = self._simplify(solve_linear(sp.numer(sp.together(horizontal)), self.delta))
-        delta_sat = sp.Min(sp.Max(delta_law, HEEL), TOE)
+        delta_sat = sp.Min(sp.Max(delta_law, HEEL, evaluate=False), TOE, evaluate=False)  # unevaluated: no ordering asked of SymPy
         tau = self.input_map.xreplace({self.delta: delta_sat}) * u_law
         return ControlLaw(delta_law, delta_sat, u_law, tau, (X_REF, V_REF, Y_REF),
                           (K_PX, K_VX, K_PY, K_VY), (HEEL, TOE), c)
@@ -433,7 +440,7 @@ def _middle(span):
 def solve_linear(expr, unknown):
     """The root of ``expr``, which must be affine in ``unknown``."""
     expr = sp.expand(expr)
-    slope = sp.diff(expr, unknown)
+    slope = derivative(expr, unknown)
     if slope == 0 or slope.has(unknown):
         raise DerivationError(f"expected an expression affine in {unknown}, got {expr}")
     return -expr.xreplace({unknown: 0}) / slope

@@ -1,0 +1,51 @@
+"""derive/differentiate.py: the very expression sympy.diff gives (structurally equal, not only
+equal in value), on the derivation's own expressions and on seeded random ones."""
+import random
+
+import pytest
+import sympy as sp
+
+from zmpkit import derive
+from zmpkit.derive.differentiate import derivative
+
+x, y, z = sp.symbols("x y z", real=True)
+
+
+def _random_expr(rng, depth):
+    if depth == 0:
+        return rng.choice([x, y, z, sp.Integer(rng.randint(1, 3)), sp.Rational(rng.randint(1, 5), 7)])  # no 0, no negative: no zoo or I
+    kind = rng.choice(["add", "mul", "pow", "sin", "cos", "other"])
+    a, b = _random_expr(rng, depth - 1), _random_expr(rng, depth - 1)
+    if kind == "add":
+        return a + b
+    if kind == "mul":
+        return a * b
+    if kind == "pow":
+        return a ** rng.choice([2, 3, -1, -2, sp.Rational(1, 2), y])  # y: an exponent with the symbol
+    if kind == "sin":
+        return sp.sin(a)
+    if kind == "cos":
+        return sp.cos(a)
+    return rng.choice([sp.exp(a), sp.Abs(a), sp.Piecewise((a, x > 0), (b, True))])  # sympy.diff itself
+
+
+def test_random_expressions_differentiate_as_sympy_does():
+    rng = random.Random(7)
+    for _ in range(200):
+        e = _random_expr(rng, 4)
+        for s in (x, y):
+            assert derivative(e, s) == sp.diff(e, s), e
+
+
+@pytest.mark.parametrize("name", ["articulated_biped", "prismatic_biped"])
+def test_the_bipeds_expressions_differentiate_as_sympy_does(name):
+    m = derive.model(name)
+    exprs = list(m._zmp_terms) + list(m.reaction_motion) + [e for b in m.bodies for e in (*b.position, b.angle)]
+    for e in exprs:
+        for s in m.coordinates + m.velocities + m.accelerations:
+            assert derivative(e, s) == sp.diff(e, s)
+
+
+def test_a_symbol_absent_gives_zero_and_the_symbol_itself_one():
+    assert derivative(sp.sin(x) * y, z) is sp.S.Zero
+    assert derivative(x, x) is sp.S.One
