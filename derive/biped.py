@@ -27,7 +27,8 @@ import sympy as sp
 
 from .differentiate import derivative
 from .geometry import Body, Coordinate, Declaration, Gait, GeometryError, LegGeometry, Parameter
-from .leg import HEEL, K_PX, K_PY, K_VX, K_VY, TOE, V_REF, X_REF, Y_REF, DerivationError, Leg, _middle, dot, time_derivative
+from .leg import HEEL, K_PX, K_PY, K_VX, K_VY, TOE, V_REF, X_REF, Y_REF, DerivationError, Leg, _middle
+from .leg import dot, time_derivative
 from .spec import Port, Spec, equation
 from .trig import TrigRing
 

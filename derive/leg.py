@@ -332,7 +332,8 @@ class Leg:
             raise DerivationError(f"{self.name}: beta * xdd depends on u: {beta_xdd}")
         horizontal = beta_xdd + K_PX * (x - X_REF) + K_VX * (xd - V_REF)
         delta_law = self._simplify(solve_linear(sp.numer(sp.together(horizontal)), self.delta))
-        delta_sat = sp.Min(sp.Max(delta_law, HEEL, evaluate=False), TOE, evaluate=False)  # unevaluated: no ordering asked of SymPy
+        # unevaluated: SymPy would ask its assumptions for an order of the arguments
+        delta_sat = sp.Min(sp.Max(delta_law, HEEL, evaluate=False), TOE, evaluate=False)
         tau = self.input_map.xreplace({self.delta: delta_sat}) * u_law
         return ControlLaw(delta_law, delta_sat, u_law, tau, (X_REF, V_REF, Y_REF),
                           (K_PX, K_VX, K_PY, K_VY), (HEEL, TOE), c)
