@@ -274,7 +274,7 @@ class Biped:
         rows = []
         for i in range(self.n):
             quadratic = sp.Add(*(dq[j] * dq[k] * (dM[k][i, j] - dM[i][j, k] / 2)
-                             for j in range(self.n) for k in range(self.n)))
+                                 for j in range(self.n) for k in range(self.n)))
             rows.append(self.ring.normal(quadratic + derivative(self.potential, q[i])))
         return sp.Matrix(rows)
 
