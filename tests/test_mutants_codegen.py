@@ -7,6 +7,8 @@ fixture is called by the first test only."""
 import json
 from pathlib import Path
 
+import pytest
+
 from zmpkit.derive.codegen import generate
 from zmpkit.derive.codegen.functions import all_specs
 
@@ -29,3 +31,74 @@ def test_the_quick_models_shared_wrappers_and_manifest_are_rendered_as_generated
         if file != "manifest.json":
             assert text == files[file], f"generated/{file} differs from its rendering here"
     assert generate.seal_manifest({**files, **shared})["manifest.json"] == (GENERATED / "manifest.json").read_text()
+
+
+# --- What only the bipeds' expressions reach (sqrt, Piecewise, functions too big to expand, a
+# parameter-sized option), on small cases here: the bipeds' rendering takes 20-30 s.
+
+def test_sqrt_and_piecewise_translate_to_casadi_as_sympy_evaluates_them():
+    """The Translator's sqrt and Piecewise (first true condition wins; the last branch is the
+    otherwise) against SymPy's own numbers, at every branch and on each boundary."""
+    import casadi as ca
+    import numpy as np
+    import sympy as sp
+
+    from zmpkit.derive.codegen.to_casadi import Translator, UnsupportedNode
+
+    x, y = sp.symbols("x y", real=True)
+    exprs = [sp.sqrt(x**2 + y**2),
+             sp.Piecewise((-x, x < -1), (x**2 * y, x <= 1), (sp.sqrt(x + 2) + y, True)),
+             sp.Max(x, y) * sp.sqrt(1 + sp.Piecewise((y, x >= 0), (0, True)) ** 2)]
+    sx, sy = ca.SX.sym("x"), ca.SX.sym("y")
+    tr = Translator({x: sx, y: sy})
+    f = ca.Function("f", [sx, sy], [ca.vertcat(*[tr(e) for e in exprs])])
+    ref = sp.lambdify((x, y), exprs, "numpy")
+    for xv, yv in [(-2.0, 0.5), (-1.0, 0.3), (-0.5, -1.2), (0.0, 2.0), (1.0, -0.7), (3.5, 0.25)]:
+        # achieved: equal to the last bit or 1 ulp (same operations in double)
+        np.testing.assert_allclose(np.array(f(xv, yv)).ravel(), ref(xv, yv), rtol=1e-14, atol=0)
+    with pytest.raises(UnsupportedNode, match="Piecewise without an otherwise branch"):
+        Translator({x: sx})(sp.Piecewise((x, x < 0)))
+
+
+def test_a_parameter_sized_option_gets_the_model_s_parameter_count():
+    """Every model's rollout layout, laid out from its coordinate and parameter counts, is the one
+    in generated/manifest.json that its C was compiled against: a biped's p_ctl (the controller's
+    parameters) has one slot per parameter, so its n_opt differs with the model's parameters."""
+    from zmpkit.derive.codegen import layouts
+
+    manifest = json.loads((GENERATED / "manifest.json").read_text())
+    for name, entry in manifest["models"].items():
+        n, n_p = len(entry["coordinates"]), len(entry["parameters"])
+        layout = layouts.model_layout(entry["rollout"]["kind"], n, n_p)
+        assert layout == entry["rollout"], name
+        packed = {o["name"]: o for o in layout["options"]}
+        if "p_ctl" in packed:
+            assert packed["p_ctl"]["size"] == n_p > 0
+        assert sum(o["size"] for o in layout["options"]) == layout["n_opt"]
+    bipeds = [e for e in manifest["models"].values() if e["rollout"]["kind"] == "biped"]
+    assert len({len(e["parameters"]) for e in bipeds}) == 2  # the two bipeds: 5 and 4 parameters
+
+
+def test_a_function_too_big_to_expand_keeps_its_derived_form_among_the_candidates():
+    """Past MAX_NODES tree nodes (the bipeds' LDL^T factors), candidates() offers the derived form
+    shared by cse and as it is, the latter named "normal form" as for every function (what
+    benchmarks/compact_forms.py prints); the chosen form computes the outputs exactly."""
+    import sympy as sp
+
+    from zmpkit.derive.codegen import compact
+
+    x, y = sp.symbols("x y", real=True)
+    e = x
+    for _ in range(10):  # a deep graph of shared subtrees: 8185 tree nodes, 40 distinct
+        e = sp.sin(e) * y + sp.cos(e) * x
+    outputs = [e, e * x]
+    assert compact._tree_nodes(outputs, compact.MAX_NODES) > compact.MAX_NODES
+    forms = compact.candidates(outputs)
+    assert sorted(forms) == ["normal form", "normal form, shared"]
+    assert forms["normal form"] == ([], outputs)
+    replacements, shared = forms["normal form, shared"]
+    assert replacements and [s.subs(list(reversed(replacements))) for s in shared] == outputs
+    small = compact.candidates([sp.sin(x) * y])
+    assert "normal form" in small and small["normal form"] == ([], [sp.sin(x) * y])
+    chosen = compact.compact_function(outputs)
+    assert [s.subs(list(reversed(chosen[0]))) for s in chosen[1]] == outputs
