@@ -67,3 +67,25 @@ def test_point_mass_foot_lifts_exactly_when_the_vertical_reaction_would_pull(vy0
         assert r.event is not None and r.event[0] == "foot_lift" and len(r.t) == 1
     else:
         assert r.event is None and np.all(r.f_y > 0)
+
+
+def test_figure_3_ramp_defaults_to_the_declared_point_mass():
+    """walk.ramp_point_mass() called bare (as for Figure 3) is Section 2's closed form x(t) for the
+    point mass as declared: its gait's height h_ref and its parameter g, alpha = sqrt(y / g) (a default
+    height of 1.8 m moves x by 0.32 m in the 1 s, g = 9.8 by 0.9 mm)."""
+    import inspect
+
+    import sympy as sp
+
+    from zmpkit.derive import paper
+    from zmpkit.derive import pointmass as P
+
+    entry = runtime.manifest()["models"]["point_mass"]
+    y, g = entry["gait"]["h_ref"], {p["name"]: p["value"] for p in entry["parameters"]}["g"]
+    d = {k: v.default for k, v in inspect.signature(walk.ramp_point_mass).parameters.items()}
+    t, x, ramp = walk.ramp_point_mass()
+    vals = {P.x0: d["x0"], P.v0: d["v0"], P.delta_lo: d["delta_lo"], P.delta_hi: d["delta_hi"], P.T: d["T"],
+            P.alpha: np.sqrt(y / g)}
+    closed = sp.lambdify(P.t, paper.SECTION_2_TRAJECTORY.rhs.xreplace(vals), "numpy")(t)
+    assert t[-1] == pytest.approx(d["T"]) and ramp[0] == d["delta_lo"] and ramp[-1] == pytest.approx(d["delta_hi"])
+    np.testing.assert_allclose(x, closed, rtol=0, atol=1e-10)  # achieved 1.6e-12 m: a margin of 60
