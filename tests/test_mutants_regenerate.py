@@ -6,6 +6,7 @@ the cleanup of a killed run. Imported as the package's module, so that mutmut's 
 import errno
 import json
 import os
+import sys
 from argparse import Namespace
 from pathlib import Path
 
@@ -19,9 +20,9 @@ def test_differences_name_every_kind_and_diff_each_changed_text(tmp_path):
     (generated / "sub").mkdir(parents=True)
     (generated / "link").symlink_to("sub")
     current = {"same.c": b"int a;\n", "edited.c": b"int a;\nint b;\nint c;\n", "crlf.h": b"x\r\ny\r\n",
-               "cr.h": b"x\ry\r", "stray.c": b"int s;\n", "stray.bin": b"\x89PNG\0", "blob.c": b"\xff\xfe",
+               "cr.h": b"x\ry\r", "stray.c": b"int s;\n", "stray.bin": b"PNG\0\0", "blob.c": b"\xff\xfe",
                "latin.h": "caf\xe9\n".encode("latin-1")}
-    wanted = {"same.c": b"int a;\n", "edited.c": b"int a;\nint B;\nint c;\n", "crlf.h": b"x\ny\n",
+    wanted = {"same.c": b"int a;\n", "edited.c": b"int a;\nint B;  \nint c;\n", "crlf.h": b"x\ny\n",
               "cr.h": b"x\ny\n", "new.c": b"int n;\n", "blob.c": b"text\n", "latin.h": b"cafe\n"}
     lines = regen.differences(current, ["link", "sub"], wanted, generated)
     assert lines[:2] == ["  generated/link: a symlink (to sub) that zmpkit regenerate does not write",
@@ -32,7 +33,7 @@ def test_differences_name_every_kind_and_diff_each_changed_text(tmp_path):
         "  generated/crlf.h: line endings differ (CR/CRLF where zmpkit regenerate writes LF)",
         "  generated/edited.c: differs",
         "--- a/generated/edited.c", "+++ b/generated/edited.c", "@@ -1,3 +1,3 @@",
-        " int a;", "-int b;", "+int B;", " int c;",
+        " int a;", "-int b;", "+int B;  ", " int c;",  # the diff's lines as they are (trailing blanks kept)
         "  generated/latin.h: binary, where zmpkit regenerate writes text",  # not UTF-8
         "  generated/new.c: missing",
         "  generated/stray.bin: a binary file zmpkit regenerate does not write (it would remove it)",
@@ -51,20 +52,30 @@ def test_a_long_diff_is_cut_at_diff_lines_and_says_how_much_is_left():
     assert len(lines) == 1 + regen.DIFF_LINES + 1
     assert lines[1:4] == ["--- a/generated/a.c", "+++ b/generated/a.c", "@@ -1,300 +1,300 @@"]
     assert lines[-1] == f"  ... ({total - regen.DIFF_LINES} more diff lines in generated/a.c)"
+    # a diff of exactly DIFF_LINES lines is shown whole: ---, +++, @@, a context line, 98 changed lines
+    old = b"X\n" + b"".join(b"%dX\n" % i for i in range(98))
+    new = b"X\n" + b"".join(b"%dY\n" % i for i in range(98))
+    lines = regen.differences({"a.c": old}, [], {"a.c": new})
+    assert len(lines) == 1 + regen.DIFF_LINES and lines[4] == " X" and lines[5] == "-0X" and lines[-1] == "+97Y"
 
 
 def test_report_prints_the_differences_and_exits_1_else_0(tmp_path, capsys):
+    import re
+    import time
+
     out = []
-    current = {"a.c": b"a\n", "b.c": b"b\n", "gone.c": b"g\n"}
-    wanted = {"a.c": b"a\n", "b.c": b"B\n", "new.c": b"n\n"}
-    assert regen.report(tmp_path, current, ["sub"], wanted, 0.0, out.append) == 1
+    same = {f"{c}.c": c.encode() for c in "acdef"}
+    current = {**same, "b.c": b"b\n", "gone.c": b"g\n"}
+    wanted = {**same, "b.c": b"B\n", "new.c": b"n\n", "new2.c": b"n\n"}
+    assert regen.report(tmp_path, current, ["sub"], wanted, time.perf_counter(), out.append) == 1
     assert out[0] == "generated/ is out of date; how it differs from what zmpkit regenerate writes:"
     assert out[1:] == regen.differences(current, ["sub"], wanted, tmp_path)
-    assert capsys.readouterr().err.splitlines() == [  # sub, b.c, gone.c, new.c: a.c is equal
-        "zmpkit regenerate: error: generated/ is out of date (4 entries differ): run zmpkit regenerate"]
+    assert capsys.readouterr().err.splitlines() == [  # sub, b.c, gone.c, new.c, new2.c; not the 5 equal
+        "zmpkit regenerate: error: generated/ is out of date (5 entries differ): run zmpkit regenerate"]
     out.clear()
-    assert regen.report(tmp_path, wanted, [], wanted, 0.0, out.append) == 0
-    assert len(out) == 1 and out[0].startswith("generated/ is up to date (3 files, ")
+    assert regen.report(tmp_path, wanted, [], wanted, time.perf_counter(), out.append) == 0
+    assert len(out) == 1 and re.fullmatch(r"generated/ is up to date \(8 files, (\d+\.\d\d) s\)", out[0])
+    assert float(out[0].split(", ")[1][:-3]) < 5  # the time since start, not a clock reading
     assert capsys.readouterr().err == ""
 
 
@@ -83,6 +94,10 @@ def test_a_model_run_keeps_the_other_files_as_the_manifest_records_them():
     assert str(err.value) == ("generated/a.c differs from its digest in the manifest, generated/c.h is missing: "
                               "--model keeps the other files as they are; run a full zmpkit regenerate "
                               "(nothing was changed)")
+    for only in ({**current, "a.c": b"int a; /* mine */\n"}, {n: d for n, d in current.items() if n != "c.h"},
+                 {**current, "c.h": b"int c;\xff\n"}):  # one edit alone is refused; not UTF-8: an edit
+        with pytest.raises(regen.RegenerateError, match=r"^generated/(a\.c|c\.h) (differs from its digest|is missing)"):
+            regen._kept(only, previous, rendered, generate)
     # the rendered file itself may differ: it is replaced, not kept
     assert regen._kept({**current, "b.c": b"other\n"}, previous, rendered, generate) == \
         {"a.c": "int a;\n", "c.h": "int c;\n"}
@@ -96,6 +111,34 @@ def test_the_child_gets_every_option_but_the_root():
     # and the child parses them back to the same run
     back = regen.parser().parse_args(regen._child_argv(args))
     assert (back.model, back.check, back.no_build, back.debug, back.root) == ("prismatic", True, True, True, None)
+
+
+def test_the_command_hands_the_child_its_root_and_options(tmp_path, monkeypatch, capsys):
+    (tmp_path / "pyproject.toml").write_text('[project]\nname = "zmpkit"\n')
+    (tmp_path / "derive").mkdir()
+    (tmp_path / "derive" / "__init__.py").write_text("")
+    calls = []
+    monkeypatch.setattr(regen, "spawn", lambda root, argv: calls.append((root, argv)) or 7)
+    assert regen.main(["--root", str(tmp_path), "--model", "prismatic", "--check"]) == 7  # the child's status
+    assert calls == [(tmp_path.resolve(), ["--model", "prismatic", "--check"])]
+    # with no arguments given, the command line's (sys.argv[1:])
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(sys, "argv", ["zmpkit-regenerate", "--no-build", "--bogus"])
+    assert regen.main() == 2 and len(calls) == 1
+    assert capsys.readouterr().err.splitlines() == ["zmpkit regenerate: error: unrecognized arguments: --bogus"]
+    monkeypatch.setattr(sys, "argv", ["zmpkit-regenerate", "--no-build"])
+    assert regen.main() == 7 and calls[-1] == (tmp_path.resolve(), ["--no-build"])
+
+
+def test_help_names_the_command_and_every_option():
+    text = " ".join(regen.parser().format_help().split())  # as wrapped for any terminal width
+    assert text.startswith("usage: zmpkit regenerate [-h] [--model MODEL] [--check] [--root ROOT] [--no-build] "
+                           "[--debug] ")
+    assert " ".join(regen.__doc__.split("\n\n")[0].split()) in text  # the module doc's first paragraph
+    helps = {a.option_strings[0]: a.help for a in regen.parser()._actions}
+    assert sorted(helps) == ["--check", "--debug", "--model", "--no-build", "--root", "-h"]
+    assert all(h and len(h) > 20 for h in helps.values()), helps
+    assert f"capped at {regen.DIFF_LINES} lines per file" in helps["--check"]
 
 
 def test_bad_arguments_and_a_wrong_root_are_one_line_and_exit_2(tmp_path, capsys):
@@ -136,7 +179,7 @@ def test_every_error_is_one_line_naming_where_it_arose(tmp_path):
     assert regen.describe_error(missing, root) == (
         "deriving needs the derive extra (No module named 'casadi'): install the checkout with pip install -e '.[dev]'")
     syntax = _raise_in(root, "derive/models/bad.py", "x = (\n")
-    assert regen.describe_error(syntax, root).startswith("derive/models/bad.py, line 1: SyntaxError: ")
+    assert regen.describe_error(syntax, root) == "derive/models/bad.py, line 1: SyntaxError: '(' was never closed"
     # a ValueError (a bad declaration) is its message at its file:line, with no --debug hint
     value = _raise_in(root, "derive/models/hopper.py", "\n\nraise ValueError('leg length must be positive')\n")
     assert regen.describe_error(value, root) == "derive/models/hopper.py:3: leg length must be positive"
@@ -151,6 +194,37 @@ def test_every_error_is_one_line_naming_where_it_arose(tmp_path):
     assert regen.describe_error(TypeError("bad operand"), root) == \
         "TypeError: bad operand (run with --debug for the traceback)"  # raised nowhere in the checkout
     assert regen.describe_error(RuntimeError(), root) == "RuntimeError (run with --debug for the traceback)"
+    # the derivation's own frames (derive/codegen/regenerate.py, in the checkout too) are never named
+    regen_file = _raise_in(root, "derive/codegen/regenerate.py", "def g():\n    raise KeyError('q1')\n")
+    caller = _raise_in(root, "derive/chain.py", "def f():\n    g()\n", regen_file)
+    through = _raise_in(root, "derive/spec.py", "\nf()\n", caller)
+    assert regen.describe_error(through, root) == \
+        "derive/chain.py:2: KeyError: 'q1' (run with --debug for the traceback)"
+    # an error raised with a file but no line (an OSError) is not taken for a syntax error
+    oserror = _raise_in(root, "derive/models/io.py", "open('/nonexistent/table.csv')\n")
+    assert regen.describe_error(oserror, root) == (
+        "derive/models/io.py:1: FileNotFoundError: [Errno 2] No such file or directory: '/nonexistent/table.csv' "
+        "(run with --debug for the traceback)")
+    assert regen.describe_error(TypeError("unknown axis X"), root).startswith("TypeError: unknown axis X (run")
+    # a syntax error outside the checkout is named by its full path
+    outside = tmp_path.parent / f"{tmp_path.name}-elsewhere.py"
+    try:
+        compile("x = (\n", str(outside), "exec")
+    except SyntaxError as exc:
+        assert regen.describe_error(exc, root) == f"{outside}, line 1: SyntaxError: '(' was never closed"
+    # a template's syntax error (jinja2: .message, no .msg) is one line, its location in front
+    from jinja2 import TemplateSyntaxError
+
+    template = TemplateSyntaxError("unexpected end of template", 3, name="x.c.j2",
+                                   filename=str(root / "derive/codegen/templates/x.c.j2"))
+    assert regen.describe_error(template, root) == \
+        "derive/codegen/templates/x.c.j2, line 3: TemplateSyntaxError: unexpected end of template"
+    # every derivation library's missing import says how to install it, and only theirs
+    for name in ("sympy.polys", "casadi", "jinja2"):
+        assert regen.describe_error(ImportError("no", name=name), root).startswith(
+            "deriving needs the derive extra (no): install the checkout with ")
+    assert regen.describe_error(ImportError("no", name="numpy"), root) == \
+        "ImportError: no (run with --debug for the traceback)"
     # a message that names its file already does not get it twice
     named = _raise_in(root, "derive/models/named.py", "raise ValueError('derive/models/named.py: bad')\n")
     assert regen.describe_error(named, root) == "derive/models/named.py: bad"
@@ -186,14 +260,26 @@ def test_an_unwritable_or_odd_generated_is_refused_before_anything_is_written(tm
     (root / "generated").mkdir()
     (root / "runtime").mkdir()
     regen.writable_or_raise(root, root / "generated", build=True)  # all writable: passes
-    (root / "runtime").chmod(0o555)
-    try:
-        with pytest.raises(regen.RegenerateError, match=r"runtime/ .* is read-only \(mode 0555\): zmpkit regenerate "
-                                                        r"writes there"):
-            regen.writable_or_raise(root, root / "generated", build=True)
-        regen.writable_or_raise(root, root / "generated", build=False)  # not built: not checked
-    finally:
-        (root / "runtime").chmod(0o755)
+    for path, what in ((root / "runtime", "runtime/"), (root / "generated", "generated/"), (root, "the checkout")):
+        path.chmod(0o555)
+        try:
+            with pytest.raises(regen.RegenerateError) as err:
+                regen.writable_or_raise(root, root / "generated", build=True)
+            assert str(err.value) == (f"{what} {path} is read-only (mode 0555): zmpkit regenerate writes there; "
+                                      "make it writable (nothing was changed)")
+            if what == "runtime/":
+                regen.writable_or_raise(root, root / "generated", build=False)  # not built: not checked
+        finally:
+            path.chmod(0o755)
+
+
+def test_a_read_only_filesystem_is_named(tmp_path, monkeypatch):
+    class ReadOnly:
+        f_flag = os.ST_RDONLY
+    monkeypatch.setattr(os, "statvfs", lambda path: ReadOnly)
+    assert regen._read_only(tmp_path) == "on a read-only filesystem"
+    monkeypatch.undo()
+    assert regen._read_only(tmp_path) is None
 
 
 @pytest.mark.parametrize("exchange", [True, False], ids=["exchange", "journal"])
@@ -208,17 +294,62 @@ def test_swap_in_replaces_the_tree_keeping_modes_and_leaves_nothing(tmp_path, mo
         def cannot(a, b):
             raise OSError(errno.EINVAL, "no RENAME_EXCHANGE here")
         monkeypatch.setattr(regen, "_exchange", cannot)
+    else:  # the exchange is called with a staging directory beside generated/ (where recover looks)
+        real, seen = regen._exchange, []
+        monkeypatch.setattr(regen, "_exchange", lambda a, b: seen.append((Path(a), Path(b))) or real(a, b))
     regen.swap_in(generated, {"a.c": b"new a", "c.c": b"new c", "manifest.json": b"{\"new\": 1}"})
     assert {p.name: p.read_bytes() for p in generated.iterdir()} == {
         "a.c": b"new a", "c.c": b"new c", "manifest.json": b"{\"new\": 1}"}
+    umask = regen._umask()
     assert (generated / "a.c").stat().st_mode & 0o777 == 0o600 and generated.stat().st_mode & 0o777 == 0o750
+    assert (generated / "c.c").stat().st_mode & 0o777 == 0o666 & ~umask  # a new file: as open(2) makes it
     assert [p.name for p in tmp_path.iterdir()] == ["generated"]
-    # a tree that is not there yet is made
+    if exchange:
+        assert len(seen) == 1 and seen[0][1] == generated and seen[0][0].parent == tmp_path
+        assert seen[0][0].name.startswith(regen.STAGING)
+    # a tree that is not there yet is made, as mkdir(2) would make it
     regen.swap_in(tmp_path / "fresh", {"x.c": b"x"})
     assert (tmp_path / "fresh" / "x.c").read_bytes() == b"x"
+    assert (tmp_path / "fresh").stat().st_mode & 0o7777 == 0o777 & ~umask
 
 
-def test_recover_rolls_a_journaled_commit_forward_and_removes_other_leftovers(tmp_path):
+def test_a_journaled_commit_interrupted_is_finished_before_swap_in_returns(tmp_path, monkeypatch):
+    generated = tmp_path / "generated"
+    generated.mkdir()
+    for name in ("a.c", "b.c", "manifest.json"):
+        (generated / name).write_bytes(b"old")
+    monkeypatch.setattr(regen, "_exchange", lambda a, b: (_ for _ in ()).throw(OSError(errno.EXDEV, "cross-device")))
+    real, calls = os.replace, []
+
+    def replace(a, b):
+        calls.append(Path(b).name)
+        if len(calls) == 2:  # Ctrl-C after the first file is committed
+            raise KeyboardInterrupt
+        return real(a, b)
+    monkeypatch.setattr(os, "replace", replace)
+    new = {"a.c": b"new a", "z.c": b"new z", "manifest.json": b"new manifest"}
+    with pytest.raises(KeyboardInterrupt):
+        regen.swap_in(generated, new)
+    assert {p.name: p.read_bytes() for p in generated.iterdir()} == new  # rolled forward, b.c removed
+    assert [p.name for p in tmp_path.iterdir()] == ["generated"]
+    assert calls[-1] == "manifest.json"  # committed last: until then the tree disagrees with its manifest
+
+
+def test_the_exchange_swaps_two_directories_in_one_step(tmp_path):
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    (tmp_path / "a" / "in_a").write_text("")
+    (tmp_path / "b" / "in_b").write_text("")
+    regen._exchange(tmp_path / "a", tmp_path / "b")
+    assert [p.name for p in (tmp_path / "a").iterdir()] == ["in_b"]
+    assert [p.name for p in (tmp_path / "b").iterdir()] == ["in_a"]
+    with pytest.raises(OSError) as err:
+        regen._exchange(tmp_path / "a", tmp_path / "missing")
+    assert (err.value.errno, err.value.strerror, err.value.filename) == (
+        errno.ENOENT, os.strerror(errno.ENOENT), str(tmp_path / "missing"))
+
+
+def test_recover_rolls_a_journaled_commit_forward_and_removes_other_leftovers(tmp_path, monkeypatch):
     generated = tmp_path / "generated"
     generated.mkdir()
     for name in ("a.c", "old.c", "manifest.json"):
@@ -231,12 +362,25 @@ def test_recover_rolls_a_journaled_commit_forward_and_removes_other_leftovers(tm
     abandoned = tmp_path / (regen.STAGING + "2")
     abandoned.mkdir()
     (abandoned / "a.c").write_bytes(b"never swapped in")
+    (journaled / "z.c").write_bytes(b"new z")
+    (tmp_path / (regen.STAGING + "file")).write_text("mine")  # not a directory, and a symlink: left alone
+    (tmp_path / "keep").mkdir()
+    (tmp_path / (regen.STAGING + "link")).symlink_to("keep")
+    (tmp_path / "keep" / "x").write_text("")
+    journal = json.loads((journaled / regen.JOURNAL).read_text())
+    (journaled / regen.JOURNAL).write_text(json.dumps(journal + ["gone.c"]))  # removed already (a rerun)
+    order, real = [], os.replace
+    monkeypatch.setattr(os, "replace", lambda a, b: order.append(Path(b).name) or real(a, b))
     regen.recover(tmp_path)
-    assert {p.name: p.read_bytes() for p in generated.iterdir()} == {"a.c": b"new a", "manifest.json": b"new manifest"}
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["generated"]
+    assert order == ["a.c", "z.c", "manifest.json"]  # the manifest last, whatever the names
+    assert {p.name: p.read_bytes() for p in generated.iterdir()} == {
+        "a.c": b"new a", "z.c": b"new z", "manifest.json": b"new manifest"}
+    assert sorted(p.name for p in tmp_path.iterdir()) == [regen.STAGING + "file", regen.STAGING + "link",
+                                                          "generated", "keep"]
+    assert (tmp_path / "keep" / "x").exists()
 
 
-def test_a_runtime_imported_from_elsewhere_is_noted():
+def test_a_runtime_imported_from_elsewhere_is_noted(monkeypatch):
     import importlib.util
 
     here = Path(importlib.util.find_spec("zmpkit.runtime").origin).resolve().parent
@@ -244,3 +388,11 @@ def test_a_runtime_imported_from_elsewhere_is_noted():
     note = regen._runtime_elsewhere(Path("/nonexistent/checkout"))
     assert note == (f"  note: this Python imports zmpkit.runtime from {here}, not /nonexistent/checkout/runtime: "
                     "it does not see this build; to use it, install the checkout editable: pip install -e '.[dev]'")
+    for found in (None, ImportError("no zmpkit")):
+        def find_spec(name, found=found):
+            if isinstance(found, Exception):
+                raise found
+            return found
+        monkeypatch.setattr(importlib.util, "find_spec", find_spec)
+        assert regen._runtime_elsewhere(Path("/c")).startswith(
+            "  note: this Python imports zmpkit.runtime from nowhere, not /c/runtime: ")
