@@ -27,6 +27,7 @@
  * articulated_biped_FN_eval of articulated_biped.c, so articulated_biped.c, this file and their headers compile
  * and link alone (libm), in double or float (-DZK_REAL=float). */
 #include <math.h>
+#include <stddef.h>
 #include "articulated_biped_rollout.h"
 
 /* n values set to NaN (see util.eval) */
@@ -47,6 +48,39 @@ static int zk_solve2(const zk_real* A, zk_real* b, zk_real* det) {
   return 0;
 }
 
+/* A chain's end (x, y) and its 2 x 2 Jacobian over the two coordinates Newton solves for, at q; it is
+ * the iteration (0 at the q Newton was given), ctx what the chain holds fixed */
+typedef void (*zk_chain)(const zk_real* q, const void* ctx, int it, zk_real* pos, zk_real* J);
+/* Newton's method: q[at], q[at + 1] (in place) such that the chain's end is at target, to tolerance
+ * tol (the sum of the two errors), then ZK_NEWTON_POLISH steps more, in at most iterations +
+ * ZK_NEWTON_POLISH evaluations; 0 on success (the chain was last evaluated at the solution), 1 when
+ * the error is not finite, a step is singular or it does not converge. */
+static int zk_newton(zk_real* q, int at, const zk_real* target, zk_real tol, int iterations, zk_chain f,
+                     const void* ctx) {
+  zk_real pos[2], J[4], e[2], det, err;
+  int it, i, past = 0;
+  for (it = 0; it < iterations + ZK_NEWTON_POLISH; ++it) {
+    f(q, ctx, it, pos, J);
+    err = 0;
+    for (i = 0; i < 2; ++i) { e[i] = pos[i] - target[i]; err += ZK_FABS(e[i]); }
+    if (!isfinite(err)) return 1;
+    if (err < tol && past++ >= ZK_NEWTON_POLISH) return 0;
+    if (zk_solve2(J, e, &det)) return 1;
+    for (i = 0; i < 2; ++i) q[at + i] -= e[i];
+  }
+  return 1;
+}
+
+/* The state s of n coordinates set anew to (q, dq) (dq NULL: at rest), at the start and at every
+ * landing: no rounding is pending then, so the RK4's compensation carry[] is zeroed with it */
+static void zk_state(int n, zk_real* s, zk_real* carry, const zk_real* q, const zk_real* dq) {
+  int i;
+  for (i = 0; i < n; ++i) {
+    s[i] = q[i]; s[n + i] = dq ? dq[i] : 0;
+    carry[i] = carry[n + i] = 0;
+  }
+}
+
 /* |det J| / (|J1| |J2|) of a 2 x n Jacobian (row-major; n = 2 for a square chain): 0 when the chain
  * is singular, 1 when its columns are orthogonal */
 static zk_real zk_regularity(int n, const zk_real* J) {
@@ -64,8 +98,9 @@ static zk_real zk_regularity(int n, const zk_real* J) {
 
 /* One classical RK4 step of ds = f(s) over the 8 states, in place; ctx carries what f holds fixed.
  * The increment is added by compensated (Kahan) summation: carry[] holds what the last additions lost
- * to rounding (zero it whenever s is set anew). An increment is ~dt |ds| against |s|, so a plain sum
- * loses eps |s| a step; in float that drifted the point mass 1.4e-4 m over 10 s (now 2e-7 relative). */
+ * to rounding (zk_state zeroes it whenever s is set anew). An increment is ~dt |ds| against |s|, so a
+ * plain sum loses eps |s| a step; in float that drifted the point mass 1.4e-4 m over 10 s (now 2e-7
+ * relative). */
 typedef void (*zk_rhs)(const zk_real* s, const void* ctx, zk_real* ds);
 static void zk_rk4(zk_real* s, zk_real* carry, zk_real dt, zk_rhs f, const void* ctx) {
   zk_real k1[8], k2[8], k3[8], k4[8], tmp[8], inc, sum;
@@ -86,36 +121,39 @@ static void zk_rk4(zk_real* s, zk_real* carry, zk_real dt, zk_rhs f, const void*
 }
 
 /* ---- articulated_biped: walking, plant and controller apart ------------------------------------------- */
-/* (x, y) and the 2 x 2 Jacobian of a chain: chain 0 places the trunk by coordinates 0, 1; chain 1
- * the swing foot by coordinates 2, 3 (the columns of its Jacobian that belong to them; chain 1 also
- * leaves the whole 2 x n foot Jacobian in Jf, which the swing rates at that posture are solved with) */
-static void articulated_biped_chain(int chain, const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J,
-                                   zk_real* Jf) {
+/* (x, y) and the 2 x 2 Jacobian of a chain at q, sc the sin/cos of q's angles (NAME_state_trig):
+ * chain 0 places the trunk by coordinates 0, 1; chain 1 the swing foot by coordinates 2, 3 (the
+ * columns of its Jacobian that belong to them; chain 1 also leaves the whole 2 x n foot Jacobian in
+ * Jf, which the swing rates at that posture are solved with) */
+static void articulated_biped_chain(int chain, const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* pos,
+                                   zk_real* J, zk_real* Jf) {
   int i, j;
   if (chain == 0) {
-    if (articulated_biped_trunk_chain_eval(q, p, pos, J) == ZK_ERR_INPUT) { zk_nan(pos, 2); zk_nan(J, 4); }
+    if (articulated_biped_trunk_chain_eval_at(sc, q, p, pos, J) == ZK_ERR_INPUT) { zk_nan(pos, 2); zk_nan(J, 4); }
     return;
   }
-  if (articulated_biped_swing_chain_eval(q, p, pos, Jf) == ZK_ERR_INPUT) { zk_nan(pos, 2); zk_nan(Jf, 8); }
+  if (articulated_biped_swing_chain_eval_at(sc, q, p, pos, Jf) == ZK_ERR_INPUT) { zk_nan(pos, 2); zk_nan(Jf, 8); }
   for (i = 0; i < 2; ++i) for (j = 0; j < 2; ++j) J[i * 2 + j] = Jf[i * 4 + 2 + j];
 }
 
-/* Put a chain's end at target by Newton's method over its two coordinates of q (in place), to the
- * tolerance and then ZK_NEWTON_POLISH steps more; 0 on success.
- * Jf: the swing foot's Jacobian at the last q evaluated (at the solution, on success) */
-static int articulated_biped_solve(int chain, zk_real* q, const zk_real* target, const zk_real* p, zk_real* Jf) {
-  zk_real pos[2], J[4], e[2], det, err;
-  int it, i, past = 0;
-  for (it = 0; it < ZK_BIPED_NEWTON_ITERATIONS + ZK_NEWTON_POLISH; ++it) {
-    articulated_biped_chain(chain, q, p, pos, J, Jf);
-    err = 0;
-    for (i = 0; i < 2; ++i) { e[i] = pos[i] - target[i]; err += ZK_FABS(e[i]); }
-    if (!isfinite(err)) return 1;
-    if (err < ZK_TOLERANCE(ZK_BIPED_NEWTON_TOLERANCE) && past++ >= ZK_NEWTON_POLISH) return 0;
-    if (zk_solve2(J, e, &det)) return 1;
-    for (i = 0; i < 2; ++i) q[2 * chain + i] -= e[i];
-  }
-  return 1;
+/* A chain as Newton solves it (zk_newton): sc follows q, the table of each q evaluated */
+typedef struct { int chain; const zk_real* p; zk_real *sc, *Jf; } articulated_biped_ik_ctx;
+
+static void articulated_biped_ik_chain(const zk_real* q, const void* ctx, int it, zk_real* pos, zk_real* J) {
+  const articulated_biped_ik_ctx* c = (const articulated_biped_ik_ctx*)ctx;
+  if (it) articulated_biped_state_trig(q, c->sc);  /* q moved: at it = 0, sc is the caller's, of the q given */
+  articulated_biped_chain(c->chain, c->sc, q, c->p, pos, J, c->Jf);
+}
+
+/* Put a chain's end at target over its two coordinates of q (in place); 0 on success. sc: the sin/cos
+ * of q's angles, on success those of the solution; Jf: the swing foot's Jacobian at the last q
+ * evaluated (at the solution, on success) */
+static int articulated_biped_solve(int chain, zk_real* q, const zk_real* target, const zk_real* p, zk_real* sc,
+                                   zk_real* Jf) {
+  articulated_biped_ik_ctx c;
+  c.chain = chain; c.p = p; c.sc = sc; c.Jf = Jf;
+  return zk_newton(q, 2 * chain, target, ZK_TOLERANCE(ZK_BIPED_NEWTON_TOLERANCE), ZK_BIPED_NEWTON_ITERATIONS,
+                   articulated_biped_ik_chain, &c);
 }
 
 /* The swing coordinates' velocities that give the swing foot the velocity vf, given the stance's:
@@ -130,25 +168,27 @@ static int articulated_biped_swing_rates(const zk_real* Jf, const zk_real* dq, c
   return zk_solve2(A, dq_swing, &det);
 }
 
-/* Single support begins (at the start and at every landing): the stance chain puts the trunk at
- * trunk[0..1] moving at trunk_v, the swing chain puts its foot at rest on the ground at x = rear (the
- * stance foot it leaves); each solved from q_guess. 0 on success. */
-static int articulated_biped_support(zk_real* s, const zk_real* trunk, const zk_real* trunk_v, zk_real rear,
-                                    const zk_real* q_guess, const zk_real* p) {
+/* Single support begins (at the start and at every landing): the state s is set anew (carry, the RK4's
+ * compensation, with it), the stance chain puts the trunk at trunk[0..1] moving at trunk_v, the swing
+ * chain puts its foot at rest on the ground at x = rear (the stance foot it leaves); each solved from
+ * q_guess. sc: the sin/cos of s's angles. 0 on success. */
+static int articulated_biped_support(zk_real* s, zk_real* carry, zk_real* sc, const zk_real* trunk,
+                                     const zk_real* trunk_v, zk_real rear, const zk_real* q_guess, const zk_real* p) {
   zk_real pos[2], J[4], Jf[8], det, v[2], foot[2], at_rest[2] = {0, 0};
-  int i;
-  for (i = 0; i < 4; ++i) s[i] = q_guess[i];
+  zk_state(4, s, carry, q_guess, NULL);
+  articulated_biped_state_trig(s, sc);
   foot[0] = rear; foot[1] = 0;
-  if (articulated_biped_solve(0, s, trunk, p, Jf) || articulated_biped_solve(1, s, foot, p, Jf)) return 1;
-  articulated_biped_chain(0, s, p, pos, J, Jf);
+  if (articulated_biped_solve(0, s, trunk, p, sc, Jf) || articulated_biped_solve(1, s, foot, p, sc, Jf)) return 1;
+  articulated_biped_chain(0, sc, s, p, pos, J, Jf);
   v[0] = trunk_v[0]; v[1] = trunk_v[1];
   if (zk_solve2(J, v, &det)) return 1;
   s[4] = v[0]; s[4 + 1] = v[1];
   return articulated_biped_swing_rates(Jf, s + 4, at_rest, s + 4 + 2);
 }
 
-/* What the plant holds over an RK4 step: its parameters, the control and the joint friction. */
-typedef struct { const zk_real *p, *tau, *viscous, *coulomb; } articulated_biped_plant;
+/* What the plant holds over an RK4 step: its parameters, the control and the joint friction; s0 the
+ * state stepped from (RK4's first stage is evaluated at s0 itself) and sc0 the sin/cos of its angles. */
+typedef struct { const zk_real *p, *tau, *viscous, *coulomb, *s0, *sc0; } articulated_biped_plant;
 
 /* The generalised forces the plant feels: the control minus viscous and Coulomb friction */
 static void articulated_biped_forces(const articulated_biped_plant* c, const zk_real* dq, zk_real* f) {
@@ -162,8 +202,21 @@ static void articulated_biped_deriv(const zk_real* s, const void* ctx, zk_real* 
   zk_real f[4];
   int i;
   articulated_biped_forces(c, s + 4, f);
-  if (articulated_biped_forward_dynamics_eval(s, s + 4, f, c->p, ds + 4) == ZK_ERR_INPUT) { zk_nan(ds + 4, 4); }
+  if (s == c->s0) {
+    if (articulated_biped_forward_dynamics_eval_at(c->sc0, s, s + 4, f, c->p, ds + 4) == ZK_ERR_INPUT) { zk_nan(ds + 4, 4); }
+  } else {
+    if (articulated_biped_forward_dynamics_eval(s, s + 4, f, c->p, ds + 4) == ZK_ERR_INPUT) { zk_nan(ds + 4, 4); }
+  }
   for (i = 0; i < 4; ++i) ds[i] = s[4 + i];
+}
+
+/* The trunk's position, the stance chain's Jacobian and the trunk's velocity J dq at the state s (sc the
+ * sin/cos of its angles): what the record, the events and the landing read */
+static void articulated_biped_trunk_state(const zk_real* sc, const zk_real* s, const zk_real* p, zk_real* pos,
+                                          zk_real* J, zk_real* vel) {
+  zk_real Jf[8];
+  articulated_biped_chain(0, sc, s, p, pos, J, Jf);
+  vel[0] = J[0] * s[4] + J[1] * s[4 + 1]; vel[1] = J[2] * s[4] + J[3] * s[4 + 1];
 }
 
 /* ---- articulated_biped: the controller step (NAME_rollout.h documents it) -------------------------------- */
@@ -175,19 +228,22 @@ void articulated_biped_controller_begin(zk_real* mem, zk_real foot, zk_real rear
 }
 
 zk_real articulated_biped_trunk_regularity(const zk_real* q, const zk_real* p) {
-  zk_real pos[2], J[4], Jf[8];
-  articulated_biped_chain(0, q, p, pos, J, Jf);
+  zk_real pos[2], J[4], Jf[8], sc[ZK_ARTICULATED_BIPED_N_SC];
+  articulated_biped_state_trig(q, sc);
+  articulated_biped_chain(0, sc, q, p, pos, J, Jf);
   return zk_regularity(2, J);
 }
 
-int articulated_biped_controller_step(const zk_real* opt, zk_real* mem,
-                                      const zk_real* q, const zk_real* dq, const zk_real* t, zk_real* tau, zk_real* delta, zk_real* sigma, zk_real* foot_ref) {
+/* NAME_controller_step with sc the sin/cos of q's angles (NAME_state_trig): the rollout has them */
+static int articulated_biped_controller_step_at(const zk_real* sc, const zk_real* opt, zk_real* mem,
+                                                const zk_real* q, const zk_real* dq, const zk_real* t, zk_real* tau, zk_real* delta, zk_real* sigma, zk_real* foot_ref) {
   const zk_real dt = opt[ZK_ARTICULATED_BIPED_OPT_DT], heel = opt[ZK_ARTICULATED_BIPED_OPT_HEEL], toe = opt[ZK_ARTICULATED_BIPED_OPT_TOE], margin = opt[ZK_ARTICULATED_BIPED_OPT_MARGIN];
   const zk_real* pc = opt + ZK_ARTICULATED_BIPED_OPT_P_CTL;  /* the controller's parameters */
   const int massless = opt[ZK_ARTICULATED_BIPED_OPT_CONTROLLER] == 1, fresh = mem[ZK_ARTICULATED_BIPED_MEM_FRESH] != 0;
   zk_real pos[2], J[4], Jf[8], vel[2], ref[3], gains[4], sole[3], swing_ref[6], swing_gains[2];
   zk_real slope[2], acc[2], drift[2], trunk_acc[2], trunk_x[3], path[6], ddq[4], q_ref[4], dq_ref[4];
   zk_real again[5], u;  /* again: the outputs of the second path call that the first gave (sigma, pos, vel) */
+  zk_real sc_ref[ZK_ARTICULATED_BIPED_N_SC];  /* the sin/cos of q_ref's angles */
   int i, pass;
   gains[0] = opt[ZK_ARTICULATED_BIPED_OPT_K_PX]; gains[1] = opt[ZK_ARTICULATED_BIPED_OPT_K_VX]; gains[2] = opt[ZK_ARTICULATED_BIPED_OPT_K_PY]; gains[3] = opt[ZK_ARTICULATED_BIPED_OPT_K_VY];
   swing_gains[0] = opt[ZK_ARTICULATED_BIPED_OPT_K_PS]; swing_gains[1] = opt[ZK_ARTICULATED_BIPED_OPT_K_VS];
@@ -196,7 +252,7 @@ int articulated_biped_controller_step(const zk_real* opt, zk_real* mem,
   /* the trunk's progress sigma through the step drives the swing foot's path, whose swing coordinates
    * follow by inverse kinematics (from the present ones), their rates and accelerations by the
    * Jacobian; the stance accelerations and the trunk's are first the last step's (finite difference) */
-  articulated_biped_chain(0, q, pc, pos, J, Jf);
+  articulated_biped_chain(0, sc, q, pc, pos, J, Jf);
   vel[0] = J[0] * dq[0] + J[1] * dq[1]; vel[1] = J[2] * dq[0] + J[3] * dq[1];
   for (i = 0; i < 4; ++i) ddq[i] = fresh ? 0 : (dq[i] - mem[ZK_ARTICULATED_BIPED_MEM_DQ_PREV + i]) / dt;
   trunk_acc[0] = fresh ? 0 : (vel[0] - mem[ZK_ARTICULATED_BIPED_MEM_VX_PREV]) / dt;
@@ -206,10 +262,11 @@ int articulated_biped_controller_step(const zk_real* opt, zk_real* mem,
   path[4] = opt[ZK_ARTICULATED_BIPED_OPT_CLEARANCE]; path[5] = opt[ZK_ARTICULATED_BIPED_OPT_SINK];
   if (articulated_biped_swing_path_eval(trunk_x, path, pc, sigma, foot_ref, slope, acc) == ZK_ERR_INPUT) { zk_nan(sigma, 1); zk_nan(foot_ref, 2); zk_nan(slope, 2); zk_nan(acc, 2); }
   for (i = 0; i < 4; ++i) { q_ref[i] = q[i]; dq_ref[i] = dq[i]; }
-  /* Jf: the swing foot's Jacobian at q_ref, where the inverse kinematics ended */
-  if (articulated_biped_solve(1, q_ref, foot_ref, pc, Jf)) return ZK_EVENT_UNREACHABLE;
+  for (i = 0; i < ZK_ARTICULATED_BIPED_N_SC; ++i) sc_ref[i] = sc[i];
+  /* Jf: the swing foot's Jacobian at q_ref, where the inverse kinematics ended; sc_ref its sin/cos */
+  if (articulated_biped_solve(1, q_ref, foot_ref, pc, sc_ref, Jf)) return ZK_EVENT_UNREACHABLE;
   if (articulated_biped_swing_rates(Jf, dq_ref, slope, dq_ref + 2)) return ZK_EVENT_SINGULAR;
-  if (articulated_biped_swing_foot_drift_eval(q_ref, dq_ref, pc, drift) == ZK_ERR_INPUT) { zk_nan(drift, 2); }
+  if (articulated_biped_swing_foot_drift_eval_at(sc_ref, q_ref, dq_ref, pc, drift) == ZK_ERR_INPUT) { zk_nan(drift, 2); }
   swing_ref[0] = q_ref[2]; swing_ref[1] = q_ref[3]; swing_ref[2] = dq_ref[2]; swing_ref[3] = dq_ref[3];
   ref[0] = opt[ZK_ARTICULATED_BIPED_OPT_X0] + opt[ZK_ARTICULATED_BIPED_OPT_V_REF] * t[0] - mem[ZK_ARTICULATED_BIPED_MEM_FOOT]; ref[1] = opt[ZK_ARTICULATED_BIPED_OPT_V_REF]; ref[2] = opt[ZK_ARTICULATED_BIPED_OPT_Y_REF];
   for (pass = 0; pass < 2 - massless; ++pass) {
@@ -222,9 +279,9 @@ int articulated_biped_controller_step(const zk_real* opt, zk_real* mem,
     for (i = 0; i < 2; ++i) acc[i] -= drift[i];
     if (articulated_biped_swing_rates(Jf, ddq, acc, swing_ref + 4)) return ZK_EVENT_SINGULAR;
     if (massless) {
-      if (articulated_biped_massless_control_eval(q, dq, ref, gains, sole, swing_ref, swing_gains, ddq, pc, tau, delta, &u) == ZK_ERR_INPUT) { zk_nan(tau, 4); zk_nan(delta, 1); zk_nan(&u, 1); }
+      if (articulated_biped_massless_control_eval_at(sc, q, dq, ref, gains, sole, swing_ref, swing_gains, ddq, pc, tau, delta, &u) == ZK_ERR_INPUT) { zk_nan(tau, 4); zk_nan(delta, 1); zk_nan(&u, 1); }
     } else {
-      if (articulated_biped_control_eval(q, dq, ref, gains, sole, swing_ref, swing_gains, pc, tau, delta, ddq, trunk_acc) == ZK_ERR_INPUT) { zk_nan(tau, 4); zk_nan(delta, 1); zk_nan(ddq, 4); zk_nan(trunk_acc, 2); }
+      if (articulated_biped_control_eval_at(sc, q, dq, ref, gains, sole, swing_ref, swing_gains, pc, tau, delta, ddq, trunk_acc) == ZK_ERR_INPUT) { zk_nan(tau, 4); zk_nan(delta, 1); zk_nan(ddq, 4); zk_nan(trunk_acc, 2); }
     }
   }
   for (i = 0; i < 4; ++i) mem[ZK_ARTICULATED_BIPED_MEM_DQ_PREV + i] = dq[i];
@@ -233,6 +290,13 @@ int articulated_biped_controller_step(const zk_real* opt, zk_real* mem,
     return ZK_EVENT_NOT_FINITE;
   for (i = 0; i < 4; ++i) if (!isfinite(tau[i])) return ZK_EVENT_NOT_FINITE;
   return ZK_EVENT_NONE;
+}
+
+int articulated_biped_controller_step(const zk_real* opt, zk_real* mem,
+                                      const zk_real* q, const zk_real* dq, const zk_real* t, zk_real* tau, zk_real* delta, zk_real* sigma, zk_real* foot_ref) {
+  zk_real sc[ZK_ARTICULATED_BIPED_N_SC];
+  articulated_biped_state_trig(q, sc);
+  return articulated_biped_controller_step_at(sc, opt, mem, q, dq, t, tau, delta, sigma, foot_ref);
 }
 
 int articulated_biped_defaults(zk_real* p, zk_real* opt) {
@@ -253,29 +317,29 @@ int articulated_biped_rollout(const zk_real* p, const zk_real* opt, zk_real* rec
   const zk_real heel = opt[ZK_ARTICULATED_BIPED_OPT_HEEL], toe = opt[ZK_ARTICULATED_BIPED_OPT_TOE], margin = opt[ZK_ARTICULATED_BIPED_OPT_MARGIN];
   const zk_real low = heel + margin, high = toe - margin;  /* where delta saturates */
   const zk_real* q_guess = opt + ZK_ARTICULATED_BIPED_OPT_Q_GUESS;
-  zk_real s[8], carry[8], mem[ZK_ARTICULATED_BIPED_N_MEM], tau[4], f[4], fr[2], Jf[8], pos[2], J[4], vel[2];
+  zk_real s[8], carry[8], mem[ZK_ARTICULATED_BIPED_N_MEM], tau[4], f[4], fr[2], pos[2], J[4], vel[2];
+  zk_real sc[ZK_ARTICULATED_BIPED_N_SC];  /* the sin/cos of s's angles, made once per state for every function there */
   zk_real foot_ref[2], sw[2], start[2], delta, zmp, sigma, t, foot = 0;
   articulated_biped_plant plant;
   zk_index k, steps = 0;
   int i, event, stepped = 0;
   plant.p = p; plant.tau = tau; plant.viscous = opt + ZK_ARTICULATED_BIPED_OPT_VISCOUS; plant.coulomb = opt + ZK_ARTICULATED_BIPED_OPT_COULOMB;
+  plant.s0 = s; plant.sc0 = sc;
   start[0] = opt[ZK_ARTICULATED_BIPED_OPT_X0]; start[1] = opt[ZK_ARTICULATED_BIPED_OPT_Y0]; vel[0] = opt[ZK_ARTICULATED_BIPED_OPT_VX0]; vel[1] = opt[ZK_ARTICULATED_BIPED_OPT_VY0];
   *n_out = 0;
-  if (articulated_biped_support(s, start, vel, -opt[ZK_ARTICULATED_BIPED_OPT_STEP_LENGTH], q_guess, p)) return ZK_EVENT_UNREACHABLE;
+  if (articulated_biped_support(s, carry, sc, start, vel, -opt[ZK_ARTICULATED_BIPED_OPT_STEP_LENGTH], q_guess, p)) return ZK_EVENT_UNREACHABLE;
   articulated_biped_controller_begin(mem, foot, -opt[ZK_ARTICULATED_BIPED_OPT_STEP_LENGTH], start[0]);
-  for (i = 0; i < 8; ++i) carry[i] = 0;  /* s set anew: no rounding pending */
+  articulated_biped_trunk_state(sc, s, p, pos, J, vel);
   for (k = 0; k < n_max; ++k) {
     zk_real* row = rec + k * ZK_ARTICULATED_BIPED_REC_WIDTH;
     t = (zk_real)k * dt;
     /* the controller (its own parameters, opt's p_ctl); an output not finite ends the sample below */
-    event = articulated_biped_controller_step(opt, mem, s, s + 4, &t, tau, &delta, &sigma, foot_ref);
+    event = articulated_biped_controller_step_at(sc, opt, mem, s, s + 4, &t, tau, &delta, &sigma, foot_ref);
     if (event == ZK_EVENT_UNREACHABLE || event == ZK_EVENT_SINGULAR) { *n_out = k; return event; }
     /* the plant: its actual ZMP and ground reaction under the control and its friction */
     articulated_biped_forces(&plant, s + 4, f);
-    if (articulated_biped_zmp_reaction_eval(s, s + 4, f, p, &zmp, fr) == ZK_ERR_INPUT) { zk_nan(&zmp, 1); zk_nan(fr, 2); }
-    articulated_biped_chain(0, s, p, pos, J, Jf);
-    vel[0] = J[0] * s[4] + J[1] * s[4 + 1]; vel[1] = J[2] * s[4] + J[3] * s[4 + 1];
-    if (articulated_biped_swing_foot_eval(s, p, sw) == ZK_ERR_INPUT) { zk_nan(sw, 2); }
+    if (articulated_biped_zmp_reaction_eval_at(sc, s, s + 4, f, p, &zmp, fr) == ZK_ERR_INPUT) { zk_nan(&zmp, 1); zk_nan(fr, 2); }
+    if (articulated_biped_swing_foot_eval_at(sc, s, p, sw) == ZK_ERR_INPUT) { zk_nan(sw, 2); }
     row[ZK_ARTICULATED_BIPED_REC_T] = t; row[ZK_ARTICULATED_BIPED_REC_X] = foot + pos[0]; row[ZK_ARTICULATED_BIPED_REC_Y] = pos[1];
     row[ZK_ARTICULATED_BIPED_REC_VX] = vel[0]; row[ZK_ARTICULATED_BIPED_REC_VY] = vel[1]; row[ZK_ARTICULATED_BIPED_REC_FOOT] = foot;
     row[ZK_ARTICULATED_BIPED_REC_DELTA] = delta; row[ZK_ARTICULATED_BIPED_REC_DELTA_SATURATED] = (delta <= low || delta >= high);
@@ -299,15 +363,15 @@ int articulated_biped_rollout(const zk_real* p, const zk_real* opt, zk_real* rec
     /* landing: once the trunk is step_trigger past the stance ankle (moving forward) the swing foot,
      * where it is, becomes the stance foot; the old stance foot is the new swing foot, at rest */
     stepped = 0;
-    articulated_biped_chain(0, s, p, pos, J, Jf);
-    vel[0] = J[0] * s[4] + J[1] * s[4 + 1]; vel[1] = J[2] * s[4] + J[3] * s[4 + 1];
+    articulated_biped_state_trig(s, sc);
+    articulated_biped_trunk_state(sc, s, p, pos, J, vel);  /* the next sample's, unless it lands */
     if (pos[0] >= trigger && vel[0] > 0) {
-      if (articulated_biped_swing_foot_eval(s, p, sw) == ZK_ERR_INPUT) { zk_nan(sw, 2); }
+      if (articulated_biped_swing_foot_eval_at(sc, s, p, sw) == ZK_ERR_INPUT) { zk_nan(sw, 2); }
       pos[0] -= sw[0];
-      if (articulated_biped_support(s, pos, vel, -sw[0], q_guess, p)) { *n_out = k + 1; return ZK_EVENT_UNREACHABLE; }
+      if (articulated_biped_support(s, carry, sc, pos, vel, -sw[0], q_guess, p)) { *n_out = k + 1; return ZK_EVENT_UNREACHABLE; }
       foot += sw[0];
       articulated_biped_controller_begin(mem, foot, -sw[0], pos[0]);
-      for (i = 0; i < 8; ++i) carry[i] = 0;
+      articulated_biped_trunk_state(sc, s, p, pos, J, vel);
       steps += 1;
       stepped = 1;
     }

@@ -565,6 +565,14 @@ CASADI_SYMBOL_EXPORT int point_mass_regulation_law_work_bytes(casadi_int *sz_arg
 #define ZK_BLOCK 32
 #endif
 
+void point_mass_state_trig(const zk_real* q, zk_real* sc) {
+  (void)q;
+  sc[0] = sc[4] = ZK_C(0.0);
+  sc[1] = sc[5] = ZK_C(0.0);
+  sc[2] = sc[6] = ZK_C(0.0);
+  sc[3] = sc[7] = ZK_C(0.0);
+}
+
 /* the ZMP of the point mass (eq 7): the compact form, no checks */
 ZK_KERNEL void point_mass_zmp_kernel(const zk_real* pos, const zk_real* acc, const zk_real* p, zk_real* delta) {
   const zk_real zk_0 = p[1] + acc[1];
@@ -577,8 +585,8 @@ int point_mass_zmp_eval(const zk_real* pos, const zk_real* acc, const zk_real* p
   if (!(isfinite(p[1]))) return ZK_ERR_INPUT;
   point_mass_zmp_kernel(pos, acc, p, delta);
   if (!(isfinite(delta[0]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
 
 int point_mass_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -640,8 +648,18 @@ int point_mass_dynamics_eval(const zk_real* state, const zk_real* delta, const z
   if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_ERR_INPUT;
   point_mass_dynamics_kernel(state, delta, f_y, p, acc);
   if (!(isfinite(acc[0]) && isfinite(acc[1]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int point_mass_dynamics_eval_at(const zk_real* sc, const zk_real* state, const zk_real* delta, const zk_real* f_y, const zk_real* p, zk_real* acc) {
+  if (!(isfinite(state[0]) && isfinite(state[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(delta[0]))) return ZK_ERR_INPUT;
+  if (!(isfinite(f_y[0]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_ERR_INPUT;
+  (void)sc;
+  point_mass_dynamics_kernel(state, delta, f_y, p, acc);
+  if (!(isfinite(acc[0]) && isfinite(acc[1]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int point_mass_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -705,8 +723,17 @@ int point_mass_vertical_law_eval(const zk_real* state, const zk_real* h_ref, con
   if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_ERR_INPUT;
   point_mass_vertical_law_kernel(state, h_ref, p, f_y);
   if (!(isfinite(f_y[0]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int point_mass_vertical_law_eval_at(const zk_real* sc, const zk_real* state, const zk_real* h_ref, const zk_real* p, zk_real* f_y) {
+  if (!(isfinite(state[1]) && isfinite(state[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(h_ref[0]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_ERR_INPUT;
+  (void)sc;
+  point_mass_vertical_law_kernel(state, h_ref, p, f_y);
+  if (!(isfinite(f_y[0]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int point_mass_vertical_law_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -766,8 +793,16 @@ int point_mass_velocity_law_eval(const zk_real* state, const zk_real* v_ref, con
   if (!(isfinite(v_ref[0]))) return ZK_ERR_INPUT;
   point_mass_velocity_law_kernel(state, v_ref, p, delta);
   if (!(isfinite(delta[0]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int point_mass_velocity_law_eval_at(const zk_real* sc, const zk_real* state, const zk_real* v_ref, const zk_real* p, zk_real* delta) {
+  if (!(isfinite(state[0]) && isfinite(state[2]))) return ZK_ERR_INPUT;
+  if (!(isfinite(v_ref[0]))) return ZK_ERR_INPUT;
+  (void)sc;
+  point_mass_velocity_law_kernel(state, v_ref, p, delta);
+  if (!(isfinite(delta[0]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int point_mass_velocity_law_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -824,8 +859,16 @@ int point_mass_regulation_law_eval(const zk_real* state, const zk_real* x_ref, c
   if (!(isfinite(x_ref[0]))) return ZK_ERR_INPUT;
   point_mass_regulation_law_kernel(state, x_ref, p, delta);
   if (!(isfinite(delta[0]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int point_mass_regulation_law_eval_at(const zk_real* sc, const zk_real* state, const zk_real* x_ref, const zk_real* p, zk_real* delta) {
+  if (!(isfinite(state[0]) && isfinite(state[2]))) return ZK_ERR_INPUT;
+  if (!(isfinite(x_ref[0]))) return ZK_ERR_INPUT;
+  (void)sc;
+  point_mass_regulation_law_kernel(state, x_ref, p, delta);
+  if (!(isfinite(delta[0]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int point_mass_regulation_law_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;

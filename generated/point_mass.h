@@ -190,6 +190,15 @@ typedef long long zk_index;
 #define ZK_BATCH_NONFINITE_OUTPUT 3 /* the inputs are finite, an output is not (undefined there) */
 #endif
 
+/* The sin and cos of a state's angles (its coordinates in rad: none),
+ * sc[i] = sin q[i] and sc[4 + i] = cos q[i] (0 for the others; ZK_POINT_MASS_N_SC values):
+ * NAME_FN_eval_at(sc, ports...) is NAME_FN_eval(ports...) with the sin and cos of those angles
+ * read from sc, which must be point_mass_state_trig of the same q (the port holding the
+ * coordinates), so that functions evaluated at one state make those calls once between them.
+ * The results are NAME_FN_eval's, bit for bit. */
+#define ZK_POINT_MASS_N_SC 8
+void point_mass_state_trig(const zk_real* q, zk_real* sc);
+
 /* the ZMP of the point mass (eq 7)
  *   pos[2] (x m, y m), acc[2] (xdd, ydd), p[2] (m kg, g m/s^2)
  *   -> delta[1] */
@@ -200,24 +209,28 @@ int point_mass_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** 
  *   state[4] (x m, y m, xd m/s, yd m/s), delta[1] (delta), f_y[1] (f_y), p[2] (m kg, g m/s^2)
  *   -> acc[2] */
 int point_mass_dynamics_eval(const zk_real* state, const zk_real* delta, const zk_real* f_y, const zk_real* p, zk_real* acc);
+int point_mass_dynamics_eval_at(const zk_real* sc, const zk_real* state, const zk_real* delta, const zk_real* f_y, const zk_real* p, zk_real* acc);
 int point_mass_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* vertical reaction law (eq 9)
  *   state[4] (x m, y m, xd m/s, yd m/s), h_ref[1] (h_ref), p[2] (m kg, g m/s^2)
  *   -> f_y[1] */
 int point_mass_vertical_law_eval(const zk_real* state, const zk_real* h_ref, const zk_real* p, zk_real* f_y);
+int point_mass_vertical_law_eval_at(const zk_real* sc, const zk_real* state, const zk_real* h_ref, const zk_real* p, zk_real* f_y);
 int point_mass_vertical_law_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* ZMP law for a velocity reference (eq 14)
  *   state[4] (x m, y m, xd m/s, yd m/s), v_ref[1] (v_ref), p[2] (m kg, g m/s^2)
  *   -> delta[1] */
 int point_mass_velocity_law_eval(const zk_real* state, const zk_real* v_ref, const zk_real* p, zk_real* delta);
+int point_mass_velocity_law_eval_at(const zk_real* sc, const zk_real* state, const zk_real* v_ref, const zk_real* p, zk_real* delta);
 int point_mass_velocity_law_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* ZMP law for a position reference (eq 18)
  *   state[4] (x m, y m, xd m/s, yd m/s), x_ref[1] (x_ref), p[2] (m kg, g m/s^2)
  *   -> delta[1] */
 int point_mass_regulation_law_eval(const zk_real* state, const zk_real* x_ref, const zk_real* p, zk_real* delta);
+int point_mass_regulation_law_eval_at(const zk_real* sc, const zk_real* state, const zk_real* x_ref, const zk_real* p, zk_real* delta);
 int point_mass_regulation_law_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 #endif

@@ -11,6 +11,7 @@
  * point_mass_FN_eval of point_mass.c, so point_mass.c, this file and their headers compile
  * and link alone (libm), in double or float (-DZK_REAL=float). */
 #include <math.h>
+#include <stddef.h>
 #include "point_mass_rollout.h"
 
 /* n values set to NaN (see util.eval) */
@@ -19,10 +20,21 @@ static void zk_nan(zk_real* x, int n) {
   for (i = 0; i < n; ++i) x[i] = ZK_C(NAN);
 }
 
+/* The state s of n coordinates set anew to (q, dq) (dq NULL: at rest), at the start and at every
+ * landing: no rounding is pending then, so the RK4's compensation carry[] is zeroed with it */
+static void zk_state(int n, zk_real* s, zk_real* carry, const zk_real* q, const zk_real* dq) {
+  int i;
+  for (i = 0; i < n; ++i) {
+    s[i] = q[i]; s[n + i] = dq ? dq[i] : 0;
+    carry[i] = carry[n + i] = 0;
+  }
+}
+
 /* One classical RK4 step of ds = f(s) over the 4 states, in place; ctx carries what f holds fixed.
  * The increment is added by compensated (Kahan) summation: carry[] holds what the last additions lost
- * to rounding (zero it whenever s is set anew). An increment is ~dt |ds| against |s|, so a plain sum
- * loses eps |s| a step; in float that drifted the point mass 1.4e-4 m over 10 s (now 2e-7 relative). */
+ * to rounding (zk_state zeroes it whenever s is set anew). An increment is ~dt |ds| against |s|, so a
+ * plain sum loses eps |s| a step; in float that drifted the point mass 1.4e-4 m over 10 s (now 2e-7
+ * relative). */
 typedef void (*zk_rhs)(const zk_real* s, const void* ctx, zk_real* ds);
 static void zk_rk4(zk_real* s, zk_real* carry, zk_real dt, zk_rhs f, const void* ctx) {
   zk_real k1[4], k2[4], k3[4], k4[4], tmp[4], inc, sum;
@@ -84,7 +96,7 @@ int point_mass_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, zk_in
   int i;
   point_mass_plant plant;
   plant.opt = opt; plant.p = p;
-  for (i = 0; i < 4; ++i) { s[i] = opt[ZK_POINT_MASS_OPT_STATE0 + i]; carry[i] = 0; }
+  zk_state(2, s, carry, opt + ZK_POINT_MASS_OPT_STATE0, opt + ZK_POINT_MASS_OPT_STATE0 + 2);  /* (x, y), (xd, yd) */
   for (k = 0; k < n_max; ++k) {
     zk_real* row = rec + ZK_POINT_MASS_REC_WIDTH * k;
     point_mass_laws(s, opt, p, &delta, &fy);

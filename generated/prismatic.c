@@ -1544,6 +1544,14 @@ CASADI_SYMBOL_EXPORT int prismatic_mjcf_geometry_work_bytes(casadi_int *sz_arg, 
 #define ZK_BLOCK 32
 #endif
 
+void prismatic_state_trig(const zk_real* q, zk_real* sc) {
+  /* each angle read once (sc might alias q), so that its sin and cos are one sincos call */
+  const zk_real a0 = q[0];
+  sc[0] = ZK_SIN(a0);
+  sc[2] = ZK_COS(a0);
+  sc[1] = sc[3] = ZK_C(0.0);
+}
+
 /* prismatic_trunk: its 2 sin/cos calls */
 ZK_KERNEL void prismatic_trunk_trig(const zk_real* q, const zk_real* p, zk_real* zk_t) {
   (void)q;
@@ -1571,8 +1579,17 @@ int prismatic_trunk_eval(const zk_real* q, const zk_real* p, zk_real* pos) {
   if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
   prismatic_trunk_kernel(q, p, pos);
   if (!(isfinite(pos[0]) && isfinite(pos[1]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_trunk_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* pos) {
+  if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
+  zk_real zk_t[2];
+  zk_t[0] = sc[0];
+  zk_t[1] = sc[2];
+  prismatic_trunk_rest(zk_t, q, p, pos);
+  if (!(isfinite(pos[0]) && isfinite(pos[1]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -1663,8 +1680,17 @@ int prismatic_trunk_jacobian_eval(const zk_real* q, const zk_real* p, zk_real* J
   if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
   prismatic_trunk_jacobian_kernel(q, p, J);
   if (!(isfinite(J[0]) && isfinite(J[1]) && isfinite(J[2]) && isfinite(J[3]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_trunk_jacobian_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* J) {
+  if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
+  zk_real zk_t[2];
+  zk_t[0] = sc[2];
+  zk_t[1] = sc[0];
+  prismatic_trunk_jacobian_rest(zk_t, q, p, J);
+  if (!(isfinite(J[0]) && isfinite(J[1]) && isfinite(J[2]) && isfinite(J[3]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -1753,8 +1779,17 @@ int prismatic_skeleton_eval(const zk_real* q, const zk_real* p, zk_real* points)
   if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
   prismatic_skeleton_kernel(q, p, points);
   if (!(isfinite(points[0]) && isfinite(points[1]) && isfinite(points[2]) && isfinite(points[3]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_skeleton_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* points) {
+  if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
+  zk_real zk_t[2];
+  zk_t[0] = sc[0];
+  zk_t[1] = sc[2];
+  prismatic_skeleton_rest(zk_t, q, p, points);
+  if (!(isfinite(points[0]) && isfinite(points[1]) && isfinite(points[2]) && isfinite(points[3]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -1848,8 +1883,20 @@ int prismatic_inverse_dynamics_eval(const zk_real* q, const zk_real* dq, const z
   if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_ERR_INPUT;
   prismatic_inverse_dynamics_kernel(q, dq, ddq, p, tau);
   if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_inverse_dynamics_eval_at(const zk_real* sc, const zk_real* q, const zk_real* dq, const zk_real* ddq, const zk_real* p, zk_real* tau) {
+  if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(ddq[0]) && isfinite(ddq[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_ERR_INPUT;
+  zk_real zk_t[2];
+  zk_t[0] = sc[0];
+  zk_t[1] = sc[2];
+  prismatic_inverse_dynamics_rest(zk_t, q, dq, ddq, p, tau);
+  if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_inverse_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -1959,8 +2006,20 @@ int prismatic_forward_dynamics_eval(const zk_real* q, const zk_real* dq, const z
   if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_ERR_INPUT;
   prismatic_forward_dynamics_kernel(q, dq, tau, p, ddq);
   if (!(isfinite(ddq[0]) && isfinite(ddq[1]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_forward_dynamics_eval_at(const zk_real* sc, const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* ddq) {
+  if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_ERR_INPUT;
+  zk_real zk_t[2];
+  zk_t[0] = sc[0];
+  zk_t[1] = sc[2];
+  prismatic_forward_dynamics_rest(zk_t, q, dq, tau, p, ddq);
+  if (!(isfinite(ddq[0]) && isfinite(ddq[1]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_forward_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -2066,8 +2125,18 @@ int prismatic_zmp_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, 
   if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_ERR_INPUT;
   prismatic_zmp_kernel(q, dq, tau, p, delta);
   if (!(isfinite(delta[0]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_zmp_eval_at(const zk_real* sc, const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta) {
+  if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_ERR_INPUT;
+  zk_real zk_t[2];
+  zk_t[0] = sc[0];
+  zk_t[1] = sc[2];
+  prismatic_zmp_rest(zk_t, q, dq, tau, p, delta);
+  if (!(isfinite(delta[0]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -2167,8 +2236,18 @@ int prismatic_zmp_constraint_eval(const zk_real* q, const zk_real* delta, const 
   if (!(isfinite(delta[0]))) return ZK_ERR_INPUT;
   prismatic_zmp_constraint_kernel(q, delta, p, a);
   if (!(isfinite(a[0]) && isfinite(a[1]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_zmp_constraint_eval_at(const zk_real* sc, const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* a) {
+  if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(delta[0]))) return ZK_ERR_INPUT;
+  zk_real zk_t[2];
+  zk_t[0] = sc[0];
+  zk_t[1] = sc[2];
+  prismatic_zmp_constraint_rest(zk_t, q, delta, p, a);
+  if (!(isfinite(a[0]) && isfinite(a[1]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_zmp_constraint_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -2264,8 +2343,18 @@ int prismatic_input_map_eval(const zk_real* q, const zk_real* delta, const zk_re
   if (!(isfinite(delta[0]))) return ZK_ERR_INPUT;
   prismatic_input_map_kernel(q, delta, p, b);
   if (!(isfinite(b[0]) && isfinite(b[1]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_input_map_eval_at(const zk_real* sc, const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* b) {
+  if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(delta[0]))) return ZK_ERR_INPUT;
+  zk_real zk_t[2];
+  zk_t[0] = sc[2];
+  zk_t[1] = sc[0];
+  prismatic_input_map_rest(zk_t, q, delta, p, b);
+  if (!(isfinite(b[0]) && isfinite(b[1]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_input_map_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -2366,8 +2455,20 @@ int prismatic_reduced_dynamics_eval(const zk_real* q, const zk_real* delta, cons
   if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_ERR_INPUT;
   prismatic_reduced_dynamics_kernel(q, delta, u, p, acc);
   if (!(isfinite(acc[0]) && isfinite(acc[1]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_reduced_dynamics_eval_at(const zk_real* sc, const zk_real* q, const zk_real* delta, const zk_real* u, const zk_real* p, zk_real* acc) {
+  if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(delta[0]))) return ZK_ERR_INPUT;
+  if (!(isfinite(u[0]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_ERR_INPUT;
+  zk_real zk_t[2];
+  zk_t[0] = sc[0];
+  zk_t[1] = sc[2];
+  prismatic_reduced_dynamics_rest(zk_t, q, delta, u, p, acc);
+  if (!(isfinite(acc[0]) && isfinite(acc[1]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_reduced_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -2492,8 +2593,24 @@ int prismatic_control_eval(const zk_real* q, const zk_real* dq, const zk_real* r
   if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_ERR_OUTPUT;
   if (!(isfinite(delta[0]))) return ZK_ERR_OUTPUT;
   if (!(isfinite(u[0]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_control_eval_at(const zk_real* sc, const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* u) {
+  if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(dq[0]) && isfinite(dq[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_ERR_INPUT;
+  if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(sole[0]) && isfinite(sole[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_ERR_INPUT;
+  zk_real zk_t[2];
+  zk_t[0] = sc[0];
+  zk_t[1] = sc[2];
+  prismatic_control_rest(zk_t, q, dq, ref, gains, sole, p, tau, delta, u);
+  if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(delta[0]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(u[0]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_control_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -2593,8 +2710,15 @@ int prismatic_joint_map_eval(const zk_real* q, const zk_real* p, zk_real* s) {
   if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
   prismatic_joint_map_kernel(q, p, s);
   if (!(isfinite(s[0]) && isfinite(s[1]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_joint_map_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* s) {
+  if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
+  (void)sc;
+  prismatic_joint_map_kernel(q, p, s);
+  if (!(isfinite(s[0]) && isfinite(s[1]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_joint_map_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -2649,8 +2773,14 @@ ZK_KERNEL void prismatic_joint_jacobian_kernel(const zk_real* q, const zk_real* 
 int prismatic_joint_jacobian_eval(const zk_real* q, const zk_real* p, zk_real* J) {
   prismatic_joint_jacobian_kernel(q, p, J);
   if (!(isfinite(J[0]) && isfinite(J[1]) && isfinite(J[2]) && isfinite(J[3]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_joint_jacobian_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* J) {
+  (void)sc;
+  prismatic_joint_jacobian_kernel(q, p, J);
+  if (!(isfinite(J[0]) && isfinite(J[1]) && isfinite(J[2]) && isfinite(J[3]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_joint_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -2700,8 +2830,15 @@ int prismatic_joint_forces_eval(const zk_real* q, const zk_real* tau, const zk_r
   if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_ERR_INPUT;
   prismatic_joint_forces_kernel(q, tau, p, tau_s);
   if (!(isfinite(tau_s[0]) && isfinite(tau_s[1]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_joint_forces_eval_at(const zk_real* sc, const zk_real* q, const zk_real* tau, const zk_real* p, zk_real* tau_s) {
+  if (!(isfinite(tau[0]) && isfinite(tau[1]))) return ZK_ERR_INPUT;
+  (void)sc;
+  prismatic_joint_forces_kernel(q, tau, p, tau_s);
+  if (!(isfinite(tau_s[0]) && isfinite(tau_s[1]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_joint_forces_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -2769,8 +2906,8 @@ int prismatic_mjcf_geometry_eval(const zk_real* p, zk_real* angle, zk_real* leng
   if (!(isfinite(tilt[0]))) return ZK_ERR_OUTPUT;
   if (!(isfinite(ankle_height[0]))) return ZK_ERR_OUTPUT;
   if (!(isfinite(gravity[0]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
 
 int prismatic_mjcf_geometry_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;

@@ -5080,6 +5080,17 @@ CASADI_SYMBOL_EXPORT int prismatic_biped_mjcf_geometry_work_bytes(casadi_int *sz
 #define ZK_BLOCK 32
 #endif
 
+void prismatic_biped_state_trig(const zk_real* q, zk_real* sc) {
+  /* each angle read once (sc might alias q), so that its sin and cos are one sincos call */
+  const zk_real a0 = q[0], a2 = q[2];
+  sc[0] = ZK_SIN(a0);
+  sc[4] = ZK_COS(a0);
+  sc[1] = sc[5] = ZK_C(0.0);
+  sc[2] = ZK_SIN(a2);
+  sc[6] = ZK_COS(a2);
+  sc[3] = sc[7] = ZK_C(0.0);
+}
+
 /* prismatic_biped_trunk: its 2 sin/cos calls */
 ZK_KERNEL void prismatic_biped_trunk_trig(const zk_real* q, const zk_real* p, zk_real* zk_t) {
   (void)q;
@@ -5107,8 +5118,17 @@ int prismatic_biped_trunk_eval(const zk_real* q, const zk_real* p, zk_real* pos)
   if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
   prismatic_biped_trunk_kernel(q, p, pos);
   if (!(isfinite(pos[0]) && isfinite(pos[1]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_biped_trunk_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* pos) {
+  if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
+  zk_real zk_t[2];
+  zk_t[0] = sc[0];
+  zk_t[1] = sc[4];
+  prismatic_biped_trunk_rest(zk_t, q, p, pos);
+  if (!(isfinite(pos[0]) && isfinite(pos[1]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_biped_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -5201,8 +5221,17 @@ int prismatic_biped_trunk_jacobian_eval(const zk_real* q, const zk_real* p, zk_r
   if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
   prismatic_biped_trunk_jacobian_kernel(q, p, J);
   if (!(isfinite(J[0]) && isfinite(J[1]) && isfinite(J[2]) && isfinite(J[3]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_biped_trunk_jacobian_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* J) {
+  if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
+  zk_real zk_t[2];
+  zk_t[0] = sc[4];
+  zk_t[1] = sc[0];
+  prismatic_biped_trunk_jacobian_rest(zk_t, q, p, J);
+  if (!(isfinite(J[0]) && isfinite(J[1]) && isfinite(J[2]) && isfinite(J[3]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_biped_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -5293,8 +5322,19 @@ int prismatic_biped_swing_foot_eval(const zk_real* q, const zk_real* p, zk_real*
   if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
   prismatic_biped_swing_foot_kernel(q, p, pos);
   if (!(isfinite(pos[0]) && isfinite(pos[1]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_biped_swing_foot_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* pos) {
+  if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
+  zk_real zk_t[4];
+  zk_t[0] = sc[0];
+  zk_t[1] = sc[2];
+  zk_t[2] = sc[4];
+  zk_t[3] = sc[6];
+  prismatic_biped_swing_foot_rest(zk_t, q, p, pos);
+  if (!(isfinite(pos[0]) && isfinite(pos[1]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_biped_swing_foot_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -5395,8 +5435,19 @@ int prismatic_biped_swing_foot_jacobian_eval(const zk_real* q, const zk_real* p,
   if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
   prismatic_biped_swing_foot_jacobian_kernel(q, p, J);
   if (!(isfinite(J[0]) && isfinite(J[1]) && isfinite(J[2]) && isfinite(J[3]) && isfinite(J[4]) && isfinite(J[5]) && isfinite(J[6]) && isfinite(J[7]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_biped_swing_foot_jacobian_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* J) {
+  if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
+  zk_real zk_t[4];
+  zk_t[0] = sc[4];
+  zk_t[1] = sc[0];
+  zk_t[2] = sc[6];
+  zk_t[3] = sc[2];
+  prismatic_biped_swing_foot_jacobian_rest(zk_t, q, p, J);
+  if (!(isfinite(J[0]) && isfinite(J[1]) && isfinite(J[2]) && isfinite(J[3]) && isfinite(J[4]) && isfinite(J[5]) && isfinite(J[6]) && isfinite(J[7]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_biped_swing_foot_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -5494,8 +5545,18 @@ int prismatic_biped_trunk_chain_eval(const zk_real* q, const zk_real* p, zk_real
   prismatic_biped_trunk_chain_kernel(q, p, pos, J);
   if (!(isfinite(pos[0]) && isfinite(pos[1]))) return ZK_ERR_OUTPUT;
   if (!(isfinite(J[0]) && isfinite(J[1]) && isfinite(J[2]) && isfinite(J[3]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_biped_trunk_chain_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J) {
+  if (!(isfinite(q[0]) && isfinite(q[1]))) return ZK_ERR_INPUT;
+  zk_real zk_t[2];
+  zk_t[0] = sc[0];
+  zk_t[1] = sc[4];
+  prismatic_biped_trunk_chain_rest(zk_t, q, p, pos, J);
+  if (!(isfinite(pos[0]) && isfinite(pos[1]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(J[0]) && isfinite(J[1]) && isfinite(J[2]) && isfinite(J[3]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_biped_trunk_chain_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -5604,8 +5665,20 @@ int prismatic_biped_swing_chain_eval(const zk_real* q, const zk_real* p, zk_real
   prismatic_biped_swing_chain_kernel(q, p, pos, J);
   if (!(isfinite(pos[0]) && isfinite(pos[1]))) return ZK_ERR_OUTPUT;
   if (!(isfinite(J[0]) && isfinite(J[1]) && isfinite(J[2]) && isfinite(J[3]) && isfinite(J[4]) && isfinite(J[5]) && isfinite(J[6]) && isfinite(J[7]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_biped_swing_chain_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J) {
+  if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
+  zk_real zk_t[4];
+  zk_t[0] = sc[0];
+  zk_t[1] = sc[2];
+  zk_t[2] = sc[4];
+  zk_t[3] = sc[6];
+  prismatic_biped_swing_chain_rest(zk_t, q, p, pos, J);
+  if (!(isfinite(pos[0]) && isfinite(pos[1]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(J[0]) && isfinite(J[1]) && isfinite(J[2]) && isfinite(J[3]) && isfinite(J[4]) && isfinite(J[5]) && isfinite(J[6]) && isfinite(J[7]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_biped_swing_chain_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -5737,8 +5810,22 @@ int prismatic_biped_inverse_dynamics_eval(const zk_real* q, const zk_real* dq, c
   if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_ERR_INPUT;
   prismatic_biped_inverse_dynamics_kernel(q, dq, ddq, p, tau);
   if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_biped_inverse_dynamics_eval_at(const zk_real* sc, const zk_real* q, const zk_real* dq, const zk_real* ddq, const zk_real* p, zk_real* tau) {
+  if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(ddq[0]) && isfinite(ddq[1]) && isfinite(ddq[2]) && isfinite(ddq[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_ERR_INPUT;
+  zk_real zk_t[4];
+  zk_t[0] = sc[0];
+  zk_t[1] = sc[6];
+  zk_t[2] = sc[2];
+  zk_t[3] = sc[4];
+  prismatic_biped_inverse_dynamics_rest(zk_t, q, dq, ddq, p, tau);
+  if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_biped_inverse_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -5915,8 +6002,22 @@ int prismatic_biped_forward_dynamics_eval(const zk_real* q, const zk_real* dq, c
   if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_ERR_INPUT;
   prismatic_biped_forward_dynamics_kernel(q, dq, tau, p, ddq);
   if (!(isfinite(ddq[0]) && isfinite(ddq[1]) && isfinite(ddq[2]) && isfinite(ddq[3]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_biped_forward_dynamics_eval_at(const zk_real* sc, const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* ddq) {
+  if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_ERR_INPUT;
+  zk_real zk_t[4];
+  zk_t[0] = sc[0];
+  zk_t[1] = sc[2];
+  zk_t[2] = sc[4];
+  zk_t[3] = sc[6];
+  prismatic_biped_forward_dynamics_rest(zk_t, q, dq, tau, p, ddq);
+  if (!(isfinite(ddq[0]) && isfinite(ddq[1]) && isfinite(ddq[2]) && isfinite(ddq[3]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_biped_forward_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -6105,8 +6206,22 @@ int prismatic_biped_zmp_eval(const zk_real* q, const zk_real* dq, const zk_real*
   if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_ERR_INPUT;
   prismatic_biped_zmp_kernel(q, dq, tau, p, delta);
   if (!(isfinite(delta[0]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_biped_zmp_eval_at(const zk_real* sc, const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta) {
+  if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_ERR_INPUT;
+  zk_real zk_t[4];
+  zk_t[0] = sc[0];
+  zk_t[1] = sc[4];
+  zk_t[2] = sc[2];
+  zk_t[3] = sc[6];
+  prismatic_biped_zmp_rest(zk_t, q, dq, tau, p, delta);
+  if (!(isfinite(delta[0]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_biped_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -6321,8 +6436,22 @@ int prismatic_biped_ground_reaction_eval(const zk_real* q, const zk_real* dq, co
   if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_ERR_INPUT;
   prismatic_biped_ground_reaction_kernel(q, dq, tau, p, f);
   if (!(isfinite(f[0]) && isfinite(f[1]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_biped_ground_reaction_eval_at(const zk_real* sc, const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* f) {
+  if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_ERR_INPUT;
+  zk_real zk_t[4];
+  zk_t[0] = sc[4];
+  zk_t[1] = sc[0];
+  zk_t[2] = sc[6];
+  zk_t[3] = sc[2];
+  prismatic_biped_ground_reaction_rest(zk_t, q, dq, tau, p, f);
+  if (!(isfinite(f[0]) && isfinite(f[1]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_biped_ground_reaction_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -6540,8 +6669,23 @@ int prismatic_biped_zmp_reaction_eval(const zk_real* q, const zk_real* dq, const
   prismatic_biped_zmp_reaction_kernel(q, dq, tau, p, delta, f);
   if (!(isfinite(delta[0]))) return ZK_ERR_OUTPUT;
   if (!(isfinite(f[0]) && isfinite(f[1]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_biped_zmp_reaction_eval_at(const zk_real* sc, const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta, zk_real* f) {
+  if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_ERR_INPUT;
+  zk_real zk_t[4];
+  zk_t[0] = sc[0];
+  zk_t[1] = sc[4];
+  zk_t[2] = sc[2];
+  zk_t[3] = sc[6];
+  prismatic_biped_zmp_reaction_rest(zk_t, q, dq, tau, p, delta, f);
+  if (!(isfinite(delta[0]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(f[0]) && isfinite(f[1]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_biped_zmp_reaction_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -6733,8 +6877,23 @@ int prismatic_biped_zmp_constraint_eval(const zk_real* q, const zk_real* dq, con
   prismatic_biped_zmp_constraint_kernel(q, dq, delta, p, a, c);
   if (!(isfinite(a[0]) && isfinite(a[1]) && isfinite(a[2]) && isfinite(a[3]))) return ZK_ERR_OUTPUT;
   if (!(isfinite(c[0]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_biped_zmp_constraint_eval_at(const zk_real* sc, const zk_real* q, const zk_real* dq, const zk_real* delta, const zk_real* p, zk_real* a, zk_real* c) {
+  if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(delta[0]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_ERR_INPUT;
+  zk_real zk_t[4];
+  zk_t[0] = sc[0];
+  zk_t[1] = sc[6];
+  zk_t[2] = sc[2];
+  zk_t[3] = sc[4];
+  prismatic_biped_zmp_constraint_rest(zk_t, q, dq, delta, p, a, c);
+  if (!(isfinite(a[0]) && isfinite(a[1]) && isfinite(a[2]) && isfinite(a[3]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(c[0]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_biped_zmp_constraint_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -6974,8 +7133,29 @@ int prismatic_biped_control_eval(const zk_real* q, const zk_real* dq, const zk_r
   if (!(isfinite(delta[0]))) return ZK_ERR_OUTPUT;
   if (!(isfinite(ddq[0]) && isfinite(ddq[1]) && isfinite(ddq[2]) && isfinite(ddq[3]))) return ZK_ERR_OUTPUT;
   if (!(isfinite(acc[0]) && isfinite(acc[1]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_biped_control_eval_at(const zk_real* sc, const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* swing_ref, const zk_real* swing_gains, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* ddq, zk_real* acc) {
+  if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_ERR_INPUT;
+  if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(sole[0]) && isfinite(sole[1]) && isfinite(sole[2]))) return ZK_ERR_INPUT;
+  if (!(isfinite(swing_ref[0]) && isfinite(swing_ref[1]) && isfinite(swing_ref[2]) && isfinite(swing_ref[3]) && isfinite(swing_ref[4]) && isfinite(swing_ref[5]))) return ZK_ERR_INPUT;
+  if (!(isfinite(swing_gains[0]) && isfinite(swing_gains[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_ERR_INPUT;
+  zk_real zk_t[4];
+  zk_t[0] = sc[0];
+  zk_t[1] = sc[2];
+  zk_t[2] = sc[6];
+  zk_t[3] = sc[4];
+  prismatic_biped_control_rest(zk_t, q, dq, ref, gains, sole, swing_ref, swing_gains, p, tau, delta, ddq, acc);
+  if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(delta[0]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(ddq[0]) && isfinite(ddq[1]) && isfinite(ddq[2]) && isfinite(ddq[3]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(acc[0]) && isfinite(acc[1]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_biped_control_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -7160,8 +7340,29 @@ int prismatic_biped_massless_control_eval(const zk_real* q, const zk_real* dq, c
   if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_ERR_OUTPUT;
   if (!(isfinite(delta[0]))) return ZK_ERR_OUTPUT;
   if (!(isfinite(u[0]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_biped_massless_control_eval_at(const zk_real* sc, const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* swing_ref, const zk_real* swing_gains, const zk_real* ddq_stance, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* u) {
+  if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(ref[0]) && isfinite(ref[1]) && isfinite(ref[2]))) return ZK_ERR_INPUT;
+  if (!(isfinite(gains[0]) && isfinite(gains[1]) && isfinite(gains[2]) && isfinite(gains[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(sole[0]) && isfinite(sole[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(swing_ref[0]) && isfinite(swing_ref[1]) && isfinite(swing_ref[2]) && isfinite(swing_ref[3]) && isfinite(swing_ref[4]) && isfinite(swing_ref[5]))) return ZK_ERR_INPUT;
+  if (!(isfinite(swing_gains[0]) && isfinite(swing_gains[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(ddq_stance[0]) && isfinite(ddq_stance[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_ERR_INPUT;
+  zk_real zk_t[4];
+  zk_t[0] = sc[4];
+  zk_t[1] = sc[0];
+  zk_t[2] = sc[2];
+  zk_t[3] = sc[6];
+  prismatic_biped_massless_control_rest(zk_t, q, dq, ref, gains, sole, swing_ref, swing_gains, ddq_stance, p, tau, delta, u);
+  if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(delta[0]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(u[0]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_biped_massless_control_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -7540,8 +7741,8 @@ int prismatic_biped_swing_path_eval(const zk_real* trunk, const zk_real* step, c
   if (!(isfinite(pos[0]) && isfinite(pos[1]))) return ZK_ERR_OUTPUT;
   if (!(isfinite(vel[0]) && isfinite(vel[1]))) return ZK_ERR_OUTPUT;
   if (!(isfinite(acc[0]) && isfinite(acc[1]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
 
 int prismatic_biped_swing_path_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -7631,8 +7832,20 @@ int prismatic_biped_swing_foot_drift_eval(const zk_real* q, const zk_real* dq, c
   if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_ERR_INPUT;
   prismatic_biped_swing_foot_drift_kernel(q, dq, p, a);
   if (!(isfinite(a[0]) && isfinite(a[1]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_biped_swing_foot_drift_eval_at(const zk_real* sc, const zk_real* q, const zk_real* dq, const zk_real* p, zk_real* a) {
+  if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(dq[0]) && isfinite(dq[1]) && isfinite(dq[2]) && isfinite(dq[3]))) return ZK_ERR_INPUT;
+  zk_real zk_t[4];
+  zk_t[0] = sc[6];
+  zk_t[1] = sc[2];
+  zk_t[2] = sc[4];
+  zk_t[3] = sc[0];
+  prismatic_biped_swing_foot_drift_rest(zk_t, q, dq, p, a);
+  if (!(isfinite(a[0]) && isfinite(a[1]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_biped_swing_foot_drift_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -7738,8 +7951,20 @@ int prismatic_biped_skeleton_eval(const zk_real* q, const zk_real* p, zk_real* p
   prismatic_biped_skeleton_kernel(q, p, points, swing_points);
   if (!(isfinite(points[0]) && isfinite(points[1]) && isfinite(points[2]) && isfinite(points[3]))) return ZK_ERR_OUTPUT;
   if (!(isfinite(swing_points[0]) && isfinite(swing_points[1]) && isfinite(swing_points[2]) && isfinite(swing_points[3]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_biped_skeleton_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* points, zk_real* swing_points) {
+  if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
+  zk_real zk_t[4];
+  zk_t[0] = sc[0];
+  zk_t[1] = sc[4];
+  zk_t[2] = sc[2];
+  zk_t[3] = sc[6];
+  prismatic_biped_skeleton_rest(zk_t, q, p, points, swing_points);
+  if (!(isfinite(points[0]) && isfinite(points[1]) && isfinite(points[2]) && isfinite(points[3]))) return ZK_ERR_OUTPUT;
+  if (!(isfinite(swing_points[0]) && isfinite(swing_points[1]) && isfinite(swing_points[2]) && isfinite(swing_points[3]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_biped_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -7815,8 +8040,15 @@ int prismatic_biped_joint_map_eval(const zk_real* q, const zk_real* p, zk_real* 
   if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
   prismatic_biped_joint_map_kernel(q, p, s);
   if (!(isfinite(s[0]) && isfinite(s[1]) && isfinite(s[2]) && isfinite(s[3]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_biped_joint_map_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* s) {
+  if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]) && isfinite(q[3]))) return ZK_ERR_INPUT;
+  (void)sc;
+  prismatic_biped_joint_map_kernel(q, p, s);
+  if (!(isfinite(s[0]) && isfinite(s[1]) && isfinite(s[2]) && isfinite(s[3]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_biped_joint_map_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -7885,8 +8117,14 @@ ZK_KERNEL void prismatic_biped_joint_jacobian_kernel(const zk_real* q, const zk_
 int prismatic_biped_joint_jacobian_eval(const zk_real* q, const zk_real* p, zk_real* J) {
   prismatic_biped_joint_jacobian_kernel(q, p, J);
   if (!(isfinite(J[0]) && isfinite(J[1]) && isfinite(J[2]) && isfinite(J[3]) && isfinite(J[4]) && isfinite(J[5]) && isfinite(J[6]) && isfinite(J[7]) && isfinite(J[8]) && isfinite(J[9]) && isfinite(J[10]) && isfinite(J[11]) && isfinite(J[12]) && isfinite(J[13]) && isfinite(J[14]) && isfinite(J[15]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_biped_joint_jacobian_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* J) {
+  (void)sc;
+  prismatic_biped_joint_jacobian_kernel(q, p, J);
+  if (!(isfinite(J[0]) && isfinite(J[1]) && isfinite(J[2]) && isfinite(J[3]) && isfinite(J[4]) && isfinite(J[5]) && isfinite(J[6]) && isfinite(J[7]) && isfinite(J[8]) && isfinite(J[9]) && isfinite(J[10]) && isfinite(J[11]) && isfinite(J[12]) && isfinite(J[13]) && isfinite(J[14]) && isfinite(J[15]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_biped_joint_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -7940,8 +8178,15 @@ int prismatic_biped_joint_forces_eval(const zk_real* q, const zk_real* tau, cons
   if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_ERR_INPUT;
   prismatic_biped_joint_forces_kernel(q, tau, p, tau_s);
   if (!(isfinite(tau_s[0]) && isfinite(tau_s[1]) && isfinite(tau_s[2]) && isfinite(tau_s[3]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
+int prismatic_biped_joint_forces_eval_at(const zk_real* sc, const zk_real* q, const zk_real* tau, const zk_real* p, zk_real* tau_s) {
+  if (!(isfinite(tau[0]) && isfinite(tau[1]) && isfinite(tau[2]) && isfinite(tau[3]))) return ZK_ERR_INPUT;
+  (void)sc;
+  prismatic_biped_joint_forces_kernel(q, tau, p, tau_s);
+  if (!(isfinite(tau_s[0]) && isfinite(tau_s[1]) && isfinite(tau_s[2]) && isfinite(tau_s[3]))) return ZK_ERR_OUTPUT;
+  return ZK_OK;}
+
 
 int prismatic_biped_joint_forces_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;
@@ -8028,8 +8273,8 @@ int prismatic_biped_mjcf_geometry_eval(const zk_real* p, zk_real* angle, zk_real
   if (!(isfinite(tilt[0]) && isfinite(tilt[1]) && isfinite(tilt[2]) && isfinite(tilt[3]))) return ZK_ERR_OUTPUT;
   if (!(isfinite(ankle_height[0]))) return ZK_ERR_OUTPUT;
   if (!(isfinite(gravity[0]))) return ZK_ERR_OUTPUT;
-  return ZK_OK;
-}
+  return ZK_OK;}
+
 
 int prismatic_biped_mjcf_geometry_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n) {
   zk_index k;

@@ -20,6 +20,7 @@
  * prismatic_FN_eval of prismatic.c, so prismatic.c, this file and their headers compile
  * and link alone (libm), in double or float (-DZK_REAL=float). */
 #include <math.h>
+#include <stddef.h>
 #include "prismatic_rollout.h"
 
 /* n values set to NaN (see util.eval) */
@@ -40,6 +41,39 @@ static int zk_solve2(const zk_real* A, zk_real* b, zk_real* det) {
   return 0;
 }
 
+/* A chain's end (x, y) and its 2 x 2 Jacobian over the two coordinates Newton solves for, at q; it is
+ * the iteration (0 at the q Newton was given), ctx what the chain holds fixed */
+typedef void (*zk_chain)(const zk_real* q, const void* ctx, int it, zk_real* pos, zk_real* J);
+/* Newton's method: q[at], q[at + 1] (in place) such that the chain's end is at target, to tolerance
+ * tol (the sum of the two errors), then ZK_NEWTON_POLISH steps more, in at most iterations +
+ * ZK_NEWTON_POLISH evaluations; 0 on success (the chain was last evaluated at the solution), 1 when
+ * the error is not finite, a step is singular or it does not converge. */
+static int zk_newton(zk_real* q, int at, const zk_real* target, zk_real tol, int iterations, zk_chain f,
+                     const void* ctx) {
+  zk_real pos[2], J[4], e[2], det, err;
+  int it, i, past = 0;
+  for (it = 0; it < iterations + ZK_NEWTON_POLISH; ++it) {
+    f(q, ctx, it, pos, J);
+    err = 0;
+    for (i = 0; i < 2; ++i) { e[i] = pos[i] - target[i]; err += ZK_FABS(e[i]); }
+    if (!isfinite(err)) return 1;
+    if (err < tol && past++ >= ZK_NEWTON_POLISH) return 0;
+    if (zk_solve2(J, e, &det)) return 1;
+    for (i = 0; i < 2; ++i) q[at + i] -= e[i];
+  }
+  return 1;
+}
+
+/* The state s of n coordinates set anew to (q, dq) (dq NULL: at rest), at the start and at every
+ * landing: no rounding is pending then, so the RK4's compensation carry[] is zeroed with it */
+static void zk_state(int n, zk_real* s, zk_real* carry, const zk_real* q, const zk_real* dq) {
+  int i;
+  for (i = 0; i < n; ++i) {
+    s[i] = q[i]; s[n + i] = dq ? dq[i] : 0;
+    carry[i] = carry[n + i] = 0;
+  }
+}
+
 /* |det J| / (|J1| |J2|) of a 2 x n Jacobian (row-major; n = 2 for a square chain): 0 when the chain
  * is singular, 1 when its columns are orthogonal */
 static zk_real zk_regularity(int n, const zk_real* J) {
@@ -57,8 +91,9 @@ static zk_real zk_regularity(int n, const zk_real* J) {
 
 /* One classical RK4 step of ds = f(s) over the 4 states, in place; ctx carries what f holds fixed.
  * The increment is added by compensated (Kahan) summation: carry[] holds what the last additions lost
- * to rounding (zero it whenever s is set anew). An increment is ~dt |ds| against |s|, so a plain sum
- * loses eps |s| a step; in float that drifted the point mass 1.4e-4 m over 10 s (now 2e-7 relative). */
+ * to rounding (zk_state zeroes it whenever s is set anew). An increment is ~dt |ds| against |s|, so a
+ * plain sum loses eps |s| a step; in float that drifted the point mass 1.4e-4 m over 10 s (now 2e-7
+ * relative). */
 typedef void (*zk_rhs)(const zk_real* s, const void* ctx, zk_real* ds);
 static void zk_rk4(zk_real* s, zk_real* carry, zk_real dt, zk_rhs f, const void* ctx) {
   zk_real k1[4], k2[4], k3[4], k4[4], tmp[4], inc, sum;
@@ -103,20 +138,18 @@ static void prismatic_vel(const zk_real* J, const zk_real* dq, zk_real* vel) {
   }
 }
 
-/* Solve trunk(q) = target by Newton's method from q (in place) to tolerance tol, then ZK_NEWTON_POLISH
- * steps more; 0 on success. */
+/* The leg as the chain Newton solves (zk_newton): the trunk by coordinates 0, 1; ctx the parameters */
+static void prismatic_ik_chain(const zk_real* q, const void* ctx, int it, zk_real* pos, zk_real* J) {
+  zk_real Jn[4];
+  int i, j;
+  (void)it;
+  prismatic_pos(q, (const zk_real*)ctx, pos, Jn);
+  for (i = 0; i < 2; ++i) for (j = 0; j < 2; ++j) J[i * 2 + j] = Jn[i * 2 + j];
+}
+
+/* Solve trunk(q) = target from q (in place) to tolerance tol; 0 on success */
 static int prismatic_ik(zk_real* q, const zk_real* target, const zk_real* p, zk_real tol) {
-  zk_real pos[2], J[4], e[2], det, err;
-  int it, i, past = 0;
-  for (it = 0; it < ZK_LEG_NEWTON_ITERATIONS + ZK_NEWTON_POLISH; ++it) {
-    prismatic_pos(q, p, pos, J);
-    err = 0;
-    for (i = 0; i < 2; ++i) { e[i] = pos[i] - target[i]; err += ZK_FABS(e[i]); }
-    if (err < tol && past++ >= ZK_NEWTON_POLISH) return 0;
-    if (zk_solve2(J, e, &det)) return 1;
-    for (i = 0; i < 2; ++i) q[i] -= e[i];
-  }
-  return 1;
+  return zk_newton(q, 0, target, tol, ZK_LEG_NEWTON_ITERATIONS, prismatic_ik_chain, p);
 }
 
 int prismatic_defaults(zk_real* p, zk_real* opt) {
@@ -157,9 +190,7 @@ int prismatic_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, zk_ind
   gains[0] = printed ? -opt[ZK_PRISMATIC_OPT_K_PX] : opt[ZK_PRISMATIC_OPT_K_PX];
   gains[1] = opt[ZK_PRISMATIC_OPT_K_VX]; gains[2] = opt[ZK_PRISMATIC_OPT_K_PY]; gains[3] = opt[ZK_PRISMATIC_OPT_K_VY];
   sole[0] = opt[ZK_PRISMATIC_OPT_HEEL]; sole[1] = opt[ZK_PRISMATIC_OPT_TOE];
-  for (i = 0; i < 2; ++i) {
-    s[i] = q0[i]; s[2 + i] = opt[ZK_PRISMATIC_OPT_DQ0 + i]; carry[i] = carry[2 + i] = 0;
-  }
+  zk_state(2, s, carry, q0, opt + ZK_PRISMATIC_OPT_DQ0);
   prismatic_pos(s, p, pos, J);
   x_ref0 = pos[0];
   for (k = 0; k < n_max; ++k) {
@@ -193,7 +224,7 @@ int prismatic_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, zk_ind
     if (pos[0] >= opt[ZK_PRISMATIC_OPT_STEP_TRIGGER] && vel[0] > 0) {
       zk_real target[2], det;
       target[0] = pos[0] - step; target[1] = pos[1];
-      for (i = 0; i < 2; ++i) { s[i] = q0[i]; carry[i] = carry[2 + i] = 0; }
+      zk_state(2, s, carry, q0, NULL);
       if (prismatic_ik(s, target, p, ZK_TOLERANCE(ZK_LEG_NEWTON_TOLERANCE))) { *n_out = k + 1; return ZK_EVENT_UNREACHABLE; }
       prismatic_pos(s, p, pos, J);
       if (zk_solve2(J, vel, &det)) { *n_out = k + 1; return ZK_EVENT_SINGULAR; }

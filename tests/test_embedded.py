@@ -88,6 +88,72 @@ def test_one_model_alone_matches_runtime(model, real, tmp_path):
             assert error < float_tolerance(fn["name"], EMBEDDED_FLOAT_TOL), fn["symbol"]
 
 
+def state_port(entry, fn):
+    """The name of fn's port that holds the coordinates (its first input of their number), or None."""
+    return next((p["name"] for p in fn["inputs"][:-1] if p["size"] == len(entry["coordinates"])), None)
+
+
+def with_eval_at(model, entry):
+    """The functions of a model that NAME.h declares a NAME_FN_eval_at for: every one with a port
+    holding the coordinates."""
+    header = (GENERATED / f"{model}.h").read_text()
+    at = [fn for fn in entry["functions"] if f"int {fn['symbol']}_eval_at(const zk_real* sc, " in header]
+    assert at == [fn for fn in entry["functions"] if state_port(entry, fn)]
+    return at
+
+
+def eval_at_source(model, entry):
+    """A main printing, for every function with an eval_at, its outputs by NAME_FN_eval and by
+    NAME_FN_eval_at(NAME_state_trig(q)) as hex floats (exact), at point() and with q[0] NaN (q: the
+    port holding the coordinates)."""
+    p = ", ".join(f"(zk_real){float(x['value'])!r}" for x in entry["parameters"])
+    lines = ['#include <stdio.h>', f'#include "{model}.h"', "int main(void) {", "  int code, j;",
+             f"  const zk_real p[{len(entry['parameters'])}] = {{{p}}};", f"  zk_real sc[ZK_{model.upper()}_N_SC];"]
+    for fn in with_eval_at(model, entry):
+        q = state_port(entry, fn)
+        args = ", ".join(port["name"] for port in fn["inputs"] + fn["outputs"])
+        for nan in (0, 1):
+            for how, call in (("eval", f"{fn['symbol']}_eval({args})"), ("at", f"{fn['symbol']}_eval_at(sc, {args})")):
+                lines.append("  {")
+                for port, v in zip(fn["inputs"][:-1], point(entry, fn)):
+                    values = ", ".join("NAN" if nan and port["name"] == q and j == 0 else f"(zk_real){float(x)!r}"
+                                       for j, x in enumerate(v))
+                    lines.append(f"    const zk_real {port['name']}[{port['size']}] = {{{values}}};")
+                lines += [f"    zk_real {port['name']}[{port['size']}] = {{0}};" for port in fn["outputs"]]
+                lines += [f"    {model}_state_trig({q}, sc);", f"    code = {call};",
+                          f'    printf("{fn["symbol"]} {nan} {how} %d", code);']
+                lines += [f'    for (j = 0; j < {port["size"]}; ++j) printf(" %a", (double){port["name"]}[j]);'
+                          for port in fn["outputs"]]
+                lines += ['    printf("\\n");', "  }"]
+    lines += ["  return 0;", "}"]
+    return "\n".join(lines) + "\n"
+
+
+@pytest.mark.parametrize("real", ["double", "float"])
+@pytest.mark.parametrize("model", MODELS)
+def test_eval_at_the_state_trig_is_eval_bit_for_bit(model, real, tmp_path):
+    """The rollouts evaluate the functions at one state from one sin/cos table (NAME_state_trig): that
+    gives NAME_FN_eval's outputs and codes exactly, and a NaN in q is refused alike."""
+    entry = runtime.manifest()["models"][model]
+    main, exe = tmp_path / "main.c", tmp_path / model
+    main.write_text(eval_at_source(model, entry))
+    subprocess.run(STRICT + (FLOAT if real == "float" else []) + ["-I", str(GENERATED), "-o", str(exe), str(main),
+                                                                   str(GENERATED / f"{model}.c"), "-lm"],
+                   check=True, capture_output=True, text=True)
+    out = {}
+    for line in subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout.splitlines():
+        symbol, nan, how, rest = line.split(" ", 3)
+        out.setdefault((symbol, nan), {})[how] = rest
+    functions = with_eval_at(model, entry)
+    assert len(out) == 2 * len(functions)
+    for fn in functions:
+        q_used = 0 in next(p for p in fn["inputs"] if p["name"] == state_port(entry, fn))["used"]
+        for nan in ("0", "1"):
+            got = out[fn["symbol"], nan]
+            assert got["at"] == got["eval"], (fn["symbol"], nan)
+            assert got["eval"].split()[0] == ("-1" if nan == "1" and q_used else "0"), (fn["symbol"], nan, got["eval"])
+
+
 @pytest.mark.parametrize("model", MODELS)
 def test_non_finite_input_is_refused(model, tmp_path):
     entry, got = build_and_run(model, tmp_path, [], nan_input=True)

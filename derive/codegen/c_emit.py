@@ -81,16 +81,19 @@ for _name in _MATH:  # C99CodePrinter prints these itself, in double: take them 
 
 
 TRIG_ARRAY = "zk_t"  # the values of a function's sin/cos calls, in model.c.jinja
-_RESERVED = {TRIG_ARRAY, "zk_k0", "zk_end", "k", "n", "arg", "res", "stride", "sum"}  # the batch loop's own names
+STATE_TRIG = "sc"  # the sin/cos of a state's angles (NAME_state_trig), in model.c.jinja
+_RESERVED = {TRIG_ARRAY, STATE_TRIG, "zk_k0", "zk_end", "k", "n", "arg", "res", "stride", "sum"}  # the batch loop's own names
 
 
-def function_body(spec, form=None):
-    """{"trig": [C expressions], "locals": [C statements], "assignments": [C statements]}
-    computing ``spec``'s outputs from its inputs, ports addressed by name (``q[0]``,
-    ``delta[0]``); from ``form`` (replacements, outputs) if given, else from
+def function_body(spec, form=None, angles=None):
+    """{"trig": [C expressions], "trig_at": [C expressions], "locals": [C statements],
+    "assignments": [C statements]} computing ``spec``'s outputs from its inputs, ports addressed
+    by name (``q[0]``, ``delta[0]``); from ``form`` (replacements, outputs) if given, else from
     :func:`.compact.compact_function`. Every sin/cos call is one of ``trig``, written in the
     inputs alone, and read by the locals and assignments as ``zk_t[j]``: the batch loop makes
-    the calls for a block of points in one pass and the arithmetic in another."""
+    the calls for a block of points in one pass and the arithmetic in another. ``trig_at`` is
+    ``trig`` with every sin/cos of an angle read from the state's table instead: ``sc[j]``, for
+    ``angles`` {symbol: (j of its sin, j of its cos)}; the other calls as in ``trig``."""
     names = [p.name for p in spec.inputs + spec.outputs]
     if len(set(names)) != len(names) or _RESERVED & set(names):
         raise EmitError(f"{spec.name}: port names {names} must differ, and differ from {sorted(_RESERVED)}, "
@@ -99,16 +102,23 @@ def function_body(spec, form=None):
     replacements, exprs = form or compact_function([e for port in spec.outputs for e in port.symbols])
     calls, index = _trig_calls(replacements, exprs)
     trig = [_Printer(symbols).doprint(c) for c in calls]
+    trig_at = [_state_trig(c, angles) or t for c, t in zip(calls, trig)]
     # the calls are named where they are printed, not substituted: the expressions, and so the
     # order of their operations and their rounding, stay what they were
     printer = _Printer(symbols, {call: f"{TRIG_ARRAY}[{j}]" for call, j in index.items()})
     local = [f"const zk_real {s.name} = {printer.doprint(e)};" for s, e in replacements]
     targets = [f"{port.name}[{i}]" for port in spec.outputs for i in range(port.size)]
-    return {"trig": trig, "locals": local,
+    return {"trig": trig, "trig_at": trig_at, "locals": local,
             "assignments": [f"{t} = {printer.doprint(e)};" for t, e in zip(targets, exprs)]}
 
 
 _TRIG = (sp.sin, sp.cos)
+
+
+def _state_trig(call, angles):
+    """``sc[j]`` if ``call`` is the sin or cos of one of ``angles``, else None."""
+    at = (angles or {}).get(call.args[0])
+    return None if at is None else f"{STATE_TRIG}[{at[call.func is sp.cos]}]"
 
 
 def _trig_calls(replacements, exprs):

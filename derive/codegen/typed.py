@@ -18,17 +18,26 @@ def _units(entry):
 
 def context(spec, entry, forms=None):
     """Template data of one model: its specs, with their manifest entries (``used``); ``forms``
-    {function name: compact form} when computed already (else each is compacted here)."""
+    {function name: compact form} when computed already (else each is compacted here). ``angles``:
+    the indices of the coordinates in rad, whose sin and cos NAME_state_trig tabulates (sc[i] and
+    sc[n + i]); a function's ``state`` is its input port holding the coordinates (None if none),
+    whose angles NAME_FN_eval_at reads from that table."""
     units = _units(entry)
+    names = [c[0] for c in spec.coordinates]
+    n = len(names)
+    angles = [i for i, c in enumerate(spec.coordinates) if c[1] == "rad"]
     functions = []
     for fn, manifest_fn in zip(spec.functions, entry["functions"]):
+        state = next((p for p in fn.inputs if [s.name for s in p.symbols] == names), None)
+        at = {state.symbols[i]: (i, n + i) for i in angles} if state else None
         inputs = [{"name": p.name, "size": p.size, "used": m["used"],
                    "symbols": [{"name": s.name, "unit": units.get(s.name, "")} for s in p.symbols]}
                   for p, m in zip(fn.inputs, manifest_fn["inputs"])]
         outputs = [{"name": p.name, "size": p.size} for p in fn.outputs]
         functions.append({"name": fn.name, "short": manifest_fn["name"], "doc": fn.doc, "equations": fn.equations,
-                          "inputs": inputs, "outputs": outputs, **function_body(fn, (forms or {}).get(fn.name))})
-    return {"model": spec.name, "functions": functions}
+                          "inputs": inputs, "outputs": outputs, "state": state.name if state else None,
+                          **function_body(fn, (forms or {}).get(fn.name), at)})
+    return {"model": spec.name, "functions": functions, "n": n, "angles": angles}
 
 
 def render(spec, entry, env, forms=None):
