@@ -134,7 +134,8 @@ def test_help_names_the_command_and_every_option():
     text = " ".join(regen.parser().format_help().split())  # as wrapped for any terminal width
     assert text.startswith("usage: zmpkit regenerate [-h] [--model MODEL] [--check] [--root ROOT] [--no-build] "
                            "[--debug] ")
-    assert " ".join(regen.__doc__.split("\n\n")[0].split()) in text  # the module doc's first paragraph
+    paragraphs = [" ".join(p.split()) for p in regen.__doc__.split("\n\n")]
+    assert paragraphs[0] in text and paragraphs[1] not in text  # the module doc's first paragraph, alone
     helps = {a.option_strings[0]: a.help for a in regen.parser()._actions}
     assert sorted(helps) == ["--check", "--debug", "--model", "--no-build", "--root", "-h"]
     assert all(h and len(h) > 20 for h in helps.values()), helps
@@ -335,7 +336,7 @@ def test_a_journaled_commit_interrupted_is_finished_before_swap_in_returns(tmp_p
     assert calls[-1] == "manifest.json"  # committed last: until then the tree disagrees with its manifest
 
 
-def test_the_exchange_swaps_two_directories_in_one_step(tmp_path):
+def test_the_exchange_swaps_two_directories_in_one_step(tmp_path, monkeypatch):
     (tmp_path / "a").mkdir()
     (tmp_path / "b").mkdir()
     (tmp_path / "a" / "in_a").write_text("")
@@ -343,6 +344,9 @@ def test_the_exchange_swaps_two_directories_in_one_step(tmp_path):
     regen._exchange(tmp_path / "a", tmp_path / "b")
     assert [p.name for p in (tmp_path / "a").iterdir()] == ["in_b"]
     assert [p.name for p in (tmp_path / "b").iterdir()] == ["in_a"]
+    monkeypatch.chdir(tmp_path)  # relative names: from the current directory (AT_FDCWD)
+    regen._exchange("a", Path("b"))
+    assert [p.name for p in (tmp_path / "a").iterdir()] == ["in_a"]
     with pytest.raises(OSError) as err:
         regen._exchange(tmp_path / "a", tmp_path / "missing")
     assert (err.value.errno, err.value.strerror, err.value.filename) == (
@@ -396,3 +400,24 @@ def test_a_runtime_imported_from_elsewhere_is_noted(monkeypatch):
         monkeypatch.setattr(importlib.util, "find_spec", find_spec)
         assert regen._runtime_elsewhere(Path("/c")).startswith(
             "  note: this Python imports zmpkit.runtime from nowhere, not /c/runtime: ")
+
+
+@pytest.mark.parametrize("where", ["not Linux", "no renameat2"])
+def test_where_there_is_no_exchange_the_swap_commits_by_journal(tmp_path, monkeypatch, where):
+    """Off Linux, or with a C library without renameat2, _exchange fails with ENOSYS, one of the
+    errors swap_in takes for "cannot exchange here" (not a failure): the journal commits the tree."""
+    import ctypes
+
+    if where == "not Linux":
+        monkeypatch.setattr(sys, "platform", "darwin")
+    else:
+        monkeypatch.setattr(ctypes, "CDLL", lambda *args, **kwargs: object())
+    with pytest.raises(OSError) as err:
+        regen._exchange(tmp_path, tmp_path)
+    assert err.value.errno == errno.ENOSYS
+    generated = tmp_path / "generated"
+    generated.mkdir()
+    (generated / "old.c").write_bytes(b"old")
+    regen.swap_in(generated, {"new.c": b"new", "manifest.json": b"{}"})
+    assert {p.name: p.read_bytes() for p in generated.iterdir()} == {"new.c": b"new", "manifest.json": b"{}"}
+    assert [p.name for p in tmp_path.iterdir()] == ["generated"]
