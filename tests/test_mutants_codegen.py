@@ -89,7 +89,7 @@ def test_a_function_too_big_to_expand_keeps_its_derived_form_among_the_candidate
 
     x, y = sp.symbols("x y", real=True)
     e = x
-    for _ in range(10):  # a deep graph of shared subtrees: 8185 tree nodes, 40 distinct
+    for _ in range(10):  # a deep graph of shared subtrees: 8185 tree nodes, 52 distinct
         e = sp.sin(e) * y + sp.cos(e) * x
     outputs = [e, e * x]
     assert compact._tree_nodes(outputs, compact.MAX_NODES) > compact.MAX_NODES
