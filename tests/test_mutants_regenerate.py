@@ -52,11 +52,13 @@ def test_a_long_diff_is_cut_at_diff_lines_and_says_how_much_is_left():
     assert len(lines) == 1 + regen.DIFF_LINES + 1
     assert lines[1:4] == ["--- a/generated/a.c", "+++ b/generated/a.c", "@@ -1,300 +1,300 @@"]
     assert lines[-1] == f"  ... ({total - regen.DIFF_LINES} more diff lines in generated/a.c)"
-    # a diff of exactly DIFF_LINES lines is shown whole: ---, +++, @@, a context line, 98 changed lines
-    old = b"X\n" + b"".join(b"%dX\n" % i for i in range(98))
-    new = b"X\n" + b"".join(b"%dY\n" % i for i in range(98))
+    # a diff of exactly DIFF_LINES lines is shown whole: ---, +++, @@, a context line, k changed lines
+    k = (regen.DIFF_LINES - 4) // 2
+    assert 4 + 2 * k == regen.DIFF_LINES
+    old = b"X\n" + b"".join(b"%dX\n" % i for i in range(k))
+    new = b"X\n" + b"".join(b"%dY\n" % i for i in range(k))
     lines = regen.differences({"a.c": old}, [], {"a.c": new})
-    assert len(lines) == 1 + regen.DIFF_LINES and lines[4] == " X" and lines[5] == "-0X" and lines[-1] == "+97Y"
+    assert len(lines) == 1 + regen.DIFF_LINES and lines[4] == " X" and lines[5] == "-0X" and lines[-1] == f"+{k - 1}Y"
 
 
 def test_report_prints_the_differences_and_exits_1_else_0(tmp_path, capsys):
