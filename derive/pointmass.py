@@ -99,8 +99,8 @@ class PointMass:
         solver.matches()  # reads off the coefficients it solves with (eq 8's always match)
         general = solver.get_general_solution(simplify=False)[0].rhs
         constants = sorted(general.free_symbols - ode.free_symbols - {t}, key=str)
-        ics = sp.solve([general.subs(t, 0) - x0, general.diff(t).subs(t, 0) - v0], constants, dict=True)[0]
-        return sp.expand(general.xreplace(ics))
+        conditions, values = sp.linear_eq_to_matrix([general.subs(t, 0) - x0, general.diff(t).subs(t, 0) - v0], constants)
+        return sp.expand(general.xreplace(dict(zip(constants, conditions.LUsolve(values)))))
 
     # -- Section 3: the laws, solved from the dynamics for the closed loops asked of them -----
     @cached_property
