@@ -52,22 +52,24 @@ def cancelled(expr):
     return sp.cancel(sp.together(expr))
 
 
-def _in_field(expr):
-    """``expr`` as an element of sympy's field of rational functions over ZZ in its symbols (in
-    ``_sort_gens`` order), cancelled; None when it is no rational function of them or has no symbol."""
-    symbols = expr.free_symbols
+def _in_field(expr, symbols=None, atoms=None):
+    """``expr`` as an element of sympy's field of rational functions over ZZ in ``symbols`` (its
+    free symbols by default; in ``_sort_gens`` order), cancelled, with each of ``atoms`` (a
+    subexpression: the symbol standing for it) read as that symbol; None when it is no rational
+    function of them or there is no symbol."""
+    symbols = expr.free_symbols if symbols is None else symbols
     if not symbols:
         return None
     field = FracField(_sort_gens(symbols), ZZ)
     try:
-        return _to_field(expr, field)
+        return _to_field(expr, field, atoms or {})
     except (_NotRational, CoercionFailed):
         return None
 
 
-def _to_field(expr, field):
+def _to_field(expr, field, atoms):
     gens = dict(zip(field.symbols, field.gens))
-    memo = {}
+    memo = {atom: gens[symbol] for atom, symbol in atoms.items()}
 
     def convert(e):
         out = memo.get(e)
@@ -107,6 +109,7 @@ class TrigRing:
             self._to[sp.sin(a)] = s
             self._to[sp.cos(a)] = c
         self._back = {v: k for k, v in self._to.items()}
+        self._angle_set = frozenset(self.angles)
 
     # -- conversion ---------------------------------------------------------------------
     def to_poly(self, expr):
@@ -118,6 +121,27 @@ class TrigRing:
                 raise ValueError(f"cannot write {f} as a polynomial in sin/cos of {self.angles}")
         opaque = {f: self._opaque(f) for f in out.atoms(sp.Function)}
         return out.xreplace(opaque) if opaque else out
+
+    def _in_field_directly(self, expr):
+        """The field element of ``to_poly(expr)`` (see :func:`_in_field`) read off ``expr`` itself,
+        each sin/cos of an angle taken as its generator: no substituted copy of the tree is built.
+        None for an expression with any other function (to_poly rewrites those first)."""
+        functions = expr.atoms(sp.Function)
+        if not all(f in self._to and f.args[0] in self._angle_set for f in functions):
+            return None
+        symbols, seen = set(), set()
+        stack = [expr]
+        while stack:  # the symbols outside sin/cos, as to_poly leaves them
+            e = stack.pop()
+            if e in seen or e in functions:
+                continue
+            seen.add(e)
+            if e.is_Symbol:
+                symbols.add(e)
+            else:
+                stack.extend(e.args)
+        atoms = {f: self._to[f] for f in functions}
+        return _in_field(expr, symbols | set(atoms.values()), atoms)
 
     def _opaque(self, f):
         """The symbol standing for the function ``f`` of no angle (the same one every time)."""
@@ -234,8 +258,10 @@ class TrigRing:
     def _fraction(self, expr, extra=()):
         """Numerator and denominator of ``expr`` as cancelled coprime Polys in normal form, on the
         generators :meth:`_gens` gives them and ``extra``."""
-        expr = sp.sympify(self.to_poly(expr))
-        f = _in_field(expr)
+        f = self._in_field_directly(sp.sympify(expr))
+        if f is None:
+            expr = sp.sympify(self.to_poly(expr))
+            f = _in_field(expr)
         if f is None:
             num, den = sp.fraction(cancelled(expr))
             gens = self._gens(num, den, *extra)
