@@ -266,8 +266,8 @@ class Biped:
         b_i = sum_jk (dM_ij/dq_k - dM_jk/dq_i / 2) dq_j dq_k + dV/dq_i, so tau = M ddq + b: the rows
         of Lagrange's equations at ddq = 0, computed in the trig ring's polynomials (where they are)."""
         M, q, dq = self.mass_matrix, self.coordinates, self.velocities
-        velocity = sp.Matrix(dq)
-        rows = self.ring.lagrange((velocity.T * M * velocity)[0] / 2 - self.potential, q, dq, self.accelerations)
+        kinetic = sp.Add(*(dq[i] * M[i, j] * dq[j] for i in range(self.n) for j in range(self.n))) / 2
+        rows = self.ring.lagrange(kinetic - self.potential, q, dq, self.accelerations)
         if rows is not None:
             return sp.Matrix(rows).xreplace({a: 0 for a in self.accelerations})
         dM = [M.diff(qk) for qk in q]

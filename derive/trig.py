@@ -68,6 +68,8 @@ def _in_field(expr, symbols=None, atoms=None):
 
 
 def _to_field(expr, field, atoms):
+    """``expr`` built in ``field`` (a FracField, or a PolyRing where no negative power occurs), each
+    of ``atoms`` read as the generator of its symbol."""
     gens = dict(zip(field.symbols, field.gens))
     memo = {atom: gens[symbol] for atom, symbol in atoms.items()}
 
@@ -122,10 +124,11 @@ class TrigRing:
         opaque = {f: self._opaque(f) for f in out.atoms(sp.Function)}
         return out.xreplace(opaque) if opaque else out
 
-    def _in_field_directly(self, expr):
-        """The field element of ``to_poly(expr)`` (see :func:`_in_field`) read off ``expr`` itself,
-        each sin/cos of an angle taken as its generator: no substituted copy of the tree is built.
-        None for an expression with any other function (to_poly rewrites those first)."""
+    def _generators_of(self, expr):
+        """(the free symbols of ``to_poly(expr)``, {each sin/cos in expr: its generator}), read off
+        ``expr`` itself, so that it can be converted with its sin/cos taken as generators and no
+        substituted copy of the tree is built. None for an expression with any other function (to_poly
+        rewrites those first)."""
         functions = expr.atoms(sp.Function)
         if not all(f in self._to and f.args[0] in self._angle_set for f in functions):
             return None
@@ -141,7 +144,12 @@ class TrigRing:
             else:
                 stack.extend(e.args)
         atoms = {f: self._to[f] for f in functions}
-        return _in_field(expr, symbols | set(atoms.values()), atoms)
+        return symbols | set(atoms.values()), atoms
+
+    def _in_field_directly(self, expr):
+        """The field element of ``to_poly(expr)`` (see :func:`_in_field`), or None (:meth:`_generators_of`)."""
+        direct = self._generators_of(expr)
+        return None if direct is None else _in_field(expr, *direct)
 
     def _opaque(self, f):
         """The symbol standing for the function ``f`` of no angle (the same one every time)."""
@@ -200,13 +208,15 @@ class TrigRing:
         it, computed in the sparse polynomial ring QQ[s, c, velocities, ...]: L is converted once and
         differentiated there (d s_i/d q_i = c_i, d c_i/d q_i = -s_i), no expression tree expanded.
         None when L is not a polynomial in sin/cos of the angles and its other symbols."""
-        expr = sp.expand(self.to_poly(lagrangian))
-        others = sorted((expr.free_symbols | set(coordinates) | set(velocities) | set(accelerations))
+        direct = self._generators_of(sp.sympify(lagrangian))
+        expr = sp.expand(self.to_poly(lagrangian)) if direct is None else lagrangian
+        symbols = expr.free_symbols if direct is None else direct[0]
+        others = sorted((symbols | set(coordinates) | set(velocities) | set(accelerations))
                         - set(self._s) - set(self._c), key=str)
         R = PolyRing(self._s + self._c + tuple(others), sp.QQ)
-        try:
-            L = R.from_expr(expr)
-        except (ValueError, sp.polys.polyerrors.CoercionFailed):
+        try:  # the ring's arithmetic expands: no expanded expression is built
+            L = R.from_expr(expr) if direct is None else _to_field(expr, R, direct[1])
+        except (ValueError, _NotRational, sp.polys.polyerrors.CoercionFailed):
             return None
         gen = dict(zip(R.symbols, R.gens))
         trig = {a: (gen[s], gen[c]) for a, s, c in zip(self.angles, self._s, self._c)}
