@@ -210,13 +210,13 @@ static void articulated_biped_deriv(const zk_real* s, const void* ctx, zk_real* 
   for (i = 0; i < 4; ++i) ds[i] = s[4 + i];
 }
 
-/* The trunk's position, the stance chain's Jacobian and the trunk's velocity J dq at the state s (sc the
- * sin/cos of its angles): what the record, the events and the landing read */
-static void articulated_biped_trunk_state(const zk_real* sc, const zk_real* s, const zk_real* p, zk_real* pos,
-                                          zk_real* J, zk_real* vel) {
+/* The trunk's position, the stance chain's Jacobian and the trunk's velocity J dq at (q, dq) (sc the
+ * sin/cos of q's angles): what the controller, the record, the events and the landing read */
+static void articulated_biped_trunk_state(const zk_real* sc, const zk_real* q, const zk_real* dq, const zk_real* p,
+                                          zk_real* pos, zk_real* J, zk_real* vel) {
   zk_real Jf[8];
-  articulated_biped_chain(0, sc, s, p, pos, J, Jf);
-  vel[0] = J[0] * s[4] + J[1] * s[4 + 1]; vel[1] = J[2] * s[4] + J[3] * s[4 + 1];
+  articulated_biped_chain(0, sc, q, p, pos, J, Jf);
+  vel[0] = J[0] * dq[0] + J[1] * dq[1]; vel[1] = J[2] * dq[0] + J[3] * dq[1];
 }
 
 /* ---- articulated_biped: the controller step (NAME_rollout.h documents it) -------------------------------- */
@@ -252,8 +252,7 @@ static int articulated_biped_controller_step_at(const zk_real* sc, const zk_real
   /* the trunk's progress sigma through the step drives the swing foot's path, whose swing coordinates
    * follow by inverse kinematics (from the present ones), their rates and accelerations by the
    * Jacobian; the stance accelerations and the trunk's are first the last step's (finite difference) */
-  articulated_biped_chain(0, sc, q, pc, pos, J, Jf);
-  vel[0] = J[0] * dq[0] + J[1] * dq[1]; vel[1] = J[2] * dq[0] + J[3] * dq[1];
+  articulated_biped_trunk_state(sc, q, dq, pc, pos, J, vel);
   for (i = 0; i < 4; ++i) ddq[i] = fresh ? 0 : (dq[i] - mem[ZK_ARTICULATED_BIPED_MEM_DQ_PREV + i]) / dt;
   trunk_acc[0] = fresh ? 0 : (vel[0] - mem[ZK_ARTICULATED_BIPED_MEM_VX_PREV]) / dt;
   /* the derived path (NAME_swing_path): the foot's position, velocity and acceleration */
@@ -329,7 +328,7 @@ int articulated_biped_rollout(const zk_real* p, const zk_real* opt, zk_real* rec
   *n_out = 0;
   if (articulated_biped_support(s, carry, sc, start, vel, -opt[ZK_ARTICULATED_BIPED_OPT_STEP_LENGTH], q_guess, p)) return ZK_EVENT_UNREACHABLE;
   articulated_biped_controller_begin(mem, foot, -opt[ZK_ARTICULATED_BIPED_OPT_STEP_LENGTH], start[0]);
-  articulated_biped_trunk_state(sc, s, p, pos, J, vel);
+  articulated_biped_trunk_state(sc, s, s + 4, p, pos, J, vel);
   for (k = 0; k < n_max; ++k) {
     zk_real* row = rec + k * ZK_ARTICULATED_BIPED_REC_WIDTH;
     t = (zk_real)k * dt;
@@ -364,14 +363,14 @@ int articulated_biped_rollout(const zk_real* p, const zk_real* opt, zk_real* rec
      * where it is, becomes the stance foot; the old stance foot is the new swing foot, at rest */
     stepped = 0;
     articulated_biped_state_trig(s, sc);
-    articulated_biped_trunk_state(sc, s, p, pos, J, vel);  /* the next sample's, unless it lands */
+    articulated_biped_trunk_state(sc, s, s + 4, p, pos, J, vel);  /* the next sample's, unless it lands */
     if (pos[0] >= trigger && vel[0] > 0) {
       if (articulated_biped_swing_foot_eval_at(sc, s, p, sw) == ZK_ERR_INPUT) { zk_nan(sw, 2); }
       pos[0] -= sw[0];
       if (articulated_biped_support(s, carry, sc, pos, vel, -sw[0], q_guess, p)) { *n_out = k + 1; return ZK_EVENT_UNREACHABLE; }
       foot += sw[0];
       articulated_biped_controller_begin(mem, foot, -sw[0], pos[0]);
-      articulated_biped_trunk_state(sc, s, p, pos, J, vel);
+      articulated_biped_trunk_state(sc, s, s + 4, p, pos, J, vel);
       steps += 1;
       stepped = 1;
     }
