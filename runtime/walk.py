@@ -371,10 +371,8 @@ def ramp_point_mass(x0=0.0, v0=0.0, delta_lo=-0.05, delta_hi=0.05, T=1.0, y=None
     """Section 2 / Figure 3: the point mass at constant height whose ZMP moves from delta_lo to
     delta_hi at constant velocity, xdd = g (x - delta(t)) / y (eq 8), by RK4. Returns (t, x, delta).
     y and g default to the declared point mass's (its gait's h_ref and its parameter g, from the manifest)."""
-    if y is None or g is None:
-        entry = _models()["point_mass"]
-        y = entry["gait"]["h_ref"] if y is None else y
-        g = {p["name"]: p["value"] for p in entry["parameters"]}["g"] if g is None else g
+    y = _models()["point_mass"]["gait"]["h_ref"] if y is None else y
+    g = load("point_mass").parameters["g"] if g is None else g
     n = int(round(T / dt)) + 1
     t = np.arange(n) * dt
     ramp = lambda s: delta_lo + (delta_hi - delta_lo) / T * s  # noqa: E731
