@@ -58,7 +58,7 @@ IGNORE = shutil.ignore_patterns("__pycache__", "*.pyc")
 # (a mutant of a declaration must be imported with that mutant active).
 PRELOAD = "mutation_preload.txt"
 PRELOADED = ("numpy", "scipy.integrate", "sympy", "matplotlib", "matplotlib.pyplot", "casadi", "jinja2", "pandas",
-             "PIL.Image", "pytest")
+             "PIL.Image", "pytest", "mujoco")
 KILLED = {"killed", "timeout", "segfault", "caught by type check"}
 
 
@@ -97,20 +97,19 @@ def stage_python(fresh, tests=None):
     return stage
 
 
-# On PYTHONPATH, for the python processes a test starts: while mutmut collects which tests call which
-# function (MUTANT_UNDER_TEST=stats), such a process runs the unmutated code rather than record stats
-# it cannot keep (its cwd has no [tool.mutmut]); for a mutant, it runs that mutant.
-SITECUSTOMIZE = """# written by benchmarks/mutation.py (see there)
-import os
-if os.environ.get("MUTANT_UNDER_TEST") == "stats":
-    os.environ["MUTANT_UNDER_TEST"] = ""
-"""
+# First on the run's PYTHONPATH: sitecustomize.py (for the python processes a test starts) and
+# zmpkit_mutation_plugin.py (-p in [tool.mutmut]): see their docstrings.
+HOOKS = ROOT / "benchmarks" / "mutation_hooks"
 
 
 def mutmut(stage, *args, capture=False):
     hook = stage / "_subprocess"
-    hook.mkdir(exist_ok=True)
-    (hook / "sitecustomize.py").write_text(SITECUSTOMIZE)
+    shutil.copytree(HOOKS, hook, ignore=IGNORE, dirs_exist_ok=True)
+    # mutants/src must exist before mutmut starts: a PYTHONPATH entry missing at start-up stays
+    # missing for that interpreter (its import cache), so zmpkit would be imported unmutated (from
+    # the checkout's editable install) by the stats run and the workers forked from it, while the
+    # tests' own python processes ran the mutants: all that a fresh run recorded was those processes'.
+    (stage / "mutants" / "src").mkdir(parents=True, exist_ok=True)
     path = [str(hook), str(stage / "mutants" / "src"), os.environ.get("PYTHONPATH")]
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, path)))
     exe = Path(sys.executable).with_name("mutmut")
