@@ -1,4 +1,6 @@
 """A wrongly declared geometry fails at declaration, naming the problem."""
+import sys
+
 import pytest
 import sympy as sp
 
@@ -127,6 +129,13 @@ def test_broken_declaration_file_is_named(tmp_path, monkeypatch):
         bad.write_text("X = 1\n")
         with pytest.raises(GeometryError, match=r"broken_leg.py:1: declares no GEOMETRY"):
             models.geometries()
+        # an error raised deep in the file is placed at its innermost line in that file, and named
+        monkeypatch.delitem(sys.modules, "zmpkit.derive.models.broken_leg")  # imported as X = 1
+        bad.write_text("def inner():\n    raise ValueError('no mass')\ndef outer():\n    inner()\nouter()\n")
+        with pytest.raises(GeometryError) as raised:
+            models.geometries()
+        assert str(raised.value) == f"{bad}:2: ValueError: no mass"
+        assert (raised.value.filename, raised.value.lineno, raised.value.msg) == (str(bad), 2, "ValueError: no mass")
     finally:
         monkeypatch.undo()
         models.geometries.cache_clear()

@@ -2,6 +2,8 @@
 import subprocess
 import sys
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
@@ -106,6 +108,17 @@ def walked(request):
     ref = runtime.simulate(name, dt=zm.TIMESTEP, heel=r.options["heel"] + zm.MARGIN,
                            toe=r.options["toe"] - zm.MARGIN, steps=1)
     return r, ref
+
+
+def test_the_change_masks_are_boolean_and_mark_the_first_sample():
+    """contact_changes and saturation_changes: a boolean mask, True at the start and where the
+    contact set or the saturation flag differs from the sample before."""
+    r = SimpleNamespace(t=np.arange(5.0), contacts=np.array([3, 3, 1, 1, 3]),
+                        delta_saturated=np.array([0, 1, 1, 0, 0]))
+    assert zm.contact_changes(r).dtype == bool and zm.saturation_changes(r).dtype == bool
+    assert zm.contact_changes(r).tolist() == [True, False, True, False, True]
+    assert zm.saturation_changes(r).tolist() == [True, True, False, True, False]
+    assert zm.after_changes(r.t, zm.saturation_changes(r), 0.5).tolist() == [True, True, False, True, False]
 
 
 def test_single_support_in_mujoco_puts_the_cop_at_delta(walked):
