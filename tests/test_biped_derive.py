@@ -342,3 +342,11 @@ def test_bad_declaration_is_named():
         BipedGeometry(**{**vars(geo), "swing_foot": (sp.Symbol("z"), geo.swing_foot[1])})
     with pytest.raises(GeometryError, match="duplicate"):
         BipedGeometry(**{**vars(geo), "swing": geo.swing + (Coordinate(theta3, "rad"),)})
+
+
+@pytest.mark.parametrize("name", ["articulated_biped", "prismatic_biped"])
+def test_the_derived_gait_is_the_manifests(name):
+    """Biped.gait (the massless leg's gait, the swing servo's gains, the swing chain's guess) is what
+    the runtime walks with by default."""
+    from zmpkit import runtime
+    assert derive.model(name).gait() == runtime.manifest()["models"][name]["gait"]

@@ -110,6 +110,16 @@ def walked(request):
     return r, ref
 
 
+def test_compile_model_hands_a_parameter_to_both_models_and_an_option_to_the_mjcf():
+    """A parameter by name (m) reaches the MJCF's trunk mass and the bound zmpkit model; an MJCF
+    option (timestep) reaches MuJoCo only."""
+    mj, _, leg = zm.compile_model("articulated", m=2.0, timestep=0.002)
+    assert leg.parameters == dict(runtime.load("articulated").parameters, m=2.0)
+    assert mj.opt.timestep == 0.002 and mj.body_mass.max() == 2.0
+    mj, _, leg = zm.compile_model("articulated")
+    assert leg.parameters["m"] == 1.54 and mj.opt.timestep == zm.TIMESTEP and mj.body_mass.max() == 1.54
+
+
 def test_the_change_masks_are_boolean_and_mark_the_first_sample():
     """contact_changes and saturation_changes: a boolean mask, True at the start and where the
     contact set or the saturation flag differs from the sample before."""

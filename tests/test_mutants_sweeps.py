@@ -75,3 +75,9 @@ def test_what_the_leg_cannot_do_is_refused_in_process_naming_the_option(options,
 def test_the_optional_modules_are_attributes_in_process():
     from zmpkit import runtime
     assert runtime.mujoco.__name__ == "zmpkit.runtime.mujoco" and runtime.sweeps is sweeps
+
+
+def test_a_bad_run_of_a_sweep_is_named_by_its_index_and_values():
+    with pytest.raises(ValueError) as info:
+        sweeps.sweep("articulated", grid={"v_ref": [0.1, -1.0], "steps": [2]})
+    assert str(info.value) == "run 1 (v_ref=-1.0, steps=2): option 'v_ref' = -1 is out of range (expected > 0 and <= 10)"

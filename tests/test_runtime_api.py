@@ -97,3 +97,17 @@ def test_control_saturates_delta_to_the_sole():
     assert leg.zmp(Q, DQ, tau) == pytest.approx(toe, abs=1e-12)
     tau, delta, u = leg.control(Q, DQ, [1.0, 0.0, 0.25], gains, [heel, toe])
     assert delta == heel and leg.zmp(Q, DQ, tau) == pytest.approx(heel, abs=1e-12)
+
+
+def test_library_path_finds_the_library_beside_the_runtime_or_names_the_rebuild(tmp_path, monkeypatch):
+    """The .so (or, on Windows, .pyd) beside the runtime, checked against the manifest; none is a
+    FileNotFoundError naming where it looked and the rebuild command."""
+    assert Path(runtime.library_path()).parent == Path(runtime.__file__).parent
+    monkeypatch.setattr(runtime, "_HERE", tmp_path)
+    with pytest.raises(FileNotFoundError) as raised:
+        runtime.library_path()
+    assert str(raised.value) == f"no compiled libzmpkit beside {runtime.__file__}; rebuild it with: {runtime.REBUILD}"
+    checked = []
+    monkeypatch.setattr(runtime, "_check_built_from", lambda binary, text: checked.append(binary))
+    (tmp_path / "libzmpkit.cp311-win_amd64.pyd").write_bytes(b"")
+    assert runtime.library_path() == str(tmp_path / "libzmpkit.cp311-win_amd64.pyd") and len(checked) == 1

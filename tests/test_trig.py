@@ -68,6 +68,14 @@ def test_divide_finds_a_quotient_cancel_cannot_see():
     assert RING.divide(RING.to_poly(sp.sin(a) ** 2 + sp.cos(a) ** 2 - 1), den) == 0
 
 
+def test_divide_takes_symbols_of_either_side_as_generators():
+    """A symbol only in the numerator stays in the quotient; one only in the denominator makes it
+    no ring element (None), not a coercion error."""
+    quotient = RING.divide(RING.to_poly(x * sp.sin(a) * sp.cos(a)), RING.to_poly(sp.cos(a)))
+    assert RING.is_zero(RING.from_poly(quotient) - x * sp.sin(a))
+    assert RING.divide(RING.to_poly(sp.sin(a) * sp.cos(a)), RING.to_poly(x * sp.cos(a))) is None
+
+
 def test_a_function_of_a_parameter_is_a_symbol_of_its_own():
     """cos(phi) of a parameter phi beside phi itself: no PolynomialError, and it comes back."""
     phi = sp.Symbol("phi", positive=True)
