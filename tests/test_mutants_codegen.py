@@ -33,6 +33,31 @@ def test_the_quick_models_shared_wrappers_and_manifest_are_rendered_as_generated
     assert generate.seal_manifest({**files, **shared})["manifest.json"] == (GENERATED / "manifest.json").read_text()
 
 
+def _manifest_models():
+    return json.loads((GENERATED / "manifest.json").read_text())["models"]
+
+
+@pytest.mark.parametrize("name", sorted(_manifest_models()))
+def test_every_models_declaration_and_derivation_are_the_manifests(name):
+    """What the manifest says of a model, but for its code, is what declaring and deriving it gives
+    now: the bipeds too (their C takes 20-30 s to render; this takes about a second). Each
+    function's ``derivation`` digest is of its derived expressions, so any change to what the
+    derivation gives shows here."""
+    spec, entry = next(all_specs([name])), _manifest_models()[name]
+    assert (spec.section, f"{spec.name}.h") == (entry["section"], entry["header"])
+    assert [tuple(c) for c in spec.coordinates] == [
+        (c["name"], c["unit"], tuple(c["limits"]) if c["limits"] else None, c["note"], c["force"])
+        for c in entry["coordinates"]]
+    assert [tuple(p) for p in spec.parameters] == [
+        (p["name"], p["unit"], p["value"], p["note"], p["bound"]) for p in entry["parameters"]]
+    assert json.loads(json.dumps(spec.gait)) == entry["gait"]
+    assert json.loads(json.dumps(spec.mjcf)) == entry["mjcf"]
+    assert [(f.name, f.doc, f.equations, f.digest) for f in spec.functions] == [
+        (f["symbol"], f["doc"], f["equations"], f["derivation"]) for f in entry["functions"]]
+    assert [[port.name for port in f.inputs] for f in spec.functions] == [
+        [port["name"] for port in f["inputs"]] for f in entry["functions"]]
+
+
 # --- What only the bipeds' expressions reach (sqrt, Piecewise, functions too big to expand, a
 # parameter-sized option), on small cases here: the bipeds' rendering takes 20-30 s.
 
