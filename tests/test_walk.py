@@ -189,15 +189,20 @@ def test_cli_simulate_writes_table_csv_and_plot(tmp_path):
     assert bad.returncode == 2 and "'v_ref'" in bad.stderr
 
 
-def test_section_2_closed_form_matches_the_simulated_point_mass(tmp_path):
+@pytest.mark.parametrize("x0,v0,lo,hi,T,y,g", [
+    (0.01, 0.02, -0.05, 0.05, 1.0, 0.8, 9.81),  # Figure 3's
+    (-0.01, 0.05, -0.02, 0.04, 0.6, 0.5, 9.0),  # every argument another value
+])
+def test_section_2_closed_form_matches_the_simulated_point_mass(tmp_path, x0, v0, lo, hi, T, y, g):
     """Figure 3: the closed-form x(t) of Section 2 against RK4 on eq 8 with the ZMP ramp."""
     from zmpkit.derive import paper
     from zmpkit.derive import pointmass as P
     from zmpkit.runtime import plots
-    t, x, ramp = walk.ramp_point_mass(x0=0.01, v0=0.02, delta_lo=-0.05, delta_hi=0.05, T=1.0, y=0.8, g=9.81)
-    vals = {P.x0: 0.01, P.v0: 0.02, P.delta_lo: -0.05, P.delta_hi: 0.05, P.T: 1.0, P.alpha: np.sqrt(0.8 / 9.81)}
+    t, x, ramp = walk.ramp_point_mass(x0=x0, v0=v0, delta_lo=lo, delta_hi=hi, T=T, y=y, g=g)
+    vals = {P.x0: x0, P.v0: v0, P.delta_lo: lo, P.delta_hi: hi, P.T: T, P.alpha: np.sqrt(y / g)}
     closed = sp.lambdify(P.t, paper.SECTION_2_TRAJECTORY.rhs.xreplace(vals), "numpy")(t)
-    np.testing.assert_allclose(x, closed, rtol=0, atol=1e-10)  # achieved 2.7e-12 m (RK4 at dt 1 ms)
+    assert t[-1] == pytest.approx(T) and ramp[[0, -1]] == pytest.approx([lo, hi])
+    np.testing.assert_allclose(x, closed, rtol=0, atol=1e-10)  # achieved 2.7e-12 and 8.4e-14 m (RK4 at dt 1 ms)
     plots.figure3((t, closed, ramp), (t, x), tmp_path / "fig3.png")
     assert (tmp_path / "fig3.png").stat().st_size > 10_000
 
