@@ -133,6 +133,27 @@ def python_results(stage):
     return results
 
 
+RUNS = "runs.jsonl"  # in the stage: one line per mutmut run (wall time, mutants decided before and after)
+
+
+def decided(stage):
+    """How many python mutants have a result in the stage."""
+    return sum(v is not None for meta in (stage / "mutants").rglob("*.py.meta")
+               for v in json.loads(meta.read_text())["exit_code_by_key"].values())
+
+
+def log_run(stage, started, ended, before):
+    with open(stage / RUNS, "a") as f:
+        f.write(json.dumps({"started": started, "ended": ended, "decided_before": before,
+                            "decided_after": decided(stage)}) + "\n")
+
+
+def python_seconds(stage):
+    """The wall seconds of every mutmut run kept in the stage (RUNS)."""
+    path = stage / RUNS
+    return sum(r["ended"] - r["started"] for r in map(json.loads, path.read_text().splitlines())) if path.exists() else 0.0
+
+
 # mutmut generates every mutant at the start of `mutmut run`; this does only that (to sample from them).
 GENERATE = ("import mutmut.__main__ as m, os; os.makedirs('mutants', exist_ok=True); m.copy_src_dir(); "
             "m.create_mutants({children})")
@@ -166,7 +187,11 @@ def run_python(patterns, max_children, fresh, tests, fraction=None, seed=0, plus
         patterns = sample(generated_mutants(stage, max_children), patterns, fraction, seed)
         print(f"mutmut: a sample of {len(patterns)} mutants ({fraction:.0%} of each module's, seed {seed})", flush=True)
         patterns = sorted(set(patterns) | set(plus))
-    proc = mutmut(stage, "run", "--max-children", str(max_children), *patterns)
+    before, started = decided(stage) if (stage / "mutants").is_dir() else 0, time.time()
+    try:
+        proc = mutmut(stage, "run", "--max-children", str(max_children), *patterns)
+    finally:  # also when stopped (Ctrl-C): mutmut has kept every result it reached
+        log_run(stage, started, time.time(), before)
     elapsed = time.perf_counter() - start
     results = python_results(stage)
     if patterns:
@@ -278,13 +303,13 @@ def run_templates(ids, timeout):
 def score_table(by_module):
     """Lines: per module killed / survived / equivalent / no tests / other, and the score."""
     lines = [f"{'module':40s} {'mutants':>7s} {'killed':>7s} {'survived':>8s} {'equiv':>6s} {'no tests':>8s} "
-             f"{'other':>6s} {'score':>7s}"]
+             f"{'not run':>7s} {'other':>6s} {'score':>7s}"]
     total = Counter()
     for module in sorted(by_module):
         c = Counter()
         for status in by_module[module]:
-            c["killed" if killed(status) else status if status in ("survived", "equivalent", "no tests")
-              else "other"] += 1
+            c["killed" if killed(status) else "not run" if status == "not checked" else status
+              if status in ("survived", "equivalent", "no tests") else "other"] += 1
         total.update(c)
         lines.append(_row(module, c))
     lines.append(_row("total", total))
@@ -296,7 +321,7 @@ def _row(name, c):
     tested = c["killed"] + c["survived"]
     score = f"{100 * c['killed'] / tested:6.1f}%" if tested else "     -"
     return (f"{name:40s} {n:7d} {c['killed']:7d} {c['survived']:8d} {c['equivalent']:6d} {c['no tests']:8d} "
-            f"{c['other']:6d} {score:>7s}")
+            f"{c['not run']:7d} {c['other']:6d} {score:>7s}")
 
 
 def main(argv=None):
@@ -315,8 +340,14 @@ def main(argv=None):
                         help="the file listing equivalent python mutants, one `name` per table row (default %(default)s)")
     parser.add_argument("--max-children", type=int, default=os.cpu_count() or 2)
     parser.add_argument("--resume", action="store_true", help="keep build/mutation/python and mutmut's results in it")
+    parser.add_argument("--report", action="store_true",
+                        help="run nothing: the score of the python mutants mutmut has run so far (in build/mutation/python)")
     parser.add_argument("--test-timeout", type=float, default=900, help="seconds for a template mutant's tests")
     args = parser.parse_args(argv)
+    if args.report and not (WORK / "python" / "mutants").is_dir():
+        raise SystemExit(f"error: --report: no mutmut run in {WORK / 'python'} to report on")
+    if args.report:
+        args.python = args.python or []
     both = args.python is None and args.templates is None
     start = time.perf_counter()
     by_module = defaultdict(list)
@@ -324,14 +355,18 @@ def main(argv=None):
     if both or args.python is not None:
         equivalent = set(re.findall(r"`(zmpkit\.[\w.ǁ]+__mutmut_\d+)`.*equivalent",
                                     Path(args.equivalent).read_text() if Path(args.equivalent).is_file() else ""))
-        results, seconds = run_python(args.python or [], args.max_children, not args.resume, args.tests,
-                                      args.sample, args.seed, args.plus)
+        if args.report:
+            results, seconds = python_results(WORK / "python"), python_seconds(WORK / "python")
+        else:
+            results, seconds = run_python(args.python or [], args.max_children, not args.resume, args.tests,
+                                          args.sample, args.seed, args.plus)
         for name, status in sorted(results.items()):
             status = "equivalent" if status == "survived" and name in equivalent else status
             by_module[module_of(name)].append(status)
             if status == "survived":
                 survivors.append(name)
-        print(f"mutmut: {len(results)} mutants in {seconds:.0f} s")
+        print(f"mutmut: {len(results)} mutants; {seconds / 3600:.2f} h of mutmut runs so far ({RUNS})" if args.report
+              else f"mutmut: {len(results)} mutants in {seconds:.0f} s")
     if both or args.templates is not None:
         results, seconds = run_templates(args.templates or [], args.test_timeout)
         for name, status in results.items():
@@ -341,6 +376,10 @@ def main(argv=None):
         print(f"templates: {len(results)} mutants in {seconds:.0f} s")
     lines, total = score_table(by_module)
     print("\n".join(lines))
+    reached = total["killed"] + total["survived"] + total["no tests"]
+    if reached:
+        print(f"score counting a mutant no selected test reaches as not killed: {total['killed']} / {reached} = "
+              f"{100 * total['killed'] / reached:.1f}%")
     for name in survivors:
         print(f"survived: {name}")
     print(f"run time: {time.perf_counter() - start:.0f} s")
