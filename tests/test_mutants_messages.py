@@ -57,6 +57,9 @@ def test_derive_prints_each_leg_result_under_its_title_and_equations(name):
     tau = sp.Matrix(leg.torques)
     assert exprs["input map tau = b(q, delta) u"] == sp.Eq(tau, leg.input_map * leg.u)
     assert exprs["feedback law: delta"] == sp.Eq(leg.delta, leg.control.delta)
+    # the trunk's accelerations printed as the real symbols xdd, ydd
+    xdd, ydd = sp.symbols("xdd ydd", real=True)
+    assert exprs["reduced trunk dynamics (xdd, ydd)(q, delta, u)"] == sp.Eq(sp.Matrix([xdd, ydd]), leg.reduced_dynamics)
 
 
 def test_a_model_without_a_rollout_is_refused_listing_those_that_run(monkeypatch):
