@@ -5,6 +5,7 @@ shared wrapper and the sealed manifest are rendered here byte for byte as genera
 one per model: mutmut runs, for a mutant, the tests that first called its function, and a shared
 fixture is called by the first test only."""
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -31,6 +32,25 @@ def test_the_quick_models_shared_wrappers_and_manifest_are_rendered_as_generated
         if file != "manifest.json":
             assert text == files[file], f"generated/{file} differs from its rendering here"
     assert generate.seal_manifest({**files, **shared})["manifest.json"] == (GENERATED / "manifest.json").read_text()
+
+
+def test_render_rederives_the_models_named_in_workers_and_keeps_the_others_entries(monkeypatch):
+    """generate.render (what zmpkit regenerate --model writes, before the kept files are added): the
+    named models rendered, in forked workers or in this process, as generated/ holds them, the
+    others' manifest entries as they were, and one progress line per model in the order named."""
+    manifest = json.loads((GENERATED / "manifest.json").read_text())
+    for cores in (2, 1):
+        monkeypatch.setattr(generate.os, "cpu_count", lambda: cores)
+        progress = []
+        files = generate.render(["prismatic", "point_mass"], previous=manifest, progress=progress.append)
+        assert sorted(files) == sorted(["prismatic.c", "prismatic.h", "point_mass.c", "point_mass.h",
+                                        *generate.render_shared(manifest["models"])])
+        for name, text in files.items():
+            if name != "manifest.json":
+                assert text == (GENERATED / name).read_text(), name
+        assert json.loads(files["manifest.json"])["models"] == manifest["models"]
+        assert [line.split()[0] for line in progress] == ["prismatic", "point_mass"]
+        assert all(re.fullmatch(r"  \S+ +\d+ functions derived and generated +\d+\.\d\d s", line) for line in progress)
 
 
 def _manifest_models():

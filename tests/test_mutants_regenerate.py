@@ -423,3 +423,65 @@ def test_where_there_is_no_exchange_the_swap_commits_by_journal(tmp_path, monkey
     regen.swap_in(generated, {"new.c": b"new", "manifest.json": b"{}"})
     assert {p.name: p.read_bytes() for p in generated.iterdir()} == {"new.c": b"new", "manifest.json": b"{}"}
     assert [p.name for p in tmp_path.iterdir()] == ["generated"]
+
+
+# --- The derivation process's own work, in this process: `run` (what `zmpkit regenerate` does in
+# its child) on a checkout whose derive/ is the package imported here and whose generated/ is a copy
+# of the real one; --model point_mass keeps it to a second or two.
+
+GENERATED = Path(__file__).resolve().parents[1] / "generated"
+
+
+@pytest.fixture
+def checkout(tmp_path):
+    import shutil
+
+    import zmpkit.derive
+    (tmp_path / "derive").symlink_to(Path(zmpkit.derive.__file__).resolve().parent)
+    shutil.copytree(GENERATED, tmp_path / "generated")
+    return tmp_path
+
+
+def _tree(path):
+    return {p.name: p.read_bytes() for p in sorted(path.iterdir())}
+
+
+def test_run_checks_a_model_against_generated_and_finds_it_up_to_date(checkout):
+    lines = []
+    assert regen.run(checkout, "point_mass", check=True, out=lines.append) == 0
+    assert lines[0] == f"zmpkit regenerate: {checkout}"
+    assert lines[1].startswith("  point_mass   ") and " functions derived and generated " in lines[1]
+    n = len(_tree(checkout / "generated"))
+    assert lines[2].startswith(f"generated/ is up to date ({n} files, ") and len(lines) == 3
+
+
+def test_run_rewrites_a_model_byte_for_byte_and_says_what_it_wrote(checkout):
+    before = _tree(checkout / "generated")
+    (checkout / "generated" / "point_mass.c").write_text("/* edited */\n")
+    (checkout / "generated" / "manifest.json").write_bytes(before["manifest.json"])
+    lines = []
+    with pytest.raises(regen.RegenerateError, match=r"generated/point_mass.c differs from its digest in the manifest"):
+        regen.run(checkout, "prismatic", check=False, build=False, out=lines.append)
+    assert _tree(checkout / "generated")["point_mass.c"] == b"/* edited */\n"  # nothing was changed
+    lines.clear()
+    assert regen.run(checkout, "point_mass", check=False, build=False, out=lines.append) == 0
+    assert _tree(checkout / "generated") == before
+    assert lines[-2].startswith(f"  wrote generated/ ({len(before)} files, 1 changed)  ")
+    assert lines[-1].startswith("done in ") and lines[-1].endswith(" s")
+    assert not any(p.name.startswith(".") and p.name != ".regenerate.lock" for p in checkout.iterdir())
+
+
+def test_the_child_runs_its_arguments_and_makes_any_failure_one_line(checkout, capsys):
+    assert regen.child(checkout, ["--check", "--model", "point_mass"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0] == f"zmpkit regenerate: {checkout}" and out[-1].startswith("generated/ is up to date (")
+    assert regen.child(checkout, ["--check", "--model", "no_such_model"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("zmpkit regenerate: error: ") and "no_such_model" in err[0]
+    assert err[0].endswith("; generated/ is unchanged")
+
+
+def test_spawn_derives_in_a_fresh_interpreter_on_the_checkouts_code(checkout, capfd):
+    assert regen.spawn(checkout, ["--check", "--model", "point_mass"]) == 0
+    out = capfd.readouterr().out.splitlines()
+    assert out[0] == f"zmpkit regenerate: {checkout}" and out[-1].startswith("generated/ is up to date (")
