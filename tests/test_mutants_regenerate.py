@@ -485,3 +485,26 @@ def test_spawn_derives_in_a_fresh_interpreter_on_the_checkouts_code(checkout, ca
     assert regen.spawn(checkout, ["--check", "--model", "point_mass"]) == 0
     out = capfd.readouterr().out.splitlines()
     assert out[0] == f"zmpkit regenerate: {checkout}" and out[-1].startswith("generated/ is up to date (")
+
+
+def test_rebuild_runs_setup_py_in_place_and_names_a_failed_builds_first_error(tmp_path):
+    """rebuild runs ROOT's setup.py build_ext --inplace there; a failure is one line naming the build's
+    first error and the log, which holds the command and all it printed."""
+    (tmp_path / "setup.py").write_text("import sys, pathlib; pathlib.Path('argv').write_text(' '.join(sys.argv[1:]))\n")
+    regen.rebuild(tmp_path)
+    assert (tmp_path / "argv").read_text() == "-q build_ext --inplace"
+    (tmp_path / "setup.py").write_text("import sys\nprint('compiling')\nprint('a.c:1: warning: w', file=sys.stderr)\n"
+                                       "print('a.c:2: Error: no such type', file=sys.stderr)\nsys.exit(1)\n")
+    log = tmp_path / "build" / "regenerate-build.log"
+    with pytest.raises(regen.RegenerateError) as raised:
+        regen.rebuild(tmp_path)
+    assert str(raised.value) == (f"building the runtime failed (a.c:2: Error: no such type); generated/ is written "
+                                 f"but the compiled runtime is stale; the build's output is in {log}")
+    assert log.read_text() == (f"$ {sys.executable} setup.py -q build_ext --inplace\ncompiling\n\n"
+                               "a.c:1: warning: w\na.c:2: Error: no such type\n")
+    (tmp_path / "setup.py").write_text("import sys\nprint('  last words  ')\nsys.exit(3)\n")
+    with pytest.raises(regen.RegenerateError, match=r"^building the runtime failed \(last words\); "):
+        regen.rebuild(tmp_path)
+    (tmp_path / "setup.py").write_text("import sys\nsys.exit(3)\n")
+    with pytest.raises(regen.RegenerateError, match=r"^building the runtime failed \(no output\); "):
+        regen.rebuild(tmp_path)
