@@ -147,3 +147,23 @@ def test_a_function_too_big_to_expand_keeps_its_derived_form_among_the_candidate
     assert "normal form" in small and small["normal form"] == ([], [sp.sin(x) * y])
     chosen = compact.compact_function(outputs)
     assert [s.subs(list(reversed(chosen[0]))) for s in chosen[1]] == outputs
+
+
+def test_pi_is_a_zk_real_literal_in_the_typed_c():
+    import sympy as sp
+
+    from zmpkit.derive.codegen import c_emit
+    x = sp.Symbol("x", real=True)
+    assert c_emit._Printer({x: "q[0]"}).doprint(sp.pi * x) == "ZK_C(3.141592653589793)*q[0]"
+
+
+def test_form_counts_counts_a_forms_arithmetic_and_trig():
+    """x y + sin x and 2 cos x: a product, a sum and a doubling; sin and cos of one angle, one call
+    (the sin/cos pair), as benchmarks/compact_forms.py reports them."""
+    import sympy as sp
+
+    from zmpkit.derive.codegen import compact
+    x, y = sp.symbols("x y", real=True)
+    form = compact.compact_function([x * y + sp.sin(x), 2 * sp.cos(x)])
+    counts = compact.form_counts(form)
+    assert (counts["arithmetic"], counts["trig"], counts["trig_calls"]) == (3, 2, 1)

@@ -246,7 +246,3 @@ def manifest_tables():
              for kind, layout in KINDS.items()}
     return {"rollouts": kinds, "events": [{"code": i, "name": n, "doc": d} for i, (n, d) in enumerate(EVENTS)],
             "max_samples": MAX_SAMPLES}
-
-
-def c_name(name):
-    return name.upper()
