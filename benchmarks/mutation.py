@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import argparse
 import fnmatch
+import hashlib
 import json
 import os
 import random
@@ -105,9 +106,23 @@ def stage_python(fresh, tests=None):
 HOOKS = ROOT / "benchmarks" / "mutation_hooks"
 
 
+def _recollect_if_hooks_changed(stage):
+    """Which tests call which function depends on the hooks: stats recorded with others are removed,
+    so that mutmut records them again (the mutants' results are kept; --survivors reruns those)."""
+    digest = hashlib.sha256(b"".join(p.read_bytes() for p in sorted(HOOKS.glob("*.py")))).hexdigest()
+    stats, seen = stage / "mutants" / "mutmut-stats.json", stage / "hooks.sha256"
+    if stats.exists() and (not seen.exists() or seen.read_text() != digest):
+        print("mutmut: benchmarks/mutation_hooks changed since the stats were recorded: recording them again",
+              flush=True)
+        stats.unlink()
+    seen.write_text(digest)
+
+
 def mutmut(stage, *args, capture=False):
     hook = stage / "_subprocess"
-    shutil.copytree(HOOKS, hook, ignore=IGNORE, dirs_exist_ok=True)
+    if args[0] == "run":  # (not while another run of the stage may be reading them)
+        shutil.copytree(HOOKS, hook, ignore=IGNORE, dirs_exist_ok=True)
+        _recollect_if_hooks_changed(stage)
     # mutants/src must exist before mutmut starts: a PYTHONPATH entry missing at start-up stays
     # missing for that interpreter (its import cache), so zmpkit would be imported unmutated (from
     # the checkout's editable install) by the stats run and the workers forked from it, while the

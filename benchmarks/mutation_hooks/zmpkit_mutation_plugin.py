@@ -3,6 +3,9 @@
 
 - Stats run: the functions the test's python subprocesses called (see sitecustomize.py here) count
   as called by that test, so a function reached only through ``zmpkit ...`` gets its tests.
+- Stats run: what runs at import (decorators, the models' declarations, module constants) runs
+  while pytest collects, before any test, and mutmut would give it to the first test only; it is
+  recorded for every test, since each test runs on what was imported with the mutant active.
 - Stats run: every ``lru_cache`` of zmpkit is cleared before each test, so that a function a cached
   result hides (a derivation's, ``derive.model``'s) is recorded for every test that needs it, not
   for the first one only. (A module-scoped fixture's work is still recorded for its first test.)
@@ -33,6 +36,16 @@ def pytest_unconfigure(config):
         shutil.rmtree(hits_dir, ignore_errors=True)
 
 
+_AT_IMPORT = set()  # the functions called while the test modules were collected
+
+
+def pytest_collection_finish(session):
+    if os.environ.get("ZMPKIT_MUTMUT_HITS"):
+        from mutmut.state import state
+
+        _AT_IMPORT.update(state()._stats)
+
+
 def pytest_runtest_setup(item):
     if os.environ.get("ZMPKIT_MUTMUT_HITS"):
         for name, module in list(sys.modules.items()):
@@ -49,6 +62,7 @@ def pytest_runtest_teardown(item, nextitem):
         return
     from mutmut.state import state
 
+    state()._stats.update(_AT_IMPORT)
     for path in Path(hits_dir).glob("*.txt"):
         state()._stats.update(path.read_text().split())
         path.unlink()
