@@ -140,6 +140,16 @@ def test_a_vertical_scale_that_changes_sign_is_named():
         leg.zmp_constraint
 
 
+def test_the_sign_of_the_vertical_scale_is_read_on_a_5_by_5_grid_of_the_declared_samples():
+    """The postures it is read at: the midpoints of 5 equal parts of each coordinate's sample range
+    (a in (0.1, 0.9), b in (-0.9, -0.1)), every pair; a value the expression cannot take is skipped."""
+    leg = derive.Leg(declare())
+    mids = lambda lo, hi: [lo + (hi - lo) * (k + 0.5) / 5 for k in range(5)]  # noqa: E731
+    expected = [pa + 10 * pb for pa in mids(0.1, 0.9) for pb in mids(-0.9, -0.1)]
+    assert leg._at_working_postures(a + 10 * b) == pytest.approx(expected, rel=0, abs=1e-15)
+    assert len(leg._at_working_postures(1 / (a - 0.18))) == 20  # a = 0.18: a division by zero
+
+
 def test_reduced_dynamics_that_depend_on_velocities_are_named():
     leg = derive.Leg(declare())
     da = leg.velocities[0]
