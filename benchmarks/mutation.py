@@ -4,7 +4,7 @@ mutants of the Jinja templates that render the C (benchmarks/template_mutants.to
     pip install -e ".[dev,mutation]"
     python benchmarks/mutation.py                          # everything (about 10 h on two cores)
     python benchmarks/mutation.py --python --resume        # go on with the python mutants not run yet
-    python benchmarks/mutation.py --survivors              # the survivors again (after new tests)
+    python benchmarks/mutation.py --survivors              # survivors and untested again (new tests)
     python benchmarks/mutation.py --report                 # the score so far, running nothing
     python benchmarks/mutation.py --python 'zmpkit.runtime.walk.*' 'zmpkit.derive.trig.*'
     python benchmarks/mutation.py --templates              # the template mutants only
@@ -359,8 +359,9 @@ def main(argv=None):
     parser.add_argument("--max-children", type=int, default=os.cpu_count() or 2)
     parser.add_argument("--resume", action="store_true", help="keep build/mutation/python and mutmut's results in it")
     parser.add_argument("--survivors", action="store_true",
-                        help="run again, by name, every python mutant that survived in build/mutation/python "
-                             "(mutmut runs a mutant once and keeps its result: a test written since is not run on it)")
+                        help="run again, by name, every python mutant that survived or had no test in "
+                             "build/mutation/python (mutmut runs a mutant once and keeps its result: a test "
+                             "written since is not run on it)")
     parser.add_argument("--report", action="store_true",
                         help="run nothing: the score of the python mutants mutmut has run so far (in build/mutation/python)")
     parser.add_argument("--test-timeout", type=float, default=900, help="seconds for a template mutant's tests")
@@ -370,9 +371,10 @@ def main(argv=None):
     if args.survivors and not (WORK / "python" / "mutants").is_dir():
         raise SystemExit(f"error: --survivors: no mutmut run in {WORK / 'python'} to take them from")
     if args.survivors:
-        args.python = sorted(n for n, status in python_results(WORK / "python").items() if status == "survived")
+        args.python = sorted(n for n, status in python_results(WORK / "python").items()
+                             if status in ("survived", "no tests"))
         args.resume = True
-        print(f"mutmut: the {len(args.python)} survivors again", flush=True)
+        print(f"mutmut: the {len(args.python)} survivors and mutants without a test again", flush=True)
         if not args.python:
             return 0
     if args.report:
