@@ -79,11 +79,8 @@ def stage_python(fresh, tests=None):
     if fresh and stage.exists():
         shutil.rmtree(stage)
     src = stage / "src" / "zmpkit"
-    if not src.exists():
-        src.mkdir(parents=True)
-        shutil.copytree(ROOT / "derive", src / "derive", ignore=IGNORE)
-        # symlinks=False: the in-place build's manifest.json link becomes a copy of the manifest
-        shutil.copytree(ROOT / "runtime", src / "runtime", ignore=IGNORE)
+    for name in ("derive", "runtime"):  # on --resume, the files changed since (mutmut re-mutates those)
+        _refresh(ROOT / name, src / name)
     for name in STAGED:  # refreshed on --resume too (mutmut copies them on into mutants/)
         source = ROOT / name
         if source.is_dir():
@@ -99,6 +96,24 @@ def stage_python(fresh, tests=None):
         assert n == 1, "pyproject.toml has no [tool.mutmut] pytest_add_cli_args_test_selection"
         pyproject.write_text(text)
     return stage
+
+
+def _refresh(source, dest):
+    """Copy the tree ``source`` to ``dest``, writing only the files that differ (an unchanged file
+    keeps its time, so mutmut keeps its mutants and their results) and removing the files that
+    ``source`` no longer has. Symlinks are followed: the in-place build's manifest.json link becomes
+    a copy of the manifest."""
+    wanted = {p.relative_to(source) for p in source.rglob("*") if p.is_file() and "__pycache__" not in p.parts
+              and p.suffix != ".pyc"}
+    for rel in sorted(wanted):
+        target = dest / rel
+        if not target.is_file() or target.read_bytes() != (source / rel).read_bytes():
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(source / rel, target)
+    if dest.exists():
+        for stale in [p for p in dest.rglob("*") if p.is_file() and "__pycache__" not in p.parts
+                      and p.relative_to(dest) not in wanted]:
+            stale.unlink()
 
 
 # First on the run's PYTHONPATH: sitecustomize.py (for the python processes a test starts) and
