@@ -81,3 +81,17 @@ def test_a_bad_run_of_a_sweep_is_named_by_its_index_and_values():
     with pytest.raises(ValueError) as info:
         sweeps.sweep("articulated", grid={"v_ref": [0.1, -1.0], "steps": [2]})
     assert str(info.value) == "run 1 (v_ref=-1.0, steps=2): option 'v_ref' = -1 is out of range (expected > 0 and <= 10)"
+
+
+@pytest.mark.parametrize("spec,says", [
+    (("gauss", 0.1, 0.2), "expected (kind, *args) with kind one of uniform, loguniform, normal, integers, choice, "
+                          "got ('gauss', 0.1, 0.2)"),
+    (("choice", "ab"), "choice takes a non-empty list of values, got ('ab',)"),  # a string is not a list
+    (("uniform", True, 2.0), "uniform takes LO, HI with LO < HI, got (True, 2.0)"),  # a bool is not a number
+    (("uniform", "0.1", 0.2), "uniform takes LO, HI with LO < HI, got ('0.1', 0.2)"),
+    (("uniform", float("nan"), 0.2), "uniform takes LO, HI with LO < HI, got (nan, 0.2)"),
+])
+def test_a_bad_sample_spec_is_refused_in_one_line_naming_it(spec, says):
+    with pytest.raises(ValueError) as info:
+        sweeps.sweep("articulated", samples={"v_ref": spec}, n_samples=2)
+    assert str(info.value) == f"sample option 'v_ref': {says}"
