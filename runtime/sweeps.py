@@ -210,9 +210,9 @@ def _plain(value):
     return value.item() if isinstance(value, np.generic) else value
 
 
-def _simulate_options(name, fixed, values, index):
-    """simulate's options for one run: ``OVERRIDES.NAME`` entries folded into the dict ``OVERRIDES``
-    (over the fixed one); checked."""
+def _simulate_options(name, fixed, values, index=None):
+    """simulate's options for one run (``index``; None: the fixed options alone): ``OVERRIDES.NAME``
+    entries folded into the dict ``OVERRIDES`` (over the fixed one); checked."""
     given = {**fixed, **values}
     options = {key: value for key, value in given.items() if _split(name, key) is None}
     for key, value in given.items():
@@ -225,7 +225,7 @@ def _simulate_options(name, fixed, values, index):
     try:
         walk_options(name, **options)
     except (ValueError, TypeError) as exc:
-        raise ValueError(f"run {index} ({_describe(values)}): {exc}") from None
+        raise ValueError(str(exc) if index is None else f"run {index} ({_describe(values)}): {exc}") from None
     return options
 
 
@@ -353,8 +353,8 @@ def write_csv(table, path):
 def default_gait(name, keys, **fixed):
     """The value of each option in ``keys`` in the gait the sweep varies (defaults plus ``fixed``); a
     parameter not overridden is the model's (for a biped's controller: the plant's, its default)."""
-    opts = walk_options(name, **_simulate_options(name, fixed, {}, 0))
-    parameters = load(name, **opts.get("params", {})).parameters
+    opts = walk_options(name, **_simulate_options(name, fixed, {}))
+    parameters = load(name, **opts["params"]).parameters
 
     def value(key):
         split = _split(name, key)

@@ -222,3 +222,15 @@ def test_progress_bar_counts_every_run(capsys):
     assert "sweep: 100%" in err and "3/3" in err and ("run/s" in err or "s/run" in err)  # counted in runs
     runtime.sweep("articulated", grid={"steps": [1, 2, 3]}, workers=2)  # short sweeps: no bar by default
     assert capsys.readouterr().err == ""
+
+
+def test_default_gait_refuses_a_bad_fixed_option_naming_it_and_reads_every_override():
+    """A bad fixed option is named as simulate names it (no run is involved); a per-coordinate
+    option that differs between coordinates is the list, one equal on all is that number."""
+    with pytest.raises(ValueError) as info:
+        sweeps.default_gait("articulated", ["v_ref"], v_ref=-1)
+    assert str(info.value) == "option 'v_ref' = -1 is out of range (expected > 0 and <= 10)"
+    assert sweeps.default_gait("articulated_biped", ["viscous", "coulomb"], viscous=[0.1, 0.2, 0.3, 0.4],
+                               coulomb=[0.2] * 4) == [[0.1, 0.2, 0.3, 0.4], 0.2]
+    assert sweeps.default_gait("articulated_biped", ["params.m_link"]) == [
+        runtime.load("articulated_biped").parameters["m_link"]]
