@@ -21,3 +21,18 @@ def test_biped_constraint_result_is_a_dot_tau_equals_c(name):
     eq = dict((title, expr) for title, _, expr in system.results())["ZMP constraint a . tau = c"]
     assert eq.rhs == c
     assert [sp.expand(eq.lhs.diff(t) - a[i]) for i, t in enumerate(system.torques)] == [0] * len(system.torques)
+
+
+def test_each_result_is_printed_under_its_equations_or_as_derived():
+    """``[eq N]`` for the paper's equations, a section as it is named, ``[derived]`` for a result the
+    paper has no equation for; SymPy's plain text by default, LaTeX on request."""
+    import re
+
+    from zmpkit.derive import report
+    assert re.findall(r"^\[([^\]]*)\] ", report.render("point_mass"), re.M) == [
+        "eq 7", "eq 8", "Section 2", "eq 9", "eq 10", "eq 12", "eq 13", "eq 14", "eq 15", "eq 16", "eq 18"]
+    text = report.render("articulated")
+    assert text.startswith("[derived] trunk kinematics (x, y):\n    Matrix([\n[l*(sin(theta1) + sin(theta2))],")
+    assert "\n[eq 19-20] inverse dynamics tau(q, dq, ddq):\n    Eq(Matrix([" in text
+    latex = report.render("articulated", latex=True)
+    assert latex.startswith("[derived] trunk kinematics (x, y):\n    \\left[\\begin{matrix}l \\left(\\sin{")
