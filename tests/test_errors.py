@@ -148,6 +148,10 @@ def test_the_sign_of_the_vertical_scale_is_read_on_a_5_by_5_grid_of_the_declared
     expected = [pa + 10 * pb for pa in mids(0.1, 0.9) for pb in mids(-0.9, -0.1)]
     assert leg._at_working_postures(a + 10 * b) == pytest.approx(expected, rel=0, abs=1e-15)
     assert len(leg._at_working_postures(1 / (a - 0.18))) == 20  # a = 0.18: a division by zero
+    # a coordinate declared with neither a sample range nor limits is read over [-1, 1]
+    free = derive.Leg(declare(coordinates=(Coordinate(a, "rad"), Coordinate(b, "rad", limits=(-0.5, 0.5)))))
+    expected = [pa + 10 * pb for pa in mids(-1.0, 1.0) for pb in mids(-0.5, 0.5)]
+    assert free._at_working_postures(a + 10 * b) == pytest.approx(expected, rel=0, abs=1e-15)
 
 
 def test_reduced_dynamics_that_depend_on_velocities_are_named():
@@ -227,5 +231,7 @@ def test_a_singular_joint_map_is_named():
 
 def test_a_body_fixed_in_no_link_is_named():
     leg = derive.Leg(declare(bodies=(Body("trunk", m, TWO_LINKS), Body("loose", m, (l * sp.sin(a) * sp.cos(b), l)))))
-    with pytest.raises(DerivationError, match="test_leg: body loose moves with no link of the MuJoCo chain"):
+    with pytest.raises(DerivationError) as raised:
         chain(leg).attachments
+    assert str(raised.value) == ("test_leg: body loose moves with no link of the MuJoCo chain (its centre is fixed "
+                                 "in no link frame, nor at a fixed share of a telescopic segment)")

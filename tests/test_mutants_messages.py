@@ -60,6 +60,7 @@ def test_derive_prints_each_leg_result_under_its_title_and_equations(name):
     # the trunk's accelerations printed as the real symbols xdd, ydd
     xdd, ydd = sp.symbols("xdd ydd", real=True)
     assert exprs["reduced trunk dynamics (xdd, ydd)(q, delta, u)"] == sp.Eq(sp.Matrix([xdd, ydd]), leg.reduced_dynamics)
+    assert exprs["ZMP constraint a(q, delta) . tau = 0"] == sp.Eq((leg.zmp_constraint * tau)[0], 0)
 
 
 def test_a_model_without_a_rollout_is_refused_listing_those_that_run(monkeypatch):

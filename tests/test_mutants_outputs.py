@@ -146,7 +146,8 @@ def test_figure3_plots_the_closed_form_the_simulation_and_the_ramp_as_labelled(t
     from PIL import Image
     t = np.linspace(0.0, 1.0, 5)
     section2, simulated = (t, t ** 2, 0.1 * t), (t[::2], t[::2] ** 2 + 0.01)
-    fig = plots.figure3(section2, simulated, tmp_path / "f3.png")
+    with matplotlib.rc_context({"savefig.dpi": 72}):  # its own 100 dpi, whatever the user's matplotlibrc says
+        fig = plots.figure3(section2, simulated, tmp_path / "f3.png")
     (ax,) = fig.axes
     assert tuple(fig.get_size_inches()) == (7, 4) and Image.open(tmp_path / "f3.png").size == (700, 400)
     curves = {"x(t), Section 2 closed form": (section2[:2], "-"), "x, simulated (eq 8, RK4)": (simulated, "--"),

@@ -95,3 +95,15 @@ def test_a_bad_sample_spec_is_refused_in_one_line_naming_it(spec, says):
     with pytest.raises(ValueError) as info:
         sweeps.sweep("articulated", samples={"v_ref": spec}, n_samples=2)
     assert str(info.value) == f"sample option 'v_ref': {says}"
+
+
+def test_each_kind_draws_from_its_range_and_the_bounds_are_checked_as_documented():
+    """loguniform: exp of a uniform draw between the logs of its bounds (any 0 < LO < HI); uniform:
+    any LO < HI, negative ones too; LO = HI is refused."""
+    def draw(spec, seed=7):
+        return np.asarray(sweeps._draw(np.random.default_rng(seed), "k", spec, 5))
+    expected = np.exp(np.random.default_rng(7).uniform(np.log(0.5), np.log(2.0), 5))
+    np.testing.assert_allclose(draw(("loguniform", 0.5, 2.0)), expected, rtol=1e-15)
+    np.testing.assert_allclose(draw(("uniform", -1.0, -0.5)), np.random.default_rng(7).uniform(-1.0, -0.5, 5), rtol=0)
+    with pytest.raises(ValueError, match=r"^sample option 'k': uniform takes LO, HI with LO < HI, got \(0.2, 0.2\)$"):
+        draw(("uniform", 0.2, 0.2))
