@@ -235,3 +235,22 @@ def test_a_body_fixed_in_no_link_is_named():
         chain(leg).attachments
     assert str(raised.value) == ("test_leg: body loose moves with no link of the MuJoCo chain (its centre is fixed "
                                  "in no link frame, nor at a fixed share of a telescopic segment)")
+
+
+def test_a_rigid_body_at_a_share_of_a_telescopic_segment_rides_its_slide_tilted_by_its_angle():
+    """prismatic with a shank of inertia I at half the leg's length, turned 0.3 rad off the leg: a
+    share slide of ratio 1/2 carries it, tilted 0.3; a body whose angle off the leg varies (2 theta)
+    is fixed in no link."""
+    from zmpkit.derive.models.prismatic import GEOMETRY as P, l as length, m as mass, theta
+
+    inertia = sp.Symbol("I", positive=True)
+
+    def leg(angle):
+        shank = Body("shank", mass, (length / 2 * sp.sin(theta), length / 2 * sp.cos(theta)), angle, inertia)
+        return derive.Leg(dataclasses.replace(P, parameters=P.parameters + (Parameter(inertia, "kg*m^2", 1e-3),),
+                                              bodies=(Body("trunk", mass, P.trunk), shank)))
+    c = chain(leg(theta + sp.Rational(3, 10)))
+    assert c.attachments == [(1, 0, 0, 0), (2, 0, 0, sp.Rational(3, 10))]
+    assert c._couplings == [{"name": "share0_0", "joint": "slide0", "segment": 0, "ratio": 0.5}]
+    with pytest.raises(DerivationError, match="prismatic: body shank moves with no link of the MuJoCo chain"):
+        chain(leg(2 * theta)).attachments
