@@ -115,3 +115,15 @@ def test_every_help_is_a_phrase_in_lower_case():
     for name, command in cli.build_parser()._subparsers._group_actions[0].choices.items():
         for action in command._actions:
             assert action.help and action.help[0].islower(), (name, action.option_strings, action.help)
+
+
+def test_derive_prints_each_point_mass_result_under_its_title_and_equation():
+    results = derive.model("point_mass").results()
+    assert [(title, eqs) for title, eqs, _ in results] == [
+        ("ZMP of the point mass", "7"), ("ZMP at constant height", "8"),
+        ("x(t) for a ZMP ramp, alpha = sqrt(y/g)", "Section 2"), ("vertical law f_y", "9"),
+        ("vertical closed loop (= 0)", "10"), ("beta", "12"), ("horizontal dynamics (= 0)", "13"),
+        ("velocity law delta", "14"), ("Lyapunov function V", "15"), ("dV/dt along eqs 13-14", "16"),
+        ("regulation law delta", "18")]
+    trajectory = results[2][2]
+    assert str(trajectory.lhs) == "x(t)"  # the unknown function of Section 2 is x
