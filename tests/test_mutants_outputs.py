@@ -158,3 +158,49 @@ def test_figure3_plots_the_closed_form_the_simulation_and_the_ramp_as_labelled(t
         assert line.get_linestyle() == style
     assert [text.get_text() for text in ax.get_legend().get_texts()] == list(curves)
     assert (ax.get_xlabel(), ax.get_ylabel()) == ("t [s]", "[m]")
+
+
+def test_feasibility_map_draws_each_event_with_its_marker_and_names_what_it_shows(tmp_path):
+    """The runs of each event one scatter, in the order of the event codes, its marker SHAPES[code]
+    and its label the event and its count; viridis over the colour column's finite range (0-1 when
+    it has none), black edges; the colour bar labelled as LABELS says; a table read from CSV (text)
+    plots as numbers; the default gait a red cross; 8 x 5.5 in at 100 dpi; a missing column named.
+    (A run whose colour is NaN is drawn by no marker: matplotlib masks it.)"""
+    import matplotlib.pyplot as plt
+    from PIL import Image
+
+    from zmpkit.runtime import sweep_plot
+    codes = walk.event_names()
+    events = [codes[2], codes[0], codes[2], codes[2]]
+    table = {"v_ref": ["0.1", "0.2", "0.3", "0.4"], "step_length": [0.05, 0.06, 0.07, 0.08],
+             "steps": [1.0, 2.0, np.nan, 40.0], "zmp_margin_min": [np.nan] * 4, "event": events}
+    with matplotlib.rc_context({"savefig.dpi": 72}):
+        fig = sweep_plot.feasibility_map(table, "v_ref", "step_length", default=(0.25, 0.065), path=tmp_path / "f.png")
+    assert tuple(fig.get_size_inches()) == (8, 5.5) and Image.open(tmp_path / "f.png").size == (800, 550)
+    ax, bar = fig.axes
+    first, second = ax.collections
+    assert (first.get_label(), second.get_label()) == (f"{codes[0]} (1)", f"{codes[2]} (3)")
+    assert first.get_offsets().tolist() == [[0.2, 0.06]]
+    assert np.asarray(second.get_offsets().data).tolist() == [[0.1, 0.05], [0.3, 0.07], [0.4, 0.08]]
+    for scatter, code in ((first, 0), (second, 2)):
+        marker = matplotlib.markers.MarkerStyle(sweep_plot.SHAPES[code])
+        assert (scatter.get_paths()[0].vertices == marker.get_path().transformed(marker.get_transform()).vertices).all()
+        assert scatter.cmap.name == "viridis" and (scatter.norm.vmin, scatter.norm.vmax) == (1.0, 40.0)
+        assert scatter.get_sizes().tolist() == [60.0] and scatter.get_linewidths().tolist() == [0.4]
+        assert scatter.get_edgecolors().tolist() == [[0.0, 0.0, 0.0, 1.0]]
+    assert bar.get_ylabel() == "steps walked"
+    scale = bar._colorbar.mappable  # the colour bar's own scale: the runs' one
+    assert scale.cmap.name == "viridis" and (scale.norm.vmin, scale.norm.vmax) == (1.0, 40.0)
+    (cross,) = [line for line in ax.get_lines() if line.get_label() == "default gait"]
+    assert cross.get_color() == "red" and cross.get_markeredgewidth() == 2.5
+    plt.close(fig)
+    fig = sweep_plot.feasibility_map(table, "v_ref", "step_length", color="zmp_margin_min")
+    assert {(c.norm.vmin, c.norm.vmax) for c in fig.axes[0].collections} == {(0.0, 1.0)}  # no finite value
+    assert fig.axes[1].get_ylabel() == "least ZMP margin to the sole's edge [m]"
+    plt.close(fig)
+    fig = sweep_plot.feasibility_map({**table, "k_px": [0.1, 0.2, 0.3, 0.4]}, "v_ref", "step_length", color="k_px")
+    assert fig.axes[1].get_ylabel() == "k_px"  # a column LABELS does not name is its own label
+    plt.close(fig)
+    with pytest.raises(ValueError) as info:
+        sweep_plot.feasibility_map(table, "v_ref", "k_px")
+    assert str(info.value) == "the table has no column 'k_px'; columns: v_ref, step_length, steps, zmp_margin_min, event"

@@ -107,3 +107,15 @@ def test_each_kind_draws_from_its_range_and_the_bounds_are_checked_as_documented
     np.testing.assert_allclose(draw(("uniform", -1.0, -0.5)), np.random.default_rng(7).uniform(-1.0, -0.5, 5), rtol=0)
     with pytest.raises(ValueError, match=r"^sample option 'k': uniform takes LO, HI with LO < HI, got \(0.2, 0.2\)$"):
         draw(("uniform", 0.2, 0.2))
+
+
+def test_a_grid_spec_of_one_value_or_an_infinite_bound_and_its_one_line():
+    assert sweeps.parse_grid("v_ref=0.2:0.3:1") == ("v_ref", [0.2])  # N = 1: LO alone
+    assert sweeps.parse_grid("v_ref=0.2:0.3:2") == ("v_ref", [0.2, 0.3])
+    for text in ("v_ref=0.1:inf:3", "v_ref=nan:0.2:3"):
+        with pytest.raises(ValueError) as info:
+            sweeps.parse_grid(text)
+        assert str(info.value) == (f"--grid {text!r}: expected OPTION=LO:HI:N (N >= 1 values from LO to HI) "
+                                   "or OPTION=A,B,C")
+    with pytest.raises(ValueError, match=r"^--grid 'v_ref': expected OPTION=SPEC$"):
+        sweeps.parse_grid("v_ref")
