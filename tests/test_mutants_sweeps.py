@@ -119,3 +119,58 @@ def test_a_grid_spec_of_one_value_or_an_infinite_bound_and_its_one_line():
                                    "or OPTION=A,B,C")
     with pytest.raises(ValueError, match=r"^--grid 'v_ref': expected OPTION=SPEC$"):
         sweeps.parse_grid("v_ref")
+
+
+@pytest.mark.parametrize("argv,says", [
+    (["--set", "steps"], "--set 'steps': expected OPTION=SPEC"),
+    (["--csv", "/nonexistent/x.csv"], "--csv /nonexistent/x.csv: the directory /nonexistent does not exist"),
+    (["--grid", "step_length=0.1,0.12", "--plot", "/nonexistent/x.png"],
+     "--plot /nonexistent/x.png: the directory /nonexistent does not exist"),
+])
+def test_the_commands_bad_flags_are_named_before_any_run(argv, says, capsys, monkeypatch):
+    monkeypatch.setattr(sweeps, "sweep", lambda *a, **k: pytest.fail("swept before the flags were checked"))
+    assert cli.main(["sweep", "prismatic", "--grid", "v_ref=0.1,0.2", *argv]) == 2
+    assert capsys.readouterr().err.strip() == f"zmpkit: error: {says}"
+
+
+def test_the_command_hands_sweep_its_options_and_prints_what_ended_how(capsys, monkeypatch):
+    """Every option of zmpkit sweep reaches runtime.sweep; the line it prints counts each event and
+    the rollouts a second of the wall time it measured."""
+    calls = []
+
+    def fake_sweep(name, **options):
+        calls.append((name, options))
+        time.sleep(0.2)
+        return {"event": np.array(["none", "fall", "none"]), "v_ref": [0.1, 0.2, 0.3]}
+
+    monkeypatch.setattr(sweeps, "sweep", fake_sweep)
+    assert cli.main(["sweep", "prismatic", "--grid", "v_ref=0.1:0.3:3", "--sample", "k_vx=uniform:0.1:0.2",
+                     "--n-samples", "3", "--seed", "4", "--workers", "1", "--set", "steps=2"]) == 0
+    assert calls == [("prismatic", {"grid": {"v_ref": [0.1, 0.2, 0.3]}, "samples": {"k_vx": ("uniform", 0.1, 0.2)},
+                                    "n_samples": 3, "seed": 4, "workers": 1, "client": None, "steps": 2})]
+    found = re.fullmatch(r"3 runs of prismatic in ([0-9.]+) s \(([0-9]+) rollouts/s\); ended: fall 1, none 2\n",
+                         capsys.readouterr().out)
+    assert found
+    wall, rate = float(found.group(1)), int(found.group(2))
+    assert wall >= 0.2 and abs(rate - 3 / wall) <= 0.1 * 3 / wall + 1
+
+
+def test_the_command_connects_to_the_dask_scheduler_it_is_given_and_closes_it(capsys, monkeypatch):
+    import sys
+    import types
+
+    made = []
+
+    class Client:
+        def __init__(self, address):
+            made.append(address)
+            self.closed = False
+
+        def close(self):
+            self.closed = True
+
+    monkeypatch.setitem(sys.modules, "distributed", types.SimpleNamespace(Client=Client))
+    monkeypatch.setattr(sweeps, "sweep", lambda name, **o: made.append(o["client"]) or {"event": np.array(["none"])})
+    assert cli.main(["sweep", "prismatic", "--grid", "v_ref=0.1", "--dask", "tcp://scheduler:8786"]) == 0
+    address, client = made
+    assert address == "tcp://scheduler:8786" and isinstance(client, Client) and client.closed
