@@ -174,3 +174,47 @@ def test_the_command_connects_to_the_dask_scheduler_it_is_given_and_closes_it(ca
     assert cli.main(["sweep", "prismatic", "--grid", "v_ref=0.1", "--dask", "tcp://scheduler:8786"]) == 0
     address, client = made
     assert address == "tcp://scheduler:8786" and isinstance(client, Client) and client.closed
+
+
+class _Cluster:
+    """A stand-in dask client: records the chunks it is handed, and gives each back as its rows."""
+
+    def __init__(self, nthreads):
+        self._nthreads, self.chunks = nthreads, []
+
+    def nthreads(self):
+        return self._nthreads
+
+    def map(self, fn, names, chunks, pure):
+        assert fn is sweeps.run_chunk and pure is False
+        self.chunks = [list(c) for c in chunks]
+        return [type("Future", (), {"key": i})() for i in range(len(chunks))]
+
+    def gather(self, futures):
+        return [self.chunks[f.key] for f in futures]
+
+    def cancel(self, futures):
+        pass
+
+
+@pytest.mark.parametrize("nthreads,runs,chunk,sizes", [
+    ({"a": 2, "b": 1}, 25, None, [3] * 8 + [1]),  # about 4 tasks a thread: ceil(25 / 12) runs each
+    ({}, 8, None, [2] * 4),                       # no thread reported: counted as 1
+    ({"a": 64}, 5, None, [1] * 5),                # never fewer than 1 run a task
+    ({"a": 2}, 5, 1, [1] * 5),                    # a chunk given: 1 is a whole number >= 1
+])
+def test_a_dask_sweep_is_cut_into_chunks_of_about_four_a_thread(nthreads, runs, chunk, sizes, monkeypatch):
+    import sys
+    import types
+    monkeypatch.setitem(sys.modules, "distributed", types.SimpleNamespace(as_completed=None))
+    cluster = _Cluster(nthreads)
+    rows = sweeps._on_dask(cluster, "articulated", list(range(runs)), chunk, None)
+    assert [len(c) for c in cluster.chunks] == sizes and rows == list(range(runs))
+
+
+def test_an_assignment_splits_at_its_first_equals_and_needs_both_sides():
+    assert sweeps.parse_assignment(" law = a=b ", "--set") == ("law", "a=b")
+    for text in ("=0.1", "v_ref=", "v_ref", " = "):
+        with pytest.raises(ValueError) as info:
+            sweeps.parse_assignment(text, "--set")
+        assert str(info.value) == f"--set {text!r}: expected OPTION=SPEC"
