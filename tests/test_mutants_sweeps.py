@@ -218,3 +218,32 @@ def test_an_assignment_splits_at_its_first_equals_and_needs_both_sides():
         with pytest.raises(ValueError) as info:
             sweeps.parse_assignment(text, "--set")
         assert str(info.value) == f"--set {text!r}: expected OPTION=SPEC"
+
+
+def test_runtime_sweep_sweeps_the_articulated_leg_by_default(monkeypatch):
+    from zmpkit import runtime
+    monkeypatch.setattr(sweeps, "sweep", lambda name, **options: (name, options))
+    assert runtime.sweep(grid={"v_ref": [0.1]}) == ("articulated", {"grid": {"v_ref": [0.1]}})
+
+
+def test_the_version_of_a_checkout_never_installed_says_so(monkeypatch):
+    from importlib import metadata
+
+    from zmpkit import runtime
+
+    def missing(name):
+        raise metadata.PackageNotFoundError(name)
+    monkeypatch.setattr(metadata, "version", missing)
+    assert cli._version() == f"zmpkit (not installed) (generated code {runtime.digest()})"
+
+
+def test_a_walk_that_ended_on_a_nan_is_summarized_over_its_finite_samples():
+    from types import SimpleNamespace
+    nan = float("nan")
+    result = SimpleNamespace(
+        columns={"zmp": None}, zmp=np.array([0.01, 0.02, nan]), delta=np.array([0.0, 0.025, 0.0]),
+        summary={"mean_speed": 0.1, "v_ref": 0.15, "rms_height_error": 1e-3, "time_saturated": 0.0},
+        options={"heel": -0.03, "toe": 0.05}, event=("not_finite", 0.2), t=np.array([0.0, 0.1, 0.2]), steps=1)
+    row = sweeps.summarize(result, model=None)
+    assert row["event"] == "not_finite" and row["zmp_error_max"] == pytest.approx(0.01, abs=1e-15)
+    assert row["zmp_margin_min"] == pytest.approx(0.03, abs=1e-15)  # toe - 0.02

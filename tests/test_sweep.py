@@ -144,7 +144,9 @@ def test_without_pandas_the_table_is_a_dict_of_numpy_columns(monkeypatch, expect
     (dict(samples={"law": ("choice", [])}, n_samples=2), "choice takes"),
     (dict(samples={"v_ref": ("uniform", 0.1, 0.2)}), "samples need n_samples"),
     (dict(samples={"v_ref": ("uniform", 0.1, 0.2)}, grid={"v_ref": [0.1]}, n_samples=2), "both in the grid"),
-    (dict(grid={"v_ref": [0.1]}, workers=0), "workers must be"),
+    (dict(grid={"v_ref": [0.1]}, workers=0), r"^workers must be a whole number >= 1, got 0$"),
+    (dict(grid={"v_ref": [0.1]}, workers=1.5), r"^workers must be a whole number >= 1, got 1.5$"),
+    (dict(grid={"v_ref": [0.1]}, workers=True), r"^workers must be a whole number >= 1, got True$"),
     (dict(grid={"v_ref": [0.1]}, workers=2, client=object()), "with client, the cluster's workers"),
 ])
 def test_bad_input_is_one_line_naming_it(kwargs, match):
