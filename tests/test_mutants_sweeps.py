@@ -247,3 +247,14 @@ def test_a_walk_that_ended_on_a_nan_is_summarized_over_its_finite_samples():
     row = sweeps.summarize(result, model=None)
     assert row["event"] == "not_finite" and row["zmp_error_max"] == pytest.approx(0.01, abs=1e-15)
     assert row["zmp_margin_min"] == pytest.approx(0.03, abs=1e-15)  # toe - 0.02
+
+
+def test_the_default_workers_are_the_cores_this_process_may_use(monkeypatch):
+    import os
+    monkeypatch.setattr(os, "cpu_count", lambda: 8)
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 2, 5}, raising=False)
+    assert sweeps._workers(None) == 3  # the affinity mask (a container's share), not the machine's 8
+    monkeypatch.delattr(os, "sched_getaffinity")
+    assert sweeps._workers(None) == 8  # where there is no affinity (macOS, Windows): every core
+    monkeypatch.setattr(os, "cpu_count", lambda: None)
+    assert sweeps._workers(None) == 1  # and 1 where even that is unknown
