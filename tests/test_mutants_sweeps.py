@@ -258,3 +258,42 @@ def test_the_default_workers_are_the_cores_this_process_may_use(monkeypatch):
     assert sweeps._workers(None) == 8  # where there is no affinity (macOS, Windows): every core
     monkeypatch.setattr(os, "cpu_count", lambda: None)
     assert sweeps._workers(None) == 1  # and 1 where even that is unknown
+
+
+def test_a_run_is_summarized_with_its_own_parameters():
+    """A leg's ZMP is that of its torques (eq 22) through the model of the run's parameters: read
+    with the declared l instead of l = 0.15 it would be 4 mm off delta."""
+    from zmpkit import runtime
+    row = sweeps.run("articulated", {"steps": 2, "params": {"l": 0.15}})
+    r = walk.simulate("articulated", steps=2, params={"l": 0.15})
+    assert row == sweeps.summarize(r, runtime.load("articulated", l=0.15)) and row["zmp_error_max"] < 1e-12
+
+
+def test_runs_are_run_on_this_thread_for_one_worker_and_on_at_most_workers_threads(monkeypatch):
+    import threading
+    seen = []
+
+    def run(name, options):
+        seen.append(threading.get_ident())
+        time.sleep(0.01)
+        return options
+
+    monkeypatch.setattr(sweeps, "run", run)
+    runs = [{"i": i} for i in range(12)]
+    assert sweeps._on_threads("articulated", runs, 1, None) == runs and set(seen) == {threading.get_ident()}
+    seen.clear()
+    assert sweeps._on_threads("articulated", runs, 2, None) == runs
+    assert threading.get_ident() not in seen and len(set(seen)) <= 2
+
+
+def test_the_progress_bar_shows_from_progress_from_runs_and_needs_tqdm_when_asked_for(monkeypatch):
+    import sys
+    assert sweeps._progress(None, sweeps.PROGRESS_FROM - 1) is None and sweeps._progress(False, 10 ** 6) is None
+    bar = sweeps._progress(None, sweeps.PROGRESS_FROM)
+    assert bar is not None and bar.total == sweeps.PROGRESS_FROM
+    bar.close()
+    monkeypatch.setitem(sys.modules, "tqdm.auto", None)  # not installed
+    assert sweeps._progress(None, sweeps.PROGRESS_FROM) is None
+    with pytest.raises(ValueError) as info:
+        sweeps._progress(True, 3)
+    assert str(info.value) == "progress=True needs tqdm: pip install tqdm"
