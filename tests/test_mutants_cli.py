@@ -68,3 +68,14 @@ def test_a_derive_tool_error_is_one_line_naming_the_tool(capsys):
         cli.main(["derive", "no_such_model", "--bogus"])
     assert exit_.value.code == 2
     assert "zmpkit derive" in capsys.readouterr().err
+
+
+def test_derive_help_names_the_command_what_it_does_and_its_argument(capsys):
+    with pytest.raises(SystemExit) as done:
+        cli.main(["derive", "--help"])
+    assert done.value.code == 0
+    out = " ".join(capsys.readouterr().out.split())  # argparse wraps to the terminal's width
+    assert out.startswith("usage: zmpkit derive [-h] [--latex] name ")
+    assert f" {cli.DERIVE_TOOLS['derive']} " in out
+    assert " name a declared model (zmpkit.derive.models()) " in out
+    assert " --latex print LaTeX instead of plain text" in out
