@@ -79,3 +79,10 @@ def test_derive_help_names_the_command_what_it_does_and_its_argument(capsys):
     assert f" {cli.DERIVE_TOOLS['derive']} " in out
     assert " name a declared model (zmpkit.derive.models()) " in out
     assert " --latex print LaTeX instead of plain text" in out
+
+
+def test_derive_latex_prints_latex(capsys):
+    assert cli.main(["derive", "point_mass", "--latex"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("[eq 7] ZMP of the point mass:\n    ") and "\\frac{" in out
+    assert cli.main(["derive", "point_mass"]) == 0 and "\\frac{" not in capsys.readouterr().out

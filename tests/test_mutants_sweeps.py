@@ -297,3 +297,17 @@ def test_the_progress_bar_shows_from_progress_from_runs_and_needs_tqdm_when_aske
     with pytest.raises(ValueError) as info:
         sweeps._progress(True, 3)
     assert str(info.value) == "progress=True needs tqdm: pip install tqdm"
+
+
+def test_a_swept_parameter_joins_the_fixed_overrides_which_must_be_a_dict():
+    options = sweeps._simulate_options("articulated", {"params": {"l": 0.15}}, {"params.m": 1.6}, 0)
+    assert options["params"] == {"l": 0.15, "m": 1.6}
+    with pytest.raises(ValueError) as info:
+        sweeps._simulate_options("articulated", {"params": 3}, {"params.m": 1.6}, 0)
+    assert str(info.value) == "option 'params' must be a dict of parameter overrides, got 3"
+
+
+def test_drawn_values_are_plain_python_numbers():
+    draws = sweeps._draws("articulated", {"v_ref": ("uniform", 0.1, 0.2), "steps": ("integers", 2, 5)}, 3, 0,
+                          {"v_ref", "steps"})
+    assert {type(v) for v in draws["v_ref"]} == {float} and {type(v) for v in draws["steps"]} == {int}
