@@ -311,3 +311,30 @@ def test_drawn_values_are_plain_python_numbers():
     draws = sweeps._draws("articulated", {"v_ref": ("uniform", 0.1, 0.2), "steps": ("integers", 2, 5)}, 3, 0,
                           {"v_ref", "steps"})
     assert {type(v) for v in draws["v_ref"]} == {float} and {type(v) for v in draws["steps"]} == {int}
+
+
+def test_sweep_defaults_to_the_articulated_leg_and_seed_0_and_hands_dask_its_chunk_and_bar(monkeypatch):
+    import sys
+    import types
+    monkeypatch.setattr(sweeps, "run", lambda name, options: {c: name for c in sweeps.COLUMNS})
+    table = sweeps.sweep(samples={"v_ref": ("uniform", 0.1, 0.2)}, n_samples=3, workers=1, progress=False)
+    assert list(table["event"]) == ["articulated"] * 3
+    assert list(table["v_ref"]) == sweeps._draws("articulated", {"v_ref": ("uniform", 0.1, 0.2)}, 3, 0, {"v_ref"})["v_ref"]
+    counted = []
+
+    class Bar:
+        def update(self, n=1):
+            counted.append(n)
+
+        def close(self):
+            pass
+
+    monkeypatch.setattr(sweeps, "_progress", lambda progress, total: Bar())
+    monkeypatch.setitem(sys.modules, "distributed", types.SimpleNamespace(as_completed=iter))
+    cluster = _Cluster({"a": 1})
+    cluster.gather = lambda futures: [[{c: 0 for c in sweeps.COLUMNS}] * len(cluster.chunks[f.key]) for f in futures]
+    sweeps.sweep("articulated", grid={"v_ref": [0.1, 0.12, 0.14, 0.16, 0.18]}, client=cluster, chunk=2)
+    assert [len(c) for c in cluster.chunks] == [2, 2, 1] and sum(counted) == 5
+    with pytest.raises(ValueError) as info:
+        sweeps.sweep("articulated", grid={"v_ref": [0.1]}, client=cluster, workers=2)
+    assert str(info.value) == "workers is for threads on this machine; with client, the cluster's workers run the sweep"
