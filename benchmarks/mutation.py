@@ -220,7 +220,7 @@ def run_python(patterns, max_children, fresh, tests, fraction=None, seed=0, plus
         patterns = sample(generated_mutants(stage, max_children), patterns, fraction, seed)
         print(f"mutmut: a sample of {len(patterns)} mutants ({fraction:.0%} of each module's, seed {seed})", flush=True)
         patterns = sorted(set(patterns) | set(plus))
-    before, started = decided(stage) if (stage / "mutants").is_dir() else 0, time.time()
+    before, started = decided(stage), time.time()
     try:
         proc = mutmut(stage, "run", "--max-children", str(max_children), *patterns)
     finally:  # also when stopped (Ctrl-C): mutmut has kept every result it reached
@@ -339,14 +339,20 @@ def score_table(by_module):
              f"{'not run':>7s} {'other':>6s} {'score':>7s}"]
     total = Counter()
     for module in sorted(by_module):
-        c = Counter()
-        for status in by_module[module]:
-            c["killed" if killed(status) else "not run" if status == "not checked" else status
-              if status in ("survived", "equivalent", "no tests") else "other"] += 1
+        c = Counter(_column(status) for status in by_module[module])
         total.update(c)
         lines.append(_row(module, c))
     lines.append(_row("total", total))
     return lines, total
+
+
+def _column(status):
+    """The score table's column of a mutant's status."""
+    if killed(status):
+        return "killed"
+    if status == "not checked":
+        return "not run"
+    return status if status in ("survived", "equivalent", "no tests") else "other"
 
 
 def _row(name, c):
@@ -381,10 +387,9 @@ def main(argv=None):
                         help="run nothing: the score of the python mutants mutmut has run so far (in build/mutation/python)")
     parser.add_argument("--test-timeout", type=float, default=900, help="seconds for a template mutant's tests")
     args = parser.parse_args(argv)
-    if args.report and not (WORK / "python" / "mutants").is_dir():
-        raise SystemExit(f"error: --report: no mutmut run in {WORK / 'python'} to report on")
-    if args.survivors and not (WORK / "python" / "mutants").is_dir():
-        raise SystemExit(f"error: --survivors: no mutmut run in {WORK / 'python'} to take them from")
+    for flag, given in (("--report", args.report), ("--survivors", args.survivors)):
+        if given and not (WORK / "python" / "mutants").is_dir():
+            raise SystemExit(f"error: {flag}: no mutmut run in {WORK / 'python'} to read")
     if args.survivors:
         args.python = sorted(n for n, status in python_results(WORK / "python").items()
                              if status in ("survived", "no tests"))

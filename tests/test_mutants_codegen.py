@@ -14,11 +14,15 @@ from zmpkit.derive.codegen import generate
 from zmpkit.derive.codegen.functions import all_specs
 
 GENERATED = Path(__file__).resolve().parents[1] / "generated"
+
+
+def _manifest():
+    return json.loads((GENERATED / "manifest.json").read_text())
 QUICK = ["point_mass", "prismatic", "articulated"]  # 1-5 s each; the bipeds take 20-30 s
 
 
 def test_the_quick_models_shared_wrappers_and_manifest_are_rendered_as_generated():
-    manifest = json.loads((GENERATED / "manifest.json").read_text())
+    manifest = _manifest()
     files = {name: (GENERATED / name).read_text() for name in manifest["sources"]}
     entries = dict(manifest["models"])
     for name in QUICK:
@@ -38,7 +42,7 @@ def test_render_rederives_the_models_named_in_workers_and_keeps_the_others_entri
     """generate.render (what zmpkit regenerate --model writes, before the kept files are added): the
     named models rendered, in forked workers or in this process, as generated/ holds them, the
     others' manifest entries as they were, and one progress line per model in the order named."""
-    manifest = json.loads((GENERATED / "manifest.json").read_text())
+    manifest = _manifest()
     for cores in (2, 1):
         monkeypatch.setattr(generate.os, "cpu_count", lambda: cores)
         progress = []
@@ -53,17 +57,13 @@ def test_render_rederives_the_models_named_in_workers_and_keeps_the_others_entri
         assert all(re.fullmatch(r"  \S+ +\d+ functions derived and generated +\d+\.\d\d s", line) for line in progress)
 
 
-def _manifest_models():
-    return json.loads((GENERATED / "manifest.json").read_text())["models"]
-
-
-@pytest.mark.parametrize("name", sorted(_manifest_models()))
+@pytest.mark.parametrize("name", sorted(_manifest()["models"]))
 def test_every_models_declaration_and_derivation_are_the_manifests(name):
     """What the manifest says of a model, but for its code, is what declaring and deriving it gives
     now: the bipeds too (their C takes 20-30 s to render; this takes about a second). Each
     function's ``derivation`` digest is of its derived expressions, so any change to what the
     derivation gives shows here."""
-    spec, entry = next(all_specs([name])), _manifest_models()[name]
+    spec, entry = next(all_specs([name])), _manifest()["models"][name]
     assert (spec.section, f"{spec.name}.h") == (entry["section"], entry["header"])
     assert [tuple(c) for c in spec.coordinates] == [
         (c["name"], c["unit"], tuple(c["limits"]) if c["limits"] else None, c["note"], c["force"])
@@ -111,7 +111,7 @@ def test_a_parameter_sized_option_gets_the_model_s_parameter_count():
     parameters) has one slot per parameter, so its n_opt differs with the model's parameters."""
     from zmpkit.derive.codegen import layouts
 
-    manifest = json.loads((GENERATED / "manifest.json").read_text())
+    manifest = _manifest()
     for name, entry in manifest["models"].items():
         n, n_p = len(entry["coordinates"]), len(entry["parameters"])
         layout = layouts.model_layout(entry["rollout"]["kind"], n, n_p)

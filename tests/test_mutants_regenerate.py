@@ -14,6 +14,8 @@ import pytest
 
 from zmpkit.derive.codegen import regenerate as regen
 
+GENERATED = Path(__file__).resolve().parents[1] / "generated"
+
 
 def test_differences_name_every_kind_and_diff_each_changed_text(tmp_path):
     generated = tmp_path / "generated"
@@ -428,8 +430,6 @@ def test_where_there_is_no_exchange_the_swap_commits_by_journal(tmp_path, monkey
 # --- The derivation process's own work, in this process: `run` (what `zmpkit regenerate` does in
 # its child) on a checkout whose derive/ is the package imported here and whose generated/ is a copy
 # of the real one; --model point_mass keeps it to a second or two.
-
-GENERATED = Path(__file__).resolve().parents[1] / "generated"
 
 
 @pytest.fixture
