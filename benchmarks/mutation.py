@@ -6,6 +6,11 @@ mutants of the Jinja templates that render the C (benchmarks/template_mutants.to
     python benchmarks/mutation.py --python --resume        # go on with the python mutants not run yet
     python benchmarks/mutation.py --survivors              # survivors and untested again (new tests)
     python benchmarks/mutation.py --report                 # the score so far, running nothing
+
+The python results are kept in the checkout, benchmarks/mutation_results.json (the ledger): the
+full run takes longer than a session, and build/ does not outlive one. Each run records into it
+what it decided; --resume carries its results into a new stage, function by function where
+mutmut's hash of the function's source is the same (a changed function's mutants run again).
     python benchmarks/mutation.py --python 'zmpkit.runtime.walk.*' 'zmpkit.derive.trig.*'
     python benchmarks/mutation.py --templates              # the template mutants only
     python benchmarks/mutation.py --templates pm-rk4-weight leg-record-dq
@@ -45,6 +50,7 @@ import sys
 import time
 import tomllib
 from collections import Counter, defaultdict
+from importlib import metadata
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -63,6 +69,9 @@ IGNORE = shutil.ignore_patterns("__pycache__", "*.pyc")
 PRELOAD = "mutation_preload.txt"
 PRELOADED = ("numpy", "scipy.integrate", "sympy", "matplotlib", "matplotlib.pyplot", "casadi", "jinja2", "pandas",
              "PIL.Image", "pytest", "mujoco")
+# The mutmut the ledger's results are of: the `mutation` extra's pin.
+MUTMUT = next(r.partition("==")[2] for r in tomllib.loads((ROOT / "pyproject.toml").read_text())
+              ["project"]["optional-dependencies"]["mutation"] if r.startswith("mutmut=="))
 KILLED = {"killed", "timeout", "segfault", "caught by type check"}
 
 
@@ -166,25 +175,104 @@ def python_results(stage):
     return results
 
 
-RUNS = "runs.jsonl"  # in the stage: one line per mutmut run (wall time, mutants decided before and after)
+# The results kept in the checkout: the full run takes longer than a session, and build/ does not
+# outlive one. Per function (module and mutmut's mangled name): the hash mutmut gave its source and
+# the exit code of each of its mutants (null: not run); and each run's wall time. A function whose
+# source changed gets its stage's entry, i.e. its mutants are run again.
+LEDGER = ROOT / "benchmarks" / "mutation_results.json"
+# Not carried from the ledger into a stage: "no tests" (33, 5) is decided again by that stage's stats
+# at no cost, an interrupted check (2) and a skipped one (34) were not decided.
+UNDECIDED = {None, 2, 5, 33, 34}
 
 
-def decided(stage):
-    """How many python mutants have a result in the stage."""
-    return sum(v is not None for meta in (stage / "mutants").rglob("*.py.meta")
-               for v in json.loads(meta.read_text())["exit_code_by_key"].values())
+def load_ledger(path=LEDGER):
+    if not path.is_file():
+        return {"mutmut": MUTMUT, "runs": [], "functions": {}}
+    ledger = json.loads(path.read_text())
+    if ledger.get("mutmut") != MUTMUT:
+        raise SystemExit(f"error: {path.name} holds results of mutmut {ledger.get('mutmut')}, "
+                         f"not of {MUTMUT} (the `mutation` extra's pin): run without --resume to start over")
+    return ledger
 
 
-def log_run(stage, started, ended, before):
-    with open(stage / RUNS, "a") as f:
-        f.write(json.dumps({"started": started, "ended": ended, "decided_before": before,
-                            "decided_after": decided(stage)}) + "\n")
+def save_ledger(ledger, path=LEDGER):
+    """One function a line (a share's diff is the functions it decided); written whole or not at all."""
+    lines = [f"  {json.dumps(name, ensure_ascii=False)}: {json.dumps(entry, sort_keys=True)}"
+             for name, entry in sorted(ledger["functions"].items())]
+    text = (f'{{\n  "mutmut": {json.dumps(ledger["mutmut"])},\n  "runs": {json.dumps(ledger["runs"])},\n'
+            f'  "functions": {{\n' + ",\n".join("  " + line for line in lines) + "\n  }\n}\n")
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(text)
+    tmp.replace(path)
 
 
-def python_seconds(stage):
-    """The wall seconds of every mutmut run kept in the stage (RUNS)."""
-    path = stage / RUNS
-    return sum(r["ended"] - r["started"] for r in map(json.loads, path.read_text().splitlines())) if path.exists() else 0.0
+def _stage_functions(stage):
+    """{module.function: (meta path, hash, {mutant name: exit code})} of every mutated function in the stage."""
+    functions = {}
+    for meta_path in sorted((stage / "mutants").rglob("*.py.meta")):
+        meta = json.loads(meta_path.read_text())
+        for name, code in meta["exit_code_by_key"].items():
+            function = name.partition("__mutmut_")[0]
+            entry = functions.setdefault(function, (meta_path, meta["hash_by_function_name"].get(
+                function.rpartition(".")[2]), {}))
+            entry[2][name] = code
+    return functions
+
+
+def record(stage, ledger, run=None, start_over=False):
+    """The stage's results into ``ledger``: a function the ledger knows by the same hash keeps the
+    ledger's result of a mutant the stage has not decided; ``start_over`` (a fresh full run) drops
+    the ledger's results and runs first. Functions the stage no longer has are dropped."""
+    if start_over:
+        ledger["functions"], ledger["runs"] = {}, []
+    functions = {}
+    for function, (_, digest, codes) in _stage_functions(stage).items():
+        kept = ledger["functions"].get(function)
+        if kept and kept["hash"] == digest:
+            codes = {name: kept["exit"].get(name.rpartition("__mutmut_")[2]) if code is None else code
+                     for name, code in codes.items()}
+        functions[function] = {"hash": digest,
+                               "exit": {name.rpartition("__mutmut_")[2]: code for name, code in codes.items()}}
+    ledger["functions"] = functions
+    if run:
+        ledger["runs"].append(run)
+    return ledger
+
+
+def seed(stage, ledger):
+    """The ledger's results into the stage's mutmut meta files, for the mutants the stage has not
+    decided of functions whose hash is the ledger's: mutmut runs only the others. Returns how many."""
+    by_meta = defaultdict(dict)
+    for function, (meta_path, digest, codes) in _stage_functions(stage).items():
+        kept = ledger["functions"].get(function)
+        if not kept or kept["hash"] != digest:
+            continue
+        for name, code in codes.items():
+            carried = kept["exit"].get(name.rpartition("__mutmut_")[2])
+            if code is None and carried not in UNDECIDED:
+                by_meta[meta_path][name] = carried
+    for meta_path, codes in by_meta.items():
+        meta = json.loads(meta_path.read_text())
+        meta["exit_code_by_key"].update(codes)
+        meta_path.write_text(json.dumps(meta, indent=4))
+    return sum(map(len, by_meta.values()))
+
+
+def ledger_results(ledger):
+    """{mutant name: status} of the ledger, in mutmut's words."""
+    from mutmut.stats import status_by_exit_code
+    return {f"{function}__mutmut_{n}": status_by_exit_code[code]
+            for function, entry in ledger["functions"].items() for n, code in entry["exit"].items()}
+
+
+def decided(ledger):
+    """How many python mutants have a result in the ledger."""
+    return sum(code is not None for entry in ledger["functions"].values() for code in entry["exit"].values())
+
+
+def python_seconds(ledger):
+    """The wall seconds of every mutmut run the ledger records."""
+    return sum(r["ended"] - r["started"] for r in ledger["runs"])
 
 
 # mutmut generates every mutant at the start of `mutmut run`; this does only that (to sample from them).
@@ -213,18 +301,36 @@ def sample(names, patterns, fraction, seed):
                   rng.sample(by_module[module], max(1, round(fraction * len(by_module[module])))))
 
 
-def run_python(patterns, max_children, fresh, tests, fraction=None, seed=0, plus=()):
+def run_python(patterns, max_children, fresh, tests, fraction=None, seed_=0, plus=()):
+    """Run mutmut in the stage, and record its results in the ledger (also when stopped: mutmut has
+    kept every result it reached). Not fresh: the ledger's results are carried into the stage first."""
+    installed = metadata.version("mutmut")
+    if installed != MUTMUT:
+        raise SystemExit(f"error: mutmut {installed} is installed; the ledger is of {MUTMUT}: "
+                         'pip install -e ".[mutation]"')
+    start_over = fresh and not patterns and fraction is None  # a fresh full run: a new ledger
+    ledger = {"mutmut": MUTMUT, "runs": [], "functions": {}} if start_over else load_ledger()
     stage = stage_python(fresh, tests)
     start = time.perf_counter()
+    if fraction is not None or not fresh:
+        names = generated_mutants(stage, max_children)
+    if not fresh:
+        print(f"mutmut: {seed(stage, ledger)} results carried from {LEDGER.relative_to(ROOT)}", flush=True)
     if fraction is not None:
-        patterns = sample(generated_mutants(stage, max_children), patterns, fraction, seed)
-        print(f"mutmut: a sample of {len(patterns)} mutants ({fraction:.0%} of each module's, seed {seed})", flush=True)
+        patterns = sample(names, patterns, fraction, seed_)
+        print(f"mutmut: a sample of {len(patterns)} mutants ({fraction:.0%} of each module's, seed {seed_})", flush=True)
         patterns = sorted(set(patterns) | set(plus))
-    before, started = decided(stage), time.time()
+    before, started = decided(record(stage, json.loads(json.dumps(ledger)))), time.time()
     try:
         proc = mutmut(stage, "run", "--max-children", str(max_children), *patterns)
-    finally:  # also when stopped (Ctrl-C): mutmut has kept every result it reached
-        log_run(stage, started, time.time(), before)
+    finally:
+        if tests:  # results of another test selection than [tool.mutmut]'s are not the score's
+            print(f"mutmut: --tests: the results are not recorded in {LEDGER.relative_to(ROOT)}", flush=True)
+        else:
+            run = {"started": round(started), "ended": round(time.time()), "decided_before": before}
+            record(stage, ledger, run, start_over)
+            run["decided_after"] = decided(ledger)
+            save_ledger(ledger)
     elapsed = time.perf_counter() - start
     results = python_results(stage)
     if patterns:
@@ -378,20 +484,22 @@ def main(argv=None):
     parser.add_argument("--equivalent", default=str(ROOT / "docs" / "MUTATION.md"),
                         help="the file listing equivalent python mutants, one `name` per table row (default %(default)s)")
     parser.add_argument("--max-children", type=int, default=os.cpu_count() or 2)
-    parser.add_argument("--resume", action="store_true", help="keep build/mutation/python and mutmut's results in it")
+    parser.add_argument("--resume", action="store_true",
+                        help="go on: keep build/mutation/python and carry the results benchmarks/mutation_results.json "
+                             "keeps into it (without it, a run of all the mutants starts both over)")
     parser.add_argument("--survivors", action="store_true",
                         help="run again, by name, every python mutant that survived or had no test in "
-                             "build/mutation/python (mutmut runs a mutant once and keeps its result: a test "
-                             "written since is not run on it)")
+                             "benchmarks/mutation_results.json (mutmut runs a mutant once and keeps its result: a "
+                             "test written since is not run on it)")
     parser.add_argument("--report", action="store_true",
-                        help="run nothing: the score of the python mutants mutmut has run so far (in build/mutation/python)")
+                        help="run nothing: the score of the python mutants run so far (benchmarks/mutation_results.json)")
     parser.add_argument("--test-timeout", type=float, default=900, help="seconds for a template mutant's tests")
     args = parser.parse_args(argv)
     for flag, given in (("--report", args.report), ("--survivors", args.survivors)):
-        if given and not (WORK / "python" / "mutants").is_dir():
-            raise SystemExit(f"error: {flag}: no mutmut run in {WORK / 'python'} to read")
+        if given and not load_ledger()["functions"]:
+            raise SystemExit(f"error: {flag}: {LEDGER.relative_to(ROOT)} records no mutmut run to read")
     if args.survivors:
-        args.python = sorted(n for n, status in python_results(WORK / "python").items()
+        args.python = sorted(n for n, status in ledger_results(load_ledger()).items()
                              if status in ("survived", "no tests"))
         args.resume = True
         print(f"mutmut: the {len(args.python)} survivors and mutants without a test again", flush=True)
@@ -407,7 +515,8 @@ def main(argv=None):
         equivalent = set(re.findall(r"`(zmpkit\.[\w.ǁ]+__mutmut_\d+)`.*equivalent",
                                     Path(args.equivalent).read_text() if Path(args.equivalent).is_file() else ""))
         if args.report:
-            results, seconds = python_results(WORK / "python"), python_seconds(WORK / "python")
+            ledger = load_ledger()
+            results, seconds = ledger_results(ledger), python_seconds(ledger)
         else:
             results, seconds = run_python(args.python or [], args.max_children, not args.resume, args.tests,
                                           args.sample, args.seed, args.plus)
@@ -416,7 +525,7 @@ def main(argv=None):
             by_module[module_of(name)].append(status)
             if status == "survived":
                 survivors.append(name)
-        print(f"mutmut: {len(results)} mutants; {seconds / 3600:.2f} h of mutmut runs so far ({RUNS})" if args.report
+        print(f"mutmut: {len(results)} mutants; {seconds / 3600:.2f} h of mutmut runs so far ({LEDGER.relative_to(ROOT)})" if args.report
               else f"mutmut: {len(results)} mutants in {seconds:.0f} s")
     if both or args.templates is not None:
         results, seconds = run_templates(args.templates or [], args.test_timeout)

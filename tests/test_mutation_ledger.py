@@ -1,0 +1,91 @@
+"""benchmarks/mutation.py's ledger (benchmarks/mutation_results.json): the full mutation run takes
+longer than a session and build/ does not outlive one, so the results a run decided are kept in the
+checkout and carried into the next session's stage, function by function, where mutmut's hash of
+the function's source is unchanged."""
+import importlib.util
+import json
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+_spec = importlib.util.spec_from_file_location("zmpkit_mutation_script", ROOT / "benchmarks" / "mutation.py")
+mutation = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(mutation)
+
+LEG = "zmpkit.derive.leg"
+
+
+def _stage(tmp_path, name, codes, hashes):
+    """A stage holding mutmut's meta file of zmpkit/derive/leg.py: ``codes`` {mutant: exit code}."""
+    stage = tmp_path / name
+    meta = stage / "mutants" / "src" / "zmpkit" / "derive" / "leg.py.meta"
+    meta.parent.mkdir(parents=True)
+    meta.write_text(json.dumps({"exit_code_by_key": {f"{LEG}.{k}": v for k, v in codes.items()},
+                                "hash_by_function_name": hashes, "type_check_error_by_key": {},
+                                "durations_by_key": {}, "estimated_durations_by_key": {}}))
+    return stage, meta
+
+
+def _ledger():
+    return {"mutmut": mutation.MUTMUT, "runs": [], "functions": {}}
+
+
+def test_a_new_stage_gets_the_decided_results_of_the_functions_whose_source_is_unchanged(tmp_path):
+    first, _ = _stage(tmp_path, "first", {"x_a__mutmut_1": 1, "x_a__mutmut_2": 0, "x_a__mutmut_3": 33,
+                                          "x_a__mutmut_4": None, "x_b__mutmut_1": 1}, {"x_a": "h1", "x_b": "h2"})
+    ledger = mutation.record(first, _ledger(), {"started": 0, "ended": 60, "decided_before": 0})
+    assert ledger["functions"] == {f"{LEG}.x_a": {"hash": "h1", "exit": {"1": 1, "2": 0, "3": 33, "4": None}},
+                                   f"{LEG}.x_b": {"hash": "h2", "exit": {"1": 1}}}
+    assert mutation.decided(ledger) == 4 and mutation.python_seconds(ledger) == 60
+
+    # x_b's source changed (another hash): its mutant is run again; "no tests" is decided again by
+    # the new stage's stats, and a mutant never run stays to be run
+    second, meta = _stage(tmp_path, "second", {"x_a__mutmut_1": None, "x_a__mutmut_2": None, "x_a__mutmut_3": None,
+                                               "x_a__mutmut_4": None, "x_b__mutmut_1": None},
+                          {"x_a": "h1", "x_b": "changed"})
+    assert mutation.seed(second, ledger) == 2
+    seeded = json.loads(meta.read_text())
+    assert seeded["exit_code_by_key"] == {f"{LEG}.x_a__mutmut_1": 1, f"{LEG}.x_a__mutmut_2": 0,
+                                          f"{LEG}.x_a__mutmut_3": None, f"{LEG}.x_a__mutmut_4": None,
+                                          f"{LEG}.x_b__mutmut_1": None}
+    assert set(seeded) == {"exit_code_by_key", "hash_by_function_name", "type_check_error_by_key",
+                           "durations_by_key", "estimated_durations_by_key"}  # what mutmut's load() asserts
+
+
+def test_recording_keeps_the_ledgers_results_of_what_the_stage_did_not_run_and_drops_removed_functions(tmp_path):
+    ledger = _ledger()
+    ledger["functions"] = {f"{LEG}.x_a": {"hash": "h1", "exit": {"1": 1, "2": 0}},
+                           f"{LEG}.x_b": {"hash": "h2", "exit": {"1": 1}},
+                           f"{LEG}.x_gone": {"hash": "h3", "exit": {"1": 1}}}
+    ledger["runs"] = [{"started": 0, "ended": 10, "decided_before": 0, "decided_after": 4}]
+    stage, _ = _stage(tmp_path, "stage", {"x_a__mutmut_1": None, "x_a__mutmut_2": 1, "x_b__mutmut_1": None},
+                      {"x_a": "h1", "x_b": "new"})
+    mutation.record(stage, ledger, {"started": 20, "ended": 50, "decided_before": 4})
+    assert ledger["functions"] == {f"{LEG}.x_a": {"hash": "h1", "exit": {"1": 1, "2": 1}},
+                                   f"{LEG}.x_b": {"hash": "new", "exit": {"1": None}}}
+    assert mutation.python_seconds(ledger) == 40
+
+    mutation.record(stage, ledger, {"started": 60, "ended": 61, "decided_before": 0}, start_over=True)
+    assert ledger["functions"][f"{LEG}.x_a"]["exit"] == {"1": None, "2": 1}
+    assert ledger["runs"] == [{"started": 60, "ended": 61, "decided_before": 0}]
+
+
+def test_the_ledger_is_written_a_function_a_line_and_read_back_only_for_the_pinned_mutmut(tmp_path):
+    path = tmp_path / "mutation_results.json"
+    ledger = _ledger()
+    ledger["functions"] = {f"{LEG}.xǁLegǁresults": {"hash": "h", "exit": {"1": 1, "2": None}},
+                           f"{LEG}.x_a": {"hash": "g", "exit": {"1": 0}}}
+    mutation.save_ledger(ledger, path)
+    assert mutation.load_ledger(path) == ledger
+    lines = path.read_text().splitlines()
+    assert [line for line in lines if LEG in line] == [
+        f'    "{LEG}.x_a": {{"exit": {{"1": 0}}, "hash": "g"}},',
+        f'    "{LEG}.xǁLegǁresults": {{"exit": {{"1": 1, "2": null}}, "hash": "h"}}']
+    assert not path.with_suffix(".tmp").exists()
+
+    ledger["mutmut"] = "0.1"
+    mutation.save_ledger(ledger, path)
+    with pytest.raises(SystemExit, match=r"holds results of mutmut 0\.1, not of 3\.8\.1 .*without --resume"):
+        mutation.load_ledger(path)
+    assert mutation.load_ledger(tmp_path / "none.json") == _ledger()
