@@ -197,8 +197,10 @@ def load_ledger(path=LEDGER):
 
 def save_ledger(ledger, path=LEDGER):
     """One function a line (a share's diff is the functions it decided); written whole or not at all."""
-    lines = [f"  {json.dumps(name, ensure_ascii=False)}: {json.dumps(entry, sort_keys=True)}"
-             for name, entry in sorted(ledger["functions"].items())]
+    def line(entry):  # its hash, then its mutants in mutmut's order (1, 2, ..., 10)
+        codes = dict(sorted(entry["exit"].items(), key=lambda item: int(item[0])))
+        return json.dumps({"hash": entry["hash"], "exit": codes})
+    lines = [f"  {json.dumps(name, ensure_ascii=False)}: {line(entry)}" for name, entry in sorted(ledger["functions"].items())]
     text = (f'{{\n  "mutmut": {json.dumps(ledger["mutmut"])},\n  "runs": {json.dumps(ledger["runs"])},\n'
             f'  "functions": {{\n' + ",\n".join("  " + line for line in lines) + "\n  }\n}\n")
     tmp = path.with_suffix(".tmp")

@@ -74,14 +74,14 @@ def test_recording_keeps_the_ledgers_results_of_what_the_stage_did_not_run_and_d
 def test_the_ledger_is_written_a_function_a_line_and_read_back_only_for_the_pinned_mutmut(tmp_path):
     path = tmp_path / "mutation_results.json"
     ledger = _ledger()
-    ledger["functions"] = {f"{LEG}.xǁLegǁresults": {"hash": "h", "exit": {"1": 1, "2": None}},
+    ledger["functions"] = {f"{LEG}.xǁLegǁresults": {"hash": "h", "exit": {"10": 1, "2": None, "1": 0}},
                            f"{LEG}.x_a": {"hash": "g", "exit": {"1": 0}}}
     mutation.save_ledger(ledger, path)
     assert mutation.load_ledger(path) == ledger
     lines = path.read_text().splitlines()
     assert [line for line in lines if LEG in line] == [
-        f'    "{LEG}.x_a": {{"exit": {{"1": 0}}, "hash": "g"}},',
-        f'    "{LEG}.xǁLegǁresults": {{"exit": {{"1": 1, "2": null}}, "hash": "h"}}']
+        f'    "{LEG}.x_a": {{"hash": "g", "exit": {{"1": 0}}}},',
+        f'    "{LEG}.xǁLegǁresults": {{"hash": "h", "exit": {{"1": 0, "2": null, "10": 1}}}}']
     assert not path.with_suffix(".tmp").exists()
 
     ledger["mutmut"] = "0.1"
