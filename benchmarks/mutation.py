@@ -9,8 +9,9 @@ mutants of the Jinja templates that render the C (benchmarks/template_mutants.to
 
 The python results are kept in the checkout, benchmarks/mutation_results.json (the ledger): the
 full run takes longer than a session, and build/ does not outlive one. Each run records into it
-what it decided; --resume carries its results into a new stage, function by function where
-mutmut's hash of the function's source is the same (a changed function's mutants run again).
+what it decided, every 10 minutes and when it ends or is stopped (kill -TERM, Ctrl-C); --resume
+carries its results into a new stage, function by function where mutmut's hash of the function's
+source is the same (a changed function's mutants run again).
     python benchmarks/mutation.py --python 'zmpkit.runtime.walk.*' 'zmpkit.derive.trig.*'
     python benchmarks/mutation.py --templates              # the template mutants only
     python benchmarks/mutation.py --templates pm-rk4-weight leg-record-dq
@@ -45,6 +46,7 @@ import os
 import random
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -142,7 +144,8 @@ def _recollect_if_hooks_changed(stage):
     seen.write_text(digest)
 
 
-def mutmut(stage, *args, capture=False):
+def _mutmut_command(stage, *args):
+    """The command line and environment of ``mutmut ARGS`` in the stage."""
     hook = stage / "_subprocess"
     if args[0] == "run":  # (not while another run of the stage may be reading them)
         shutil.copytree(HOOKS, hook, ignore=IGNORE, dirs_exist_ok=True)
@@ -155,8 +158,41 @@ def mutmut(stage, *args, capture=False):
     path = [str(hook), str(stage / "mutants" / "src"), os.environ.get("PYTHONPATH")]
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, path)))
     exe = Path(sys.executable).with_name("mutmut")
-    cmd = [str(exe) if exe.exists() else "mutmut", *args]
+    return [str(exe) if exe.exists() else "mutmut", *args], env
+
+
+def mutmut(stage, *args, capture=False):
+    cmd, env = _mutmut_command(stage, *args)
     return subprocess.run(cmd, cwd=stage, env=env, text=True, capture_output=capture)
+
+
+# How often a run writes the ledger while mutmut works: a machine shut down under a run loses at
+# most that much of it (mutmut keeps its results in the stage, which does not outlive the checkout).
+CHECKPOINT = 600
+
+
+def _stop(signum, frame):
+    raise KeyboardInterrupt
+
+
+def mutmut_run(stage, args, checkpoint, every=CHECKPOINT):
+    """``mutmut run ARGS`` in the stage, calling ``checkpoint()`` every ``every`` seconds while it
+    runs. Stopped (SIGINT, or SIGTERM to this script), it stops mutmut and raises KeyboardInterrupt."""
+    cmd, env = _mutmut_command(stage, "run", *args)
+    proc = subprocess.Popen(cmd, cwd=stage, env=env, text=True)
+    previous = signal.signal(signal.SIGTERM, _stop)
+    try:
+        while True:
+            try:
+                return proc.wait(timeout=every)
+            except subprocess.TimeoutExpired:
+                checkpoint()
+    except KeyboardInterrupt:
+        proc.terminate()  # (mutmut 3.8.1's run does not stop on SIGINT; it does on SIGTERM)
+        proc.wait()
+        raise
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def module_of(mutant):
@@ -208,11 +244,21 @@ def save_ledger(ledger, path=LEDGER):
     tmp.replace(path)
 
 
+def _read_meta(path, tries=10):
+    """A mutmut meta file; one that mutmut is rewriting (it does as a run goes on) is read again."""
+    for _ in range(tries - 1):
+        try:
+            return json.loads(path.read_text())
+        except json.JSONDecodeError:
+            time.sleep(0.5)
+    return json.loads(path.read_text())
+
+
 def _stage_functions(stage):
     """{module.function: (meta path, hash, {mutant name: exit code})} of every mutated function in the stage."""
     functions = {}
     for meta_path in sorted((stage / "mutants").rglob("*.py.meta")):
-        meta = json.loads(meta_path.read_text())
+        meta = _read_meta(meta_path)
         for name, code in meta["exit_code_by_key"].items():
             function = name.partition("__mutmut_")[0]
             entry = functions.setdefault(function, (meta_path, meta["hash_by_function_name"].get(
@@ -323,22 +369,32 @@ def run_python(patterns, max_children, fresh, tests, fraction=None, seed_=0, plu
         print(f"mutmut: a sample of {len(patterns)} mutants ({fraction:.0%} of each module's, seed {seed_})", flush=True)
         patterns = sorted(set(patterns) | set(plus))
     before, started = decided(record(stage, json.loads(json.dumps(ledger)))), time.time()
+
+    def write_ledger():  # what the stage has decided so far, with this run's wall time so far
+        run = {"started": round(started), "ended": round(time.time()), "decided_before": before}
+        current = record(stage, json.loads(json.dumps(ledger)), run, start_over)
+        run["decided_after"] = decided(current)
+        save_ledger(current)
+
+    stopped = False
     try:
-        proc = mutmut(stage, "run", "--max-children", str(max_children), *patterns)
+        code = mutmut_run(stage, ["--max-children", str(max_children), *patterns],
+                          (lambda: None) if tests else write_ledger)
+    except KeyboardInterrupt:
+        stopped = True
     finally:
         if tests:  # results of another test selection than [tool.mutmut]'s are not the score's
             print(f"mutmut: --tests: the results are not recorded in {LEDGER.relative_to(ROOT)}", flush=True)
         else:
-            run = {"started": round(started), "ended": round(time.time()), "decided_before": before}
-            record(stage, ledger, run, start_over)
-            run["decided_after"] = decided(ledger)
-            save_ledger(ledger)
+            write_ledger()
+    if stopped:
+        raise SystemExit(f"mutmut: stopped; what it decided is in {LEDGER.relative_to(ROOT)} (go on with --resume)")
     elapsed = time.perf_counter() - start
     results = python_results(stage)
     if patterns:
         results = {k: v for k, v in results.items() if any(fnmatch.fnmatch(k, p) for p in patterns)}
-    if proc.returncode:  # e.g. a test fails unmutated, or under mutmut's stats collection
-        raise SystemExit(f"error: mutmut run failed (exit {proc.returncode}); see its output above "
+    if code:  # e.g. a test fails unmutated, or under mutmut's stats collection
+        raise SystemExit(f"error: mutmut run failed (exit {code}); see its output above "
                          "(debug = true in [tool.mutmut] shows the tests' output)")
     return results, elapsed
 

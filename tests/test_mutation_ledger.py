@@ -4,6 +4,10 @@ checkout and carried into the next session's stage, function by function, where 
 the function's source is unchanged."""
 import importlib.util
 import json
+import os
+import signal
+import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -89,3 +93,34 @@ def test_the_ledger_is_written_a_function_a_line_and_read_back_only_for_the_pinn
     with pytest.raises(SystemExit, match=r"holds results of mutmut 0\.1, not of 3\.8\.1 .*without --resume"):
         mutation.load_ledger(path)
     assert mutation.load_ledger(tmp_path / "none.json") == _ledger()
+
+
+def _sleeper(seconds):
+    return lambda stage, *args: ([sys.executable, "-c", f"import time; time.sleep({seconds})"], dict(os.environ))
+
+
+def test_a_run_writes_the_ledger_while_mutmut_works_and_stops_it_on_sigterm(monkeypatch, tmp_path):
+    monkeypatch.setattr(mutation, "_mutmut_command", _sleeper(1.0))
+    calls = []
+    assert mutation.mutmut_run(tmp_path, [], lambda: calls.append(time.monotonic()), every=0.2) == 0
+    assert len(calls) >= 3  # about every 0.2 s of the 1 s
+
+    # stopped (SIGTERM to the script, as `kill` sends): mutmut is stopped too, and the caller
+    # records what was decided (KeyboardInterrupt, like SIGINT)
+    monkeypatch.setattr(mutation, "_mutmut_command", _sleeper(60))
+    start = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        mutation.mutmut_run(tmp_path, [], lambda: os.kill(os.getpid(), signal.SIGTERM), every=0.2)
+    assert time.monotonic() - start < 10
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
+
+
+def test_a_meta_file_mutmut_is_rewriting_is_read_again(monkeypatch, tmp_path):
+    meta = tmp_path / "leg.py.meta"
+    meta.write_text('{"exit_code_by_key": {"a": ')  # half-written
+    monkeypatch.setattr(mutation.time, "sleep", lambda s: meta.write_text('{"exit_code_by_key": {"a": 1}}'))
+    assert mutation._read_meta(meta) == {"exit_code_by_key": {"a": 1}}
+    meta.write_text("{")
+    monkeypatch.setattr(mutation.time, "sleep", lambda s: None)
+    with pytest.raises(json.JSONDecodeError):
+        mutation._read_meta(meta)
