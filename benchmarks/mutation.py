@@ -195,6 +195,23 @@ def mutmut_run(stage, args, checkpoint, every=CHECKPOINT):
         signal.signal(signal.SIGTERM, previous)
 
 
+# An equivalent python mutant is a row of the table in docs/MUTATION.md, "Equivalent mutants", with
+# the mutmut hash of its function's source as it was read: mutmut numbers a function's mutants in
+# that source, so a listing holds while the function is unchanged; changed, its survivors are
+# counted as survivors again, to be read anew (a listing by name alone came to name other mutants).
+EQUIVALENT_ROW = re.compile(r"^\| `(zmpkit\.[\w.ǁ]+__mutmut_\d+)` \| equivalent \| `([0-9a-f]{12})` \|", re.M)
+
+
+def equivalents(text):
+    """{mutant name: the hash of its function's source it was read against} of the listed rows."""
+    return dict(EQUIVALENT_ROW.findall(text))
+
+
+def is_equivalent(mutant, listed, hashes):
+    """``mutant`` is listed, for its function's source as it is (``hashes``: {function: hash})."""
+    return mutant in listed and listed[mutant] == hashes.get(mutant.partition("__mutmut_")[0])
+
+
 def module_of(mutant):
     """zmpkit.derive.trig of zmpkit.derive.trig.xǁTrigRingǁnormal__mutmut_3."""
     return mutant.partition("__mutmut_")[0].rsplit(".", 1)[0]
@@ -396,7 +413,7 @@ def run_python(patterns, max_children, fresh, tests, fraction=None, seed_=0, plu
     if code:  # e.g. a test fails unmutated, or under mutmut's stats collection
         raise SystemExit(f"error: mutmut run failed (exit {code}); see its output above "
                          "(debug = true in [tool.mutmut] shows the tests' output)")
-    return results, elapsed
+    return results, elapsed, {function: digest for function, (_, digest, _) in _stage_functions(stage).items()}
 
 
 # ---------------------------------------------------------------- template mutants
@@ -540,7 +557,8 @@ def main(argv=None):
                         help="with --sample: these mutants too (e.g. an earlier sample's survivors)")
     parser.add_argument("--templates", nargs="*", metavar="ID", help="run the template mutants only (those IDs)")
     parser.add_argument("--equivalent", default=str(ROOT / "docs" / "MUTATION.md"),
-                        help="the file listing equivalent python mutants, one `name` per table row (default %(default)s)")
+                        help="the file listing equivalent python mutants: rows | `name` | equivalent | `hash` | why | "
+                             "(default %(default)s)")
     parser.add_argument("--max-children", type=int, default=os.cpu_count() or 2)
     parser.add_argument("--resume", action="store_true",
                         help="go on: keep build/mutation/python and carry the results benchmarks/mutation_results.json "
@@ -570,16 +588,16 @@ def main(argv=None):
     by_module = defaultdict(list)
     survivors = []
     if both or args.python is not None:
-        equivalent = set(re.findall(r"`(zmpkit\.[\w.ǁ]+__mutmut_\d+)`.*equivalent",
-                                    Path(args.equivalent).read_text() if Path(args.equivalent).is_file() else ""))
+        listed = equivalents(Path(args.equivalent).read_text() if Path(args.equivalent).is_file() else "")
         if args.report:
             ledger = load_ledger()
             results, seconds = ledger_results(ledger), python_seconds(ledger)
+            hashes = {function: entry["hash"] for function, entry in ledger["functions"].items()}
         else:
-            results, seconds = run_python(args.python or [], args.max_children, not args.resume, args.tests,
-                                          args.sample, args.seed, args.plus)
+            results, seconds, hashes = run_python(args.python or [], args.max_children, not args.resume, args.tests,
+                                                  args.sample, args.seed, args.plus)
         for name, status in sorted(results.items()):
-            status = "equivalent" if status == "survived" and name in equivalent else status
+            status = "equivalent" if status == "survived" and is_equivalent(name, listed, hashes) else status
             by_module[module_of(name)].append(status)
             if status == "survived":
                 survivors.append(name)

@@ -148,6 +148,7 @@ def test_the_sign_of_the_vertical_scale_is_read_on_a_5_by_5_grid_of_the_declared
     expected = [pa + 10 * pb for pa in mids(0.1, 0.9) for pb in mids(-0.9, -0.1)]
     assert leg._at_working_postures(a + 10 * b) == pytest.approx(expected, rel=0, abs=1e-15)
     assert len(leg._at_working_postures(1 / (a - 0.18))) == 20  # a = 0.18: a division by zero
+    assert len(leg._at_working_postures(sp.sqrt(a - 0.5))) == 15  # a = 0.18, 0.34: no real root (skipped, not NaN)
     # a coordinate declared with neither a sample range nor limits is read over [-1, 1]
     free = derive.Leg(declare(coordinates=(Coordinate(a, "rad"), Coordinate(b, "rad", limits=(-0.5, 0.5)))))
     expected = [pa + 10 * pb for pa in mids(-1.0, 1.0) for pb in mids(-0.5, 0.5)]

@@ -4,6 +4,7 @@ CLI, in minutes): what --check says of each kind of difference and its exit stat
 --model run keeps, the one line of each kind of error, the arguments the child gets, the swap and
 the cleanup of a killed run. Imported as the package's module, so that mutmut's mutants reach it."""
 import errno
+import io
 import json
 import os
 import sys
@@ -134,6 +135,18 @@ def test_the_command_hands_the_child_its_root_and_options(tmp_path, monkeypatch,
     assert regen.main() == 7 and calls[-1] == (tmp_path.resolve(), ["--no-build"])
 
 
+def test_help_says_what_each_option_does():
+    helps = {a.option_strings[0]: a.help for a in regen.parser()._actions}
+    assert helps == {
+        "-h": "show this help message and exit",
+        "--model": "rederive only this model (the others keep their manifest entries)",
+        "--check": f"write nothing; exit 1 describing every difference (unified diffs capped at {regen.DIFF_LINES} "
+                   "lines per file)",
+        "--root": "the checkout to rederive and regenerate (default: the current directory)",
+        "--no-build": "do not rebuild the compiled runtime",
+        "--debug": "print the traceback of an error"}
+
+
 def test_help_names_the_command_and_every_option():
     text = " ".join(regen.parser().format_help().split())  # as wrapped for any terminal width
     assert text.startswith("usage: zmpkit regenerate [-h] [--model MODEL] [--check] [--root ROOT] [--no-build] "
@@ -224,6 +237,10 @@ def test_every_error_is_one_line_naming_where_it_arose(tmp_path):
                                    filename=str(root / "derive/codegen/templates/x.c.j2"))
     assert regen.describe_error(template, root) == \
         "derive/codegen/templates/x.c.j2, line 3: TemplateSyntaxError: unexpected end of template"
+    # an error with a file and a line but neither .msg nor .message is its own text
+    located = RuntimeError("no such symbol")
+    located.filename, located.lineno = str(root / "derive/models/odd.py"), 4
+    assert regen.describe_error(located, root) == "derive/models/odd.py, line 4: RuntimeError: no such symbol"
     # every derivation library's missing import says how to install it, and only theirs
     for name in ("sympy.polys", "casadi", "jinja2"):
         assert regen.describe_error(ImportError("no", name=name), root).startswith(
@@ -479,6 +496,51 @@ def test_the_child_runs_its_arguments_and_makes_any_failure_one_line(checkout, c
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("zmpkit regenerate: error: ") and "no_such_model" in err[0]
     assert err[0].endswith("; generated/ is unchanged")
+
+
+class _Flushes(io.StringIO):
+    """stdout counting its flushes (the child's lines must reach the parent as they are printed)."""
+    flushes = 0
+
+    def flush(self):
+        self.flushes += 1
+        super().flush()
+
+
+def test_the_child_hands_run_its_options_and_prints_each_line_as_it_comes(tmp_path, monkeypatch):
+    calls = []
+
+    def fake_run(root, model, check, build, out):
+        calls.append((root, model, check, build))
+        out("a line")
+        return 5
+    monkeypatch.setattr(regen, "run", fake_run)
+    stdout = _Flushes()
+    monkeypatch.setattr(sys, "stdout", stdout)
+    assert regen.child(str(tmp_path), ["--model", "prismatic", "--check"]) == 5
+    assert regen.child(str(tmp_path), ["--no-build"]) == 5
+    assert calls == [(tmp_path, "prismatic", True, True), (tmp_path, None, False, False)]
+    assert stdout.getvalue() == "a line\na line\n" and stdout.flushes >= 2
+
+
+def test_the_child_says_an_interrupt_in_one_line_and_shows_a_traceback_only_with_debug(tmp_path, monkeypatch, capsys):
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(regen, "run", interrupted)
+    assert regen.child(tmp_path, []) == 130
+    assert capsys.readouterr().err == "zmpkit regenerate: interrupted; generated/ holds the old or the new tree\n"
+
+    def failing(*args, **kwargs):  # raised as if in the checkout's declaration file, named relative to it
+        exc = RuntimeError("no such symbol")
+        exc.filename, exc.lineno = str(tmp_path / "derive/models/odd.py"), 4
+        raise exc
+    monkeypatch.setattr(regen, "run", failing)
+    line = "zmpkit regenerate: error: derive/models/odd.py, line 4: RuntimeError: no such symbol\n"
+    assert regen.child(tmp_path, []) == 2
+    assert capsys.readouterr().err == line
+    assert regen.child(tmp_path, ["--debug"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("Traceback (most recent call last):\n") and err.endswith("RuntimeError: no such symbol\n" + line)
 
 
 def test_spawn_derives_in_a_fresh_interpreter_on_the_checkouts_code(checkout, capfd):

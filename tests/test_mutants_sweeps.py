@@ -188,13 +188,14 @@ class _Cluster:
     def map(self, fn, names, chunks, pure):
         assert fn is sweeps.run_chunk and pure is False
         self.chunks = [list(c) for c in chunks]
-        return [type("Future", (), {"key": i})() for i in range(len(chunks))]
+        self.futures = [type("Future", (), {"key": i})() for i in range(len(chunks))]
+        return self.futures
 
     def gather(self, futures):
         return [self.chunks[f.key] for f in futures]
 
     def cancel(self, futures):
-        pass
+        self.cancelled = futures
 
 
 @pytest.mark.parametrize("nthreads,runs,chunk,sizes", [
@@ -210,6 +211,21 @@ def test_a_dask_sweep_is_cut_into_chunks_of_about_four_a_thread(nthreads, runs, 
     cluster = _Cluster(nthreads)
     rows = sweeps._on_dask(cluster, "articulated", list(range(runs)), chunk, None)
     assert [len(c) for c in cluster.chunks] == sizes and rows == list(range(runs))
+
+
+def test_a_dask_sweep_cancels_its_tasks_when_a_run_fails(monkeypatch):
+    """Ended by an error (or Ctrl-C), the sweep takes its tasks off the cluster, which would run on."""
+    import sys
+    import types
+    monkeypatch.setitem(sys.modules, "distributed", types.SimpleNamespace(as_completed=None))
+    cluster = _Cluster({"a": 1})
+
+    def failing(futures):
+        raise RuntimeError("a worker died")
+    cluster.gather = failing
+    with pytest.raises(RuntimeError, match="a worker died"):
+        sweeps._on_dask(cluster, "articulated", list(range(6)), 2, None)
+    assert cluster.cancelled is cluster.futures and len(cluster.futures) == 3
 
 
 def test_an_assignment_splits_at_its_first_equals_and_needs_both_sides():
@@ -338,3 +354,17 @@ def test_sweep_defaults_to_the_articulated_leg_and_seed_0_and_hands_dask_its_chu
     with pytest.raises(ValueError) as info:
         sweeps.sweep("articulated", grid={"v_ref": [0.1]}, client=cluster, workers=2)
     assert str(info.value) == "workers is for threads on this machine; with client, the cluster's workers run the sweep"
+
+
+def test_write_csv_opens_its_file_with_newline_empty_as_the_csv_module_requires(tmp_path, monkeypatch):
+    """csv.writer ends rows with \\r\\n itself: a file opened without newline="" turns them into
+    \\r\\r\\n on Windows, which a byte check on Linux cannot see; so the open is checked."""
+    opened = []
+
+    def spy(path, mode="r", **kwargs):
+        opened.append((mode, kwargs))
+        return open(path, mode, **kwargs)
+    monkeypatch.setattr(sweeps, "open", spy, raising=False)
+    sweeps.write_csv({"a": [1, 2], "b": [0.5, 1.5]}, tmp_path / "t.csv")
+    assert opened == [("w", {"newline": ""})]
+    assert (tmp_path / "t.csv").read_bytes() == b"a,b\r\n1,0.5\r\n2,1.5\r\n"

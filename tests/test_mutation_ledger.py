@@ -124,3 +124,21 @@ def test_a_meta_file_mutmut_is_rewriting_is_read_again(monkeypatch, tmp_path):
     monkeypatch.setattr(mutation.time, "sleep", lambda s: None)
     with pytest.raises(json.JSONDecodeError):
         mutation._read_meta(meta)
+
+
+def test_an_equivalent_mutant_counts_only_for_the_source_of_its_function_it_was_read_against():
+    text = ("| mutant | verdict | its function's hash | why |\n| --- | --- | --- | --- |\n"
+            f"| `{LEG}.x_a__mutmut_2` | equivalent | `0123456789ab` | a reason |\n"
+            f"| `{LEG}.xǁLegǁresults__mutmut_10` | equivalent | `ba9876543210` | another |\n"
+            f"| `{LEG}.x_b__mutmut_1` | equivalent | as on 12-14 |\n"  # no hash: history, not counted
+            f"| `{LEG}.x_c__mutmut_1` | killed | `0123456789ab` | |\n")
+    listed = mutation.equivalents(text)
+    assert listed == {f"{LEG}.x_a__mutmut_2": "0123456789ab", f"{LEG}.xǁLegǁresults__mutmut_10": "ba9876543210"}
+    hashes = {f"{LEG}.x_a": "0123456789ab", f"{LEG}.xǁLegǁresults": "changed00000"}
+    assert mutation.is_equivalent(f"{LEG}.x_a__mutmut_2", listed, hashes)
+    assert not mutation.is_equivalent(f"{LEG}.x_a__mutmut_3", listed, hashes)  # another mutant of it
+    assert not mutation.is_equivalent(f"{LEG}.xǁLegǁresults__mutmut_10", listed, hashes)  # its source changed
+    assert not mutation.is_equivalent(f"{LEG}.x_a__mutmut_2", listed, {})  # a function no longer there
+    # the checkout's own table: every row names a mutant of a function by a hash of 12 hex digits
+    doc = (ROOT / "docs" / "MUTATION.md").read_text()
+    assert len(mutation.equivalents(doc)) == doc.count(" | equivalent | `") >= 30
