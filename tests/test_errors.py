@@ -238,6 +238,26 @@ def test_a_body_fixed_in_no_link_is_named():
                                  "in no link frame, nor at a fixed share of a telescopic segment)")
 
 
+def test_a_body_at_a_share_of_a_later_telescopic_segment_is_found_past_the_segments_before_it():
+    """The search for the slide that carries a body goes on past a rigid segment, and past a
+    telescopic one whose length is no coordinate (l + c: no slide to couple to, nothing found)."""
+    th, ph, l, r = sp.symbols("theta phi l r", real=True)
+    c, m_ = sp.symbols("c m", positive=True)
+    u = lambda angle: sp.Matrix([sp.sin(angle), sp.cos(angle)])  # noqa: E731
+    samples = [{th: 0.1, ph: -0.2, l: 0.3, r: 0.25, c: 0.1}]
+    share = [{"name": "share1_0", "joint": "slide1", "segment": 1, "ratio": 0.5}]
+    for first, q in ((c * u(th), (th, ph, r)),             # a rigid shank, then a telescopic thigh
+                     ((l + c) * u(th), (th, l, ph, r))):   # a telescopic shank of length l + c, then one of r
+        hip = first + r * u(ph)
+        c_ = Chain("mixed", q, (th, ph), (c, m_), [sp.zeros(2, 1), first, hip],
+                   [Body("trunk", m_, tuple(hip)), Body("thigh", m_, tuple(first + r / 2 * u(ph)))], samples)
+        assert c_.attachments == [(3, 0, 0, 0), (4, 0, 0, 0)] and c_._couplings == share
+    alone = Chain("alone", (th, l), (th,), (c, m_), [sp.zeros(2, 1), (l + c) * u(th)],
+                  [Body("trunk", m_, tuple((l + c) * u(th))), Body("mid", m_, tuple(l / 2 * u(th)))], samples)
+    with pytest.raises(DerivationError, match="alone: body mid moves with no link of the MuJoCo chain"):
+        alone.attachments
+
+
 def test_a_rigid_body_at_a_share_of_a_telescopic_segment_rides_its_slide_tilted_by_its_angle():
     """prismatic with a shank of inertia I at half the leg's length, turned 0.3 rad off the leg: a
     share slide of ratio 1/2 carries it, tilted 0.3; a body whose angle off the leg varies (2 theta)

@@ -63,6 +63,38 @@ def test_derive_prints_each_leg_result_under_its_title_and_equations(name):
     assert exprs["ZMP constraint a(q, delta) . tau = 0"] == sp.Eq((leg.zmp_constraint * tau)[0], 0)
 
 
+BIPED_TITLES = [
+    "trunk (hip) kinematics (x, y)", "swing foot (x, y)", "mass matrix M(q)", "bias b(q, dq): tau = M ddq + b",
+    "ZMP of the motion, every body", "ZMP constraint a . tau = c", "vertical scale c of the massless model",
+]
+BIPED_KEYS = {"mass matrix M(q)": "dynamics", "bias b(q, dq): tau = M ddq + b": "dynamics",
+              "ZMP constraint a . tau = c": "constraint", "vertical scale c of the massless model": "control"}
+
+
+@pytest.mark.parametrize("name", ["articulated_biped", "prismatic_biped"])
+def test_derive_prints_each_biped_result_under_its_title_and_equations(name):
+    """Each result under its title, labelled by the equations its declaration names ("derived"
+    where it names none), the ZMP of the motion by eq 21, the kinematics by none."""
+    import dataclasses
+
+    from zmpkit.derive.biped import Biped
+
+    biped = derive.model(name)
+    results = biped.results()
+    assert [title for title, _, _ in results] == BIPED_TITLES
+    expected = {title: biped.geometry.equations[key] for title, key in BIPED_KEYS.items()}
+    labels = {title: label for title, label, _ in results}
+    assert labels == {**expected, BIPED_TITLES[0]: "", BIPED_TITLES[1]: "", "ZMP of the motion, every body": "21"}
+    exprs = {title: expr for title, _, expr in results}
+    assert exprs[BIPED_TITLES[0]] == sp.Matrix(biped.trunk) and exprs[BIPED_TITLES[1]] == sp.Matrix(biped.swing_foot)
+    assert exprs["mass matrix M(q)"] == biped.mass_matrix and exprs["bias b(q, dq): tau = M ddq + b"] == biped.bias
+    assert exprs["ZMP of the motion, every body"] == sp.Eq(biped.delta, biped.zmp_motion, evaluate=False)
+    assert exprs["vertical scale c of the massless model"] == biped.vertical_scale
+    unlabelled = Biped(dataclasses.replace(biped.geometry, equations={})).results()
+    assert {title: label for title, label, _ in unlabelled} == {**{t: "derived" for t in BIPED_KEYS}, BIPED_TITLES[0]: "",
+                                                               BIPED_TITLES[1]: "", "ZMP of the motion, every body": "21"}
+
+
 def test_a_model_without_a_rollout_is_refused_listing_those_that_run(monkeypatch):
     models = {"a": {"rollout": {"kind": "leg"}}, "b": {"rollout": {"kind": "leg"}}, "still": {"rollout": None}}
     monkeypatch.setattr(walk, "_models", lambda: models)

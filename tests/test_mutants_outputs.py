@@ -204,3 +204,35 @@ def test_feasibility_map_draws_each_event_with_its_marker_and_names_what_it_show
     with pytest.raises(ValueError) as info:
         sweep_plot.feasibility_map(table, "v_ref", "k_px")
     assert str(info.value) == "the table has no column 'k_px'; columns: v_ref, step_length, steps, zmp_margin_min, event"
+
+
+def test_feasibility_map_orders_events_by_code_keeps_its_colours_under_any_style_and_labels_everything():
+    """The events in the order of their codes (not of their names); viridis whatever colour map the
+    user's style sets; axes labelled by their columns; the legend "ended by", in 8 pt, its upper left
+    corner at (1.25, 1) of the axes, its event markers grey; the title the count of gaits or the one
+    given; the default gait's cross 22 pt."""
+    import matplotlib.pyplot as plt
+
+    from zmpkit.runtime import sweep_plot
+    codes = walk.event_names()
+    assert sorted(codes[:2]) != list(codes[:2])  # their names sort the other way round
+    table = {"v_ref": [0.1, 0.2, 0.3], "step_length": [0.05, 0.06, 0.07], "steps": [1.0, 2.0, 3.0],
+             "event": [codes[1], codes[0], codes[1]]}
+    with matplotlib.rc_context({"image.cmap": "plasma"}):
+        fig = sweep_plot.feasibility_map(table, "v_ref", "step_length", default=(0.2, 0.06))
+    ax, bar = fig.axes
+    assert [c.get_label() for c in ax.collections] == [f"{codes[0]} (1)", f"{codes[1]} (2)"]
+    assert {c.cmap.name for c in ax.collections} == {"viridis"} and bar._colorbar.mappable.cmap.name == "viridis"
+    assert (ax.get_xlabel(), ax.get_ylabel(), ax.get_title()) == ("v_ref", "step_length", "3 gaits")
+    legend = ax.get_legend()
+    assert legend.get_title().get_text() == "ended by" and {t.get_fontsize() for t in legend.get_texts()} == {8.0}
+    assert legend._loc == 2  # upper left
+    assert legend.get_bbox_to_anchor().transformed(ax.transAxes.inverted()).bounds == pytest.approx((1.25, 1, 0, 0))
+    for handle in legend.legend_handles[:2]:
+        assert handle.get_array() is None and handle.get_facecolor().tolist() == [[0.8, 0.8, 0.8, 1.0]]
+    (cross,) = ax.get_lines()
+    assert cross.get_markersize() == 22
+    plt.close(fig)
+    fig = sweep_plot.feasibility_map(table, "v_ref", "step_length", title="a sweep")
+    assert fig.axes[0].get_title() == "a sweep"
+    plt.close(fig)

@@ -2,6 +2,7 @@
 wall time it measured, a bad --sample is named as such, a bad Dask chunk is refused, and the
 biped summary's figures are those of its record."""
 import re
+from pathlib import Path
 import time
 
 import numpy as np
@@ -368,3 +369,26 @@ def test_write_csv_opens_its_file_with_newline_empty_as_the_csv_module_requires(
     sweeps.write_csv({"a": [1, 2], "b": [0.5, 1.5]}, tmp_path / "t.csv")
     assert opened == [("w", {"newline": ""})]
     assert (tmp_path / "t.csv").read_bytes() == b"a,b\r\n1,0.5\r\n2,1.5\r\n"
+
+
+def test_the_command_maps_the_first_two_swept_options_with_their_default_gait_colour_and_title(tmp_path, monkeypatch):
+    """--plot: the table, the first two swept options (of three), --color, the default gait of those
+    two under the --set options (the controller's m_link follows the plant's), the title
+    "MODEL: N gaits", written to the --plot path (through a temporary file beside it)."""
+    from zmpkit.runtime import sweep_plot
+
+    table = {"v_ref": np.array([0.1, 0.2]), "event": np.array(["none", "fell"])}
+    monkeypatch.setattr(sweeps, "sweep", lambda name, **options: table)
+    calls = []
+    monkeypatch.setattr(sweep_plot, "feasibility_map", lambda t, x, y, **kw: calls.append((t, x, y, kw)))
+    out = tmp_path / "map.png"
+    assert cli.main(["sweep", "articulated_biped", "--grid", "v_ref=0.1,0.2", "--grid", "controller_params.m_link=0.1",
+                     "--grid", "k_px=0.3", "--set", "params.m_link=0.2", "--color", "zmp_margin_min",
+                     "--plot", str(out)]) == 0
+    ((t, x, y, kw),) = calls
+    assert t is table and (x, y) == ("v_ref", "controller_params.m_link")
+    assert kw.pop("default") == [0.15, 0.2] == sweeps.default_gait("articulated_biped", ["v_ref", "controller_params.m_link"],
+                                                                   **{"params.m_link": 0.2})
+    path = Path(kw.pop("path"))
+    assert kw == {"color": "zmp_margin_min", "title": "articulated_biped: 2 gaits"}
+    assert path.parent == tmp_path and path.name.startswith(".map.png.") and path.suffix == ".png"
