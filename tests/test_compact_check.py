@@ -107,3 +107,28 @@ def test_the_graph_check_accepts_what_cse_does_and_no_other_rewrite():
     expanded = [sp.expand(padded[0])] + padded[1:]  # equal, but a rewrite cse does not make
     with pytest.raises(CompactionError, match="output 0 differs from it as a graph"):
         check(([], expanded), padded)
+
+
+def test_the_canonical_graph_tells_unequal_functions_apart_and_finds_what_cse_spells_otherwise():
+    """equal_as_graphs, form by form: sound (1/a is not a, a**2 not the number 2**2, 1/(2a + 2b) not
+    -2/(a + b)) and complete for the spellings cse makes (a shared -(a + b) under sin and cos, at
+    any scale; a shared a**2 inverted; a sum that cancels to zero; a zero base inverted: opaque)."""
+    from zmpkit.derive.codegen.same_form import equal_as_graphs
+
+    a, b, x0 = sp.symbols("a b x0", real=True)
+
+    def same(replacements, output, expr):
+        return equal_as_graphs((replacements, [output]), [expr]) is None
+
+    assert not same([], 1 / a, a) and not same([], a**2, sp.Integer(4)) and not same([], 1 / a**2, 1 / a)
+    assert same([], 1 / (2 * a + 2 * b), 1 / (a + b) / 2) and not same([], 1 / (2 * a + 2 * b), -2 / (a + b))
+    for negated in (-a - b, -(a + b) / 2, -a / 3 + b / 5):
+        assert same([(x0, negated)], sp.sin(x0), sp.sin(negated))  # sympy turns sin(-u) into -sin(u)
+        assert same([(x0, negated)], sp.sin(x0), -sp.sin(-negated))
+        assert same([(x0, negated)], sp.cos(x0), sp.cos(-negated))
+        assert not same([(x0, negated)], sp.sin(x0), sp.sin(-negated))
+        assert not same([(x0, negated)], sp.sin(x0), 2 * sp.sin(-negated))
+    assert same([(x0, a**2)], 1 / x0, a**-2) and same([(x0, a**2)], x0**3, a**6)
+    assert same([(x0, a - b)], x0 - a + b, sp.Integer(0))
+    zero = sp.Pow(x0 - a + b, -1, evaluate=False)  # 1/0, spelled so: a factor of its own, not an error
+    assert same([(x0, a - b)], zero, zero) and not same([(x0, a - b)], zero, a)

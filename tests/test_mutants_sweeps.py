@@ -1,6 +1,7 @@
 """What tests/test_sweep.py leaves open: the command sweeps the model it is given and reports a
 wall time it measured, a bad --sample is named as such, a bad Dask chunk is refused, and the
 biped summary's figures are those of its record."""
+import math
 import re
 from pathlib import Path
 import time
@@ -264,6 +265,10 @@ def test_a_walk_that_ended_on_a_nan_is_summarized_over_its_finite_samples():
     row = sweeps.summarize(result, model=None)
     assert row["event"] == "not_finite" and row["zmp_error_max"] == pytest.approx(0.01, abs=1e-15)
     assert row["zmp_margin_min"] == pytest.approx(0.03, abs=1e-15)  # toe - 0.02
+    # a walk whose every sample is NaN (it diverged at its first step) has no ZMP error or margin: NaN
+    result.zmp, result.delta = np.array([nan, nan]), np.array([0.0, nan])
+    row = sweeps.summarize(result, model=None)
+    assert math.isnan(row["zmp_error_max"]) and math.isnan(row["zmp_margin_min"]) and row["steps"] == 1
 
 
 def test_the_default_workers_are_the_cores_this_process_may_use(monkeypatch):
@@ -392,3 +397,22 @@ def test_the_command_maps_the_first_two_swept_options_with_their_default_gait_co
     path = Path(kw.pop("path"))
     assert kw == {"color": "zmp_margin_min", "title": "articulated_biped: 2 gaits"}
     assert path.parent == tmp_path and path.name.startswith(".map.png.") and path.suffix == ".png"
+
+
+@pytest.mark.parametrize("options,says", [
+    (dict(samples={}, n_samples=5), "n_samples is given but samples is empty"),
+    (dict(n_samples=0), "samples need n_samples, a whole number >= 1, got 0"),
+    (dict(n_samples=1, seed=-1), "option 'seed' must be a whole number >= 0, got -1"),
+    (dict(n_samples=1, seed="7"), "option 'seed' must be a whole number >= 0, got '7'"),
+    (dict(n_samples=1, seed=True), "option 'seed' must be a whole number >= 0, got True"),
+])
+def test_a_bad_sample_count_or_seed_is_one_line_naming_it(options, says):
+    options = {"samples": {"v_ref": ("uniform", 0.1, 0.2)}, **options}
+    with pytest.raises(ValueError) as info:
+        sweeps._draws("articulated", options.pop("samples"), options.pop("n_samples"), options.pop("seed", 0),
+                      {"v_ref"})
+    assert str(info.value) == says
+
+
+def test_one_sample_is_enough():
+    assert len(sweeps._draws("articulated", {"v_ref": ("uniform", 0.1, 0.2)}, 1, 0, {"v_ref"})["v_ref"]) == 1
