@@ -130,5 +130,8 @@ def test_the_canonical_graph_tells_unequal_functions_apart_and_finds_what_cse_sp
         assert not same([(x0, negated)], sp.sin(x0), 2 * sp.sin(-negated))
     assert same([(x0, a**2)], 1 / x0, a**-2) and same([(x0, a**2)], x0**3, a**6)
     assert same([(x0, a - b)], x0 - a + b, sp.Integer(0))
+    assert same([(x0, a)], x0 + a, 2 * a) and not same([(x0, a)], x0 + a, a)  # like terms of both spellings
+    assert same([(x0, a + b)], 2 * x0, 2 * a + 2 * b) and same([(x0, a + b)], x0**2, (a + b)**2)
+    assert not same([(x0, a + b)], x0**2, 2 * a + 2 * b)
     zero = sp.Pow(x0 - a + b, -1, evaluate=False)  # 1/0, spelled so: a factor of its own, not an error
     assert same([(x0, a - b)], zero, zero) and not same([(x0, a - b)], zero, a)

@@ -3,16 +3,19 @@ which the mutation tool's coverage does not see; test_regenerate*.py prove the s
 CLI, in minutes): what --check says of each kind of difference and its exit status, the files a
 --model run keeps, the one line of each kind of error, the arguments the child gets, the swap and
 the cleanup of a killed run. Imported as the package's module, so that mutmut's mutants reach it."""
+import contextlib
 import errno
 import io
 import json
 import os
+import re
 import sys
 from argparse import Namespace
 from pathlib import Path
 
 import pytest
 
+from zmpkit.derive.codegen import generate as INSTALLED_GENERATE
 from zmpkit.derive.codegen import regenerate as regen
 
 GENERATED = Path(__file__).resolve().parents[1] / "generated"
@@ -570,3 +573,168 @@ def test_rebuild_runs_setup_py_in_place_and_names_a_failed_builds_first_error(tm
     (tmp_path / "setup.py").write_text("import sys\nsys.exit(3)\n")
     with pytest.raises(regen.RegenerateError, match=r"^building the runtime failed \(no output\); "):
         regen.rebuild(tmp_path)
+
+
+class _Generate:
+    """A stand-in for the checkout's generate module (no derivation): records what run hands render."""
+
+    def __init__(self, files):
+        from zmpkit.derive.codegen import generate
+
+        self.files, self.calls, self.manifest_digest = files, [], generate.manifest_digest
+
+    def render(self, names, previous, progress):
+        self.calls.append((names, previous))
+        progress("  stub         1 functions derived and generated   0.00 s")
+        return dict(self.files)
+
+    def seal_manifest(self, files):
+        return files
+
+
+def _stub_checkout(root, files, monkeypatch):
+    """ROOT/generated holding ``files`` and a manifest recording them; run's helpers recorded."""
+    from zmpkit.derive.codegen import generate
+
+    manifest = json.dumps({"sources": {n: generate.manifest_digest(t) for n, t in files.items()}, "models": {}})
+    (root / "generated").mkdir()
+    for name, text in {**files, "manifest.json": manifest}.items():
+        (root / "generated" / name).write_text(text)
+    stub = _Generate({**files, "manifest.json": manifest})
+    calls = {"lock": [], "recover": [], "writable": []}
+    monkeypatch.setattr(regen, "_generate", lambda r: stub)
+
+    @contextlib.contextmanager
+    def lock(r, exclusive=True, out=print):
+        calls["lock"].append((r, exclusive, out))
+        yield
+    monkeypatch.setattr(regen, "lock", lock)
+    monkeypatch.setattr(regen, "recover", lambda r: calls["recover"].append(r))
+    monkeypatch.setattr(regen, "writable_or_raise", lambda *args: calls["writable"].append(args))
+    return stub, calls, json.loads(manifest)
+
+
+def test_run_hands_render_the_manifest_for_a_model_run_only_and_locks_shared_to_check(tmp_path, monkeypatch):
+    """A full run rederives every model, so it hands render no manifest (whose entry of a model no
+    longer declared would be kept); a --model run the current one. --check takes the lock shared and
+    neither checks that it may write nor recovers a killed run; a write does all three."""
+    stub, calls, manifest = _stub_checkout(tmp_path, {"a.c": "int a;\n"}, monkeypatch)
+    out = []
+    assert regen.run(tmp_path, None, check=True, out=out.append) == 0
+    assert regen.run(tmp_path, "m", check=True, out=out.append) == 0
+    assert stub.calls == [(None, None), (["m"], manifest)]
+    assert calls == {"lock": [(tmp_path, False, out.append)] * 2, "recover": [], "writable": []}
+    assert regen.run(tmp_path, None, check=False, build=False, out=out.append) == 0
+    assert calls["lock"][-1] == (tmp_path, True, out.append) and calls["recover"] == [tmp_path]
+    assert calls["writable"] == [(tmp_path, tmp_path / "generated", False)]
+
+
+def test_run_refuses_to_delete_what_it_did_not_write_and_a_model_run_without_a_full_manifest(tmp_path, monkeypatch):
+    _stub_checkout(tmp_path, {"a.c": "int a;\n"}, monkeypatch)
+    generated = tmp_path / "generated"
+    (generated / "sub").mkdir()
+    (generated / "link").symlink_to("sub")
+    with pytest.raises(regen.RegenerateError) as err:
+        regen.run(tmp_path, None, check=False, build=False, out=lambda line: None)
+    assert str(err.value) == ("generated/link (a symlink (to sub)), generated/sub (a directory): not written by zmpkit "
+                              "regenerate, which replaces the whole tree and would delete it; move it out of "
+                              "generated/ first (nothing was changed)")
+    out = []  # --check names them, as what it would not write, and fails
+    assert regen.run(tmp_path, None, check=True, out=out.append) == 1
+    assert "  generated/sub: a directory that zmpkit regenerate does not write" in out
+    needs = ("--model needs the generated/manifest.json of a full zmpkit regenerate (it lists the files to keep): "
+             "run zmpkit regenerate first")
+    (generated / "manifest.json").write_text('{"models": {}}')  # no sources: not a full run's
+    with pytest.raises(regen.RegenerateError) as err:
+        regen.run(tmp_path, "m", check=True, out=lambda line: None)
+    assert str(err.value) == needs
+    (generated / "manifest.json").unlink()
+    with pytest.raises(regen.RegenerateError) as err:
+        regen.run(tmp_path, "m", check=True, out=lambda line: None)
+    assert str(err.value) == needs
+
+
+def test_run_says_what_it_removed_wrote_and_rebuilt_and_how_long_each_took(tmp_path, monkeypatch):
+    stub, _, _ = _stub_checkout(tmp_path, {"a.c": "int a;\n"}, monkeypatch)
+    (tmp_path / "generated" / "stray.c").write_text("int s;\n")
+    stub.files["a.c"] = "int a2;\n"
+    rebuilt = []
+    monkeypatch.setattr(regen, "rebuild", rebuilt.append)
+    monkeypatch.setattr(regen, "_runtime_elsewhere", lambda root: rebuilt.append(root) or "  note: elsewhere")
+    out = []
+    assert regen.run(tmp_path, None, check=False, build=True, out=out.append) == 0
+    assert rebuilt == [tmp_path, tmp_path]
+    assert (tmp_path / "generated" / "a.c").read_text() == "int a2;\n" and not (tmp_path / "generated" / "stray.c").exists()
+    assert out[:3] == [f"zmpkit regenerate: {tmp_path}", "  stub         1 functions derived and generated   0.00 s",
+                       "  removed generated/stray.c (not generated)"]
+    timed = [re.fullmatch(pattern, line) for pattern, line in zip(
+        [r"  wrote generated/ \(2 files, 2 changed\)  +(\d+\.\d\d) s", r"  rebuilt the runtime in place  +(\d+\.\d\d) s",
+         r"  note: elsewhere()", r"done in (\d+\.\d\d) s"], out[3:])]
+    assert len(out) == 7 and all(timed), out
+    assert all(float(m.group(1) or 0) < 60 for m in timed)  # times since their start, not clock readings
+
+
+@pytest.fixture
+def no_derive(monkeypatch):
+    """zmpkit.derive and its modules out of sys.modules for the test (put back after it; what the
+    test imported under those names is removed)."""
+    import zmpkit
+
+    before = {n for n in sys.modules if n == "zmpkit.derive" or n.startswith("zmpkit.derive.")}
+    for name in before:
+        monkeypatch.delitem(sys.modules, name)
+    monkeypatch.setattr(zmpkit, "derive", None, raising=False)
+    yield zmpkit
+    for name in [n for n in sys.modules if n == "zmpkit.derive" or n.startswith("zmpkit.derive.")]:
+        if name not in before:
+            del sys.modules[name]
+
+
+def _package(root, init, **modules):
+    (root / "derive" / "codegen").mkdir(parents=True)
+    (root / "derive" / "__init__.py").write_text(init)
+    (root / "derive" / "codegen" / "__init__.py").write_text("")
+    for name, text in modules.items():
+        (root / "derive" / f"{name}.py").write_text(text)
+    return root / "derive"
+
+
+def test_load_derive_imports_the_checkouts_derive_once_and_refuses_one_from_elsewhere(tmp_path, no_derive):
+    import importlib
+
+    package = _package(tmp_path / "a", "MARK = 'checkout a'\n", sub="X = 1\n")
+    module = regen.load_derive(tmp_path / "a")
+    assert module.MARK == "checkout a" and Path(module.__file__) == package / "__init__.py"
+    assert sys.modules["zmpkit.derive"] is module and no_derive.derive is module
+    assert importlib.import_module("zmpkit.derive.sub").X == 1  # its submodules from the checkout too
+    assert regen.load_derive(tmp_path / "a") is module  # imported already, from there: that one
+    other = tmp_path / "b"
+    with pytest.raises(regen.RegenerateError) as err:
+        regen.load_derive(other)
+    assert str(err.value) == (f"zmpkit.derive is already imported from {package}, not {other / 'derive'}: "
+                              "cannot derive from the checkout in this process")
+
+
+def test_load_derive_leaves_nothing_half_imported_and_needs_no_installed_zmpkit(tmp_path, no_derive, monkeypatch):
+    _package(tmp_path / "broken", "from . import sub\nraise RuntimeError('a bad declaration')\n", sub="X = 1\n")
+    with pytest.raises(RuntimeError, match="a bad declaration"):
+        regen.load_derive(tmp_path / "broken")
+    assert not [n for n in sys.modules if n == "zmpkit.derive" or n.startswith("zmpkit.derive.")]
+    monkeypatch.setitem(sys.modules, "zmpkit", None)  # `import zmpkit` fails: a checkout never installed
+    _package(tmp_path / "ok", "MARK = 1\n")
+    module = regen.load_derive(tmp_path / "ok")
+    bare = sys.modules["zmpkit"]
+    assert bare.__path__ == [] and bare.derive is module and module.MARK == 1
+
+
+def test_generate_must_be_the_checkouts_own(tmp_path, no_derive, monkeypatch):
+    installed = INSTALLED_GENERATE
+    _package(tmp_path, "")
+    monkeypatch.setitem(sys.modules, "zmpkit.derive.codegen.generate", installed)  # imported from elsewhere
+    with pytest.raises(regen.RegenerateError) as err:
+        regen._generate(tmp_path)
+    assert str(err.value) == (f"zmpkit.derive.codegen.generate resolves to {installed.__file__}, not the checkout "
+                              f"{tmp_path}: cannot derive from the checkout's code")
+    (tmp_path / "derive" / "codegen" / "generate.py").write_text("OWN = True\n")
+    monkeypatch.delitem(sys.modules, "zmpkit.derive.codegen.generate")
+    assert regen._generate(tmp_path).OWN is True
