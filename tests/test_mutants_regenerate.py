@@ -672,6 +672,9 @@ def test_run_says_what_it_removed_wrote_and_rebuilt_and_how_long_each_took(tmp_p
          r"  note: elsewhere()", r"done in (\d+\.\d\d) s"], out[3:])]
     assert len(out) == 7 and all(timed), out
     assert all(float(m.group(1) or 0) < 60 for m in timed)  # times since their start, not clock readings
+    # by default a run writes every model and rebuilds
+    rebuilt.clear()
+    assert regen.run(tmp_path, out=out.append) == 0 and stub.calls[-1] == (None, None) and rebuilt == [tmp_path] * 2
 
 
 @pytest.fixture
