@@ -95,6 +95,28 @@ def test_derive_prints_each_biped_result_under_its_title_and_equations(name):
                                                                BIPED_TITLES[1]: "", "ZMP of the motion, every body": "21"}
 
 
+BIPED_FUNCTION_KEYS = {"inverse_dynamics": "dynamics", "forward_dynamics": "dynamics", "zmp": "zmp",
+                       "ground_reaction": "zmp", "zmp_reaction": "zmp", "zmp_constraint": "constraint",
+                       "control": "control"}
+BIPED_FIXED_LABELS = {"massless_control": "29-30", "swing_path": "swing"}  # the rest: "kinematics"
+
+
+@pytest.mark.parametrize("name", ["articulated_biped", "prismatic_biped"])
+def test_each_generated_biped_function_names_the_equations_its_declaration_labels_or_none(name):
+    import dataclasses
+
+    from zmpkit.derive.biped import Biped
+
+    biped = derive.model(name)
+
+    def labels(system):
+        return {spec.name.removeprefix(f"{name}_"): spec.equations for spec in system.functions()}
+    fixed = {f: BIPED_FIXED_LABELS.get(f, "kinematics") for f in labels(biped) if f not in BIPED_FUNCTION_KEYS}
+    assert labels(biped) == {**fixed, **{f: biped.geometry.equations[k] for f, k in BIPED_FUNCTION_KEYS.items()}}
+    unlabelled = Biped(dataclasses.replace(biped.geometry, equations={}))
+    assert labels(unlabelled) == {**fixed, **{f: "" for f in BIPED_FUNCTION_KEYS}}
+
+
 def test_a_model_without_a_rollout_is_refused_listing_those_that_run(monkeypatch):
     models = {"a": {"rollout": {"kind": "leg"}}, "b": {"rollout": {"kind": "leg"}}, "still": {"rollout": None}}
     monkeypatch.setattr(walk, "_models", lambda: models)
