@@ -36,3 +36,13 @@ def test_each_result_is_printed_under_its_equations_or_as_derived():
     assert "\n[eq 19-20] inverse dynamics tau(q, dq, ddq):\n    Eq(Matrix([" in text
     latex = report.render("articulated", latex=True)
     assert latex.startswith("[derived] trunk kinematics (x, y):\n    \\left[\\begin{matrix}l \\left(\\sin{")
+
+
+def test_a_result_is_shown_as_an_unevaluated_equation_even_when_its_sides_are_equal():
+    """``equation`` never asks SymPy whether the sides are equal (slow on the bipeds' long entries,
+    and an identity would print as True)."""
+    from zmpkit.derive.spec import equation
+
+    a = sp.Symbol("a")
+    shown = equation(a, a)
+    assert isinstance(shown, sp.Equality) and shown.args == (a, a)

@@ -86,3 +86,18 @@ def test_derive_latex_prints_latex(capsys):
     out = capsys.readouterr().out
     assert out.startswith("[eq 7] ZMP of the point mass:\n    ") and "\\frac{" in out
     assert cli.main(["derive", "point_mass"]) == 0 and "\\frac{" not in capsys.readouterr().out
+
+
+def test_a_bad_argument_of_the_runtime_commands_exits_2_in_one_line(capsys):
+    with pytest.raises(SystemExit) as exit_:
+        cli.main(["simulate", "--bogus"])
+    assert exit_.value.code == 2
+    assert capsys.readouterr().err == "zmpkit: error: unrecognized arguments: --bogus\n"
+
+
+def test_zmpkit_regenerate_hands_its_arguments_to_the_derivation_tool(monkeypatch):
+    from zmpkit.derive.codegen import regenerate
+    calls = []
+    monkeypatch.setattr(regenerate, "main", lambda argv: calls.append(argv) or 7)
+    assert cli.main(["regenerate", "--check", "--model", "prismatic"]) == 7  # its status
+    assert calls == [["--check", "--model", "prismatic"]]

@@ -236,3 +236,31 @@ def test_feasibility_map_orders_events_by_code_keeps_its_colours_under_any_style
     fig = sweep_plot.feasibility_map(table, "v_ref", "step_length", title="a sweep")
     assert fig.axes[0].get_title() == "a sweep"
     plt.close(fig)
+
+
+def test_zmp_figure_plots_the_actual_zmp_beside_delta_the_margin_dashed_and_titles_the_walk(monkeypatch):
+    """A biped's figure: delta and the plant's ZMP in mm on the third axis, the margin's interval
+    dashed in grey (none without a margin), "ZMP [mm]", the title the model, controller, steps and
+    the event that ended the walk, if any."""
+    import matplotlib.pyplot as plt
+
+    r = walk.simulate("articulated_biped", steps=2, margin=0.005)
+    o = r.options
+    fig = plots.zmp_figure(r)
+    bottom = fig.axes[2]
+    assert bottom.get_ylabel() == "ZMP [mm]"
+    np.testing.assert_allclose(lines(bottom)["delta (commanded)"].get_xydata(), np.column_stack([r.t, r.delta * 1e3]))
+    actual = lines(bottom)["zmp (actual)"]
+    np.testing.assert_allclose(actual.get_xydata(), np.column_stack([r.t, r.zmp * 1e3]))
+    assert actual.get_linewidth() == 0.8
+    dashed = [line for line in bottom.get_lines() if line.get_linestyle() == "--"]
+    assert [line.get_ydata()[0] for line in dashed] == pytest.approx([(o["heel"] + 0.005) * 1e3, (o["toe"] - 0.005) * 1e3])
+    assert all(line.get_color() == "0.5" and line.get_linewidth() == 0.8 for line in dashed)
+    assert fig._suptitle.get_text() == f"articulated_biped, mass_aware controller: {r.steps} steps"
+    plt.close(fig)
+    monkeypatch.setattr(r, "event", ("fell", 1.234), raising=False)
+    monkeypatch.setitem(r.options, "margin", 0.0)
+    fig = plots.zmp_figure(r)
+    assert not [line for line in fig.axes[2].get_lines() if line.get_linestyle() == "--"]
+    assert fig._suptitle.get_text() == f"articulated_biped, mass_aware controller: {r.steps} steps, fell at 1.23 s"
+    plt.close(fig)

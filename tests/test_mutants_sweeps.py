@@ -355,8 +355,8 @@ def test_sweep_defaults_to_the_articulated_leg_and_seed_0_and_hands_dask_its_chu
     monkeypatch.setitem(sys.modules, "distributed", types.SimpleNamespace(as_completed=iter))
     cluster = _Cluster({"a": 1})
     cluster.gather = lambda futures: [[{c: 0 for c in sweeps.COLUMNS}] * len(cluster.chunks[f.key]) for f in futures]
-    sweeps.sweep("articulated", grid={"v_ref": [0.1, 0.12, 0.14, 0.16, 0.18]}, client=cluster, chunk=2)
-    assert [len(c) for c in cluster.chunks] == [2, 2, 1] and sum(counted) == 5
+    sweeps.sweep("articulated", grid={"v_ref": [0.1, 0.12, 0.14, 0.16, 0.18]}, client=cluster, chunk=1)
+    assert [len(c) for c in cluster.chunks] == [1] * 5 and sum(counted) == 5  # (by itself: 2 a chunk)
     with pytest.raises(ValueError) as info:
         sweeps.sweep("articulated", grid={"v_ref": [0.1]}, client=cluster, workers=2)
     assert str(info.value) == "workers is for threads on this machine; with client, the cluster's workers run the sweep"
@@ -416,3 +416,43 @@ def test_a_bad_sample_count_or_seed_is_one_line_naming_it(options, says):
 
 def test_one_sample_is_enough():
     assert len(sweeps._draws("articulated", {"v_ref": ("uniform", 0.1, 0.2)}, 1, 0, {"v_ref"})["v_ref"]) == 1
+
+
+def test_a_sweep_plan_refuses_what_it_cannot_run_in_one_line_naming_it(monkeypatch):
+    known = ", ".join(sorted(sweeps.sweepable("articulated")))
+    cases = [
+        (dict(), "sweep needs a grid (option -> values) or samples (option -> distribution)"),
+        (dict(grid=[0.1]), "grid must be a dict of option -> values, got list"),
+        (dict(grid={"bogus": [1]}), f"unknown grid option 'bogus' for articulated; sweepable: {known}"),
+        (dict(grid={"v_ref": [0.1]}, bogus=1), f"unknown option 'bogus' for articulated; sweepable: {known}"),
+        (dict(grid={}), "the sweep has nothing to vary: its grid and samples are empty"),
+    ]
+    for options, says in cases:
+        with pytest.raises(ValueError) as info:
+            sweeps.plan("articulated", **options)
+        assert str(info.value) == says
+    # at most MAX_RUNS runs: the grid's points times the draws at each
+    monkeypatch.setattr(sweeps, "MAX_RUNS", 6)
+    assert len(sweeps.plan("articulated", grid={"v_ref": [0.1, 0.2], "k_px": [0.2, 0.3, 0.4]})[1]) == 6
+    grid, samples = {"v_ref": [0.1, 0.2]}, {"k_px": ("uniform", 0.2, 0.4)}
+    assert len(sweeps.plan("articulated", grid=grid, samples=samples, n_samples=3)[1]) == 6
+    with pytest.raises(ValueError) as info:
+        sweeps.plan("articulated", grid=grid, samples=samples, n_samples=4)
+    assert str(info.value) == "the sweep has 8 runs, more than 6: split it"
+    # the draws' seed is 0 unless given
+    assert sweeps.plan("articulated", samples=samples, n_samples=3) == \
+        sweeps.plan("articulated", samples=samples, n_samples=3, seed=0)
+    assert sweeps.plan("articulated", samples=samples, n_samples=3) != \
+        sweeps.plan("articulated", samples=samples, n_samples=3, seed=1)
+
+
+def test_runtime_simulate_walks_the_articulated_leg_by_default():
+    from zmpkit import runtime
+    assert runtime.simulate(steps=1).name == "articulated"
+
+
+def test_a_form_that_differs_is_shown_cut_at_200_characters():
+    from zmpkit.derive.codegen.compact import _short
+    assert _short("x" * 200) == "x" * 200 and _short("y") == "y"
+    assert _short("x" * 201) == "x" * 200 + " ..."
+    assert _short(12345, limit=3) == "123 ..."

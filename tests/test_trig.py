@@ -101,3 +101,13 @@ def test_common_divide_removes_a_factor_of_every_entry_only():
     row = [RING.to_poly(sp.expand(S * sp.cos(a))), RING.to_poly(x)]  # S does not divide x
     out = [RING.from_poly(r) for r in RING.common_divide(row, cand)]
     assert RING.is_zero(out[0] - S * sp.cos(a)) and out[1] == x
+
+
+def test_common_divide_takes_a_candidates_own_symbols_as_generators():
+    """A candidate with a symbol the row lacks (a parameter k) divides nothing: it is no factor of a
+    row free of k (taken as a number, 1/k would divide everything)."""
+    k = sp.Symbol("k", positive=True)
+    row = [RING.to_poly(sp.expand(x * sp.cos(a))), RING.to_poly(x)]
+    for cand in ([RING.to_poly(k)], [RING.to_poly(k * S)], [RING.to_poly(k * x)]):
+        out = [RING.from_poly(r) for r in RING.common_divide(row, cand)]
+        assert RING.is_zero(out[0] - x * sp.cos(a)) and out[1] == x, cand
