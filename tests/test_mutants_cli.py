@@ -101,3 +101,21 @@ def test_zmpkit_regenerate_hands_its_arguments_to_the_derivation_tool(monkeypatc
     monkeypatch.setattr(regenerate, "main", lambda argv: calls.append(argv) or 7)
     assert cli.main(["regenerate", "--check", "--model", "prismatic"]) == 7  # its status
     assert calls == [["--check", "--model", "prismatic"]]
+
+
+@pytest.mark.parametrize("error,says", [
+    (ModuleNotFoundError("No module named 'sympy.polys'", name="sympy.polys"),
+     "zmpkit regenerate: error: needs the derive extra (sympy.polys is not installed): pip install 'zmpkit[derive]'"),
+    (ModuleNotFoundError("No module named 'numpy'", name="numpy"),
+     "zmpkit regenerate: error: cannot import the derivation (No module named 'numpy'): reinstall zmpkit with the "
+     "derive extra, pip install -e '.[derive]' in a checkout"),
+    (ImportError("cannot import name 'Leg'"),
+     "zmpkit regenerate: error: cannot import the derivation (cannot import name 'Leg'): reinstall zmpkit with the "
+     "derive extra, pip install -e '.[derive]' in a checkout"),
+])
+def test_a_derivation_tool_that_cannot_import_says_what_to_install(error, says, monkeypatch, capsys):
+    def failing(argv):
+        raise error
+    monkeypatch.setattr(cli, "_cmd_regenerate", failing)
+    assert cli.main(["regenerate", "--check"]) == 2
+    assert capsys.readouterr().err == says + "\n"

@@ -157,6 +157,22 @@ def test_pi_is_a_zk_real_literal_in_the_typed_c():
     assert c_emit._Printer({x: "q[0]"}).doprint(sp.pi * x) == "ZK_C(3.141592653589793)*q[0]"
 
 
+def test_each_power_has_its_typed_c_and_any_other_is_refused_naming_it():
+    """A square root is ZK_SQRT; a whole power a product of its base (in parentheses), a negative one
+    1 over that; a cube root has no typed C: EmitError names it."""
+    import sympy as sp
+
+    from zmpkit.derive.codegen import c_emit
+    x, y = sp.symbols("x y", real=True)
+    printer = c_emit._Printer({x: "q[0]", y: "q[1]"})
+    assert printer.doprint(sp.sqrt(x + y)) == "ZK_SQRT(q[0] + q[1])"
+    assert printer.doprint(x**3) == "(q[0]*q[0]*q[0])"
+    assert printer.doprint((x + y)**2) == "((q[0] + q[1])*(q[0] + q[1]))"
+    assert printer.doprint(1 / (x + y)**2) == "(ZK_C(1.0)/(((q[0] + q[1])*(q[0] + q[1]))))"
+    with pytest.raises(c_emit.EmitError, match=r"^no typed C for the power x\*\*\(1/3\)$"):
+        printer.doprint(x**sp.Rational(1, 3))
+
+
 def test_form_counts_counts_a_forms_arithmetic_and_trig():
     """x y + sin x and 2 cos x: a product, a sum and a doubling; sin and cos of one angle, one call
     (the sin/cos pair), as benchmarks/compact_forms.py reports them."""

@@ -741,3 +741,41 @@ def test_generate_must_be_the_checkouts_own(tmp_path, no_derive, monkeypatch):
     (tmp_path / "derive" / "codegen" / "generate.py").write_text("OWN = True\n")
     monkeypatch.delitem(sys.modules, "zmpkit.derive.codegen.generate")
     assert regen._generate(tmp_path).OWN is True
+
+
+class _Proc:
+    """A stand-in child process: ``wait`` raises each of ``raises`` once, then returns ``code``."""
+
+    def __init__(self, code, raises=()):
+        self.code, self.raises = code, list(raises)
+
+    def wait(self):
+        if self.raises:
+            raise self.raises.pop(0)
+        return self.code
+
+
+def test_spawn_starts_an_isolated_interpreter_in_the_checkout_and_outlasts_ctrl_c(tmp_path, monkeypatch, capsys):
+    """python -P (3.11+: the current directory not on sys.path), in ROOT, with the environment and
+    PYTHONHASHSEED=0; a Ctrl-C while waiting lets the child finish (it got the same signal); a
+    child killed by a signal is one line naming it."""
+    started = []
+
+    def popen(cmd, cwd=None, env=None):
+        started.append((cmd, cwd, env))
+        return proc
+    monkeypatch.setattr(regen.subprocess, "Popen", popen)
+    monkeypatch.setenv("ZMPKIT_SPAWN_TEST", "kept")
+    proc = _Proc(3, [KeyboardInterrupt(), KeyboardInterrupt()])
+    assert regen.spawn(tmp_path, ["--check"]) == 3
+    ((cmd, cwd, env),) = started
+    assert cmd[:3] == [sys.executable, "-P", "-c"] and cmd[4:] == [str(tmp_path), "--check"] and cwd == tmp_path
+    assert env["PYTHONHASHSEED"] == "0" and env["ZMPKIT_SPAWN_TEST"] == "kept" and env["PATH"] == os.environ["PATH"]
+    monkeypatch.setattr(sys, "version_info", (3, 10, 14, "final", 0))  # before -P existed
+    proc = _Proc(0)
+    assert regen.spawn(tmp_path, []) == 0 and started[-1][0][1] == "-c"
+    proc = _Proc(-9)
+    assert regen.spawn(tmp_path, []) == 2
+    assert capsys.readouterr().err == ("zmpkit regenerate: error: the derivation process was killed by signal 9; "
+                                       "generated/ holds the old or the new tree and the next zmpkit regenerate "
+                                       "removes what is left over\n")

@@ -107,3 +107,13 @@ def test_the_inertia_term_of_a_rigid_body_is_that_of_its_mass_distribution():
                  for k, sign in enumerate((1, -1)))
     rigid, points = (derive.Leg(dataclasses.replace(geometry, bodies=(trunk,) + bodies)) for bodies in ((rod,), ends))
     assert rigid.ring.is_zero(rigid.zmp_motion - points.zmp_motion)
+
+
+def test_a_point_mass_summary_names_the_event_that_ended_the_run():
+    from types import SimpleNamespace
+    r = SimpleNamespace(x=np.array([0.0, 0.5]), vx=np.array([0.0, 0.1]), y=np.array([0.5, 0.49]),
+                        options={"law": "eq14"}, event=("not_finite", 1.25))
+    assert walk.summarize_point_mass(r, wall=0.5) == {"final_x": 0.5, "final_vx": 0.1, "final_y": 0.49,
+                                                      "law": "eq14", "event": "not_finite", "wall_time": 0.5}
+    r.event = None
+    assert walk.summarize_point_mass(r, wall=0.5)["event"] is None
