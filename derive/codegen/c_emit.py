@@ -76,8 +76,13 @@ class _Printer(C99CodePrinter):
         return out
 
 
-for _name in _MATH:  # C99CodePrinter prints these itself, in double: take them over
-    setattr(_Printer, f"_print_{_name}", _Printer._print_Function)
+# C99CodePrinter prints these functions itself, in double (sin, atan2, floor, tgamma ...): each goes
+# through _print_Function instead, as ZK_ macro or, with none (not in _MATH), refused by name.
+# Piecewise stays C99's: a conditional whose operands are printed here, in zk_real.
+for _name in [n.removeprefix("_print_") for n in dir(C99CodePrinter) if n.startswith("_print_")]:
+    _function = getattr(sp, _name, None)
+    if _name in _MATH or (isinstance(_function, type) and issubclass(_function, sp.Function) and _name != "Piecewise"):
+        setattr(_Printer, f"_print_{_name}", _Printer._print_Function)
 
 
 TRIG_ARRAY = "zk_t"  # the values of a function's sin/cos calls, in model.c.jinja
