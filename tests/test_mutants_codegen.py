@@ -176,6 +176,18 @@ def test_each_power_has_its_typed_c_and_any_other_is_refused_naming_it():
         printer.doprint(sp.atan2(x, y))
 
 
+def test_a_sin_or_cos_of_a_state_angle_is_read_from_the_state_trig_array_and_no_other():
+    import sympy as sp
+
+    from zmpkit.derive.codegen import c_emit
+    x, y = sp.symbols("x y", real=True)
+    angles = {x: (4, 5)}  # sc[4] = sin(x), sc[5] = cos(x)
+    assert c_emit._state_trig(sp.sin(x), angles) == f"{c_emit.STATE_TRIG}[4]"
+    assert c_emit._state_trig(sp.cos(x), angles) == f"{c_emit.STATE_TRIG}[5]"
+    assert c_emit._state_trig(sp.sin(x + y), angles) is None and c_emit._state_trig(sp.cos(y), angles) is None
+    assert c_emit._state_trig(sp.sin(x), None) is None
+
+
 def test_form_counts_counts_a_forms_arithmetic_and_trig():
     """x y + sin x and 2 cos x: a product, a sum and a doubling; sin and cos of one angle, one call
     (the sin/cos pair), as benchmarks/compact_forms.py reports them."""
