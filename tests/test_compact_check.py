@@ -133,5 +133,10 @@ def test_the_canonical_graph_tells_unequal_functions_apart_and_finds_what_cse_sp
     assert same([(x0, a)], x0 + a, 2 * a) and not same([(x0, a)], x0 + a, a)  # like terms of both spellings
     assert same([(x0, a + b)], 2 * x0, 2 * a + 2 * b) and same([(x0, a + b)], x0**2, (a + b)**2)
     assert not same([(x0, a + b)], x0**2, 2 * a + 2 * b)
+    # a node that is no polynomial is a factor of its own, told apart by its head and its arguments,
+    # in order (a set for min and max)
+    assert not same([], sp.Min(a, b), sp.Max(a, b)) and not same([], sp.sqrt(a), sp.sqrt(b))
+    assert not same([], sp.atan2(a, b), sp.atan2(b, a))
+    assert same([(x0, a)], sp.Min(x0, b), sp.Min(a, b))  # sympy orders Min(x0, b) as (b, x0)
     zero = sp.Pow(x0 - a + b, -1, evaluate=False)  # 1/0, spelled so: a factor of its own, not an error
     assert same([(x0, a - b)], zero, zero) and not same([(x0, a - b)], zero, a)

@@ -171,6 +171,9 @@ def test_each_power_has_its_typed_c_and_any_other_is_refused_naming_it():
     assert printer.doprint(1 / (x + y)**2) == "(ZK_C(1.0)/(((q[0] + q[1])*(q[0] + q[1]))))"
     with pytest.raises(c_emit.EmitError, match=r"^no typed C for the power x\*\*\(1/3\)$"):
         printer.doprint(x**sp.Rational(1, 3))
+    for power in (x**y, x**sp.Rational(-1, 2)):  # a symbolic exponent, a negative root
+        with pytest.raises(c_emit.EmitError, match=r"^no typed C for the power "):
+            printer.doprint(power)
     assert printer.doprint(sp.tan(x)) == "ZK_TAN(q[0])"
     with pytest.raises(c_emit.EmitError, match=r"^no typed C for the function atan2 in atan2\(x, y\)$"):
         printer.doprint(sp.atan2(x, y))

@@ -727,7 +727,7 @@ def test_load_derive_leaves_nothing_half_imported_and_needs_no_installed_zmpkit(
     _package(tmp_path / "ok", "MARK = 1\n")
     module = regen.load_derive(tmp_path / "ok")
     bare = sys.modules["zmpkit"]
-    assert bare.__path__ == [] and bare.derive is module and module.MARK == 1
+    assert bare.__name__ == "zmpkit" and bare.__path__ == [] and bare.derive is module and module.MARK == 1
 
 
 def test_generate_must_be_the_checkouts_own(tmp_path, no_derive, monkeypatch):
