@@ -140,3 +140,14 @@ def test_the_canonical_graph_tells_unequal_functions_apart_and_finds_what_cse_sp
     assert same([(x0, a)], sp.Min(x0, b), sp.Min(a, b))  # sympy orders Min(x0, b) as (b, x0)
     zero = sp.Pow(x0 - a + b, -1, evaluate=False)  # 1/0, spelled so: a factor of its own, not an error
     assert same([(x0, a - b)], zero, zero) and not same([(x0, a - b)], zero, a)
+
+
+def test_the_ring_check_keys_a_conditional_by_its_conditions_too():
+    from zmpkit.derive.codegen.same_form import equal_in_ring
+    from zmpkit.derive.trig import TrigRing
+
+    a, x0 = sp.symbols("a x0", real=True)
+    ring = TrigRing([a])
+    ramp = lambda v, k: sp.Piecewise((v, v > k), (0, True))  # noqa: E731
+    assert equal_in_ring(([(x0, a)], [ramp(x0, 0)]), [ramp(a, 0)], ring) is None
+    assert equal_in_ring(([(x0, a)], [ramp(x0, 0)]), [ramp(a, 1)], ring) == 0

@@ -258,6 +258,26 @@ def test_a_body_at_a_share_of_a_later_telescopic_segment_is_found_past_the_segme
         alone.attachments
 
 
+def test_the_chains_mjcf_angles_are_relative_to_the_parent_and_its_joint_forces_divide_by_the_jacobian():
+    """A first segment turned pi/6 at q = 0: the second's angle in the MJCF is relative to it (-pi/6);
+    a slide of length 2 r moves twice as far as r: the joint force doing the work of f is f / 2 (J^-T tau)."""
+    th, ph, r = sp.symbols("theta phi r", real=True)
+    c, m_ = sp.symbols("c m", positive=True)
+    u = lambda angle: sp.Matrix([sp.sin(angle), sp.cos(angle)])  # noqa: E731
+    samples = [{th: 0.1, ph: -0.2, r: 0.25, c: 0.1}]
+    knee = c * u(th + sp.pi / 6)
+    hip = knee + r * u(ph)
+    turned = Chain("turned", (th, ph, r), (th, ph), (c, m_), [sp.zeros(2, 1), knee, hip],
+                   [Body("trunk", m_, tuple(hip))], samples)
+    (geometry,) = [s for s in turned.functions("t", sp.symbols("tau1 tau2 f"), sp.Integer(0), sp.Symbol("g"))
+                   if s.name == "t_mjcf_geometry"]
+    assert {port.name: port.symbols for port in geometry.outputs}["angle"] == (sp.pi / 6, -sp.pi / 6)
+    tau, f = sp.symbols("tau f")
+    doubled = Chain("doubled", (th, r), (th,), (c, m_), [sp.zeros(2, 1), 2 * r * u(th)],
+                    [Body("trunk", m_, tuple(2 * r * u(th)))], samples)
+    assert list(doubled.joint_forces([tau, f])) == [tau, f / 2]
+
+
 def test_a_rigid_body_at_a_share_of_a_telescopic_segment_rides_its_slide_tilted_by_its_angle():
     """prismatic with a shank of inertia I at half the leg's length, turned 0.3 rad off the leg: a
     share slide of ratio 1/2 carries it, tilted 0.3; a body whose angle off the leg varies (2 theta)
