@@ -57,6 +57,27 @@ def test_render_rederives_the_models_named_in_workers_and_keeps_the_others_entri
         assert all(re.fullmatch(r"  \S+ +\d+ functions derived and generated +\d+\.\d\d s", line) for line in progress)
 
 
+def test_render_takes_the_entries_of_the_models_it_renders_and_the_manifests_of_the_others(monkeypatch):
+    """With no manifest (a full run), or one without models, every entry is of a model rendered."""
+    monkeypatch.setattr(generate, "_render_models",
+                        lambda names: iter([(n, ({f"{n}.c": "x"}, {"e": n}, 3, 0.5)) for n in names]))
+    seen = []
+    monkeypatch.setattr(generate, "render_shared", lambda entries: seen.append(dict(entries)) or {})
+    monkeypatch.setattr(generate, "seal_manifest", lambda files: files)
+    assert generate.render(["a", "b"], previous=None, progress=None) == {"a.c": "x", "b.c": "x"}
+    assert seen == [{"a": {"e": "a"}, "b": {"e": "b"}}]
+    generate.render(["a"], previous={"models": {"old": 1, "a": 0}}, progress=None)
+    assert seen[-1] == {"old": 1, "a": {"e": "a"}}
+    generate.render(["a"], previous={}, progress=None)
+    assert seen[-1] == {"a": {"e": "a"}}
+
+
+def test_a_rendered_model_reports_its_function_count_and_the_seconds_it_took():
+    sources, entry, count, seconds = generate._rendered("point_mass")
+    assert sorted(sources) == ["point_mass.c", "point_mass.h"] and count == len(entry["functions"]) == 5
+    assert 0 <= seconds < 60  # a duration, not a clock reading
+
+
 @pytest.mark.parametrize("name", sorted(_manifest()["models"]))
 def test_every_models_declaration_and_derivation_are_the_manifests(name):
     """What the manifest says of a model, but for its code, is what declaring and deriving it gives

@@ -31,6 +31,7 @@ def test_figure9_plots_the_record_against_its_references(short_walk):
     np.testing.assert_allclose(lines(middle)["y"].get_xydata(), np.column_stack([r.t, r.y * 1e3]))
     assert lines(middle)["y_ref"].get_ydata() == pytest.approx([o["y_ref"] * 1e3] * 2)
     np.testing.assert_allclose(lines(bottom)["delta"].get_xydata(), np.column_stack([r.t, r.delta * 1e3]))
+    assert bottom.get_ylabel() == "delta [mm]"
     sole = next(p for p in bottom.patches if p.get_label() == "sole")
     ys = sole.get_path().vertices[:, 1] if hasattr(sole, "get_path") else sole.get_xy()[:, 1]
     lo, hi = sole.get_transform().transform([[0, min(ys)], [0, max(ys)]])[:, 1]
