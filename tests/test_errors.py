@@ -295,3 +295,18 @@ def test_a_rigid_body_at_a_share_of_a_telescopic_segment_rides_its_slide_tilted_
     assert c._couplings == [{"name": "share0_0", "joint": "slide0", "segment": 0, "ratio": 0.5}]
     with pytest.raises(DerivationError, match="prismatic: body shank moves with no link of the MuJoCo chain"):
         chain(leg(2 * theta)).attachments
+
+
+def test_a_gait_without_q_guess_starts_at_the_middle_of_each_samples_range_and_its_gains_are_read_there():
+    """Leg.gait with no q_guess declared: the middle of each coordinate's sample range (limits for
+    one without, 0 for one with neither), the vertical gains from the scale at that posture, and
+    every number a float (an int declared, v_ref = 1, too)."""
+    leg = derive.Leg(declare(gait=Gait(v_ref=1, y_ref=0.15, step_length=0.05)))
+    gait = leg.gait()
+    assert gait["q_guess"] == [0.5, -0.5] and type(gait["v_ref"]) is float and gait["v_ref"] == 1.0
+    values = {p.symbol: p.value for p in leg.geometry.parameters}
+    c = float(leg.vertical_scale.xreplace({**values, a: 0.5, b: -0.5}))
+    assert gait["k_py"] == pytest.approx(400 * c, rel=1e-12) and gait["k_vy"] == pytest.approx(28 * c, rel=1e-12)
+    limited = derive.Leg(declare(coordinates=(Coordinate(a, "rad", limits=(0.2, 0.6)), Coordinate(b, "rad")),
+                                 gait=Gait(v_ref=0.1, y_ref=0.15, step_length=0.05)))
+    assert limited.gait()["q_guess"] == [0.4, 0.0]
