@@ -310,3 +310,38 @@ def test_a_gait_without_q_guess_starts_at_the_middle_of_each_samples_range_and_i
     limited = derive.Leg(declare(coordinates=(Coordinate(a, "rad", limits=(0.2, 0.6)), Coordinate(b, "rad")),
                                  gait=Gait(v_ref=0.1, y_ref=0.15, step_length=0.05)))
     assert limited.gait()["q_guess"] == [0.4, 0.0]
+
+
+def test_the_chains_signs_are_read_at_three_postures_spanning_each_coordinates_range():
+    """working_samples: the midpoints of 3 equal parts of each coordinate's sample range (or limits,
+    or [-1, 1]), every coordinate at once, with the declared parameter values."""
+    from zmpkit.derive.chain import working_samples
+
+    coordinates = (Coordinate(a, "rad", sample=(0.1, 0.7)), Coordinate(b, "rad", limits=(-0.9, -0.3)),
+                   Coordinate(sp.Symbol("z", real=True), "m"))
+    z = coordinates[2].symbol
+    samples = working_samples(coordinates, PARAMS)
+    expected = [(0.2, -0.8, -2 / 3), (0.4, -0.6, 0.0), (0.6, -0.4, 2 / 3)]
+    assert len(samples) == 3
+    for got, (va, vb, vz) in zip(samples, expected):
+        assert got[a] == pytest.approx(va, abs=1e-15) and got[b] == pytest.approx(vb, abs=1e-15)
+        assert got[z] == pytest.approx(vz, abs=1e-15) and got[m] == 1.0 and got[l] == 0.1 and got[g] == 9.81
+    assert len(working_samples(coordinates, PARAMS, count=5)) == 5
+
+
+def test_a_segment_needs_a_positive_length_along_an_angle_or_a_fixed_turn_of_it():
+    """A fixed vertical post (no trig) is along angle 0; a length zero at a sample is not positive;
+    a segment along no angle is refused naming it and what the chain needs."""
+    th, r = sp.symbols("theta r", real=True)
+    c, m_ = sp.symbols("c m", positive=True)
+    u = lambda angle: sp.Matrix([sp.sin(angle), sp.cos(angle)])  # noqa: E731
+    top = sp.Matrix([0, c])
+    post = Chain("post", (th,), (th,), (c, m_), [sp.zeros(2, 1), top, top + c * u(th)],
+                 [Body("trunk", m_, tuple(top + c * u(th)))], [{th: 0.1, c: 0.1}])
+    assert [s.phi for s in post.segments] == [0, th] and post.segments[0].length == c
+    assert not Chain("zero", (r,), (), (c,), [], [], [{r: 0.0}, {r: 0.1}])._positive(r)
+    odd = Chain("odd", (th,), (th,), (c, m_), [sp.zeros(2, 1), sp.Matrix([th, c])], [], [{th: 0.1, c: 0.1}])
+    with pytest.raises(DerivationError) as err:
+        odd.segments
+    assert str(err.value) == ("odd: segment 0 = (theta, c) points along no angle of the coordinates: the MuJoCo chain "
+                              "needs each segment along a coordinate's angle (or a fixed turn of it)")
