@@ -222,3 +222,58 @@ def test_form_counts_counts_a_forms_arithmetic_and_trig():
     form = compact.compact_function([x * y + sp.sin(x), 2 * sp.cos(x)])
     counts = compact.form_counts(form)
     assert (counts["arithmetic"], counts["trig"], counts["trig_calls"]) == (3, 2, 1)
+
+
+def test_render_models_farms_the_models_out_largest_first_and_renders_a_failed_one_here(monkeypatch):
+    """With 2 cores: a pool of min(models, cores) forked workers, the models submitted by their
+    number of coordinates (most first), the results yielded in the order named, a model whose
+    worker failed rendered again in this process, the pool shut down with its futures cancelled.
+    With 1 core, or one model, all in this process."""
+    import concurrent.futures
+    from types import SimpleNamespace
+
+    pools, calls = [], []
+
+    class Pool:
+        def __init__(self, jobs, mp_context):
+            self.jobs, self.method, self.submitted, self.cancelled = jobs, mp_context.get_start_method(), [], None
+            pools.append(self)
+
+        def submit(self, fn, name):
+            self.submitted.append(name)
+            future = concurrent.futures.Future()
+            try:
+                future.set_result(fn(name, worker=True))
+            except Exception as exc:  # noqa: BLE001
+                future.set_exception(exc)
+            return future
+
+        def shutdown(self, cancel_futures):
+            self.cancelled = cancel_futures
+
+    def rendered(name, worker=False):
+        calls.append((name, worker))
+        if name == "bad" and worker:
+            raise RuntimeError("the worker died")
+        return f"{name} by {'a worker' if worker else 'this process'}"
+    declared = {n: SimpleNamespace(coordinates=(0,) * k) for n, k in (("a", 1), ("bad", 3), ("c", 2))}
+    monkeypatch.setattr(generate, "ProcessPoolExecutor", Pool)
+    monkeypatch.setattr(generate, "_rendered", rendered)
+    monkeypatch.setattr(generate, "geometries", lambda: declared)
+    monkeypatch.setattr(generate.os, "cpu_count", lambda: 2)
+    contexts, get_context = [], generate.multiprocessing.get_context
+    # forked by name, not the platform's default (spawn on macOS: fresh interpreters, other modules)
+    monkeypatch.setattr(generate.multiprocessing, "get_context", lambda method=None: contexts.append(method)
+                        or get_context(method))
+    assert list(generate._render_models(["a", "bad", "c"])) == [
+        ("a", "a by a worker"), ("bad", "bad by this process"), ("c", "c by a worker")]
+    ((pool,),) = [pools]
+    assert (pool.jobs, pool.method, pool.submitted, pool.cancelled) == (2, "fork", ["bad", "c", "a"], True)
+    assert contexts == ["fork"]
+    assert calls[-1] == ("bad", False) and calls.count(("bad", False)) == 1
+    pools.clear()
+    calls.clear()
+    for cores, names in ((1, ["a", "c"]), (4, ["a"])):
+        monkeypatch.setattr(generate.os, "cpu_count", lambda: cores)
+        assert [n for n, _ in generate._render_models(names)] == names
+        assert not pools and all(not worker for _, worker in calls)
