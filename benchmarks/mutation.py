@@ -7,14 +7,15 @@ mutants of the Jinja templates that render the C (benchmarks/template_mutants.to
     python benchmarks/mutation.py --survivors              # survivors and untested again (new tests)
     python benchmarks/mutation.py --report                 # the score so far, running nothing
 
+    python benchmarks/mutation.py --python 'zmpkit.runtime.walk.*' 'zmpkit.derive.trig.*'
+    python benchmarks/mutation.py --templates              # the template mutants only
+    python benchmarks/mutation.py --templates pm-rk4-weight leg-record-dq
+
 The python results are kept in the checkout, benchmarks/mutation_results.json (the ledger): the
 full run takes longer than a session, and build/ does not outlive one. Each run records into it
 what it decided, every 10 minutes and when it ends or is stopped (kill -TERM, Ctrl-C); --resume
 carries its results into a new stage, function by function where mutmut's hash of the function's
 source is the same (a changed function's mutants run again).
-    python benchmarks/mutation.py --python 'zmpkit.runtime.walk.*' 'zmpkit.derive.trig.*'
-    python benchmarks/mutation.py --templates              # the template mutants only
-    python benchmarks/mutation.py --templates pm-rk4-weight leg-record-dq
 
 Python mutants (mutmut, configured in pyproject.toml's [tool.mutmut]). mutmut names a mutant by
 its file's path, and the tests import ``zmpkit.derive`` and ``zmpkit.runtime`` (package-dir
@@ -52,6 +53,7 @@ import sys
 import time
 import tomllib
 from collections import Counter, defaultdict
+from copy import deepcopy
 from importlib import metadata
 from pathlib import Path
 
@@ -209,12 +211,17 @@ def equivalents(text):
 
 def is_equivalent(mutant, listed, hashes):
     """``mutant`` is listed, for its function's source as it is (``hashes``: {function: hash})."""
-    return mutant in listed and listed[mutant] == hashes.get(mutant.partition("__mutmut_")[0])
+    return mutant in listed and listed[mutant] == hashes.get(function_of(mutant))
+
+
+def function_of(mutant):
+    """zmpkit.derive.trig.xǁTrigRingǁnormal of zmpkit.derive.trig.xǁTrigRingǁnormal__mutmut_3."""
+    return mutant.partition("__mutmut_")[0]
 
 
 def module_of(mutant):
     """zmpkit.derive.trig of zmpkit.derive.trig.xǁTrigRingǁnormal__mutmut_3."""
-    return mutant.partition("__mutmut_")[0].rsplit(".", 1)[0]
+    return function_of(mutant).rsplit(".", 1)[0]
 
 
 def python_results(stage):
@@ -238,9 +245,13 @@ LEDGER = ROOT / "benchmarks" / "mutation_results.json"
 UNDECIDED = {None, 2, 5, 33, 34}
 
 
+def empty_ledger():
+    return {"mutmut": MUTMUT, "runs": [], "functions": {}}
+
+
 def load_ledger(path=LEDGER):
     if not path.is_file():
-        return {"mutmut": MUTMUT, "runs": [], "functions": {}}
+        return empty_ledger()
     ledger = json.loads(path.read_text())
     if ledger.get("mutmut") != MUTMUT:
         raise SystemExit(f"error: {path.name} holds results of mutmut {ledger.get('mutmut')}, "
@@ -277,7 +288,7 @@ def _stage_functions(stage):
     for meta_path in sorted((stage / "mutants").rglob("*.py.meta")):
         meta = _read_meta(meta_path)
         for name, code in meta["exit_code_by_key"].items():
-            function = name.partition("__mutmut_")[0]
+            function = function_of(name)
             entry = functions.setdefault(function, (meta_path, meta["hash_by_function_name"].get(
                 function.rpartition(".")[2]), {}))
             entry[2][name] = code
@@ -374,7 +385,7 @@ def run_python(patterns, max_children, fresh, tests, fraction=None, seed_=0, plu
         raise SystemExit(f"error: mutmut {installed} is installed; the ledger is of {MUTMUT}: "
                          'pip install -e ".[mutation]"')
     start_over = fresh and not patterns and fraction is None  # a fresh full run: a new ledger
-    ledger = {"mutmut": MUTMUT, "runs": [], "functions": {}} if start_over else load_ledger()
+    ledger = empty_ledger() if start_over else load_ledger()
     stage = stage_python(fresh, tests)
     start = time.perf_counter()
     if fraction is not None or not fresh:
@@ -385,11 +396,11 @@ def run_python(patterns, max_children, fresh, tests, fraction=None, seed_=0, plu
         patterns = sample(names, patterns, fraction, seed_)
         print(f"mutmut: a sample of {len(patterns)} mutants ({fraction:.0%} of each module's, seed {seed_})", flush=True)
         patterns = sorted(set(patterns) | set(plus))
-    before, started = decided(record(stage, json.loads(json.dumps(ledger)))), time.time()
+    before, started = decided(record(stage, deepcopy(ledger))), time.time()
 
     def write_ledger():  # what the stage has decided so far, with this run's wall time so far
         run = {"started": round(started), "ended": round(time.time()), "decided_before": before}
-        current = record(stage, json.loads(json.dumps(ledger)), run, start_over)
+        current = record(stage, deepcopy(ledger), run, start_over)
         run["decided_after"] = decided(current)
         save_ledger(current)
 

@@ -81,7 +81,7 @@ class _Printer(C99CodePrinter):
 # Piecewise stays C99's: a conditional whose operands are printed here, in zk_real.
 for _name in [n.removeprefix("_print_") for n in dir(C99CodePrinter) if n.startswith("_print_")]:
     _function = getattr(sp, _name, None)
-    if _name in _MATH or (isinstance(_function, type) and issubclass(_function, sp.Function) and _name != "Piecewise"):
+    if isinstance(_function, type) and issubclass(_function, sp.Function) and _name != "Piecewise":  # _MATH's too
         setattr(_Printer, f"_print_{_name}", _Printer._print_Function)
 
 
