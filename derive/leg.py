@@ -362,16 +362,14 @@ class Leg:
             return {}
         values = {p.symbol: p.value for p in self.geometry.parameters}
         beta = declared.y_ref / float(self.g.xreplace(values))
-        posture = dict(zip(self.coordinates, declared.q_guess or [_middle(c.sample or c.limits)
-                                                                   for c in self.geometry.coordinates]))
+        q_guess = declared.q_guess or [_middle(c.sample or c.limits) for c in self.geometry.coordinates]
+        posture = dict(zip(self.coordinates, q_guess))
         c = float(self.vertical_scale.xreplace({**values, **posture}))
         derived = dict(k_px=9.0 * beta, k_vx=6.0 * beta, k_py=400.0 * c, k_vy=28.0 * c, y_min=0.6 * declared.y_ref)
         gait = {}
         for key, value in vars(declared).items():
             gait[key] = derived.get(key) if value is None and key in derived else value
-        if gait["q_guess"] is None:
-            gait["q_guess"] = tuple(_middle(c.sample or c.limits) for c in self.geometry.coordinates)
-        gait["q_guess"] = [float(v) for v in gait["q_guess"]]
+        gait["q_guess"] = [float(v) for v in q_guess]
         return {k: (float(v) if isinstance(v, (int, float)) else v) for k, v in gait.items()}
 
     def functions(self):

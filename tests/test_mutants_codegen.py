@@ -277,3 +277,72 @@ def test_render_models_farms_the_models_out_largest_first_and_renders_a_failed_o
         monkeypatch.setattr(generate.os, "cpu_count", lambda: cores)
         assert [n for n, _ in generate._render_models(names)] == names
         assert not pools and all(not worker for _, worker in calls)
+
+
+def _spec(inputs, outputs):
+    """A Spec of one input port and one output port, each (name, symbols)."""
+    from zmpkit.derive.spec import Port, Spec
+    return Spec("f", (Port(*inputs),), (Port(*outputs),), "", "")
+
+
+def test_function_body_refuses_port_names_that_repeat_or_are_the_batch_loops_own():
+    import sympy as sp
+    from zmpkit.derive.codegen import c_emit
+    x = sp.Symbol("x")
+    reserved = sorted(c_emit._RESERVED)
+    for names in (("q", "q"), ("q", "n"), ("k", "out")):
+        message = f"f: port names {list(names)} must differ, and differ from {reserved}, to be C parameters"
+        with pytest.raises(c_emit.EmitError, match="^" + re.escape(message) + "$"):
+            c_emit.function_body(_spec((names[0], (x,)), (names[1], (x + 1,))))
+
+
+def test_function_body_writes_a_given_form_else_compacts_the_outputs_and_its_trig_is_in_the_inputs():
+    import sympy as sp
+    from zmpkit.derive.codegen import c_emit
+    x, y = sp.symbols("x y")
+    outputs = [sp.sin(x * y + 1) * (x * y + 1), sp.cos(x * y + 1) * (x * y + 1)]
+    spec = _spec(("q", (x, y)), ("out", tuple(outputs)))
+    trig = ["ZK_SIN(q[0]*q[1] + ZK_C(1.0))", "ZK_COS(q[0]*q[1] + ZK_C(1.0))"]
+    # compacted: x*y + 1 is a local, and the trig calls of that local are written in q alone
+    assert c_emit.function_body(spec) == {
+        "trig": trig, "trig_at": trig, "locals": ["const zk_real zk_0 = q[0]*q[1] + ZK_C(1.0);"],
+        "assignments": [f"out[{i}] = zk_0*{c_emit.TRIG_ARRAY}[{i}];" for i in range(2)]}
+    assert c_emit.function_body(spec, ([], outputs)) == {
+        "trig": trig, "trig_at": trig, "locals": [],
+        "assignments": [f"out[{i}] = (q[0]*q[1] + ZK_C(1.0))*{c_emit.TRIG_ARRAY}[{i}];" for i in range(2)]}
+
+
+def test_render_model_compacts_each_function_once_for_its_casadi_c_and_its_typed_c(monkeypatch):
+    """The CasADi C and the typed C are written from one form a function (and compacting is the
+    slow part of rendering): no path compacts a function again."""
+    from zmpkit.derive.codegen import c_emit, compact
+    spec = next(all_specs(["point_mass"]))
+    calls, original = [], compact.compact_function
+
+    def counted(exprs):
+        calls.append(len(exprs))
+        return original(exprs)
+    for module in (generate, compact, c_emit):  # each module that calls it
+        monkeypatch.setattr(module, "compact_function", counted)
+    sources, _ = generate.render_model(spec)
+    assert calls == [sum(p.size for p in f.outputs) for f in spec.functions]
+    assert sorted(sources) == ["point_mass.c", "point_mass.h"]
+    assert all(text == (GENERATED / file).read_text() for file, text in sources.items())
+
+
+def test_a_casadi_function_with_no_form_given_is_compacted_from_its_outputs():
+    import sympy as sp
+    x, y = sp.symbols("x y")
+    outputs = (sp.sin(x * y + 1) * (x * y + 1), sp.cos(x * y + 1) * (x * y + 1))
+    f = generate.casadi_function(_spec(("q", (x, y)), ("out", outputs)))
+    assert f.name_in() == ["q"] and f.name_out() == ["out"]
+    value = [float(v) for v in f(q=[0.5, 3.0])["out"].full().ravel()]
+    assert value == pytest.approx([float(e.subs({x: 0.5, y: 3.0})) for e in outputs], rel=1e-15)
+
+
+def test_the_template_environment_refuses_a_name_its_context_does_not_hold():
+    import jinja2
+    env = generate._environment()
+    assert env.from_string("{{ a }}\n").render(a=1) == "1\n"  # and the trailing newline kept
+    with pytest.raises(jinja2.UndefinedError, match="'b' is undefined"):
+        env.from_string("{{ a }}{{ b }}").render(a=1)

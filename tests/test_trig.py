@@ -111,3 +111,35 @@ def test_common_divide_takes_a_candidates_own_symbols_as_generators():
     for cand in ([RING.to_poly(k)], [RING.to_poly(k * S)], [RING.to_poly(k * x)]):
         out = [RING.from_poly(r) for r in RING.common_divide(row, cand)]
         assert RING.is_zero(out[0] - x * sp.cos(a)) and out[1] == x, cand
+
+
+da, db, dda, ddb, k = sp.symbols("da db dda ddb k", real=True)
+
+
+def _lagranges_equations(L):
+    """d/dt dL/d(dq) - dL/dq by expressions, the chain rule for d/dt: the independent route."""
+    qs, dqs, ddqs = (a, b), (da, db), (dda, ddb)
+
+    def d_dt(f):
+        return sum(sp.diff(f, q) * dq + sp.diff(f, dq) * ddq for q, dq, ddq in zip(qs, dqs, ddqs))
+    return [d_dt(sp.diff(L, dq)) - sp.diff(L, q) for q, dq in zip(qs, dqs)]
+
+
+@pytest.mark.parametrize("L", [
+    # a double pendulum: cos(a - b) is no sin/cos of an angle itself, so L is rewritten first
+    da**2 + (da**2 + db**2 + 2 * da * db * sp.cos(a - b)) / 2 + 2 * x * sp.cos(a) + x * sp.cos(b),
+    # sin/cos of the angles themselves, read as generators; a torsion spring, where an angle
+    # occurs outside its sin and cos; the squares of sines that the rows reduce
+    (x * da**2 * sp.sin(b)**2 + db**2) / 2 + x * da * db * sp.cos(a) * sp.sin(b) - k * a**2 / 2 - y * sp.sin(a)**3,
+])
+def test_lagrange_gives_lagranges_equations_in_normal_form(L):
+    rows = RING.lagrange(L, [a, b], [da, db], [dda, ddb])
+    assert rows is not None and len(rows) == 2
+    for row, expected in zip(rows, _lagranges_equations(L)):
+        assert RING.is_zero(row - expected), row
+        assert row == RING.normal(row)
+        assert all(p.exp < 2 for p in sp.expand(row).atoms(sp.Pow) if p.base in (sp.sin(a), sp.sin(b))), row
+
+
+def test_lagrange_of_a_lagrangian_that_is_no_polynomial_in_sin_cos_is_none():
+    assert RING.lagrange(da**2 / 2 + sp.sqrt(1 + sp.cos(a)), [a], [da], [dda]) is None

@@ -31,10 +31,10 @@ def context(spec, entry, forms=None):
         state = next((p for p in fn.inputs if [s.name for s in p.symbols] == names), None)
         at = {state.symbols[i]: (i, n + i) for i in angles} if state else None
         inputs = [{"name": p.name, "size": p.size, "used": m["used"],
-                   "symbols": [{"name": s.name, "unit": units.get(s.name, "")} for s in p.symbols]}
+                   "symbols": [{"name": s.name, "unit": units.get(s.name)} for s in p.symbols]}
                   for p, m in zip(fn.inputs, manifest_fn["inputs"])]
         outputs = [{"name": p.name, "size": p.size} for p in fn.outputs]
-        functions.append({"name": fn.name, "short": manifest_fn["name"], "doc": fn.doc, "equations": fn.equations,
+        functions.append({"name": fn.name, "doc": fn.doc, "equations": fn.equations,
                           "inputs": inputs, "outputs": outputs, "state": state.name if state else None,
                           **function_body(fn, (forms or {}).get(fn.name), at)})
     return {"model": spec.name, "functions": functions, "n": n, "angles": angles}
