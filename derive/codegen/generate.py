@@ -156,7 +156,6 @@ def default_options(kind, entry):
     and parameter overrides aside), at its default: the option's own, another option's value times a
     factor, or the model's gait; a choice as its index. The runtime resolves the same rule from the
     manifest (zmpkit.runtime.walk.walk_options); tests/test_embedded_example.py checks they agree."""
-    sizes = {"n": len(entry["coordinates"]), "n_p": len(entry["parameters"])}
     user = [o for o in layouts.KINDS[kind]["options"] if not o.computed and o.kind != "params"]
     values = {}
     for o in sorted(user, key=lambda o: isinstance(o.default, tuple)):  # those referring to another last
@@ -165,7 +164,7 @@ def default_options(kind, entry):
         else:
             value = entry["gait"][o.name] if o.default is None else o.default
         value = o.choices.index(value) if o.choices else value
-        size = sizes.get(o.size, o.size)
+        size = layouts.resolve_size(o.size, len(entry["coordinates"]), len(entry["parameters"]))
         values[o.name] = [float(v) for v in (value if isinstance(value, (list, tuple)) else [value] * size)]
     return values
 
@@ -179,8 +178,7 @@ def render_shared(models):
     manifest_text = _json(manifest)
     functions = [f for name in sorted(models) for f in models[name]["functions"]]
     context = {
-        "functions": [{"name": f["symbol"], "doc": f["doc"], "equations": f["equations"],
-                       "inputs": f["inputs"], "outputs": f["outputs"]} for f in functions],
+        "functions": [{"name": f["symbol"], "inputs": f["inputs"], "outputs": f["outputs"]} for f in functions],
         "ops": [(f["symbol"], f["operations"]) for f in functions],
         "digest": manifest_digest(manifest_text),
         "headers": [models[name]["header"] for name in sorted(models)],

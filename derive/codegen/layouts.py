@@ -198,7 +198,8 @@ KINDS = {"leg": LEG, "biped": BIPED, "point_mass": POINT_MASS}
 MAX_SAMPLES = 20_000_000  # about 2.5 GB of records for a leg: refuse more rather than exhaust memory
 
 
-def _size(size, n, n_p):
+def resolve_size(size, n, n_p):
+    """An item's size: 1, n or n_p as declared (see the module's docstring)."""
     return {"n": n, "n_p": n_p}.get(size, size) if isinstance(size, str) else int(size)
 
 
@@ -209,7 +210,7 @@ def offsets(items, n, n_p=0):
     for item in items:
         if isinstance(item, Option) and not item.packed:
             continue
-        size = _size(item.size, n, n_p)
+        size = resolve_size(item.size, n, n_p)
         out.append({"name": item.name, "offset": at, "size": size})
         at += size
     return out, at
