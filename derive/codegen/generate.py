@@ -135,8 +135,9 @@ def _rollout_context(name, entry):
             "width": layout["width"], "limits": [_c_limits(c["limits"]) for c in entry["coordinates"]],
             "outputs": {f["name"]: [o["size"] for o in f["outputs"]] for f in entry["functions"]},
             "p_default": [repr(float(x["value"])) for x in entry["parameters"]],
-            "user_default": {k: [repr(v) for v in vs] for k, vs in values.items()},
-            "opt_default": [repr(v) for v in packed], "csv_header": ",".join(header),
+            "user_default": {k: [_c_real(v) for v in vs] for k, vs in values.items()},
+            "opt_default": [_c_real(v) for v in packed], "csv_header": ",".join(header),
+            "has_defaults": all(v == v for vs in values.values() for v in vs),
             "ops": [(f["symbol"], f["operations"]) for f in entry["functions"]],
             "controller": _controller_context(layout)}
 
@@ -151,19 +152,23 @@ def _controller_context(layout):
             "n_memory": step["n_memory"]}
 
 
+_NO_DEFAULT = float("nan")
+
+
 def default_options(kind, entry):
     """{option: [values]} of every option of a rollout kind that the user may give (the computed ones
     and parameter overrides aside), at its default: the option's own, another option's value times a
-    factor, or the model's gait; a choice as its index. The runtime resolves the same rule from the
-    manifest (zmpkit.runtime.walk.walk_options); tests/test_embedded_example.py checks they agree."""
+    factor, or the model's gait; a choice as its index; NaN for an option of the gait where the
+    model declares none (it must be given). The runtime resolves the same rule from the manifest
+    (zmpkit.runtime.walk.walk_options); tests/test_embedded_example.py checks they agree."""
     user = [o for o in layouts.KINDS[kind]["options"] if not o.computed and o.kind != "params"]
     values = {}
     for o in sorted(user, key=lambda o: isinstance(o.default, tuple)):  # those referring to another last
         if isinstance(o.default, tuple):
             value = values[o.default[0]][0] * o.default[1]
         else:
-            value = entry["gait"][o.name] if o.default is None else o.default
-        value = o.choices.index(value) if o.choices else value
+            value = entry["gait"].get(o.name, _NO_DEFAULT) if o.default is None else o.default
+        value = o.choices.index(value) if o.choices and value is not _NO_DEFAULT else value
         size = layouts.resolve_size(o.size, len(entry["coordinates"]), len(entry["parameters"]))
         values[o.name] = [float(v) for v in (value if isinstance(value, (list, tuple)) else [value] * size)]
     return values
@@ -203,6 +208,11 @@ def render_shared(models):
 WRAPPERS = (("zmpkit_batch.h", "batch.h.jinja"), ("zmpkit_rollout.h", "rollouts.h.jinja"),
             ("zmpkit_module.c", "module.c.jinja"))
 ROLLOUT = (("{}_rollout.h", "rollout.h.jinja"), ("{}_rollout.c", "rollout.c.jinja"))
+
+
+def _c_real(value):
+    """A default as a C literal: NaN (an option with no default) is C99's NAN."""
+    return repr(value) if value == value else "NAN"
 
 
 def _c_limits(limits):
