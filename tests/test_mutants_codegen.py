@@ -145,6 +145,15 @@ def test_a_parameter_sized_option_gets_the_model_s_parameter_count():
     assert len({len(e["parameters"]) for e in bipeds}) == 2  # the two bipeds: 5 and 4 parameters
 
 
+def test_offsets_lay_the_packed_options_and_the_columns_end_to_end_sized_1_n_or_n_p():
+    from zmpkit.derive.codegen.layouts import Column, Option, offsets
+    items = [Option("a", ""), Option("skip", "", packed=False), Column("q", "", size="n"), Option("p", "", size="n_p"),
+             Column("b", "", size=2)]
+    assert offsets(items, 3, 5) == ([{"name": "a", "offset": 0, "size": 1}, {"name": "q", "offset": 1, "size": 3},
+                                     {"name": "p", "offset": 4, "size": 5}, {"name": "b", "offset": 9, "size": 2}], 11)
+    assert offsets([], 3, 5) == ([], 0)
+
+
 def test_a_function_too_big_to_expand_keeps_its_derived_form_among_the_candidates():
     """Past MAX_NODES tree nodes (the bipeds' LDL^T factors), candidates() offers the derived form
     shared by cse and as it is, the latter named "normal form" as for every function (what
@@ -170,12 +179,20 @@ def test_a_function_too_big_to_expand_keeps_its_derived_form_among_the_candidate
     assert [s.subs(list(reversed(chosen[0]))) for s in chosen[1]] == outputs
 
 
-def test_pi_is_a_zk_real_literal_in_the_typed_c():
+def test_pi_e_and_every_other_number_symbol_is_a_zk_real_literal_in_the_typed_c():
+    """Not C's M_PI or M_E (not C99), nor a `const double E = ...;` declared ahead of the
+    expression (C99CodePrinter's way with a constant it has no macro for); and what C cannot
+    write is refused (strict), not printed as a comment."""
     import sympy as sp
 
     from zmpkit.derive.codegen import c_emit
     x = sp.Symbol("x", real=True)
-    assert c_emit._Printer({x: "q[0]"}).doprint(sp.pi * x) == "ZK_C(3.141592653589793)*q[0]"
+    printer = c_emit._Printer({x: "q[0]"})
+    assert printer.doprint(sp.pi * x) == "ZK_C(3.141592653589793)*q[0]"
+    for constant in (sp.E, sp.GoldenRatio, sp.EulerGamma, sp.Catalan, sp.TribonacciConstant):
+        assert printer.doprint(constant) == f"ZK_C({float(constant)!r})"
+    with pytest.raises(sp.printing.codeprinter.PrintMethodNotImplementedError):
+        printer.doprint(sp.Integral(x, x))
 
 
 def test_each_power_has_its_typed_c_and_any_other_is_refused_naming_it():
@@ -346,3 +363,20 @@ def test_the_template_environment_refuses_a_name_its_context_does_not_hold():
     assert env.from_string("{{ a }}\n").render(a=1) == "1\n"  # and the trailing newline kept
     with pytest.raises(jinja2.UndefinedError, match="'b' is undefined"):
         env.from_string("{{ a }}{{ b }}").render(a=1)
+
+
+def test_render_model_lays_out_the_rollout_for_the_models_coordinate_and_parameter_counts():
+    """A stand-in biped of 2 coordinates and 3 parameters, one small function: its manifest entry's
+    rollout is its kind's layout for those counts (the controller's parameters p_ctl, 3 slots)."""
+    import sympy as sp
+    from zmpkit.derive.codegen import layouts
+    from zmpkit.derive.codegen.functions import ModelSpec
+    from zmpkit.derive.spec import Port, Spec
+    x, y, a, b, c = sp.symbols("x y a b c")
+    f = Spec("toy_f", (Port("q", (x, y)), Port("p", (a, b, c))), (Port("out", (a * x + b * y * c,)),), "1", "a toy")
+    spec = ModelSpec("toy", (("x", "rad", None, "", None), ("y", "m", (0.1, 0.2), "", None)),
+                     tuple((s.name, "m", 1.0, "", "") for s in (a, b, c)), (f,), "", "biped", {}, {})
+    sources, entry = generate.render_model(spec)
+    assert sorted(sources) == ["toy.c", "toy.h"]
+    assert entry["rollout"] == layouts.model_layout("biped", 2, 3)
+    assert {o["name"]: o["size"] for o in entry["rollout"]["options"]}["p_ctl"] == 3

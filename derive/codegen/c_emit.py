@@ -41,8 +41,8 @@ class _Printer(C99CodePrinter):
     _print_Rational = _print_Float = _print_Integer
     _print_NegativeOne = _print_One = _print_Zero = _print_Half = _print_Integer
 
-    def _print_Pi(self, expr):
-        return f"ZK_C({float(sp.pi)!r})"
+    def _print_NumberSymbol(self, expr):  # pi, E, ...: a literal (C99 has no M_PI), not a declared double
+        return f"ZK_C({float(expr)!r})"
 
     def _print_Pow(self, expr):
         base, exp = expr.args

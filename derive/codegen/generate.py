@@ -114,8 +114,7 @@ def render_model(spec):
         ],
         "gait": spec.gait,
         "mjcf": spec.mjcf,
-        "rollout": (layouts.model_layout(spec.rollout, len(spec.coordinates), len(spec.parameters))
-                    if spec.rollout else None),
+        "rollout": layouts.model_layout(spec.rollout, len(spec.coordinates), len(spec.parameters)),
     }
     c_typed, h_typed = typed.render(spec, entry, _environment(), forms)
     sources[f"{spec.name}.c"] += c_typed

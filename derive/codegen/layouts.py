@@ -199,11 +199,11 @@ MAX_SAMPLES = 20_000_000  # about 2.5 GB of records for a leg: refuse more rathe
 
 
 def resolve_size(size, n, n_p):
-    """An item's size: 1, n or n_p as declared (see the module's docstring)."""
-    return {"n": n, "n_p": n_p}.get(size, size) if isinstance(size, str) else int(size)
+    """An item's size: a number, or "n" or "n_p" for the model's (see the module's docstring)."""
+    return {"n": n, "n_p": n_p}.get(size, size)
 
 
-def offsets(items, n, n_p=0):
+def offsets(items, n, n_p):
     """[(name, offset, size)] of options (packed only) or columns laid end to end, for n coordinates
     and n_p parameters."""
     out, at = [], 0
@@ -219,13 +219,17 @@ def offsets(items, n, n_p=0):
 def model_layout(kind, n, n_p):
     """The concrete layout of one model's rollout: offsets of the packed options and the columns."""
     layout = KINDS[kind]
-    options, n_opt = offsets(layout["options"], n, n_p)
-    record, width = offsets(layout["record"], n, n_p)
+
+    def laid(items):  # one model's counts, the same for every part
+        return offsets(items, n, n_p)
+    options, n_opt = laid(layout["options"])
+    record, width = laid(layout["record"])
     out = {"kind": kind, "options": options, "n_opt": n_opt, "record": record, "width": width}
     if "controller" in layout:  # the controller step's ports and memory, laid out for this model
         ports = layout["controller"]
-        out["controller"] = {"inputs": offsets(ports["inputs"], n, n_p)[0], "outputs": offsets(ports["outputs"], n, n_p)[0],
-                             "memory": offsets(ports["memory"], n, n_p)[0], "n_memory": offsets(ports["memory"], n, n_p)[1]}
+        memory, n_memory = laid(ports["memory"])
+        out["controller"] = {"inputs": laid(ports["inputs"])[0], "outputs": laid(ports["outputs"])[0],
+                             "memory": memory, "n_memory": n_memory}
     return out
 
 
