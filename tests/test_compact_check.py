@@ -151,3 +151,22 @@ def test_the_ring_check_keys_a_conditional_by_its_conditions_too():
     ramp = lambda v, k: sp.Piecewise((v, v > k), (0, True))  # noqa: E731
     assert equal_in_ring(([(x0, a)], [ramp(x0, 0)]), [ramp(a, 0)], ring) is None
     assert equal_in_ring(([(x0, a)], [ramp(x0, 0)]), [ramp(a, 1)], ring) == 0
+
+
+def test_a_sum_with_a_quotient_compacts_to_an_equal_sum_its_denominator_kept():
+    """The compactor on sums over a denominator (a half, a polynomial) and with atoms (Min, a
+    square root) inside: each compacted sum equals the sum it was given, at seeded random points."""
+    import random
+
+    from zmpkit.derive.codegen.compact import _Compactor
+    from zmpkit.derive.trig import TrigRing
+    a, x, y = sp.symbols("a x y", real=True)
+    sums = [(x + y * sp.sin(a)) / 2 + y, (sp.sin(a) + x) / (x**2 + 1) + y * sp.cos(a),
+            sp.Min(x, y) * sp.cos(a) + sp.sqrt(x**2 + 1) / (y + 3) + x]
+    compactor = _Compactor(TrigRing([a]))
+    rng = random.Random(7)
+    for expr in sums:
+        out = compactor(expr)
+        for _ in range(5):
+            point = {a: rng.uniform(-3, 3), x: rng.uniform(-2, 2), y: rng.uniform(-2, 2)}
+            assert float(out.subs(point)) == pytest.approx(float(expr.subs(point)), rel=1e-13, abs=1e-13), (expr, out)
