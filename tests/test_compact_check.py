@@ -170,3 +170,18 @@ def test_a_sum_with_a_quotient_compacts_to_an_equal_sum_its_denominator_kept():
         for _ in range(5):
             point = {a: rng.uniform(-3, 3), x: rng.uniform(-2, 2), y: rng.uniform(-2, 2)}
             assert float(out.subs(point)) == pytest.approx(float(expr.subs(point)), rel=1e-13, abs=1e-13), (expr, out)
+
+
+def test_horner_pulls_out_the_gcd_and_content_then_the_generator_in_the_most_terms():
+    from zmpkit.derive.codegen.compact import _horner
+    x, y, z, a = sp.symbols("x y z a")
+    assert _horner(sp.Poly(0, x, y)) == 0
+    assert _horner(sp.Poly(6 * x**2 * y, x, y)) == 6 * x**2 * y
+    w = sp.Symbol("w")  # no generator in two terms: the sum as it is (not x*y + a*(z + w))
+    assert _horner(sp.Poly(x * y + a * z + a * w, x, y, z, w)) == x * y + a * z + a * w
+    assert _horner(sp.Poly(2 * x**2 * y + 4 * x * y + 6 * x, x, y)) == 2 * x * (y * (x + 2) + 3)
+    assert _horner(sp.Poly(x * y + x * z + y * z + z, x, y, z)) == z * (x + y + 1) + x * y  # z is in 3 terms
+    for coefficients in ((sp.Rational(1, 2), sp.Rational(1, 3), 5), (a, 2 * a, a**2)):  # over QQ, over ZZ[a]
+        c1, c2, c3 = coefficients
+        poly = sp.Poly(c1 * x * y + c2 * x * z + c3 * y * z + z, x, y, z)
+        assert sp.expand(_horner(poly) - poly.as_expr()) == 0

@@ -97,6 +97,10 @@ def test_figure9_layout_sole_band_behind_and_legends_upper_left(short_walk):
     for ax in fig.axes:
         box = ax.get_legend().get_window_extent().transformed(ax.transAxes.inverted())
         assert box.x0 < 0.05 and box.y1 > 0.95, (ax.get_ylabel(), box)
+    # three panels stacked, 8 x 7 in, on one time axis: zooming one zooms them all
+    assert len(fig.axes) == 3 and tuple(fig.get_size_inches()) == (8, 7)
+    assert [ax.get_subplotspec().get_geometry()[:2] for ax in fig.axes] == [(3, 1)] * 3
+    assert all(fig.axes[0].get_shared_x_axes().joined(fig.axes[0], ax) for ax in fig.axes[1:])
     plt.close(fig)
 
 

@@ -244,7 +244,8 @@ def _single_angles(expr):
 
 def _horner(poly):
     """Greedy multivariate Horner form of a Poly: pull out the monomial gcd and the numeric
-    content, then factor the generator that occurs in the most terms out of those terms."""
+    content, then factor the generator that occurs in the most terms out of those terms (none
+    that occurs in one term only: a monomial is its own form)."""
     if poly.is_zero:
         return sp.Integer(0)
     gens = poly.gens
@@ -252,8 +253,6 @@ def _horner(poly):
     content, poly = poly.primitive()
     head = sp.Mul(content, *[g**k for g, k in zip(gens, common)])
     terms = poly.terms()
-    if len(terms) == 1:
-        return head * poly.as_expr()
     counts = [sum(1 for m, _ in terms if m[i]) for i in range(len(gens))]
     best = max(range(len(gens)), key=lambda i: (counts[i], -i))
     if counts[best] <= 1:
@@ -262,7 +261,7 @@ def _horner(poly):
     with_x = {tuple(k - (j == best) for j, k in enumerate(m)): c for m, c in terms if m[best]}
     rest = {m: c for m, c in terms if not m[best]}
     inner = _horner(sp.Poly.from_dict(with_x, *gens, domain=poly.domain))
-    tail = _horner(sp.Poly.from_dict(rest, *gens, domain=poly.domain)) if rest else sp.Integer(0)
+    tail = _horner(sp.Poly.from_dict(rest, *gens, domain=poly.domain))  # not empty: no x divides every term now
     return head * (x * inner + tail)
 
 
