@@ -36,6 +36,11 @@ def _finish(fig, axes, r, title, path):
             ax.axvline(ts, color="0.7", lw=0.5)
         ax.legend(loc="upper left", fontsize=8)
     fig.suptitle(title)
+    return written(fig, path)
+
+
+def written(fig, path):
+    """``fig`` laid out; if ``path``, written there at 100 dpi and closed."""
     fig.tight_layout()
     if path:
         fig.savefig(path, dpi=100)
@@ -77,11 +82,7 @@ def figure3(section2, simulated, path=None):
     ax.set_xlabel("t [s]")
     ax.set_ylabel("[m]")
     ax.legend()
-    fig.tight_layout()
-    if path:
-        fig.savefig(path, dpi=100)
-        plt.close(fig)
-    return fig
+    return written(fig, path)
 
 
 def animate(r, path, model, fps=25):

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .plots import _plt
+from .plots import _plt, written
 from .walk import event_names
 
 SHAPES = ["o", "X", "s", "^", "v", "D", "P", "*", "<", ">", "p", "h"]  # by event code: "none" (walked) a disc
@@ -40,8 +40,4 @@ def feasibility_map(table, x, y, color="steps", default=None, title=None, path=N
         handle.set_array(None)
         handle.set_facecolor("0.8")
     ax.set_title(title or f"{len(xs)} gaits")
-    fig.tight_layout()
-    if path:
-        fig.savefig(path, dpi=100)
-        plt.close(fig)
-    return fig
+    return written(fig, path)

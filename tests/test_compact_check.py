@@ -185,3 +185,25 @@ def test_horner_pulls_out_the_gcd_and_content_then_the_generator_in_the_most_ter
         c1, c2, c3 = coefficients
         poly = sp.Poly(c1 * x * y + c2 * x * z + c3 * y * z + z, x, y, z)
         assert sp.expand(_horner(poly) - poly.as_expr()) == 0
+
+
+def test_sin_cos_of_a_sum_is_expanded_only_where_the_calls_it_needs_are_made_anyway():
+    from zmpkit.derive.codegen.compact import _economise_trig
+    a, b, x = sp.symbols("a b x", real=True)
+    alone = [sp.sin(a + b) * x, sp.sin(a)]  # cos(a), sin(b), cos(b) are not computed: one call is cheaper
+    assert _economise_trig(alone) == alone
+    made = [sp.sin(a + b) * x, sp.sin(a) * sp.cos(b), sp.cos(a) * sp.sin(b) + x]
+    assert _economise_trig(made) == [(sp.sin(a) * sp.cos(b) + sp.cos(a) * sp.sin(b)) * x, *made[1:]]
+
+
+def test_the_candidates_are_named_and_cse_names_real_symbols_in_canonical_order():
+    """The names benchmarks/compact_forms.py prints; the symbols zk_0, zk_1, ... real (as the values
+    they stand for); and exactly MAX_NODES tree nodes is not too big to expand."""
+    from zmpkit.derive.codegen import compact
+    x, y = sp.symbols("x y", real=True)
+    assert sorted(compact.candidates([sp.sin(x) * y])) == ["angle sums", "normal form", "single angles"]
+    replacements, _ = compact._cse([sp.sin(x + y) * (x + y), sp.cos(x + y) * (x + y)])
+    assert [s.name for s, _ in replacements] == ["zk_0"] and all(s.is_real for s, _ in replacements)
+    at_limit = [x * y] * ((compact.MAX_NODES - 2) // 3) + [sp.Integer(2)] * 2
+    assert compact._tree_nodes(at_limit, compact.MAX_NODES) == compact.MAX_NODES
+    assert "angle sums" in compact.candidates(at_limit)

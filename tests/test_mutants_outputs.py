@@ -101,7 +101,25 @@ def test_figure9_layout_sole_band_behind_and_legends_upper_left(short_walk):
     assert len(fig.axes) == 3 and tuple(fig.get_size_inches()) == (8, 7)
     assert [ax.get_subplotspec().get_geometry()[:2] for ax in fig.axes] == [(3, 1)] * 3
     assert all(fig.axes[0].get_shared_x_axes().joined(fig.axes[0], ax) for ax in fig.axes[1:])
+    # legends asked for upper left in 8 pt; each step instant a thin light grey line on every panel
+    assert len(short_walk.step_times) >= 2
+    for ax in fig.axes:
+        legend = ax.get_legend()
+        assert legend._loc == 2 and {t.get_fontsize() for t in legend.get_texts()} == {8.0}
+        steps = [line for line in ax.get_lines() if line.get_xdata()[0] in short_walk.step_times
+                 and line.get_xdata()[0] == line.get_xdata()[1]]
+        assert len(steps) == len(short_walk.step_times)
+        assert {(mcolors.to_hex(line.get_color()), line.get_linewidth()) for line in steps} == {(mcolors.to_hex("0.7"), 0.5)}
     plt.close(fig)
+
+
+def test_a_figure_written_to_a_file_is_100_dpi_and_closed(short_walk, tmp_path):
+    import matplotlib.image as mimage
+    import matplotlib.pyplot as plt
+    before = set(plt.get_fignums())
+    fig = plots.figure9(short_walk, tmp_path / "f9.png")
+    assert mimage.imread(tmp_path / "f9.png").shape[:2] == (700, 800)  # 8 x 7 in at 100 dpi
+    assert not plt.fignum_exists(fig.number) and set(plt.get_fignums()) == before
 
 
 def test_animation_draws_the_declared_skeleton_with_its_joints(short_walk, monkeypatch, tmp_path):
