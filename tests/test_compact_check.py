@@ -207,3 +207,20 @@ def test_the_candidates_are_named_and_cse_names_real_symbols_in_canonical_order(
     at_limit = [x * y] * ((compact.MAX_NODES - 2) // 3) + [sp.Integer(2)] * 2
     assert compact._tree_nodes(at_limit, compact.MAX_NODES) == compact.MAX_NODES
     assert "angle sums" in compact.candidates(at_limit)
+
+
+@pytest.mark.parametrize("expr,absorbed", [
+    ("-x*(y - z)", "x*(z - y)"),  # a mixed sum takes the product's sign
+    ("-x*(-a - b)*(y - z)", "x*(a + b)*(y - z)"),  # a sum of negative terms gives its sign away
+    ("-x*(-a - b)**3*(y - z)", "x*(a + b)**3*(y - z)"),  # through an odd power
+    ("-x*(-a - b)**2*(y - z)", "x*(-a - b)**2*(z - y)"),  # not through an even one
+    ("-x*(a - b)**2*(y - z)", "x*(a - b)**2*(z - y)"),  # the sign goes to an odd power only
+    ("-x*(y - z)**2", "-x*(y - z)**2"),  # or stays
+    ("3*x*(-a - b)**3*(y - z)**3", "3*x*(a + b)**3*(z - y)**3"),
+])
+def test_the_sign_of_a_product_moves_into_a_sum_where_it_costs_nothing(expr, absorbed):
+    from zmpkit.derive.codegen.compact import _absorb_sign
+    names = {n: sp.Symbol(n) for n in "abxyz"}
+    expr, absorbed = sp.sympify(expr, locals=names), sp.sympify(absorbed, locals=names)
+    out = _absorb_sign(expr)
+    assert out == absorbed and sp.expand(out - expr) == 0

@@ -126,6 +126,25 @@ def test_sqrt_and_piecewise_translate_to_casadi_as_sympy_evaluates_them():
         Translator({x: sx})(sp.Piecewise((x, x < 0)))
 
 
+def test_each_power_and_constant_translates_to_its_own_casadi_operation():
+    """A square root is sqrt, x**-1 a division, a positive integer power constpow, any other power
+    pow; pi and E their values; a symbol with no input is named."""
+    import casadi as ca
+    import sympy as sp
+
+    from zmpkit.derive.codegen.to_casadi import Translator, UnsupportedNode
+
+    x, y = sp.symbols("x y", real=True)
+    sx, sy = ca.SX.sym("x"), ca.SX.sym("y")
+    tr = Translator({x: sx, y: sy})
+    assert [str(tr(e)) for e in (sp.sqrt(x), 1 / x, x**3, x**-2, x**y)] == [
+        "sqrt(x)", "(1./x)", "(x*sq(x))", "(1./sq(x))", "pow(x,y)"]
+    f = ca.Function("f", [sx, sy], [ca.vertcat(*[tr(e) for e in (x**sp.Float(0.3), sp.pi * x, sp.E + y)])])
+    assert [float(v) for v in f(1.7, 0.4).full().ravel()] == [1.7**0.3, 3.141592653589793 * 1.7, 2.718281828459045 + 0.4]
+    with pytest.raises(UnsupportedNode, match=r"^free symbol z has no CasADi input$"):
+        tr(x + sp.Symbol("z"))
+
+
 def test_a_parameter_sized_option_gets_the_model_s_parameter_count():
     """Every model's rollout layout, laid out from its coordinate and parameter counts, is the one
     in generated/manifest.json that its C was compiled against: a biped's p_ctl (the controller's

@@ -53,8 +53,8 @@ class Translator:
             return ca.SX(float(node))
         if node.is_Symbol:
             raise UnsupportedNode(f"free symbol {node} has no CasADi input")
-        if node is sp.pi:
-            return ca.SX(float(sp.pi))
+        if isinstance(node, sp.NumberSymbol):  # pi, E, ...
+            return ca.SX(float(node))
         if isinstance(node, sp.Add):
             out = args[0]
             for a in args[1:]:
