@@ -224,3 +224,15 @@ def test_the_sign_of_a_product_moves_into_a_sum_where_it_costs_nothing(expr, abs
     expr, absorbed = sp.sympify(expr, locals=names), sp.sympify(absorbed, locals=names)
     out = _absorb_sign(expr)
     assert out == absorbed and sp.expand(out - expr) == 0
+
+
+def test_the_ring_check_takes_min_and_max_arguments_as_a_set_and_other_heads_in_order():
+    """Min(x*(y + 1), x - z) is Min(x*y + x, x - z), though SymPy orders the two pairs of
+    arguments differently; atan2(x, y) is not atan2(y, x)."""
+    x, y, z = sp.symbols("x y z", real=True)
+    for head in (sp.Min, sp.Max):
+        form, output = head(x * (y + 1), x - z), head(x * y + x, x - z)
+        assert form.args.index(x - z) != output.args.index(x - z)
+        assert check(([], [form]), [output]) == ([], [form])
+    with pytest.raises(CompactionError, match=r"atan2\(x, y\) != atan2\(y, x\)"):
+        check(([], [sp.atan2(x, y)]), [sp.atan2(y, x)])

@@ -297,6 +297,26 @@ def test_a_rigid_body_at_a_share_of_a_telescopic_segment_rides_its_slide_tilted_
         chain(leg(2 * theta)).attachments
 
 
+def test_the_mjcf_functions_carry_a_legs_ankle_height_and_a_chain_that_fails_gives_its_error():
+    """mjcf_functions: the leg's declared ankle height in NAME_mjcf_geometry (a biped declares none:
+    0), and for a leg whose bodies no MuJoCo chain carries, no functions and the reason, which the
+    manifest keeps and `zmpkit export-mjcf` shows."""
+    from zmpkit.derive.chain import mjcf_functions
+    from zmpkit.derive.models.prismatic import GEOMETRY as P, l as length, m as mass, theta
+
+    specs, description = mjcf_functions(derive.Leg(dataclasses.replace(P, ankle_height=sp.Rational(1, 50))))
+    geometry = next(f for f in specs if f.name == "prismatic_mjcf_geometry")
+    assert {port.name: port.symbols for port in geometry.outputs}["ankle_height"] == (sp.Rational(1, 50),)
+    assert "error" not in description
+    inertia = sp.Symbol("I", positive=True)
+    shank = Body("shank", mass, (length / 2 * sp.sin(theta), length / 2 * sp.cos(theta)), 2 * theta, inertia)
+    turning = derive.Leg(dataclasses.replace(P, parameters=P.parameters + (Parameter(inertia, "kg*m^2", 1e-3),),
+                                             bodies=(Body("trunk", mass, P.trunk), shank)))
+    assert mjcf_functions(turning) == ((), {"error": "prismatic: body shank moves with no link of the MuJoCo chain (its "
+                                                     "centre is fixed in no link frame, nor at a fixed share of a "
+                                                     "telescopic segment)"})
+
+
 def test_a_gait_without_q_guess_starts_at_the_middle_of_each_samples_range_and_its_gains_are_read_there():
     """Leg.gait with no q_guess declared: the middle of each coordinate's sample range (limits for
     one without, 0 for one with neither), the vertical gains from the scale at that posture, and

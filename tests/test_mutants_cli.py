@@ -119,3 +119,13 @@ def test_a_derivation_tool_that_cannot_import_says_what_to_install(error, says, 
     monkeypatch.setattr(cli, "_cmd_regenerate", failing)
     assert cli.main(["regenerate", "--check"]) == 2
     assert capsys.readouterr().err == says + "\n"
+
+
+def test_export_mjcf_prints_the_model_or_writes_it_to_an_xml_file(tmp_path, capsys):
+    from zmpkit.runtime import mujoco
+    text = mujoco.model("articulated")
+    assert cli.main(["export-mjcf", "articulated"]) == 0
+    assert capsys.readouterr().out == text  # as it is: no newline added
+    assert cli.main(["export-mjcf", "articulated", "-o", str(tmp_path / "a.txt")]) == 2
+    assert capsys.readouterr().err.strip() == f"zmpkit: error: -o {tmp_path / 'a.txt'}: the file name must end in .xml"
+    assert not (tmp_path / "a.txt").exists()

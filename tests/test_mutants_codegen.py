@@ -399,3 +399,10 @@ def test_render_model_lays_out_the_rollout_for_the_models_coordinate_and_paramet
     assert sorted(sources) == ["toy.c", "toy.h"]
     assert entry["rollout"] == layouts.model_layout("biped", 2, 3)
     assert {o["name"]: o["size"] for o in entry["rollout"]["options"]}["p_ctl"] == 3
+
+
+def test_all_specs_refuses_an_unknown_model_naming_the_known_ones():
+    from zmpkit.derive import models
+    with pytest.raises(ValueError, match="^" + re.escape(f"unknown model 'nope'; known models: {', '.join(models())}") + "$"):
+        next(all_specs(["nope"]))
+    assert "point_mass" in models() and "articulated" in models()

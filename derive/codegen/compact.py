@@ -155,7 +155,7 @@ def _negate(add):
 
 def _angles(expr):
     """The symbols that appear inside sin/cos."""
-    return set().union(set(), *(f.args[0].free_symbols for f in sp.sympify(expr).atoms(*_TRIG)))
+    return set().union(*(f.args[0].free_symbols for f in sp.sympify(expr).atoms(*_TRIG)))
 
 
 def _angles_of(exprs):
