@@ -234,5 +234,17 @@ def test_the_ring_check_takes_min_and_max_arguments_as_a_set_and_other_heads_in_
         form, output = head(x * (y + 1), x - z), head(x * y + x, x - z)
         assert form.args.index(x - z) != output.args.index(x - z)
         assert check(([], [form]), [output]) == ([], [form])
-    with pytest.raises(CompactionError, match=r"atan2\(x, y\) != atan2\(y, x\)"):
+    with pytest.raises(CompactionError, match=r"^compact form of output 0 differs from it in the trig ring: "
+                                              r"atan2\(x, y\) != atan2\(y, x\)$"):
         check(([], [sp.atan2(x, y)]), [sp.atan2(y, x)])
+
+
+def test_exactly_max_nodes_tree_nodes_are_checked_in_the_ring_where_an_expanded_form_passes():
+    from zmpkit.derive.codegen import compact
+    x, y = sp.symbols("x y", real=True)
+    outputs = [x * y] * ((compact.MAX_NODES - 5) // 3) + [(x + 1) ** 2]  # 3 nodes each, and 5
+    assert compact._tree_nodes(outputs, compact.MAX_NODES) == compact.MAX_NODES
+    expanded = outputs[:-1] + [x**2 + 2 * x + 1]  # equal in the ring, not as a graph
+    assert check(([], expanded), outputs) == ([], expanded)
+    with pytest.raises(CompactionError, match="differs from it as a graph"):
+        check(([], expanded + [x]), outputs + [x])  # one node more: the graph check

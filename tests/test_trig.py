@@ -143,3 +143,10 @@ def test_lagrange_gives_lagranges_equations_in_normal_form(L):
 
 def test_lagrange_of_a_lagrangian_that_is_no_polynomial_in_sin_cos_is_none():
     assert RING.lagrange(da**2 / 2 + sp.sqrt(1 + sp.cos(a)), [a], [da], [dda]) is None
+
+
+def test_cancel_divides_out_a_trig_factor_of_the_denominator_that_the_normal_form_hides():
+    """No candidates: sin(a - b) is found as a factor of the denominator, and divides the
+    numerator, where the normal form hides it (S sin a, its sin(a)**2 reduced: no gcd sees it)."""
+    expr = RING.normal(sp.expand(S * sp.sin(a) * x)) / RING.normal(sp.expand(S * y * sp.cos(a)))
+    assert RING.cancel(expr) == x * sp.sin(a) / (y * sp.cos(a))
