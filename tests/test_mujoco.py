@@ -120,6 +120,16 @@ def test_compile_model_hands_a_parameter_to_both_models_and_an_option_to_the_mjc
     assert leg.parameters["m"] == 1.54 and mj.opt.timestep == zm.TIMESTEP and mj.body_mass.max() == 1.54
 
 
+def test_pitch_is_a_bodys_turn_about_y_with_z_towards_plus_x():
+    """zm.pitch reads the body's orientation matrix: for a turn of angle a about y (the plane x-z),
+    a itself, across (-pi, pi)."""
+    for a in (-2.5, -0.3, 0.0, 0.4, 3.0):
+        c, s = np.cos(a), np.sin(a)
+        rot = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])  # its z axis is (sin a, 0, cos a)
+        data = SimpleNamespace(xmat=np.array([np.eye(3).ravel(), rot.ravel()]))
+        assert zm.pitch(data, 1) == pytest.approx(a, abs=1e-15)
+
+
 def test_the_change_masks_are_boolean_and_mark_the_first_sample():
     """contact_changes and saturation_changes: a boolean mask, True at the start and where the
     contact set or the saturation flag differs from the sample before."""
