@@ -297,6 +297,19 @@ def test_a_rigid_body_at_a_share_of_a_telescopic_segment_rides_its_slide_tilted_
         chain(leg(2 * theta)).attachments
 
 
+def test_the_vertical_scale_is_of_the_trunks_height_above_the_ground_the_ankle_height_included():
+    """c (ydd + g) = -(y + h) u (vertical_scale's definition) holds of the derived reduced dynamics
+    of the prismatic leg with its ankle h = 0 and h = 2 cm above the sole: y + h is the trunk's
+    height above the ground, where the ZMP lies."""
+    from zmpkit.derive.models.prismatic import GEOMETRY as P
+
+    for h in (0, sp.Rational(1, 50)):
+        leg = derive.Leg(dataclasses.replace(P, ankle_height=h))
+        c, ydd = leg.vertical_scale, leg.reduced_dynamics[1]
+        assert not c.has(leg.u, leg.delta)
+        assert sp.simplify(c * (ydd + leg.g) + (leg.trunk[1] + h) * leg.u) == 0, h
+
+
 def test_the_mjcf_functions_carry_a_legs_ankle_height_and_a_chain_that_fails_gives_its_error():
     """mjcf_functions: the leg's declared ankle height in NAME_mjcf_geometry (a biped declares none:
     0), and for a leg whose bodies no MuJoCo chain carries, no functions and the reason, which the
