@@ -120,6 +120,22 @@ def test_compile_model_hands_a_parameter_to_both_models_and_an_option_to_the_mjc
     assert leg.parameters["m"] == 1.54 and mj.opt.timestep == zm.TIMESTEP and mj.body_mass.max() == 1.54
 
 
+def test_the_swing_rates_give_the_foot_its_rates_and_support_out_of_reach_is_none():
+    """_Chains.swing_rates solves J_swing r = foot_rates - J_stance stance_rates (stand-in Jacobian);
+    support is None when the trunk is out of reach, and places no foot then."""
+    chains = zm._Chains.__new__(zm._Chains)
+    chains.stance, chains.swing, chains.n = [0, 1], [2, 3], 4
+    J = np.array([[1.0, 0.5, 2.0, -0.3], [0.2, -1.0, 0.4, 1.5]])
+    chains.foot_jacobian = lambda q: J
+    stance, foot = np.array([0.3, -0.7]), np.array([0.05, -0.2])
+    r = chains.swing_rates(np.zeros(4), stance, foot)
+    np.testing.assert_allclose(J[:, [2, 3]] @ r + J[:, [0, 1]] @ stance, foot, rtol=0, atol=1e-15)
+    placed = []
+    chains.place_trunk = lambda q, target: None
+    chains.place_foot = lambda q, target: placed.append(q) or q
+    assert chains.support([0.0, 0.3], [0.1, 0.0], -0.05, np.zeros(4)) is None and placed == []
+
+
 def test_pitch_is_a_bodys_turn_about_y_with_z_towards_plus_x():
     """zm.pitch reads the body's orientation matrix: for a turn of angle a about y (the plane x-z),
     a itself, across (-pi, pi)."""
