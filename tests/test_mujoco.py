@@ -136,6 +136,17 @@ def test_the_swing_rates_give_the_foot_its_rates_and_support_out_of_reach_is_non
     assert chains.support([0.0, 0.3], [0.1, 0.0], -0.05, np.zeros(4)) is None and placed == []
 
 
+def test_solve_is_cramers_rule_for_2_by_2_numpys_otherwise_and_refuses_a_singular_or_nan_matrix():
+    A, b = np.array([[2.0, 1.0], [0.5, 3.0]]), np.array([1.0, -2.0])
+    assert zm._solve(A, b).tolist() == [(3.0 * 1.0 - 1.0 * -2.0) / 5.5, (2.0 * -2.0 - 0.5 * 1.0) / 5.5]
+    assert zm._solve(np.eye(2), b).tolist() == b.tolist()  # det 1
+    A3 = np.array([[2.0, 1.0, 0.0], [0.5, 3.0, 1.0], [0.0, 1.0, 4.0]])
+    np.testing.assert_allclose(A3 @ zm._solve(A3, np.array([1.0, -2.0, 0.5])), [1.0, -2.0, 0.5], rtol=0, atol=1e-15)
+    for bad in ([[1.0, 2.0], [2.0, 4.0]], [[np.nan, 0.0], [0.0, 1.0]], [[np.inf, 0.0], [0.0, 1.0]]):
+        with pytest.raises(np.linalg.LinAlgError, match="^singular matrix$"):
+            zm._solve(np.array(bad), b)
+
+
 def test_pitch_is_a_bodys_turn_about_y_with_z_towards_plus_x():
     """zm.pitch reads the body's orientation matrix: for a turn of angle a about y (the plane x-z),
     a itself, across (-pi, pi)."""
