@@ -147,6 +147,18 @@ def test_solve_is_cramers_rule_for_2_by_2_numpys_otherwise_and_refuses_a_singula
             zm._solve(np.array(bad), b)
 
 
+def test_newton_solves_from_an_integer_guess_over_its_columns_holding_the_others():
+    """_newton from q = [0, 0, 5] (ints): the first two coordinates solved (a linear map: one step),
+    the third held; None if the Jacobian is singular."""
+    constants = {"newton_iterations": 20, "newton_tolerance": 1e-12}
+    A = np.array([[2.0, 1.0], [0.5, 3.0]])
+    f = lambda q: A @ q[:2] + 0.1 * q[2]  # noqa: E731
+    q = zm._newton(f, lambda q: np.hstack([A, np.full((2, 1), 0.1)]), [0, 0, 5], [0, 1], np.array([1.0, -2.0]), constants)
+    assert q.dtype == float and q[2] == 5.0
+    np.testing.assert_allclose(f(q), [1.0, -2.0], rtol=0, atol=1e-12)
+    assert zm._newton(f, lambda q: np.zeros((2, 3)), [0, 0, 5], [0, 1], np.array([1.0, -2.0]), constants) is None
+
+
 def test_pitch_is_a_bodys_turn_about_y_with_z_towards_plus_x():
     """zm.pitch reads the body's orientation matrix: for a turn of angle a about y (the plane x-z),
     a itself, across (-pi, pi)."""
@@ -187,6 +199,7 @@ def test_single_support_in_mujoco_puts_the_cop_at_delta(walked):
 MUJOCO_ONLY = [  # refusals of what only the MuJoCo loop has or cannot do
     (dict(name="point_mass"), "no MuJoCo export"),
     (dict(name="articulated_biped", substeps=0), "option 'substeps'"),
+    (dict(name="articulated_biped", substeps=True), "option 'substeps' must be a whole number from 1 to 100, got True"),
     (dict(name="articulated_biped", sink=-1.0), "option 'sink'"),
     (dict(steps=3), "walks one single-support phase"),
     (dict(margin=0.05), "leaves no sole"),
