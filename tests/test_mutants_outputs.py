@@ -31,7 +31,11 @@ def test_figure9_plots_the_record_against_its_references(short_walk):
     np.testing.assert_allclose(lines(middle)["y"].get_xydata(), np.column_stack([r.t, r.y * 1e3]))
     assert lines(middle)["y_ref"].get_ydata() == pytest.approx([o["y_ref"] * 1e3] * 2)
     np.testing.assert_allclose(lines(bottom)["delta"].get_xydata(), np.column_stack([r.t, r.delta * 1e3]))
-    assert bottom.get_ylabel() == "delta [mm]"
+    assert [ax.get_ylabel() for ax in fig.axes] == ["trunk x [m]", "trunk y [mm]", "delta [mm]"]
+    assert bottom.get_xlabel() == "t [s]" and fig._suptitle.get_text() == f"{r.name}: ZMP manipulation walk ({r.steps} steps)"
+    # the references dashed, y_ref in the second colour of the cycle (y the first)
+    assert lines(top)["x_ref"].get_linestyle() == "--" and lines(middle)["y_ref"].get_linestyle() == "--"
+    assert lines(middle)["y_ref"].get_color() == "C1"
     sole = next(p for p in bottom.patches if p.get_label() == "sole")
     ys = sole.get_path().vertices[:, 1] if hasattr(sole, "get_path") else sole.get_xy()[:, 1]
     lo, hi = sole.get_transform().transform([[0, min(ys)], [0, max(ys)]])[:, 1]
