@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import multiprocessing
 import os
 import re
@@ -136,7 +137,7 @@ def _rollout_context(name, entry):
             "p_default": [repr(float(x["value"])) for x in entry["parameters"]],
             "user_default": {k: [_c_real(v) for v in vs] for k, vs in values.items()},
             "opt_default": [_c_real(v) for v in packed], "csv_header": ",".join(header),
-            "has_defaults": all(v == v for vs in values.values() for v in vs),
+            "has_defaults": not any(math.isnan(v) for vs in values.values() for v in vs),
             "ops": [(f["symbol"], f["operations"]) for f in entry["functions"]],
             "controller": _controller_context(layout)}
 
@@ -211,7 +212,7 @@ ROLLOUT = (("{}_rollout.h", "rollout.h.jinja"), ("{}_rollout.c", "rollout.c.jinj
 
 def _c_real(value):
     """A default as a C literal: NaN (an option with no default) is C99's NAN."""
-    return repr(value) if value == value else "NAN"
+    return "NAN" if math.isnan(value) else repr(value)
 
 
 def _c_limits(limits):
