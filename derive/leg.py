@@ -142,6 +142,8 @@ class Leg:
         return [f.as_expr() for f, _ in factors if f.as_expr().free_symbols - set(self.parameters)]
 
     def _simplify(self, expr):
+        """``expr`` cancelled in the trig ring, det J's factors divided out where they divide both
+        numerator and denominator (sin**2 + cos**2 = 1 can hide them from the denominator's factors)."""
         return self.ring.cancel(expr, self._jacobian_factors)
 
     # -- eqs 19-20, 31-32 ----------------------------------------------------------------

@@ -172,6 +172,17 @@ def test_a_sum_with_a_quotient_compacts_to_an_equal_sum_its_denominator_kept():
             assert float(out.subs(point)) == pytest.approx(float(expr.subs(point)), rel=1e-13, abs=1e-13), (expr, out)
 
 
+def test_each_coefficient_of_the_other_symbols_gets_its_own_trig_form():
+    """_polynomial compacts the trig polynomial that multiplies each monomial of the other symbols on
+    its own: m's coefficient becomes sin(a + b) although the whole polynomial's sum-to-product form
+    (l sin(a)**3 with it) is no shorter, so the whole is not rewritten."""
+    from zmpkit.derive.codegen.compact import _Compactor
+    from zmpkit.derive.trig import TrigRing
+    a, b, m, l = sp.symbols("a b m l", real=True)
+    expr = m * (sp.sin(a) * sp.cos(b) + sp.cos(a) * sp.sin(b)) + l * sp.sin(a)**3
+    assert _Compactor(TrigRing([a, b]))._polynomial(expr) == l * sp.sin(a)**3 + m * sp.sin(a + b)
+
+
 def test_horner_pulls_out_the_gcd_and_content_then_the_generator_in_the_most_terms():
     from zmpkit.derive.codegen.compact import _horner
     x, y, z, a = sp.symbols("x y z a")

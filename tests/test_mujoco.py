@@ -317,14 +317,20 @@ def test_a_biped_walk_in_mujoco_ends_singular_where_the_trunk_chain_is():
     assert abs(r.event[1] - compiled.event[1]) <= 10 * zm.TIMESTEP  # measured: the same sample (0.347 s)
 
 
-def test_support_exchange_keeps_every_body_where_it_is_and_as_it_moves():
+@pytest.mark.parametrize("name, q, h", [("articulated_biped", [0.3, -0.45, -0.2, 0.35], 0.0),
+                                        ("articulated_biped", [0.3, -0.45, -0.2, 0.35], 0.03),
+                                        ("prismatic_biped", [0.2, 0.33, -0.25, 0.3], 0.0)])
+def test_support_exchange_keeps_every_body_where_it_is_and_as_it_moves(name, q, h):
     """Rerooting MuJoCo's tree at the swing foot changes coordinates, not the robot: every body origin's
     position and velocity and both feet's pitch and pitch rate are kept (to rounding), and the feet
-    swap roles."""
-    mj, data, leg = zm.compile_model("articulated_biped")
-    chains = zm._Chains(leg, runtime.walk._kind("articulated_biped")[1]["constants"])
+    swap roles. Both bipeds (the prismatic one's slides move a body off its parent's origin). Also
+    with the stance foot's body ``h`` above its root's slide joints (an ankle height: the export puts
+    the foot at (0, 0, h); the shipped bipeds have h = 0): the new root goes h below the new stance ankle."""
+    mj, data, leg = zm.compile_model(name)
+    mj.body_pos[mj.body("foot").id][2] = h
+    chains = zm._Chains(leg, runtime.walk._kind(name)[1]["constants"])
     rng = np.random.default_rng(3)
-    q = np.array([0.3, -0.45, -0.2, 0.35])
+    q = np.array(q)
     zm.set_state(mj, data, leg, q, rng.uniform(-1, 1, 4))
     data.qvel[:3] = rng.uniform(-0.1, 0.1, 3)
     data.qvel[-1] = 0.3
@@ -332,13 +338,25 @@ def test_support_exchange_keeps_every_body_where_it_is_and_as_it_moves():
     before = _bodies(mj, data)
     feet = [mj.body("foot").id, mj.body("swing_foot").id]
     turns = [(zm.pitch(data, b), _velocity(mj, data, b)[1]) for b in feet]
-    assert zm._reroot(mj, data, chains, [0.5, -0.5, -0.5, 0.5]) is not None
+    assert zm._reroot(mj, data, chains, runtime.walk.walk_options(name)["q_guess"]) is not None
     after = _bodies(mj, data)
     for point, v in zip(*before):  # each point is still some body's origin, moving as before
         k = np.argmin(np.abs(after[0] - point).sum(axis=1))
         assert np.abs(after[0][k] - point).max() < 1e-12 and np.abs(after[1][k] - v).max() < 1e-9
     swapped = [(zm.pitch(data, b), _velocity(mj, data, b)[1]) for b in reversed(feet)]
     assert np.allclose(swapped, turns, rtol=0, atol=1e-9)
+
+
+def test_support_exchange_out_of_reach_is_none_and_places_no_foot():
+    """_reroot returns None when the new stance chain cannot reach the trunk, without placing the
+    other foot from a trunk it has not placed."""
+    mj, data, leg = zm.compile_model("articulated_biped")
+    chains = zm._Chains(leg, runtime.walk._kind("articulated_biped")[1]["constants"])
+    zm.set_state(mj, data, leg, np.array([0.3, -0.45, -0.2, 0.35]), np.zeros(4))
+    placed = []
+    chains.place_trunk = lambda q, target: None
+    chains.place_foot = lambda q, target: placed.append(q) or q
+    assert zm._reroot(mj, data, chains, [0.5, -0.5, -0.5, 0.5]) is None and placed == []
 
 
 def _velocity(mj, data, body):

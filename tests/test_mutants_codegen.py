@@ -128,7 +128,8 @@ def test_sqrt_and_piecewise_translate_to_casadi_as_sympy_evaluates_them():
 
 def test_each_power_and_constant_translates_to_its_own_casadi_operation():
     """A square root is sqrt, x**-1 a division, a positive integer power constpow, any other power
-    pow; pi and E their values; a symbol with no input is named."""
+    pow; pi and E their values; a symbol with no input is named, and a node with no translation by
+    its type."""
     import casadi as ca
     import sympy as sp
 
@@ -143,6 +144,8 @@ def test_each_power_and_constant_translates_to_its_own_casadi_operation():
     assert [float(v) for v in f(1.7, 0.4).full().ravel()] == [1.7**0.3, 3.141592653589793 * 1.7, 2.718281828459045 + 0.4]
     with pytest.raises(UnsupportedNode, match=r"^free symbol z has no CasADi input$"):
         tr(x + sp.Symbol("z"))
+    with pytest.raises(UnsupportedNode, match=r"^no CasADi translation for SymPy node gamma: gamma\(x\)$"):
+        tr(sp.gamma(x) + 1)
 
 
 def test_a_parameter_sized_option_gets_the_model_s_parameter_count():
@@ -264,7 +267,7 @@ def test_render_models_farms_the_models_out_largest_first_and_renders_a_failed_o
     """With 2 cores: a pool of min(models, cores) forked workers, the models submitted by their
     number of coordinates (most first), the results yielded in the order named, a model whose
     worker failed rendered again in this process, the pool shut down with its futures cancelled.
-    With 1 core, or one model, all in this process."""
+    With 1 core (or a count os.cpu_count cannot tell), or one model, all in this process."""
     import concurrent.futures
     from types import SimpleNamespace
 
@@ -309,7 +312,7 @@ def test_render_models_farms_the_models_out_largest_first_and_renders_a_failed_o
     assert calls[-1] == ("bad", False) and calls.count(("bad", False)) == 1
     pools.clear()
     calls.clear()
-    for cores, names in ((1, ["a", "c"]), (4, ["a"])):
+    for cores, names in ((1, ["a", "c"]), (None, ["a", "c"]), (4, ["a"])):  # None: os cannot tell
         monkeypatch.setattr(generate.os, "cpu_count", lambda: cores)
         assert [n for n, _ in generate._render_models(names)] == names
         assert not pools and all(not worker for _, worker in calls)

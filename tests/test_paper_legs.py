@@ -164,3 +164,15 @@ def test_forward_dynamics_inverts_inverse_dynamics(articulated, prismatic):
         tau = leg.inverse_dynamics.xreplace(dict(zip(leg.accelerations, leg.forward_dynamics)))
         for i in range(2):
             assert_same(leg.ring, tau[i], leg.torques[i])
+
+
+def test_the_legs_simplification_divides_out_a_jacobian_factor_the_normal_form_hides(articulated):
+    """sin(theta1 - theta2) divides cos(theta2)**2 - cos(theta1)**2 (= sin(theta1 - theta2) sin(theta1 +
+    theta2)), but the denominator's factors in the ring are cos(theta2) -+ cos(theta1): only a
+    candidate from det J finds it. The ring's cancel without candidates leaves the quotient as it is."""
+    t1, t2 = articulated.coordinates
+    s1, c1, s2, c2 = sp.sin(t1), sp.cos(t1), sp.sin(t2), sp.cos(t2)
+    quotient = (s1 * c2 - c1 * s2) / (c2**2 - c1**2)
+    assert articulated._simplify(quotient) == 1 / (s1 * c2 + s2 * c1)
+    assert sp.simplify(articulated.ring.cancel(quotient) - quotient) == 0
+    assert articulated.ring.cancel(quotient).has(c1**2)  # not divided out

@@ -212,7 +212,7 @@ class _Compactor:
         total = sp.Integer(0)
         for monom, coeff in terms:
             mono = sp.Mul(*[s**k for s, k in zip(others, monom)])
-            total += mono * self._trig(coeff.as_expr() if hasattr(coeff, "as_expr") else coeff)
+            total += mono * self._trig(coeff)  # (Poly.terms() gives its coefficients as expressions)
         # trig calls become generators of one polynomial, factored as a whole
         calls = sorted(total.atoms(*_TRIG), key=sp.default_sort_key)
         for call in calls:
