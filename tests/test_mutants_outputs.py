@@ -118,12 +118,20 @@ def test_figure9_layout_sole_band_behind_and_legends_upper_left(short_walk):
 
 
 def test_a_figure_written_to_a_file_is_100_dpi_and_closed(short_walk, tmp_path):
+    """At 100 dpi whatever the user's matplotlibrc says (here 30 and 50), and the figure written is
+    the one closed, also when it is not the current figure."""
     import matplotlib.image as mimage
     import matplotlib.pyplot as plt
     before = set(plt.get_fignums())
-    fig = plots.figure9(short_walk, tmp_path / "f9.png")
-    assert mimage.imread(tmp_path / "f9.png").shape[:2] == (700, 800)  # 8 x 7 in at 100 dpi
-    assert not plt.fignum_exists(fig.number) and set(plt.get_fignums()) == before
+    with plt.rc_context({"savefig.dpi": 30, "figure.dpi": 50}):
+        fig = plots.figure9(short_walk, tmp_path / "f9.png")
+        assert mimage.imread(tmp_path / "f9.png").shape[:2] == (700, 800)  # 8 x 7 in at 100 dpi
+        assert not plt.fignum_exists(fig.number) and set(plt.get_fignums()) == before
+        fig, current = plt.figure(figsize=(2, 1)), plt.figure()
+        assert plots.written(fig, tmp_path / "small.png") is fig
+        assert mimage.imread(tmp_path / "small.png").shape[:2] == (100, 200)
+        assert not plt.fignum_exists(fig.number) and plt.fignum_exists(current.number)
+        plt.close(current)
 
 
 def test_animation_draws_the_declared_skeleton_with_its_joints(short_walk, monkeypatch, tmp_path):
