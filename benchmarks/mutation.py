@@ -101,6 +101,7 @@ def stage_python(fresh, tests=None):
         else:
             shutil.copy2(source, stage / name)
     (stage / PRELOAD).write_text("\n".join(PRELOADED) + "\n")
+    _drop_stale_copies(stage)
     if tests:
         pyproject = stage / "pyproject.toml"
         text, n = re.subn(r"(?ms)^pytest_add_cli_args_test_selection = \[.*?^\]", 
@@ -127,6 +128,21 @@ def _refresh(source, dest):
         for stale in [p for p in dest.rglob("*") if p.is_file() and "__pycache__" not in p.parts
                       and p.relative_to(dest) not in wanted]:
             stale.unlink()
+
+
+def _drop_stale_copies(stage):
+    """mutmut copies src/'s other files (the templates, the built library) into mutants/ only where
+    mutants/ has none, so a file changed since the stage began would be the old one under every
+    mutant (the 12-21 template change was): such a copy is removed, for mutmut to copy it anew, as
+    is one of a file src/ no longer has. Its python files mutmut re-mutates itself when changed."""
+    src, copies = stage / "src", stage / "mutants" / "src"
+    if not copies.exists():
+        return
+    for copy in [p for p in copies.rglob("*") if p.is_file() and p.suffix not in (".py", ".meta", ".spans")
+                 and "__pycache__" not in p.parts]:
+        source = src / copy.relative_to(copies)
+        if not source.is_file() or source.read_bytes() != copy.read_bytes():
+            copy.unlink()
 
 
 # First on the run's PYTHONPATH: sitecustomize.py (for the python processes a test starts) and

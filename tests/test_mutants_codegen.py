@@ -409,3 +409,33 @@ def test_all_specs_refuses_an_unknown_model_naming_the_known_ones():
     with pytest.raises(ValueError, match="^" + re.escape(f"unknown model 'nope'; known models: {', '.join(models())}") + "$"):
         next(all_specs(["nope"]))
     assert "point_mass" in models() and "articulated" in models()
+
+
+def test_a_gaitless_model_defaults_its_gaits_options_to_nan_and_its_defaults_function_says_so(monkeypatch):
+    """default_options of a model that declares no gait (the articulated leg's entry without one): an
+    option the gait would give is NaN, one per entry of its size (q_guess: one per coordinate), and so
+    is one that is a factor of such an option; the others keep their own default. Rendered, its
+    NAME_defaults fills them in and returns ZK_EVENT_NOT_FINITE; with its gait it returns nothing
+    early. An option sized by the parameters gets one value per parameter (none is a user's yet)."""
+    import math
+
+    from zmpkit.derive.codegen import layouts
+    shipped = _manifest()["models"]["articulated"]
+    gaitless = dict(shipped, gait={})
+    values, full = generate.default_options("leg", gaitless), generate.default_options("leg", shipped)
+    options = {o.name: o for o in layouts.KINDS["leg"]["options"]}
+    assert values.keys() == full.keys()
+    for name, vs in values.items():
+        o = options[name]
+        nan = o.default is None or (isinstance(o.default, tuple) and options[o.default[0]].default is None)
+        assert len(vs) == len(full[name]) == (2 if o.size == "n" else o.size)
+        assert all(math.isnan(v) for v in vs) if nan else vs == full[name], name
+    assert {"q_guess", "v_ref", "step_trigger"} <= {n for n, vs in values.items() if math.isnan(vs[0])}
+    marker = "return ZK_EVENT_NOT_FINITE;  /* no gait declared"
+    for entry, early in ((gaitless, True), (shipped, False)):
+        c = generate.render_shared({"articulated": entry})["articulated_rollout.c"]
+        body = c[c.index("int articulated_defaults("):]
+        assert (marker in body[:body.index("\n}\n")]) is early
+    w = layouts.Option("w", "a weight per parameter", kind="vector", default=0.5, size="n_p")
+    monkeypatch.setitem(layouts.KINDS, "leg", dict(layouts.KINDS["leg"], options=(*options.values(), w)))
+    assert generate.default_options("leg", shipped)["w"] == [0.5] * len(shipped["parameters"]) == [0.5] * 3

@@ -142,3 +142,24 @@ def test_an_equivalent_mutant_counts_only_for_the_source_of_its_function_it_was_
     # the checkout's own table: every row names a mutant of a function by a hash of 12 hex digits
     doc = (ROOT / "docs" / "MUTATION.md").read_text()
     assert len(mutation.equivalents(doc)) == doc.count(" | equivalent | `") >= 30
+
+
+def test_a_stage_drops_mutants_copies_of_the_non_python_files_that_changed_or_went(tmp_path):
+    """mutmut copies a template into mutants/ once: the copy of one changed since, or removed, goes
+    (mutmut copies it again); an unchanged copy, and mutmut's own files, stay as they are."""
+    src, copies = tmp_path / "src" / "zmpkit", tmp_path / "mutants" / "src" / "zmpkit"
+    for tree in (src, copies):
+        (tree / "templates").mkdir(parents=True)
+        (tree / "templates" / "same.jinja").write_text("same")
+        (tree / "leg.py").write_text("x = 1\n")
+    (src / "templates" / "changed.jinja").write_text("new")
+    (copies / "templates" / "changed.jinja").write_text("old")
+    (copies / "templates" / "gone.jinja").write_text("gone")
+    (copies / "leg.py").write_text("x = 2  # mutated\n")
+    for kept in ("leg.py.meta", "leg.py.spans"):
+        (copies / kept).write_text("{}")
+    mutation._drop_stale_copies(tmp_path)
+    assert sorted(p.relative_to(copies).as_posix() for p in copies.rglob("*") if p.is_file()) == [
+        "leg.py", "leg.py.meta", "leg.py.spans", "templates/same.jinja"]
+    assert (copies / "leg.py").read_text() == "x = 2  # mutated\n"
+    mutation._drop_stale_copies(tmp_path / "nothing staged")  # no mutants/ yet: nothing to do
