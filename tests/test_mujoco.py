@@ -229,6 +229,18 @@ def test_bad_input_to_the_mujoco_loop_is_one_clear_error(options, says):
         zm.simulate(name, **options)
 
 
+def test_each_sample_is_substeps_mujoco_steps_from_1_to_100():
+    """dt defaults to substeps MuJoCo steps of TIMESTEP; 100 substeps are
+    allowed (the walk goes on to check its other options), 101 are not."""
+    r = zm.simulate("articulated_biped", substeps=2, steps=1)
+    assert r.options["dt"] == 2 * zm.TIMESTEP and r.options["substeps"] == 2
+    np.testing.assert_allclose(np.diff(r.t), 2 * zm.TIMESTEP, rtol=1e-9, atol=0)
+    with pytest.raises(ValueError, match="^option 'sink' = -1 is out of range"):
+        zm.simulate("articulated_biped", substeps=100, sink=-1.0)
+    with pytest.raises(ValueError, match="^option 'substeps' must be a whole number from 1 to 100, got 101$"):
+        zm.simulate("articulated_biped", substeps=101)
+
+
 @pytest.mark.parametrize("options", SHARED)
 def test_bad_input_gets_the_runtimes_errors(options):
     name = options.pop("name", "articulated")

@@ -128,7 +128,7 @@ def test_sqrt_and_piecewise_translate_to_casadi_as_sympy_evaluates_them():
 
 def test_each_power_and_constant_translates_to_its_own_casadi_operation():
     """A square root is sqrt, x**-1 a division, a positive integer power constpow, any other power
-    pow; pi and E their values; a symbol with no input is named, and a node with no translation by
+    pow (a cube root too); pi and E their values; x > y a comparison; a symbol with no input is named, and a node with no translation by
     its type."""
     import casadi as ca
     import sympy as sp
@@ -140,8 +140,11 @@ def test_each_power_and_constant_translates_to_its_own_casadi_operation():
     tr = Translator({x: sx, y: sy})
     assert [str(tr(e)) for e in (sp.sqrt(x), 1 / x, x**3, x**-2, x**y)] == [
         "sqrt(x)", "(1./x)", "(x*sq(x))", "(1./sq(x))", "pow(x,y)"]
-    f = ca.Function("f", [sx, sy], [ca.vertcat(*[tr(e) for e in (x**sp.Float(0.3), sp.pi * x, sp.E + y)])])
-    assert [float(v) for v in f(1.7, 0.4).full().ravel()] == [1.7**0.3, 3.141592653589793 * 1.7, 2.718281828459045 + 0.4]
+    exprs = (x**sp.Float(0.3), sp.pi * x, sp.E + y, sp.cbrt(x), sp.Piecewise((x, x > y), (y, True)))
+    f = ca.Function("f", [sx, sy], [ca.vertcat(*[tr(e) for e in exprs])])
+    assert [float(v) for v in f(1.7, 0.4).full().ravel()] == [1.7**0.3, 3.141592653589793 * 1.7, 2.718281828459045 + 0.4,
+                                                              1.7**(1 / 3), 1.7]
+    assert float(f(0.2, 0.4)[4]) == 0.4  # x > y false: the otherwise branch
     with pytest.raises(UnsupportedNode, match=r"^free symbol z has no CasADi input$"):
         tr(x + sp.Symbol("z"))
     with pytest.raises(UnsupportedNode, match=r"^no CasADi translation for SymPy node gamma: gamma\(x\)$"):
