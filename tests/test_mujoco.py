@@ -241,6 +241,17 @@ def test_each_sample_is_substeps_mujoco_steps_from_1_to_100():
         zm.simulate("articulated_biped", substeps=101)
 
 
+@pytest.mark.parametrize("name", ["articulated", "articulated_biped"])
+def test_the_walk_exports_the_sole_it_is_given(monkeypatch, name):
+    """heel and toe reach the MJCF (the sole MuJoCo's contact has), not only the controller: in the
+    leg's loop and in the biped's."""
+    seen, model = [], zm.model
+    monkeypatch.setattr(zm, "model", lambda name, **kw: seen.append(kw) or model(name, **kw))
+    zm.simulate(name, heel=-0.025, toe=0.045, steps=1)
+    ((kw,),) = [seen]
+    assert (kw["heel"], kw["toe"]) == (-0.025, 0.045)
+
+
 @pytest.mark.parametrize("options", SHARED)
 def test_bad_input_gets_the_runtimes_errors(options):
     name = options.pop("name", "articulated")
