@@ -1,7 +1,7 @@
 """Issue 10: the models exported to MuJoCo and walked against real contact."""
+import re
 import subprocess
 import sys
-
 from types import SimpleNamespace
 
 import numpy as np
@@ -250,6 +250,28 @@ def test_the_walk_exports_the_sole_it_is_given(monkeypatch, name):
     zm.simulate(name, heel=-0.025, toe=0.045, steps=1)
     ((kw,),) = [seen]
     assert (kw["heel"], kw["toe"]) == (-0.025, 0.045)
+
+
+def test_the_biped_walk_hands_mujoco_its_plant_options_and_the_plant_its_parameters(monkeypatch):
+    """walk_biped's MJCF has the timestep dt / substeps, the contact's friction mu, the joints' viscous
+    and Coulomb friction and the overridden parameters; the plant model it maps torques with has the
+    same parameters (and the export's own load too)."""
+    seen, loads, model, load = [], [], zm.model, zm.load
+    monkeypatch.setattr(zm, "model", lambda name, **kw: seen.append(kw) or model(name, **kw))
+    monkeypatch.setattr(zm, "load", lambda name, **kw: loads.append(kw) or load(name, **kw))
+    viscous, coulomb = [0.01, 0.02, 0.03, 0.04], [1e-3, 2e-3, 3e-3, 4e-3]
+    zm.simulate("articulated_biped", substeps=2, dt=6e-4, steps=1, mu=0.9, viscous=viscous, coulomb=coulomb,
+                params={"m_link": 0.2})
+    assert seen == [dict(heel=-0.03, toe=0.05, timestep=3e-4, friction=0.9, damping=viscous, frictionloss=coulomb,
+                         m_link=0.2)]
+    assert loads == [{"m_link": 0.2}] * 2
+
+
+def test_an_unreachable_biped_start_names_the_options_and_the_posture():
+    with pytest.raises(ValueError, match=re.escape(
+            "options 'x0', 'y0', 'q_guess': unreachable: no posture from q_guess (0.5, -0.5, -0.5, 0.5) puts the "
+            "trunk at (0.01, 0.5) with the swing foot a step behind")):
+        zm.simulate("articulated_biped", x0=0.01, y0=0.5)
 
 
 @pytest.mark.parametrize("options", SHARED)
