@@ -274,6 +274,70 @@ def test_an_unreachable_biped_start_names_the_options_and_the_posture():
         zm.simulate("articulated_biped", x0=0.01, y0=0.5)
 
 
+def test_the_biped_start_settles_under_the_first_samples_torques_and_marks_the_soles_edges():
+    """MuJoCo settles the start under the torques of the controller at t = 0 (the walk's first sample
+    computes the same afresh); delta_saturated marks delta at the sole's edges heel + margin and
+    toe - margin (both reached in one step)."""
+    got, settle = [], zm.settle
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(zm, "settle", lambda mj, data, *a: got.append(data.ctrl.copy()) or settle(mj, data, *a))
+        r = zm.simulate("articulated_biped", steps=1)
+    plant = runtime.load("articulated_biped")
+    np.testing.assert_allclose(got[0][:4], plant.joint_forces(r.q[0], r.tau[0]), rtol=1e-12, atol=0)
+    low, high = r.options["heel"] + r.options["margin"], r.options["toe"] - r.options["margin"]
+    assert np.array_equal(r.delta_saturated, (r.delta <= low) | (r.delta >= high))
+    assert (r.delta == low).any() and (r.delta == high).any()
+
+
+def test_a_biped_controller_that_cannot_begin_at_the_start_is_named():
+    with pytest.raises(ValueError, match=r"^options 'x0', 'y0', 'q_guess': the controller cannot begin at the "
+                                         r"start \(unreachable\)$"):
+        zm.simulate("articulated_biped", controller_params={"l": 0.1})
+
+
+def test_touchdown_is_a_share_of_the_robots_weight_on_the_swing_sole(monkeypatch):
+    """Support is exchanged at the first sample past LANDING_PHASE whose swing sole carries
+    LANDING_LOAD of the robot's weight (its mass, summed from the declared parameters, times g):
+    set just below the first touch's load it lands there; just above, not there."""
+    loads, pressure = [], zm.contact_pressure
+    monkeypatch.setattr(zm, "contact_pressure", lambda mj, data, geom, *a: (lambda out: (
+        loads.append(out[1]) if not a else None) or out)(pressure(mj, data, geom, *a)))
+    p = dict(runtime.load("articulated_biped").parameters)
+    weight = (p["m_trunk"] + 4 * p["m_link"] + 2 * p["m_foot"]) * p["g"]
+    landed = np.flatnonzero(zm.simulate("articulated_biped", steps=1).stepped)
+    touch = loads[landed[0] - 1]
+    assert touch > 0 and loads[landed[0] - 2] < zm.LANDING_LOAD * weight
+    for share, lands in ((0.9, True), (1.1, False)):
+        loads.clear()
+        monkeypatch.setattr(zm, "LANDING_LOAD", share * touch / weight)
+        r = zm.simulate("articulated_biped", steps=1)
+        assert (len(r.t) > landed[0] and bool(r.stepped[landed[0]])) is lands, share
+
+
+def test_the_swing_ankle_servo_is_critically_damped_on_the_foots_inertia_about_the_ankle(monkeypatch):
+    """Its torque is -I (OMEGA**2 turn + 2 OMEGA rate), I the swing foot's inertia about the ankle
+    hinge: MuJoCo's own joint-space inertia at that hinge (the foot is a leaf of the tree). The
+    shipped bipeds' feet are points at the ankle with equal principal moments; here the swing foot's
+    centre of mass is off the ankle and its moments differ, as an undeclared foot's would."""
+    seen, step, model = [], mujoco.mj_step, zm.model
+    foot = '<inertial pos="0.01 0 -0.005" mass="0.003" diaginertia="1e-06 2e-06 3e-06"/>'
+    monkeypatch.setattr(zm, "model", lambda name, **kw: re.sub(
+        r'(<joint name="swing_ankle"[^>]*/>\s*)<inertial [^>]*/>', lambda m: m.group(1) + foot, model(name, **kw)))
+
+    def spied(mj, data, *a):
+        dof, unit, column = mj.joint(zm.SWING_ANKLE).dofadr[0], np.zeros(mj.nv), np.zeros(mj.nv)
+        unit[dof] = 1.0
+        mujoco.mj_mulM(mj, data, column, unit)  # M's column at the hinge (of the last mj_forward's state)
+        turn, rate = zm.swing_foot_pitch(data, zm.hinges(mj))
+        seen.append((data.ctrl[-1], -column[dof] * (zm.SWING_FOOT_OMEGA**2 * turn + 2 * zm.SWING_FOOT_OMEGA * rate)))
+        step(mj, data, *a)
+    monkeypatch.setattr(mujoco, "mj_step", spied)
+    zm.simulate("articulated_biped", steps=1)
+    servo, expected = np.array(seen[:400]).T
+    assert len(seen) >= 400 and np.abs(expected).max() > 0
+    np.testing.assert_allclose(servo, expected, rtol=1e-9, atol=1e-15)
+
+
 @pytest.mark.parametrize("options", SHARED)
 def test_bad_input_gets_the_runtimes_errors(options):
     name = options.pop("name", "articulated")
