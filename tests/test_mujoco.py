@@ -287,6 +287,15 @@ def test_the_biped_start_settles_under_the_first_samples_torques_and_marks_the_s
     low, high = r.options["heel"] + r.options["margin"], r.options["toe"] - r.options["margin"]
     assert np.array_equal(r.delta_saturated, (r.delta <= low) | (r.delta >= high))
     assert (r.delta == low).any() and (r.delta == high).any()
+    assert r.delta_saturated.dtype == r.stepped.dtype == r.landing.dtype == bool
+    assert r.foot_slip[0] == 0.0  # from where the stance foot was planted: x, not its sink
+
+
+@pytest.mark.parametrize("name", ["articulated", "articulated_biped"])
+def test_a_walk_that_runs_out_of_rows_times_out_at_its_last_sample(monkeypatch, name):
+    monkeypatch.setattr(zm.walk, "horizon", lambda table, opts: 100)
+    r = zm.simulate(name, steps=1)
+    assert r.event == ("timeout", 99 * zm.TIMESTEP) and len(r.t) == 100
 
 
 def test_a_biped_controller_that_cannot_begin_at_the_start_is_named():
