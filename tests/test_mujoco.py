@@ -347,6 +347,54 @@ def test_the_swing_ankle_servo_is_critically_damped_on_the_foots_inertia_about_t
     np.testing.assert_allclose(servo, expected, rtol=1e-9, atol=1e-15)
 
 
+def test_the_biped_records_the_stance_soles_pressure_without_the_foots_own_weight(monkeypatch):
+    """f_y is the stance sole's contact force less the foot's own weight (m_foot g): the pressure of
+    the robot the controller knows."""
+    raw, pressure = [], zm.contact_pressure
+
+    def spied(mj, data, geom, *body):
+        if geom == mj.geom("sole").id:
+            raw.append(pressure(mj, data, geom)[1])
+        return pressure(mj, data, geom, *body)
+    monkeypatch.setattr(zm, "contact_pressure", spied)
+    r = zm.simulate("articulated_biped", steps=1)
+    p = dict(runtime.load("articulated_biped").parameters)
+    np.testing.assert_allclose(r.f_y[:1000], np.array(raw[:1000]) - p["m_foot"] * p["g"], rtol=1e-12, atol=1e-12)
+
+
+class _FailingController(zm.Controller):
+    """The compiled controller, failing at its 11th call (the start's check is the first)."""
+    calls = 0
+
+    def __call__(self, q, dq, t):
+        type(self).calls += 1
+        if type(self).calls == 11:
+            return "singular", np.full(4, np.nan), np.nan, np.nan, np.full(2, np.nan)
+        return super().__call__(q, dq, t)
+
+
+def test_the_biped_walk_ends_where_the_state_or_the_controller_fails(monkeypatch):
+    """A non-finite state read at sample 10 (q, or dq alone) ends the walk not_finite there, and a
+    controller failing at sample 9 ends it with the controller's event; the samples before are kept."""
+    read = zm.read_state
+    for bad in (0, 1):
+        calls = []
+
+        def spied(*a, bad=bad):
+            q, dq = read(*a)
+            calls.append(1)
+            if len(calls) == 11:  # sample 10's (sample 0 is the first read)
+                (q, dq)[bad][0] = np.nan
+            return q, dq
+        monkeypatch.setattr(zm, "read_state", spied)
+        r = zm.simulate("articulated_biped", steps=1)
+        assert r.event == ("not_finite", 10 * zm.TIMESTEP) and len(r.t) == 10
+    monkeypatch.setattr(zm, "read_state", read)
+    monkeypatch.setattr(zm, "Controller", _FailingController)
+    r = zm.simulate("articulated_biped", steps=1)
+    assert r.event == ("singular", 9 * zm.TIMESTEP) and len(r.t) == 9
+
+
 @pytest.mark.parametrize("options", SHARED)
 def test_bad_input_gets_the_runtimes_errors(options):
     name = options.pop("name", "articulated")
