@@ -480,7 +480,6 @@ def single_support(name, entry, warned, controller="massless", **options):
     cols.update(delta_saturated=np.zeros(rows, bool), stepped=np.zeros(rows, bool),
                 tau=np.zeros((rows, n)), q=np.zeros((rows, n)), dq=np.zeros((rows, n)))
     event = "timeout"
-    prev_set = None
     start = time.perf_counter()
     k = kept = 0
     for k in range(rows):
@@ -505,7 +504,6 @@ def single_support(name, entry, warned, controller="massless", **options):
         cols["delta_saturated"][k] = delta <= heel or delta >= toe
         cols["tau"][k], cols["q"][k], cols["dq"][k] = tau, q, dq
         kept = k + 1  # the samples recorded (a run that ends before recording sample k keeps k)
-        prev_set = contact_set
         if _unstable(warned) or not (np.all(np.isfinite(q)) and np.all(np.isfinite(tau))):
             event = "not_finite"
             break
@@ -520,7 +518,6 @@ def single_support(name, entry, warned, controller="massless", **options):
             break
         mujoco.mj_step(mj, data)
     wall = time.perf_counter() - start
-    del prev_set
     cols = {key: value[:kept] for key, value in cols.items()}
     result = walk.Rollout(name, cols, None if event == "none" else (event, k * opts["dt"]),
                           {**opts, "margin": margin, "controller": controller, "engine": "mujoco"})

@@ -395,6 +395,47 @@ def test_the_biped_walk_ends_where_the_state_or_the_controller_fails(monkeypatch
     assert r.event == ("singular", 9 * zm.TIMESTEP) and len(r.t) == 9
 
 
+def test_the_leg_loop_hands_mujoco_its_timestep_and_parameters(monkeypatch):
+    """single_support's MJCF has the timestep dt and the overridden parameters, and its leg model
+    the same parameters."""
+    seen, loads, model, load = [], [], zm.model, zm.load
+    monkeypatch.setattr(zm, "model", lambda name, **kw: seen.append(kw) or model(name, **kw))
+    monkeypatch.setattr(zm, "load", lambda name, **kw: loads.append(kw) or load(name, **kw))
+    zm.simulate("articulated", dt=5e-4, params={"m": 2.0})
+    assert seen == [dict(heel=-0.03, toe=0.05, timestep=5e-4, m=2.0)] and loads == [{"m": 2.0}] * 2
+
+
+def test_the_leg_loop_marks_the_soles_edges_and_slides_from_x_0():
+    """delta_saturated (boolean) marks delta at heel + margin and toe - margin (the prismatic leg's
+    phase reaches both); the foot slides from where it was planted, at x = 0."""
+    r = zm.simulate("prismatic")
+    low, high = r.options["heel"] + r.options["margin"], r.options["toe"] - r.options["margin"]
+    assert r.delta_saturated.dtype == bool and np.array_equal(r.delta_saturated, (r.delta <= low) | (r.delta >= high))
+    assert (r.delta == low).any() and (r.delta == high).any()
+    assert r.foot_slip[0] == 0.0
+
+
+def test_the_leg_loop_ends_not_finite_where_its_law_is_undefined(monkeypatch):
+    """leg.control raising ValueError (an output not finite) at sample 10 ends the phase not_finite
+    there, with the samples before kept."""
+    load = zm.load
+
+    def failing(name, **kw):
+        leg = load(name, **kw)
+        control, calls = leg.control, []
+
+        def spied(*a):
+            calls.append(1)
+            if len(calls) == 12:  # the start's torques first, then samples 0, 1, ...
+                raise ValueError("not finite")
+            return control(*a)
+        leg.control = spied
+        return leg
+    monkeypatch.setattr(zm, "load", failing)
+    r = zm.simulate("articulated", steps=1)
+    assert r.event == ("not_finite", 10 * zm.TIMESTEP) and len(r.t) == 10
+
+
 @pytest.mark.parametrize("options", SHARED)
 def test_bad_input_gets_the_runtimes_errors(options):
     name = options.pop("name", "articulated")
