@@ -354,12 +354,34 @@ def test_the_biped_records_the_stance_soles_pressure_without_the_foots_own_weigh
 
     def spied(mj, data, geom, *body):
         if geom == mj.geom("sole").id:
-            raw.append(pressure(mj, data, geom)[1])
+            raw.append(pressure(mj, data, geom)[1::2])
         return pressure(mj, data, geom, *body)
     monkeypatch.setattr(zm, "contact_pressure", spied)
     r = zm.simulate("articulated_biped", steps=1)
     p = dict(runtime.load("articulated_biped").parameters)
-    np.testing.assert_allclose(r.f_y[:1000], np.array(raw[:1000]) - p["m_foot"] * p["g"], rtol=1e-12, atol=1e-12)
+    f_y, f_x = np.array(raw[:1000]).T
+    np.testing.assert_allclose(r.f_y[:1000], f_y - p["m_foot"] * p["g"], rtol=1e-12, atol=1e-12)
+    assert np.array_equal(r.f_x[:1000], f_x) and np.abs(f_x).max() > 0.1  # the horizontal force as it is
+
+
+def test_the_biped_records_the_trunks_velocity_the_path_and_the_swing_foot():
+    """vx, vy are the stance chain's trunk velocity J(q) dq (and vx the rate of x, to 2 % of its size
+    by finite differences of the record: measured 0.04 %; vy is too small in this walk for that);
+    zmp is the centre of pressure; the phase rises from 0 past LANDING_PHASE before the landing; the
+    swing foot starts a step behind on the ground, travels a step forward and lifts."""
+    r = zm.simulate("articulated_biped", steps=1)
+    dt, landed = r.options["dt"], int(np.flatnonzero(r.stepped)[0])
+    inner = slice(100, landed - 100)
+    assert np.median(np.abs(np.gradient(r.x, dt) - r.vx)[inner]) < 0.02 * np.median(np.abs(r.vx[inner]))
+    plant = runtime.load("articulated_biped")
+    for i in range(0, landed, 97):
+        np.testing.assert_allclose(plant.trunk_jacobian(r.q[i]).reshape(2, 2) @ r.dq[i][:2], [r.vx[i], r.vy[i]],
+                                   rtol=1e-12, atol=1e-15)
+    assert np.abs(r.vy[:landed]).max() > 1e-3
+    assert np.array_equal(r.zmp, r.cop, equal_nan=True)
+    assert r.phase[0] == 0.0 and np.all(np.diff(r.phase[:landed]) >= 0) and r.phase[landed - 1] >= zm.LANDING_PHASE
+    assert abs(r.swing_x[0] + r.options["step_length"]) < 1e-9 and abs(r.swing_y[0]) < 1e-5
+    assert r.swing_x[:landed].max() - r.swing_x[0] > r.options["step_length"] and r.swing_y.max() > 5e-3
 
 
 class _FailingController(zm.Controller):
