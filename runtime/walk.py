@@ -356,12 +356,14 @@ def summarize_point_mass(r, wall):
 def summarize_biped(r, wall):
     """A walk's figures (:func:`summarize_walk`) and the plant's actual ZMP against the commanded
     delta: the maximum and RMS of zmp - delta, the actual ZMP's range, the largest friction use
-    |f_x| / f_y, the controller."""
+    |f_x| / f_y over the samples whose sole carries load (f_y > 0: not a foot_lift's last; NaN if
+    none does), the controller."""
     error = r.zmp - r.delta
+    loaded = r.f_y > 0
     return {**summarize_walk(r, wall), "controller": r.options["controller"],
             "zmp_error_max": float(np.max(np.abs(error))), "zmp_error_rms": float(np.sqrt(np.mean(error ** 2))),
             "zmp_min": float(r.zmp.min()), "zmp_max": float(r.zmp.max()),
-            "friction_used": float(np.max(np.abs(r.f_x) / r.f_y))}
+            "friction_used": float(np.max(np.abs(r.f_x[loaded]) / r.f_y[loaded])) if loaded.any() else math.nan}
 
 
 SUMMARIES = {"leg": summarize_walk, "biped": summarize_biped, "point_mass": summarize_point_mass}

@@ -11,6 +11,7 @@ mujoco = pytest.importorskip("mujoco", reason="the mujoco extra is in dev: pip i
 
 from zmpkit import runtime  # noqa: E402
 from zmpkit.runtime import mujoco as zm  # noqa: E402
+from zmpkit.runtime.controller import trunk_regularity  # noqa: E402
 
 EXPORTED = ["articulated", "prismatic", "articulated_biped", "prismatic_biped"]
 
@@ -458,6 +459,66 @@ def test_the_leg_loop_ends_not_finite_where_its_law_is_undefined(monkeypatch):
     assert r.event == ("not_finite", 10 * zm.TIMESTEP) and len(r.t) == 10
 
 
+@pytest.fixture(scope="module")
+def biped_step():
+    return zm.simulate("articulated_biped", steps=1)
+
+
+def _regularity(r):
+    plant = runtime.load(r.name)
+    return np.array([trunk_regularity(plant, q) for q in r.q])
+
+
+# event: (what is set, the measure that must pass it: a column or function of the record)
+THRESHOLDS = {"tip": ("TIP_PITCH", lambda r: np.abs(r.foot_pitch)), "slip": ("SLIP", lambda r: np.abs(r.foot_slip)),
+              "singular": ("singular_min", lambda r: -_regularity(r))}
+
+
+@pytest.mark.parametrize("event", sorted(THRESHOLDS))
+def test_a_biped_threshold_event_ends_the_walk_at_the_first_sample_past_it(biped_step, monkeypatch, event):
+    """With the threshold set to the largest value its measure takes in the first 400 samples of the
+    unperturbed step, the walk is that step up to the first sample strictly past it, where it ends
+    with the event (at a threshold reached, not passed, it goes on)."""
+    what, measure = THRESHOLDS[event]
+    values = measure(biped_step)
+    k0 = int(np.argmax(values[:400]))
+    k = int(np.flatnonzero(values > values[k0])[0])
+    if what.isupper():
+        monkeypatch.setattr(zm, what, values[k0])
+        r = zm.simulate("articulated_biped", steps=1)
+    else:
+        r = zm.simulate("articulated_biped", steps=1, **{what: -values[k0]})
+    assert r.event == (event, k * zm.TIMESTEP) and len(r.t) == k + 1
+    assert np.array_equal(r.q, biped_step.q[:k + 1])
+
+
+def test_the_biped_falls_at_the_first_sample_below_y_min(biped_step):
+    y = biped_step.y
+    low = int(np.argmin(y))
+    assert zm.simulate("articulated_biped", steps=1, y_min=y[low]).event is None  # reached, not passed
+    r = zm.simulate("articulated_biped", steps=1, y_min=np.nextafter(y[low], 1.0))
+    assert r.event == ("fell", low * zm.TIMESTEP) and len(r.t) == low + 1
+
+
+@pytest.mark.parametrize("event, sole, at, load", [("foot_lift", "sole", 10, 0.0), ("scuff", "swing_sole", 500, 1e-9)])
+def test_the_biped_lifts_at_no_stance_load_and_scuffs_at_any_swing_load_in_the_air(monkeypatch, event, sole, at, load):
+    """The stance sole carrying nothing (its pressure exactly 0) ends the walk foot_lift; the swing
+    sole touching anything (1 nN) while its path is above the ground ends it scuff; at that sample,
+    the one the load is read at (contact_pressure stood in there)."""
+    pressure, calls = zm.contact_pressure, []
+
+    def spied(mj, data, geom, *body):
+        out = pressure(mj, data, geom, *body)
+        if geom == mj.geom(sole).id:
+            calls.append(1)
+            if len(calls) == at + 1:
+                return (out[0], load, *out[2:])
+        return out
+    monkeypatch.setattr(zm, "contact_pressure", spied)
+    r = zm.simulate("articulated_biped", steps=1)
+    assert r.event == (event, at * zm.TIMESTEP) and len(r.t) == at + 1
+
+
 @pytest.mark.parametrize("options", SHARED)
 def test_bad_input_gets_the_runtimes_errors(options):
     name = options.pop("name", "articulated")
@@ -534,7 +595,6 @@ def test_a_biped_walk_in_mujoco_ends_singular_where_the_trunk_chain_is():
     """The C rollout's singular test in the MuJoCo loop: the trunk chain's regularity below singular_min
     (the default walk's falls from 0.859 to 0.816 in its first steps) ends both runs singular, the
     MuJoCo one at the first sample whose measured coordinates are below it."""
-    from zmpkit.runtime.controller import trunk_regularity
     SINGULAR_MIN = 0.84
     r = zm.simulate("articulated_biped", singular_min=SINGULAR_MIN, steps=3)
     compiled = runtime.simulate("articulated_biped", singular_min=SINGULAR_MIN, dt=zm.TIMESTEP, margin=zm.MARGIN,

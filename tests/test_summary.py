@@ -1,6 +1,7 @@
 """The figures a rollout reports, each against a computation by hand from its record; step_times;
 every batch function given an empty batch (N = 0); the inertia term of eq 21 for a rigid body."""
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -60,6 +61,20 @@ def test_biped_summary_figures_by_hand():
     assert (s["zmp_min"], s["zmp_max"]) == (min(r.zmp), max(r.zmp))
     assert s["friction_used"] == max(abs(fx) / fy for fx, fy in zip(r.f_x, r.f_y))
     assert s["controller"] == "massless" and s["event"].startswith("tip at t = ")
+
+
+def test_friction_use_is_over_the_samples_whose_sole_carries_load():
+    """|f_x| / f_y of a sample with no load (f_y <= 0: the foot lifts) is no friction use: it is left
+    out, without a divide-by-zero warning; with no loaded sample at all the figure is NaN."""
+    import warnings
+    r = walk.simulate("articulated_biped", controller="massless")
+    r.f_y[-1], r.f_y[-2] = 0.0, -1.0
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        s = walk.summarize_biped(r, 1.0)
+        assert s["friction_used"] == max(abs(fx) / fy for fx, fy in zip(r.f_x[:-2], r.f_y[:-2]))
+        r.f_y[:] = 0.0
+        assert math.isnan(walk.summarize_biped(r, 1.0)["friction_used"])
 
 
 BATCH = [(name, spec) for name in runtime.models() for spec in runtime.manifest()["models"][name]["functions"]
