@@ -519,6 +519,23 @@ def test_the_biped_lifts_at_no_stance_load_and_scuffs_at_any_swing_load_in_the_a
     assert r.event == (event, at * zm.TIMESTEP) and len(r.t) == at + 1
 
 
+def test_the_biped_records_heights_and_the_zmp_from_the_stance_ankle_over_two_steps():
+    """y is the trunk's height above the stance ankle, and (swing_x - foot, swing_y) the swing ankle
+    from it: the model's trunk(q) and swing_foot(q) to 20 and 10 um (measured 1.6, 4.1 and 0.8 um: the
+    contact's sink and the foot's pitch aside); after the first landing the stance ankle is a step on
+    and zmp, taken from it, is at delta (measured 4 nm; within 1 um in the median)."""
+    r = zm.simulate("articulated_biped", steps=2)
+    plant = runtime.load("articulated_biped")
+    landed = np.flatnonzero(r.stepped)
+    assert r.event is None and len(landed) == 2
+    assert np.abs(r.y - [plant.trunk(q)[1] for q in r.q]).max() < 2e-5
+    swing = np.array([plant.swing_foot(q) for q in r.q])
+    assert np.abs(r.swing_y - swing[:, 1]).max() < 1e-5 and np.abs(r.swing_x - r.foot - swing[:, 0]).max() < 1e-5
+    assert abs(r.foot[landed[0]] - r.options["step_length"]) < 1e-3
+    after = slice(landed[0] + 50, len(r.t))
+    assert np.median(np.abs(r.zmp - r.delta)[after]) < 1e-6
+
+
 @pytest.mark.parametrize("options", SHARED)
 def test_bad_input_gets_the_runtimes_errors(options):
     name = options.pop("name", "articulated")
