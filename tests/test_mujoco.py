@@ -523,7 +523,9 @@ def test_the_biped_records_heights_and_the_zmp_from_the_stance_ankle_over_two_st
     """y is the trunk's height above the stance ankle, and (swing_x - foot, swing_y) the swing ankle
     from it: the model's trunk(q) and swing_foot(q) to 20 and 10 um (measured 1.6, 4.1 and 0.8 um: the
     contact's sink and the foot's pitch aside); after the first landing the stance ankle is a step on
-    and zmp, taken from it, is at delta (measured 4 nm; within 1 um in the median)."""
+    and zmp, taken from it, is at delta (measured 4 nm; within 1 um in the median); each new stance
+    foot slides from where it landed; the runtime's record columns come first, all of the run's
+    length; the options say the engine and substeps, the summary the steps."""
     r = zm.simulate("articulated_biped", steps=2)
     plant = runtime.load("articulated_biped")
     landed = np.flatnonzero(r.stepped)
@@ -534,6 +536,10 @@ def test_the_biped_records_heights_and_the_zmp_from_the_stance_ankle_over_two_st
     assert abs(r.foot[landed[0]] - r.options["step_length"]) < 1e-3
     after = slice(landed[0] + 50, len(r.t))
     assert np.median(np.abs(r.zmp - r.delta)[after]) < 1e-6
+    assert r.foot_slip[landed].tolist() == [0.0, 0.0]  # each new stance foot's slide from where it landed
+    names = runtime.walk.record_names("articulated_biped")
+    assert list(r.columns)[:len(names)] == names and all(len(c) == len(r.t) for c in r.columns.values())
+    assert (r.options["engine"], r.options["substeps"], r.summary["steps"]) == ("mujoco", 1, 2)
 
 
 @pytest.mark.parametrize("options", SHARED)
