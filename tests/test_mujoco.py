@@ -111,6 +111,52 @@ def walked(request):
     return r, ref
 
 
+def test_single_support_in_mujoco_follows_the_printed_law_as_the_rollout_does():
+    """law="printed" (eq 29 as printed: k_px negated, no v_ref in the reference): the trunk within
+    0.1 mm of runtime.simulate under the same law over the samples both have (measured 12 and
+    38 um; the printed law ends the phase in under a second, at slightly different events)."""
+    r = zm.simulate("articulated", law="printed")
+    ref = runtime.simulate("articulated", dt=zm.TIMESTEP, heel=r.options["heel"] + zm.MARGIN,
+                           toe=r.options["toe"] - zm.MARGIN, steps=1, law="printed")
+    m = min(len(ref.t), len(r.t))
+    assert m > 3000 and r.options["law"] == "printed"
+    assert max(np.abs(ref.x[:m] - r.x[:m]).max(), np.abs(ref.y[:m] - r.y[:m]).max()) < 1e-4
+
+
+def test_single_support_settles_under_the_first_samples_torques_and_ends_where_it_should(monkeypatch):
+    """The leg's loop settles its start under the law's torques at t = 0 (the first sample's); it
+    ends none at the first sample with the trunk step_trigger past the ankle and moving forward; at
+    y_min set to the lowest y it goes on, just above it it falls there; u = 0 at sample 10 (the law
+    stood in) lifts the foot there."""
+    got, settle = [], zm.settle
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(zm, "settle", lambda mj, data, *a: got.append(data.ctrl.copy()) or settle(mj, data, *a))
+        r = zm.simulate("articulated")
+    leg = runtime.load("articulated")
+    np.testing.assert_allclose(got[0], leg.joint_forces(r.q[0], r.tau[0]), rtol=1e-12, atol=0)
+    ahead = r.x - r.foot
+    assert r.event is None and ahead[-1] >= r.options["step_trigger"] > ahead[:-1].max() and r.vx[-1] > 0
+    low = int(np.argmin(r.y))
+    assert zm.simulate("articulated", y_min=r.y[low]).event is None
+    fell = zm.simulate("articulated", y_min=np.nextafter(r.y[low], 1.0))
+    assert fell.event == ("fell", low * zm.TIMESTEP) and len(fell.t) == low + 1
+    load = zm.load
+
+    def lifting(name, **kw):
+        leg = load(name, **kw)
+        control, calls = leg.control, []
+
+        def spied(*a):
+            calls.append(1)
+            tau, delta, u = control(*a)
+            return (tau, delta, 0.0) if len(calls) == 12 else (tau, delta, u)  # the start's, then samples 0, 1, ...
+        leg.control = spied
+        return leg
+    monkeypatch.setattr(zm, "load", lifting)
+    lifted = zm.simulate("articulated")
+    assert lifted.event == ("foot_lift", 10 * zm.TIMESTEP) and len(lifted.t) == 11
+
+
 def test_compile_model_hands_a_parameter_to_both_models_and_an_option_to_the_mjcf():
     """A parameter by name (m) reaches the MJCF's trunk mass and the bound zmpkit model; an MJCF
     option (timestep) reaches MuJoCo only."""
