@@ -546,11 +546,12 @@ def test_the_biped_falls_at_the_first_sample_below_y_min(biped_step):
     assert r.event == ("fell", low * zm.TIMESTEP) and len(r.t) == low + 1
 
 
-@pytest.mark.parametrize("event, sole, at, load", [("foot_lift", "sole", 10, 0.0), ("scuff", "swing_sole", 500, 1e-9)])
+@pytest.mark.parametrize("event, sole, at, load", [("foot_lift", "sole", 10, 0.0), (None, "sole", 10, 0.5),
+                                                    ("scuff", "swing_sole", 500, 1e-9)])
 def test_the_biped_lifts_at_no_stance_load_and_scuffs_at_any_swing_load_in_the_air(monkeypatch, event, sole, at, load):
-    """The stance sole carrying nothing (its pressure exactly 0) ends the walk foot_lift; the swing
-    sole touching anything (1 nN) while its path is above the ground ends it scuff; at that sample,
-    the one the load is read at (contact_pressure stood in there)."""
+    """The stance sole carrying nothing (its pressure exactly 0) ends the walk foot_lift, carrying
+    0.5 N does not; the swing sole touching anything (1 nN) while its path is above the ground ends
+    it scuff; at that sample, the one the load is read at (contact_pressure stood in there)."""
     pressure, calls = zm.contact_pressure, []
 
     def spied(mj, data, geom, *body):
@@ -562,7 +563,8 @@ def test_the_biped_lifts_at_no_stance_load_and_scuffs_at_any_swing_load_in_the_a
         return out
     monkeypatch.setattr(zm, "contact_pressure", spied)
     r = zm.simulate("articulated_biped", steps=1)
-    assert r.event == (event, at * zm.TIMESTEP) and len(r.t) == at + 1
+    assert r.event == (None if event is None else (event, at * zm.TIMESTEP))
+    assert (len(r.t) == at + 1) is (event is not None)
 
 
 def test_the_biped_records_heights_and_the_zmp_from_the_stance_ankle_over_two_steps():
@@ -586,6 +588,16 @@ def test_the_biped_records_heights_and_the_zmp_from_the_stance_ankle_over_two_st
     names = runtime.walk.record_names("articulated_biped")
     assert list(r.columns)[:len(names)] == names and all(len(c) == len(r.t) for c in r.columns.values())
     assert (r.options["engine"], r.options["substeps"], r.summary["steps"]) == ("mujoco", 1, 2)
+
+
+@pytest.mark.parametrize("name", ["articulated", "articulated_biped"])
+def test_mujoco_going_unstable_ends_the_walk_not_finite_after_recording_the_sample(monkeypatch, name):
+    """MuJoCo's instability warning (read by _unstable, stood in to say so at sample 10) ends either
+    loop not_finite there, that sample recorded."""
+    calls = []
+    monkeypatch.setattr(zm, "_unstable", lambda warned: calls.append(1) or len(calls) == 11)
+    r = zm.simulate(name, steps=1)
+    assert r.event == ("not_finite", 10 * zm.TIMESTEP) and len(r.t) == 11
 
 
 @pytest.mark.parametrize("options", SHARED)
