@@ -600,6 +600,23 @@ def test_mujoco_going_unstable_ends_the_walk_not_finite_after_recording_the_samp
     assert r.event == ("not_finite", 10 * zm.TIMESTEP) and len(r.t) == 11
 
 
+@pytest.mark.parametrize("length, out", [(0.41, True), (0.19, True), (0.4, False), (0.2, False)])
+def test_a_biped_leg_out_of_its_declared_range_ends_the_walk_out_of_range(monkeypatch, length, out):
+    """The prismatic biped's stance leg length read as ``length`` at sample 10 (read_state stood in):
+    past its declared range [0.2, 0.4] the walk ends out_of_range there; at an end of it, it goes on."""
+    read, calls = zm.read_state, []
+
+    def spied(*a):
+        q, dq = read(*a)
+        calls.append(1)
+        if len(calls) == 11:
+            q[1] = length
+        return q, dq
+    monkeypatch.setattr(zm, "read_state", spied)
+    r = zm.simulate("prismatic_biped", steps=1)
+    assert (r.event == ("out_of_range", 10 * zm.TIMESTEP)) is out and (len(r.t) == 11) is out
+
+
 @pytest.mark.parametrize("options", SHARED)
 def test_bad_input_gets_the_runtimes_errors(options):
     name = options.pop("name", "articulated")
