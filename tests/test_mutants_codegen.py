@@ -439,6 +439,10 @@ def test_a_gaitless_model_defaults_its_gaits_options_to_nan_and_its_defaults_fun
         c = generate.render_shared({"articulated": entry})["articulated_rollout.c"]
         body = c[c.index("int articulated_defaults("):]
         assert (marker in body[:body.index("\n}\n")]) is early
+        opt0 = next(line for line in body.splitlines() if "opt0[" in line)
+        packed = [v for o in entry["rollout"]["options"] for v in values.get(o["name"], ())]  # the C's opt vector
+        expected = sum(map(math.isnan, packed)) if early else 0
+        assert opt0.count("ZK_C(NAN)") == expected and (expected > 0) is early
     w = layouts.Option("w", "a weight per parameter", kind="vector", default=0.5, size="n_p")
     monkeypatch.setitem(layouts.KINDS, "leg", dict(layouts.KINDS["leg"], options=(*options.values(), w)))
     assert generate.default_options("leg", shipped)["w"] == [0.5] * len(shipped["parameters"]) == [0.5] * 3
