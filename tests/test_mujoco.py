@@ -123,6 +123,25 @@ def test_single_support_in_mujoco_follows_the_printed_law_as_the_rollout_does():
     assert max(np.abs(ref.x[:m] - r.x[:m]).max(), np.abs(ref.y[:m] - r.y[:m]).max()) < 1e-4
 
 
+def _law_changed_at_sample_10(monkeypatch, change):
+    """zm.load gives the leg with its control law as it is, but at sample 10 (its 12th call: the
+    start's torques first, then samples 0, 1, ...), where ``change`` takes the law's (tau, delta, u)
+    and gives what it returns (or raises)."""
+    load = zm.load
+
+    def loaded(name, **kw):
+        leg = load(name, **kw)
+        control, calls = leg.control, []
+
+        def stood_in(*a):
+            calls.append(1)
+            outputs = control(*a)
+            return change(*outputs) if len(calls) == 12 else outputs
+        leg.control = stood_in
+        return leg
+    monkeypatch.setattr(zm, "load", loaded)
+
+
 def test_single_support_settles_under_the_first_samples_torques_and_ends_where_it_should(monkeypatch):
     """The leg's loop settles its start under the law's torques at t = 0 (the first sample's); it
     ends none at the first sample with the trunk step_trigger past the ankle and moving forward; at
@@ -140,19 +159,7 @@ def test_single_support_settles_under_the_first_samples_torques_and_ends_where_i
     assert zm.simulate("articulated", y_min=r.y[low]).event is None
     fell = zm.simulate("articulated", y_min=np.nextafter(r.y[low], 1.0))
     assert fell.event == ("fell", low * zm.TIMESTEP) and len(fell.t) == low + 1
-    load = zm.load
-
-    def lifting(name, **kw):
-        leg = load(name, **kw)
-        control, calls = leg.control, []
-
-        def spied(*a):
-            calls.append(1)
-            tau, delta, u = control(*a)
-            return (tau, delta, 0.0) if len(calls) == 12 else (tau, delta, u)  # the start's, then samples 0, 1, ...
-        leg.control = spied
-        return leg
-    monkeypatch.setattr(zm, "load", lifting)
+    _law_changed_at_sample_10(monkeypatch, lambda tau, delta, u: (tau, delta, 0.0))
     lifted = zm.simulate("articulated")
     assert lifted.event == ("foot_lift", 10 * zm.TIMESTEP) and len(lifted.t) == 11
 
@@ -487,20 +494,9 @@ def test_the_leg_loop_marks_the_soles_edges_and_slides_from_x_0():
 def test_the_leg_loop_ends_not_finite_where_its_law_is_undefined(monkeypatch):
     """leg.control raising ValueError (an output not finite) at sample 10 ends the phase not_finite
     there, with the samples before kept."""
-    load = zm.load
-
-    def failing(name, **kw):
-        leg = load(name, **kw)
-        control, calls = leg.control, []
-
-        def spied(*a):
-            calls.append(1)
-            if len(calls) == 12:  # the start's torques first, then samples 0, 1, ...
-                raise ValueError("not finite")
-            return control(*a)
-        leg.control = spied
-        return leg
-    monkeypatch.setattr(zm, "load", failing)
+    def undefined(*outputs):
+        raise ValueError("not finite")
+    _law_changed_at_sample_10(monkeypatch, undefined)
     r = zm.simulate("articulated", steps=1)
     assert r.event == ("not_finite", 10 * zm.TIMESTEP) and len(r.t) == 10
 
