@@ -94,6 +94,9 @@ def stage_python(fresh, tests=None):
     src = stage / "src" / "zmpkit"
     for name in ("derive", "runtime"):  # on --resume, the files changed since (mutmut re-mutates those)
         _refresh(ROOT / name, src / name)
+        copies = stage / "mutants" / "src" / "zmpkit" / name
+        if copies.exists():  # mutmut copies the other files into mutants/ only where it has none
+            _refresh(src / name, copies, files=_copied_once)
     for name in STAGED:  # refreshed on --resume too (mutmut copies them on into mutants/)
         source = ROOT / name
         if source.is_dir():
@@ -101,7 +104,6 @@ def stage_python(fresh, tests=None):
         else:
             shutil.copy2(source, stage / name)
     (stage / PRELOAD).write_text("\n".join(PRELOADED) + "\n")
-    _drop_stale_copies(stage)
     if tests:
         pyproject = stage / "pyproject.toml"
         text, n = re.subn(r"(?ms)^pytest_add_cli_args_test_selection = \[.*?^\]", 
@@ -112,37 +114,32 @@ def stage_python(fresh, tests=None):
     return stage
 
 
-def _refresh(source, dest):
+def _refresh(source, dest, files=lambda rel: True):
     """Copy the tree ``source`` to ``dest``, writing only the files that differ (an unchanged file
     keeps its time, so mutmut keeps its mutants and their results) and removing the files that
-    ``source`` no longer has. Symlinks are followed: the in-place build's manifest.json link becomes
-    a copy of the manifest."""
-    wanted = {p.relative_to(source) for p in source.rglob("*") if p.is_file() and "__pycache__" not in p.parts
-              and p.suffix != ".pyc"}
+    ``source`` no longer has; of the files ``files`` selects (by their path in the tree) only, in
+    both. Symlinks are followed: the in-place build's manifest.json link becomes a copy of the
+    manifest."""
+    def tree(root):
+        return {rel for p in root.rglob("*") if p.is_file() and "__pycache__" not in p.parts and p.suffix != ".pyc"
+                for rel in [p.relative_to(root)] if files(rel)}
+    wanted = tree(source)
     for rel in sorted(wanted):
         target = dest / rel
         if not target.is_file() or target.read_bytes() != (source / rel).read_bytes():
             target.parent.mkdir(parents=True, exist_ok=True)
             shutil.copyfile(source / rel, target)
     if dest.exists():
-        for stale in [p for p in dest.rglob("*") if p.is_file() and "__pycache__" not in p.parts
-                      and p.relative_to(dest) not in wanted]:
-            stale.unlink()
+        for stale in tree(dest) - wanted:
+            (dest / stale).unlink()
 
 
-def _drop_stale_copies(stage):
-    """mutmut copies src/'s other files (the templates, the built library) into mutants/ only where
-    mutants/ has none, so a file changed since the stage began would be the old one under every
-    mutant (the 12-21 template change was): such a copy is removed, for mutmut to copy it anew, as
-    is one of a file src/ no longer has. Its python files mutmut re-mutates itself when changed."""
-    src, copies = stage / "src", stage / "mutants" / "src"
-    if not copies.exists():
-        return
-    for copy in [p for p in copies.rglob("*") if p.is_file() and p.suffix not in (".py", ".meta", ".spans")
-                 and "__pycache__" not in p.parts]:
-        source = src / copy.relative_to(copies)
-        if not source.is_file() or source.read_bytes() != copy.read_bytes():
-            copy.unlink()
+def _copied_once(rel):
+    """A file of a source tree that mutmut copies into mutants/ once, where it has none (a template,
+    the built library), unlike its python files, which it re-mutates when they change, and their
+    .meta and .spans records: refreshed there by the stage, or a file changed since the stage
+    began would be the old one under every mutant (the 12-21 template change was)."""
+    return rel.suffix not in (".py", ".meta", ".spans")
 
 
 # First on the run's PYTHONPATH: sitecustomize.py (for the python processes a test starts) and

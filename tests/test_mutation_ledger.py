@@ -144,9 +144,10 @@ def test_an_equivalent_mutant_counts_only_for_the_source_of_its_function_it_was_
     assert len(mutation.equivalents(doc)) == doc.count(" | equivalent | `") >= 30
 
 
-def test_a_stage_drops_mutants_copies_of_the_non_python_files_that_changed_or_went(tmp_path):
-    """mutmut copies a template into mutants/ once: the copy of one changed since, or removed, goes
-    (mutmut copies it again); an unchanged copy, and mutmut's own files, stay as they are."""
+def test_a_stage_refreshes_mutants_copies_of_the_non_python_files_that_changed_or_went(tmp_path):
+    """mutmut copies a template into mutants/ once: the stage writes the copy of one changed since
+    anew and removes one src/ no longer has; an unchanged copy keeps its time, and mutmut's own files
+    (the mutated python file, its .meta and .spans) stay as they are."""
     src, copies = tmp_path / "src" / "zmpkit", tmp_path / "mutants" / "src" / "zmpkit"
     for tree in (src, copies):
         (tree / "templates").mkdir(parents=True)
@@ -158,8 +159,10 @@ def test_a_stage_drops_mutants_copies_of_the_non_python_files_that_changed_or_we
     (copies / "leg.py").write_text("x = 2  # mutated\n")
     for kept in ("leg.py.meta", "leg.py.spans"):
         (copies / kept).write_text("{}")
-    mutation._drop_stale_copies(tmp_path)
+    os.utime(copies / "templates" / "same.jinja", (1, 1))
+    mutation._refresh(src, copies, files=mutation._copied_once)
     assert sorted(p.relative_to(copies).as_posix() for p in copies.rglob("*") if p.is_file()) == [
-        "leg.py", "leg.py.meta", "leg.py.spans", "templates/same.jinja"]
+        "leg.py", "leg.py.meta", "leg.py.spans", "templates/changed.jinja", "templates/same.jinja"]
+    assert (copies / "templates" / "changed.jinja").read_text() == "new"
     assert (copies / "leg.py").read_text() == "x = 2  # mutated\n"
-    mutation._drop_stale_copies(tmp_path / "nothing staged")  # no mutants/ yet: nothing to do
+    assert (copies / "templates" / "same.jinja").stat().st_mtime == 1
