@@ -123,6 +123,27 @@ def test_single_support_in_mujoco_follows_the_printed_law_as_the_rollout_does():
     assert max(np.abs(ref.x[:m] - r.x[:m]).max(), np.abs(ref.y[:m] - r.y[:m]).max()) < 1e-4
 
 
+def _calls(monkeypatch, name):
+    """The keyword arguments of every call of ``zm.<name>`` from now on (it still does its work)."""
+    calls, real = [], getattr(zm, name)
+    monkeypatch.setattr(zm, name, lambda *a, **kw: calls.append(kw) or real(*a, **kw))
+    return calls
+
+
+def _state_changed_at_sample_10(monkeypatch, change):
+    """zm.read_state as it is, but at sample 10 (its 11th call: sample 0's is the first), where
+    ``change`` alters the (q, dq) it read in place."""
+    read, calls = zm.read_state, []
+
+    def stood_in(*a):
+        q, dq = read(*a)
+        calls.append(1)
+        if len(calls) == 11:
+            change(q, dq)
+        return q, dq
+    monkeypatch.setattr(zm, "read_state", stood_in)
+
+
 def _law_changed_at_sample_10(monkeypatch, change):
     """zm.load gives the leg with its control law as it is, but at sample 10 (its 12th call: the
     start's torques first, then samples 0, 1, ...), where ``change`` takes the law's (tau, delta, u)
@@ -299,8 +320,7 @@ def test_each_sample_is_substeps_mujoco_steps_from_1_to_100():
 def test_the_walk_exports_the_sole_it_is_given(monkeypatch, name):
     """heel and toe reach the MJCF (the sole MuJoCo's contact has), not only the controller: in the
     leg's loop and in the biped's."""
-    seen, model = [], zm.model
-    monkeypatch.setattr(zm, "model", lambda name, **kw: seen.append(kw) or model(name, **kw))
+    seen = _calls(monkeypatch, "model")
     zm.simulate(name, heel=-0.025, toe=0.045, steps=1)
     ((kw,),) = [seen]
     assert (kw["heel"], kw["toe"]) == (-0.025, 0.045)
@@ -310,9 +330,7 @@ def test_the_biped_walk_hands_mujoco_its_plant_options_and_the_plant_its_paramet
     """walk_biped's MJCF has the timestep dt / substeps, the contact's friction mu, the joints' viscous
     and Coulomb friction and the overridden parameters; the plant model it maps torques with has the
     same parameters (and the export's own load too)."""
-    seen, loads, model, load = [], [], zm.model, zm.load
-    monkeypatch.setattr(zm, "model", lambda name, **kw: seen.append(kw) or model(name, **kw))
-    monkeypatch.setattr(zm, "load", lambda name, **kw: loads.append(kw) or load(name, **kw))
+    seen, loads = _calls(monkeypatch, "model"), _calls(monkeypatch, "load")
     viscous, coulomb = [0.01, 0.02, 0.03, 0.04], [1e-3, 2e-3, 3e-3, 4e-3]
     zm.simulate("articulated_biped", substeps=2, dt=6e-4, steps=1, mu=0.9, viscous=viscous, coulomb=coulomb,
                 params={"m_link": 0.2})
@@ -363,8 +381,13 @@ def test_touchdown_is_a_share_of_the_robots_weight_on_the_swing_sole(monkeypatch
     LANDING_LOAD of the robot's weight (its mass, summed from the declared parameters, times g):
     set just below the first touch's load it lands there; just above, not there."""
     loads, pressure = [], zm.contact_pressure
-    monkeypatch.setattr(zm, "contact_pressure", lambda mj, data, geom, *a: (lambda out: (
-        loads.append(out[1]) if not a else None) or out)(pressure(mj, data, geom, *a)))
+
+    def spied(mj, data, geom, *body):
+        out = pressure(mj, data, geom, *body)
+        if not body:  # the swing sole's (the stance sole's is read with its foot's body)
+            loads.append(out[1])
+        return out
+    monkeypatch.setattr(zm, "contact_pressure", spied)
     p = dict(runtime.load("articulated_biped").parameters)
     weight = (p["m_trunk"] + 4 * p["m_link"] + 2 * p["m_foot"]) * p["g"]
     landed = np.flatnonzero(zm.simulate("articulated_biped", steps=1).stepped)
@@ -452,20 +475,11 @@ class _FailingController(zm.Controller):
 def test_the_biped_walk_ends_where_the_state_or_the_controller_fails(monkeypatch):
     """A non-finite state read at sample 10 (q, or dq alone) ends the walk not_finite there, and a
     controller failing at sample 9 ends it with the controller's event; the samples before are kept."""
-    read = zm.read_state
     for bad in (0, 1):
-        calls = []
-
-        def spied(*a, bad=bad):
-            q, dq = read(*a)
-            calls.append(1)
-            if len(calls) == 11:  # sample 10's (sample 0 is the first read)
-                (q, dq)[bad][0] = np.nan
-            return q, dq
-        monkeypatch.setattr(zm, "read_state", spied)
-        r = zm.simulate("articulated_biped", steps=1)
+        with pytest.MonkeyPatch.context() as mp:
+            _state_changed_at_sample_10(mp, lambda q, dq, bad=bad: (q, dq)[bad].__setitem__(0, np.nan))
+            r = zm.simulate("articulated_biped", steps=1)
         assert r.event == ("not_finite", 10 * zm.TIMESTEP) and len(r.t) == 10
-    monkeypatch.setattr(zm, "read_state", read)
     monkeypatch.setattr(zm, "Controller", _FailingController)
     r = zm.simulate("articulated_biped", steps=1)
     assert r.event == ("singular", 9 * zm.TIMESTEP) and len(r.t) == 9
@@ -474,9 +488,7 @@ def test_the_biped_walk_ends_where_the_state_or_the_controller_fails(monkeypatch
 def test_the_leg_loop_hands_mujoco_its_timestep_and_parameters(monkeypatch):
     """single_support's MJCF has the timestep dt and the overridden parameters, and its leg model
     the same parameters."""
-    seen, loads, model, load = [], [], zm.model, zm.load
-    monkeypatch.setattr(zm, "model", lambda name, **kw: seen.append(kw) or model(name, **kw))
-    monkeypatch.setattr(zm, "load", lambda name, **kw: loads.append(kw) or load(name, **kw))
+    seen, loads = _calls(monkeypatch, "model"), _calls(monkeypatch, "load")
     zm.simulate("articulated", dt=5e-4, params={"m": 2.0})
     assert seen == [dict(heel=-0.03, toe=0.05, timestep=5e-4, m=2.0)] and loads == [{"m": 2.0}] * 2
 
@@ -600,15 +612,7 @@ def test_mujoco_going_unstable_ends_the_walk_not_finite_after_recording_the_samp
 def test_a_biped_leg_out_of_its_declared_range_ends_the_walk_out_of_range(monkeypatch, length, out):
     """The prismatic biped's stance leg length read as ``length`` at sample 10 (read_state stood in):
     past its declared range [0.2, 0.4] the walk ends out_of_range there; at an end of it, it goes on."""
-    read, calls = zm.read_state, []
-
-    def spied(*a):
-        q, dq = read(*a)
-        calls.append(1)
-        if len(calls) == 11:
-            q[1] = length
-        return q, dq
-    monkeypatch.setattr(zm, "read_state", spied)
+    _state_changed_at_sample_10(monkeypatch, lambda q, dq: q.__setitem__(1, length))
     r = zm.simulate("prismatic_biped", steps=1)
     assert (r.event == ("out_of_range", 10 * zm.TIMESTEP)) is out and (len(r.t) == 11) is out
 
