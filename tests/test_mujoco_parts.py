@@ -1,0 +1,240 @@
+"""The MuJoCo module's parts on their own, without a walk: the contact pressure against a block's
+statics, the state written and read back, the start's settling, and the CoP figures, rows and
+figure of a record made by hand."""
+import math
+from types import SimpleNamespace
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+mujoco = pytest.importorskip("mujoco", reason="the mujoco extra is in dev: pip install -e '.[dev]'")
+
+from zmpkit import runtime  # noqa: E402
+from zmpkit.runtime import mujoco as zm  # noqa: E402
+
+G = 9.81
+BLOCK = """<mujoco>
+  <option timestep="0.001" gravity="0 0 -9.81" noslip_iterations="10"/>
+  <worldbody>
+    <geom name="ground" type="{ground}" size="1 1 0.1" pos="0 0 {ground_z}"/>
+    <body name="block" pos="{x} 0 {z}">
+      <freejoint/>
+      <geom name="block" type="{shape}" size="{size}" mass="{mass}"/>
+    </body>
+  </worldbody>
+</mujoco>"""
+
+
+def _at_rest(shape, push=(0.0, 0.0, 0.0), at=(0.0, 0.0, 0.0), x=0.1, mass=2.0):
+    """A block (a box on a plane: the ground is contact's geom1) or a ball (on a box: the ball is
+    geom1) of ``mass`` at x, pushed by the world force ``push`` at ``at`` from its centre, after 3 s
+    of MuJoCo (long past its contact's settling; noslip holds it against the push)."""
+    box = shape == "box"
+    mj = mujoco.MjModel.from_xml_string(BLOCK.format(
+        ground="plane" if box else "box", ground_z=0.0 if box else -0.1, shape=shape,
+        size="0.05 0.02 0.02" if box else "0.02", x=x, z=0.02, mass=mass))
+    data = mujoco.MjData(mj)
+    body = mj.body("block").id
+    data.xfrc_applied[body] = np.concatenate([push, np.cross(at, push)])
+    for _ in range(3000):
+        mujoco.mj_step(mj, data)
+    mujoco.mj_forward(mj, data)
+    return mj, data, mj.geom("block").id, body
+
+
+def test_contact_pressure_is_the_blocks_statics():
+    """A 2 kg box pressed down by 5 N at 3 cm ahead of its centre: the ground's force on it is
+    m g + 5 N, about the point where its moment vanishes, (m g x_c + 5 N x_F) / (m g + 5 N); with the
+    block as the body its weight is taken off: 5 N at x_F. Its four corners are its contact set in
+    0.1 mm. Pushed forward by 0.3 of its weight at its centre, z_c up, the ground holds it with
+    -push and the CoP moves z_c push / (m g) ahead. (Measured: forces within 1e-7 N, the CoP within
+    2e-9 m of the statics; asserted 1e-6 N and 1e-8 m.)"""
+    m, F, push = 2.0, 5.0, 0.3 * 2.0 * G
+    mj, data, geom, body = _at_rest("box", push=(0.0, 0.0, -F), at=(0.03, 0.0, 0.0))
+    assert data.contact[0].geom2 == geom  # the ground is geom1: the force read is the block's
+    x_c = data.xipos[body][0]
+    cop, fz, points, fx = zm.contact_pressure(mj, data, geom)
+    assert abs(fz - (m * G + F)) < 1e-6 and abs(fx) < 1e-6
+    assert abs(cop - (m * G * x_c + F * (x_c + 0.03)) / (m * G + F)) < 1e-8
+    assert points == tuple(sorted(round(float(data.contact[i].pos[0]) * 1e4) for i in range(data.ncon)))
+    assert points == (500, 500, 1500, 1500)  # the corners, 5 cm either side of x = 0.1
+    cop, fz, _, _ = zm.contact_pressure(mj, data, geom, body)
+    assert abs(fz - F) < 1e-6 and abs(cop - (x_c + 0.03)) < 1e-8
+
+    mj, data, geom, body = _at_rest("box", push=(push, 0.0, 0.0))
+    x_c, z_c = data.xipos[body][0], data.xipos[body][2]
+    cop, fz, _, fx = zm.contact_pressure(mj, data, geom)
+    assert abs(fx + push) < 1e-6 and abs(fz - m * G) < 1e-6
+    assert abs(cop - (x_c + z_c * push / (m * G))) < 1e-8 and z_c * push / (m * G) > 5e-3
+
+
+def test_contact_pressure_reads_the_force_on_its_geom_when_it_is_contacts_geom1():
+    """A ball on a box ground: the ball is geom1, so the force MuJoCo reports (on geom2, the ground)
+    is turned round; 1 kg pressing down at its one contact point, under its centre. Another geom's
+    contacts are not its, and no load gives no CoP (NaN)."""
+    mj, data, geom, body = _at_rest("sphere", x=0.07, mass=1.0)
+    assert data.ncon == 1 and data.contact[0].geom1 == geom
+    cop, fz, points, fx = zm.contact_pressure(mj, data, geom)
+    assert abs(fz - G) < 1e-6 and abs(cop - 0.07) < 1e-8 and points == (700,) and abs(fx) < 1e-6
+    cop, fz, points, fx = zm.contact_pressure(mj, data, mj.geom("ground").id + 100)
+    assert math.isnan(cop) and (fz, points, fx) == (0.0, (), 0.0)
+    cop, fz, _, _ = zm.contact_pressure(mj, data, geom, body)  # its own weight off: nothing left
+    assert math.isnan(cop) and abs(fz) < 1e-6
+
+
+@pytest.mark.parametrize("name", ["articulated", "prismatic", "articulated_biped", "prismatic_biped"])
+def test_a_state_written_to_mujoco_reads_back_whatever_was_there_before(name):
+    """set_state over a MuJoCo state left anywhere puts the stance foot at the origin and the chain at
+    (q, dq) (a biped's swing foot level and at rest); read_state gives (q, dq) back from a guess
+    0.2 off (within 1e-12), whether or not it is handed joints()'s addresses."""
+    mj, data, leg = zm.compile_model(name, heel=-0.03, toe=0.05)
+    rng = np.random.default_rng(3)
+    n = len(leg.coordinates)
+    low = np.array([c["limits"][0] if c["limits"] else -0.5 for c in runtime.manifest()["models"][name]["coordinates"]])
+    for _ in range(5):
+        q, dq = low + rng.uniform(0.05, 0.1, n), rng.uniform(-1, 1, n)
+        data.qpos[:], data.qvel[:] = rng.uniform(-1, 1, mj.nq), rng.uniform(-1, 1, mj.nv)
+        zm.set_state(mj, data, leg, q, dq)
+        assert np.abs(data.qpos[:3]).max() == 0 and np.abs(data.qvel[:3]).max() == 0
+        assert np.abs([data.site_xpos[mj.site("trunk").id][[0, 2]] - leg.trunk(q)]).max() < 1e-14
+        if name.endswith("biped"):
+            assert np.abs(zm.swing_foot_pitch(data, zm.hinges(mj))).max() < 1e-14
+        for addresses in (None, zm.joints(mj, name)):
+            got_q, got_dq = zm.read_state(data, leg, q + 0.2, addresses)
+            assert np.abs(got_q - q).max() < 1e-12 and np.abs(got_dq - dq).max() < 1e-12
+
+
+def test_read_state_solves_a_nonlinear_joint_map_by_newtons_method():
+    """The shipped maps are linear (one Newton iteration is exact); a leg whose joint values are
+    s = q + q^3 / 3 is read back from a guess 0.5 off to 1e-12 (iterated to convergence), its rates
+    through the Jacobian at the solution."""
+    leg = SimpleNamespace(joint_map=lambda q: q + q ** 3 / 3, joint_jacobian=lambda q: np.diag(1 + q ** 2).ravel())
+    q, dq = np.array([0.6, -0.9]), np.array([0.3, 2.0])
+    data = SimpleNamespace(qpos=leg.joint_map(q), qvel=(1 + q ** 2) * dq)
+    got_q, got_dq = zm.read_state(data, leg, q + 0.5, ([0, 1], [0, 1], []))
+    assert np.abs(got_q - q).max() < 1e-12 and np.abs(got_dq - dq).max() < 1e-12
+
+
+def test_settle_keeps_the_best_point_not_the_last(monkeypatch):
+    """A Newton step that makes the residual worse (its step turned round, stood in) is not where the
+    foot is left: settle returns to the best point found, here the first guess, 0.1 mm in."""
+    mj, data, leg = zm.compile_model("articulated", heel=-0.03, toe=0.05)
+    zm.set_state(mj, data, leg, np.array([0.1, -0.2]), np.zeros(2))
+    solve = np.linalg.solve
+    monkeypatch.setattr(np.linalg, "solve", lambda A, b: -solve(A, b))
+    first = zm.settle(mj, data, 0)
+    zm.set_state(mj, data, leg, np.array([0.1, -0.2]), np.zeros(2))
+    assert zm.settle(mj, data, 1) == first and data.qpos[1] == -1e-4 and data.qpos[2] == 0
+
+
+def test_settle_brings_the_stance_foot_to_rest_in_the_ground_under_the_torques():
+    """Under the controller's torques at a standing posture the foot settles into the ground (its
+    residual acceleration under 1e-9, the state it is left in); no iteration leaves the first
+    guess's, 0.1 mm in, which is far from rest."""
+    mj, data, leg = zm.compile_model("articulated", heel=-0.03, toe=0.05)
+    q = np.array([0.1, -0.2])
+    for iterations, settled in ((30, True), (0, False)):
+        zm.set_state(mj, data, leg, q, np.zeros(2))
+        data.ctrl[:] = leg.joint_forces(q, leg.inverse_dynamics(q, np.zeros(2), np.zeros(2)))
+        residual = zm.settle(mj, data, iterations)
+        assert residual == pytest.approx(np.abs(data.qacc[[1, 2]]).max(), rel=1e-12, abs=1e-300)
+        assert (residual < 1e-9) == settled and -1e-3 < data.qpos[1] < 0
+        if not settled:
+            assert data.qpos[1] == pytest.approx(-1e-4, abs=1e-16) and data.qpos[2] == 0 and residual > 1e-3
+
+
+def _record(**columns):
+    n = len(columns["t"])
+    base = dict(cop=np.zeros(n), delta=np.zeros(n), contacts=np.full(n, 4), foot_pitch=np.zeros(n),
+                foot_slip=np.zeros(n), delta_saturated=np.zeros(n, bool))
+    base.update(columns)
+    landing = base.pop("landing", None)
+    return SimpleNamespace(**base, columns={} if landing is None else {"landing": landing})
+
+
+def test_the_cop_figures_of_a_record_by_hand():
+    """t = 0..9 ms by 1 ms, errors |cop - delta| of 1..10 um with one NaN: the figures of every
+    sample, without LANDING_SETTLE (20 ms: here, everything after the landing at 3 ms) after a
+    landing, and without CONTACT_SETTLE (2 ms) after the start and a change of contact set at 6 ms;
+    foot pitch and slip their largest magnitudes."""
+    t = np.arange(10) * 1e-3
+    err = np.arange(1, 11) * 1e-6
+    err[4] = np.nan
+    r = _record(t=t, cop=0.01 + err, delta=np.full(10, 0.01), contacts=np.array([4] * 6 + [2] * 4),
+                foot_pitch=np.linspace(0.1, -0.3, 10), foot_slip=np.linspace(-2e-4, 1e-4, 10))
+    s = zm.cop_summary(r)
+    finite = err[np.isfinite(err)]
+    settled = err[[3, 5, 9]]  # after 2 ms of the start and of the change at 6 ms (both ends in)
+    assert s["cop_error_max_all"] == pytest.approx(10e-6, rel=1e-9)
+    assert s["cop_error_max"] == pytest.approx(10e-6, rel=1e-9)
+    assert s["cop_error_rms"] == pytest.approx(np.sqrt(np.mean(finite ** 2)), rel=1e-9)
+    assert s["cop_error_p99"] == pytest.approx(np.percentile(finite, 99), rel=1e-9)
+    assert s["cop_error_max_settled"] == pytest.approx(10e-6, rel=1e-9)
+    assert s["cop_error_rms_settled"] == pytest.approx(np.sqrt(np.mean(settled ** 2)), rel=1e-9)
+    assert s["cop_error_p99_settled"] == pytest.approx(np.percentile(settled, 99), rel=1e-9)
+    assert s["foot_pitch_max"] == pytest.approx(0.3) and s["foot_slip_max"] == pytest.approx(2e-4)
+    assert set(s) == {"cop_error_max_all", "foot_pitch_max", "foot_slip_max"} | {
+        f"cop_error_{k}{label}" for k in ("max", "rms", "p99") for label in ("", "_settled")}
+
+    landed = np.zeros(10, bool)
+    landed[3] = True
+    s = zm.cop_summary(_record(t=t, cop=0.01 + err, delta=np.full(10, 0.01), landing=landed))
+    assert s["cop_error_max"] == pytest.approx(3e-6) and s["cop_error_max_all"] == pytest.approx(10e-6)
+    assert s["cop_error_rms"] == pytest.approx(np.sqrt(np.mean(err[:3] ** 2)), rel=1e-9)
+    assert math.isnan(s["cop_error_max_settled"])  # samples 0-2 are the start's 2 ms: none is left
+    assert all(math.isnan(v) for v in zm._figures(np.array([np.nan, np.inf])))
+
+
+def test_the_change_masks_mark_changes_and_windows_hold_their_ends():
+    t = np.array([0.0, 0.1, 0.2, 0.3, 0.4])
+    r = _record(t=t, contacts=np.array([2, 2, 4, 4, 2]), delta_saturated=np.array([0, 1, 1, 0, 0], bool))
+    assert zm.contact_changes(r).tolist() == [True, False, True, False, True]
+    assert zm.saturation_changes(r).tolist() == [True, True, False, True, False]
+    assert zm.after_changes(t, np.array([False, True, False, False, False]), 0.2).tolist() == [
+        False, True, True, True, False]
+    assert zm.cop_errors(_record(t=t, cop=np.arange(5.0)), np.array([1, 0, 0, 1, 0], bool)).tolist() == [1, 2, 4]
+
+
+@pytest.mark.parametrize("landing", [False, True])
+def test_the_cop_rows_print_the_figures_in_millimetres(landing):
+    s = dict(cop_error_max_all=1.23456e-4, cop_error_max=2e-5, cop_error_rms=3e-5, cop_error_p99=4e-5,
+             cop_error_max_settled=5e-6, cop_error_rms_settled=6e-6, cop_error_p99_settled=7e-6,
+             foot_pitch_max=8.765e-5, foot_slip_max=9.1e-7)
+    r = SimpleNamespace(summary=s, columns={"landing": None} if landing else {})
+    rows = zm.summary_rows(r)
+    label = " (without 20 ms after each landing)" if landing else ""
+    assert rows == {"CoP - delta max, every sample [mm]": "0.1235",
+                    f"CoP - delta max / RMS / p99{label} [mm]": "0.0200 / 0.0300 / 0.0400",
+                    "  without 2 ms after contact changes [mm]": "0.0050 / 0.0060 / 0.0070",
+                    "foot pitch max [rad]": "8.77e-05", "foot slip max [mm]": "9.10e-04"}
+
+
+def test_the_cop_figure_plots_the_cop_against_delta_and_the_sole(tmp_path, monkeypatch):
+    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
+
+    t = np.linspace(0, 1, 11)
+    r = SimpleNamespace(t=t, delta=0.01 * t, cop=0.01 * t + 1e-4, options={"heel": -0.03, "toe": 0.05})
+    saved, closed, close = [], [], plt.close
+    monkeypatch.setattr(Figure, "savefig", lambda fig, path, **kw: saved.append((fig, path, kw)))
+    monkeypatch.setattr(plt, "close", lambda fig=None: closed.append(fig) or close(fig))
+    zm.plot_cop(r, tmp_path / "cop.png")
+    (fig, path, kw), = saved
+    assert path == tmp_path / "cop.png" and kw == {"format": "png"} and closed == [fig]
+    top, bottom = fig.axes
+    lines = {line.get_label(): line for line in top.get_lines()}
+    np.testing.assert_allclose(lines["delta (commanded)"].get_xydata(), np.column_stack([t, r.delta * 1e3]))
+    np.testing.assert_allclose(lines["CoP (MuJoCo contact)"].get_xydata(), np.column_stack([t, r.cop * 1e3]))
+    assert lines["CoP (MuJoCo contact)"].get_linestyle() == "--"
+    edges = [line for line in top.get_lines() if line.get_label().startswith("_")]
+    assert [line.get_ydata()[0] for line in edges] == pytest.approx([-30, 50])
+    assert all(line.get_color() == "k" and line.get_linewidth() == 0.5 for line in edges)
+    assert [t.get_text() for t in top.get_legend().get_texts()] == ["delta (commanded)", "CoP (MuJoCo contact)"]
+    np.testing.assert_allclose(bottom.get_lines()[0].get_xydata(), np.column_stack([t, np.full(11, 0.1)]))
+    assert (top.get_ylabel(), bottom.get_ylabel(), bottom.get_xlabel()) == (
+        "from the ankle [mm]", "CoP - delta [mm]", "t [s]")
+    assert tuple(fig.get_size_inches()) == (7, 5) and top.get_shared_x_axes().joined(top, bottom)
