@@ -170,9 +170,9 @@ def _simulate_arguments(p):
             p.add_argument(flag, dest=key, type=float, nargs="+", help=doc)
         elif opt["kind"] == "choice":
             p.add_argument(flag, dest=key, choices=list(dict.fromkeys(opt["choices"])), help=doc)
-        else:
+        else:  # a doc that names its default (y0: y_ref) keeps it; the others point to the README's tables
             p.add_argument(flag, dest=key, type=int if opt["kind"] == "count" else float,
-                           help=f"{doc} (default: the model's, see README)")
+                           help=doc if "(default: " in doc else f"{doc} (default: the model's, see README)")
     p.add_argument("--engine", choices=("compiled", "mujoco"), default="compiled",
                    help="compiled: zmpkit's own rollout; mujoco: the compiled controller against MuJoCo's contact "
                         "(a biped walks its steps, a massless leg one single-support phase; needs the mujoco extra)")

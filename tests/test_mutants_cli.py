@@ -129,3 +129,93 @@ def test_export_mjcf_prints_the_model_or_writes_it_to_an_xml_file(tmp_path, caps
     assert cli.main(["export-mjcf", "articulated", "-o", str(tmp_path / "a.txt")]) == 2
     assert capsys.readouterr().err.strip() == f"zmpkit: error: -o {tmp_path / 'a.txt'}: the file name must end in .xml"
     assert not (tmp_path / "a.txt").exists()
+
+
+def _arguments(parser):
+    """{first option string or dest: (help, default, type, nargs, choices, metavar, action)}."""
+    return {(a.option_strings or [a.dest])[0]: (a.help, a.default, a.type, a.nargs,
+                                                 None if a.choices is None else list(a.choices), a.metavar,
+                                                 type(a).__name__) for a in parser._actions if a.dest != "help"}
+
+
+def test_the_commands_and_their_own_options_say_what_they_do():
+    """The help of zmpkit, its commands and the options that are the CLI's own (not the rollout
+    tables', whose docs the test above checks), as `--help` shows them."""
+    parser = cli.build_parser()
+    assert parser.description == (
+        "ZMP control of walking robots (Mitobe, Capi and Nasu, Robotica 2000): walk the paper's robots in closed "
+        "loop, map gaits, export MuJoCo models; derive and regenerate are developer tools (the derive extra)")
+    assert {a.option_strings[0]: a.help for a in parser._actions if a.option_strings[:1] not in ([], ["-h"])} == {
+        "--debug": "show the traceback of an error (anywhere in the line)",
+        "--version": "print zmpkit's version and the digest of the generated code it runs, then exit"}
+    assert {c.dest: c.help for c in subparsers(parser)._choices_actions} == {
+        "simulate": "walk a robot in closed loop (default: articulated, 20 steps)",
+        "derive": cli.DERIVE_TOOLS["derive"], "regenerate": cli.DERIVE_TOOLS["regenerate"],
+        "export-mjcf": "write a model's MJCF (MuJoCo) file, generated from its declaration",
+        "sweep": "gait map: simulate over a grid of options, a summary row each"}
+    commands = subparsers(parser).choices
+    assert not commands["derive"].add_help and not commands["regenerate"].add_help  # their own parsers help
+    walking = sorted(name for name, e in runtime.manifest()["models"].items() if e["rollout"])
+    simulate = _arguments(commands["simulate"])
+    assert simulate["name"] == ("the model (default: articulated)", "articulated", None, "?", walking, None,
+                                "_StoreAction")
+    assert {flag: simulate[flag] for flag in OWN} == {
+        "--engine": ("compiled: zmpkit's own rollout; mujoco: the compiled controller against MuJoCo's contact (a "
+                     "biped walks its steps, a massless leg one single-support phase; needs the mujoco extra)",
+                     "compiled", None, None, ["compiled", "mujoco"], None, "_StoreAction"),
+        "--csv": ("write the samples to this CSV file", None, None, None, None, None, "_StoreAction"),
+        "--plot": ("write the Figure 9 analog to this PNG file (walking models)", None, None, None, None, None,
+                   "_StoreAction"),
+        "--animate": ("write a stick-figure animation to this GIF file (walking models)", None, None, None, None,
+                      None, "_StoreAction")}
+    assert _arguments(commands["export-mjcf"]) == {
+        "name": ("a model with a joint chain (see the manifest's mjcf entries)", None, None, None, None, None,
+                 "_StoreAction"),
+        "-o": ("the file to write (default: print it)", None, None, None, None, None, "_StoreAction")}
+    from zmpkit.runtime import sweeps
+    kinds = ", ".join(sweeps.DISTRIBUTIONS)
+    assert _arguments(commands["sweep"]) == {
+        "name": ("walking model (default articulated)", "articulated", None, "?", None, None, "_StoreAction"),
+        "--grid": ("swept option: N values from LO to HI, or OPTION=A,B,C; repeat for a product", [], None, None,
+                   None, "OPTION=LO:HI:N", "_AppendAction"),
+        "--sample": (f"randomly drawn option, KIND one of {kinds} (e.g. params.m=uniform:1.2:1.8, "
+                     "law=choice:derived,printed)", [], None, None, None, "OPTION=KIND:ARGS", "_AppendAction"),
+        "--n-samples": ("number of random draws (with --sample)", None, int, None, None, None, "_StoreAction"),
+        "--seed": ("seed of the random draws (default 0)", 0, int, None, None, None, "_StoreAction"),
+        "--set": ("a fixed option of every run, e.g. steps=10 or params.m=1.6", [], None, None, None, "OPTION=VALUE",
+                  "_AppendAction"),
+        "--workers": ("threads (default: every core)", None, int, None, None, None, "_StoreAction"),
+        "--dask": ("run on the Dask scheduler at ADDRESS instead", None, None, None, None, "ADDRESS", "_StoreAction"),
+        "--csv": ("write the table to this CSV file", None, None, None, None, None, "_StoreAction"),
+        "--plot": ("write the feasibility map over the first two swept options to this PNG", None, None, None, None,
+                   None, "_StoreAction"),
+        "--color": ("what the map's colour shows (default steps)", "steps", None, None, ["steps", "zmp_margin_min"],
+                    None, "_StoreAction")}
+    assert commands["sweep"].get_default("run") is sweeps.command
+    assert commands["simulate"].get_default("run") is cli._cmd_simulate
+    assert commands["export-mjcf"].get_default("run") is cli._cmd_export
+
+
+def test_a_rollout_options_flag_has_its_kinds_type_and_says_where_its_default_is():
+    """A count is an int, a real a float, a vector one float or more, a choice its choices once each
+    (an option of several rollouts: their choices together); a scalar's help points to the README's
+    defaults unless its doc names its default (y0: y_ref), a vector's and a choice's are their doc."""
+    simulate = subparsers(cli.build_parser()).choices["simulate"]
+    actions = {a.option_strings[0]: a for a in simulate._actions if a.option_strings}
+    for flag, opt in flagged_options().items():
+        a, doc = actions[flag], opt["doc"].replace("%", "%%")
+        kind = opt["kind"]
+        if kind in ("count", "real"):
+            assert a.type is (int if kind == "count" else float) and a.nargs is None, flag
+            assert a.help == (doc if "(default: " in doc else f"{doc} (default: the model's, see README)"), flag
+        elif kind == "vector":
+            assert (a.type, a.nargs, a.help) == (float, "+", doc), flag
+        elif kind == "choice":
+            assert a.choices == list(dict.fromkeys(a.choices)) and a.help == doc and a.type is None, flag
+        else:
+            assert kind == "params" and isinstance(a, argparse._AppendAction) and a.help == doc, flag
+    assert actions["--y0"].help == "initial trunk y [m] (default: y_ref)"
+    assert actions["--steps"].help == "steps to walk (default: the model's, see README)"
+    law = {c for t in runtime.manifest()["rollouts"].values() for o in t["options"] if o["name"] == "law"
+           for c in o["choices"]}
+    assert set(actions["--law"].choices) == law and len(actions["--law"].choices) == len(law)
