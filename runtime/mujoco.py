@@ -10,8 +10,10 @@ The MJCF model, planar in MuJoCo's x-z plane (zmpkit's y is MuJoCo's z):
 - the ground is a plane; the stance foot is a box spanning the sole [heel, toe] from the ankle, its
   underside ``ankle_height`` below the ankle hinge, free to slide in x and z and to pitch (three
   planar joints ``foot_x``, ``foot_z``, ``foot_pitch``) so that MuJoCo measures whether it holds;
-- one body per link of the chain: a hinge about y where a segment's relative angle varies, a slide
-  along the link where its length does, each driven by a motor (``ctrl`` = the joint force);
+- two bodies per segment k of the chain, ``link{k}`` at its start and ``end{k}`` at its end: a hinge
+  about y where a segment's relative angle varies, a slide along the link where its length does,
+  each driven by a motor (``ctrl`` = the joint force), and a capsule between them to see (it
+  collides with nothing);
 - each declared body with mass is merged into the inertia of the link that carries it; a body at a
   fixed share of a telescopic segment (the prismatic biped's mid-leg masses) rides a slide of its
   own, held at that share of the segment's slide by an equality constraint (``couplings``, derived);
@@ -104,9 +106,9 @@ def _f(*values):
     return " ".join(repr(float(v)) for v in values)  # shortest text that reads back exactly
 
 
-def _inertial(parts, extra_mass):
+def _inertial(parts, extra_mass=None):
     """The <inertial> of point masses and rods [(m, x, z, I)] merged about their common centre, with
-    ``extra_mass`` at the origin if they weigh nothing."""
+    ``extra_mass`` at the origin if they weigh nothing (a moving body must weigh something)."""
     parts = [p for p in parts if p[0] > 0] or [(extra_mass, 0.0, 0.0, 0.0)]
     mass = sum(p[0] for p in parts)
     cx = sum(p[0] * p[1] for p in parts) / mass
@@ -181,8 +183,8 @@ def model(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, timestep
                            if v is not None and v[k] != 0)
             lines.append(f'{pad}  <joint name="{jname}" type="{kind}" axis="{axis}"{loss}/>')
             lines.append(f"{pad}  {_inertial(frames.get(frame, []), link_mass)}")
-        elif frame in frames:
-            lines.append(f"{pad}  {_inertial(frames[frame], 0.0)}")
+        elif any(p[0] > 0 for p in frames.get(frame, [])):  # welded to its parent: massless, it needs none
+            lines.append(f"{pad}  {_inertial(frames[frame])}")
         if frame in sites:
             lines.append(f'{pad}  <site name="{sites[frame]}" pos="0 0 0" size="0.005"/>')
         return pad
@@ -200,7 +202,7 @@ def model(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, timestep
                 frame = 2 * len(chain["segments"]) + j
                 lines += [f'{pad}  <body name="{share["name"]}" pos="0 0 0">',
                           f'{pad}    <joint name="{share["name"]}" type="slide" axis="0 0 1"/>',
-                          f"{pad}    {_inertial(frames.get(frame, []), link_mass)}", f"{pad}  </body>"]
+                          f"{pad}    {_inertial(frames[frame], link_mass)}", f"{pad}  </body>"]
         body(2 * k + 1, depth + 1, (0.0, 0.0, float(length[k])), 0.0, seg["slide"])
         closers += ["  " * depth + "</body>", "  " * (depth + 1) + "</body>"]
         depth += 2

@@ -238,3 +238,169 @@ def test_the_cop_figure_plots_the_cop_against_delta_and_the_sole(tmp_path, monke
     assert (top.get_ylabel(), bottom.get_ylabel(), bottom.get_xlabel()) == (
         "from the ankle [mm]", "CoP - delta [mm]", "t [s]")
     assert tuple(fig.get_size_inches()) == (7, 5) and top.get_shared_x_axes().joined(top, bottom)
+
+
+EXPORTED = ["articulated", "prismatic", "articulated_biped", "prismatic_biped"]
+
+
+def _chain(name):
+    return runtime.manifest()["models"][name]["mjcf"]
+
+
+@pytest.mark.parametrize("name", EXPORTED)
+def test_the_mjcf_is_indented_by_its_nesting_and_holds_nothing_but_elements(name):
+    """Two spaces per level of nesting on every line (the file is for reading: export-mjcf), no
+    text outside the elements, and an <equality> only where there are share slides to hold."""
+    import xml.etree.ElementTree as ET
+
+    text = zm.model(name, damping=[0.1] * len(_chain(name)["joints"]))
+    root = ET.fromstring(text)
+    for element in root.iter():
+        assert not (element.text or "").strip() and not (element.tail or "").strip(), element.tag
+    assert (root.find("equality") is None) == (not _chain(name)["couplings"])
+    depth = 0
+    for line in text.splitlines():
+        stripped = line.lstrip(" ")
+        closing = stripped.startswith("</")
+        depth -= closing
+        assert line == "  " * depth + stripped, (depth, line)
+        opens = stripped.startswith("<") and not (closing or stripped.startswith("<!--") or stripped.endswith("/>"))
+        depth += opens
+    assert depth == 0 and text.endswith("</mujoco>\n")
+
+
+@pytest.mark.parametrize("name", EXPORTED)
+def test_the_mjcf_bodies_are_named_by_segment_and_lie_in_the_plane(name):
+    """The bodies: foot, then per segment k link{k} (at its joint), its share bodies, end{k} (at its
+    end), a biped's swing_foot last. At any state every body, site and joint axis stays in MuJoCo's
+    x-z plane (gravity along -z); each link's capsule (seen, not colliding) runs from link{k} to
+    end{k}."""
+    mj, data, leg = zm.compile_model(name)
+    chain = _chain(name)
+    expected = ["world", "foot"]
+    for k, _ in enumerate(chain["segments"]):
+        expected += [f"link{k}"] + [c["name"] for c in chain["couplings"] if c["segment"] == k] + [f"end{k}"]
+    expected += ["swing_foot"] if name.endswith("biped") else []
+    assert [mj.body(i).name for i in range(mj.nbody)] == expected
+    assert mj.opt.gravity.tolist() == [0.0, 0.0, -leg.parameters.get("g", 9.81)]
+    rng = np.random.default_rng(4)
+    low = np.array([c["limits"][0] if c["limits"] else -0.5 for c in runtime.manifest()["models"][name]["coordinates"]])
+    capsules = [g for g in range(mj.ngeom) if mj.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE]
+    assert len(capsules) == sum(not s["slide"] for s in chain["segments"])
+    for _ in range(3):
+        zm.set_state(mj, data, leg, low + rng.uniform(0.05, 0.1, len(low)), rng.uniform(-1, 1, len(low)))
+        assert np.abs(data.xpos[:, 1]).max() == 0 and np.abs(data.site_xpos[:, 1]).max() == 0
+        assert np.abs(data.xanchor[:, 1]).max() == 0 and np.abs(np.abs(data.xaxis[mj.jnt_type == 3, 1]) - 1).max() == 0
+        for g in capsules:
+            k = int(mj.body(mj.geom_bodyid[g]).name[len("link"):])
+            start, end = data.xpos[mj.body(f"link{k}").id], data.xpos[mj.body(f"end{k}").id]
+            assert np.abs(data.geom_xpos[g] - (start + end) / 2).max() < 1e-15
+            assert mj.geom_size[g][1] == pytest.approx(np.linalg.norm(end - start) / 2, abs=1e-15)
+            assert (mj.geom_contype[g], mj.geom_conaffinity[g], mj.geom_group[g]) == (0, 0, 1)
+
+
+def test_the_share_slides_are_held_at_their_ratio_of_the_segments_slide():
+    """The prismatic biped's mid-leg bodies ride slides of their own, each held by an equality at
+    the manifest's ratio of its segment's slide, as stiff as the contact: under random joint forces
+    for 50 ms, the legs' slides moving by decimetres, they stay there within 0.1 mm (measured 5 um)."""
+    mj, data, leg = zm.compile_model("prismatic_biped")
+    couplings = _chain("prismatic_biped")["couplings"]
+    assert mj.neq == len(couplings) == 2
+    for i, c in enumerate(couplings):
+        assert mj.eq_type[i] == mujoco.mjtEq.mjEQ_JOINT
+        assert (mj.eq_obj1id[i], mj.eq_obj2id[i]) == (mj.joint(c["name"]).id, mj.joint(c["joint"]).id)
+        assert mj.eq_data[i][:5].tolist() == [0.0, c["ratio"], 0.0, 0.0, 0.0]
+        assert mj.eq_solref[i].tolist() == list(zm.CONTACT["solref"])
+    zm.set_state(mj, data, leg, np.array([0.3, 0.5, -0.3, 0.4]), np.zeros(4))
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        data.ctrl[:] = rng.uniform(-5, 5, mj.nu)
+        mujoco.mj_step(mj, data)
+    for c in couplings:
+        share, slide = data.qpos[mj.joint(c["name"]).qposadr[0]], data.qpos[mj.joint(c["joint"]).qposadr[0]]
+        assert abs(share - c["ratio"] * slide) < 1e-4 and abs(slide - 0.5) > 0.1  # the legs moved
+
+
+def test_the_mjcf_takes_its_sole_joint_friction_and_filler_masses_as_given():
+    """The soles span [heel, toe] as given (the stance and the swing sole), SOLE_THICKNESS thick;
+    a joint may have both damping and Coulomb friction; a link with no declared mass weighs
+    link_mass (default LINK_MASS for a leg, FILLER_MASS for a biped), a share body too when its
+    mass is set to 0."""
+    mj = mujoco.MjModel.from_xml_string(zm.model("articulated_biped", heel=-0.02, toe=0.07))
+    for sole in ("sole", "swing_sole"):
+        assert mj.geom_size[mj.geom(sole).id].tolist() == pytest.approx([0.045, zm.SOLE_HALF_WIDTH, 0.005])
+        assert mj.geom_pos[mj.geom(sole).id][0] == pytest.approx(0.025)
+    text = zm.model("articulated", damping=[0.1, 0.0], frictionloss=[0.3, 0.0])
+    assert '<joint name="hinge0" type="hinge" axis="0 1 0" damping="0.1" frictionloss="0.3"/>' in text
+    assert mujoco.MjModel.from_xml_string(zm.model("articulated")).body("link0").mass[0] == zm.LINK_MASS
+    assert mujoco.MjModel.from_xml_string(zm.model("articulated", link_mass=0.002)).body("link0").mass[0] == 0.002
+    biped = mujoco.MjModel.from_xml_string(zm.model("prismatic_biped"))
+    assert biped.body("link0").mass[0] == zm.FILLER_MASS and biped.body("share0_0").mass[0] == 0.16
+    light = mujoco.MjModel.from_xml_string(zm.model("prismatic_biped", m_leg=0.0, link_mass=0.002))
+    assert light.body("share0_0").mass[0] == 0.002 and light.body("link0").mass[0] == 0.002
+
+
+@pytest.mark.parametrize("options, says", [
+    (dict(link_mass=-1), "option 'link_mass' = -1 is out of range (expected > 0 and <= 1)"),
+    (dict(link_mass=0), "option 'link_mass' = 0 is out of range (expected > 0 and <= 1)"),
+    (dict(link_mass=1.5), "option 'link_mass' = 1.5 is out of range (expected > 0 and <= 1)"),
+    (dict(foot_mass=-1), "option 'foot_mass' = -1 is out of range (expected > 0 and <= 1)"),
+    (dict(timestep=0), "option 'timestep' = 0 is out of range (expected > 0 and <= 1)"),
+    (dict(heel=0.05, toe=0.01), "option 'heel' (0.05) must be less than option 'toe' (0.01)"),
+])
+def test_bad_mjcf_options_are_one_line_naming_them(options, says):
+    with pytest.raises(ValueError) as error:
+        zm.model("articulated", **options)
+    assert str(error.value) == says
+
+
+def test_a_biped_that_declares_its_feet_refuses_foot_mass():
+    with pytest.raises(ValueError) as error:
+        zm.model("prismatic_biped", foot_mass=0.02)
+    assert str(error.value) == ("option 'foot_mass': prismatic_biped declares its feet's mass, a parameter of the "
+                                "model: set that")
+
+
+def _declared(monkeypatch, name, change_chain, change_geometry):
+    """model(name)'s inputs changed as a declaration could have them: its manifest chain
+    (``change_chain(chain)``, in place) and its mjcf_geometry (``change_geometry(values)``)."""
+    import copy
+
+    entry = copy.deepcopy(zm._entry(name))
+    change_chain(entry["mjcf"])
+    values = change_geometry([np.atleast_1d(v).copy() for v in runtime.load(name).mjcf_geometry()])
+    monkeypatch.setattr(zm, "_entry", lambda _: entry)
+    monkeypatch.setattr(zm, "load", lambda *_, **__: SimpleNamespace(mjcf_geometry=lambda: values))
+
+
+def test_the_export_does_not_depend_on_where_the_foot_is_declared(monkeypatch):
+    """The prismatic biped with its swing foot declared first instead of last (each body's mass,
+    inertia, offset and tilt moved with it): the same MJCF, every other body still in its frame."""
+    text = zm.model("prismatic_biped")
+    order = [3, 0, 1, 2]
+
+    def chain(c):
+        c["bodies"], c["foot"] = [c["bodies"][k] for k in order], 0
+
+    def geometry(v):
+        offset = v[4].reshape(-1, 2)[order].ravel()
+        return [v[0], v[1], v[2][order], v[3][order], offset, v[5][order], v[6], v[7]]
+
+    _declared(monkeypatch, "prismatic_biped", chain, geometry)
+    assert zm.model("prismatic_biped") == text
+
+
+def test_a_segment_without_a_hinge_carries_its_bodies_without_a_joint(monkeypatch):
+    """The articulated leg as if its first segment were rigid on the foot and the trunk fixed in it
+    (frame 0, no joint there): link0 gets the trunk's inertia and no joint, MuJoCo welds it to the
+    foot; a massless body there weighs nothing (it does not move, so MuJoCo takes it)."""
+    def chain(c):
+        c["segments"][0]["hinge"], c["joints"], c["bodies"][0]["frame"] = False, ["hinge1"], 0
+
+    _declared(monkeypatch, "articulated", chain, lambda v: v)
+    mj = mujoco.MjModel.from_xml_string(zm.model("articulated"))
+    link0 = mj.body("link0")
+    assert link0.jntnum[0] == 0 and link0.mass[0] == 1.54 and mj.body_ipos[link0.id].tolist() == [0.0, 0.0, 0.138]
+    assert mj.body("link1").mass[0] == zm.LINK_MASS and mj.nu == 1
+    _declared(monkeypatch, "articulated", chain, lambda v: [*v[:2], 0 * v[2], *v[3:]])
+    assert mujoco.MjModel.from_xml_string(zm.model("articulated")).body("link0").mass[0] == 0.0
