@@ -219,3 +219,18 @@ def test_a_rollout_options_flag_has_its_kinds_type_and_says_where_its_default_is
     law = {c for t in runtime.manifest()["rollouts"].values() for o in t["options"] if o["name"] == "law"
            for c in o["choices"]}
     assert set(actions["--law"].choices) == law and len(actions["--law"].choices) == len(law)
+
+
+@pytest.mark.parametrize("text", ["m", "m1.2", "=1.2", "1m=1.2", "m=", "m=x", "m=1=2", "m.x=1"])
+def test_a_param_that_is_not_name_equals_number_is_one_line_naming_it(text, capsys):
+    """--param NAME=VALUE: the name an identifier, the value a number; anything else is refused with
+    the form it expects and what it got (argparse's one line, exit 2)."""
+    with pytest.raises(argparse.ArgumentTypeError) as error:
+        cli._param(text)
+    assert str(error.value) == f"expected NAME=VALUE with a number, e.g. m=1.2, got {text!r}"
+    with pytest.raises(SystemExit) as exit_:
+        cli.main(["simulate", "--param", text])
+    assert exit_.value.code == 2
+    assert capsys.readouterr().err == (f"zmpkit simulate: error: argument --param: expected NAME=VALUE with a "
+                                       f"number, e.g. m=1.2, got {text!r}\n")
+    assert cli._param("m_trunk=-1.5e-1") == ("m_trunk", -0.15)

@@ -51,7 +51,7 @@ def test_a_coordinate_not_declared_an_angle_is_left_alone():
     assert not ring.is_zero(x * (sp.sin(b) ** 2 + sp.cos(b) ** 2) - x)
 
 
-@pytest.mark.parametrize("expr", [sp.tan(a), sp.sin(a ** 2), sp.sin(sp.sqrt(a))])
+@pytest.mark.parametrize("expr", [sp.tan(a), sp.sin(a ** 2), sp.cos(a ** 2), sp.sin(sp.sqrt(a))])
 def test_a_function_of_an_angle_that_is_not_a_polynomial_in_sin_cos_is_named(expr):
     with pytest.raises(ValueError, match=r"cannot write .* as a polynomial in sin/cos of \(a, b\)"):
         RING.to_poly(expr)
