@@ -299,3 +299,85 @@ def test_zmp_figure_plots_the_actual_zmp_beside_delta_the_margin_dashed_and_titl
     assert not [line for line in fig.axes[2].get_lines() if line.get_linestyle() == "--"]
     assert fig._suptitle.get_text() == f"articulated_biped, mass_aware controller: {r.steps} steps, fell at 1.23 s"
     plt.close(fig)
+
+
+@pytest.fixture(scope="module")
+def biped_walk():
+    return walk.simulate("articulated_biped", steps=2)
+
+
+def _animated(monkeypatch, r, model, **options):
+    """plots.animate's FuncAnimation recorded instead of run: its figure, drawing function, frames,
+    blit, and the file and writer it was to save to; and the figures plt.close closed."""
+    import matplotlib.animation
+    import matplotlib.pyplot as plt
+
+    got, close = {"closed": []}, plt.close
+
+    class Recorded:
+        def __init__(self, fig, func, frames=None, blit=False):
+            got.update(fig=fig, func=func, frames=frames, blit=blit)
+
+        def save(self, path, writer=None):
+            got.update(path=path, writer=writer)
+
+    monkeypatch.setattr(matplotlib.animation, "FuncAnimation", Recorded)
+    monkeypatch.setattr(plt, "close", lambda fig=None: got["closed"].append(fig))
+    plots.animate(r, "walk.gif", model, **options)
+    close(got["fig"])
+    return got
+
+
+@pytest.mark.parametrize("fps", [25, 10])
+def test_the_animation_draws_every_frame_of_a_biped_at_its_rate(biped_walk, monkeypatch, fps):
+    """A frame every 1 / (fps dt) samples, saved at fps by Pillow, blitted; at every frame the stance
+    and swing legs (the skeleton's two polylines, C0 and C4, joints marked) from the stance foot, the
+    sole under it, the trunk, the plant's ZMP on the ground, the time in the title. The view: the
+    walk's x range with 15 cm either side, from 2 cm below the ground to 8 cm over the trunk's
+    highest, to scale, the ground drawn; the figure closed once saved. Its styles are its own under a
+    matplotlibrc that sets others."""
+    from matplotlib.animation import PillowWriter
+
+    import matplotlib
+
+    r, o = biped_walk, biped_walk.options
+    model = runtime.load("articulated_biped")
+    with matplotlib.rc_context({"lines.markersize": 2, "lines.linestyle": "--"}):  # a user's style: not ours
+        got = _animated(monkeypatch, r, model, fps=fps)
+    every = round(1 / (fps * o["dt"]))
+    assert list(got["frames"]) == list(range(0, len(r.t), every)) and got["blit"] is True
+    assert got["path"] == "walk.gif" and isinstance(got["writer"], PillowWriter) and got["writer"].fps == fps
+    assert got["closed"] == [got["fig"]]
+    ax, = got["fig"].axes
+    assert ax.get_xlim() == pytest.approx((r.x.min() - 0.15, r.x.max() + 0.15))
+    assert ax.get_ylim() == pytest.approx((-0.02, max(r.y.max(), o["y_ref"]) + 0.08))
+    assert ax.get_aspect() == 1.0 and tuple(got["fig"].get_size_inches()) == (8, 3)
+    ground, = [line for line in ax.get_lines() if line.get_color() == "k"]  # axhline: y 0 across the axes
+    assert list(ground.get_ydata()) == [0, 0] and ground.get_linewidth() == 0.8
+    for k in list(got["frames"])[::7] + [list(got["frames"])[-1]]:
+        stance, swing, sole, trunk, zmp, title = got["func"](k)
+        for line, points, colour in zip((stance, swing), model.skeleton(r.q[[k]]), ("C0", "C4")):
+            np.testing.assert_allclose(line.get_xydata(), np.asarray(points).reshape(-1, 2) + [r.foot[k], 0])
+            assert (line.get_color(), line.get_marker(), line.get_linestyle(), line.get_linewidth()) == (colour, "o", "-", 2)
+        assert sole.get_xydata().tolist() == [[r.foot[k] + o["heel"], 0], [r.foot[k] + o["toe"], 0]]
+        assert (sole.get_color(), sole.get_linewidth(), sole.get_linestyle()) == ("C2", 4, "-")
+        assert trunk.get_xydata().tolist() == [[r.x[k], r.y[k]]]
+        assert (trunk.get_marker(), trunk.get_color(), trunk.get_markersize()) == ("s", "C3", 12)
+        assert zmp.get_xydata().tolist() == [[r.foot[k] + r.zmp[k], 0]]
+        assert (zmp.get_marker(), zmp.get_color(), zmp.get_markersize()) == ("o", "C1", 6)
+        assert title.get_text() == f"articulated_biped  t = {r.t[k]:.2f} s"
+    assert len(set(r.foot[list(got["frames"])[::7]])) == 2  # frames drawn on either side of a landing
+
+
+def test_an_animation_at_a_rate_above_the_samples_draws_every_sample(short_walk, monkeypatch):
+    """fps above 1 / dt: every sample is a frame (not none); a leg draws its one polyline, and its
+    ZMP dot is delta (it records no other). By default 25 frames a second."""
+    r = short_walk
+    default = _animated(monkeypatch, r, runtime.load("articulated"))
+    assert default["writer"].fps == 25 and list(default["frames"]) == list(range(0, len(r.t), 40))
+    got = _animated(monkeypatch, r, runtime.load("articulated"), fps=5000)
+    assert list(got["frames"]) == list(range(len(r.t)))
+    k = len(r.t) // 2
+    leg, sole, trunk, zmp, title = got["func"](k)
+    assert zmp.get_xydata().tolist() == [[r.foot[k] + r.delta[k], 0]]
+    assert title.get_text() == f"articulated  t = {r.t[k]:.2f} s"
