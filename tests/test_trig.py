@@ -150,3 +150,67 @@ def test_cancel_divides_out_a_trig_factor_of_the_denominator_that_the_normal_for
     numerator, where the normal form hides it (S sin a, its sin(a)**2 reduced: no gcd sees it)."""
     expr = RING.normal(sp.expand(S * sp.sin(a) * x)) / RING.normal(sp.expand(S * y * sp.cos(a)))
     assert RING.cancel(expr) == x * sp.sin(a) / (y * sp.cos(a))
+
+
+def _refused(*_, **__):
+    raise AssertionError("the slower route was taken")
+
+
+def test_a_rational_function_is_cancelled_in_sympys_field_not_by_sympy_cancel(monkeypatch):
+    """cancelled() is sympy.cancel's result, computed in the field of rational functions: for a
+    rational function sympy.cancel is never called (it is for anything else, a sqrt here)."""
+    from zmpkit.derive import trig
+
+    expr = (x ** 2 - y ** 2) / (x + y) + 1 / (2 * x)
+    expected, root = sp.cancel(expr), sp.cancel(sp.sqrt(2) * (x ** 2 - 1) / (x - 1))
+    monkeypatch.setattr(trig.sp, "cancel", _refused)
+    assert trig.cancelled(expr) == expected
+    with pytest.raises(AssertionError, match="slower route"):
+        trig.cancelled(sp.sqrt(2) * (x ** 2 - 1) / (x - 1))
+    monkeypatch.undo()
+    assert trig.cancelled(sp.sqrt(2) * (x ** 2 - 1) / (x - 1)) == root
+    field = trig._in_field(expr)
+    assert field is not None and field.numer.as_expr() / field.denom.as_expr() == expected
+    assert trig._in_field(sp.Integer(3)) is None and trig._in_field(sp.sqrt(x)) is None
+
+
+def test_a_polynomial_in_sin_cos_is_read_straight_into_the_field(monkeypatch):
+    """sin/cos of the angles read as the ring's generators without rewriting the expression
+    (to_poly) or falling back to cancelled(); a function of a parameter is rewritten first, then
+    read into the field; the angles themselves are no generators."""
+    from zmpkit.derive import trig
+
+    ring = TrigRing([a, b])
+    expr = x * sp.sin(a) ** 2 / (sp.cos(b) + y)
+    symbols, atoms = ring._generators_of(expr)
+    assert symbols == {x, y, ring._s[0], ring._c[1]} and atoms == {sp.sin(a): ring._s[0], sp.cos(b): ring._c[1]}
+    assert ring._generators_of(sp.tan(a)) is None and ring._generators_of(sp.cos(x) * sp.sin(a)) is None
+    direct = ring._in_field_directly(expr)
+    assert direct is not None and direct == trig._in_field(ring.to_poly(expr))
+    expected = ring._fraction(expr)
+    monkeypatch.setattr(ring, "to_poly", _refused)
+    monkeypatch.setattr(trig, "cancelled", _refused)
+    assert ring._fraction(expr) == expected
+    monkeypatch.undo()
+    opaque = sp.cos(x) * sp.sin(a) ** 2
+    expected = ring._fraction(opaque)
+    monkeypatch.setattr(trig, "cancelled", _refused)
+    assert ring._fraction(opaque) == expected  # to_poly, then the field
+
+
+def test_a_fraction_is_on_the_generators_of_both_sides_and_the_extra_ones(monkeypatch):
+    """_fraction's generators: the ring's s and c, then every other symbol of the numerator, the
+    denominator and ``extra``, by name, on either route (the field's, and cancelled's for a Float)."""
+    ring = TrigRing([a])
+    c = ring._c[0]
+    for expr in (x * sp.cos(a) / y, 0.5 * x * sp.cos(a) / y):
+        num, den, gens = ring._fraction(expr, extra=(b ** 2,))
+        assert gens == (ring._s[0], c, b, x, y) and num.gens == den.gens == gens
+        assert sp.simplify(num.as_expr() / den.as_expr() - ring.to_poly(expr)) == 0
+
+
+def test_a_tangent_of_an_angle_is_refused_by_every_route():
+    with pytest.raises(ValueError, match=r"cannot write tan\(a\) as a polynomial"):
+        RING.normal(sp.tan(a) * x)
+    with pytest.raises(ValueError, match=r"cannot write tan\(a\) as a polynomial"):
+        RING.cancel(sp.sin(a) / sp.tan(a))
