@@ -166,3 +166,42 @@ def test_a_stage_refreshes_mutants_copies_of_the_non_python_files_that_changed_o
     assert (copies / "templates" / "changed.jinja").read_text() == "new"
     assert (copies / "leg.py").read_text() == "x = 2  # mutated\n"
     assert (copies / "templates" / "same.jinja").stat().st_mtime == 1
+
+
+def test_the_probe_runs_each_mutant_of_a_stage_against_the_tests_given_in_a_fresh_process(tmp_path, monkeypatch):
+    """benchmarks/mutation_probe.py on a stage of one function with three mutants, as mutmut's
+    trampolines pick them (from MUTANT_UNDER_TEST): the one the test tells apart is killed, the one
+    it cannot is let pass, one that breaks the import is killed too; a pattern picks the mutants, and
+    tests that fail unmutated are refused. A module-level cache set under one mutant is not seen
+    under the next (each runs in a process of its own)."""
+    monkeypatch.syspath_prepend(str(ROOT / "benchmarks"))
+    import mutation_probe
+
+    stage, meta = _stage(tmp_path, "stage", {f"x_double__mutmut_{k}": None for k in (1, 2, 3)}, {"x_double": "h"})
+    src = stage / "mutants" / "src" / "probe_pkg"
+    src.mkdir(parents=True)
+    (src / "__init__.py").write_text("")
+    (src / "mod.py").write_text(
+        "import os\n"
+        "MUTANT = os.environ['MUTANT_UNDER_TEST']\n"
+        "if MUTANT.endswith('_3'):\n"
+        "    raise ImportError('a broken import')\n"
+        "SEEN = []\n"
+        "def double(x):\n"
+        "    SEEN.append(MUTANT)\n"
+        "    return x * 3 if MUTANT.endswith('_1') else x + x if MUTANT.endswith('_2') else 2 * x\n")
+    (meta.parent / "leg.py").write_text("")
+    tests = tmp_path / "test_mod.py"
+    tests.write_text("from probe_pkg import mod\n"
+                     "def test_double():\n"
+                     "    assert mod.double(3) == 6 and len(mod.SEEN) == 1\n")
+    results = mutation_probe.probe(stage, [f"{LEG}.x_double__*"], [str(tests)], preload=())
+    assert results == {f"{LEG}.x_double__mutmut_1": "killed", f"{LEG}.x_double__mutmut_2": "survived",
+                       f"{LEG}.x_double__mutmut_3": "killed (exit 2)"}
+    assert list(mutation_probe.probe(stage, [f"{LEG}.x_double__mutmut_2"], [str(tests)], preload=())) == [
+        f"{LEG}.x_double__mutmut_2"]
+    with pytest.raises(SystemExit, match="no mutant of .* matches nothing"):
+        mutation_probe.probe(stage, ["nothing"], [str(tests)], preload=())
+    tests.write_text("def test_fails():\n    assert False\n")
+    with pytest.raises(SystemExit, match=r"do not pass unmutated \(pytest exit 1\)"):
+        mutation_probe.probe(stage, [f"{LEG}.*"], [str(tests)], preload=())

@@ -1,0 +1,57 @@
+"""runtime/walk.py's helpers on their own: the Newton solve of the trunk's position and its
+singularity test (scale-free), the declared limits of a posture, and their messages."""
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from zmpkit import runtime
+from zmpkit.runtime import walk
+
+
+def _linear(J):
+    """A stand-in model whose trunk is J q: Newton's method solves it in one step."""
+    J = np.array(J, float)
+    return SimpleNamespace(trunk=lambda q: J @ q, trunk_jacobian=lambda q: J.ravel())
+
+
+@pytest.mark.parametrize("J, det, solved", [
+    ([[10, 10], [10, 10 + 5e-12]], 5e-11, False),  # below 1e-12 |J|^2 = 1e-10: singular
+    ([[10, 10], [10, 10 + 5e-11]], 5e-10, True),   # above it: solved, however ill-conditioned
+    ([[0.5, 0.5], [0.5, 0.5 + 3e-12]], 1.5e-12, True),  # |J| < 1: the bound is 1e-12 itself
+    ([[0.5, 0.5], [0.5, 0.5 + 1e-12]], 5e-13, False),
+])
+def test_the_trunk_solve_refuses_a_jacobian_singular_for_its_size(J, det, solved):
+    """|det J| < 1e-12 max(1, max|J_ij|^2) is singular (None): relative to the Jacobian's own
+    scale, so a large leg is not refused for its size nor a small one let through."""
+    model = _linear(J)
+    assert abs(np.linalg.det(np.array(J)) - det) < 1e-3 * det
+    q = walk.solve_trunk(model, (0.0, 0.0), model.trunk(np.array([0.1, 0.2])), 1e-9, 10)
+    assert (q is not None) == solved
+
+
+def test_the_trunk_solve_gives_floats_from_any_guess_and_stops_at_its_tolerance():
+    """An integer guess that is already the solution comes back as floats; a guess within the
+    tolerance (|error|_1 below it) is returned as it is, Newton's iterations counted; a non-finite
+    trunk is None."""
+    leg = runtime.load("articulated")
+    q = walk.solve_trunk(leg, (0, 1), leg.trunk(np.array([0.0, 1.0])), 1e-12, 5)
+    assert q.dtype == float and q.tolist() == [0.0, 1.0]
+    target = leg.trunk(np.array([0.3, -0.2]))
+    assert walk.solve_trunk(leg, (0.2, -0.1), target, 1e-12, 1) is None  # one iteration: not there yet
+    assert np.abs(walk.solve_trunk(leg, (0.2, -0.1), target, 1e-12, 20) - [0.3, -0.2]).max() < 1e-12
+    assert walk.solve_trunk(_linear([[np.nan, 0], [0, 1]]), (0.0, 0.0), np.zeros(2), 1e-9, 5) is None
+    # an error exactly at the tolerance is not within it: one more step, to the target
+    assert walk.solve_trunk(_linear(np.eye(2)), (0.0, 0.0), np.array([0.25, 0.25]), 0.5, 5).tolist() == [0.25, 0.25]
+
+
+def test_a_posture_at_its_limits_is_kept_and_one_past_them_is_named():
+    model = SimpleNamespace(limits={"theta": (-1.0, 1.0), "l": (0.2, 0.4)})
+    for q in ([0.5, 0.2], [0.5, 0.4], [-1.0, 0.3], [1.0, 0.3]):
+        walk._check_within_limits(model, q, "options 'x0', 'y0'", (0.01, 0.3))
+    with pytest.raises(ValueError) as error:
+        walk._check_within_limits(model, [0.5, 0.41], "options 'x0', 'y0'", (0.01, 0.3))
+    assert str(error.value) == "options 'x0', 'y0': the trunk at (0.01, 0.3) needs l = 0.41, outside its range [0.2, 0.4]"
+    with pytest.raises(ValueError) as error:
+        walk._check_within_limits(model, [-1.25, 0.3], "option 'y_ref'", (0.0, 0.35))
+    assert str(error.value) == "option 'y_ref': the trunk at (0, 0.35) needs theta = -1.25, outside its range [-1, 1]"
