@@ -49,3 +49,21 @@ def test_the_bipeds_expressions_differentiate_as_sympy_does(name):
 def test_a_symbol_absent_gives_zero_and_the_symbol_itself_one():
     assert derivative(sp.sin(x) * y, z) is sp.S.Zero
     assert derivative(x, x) is sp.S.One
+
+
+def test_sums_products_powers_sin_and_cos_are_differentiated_without_sympy_diff(monkeypatch):
+    """The classes derivative() has rules for never reach sympy.diff (its whole point: sympy.diff
+    is the slow route), at any depth; anything else does: a function without a rule, a power whose
+    exponent holds the symbol."""
+    from zmpkit.derive import differentiate
+
+    e = (sp.sin(x * y) ** 2 / (1 + x) + sp.cos(x ** 3 - y) * y) * sp.sin(sp.cos(z) + x) ** sp.Rational(1, 2)
+    expected = {s: sp.diff(e, s) for s in (x, y, z)}
+    calls, diff = [], sp.diff
+    monkeypatch.setattr(differentiate.sp, "diff", lambda *a: calls.append(a) or diff(*a))
+    for s in (x, y, z):
+        assert derivative(e, s) == expected[s]
+    assert calls == []
+    assert derivative(sp.exp(x * y) + sp.sin(y), x) == y * sp.exp(x * y) and calls == [(sp.exp(x * y), x)]
+    calls.clear()
+    assert derivative(y ** x, x) == diff(y ** x, x) and calls == [(y ** x, x)]
