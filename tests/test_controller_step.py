@@ -74,6 +74,23 @@ def test_the_memory_is_the_manifests_and_advances():
     assert (c.state["foot"], c.state["rear"], c.state["x_start"], c.state["fresh"]) == (0.1, -0.05, 0.02, 1)
 
 
+def test_a_new_controller_begins_its_first_support_at_the_start_with_a_clear_memory_and_a_fixed_opt():
+    """Controller(name, **options) begins at the rollout's start: the stance ankle at 0, the swing
+    foot a step behind, the trunk at x0; the rest of its memory zero; its opt vector read-only (it is
+    the options as checked, shared by every step) and the rollout's own packing of them."""
+    c = Controller("articulated_biped", x0=0.01, step_length=0.12)
+    assert (c.state["foot"], c.state["rear"], c.state["x_start"], c.state["fresh"]) == (0.0, -0.12, 0.01, 1.0)
+    assert c.state["vx_prev"] == 0 and not c.state["dq_prev"].any()
+    assert c.opt.flags.writeable is False and c.options == walk.walk_options("articulated_biped", x0=0.01,
+                                                                              step_length=0.12)
+    entry, table = walk._kind("articulated_biped")
+    model = runtime.load("articulated_biped")
+    values = {**c.options, **walk._computed("biped", model, c.options, table["constants"])}
+    assert np.array_equal(c.opt, walk.pack(table, entry["rollout"], values))
+    light = Controller("articulated_biped", controller_params={"m_link": 0.1})
+    assert not np.array_equal(light.opt, c.opt)  # the controller's parameters are packed
+
+
 def test_an_unreachable_path_leaves_the_memory_and_writes_no_torque():
     r = walk.simulate("articulated_biped", steps=1)
     c = Controller("articulated_biped")
