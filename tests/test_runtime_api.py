@@ -111,3 +111,46 @@ def test_library_path_finds_the_library_beside_the_runtime_or_names_the_rebuild(
     monkeypatch.setattr(runtime, "_check_built_from", lambda binary, text: checked.append(binary))
     (tmp_path / "libzmpkit.cp311-win_amd64.pyd").write_bytes(b"")
     assert runtime.library_path() == str(tmp_path / "libzmpkit.cp311-win_amd64.pyd") and len(checked) == 1
+
+
+@pytest.mark.parametrize("name, overrides, error, says", [
+    ("hopper", {}, ValueError, "unknown model 'hopper'; known models: articulated, articulated_biped, point_mass, "
+                               "prismatic, prismatic_biped"),
+    ("articulated", dict(k=1.0), ValueError, "articulated has no parameter 'k'; its parameters: m, l, g"),
+    ("articulated", dict(m="heavy"), TypeError, "parameter 'm' must be a real number, got str"),
+    ("articulated", dict(m=True), TypeError, "parameter 'm' must be a real number, got bool"),
+    ("articulated", dict(m=10 ** 400), ValueError, "parameter 'm' is too large for a float (401 digits)"),
+    ("articulated", dict(m=float("-inf")), ValueError, "parameter 'm' must be finite, got -inf"),
+    ("articulated", dict(l=0.0), ValueError, "parameter 'l' (m) must be positive, got 0.0"),
+    ("articulated_biped", dict(m_link=-0.5), ValueError, "parameter 'm_link' (kg) must be nonnegative, got -0.5"),
+])
+def test_a_bad_load_is_one_line_naming_the_model_or_parameter_and_what_it_must_be(name, overrides, error, says):
+    with pytest.raises(error) as info:
+        runtime.load(name, **overrides)
+    assert str(info.value) == says
+
+
+def test_a_loaded_model_binds_its_parameters_in_order_and_says_what_each_function_is():
+    """Overrides by name (an integer or numpy number taken as a float, 0 where allowed), the rest
+    the paper's; p read-only in the generated order; each bound function named, documented from
+    the manifest (its equation, its ports' sizes, its C symbol), its argument names the ports'."""
+    import inspect
+
+    model = runtime.load("articulated_biped", m_link=0, m_trunk=np.float32(1.5))
+    entry = runtime.manifest()["models"]["articulated_biped"]
+    defaults = {p["name"]: p["value"] for p in entry["parameters"]}
+    assert model.parameters == {**defaults, "m_link": 0.0, "m_trunk": 1.5}
+    assert model.p.tolist() == list(model.parameters.values()) and model.p.flags.writeable is False
+    assert model.functions == [f["name"] for f in entry["functions"]]
+    assert repr(model) == f"<zmpkit model articulated_biped ({model.parameter_text})>"
+    assert model.parameter_text == ", ".join(f"{k}={v:g}" for k, v in model.parameters.items())
+    for spec in entry["functions"]:
+        fn = getattr(model, spec["name"])
+        assert fn.__name__ == spec["name"]
+        assert list(inspect.signature(fn).parameters) == [port["name"] for port in spec["inputs"][:-1]]
+        shapes = ", ".join(f"{port['name']}[{port['size']}]" for port in spec["inputs"][:-1])
+        outs = ", ".join(f"{port['name']}[{port['size']}]" for port in spec["outputs"])
+        assert fn.__doc__ == (f"{spec['doc']} (eq {spec['equations']}): ({shapes}) -> {outs}. Each input is one point "
+                              f"(1-D) or a batch with a leading axis of N. C symbol {spec['symbol']}.")
+    assert model.limits == {c["name"]: (-np.inf, np.inf) for c in entry["coordinates"]}
+    assert runtime.load("prismatic").limits == {"theta": (-np.inf, np.inf), "l": (0.2, 0.4)}
