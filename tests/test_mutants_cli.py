@@ -3,11 +3,13 @@ tool cannot see which functions they reach): every option the manifest's rollout
 flag is a flag of `zmpkit simulate` with its documented help, every command and option has help,
 and `zmpkit derive` dispatches by name and labels each result with its equation."""
 import argparse
+import os
 
+import numpy as np
 import pytest
 
 from zmpkit import runtime
-from zmpkit.runtime import cli
+from zmpkit.runtime import cli, walk
 
 OWN = {"--engine", "--csv", "--plot", "--animate"}  # simulate's options that are not rollout options
 
@@ -234,3 +236,80 @@ def test_a_param_that_is_not_name_equals_number_is_one_line_naming_it(text, caps
     assert capsys.readouterr().err == (f"zmpkit simulate: error: argument --param: expected NAME=VALUE with a "
                                        f"number, e.g. m=1.2, got {text!r}\n")
     assert cli._param("m_trunk=-1.5e-1") == ("m_trunk", -0.15)
+
+
+def test_the_summary_rows_are_the_summarys_figures_in_their_units_and_order():
+    """`zmpkit simulate`'s table from a summary made by hand: a walk's rows (a biped's ZMP rows
+    before the event), the point mass's, each figure in the unit its label names; the table's
+    labels padded to the longest and its floats to 6 significant digits."""
+    from types import SimpleNamespace
+
+    walk_summary = dict(steps=12, mean_speed=0.2001234, speed_steps=10, v_ref=0.2, rms_height_error=1.23456e-4,
+                        delta_min=-0.0123, delta_max=0.0345, heel=-0.03, toe=0.05, time_saturated=0.01234,
+                        event=None, wall_time=0.0123456)
+    rows = cli._summary_rows(SimpleNamespace(name="articulated", summary=walk_summary), True)
+    assert list(rows.items()) == [
+        ("robot", "articulated"), ("steps walked", 12),
+        ("mean speed (last 10 steps) [m/s]", "0.2001 (v_ref 0.2000)"),
+        ("RMS height error (after step 1) [mm]", "0.1235"),
+        ("ZMP range [mm]", "-12.3 .. 34.5 (sole -30.0 .. 50.0)"), ("time saturated", "1.2 %"),
+        ("event", "none"), ("wall time [ms]", "12.35")]
+    biped = dict(walk_summary, steps=0, speed_steps=0, event="fell at t = 0.512 s", controller="mass_aware",
+                 zmp_min=-0.0111, zmp_max=0.0222, zmp_error_max=1.23456e-6, zmp_error_rms=9.87e-8)
+    rows = cli._summary_rows(SimpleNamespace(name="articulated_biped", summary=biped), True)
+    assert list(rows.items())[2:4] == [("mean speed (whole run) [m/s]", "0.2001 (v_ref 0.2000)"),
+                                       ("RMS height error (whole run) [mm]", "0.1235")]
+    assert list(rows.items())[6:] == [
+        ("controller", "mass_aware"), ("actual ZMP range [mm]", "-11.1 .. 22.2"),
+        ("ZMP error max |zmp - delta| [mm]", "0.00123"), ("ZMP error RMS [mm]", "9.87e-05"),
+        ("event", "fell at t = 0.512 s"), ("wall time [ms]", "12.35")]
+    point = dict(law="velocity", final_x=0.123456789, final_vx=0.2, final_y=0.3, event="fell", wall_time=0.001)
+    rows = cli._summary_rows(SimpleNamespace(name="point_mass", summary=point), False)
+    assert list(rows.items()) == [("law", "velocity"), ("final x [m]", 0.123456789), ("final vx [m/s]", 0.2),
+                                  ("final y [m]", 0.3), ("event", "fell"), ("wall time [s]", 0.001)]
+    assert cli._summary_rows(SimpleNamespace(name="point_mass", summary=dict(point, event=None)), False)["event"] == "none"
+    assert cli._table({"a": 0.123456789, "longer label": "text", "n": 3}) == (
+        "a             0.123457\nlonger label  text\nn             3")
+
+
+@pytest.mark.parametrize("argv, says", [
+    (["point_mass", "--steps", "3"], "option(s) --steps do not apply to point_mass"),
+    (["articulated", "--x-ref", "0.1", "--duration", "2"], "option(s) --duration, --x-ref do not apply to articulated"),
+    (["point_mass", "--plot", "a.png"], "--plot is not available for this model: it does not walk (only --csv is)"),
+    (["point_mass", "--animate", "a.gif"], "--animate is not available for this model: it does not walk (only --csv is)"),
+    (["articulated", "--plot", "a.svg"], "--plot a.svg: the file name must end in .png"),
+])
+def test_simulate_refuses_what_does_not_apply_to_the_model_in_one_line(argv, says, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(["simulate", *argv]) == 2
+    assert capsys.readouterr().err == f"zmpkit: error: {says}\n" and list(tmp_path.iterdir()) == []
+
+
+def test_simulate_animates_only_a_model_that_declares_a_skeleton(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(cli, "_functions", lambda name: ["zmp", "trunk"])
+    assert cli.main(["simulate", "articulated", "--animate", "a.gif"]) == 2
+    assert capsys.readouterr().err == ("zmpkit: error: --animate is not available for articulated: it declares no "
+                                       "skeleton to draw\n")
+    monkeypatch.undo()
+    assert "skeleton" in cli._functions("articulated") and "skeleton" not in cli._functions("point_mass")
+
+
+def test_simulate_hands_the_rollout_its_options_and_draws_a_failed_walk_up_to_its_last_finite_sample(
+        capsys, tmp_path, monkeypatch):
+    """--param NAME=VALUE (repeated) becomes params {NAME: VALUE}, an unset flag is not passed; the
+    figure of a walk that ended not_finite is drawn from its finite part (the plot's path as given)."""
+    from zmpkit.runtime import plots
+    got, drawn = {}, {}
+    simulate = walk.simulate
+    monkeypatch.setattr(walk, "simulate", lambda name, **o: got.update(name=name, options=o) or simulate(name, **o))
+    monkeypatch.setattr(plots, "figure9", lambda r, path: drawn.update(r=r, path=path))
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(["simulate", "articulated", "--param", "m=1e-320", "--param", "l=0.138", "--steps", "2",
+                     "--plot", "f.png"]) == 0
+    assert got == {"name": "articulated", "options": {"params": {"m": 1e-320, "l": 0.138}, "steps": 2}}
+    r = drawn["r"]
+    assert drawn["path"].endswith(".png") and os.path.dirname(drawn["path"]) == str(tmp_path)
+    assert r.event is not None and r.event[0] == "not_finite" and len(r.t) >= 1
+    assert all(np.isfinite(v).all() for v in r.columns.values())
+    assert "event" in capsys.readouterr().out
