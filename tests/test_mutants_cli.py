@@ -4,6 +4,7 @@ flag is a flag of `zmpkit simulate` with its documented help, every command and 
 and `zmpkit derive` dispatches by name and labels each result with its equation."""
 import argparse
 import os
+import sys
 
 import numpy as np
 import pytest
@@ -313,3 +314,54 @@ def test_simulate_hands_the_rollout_its_options_and_draws_a_failed_walk_up_to_it
     assert r.event is not None and r.event[0] == "not_finite" and len(r.t) >= 1
     assert all(np.isfinite(v).all() for v in r.columns.values())
     assert "event" in capsys.readouterr().out
+
+
+def _failing_with(monkeypatch, exc):
+    """zmpkit's parser stood in: every command's run raises ``exc``."""
+    def run(args):
+        raise exc
+    parser = argparse.ArgumentParser()
+    parser.set_defaults(run=run)
+    parser.add_argument("rest", nargs="*")
+    monkeypatch.setattr(cli, "build_parser", lambda: parser)
+
+
+@pytest.mark.parametrize("exc, says", [
+    (ValueError("option 'x'\n   is bad"), "zmpkit: error: option 'x' is bad"),
+    (TypeError("not a number"), "zmpkit: error: not a number"),
+    (OSError(28, "No space left on device"), "zmpkit: error: [Errno 28] No space left on device"),
+    (ImportError("needs the mujoco extra"), "zmpkit: error: needs the mujoco extra"),
+    (RuntimeError("the C said no"), "zmpkit: error: the C said no (RuntimeError; --debug shows where)"),
+    (KeyError(), "zmpkit: error: KeyError (KeyError; --debug shows where)"),
+])
+def test_every_error_is_one_line_and_a_surprise_says_its_type_and_how_to_see_where(exc, says, monkeypatch, capsys):
+    _failing_with(monkeypatch, exc)
+    assert cli.main(["simulate"]) == 2
+    assert capsys.readouterr().err == says + "\n"
+    with pytest.raises(type(exc)):
+        cli.main(["simulate", "--debug"])  # anywhere in the line: the traceback
+
+
+def test_ctrl_c_is_one_line_and_exit_130_and_a_closed_pipe_is_quiet(monkeypatch, capsys):
+    _failing_with(monkeypatch, KeyboardInterrupt())
+    assert cli.main(["simulate"]) == 130
+    assert capsys.readouterr().err == "zmpkit: interrupted; no output was written\n"
+    with pytest.raises(KeyboardInterrupt):
+        cli.main(["--debug", "simulate"])
+    _failing_with(monkeypatch, BrokenPipeError())
+    redirected = []
+    monkeypatch.setattr(os, "open", lambda path, flags: redirected.append((path, flags)) or 99)
+    monkeypatch.setattr(os, "dup2", lambda fd, to: redirected.append((fd, to)))
+    monkeypatch.setattr(sys, "stdout", type("Stdout", (), {"fileno": lambda self: 7})())
+    assert cli.main(["simulate"]) == 0 and capsys.readouterr().err == ""
+    assert redirected == [(os.devnull, os.O_WRONLY), (99, 7)]  # stdout onto /dev/null: no second error at exit
+
+
+def test_the_derive_tools_get_their_own_arguments_and_regenerate_its_debug(monkeypatch):
+    got = []
+    monkeypatch.setattr(cli, "_run_tool", lambda tool, argv: got.append((tool, argv)) or 0)
+    monkeypatch.setattr(sys, "argv", ["zmpkit", "derive", "articulated", "--latex"])
+    assert cli.main() == 0
+    assert cli.main(["regenerate", "--check", "--debug"]) == 0 and cli.main(["derive", "--debug", "prismatic"]) == 0
+    assert got == [("derive", ["articulated", "--latex"]), ("regenerate", ["--check", "--debug"]),
+                   ("derive", ["prismatic"])]
