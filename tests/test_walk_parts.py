@@ -55,3 +55,34 @@ def test_a_posture_at_its_limits_is_kept_and_one_past_them_is_named():
     with pytest.raises(ValueError) as error:
         walk._check_within_limits(model, [-1.25, 0.3], "option 'y_ref'", (0.0, 0.35))
     assert str(error.value) == "option 'y_ref': the trunk at (0, 0.35) needs theta = -1.25, outside its range [-1, 1]"
+
+
+def _table(kind):
+    return runtime.manifest()["rollouts"][kind]
+
+
+@pytest.mark.parametrize("kind, opts, rows", [
+    ("leg", dict(steps=20, step_length=0.1, v_ref=0.2, dt=1e-3), 32001),  # 3 x 10 s + 2 s
+    ("biped", dict(steps=3, step_length=0.12, v_ref=0.3, dt=2.5e-4), 22401),  # 5.6 s / dt = 22399.99...: rounded
+    ("leg", dict(steps=250, step_length=0.2, v_ref=0.2, dt=1e-2), 60001),  # 752 s: at most 600 s
+    ("point_mass", dict(duration=2.0, dt=1e-3), 2001),
+])
+def test_a_rollout_gets_three_times_its_nominal_walk_and_2_s_at_most_600_s(kind, opts, rows):
+    """README: rows for three times the nominal duration of the walk plus 2 s, at most 600 s (a
+    walk still going then ends in timeout); the point mass its duration; one more for t = 0."""
+    assert walk.horizon(_table(kind), opts) == rows
+
+
+@pytest.mark.parametrize("kind, opts, says", [
+    ("leg", dict(steps=10000, step_length=0.1, v_ref=0.15, dt=1e-3),
+     "option 'steps' = 10000 needs 6667 s of walking at step_length 0.1 m and v_ref 0.15 m/s, more than the 600 s a "
+     "walk may take: fewer steps, or a faster or longer step"),
+    ("leg", dict(steps=20, step_length=0.1, v_ref=0.2, dt=1e-6),
+     "the walk needs 3.2e+07 samples at dt = 1e-06 s, more than 20000000: use a larger 'dt'"),
+    ("point_mass", dict(duration=1000.0, dt=1e-5),
+     "option 'duration' = 1000 s needs 1e+08 samples at dt = 1e-05 s, more than 20000000: use a larger 'dt'"),
+])
+def test_a_rollout_too_long_for_its_rows_is_refused_naming_what_to_change(kind, opts, says):
+    with pytest.raises(ValueError) as error:
+        walk.horizon(_table(kind), opts)
+    assert str(error.value) == says
