@@ -86,3 +86,75 @@ def test_a_rollout_too_long_for_its_rows_is_refused_naming_what_to_change(kind, 
     with pytest.raises(ValueError) as error:
         walk.horizon(_table(kind), opts)
     assert str(error.value) == says
+
+
+@pytest.mark.parametrize("name, options, error, says", [
+    ("articulated", dict(bogus=1, speed=2), ValueError, "unknown option(s) ['bogus', 'speed'] for articulated; options: "),
+    ("articulated", dict(v_ref=0.0), ValueError, "option 'v_ref' = 0 is out of range (expected > 0 and <= 10)"),
+    ("articulated", dict(v_ref=10.5), ValueError, "option 'v_ref' = 10.5 is out of range (expected > 0 and <= 10)"),
+    ("articulated", dict(dt=1e-7), ValueError, "option 'dt' = 1e-07 is out of range (expected >= 1e-06 and <= 0.05)"),
+    ("articulated", dict(y_min=-0.1), ValueError, "option 'y_min' = -0.1 is out of range (expected >= 0)"),
+    ("articulated", dict(v_ref=10 ** 400), ValueError, "option 'v_ref' = inf is out of range (expected > 0 and <= 10)"),
+    ("articulated", dict(v_ref=float("nan")), ValueError, "option 'v_ref' = nan is out of range (expected > 0 and <= 10)"),
+    ("articulated", dict(v_ref="fast"), TypeError, "option 'v_ref' must be a real number, got str"),
+    ("articulated", dict(v_ref=True), TypeError, "option 'v_ref' must be a real number, got bool"),
+    ("articulated", dict(step_trigger=0.2), ValueError,
+     "option 'step_trigger' = 0.2 is out of range (expected >= -0.05 and <= 0.1)"),  # bounds: shares of a step
+    ("articulated", dict(steps=0), ValueError, "option 'steps' must be a whole number from 1 to 10000, got 0"),
+    ("articulated", dict(steps=2.0), ValueError, "option 'steps' must be a whole number from 1 to 10000, got 2.0"),
+    ("articulated", dict(steps=True), ValueError, "option 'steps' must be a whole number from 1 to 10000, got True"),
+    ("articulated", dict(steps=10001), ValueError, "option 'steps' must be a whole number from 1 to 10000, got 10001"),
+    ("articulated", dict(law="fast"), ValueError, "option 'law' must be one of ('derived', 'printed'), got 'fast'"),
+    ("articulated", dict(q_guess=[0.1]), ValueError, "option 'q_guess' must be 2 finite real numbers, got [0.1]"),
+    ("articulated", dict(q_guess=0.1), ValueError, "option 'q_guess' must be 2 real numbers, got 0.1"),
+    ("articulated", dict(q_guess=["a", "b"]), ValueError, "option 'q_guess' must be 2 real numbers, got ['a', 'b']"),
+    ("articulated", dict(q_guess=[0.1, float("inf")]), ValueError,
+     "option 'q_guess' must be 2 finite real numbers, got [0.1, inf]"),
+    ("articulated_biped", dict(viscous=[0.1, -0.1, 0, 0]), ValueError,
+     "option 'viscous' must be 4 numbers >= 0, got [0.1, -0.1, 0, 0]"),
+    ("articulated", dict(params=3), TypeError, "option 'params' must be a dict of parameter overrides"),
+    ("articulated", dict(heel=0.05, toe=0.01), ValueError, "option 'heel' (0.05) must be less than option 'toe' (0.01)"),
+    ("articulated", dict(y_min=0.3, y_ref=0.2), ValueError, "option 'y_min' (0.3) must be less than option 'y_ref' (0.2)"),
+    ("articulated_biped", dict(heel=-0.02, toe=0.02, margin=0.02), ValueError,
+     "option 'margin' (0.02) leaves no sole: delta is kept in [heel + margin, toe - margin] = [0, 0]"),
+])
+def test_each_bad_option_is_one_line_naming_it_and_what_it_must_be(name, options, error, says):
+    with pytest.raises(error) as info:
+        walk.walk_options(name, **options)
+    assert str(info.value) == says if not says.endswith(": ") else str(info.value).startswith(says)
+
+
+def test_an_option_left_out_or_none_takes_its_default_the_gait_or_another_options_share():
+    """The rollout's own default, else the model's gait; y0 is y_ref, step_trigger half a step (both
+    read after the option they refer to); None is left out; a bounded vector given one number
+    has it for every coordinate; a count may be numpy's; the result in the table's order."""
+    gait = runtime.manifest()["models"]["articulated_biped"]["gait"]
+    o = walk.walk_options("articulated_biped", y_ref=0.2, step_length=0.08, v_ref=None, viscous=0.01,
+                          steps=np.int64(3), coulomb=[0, 0.1, 0, 0], x0=np.float32(0.25))
+    assert o["y0"] == 0.2 and o["step_trigger"] == 0.04 and o["v_ref"] == gait["v_ref"] and o["dt"] == 1e-3
+    assert o["viscous"] == [0.01] * 4 and o["coulomb"] == [0.0, 0.1, 0.0, 0.0] and o["steps"] == 3
+    assert type(o["steps"]) is int and type(o["x0"]) is float and o["x0"] == 0.25
+    table = [opt["name"] for opt in walk.option_table("articulated_biped") if not opt["computed"]]
+    assert list(o) == table
+    assert walk.walk_options("articulated_biped", heel=-0.02, toe=0.02, margin=0.0199)["margin"] == 0.0199
+
+
+def test_an_option_with_no_default_anywhere_must_be_given(monkeypatch):
+    entry, table = walk._kind("articulated")
+    gaitless = dict(entry, gait={k: v for k, v in entry["gait"].items() if k != "v_ref"})
+    monkeypatch.setattr(walk, "_kind", lambda name: (gaitless, table))
+    with pytest.raises(ValueError) as info:
+        walk.walk_options("articulated")
+    assert str(info.value) == "articulated: option 'v_ref' has no default: give it"
+    assert walk.walk_options("articulated", v_ref=0.1)["v_ref"] == 0.1
+
+
+def test_an_option_referring_to_another_is_read_after_it_whatever_the_tables_order(monkeypatch):
+    """y0's default and step_trigger's bounds refer to y_ref and step_length: a table listing them
+    first still reads them after (the result in the table's order)."""
+    entry, table = walk._kind("articulated")
+    reversed_table = dict(table, options=table["options"][::-1])
+    monkeypatch.setattr(walk, "_kind", lambda name: (entry, reversed_table))
+    o = walk.walk_options("articulated", y_ref=0.21, step_length=0.08)
+    assert o["y0"] == 0.21 and o["step_trigger"] == 0.04
+    assert list(o) == [opt["name"] for opt in reversed_table["options"] if not opt["computed"]]
