@@ -158,3 +158,34 @@ def test_an_option_referring_to_another_is_read_after_it_whatever_the_tables_ord
     o = walk.walk_options("articulated", y_ref=0.21, step_length=0.08)
     assert o["y0"] == 0.21 and o["step_trigger"] == 0.04
     assert list(o) == [opt["name"] for opt in reversed_table["options"] if not opt["computed"]]
+
+
+def _rollout(**columns):
+    return walk.Rollout("articulated", {k: np.asarray(v) for k, v in columns.items()}, ("not_finite", 0.3),
+                        {"dt": 0.1})
+
+
+def test_a_rollouts_finite_part_ends_before_its_first_sample_with_a_non_finite_column():
+    """Up to the last sample before any column (1-D, or any entry of an (N, n) one) is not finite;
+    the same name, event, options and summary; a finite rollout whole; its columns as attributes."""
+    r = _rollout(t=[0.0, 0.1, 0.2, 0.3], x=[1.0, 2.0, 3.0, np.nan], q=[[0, 0], [0, 0], [0, np.inf], [0, 0]],
+                 stepped=[False, True, False, False])
+    r.summary = {"steps": 1}
+    part = r.finite_part()
+    assert part.t.tolist() == [0.0, 0.1] and part.q.shape == (2, 2) and part.x.tolist() == [1.0, 2.0]
+    assert (part.name, part.event, part.options, part.summary) == (r.name, r.event, r.options, r.summary)
+    assert part.steps == 1 and part.step_times.tolist() == [0.1]
+    whole = _rollout(t=[0.0, 0.1], x=[1.0, 2.0], stepped=[False, False]).finite_part()
+    assert whole.t.tolist() == [0.0, 0.1] and whole.steps == 0 and whole.step_times.tolist() == []
+    assert _rollout(t=[np.nan, 0.1], x=[1.0, 2.0]).finite_part().t.tolist() == []
+    assert _rollout(t=[0.0]).steps == 0  # a record without landings (the point mass) walks no steps
+
+
+def test_a_rollout_names_the_columns_it_has_when_asked_for_another():
+    r = _rollout(t=[0.0], x=[1.0])
+    with pytest.raises(AttributeError) as error:
+        r.zmp
+    assert str(error.value) == "rollout of articulated has no 'zmp'; columns: t, x"
+    assert r.summary == {} and r.x.tolist() == [1.0]
+    with pytest.raises(AttributeError, match="rollout of None has no 'x'; columns: $"):
+        walk.Rollout.__new__(walk.Rollout).x  # not yet initialised (a copy, an unpickling): no recursion
