@@ -189,3 +189,43 @@ def test_a_rollout_names_the_columns_it_has_when_asked_for_another():
     assert r.summary == {} and r.x.tolist() == [1.0]
     with pytest.raises(AttributeError, match="rollout of None has no 'x'; columns: $"):
         walk.Rollout.__new__(walk.Rollout).x  # not yet initialised (a copy, an unpickling): no recursion
+
+
+@pytest.mark.parametrize("name, options, says", [
+    ("articulated", dict(x0=0.5), "options 'x0', 'y0': no stance from 'q_guess' (0.5, -0.5) puts the trunk at "
+                                  "(0.5, 0.24): out of the reach of the leg with m=1.54, l=0.138, g=9.81, or q_guess is singular"),
+    ("articulated", dict(y0=0.2, y_ref=0.3), "option 'y_ref' = 0.3 m: the leg cannot hold the trunk that high above the "
+                                             "ankle with m=1.54, l=0.138, g=9.81 (out of its reach)"),
+    ("prismatic", dict(y_ref=0.5), "options 'x0', 'y0': the trunk at (0, 0.5) needs l = 0.5, outside its range [0.2, 0.4]"),
+    ("prismatic", dict(y0=0.3, y_ref=0.45), "option 'y_ref': the trunk at (0, 0.45) needs l = 0.45, outside its range "
+                                            "[0.2, 0.4]"),
+])
+def test_a_start_the_leg_cannot_take_or_hold_is_named(name, options, says):
+    with pytest.raises(ValueError) as error:
+        runtime.simulate(name, **options)
+    assert str(error.value) == says
+
+
+class _Halving:
+    """trunk(q) = q with its Jacobian given as 2 I: each Newton step halves the error, so where the
+    solve stops is seen iterate by iterate."""
+
+    parameter_text = "k=1"
+    limits = {"a": (-np.inf, np.inf), "b": (-np.inf, np.inf)}
+
+    def trunk(self, q):
+        return np.asarray(q, float)
+
+    def trunk_jacobian(self, q):
+        return 2 * np.eye(2).ravel()
+
+
+def test_the_start_is_solved_to_a_tenth_of_the_rollouts_tolerance_and_no_further():
+    """initial_state's stance stops at the first iterate within newton_tolerance / 10: its trunk
+    error 0.95e-13 (halved 30 times from the guess), not the 6.1e-12 of a tolerance 10 times
+    larger nor the 4.75e-14 of one a tenth tighter; dq from the Jacobian at the stance."""
+    e0 = 0.95e-13 * 2 ** 30
+    opts = dict(x0=e0 / 2, y0=0.2 + e0 / 2, y_ref=0.2 + e0 / 2, vx0=0.1, vy0=-0.3, q_guess=(0.0, 0.2))
+    q, dq = walk.initial_state(_Halving(), opts, {"newton_tolerance": 1e-12, "newton_iterations": 60})
+    err = np.abs(q - [opts["x0"], opts["y0"]]).sum()
+    assert 0.9e-13 < err < 1e-13 and dq.tolist() == [0.05, -0.15]
