@@ -229,3 +229,30 @@ def test_the_start_is_solved_to_a_tenth_of_the_rollouts_tolerance_and_no_further
     q, dq = walk.initial_state(_Halving(), opts, {"newton_tolerance": 1e-12, "newton_iterations": 60})
     err = np.abs(q - [opts["x0"], opts["y0"]]).sum()
     assert 0.9e-13 < err < 1e-13 and dq.tolist() == [0.05, -0.15]
+
+
+def test_simulate_walks_the_articulated_leg_by_default_and_says_a_biped_start_it_cannot_take():
+    assert walk.simulate(steps=1).name == "articulated"
+    with pytest.raises(ValueError) as error:
+        walk.simulate("articulated_biped", x0=0.01, y0=0.5)
+    assert str(error.value) == ("options 'x0', 'y0', 'q_guess': unreachable: no posture from q_guess (0.5, -0.5, -0.5, "
+                                "0.5) puts the trunk at (0.01, 0.5) with the swing foot a step behind")
+
+
+def test_a_rollout_takes_ctrl_c_only_in_the_main_thread_and_reports_its_own_wall_time(monkeypatch):
+    """The compiled loop polls for Ctrl-C only where Python takes signals, the main thread (a
+    sweep's worker threads finish their rollout); the summary's wall time is the loop's, within
+    the call's."""
+    import threading
+    import time
+
+    flags, rollout = [], walk._zmpkit.rollout
+    monkeypatch.setattr(walk._zmpkit, "rollout", lambda *a: flags.append(a[-1]) or rollout(*a))
+    start = time.perf_counter()
+    r = walk.simulate("articulated", steps=1)
+    elapsed = time.perf_counter() - start
+    worker = threading.Thread(target=walk.simulate, args=("articulated",), kwargs={"steps": 1})
+    worker.start()
+    worker.join()
+    assert flags == [True, False]
+    assert 0 < r.summary["wall_time"] < elapsed
