@@ -324,19 +324,20 @@ def summarize_walk(r, wall):
     first step, the ZMP's range against the sole, the time saturated, the event, the wall time."""
     o = r.options
     idx = np.flatnonzero(r.stepped)
-    if len(idx) >= 2:
-        a, b = idx[max(0, len(idx) - 11)], idx[-1]
-        speed = (r.x[b] - r.x[a]) / (r.t[b] - r.t[a])
-    else:
-        a, b = 0, 0
+    if len(idx) >= 2:  # between the landings of the last (up to) 10 steps
+        span = idx[-min(len(idx), 11):]
+        speed = (r.x[span[-1]] - r.x[span[0]]) / (r.t[span[-1]] - r.t[span[0]])
+        speed_steps = len(span) - 1
+    else:  # over the whole run (speed_steps 0 says so)
         speed = (r.x[-1] - r.x[0]) / max(r.t[-1] - r.t[0], 1e-12)
-    after = slice(idx[0], None) if len(idx) else slice(0, None)
+        speed_steps = 0
+    y = r.y[idx[0]:] if len(idx) else r.y  # after the first landing
     return {
         "steps": r.steps,
         "mean_speed": float(speed),
-        "speed_steps": int(np.sum(r.stepped[a:b + 1]) - 1) if len(idx) >= 2 else 0,  # 0: over the whole run
+        "speed_steps": speed_steps,
         "v_ref": o["v_ref"],
-        "rms_height_error": float(np.sqrt(np.mean((r.y[after] - o["y_ref"]) ** 2))),
+        "rms_height_error": float(np.sqrt(np.mean((y - o["y_ref"]) ** 2))),
         "delta_min": float(r.delta.min()),
         "delta_max": float(r.delta.max()),
         "heel": o["heel"],

@@ -132,3 +132,42 @@ def test_a_point_mass_summary_names_the_event_that_ended_the_run():
                                                       "law": "eq14", "event": "not_finite", "wall_time": 0.5}
     r.event = None
     assert walk.summarize_point_mass(r, wall=0.5)["event"] is None
+
+
+def _walk_record(t, x, landings, y=None):
+    n = len(t)
+    stepped = np.zeros(n, bool)
+    stepped[list(landings)] = True
+    y = np.full(n, 0.2) if y is None else np.asarray(y, float)
+    columns = dict(t=np.asarray(t, float), x=np.asarray(x, float), y=y, stepped=stepped,
+                   delta=np.linspace(-0.01, 0.02, n), delta_saturated=np.arange(n) % 4 == 0)
+    return walk.Rollout("articulated", columns, None, dict(v_ref=0.2, y_ref=0.19, heel=-0.03, toe=0.05))
+
+
+@pytest.mark.parametrize("landings, speed, speed_steps, rms_from", [
+    ((), 2.0, 0, 0),  # no landing: over the whole run, the height error too
+    ((3,), 2.0, 0, 3),  # one: still the whole run's speed; the height error from the landing on
+    ((2, 5), 3.0, 1, 2),  # two: between them, one step
+    (tuple(range(1, 14)), 2.5, 10, 1),  # thirteen: the last 10 steps, from the 3rd landing to the 13th
+])
+def test_a_walks_speed_is_over_its_last_10_steps_or_its_whole_run(landings, speed, speed_steps, rms_from):
+    """By hand, on a record made to tell the spans apart: x = 2 t except x = 3 t from t = 0.2 s on
+    to the 2nd landing (0.5 s) in the two-landing walk, or 2.5 t over the last ten of thirteen."""
+    t = np.arange(16) * 0.1
+    x = 2 * t
+    if len(landings) == 2:
+        x[2:6] = 3 * t[2:6]
+    if len(landings) == 13:
+        x[3:14] = 2.5 * t[3:14] + 1
+    y = 0.19 + 0.001 * np.arange(16)
+    s = walk.summarize_walk(_walk_record(t, x, landings, y), 0.5)
+    assert s["mean_speed"] == pytest.approx(speed, rel=1e-12) and s["speed_steps"] == speed_steps
+    assert s["rms_height_error"] == pytest.approx(np.sqrt(np.mean((y[rms_from:] - 0.19) ** 2)), rel=1e-12)
+    assert s["steps"] == len(landings) and s["wall_time"] == 0.5
+
+
+def test_a_walk_of_one_sample_has_no_speed_and_a_short_one_its_own():
+    s = walk.summarize_walk(_walk_record([0.0], [0.3], ()), 0.1)
+    assert s["mean_speed"] == 0.0 and s["speed_steps"] == 0 and s["time_saturated"] == 1.0
+    s = walk.summarize_walk(_walk_record([0.0, 0.1, 0.2], [0.0, 0.2, 0.4], ()), 0.1)  # under a second
+    assert s["mean_speed"] == pytest.approx(2.0, rel=1e-12)
