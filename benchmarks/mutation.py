@@ -4,7 +4,7 @@ mutants of the Jinja templates that render the C (benchmarks/template_mutants.to
     pip install -e ".[dev,mutation]"
     python benchmarks/mutation.py                          # everything (about 10 h on two cores)
     python benchmarks/mutation.py --python --resume        # go on with the python mutants not run yet
-    python benchmarks/mutation.py --survivors              # survivors and untested again (new tests)
+    python benchmarks/mutation.py --survivors              # survivors and untested again (new tests), not the listed equivalents
     python benchmarks/mutation.py --report                 # the score so far, running nothing
 
     python benchmarks/mutation.py --python 'zmpkit.runtime.walk.*' 'zmpkit.derive.trig.*'
@@ -225,6 +225,17 @@ def equivalents(text):
 def is_equivalent(mutant, listed, hashes):
     """``mutant`` is listed, for its function's source as it is (``hashes``: {function: hash})."""
     return mutant in listed and listed[mutant] == hashes.get(function_of(mutant))
+
+
+def survivors(ledger, equivalent_file):
+    """(the names of the ledger's mutants that survived or had no test, sorted; how many more survived
+    but are listed as equivalent for their function's source as the ledger has it: run again, they
+    would only survive again, each at the cost of all its tests)."""
+    listed = equivalents(equivalent_file.read_text() if equivalent_file.is_file() else "")
+    hashes = {function: entry["hash"] for function, entry in ledger["functions"].items()}
+    again = [n for n, status in ledger_results(ledger).items() if status in ("survived", "no tests")]
+    kept = sorted(n for n in again if not is_equivalent(n, listed, hashes))
+    return kept, len(again) - len(kept)
 
 
 def function_of(mutant):
@@ -590,7 +601,7 @@ def main(argv=None):
     parser.add_argument("--survivors", action="store_true",
                         help="run again, by name, every python mutant that survived or had no test in "
                              "benchmarks/mutation_results.json (mutmut runs a mutant once and keeps its result: a "
-                             "test written since is not run on it)")
+                             "test written since is not run on it), but those listed as equivalent")
     parser.add_argument("--report", action="store_true",
                         help="run nothing: the score of the python mutants run so far (benchmarks/mutation_results.json)")
     parser.add_argument("--test-timeout", type=float, default=900, help="seconds for a template mutant's tests")
@@ -599,10 +610,10 @@ def main(argv=None):
         if given and not load_ledger()["functions"]:
             raise SystemExit(f"error: {flag}: {LEDGER.relative_to(ROOT)} records no mutmut run to read")
     if args.survivors:
-        args.python = sorted(n for n, status in ledger_results(load_ledger()).items()
-                             if status in ("survived", "no tests"))
+        args.python, skipped = survivors(load_ledger(), Path(args.equivalent))
         args.resume = True
-        print(f"mutmut: the {len(args.python)} survivors and mutants without a test again", flush=True)
+        print(f"mutmut: the {len(args.python)} survivors and mutants without a test again (not the {skipped} "
+              "listed as equivalent)", flush=True)
         if not args.python:
             return 0
     if args.report:

@@ -205,3 +205,18 @@ def test_the_probe_runs_each_mutant_of_a_stage_against_the_tests_given_in_a_fres
     tests.write_text("def test_fails():\n    assert False\n")
     with pytest.raises(SystemExit, match=r"do not pass unmutated \(pytest exit 1\)"):
         mutation_probe.probe(stage, [f"{LEG}.*"], [str(tests)], preload=())
+
+
+def test_survivors_are_run_again_but_those_listed_equivalent_for_their_source(tmp_path):
+    """--survivors: every survivor and mutant without a test, not one listed as equivalent against
+    its function's source as the ledger has it (it would survive again at the cost of all its
+    tests); a row read against another source does not count."""
+    ledger = _ledger()
+    ledger["functions"] = {f"{LEG}.x_a": {"hash": "a" * 12, "exit": {"1": 0, "2": 1, "3": 0, "4": 33}},
+                           f"{LEG}.x_b": {"hash": "b" * 12, "exit": {"1": 0}}}
+    listed = tmp_path / "MUTATION.md"
+    listed.write_text(f"| `{LEG}.x_a__mutmut_3` | equivalent | `{'a' * 12}` | why |\n"
+                      f"| `{LEG}.x_b__mutmut_1` | equivalent | `{'0' * 12}` | read against another source |\n")
+    assert mutation.survivors(ledger, listed) == ([f"{LEG}.x_a__mutmut_1", f"{LEG}.x_a__mutmut_4",
+                                                   f"{LEG}.x_b__mutmut_1"], 1)
+    assert mutation.survivors(ledger, tmp_path / "none.md")[1] == 0
