@@ -227,7 +227,7 @@ def is_equivalent(mutant, listed, hashes):
     return mutant in listed and listed[mutant] == hashes.get(function_of(mutant))
 
 
-def survivors(ledger, equivalent_file):
+def to_run_again(ledger, equivalent_file):
     """(the names of the ledger's mutants that survived or had no test, sorted; how many more survived
     but are listed as equivalent for their function's source as the ledger has it: run again, they
     would only survive again, each at the cost of all its tests)."""
@@ -610,7 +610,7 @@ def main(argv=None):
         if given and not load_ledger()["functions"]:
             raise SystemExit(f"error: {flag}: {LEDGER.relative_to(ROOT)} records no mutmut run to read")
     if args.survivors:
-        args.python, skipped = survivors(load_ledger(), Path(args.equivalent))
+        args.python, skipped = to_run_again(load_ledger(), Path(args.equivalent))
         args.resume = True
         print(f"mutmut: the {len(args.python)} survivors and mutants without a test again (not the {skipped} "
               "listed as equivalent)", flush=True)

@@ -217,6 +217,6 @@ def test_survivors_are_run_again_but_those_listed_equivalent_for_their_source(tm
     listed = tmp_path / "MUTATION.md"
     listed.write_text(f"| `{LEG}.x_a__mutmut_3` | equivalent | `{'a' * 12}` | why |\n"
                       f"| `{LEG}.x_b__mutmut_1` | equivalent | `{'0' * 12}` | read against another source |\n")
-    assert mutation.survivors(ledger, listed) == ([f"{LEG}.x_a__mutmut_1", f"{LEG}.x_a__mutmut_4",
+    assert mutation.to_run_again(ledger, listed) == ([f"{LEG}.x_a__mutmut_1", f"{LEG}.x_a__mutmut_4",
                                                    f"{LEG}.x_b__mutmut_1"], 1)
-    assert mutation.survivors(ledger, tmp_path / "none.md")[1] == 0
+    assert mutation.to_run_again(ledger, tmp_path / "none.md")[1] == 0
