@@ -55,6 +55,13 @@ LEG_CASES = [
     (dict(coordinates=(Coordinate(a, "deg"), Coordinate(b, "rad"))), "test_leg: coordinate a has unit 'deg'; a coordinate is an angle in 'rad' or a length in 'm'"),
     (dict(coordinates=(Coordinate(a, "rad"), Coordinate(b, "m"))),
      r"test_leg: sin\(b\) takes the sin/cos of coordinate\(s\) \['b'\], declared as lengths"),
+    (dict(coordinates=(Coordinate(a, "rad"), Coordinate(b, "m")), trunk=(l * sp.sin(a) + b, l * sp.cos(a) + l * sp.cos(b))),
+     r"^test_leg: cos\(b\) takes the sin/cos of coordinate\(s\) \['b'\], declared as lengths; declare an angle with "
+     r"unit 'rad'$"),
+    (dict(coordinates=(Coordinate(a, "rad"), Coordinate(b, "m")), trunk=(l * sp.sin(a) + b, l * sp.cos(a) + l * sp.tan(b))),
+     r"^test_leg: tan\(b\) takes the sin/cos of coordinate\(s\) \['b'\], declared as lengths"),
+    (dict(coordinates=(Coordinate(a, "rad", limits=(0.5, 0.5)), Coordinate(b, "rad"))),
+     r"test_leg: coordinate a limits must be \(low, high\) with low < high, got \(0.5, 0.5\)"),
     (dict(coordinates=(Coordinate(a, "rad", limits=(1.0, 0.0)), Coordinate(b, "rad"))),
      r"test_leg: coordinate a limits must be \(low, high\) with low < high, got \(1.0, 0.0\)"),
     (dict(coordinates=(Coordinate(a, "rad"), Coordinate(b, "rad", sample=(0.5,)))),
