@@ -47,6 +47,7 @@ LEG_CASES = [
     (dict(trunk=(TWO_LINKS[0], z * sp.cos(b))), r"test_leg: trunk y uses undeclared symbol\(s\) \['z'\]"),
     (dict(joints=((l,),)), r"test_leg: joint 0 must be a point \(x, y\)"),
     (dict(joints=((z, l),)), r"test_leg: joint 0 uses undeclared symbol\(s\) \['z'\]"),
+    (dict(joints=(("l*sin(a)", l),)), r"^test_leg: joint 0 must be a sympy expression of the coordinates, got 'l\*sin\(a\)'$"),
     (dict(ankle_height=a), r"test_leg: ankle_height uses undeclared symbol\(s\) \['a'\]"),
     (dict(trunk=(l * sp.sin(a), l * sp.cos(a))), r"test_leg: coordinate\(s\) \['b'\] do not appear"),
     (dict(trunk=(l * sp.sin(a + b), l * sp.cos(a + b))), "test_leg: the trunk kinematics have a singular Jacobian"),

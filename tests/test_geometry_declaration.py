@@ -25,6 +25,15 @@ def test_valid_declaration_derives():
     assert leg.zmp_constraint.shape == (1, 2)
 
 
+def test_a_leg_without_bodies_carries_its_mass_at_the_trunk_as_a_body_named_trunk():
+    """The paper's massless legs: the one body is the trunk, a point mass where the trunk is (the
+    MuJoCo chain and the manifest name it so); forces named tau1, tau2 unless declared."""
+    geometry = declare()
+    (body,) = geometry.bodies
+    assert (body.name, body.mass, body.position) == ("trunk", m, tuple(geometry.trunk))
+    assert [c.force for c in geometry.coordinates] == ["tau1", "tau2"]
+
+
 def test_missing_coordinate():
     with pytest.raises(GeometryError, match=r"coordinate\(s\) \['b'\] do not appear"):
         declare(trunk=(l * sp.sin(a), l * sp.cos(a)))
