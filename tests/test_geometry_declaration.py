@@ -157,3 +157,16 @@ def test_a_trig_function_of_a_parameter_derives():
                              trunk=(l * (sp.sin(a) + sp.cos(phi) * sp.sin(b)), l * (sp.cos(a) + sp.cos(b)))))
     tau = leg.input_map.xreplace({leg.u: 1})
     assert leg.ring.is_zero(leg.zmp.xreplace(dict(zip(leg.torques, tau))) - leg.delta)
+
+
+@pytest.mark.parametrize("unit, bound", [("kg", "positive"), ("m", "positive"), ("m/s^2", "positive"),
+                                         ("kg m^2", "positive"), ("rad", ""), ("N m/rad", "")])
+def test_a_parameter_of_a_mass_length_inertia_or_gravity_is_positive_unless_declared_otherwise(unit, bound):
+    """A parameter's bound defaults by its unit (a mass, length, inertia or gravity must be positive;
+    anything else, an offset angle or a stiffness, is unbounded); a declared one is kept; any other
+    is refused naming the parameter."""
+    assert Parameter(m, unit, 1.0).bound == bound
+    assert Parameter(m, unit, 1.0, bound="nonnegative").bound == "nonnegative"
+    with pytest.raises(GeometryError) as error:
+        Parameter(m, unit, 1.0, bound="small")
+    assert str(error.value) == "parameter m: bound must be 'positive', 'nonnegative' or '', got 'small'"
