@@ -112,6 +112,13 @@ BIPED_CASES = [
     (dict(swing=BIPED.swing + (Coordinate(TH[4], "rad"),)),
      "articulated_biped: the swing chain places the swing foot .* needs 2 coordinates, got 3"),
     (dict(trunk=(BIPED.trunk[0] + z, BIPED.trunk[1])), r"articulated_biped: trunk x uses undeclared symbol\(s\) \['z'\]"),
+    (dict(trunk=(BIPED.trunk[0], BIPED.trunk[1] + z)), r"^articulated_biped: trunk y uses undeclared symbol\(s\) \['z'\]$"),
+    (dict(swing_foot=(BIPED.swing_foot[0] + z, BIPED.swing_foot[1])),
+     r"^articulated_biped: swing_foot x uses undeclared symbol\(s\) \['z'\]$"),
+    (dict(swing_foot=(BIPED.swing_foot[0], BIPED.swing_foot[1] + z)),
+     r"^articulated_biped: swing_foot y uses undeclared symbol\(s\) \['z'\]$"),
+    (dict(bodies=BIPED.bodies + (Body("bag", BIPED.parameters[0].symbol, (z, 0)),)),
+     r"^articulated_biped: body bag x uses undeclared symbol\(s\) \['z'\]$"),
     (dict(gravity=M), "articulated_biped: gravity M is not one of the parameters"),
     (dict(leg_masses=(M,)), "articulated_biped: leg_masses M is not one of the parameters"),
 ]
