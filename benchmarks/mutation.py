@@ -114,6 +114,42 @@ def stage_python(fresh, tests=None):
     return stage
 
 
+def _selection_fingerprint(selection):
+    """mutmut's own fingerprint of a test selection (its Config.config_fingerprint, which reads only
+    these fields)."""
+    from types import SimpleNamespace
+
+    from mutmut.configuration import Config
+    fields = SimpleNamespace(pytest_add_cli_args=[], pytest_add_cli_args_test_selection=list(selection),
+                             timeout_multiplier=0.0, timeout_constant=0.0, type_check_command=[])
+    return Config.config_fingerprint(fields)["test_selection"]
+
+
+def keep_results_for_added_tests(stage, fingerprint=_selection_fingerprint):
+    """Test files appended to [tool.mutmut]'s selection keep the stage's results. mutmut 3.8.1 drops
+    every result when the selection's fingerprint changes, though a test added can only kill more
+    (the survivors are run again with --survivors). Where the selection the stage's stats were
+    collected with is a prefix of the new one, their fingerprint is set to the new one's, and mutmut
+    collects the stats of the new tests alone, as it does for a test added to a listed file. Returns
+    how many files were added (0 when none, or when the change is not only an addition at the end:
+    mutmut then starts over, as it would)."""
+    path = stage / "mutants" / "mutmut-stats.json"
+    if not path.is_file():
+        return 0
+    stats = json.loads(path.read_text())
+    old = stats.get("config_fingerprint", {}).get("test_selection")
+    selection = tomllib.loads((stage / "pyproject.toml").read_text())["tool"]["mutmut"][
+        "pytest_add_cli_args_test_selection"]
+    if old is None or old == fingerprint(selection):
+        return 0
+    for k in range(len(selection)):
+        if fingerprint(selection[:k]) == old:
+            stats["config_fingerprint"]["test_selection"] = fingerprint(selection)
+            path.write_text(json.dumps(stats, indent=4))
+            return len(selection) - k
+    return 0
+
+
 def _refresh(source, dest, files=lambda rel: True):
     """Copy the tree ``source`` to ``dest``, writing only the files that differ (an unchanged file
     keeps its time, so mutmut keeps its mutants and their results) and removing the files that
@@ -411,6 +447,10 @@ def run_python(patterns, max_children, fresh, tests, fraction=None, seed_=0, plu
     start_over = fresh and not patterns and fraction is None  # a fresh full run: a new ledger
     ledger = empty_ledger() if start_over else load_ledger()
     stage = stage_python(fresh, tests)
+    added = keep_results_for_added_tests(stage)
+    if added:
+        print(f"mutmut: {added} test file(s) appended to the selection: the stage's results are kept, "
+              "and mutmut maps the new tests alone", flush=True)
     start = time.perf_counter()
     if fraction is not None or not fresh:
         names = generated_mutants(stage, max_children)

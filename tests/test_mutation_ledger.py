@@ -220,3 +220,37 @@ def test_survivors_are_run_again_but_those_listed_equivalent_for_their_source(tm
     assert mutation.to_run_again(ledger, listed) == ([f"{LEG}.x_a__mutmut_1", f"{LEG}.x_a__mutmut_4",
                                                    f"{LEG}.x_b__mutmut_1"], 1)
     assert mutation.to_run_again(ledger, tmp_path / "none.md")[1] == 0
+
+
+def test_test_files_appended_to_the_selection_keep_the_stages_results(tmp_path):
+    """mutmut drops every result when [tool.mutmut]'s test selection changes; an addition at the end
+    (which can only kill more) keeps them: the stats' fingerprint is set to the new selection's, so
+    mutmut maps the new tests alone. Any other change, or none, is left to mutmut. (A stand-in for
+    mutmut's fingerprint: the harness asks mutmut's own Config, which the dev extra does not hold.)"""
+    stage = tmp_path / "stage"
+    (stage / "mutants").mkdir(parents=True)
+
+    def fingerprint(selection):
+        return "|".join(selection)
+
+    def stage_with(old, new):
+        (stage / "pyproject.toml").write_text("[tool.mutmut]\npytest_add_cli_args_test_selection = " +
+                                              json.dumps(new) + "\n")
+        (stage / "mutants" / "mutmut-stats.json").write_text(json.dumps(
+            {"config_fingerprint": {"test_selection": fingerprint(old), "timeout": "t"}, "duration_by_test": {"x": 1.0}}))
+
+    def recorded():
+        return json.loads((stage / "mutants" / "mutmut-stats.json").read_text())
+
+    stage_with(["tests/a.py", "tests/b.py"], ["tests/a.py", "tests/b.py", "tests/c.py", "tests/d.py"])
+    assert mutation.keep_results_for_added_tests(stage, fingerprint) == 2
+    assert recorded() == {"config_fingerprint": {"test_selection": "tests/a.py|tests/b.py|tests/c.py|tests/d.py",
+                                                 "timeout": "t"}, "duration_by_test": {"x": 1.0}}
+    for old, new in ((["tests/a.py", "tests/b.py"], ["tests/a.py"]),  # a removal: mutmut starts over
+                     (["tests/a.py", "tests/b.py"], ["tests/c.py", "tests/a.py", "tests/b.py"]),  # not at the end
+                     (["tests/a.py"], ["tests/a.py"])):  # no change
+        stage_with(old, new)
+        assert mutation.keep_results_for_added_tests(stage, fingerprint) == 0
+        assert recorded()["config_fingerprint"]["test_selection"] == fingerprint(old)
+    (stage / "mutants" / "mutmut-stats.json").unlink()
+    assert mutation.keep_results_for_added_tests(stage, fingerprint) == 0  # a new stage: nothing to keep
