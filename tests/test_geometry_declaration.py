@@ -170,3 +170,18 @@ def test_a_parameter_of_a_mass_length_inertia_or_gravity_is_positive_unless_decl
     with pytest.raises(GeometryError) as error:
         Parameter(m, unit, 1.0, bound="small")
     assert str(error.value) == "parameter m: bound must be 'positive', 'nonnegative' or '', got 'small'"
+
+
+def test_a_bipeds_forces_are_tau1_to_taun_over_stance_then_swing_unless_named():
+    """As a leg's: a coordinate declared without a force has tau<k>, k counting the stance chain's
+    coordinates first and then the swing chain's; a named force is kept."""
+    import dataclasses
+
+    from zmpkit.derive.models.articulated_biped import GEOMETRY as BIPED
+    unnamed = [dataclasses.replace(c, force=None) for c in BIPED.coordinates]
+    n = len(BIPED.stance)
+    biped = dataclasses.replace(BIPED, stance=tuple(unnamed[:n]), swing=tuple(unnamed[n:]))
+    assert [c.force for c in biped.coordinates] == [f"tau{k + 1}" for k in range(len(unnamed))]
+    named = dataclasses.replace(BIPED, stance=tuple(unnamed[:n]),
+                                swing=(dataclasses.replace(unnamed[n], force="hip"), *unnamed[n + 1:]))
+    assert [c.force for c in named.coordinates] == ["tau1", "tau2", "hip"] + [f"tau{k + 1}" for k in range(n + 1, len(unnamed))]
