@@ -443,6 +443,8 @@ def test_a_gaitless_model_defaults_its_gaits_options_to_nan_and_its_defaults_fun
         packed = [v for o in entry["rollout"]["options"] for v in values.get(o["name"], ())]  # the C's opt vector
         expected = sum(map(math.isnan, packed)) if early else 0
         assert opt0.count("ZK_C(NAN)") == expected and (expected > 0) is early
+        written = re.findall(r"ZK_C\(([^)]*)\)", opt0)  # every other default as its shortest exact literal
+        assert [float(w) for w in written if w != "NAN"] and written[0] == repr(full["dt"][0]) == "0.001"
     w = layouts.Option("w", "a weight per parameter", kind="vector", default=0.5, size="n_p")
     monkeypatch.setitem(layouts.KINDS, "leg", dict(layouts.KINDS["leg"], options=(*options.values(), w)))
     assert generate.default_options("leg", shipped)["w"] == [0.5] * len(shipped["parameters"]) == [0.5] * 3
