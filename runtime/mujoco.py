@@ -12,8 +12,8 @@ The MJCF model, planar in MuJoCo's x-z plane (zmpkit's y is MuJoCo's z):
   planar joints ``foot_x``, ``foot_z``, ``foot_pitch``) so that MuJoCo measures whether it holds;
 - two bodies per segment k of the chain, ``link{k}`` at its start and ``end{k}`` at its end: a hinge
   about y where a segment's relative angle varies, a slide along the link where its length does,
-  each driven by a motor (``ctrl`` = the joint force), and a capsule between them to see (it
-  collides with nothing);
+  each driven by a motor (``ctrl`` = the joint force), and, where the length is fixed, a capsule
+  between them to see (it collides with nothing);
 - each declared body with mass is merged into the inertia of the link that carries it; a body at a
   fixed share of a telescopic segment (the prismatic biped's mid-leg masses) rides a slide of its
   own, held at that share of the segment's slide by an equality constraint (``couplings``, derived);
