@@ -207,10 +207,15 @@ def test_the_probe_runs_each_mutant_of_a_stage_against_the_tests_given_in_a_fres
         mutation_probe.probe(stage, [f"{LEG}.*"], [str(tests)], preload=())
 
 
-def test_survivors_are_run_again_but_those_listed_equivalent_for_their_source(tmp_path):
+def test_survivors_are_run_again_but_those_listed_equivalent_for_their_source(tmp_path, monkeypatch):
     """--survivors: every survivor and mutant without a test, not one listed as equivalent against
     its function's source as the ledger has it (it would survive again at the cost of all its
-    tests); a row read against another source does not count."""
+    tests); a row read against another source does not count. (mutmut's names of the exit codes
+    stood in: the dev extra does not hold mutmut.)"""
+    words = {0: "survived", 1: "killed", 33: "no tests"}
+    monkeypatch.setattr(mutation, "ledger_results", lambda ledger: {
+        f"{function}__mutmut_{n}": words[code] for function, entry in ledger["functions"].items()
+        for n, code in entry["exit"].items()})
     ledger = _ledger()
     ledger["functions"] = {f"{LEG}.x_a": {"hash": "a" * 12, "exit": {"1": 0, "2": 1, "3": 0, "4": 33}},
                            f"{LEG}.x_b": {"hash": "b" * 12, "exit": {"1": 0}}}
