@@ -140,11 +140,12 @@ def keep_results_for_added_tests(stage, fingerprint=_selection_fingerprint):
     old = stats.get("config_fingerprint", {}).get("test_selection")
     selection = tomllib.loads((stage / "pyproject.toml").read_text())["tool"]["mutmut"][
         "pytest_add_cli_args_test_selection"]
-    if old is None or old == fingerprint(selection):
+    new = fingerprint(selection)
+    if old is None or old == new:
         return 0
     for k in range(len(selection)):
         if fingerprint(selection[:k]) == old:
-            stats["config_fingerprint"]["test_selection"] = fingerprint(selection)
+            stats["config_fingerprint"]["test_selection"] = new
             path.write_text(json.dumps(stats, indent=4))
             return len(selection) - k
     return 0

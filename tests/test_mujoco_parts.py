@@ -17,6 +17,7 @@ from zmpkit import runtime  # noqa: E402
 from zmpkit.runtime import mujoco as zm  # noqa: E402
 
 G = 9.81
+EXPORTED = ["articulated", "prismatic", "articulated_biped", "prismatic_biped"]
 BLOCK = """<mujoco>
   <option timestep="0.001" gravity="0 0 -9.81" noslip_iterations="10"/>
   <worldbody>
@@ -86,17 +87,22 @@ def test_contact_pressure_reads_the_force_on_its_geom_when_it_is_contacts_geom1(
     assert math.isnan(cop) and abs(fz) < 1e-6
 
 
-@pytest.mark.parametrize("name", ["articulated", "prismatic", "articulated_biped", "prismatic_biped"])
+def _posture(name, rng):
+    """A random (q, dq) of model ``name``: each coordinate 0.05 to 0.1 above its lower limit (-0.5
+    where it has none), each rate within +-1."""
+    low = np.array([c["limits"][0] if c["limits"] else -0.5 for c in runtime.manifest()["models"][name]["coordinates"]])
+    return low + rng.uniform(0.05, 0.1, len(low)), rng.uniform(-1, 1, len(low))
+
+
+@pytest.mark.parametrize("name", EXPORTED)
 def test_a_state_written_to_mujoco_reads_back_whatever_was_there_before(name):
     """set_state over a MuJoCo state left anywhere puts the stance foot at the origin and the chain at
     (q, dq) (a biped's swing foot level and at rest); read_state gives (q, dq) back from a guess
     0.2 off (within 1e-12), whether or not it is handed joints()'s addresses."""
     mj, data, leg = zm.compile_model(name, heel=-0.03, toe=0.05)
     rng = np.random.default_rng(3)
-    n = len(leg.coordinates)
-    low = np.array([c["limits"][0] if c["limits"] else -0.5 for c in runtime.manifest()["models"][name]["coordinates"]])
     for _ in range(5):
-        q, dq = low + rng.uniform(0.05, 0.1, n), rng.uniform(-1, 1, n)
+        q, dq = _posture(name, rng)
         data.qpos[:], data.qvel[:] = rng.uniform(-1, 1, mj.nq), rng.uniform(-1, 1, mj.nv)
         zm.set_state(mj, data, leg, q, dq)
         assert np.abs(data.qpos[:3]).max() == 0 and np.abs(data.qvel[:3]).max() == 0
@@ -240,8 +246,6 @@ def test_the_cop_figure_plots_the_cop_against_delta_and_the_sole(tmp_path, monke
     assert tuple(fig.get_size_inches()) == (7, 5) and top.get_shared_x_axes().joined(top, bottom)
 
 
-EXPORTED = ["articulated", "prismatic", "articulated_biped", "prismatic_biped"]
-
 
 def _chain(name):
     return runtime.manifest()["models"][name]["mjcf"]
@@ -284,13 +288,13 @@ def test_the_mjcf_bodies_are_named_by_segment_and_lie_in_the_plane(name):
     assert [mj.body(i).name for i in range(mj.nbody)] == expected
     assert mj.opt.gravity.tolist() == [0.0, 0.0, -leg.parameters.get("g", 9.81)]
     rng = np.random.default_rng(4)
-    low = np.array([c["limits"][0] if c["limits"] else -0.5 for c in runtime.manifest()["models"][name]["coordinates"]])
     capsules = [g for g in range(mj.ngeom) if mj.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE]
     assert len(capsules) == sum(not s["slide"] for s in chain["segments"])
     for _ in range(3):
-        zm.set_state(mj, data, leg, low + rng.uniform(0.05, 0.1, len(low)), rng.uniform(-1, 1, len(low)))
+        zm.set_state(mj, data, leg, *_posture(name, rng))
+        hinges = mj.jnt_type == mujoco.mjtJoint.mjJNT_HINGE
         assert np.abs(data.xpos[:, 1]).max() == 0 and np.abs(data.site_xpos[:, 1]).max() == 0
-        assert np.abs(data.xanchor[:, 1]).max() == 0 and np.abs(np.abs(data.xaxis[mj.jnt_type == 3, 1]) - 1).max() == 0
+        assert np.abs(data.xanchor[:, 1]).max() == 0 and np.abs(np.abs(data.xaxis[hinges, 1]) - 1).max() == 0
         for g in capsules:
             k = int(mj.body(mj.geom_bodyid[g]).name[len("link"):])
             start, end = data.xpos[mj.body(f"link{k}").id], data.xpos[mj.body(f"end{k}").id]
