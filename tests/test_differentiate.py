@@ -67,3 +67,15 @@ def test_sums_products_powers_sin_and_cos_are_differentiated_without_sympy_diff(
     assert derivative(sp.exp(x * y) + sp.sin(y), x) == y * sp.exp(x * y) and calls == [(sp.exp(x * y), x)]
     calls.clear()
     assert derivative(y ** x, x) == diff(y ** x, x) and calls == [(y ** x, x)]
+
+
+def test_a_shared_subexpression_is_differentiated_once(monkeypatch):
+    """The memo (the module's "shared subexpressions differentiated once"): exp(x) appears three
+    times, under sin, under cos and alone, and reaches sympy.diff (it has no rule) once."""
+    from zmpkit.derive import differentiate
+
+    e = sp.sin(sp.exp(x)) + sp.cos(sp.exp(x)) * y + sp.exp(x)
+    calls, diff = [], sp.diff
+    monkeypatch.setattr(differentiate.sp, "diff", lambda *a: calls.append(a) or diff(*a))
+    assert derivative(e, x) == diff(e, x)
+    assert calls == [(sp.exp(x), x)]

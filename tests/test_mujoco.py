@@ -818,3 +818,66 @@ def test_a_law_undefined_at_the_state_ends_the_mujoco_run_as_not_finite(monkeypa
     # at that sample's time, with the 39 samples recorded
     assert r.event == ("not_finite", 39 * r.options["dt"]) and len(r.t) == 39 and np.all(np.isfinite(r.tau))
     assert np.all(np.diff(r.t) > 0)
+
+
+def _at_exactly(value, scale):
+    """The float s nearest value / scale with s * scale == value (the product the walk compares)."""
+    s = value / scale
+    for _ in range(8):
+        if s * scale == value:
+            return s
+        s = np.nextafter(s, np.inf if s * scale < value else -np.inf)
+    raise AssertionError(f"no float s with s * {scale!r} == {value!r}")
+
+
+def test_touchdown_takes_a_phase_and_a_load_reached_not_only_passed(biped_step, monkeypatch):
+    """Support is exchanged at LANDING_PHASE and LANDING_LOAD reached (>=): with either set to the
+    very value it has at the landing sample (the load's share to the last bit of the weight the walk
+    reads off MuJoCo, which is not the parameters' sum to the last bit), the walk lands at that sample
+    as before."""
+    landed = int(np.flatnonzero(biped_step.stepped)[0])  # stepped marks the sample after the touchdown
+    loads, pressure = [], zm.contact_pressure
+
+    def spied(mj, data, geom, *body):
+        out = pressure(mj, data, geom, *body)
+        if not body:
+            loads.append(out[1])
+        return out
+    monkeypatch.setattr(zm, "contact_pressure", spied)
+    zm.simulate("articulated_biped", steps=1)
+    mj = zm.compile_model("articulated_biped")[0]
+    weight = float(mj.body_subtreemass[mj.body("foot").id] * -mj.opt.gravity[2])  # as the walk reads it
+    for what, value in (("LANDING_PHASE", biped_step.phase[landed - 1]),
+                        ("LANDING_LOAD", _at_exactly(loads[landed - 1], weight))):
+        with monkeypatch.context() as m:
+            m.setattr(zm, what, value)
+            r = zm.simulate("articulated_biped", steps=1)
+        assert len(r.t) > landed and r.stepped[landed] and not r.stepped[:landed].any(), what
+
+
+def test_a_swing_sole_touching_with_its_path_at_the_ground_tolerance_is_no_scuff(monkeypatch):
+    """scuff needs the swing foot's path strictly above ground_tolerance: the swing sole touching
+    (1 nN) at sample 500 with the path there exactly at the tolerance goes on; a float above, it
+    ends scuff."""
+    tolerance = zm.walk._kind("articulated_biped")[1]["constants"]["ground_tolerance"]
+    pressure, calls = zm.contact_pressure, []
+
+    def spied(mj, data, geom, *body):
+        out = pressure(mj, data, geom, *body)
+        if geom == mj.geom("swing_sole").id:
+            calls.append(1)
+            if len(calls) == 501:
+                return (out[0], 1e-9, *out[2:])
+        return out
+
+    for height, event in ((tolerance, None), (np.nextafter(tolerance, 1.0), ("scuff", 500 * zm.TIMESTEP))):
+        class AtHeight(zm.Controller):
+            def __call__(self, q, dq, t):
+                out = super().__call__(q, dq, t)
+                return out if t != 500 * zm.TIMESTEP else (*out[:4], np.array([out[4][0], height]))
+        calls.clear()
+        with monkeypatch.context() as m:
+            m.setattr(zm, "contact_pressure", spied)
+            m.setattr(zm, "Controller", AtHeight)
+            r = zm.simulate("articulated_biped", steps=1)
+        assert r.event == event and (len(r.t) == 501) is (event is not None), height

@@ -245,23 +245,24 @@ def test_the_summary_rows_are_the_summarys_figures_in_their_units_and_order():
     labels padded to the longest and its floats to 6 significant digits."""
     from types import SimpleNamespace
 
+    # the millimetres' values such that a scale of 1001 for 1e3 changes their first decimal
     walk_summary = dict(steps=12, mean_speed=0.2001234, speed_steps=10, v_ref=0.2, rms_height_error=1.23456e-4,
-                        delta_min=-0.0123, delta_max=0.0345, heel=-0.03, toe=0.05, time_saturated=0.01234,
+                        delta_min=-0.0554, delta_max=0.0854, heel=-0.0654, toe=0.0954, time_saturated=0.01234,
                         event=None, wall_time=0.0123456)
     rows = cli._summary_rows(SimpleNamespace(name="articulated", summary=walk_summary), True)
     assert list(rows.items()) == [
         ("robot", "articulated"), ("steps walked", 12),
         ("mean speed (last 10 steps) [m/s]", "0.2001 (v_ref 0.2000)"),
         ("RMS height error (after step 1) [mm]", "0.1235"),
-        ("ZMP range [mm]", "-12.3 .. 34.5 (sole -30.0 .. 50.0)"), ("time saturated", "1.2 %"),
+        ("ZMP range [mm]", "-55.4 .. 85.4 (sole -65.4 .. 95.4)"), ("time saturated", "1.2 %"),
         ("event", "none"), ("wall time [ms]", "12.35")]
     biped = dict(walk_summary, steps=0, speed_steps=0, event="fell at t = 0.512 s", controller="mass_aware",
-                 zmp_min=-0.0111, zmp_max=0.0222, zmp_error_max=1.23456e-6, zmp_error_rms=9.87e-8)
+                 zmp_min=-0.0564, zmp_max=0.0844, zmp_error_max=1.23456e-6, zmp_error_rms=9.87e-8)
     rows = cli._summary_rows(SimpleNamespace(name="articulated_biped", summary=biped), True)
     assert list(rows.items())[2:4] == [("mean speed (whole run) [m/s]", "0.2001 (v_ref 0.2000)"),
                                        ("RMS height error (whole run) [mm]", "0.1235")]
     assert list(rows.items())[6:] == [
-        ("controller", "mass_aware"), ("actual ZMP range [mm]", "-11.1 .. 22.2"),
+        ("controller", "mass_aware"), ("actual ZMP range [mm]", "-56.4 .. 84.4"),
         ("ZMP error max |zmp - delta| [mm]", "0.00123"), ("ZMP error RMS [mm]", "9.87e-05"),
         ("event", "fell at t = 0.512 s"), ("wall time [ms]", "12.35")]
     point = dict(law="velocity", final_x=0.123456789, final_vx=0.2, final_y=0.3, event="fell", wall_time=0.001)
@@ -365,3 +366,27 @@ def test_the_derive_tools_get_their_own_arguments_and_regenerate_its_debug(monke
     assert cli.main(["regenerate", "--check", "--debug"]) == 0 and cli.main(["derive", "--debug", "prismatic"]) == 0
     assert got == [("derive", ["articulated", "--latex"]), ("regenerate", ["--check", "--debug"]),
                    ("derive", ["prismatic"])]
+
+
+def test_write_csv_heads_each_column_and_a_wide_one_without_names_by_its_index_from_1(tmp_path, monkeypatch):
+    """--csv from a record made by hand: a 1-D column under its key (a boolean one as 0/1 floats),
+    tau, q and dq under the coordinates' forces and names, any other wide column as key1, key2, ...
+    (no shipped record has one); the file opened with newline="" as the csv module requires (rows
+    end \\r\\n, which a file opened otherwise makes \\r\\r\\n on Windows)."""
+    from types import SimpleNamespace
+
+    opened = []
+
+    def spy(path, mode="r", **kwargs):
+        opened.append((mode, kwargs))
+        return open(path, mode, **kwargs)
+    monkeypatch.setattr(cli, "open", spy, raising=False)
+    columns = {"t": np.array([0.0, 0.5]), "stepped": np.array([False, True]),
+               "tau": np.array([[1.0, 2.0], [3.0, 4.0]]), "q": np.array([[0.1, 0.2], [0.3, 0.4]]),
+               "dq": np.array([[5.0, 6.0], [7.0, 8.0]]), "wide": np.array([[9.0, 10.0, 11.0], [12.0, 13.0, 14.0]])}
+    cli._write_csv(SimpleNamespace(name="articulated", columns=columns), tmp_path / "r.csv")
+    assert opened == [("w", {"newline": ""})]
+    assert (tmp_path / "r.csv").read_bytes().decode().split("\r\n") == [
+        "t,stepped,tau1,tau2,theta1,theta2,dtheta1,dtheta2,wide1,wide2,wide3",
+        "0.0,0.0,1.0,2.0,0.1,0.2,5.0,6.0,9.0,10.0,11.0",
+        "0.5,1.0,3.0,4.0,0.3,0.4,7.0,8.0,12.0,13.0,14.0", ""]
