@@ -51,8 +51,9 @@ def _pytest_exit(stage, mutant, pytest_args):
     return os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1])
 
 
-def probe(stage, patterns, pytest_args, preload=mutation.PRELOADED):
-    """{mutant: "survived" (the tests pass), "killed" or "killed (exit N)"} of the matching mutants."""
+def probe(stage, patterns, pytest_args, preload=mutation.PRELOADED, report=None):
+    """{mutant: "survived" (the tests pass), "killed" or "killed (exit N)"} of the matching mutants;
+    ``report(mutant, status)`` is called as each is decided (a probe can take most of an hour)."""
     names = mutants(stage, patterns)
     if not names:
         raise SystemExit(f"error: no mutant of {stage / 'mutants'} matches {' '.join(patterns)}")
@@ -66,7 +67,15 @@ def probe(stage, patterns, pytest_args, preload=mutation.PRELOADED):
     for name in names:
         code = _pytest_exit(stage, name, pytest_args)
         results[name] = SURVIVED if code == 0 else KILLED if code == 1 else f"{KILLED} (exit {code})"
+        if report is not None:
+            report(name, results[name])
     return results
+
+
+def _print_survivor(name, status):
+    """Each mutant the tests let pass, printed as it is found (flushed: the output is often a file)."""
+    if status == SURVIVED:
+        print(f"survived: {name}", flush=True)
 
 
 def main(argv=None):
@@ -83,10 +92,8 @@ def main(argv=None):
     if not (stage / "mutants").is_dir():
         raise SystemExit(f"error: no stage at {stage}: make one with python benchmarks/mutation.py --python --resume")
     start = time.perf_counter()
-    results = probe(stage, args.patterns, pytest_args)
+    results = probe(stage, args.patterns, pytest_args, report=_print_survivor)
     passed = [name for name, status in results.items() if status == SURVIVED]
-    for name in passed:
-        print(f"survived: {name}")
     print(f"probe: {len(passed)} of {len(results)} mutants pass {' '.join(pytest_args)} "
           f"({time.perf_counter() - start:.0f} s)")
     return 0

@@ -881,3 +881,13 @@ def test_a_swing_sole_touching_with_its_path_at_the_ground_tolerance_is_no_scuff
             m.setattr(zm, "Controller", AtHeight)
             r = zm.simulate("articulated_biped", steps=1)
         assert r.event == event and (len(r.t) == 501) is (event is not None), height
+
+
+def test_a_landing_the_biped_cannot_reroot_to_ends_the_walk_unreachable(biped_step, monkeypatch):
+    """Touchdown with no posture rooted at the new stance foot (_reroot stood in to find none) ends
+    the walk unreachable at the touchdown sample, the samples up to it kept as they were."""
+    landed = int(np.flatnonzero(biped_step.stepped)[0])
+    monkeypatch.setattr(zm, "_reroot", lambda *args: None)
+    r = zm.simulate("articulated_biped", steps=1)
+    assert r.event == ("unreachable", (landed - 1) * zm.TIMESTEP) and len(r.t) == landed
+    assert np.array_equal(r.q, biped_step.q[:landed])

@@ -195,7 +195,10 @@ def test_the_probe_runs_each_mutant_of_a_stage_against_the_tests_given_in_a_fres
     tests.write_text("from probe_pkg import mod\n"
                      "def test_double():\n"
                      "    assert mod.double(3) == 6 and len(mod.SEEN) == 1\n")
-    results = mutation_probe.probe(stage, [f"{LEG}.x_double__*"], [str(tests)], preload=())
+    reported = []
+    results = mutation_probe.probe(stage, [f"{LEG}.x_double__*"], [str(tests)], preload=(),
+                                   report=lambda *decided: reported.append(decided))
+    assert reported == list(results.items())
     assert results == {f"{LEG}.x_double__mutmut_1": "killed", f"{LEG}.x_double__mutmut_2": "survived",
                        f"{LEG}.x_double__mutmut_3": "killed (exit 2)"}
     assert list(mutation_probe.probe(stage, [f"{LEG}.x_double__mutmut_2"], [str(tests)], preload=())) == [
