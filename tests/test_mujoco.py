@@ -891,3 +891,15 @@ def test_a_landing_the_biped_cannot_reroot_to_ends_the_walk_unreachable(biped_st
     r = zm.simulate("articulated_biped", steps=1)
     assert r.event == ("unreachable", (landed - 1) * zm.TIMESTEP) and len(r.t) == landed
     assert np.array_equal(r.q, biped_step.q[:landed])
+
+
+@pytest.mark.parametrize("name", ["articulated", "articulated_biped"])
+def test_the_mujoco_walk_reports_its_own_wall_time(name):
+    """The summary's wall time is the loop's: positive and within the call's (the MJCF's build,
+    the settle and the summary outside it)."""
+    import time
+
+    start = time.perf_counter()
+    r = zm.simulate(name, steps=1)
+    elapsed = time.perf_counter() - start
+    assert 0 < r.summary["wall_time"] < elapsed
