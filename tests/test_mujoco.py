@@ -376,10 +376,8 @@ def test_a_biped_controller_that_cannot_begin_at_the_start_is_named():
         zm.simulate("articulated_biped", controller_params={"l": 0.1})
 
 
-def test_touchdown_is_a_share_of_the_robots_weight_on_the_swing_sole(monkeypatch):
-    """Support is exchanged at the first sample past LANDING_PHASE whose swing sole carries
-    LANDING_LOAD of the robot's weight (its mass, summed from the declared parameters, times g):
-    set just below the first touch's load it lands there; just above, not there."""
+def _swing_loads(monkeypatch):
+    """The list each MuJoCo walk from now on appends its swing sole's load to, sample by sample."""
     loads, pressure = [], zm.contact_pressure
 
     def spied(mj, data, geom, *body):
@@ -388,6 +386,14 @@ def test_touchdown_is_a_share_of_the_robots_weight_on_the_swing_sole(monkeypatch
             loads.append(out[1])
         return out
     monkeypatch.setattr(zm, "contact_pressure", spied)
+    return loads
+
+
+def test_touchdown_is_a_share_of_the_robots_weight_on_the_swing_sole(monkeypatch):
+    """Support is exchanged at the first sample past LANDING_PHASE whose swing sole carries
+    LANDING_LOAD of the robot's weight (its mass, summed from the declared parameters, times g):
+    set just below the first touch's load it lands there; just above, not there."""
+    loads = _swing_loads(monkeypatch)
     p = dict(runtime.load("articulated_biped").parameters)
     weight = (p["m_trunk"] + 4 * p["m_link"] + 2 * p["m_foot"]) * p["g"]
     landed = np.flatnonzero(zm.simulate("articulated_biped", steps=1).stepped)
@@ -836,14 +842,7 @@ def test_touchdown_takes_a_phase_and_a_load_reached_not_only_passed(biped_step, 
     reads off MuJoCo, which is not the parameters' sum to the last bit), the walk lands at that sample
     as before."""
     landed = int(np.flatnonzero(biped_step.stepped)[0])  # stepped marks the sample after the touchdown
-    loads, pressure = [], zm.contact_pressure
-
-    def spied(mj, data, geom, *body):
-        out = pressure(mj, data, geom, *body)
-        if not body:
-            loads.append(out[1])
-        return out
-    monkeypatch.setattr(zm, "contact_pressure", spied)
+    loads = _swing_loads(monkeypatch)
     zm.simulate("articulated_biped", steps=1)
     mj = zm.compile_model("articulated_biped")[0]
     weight = float(mj.body_subtreemass[mj.body("foot").id] * -mj.opt.gravity[2])  # as the walk reads it
