@@ -560,12 +560,8 @@ def test_the_biped_falls_at_the_first_sample_below_y_min(biped_step):
     assert r.event == ("fell", low * zm.TIMESTEP) and len(r.t) == low + 1
 
 
-@pytest.mark.parametrize("event, sole, at, load", [("foot_lift", "sole", 10, 0.0), (None, "sole", 10, 0.5),
-                                                    ("scuff", "swing_sole", 500, 1e-9)])
-def test_the_biped_lifts_at_no_stance_load_and_scuffs_at_any_swing_load_in_the_air(monkeypatch, event, sole, at, load):
-    """The stance sole carrying nothing (its pressure exactly 0) ends the walk foot_lift, carrying
-    0.5 N does not; the swing sole touching anything (1 nN) while its path is above the ground ends
-    it scuff; at that sample, the one the load is read at (contact_pressure stood in there)."""
+def _load_at(monkeypatch, sole, at, load):
+    """contact_pressure as it is, but the geom ``sole``'s load read as ``load`` at sample ``at``."""
     pressure, calls = zm.contact_pressure, []
 
     def spied(mj, data, geom, *body):
@@ -576,6 +572,15 @@ def test_the_biped_lifts_at_no_stance_load_and_scuffs_at_any_swing_load_in_the_a
                 return (out[0], load, *out[2:])
         return out
     monkeypatch.setattr(zm, "contact_pressure", spied)
+
+
+@pytest.mark.parametrize("event, sole, at, load", [("foot_lift", "sole", 10, 0.0), (None, "sole", 10, 0.5),
+                                                    ("scuff", "swing_sole", 500, 1e-9)])
+def test_the_biped_lifts_at_no_stance_load_and_scuffs_at_any_swing_load_in_the_air(monkeypatch, event, sole, at, load):
+    """The stance sole carrying nothing (its pressure exactly 0) ends the walk foot_lift, carrying
+    0.5 N does not; the swing sole touching anything (1 nN) while its path is above the ground ends
+    it scuff; at that sample, the one the load is read at (contact_pressure stood in there)."""
+    _load_at(monkeypatch, sole, at, load)
     r = zm.simulate("articulated_biped", steps=1)
     assert r.event == (None if event is None else (event, at * zm.TIMESTEP))
     assert (len(r.t) == at + 1) is (event is not None)
@@ -859,24 +864,13 @@ def test_a_swing_sole_touching_with_its_path_at_the_ground_tolerance_is_no_scuff
     (1 nN) at sample 500 with the path there exactly at the tolerance goes on; a float above, it
     ends scuff."""
     tolerance = zm.walk._kind("articulated_biped")[1]["constants"]["ground_tolerance"]
-    pressure, calls = zm.contact_pressure, []
-
-    def spied(mj, data, geom, *body):
-        out = pressure(mj, data, geom, *body)
-        if geom == mj.geom("swing_sole").id:
-            calls.append(1)
-            if len(calls) == 501:
-                return (out[0], 1e-9, *out[2:])
-        return out
-
     for height, event in ((tolerance, None), (np.nextafter(tolerance, 1.0), ("scuff", 500 * zm.TIMESTEP))):
         class AtHeight(zm.Controller):
             def __call__(self, q, dq, t):
                 out = super().__call__(q, dq, t)
                 return out if t != 500 * zm.TIMESTEP else (*out[:4], np.array([out[4][0], height]))
-        calls.clear()
         with monkeypatch.context() as m:
-            m.setattr(zm, "contact_pressure", spied)
+            _load_at(m, "swing_sole", 500, 1e-9)
             m.setattr(zm, "Controller", AtHeight)
             r = zm.simulate("articulated_biped", steps=1)
         assert r.event == event and (len(r.t) == 501) is (event is not None), height
