@@ -207,15 +207,16 @@ def test_the_change_masks_mark_changes_and_windows_hold_their_ends():
 
 @pytest.mark.parametrize("landing", [False, True])
 def test_the_cop_rows_print_the_figures_in_millimetres(landing):
-    s = dict(cop_error_max_all=1.23456e-4, cop_error_max=2e-5, cop_error_rms=3e-5, cop_error_p99=4e-5,
-             cop_error_max_settled=5e-6, cop_error_rms_settled=6e-6, cop_error_p99_settled=7e-6,
+    """Each figure in mm (values whose last printed digit a scale of 1001 for 1e3 would move)."""
+    s = dict(cop_error_max_all=6.7891e-4, cop_error_max=5.6789e-4, cop_error_rms=3.4567e-4, cop_error_p99=4.5654e-4,
+             cop_error_max_settled=3.4566e-4, cop_error_rms_settled=1.2344e-4, cop_error_p99_settled=2.3456e-4,
              foot_pitch_max=8.765e-5, foot_slip_max=9.1e-7)
     r = SimpleNamespace(summary=s, columns={"landing": None} if landing else {})
     rows = zm.summary_rows(r)
     label = " (without 20 ms after each landing)" if landing else ""
-    assert rows == {"CoP - delta max, every sample [mm]": "0.1235",
-                    f"CoP - delta max / RMS / p99{label} [mm]": "0.0200 / 0.0300 / 0.0400",
-                    "  without 2 ms after contact changes [mm]": "0.0050 / 0.0060 / 0.0070",
+    assert rows == {"CoP - delta max, every sample [mm]": "0.6789",
+                    f"CoP - delta max / RMS / p99{label} [mm]": "0.5679 / 0.3457 / 0.4565",
+                    "  without 2 ms after contact changes [mm]": "0.3457 / 0.1234 / 0.2346",
                     "foot pitch max [rad]": "8.77e-05", "foot slip max [mm]": "9.10e-04"}
 
 
