@@ -524,7 +524,6 @@ def single_support(name, entry, warned, controller="massless", **options):
     result = walk.Rollout(name, cols, None if event == "none" else (event, k * opts["dt"]),
                           {**opts, "margin": margin, "controller": controller, "engine": "mujoco"})
     result.summary = {**walk.summarize_walk(result, wall), **cop_summary(result)}
-    result.summary["heel"], result.summary["toe"] = opts["heel"], opts["toe"]
     return result
 
 

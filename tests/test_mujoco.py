@@ -165,7 +165,8 @@ def _law_changed_at_sample_10(monkeypatch, change):
 
 def test_single_support_settles_under_the_first_samples_torques_and_ends_where_it_should(monkeypatch):
     """The leg's loop settles its start under the law's torques at t = 0 (the first sample's); it
-    ends none at the first sample with the trunk step_trigger past the ankle and moving forward; at
+    ends none at the first sample with the trunk step_trigger past the ankle (or exactly there) and
+    moving forward; at
     y_min set to the lowest y it goes on, just above it it falls there; u = 0 at sample 10 (the law
     stood in) lifts the foot there."""
     got, settle = [], zm.settle
@@ -176,6 +177,8 @@ def test_single_support_settles_under_the_first_samples_torques_and_ends_where_i
     np.testing.assert_allclose(got[0], leg.joint_forces(r.q[0], r.tau[0]), rtol=1e-12, atol=0)
     ahead = r.x - r.foot
     assert r.event is None and ahead[-1] >= r.options["step_trigger"] > ahead[:-1].max() and r.vx[-1] > 0
+    reached = zm.simulate("articulated", step_trigger=float(ahead[-1]))  # reached, not only passed
+    assert reached.event is None and len(reached.t) == len(r.t)
     low = int(np.argmin(r.y))
     assert zm.simulate("articulated", y_min=r.y[low]).event is None
     fell = zm.simulate("articulated", y_min=np.nextafter(r.y[low], 1.0))
@@ -257,9 +260,12 @@ def test_the_change_masks_are_boolean_and_mark_the_first_sample():
 
 def test_single_support_in_mujoco_puts_the_cop_at_delta(walked):
     """CoP within 0.1 mm of delta except within 5 ms of a change of saturation (the start counts);
-    the trunk within 0.5 mm of runtime.simulate; the foot flat and still."""
+    the trunk within 0.5 mm of runtime.simulate; the foot flat and still, on its four corners."""
     r, ref = walked
     assert r.event is None and r.x[-1] - r.foot[-1] >= r.options["step_trigger"]
+    assert (r.options["margin"], r.options["controller"], r.options["engine"]) == (zm.MARGIN, "massless", "mujoco")
+    assert (r.summary["heel"], r.summary["toe"]) == (r.options["heel"], r.options["toe"])
+    assert np.all(r.contacts == 4)  # the flat foot box's four bottom corners on the floor
     near = zm.after_changes(r.t, zm.saturation_changes(r), 5e-3)
     assert near.mean() < 0.1
     assert np.abs(r.cop - r.delta)[~near].max() < 1e-4
@@ -271,16 +277,23 @@ def test_single_support_in_mujoco_puts_the_cop_at_delta(walked):
         assert len(getattr(r, key)) == len(r.t)
 
 
-MUJOCO_ONLY = [  # refusals of what only the MuJoCo loop has or cannot do
-    (dict(name="point_mass"), "no MuJoCo export"),
-    (dict(name="articulated_biped", substeps=0), "option 'substeps'"),
+MUJOCO_ONLY = [  # refusals of what only the MuJoCo loop has or cannot do, each in full
+    (dict(name="point_mass"), "model 'point_mass' has no MuJoCo export: point_mass is not a chain of links"),
+    (dict(name="articulated_biped", substeps=0), "option 'substeps' must be a whole number from 1 to 100, got 0"),
     (dict(name="articulated_biped", substeps=True), "option 'substeps' must be a whole number from 1 to 100, got True"),
-    (dict(name="articulated_biped", sink=-1.0), "option 'sink'"),
-    (dict(steps=3), "walks one single-support phase"),
-    (dict(margin=0.05), "leaves no sole"),
-    (dict(controller="mass_aware"), "option 'controller'"),
+    (dict(name="articulated_biped", sink=-1.0), "option 'sink' = -1 is out of range (expected >= 0 and <= 0.01)"),
+    (dict(steps=3), "option 'steps' = 3: in MuJoCo the massless leg articulated walks one single-support phase "
+                    "(it has no swing leg to land on); give steps=1"),
+    (dict(margin=0.05), "option 'margin' (0.05) leaves no sole between heel and toe"),
+    # heel + margin = toe - margin exactly (binary fractions): no sole left
+    (dict(heel=-0.0625, toe=0.0625, margin=0.0625), "option 'margin' (0.0625) leaves no sole between heel and toe"),
+    (dict(margin=-0.001), "option 'margin' = -0.001 is out of range (expected >= 0 and <= 0.1)"),
+    (dict(margin=0.2), "option 'margin' = 0.2 is out of range (expected >= 0 and <= 0.1)"),
+    (dict(controller="mass_aware"), "option 'controller' must be 'massless' for articulated (its only law), "
+                                    "got 'mass_aware'"),
     # a biped's feet are its declared ones (m_foot): the export's foot_mass is for a model without
-    (dict(name="prismatic_biped", foot_mass=0.01), "option 'foot_mass': prismatic_biped declares its feet"),
+    (dict(name="prismatic_biped", foot_mass=0.01), "option 'foot_mass': prismatic_biped declares its feet's mass, "
+                                                   "a parameter of the model: set that"),
 ]
 SHARED = [  # refused by runtime.simulate too: the MuJoCo loop says the same
     dict(name="nope"),
@@ -300,7 +313,7 @@ SHARED = [  # refused by runtime.simulate too: the MuJoCo loop says the same
 @pytest.mark.parametrize("options,says", MUJOCO_ONLY)
 def test_bad_input_to_the_mujoco_loop_is_one_clear_error(options, says):
     name = options.pop("name", "articulated")
-    with pytest.raises((ValueError, TypeError), match=says):
+    with pytest.raises((ValueError, TypeError), match=f"^{re.escape(says)}$"):
         zm.simulate(name, **options)
 
 
