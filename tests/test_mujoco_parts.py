@@ -352,11 +352,34 @@ def test_the_mjcf_takes_its_sole_joint_friction_and_filler_masses_as_given():
     (dict(foot_mass=-1), "option 'foot_mass' = -1 is out of range (expected > 0 and <= 1)"),
     (dict(timestep=0), "option 'timestep' = 0 is out of range (expected > 0 and <= 1)"),
     (dict(heel=0.05, toe=0.01), "option 'heel' (0.05) must be less than option 'toe' (0.01)"),
+    (dict(heel=0.01, toe=0.01), "option 'heel' (0.01) must be less than option 'toe' (0.01)"),
+    (dict(heel=-1.5), "option 'heel' = -1.5 is out of range (expected >= -1 and <= 1)"),
+    (dict(toe=1.5), "option 'toe' = 1.5 is out of range (expected >= -1 and <= 1)"),
+    (dict(heel=True), "option 'heel' must be a real number, got bool"),
 ])
 def test_bad_mjcf_options_are_one_line_naming_them(options, says):
-    with pytest.raises(ValueError) as error:
+    with pytest.raises((ValueError, TypeError)) as error:
         zm.model("articulated", **options)
     assert str(error.value) == says
+
+
+def test_the_sole_reaches_its_bounds_and_a_model_without_one_needs_heel_and_toe(monkeypatch):
+    """heel and toe may be -1 and 1 m (the bounds are inclusive), given as integers; a model whose
+    gait declares no sole exports only with both given, and says which it lacks."""
+    wide = mujoco.MjModel.from_xml_string(zm.model("articulated", heel=-1, toe=1))
+    assert wide.geom("sole").size[0] == 1.0
+    import copy
+
+    entry, shipped = copy.deepcopy(zm._entry("articulated")), zm.model("articulated")
+    assert (entry["gait"]["heel"], entry["gait"]["toe"]) == (-0.03, 0.05)
+    for key in ("heel", "toe"):
+        soleless = copy.deepcopy(entry)
+        del soleless["gait"][key]
+        monkeypatch.setattr(zm, "_entry", lambda _, e=soleless: e)
+        with pytest.raises(ValueError) as error:
+            zm.model("articulated")
+        assert str(error.value) == f"{key!r}: the model declares no sole; give heel and toe"
+        assert zm.model("articulated", heel=-0.03, toe=0.05) == shipped
 
 
 def test_a_biped_that_declares_its_feet_refuses_foot_mass():
