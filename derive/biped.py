@@ -200,8 +200,7 @@ class Biped:
         self.k = len(geometry.stance)
         self.velocities = tuple(sp.Symbol(f"d{q.name}", real=True) for q in self.coordinates)
         self.accelerations = tuple(sp.Symbol(f"dd{q.name}", real=True) for q in self.coordinates)
-        self.torques = tuple(sp.Symbol(c.force or f"tau{i + 1}", real=True)
-                             for i, c in enumerate(geometry.coordinates))
+        self.torques = tuple(sp.Symbol(c.force, real=True) for c in geometry.coordinates)  # named by __post_init__
         self.parameters = geometry.p
         self.delta = sp.Symbol("delta", real=True)
         self.g = geometry.gravity
