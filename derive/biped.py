@@ -207,9 +207,7 @@ class Biped:
         self.trunk = sp.Matrix(geometry.trunk)
         self.swing_foot = sp.Matrix(geometry.swing_foot)
         self.bodies = geometry.bodies
-        trig = set().union(*(sp.expand_trig(sp.sympify(e)).atoms(sp.sin, sp.cos)
-                             for b in self.bodies for e in (*b.position, b.angle)))
-        self.ring = TrigRing([q for q in self.coordinates if any(q in f.free_symbols for f in trig)])
+        self.ring = TrigRing([c.symbol for c in geometry.coordinates if c.is_angle])  # unit rad, as a leg's
         self.stance_coordinates = self.coordinates[:self.k]
         self.swing_coordinates = self.coordinates[self.k:]
 

@@ -97,12 +97,16 @@ def test_default_force_names_are_resolved_in_the_declaration():
 
 
 def test_angles_are_what_the_declaration_says():
-    """A coordinate in metres is not an angle even where sin/cos of it would be legal sympy."""
+    """A coordinate in metres is not an angle even where sin/cos of it would be legal sympy; a
+    biped's angles are its coordinates in rad as a leg's are."""
     leg = derive.Leg(declare())
     assert leg.ring.angles == (a, b)
     metres = derive.Leg(declare(coordinates=(Coordinate(a, "rad"), Coordinate(b, "m")),
                                 trunk=(b * sp.sin(a), b * sp.cos(a))))
     assert metres.ring.angles == (a,)
+    # a biped's too: the prismatic biped's leg lengths l, l_s are no angles
+    assert [str(q) for q in derive.model("prismatic_biped").ring.angles] == ["theta", "theta_s"]
+    assert [str(q) for q in derive.model("articulated_biped").ring.angles] == ["theta1", "theta2", "theta3", "theta4"]
 
 
 def test_gait_fields_left_out_are_derived():

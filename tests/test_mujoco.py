@@ -506,11 +506,12 @@ def test_the_biped_walk_ends_where_the_state_or_the_controller_fails(monkeypatch
 
 
 def test_the_leg_loop_hands_mujoco_its_timestep_and_parameters(monkeypatch):
-    """single_support's MJCF has the timestep dt and the overridden parameters, and its leg model
-    the same parameters."""
+    """single_support's MJCF has the timestep dt, the overridden parameters and the export's own
+    options (link_mass, friction), and its leg model the same parameters."""
     seen, loads = _calls(monkeypatch, "model"), _calls(monkeypatch, "load")
-    zm.simulate("articulated", dt=5e-4, params={"m": 2.0})
-    assert seen == [dict(heel=-0.03, toe=0.05, timestep=5e-4, m=2.0)] and loads == [{"m": 2.0}] * 2
+    zm.simulate("articulated", dt=5e-4, params={"m": 2.0}, link_mass=0.002, friction=0.9)
+    assert seen == [dict(heel=-0.03, toe=0.05, timestep=5e-4, link_mass=0.002, friction=0.9, m=2.0)]
+    assert loads == [{"m": 2.0}] * 2
 
 
 def test_the_leg_loop_marks_the_soles_edges_and_slides_from_x_0():
