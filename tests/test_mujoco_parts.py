@@ -432,3 +432,40 @@ def test_a_segment_without_a_hinge_carries_its_bodies_without_a_joint(monkeypatc
     assert mj.body("link1").mass[0] == zm.LINK_MASS and mj.nu == 1
     _declared(monkeypatch, "articulated", chain, lambda v: [*v[:2], 0 * v[2], *v[3:]])
     assert mujoco.MjModel.from_xml_string(zm.model("articulated")).body("link0").mass[0] == 0.0
+
+
+def test_the_closed_loop_is_the_rollout_kinds_and_hears_mujocos_warnings_only_while_it_runs(monkeypatch):
+    """zm.simulate runs a leg's single_support and a biped's walk_biped (name, entry, the list
+    MuJoCo's warnings go to, the options), refuses a model with no walking controller in one line,
+    and puts back the warning handler it found."""
+    import copy
+
+    def loop(kind):
+        def stood_in(name, entry, warned, **options):
+            m = mujoco.MjModel.from_xml_string(
+                '<mujoco><worldbody><body><joint type="slide"/><geom size="0.1"/></body></worldbody></mujoco>')
+            d = mujoco.MjData(m)
+            d.qvel[0] = np.nan
+            mujoco.mj_step(m, d)  # MuJoCo warns: unstable
+            return kind, name, entry, list(warned), options
+        return stood_in
+    monkeypatch.setattr(zm, "single_support", loop("leg"))
+    monkeypatch.setattr(zm, "walk_biped", loop("biped"))
+    previous = []
+    mujoco.set_mju_user_warning(previous.append)
+    try:
+        kind, name, entry, warned, options = zm.simulate("prismatic", v_ref=0.1)
+        assert (kind, name, entry, options) == ("leg", "prismatic", zm._entry("prismatic"), {"v_ref": 0.1})
+        assert [w.split(".")[0] for w in warned] == ["Nan, Inf or huge value in QVEL at DOF 0"]
+        assert zm.simulate("articulated_biped")[:2] == ("biped", "articulated_biped")
+        assert mujoco.get_mju_user_warning() == previous.append and previous == []
+    finally:
+        mujoco.set_mju_user_warning(None)
+    assert zm.simulate()[:2] == ("leg", "articulated")  # the default model
+    for rollout in (None, {"kind": "point_mass"}):
+        entry = dict(copy.deepcopy(zm._entry("articulated")), rollout=rollout)
+        monkeypatch.setattr(zm, "_entry", lambda _, e=entry: e)
+        with pytest.raises(ValueError) as error:
+            zm.simulate("articulated")
+        assert str(error.value) == ("model 'articulated': the MuJoCo closed loop runs the walking models' "
+                                    "controllers; articulated has none compiled")
