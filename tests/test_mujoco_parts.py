@@ -469,3 +469,69 @@ def test_the_closed_loop_is_the_rollout_kinds_and_hears_mujocos_warnings_only_wh
             zm.simulate("articulated")
         assert str(error.value) == ("model 'articulated': the MuJoCo closed loop runs the walking models' "
                                     "controllers; articulated has none compiled")
+
+
+def _foot_and_sole(mj, foot="foot", sole="sole"):
+    body, geom = mj.body(foot).id, mj.geom(sole).id
+    return (mj.body_mass[body], mj.body_ipos[body].tolist(), mj.body_inertia[body].tolist(),
+            mj.geom_pos[geom].tolist(), mj.geom_bodyid[geom] == body, mj.geom_contype[geom], mj.geom_conaffinity[geom])
+
+
+def test_the_foot_is_a_sole_box_under_the_ankle_weighing_at_its_centre_or_as_declared_at_the_ankle(monkeypatch):
+    """A leg's foot: foot_mass (default FOOT_MASS) at the centre of the sole box, which spans
+    [heel, toe] SOLE_THICKNESS thick with its bottom the ankle height h below the ankle, with the
+    box's moment about y, m (length^2 + thickness^2) / 12, in all three axes (at least INERTIA_FLOOR);
+    the soles collide with the floor only (contype 2, conaffinity 1). A biped's declared feet weigh
+    their parameter at the ankle."""
+    t = zm.SOLE_THICKNESS
+    box = lambda m: [max(m * (0.08 ** 2 + t ** 2) / 12, zm.INERTIA_FLOOR)] * 3  # noqa: E731
+    for kw, m in ((dict(foot_mass=0.05), 0.05), ({}, zm.FOOT_MASS), (dict(foot_mass=1e-9), 1e-9)):
+        mass, com, inertia, centre, on_foot, contype, conaffinity = _foot_and_sole(
+            mujoco.MjModel.from_xml_string(zm.model("articulated", heel=-0.03, toe=0.05, **kw)))
+        assert (mass, on_foot, contype, conaffinity) == (pytest.approx(m, rel=1e-15), True, 2, 1)
+        assert com == centre == pytest.approx([0.01, 0.0, t / 2], abs=1e-15)
+        assert inertia == pytest.approx(box(m), rel=1e-12)
+    assert box(1e-9)[0] == zm.INERTIA_FLOOR
+    mj = mujoco.MjModel.from_xml_string(zm.model("prismatic_biped", m_foot=0.004))
+    for foot, sole in (("foot", "sole"), ("swing_foot", "swing_sole")):
+        mass, com, inertia, centre, on_foot, contype, conaffinity = _foot_and_sole(mj, foot, sole)
+        assert (mass, com, on_foot, contype, conaffinity) == (pytest.approx(0.004, rel=1e-15), [0.0, 0.0, 0.0], True, 2, 1)
+        assert centre == pytest.approx([0.01, 0.0, t / 2], abs=1e-15) and inertia == pytest.approx(box(0.004), rel=1e-12)
+    _declared(monkeypatch, "articulated", lambda chain: None, lambda v: [*v[:6], v[6] + 0.02, *v[7:]])
+    mass, com, inertia, centre, *_ = _foot_and_sole(mujoco.MjModel.from_xml_string(zm.model("articulated")))
+    assert com == centre == pytest.approx([0.01, 0.0, -0.02 + t / 2], abs=1e-15)
+
+
+def test_without_mujoco_the_export_names_the_extra_to_install(monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "mujoco", None)  # import mujoco raises ImportError
+    with pytest.raises(ImportError) as error:
+        zm._mujoco()
+    assert str(error.value) == "zmpkit's MuJoCo export needs the mujoco extra: pip install 'zmpkit[mujoco]'"
+    assert error.value.__cause__ is None and error.value.__suppress_context__
+
+
+@pytest.mark.parametrize("warned, unstable", [
+    ([], False),
+    (["Too many contacts. Time = 0.1000."], False),
+    (["Nan, Inf or huge value in QACC at DOF 3. The simulation is unstable. Time = 0.1000."], True),
+    (["Too many contacts.", "The simulation is UNSTABLE"], True),
+    (["NaN in qpos"], True),
+])
+def test_a_warning_of_an_unstable_or_nan_simulation_ends_the_run(warned, unstable):
+    assert zm._unstable(warned) is unstable
+
+
+def test_the_export_options_are_taken_out_of_the_walks_options():
+    options = dict(link_mass=1, foot_mass=2, solref=3, solimp=4, noslip_iterations=5, friction=6, v_ref=0.1)
+    assert zm._export_options(options) == dict(link_mass=1, foot_mass=2, solref=3, solimp=4, noslip_iterations=5,
+                                               friction=6)
+    assert options == {"v_ref": 0.1} and zm._export_options(options) == {}
+
+
+def test_an_unknown_model_is_named_with_the_known_ones():
+    with pytest.raises(ValueError) as error:
+        zm.model("nope")
+    assert str(error.value) == f"unknown model 'nope'; known models: {', '.join(sorted(runtime.models()))}"
+    assert zm._entry("articulated") == runtime.manifest()["models"]["articulated"]
