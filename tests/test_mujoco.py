@@ -164,7 +164,8 @@ def _law_changed_at_sample_10(monkeypatch, change):
 
 
 def test_single_support_settles_under_the_first_samples_torques_and_ends_where_it_should(monkeypatch):
-    """The leg's loop settles its start under the law's torques at t = 0 (the first sample's); it
+    """The leg's loop settles its start under the law's torques at t = 0 (the first sample's, the
+    printed law's too); it
     ends none at the first sample with the trunk step_trigger past the ankle (or exactly there) and
     moving forward; at
     y_min set to the lowest y it goes on, just above it it falls there; u = 0 at sample 10 (the law
@@ -173,8 +174,10 @@ def test_single_support_settles_under_the_first_samples_torques_and_ends_where_i
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(zm, "settle", lambda mj, data, *a: got.append(data.ctrl.copy()) or settle(mj, data, *a))
         r = zm.simulate("articulated")
+        printed = zm.simulate("articulated", law="printed", v_ref=0.2)  # its reference: no velocity
     leg = runtime.load("articulated")
     np.testing.assert_allclose(got[0], leg.joint_forces(r.q[0], r.tau[0]), rtol=1e-12, atol=0)
+    np.testing.assert_allclose(got[1], leg.joint_forces(printed.q[0], printed.tau[0]), rtol=1e-12, atol=0)
     ahead = r.x - r.foot
     assert r.event is None and ahead[-1] >= r.options["step_trigger"] > ahead[:-1].max() and r.vx[-1] > 0
     reached = zm.simulate("articulated", step_trigger=float(ahead[-1]))  # reached, not only passed

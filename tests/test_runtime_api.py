@@ -154,3 +154,13 @@ def test_a_loaded_model_binds_its_parameters_in_order_and_says_what_each_functio
                               f"(1-D) or a batch with a leading axis of N. C symbol {spec['symbol']}.")
     assert model.limits == {c["name"]: (-np.inf, np.inf) for c in entry["coordinates"]}
     assert runtime.load("prismatic").limits == {"theta": (-np.inf, np.inf), "l": (0.2, 0.4)}
+
+
+def test_the_runtimes_submodules_load_on_first_use_and_a_missing_name_is_an_attribute_error():
+    import importlib
+
+    for name in ("mujoco", "sweeps", "plots", "walk", "controller"):
+        assert runtime.__getattr__(name) is importlib.import_module(f"zmpkit.runtime.{name}")
+    with pytest.raises(AttributeError) as error:
+        runtime.nope
+    assert str(error.value) == "module 'zmpkit.runtime' has no attribute 'nope'"

@@ -77,6 +77,15 @@ def test_friction_use_is_over_the_samples_whose_sole_carries_load():
         assert math.isnan(walk.summarize_biped(r, 1.0)["friction_used"])
 
 
+def test_any_load_counts_for_friction_use_and_the_wall_time_is_the_one_given():
+    """A sole carrying less than 1 N is loaded all the same (f_y > 0); the biped's wall_time is
+    the run's, as handed to it."""
+    r = walk.simulate("articulated_biped", controller="massless")
+    r.f_y[-1], r.f_x[-1] = 0.5, -128.0  # |f_x| / f_y = 256, far above any sample's own
+    s = walk.summarize_biped(r, 1.25)
+    assert s["friction_used"] == 256.0 and s["wall_time"] == 1.25
+
+
 BATCH = [(name, spec) for name in runtime.models() for spec in runtime.manifest()["models"][name]["functions"]
          if len(spec["inputs"]) > 1]  # every function with an input besides p
 
