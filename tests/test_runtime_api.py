@@ -1,5 +1,6 @@
 """The runtime's API and its answers to bad input."""
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -164,3 +165,23 @@ def test_the_runtimes_submodules_load_on_first_use_and_a_missing_name_is_an_attr
     with pytest.raises(AttributeError) as error:
         runtime.nope
     assert str(error.value) == "module 'zmpkit.runtime' has no attribute 'nope'"
+
+
+def test_a_binding_built_from_another_manifest_or_recording_none_is_stale_and_says_how_to_rebuild(tmp_path):
+    """_check_built_from passes the manifest the binding was built from and refuses another, naming
+    both digests; a library without the digest symbol (libm), or no library, records none."""
+    binary = runtime._zmpkit.__file__
+    runtime._check_built_from(binary, runtime._manifest_text())
+    with pytest.raises(runtime.StaleBuildError) as error:
+        runtime._check_built_from(binary, "another manifest")
+    assert str(error.value) == (
+        f"the compiled runtime {binary} was built from another generated/ than {runtime._manifest_path()} "
+        f"(built {runtime.digest()}, manifest {runtime._digest('another manifest')}): rebuild it with: {runtime.REBUILD}")
+    import _ctypes
+
+    for library in (_ctypes.__file__, str(tmp_path / "missing.so")):
+        with pytest.raises(runtime.StaleBuildError) as error:
+            runtime._compiled_digest(library)
+        assert re.fullmatch(re.escape(library) + r" records no build digest \(.+\): it predates this runtime; "
+                            r"rebuild it with: " + re.escape(runtime.REBUILD), str(error.value))
+        assert isinstance(error.value.__cause__, (OSError, ValueError))
