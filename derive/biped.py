@@ -26,7 +26,7 @@ from functools import cached_property
 import sympy as sp
 
 from .differentiate import derivative
-from .geometry import Body, Coordinate, Declaration, Gait, GeometryError, LegGeometry, Parameter
+from .geometry import Body, Coordinate, Declaration, Gait, GeometryError, LegGeometry, Parameter, check_units
 from .leg import HEEL, K_PX, K_PY, K_VX, K_VY, TOE, V_REF, X_REF, Y_REF, DerivationError, Leg, _middle
 from .leg import dot, time_derivative
 from .spec import Port, Spec, equation
@@ -125,6 +125,8 @@ def validate(geometry):
         unknown = sp.sympify(expr).free_symbols - known
         if unknown:
             raise GeometryError(f"{name}: {what} uses undeclared symbol(s) {sorted(map(str, unknown))}")
+    check_units(name, geometry.coordinates,
+                [*exprs.values(), *(e for point in (*geometry.joints, *geometry.swing_joints) for e in point)])
     if set().union(*(e.free_symbols for e in geometry.trunk)) - params - stance:
         raise GeometryError(f"{name}: the trunk must depend on the stance coordinates only")
     if sp.Matrix(geometry.trunk).jacobian([c.symbol for c in geometry.stance]).det() == 0:

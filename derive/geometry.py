@@ -213,6 +213,22 @@ def _check_expressions(name, what, exprs, known):
             raise GeometryError(f"{name}: {label} uses undeclared symbol(s) {sorted(map(str, unknown))}")
 
 
+def check_units(name, coordinates, exprs):
+    """Each coordinate an angle in rad or a length in m, and no sin, cos or tan of a length in
+    ``exprs`` (an angle is what the trig ring simplifies: a leg's and a biped's alike)."""
+    for c in coordinates:
+        if c.unit not in COORDINATE_UNITS:
+            raise GeometryError(f"{name}: coordinate {c.name} has unit {c.unit!r}; a coordinate is an angle in 'rad' "
+                                "or a length in 'm'")
+    lengths = {c.symbol for c in coordinates if not c.is_angle}
+    for expr in exprs:
+        for f in sp.sympify(expr).atoms(sp.sin, sp.cos, sp.tan):
+            wrong = sorted(str(s) for s in f.args[0].free_symbols & lengths)
+            if wrong:
+                raise GeometryError(f"{name}: {f} takes the sin/cos of coordinate(s) {wrong}, declared as lengths; "
+                                    "declare an angle with unit 'rad'")
+
+
 def validate(geometry):
     """Reject a declaration that cannot describe a leg, naming what is wrong."""
     name = geometry.name
@@ -243,17 +259,7 @@ def validate(geometry):
     for role in ("mass", "gravity"):
         if getattr(geometry, role) not in {p.symbol for p in geometry.parameters}:
             raise GeometryError(f"{name}: {role} {getattr(geometry, role)} is not one of the parameters")
-    for c in geometry.coordinates:
-        if c.unit not in COORDINATE_UNITS:
-            raise GeometryError(f"{name}: coordinate {c.name} has unit {c.unit!r}; a coordinate is an angle in 'rad' "
-                                "or a length in 'm'")
-    angles = {c.symbol for c in geometry.coordinates if c.is_angle}
-    for expr in list(geometry.trunk) + [e for point in geometry.joints for e in point]:
-        for f in sp.sympify(expr).atoms(sp.sin, sp.cos, sp.tan):
-            wrong = sorted(str(s) for s in f.args[0].free_symbols & set(geometry.q) - angles)
-            if wrong:
-                raise GeometryError(f"{name}: {f} takes the sin/cos of coordinate(s) {wrong}, declared as lengths; "
-                                    "declare an angle with unit 'rad'")
+    check_units(name, geometry.coordinates, [*geometry.trunk, *(e for point in geometry.joints for e in point)])
     for c in geometry.coordinates:
         for key in ("limits", "sample"):
             span = getattr(c, key)

@@ -119,6 +119,12 @@ BIPED_CASES = [
      r"^articulated_biped: swing_foot y uses undeclared symbol\(s\) \['z'\]$"),
     (dict(bodies=BIPED.bodies + (Body("bag", BIPED.parameters[0].symbol, (z, 0)),)),
      r"^articulated_biped: body bag x uses undeclared symbol\(s\) \['z'\]$"),
+    # a biped's coordinate units are a leg's: an angle in rad (what the trig ring simplifies) or a length
+    (dict(stance=(dataclasses.replace(BIPED.stance[0], unit="deg"), BIPED.stance[1])),
+     r"^articulated_biped: coordinate theta1 has unit 'deg'; a coordinate is an angle in 'rad' or a length in 'm'$"),
+    (dict(swing=(dataclasses.replace(BIPED.swing[0], unit="m"), BIPED.swing[1])),
+     r"^articulated_biped: (sin|cos)\(.*theta3.*\) takes the sin/cos of coordinate\(s\) \['theta3'\], declared as "
+     r"lengths; declare an angle with unit 'rad'$"),
     (dict(gravity=M), "articulated_biped: gravity M is not one of the parameters"),
     (dict(leg_masses=(M,)), "articulated_biped: leg_masses M is not one of the parameters"),
 ]
