@@ -268,6 +268,9 @@ def test_single_support_in_mujoco_puts_the_cop_at_delta(walked):
     assert r.event is None and r.x[-1] - r.foot[-1] >= r.options["step_trigger"]
     assert (r.options["margin"], r.options["controller"], r.options["engine"]) == (zm.MARGIN, "massless", "mujoco")
     assert r.options["steps"] == 1  # one single-support phase: its rows are one step's
+    shared = set(ref.columns) & set(r.columns)
+    assert {k: r.columns[k].dtype for k in shared} == {k: ref.columns[k].dtype for k in shared}  # stepped is bool
+    assert "stepped" in shared and not r.stepped.any()
     assert (r.summary["heel"], r.summary["toe"]) == (r.options["heel"], r.options["toe"])
     assert np.all(r.contacts == 4)  # the flat foot box's four bottom corners on the floor
     near = zm.after_changes(r.t, zm.saturation_changes(r), 5e-3)
