@@ -215,7 +215,15 @@ def _check_expressions(name, what, exprs, known):
 
 def check_units(name, coordinates, exprs):
     """Each coordinate an angle in rad or a length in m, and no sin, cos or tan of a length in
-    ``exprs`` (an angle is what the trig ring simplifies: a leg's and a biped's alike)."""
+    ``exprs`` (an angle is what the trig ring simplifies: a leg's and a biped's alike).
+
+    >>> a, r = sp.symbols("a r", real=True)
+    >>> check_units("hopper", [Coordinate(a, "rad"), Coordinate(r, "m")], [r * sp.sin(a)])
+    >>> check_units("hopper", [Coordinate(a, "rad"), Coordinate(r, "m")], [sp.sin(r)])
+    Traceback (most recent call last):
+    ...
+    zmpkit.derive.geometry.GeometryError: hopper: sin(r) takes the sin/cos of coordinate(s) ['r'], ...
+    """
     for c in coordinates:
         if c.unit not in COORDINATE_UNITS:
             raise GeometryError(f"{name}: coordinate {c.name} has unit {c.unit!r}; a coordinate is an angle in 'rad' "
@@ -259,7 +267,8 @@ def validate(geometry):
     for role in ("mass", "gravity"):
         if getattr(geometry, role) not in {p.symbol for p in geometry.parameters}:
             raise GeometryError(f"{name}: {role} {getattr(geometry, role)} is not one of the parameters")
-    check_units(name, geometry.coordinates, [*geometry.trunk, *(e for point in geometry.joints for e in point)])
+    joints = [e for point in geometry.joints for e in point]
+    check_units(name, geometry.coordinates, [*geometry.trunk, *joints])
     for c in geometry.coordinates:
         for key in ("limits", "sample"):
             span = getattr(c, key)
