@@ -540,6 +540,35 @@ def test_the_leg_loop_ends_not_finite_where_its_law_is_undefined(monkeypatch):
     assert r.event == ("not_finite", 10 * zm.TIMESTEP) and len(r.t) == 10
 
 
+def test_a_mujoco_run_that_ends_at_its_first_sample_says_so_in_one_line(monkeypatch):
+    """The law failing at sample 0 (the leg: its 2nd call, after the start's) or the state read
+    there not finite (the biped) leaves nothing recorded: one line naming the model and the event."""
+    load = zm.load
+
+    def loaded(name, **kw):
+        leg = load(name, **kw)
+        control, calls = leg.control, []
+
+        def stood_in(*a):
+            calls.append(1)
+            if len(calls) == 2:
+                raise ValueError("not finite")
+            return control(*a)
+        leg.control = stood_in
+        return leg
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(zm, "load", loaded)
+        with pytest.raises(ValueError) as error:
+            zm.simulate("articulated")
+    assert str(error.value) == "model 'articulated': the MuJoCo run ended not_finite at its first sample, before recording it"
+    read = zm.read_state
+    monkeypatch.setattr(zm, "read_state", lambda *a: (np.full(4, np.nan), read(*a)[1]))
+    with pytest.raises(ValueError) as error:
+        zm.simulate("articulated_biped", steps=1)
+    assert str(error.value) == ("model 'articulated_biped': the MuJoCo run ended not_finite at its first sample, "
+                                "before recording it")
+
+
 @pytest.fixture(scope="module")
 def biped_step():
     return zm.simulate("articulated_biped", steps=1)
