@@ -406,14 +406,6 @@ def _warnings_kept(kept):
         mujoco.set_mju_user_warning(previous)
 
 
-def _check_recorded(name, event, kept):
-    """A MuJoCo run records its first sample before it can end, but for the law, the controller or
-    the state failing at once (after the start's own call passed): then it has nothing to return or
-    summarize, and says so in one line (the compiled rollout records that sample with NaN outputs)."""
-    if not kept:
-        raise ValueError(f"model {name!r}: the MuJoCo run ended {event} at its first sample, before recording it")
-
-
 def _unstable(warned):
     """MuJoCo said the simulation went unstable (and reset it): the run is over (event not_finite)."""
     return any("unstable" in w.lower() or "nan" in w.lower() for w in warned)
@@ -528,7 +520,6 @@ def single_support(name, entry, warned, controller="massless", **options):
             break
         mujoco.mj_step(mj, data)
     wall = time.perf_counter() - start
-    _check_recorded(name, event, kept)
     cols = {key: value[:kept] for key, value in cols.items()}
     result = walk.Rollout(name, cols, None if event == "none" else (event, k * opts["dt"]),
                           {**opts, "margin": margin, "controller": controller, "engine": "mujoco"})
@@ -777,7 +768,6 @@ def walk_biped(name, entry, warned, **options):
             steps += 1
             stepped = landing = True
     wall = time.perf_counter() - begun
-    _check_recorded(name, event, kept)
     order = [key for key in walk.record_names(name) if key in cols] + sorted(set(cols) - set(walk.record_names(name)))
     cols = {key: cols[key][:kept] for key in order}  # the runtime's record columns first, in its order
     result = walk.Rollout(name, cols, None if event == "none" else (event, k * opts["dt"]),

@@ -321,7 +321,13 @@ def simulate(name="articulated", **options):
 
 def summarize_walk(r, wall):
     """The figures of a walk: steps, mean speed over the last 10 steps, RMS height error after the
-    first step, the ZMP's range against the sole, the time saturated, the event, the wall time."""
+    first step, the ZMP's range against the sole, the time saturated, the event, the wall time.
+    A run that recorded no sample (a MuJoCo loop whose law, controller or state failed at once,
+    after the start's own call passed; the compiled rollout records that sample) is refused in one
+    line: it has no figures."""
+    if not len(r.t):
+        event = "" if r.event is None else f" ({r.event[0]} at t = {r.event[1]:g} s)"
+        raise ValueError(f"rollout of {r.name} ended at its first sample{event}, before recording it: no figures")
     o = r.options
     idx = np.flatnonzero(r.stepped)
     if len(idx) >= 2:  # between the landings of the last (up to) 10 steps

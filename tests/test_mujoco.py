@@ -560,13 +560,14 @@ def test_a_mujoco_run_that_ends_at_its_first_sample_says_so_in_one_line(monkeypa
         mp.setattr(zm, "load", loaded)
         with pytest.raises(ValueError) as error:
             zm.simulate("articulated")
-    assert str(error.value) == "model 'articulated': the MuJoCo run ended not_finite at its first sample, before recording it"
+    assert str(error.value) == ("rollout of articulated ended at its first sample (not_finite at t = 0 s), before "
+                                "recording it: no figures")
     read = zm.read_state
     monkeypatch.setattr(zm, "read_state", lambda *a: (np.full(4, np.nan), read(*a)[1]))
     with pytest.raises(ValueError) as error:
         zm.simulate("articulated_biped", steps=1)
-    assert str(error.value) == ("model 'articulated_biped': the MuJoCo run ended not_finite at its first sample, "
-                                "before recording it")
+    assert str(error.value) == ("rollout of articulated_biped ended at its first sample (not_finite at t = 0 s), "
+                                "before recording it: no figures")
 
 
 @pytest.fixture(scope="module")

@@ -180,3 +180,16 @@ def test_a_walk_of_one_sample_has_no_speed_and_a_short_one_its_own():
     assert s["mean_speed"] == 0.0 and s["speed_steps"] == 0 and s["time_saturated"] == 1.0
     s = walk.summarize_walk(_walk_record([0.0, 0.1, 0.2], [0.0, 0.2, 0.4], ()), 0.1)  # under a second
     assert s["mean_speed"] == pytest.approx(2.0, rel=1e-12)
+
+
+def test_a_run_that_recorded_no_sample_has_no_figures_and_says_so_in_one_line():
+    r = walk.Rollout("articulated", {"t": np.zeros(0), "x": np.zeros(0), "stepped": np.zeros(0, bool)},
+                     ("not_finite", 0.0), {})
+    with pytest.raises(ValueError) as error:
+        walk.summarize_walk(r, 1.0)
+    assert str(error.value) == ("rollout of articulated ended at its first sample (not_finite at t = 0 s), before "
+                                "recording it: no figures")
+    r.event = None
+    with pytest.raises(ValueError) as error:
+        walk.summarize_walk(r, 1.0)
+    assert str(error.value) == "rollout of articulated ended at its first sample, before recording it: no figures"
