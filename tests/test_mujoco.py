@@ -144,10 +144,10 @@ def _state_changed_at_sample_10(monkeypatch, change):
     monkeypatch.setattr(zm, "read_state", stood_in)
 
 
-def _law_changed_at_sample_10(monkeypatch, change):
-    """zm.load gives the leg with its control law as it is, but at sample 10 (its 12th call: the
-    start's torques first, then samples 0, 1, ...), where ``change`` takes the law's (tau, delta, u)
-    and gives what it returns (or raises)."""
+def _law_changed_at(monkeypatch, change, sample=10):
+    """zm.load gives the leg with its control law as it is, but at ``sample`` (its call sample + 2:
+    the start's torques first, then samples 0, 1, ...), where ``change`` takes the law's (tau, delta,
+    u) and gives what it returns (or raises)."""
     load = zm.load
 
     def loaded(name, **kw):
@@ -157,7 +157,7 @@ def _law_changed_at_sample_10(monkeypatch, change):
         def stood_in(*a):
             calls.append(1)
             outputs = control(*a)
-            return change(*outputs) if len(calls) == 12 else outputs
+            return change(*outputs) if len(calls) == sample + 2 else outputs
         leg.control = stood_in
         return leg
     monkeypatch.setattr(zm, "load", loaded)
@@ -186,7 +186,7 @@ def test_single_support_settles_under_the_first_samples_torques_and_ends_where_i
     assert zm.simulate("articulated", y_min=r.y[low]).event is None
     fell = zm.simulate("articulated", y_min=np.nextafter(r.y[low], 1.0))
     assert fell.event == ("fell", low * zm.TIMESTEP) and len(fell.t) == low + 1
-    _law_changed_at_sample_10(monkeypatch, lambda tau, delta, u: (tau, delta, 0.0))
+    _law_changed_at(monkeypatch, lambda tau, delta, u: (tau, delta, 0.0))
     lifted = zm.simulate("articulated")
     assert lifted.event == ("foot_lift", 10 * zm.TIMESTEP) and len(lifted.t) == 11
 
@@ -535,7 +535,7 @@ def test_the_leg_loop_ends_not_finite_where_its_law_is_undefined(monkeypatch):
     there, with the samples before kept."""
     def undefined(*outputs):
         raise ValueError("not finite")
-    _law_changed_at_sample_10(monkeypatch, undefined)
+    _law_changed_at(monkeypatch, undefined)
     r = zm.simulate("articulated", steps=1)
     assert r.event == ("not_finite", 10 * zm.TIMESTEP) and len(r.t) == 10
 
@@ -543,21 +543,10 @@ def test_the_leg_loop_ends_not_finite_where_its_law_is_undefined(monkeypatch):
 def test_a_mujoco_run_that_ends_at_its_first_sample_says_so_in_one_line(monkeypatch):
     """The law failing at sample 0 (the leg: its 2nd call, after the start's) or the state read
     there not finite (the biped) leaves nothing recorded: one line naming the model and the event."""
-    load = zm.load
-
-    def loaded(name, **kw):
-        leg = load(name, **kw)
-        control, calls = leg.control, []
-
-        def stood_in(*a):
-            calls.append(1)
-            if len(calls) == 2:
-                raise ValueError("not finite")
-            return control(*a)
-        leg.control = stood_in
-        return leg
+    def undefined(*outputs):
+        raise ValueError("not finite")
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(zm, "load", loaded)
+        _law_changed_at(mp, undefined, sample=0)
         with pytest.raises(ValueError) as error:
             zm.simulate("articulated")
     assert str(error.value) == ("rollout of articulated ended at its first sample (not_finite at t = 0 s), before "
