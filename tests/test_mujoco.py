@@ -163,13 +163,16 @@ def _law_changed_at(monkeypatch, change, sample=10):
     monkeypatch.setattr(zm, "load", loaded)
 
 
+def _undefined(*outputs):
+    """A law's outputs replaced by its failure: an output not finite (leg.control's ValueError)."""
+    raise ValueError("not finite")
+
+
 def test_single_support_settles_under_the_first_samples_torques_and_ends_where_it_should(monkeypatch):
     """The leg's loop settles its start under the law's torques at t = 0 (the first sample's, the
-    printed law's too); it
-    ends none at the first sample with the trunk step_trigger past the ankle (or exactly there) and
-    moving forward; at
-    y_min set to the lowest y it goes on, just above it it falls there; u = 0 at sample 10 (the law
-    stood in) lifts the foot there."""
+    printed law's too); it ends none at the first sample with the trunk step_trigger past the ankle
+    (or exactly there) and moving forward; at y_min set to the lowest y it goes on, just above it it
+    falls there; u = 0 at sample 10 (the law stood in) lifts the foot there."""
     got, settle = [], zm.settle
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(zm, "settle", lambda mj, data, *a: got.append(data.ctrl.copy()) or settle(mj, data, *a))
@@ -533,9 +536,7 @@ def test_the_leg_loop_marks_the_soles_edges_and_slides_from_x_0():
 def test_the_leg_loop_ends_not_finite_where_its_law_is_undefined(monkeypatch):
     """leg.control raising ValueError (an output not finite) at sample 10 ends the phase not_finite
     there, with the samples before kept."""
-    def undefined(*outputs):
-        raise ValueError("not finite")
-    _law_changed_at(monkeypatch, undefined)
+    _law_changed_at(monkeypatch, _undefined)
     r = zm.simulate("articulated", steps=1)
     assert r.event == ("not_finite", 10 * zm.TIMESTEP) and len(r.t) == 10
 
@@ -543,10 +544,8 @@ def test_the_leg_loop_ends_not_finite_where_its_law_is_undefined(monkeypatch):
 def test_a_mujoco_run_that_ends_at_its_first_sample_says_so_in_one_line(monkeypatch):
     """The law failing at sample 0 (the leg: its 2nd call, after the start's) or the state read
     there not finite (the biped) leaves nothing recorded: one line naming the model and the event."""
-    def undefined(*outputs):
-        raise ValueError("not finite")
     with pytest.MonkeyPatch.context() as mp:
-        _law_changed_at(mp, undefined, sample=0)
+        _law_changed_at(mp, _undefined, sample=0)
         with pytest.raises(ValueError) as error:
             zm.simulate("articulated")
     assert str(error.value) == ("rollout of articulated ended at its first sample (not_finite at t = 0 s), before "

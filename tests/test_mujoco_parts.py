@@ -1,6 +1,7 @@
 """The MuJoCo module's parts on their own, without a walk: the contact pressure against a block's
 statics, the state written and read back, the start's settling, and the CoP figures, rows and
 figure of a record made by hand."""
+import copy
 import math
 from types import SimpleNamespace
 
@@ -368,8 +369,6 @@ def test_the_sole_reaches_its_bounds_and_a_model_without_one_needs_heel_and_toe(
     gait declares no sole exports only with both given, and says which it lacks."""
     wide = mujoco.MjModel.from_xml_string(zm.model("articulated", heel=-1, toe=1))
     assert wide.geom("sole").size[0] == 1.0
-    import copy
-
     entry, shipped = copy.deepcopy(zm._entry("articulated")), zm.model("articulated")
     assert (entry["gait"]["heel"], entry["gait"]["toe"]) == (-0.03, 0.05)
     for key in ("heel", "toe"):
@@ -392,8 +391,6 @@ def test_a_biped_that_declares_its_feet_refuses_foot_mass():
 def _declared(monkeypatch, name, change_chain, change_geometry):
     """model(name)'s inputs changed as a declaration could have them: its manifest chain
     (``change_chain(chain)``, in place) and its mjcf_geometry (``change_geometry(values)``)."""
-    import copy
-
     entry = copy.deepcopy(zm._entry(name))
     change_chain(entry["mjcf"])
     values = change_geometry([np.atleast_1d(v).copy() for v in runtime.load(name).mjcf_geometry()])
@@ -438,8 +435,6 @@ def test_the_closed_loop_is_the_rollout_kinds_and_hears_mujocos_warnings_only_wh
     """zm.simulate runs a leg's single_support and a biped's walk_biped (name, entry, the list
     MuJoCo's warnings go to, the options), refuses a model with no walking controller in one line,
     and puts back the warning handler it found."""
-    import copy
-
     def loop(kind):
         def stood_in(name, entry, warned, **options):
             m = mujoco.MjModel.from_xml_string(

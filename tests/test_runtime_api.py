@@ -169,7 +169,7 @@ def test_the_runtimes_submodules_load_on_first_use_and_a_missing_name_is_an_attr
 
 def test_a_binding_built_from_another_manifest_or_recording_none_is_stale_and_says_how_to_rebuild(tmp_path):
     """_check_built_from passes the manifest the binding was built from and refuses another, naming
-    both digests; a library without the digest symbol (libm), or no library, records none."""
+    both digests; a library without the digest symbol (ctypes' own extension), or no library, records none."""
     binary = runtime._zmpkit.__file__
     runtime._check_built_from(binary, runtime._manifest_text())
     with pytest.raises(runtime.StaleBuildError) as error:
