@@ -281,6 +281,10 @@ def test_single_support_in_mujoco_puts_the_cop_at_delta(walked):
     assert np.abs(r.cop - r.delta)[~near].max() < 1e-4
     m = min(len(ref.t), len(r.t))
     assert max(np.abs(ref.x[:m] - r.x[:m]).max(), np.abs(ref.y[:m] - r.y[:m]).max()) < 5e-4
+    # y is the trunk's height over the ankle, as the leg's kinematics of the joints read puts it
+    # (measured 3.6 and 4.4 um: the foot's pitch; over the floor the sole sinks into, 12.5 um)
+    plant = runtime.load(r.name)
+    assert np.abs(r.y - [plant.trunk(q)[1] for q in r.q]).max() < 8e-6
     assert r.summary["foot_pitch_max"] < 2e-4 and r.summary["foot_slip_max"] < 1e-6
     assert r.summary["cop_error_rms"] < 1e-4 and r.summary["cop_error_p99_settled"] < 1e-4
     for key in ("cop", "foot_pitch", "foot_slip", "q", "tau", "delta", "x", "y"):
@@ -533,12 +537,31 @@ def test_the_leg_loop_marks_the_soles_edges_and_slides_from_x_0():
     assert r.foot_slip[0] == 0.0
 
 
+def test_the_leg_loop_reads_its_columns_from_the_ankle_wherever_the_foot_stands(monkeypatch):
+    """The whole leg started 0.25 m forward (its foot's slide) walks the same phase, translated:
+    x and foot 0.25 m on, the height, the CoP from the ankle and the law's outputs the same (measured
+    to 1e-13: the contact is a plane's)."""
+    at_origin = zm.simulate("articulated")
+    put = zm.set_state
+
+    def put_forward(mj, data, leg, q, dq):
+        put(mj, data, leg, q, dq)
+        data.qpos[mj.joint("foot_x").qposadr[0]] += 0.25
+        mujoco.mj_forward(mj, data)
+    monkeypatch.setattr(zm, "set_state", put_forward)
+    r = zm.simulate("articulated")
+    assert r.event == at_origin.event and len(r.t) == len(at_origin.t)
+    for key, by in (("x", 0.25), ("foot", 0.25), ("y", 0), ("cop", 0), ("delta", 0), ("u", 0), ("tau", 0), ("q", 0)):
+        assert np.abs(getattr(r, key) - getattr(at_origin, key) - by).max() < 1e-9, key
+
+
 def test_the_leg_loop_ends_not_finite_where_its_law_is_undefined(monkeypatch):
     """leg.control raising ValueError (an output not finite) at sample 10 ends the phase not_finite
     there, with the samples before kept."""
     _law_changed_at(monkeypatch, _undefined)
     r = zm.simulate("articulated", steps=1)
     assert r.event == ("not_finite", 10 * zm.TIMESTEP) and len(r.t) == 10
+    assert np.all(np.isfinite(r.tau)) and np.all(np.diff(r.t) > 0)
 
 
 def test_a_mujoco_run_that_ends_at_its_first_sample_says_so_in_one_line(monkeypatch):
@@ -840,34 +863,6 @@ def test_the_plants_joint_friction_and_mu_go_into_the_mjcf():
     mj = mujoco.MjModel.from_xml_string(text)
     assert mj.dof_damping[mj.joint("hinge0").dofadr[0]] == 0.002
     assert mj.dof_frictionloss[mj.joint("hinge1").dofadr[0]] == 0.01
-
-
-class _UndefinedAfter:
-    """A compiled model whose control law turns undefined (its ValueError for a non-finite output)
-    from its ``n``th call on: what the loop meets at a singular state."""
-
-    def __init__(self, model, n):
-        self._model, self._left = model, n
-
-    def __getattr__(self, name):
-        return getattr(self._model, name)
-
-    def control(self, *args):
-        self._left -= 1
-        if self._left < 0:
-            raise ValueError("articulated_control: output 'tau' is nan at these inputs")
-        return self._model.control(*args)
-
-
-def test_a_law_undefined_at_the_state_ends_the_mujoco_run_as_not_finite(monkeypatch):
-    from zmpkit.runtime import mujoco as loop
-    real = loop.load
-    monkeypatch.setattr(loop, "load", lambda name, **params: _UndefinedAfter(real(name, **params), 40))
-    r = loop.simulate("articulated")
-    # the settling call and 39 samples had a law; the 40th sample's is undefined: the run ends there,
-    # at that sample's time, with the 39 samples recorded
-    assert r.event == ("not_finite", 39 * r.options["dt"]) and len(r.t) == 39 and np.all(np.isfinite(r.tau))
-    assert np.all(np.diff(r.t) > 0)
 
 
 def _at_exactly(value, scale):
