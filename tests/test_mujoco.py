@@ -185,6 +185,11 @@ def test_single_support_settles_under_the_first_samples_torques_and_ends_where_i
     assert r.event is None and ahead[-1] >= r.options["step_trigger"] > ahead[:-1].max() and r.vx[-1] > 0
     reached = zm.simulate("articulated", step_trigger=float(ahead[-1]))  # reached, not only passed
     assert reached.event is None and len(reached.t) == len(r.t)
+    # the trunk at rest at t = 0 (vx0 = 0) already past a step_trigger behind it: not moving forward
+    # there, it ends at sample 1, as the compiled rollout does
+    behind = zm.simulate("articulated", step_trigger=-0.01)
+    assert r.vx[0] == 0.0 and behind.event is None and len(behind.t) == 2
+    assert len(runtime.simulate("articulated", step_trigger=-0.01, dt=zm.TIMESTEP, steps=1).t) == 2
     low = int(np.argmin(r.y))
     assert zm.simulate("articulated", y_min=r.y[low]).event is None
     fell = zm.simulate("articulated", y_min=np.nextafter(r.y[low], 1.0))
