@@ -184,13 +184,25 @@ def _copied_once(rel):
 HOOKS = ROOT / "benchmarks" / "mutation_hooks"
 
 
-def _recollect_if_hooks_changed(stage):
-    """Which tests call which function depends on the hooks: stats recorded with others are removed,
-    so that mutmut records them again (the mutants' results are kept; --survivors reruns those)."""
-    digest = hashlib.sha256(b"".join(p.read_bytes() for p in sorted(HOOKS.glob("*.py")))).hexdigest()
-    stats, seen = stage / "mutants" / "mutmut-stats.json", stage / "hooks.sha256"
+def _stats_inputs_digest(stage):
+    """A digest of what decides which tests reach which function: the hooks, and the stage's sources
+    and tests (each file by its path and its bytes)."""
+    digest = hashlib.sha256()
+    for root, pattern in ((HOOKS, "*.py"), (stage / "src", "**/*.py"), (stage / "tests", "**/*.py")):
+        for path in sorted(root.glob(pattern)):
+            digest.update(str(path.relative_to(root.parent)).encode() + b"\0" + path.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
+def _recollect_stats_if_stale(stage):
+    """Stats recorded with other hooks, sources or tests are removed, so that mutmut records them all
+    again (the mutants' results are kept; --survivors reruns those). mutmut 3.8.1 itself records
+    only the tests added since: an old test that reaches a function it did not reach then (a new
+    function, geometry.check_units on 12-24) was never run against its mutants, which survived it."""
+    digest = _stats_inputs_digest(stage)
+    stats, seen = stage / "mutants" / "mutmut-stats.json", stage / "stats_inputs.sha256"
     if stats.exists() and (not seen.exists() or seen.read_text() != digest):
-        print("mutmut: benchmarks/mutation_hooks changed since the stats were recorded: recording them again",
+        print("mutmut: the hooks, sources or tests changed since the stats were recorded: recording them again",
               flush=True)
         stats.unlink()
     seen.write_text(digest)
@@ -201,7 +213,7 @@ def _mutmut_command(stage, *args):
     hook = stage / "_subprocess"
     if args[0] == "run":  # (not while another run of the stage may be reading them)
         shutil.copytree(HOOKS, hook, ignore=IGNORE, dirs_exist_ok=True)
-        _recollect_if_hooks_changed(stage)
+        _recollect_stats_if_stale(stage)
     # mutants/src must exist before mutmut starts: a PYTHONPATH entry missing at start-up stays
     # missing for that interpreter (its import cache), so zmpkit would be imported unmutated (from
     # the checkout's editable install) by the stats run and the workers forked from it, while the

@@ -262,3 +262,40 @@ def test_test_files_appended_to_the_selection_keep_the_stages_results(tmp_path):
         assert recorded()["config_fingerprint"]["test_selection"] == fingerprint(old)
     (stage / "mutants" / "mutmut-stats.json").unlink()
     assert mutation.keep_results_for_added_tests(stage, fingerprint) == 0  # a new stage: nothing to keep
+
+
+def test_stats_recorded_with_other_hooks_sources_or_tests_are_recorded_again(tmp_path, monkeypatch, capsys):
+    """mutmut 3.8.1 records the stats of the tests added since alone, so an old test that reaches a
+    function it did not reach then is never run against its mutants: where a hook, a source or a
+    test changed since the stats were recorded, or nothing says what they were recorded with, the
+    stats are removed (mutmut records them all again; the mutants' results are kept)."""
+    stage, hooks = tmp_path / "stage", tmp_path / "hooks"
+    monkeypatch.setattr(mutation, "HOOKS", hooks)
+    files = {hooks / "plugin.py": "p = 1\n", stage / "src" / "zmpkit" / "leg.py": "x = 1\n",
+             stage / "tests" / "test_leg.py": "t = 1\n"}
+    for path, text in files.items():
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+    stats = stage / "mutants" / "mutmut-stats.json"
+    stats.parent.mkdir()
+
+    def kept():
+        stats.write_text("{}")
+        capsys.readouterr()
+        mutation._recollect_stats_if_stale(stage)
+        return stats.exists()
+
+    assert not kept()  # stats of unknown inputs
+    assert capsys.readouterr().out == ("mutmut: the hooks, sources or tests changed since the stats were "
+                                       "recorded: recording them again\n")
+    assert kept() and kept()
+    for path in files:
+        path.write_text(path.read_text() + "y = 2\n")
+        assert not kept() and kept()
+    (stage / "src" / "zmpkit" / "leg.py").rename(stage / "src" / "zmpkit" / "foot.py")  # a name changed alone
+    assert not kept() and kept()
+    (stage / "src" / "zmpkit" / "notes.txt").write_text("not python\n")
+    assert kept()
+    stats.unlink()
+    mutation._recollect_stats_if_stale(stage)  # a new stage: mutmut records them anyway
+    assert not stats.exists() and (stage / "stats_inputs.sha256").read_text() == mutation._stats_inputs_digest(stage)
