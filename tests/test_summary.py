@@ -180,6 +180,8 @@ def test_a_walk_of_one_sample_has_no_speed_and_a_short_one_its_own():
     assert s["mean_speed"] == 0.0 and s["speed_steps"] == 0 and s["time_saturated"] == 1.0
     s = walk.summarize_walk(_walk_record([0.0, 0.1, 0.2], [0.0, 0.2, 0.4], ()), 0.1)  # under a second
     assert s["mean_speed"] == pytest.approx(2.0, rel=1e-12)
+    s = walk.summarize_walk(_walk_record([1.0, 1.1, 1.2], [2.0, 2.2, 2.4], ()), 0.1)  # a part of a run, from 1 s
+    assert s["mean_speed"] == pytest.approx(2.0, rel=1e-12)
 
 
 def test_a_run_that_recorded_no_sample_has_no_figures_and_says_so_in_one_line():
