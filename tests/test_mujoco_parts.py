@@ -138,6 +138,23 @@ def test_settle_keeps_the_best_point_not_the_last(monkeypatch):
     assert zm.settle(mj, data, 1) == first and data.qpos[1] == -1e-4 and data.qpos[2] == 0
 
 
+def test_settle_stops_under_1e_9_and_gives_up_after_its_default_30_newton_steps(monkeypatch):
+    """Each Newton step turned round (stood in), settle cannot converge: it gives up after its
+    default 30 steps. A residual of exactly 1e-9 (MuJoCo's forward pass stood in) is not under it:
+    settle goes on to a step, which finds no Jacobian to solve with and stops there."""
+    mj, data, leg = zm.compile_model("articulated", heel=-0.03, toe=0.05)
+    zm.set_state(mj, data, leg, np.array([0.1, -0.2]), np.zeros(2))
+    solve, steps = np.linalg.solve, []
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(np.linalg, "solve", lambda A, b: steps.append(1) or -solve(A, b))
+        zm.settle(mj, data)
+    assert len(steps) == 30
+    forward = []
+    monkeypatch.setattr(zm, "_mujoco", lambda: SimpleNamespace(
+        mj_forward=lambda mj, data: forward.append(1) or data.qacc.__setitem__(slice(None), 1e-9)))
+    assert zm.settle(mj, data) == 1e-9 and len(forward) == 4  # the guess, the Jacobian's 2, the best point
+
+
 def test_settle_brings_the_stance_foot_to_rest_in_the_ground_under_the_torques():
     """Under the controller's torques at a standing posture the foot settles into the ground (its
     residual acceleration under 1e-9, the state it is left in); no iteration leaves the first
@@ -203,6 +220,9 @@ def test_the_change_masks_mark_changes_and_windows_hold_their_ends():
     assert zm.saturation_changes(r).tolist() == [True, True, False, True, False]
     assert zm.after_changes(t, np.array([False, True, False, False, False]), 0.2).tolist() == [
         False, True, True, True, False]
+    end = 0.5 + 1e-12  # the window's end, 1e-12 s on for the sample times' rounding: in; past it: out
+    assert zm.after_changes(np.array([0.0, end, np.nextafter(end, 1.0)]), np.array([True, False, False]),
+                            0.5).tolist() == [True, True, False]
     assert zm.cop_errors(_record(t=t, cop=np.arange(5.0)), np.array([1, 0, 0, 1, 0], bool)).tolist() == [1, 2, 4]
 
 
