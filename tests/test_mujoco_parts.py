@@ -171,6 +171,23 @@ def test_settle_brings_the_stance_foot_to_rest_in_the_ground_under_the_torques()
             assert data.qpos[1] == pytest.approx(-1e-4, abs=1e-16) and data.qpos[2] == 0 and residual > 1e-3
 
 
+def test_settle_steps_the_foot_at_most_halfway_out_of_the_ground(monkeypatch):
+    """Newton's steps from the first guess (0.1 mm in) towards rest (3.8 um in, measured) are cut to
+    half the foot's depth at most, so that no step lifts it out onto an unloaded contact: the depth
+    halves from one forward pass to the next, never more, until it is near rest."""
+    mj, data, leg = zm.compile_model("articulated", heel=-0.03, toe=0.05)
+    q = np.array([0.1, -0.2])
+    zm.set_state(mj, data, leg, q, np.zeros(2))
+    data.ctrl[:] = leg.joint_forces(q, leg.inverse_dynamics(q, np.zeros(2), np.zeros(2)))
+    depth, forward = [], mujoco.mj_forward
+    monkeypatch.setattr(zm, "_mujoco", lambda: SimpleNamespace(
+        mj_forward=lambda mj, data: depth.append(-data.qpos[1]) or forward(mj, data)))
+    assert zm.settle(mj, data) < 1e-9
+    ratio = np.array(depth[1:]) / depth[:-1]
+    assert ratio.min() >= 0.5 - 1e-4 and depth[3] == pytest.approx(depth[0] / 2, rel=1e-12)  # the first: cut
+    assert 3e-6 < depth[-1] < 5e-6
+
+
 def _record(**columns):
     n = len(columns["t"])
     base = dict(cop=np.zeros(n), delta=np.zeros(n), contacts=np.full(n, 4), foot_pitch=np.zeros(n),
