@@ -214,3 +214,9 @@ def test_a_tangent_of_an_angle_is_refused_by_every_route():
         RING.normal(sp.tan(a) * x)
     with pytest.raises(ValueError, match=r"cannot write tan\(a\) as a polynomial"):
         RING.cancel(sp.sin(a) / sp.tan(a))
+
+
+def test_the_generators_are_named_after_their_angles():
+    """to_poly's generators s_i, c_i (Dummies: printed with an underscore) carry their angle's name,
+    which also sets their order, and so the order of the ring's forms."""
+    assert str(RING.to_poly(x * sp.sin(a) * sp.cos(b) + sp.cos(a))) == "_c_a + _c_b*_s_a*x"
