@@ -3,6 +3,7 @@ statics, the state written and read back, the start's settling, and the CoP figu
 figure of a record made by hand."""
 import copy
 import math
+import re
 from types import SimpleNamespace
 
 import matplotlib
@@ -72,6 +73,23 @@ def test_contact_pressure_is_the_blocks_statics():
     cop, fz, _, fx = zm.contact_pressure(mj, data, geom)
     assert abs(fx + push) < 1e-6 and abs(fz - m * G) < 1e-6
     assert abs(cop - (x_c + z_c * push / (m * G))) < 1e-8 and z_c * push / (m * G) > 5e-3
+
+    # 50 g at x = 1 m: under 1 N, its CoP is still read; its corners are still on the 0.1 mm grid
+    mj, data, geom, body = _at_rest("box", x=1.0, mass=0.05)
+    cop, fz, points, _ = zm.contact_pressure(mj, data, geom)
+    assert abs(fz - 0.05 * G) < 1e-6 and abs(cop - data.xipos[body][0]) < 1e-8
+    assert points == (9500, 9500, 10500, 10500)
+
+
+def test_the_inertial_of_parts_is_their_mass_about_their_common_centre():
+    """Point masses and rods (m, x, z, I) off the frame's axis merged by hand: 1 kg at (0.1, 0.2)
+    and 3 kg at (-0.1, 0.4) weigh 4 kg at (-0.05, 0.35); their inertia is their own 0.03 and the
+    parallel axes', 1 (0.15^2 + 0.15^2) + 3 (0.05^2 + 0.05^2) = 0.06."""
+    line = zm._inertial([(1.0, 0.1, 0.2, 0.01), (3.0, -0.1, 0.4, 0.02), (0.0, 5.0, 5.0, 1.0)])
+    got = dict(re.findall(r'(\w+)="([^"]*)"', line))
+    assert got["mass"] == "4.0"
+    np.testing.assert_allclose([float(v) for v in got["pos"].split()], [-0.05, 0.0, 0.35], rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose([float(v) for v in got["diaginertia"].split()], [0.09] * 3, rtol=1e-12)
 
 
 def test_contact_pressure_reads_the_force_on_its_geom_when_it_is_contacts_geom1():
