@@ -144,15 +144,29 @@ def test_read_state_solves_a_nonlinear_joint_map_by_newtons_method():
     assert np.abs(got_q - q).max() < 1e-12 and np.abs(got_dq - dq).max() < 1e-12
 
 
+def _standing_leg():
+    """The articulated leg's MuJoCo model (its sole [-0.03, 0.05]) and ``stand(held=False)``, which
+    puts it at rest at q = (0.1, -0.2), ``held``: under the joint forces of the torques that hold it
+    there (its inverse dynamics at rest)."""
+    mj, data, leg = zm.compile_model("articulated", heel=-0.03, toe=0.05)
+    q, rest = np.array([0.1, -0.2]), np.zeros(2)
+
+    def stand(held=False):
+        zm.set_state(mj, data, leg, q, rest)
+        if held:
+            data.ctrl[:] = leg.joint_forces(q, leg.inverse_dynamics(q, rest, rest))
+    return mj, data, stand
+
+
 def test_settle_keeps_the_best_point_not_the_last(monkeypatch):
     """A Newton step that makes the residual worse (its step turned round, stood in) is not where the
     foot is left: settle returns to the best point found, here the first guess, 0.1 mm in."""
-    mj, data, leg = zm.compile_model("articulated", heel=-0.03, toe=0.05)
-    zm.set_state(mj, data, leg, np.array([0.1, -0.2]), np.zeros(2))
+    mj, data, stand = _standing_leg()
+    stand()
     solve = np.linalg.solve
     monkeypatch.setattr(np.linalg, "solve", lambda A, b: -solve(A, b))
     first = zm.settle(mj, data, 0)
-    zm.set_state(mj, data, leg, np.array([0.1, -0.2]), np.zeros(2))
+    stand()
     assert zm.settle(mj, data, 1) == first and data.qpos[1] == -1e-4 and data.qpos[2] == 0
 
 
@@ -160,8 +174,8 @@ def test_settle_stops_under_1e_9_and_gives_up_after_its_default_30_newton_steps(
     """Each Newton step turned round (stood in), settle cannot converge: it gives up after its
     default 30 steps. A residual of exactly 1e-9 (MuJoCo's forward pass stood in) is not under it:
     settle goes on to a step, which finds no Jacobian to solve with and stops there."""
-    mj, data, leg = zm.compile_model("articulated", heel=-0.03, toe=0.05)
-    zm.set_state(mj, data, leg, np.array([0.1, -0.2]), np.zeros(2))
+    mj, data, stand = _standing_leg()
+    stand()
     solve, steps = np.linalg.solve, []
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(np.linalg, "solve", lambda A, b: steps.append(1) or -solve(A, b))
@@ -177,11 +191,9 @@ def test_settle_brings_the_stance_foot_to_rest_in_the_ground_under_the_torques()
     """Under the controller's torques at a standing posture the foot settles into the ground (its
     residual acceleration under 1e-9, the state it is left in); no iteration leaves the first
     guess's, 0.1 mm in, which is far from rest."""
-    mj, data, leg = zm.compile_model("articulated", heel=-0.03, toe=0.05)
-    q = np.array([0.1, -0.2])
+    mj, data, stand = _standing_leg()
     for iterations, settled in ((30, True), (0, False)):
-        zm.set_state(mj, data, leg, q, np.zeros(2))
-        data.ctrl[:] = leg.joint_forces(q, leg.inverse_dynamics(q, np.zeros(2), np.zeros(2)))
+        stand(held=True)
         residual = zm.settle(mj, data, iterations)
         assert residual == pytest.approx(np.abs(data.qacc[[1, 2]]).max(), rel=1e-12, abs=1e-300)
         assert (residual < 1e-9) == settled and -1e-3 < data.qpos[1] < 0
@@ -193,10 +205,8 @@ def test_settle_steps_the_foot_at_most_halfway_out_of_the_ground(monkeypatch):
     """Newton's steps from the first guess (0.1 mm in) towards rest (3.8 um in, measured) are cut to
     half the foot's depth at most, so that no step lifts it out onto an unloaded contact: the depth
     halves from one forward pass to the next, never more, until it is near rest."""
-    mj, data, leg = zm.compile_model("articulated", heel=-0.03, toe=0.05)
-    q = np.array([0.1, -0.2])
-    zm.set_state(mj, data, leg, q, np.zeros(2))
-    data.ctrl[:] = leg.joint_forces(q, leg.inverse_dynamics(q, np.zeros(2), np.zeros(2)))
+    mj, data, stand = _standing_leg()
+    stand(held=True)
     depth, forward = [], mujoco.mj_forward
     monkeypatch.setattr(zm, "_mujoco", lambda: SimpleNamespace(
         mj_forward=lambda mj, data: depth.append(-data.qpos[1]) or forward(mj, data)))
