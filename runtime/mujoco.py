@@ -350,19 +350,23 @@ def settle(mj, data, iterations=30):
 
 def read_state(data, leg, q_guess, addresses=None):
     """zmpkit's (q, dq) of MuJoCo's joint values, by Newton's method on the joint map from ``q_guess``
-    (one iteration is exact for the linear maps of the paper's models). ``addresses``: :func:`joints`'
-    of the model, if known."""
+    (one step is exact for the linear maps of the paper's models), stopped at a residual under 1e-13.
+    No state (q and dq all NaN, which the loops end as not_finite) when 20 residuals are not enough,
+    the joint values are not finite or the Jacobian is singular. ``addresses``: :func:`joints`' of
+    the model, if known."""
     n = len(q_guess)
     qpos, dofs, _ = joints(data.model, leg.name) if addresses is None else addresses
     s, ds = data.qpos[qpos], data.qvel[dofs]
     q = np.array(q_guess, float)
-    for _ in range(20):
-        J = leg.joint_jacobian(q).reshape(n, n)
-        err = leg.joint_map(q) - s
-        q = q - np.linalg.solve(J, err)
-        if np.abs(err).max() < 1e-13:
-            break
-    return q, np.linalg.solve(leg.joint_jacobian(q).reshape(n, n), ds)
+    try:
+        for _ in range(20):
+            err = leg.joint_map(q) - s
+            if np.abs(err).max() < 1e-13:
+                return q, np.linalg.solve(leg.joint_jacobian(q).reshape(n, n), ds)
+            q = q - np.linalg.solve(leg.joint_jacobian(q).reshape(n, n), err)
+    except np.linalg.LinAlgError:
+        pass
+    return np.full(n, np.nan), np.full(n, np.nan)
 
 
 def contact_pressure(mj, data, geom, body=None):
