@@ -166,9 +166,12 @@ def test_read_state_gives_no_state_when_twenty_residuals_do_not_reach_1e_13():
 
 def test_read_state_stops_only_below_1e_13():
     """A residual of exactly 1e-13 (s = q read at 0 from q = 1e-13) is not yet converged: one more
-    (exact) step is taken and q = 0 is read."""
+    (exact) step is taken and q = 0 is read. A guess already at the solution is read back as it is,
+    as floats though given as an integer."""
     got_q, got_dq = _read_scalar(lambda q: q, lambda q: np.ones(1), 0.0, 2.0, 1e-13)
     assert got_q[0] == 0.0 and got_dq[0] == 2.0
+    got_q, _ = _read_scalar(lambda q: q, lambda q: np.ones(1), 0.0, 2.0, 0)
+    assert got_q.dtype == float and got_q[0] == 0.0
 
 
 def _standing_leg():
