@@ -55,15 +55,16 @@ def _cmd_simulate(args):
     else:
         r = walk.simulate(args.name, **given)
         print(_table(_summary_rows(r, walking)))
-    writers = {"--csv": lambda path: _write_csv(r, path)}
+    writers = {"--csv": lambda path: _write_csv(r, path)}  # every sample, a failing last one too
     if walking and ("--plot" in outputs or "--animate" in outputs):
-        r = r.finite_part()  # a run that ended not_finite is drawn up to its last finite sample
+        drawn = r.finite_part()  # a run that ended not_finite is drawn up to its last finite sample
         from zmpkit.runtime import load, plots
         if args.engine == "mujoco":
-            writers["--plot"] = lambda path: mujoco.plot_cop(r, path)
+            writers["--plot"] = lambda path: mujoco.plot_cop(drawn, path)
         else:
-            writers["--plot"] = lambda path: (plots.figure9 if "zmp" not in r.columns else plots.zmp_figure)(r, path)
-        writers["--animate"] = lambda path: plots.animate(r, path, load(r.name, **r.options["params"]))
+            writers["--plot"] = lambda path: (plots.figure9 if "zmp" not in drawn.columns else plots.zmp_figure)(
+                drawn, path)
+        writers["--animate"] = lambda path: plots.animate(drawn, path, load(drawn.name, **drawn.options["params"]))
     files.write_all([(path, writers[flag]) for flag, path in outputs.items()])
     return 0
 

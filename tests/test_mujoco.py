@@ -705,6 +705,22 @@ def test_bad_input_gets_the_runtimes_errors(options):
     assert str(caught.value) == str(compiled.value) and "\n" not in str(caught.value)
 
 
+def test_cli_simulate_engine_mujoco_prints_and_plots_the_mujoco_runs_cop(tmp_path, monkeypatch, capsys):
+    """In process (a mutation tool sees what it reaches): --engine mujoco prints the walk's rows and
+    the CoP's, and --plot draws plot_cop of the MuJoCo run, not the compiled rollout's figure."""
+    from zmpkit.runtime import cli, plots
+    drawn = []
+    monkeypatch.setattr(zm, "plot_cop", lambda r, path: drawn.append(("plot_cop", r)))
+    monkeypatch.setattr(plots, "figure9", lambda r, path: drawn.append(("figure9", r)))
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(["simulate", "articulated", "--engine", "mujoco", "--plot", "c.png"]) == 0
+    [(figure, r)] = drawn
+    assert figure == "plot_cop" and r.name == "articulated" and r.options["engine"] == "mujoco"
+    out = capsys.readouterr().out
+    rows = {**cli._summary_rows(r, True), **zm.summary_rows(r)}
+    assert all(f"{value}" in out for value in rows.values()) and "CoP - delta" in out and "steps walked" in out
+
+
 def test_cli_simulate_engine_mujoco_and_export(tmp_path):
     from zmpkit.runtime import cli
     out = tmp_path / "a.xml"

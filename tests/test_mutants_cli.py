@@ -317,6 +317,33 @@ def test_simulate_hands_the_rollout_its_options_and_draws_a_failed_walk_up_to_it
     assert "event" in capsys.readouterr().out
 
 
+def test_simulate_writes_every_sample_to_the_csv_and_draws_with_the_models_own_figure(capsys, tmp_path, monkeypatch):
+    """The CSV of a walk that ended not_finite holds its failing sample whether or not a figure is
+    drawn too (the figure gets the finite part); a leg's --plot is figure9, a biped's zmp_figure (its
+    actual ZMP); --animate draws the record on the model loaded with the run's params."""
+    from zmpkit.runtime import plots
+    monkeypatch.chdir(tmp_path)
+    drawn = []
+    for figure in ("figure9", "zmp_figure", "animate"):
+        monkeypatch.setattr(plots, figure, lambda r, path, *model, figure=figure: drawn.append((figure, r, model)))
+    failing = ["simulate", "articulated", "--param", "m=1e-320", "--param", "l=0.15"]
+    assert cli.main([*failing, "--csv", "alone.csv"]) == 0
+    assert cli.main([*failing, "--csv", "drawn.csv", "--plot", "f.png", "--animate", "a.gif"]) == 0
+    rows = (tmp_path / "alone.csv").read_text().splitlines()
+    r = walk.simulate("articulated", params={"m": 1e-320, "l": 0.15})
+    assert r.event[0] == "not_finite" and len(rows) == 1 + len(r.t) and "nan" in rows[-1]
+    assert (tmp_path / "drawn.csv").read_text().splitlines() == rows
+    (plot, plotted, _), (animate, animated, (model,)) = drawn
+    assert (plot, animate) == ("figure9", "animate") and len(plotted.t) == len(animated.t) == len(r.t) - 1
+    q = np.array([0.1, -0.3])
+    assert np.array_equal(model.skeleton(q), runtime.load("articulated", m=1e-320, l=0.15).skeleton(q))
+    assert not np.array_equal(model.skeleton(q), runtime.load("articulated").skeleton(q))
+    drawn.clear()
+    assert cli.main(["simulate", "articulated_biped", "--steps", "1", "--plot", "z.png"]) == 0
+    assert [(figure, "zmp" in r.columns) for figure, r, _ in drawn] == [("zmp_figure", True)]
+    capsys.readouterr()
+
+
 def _failing_with(monkeypatch, exc):
     """zmpkit's parser stood in: every command's run raises ``exc``."""
     def run(args):
