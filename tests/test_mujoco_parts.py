@@ -522,6 +522,8 @@ def test_a_segment_without_a_hinge_carries_its_bodies_without_a_joint(monkeypatc
     link0 = mj.body("link0")
     assert link0.jntnum[0] == 0 and link0.mass[0] == 1.54 and mj.body_ipos[link0.id].tolist() == [0.0, 0.0, 0.138]
     assert mj.body("link1").mass[0] == zm.LINK_MASS and mj.nu == 1
+    _declared(monkeypatch, "articulated", chain, lambda v: [*v[:2], 0.25 * v[2], *v[3:]])  # under 1 kg too
+    assert mujoco.MjModel.from_xml_string(zm.model("articulated")).body("link0").mass[0] == 0.385
     _declared(monkeypatch, "articulated", chain, lambda v: [*v[:2], 0 * v[2], *v[3:]])
     assert mujoco.MjModel.from_xml_string(zm.model("articulated")).body("link0").mass[0] == 0.0
 
