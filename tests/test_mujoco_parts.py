@@ -493,6 +493,19 @@ def _declared(monkeypatch, name, change_chain, change_geometry):
     monkeypatch.setattr(zm, "load", lambda *_, **__: SimpleNamespace(mjcf_geometry=lambda: values))
 
 
+@pytest.mark.parametrize("name, turns", [("articulated_biped", [0.0, 0.3, 0.0, -0.1]), ("prismatic_biped", [0.2, 0.0])])
+def test_the_swing_foot_is_level_with_every_joint_at_zero_whatever_the_segments_tilts(name, turns, monkeypatch):
+    """The shipped bipeds' segments turn by pi in all (a swing foot turned by -pi or +pi is the same);
+    with their fixed tilts turned by ``turns`` too, the swing foot is still level at qpos = 0."""
+    _declared(monkeypatch, name, lambda c: None, lambda v: [v[0] + turns, *v[1:]])
+    mj = mujoco.MjModel.from_xml_string(zm.model(name))
+    data = mujoco.MjData(mj)
+    mujoco.mj_forward(mj, data)
+    tilted = data.xmat[mj.body("link1").id].reshape(3, 3)
+    assert np.abs(tilted - np.eye(3)).max() > 0.1  # the turns took effect
+    assert np.abs(data.xmat[mj.body("swing_foot").id] - np.eye(3).ravel()).max() < 1e-12
+
+
 def test_the_export_does_not_depend_on_where_the_foot_is_declared(monkeypatch):
     """The prismatic biped with its swing foot declared first instead of last (each body's mass,
     inertia, offset and tilt moved with it): the same MJCF, every other body still in its frame."""
