@@ -65,6 +65,7 @@ def _table(kind):
     ("leg", dict(steps=20, step_length=0.1, v_ref=0.2, dt=1e-3), 32001),  # 3 x 10 s + 2 s
     ("biped", dict(steps=3, step_length=0.12, v_ref=0.3, dt=2.5e-4), 22401),  # 5.6 s / dt = 22399.99...: rounded
     ("leg", dict(steps=250, step_length=0.2, v_ref=0.2, dt=1e-2), 60001),  # 752 s: at most 600 s
+    ("leg", dict(steps=1200, step_length=0.125, v_ref=0.25, dt=1e-2), 60001),  # 600 s of walking: the cap, allowed
     ("point_mass", dict(duration=2.0, dt=1e-3), 2001),
 ])
 def test_a_rollout_gets_three_times_its_nominal_walk_and_2_s_at_most_600_s(kind, opts, rows):
