@@ -317,7 +317,7 @@ def test_simulate_hands_the_rollout_its_options_and_draws_a_failed_walk_up_to_it
     assert "event" in capsys.readouterr().out
 
 
-def test_simulate_writes_every_sample_to_the_csv_and_draws_with_the_models_own_figure(capsys, tmp_path, monkeypatch):
+def test_simulate_writes_every_sample_to_the_csv_and_draws_with_the_models_own_figure(tmp_path, monkeypatch):
     """The CSV of a walk that ended not_finite holds its failing sample whether or not a figure is
     drawn too (the figure gets the finite part); a leg's --plot is figure9, a biped's zmp_figure (its
     actual ZMP); --animate draws the record on the model loaded with the run's params."""
@@ -341,7 +341,6 @@ def test_simulate_writes_every_sample_to_the_csv_and_draws_with_the_models_own_f
     drawn.clear()
     assert cli.main(["simulate", "articulated_biped", "--steps", "1", "--plot", "z.png"]) == 0
     assert [(figure, "zmp" in r.columns) for figure, r, _ in drawn] == [("zmp_figure", True)]
-    capsys.readouterr()
 
 
 def _failing_with(monkeypatch, exc):
