@@ -133,22 +133,23 @@ def test_a_state_written_to_mujoco_reads_back_whatever_was_there_before(name):
             assert np.abs(got_q - q).max() < 1e-12 and np.abs(got_dq - dq).max() < 1e-12
 
 
+def _read(joint_map, joint_jacobian, values, rates, guess):
+    """read_state of a leg whose joint values are ``joint_map(q)``, MuJoCo at ``values``, ``rates``
+    (a number each for one joint)."""
+    leg = SimpleNamespace(joint_map=joint_map, joint_jacobian=joint_jacobian)
+    data = SimpleNamespace(qpos=np.atleast_1d(np.asarray(values, float)), qvel=np.atleast_1d(np.asarray(rates, float)))
+    joints = list(range(len(data.qpos)))
+    return zm.read_state(data, leg, np.atleast_1d(guess).tolist(), (joints, joints, []))
+
+
 def test_read_state_solves_a_nonlinear_joint_map_by_newtons_method():
     """The shipped maps are linear (one Newton step is exact); a leg whose joint values are
     s = q + q^3 / 3 is read back from a guess 0.5 off to 1e-12 (iterated to convergence), its rates
     through the Jacobian at the solution."""
-    leg = SimpleNamespace(joint_map=lambda q: q + q ** 3 / 3, joint_jacobian=lambda q: np.diag(1 + q ** 2).ravel())
     q, dq = np.array([0.6, -0.9]), np.array([0.3, 2.0])
-    data = SimpleNamespace(qpos=leg.joint_map(q), qvel=(1 + q ** 2) * dq)
-    got_q, got_dq = zm.read_state(data, leg, q + 0.5, ([0, 1], [0, 1], []))
+    got_q, got_dq = _read(lambda q: q + q ** 3 / 3, lambda q: np.diag(1 + q ** 2).ravel(),
+                          q + q ** 3 / 3, (1 + q ** 2) * dq, q + 0.5)
     assert np.abs(got_q - q).max() < 1e-12 and np.abs(got_dq - dq).max() < 1e-12
-
-
-def _read_scalar(joint_map, joint_jacobian, value, rate, guess):
-    """read_state of a one-joint leg whose joint value is ``joint_map(q)``, MuJoCo at ``value``, ``rate``."""
-    leg = SimpleNamespace(joint_map=joint_map, joint_jacobian=joint_jacobian)
-    data = SimpleNamespace(qpos=np.array([value]), qvel=np.array([rate]))
-    return zm.read_state(data, leg, [guess], ([0], [0], []))
 
 
 def test_read_state_gives_no_state_when_twenty_residuals_do_not_reach_1e_13():
@@ -157,10 +158,10 @@ def test_read_state_gives_no_state_when_twenty_residuals_do_not_reach_1e_13():
     read back as that iterate. From q0 = 0.25 it is 2.3e-13: no state (NaN), as for a map with no
     solution (s = q^2 read at -1), joint values not finite, or a singular Jacobian."""
     square = (lambda q: q ** 2, lambda q: 2 * q)
-    got_q, got_dq = _read_scalar(*square, 0.0, 1.0, 0.125)
+    got_q, got_dq = _read(*square, 0.0, 1.0, 0.125)
     assert got_q[0] == 0.125 / 2 ** 19 and got_dq[0] == 1 / (2 * got_q[0])
     for value, guess in ((0.0, 0.25), (-1.0, 0.3), (np.nan, 0.3), (0.0, 0.0)):
-        got_q, got_dq = _read_scalar(*square, value, 1.0, guess)
+        got_q, got_dq = _read(*square, value, 1.0, guess)
         assert np.isnan(got_q).all() and np.isnan(got_dq).all(), (value, guess)
 
 
@@ -168,9 +169,9 @@ def test_read_state_stops_only_below_1e_13():
     """A residual of exactly 1e-13 (s = q read at 0 from q = 1e-13) is not yet converged: one more
     (exact) step is taken and q = 0 is read. A guess already at the solution is read back as it is,
     as floats though given as an integer."""
-    got_q, got_dq = _read_scalar(lambda q: q, lambda q: np.ones(1), 0.0, 2.0, 1e-13)
+    got_q, got_dq = _read(lambda q: q, lambda q: np.ones(1), 0.0, 2.0, 1e-13)
     assert got_q[0] == 0.0 and got_dq[0] == 2.0
-    got_q, _ = _read_scalar(lambda q: q, lambda q: np.ones(1), 0.0, 2.0, 0)
+    got_q, _ = _read(lambda q: q, lambda q: np.ones(1), 0.0, 2.0, 0)
     assert got_q.dtype == float and got_q[0] == 0.0
 
 
