@@ -67,6 +67,7 @@ def _table(kind):
     ("leg", dict(steps=250, step_length=0.2, v_ref=0.2, dt=1e-2), 60001),  # 752 s: at most 600 s
     ("leg", dict(steps=1200, step_length=0.125, v_ref=0.25, dt=1e-2), 60001),  # 600 s of walking: the cap, allowed
     ("point_mass", dict(duration=2.0, dt=1e-3), 2001),
+    ("point_mass", dict(duration=9999999.5, dt=0.5), 20000000),  # exactly the manifest's max_samples: allowed
 ])
 def test_a_rollout_gets_three_times_its_nominal_walk_and_2_s_at_most_600_s(kind, opts, rows):
     """README: rows for three times the nominal duration of the walk plus 2 s, at most 600 s (a
@@ -82,6 +83,8 @@ def test_a_rollout_gets_three_times_its_nominal_walk_and_2_s_at_most_600_s(kind,
      "the walk needs 3.2e+07 samples at dt = 1e-06 s, more than 20000000: use a larger 'dt'"),
     ("point_mass", dict(duration=1000.0, dt=1e-5),
      "option 'duration' = 1000 s needs 1e+08 samples at dt = 1e-05 s, more than 20000000: use a larger 'dt'"),
+    ("point_mass", dict(duration=1e7, dt=0.5),  # one sample more than max_samples
+     "option 'duration' = 1e+07 s needs 2e+07 samples at dt = 0.5 s, more than 20000000: use a larger 'dt'"),
 ])
 def test_a_rollout_too_long_for_its_rows_is_refused_naming_what_to_change(kind, opts, says):
     with pytest.raises(ValueError) as error:
