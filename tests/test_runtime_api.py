@@ -185,3 +185,20 @@ def test_a_binding_built_from_another_manifest_or_recording_none_is_stale_and_sa
         assert re.fullmatch(re.escape(library) + r" records no build digest \(.+\): it predates this runtime; "
                             r"rebuild it with: " + re.escape(runtime.REBUILD), str(error.value))
         assert isinstance(error.value.__cause__, (OSError, ValueError))
+
+
+def test_a_model_built_from_a_manifest_entry_takes_integer_values_as_floats_and_names_a_function_not_compiled():
+    """Model(name, entry, values) holds p as float64 whatever the values' type (the C reads doubles),
+    and refuses an entry naming a C symbol the binding does not have, naming the symbol and the rebuild."""
+    entry = runtime.manifest()["models"]["point_mass"]
+    model = runtime.Model("point_mass", entry, [2, 10])
+    assert model.p.dtype == np.float64 and model.p.tolist() == [2.0, 10.0]
+    assert model.parameters == runtime.load("point_mass", m=2, g=10).parameters
+    for spec in entry["functions"]:
+        args = [np.linspace(0.1, 0.7, port["size"]) for port in spec["inputs"][:-1]]
+        assert np.array_equal(getattr(model, spec["name"])(*args),
+                              getattr(runtime.load("point_mass", m=2.0, g=10.0), spec["name"])(*args))
+    entry["functions"][1]["symbol"] = "zmpkit_not_compiled"
+    with pytest.raises(runtime.StaleBuildError) as error:
+        runtime.Model("point_mass", entry, [1.0, 9.81])
+    assert str(error.value) == f"zmpkit_not_compiled is in the manifest but not compiled: rebuild with: {runtime.REBUILD}"
