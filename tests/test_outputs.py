@@ -39,6 +39,22 @@ def test_check_refuses_a_directory_it_cannot_write_in(tmp_path, monkeypatch):
     assert str(error.value) == f"--csv {tmp_path / 'walk.csv'}: cannot write in {tmp_path} (Permission denied)"
 
 
+def test_checks_probe_is_a_hidden_file_named_for_zmpkit_in_the_targets_directory_and_removed(tmp_path, monkeypatch):
+    """The write probe is .zmpkit-probe-XXXX beside the target: hidden, and named for what made it
+    should a kill between its creation and removal leave it behind."""
+    made, mkstemp = [], tempfile.mkstemp
+
+    def recorded(**kwargs):
+        fd, path = mkstemp(**kwargs)
+        made.append(path)
+        return fd, path
+    monkeypatch.setattr(tempfile, "mkstemp", recorded)
+    outputs.check({"--csv": (str(tmp_path / "walk.csv"), ())})
+    (probe,) = made
+    assert os.path.dirname(probe) == str(tmp_path) and os.path.basename(probe).startswith(".zmpkit-probe-")
+    assert not os.path.exists(probe)
+
+
 def test_write_all_writes_each_to_a_fresh_file_beside_it_then_renames_them_in_order(tmp_path):
     """Each write gets a new file in its target's directory, named after it (.NAME.XXXX.SUFFIX),
     private until written; the targets appear only after every write succeeded, and are then
