@@ -93,7 +93,9 @@ def test_a_rollout_too_long_for_its_rows_is_refused_naming_what_to_change(kind, 
 
 
 @pytest.mark.parametrize("name, options, error, says", [
-    ("articulated", dict(bogus=1, speed=2), ValueError, "unknown option(s) ['bogus', 'speed'] for articulated; options: "),
+    ("articulated", dict(bogus=1, speed=2), ValueError, "unknown option(s) ['bogus', 'speed'] for articulated; options: dt, "
+     "heel, k_px, k_py, k_vx, k_vy, law, params, q_guess, singular_min, step_length, step_trigger, steps, toe, v_ref, vx0, "
+     "vy0, x0, y0, y_min, y_ref"),
     ("articulated", dict(v_ref=0.0), ValueError, "option 'v_ref' = 0 is out of range (expected > 0 and <= 10)"),
     ("articulated", dict(v_ref=10.5), ValueError, "option 'v_ref' = 10.5 is out of range (expected > 0 and <= 10)"),
     ("articulated", dict(dt=1e-7), ValueError, "option 'dt' = 1e-07 is out of range (expected >= 1e-06 and <= 0.05)"),
@@ -119,13 +121,15 @@ def test_a_rollout_too_long_for_its_rows_is_refused_naming_what_to_change(kind, 
     ("articulated", dict(params=3), TypeError, "option 'params' must be a dict of parameter overrides"),
     ("articulated", dict(heel=0.05, toe=0.01), ValueError, "option 'heel' (0.05) must be less than option 'toe' (0.01)"),
     ("articulated", dict(y_min=0.3, y_ref=0.2), ValueError, "option 'y_min' (0.3) must be less than option 'y_ref' (0.2)"),
+    ("articulated", dict(heel=0.01, toe=0.01), ValueError, "option 'heel' (0.01) must be less than option 'toe' (0.01)"),
+    ("articulated", dict(y_min=0.2, y_ref=0.2), ValueError, "option 'y_min' (0.2) must be less than option 'y_ref' (0.2)"),
     ("articulated_biped", dict(heel=-0.02, toe=0.02, margin=0.02), ValueError,
      "option 'margin' (0.02) leaves no sole: delta is kept in [heel + margin, toe - margin] = [0, 0]"),
 ])
 def test_each_bad_option_is_one_line_naming_it_and_what_it_must_be(name, options, error, says):
     with pytest.raises(error) as info:
         walk.walk_options(name, **options)
-    assert str(info.value) == says if not says.endswith(": ") else str(info.value).startswith(says)
+    assert str(info.value) == says
 
 
 def test_an_option_left_out_or_none_takes_its_default_the_gait_or_another_options_share():
