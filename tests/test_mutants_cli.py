@@ -224,6 +224,30 @@ def test_a_rollout_options_flag_has_its_kinds_type_and_says_where_its_default_is
     assert set(actions["--law"].choices) == law and len(actions["--law"].choices) == len(law)
 
 
+def test_an_option_without_a_flag_or_computed_is_no_flag_and_a_percent_in_a_doc_is_shown_as_is(monkeypatch):
+    """Only an option the manifest flags, and the run does not compute, is a flag; a doc's % is
+    escaped for argparse, so the help prints it."""
+    import copy
+
+    m = copy.deepcopy(runtime.manifest())
+    for table in m["rollouts"].values():
+        for opt in table["options"]:
+            if opt["name"] == "k_px":
+                opt["flag"] = False
+            if opt["computed"]:
+                opt["flag"] = True
+            if opt["name"] == "dt":
+                opt["doc"] = "time step [s], 1% of a step"
+    monkeypatch.setattr(runtime, "manifest", lambda: m)
+    monkeypatch.setattr(cli, "_FLAGS", {})
+    simulate = subparsers(cli.build_parser()).choices["simulate"]
+    flags = {a.option_strings[0]: a for a in simulate._actions if a.option_strings}
+    assert "--k-px" not in flags and "--k-py" in flags
+    assert not {"--q0", "--dq0", "--p-ctl", "--state0"} & set(flags)
+    assert flags["--dt"].help == "time step [s], 1%% of a step (default: the model's, see README)"
+    assert "1% of a step" in " ".join(simulate.format_help().split())
+
+
 @pytest.mark.parametrize("text", ["m", "m1.2", "=1.2", "1m=1.2", "m=", "m=x", "m=1=2", "m.x=1"])
 def test_a_param_that_is_not_name_equals_number_is_one_line_naming_it(text, capsys):
     """--param NAME=VALUE: the name an identifier, the value a number; anything else is refused with
