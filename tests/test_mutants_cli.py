@@ -248,6 +248,13 @@ def test_an_option_without_a_flag_or_computed_is_no_flag_and_a_percent_in_a_doc_
     assert "1% of a step" in " ".join(simulate.format_help().split())
 
 
+def test_zmpkit_without_a_command_is_one_line_naming_it(capsys):
+    with pytest.raises(SystemExit) as exit_:
+        cli.main([])
+    assert exit_.value.code == 2
+    assert capsys.readouterr().err == "zmpkit: error: the following arguments are required: command\n"
+
+
 @pytest.mark.parametrize("text", ["m", "m1.2", "=1.2", "1m=1.2", "m=", "m=x", "m=1=2", "m.x=1"])
 def test_a_param_that_is_not_name_equals_number_is_one_line_naming_it(text, capsys):
     """--param NAME=VALUE: the name an identifier, the value a number; anything else is refused with
