@@ -193,11 +193,11 @@ def test_a_model_built_from_a_manifest_entry_takes_integer_values_as_floats_and_
     entry = runtime.manifest()["models"]["point_mass"]
     model = runtime.Model("point_mass", entry, [2, 10])
     assert model.p.dtype == np.float64 and model.p.tolist() == [2.0, 10.0]
-    assert model.parameters == runtime.load("point_mass", m=2, g=10).parameters
+    loaded = runtime.load("point_mass", m=2, g=10)
+    assert model.parameters == loaded.parameters
     for spec in entry["functions"]:
         args = [np.linspace(0.1, 0.7, port["size"]) for port in spec["inputs"][:-1]]
-        assert np.array_equal(getattr(model, spec["name"])(*args),
-                              getattr(runtime.load("point_mass", m=2.0, g=10.0), spec["name"])(*args))
+        assert np.array_equal(getattr(model, spec["name"])(*args), getattr(loaded, spec["name"])(*args))
     entry["functions"][1]["symbol"] = "zmpkit_not_compiled"
     with pytest.raises(runtime.StaleBuildError) as error:
         runtime.Model("point_mass", entry, [1.0, 9.81])
