@@ -19,6 +19,12 @@ def subparsers(parser):
     return next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
 
 
+def simulate_flags():
+    """simulate's parser, and its options by their first flag (-h among them)."""
+    simulate = subparsers(cli.build_parser()).choices["simulate"]
+    return simulate, {a.option_strings[0]: a for a in simulate._actions if a.option_strings}
+
+
 def flagged_options():
     """{flag: option} of every rollout option with a flag, as the manifest's tables declare them (an
     option of several kinds of rollout: as the first kind by name declares it)."""
@@ -33,8 +39,8 @@ def flagged_options():
 
 
 def test_every_flagged_rollout_option_is_a_documented_flag_of_simulate():
-    simulate = subparsers(cli.build_parser()).choices["simulate"]
-    actions = {a.option_strings[0]: a for a in simulate._actions if a.option_strings and a.dest != "help"}
+    _, actions = simulate_flags()
+    del actions["-h"]
     options = flagged_options()
     assert set(actions) == set(options) | OWN
     for flag, opt in options.items():
@@ -203,8 +209,7 @@ def test_a_rollout_options_flag_has_its_kinds_type_and_says_where_its_default_is
     """A count is an int, a real a float, a vector one float or more, a choice its choices once each
     (an option of several rollouts: their choices together); a scalar's help points to the README's
     defaults unless its doc names its default (y0: y_ref), a vector's and a choice's are their doc."""
-    simulate = subparsers(cli.build_parser()).choices["simulate"]
-    actions = {a.option_strings[0]: a for a in simulate._actions if a.option_strings}
+    _, actions = simulate_flags()
     for flag, opt in flagged_options().items():
         a, doc = actions[flag], opt["doc"].replace("%", "%%")
         kind = opt["kind"]
@@ -240,8 +245,7 @@ def test_an_option_without_a_flag_or_computed_is_no_flag_and_a_percent_in_a_doc_
                 opt["doc"] = "time step [s], 1% of a step"
     monkeypatch.setattr(runtime, "manifest", lambda: m)
     monkeypatch.setattr(cli, "_FLAGS", {})
-    simulate = subparsers(cli.build_parser()).choices["simulate"]
-    flags = {a.option_strings[0]: a for a in simulate._actions if a.option_strings}
+    simulate, flags = simulate_flags()
     assert "--k-px" not in flags and "--k-py" in flags
     assert not {"--q0", "--dq0", "--p-ctl", "--state0"} & set(flags)
     assert flags["--dt"].help == "time step [s], 1%% of a step (default: the model's, see README)"
