@@ -46,7 +46,7 @@ import time
 
 import numpy as np
 
-from . import _models, load
+from . import _models, load, options as checks
 from .controller import Controller, trunk_regularity
 from . import walk
 
@@ -96,7 +96,7 @@ def _sole(entry, heel, toe):
     for key, value in (("heel", heel), ("toe", toe)):
         if value is None:
             raise ValueError(f"{key!r}: the model declares no sole; give heel and toe")
-        walk._check_number(key, value, -1.0, 1.0, False)
+        checks.number(key, value, -1.0, 1.0, False)
     if not heel < toe:
         raise ValueError(f"option 'heel' ({heel}) must be less than option 'toe' ({toe})")
     return float(heel), float(toe)
@@ -152,7 +152,7 @@ def model(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, timestep
         link_mass = FILLER_MASS if _biped(entry) else LINK_MASS
     for key, value in (("link_mass", link_mass), ("foot_mass", FOOT_MASS if foot_mass is None else foot_mass),
                        ("timestep", timestep)):
-        walk._check_number(key, value, 0.0, 1.0, True)
+        checks.number(key, value, 0.0, 1.0, True)
     leg = load(name, **params)
     angle, length, mass, inertia, offset, tilt, ankle_height, gravity = (
         np.atleast_1d(v) for v in leg.mjcf_geometry())
@@ -455,7 +455,7 @@ def single_support(name, entry, warned, controller="massless", **options):
         raise ValueError(f"option 'steps' = {steps}: in MuJoCo the massless leg {name} walks one single-support "
                          "phase (it has no swing leg to land on); give steps=1")
     export = _export_options(options)
-    margin = walk._check_number("margin", options.pop("margin", MARGIN), 0.0, 0.1, False)
+    margin = checks.number("margin", options.pop("margin", MARGIN), 0.0, 0.1, False)
     options.setdefault("dt", TIMESTEP)
     opts = walk.walk_options(name, steps=1, **options)
     table = walk._kind(name)[1]

@@ -27,7 +27,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from . import _zmpkit, _models, load, manifest
+from . import _zmpkit, _models, load, manifest, options as checks
 
 
 def _kind(name):
@@ -63,63 +63,6 @@ def record_names(name):
     return [c["name"] for c in _kind(name)[1]["record"]]
 
 
-def _bound(bound, values):
-    """A bound or default from the manifest: a number, None, or [option, factor]."""
-    if isinstance(bound, list):
-        return values[bound[0]] * bound[1]
-    return bound
-
-
-def _check_number(name, value, low, high, strict):
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"option {name!r} must be a real number, got {type(value).__name__}")
-    try:
-        value = float(value)
-    except OverflowError:
-        value = math.inf
-    low = -math.inf if low is None else low
-    high = math.inf if high is None else high
-    if not math.isfinite(value) or value < low or value > high or (strict and value == low):
-        bound = f"{'>' if strict else '>='} {low:g}" if math.isfinite(low) else ""
-        upper = f"<= {high:g}" if math.isfinite(high) else ""
-        shown = f"{value:.6g}" if math.isfinite(value) else str(value)
-        raise ValueError(f"option {name!r} = {shown} is out of range (expected {' and '.join(filter(None, [bound, upper]))})")
-    return value
-
-
-def _check(opt, value, values, n):
-    name, kind = opt["name"], opt["kind"]
-    if kind == "real":
-        return _check_number(name, value, _bound(opt["low"], values), _bound(opt["high"], values), opt["strict"])
-    if kind == "count":
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not opt["low"] <= value <= opt["high"]:
-            raise ValueError(f"option {name!r} must be a whole number from {opt['low']} to {opt['high']}, got {value!r}")
-        return int(value)
-    if kind == "choice":
-        if value not in opt["choices"]:
-            raise ValueError(f"option {name!r} must be one of {tuple(opt['choices'])}, got {value!r}")
-        return value
-    if kind == "vector":
-        per_coordinate = opt.get("low") is not None  # a bounded vector (friction): one number serves all
-        if per_coordinate and isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool):
-            value = [value]
-        try:
-            vec = [float(v) for v in value]
-        except (TypeError, ValueError, OverflowError):
-            raise ValueError(f"option {name!r} must be {n} real numbers, got {value!r}") from None
-        if per_coordinate and len(vec) == 1:
-            vec = vec * n
-        if len(vec) != n or not all(map(math.isfinite, vec)):
-            raise ValueError(f"option {name!r} must be {n} finite real numbers, got {value!r}")
-        low = -math.inf if opt.get("low") is None else opt["low"]
-        if any(v < low for v in vec):
-            raise ValueError(f"option {name!r} must be {n} numbers >= {low:g}, got {value!r}")
-        return vec
-    if not isinstance(value, dict):
-        raise TypeError(f"option {name!r} must be a dict of parameter overrides")
-    return dict(value)
-
-
 def walk_options(name, **options):
     """Every option of ``name``'s rollout as used: the manifest's defaults (the model's gait, or
     the rollout's own) updated by ``options``, each checked against its range."""
@@ -139,12 +82,12 @@ def walk_options(name, **options):
         if key in options and options[key] is not None:
             value = options[key]
         elif opt["default"] is not None:
-            value = _bound(opt["default"], values)
+            value = checks.bound(opt["default"], values)
         elif key in gait:
             value = gait[key]
         else:
             raise ValueError(f"{name}: option {key!r} has no default: give it")
-        values[key] = _check(opt, value, values, n)
+        values[key] = checks.check(opt, value, values, n)
     for a, b in table["behind"]:
         if values[a] >= values[b]:
             raise ValueError(f"option {a!r} ({values[a]}) must be less than option {b!r} ({values[b]})")

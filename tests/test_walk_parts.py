@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from zmpkit import runtime
-from zmpkit.runtime import walk
+from zmpkit.runtime import options as checks, walk
 
 
 def _linear(J):
@@ -60,14 +60,14 @@ def test_a_posture_at_its_limits_is_kept_and_one_past_them_is_named():
 def test_a_real_option_without_a_bound_is_unbounded_on_that_side_and_its_error_names_the_other():
     """A manifest option may leave low or high out (None): that side is open, and the refusal names
     only the bound there is (the shipped rollouts leave out only high)."""
-    assert walk._check_number("x", -1e300, None, 1.0, False) == -1e300
-    assert walk._check_number("x", 1e300, 0.0, None, True) == 1e300
-    assert walk._check_number("x", -5, None, None, False) == -5.0
+    assert checks.number("x", -1e300, None, 1.0, False) == -1e300
+    assert checks.number("x", 1e300, 0.0, None, True) == 1e300
+    assert checks.number("x", -5, None, None, False) == -5.0
     with pytest.raises(ValueError) as error:
-        walk._check_number("x", 2, None, 1.0, True)
+        checks.number("x", 2, None, 1.0, True)
     assert str(error.value) == "option 'x' = 2 is out of range (expected <= 1)"
     with pytest.raises(ValueError) as error:
-        walk._check_number("x", 0.0, 0.0, None, True)
+        checks.number("x", 0.0, 0.0, None, True)
     assert str(error.value) == "option 'x' = 0 is out of range (expected > 0)"
 
 
