@@ -56,6 +56,7 @@ def _shown(cell, mime):
     return sum(mime in o.get("data", {}) for o in cell.outputs if o.output_type in ("display_data", "execute_result"))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
 def test_notebook_runs_and_shows_its_figures_and_equations(path, tmp_path):
     nb = nbformat.read(path, as_version=4)
