@@ -1,5 +1,14 @@
-"""The files a command writes, all or none: checked before any work starts, written to temporary
-files made safely beside their targets, renamed over the targets only once every one succeeded.
+"""Every file zmpkit writes goes through here (the CLI's outputs, the figures, the sweep's CSV and
+map, export-mjcf): all or none, checked before any work starts.
+
+- A regular file (or a new name) is written to a temporary file made safely beside it and renamed
+  over it only once every output was written; a symlink is kept and the file it names replaced.
+- A character device or a FIFO (``--csv /dev/stdout``, a named pipe) is never replaced: what is
+  for it is written to a private temporary file first, then streamed into it (opened for writing,
+  never created, truncated or renamed). Sockets, block devices and other special files are refused.
+- A target without any write bit (or one access(2) refuses), or a directory without any, is
+  refused, as ``zmpkit regenerate`` refuses read-only targets: root may write anything, but a mode
+  made read-only says it should not be.
 
 >>> check({"--csv": ("walk.csv", ()), "--plot": ("walk", (".png",))})
 Traceback (most recent call last):
@@ -8,61 +17,157 @@ ValueError: --plot walk: the file name must end in .png
 """
 from __future__ import annotations
 
+import errno
 import os
+import shutil
+import stat
 import tempfile
 from pathlib import Path
+
+KINDS = {stat.S_IFSOCK: "a socket", stat.S_IFBLK: "a block device", stat.S_IFDIR: "a directory"}
+
+
+class _Target:
+    """Where one output goes: ``stream`` (a character device or FIFO, written at ``path`` as given,
+    /dev/stdout included) or a regular file at ``real`` (the symlinks resolved: the link is kept)."""
+
+    def __init__(self, path, stream, real):
+        self.path, self.stream, self.real = path, stream, real
+
+
+def _read_only(path, st):
+    """The mode says read-only (no write bit at all) or access(2) refuses; regenerate's rule
+    (derive/codegen/regenerate.py _read_only), which runtime may not import."""
+    return not st.st_mode & 0o222 or not os.access(path, os.W_OK)
+
+
+def _target(path, name):
+    """``path`` checked as an output; ``name`` (the flag and path) starts each one-line refusal."""
+    try:
+        st = os.stat(path)  # follows symlinks: what is written is what the link names
+    except FileNotFoundError:
+        st = None  # a new file (or a dangling link: the file it names is made)
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise ValueError(f"{name}: symlink loop; give a file name that resolves") from None
+        raise ValueError(f"{name}: cannot reach it ({exc.strerror})") from None
+    if st is not None:
+        if stat.S_ISDIR(st.st_mode):
+            raise ValueError(f"{name}: is a directory; give a file name")
+        if not (stat.S_ISREG(st.st_mode) or stat.S_ISCHR(st.st_mode) or stat.S_ISFIFO(st.st_mode)):
+            what = KINDS.get(stat.S_IFMT(st.st_mode), "a special file")
+            raise ValueError(f"{name}: is {what}; give a regular file, a character device or a FIFO")
+        if _read_only(path, st):
+            raise ValueError(f"{name}: is read-only (mode {stat.S_IMODE(st.st_mode):04o}); "
+                             "make it writable or give another name")
+        if not stat.S_ISREG(st.st_mode):
+            return _Target(os.fspath(path), True, None)
+    real = Path(os.path.realpath(path))
+    parent = real.parent
+    if not parent.is_dir():
+        raise ValueError(f"{name}: the directory {parent} does not exist")
+    try:  # a file that cannot be made is refused now, not after the work
+        fd, probe = tempfile.mkstemp(prefix=".zmpkit-probe-", dir=parent)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise ValueError(f"{name}: cannot write in {parent} ({exc.strerror})") from None
+    pst = os.stat(parent)  # root makes files anywhere: the mode says whether it should
+    if _read_only(parent, pst):
+        raise ValueError(f"{name}: the directory {parent} is read-only (mode {stat.S_IMODE(pst.st_mode):04o})")
+    return _Target(os.fspath(path), False, real)
+
+
+def _plan(named):
+    """[(flag or None, path)] -> [_Target], each checked, no file named twice (through a link, a
+    hard link or ./x alike)."""
+    seen, targets = {}, []
+    for flag, path in named:
+        name = f"{flag} {path}" if flag else str(path)
+        target = _target(path, name)
+        try:
+            st = os.stat(path)
+            key = (st.st_dev, st.st_ino)
+        except OSError:
+            key = target.real
+        if key in seen:
+            raise ValueError(f"{flag or path} and {seen[key]} name the same file {path}: give each its own")
+        seen[key] = flag or path
+        targets.append(target)
+    return targets
 
 
 def check(outputs):
     """``outputs``: {flag: (path, allowed suffixes or ())}. Refuses, with one line naming the flag, an
-    empty name, a wrong suffix, a directory, a missing parent directory, and one path for two flags."""
-    seen = {}
+    empty name, a wrong suffix, a directory, a missing or read-only parent directory, a read-only
+    target, a socket or block device, a symlink loop, and one path for two flags."""
     for flag, (path, suffixes) in outputs.items():
         if not path:
             raise ValueError(f"{flag}: give a file name, got an empty one")
-        target = Path(path)
-        if suffixes and target.suffix.lower() not in suffixes:
+        if suffixes and Path(path).suffix.lower() not in suffixes:
             raise ValueError(f"{flag} {path}: the file name must end in {' or '.join(suffixes)}")
-        if target.is_dir():
-            raise ValueError(f"{flag} {path}: is a directory; give a file name")
-        parent = target.resolve().parent
-        if not parent.is_dir():
-            raise ValueError(f"{flag} {path}: the directory {parent} does not exist")
-        try:  # a file that cannot be made is refused now, not after the work
-            fd, probe = tempfile.mkstemp(prefix=".zmpkit-probe-", dir=parent)
-            os.close(fd)
-            os.unlink(probe)
-        except OSError as exc:
-            raise ValueError(f"{flag} {path}: cannot write in {parent} ({exc.strerror})") from None
-        key = target.resolve()
-        if key in seen:
-            raise ValueError(f"{flag} and {seen[key]} name the same file {path}: give each its own")
-        seen[key] = flag
+    _plan([(flag, path) for flag, (path, _) in outputs.items()])
+
+
+def write(path, writer):
+    """One file through :func:`write_all`, silently: the public API's writers (figures, the sweep's
+    CSV, the MuJoCo plot) use it, so a Python caller gets the CLI's guarantees. A ``path`` that is
+    no file name (an open file, a buffer) is the caller's own: ``writer`` writes into it."""
+    if not isinstance(path, (str, bytes, os.PathLike)):
+        writer(path)
+        return
+    write_all([(path, writer)], say=lambda _: None)
 
 
 def write_all(items, say=print):
-    """``items``: [(path, write)] where ``write(tmp_path)`` writes the file. Each is written to a new
-    temporary file in the target's directory (an unpredictable name, created exclusively, so no
-    symlink is followed); only when all succeeded are they renamed over their targets. On any failure
-    (Ctrl-C included) the temporary files are removed and no target is touched."""
-    written = []
+    """``items``: [(path, write)] where ``write(tmp_path)`` writes the file. Each path is checked as
+    :func:`check` does; each is written to a new temporary file (beside a regular target: an
+    unpredictable name, created exclusively, so no symlink is followed; for a stream, a private one)
+    and only when all succeeded are they committed, the regular files renamed over their targets,
+    then the streams fed. On a failure (Ctrl-C included) before the commit, the temporary files are
+    removed and no target is touched."""
+    targets = _plan([(None, path) for path, _ in items])
+    temps = []
     umask = os.umask(0)
     os.umask(umask)
     try:
-        for path, write in items:
-            target = Path(os.path.realpath(path))  # a target that is a symlink: its file is replaced, the link kept
-            fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix, dir=target.parent)
+        for target, (_, writer) in zip(targets, items):
+            if target.stream:
+                fd, tmp = tempfile.mkstemp(prefix=".zmpkit-stream-", suffix=Path(target.path).suffix)
+            else:
+                fd, tmp = tempfile.mkstemp(prefix=f".{target.real.name}.", suffix=target.real.suffix,
+                                           dir=target.real.parent)
             os.close(fd)
-            written.append((tmp, target))
-            write(tmp)
-            # mkstemp makes the file private (0600): give it the mode the target has, else the umask's
-            mode = target.stat().st_mode & 0o7777 if target.exists() else 0o666 & ~umask
-            os.chmod(tmp, mode)
-        for tmp, target in written:
-            os.replace(tmp, target)
+            temps.append(tmp)
+            writer(tmp)
+            if not target.stream:  # mkstemp makes the file private (0600): give it the target's mode, else the umask's
+                mode = target.real.stat().st_mode & 0o7777 if target.real.exists() else 0o666 & ~umask
+                os.chmod(tmp, mode)
+        _commit(list(zip(temps, targets)))
     finally:
-        for tmp, _ in written:
-            if os.path.exists(tmp):
+        for tmp in temps:
+            if os.path.lexists(tmp):
                 os.unlink(tmp)
-    for _, target in written:
-        say(f"wrote {target}")
+    for target in targets:
+        say(f"wrote {target.path if target.stream else target.real}")
+
+
+def _commit(pairs):
+    """Rename every regular file over its target, then stream the rest."""
+    for tmp, target in pairs:
+        if not target.stream:
+            os.replace(tmp, target.real)
+    for tmp, target in pairs:
+        if target.stream:
+            with _open_stream(target.path) as out, open(tmp, "rb") as src:
+                shutil.copyfileobj(src, out)
+
+
+def _open_stream(path):
+    """The character device or FIFO ``path`` opened for writing only: never created (a device gone
+    since the check does not become a file), never truncated, checked still to be one."""
+    fd = os.open(path, os.O_WRONLY | getattr(os, "O_NOCTTY", 0))
+    if stat.S_ISREG(os.fstat(fd).st_mode):
+        os.close(fd)
+        raise OSError(f"{path} became a regular file after it was checked: not written")
+    return open(fd, "wb")

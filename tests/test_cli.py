@@ -131,3 +131,56 @@ def test_animate_writes_a_gif_of_the_walk(capsys, tmp_path):
             gif.seek(k)
             frames.append(np.asarray(gif.convert("L"), dtype=float))
     assert np.abs(frames[0] - frames[1]).mean() > 0.1  # the figure moves
+
+
+# --- issue 35: the CLI's outputs and messages ---------------------------------------------------
+
+def fails(capsys, *argv, code=2):
+    got = cli.main(list(argv))
+    err = capsys.readouterr().err
+    assert got == code and err.count("\n") == 1 and "Traceback" not in err, err
+    return err.strip()
+
+
+def test_csv_into_a_device_or_a_fifo_is_streamed_not_replaced(capsys, tmp_path):
+    """As root, /dev/null used to become a regular file; a FIFO's reader hung on a replaced FIFO."""
+    import os
+    import stat
+    import threading
+
+    from test_outputs import is_device, null_device
+    device = null_device(tmp_path)
+    before = os.stat(device)
+    assert f"wrote {device}" in run(capsys, "simulate", "--steps", "1", "--csv", device)
+    assert is_device(device, before)
+    fifo = tmp_path / "walk.csv"
+    os.mkfifo(fifo)
+    got = []
+    reader = threading.Thread(target=lambda: got.append(open(fifo).read()))
+    reader.start()
+    run(capsys, "simulate", "--steps", "1", "--csv", str(fifo))
+    reader.join(30)
+    assert got and got[0].startswith("t,x,y") and stat.S_ISFIFO(os.stat(fifo).st_mode)
+
+
+def test_a_read_only_csv_or_folder_is_refused_before_the_rollout(capsys, tmp_path):
+    ro = tmp_path / "ro.csv"
+    ro.write_text("keep")
+    ro.chmod(0o444)
+    assert fails(capsys, "simulate", "--csv", str(ro)) == (f"zmpkit: error: --csv {ro}: is read-only (mode 0444); "
+                                                           "make it writable or give another name")
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    folder.chmod(0o555)
+    try:
+        assert fails(capsys, "simulate", "--plot", str(folder / "w.png")) == (
+            f"zmpkit: error: --plot {folder / 'w.png'}: the directory {folder} is read-only (mode 0555)")
+    finally:
+        folder.chmod(0o755)
+    assert ro.read_text() == "keep" and list(folder.iterdir()) == []
+
+
+def test_a_csv_on_a_symlink_loop_is_one_line_naming_it(capsys, tmp_path):
+    (tmp_path / "loop.csv").symlink_to("loop.csv")
+    assert fails(capsys, "simulate", "--csv", str(tmp_path / "loop.csv")) == (
+        f"zmpkit: error: --csv {tmp_path / 'loop.csv'}: symlink loop; give a file name that resolves")

@@ -2,7 +2,11 @@
 mutation tool cannot see which tests reach it): each refusal of check() in full, and write_all's
 temporary files, modes, order and clean-up."""
 import os
+import shutil
+import socket
+import stat
 import tempfile
+import threading
 
 import pytest
 
@@ -82,3 +86,115 @@ def test_write_all_writes_each_to_a_fresh_file_beside_it_then_renames_them_in_or
     with pytest.raises(KeyboardInterrupt):
         outputs.write_all([(tmp_path / "c.csv", write("c")), (tmp_path / "d.csv", fails)], say=said.append)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.csv", "b.png"] and len(said) == 2
+
+
+# --- issue 35: devices and FIFOs, read-only targets, symlink loops, an interrupted swap ----------
+
+def quiet(items):
+    said = []
+    outputs.write_all(items, say=said.append)
+    return said
+
+
+def text(data):
+    def write(path):
+        with open(path, "w") as fh:
+            fh.write(data)
+    return write
+
+
+def null_device(folder):
+    """A character device to write to: as root, a null device made in ``folder`` (a writer that
+    replaced devices would otherwise replace the machine's /dev/null, as the one before issue 35
+    did); else /dev/null, which only root could replace."""
+    if os.geteuid() != 0:
+        return "/dev/null"
+    path = os.path.join(folder, "null")
+    os.mknod(path, 0o666 | stat.S_IFCHR, os.stat("/dev/null").st_rdev)
+    return path
+
+
+def is_device(path, before):
+    after = os.stat(path)
+    return stat.S_ISCHR(after.st_mode) and (after.st_ino, after.st_rdev) == (before.st_ino, before.st_rdev)
+
+
+def test_a_character_device_is_written_as_a_stream_never_replaced(tmp_path, monkeypatch):
+    """A device stays the device it was (the writer used to rename its temporary file over it, as
+    root); its private temporary file is made in the temp folder and removed."""
+    (tmp_path / "tmp").mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path / "tmp"))
+    device = null_device(tmp_path)
+    before = os.stat(device)
+    outputs.check({"--csv": (device, ())})
+    assert quiet([(device, text("t,x\n0,1\n"))]) == [f"wrote {device}"]
+    assert is_device(device, before) and list((tmp_path / "tmp").iterdir()) == []
+
+
+def test_a_fifo_is_written_as_a_stream_and_a_link_to_it_kept(tmp_path):
+    fifo = tmp_path / "walk.csv"
+    os.mkfifo(fifo)
+    (tmp_path / "link.csv").symlink_to(fifo)
+    for target in (fifo, tmp_path / "link.csv"):
+        got = []
+        reader = threading.Thread(target=lambda: got.append(open(fifo).read()))
+        reader.start()
+        assert quiet([(target, text("t,x\n0,1\n"))]) == [f"wrote {target}"]
+        reader.join(10)
+        assert got == ["t,x\n0,1\n"] and stat.S_ISFIFO(os.stat(fifo).st_mode)
+    assert (tmp_path / "link.csv").is_symlink() and sorted(p.name for p in tmp_path.iterdir()) == ["link.csv",
+                                                                                                    "walk.csv"]
+
+
+def test_a_socket_or_a_block_device_is_refused_in_one_line(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # a short relative name: a unix socket's path is at most 107 bytes
+    with socket.socket(socket.AF_UNIX) as sock:
+        sock.bind("walk.csv")
+        with pytest.raises(ValueError) as error:
+            outputs.check({"--csv": ("walk.csv", ())})
+        assert str(error.value) == "--csv walk.csv: is a socket; give a regular file, a character device or a FIFO"
+        with pytest.raises(ValueError, match="walk.csv: is a socket"):
+            quiet([("walk.csv", text("x"))])
+    if os.geteuid() == 0:  # mknod of a block device needs root
+        os.mknod("disk.csv", 0o600 | stat.S_IFBLK, os.makedev(7, 200))
+        with pytest.raises(ValueError) as error:
+            outputs.check({"--csv": ("disk.csv", ())})
+        assert str(error.value) == "--csv disk.csv: is a block device; give a regular file, a character device or a FIFO"
+
+
+def test_a_read_only_target_or_folder_is_refused_even_for_root(tmp_path):
+    """As zmpkit regenerate refuses: by the mode bits (root passes access(2)), the file untouched."""
+    ro = tmp_path / "ro.csv"
+    ro.write_text("keep")
+    ro.chmod(0o444)
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    try:
+        folder.chmod(0o555)
+        with pytest.raises(ValueError) as error:
+            outputs.check({"--csv": (str(ro), ())})
+        assert str(error.value) == f"--csv {ro}: is read-only (mode 0444); make it writable or give another name"
+        with pytest.raises(ValueError) as error:
+            outputs.check({"--plot": (str(folder / "walk.png"), (".png",))})
+        assert str(error.value) == f"--plot {folder / 'walk.png'}: the directory {folder} is read-only (mode 0555)"
+        for target in (ro, folder / "walk.png"):  # a Python caller of write_all is refused alike
+            with pytest.raises(ValueError, match="is read-only"):
+                quiet([(target, text("new"))])
+        assert ro.read_text() == "keep" and list(folder.iterdir()) == []
+    finally:
+        folder.chmod(0o755)
+
+
+def test_a_symlink_loop_is_refused_in_one_line(tmp_path):
+    (tmp_path / "loop.csv").symlink_to(tmp_path / "loop.csv")
+    with pytest.raises(ValueError) as error:
+        outputs.check({"--csv": (str(tmp_path / "loop.csv"), ())})
+    assert str(error.value) == f"--csv {tmp_path / 'loop.csv'}: symlink loop; give a file name that resolves"
+
+
+def test_a_hard_link_names_the_same_file(tmp_path):
+    (tmp_path / "a.csv").write_text("x")
+    os.link(tmp_path / "a.csv", tmp_path / "b.csv")
+    with pytest.raises(ValueError) as error:
+        outputs.check({"--csv": (str(tmp_path / "a.csv"), ()), "--log": (str(tmp_path / "b.csv"), ())})
+    assert str(error.value) == f"--log and --csv name the same file {tmp_path / 'b.csv'}: give each its own"
