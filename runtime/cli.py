@@ -269,10 +269,11 @@ def main(argv=None):
     except BrokenPipeError:  # the reader went away (| head): nothing more to say
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         if debug:
             raise
-        print("zmpkit: interrupted; no output was written", file=sys.stderr)
+        # outputs.write_all names what it wrote when stopped halfway; a bare Ctrl-C left every file as it was
+        print(f"zmpkit: interrupted; {str(exc) or 'no output was written'}", file=sys.stderr)
         return 130
     except Exception as exc:  # noqa: BLE001 - every failure becomes one line; --debug shows the traceback
         if debug:

@@ -9,6 +9,9 @@ map, export-mjcf): all or none, checked before any work starts.
 - A target without any write bit (or one access(2) refuses), or a directory without any, is
   refused, as ``zmpkit regenerate`` refuses read-only targets: root may write anything, but a mode
   made read-only says it should not be.
+- Ctrl-C or a failure while the targets are being replaced puts back the ones already replaced
+  (from hard-linked backups), so either every output is new or none; what could not be put back,
+  and what was streamed, is named in the exception.
 
 >>> check({"--csv": ("walk.csv", ()), "--plot": ("walk", (".png",))})
 Traceback (most recent call last):
@@ -20,8 +23,10 @@ from __future__ import annotations
 import errno
 import os
 import shutil
+import signal
 import stat
 import tempfile
+import threading
 from pathlib import Path
 
 KINDS = {stat.S_IFSOCK: "a socket", stat.S_IFBLK: "a block device", stat.S_IFDIR: "a directory"}
@@ -125,7 +130,7 @@ def write_all(items, say=print):
     unpredictable name, created exclusively, so no symlink is followed; for a stream, a private one)
     and only when all succeeded are they committed, the regular files renamed over their targets,
     then the streams fed. On a failure (Ctrl-C included) before the commit, the temporary files are
-    removed and no target is touched."""
+    removed and no target is touched; during it, see :func:`_commit`."""
     targets = _plan([(None, path) for path, _ in items])
     temps = []
     umask = os.umask(0)
@@ -146,21 +151,98 @@ def write_all(items, say=print):
         _commit(list(zip(temps, targets)))
     finally:
         for tmp in temps:
-            if os.path.lexists(tmp):
-                os.unlink(tmp)
+            for left in (tmp, f"{tmp}.old.part"):
+                if os.path.lexists(left):
+                    os.unlink(left)
     for target in targets:
         say(f"wrote {target.path if target.stream else target.real}")
 
 
 def _commit(pairs):
-    """Rename every regular file over its target, then stream the rest."""
-    for tmp, target in pairs:
-        if not target.stream:
-            os.replace(tmp, target.real)
-    for tmp, target in pairs:
-        if target.stream:
-            with _open_stream(target.path) as out, open(tmp, "rb") as src:
-                shutil.copyfileobj(src, out)
+    """Rename every regular file over its target, an existing target hard-linked (or copied) to a
+    backup first, with Ctrl-C held off until the last rename (it is then acted on); then stream
+    the rest. On any exception, Ctrl-C included, the replaced targets are put back (a new one
+    removed), Ctrl-C held off meanwhile; the exception is re-raised as it came if then nothing was
+    written, else as one naming exactly what was."""
+    replaced, streamed = [], []  # (target, backup or None, the new file's inode); [target, finished]
+    try:
+        files = [(tmp, target) for tmp, target in pairs if not target.stream]
+        if _held_off(lambda: _replace(files, replaced))[1]:
+            raise KeyboardInterrupt
+        for tmp, target in pairs:
+            if target.stream:
+                with _open_stream(target.path) as out, open(tmp, "rb") as src:
+                    streamed.append([target, False])
+                    shutil.copyfileobj(src, out)
+                streamed[-1][1] = True
+    except BaseException as exc:
+        kept, interrupted = _held_off(lambda: _roll_back(replaced))
+        written = [t.path if done else f"{t.path} (in part)" for t, done in streamed] + kept
+        if not written and not interrupted:
+            raise
+        if not written:
+            raise KeyboardInterrupt from exc
+        say = f"wrote {', '.join(written)} before it stopped; every other output is as it was"
+        if interrupted or isinstance(exc, KeyboardInterrupt):
+            raise KeyboardInterrupt(say) from exc
+        raise OSError(f"{' '.join(str(exc).split()) or type(exc).__name__}; {say}") from exc
+    # every output written: a Ctrl-C now changes nothing, so it is let go
+    _held_off(lambda: [os.unlink(backup) for _, backup, _ in replaced if backup is not None])
+
+
+def _replace(files, replaced):
+    """Each (tmp, target) of ``files`` renamed over its target, recorded in ``replaced`` first."""
+    for tmp, target in files:
+        st = os.stat(tmp)
+        backup = f"{tmp}.old" if target.real.exists() else None
+        replaced.append((target, backup, (st.st_dev, st.st_ino)))
+        if backup is not None:
+            try:
+                os.link(target.real, backup)
+            except OSError:  # a file system without hard links: a copy, whole before it is a backup
+                shutil.copy2(target.real, f"{backup}.part")
+                os.replace(f"{backup}.part", backup)
+        os.replace(tmp, target.real)
+
+
+def _roll_back(replaced):
+    """Put back what ``replaced`` lists, last first; returns the targets it could not put back."""
+    kept = []
+    for target, backup, new in reversed(replaced):
+        try:
+            if backup is not None:
+                if not os.path.lexists(backup):  # interrupted before its backup, so before its rename
+                    continue
+                if _inode(backup) == _inode(target.real):  # not renamed over yet; rename(2) of two links
+                    os.unlink(backup)                      # to one file would do nothing and keep both
+                else:
+                    os.replace(backup, target.real)
+            elif _inode(target.real) == new:  # ours (a file made since by another is left alone)
+                os.unlink(target.real)
+        except OSError:
+            kept.append(f"{target.real}" + (f" (the old one is {backup})" if backup else ""))
+    return kept
+
+
+def _inode(path):
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        return None
+    return st.st_dev, st.st_ino
+
+
+def _held_off(action):
+    """(``action()``, whether Ctrl-C came meanwhile), Ctrl-C held off until it is done (in the
+    main thread, where Python handles it; elsewhere it cannot come)."""
+    if threading.current_thread() is not threading.main_thread():
+        return action(), False
+    pending = []
+    previous = signal.signal(signal.SIGINT, lambda *_: pending.append(True))
+    try:
+        return action(), bool(pending)
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def _open_stream(path):

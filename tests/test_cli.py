@@ -184,3 +184,22 @@ def test_a_csv_on_a_symlink_loop_is_one_line_naming_it(capsys, tmp_path):
     (tmp_path / "loop.csv").symlink_to("loop.csv")
     assert fails(capsys, "simulate", "--csv", str(tmp_path / "loop.csv")) == (
         f"zmpkit: error: --csv {tmp_path / 'loop.csv'}: symlink loop; give a file name that resolves")
+
+
+def test_ctrl_c_between_the_renames_leaves_every_output_as_it_was_and_says_so(capsys, tmp_path, monkeypatch):
+    """The CSV used to be new, the PNG and GIF old, and the message "no output was written" false."""
+    import os
+    paths = {flag: tmp_path / name for flag, name in (("--csv", "w.csv"), ("--plot", "w.png"), ("--animate", "w.gif"))}
+    for path in paths.values():
+        path.write_text("old")
+    replace = os.replace
+
+    def interrupted(src, dst):  # the GIF's rename onto its target, after the CSV's and the PNG's
+        if os.fspath(dst) == str(paths["--animate"]) and not os.fspath(src).endswith(".old"):
+            raise KeyboardInterrupt
+        return replace(src, dst)
+    monkeypatch.setattr(os, "replace", interrupted)
+    argv = [a for flag, path in paths.items() for a in (flag, str(path))]
+    assert fails(capsys, "simulate", "--steps", "1", *argv, code=130) == "zmpkit: interrupted; no output was written"
+    assert [path.read_text() for path in paths.values()] == ["old"] * 3
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["w.csv", "w.gif", "w.png"]

@@ -198,3 +198,86 @@ def test_a_hard_link_names_the_same_file(tmp_path):
     with pytest.raises(ValueError) as error:
         outputs.check({"--csv": (str(tmp_path / "a.csv"), ()), "--log": (str(tmp_path / "b.csv"), ())})
     assert str(error.value) == f"--log and --csv name the same file {tmp_path / 'b.csv'}: give each its own"
+
+
+def three_outputs(tmp_path):
+    """Two existing targets and a new one, and what the folder holds before."""
+    (tmp_path / "a.csv").write_text("old a")
+    (tmp_path / "b.png").write_text("old b")
+    items = [(tmp_path / "a.csv", text("new a")), (tmp_path / "b.png", text("new b")),
+             (tmp_path / "c.gif", text("new c"))]
+    return items, sorted(p.name for p in tmp_path.iterdir())
+
+
+def interrupt_at(monkeypatch, target, exc=KeyboardInterrupt):
+    """os.replace raising ``exc`` when it first renames onto ``target``."""
+    replace, raised = os.replace, []
+
+    def replaced(src, dst):
+        if os.fspath(dst) == os.fspath(target) and not raised:
+            raised.append(dst)
+            raise exc()
+        return replace(src, dst)
+    monkeypatch.setattr(os, "replace", replaced)
+
+
+@pytest.mark.parametrize("at", ["b.png", "c.gif"])
+def test_ctrl_c_during_the_swap_puts_back_the_targets_already_replaced(tmp_path, monkeypatch, at):
+    """Ctrl-C between the renames: every target is as it was (the new one absent), no temporary
+    file or backup is left, and the interrupt carries no message: "no output was written" is true."""
+    items, before = three_outputs(tmp_path)
+    interrupt_at(monkeypatch, tmp_path / at)
+    with pytest.raises(KeyboardInterrupt) as error:
+        quiet(items)
+    assert str(error.value) == ""
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
+    assert (tmp_path / "a.csv").read_text() == "old a" and (tmp_path / "b.png").read_text() == "old b"
+
+
+def test_a_failing_rename_puts_back_the_targets_already_replaced(tmp_path, monkeypatch):
+    items, before = three_outputs(tmp_path)
+    interrupt_at(monkeypatch, tmp_path / "c.gif", exc=lambda: OSError(16, "Device or resource busy"))
+    with pytest.raises(OSError, match="Device or resource busy"):
+        quiet(items)
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
+    assert (tmp_path / "a.csv").read_text() == "old a" and (tmp_path / "b.png").read_text() == "old b"
+
+
+def test_what_cannot_be_put_back_is_named_with_its_backup(tmp_path, monkeypatch):
+    """If a target cannot be put back, the interrupt says which file is new and where its old
+    content is: the message is true either way."""
+    items, _ = three_outputs(tmp_path)
+    replace = os.replace
+
+    def replaced(src, dst):
+        if os.fspath(dst) == str(tmp_path / "c.gif"):
+            raise KeyboardInterrupt
+        if os.fspath(src).endswith(".old") and os.fspath(dst) == str(tmp_path / "a.csv"):
+            raise PermissionError(1, "Operation not permitted")
+        return replace(src, dst)
+    monkeypatch.setattr(os, "replace", replaced)
+    with pytest.raises(KeyboardInterrupt) as error:
+        quiet(items)
+    (backup,) = [p for p in tmp_path.iterdir() if p.name.endswith(".old")]
+    assert str(error.value) == (f"wrote {tmp_path / 'a.csv'} (the old one is {backup}) before it stopped; every "
+                                "other output is as it was")
+    assert (tmp_path / "a.csv").read_text() == "new a" and backup.read_text() == "old a"
+    assert (tmp_path / "b.png").read_text() == "old b" and not (tmp_path / "c.gif").exists()
+
+
+def test_a_stream_stopped_halfway_is_named_and_the_files_put_back(tmp_path, monkeypatch):
+    """Streams are fed after the renames; a Ctrl-C while feeding one puts the files back and says
+    the stream got part of its output."""
+    (tmp_path / "dev").mkdir()
+    device = null_device(tmp_path / "dev")
+    items, before = three_outputs(tmp_path)
+
+    def stopped(src, dst, *args):
+        dst.write(src.read(3))
+        raise KeyboardInterrupt
+    monkeypatch.setattr(shutil, "copyfileobj", stopped)
+    with pytest.raises(KeyboardInterrupt) as error:
+        quiet(items + [(device, text("t,x\n"))])
+    assert str(error.value) == f"wrote {device} (in part) before it stopped; every other output is as it was"
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
+    assert (tmp_path / "a.csv").read_text() == "old a" and (tmp_path / "b.png").read_text() == "old b"
