@@ -868,5 +868,8 @@ def plot_cop(r, path):
     bottom.set_ylabel("CoP - delta [mm]")
     bottom.set_xlabel("t [s]")
     fig.tight_layout()
-    fig.savefig(path, format="png")
-    plt.close(fig)
+    from . import outputs  # all or nothing, a device streamed, a read-only target refused
+    try:
+        outputs.write(path, lambda tmp: fig.savefig(tmp, format="png"))
+    finally:
+        plt.close(fig)

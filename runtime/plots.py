@@ -40,11 +40,15 @@ def _finish(fig, axes, r, title, path):
 
 
 def written(fig, path):
-    """``fig`` laid out; if ``path``, written there at 100 dpi and closed."""
+    """``fig`` laid out; if ``path``, written there at 100 dpi (through outputs.write: all or
+    nothing, a device streamed, a read-only target refused) and closed."""
     fig.tight_layout()
     if path:
-        fig.savefig(path, dpi=100)
-        _plt().close(fig)
+        from . import outputs
+        try:
+            outputs.write(path, lambda tmp: fig.savefig(tmp, dpi=100))
+        finally:
+            _plt().close(fig)
     return fig
 
 
@@ -122,5 +126,9 @@ def animate(r, path, model, fps=25):
         title.set_text(f"{r.name}  t = {r.t[k]:.2f} s")
         return (*lines, sole_line, trunk_dot, zmp_dot, title)
 
-    FuncAnimation(fig, draw, frames=frames, blit=True).save(path, writer=PillowWriter(fps=fps))
-    plt.close(fig)
+    from . import outputs
+    try:
+        outputs.write(path, lambda tmp: FuncAnimation(fig, draw, frames=frames, blit=True).save(
+            tmp, writer=PillowWriter(fps=fps)))
+    finally:
+        plt.close(fig)

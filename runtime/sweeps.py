@@ -342,12 +342,17 @@ def _table(columns):
 
 
 def write_csv(table, path):
-    """The table (DataFrame or dict of columns) as CSV, a header row then one row per run."""
-    keys = list(table)
-    with open(path, "w", newline="") as fh:
-        writer = csv.writer(fh)
-        writer.writerow(keys)
-        writer.writerows(zip(*[np.asarray(table[key]).tolist() for key in keys]))
+    """The table (DataFrame or dict of columns) as CSV, a header row then one row per run (through
+    outputs.write: all or nothing, a device streamed, a read-only target refused)."""
+    from . import outputs
+
+    def rows(tmp):
+        keys = list(table)
+        with open(tmp, "w", newline="") as fh:
+            writer = csv.writer(fh)
+            writer.writerow(keys)
+            writer.writerows(zip(*[np.asarray(table[key]).tolist() for key in keys]))
+    outputs.write(path, rows)
 
 
 def default_gait(name, keys, **fixed):

@@ -1,6 +1,8 @@
 """What the figures plot and what the sweep's sampling draws, checked against the record and the
 request (the other tests check that a figure is written, not what is on it), and the one-line
 error of an exception that has no message."""
+import os
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -306,9 +308,10 @@ def biped_walk():
     return walk.simulate("articulated_biped", steps=2)
 
 
-def _animated(monkeypatch, r, model, **options):
+def _animated(monkeypatch, tmp_path, r, model, **options):
     """plots.animate's FuncAnimation recorded instead of run: its figure, drawing function, frames,
-    blit, and the file and writer it was to save to; and the figures plt.close closed."""
+    blit, and the file and writer it was to save to (outputs' temporary file beside walk.gif, in
+    ``tmp_path``); and the figures plt.close closed."""
     import matplotlib.animation
     import matplotlib.pyplot as plt
 
@@ -323,13 +326,14 @@ def _animated(monkeypatch, r, model, **options):
 
     monkeypatch.setattr(matplotlib.animation, "FuncAnimation", Recorded)
     monkeypatch.setattr(plt, "close", lambda fig=None: got["closed"].append(fig))
+    monkeypatch.chdir(tmp_path)
     plots.animate(r, "walk.gif", model, **options)
     close(got["fig"])
     return got
 
 
 @pytest.mark.parametrize("fps", [25, 10])
-def test_the_animation_draws_every_frame_of_a_biped_at_its_rate(biped_walk, monkeypatch, fps):
+def test_the_animation_draws_every_frame_of_a_biped_at_its_rate(biped_walk, monkeypatch, tmp_path, fps):
     """A frame every 1 / (fps dt) samples, saved at fps by Pillow, blitted; at every frame the stance
     and swing legs (the skeleton's two polylines, C0 and C4, joints marked) from the stance foot, the
     sole under it, the trunk, the plant's ZMP on the ground, the time in the title. The view: the
@@ -343,10 +347,13 @@ def test_the_animation_draws_every_frame_of_a_biped_at_its_rate(biped_walk, monk
     r, o = biped_walk, biped_walk.options
     model = runtime.load("articulated_biped")
     with matplotlib.rc_context({"lines.markersize": 2, "lines.linestyle": "--"}):  # a user's style: not ours
-        got = _animated(monkeypatch, r, model, fps=fps)
+        got = _animated(monkeypatch, tmp_path, r, model, fps=fps)
     every = round(1 / (fps * o["dt"]))
     assert list(got["frames"]) == list(range(0, len(r.t), every)) and got["blit"] is True
-    assert got["path"] == "walk.gif" and isinstance(got["writer"], PillowWriter) and got["writer"].fps == fps
+    saved = os.path.basename(got["path"])  # through runtime/outputs.py: its temporary file, renamed to walk.gif
+    assert os.path.dirname(got["path"]) == str(tmp_path) and saved.startswith(".walk.gif.") and saved.endswith(".gif")
+    assert os.listdir(tmp_path) == ["walk.gif"]
+    assert isinstance(got["writer"], PillowWriter) and got["writer"].fps == fps
     assert got["closed"] == [got["fig"]]
     ax, = got["fig"].axes
     assert ax.get_xlim() == pytest.approx((r.x.min() - 0.15, r.x.max() + 0.15))
@@ -369,13 +376,13 @@ def test_the_animation_draws_every_frame_of_a_biped_at_its_rate(biped_walk, monk
     assert len(set(r.foot[list(got["frames"])[::7]])) == 2  # frames drawn on either side of a landing
 
 
-def test_an_animation_at_a_rate_above_the_samples_draws_every_sample(short_walk, monkeypatch):
+def test_an_animation_at_a_rate_above_the_samples_draws_every_sample(short_walk, monkeypatch, tmp_path):
     """fps above 1 / dt: every sample is a frame (not none); a leg draws its one polyline, and its
     ZMP dot is delta (it records no other). By default 25 frames a second."""
     r = short_walk
-    default = _animated(monkeypatch, r, runtime.load("articulated"))
+    default = _animated(monkeypatch, tmp_path, r, runtime.load("articulated"))
     assert default["writer"].fps == 25 and list(default["frames"]) == list(range(0, len(r.t), 40))
-    got = _animated(monkeypatch, r, runtime.load("articulated"), fps=5000)
+    got = _animated(monkeypatch, tmp_path, r, runtime.load("articulated"), fps=5000)
     assert list(got["frames"]) == list(range(len(r.t)))
     k = len(r.t) // 2
     leg, sole, trunk, zmp, title = got["func"](k)

@@ -281,3 +281,30 @@ def test_a_stream_stopped_halfway_is_named_and_the_files_put_back(tmp_path, monk
     assert str(error.value) == f"wrote {device} (in part) before it stopped; every other output is as it was"
     assert sorted(p.name for p in tmp_path.iterdir()) == before
     assert (tmp_path / "a.csv").read_text() == "old a" and (tmp_path / "b.png").read_text() == "old b"
+
+
+def test_the_public_writers_go_through_outputs(tmp_path):
+    """A Python caller of the figures, the sweep's CSV and the MuJoCo plot gets the CLI's
+    guarantees: a device is streamed, a read-only file refused and left as it was."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from zmpkit.runtime import mujoco, plots, sweeps
+    ro = tmp_path / "ro.png"
+    ro.write_text("keep")
+    ro.chmod(0o444)
+    t = np.linspace(0, 1, 5)
+    run = SimpleNamespace(t=t, delta=t, cop=t, options={"heel": -0.03, "toe": 0.05})
+    writers = [lambda path: plots.figure3((t, t, t), (t, t), path=path),
+               lambda path: sweeps.write_csv({"steps": [1, 2], "event": ["none", "fall"]}, path),
+               lambda path: mujoco.plot_cop(run, path)]
+    device = null_device(tmp_path)
+    before = os.stat(device)
+    for write in writers:
+        with pytest.raises(ValueError, match="is read-only"):
+            write(ro)
+        write(device)
+        write(tmp_path / "new.png")
+        assert (tmp_path / "new.png").stat().st_size > 0
+    assert ro.read_text() == "keep" and is_device(device, before)
