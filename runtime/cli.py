@@ -12,7 +12,10 @@ MISSING_DERIVE = ("sympy", "casadi", "jinja2")
 
 
 def _cmd_derive(argv):
-    parser = argparse.ArgumentParser(prog="zmpkit derive", description=DERIVE_TOOLS["derive"])
+    def declared():
+        from zmpkit.derive import models
+        return models()
+    parser = _Parser(prog="zmpkit derive", description=DERIVE_TOOLS["derive"], allowed={"name": declared})
     parser.add_argument("name", help="a declared model (zmpkit.derive.models())")
     parser.add_argument("--latex", action="store_true", help="print LaTeX instead of plain text")
     args = parser.parse_args(argv)
@@ -249,9 +252,22 @@ def _run_tool(tool, argv):
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse with its errors in one line (no usage block): every error here is one line."""
+    """argparse with its errors in one line (no usage block): every error here is one line.
+    ``allowed``: {argument: a function giving its allowed values}, named when it is missing
+    (looked up only then: zmpkit derive's models import the derivation)."""
+
+    REQUIRED = "the following arguments are required: "
+
+    def __init__(self, *args, allowed=None, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.allowed = allowed or {}
 
     def error(self, message):
+        if message.startswith(self.REQUIRED):
+            missing = message[len(self.REQUIRED):].split(", ")
+            message = self.REQUIRED + ", ".join(
+                f"{name} (one of {', '.join(self.allowed[name]())})" if name in self.allowed else name
+                for name in missing)
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 

@@ -203,3 +203,12 @@ def test_ctrl_c_between_the_renames_leaves_every_output_as_it_was_and_says_so(ca
     assert fails(capsys, "simulate", "--steps", "1", *argv, code=130) == "zmpkit: interrupted; no output was written"
     assert [path.read_text() for path in paths.values()] == ["old"] * 3
     assert sorted(p.name for p in tmp_path.iterdir()) == ["w.csv", "w.gif", "w.png"]
+
+
+def test_derive_without_a_model_is_one_line_naming_the_argument_and_the_models(capsys):
+    from zmpkit import derive
+    with pytest.raises(SystemExit) as stop:
+        cli.main(["derive"])
+    err = capsys.readouterr().err
+    assert stop.value.code == 2 and err == ("zmpkit derive: error: the following arguments are required: name "
+                                            f"(one of {', '.join(derive.models())})\n")
