@@ -212,3 +212,23 @@ def test_derive_without_a_model_is_one_line_naming_the_argument_and_the_models(c
     err = capsys.readouterr().err
     assert stop.value.code == 2 and err == ("zmpkit derive: error: the following arguments are required: name "
                                             f"(one of {', '.join(derive.models())})\n")
+
+
+def test_ctrl_c_while_the_console_script_imports_is_one_line_and_exit_130():
+    """The console script ([project.scripts]), started as pip's wrapper starts it, with a Ctrl-C
+    raised where numpy is imported (the runtime's first ~0.3 s): it used to print a KeyboardInterrupt
+    traceback and die of SIGINT (exit -2)."""
+    import subprocess
+    import sys
+    from importlib import metadata
+    (script,) = metadata.entry_points(group="console_scripts", name="zmpkit")
+    code = ("import sys\n"
+            "class CtrlC:\n"
+            "    def find_spec(self, name, path=None, target=None):\n"
+            "        if name == 'numpy':\n"
+            "            raise KeyboardInterrupt\n"
+            "sys.meta_path.insert(0, CtrlC())\n"
+            f"from {script.module} import {script.attr}\n"
+            f"sys.exit({script.attr}())\n")
+    proc = subprocess.run([sys.executable, "-c", code, "simulate"], capture_output=True, text=True, timeout=60)
+    assert (proc.returncode, proc.stderr) == (130, "zmpkit: interrupted; no output was written\n")
