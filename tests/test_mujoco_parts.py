@@ -3,6 +3,7 @@ statics, the state written and read back, the start's settling, and the CoP figu
 figure of a record made by hand."""
 import copy
 import math
+import os
 import re
 from types import SimpleNamespace
 
@@ -328,7 +329,10 @@ def test_the_cop_figure_plots_the_cop_against_delta_and_the_sole(tmp_path, monke
     monkeypatch.setattr(plt, "close", lambda fig=None: closed.append(fig) or close(fig))
     zm.plot_cop(r, tmp_path / "cop.png")
     (fig, path, kw), = saved
-    assert path == tmp_path / "cop.png" and kw == {"format": "png"} and closed == [fig]
+    # through runtime/outputs.py: saved to its temporary file beside cop.png, then renamed to it
+    assert os.path.dirname(path) == str(tmp_path) and os.path.basename(path).startswith(".cop.png.")
+    assert path.endswith(".png") and os.listdir(tmp_path) == ["cop.png"]
+    assert kw == {"format": "png"} and closed == [fig]
     top, bottom = fig.axes
     lines = {line.get_label(): line for line in top.get_lines()}
     np.testing.assert_allclose(lines["delta (commanded)"].get_xydata(), np.column_stack([t, r.delta * 1e3]))
