@@ -72,7 +72,12 @@ def vector(name, value, n, low=None, high=None):
     if bounded and is_real(value):
         value = [value]
     try:
-        vec = [float(v) for v in value]
+        if isinstance(value, (str, bytes, dict)):  # iterable, but not numbers: "12" is not [1, 2]
+            raise TypeError
+        vec = list(value)
+        if not all(map(is_real, vec)):
+            raise TypeError
+        vec = [float(v) for v in vec]
     except (TypeError, ValueError, OverflowError):
         raise ValueError(f"option {name!r} must be {n} real numbers, got {value!r}") from None
     if bounded and len(vec) == 1:

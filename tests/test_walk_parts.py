@@ -71,6 +71,16 @@ def test_a_real_option_without_a_bound_is_unbounded_on_that_side_and_its_error_n
     assert str(error.value) == "option 'x' = 0 is out of range (expected > 0)"
 
 
+@pytest.mark.parametrize("value", ["12", b"12", {1.0: 0, 2.0: 0}, [True, False], [1.0, "2"], np.array([[1.0, 2.0]])])
+def test_a_vector_is_real_numbers_not_whatever_iterates_to_them(value):
+    """A string, bytes, a dict's keys, bools or nested rows are not a vector of numbers, though
+    float() reads each element: refused in one line naming the option."""
+    with pytest.raises(ValueError) as error:
+        checks.vector("v", value, 2, low=0.0)
+    assert str(error.value) == f"option 'v' must be 2 real numbers, got {value!r}"
+    assert checks.vector("v", np.array([1, 2], np.int32), 2) == [1.0, 2.0]
+
+
 def _table(kind):
     return runtime.manifest()["rollouts"][kind]
 
