@@ -57,6 +57,12 @@ INERTIA_FLOOR = 1e-10  # kg m^2: the least rotational inertia of a moving body (
 SOLE_THICKNESS = 0.01  # m
 SOLE_HALF_WIDTH = 0.02  # m, across the plane of motion
 CONTACT = dict(solref=(0.002, 1.0), solimp=(0.99, 0.999, 1e-6), noslip_iterations=10, friction=1.0)
+# MuJoCo's own limits (mjMINIMP, mjMAXIMP, mjMINMU in mjmodel.h; checked against the module by the
+# tests): it clamps solimp's dmin, dmax and midpoint into [MIN_IMPEDANCE, MAX_IMPEDANCE] and raises a
+# contact's friction to MIN_FRICTION, so a value outside would run as another, silently: refused
+MIN_IMPEDANCE, MAX_IMPEDANCE, MIN_FRICTION = 1e-4, 0.9999, 1e-5
+SOLIMP_TAIL = (0.5, 2.0)  # MuJoCo's midpoint and power where solimp gives three values
+INT_MAX = 2 ** 31 - 1  # noslip_iterations is a C int in MuJoCo
 TIMESTEP = 2.5e-4  # s: MuJoCo's step, and the controller's period
 MARGIN = 1e-3  # m: the controller keeps delta this far inside the sole (at the edge the foot rocks)
 CONTACT_SETTLE = 2e-3  # s: the CoP figures are also given without this long after a change of contact set
@@ -133,6 +139,36 @@ def _foot(heel, toe, h, mass, at_ankle):
                          f'size="{_f((toe - heel) / 2, SOLE_HALF_WIDTH, SOLE_THICKNESS / 2)}"/>']
 
 
+def _contact(solref, solimp, noslip_iterations, friction):
+    """The contact's options checked against MuJoCo's ranges (its XML reference, option and geom
+    solref/solimp/friction, and the Computation chapter's solver parameters): ``solref``
+    (timeconst, dampratio) both > 0, or the direct form (-stiffness, -damping) both < 0; ``solimp``
+    (dmin, dmax, width[, midpoint, power]) with MIN_IMPEDANCE <= dmin <= dmax <= MAX_IMPEDANCE,
+    width > 0, midpoint in [MIN_IMPEDANCE, MAX_IMPEDANCE], power >= 1; ``noslip_iterations`` a whole
+    number >= 0; ``friction`` (sliding) >= MIN_FRICTION. Returns them as written to the MJCF."""
+    solref = checks.vector("solref", solref, 2)
+    if not (min(solref) > 0 or max(solref) < 0):  # mixed signs: a negative damping or stiffness
+        raise ValueError(f"option 'solref' must be (timeconst, dampratio) both > 0 or (-stiffness, -damping) "
+                         f"both < 0, got {tuple(solref)}")
+    given = len(solimp) if isinstance(solimp, (list, tuple, np.ndarray)) else 0
+    solimp = checks.vector("solimp", solimp, 5 if given == 5 else 3)  # MuJoCo's midpoint and power, or its defaults
+    dmin, dmax, width, mid, power = (solimp + list(SOLIMP_TAIL))[:5]
+    checks.number("solimp dmin", dmin, MIN_IMPEDANCE, MAX_IMPEDANCE)
+    checks.number("solimp dmax", dmax, dmin, MAX_IMPEDANCE)  # the impedance grows with penetration
+    checks.number("solimp width", width, 0.0, None, strict=True)
+    checks.number("solimp midpoint", mid, MIN_IMPEDANCE, MAX_IMPEDANCE)
+    checks.number("solimp power", power, 1.0)
+    noslip_iterations = checks.whole("noslip_iterations", noslip_iterations, 0, INT_MAX)
+    friction = checks.number("friction", friction, MIN_FRICTION)
+    return solref, solimp, noslip_iterations, friction
+
+
+def _per_joint(name, value, joints):
+    """``value`` (MuJoCo's damping or frictionloss: None for none) as one number >= 0 for each
+    derived joint (one number serves all)."""
+    return None if value is None else checks.vector(name, value, len(joints), low=0.0)
+
+
 def model(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, timestep=TIMESTEP,
           solref=CONTACT["solref"], solimp=CONTACT["solimp"], noslip_iterations=CONTACT["noslip_iterations"],
           friction=CONTACT["friction"], damping=None, frictionloss=None, **params):
@@ -145,6 +181,9 @@ def model(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, timestep
     entry = _entry(name)
     heel, toe = _sole(entry, heel, toe)
     chain = entry["mjcf"]
+    solref, solimp, noslip_iterations, friction = _contact(solref, solimp, noslip_iterations, friction)
+    damping, frictionloss = (_per_joint(key, v, chain["joints"]) for key, v in
+                             (("damping", damping), ("frictionloss", frictionloss)))
     declared = chain.get("foot")
     if declared is not None and foot_mass is not None:
         raise ValueError(f"option 'foot_mass': {name} declares its feet's mass, a parameter of the model: set that")

@@ -453,11 +453,66 @@ def test_the_mjcf_takes_its_sole_joint_friction_and_filler_masses_as_given():
     (dict(heel=-1.5), "option 'heel' = -1.5 is out of range (expected >= -1 and <= 1)"),
     (dict(toe=1.5), "option 'toe' = 1.5 is out of range (expected >= -1 and <= 1)"),
     (dict(heel=True), "option 'heel' must be a real number, got bool"),
+    # issue 35 #11: each contact and joint option against MuJoCo's range, the issue's repros first
+    (dict(damping=[-5, 0]), "option 'damping' must be 2 numbers >= 0, got [-5, 0]"),
+    (dict(solref=(math.nan, 1)), "option 'solref' must be 2 finite real numbers, got (nan, 1)"),
+    (dict(noslip_iterations=-1), "option 'noslip_iterations' must be a whole number from 0 to 2147483647, got -1"),
+    (dict(friction=-1.0), "option 'friction' = -1 is out of range (expected >= 1e-05)"),
+    (dict(friction=0.0), "option 'friction' = 0 is out of range (expected >= 1e-05)"),  # MuJoCo would run 1e-5
+    (dict(friction=math.inf), "option 'friction' = inf is out of range (expected >= 1e-05)"),
+    (dict(damping=[1.0, 2.0, 3.0]), "option 'damping' must be 2 finite real numbers, got [1.0, 2.0, 3.0]"),
+    (dict(damping=[]), "option 'damping' must be 2 finite real numbers, got []"),
+    (dict(frictionloss=[0.1, -1e-9]), "option 'frictionloss' must be 2 numbers >= 0, got [0.1, -1e-09]"),
+    (dict(frictionloss="12"), "option 'frictionloss' must be 2 real numbers, got '12'"),
+    (dict(damping=[True, 0.0]), "option 'damping' must be 2 real numbers, got [True, 0.0]"),
+    (dict(solref=0.002), "option 'solref' must be 2 real numbers, got 0.002"),
+    (dict(solref=(0.002, 1.0, 3.0)), "option 'solref' must be 2 finite real numbers, got (0.002, 1.0, 3.0)"),
+    (dict(solref=(0.002, -1.0)), "option 'solref' must be (timeconst, dampratio) both > 0 or (-stiffness, -damping) "
+                                 "both < 0, got (0.002, -1.0)"),
+    (dict(solref=(0.0, 1.0)), "option 'solref' must be (timeconst, dampratio) both > 0 or (-stiffness, -damping) "
+                              "both < 0, got (0.0, 1.0)"),
+    (dict(solref=(-100.0, 0.0)), "option 'solref' must be (timeconst, dampratio) both > 0 or (-stiffness, -damping) "
+                                 "both < 0, got (-100.0, 0.0)"),
+    (dict(solimp=(0.99, 0.999)), "option 'solimp' must be 3 finite real numbers, got (0.99, 0.999)"),
+    (dict(solimp=(0.0, 0.999, 1e-6)), "option 'solimp dmin' = 0 is out of range (expected >= 0.0001 and <= 0.9999)"),
+    (dict(solimp=(0.99, 1.0, 1e-6)), "option 'solimp dmax' = 1 is out of range (expected >= 0.99 and <= 0.9999)"),
+    (dict(solimp=(0.99, 0.9, 1e-6)), "option 'solimp dmax' = 0.9 is out of range (expected >= 0.99 and <= 0.9999)"),
+    (dict(solimp=(0.9, 0.95, 0.0)), "option 'solimp width' = 0 is out of range (expected > 0)"),
+    (dict(solimp=(0.9, 0.95, 1e-3, 1.0, 2.0)),
+     "option 'solimp midpoint' = 1 is out of range (expected >= 0.0001 and <= 0.9999)"),
+    (dict(solimp=(0.9, 0.95, 1e-3, 0.5, 0.5)), "option 'solimp power' = 0.5 is out of range (expected >= 1)"),
+    (dict(noslip_iterations=2.0), "option 'noslip_iterations' must be a whole number from 0 to 2147483647, got 2.0"),
+    (dict(noslip_iterations=2 ** 31), "option 'noslip_iterations' must be a whole number from 0 to 2147483647, "
+                                      "got 2147483648"),
 ])
 def test_bad_mjcf_options_are_one_line_naming_them(options, says):
     with pytest.raises((ValueError, TypeError)) as error:
         zm.model("articulated", **options)
     assert str(error.value) == says
+
+
+def test_the_contact_limits_are_mujocos_own():
+    """MuJoCo clamps solimp's dmin, dmax and midpoint to [mjMINIMP, mjMAXIMP] and raises friction to
+    mjMINMU: the export refuses what lies outside at MuJoCo's own figures."""
+    assert (zm.MIN_IMPEDANCE, zm.MAX_IMPEDANCE, zm.MIN_FRICTION) == (mujoco.mjMINIMP, mujoco.mjMAXIMP, mujoco.mjMINMU)
+
+
+def test_the_contact_and_joint_options_at_their_bounds_reach_mujoco_as_given():
+    """Each option at the edge of its range builds, and MuJoCo's model holds the value given: the
+    direct form of solref, a five-value solimp at its bounds, the least friction, no noslip, and
+    one damping for every joint (a number, or a list of one: the runtime's viscous, and the CLI's)."""
+    solimp = (zm.MIN_IMPEDANCE, zm.MIN_IMPEDANCE, 1e-300, zm.MAX_IMPEDANCE, 1.0)
+    mj = mujoco.MjModel.from_xml_string(zm.model("articulated", solref=(-1e4, -10), solimp=solimp,
+                                                 friction=zm.MIN_FRICTION, noslip_iterations=0, damping=0.5,
+                                                 frictionloss=[0.25]))
+    sole = mj.geom("sole").id
+    assert mj.geom_solref[sole].tolist() == [-1e4, -10.0] and mj.geom_solimp[sole].tolist() == list(solimp)
+    assert mj.geom_friction[sole][0] == zm.MIN_FRICTION and mj.opt.noslip_iterations == 0
+    dofs = [mj.joint(j).dofadr[0] for j in ("hinge0", "hinge1")]
+    assert mj.dof_damping[dofs].tolist() == [0.5, 0.5] and mj.dof_frictionloss[dofs].tolist() == [0.25, 0.25]
+    mj = mujoco.MjModel.from_xml_string(zm.model("articulated", solimp=np.array([0.9, 0.9, 1e-3]),
+                                                 noslip_iterations=np.int64(3)))
+    assert mj.geom_solimp[sole].tolist() == [0.9, 0.9, 1e-3, *zm.SOLIMP_TAIL] and mj.opt.noslip_iterations == 3
 
 
 def test_the_sole_reaches_its_bounds_and_a_model_without_one_needs_heel_and_toe(monkeypatch):
