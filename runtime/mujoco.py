@@ -686,8 +686,10 @@ def walk_biped(name, entry, warned, **options):
     the swing foot carries load (LANDING_LOAD of the robot's weight) with the path past LANDING_PHASE.
     The plant's parameters are ``params``, the controller's ``controller_params`` on top; ``mu`` is
     the contact's friction; ``viscous`` and ``coulomb`` friction act in MuJoCo's joints (damping,
-    frictionloss), joint k for coordinate k. ``dt`` is the control period, ``substeps`` MuJoCo steps
-    in each (default 1: dt = TIMESTEP). Events: the runtime's, measured in MuJoCo: tip (the
+    frictionloss), joint k for coordinate k. ``friction``, the MJCF's (:func:`model`), is the contact's
+    if given: the plant's ground then differs from the controller's ``mu``, recorded in the
+    options as used. ``dt`` is the control period, ``substeps`` MuJoCo steps in each (default 1:
+    dt = TIMESTEP). Events: the runtime's, measured in MuJoCo: tip (the
     stance foot pitches past TIP_PITCH), slip (it slides SLIP in a step), foot_lift (its sole carries
     nothing), scuff (the swing sole touches the ground with its path above ground_tolerance), fell,
     out_of_range, unreachable, singular (as the C rollout: the swing chain's Jacobian singular in the
@@ -704,8 +706,9 @@ def walk_biped(name, entry, warned, **options):
     constants = table["constants"]
     mujoco = _mujoco()
     n = len(entry["coordinates"])
+    friction = export.pop("friction", opts["mu"])  # the ground's: the controller's mu unless given
     mj = mujoco.MjModel.from_xml_string(model(
-        name, heel=opts["heel"], toe=opts["toe"], timestep=opts["dt"] / substeps, friction=opts["mu"], damping=opts["viscous"],
+        name, heel=opts["heel"], toe=opts["toe"], timestep=opts["dt"] / substeps, friction=friction, damping=opts["viscous"],
         frictionloss=opts["coulomb"], **export, **opts["params"]))
     data = mujoco.MjData(mj)
     plant = load(name, **opts["params"])
@@ -814,7 +817,7 @@ def walk_biped(name, entry, warned, **options):
     order = [key for key in walk.record_names(name) if key in cols] + sorted(set(cols) - set(walk.record_names(name)))
     cols = {key: cols[key][:kept] for key in order}  # the runtime's record columns first, in its order
     result = walk.Rollout(name, cols, None if event == "none" else (event, k * opts["dt"]),
-                          {**opts, "substeps": substeps, "engine": "mujoco"})
+                          {**opts, "substeps": substeps, "friction": friction, "engine": "mujoco"})
     # the runtime's figures over the samples with a centre of pressure (none once the foot carries nothing)
     result.summary = {**walk.SUMMARIES["biped"](result.finite_part(), wall), **cop_summary(result)}
     return result

@@ -371,6 +371,20 @@ def test_the_biped_walk_hands_mujoco_its_plant_options_and_the_plant_its_paramet
     assert loads == [{"m_link": 0.2}] * 2
 
 
+def test_a_biped_walks_on_the_friction_given_its_controller_keeping_mu(monkeypatch):
+    """Issue 35 #12: ``friction`` (the MJCF's) given to a biped's walk is its ground's, not a
+    TypeError for model()'s friction given twice; the controller keeps its mu, and the options say
+    both as used (friction defaults to mu)."""
+    seen = _calls(monkeypatch, "model")
+    monkeypatch.setattr(zm.walk, "horizon", lambda table, opts: 50)  # the first 50 samples tell
+    r = zm.simulate("articulated_biped", steps=1, friction=0.8)
+    assert [kw["friction"] for kw in seen] == [0.8] and (r.options["friction"], r.options["mu"]) == (0.8, 0.6)
+    r = zm.simulate("articulated_biped", steps=1, mu=0.7)
+    assert [kw["friction"] for kw in seen] == [0.8, 0.7] and (r.options["friction"], r.options["mu"]) == (0.7, 0.7)
+    with pytest.raises(ValueError, match=r"^option 'friction' = -1 is out of range \(expected >= 1e-05\)$"):
+        zm.simulate("articulated_biped", steps=1, friction=-1.0)
+
+
 def test_an_unreachable_biped_start_names_the_options_and_the_posture():
     with pytest.raises(ValueError, match=re.escape(
             "options 'x0', 'y0', 'q_guess': unreachable: no posture from q_guess (0.5, -0.5, -0.5, 0.5) puts the "
