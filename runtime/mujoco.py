@@ -476,6 +476,21 @@ def simulate(name="articulated", **options):
     return result
 
 
+def _horizon(table, opts, substeps=1):
+    """The rows of a MuJoCo walk: the compiled rollout's (walk.horizon: the same walks refused in
+    the same line, at the manifest's max_samples); with ``substeps``, MuJoCo's steps, dt / substeps
+    apart, are held to the same cap and dt / substeps to dt's range."""
+    rows = walk.horizon(table, opts)
+    if substeps > 1:
+        dt = next(o for o in table["options"] if o["name"] == "dt")
+        step = checks.number("dt / substeps", opts["dt"] / substeps, dt["low"], dt["high"], dt["strict"])
+        try:
+            walk.horizon(table, {**opts, "dt": step})
+        except ValueError as error:
+            raise ValueError(f"options 'dt', 'substeps': MuJoCo's steps: {error}") from None
+    return rows
+
+
 def _export_options(options):
     keys = ("link_mass", "foot_mass", "solref", "solimp", "noslip_iterations", "friction")
     return {k: options.pop(k) for k in keys if k in options}
@@ -498,6 +513,7 @@ def single_support(name, entry, warned, controller="massless", **options):
     options.setdefault("dt", TIMESTEP)
     opts = walk.walk_options(name, steps=1, **options)
     table = walk._kind(name)[1]
+    rows = _horizon(table, opts)  # before anything is built: a walk too long is refused at once
     mujoco = _mujoco()
     heel, toe = opts["heel"] + margin, opts["toe"] - margin
     if not heel < toe:
@@ -519,7 +535,6 @@ def single_support(name, entry, warned, controller="massless", **options):
     sole_geom = mj.geom("sole").id
     trunk_site = mj.site("trunk").id
     foot_body = mj.body("foot").id
-    rows = walk.horizon(table, opts)
     cols = {k: np.zeros(rows) for k in ("t", "x", "y", "vx", "vy", "foot", "delta", "u", "cop", "foot_pitch",
                                         "foot_slip", "contacts")}
     cols.update(delta_saturated=np.zeros(rows, bool), stepped=np.zeros(rows, bool),
@@ -686,23 +701,22 @@ def walk_biped(name, entry, warned, **options):
     the swing foot carries load (LANDING_LOAD of the robot's weight) with the path past LANDING_PHASE.
     The plant's parameters are ``params``, the controller's ``controller_params`` on top; ``mu`` is
     the contact's friction; ``viscous`` and ``coulomb`` friction act in MuJoCo's joints (damping,
-    frictionloss), joint k for coordinate k. ``friction``, the MJCF's (:func:`model`), is the contact's
-    if given: the plant's ground then differs from the controller's ``mu``, recorded in the
-    options as used. ``dt`` is the control period, ``substeps`` MuJoCo steps in each (default 1:
-    dt = TIMESTEP). Events: the runtime's, measured in MuJoCo: tip (the
-    stance foot pitches past TIP_PITCH), slip (it slides SLIP in a step), foot_lift (its sole carries
-    nothing), scuff (the swing sole touches the ground with its path above ground_tolerance), fell,
-    out_of_range, unreachable, singular (as the C rollout: the swing chain's Jacobian singular in the
+    frictionloss), joint k for coordinate k. ``friction``, the MJCF's (:func:`model`), is the
+    contact's if given: the plant's ground then differs from the controller's ``mu``, recorded in
+    the options as used. ``dt`` is the control period, ``substeps`` MuJoCo steps in each (default
+    1: dt = TIMESTEP); the run's rows are the compiled rollout's (:func:`_horizon`). Events: the
+    runtime's, measured in MuJoCo: tip (the stance foot pitches past TIP_PITCH), slip (it slides
+    SLIP in a step), foot_lift (its sole carries nothing), scuff (the swing sole touches the ground
+    with its path above ground_tolerance), fell, out_of_range, unreachable, singular (as the C rollout: the swing chain's Jacobian singular in the
     controller, or the trunk chain's regularity below singular_min), not_finite, timeout."""
     export = _export_options(options)
     options.setdefault("sink", SINK)
-    substeps = options.pop("substeps", 1)
-    if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or not 1 <= substeps <= 100:
-        raise ValueError(f"option 'substeps' must be a whole number from 1 to 100, got {substeps!r}")
+    substeps = checks.whole("substeps", options.pop("substeps", 1), 1, 100)
     options.setdefault("dt", TIMESTEP * substeps)
     options.setdefault("margin", MARGIN)
     opts = walk.walk_options(name, **options)
     table = walk._kind(name)[1]
+    rows = _horizon(table, opts, substeps)  # before anything is built: a walk too long is refused at once
     constants = table["constants"]
     mujoco = _mujoco()
     n = len(entry["coordinates"])
@@ -735,7 +749,6 @@ def walk_biped(name, entry, warned, **options):
     hinge_addresses, addresses = hinges(mj), joints(mj, name)
     low, high = opts["heel"] + opts["margin"], opts["toe"] - opts["margin"]
     limits = np.array(list(plant.limits.values()))
-    rows = walk.horizon(table, opts)
     names = ["t", "x", "y", "vx", "vy", "foot", "delta", "zmp", "f_x", "f_y", "phase", "swing_x", "swing_y",
              "cop", "foot_pitch", "foot_slip", "contacts"]
     cols = {key: np.zeros(rows) for key in names}

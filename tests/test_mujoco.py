@@ -385,6 +385,43 @@ def test_a_biped_walks_on_the_friction_given_its_controller_keeping_mu(monkeypat
         zm.simulate("articulated_biped", steps=1, friction=-1.0)
 
 
+def _compiled_refusal(name, **options):
+    with pytest.raises(ValueError) as error:
+        runtime.simulate(name, **options)
+    return str(error.value)
+
+
+@pytest.mark.parametrize("name, options", [
+    ("articulated", dict(dt=1e-6, v_ref=1e-3)),  # the leg's one step: 600 s at 1 us
+    ("prismatic", dict(dt=1e-5, v_ref=1e-3)),
+    ("articulated_biped", dict(dt=1e-6)),  # 20 steps at 1 us
+])
+def test_a_mujoco_walk_too_long_for_the_sample_cap_is_refused_as_the_compiled_ones_before_building(
+        name, options, monkeypatch):
+    """Issue 35 #15: the MuJoCo loops take their rows from walk.horizon, so the walks the compiled
+    rollout refuses for max_samples are refused in the same line, and at once: before the MJCF is
+    built or anything runs."""
+    says = _compiled_refusal(name, **options, steps=1 if "biped" not in name else 20)
+    monkeypatch.setattr(zm, "model", lambda *a, **kw: pytest.fail("built the MJCF of a walk it must refuse"))
+    with pytest.raises(ValueError) as error:
+        zm.simulate(name, **options)
+    assert str(error.value) == says and "more than 20000000" in says
+
+
+def test_a_biped_walks_mujoco_steps_of_dt_over_substeps_held_to_the_compiled_cap_and_dt_range(monkeypatch):
+    """Issue 35 #15: with substeps MuJoCo steps dt / substeps apart, which cost what a sample does:
+    1e-4 s in 100 substeps is MuJoCo at 1 us, refused as the compiled rollout refuses dt = 1e-6
+    (it ran for hours); dt / substeps below dt's least (1e-6) is refused too. Both before building."""
+    monkeypatch.setattr(zm, "model", lambda *a, **kw: pytest.fail("built the MJCF of a walk it must refuse"))
+    with pytest.raises(ValueError) as error:
+        zm.simulate("articulated_biped", dt=1e-4, substeps=100)
+    assert str(error.value) == ("options 'dt', 'substeps': MuJoCo's steps: "
+                                + _compiled_refusal("articulated_biped", dt=1e-6))
+    with pytest.raises(ValueError) as error:
+        zm.simulate("articulated_biped", dt=1e-6, substeps=2, steps=1)
+    assert str(error.value) == "option 'dt / substeps' = 5e-07 is out of range (expected >= 1e-06 and <= 0.05)"
+
+
 def test_an_unreachable_biped_start_names_the_options_and_the_posture():
     with pytest.raises(ValueError, match=re.escape(
             "options 'x0', 'y0', 'q_guess': unreachable: no posture from q_guess (0.5, -0.5, -0.5, 0.5) puts the "
