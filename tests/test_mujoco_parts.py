@@ -81,6 +81,44 @@ def test_contact_pressure_is_the_blocks_statics():
     assert points == (9500, 9500, 10500, 10500)
 
 
+OFFSET_BLOCK = """<mujoco>
+  <option timestep="0.001" gravity="0 0 -9.81" noslip_iterations="10"/>
+  <worldbody>
+    <geom name="ground" type="plane" size="1 1 0.1"/>
+    <body name="block" pos="0.1 0 0.02">
+      <freejoint/>
+      <inertial pos="{offset} 0 0" mass="{mass}" diaginertia="1e-3 1e-3 1e-3"/>
+      <geom name="block" type="box" size="0.05 0.02 0.02" mass="0"/>
+    </body>
+  </worldbody>
+</mujoco>"""
+
+
+def test_contact_pressure_takes_the_bodys_weight_off_at_its_centre_of_mass_not_its_frame():
+    """Issue 35 #17: a 2 kg box whose centre of mass is 3 cm ahead of its frame (its geometry's
+    centre, x = 0.1), pressed down by 5 N at 1 cm behind its frame, at rest: the ground holds
+    m g + 5 N about (m g 0.13 + 5 N 0.09) / (m g + 5 N); with its own weight taken off, 5 N at
+    x = 0.09, where the push is. Taking the weight off at the frame (xpos) instead puts it
+    m g 0.03 / 5 N = 12 cm off. (Measured: the CoP within 4e-11 m of the statics, the forces
+    within 4e-9 N; asserted 1e-8 m and 1e-6 N.)"""
+    m, F, offset, at = 2.0, 5.0, 0.03, -0.01
+    mj = mujoco.MjModel.from_xml_string(OFFSET_BLOCK.format(offset=offset, mass=m))
+    data = mujoco.MjData(mj)
+    body, geom = mj.body("block").id, mj.geom("block").id
+    # xfrc_applied acts at the centre of mass: the push 4 cm behind it is the force and its moment
+    data.xfrc_applied[body] = np.concatenate([[0.0, 0.0, -F], np.cross([at - offset, 0.0, 0.0], [0.0, 0.0, -F])])
+    for _ in range(3000):
+        mujoco.mj_step(mj, data)
+    mujoco.mj_forward(mj, data)
+    x_c = data.xipos[body][0]  # the block settles 0.06 mm forward, tilted 1 mrad onto its heavier front
+    assert abs(x_c - data.xpos[body][0] - offset) < 1e-7 and abs(x_c - offset - 0.1) < 1e-4
+    cop, fz, _, _ = zm.contact_pressure(mj, data, geom)
+    assert abs(fz - (m * G + F)) < 1e-6
+    assert abs(cop - (m * G * x_c + F * (x_c + at - offset)) / (m * G + F)) < 1e-8
+    cop, fz, _, _ = zm.contact_pressure(mj, data, geom, body)
+    assert abs(fz - F) < 1e-6 and abs(cop - (x_c + at - offset)) < 1e-8
+
+
 def test_the_inertial_of_parts_is_their_mass_about_their_common_centre():
     """Point masses and rods (m, x, z, I) off the frame's axis merged by hand: 1 kg at (0.1, 0.2)
     and 3 kg at (-0.1, 0.4) weigh 4 kg at (-0.05, 0.35); their inertia is their own 0.03 and the
