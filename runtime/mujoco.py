@@ -174,10 +174,12 @@ def model(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, timestep
           friction=CONTACT["friction"], damping=None, frictionloss=None, **params):
     """The MJCF text of model ``name`` with its parameters (any overridden by name, as
     :func:`zmpkit.runtime.load`), deterministic. See the module's docstring for what it holds.
-    ``damping`` and ``frictionloss`` (one per derived joint, MuJoCo's viscous and Coulomb joint
-    friction) are left out where zero. ``foot_mass`` is the feet's mass where the declaration has
-    none (default FOOT_MASS); a biped that declares its foot (a body centred at the swing foot) has
-    both feet of its mass (they swap roles at every landing), centred at the ankle."""
+    ``damping`` and ``frictionloss`` (one number >= 0 per derived joint, or one for all: MuJoCo's
+    viscous and Coulomb joint friction) are left out where zero. ``foot_mass`` is the feet's mass
+    where the declaration has none (default FOOT_MASS); a biped that declares its foot (a body
+    centred at the swing foot) has both feet of its mass (they swap roles at every landing),
+    centred at the ankle. Every option is checked first (runtime.options; the contact's against
+    MuJoCo's ranges, :func:`_contact`): a value out of range is a ValueError naming it."""
     entry = _entry(name)
     heel, toe = _sole(entry, heel, toe)
     chain = entry["mjcf"]
