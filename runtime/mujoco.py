@@ -57,6 +57,12 @@ INERTIA_FLOOR = 1e-10  # kg m^2: the least rotational inertia of a moving body (
 SOLE_THICKNESS = 0.01  # m
 SOLE_HALF_WIDTH = 0.02  # m, across the plane of motion
 CONTACT = dict(solref=(0.002, 1.0), solimp=(0.99, 0.999, 1e-6), noslip_iterations=10, friction=1.0)
+# MuJoCo's own limits (mjMINIMP, mjMAXIMP, mjMINMU in mjmodel.h; checked against the module by the
+# tests): it clamps solimp's dmin, dmax and midpoint into [MIN_IMPEDANCE, MAX_IMPEDANCE] and raises a
+# contact's friction to MIN_FRICTION, so a value outside would run as another, silently: refused
+MIN_IMPEDANCE, MAX_IMPEDANCE, MIN_FRICTION = 1e-4, 0.9999, 1e-5
+SOLIMP_TAIL = (0.5, 2.0)  # MuJoCo's midpoint and power where solimp gives three values
+INT_MAX = 2 ** 31 - 1  # noslip_iterations is a C int in MuJoCo
 TIMESTEP = 2.5e-4  # s: MuJoCo's step, and the controller's period
 MARGIN = 1e-3  # m: the controller keeps delta this far inside the sole (at the edge the foot rocks)
 CONTACT_SETTLE = 2e-3  # s: the CoP figures are also given without this long after a change of contact set
@@ -133,18 +139,53 @@ def _foot(heel, toe, h, mass, at_ankle):
                          f'size="{_f((toe - heel) / 2, SOLE_HALF_WIDTH, SOLE_THICKNESS / 2)}"/>']
 
 
+def _contact(solref, solimp, noslip_iterations, friction):
+    """The contact's options checked against MuJoCo's ranges (its XML reference, option and geom
+    solref/solimp/friction, and the Computation chapter's solver parameters): ``solref``
+    (timeconst, dampratio) both > 0, or the direct form (-stiffness, -damping) both < 0; ``solimp``
+    (dmin, dmax, width[, midpoint, power]) with MIN_IMPEDANCE <= dmin <= dmax <= MAX_IMPEDANCE,
+    width > 0, midpoint in [MIN_IMPEDANCE, MAX_IMPEDANCE], power >= 1; ``noslip_iterations`` a whole
+    number >= 0; ``friction`` (sliding) >= MIN_FRICTION. Returns them as written to the MJCF."""
+    solref = checks.vector("solref", solref, 2)
+    if not (min(solref) > 0 or max(solref) < 0):  # mixed signs: a negative damping or stiffness
+        raise ValueError(f"option 'solref' must be (timeconst, dampratio) both > 0 or (-stiffness, -damping) "
+                         f"both < 0, got {tuple(solref)}")
+    given = len(solimp) if isinstance(solimp, (list, tuple, np.ndarray)) else 0
+    solimp = checks.vector("solimp", solimp, 5 if given == 5 else 3)  # MuJoCo's midpoint and power, or its defaults
+    dmin, dmax, width, mid, power = (solimp + list(SOLIMP_TAIL))[:5]
+    checks.number("solimp dmin", dmin, MIN_IMPEDANCE, MAX_IMPEDANCE)
+    checks.number("solimp dmax", dmax, dmin, MAX_IMPEDANCE)  # the impedance grows with penetration
+    checks.number("solimp width", width, 0.0, None, strict=True)
+    checks.number("solimp midpoint", mid, MIN_IMPEDANCE, MAX_IMPEDANCE)
+    checks.number("solimp power", power, 1.0)
+    noslip_iterations = checks.whole("noslip_iterations", noslip_iterations, 0, INT_MAX)
+    friction = checks.number("friction", friction, MIN_FRICTION)
+    return solref, solimp, noslip_iterations, friction
+
+
+def _per_joint(name, value, joints):
+    """``value`` (MuJoCo's damping or frictionloss: None for none) as one number >= 0 for each
+    derived joint (one number serves all)."""
+    return None if value is None else checks.vector(name, value, len(joints), low=0.0)
+
+
 def model(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, timestep=TIMESTEP,
           solref=CONTACT["solref"], solimp=CONTACT["solimp"], noslip_iterations=CONTACT["noslip_iterations"],
           friction=CONTACT["friction"], damping=None, frictionloss=None, **params):
     """The MJCF text of model ``name`` with its parameters (any overridden by name, as
     :func:`zmpkit.runtime.load`), deterministic. See the module's docstring for what it holds.
-    ``damping`` and ``frictionloss`` (one per derived joint, MuJoCo's viscous and Coulomb joint
-    friction) are left out where zero. ``foot_mass`` is the feet's mass where the declaration has
-    none (default FOOT_MASS); a biped that declares its foot (a body centred at the swing foot) has
-    both feet of its mass (they swap roles at every landing), centred at the ankle."""
+    ``damping`` and ``frictionloss`` (one number >= 0 per derived joint, or one for all: MuJoCo's
+    viscous and Coulomb joint friction) are left out where zero. ``foot_mass`` is the feet's mass
+    where the declaration has none (default FOOT_MASS); a biped that declares its foot (a body
+    centred at the swing foot) has both feet of its mass (they swap roles at every landing),
+    centred at the ankle. Every option is checked first (runtime.options; the contact's against
+    MuJoCo's ranges, :func:`_contact`): a value out of range is a ValueError naming it."""
     entry = _entry(name)
     heel, toe = _sole(entry, heel, toe)
     chain = entry["mjcf"]
+    solref, solimp, noslip_iterations, friction = _contact(solref, solimp, noslip_iterations, friction)
+    damping, frictionloss = (_per_joint(key, v, chain["joints"]) for key, v in
+                             (("damping", damping), ("frictionloss", frictionloss)))
     declared = chain.get("foot")
     if declared is not None and foot_mass is not None:
         raise ValueError(f"option 'foot_mass': {name} declares its feet's mass, a parameter of the model: set that")
@@ -437,6 +478,21 @@ def simulate(name="articulated", **options):
     return result
 
 
+def _horizon(table, opts, substeps=1):
+    """The rows of a MuJoCo walk: the compiled rollout's (walk.horizon: the same walks refused in
+    the same line, at the manifest's max_samples); with ``substeps``, MuJoCo's steps, dt / substeps
+    apart, are held to the same cap and dt / substeps to dt's range."""
+    rows = walk.horizon(table, opts)
+    if substeps > 1:
+        dt = next(o for o in table["options"] if o["name"] == "dt")
+        step = checks.number("dt / substeps", opts["dt"] / substeps, dt["low"], dt["high"], dt["strict"])
+        try:
+            walk.horizon(table, {**opts, "dt": step})
+        except ValueError as error:
+            raise ValueError(f"options 'dt', 'substeps': MuJoCo's steps: {error}") from None
+    return rows
+
+
 def _export_options(options):
     keys = ("link_mass", "foot_mass", "solref", "solimp", "noslip_iterations", "friction")
     return {k: options.pop(k) for k in keys if k in options}
@@ -459,6 +515,7 @@ def single_support(name, entry, warned, controller="massless", **options):
     options.setdefault("dt", TIMESTEP)
     opts = walk.walk_options(name, steps=1, **options)
     table = walk._kind(name)[1]
+    rows = _horizon(table, opts)  # before anything is built: a walk too long is refused at once
     mujoco = _mujoco()
     heel, toe = opts["heel"] + margin, opts["toe"] - margin
     if not heel < toe:
@@ -480,7 +537,6 @@ def single_support(name, entry, warned, controller="massless", **options):
     sole_geom = mj.geom("sole").id
     trunk_site = mj.site("trunk").id
     foot_body = mj.body("foot").id
-    rows = walk.horizon(table, opts)
     cols = {k: np.zeros(rows) for k in ("t", "x", "y", "vx", "vy", "foot", "delta", "u", "cop", "foot_pitch",
                                         "foot_slip", "contacts")}
     cols.update(delta_saturated=np.zeros(rows, bool), stepped=np.zeros(rows, bool),
@@ -647,26 +703,28 @@ def walk_biped(name, entry, warned, **options):
     the swing foot carries load (LANDING_LOAD of the robot's weight) with the path past LANDING_PHASE.
     The plant's parameters are ``params``, the controller's ``controller_params`` on top; ``mu`` is
     the contact's friction; ``viscous`` and ``coulomb`` friction act in MuJoCo's joints (damping,
-    frictionloss), joint k for coordinate k. ``dt`` is the control period, ``substeps`` MuJoCo steps
-    in each (default 1: dt = TIMESTEP). Events: the runtime's, measured in MuJoCo: tip (the
-    stance foot pitches past TIP_PITCH), slip (it slides SLIP in a step), foot_lift (its sole carries
-    nothing), scuff (the swing sole touches the ground with its path above ground_tolerance), fell,
-    out_of_range, unreachable, singular (as the C rollout: the swing chain's Jacobian singular in the
+    frictionloss), joint k for coordinate k. ``friction``, the MJCF's (:func:`model`), is the
+    contact's if given: the plant's ground then differs from the controller's ``mu``, recorded in
+    the options as used. ``dt`` is the control period, ``substeps`` MuJoCo steps in each (default
+    1: dt = TIMESTEP); the run's rows are the compiled rollout's (:func:`_horizon`). Events: the
+    runtime's, measured in MuJoCo: tip (the stance foot pitches past TIP_PITCH), slip (it slides
+    SLIP in a step), foot_lift (its sole carries nothing), scuff (the swing sole touches the ground
+    with its path above ground_tolerance), fell, out_of_range, unreachable, singular (as the C rollout: the swing chain's Jacobian singular in the
     controller, or the trunk chain's regularity below singular_min), not_finite, timeout."""
     export = _export_options(options)
     options.setdefault("sink", SINK)
-    substeps = options.pop("substeps", 1)
-    if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or not 1 <= substeps <= 100:
-        raise ValueError(f"option 'substeps' must be a whole number from 1 to 100, got {substeps!r}")
+    substeps = checks.whole("substeps", options.pop("substeps", 1), 1, 100)
     options.setdefault("dt", TIMESTEP * substeps)
     options.setdefault("margin", MARGIN)
     opts = walk.walk_options(name, **options)
     table = walk._kind(name)[1]
+    rows = _horizon(table, opts, substeps)  # before anything is built: a walk too long is refused at once
     constants = table["constants"]
     mujoco = _mujoco()
     n = len(entry["coordinates"])
+    friction = export.pop("friction", opts["mu"])  # the ground's: the controller's mu unless given
     mj = mujoco.MjModel.from_xml_string(model(
-        name, heel=opts["heel"], toe=opts["toe"], timestep=opts["dt"] / substeps, friction=opts["mu"], damping=opts["viscous"],
+        name, heel=opts["heel"], toe=opts["toe"], timestep=opts["dt"] / substeps, friction=friction, damping=opts["viscous"],
         frictionloss=opts["coulomb"], **export, **opts["params"]))
     data = mujoco.MjData(mj)
     plant = load(name, **opts["params"])
@@ -693,7 +751,6 @@ def walk_biped(name, entry, warned, **options):
     hinge_addresses, addresses = hinges(mj), joints(mj, name)
     low, high = opts["heel"] + opts["margin"], opts["toe"] - opts["margin"]
     limits = np.array(list(plant.limits.values()))
-    rows = walk.horizon(table, opts)
     names = ["t", "x", "y", "vx", "vy", "foot", "delta", "zmp", "f_x", "f_y", "phase", "swing_x", "swing_y",
              "cop", "foot_pitch", "foot_slip", "contacts"]
     cols = {key: np.zeros(rows) for key in names}
@@ -775,7 +832,7 @@ def walk_biped(name, entry, warned, **options):
     order = [key for key in walk.record_names(name) if key in cols] + sorted(set(cols) - set(walk.record_names(name)))
     cols = {key: cols[key][:kept] for key in order}  # the runtime's record columns first, in its order
     result = walk.Rollout(name, cols, None if event == "none" else (event, k * opts["dt"]),
-                          {**opts, "substeps": substeps, "engine": "mujoco"})
+                          {**opts, "substeps": substeps, "friction": friction, "engine": "mujoco"})
     # the runtime's figures over the samples with a centre of pressure (none once the foot carries nothing)
     result.summary = {**walk.SUMMARIES["biped"](result.finite_part(), wall), **cop_summary(result)}
     return result

@@ -82,6 +82,44 @@ def test_contact_pressure_is_the_blocks_statics():
     assert points == (9500, 9500, 10500, 10500)
 
 
+OFFSET_BLOCK = """<mujoco>
+  <option timestep="0.001" gravity="0 0 -9.81" noslip_iterations="10"/>
+  <worldbody>
+    <geom name="ground" type="plane" size="1 1 0.1"/>
+    <body name="block" pos="0.1 0 0.02">
+      <freejoint/>
+      <inertial pos="{offset} 0 0" mass="{mass}" diaginertia="1e-3 1e-3 1e-3"/>
+      <geom name="block" type="box" size="0.05 0.02 0.02" mass="0"/>
+    </body>
+  </worldbody>
+</mujoco>"""
+
+
+def test_contact_pressure_takes_the_bodys_weight_off_at_its_centre_of_mass_not_its_frame():
+    """Issue 35 #17: a 2 kg box whose centre of mass is 3 cm ahead of its frame (its geometry's
+    centre, x = 0.1), pressed down by 5 N at 1 cm behind its frame, at rest: the ground holds
+    m g + 5 N about (m g 0.13 + 5 N 0.09) / (m g + 5 N); with its own weight taken off, 5 N at
+    x = 0.09, where the push is. Taking the weight off at the frame (xpos) instead puts it
+    m g 0.03 / 5 N = 12 cm off. (Measured: the CoP within 4e-11 m of the statics, the forces
+    within 4e-9 N; asserted 1e-8 m and 1e-6 N.)"""
+    m, F, offset, at = 2.0, 5.0, 0.03, -0.01
+    mj = mujoco.MjModel.from_xml_string(OFFSET_BLOCK.format(offset=offset, mass=m))
+    data = mujoco.MjData(mj)
+    body, geom = mj.body("block").id, mj.geom("block").id
+    # xfrc_applied acts at the centre of mass: the push 4 cm behind it is the force and its moment
+    data.xfrc_applied[body] = np.concatenate([[0.0, 0.0, -F], np.cross([at - offset, 0.0, 0.0], [0.0, 0.0, -F])])
+    for _ in range(3000):
+        mujoco.mj_step(mj, data)
+    mujoco.mj_forward(mj, data)
+    x_c = data.xipos[body][0]  # the block settles 0.06 mm forward, tilted 1 mrad onto its heavier front
+    assert abs(x_c - data.xpos[body][0] - offset) < 1e-7 and abs(x_c - offset - 0.1) < 1e-4
+    cop, fz, _, _ = zm.contact_pressure(mj, data, geom)
+    assert abs(fz - (m * G + F)) < 1e-6
+    assert abs(cop - (m * G * x_c + F * (x_c + at - offset)) / (m * G + F)) < 1e-8
+    cop, fz, _, _ = zm.contact_pressure(mj, data, geom, body)
+    assert abs(fz - F) < 1e-6 and abs(cop - (x_c + at - offset)) < 1e-8
+
+
 def test_the_inertial_of_parts_is_their_mass_about_their_common_centre():
     """Point masses and rods (m, x, z, I) off the frame's axis merged by hand: 1 kg at (0.1, 0.2)
     and 3 kg at (-0.1, 0.4) weigh 4 kg at (-0.05, 0.35); their inertia is their own 0.03 and the
@@ -457,11 +495,66 @@ def test_the_mjcf_takes_its_sole_joint_friction_and_filler_masses_as_given():
     (dict(heel=-1.5), "option 'heel' = -1.5 is out of range (expected >= -1 and <= 1)"),
     (dict(toe=1.5), "option 'toe' = 1.5 is out of range (expected >= -1 and <= 1)"),
     (dict(heel=True), "option 'heel' must be a real number, got bool"),
+    # issue 35 #11: each contact and joint option against MuJoCo's range, the issue's repros first
+    (dict(damping=[-5, 0]), "option 'damping' must be 2 numbers >= 0, got [-5, 0]"),
+    (dict(solref=(math.nan, 1)), "option 'solref' must be 2 finite real numbers, got (nan, 1)"),
+    (dict(noslip_iterations=-1), "option 'noslip_iterations' must be a whole number from 0 to 2147483647, got -1"),
+    (dict(friction=-1.0), "option 'friction' = -1 is out of range (expected >= 1e-05)"),
+    (dict(friction=0.0), "option 'friction' = 0 is out of range (expected >= 1e-05)"),  # MuJoCo would run 1e-5
+    (dict(friction=math.inf), "option 'friction' = inf is out of range (expected >= 1e-05)"),
+    (dict(damping=[1.0, 2.0, 3.0]), "option 'damping' must be 2 finite real numbers, got [1.0, 2.0, 3.0]"),
+    (dict(damping=[]), "option 'damping' must be 2 finite real numbers, got []"),
+    (dict(frictionloss=[0.1, -1e-9]), "option 'frictionloss' must be 2 numbers >= 0, got [0.1, -1e-09]"),
+    (dict(frictionloss="12"), "option 'frictionloss' must be 2 real numbers, got '12'"),
+    (dict(damping=[True, 0.0]), "option 'damping' must be 2 real numbers, got [True, 0.0]"),
+    (dict(solref=0.002), "option 'solref' must be 2 real numbers, got 0.002"),
+    (dict(solref=(0.002, 1.0, 3.0)), "option 'solref' must be 2 finite real numbers, got (0.002, 1.0, 3.0)"),
+    (dict(solref=(0.002, -1.0)), "option 'solref' must be (timeconst, dampratio) both > 0 or (-stiffness, -damping) "
+                                 "both < 0, got (0.002, -1.0)"),
+    (dict(solref=(0.0, 1.0)), "option 'solref' must be (timeconst, dampratio) both > 0 or (-stiffness, -damping) "
+                              "both < 0, got (0.0, 1.0)"),
+    (dict(solref=(-100.0, 0.0)), "option 'solref' must be (timeconst, dampratio) both > 0 or (-stiffness, -damping) "
+                                 "both < 0, got (-100.0, 0.0)"),
+    (dict(solimp=(0.99, 0.999)), "option 'solimp' must be 3 finite real numbers, got (0.99, 0.999)"),
+    (dict(solimp=(0.0, 0.999, 1e-6)), "option 'solimp dmin' = 0 is out of range (expected >= 0.0001 and <= 0.9999)"),
+    (dict(solimp=(0.99, 1.0, 1e-6)), "option 'solimp dmax' = 1 is out of range (expected >= 0.99 and <= 0.9999)"),
+    (dict(solimp=(0.99, 0.9, 1e-6)), "option 'solimp dmax' = 0.9 is out of range (expected >= 0.99 and <= 0.9999)"),
+    (dict(solimp=(0.9, 0.95, 0.0)), "option 'solimp width' = 0 is out of range (expected > 0)"),
+    (dict(solimp=(0.9, 0.95, 1e-3, 1.0, 2.0)),
+     "option 'solimp midpoint' = 1 is out of range (expected >= 0.0001 and <= 0.9999)"),
+    (dict(solimp=(0.9, 0.95, 1e-3, 0.5, 0.5)), "option 'solimp power' = 0.5 is out of range (expected >= 1)"),
+    (dict(noslip_iterations=2.0), "option 'noslip_iterations' must be a whole number from 0 to 2147483647, got 2.0"),
+    (dict(noslip_iterations=2 ** 31), "option 'noslip_iterations' must be a whole number from 0 to 2147483647, "
+                                      "got 2147483648"),
 ])
 def test_bad_mjcf_options_are_one_line_naming_them(options, says):
     with pytest.raises((ValueError, TypeError)) as error:
         zm.model("articulated", **options)
     assert str(error.value) == says
+
+
+def test_the_contact_limits_are_mujocos_own():
+    """MuJoCo clamps solimp's dmin, dmax and midpoint to [mjMINIMP, mjMAXIMP] and raises friction to
+    mjMINMU: the export refuses what lies outside at MuJoCo's own figures."""
+    assert (zm.MIN_IMPEDANCE, zm.MAX_IMPEDANCE, zm.MIN_FRICTION) == (mujoco.mjMINIMP, mujoco.mjMAXIMP, mujoco.mjMINMU)
+
+
+def test_the_contact_and_joint_options_at_their_bounds_reach_mujoco_as_given():
+    """Each option at the edge of its range builds, and MuJoCo's model holds the value given: the
+    direct form of solref, a five-value solimp at its bounds, the least friction, no noslip, and
+    one damping for every joint (a number, or a list of one: the runtime's viscous, and the CLI's)."""
+    solimp = (zm.MIN_IMPEDANCE, zm.MIN_IMPEDANCE, 1e-300, zm.MAX_IMPEDANCE, 1.0)
+    mj = mujoco.MjModel.from_xml_string(zm.model("articulated", solref=(-1e4, -10), solimp=solimp,
+                                                 friction=zm.MIN_FRICTION, noslip_iterations=0, damping=0.5,
+                                                 frictionloss=[0.25]))
+    sole = mj.geom("sole").id
+    assert mj.geom_solref[sole].tolist() == [-1e4, -10.0] and mj.geom_solimp[sole].tolist() == list(solimp)
+    assert mj.geom_friction[sole][0] == zm.MIN_FRICTION and mj.opt.noslip_iterations == 0
+    dofs = [mj.joint(j).dofadr[0] for j in ("hinge0", "hinge1")]
+    assert mj.dof_damping[dofs].tolist() == [0.5, 0.5] and mj.dof_frictionloss[dofs].tolist() == [0.25, 0.25]
+    mj = mujoco.MjModel.from_xml_string(zm.model("articulated", solimp=np.array([0.9, 0.9, 1e-3]),
+                                                 noslip_iterations=np.int64(3)))
+    assert mj.geom_solimp[sole].tolist() == [0.9, 0.9, 1e-3, *zm.SOLIMP_TAIL] and mj.opt.noslip_iterations == 3
 
 
 def test_the_sole_reaches_its_bounds_and_a_model_without_one_needs_heel_and_toe(monkeypatch):
