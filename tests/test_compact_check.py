@@ -5,6 +5,7 @@ import pytest
 import sympy as sp
 
 from zmpkit import derive
+from zmpkit.derive.codegen import compact
 from zmpkit.derive.codegen.compact import MAX_NODES, CompactionError, _tree_nodes, check, compact_function
 
 TINY = sp.Rational(1, 10**15)  # a product changed by 1e-15: rounding, to a numeric check
@@ -246,7 +247,8 @@ def test_the_ring_check_takes_min_and_max_arguments_as_a_set_and_other_heads_in_
         assert form.args.index(x - z) != output.args.index(x - z)
         assert check(([], [form]), [output]) == ([], [form])
     with pytest.raises(CompactionError, match=r"^compact form of output 0 differs from it in the trig ring: "
-                                              r"atan2\(x, y\) != atan2\(y, x\)$"):
+                                              r"atan2\(x, y\) != atan2\(y, x\); at x=1.378, y=1.032 the "
+                                              r"compact form gives 0.92799\d+ and the derived output 0.64280\d+$"):
         check(([], [sp.atan2(x, y)]), [sp.atan2(y, x)])
 
 
@@ -259,3 +261,60 @@ def test_exactly_max_nodes_tree_nodes_are_checked_in_the_ring_where_an_expanded_
     assert check(([], expanded), outputs) == ([], expanded)
     with pytest.raises(CompactionError, match="differs from it as a graph"):
         check(([], expanded + [x]), outputs + [x])  # one node more: the graph check
+
+
+def _swing_like():
+    """Outputs shaped like the biped's swing path (derive/biped.py): a clamped sigma, its square,
+    and a rate, all behind one Piecewise condition that cse names once for all of them."""
+    x, x0, t, xd = sp.symbols("x x_start trigger xd", real=True)
+    raw = (x - x0) / (t - x0)
+    sigma = sp.Piecewise((1, t <= x0), (sp.Min(sp.Max(raw, 0), 1), True))
+    moving = sp.Piecewise((0, t <= x0), (sp.Piecewise((1, raw < 1), (0, True)), True))
+    return [sigma, sigma**2 * (3 - 2 * sigma), moving * xd / (t - x0)]
+
+
+def test_a_condition_named_by_cse_is_the_condition_written_out():
+    """Issue 35, defect 16: cse names a condition the Piecewise share (zk_0 = trigger <= x_start);
+    both checks take that symbol for the condition, so an equal form passes, in the ring and as a
+    graph; one whose condition or branch really differs still fails."""
+    exprs = _swing_like()
+    form = compact._cse(exprs)
+    assert any(isinstance(e, sp.core.relational.Relational) for _, e in form[0]), "cse names the condition"
+    assert check(form, exprs) is form
+    assert compact_function(exprs)  # each candidate (angle sums, single angles) passes its check
+    for name, candidate in compact.candidates(exprs).items():
+        assert check(candidate, exprs) is candidate, name
+    a, b, c, x0 = sp.symbols("a b c x0", real=True)
+    shared = ([(x0, a <= b)], [sp.Piecewise((1, x0), (c, True)), sp.Piecewise((1, x0), (c**2, True))])
+    written = [sp.Piecewise((1, a <= b), (c, True)), sp.Piecewise((1, a <= b), (c**2, True))]
+    assert check(shared, written) is shared
+    with pytest.raises(CompactionError, match="output 1 differs from it in the trig ring"):
+        check(shared, [written[0], sp.Piecewise((1, a < b), (c**2, True))])
+    padding = sp.Add(*[sp.Symbol(f"p{i}") for i in range(MAX_NODES)])  # past MAX_NODES: the graph check
+    big = (shared[0], [e + padding for e in shared[1]])
+    assert check(big, [e + padding for e in written]) is big
+    with pytest.raises(CompactionError, match="output 0 differs from it as a graph"):
+        check(big, [sp.Piecewise((1, a < b), (c, True)) + padding, written[1] + padding])
+
+
+def test_a_real_mismatch_names_a_seeded_point_where_the_forms_differ():
+    """The message of a form that differs gives a point where the two differ (they do there, as
+    SymPy evaluates them); one that differs by less than rounding says no seeded point shows it."""
+    import re
+
+    a, b, c, x0 = sp.symbols("a b c x0", real=True)
+    form = ([(x0, a <= b)], [sp.Piecewise((1, x0), (c, True))])
+    derived = [sp.Piecewise((1, a <= b), (c**2, True))]
+    with pytest.raises(CompactionError) as err:
+        check(form, derived)
+    found = re.search(r"; at (.*) the compact form gives (\S+) and the derived output (\S+)$", str(err.value))
+    assert found, str(err.value)
+    point = {sp.Symbol(k, real=True): sp.Rational(v) for k, v in (p.split("=") for p in found[1].split(", "))}
+    assert set(point) == {a, b, c}
+    compact_value = form[1][0].xreplace({x0: form[0][0][1]}).xreplace(point)
+    assert float(compact_value) == pytest.approx(float(found[2]))
+    assert float(derived[0].xreplace(point)) == pytest.approx(float(found[3]))
+    assert not sp.Eq(compact_value, derived[0].xreplace(point))
+    with pytest.raises(CompactionError, match=r"; they agree to a relative 1e-09 at 20 seeded random points "
+                                              r"\(the difference is smaller, or lies where no point was tried\)$"):
+        check(([], [a * (1 + TINY)]), [a])

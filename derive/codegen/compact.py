@@ -25,6 +25,9 @@ once both are in a canonical form (a slip in how it is put together fails the re
 """
 from __future__ import annotations
 
+import math
+import random
+
 import casadi as ca
 import sympy as sp
 from sympy.simplify.fu import TR8, TR9
@@ -79,7 +82,8 @@ def _tree_nodes(exprs, limit):
 def check(form, outputs):
     """``form``, once it is shown exactly to compute ``outputs`` (same_form.py): in the trig ring,
     or for trees past MAX_NODES (cse of the graph alone) as the same canonical graph; a
-    CompactionError naming the first output that differs if not."""
+    CompactionError naming the first output that differs if not, and a seeded random point where
+    the two differ numerically (:func:`_where_they_differ`; issue 35, defect 16)."""
     outputs = [sp.sympify(e) for e in outputs]
     if _tree_nodes(outputs, MAX_NODES) > MAX_NODES:
         wrong, where = equal_as_graphs(form, outputs), "as a graph"
@@ -87,8 +91,46 @@ def check(form, outputs):
         wrong, where = equal_in_ring(form, outputs, TrigRing(_angles_of(outputs))), "in the trig ring"
     if wrong is not None:
         raise CompactionError(f"compact form of output {wrong} differs from it {where}: "
-                              f"{_short(form[1][wrong])} != {_short(outputs[wrong])}")
+                              f"{_short(form[1][wrong])} != {_short(outputs[wrong])}; "
+                              f"{_where_they_differ(form, outputs, wrong)}")
     return form
+
+
+WITNESS_POINTS, WITNESS_SEED, WITNESS_RTOL, WITNESS_ATOL = 20, 0, 1e-9, 1e-12
+
+
+def _where_they_differ(form, outputs, i):
+    """For the message of a form the exact check rejects: the first of WITNESS_POINTS seeded
+    random points (each symbol in [-2, 2], three decimals) where output ``i`` of ``form`` and of
+    ``outputs`` differ numerically (past WITNESS_RTOL relative and WITNESS_ATOL absolute: rounding
+    is no difference; NaN on one side only is), or that none of them shows a difference. It never
+    decides: the exact check does (a difference of 1e-15 is one); this only tells where to look."""
+    replacements, exprs = form
+    free = sorted(set(_free(replacements, [exprs[i]])) | outputs[i].free_symbols, key=str)
+    try:
+        compact = sp.lambdify(free, [exprs[i]], "math", cse=lambda _: (replacements, [exprs[i]]))
+        derived = sp.lambdify(free, [outputs[i]], "math", cse=True)  # a graph: its tree may be huge
+    except Exception as exc:  # noqa: BLE001 - the message must not hide the CompactionError
+        return f"not evaluated numerically ({type(exc).__name__}: {exc})"
+    rng = random.Random(WITNESS_SEED)
+    for _ in range(WITNESS_POINTS):
+        point = [round(rng.uniform(-2, 2), 3) for _ in free]
+        a, b = _value(compact, point), _value(derived, point)
+        if math.isnan(a) != math.isnan(b) or not (math.isnan(a) or math.isclose(
+                a, b, rel_tol=WITNESS_RTOL, abs_tol=WITNESS_ATOL)):
+            at = _short(", ".join(f"{s}={v!r}" for s, v in zip(free, point)), 400) or "any point"
+            return f"at {at} the compact form gives {a!r} and the derived output {b!r}"
+    return (f"they agree to a relative {WITNESS_RTOL:g} at {WITNESS_POINTS} seeded random points "
+            "(the difference is smaller, or lies where no point was tried)")
+
+
+def _value(function, point):
+    """``function(*point)[0]`` as a float; NaN where it is undefined (a division by zero, a square
+    root of a negative number) or not real."""
+    try:
+        return float(function(*point)[0])
+    except (ArithmeticError, ValueError, TypeError):
+        return math.nan
 
 
 def _short(expr, limit=200):

@@ -7,7 +7,8 @@ equal as functions, never "equal at some points".
   compact.py makes (angle sums, Horner, sign moves, cse). Anything that is not a polynomial in
   sin/cos (Min, Max, Piecewise, sqrt ...) is one opaque generator per distinct node, nodes
   matched by their head and their arguments' normal forms (compacted arguments differ in
-  spelling, not in value).
+  spelling, not in value); a condition is such a node too, so one written out and one named
+  by a shared symbol are the same generator.
 - :func:`equal_as_graphs`: for graphs whose trees are too big to expand (the bipeds' LDL^T
   solves), which compact.py rewrites by cse alone. Both sides are put in a canonical form of
   the graph, computed once per node: sums and products flattened, their arguments as multisets,
@@ -68,12 +69,15 @@ class _Opaque:
 
     def _key(self, a):
         """An argument's normal form if it is an expression; a condition or a (value, condition)
-        pair by its head and its arguments' keys."""
+        pair is opaque too, its generator keyed by its head and its arguments' keys. A condition
+        gets the same generator whether it is written out or named by a shared symbol (cse names
+        ``trigger <= x_start`` once for all the Piecewise that test it): the symbol stands for that
+        generator (issue 35, defect 16)."""
         if isinstance(a, sp.Expr):
             return self.ring.normal(self(a))
         if a.is_Atom:
             return a
-        return a.func, tuple(self._key(x) for x in a.args)
+        return self(a)
 
 
 def equal_as_graphs(form, outputs):
