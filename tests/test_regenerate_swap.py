@@ -2,6 +2,7 @@
 cleaned by the next run, one run at a time, permissions kept, unwritable trees refused."""
 import errno
 import fcntl
+import json
 import os
 import subprocess
 import sys
@@ -197,3 +198,24 @@ def test_a_second_regenerate_waits_for_the_first(checkout):
     out, err = proc.communicate(timeout=300)
     assert proc.returncode == 0, err
     assert target.read_bytes() == original
+
+
+def test_an_empty_or_partial_journal_is_not_committed_and_the_next_run_removes_it(checkout):
+    """Issue 35, defect 4: a run killed after creating .generated-*/.zmpkit-commit but before it was
+    written whole (the non-renameat2 path) left a journal that is empty or cut short. The commit
+    never began (the journal is whole before the first file moves): the next run keeps the old
+    tree, removes that staging directory and succeeds."""
+    generated = checkout / "generated"
+    before = tree(generated)
+    journal = json.dumps(sorted(before)).encode()
+    for suffix, planted in (("empty", b""), ("partial", journal[:len(journal) // 2])):
+        staging = checkout / f"{regen.STAGING}{suffix}"
+        staging.mkdir()
+        for name in before:  # a complete staged tree, never committed
+            (staging / name).write_bytes(b"staged, never committed\n")
+        (staging / regen.JOURNAL).write_bytes(planted)
+        assert regen.read_journal(staging) is None
+    proc = regenerate(checkout, "--model", "point_mass")
+    assert proc.returncode == 0, proc.stderr
+    assert tree(generated) == before
+    assert not list(checkout.glob(regen.STAGING + "*"))

@@ -25,7 +25,9 @@ How it stays safe:
   every file is moved over its old version with ``os.replace`` (manifest.json last) and the
   journal removed. An interrupted commit is rolled forward (by the same run's cleanup on
   Ctrl-C, else by the next run), so generated/ ends up old or new, never neither; and setup.py
-  refuses to compile a half-committed tree, whose files disagree with its manifest.
+  refuses to compile a half-committed tree, whose files disagree with its manifest. A journal
+  empty or partial (a run killed while writing it) means "not committed": no file had moved, and
+  the next run removes that staging directory, keeping the old tree.
 - Leftovers of a killed run (ROOT/.generated-*, ignored by git) are removed, or their journal
   rolled forward, by the next run, under the lock.
 
@@ -527,10 +529,27 @@ def swap_in(generated, files):
         shutil.rmtree(staging, ignore_errors=True)
 
 
-def roll_forward(staging, generated):
+def read_journal(staging):
+    """The names a journaled commit removes, or None when its journal is empty or partial (not a
+    whole JSON list of names): a run killed while writing it. The journal is written whole and
+    fsynced before the first file moves, so a commit whose journal cannot be read never began:
+    generated/ is the old tree, and the staging directory an abandoned one (issue 35, defect 4)."""
+    try:
+        removed = json.loads((staging / JOURNAL).read_bytes())
+    except (ValueError, UnicodeDecodeError):  # JSONDecodeError is a ValueError
+        return None
+    if not isinstance(removed, list) or not all(isinstance(name, str) for name in removed):
+        return None
+    return removed
+
+
+def roll_forward(staging, generated, removed=None):
     """Finish a journaled commit: move each staged file over its old version (the manifest
-    last), remove what the journal lists, then the journal and the staging directory."""
-    removed = json.loads((staging / JOURNAL).read_bytes())
+    last), remove what the journal lists (``removed``, read from it if not given), then the
+    journal and the staging directory."""
+    removed = read_journal(staging) if removed is None else removed
+    if removed is None:
+        raise RegenerateError(f"{staging / JOURNAL} is empty or partial: the commit never began")
     names = sorted((p.name for p in staging.iterdir() if p.name != JOURNAL), key=lambda n: (n == MANIFEST, n))
     for name in names:
         os.replace(staging / name, generated / name)
@@ -544,11 +563,15 @@ def roll_forward(staging, generated):
 
 def recover(root):
     """Clean up after a killed run (call under the lock): roll a journaled commit forward,
-    remove any other staging directory (a tree never swapped in, or the old tree after one)."""
+    remove any other staging directory (a tree never swapped in, the old tree after one, or one
+    whose journal is empty or partial: :func:`read_journal`)."""
     for path in sorted(Path(root).glob(STAGING + "*")):
-        if path.is_dir() and not path.is_symlink() and (path / JOURNAL).is_file():
-            roll_forward(path, Path(root) / "generated")
-        elif path.is_dir() and not path.is_symlink():
+        if not path.is_dir() or path.is_symlink():
+            continue
+        removed = read_journal(path) if (path / JOURNAL).is_file() else None
+        if removed is not None:
+            roll_forward(path, Path(root) / "generated", removed)
+        else:
             shutil.rmtree(path)
 
 
