@@ -154,6 +154,70 @@ def test_broken_declaration_file_is_named(tmp_path, monkeypatch):
         models.geometries.cache_clear()
 
 
+
+# What a declaration file may not do while it is imported (derive/models/__init__.py): its source,
+# the line named and the words of the error.
+MISDEEDS = {
+    "exits 0": ("import sys\nsys.exit(0)\n", 2, "SystemExit(0): exits while it is imported"),
+    "exits bare": ("raise SystemExit\n", 1, "SystemExit(None): exits while it is imported"),
+    "other BaseException": ("raise GeneratorExit('odd')\n", 1, "GeneratorExit: odd"),
+    "prints": ("X = 1\nprint('hello')\n", 2, "writes to stdout ('hello')"),
+    "warns": ("import warnings\nwarnings.warn('careful')\n", 2, "warns (UserWarning: careful)"),
+    "writes a file, caught": ("try:\n    open({marker!r}, 'w')\nexcept OSError:\n    pass\n", 2,
+                              "open {marker} to write"),
+    "removes a file": ("import os\nos.remove({marker!r})\n", 2, "remove {marker}"),
+    "starts a process": ("import subprocess\nsubprocess.run(['true'])\n", 2, "start a process (subprocess.Popen)"),
+    "declares nothing": ("X = 1\n", 1, "declares no GEOMETRY"),
+}
+
+
+@pytest.mark.parametrize("misdeed", sorted(MISDEEDS))
+def test_a_declaration_that_does_more_than_declare_is_named_with_its_line(tmp_path, monkeypatch, capfd, misdeed):
+    """Issue 35, defect 3: the one rule for a declaration file. Anything it does besides declaring
+    GEOMETRY (exiting, any BaseException but Ctrl-C, output, a write to the filesystem even if it
+    catches the refusal, a process) is a GeometryError naming the file and line; the write is not
+    made, the output not shown, and the file is not left imported (asked again, the same error)."""
+    import importlib
+    models = importlib.import_module("zmpkit.derive.models")
+    marker = tmp_path / "marker"
+    if misdeed == "removes a file":
+        marker.write_text("kept")
+    source, line, words = (part.format(marker=str(marker)) if isinstance(part, str) else part
+                           for part in MISDEEDS[misdeed])
+    declaration = tmp_path / "zz_misdeed.py"
+    declaration.write_text(source)
+    monkeypatch.setattr(models, "__path__", [str(tmp_path)])
+    models.geometries.cache_clear()
+    try:
+        for _ in range(2 if misdeed != "declares nothing" else 1):
+            with pytest.raises(GeometryError) as raised:
+                models.geometries()
+            assert str(raised.value).startswith(f"{declaration}:{line}: {words}"), str(raised.value)
+            assert (raised.value.filename, raised.value.lineno) == (str(declaration), line)
+            assert "zmpkit.derive.models.zz_misdeed" not in sys.modules or misdeed == "declares nothing"
+        assert marker.exists() == (misdeed == "removes a file") and capfd.readouterr() == ("", "")
+    finally:
+        monkeypatch.undo()
+        sys.modules.pop("zmpkit.derive.models.zz_misdeed", None)
+        models.geometries.cache_clear()
+
+
+def test_a_ctrl_c_while_a_declaration_is_imported_stays_a_ctrl_c(tmp_path, monkeypatch):
+    import importlib
+    models = importlib.import_module("zmpkit.derive.models")
+    (tmp_path / "zz_interrupted.py").write_text("raise KeyboardInterrupt\n")
+    monkeypatch.setattr(models, "__path__", [str(tmp_path)])
+    models.geometries.cache_clear()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            models.geometries()
+        open(tmp_path / "after", "w").close()  # the hook is idle once no declaration is imported
+        print("shown")
+    finally:
+        monkeypatch.undo()
+        models.geometries.cache_clear()
+
+
 def test_a_trig_function_of_a_parameter_derives():
     """cos of a parameter (a tilted link) is a symbol to the trig normal form, not a PolynomialError."""
     phi = sp.Symbol("phi", positive=True)

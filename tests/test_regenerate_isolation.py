@@ -115,3 +115,38 @@ def test_importing_regenerate_imports_no_derivation_library():
     proc = subprocess.run([sys.executable, "-c", code, str(ROOT / "tests")], capture_output=True, text=True)
     assert proc.stdout.strip() == "[]", proc.stderr
     assert callable(load_regenerate_module().main)
+
+
+
+def test_a_declaration_that_exits_is_one_line_naming_the_file(checkout):
+    """Issue 35, defect 3: `import sys; sys.exit(0)` in a new declaration made --check exit 0 with
+    nothing derived. It is exit 2 and one line naming the file and line, with --check and without;
+    nothing is written. (Each thing a declaration may not do: test_geometry_declaration.py.)"""
+    declaration = checkout / "derive" / "models" / "zz.py"
+    before = tree(checkout / "generated")
+    declaration.write_text("import sys\nsys.exit(0)\n")
+    try:
+        for args in (["--check"], []):
+            proc = regenerate(checkout, *args)
+            assert proc.returncode == 2, proc.stdout + proc.stderr
+            assert proc.stderr.splitlines() == [
+                "zmpkit regenerate: error: derive/models/zz.py, line 2: GeometryError: SystemExit(0): exits while it "
+                "is imported; a declaration file may only declare GEOMETRY; generated/ is unchanged"]
+            assert "derived and generated" not in proc.stdout
+            assert tree(checkout / "generated") == before
+    finally:
+        declaration.unlink()
+
+
+def test_a_declaration_that_exits_while_deriving_is_one_line_naming_the_file(checkout):
+    """SystemExit from a declaration's code after it is imported (its derive()) is a failure too."""
+    declaration = checkout / "derive" / "models" / "zz.py"
+    declaration.write_text("import sys\n\n\nclass Exits:\n    name, coordinates = 'zz', ()\n\n"
+                           "    def derive(self):\n        sys.exit(0)\n\n\nGEOMETRY = Exits()\n")
+    try:
+        proc = regenerate(checkout, "--check", "--model", "zz")
+    finally:
+        declaration.unlink()
+    assert proc.returncode == 2, proc.stdout + proc.stderr
+    assert proc.stderr.splitlines() == ["zmpkit regenerate: error: derive/models/zz.py:8: SystemExit: 0 (run with "
+                                        "--debug for the traceback); generated/ is unchanged"]

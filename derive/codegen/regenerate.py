@@ -282,9 +282,9 @@ def run(root, model=None, check=False, build=True, out=print):
             files = generate.render([model] if model else None, previous=previous, progress=out)
             if model:
                 files = generate.seal_manifest({**_kept(current, previous, files, generate), **files})
-        except RegenerateError:
+        except (RegenerateError, KeyboardInterrupt):
             raise
-        except Exception as exc:
+        except BaseException as exc:  # noqa: BLE001 - the checkout's code may raise SystemExit too: not a success
             raise RegenerateError(f"{describe_error(exc, root)}; generated/ is unchanged") from exc
         wanted = {name: text.encode() for name, text in files.items()}
         if check:
