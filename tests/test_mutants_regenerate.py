@@ -744,10 +744,11 @@ def test_generate_must_be_the_checkouts_own(tmp_path, no_derive, monkeypatch):
 
 
 class _Proc:
-    """A stand-in child process: ``wait`` raises each of ``raises`` once, then returns ``code``."""
+    """A stand-in child process: ``wait`` raises each of ``raises`` once, then returns ``code``;
+    ``reports`` what the bootstrap writes on the report pipe (the status child returned), if anything."""
 
-    def __init__(self, code, raises=()):
-        self.code, self.raises = code, list(raises)
+    def __init__(self, code, raises=(), reports=True):
+        self.code, self.raises, self.reports = code, list(raises), reports
 
     def wait(self):
         if self.raises:
@@ -761,8 +762,11 @@ def test_spawn_starts_an_isolated_interpreter_in_the_checkout_and_outlasts_ctrl_
     child killed by a signal is one line naming it."""
     started = []
 
-    def popen(cmd, cwd=None, env=None):
+    def popen(cmd, cwd=None, env=None, pass_fds=()):
         started.append((cmd, cwd, env))
+        assert pass_fds == (int(env[regen.REPORT_FD]),)
+        if proc.reports:
+            os.write(pass_fds[0], str(proc.code).encode())
         return proc
     monkeypatch.setattr(regen.subprocess, "Popen", popen)
     monkeypatch.setenv("ZMPKIT_SPAWN_TEST", "kept")
@@ -779,3 +783,8 @@ def test_spawn_starts_an_isolated_interpreter_in_the_checkout_and_outlasts_ctrl_
     assert capsys.readouterr().err == ("zmpkit regenerate: error: the derivation process was killed by signal 9; "
                                        "generated/ holds the old or the new tree and the next zmpkit regenerate "
                                        "removes what is left over\n")
+    proc = _Proc(0, reports=False)  # the process ended (os._exit(0)) before child returned
+    assert regen.spawn(tmp_path, []) == 2
+    assert capsys.readouterr().err == ("zmpkit regenerate: error: the derivation process exited with status 0 "
+                                       "before it finished (os._exit in the checkout's code?); nothing is known "
+                                       "to be derived or checked\n")

@@ -150,3 +150,18 @@ def test_a_declaration_that_exits_while_deriving_is_one_line_naming_the_file(che
     assert proc.returncode == 2, proc.stdout + proc.stderr
     assert proc.stderr.splitlines() == ["zmpkit regenerate: error: derive/models/zz.py:8: SystemExit: 0 (run with "
                                         "--debug for the traceback); generated/ is unchanged"]
+
+
+def test_a_declaration_that_ends_the_process_with_status_0_is_not_a_success(checkout):
+    """`os._exit(0)` in a declaration ends the derivation process with status 0 and no word: the
+    parent takes a 0 only with the child's report, so this is exit 2 and one line, not a pass."""
+    declaration = checkout / "derive" / "models" / "zz.py"
+    declaration.write_text("import os\nos._exit(0)\n")
+    try:
+        proc = regenerate(checkout, "--check")
+    finally:
+        declaration.unlink()
+    assert proc.returncode == 2, proc.stdout + proc.stderr
+    assert proc.stderr.splitlines() == [
+        "zmpkit regenerate: error: the derivation process exited with status 0 before it finished (os._exit in "
+        "the checkout's code?); nothing is known to be derived or checked"]

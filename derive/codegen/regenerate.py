@@ -143,23 +143,41 @@ except Exception as exc:
     print(f"zmpkit regenerate: error: cannot use the checkout's {path} ({type(exc).__name__}: {exc}); "
           "install the checkout editable there (pip install -e .) and run its zmpkit regenerate", file=sys.stderr)
     sys.exit(2)
-sys.exit(child(root, sys.argv[2:]))
+code = child(root, sys.argv[2:])
+import os
+os.write(int(os.environ['ZMPKIT_REGENERATE_REPORT_FD']), str(code).encode())
+sys.exit(code)
 """
 
+REPORT_FD = "ZMPKIT_REGENERATE_REPORT_FD"
+
+
 def spawn(root, argv):
-    """Run the derivation in a fresh interpreter on ROOT's code; its exit status."""
+    """Run the derivation in a fresh interpreter on ROOT's code; its exit status. The child reports
+    the status ``child`` returned on a pipe before exiting: a 0 without that report is a process
+    ended early (``os._exit(0)`` in a declaration, say), never a success."""
     isolate = ["-P"] if sys.version_info >= (3, 11) else []
     cmd = [sys.executable, *isolate, "-c", _BOOTSTRAP, str(root), *argv]
-    proc = subprocess.Popen(cmd, cwd=root, env=dict(os.environ, PYTHONHASHSEED="0"))
-    while True:
-        try:
-            code = proc.wait()
-            break
-        except KeyboardInterrupt:  # the child got the same Ctrl-C: let it finish its cleanup
-            continue
+    report, to_parent = os.pipe()
+    try:
+        proc = subprocess.Popen(cmd, cwd=root, env=dict(os.environ, PYTHONHASHSEED="0", **{REPORT_FD: str(to_parent)}),
+                                pass_fds=(to_parent,))
+    finally:
+        os.close(to_parent)
+    with os.fdopen(report, "rb") as fh:
+        while True:
+            try:
+                code = proc.wait()
+                break
+            except KeyboardInterrupt:  # the child got the same Ctrl-C: let it finish its cleanup
+                continue
+        reported = fh.read()
     if code < 0:
         return _error(f"the derivation process was killed by signal {-code}; generated/ holds the old or "
                       "the new tree and the next zmpkit regenerate removes what is left over")
+    if code == 0 and reported != b"0":
+        return _error("the derivation process exited with status 0 before it finished (os._exit in the "
+                      "checkout's code?); nothing is known to be derived or checked")
     return code
 
 
