@@ -186,6 +186,7 @@ int articulated_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, zk_i
   zk_index k, steps = 0;
   int i, stepped = 0;
   articulated_plant plant;
+  *n_out = 0;  /* no row yet: defined for every n_max, none written when n_max <= 0 */
   plant.tau = tau; plant.p = p;
   gains[0] = printed ? -opt[ZK_ARTICULATED_OPT_K_PX] : opt[ZK_ARTICULATED_OPT_K_PX];
   gains[1] = opt[ZK_ARTICULATED_OPT_K_VX]; gains[2] = opt[ZK_ARTICULATED_OPT_K_PY]; gains[3] = opt[ZK_ARTICULATED_OPT_K_VY];

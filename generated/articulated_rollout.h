@@ -76,8 +76,8 @@ enum {
  * functions take them), opt the ZK_ARTICULATED_N_OPT packed options (offsets ZK_ARTICULATED_OPT_*), rec room for
  * n_max rows of ZK_ARTICULATED_REC_WIDTH values (columns ZK_ARTICULATED_REC_*). Writes one row per sample, from
  * t = 0 every dt; returns the event code (ZK_EVENT_*: ZK_EVENT_TIMEOUT when n_max rows are written
- * first); *n_out is the number of rows written. A nonzero *stop (NULL: never), set by a signal
- * handler say, ends the rollout at the next sample: ZK_EVENT_INTERRUPTED.
+ * first); *n_out is the number of rows written, 0 when n_max <= 0. A nonzero *stop (NULL: never), set
+ * by a signal handler say, ends the rollout at the next sample: ZK_EVENT_INTERRUPTED.
  *
  * articulated_defaults(p, opt): the default parameters and options (the model's gait and the
  * rollout's own, as zmpkit simulate uses them), the computed ones included; 0, or the event that

@@ -95,6 +95,7 @@ int point_mass_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, zk_in
   zk_index k;
   int i;
   point_mass_plant plant;
+  *n_out = 0;  /* no row yet: defined for every n_max, none written when n_max <= 0 */
   plant.opt = opt; plant.p = p;
   zk_state(2, s, carry, opt + ZK_POINT_MASS_OPT_STATE0, opt + ZK_POINT_MASS_OPT_STATE0 + 2);  /* (x, y), (xd, yd) */
   for (k = 0; k < n_max; ++k) {

@@ -186,6 +186,7 @@ int prismatic_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, zk_ind
   zk_index k, steps = 0;
   int i, stepped = 0;
   prismatic_plant plant;
+  *n_out = 0;  /* no row yet: defined for every n_max, none written when n_max <= 0 */
   plant.tau = tau; plant.p = p;
   gains[0] = printed ? -opt[ZK_PRISMATIC_OPT_K_PX] : opt[ZK_PRISMATIC_OPT_K_PX];
   gains[1] = opt[ZK_PRISMATIC_OPT_K_VX]; gains[2] = opt[ZK_PRISMATIC_OPT_K_PY]; gains[3] = opt[ZK_PRISMATIC_OPT_K_VY];
