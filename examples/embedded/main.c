@@ -12,26 +12,75 @@
  *
  * -DZK_FLOAT_INPUTS (in a double build) rounds the parameters and options to float before the run: the
  * double rollout of exactly what the float build is given, the floor of how close float can come to
- * double (docs/EMBEDDED.md, "Float vs double accuracy measured"). */
+ * double (docs/EMBEDDED.md, "Float vs double accuracy measured").
+ *
+ * SECONDS is the whole argument read as a number by strtod, finite and > 0, whose samples (t = 0,
+ * dt, ..., SECONDS: SECONDS / dt + 1) are at most ZK_MAX_SAMPLES, the runtime's cap (manifest.json
+ * "max_samples", which runtime.walk.horizon enforces; the Makefile reads it from the manifest). Any
+ * other argument, or more than one, is refused with one line on stderr and exit 2; nothing is cast
+ * to an integer or allocated before it is checked (issue 35). */
+#include <ctype.h>
+#include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include ZK_MODEL_HEADER
+
+#ifndef ZK_MAX_SAMPLES
+#error "ZK_MAX_SAMPLES (the manifest's max_samples) is not defined: build with the Makefile"
+#endif
 
 /* MODEL's names: ZK_FN(_rollout) is articulated_rollout, ZK_ID(_REC_WIDTH) ZK_ARTICULATED_REC_WIDTH */
 #define ZK_FN(suffix) ZK_CAT(ZK_MODEL, suffix)
 #define ZK_ID(suffix) ZK_CAT(ZK_CAT(ZK_, ZK_MODEL_UPPER), suffix)
 #define ZK_STR_(x) #x
 #define ZK_STR(x) ZK_STR_(x)
+#define ZK_PROG "walk_" ZK_STR(ZK_MODEL) "_" ZK_STR(ZK_REAL)
+
+/* text as one printable line in quotes (a byte that is not printable as \xHH, at most 40 shown):
+ * the refusal stays one line whatever the argument holds */
+static void quoted(const char* text) {
+  int n;
+  fputc('\'', stderr);
+  for (n = 0; *text && n < 40; ++text, ++n) {
+    unsigned char c = (unsigned char)*text;
+    if (isprint(c) && c != '\\' && c != '\'') fputc(c, stderr);
+    else fprintf(stderr, "\\x%02x", c);
+  }
+  fputs(*text ? "'..." : "'", stderr);
+}
+
+/* SECONDS from the argument (see above), or 0 after printing why it is refused */
+static double duration(const char* text, double dt) {
+  const double most = ((double)ZK_MAX_SAMPLES - 1) * dt;
+  char* end;
+  double seconds = strtod(text, &end), samples;
+  if (end == text || *end != '\0' || !isfinite(seconds) || !(seconds > 0)) {
+    fprintf(stderr, ZK_PROG ": SECONDS must be a number > 0 and at most %.10g (%lld samples at dt = %g s), not ",
+            most, (long long)ZK_MAX_SAMPLES, dt);
+    quoted(text);
+    fputc('\n', stderr);
+    return 0;
+  }
+  samples = seconds / dt + 1;  /* in double, as the runtime counts: inf or past any integer is refused, never cast */
+  if (!(samples <= (double)ZK_MAX_SAMPLES)) {
+    fprintf(stderr, ZK_PROG ": SECONDS = %.10g needs %.10g samples at dt = %g s, more than the %lld allowed: "
+            "at most %.10g s\n", seconds, samples, dt, (long long)ZK_MAX_SAMPLES, most);
+    return 0;
+  }
+  return seconds;
+}
 
 int main(int argc, char** argv) {
   static const char* const events[] = ZK_EVENT_NAMES;
   zk_real p[ZK_ID(_N_P)], opt[ZK_ID(_N_OPT)];
   zk_real* rec;
   zk_index rows, n_out = 0, k;
+  const size_t row_bytes = (size_t)ZK_ID(_REC_WIDTH) * sizeof(zk_real);
   double seconds = 10.0;
   int event, i;
-  if (argc > 1 && (seconds = atof(argv[1])) <= 0) {
-    fprintf(stderr, "usage: %s [SECONDS > 0]\n", argv[0]);
+  if (argc > 2) {
+    fprintf(stderr, ZK_PROG ": one argument, SECONDS, not %d (usage: " ZK_PROG " [SECONDS])\n", argc - 1);
     return 2;
   }
   event = ZK_FN(_defaults)(p, opt);
@@ -43,10 +92,17 @@ int main(int argc, char** argv) {
   for (i = 0; i < ZK_ID(_N_P); ++i) p[i] = (zk_real)(float)p[i];
   for (i = 0; i < ZK_ID(_N_OPT); ++i) opt[i] = (zk_real)(float)opt[i];
 #endif
-  rows = (zk_index)(seconds / (double)opt[ZK_ID(_OPT_DT)] + 0.5) + 1;  /* t = 0, dt, ..., seconds */
-  rec = (zk_real*)malloc((size_t)rows * ZK_ID(_REC_WIDTH) * sizeof(zk_real));
+  if (argc > 1 && !(seconds = duration(argv[1], (double)opt[ZK_ID(_OPT_DT)]))) return 2;
+  /* t = 0, dt, ..., seconds: to the nearest sample, a tie to even, as the runtime rounds (Python's round) */
+  rows = (zk_index)rint(seconds / (double)opt[ZK_ID(_OPT_DT)]) + 1;
+  if ((size_t)rows > SIZE_MAX / row_bytes) {  /* the size checked before it is computed: no wrap */
+    fprintf(stderr, ZK_PROG ": %lld samples of %lu bytes are more than this target can address\n", rows,
+            (unsigned long)row_bytes);
+    return 2;
+  }
+  rec = (zk_real*)malloc((size_t)rows * row_bytes);
   if (!rec) {
-    fprintf(stderr, "no memory for %lld samples\n", rows);
+    fprintf(stderr, ZK_PROG ": no memory for %lld samples\n", rows);
     return 1;
   }
   event = ZK_FN(_rollout)(p, opt, rec, rows, &n_out, NULL);
