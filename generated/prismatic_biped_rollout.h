@@ -50,6 +50,8 @@ enum {
 };
 /* their names, in code order: static const char* const names[] = ZK_EVENT_NAMES; */
 #define ZK_EVENT_NAMES {"none", "foot_lift", "singular", "unreachable", "out_of_range", "fell", "tip", "slip", "scuff", "not_finite", "timeout", "interrupted"}
+/* the most samples a rollout is asked for: the runtime's cap (runtime.walk.horizon), for callers to check */
+#define ZK_MAX_SAMPLES 20000000
 
 #define ZK_BIPED_GROUND_TOLERANCE 0.001
 #define ZK_BIPED_NEWTON_ITERATIONS 50

@@ -201,7 +201,7 @@ def render_shared(models):
         for out, template in ROLLOUT:
             files[out.format(m["name"])] = env.get_template(template).render(
                 template=f"{TEMPLATE_DIR}/{template}", m=m, events=context["events"],
-                kind_constants=context["kind_constants"])
+                kind_constants=context["kind_constants"], max_samples=manifest["max_samples"])
     return files
 
 

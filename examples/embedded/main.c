@@ -16,7 +16,7 @@
  *
  * SECONDS is the whole argument read as a number by strtod, finite and > 0, whose samples (t = 0,
  * dt, ..., SECONDS: SECONDS / dt + 1) are at most ZK_MAX_SAMPLES, the runtime's cap (manifest.json
- * "max_samples", which runtime.walk.horizon enforces; the Makefile reads it from the manifest). Any
+ * "max_samples", which runtime.walk.horizon enforces; rendered into MODEL_rollout.h). Any
  * other argument, or more than one, is refused with one line on stderr and exit 2; nothing is cast
  * to an integer or allocated before it is checked (issue 35). */
 #include <ctype.h>
@@ -25,10 +25,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include ZK_MODEL_HEADER
-
-#ifndef ZK_MAX_SAMPLES
-#error "ZK_MAX_SAMPLES (the manifest's max_samples) is not defined: build with the Makefile"
-#endif
 
 /* MODEL's names: ZK_FN(_rollout) is articulated_rollout, ZK_ID(_REC_WIDTH) ZK_ARTICULATED_REC_WIDTH */
 #define ZK_FN(suffix) ZK_CAT(ZK_MODEL, suffix)
