@@ -7,7 +7,10 @@ half-written tree) and compiles the manifest's own digest into both binaries as 
 ``zmpkit_build_digest``. The runtime compares that string with the digest of the manifest it
 reads from its own package directory: a copy made here for a wheel (build_py), a link to
 generated/manifest.json for an in-place or editable build (build_ext --inplace), so that a
-generated/ regenerated but not rebuilt raises StaleBuildError at load.
+generated/ regenerated but not rebuilt raises StaleBuildError at load. In a checkout, the runtime
+also compares generated/ with the manifest's file digests at load (runtime/sources.py: the same
+comparison this file makes before compiling), so a generated file edited after the build raises
+StaleBuildError naming it.
 
 Build speed: the sources are compiled in parallel (one job per core, the largest first), and each
 object is kept in build/ under a digest of everything it is compiled from (the source, the
@@ -15,7 +18,7 @@ generated headers it includes, the command line, Python's and numpy's versions):
 is not compiled again, neither for the second extension (the library shares the binding's C) nor
 by the next ``zmpkit regenerate``.
 """
-import hashlib
+import importlib.util
 import json
 import os
 import re
@@ -37,8 +40,17 @@ FLAGS = ["-std=c99", "-O2"]
 DIGEST_SYMBOL = "zmpkit_build_digest"  # read by zmpkit.runtime (_compiled_digest)
 
 
-def _digest(data):
-    return hashlib.sha256(data).hexdigest()[:16]
+def _load_sources():
+    """runtime/sources.py, by its path (the runtime package cannot be imported before it is built):
+    the comparison of generated/ with its manifest that the runtime repeats at load in a checkout."""
+    spec = importlib.util.spec_from_file_location("zmpkit_setup_sources", Path("runtime", "sources.py"))
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+SOURCES = _load_sources()
+_digest = SOURCES.digest
 
 
 def _with_local_headers(source, seen=None):
@@ -95,15 +107,7 @@ def verified_manifest_digest():
     if recorded is None:
         raise SystemExit("error: generated/manifest.json records no file digests (an older zmpkit "
                          "regenerate wrote it): run zmpkit regenerate")
-    present = {p.name: p for p in GENERATED.iterdir() if p.name != MANIFEST.name}
-    problems = []
-    for name in sorted(set(present) | set(recorded)):
-        if name not in recorded:
-            problems.append(f"{name} is not in the manifest")
-        elif name not in present:
-            problems.append(f"{name} is missing")
-        elif not present[name].is_file() or _digest(present[name].read_bytes()) != recorded[name]:
-            problems.append(f"{name} differs from its digest in the manifest")
+    problems = SOURCES.differences(GENERATED, recorded)
     if problems:
         raise SystemExit(f"error: generated/ does not match generated/manifest.json ({'; '.join(problems)}): "
                          "edited by hand or half-written; run zmpkit regenerate (never edit generated/)")

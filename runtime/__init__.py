@@ -24,6 +24,8 @@ _HERE = Path(__file__).resolve().parent
 REBUILD = "zmpkit regenerate (in a checkout installed with pip install -e .), or reinstall: pip install ."
 _DIGEST_SYMBOL = "zmpkit_build_digest"  # compiled in by setup.py (BuildExtWithDigest)
 
+from . import sources
+
 try:
     from . import _zmpkit
 except ImportError as exc:  # pragma: no cover - exercised only on a broken install
@@ -51,9 +53,7 @@ def _compiled_digest(binary):
 
 
 def _digest(text):
-    import hashlib  # here, not at import: import zmpkit.runtime stays numpy and the binding alone
-
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
+    return sources.digest(text.encode())
 
 
 def _check_built_from(binary, text):
@@ -76,11 +76,50 @@ def _read_manifest():
                               f"rebuild it with: {REBUILD}") from exc
 
 
+def _checkout_generated():
+    """The checkout's generated/ that an in-place (editable) build compiled, or None (a wheel): the
+    folder the package's manifest links to, else a generated/ beside the package with a manifest."""
+    link = _manifest_path()
+    if link.is_symlink():
+        return link.resolve().parent
+    folder = _HERE.parent / "generated"
+    return folder if (folder / sources.MANIFEST).is_file() else None
+
+
+def _check_sources(text, folder):
+    """``folder`` (a checkout's generated/) is what the runtime was built from: its manifest is
+    ``text`` and every file matches the digest ``text`` records for it. setup.py compiles only a
+    generated/ that matches its manifest, and compiles the manifest's digest in (checked by
+    _check_built_from), so a file that differs now was changed after the build."""
+    import json
+
+    folder = Path(folder)
+    recorded = json.loads(text).get("sources")
+    if recorded is None:
+        raise StaleBuildError(f"the runtime's manifest records no file digests (an older zmpkit regenerate wrote it): "
+                              f"rebuild it with: {REBUILD}")
+    try:
+        problems = sources.differences(folder, recorded)
+        if (folder / sources.MANIFEST).read_bytes() != text.encode():
+            problems.insert(0, f"{sources.MANIFEST} differs from the runtime's manifest")
+    except OSError as exc:
+        problems = [f"{exc.filename or folder} cannot be read ({exc.strerror or exc})"]
+    if problems:
+        name, _, what = problems[0].partition(" ")
+        more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
+        raise StaleBuildError(f"{folder / name} {what}{more}: generated/ changed after the runtime was built from it "
+                              f"(never edit generated/); rebuild it with: {REBUILD}")
+
+
 @lru_cache(maxsize=None)
 def _manifest_text():
-    """The manifest, once checked to be the one the binding was built from."""
+    """The manifest, once checked to be the one the binding was built from, and, in a checkout,
+    generated/ to be what it was built from."""
     text = _read_manifest()
     _check_built_from(_zmpkit.__file__, text)
+    folder = _checkout_generated()
+    if folder is not None:
+        _check_sources(text, folder)
     return text
 
 

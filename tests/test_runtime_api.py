@@ -202,3 +202,63 @@ def test_a_model_built_from_a_manifest_entry_takes_integer_values_as_floats_and_
     with pytest.raises(runtime.StaleBuildError) as error:
         runtime.Model("point_mass", entry, [1.0, 9.81])
     assert str(error.value) == f"zmpkit_not_compiled is in the manifest but not compiled: rebuild with: {runtime.REBUILD}"
+
+
+GENERATED = Path(runtime.__file__).resolve().parent.parent / "generated"
+
+
+def test_the_checkouts_generated_folder_is_the_one_the_in_place_build_links_to():
+    assert (Path(runtime.__file__).parent / "manifest.json").is_symlink()  # this suite runs in an editable checkout
+    assert runtime._checkout_generated() == GENERATED
+
+
+@pytest.mark.parametrize("change, says", [
+    (lambda g: (g / "articulated.c").write_text((g / "articulated.c").read_text() + "/* x */\n"),
+     "articulated.c differs from its digest in the manifest:"),
+    (lambda g: (g / "zmpkit_rollout.h").unlink(), "zmpkit_rollout.h is missing:"),
+    (lambda g: (g / "extra.c").write_text("int x;\n"), "extra.c is not in the manifest:"),
+    (lambda g: (g / "manifest.json").write_text((g / "manifest.json").read_text() + " "),
+     "manifest.json differs from the runtime's manifest:"),
+    (lambda g: [(g / n).write_text("") for n in ("point_mass.c", "prismatic.c")], "point_mass.c differs from its "
+                                                                                  "digest in the manifest (and 1 more):"),
+])
+def test_a_generated_file_changed_after_the_build_is_stale_naming_the_file(tmp_path, change, says):
+    """Issue 35 #2: in a checkout, generated/ is compared with the digests of the manifest the
+    binding was built from; the first file that differs is named, with the rebuild."""
+    copy = tmp_path / "generated"
+    shutil.copytree(GENERATED, copy)
+    runtime._check_sources(runtime._manifest_text(), copy)  # as built: passes
+    change(copy)
+    with pytest.raises(runtime.StaleBuildError) as error:
+        runtime._check_sources(runtime._manifest_text(), copy)
+    name, _, rest = says.partition(" ")
+    assert str(error.value) == (f"{copy / name} {rest} generated/ changed after the runtime was built from it "
+                                f"(never edit generated/); rebuild it with: {runtime.REBUILD}")
+
+
+@pytest.mark.parametrize("linked", [True, False])
+def test_a_simulation_in_a_checkout_whose_generated_c_was_edited_refuses_to_run(tmp_path, linked):
+    """The issue's repro end to end: a checkout (the package beside generated/, its manifest a link
+    to generated/'s or a copy) runs as built, and raises StaleBuildError naming the edited file
+    once a comment is appended to generated/articulated.c."""
+    pkg = tmp_path / "zmpkit" / "runtime"
+    shutil.copytree(Path(runtime.__file__).parent, pkg, ignore=shutil.ignore_patterns("__pycache__", "manifest.json"))
+    shutil.copytree(GENERATED, tmp_path / "zmpkit" / "generated")
+    if linked:
+        (pkg / "manifest.json").symlink_to("../generated/manifest.json")
+    else:
+        shutil.copyfile(GENERATED / "manifest.json", pkg / "manifest.json")
+    code = "from zmpkit import runtime; runtime.simulate('articulated', steps=1); print('ran')"
+
+    def run():
+        return subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True,
+                              env={"PYTHONPATH": str(tmp_path), "PATH": "/usr/bin:/bin"})
+    assert run().stdout == "ran\n"
+    with open(tmp_path / "zmpkit" / "generated" / "articulated.c", "a") as fh:
+        fh.write("/* x */\n")
+    proc = run()
+    assert proc.returncode != 0 and proc.stdout == ""
+    last = proc.stderr.strip().splitlines()[-1]
+    assert last.startswith(f"zmpkit.runtime.StaleBuildError: {tmp_path / 'zmpkit' / 'generated' / 'articulated.c'} "
+                           "differs from its digest in the manifest")
+
