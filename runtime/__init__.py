@@ -180,14 +180,21 @@ def _bind(index, spec, p):
     return fn
 
 
+def frozen(values):
+    """``values`` as a float64 array that nothing can change: its memory is an immutable bytes
+    object, so numpy refuses ``setflags(write=True)`` (an array owning its memory could be unlocked,
+    and the compiled calls, which read this array, would compute with a value never checked)."""
+    data = np.ascontiguousarray(values, dtype=float)
+    return np.frombuffer(data.tobytes(), dtype=float).reshape(data.shape)
+
+
 class Model:
     """A compiled model with its parameters bound: every generated function is a method."""
 
     def __init__(self, name, entry, values):
         self.name = name
         self._entry = entry
-        self._p = np.ascontiguousarray(values, dtype=float)
-        self._p.setflags(write=False)
+        self._p = frozen(values)
         index = _index()
         self.functions = []
         for spec in entry["functions"]:
@@ -203,7 +210,8 @@ class Model:
 
     @property
     def p(self):
-        """The parameter vector in the generated order (read-only)."""
+        """The parameter vector in the generated order (read-only, and it cannot be made writable:
+        see :func:`frozen`)."""
         return self._p
 
     @property

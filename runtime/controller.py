@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _zmpkit, load
+from . import _zmpkit, frozen, load
 from . import walk
 
 
@@ -34,8 +34,7 @@ class Controller:
         self.name, self.options = name, walk.walk_options(name, **options)
         model = load(name, **self.options["params"])
         values = {**self.options, **walk._computed(layout["kind"], model, self.options, table["constants"])}
-        self.opt = walk.pack(table, layout, values)
-        self.opt.setflags(write=False)
+        self.opt = frozen(walk.pack(table, layout, values))  # read-only for good: the options stay checked
         self._layout = layout["controller"]
         self._events = walk.event_names()
         self.memory = np.zeros(self._layout["n_memory"])

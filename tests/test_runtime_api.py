@@ -262,3 +262,22 @@ def test_a_simulation_in_a_checkout_whose_generated_c_was_edited_refuses_to_run(
     assert last.startswith(f"zmpkit.runtime.StaleBuildError: {tmp_path / 'zmpkit' / 'generated' / 'articulated.c'} "
                            "differs from its digest in the manifest")
 
+
+def test_the_parameters_cannot_be_unlocked_behind_the_validation():
+    """Issue 35 #14: p is read-only over immutable memory, so setflags(write=True) is refused and
+    the model keeps computing with its checked parameters."""
+    leg = runtime.load("articulated")
+    before = leg.zmp(Q, DQ, TAU)
+    with pytest.raises(ValueError, match="cannot set WRITEABLE flag"):
+        leg.p.setflags(write=True)
+    with pytest.raises(ValueError, match="read-only"):
+        leg.p[0] = -1.54
+    assert leg.p.tolist() == [1.54, 0.138, 9.81] and leg.zmp(Q, DQ, TAU) == before
+
+
+def test_a_controllers_options_cannot_be_unlocked_either():
+    from zmpkit.runtime.controller import Controller
+
+    c = Controller("articulated_biped", steps=1)
+    with pytest.raises(ValueError, match="cannot set WRITEABLE flag"):
+        c.opt.setflags(write=True)
