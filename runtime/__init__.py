@@ -160,17 +160,57 @@ def _index():
     return {name: i for i, name in enumerate(_zmpkit.FUNCTIONS)}
 
 
+def real_inputs(fn, names, values):
+    """``values``, the inputs of the compiled function ``fn`` named ``names``, with each real array
+    (or numpy scalar) of a dtype that numpy cannot cast to float64 safely, long double, converted to
+    float64; None when there is none, so that the compiled call's own error stands. The binding
+    converts every safe cast itself (generated/zmpkit_module.c, zk_as_array) and refuses the rest
+    with numpy's bare cast error; the runtime promises any real dtype (docs/RUNTIME.md). A value
+    finite before and not after the conversion (beyond float64's range) is a ValueError naming it."""
+    converted, changed = [], False
+    for name, value in zip(names, values):
+        if isinstance(value, (list, tuple)):  # of long double scalars, say
+            try:
+                value = np.asarray(value)
+            except (TypeError, ValueError):  # ragged: the binding names it
+                pass
+        dtype = getattr(value, "dtype", None)
+        if (dtype is not None and dtype.kind == "f" and not np.can_cast(dtype, np.float64)
+                and not isinstance(value, np.ma.MaskedArray)):  # a masked array: the binding refuses it
+            wide = np.asarray(value)
+            with np.errstate(over="ignore"):
+                value = wide.astype(np.float64)
+            lost = np.flatnonzero(np.isfinite(wide) & ~np.isfinite(value))
+            if len(lost):
+                raise ValueError(f"{fn}: argument {name!r} has a value beyond float64's range at flat index "
+                                 f"{lost[0]} ({wide.flat[lost[0]]!s})")  # !s: format() goes through float
+            changed = True
+        converted.append(value)
+    return converted if changed else None
+
+
 @lru_cache(maxsize=None)
 def _binding_code(index, name, args):
-    """The compiled definition of a binding (compiled once: every load of a model re-binds its p)."""
-    source = f"def {name}({args}):\n    return _call({index}, {args}{', ' if args else ''}_p)\n"
+    """The compiled definition of a binding (compiled once: every load of a model re-binds its p).
+    The C converts its inputs; only when it refuses a type are long doubles converted here (no cost
+    to a call that passes)."""
+    values = f"({args},)" if args else "()"
+    source = (f"def {name}({args}):\n"
+              f"    try:\n"
+              f"        return _call({index}, {args}{', ' if args else ''}_p)\n"
+              f"    except TypeError:\n"
+              f"        _converted = _real({values})\n"
+              f"        if _converted is None:\n"
+              f"            raise\n"
+              f"    return _call({index}, *_converted, _p)\n")
     return compile(source, f"<zmpkit binding {name}>", "exec")
 
 
 def _bind(index, spec, p):
     """A function with the generated function's argument names, p bound, calling the C."""
-    args = ", ".join(port["name"] for port in spec["inputs"][:-1])
-    namespace = {"_call": _zmpkit.call, "_p": p}
+    names = [port["name"] for port in spec["inputs"][:-1]]
+    args = ", ".join(names)
+    namespace = {"_call": _zmpkit.call, "_p": p, "_real": lambda values: real_inputs(spec["symbol"], names, values)}
     exec(_binding_code(index, spec["name"], args), namespace)  # noqa: S102 - a fixed template over manifest names
     fn = namespace[spec["name"]]
     shapes = ", ".join(f"{port['name']}[{port['size']}]" for port in spec["inputs"][:-1])

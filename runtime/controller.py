@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _zmpkit, frozen, load
+from . import _zmpkit, frozen, load, real_inputs
 from . import walk
 
 
@@ -49,7 +49,13 @@ class Controller:
         """(event, tau, delta, sigma, foot_ref) of one sample at the state (q, dq) in the stance foot's
         frame and time t; event None, or "unreachable" / "singular" (tau, delta NaN: nothing
         computed, the memory unchanged) or "not_finite" (an output is not finite)."""
-        event, *outputs = _zmpkit.controller_step(self.name, self.opt, self.memory, q, dq, t)
+        try:
+            event, *outputs = _zmpkit.controller_step(self.name, self.opt, self.memory, q, dq, t)
+        except TypeError:  # long doubles, which the binding does not cast (real_inputs)
+            converted = real_inputs(f"{self.name}_controller_step", ("q", "dq", "t"), (q, dq, t))
+            if converted is None:
+                raise
+            event, *outputs = _zmpkit.controller_step(self.name, self.opt, self.memory, *converted)
         return (None if event == 0 else self._events[event], *outputs)
 
     @property
@@ -63,4 +69,10 @@ class Controller:
 def trunk_regularity(model, q):
     """|det J| / (|J1| |J2|) of a biped's trunk chain at q with ``model``'s parameters (a loaded
     :class:`zmpkit.runtime.Model`): the rollout ends singular below its ``singular_min``."""
-    return _zmpkit.trunk_regularity(model.name, q, model.p)
+    try:
+        return _zmpkit.trunk_regularity(model.name, q, model.p)
+    except TypeError:  # long doubles, which the binding does not cast (real_inputs)
+        converted = real_inputs("trunk_regularity", ("q",), (q,))
+        if converted is None:
+            raise
+        return _zmpkit.trunk_regularity(model.name, *converted, model.p)

@@ -125,3 +125,48 @@ def test_inputs_a_function_does_not_use_are_not_checked():
     assert next(p for p in zmp["inputs"] if p["name"] == "dq")["used"] == []
     leg = runtime.load("articulated")
     assert_array_equal(leg.zmp(Q, np.full((50, 2), np.nan), TAU), leg.zmp(Q, DQ, TAU))
+
+
+WIDE = np.longdouble  # float128 on x86-64 Linux: numpy casts it to float64 only unsafely
+
+
+def test_long_double_inputs_are_converted_like_any_real_dtype():
+    """Issue 35 #13: long doubles (which numpy will not cast to float64 by its 'safe' rule) give the
+    float64 answer, as points, batches, lists of long double scalars and size-1 ports."""
+    leg = runtime.load("articulated")
+    assert_array_equal(leg.forward_dynamics(Q.astype(WIDE), DQ.astype(WIDE), TAU), leg.forward_dynamics(Q, DQ, TAU))
+    assert leg.zmp(np.array([0.3, -0.3], WIDE), np.zeros(2), [0.1, -0.2]) == leg.zmp([0.3, -0.3], [0, 0], [0.1, -0.2])
+    assert leg.zmp([WIDE(0.3), WIDE(-0.3)], DQ[0], TAU[0]) == leg.zmp([0.3, -0.3], DQ[0], TAU[0])
+    pm = runtime.load("point_mass")
+    state = np.array([0.0, 0.3, 0.1, 0.0])
+    assert pm.velocity_law(state.astype(WIDE), WIDE(0.5)) == pm.velocity_law(state, 0.5)
+
+
+@pytest.mark.skipif(not np.isfinite(WIDE("1e400")), reason="long double is float64 here")
+def test_a_long_double_beyond_float64_is_one_line_naming_the_argument():
+    q = np.array([[0.3, -0.3], [0.3, -0.3]], WIDE)
+    q[1, 1] = WIDE("1e400")
+    with pytest.raises(ValueError) as info:
+        runtime.load("articulated").zmp(q, DQ[:2], TAU[:2])
+    assert str(info.value) == "articulated_zmp: argument 'q' has a value beyond float64's range at flat index 3 (1e+400)"
+
+
+def test_long_doubles_keep_the_bindings_other_refusals():
+    leg = runtime.load("articulated")
+    with pytest.raises(TypeError, match="argument 'tau' is a masked array"):
+        leg.zmp(Q[0], DQ[0], np.ma.masked_array(TAU[0].astype(WIDE), mask=[True, False]))
+    with pytest.raises(TypeError, match="argument 'tau' must be real numbers"):
+        leg.zmp(Q[0].astype(WIDE), DQ[0], TAU[0].astype(np.clongdouble))
+    with pytest.raises(ValueError, match="argument 'q' has a non-finite value at flat index 1"):
+        leg.zmp(np.array([0.3, np.nan], WIDE), DQ[0], TAU[0])
+
+
+def test_the_controller_step_and_trunk_regularity_convert_long_doubles_too():
+    from zmpkit.runtime.controller import Controller, trunk_regularity
+
+    r = runtime.simulate("articulated_biped", steps=1)
+    want = Controller("articulated_biped")(r.q[0], r.dq[0], 0.0)
+    got = Controller("articulated_biped")(r.q[0].astype(WIDE), r.dq[0].astype(WIDE), WIDE(0.0))
+    assert got[0] == want[0] and all(np.array_equal(a, b) for a, b in zip(got[1:], want[1:]))
+    model = runtime.load("articulated_biped")
+    assert trunk_regularity(model, r.q[0].astype(WIDE)) == trunk_regularity(model, r.q[0])
