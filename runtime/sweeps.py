@@ -15,11 +15,13 @@ The module is ``sweeps`` (plural) so that it does not shadow the function ``runt
 """
 from __future__ import annotations
 
+import collections
 import csv
 import itertools
 import math
 import os
 import time
+from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 from functools import lru_cache
 from pathlib import Path
@@ -27,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from . import load, manifest, simulate
+from . import options as checks
 from .walk import event_names, option_table, walk_options
 
 # kind -> (number of arguments, what they are): each sample spec is (kind, *arguments)
@@ -56,7 +59,7 @@ def sweep(name="articulated", grid=None, samples=None, n_samples=None, seed=0, w
     ``progress``: a tqdm bar (default: for sweeps of at least 500 runs, if tqdm is installed)."""
     if client is not None and workers is not None:
         raise ValueError("workers is for threads on this machine; with client, the cluster's workers run the sweep")
-    swept, runs = plan(name, grid, samples, n_samples, seed, **fixed)
+    _, runs = plan(name, grid, samples, n_samples, seed, progress=progress, **fixed)
     bar = _progress(progress, len(runs))
     try:
         if client is not None:
@@ -66,43 +69,145 @@ def sweep(name="articulated", grid=None, samples=None, n_samples=None, seed=0, w
     finally:
         if bar is not None:
             bar.close()
-    columns = {key: values for key, values in swept.items()}
+    columns = runs.columns()
     columns.update({key: [row[key] for row in rows] for key in COLUMNS})
     return _table(columns)
 
 
-def plan(name, grid=None, samples=None, n_samples=None, seed=0, **fixed):
-    """The sweep's runs, checked before any runs: ({swept option: value per run}, [simulate's
-    options per run]). Every run's options pass ``walk_options``, so a sweep fails at once, not
-    half-way."""
+def plan(name, grid=None, samples=None, n_samples=None, seed=0, progress=None, **fixed):
+    """The sweep's runs, checked before any runs: ({swept option: its value per run}, simulate's
+    options per run), both sequences computed from the run's index, never stored. The count (the
+    grid's points times the draws) is checked against :data:`MAX_RUNS` before any value is made;
+    then every run's options pass ``walk_options`` (about 0.1 ms a run; ``progress`` as for
+    :func:`sweep`, a bar named "plan"), so a sweep fails at once, not half-way."""
     known = sweepable(name)
     if grid is None and samples is None:
         raise ValueError("sweep needs a grid (option -> values) or samples (option -> distribution)")
     grid = _checked_grid(name, {} if grid is None else grid, known)
-    draws = _draws(name, {} if samples is None else samples, n_samples, seed, known)
+    samples = {} if samples is None else samples
+    n_draws = _sample_count(samples, n_samples)
     for key in fixed:
         if key not in known and key not in _overrides(name):
             raise ValueError(f"unknown option {key!r} for {name}; sweepable: {', '.join(sorted(known))}")
-        if key in grid or key in draws:
+        if key in grid or (isinstance(samples, dict) and key in samples):
             raise ValueError(f"option {key!r} is both swept and fixed")
-    if not grid and not draws:
+    if not grid and not samples:
         raise ValueError("the sweep has nothing to vary: its grid and samples are empty")
-    both = sorted(set(grid) & set(draws))
+    both = sorted(set(grid) & set(samples))
     if both:
         raise ValueError(f"option(s) {both} are both in the grid and in the samples")
-    n_draws = n_samples if draws else 1
     total = math.prod(len(v) for v in grid.values()) * n_draws
     if total > MAX_RUNS:
         raise ValueError(f"the sweep has {total} runs, more than {MAX_RUNS}: split it")
-    swept = {key: [] for key in [*grid, *draws]}
-    runs = []
-    for point in itertools.product(*grid.values()):
-        for j in range(n_draws):
-            values = dict(zip(grid, point), **{key: column[j] for key, column in draws.items()})
-            for key, value in values.items():
-                swept[key].append(value)
-            runs.append(_simulate_options(name, fixed, values, len(runs)))
-    return swept, runs
+    _check_overrides(name, grid)
+    runs = Plan(name, fixed, grid, _draws(name, samples, n_samples, seed, known), n_draws)
+    bar = _progress(progress, total, "plan")
+    try:
+        for index in range(total):
+            _simulate_options(name, fixed, runs.values(index), index)
+            if bar is not None:
+                bar.update()
+    finally:
+        if bar is not None:
+            bar.close()
+    return {key: Column(runs, key) for key in runs.keys}, runs
+
+
+class Lazy(Sequence):
+    """A read-only sequence whose items are computed from their index (:meth:`item`): a slice is
+    a list, and it equals any sequence of the same items."""
+
+    def __getitem__(self, index):
+        if isinstance(index, slice):
+            return [self.item(i) for i in range(*index.indices(len(self)))]
+        i = index + len(self) if index < 0 else index
+        if not 0 <= i < len(self):
+            raise IndexError(f"index {index} out of range for {len(self)} items")
+        return self.item(i)
+
+    def __eq__(self, other):
+        if not isinstance(other, Sequence) or isinstance(other, (str, bytes)) or len(other) != len(self):
+            return NotImplemented if not isinstance(other, Sequence) else False
+        return all(a == b for a, b in zip(self, other))
+
+    __hash__ = None
+
+    def __repr__(self):
+        shown = ", ".join(repr(v) for v in self[:5])
+        return f"{type(self).__name__}([{shown}{', ...' if len(self) > 5 else ''}], {len(self)} items)"
+
+
+class Linspace(Lazy):
+    """``np.linspace(lo, hi, n)`` item by item, the same floats (its arithmetic: i * step + lo, the
+    last hi), without the array; a span beyond float64 (hi - lo overflows) as lo (1 - t) + hi t."""
+
+    def __init__(self, lo, hi, n):
+        self.lo, self.hi, self.n = float(lo), float(hi), int(n)
+        self.div = max(self.n - 1, 1)
+        self.delta = self.hi - self.lo
+        self.step = self.delta / self.div
+
+    def __len__(self):
+        return self.n
+
+    def item(self, i):
+        if i == self.n - 1 and self.n > 1:
+            return self.hi
+        if not math.isfinite(self.delta):
+            t = i / self.div
+            return self.lo * (1 - t) + self.hi * t
+        if self.step == 0:  # numpy's branch for a step that underflows
+            return i / self.div * self.delta + self.lo
+        return i * self.step + self.lo
+
+
+class Plan(Lazy):
+    """The options of each run of a sweep: run ``index`` is grid point ``index // n_draws`` (the
+    grid's options in mixed radix, the last fastest, as itertools.product orders them) with draw
+    ``index % n_draws``, folded as :func:`_simulate_options` folds them (checked by :func:`plan`)."""
+
+    def __init__(self, name, fixed, grid, draws, n_draws):
+        self.name, self.fixed, self.grid, self.draws, self.n_draws = name, fixed, grid, draws, n_draws
+        self.keys = [*grid, *draws]
+        self.total = math.prod(len(v) for v in grid.values()) * n_draws
+
+    def __len__(self):
+        return self.total
+
+    def values(self, index):
+        """{swept option: value} of run ``index``."""
+        point, draw = divmod(index, self.n_draws)
+        picked = {}
+        for key in reversed(list(self.grid)):
+            point, i = divmod(point, len(self.grid[key]))
+            picked[key] = _plain(self.grid[key][i])
+        values = {key: picked[key] for key in self.grid}
+        values.update({key: column[draw] for key, column in self.draws.items()})
+        return values
+
+    def item(self, index):
+        return _fold(self.name, self.fixed, self.values(index))
+
+    def columns(self):
+        """{swept option: [its value in each run]}, in one pass."""
+        columns = {key: [] for key in self.keys}
+        for index in range(self.total):
+            for key, value in self.values(index).items():
+                columns[key].append(value)
+        return columns
+
+
+class Column(Lazy):
+    """One swept option's value in each run of a :class:`Plan`."""
+
+    def __init__(self, runs, key):
+        self.runs, self.key = runs, key
+
+    def __len__(self):
+        return len(self.runs)
+
+    def item(self, index):
+        return self.runs.values(index)[self.key]
 
 
 @lru_cache(maxsize=None)
@@ -132,6 +237,9 @@ def sweepable(name):
 
 
 def _checked_grid(name, grid, known):
+    """{option: its values}, counted before any value is made: a sequence with a length (a list,
+    range, :class:`Linspace`) is kept as it is; any other iterable is read up to MAX_RUNS + 1
+    values, one past which the sweep is too large whatever else it has."""
     if not isinstance(grid, dict):
         raise ValueError(f"grid must be a dict of option -> values, got {type(grid).__name__}")
     checked = {}
@@ -140,29 +248,45 @@ def _checked_grid(name, grid, known):
             raise ValueError(f"unknown grid option {key!r} for {name}; sweepable: {', '.join(sorted(known))}")
         if isinstance(values, (str, bytes, dict)) or not hasattr(values, "__iter__"):
             raise ValueError(f"grid option {key!r} needs a list of values, got {values!r}")
-        values = [_plain(v) for v in values]
-        if not values:
+        if not isinstance(values, (Sequence, np.ndarray)):
+            values = list(itertools.islice(values, MAX_RUNS + 1))
+            if len(values) > MAX_RUNS:
+                raise ValueError(f"grid option {key!r} has more than {MAX_RUNS} values, the most a sweep runs: split it")
+        if len(values) == 0:
             raise ValueError(f"grid option {key!r} has no values")
-        if _split(name, key):
-            for value in values:  # a few values: check each as the model would
-                try:
-                    load(name, **{_split(name, key)[1]: value})
-                except TypeError as exc:
-                    raise ValueError(f"grid option {key!r}: {exc}") from None
         checked[key] = values
     return checked
 
 
-def _draws(name, samples, n_samples, seed, known):
-    """{option: n_samples values}, drawn in the order of ``samples`` from one seeded generator."""
+def _check_overrides(name, grid):
+    """Each value of a swept parameter, checked as the model would (once the sweep is counted)."""
+    for key, values in grid.items():
+        if _split(name, key):
+            for value in values:
+                try:
+                    load(name, **{_split(name, key)[1]: _plain(value)})
+                except TypeError as exc:
+                    raise ValueError(f"grid option {key!r}: {exc}") from None
+
+
+def _sample_count(samples, n_samples):
+    """The draws at each grid point: ``n_samples`` if there are samples (checked), else 1."""
     if not isinstance(samples, dict):
         raise ValueError(f"samples must be a dict of option -> (kind, *args), got {type(samples).__name__}")
     if not samples:
         if n_samples is not None:
             raise ValueError("n_samples is given but samples is empty")
-        return {}
+        return 1
     if isinstance(n_samples, bool) or not isinstance(n_samples, (int, np.integer)) or n_samples < 1:
         raise ValueError(f"samples need n_samples, a whole number >= 1, got {n_samples!r}")
+    return int(n_samples)
+
+
+def _draws(name, samples, n_samples, seed, known):
+    """{option: n_samples values}, drawn in the order of ``samples`` from one seeded generator."""
+    _sample_count(samples, n_samples)
+    if not samples:
+        return {}
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"option 'seed' must be a whole number >= 0, got {seed!r}")
     rng = np.random.default_rng(seed)
@@ -213,6 +337,17 @@ def _plain(value):
 def _simulate_options(name, fixed, values, index=None):
     """simulate's options for one run (``index``; None: the fixed options alone): ``OVERRIDES.NAME``
     entries folded into the dict ``OVERRIDES`` (over the fixed one); checked."""
+    options = _fold(name, fixed, values)
+    try:
+        walk_options(name, **options)
+    except (ValueError, TypeError) as exc:
+        raise ValueError(str(exc) if index is None else f"run {index} ({_describe(values)}): {exc}") from None
+    return options
+
+
+def _fold(name, fixed, values):
+    """simulate's options for the swept ``values`` over ``fixed``, unchecked: ``OVERRIDES.NAME``
+    entries folded into the dict ``OVERRIDES`` (over the fixed one)."""
     given = {**fixed, **values}
     options = {key: value for key, value in given.items() if _split(name, key) is None}
     for key, value in given.items():
@@ -222,10 +357,6 @@ def _simulate_options(name, fixed, values, index=None):
             if not isinstance(base, dict):
                 raise ValueError(f"option {option!r} must be a dict of parameter overrides, got {base!r}")
             options[option] = {**base, parameter: value}
-    try:
-        walk_options(name, **options)
-    except (ValueError, TypeError) as exc:
-        raise ValueError(str(exc) if index is None else f"run {index} ({_describe(values)}): {exc}") from None
     return options
 
 
@@ -291,12 +422,18 @@ def _on_threads(name, runs, workers, bar):
         return row
     if workers == 1:
         return [one(options) for options in runs]
+    rows, pending = [], collections.deque()
     with ThreadPoolExecutor(workers) as pool:
-        futures = [pool.submit(one, options) for options in runs]
-        try:
-            return [future.result() for future in futures]
+        try:  # a window of runs in flight, not a future per run: a plan's runs are made as they are run
+            for options in runs:
+                pending.append(pool.submit(one, options))
+                if len(pending) >= 4 * workers:
+                    rows.append(pending.popleft().result())
+            while pending:
+                rows.append(pending.popleft().result())
+            return rows
         except BaseException:
-            for future in futures:
+            for future in pending:
                 future.cancel()
             raise
 
@@ -321,7 +458,8 @@ def _on_dask(client, name, runs, chunk, bar):
         client.cancel(futures)
 
 
-def _progress(progress, total):
+def _progress(progress, total, desc="sweep"):
+    """A tqdm bar counting ``total`` runs, named ``desc`` (the runs: "sweep"; checking them: "plan")."""
     if progress is False or (progress is None and total < PROGRESS_FROM):
         return None
     try:
@@ -330,7 +468,7 @@ def _progress(progress, total):
         if progress:
             raise ValueError("progress=True needs tqdm: pip install tqdm") from None
         return None
-    return tqdm(total=total, unit="run", desc="sweep")
+    return tqdm(total=total, unit="run", desc=desc)
 
 
 def _table(columns):
@@ -389,7 +527,7 @@ def parse_grid(text):
     except (ValueError, IndexError):
         raise ValueError(f"--grid {text!r}: expected OPTION=LO:HI:N (N >= 1 values from LO to HI) "
                          "or OPTION=A,B,C") from None
-    return key, np.linspace(lo, hi, n).tolist()
+    return key, Linspace(lo, hi, n)  # counted before any value is made (a plan refuses more than MAX_RUNS)
 
 
 def parse_sample(text):

@@ -351,7 +351,8 @@ def test_sweep_defaults_to_the_articulated_leg_and_seed_0_and_hands_dask_its_chu
         def close(self):
             pass
 
-    monkeypatch.setattr(sweeps, "_progress", lambda progress, total: Bar())
+    # the runs' bar (the plan's, which checks them first, is another)
+    monkeypatch.setattr(sweeps, "_progress", lambda progress, total, desc="sweep": Bar() if desc == "sweep" else None)
     monkeypatch.setitem(sys.modules, "distributed", types.SimpleNamespace(as_completed=iter))
     cluster = _Cluster({"a": 1})
     cluster.gather = lambda futures: [[{c: 0 for c in sweeps.COLUMNS}] * len(cluster.chunks[f.key]) for f in futures]

@@ -236,3 +236,77 @@ def test_default_gait_refuses_a_bad_fixed_option_naming_it_and_reads_every_overr
                                coulomb=[0.2] * 4) == [[0.1, 0.2, 0.3, 0.4], 0.2]
     assert sweeps.default_gait("articulated_biped", ["params.m_link"]) == [
         runtime.load("articulated_biped").parameters["m_link"]]
+
+
+def test_a_huge_grid_is_refused_by_its_count_before_any_value_is_made(capsys):
+    """Issue 35 #5: 10^11 values were built (745 GiB, MemoryError) before the run limit was checked."""
+    import time
+
+    start = time.perf_counter()
+    key, values = sweeps.parse_grid("v_ref=0.1:0.2:100000000000")
+    assert len(values) == 10 ** 11 and values[0] == 0.1 and values[-1] == 0.2
+    with pytest.raises(ValueError) as info:
+        runtime.sweep("articulated", grid={key: values})
+    assert str(info.value) == f"the sweep has 100000000000 runs, more than {sweeps.MAX_RUNS}: split it"
+    with pytest.raises(ValueError) as info:  # the draws too: counted before drawing
+        runtime.sweep("articulated", samples={"v_ref": ("uniform", 0.1, 0.2)}, n_samples=10 ** 11)
+    assert str(info.value) == f"the sweep has 100000000000 runs, more than {sweeps.MAX_RUNS}: split it"
+    assert cli.main(["sweep", "--grid", "v_ref=0.1:0.2:100000000000"]) == 2
+    err = capsys.readouterr().err
+    assert "the sweep has 100000000000 runs, more than 10000000: split it" in err and err.count("\n") == 1
+    assert time.perf_counter() - start < 2
+
+
+def test_a_grid_of_an_endless_iterable_is_refused_after_max_runs_values(monkeypatch):
+    import itertools
+
+    monkeypatch.setattr(sweeps, "MAX_RUNS", 10)
+    with pytest.raises(ValueError) as info:
+        runtime.sweep("articulated", grid={"steps": itertools.count(1)})
+    assert str(info.value) == "grid option 'steps' has more than 10 values, the most a sweep runs: split it"
+    assert len(sweeps.plan("articulated", grid={"steps": (n for n in range(1, 11))})[1]) == 10
+
+
+@pytest.mark.parametrize("lo, hi, n", [(0.1, 0.4, 16), (0.1, 0.2, 1), (-3.0, 7.5, 1001), (0.0, 1e-320, 7),
+                                       (0.3, 0.3, 4), (1e300, -1e300, 5)])
+def test_a_grid_range_is_numpys_linspace_value_for_value(lo, hi, n):
+    assert sweeps.Linspace(lo, hi, n)[:] == np.linspace(lo, hi, n).tolist()
+
+
+def test_a_range_beyond_float64s_span_is_exact_at_its_ends_and_finite():
+    values = sweeps.Linspace(-1e308, 1e308, 5)[:]
+    assert values == [-1e308, -5e307, 0.0, 5e307, 1e308]  # np.linspace gives nan and inf here
+
+
+def test_a_plan_stores_no_run_and_is_the_product_in_order():
+    """The runs are made from their index (the grid's last option fastest, then the draws), so a
+    plan's memory does not grow with its runs."""
+    import itertools
+    import tracemalloc
+
+    grid = {"v_ref": [0.1, 0.2, 0.3], "steps": [1, 2], "params.m": [1.2, 1.5]}
+    swept, runs = sweeps.plan("articulated", grid=grid, samples={"k_px": ("uniform", 0.18, 0.26)}, n_samples=2)
+    draws = sweeps._draws("articulated", {"k_px": ("uniform", 0.18, 0.26)}, 2, 0, {"k_px"})["k_px"]
+    expected = [{"v_ref": v, "steps": s, "params": {"m": m}, "k_px": k}
+                for v, s, m in itertools.product(*grid.values()) for k in draws]
+    assert list(runs) == expected and runs[-1] == expected[-1] and runs[3:5] == expected[3:5]
+    assert list(swept["params.m"]) == [r["params"]["m"] for r in expected]
+
+    def peak(n):  # the most memory planning n runs takes (the values made before)
+        values = [0.1 + i * 1e-5 for i in range(n)]
+        tracemalloc.start()
+        try:
+            assert len(sweeps.plan("articulated", grid={"v_ref": values}, progress=False)[1]) == n
+            return tracemalloc.get_traced_memory()[1]
+        finally:
+            tracemalloc.stop()
+    peak(300)  # the first plan in a process fills caches
+    assert peak(3000) - peak(300) < 50_000  # 2700 more stored runs took ~400 kB
+
+
+def test_planning_shows_its_own_progress_bar(capsys):
+    pytest.importorskip("tqdm")
+    runtime.sweep("articulated", grid={"steps": [1, 2, 3]}, workers=2, progress=True)
+    err = capsys.readouterr().err
+    assert "plan: 100%" in err and "sweep: 100%" in err
+
