@@ -312,10 +312,10 @@ def _draw(rng, key, spec, n):
         if not values:
             raise bad
         return [values[i] for i in rng.integers(0, len(values), n)]
-    if not all(isinstance(a, (int, float, np.integer, np.floating)) and not isinstance(a, bool)
-               and math.isfinite(a) for a in args):
-        raise bad
-    a, b = (float(v) for v in args)
+    try:
+        a, b = (checks.number(key, v) for v in args)  # finite reals
+    except (TypeError, ValueError):
+        raise bad from None
     if kind == "normal":
         if b <= 0:
             raise bad
@@ -323,10 +323,15 @@ def _draw(rng, key, spec, n):
     if a >= b or (kind == "loguniform" and a <= 0) or (kind == "integers" and not (a.is_integer() and b.is_integer())):
         raise bad
     if kind == "integers":
+        if not -2 ** 63 <= a < b <= 2 ** 63 - 1:
+            raise ValueError(f"sample option {key!r}: integers takes LO, HI within 64-bit integers, got {args!r}")
         return rng.integers(int(a), int(b), n)
     if kind == "loguniform":
         return np.exp(rng.uniform(math.log(a), math.log(b), n))
-    return rng.uniform(a, b, n)
+    u = rng.random(n)  # the stream rng.uniform(a, b, n) reads: the same draws
+    if math.isfinite(b - a):
+        return a + (b - a) * u  # rng.uniform's arithmetic, to the bit
+    return np.minimum(a * (1 - u) + b * u, np.nextafter(b, a))  # HI - LO overflows: weights; HI excluded
 
 
 def _plain(value):

@@ -310,3 +310,20 @@ def test_planning_shows_its_own_progress_bar(capsys):
     err = capsys.readouterr().err
     assert "plan: 100%" in err and "sweep: 100%" in err
 
+
+def test_a_uniform_sample_over_all_of_float64_is_drawn_not_an_overflow():
+    """Issue 35 #15: LO + (HI - LO) u overflowed (OverflowError); the weights LO (1 - u) + HI u do not.
+    An ordinary range keeps rng.uniform's draws, to the bit (a seeded sweep is reproducible)."""
+    values = np.asarray(sweeps._draw(np.random.default_rng(3), "v_ref", ("uniform", -1e308, 1e308), 1000))
+    assert np.all(np.isfinite(values)) and np.all((values >= -1e308) & (values < 1e308)) and (values / 1e308).std() > 0.1
+    ordinary = sweeps._draw(np.random.default_rng(3), "v_ref", ("uniform", 0.18, 0.26), 100)
+    assert np.array_equal(ordinary, np.random.default_rng(3).uniform(0.18, 0.26, 100))
+    with pytest.raises(ValueError) as info:  # the draws are then refused per run, as any value out of range
+        runtime.sweep("articulated", samples={"v_ref": ("uniform", -1e308, 1e308)}, n_samples=3)
+    assert str(info.value).startswith("run 0 (v_ref=") and "option 'v_ref' = " in str(info.value)
+
+
+def test_integer_samples_beyond_64_bits_are_one_line_naming_the_option():
+    with pytest.raises(ValueError) as info:
+        runtime.sweep("articulated", samples={"steps": ("integers", 1, 1e300)}, n_samples=2)
+    assert str(info.value) == "sample option 'steps': integers takes LO, HI within 64-bit integers, got (1, 1e+300)"
