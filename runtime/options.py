@@ -47,7 +47,8 @@ def number(name, value, low=None, high=None, strict=False):
         lower = f"{'>' if strict else '>='} {low:g}" if math.isfinite(low) else ""
         upper = f"<= {high:g}" if math.isfinite(high) else ""
         shown = f"{value:.6g}" if math.isfinite(value) else str(value)
-        raise ValueError(f"option {name!r} = {shown} is out of range (expected {' and '.join(filter(None, [lower, upper]))})")
+        expected = " and ".join(filter(None, [lower, upper])) or "a finite number"  # no bound: finiteness alone
+        raise ValueError(f"option {name!r} = {shown} is out of range (expected {expected})")
     return value
 
 

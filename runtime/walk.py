@@ -322,9 +322,18 @@ SUMMARIES = {"leg": summarize_walk, "biped": summarize_biped, "point_mass": summ
 def ramp_point_mass(x0=0.0, v0=0.0, delta_lo=-0.05, delta_hi=0.05, T=1.0, y=None, g=None, dt=1e-3):
     """Section 2 / Figure 3: the point mass at constant height whose ZMP moves from delta_lo to
     delta_hi at constant velocity, xdd = g (x - delta(t)) / y (eq 8), by RK4. Returns (t, x, delta).
-    y and g default to the declared point mass's (its gait's h_ref and its parameter g, from the manifest)."""
+    y and g default to the declared point mass's (its gait's h_ref and its parameter g, from the manifest).
+    Every argument is checked by :mod:`zmpkit.runtime.options` (T, y, g, dt > 0, dt <= T, at most the
+    rollouts' sample cap), so a bad one is one line naming it, never a ZeroDivisionError."""
     y = _models()["point_mass"]["gait"]["h_ref"] if y is None else y
     g = load("point_mass").parameters["g"] if g is None else g
+    x0, v0, delta_lo, delta_hi = (checks.number(k, v) for k, v in
+                                  (("x0", x0), ("v0", v0), ("delta_lo", delta_lo), ("delta_hi", delta_hi)))
+    T, y, g = (checks.number(k, v, 0.0, strict=True) for k, v in (("T", T), ("y", y), ("g", g)))
+    dt = checks.number("dt", dt, 0.0, T, strict=True)
+    if T / dt + 1 > _tables()["max_samples"]:
+        raise ValueError(f"ramp_point_mass needs {T / dt + 1:.3g} samples at dt = {dt:.3g} s, more than "
+                         f"{_tables()['max_samples']}: use a larger 'dt'")
     n = int(round(T / dt)) + 1
     t = np.arange(n) * dt
     ramp = lambda s: delta_lo + (delta_hi - delta_lo) / T * s  # noqa: E731

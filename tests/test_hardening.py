@@ -182,3 +182,26 @@ def test_the_optional_modules_are_attributes_of_the_runtime():
 def test_an_output_that_cannot_be_written_is_refused_before_the_rollout(tmp_path):
     one_line_error(zmpkit("simulate", "--csv", "/proc/walk.csv", cwd=tmp_path), "cannot write in /proc")
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("options, says", [
+    (dict(T=0), "option 'T' = 0 is out of range (expected > 0)"),
+    (dict(T=-1.0), "option 'T' = -1 is out of range (expected > 0)"),
+    (dict(dt=0.0), "option 'dt' = 0 is out of range (expected > 0 and <= 1)"),
+    (dict(dt=2.0), "option 'dt' = 2 is out of range (expected > 0 and <= 1)"),
+    (dict(y=0.0), "option 'y' = 0 is out of range (expected > 0)"),
+    (dict(g=float("nan")), "option 'g' = nan is out of range (expected > 0)"),
+    (dict(x0=float("inf")), "option 'x0' = inf is out of range (expected a finite number)"),
+    (dict(delta_hi="far"), "option 'delta_hi' must be a real number, got str"),
+    (dict(T=1e9), "ramp_point_mass needs 1e+12 samples at dt = 0.001 s, more than "),
+])
+def test_the_ramp_of_figure_3_refuses_a_bad_argument_in_one_line_naming_it(options, says):
+    """Issue 35 #15: ramp_point_mass(T=0) raised ZeroDivisionError; every argument goes through the
+    option checker."""
+    from zmpkit.runtime import walk
+
+    with pytest.raises((ValueError, TypeError)) as info:
+        walk.ramp_point_mass(**options)
+    assert str(info.value).startswith(says) and "\n" not in str(info.value)
+    t, x, ramp = walk.ramp_point_mass(T=0.01)  # a short ramp still runs
+    assert len(t) == 11 and ramp[-1] == pytest.approx(0.05)
