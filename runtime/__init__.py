@@ -24,6 +24,8 @@ _HERE = Path(__file__).resolve().parent
 REBUILD = "zmpkit regenerate (in a checkout installed with pip install -e .), or reinstall: pip install ."
 _DIGEST_SYMBOL = "zmpkit_build_digest"  # compiled in by setup.py (BuildExtWithDigest)
 
+from . import sources
+
 try:
     from . import _zmpkit
 except ImportError as exc:  # pragma: no cover - exercised only on a broken install
@@ -51,9 +53,7 @@ def _compiled_digest(binary):
 
 
 def _digest(text):
-    import hashlib  # here, not at import: import zmpkit.runtime stays numpy and the binding alone
-
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
+    return sources.digest(text.encode())
 
 
 def _check_built_from(binary, text):
@@ -76,11 +76,50 @@ def _read_manifest():
                               f"rebuild it with: {REBUILD}") from exc
 
 
+def _checkout_generated():
+    """The checkout's generated/ that an in-place (editable) build compiled, or None (a wheel): the
+    folder the package's manifest links to, else a generated/ beside the package with a manifest."""
+    link = _manifest_path()
+    if link.is_symlink():
+        return link.resolve().parent
+    folder = _HERE.parent / "generated"
+    return folder if (folder / sources.MANIFEST).is_file() else None
+
+
+def _check_sources(text, folder):
+    """``folder`` (a checkout's generated/) is what the runtime was built from: its manifest is
+    ``text`` and every file matches the digest ``text`` records for it. setup.py compiles only a
+    generated/ that matches its manifest, and compiles the manifest's digest in (checked by
+    _check_built_from), so a file that differs now was changed after the build."""
+    import json
+
+    folder = Path(folder)
+    recorded = json.loads(text).get("sources")
+    if recorded is None:
+        raise StaleBuildError(f"the runtime's manifest records no file digests (an older zmpkit regenerate wrote it): "
+                              f"rebuild it with: {REBUILD}")
+    try:
+        problems = sources.differences(folder, recorded)
+        if (folder / sources.MANIFEST).read_bytes() != text.encode():
+            problems.insert(0, f"{sources.MANIFEST} differs from the runtime's manifest")
+    except OSError as exc:
+        problems = [f"{exc.filename or folder} cannot be read ({exc.strerror or exc})"]
+    if problems:
+        name, _, what = problems[0].partition(" ")
+        more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
+        raise StaleBuildError(f"{folder / name} {what}{more}: generated/ changed after the runtime was built from it "
+                              f"(never edit generated/); rebuild it with: {REBUILD}")
+
+
 @lru_cache(maxsize=None)
 def _manifest_text():
-    """The manifest, once checked to be the one the binding was built from."""
+    """The manifest, once checked to be the one the binding was built from, and, in a checkout,
+    generated/ to be what it was built from."""
     text = _read_manifest()
     _check_built_from(_zmpkit.__file__, text)
+    folder = _checkout_generated()
+    if folder is not None:
+        _check_sources(text, folder)
     return text
 
 
@@ -121,17 +160,57 @@ def _index():
     return {name: i for i, name in enumerate(_zmpkit.FUNCTIONS)}
 
 
+def real_inputs(fn, names, values):
+    """``values``, the inputs of the compiled function ``fn`` named ``names``, with each real array
+    (or numpy scalar) of a dtype that numpy cannot cast to float64 safely, long double, converted to
+    float64; None when there is none, so that the compiled call's own error stands. The binding
+    converts every safe cast itself (generated/zmpkit_module.c, zk_as_array) and refuses the rest
+    with numpy's bare cast error; the runtime promises any real dtype (docs/RUNTIME.md). A value
+    finite before and not after the conversion (beyond float64's range) is a ValueError naming it."""
+    converted, changed = [], False
+    for name, value in zip(names, values):
+        if isinstance(value, (list, tuple)):  # of long double scalars, say
+            try:
+                value = np.asarray(value)
+            except (TypeError, ValueError):  # ragged: the binding names it
+                pass
+        dtype = getattr(value, "dtype", None)
+        if (dtype is not None and dtype.kind == "f" and not np.can_cast(dtype, np.float64)
+                and not isinstance(value, np.ma.MaskedArray)):  # a masked array: the binding refuses it
+            wide = np.asarray(value)
+            with np.errstate(over="ignore"):
+                value = wide.astype(np.float64)
+            lost = np.flatnonzero(np.isfinite(wide) & ~np.isfinite(value))
+            if len(lost):
+                raise ValueError(f"{fn}: argument {name!r} has a value beyond float64's range at flat index "
+                                 f"{lost[0]} ({wide.flat[lost[0]]!s})")  # !s: format() goes through float
+            changed = True
+        converted.append(value)
+    return converted if changed else None
+
+
 @lru_cache(maxsize=None)
 def _binding_code(index, name, args):
-    """The compiled definition of a binding (compiled once: every load of a model re-binds its p)."""
-    source = f"def {name}({args}):\n    return _call({index}, {args}{', ' if args else ''}_p)\n"
+    """The compiled definition of a binding (compiled once: every load of a model re-binds its p).
+    The C converts its inputs; only when it refuses a type are long doubles converted here (no cost
+    to a call that passes)."""
+    values = f"({args},)" if args else "()"
+    source = (f"def {name}({args}):\n"
+              f"    try:\n"
+              f"        return _call({index}, {args}{', ' if args else ''}_p)\n"
+              f"    except TypeError:\n"
+              f"        _converted = _real({values})\n"
+              f"        if _converted is None:\n"
+              f"            raise\n"
+              f"    return _call({index}, *_converted, _p)\n")
     return compile(source, f"<zmpkit binding {name}>", "exec")
 
 
 def _bind(index, spec, p):
     """A function with the generated function's argument names, p bound, calling the C."""
-    args = ", ".join(port["name"] for port in spec["inputs"][:-1])
-    namespace = {"_call": _zmpkit.call, "_p": p}
+    names = [port["name"] for port in spec["inputs"][:-1]]
+    args = ", ".join(names)
+    namespace = {"_call": _zmpkit.call, "_p": p, "_real": lambda values: real_inputs(spec["symbol"], names, values)}
     exec(_binding_code(index, spec["name"], args), namespace)  # noqa: S102 - a fixed template over manifest names
     fn = namespace[spec["name"]]
     shapes = ", ".join(f"{port['name']}[{port['size']}]" for port in spec["inputs"][:-1])
@@ -141,14 +220,21 @@ def _bind(index, spec, p):
     return fn
 
 
+def frozen(values):
+    """``values`` as a float64 array that nothing can change: its memory is an immutable bytes
+    object, so numpy refuses ``setflags(write=True)`` (an array owning its memory could be unlocked,
+    and the compiled calls, which read this array, would compute with a value never checked)."""
+    data = np.ascontiguousarray(values, dtype=float)
+    return np.frombuffer(data.tobytes(), dtype=float).reshape(data.shape)
+
+
 class Model:
     """A compiled model with its parameters bound: every generated function is a method."""
 
     def __init__(self, name, entry, values):
         self.name = name
         self._entry = entry
-        self._p = np.ascontiguousarray(values, dtype=float)
-        self._p.setflags(write=False)
+        self._p = frozen(values)
         index = _index()
         self.functions = []
         for spec in entry["functions"]:
@@ -164,7 +250,8 @@ class Model:
 
     @property
     def p(self):
-        """The parameter vector in the generated order (read-only)."""
+        """The parameter vector in the generated order (read-only, and it cannot be made writable:
+        see :func:`frozen`)."""
         return self._p
 
     @property

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _zmpkit, load
+from . import _zmpkit, frozen, load, real_inputs
 from . import walk
 
 
@@ -34,8 +34,7 @@ class Controller:
         self.name, self.options = name, walk.walk_options(name, **options)
         model = load(name, **self.options["params"])
         values = {**self.options, **walk._computed(layout["kind"], model, self.options, table["constants"])}
-        self.opt = walk.pack(table, layout, values)
-        self.opt.setflags(write=False)
+        self.opt = frozen(walk.pack(table, layout, values))  # read-only for good: the options stay checked
         self._layout = layout["controller"]
         self._events = walk.event_names()
         self.memory = np.zeros(self._layout["n_memory"])
@@ -50,7 +49,13 @@ class Controller:
         """(event, tau, delta, sigma, foot_ref) of one sample at the state (q, dq) in the stance foot's
         frame and time t; event None, or "unreachable" / "singular" (tau, delta NaN: nothing
         computed, the memory unchanged) or "not_finite" (an output is not finite)."""
-        event, *outputs = _zmpkit.controller_step(self.name, self.opt, self.memory, q, dq, t)
+        try:
+            event, *outputs = _zmpkit.controller_step(self.name, self.opt, self.memory, q, dq, t)
+        except TypeError:  # long doubles, which the binding does not cast (real_inputs)
+            converted = real_inputs(f"{self.name}_controller_step", ("q", "dq", "t"), (q, dq, t))
+            if converted is None:
+                raise
+            event, *outputs = _zmpkit.controller_step(self.name, self.opt, self.memory, *converted)
         return (None if event == 0 else self._events[event], *outputs)
 
     @property
@@ -64,4 +69,10 @@ class Controller:
 def trunk_regularity(model, q):
     """|det J| / (|J1| |J2|) of a biped's trunk chain at q with ``model``'s parameters (a loaded
     :class:`zmpkit.runtime.Model`): the rollout ends singular below its ``singular_min``."""
-    return _zmpkit.trunk_regularity(model.name, q, model.p)
+    try:
+        return _zmpkit.trunk_regularity(model.name, q, model.p)
+    except TypeError:  # long doubles, which the binding does not cast (real_inputs)
+        converted = real_inputs("trunk_regularity", ("q",), (q,))
+        if converted is None:
+            raise
+        return _zmpkit.trunk_regularity(model.name, *converted, model.p)
