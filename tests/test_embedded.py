@@ -12,6 +12,8 @@ from numpy.testing import assert_allclose
 from test_generated import GENERATED, float_tolerance
 from zmpkit import runtime
 
+pytestmark = pytest.mark.slow  # compiles every model's C, the bipeds' in 10-20 s each
+
 MODELS = sorted(runtime.manifest()["models"])
 STRICT = ["gcc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic"]
 FLOAT = ["-DZK_REAL=float", "-Wdouble-promotion", "-Wfloat-conversion"]

@@ -20,6 +20,8 @@ from test_generated import GENERATED
 from zmpkit import runtime
 from zmpkit.runtime import walk
 
+pytestmark = pytest.mark.slow  # compiles and runs examples/embedded for every model
+
 EXAMPLE = GENERATED.parent / "examples" / "embedded"
 MODELS = sorted(name for name, entry in runtime.manifest()["models"].items() if entry["rollout"])
 STRICT = "-std=c99 -O2 -Wall -Wextra -Werror -pedantic"

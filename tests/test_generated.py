@@ -1,5 +1,6 @@
 """The compiled functions against their SymPy expressions, the paper's closed forms, and CasADi."""
 import ctypes
+import functools
 import subprocess
 import sys
 import zlib
@@ -17,8 +18,28 @@ from conftest import sample
 
 ROOT = Path(__file__).resolve().parents[1]
 GENERATED = ROOT / "generated"
-SPECS = {spec.name: spec for spec in all_specs()}
 N = 1000
+# A model whose generated functions count more operations than this (the manifest's figures) is
+# derived and lambdified only in the slow tier: the bipeds (~3,000-4,000), not the legs (<= ~320).
+FAST_OPERATIONS = 1000
+MODELS = runtime.manifest()["models"]
+
+
+@functools.lru_cache(maxsize=None)
+def spec_of(model):
+    """The model's derived functions, derived once, when a test first asks (never at collection)."""
+    (spec,) = all_specs([model])
+    return spec
+
+
+def function_of(model, name):
+    return next(f for f in spec_of(model).functions if f.name == name)
+
+
+def tier(model):
+    """() for a model the fast tier derives, (slow,) for one whose derivation takes long."""
+    operations = sum(f["operations"] for f in MODELS[model]["functions"])
+    return (pytest.mark.slow,) if operations > FAST_OPERATIONS else ()
 
 
 def inputs_for(fn, seed, model):
@@ -55,11 +76,13 @@ def sympy_outputs(fn, values, params):
 
 
 def all_functions():
-    return [(m, fn) for m, spec in SPECS.items() for fn in spec.functions]
+    """(model, function symbol) of every generated function, from the manifest, each in its model's tier."""
+    return [pytest.param(m, f["symbol"], marks=tier(m)) for m, entry in MODELS.items() for f in entry["functions"]]
 
 
-@pytest.mark.parametrize("model,fn", all_functions(), ids=lambda v: getattr(v, "name", v))
-def test_compiled_matches_sympy(model, fn):
+@pytest.mark.parametrize("model,name", all_functions())
+def test_compiled_matches_sympy(model, name):
+    fn = function_of(model, name)
     leg = runtime.load(model)
     params = {s: leg.parameters[s.name] for s in fn.inputs[-1].symbols}
     args, values = inputs_for(fn, zlib.crc32(fn.name.encode()), model)
@@ -73,7 +96,7 @@ def test_compiled_matches_sympy(model, fn):
 
 def test_batch_equals_loop_of_single_calls():
     leg = runtime.load("articulated")
-    fn = next(f for f in SPECS["articulated"].functions if f.name == "articulated_control")  # several in and out
+    fn = function_of("articulated", "articulated_control")  # several in and out
     args, _ = inputs_for(fn, 3, "articulated")
     batch = leg.control(*args)
     for k in range(0, N, 97):
@@ -133,6 +156,7 @@ C_FILES = sorted(p for p in GENERATED.glob("*.c") if p.name != "zmpkit_module.c"
 STRICT = ["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("real", ["double", "float"])
 def test_c_compiles_warning_free(real, tmp_path):
     for c in C_FILES:
@@ -153,12 +177,14 @@ def float_tolerance(function, table=FLOAT_TOL):
     return table["solves" if function in SOLVES else "other"]
 
 
+@pytest.mark.slow
 def test_float_build_matches_double(tmp_path):
     lib = tmp_path / "libzmpkit_float.so"
     subprocess.run(STRICT + ["-Dcasadi_real=float", "-DZK_REAL=float", "-O2", "-shared", "-fPIC", "-o", str(lib)]
                    + [str(c) for c in C_FILES] + ["-lm"], check=True, capture_output=True, text=True)
     cdll = ctypes.CDLL(str(lib))
-    for model, spec in SPECS.items():
+    for model in MODELS:
+        spec = spec_of(model)
         leg = runtime.load(model)
         for fn in spec.functions:
             args, _ = inputs_for(fn, 11, model)

@@ -802,6 +802,7 @@ def biped_walks(request):
     return request.param, {law: zm.simulate(request.param, controller=law) for law in ("mass_aware", "massless")}
 
 
+@pytest.mark.slow  # 20-step MuJoCo walks of each biped (the module fixture)
 def test_the_mass_aware_law_walks_20_steps_in_mujoco_with_the_cop_at_delta(biped_walks):
     """Issue 10's goal: no fall, CoP - delta RMS <= 0.5 mm and p99 <= 1 mm (20 ms after each landing
     left out), foot pitch < 0.01 rad; held to BIPED_BOUNDS."""
@@ -818,6 +819,7 @@ def test_the_mass_aware_law_walks_20_steps_in_mujoco_with_the_cop_at_delta(biped
         assert len(getattr(r, key)) == len(r.t)
 
 
+@pytest.mark.slow  # 20-step MuJoCo walks of each biped (the module fixture)
 def test_the_massless_law_falls_in_its_first_step_in_mujoco(biped_walks):
     """The paper's law on the robot with massive legs: it falls before its second step (zmpkit's own
     rollout at the same 0.25 ms step tips in step 1 too), with the CoP far from delta: the articulated

@@ -9,6 +9,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.slow  # derives, compiles and walks a new geometry in a copied checkout
+
 ROOT = Path(__file__).resolve().parents[1]
 FIXTURE = Path(__file__).parent / "fixtures" / "relative_leg.py"
 GAITLESS = Path(__file__).parent / "fixtures" / "gaitless_leg.py"  # dropped in too: a leg with no gait

@@ -4,6 +4,8 @@ import pytest
 
 from regenerate_checkout import ROOT, copy_checkout, regenerate, tree
 
+pytestmark = pytest.mark.slow  # full re-derivations of every model
+
 
 @pytest.fixture(scope="module")
 def checkout(tmp_path_factory):

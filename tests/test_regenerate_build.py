@@ -13,6 +13,8 @@ import pytest
 
 from regenerate_checkout import BUILD, ROOT, copy_checkout, environment, regenerate
 
+pytestmark = pytest.mark.slow  # builds the runtime (a wheel, an in-place build)
+
 # zmpkit.runtime loaded from a checkout's runtime/ (as an in-place build is), whatever is installed.
 LOAD = """
 import importlib.util, sys, types
