@@ -20,6 +20,7 @@ import csv
 import itertools
 import math
 import os
+import sys
 import time
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
@@ -98,7 +99,7 @@ def plan(name, grid=None, samples=None, n_samples=None, seed=0, progress=None, *
         raise ValueError(f"option(s) {both} are both in the grid and in the samples")
     total = math.prod(len(v) for v in grid.values()) * n_draws
     if total > MAX_RUNS:
-        raise ValueError(f"the sweep has {total} runs, more than {MAX_RUNS}: split it")
+        raise ValueError(_too_many(total))
     _check_overrides(name, grid)
     runs = Plan(name, fixed, grid, _draws(name, samples, n_samples, seed, known), n_draws)
     bar = _progress(progress, total, "plan")
@@ -143,6 +144,8 @@ class Linspace(Lazy):
 
     def __init__(self, lo, hi, n):
         self.lo, self.hi, self.n = float(lo), float(hi), int(n)
+        if self.n > sys.maxsize:  # len() cannot count it: refused here as the plan refuses any count past MAX_RUNS
+            raise ValueError(_too_many(self.n))
         self.div = max(self.n - 1, 1)
         self.delta = self.hi - self.lo
         self.step = self.delta / self.div
@@ -332,6 +335,10 @@ def _draw(rng, key, spec, n):
     if math.isfinite(b - a):
         return a + (b - a) * u  # rng.uniform's arithmetic, to the bit
     return np.minimum(a * (1 - u) + b * u, np.nextafter(b, a))  # HI - LO overflows: weights; HI excluded
+
+
+def _too_many(total):
+    return f"the sweep has {total} runs, more than {MAX_RUNS}: split it"
 
 
 def _plain(value):

@@ -204,12 +204,14 @@ def test_a_model_built_from_a_manifest_entry_takes_integer_values_as_floats_and_
     assert str(error.value) == f"zmpkit_not_compiled is in the manifest but not compiled: rebuild with: {runtime.REBUILD}"
 
 
-GENERATED = Path(runtime.__file__).resolve().parent.parent / "generated"
+GENERATED = Path(__file__).resolve().parents[1] / "generated"  # this checkout's, whatever is installed
 
 
 def test_the_checkouts_generated_folder_is_the_one_the_in_place_build_links_to():
-    assert (Path(runtime.__file__).parent / "manifest.json").is_symlink()  # this suite runs in an editable checkout
-    assert runtime._checkout_generated() == GENERATED
+    """An editable install (its manifest a link into the checkout) compares the checkout's
+    generated/ at load; an installed wheel (CI's pip install .) has no checkout to compare."""
+    editable = (Path(runtime.__file__).parent / "manifest.json").is_symlink()
+    assert runtime._checkout_generated() == (GENERATED if editable else None)
 
 
 @pytest.mark.parametrize("change, says", [

@@ -254,6 +254,9 @@ def test_a_huge_grid_is_refused_by_its_count_before_any_value_is_made(capsys):
     assert cli.main(["sweep", "--grid", "v_ref=0.1:0.2:100000000000"]) == 2
     err = capsys.readouterr().err
     assert "the sweep has 100000000000 runs, more than 10000000: split it" in err and err.count("\n") == 1
+    with pytest.raises(ValueError) as info:  # past what len() can count: refused as it is parsed, in the same words
+        sweeps.parse_grid("v_ref=0:0:9223372036854775808")
+    assert str(info.value) == f"the sweep has 9223372036854775808 runs, more than {sweeps.MAX_RUNS}: split it"
     assert time.perf_counter() - start < 2
 
 
