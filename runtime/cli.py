@@ -167,16 +167,15 @@ def _simulate_arguments(p):
             _FLAGS[opt["name"]] = dict(opt)
     for key, opt in _FLAGS.items():
         flag = "--" + key.replace("_", "-")
-        doc = opt["doc"].replace("%", "%%")
+        doc = option_help(m, key).replace("%", "%%")
         if opt["kind"] == "params":
             p.add_argument(flag[:-1], dest=key, type=_param, action="append", metavar="NAME=VALUE", help=doc)
         elif opt["kind"] == "vector":
             p.add_argument(flag, dest=key, type=float, nargs="+", help=doc)
         elif opt["kind"] == "choice":
             p.add_argument(flag, dest=key, choices=list(dict.fromkeys(opt["choices"])), help=doc)
-        else:  # a doc that names its default (y0: y_ref) keeps it; the others point to the README's tables
-            p.add_argument(flag, dest=key, type=int if opt["kind"] == "count" else float,
-                           help=doc if "(default: " in doc else f"{doc} (default: the model's, see README)")
+        else:
+            p.add_argument(flag, dest=key, type=int if opt["kind"] == "count" else float, help=doc)
     p.add_argument("--engine", choices=("compiled", "mujoco"), default="compiled",
                    help="compiled: zmpkit's own rollout; mujoco: the compiled controller against MuJoCo's contact "
                         "(a biped walks its steps, a massless leg one single-support phase; needs the mujoco extra)")
@@ -184,6 +183,40 @@ def _simulate_arguments(p):
     p.add_argument("--plot", help="write the Figure 9 analog to this PNG file (walking models)")
     p.add_argument("--animate", help="write a stick-figure animation to this GIF file (walking models)")
     p.set_defaults(run=_cmd_simulate)
+
+
+def _default_text(value):
+    """A manifest default as the help shows it: a number by %g, a vector its numbers, [option,
+    factor] that option (times the factor)."""
+    if isinstance(value, list) and len(value) == 2 and isinstance(value[0], str):
+        return value[0] if value[1] == 1 else f"{value[1]:g} {value[0]}"
+    if isinstance(value, list):
+        return " ".join(f"{v:g}" for v in value)
+    return f"{value:g}" if isinstance(value, (int, float)) else str(value)
+
+
+def option_help(m, key):
+    """The help of ``zmpkit simulate --KEY``, all read from the manifest ``m``: the option's doc, its
+    unit and its default, the rollout's own or, where the rollout has none, each model's gait
+    ("articulated 0.15, prismatic 0.2, ..." when the models differ). A params option has no
+    default to show (its doc says what it overrides)."""
+    per_model = {}
+    opt = None
+    for name, entry in sorted(m["models"].items()):
+        if not entry["rollout"]:
+            continue
+        found = [o for o in m["rollouts"][entry["rollout"]["kind"]]["options"] if o["name"] == key and o["flag"]]
+        if not found:
+            continue
+        opt = opt or found[0]
+        default = found[0]["default"] if found[0]["default"] is not None else entry["gait"].get(key)
+        per_model[name] = "none, give it" if default is None else _default_text(default)
+    text = opt["doc"] + (f" [{opt['unit']}]" if opt.get("unit") else "")
+    if opt["kind"] == "params" or not per_model:
+        return text
+    values = set(per_model.values())
+    shown = values.pop() if len(values) == 1 else ", ".join(f"{n} {v}" for n, v in per_model.items())
+    return f"{text} (default: {shown})"
 
 
 def _param(text):

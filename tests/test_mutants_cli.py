@@ -205,25 +205,36 @@ def test_the_commands_and_their_own_options_say_what_they_do():
     assert commands["export-mjcf"].get_default("run") is cli._cmd_export
 
 
-def test_a_rollout_options_flag_has_its_kinds_type_and_says_where_its_default_is():
+def test_a_rollout_options_flag_has_its_kinds_type_and_shows_its_unit_and_default():
     """A count is an int, a real a float, a vector one float or more, a choice its choices once each
-    (an option of several rollouts: their choices together); a scalar's help points to the README's
-    defaults unless its doc names its default (y0: y_ref), a vector's and a choice's are their doc."""
+    (an option of several rollouts: their choices together); every help is the doc, the unit and
+    the default, all the manifest's (a params option: its doc alone)."""
     _, actions = simulate_flags()
+    m = runtime.manifest()
     for flag, opt in flagged_options().items():
-        a, doc = actions[flag], opt["doc"].replace("%", "%%")
+        a, doc = actions[flag], cli.option_help(m, opt["name"]).replace("%", "%%")
         kind = opt["kind"]
+        assert a.help == doc and "see README" not in doc, flag
+        assert a.help.startswith(opt["doc"].replace("%", "%%") + (f" [{opt['unit']}]" if opt["unit"] else "")), flag
         if kind in ("count", "real"):
             assert a.type is (int if kind == "count" else float) and a.nargs is None, flag
-            assert a.help == (doc if "(default: " in doc else f"{doc} (default: the model's, see README)"), flag
         elif kind == "vector":
-            assert (a.type, a.nargs, a.help) == (float, "+", doc), flag
+            assert (a.type, a.nargs) == (float, "+"), flag
         elif kind == "choice":
-            assert a.choices == list(dict.fromkeys(a.choices)) and a.help == doc and a.type is None, flag
+            assert a.choices == list(dict.fromkeys(a.choices)) and a.type is None, flag
         else:
-            assert kind == "params" and isinstance(a, argparse._AppendAction) and a.help == doc, flag
-    assert actions["--y0"].help == "initial trunk y [m] (default: y_ref)"
-    assert actions["--steps"].help == "steps to walk (default: the model's, see README)"
+            assert kind == "params" and isinstance(a, argparse._AppendAction) and a.help == opt["doc"], flag
+        if kind != "params":
+            assert "(default: " in a.help, flag
+    gait = {name: e["gait"] for name, e in sorted(m["models"].items()) if e["rollout"]}
+    assert actions["--v-ref"].help == "reference speed [m/s] (default: " + ", ".join(
+        f"{name} {g['v_ref']:g}" for name, g in gait.items()) + ")"
+    assert actions["--y0"].help == "initial trunk y [m] (default: " + ", ".join(
+        f"{name} {g['y0']:g}" if "y0" in g else f"{name} y_ref" for name, g in gait.items()) + ")"
+    assert actions["--steps"].help == "steps to walk (default: 20)"
+    assert actions["--step-trigger"].help.endswith(" [m] (default: 0.5 step_length)")
+    assert actions["--q-guess"].help.endswith("(default: articulated 0.5 -0.5, articulated_biped 0.5 -0.5 -0.5 0.5, "
+                                              "prismatic 0 0.36, prismatic_biped 0 0.36 0 0.3)")
     law = {c for t in runtime.manifest()["rollouts"].values() for o in t["options"] if o["name"] == "law"
            for c in o["choices"]}
     assert set(actions["--law"].choices) == law and len(actions["--law"].choices) == len(law)
@@ -242,13 +253,13 @@ def test_an_option_without_a_flag_or_computed_is_no_flag_and_a_percent_in_a_doc_
             if opt["computed"]:
                 opt["flag"] = True
             if opt["name"] == "dt":
-                opt["doc"] = "time step [s], 1% of a step"
+                opt["doc"] = "time step, 1% of a step"
     monkeypatch.setattr(runtime, "manifest", lambda: m)
     monkeypatch.setattr(cli, "_FLAGS", {})
     simulate, flags = simulate_flags()
     assert "--k-px" not in flags and "--k-py" in flags
     assert not {"--q0", "--dq0", "--p-ctl", "--state0"} & set(flags)
-    assert flags["--dt"].help == "time step [s], 1%% of a step (default: the model's, see README)"
+    assert flags["--dt"].help == "time step, 1%% of a step [s] (default: 0.001)"
     assert "1% of a step" in " ".join(simulate.format_help().split())
 
 

@@ -33,6 +33,7 @@ class Option:
     computed: bool = False  # set by the runtime (the initial state), not by the user
     size: object = 1
     flag: bool = True  # a `zmpkit simulate` flag
+    unit: str = ""  # the value's unit (SI), shown by `zmpkit simulate --help`; "" for a pure number
 
 
 @dataclass(frozen=True)
@@ -58,33 +59,35 @@ EVENTS = (
     ("interrupted", "stopped by the caller (Ctrl-C): the binding raises KeyboardInterrupt"),
 )
 
-STATE = (Option("x0", "initial trunk x [m], from the stance ankle", default=0.0, low=-1.0, high=1.0, packed=False),
-         Option("y0", "initial trunk y [m] (default: y_ref)", default=("y_ref", 1.0), low=0.0, strict=True,
+STATE = (Option("x0", "initial trunk x, from the stance ankle", unit="m", default=0.0, low=-1.0, high=1.0,
                 packed=False),
-         Option("vx0", "initial trunk x velocity [m/s]", default=0.0, low=-1.0, high=1.0, packed=False),
-         Option("vy0", "initial trunk y velocity [m/s]", default=0.0, low=-1.0, high=1.0, packed=False))
+         Option("y0", "initial trunk y", unit="m", default=("y_ref", 1.0), low=0.0, strict=True,
+                packed=False),
+         Option("vx0", "initial trunk x velocity", unit="m/s", default=0.0, low=-1.0, high=1.0, packed=False),
+         Option("vy0", "initial trunk y velocity", unit="m/s", default=0.0, low=-1.0, high=1.0, packed=False))
 PARAMS = Option("params", "parameter overrides by name, e.g. {'m': 1.2} (flag: --param m=1.2, repeatable)",
                 kind="params", default={}, packed=False)
 
 LEG = dict(
     options=(
-        Option("dt", "integration step [s] (RK4, the control held over a step)", default=1e-3, low=1e-6, high=0.05),
+        Option("dt", "integration step (RK4, the control held over a step)", unit="s", default=1e-3, low=1e-6,
+               high=0.05),
         Option("steps", "steps to walk", kind="count", default=20, low=1, high=10_000),
-        Option("v_ref", "reference speed [m/s]", low=0.0, high=10.0, strict=True),
-        Option("y_ref", "reference trunk height [m]", low=0.0, high=10.0, strict=True),
-        Option("step_length", "step length [m]", low=0.0, high=10.0, strict=True),
-        Option("heel", "sole's rear edge from the ankle [m]", low=-1.0, high=1.0),
-        Option("toe", "sole's front edge from the ankle [m]", low=-1.0, high=1.0),
+        Option("v_ref", "reference speed", unit="m/s", low=0.0, high=10.0, strict=True),
+        Option("y_ref", "reference trunk height", unit="m", low=0.0, high=10.0, strict=True),
+        Option("step_length", "step length", unit="m", low=0.0, high=10.0, strict=True),
+        Option("heel", "sole's rear edge from the ankle", unit="m", low=-1.0, high=1.0),
+        Option("toe", "sole's front edge from the ankle", unit="m", low=-1.0, high=1.0),
         Option("k_px", "position gain of beta xdd = -k_px (x - x_ref) - k_vx (xd - v_ref)", low=0.0, high=1e6, strict=True),
         Option("k_vx", "velocity gain of the horizontal closed loop", low=0.0, high=1e6, strict=True),
         Option("k_py", "position gain of c ydd = -k_py (y - y_ref) - k_vy yd", low=0.0, high=1e6, strict=True),
         Option("k_vy", "velocity gain of the vertical closed loop", low=0.0, high=1e6, strict=True),
         Option("law", "derived (eq 29 as derived) or printed (eq 29 as printed: k_px negated, no v_ref)",
                kind="choice", default="derived", choices=("derived", "printed")),
-        Option("y_min", "fall height [m]: the walk ends (fell) below it", low=0.0),
+        Option("y_min", "fall height: the walk ends (fell) below it", unit="m", low=0.0),
         Option("singular_min", "singularity bound of |det J| / (|J1| |J2|)", low=0.0, high=1.0),
-        Option("step_trigger", "how far past the stance ankle the trunk is when the swing foot lands [m] "
-               "(default: half a step)", default=("step_length", 0.5), low=("step_length", -0.5),
+        Option("step_trigger", "how far past the stance ankle the trunk is when the swing foot lands", unit="m",
+               default=("step_length", 0.5), low=("step_length", -0.5),
                high=("step_length", 1.0)),
         Option("q0", "initial coordinates (from x0, y0 by inverse kinematics)", kind="vector", size="n",
                computed=True, flag=False),
@@ -116,19 +119,19 @@ BIPED = dict(
         Option("controller", "mass_aware (the ZMP exactly at delta, every body's inertia included) or massless "
                "(the paper's law of the massless model; the swing leg under its own servo)", kind="choice",
                default="mass_aware", choices=("mass_aware", "massless")),
-        Option("margin", "sole margin [m]: delta is saturated to [heel + margin, toe - margin]", default=0.0,
+        Option("margin", "sole margin: delta is saturated to [heel + margin, toe - margin]", unit="m", default=0.0,
                low=0.0, high=0.5),
-        Option("clearance", "swing foot's highest point above the ground [m]", default=0.02, low=0.0, high=0.2),
-        Option("sink", "how far below the ground the swing foot's path ends [m] (in MuJoCo, so that the landing "
-               "foot takes load; default there 3e-5)", default=0.0, low=0.0, high=1e-2),
+        Option("clearance", "swing foot's highest point above the ground", unit="m", default=0.02, low=0.0, high=0.2),
+        Option("sink", "how far below the ground the swing foot's path ends (in MuJoCo, so that the landing "
+               "foot takes load; default there 3e-5)", unit="m", default=0.0, low=0.0, high=1e-2),
         Option("mu", "friction coefficient of the stance foot: slip if |f_x| > mu f_y", default=0.6, low=0.0,
                strict=True),
         Option("k_ps", "swing servo position gain: ddq_s = ddq_s_ref + k_ps (q_s_ref - q_s) + k_vs (...)", low=0.0,
                strict=True),
         Option("k_vs", "swing servo velocity gain", low=0.0, strict=True),
-        Option("viscous", "plant's viscous friction per coordinate [force per unit velocity]", kind="vector",
+        Option("viscous", "plant's viscous friction per coordinate", unit="force per unit velocity", kind="vector",
                size="n", default=0.0, low=0.0),
-        Option("coulomb", "plant's Coulomb friction per coordinate [force]", kind="vector", size="n", default=0.0,
+        Option("coulomb", "plant's Coulomb friction per coordinate", unit="force", kind="vector", size="n", default=0.0,
                low=0.0),
         Option("p_ctl", "the controller's parameters (from controller_params)", kind="vector", size="n_p",
                computed=True, flag=False),
@@ -171,18 +174,18 @@ BIPED = dict(
 
 POINT_MASS = dict(
     options=(
-        Option("dt", "integration step [s] (RK4)", default=1e-3, low=1e-6, high=0.05),
+        Option("dt", "integration step (RK4)", unit="s", default=1e-3, low=1e-6, high=0.05),
         Option("law", "velocity (eq 14: xd -> v_ref) or regulation (eq 18: x -> x_ref)", kind="choice",
                choices=("velocity", "regulation")),
-        Option("v_ref", "velocity reference of eq 14 [m/s]", low=-100.0, high=100.0),
-        Option("x_ref", "position reference of eq 18 [m]", low=-100.0, high=100.0),
-        Option("h_ref", "height reference of eq 9 [m]", low=0.0, high=100.0, strict=True),
+        Option("v_ref", "velocity reference of eq 14", unit="m/s", low=-100.0, high=100.0),
+        Option("x_ref", "position reference of eq 18", unit="m", low=-100.0, high=100.0),
+        Option("h_ref", "height reference of eq 9", unit="m", low=0.0, high=100.0, strict=True),
         Option("state0", "initial (x, y, xd, yd)", kind="vector", size=4, computed=True, flag=False),
-        Option("duration", "simulated time [s]", low=0.0, high=1e4, strict=True, packed=False),
-        Option("x0", "initial x [m]", default=0.0, low=-100.0, high=100.0, packed=False),
-        Option("y0", "initial y [m]", low=0.0, high=100.0, strict=True, packed=False),
-        Option("vx0", "initial x velocity [m/s]", default=0.0, low=-100.0, high=100.0, packed=False),
-        Option("vy0", "initial y velocity [m/s]", default=0.0, low=-100.0, high=100.0, packed=False),
+        Option("duration", "simulated time", unit="s", low=0.0, high=1e4, strict=True, packed=False),
+        Option("x0", "initial x", unit="m", default=0.0, low=-100.0, high=100.0, packed=False),
+        Option("y0", "initial y", unit="m", low=0.0, high=100.0, strict=True, packed=False),
+        Option("vx0", "initial x velocity", unit="m/s", default=0.0, low=-100.0, high=100.0, packed=False),
+        Option("vy0", "initial y velocity", unit="m/s", default=0.0, low=-100.0, high=100.0, packed=False),
         PARAMS,
     ),
     record=(
