@@ -98,13 +98,15 @@ def _over(count, label):
 
 
 def _summary_rows(r, walking):
+    """The table of ``zmpkit simulate`` (both engines): the outcome in words (walk.outcome) first."""
+    from zmpkit.runtime import walk
     s = r.summary
     if not walking:
-        return {"law": s["law"], "final x [m]": s["final_x"], "final vx [m/s]": s["final_vx"],
-                "final y [m]": s["final_y"], "event": s["event"] or "none", "wall time [s]": s["wall_time"]}
+        return {"outcome": walk.outcome(r), "law": s["law"], "final x [m]": s["final_x"],
+                "final vx [m/s]": s["final_vx"], "final y [m]": s["final_y"], "wall time [s]": s["wall_time"]}
     return {
         "robot": r.name,
-        "steps walked": s["steps"],
+        "outcome": walk.outcome(r),
         f"mean speed ({_over(s['speed_steps'], 'last {} steps')}) [m/s]": f"{s['mean_speed']:.4f} (v_ref {s['v_ref']:.4f})",
         f"RMS height error ({_over(s['steps'], 'after step 1')}) [mm]": f"{s['rms_height_error'] * 1e3:.4f}",
         "ZMP range [mm]": f"{s['delta_min'] * 1e3:.1f} .. {s['delta_max'] * 1e3:.1f} "
@@ -115,7 +117,6 @@ def _summary_rows(r, walking):
             "actual ZMP range [mm]": f"{s['zmp_min'] * 1e3:.1f} .. {s['zmp_max'] * 1e3:.1f}",
             "ZMP error max |zmp - delta| [mm]": f"{s['zmp_error_max'] * 1e3:.3g}",
             "ZMP error RMS [mm]": f"{s['zmp_error_rms'] * 1e3:.3g}"}),
-        "event": s["event"] or "none",
         "wall time [ms]": f"{s['wall_time'] * 1e3:.2f}",
     }
 

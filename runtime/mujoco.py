@@ -582,7 +582,8 @@ def single_support(name, entry, warned, controller="massless", **options):
     wall = time.perf_counter() - start
     cols = {key: value[:kept] for key, value in cols.items()}
     result = walk.Rollout(name, cols, None if event == "none" else (event, k * opts["dt"]),
-                          {**opts, "margin": margin, "controller": controller, "engine": "mujoco"})
+                          {**opts, "margin": margin, "controller": controller, "engine": "mujoco",
+                           "single_support": True})  # walk.outcome: one phase asked, no landing
     result.summary = {**walk.summarize_walk(result, wall), **cop_summary(result)}
     return result
 

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import walk
+
 
 def _plt():
     import matplotlib.pyplot as plt
@@ -57,7 +59,7 @@ def figure9(r, path=None):
     and the step instants marked."""
     fig, axes = _walk_figure(r, "delta [mm]")
     axes[2].plot(r.t, r.delta * 1e3, label="delta")
-    return _finish(fig, axes, r, f"{r.name}: ZMP manipulation walk ({r.steps} steps)", path)
+    return _finish(fig, axes, r, f"{r.name}: ZMP manipulation walk, {walk.outcome(r, explain=False)}", path)
 
 
 def zmp_figure(r, path=None):
@@ -70,8 +72,7 @@ def zmp_figure(r, path=None):
             axes[2].axhline(edge * 1e3, ls="--", color="0.5", lw=0.8)
     axes[2].plot(r.t, r.delta * 1e3, label="delta (commanded)")
     axes[2].plot(r.t, r.zmp * 1e3, label="zmp (actual)", lw=0.8)
-    event = f", {r.event[0]} at {r.event[1]:.2f} s" if r.event else ""
-    return _finish(fig, axes, r, f"{r.name}, {o['controller']} controller: {r.steps} steps{event}", path)
+    return _finish(fig, axes, r, f"{r.name}, {o['controller']} controller: {walk.outcome(r, explain=False)}", path)
 
 
 def figure3(section2, simulated, path=None):

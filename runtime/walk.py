@@ -45,7 +45,8 @@ def _kind(name):
 def _tables():
     """The manifest's rollout tables, event names (by code) and sample cap, read once."""
     m = manifest()
-    return {"rollouts": m["rollouts"], "events": [e["name"] for e in m["events"]], "max_samples": m["max_samples"]}
+    return {"rollouts": m["rollouts"], "events": [e["name"] for e in m["events"]], "max_samples": m["max_samples"],
+            "event_docs": {e["name"]: e["doc"] for e in m["events"]}}
 
 
 def event_names():
@@ -260,6 +261,32 @@ def simulate(name="articulated", **options):
     result = Rollout(name, _columns(table, layout, rec), event, opts)
     result.summary = SUMMARIES[layout["kind"]](result, wall)
     return result
+
+
+def outcome(r, explain=True):
+    """A run's outcome in one sentence, the one every report of a run uses (the CLI's table for
+    both engines, the walk figures' titles). A run that did what was asked says so: "walked the 20
+    steps asked", "walked 1 single-support phase" (a massless leg in MuJoCo, whose options say
+    ``single_support``: it has no swing leg to land), "ran the 20 s asked" (the point mass). One
+    that ended early names its event (the manifest's name and words), its step and its time:
+    "stopped in step 3 of 20 at t = 1.234 s: tip (the plant's actual ZMP left the sole ...)";
+    ``explain=False`` leaves the event's words out (a figure's title)."""
+    o = r.options
+    if r.event is None:
+        if "stepped" not in r.columns:
+            return f"ran the {o['duration']:g} s asked"
+        if o.get("single_support"):
+            return "walked 1 single-support phase, as asked"
+        return f"walked the {r.steps} step{'s' if r.steps != 1 else ''} asked"
+    name, t = r.event
+    if "stepped" not in r.columns:
+        where = ""
+    elif o.get("single_support"):
+        where = " in its single-support phase"
+    else:  # the step under way: one more than the landings so far
+        where = f" in step {min(r.steps + 1, o['steps'])} of {o['steps']}"
+    words = f" ({_tables()['event_docs'][name]})" if explain else ""
+    return f"stopped{where} at t = {t:.3f} s: {name}{words}"
 
 
 def summarize_walk(r, wall):

@@ -61,7 +61,7 @@ def test_csv_holds_each_column_of_the_rollout_the_flags_ask_for(capsys, tmp_path
 def test_law_flag_is_honoured(capsys, tmp_path):
     """--law printed fails within a step where the derived law walks (test_walk), here via the CLI."""
     out = run(capsys, "simulate", "articulated", "--law", "printed")
-    assert re.search(r"steps walked\s+[01]\n", out) and "event" in out and "none" not in out.split("event")[1]
+    assert re.search(r"outcome\s+stopped in step [12] of 20 at t = \S+ s: \w+ \(", out)
     out = run(capsys, "simulate", "point_mass", "--law", "regulation", "--x-ref", "0.5")
     assert re.search(r"law\s+regulation", out)
     final = float(re.search(r"final x \[m\]\s+(\S+)", out).group(1))
@@ -72,7 +72,7 @@ def test_law_flag_is_honoured(capsys, tmp_path):
 def test_summary_rows_are_the_walks_figures(capsys):
     out = run(capsys, "simulate", "prismatic", "--steps", "12")
     s = walk.simulate("prismatic", steps=12).summary
-    assert re.search(rf"steps walked\s+{s['steps']}\n", out)
+    assert re.search(rf"outcome\s+walked the {s['steps']} steps asked\n", out) and s["steps"] == 12
     assert f"{s['mean_speed']:.4f} (v_ref 0.2000)" in out and "last 10 steps" in out
     assert f"{s['rms_height_error'] * 1e3:.4f}" in out
     assert f"{s['time_saturated'] * 100:.1f} %" in out

@@ -82,11 +82,14 @@ def assert_ran(proc, model, seconds, what):
     assert proc.returncode == 0, f"{what}: exit {proc.returncode}, stderr {proc.stderr[-2000:]!r}"
     first, *rows = proc.stdout.splitlines()
     assert first == header(model)
-    line = re.fullmatch(rf"{model}: (\d+) samples to t = \S+ s, event (none|timeout)\n", proc.stderr)
+    asked = re.escape(f"{seconds:g}")  # main.c's %g
+    line = re.fullmatch(rf"{model}: (ran the {asked} s asked|walked the steps asked): (\d+) samples to t = \S+ s "
+                        r"\(event (none|timeout)\)\n", proc.stderr)
     assert line, f"{what}: stderr {proc.stderr!r}"
     wanted = int(round(seconds / dt)) + 1  # runtime.walk.horizon's count
-    assert int(line.group(1)) == len(rows) >= 1
-    if line.group(2) == "timeout" or kind(model)["horizon"]["rule"] == "duration":  # ran all of SECONDS
+    assert int(line.group(2)) == len(rows) >= 1
+    assert (line.group(3) == "timeout") <= line.group(1).startswith("ran")  # a timeout here is the time asked
+    if line.group(1).startswith("ran"):  # ran all of SECONDS
         assert len(rows) == wanted, f"{what}: {len(rows)} samples, the runtime's count is {wanted}"
     else:  # the walk completed its steps first
         assert len(rows) < wanted, f"{what}: {len(rows)} samples and event none, for {wanted}"

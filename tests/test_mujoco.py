@@ -769,7 +769,8 @@ def test_cli_simulate_engine_mujoco_prints_and_plots_the_mujoco_runs_cop(tmp_pat
     assert figure == "plot_cop" and r.name == "articulated" and r.options["engine"] == "mujoco"
     out = capsys.readouterr().out
     rows = {**cli._summary_rows(r, True), **zm.summary_rows(r)}
-    assert all(f"{value}" in out for value in rows.values()) and "CoP - delta" in out and "steps walked" in out
+    assert all(f"{value}" in out for value in rows.values()) and "CoP - delta" in out
+    assert re.search(r"\noutcome +walked 1 single-support phase, as asked\n", out) and "none" not in out
 
 
 def test_cli_simulate_engine_mujoco_and_export(tmp_path):
@@ -912,9 +913,9 @@ def test_cli_walks_a_biped_in_mujoco_with_its_options(tmp_path):
                            "--animate", str(gif)],
                           capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
-    assert "steps walked" in proc.stdout and "20 ms after each landing" in proc.stdout
+    assert "20 ms after each landing" in proc.stdout
     rows = proc.stdout.splitlines()
-    assert next(r for r in rows if r.startswith("steps walked")).split()[-1] == "1"
+    assert next(r for r in rows if r.startswith("outcome")).split(None, 1)[1] == "walked the 1 step asked"
     assert "mass_aware" in proc.stdout and png.stat().st_size > 0 and gif.read_bytes()[:6] == b"GIF89a"
     header = csv.read_text().splitlines()[0].split(",")
     assert {"cop", "foot_pitch", "foot_slip", "zmp", "theta4"} <= set(header)

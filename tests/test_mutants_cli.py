@@ -295,27 +295,33 @@ def test_the_summary_rows_are_the_summarys_figures_in_their_units_and_order():
     walk_summary = dict(steps=12, mean_speed=0.2001234, speed_steps=10, v_ref=0.2, rms_height_error=1.23456e-4,
                         delta_min=-0.0554, delta_max=0.0854, heel=-0.0654, toe=0.0954, time_saturated=0.01234,
                         event=None, wall_time=0.0123456)
-    rows = cli._summary_rows(SimpleNamespace(name="articulated", summary=walk_summary), True)
+    ran = SimpleNamespace(event=None, options={"steps": 12}, columns={"stepped": None}, steps=12)
+    rows = cli._summary_rows(SimpleNamespace(name="articulated", summary=walk_summary, **vars(ran)), True)
     assert list(rows.items()) == [
-        ("robot", "articulated"), ("steps walked", 12),
+        ("robot", "articulated"), ("outcome", "walked the 12 steps asked"),
         ("mean speed (last 10 steps) [m/s]", "0.2001 (v_ref 0.2000)"),
         ("RMS height error (after step 1) [mm]", "0.1235"),
         ("ZMP range [mm]", "-55.4 .. 85.4 (sole -65.4 .. 95.4)"), ("time saturated", "1.2 %"),
-        ("event", "none"), ("wall time [ms]", "12.35")]
+        ("wall time [ms]", "12.35")]
     biped = dict(walk_summary, steps=0, speed_steps=0, event="fell at t = 0.512 s", controller="mass_aware",
                  zmp_min=-0.0564, zmp_max=0.0844, zmp_error_max=1.23456e-6, zmp_error_rms=9.87e-8)
-    rows = cli._summary_rows(SimpleNamespace(name="articulated_biped", summary=biped), True)
+    fell = SimpleNamespace(event=("fell", 0.512), options={"steps": 20}, columns={"stepped": None}, steps=0)
+    rows = cli._summary_rows(SimpleNamespace(name="articulated_biped", summary=biped, **vars(fell)), True)
+    assert rows["outcome"] == "stopped in step 1 of 20 at t = 0.512 s: fell (the trunk is below y_min)"
     assert list(rows.items())[2:4] == [("mean speed (whole run) [m/s]", "0.2001 (v_ref 0.2000)"),
                                        ("RMS height error (whole run) [mm]", "0.1235")]
     assert list(rows.items())[6:] == [
         ("controller", "mass_aware"), ("actual ZMP range [mm]", "-56.4 .. 84.4"),
         ("ZMP error max |zmp - delta| [mm]", "0.00123"), ("ZMP error RMS [mm]", "9.87e-05"),
-        ("event", "fell at t = 0.512 s"), ("wall time [ms]", "12.35")]
+        ("wall time [ms]", "12.35")]
     point = dict(law="velocity", final_x=0.123456789, final_vx=0.2, final_y=0.3, event="fell", wall_time=0.001)
-    rows = cli._summary_rows(SimpleNamespace(name="point_mass", summary=point), False)
-    assert list(rows.items()) == [("law", "velocity"), ("final x [m]", 0.123456789), ("final vx [m/s]", 0.2),
-                                  ("final y [m]", 0.3), ("event", "fell"), ("wall time [s]", 0.001)]
-    assert cli._summary_rows(SimpleNamespace(name="point_mass", summary=dict(point, event=None)), False)["event"] == "none"
+    stopped = SimpleNamespace(event=("not_finite", 1.5), options={"duration": 20.0}, columns={})
+    rows = cli._summary_rows(SimpleNamespace(name="point_mass", summary=point, **vars(stopped)), False)
+    assert list(rows.items()) == [("outcome", "stopped at t = 1.500 s: not_finite (a state or input is not finite)"),
+                                  ("law", "velocity"), ("final x [m]", 0.123456789), ("final vx [m/s]", 0.2),
+                                  ("final y [m]", 0.3), ("wall time [s]", 0.001)]
+    ran = SimpleNamespace(name="point_mass", summary=dict(point, event=None), **dict(vars(stopped), event=None))
+    assert cli._summary_rows(ran, False)["outcome"] == "ran the 20 s asked"
     assert cli._table({"a": 0.123456789, "longer label": "text", "n": 3}) == (
         "a             0.123457\nlonger label  text\nn             3")
 
@@ -360,7 +366,7 @@ def test_simulate_hands_the_rollout_its_options_and_draws_a_failed_walk_up_to_it
     assert drawn["path"].endswith(".png") and os.path.dirname(drawn["path"]) == str(tmp_path)
     assert r.event is not None and r.event[0] == "not_finite" and len(r.t) >= 1
     assert all(np.isfinite(v).all() for v in r.columns.values())
-    assert "event" in capsys.readouterr().out
+    assert "\noutcome" in (out := capsys.readouterr().out) and ": not_finite (a state or input is not finite)\n" in out
 
 
 def test_simulate_writes_every_sample_to_the_csv_and_draws_with_the_models_own_figure(tmp_path, monkeypatch):

@@ -34,7 +34,8 @@ def test_figure9_plots_the_record_against_its_references(short_walk):
     assert lines(middle)["y_ref"].get_ydata() == pytest.approx([o["y_ref"] * 1e3] * 2)
     np.testing.assert_allclose(lines(bottom)["delta"].get_xydata(), np.column_stack([r.t, r.delta * 1e3]))
     assert [ax.get_ylabel() for ax in fig.axes] == ["trunk x [m]", "trunk y [mm]", "delta [mm]"]
-    assert bottom.get_xlabel() == "t [s]" and fig._suptitle.get_text() == f"{r.name}: ZMP manipulation walk ({r.steps} steps)"
+    assert bottom.get_xlabel() == "t [s]"
+    assert fig._suptitle.get_text() == f"{r.name}: ZMP manipulation walk, {walk.outcome(r, explain=False)}"
     # the references dashed, y_ref in the second colour of the cycle (y the first)
     assert lines(top)["x_ref"].get_linestyle() == "--" and lines(middle)["y_ref"].get_linestyle() == "--"
     assert lines(middle)["y_ref"].get_color() == "C1"
@@ -277,8 +278,8 @@ def test_feasibility_map_orders_events_by_code_keeps_its_colours_under_any_style
 
 def test_zmp_figure_plots_the_actual_zmp_beside_delta_the_margin_dashed_and_titles_the_walk(monkeypatch):
     """A biped's figure: delta and the plant's ZMP in mm on the third axis, the margin's interval
-    dashed in grey (none without a margin), "ZMP [mm]", the title the model, controller, steps and
-    the event that ended the walk, if any."""
+    dashed in grey (none without a margin), "ZMP [mm]", the title the model, controller and the
+    outcome in words (walk.outcome: the steps asked walked, or the step and event that ended it)."""
     import matplotlib.pyplot as plt
 
     r = walk.simulate("articulated_biped", steps=2, margin=0.005)
@@ -293,13 +294,14 @@ def test_zmp_figure_plots_the_actual_zmp_beside_delta_the_margin_dashed_and_titl
     dashed = [line for line in bottom.get_lines() if line.get_linestyle() == "--"]
     assert [line.get_ydata()[0] for line in dashed] == pytest.approx([(o["heel"] + 0.005) * 1e3, (o["toe"] - 0.005) * 1e3])
     assert all(line.get_color() == "0.5" and line.get_linewidth() == 0.8 for line in dashed)
-    assert fig._suptitle.get_text() == f"articulated_biped, mass_aware controller: {r.steps} steps"
+    assert fig._suptitle.get_text() == "articulated_biped, mass_aware controller: walked the 2 steps asked"
     plt.close(fig)
     monkeypatch.setattr(r, "event", ("fell", 1.234), raising=False)
     monkeypatch.setitem(r.options, "margin", 0.0)
     fig = plots.zmp_figure(r)
     assert not [line for line in fig.axes[2].get_lines() if line.get_linestyle() == "--"]
-    assert fig._suptitle.get_text() == f"articulated_biped, mass_aware controller: {r.steps} steps, fell at 1.23 s"
+    # the step under way is one past the landings, at most the last asked
+    assert fig._suptitle.get_text() == "articulated_biped, mass_aware controller: stopped in step 2 of 2 at t = 1.234 s: fell"
     plt.close(fig)
 
 

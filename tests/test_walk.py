@@ -1,6 +1,7 @@
 """Closed-loop walking of both robots: the default walks, the physics of the samples, the printed
 law, every event, the compiled rollout against the Python reference, the CLI."""
 import csv
+import re
 import subprocess
 import sys
 
@@ -178,7 +179,7 @@ def test_cli_simulate_writes_table_csv_and_plot(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "zmpkit.runtime.cli", "simulate", "prismatic", "--steps", "4",
                            "--csv", str(csv_path), "--plot", str(png)], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
-    assert "steps walked" in proc.stdout and "event" in proc.stdout
+    assert re.search(r"\noutcome +walked the 4 steps asked\n", proc.stdout)
     with open(csv_path) as fh:
         header = next(csv.reader(fh))
     assert header == ["t", "x", "y", "vx", "vy", "foot", "delta", "u", "delta_saturated", "stepped", "tau", "f",

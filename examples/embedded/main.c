@@ -6,8 +6,8 @@
  * Runs MODEL's rollout at its default parameters and options (MODEL_defaults: the model's gait, as
  * `zmpkit simulate MODEL` uses them) for SECONDS of simulated time (the first argument, default 10)
  * and prints every sample as CSV on stdout, one column per record value under the rendered header
- * ZK_MODEL_REC_HEADER (t, trunk x, y, vx, vy, foot, delta, ..., the coordinates). The event that
- * ended the rollout goes to stderr. Every index comes from the rendered enums of MODEL_rollout.h
+ * ZK_MODEL_REC_HEADER (t, trunk x, y, vx, vy, foot, delta, ..., the coordinates). How the rollout
+ * ended goes to stderr in words ("ran the 10 s asked", "walked the steps asked", "stopped at t = ...: EVENT"). Every index comes from the rendered enums of MODEL_rollout.h
  * (derive/codegen/layouts.py), none is typed here.
  *
  * -DZK_FLOAT_INPUTS (in a double build) rounds the parameters and options to float before the run: the
@@ -73,8 +73,8 @@ int main(int argc, char** argv) {
   zk_real* rec;
   zk_index rows, n_out = 0, k;
   const size_t row_bytes = (size_t)ZK_ID(_REC_WIDTH) * sizeof(zk_real);
-  double seconds = 10.0;
-  int event, i;
+  double seconds = 10.0, t_end;
+  int event, i, done;
   if (argc > 2) {
     fprintf(stderr, ZK_PROG ": one argument, SECONDS, not %d (usage: " ZK_PROG " [SECONDS])\n", argc - 1);
     return 2;
@@ -108,9 +108,19 @@ int main(int argc, char** argv) {
     for (i = 0; i < ZK_ID(_REC_WIDTH); ++i) printf(i ? ",%.17g" : "%.17g", (double)row[i]);
     printf("\n");
   }
-  fprintf(stderr, ZK_STR(ZK_MODEL) ": %lld samples to t = %g s, event %s\n", n_out,
-          n_out ? (double)rec[(n_out - 1) * ZK_ID(_REC_WIDTH) + ZK_ID(_REC_T)] : 0.0, events[event]);
+  t_end = n_out ? (double)rec[(n_out - 1) * ZK_ID(_REC_WIDTH) + ZK_ID(_REC_T)] : 0.0;
   free(rec);
-  /* a walk still under way at the last sample ends in ZK_EVENT_TIMEOUT: that is the 10 s asked for */
-  return event == ZK_EVENT_NONE || event == ZK_EVENT_TIMEOUT ? 0 : 1;
+  /* the outcome in words, as runtime.walk.outcome says it: a walk still under way at the last sample
+   * ends in ZK_EVENT_TIMEOUT, and that is the SECONDS asked for, not a failure */
+  done = event == ZK_EVENT_NONE || event == ZK_EVENT_TIMEOUT;
+  if (done && n_out == rows)
+    fprintf(stderr, ZK_STR(ZK_MODEL) ": ran the %g s asked: %lld samples to t = %g s (event %s)\n", seconds,
+            (long long)n_out, t_end, events[event]);
+  else if (event == ZK_EVENT_NONE)
+    fprintf(stderr, ZK_STR(ZK_MODEL) ": walked the steps asked: %lld samples to t = %g s (event %s)\n",
+            (long long)n_out, t_end, events[event]);
+  else
+    fprintf(stderr, ZK_STR(ZK_MODEL) ": stopped at t = %g s: %s (%lld samples)\n", t_end, events[event],
+            (long long)n_out);
+  return done ? 0 : 1;
 }

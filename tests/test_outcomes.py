@@ -1,0 +1,74 @@
+"""Outcomes in words (issue 33): a run that did what was asked says so, one that ended early names
+its event (the manifest's name and words), its step and its time; the same sentence in the CLI's
+table for both engines and in the walk figures' titles."""
+import re
+
+import numpy as np
+import pytest
+
+from zmpkit import runtime
+from zmpkit.runtime import cli, walk
+
+
+def run(capsys, *argv):
+    assert cli.main(list(argv)) == 0
+    return capsys.readouterr().out
+
+
+def test_a_walk_that_walked_its_steps_says_so():
+    r = walk.simulate("articulated", steps=3)
+    assert r.event is None and walk.outcome(r) == "walked the 3 steps asked"
+    assert walk.outcome(walk.simulate("articulated", steps=1)) == "walked the 1 step asked"
+
+
+def test_a_point_mass_that_ran_its_duration_says_so():
+    r = walk.simulate("point_mass", duration=2.5)
+    assert r.event is None and walk.outcome(r) == "ran the 2.5 s asked"
+
+
+def test_a_walk_that_stopped_names_its_event_its_step_and_its_time():
+    """The massless law on the biped tips within a few steps: the step under way is one past the
+    landings so far; the event's words are the manifest's."""
+    r = walk.simulate("articulated_biped", controller="massless", steps=5)
+    assert r.event is not None and r.event[0] == "tip"
+    docs = {e["name"]: e["doc"] for e in runtime.manifest()["events"]}
+    assert walk.outcome(r) == (f"stopped in step {r.steps + 1} of 5 at t = {r.event[1]:.3f} s: tip ({docs['tip']})")
+    assert walk.outcome(r, explain=False) == f"stopped in step {r.steps + 1} of 5 at t = {r.event[1]:.3f} s: tip"
+
+
+@pytest.mark.parametrize("event", [e["name"] for e in runtime.manifest()["events"]][1:])
+def test_every_event_of_the_manifest_is_told_in_its_own_words(event):
+    doc = next(e["doc"] for e in runtime.manifest()["events"] if e["name"] == event)
+    stepped = np.array([False, True, False, True, False])  # two landings: the third step was under way
+    r = walk.Rollout("articulated", {"t": np.arange(5.0), "stepped": stepped}, (event, 4.0), {"steps": 6})
+    assert walk.outcome(r) == f"stopped in step 3 of 6 at t = 4.000 s: {event} ({doc})"
+
+
+def test_the_cli_table_says_the_outcome_in_words_not_event_none(capsys):
+    out = run(capsys, "simulate", "articulated", "--steps", "2")
+    assert re.search(r"\noutcome +walked the 2 steps asked\n", out)
+    assert "event" not in out and "steps walked" not in out
+    out = run(capsys, "simulate", "point_mass", "--duration", "3")
+    assert re.match(r"outcome +ran the 3 s asked\n", out)
+    out = run(capsys, "simulate", "articulated_biped", "--controller", "massless", "--steps", "5")
+    assert re.search(r"\noutcome +stopped in step \d of 5 at t = [\d.]+ s: tip \(the plant's actual ZMP", out)
+
+
+def test_the_massless_leg_in_mujoco_walked_its_one_single_support_phase(capsys):
+    pytest.importorskip("mujoco")
+    out = run(capsys, "simulate", "articulated", "--engine", "mujoco")
+    assert re.search(r"\noutcome +walked 1 single-support phase, as asked\n", out)
+    assert "steps walked" not in out and "none" not in out
+
+
+def test_the_walk_figures_title_tells_the_outcome():
+    pytest.importorskip("matplotlib")
+    from zmpkit.runtime import plots
+    r = walk.simulate("articulated_biped", controller="massless", steps=5)
+    fig = plots.zmp_figure(r)
+    assert fig._suptitle.get_text() == f"articulated_biped, massless controller: {walk.outcome(r, explain=False)}"
+    assert "1 steps" not in fig._suptitle.get_text()
+    r = walk.simulate("articulated", steps=2)
+    fig = plots.figure9(r)
+    assert fig._suptitle.get_text() == "articulated: ZMP manipulation walk, walked the 2 steps asked"
+    plots._plt().close("all")
