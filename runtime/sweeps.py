@@ -559,6 +559,22 @@ def _scalar(text):
     return text
 
 
+def text_table(table, head=5, tail=5):
+    """The table (DataFrame or dict of columns) as aligned text, a header row then one row per run;
+    more than ``head + tail`` runs show the first ``head`` and last ``tail``, the rows between
+    counted in one line (what ``zmpkit sweep`` prints without --csv)."""
+    keys = list(table)
+    columns = [np.asarray(table[key]).tolist() for key in keys]
+    n = len(columns[0]) if columns else 0
+    shown = list(range(n)) if n <= head + tail else [*range(head), None, *range(n - tail, n)]
+    cell = lambda v: f"{v:.4g}" if isinstance(v, float) else str(v)  # noqa: E731
+    rows = [keys] + [None if i is None else [cell(col[i]) for col in columns] for i in shown]
+    widths = [max(len(row[j]) for row in rows if row is not None) for j in range(len(keys))]
+    lines = [f"... {n - head - tail} more runs ..." if row is None else
+             "  ".join(v.rjust(w) for v, w in zip(row, widths)) for row in rows]
+    return "\n".join(lines + [f"({n} runs)"])
+
+
 def add_arguments(parser):
     """The ``zmpkit sweep`` arguments."""
     parser.add_argument("name", nargs="?", default="articulated", help="walking model (default articulated)")
@@ -611,6 +627,8 @@ def command(args):
     writes = []
     if args.csv:
         writes.append((args.csv, lambda path: write_csv(table, path)))
+    else:  # the table itself, or its first and last rows
+        print(text_table(table))
     if args.plot:
         from .sweep_plot import feasibility_map
         default = default_gait(args.name, swept[:2], **fixed)

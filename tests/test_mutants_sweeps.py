@@ -150,7 +150,8 @@ def test_the_command_hands_sweep_its_options_and_prints_what_ended_how(capsys, m
                      "--n-samples", "3", "--seed", "4", "--workers", "1", "--set", "steps=2"]) == 0
     assert calls == [("prismatic", {"grid": {"v_ref": [0.1, 0.2, 0.3]}, "samples": {"k_vx": ("uniform", 0.1, 0.2)},
                                     "n_samples": 3, "seed": 4, "workers": 1, "client": None, "steps": 2})]
-    found = re.fullmatch(r"3 runs of prismatic in ([0-9.]+) s \(([0-9]+) rollouts/s\); ended: fall 1, none 2\n",
+    found = re.fullmatch(r"3 runs of prismatic in ([0-9.]+) s \(([0-9]+) rollouts/s\); ended: fall 1, none 2\n"
+                         r"event  v_ref\n none    0.1\n fall    0.2\n none    0.3\n\(3 runs\)\n",  # no --csv: the table
                          capsys.readouterr().out)
     assert found
     wall, rate = float(found.group(1)), int(found.group(2))

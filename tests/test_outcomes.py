@@ -1,6 +1,7 @@
 """Outcomes in words (issue 33): a run that did what was asked says so, one that ended early names
 its event (the manifest's name and words), its step and its time; the same sentence in the CLI's
-table for both engines and in the walk figures' titles."""
+table for both engines and in the walk figures' titles. And `zmpkit sweep` without --csv prints
+its table."""
 import re
 
 import numpy as np
@@ -72,3 +73,21 @@ def test_the_walk_figures_title_tells_the_outcome():
     fig = plots.figure9(r)
     assert fig._suptitle.get_text() == "articulated: ZMP manipulation walk, walked the 2 steps asked"
     plots._plt().close("all")
+
+
+def test_sweep_without_csv_prints_its_first_and_last_rows_and_the_count(capsys):
+    out = run(capsys, "sweep", "articulated", "--sample", "v_ref=uniform:0.1:0.2", "--n-samples", "13",
+              "--set", "steps=2", "--workers", "1")
+    lines = out.splitlines()
+    assert lines[0].startswith("13 runs of articulated in ")
+    header = lines[1].split()
+    assert header[:2] == ["v_ref", "event"] and "steps" in header
+    assert len(lines) == 2 + 5 + 1 + 5 + 1
+    assert lines[7] == "... 3 more runs ..." and lines[-1] == "(13 runs)"
+    assert all(len(row.split()) == len(header) for row in lines[2:7] + lines[8:13])
+
+
+def test_text_table_shows_a_short_table_whole_and_aligned():
+    from zmpkit.runtime import sweeps
+    text = sweeps.text_table({"v_ref": [0.1, 0.25], "event": ["none", "fell"], "steps": [20, 3]})
+    assert text.splitlines() == ["v_ref  event  steps", "  0.1   none     20", " 0.25   fell      3", "(2 runs)"]
