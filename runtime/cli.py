@@ -17,10 +17,13 @@ def _cmd_derive(argv):
         return models()
     parser = _Parser(prog="zmpkit derive", description=DERIVE_TOOLS["derive"], allowed={"name": declared})
     parser.add_argument("name", help="a declared model (zmpkit.derive.models())")
-    parser.add_argument("--latex", action="store_true", help="print LaTeX instead of plain text")
+    parser.add_argument("--latex", action="store_true", help="print LaTeX instead of plain text (derivatives dotted)")
+    parser.add_argument("--only", metavar="RESULT", help="print only the result of this name: its title in lower case, "
+                        "without what is in parentheses or after '=', words joined by _ (feedback_law_delta); a "
+                        "beginning such as zmp prints each result whose name begins so; a wrong one lists them")
     args = parser.parse_args(argv)
     from zmpkit.derive import report
-    print(report.render(args.name, latex=args.latex))
+    print(report.render(args.name, latex=args.latex, only=args.only))
     return 0
 
 

@@ -84,10 +84,11 @@ def test_derive_help_names_the_command_what_it_does_and_its_argument(capsys):
         cli.main(["derive", "--help"])
     assert done.value.code == 0
     out = " ".join(capsys.readouterr().out.split())  # argparse wraps to the terminal's width
-    assert out.startswith("usage: zmpkit derive [-h] [--latex] name ")
+    assert out.startswith("usage: zmpkit derive [-h] [--latex] [--only RESULT] name ")
     assert f" {cli.DERIVE_TOOLS['derive']} " in out
     assert " name a declared model (zmpkit.derive.models()) " in out
     assert " --latex print LaTeX instead of plain text" in out
+    assert " --only RESULT print only the result of this name" in out
 
 
 def test_derive_latex_prints_latex(capsys):

@@ -1,7 +1,8 @@
 """Outcomes in words (issue 33): a run that did what was asked says so, one that ended early names
 its event (the manifest's name and words), its step and its time; the same sentence in the CLI's
-table for both engines and in the walk figures' titles. And `zmpkit sweep` without --csv prints
-its table."""
+table for both engines and in the walk figures' titles. And the CLI's other words: `zmpkit sweep`
+without --csv prints its table, `zmpkit derive --latex` dots derivatives and writes one result with
+--only."""
 import re
 
 import numpy as np
@@ -91,3 +92,26 @@ def test_text_table_shows_a_short_table_whole_and_aligned():
     from zmpkit.runtime import sweeps
     text = sweeps.text_table({"v_ref": [0.1, 0.25], "event": ["none", "fell"], "steps": [20, 3]})
     assert text.splitlines() == ["v_ref  event  steps", "  0.1   none     20", " 0.25   fell      3", "(2 runs)"]
+
+
+def test_derive_latex_writes_derivatives_as_dotted_symbols():
+    pytest.importorskip("sympy")
+    from zmpkit.derive import report
+    text = report.render("articulated", latex=True)
+    assert "\\dot{\\theta}_{1}" in text and "\\ddot{\\theta}_{2}" in text
+    assert not re.search(r"d+theta", text)
+    assert "\\ddot{x}" in report.render("point_mass", latex=True)
+    assert report.dotted_name("ddtheta1_est", {"theta1"}) == "thetaddot1_est"
+    assert report.dotted_name("xd", {"x"}) == "xdot" and report.dotted_name("delta", {"x"}) is None
+
+
+def test_derive_only_writes_one_result_and_a_wrong_name_lists_them(capsys):
+    pytest.importorskip("sympy")
+    out = run(capsys, "derive", "articulated", "--only", "zmp_of_the_torques")
+    assert out.startswith("[eq 21-22] ZMP of the torques:\n") and out.count("\n[") == 0
+    out = run(capsys, "derive", "articulated", "--only", "zmp")
+    assert re.findall(r"^\[[^\]]*\] (.*):$", out, re.M) == ["ZMP of the motion", "ZMP of the torques",
+                                                           "ZMP constraint a(q, delta) . tau = 0"]
+    assert cli.main(["derive", "articulated", "--only", "bogus"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--only 'bogus'" in err and "feedback_law_delta, feedback_law_u" in err
