@@ -202,9 +202,9 @@ def _default_text(value):
 def option_help(m, key):
     """The help of ``zmpkit simulate --KEY``, all read from the manifest ``m``: the option's doc, its
     unit and its default, the rollout's own or, where the rollout has none, each model's gait
-    ("articulated 0.15, prismatic 0.2, ..." when the models differ). A params option has no
-    default to show (its doc says what it overrides)."""
-    per_model = {}
+    ("articulated 0.15, prismatic 0.2, ..." when the models differ); a choice, every rollout's doc
+    of it. A params option has no default to show (its doc says what it overrides)."""
+    per_model, docs = {}, {}
     opt = None
     for name, entry in sorted(m["models"].items()):
         if not entry["rollout"]:
@@ -213,9 +213,11 @@ def option_help(m, key):
         if not found:
             continue
         opt = opt or found[0]
+        docs[found[0]["doc"]] = None
         default = found[0]["default"] if found[0]["default"] is not None else entry["gait"].get(key)
         per_model[name] = "none, give it" if default is None else _default_text(default)
-    text = opt["doc"] + (f" [{opt['unit']}]" if opt.get("unit") else "")
+    # a choice whose rollouts name different choices (law: the legs' and the point mass's) gives each doc
+    text = ("; ".join(docs) if opt["kind"] == "choice" else opt["doc"]) + (f" [{opt['unit']}]" if opt["unit"] else "")
     if opt["kind"] == "params" or not per_model:
         return text
     values = set(per_model.values())

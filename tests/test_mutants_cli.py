@@ -233,6 +233,8 @@ def test_a_rollout_options_flag_has_its_kinds_type_and_shows_its_unit_and_defaul
     assert actions["--y0"].help == "initial trunk y [m] (default: " + ", ".join(
         f"{name} {g['y0']:g}" if "y0" in g else f"{name} y_ref" for name, g in gait.items()) + ")"
     assert actions["--steps"].help == "steps to walk (default: 20)"
+    law = [o["doc"] for kind in ("leg", "point_mass") for o in m["rollouts"][kind]["options"] if o["name"] == "law"]
+    assert actions["--law"].help == f"{law[0]}; {law[1]} (default: articulated derived, point_mass velocity, prismatic derived)"
     assert actions["--step-trigger"].help.endswith(" [m] (default: 0.5 step_length)")
     assert actions["--q-guess"].help.endswith("(default: articulated 0.5 -0.5, articulated_biped 0.5 -0.5 -0.5 0.5, "
                                               "prismatic 0 0.36, prismatic_biped 0 0.36 0 0.3)")
