@@ -17,10 +17,13 @@ def _cmd_derive(argv):
         return models()
     parser = _Parser(prog="zmpkit derive", description=DERIVE_TOOLS["derive"], allowed={"name": declared})
     parser.add_argument("name", help="a declared model (zmpkit.derive.models())")
-    parser.add_argument("--latex", action="store_true", help="print LaTeX instead of plain text")
+    parser.add_argument("--latex", action="store_true", help="print LaTeX instead of plain text (derivatives dotted)")
+    parser.add_argument("--only", metavar="RESULT", help="print only the result of this name: its title in lower case, "
+                        "without what is in parentheses or after '=', words joined by _ (feedback_law_delta); a "
+                        "beginning such as zmp prints each result whose name begins so; a wrong one lists them")
     args = parser.parse_args(argv)
     from zmpkit.derive import report
-    print(report.render(args.name, latex=args.latex))
+    print(report.render(args.name, latex=args.latex, only=args.only))
     return 0
 
 
@@ -98,13 +101,15 @@ def _over(count, label):
 
 
 def _summary_rows(r, walking):
+    """The table of ``zmpkit simulate`` (both engines): the outcome in words (walk.outcome) first."""
+    from zmpkit.runtime import walk
     s = r.summary
     if not walking:
-        return {"law": s["law"], "final x [m]": s["final_x"], "final vx [m/s]": s["final_vx"],
-                "final y [m]": s["final_y"], "event": s["event"] or "none", "wall time [s]": s["wall_time"]}
+        return {"outcome": walk.outcome(r), "law": s["law"], "final x [m]": s["final_x"],
+                "final vx [m/s]": s["final_vx"], "final y [m]": s["final_y"], "wall time [s]": s["wall_time"]}
     return {
         "robot": r.name,
-        "steps walked": s["steps"],
+        "outcome": walk.outcome(r),
         f"mean speed ({_over(s['speed_steps'], 'last {} steps')}) [m/s]": f"{s['mean_speed']:.4f} (v_ref {s['v_ref']:.4f})",
         f"RMS height error ({_over(s['steps'], 'after step 1')}) [mm]": f"{s['rms_height_error'] * 1e3:.4f}",
         "ZMP range [mm]": f"{s['delta_min'] * 1e3:.1f} .. {s['delta_max'] * 1e3:.1f} "
@@ -115,7 +120,6 @@ def _summary_rows(r, walking):
             "actual ZMP range [mm]": f"{s['zmp_min'] * 1e3:.1f} .. {s['zmp_max'] * 1e3:.1f}",
             "ZMP error max |zmp - delta| [mm]": f"{s['zmp_error_max'] * 1e3:.3g}",
             "ZMP error RMS [mm]": f"{s['zmp_error_rms'] * 1e3:.3g}"}),
-        "event": s["event"] or "none",
         "wall time [ms]": f"{s['wall_time'] * 1e3:.2f}",
     }
 
@@ -167,16 +171,15 @@ def _simulate_arguments(p):
             _FLAGS[opt["name"]] = dict(opt)
     for key, opt in _FLAGS.items():
         flag = "--" + key.replace("_", "-")
-        doc = opt["doc"].replace("%", "%%")
+        doc = option_help(m, key).replace("%", "%%")
         if opt["kind"] == "params":
             p.add_argument(flag[:-1], dest=key, type=_param, action="append", metavar="NAME=VALUE", help=doc)
         elif opt["kind"] == "vector":
             p.add_argument(flag, dest=key, type=float, nargs="+", help=doc)
         elif opt["kind"] == "choice":
             p.add_argument(flag, dest=key, choices=list(dict.fromkeys(opt["choices"])), help=doc)
-        else:  # a doc that names its default (y0: y_ref) keeps it; the others point to the README's tables
-            p.add_argument(flag, dest=key, type=int if opt["kind"] == "count" else float,
-                           help=doc if "(default: " in doc else f"{doc} (default: the model's, see README)")
+        else:
+            p.add_argument(flag, dest=key, type=int if opt["kind"] == "count" else float, help=doc)
     p.add_argument("--engine", choices=("compiled", "mujoco"), default="compiled",
                    help="compiled: zmpkit's own rollout; mujoco: the compiled controller against MuJoCo's contact "
                         "(a biped walks its steps, a massless leg one single-support phase; needs the mujoco extra)")
@@ -184,6 +187,42 @@ def _simulate_arguments(p):
     p.add_argument("--plot", help="write the Figure 9 analog to this PNG file (walking models)")
     p.add_argument("--animate", help="write a stick-figure animation to this GIF file (walking models)")
     p.set_defaults(run=_cmd_simulate)
+
+
+def _default_text(value):
+    """A manifest default as the help shows it: a number by %g, a vector its numbers, [option,
+    factor] that option (times the factor)."""
+    if isinstance(value, list) and len(value) == 2 and isinstance(value[0], str):
+        return value[0] if value[1] == 1 else f"{value[1]:g} {value[0]}"
+    if isinstance(value, list):
+        return " ".join(f"{v:g}" for v in value)
+    return f"{value:g}" if isinstance(value, (int, float)) else str(value)
+
+
+def option_help(m, key):
+    """The help of ``zmpkit simulate --KEY``, all read from the manifest ``m``: the option's doc, its
+    unit and its default, the rollout's own or, where the rollout has none, each model's gait
+    ("articulated 0.15, prismatic 0.2, ..." when the models differ); a choice, every rollout's doc
+    of it. A params option has no default to show (its doc says what it overrides)."""
+    per_model, docs = {}, {}
+    opt = None
+    for name, entry in sorted(m["models"].items()):
+        if not entry["rollout"]:
+            continue
+        found = [o for o in m["rollouts"][entry["rollout"]["kind"]]["options"] if o["name"] == key and o["flag"]]
+        if not found:
+            continue
+        opt = opt or found[0]
+        docs[found[0]["doc"]] = None
+        default = found[0]["default"] if found[0]["default"] is not None else entry["gait"].get(key)
+        per_model[name] = "none, give it" if default is None else _default_text(default)
+    # a choice whose rollouts name different choices (law: the legs' and the point mass's) gives each doc
+    text = ("; ".join(docs) if opt["kind"] == "choice" else opt["doc"]) + (f" [{opt['unit']}]" if opt["unit"] else "")
+    if opt["kind"] == "params" or not per_model:
+        return text
+    values = set(per_model.values())
+    shown = values.pop() if len(values) == 1 else ", ".join(f"{n} {v}" for n, v in per_model.items())
+    return f"{text} (default: {shown})"
 
 
 def _param(text):

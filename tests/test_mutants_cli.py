@@ -84,10 +84,11 @@ def test_derive_help_names_the_command_what_it_does_and_its_argument(capsys):
         cli.main(["derive", "--help"])
     assert done.value.code == 0
     out = " ".join(capsys.readouterr().out.split())  # argparse wraps to the terminal's width
-    assert out.startswith("usage: zmpkit derive [-h] [--latex] name ")
+    assert out.startswith("usage: zmpkit derive [-h] [--latex] [--only RESULT] name ")
     assert f" {cli.DERIVE_TOOLS['derive']} " in out
     assert " name a declared model (zmpkit.derive.models()) " in out
     assert " --latex print LaTeX instead of plain text" in out
+    assert " --only RESULT print only the result of this name" in out
 
 
 def test_derive_latex_prints_latex(capsys):
@@ -205,25 +206,38 @@ def test_the_commands_and_their_own_options_say_what_they_do():
     assert commands["export-mjcf"].get_default("run") is cli._cmd_export
 
 
-def test_a_rollout_options_flag_has_its_kinds_type_and_says_where_its_default_is():
+def test_a_rollout_options_flag_has_its_kinds_type_and_shows_its_unit_and_default():
     """A count is an int, a real a float, a vector one float or more, a choice its choices once each
-    (an option of several rollouts: their choices together); a scalar's help points to the README's
-    defaults unless its doc names its default (y0: y_ref), a vector's and a choice's are their doc."""
+    (an option of several rollouts: their choices together); every help is the doc, the unit and
+    the default, all the manifest's (a params option: its doc alone)."""
     _, actions = simulate_flags()
+    m = runtime.manifest()
     for flag, opt in flagged_options().items():
-        a, doc = actions[flag], opt["doc"].replace("%", "%%")
+        a, doc = actions[flag], cli.option_help(m, opt["name"]).replace("%", "%%")
         kind = opt["kind"]
+        assert a.help == doc and "see README" not in doc, flag
+        assert a.help.startswith(opt["doc"].replace("%", "%%") + (f" [{opt['unit']}]" if opt["unit"] else "")), flag
         if kind in ("count", "real"):
             assert a.type is (int if kind == "count" else float) and a.nargs is None, flag
-            assert a.help == (doc if "(default: " in doc else f"{doc} (default: the model's, see README)"), flag
         elif kind == "vector":
-            assert (a.type, a.nargs, a.help) == (float, "+", doc), flag
+            assert (a.type, a.nargs) == (float, "+"), flag
         elif kind == "choice":
-            assert a.choices == list(dict.fromkeys(a.choices)) and a.help == doc and a.type is None, flag
+            assert a.choices == list(dict.fromkeys(a.choices)) and a.type is None, flag
         else:
-            assert kind == "params" and isinstance(a, argparse._AppendAction) and a.help == doc, flag
-    assert actions["--y0"].help == "initial trunk y [m] (default: y_ref)"
-    assert actions["--steps"].help == "steps to walk (default: the model's, see README)"
+            assert kind == "params" and isinstance(a, argparse._AppendAction) and a.help == opt["doc"], flag
+        if kind != "params":
+            assert "(default: " in a.help, flag
+    gait = {name: e["gait"] for name, e in sorted(m["models"].items()) if e["rollout"]}
+    assert actions["--v-ref"].help == "reference speed [m/s] (default: " + ", ".join(
+        f"{name} {g['v_ref']:g}" for name, g in gait.items()) + ")"
+    assert actions["--y0"].help == "initial trunk y [m] (default: " + ", ".join(
+        f"{name} {g['y0']:g}" if "y0" in g else f"{name} y_ref" for name, g in gait.items()) + ")"
+    assert actions["--steps"].help == "steps to walk (default: 20)"
+    law = [o["doc"] for kind in ("leg", "point_mass") for o in m["rollouts"][kind]["options"] if o["name"] == "law"]
+    assert actions["--law"].help == f"{law[0]}; {law[1]} (default: articulated derived, point_mass velocity, prismatic derived)"
+    assert actions["--step-trigger"].help.endswith(" [m] (default: 0.5 step_length)")
+    assert actions["--q-guess"].help.endswith("(default: articulated 0.5 -0.5, articulated_biped 0.5 -0.5 -0.5 0.5, "
+                                              "prismatic 0 0.36, prismatic_biped 0 0.36 0 0.3)")
     law = {c for t in runtime.manifest()["rollouts"].values() for o in t["options"] if o["name"] == "law"
            for c in o["choices"]}
     assert set(actions["--law"].choices) == law and len(actions["--law"].choices) == len(law)
@@ -242,13 +256,13 @@ def test_an_option_without_a_flag_or_computed_is_no_flag_and_a_percent_in_a_doc_
             if opt["computed"]:
                 opt["flag"] = True
             if opt["name"] == "dt":
-                opt["doc"] = "time step [s], 1% of a step"
+                opt["doc"] = "time step, 1% of a step"
     monkeypatch.setattr(runtime, "manifest", lambda: m)
     monkeypatch.setattr(cli, "_FLAGS", {})
     simulate, flags = simulate_flags()
     assert "--k-px" not in flags and "--k-py" in flags
     assert not {"--q0", "--dq0", "--p-ctl", "--state0"} & set(flags)
-    assert flags["--dt"].help == "time step [s], 1%% of a step (default: the model's, see README)"
+    assert flags["--dt"].help == "time step, 1%% of a step [s] (default: 0.001)"
     assert "1% of a step" in " ".join(simulate.format_help().split())
 
 
@@ -284,27 +298,33 @@ def test_the_summary_rows_are_the_summarys_figures_in_their_units_and_order():
     walk_summary = dict(steps=12, mean_speed=0.2001234, speed_steps=10, v_ref=0.2, rms_height_error=1.23456e-4,
                         delta_min=-0.0554, delta_max=0.0854, heel=-0.0654, toe=0.0954, time_saturated=0.01234,
                         event=None, wall_time=0.0123456)
-    rows = cli._summary_rows(SimpleNamespace(name="articulated", summary=walk_summary), True)
+    ran = SimpleNamespace(event=None, options={"steps": 12}, columns={"stepped": None}, steps=12)
+    rows = cli._summary_rows(SimpleNamespace(name="articulated", summary=walk_summary, **vars(ran)), True)
     assert list(rows.items()) == [
-        ("robot", "articulated"), ("steps walked", 12),
+        ("robot", "articulated"), ("outcome", "walked the 12 steps asked"),
         ("mean speed (last 10 steps) [m/s]", "0.2001 (v_ref 0.2000)"),
         ("RMS height error (after step 1) [mm]", "0.1235"),
         ("ZMP range [mm]", "-55.4 .. 85.4 (sole -65.4 .. 95.4)"), ("time saturated", "1.2 %"),
-        ("event", "none"), ("wall time [ms]", "12.35")]
+        ("wall time [ms]", "12.35")]
     biped = dict(walk_summary, steps=0, speed_steps=0, event="fell at t = 0.512 s", controller="mass_aware",
                  zmp_min=-0.0564, zmp_max=0.0844, zmp_error_max=1.23456e-6, zmp_error_rms=9.87e-8)
-    rows = cli._summary_rows(SimpleNamespace(name="articulated_biped", summary=biped), True)
+    fell = SimpleNamespace(event=("fell", 0.512), options={"steps": 20}, columns={"stepped": None}, steps=0)
+    rows = cli._summary_rows(SimpleNamespace(name="articulated_biped", summary=biped, **vars(fell)), True)
+    assert rows["outcome"] == "stopped in step 1 of 20 at t = 0.512 s: fell (the trunk is below y_min)"
     assert list(rows.items())[2:4] == [("mean speed (whole run) [m/s]", "0.2001 (v_ref 0.2000)"),
                                        ("RMS height error (whole run) [mm]", "0.1235")]
     assert list(rows.items())[6:] == [
         ("controller", "mass_aware"), ("actual ZMP range [mm]", "-56.4 .. 84.4"),
         ("ZMP error max |zmp - delta| [mm]", "0.00123"), ("ZMP error RMS [mm]", "9.87e-05"),
-        ("event", "fell at t = 0.512 s"), ("wall time [ms]", "12.35")]
+        ("wall time [ms]", "12.35")]
     point = dict(law="velocity", final_x=0.123456789, final_vx=0.2, final_y=0.3, event="fell", wall_time=0.001)
-    rows = cli._summary_rows(SimpleNamespace(name="point_mass", summary=point), False)
-    assert list(rows.items()) == [("law", "velocity"), ("final x [m]", 0.123456789), ("final vx [m/s]", 0.2),
-                                  ("final y [m]", 0.3), ("event", "fell"), ("wall time [s]", 0.001)]
-    assert cli._summary_rows(SimpleNamespace(name="point_mass", summary=dict(point, event=None)), False)["event"] == "none"
+    stopped = SimpleNamespace(event=("not_finite", 1.5), options={"duration": 20.0}, columns={})
+    rows = cli._summary_rows(SimpleNamespace(name="point_mass", summary=point, **vars(stopped)), False)
+    assert list(rows.items()) == [("outcome", "stopped at t = 1.500 s: not_finite (a state or input is not finite)"),
+                                  ("law", "velocity"), ("final x [m]", 0.123456789), ("final vx [m/s]", 0.2),
+                                  ("final y [m]", 0.3), ("wall time [s]", 0.001)]
+    ran = SimpleNamespace(name="point_mass", summary=dict(point, event=None), **dict(vars(stopped), event=None))
+    assert cli._summary_rows(ran, False)["outcome"] == "ran the 20 s asked"
     assert cli._table({"a": 0.123456789, "longer label": "text", "n": 3}) == (
         "a             0.123457\nlonger label  text\nn             3")
 
@@ -349,7 +369,7 @@ def test_simulate_hands_the_rollout_its_options_and_draws_a_failed_walk_up_to_it
     assert drawn["path"].endswith(".png") and os.path.dirname(drawn["path"]) == str(tmp_path)
     assert r.event is not None and r.event[0] == "not_finite" and len(r.t) >= 1
     assert all(np.isfinite(v).all() for v in r.columns.values())
-    assert "event" in capsys.readouterr().out
+    assert "\noutcome" in (out := capsys.readouterr().out) and ": not_finite (a state or input is not finite)\n" in out
 
 
 def test_simulate_writes_every_sample_to_the_csv_and_draws_with_the_models_own_figure(tmp_path, monkeypatch):
