@@ -169,9 +169,31 @@ def _per_joint(name, value, joints):
     return None if value is None else checks.vector(name, value, len(joints), low=0.0)
 
 
+def start_state(name, plant, opts):
+    """The MuJoCo driver's initial (q, dq) of ``name`` (``plant``: the bound model) at the walk
+    options ``opts`` (walk.walk_options): a leg's stance is :func:`zmpkit.runtime.walk.initial_state`'s,
+    a biped's single support begins with the trunk at (x0, y0) moving at (vx0, vy0) and the swing foot
+    at rest on the ground a step behind (:meth:`_Chains.support`). The start of both loops and the
+    export's keyframe (:func:`model`); an unreachable start is a ValueError naming the options."""
+    entry, table = walk._kind(name)
+    if entry["rollout"]["kind"] == "leg":
+        return walk.initial_state(plant, opts, table["constants"])
+    found = _Chains(plant, table["constants"]).support([opts["x0"], opts["y0"]], [opts["vx0"], opts["vy0"]],
+                                                       -opts["step_length"], opts["q_guess"])
+    if found is None:
+        raise ValueError(f"options 'x0', 'y0', 'q_guess': unreachable: no posture from q_guess {tuple(opts['q_guess'])} "
+                         f"puts the trunk at ({opts['x0']}, {opts['y0']}) with the swing foot a step behind")
+    return found
+
+
+def _walks(entry):
+    """The model has a MuJoCo closed loop (:func:`simulate`), hence a declared start."""
+    return entry["rollout"] is not None and entry["rollout"]["kind"] in ("leg", "biped")
+
+
 def model(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, timestep=TIMESTEP,
           solref=CONTACT["solref"], solimp=CONTACT["solimp"], noslip_iterations=CONTACT["noslip_iterations"],
-          friction=CONTACT["friction"], damping=None, frictionloss=None, **params):
+          friction=CONTACT["friction"], damping=None, frictionloss=None, stance=None, **params):
     """The MJCF text of model ``name`` with its parameters (any overridden by name, as
     :func:`zmpkit.runtime.load`), deterministic. See the module's docstring for what it holds.
     ``damping`` and ``frictionloss`` (one number >= 0 per derived joint, or one for all: MuJoCo's
@@ -179,7 +201,12 @@ def model(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, timestep
     where the declaration has none (default FOOT_MASS); a biped that declares its foot (a body
     centred at the swing foot) has both feet of its mass (they swap roles at every landing),
     centred at the ankle. Every option is checked first (runtime.options; the contact's against
-    MuJoCo's ranges, :func:`_contact`): a value out of range is a ValueError naming it."""
+    MuJoCo's ranges, :func:`_contact`): a value out of range is a ValueError naming it.
+
+    A walking model's MJCF holds the keyframe ``stance``: ``stance`` = (q, dq) as MuJoCo's state
+    (:func:`set_state`), by default the driver's start at the rollout's default options
+    (:func:`start_state`); so MuJoCo's viewer (or mj_resetDataKeyframe) begins where the walk does, not
+    straight up at qpos = 0."""
     entry = _entry(name)
     heel, toe = _sole(entry, heel, toe)
     chain = entry["mjcf"]
@@ -195,6 +222,17 @@ def model(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, timestep
                        ("timestep", timestep)):
         checks.number(key, value, 0.0, 1.0, True)
     leg = load(name, **params)
+    if stance is None and _walks(entry):
+        try:
+            stance = start_state(name, leg, walk.walk_options(name, params=params))
+        except ValueError as error:
+            raise ValueError(f"model {name!r}: no keyframe at the walk's default start ({error}): give stance=(q, dq)") \
+                from None
+    if stance is not None:
+        n = len(entry["coordinates"])
+        if isinstance(stance, (str, bytes, dict)) or not hasattr(stance, "__len__") or len(stance) != 2:
+            raise ValueError(f"option 'stance' must be (q, dq), {n} real numbers each, got {stance!r}")
+        stance = (np.array(checks.vector("stance q", stance[0], n)), np.array(checks.vector("stance dq", stance[1], n)))
     angle, length, mass, inertia, offset, tilt, ankle_height, gravity = (
         np.atleast_1d(v) for v in leg.mjcf_geometry())
     h = float(ankle_height[0])
@@ -276,8 +314,20 @@ def model(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, timestep
                        f'solref="{_f(*solref)}" solimp="{_f(*solimp)}"/>\n' for c in chain["couplings"])
     tail = "    </body>\n  </worldbody>\n" + (f"  <equality>\n{equality}  </equality>\n" if equality else "") + \
         "  <actuator>\n" + "".join(
-        f'    <motor name="{j}" joint="{j}"/>\n' for j in actuated) + "  </actuator>\n</mujoco>\n"
-    return head + "\n".join(lines) + "\n" + tail
+        f'    <motor name="{j}" joint="{j}"/>\n' for j in actuated) + "  </actuator>\n"
+    text = head + "\n".join(lines) + "\n" + tail
+    return text + ("" if stance is None else _keyframe(text, leg, *stance)) + "</mujoco>\n"
+
+
+def _keyframe(text, leg, q, dq):
+    """The <keyframe> of MuJoCo's state at zmpkit's (q, dq) (:func:`set_state`) in the MJCF ``text``
+    (without its closing tag): the key ``stance``."""
+    mujoco = _mujoco()
+    mj = mujoco.MjModel.from_xml_string(text + "</mujoco>\n")
+    data = mujoco.MjData(mj)
+    set_state(mj, data, leg, q, dq)
+    return (f'  <keyframe>\n    <key name="stance" qpos="{_f(*data.qpos)}" qvel="{_f(*data.qvel)}"/>\n'
+            "  </keyframe>\n")
 
 
 def compile_model(name, **options):
@@ -520,11 +570,11 @@ def single_support(name, entry, warned, controller="massless", **options):
     heel, toe = opts["heel"] + margin, opts["toe"] - margin
     if not heel < toe:
         raise ValueError(f"option 'margin' ({margin}) leaves no sole between heel and toe")
-    mj = mujoco.MjModel.from_xml_string(model(name, heel=opts["heel"], toe=opts["toe"], timestep=opts["dt"],
-                                              **export, **opts["params"]))
-    data = mujoco.MjData(mj)
     leg = load(name, **opts["params"])
-    q, dq = walk.initial_state(leg, opts, table["constants"])
+    q, dq = start_state(name, leg, opts)
+    mj = mujoco.MjModel.from_xml_string(model(name, heel=opts["heel"], toe=opts["toe"], timestep=opts["dt"],
+                                              stance=(q, dq), **export, **opts["params"]))
+    data = mujoco.MjData(mj)
     set_state(mj, data, leg, q, dq)
     n = len(q)
     printed = opts["law"] == "printed"
@@ -723,19 +773,14 @@ def walk_biped(name, entry, warned, **options):
     mujoco = _mujoco()
     n = len(entry["coordinates"])
     friction = export.pop("friction", opts["mu"])  # the ground's: the controller's mu unless given
-    mj = mujoco.MjModel.from_xml_string(model(
-        name, heel=opts["heel"], toe=opts["toe"], timestep=opts["dt"] / substeps, friction=friction, damping=opts["viscous"],
-        frictionloss=opts["coulomb"], **export, **opts["params"]))
-    data = mujoco.MjData(mj)
     plant = load(name, **opts["params"])
     controller = Controller(name, **opts)
     chains = _Chains(plant, constants)
-    start = chains.support([opts["x0"], opts["y0"]], [opts["vx0"], opts["vy0"]], -opts["step_length"],
-                           opts["q_guess"])
-    if start is None:
-        raise ValueError(f"options 'x0', 'y0', 'q_guess': unreachable: no posture from q_guess {tuple(opts['q_guess'])} "
-                         f"puts the trunk at ({opts['x0']}, {opts['y0']}) with the swing foot a step behind")
-    q, dq = start
+    q, dq = start_state(name, plant, opts)
+    mj = mujoco.MjModel.from_xml_string(model(
+        name, heel=opts["heel"], toe=opts["toe"], timestep=opts["dt"] / substeps, friction=friction, damping=opts["viscous"],
+        frictionloss=opts["coulomb"], stance=(q, dq), **export, **opts["params"]))
+    data = mujoco.MjData(mj)
     set_state(mj, data, plant, q, dq)
     first = controller(q, dq, 0.0)  # the torques MuJoCo settles under; the walk's first sample begins afresh
     if first[0] is not None:

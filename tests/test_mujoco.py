@@ -361,11 +361,14 @@ def test_the_walk_exports_the_sole_it_is_given(monkeypatch, name):
 def test_the_biped_walk_hands_mujoco_its_plant_options_and_the_plant_its_parameters(monkeypatch):
     """walk_biped's MJCF has the timestep dt / substeps, the contact's friction mu, the joints' viscous
     and Coulomb friction and the overridden parameters; the plant model it maps torques with has the
-    same parameters (and the export's own load too)."""
+    same parameters (and the export's own load too); its keyframe is the walk's start (the first
+    sample's joints: settling moves only the foot)."""
     seen, loads = _calls(monkeypatch, "model"), _calls(monkeypatch, "load")
     viscous, coulomb = [0.01, 0.02, 0.03, 0.04], [1e-3, 2e-3, 3e-3, 4e-3]
-    zm.simulate("articulated_biped", substeps=2, dt=6e-4, steps=1, mu=0.9, viscous=viscous, coulomb=coulomb,
-                params={"m_link": 0.2})
+    r = zm.simulate("articulated_biped", substeps=2, dt=6e-4, steps=1, mu=0.9, viscous=viscous, coulomb=coulomb,
+                    params={"m_link": 0.2})
+    q, dq = seen[0].pop("stance")
+    assert np.abs(q - r.q[0]).max() < 1e-12 and np.abs(dq - r.dq[0]).max() < 1e-12
     assert seen == [dict(heel=-0.03, toe=0.05, timestep=3e-4, friction=0.9, damping=viscous, frictionloss=coulomb,
                          m_link=0.2)]
     assert loads == [{"m_link": 0.2}] * 2
@@ -576,9 +579,12 @@ def test_the_biped_walk_ends_where_the_state_or_the_controller_fails(monkeypatch
 
 def test_the_leg_loop_hands_mujoco_its_timestep_and_parameters(monkeypatch):
     """single_support's MJCF has the timestep dt, the overridden parameters and the export's own
-    options (link_mass, friction), and its leg model the same parameters."""
+    options (link_mass, friction), and its leg model the same parameters; its keyframe is the walk's
+    start (the first sample's joints: settling moves only the foot)."""
     seen, loads = _calls(monkeypatch, "model"), _calls(monkeypatch, "load")
-    zm.simulate("articulated", dt=5e-4, params={"m": 2.0}, link_mass=0.002, friction=0.9)
+    r = zm.simulate("articulated", dt=5e-4, params={"m": 2.0}, link_mass=0.002, friction=0.9)
+    q, dq = seen[0].pop("stance")
+    assert np.abs(q - r.q[0]).max() < 1e-12 and np.abs(dq - r.dq[0]).max() < 1e-12
     assert seen == [dict(heel=-0.03, toe=0.05, timestep=5e-4, link_mass=0.002, friction=0.9, m=2.0)]
     assert loads == [{"m": 2.0}] * 2
 

@@ -581,14 +581,32 @@ def test_a_biped_that_declares_its_feet_refuses_foot_mass():
                                 "model: set that")
 
 
-def _declared(monkeypatch, name, change_chain, change_geometry):
+class _Geometry:
+    """The bound model ``leg`` with its mjcf_geometry replaced by ``values`` (the rest, its joint map and
+    kinematics for the keyframe's stance, its own)."""
+
+    def __init__(self, leg, values):
+        self._leg, self._values = leg, values
+
+    def mjcf_geometry(self):
+        return self._values
+
+    def __getattr__(self, key):
+        return getattr(self._leg, key)
+
+
+def _declared(monkeypatch, name, change_chain, change_geometry, walks=True):
     """model(name)'s inputs changed as a declaration could have them: its manifest chain
-    (``change_chain(chain)``, in place) and its mjcf_geometry (``change_geometry(values)``)."""
+    (``change_chain(chain)``, in place) and its mjcf_geometry (``change_geometry(values)``);
+    ``walks=False``: a declaration without a walking rollout, hence without a keyframe."""
     entry = copy.deepcopy(zm._entry(name))
     change_chain(entry["mjcf"])
-    values = change_geometry([np.atleast_1d(v).copy() for v in runtime.load(name).mjcf_geometry()])
+    if not walks:
+        entry["rollout"] = None
+    leg = runtime.load(name)
+    values = change_geometry([np.atleast_1d(v).copy() for v in leg.mjcf_geometry()])
     monkeypatch.setattr(zm, "_entry", lambda _: entry)
-    monkeypatch.setattr(zm, "load", lambda *_, **__: SimpleNamespace(mjcf_geometry=lambda: values))
+    monkeypatch.setattr(zm, "load", lambda *_, **__: _Geometry(leg, values))
 
 
 @pytest.mark.parametrize("name, turns", [("articulated_biped", [0.0, 0.3, 0.0, -0.1]), ("prismatic_biped", [0.2, 0.0])])
@@ -624,18 +642,20 @@ def test_the_export_does_not_depend_on_where_the_foot_is_declared(monkeypatch):
 def test_a_segment_without_a_hinge_carries_its_bodies_without_a_joint(monkeypatch):
     """The articulated leg as if its first segment were rigid on the foot and the trunk fixed in it
     (frame 0, no joint there): link0 gets the trunk's inertia and no joint, MuJoCo welds it to the
-    foot; a massless body there weighs nothing (it does not move, so MuJoCo takes it)."""
+    foot; a massless body there weighs nothing (it does not move, so MuJoCo takes it). (Declared
+    without a walking rollout: one joint for two coordinates has no stance to key.)"""
     def chain(c):
         c["segments"][0]["hinge"], c["joints"], c["bodies"][0]["frame"] = False, ["hinge1"], 0
 
-    _declared(monkeypatch, "articulated", chain, lambda v: v)
+    _declared(monkeypatch, "articulated", chain, lambda v: v, walks=False)
     mj = mujoco.MjModel.from_xml_string(zm.model("articulated"))
     link0 = mj.body("link0")
+    assert mj.nkey == 0  # declared without a walking rollout: no start, no keyframe
     assert link0.jntnum[0] == 0 and link0.mass[0] == 1.54 and mj.body_ipos[link0.id].tolist() == [0.0, 0.0, 0.138]
     assert mj.body("link1").mass[0] == zm.LINK_MASS and mj.nu == 1
-    _declared(monkeypatch, "articulated", chain, lambda v: [*v[:2], 0.25 * v[2], *v[3:]])  # under 1 kg too
+    _declared(monkeypatch, "articulated", chain, lambda v: [*v[:2], 0.25 * v[2], *v[3:]], walks=False)  # under 1 kg too
     assert mujoco.MjModel.from_xml_string(zm.model("articulated")).body("link0").mass[0] == 0.385
-    _declared(monkeypatch, "articulated", chain, lambda v: [*v[:2], 0 * v[2], *v[3:]])
+    _declared(monkeypatch, "articulated", chain, lambda v: [*v[:2], 0 * v[2], *v[3:]], walks=False)
     assert mujoco.MjModel.from_xml_string(zm.model("articulated")).body("link0").mass[0] == 0.0
 
 
