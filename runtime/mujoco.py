@@ -191,6 +191,34 @@ def _walks(entry):
     return entry["rollout"] is not None and entry["rollout"]["kind"] in ("leg", "biped")
 
 
+def _ranges(leg, joints, q):
+    """Per derived joint its (low, high) from the declared coordinate limits (``leg.limits``, the
+    manifest's ``coordinates``), or None. MuJoCo limits a joint, not zmpkit's coordinates: a joint
+    value affine in the coordinates (derive/chain.py: a relative angle, or a length minus its value
+    at q = 0, so a telescopic leg's slide is its length coordinate in metres) ranges over the image
+    of the limits' box, between its values at the box's corners (the coordinates it moves with at
+    their limits, from ``q``); a joint moving with an unlimited coordinate, or not affine (its row of
+    the Jacobian not the same at every corner), has none."""
+    n = len(q)
+    limits = np.array(list(leg.limits.values()), float)
+    J = leg.joint_jacobian(q).reshape(n, n)
+    out = []
+    for k, _ in enumerate(joints):
+        used = np.flatnonzero(J[k])
+        if not used.size or not np.all(np.isfinite(limits[used])):
+            out.append(None)
+            continue
+        corners = [q.copy() for _ in range(2 ** len(used))]
+        for c, corner in enumerate(corners):
+            corner[used] = [limits[i][(c >> b) & 1] for b, i in enumerate(used)]
+        if any(np.abs(leg.joint_jacobian(c).reshape(n, n)[k] - J[k]).max() > 1e-12 for c in corners):
+            out.append(None)
+            continue
+        values = [float(leg.joint_map(c)[k]) for c in corners]
+        out.append((min(values), max(values)))
+    return out
+
+
 def model(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, timestep=TIMESTEP,
           solref=CONTACT["solref"], solimp=CONTACT["solimp"], noslip_iterations=CONTACT["noslip_iterations"],
           friction=CONTACT["friction"], damping=None, frictionloss=None, stance=None, **params):
@@ -206,7 +234,8 @@ def model(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, timestep
     A walking model's MJCF holds the keyframe ``stance``: ``stance`` = (q, dq) as MuJoCo's state
     (:func:`set_state`), by default the driver's start at the rollout's default options
     (:func:`start_state`); so MuJoCo's viewer (or mj_resetDataKeyframe) begins where the walk does, not
-    straight up at qpos = 0."""
+    straight up at qpos = 0. Joints get MuJoCo's limits (range, as stiff as the contact) from the
+    declared coordinate limits (:func:`_ranges`)."""
     entry = _entry(name)
     heel, toe = _sole(entry, heel, toe)
     chain = entry["mjcf"]
@@ -233,6 +262,7 @@ def model(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, timestep
         if isinstance(stance, (str, bytes, dict)) or not hasattr(stance, "__len__") or len(stance) != 2:
             raise ValueError(f"option 'stance' must be (q, dq), {n} real numbers each, got {stance!r}")
         stance = (np.array(checks.vector("stance q", stance[0], n)), np.array(checks.vector("stance dq", stance[1], n)))
+    ranges = _ranges(leg, chain["joints"], np.zeros(len(entry["coordinates"])) if stance is None else stance[0])
     angle, length, mass, inertia, offset, tilt, ankle_height, gravity = (
         np.atleast_1d(v) for v in leg.mjcf_geometry())
     h = float(ankle_height[0])
@@ -260,6 +290,9 @@ def model(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, timestep
             k = chain["joints"].index(jname)
             loss = "".join(f' {key}="{_f(v[k])}"' for key, v in (("damping", damping), ("frictionloss", frictionloss))
                            if v is not None and v[k] != 0)
+            if ranges[k] is not None:  # the joint's limit as stiff as the contact: the declared range holds
+                loss += (f' limited="true" range="{_f(*ranges[k])}" solreflimit="{_f(*solref)}" '
+                         f'solimplimit="{_f(*solimp)}"')
             lines.append(f'{pad}  <joint name="{jname}" type="{kind}" axis="{axis}"{loss}/>')
             lines.append(f"{pad}  {_inertial(frames.get(frame, []), link_mass)}")
         elif any(p[0] > 0 for p in frames.get(frame, [])):  # welded to its parent: massless, it needs none
