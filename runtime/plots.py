@@ -1,10 +1,17 @@
 """The paper's figures from simulation results (matplotlib, imported only when plotting).
 
 No backend is forced: in Jupyter the figures show inline, and headless (no display) matplotlib
-picks its file backend by itself; with a ``path`` the figure is written and closed."""
+picks its file backend by itself; with a ``path`` the figure is written and closed.
+
+Every axis is labelled in the paper's words with its unit and reads without offset or scientific
+notation (:func:`written`), each step instant is in the legend, and each title names the model and
+what was asked (issue 33)."""
 from __future__ import annotations
 
 import numpy as np
+
+STEP = "step (support exchange)"  # the legend's name of the grey lines at the step instants
+HEIGHT_SPAN_MM = 1.0  # the height panel spans at least y_ref +- this: a height held to a micrometre reads flat
 
 
 def _plt():
@@ -12,36 +19,80 @@ def _plt():
     return plt
 
 
+def _count(n, noun):
+    return f"{n} {noun}{'' if n == 1 else 's'}"
+
+
+def _model_words(r):
+    """The model, its engine if not the compiled one, and the paper's section, e.g.
+    ``articulated in MuJoCo, Section 4.1``."""
+    from . import manifest
+    section = manifest()["models"][r.name]["section"]
+    engine = " in MuJoCo" if r.options.get("engine") == "mujoco" else ""
+    return f"{r.name}{engine}, Section {section}"
+
+
+def walk_title(r, what):
+    """A walk figure's title: the model and ``what`` it shows, then what was asked (steps, v_ref)
+    and what the run did: how long it ran, the support exchanges drawn, the event that ended it."""
+    o = r.options
+    event = f"ended by {r.event[0]} at {r.event[1]:.2f} s" if r.event else "no event"
+    return (f"{_model_words(r)}: {what}\n"
+            f"asked {_count(o['steps'], 'step')} at v_ref {o['v_ref']:g} m/s; ran {r.t[-1]:.2f} s, "
+            f"{_count(r.steps, 'support exchange')}, {event}")
+
+
+def legend(ax):
+    """A panel's legend, upper left in 8 pt, as in the paper's Figure 9."""
+    return ax.legend(loc="upper left", fontsize=8)
+
+
 def _walk_figure(r, zmp_label):
     """Three axes: trunk x and y with their references, and the ZMP axis with the sole shaded."""
     plt = _plt()
     o = r.options
     fig, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 7))
-    axes[0].plot(r.t, r.x, label="x")
-    axes[0].plot(r.t, r.x[0] + o["v_ref"] * r.t, "--", label="x_ref")
-    axes[0].set_ylabel("trunk x [m]")
-    axes[1].plot(r.t, r.y * 1e3, label="y")
-    axes[1].axhline(o["y_ref"] * 1e3, ls="--", color="C1", label="y_ref")
-    axes[1].set_ylabel("trunk y [mm]")
-    axes[2].axhspan(o["heel"] * 1e3, o["toe"] * 1e3, color="0.9", label="sole")
+    axes[0].plot(r.t, r.x, label="trunk x")
+    axes[0].plot(r.t, r.x[0] + o["v_ref"] * r.t, "--", label=f"x_ref = x(0) + v_ref t, v_ref {o['v_ref']:g} m/s")
+    axes[0].set_ylabel("trunk position x [m]")
+    y_ref = o["y_ref"] * 1e3
+    axes[1].plot(r.t, r.y * 1e3, label="trunk y")
+    axes[1].axhline(y_ref, ls="--", color="C1", label=f"y_ref = {y_ref:g} mm")
+    lo, hi = axes[1].get_ylim()
+    axes[1].set_ylim(min(lo, y_ref - HEIGHT_SPAN_MM), max(hi, y_ref + HEIGHT_SPAN_MM))
+    axes[1].set_ylabel("trunk height y [mm]")
+    axes[2].axhspan(o["heel"] * 1e3, o["toe"] * 1e3, color="0.9", label="sole (heel to toe)")
     axes[2].set_ylabel(zmp_label)
-    axes[2].set_xlabel("t [s]")
+    axes[2].set_xlabel("time [s]")
     return fig, axes
 
 
 def _finish(fig, axes, r, title, path):
-    """Step instants marked, legends, the title; written and closed if ``path``."""
+    """Step instants marked (the first in the legend), legends, the title; written and closed if ``path``."""
     for ax in axes:
-        for ts in r.step_times:
-            ax.axvline(ts, color="0.7", lw=0.5)
-        ax.legend(loc="upper left", fontsize=8)
+        for i, ts in enumerate(r.step_times):
+            ax.axvline(ts, color="0.7", lw=0.5, label=STEP if i == 0 else "_step")
+        legend(ax)
     fig.suptitle(title)
     return written(fig, path)
 
 
+def plain(fig):
+    """Every axis of ``fig`` (a colour bar's too) without offset or scientific notation: each tick
+    reads as the value it marks (a "+2.4e2" over a +-0.004 mm height scale hid the height label)."""
+    from matplotlib.ticker import ScalarFormatter
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            formatter = axis.get_major_formatter()
+            if isinstance(formatter, ScalarFormatter):
+                formatter.set_useOffset(False)
+                formatter.set_scientific(False)
+
+
 def written(fig, path):
-    """``fig`` laid out; if ``path``, written there at 100 dpi (through outputs.write: all or
-    nothing, a device streamed, a read-only target refused) and closed."""
+    """``fig`` in plain ticks (:func:`plain`) and laid out; if ``path``, written there at 100 dpi
+    (through outputs.write: all or nothing, a device streamed, a read-only target refused) and closed."""
+    plain(fig)
     fig.tight_layout()
     if path:
         from . import outputs
@@ -53,25 +104,25 @@ def written(fig, path):
 
 
 def figure9(r, path=None):
-    """Analog of Figure 9: trunk x and y with their references, and delta with the sole shaded
-    and the step instants marked."""
-    fig, axes = _walk_figure(r, "delta [mm]")
-    axes[2].plot(r.t, r.delta * 1e3, label="delta")
-    return _finish(fig, axes, r, f"{r.name}: ZMP manipulation walk ({r.steps} steps)", path)
+    """Analog of Figure 9: trunk x and y with their references, and the ZMP delta with the sole
+    shaded and the step instants marked."""
+    fig, axes = _walk_figure(r, "ZMP position delta [mm],\nfrom the stance ankle")
+    axes[2].plot(r.t, r.delta * 1e3, label="ZMP delta")
+    return _finish(fig, axes, r, walk_title(r, "ZMP manipulation walk (Figure 9)"), path)
 
 
 def zmp_figure(r, path=None):
     """A biped's walk: trunk x and y with their references, and the plant's actual ZMP beside the
     commanded delta against the sole (shaded; the margin's interval dashed), the steps marked."""
     o = r.options
-    fig, axes = _walk_figure(r, "ZMP [mm]")
+    fig, axes = _walk_figure(r, "ZMP position [mm],\nfrom the stance ankle")
     if o["margin"] > 0:
-        for edge in (o["heel"] + o["margin"], o["toe"] - o["margin"]):
-            axes[2].axhline(edge * 1e3, ls="--", color="0.5", lw=0.8)
-    axes[2].plot(r.t, r.delta * 1e3, label="delta (commanded)")
-    axes[2].plot(r.t, r.zmp * 1e3, label="zmp (actual)", lw=0.8)
-    event = f", {r.event[0]} at {r.event[1]:.2f} s" if r.event else ""
-    return _finish(fig, axes, r, f"{r.name}, {o['controller']} controller: {r.steps} steps{event}", path)
+        for i, edge in enumerate((o["heel"] + o["margin"], o["toe"] - o["margin"])):
+            axes[2].axhline(edge * 1e3, ls="--", color="0.5", lw=0.8,
+                            label=f"sole less the margin ({o['margin'] * 1e3:g} mm)" if i == 0 else "_margin")
+    axes[2].plot(r.t, r.delta * 1e3, label="delta, the commanded ZMP")
+    axes[2].plot(r.t, r.zmp * 1e3, label="the plant's actual ZMP", lw=0.8)
+    return _finish(fig, axes, r, walk_title(r, f"{o['controller']} controller"), path)
 
 
 def figure3(section2, simulated, path=None):

@@ -28,26 +28,31 @@ def test_figure9_plots_the_record_against_its_references(short_walk):
     r, o = short_walk, short_walk.options
     fig = plots.figure9(r)
     top, middle, bottom = fig.axes
-    np.testing.assert_array_equal(lines(top)["x"].get_xydata(), np.column_stack([r.t, r.x]))
-    np.testing.assert_allclose(lines(top)["x_ref"].get_xydata(), np.column_stack([r.t, r.x[0] + o["v_ref"] * r.t]))
-    np.testing.assert_allclose(lines(middle)["y"].get_xydata(), np.column_stack([r.t, r.y * 1e3]))
-    assert lines(middle)["y_ref"].get_ydata() == pytest.approx([o["y_ref"] * 1e3] * 2)
-    np.testing.assert_allclose(lines(bottom)["delta"].get_xydata(), np.column_stack([r.t, r.delta * 1e3]))
-    assert [ax.get_ylabel() for ax in fig.axes] == ["trunk x [m]", "trunk y [mm]", "delta [mm]"]
-    assert bottom.get_xlabel() == "t [s]" and fig._suptitle.get_text() == f"{r.name}: ZMP manipulation walk ({r.steps} steps)"
+    x_ref, y_ref = f"x_ref = x(0) + v_ref t, v_ref {o['v_ref']:g} m/s", f"y_ref = {o['y_ref'] * 1e3:g} mm"
+    np.testing.assert_array_equal(lines(top)["trunk x"].get_xydata(), np.column_stack([r.t, r.x]))
+    np.testing.assert_allclose(lines(top)[x_ref].get_xydata(), np.column_stack([r.t, r.x[0] + o["v_ref"] * r.t]))
+    np.testing.assert_allclose(lines(middle)["trunk y"].get_xydata(), np.column_stack([r.t, r.y * 1e3]))
+    assert lines(middle)[y_ref].get_ydata() == pytest.approx([o["y_ref"] * 1e3] * 2)
+    np.testing.assert_allclose(lines(bottom)["ZMP delta"].get_xydata(), np.column_stack([r.t, r.delta * 1e3]))
+    assert [ax.get_ylabel() for ax in fig.axes] == ["trunk position x [m]", "trunk height y [mm]",
+                                                    "ZMP position delta [mm],\nfrom the stance ankle"]
+    assert bottom.get_xlabel() == "time [s]" and fig._suptitle.get_text() == (
+        f"{r.name}, Section 4.1: ZMP manipulation walk (Figure 9)\n"
+        f"asked {o['steps']} steps at v_ref {o['v_ref']:g} m/s; ran {r.t[-1]:.2f} s, {r.steps} support exchanges, no event")
     # the references dashed, y_ref in the second colour of the cycle (y the first)
-    assert lines(top)["x_ref"].get_linestyle() == "--" and lines(middle)["y_ref"].get_linestyle() == "--"
-    assert lines(middle)["y_ref"].get_color() == "C1"
-    sole = next(p for p in bottom.patches if p.get_label() == "sole")
+    assert lines(top)[x_ref].get_linestyle() == "--" and lines(middle)[y_ref].get_linestyle() == "--"
+    assert lines(middle)[y_ref].get_color() == "C1"
+    sole = next(p for p in bottom.patches if p.get_label() == "sole (heel to toe)")
     ys = sole.get_path().vertices[:, 1] if hasattr(sole, "get_path") else sole.get_xy()[:, 1]
     lo, hi = sole.get_transform().transform([[0, min(ys)], [0, max(ys)]])[:, 1]
     lo, hi = bottom.transData.inverted().transform([[0, lo], [0, hi]])[:, 1]
     assert (lo, hi) == pytest.approx((o["heel"] * 1e3, o["toe"] * 1e3))
-    for ax in fig.axes:  # each step instant marked on every axis, every curve in the legend
-        marked = [line.get_xdata()[0] for line in ax.get_lines() if line.get_label().startswith("_")]
-        assert marked == pytest.approx(list(r.step_times))
+    for ax in fig.axes:  # each step instant marked on every axis (the first named), every curve in the legend
+        marked = [line for line in ax.get_lines() if line.get_label() in (plots.STEP, "_step")]
+        assert [line.get_xdata()[0] for line in marked] == pytest.approx(list(r.step_times))
+        assert [line.get_label() for line in marked] == [plots.STEP] + ["_step"] * (len(marked) - 1)
         legend = [t.get_text() for t in ax.get_legend().get_texts()]
-        assert legend and all(not t.startswith("_") for t in legend)
+        assert legend and all(not t.startswith("_") for t in legend) and legend[-1] == plots.STEP
     plt.close(fig)
 
 
@@ -96,7 +101,7 @@ def test_figure9_layout_sole_band_behind_and_legends_upper_left(short_walk):
     import matplotlib.colors as mcolors
     import matplotlib.pyplot as plt
     fig = plots.figure9(short_walk)
-    sole = next(p for p in fig.axes[2].patches if p.get_label() == "sole")
+    sole = next(p for p in fig.axes[2].patches if p.get_label() == "sole (heel to toe)")
     r, g, b, _ = sole.get_facecolor()
     assert r == g == b and r >= 0.85, mcolors.to_hex(sole.get_facecolor())
     fig.canvas.draw()
@@ -277,29 +282,33 @@ def test_feasibility_map_orders_events_by_code_keeps_its_colours_under_any_style
 
 def test_zmp_figure_plots_the_actual_zmp_beside_delta_the_margin_dashed_and_titles_the_walk(monkeypatch):
     """A biped's figure: delta and the plant's ZMP in mm on the third axis, the margin's interval
-    dashed in grey (none without a margin), "ZMP [mm]", the title the model, controller, steps and
-    the event that ended the walk, if any."""
+    dashed in grey (none without a margin; the first named), "ZMP position [mm]" from the stance ankle,
+    the title the model, controller, steps and the event that ended the walk, if any."""
     import matplotlib.pyplot as plt
 
     r = walk.simulate("articulated_biped", steps=2, margin=0.005)
     o = r.options
     fig = plots.zmp_figure(r)
     bottom = fig.axes[2]
-    assert bottom.get_ylabel() == "ZMP [mm]"
-    np.testing.assert_allclose(lines(bottom)["delta (commanded)"].get_xydata(), np.column_stack([r.t, r.delta * 1e3]))
-    actual = lines(bottom)["zmp (actual)"]
+    assert bottom.get_ylabel() == "ZMP position [mm],\nfrom the stance ankle"
+    np.testing.assert_allclose(lines(bottom)["delta, the commanded ZMP"].get_xydata(), np.column_stack([r.t, r.delta * 1e3]))
+    actual = lines(bottom)["the plant's actual ZMP"]
     np.testing.assert_allclose(actual.get_xydata(), np.column_stack([r.t, r.zmp * 1e3]))
     assert actual.get_linewidth() == 0.8
     dashed = [line for line in bottom.get_lines() if line.get_linestyle() == "--"]
     assert [line.get_ydata()[0] for line in dashed] == pytest.approx([(o["heel"] + 0.005) * 1e3, (o["toe"] - 0.005) * 1e3])
     assert all(line.get_color() == "0.5" and line.get_linewidth() == 0.8 for line in dashed)
-    assert fig._suptitle.get_text() == f"articulated_biped, mass_aware controller: {r.steps} steps"
+    assert [line.get_label() for line in dashed] == ["sole less the margin (5 mm)", "_margin"]
+    asked = f"asked 2 steps at v_ref {o['v_ref']:g} m/s; ran {r.t[-1]:.2f} s, {r.steps} support exchanges"
+    section = runtime.manifest()["models"]["articulated_biped"]["section"]
+    assert fig._suptitle.get_text() == f"articulated_biped, Section {section}: mass_aware controller\n{asked}, no event"
     plt.close(fig)
     monkeypatch.setattr(r, "event", ("fell", 1.234), raising=False)
     monkeypatch.setitem(r.options, "margin", 0.0)
     fig = plots.zmp_figure(r)
     assert not [line for line in fig.axes[2].get_lines() if line.get_linestyle() == "--"]
-    assert fig._suptitle.get_text() == f"articulated_biped, mass_aware controller: {r.steps} steps, fell at 1.23 s"
+    assert fig._suptitle.get_text() == (f"articulated_biped, Section {section}: mass_aware controller\n"
+                                        f"{asked}, ended by fell at 1.23 s")
     plt.close(fig)
 
 

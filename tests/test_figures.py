@@ -1,0 +1,103 @@
+"""What each figure says, read from matplotlib's objects (issue 33): every axis labelled in the
+paper's words with its unit and free of offset or scientific notation once drawn, the step lines in
+the legend, a title naming the model and what was asked; the MuJoCo figure is the compiled
+engine's plus the measured CoP; the point mass draws Figure 3; the sweep map's axes carry units."""
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from zmpkit import runtime  # noqa: E402
+from zmpkit.runtime import cli, plots, sweep_plot, sweeps, walk  # noqa: E402
+
+HEIGHT, TIME = "trunk height y [mm]", "time [s]"
+TOP = "trunk position x [m]"
+ZMP_LEG = "ZMP position delta [mm],\nfrom the stance ankle"
+ZMP_BIPED = "ZMP position [mm],\nfrom the stance ankle"
+
+
+@pytest.fixture(scope="module")
+def leg():
+    return walk.simulate("articulated", steps=3)
+
+
+@pytest.fixture(scope="module")
+def biped():
+    return walk.simulate("articulated_biped", steps=2, margin=0.005)
+
+
+def legend(ax):
+    return [text.get_text() for text in ax.get_legend().get_texts()]
+
+
+def curves(ax):
+    return {line.get_label(): line for line in ax.get_lines()}
+
+
+def assert_plain(fig):
+    """No axis of ``fig`` shows an offset ("+2.4e2") or a scientific multiplier once drawn."""
+    fig.canvas.draw()
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            assert axis.get_offset_text().get_text() == "", (ax.get_ylabel(), axis.get_offset_text().get_text())
+
+
+def assert_walk_layout(fig, r, zmp_label):
+    """The three panels' labels, the step lines named once in each legend (if any), the title's model, section
+    and request, the height panel at least y_ref +- 1 mm (a held height reads flat)."""
+    o = r.options
+    assert [ax.get_ylabel() for ax in fig.axes[:3]] == [TOP, HEIGHT, zmp_label]
+    assert fig.axes[2].get_xlabel() == TIME
+    for ax in fig.axes[:3]:
+        assert legend(ax).count("step (support exchange)") == (1 if r.steps else 0)
+    assert legend(fig.axes[0])[:2] == ["trunk x", f"x_ref = x(0) + v_ref t, v_ref {o['v_ref']:g} m/s"]
+    assert legend(fig.axes[1])[:2] == ["trunk y", f"y_ref = {o['y_ref'] * 1e3:g} mm"]
+    assert "sole (heel to toe)" in legend(fig.axes[2])
+    section = runtime.manifest()["models"][r.name]["section"]
+    title = fig._suptitle.get_text()
+    assert title.startswith(f"{r.name}") and f"Section {section}" in title
+    assert f"asked {o['steps']} step" in title and f"v_ref {o['v_ref']:g} m/s" in title
+    assert f"{r.steps} support exchange" in title
+    lo, hi = fig.axes[1].get_ylim()
+    assert lo <= o["y_ref"] * 1e3 - 1 and hi >= o["y_ref"] * 1e3 + 1
+    assert_plain(fig)
+
+
+def test_walk_png_names_every_axis_the_steps_and_the_request(leg):
+    """The Quick start's walk.png (figure9): the height panel read without "+2.4e2", the ZMP named
+    from the stance ankle, the grey step lines in the legend, the title the model and the request."""
+    fig = plots.figure9(leg)
+    assert_walk_layout(fig, leg, ZMP_LEG)
+    assert legend(fig.axes[2])[:2] == ["sole (heel to toe)", "ZMP delta"]
+    np.testing.assert_array_equal(curves(fig.axes[2])["ZMP delta"].get_ydata(), leg.delta * 1e3)
+    assert fig._suptitle.get_text().startswith("articulated, Section 4.1: ZMP manipulation walk (Figure 9)\n")
+    assert fig._suptitle.get_text().endswith("no event") and "MuJoCo" not in fig._suptitle.get_text()
+    plt.close(fig)
+
+
+def test_a_written_figure_reads_without_offset_or_scientific_notation():
+    """Any figure through plots.written (every figure of zmpkit): a height of 240 mm held to 4 um,
+    or a value of 1e-7, reads as its ticks say, with no "+2.4e2" or "1e-7" beside the axis."""
+    fig, (held, tiny) = plt.subplots(2, 1)
+    held.plot([0, 1], [240.0, 240.004])
+    tiny.plot([0, 1e-7], [0, 3e-7])
+    plots.written(fig, None)
+    assert_plain(fig)
+    plt.close(fig)
+
+
+def test_the_biped_figure_names_the_commanded_and_the_actual_zmp_and_the_margin(biped, monkeypatch):
+    fig = plots.zmp_figure(biped)
+    assert_walk_layout(fig, biped, ZMP_BIPED)
+    assert legend(fig.axes[2])[:4] == ["sole (heel to toe)", "sole less the margin (5 mm)",
+                                       "delta, the commanded ZMP", "the plant's actual ZMP"]
+    np.testing.assert_array_equal(curves(fig.axes[2])["the plant's actual ZMP"].get_ydata(), biped.zmp * 1e3)
+    assert "mass_aware controller" in fig._suptitle.get_text()
+    plt.close(fig)
+    monkeypatch.setattr(biped, "event", ("fell", 1.234), raising=False)
+    fig = plots.zmp_figure(biped)
+    assert fig._suptitle.get_text().endswith("ended by fell at 1.23 s")
+    plt.close(fig)
