@@ -62,11 +62,7 @@ def _cmd_simulate(args):
     if walking and ("--plot" in outputs or "--animate" in outputs):
         drawn = r.finite_part()  # a run that ended not_finite is drawn up to its last finite sample
         from zmpkit.runtime import load, plots
-        if args.engine == "mujoco":
-            writers["--plot"] = lambda path: mujoco.plot_cop(drawn, path)
-        else:
-            writers["--plot"] = lambda path: (plots.figure9 if "zmp" not in drawn.columns else plots.zmp_figure)(
-                drawn, path)
+        writers["--plot"] = lambda path: (mujoco.plot_cop if args.engine == "mujoco" else plots.figure)(drawn, path)
         writers["--animate"] = lambda path: plots.animate(drawn, path, load(drawn.name, **drawn.options["params"]))
     files.write_all([(path, writers[flag]) for flag, path in outputs.items()])
     return 0

@@ -910,23 +910,13 @@ def summary_rows(r):
     }
 
 
-def plot_cop(r, path):
-    """The centre of pressure measured in MuJoCo next to the commanded delta, against the sole."""
-    from .plots import _plt
-    plt = _plt()
-    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
-    top.plot(r.t, r.delta * 1e3, label="delta (commanded)")
-    top.plot(r.t, r.cop * 1e3, "--", label="CoP (MuJoCo contact)")
-    for edge in (r.options["heel"], r.options["toe"]):
-        top.axhline(edge * 1e3, color="k", lw=0.5)
-    top.set_ylabel("from the ankle [mm]")
-    top.legend()
-    bottom.plot(r.t, (r.cop - r.delta) * 1e3)
-    bottom.set_ylabel("CoP - delta [mm]")
-    bottom.set_xlabel("t [s]")
-    fig.tight_layout()
-    from . import outputs  # all or nothing, a device streamed, a read-only target refused
-    try:
-        outputs.write(path, lambda tmp: fig.savefig(tmp, format="png"))
-    finally:
-        plt.close(fig)
+def plot_cop(r, path=None):
+    """The MuJoCo run ``r`` in the compiled engine's figure (:func:`zmpkit.runtime.plots.figure`,
+    its title naming MuJoCo), plus the centre of pressure MuJoCo's contact forces measure on the ZMP
+    panel; written to ``path`` if given."""
+    from . import plots
+    fig = plots.figure(r)
+    zmp = fig.axes[2]
+    zmp.plot(r.t, r.cop * 1e3, "--", lw=0.8, color="C3", label="CoP measured (MuJoCo contact forces)")
+    plots.legend(zmp)
+    return plots.written(fig, path)

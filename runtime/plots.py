@@ -125,6 +125,12 @@ def zmp_figure(r, path=None):
     return _finish(fig, axes, r, walk_title(r, f"{o['controller']} controller"), path)
 
 
+def figure(r, path=None):
+    """The figure of a walk, as ``zmpkit simulate --plot`` draws it (MuJoCo's adds its CoP to it): a
+    biped's (it records the plant's actual ZMP) :func:`zmp_figure`, a leg's :func:`figure9`."""
+    return (zmp_figure if "zmp" in r.columns else figure9)(r, path)
+
+
 def figure3(section2, simulated, path=None):
     """Analog of Figure 3: Section 2's closed-form x(t) against a simulated point mass whose ZMP
     follows the ramp. ``section2`` is (t, x_closed_form, delta_ramp), ``simulated`` (t, x)."""

@@ -101,3 +101,24 @@ def test_the_biped_figure_names_the_commanded_and_the_actual_zmp_and_the_margin(
     fig = plots.zmp_figure(biped)
     assert fig._suptitle.get_text().endswith("ended by fell at 1.23 s")
     plt.close(fig)
+
+
+def test_the_mujoco_figure_is_the_compiled_engines_plus_the_measured_cop(tmp_path):
+    """plot_cop draws the compiled engine's figure of the MuJoCo run (same panels, labels, legends)
+    with MuJoCo's CoP on the ZMP panel and MuJoCo in the title; the CLI's --plot writes it."""
+    from zmpkit.runtime import mujoco
+    r = mujoco.simulate("articulated").finite_part()
+    compiled = plots.figure(r)
+    fig = mujoco.plot_cop(r)
+    assert [ax.get_ylabel() for ax in fig.axes] == [ax.get_ylabel() for ax in compiled.axes]
+    assert [legend(ax) for ax in fig.axes[:2]] == [legend(ax) for ax in compiled.axes[:2]]
+    assert legend(fig.axes[2]) == [*legend(compiled.axes[2]), "CoP measured (MuJoCo contact forces)"]
+    np.testing.assert_array_equal(curves(fig.axes[2])["CoP measured (MuJoCo contact forces)"].get_ydata(), r.cop * 1e3)
+    assert fig._suptitle.get_text().startswith("articulated in MuJoCo, Section ")
+    assert fig._suptitle.get_text() == compiled._suptitle.get_text()
+    assert_walk_layout(fig, r, ZMP_LEG)
+    plt.close(compiled)
+    plt.close(fig)
+    out = tmp_path / "mj.png"
+    assert cli.main(["simulate", "articulated", "--engine", "mujoco", "--plot", str(out)]) == 0
+    assert out.stat().st_size > 10_000

@@ -356,12 +356,17 @@ def test_the_cop_rows_print_the_figures_in_millimetres(landing):
                     "foot pitch max [rad]": "8.77e-05", "foot slip max [mm]": "9.10e-04"}
 
 
-def test_the_cop_figure_plots_the_cop_against_delta_and_the_sole(tmp_path, monkeypatch):
+def test_the_cop_figure_is_the_compiled_engines_with_the_cop_on_the_zmp_panel(tmp_path, monkeypatch):
+    """plot_cop: the compiled engine's figure of the run (plots.figure: its panels and labels) with
+    the CoP dashed on the ZMP panel and in its legend, written through runtime/outputs.py at 100 dpi
+    and closed."""
     import matplotlib.pyplot as plt
     from matplotlib.figure import Figure
 
-    t = np.linspace(0, 1, 11)
-    r = SimpleNamespace(t=t, delta=0.01 * t, cop=0.01 * t + 1e-4, options={"heel": -0.03, "toe": 0.05})
+    from zmpkit.runtime import plots, walk
+    compiled = walk.simulate("articulated", steps=1)
+    r = walk.Rollout("articulated", {**compiled.columns, "cop": compiled.delta + 1e-4}, None,
+                     {**compiled.options, "engine": "mujoco"})
     saved, closed, close = [], [], plt.close
     monkeypatch.setattr(Figure, "savefig", lambda fig, path, **kw: saved.append((fig, path, kw)))
     monkeypatch.setattr(plt, "close", lambda fig=None: closed.append(fig) or close(fig))
@@ -370,21 +375,20 @@ def test_the_cop_figure_plots_the_cop_against_delta_and_the_sole(tmp_path, monke
     # through runtime/outputs.py: saved to its temporary file beside cop.png, then renamed to it
     assert os.path.dirname(path) == str(tmp_path) and os.path.basename(path).startswith(".cop.png.")
     assert path.endswith(".png") and os.listdir(tmp_path) == ["cop.png"]
-    assert kw == {"format": "png"} and closed == [fig]
-    top, bottom = fig.axes
-    lines = {line.get_label(): line for line in top.get_lines()}
-    np.testing.assert_allclose(lines["delta (commanded)"].get_xydata(), np.column_stack([t, r.delta * 1e3]))
-    np.testing.assert_allclose(lines["CoP (MuJoCo contact)"].get_xydata(), np.column_stack([t, r.cop * 1e3]))
-    assert lines["CoP (MuJoCo contact)"].get_linestyle() == "--"
-    edges = [line for line in top.get_lines() if line.get_label().startswith("_")]
-    assert [line.get_ydata()[0] for line in edges] == pytest.approx([-30, 50])
-    assert all(line.get_color() == "k" and line.get_linewidth() == 0.5 for line in edges)
-    assert [t.get_text() for t in top.get_legend().get_texts()] == ["delta (commanded)", "CoP (MuJoCo contact)"]
-    np.testing.assert_allclose(bottom.get_lines()[0].get_xydata(), np.column_stack([t, np.full(11, 0.1)]))
-    assert (top.get_ylabel(), bottom.get_ylabel(), bottom.get_xlabel()) == (
-        "from the ankle [mm]", "CoP - delta [mm]", "t [s]")
-    assert tuple(fig.get_size_inches()) == (7, 5) and top.get_shared_x_axes().joined(top, bottom)
-
+    assert kw == {"dpi": 100} and closed == [fig]
+    same = plots.figure(r)
+    assert [ax.get_ylabel() for ax in fig.axes] == [ax.get_ylabel() for ax in same.axes]
+    assert fig._suptitle.get_text() == same._suptitle.get_text()
+    zmp = fig.axes[2]
+    lines = {line.get_label(): line for line in zmp.get_lines()}
+    cop = lines["CoP measured (MuJoCo contact forces)"]
+    np.testing.assert_allclose(cop.get_xydata(), np.column_stack([r.t, r.cop * 1e3]))
+    assert cop.get_linestyle() == "--" and cop.get_linewidth() == 0.8
+    assert [t.get_text() for t in zmp.get_legend().get_texts()] == [
+        *[t.get_text() for t in same.axes[2].get_legend().get_texts()], "CoP measured (MuJoCo contact forces)"]
+    assert zmp.get_legend()._loc == 2
+    assert tuple(fig.get_size_inches()) == tuple(same.get_size_inches())
+    plt.close(same)
 
 
 def _chain(name):

@@ -286,16 +286,15 @@ def test_a_stream_stopped_halfway_is_named_and_the_files_put_back(tmp_path, monk
 def test_the_public_writers_go_through_outputs(tmp_path):
     """A Python caller of the figures, the sweep's CSV and the MuJoCo plot gets the CLI's
     guarantees: a device is streamed, a read-only file refused and left as it was."""
-    from types import SimpleNamespace
-
     import numpy as np
 
-    from zmpkit.runtime import mujoco, plots, sweeps
+    from zmpkit.runtime import mujoco, plots, sweeps, walk
     ro = tmp_path / "ro.png"
     ro.write_text("keep")
     ro.chmod(0o444)
     t = np.linspace(0, 1, 5)
-    run = SimpleNamespace(t=t, delta=t, cop=t, options={"heel": -0.03, "toe": 0.05})
+    walked = walk.simulate("articulated", steps=1)
+    run = walk.Rollout("articulated", {**walked.columns, "cop": walked.delta}, None, {**walked.options, "engine": "mujoco"})
     writers = [lambda path: plots.figure3((t, t, t), (t, t), path=path),
                lambda path: sweeps.write_csv({"steps": [1, 2], "event": ["none", "fall"]}, path),
                lambda path: mujoco.plot_cop(run, path)]
