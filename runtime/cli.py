@@ -44,9 +44,8 @@ def _cmd_simulate(args):
     walking = "stepped" in walk.record_names(args.name)
     outputs = {flag: path for flag, path in (("--csv", args.csv), ("--plot", args.plot), ("--animate", args.animate))
                if path is not None}
-    for flag in outputs:
-        if flag != "--csv" and not walking:
-            raise ValueError(f"{flag} is not available for this model: it does not walk (only --csv is)")
+    if "--animate" in outputs and not walking:
+        raise ValueError("--animate is not available for this model: it does not walk (--csv and --plot are)")
     from zmpkit.runtime import outputs as files
     files.check({flag: (path, SUFFIXES[flag]) for flag, path in outputs.items()})
     if "--animate" in outputs and "skeleton" not in _functions(args.name):
@@ -59,7 +58,7 @@ def _cmd_simulate(args):
         r = walk.simulate(args.name, **given)
         print(_table(_summary_rows(r, walking)))
     writers = {"--csv": lambda path: _write_csv(r, path)}  # every sample, a failing last one too
-    if walking and ("--plot" in outputs or "--animate" in outputs):
+    if "--plot" in outputs or "--animate" in outputs:
         drawn = r.finite_part()  # a run that ended not_finite is drawn up to its last finite sample
         from zmpkit.runtime import load, plots
         writers["--plot"] = lambda path: (mujoco.plot_cop if args.engine == "mujoco" else plots.figure)(drawn, path)
@@ -177,7 +176,7 @@ def _simulate_arguments(p):
                    help="compiled: zmpkit's own rollout; mujoco: the compiled controller against MuJoCo's contact "
                         "(a biped walks its steps, a massless leg one single-support phase; needs the mujoco extra)")
     p.add_argument("--csv", help="write the samples to this CSV file")
-    p.add_argument("--plot", help="write the Figure 9 analog to this PNG file (walking models)")
+    p.add_argument("--plot", help="write the model's figure to this PNG file (a walk's Figure 9 analog; point_mass: Figure 3)")
     p.add_argument("--animate", help="write a stick-figure animation to this GIF file (walking models)")
     p.set_defaults(run=_cmd_simulate)
 

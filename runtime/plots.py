@@ -126,24 +126,45 @@ def zmp_figure(r, path=None):
 
 
 def figure(r, path=None):
-    """The figure of a walk, as ``zmpkit simulate --plot`` draws it (MuJoCo's adds its CoP to it): a
-    biped's (it records the plant's actual ZMP) :func:`zmp_figure`, a leg's :func:`figure9`."""
+    """The figure of a run, as ``zmpkit simulate --plot`` draws it (MuJoCo's adds its CoP to it): a
+    biped's walk (it records the plant's actual ZMP) :func:`zmp_figure`, a leg's :func:`figure9`,
+    the point mass's Figure 3 (:func:`ramp_figure`)."""
+    if "stepped" not in r.columns:
+        return ramp_figure(r, path)
     return (zmp_figure if "zmp" in r.columns else figure9)(r, path)
 
 
-def figure3(section2, simulated, path=None):
+def figure3(section2, simulated, path=None, title="point mass (Section 2, Figure 3): its ZMP on a ramp"):
     """Analog of Figure 3: Section 2's closed-form x(t) against a simulated point mass whose ZMP
-    follows the ramp. ``section2`` is (t, x_closed_form, delta_ramp), ``simulated`` (t, x)."""
+    follows the ramp. ``section2`` is (t, x_closed_form, delta_ramp), ``simulated`` (t, x). Without
+    the closed form (``section2`` None: sympy derives it, and the runtime does not import sympy)
+    ``simulated`` is (t, x, delta_ramp), as :func:`zmpkit.runtime.walk.ramp_point_mass` returns it."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(7, 4))
-    t, x_cf, ramp = section2
-    ax.plot(t, x_cf, label="x(t), Section 2 closed form")
-    ax.plot(simulated[0], simulated[1], "--", label="x, simulated (eq 8, RK4)")
-    ax.plot(t, ramp, ":", label="delta(t), the ZMP ramp")
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("[m]")
+    if section2 is None:
+        t, _, ramp = simulated
+    else:
+        t, x_cf, ramp = section2
+        ax.plot(t, x_cf, label="mass x(t), Section 2 closed form")
+    ax.plot(simulated[0], simulated[1], "--", label="mass x, simulated (eq 8, RK4)")
+    ax.plot(t, ramp, ":", label="ZMP delta(t), the ramp")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("horizontal position [m]")
     ax.legend()
+    ax.set_title(title, fontsize="medium")
     return written(fig, path)
+
+
+def ramp_figure(r, path=None):
+    """Figure 3 for a point-mass run ``r``: Section 2's ramp (:func:`zmpkit.runtime.walk.ramp_point_mass`,
+    the ZMP from delta_lo to delta_hi over T, its defaults) from the run's initial x, x velocity and
+    height (held constant, as Section 2 assumes) under the run's g, drawn by :func:`figure3`."""
+    from . import load, walk
+    g = load(r.name, **r.options["params"]).parameters["g"]
+    t, x, ramp = walk.ramp_point_mass(x0=r.x[0], v0=r.vx[0], y=r.y[0], g=g)
+    title = (f"{_model_words(r)} (Figure 3): the ZMP ramped {ramp[0] * 1e3:g} to {ramp[-1] * 1e3:g} mm in {t[-1]:g} s\n"
+             f"from x(0) {r.x[0]:g} m, xd(0) {r.vx[0]:g} m/s, height {r.y[0]:g} m, g {g:g} m/s^2")
+    return figure3(None, (t, x, ramp), path, title=title)
 
 
 def animate(r, path, model, fps=25):

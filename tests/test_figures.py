@@ -122,3 +122,36 @@ def test_the_mujoco_figure_is_the_compiled_engines_plus_the_measured_cop(tmp_pat
     out = tmp_path / "mj.png"
     assert cli.main(["simulate", "articulated", "--engine", "mujoco", "--plot", str(out)]) == 0
     assert out.stat().st_size > 10_000
+
+
+def test_the_point_mass_plot_is_figure_3_from_the_runs_initial_state(tmp_path, capsys):
+    """``zmpkit simulate point_mass --plot`` draws Figure 3: Section 2's ramp (eq 8 by RK4) from the
+    run's initial x, velocity and height; --animate stays refused in one line."""
+    r = walk.simulate("point_mass", x0=0.01, vx0=0.02)
+    fig = plots.figure(r)
+    (ax,) = fig.axes
+    t, x, ramp = walk.ramp_point_mass(x0=0.01, v0=0.02, y=r.y[0])
+    drawn = curves(ax)
+    np.testing.assert_array_equal(drawn["mass x, simulated (eq 8, RK4)"].get_ydata(), x)
+    np.testing.assert_array_equal(drawn["ZMP delta(t), the ramp"].get_ydata(), ramp)
+    assert legend(ax) == ["mass x, simulated (eq 8, RK4)", "ZMP delta(t), the ramp"]
+    assert (ax.get_xlabel(), ax.get_ylabel()) == (TIME, "horizontal position [m]")
+    assert ax.get_title().startswith("point_mass, Section 2-3 (Figure 3): the ZMP ramped -50 to 50 mm in 1 s")
+    assert "x(0) 0.01 m, xd(0) 0.02 m/s, height 0.8 m, g 9.81 m/s^2" in ax.get_title()
+    assert_plain(fig)
+    plt.close(fig)
+    out = tmp_path / "pm.png"
+    assert cli.main(["simulate", "point_mass", "--plot", str(out)]) == 0 and out.stat().st_size > 10_000
+    assert cli.main(["simulate", "point_mass", "--animate", str(tmp_path / "pm.gif")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--animate is not available for this model" in err
+
+
+def test_figure3_with_the_closed_form_names_all_three_curves():
+    t = np.linspace(0, 1, 11)
+    fig = plots.figure3((t, t ** 2, 0.1 * t), (t, t ** 2))
+    assert legend(fig.axes[0]) == ["mass x(t), Section 2 closed form", "mass x, simulated (eq 8, RK4)",
+                                   "ZMP delta(t), the ramp"]
+    assert fig.axes[0].get_title() == "point mass (Section 2, Figure 3): its ZMP on a ramp"
+    assert_plain(fig)
+    plt.close(fig)

@@ -173,7 +173,7 @@ def test_the_commands_and_their_own_options_say_what_they_do():
                      "biped walks its steps, a massless leg one single-support phase; needs the mujoco extra)",
                      "compiled", None, None, ["compiled", "mujoco"], None, "_StoreAction"),
         "--csv": ("write the samples to this CSV file", None, None, None, None, None, "_StoreAction"),
-        "--plot": ("write the Figure 9 analog to this PNG file (walking models)", None, None, None, None, None,
+        "--plot": ("write the model's figure to this PNG file (a walk's Figure 9 analog; point_mass: Figure 3)", None, None, None, None, None,
                    "_StoreAction"),
         "--animate": ("write a stick-figure animation to this GIF file (walking models)", None, None, None, None,
                       None, "_StoreAction")}
@@ -312,8 +312,7 @@ def test_the_summary_rows_are_the_summarys_figures_in_their_units_and_order():
 @pytest.mark.parametrize("argv, says", [
     (["point_mass", "--steps", "3"], "option(s) --steps do not apply to point_mass"),
     (["articulated", "--x-ref", "0.1", "--duration", "2"], "option(s) --duration, --x-ref do not apply to articulated"),
-    (["point_mass", "--plot", "a.png"], "--plot is not available for this model: it does not walk (only --csv is)"),
-    (["point_mass", "--animate", "a.gif"], "--animate is not available for this model: it does not walk (only --csv is)"),
+    (["point_mass", "--animate", "a.gif"], "--animate is not available for this model: it does not walk (--csv and --plot are)"),
     (["articulated", "--plot", "a.svg"], "--plot a.svg: the file name must end in .png"),
 ])
 def test_simulate_refuses_what_does_not_apply_to_the_model_in_one_line(argv, says, capsys, tmp_path, monkeypatch):

@@ -184,7 +184,7 @@ def test_feasibility_map_shares_one_colour_scale_and_marks_the_default_gait():
 
 def test_figure3_plots_the_closed_form_the_simulation_and_the_ramp_as_labelled(tmp_path):
     """Figure 3's analogue: 7 x 4 in at 100 dpi, the closed form solid, the simulation dashed, the
-    ramp dotted, each under its label in the legend, t [s] against [m]."""
+    ramp dotted, each under its label in the legend, time [s] against horizontal position [m]."""
     from PIL import Image
     t = np.linspace(0.0, 1.0, 5)
     section2, simulated = (t, t ** 2, 0.1 * t), (t[::2], t[::2] ** 2 + 0.01)
@@ -192,14 +192,14 @@ def test_figure3_plots_the_closed_form_the_simulation_and_the_ramp_as_labelled(t
         fig = plots.figure3(section2, simulated, tmp_path / "f3.png")
     (ax,) = fig.axes
     assert tuple(fig.get_size_inches()) == (7, 4) and Image.open(tmp_path / "f3.png").size == (700, 400)
-    curves = {"x(t), Section 2 closed form": (section2[:2], "-"), "x, simulated (eq 8, RK4)": (simulated, "--"),
-              "delta(t), the ZMP ramp": ((t, section2[2]), ":")}
+    curves = {"mass x(t), Section 2 closed form": (section2[:2], "-"), "mass x, simulated (eq 8, RK4)": (simulated, "--"),
+              "ZMP delta(t), the ramp": ((t, section2[2]), ":")}
     assert [line.get_label() for line in ax.get_lines()] == list(curves)
     for line, ((x, y), style) in zip(ax.get_lines(), curves.values()):
         np.testing.assert_array_equal(line.get_xydata(), np.column_stack([x, y]))
         assert line.get_linestyle() == style
     assert [text.get_text() for text in ax.get_legend().get_texts()] == list(curves)
-    assert (ax.get_xlabel(), ax.get_ylabel()) == ("t [s]", "[m]")
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("time [s]", "horizontal position [m]")
 
 
 def test_feasibility_map_draws_each_event_with_its_marker_and_names_what_it_shows(tmp_path):

@@ -209,7 +209,7 @@ def test_section_2_closed_form_matches_the_simulated_point_mass(tmp_path, x0, v0
 
 @pytest.mark.parametrize("argv,match", [
     (["simulate", "--plot", "/nonexistent-dir/walk.png"], "does not exist"),
-    (["simulate", "point_mass", "--plot", "pm.png"], "--plot is not available for this model"),
+    (["simulate", "point_mass", "--animate", "pm.gif"], "--animate is not available for this model"),
     (["simulate", "point_mass", "--steps", "3"], "--steps do not apply to point_mass"),
     (["simulate", "--steps", "0"], "'steps'"),
 ])
