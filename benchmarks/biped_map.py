@@ -68,7 +68,7 @@ def main():
         path = f"{args.plot}_{controller}.png"
         rows = table[table["controller"] == controller]
         default = sweeps.default_gait(args.name, [M_LINK, "coulomb"], margin=args.margin)
-        feasibility_map(rows, M_LINK, "coulomb", default=default, path=path,
+        feasibility_map(rows, M_LINK, "coulomb", default=default, path=path, name=args.name,
                         title=f"{args.name}, {controller} controller: {len(rows)} walks of {STEPS} steps "
                               f"(plant m_link {plant_m_link} kg, margin {args.margin:g} m)")
         print(f"wrote {path}")

@@ -86,7 +86,7 @@ def main():
     if args.plot:
         from zmpkit.runtime.sweep_plot import feasibility_map
         feasibility_map(reference, "v_ref", "step_length", default=sweeps.default_gait(NAME, list(grid)),
-                        title=f"{NAME}: {n} gaits", path=args.plot)
+                        title=f"{NAME}: {n} gaits", path=args.plot, name=NAME)
         print(f"wrote {args.plot}")
 
 

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import sweeps
 from .plots import _plt, written
 from .walk import event_names
 
@@ -11,10 +12,18 @@ LABELS = {"steps": "steps walked", "zmp_margin_min": "least ZMP margin to the so
           "speed_error": "mean speed - v_ref [m/s]", "time_saturated": "fraction of the time saturated"}
 
 
-def feasibility_map(table, x, y, color="steps", default=None, title=None, path=None):
+def axis_label(name, key):
+    """An option's axis: its name and, for model ``name``, its unit (:func:`sweeps.unit`), e.g.
+    ``v_ref [m/s]``; the bare name without a model or a unit."""
+    found = name and sweeps.unit(name, key)
+    return f"{key} [{found}]" if found else key
+
+
+def feasibility_map(table, x, y, color="steps", default=None, title=None, path=None, name=None):
     """Each run of ``table`` (a sweep's result) at its (``x``, ``y``) option values, coloured by
     ``color`` (a column, e.g. steps or zmp_margin_min), its marker the event that ended it;
-    ``default``, the (x, y) of the default gait, is marked with a cross."""
+    ``default``, the (x, y) of the default gait, is marked with a cross. With ``name``, the swept
+    model, each axis names its option's unit (:func:`axis_label`)."""
     plt = _plt()
     for key in (x, y, color):
         if key not in table:
@@ -33,8 +42,8 @@ def feasibility_map(table, x, y, color="steps", default=None, title=None, path=N
     fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap="viridis"), ax=ax, label=LABELS.get(color, color))
     if default is not None:
         ax.plot(*default, marker="+", color="red", ms=22, mew=2.5, ls="none", label="default gait")
-    ax.set_xlabel(x)
-    ax.set_ylabel(y)
+    ax.set_xlabel(axis_label(name, x))
+    ax.set_ylabel(axis_label(name, y))
     legend = ax.legend(title="ended by", fontsize=8, loc="upper left", bbox_to_anchor=(1.25, 1.0))
     for handle in legend.legend_handles[:len(set(ended.tolist()))]:  # markers, not colours, name the events
         handle.set_array(None)

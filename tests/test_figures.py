@@ -155,3 +155,28 @@ def test_figure3_with_the_closed_form_names_all_three_curves():
     assert fig.axes[0].get_title() == "point mass (Section 2, Figure 3): its ZMP on a ramp"
     assert_plain(fig)
     plt.close(fig)
+
+
+def test_the_sweep_maps_axes_carry_the_options_units(monkeypatch, tmp_path):
+    """An option's unit from its doc's brackets (or the manifest's ``unit`` when it records one), a
+    parameter override's from the model's parameters; ``zmpkit sweep --plot`` passes its model."""
+    assert [sweeps.unit("articulated", key) for key in ("v_ref", "step_length", "params.m", "k_px")] == \
+        ["m/s", "m", "kg", None]
+    assert sweeps.unit("articulated_biped", "controller_params.m_link") == "kg"
+    table = {"v_ref": [0.1, 0.2], "params.m": [1.2, 1.5], "steps": [1, 2], "event": ["none", "none"]}
+    fig = sweep_plot.feasibility_map(table, "v_ref", "params.m", name="articulated")
+    assert (fig.axes[0].get_xlabel(), fig.axes[0].get_ylabel()) == ("v_ref [m/s]", "params.m [kg]")
+    assert_plain(fig)
+    plt.close(fig)
+    recorded = [dict(o, unit="rad/s") if o["name"] == "v_ref" else o for o in walk.option_table("articulated")]
+    monkeypatch.setattr(sweeps, "option_table", lambda name: recorded)
+    assert sweeps.unit("articulated", "v_ref") == "rad/s"  # the manifest's unit first
+    monkeypatch.undo()
+    drawn = []
+    monkeypatch.setattr(sweep_plot, "written", lambda fig, path: drawn.append(fig))
+    monkeypatch.setattr("zmpkit.runtime.outputs.write_all", lambda writes: [write(path) for path, write in writes])
+    assert cli.main(["sweep", "--grid", "v_ref=0.1:0.2:2", "--grid", "step_length=0.05:0.06:2", "--set", "steps=1",
+                     "--workers", "1", "--plot", str(tmp_path / "map.png")]) == 0
+    (fig,) = drawn
+    assert (fig.axes[0].get_xlabel(), fig.axes[0].get_ylabel()) == ("v_ref [m/s]", "step_length [m]")
+    plt.close(fig)

@@ -380,7 +380,7 @@ def test_write_csv_opens_its_file_with_newline_empty_as_the_csv_module_requires(
 def test_the_command_maps_the_first_two_swept_options_with_their_default_gait_colour_and_title(tmp_path, monkeypatch):
     """--plot: the table, the first two swept options (of three), --color, the default gait of those
     two under the --set options (the controller's m_link follows the plant's), the title
-    "MODEL: N gaits", written to the --plot path (through a temporary file beside it)."""
+    "MODEL: N gaits", the model (the axes' units), written to the --plot path (through a temporary file beside it)."""
     from zmpkit.runtime import sweep_plot
 
     table = {"v_ref": np.array([0.1, 0.2]), "event": np.array(["none", "fell"])}
@@ -396,7 +396,7 @@ def test_the_command_maps_the_first_two_swept_options_with_their_default_gait_co
     assert kw.pop("default") == [0.15, 0.2] == sweeps.default_gait("articulated_biped", ["v_ref", "controller_params.m_link"],
                                                                    **{"params.m_link": 0.2})
     path = Path(kw.pop("path"))
-    assert kw == {"color": "zmp_margin_min", "title": "articulated_biped: 2 gaits"}
+    assert kw == {"color": "zmp_margin_min", "title": "articulated_biped: 2 gaits", "name": "articulated_biped"}
     assert path.parent == tmp_path and path.name.startswith(".map.png.") and path.suffix == ".png"
 
 
