@@ -64,15 +64,17 @@ def test_the_massless_leg_in_mujoco_walked_its_one_single_support_phase(capsys):
 
 
 def test_the_walk_figures_title_tells_the_outcome():
-    pytest.importorskip("matplotlib")
     from zmpkit.runtime import plots
     r = walk.simulate("articulated_biped", controller="massless", steps=5)
     fig = plots.zmp_figure(r)
-    assert fig._suptitle.get_text() == f"articulated_biped, massless controller: {walk.outcome(r, explain=False)}"
+    title = fig._suptitle.get_text()
+    assert title.startswith("articulated_biped, Section") and "massless controller\n" in title
+    assert title.endswith(f": {walk.outcome(r, explain=False)}") and "stopped in step 2 of 5" in title
     assert "1 steps" not in fig._suptitle.get_text()
     r = walk.simulate("articulated", steps=2)
     fig = plots.figure9(r)
-    assert fig._suptitle.get_text() == "articulated: ZMP manipulation walk, walked the 2 steps asked"
+    assert fig._suptitle.get_text().startswith("articulated, Section 4.1: ZMP manipulation walk")
+    assert fig._suptitle.get_text().endswith(": walked the 2 steps asked")
     plots._plt().close("all")
 
 
@@ -95,7 +97,6 @@ def test_text_table_shows_a_short_table_whole_and_aligned():
 
 
 def test_derive_latex_writes_derivatives_as_dotted_symbols():
-    pytest.importorskip("sympy")
     from zmpkit.derive import report
     text = report.render("articulated", latex=True)
     assert "\\dot{\\theta}_{1}" in text and "\\ddot{\\theta}_{2}" in text
@@ -106,7 +107,6 @@ def test_derive_latex_writes_derivatives_as_dotted_symbols():
 
 
 def test_derive_only_writes_one_result_and_a_wrong_name_lists_them(capsys):
-    pytest.importorskip("sympy")
     out = run(capsys, "derive", "articulated", "--only", "zmp_of_the_torques")
     assert out.startswith("[eq 21-22] ZMP of the torques:\n") and out.count("\n[") == 0
     out = run(capsys, "derive", "articulated", "--only", "zmp")
