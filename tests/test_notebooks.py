@@ -70,3 +70,27 @@ def test_notebook_runs_and_shows_its_figures_and_equations(path, tmp_path):
             assert _shown(cell, "image/png") >= 1, f"{path.name}: code cell {i} plots but shows no image"
         if EQUATIONS.search(source):
             assert _shown(cell, "text/latex") >= 1, f"{path.name}: code cell {i} shows no equation"
+
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+
+
+def _readme_section(heading):
+    return README.read_text().split(f"\n## {heading}\n", 1)[1].split("\n## ", 1)[0]
+
+
+def test_the_readme_lists_every_notebook():
+    listed = set(re.findall(r"`(\w+\.ipynb)`", _readme_section("Notebooks")))
+    missing = sorted({p.name for p in NOTEBOOKS} - listed)
+    assert not missing, f"README's Notebooks section does not list {missing}"
+
+
+def test_the_readme_runs_the_notebooks_with_what_dev_installs():
+    """The README's headless command is nbclient's ``jupyter execute`` (what this file uses), and
+    nbclient is in the dev extra; no other runner (nbconvert is not installed) is named."""
+    from importlib.metadata import entry_points, requires
+    section = _readme_section("Notebooks")
+    assert "`jupyter execute notebooks/*.ipynb`" in section and "nbconvert" not in README.read_text()
+    script, = entry_points(group="console_scripts", name="jupyter-execute")
+    assert script.dist.name == "nbclient"
+    assert any(re.match(r"nbclient\b.*extra == .dev.", req) for req in requires("zmpkit")), requires("zmpkit")
