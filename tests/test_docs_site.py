@@ -16,7 +16,8 @@ ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
 SITE = ROOT / "docs" / "site"
 sys.path.insert(0, str(SITE / "_ext"))
-import zmpkit_equations  # noqa: E402  (docs/site/_ext, the site's extension)
+import zmpkit_equations  # noqa: E402  (docs/site/_ext, the site's extensions)
+import zmpkit_site  # noqa: E402
 
 
 def _build_command():
@@ -42,6 +43,16 @@ def test_every_doc_is_on_the_site():
 def test_citations_are_read_as_ranges_and_lists():
     assert zmpkit_equations.numbers("eqs 19-20, 31-32 for n; eq 22's; Eqs. 7, 21-22 and eq11") == [19, 20, 31, 32, 22, 7, 21]
     assert zmpkit_equations.numbers("eq 29 as printed (k_px negated), 3 mm") == [29]
+
+
+def test_docstrings_are_read_as_plain_text():
+    """``*`` and ``|`` in a docstring's prose are escaped (|det J| is no substitution, *args no
+    emphasis), but not inside ``literals`` (one may span two lines), ``>>>`` examples or ``::`` blocks."""
+    lines = ["|det J| < s, f(*args), ``zk_real", "*in`` and ``a|b``", "", ">>> 2 * 3", "6", "",
+             "C::", "", "    x = *p | q;", "after *", ""]
+    zmpkit_site.plain_text(None, "function", "f", None, {}, lines)
+    assert lines == [r"\|det J\| < s, f(\*args), ``zk_real", "*in`` and ``a|b``", "", ">>> 2 * 3", "6", "",
+                     "C::", "", "    x = *p | q;", r"after \*", ""]
 
 
 @pytest.fixture(scope="module")
@@ -152,6 +163,15 @@ def test_every_notebook_is_rendered_with_its_figures(site):
             images = re.findall(r'<img[^>]+src="(\.\./_images/[^"]+\.png)"', html)
             assert images, f"{path.name}'s page shows no figure"
             assert all((page.parent / src).resolve().is_file() for src in images)
+
+
+@pytest.mark.slow
+def test_api_pages_show_the_docstrings_as_written(site):
+    """Every module has its page, and no page shows an escape (``\\*``) that plain_text added."""
+    for name in zmpkit_site.modules():
+        html = (site / zmpkit_site.API / f"{name}.html").read_text()
+        escape = re.search(r".{0,40}\\[*|].{0,20}", html)
+        assert escape is None, f"{name} shows {escape.group(0)!r}"
 
 
 @pytest.mark.slow

@@ -62,25 +62,27 @@ def write_api_pages(app):
             path.write_text(text)
 
 
-_LITERAL = re.compile(r"(``.+?``)")
-
-
-def _escaped(text):
-    """``text`` with ``*`` and ``|`` escaped outside its ````literals````."""
-    parts = _LITERAL.split(text)
-    return "".join(p if k % 2 else re.sub(r"([*|])", r"\\\1", p) for k, p in enumerate(parts))
+def _escaped(line, in_literal):
+    """``line`` with ``*`` and ``|`` escaped outside ````literals```` (which may span lines: a
+    literal open at the line's start is ``in_literal``), and whether one is open at its end."""
+    parts = line.split("``")
+    for k in range(len(parts)):
+        inside = in_literal if k % 2 == 0 else not in_literal
+        if not inside:
+            parts[k] = re.sub(r"([*|])", r"\\\1", parts[k])
+    return "``".join(parts), in_literal if len(parts) % 2 else not in_literal
 
 
 def plain_text(app, what, name, obj, options, lines):
     """autodoc-process-docstring: escape ``*`` and ``|`` in prose lines, not in ``>>>`` examples
     (doctest blocks run to the next blank line) nor in ``::`` literal blocks."""
-    doctest = False
+    doctest = in_literal = False
     literal_indent = None  # the indent of the line ending "::" while its literal block lasts
     for i, line in enumerate(lines):
         stripped = line.strip()
         indent = len(line) - len(line.lstrip())
         if not stripped:
-            doctest = False
+            doctest = in_literal = False  # an inline literal ends with its paragraph
             continue
         if literal_indent is not None:
             if indent > literal_indent:
@@ -90,7 +92,7 @@ def plain_text(app, what, name, obj, options, lines):
             doctest = True
         if doctest:
             continue
-        lines[i] = _escaped(line)
+        lines[i], in_literal = _escaped(line, in_literal)
         if stripped.endswith("::"):
             literal_indent = indent
 
