@@ -126,7 +126,7 @@ def test_cli_prints_the_zmp_error_and_writes_csv_and_plot(tmp_path):
                           "--controller", "massless", "--steps", "2", "--csv", str(csv_path), "--plot", str(png),
                           "--controller-param", "m_link=0.16", "--viscous", "0"],
                          capture_output=True, text=True, check=True).stdout
-    assert "ZMP error max |zmp - delta| [mm]" in out and "ZMP error RMS [mm]" in out and "tip at" in out
+    assert "ZMP error max |zmp - delta| [mm]" in out and "ZMP error RMS [mm]" in out and "stopped in step 2 of 2 at t = " in out and ": tip (" in out
     header = csv_path.read_text().splitlines()[0].split(",")
     assert {"zmp", "delta", "f_x", "f_y", "tau4", "theta4", "dtheta4"} <= set(header)
     assert png.stat().st_size > 10_000
