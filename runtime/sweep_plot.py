@@ -3,9 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import sweeps
 from .plots import _plt, written
-from .walk import event_names
+from .walk import event_names, unit
 
 SHAPES = ["o", "X", "s", "^", "v", "D", "P", "*", "<", ">", "p", "h"]  # by event code: "none" (walked) a disc
 LABELS = {"steps": "steps walked", "zmp_margin_min": "least ZMP margin to the sole's edge [m]",
@@ -13,9 +12,9 @@ LABELS = {"steps": "steps walked", "zmp_margin_min": "least ZMP margin to the so
 
 
 def axis_label(name, key):
-    """An option's axis: its name and, for model ``name``, its unit (:func:`sweeps.unit`), e.g.
+    """An option's axis: its name and, for model ``name``, its unit (:func:`zmpkit.runtime.walk.unit`), e.g.
     ``v_ref [m/s]``; the bare name without a model or a unit."""
-    found = name and sweeps.unit(name, key)
+    found = name and unit(name, key)
     return f"{key} [{found}]" if found else key
 
 

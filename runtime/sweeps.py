@@ -20,7 +20,6 @@ import csv
 import itertools
 import math
 import os
-import re
 import sys
 import time
 from collections.abc import Sequence
@@ -224,20 +223,6 @@ def _split(name, key):
     """'OVERRIDES.NAME' -> ('OVERRIDES', 'NAME') for an option of parameter overrides, else None."""
     option, dot, parameter = key.partition(".")
     return (option, parameter) if dot and option in _overrides(name) else None
-
-
-def unit(name, key):
-    """The unit of ``key``, a sweepable option of ``name`` (:func:`sweepable`), or None: a parameter
-    override's (``params.m``) its parameter's in the manifest; an option's the manifest's ``unit``
-    if it records one, else the bracketed unit of its doc ("reference speed [m/s]" -> "m/s")."""
-    split = _split(name, key)
-    if split:
-        return {p["name"]: p["unit"] for p in manifest()["models"][name]["parameters"]}.get(split[1])
-    for option in option_table(name):
-        if option["name"] == key:
-            found = re.search(r"\[([^\]]+)\]", option["doc"])
-            return option.get("unit") or (found.group(1) if found else None)
-    return None
 
 
 def sweepable(name):

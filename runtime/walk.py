@@ -59,6 +59,17 @@ def option_table(name):
     return _kind(name)[1]["options"]
 
 
+def unit(name, key):
+    """The unit of option ``key`` of ``name``'s rollout as the manifest records it, or None (no unit,
+    or not an option): for ``OPTION.PARAM``, an option of parameter overrides (``params.m``,
+    ``controller_params.m_link``), the model's parameter's unit."""
+    table = {o["name"]: o for o in option_table(name)}
+    option, dot, parameter = key.partition(".")
+    if dot and table.get(option, {}).get("kind") == "params":
+        return {p["name"]: p["unit"] for p in manifest()["models"][name]["parameters"]}.get(parameter) or None
+    return table[key]["unit"] or None if key in table else None
+
+
 def record_names(name):
     """The names of the record columns of ``name``'s rollout, as the manifest lists them."""
     return [c["name"] for c in _kind(name)[1]["record"]]

@@ -159,19 +159,19 @@ def test_figure3_with_the_closed_form_names_all_three_curves():
 
 
 def test_the_sweep_maps_axes_carry_the_options_units(monkeypatch, tmp_path):
-    """An option's unit from its doc's brackets (or the manifest's ``unit`` when it records one), a
-    parameter override's from the model's parameters; ``zmpkit sweep --plot`` passes its model."""
-    assert [sweeps.unit("articulated", key) for key in ("v_ref", "step_length", "params.m", "k_px")] == \
+    """An option's unit is the manifest's ``unit``, a parameter override's the model's parameter's
+    (walk.unit); ``zmpkit sweep --plot`` passes its model."""
+    assert [walk.unit("articulated", key) for key in ("v_ref", "step_length", "params.m", "k_px")] == \
         ["m/s", "m", "kg", None]
-    assert sweeps.unit("articulated_biped", "controller_params.m_link") == "kg"
+    assert walk.unit("articulated_biped", "controller_params.m_link") == "kg"
     table = {"v_ref": [0.1, 0.2], "params.m": [1.2, 1.5], "steps": [1, 2], "event": ["none", "none"]}
     fig = sweep_plot.feasibility_map(table, "v_ref", "params.m", name="articulated")
     assert (fig.axes[0].get_xlabel(), fig.axes[0].get_ylabel()) == ("v_ref [m/s]", "params.m [kg]")
     assert_plain(fig)
     plt.close(fig)
     recorded = [dict(o, unit="rad/s") if o["name"] == "v_ref" else o for o in walk.option_table("articulated")]
-    monkeypatch.setattr(sweeps, "option_table", lambda name: recorded)
-    assert sweeps.unit("articulated", "v_ref") == "rad/s"  # the manifest's unit first
+    monkeypatch.setattr(walk, "option_table", lambda name: recorded)
+    assert walk.unit("articulated", "v_ref") == "rad/s"  # read from the manifest's table, never typed
     monkeypatch.undo()
     drawn = []
     monkeypatch.setattr(sweep_plot, "written", lambda fig, path: drawn.append(fig))
