@@ -131,16 +131,24 @@ def test_front_page_in_chromium_shows_title_navigation_and_a_figure(site, tmp_pa
     figure = np.asarray(Image.open(site / page.output_images[0]).convert("L"))
     assert figure.shape[1] > 400 and len(np.unique(figure)) > 10, "the front page's figure is blank"
 
-    shot = tmp_path / "front.png"
-    run = _chromium(f"--screenshot={shot}", "--window-size=1280,900", "--hide-scrollbars", index.as_uri())
+    # the first screen of a tall window: the title, the navigation and the Quick start's figure
+    shot, height = tmp_path / "front.png", 1400
+    run = _chromium(f"--screenshot={shot}", f"--window-size=1280,{height}", "--hide-scrollbars", index.as_uri())
     assert run.returncode == 0 and shot.exists(), run.stderr[-2000:]
     pixels = np.asarray(Image.open(shot).convert("RGB"))
-    assert pixels.shape == (900, 1280, 3)
+    assert pixels.shape == (height, 1280, 3)
     _, counts = np.unique(pixels.reshape(-1, 3), axis=0, return_counts=True)
-    assert len(counts) > 50 and counts.max() < 0.9 * 1280 * 900, "the screenshot is (nearly) uniform"
-    # the top third holds the title and the sidebar: dark text on a light ground
+    assert len(counts) > 50 and counts.max() < 0.9 * 1280 * height, "the screenshot is (nearly) uniform"
+    # the top holds the title and the sidebar: dark text on a light ground
     top = pixels[:300].mean(axis=2)
     assert top.min() < 80 and top.max() > 200
+    # the figure is on screen: its most common saturated colour (the first line's, matplotlib's C0;
+    # no colour of the theme) covers part of the screenshot. Measured: 2,311 pixels, all in the figure.
+    ink_of = np.asarray(Image.open(site / page.output_images[0]).convert("RGB")).reshape(-1, 3).astype(int)
+    colours, uses = np.unique(ink_of[np.ptp(ink_of, axis=1) > 100], axis=0, return_counts=True)
+    ink = colours[uses.argmax()]
+    shown = int((np.abs(pixels.astype(int) - ink).max(axis=2) < 16).sum())
+    assert shown > 500, f"the front page's figure (colour {ink.tolist()}) is not on its first screen: {shown} pixels"
 
 
 def _plots(path):
