@@ -24,7 +24,7 @@ def checkout(tmp_path_factory):
     files = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
     for name in files:
         (root / name).parent.mkdir(parents=True, exist_ok=True)
-        shutil.copy2(ROOT / name, root / name)
+        shutil.copy2(ROOT / name, root / name, follow_symlinks=False)  # docs/site/notebooks is a link
     for fixture in (FIXTURE, GAITLESS):
         shutil.copy(fixture, root / "derive" / "models" / fixture.name)
     pkg = root / "_path" / "zmpkit"
@@ -60,7 +60,7 @@ def test_the_new_model_walks_20_steps_and_animates(checkout):
     proc = run(checkout, "simulate", "relative_leg", "--animate", "walk.gif", "--csv", "walk.csv")
     assert proc.returncode == 0, proc.stderr
     rows = dict(line.split("  ", 1) for line in proc.stdout.splitlines() if "  " in line)
-    assert rows["steps walked"].strip() == "20" and rows["event"].strip() == "none"
+    assert rows["outcome"].strip() == "walked the 20 steps asked"
     assert (root / "walk.gif").stat().st_size > 10_000
     header = (root / "walk.csv").read_text().splitlines()[0].split(",")
     assert header[-6:] == ["tau1", "tau2", "phi", "kappa", "dphi", "dkappa"]
@@ -102,4 +102,4 @@ def test_a_leg_declared_with_no_gait_walks_with_every_walking_option_given_and_r
     proc = run(checkout, "simulate", "gaitless_leg", *_flags(GAITLESS_OPTIONS), "--steps", "4")
     assert proc.returncode == 0, proc.stderr
     rows = dict(line.split("  ", 1) for line in proc.stdout.splitlines() if "  " in line)
-    assert rows["steps walked"].strip() == "4" and rows["event"].strip() == "none"
+    assert rows["outcome"].strip() == "walked the 4 steps asked"
