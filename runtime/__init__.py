@@ -161,9 +161,10 @@ def _index():
 
 
 def real_inputs(fn, names, values):
-    """``values``, the inputs of the compiled function ``fn`` named ``names``, with each real array
-    (or numpy scalar) of a dtype that numpy cannot cast to float64 safely, long double, converted to
-    float64; None when there is none, so that the compiled call's own error stands. The binding
+    """Called while handling the TypeError of a compiled call that refused ``values`` (the inputs of
+    ``fn``, named ``names``): those values with each real array (or numpy scalar) of a dtype that
+    numpy cannot cast to float64 safely, long double, converted to float64; when there is none, the
+    compiled call's own error is raised again. The binding
     converts every safe cast itself (generated/zmpkit_module.c, zk_as_array) and refuses the rest
     with numpy's bare cast error; the runtime promises any real dtype (docs/RUNTIME.md). A value
     finite before and not after the conversion (beyond float64's range) is a ValueError naming it."""
@@ -186,7 +187,9 @@ def real_inputs(fn, names, values):
                                  f"{lost[0]} ({wide.flat[lost[0]]!s})")  # !s: format() goes through float
             changed = True
         converted.append(value)
-    return converted if changed else None
+    if not changed:
+        raise  # noqa: PLE0704 - the compiled call's TypeError, being handled by the caller
+    return converted
 
 
 @lru_cache(maxsize=None)
@@ -199,10 +202,7 @@ def _binding_code(index, name, args):
               f"    try:\n"
               f"        return _call({index}, {args}{', ' if args else ''}_p)\n"
               f"    except TypeError:\n"
-              f"        _converted = _real({values})\n"
-              f"        if _converted is None:\n"
-              f"            raise\n"
-              f"    return _call({index}, *_converted, _p)\n")
+              f"        return _call({index}, *_real({values}), _p)\n")
     return compile(source, f"<zmpkit binding {name}>", "exec")
 
 

@@ -53,8 +53,6 @@ class Controller:
             event, *outputs = _zmpkit.controller_step(self.name, self.opt, self.memory, q, dq, t)
         except TypeError:  # long doubles, which the binding does not cast (real_inputs)
             converted = real_inputs(f"{self.name}_controller_step", ("q", "dq", "t"), (q, dq, t))
-            if converted is None:
-                raise
             event, *outputs = _zmpkit.controller_step(self.name, self.opt, self.memory, *converted)
         return (None if event == 0 else self._events[event], *outputs)
 
@@ -72,7 +70,4 @@ def trunk_regularity(model, q):
     try:
         return _zmpkit.trunk_regularity(model.name, q, model.p)
     except TypeError:  # long doubles, which the binding does not cast (real_inputs)
-        converted = real_inputs("trunk_regularity", ("q",), (q,))
-        if converted is None:
-            raise
-        return _zmpkit.trunk_regularity(model.name, *converted, model.p)
+        return _zmpkit.trunk_regularity(model.name, *real_inputs("trunk_regularity", ("q",), (q,)), model.p)
