@@ -90,11 +90,7 @@ def _plan(named):
     for flag, path in named:
         name = f"{flag} {path}" if flag else str(path)
         target = _target(path, name)
-        try:
-            st = os.stat(path)
-            key = (st.st_dev, st.st_ino)
-        except OSError:
-            key = target.real
+        key = _inode(path) or target.real  # a new file: its resolved path
         if key in seen:
             raise ValueError(f"{flag or path} and {seen[key]} name the same file {path}: give each its own")
         seen[key] = flag or path
