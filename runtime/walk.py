@@ -180,11 +180,17 @@ def horizon(table, opts):
         seconds, what = min(rule["factor"] * nominal + rule["margin"], rule["cap"]), "the walk"
     else:
         seconds, what = opts["duration"], f"option 'duration' = {opts['duration']:g} s"
-    samples = seconds / opts["dt"] + 1  # a float first: a tiny dt must not overflow int()
-    if samples > _tables()["max_samples"]:
-        raise ValueError(f"{what} needs {samples:.3g} samples at dt = {opts['dt']:.3g} s, more than "
+    return samples(seconds, opts["dt"], what)
+
+
+def samples(seconds, dt, what):
+    """The samples of ``seconds`` at ``dt`` (t = 0, dt, ..., seconds), at most the manifest's
+    max_samples, the cap every rollout keeps: ``what`` (the walk, an option) names a run past it."""
+    count = seconds / dt + 1  # a float first: a tiny dt must not overflow int()
+    if count > _tables()["max_samples"]:
+        raise ValueError(f"{what} needs {count:.3g} samples at dt = {dt:.3g} s, more than "
                          f"{_tables()['max_samples']}: use a larger 'dt'")
-    return int(round(seconds / opts["dt"])) + 1
+    return int(round(seconds / dt)) + 1
 
 
 def pack(table, layout, values):
@@ -369,10 +375,7 @@ def ramp_point_mass(x0=0.0, v0=0.0, delta_lo=-0.05, delta_hi=0.05, T=1.0, y=None
                                   (("x0", x0), ("v0", v0), ("delta_lo", delta_lo), ("delta_hi", delta_hi)))
     T, y, g = (checks.number(k, v, 0.0, strict=True) for k, v in (("T", T), ("y", y), ("g", g)))
     dt = checks.number("dt", dt, 0.0, T, strict=True)
-    if T / dt + 1 > _tables()["max_samples"]:
-        raise ValueError(f"ramp_point_mass needs {T / dt + 1:.3g} samples at dt = {dt:.3g} s, more than "
-                         f"{_tables()['max_samples']}: use a larger 'dt'")
-    n = int(round(T / dt)) + 1
+    n = samples(T, dt, "ramp_point_mass")
     t = np.arange(n) * dt
     ramp = lambda s: delta_lo + (delta_hi - delta_lo) / T * s  # noqa: E731
     f = lambda s, z: np.array([z[1], g * (z[0] - ramp(s)) / y])  # noqa: E731
