@@ -160,7 +160,7 @@ def ramp_figure(r, path=None):
     """Figure 3 for a point-mass run ``r``: Section 2's ramp (:func:`zmpkit.runtime.walk.ramp_point_mass`,
     the ZMP from delta_lo to delta_hi over T, its defaults) from the run's initial x, x velocity and
     height (held constant, as Section 2 assumes) under the run's g, drawn by :func:`figure3`."""
-    from . import load, walk
+    from . import load
     g = load(r.name, **r.options["params"]).parameters["g"]
     t, x, ramp = walk.ramp_point_mass(x0=r.x[0], v0=r.vx[0], y=r.y[0], g=g)
     title = (f"{_model_words(r)} (Figure 3): the ZMP ramped {ramp[0] * 1e3:g} to {ramp[-1] * 1e3:g} mm in {t[-1]:g} s\n"
