@@ -44,12 +44,16 @@ def number(name, value, low=None, high=None, strict=False):
     low = -math.inf if low is None else low
     high = math.inf if high is None else high
     if not math.isfinite(value) or value < low or value > high or (strict and value == low):
-        lower = f"{'>' if strict else '>='} {low:g}" if math.isfinite(low) else ""
-        upper = f"<= {high:g}" if math.isfinite(high) else ""
         shown = f"{value:.6g}" if math.isfinite(value) else str(value)
-        expected = " and ".join(filter(None, [lower, upper])) or "a finite number"  # no bound: finiteness alone
-        raise ValueError(f"option {name!r} = {shown} is out of range (expected {expected})")
+        raise ValueError(f"option {name!r} = {shown} is out of range (expected {_expected(low, high, strict)})")
     return value
+
+
+def _expected(low, high, strict=False):
+    """The range [low, high] in words ("> 0 and <= 0.05"); no bound at all: finiteness alone."""
+    lower = f"{'>' if strict else '>='} {low:g}" if math.isfinite(low) else ""
+    upper = f"<= {high:g}" if math.isfinite(high) else ""
+    return " and ".join(filter(None, [lower, upper])) or "a finite number"
 
 
 def whole(name, value, low, high):
@@ -88,9 +92,7 @@ def vector(name, value, n, low=None, high=None):
     low = -math.inf if low is None else low
     high = math.inf if high is None else high
     if any(not low <= v <= high for v in vec):
-        expected = " and ".join(filter(None, [f">= {low:g}" if math.isfinite(low) else "",
-                                              f"<= {high:g}" if math.isfinite(high) else ""]))
-        raise ValueError(f"option {name!r} must be {n} numbers {expected}, got {value!r}")
+        raise ValueError(f"option {name!r} must be {n} numbers {_expected(low, high)}, got {value!r}")
     return vec
 
 
