@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 mujoco = pytest.importorskip("mujoco", reason="the mujoco extra is in dev: pip install -e '.[dev]'")
-hypothesis = pytest.importorskip("hypothesis", reason="hypothesis is in dev: pip install -e '.[dev]'")
 
 from hypothesis import HealthCheck, event, given, settings, strategies as st  # noqa: E402
 

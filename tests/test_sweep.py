@@ -218,7 +218,6 @@ def test_default_gait_is_the_defaults_with_the_fixed_options():
 
 
 def test_progress_bar_counts_every_run(capsys):
-    pytest.importorskip("tqdm")
     runtime.sweep("articulated", grid={"steps": [1, 2, 3]}, workers=2, progress=True)
     err = capsys.readouterr().err
     assert "sweep: 100%" in err and "3/3" in err and ("run/s" in err or "s/run" in err)  # counted in runs
@@ -308,7 +307,6 @@ def test_a_plan_stores_no_run_and_is_the_product_in_order():
 
 
 def test_planning_shows_its_own_progress_bar(capsys):
-    pytest.importorskip("tqdm")
     runtime.sweep("articulated", grid={"steps": [1, 2, 3]}, workers=2, progress=True)
     err = capsys.readouterr().err
     assert "plan: 100%" in err and "sweep: 100%" in err

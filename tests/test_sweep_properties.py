@@ -3,12 +3,9 @@ samples given to plan(), either parses to the plan its counts say (the product o
 value counts times n_samples) or is refused with a one-line ValueError; never another exception."""
 import math
 
-import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
 
-hypothesis = pytest.importorskip("hypothesis")
-from hypothesis import HealthCheck, given, settings, strategies as st  # noqa: E402
-
-from zmpkit.runtime import sweeps  # noqa: E402
+from zmpkit.runtime import sweeps
 
 SETTINGS = settings(max_examples=80, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow])
 OPTIONS = ["v_ref", "steps", "k_px", "law", "params.m", "heel", "speed", "params.mass", ""]
