@@ -107,7 +107,7 @@ def test_dropped_from_its_keyframe_with_no_joint_force_every_coordinate_keeps_it
     limits = np.array(list(leg.limits.values()))
     q = np.array(walk.walk_options(name)["q_guess"], float)
     low, high = np.full(len(q), np.inf), np.full(len(q), -np.inf)
-    with zm._warnings_kept([]) as warned:
+    with zm.engine.warnings_kept([]) as warned:
         for _ in range(round(0.5 / mj.opt.timestep)):
             mujoco.mj_step(mj, data)
             q, _ = zm.read_state(data, leg, q)
@@ -154,11 +154,11 @@ def test_a_joints_range_is_the_image_of_the_coordinates_limits_where_its_value_i
     one moving with an unlimited coordinate, or not affinely, gets none."""
     inf = np.inf
     leg = _leg([(-0.5, 0.5), (0.1, 0.3)], lambda a, b: (a, b - a), lambda a, b: ((1, 0), (-1, 1)))
-    assert zm._ranges(leg, ["hinge0", "hinge1"], np.array([0.2, 0.2])) == [(-0.5, 0.5), (0.1 - 0.5, 0.3 + 0.5)]
+    assert zm.mjcf.joint_ranges(leg, ["hinge0", "hinge1"], np.array([0.2, 0.2])) == [(-0.5, 0.5), (0.1 - 0.5, 0.3 + 0.5)]
     free = _leg([(-inf, inf), (0.1, 0.3)], lambda a, b: (a, b - a), lambda a, b: ((1, 0), (-1, 1)))
-    assert zm._ranges(free, ["hinge0", "hinge1"], np.array([0.2, 0.2])) == [None, None]
+    assert zm.mjcf.joint_ranges(free, ["hinge0", "hinge1"], np.array([0.2, 0.2])) == [None, None]
     square = _leg([(-0.5, 0.5), (0.1, 0.3)], lambda a, b: (a, b ** 2), lambda a, b: ((1, 0), (0, 2 * b)))
-    assert zm._ranges(square, ["hinge0", "slide0"], np.array([0.2, 0.2])) == [(-0.5, 0.5), None]
+    assert zm.mjcf.joint_ranges(square, ["hinge0", "slide0"], np.array([0.2, 0.2])) == [(-0.5, 0.5), None]
 
 
 def test_a_stance_given_is_the_keyframe_and_a_default_start_out_of_reach_is_one_line():

@@ -11,6 +11,7 @@ mujoco = pytest.importorskip("mujoco", reason="the mujoco extra is in dev: pip i
 
 from zmpkit import runtime  # noqa: E402
 from zmpkit.runtime import mujoco as zm  # noqa: E402
+from mujoco_patch import everywhere  # noqa: E402
 from zmpkit.runtime.controller import trunk_regularity  # noqa: E402
 
 EXPORTED = ["articulated", "prismatic", "articulated_biped", "prismatic_biped"]
@@ -124,9 +125,10 @@ def test_single_support_in_mujoco_follows_the_printed_law_as_the_rollout_does():
 
 
 def _calls(monkeypatch, name):
-    """The keyword arguments of every call of ``zm.<name>`` from now on (it still does its work)."""
-    calls, real = [], getattr(zm, name)
-    monkeypatch.setattr(zm, name, lambda *a, **kw: calls.append(kw) or real(*a, **kw))
+    """The keyword arguments of every call of ``name`` from the MuJoCo package from now on (it still
+    does its work)."""
+    calls = []
+    real = everywhere(monkeypatch, name, lambda *a, **kw: calls.append(kw) or real(*a, **kw))
     return calls
 
 
@@ -141,14 +143,14 @@ def _state_changed_at_sample_10(monkeypatch, change):
         if len(calls) == 11:
             change(q, dq)
         return q, dq
-    monkeypatch.setattr(zm, "read_state", stood_in)
+    everywhere(monkeypatch, "read_state", stood_in)
 
 
 def _law_changed_at(monkeypatch, change, sample=10):
-    """zm.load gives the leg with its control law as it is, but at ``sample`` (its call sample + 2:
+    """runtime.load gives the leg with its control law as it is, but at ``sample`` (its call sample + 2:
     the start's torques first, then samples 0, 1, ...), where ``change`` takes the law's (tau, delta,
     u) and gives what it returns (or raises)."""
-    load = zm.load
+    load = runtime.load
 
     def loaded(name, **kw):
         leg = load(name, **kw)
@@ -160,7 +162,7 @@ def _law_changed_at(monkeypatch, change, sample=10):
             return change(*outputs) if len(calls) == sample + 2 else outputs
         leg.control = stood_in
         return leg
-    monkeypatch.setattr(zm, "load", loaded)
+    everywhere(monkeypatch, "load", loaded)
 
 
 def _undefined(*outputs):
@@ -175,7 +177,7 @@ def test_single_support_settles_under_the_first_samples_torques_and_ends_where_i
     falls there; u = 0 at sample 10 (the law stood in) lifts the foot there."""
     got, settle = [], zm.settle
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(zm, "settle", lambda mj, data, *a: got.append(data.ctrl.copy()) or settle(mj, data, *a))
+        everywhere(mp, "settle", lambda mj, data, *a: got.append(data.ctrl.copy()) or settle(mj, data, *a))
         r = zm.simulate("articulated")
         printed = zm.simulate("articulated", law="printed", v_ref=0.2)  # its reference: no velocity
     leg = runtime.load("articulated")
@@ -212,7 +214,7 @@ def test_compile_model_hands_a_parameter_to_both_models_and_an_option_to_the_mjc
 def test_the_swing_rates_give_the_foot_its_rates_and_support_out_of_reach_is_none():
     """_Chains.swing_rates solves J_swing r = foot_rates - J_stance stance_rates (stand-in Jacobian);
     support is None when the trunk is out of reach, and places no foot then."""
-    chains = zm._Chains.__new__(zm._Chains)
+    chains = zm.chains.Chains.__new__(zm.chains.Chains)
     chains.stance, chains.swing, chains.n = [0, 1], [2, 3], 4
     J = np.array([[1.0, 0.5, 2.0, -0.3], [0.2, -1.0, 0.4, 1.5]])
     chains.foot_jacobian = lambda q: J
@@ -227,13 +229,13 @@ def test_the_swing_rates_give_the_foot_its_rates_and_support_out_of_reach_is_non
 
 def test_solve_is_cramers_rule_for_2_by_2_numpys_otherwise_and_refuses_a_singular_or_nan_matrix():
     A, b = np.array([[2.0, 1.0], [0.5, 3.0]]), np.array([1.0, -2.0])
-    assert zm._solve(A, b).tolist() == [(3.0 * 1.0 - 1.0 * -2.0) / 5.5, (2.0 * -2.0 - 0.5 * 1.0) / 5.5]
-    assert zm._solve(np.eye(2), b).tolist() == b.tolist()  # det 1
+    assert zm.chains.solve(A, b).tolist() == [(3.0 * 1.0 - 1.0 * -2.0) / 5.5, (2.0 * -2.0 - 0.5 * 1.0) / 5.5]
+    assert zm.chains.solve(np.eye(2), b).tolist() == b.tolist()  # det 1
     A3 = np.array([[2.0, 1.0, 0.0], [0.5, 3.0, 1.0], [0.0, 1.0, 4.0]])
-    np.testing.assert_allclose(A3 @ zm._solve(A3, np.array([1.0, -2.0, 0.5])), [1.0, -2.0, 0.5], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(A3 @ zm.chains.solve(A3, np.array([1.0, -2.0, 0.5])), [1.0, -2.0, 0.5], rtol=0, atol=1e-15)
     for bad in ([[1.0, 2.0], [2.0, 4.0]], [[np.nan, 0.0], [0.0, 1.0]], [[np.inf, 0.0], [0.0, 1.0]]):
         with pytest.raises(np.linalg.LinAlgError, match="^singular matrix$"):
-            zm._solve(np.array(bad), b)
+            zm.chains.solve(np.array(bad), b)
 
 
 def test_newton_solves_from_an_integer_guess_over_its_columns_holding_the_others():
@@ -242,10 +244,10 @@ def test_newton_solves_from_an_integer_guess_over_its_columns_holding_the_others
     constants = {"newton_iterations": 20, "newton_tolerance": 1e-12}
     A = np.array([[2.0, 1.0], [0.5, 3.0]])
     f = lambda q: A @ q[:2] + 0.1 * q[2]  # noqa: E731
-    q = zm._newton(f, lambda q: np.hstack([A, np.full((2, 1), 0.1)]), [0, 0, 5], [0, 1], np.array([1.0, -2.0]), constants)
+    q = zm.chains.newton(f, lambda q: np.hstack([A, np.full((2, 1), 0.1)]), [0, 0, 5], [0, 1], np.array([1.0, -2.0]), constants)
     assert q.dtype == float and q[2] == 5.0
     np.testing.assert_allclose(f(q), [1.0, -2.0], rtol=0, atol=1e-12)
-    assert zm._newton(f, lambda q: np.zeros((2, 3)), [0, 0, 5], [0, 1], np.array([1.0, -2.0]), constants) is None
+    assert zm.chains.newton(f, lambda q: np.zeros((2, 3)), [0, 0, 5], [0, 1], np.array([1.0, -2.0]), constants) is None
 
 
 def test_pitch_is_a_bodys_turn_about_y_with_z_towards_plus_x():
@@ -379,7 +381,7 @@ def test_a_biped_walks_on_the_friction_given_its_controller_keeping_mu(monkeypat
     TypeError for model()'s friction given twice; the controller keeps its mu, and the options say
     both as used (friction defaults to mu)."""
     seen = _calls(monkeypatch, "model")
-    monkeypatch.setattr(zm.walk, "horizon", lambda table, opts: 50)  # the first 50 samples tell
+    monkeypatch.setattr(runtime.walk, "horizon", lambda table, opts: 50)  # the first 50 samples tell
     r = zm.simulate("articulated_biped", steps=1, friction=0.8)
     assert [kw["friction"] for kw in seen] == [0.8] and (r.options["friction"], r.options["mu"]) == (0.8, 0.6)
     r = zm.simulate("articulated_biped", steps=1, mu=0.7)
@@ -405,7 +407,7 @@ def test_a_mujoco_walk_too_long_for_the_sample_cap_is_refused_as_the_compiled_on
     rollout refuses for max_samples are refused in the same line, and at once: before the MJCF is
     built or anything runs."""
     says = _compiled_refusal(name, **options, steps=1 if "biped" not in name else 20)
-    monkeypatch.setattr(zm, "model", lambda *a, **kw: pytest.fail("built the MJCF of a walk it must refuse"))
+    everywhere(monkeypatch, "model", lambda *a, **kw: pytest.fail("built the MJCF of a walk it must refuse"))
     with pytest.raises(ValueError) as error:
         zm.simulate(name, **options)
     assert str(error.value) == says and "more than 20000000" in says
@@ -415,7 +417,7 @@ def test_a_biped_walks_mujoco_steps_of_dt_over_substeps_held_to_the_compiled_cap
     """Issue 35 #15: with substeps MuJoCo steps dt / substeps apart, which cost what a sample does:
     1e-4 s in 100 substeps is MuJoCo at 1 us, refused as the compiled rollout refuses dt = 1e-6
     (it ran for hours); dt / substeps below dt's least (1e-6) is refused too. Both before building."""
-    monkeypatch.setattr(zm, "model", lambda *a, **kw: pytest.fail("built the MJCF of a walk it must refuse"))
+    everywhere(monkeypatch, "model", lambda *a, **kw: pytest.fail("built the MJCF of a walk it must refuse"))
     with pytest.raises(ValueError) as error:
         zm.simulate("articulated_biped", dt=1e-4, substeps=100)
     assert str(error.value) == ("options 'dt', 'substeps': MuJoCo's steps: "
@@ -438,7 +440,7 @@ def test_the_biped_start_settles_under_the_first_samples_torques_and_marks_the_s
     toe - margin (both reached in one step)."""
     got, settle = [], zm.settle
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(zm, "settle", lambda mj, data, *a: got.append(data.ctrl.copy()) or settle(mj, data, *a))
+        everywhere(mp, "settle", lambda mj, data, *a: got.append(data.ctrl.copy()) or settle(mj, data, *a))
         r = zm.simulate("articulated_biped", steps=1)
     plant = runtime.load("articulated_biped")
     np.testing.assert_allclose(got[0][:4], plant.joint_forces(r.q[0], r.tau[0]), rtol=1e-12, atol=0)
@@ -451,7 +453,7 @@ def test_the_biped_start_settles_under_the_first_samples_torques_and_marks_the_s
 
 @pytest.mark.parametrize("name", ["articulated", "articulated_biped"])
 def test_a_walk_that_runs_out_of_rows_times_out_at_its_last_sample(monkeypatch, name):
-    monkeypatch.setattr(zm.walk, "horizon", lambda table, opts: 100)
+    monkeypatch.setattr(runtime.walk, "horizon", lambda table, opts: 100)
     r = zm.simulate(name, steps=1)
     assert r.event == ("timeout", 99 * zm.TIMESTEP) and len(r.t) == 100
 
@@ -471,7 +473,7 @@ def _swing_loads(monkeypatch):
         if not body:  # the swing sole's (the stance sole's is read with its foot's body)
             loads.append(out[1])
         return out
-    monkeypatch.setattr(zm, "contact_pressure", spied)
+    everywhere(monkeypatch, "contact_pressure", spied)
     return loads
 
 
@@ -487,7 +489,7 @@ def test_touchdown_is_a_share_of_the_robots_weight_on_the_swing_sole(monkeypatch
     assert touch > 0 and loads[landed[0] - 2] < zm.LANDING_LOAD * weight
     for share, lands in ((0.9, True), (1.1, False)):
         loads.clear()
-        monkeypatch.setattr(zm, "LANDING_LOAD", share * touch / weight)
+        everywhere(monkeypatch, "LANDING_LOAD", share * touch / weight)
         r = zm.simulate("articulated_biped", steps=1)
         assert (len(r.t) > landed[0] and bool(r.stepped[landed[0]])) is lands, share
 
@@ -499,7 +501,7 @@ def test_the_swing_ankle_servo_is_critically_damped_on_the_foots_inertia_about_t
     centre of mass is off the ankle and its moments differ, as an undeclared foot's would."""
     seen, step, model = [], mujoco.mj_step, zm.model
     foot = '<inertial pos="0.01 0 -0.005" mass="0.003" diaginertia="1e-06 2e-06 3e-06"/>'
-    monkeypatch.setattr(zm, "model", lambda name, **kw: re.sub(
+    everywhere(monkeypatch, "model", lambda name, **kw: re.sub(
         r'(<joint name="swing_ankle"[^>]*/>\s*)<inertial [^>]*/>', lambda m: m.group(1) + foot, model(name, **kw)))
 
     def spied(mj, data, *a):
@@ -525,7 +527,7 @@ def test_the_biped_records_the_stance_soles_pressure_without_the_foots_own_weigh
         if geom == mj.geom("sole").id:
             raw.append(pressure(mj, data, geom)[1::2])
         return pressure(mj, data, geom, *body)
-    monkeypatch.setattr(zm, "contact_pressure", spied)
+    everywhere(monkeypatch, "contact_pressure", spied)
     r = zm.simulate("articulated_biped", steps=1)
     p = dict(runtime.load("articulated_biped").parameters)
     f_y, f_x = np.array(raw[:1000]).T
@@ -553,7 +555,7 @@ def test_the_biped_records_the_trunks_velocity_the_path_and_the_swing_foot():
     assert r.swing_x[:landed].max() - r.swing_x[0] > r.options["step_length"] and r.swing_y.max() > 5e-3
 
 
-class _FailingController(zm.Controller):
+class _FailingController(runtime.controller.Controller):
     """The compiled controller, failing at its 11th call (the start's check is the first)."""
     calls = 0
 
@@ -572,7 +574,7 @@ def test_the_biped_walk_ends_where_the_state_or_the_controller_fails(monkeypatch
             _state_changed_at_sample_10(mp, lambda q, dq, bad=bad: (q, dq)[bad].__setitem__(0, np.nan))
             r = zm.simulate("articulated_biped", steps=1)
         assert r.event == ("not_finite", 10 * zm.TIMESTEP) and len(r.t) == 10
-    monkeypatch.setattr(zm, "Controller", _FailingController)
+    everywhere(monkeypatch, "Controller", _FailingController)
     r = zm.simulate("articulated_biped", steps=1)
     assert r.event == ("singular", 9 * zm.TIMESTEP) and len(r.t) == 9
 
@@ -610,7 +612,7 @@ def test_the_leg_loop_reads_its_columns_from_the_ankle_wherever_the_foot_stands(
         put(mj, data, leg, q, dq)
         data.qpos[mj.joint("foot_x").qposadr[0]] += 0.25
         mujoco.mj_forward(mj, data)
-    monkeypatch.setattr(zm, "set_state", put_forward)
+    everywhere(monkeypatch, "set_state", put_forward)
     r = zm.simulate("articulated")
     assert r.event == at_origin.event and len(r.t) == len(at_origin.t)
     for key, by in (("x", 0.25), ("foot", 0.25), ("y", 0), ("cop", 0), ("delta", 0), ("u", 0), ("tau", 0), ("q", 0)):
@@ -636,7 +638,7 @@ def test_a_mujoco_run_that_ends_at_its_first_sample_says_so_in_one_line(monkeypa
     assert str(error.value) == ("rollout of articulated ended at its first sample (not_finite at t = 0 s), before "
                                 "recording it: no figures")
     read = zm.read_state
-    monkeypatch.setattr(zm, "read_state", lambda *a: (np.full(4, np.nan), read(*a)[1]))
+    everywhere(monkeypatch, "read_state", lambda *a: (np.full(4, np.nan), read(*a)[1]))
     with pytest.raises(ValueError) as error:
         zm.simulate("articulated_biped", steps=1)
     assert str(error.value) == ("rollout of articulated_biped ended at its first sample (not_finite at t = 0 s), "
@@ -668,7 +670,7 @@ def test_a_biped_threshold_event_ends_the_walk_at_the_first_sample_past_it(biped
     k0 = int(np.argmax(values[:400]))
     k = int(np.flatnonzero(values > values[k0])[0])
     if what.isupper():
-        monkeypatch.setattr(zm, what, values[k0])
+        everywhere(monkeypatch, what, values[k0])
         r = zm.simulate("articulated_biped", steps=1)
     else:
         r = zm.simulate("articulated_biped", steps=1, **{what: -values[k0]})
@@ -695,7 +697,7 @@ def _load_at(monkeypatch, sole, at, load):
             if len(calls) == at + 1:
                 return (out[0], load, *out[2:])
         return out
-    monkeypatch.setattr(zm, "contact_pressure", spied)
+    everywhere(monkeypatch, "contact_pressure", spied)
 
 
 @pytest.mark.parametrize("event, sole, at, load", [("foot_lift", "sole", 10, 0.0), (None, "sole", 10, 0.5),
@@ -738,7 +740,7 @@ def test_mujoco_going_unstable_ends_the_walk_not_finite_after_recording_the_samp
     """MuJoCo's instability warning (read by _unstable, stood in to say so at sample 10) ends either
     loop not_finite there, that sample recorded."""
     calls = []
-    monkeypatch.setattr(zm, "_unstable", lambda warned: calls.append(1) or len(calls) == 11)
+    everywhere(monkeypatch, "unstable", lambda warned: calls.append(1) or len(calls) == 11)
     r = zm.simulate(name, steps=1)
     assert r.event == ("not_finite", 10 * zm.TIMESTEP) and len(r.t) == 11
 
@@ -767,7 +769,7 @@ def test_cli_simulate_engine_mujoco_prints_and_plots_the_mujoco_runs_cop(tmp_pat
     the CoP's, and --plot draws plot_cop of the MuJoCo run, not the compiled rollout's figure."""
     from zmpkit.runtime import cli, plots
     drawn = []
-    monkeypatch.setattr(zm, "plot_cop", lambda r, path: drawn.append(("plot_cop", r)))
+    everywhere(monkeypatch, "plot_cop", lambda r, path: drawn.append(("plot_cop", r)))
     monkeypatch.setattr(plots, "figure9", lambda r, path: drawn.append(("figure9", r)))
     monkeypatch.chdir(tmp_path)
     assert cli.main(["simulate", "articulated", "--engine", "mujoco", "--plot", "c.png"]) == 0
@@ -869,7 +871,7 @@ def test_support_exchange_keeps_every_body_where_it_is_and_as_it_moves(name, q, 
     the foot at (0, 0, h); the shipped bipeds have h = 0): the new root goes h below the new stance ankle."""
     mj, data, leg = zm.compile_model(name)
     mj.body_pos[mj.body("foot").id][2] = h
-    chains = zm._Chains(leg, runtime.walk._kind(name)[1]["constants"])
+    chains = zm.chains.Chains(leg, runtime.walk._kind(name)[1]["constants"])
     rng = np.random.default_rng(3)
     q = np.array(q)
     zm.set_state(mj, data, leg, q, rng.uniform(-1, 1, 4))
@@ -879,7 +881,7 @@ def test_support_exchange_keeps_every_body_where_it_is_and_as_it_moves(name, q, 
     before = _bodies(mj, data)
     feet = [mj.body("foot").id, mj.body("swing_foot").id]
     turns = [(zm.pitch(data, b), _velocity(mj, data, b)[1]) for b in feet]
-    assert zm._reroot(mj, data, chains, runtime.walk.walk_options(name)["q_guess"]) is not None
+    assert zm.chains.reroot(mj, data, chains, runtime.walk.walk_options(name)["q_guess"]) is not None
     after = _bodies(mj, data)
     for point, v in zip(*before):  # each point is still some body's origin, moving as before
         k = np.argmin(np.abs(after[0] - point).sum(axis=1))
@@ -892,12 +894,12 @@ def test_support_exchange_out_of_reach_is_none_and_places_no_foot():
     """_reroot returns None when the new stance chain cannot reach the trunk, without placing the
     other foot from a trunk it has not placed."""
     mj, data, leg = zm.compile_model("articulated_biped")
-    chains = zm._Chains(leg, runtime.walk._kind("articulated_biped")[1]["constants"])
+    chains = zm.chains.Chains(leg, runtime.walk._kind("articulated_biped")[1]["constants"])
     zm.set_state(mj, data, leg, np.array([0.3, -0.45, -0.2, 0.35]), np.zeros(4))
     placed = []
     chains.place_trunk = lambda q, target: None
     chains.place_foot = lambda q, target: placed.append(q) or q
-    assert zm._reroot(mj, data, chains, [0.5, -0.5, -0.5, 0.5]) is None and placed == []
+    assert zm.chains.reroot(mj, data, chains, [0.5, -0.5, -0.5, 0.5]) is None and placed == []
 
 
 def _velocity(mj, data, body):
@@ -969,7 +971,7 @@ def test_touchdown_takes_a_phase_and_a_load_reached_not_only_passed(biped_step, 
     for what, value in (("LANDING_PHASE", biped_step.phase[landed - 1]),
                         ("LANDING_LOAD", _at_exactly(loads[landed - 1], weight))):
         with monkeypatch.context() as m:
-            m.setattr(zm, what, value)
+            everywhere(m, what, value)
             r = zm.simulate("articulated_biped", steps=1)
         assert len(r.t) > landed and r.stepped[landed] and not r.stepped[:landed].any(), what
 
@@ -978,15 +980,15 @@ def test_a_swing_sole_touching_with_its_path_at_the_ground_tolerance_is_no_scuff
     """scuff needs the swing foot's path strictly above ground_tolerance: the swing sole touching
     (1 nN) at sample 500 with the path there exactly at the tolerance goes on; a float above, it
     ends scuff."""
-    tolerance = zm.walk._kind("articulated_biped")[1]["constants"]["ground_tolerance"]
+    tolerance = runtime.walk._kind("articulated_biped")[1]["constants"]["ground_tolerance"]
     for height, event in ((tolerance, None), (np.nextafter(tolerance, 1.0), ("scuff", 500 * zm.TIMESTEP))):
-        class AtHeight(zm.Controller):
+        class AtHeight(runtime.controller.Controller):
             def __call__(self, q, dq, t):
                 out = super().__call__(q, dq, t)
                 return out if t != 500 * zm.TIMESTEP else (*out[:4], np.array([out[4][0], height]))
         with monkeypatch.context() as m:
             _load_at(m, "swing_sole", 500, 1e-9)
-            m.setattr(zm, "Controller", AtHeight)
+            everywhere(m, "Controller", AtHeight)
             r = zm.simulate("articulated_biped", steps=1)
         assert r.event == event and (len(r.t) == 501) is (event is not None), height
 
@@ -995,7 +997,7 @@ def test_a_landing_the_biped_cannot_reroot_to_ends_the_walk_unreachable(biped_st
     """Touchdown with no posture rooted at the new stance foot (_reroot stood in to find none) ends
     the walk unreachable at the touchdown sample, the samples up to it kept as they were."""
     landed = int(np.flatnonzero(biped_step.stepped)[0])
-    monkeypatch.setattr(zm, "_reroot", lambda *args: None)
+    everywhere(monkeypatch, "reroot", lambda *args: None)
     r = zm.simulate("articulated_biped", steps=1)
     assert r.event == ("unreachable", (landed - 1) * zm.TIMESTEP) and len(r.t) == landed
     assert np.array_equal(r.q, biped_step.q[:landed])

@@ -18,6 +18,7 @@ mujoco = pytest.importorskip("mujoco", reason="the mujoco extra is in dev: pip i
 
 from zmpkit import runtime  # noqa: E402
 from zmpkit.runtime import mujoco as zm  # noqa: E402
+from mujoco_patch import everywhere  # noqa: E402
 
 G = 9.81
 EXPORTED = ["articulated", "prismatic", "articulated_biped", "prismatic_biped"]
@@ -124,7 +125,7 @@ def test_the_inertial_of_parts_is_their_mass_about_their_common_centre():
     """Point masses and rods (m, x, z, I) off the frame's axis merged by hand: 1 kg at (0.1, 0.2)
     and 3 kg at (-0.1, 0.4) weigh 4 kg at (-0.05, 0.35); their inertia is their own 0.03 and the
     parallel axes', 1 (0.15^2 + 0.15^2) + 3 (0.05^2 + 0.05^2) = 0.06."""
-    line = zm._inertial([(1.0, 0.1, 0.2, 0.01), (3.0, -0.1, 0.4, 0.02), (0.0, 5.0, 5.0, 1.0)])
+    line = zm.mjcf.inertial([(1.0, 0.1, 0.2, 0.01), (3.0, -0.1, 0.4, 0.02), (0.0, 5.0, 5.0, 1.0)])
     got = dict(re.findall(r'(\w+)="([^"]*)"', line))
     assert got["mass"] == "4.0"
     np.testing.assert_allclose([float(v) for v in got["pos"].split()], [-0.05, 0.0, 0.35], rtol=1e-12, atol=1e-15)
@@ -252,7 +253,7 @@ def test_settle_stops_under_1e_9_and_gives_up_after_its_default_30_newton_steps(
         zm.settle(mj, data)
     assert len(steps) == 30
     forward = []
-    monkeypatch.setattr(zm, "_mujoco", lambda: SimpleNamespace(
+    everywhere(monkeypatch, "import_mujoco", lambda: SimpleNamespace(
         mj_forward=lambda mj, data: forward.append(1) or data.qacc.__setitem__(slice(None), 1e-9)))
     assert zm.settle(mj, data) == 1e-9 and len(forward) == 4  # the guess, the Jacobian's 2, the best point
 
@@ -278,7 +279,7 @@ def test_settle_steps_the_foot_at_most_halfway_out_of_the_ground(monkeypatch):
     mj, data, stand = _standing_leg()
     stand(held=True)
     depth, forward = [], mujoco.mj_forward
-    monkeypatch.setattr(zm, "_mujoco", lambda: SimpleNamespace(
+    everywhere(monkeypatch, "import_mujoco", lambda: SimpleNamespace(
         mj_forward=lambda mj, data: depth.append(-data.qpos[1]) or forward(mj, data)))
     assert zm.settle(mj, data) < 1e-9
     ratio = np.array(depth[1:]) / depth[:-1]
@@ -325,7 +326,7 @@ def test_the_cop_figures_of_a_record_by_hand():
     assert s["cop_error_max"] == pytest.approx(3e-6) and s["cop_error_max_all"] == pytest.approx(10e-6)
     assert s["cop_error_rms"] == pytest.approx(np.sqrt(np.mean(err[:3] ** 2)), rel=1e-9)
     assert math.isnan(s["cop_error_max_settled"])  # samples 0-2 are the start's 2 ms: none is left
-    assert all(math.isnan(v) for v in zm._figures(np.array([np.nan, np.inf])))
+    assert all(math.isnan(v) for v in zm.figures.error_figures(np.array([np.nan, np.inf])))
 
 
 def test_the_change_masks_mark_changes_and_windows_hold_their_ends():
@@ -566,12 +567,12 @@ def test_the_sole_reaches_its_bounds_and_a_model_without_one_needs_heel_and_toe(
     gait declares no sole exports only with both given, and says which it lacks."""
     wide = mujoco.MjModel.from_xml_string(zm.model("articulated", heel=-1, toe=1))
     assert wide.geom("sole").size[0] == 1.0
-    entry, shipped = copy.deepcopy(zm._entry("articulated")), zm.model("articulated")
+    entry, shipped = copy.deepcopy(zm.catalog.model_entry("articulated")), zm.model("articulated")
     assert (entry["gait"]["heel"], entry["gait"]["toe"]) == (-0.03, 0.05)
     for key in ("heel", "toe"):
         soleless = copy.deepcopy(entry)
         del soleless["gait"][key]
-        monkeypatch.setattr(zm, "_entry", lambda _, e=soleless: e)
+        everywhere(monkeypatch, "model_entry", lambda _, e=soleless: e)
         with pytest.raises(ValueError) as error:
             zm.model("articulated")
         assert str(error.value) == f"{key!r}: the model declares no sole; give heel and toe"
@@ -603,14 +604,14 @@ def _declared(monkeypatch, name, change_chain, change_geometry, walks=True):
     """model(name)'s inputs changed as a declaration could have them: its manifest chain
     (``change_chain(chain)``, in place) and its mjcf_geometry (``change_geometry(values)``);
     ``walks=False``: a declaration without a walking rollout, hence without a keyframe."""
-    entry = copy.deepcopy(zm._entry(name))
+    entry = copy.deepcopy(zm.catalog.model_entry(name))
     change_chain(entry["mjcf"])
     if not walks:
         entry["rollout"] = None
     leg = runtime.load(name)
     values = change_geometry([np.atleast_1d(v).copy() for v in leg.mjcf_geometry()])
-    monkeypatch.setattr(zm, "_entry", lambda _: entry)
-    monkeypatch.setattr(zm, "load", lambda *_, **__: _Geometry(leg, values))
+    everywhere(monkeypatch, "model_entry", lambda _: entry)
+    everywhere(monkeypatch, "load", lambda *_, **__: _Geometry(leg, values))
 
 
 @pytest.mark.parametrize("name, turns", [("articulated_biped", [0.0, 0.3, 0.0, -0.1]), ("prismatic_biped", [0.2, 0.0])])
@@ -676,13 +677,13 @@ def test_the_closed_loop_is_the_rollout_kinds_and_hears_mujocos_warnings_only_wh
             mujoco.mj_step(m, d)  # MuJoCo warns: unstable
             return kind, name, entry, list(warned), options
         return stood_in
-    monkeypatch.setattr(zm, "single_support", loop("leg"))
-    monkeypatch.setattr(zm, "walk_biped", loop("biped"))
+    everywhere(monkeypatch, "single_support", loop("leg"))
+    everywhere(monkeypatch, "walk_biped", loop("biped"))
     previous = []
     mujoco.set_mju_user_warning(previous.append)
     try:
         kind, name, entry, warned, options = zm.simulate("prismatic", v_ref=0.1)
-        assert (kind, name, entry, options) == ("leg", "prismatic", zm._entry("prismatic"), {"v_ref": 0.1})
+        assert (kind, name, entry, options) == ("leg", "prismatic", zm.catalog.model_entry("prismatic"), {"v_ref": 0.1})
         assert [w.split(".")[0] for w in warned] == ["Nan, Inf or huge value in QVEL at DOF 0"]
         assert zm.simulate("articulated_biped")[:2] == ("biped", "articulated_biped")
         assert mujoco.get_mju_user_warning() == previous.append and previous == []
@@ -690,8 +691,8 @@ def test_the_closed_loop_is_the_rollout_kinds_and_hears_mujocos_warnings_only_wh
         mujoco.set_mju_user_warning(None)
     assert zm.simulate()[:2] == ("leg", "articulated")  # the default model
     for rollout in (None, {"kind": "point_mass"}):
-        entry = dict(copy.deepcopy(zm._entry("articulated")), rollout=rollout)
-        monkeypatch.setattr(zm, "_entry", lambda _, e=entry: e)
+        entry = dict(copy.deepcopy(zm.catalog.model_entry("articulated")), rollout=rollout)
+        everywhere(monkeypatch, "model_entry", lambda _, e=entry: e)
         with pytest.raises(ValueError) as error:
             zm.simulate("articulated")
         assert str(error.value) == ("model 'articulated': the MuJoCo closed loop runs the walking models' "
@@ -734,7 +735,7 @@ def test_without_mujoco_the_export_names_the_extra_to_install(monkeypatch):
 
     monkeypatch.setitem(sys.modules, "mujoco", None)  # import mujoco raises ImportError
     with pytest.raises(ImportError) as error:
-        zm._mujoco()
+        zm.engine.import_mujoco()
     assert str(error.value) == "zmpkit's MuJoCo export needs the mujoco extra: pip install 'zmpkit[mujoco]'"
     assert error.value.__cause__ is None and error.value.__suppress_context__
 
@@ -747,18 +748,18 @@ def test_without_mujoco_the_export_names_the_extra_to_install(monkeypatch):
     (["NaN in qpos"], True),
 ])
 def test_a_warning_of_an_unstable_or_nan_simulation_ends_the_run(warned, unstable):
-    assert zm._unstable(warned) is unstable
+    assert zm.engine.unstable(warned) is unstable
 
 
 def test_the_export_options_are_taken_out_of_the_walks_options():
     options = dict(link_mass=1, foot_mass=2, solref=3, solimp=4, noslip_iterations=5, friction=6, v_ref=0.1)
-    assert zm._export_options(options) == dict(link_mass=1, foot_mass=2, solref=3, solimp=4, noslip_iterations=5,
+    assert zm.inputs.export_options(options) == dict(link_mass=1, foot_mass=2, solref=3, solimp=4, noslip_iterations=5,
                                                friction=6)
-    assert options == {"v_ref": 0.1} and zm._export_options(options) == {}
+    assert options == {"v_ref": 0.1} and zm.inputs.export_options(options) == {}
 
 
 def test_an_unknown_model_is_named_with_the_known_ones():
     with pytest.raises(ValueError) as error:
         zm.model("nope")
     assert str(error.value) == f"unknown model 'nope'; known models: {', '.join(sorted(runtime.models()))}"
-    assert zm._entry("articulated") == runtime.manifest()["models"]["articulated"]
+    assert zm.catalog.model_entry("articulated") == runtime.manifest()["models"]["articulated"]

@@ -11,6 +11,7 @@ mujoco = pytest.importorskip("mujoco", reason="the mujoco extra is in dev: pip i
 
 from hypothesis import HealthCheck, event, given, settings, strategies as st  # noqa: E402
 
+from zmpkit import runtime  # noqa: E402
 from zmpkit.runtime import mujoco as zm  # noqa: E402
 
 EXPORTED = ["articulated", "prismatic", "articulated_biped", "prismatic_biped"]
@@ -65,7 +66,7 @@ def test_random_mjcf_options_build_and_step_as_given_or_are_refused_in_one_line(
     event("built")
     mj = mujoco.MjModel.from_xml_string(text)
     data = mujoco.MjData(mj)
-    with zm._warnings_kept([]):
+    with zm.engine.warnings_kept([]):
         for _ in range(20):
             mujoco.mj_step(mj, data)
     assert _finite(data.qpos, data.qvel)
@@ -94,9 +95,9 @@ def test_random_mujoco_walk_options_run_finite_or_are_refused_in_one_line(name, 
     """mujoco.simulate with random MJCF and walk options (its first 400 samples, walk.horizon's
     own refusals kept): a run whose state is finite but for the last sample of a run that ends
     not_finite, or one line naming an option (the leg refuses the biped's own as unknown)."""
-    real = zm.walk.horizon
+    real = runtime.walk.horizon
     with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(zm.walk, "horizon", lambda table, opts: min(real(table, opts), 400))
+        patch.setattr(runtime.walk, "horizon", lambda table, opts: min(real(table, opts), 400))
         try:
             r = zm.simulate(name, steps=1, **options)
         except (ValueError, TypeError) as error:

@@ -41,7 +41,7 @@ GEOMETRY = BipedGeometry(
     parameters=(
         Parameter(l, "m", 0.138, "link length, 138 mm"),
         Parameter(m_link, "kg", 0.16, "each link, a uniform rod (0.32 kg a leg)", bound="nonnegative"),
-        # the feet are the export's (runtime/mujoco.py): the stance foot's weight goes straight to the
+        # the feet are the export's (runtime/mujoco/mjcf.py): the stance foot's weight goes straight to the
         # ground; the swing foot's moves the ZMP, so the law must know it; 3 g, as the MuJoCo
         # contact of a 1 g foot flickers and lets it flip under the ankle torque, and 5 g feet already
         # topple the paper's massless law at every sole margin (notebook 05)

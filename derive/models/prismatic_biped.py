@@ -32,7 +32,7 @@ GEOMETRY = BipedGeometry(
     ),
     parameters=(
         Parameter(m_leg, "kg", 0.16, "each leg, a point at mid-leg", bound="nonnegative"),
-        # the feet are the export's (runtime/mujoco.py): the stance foot's weight goes straight to the
+        # the feet are the export's (runtime/mujoco/mjcf.py): the stance foot's weight goes straight to the
         # ground; the swing foot's moves the ZMP (0.65 mm at 10 g), so the law must know it; 3 g, as the
         # MuJoCo contact of a 1 g foot flickers and lets it flip under the ankle torque, and 5 g feet
         # already topple the paper's massless law at every sole margin

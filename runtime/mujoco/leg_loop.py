@@ -1,0 +1,105 @@
+"""A massless leg's closed loop in MuJoCo: one single-support phase under its compiled law."""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .. import load, options as checks, walk
+from .bridge import contact_pressure, read_state, set_state, settle
+from .chains import start_state
+from .engine import import_mujoco, unstable
+from .figures import cop_summary
+from .inputs import export_options, walk_rows
+from .mjcf import model
+from .settings import MARGIN, TIMESTEP
+
+
+def single_support(name, entry, warned, controller="massless", **options):
+    """A massless leg's controller ``NAME_control`` (eqs 29-30) in MuJoCo, one single support phase
+    (until the trunk is ``step_trigger`` past the ankle: the leg has no swing leg to land). Each MuJoCo
+    step reads (q, dq) from the joints, calls the controller, applies the mapped joint forces
+    J^-T tau and steps. ``margin`` (not a leg rollout option) narrows the controller's sole."""
+    if controller != "massless":
+        raise ValueError(f"option 'controller' must be 'massless' for {name} (its only law), got {controller!r}")
+    steps = options.pop("steps", 1)
+    walk.walk_options(name, steps=steps)  # the runtime's check of its type and range first
+    if steps != 1:
+        raise ValueError(f"option 'steps' = {steps}: in MuJoCo the massless leg {name} walks one single-support "
+                         "phase (it has no swing leg to land on); give steps=1")
+    export = export_options(options)
+    margin = checks.number("margin", options.pop("margin", MARGIN), 0.0, 0.1, False)
+    options.setdefault("dt", TIMESTEP)
+    opts = walk.walk_options(name, steps=1, **options)
+    table = walk._kind(name)[1]
+    rows = walk_rows(table, opts)  # before anything is built: a walk too long is refused at once
+    mujoco = import_mujoco()
+    heel, toe = opts["heel"] + margin, opts["toe"] - margin
+    if not heel < toe:
+        raise ValueError(f"option 'margin' ({margin}) leaves no sole between heel and toe")
+    leg = load(name, **opts["params"])
+    q, dq = start_state(name, leg, opts)
+    mj = mujoco.MjModel.from_xml_string(model(name, heel=opts["heel"], toe=opts["toe"], timestep=opts["dt"],
+                                              stance=(q, dq), **export, **opts["params"]))
+    data = mujoco.MjData(mj)
+    set_state(mj, data, leg, q, dq)
+    n = len(q)
+    printed = opts["law"] == "printed"
+    gains = [(-1 if printed else 1) * opts["k_px"], opts["k_vx"], opts["k_py"], opts["k_vy"]]
+    sole = [heel, toe]
+    x_ref0 = float(leg.trunk(q)[0])
+    tau, _, _ = leg.control(q, dq, [x_ref0, 0.0 if printed else opts["v_ref"], opts["y_ref"]], gains, sole)
+    data.ctrl[:] = leg.joint_forces(q, tau)
+    settle(mj, data)
+    sole_geom = mj.geom("sole").id
+    trunk_site = mj.site("trunk").id
+    foot_body = mj.body("foot").id
+    cols = {k: np.zeros(rows) for k in ("t", "x", "y", "vx", "vy", "foot", "delta", "u", "cop", "foot_pitch",
+                                        "foot_slip", "contacts")}
+    cols.update(delta_saturated=np.zeros(rows, bool), stepped=np.zeros(rows, bool),
+                tau=np.zeros((rows, n)), q=np.zeros((rows, n)), dq=np.zeros((rows, n)))
+    event = "timeout"
+    start = time.perf_counter()
+    k = kept = 0
+    for k in range(rows):
+        t = k * opts["dt"]
+        q, dq = read_state(data, leg, q)
+        ref = [x_ref0 + opts["v_ref"] * t, 0.0 if printed else opts["v_ref"], opts["y_ref"]]
+        try:
+            tau, delta, u = leg.control(q, dq, ref, gains, sole)
+        except ValueError:  # the law undefined at this state (an output not finite): the C's not_finite
+            event = "not_finite"
+            break
+        data.ctrl[:] = leg.joint_forces(q, tau)
+        cop, fz, contact_set, _ = contact_pressure(mj, data, sole_geom, foot_body)
+        ankle = data.xpos[foot_body]
+        trunk = data.site_xpos[trunk_site]
+        vel = leg.trunk_jacobian(q).reshape(2, n) @ dq
+        for key, value in (("t", t), ("x", trunk[0]), ("y", trunk[2] - ankle[2]), ("vx", vel[0]), ("vy", vel[1]),
+                           ("foot", ankle[0]), ("delta", delta), ("u", u), ("cop", cop - ankle[0]),
+                           ("foot_pitch", data.qpos[2]), ("foot_slip", data.qpos[0]),
+                           ("contacts", len(contact_set))):
+            cols[key][k] = value
+        cols["delta_saturated"][k] = delta <= heel or delta >= toe
+        cols["tau"][k], cols["q"][k], cols["dq"][k] = tau, q, dq
+        kept = k + 1  # the samples recorded (a run that ends before recording sample k keeps k)
+        if unstable(warned) or not (np.all(np.isfinite(q)) and np.all(np.isfinite(tau))):
+            event = "not_finite"
+            break
+        if u >= 0:
+            event = "foot_lift"
+            break
+        if cols["y"][k] < opts["y_min"]:
+            event = "fell"
+            break
+        if trunk[0] - ankle[0] >= opts["step_trigger"] and vel[0] > 0:
+            event = "none"
+            break
+        mujoco.mj_step(mj, data)
+    wall = time.perf_counter() - start
+    cols = {key: value[:kept] for key, value in cols.items()}
+    result = walk.Rollout(name, cols, None if event == "none" else (event, k * opts["dt"]),
+                          {**opts, "margin": margin, "controller": controller, "engine": "mujoco",
+                           "single_support": True})  # walk.outcome: one phase asked, no landing
+    result.summary = {**walk.summarize_walk(result, wall), **cop_summary(result)}
+    return result

@@ -1,0 +1,34 @@
+"""The MuJoCo side's fixed figures: the bodies' least masses and inertia, the sole, the contact's
+defaults and MuJoCo's own limits, the step, and the thresholds of the closed loops' events.
+
+Contact defaults (the issue's prototype figures, verified by the tests): ``solref`` (0.002, 1),
+``solimp`` (0.99, 0.999, width 1e-6), ``noslip_iterations`` 10, friction 1, timestep 0.25 ms, Euler.
+The impedance width is ours: the issue's prototype did not say it, and MuJoCo's default (1 mm, far
+more than the micrometre penetrations here) leaves the articulated foot pitching 8e-4 rad and the
+prismatic CoP 1 mm off; 1e-6 gives 7e-5 rad and 0.1 mm (see tests/test_mujoco.py).
+"""
+LINK_MASS = 1e-3  # kg: a massless leg's link (the issue's 1 g links; MuJoCo needs mass on every moving body)
+FOOT_MASS = 1e-3  # kg: the stance foot (its weight is taken off the CoP; MuJoCo's contact softness grows as it lightens)
+FILLER_MASS = 1e-6  # kg: a biped's body without declared mass: negligible against its legs
+INERTIA_FLOOR = 1e-10  # kg m^2: the least rotational inertia of a moving body (MuJoCo's check)
+SOLE_THICKNESS = 0.01  # m
+SOLE_HALF_WIDTH = 0.02  # m, across the plane of motion
+CONTACT = dict(solref=(0.002, 1.0), solimp=(0.99, 0.999, 1e-6), noslip_iterations=10, friction=1.0)
+# MuJoCo's own limits (mjMINIMP, mjMAXIMP, mjMINMU in mjmodel.h; checked against the module by the
+# tests): it clamps solimp's dmin, dmax and midpoint into [MIN_IMPEDANCE, MAX_IMPEDANCE] and raises a
+# contact's friction to MIN_FRICTION, so a value outside would run as another, silently: refused
+MIN_IMPEDANCE, MAX_IMPEDANCE, MIN_FRICTION = 1e-4, 0.9999, 1e-5
+SOLIMP_TAIL = (0.5, 2.0)  # MuJoCo's midpoint and power where solimp gives three values
+INT_MAX = 2 ** 31 - 1  # noslip_iterations is a C int in MuJoCo
+TIMESTEP = 2.5e-4  # s: MuJoCo's step, and the controller's period
+MARGIN = 1e-3  # m: the controller keeps delta this far inside the sole (at the edge the foot rocks)
+CONTACT_SETTLE = 2e-3  # s: the CoP figures are also given without this long after a change of contact set
+BASE = ("foot_x", "foot_z", "foot_pitch")
+SWING_ANKLE = "swing_ankle"  # a biped's MuJoCo-only joint: the swing foot's hinge, servoed level
+SWING_FOOT_OMEGA = 1000.0  # rad/s: the swing ankle's level-holding servo (critically damped)
+SINK = 3e-5  # m: the swing path ends this far below the ground, so that the landing foot takes load
+LANDING_PHASE = 0.9  # support is exchanged once the path is this far through the step ...
+LANDING_LOAD = 0.01  # ... and the swing sole carries this share of the robot's weight
+LANDING_SETTLE = 0.02  # s: the CoP's RMS and 99th percentile leave out this long after each landing
+TIP_PITCH = 0.02  # rad: the stance foot pitching further has tipped (event tip)
+SLIP = 1e-3  # m: the stance foot sliding further in one step has slipped (event slip)
