@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from zmpkit.runtime import load
-from zmpkit.runtime.walk import _computed, _kind, horizon, pack, walk_options
+from zmpkit.runtime.walk import computed_options, horizon, model_rollout, pack, walk_options
 
 ROOT = Path(__file__).resolve().parents[1]
 DOUBLE = ctypes.POINTER(ctypes.c_double)
@@ -49,10 +49,10 @@ def main(revision="f617a28"):
                                                                                             Path(tmp, "libnew.so"))}
         print(f"rollout at the default options, best of 7 [ms]: {revision} (CasADi convention) vs the working tree")
         for name in ("articulated", "prismatic", "point_mass", "articulated_biped", "prismatic_biped"):
-            entry, table = _kind(name)
+            entry, table = model_rollout(name)
             opts = walk_options(name)
             model = load(name)
-            opt = pack(table, entry["rollout"], {**opts, **_computed(entry["rollout"]["kind"], model, opts,
+            opt = pack(table, entry["rollout"], {**opts, **computed_options(entry["rollout"]["kind"], model, opts,
                                                                      table["constants"])})
             p, n = np.array(model.p, dtype=float), horizon(table, opts)
             best, ends = {}, {}

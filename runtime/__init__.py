@@ -299,13 +299,16 @@ def load(name, **overrides):
     return Model(name, entry, [values[p["name"]] for p in entry["parameters"]])
 
 
-def simulate(name="articulated", **options):
+DEFAULT_MODEL = "articulated"  # the model every entry point runs when none is named: simulate, sweep, MuJoCo, the CLI
+
+
+def simulate(name=DEFAULT_MODEL, **options):
     """Closed-loop walking (or the point mass); see :mod:`zmpkit.runtime.walk`."""
     from .walk import simulate as _simulate
     return _simulate(name, **options)
 
 
-def sweep(name="articulated", **options):
+def sweep(name=DEFAULT_MODEL, **options):
     """simulate over a grid of options and/or random samples, a summary row per run; see
     :mod:`zmpkit.runtime.sweeps`."""
     from .sweeps import sweep as _sweep
@@ -321,4 +324,5 @@ def __getattr__(name):
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-__all__ = ["load", "models", "manifest", "library_path", "simulate", "sweep", "Model", "StaleBuildError"]
+__all__ = ["load", "models", "manifest", "library_path", "simulate", "sweep", "Model", "StaleBuildError",
+           "DEFAULT_MODEL"]

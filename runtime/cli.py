@@ -151,10 +151,10 @@ _FLAGS = {}  # option name -> its manifest entry, for every option that is a fla
 
 
 def _simulate_arguments(p):
-    from zmpkit.runtime import manifest
+    from zmpkit.runtime import DEFAULT_MODEL, manifest
     m = manifest()
     names = sorted(name for name, entry in m["models"].items() if entry["rollout"])
-    p.add_argument("name", nargs="?", default="articulated", choices=names, help="the model (default: articulated)")
+    p.add_argument("name", nargs="?", default=DEFAULT_MODEL, choices=names, help=f"the model (default: {DEFAULT_MODEL})")
     for kind in sorted(m["rollouts"]):
         for opt in m["rollouts"][kind]["options"]:
             if not opt["flag"] or opt["computed"]:
@@ -259,7 +259,8 @@ def build_parser():
     parser.add_argument("--version", action=_Version, nargs=0,
                         help="print zmpkit's version and the digest of the generated code it runs, then exit")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    _simulate_arguments(sub.add_parser("simulate", help="walk a robot in closed loop (default: articulated, 20 steps)"))
+    from zmpkit.runtime import DEFAULT_MODEL
+    _simulate_arguments(sub.add_parser("simulate", help=f"walk a robot in closed loop (default: {DEFAULT_MODEL}, 20 steps)"))
     for tool, help_text in DERIVE_TOOLS.items():  # listed here; their own parsers read their arguments
         sub.add_parser(tool, help=help_text, add_help=False)
     export = sub.add_parser("export-mjcf", help="write a model's MJCF (MuJoCo) file, generated from its declaration")

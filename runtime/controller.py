@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _zmpkit, frozen, load, real_inputs
+from . import _models, _zmpkit, frozen, load, real_inputs
 from . import walk
 
 
@@ -26,14 +26,14 @@ class Controller:
     the same way). A support phase begins at the rollout's start: ``begin(0, -step_length, x0)``."""
 
     def __init__(self, name, **options):
-        entry, table = walk._kind(name)
+        entry, table = walk.model_rollout(name)
         layout = entry["rollout"]
         if "controller" not in layout:
-            walking = sorted(n for n, e in walk._models().items() if e["rollout"] and "controller" in e["rollout"])
+            walking = sorted(n for n, e in _models().items() if e["rollout"] and "controller" in e["rollout"])
             raise ValueError(f"model {name!r} has no compiled controller step; models with one: {', '.join(walking)}")
         self.name, self.options = name, walk.walk_options(name, **options)
         model = load(name, **self.options["params"])
-        values = {**self.options, **walk._computed(layout["kind"], model, self.options, table["constants"])}
+        values = {**self.options, **walk.computed_options(layout["kind"], model, self.options, table["constants"])}
         self.opt = frozen(walk.pack(table, layout, values))  # read-only for good: the options stay checked
         self._layout = layout["controller"]
         self._events = walk.event_names()

@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import load, manifest, simulate
+from . import DEFAULT_MODEL, load, manifest, simulate
 from . import options as checks
 from .walk import event_names, option_table, walk_options
 
@@ -48,7 +48,7 @@ MAX_RUNS = 10_000_000  # each run's options and row take ~0.5 kB: 10^7 runs are 
 PROGRESS_FROM = 500  # runs from which a progress bar is shown when ``progress`` is None
 
 
-def sweep(name="articulated", grid=None, samples=None, n_samples=None, seed=0, workers=None, client=None,
+def sweep(name=DEFAULT_MODEL, grid=None, samples=None, n_samples=None, seed=0, workers=None, client=None,
           progress=None, chunk=None, **fixed):
     """Run ``simulate(name, **fixed, **point)`` for every point of ``grid`` (dict option -> values,
     product) crossed with ``n_samples`` seeded draws of ``samples`` (dict option -> (kind, *args),
@@ -584,7 +584,7 @@ def text_table(table, head=5, tail=5):
 
 def add_arguments(parser):
     """The ``zmpkit sweep`` arguments."""
-    parser.add_argument("name", nargs="?", default="articulated", help="walking model (default articulated)")
+    parser.add_argument("name", nargs="?", default=DEFAULT_MODEL, help=f"walking model (default {DEFAULT_MODEL})")
     parser.add_argument("--grid", action="append", default=[], metavar="OPTION=LO:HI:N",
                         help="swept option: N values from LO to HI, or OPTION=A,B,C; repeat for a product")
     parser.add_argument("--sample", action="append", default=[], metavar="OPTION=KIND:ARGS",

@@ -11,6 +11,10 @@ forward; by default half a step, a symmetric gait), the swing foot lands one ste
 becomes the stance foot; the new stance leg's coordinates follow from the trunk position by inverse
 kinematics (massless legs).
 
+The options (:mod:`zmpkit.runtime.rollout_options`), the summaries and outcome
+(:mod:`zmpkit.runtime.summaries`) and Section 2's ramp (:mod:`zmpkit.runtime.ramp`) are modules of
+their own; their names are importable from here as well.
+
 >>> from zmpkit import runtime
 >>> r = runtime.simulate("articulated", steps=2)
 >>> r.steps, r.event
@@ -20,93 +24,16 @@ kinematics (massless legs).
 """
 from __future__ import annotations
 
-import math
 import threading
 import time
-from functools import lru_cache
 
 import numpy as np
 
-from . import _zmpkit, _models, load, manifest, options as checks
-
-
-def _kind(name):
-    models = _models()
-    if name not in models:
-        raise ValueError(f"unknown model {name!r}; known models: {', '.join(sorted(models))}")
-    entry = models[name]
-    if entry["rollout"] is None:
-        walking = sorted(n for n, e in models.items() if e["rollout"])
-        raise ValueError(f"model {name!r} has no compiled rollout; models that run: {', '.join(walking)}")
-    return entry, _tables()["rollouts"][entry["rollout"]["kind"]]
-
-
-@lru_cache(maxsize=None)
-def _tables():
-    """The manifest's rollout tables, event names (by code) and sample cap, read once."""
-    m = manifest()
-    return {"rollouts": m["rollouts"], "events": [e["name"] for e in m["events"]], "max_samples": m["max_samples"],
-            "event_docs": {e["name"]: e["doc"] for e in m["events"]}}
-
-
-def event_names():
-    """The rollouts' event names by code, from the manifest; code 0 ("none"): the walk completed."""
-    return tuple(_tables()["events"])
-
-
-def option_table(name):
-    """The options of ``name``'s rollout, as the manifest lists them (name, doc, kind, default...)."""
-    return _kind(name)[1]["options"]
-
-
-def unit(name, key):
-    """The unit of option ``key`` of ``name``'s rollout as the manifest records it, or None (no unit,
-    or not an option): for ``OPTION.PARAM``, an option of parameter overrides (``params.m``,
-    ``controller_params.m_link``), the model's parameter's unit."""
-    table = {o["name"]: o for o in option_table(name)}
-    option, dot, parameter = key.partition(".")
-    if dot and table.get(option, {}).get("kind") == "params":
-        return {p["name"]: p["unit"] for p in manifest()["models"][name]["parameters"]}.get(parameter) or None
-    return table[key]["unit"] or None if key in table else None
-
-
-def record_names(name):
-    """The names of the record columns of ``name``'s rollout, as the manifest lists them."""
-    return [c["name"] for c in _kind(name)[1]["record"]]
-
-
-def walk_options(name, **options):
-    """Every option of ``name``'s rollout as used: the manifest's defaults (the model's gait, or
-    the rollout's own) updated by ``options``, each checked against its range."""
-    entry, table = _kind(name)
-    gait = entry["gait"]
-    n = len(entry["coordinates"])
-    user = [o for o in table["options"] if not o["computed"]]
-    known = {o["name"] for o in user}
-    unknown = sorted(set(options) - known)
-    if unknown:
-        raise ValueError(f"unknown option(s) {unknown} for {name}; options: {', '.join(sorted(known))}")
-    values = {}
-    # plain options first, then those whose default or bounds refer to another option
-    refers = lambda o: any(isinstance(o[k], list) for k in ("default", "low", "high"))  # noqa: E731
-    for opt in sorted(user, key=refers):
-        key = opt["name"]
-        if key in options and options[key] is not None:
-            value = options[key]
-        elif opt["default"] is not None:
-            value = checks.bound(opt["default"], values)
-        elif key in gait:
-            value = gait[key]
-        else:
-            raise ValueError(f"{name}: option {key!r} has no default: give it")
-        values[key] = checks.check(opt, value, values, n)
-    for a, b in table["behind"]:
-        if values[a] >= values[b]:
-            raise ValueError(f"option {a!r} ({values[a]}) must be less than option {b!r} ({values[b]})")
-    if "margin" in values and values["heel"] + 2 * values["margin"] >= values["toe"]:
-        raise ValueError(f"option 'margin' ({values['margin']}) leaves no sole: delta is kept in [heel + margin, "
-                         f"toe - margin] = [{values['heel'] + values['margin']:g}, {values['toe'] - values['margin']:g}]")
-    return {o["name"]: values[o["name"]] for o in user}
+from . import DEFAULT_MODEL, _zmpkit, load
+from .ramp import ramp_point_mass
+from .rollout_options import (event_names, model_rollout, option_table, record_names, samples, tables, unit,
+                              walk_options)
+from .summaries import SUMMARIES, outcome, summarize_biped, summarize_point_mass, summarize_walk
 
 
 def solve_trunk(model, q_guess, target, tol, iterations):
@@ -136,19 +63,19 @@ def initial_state(model, opts, constants):
         raise ValueError(f"options 'x0', 'y0': no stance from 'q_guess' {tuple(opts['q_guess'])} puts the trunk at "
                          f"({opts['x0']}, {opts['y0']}): out of the reach of the leg with {model.parameter_text}, "
                          "or q_guess is singular")
-    _check_within_limits(model, q, "options 'x0', 'y0'", (opts["x0"], opts["y0"]))
+    check_within_limits(model, q, "options 'x0', 'y0'", (opts["x0"], opts["y0"]))
     held = solve_trunk(model, q, np.array([0.0, opts["y_ref"]]), constants["newton_tolerance"] / 10,
                        constants["newton_iterations"])
     if held is None:
         raise ValueError(f"option 'y_ref' = {opts['y_ref']:g} m: the leg cannot hold the trunk that high above the "
                          f"ankle with {model.parameter_text} (out of its reach)")
-    _check_within_limits(model, held, "option 'y_ref'", (0.0, opts["y_ref"]))
+    check_within_limits(model, held, "option 'y_ref'", (0.0, opts["y_ref"]))
     J = model.trunk_jacobian(q).reshape(2, -1)
     dq = np.linalg.solve(J, [opts["vx0"], opts["vy0"]])
     return q, dq
 
 
-def _check_within_limits(model, q, what, trunk):
+def check_within_limits(model, q, what, trunk):
     """The posture q (trunk at ``trunk``) keeps every coordinate inside its declared limits."""
     for value, (name, (lo, hi)) in zip(q, model.limits.items()):
         if not lo <= value <= hi:
@@ -156,7 +83,7 @@ def _check_within_limits(model, q, what, trunk):
                              f"outside its range [{lo:g}, {hi:g}]")
 
 
-def _computed(kind, model, opts, constants):
+def computed_options(kind, model, opts, constants):
     """The computed options of a rollout kind: a leg's initial state; a biped's controller
     parameters (its initial state is solved in C, as at every landing)."""
     if kind == "leg":
@@ -181,16 +108,6 @@ def horizon(table, opts):
     else:
         seconds, what = opts["duration"], f"option 'duration' = {opts['duration']:g} s"
     return samples(seconds, opts["dt"], what)
-
-
-def samples(seconds, dt, what):
-    """The samples of ``seconds`` at ``dt`` (t = 0, dt, ..., seconds), at most the manifest's
-    max_samples, the cap every rollout keeps: ``what`` (the walk, an option) names a run past it."""
-    count = seconds / dt + 1  # a float first: a tiny dt must not overflow int()
-    if count > _tables()["max_samples"]:
-        raise ValueError(f"{what} needs {count:.3g} samples at dt = {dt:.3g} s, more than "
-                         f"{_tables()['max_samples']}: use a larger 'dt'")
-    return int(round(seconds / dt)) + 1
 
 
 def pack(table, layout, values):
@@ -252,14 +169,14 @@ def _columns(table, layout, rec):
     return out
 
 
-def simulate(name="articulated", **options):
+def simulate(name=DEFAULT_MODEL, **options):
     """Run ``name``'s compiled rollout (a walk for a leg, Sections 2-3 for the point mass) with
     ``options`` (see the README's tables, or :func:`option_table`). Returns a :class:`Rollout`
     whose ``summary`` has the figures of the run."""
-    entry, table = _kind(name)
+    entry, table = model_rollout(name)
     opts = walk_options(name, **options)
     model = load(name, **opts["params"])
-    values = {**opts, **_computed(entry["rollout"]["kind"], model, opts, table["constants"])}
+    values = {**opts, **computed_options(entry["rollout"]["kind"], model, opts, table["constants"])}
     layout = entry["rollout"]
     rec = np.empty((horizon(table, opts), layout["width"]))
     start = time.perf_counter()
@@ -269,7 +186,7 @@ def simulate(name="articulated", **options):
     code, rows = _zmpkit.rollout(name, model.p, pack(table, layout, values), rec, interruptible)
     wall = time.perf_counter() - start
     rec = rec[:rows]
-    events = _tables()["events"]
+    events = tables()["events"]
     if rows == 0:  # the rollout could not begin: the compiled initial stance (a biped's) is out of reach
         raise ValueError(f"options 'x0', 'y0', 'q_guess': {events[code]}: no posture from q_guess "
                          f"{tuple(opts['q_guess'])} puts the trunk at ({opts['x0']}, {opts['y0']}) with the "
@@ -280,113 +197,7 @@ def simulate(name="articulated", **options):
     return result
 
 
-def outcome(r, explain=True):
-    """A run's outcome in one sentence, the one every report of a run uses (the CLI's table for
-    both engines, the walk figures' titles). A run that did what was asked says so: "walked the 20
-    steps asked", "walked 1 single-support phase" (a massless leg in MuJoCo, whose options say
-    ``single_support``: it has no swing leg to land), "ran the 20 s asked" (the point mass). One
-    that ended early names its event (the manifest's name and words), its step and its time:
-    "stopped in step 3 of 20 at t = 1.234 s: tip (the plant's actual ZMP left the sole ...)";
-    ``explain=False`` leaves the event's words out (a figure's title)."""
-    o = r.options
-    if r.event is None:
-        if "stepped" not in r.columns:
-            return f"ran the {o['duration']:g} s asked"
-        if o.get("single_support"):
-            return "walked 1 single-support phase, as asked"
-        return f"walked the {r.steps} step{'s' if r.steps != 1 else ''} asked"
-    name, t = r.event
-    if "stepped" not in r.columns:
-        where = ""
-    elif o.get("single_support"):
-        where = " in its single-support phase"
-    else:  # the step under way: one more than the landings so far
-        where = f" in step {min(r.steps + 1, o['steps'])} of {o['steps']}"
-    words = f" ({_tables()['event_docs'][name]})" if explain else ""
-    return f"stopped{where} at t = {t:.3f} s: {name}{words}"
-
-
-def summarize_walk(r, wall):
-    """The figures of a walk: steps, mean speed over the last 10 steps, RMS height error after the
-    first step, the ZMP's range against the sole, the time saturated, the event, the wall time.
-    A run that recorded no sample (a MuJoCo loop whose law, controller or state failed at once,
-    after the start's own call passed; the compiled rollout records that sample) is refused in one
-    line: it has no figures."""
-    if not len(r.t):
-        event = "" if r.event is None else f" ({r.event[0]} at t = {r.event[1]:g} s)"
-        raise ValueError(f"rollout of {r.name} ended at its first sample{event}, before recording it: no figures")
-    o = r.options
-    idx = np.flatnonzero(r.stepped)
-    if len(idx) >= 2:  # between the landings of the last (up to) 10 steps
-        span = idx[-min(len(idx), 11):]
-        speed = (r.x[span[-1]] - r.x[span[0]]) / (r.t[span[-1]] - r.t[span[0]])
-        speed_steps = len(span) - 1
-    else:  # over the whole run (speed_steps 0 says so)
-        speed = (r.x[-1] - r.x[0]) / max(r.t[-1] - r.t[0], 1e-12)
-        speed_steps = 0
-    y = r.y[idx[0]:] if len(idx) else r.y  # after the first landing
-    return {
-        "steps": r.steps,
-        "mean_speed": float(speed),
-        "speed_steps": speed_steps,
-        "v_ref": o["v_ref"],
-        "rms_height_error": float(np.sqrt(np.mean((y - o["y_ref"]) ** 2))),
-        "delta_min": float(r.delta.min()),
-        "delta_max": float(r.delta.max()),
-        "heel": o["heel"],
-        "toe": o["toe"],
-        "time_saturated": float(r.delta_saturated.mean()),
-        "event": None if r.event is None else f"{r.event[0]} at t = {r.event[1]:.3f} s",
-        "wall_time": wall,
-    }
-
-
-def summarize_point_mass(r, wall):
-    """The figures of a point-mass run: where it ended, the law, the event, the wall time."""
-    return {"final_x": float(r.x[-1]), "final_vx": float(r.vx[-1]), "final_y": float(r.y[-1]),
-            "law": r.options["law"], "event": None if r.event is None else r.event[0], "wall_time": wall}
-
-
-def summarize_biped(r, wall):
-    """A walk's figures (:func:`summarize_walk`) and the plant's actual ZMP against the commanded
-    delta: the maximum and RMS of zmp - delta, the actual ZMP's range, the largest friction use
-    |f_x| / f_y over the samples whose sole carries load (f_y > 0: not a foot_lift's last; NaN if
-    none does), the controller."""
-    error = r.zmp - r.delta
-    loaded = r.f_y > 0
-    return {**summarize_walk(r, wall), "controller": r.options["controller"],
-            "zmp_error_max": float(np.max(np.abs(error))), "zmp_error_rms": float(np.sqrt(np.mean(error ** 2))),
-            "zmp_min": float(r.zmp.min()), "zmp_max": float(r.zmp.max()),
-            "friction_used": float(np.max(np.abs(r.f_x[loaded]) / r.f_y[loaded])) if loaded.any() else math.nan}
-
-
-SUMMARIES = {"leg": summarize_walk, "biped": summarize_biped, "point_mass": summarize_point_mass}
-
-
-def ramp_point_mass(x0=0.0, v0=0.0, delta_lo=-0.05, delta_hi=0.05, T=1.0, y=None, g=None, dt=1e-3):
-    """Section 2 / Figure 3: the point mass at constant height whose ZMP moves from delta_lo to
-    delta_hi at constant velocity, xdd = g (x - delta(t)) / y (eq 8), by RK4. Returns (t, x, delta).
-    y and g default to the declared point mass's (its gait's h_ref and its parameter g, from the manifest).
-    Every argument is checked by :mod:`zmpkit.runtime.options` (T, y, g, dt > 0, dt <= T, at most the
-    rollouts' sample cap), so a bad one is one line naming it, never a ZeroDivisionError."""
-    y = _models()["point_mass"]["gait"]["h_ref"] if y is None else y
-    g = load("point_mass").parameters["g"] if g is None else g
-    x0, v0, delta_lo, delta_hi = (checks.number(k, v) for k, v in
-                                  (("x0", x0), ("v0", v0), ("delta_lo", delta_lo), ("delta_hi", delta_hi)))
-    T, y, g = (checks.number(k, v, 0.0, strict=True) for k, v in (("T", T), ("y", y), ("g", g)))
-    dt = checks.number("dt", dt, 0.0, T, strict=True)
-    n = samples(T, dt, "ramp_point_mass")
-    t = np.arange(n) * dt
-    ramp = lambda s: delta_lo + (delta_hi - delta_lo) / T * s  # noqa: E731
-    f = lambda s, z: np.array([z[1], g * (z[0] - ramp(s)) / y])  # noqa: E731
-    z = np.array([x0, v0], dtype=float)
-    xs = np.empty(n)
-    for k in range(n):
-        xs[k] = z[0]
-        s = t[k]
-        k1 = f(s, z)
-        k2 = f(s + dt / 2, z + dt / 2 * k1)
-        k3 = f(s + dt / 2, z + dt / 2 * k2)
-        k4 = f(s + dt, z + dt * k3)
-        z = z + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    return t, xs, ramp(t)
+__all__ = ["simulate", "Rollout", "horizon", "pack", "samples", "initial_state", "solve_trunk",
+           "computed_options", "check_within_limits", "model_rollout", "tables", "event_names", "option_table",
+           "unit", "record_names", "walk_options", "outcome", "SUMMARIES", "summarize_walk", "summarize_biped",
+           "summarize_point_mass", "ramp_point_mass"]

@@ -57,7 +57,7 @@ def test_the_compiled_step_is_the_rollouts(name, law):
 def test_the_compiled_step_against_the_python_reference(name, law):
     r = walk.simulate(name, controller=law, steps=2, margin=0.01)
     c = Controller(name, **r.options)
-    ref = reference_biped.Controller(name, c.options, walk._kind(name)[1]["constants"])
+    ref = reference_biped.Controller(name, c.options, walk.model_rollout(name)[1]["constants"])
     compiled, python = replay(c, c.begin, r), replay(ref.step, ref.begin, r)
     assert np.max(relative(compiled, python)) <= REF_TOL
 
@@ -83,9 +83,9 @@ def test_a_new_controller_begins_its_first_support_at_the_start_with_a_clear_mem
     assert c.state["vx_prev"] == 0 and not c.state["dq_prev"].any()
     assert c.opt.flags.writeable is False and c.options == walk.walk_options("articulated_biped", x0=0.01,
                                                                               step_length=0.12)
-    entry, table = walk._kind("articulated_biped")
+    entry, table = walk.model_rollout("articulated_biped")
     model = runtime.load("articulated_biped")
-    values = {**c.options, **walk._computed("biped", model, c.options, table["constants"])}
+    values = {**c.options, **walk.computed_options("biped", model, c.options, table["constants"])}
     assert np.array_equal(c.opt, walk.pack(table, entry["rollout"], values))
     light = Controller("articulated_biped", controller_params={"m_link": 0.1})
     assert not np.array_equal(light.opt, c.opt)  # the controller's parameters are packed

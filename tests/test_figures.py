@@ -11,7 +11,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from zmpkit import runtime  # noqa: E402
-from zmpkit.runtime import cli, plots, sweep_plot, sweeps, walk  # noqa: E402
+from zmpkit.runtime import cli, plots, rollout_options, sweep_plot, sweeps, walk  # noqa: E402
 
 HEIGHT, TIME = "trunk height y [mm]", "time [s]"
 TOP = "trunk position x [m]"
@@ -170,7 +170,7 @@ def test_the_sweep_maps_axes_carry_the_options_units(monkeypatch, tmp_path):
     assert_plain(fig)
     plt.close(fig)
     recorded = [dict(o, unit="rad/s") if o["name"] == "v_ref" else o for o in walk.option_table("articulated")]
-    monkeypatch.setattr(walk, "option_table", lambda name: recorded)
+    monkeypatch.setattr(rollout_options, "option_table", lambda name: recorded)  # where walk.unit reads it
     assert walk.unit("articulated", "v_ref") == "rad/s"  # read from the manifest's table, never typed
     monkeypatch.undo()
     drawn = []

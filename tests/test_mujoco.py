@@ -871,7 +871,7 @@ def test_support_exchange_keeps_every_body_where_it_is_and_as_it_moves(name, q, 
     the foot at (0, 0, h); the shipped bipeds have h = 0): the new root goes h below the new stance ankle."""
     mj, data, leg = zm.compile_model(name)
     mj.body_pos[mj.body("foot").id][2] = h
-    chains = zm.chains.Chains(leg, runtime.walk._kind(name)[1]["constants"])
+    chains = zm.chains.Chains(leg, runtime.walk.model_rollout(name)[1]["constants"])
     rng = np.random.default_rng(3)
     q = np.array(q)
     zm.set_state(mj, data, leg, q, rng.uniform(-1, 1, 4))
@@ -894,7 +894,7 @@ def test_support_exchange_out_of_reach_is_none_and_places_no_foot():
     """_reroot returns None when the new stance chain cannot reach the trunk, without placing the
     other foot from a trunk it has not placed."""
     mj, data, leg = zm.compile_model("articulated_biped")
-    chains = zm.chains.Chains(leg, runtime.walk._kind("articulated_biped")[1]["constants"])
+    chains = zm.chains.Chains(leg, runtime.walk.model_rollout("articulated_biped")[1]["constants"])
     zm.set_state(mj, data, leg, np.array([0.3, -0.45, -0.2, 0.35]), np.zeros(4))
     placed = []
     chains.place_trunk = lambda q, target: None
@@ -980,7 +980,7 @@ def test_a_swing_sole_touching_with_its_path_at_the_ground_tolerance_is_no_scuff
     """scuff needs the swing foot's path strictly above ground_tolerance: the swing sole touching
     (1 nN) at sample 500 with the path there exactly at the tolerance goes on; a float above, it
     ends scuff."""
-    tolerance = runtime.walk._kind("articulated_biped")[1]["constants"]["ground_tolerance"]
+    tolerance = runtime.walk.model_rollout("articulated_biped")[1]["constants"]["ground_tolerance"]
     for height, event in ((tolerance, None), (np.nextafter(tolerance, 1.0), ("scuff", 500 * zm.TIMESTEP))):
         class AtHeight(runtime.controller.Controller):
             def __call__(self, q, dq, t):

@@ -11,7 +11,7 @@ import sympy as sp
 
 from zmpkit import derive, runtime
 from zmpkit.derive import Parameter
-from zmpkit.runtime import cli, walk
+from zmpkit.runtime import cli, rollout_options, walk
 
 k = sp.Symbol("k", positive=True)
 
@@ -119,9 +119,9 @@ def test_each_generated_biped_function_names_the_equations_its_declaration_label
 
 def test_a_model_without_a_rollout_is_refused_listing_those_that_run(monkeypatch):
     models = {"a": {"rollout": {"kind": "leg"}}, "b": {"rollout": {"kind": "leg"}}, "still": {"rollout": None}}
-    monkeypatch.setattr(walk, "_models", lambda: models)
+    monkeypatch.setattr(rollout_options, "_models", lambda: models)
     with pytest.raises(ValueError) as err:
-        walk._kind("still")
+        walk.model_rollout("still")
     assert str(err.value) == "model 'still' has no compiled rollout; models that run: a, b"
 
 

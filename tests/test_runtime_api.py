@@ -283,3 +283,18 @@ def test_a_controllers_options_cannot_be_unlocked_either():
     c = Controller("articulated_biped", steps=1)
     with pytest.raises(ValueError, match="cannot set WRITEABLE flag"):
         c.opt.setflags(write=True)
+
+
+def test_the_default_model_is_one_constant_every_entry_point_reads():
+    """The model run when none is named is runtime.DEFAULT_MODEL, read by runtime.simulate and sweep,
+    walk.simulate, sweeps.sweep, mujoco.simulate and both CLI commands (it was typed in each), and it
+    is a model with a compiled rollout."""
+    import inspect
+    from zmpkit.runtime import cli, sweeps, walk
+    from zmpkit.runtime.mujoco import closed_loop
+    for run in (runtime.simulate, runtime.sweep, walk.simulate, sweeps.sweep, closed_loop.simulate):
+        assert inspect.signature(run).parameters["name"].default is runtime.DEFAULT_MODEL, run
+    parser = cli.build_parser()
+    for command in (["simulate"], ["sweep"]):
+        assert parser.parse_args(command).name is runtime.DEFAULT_MODEL
+    assert runtime.manifest()["models"][runtime.DEFAULT_MODEL]["rollout"] is not None

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from zmpkit import runtime
-from zmpkit.runtime import options as checks, walk
+from zmpkit.runtime import options as checks, rollout_options, walk
 
 
 def _linear(J):
@@ -48,12 +48,12 @@ def test_the_trunk_solve_gives_floats_from_any_guess_and_stops_at_its_tolerance(
 def test_a_posture_at_its_limits_is_kept_and_one_past_them_is_named():
     model = SimpleNamespace(limits={"theta": (-1.0, 1.0), "l": (0.2, 0.4)})
     for q in ([0.5, 0.2], [0.5, 0.4], [-1.0, 0.3], [1.0, 0.3]):
-        walk._check_within_limits(model, q, "options 'x0', 'y0'", (0.01, 0.3))
+        walk.check_within_limits(model, q, "options 'x0', 'y0'", (0.01, 0.3))
     with pytest.raises(ValueError) as error:
-        walk._check_within_limits(model, [0.5, 0.41], "options 'x0', 'y0'", (0.01, 0.3))
+        walk.check_within_limits(model, [0.5, 0.41], "options 'x0', 'y0'", (0.01, 0.3))
     assert str(error.value) == "options 'x0', 'y0': the trunk at (0.01, 0.3) needs l = 0.41, outside its range [0.2, 0.4]"
     with pytest.raises(ValueError) as error:
-        walk._check_within_limits(model, [-1.25, 0.3], "option 'y_ref'", (0.0, 0.35))
+        walk.check_within_limits(model, [-1.25, 0.3], "option 'y_ref'", (0.0, 0.35))
     assert str(error.value) == "option 'y_ref': the trunk at (0, 0.35) needs theta = -1.25, outside its range [-1, 1]"
 
 
@@ -172,9 +172,9 @@ def test_an_option_left_out_or_none_takes_its_default_the_gait_or_another_option
 
 
 def test_an_option_with_no_default_anywhere_must_be_given(monkeypatch):
-    entry, table = walk._kind("articulated")
+    entry, table = walk.model_rollout("articulated")
     gaitless = dict(entry, gait={k: v for k, v in entry["gait"].items() if k != "v_ref"})
-    monkeypatch.setattr(walk, "_kind", lambda name: (gaitless, table))
+    monkeypatch.setattr(rollout_options, "model_rollout", lambda name: (gaitless, table))
     with pytest.raises(ValueError) as info:
         walk.walk_options("articulated")
     assert str(info.value) == "articulated: option 'v_ref' has no default: give it"
@@ -184,9 +184,9 @@ def test_an_option_with_no_default_anywhere_must_be_given(monkeypatch):
 def test_an_option_referring_to_another_is_read_after_it_whatever_the_tables_order(monkeypatch):
     """y0's default and step_trigger's bounds refer to y_ref and step_length: a table listing them
     first still reads them after (the result in the table's order)."""
-    entry, table = walk._kind("articulated")
+    entry, table = walk.model_rollout("articulated")
     reversed_table = dict(table, options=table["options"][::-1])
-    monkeypatch.setattr(walk, "_kind", lambda name: (entry, reversed_table))
+    monkeypatch.setattr(rollout_options, "model_rollout", lambda name: (entry, reversed_table))
     o = walk.walk_options("articulated", y_ref=0.21, step_length=0.08)
     assert o["y0"] == 0.21 and o["step_trigger"] == 0.04
     assert list(o) == [opt["name"] for opt in reversed_table["options"] if not opt["computed"]]

@@ -42,7 +42,7 @@ def walk_biped(name, entry, warned, **options):
     options.setdefault("dt", TIMESTEP * substeps)
     options.setdefault("margin", MARGIN)
     opts = walk.walk_options(name, **options)
-    table = walk._kind(name)[1]
+    table = walk.model_rollout(name)[1]
     rows = walk_rows(table, opts, substeps)  # before anything is built: a walk too long is refused at once
     constants = table["constants"]
     mujoco = import_mujoco()

@@ -18,7 +18,7 @@ def start_state(name, plant, opts):
     a biped's single support begins with the trunk at (x0, y0) moving at (vx0, vy0) and the swing foot
     at rest on the ground a step behind (:meth:`Chains.support`). The start of both loops and the
     export's keyframe (:func:`model`); an unreachable start is a ValueError naming the options."""
-    entry, table = walk._kind(name)
+    entry, table = walk.model_rollout(name)
     if entry["rollout"]["kind"] == "leg":
         return walk.initial_state(plant, opts, table["constants"])
     found = Chains(plant, table["constants"]).support([opts["x0"], opts["y0"]], [opts["vx0"], opts["vy0"]],

@@ -1,13 +1,14 @@
 """The compiled controller walking a model in MuJoCo: the loop its rollout kind runs."""
 from __future__ import annotations
 
+from .. import DEFAULT_MODEL
 from .biped_loop import walk_biped
 from .catalog import model_entry
 from .engine import warnings_kept
 from .leg_loop import single_support
 
 
-def simulate(name="articulated", **options):
+def simulate(name=DEFAULT_MODEL, **options):
     """The compiled controller walking ``name`` in MuJoCo, the kind of loop decided by the manifest's
     rollout kind: a massless leg (kind ``leg``) one single-support phase (:func:`single_support`), a
     biped (kind ``biped``) its steps with landings and support exchange (:func:`walk_biped`).

@@ -31,7 +31,7 @@ def single_support(name, entry, warned, controller="massless", **options):
     margin = checks.number("margin", options.pop("margin", MARGIN), 0.0, 0.1, False)
     options.setdefault("dt", TIMESTEP)
     opts = walk.walk_options(name, steps=1, **options)
-    table = walk._kind(name)[1]
+    table = walk.model_rollout(name)[1]
     rows = walk_rows(table, opts)  # before anything is built: a walk too long is refused at once
     mujoco = import_mujoco()
     heel, toe = opts["heel"] + margin, opts["toe"] - margin
