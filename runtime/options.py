@@ -1,6 +1,8 @@
-"""Option checking for every entry point: the compiled engine, MuJoCo, sweeps and the CLI check
-their options here, so a value is refused the same way, in one line naming the option and its
-range, wherever it is given.
+"""Option checking for every entry point, public API: the compiled engine (rollout_options), MuJoCo
+(mujoco.inputs, mujoco.mjcf, the loops), sweeps and the CLI check their options here, and so should
+any new entry point, so a value is refused the same way, in one line naming the option and its
+range, wherever it is given. ``number``, ``whole``, ``choice`` and ``vector`` check one value;
+``check`` one option of the manifest's tables, ``bound`` reads a bound that refers to another.
 
 >>> number("dt", 0.001, 1e-6, 0.05)
 0.001
