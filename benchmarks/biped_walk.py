@@ -2,7 +2,7 @@
 the step at which it tips), the paper's remedy (a narrower ZMP interval: sweep the sole margin)
 against the mass-aware law, the margin the mass-aware law needs with joint friction in the plant,
 and the speed of a 10 s biped walk in compiled C against the same walk in Python over the same compiled
-calls (tests/reference_biped.py: the controller, swing references, plant RK4, events and landings, the
+calls (tests/support/reference_biped.py: the controller, swing references, plant RK4, events and landings, the
 independent rollout the tests check the compiled one against), side by side in one run.
 
 Run: python benchmarks/biped_walk.py [NAME]   (default articulated_biped)
@@ -100,7 +100,7 @@ def main(name="articulated_biped"):
     bound_10s = python_rk4(name, 0.2) * 50
     print(f"\nspeed: a 10 s walk ({simulated:.2f} s simulated, {steps} steps, {len(r.t)} samples) in compiled C: "
           f"{c_10s * 1e3:.1f} ms (best of {REPEATS}, {best / len(r.t) * 1e6:.2f} us a sample)")
-    print(f"  the same walk in Python over the same compiled calls (tests/reference_biped.py): {py_10s:.2f} s "
+    print(f"  the same walk in Python over the same compiled calls (tests/support/reference_biped.py): {py_10s:.2f} s "
           f"(best of 3, {py_best / len(r.t) * 1e6:.0f} us a sample); ratio {py_10s / c_10s:.0f}x")
     print(f"  in CPU time of this thread (simulate() whole against the Python rollout): compiled "
           f"{cpu / len(r.t) * 1e6:.2f} us a sample, Python {py_cpu / len(r.t) * 1e6:.0f} us; ratio {py_cpu / cpu:.0f}x")

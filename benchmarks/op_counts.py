@@ -1,5 +1,5 @@
 """The size of every generated function: operations, arithmetic, trig instructions and trig calls
-from the manifest, beside the committed baseline tests/op_counts.json that no function may outgrow.
+from the manifest, beside the committed baseline tests/support/op_counts.json that no function may outgrow.
 
 Run: python benchmarks/op_counts.py            (print both)
      python benchmarks/op_counts.py --write    (take the manifest's counts as the new baseline:
@@ -25,7 +25,7 @@ def main(argv):
         print(f"{name:42s} " + " ".join(cells))
     if "--write" in argv:
         BASELINE.write_text(json.dumps({"about": "generated-function sizes no function may exceed "
-                                        "(tests/test_op_counts.py); rewrite with python benchmarks/op_counts.py --write",
+                                        "(tests/codegen/test_op_counts.py); rewrite with python benchmarks/op_counts.py --write",
                                         "functions": now}, indent=1, sort_keys=True) + "\n")
         print(f"wrote {BASELINE}")
 

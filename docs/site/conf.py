@@ -35,7 +35,7 @@ autodoc_typehints = "description"
 myst_enable_extensions = ["dollarmath"]
 
 # Every notebook is executed at every build (stored without outputs), in a scratch directory as
-# tests/test_notebooks.py runs them; an error in a cell fails the build.
+# tests/docs/test_notebooks.py runs them; an error in a cell fails the build.
 nb_execution_mode = "force"
 nb_execution_in_temp = True
 nb_execution_timeout = 600

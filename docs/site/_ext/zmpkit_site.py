@@ -18,12 +18,12 @@ import re
 from pathlib import Path
 
 PACKAGES = ("zmpkit.runtime", "zmpkit.derive")
-SKIPPED = ("zmpkit.runtime._", "zmpkit.runtime.libzmpkit")  # the compiled binding, as tests/test_docs.py
+SKIPPED = ("zmpkit.runtime._", "zmpkit.runtime.libzmpkit")  # the compiled binding, as tests/docs/test_docs.py
 API = "_api"
 
 
 def modules():
-    """Every module of the two packages (tests/test_docs.py walks the same), sorted."""
+    """Every module of the two packages (tests/docs/test_docs.py walks the same), sorted."""
     names = []
     for name in PACKAGES:
         package = importlib.import_module(name)

@@ -1,0 +1,106 @@
+"""A new geometry is one file: dropped into derive/models/ of a copy of the repository, it
+derives, regenerates, loads, walks 20 steps with derived gains from `zmpkit simulate`, animates
+with its declared links, and is among the models every test is parametrised over."""
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from support.paths import ROOT
+
+pytestmark = pytest.mark.slow  # derives, compiles and walks a new geometry in a copied checkout
+
+FIXTURE = Path(__file__).parents[1] / "support" / "fixtures" / "relative_leg.py"
+GAITLESS = Path(__file__).parents[1] / "support" / "fixtures" / "gaitless_leg.py"  # dropped in too: a leg with no gait
+
+
+@pytest.fixture(scope="module")
+def checkout(tmp_path_factory):
+    """A copy of the tracked files with the fixture dropped in, and a path entry that makes it
+    the zmpkit package (zmpkit.derive -> derive/, zmpkit.runtime -> runtime/)."""
+    root = tmp_path_factory.mktemp("repo")
+    files = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
+    for name in files:
+        (root / name).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(ROOT / name, root / name, follow_symlinks=False)  # docs/site/notebooks is a link
+    for fixture in (FIXTURE, GAITLESS):
+        shutil.copy(fixture, root / "derive" / "models" / fixture.name)
+    pkg = root / "_path" / "zmpkit"
+    pkg.mkdir(parents=True)
+    (pkg / "derive").symlink_to(root / "derive")
+    (pkg / "runtime").symlink_to(root / "runtime")
+    env = dict(os.environ, PYTHONPATH=str(root / "_path"))
+    proc = subprocess.run([sys.executable, "-m", "zmpkit.derive.codegen.regenerate", "--root", str(root)],
+                          cwd=root, env=env, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "relative_leg" in proc.stdout and "gaitless_leg" in proc.stdout
+    return root, env
+
+
+def run(checkout, *argv):
+    root, env = checkout
+    return subprocess.run([sys.executable, "-m", "zmpkit.runtime.cli", *argv], cwd=root, env=env,
+                          capture_output=True, text=True)
+
+
+def test_the_new_model_derives_and_is_listed(checkout):
+    proc = run(checkout, "derive", "relative_leg")
+    assert proc.returncode == 0, proc.stderr
+    assert "[derived] ZMP constraint" in proc.stdout
+    root, env = checkout
+    code = "from zmpkit import runtime; print(runtime.models())"
+    out = subprocess.run([sys.executable, "-c", code], cwd=root, env=env, capture_output=True, text=True).stdout
+    assert "relative_leg" in out
+
+
+def test_the_new_model_walks_20_steps_and_animates(checkout):
+    root, _ = checkout
+    proc = run(checkout, "simulate", "relative_leg", "--animate", "walk.gif", "--csv", "walk.csv")
+    assert proc.returncode == 0, proc.stderr
+    rows = dict(line.split("  ", 1) for line in proc.stdout.splitlines() if "  " in line)
+    assert rows["outcome"].strip() == "walked the 20 steps asked"
+    assert (root / "walk.gif").stat().st_size > 10_000
+    header = (root / "walk.csv").read_text().splitlines()[0].split(",")
+    assert header[-6:] == ["tau1", "tau2", "phi", "kappa", "dphi", "dkappa"]
+
+
+def test_the_new_model_gets_the_parametrised_tests(checkout):
+    root, env = checkout
+    proc = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q", "tests/c/test_generated.py",
+                           "tests/runtime/walk/test_walk.py"], cwd=root, env=env, capture_output=True, text=True)
+    collected = [line for line in proc.stdout.splitlines() if "relative_leg" in line]
+    assert len(collected) >= 12, proc.stdout[-2000:]
+
+
+GAITLESS_OPTIONS = {"v_ref": [0.2], "y_ref": [0.36], "step_length": [0.12], "heel": [-0.03], "toe": [0.05],
+                    "k_px": [0.33], "k_vx": [0.22], "k_py": [600], "k_vy": [42], "y_min": [0.2],
+                    "singular_min": [0.1], "q_guess": [0, 0.36]}
+
+
+def _flags(options):
+    return [a for k, vs in options.items() for a in ("--" + k.replace("_", "-"), *map(str, vs))]
+
+
+def test_a_leg_declared_with_no_gait_walks_with_every_walking_option_given_and_refuses_to_without(checkout):
+    """No gait: `zmpkit regenerate` writes its rollout (the gait's options NAN in the C defaults,
+    which return ZK_EVENT_NOT_FINITE: there is no default start), and `zmpkit simulate` names the
+    first option it lacks, or walks with them all."""
+    root, _ = checkout
+    def defaults(name):  # the body of NAME_defaults
+        c = (root / "generated" / f"{name}_rollout.c").read_text()
+        return c[c.index(f"int {name}_defaults("):].split("\n}\n")[0]
+    assert "opt[i] = opt0[i];\n  return ZK_EVENT_NOT_FINITE;" in defaults("gaitless_leg")
+    assert "ZK_C(NAN)" in defaults("gaitless_leg")
+    assert "NOT_FINITE" not in defaults("relative_leg") and "NAN" not in defaults("relative_leg")
+    for name in ("v_ref", "y_ref", "q_guess"):
+        argv = _flags({k: v for k, v in GAITLESS_OPTIONS.items() if k != name})
+        proc = run(checkout, "simulate", "gaitless_leg", *argv, "--steps", "4")
+        assert proc.returncode != 0 and proc.stderr.strip().splitlines() == [
+            f"zmpkit: error: gaitless_leg: option {name!r} has no default: give it"], proc.stderr
+    proc = run(checkout, "simulate", "gaitless_leg", *_flags(GAITLESS_OPTIONS), "--steps", "4")
+    assert proc.returncode == 0, proc.stderr
+    rows = dict(line.split("  ", 1) for line in proc.stdout.splitlines() if "  " in line)
+    assert rows["outcome"].strip() == "walked the 4 steps asked"

@@ -1,0 +1,151 @@
+"""A biped's compiled controller step (NAME_controller_step, generated/NAME_rollout.c) from Python
+(zmpkit.runtime.controller): the rollout's own step, sample for sample; against the Python reference
+(tests/support/reference_biped.py) at the states of a walk; its memory; its errors.
+
+Replayed over a compiled walk's recorded states, the step gives the rollout's tau, delta and phase
+exactly (measured: bit-identical) through the first support phase. Past a landing its memory is
+begun from the record (the landing's foot, rear and trunk as recorded, which round differently from
+the rollout's own), so there it agrees to rounding: measured <= 1.1e-11 of a column's largest value
+(articulated_biped, massless); the bound is 1e-9. The reference, which writes the path's polynomials
+by hand, agrees to <= 2.9e-15; the bound is 1e-13."""
+import numpy as np
+import pytest
+
+from support import reference_biped
+from zmpkit import runtime
+from zmpkit.runtime import walk
+from zmpkit.runtime.controller import Controller, trunk_regularity
+
+BIPEDS = ["articulated_biped", "prismatic_biped"]
+LAWS = ["mass_aware", "massless"]
+REL_TOL = 1e-9  # the replay past a landing
+REF_TOL = 1e-13  # the reference
+
+
+def replay(step, begin, r):
+    """step(q, dq, t) over r's samples, begin(foot, rear, x_start) at each landing: (tau, delta, sigma)."""
+    out = []
+    for k in range(len(r.t)):
+        if r.stepped[k]:
+            begin(r.foot[k], r.foot[k - 1] - r.foot[k], r.x[k] - r.foot[k])
+        event, tau, delta, sigma, _ = step(r.q[k], r.dq[k], r.t[k])
+        assert event is None, (k, event)
+        out.append(np.concatenate([tau, [delta, sigma]]))
+    return np.array(out)
+
+
+def relative(got, want):
+    return np.max(np.abs(got - want), axis=0) / np.maximum(np.max(np.abs(want), axis=0), 1e-300)
+
+
+@pytest.mark.parametrize("law", LAWS)
+@pytest.mark.parametrize("name", BIPEDS)
+def test_the_compiled_step_is_the_rollouts(name, law):
+    r = walk.simulate(name, controller=law, steps=2, margin=0.01)
+    if len(r.t) < 50:
+        pytest.fail(f"{name} {law}: the walk ended at {r.event}, too early to replay")
+    c = Controller(name, **r.options)
+    got = replay(c, c.begin, r)
+    want = np.column_stack([r.tau, r.delta, r.phase])
+    first = np.flatnonzero(r.stepped)[0] if r.stepped.any() else len(r.t)
+    assert np.array_equal(got[:first], want[:first])  # the same function on the same memory
+    assert np.max(relative(got, want)) <= REL_TOL
+
+
+@pytest.mark.parametrize("law", LAWS)
+@pytest.mark.parametrize("name", BIPEDS)
+def test_the_compiled_step_against_the_python_reference(name, law):
+    r = walk.simulate(name, controller=law, steps=2, margin=0.01)
+    c = Controller(name, **r.options)
+    ref = reference_biped.Controller(name, c.options, walk._kind(name)[1]["constants"])
+    compiled, python = replay(c, c.begin, r), replay(ref.step, ref.begin, r)
+    assert np.max(relative(compiled, python)) <= REF_TOL
+
+
+def test_the_memory_is_the_manifests_and_advances():
+    r = walk.simulate("articulated_biped", steps=1)
+    c = Controller("articulated_biped")
+    layout = runtime.manifest()["models"]["articulated_biped"]["rollout"]["controller"]
+    assert len(c.memory) == layout["n_memory"] == sum(s["size"] for s in layout["memory"])
+    assert c.state["fresh"] == 1 and c.state["rear"] == -c.options["step_length"]
+    c(r.q[0], r.dq[0], 0.0)
+    assert c.state["fresh"] == 0 and np.array_equal(c.state["dq_prev"], r.dq[0])
+    c.begin(0.1, -0.05, 0.02)
+    assert (c.state["foot"], c.state["rear"], c.state["x_start"], c.state["fresh"]) == (0.1, -0.05, 0.02, 1)
+
+
+def test_a_new_controller_begins_its_first_support_at_the_start_with_a_clear_memory_and_a_fixed_opt():
+    """Controller(name, **options) begins at the rollout's start: the stance ankle at 0, the swing
+    foot a step behind, the trunk at x0; the rest of its memory zero; its opt vector read-only (it is
+    the options as checked, shared by every step) and the rollout's own packing of them."""
+    c = Controller("articulated_biped", x0=0.01, step_length=0.12)
+    assert (c.state["foot"], c.state["rear"], c.state["x_start"], c.state["fresh"]) == (0.0, -0.12, 0.01, 1.0)
+    assert c.state["vx_prev"] == 0 and not c.state["dq_prev"].any()
+    assert c.opt.flags.writeable is False and c.options == walk.walk_options("articulated_biped", x0=0.01,
+                                                                              step_length=0.12)
+    entry, table = walk._kind("articulated_biped")
+    model = runtime.load("articulated_biped")
+    values = {**c.options, **walk._computed("biped", model, c.options, table["constants"])}
+    assert np.array_equal(c.opt, walk.pack(table, entry["rollout"], values))
+    light = Controller("articulated_biped", controller_params={"m_link": 0.1})
+    assert not np.array_equal(light.opt, c.opt)  # the controller's parameters are packed
+
+
+def test_an_unreachable_path_leaves_the_memory_and_writes_no_torque():
+    r = walk.simulate("articulated_biped", steps=1)
+    c = Controller("articulated_biped")
+    c.begin(0.0, -5.0, 0.0)  # the swing foot's path starts 5 m behind: no posture reaches it
+    before = c.memory.copy()
+    event, tau, delta, _, _ = c(r.q[0], r.dq[0], 0.0)
+    assert event == "unreachable" and np.isnan(tau).all() and np.isnan(delta)
+    assert np.array_equal(c.memory, before)
+
+
+SINGULAR_MIN = 0.84  # the default walk's trunk regularity falls from 0.859 to 0.816 in its first steps
+
+
+def test_the_trunk_regularity_is_the_rollouts_singular_test():
+    """A walk ended singular by a high singular_min: its last sample's regularity is below it."""
+    r = walk.simulate("articulated_biped", singular_min=SINGULAR_MIN)
+    assert r.event[0] == "singular" and len(r.t) > 100
+    model = runtime.load("articulated_biped")
+    regularity = [trunk_regularity(model, q) for q in r.q]
+    assert regularity[-1] < SINGULAR_MIN <= min(regularity[:-1])
+
+
+@pytest.mark.parametrize("call, error, match", [
+    (lambda c, q, dq: c(q[:3], dq, 0.0), ValueError, r"articulated_biped_controller_step: argument 'q' must have shape \(4,\)"),
+    (lambda c, q, dq: c(q, np.vstack([dq, dq]), 0.0), ValueError, r"argument 'dq' must have shape \(4,\)"),
+    (lambda c, q, dq: c(q, dq, [0.0, 1.0]), ValueError, r"argument 't' must have shape \(1,\)"),
+    (lambda c, q, dq: c(q, np.where(np.arange(4) == 2, np.nan, dq), 0.0), ValueError,
+     r"argument 'dq' has a non-finite value at index 2"),
+    (lambda c, q, dq: c(q, dq, np.inf), ValueError, r"argument 't' has a non-finite value"),
+    (lambda c, q, dq: c("abcd", dq, 0.0), TypeError, r"argument 'q' must be real numbers"),
+    (lambda c, q, dq: c.begin(0.0, np.nan, 0.0), ValueError, r"foot, rear and x_start must be finite"),
+])
+def test_bad_inputs_are_one_line_errors(call, error, match):
+    r = walk.simulate("articulated_biped", steps=1)
+    c = Controller("articulated_biped")
+    before = c.memory.copy()
+    with pytest.raises(error, match=match):
+        call(c, r.q[0], r.dq[0])
+    assert np.array_equal(c.memory, before)
+
+
+def test_the_binding_refuses_a_bad_memory_or_opt_or_model():
+    from zmpkit.runtime import _zmpkit
+    c = Controller("articulated_biped")
+    q = np.zeros(4)
+    for mem in (np.zeros(3), c.memory.astype(np.float32), c.memory[::-1], list(c.memory)):
+        with pytest.raises(ValueError, match=r"argument 'mem' must be a writable C-contiguous native float64 array "
+                                             rf"of shape \({len(c.memory)},\)"):
+            _zmpkit.controller_step("articulated_biped", c.opt, mem, q, q, 0.0)
+    with pytest.raises(ValueError, match=rf"argument 'opt' must have shape \({len(c.opt)},\)"):
+        _zmpkit.controller_step("articulated_biped", c.opt[:-1], c.memory, q, q, 0.0)
+    with pytest.raises(ValueError, match="no compiled controller step for model articulated"):
+        _zmpkit.controller_step("articulated", c.opt, c.memory, q, q, 0.0)
+    with pytest.raises(ValueError, match="model 'articulated' has no compiled controller step; models with one: "
+                                         "articulated_biped, prismatic_biped"):
+        Controller("articulated")
+    with pytest.raises(ValueError, match="option 'sink'"):
+        Controller("articulated_biped", sink=-1.0)

@@ -1,0 +1,1 @@
+"""What the tests share: references written from the issues, checkout helpers, paths, fixtures."""
