@@ -13,7 +13,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from zmpkit import runtime  # noqa: E402
-from zmpkit.runtime import cli, plots, sweep_plot, walk  # noqa: E402
+from zmpkit.runtime import cli, plots, rollout_options, sweep_plot, walk  # noqa: E402
 
 HEIGHT, TIME = "trunk height y [mm]", "time [s]"
 TOP = "trunk position x [m]"
