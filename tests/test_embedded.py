@@ -17,6 +17,9 @@ pytestmark = pytest.mark.slow  # compiles every model's C, the bipeds' in 10-20 
 MODELS = sorted(runtime.manifest()["models"])
 STRICT = ["gcc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic"]
 FLOAT = ["-DZK_REAL=float", "-Wdouble-promotion", "-Wfloat-conversion"]
+# libm's double routines (util.jinja's real_prelude maps each to its float twin, NAMEf, in float)
+DOUBLE_MATH = {"sin", "cos", "sincos", "tan", "asin", "acos", "atan", "exp", "log", "sqrt", "fabs", "sinh", "cosh",
+               "tanh", "fmin", "fmax"}
 
 
 # achieved: 4.5e-6 (articulated forward_dynamics), 3.5e-6 (articulated_biped zmp_constraint), 3.4e-6
@@ -189,9 +192,12 @@ def test_no_globals_no_allocation_float_math(model, tmp_path):
     undefined = {s[-1] for s in symbols if s[0] == "U"}
     assert not undefined & {"malloc", "calloc", "realloc", "free"}
     if any(f["trig"] for f in runtime.manifest()["models"][model]["functions"]):  # it computes sin/cos:
-        # the typed functions in float (the CasADi-convention ones stay double); gcc makes sinf(x)
-        # and cosf(x) of one x a single sincosf(x) call
+        # in float; gcc makes sinf(x) and cosf(x) of one x a single sincosf(x) call
         assert {"sinf", "cosf"} <= undefined | ({"sinf", "cosf"} if "sincosf" in undefined else set())
+    # no double math at all (the CasADi-convention shim, which copies to and from double, is left out)
+    assert not undefined & DOUBLE_MATH, f"{model}.c in float calls {sorted(undefined & DOUBLE_MATH)}"
+    defined = {s[-1] for s in symbols if s[0] != "U"}
+    assert not defined & {f["symbol"] for f in runtime.manifest()["models"][model]["functions"]}
 
 
 def test_the_docs_example_is_the_header():

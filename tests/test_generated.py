@@ -145,11 +145,10 @@ def test_casadi_external_loads_every_function():
             got = got if isinstance(got, tuple) else (got,)
             want = ext(*args, leg.p)
             want = want if isinstance(want, tuple) else (want,)
-            # the binding runs the typed kernels (derive/codegen/c_emit.py), casadi.external CasADi's own
-            # C of the same expressions: they agree to rounding, at most 1.1e-14 relative (the bipeds'
-            # larger expressions), 1e-15 for the legs; 1e-13 leaves a 10x margin
+            # casadi.external calls the CasADi-convention shim over the typed function the binding
+            # runs (derive/codegen/templates/util.jinja, casadi_shim): the same body, bit for bit
             for g_, w in zip(got, want):
-                assert_allclose(np.ravel(g_), np.ravel(np.array(w)), rtol=1e-13, atol=1e-15)
+                assert np.array_equal(np.ravel(g_), np.ravel(np.array(w))), spec["symbol"]
 
 
 C_FILES = sorted(p for p in GENERATED.glob("*.c") if p.name != "zmpkit_module.c")

@@ -1,14 +1,17 @@
-"""The typed, embedded-ready part of a model's C (appended to NAME.c / NAME.h): for every
-function, in manifest order, a pure kernel, ``int NAME_FN_eval(const zk_real *in..., zk_real
-*out...)`` that checks its inputs and outputs, and the batch loop the CPython binding calls.
+"""A model's C, NAME.c and NAME.h: for every function, in manifest order, one body, a pure
+kernel; ``int NAME_FN_eval(const zk_real *in..., zk_real *out...)`` that checks its inputs and
+outputs; the batch loop the CPython binding calls; and CasADi's calling convention
+(``NAME_FN(arg, res, iw, w, mem)``, for ``casadi.external``), a shim over NAME_FN_eval.
 No allocation, no globals, reentrant; ``zk_real`` is float or double at compile time.
 
 The templates (model.c.jinja, model.h.jinja) get plain data from :func:`context`: port names,
-sizes and the symbols (with units, where the manifest has them) they carry, and the C
-statements of :mod:`.c_emit`."""
+sizes and the symbols (with units, where the manifest has them) they carry, the operation
+counts the manifest records, and the C statements of :mod:`.c_emit`."""
 from __future__ import annotations
 
 from .c_emit import function_body
+
+COUNTS = ("operations", "arithmetic", "trig", "trig_calls")  # of compact.operation_counts, in the manifest
 
 
 def _units(entry):
@@ -36,11 +39,18 @@ def context(spec, entry, forms=None):
         outputs = [{"name": p.name, "size": p.size} for p in fn.outputs]
         functions.append({"name": fn.name, "doc": fn.doc, "equations": fn.equations,
                           "inputs": inputs, "outputs": outputs, "state": state.name if state else None,
+                          "counts": {k: manifest_fn[k] for k in COUNTS},
                           **function_body(fn, (forms or {}).get(fn.name), at)})
     return {"model": spec.name, "functions": functions, "n": n, "angles": angles}
 
 
-def render(spec, entry, env, forms=None):
-    """(text appended to NAME.c, text appended to NAME.h)."""
+TEMPLATES = {"c": "model.c.jinja", "h": "model.h.jinja"}
+
+
+def render(spec, entry, env, forms, template_dir):
+    """{NAME.c: text, NAME.h: text}, each opening with the banner of its template and of the
+    functions' operation counts."""
     data = context(spec, entry, forms)
-    return env.get_template("model.c.jinja").render(**data), env.get_template("model.h.jinja").render(**data)
+    ops = [(f["symbol"], f["operations"]) for f in entry["functions"]]
+    return {f"{spec.name}.{ext}": env.get_template(name).render(template=f"{template_dir}/{name}", ops=ops, **data)
+            for ext, name in TEMPLATES.items()}
