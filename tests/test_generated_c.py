@@ -1,7 +1,8 @@
 """generated/NAME.c: one body per function (the typed C), CasADi's calling convention a shim over
-it, each kernel carrying the manifest's operation counts."""
+it, each kernel carrying the manifest's operation counts, the files marked generated for GitHub."""
 import ctypes
 import re
+import subprocess
 
 import numpy as np
 
@@ -75,3 +76,9 @@ def test_the_shim_answers_a_non_finite_used_input_with_nan_outputs():
             got = got if isinstance(got, tuple) else (got,)
             assert all(np.all(np.isnan(np.array(g))) for g in got), fn["symbol"]
 
+
+def test_generated_c_is_marked_generated_for_github():
+    files = [str(p.relative_to(GENERATED.parent)) for p in sorted(GENERATED.glob("*.[ch]"))]
+    out = subprocess.run(["git", "check-attr", "linguist-generated", "--", *files], cwd=GENERATED.parent,
+                         check=True, capture_output=True, text=True).stdout.splitlines()
+    assert out == [f"{f}: linguist-generated: true" for f in files]
