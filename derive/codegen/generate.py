@@ -82,6 +82,9 @@ def _casadi_sources(model, functions):
         h_text = Path(tmp, f"{model}.h").read_text()
     title = f"casadi.CodeGenerator {ca.__version__} (derive/codegen/generate.py)"
     banner = _banner_c(title, ops)
+    # CasADi's C is double whatever zk_real is: -DZK_NO_CASADI_SHIM leaves it out, so that a float
+    # target (single-precision FPU) compiles the typed functions alone (docs/EMBEDDED.md)
+    c_text = f"#ifndef ZK_NO_CASADI_SHIM\n{c_text}#endif /* ZK_NO_CASADI_SHIM */\n"
     return {f"{model}.c": banner + c_text, f"{model}.h": banner + h_text}, ops
 
 
