@@ -4,6 +4,7 @@ it by arm-none-eabi-gcc with the strict flags, and the closed-loop example run u
 
 The flags are examples/embedded/Makefile's (`make -s TARGET=arm flags`), the one place they are
 written. Skipped, with the reason, only where the toolchain is not installed; .ci/run installs it."""
+import importlib.util
 import re
 import shutil
 import subprocess
@@ -88,3 +89,27 @@ def test_qemu_walk_equals_the_host_float_build(model, tmp_path):
     assert elf[:4] == b"\x7fELF" and int.from_bytes(elf[18:20], "little") == 40  # e_machine EM_ARM
     assert len(host.splitlines()) == 10_002  # the header and t = 0, 1 ms, ..., 10 s
     assert arm == host
+
+
+_spec = importlib.util.spec_from_file_location("zmpkit_embedded_arm", GENERATED.parent / "benchmarks" / "embedded_arm.py")
+embedded_arm = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(embedded_arm)
+
+
+def defined(elf):
+    out = subprocess.run(["arm-none-eabi-nm", "--defined-only", str(elf)], capture_output=True, text=True,
+                         check=True).stdout
+    return [line.split()[-1] for line in out.splitlines() if line.strip()]
+
+
+@pytest.mark.parametrize("model", WALKS)
+def test_linked_step_and_rollout_hold_no_double_routine(model, tmp_path):
+    """A minimal image linking only the controller step (where the model has one) or only the rollout
+    (examples/embedded/arm/measure.c, as benchmarks/embedded_arm.py sizes them), newlib's libm and
+    start included: no soft double routine and no double libm function in it, only sinf, cosf ..."""
+    layout = runtime.manifest()["models"][model]["rollout"]
+    header = GENERATED / f"{model}.h"
+    for only in ([1, 2] if "controller" in layout else [2]):
+        symbols = defined(embedded_arm.build(model, layout, tmp_path, only))
+        assert {"sinf", "cosf"} & set(symbols) or model == "point_mass"
+        assert doubles(symbols, header) == [], only

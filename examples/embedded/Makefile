@@ -11,8 +11,8 @@
 # newlib with semihosting (rdimon) for stdout, stderr and the argument, the start and memory map of
 # QEMU's mps2-an386 (arm/startup.S, arm/mps2_an386.ld); `run` runs it in qemu-system-arm.
 # -DZK_NO_CASADI_SHIM leaves CasADi's double-precision calling convention out of MODEL.c.
-# `make -s TARGET=arm flags` prints the compile flags (tests/test_arm_target.py and
-# benchmarks/embedded_arm.py build with exactly these).
+# `make -s TARGET=arm flags` prints the compile flags, `link-flags` and `qemu-flags` the others
+# (tests/test_arm_target.py and benchmarks/embedded_arm.py build and run with exactly these).
 MODEL ?= articulated
 TARGET ?= host
 REAL ?= $(if $(filter arm,$(TARGET)),float,double)
@@ -28,7 +28,7 @@ SOURCES = main.c $(GENERATED)/$(MODEL).c $(GENERATED)/$(MODEL)_rollout.c $(EXTRA
 ARM_CC ?= arm-none-eabi-gcc
 ARM_CPU = -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
 ARM_FLAGS = $(ARM_CPU) -DZK_NO_CASADI_SHIM -ffunction-sections -fdata-sections
-ARM_LDFLAGS = $(ARM_CPU) --specs=rdimon.specs -T arm/mps2_an386.ld -Wl,--gc-sections arm/startup.S
+ARM_LDFLAGS = $(ARM_CPU) --specs=rdimon.specs -T $(CURDIR)/arm/mps2_an386.ld -Wl,--gc-sections $(CURDIR)/arm/startup.S
 QEMU ?= qemu-system-arm
 QEMU_FLAGS = -M mps2-an386 -nographic -monitor none -serial none
 ifeq ($(TARGET),arm)
@@ -60,7 +60,13 @@ run: $(EXE)
 flags:
 	@echo $(COMPILE)
 
+link-flags:
+	@echo $(LINK)
+
+qemu-flags:
+	@echo $(QEMU) $(QEMU_FLAGS)
+
 clean:
 	rm -f $(OUT)/walk_*_double $(OUT)/walk_*_float $(OUT)/walk_*_arm.elf
 
-.PHONY: all run flags clean
+.PHONY: all run flags link-flags qemu-flags clean
