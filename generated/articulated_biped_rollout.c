@@ -357,7 +357,8 @@ int articulated_biped_rollout(const zk_real* p, const zk_real* opt, zk_real* rec
     for (i = 0; i < 4; ++i) if (s[i] < lo[i] || s[i] > hi[i]) return ZK_EVENT_OUT_OF_RANGE;
     if (pos[1] < opt[ZK_ARTICULATED_BIPED_OPT_Y_MIN]) return ZK_EVENT_FELL;
     if (sw[1] < -ZK_C(ZK_BIPED_GROUND_TOLERANCE)) return ZK_EVENT_SCUFF;
-    if (steps >= (zk_index)opt[ZK_ARTICULATED_BIPED_OPT_STEPS]) return ZK_EVENT_NONE;
+    /* through int (steps <= 10,000): float to a 64-bit integer is libgcc soft double on a Cortex-M4F */
+    if (steps >= (zk_index)(int)opt[ZK_ARTICULATED_BIPED_OPT_STEPS]) return ZK_EVENT_NONE;
     zk_rk4(s, carry, dt, articulated_biped_deriv, &plant);
     /* landing: once the trunk is step_trigger past the stance ankle (moving forward) the swing foot,
      * where it is, becomes the stance foot; the old stance foot is the new swing foot, at rest */

@@ -216,7 +216,8 @@ int articulated_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, zk_i
     if (zk_regularity(2, J) < opt[ZK_ARTICULATED_OPT_SINGULAR_MIN]) return ZK_EVENT_SINGULAR;
     for (i = 0; i < 2; ++i) if (s[i] < lo[i] || s[i] > hi[i]) return ZK_EVENT_OUT_OF_RANGE;
     if (pos[1] < opt[ZK_ARTICULATED_OPT_Y_MIN]) return ZK_EVENT_FELL;
-    if (steps >= (zk_index)opt[ZK_ARTICULATED_OPT_STEPS]) return ZK_EVENT_NONE;
+    /* through int (steps <= 10,000): float to a 64-bit integer is libgcc soft double on a Cortex-M4F */
+    if (steps >= (zk_index)(int)opt[ZK_ARTICULATED_OPT_STEPS]) return ZK_EVENT_NONE;
     zk_rk4(s, carry, dt, articulated_deriv, &plant);  /* the control held over the step */
     /* step: the swing foot lands one step ahead once the trunk is step_trigger past the ankle */
     stepped = 0;
