@@ -111,13 +111,30 @@ def function_body(spec, form=None, angles=None):
     # the calls are named where they are printed, not substituted: the expressions, and so the
     # order of their operations and their rounding, stay what they were
     printer = _Printer(symbols, {call: f"{TRIG_ARRAY}[{j}]" for call, j in index.items()})
-    local = [f"const zk_real {s.name} = {printer.doprint(e)};" for s, e in replacements]
+    local = [f"const zk_real {s.name} = {printer.doprint(e)};" for s, e in _read(replacements, exprs, index)]
     targets = [f"{port.name}[{i}]" for port in spec.outputs for i in range(port.size)]
     return {"trig": trig, "trig_at": trig_at, "locals": local,
             "assignments": [f"{t} = {printer.doprint(e)};" for t, e in zip(targets, exprs)]}
 
 
 _TRIG = (sp.sin, sp.cos)
+
+
+def _read(replacements, exprs, calls):
+    """The replacements an output reads, itself or through another, once each of ``calls`` is
+    read from ``zk_t``. A subexpression that only a sin/cos argument used (a relative angle's
+    ``phi + kappa``) is computed inside that call's argument instead: declared, it would be an
+    unused variable, an error under -Wall -Wextra -Werror."""
+    def reads(expr):
+        return expr.xreplace({c: sp.Dummy() for c in expr.atoms(*_TRIG) if c in calls}).free_symbols
+
+    needed = set().union(*map(reads, exprs))
+    kept = []
+    for symbol, expr in reversed(replacements):
+        if symbol in needed:
+            needed |= reads(expr)
+            kept.append((symbol, expr))
+    return kept[::-1]
 
 
 def _state_trig(call, angles):
