@@ -1,8 +1,8 @@
 """zmpkit.derive: the paper's systems derived with SymPy, one declaration file per system.
 
 >>> from zmpkit import derive
->>> derive.models()
-['articulated', 'articulated_biped', 'point_mass', 'prismatic', 'prismatic_biped']
+>>> "articulated" in derive.models()  # the name of every declaration in derive/models/
+True
 >>> leg = derive.model("articulated")
 >>> leg.zmp_constraint.shape        # eqs 23-24: one row a(q, delta)
 (1, 2)

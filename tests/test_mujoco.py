@@ -13,7 +13,7 @@ from zmpkit import runtime  # noqa: E402
 from zmpkit.runtime import mujoco as zm  # noqa: E402
 from zmpkit.runtime.controller import trunk_regularity  # noqa: E402
 
-EXPORTED = ["articulated", "prismatic", "articulated_biped", "prismatic_biped"]
+EXPORTED = [name for name, entry in runtime.manifest()["models"].items() if "error" not in entry["mjcf"]]  # every model with a skeleton
 
 
 def test_joint_map_of_the_articulated_leg_is_derived():

@@ -20,7 +20,7 @@ from zmpkit import runtime  # noqa: E402
 from zmpkit.runtime import mujoco as zm  # noqa: E402
 
 G = 9.81
-EXPORTED = ["articulated", "prismatic", "articulated_biped", "prismatic_biped"]
+EXPORTED = [name for name, entry in runtime.manifest()["models"].items() if "error" not in entry["mjcf"]]  # every model with a skeleton
 BLOCK = """<mujoco>
   <option timestep="0.001" gravity="0 0 -9.81" noslip_iterations="10"/>
   <worldbody>

@@ -11,9 +11,10 @@ mujoco = pytest.importorskip("mujoco", reason="the mujoco extra is in dev: pip i
 
 from hypothesis import HealthCheck, event, given, settings, strategies as st  # noqa: E402
 
+from zmpkit import runtime  # noqa: E402
 from zmpkit.runtime import mujoco as zm  # noqa: E402
 
-EXPORTED = ["articulated", "prismatic", "articulated_biped", "prismatic_biped"]
+EXPORTED = [name for name, entry in runtime.manifest()["models"].items() if "error" not in entry["mjcf"]]  # every model with a skeleton
 ODD = st.sampled_from([math.nan, math.inf, -math.inf, 1e308, -0.0, True, None, "1", b"12", {}, [[0.5]]])
 REAL = st.one_of(st.floats(-2.0, 2.0), st.integers(-3, 3), ODD)
 

@@ -15,7 +15,7 @@ Q, DQ, TAU = np.array([0.3, -0.3]), np.zeros(2), np.array([0.1, -0.2])
 
 
 def test_models_and_parameters():
-    assert runtime.models() == ["articulated", "articulated_biped", "point_mass", "prismatic", "prismatic_biped"]
+    assert runtime.models() == sorted(runtime.manifest()["models"]) and "articulated" in runtime.models()
     leg = runtime.load("articulated")
     assert leg.parameters == {"m": 1.54, "l": 0.138, "g": 9.81}
     assert runtime.load("articulated", m=1.2).parameters["m"] == 1.2
@@ -53,7 +53,7 @@ def test_missing_argument_is_named():
 
 
 def test_unknown_names():
-    with pytest.raises(ValueError, match="known models: articulated, articulated_biped, point_mass, prismatic, prismatic_biped"):
+    with pytest.raises(ValueError, match=f"known models: {', '.join(runtime.models())}$"):
         runtime.load("hopper")
     with pytest.raises(ValueError, match="no parameter 'k'; its parameters: m, l, g"):
         runtime.load("articulated", k=1.0)

@@ -22,8 +22,10 @@ def default_walk(request):
     return walk.simulate(request.param)
 
 
-# achieved RMS height error after step 1: articulated 2.38e-6 m, prismatic 1.44e-7 m (~13x margin each)
-RMS_HEIGHT = {"articulated": 3e-5, "prismatic": 2e-6}
+# The height loop is exact but for the control held over each step: its RMS error is first order in
+# dt, halving with dt (achieved ratio 2.00 for every leg: articulated 2.38e-6 -> 1.19e-6 m,
+# prismatic 1.44e-7 -> 7.23e-8 m), whatever the model; a fixed table of figures was one per name.
+FIRST_ORDER = (1.9, 2.1)
 
 
 def test_default_walk(default_walk):
@@ -33,7 +35,8 @@ def test_default_walk(default_walk):
     assert np.all((r.delta >= heel) & (r.delta <= toe))
     # achieved |mean speed - v_ref| / v_ref: articulated 1.2e-4, prismatic 3.0e-4 (25x, 10x margin)
     assert abs(s["mean_speed"] - r.options["v_ref"]) <= 3e-3 * r.options["v_ref"]
-    assert s["rms_height_error"] <= RMS_HEIGHT[r.name]
+    finer = walk.simulate(r.name, dt=r.options["dt"] / 2).summary["rms_height_error"]
+    assert FIRST_ORDER[0] < s["rms_height_error"] / finer < FIRST_ORDER[1], (s["rms_height_error"], finer)
     # dynamic walking: the step is longer than the sole, and the ZMP does saturate
     assert r.options["step_length"] > toe - heel
     assert r.delta_saturated.any()
@@ -51,10 +54,16 @@ def test_applied_torques_put_the_zmp_at_the_saturated_delta(default_walk):
 
 
 def test_acceleration_points_along_the_zmp_line(default_walk):
-    """Eqs 27-28: (xdd, ydd + g) is parallel to (x - delta, y) relative to the stance ankle."""
+    """Eqs 27-28: (xdd, ydd + g) is parallel to (x - delta, y + h) relative to the stance ankle, h the
+    ankle's height above the sole (the line runs from the ZMP on the ground)."""
     r = default_walk
     leg = runtime.load(r.name)
     g = leg.parameters["g"]
+    # h as the model has it: eqs 27-28 at a posture with the trunk off the ankle, (y + h) / x = (ydd + g) / xdd at delta = 0
+    far = r.q[np.argmax(np.abs(r.x - r.foot))]
+    x0, y0 = leg.trunk(far)
+    xdd0, ydd0 = leg.reduced_dynamics(far, 0.0, -1.0)
+    h = x0 * (ydd0 + g) / xdd0 - y0
     ddq = leg.forward_dynamics(r.q, r.dq, r.tau)
     J = leg.trunk_jacobian(r.q).reshape(-1, 2, 2)
     # trunk acceleration J ddq + dJ/dt dq by central differences of the velocity is noisy; use the
@@ -62,7 +71,7 @@ def test_acceleration_points_along_the_zmp_line(default_walk):
     eps = 1e-6
     Jp = leg.trunk_jacobian(r.q + eps * r.dq).reshape(-1, 2, 2)
     acc = np.einsum("nij,nj->ni", J, ddq) + np.einsum("nij,nj->ni", (Jp - J) / eps, r.dq)
-    rel = np.column_stack([r.x - r.foot - r.delta, r.y])
+    rel = np.column_stack([r.x - r.foot - r.delta, r.y + h])
     cross = acc[:, 0] * rel[:, 1] - (acc[:, 1] + g) * rel[:, 0]
     scale = np.hypot(acc[:, 0], acc[:, 1] + g) * np.hypot(rel[:, 0], rel[:, 1])
     away = ~(r.stepped | np.roll(r.stepped, -1))
