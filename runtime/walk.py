@@ -86,6 +86,12 @@ def walk_options(name, **options):
     unknown = sorted(set(options) - known)
     if unknown:
         raise ValueError(f"unknown option(s) {unknown} for {name}; options: {', '.join(sorted(known))}")
+    # every option the gait would default and does not (none declared): all named at once, not one a run
+    missing = [o["name"] for o in user if options.get(o["name"]) is None and o["default"] is None
+               and o["name"] not in gait]
+    if missing:
+        raise ValueError(f"{name}: option{'s' if len(missing) > 1 else ''} {', '.join(map(repr, missing))} "
+                         f"{'have' if len(missing) > 1 else 'has'} no default: give {'them' if len(missing) > 1 else 'it'}")
     values = {}
     # plain options first, then those whose default or bounds refer to another option
     refers = lambda o: any(isinstance(o[k], list) for k in ("default", "low", "high"))  # noqa: E731
@@ -95,10 +101,8 @@ def walk_options(name, **options):
             value = options[key]
         elif opt["default"] is not None:
             value = checks.bound(opt["default"], values)
-        elif key in gait:
-            value = gait[key]
         else:
-            raise ValueError(f"{name}: option {key!r} has no default: give it")
+            value = gait[key]
         values[key] = checks.check(opt, value, values, n)
     for a, b in table["behind"]:
         if values[a] >= values[b]:

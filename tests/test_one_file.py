@@ -2,6 +2,8 @@
 its declaration or the manifest, and what it lacks is said once, in one line."""
 import re
 
+import pytest
+
 import sympy as sp
 
 from zmpkit.derive.codegen import c_emit
@@ -23,3 +25,23 @@ def test_a_subexpression_only_a_sin_or_cos_argument_uses_is_not_declared_in_the_
     for i, name in enumerate(declared):
         assert any(re.search(rf"\b{name}\b", line) for line in later[i + 1:]), f"{name} is never read: {body}"
     assert declared, body
+
+
+def test_every_option_a_model_without_a_gait_lacks_is_named_in_one_error(monkeypatch):
+    """A declaration with no Gait has no default for any of the gait's options: simulate names them
+    all in one line (issue 34: one a run took nine runs to learn them)."""
+    from zmpkit import runtime
+    from zmpkit.runtime import walk
+    manifest = runtime.manifest()
+    name = next(n for n, e in manifest["models"].items() if (e["rollout"] or {}).get("kind") == "leg")
+    gait = manifest["models"][name]["gait"]
+    manifest["models"][name]["gait"] = {}
+    monkeypatch.setattr(walk, "_models", lambda: manifest["models"])
+    given = {"v_ref": gait["v_ref"], "k_px": gait["k_px"]}
+    with pytest.raises(ValueError) as info:
+        walk.walk_options(name, **given)
+    lacking = [o["name"] for o in walk.option_table(name) if o["name"] in set(gait) - set(given)]  # the table's order
+    assert len(lacking) >= 8 and str(info.value) == f"{name}: options {', '.join(map(repr, lacking))} have no default: give them"
+    with pytest.raises(ValueError, match=rf"^{name}: option 'k_vy' has no default: give it$"):
+        walk.walk_options(name, **{k: v for k, v in gait.items() if k != "k_vy"})
+    assert walk.walk_options(name, **gait)["k_vy"] == gait["k_vy"]
