@@ -185,6 +185,27 @@ class LegGeometry(Declaration):
         return ([(sp.Integer(0), sp.Integer(0)), *map(tuple, self.joints), tuple(self.trunk)],)
 
 
+def missing_parts(declaration):
+    """(part, what its absence costs) for each optional part of a leg declaration left out, for
+    ``zmpkit regenerate`` to say: a declaration that derives may still not walk, draw or export.
+    Other declarations (a biped, the point mass) declare their parts in full: ()."""
+    if not isinstance(declaration, LegGeometry):
+        return ()
+    missing = []
+    if declaration.gait is None:
+        missing.append(("Gait", "no walk at the defaults: zmpkit simulate needs every walking option given "
+                                "(it names them)"))
+    angles = sum(c.unit == "rad" for c in declaration.coordinates)
+    if not declaration.joints and angles > 1:  # one segment, ankle to trunk, has one angle
+        missing.append(("joints", f"one segment from ankle to trunk for {angles} angles: the animation is one "
+                                  "stick, and there is no MuJoCo export"))
+    unsampled = [c.name for c in declaration.coordinates if c.sample is None and c.limits is None]
+    if unsampled:
+        missing.append((f"sample or limits of {', '.join(unsampled)}", "the tests sample [-1, 1], through any "
+                        "singular pose there (a straight knee)"))
+    return tuple(missing)
+
+
 def validate_symbols(name, coordinates, parameters, forces):
     """Coordinates and parameters are the declared kinds wrapping Symbols, and no two of
     them, nor a generalised force, share a name."""

@@ -45,3 +45,31 @@ def test_every_option_a_model_without_a_gait_lacks_is_named_in_one_error(monkeyp
     with pytest.raises(ValueError, match=rf"^{name}: option 'k_vy' has no default: give it$"):
         walk.walk_options(name, **{k: v for k, v in gait.items() if k != "k_vy"})
     assert walk.walk_options(name, **gait)["k_vy"] == gait["k_vy"]
+
+
+def test_regenerate_says_which_optional_parts_a_leg_lacks_and_what_each_costs():
+    """A leg declared with only the required fields derives; render's progress names each optional
+    part it lacks (Gait, joints, sample) and its cost, one line each; a full declaration, none (nor
+    does a single-link telescopic leg without joints, or a coordinate whose limits serve as its sample)."""
+    from zmpkit.derive import Coordinate, LegGeometry, Parameter, geometries
+    from zmpkit.derive.codegen import generate
+
+    a, b, l, m, g = sp.symbols("a b l m g", positive=True)
+    bare = LegGeometry(name="bare_leg", coordinates=(Coordinate(a, "rad", limits=(0.1, 0.9)), Coordinate(b, "rad")),
+                       parameters=(Parameter(m, "kg", 1.0), Parameter(l, "m", 0.1), Parameter(g, "m/s^2", 9.81)),
+                       trunk=(l * (sp.sin(a) + sp.sin(b)), l * (sp.cos(a) + sp.cos(b))), mass=m, gravity=g)
+    lines = []
+    # the progress of one model, through render's own loop (its derivation stubbed: only the report is tested)
+    declared = {"bare_leg": bare, **geometries()}
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(generate, "geometries", lambda: declared)
+        mp.setattr(generate, "_render_models", lambda names: [(n, ({}, {}, 3, 0.5)) for n in names])
+        mp.setattr(generate, "render_shared", lambda entries: {"manifest.json": "{}"})
+        mp.setattr(generate, "seal_manifest", lambda files: files)
+        generate.render(["bare_leg", "articulated"], progress=lines.append)
+    assert lines[1:4] == [
+        "    bare_leg: no Gait: no walk at the defaults: zmpkit simulate needs every walking option given (it names them)",
+        "    bare_leg: no joints: one segment from ankle to trunk for 2 angles: the animation is one stick, and "
+        "there is no MuJoCo export",
+        "    bare_leg: no sample or limits of b: the tests sample [-1, 1], through any singular pose there (a straight knee)"]
+    assert lines[0].startswith("  bare_leg") and lines[4].startswith("  articulated") and len(lines) == 5

@@ -22,6 +22,7 @@ import jinja2
 import sympy as sp
 
 from .. import geometries, models
+from ..geometry import missing_parts
 from . import layouts
 from .functions import all_specs
 from . import typed
@@ -250,6 +251,8 @@ def render(names=None, previous=None, progress=print):
         files.update(sources)
         if progress:
             progress(f"  {name:12s} {count} functions derived and generated  {seconds:5.2f} s")
+            for part, cost in missing_parts(geometries()[name]):
+                progress(f"    {name}: no {part}: {cost}")
     files.update(render_shared(entries))
     return seal_manifest(files)
 
