@@ -7,7 +7,8 @@ import sys
 from pathlib import Path
 
 DERIVE_TOOLS = {"derive": "print every derived result of a model, labelled with the paper's equations",
-                "regenerate": "rederive and rewrite generated/, then rebuild the runtime in place"}
+                "regenerate": "rederive and rewrite generated/, then rebuild the runtime in place",
+                "new": "write a commented declaration file derive/models/NAME.py, every optional part filled"}
 MISSING_DERIVE = ("sympy", "casadi", "jinja2")
 
 
@@ -30,6 +31,11 @@ def _cmd_derive(argv):
 def _cmd_regenerate(argv):
     from zmpkit.derive.codegen import regenerate
     return regenerate.main(argv)
+
+
+def _cmd_new(argv):
+    from zmpkit.derive import new
+    return new.main(argv)
 
 
 def _cmd_simulate(args):
@@ -273,7 +279,7 @@ def build_parser():
 
 def _run_tool(tool, argv):
     try:
-        return (_cmd_derive if tool == "derive" else _cmd_regenerate)(argv)
+        return {"derive": _cmd_derive, "regenerate": _cmd_regenerate, "new": _cmd_new}[tool](argv)
     except ImportError as exc:
         missing = getattr(exc, "name", None) or ""
         if isinstance(exc, ModuleNotFoundError) and missing.split(".")[0] in MISSING_DERIVE:

@@ -73,3 +73,40 @@ def test_regenerate_says_which_optional_parts_a_leg_lacks_and_what_each_costs():
         "there is no MuJoCo export",
         "    bare_leg: no sample or limits of b: the tests sample [-1, 1], through any singular pose there (a straight knee)"]
     assert lines[0].startswith("  bare_leg") and lines[4].startswith("  articulated") and len(lines) == 5
+
+
+def _checkout(tmp_path):
+    (tmp_path / "derive" / "models").mkdir(parents=True)
+    (tmp_path / "derive" / "__init__.py").write_text("")
+    (tmp_path / "pyproject.toml").write_text('[project]\nname = "zmpkit"\n')
+    return tmp_path
+
+
+def test_zmpkit_new_writes_a_declaration_with_every_optional_part_and_refuses_to_overwrite_or_a_bad_name(
+        tmp_path, capsys):
+    import ast
+    from zmpkit.runtime import cli
+    root = _checkout(tmp_path)
+    assert cli.main(["new", "knee_leg", "--root", str(root)]) == 0
+    path = root / "derive" / "models" / "knee_leg.py"
+    assert capsys.readouterr().out.startswith(f"wrote {path}")
+    text = path.read_text()
+    call = next(n for n in ast.walk(ast.parse(text)) if isinstance(n, ast.Call) and getattr(n.func, "id", "") == "LegGeometry")
+    fields = {k.arg for k in call.keywords}
+    assert {"joints", "ankle_height", "gait", "section", "description", "equations"} <= fields
+    coordinates = [n for n in ast.walk(call) if isinstance(n, ast.Call) and getattr(n.func, "id", "") == "Coordinate"]
+    assert 'name="knee_leg"' in text and coordinates
+    assert all({"sample", "limits", "note"} <= {k.arg for k in c.keywords} for c in coordinates)
+    gait = next(n for n in ast.walk(call) if isinstance(n, ast.Call) and getattr(n.func, "id", "") == "Gait")
+    from zmpkit.derive.geometry import GAIT_FIELDS
+    assert sorted(k.arg for k in gait.keywords) == sorted(GAIT_FIELDS)
+    path.write_text("kept")
+    assert cli.main(["new", "knee_leg", "--root", str(root)]) == 2
+    assert path.read_text() == "kept"
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"zmpkit new: error: {path} exists: not overwritten (choose another name, or remove it first)"]
+    for bad in ("Knee", "2leg", "knee-leg", "class", ""):
+        assert cli.main(["new", bad, "--root", str(root)]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith(f"zmpkit new: error: {bad!r} is not a model name"), err
+    assert sorted(p.name for p in (root / "derive" / "models").iterdir()) == ["knee_leg.py"]
