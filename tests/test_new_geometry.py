@@ -1,7 +1,10 @@
 """A new geometry is one file: dropped into derive/models/ of a copy of the repository, it
 derives, regenerates, loads, walks 20 steps with derived gains from `zmpkit simulate`, animates
-with its declared links, and is among the models every test is parametrised over."""
+with its declared links, compiles with -Werror, and passes the tests parametrised over every model
+(`pytest -k NAME` in that copy); two geometries unlike any shipped (issue 34), and the file
+`zmpkit new` writes."""
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -12,8 +15,12 @@ import pytest
 pytestmark = pytest.mark.slow  # derives, compiles and walks a new geometry in a copied checkout
 
 ROOT = Path(__file__).resolve().parents[1]
-FIXTURE = Path(__file__).parent / "fixtures" / "relative_leg.py"
+FIXTURE = Path(__file__).parent / "fixtures" / "relative_leg.py"  # relative knee, unequal links, trunk offset, ankle height
+OFFSET = Path(__file__).parent / "fixtures" / "offset_leg.py"  # absolute angles, the shank longer, trunk offset
 GAITLESS = Path(__file__).parent / "fixtures" / "gaitless_leg.py"  # dropped in too: a leg with no gait
+NEW = "made_leg"  # written by zmpkit new in the copy
+NEW_MODELS = ("relative_leg", "offset_leg", NEW)
+STRICT = ["gcc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic"]  # README, docs/RUNTIME.md
 
 
 @pytest.fixture(scope="module")
@@ -25,22 +32,25 @@ def checkout(tmp_path_factory):
     for name in files:
         (root / name).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(ROOT / name, root / name, follow_symlinks=False)  # docs/site/notebooks is a link
-    for fixture in (FIXTURE, GAITLESS):
+    for fixture in (FIXTURE, OFFSET, GAITLESS):
         shutil.copy(fixture, root / "derive" / "models" / fixture.name)
     pkg = root / "_path" / "zmpkit"
     pkg.mkdir(parents=True)
     (pkg / "derive").symlink_to(root / "derive")
     (pkg / "runtime").symlink_to(root / "runtime")
     env = dict(os.environ, PYTHONPATH=str(root / "_path"))
+    new = subprocess.run([sys.executable, "-m", "zmpkit.runtime.cli", "new", NEW], cwd=root, env=env,
+                         capture_output=True, text=True)
+    assert new.returncode == 0 and (root / "derive" / "models" / f"{NEW}.py").is_file(), new.stderr
     proc = subprocess.run([sys.executable, "-m", "zmpkit.derive.codegen.regenerate", "--root", str(root)],
                           cwd=root, env=env, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "relative_leg" in proc.stdout and "gaitless_leg" in proc.stdout
-    return root, env
+    assert all(name in proc.stdout for name in (*NEW_MODELS, "gaitless_leg")), proc.stdout
+    return root, env, proc.stdout
 
 
 def run(checkout, *argv):
-    root, env = checkout
+    root, env, _ = checkout
     return subprocess.run([sys.executable, "-m", "zmpkit.runtime.cli", *argv], cwd=root, env=env,
                           capture_output=True, text=True)
 
@@ -49,14 +59,14 @@ def test_the_new_model_derives_and_is_listed(checkout):
     proc = run(checkout, "derive", "relative_leg")
     assert proc.returncode == 0, proc.stderr
     assert "[derived] ZMP constraint" in proc.stdout
-    root, env = checkout
+    root, env, _ = checkout
     code = "from zmpkit import runtime; print(runtime.models())"
     out = subprocess.run([sys.executable, "-c", code], cwd=root, env=env, capture_output=True, text=True).stdout
     assert "relative_leg" in out
 
 
 def test_the_new_model_walks_20_steps_and_animates(checkout):
-    root, _ = checkout
+    root, _, _ = checkout
     proc = run(checkout, "simulate", "relative_leg", "--animate", "walk.gif", "--csv", "walk.csv")
     assert proc.returncode == 0, proc.stderr
     rows = dict(line.split("  ", 1) for line in proc.stdout.splitlines() if "  " in line)
@@ -67,7 +77,7 @@ def test_the_new_model_walks_20_steps_and_animates(checkout):
 
 
 def test_the_new_model_gets_the_parametrised_tests(checkout):
-    root, env = checkout
+    root, env, _ = checkout
     proc = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q", "tests/test_generated.py",
                            "tests/test_walk.py"], cwd=root, env=env, capture_output=True, text=True)
     collected = [line for line in proc.stdout.splitlines() if "relative_leg" in line]
@@ -87,7 +97,8 @@ def test_a_leg_declared_with_no_gait_walks_with_every_walking_option_given_and_r
     """No gait: `zmpkit regenerate` writes its rollout (the gait's options NAN in the C defaults,
     which return ZK_EVENT_NOT_FINITE: there is no default start), and `zmpkit simulate` names the
     first option it lacks, or walks with them all."""
-    root, _ = checkout
+    root, _, regenerated = checkout
+    assert f"    gaitless_leg: no Gait: " in regenerated and "relative_leg: no " not in regenerated
     def defaults(name):  # the body of NAME_defaults
         c = (root / "generated" / f"{name}_rollout.c").read_text()
         return c[c.index(f"int {name}_defaults("):].split("\n}\n")[0]
@@ -99,7 +110,40 @@ def test_a_leg_declared_with_no_gait_walks_with_every_walking_option_given_and_r
         proc = run(checkout, "simulate", "gaitless_leg", *argv, "--steps", "4")
         assert proc.returncode != 0 and proc.stderr.strip().splitlines() == [
             f"zmpkit: error: gaitless_leg: option {name!r} has no default: give it"], proc.stderr
+    proc = run(checkout, "simulate", "gaitless_leg", "--v-ref", "0.2")  # every other one named, in one line
+    assert proc.returncode != 0 and proc.stderr.strip().splitlines() == [
+        "zmpkit: error: gaitless_leg: options " + ", ".join(repr(k) for k in GAITLESS_OPTIONS if k != "v_ref")
+        + " have no default: give them"], proc.stderr
     proc = run(checkout, "simulate", "gaitless_leg", *_flags(GAITLESS_OPTIONS), "--steps", "4")
     assert proc.returncode == 0, proc.stderr
     rows = dict(line.split("  ", 1) for line in proc.stdout.splitlines() if "  " in line)
     assert rows["outcome"].strip() == "walked the 4 steps asked"
+
+
+@pytest.mark.parametrize("name", NEW_MODELS)
+@pytest.mark.parametrize("real", ["double", "float"])
+def test_the_new_models_c_compiles_with_the_documented_flags(checkout, name, real, tmp_path):
+    """Relative angles included: no unused variable (issue 34: unequal.c:1372 'zk_0')."""
+    root, _, _ = checkout
+    for c in (f"{name}.c", f"{name}_rollout.c"):
+        proc = subprocess.run(STRICT + [f"-Dcasadi_real={real}", f"-DZK_REAL={real}", "-I", str(root / "generated"),
+                                        "-c", str(root / "generated" / c), "-o", str(tmp_path / "out.o")],
+                              capture_output=True, text=True)
+        assert proc.returncode == 0, proc.stderr[-3000:]
+
+
+@pytest.mark.parametrize("name", NEW_MODELS)
+def test_the_new_models_parametrised_tests_pass_in_the_copy(checkout, name):
+    """`python -m pytest -q -k NAME` in the copy (its default tier): the model's file is all it needed."""
+    root, env, _ = checkout
+    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-k", name], cwd=root,
+                          env=env, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout[-4000:]
+    assert re.search(r"(\d+) passed", proc.stdout) and int(re.search(r"(\d+) passed", proc.stdout)[1]) >= 30
+
+
+def test_zmpkit_new_s_file_walks_as_written(checkout):
+    proc = run(checkout, "simulate", NEW)
+    assert proc.returncode == 0, proc.stderr
+    rows = dict(line.split("  ", 1) for line in proc.stdout.splitlines() if "  " in line)
+    assert rows["outcome"].strip() == "walked the 20 steps asked"
