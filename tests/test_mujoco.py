@@ -89,7 +89,8 @@ def test_mujoco_kinematics_and_dynamics_equal_zmpkits(name):
     for q, dq in states:
         zm.set_state(mj, data, leg, q, dq)
         site = data.site_xpos[mj.site("trunk").id]
-        assert np.abs([site[0], site[2]] - leg.trunk(q)).max() < 1e-14
+        h = float(np.atleast_1d(leg.mjcf_geometry()[6])[0])  # MuJoCo's z is from the ground: the ankle is h up
+        assert np.abs([site[0], site[2] - h] - leg.trunk(q)).max() < 1e-14
         full = np.zeros((mj.nv, mj.nv))
         mujoco.mj_fullM(mj, data, full)
         M_mj, c_mj = full[np.ix_(chain, chain)], data.qfrc_bias[chain]

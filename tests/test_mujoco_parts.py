@@ -164,7 +164,8 @@ def test_a_state_written_to_mujoco_reads_back_whatever_was_there_before(name):
         data.qpos[:], data.qvel[:] = rng.uniform(-1, 1, mj.nq), rng.uniform(-1, 1, mj.nv)
         zm.set_state(mj, data, leg, q, dq)
         assert np.abs(data.qpos[:3]).max() == 0 and np.abs(data.qvel[:3]).max() == 0
-        assert np.abs([data.site_xpos[mj.site("trunk").id][[0, 2]] - leg.trunk(q)]).max() < 1e-14
+        h = float(np.atleast_1d(leg.mjcf_geometry()[6])[0])  # MuJoCo's z is from the ground: the ankle is h up
+        assert np.abs([data.site_xpos[mj.site("trunk").id][[0, 2]] - [0, h] - leg.trunk(q)]).max() < 1e-14
         if name.endswith("biped"):
             assert np.abs(zm.swing_foot_pitch(data, zm.hinges(mj))).max() < 1e-14
         for addresses in (None, zm.joints(mj, name)):
