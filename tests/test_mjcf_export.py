@@ -1,6 +1,9 @@
 """The MJCF export stands up (issue 33): every exported walking model carries the keyframe
 ``stance`` at the MuJoCo driver's start and its declared coordinate limits as joint ranges; reset to
 the keyframe it stands 1 s under a gravity-compensating hold, and dropped it keeps its limits."""
+import json
+import pathlib
+import xml.etree.ElementTree as ET
 from types import SimpleNamespace
 
 import numpy as np
@@ -17,6 +20,16 @@ LIMITED = [n for n in WALKING if any(c["limits"] for c in MODELS[n]["coordinates
 # m: how far a limit (as stiff as the contact, timeconst 2 ms) gives way when the dropped trunk hits it
 # at ~1.8 m/s (v * timeconst = 3.6 mm, less with damping: the prismatic leg's slide 2.0 mm measured)
 GIVE = 3e-3
+EXPORTED = sorted(n for n, e in MODELS.items() if "error" not in e["mjcf"])
+# the option sets the recorded models were exported with (a foot_mass only where the declaration has none)
+OPTION_SETS = {"defaults": {}, "sole": dict(heel=-0.02, toe=0.07), "masses": dict(link_mass=0.002, foot_mass=0.005),
+               "contact": dict(solref=(-1e4, -10), solimp=(0.9, 0.95, 1e-3, 0.4, 3), noslip_iterations=3,
+                               friction=0.6, timestep=1e-3),
+               "joint_friction": dict(damping=0.1, frictionloss=0.02)}
+RECORDED_CASES = {f"{name}/{label}": (name, {k: v for k, v in options.items()
+                                              if k != "foot_mass" or MODELS[name]["mjcf"]["foot"] is None})
+                  for name in EXPORTED for label, options in OPTION_SETS.items()}
+RECORDED = pathlib.Path(__file__).parent / "fixtures" / "mjcf_recorded.json"
 
 
 def _at_keyframe(name, text=None):
@@ -182,3 +195,100 @@ def test_export_mjcf_prints_the_keyframe_and_the_ranges(capsys):
     assert cli.main(["export-mjcf", "prismatic"]) == 0
     out = capsys.readouterr().out
     assert out == zm.model("prismatic") and '<key name="stance"' in out and 'range="0.2 0.4"' in out
+
+
+def recorded_arrays(mj):
+    """Every numeric array of the compiled model's bodies, geoms, joints, dofs, sites, equalities,
+    actuators and keys, its sizes and every number of mj.opt, by name."""
+    prefixes = ("body_", "geom_", "jnt_", "dof_", "site_", "eq_", "actuator_", "key_")
+    out = {k: np.array(getattr(mj, k)) for k in dir(mj) if k.startswith(prefixes)
+           and isinstance(getattr(mj, k), np.ndarray) and getattr(mj, k).dtype.kind in "fiub"}
+    out.update({k: np.array(getattr(mj, k)) for k in ("nq", "nv", "nu", "nbody", "njnt", "ngeom", "nsite", "neq",
+                                                      "nkey")})
+    out.update({f"opt.{k}": np.array(getattr(mj.opt, k)) for k in dir(mj.opt) if not k.startswith("_")
+                and isinstance(getattr(mj.opt, k), (int, float, np.ndarray))})
+    return out
+
+
+@pytest.mark.parametrize("case", sorted(RECORDED_CASES))
+def test_the_mjcf_compiles_to_the_model_the_string_built_export_made(case):
+    """The MJCF built as an element tree compiles to the very model (every array of recorded_arrays,
+    exactly) that the export built by string concatenation made (tests/fixtures/mjcf_recorded.json,
+    recorded from 90c5d55's runtime/mujoco/mjcf.py loaded beside) for each exported model and option
+    set: the sole, the filler masses, the contact and the joints' friction; compile_model's too."""
+    recorded = json.loads(RECORDED.read_text())["cases"][case]
+    name, options = RECORDED_CASES[case]
+    for mj in (mujoco.MjModel.from_xml_string(zm.model(name, **options)), zm.compile_model(name, **options)[0]):
+        got = recorded_arrays(mj)
+        assert sorted(got) == sorted(recorded)
+        for key, values in recorded.items():
+            assert np.array_equal(got[key], np.array(values, dtype=got[key].dtype).reshape(got[key].shape),
+                                  equal_nan=True), key
+
+
+def test_every_exported_model_is_recorded():
+    assert sorted(RECORDED_CASES) == sorted(json.loads(RECORDED.read_text())["cases"])
+
+
+@pytest.mark.parametrize("name", EXPORTED)
+def test_the_compiled_bodies_weigh_sit_and_move_as_the_manifest_declares(name):
+    """From the manifest's chain and the model's mjcf_geometry, not the export: each declared body's
+    mass on the MuJoCo body of its frame (link{k} at segment k's joint, end{k} at its end, then the
+    share bodies), the filler link_mass on a jointed frame carrying none, the feet FOOT_MASS or the
+    declared foot's; link{k} at its parent's end, end{k} its length along it, the foot its ankle
+    height up; the gravity and the step; the joints ranged by the declared limits (the shipped
+    limited joints are a coordinate each)."""
+    chain, leg = MODELS[name]["mjcf"], runtime.load(name)
+    mj = zm.compile_model(name)[0]
+    angle, length, mass, *_, ankle_height, gravity = (np.atleast_1d(v) for v in leg.mjcf_geometry())
+    nseg = len(chain["segments"])
+    frame_body = [f"{'link' if f % 2 == 0 else 'end'}{f // 2}" for f in range(2 * nseg)] + \
+        [c["name"] for c in chain["couplings"]]
+    biped = MODELS[name]["rollout"]["kind"] == "biped"
+    expected = {body: 0.0 for body in frame_body}
+    for k, body in enumerate(chain["bodies"]):
+        if k != chain["foot"]:
+            expected[frame_body[body["frame"]]] += float(mass[k])
+    jointed = [f"link{k}" for k, s in enumerate(chain["segments"]) if s["hinge"]] + \
+        [f"end{k}" for k, s in enumerate(chain["segments"]) if s["slide"]] + [c["name"] for c in chain["couplings"]]
+    for body in jointed:
+        expected[body] = expected[body] or (zm.FILLER_MASS if biped else zm.LINK_MASS)
+    feet = zm.FOOT_MASS if chain["foot"] is None else float(mass[chain["foot"]])
+    expected.update({"foot": feet, **({"swing_foot": feet} if biped else {})})
+    assert {b: float(mj.body(b).mass[0]) for b in expected} == pytest.approx(expected, rel=1e-15, abs=0)
+    assert mj.body("foot").pos.tolist() == [0.0, 0.0, float(ankle_height[0])]
+    for k in range(nseg):
+        assert mj.body(f"link{k}").pos.tolist() == [0.0, 0.0, 0.0]
+        assert mj.body(f"end{k}").pos.tolist() == [0.0, 0.0, float(length[k])]
+    assert mj.opt.gravity.tolist() == [0.0, 0.0, -float(gravity[0])] and mj.opt.timestep == zm.TIMESTEP
+    for c in MODELS[name]["coordinates"]:
+        if c["limits"] and c["name"] in chain["joints"]:
+            assert mj.joint(c["name"]).range.tolist() == c["limits"]
+
+
+def test_compile_model_compiles_the_mjcf_once(monkeypatch):
+    """compile_model compiles the MJCF once: the keyframe's state, solved on that compiled model, is
+    written into it (it compiled the text twice, 2.5 ms each, measured)."""
+    compiled, real = [], mujoco.MjModel.from_xml_string
+    monkeypatch.setattr(mujoco.MjModel, "from_xml_string", lambda text: compiled.append(text) or real(text))
+    for name in WALKING:
+        compiled.clear()
+        mj, data, leg = zm.compile_model(name)
+        assert len(compiled) == 1 and mj.nkey == 1 and leg.name == name
+        fresh = mujoco.MjData(mj)
+        zm.set_state(mj, fresh, leg, *zm.start_state(name, leg, walk.walk_options(name)))
+        assert mj.key("stance").qpos.tolist() == fresh.qpos.tolist()
+
+
+@pytest.mark.parametrize("name", EXPORTED)
+def test_export_mjcf_prints_mjcf_that_parses_and_compiles(name, capsys):
+    """zmpkit export-mjcf NAME prints one <mujoco> document of elements only (no text between them),
+    which MuJoCo compiles, with the chain's joints and a motor each."""
+    assert cli.main(["export-mjcf", name]) == 0
+    out = capsys.readouterr().out
+    root = ET.fromstring(out)
+    assert root.tag == "mujoco" and root.get("model") == name
+    assert all(not (e.text or "").strip() and not (e.tail or "").strip() for e in root.iter())
+    mj = mujoco.MjModel.from_xml_string(out)
+    assert set(MODELS[name]["mjcf"]["joints"]) <= {mj.joint(j).name for j in range(mj.njnt)}
+    assert set(MODELS[name]["mjcf"]["joints"]) <= {mj.actuator(a).name for a in range(mj.nu)}

@@ -2,6 +2,7 @@
 import re
 import subprocess
 import sys
+import xml.etree.ElementTree as ET
 from types import SimpleNamespace
 
 import numpy as np
@@ -940,9 +941,12 @@ def test_the_plants_joint_friction_and_mu_go_into_the_mjcf():
     """viscous/coulomb per coordinate become MuJoCo damping/frictionloss of the k-th derived joint,
     left out where zero; mu is the contact's friction."""
     text = zm.model("articulated_biped", damping=[0.002, 0, 0, 0], frictionloss=[0, 0.01, 0, 0], friction=0.6)
-    assert '<joint name="hinge0" type="hinge" axis="0 1 0" damping="0.002"/>' in text
-    assert '<joint name="hinge1" type="hinge" axis="0 1 0" frictionloss="0.01"/>' in text
-    assert '<joint name="hinge2" type="hinge" axis="0 1 0"/>' in text and 'friction="0.6 0.005 0.0001"' in text
+    root = ET.fromstring(text)
+    joint = {j: root.find(f".//joint[@name='{j}']").attrib for j in ("hinge0", "hinge1", "hinge2")}
+    assert joint["hinge0"] == dict(name="hinge0", type="hinge", axis="0 1 0", damping="0.002")
+    assert joint["hinge1"] == dict(name="hinge1", type="hinge", axis="0 1 0", frictionloss="0.01")
+    assert joint["hinge2"] == dict(name="hinge2", type="hinge", axis="0 1 0")
+    assert root.find("default/geom").get("friction") == "0.6 0.005 0.0001"
     mj = mujoco.MjModel.from_xml_string(text)
     assert mj.dof_damping[mj.joint("hinge0").dofadr[0]] == 0.002
     assert mj.dof_frictionloss[mj.joint("hinge1").dofadr[0]] == 0.01

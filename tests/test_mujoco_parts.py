@@ -4,7 +4,7 @@ figure of a record made by hand."""
 import copy
 import math
 import os
-import re
+import xml.etree.ElementTree as ET
 from types import SimpleNamespace
 
 import matplotlib
@@ -125,8 +125,9 @@ def test_the_inertial_of_parts_is_their_mass_about_their_common_centre():
     """Point masses and rods (m, x, z, I) off the frame's axis merged by hand: 1 kg at (0.1, 0.2)
     and 3 kg at (-0.1, 0.4) weigh 4 kg at (-0.05, 0.35); their inertia is their own 0.03 and the
     parallel axes', 1 (0.15^2 + 0.15^2) + 3 (0.05^2 + 0.05^2) = 0.06."""
-    line = zm.mjcf.inertial([(1.0, 0.1, 0.2, 0.01), (3.0, -0.1, 0.4, 0.02), (0.0, 5.0, 5.0, 1.0)])
-    got = dict(re.findall(r'(\w+)="([^"]*)"', line))
+    element = zm.mjcf.inertial([(1.0, 0.1, 0.2, 0.01), (3.0, -0.1, 0.4, 0.02), (0.0, 5.0, 5.0, 1.0)])
+    got = element.attrib
+    assert element.tag == "inertial" and list(got) == ["pos", "mass", "diaginertia"]
     assert got["mass"] == "4.0"
     np.testing.assert_allclose([float(v) for v in got["pos"].split()], [-0.05, 0.0, 0.35], rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose([float(v) for v in got["diaginertia"].split()], [0.09] * 3, rtol=1e-12)
@@ -400,8 +401,6 @@ def _chain(name):
 def test_the_mjcf_is_indented_by_its_nesting_and_holds_nothing_but_elements(name):
     """Two spaces per level of nesting on every line (the file is for reading: export-mjcf), no
     text outside the elements, and an <equality> only where there are share slides to hold."""
-    import xml.etree.ElementTree as ET
-
     text = zm.model(name, damping=[0.1] * len(_chain(name)["joints"]))
     root = ET.fromstring(text)
     for element in root.iter():
@@ -480,7 +479,8 @@ def test_the_mjcf_takes_its_sole_joint_friction_and_filler_masses_as_given():
         assert mj.geom_size[mj.geom(sole).id].tolist() == pytest.approx([0.045, zm.SOLE_HALF_WIDTH, 0.005])
         assert mj.geom_pos[mj.geom(sole).id][0] == pytest.approx(0.025)
     text = zm.model("articulated", damping=[0.1, 0.0], frictionloss=[0.3, 0.0])
-    assert '<joint name="hinge0" type="hinge" axis="0 1 0" damping="0.1" frictionloss="0.3"/>' in text
+    assert ET.fromstring(text).find(".//joint[@name='hinge0']").attrib == dict(
+        name="hinge0", type="hinge", axis="0 1 0", damping="0.1", frictionloss="0.3")
     assert mujoco.MjModel.from_xml_string(zm.model("articulated")).body("link0").mass[0] == zm.LINK_MASS
     assert mujoco.MjModel.from_xml_string(zm.model("articulated", link_mass=0.002)).body("link0").mass[0] == 0.002
     biped = mujoco.MjModel.from_xml_string(zm.model("prismatic_biped"))
