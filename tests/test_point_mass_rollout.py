@@ -1,11 +1,12 @@
 """The compiled point-mass rollout (Sections 2-3) sample by sample against an RK4 written here from
 the paper's equations (eqs 1-6, 9, 14, 18 typed by hand: an independent route), its event, and its
-summary figures."""
+summary figures; Section 2's ramp (runtime/ramp.py, the compiled functions) against eq 8 typed here."""
 import numpy as np
 import pytest
 
 from reference import compensated_add
-from zmpkit.runtime import walk
+from zmpkit import runtime
+from zmpkit.runtime import ramp as ramp_module, walk
 
 
 def laws(state, o, m, g):
@@ -95,3 +96,64 @@ def test_point_mass_summary_is_its_last_sample():
     s = r.summary
     assert (s["final_x"], s["final_vx"], s["final_y"]) == (r.x[-1], r.vx[-1], r.y[-1])
     assert s["law"] == "regulation" and s["event"] is None and s["wall_time"] > 0
+
+
+def independent_ramp(x0, v0, delta_lo, delta_hi, T, y, g, dt):
+    """Section 2's ramp by RK4 of eq 8 typed here, xdd = g (x - delta(t)) / y: (t, x, delta). (The
+    runtime's own until it ran on the compiled functions.)"""
+    n = int(round(T / dt)) + 1
+    t = np.arange(n) * dt
+    ramp = lambda s: delta_lo + (delta_hi - delta_lo) / T * s  # noqa: E731
+    f = lambda s, z: np.array([z[1], g * (z[0] - ramp(s)) / y])  # noqa: E731
+    z = np.array([x0, v0], dtype=float)
+    xs = np.empty(n)
+    for k in range(n):
+        xs[k] = z[0]
+        k1 = f(t[k], z)
+        k2 = f(t[k] + dt / 2, z + dt / 2 * k1)
+        k3 = f(t[k] + dt / 2, z + dt / 2 * k2)
+        k4 = f(t[k] + dt, z + dt * k3)
+        z = z + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return t, xs, ramp(t)
+
+
+RAMPS = [dict(), dict(x0=0.02, v0=-0.1, y=0.5), dict(g=9.8, y=1.8),
+         dict(delta_lo=0.1, delta_hi=-0.2, T=2.0, dt=5e-4), dict(y=0.3, T=3.0)]
+
+
+@pytest.mark.parametrize("options", RAMPS, ids=["defaults", "start", "g", "falling", "low"])
+def test_the_ramp_on_the_compiled_point_mass_is_eq_8_by_rk4(options):
+    """ramp_point_mass (the compiled dynamics under the compiled vertical law holding y) equals eq 8
+    integrated here by the same RK4, to 1e-12 relative (achieved: bit for bit, 0.0, in all five
+    cases, x growing to 6e5 m in the low one); t and the ramp exactly."""
+    entry = runtime.manifest()["models"]["point_mass"]
+    given = dict(x0=0.0, v0=0.0, delta_lo=-0.05, delta_hi=0.05, T=1.0, y=entry["gait"]["h_ref"],
+                 g=runtime.load("point_mass").parameters["g"], dt=1e-3)
+    t, x, delta = walk.ramp_point_mass(**options)
+    t_ref, x_ref, delta_ref = independent_ramp(**{**given, **options})
+    assert t.tolist() == t_ref.tolist() and delta.tolist() == delta_ref.tolist()
+    np.testing.assert_allclose(x, x_ref, rtol=1e-12, atol=1e-12)
+
+
+def test_the_ramp_runs_on_the_compiled_point_mass(monkeypatch):
+    """No eq 8 typed in the runtime: every RK4 stage calls the compiled dynamics and vertical law
+    of the point mass loaded with the g given (4 calls of each per step)."""
+    calls, real = [], runtime.load
+
+    class Counted:
+        def __init__(self, model):
+            self.model = model
+
+        def dynamics(self, *args):
+            calls.append("dynamics")
+            return self.model.dynamics(*args)
+
+        def vertical_law(self, *args):
+            calls.append("vertical_law")
+            return self.model.vertical_law(*args)
+
+    loaded = []
+    monkeypatch.setattr(ramp_module, "load", lambda *a, **k: loaded.append((a, k)) or Counted(real(*a, **k)))
+    t, _, _ = walk.ramp_point_mass(g=9.5, T=0.01, dt=1e-3)
+    assert loaded == [(("point_mass",), {"g": 9.5})]
+    assert calls.count("dynamics") == calls.count("vertical_law") == 4 * len(t)
