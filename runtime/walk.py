@@ -157,14 +157,15 @@ def _check_within_limits(model, q, what, trunk):
 
 
 def _computed(kind, model, opts, constants):
-    """The computed options of a rollout kind: a leg's initial state; a biped's controller
-    parameters (its initial state is solved in C, as at every landing)."""
+    """The computed options of a rollout kind: the controller's parameters (a biped's from
+    controller_params, the others' the plant's); a leg's initial state (a biped's is solved in C, as
+    at every landing), the point mass's."""
     if kind == "leg":
         q0, dq0 = initial_state(model, opts, constants)
-        return {"q0": q0, "dq0": dq0}
+        return {"q0": q0, "dq0": dq0, "p_ctl": model.p}
     if kind == "biped":
         return {"p_ctl": load(model.name, **{**opts["params"], **opts["controller_params"]}).p}
-    return {"state0": [opts["x0"], opts["y0"], opts["vx0"], opts["vy0"]]}
+    return {"state0": [opts["x0"], opts["y0"], opts["vx0"], opts["vy0"]], "p_ctl": model.p}
 
 
 def horizon(table, opts):

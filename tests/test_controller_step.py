@@ -121,7 +121,8 @@ def test_the_trunk_regularity_is_the_rollouts_singular_test():
      r"argument 'dq' has a non-finite value at index 2"),
     (lambda c, q, dq: c(q, dq, np.inf), ValueError, r"argument 't' has a non-finite value"),
     (lambda c, q, dq: c("abcd", dq, 0.0), TypeError, r"argument 'q' must be real numbers"),
-    (lambda c, q, dq: c.begin(0.0, np.nan, 0.0), ValueError, r"foot, rear and x_start must be finite"),
+    (lambda c, q, dq: c.begin(0.0, np.nan, 0.0), ValueError, r"articulated_biped_controller_begin: rear must be finite"),
+    (lambda c, q, dq: c.begin(0.0, 1.0), TypeError, r"begin takes foot, rear, x_start"),
 ])
 def test_bad_inputs_are_one_line_errors(call, error, match):
     r = walk.simulate("articulated_biped", steps=1)
@@ -142,10 +143,91 @@ def test_the_binding_refuses_a_bad_memory_or_opt_or_model():
             _zmpkit.controller_step("articulated_biped", c.opt, mem, q, q, 0.0)
     with pytest.raises(ValueError, match=rf"argument 'opt' must have shape \({len(c.opt)},\)"):
         _zmpkit.controller_step("articulated_biped", c.opt[:-1], c.memory, q, q, 0.0)
-    with pytest.raises(ValueError, match="no compiled controller step for model articulated"):
-        _zmpkit.controller_step("articulated", c.opt, c.memory, q, q, 0.0)
-    with pytest.raises(ValueError, match="model 'articulated' has no compiled controller step; models with one: "
-                                         "articulated_biped, prismatic_biped"):
-        Controller("articulated")
+    with pytest.raises(ValueError, match="no compiled controller step for model nobody"):
+        _zmpkit.controller_step("nobody", c.opt, c.memory, q, q, 0.0)
+    with pytest.raises(TypeError, match="controller_step of articulated_biped takes 5 arguments after the name, got 4"):
+        _zmpkit.controller_step("articulated_biped", c.opt, c.memory, q, q)
+    with pytest.raises(ValueError, match="unknown model 'nobody'"):
+        Controller("nobody")
     with pytest.raises(ValueError, match="option 'sink'"):
         Controller("articulated_biped", sink=-1.0)
+
+
+# ---- every kind: the one compiled step and the one event check (issue 30) ---------------------------
+
+def _walking():
+    """(name, kind) of every model with a compiled rollout, from the manifest."""
+    models = runtime.manifest()["models"]
+    return [(n, e["rollout"]["kind"]) for n, e in sorted(models.items()) if e["rollout"]]
+
+
+def _rows(r):
+    """r's record as the rollout wrote it: one row per sample, the manifest's column offsets."""
+    layout = runtime.manifest()["models"][r.name]["rollout"]
+    rec = np.empty((len(r.t), layout["width"]))
+    for slot in layout["record"]:
+        rec[:, slot["offset"]:slot["offset"] + slot["size"]] = np.asarray(r.columns[slot["name"]], float).reshape(
+            len(r.t), slot["size"])
+    return rec
+
+
+def _inputs(r, k, ports):
+    """The step's inputs at sample k, read from the record by the ports' names (a point mass's state:
+    x, y, vx, vy)."""
+    columns = {"state": lambda: [r.x[k], r.y[k], r.vx[k], r.vy[k]]}
+    return [columns[p["name"]]() if p["name"] in columns else r.columns[p["name"]][k] for p in ports]
+
+
+@pytest.mark.parametrize("name, kind", _walking())
+def test_every_kinds_rollout_calls_its_compiled_step_sample_for_sample(name, kind):
+    """Replayed over a walk's record (begun at each landing from the record), every model's step gives
+    the recorded outputs bit for bit until the first landing, and a leg's and the point mass's (whose
+    begin arguments the record holds exactly) over the whole run."""
+    r = walk.simulate(name, **({"steps": 2} if kind != "point_mass" else {"duration": 1.0}))
+    c = Controller(name, **r.options)
+    ports = runtime.manifest()["models"][name]["rollout"]["controller"]
+    outputs = [p["name"] for p in ports["outputs"] if p["name"] in r.columns]
+    first = np.flatnonzero(r.stepped)[0] if "stepped" in r.columns and r.stepped.any() else len(r.t)
+    exact = first if kind == "biped" else len(r.t)
+    for k in range(exact):
+        if k and "stepped" in r.columns and r.stepped[k]:
+            c.begin(r.foot[k])
+        event, *got = c(*_inputs(r, k, ports["inputs"]))
+        assert event is None
+        got = dict(zip([p["name"] for p in ports["outputs"]], got))
+        for key in outputs:
+            assert np.array_equal(got[key], r.columns[key][k]), (k, key)
+    assert exact > 100
+
+
+@pytest.mark.parametrize("name, kind", _walking())
+def test_the_compiled_event_check_is_the_rollouts(name, kind):
+    """NAME_events over a walk's recorded rows: none until the last, the walk's own event there; a
+    row with a NaN is not_finite."""
+    if kind == "point_mass":
+        r = walk.simulate(name, duration=1.0)
+    else:  # ended singular: singular_min at the median of the trunk chain's regularity over a walk
+        model = runtime.load(name)
+        regularity = [trunk_regularity(model, q) for q in walk.simulate(name, steps=3).q]
+        r = walk.simulate(name, steps=3, singular_min=float(np.median(regularity)))
+    c, p = Controller(name, **r.options), runtime.load(name, **r.options["params"]).p
+    rows = _rows(r)
+    events = [c.events(p, row) for row in rows]
+    want = None if r.event is None else r.event[0]
+    assert events[:-1] == [None] * (len(rows) - 1) and events[-1] == want
+    assert kind == "point_mass" or want == "singular"
+    bad = rows[0].copy()
+    bad[-1] = np.nan
+    assert c.events(p, bad) == "not_finite"
+
+
+def test_a_legs_margin_narrows_the_sole_its_compiled_step_saturates_to():
+    """margin, one packed option of every kind with a sole: a leg's delta stays in [heel + margin,
+    toe - margin] and the record counts that as saturated."""
+    wide = walk.simulate("articulated", steps=2)
+    margin = 0.25 * (wide.options["toe"] - wide.options["heel"])
+    narrow = walk.simulate("articulated", steps=2, margin=margin)
+    low, high = narrow.options["heel"] + margin, narrow.options["toe"] - margin
+    assert wide.delta.min() < low or wide.delta.max() > high
+    assert low - 1e-15 <= narrow.delta.min() and narrow.delta.max() <= high + 1e-15
+    assert np.array_equal(narrow.delta_saturated, (narrow.delta <= low) | (narrow.delta >= high))

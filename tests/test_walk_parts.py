@@ -118,7 +118,7 @@ def test_a_rollout_too_long_for_its_rows_is_refused_naming_what_to_change(kind, 
 
 @pytest.mark.parametrize("name, options, error, says", [
     ("articulated", dict(bogus=1, speed=2), ValueError, "unknown option(s) ['bogus', 'speed'] for articulated; options: dt, "
-     "heel, k_px, k_py, k_vx, k_vy, law, params, q_guess, singular_min, step_length, step_trigger, steps, toe, v_ref, vx0, "
+     "heel, k_px, k_py, k_vx, k_vy, law, margin, params, q_guess, singular_min, step_length, step_trigger, steps, toe, v_ref, vx0, "
      "vy0, x0, y0, y_min, y_ref"),
     ("articulated", dict(v_ref=0.0), ValueError, "option 'v_ref' = 0 is out of range (expected > 0 and <= 10)"),
     ("articulated", dict(v_ref=10.5), ValueError, "option 'v_ref' = 10.5 is out of range (expected > 0 and <= 10)"),

@@ -139,16 +139,18 @@ def _rollout_context(name, entry):
             "opt_default": [_c_real(v) for v in packed], "csv_header": ",".join(header),
             "has_defaults": not any(math.isnan(v) for vs in values.values() for v in vs),
             "ops": [(f["symbol"], f["operations"]) for f in entry["functions"]],
-            "controller": _controller_context(layout)}
+            "controller": _controller_context(layout),
+            # the kinds that end a walk singular have the trunk chain's regularity to bind
+            "regularity": any(o["name"] == "singular_min" for o in layout["options"])}
 
 
 def _controller_context(layout):
-    """A biped's controller step for the templates: its ports and memory (offset, size, doc)."""
-    if "controller" not in layout:
-        return None
-    docs = {c.name: c.doc for part in layouts.KINDS[layout["kind"]]["controller"].values() for c in part}
+    """A model's controller step for the templates: its ports, begin arguments and memory (offset, size,
+    doc)."""
+    declared = layouts.KINDS[layout["kind"]]["controller"]
     step = layout["controller"]
-    return {**{key: [{**c, "doc": docs[c["name"]]} for c in step[key]] for key in ("inputs", "outputs", "memory")},
+    return {**{key: [{**c, "doc": next(d.doc for d in declared[key] if d.name == c["name"])} for c in step[key]]
+               for key in ("inputs", "outputs", "begin", "memory")},
             "n_memory": step["n_memory"]}
 
 
@@ -189,6 +191,9 @@ def render_shared(models):
         "headers": [models[name]["header"] for name in sorted(models)],
         "max_ports": max(max(len(f["inputs"]), len(f["outputs"])) for f in functions),
         "rollouts": [_rollout_context(name, models[name]) for name in sorted(models) if models[name]["rollout"]],
+        # the most ports (inputs, outputs or begin arguments) of any controller step, at least 1 (C arrays)
+        "step_ports": max([1] + [len(m["rollout"]["controller"][key]) for m in models.values() if m["rollout"]
+                                 for key in ("inputs", "outputs", "begin")]),
         "events": manifest["events"],
         "kind_constants": [(kind, [(k, repr(v)) for k, v in sorted(layout["constants"].items())])
                            for kind, layout in sorted(layouts.KINDS.items())],

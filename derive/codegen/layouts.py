@@ -3,10 +3,10 @@
 A rollout kind (``leg``: the walking legs of Section 4; ``biped``: the whole robot with massive
 legs, plant and controller apart (issue 9); ``point_mass``: Sections 2-3) has
 options (those marked ``packed`` travel to C, in this order, in one ``opt`` vector), record
-columns (one row per sample), constants, and a horizon rule; a biped also its controller step's
-ports and memory (``controller``: NAME_controller_step, which its rollout, the MuJoCo loop and an
-embedded loop call). The events are common to all
-kinds. The templates render the C enums from this table, ``manifest.json`` carries it, and the
+columns (one row per sample), constants, a horizon rule, and its controller step's ports, the
+arguments that begin a support phase and the memory it carries (``controller``: NAME_controller_step,
+the only controller step, which its rollout, the MuJoCo loop and an embedded loop call; NAME_events,
+the one event check, reads a record row). The events are common to all kinds. The templates render the C enums from this table, ``manifest.json`` carries it, and the
 runtime packs options, names events and reads records from the manifest alone.
 
 A default or bound is a number, ``None`` (the model's gait gives it), or ``(option, factor)``:
@@ -65,6 +65,12 @@ STATE = (Option("x0", "initial trunk x, from the stance ankle", unit="m", defaul
                 packed=False),
          Option("vx0", "initial trunk x velocity", unit="m/s", default=0.0, low=-1.0, high=1.0, packed=False),
          Option("vy0", "initial trunk y velocity", unit="m/s", default=0.0, low=-1.0, high=1.0, packed=False))
+# the controller's parameters, packed: the controller step reads its own (a biped's may differ from the plant's)
+P_CTL = Option("p_ctl", "the controller's parameters (the plant's; a biped's from controller_params)", kind="vector",
+               size="n_p", computed=True, flag=False)
+# the sole margin, the one declaration of every kind with a sole: the controller keeps delta in the narrowed sole
+MARGIN = Option("margin", "sole margin: delta is saturated to [heel + margin, toe - margin]", unit="m", default=0.0,
+                low=0.0, high=0.5)
 PARAMS = Option("params", "parameter overrides by name, e.g. {'m': 1.2} (flag: --param m=1.2, repeatable)",
                 kind="params", default={}, packed=False)
 
@@ -92,6 +98,8 @@ LEG = dict(
         Option("q0", "initial coordinates (from x0, y0 by inverse kinematics)", kind="vector", size="n",
                computed=True, flag=False),
         Option("dq0", "initial velocities (from vx0, vy0)", kind="vector", size="n", computed=True, flag=False),
+        P_CTL,
+        MARGIN,
         *STATE,
         Option("q_guess", "starting guess of the inverse kinematics for the initial stance", kind="vector",
                size="n", packed=False),
@@ -109,9 +117,21 @@ LEG = dict(
     constants=dict(newton_iterations=50, newton_tolerance=1e-12),
     horizon=dict(rule="walk", factor=3.0, margin=2.0, cap=600.0),
     behind=(("heel", "toe"), ("y_min", "y_ref")),  # (a, b): option a must be less than option b
+    # NAME_controller_step: the law of eqs 29-30 (NAME_control) at the reference x_ref0 + v_ref t - foot
+    controller=dict(
+        inputs=(Column("q", "coordinates", size="n"), Column("dq", "velocities", size="n"),
+                Column("t", "time [s]: the trunk's reference is x_ref0 + v_ref t - foot")),
+        outputs=(Column("tau", "generalised forces", size="n"),
+                 Column("delta", "the ZMP commanded, from the stance ankle [m]"),
+                 Column("u", "the free input of eqs 25-26")),
+        begin=(Column("foot", "the stance ankle's x, world frame [m]"),),
+        memory=(Column("foot", "the stance ankle's x, world frame [m]"),
+                Column("x_ref0", "the trunk's x at the walk's start (the reference's origin), world frame [m]")),
+    ),
 )
 
-_NOT_BIPED = ("law", "q0", "dq0")  # the printed law is the massless leg's; a biped's state is solved in C
+_NOT_BIPED = ("law", "q0", "dq0", "p_ctl", "margin")  # the printed law is the massless leg's; a biped's state
+# is solved in C; p_ctl and margin come later in its opt
 BIPED = dict(
     options=(
         *(replace(o, packed=True) if o in STATE or o.name == "q_guess" else o
@@ -119,8 +139,7 @@ BIPED = dict(
         Option("controller", "mass_aware (the ZMP exactly at delta, every body's inertia included) or massless "
                "(the paper's law of the massless model; the swing leg under its own servo)", kind="choice",
                default="mass_aware", choices=("mass_aware", "massless")),
-        Option("margin", "sole margin: delta is saturated to [heel + margin, toe - margin]", unit="m", default=0.0,
-               low=0.0, high=0.5),
+        MARGIN,
         Option("clearance", "swing foot's highest point above the ground", unit="m", default=0.02, low=0.0, high=0.2),
         Option("sink", "how far below the ground the swing foot's path ends (in MuJoCo, so that the landing "
                "foot takes load; default there 3e-5)", unit="m", default=0.0, low=0.0, high=1e-2),
@@ -133,8 +152,7 @@ BIPED = dict(
                size="n", default=0.0, low=0.0),
         Option("coulomb", "plant's Coulomb friction per coordinate", unit="force", kind="vector", size="n", default=0.0,
                low=0.0),
-        Option("p_ctl", "the controller's parameters (from controller_params)", kind="vector", size="n_p",
-               computed=True, flag=False),
+        P_CTL,
         PARAMS,
         Option("controller_params", "the controller's parameter overrides by name (default: the plant's, params; "
                "flag: --controller-param m_link=0, repeatable)", kind="params", default={}, packed=False),
@@ -162,6 +180,9 @@ BIPED = dict(
                  Column("delta", "the ZMP commanded, from the stance ankle [m]"),
                  Column("sigma", "the trunk's progress through the step, 0 at lift to 1 at landing"),
                  Column("foot_ref", "the swing foot's reference (x, y), from the stance ankle [m]", size=2)),
+        begin=(Column("foot", "the stance ankle's x, world frame [m]"),
+               Column("rear", "where the swing foot lifts, from the stance ankle [m]"),
+               Column("x_start", "the trunk's x at the phase's start, from the stance ankle [m]")),
         memory=(Column("dq_prev", "the velocities of the last sample (the accelerations by finite difference)",
                        size="n"),
                 Column("vx_prev", "the trunk's x velocity of the last sample"),
@@ -181,6 +202,7 @@ POINT_MASS = dict(
         Option("x_ref", "position reference of eq 18", unit="m", low=-100.0, high=100.0),
         Option("h_ref", "height reference of eq 9", unit="m", low=0.0, high=100.0, strict=True),
         Option("state0", "initial (x, y, xd, yd)", kind="vector", size=4, computed=True, flag=False),
+        P_CTL,
         Option("duration", "simulated time", unit="s", low=0.0, high=1e4, strict=True, packed=False),
         Option("x0", "initial x", unit="m", default=0.0, low=-100.0, high=100.0, packed=False),
         Option("y0", "initial y", unit="m", low=0.0, high=100.0, strict=True, packed=False),
@@ -195,6 +217,12 @@ POINT_MASS = dict(
     constants={},
     horizon=dict(rule="duration"),
     behind=(),
+    # NAME_controller_step: eq 14 or eq 18 (option law) and eq 9 at the state; it carries no memory
+    controller=dict(
+        inputs=(Column("state", "the state (x, y, xd, yd)", size=4),),
+        outputs=(Column("delta", "the ZMP [m]"), Column("f_y", "vertical reaction [N]")),
+        begin=(), memory=(),
+    ),
 )
 
 KINDS = {"leg": LEG, "biped": BIPED, "point_mass": POINT_MASS}
@@ -228,11 +256,10 @@ def model_layout(kind, n, n_p):
     options, n_opt = laid(layout["options"])
     record, width = laid(layout["record"])
     out = {"kind": kind, "options": options, "n_opt": n_opt, "record": record, "width": width}
-    if "controller" in layout:  # the controller step's ports and memory, laid out for this model
-        ports = layout["controller"]
-        memory, n_memory = laid(ports["memory"])
-        out["controller"] = {"inputs": laid(ports["inputs"])[0], "outputs": laid(ports["outputs"])[0],
-                             "memory": memory, "n_memory": n_memory}
+    ports = layout["controller"]  # the controller step's ports, begin arguments and memory, for this model
+    memory, n_memory = laid(ports["memory"])
+    out["controller"] = {"inputs": laid(ports["inputs"])[0], "outputs": laid(ports["outputs"])[0],
+                         "begin": laid(ports["begin"])[0], "memory": memory, "n_memory": n_memory}
     return out
 
 
@@ -249,8 +276,7 @@ def manifest_tables():
                     "record": [plain(c) for c in layout["record"]],
                     "constants": layout["constants"], "horizon": layout["horizon"],
                     "behind": [list(pair) for pair in layout["behind"]],
-                    **({"controller": {key: [plain(c) for c in ports] for key, ports in layout["controller"].items()}}
-                       if "controller" in layout else {})}
+                    "controller": {key: [plain(c) for c in ports] for key, ports in layout["controller"].items()}}
              for kind, layout in KINDS.items()}
     return {"rollouts": kinds, "events": [{"code": i, "name": n, "doc": d} for i, (n, d) in enumerate(EVENTS)],
             "max_samples": MAX_SAMPLES}
