@@ -165,9 +165,12 @@ void articulated_controller_begin(zk_real* mem, zk_real foot) {
 }
 
 void articulated_controller_start(const zk_real* opt, zk_real* mem) {
-  zk_real pos[2], J[4];
-  articulated_pos(opt + ZK_ARTICULATED_OPT_Q0, opt + ZK_ARTICULATED_OPT_P_CTL, pos, J);
-  mem[ZK_ARTICULATED_MEM_X_REF0] = pos[0];  /* the reference starts where the trunk does */
+  zk_real s[4], pos[2], J[4];
+  const zk_real* pc = opt + ZK_ARTICULATED_OPT_P_CTL;
+  /* the reference starts where the trunk does at the start (NaN if there is none: the step is not finite) */
+  if (articulated_initial_state(pc, opt, s)) zk_nan(s, 2);
+  articulated_pos(s, pc, pos, J);
+  mem[ZK_ARTICULATED_MEM_X_REF0] = pos[0];
   articulated_controller_begin(mem, 0);
 }
 
@@ -209,34 +212,43 @@ zk_real articulated_trunk_regularity(const zk_real* q, const zk_real* p) {
   return zk_regularity(2, J);
 }
 
+/* The start, s = (q, dq): the stance with the trunk at (x0, y0) moving at (vx0, vy0), solved from
+ * q_guess to a tenth of the rollout's own tolerance; the velocities by the trunk's Jacobian */
+int articulated_initial_state(const zk_real* p, const zk_real* opt, zk_real* s) {
+  zk_real pos[2], J[4], target[2], det;
+  int i;
+  for (i = 0; i < 2; ++i) s[i] = opt[ZK_ARTICULATED_OPT_Q_GUESS + i];
+  target[0] = opt[ZK_ARTICULATED_OPT_X0]; target[1] = opt[ZK_ARTICULATED_OPT_Y0];
+  if (articulated_ik(s, target, p, ZK_TOLERANCE(ZK_LEG_NEWTON_TOLERANCE / 10))) return ZK_EVENT_UNREACHABLE;
+  articulated_pos(s, p, pos, J);
+  s[2] = opt[ZK_ARTICULATED_OPT_VX0]; s[2 + 1] = opt[ZK_ARTICULATED_OPT_VY0];
+  if (zk_solve2(J, s + 2, &det)) return ZK_EVENT_SINGULAR;
+  return 0;
+}
+
+void articulated_resolve(zk_real* opt, const zk_real* given) {
+  if (!given || given[ZK_ARTICULATED_OPT_STEP_TRIGGER] == 0)
+    opt[ZK_ARTICULATED_OPT_STEP_TRIGGER] = opt[ZK_ARTICULATED_OPT_STEP_LENGTH] * ZK_C(0.5);
+  if (!given || given[ZK_ARTICULATED_OPT_Y0] == 0)
+    opt[ZK_ARTICULATED_OPT_Y0] = opt[ZK_ARTICULATED_OPT_Y_REF] * ZK_C(1.0);
+}
+
 int articulated_defaults(zk_real* p, zk_real* opt) {
   static const zk_real p0[3] = {ZK_C(1.54), ZK_C(0.138), ZK_C(9.81)};
-  static const zk_real opt0[23] = {ZK_C(0.001), ZK_C(20.0), ZK_C(0.15), ZK_C(0.24), ZK_C(0.1), ZK_C(-0.03), ZK_C(0.05), ZK_C(0.22), ZK_C(0.15), ZK_C(85.0), ZK_C(6.0), ZK_C(0.0), ZK_C(0.15), ZK_C(0.1), ZK_C(0.05), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0)};
+  static const zk_real opt0[25] = {ZK_C(0.001), ZK_C(20.0), ZK_C(0.15), ZK_C(0.24), ZK_C(0.1), ZK_C(-0.03), ZK_C(0.05), ZK_C(0.22), ZK_C(0.15), ZK_C(85.0), ZK_C(6.0), ZK_C(0.0), ZK_C(0.15), ZK_C(0.1), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.5), ZK_C(-0.5)};
+  zk_real s[ZK_ARTICULATED_N_STATE];
   int i;
   for (i = 0; i < 3; ++i) p[i] = p0[i];
-  for (i = 0; i < 23; ++i) opt[i] = opt0[i];
-  {
-    /* the stance of the default start, as the runtime solves it: from q_guess, to a tenth of the
-     * rollout's own tolerance; the velocities by the trunk's Jacobian */
-    static const zk_real trunk[2] = {ZK_C(0.0), ZK_C(0.24)};
-    zk_real pos[2], J[4], det, v[2] = {ZK_C(0.0), ZK_C(0.0)};
-    zk_real* q = opt + ZK_ARTICULATED_OPT_Q0;
-    q[0] = ZK_C(0.5);
-    q[1] = ZK_C(-0.5);
-    if (articulated_ik(q, trunk, p, ZK_TOLERANCE(ZK_LEG_NEWTON_TOLERANCE / 10))) return ZK_EVENT_UNREACHABLE;
-    articulated_pos(q, p, pos, J);
-    if (zk_solve2(J, v, &det)) return ZK_EVENT_SINGULAR;
-    for (i = 0; i < 2; ++i) opt[ZK_ARTICULATED_OPT_DQ0 + i] = v[i];
-  }
+  for (i = 0; i < 25; ++i) opt[i] = opt0[i];
+  articulated_resolve(opt, NULL);
   for (i = 0; i < 3; ++i) opt[ZK_ARTICULATED_OPT_P_CTL + i] = p[i];  /* the controller's parameters: the plant's */
-  return 0;
+  return articulated_initial_state(p, opt, s);  /* 0, or the event that prevents the default start */
 }
 
 int articulated_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, zk_index n_max,
                         zk_index* n_out, const volatile sig_atomic_t* stop) {
   const zk_real dt = opt[ZK_ARTICULATED_OPT_DT], step = opt[ZK_ARTICULATED_OPT_STEP_LENGTH];
-  const zk_real* q0 = opt + ZK_ARTICULATED_OPT_Q0;
-  zk_real s[4], carry[4], pos[2], J[4], vel[2], sole[2], tau[2], delta, u, foot = 0;
+  zk_real q0[4], s[4], carry[4], pos[2], J[4], vel[2], sole[2], tau[2], delta, u, foot = 0;
   zk_real mem[ZK_ARTICULATED_N_MEM], t;
   zk_index k, steps = 0;
   int i, event, stepped = 0;
@@ -244,7 +256,9 @@ int articulated_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, zk_i
   *n_out = 0;  /* no row yet: defined for every n_max, none written when n_max <= 0 */
   plant.tau = tau; plant.p = p;
   zk_sole(opt[ZK_ARTICULATED_OPT_HEEL], opt[ZK_ARTICULATED_OPT_TOE], opt[ZK_ARTICULATED_OPT_MARGIN], sole);  /* where delta saturates */
-  zk_state(2, s, carry, q0, opt + ZK_ARTICULATED_OPT_DQ0);
+  /* the start (q0: also the guess of every landing's stance) */
+  if ((event = articulated_initial_state(p, opt, q0)) != 0) return event;
+  zk_state(2, s, carry, q0, q0 + 2);
   articulated_controller_start(opt, mem);
   for (k = 0; k < n_max; ++k) {
     zk_real* row = rec + k * ZK_ARTICULATED_REC_WIDTH;

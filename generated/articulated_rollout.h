@@ -83,7 +83,15 @@ enum {
  *
  * articulated_defaults(p, opt): the default parameters and options (the model's gait and the
  * rollout's own, as zmpkit simulate uses them), the computed ones included; 0, or the event that
- * prevents the default start. */
+ * prevents the default start. The runtime reads its defaults from it (through the binding).
+ *
+ * articulated_resolve(opt, given): the options that default to another option's value times a factor
+ * (the manifest's (option, factor) defaults), set where given is NULL or given[offset] is 0; the one
+ * place that rule is applied (NAME_defaults and the runtime's walk options call it).
+ *
+ * articulated_initial_state(p, opt, s): the rollout's state at t = 0, s[ZK_ARTICULATED_N_STATE], from opt's start
+ * options (the one solver of the start: the rollout, NAME_defaults and the runtime call it); 0, or
+ * the event that prevents it (ZK_EVENT_UNREACHABLE, ZK_EVENT_SINGULAR). */
 enum {
   ZK_ARTICULATED_OPT_DT = 0,
   ZK_ARTICULATED_OPT_STEPS = 1,
@@ -100,11 +108,14 @@ enum {
   ZK_ARTICULATED_OPT_Y_MIN = 12,
   ZK_ARTICULATED_OPT_SINGULAR_MIN = 13,
   ZK_ARTICULATED_OPT_STEP_TRIGGER = 14,
-  ZK_ARTICULATED_OPT_Q0 = 15,  /* 2 values */
-  ZK_ARTICULATED_OPT_DQ0 = 17,  /* 2 values */
-  ZK_ARTICULATED_OPT_P_CTL = 19,  /* 3 values */
-  ZK_ARTICULATED_OPT_MARGIN = 22,
-  ZK_ARTICULATED_N_OPT = 23
+  ZK_ARTICULATED_OPT_P_CTL = 15,  /* 3 values */
+  ZK_ARTICULATED_OPT_MARGIN = 18,
+  ZK_ARTICULATED_OPT_X0 = 19,
+  ZK_ARTICULATED_OPT_Y0 = 20,
+  ZK_ARTICULATED_OPT_VX0 = 21,
+  ZK_ARTICULATED_OPT_VY0 = 22,
+  ZK_ARTICULATED_OPT_Q_GUESS = 23,  /* 2 values */
+  ZK_ARTICULATED_N_OPT = 25
 };
 enum {
   ZK_ARTICULATED_REC_T = 0,
@@ -123,12 +134,15 @@ enum {
   ZK_ARTICULATED_REC_WIDTH = 16
 };
 #define ZK_ARTICULATED_N_P 3
+#define ZK_ARTICULATED_N_STATE 4
 /* the record's columns in order, as a CSV header (a column of k values: name[0], ..., name[k-1]) */
 #define ZK_ARTICULATED_REC_HEADER "t,x,y,vx,vy,foot,delta,u,delta_saturated,stepped,tau[0],tau[1],q[0],q[1],dq[0],dq[1]"
 
 int articulated_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, zk_index n_max,
                         zk_index* n_out, const volatile sig_atomic_t* stop);
 int articulated_defaults(zk_real* p, zk_real* opt);
+void articulated_resolve(zk_real* opt, const zk_real* given);
+int articulated_initial_state(const zk_real* p, const zk_real* opt, zk_real* s);
 
 /* articulated's controller step, articulated_controller_step: the only one. Its rollout calls it every sample,
  * zmpkit's MuJoCo loop through the Python binding, an embedded loop on the robot. No allocation, no globals,

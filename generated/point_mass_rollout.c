@@ -99,29 +99,40 @@ static void point_mass_deriv(const zk_real* s, const void* ctx, zk_real* ds) {
   ds[0] = s[2]; ds[1] = s[3];
 }
 
+/* The start, s = (x, y, xd, yd) = (x0, y0, vx0, vy0) */
+int point_mass_initial_state(const zk_real* p, const zk_real* opt, zk_real* s) {
+  (void)p;
+  s[0] = opt[ZK_POINT_MASS_OPT_X0]; s[1] = opt[ZK_POINT_MASS_OPT_Y0]; s[2] = opt[ZK_POINT_MASS_OPT_VX0]; s[3] = opt[ZK_POINT_MASS_OPT_VY0];
+  return 0;
+}
+
+void point_mass_resolve(zk_real* opt, const zk_real* given) {
+  (void)opt; (void)given;
+}
+
 int point_mass_defaults(zk_real* p, zk_real* opt) {
   static const zk_real p0[2] = {ZK_C(1.0), ZK_C(9.81)};
-  static const zk_real opt0[11] = {ZK_C(0.001), ZK_C(0.0), ZK_C(0.3), ZK_C(1.0), ZK_C(0.8), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0)};
+  static const zk_real opt0[12] = {ZK_C(0.001), ZK_C(0.0), ZK_C(0.3), ZK_C(1.0), ZK_C(0.8), ZK_C(0.0), ZK_C(0.0), ZK_C(20.0), ZK_C(0.0), ZK_C(0.8), ZK_C(0.0), ZK_C(0.0)};
+  zk_real s[ZK_POINT_MASS_N_STATE];
   int i;
   for (i = 0; i < 2; ++i) p[i] = p0[i];
-  for (i = 0; i < 11; ++i) opt[i] = opt0[i];
-  /* the initial state (x, y, xd, yd) of the default start */
-  opt[ZK_POINT_MASS_OPT_STATE0] = ZK_C(0.0); opt[ZK_POINT_MASS_OPT_STATE0 + 1] = ZK_C(0.8);
-  opt[ZK_POINT_MASS_OPT_STATE0 + 2] = ZK_C(0.0); opt[ZK_POINT_MASS_OPT_STATE0 + 3] = ZK_C(0.0);
+  for (i = 0; i < 12; ++i) opt[i] = opt0[i];
+  point_mass_resolve(opt, NULL);
   for (i = 0; i < 2; ++i) opt[ZK_POINT_MASS_OPT_P_CTL + i] = p[i];  /* the controller's parameters: the plant's */
-  return 0;
+  return point_mass_initial_state(p, opt, s);  /* 0, or the event that prevents the default start */
 }
 
 int point_mass_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, zk_index n_max,
                        zk_index* n_out, const volatile sig_atomic_t* stop) {
   const zk_real dt = opt[ZK_POINT_MASS_OPT_DT];
-  zk_real s[4], carry[4], delta, fy;
+  zk_real s0[4], s[4], carry[4], delta, fy;
   zk_index k;
   int event;
   point_mass_plant plant;
   *n_out = 0;  /* no row yet: defined for every n_max, none written when n_max <= 0 */
   plant.opt = opt; plant.p = p;
-  zk_state(2, s, carry, opt + ZK_POINT_MASS_OPT_STATE0, opt + ZK_POINT_MASS_OPT_STATE0 + 2);  /* (x, y), (xd, yd) */
+  point_mass_initial_state(p, opt, s0);
+  zk_state(2, s, carry, s0, s0 + 2);  /* (x, y), (xd, yd) */
   point_mass_controller_start(opt, NULL);
   for (k = 0; k < n_max; ++k) {
     zk_real* row = rec + ZK_POINT_MASS_REC_WIDTH * k;

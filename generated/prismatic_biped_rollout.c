@@ -335,14 +335,32 @@ int prismatic_biped_events(const zk_real* opt, const zk_real* p, const zk_real* 
   return ZK_EVENT_NONE;
 }
 
+/* The start: single support with the trunk at (x0, y0) moving at (vx0, vy0) and the swing foot at rest a
+ * step behind, solved from q_guess (NAME_support, as at every landing) */
+int prismatic_biped_initial_state(const zk_real* p, const zk_real* opt, zk_real* s) {
+  zk_real carry[8], sc[ZK_PRISMATIC_BIPED_N_SC], start[2], vel[2];
+  start[0] = opt[ZK_PRISMATIC_BIPED_OPT_X0]; start[1] = opt[ZK_PRISMATIC_BIPED_OPT_Y0]; vel[0] = opt[ZK_PRISMATIC_BIPED_OPT_VX0]; vel[1] = opt[ZK_PRISMATIC_BIPED_OPT_VY0];
+  return prismatic_biped_support(s, carry, sc, start, vel, -opt[ZK_PRISMATIC_BIPED_OPT_STEP_LENGTH], opt + ZK_PRISMATIC_BIPED_OPT_Q_GUESS, p)
+             ? ZK_EVENT_UNREACHABLE : 0;
+}
+
+void prismatic_biped_resolve(zk_real* opt, const zk_real* given) {
+  if (!given || given[ZK_PRISMATIC_BIPED_OPT_STEP_TRIGGER] == 0)
+    opt[ZK_PRISMATIC_BIPED_OPT_STEP_TRIGGER] = opt[ZK_PRISMATIC_BIPED_OPT_STEP_LENGTH] * ZK_C(0.5);
+  if (!given || given[ZK_PRISMATIC_BIPED_OPT_Y0] == 0)
+    opt[ZK_PRISMATIC_BIPED_OPT_Y0] = opt[ZK_PRISMATIC_BIPED_OPT_Y_REF] * ZK_C(1.0);
+}
+
 int prismatic_biped_defaults(zk_real* p, zk_real* opt) {
   static const zk_real p0[4] = {ZK_C(0.16), ZK_C(0.003), ZK_C(1.43), ZK_C(9.81)};
-  static const zk_real opt0[41] = {ZK_C(0.001), ZK_C(20.0), ZK_C(0.2), ZK_C(0.36), ZK_C(0.12), ZK_C(-0.03), ZK_C(0.05), ZK_C(0.33), ZK_C(0.22), ZK_C(700.0), ZK_C(49.0), ZK_C(0.2), ZK_C(0.1), ZK_C(0.06), ZK_C(0.0), ZK_C(0.36), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.36), ZK_C(0.0), ZK_C(0.30000000000000004), ZK_C(0.0), ZK_C(0.0), ZK_C(0.02), ZK_C(0.0), ZK_C(0.6), ZK_C(400.0), ZK_C(40.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0)};
+  static const zk_real opt0[41] = {ZK_C(0.001), ZK_C(20.0), ZK_C(0.2), ZK_C(0.36), ZK_C(0.12), ZK_C(-0.03), ZK_C(0.05), ZK_C(0.33), ZK_C(0.22), ZK_C(700.0), ZK_C(49.0), ZK_C(0.2), ZK_C(0.1), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.36), ZK_C(0.0), ZK_C(0.30000000000000004), ZK_C(0.0), ZK_C(0.0), ZK_C(0.02), ZK_C(0.0), ZK_C(0.6), ZK_C(400.0), ZK_C(40.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0)};
+  zk_real s[ZK_PRISMATIC_BIPED_N_STATE];
   int i;
   for (i = 0; i < 4; ++i) p[i] = p0[i];
   for (i = 0; i < 41; ++i) opt[i] = opt0[i];
+  prismatic_biped_resolve(opt, NULL);
   for (i = 0; i < 4; ++i) opt[ZK_PRISMATIC_BIPED_OPT_P_CTL + i] = p[i];  /* the controller's parameters: the plant's */
-  return 0;
+  return prismatic_biped_initial_state(p, opt, s);  /* 0, or the event that prevents the default start */
 }
 
 int prismatic_biped_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, zk_index n_max,

@@ -90,7 +90,15 @@ enum {
  *
  * prismatic_biped_defaults(p, opt): the default parameters and options (the model's gait and the
  * rollout's own, as zmpkit simulate uses them), the computed ones included; 0, or the event that
- * prevents the default start. */
+ * prevents the default start. The runtime reads its defaults from it (through the binding).
+ *
+ * prismatic_biped_resolve(opt, given): the options that default to another option's value times a factor
+ * (the manifest's (option, factor) defaults), set where given is NULL or given[offset] is 0; the one
+ * place that rule is applied (NAME_defaults and the runtime's walk options call it).
+ *
+ * prismatic_biped_initial_state(p, opt, s): the rollout's state at t = 0, s[ZK_PRISMATIC_BIPED_N_STATE], from opt's start
+ * options (the one solver of the start: the rollout, NAME_defaults and the runtime call it); 0, or
+ * the event that prevents it (ZK_EVENT_UNREACHABLE, ZK_EVENT_SINGULAR). */
 enum {
   ZK_PRISMATIC_BIPED_OPT_DT = 0,
   ZK_PRISMATIC_BIPED_OPT_STEPS = 1,
@@ -145,12 +153,15 @@ enum {
   ZK_PRISMATIC_BIPED_REC_WIDTH = 27
 };
 #define ZK_PRISMATIC_BIPED_N_P 4
+#define ZK_PRISMATIC_BIPED_N_STATE 8
 /* the record's columns in order, as a CSV header (a column of k values: name[0], ..., name[k-1]) */
 #define ZK_PRISMATIC_BIPED_REC_HEADER "t,x,y,vx,vy,foot,delta,delta_saturated,stepped,zmp,f_x,f_y,phase,swing_x,swing_y,tau[0],tau[1],tau[2],tau[3],q[0],q[1],q[2],q[3],dq[0],dq[1],dq[2],dq[3]"
 
 int prismatic_biped_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, zk_index n_max,
                             zk_index* n_out, const volatile sig_atomic_t* stop);
 int prismatic_biped_defaults(zk_real* p, zk_real* opt);
+void prismatic_biped_resolve(zk_real* opt, const zk_real* given);
+int prismatic_biped_initial_state(const zk_real* p, const zk_real* opt, zk_real* s);
 
 /* prismatic_biped's controller step, prismatic_biped_controller_step: the only one. Its rollout calls it every sample,
  * zmpkit's MuJoCo loop through the Python binding, an embedded loop on the robot. No allocation, no globals,

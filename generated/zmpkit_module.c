@@ -886,7 +886,10 @@ static const struct {
   void (*start)(const zk_real*, zk_real*);
   int (*events)(const zk_real*, const zk_real*, const zk_real*);
   zk_real (*regularity)(const zk_real*, const zk_real*);  /* NULL: the kind ends no walk singular */
-  int n_p, n_opt, n_mem, n, width, n_in, n_out, n_begin;
+  int (*defaults)(zk_real*, zk_real*);
+  void (*resolve)(zk_real*, const zk_real*);
+  int (*initial_state)(const zk_real*, const zk_real*, zk_real*);
+  int n_p, n_opt, n_mem, n, width, n_in, n_out, n_begin, n_state;
   const char* in_name[ZK_STEP_PORTS];
   int in_size[ZK_STEP_PORTS];
   const char* out_name[ZK_STEP_PORTS];
@@ -894,40 +897,50 @@ static const struct {
   const char* begin_name[ZK_STEP_PORTS];
 } ZK_CONTROLLERS[] = {
   {"articulated", "articulated_controller_step", zk_step_articulated, zk_begin_articulated, articulated_controller_start,
-   articulated_events, articulated_trunk_regularity, 3, ZK_ARTICULATED_N_OPT,
-   ZK_ARTICULATED_N_MEM, 2, ZK_ARTICULATED_REC_WIDTH, 3, 3, 1,
+   articulated_events, articulated_trunk_regularity, articulated_defaults, articulated_resolve,
+   articulated_initial_state, 3, ZK_ARTICULATED_N_OPT, ZK_ARTICULATED_N_MEM, 2,
+   ZK_ARTICULATED_REC_WIDTH, 3, 3, 1,
+   ZK_ARTICULATED_N_STATE,
    {"q", "dq", "t"},
    {2, 2, 1},
    {"tau", "delta", "u"},
    {2, 1, 1},
    {"foot"}},
   {"articulated_biped", "articulated_biped_controller_step", zk_step_articulated_biped, zk_begin_articulated_biped, articulated_biped_controller_start,
-   articulated_biped_events, articulated_biped_trunk_regularity, 5, ZK_ARTICULATED_BIPED_N_OPT,
-   ZK_ARTICULATED_BIPED_N_MEM, 4, ZK_ARTICULATED_BIPED_REC_WIDTH, 3, 4, 3,
+   articulated_biped_events, articulated_biped_trunk_regularity, articulated_biped_defaults, articulated_biped_resolve,
+   articulated_biped_initial_state, 5, ZK_ARTICULATED_BIPED_N_OPT, ZK_ARTICULATED_BIPED_N_MEM, 4,
+   ZK_ARTICULATED_BIPED_REC_WIDTH, 3, 4, 3,
+   ZK_ARTICULATED_BIPED_N_STATE,
    {"q", "dq", "t"},
    {4, 4, 1},
    {"tau", "delta", "sigma", "foot_ref"},
    {4, 1, 1, 2},
    {"foot", "rear", "x_start"}},
   {"point_mass", "point_mass_controller_step", zk_step_point_mass, zk_begin_point_mass, point_mass_controller_start,
-   point_mass_events, NULL, 2, ZK_POINT_MASS_N_OPT,
-   ZK_POINT_MASS_N_MEM, 4, ZK_POINT_MASS_REC_WIDTH, 1, 2, 0,
+   point_mass_events, NULL, point_mass_defaults, point_mass_resolve,
+   point_mass_initial_state, 2, ZK_POINT_MASS_N_OPT, ZK_POINT_MASS_N_MEM, 4,
+   ZK_POINT_MASS_REC_WIDTH, 1, 2, 0,
+   ZK_POINT_MASS_N_STATE,
    {"state"},
    {4},
    {"delta", "f_y"},
    {1, 1},
    {}},
   {"prismatic", "prismatic_controller_step", zk_step_prismatic, zk_begin_prismatic, prismatic_controller_start,
-   prismatic_events, prismatic_trunk_regularity, 2, ZK_PRISMATIC_N_OPT,
-   ZK_PRISMATIC_N_MEM, 2, ZK_PRISMATIC_REC_WIDTH, 3, 3, 1,
+   prismatic_events, prismatic_trunk_regularity, prismatic_defaults, prismatic_resolve,
+   prismatic_initial_state, 2, ZK_PRISMATIC_N_OPT, ZK_PRISMATIC_N_MEM, 2,
+   ZK_PRISMATIC_REC_WIDTH, 3, 3, 1,
+   ZK_PRISMATIC_N_STATE,
    {"q", "dq", "t"},
    {2, 2, 1},
    {"tau", "delta", "u"},
    {2, 1, 1},
    {"foot"}},
   {"prismatic_biped", "prismatic_biped_controller_step", zk_step_prismatic_biped, zk_begin_prismatic_biped, prismatic_biped_controller_start,
-   prismatic_biped_events, prismatic_biped_trunk_regularity, 4, ZK_PRISMATIC_BIPED_N_OPT,
-   ZK_PRISMATIC_BIPED_N_MEM, 4, ZK_PRISMATIC_BIPED_REC_WIDTH, 3, 4, 3,
+   prismatic_biped_events, prismatic_biped_trunk_regularity, prismatic_biped_defaults, prismatic_biped_resolve,
+   prismatic_biped_initial_state, 4, ZK_PRISMATIC_BIPED_N_OPT, ZK_PRISMATIC_BIPED_N_MEM, 4,
+   ZK_PRISMATIC_BIPED_REC_WIDTH, 3, 4, 3,
+   ZK_PRISMATIC_BIPED_N_STATE,
    {"q", "dq", "t"},
    {4, 4, 1},
    {"tau", "delta", "sigma", "foot_ref"},
@@ -1114,6 +1127,78 @@ static PyObject* zk_events(PyObject* self, PyObject* args) {
   return result;
 }
 
+/* A new float64 array of n values, or NULL with the error set. */
+static PyObject* zk_new(npy_intp n) {
+  return PyArray_SimpleNew(1, &n, NPY_DOUBLE);
+}
+
+/* defaults(name) -> (code, p, opt): NAME_defaults, the model's default parameters and packed options
+ * (the computed ones included); code 0, or the event that prevents the default start. */
+static PyObject* zk_defaults(PyObject* self, PyObject* args) {
+  PyObject *p, *opt;
+  int c, code;
+  (void)self;
+  if ((c = zk_controller_args(args, "defaults", 0, 2)) < 0) return NULL;
+  p = zk_new(ZK_CONTROLLERS[c].n_p);
+  opt = p ? zk_new(ZK_CONTROLLERS[c].n_opt) : NULL;
+  if (opt == NULL) {
+    Py_XDECREF(p);
+    return NULL;
+  }
+  code = ZK_CONTROLLERS[c].defaults((zk_real*)PyArray_DATA((PyArrayObject*)p), (zk_real*)PyArray_DATA((PyArrayObject*)opt));
+  return Py_BuildValue("iNN", code, p, opt);
+}
+
+/* An opt-sized argument as a float64 array (a new reference; NaN allowed: an option not yet given), or
+ * NULL with the error set. */
+static PyArrayObject* zk_opt(PyObject* obj, const char* fn, const char* name, int n_opt) {
+  PyArrayObject* a = zk_as_array(obj, fn, name);
+  if (a != NULL && !(PyArray_NDIM(a) == 1 && PyArray_DIM(a, 0) == n_opt)) {
+    PyErr_Format(PyExc_ValueError, "%s: argument '%s' must have shape (%d,)", fn, name, n_opt);
+    Py_CLEAR(a);
+  }
+  return a;
+}
+
+/* resolve(name, opt, given) -> opt with the options that default to another's value times a factor set
+ * where given is 0 (NAME_resolve; opt and given of the packed layout). */
+static PyObject* zk_resolve(PyObject* self, PyObject* args) {
+  PyArrayObject *opt, *given;
+  PyObject* out;
+  int c;
+  (void)self;
+  if ((c = zk_controller_args(args, "resolve", 2, 2)) < 0) return NULL;
+  opt = zk_opt(PyTuple_GET_ITEM(args, 1), "resolve", "opt", ZK_CONTROLLERS[c].n_opt);
+  given = opt ? zk_opt(PyTuple_GET_ITEM(args, 2), "resolve", "given", ZK_CONTROLLERS[c].n_opt) : NULL;
+  out = given ? zk_new(ZK_CONTROLLERS[c].n_opt) : NULL;
+  if (out != NULL) {
+    memcpy(PyArray_DATA((PyArrayObject*)out), PyArray_DATA(opt), sizeof(double) * (size_t)ZK_CONTROLLERS[c].n_opt);
+    ZK_CONTROLLERS[c].resolve((zk_real*)PyArray_DATA((PyArrayObject*)out), (const zk_real*)PyArray_DATA(given));
+  }
+  Py_XDECREF(opt);
+  Py_XDECREF(given);
+  return out;
+}
+
+/* initial_state(name, p, opt) -> (code, s): NAME_initial_state, the rollout's state at t = 0 from opt's
+ * start options; code 0, or the event that prevents it (s then as far as the solver got). */
+static PyObject* zk_initial_state(PyObject* self, PyObject* args) {
+  PyArrayObject *p, *opt = NULL;
+  PyObject* s = NULL;
+  int c, code = 0;
+  (void)self;
+  if ((c = zk_controller_args(args, "initial_state", 2, 2)) < 0) return NULL;
+  p = zk_port(PyTuple_GET_ITEM(args, 1), "initial_state", "p", ZK_CONTROLLERS[c].n_p);
+  opt = p ? zk_port(PyTuple_GET_ITEM(args, 2), "initial_state", "opt", ZK_CONTROLLERS[c].n_opt) : NULL;
+  s = opt ? zk_new(ZK_CONTROLLERS[c].n_state) : NULL;
+  if (s != NULL)
+    code = ZK_CONTROLLERS[c].initial_state((const zk_real*)PyArray_DATA(p), (const zk_real*)PyArray_DATA(opt),
+                                           (zk_real*)PyArray_DATA((PyArrayObject*)s));
+  Py_XDECREF(p);
+  Py_XDECREF(opt);
+  return s == NULL ? NULL : Py_BuildValue("iN", code, s);
+}
+
 /* trunk_regularity(name, q, p) -> |det J| / (|J1| |J2|) of the trunk chain at q. */
 static PyObject* zk_trunk_regularity(PyObject* self, PyObject* args) {
   const char* name;
@@ -1145,6 +1230,9 @@ static PyMethodDef zk_methods[] = {
    "controller_begin(name, mem, *values): a model's support phase begins"},
   {"controller_start", zk_controller_start, METH_VARARGS,
    "controller_start(name, opt, mem): a model's first support phase begins, as its rollout's"},
+  {"defaults", zk_defaults, METH_VARARGS, "defaults(name) -> (code, p, opt): a model's default parameters and options"},
+  {"resolve", zk_resolve, METH_VARARGS, "resolve(name, opt, given) -> opt: the options that default to another's"},
+  {"initial_state", zk_initial_state, METH_VARARGS, "initial_state(name, p, opt) -> (code, s): a rollout's start"},
   {"events", zk_events, METH_VARARGS, "events(name, opt, p, row) -> the event a recorded row ends the rollout with"},
   {"trunk_regularity", zk_trunk_regularity, METH_VARARGS, "trunk_regularity(name, q, p): the trunk chain's regularity"},
   {NULL, NULL, 0, NULL}
@@ -1164,6 +1252,6 @@ PyMODINIT_FUNC PyInit__zmpkit(void) {
   if (names == NULL) return NULL;
   for (i = 0; i < ZK_N_FUNCTIONS; ++i) PyTuple_SET_ITEM(names, i, PyUnicode_FromString(ZK_FUNCTIONS[i].name));
   PyModule_AddObject(m, "FUNCTIONS", names);
-  PyModule_AddStringConstant(m, "DIGEST", "da4f54eee678e486");
+  PyModule_AddStringConstant(m, "DIGEST", "928ee977d056538f");
   return m;
 }

@@ -76,16 +76,18 @@ def record_names(name):
 
 
 def walk_options(name, **options):
-    """Every option of ``name``'s rollout as used: the manifest's defaults (the model's gait, or
-    the rollout's own) updated by ``options``, each checked against its range."""
+    """Every option of ``name``'s rollout as used: the defaults of the compiled NAME_defaults (the
+    model's gait, or the rollout's own; :func:`defaults`) updated by ``options``, each checked against
+    its range; an option that defaults to another's value times a factor (step_trigger: half the step
+    length) is resolved by the compiled NAME_resolve from the values given."""
     entry, table = _kind(name)
-    gait = entry["gait"]
     n = len(entry["coordinates"])
     user = [o for o in table["options"] if not o["computed"]]
     known = {o["name"] for o in user}
     unknown = sorted(set(options) - known)
     if unknown:
         raise ValueError(f"unknown option(s) {unknown} for {name}; options: {', '.join(sorted(known))}")
+    compiled = defaults(name)
     values = {}
     # plain options first, then those whose default or bounds refer to another option
     refers = lambda o: any(isinstance(o[k], list) for k in ("default", "low", "high"))  # noqa: E731
@@ -93,11 +95,11 @@ def walk_options(name, **options):
         key = opt["name"]
         if key in options and options[key] is not None:
             value = options[key]
-        elif opt["default"] is not None:
-            value = checks.bound(opt["default"], values)
-        elif key in gait:
-            value = gait[key]
+        elif isinstance(opt["default"], list):
+            value = _resolved(name, key, values)
         else:
+            value = compiled.get(key, opt["default"])  # an option that does not travel to C: its own default
+        if value is None:
             raise ValueError(f"{name}: option {key!r} has no default: give it")
         values[key] = checks.check(opt, value, values, n)
     for a, b in table["behind"]:
@@ -109,42 +111,87 @@ def walk_options(name, **options):
     return {o["name"]: values[o["name"]] for o in user}
 
 
-def solve_trunk(model, q_guess, target, tol, iterations):
-    """The coordinates that put the trunk at ``target``, by Newton's method on the compiled
-    kinematics from ``q_guess``, or None if it fails or meets a singular Jacobian."""
-    q = np.array(q_guess, dtype=float)
-    for _ in range(iterations):
-        err = model.trunk(q) - target
-        if not np.all(np.isfinite(err)):
-            return None
-        if np.sum(np.abs(err)) < tol:
-            return q
-        J = model.trunk_jacobian(q).reshape(2, -1)
-        if abs(np.linalg.det(J)) < 1e-12 * max(1.0, np.abs(J).max() ** 2):
-            return None
-        q = q - np.linalg.solve(J, err)
-    return None
+@lru_cache(maxsize=None)
+def _compiled_defaults(name):
+    """(p, opt) of the compiled NAME_defaults (read once; read-only)."""
+    _, p, opt = _zmpkit.defaults(name)
+    p.flags.writeable = opt.flags.writeable = False
+    return p, opt
 
 
-def initial_state(model, opts, constants):
-    """A leg's stance (q, dq) with the trunk at (x0, y0) moving at (vx0, vy0), solved from
-    ``q_guess`` by Newton's method to a tenth of the rollout's own tolerance."""
-    target = np.array([opts["x0"], opts["y0"]])
-    q = solve_trunk(model, opts["q_guess"], target, constants["newton_tolerance"] / 10,
-                    constants["newton_iterations"])
-    if q is None:
+def defaults(name):
+    """{option: default} of ``name``'s packed options, as the compiled NAME_defaults resolves them (the
+    one default resolver: the option's own default, another option's value times a factor, or the
+    model's gait), in the runtime's types (a choice by name, a count an int, a vector a list); None
+    where the model's gait gives none (it must be given). The computed options aside."""
+    entry, table = _kind(name)
+    opt = _compiled_defaults(name)[1]
+    by_name = {o["name"]: o for o in table["options"]}
+    out = {}
+    for slot in entry["rollout"]["options"]:
+        o, v = by_name[slot["name"]], opt[slot["offset"]:slot["offset"] + slot["size"]]
+        if o["computed"]:
+            continue
+        if np.isnan(v).any():
+            out[slot["name"]] = None
+        elif o["choices"]:
+            out[slot["name"]] = o["choices"][int(v[0])]
+        elif o["kind"] == "count":
+            out[slot["name"]] = int(v[0])
+        else:
+            out[slot["name"]] = v.tolist() if o["kind"] == "vector" else float(v[0])
+    return out
+
+
+def _resolved(name, key, values):
+    """Option ``key``'s default, another option's value times a factor: NAME_resolve, in C, over the
+    compiled defaults with ``values`` (checked so far) in place."""
+    entry, table = _kind(name)
+    opt = _compiled_defaults(name)[1].copy()
+    given = np.ones(len(opt))
+    by_name = {o["name"]: o for o in table["options"]}
+    for slot in entry["rollout"]["options"]:
+        at = slice(slot["offset"], slot["offset"] + slot["size"])
+        if slot["name"] == key:
+            given[at] = 0
+        elif slot["name"] in values:
+            choices = by_name[slot["name"]]["choices"]
+            opt[at] = choices.index(values[slot["name"]]) if choices else values[slot["name"]]
+    slot = next(s for s in entry["rollout"]["options"] if s["name"] == key)
+    out = _zmpkit.resolve(name, opt, given)[slot["offset"]:slot["offset"] + slot["size"]]
+    return float(out[0]) if slot["size"] == 1 else out.tolist()
+
+
+def initial_state(model, opts, constants=None):
+    """``model``'s start (q, dq) at the walk options ``opts`` (:func:`walk_options`): the compiled
+    NAME_initial_state, the rollout's own solver (a leg's stance from ``q_guess`` by Newton's method
+    to a tenth of the rollout's tolerance; a biped's single support with the swing foot at rest a
+    step behind, as at every landing). A start out of reach is a ValueError naming the options; a
+    leg's stance is also checked within its coordinates' limits and able to hold y_ref. (``constants``,
+    the manifest's Newton constants, are the compiled solver's own: unused.)"""
+    del constants
+    entry, table = _kind(model.name)
+    kind, n = entry["rollout"]["kind"], len(entry["coordinates"])
+    opt = pack(table, entry["rollout"], {**opts, **_computed(kind, model, opts, table["constants"])})
+    code, s = _zmpkit.initial_state(model.name, model.p, opt)
+    if code and kind == "biped":
+        raise ValueError(f"options 'x0', 'y0', 'q_guess': {event_names()[code]}: no posture from q_guess "
+                         f"{tuple(opts['q_guess'])} puts the trunk at ({opts['x0']}, {opts['y0']}) with the "
+                         f"swing foot a step behind")
+    if code:
         raise ValueError(f"options 'x0', 'y0': no stance from 'q_guess' {tuple(opts['q_guess'])} puts the trunk at "
                          f"({opts['x0']}, {opts['y0']}): out of the reach of the leg with {model.parameter_text}, "
                          "or q_guess is singular")
-    _check_within_limits(model, q, "options 'x0', 'y0'", (opts["x0"], opts["y0"]))
-    held = solve_trunk(model, q, np.array([0.0, opts["y_ref"]]), constants["newton_tolerance"] / 10,
-                       constants["newton_iterations"])
-    if held is None:
-        raise ValueError(f"option 'y_ref' = {opts['y_ref']:g} m: the leg cannot hold the trunk that high above the "
-                         f"ankle with {model.parameter_text} (out of its reach)")
-    _check_within_limits(model, held, "option 'y_ref'", (0.0, opts["y_ref"]))
-    J = model.trunk_jacobian(q).reshape(2, -1)
-    dq = np.linalg.solve(J, [opts["vx0"], opts["vy0"]])
+    q, dq = s[:n], s[n:]
+    if kind == "leg":
+        _check_within_limits(model, q, "options 'x0', 'y0'", (opts["x0"], opts["y0"]))
+        held_opts = {**opts, "x0": 0.0, "y0": opts["y_ref"], "vx0": 0.0, "vy0": 0.0, "q_guess": list(q)}
+        code, held = _zmpkit.initial_state(model.name, model.p, pack(table, entry["rollout"], {
+            **held_opts, **_computed(kind, model, held_opts, table["constants"])}))
+        if code:
+            raise ValueError(f"option 'y_ref' = {opts['y_ref']:g} m: the leg cannot hold the trunk that high above "
+                             f"the ankle with {model.parameter_text} (out of its reach)")
+        _check_within_limits(model, held[:n], "option 'y_ref'", (0.0, opts["y_ref"]))
     return q, dq
 
 
@@ -157,15 +204,11 @@ def _check_within_limits(model, q, what, trunk):
 
 
 def _computed(kind, model, opts, constants):
-    """The computed options of a rollout kind: the controller's parameters (a biped's from
-    controller_params, the others' the plant's); a leg's initial state (a biped's is solved in C, as
-    at every landing), the point mass's."""
-    if kind == "leg":
-        q0, dq0 = initial_state(model, opts, constants)
-        return {"q0": q0, "dq0": dq0, "p_ctl": model.p}
-    if kind == "biped":
-        return {"p_ctl": load(model.name, **{**opts["params"], **opts["controller_params"]}).p}
-    return {"state0": [opts["x0"], opts["y0"], opts["vx0"], opts["vy0"]], "p_ctl": model.p}
+    """The computed options: the controller's parameters, the plant's (``model``'s) with a biped's
+    controller_params on top. (The initial state is solved in C, by NAME_initial_state.)"""
+    del kind, constants  # every kind alike
+    own = opts.get("controller_params")
+    return {"p_ctl": load(model.name, **{**opts["params"], **own}).p if own else model.p}
 
 
 def horizon(table, opts):
@@ -260,6 +303,8 @@ def simulate(name="articulated", **options):
     entry, table = _kind(name)
     opts = walk_options(name, **options)
     model = load(name, **opts["params"])
+    if entry["rollout"]["kind"] == "leg":  # a leg's start checked first: the options named in one line
+        initial_state(model, opts)
     values = {**opts, **_computed(entry["rollout"]["kind"], model, opts, table["constants"])}
     layout = entry["rollout"]
     rec = np.empty((horizon(table, opts), layout["width"]))

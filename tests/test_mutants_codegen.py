@@ -416,8 +416,9 @@ def test_all_specs_refuses_an_unknown_model_naming_the_known_ones():
 
 def test_a_gaitless_model_defaults_its_gaits_options_to_nan_and_its_defaults_function_says_so(monkeypatch):
     """default_options of a model that declares no gait (the articulated leg's entry without one): an
-    option the gait would give is NaN, one per entry of its size (q_guess: one per coordinate), and so
-    is one that is a factor of such an option; the others keep their own default. Rendered, its
+    option the gait would give is NaN, one per entry of its size (q_guess: one per coordinate); one
+    that is a factor of another is not there (NAME_resolve computes it in C); the others keep their
+    own default. Rendered, its
     NAME_defaults fills them in and returns ZK_EVENT_NOT_FINITE; with its gait it returns nothing
     early. An option sized by the parameters gets one value per parameter (none is a user's yet)."""
     import math
@@ -430,10 +431,11 @@ def test_a_gaitless_model_defaults_its_gaits_options_to_nan_and_its_defaults_fun
     assert values.keys() == full.keys()
     for name, vs in values.items():
         o = options[name]
-        nan = o.default is None or (isinstance(o.default, tuple) and options[o.default[0]].default is None)
+        nan = o.default is None
         assert len(vs) == len(full[name]) == (2 if o.size == "n" else o.size)
         assert all(math.isnan(v) for v in vs) if nan else vs == full[name], name
-    assert {"q_guess", "v_ref", "step_trigger"} <= {n for n, vs in values.items() if math.isnan(vs[0])}
+    assert {"q_guess", "v_ref"} <= {n for n, vs in values.items() if math.isnan(vs[0])}
+    assert not {n for n, o in options.items() if isinstance(o.default, tuple)} & values.keys()
     marker = "return ZK_EVENT_NOT_FINITE;  /* no gait declared"
     for entry, early in ((gaitless, True), (shipped, False)):
         c = generate.render_shared({"articulated": entry})["articulated_rollout.c"]

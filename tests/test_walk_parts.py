@@ -1,5 +1,6 @@
-"""runtime/walk.py's helpers on their own: the Newton solve of the trunk's position and its
-singularity test (scale-free), the declared limits of a posture, and their messages."""
+"""runtime/walk.py's helpers on their own: the start and the defaults read from the compiled
+NAME_initial_state, NAME_defaults and NAME_resolve, the declared limits of a posture, and their
+messages."""
 from types import SimpleNamespace
 
 import numpy as np
@@ -7,42 +8,6 @@ import pytest
 
 from zmpkit import runtime
 from zmpkit.runtime import options as checks, walk
-
-
-def _linear(J):
-    """A stand-in model whose trunk is J q: Newton's method solves it in one step."""
-    J = np.array(J, float)
-    return SimpleNamespace(trunk=lambda q: J @ q, trunk_jacobian=lambda q: J.ravel())
-
-
-@pytest.mark.parametrize("J, det, solved", [
-    ([[10, 10], [10, 10 + 5e-12]], 5e-11, False),  # below 1e-12 |J|^2 = 1e-10: singular
-    ([[10, 10], [10, 10 + 5e-11]], 5e-10, True),   # above it: solved, however ill-conditioned
-    ([[0.5, 0.5], [0.5, 0.5 + 3e-12]], 1.5e-12, True),  # |J| < 1: the bound is 1e-12 itself
-    ([[0.5, 0.5], [0.5, 0.5 + 1e-12]], 5e-13, False),
-])
-def test_the_trunk_solve_refuses_a_jacobian_singular_for_its_size(J, det, solved):
-    """|det J| < 1e-12 max(1, max|J_ij|^2) is singular (None): relative to the Jacobian's own
-    scale, so a large leg is not refused for its size nor a small one let through."""
-    model = _linear(J)
-    assert abs(np.linalg.det(np.array(J)) - det) < 1e-3 * det
-    q = walk.solve_trunk(model, (0.0, 0.0), model.trunk(np.array([0.1, 0.2])), 1e-9, 10)
-    assert (q is not None) == solved
-
-
-def test_the_trunk_solve_gives_floats_from_any_guess_and_stops_at_its_tolerance():
-    """An integer guess that is already the solution comes back as floats; a guess within the
-    tolerance (|error|_1 below it) is returned as it is, Newton's iterations counted; a non-finite
-    trunk is None."""
-    leg = runtime.load("articulated")
-    q = walk.solve_trunk(leg, (0, 1), leg.trunk(np.array([0.0, 1.0])), 1e-12, 5)
-    assert q.dtype == float and q.tolist() == [0.0, 1.0]
-    target = leg.trunk(np.array([0.3, -0.2]))
-    assert walk.solve_trunk(leg, (0.2, -0.1), target, 1e-12, 1) is None  # one iteration: not there yet
-    assert np.abs(walk.solve_trunk(leg, (0.2, -0.1), target, 1e-12, 20) - [0.3, -0.2]).max() < 1e-12
-    assert walk.solve_trunk(_linear([[np.nan, 0], [0, 1]]), (0.0, 0.0), np.zeros(2), 1e-9, 5) is None
-    # an error exactly at the tolerance is not within it: one more step, to the target
-    assert walk.solve_trunk(_linear(np.eye(2)), (0.0, 0.0), np.array([0.25, 0.25]), 0.5, 5).tolist() == [0.25, 0.25]
 
 
 def test_a_posture_at_its_limits_is_kept_and_one_past_them_is_named():
@@ -172,9 +137,14 @@ def test_an_option_left_out_or_none_takes_its_default_the_gait_or_another_option
 
 
 def test_an_option_with_no_default_anywhere_must_be_given(monkeypatch):
-    entry, table = walk._kind("articulated")
-    gaitless = dict(entry, gait={k: v for k, v in entry["gait"].items() if k != "v_ref"})
-    monkeypatch.setattr(walk, "_kind", lambda name: (gaitless, table))
+    """NAME_defaults gives NaN for an option of a gait the model does not declare: walk.defaults
+    reads it as None, and walk_options asks for it."""
+    _, opt = walk._compiled_defaults("articulated")
+    at = next(s["offset"] for s in walk._kind("articulated")[0]["rollout"]["options"] if s["name"] == "v_ref")
+    opt = opt.copy()
+    opt[at] = np.nan
+    monkeypatch.setattr(walk, "_compiled_defaults", lambda name: (None, opt))
+    assert walk.defaults("articulated")["v_ref"] is None
     with pytest.raises(ValueError) as info:
         walk.walk_options("articulated")
     assert str(info.value) == "articulated: option 'v_ref' has no default: give it"
@@ -238,29 +208,42 @@ def test_a_start_the_leg_cannot_take_or_hold_is_named(name, options, says):
     assert str(error.value) == says
 
 
-class _Halving:
-    """trunk(q) = q with its Jacobian given as 2 I: each Newton step halves the error, so where the
-    solve stops is seen iterate by iterate."""
-
-    parameter_text = "k=1"
-    limits = {"a": (-np.inf, np.inf), "b": (-np.inf, np.inf)}
-
-    def trunk(self, q):
-        return np.asarray(q, float)
-
-    def trunk_jacobian(self, q):
-        return 2 * np.eye(2).ravel()
+def _walking_models():
+    """The models whose rollout walks (a record of coordinates q), from the manifest."""
+    return [n for n, e in sorted(runtime.manifest()["models"].items())
+            if e["rollout"] and any(c["name"] == "q" for c in e["rollout"]["record"])]
 
 
-def test_the_start_is_solved_to_a_tenth_of_the_rollouts_tolerance_and_no_further():
-    """initial_state's stance stops at the first iterate within newton_tolerance / 10: its trunk
-    error 0.95e-13 (halved 30 times from the guess), not the 6.1e-12 of a tolerance 10 times
-    larger nor the 4.75e-14 of one a tenth tighter; dq from the Jacobian at the stance."""
-    e0 = 0.95e-13 * 2 ** 30
-    opts = dict(x0=e0 / 2, y0=0.2 + e0 / 2, y_ref=0.2 + e0 / 2, vx0=0.1, vy0=-0.3, q_guess=(0.0, 0.2))
-    q, dq = walk.initial_state(_Halving(), opts, {"newton_tolerance": 1e-12, "newton_iterations": 60})
-    err = np.abs(q - [opts["x0"], opts["y0"]]).sum()
-    assert 0.9e-13 < err < 1e-13 and dq.tolist() == [0.05, -0.15]
+@pytest.mark.parametrize("name", _walking_models())
+def test_the_start_is_the_compiled_rollouts_own_solved_to_a_tenth_of_its_tolerance(name):
+    """walk.initial_state reads NAME_initial_state, the solver the rollout starts with: its (q, dq) is
+    the walk's first sample bit for bit, the trunk within newton_tolerance / 10 of (x0, y0) (a leg's
+    stance; a biped's, with its swing foot a step behind) and moving at (vx0, vy0)."""
+    opts = walk.walk_options(name, x0=0.01, vx0=0.1, vy0=-0.02, steps=1)
+    model = runtime.load(name)
+    q, dq = walk.initial_state(model, opts)
+    r = walk.simulate(name, **opts)
+    assert np.array_equal(q, r.q[0]) and np.array_equal(dq, r.dq[0])
+    tolerance = runtime.manifest()["rollouts"][runtime.manifest()["models"][name]["rollout"]["kind"]]["constants"][
+        "newton_tolerance"]
+    assert np.abs(model.trunk(q) - [0.01, opts["y0"]]).sum() < tolerance / 10
+    assert np.abs([r.vx[0] - 0.1, r.vy[0] + 0.02]).max() < 1e-12
+
+
+@pytest.mark.parametrize("name", sorted(n for n, e in runtime.manifest()["models"].items() if e["rollout"]))
+def test_the_defaults_are_the_compiled_ones_and_a_factor_of_another_option_follows_it(name):
+    """walk_options' defaults are NAME_defaults' (walk.defaults reads them through the binding), and
+    an option that defaults to another's value times a factor is NAME_resolve's from the value given
+    (step_trigger: half the step length; y0: y_ref)."""
+    given = walk.walk_options(name)
+    assert {k: v for k, v in given.items() if k in walk.defaults(name)} == {
+        k: (v if not isinstance(v, list) else v) for k, v in walk.defaults(name).items()}
+    table = {o["name"]: o for o in walk.option_table(name)}
+    for key, o in table.items():
+        if isinstance(o["default"], list) and not o["computed"]:
+            other, factor = o["default"]
+            value = given[other] * 1.25
+            assert walk.walk_options(name, **{other: value})[key] == value * factor
 
 
 def test_simulate_walks_the_articulated_leg_by_default_and_says_a_biped_start_it_cannot_take():

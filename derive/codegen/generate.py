@@ -135,7 +135,7 @@ def _rollout_context(name, entry):
             "width": layout["width"], "limits": [_c_limits(c["limits"]) for c in entry["coordinates"]],
             "outputs": {f["name"]: [o["size"] for o in f["outputs"]] for f in entry["functions"]},
             "p_default": [repr(float(x["value"])) for x in entry["parameters"]],
-            "user_default": {k: [_c_real(v) for v in vs] for k, vs in values.items()},
+            "references": _references(layout["kind"], layout), "n_state": layout["n_state"],
             "opt_default": [_c_real(v) for v in packed], "csv_header": ",".join(header),
             "has_defaults": not any(math.isnan(v) for vs in values.values() for v in vs),
             "ops": [(f["symbol"], f["operations"]) for f in entry["functions"]],
@@ -159,21 +159,28 @@ _NO_DEFAULT = float("nan")
 
 def default_options(kind, entry):
     """{option: [values]} of every option of a rollout kind that the user may give (the computed ones
-    and parameter overrides aside), at its default: the option's own, another option's value times a
-    factor, or the model's gait; a choice as its index; NaN for an option of the gait where the
-    model declares none (it must be given). The runtime resolves the same rule from the manifest
-    (zmpkit.runtime.walk.walk_options); tests/test_embedded_example.py checks they agree."""
-    user = [o for o in layouts.KINDS[kind]["options"] if not o.computed and o.kind != "params"]
+    and parameter overrides aside) whose default is a value: the option's own or the model's gait's; a
+    choice as its index; NaN for an option of the gait where the model declares none (it must be
+    given). Those that default to another option's value times a factor are not here: NAME_resolve
+    (rollout_helpers.c.jinja) computes them, in C, for NAME_defaults and for the runtime (through the
+    binding), the one place that rule lives."""
+    user = [o for o in layouts.KINDS[kind]["options"]
+            if not o.computed and o.kind != "params" and not isinstance(o.default, tuple)]
     values = {}
-    for o in sorted(user, key=lambda o: isinstance(o.default, tuple)):  # those referring to another last
-        if isinstance(o.default, tuple):
-            value = values[o.default[0]][0] * o.default[1]
-        else:
-            value = entry["gait"].get(o.name, _NO_DEFAULT) if o.default is None else o.default
+    for o in user:
+        value = entry["gait"].get(o.name, _NO_DEFAULT) if o.default is None else o.default
         value = o.choices.index(value) if o.choices and value is not _NO_DEFAULT else value
         size = layouts.resolve_size(o.size, len(entry["coordinates"]), len(entry["parameters"]))
         values[o.name] = [float(v) for v in (value if isinstance(value, (list, tuple)) else [value] * size)]
     return values
+
+
+def _references(kind, layout):
+    """The packed options that default to another's value times a factor, as NAME_resolve computes
+    them: (option, the option it refers to, the factor as a C literal)."""
+    packed = {o["name"] for o in layout["options"]}
+    return [(o.name, o.default[0], repr(float(o.default[1]))) for o in layouts.KINDS[kind]["options"]
+            if isinstance(o.default, tuple) and o.name in packed]
 
 
 def render_shared(models):

@@ -11,11 +11,11 @@ runtime packs options, names events and reads records from the manifest alone.
 
 A default or bound is a number, ``None`` (the model's gait gives it), or ``(option, factor)``:
 that option's value times the factor (``step_trigger`` defaults to half the step length).
-Sizes are 1, ``"n"`` (the model's coordinate count) or ``"n_p"`` (its parameter count).
+Sizes are 1, ``"n"`` (the model's coordinate count), ``"2n"`` or ``"n_p"`` (its parameter count).
 """
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass
 from math import inf
 
 
@@ -59,12 +59,11 @@ EVENTS = (
     ("interrupted", "stopped by the caller (Ctrl-C): the binding raises KeyboardInterrupt"),
 )
 
-STATE = (Option("x0", "initial trunk x, from the stance ankle", unit="m", default=0.0, low=-1.0, high=1.0,
-                packed=False),
-         Option("y0", "initial trunk y", unit="m", default=("y_ref", 1.0), low=0.0, strict=True,
-                packed=False),
-         Option("vx0", "initial trunk x velocity", unit="m/s", default=0.0, low=-1.0, high=1.0, packed=False),
-         Option("vy0", "initial trunk y velocity", unit="m/s", default=0.0, low=-1.0, high=1.0, packed=False))
+# the start, packed: NAME_initial_state solves the rollout's initial state from them in C
+STATE = (Option("x0", "initial trunk x, from the stance ankle", unit="m", default=0.0, low=-1.0, high=1.0),
+         Option("y0", "initial trunk y", unit="m", default=("y_ref", 1.0), low=0.0, strict=True),
+         Option("vx0", "initial trunk x velocity", unit="m/s", default=0.0, low=-1.0, high=1.0),
+         Option("vy0", "initial trunk y velocity", unit="m/s", default=0.0, low=-1.0, high=1.0))
 # the controller's parameters, packed: the controller step reads its own (a biped's may differ from the plant's)
 P_CTL = Option("p_ctl", "the controller's parameters (the plant's; a biped's from controller_params)", kind="vector",
                size="n_p", computed=True, flag=False)
@@ -95,14 +94,11 @@ LEG = dict(
         Option("step_trigger", "how far past the stance ankle the trunk is when the swing foot lands", unit="m",
                default=("step_length", 0.5), low=("step_length", -0.5),
                high=("step_length", 1.0)),
-        Option("q0", "initial coordinates (from x0, y0 by inverse kinematics)", kind="vector", size="n",
-               computed=True, flag=False),
-        Option("dq0", "initial velocities (from vx0, vy0)", kind="vector", size="n", computed=True, flag=False),
         P_CTL,
         MARGIN,
         *STATE,
         Option("q_guess", "starting guess of the inverse kinematics for the initial stance", kind="vector",
-               size="n", packed=False),
+               size="n"),
         PARAMS,
     ),
     record=(
@@ -115,6 +111,7 @@ LEG = dict(
         Column("dq", "velocities", size="n"),
     ),
     constants=dict(newton_iterations=50, newton_tolerance=1e-12),
+    state="2n",  # the rollout's state s = (q, dq), which NAME_initial_state solves
     horizon=dict(rule="walk", factor=3.0, margin=2.0, cap=600.0),
     behind=(("heel", "toe"), ("y_min", "y_ref")),  # (a, b): option a must be less than option b
     # NAME_controller_step: the law of eqs 29-30 (NAME_control) at the reference x_ref0 + v_ref t - foot
@@ -130,12 +127,11 @@ LEG = dict(
     ),
 )
 
-_NOT_BIPED = ("law", "q0", "dq0", "p_ctl", "margin")  # the printed law is the massless leg's; a biped's state
-# is solved in C; p_ctl and margin come later in its opt
+_NOT_BIPED = ("law", "p_ctl", "margin")  # the printed law is the massless leg's; p_ctl and margin come later in
+# a biped's opt
 BIPED = dict(
     options=(
-        *(replace(o, packed=True) if o in STATE or o.name == "q_guess" else o
-          for o in LEG["options"] if o.name not in _NOT_BIPED and o is not PARAMS),
+        *(o for o in LEG["options"] if o.name not in _NOT_BIPED and o is not PARAMS),
         Option("controller", "mass_aware (the ZMP exactly at delta, every body's inertia included) or massless "
                "(the paper's law of the massless model; the swing leg under its own servo)", kind="choice",
                default="mass_aware", choices=("mass_aware", "massless")),
@@ -169,6 +165,7 @@ BIPED = dict(
     # zmp_tolerance: how far past the sole's edge the actual ZMP may be (rounding) before it tips;
     # ground_tolerance: how far below the ground the swing foot may be (tracking) before it scuffs
     constants=dict(newton_iterations=50, newton_tolerance=1e-12, zmp_tolerance=1e-9, ground_tolerance=1e-3),
+    state=LEG["state"],
     horizon=LEG["horizon"],
     behind=LEG["behind"],
     # The controller step (NAME_controller_step in NAME_rollout.c, one call per sample; the rollout's and
@@ -201,13 +198,12 @@ POINT_MASS = dict(
         Option("v_ref", "velocity reference of eq 14", unit="m/s", low=-100.0, high=100.0),
         Option("x_ref", "position reference of eq 18", unit="m", low=-100.0, high=100.0),
         Option("h_ref", "height reference of eq 9", unit="m", low=0.0, high=100.0, strict=True),
-        Option("state0", "initial (x, y, xd, yd)", kind="vector", size=4, computed=True, flag=False),
         P_CTL,
-        Option("duration", "simulated time", unit="s", low=0.0, high=1e4, strict=True, packed=False),
-        Option("x0", "initial x", unit="m", default=0.0, low=-100.0, high=100.0, packed=False),
-        Option("y0", "initial y", unit="m", low=0.0, high=100.0, strict=True, packed=False),
-        Option("vx0", "initial x velocity", unit="m/s", default=0.0, low=-100.0, high=100.0, packed=False),
-        Option("vy0", "initial y velocity", unit="m/s", default=0.0, low=-100.0, high=100.0, packed=False),
+        Option("duration", "simulated time", unit="s", low=0.0, high=1e4, strict=True),
+        Option("x0", "initial x", unit="m", default=0.0, low=-100.0, high=100.0),
+        Option("y0", "initial y", unit="m", low=0.0, high=100.0, strict=True),
+        Option("vx0", "initial x velocity", unit="m/s", default=0.0, low=-100.0, high=100.0),
+        Option("vy0", "initial y velocity", unit="m/s", default=0.0, low=-100.0, high=100.0),
         PARAMS,
     ),
     record=(
@@ -215,6 +211,7 @@ POINT_MASS = dict(
         Column("vy", "y velocity [m/s]"), Column("delta", "the ZMP [m]"), Column("f_y", "vertical reaction [N]"),
     ),
     constants={},
+    state="n",  # (x, y, xd, yd), its coordinates
     horizon=dict(rule="duration"),
     behind=(),
     # NAME_controller_step: eq 14 or eq 18 (option law) and eq 9 at the state; it carries no memory
@@ -231,7 +228,7 @@ MAX_SAMPLES = 20_000_000  # about 2.5 GB of records for a leg: refuse more rathe
 
 def resolve_size(size, n, n_p):
     """An item's size: a number, or "n" or "n_p" for the model's (see the module's docstring)."""
-    return {"n": n, "n_p": n_p}.get(size, size)
+    return {"n": n, "2n": 2 * n, "n_p": n_p}.get(size, size)
 
 
 def offsets(items, n, n_p):
@@ -255,7 +252,8 @@ def model_layout(kind, n, n_p):
         return offsets(items, n, n_p)
     options, n_opt = laid(layout["options"])
     record, width = laid(layout["record"])
-    out = {"kind": kind, "options": options, "n_opt": n_opt, "record": record, "width": width}
+    out = {"kind": kind, "options": options, "n_opt": n_opt, "record": record, "width": width,
+           "n_state": resolve_size(layout["state"], n, n_p)}
     ports = layout["controller"]  # the controller step's ports, begin arguments and memory, for this model
     memory, n_memory = laid(ports["memory"])
     out["controller"] = {"inputs": laid(ports["inputs"])[0], "outputs": laid(ports["outputs"])[0],
