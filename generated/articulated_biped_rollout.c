@@ -163,6 +163,12 @@ static int articulated_biped_solve(int chain, zk_real* q, const zk_real* target,
                    articulated_biped_ik_chain, &c);
 }
 
+int articulated_biped_place(int chain, zk_real* q, const zk_real* target, const zk_real* p) {
+  zk_real sc[ZK_ARTICULATED_BIPED_N_SC], Jf[8];
+  articulated_biped_state_trig(q, sc);
+  return articulated_biped_solve(chain, q, target, p, sc, Jf);
+}
+
 /* The swing coordinates' velocities that give the swing foot the velocity vf, given the stance's:
  * J_swing dq_swing = vf - J_stance dq_stance (Jf the row-major 2 x n foot Jacobian at the posture) */
 static int articulated_biped_swing_rates(const zk_real* Jf, const zk_real* dq, const zk_real* vf, zk_real* dq_swing) {

@@ -214,4 +214,9 @@ int articulated_biped_controller_step(const zk_real* opt, zk_real* mem,
 int articulated_biped_events(const zk_real* opt, const zk_real* p, const zk_real* row);
 zk_real articulated_biped_trunk_regularity(const zk_real* q, const zk_real* p);
 
+/* articulated_biped_place(chain, q, target, p): Newton's method of the rollout (its tolerance and iterations) putting a
+ * chain's end at target over its two coordinates of q, in place: chain 0 the trunk by coordinates 0, 1, chain 1
+ * the swing foot by 2, 3, each from the stance ankle. 0 on success. */
+int articulated_biped_place(int chain, zk_real* q, const zk_real* target, const zk_real* p);
+
 #endif

@@ -889,6 +889,7 @@ static const struct {
   int (*defaults)(zk_real*, zk_real*);
   void (*resolve)(zk_real*, const zk_real*);
   int (*initial_state)(const zk_real*, const zk_real*, zk_real*);
+  int (*place)(int, zk_real*, const zk_real*, const zk_real*);  /* NULL: no swing chain */
   int n_p, n_opt, n_mem, n, width, n_in, n_out, n_begin, n_state;
   const char* in_name[ZK_STEP_PORTS];
   int in_size[ZK_STEP_PORTS];
@@ -898,7 +899,7 @@ static const struct {
 } ZK_CONTROLLERS[] = {
   {"articulated", "articulated_controller_step", zk_step_articulated, zk_begin_articulated, articulated_controller_start,
    articulated_events, articulated_trunk_regularity, articulated_defaults, articulated_resolve,
-   articulated_initial_state, 3, ZK_ARTICULATED_N_OPT, ZK_ARTICULATED_N_MEM, 2,
+   articulated_initial_state, NULL, 3, ZK_ARTICULATED_N_OPT, ZK_ARTICULATED_N_MEM, 2,
    ZK_ARTICULATED_REC_WIDTH, 3, 3, 1,
    ZK_ARTICULATED_N_STATE,
    {"q", "dq", "t"},
@@ -908,7 +909,7 @@ static const struct {
    {"foot"}},
   {"articulated_biped", "articulated_biped_controller_step", zk_step_articulated_biped, zk_begin_articulated_biped, articulated_biped_controller_start,
    articulated_biped_events, articulated_biped_trunk_regularity, articulated_biped_defaults, articulated_biped_resolve,
-   articulated_biped_initial_state, 5, ZK_ARTICULATED_BIPED_N_OPT, ZK_ARTICULATED_BIPED_N_MEM, 4,
+   articulated_biped_initial_state, articulated_biped_place, 5, ZK_ARTICULATED_BIPED_N_OPT, ZK_ARTICULATED_BIPED_N_MEM, 4,
    ZK_ARTICULATED_BIPED_REC_WIDTH, 3, 4, 3,
    ZK_ARTICULATED_BIPED_N_STATE,
    {"q", "dq", "t"},
@@ -918,7 +919,7 @@ static const struct {
    {"foot", "rear", "x_start"}},
   {"point_mass", "point_mass_controller_step", zk_step_point_mass, zk_begin_point_mass, point_mass_controller_start,
    point_mass_events, NULL, point_mass_defaults, point_mass_resolve,
-   point_mass_initial_state, 2, ZK_POINT_MASS_N_OPT, ZK_POINT_MASS_N_MEM, 4,
+   point_mass_initial_state, NULL, 2, ZK_POINT_MASS_N_OPT, ZK_POINT_MASS_N_MEM, 4,
    ZK_POINT_MASS_REC_WIDTH, 1, 2, 0,
    ZK_POINT_MASS_N_STATE,
    {"state"},
@@ -928,7 +929,7 @@ static const struct {
    {}},
   {"prismatic", "prismatic_controller_step", zk_step_prismatic, zk_begin_prismatic, prismatic_controller_start,
    prismatic_events, prismatic_trunk_regularity, prismatic_defaults, prismatic_resolve,
-   prismatic_initial_state, 2, ZK_PRISMATIC_N_OPT, ZK_PRISMATIC_N_MEM, 2,
+   prismatic_initial_state, NULL, 2, ZK_PRISMATIC_N_OPT, ZK_PRISMATIC_N_MEM, 2,
    ZK_PRISMATIC_REC_WIDTH, 3, 3, 1,
    ZK_PRISMATIC_N_STATE,
    {"q", "dq", "t"},
@@ -938,7 +939,7 @@ static const struct {
    {"foot"}},
   {"prismatic_biped", "prismatic_biped_controller_step", zk_step_prismatic_biped, zk_begin_prismatic_biped, prismatic_biped_controller_start,
    prismatic_biped_events, prismatic_biped_trunk_regularity, prismatic_biped_defaults, prismatic_biped_resolve,
-   prismatic_biped_initial_state, 4, ZK_PRISMATIC_BIPED_N_OPT, ZK_PRISMATIC_BIPED_N_MEM, 4,
+   prismatic_biped_initial_state, prismatic_biped_place, 4, ZK_PRISMATIC_BIPED_N_OPT, ZK_PRISMATIC_BIPED_N_MEM, 4,
    ZK_PRISMATIC_BIPED_REC_WIDTH, 3, 4, 3,
    ZK_PRISMATIC_BIPED_N_STATE,
    {"q", "dq", "t"},
@@ -1199,6 +1200,35 @@ static PyObject* zk_initial_state(PyObject* self, PyObject* args) {
   return s == NULL ? NULL : Py_BuildValue("iN", code, s);
 }
 
+/* place(name, chain, q, target, p) -> (code, q): NAME_place, the rollout's Newton putting chain 0's end (the
+ * trunk) or chain 1's (the swing foot) at target; q a new array (as far as Newton got when code is 1). */
+static PyObject* zk_place(PyObject* self, PyObject* args) {
+  const char* name;
+  int chain, c, code = 0;
+  PyObject *q_obj, *target_obj, *p_obj, *q_out = NULL;
+  PyArrayObject *q = NULL, *target = NULL, *p = NULL;
+  (void)self;
+  if (!PyArg_ParseTuple(args, "siOOO", &name, &chain, &q_obj, &target_obj, &p_obj)) return NULL;
+  if ((c = zk_controller(name)) < 0) return NULL;
+  if (ZK_CONTROLLERS[c].place == NULL || (chain != 0 && chain != 1)) {
+    PyErr_Format(PyExc_ValueError, "place: model %s has no chain %d (a biped has chains 0 and 1)", name, chain);
+    return NULL;
+  }
+  q = zk_port(q_obj, "place", "q", ZK_CONTROLLERS[c].n);
+  target = q ? zk_port(target_obj, "place", "target", 2) : NULL;
+  p = target ? zk_port(p_obj, "place", "p", ZK_CONTROLLERS[c].n_p) : NULL;
+  q_out = p ? zk_new(ZK_CONTROLLERS[c].n) : NULL;
+  if (q_out != NULL) {
+    memcpy(PyArray_DATA((PyArrayObject*)q_out), PyArray_DATA(q), sizeof(double) * (size_t)ZK_CONTROLLERS[c].n);
+    code = ZK_CONTROLLERS[c].place(chain, (zk_real*)PyArray_DATA((PyArrayObject*)q_out),
+                                   (const zk_real*)PyArray_DATA(target), (const zk_real*)PyArray_DATA(p));
+  }
+  Py_XDECREF(q);
+  Py_XDECREF(target);
+  Py_XDECREF(p);
+  return q_out == NULL ? NULL : Py_BuildValue("iN", code, q_out);
+}
+
 /* trunk_regularity(name, q, p) -> |det J| / (|J1| |J2|) of the trunk chain at q. */
 static PyObject* zk_trunk_regularity(PyObject* self, PyObject* args) {
   const char* name;
@@ -1234,6 +1264,7 @@ static PyMethodDef zk_methods[] = {
   {"resolve", zk_resolve, METH_VARARGS, "resolve(name, opt, given) -> opt: the options that default to another's"},
   {"initial_state", zk_initial_state, METH_VARARGS, "initial_state(name, p, opt) -> (code, s): a rollout's start"},
   {"events", zk_events, METH_VARARGS, "events(name, opt, p, row) -> the event a recorded row ends the rollout with"},
+  {"place", zk_place, METH_VARARGS, "place(name, chain, q, target, p) -> (code, q): a biped's chain placed by Newton"},
   {"trunk_regularity", zk_trunk_regularity, METH_VARARGS, "trunk_regularity(name, q, p): the trunk chain's regularity"},
   {NULL, NULL, 0, NULL}
 };

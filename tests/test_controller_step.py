@@ -231,3 +231,23 @@ def test_a_legs_margin_narrows_the_sole_its_compiled_step_saturates_to():
     assert wide.delta.min() < low or wide.delta.max() > high
     assert low - 1e-15 <= narrow.delta.min() and narrow.delta.max() <= high + 1e-15
     assert np.array_equal(narrow.delta_saturated, (narrow.delta <= low) | (narrow.delta >= high))
+
+
+@pytest.mark.parametrize("name", BIPEDS)
+def test_a_bipeds_compiled_newton_places_each_chain_holding_the_other(name):
+    """_zmpkit.place, the rollout's Newton over a biped's chains (NAME_place): chain 0 puts the trunk at
+    its target over coordinates 0, 1, chain 1 the swing foot over 2, 3, each holding the others, to
+    the rollout's tolerance; a target out of reach of rigid links is code 1; a leg has no swing chain."""
+    from zmpkit.runtime import _zmpkit
+    model = runtime.load(name)
+    tol = runtime.manifest()["rollouts"]["biped"]["constants"]["newton_tolerance"]
+    q0 = np.array(walk.walk_options(name)["q_guess"])
+    code, q = _zmpkit.place(name, 0, q0, np.array([0.01, 0.95 * walk.walk_options(name)["y_ref"]]), model.p)
+    assert code == 0 and np.array_equal(q[2:], q0[2:])
+    assert np.abs(model.trunk(q) - [0.01, 0.95 * walk.walk_options(name)["y_ref"]]).sum() < tol
+    code, q2 = _zmpkit.place(name, 1, q, np.array([-0.05, 0.0]), model.p)
+    assert code == 0 and np.array_equal(q2[:2], q[:2]) and np.abs(model.swing_foot(q2) - [-0.05, 0.0]).sum() < tol
+    angles = all(c["unit"] == "rad" for c in runtime.manifest()["models"][name]["coordinates"])
+    assert _zmpkit.place(name, 0, q0, np.array([0.0, 5.0]), model.p)[0] == (1 if angles else 0)  # links, or a slide
+    with pytest.raises(ValueError, match="place: model articulated has no chain 0"):
+        _zmpkit.place("articulated", 0, np.zeros(2), np.zeros(2), runtime.load("articulated").p)

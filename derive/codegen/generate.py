@@ -141,7 +141,9 @@ def _rollout_context(name, entry):
             "ops": [(f["symbol"], f["operations"]) for f in entry["functions"]],
             "controller": _controller_context(layout),
             # the kinds that end a walk singular have the trunk chain's regularity to bind
-            "regularity": any(o["name"] == "singular_min" for o in layout["options"])}
+            "regularity": any(o["name"] == "singular_min" for o in layout["options"]),
+            # a model with a swing chain (its functions say) has NAME_place, Newton over its two chains
+            "chains": any(f["name"] == "swing_chain" for f in entry["functions"])}
 
 
 def _controller_context(layout):
