@@ -28,11 +28,11 @@ class Controller:
     the same way). Its first support phase begins as the rollout's does (NAME_controller_start)."""
 
     def __init__(self, name, **options):
-        entry, table = walk._kind(name)
+        entry, table = walk.model_rollout(name)
         layout = entry["rollout"]
         self.name, self.options = name, walk.walk_options(name, **options)
         model = load(name, **self.options["params"])
-        values = {**self.options, **walk._computed(layout["kind"], model, self.options, table["constants"])}
+        values = {**self.options, **walk.computed_options(layout["kind"], model, self.options, table["constants"])}
         self.opt = frozen(walk.pack(table, layout, values))  # read-only for good: the options stay checked
         self._layout = layout["controller"]
         self._inputs = [port["name"] for port in self._layout["inputs"]]
