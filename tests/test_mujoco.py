@@ -147,27 +147,22 @@ def _state_changed_at_sample_10(monkeypatch, change):
 
 
 def _law_changed_at(monkeypatch, change, sample=10):
-    """runtime.load gives the leg with its control law as it is, but at ``sample`` (its call sample + 2:
-    the start's torques first, then samples 0, 1, ...), where ``change`` takes the law's (tau, delta,
-    u) and gives what it returns (or raises)."""
-    load = runtime.load
+    """The leg's compiled controller step as it is, but at ``sample`` (its call sample + 2: the start's
+    torques first, then samples 0, 1, ...), where ``change`` takes the step's (tau, delta, u) and gives
+    what the step returns instead, (event, tau, delta, u)."""
+    calls = []
 
-    def loaded(name, **kw):
-        leg = load(name, **kw)
-        control, calls = leg.control, []
-
-        def stood_in(*a):
+    class StoodIn(runtime.controller.Controller):
+        def __call__(self, *inputs):
             calls.append(1)
-            outputs = control(*a)
-            return change(*outputs) if len(calls) == sample + 2 else outputs
-        leg.control = stood_in
-        return leg
-    everywhere(monkeypatch, "load", loaded)
+            event, *outputs = super().__call__(*inputs)
+            return change(*outputs) if len(calls) == sample + 2 else (event, *outputs)
+    everywhere(monkeypatch, "Controller", StoodIn)
 
 
 def _undefined(*outputs):
-    """A law's outputs replaced by its failure: an output not finite (leg.control's ValueError)."""
-    raise ValueError("not finite")
+    """A step's outputs replaced by its failure: an output not finite (the step's not_finite)."""
+    return ("not_finite", *(np.full(np.shape(o), np.nan) for o in outputs))
 
 
 def test_single_support_settles_under_the_first_samples_torques_and_ends_where_it_should(monkeypatch):
@@ -196,7 +191,7 @@ def test_single_support_settles_under_the_first_samples_torques_and_ends_where_i
     assert zm.simulate("articulated", y_min=r.y[low]).event is None
     fell = zm.simulate("articulated", y_min=np.nextafter(r.y[low], 1.0))
     assert fell.event == ("fell", low * zm.TIMESTEP) and len(fell.t) == low + 1
-    _law_changed_at(monkeypatch, lambda tau, delta, u: (tau, delta, 0.0))
+    _law_changed_at(monkeypatch, lambda tau, delta, u: (None, tau, delta, 0.0))
     lifted = zm.simulate("articulated")
     assert lifted.event == ("foot_lift", 10 * zm.TIMESTEP) and len(lifted.t) == 11
 
@@ -211,43 +206,19 @@ def test_compile_model_hands_a_parameter_to_both_models_and_an_option_to_the_mjc
     assert leg.parameters["m"] == 1.54 and mj.opt.timestep == zm.TIMESTEP and mj.body_mass.max() == 1.54
 
 
-def test_the_swing_rates_give_the_foot_its_rates_and_support_out_of_reach_is_none():
-    """_Chains.swing_rates solves J_swing r = foot_rates - J_stance stance_rates (stand-in Jacobian);
-    support is None when the trunk is out of reach, and places no foot then."""
-    chains = zm.chains.Chains.__new__(zm.chains.Chains)
-    chains.stance, chains.swing, chains.n = [0, 1], [2, 3], 4
-    J = np.array([[1.0, 0.5, 2.0, -0.3], [0.2, -1.0, 0.4, 1.5]])
-    chains.foot_jacobian = lambda q: J
-    stance, foot = np.array([0.3, -0.7]), np.array([0.05, -0.2])
-    r = chains.swing_rates(np.zeros(4), stance, foot)
-    np.testing.assert_allclose(J[:, [2, 3]] @ r + J[:, [0, 1]] @ stance, foot, rtol=0, atol=1e-15)
-    placed = []
-    chains.place_trunk = lambda q, target: None
-    chains.place_foot = lambda q, target: placed.append(q) or q
-    assert chains.support([0.0, 0.3], [0.1, 0.0], -0.05, np.zeros(4)) is None and placed == []
-
-
-def test_solve_is_cramers_rule_for_2_by_2_numpys_otherwise_and_refuses_a_singular_or_nan_matrix():
-    A, b = np.array([[2.0, 1.0], [0.5, 3.0]]), np.array([1.0, -2.0])
-    assert zm.chains.solve(A, b).tolist() == [(3.0 * 1.0 - 1.0 * -2.0) / 5.5, (2.0 * -2.0 - 0.5 * 1.0) / 5.5]
-    assert zm.chains.solve(np.eye(2), b).tolist() == b.tolist()  # det 1
-    A3 = np.array([[2.0, 1.0, 0.0], [0.5, 3.0, 1.0], [0.0, 1.0, 4.0]])
-    np.testing.assert_allclose(A3 @ zm.chains.solve(A3, np.array([1.0, -2.0, 0.5])), [1.0, -2.0, 0.5], rtol=0, atol=1e-15)
-    for bad in ([[1.0, 2.0], [2.0, 4.0]], [[np.nan, 0.0], [0.0, 1.0]], [[np.inf, 0.0], [0.0, 1.0]]):
-        with pytest.raises(np.linalg.LinAlgError, match="^singular matrix$"):
-            zm.chains.solve(np.array(bad), b)
-
-
-def test_newton_solves_from_an_integer_guess_over_its_columns_holding_the_others():
-    """_newton from q = [0, 0, 5] (ints): the first two coordinates solved (a linear map: one step),
-    the third held; None if the Jacobian is singular."""
-    constants = {"newton_iterations": 20, "newton_tolerance": 1e-12}
-    A = np.array([[2.0, 1.0], [0.5, 3.0]])
-    f = lambda q: A @ q[:2] + 0.1 * q[2]  # noqa: E731
-    q = zm.chains.newton(f, lambda q: np.hstack([A, np.full((2, 1), 0.1)]), [0, 0, 5], [0, 1], np.array([1.0, -2.0]), constants)
-    assert q.dtype == float and q[2] == 5.0
-    np.testing.assert_allclose(f(q), [1.0, -2.0], rtol=0, atol=1e-12)
-    assert zm.chains.newton(f, lambda q: np.zeros((2, 3)), [0, 0, 5], [0, 1], np.array([1.0, -2.0]), constants) is None
+def test_the_chains_place_by_the_compiled_newton_and_a_start_out_of_reach_is_named():
+    """Chains places the trunk and the swing foot by NAME_place, the rollout's Newton (the same q as
+    _zmpkit.place), None out of reach; start_state is the compiled start, the walk's first sample."""
+    name = "articulated_biped"
+    leg = runtime.load(name)
+    chains = zm.chains.Chains(leg)
+    q0 = np.array(runtime.walk.walk_options(name)["q_guess"])
+    q = chains.place_trunk(q0, [0.01, 0.25])
+    assert np.array_equal(q, runtime._zmpkit.place(name, 0, q0, np.array([0.01, 0.25]), leg.p)[1])
+    assert np.abs(leg.trunk(q) - [0.01, 0.25]).sum() < 1e-12 and chains.place_trunk(q0, [0.0, 5.0]) is None
+    r = runtime.simulate(name, steps=1)
+    q, dq = zm.start_state(name, leg, runtime.walk.walk_options(name, steps=1))
+    assert np.array_equal(q, r.q[0]) and np.array_equal(dq, r.dq[0])
 
 
 def test_pitch_is_a_bodys_turn_about_y_with_z_towards_plus_x():
@@ -305,11 +276,14 @@ MUJOCO_ONLY = [  # refusals of what only the MuJoCo loop has or cannot do, each 
     (dict(name="articulated_biped", sink=-1.0), "option 'sink' = -1 is out of range (expected >= 0 and <= 0.01)"),
     (dict(steps=3), "option 'steps' = 3: in MuJoCo the massless leg articulated walks one single-support phase "
                     "(it has no swing leg to land on); give steps=1"),
-    (dict(margin=0.05), "option 'margin' (0.05) leaves no sole between heel and toe"),
+    # margin: the rollout's option, its one range and its one check (the manifest's, walk_options)
+    (dict(margin=0.05), "option 'margin' (0.05) leaves no sole: delta is kept in [heel + margin, toe - margin] = "
+                        "[0.02, 0]"),
     # heel + margin = toe - margin exactly (binary fractions): no sole left
-    (dict(heel=-0.0625, toe=0.0625, margin=0.0625), "option 'margin' (0.0625) leaves no sole between heel and toe"),
-    (dict(margin=-0.001), "option 'margin' = -0.001 is out of range (expected >= 0 and <= 0.1)"),
-    (dict(margin=0.2), "option 'margin' = 0.2 is out of range (expected >= 0 and <= 0.1)"),
+    (dict(heel=-0.0625, toe=0.0625, margin=0.0625), "option 'margin' (0.0625) leaves no sole: delta is kept in "
+                                                    "[heel + margin, toe - margin] = [0, 0]"),
+    (dict(margin=-0.001), "option 'margin' = -0.001 is out of range (expected >= 0 and <= 0.5)"),
+    (dict(margin=0.6), "option 'margin' = 0.6 is out of range (expected >= 0 and <= 0.5)"),
     (dict(controller="mass_aware"), "option 'controller' must be 'massless' for articulated (its only law), "
                                     "got 'mass_aware'"),
     # a biped's feet are its declared ones (m_foot): the export's foot_mass is for a model without
@@ -620,8 +594,8 @@ def test_the_leg_loop_reads_its_columns_from_the_ankle_wherever_the_foot_stands(
 
 
 def test_the_leg_loop_ends_not_finite_where_its_law_is_undefined(monkeypatch):
-    """leg.control raising ValueError (an output not finite) at sample 10 ends the phase not_finite
-    there, with the samples before kept."""
+    """The compiled step not finite at sample 10 ends the phase not_finite there, with the samples
+    before kept."""
     _law_changed_at(monkeypatch, _undefined)
     r = zm.simulate("articulated", steps=1)
     assert r.event == ("not_finite", 10 * zm.TIMESTEP) and len(r.t) == 10
@@ -1013,3 +987,14 @@ def test_the_mujoco_walk_reports_its_own_wall_time(name):
     r = zm.simulate(name, steps=1)
     elapsed = time.perf_counter() - start
     assert 0 < r.summary["wall_time"] < elapsed
+
+
+def test_the_leg_loop_ends_where_the_rollouts_own_event_check_says():
+    """Each MuJoCo sample of a leg is checked by NAME_events, the compiled rollout's check: the printed
+    law's phase ends singular at the first sample whose trunk chain's regularity is below
+    singular_min (as the compiled rollout would), not later at foot_lift as a loop of its own did."""
+    r = zm.simulate("articulated", law="printed")
+    leg = runtime.load("articulated")
+    regularity = [trunk_regularity(leg, q) for q in r.q]
+    assert r.event[0] == "singular" and regularity[-1] < r.options["singular_min"] <= min(regularity[:-1])
+    assert np.all(r.u < 0)

@@ -5,7 +5,8 @@ import time
 
 import numpy as np
 
-from .. import load, options as checks, walk
+from .. import load, walk
+from ..controller import Controller
 from .bridge import contact_pressure, read_state, set_state, settle
 from .chains import start_state
 from .engine import import_mujoco, unstable
@@ -16,10 +17,12 @@ from .settings import MARGIN, TIMESTEP
 
 
 def single_support(name, entry, warned, controller="massless", **options):
-    """A massless leg's controller ``NAME_control`` (eqs 29-30) in MuJoCo, one single support phase
+    """A massless leg's compiled controller step (NAME_controller_step, its rollout's own: the law of
+    eqs 29-30, delta saturated to the sole narrowed by ``margin``) in MuJoCo, one single support phase
     (until the trunk is ``step_trigger`` past the ankle: the leg has no swing leg to land). Each MuJoCo
-    step reads (q, dq) from the joints, calls the controller, applies the mapped joint forces
-    J^-T tau and steps. ``margin`` (not a leg rollout option) narrows the controller's sole."""
+    step reads (q, dq) from the joints, calls the step, applies the mapped joint forces J^-T tau and
+    steps; each recorded sample is checked by the rollout's own event check (NAME_events), after
+    MuJoCo's instability. ``margin`` is the rollout's option, MARGIN by default here."""
     if controller != "massless":
         raise ValueError(f"option 'controller' must be 'massless' for {name} (its only law), got {controller!r}")
     steps = options.pop("steps", 1)
@@ -28,15 +31,12 @@ def single_support(name, entry, warned, controller="massless", **options):
         raise ValueError(f"option 'steps' = {steps}: in MuJoCo the massless leg {name} walks one single-support "
                          "phase (it has no swing leg to land on); give steps=1")
     export = export_options(options)
-    margin = checks.number("margin", options.pop("margin", MARGIN), 0.0, 0.1, False)
     options.setdefault("dt", TIMESTEP)
+    options.setdefault("margin", MARGIN)
     opts = walk.walk_options(name, steps=1, **options)
     table = walk.model_rollout(name)[1]
     rows = walk_rows(table, opts)  # before anything is built: a walk too long is refused at once
     mujoco = import_mujoco()
-    heel, toe = opts["heel"] + margin, opts["toe"] - margin
-    if not heel < toe:
-        raise ValueError(f"option 'margin' ({margin}) leaves no sole between heel and toe")
     leg = load(name, **opts["params"])
     q, dq = start_state(name, leg, opts)
     mj = mujoco.MjModel.from_xml_string(model(name, heel=opts["heel"], toe=opts["toe"], timestep=opts["dt"],
@@ -44,12 +44,9 @@ def single_support(name, entry, warned, controller="massless", **options):
     data = mujoco.MjData(mj)
     set_state(mj, data, leg, q, dq)
     n = len(q)
-    printed = opts["law"] == "printed"
-    gains = [(-1 if printed else 1) * opts["k_px"], opts["k_vx"], opts["k_py"], opts["k_vy"]]
-    sole = [heel, toe]
-    x_ref0 = float(leg.trunk(q)[0])
-    tau, _, _ = leg.control(q, dq, [x_ref0, 0.0 if printed else opts["v_ref"], opts["y_ref"]], gains, sole)
-    data.ctrl[:] = leg.joint_forces(q, tau)
+    step = Controller(name, **opts)
+    heel, toe = opts["heel"] + opts["margin"], opts["toe"] - opts["margin"]  # the record's saturated, as the C's
+    data.ctrl[:] = leg.joint_forces(q, step(q, dq, 0.0)[1])
     settle(mj, data)
     sole_geom = mj.geom("sole").id
     trunk_site = mj.site("trunk").id
@@ -58,17 +55,17 @@ def single_support(name, entry, warned, controller="massless", **options):
                                         "foot_slip", "contacts")}
     cols.update(delta_saturated=np.zeros(rows, bool), stepped=np.zeros(rows, bool),
                 tau=np.zeros((rows, n)), q=np.zeros((rows, n)), dq=np.zeros((rows, n)))
+    record = entry["rollout"]["record"]
+    row = np.zeros(entry["rollout"]["width"])
     event = "timeout"
     start = time.perf_counter()
     k = kept = 0
     for k in range(rows):
         t = k * opts["dt"]
         q, dq = read_state(data, leg, q)
-        ref = [x_ref0 + opts["v_ref"] * t, 0.0 if printed else opts["v_ref"], opts["y_ref"]]
-        try:
-            tau, delta, u = leg.control(q, dq, ref, gains, sole)
-        except ValueError:  # the law undefined at this state (an output not finite): the C's not_finite
-            event = "not_finite"
+        failed, tau, delta, u = step(q, dq, t) if np.all(np.isfinite(q)) else ("not_finite", None, None, None)
+        if failed:  # the law undefined at this state (an output not finite), or no state: the C's not_finite
+            event = failed
             break
         data.ctrl[:] = leg.joint_forces(q, tau)
         cop, fz, contact_set, _ = contact_pressure(mj, data, sole_geom, foot_body)
@@ -83,14 +80,11 @@ def single_support(name, entry, warned, controller="massless", **options):
         cols["delta_saturated"][k] = delta <= heel or delta >= toe
         cols["tau"][k], cols["q"][k], cols["dq"][k] = tau, q, dq
         kept = k + 1  # the samples recorded (a run that ends before recording sample k keeps k)
-        if unstable(warned) or not (np.all(np.isfinite(q)) and np.all(np.isfinite(tau))):
-            event = "not_finite"
-            break
-        if u >= 0:
-            event = "foot_lift"
-            break
-        if cols["y"][k] < opts["y_min"]:
-            event = "fell"
+        for slot in record:  # the sample as the rollout records it, for its event check
+            row[slot["offset"]:slot["offset"] + slot["size"]] = cols[slot["name"]][k]
+        failed = "not_finite" if unstable(warned) else step.events(leg.p, row)
+        if failed:
+            event = failed
             break
         if trunk[0] - ankle[0] >= opts["step_trigger"] and vel[0] > 0:
             event = "none"
@@ -99,7 +93,7 @@ def single_support(name, entry, warned, controller="massless", **options):
     wall = time.perf_counter() - start
     cols = {key: value[:kept] for key, value in cols.items()}
     result = walk.Rollout(name, cols, None if event == "none" else (event, k * opts["dt"]),
-                          {**opts, "margin": margin, "controller": controller, "engine": "mujoco",
+                          {**opts, "controller": controller, "engine": "mujoco",
                            "single_support": True})  # walk.outcome: one phase asked, no landing
     result.summary = {**walk.summarize_walk(result, wall), **cop_summary(result)}
     return result
