@@ -69,9 +69,12 @@ def compare(directory):
         before, after = np.load(path), record(run())
         same_event = list(before["event"]) == list(after["event"])
         columns = sorted(k for k in before.files if k.startswith("col_"))
+        rows, now = len(before["col_t"]), len(after["col_t"])
+        common = min(rows, now)  # a run that ends elsewhere: its columns compared over the rows both have
         diffs = {}
         for key in columns:
-            a, b = before[key], after.get(key)
+            a, b = before[key][:common], after.get(key)
+            b = None if b is None else b[:common]
             if b is None or a.shape != b.shape:
                 diffs[key[4:]] = float("inf")
                 continue
@@ -79,10 +82,12 @@ def compare(directory):
             same_nan = np.array_equal(np.isfinite(a), np.isfinite(b))
             diffs[key[4:]] = float(np.max(np.abs(a[both] - b[both]), initial=0.0)) if same_nan else float("inf")
         top = max(diffs.values(), default=0.0)
-        worst = max(worst, top, 0.0 if same_event else float("inf"))
-        rows = len(before["col_t"])
+        worst = max(worst, top, 0.0 if same_event and rows == now else float("inf"))
         detail = ", ".join(f"{k} {v:.1e}" for k, v in diffs.items() if v > 0) or "every column identical"
-        print(f"{label:32s} rows {rows:6d} event {'same' if same_event else 'DIFFERS'}  max {top:.1e}: {detail}")
+        ended = "same" if same_event and rows == now else (
+            f"DIFFERS: {'/'.join(before['event']) or 'none'} at row {rows}, now {'/'.join(after['event']) or 'none'} "
+            f"at row {now}; over the {common} rows both have")
+        print(f"{label:32s} rows {rows:6d} event {ended}  max {top:.1e}: {detail}")
     print(f"largest difference {worst:.2e} (tolerance {TOLERANCE:g})")
     return worst <= TOLERANCE
 
