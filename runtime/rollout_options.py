@@ -88,10 +88,18 @@ def walk_options(name, **options):
     for a, b in table["behind"]:
         if values[a] >= values[b]:
             raise ValueError(f"option {a!r} ({values[a]}) must be less than option {b!r} ({values[b]})")
-    if "margin" in values and values["heel"] + 2 * values["margin"] >= values["toe"]:
-        raise ValueError(f"option 'margin' ({values['margin']}) leaves no sole: delta is kept in [heel + margin, "
-                         f"toe - margin] = [{values['heel'] + values['margin']:g}, {values['toe'] - values['margin']:g}]")
+    if "margin" in values:  # every kind with a sole
+        low, high = narrowed_sole(values)
+        if not low < high:
+            raise ValueError(f"option 'margin' ({values['margin']}) leaves no sole: delta is kept in [heel + margin, "
+                             f"toe - margin] = [{low:g}, {high:g}]")
     return {o["name"]: values[o["name"]] for o in user}
+
+
+def narrowed_sole(opts):
+    """(heel + margin, toe - margin) of walk options ``opts``: where the controller saturates delta and
+    what a record counts as saturated (the C's zk_sole, for the records Python writes: MuJoCo's)."""
+    return opts["heel"] + opts["margin"], opts["toe"] - opts["margin"]
 
 
 @lru_cache(maxsize=None)

@@ -8,6 +8,7 @@ import numpy as np
 
 from .. import load, options as checks, walk
 from ..controller import Controller, trunk_regularity
+from ..rollout_options import narrowed_sole
 from .bridge import contact_pressure, hinges, joints, read_state, set_state, settle, swing_foot_pitch
 from .chains import Chains, reroot, start_state
 from .engine import import_mujoco, unstable
@@ -69,7 +70,7 @@ def walk_biped(name, entry, warned, **options):
     ipos = mj.body_ipos[swing_foot]
     servo_inertia = mj.body_inertia[swing_foot][1] + mj.body_mass[swing_foot] * (ipos[0] ** 2 + ipos[2] ** 2)
     hinge_addresses, addresses = hinges(mj), joints(mj, name)
-    low, high = opts["heel"] + opts["margin"], opts["toe"] - opts["margin"]
+    low, high = narrowed_sole(opts)
     limits = np.array(list(plant.limits.values()))
     names = ["t", "x", "y", "vx", "vy", "foot", "delta", "zmp", "f_x", "f_y", "phase", "swing_x", "swing_y",
              "cop", "foot_pitch", "foot_slip", "contacts"]

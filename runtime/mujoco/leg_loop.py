@@ -7,6 +7,7 @@ import numpy as np
 
 from .. import load, walk
 from ..controller import Controller
+from ..rollout_options import narrowed_sole
 from .bridge import contact_pressure, read_state, set_state, settle
 from .chains import start_state
 from .engine import import_mujoco, unstable
@@ -45,7 +46,7 @@ def single_support(name, entry, warned, controller="massless", **options):
     set_state(mj, data, leg, q, dq)
     n = len(q)
     step = Controller(name, **opts)
-    heel, toe = opts["heel"] + opts["margin"], opts["toe"] - opts["margin"]  # the record's saturated, as the C's
+    heel, toe = narrowed_sole(opts)  # the record's saturated, as the C's
     data.ctrl[:] = leg.joint_forces(q, step(q, dq, 0.0)[1])
     settle(mj, data)
     sole_geom = mj.geom("sole").id
