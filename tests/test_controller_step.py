@@ -251,3 +251,23 @@ def test_a_bipeds_compiled_newton_places_each_chain_holding_the_other(name):
     assert _zmpkit.place(name, 0, q0, np.array([0.0, 5.0]), model.p)[0] == (1 if angles else 0)  # links, or a slide
     with pytest.raises(ValueError, match="place: model articulated has no chain 0"):
         _zmpkit.place("articulated", 0, np.zeros(2), np.zeros(2), runtime.load("articulated").p)
+
+
+@pytest.mark.parametrize("call, error, match", [
+    (lambda z, c: z.events("point_mass", c.opt, c.p, np.zeros(3)), ValueError, r"events: argument 'row' must have shape"),
+    (lambda z, c: z.events("point_mass", c.opt[:-1], c.p, np.zeros(3)), ValueError, r"events: argument 'opt' must have"),
+    (lambda z, c: z.initial_state("point_mass", c.p, c.opt[:-1]), ValueError, r"initial_state: argument 'opt' must have"),
+    (lambda z, c: z.resolve("point_mass", c.opt, c.opt[:-1]), ValueError, r"resolve: argument 'given' must have shape"),
+    (lambda z, c: z.defaults("point_mass", 1), TypeError, r"defaults of point_mass takes 0 arguments after the name"),
+    (lambda z, c: z.controller_begin("point_mass", c.memory, 1.0), TypeError,
+     r"controller_begin of point_mass takes 1 arguments after the name, got 2"),
+    (lambda z, c: z.controller_start(3, c.opt, c.memory), TypeError, r"name must be a model's name"),
+])
+def test_the_bindings_of_every_kind_refuse_bad_input_in_one_line(call, error, match):
+    """The generic binding's entries (events, initial_state, resolve, defaults, begin, start) name what
+    is wrong in one line, for a kind with no memory and no begin arguments too."""
+    from zmpkit.runtime import _zmpkit
+    c = Controller("point_mass")
+    c.p = runtime.load("point_mass").p
+    with pytest.raises(error, match=match):
+        call(_zmpkit, c)
