@@ -1,11 +1,14 @@
 """The rollouts' options as the manifest declares them: a model's rollout table, its options
-resolved (the manifest's default, or the model's gait) and checked through runtime.options, their
-units, the record's column names, the event names, and the sample cap every run keeps."""
+resolved (the compiled NAME_defaults and NAME_resolve, the one default resolver, read through the
+binding) and checked through runtime.options, their units, the record's column names, the event
+names, and the sample cap every run keeps."""
 from __future__ import annotations
 
 from functools import lru_cache
 
-from . import _models, manifest, options as checks
+import numpy as np
+
+from . import _models, _zmpkit, manifest, options as checks
 
 
 def model_rollout(name):
@@ -56,19 +59,21 @@ def record_names(name):
 
 
 def walk_options(name, **options):
-    """Every option of ``name``'s rollout as used: the manifest's defaults (the model's gait, or
-    the rollout's own) updated by ``options``, each checked against its range."""
+    """Every option of ``name``'s rollout as used: the defaults of the compiled NAME_defaults (the
+    model's gait, or the rollout's own; :func:`defaults`) updated by ``options``, each checked against
+    its range; an option that defaults to another's value times a factor (step_trigger: half the step
+    length) is resolved by the compiled NAME_resolve from the values given."""
     entry, table = model_rollout(name)
-    gait = entry["gait"]
     n = len(entry["coordinates"])
     user = [o for o in table["options"] if not o["computed"]]
     known = {o["name"] for o in user}
     unknown = sorted(set(options) - known)
     if unknown:
         raise ValueError(f"unknown option(s) {unknown} for {name}; options: {', '.join(sorted(known))}")
-    # every option the gait would default and does not (none declared): all named at once, not one a run
-    missing = [o["name"] for o in user if options.get(o["name"]) is None and o["default"] is None
-               and o["name"] not in gait]
+    compiled = defaults(name)
+    # every option with no default anywhere (a model with no Gait): all named at once, not one a run
+    missing = [o["name"] for o in user if options.get(o["name"]) is None and not isinstance(o["default"], list)
+               and compiled.get(o["name"], o["default"]) is None]
     if missing:
         raise ValueError(f"{name}: option{'s' if len(missing) > 1 else ''} {', '.join(map(repr, missing))} "
                          f"{'have' if len(missing) > 1 else 'has'} no default: give {'them' if len(missing) > 1 else 'it'}")
@@ -79,18 +84,80 @@ def walk_options(name, **options):
         key = opt["name"]
         if key in options and options[key] is not None:
             value = options[key]
-        elif opt["default"] is not None:
-            value = checks.bound(opt["default"], values)
+        elif isinstance(opt["default"], list):
+            value = _resolved(name, key, values)
         else:
-            value = gait[key]
+            value = compiled.get(key, opt["default"])  # an option that does not travel to C: its own default
+        if value is None:
+            raise ValueError(f"{name}: option {key!r} has no default: give it")
         values[key] = checks.check(opt, value, values, n)
     for a, b in table["behind"]:
         if values[a] >= values[b]:
             raise ValueError(f"option {a!r} ({values[a]}) must be less than option {b!r} ({values[b]})")
-    if "margin" in values and values["heel"] + 2 * values["margin"] >= values["toe"]:
-        raise ValueError(f"option 'margin' ({values['margin']}) leaves no sole: delta is kept in [heel + margin, "
-                         f"toe - margin] = [{values['heel'] + values['margin']:g}, {values['toe'] - values['margin']:g}]")
+    if "margin" in values:  # every kind with a sole
+        low, high = narrowed_sole(values)
+        if not low < high:
+            raise ValueError(f"option 'margin' ({values['margin']}) leaves no sole: delta is kept in [heel + margin, "
+                             f"toe - margin] = [{low:g}, {high:g}]")
     return {o["name"]: values[o["name"]] for o in user}
+
+
+def narrowed_sole(opts):
+    """(heel + margin, toe - margin) of walk options ``opts``: where the controller saturates delta and
+    what a record counts as saturated (the C's zk_sole, for the records Python writes: MuJoCo's)."""
+    return opts["heel"] + opts["margin"], opts["toe"] - opts["margin"]
+
+
+@lru_cache(maxsize=None)
+def compiled_defaults(name):
+    """(p, opt) of the compiled NAME_defaults, the model's default parameters and packed options (read
+    once; read-only)."""
+    _, p, opt = _zmpkit.defaults(name)
+    p.flags.writeable = opt.flags.writeable = False
+    return p, opt
+
+
+def defaults(name):
+    """{option: default} of ``name``'s packed options, as the compiled NAME_defaults resolves them (the
+    one default resolver: the option's own default, another option's value times a factor, or the
+    model's gait), in the runtime's types (a choice by name, a count an int, a vector a list); None
+    where the model's gait gives none (it must be given). The computed options aside."""
+    entry, table = model_rollout(name)
+    opt = compiled_defaults(name)[1]
+    by_name = {o["name"]: o for o in table["options"]}
+    out = {}
+    for slot in entry["rollout"]["options"]:
+        o, v = by_name[slot["name"]], opt[slot["offset"]:slot["offset"] + slot["size"]]
+        if o["computed"]:
+            continue
+        if np.isnan(v).any():
+            out[slot["name"]] = None
+        elif o["choices"]:
+            out[slot["name"]] = o["choices"][int(v[0])]
+        elif o["kind"] == "count":
+            out[slot["name"]] = int(v[0])
+        else:
+            out[slot["name"]] = v.tolist() if o["kind"] == "vector" else float(v[0])
+    return out
+
+
+def _resolved(name, key, values):
+    """Option ``key``'s default, another option's value times a factor: NAME_resolve, in C, over the
+    compiled defaults with ``values`` (checked so far) in place."""
+    entry, table = model_rollout(name)
+    opt = compiled_defaults(name)[1].copy()
+    given = np.ones(len(opt))
+    by_name = {o["name"]: o for o in table["options"]}
+    for slot in entry["rollout"]["options"]:
+        at = slice(slot["offset"], slot["offset"] + slot["size"])
+        if slot["name"] == key:
+            given[at] = 0
+        elif slot["name"] in values:
+            choices = by_name[slot["name"]]["choices"]
+            opt[at] = choices.index(values[slot["name"]]) if choices else values[slot["name"]]
+    slot = next(s for s in entry["rollout"]["options"] if s["name"] == key)
+    out = _zmpkit.resolve(name, opt, given)[slot["offset"]:slot["offset"] + slot["size"]]
+    return float(out[0]) if slot["size"] == 1 else out.tolist()
 
 
 def samples(seconds, dt, what):

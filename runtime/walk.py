@@ -31,47 +31,41 @@ import numpy as np
 
 from . import DEFAULT_MODEL, _zmpkit, load
 from .ramp import ramp_point_mass
-from .rollout_options import (event_names, model_rollout, option_table, record_names, samples, tables, unit,
-                              walk_options)
+from .rollout_options import (defaults, event_names, model_rollout, option_table, record_names, samples, tables,
+                              unit, walk_options)
 from .summaries import SUMMARIES, outcome, summarize_biped, summarize_point_mass, summarize_walk
 
 
-def solve_trunk(model, q_guess, target, tol, iterations):
-    """The coordinates that put the trunk at ``target``, by Newton's method on the compiled
-    kinematics from ``q_guess``, or None if it fails or meets a singular Jacobian."""
-    q = np.array(q_guess, dtype=float)
-    for _ in range(iterations):
-        err = model.trunk(q) - target
-        if not np.all(np.isfinite(err)):
-            return None
-        if np.sum(np.abs(err)) < tol:
-            return q
-        J = model.trunk_jacobian(q).reshape(2, -1)
-        if abs(np.linalg.det(J)) < 1e-12 * max(1.0, np.abs(J).max() ** 2):
-            return None
-        q = q - np.linalg.solve(J, err)
-    return None
-
-
-def initial_state(model, opts, constants):
-    """A leg's stance (q, dq) with the trunk at (x0, y0) moving at (vx0, vy0), solved from
-    ``q_guess`` by Newton's method to a tenth of the rollout's own tolerance."""
-    target = np.array([opts["x0"], opts["y0"]])
-    q = solve_trunk(model, opts["q_guess"], target, constants["newton_tolerance"] / 10,
-                    constants["newton_iterations"])
-    if q is None:
+def initial_state(model, opts, constants=None):
+    """``model``'s start (q, dq) at the walk options ``opts`` (:func:`walk_options`): the compiled
+    NAME_initial_state, the rollout's own solver (a leg's stance from ``q_guess`` by Newton's method
+    to a tenth of the rollout's tolerance; a biped's single support with the swing foot at rest a
+    step behind, as at every landing). A start out of reach is a ValueError naming the options; a
+    leg's stance is also checked within its coordinates' limits and able to hold y_ref. (``constants``,
+    the manifest's Newton constants, are the compiled solver's own: unused.)"""
+    del constants
+    entry, table = model_rollout(model.name)
+    kind, n = entry["rollout"]["kind"], len(entry["coordinates"])
+    opt = pack(table, entry["rollout"], {**opts, **computed_options(kind, model, opts, table["constants"])})
+    code, s = _zmpkit.initial_state(model.name, model.p, opt)
+    if code and kind == "biped":
+        raise ValueError(f"options 'x0', 'y0', 'q_guess': {event_names()[code]}: no posture from q_guess "
+                         f"{tuple(opts['q_guess'])} puts the trunk at ({opts['x0']}, {opts['y0']}) with the "
+                         f"swing foot a step behind")
+    if code:
         raise ValueError(f"options 'x0', 'y0': no stance from 'q_guess' {tuple(opts['q_guess'])} puts the trunk at "
                          f"({opts['x0']}, {opts['y0']}): out of the reach of the leg with {model.parameter_text}, "
                          "or q_guess is singular")
-    check_within_limits(model, q, "options 'x0', 'y0'", (opts["x0"], opts["y0"]))
-    held = solve_trunk(model, q, np.array([0.0, opts["y_ref"]]), constants["newton_tolerance"] / 10,
-                       constants["newton_iterations"])
-    if held is None:
-        raise ValueError(f"option 'y_ref' = {opts['y_ref']:g} m: the leg cannot hold the trunk that high above the "
-                         f"ankle with {model.parameter_text} (out of its reach)")
-    check_within_limits(model, held, "option 'y_ref'", (0.0, opts["y_ref"]))
-    J = model.trunk_jacobian(q).reshape(2, -1)
-    dq = np.linalg.solve(J, [opts["vx0"], opts["vy0"]])
+    q, dq = s[:n], s[n:]
+    if kind == "leg":
+        check_within_limits(model, q, "options 'x0', 'y0'", (opts["x0"], opts["y0"]))
+        held_opts = {**opts, "x0": 0.0, "y0": opts["y_ref"], "vx0": 0.0, "vy0": 0.0, "q_guess": list(q)}
+        code, held = _zmpkit.initial_state(model.name, model.p, pack(table, entry["rollout"], {
+            **held_opts, **computed_options(kind, model, held_opts, table["constants"])}))
+        if code:
+            raise ValueError(f"option 'y_ref' = {opts['y_ref']:g} m: the leg cannot hold the trunk that high above "
+                             f"the ankle with {model.parameter_text} (out of its reach)")
+        check_within_limits(model, held[:n], "option 'y_ref'", (0.0, opts["y_ref"]))
     return q, dq
 
 
@@ -84,14 +78,11 @@ def check_within_limits(model, q, what, trunk):
 
 
 def computed_options(kind, model, opts, constants):
-    """The computed options of a rollout kind: a leg's initial state; a biped's controller
-    parameters (its initial state is solved in C, as at every landing)."""
-    if kind == "leg":
-        q0, dq0 = initial_state(model, opts, constants)
-        return {"q0": q0, "dq0": dq0}
-    if kind == "biped":
-        return {"p_ctl": load(model.name, **{**opts["params"], **opts["controller_params"]}).p}
-    return {"state0": [opts["x0"], opts["y0"], opts["vx0"], opts["vy0"]]}
+    """The computed options: the controller's parameters, the plant's (``model``'s) with a biped's
+    controller_params on top. (The initial state is solved in C, by NAME_initial_state.)"""
+    del kind, constants  # every kind alike
+    own = opts.get("controller_params")
+    return {"p_ctl": load(model.name, **{**opts["params"], **own}).p if own else model.p}
 
 
 def horizon(table, opts):
@@ -176,6 +167,7 @@ def simulate(name=DEFAULT_MODEL, **options):
     entry, table = model_rollout(name)
     opts = walk_options(name, **options)
     model = load(name, **opts["params"])
+    initial_state(model, opts)  # the start first (the rollout's own solver): one out of reach named in one line
     values = {**opts, **computed_options(entry["rollout"]["kind"], model, opts, table["constants"])}
     layout = entry["rollout"]
     rec = np.empty((horizon(table, opts), layout["width"]))
@@ -187,17 +179,15 @@ def simulate(name=DEFAULT_MODEL, **options):
     wall = time.perf_counter() - start
     rec = rec[:rows]
     events = tables()["events"]
-    if rows == 0:  # the rollout could not begin: the compiled initial stance (a biped's) is out of reach
-        raise ValueError(f"options 'x0', 'y0', 'q_guess': {events[code]}: no posture from q_guess "
-                         f"{tuple(opts['q_guess'])} puts the trunk at ({opts['x0']}, {opts['y0']}) with the "
-                         f"swing foot a step behind")
+    if rows == 0:  # the rollout could not begin (its start, which initial_state has checked)
+        raise ValueError(f"rollout of {name} could not begin: {events[code]}")
     event = None if code == 0 else (events[code], float(rec[-1, 0]))
     result = Rollout(name, _columns(table, layout, rec), event, opts)
     result.summary = SUMMARIES[layout["kind"]](result, wall)
     return result
 
 
-__all__ = ["simulate", "Rollout", "horizon", "pack", "samples", "initial_state", "solve_trunk",
+__all__ = ["simulate", "Rollout", "horizon", "pack", "samples", "initial_state", "defaults",
            "computed_options", "check_within_limits", "model_rollout", "tables", "event_names", "option_table",
            "unit", "record_names", "walk_options", "outcome", "SUMMARIES", "summarize_walk", "summarize_biped",
            "summarize_point_mass", "ramp_point_mass"]
