@@ -74,6 +74,13 @@ static void zk_state(int n, zk_real* s, zk_real* carry, const zk_real* q, const 
   }
 }
 
+/* The sole narrowed by the margin, [heel + margin, toe - margin]: where the controller saturates delta
+ * (the paper's remedy: at the edge the foot rocks), and what the record counts as saturated */
+static void zk_sole(zk_real heel, zk_real toe, zk_real margin, zk_real* sole) {
+  sole[0] = heel + margin;
+  sole[1] = toe - margin;
+}
+
 /* |det J| / (|J1| |J2|) of a 2 x n Jacobian (row-major; n = 2 for a square chain): 0 when the chain
  * is singular, 1 when its columns are orthogonal */
 static zk_real zk_regularity(int n, const zk_real* J) {
@@ -152,55 +159,114 @@ static int articulated_ik(zk_real* q, const zk_real* target, const zk_real* p, z
   return zk_newton(q, 0, target, tol, ZK_LEG_NEWTON_ITERATIONS, articulated_ik_chain, p);
 }
 
+/* ---- articulated: the controller step (NAME_rollout.h documents it) ---------------------------------- */
+void articulated_controller_begin(zk_real* mem, zk_real foot) {
+  mem[ZK_ARTICULATED_MEM_FOOT] = foot;
+}
+
+void articulated_controller_start(const zk_real* opt, zk_real* mem) {
+  zk_real s[4], pos[2], J[4];
+  const zk_real* pc = opt + ZK_ARTICULATED_OPT_P_CTL;
+  /* the reference starts where the trunk does at the start (NaN if there is none: the step is not finite) */
+  if (articulated_initial_state(pc, opt, s)) zk_nan(s, 2);
+  articulated_pos(s, pc, pos, J);
+  mem[ZK_ARTICULATED_MEM_X_REF0] = pos[0];
+  articulated_controller_begin(mem, 0);
+}
+
+/* The law of eqs 29-30 as derived (NAME_control, delta saturated to the sole narrowed by the margin), or
+ * as printed (option law 1: k_px negated, no v_ref), at the reference x_ref0 + v_ref t - foot */
+int articulated_controller_step(const zk_real* opt, zk_real* mem,
+                                const zk_real* q, const zk_real* dq, const zk_real* t, zk_real* tau, zk_real* delta, zk_real* u) {
+  const int printed = opt[ZK_ARTICULATED_OPT_LAW] == 1;
+  zk_real ref[3], gains[4], sole[2];
+  int i;
+  gains[0] = printed ? -opt[ZK_ARTICULATED_OPT_K_PX] : opt[ZK_ARTICULATED_OPT_K_PX];
+  gains[1] = opt[ZK_ARTICULATED_OPT_K_VX]; gains[2] = opt[ZK_ARTICULATED_OPT_K_PY]; gains[3] = opt[ZK_ARTICULATED_OPT_K_VY];
+  zk_sole(opt[ZK_ARTICULATED_OPT_HEEL], opt[ZK_ARTICULATED_OPT_TOE], opt[ZK_ARTICULATED_OPT_MARGIN], sole);
+  ref[0] = mem[ZK_ARTICULATED_MEM_X_REF0] + opt[ZK_ARTICULATED_OPT_V_REF] * t[0] - mem[ZK_ARTICULATED_MEM_FOOT]; ref[1] = printed ? 0 : opt[ZK_ARTICULATED_OPT_V_REF]; ref[2] = opt[ZK_ARTICULATED_OPT_Y_REF];
+  if (articulated_control_eval(q, dq, ref, gains, sole, opt + ZK_ARTICULATED_OPT_P_CTL, tau, delta, u) == ZK_ERR_INPUT) { zk_nan(tau, 2); zk_nan(delta, 1); zk_nan(u, 1); }
+  if (!isfinite(delta[0]) || !isfinite(u[0])) return ZK_EVENT_NOT_FINITE;
+  for (i = 0; i < 2; ++i) if (!isfinite(tau[i])) return ZK_EVENT_NOT_FINITE;
+  return ZK_EVENT_NONE;
+}
+
+int articulated_events(const zk_real* opt, const zk_real* p, const zk_real* row) {
+  static const zk_real lo[2] = {ZK_C(-HUGE_VAL), ZK_C(-HUGE_VAL)};
+  static const zk_real hi[2] = {ZK_C(HUGE_VAL), ZK_C(HUGE_VAL)};
+  zk_real pos[2], J[4];
+  int i;
+  for (i = 0; i < ZK_ARTICULATED_REC_WIDTH; ++i) if (!isfinite(row[i])) return ZK_EVENT_NOT_FINITE;
+  /* the vertical reaction is -y u / c with c > 0 (derived): u >= 0 means beta <= 0, the foot lifts */
+  if (row[ZK_ARTICULATED_REC_U] >= 0) return ZK_EVENT_FOOT_LIFT;
+  articulated_pos(row + ZK_ARTICULATED_REC_Q, p, pos, J);
+  if (zk_regularity(2, J) < opt[ZK_ARTICULATED_OPT_SINGULAR_MIN]) return ZK_EVENT_SINGULAR;
+  for (i = 0; i < 2; ++i) if (row[ZK_ARTICULATED_REC_Q + i] < lo[i] || row[ZK_ARTICULATED_REC_Q + i] > hi[i]) return ZK_EVENT_OUT_OF_RANGE;
+  if (row[ZK_ARTICULATED_REC_Y] < opt[ZK_ARTICULATED_OPT_Y_MIN]) return ZK_EVENT_FELL;
+  return ZK_EVENT_NONE;
+}
+
+zk_real articulated_trunk_regularity(const zk_real* q, const zk_real* p) {
+  zk_real pos[2], J[4];
+  articulated_pos(q, p, pos, J);
+  return zk_regularity(2, J);
+}
+
+/* The start, s = (q, dq): the stance with the trunk at (x0, y0) moving at (vx0, vy0), solved from
+ * q_guess to a tenth of the rollout's own tolerance; the velocities by the trunk's Jacobian */
+int articulated_initial_state(const zk_real* p, const zk_real* opt, zk_real* s) {
+  zk_real pos[2], J[4], target[2], det;
+  int i;
+  for (i = 0; i < 2; ++i) s[i] = opt[ZK_ARTICULATED_OPT_Q_GUESS + i];
+  target[0] = opt[ZK_ARTICULATED_OPT_X0]; target[1] = opt[ZK_ARTICULATED_OPT_Y0];
+  if (articulated_ik(s, target, p, ZK_TOLERANCE(ZK_LEG_NEWTON_TOLERANCE / 10))) return ZK_EVENT_UNREACHABLE;
+  articulated_pos(s, p, pos, J);
+  s[2] = opt[ZK_ARTICULATED_OPT_VX0]; s[2 + 1] = opt[ZK_ARTICULATED_OPT_VY0];
+  if (zk_solve2(J, s + 2, &det)) return ZK_EVENT_SINGULAR;
+  return 0;
+}
+
+void articulated_resolve(zk_real* opt, const zk_real* given) {
+  if (!given || given[ZK_ARTICULATED_OPT_STEP_TRIGGER] == 0)
+    opt[ZK_ARTICULATED_OPT_STEP_TRIGGER] = opt[ZK_ARTICULATED_OPT_STEP_LENGTH] * ZK_C(0.5);
+  if (!given || given[ZK_ARTICULATED_OPT_Y0] == 0)
+    opt[ZK_ARTICULATED_OPT_Y0] = opt[ZK_ARTICULATED_OPT_Y_REF] * ZK_C(1.0);
+}
+
 int articulated_defaults(zk_real* p, zk_real* opt) {
   static const zk_real p0[3] = {ZK_C(1.54), ZK_C(0.138), ZK_C(9.81)};
-  static const zk_real opt0[19] = {ZK_C(0.001), ZK_C(20.0), ZK_C(0.15), ZK_C(0.24), ZK_C(0.1), ZK_C(-0.03), ZK_C(0.05), ZK_C(0.22), ZK_C(0.15), ZK_C(85.0), ZK_C(6.0), ZK_C(0.0), ZK_C(0.15), ZK_C(0.1), ZK_C(0.05), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0)};
+  static const zk_real opt0[25] = {ZK_C(0.001), ZK_C(20.0), ZK_C(0.15), ZK_C(0.24), ZK_C(0.1), ZK_C(-0.03), ZK_C(0.05), ZK_C(0.22), ZK_C(0.15), ZK_C(85.0), ZK_C(6.0), ZK_C(0.0), ZK_C(0.15), ZK_C(0.1), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.5), ZK_C(-0.5)};
+  zk_real s[ZK_ARTICULATED_N_STATE];
   int i;
   for (i = 0; i < 3; ++i) p[i] = p0[i];
-  for (i = 0; i < 19; ++i) opt[i] = opt0[i];
-  {
-    /* the stance of the default start, as the runtime solves it: from q_guess, to a tenth of the
-     * rollout's own tolerance; the velocities by the trunk's Jacobian */
-    static const zk_real trunk[2] = {ZK_C(0.0), ZK_C(0.24)};
-    zk_real pos[2], J[4], det, v[2] = {ZK_C(0.0), ZK_C(0.0)};
-    zk_real* q = opt + ZK_ARTICULATED_OPT_Q0;
-    q[0] = ZK_C(0.5);
-    q[1] = ZK_C(-0.5);
-    if (articulated_ik(q, trunk, p, ZK_TOLERANCE(ZK_LEG_NEWTON_TOLERANCE / 10))) return ZK_EVENT_UNREACHABLE;
-    articulated_pos(q, p, pos, J);
-    if (zk_solve2(J, v, &det)) return ZK_EVENT_SINGULAR;
-    for (i = 0; i < 2; ++i) opt[ZK_ARTICULATED_OPT_DQ0 + i] = v[i];
-  }
-  return 0;
+  for (i = 0; i < 25; ++i) opt[i] = opt0[i];
+  articulated_resolve(opt, NULL);
+  for (i = 0; i < 3; ++i) opt[ZK_ARTICULATED_OPT_P_CTL + i] = p[i];  /* the controller's parameters: the plant's */
+  return articulated_initial_state(p, opt, s);  /* 0, or the event that prevents the default start */
 }
 
 int articulated_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, zk_index n_max,
                         zk_index* n_out, const volatile sig_atomic_t* stop) {
-  static const zk_real lo[2] = {ZK_C(-HUGE_VAL), ZK_C(-HUGE_VAL)};
-  static const zk_real hi[2] = {ZK_C(HUGE_VAL), ZK_C(HUGE_VAL)};
   const zk_real dt = opt[ZK_ARTICULATED_OPT_DT], step = opt[ZK_ARTICULATED_OPT_STEP_LENGTH];
-  const zk_real* q0 = opt + ZK_ARTICULATED_OPT_Q0;
-  const int printed = opt[ZK_ARTICULATED_OPT_LAW] == 1;  /* eq 29 as printed: the derived law with k_px negated, v_ref 0 */
-  zk_real s[4], carry[4], pos[2], J[4], vel[2], ref[3], gains[4], sole[2], tau[2], delta, u, foot = 0;
-  zk_real x_ref0, t;
+  zk_real q0[4], s[4], carry[4], pos[2], J[4], vel[2], sole[2], tau[2], delta, u, foot = 0;
+  zk_real mem[ZK_ARTICULATED_N_MEM], t;
   zk_index k, steps = 0;
-  int i, stepped = 0;
+  int i, event, stepped = 0;
   articulated_plant plant;
   *n_out = 0;  /* no row yet: defined for every n_max, none written when n_max <= 0 */
   plant.tau = tau; plant.p = p;
-  gains[0] = printed ? -opt[ZK_ARTICULATED_OPT_K_PX] : opt[ZK_ARTICULATED_OPT_K_PX];
-  gains[1] = opt[ZK_ARTICULATED_OPT_K_VX]; gains[2] = opt[ZK_ARTICULATED_OPT_K_PY]; gains[3] = opt[ZK_ARTICULATED_OPT_K_VY];
-  sole[0] = opt[ZK_ARTICULATED_OPT_HEEL]; sole[1] = opt[ZK_ARTICULATED_OPT_TOE];
-  zk_state(2, s, carry, q0, opt + ZK_ARTICULATED_OPT_DQ0);
-  articulated_pos(s, p, pos, J);
-  x_ref0 = pos[0];
+  zk_sole(opt[ZK_ARTICULATED_OPT_HEEL], opt[ZK_ARTICULATED_OPT_TOE], opt[ZK_ARTICULATED_OPT_MARGIN], sole);  /* where delta saturates */
+  /* the start (q0: also the guess of every landing's stance) */
+  if ((event = articulated_initial_state(p, opt, q0)) != 0) return event;
+  zk_state(2, s, carry, q0, q0 + 2);
+  articulated_controller_start(opt, mem);
   for (k = 0; k < n_max; ++k) {
     zk_real* row = rec + k * ZK_ARTICULATED_REC_WIDTH;
     t = (zk_real)k * dt;
     articulated_pos(s, p, pos, J);
     articulated_vel(J, s + 2, vel);
-    ref[0] = x_ref0 + opt[ZK_ARTICULATED_OPT_V_REF] * t - foot; ref[1] = printed ? 0 : opt[ZK_ARTICULATED_OPT_V_REF]; ref[2] = opt[ZK_ARTICULATED_OPT_Y_REF];
-    if (articulated_control_eval(s, s + 2, ref, gains, sole, p, tau, &delta, &u) == ZK_ERR_INPUT) { zk_nan(tau, 2); zk_nan(&delta, 1); zk_nan(&u, 1); }
+    /* the controller; an output not finite ends the sample below */
+    articulated_controller_step(opt, mem, s, s + 2, &t, tau, &delta, &u);
     row[ZK_ARTICULATED_REC_T] = t; row[ZK_ARTICULATED_REC_X] = foot + pos[0]; row[ZK_ARTICULATED_REC_Y] = pos[1];
     row[ZK_ARTICULATED_REC_VX] = vel[0]; row[ZK_ARTICULATED_REC_VY] = vel[1]; row[ZK_ARTICULATED_REC_FOOT] = foot;
     row[ZK_ARTICULATED_REC_DELTA] = delta; row[ZK_ARTICULATED_REC_U] = u;
@@ -210,12 +276,7 @@ int articulated_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, zk_i
     }
     *n_out = k + 1;
     if (stop && *stop) return ZK_EVENT_INTERRUPTED;
-    for (i = 0; i < ZK_ARTICULATED_REC_WIDTH; ++i) if (!isfinite(row[i])) return ZK_EVENT_NOT_FINITE;
-    /* the vertical reaction is -y u / c with c > 0 (derived): u >= 0 means beta <= 0, the foot lifts */
-    if (u >= 0) return ZK_EVENT_FOOT_LIFT;
-    if (zk_regularity(2, J) < opt[ZK_ARTICULATED_OPT_SINGULAR_MIN]) return ZK_EVENT_SINGULAR;
-    for (i = 0; i < 2; ++i) if (s[i] < lo[i] || s[i] > hi[i]) return ZK_EVENT_OUT_OF_RANGE;
-    if (pos[1] < opt[ZK_ARTICULATED_OPT_Y_MIN]) return ZK_EVENT_FELL;
+    if ((event = articulated_events(opt, p, row)) != ZK_EVENT_NONE) return event;
     /* through int (steps <= 10,000): float to a 64-bit integer is libgcc soft double on a Cortex-M4F */
     if (steps >= (zk_index)(int)opt[ZK_ARTICULATED_OPT_STEPS]) return ZK_EVENT_NONE;
     zk_rk4(s, carry, dt, articulated_deriv, &plant);  /* the control held over the step */
@@ -232,6 +293,7 @@ int articulated_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, zk_i
       if (zk_solve2(J, vel, &det)) { *n_out = k + 1; return ZK_EVENT_SINGULAR; }
       for (i = 0; i < 2; ++i) s[2 + i] = vel[i];
       foot += step;
+      articulated_controller_begin(mem, foot);
       steps += 1;
       stepped = 1;
     }

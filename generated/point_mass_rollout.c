@@ -54,59 +54,94 @@ static void zk_rk4(zk_real* s, zk_real* carry, zk_real dt, zk_rhs f, const void*
   }
 }
 
-/* ---- point_mass: Sections 2-3 ------------------------------------------------------------ */
-/* What the laws and dynamics hold over an RK4 step: the options and the parameters */
-typedef struct { const zk_real *opt, *p; } point_mass_plant;
-
-/* delta by eq 14 (law 0, velocity) or eq 18 (law 1, regulation); f_y by eq 9 */
-static void point_mass_laws(const zk_real* s, const zk_real* opt, const zk_real* p, zk_real* delta, zk_real* fy) {
-  if (opt[ZK_POINT_MASS_OPT_LAW] == 0) {
-    if (point_mass_velocity_law_eval(s, &opt[ZK_POINT_MASS_OPT_V_REF], p, delta) == ZK_ERR_INPUT) { zk_nan(delta, 1); }
-  } else {
-    if (point_mass_regulation_law_eval(s, &opt[ZK_POINT_MASS_OPT_X_REF], p, delta) == ZK_ERR_INPUT) { zk_nan(delta, 1); }
-  }
-  if (point_mass_vertical_law_eval(s, &opt[ZK_POINT_MASS_OPT_H_REF], p, fy) == ZK_ERR_INPUT) { zk_nan(fy, 1); }
+/* ---- point_mass: the controller step (NAME_rollout.h documents it): it carries no memory ------------ */
+void point_mass_controller_begin(zk_real* mem) {
+  (void)mem;
 }
 
+void point_mass_controller_start(const zk_real* opt, zk_real* mem) {
+  (void)opt;
+  point_mass_controller_begin(mem);
+}
+
+/* delta by eq 14 (law 0, velocity) or eq 18 (law 1, regulation); f_y by eq 9; the controller's
+ * parameters opt's p_ctl */
+int point_mass_controller_step(const zk_real* opt, zk_real* mem,
+                               const zk_real* state, zk_real* delta, zk_real* f_y) {
+  const zk_real* pc = opt + ZK_POINT_MASS_OPT_P_CTL;
+  (void)mem;
+  if (opt[ZK_POINT_MASS_OPT_LAW] == 0) {
+    if (point_mass_velocity_law_eval(state, &opt[ZK_POINT_MASS_OPT_V_REF], pc, delta) == ZK_ERR_INPUT) { zk_nan(delta, 1); }
+  } else {
+    if (point_mass_regulation_law_eval(state, &opt[ZK_POINT_MASS_OPT_X_REF], pc, delta) == ZK_ERR_INPUT) { zk_nan(delta, 1); }
+  }
+  if (point_mass_vertical_law_eval(state, &opt[ZK_POINT_MASS_OPT_H_REF], pc, f_y) == ZK_ERR_INPUT) { zk_nan(f_y, 1); }
+  return isfinite(delta[0]) && isfinite(f_y[0]) ? ZK_EVENT_NONE : ZK_EVENT_NOT_FINITE;
+}
+
+int point_mass_events(const zk_real* opt, const zk_real* p, const zk_real* row) {
+  int i;
+  (void)opt; (void)p;
+  for (i = 0; i < ZK_POINT_MASS_REC_WIDTH; ++i) if (!isfinite(row[i])) return ZK_EVENT_NOT_FINITE;
+  if (row[ZK_POINT_MASS_REC_F_Y] <= 0) return ZK_EVENT_FOOT_LIFT;
+  return ZK_EVENT_NONE;
+}
+
+/* What the dynamics hold over an RK4 step: the options (the controller's) and the plant's parameters */
+typedef struct { const zk_real *opt, *p; } point_mass_plant;
+
+/* the controller evaluated at every RK4 stage: the point mass's laws are of the state, not held */
 static void point_mass_deriv(const zk_real* s, const void* ctx, zk_real* ds) {
   const point_mass_plant* c = (const point_mass_plant*)ctx;
   zk_real delta, fy;
-  point_mass_laws(s, c->opt, c->p, &delta, &fy);
+  point_mass_controller_step(c->opt, NULL, s, &delta, &fy);
   if (point_mass_dynamics_eval(s, &delta, &fy, c->p, ds + 2) == ZK_ERR_INPUT) { zk_nan(ds + 2, 2); }
   ds[0] = s[2]; ds[1] = s[3];
 }
 
+/* The start, s = (x, y, xd, yd) = (x0, y0, vx0, vy0) */
+int point_mass_initial_state(const zk_real* p, const zk_real* opt, zk_real* s) {
+  (void)p;
+  s[0] = opt[ZK_POINT_MASS_OPT_X0]; s[1] = opt[ZK_POINT_MASS_OPT_Y0]; s[2] = opt[ZK_POINT_MASS_OPT_VX0]; s[3] = opt[ZK_POINT_MASS_OPT_VY0];
+  return 0;
+}
+
+void point_mass_resolve(zk_real* opt, const zk_real* given) {
+  (void)opt; (void)given;
+}
+
 int point_mass_defaults(zk_real* p, zk_real* opt) {
   static const zk_real p0[2] = {ZK_C(1.0), ZK_C(9.81)};
-  static const zk_real opt0[9] = {ZK_C(0.001), ZK_C(0.0), ZK_C(0.3), ZK_C(1.0), ZK_C(0.8), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0)};
+  static const zk_real opt0[12] = {ZK_C(0.001), ZK_C(0.0), ZK_C(0.3), ZK_C(1.0), ZK_C(0.8), ZK_C(0.0), ZK_C(0.0), ZK_C(20.0), ZK_C(0.0), ZK_C(0.8), ZK_C(0.0), ZK_C(0.0)};
+  zk_real s[ZK_POINT_MASS_N_STATE];
   int i;
   for (i = 0; i < 2; ++i) p[i] = p0[i];
-  for (i = 0; i < 9; ++i) opt[i] = opt0[i];
-  /* the initial state (x, y, xd, yd) of the default start */
-  opt[ZK_POINT_MASS_OPT_STATE0] = ZK_C(0.0); opt[ZK_POINT_MASS_OPT_STATE0 + 1] = ZK_C(0.8);
-  opt[ZK_POINT_MASS_OPT_STATE0 + 2] = ZK_C(0.0); opt[ZK_POINT_MASS_OPT_STATE0 + 3] = ZK_C(0.0);
-  return 0;
+  for (i = 0; i < 12; ++i) opt[i] = opt0[i];
+  point_mass_resolve(opt, NULL);
+  for (i = 0; i < 2; ++i) opt[ZK_POINT_MASS_OPT_P_CTL + i] = p[i];  /* the controller's parameters: the plant's */
+  return point_mass_initial_state(p, opt, s);  /* 0, or the event that prevents the default start */
 }
 
 int point_mass_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, zk_index n_max,
                        zk_index* n_out, const volatile sig_atomic_t* stop) {
   const zk_real dt = opt[ZK_POINT_MASS_OPT_DT];
-  zk_real s[4], carry[4], delta, fy;
+  zk_real s0[4], s[4], carry[4], delta, fy;
   zk_index k;
-  int i;
+  int event;
   point_mass_plant plant;
   *n_out = 0;  /* no row yet: defined for every n_max, none written when n_max <= 0 */
   plant.opt = opt; plant.p = p;
-  zk_state(2, s, carry, opt + ZK_POINT_MASS_OPT_STATE0, opt + ZK_POINT_MASS_OPT_STATE0 + 2);  /* (x, y), (xd, yd) */
+  point_mass_initial_state(p, opt, s0);
+  zk_state(2, s, carry, s0, s0 + 2);  /* (x, y), (xd, yd) */
+  point_mass_controller_start(opt, NULL);
   for (k = 0; k < n_max; ++k) {
     zk_real* row = rec + ZK_POINT_MASS_REC_WIDTH * k;
-    point_mass_laws(s, opt, p, &delta, &fy);
+    point_mass_controller_step(opt, NULL, s, &delta, &fy);  /* an output not finite ends the sample below */
     row[ZK_POINT_MASS_REC_T] = (zk_real)k * dt; row[ZK_POINT_MASS_REC_X] = s[0]; row[ZK_POINT_MASS_REC_Y] = s[1]; row[ZK_POINT_MASS_REC_VX] = s[2];
     row[ZK_POINT_MASS_REC_VY] = s[3]; row[ZK_POINT_MASS_REC_DELTA] = delta; row[ZK_POINT_MASS_REC_F_Y] = fy;
     *n_out = k + 1;
     if (stop && *stop) return ZK_EVENT_INTERRUPTED;
-    for (i = 0; i < ZK_POINT_MASS_REC_WIDTH; ++i) if (!isfinite(row[i])) return ZK_EVENT_NOT_FINITE;
-    if (fy <= 0) return ZK_EVENT_FOOT_LIFT;
+    if ((event = point_mass_events(opt, p, row)) != ZK_EVENT_NONE) return event;
     zk_rk4(s, carry, dt, point_mass_deriv, &plant);
   }
   return ZK_EVENT_NONE;

@@ -74,15 +74,28 @@ enum {
  *
  * point_mass_defaults(p, opt): the default parameters and options (the model's gait and the
  * rollout's own, as zmpkit simulate uses them), the computed ones included; 0, or the event that
- * prevents the default start. */
+ * prevents the default start. The runtime reads its defaults from it (through the binding).
+ *
+ * point_mass_resolve(opt, given): the options that default to another option's value times a factor
+ * (the manifest's (option, factor) defaults), set where given is NULL or given[offset] is 0; the one
+ * place that rule is applied (NAME_defaults and the runtime's walk options call it).
+ *
+ * point_mass_initial_state(p, opt, s): the rollout's state at t = 0, s[ZK_POINT_MASS_N_STATE], from opt's start
+ * options (the one solver of the start: the rollout, NAME_defaults and the runtime call it); 0, or
+ * the event that prevents it (ZK_EVENT_UNREACHABLE, ZK_EVENT_SINGULAR). */
 enum {
   ZK_POINT_MASS_OPT_DT = 0,
   ZK_POINT_MASS_OPT_LAW = 1,
   ZK_POINT_MASS_OPT_V_REF = 2,
   ZK_POINT_MASS_OPT_X_REF = 3,
   ZK_POINT_MASS_OPT_H_REF = 4,
-  ZK_POINT_MASS_OPT_STATE0 = 5,  /* 4 values */
-  ZK_POINT_MASS_N_OPT = 9
+  ZK_POINT_MASS_OPT_P_CTL = 5,  /* 2 values */
+  ZK_POINT_MASS_OPT_DURATION = 7,
+  ZK_POINT_MASS_OPT_X0 = 8,
+  ZK_POINT_MASS_OPT_Y0 = 9,
+  ZK_POINT_MASS_OPT_VX0 = 10,
+  ZK_POINT_MASS_OPT_VY0 = 11,
+  ZK_POINT_MASS_N_OPT = 12
 };
 enum {
   ZK_POINT_MASS_REC_T = 0,
@@ -95,11 +108,41 @@ enum {
   ZK_POINT_MASS_REC_WIDTH = 7
 };
 #define ZK_POINT_MASS_N_P 2
+#define ZK_POINT_MASS_N_STATE 4
 /* the record's columns in order, as a CSV header (a column of k values: name[0], ..., name[k-1]) */
 #define ZK_POINT_MASS_REC_HEADER "t,x,y,vx,vy,delta,f_y"
 
 int point_mass_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, zk_index n_max,
                        zk_index* n_out, const volatile sig_atomic_t* stop);
 int point_mass_defaults(zk_real* p, zk_real* opt);
+void point_mass_resolve(zk_real* opt, const zk_real* given);
+int point_mass_initial_state(const zk_real* p, const zk_real* opt, zk_real* s);
+
+/* point_mass's controller step, point_mass_controller_step: the only one. Its rollout calls it every sample,
+ * zmpkit's MuJoCo loop through the Python binding, an embedded loop on the robot. No allocation, no globals,
+ * reentrant. opt is the rollout's (its p_ctl the controller's parameters); mem[ZK_POINT_MASS_N_MEM] what the
+ * step carries from one sample to the next (ZK_POINT_MASS_MEM_*).
+ *
+ * point_mass_controller_begin(mem) begins a support phase (at the start and at every landing).
+ * point_mass_controller_start(opt, mem) begins the first, at the rollout's start, as the rollout does.
+ *
+ * point_mass_controller_step(opt, mem, ports...) once per control period (NAME_rollout.c says what it
+ * computes). Returns ZK_EVENT_NONE, ZK_EVENT_NOT_FINITE if an output is not finite (mem advanced), or the
+ * event that leaves its outputs unwritten and mem unchanged (ZK_EVENT_UNREACHABLE, ZK_EVENT_SINGULAR). Ports:
+ *   state[4]: the state (x, y, xd, yd)
+ *   delta[1]: the ZMP [m]
+ *   f_y[1]: vertical reaction [N]
+ *
+ * point_mass_events(opt, p, row): the event a recorded row (ZK_POINT_MASS_REC_*) ends the rollout with, or
+ * ZK_EVENT_NONE; p the plant's parameters. The one event check: the rollout's, after every sample.
+ */
+enum {
+  ZK_POINT_MASS_N_MEM = 0
+};
+void point_mass_controller_begin(zk_real* mem);
+void point_mass_controller_start(const zk_real* opt, zk_real* mem);
+int point_mass_controller_step(const zk_real* opt, zk_real* mem,
+                               const zk_real* state, zk_real* delta, zk_real* f_y);
+int point_mass_events(const zk_real* opt, const zk_real* p, const zk_real* row);
 
 #endif

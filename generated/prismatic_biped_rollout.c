@@ -81,6 +81,13 @@ static void zk_state(int n, zk_real* s, zk_real* carry, const zk_real* q, const 
   }
 }
 
+/* The sole narrowed by the margin, [heel + margin, toe - margin]: where the controller saturates delta
+ * (the paper's remedy: at the edge the foot rocks), and what the record counts as saturated */
+static void zk_sole(zk_real heel, zk_real toe, zk_real margin, zk_real* sole) {
+  sole[0] = heel + margin;
+  sole[1] = toe - margin;
+}
+
 /* |det J| / (|J1| |J2|) of a 2 x n Jacobian (row-major; n = 2 for a square chain): 0 when the chain
  * is singular, 1 when its columns are orthogonal */
 static zk_real zk_regularity(int n, const zk_real* J) {
@@ -156,6 +163,12 @@ static int prismatic_biped_solve(int chain, zk_real* q, const zk_real* target, c
                    prismatic_biped_ik_chain, &c);
 }
 
+int prismatic_biped_place(int chain, zk_real* q, const zk_real* target, const zk_real* p) {
+  zk_real sc[ZK_PRISMATIC_BIPED_N_SC], Jf[8];
+  prismatic_biped_state_trig(q, sc);
+  return prismatic_biped_solve(chain, q, target, p, sc, Jf);
+}
+
 /* The swing coordinates' velocities that give the swing foot the velocity vf, given the stance's:
  * J_swing dq_swing = vf - J_stance dq_stance (Jf the row-major 2 x n foot Jacobian at the posture) */
 static int prismatic_biped_swing_rates(const zk_real* Jf, const zk_real* dq, const zk_real* vf, zk_real* dq_swing) {
@@ -227,6 +240,10 @@ void prismatic_biped_controller_begin(zk_real* mem, zk_real foot, zk_real rear, 
   mem[ZK_PRISMATIC_BIPED_MEM_FOOT] = foot; mem[ZK_PRISMATIC_BIPED_MEM_REAR] = rear; mem[ZK_PRISMATIC_BIPED_MEM_X_START] = x_start;
 }
 
+void prismatic_biped_controller_start(const zk_real* opt, zk_real* mem) {
+  prismatic_biped_controller_begin(mem, 0, -opt[ZK_PRISMATIC_BIPED_OPT_STEP_LENGTH], opt[ZK_PRISMATIC_BIPED_OPT_X0]);  /* the swing foot a step behind */
+}
+
 zk_real prismatic_biped_trunk_regularity(const zk_real* q, const zk_real* p) {
   zk_real pos[2], J[4], Jf[8], sc[ZK_PRISMATIC_BIPED_N_SC];
   prismatic_biped_state_trig(q, sc);
@@ -234,7 +251,13 @@ zk_real prismatic_biped_trunk_regularity(const zk_real* q, const zk_real* p) {
   return zk_regularity(2, J);
 }
 
-/* NAME_controller_step with sc the sin/cos of q's angles (NAME_state_trig): the rollout has them */
+/* The controller step, the state measured in the stance foot's frame: the trunk's progress sigma drives the
+ * swing foot's path (NAME_swing_path), the swing references follow by Newton inverse kinematics and the
+ * foot Jacobian, the stance and trunk accelerations by finite difference of the last sample, then the
+ * law: mass-aware (NAME_control, solved twice with the accelerations it commanded) or massless
+ * (NAME_massless_control), as opt's controller says. ZK_EVENT_UNREACHABLE: no swing posture reaches the
+ * path; ZK_EVENT_SINGULAR: the swing chain's Jacobian is singular there.
+ * NAME_controller_step_at takes sc, the sin/cos of q's angles (NAME_state_trig): the rollout has them */
 static int prismatic_biped_controller_step_at(const zk_real* sc, const zk_real* opt, zk_real* mem,
                                               const zk_real* q, const zk_real* dq, const zk_real* t, zk_real* tau, zk_real* delta, zk_real* sigma, zk_real* foot_ref) {
   const zk_real dt = opt[ZK_PRISMATIC_BIPED_OPT_DT], heel = opt[ZK_PRISMATIC_BIPED_OPT_HEEL], toe = opt[ZK_PRISMATIC_BIPED_OPT_TOE], margin = opt[ZK_PRISMATIC_BIPED_OPT_MARGIN];
@@ -247,8 +270,11 @@ static int prismatic_biped_controller_step_at(const zk_real* sc, const zk_real* 
   int i, pass;
   gains[0] = opt[ZK_PRISMATIC_BIPED_OPT_K_PX]; gains[1] = opt[ZK_PRISMATIC_BIPED_OPT_K_VX]; gains[2] = opt[ZK_PRISMATIC_BIPED_OPT_K_PY]; gains[3] = opt[ZK_PRISMATIC_BIPED_OPT_K_VY];
   swing_gains[0] = opt[ZK_PRISMATIC_BIPED_OPT_K_PS]; swing_gains[1] = opt[ZK_PRISMATIC_BIPED_OPT_K_VS];
-  /* the massless law saturates to [heel, toe]: the margin narrows that interval (the paper's remedy) */
-  sole[0] = massless ? heel + margin : heel; sole[1] = massless ? toe - margin : toe; sole[2] = margin;
+  /* the massless law saturates to the sole narrowed by the margin; the mass-aware law takes the sole and
+   * the margin apart (sole[2]) */
+  if (massless) zk_sole(heel, toe, margin, sole);
+  else { sole[0] = heel; sole[1] = toe; }
+  sole[2] = margin;
   /* the trunk's progress sigma through the step drives the swing foot's path, whose swing coordinates
    * follow by inverse kinematics (from the present ones), their rates and accelerations by the
    * Jacobian; the stance accelerations and the trunk's are first the last step's (finite difference) */
@@ -298,27 +324,58 @@ int prismatic_biped_controller_step(const zk_real* opt, zk_real* mem,
   return prismatic_biped_controller_step_at(sc, opt, mem, q, dq, t, tau, delta, sigma, foot_ref);
 }
 
+int prismatic_biped_events(const zk_real* opt, const zk_real* p, const zk_real* row) {
+  static const zk_real lo[4] = {ZK_C(-HUGE_VAL), ZK_C(0.2), ZK_C(-HUGE_VAL), ZK_C(0.2)};
+  static const zk_real hi[4] = {ZK_C(HUGE_VAL), ZK_C(0.4), ZK_C(HUGE_VAL), ZK_C(0.4)};
+  const zk_real heel = opt[ZK_PRISMATIC_BIPED_OPT_HEEL], toe = opt[ZK_PRISMATIC_BIPED_OPT_TOE];
+  int i;
+  for (i = 0; i < ZK_PRISMATIC_BIPED_REC_WIDTH; ++i) if (!isfinite(row[i])) return ZK_EVENT_NOT_FINITE;
+  if (row[ZK_PRISMATIC_BIPED_REC_F_Y] <= 0) return ZK_EVENT_FOOT_LIFT;
+  if (row[ZK_PRISMATIC_BIPED_REC_ZMP] < heel - ZK_TOLERANCE(ZK_BIPED_ZMP_TOLERANCE) || row[ZK_PRISMATIC_BIPED_REC_ZMP] > toe + ZK_TOLERANCE(ZK_BIPED_ZMP_TOLERANCE))
+    return ZK_EVENT_TIP;
+  if (ZK_FABS(row[ZK_PRISMATIC_BIPED_REC_F_X]) > opt[ZK_PRISMATIC_BIPED_OPT_MU] * row[ZK_PRISMATIC_BIPED_REC_F_Y]) return ZK_EVENT_SLIP;
+  if (prismatic_biped_trunk_regularity(row + ZK_PRISMATIC_BIPED_REC_Q, p) < opt[ZK_PRISMATIC_BIPED_OPT_SINGULAR_MIN]) return ZK_EVENT_SINGULAR;
+  for (i = 0; i < 4; ++i) if (row[ZK_PRISMATIC_BIPED_REC_Q + i] < lo[i] || row[ZK_PRISMATIC_BIPED_REC_Q + i] > hi[i]) return ZK_EVENT_OUT_OF_RANGE;
+  if (row[ZK_PRISMATIC_BIPED_REC_Y] < opt[ZK_PRISMATIC_BIPED_OPT_Y_MIN]) return ZK_EVENT_FELL;
+  if (row[ZK_PRISMATIC_BIPED_REC_SWING_Y] < -ZK_C(ZK_BIPED_GROUND_TOLERANCE)) return ZK_EVENT_SCUFF;
+  return ZK_EVENT_NONE;
+}
+
+/* The start: single support with the trunk at (x0, y0) moving at (vx0, vy0) and the swing foot at rest a
+ * step behind, solved from q_guess (NAME_support, as at every landing) */
+int prismatic_biped_initial_state(const zk_real* p, const zk_real* opt, zk_real* s) {
+  zk_real carry[8], sc[ZK_PRISMATIC_BIPED_N_SC], start[2], vel[2];
+  start[0] = opt[ZK_PRISMATIC_BIPED_OPT_X0]; start[1] = opt[ZK_PRISMATIC_BIPED_OPT_Y0]; vel[0] = opt[ZK_PRISMATIC_BIPED_OPT_VX0]; vel[1] = opt[ZK_PRISMATIC_BIPED_OPT_VY0];
+  return prismatic_biped_support(s, carry, sc, start, vel, -opt[ZK_PRISMATIC_BIPED_OPT_STEP_LENGTH], opt + ZK_PRISMATIC_BIPED_OPT_Q_GUESS, p)
+             ? ZK_EVENT_UNREACHABLE : 0;
+}
+
+void prismatic_biped_resolve(zk_real* opt, const zk_real* given) {
+  if (!given || given[ZK_PRISMATIC_BIPED_OPT_STEP_TRIGGER] == 0)
+    opt[ZK_PRISMATIC_BIPED_OPT_STEP_TRIGGER] = opt[ZK_PRISMATIC_BIPED_OPT_STEP_LENGTH] * ZK_C(0.5);
+  if (!given || given[ZK_PRISMATIC_BIPED_OPT_Y0] == 0)
+    opt[ZK_PRISMATIC_BIPED_OPT_Y0] = opt[ZK_PRISMATIC_BIPED_OPT_Y_REF] * ZK_C(1.0);
+}
+
 int prismatic_biped_defaults(zk_real* p, zk_real* opt) {
   static const zk_real p0[4] = {ZK_C(0.16), ZK_C(0.003), ZK_C(1.43), ZK_C(9.81)};
-  static const zk_real opt0[41] = {ZK_C(0.001), ZK_C(20.0), ZK_C(0.2), ZK_C(0.36), ZK_C(0.12), ZK_C(-0.03), ZK_C(0.05), ZK_C(0.33), ZK_C(0.22), ZK_C(700.0), ZK_C(49.0), ZK_C(0.2), ZK_C(0.1), ZK_C(0.06), ZK_C(0.0), ZK_C(0.36), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.36), ZK_C(0.0), ZK_C(0.30000000000000004), ZK_C(0.0), ZK_C(0.0), ZK_C(0.02), ZK_C(0.0), ZK_C(0.6), ZK_C(400.0), ZK_C(40.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0)};
+  static const zk_real opt0[41] = {ZK_C(0.001), ZK_C(20.0), ZK_C(0.2), ZK_C(0.36), ZK_C(0.12), ZK_C(-0.03), ZK_C(0.05), ZK_C(0.33), ZK_C(0.22), ZK_C(700.0), ZK_C(49.0), ZK_C(0.2), ZK_C(0.1), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.36), ZK_C(0.0), ZK_C(0.30000000000000004), ZK_C(0.0), ZK_C(0.0), ZK_C(0.02), ZK_C(0.0), ZK_C(0.6), ZK_C(400.0), ZK_C(40.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0)};
+  zk_real s[ZK_PRISMATIC_BIPED_N_STATE];
   int i;
   for (i = 0; i < 4; ++i) p[i] = p0[i];
   for (i = 0; i < 41; ++i) opt[i] = opt0[i];
+  prismatic_biped_resolve(opt, NULL);
   for (i = 0; i < 4; ++i) opt[ZK_PRISMATIC_BIPED_OPT_P_CTL + i] = p[i];  /* the controller's parameters: the plant's */
-  return 0;
+  return prismatic_biped_initial_state(p, opt, s);  /* 0, or the event that prevents the default start */
 }
 
 int prismatic_biped_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, zk_index n_max,
                             zk_index* n_out, const volatile sig_atomic_t* stop) {
-  static const zk_real lo[4] = {ZK_C(-HUGE_VAL), ZK_C(0.2), ZK_C(-HUGE_VAL), ZK_C(0.2)};
-  static const zk_real hi[4] = {ZK_C(HUGE_VAL), ZK_C(0.4), ZK_C(HUGE_VAL), ZK_C(0.4)};
   const zk_real dt = opt[ZK_PRISMATIC_BIPED_OPT_DT], trigger = opt[ZK_PRISMATIC_BIPED_OPT_STEP_TRIGGER];
-  const zk_real heel = opt[ZK_PRISMATIC_BIPED_OPT_HEEL], toe = opt[ZK_PRISMATIC_BIPED_OPT_TOE], margin = opt[ZK_PRISMATIC_BIPED_OPT_MARGIN];
-  const zk_real low = heel + margin, high = toe - margin;  /* where delta saturates */
   const zk_real* q_guess = opt + ZK_PRISMATIC_BIPED_OPT_Q_GUESS;
   zk_real s[8], carry[8], mem[ZK_PRISMATIC_BIPED_N_MEM], tau[4], f[4], fr[2], pos[2], J[4], vel[2];
   zk_real sc[ZK_PRISMATIC_BIPED_N_SC];  /* the sin/cos of s's angles, made once per state for every function there */
-  zk_real foot_ref[2], sw[2], start[2], delta, zmp, sigma, t, foot = 0;
+  zk_real foot_ref[2], sw[2], start[2], sole[2], delta, zmp, sigma, t, foot = 0;
   prismatic_biped_plant plant;
   zk_index k, steps = 0;
   int i, event, stepped = 0;
@@ -327,7 +384,8 @@ int prismatic_biped_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, 
   start[0] = opt[ZK_PRISMATIC_BIPED_OPT_X0]; start[1] = opt[ZK_PRISMATIC_BIPED_OPT_Y0]; vel[0] = opt[ZK_PRISMATIC_BIPED_OPT_VX0]; vel[1] = opt[ZK_PRISMATIC_BIPED_OPT_VY0];
   *n_out = 0;
   if (prismatic_biped_support(s, carry, sc, start, vel, -opt[ZK_PRISMATIC_BIPED_OPT_STEP_LENGTH], q_guess, p)) return ZK_EVENT_UNREACHABLE;
-  prismatic_biped_controller_begin(mem, foot, -opt[ZK_PRISMATIC_BIPED_OPT_STEP_LENGTH], start[0]);
+  zk_sole(opt[ZK_PRISMATIC_BIPED_OPT_HEEL], opt[ZK_PRISMATIC_BIPED_OPT_TOE], opt[ZK_PRISMATIC_BIPED_OPT_MARGIN], sole);  /* where delta saturates */
+  prismatic_biped_controller_start(opt, mem);
   prismatic_biped_trunk_state(sc, s, s + 4, p, pos, J, vel);
   for (k = 0; k < n_max; ++k) {
     zk_real* row = rec + k * ZK_PRISMATIC_BIPED_REC_WIDTH;
@@ -341,7 +399,7 @@ int prismatic_biped_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, 
     if (prismatic_biped_swing_foot_eval_at(sc, s, p, sw) == ZK_ERR_INPUT) { zk_nan(sw, 2); }
     row[ZK_PRISMATIC_BIPED_REC_T] = t; row[ZK_PRISMATIC_BIPED_REC_X] = foot + pos[0]; row[ZK_PRISMATIC_BIPED_REC_Y] = pos[1];
     row[ZK_PRISMATIC_BIPED_REC_VX] = vel[0]; row[ZK_PRISMATIC_BIPED_REC_VY] = vel[1]; row[ZK_PRISMATIC_BIPED_REC_FOOT] = foot;
-    row[ZK_PRISMATIC_BIPED_REC_DELTA] = delta; row[ZK_PRISMATIC_BIPED_REC_DELTA_SATURATED] = (delta <= low || delta >= high);
+    row[ZK_PRISMATIC_BIPED_REC_DELTA] = delta; row[ZK_PRISMATIC_BIPED_REC_DELTA_SATURATED] = (delta <= sole[0] || delta >= sole[1]);
     row[ZK_PRISMATIC_BIPED_REC_STEPPED] = stepped; row[ZK_PRISMATIC_BIPED_REC_ZMP] = zmp; row[ZK_PRISMATIC_BIPED_REC_F_X] = fr[0]; row[ZK_PRISMATIC_BIPED_REC_F_Y] = fr[1];
     row[ZK_PRISMATIC_BIPED_REC_PHASE] = sigma; row[ZK_PRISMATIC_BIPED_REC_SWING_X] = foot + sw[0]; row[ZK_PRISMATIC_BIPED_REC_SWING_Y] = sw[1];
     for (i = 0; i < 4; ++i) {
@@ -349,14 +407,7 @@ int prismatic_biped_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, 
     }
     *n_out = k + 1;
     if (stop && *stop) return ZK_EVENT_INTERRUPTED;
-    for (i = 0; i < ZK_PRISMATIC_BIPED_REC_WIDTH; ++i) if (!isfinite(row[i])) return ZK_EVENT_NOT_FINITE;
-    if (fr[1] <= 0) return ZK_EVENT_FOOT_LIFT;
-    if (zmp < heel - ZK_TOLERANCE(ZK_BIPED_ZMP_TOLERANCE) || zmp > toe + ZK_TOLERANCE(ZK_BIPED_ZMP_TOLERANCE)) return ZK_EVENT_TIP;
-    if (ZK_FABS(fr[0]) > opt[ZK_PRISMATIC_BIPED_OPT_MU] * fr[1]) return ZK_EVENT_SLIP;
-    if (zk_regularity(2, J) < opt[ZK_PRISMATIC_BIPED_OPT_SINGULAR_MIN]) return ZK_EVENT_SINGULAR;
-    for (i = 0; i < 4; ++i) if (s[i] < lo[i] || s[i] > hi[i]) return ZK_EVENT_OUT_OF_RANGE;
-    if (pos[1] < opt[ZK_PRISMATIC_BIPED_OPT_Y_MIN]) return ZK_EVENT_FELL;
-    if (sw[1] < -ZK_C(ZK_BIPED_GROUND_TOLERANCE)) return ZK_EVENT_SCUFF;
+    if ((event = prismatic_biped_events(opt, p, row)) != ZK_EVENT_NONE) return event;
     /* through int (steps <= 10,000): float to a 64-bit integer is libgcc soft double on a Cortex-M4F */
     if (steps >= (zk_index)(int)opt[ZK_PRISMATIC_BIPED_OPT_STEPS]) return ZK_EVENT_NONE;
     zk_rk4(s, carry, dt, prismatic_biped_deriv, &plant);

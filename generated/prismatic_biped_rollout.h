@@ -90,7 +90,15 @@ enum {
  *
  * prismatic_biped_defaults(p, opt): the default parameters and options (the model's gait and the
  * rollout's own, as zmpkit simulate uses them), the computed ones included; 0, or the event that
- * prevents the default start. */
+ * prevents the default start. The runtime reads its defaults from it (through the binding).
+ *
+ * prismatic_biped_resolve(opt, given): the options that default to another option's value times a factor
+ * (the manifest's (option, factor) defaults), set where given is NULL or given[offset] is 0; the one
+ * place that rule is applied (NAME_defaults and the runtime's walk options call it).
+ *
+ * prismatic_biped_initial_state(p, opt, s): the rollout's state at t = 0, s[ZK_PRISMATIC_BIPED_N_STATE], from opt's start
+ * options (the one solver of the start: the rollout, NAME_defaults and the runtime call it); 0, or
+ * the event that prevents it (ZK_EVENT_UNREACHABLE, ZK_EVENT_SINGULAR). */
 enum {
   ZK_PRISMATIC_BIPED_OPT_DT = 0,
   ZK_PRISMATIC_BIPED_OPT_STEPS = 1,
@@ -145,30 +153,30 @@ enum {
   ZK_PRISMATIC_BIPED_REC_WIDTH = 27
 };
 #define ZK_PRISMATIC_BIPED_N_P 4
+#define ZK_PRISMATIC_BIPED_N_STATE 8
 /* the record's columns in order, as a CSV header (a column of k values: name[0], ..., name[k-1]) */
 #define ZK_PRISMATIC_BIPED_REC_HEADER "t,x,y,vx,vy,foot,delta,delta_saturated,stepped,zmp,f_x,f_y,phase,swing_x,swing_y,tau[0],tau[1],tau[2],tau[3],q[0],q[1],q[2],q[3],dq[0],dq[1],dq[2],dq[3]"
 
 int prismatic_biped_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, zk_index n_max,
                             zk_index* n_out, const volatile sig_atomic_t* stop);
 int prismatic_biped_defaults(zk_real* p, zk_real* opt);
+void prismatic_biped_resolve(zk_real* opt, const zk_real* given);
+int prismatic_biped_initial_state(const zk_real* p, const zk_real* opt, zk_real* s);
 
-/* prismatic_biped's controller step: the one its rollout calls every sample (and zmpkit's MuJoCo loop, through
- * the Python binding), for a control loop on the robot. No allocation, no globals, reentrant.
+/* prismatic_biped's controller step, prismatic_biped_controller_step: the only one. Its rollout calls it every sample,
+ * zmpkit's MuJoCo loop through the Python binding, an embedded loop on the robot. No allocation, no globals,
+ * reentrant. opt is the rollout's (its p_ctl the controller's parameters); mem[ZK_PRISMATIC_BIPED_N_MEM] what the
+ * step carries from one sample to the next (ZK_PRISMATIC_BIPED_MEM_*).
  *
- * prismatic_biped_controller_begin(mem, foot, rear, x_start) begins a single-support phase (at the start
- * and at every landing): the stance ankle at x = foot (world frame), the swing foot lifting at rear and
- * the trunk at x_start (both from the stance ankle); the accelerations of the phase's first sample are
- * taken as 0. The rollout begins with (0, -step_length, x0).
+ * prismatic_biped_controller_begin(mem, foot, rear, x_start) begins a support phase (at the start and at every landing):
+ *   foot: the stance ankle's x, world frame [m]
+ *   rear: where the swing foot lifts, from the stance ankle [m]
+ *   x_start: the trunk's x at the phase's start, from the stance ankle [m]
+ * prismatic_biped_controller_start(opt, mem) begins the first, at the rollout's start, as the rollout does.
  *
- * prismatic_biped_controller_step(opt, mem, ports...) once per control period, the state measured in the
- * stance foot's frame: the trunk's progress sigma drives the swing foot's path (NAME_swing_path), the
- * swing references follow by Newton inverse kinematics and the foot Jacobian, the stance and trunk
- * accelerations by finite difference of the last sample, then the law: mass-aware (NAME_control,
- * solved twice with the accelerations it commanded) or massless (NAME_massless_control), as
- * opt[ZK_PRISMATIC_BIPED_OPT_CONTROLLER] says; opt is the rollout's (its p_ctl the controller's
- * parameters). Returns ZK_EVENT_NONE; ZK_EVENT_UNREACHABLE (no swing posture reaches the path) or
- * ZK_EVENT_SINGULAR (the swing chain's Jacobian is singular there), tau and delta then unwritten and
- * mem unchanged; ZK_EVENT_NOT_FINITE if an output is not finite (mem advanced). Ports:
+ * prismatic_biped_controller_step(opt, mem, ports...) once per control period (NAME_rollout.c says what it
+ * computes). Returns ZK_EVENT_NONE, ZK_EVENT_NOT_FINITE if an output is not finite (mem advanced), or the
+ * event that leaves its outputs unwritten and mem unchanged (ZK_EVENT_UNREACHABLE, ZK_EVENT_SINGULAR). Ports:
  *   q[4]: coordinates (stance 0, 1; swing 2, 3)
  *   dq[4]: velocities
  *   t[1]: time [s]: the trunk's reference is x0 + v_ref t - foot
@@ -176,7 +184,7 @@ int prismatic_biped_defaults(zk_real* p, zk_real* opt);
  *   delta[1]: the ZMP commanded, from the stance ankle [m]
  *   sigma[1]: the trunk's progress through the step, 0 at lift to 1 at landing
  *   foot_ref[2]: the swing foot's reference (x, y), from the stance ankle [m]
- * The memory mem[ZK_PRISMATIC_BIPED_N_MEM] it carries from one sample to the next (ZK_PRISMATIC_BIPED_MEM_*):
+ * The memory:
  *   dq_prev[4]: the velocities of the last sample (the accelerations by finite difference)
  *   vx_prev[1]: the trunk's x velocity of the last sample
  *   fresh[1]: 1 at a support phase's first sample (no last sample: accelerations 0)
@@ -184,8 +192,12 @@ int prismatic_biped_defaults(zk_real* p, zk_real* opt);
  *   rear[1]: where the swing foot lifted, from the stance ankle [m]
  *   x_start[1]: the trunk's x at the phase's start, from the stance ankle [m]
  *
+ * prismatic_biped_events(opt, p, row): the event a recorded row (ZK_PRISMATIC_BIPED_REC_*) ends the rollout with, or
+ * ZK_EVENT_NONE; p the plant's parameters. The one event check: the rollout's, after every sample.
+ *
  * prismatic_biped_trunk_regularity(q, p): |det J| / (|J1| |J2|) of the trunk chain's Jacobian; the rollout
- * ends in ZK_EVENT_SINGULAR when it is below opt[ZK_PRISMATIC_BIPED_OPT_SINGULAR_MIN]. */
+ * ends in ZK_EVENT_SINGULAR when it is below opt[ZK_PRISMATIC_BIPED_OPT_SINGULAR_MIN].
+ */
 enum {
   ZK_PRISMATIC_BIPED_MEM_DQ_PREV = 0,  /* 4 values */
   ZK_PRISMATIC_BIPED_MEM_VX_PREV = 4,
@@ -196,8 +208,15 @@ enum {
   ZK_PRISMATIC_BIPED_N_MEM = 9
 };
 void prismatic_biped_controller_begin(zk_real* mem, zk_real foot, zk_real rear, zk_real x_start);
+void prismatic_biped_controller_start(const zk_real* opt, zk_real* mem);
 int prismatic_biped_controller_step(const zk_real* opt, zk_real* mem,
                                     const zk_real* q, const zk_real* dq, const zk_real* t, zk_real* tau, zk_real* delta, zk_real* sigma, zk_real* foot_ref);
+int prismatic_biped_events(const zk_real* opt, const zk_real* p, const zk_real* row);
 zk_real prismatic_biped_trunk_regularity(const zk_real* q, const zk_real* p);
+
+/* prismatic_biped_place(chain, q, target, p): Newton's method of the rollout (its tolerance and iterations) putting a
+ * chain's end at target over its two coordinates of q, in place: chain 0 the trunk by coordinates 0, 1, chain 1
+ * the swing foot by 2, 3, each from the stance ankle. 0 on success. */
+int prismatic_biped_place(int chain, zk_real* q, const zk_real* target, const zk_real* p);
 
 #endif

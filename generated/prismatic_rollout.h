@@ -83,7 +83,15 @@ enum {
  *
  * prismatic_defaults(p, opt): the default parameters and options (the model's gait and the
  * rollout's own, as zmpkit simulate uses them), the computed ones included; 0, or the event that
- * prevents the default start. */
+ * prevents the default start. The runtime reads its defaults from it (through the binding).
+ *
+ * prismatic_resolve(opt, given): the options that default to another option's value times a factor
+ * (the manifest's (option, factor) defaults), set where given is NULL or given[offset] is 0; the one
+ * place that rule is applied (NAME_defaults and the runtime's walk options call it).
+ *
+ * prismatic_initial_state(p, opt, s): the rollout's state at t = 0, s[ZK_PRISMATIC_N_STATE], from opt's start
+ * options (the one solver of the start: the rollout, NAME_defaults and the runtime call it); 0, or
+ * the event that prevents it (ZK_EVENT_UNREACHABLE, ZK_EVENT_SINGULAR). */
 enum {
   ZK_PRISMATIC_OPT_DT = 0,
   ZK_PRISMATIC_OPT_STEPS = 1,
@@ -100,9 +108,14 @@ enum {
   ZK_PRISMATIC_OPT_Y_MIN = 12,
   ZK_PRISMATIC_OPT_SINGULAR_MIN = 13,
   ZK_PRISMATIC_OPT_STEP_TRIGGER = 14,
-  ZK_PRISMATIC_OPT_Q0 = 15,  /* 2 values */
-  ZK_PRISMATIC_OPT_DQ0 = 17,  /* 2 values */
-  ZK_PRISMATIC_N_OPT = 19
+  ZK_PRISMATIC_OPT_P_CTL = 15,  /* 2 values */
+  ZK_PRISMATIC_OPT_MARGIN = 17,
+  ZK_PRISMATIC_OPT_X0 = 18,
+  ZK_PRISMATIC_OPT_Y0 = 19,
+  ZK_PRISMATIC_OPT_VX0 = 20,
+  ZK_PRISMATIC_OPT_VY0 = 21,
+  ZK_PRISMATIC_OPT_Q_GUESS = 22,  /* 2 values */
+  ZK_PRISMATIC_N_OPT = 24
 };
 enum {
   ZK_PRISMATIC_REC_T = 0,
@@ -121,11 +134,54 @@ enum {
   ZK_PRISMATIC_REC_WIDTH = 16
 };
 #define ZK_PRISMATIC_N_P 2
+#define ZK_PRISMATIC_N_STATE 4
 /* the record's columns in order, as a CSV header (a column of k values: name[0], ..., name[k-1]) */
 #define ZK_PRISMATIC_REC_HEADER "t,x,y,vx,vy,foot,delta,u,delta_saturated,stepped,tau[0],tau[1],q[0],q[1],dq[0],dq[1]"
 
 int prismatic_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, zk_index n_max,
                       zk_index* n_out, const volatile sig_atomic_t* stop);
 int prismatic_defaults(zk_real* p, zk_real* opt);
+void prismatic_resolve(zk_real* opt, const zk_real* given);
+int prismatic_initial_state(const zk_real* p, const zk_real* opt, zk_real* s);
+
+/* prismatic's controller step, prismatic_controller_step: the only one. Its rollout calls it every sample,
+ * zmpkit's MuJoCo loop through the Python binding, an embedded loop on the robot. No allocation, no globals,
+ * reentrant. opt is the rollout's (its p_ctl the controller's parameters); mem[ZK_PRISMATIC_N_MEM] what the
+ * step carries from one sample to the next (ZK_PRISMATIC_MEM_*).
+ *
+ * prismatic_controller_begin(mem, foot) begins a support phase (at the start and at every landing):
+ *   foot: the stance ankle's x, world frame [m]
+ * prismatic_controller_start(opt, mem) begins the first, at the rollout's start, as the rollout does.
+ *
+ * prismatic_controller_step(opt, mem, ports...) once per control period (NAME_rollout.c says what it
+ * computes). Returns ZK_EVENT_NONE, ZK_EVENT_NOT_FINITE if an output is not finite (mem advanced), or the
+ * event that leaves its outputs unwritten and mem unchanged (ZK_EVENT_UNREACHABLE, ZK_EVENT_SINGULAR). Ports:
+ *   q[2]: coordinates
+ *   dq[2]: velocities
+ *   t[1]: time [s]: the trunk's reference is x_ref0 + v_ref t - foot
+ *   tau[2]: generalised forces
+ *   delta[1]: the ZMP commanded, from the stance ankle [m]
+ *   u[1]: the free input of eqs 25-26
+ * The memory:
+ *   foot[1]: the stance ankle's x, world frame [m]
+ *   x_ref0[1]: the trunk's x at the walk's start (the reference's origin), world frame [m]
+ *
+ * prismatic_events(opt, p, row): the event a recorded row (ZK_PRISMATIC_REC_*) ends the rollout with, or
+ * ZK_EVENT_NONE; p the plant's parameters. The one event check: the rollout's, after every sample.
+ *
+ * prismatic_trunk_regularity(q, p): |det J| / (|J1| |J2|) of the trunk chain's Jacobian; the rollout
+ * ends in ZK_EVENT_SINGULAR when it is below opt[ZK_PRISMATIC_OPT_SINGULAR_MIN].
+ */
+enum {
+  ZK_PRISMATIC_MEM_FOOT = 0,
+  ZK_PRISMATIC_MEM_X_REF0 = 1,
+  ZK_PRISMATIC_N_MEM = 2
+};
+void prismatic_controller_begin(zk_real* mem, zk_real foot);
+void prismatic_controller_start(const zk_real* opt, zk_real* mem);
+int prismatic_controller_step(const zk_real* opt, zk_real* mem,
+                              const zk_real* q, const zk_real* dq, const zk_real* t, zk_real* tau, zk_real* delta, zk_real* u);
+int prismatic_events(const zk_real* opt, const zk_real* p, const zk_real* row);
+zk_real prismatic_trunk_regularity(const zk_real* q, const zk_real* p);
 
 #endif

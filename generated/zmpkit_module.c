@@ -831,30 +831,122 @@ static PyObject* zk_rollout(PyObject* self, PyObject* args) {
   return NULL;
 }
 
-/* ---- the bipeds' controller steps (NAME_controller_step of NAME_rollout.c): ports and memory as the
- * manifest's controller table lays them out (derive/codegen/layouts.py) ---------------------------- */
-#define ZK_STEP_IN 3
-#define ZK_STEP_OUT 4
-typedef int (*zk_step_fn)(const zk_real*, zk_real*, const zk_real*, const zk_real*, const zk_real*, zk_real*, zk_real*, zk_real*, zk_real*);
-static const char* const ZK_STEP_IN_NAME[ZK_STEP_IN] = {"q", "dq", "t"};
-static const char* const ZK_STEP_OUT_NAME[ZK_STEP_OUT] = {"tau", "delta", "sigma", "foot_ref"};
+/* ---- every model's controller step, its support phases and its event check (NAME_rollout.c): ports,
+ * begin arguments and memory as the manifest's controller table lays them out (derive/codegen/layouts.py).
+ * One binding for every kind: each model's step is called through a thunk of arrays rendered from its ports. */
+#define ZK_STEP_PORTS 4
+typedef int (*zk_step_fn)(const zk_real* opt, zk_real* mem, const zk_real* const* in, zk_real* const* out);
+typedef void (*zk_begin_fn)(zk_real* mem, const zk_real* values);
+
+static int zk_step_articulated(const zk_real* opt, zk_real* mem, const zk_real* const* in, zk_real* const* out) {
+  return articulated_controller_step(opt, mem, in[0], in[1], in[2], out[0], out[1], out[2]);
+}
+
+static void zk_begin_articulated(zk_real* mem, const zk_real* values) {
+  articulated_controller_begin(mem, values[0]);
+}
+
+static int zk_step_articulated_biped(const zk_real* opt, zk_real* mem, const zk_real* const* in, zk_real* const* out) {
+  return articulated_biped_controller_step(opt, mem, in[0], in[1], in[2], out[0], out[1], out[2], out[3]);
+}
+
+static void zk_begin_articulated_biped(zk_real* mem, const zk_real* values) {
+  articulated_biped_controller_begin(mem, values[0], values[1], values[2]);
+}
+
+static int zk_step_point_mass(const zk_real* opt, zk_real* mem, const zk_real* const* in, zk_real* const* out) {
+  return point_mass_controller_step(opt, mem, in[0], out[0], out[1]);
+}
+
+static void zk_begin_point_mass(zk_real* mem, const zk_real* values) {
+  (void)values;
+  point_mass_controller_begin(mem);
+}
+
+static int zk_step_prismatic(const zk_real* opt, zk_real* mem, const zk_real* const* in, zk_real* const* out) {
+  return prismatic_controller_step(opt, mem, in[0], in[1], in[2], out[0], out[1], out[2]);
+}
+
+static void zk_begin_prismatic(zk_real* mem, const zk_real* values) {
+  prismatic_controller_begin(mem, values[0]);
+}
+
+static int zk_step_prismatic_biped(const zk_real* opt, zk_real* mem, const zk_real* const* in, zk_real* const* out) {
+  return prismatic_biped_controller_step(opt, mem, in[0], in[1], in[2], out[0], out[1], out[2], out[3]);
+}
+
+static void zk_begin_prismatic_biped(zk_real* mem, const zk_real* values) {
+  prismatic_biped_controller_begin(mem, values[0], values[1], values[2]);
+}
 
 static const struct {
   const char *name, *step_name;
   zk_step_fn step;
-  void (*begin)(zk_real*, zk_real, zk_real, zk_real);
-  zk_real (*regularity)(const zk_real*, const zk_real*);
-  int n_p, n_opt, n_mem, n;
-  int in_size[ZK_STEP_IN], out_size[ZK_STEP_OUT];
+  zk_begin_fn begin;
+  void (*start)(const zk_real*, zk_real*);
+  int (*events)(const zk_real*, const zk_real*, const zk_real*);
+  zk_real (*regularity)(const zk_real*, const zk_real*);  /* NULL: the kind ends no walk singular */
+  int (*defaults)(zk_real*, zk_real*);
+  void (*resolve)(zk_real*, const zk_real*);
+  int (*initial_state)(const zk_real*, const zk_real*, zk_real*);
+  int (*place)(int, zk_real*, const zk_real*, const zk_real*);  /* NULL: no swing chain */
+  int n_p, n_opt, n_mem, n, width, n_in, n_out, n_begin, n_state;
+  const char* in_name[ZK_STEP_PORTS];
+  int in_size[ZK_STEP_PORTS];
+  const char* out_name[ZK_STEP_PORTS];
+  int out_size[ZK_STEP_PORTS];
+  const char* begin_name[ZK_STEP_PORTS];
 } ZK_CONTROLLERS[] = {
-  {"articulated_biped", "articulated_biped_controller_step", articulated_biped_controller_step, articulated_biped_controller_begin,
-   articulated_biped_trunk_regularity, 5, ZK_ARTICULATED_BIPED_N_OPT, ZK_ARTICULATED_BIPED_N_MEM, 4,
+  {"articulated", "articulated_controller_step", zk_step_articulated, zk_begin_articulated, articulated_controller_start,
+   articulated_events, articulated_trunk_regularity, articulated_defaults, articulated_resolve,
+   articulated_initial_state, NULL, 3, ZK_ARTICULATED_N_OPT, ZK_ARTICULATED_N_MEM, 2,
+   ZK_ARTICULATED_REC_WIDTH, 3, 3, 1,
+   ZK_ARTICULATED_N_STATE,
+   {"q", "dq", "t"},
+   {2, 2, 1},
+   {"tau", "delta", "u"},
+   {2, 1, 1},
+   {"foot"}},
+  {"articulated_biped", "articulated_biped_controller_step", zk_step_articulated_biped, zk_begin_articulated_biped, articulated_biped_controller_start,
+   articulated_biped_events, articulated_biped_trunk_regularity, articulated_biped_defaults, articulated_biped_resolve,
+   articulated_biped_initial_state, articulated_biped_place, 5, ZK_ARTICULATED_BIPED_N_OPT, ZK_ARTICULATED_BIPED_N_MEM, 4,
+   ZK_ARTICULATED_BIPED_REC_WIDTH, 3, 4, 3,
+   ZK_ARTICULATED_BIPED_N_STATE,
+   {"q", "dq", "t"},
    {4, 4, 1},
-   {4, 1, 1, 2}},
-  {"prismatic_biped", "prismatic_biped_controller_step", prismatic_biped_controller_step, prismatic_biped_controller_begin,
-   prismatic_biped_trunk_regularity, 4, ZK_PRISMATIC_BIPED_N_OPT, ZK_PRISMATIC_BIPED_N_MEM, 4,
+   {"tau", "delta", "sigma", "foot_ref"},
+   {4, 1, 1, 2},
+   {"foot", "rear", "x_start"}},
+  {"point_mass", "point_mass_controller_step", zk_step_point_mass, zk_begin_point_mass, point_mass_controller_start,
+   point_mass_events, NULL, point_mass_defaults, point_mass_resolve,
+   point_mass_initial_state, NULL, 2, ZK_POINT_MASS_N_OPT, ZK_POINT_MASS_N_MEM, 4,
+   ZK_POINT_MASS_REC_WIDTH, 1, 2, 0,
+   ZK_POINT_MASS_N_STATE,
+   {"state"},
+   {4},
+   {"delta", "f_y"},
+   {1, 1},
+   {}},
+  {"prismatic", "prismatic_controller_step", zk_step_prismatic, zk_begin_prismatic, prismatic_controller_start,
+   prismatic_events, prismatic_trunk_regularity, prismatic_defaults, prismatic_resolve,
+   prismatic_initial_state, NULL, 2, ZK_PRISMATIC_N_OPT, ZK_PRISMATIC_N_MEM, 2,
+   ZK_PRISMATIC_REC_WIDTH, 3, 3, 1,
+   ZK_PRISMATIC_N_STATE,
+   {"q", "dq", "t"},
+   {2, 2, 1},
+   {"tau", "delta", "u"},
+   {2, 1, 1},
+   {"foot"}},
+  {"prismatic_biped", "prismatic_biped_controller_step", zk_step_prismatic_biped, zk_begin_prismatic_biped, prismatic_biped_controller_start,
+   prismatic_biped_events, prismatic_biped_trunk_regularity, prismatic_biped_defaults, prismatic_biped_resolve,
+   prismatic_biped_initial_state, prismatic_biped_place, 4, ZK_PRISMATIC_BIPED_N_OPT, ZK_PRISMATIC_BIPED_N_MEM, 4,
+   ZK_PRISMATIC_BIPED_REC_WIDTH, 3, 4, 3,
+   ZK_PRISMATIC_BIPED_N_STATE,
+   {"q", "dq", "t"},
    {4, 4, 1},
-   {4, 1, 1, 2}},
+   {"tau", "delta", "sigma", "foot_ref"},
+   {4, 1, 1, 2},
+   {"foot", "rear", "x_start"}},
 };
 #define ZK_N_CONTROLLERS (sizeof(ZK_CONTROLLERS) / sizeof(ZK_CONTROLLERS[0]))
 
@@ -862,7 +954,7 @@ static const struct {
 static int zk_controller(const char* name) {
   size_t i;
   for (i = 0; i < ZK_N_CONTROLLERS; ++i) if (strcmp(ZK_CONTROLLERS[i].name, name) == 0) return (int)i;
-  PyErr_Format(PyExc_ValueError, "no compiled controller step for model %s (the bipeds have one)", name);
+  PyErr_Format(PyExc_ValueError, "no compiled controller step for model %s (the models with a rollout have one)", name);
   return -1;
 }
 
@@ -903,26 +995,45 @@ static double* zk_memory(PyObject* obj, const char* fn, int n_mem) {
   return (double*)PyArray_DATA(a);
 }
 
-/* controller_step(name, opt, mem, q, dq, t) -> (event code, tau, delta, sigma, foot_ref); mem updated in
- * place. The outputs of an unreachable or singular step are NaN where the step wrote nothing. */
+/* The controller index named by args[0] of a call taking `fixed` more arguments, then the model's
+ * `ports` more; -1 with the error set. */
+static int zk_controller_args(PyObject* args, const char* fn, int fixed, int which) {
+  int c, ports;
+  if (PyTuple_GET_SIZE(args) < 1 || !PyUnicode_Check(PyTuple_GET_ITEM(args, 0))) {
+    PyErr_Format(PyExc_TypeError, "%s(name, ...): name must be a model's name", fn);
+    return -1;
+  }
+  if ((c = zk_controller(PyUnicode_AsUTF8(PyTuple_GET_ITEM(args, 0)))) < 0) return -1;
+  ports = which == 0 ? ZK_CONTROLLERS[c].n_in : which == 1 ? ZK_CONTROLLERS[c].n_begin : 0;
+  if (PyTuple_GET_SIZE(args) != 1 + fixed + ports) {
+    PyErr_Format(PyExc_TypeError, "%s of %s takes %d arguments after the name, got %zd", fn, ZK_CONTROLLERS[c].name,
+                 fixed + ports, PyTuple_GET_SIZE(args) - 1);
+    return -1;
+  }
+  return c;
+}
+
+/* controller_step(name, opt, mem, *inputs) -> (event code, *outputs); mem updated in place. The outputs of
+ * a step that stops (unreachable, singular) are NaN where the step wrote nothing. */
 static PyObject* zk_controller_step(PyObject* self, PyObject* args) {
-  const char* name;
-  PyObject *opt_obj, *mem_obj, *in_obj[ZK_STEP_IN], *out[ZK_STEP_OUT] = {0}, *result = NULL;
-  PyArrayObject *opt = NULL, *in[ZK_STEP_IN] = {0};
-  zk_real* res[ZK_STEP_OUT];
+  PyObject *out[ZK_STEP_PORTS] = {0}, *result = NULL;
+  PyArrayObject *opt = NULL, *in[ZK_STEP_PORTS] = {0};
+  const zk_real* arg[ZK_STEP_PORTS];
+  zk_real* res[ZK_STEP_PORTS];
   double* mem;
   int c, i, j, event;
   (void)self;
-  if (!PyArg_ParseTuple(args, "sOOOOO", &name, &opt_obj, &mem_obj, &in_obj[0], &in_obj[1], &in_obj[2])) return NULL;
-  if ((c = zk_controller(name)) < 0) return NULL;
-  opt = zk_port(opt_obj, ZK_CONTROLLERS[c].step_name, "opt", ZK_CONTROLLERS[c].n_opt);
-  mem = opt ? zk_memory(mem_obj, ZK_CONTROLLERS[c].step_name, ZK_CONTROLLERS[c].n_mem) : NULL;
+  if ((c = zk_controller_args(args, "controller_step", 2, 0)) < 0) return NULL;
+  opt = zk_port(PyTuple_GET_ITEM(args, 1), ZK_CONTROLLERS[c].step_name, "opt", ZK_CONTROLLERS[c].n_opt);
+  mem = opt ? zk_memory(PyTuple_GET_ITEM(args, 2), ZK_CONTROLLERS[c].step_name, ZK_CONTROLLERS[c].n_mem) : NULL;
   if (mem == NULL) goto done;
-  for (i = 0; i < ZK_STEP_IN; ++i) {
-    in[i] = zk_port(in_obj[i], ZK_CONTROLLERS[c].step_name, ZK_STEP_IN_NAME[i], ZK_CONTROLLERS[c].in_size[i]);
+  for (i = 0; i < ZK_CONTROLLERS[c].n_in; ++i) {
+    in[i] = zk_port(PyTuple_GET_ITEM(args, 3 + i), ZK_CONTROLLERS[c].step_name, ZK_CONTROLLERS[c].in_name[i],
+                    ZK_CONTROLLERS[c].in_size[i]);
     if (in[i] == NULL) goto done;
+    arg[i] = (const zk_real*)PyArray_DATA(in[i]);
   }
-  for (j = 0; j < ZK_STEP_OUT; ++j) {
+  for (j = 0; j < ZK_CONTROLLERS[c].n_out; ++j) {
     npy_intp dims[1];
     dims[0] = ZK_CONTROLLERS[c].out_size[j];
     out[j] = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
@@ -930,14 +1041,11 @@ static PyObject* zk_controller_step(PyObject* self, PyObject* args) {
     res[j] = (zk_real*)PyArray_DATA((PyArrayObject*)out[j]);
     for (i = 0; i < dims[0]; ++i) res[j][i] = NAN;
   }
-  event = ZK_CONTROLLERS[c].step((const zk_real*)PyArray_DATA(opt), mem,
-                                 (const zk_real*)PyArray_DATA(in[0]),
-                                 (const zk_real*)PyArray_DATA(in[1]),
-                                 (const zk_real*)PyArray_DATA(in[2]), res[0], res[1], res[2], res[3]);
-  result = PyTuple_New(ZK_STEP_OUT + 1);
+  event = ZK_CONTROLLERS[c].step((const zk_real*)PyArray_DATA(opt), mem, arg, res);
+  result = PyTuple_New(ZK_CONTROLLERS[c].n_out + 1);
   if (result == NULL) goto done;
   PyTuple_SET_ITEM(result, 0, PyLong_FromLong(event));
-  for (j = 0; j < ZK_STEP_OUT; ++j) {
+  for (j = 0; j < ZK_CONTROLLERS[c].n_out; ++j) {
     PyObject* value = out[j];
     if (ZK_CONTROLLERS[c].out_size[j] == 1) {
       value = PyFloat_FromDouble(res[j][0]);
@@ -952,28 +1060,173 @@ static PyObject* zk_controller_step(PyObject* self, PyObject* args) {
   }
 done:
   Py_XDECREF(opt);
-  for (i = 0; i < ZK_STEP_IN; ++i) Py_XDECREF(in[i]);
-  for (j = 0; j < ZK_STEP_OUT; ++j) Py_XDECREF(out[j]);
+  for (i = 0; i < ZK_STEP_PORTS; ++i) Py_XDECREF(in[i]);
+  for (j = 0; j < ZK_STEP_PORTS; ++j) Py_XDECREF(out[j]);
   return result;
 }
 
-/* controller_begin(name, mem, foot, rear, x_start): a single-support phase begins (mem in place). */
+/* controller_begin(name, mem, *values): a support phase begins (mem in place), values as the manifest's
+ * begin arguments, finite. */
 static PyObject* zk_controller_begin(PyObject* self, PyObject* args) {
-  const char* name;
-  PyObject* mem_obj;
-  double foot, rear, x_start, *mem;
+  zk_real values[ZK_STEP_PORTS + 1];
+  double* mem;
+  int c, i;
+  (void)self;
+  if ((c = zk_controller_args(args, "controller_begin", 1, 1)) < 0) return NULL;
+  for (i = 0; i < ZK_CONTROLLERS[c].n_begin; ++i) {
+    values[i] = PyFloat_AsDouble(PyTuple_GET_ITEM(args, 2 + i));
+    if (values[i] == -1.0 && PyErr_Occurred()) return NULL;
+  }
+  for (i = 0; i < ZK_CONTROLLERS[c].n_begin; ++i) {
+    if (!isfinite(values[i])) {
+      PyErr_Format(PyExc_ValueError, "%s_controller_begin: %s must be finite, got %R", ZK_CONTROLLERS[c].name,
+                   ZK_CONTROLLERS[c].begin_name[i], PyTuple_GET_ITEM(args, 2 + i));
+      return NULL;
+    }
+  }
+  if ((mem = zk_memory(PyTuple_GET_ITEM(args, 1), ZK_CONTROLLERS[c].step_name, ZK_CONTROLLERS[c].n_mem)) == NULL)
+    return NULL;
+  ZK_CONTROLLERS[c].begin(mem, values);
+  Py_RETURN_NONE;
+}
+
+/* controller_start(name, opt, mem): the first support phase begins, as the rollout begins it (mem in place). */
+static PyObject* zk_controller_start(PyObject* self, PyObject* args) {
+  PyArrayObject* opt;
+  double* mem;
   int c;
   (void)self;
-  if (!PyArg_ParseTuple(args, "sOddd", &name, &mem_obj, &foot, &rear, &x_start)) return NULL;
-  if ((c = zk_controller(name)) < 0) return NULL;
-  if (!isfinite(foot) || !isfinite(rear) || !isfinite(x_start)) {
-    PyErr_Format(PyExc_ValueError, "%s_controller_begin: foot, rear and x_start must be finite, got %g, %g, %g",
-                 name, foot, rear, x_start);
+  if ((c = zk_controller_args(args, "controller_start", 2, 2)) < 0) return NULL;
+  if ((opt = zk_port(PyTuple_GET_ITEM(args, 1), "controller_start", "opt", ZK_CONTROLLERS[c].n_opt)) == NULL)
+    return NULL;
+  mem = zk_memory(PyTuple_GET_ITEM(args, 2), ZK_CONTROLLERS[c].step_name, ZK_CONTROLLERS[c].n_mem);
+  if (mem != NULL) ZK_CONTROLLERS[c].start((const zk_real*)PyArray_DATA(opt), mem);
+  Py_DECREF(opt);
+  if (mem == NULL) return NULL;
+  Py_RETURN_NONE;
+}
+
+/* events(name, opt, p, row) -> the event code (0: none) a recorded row ends the rollout with. */
+static PyObject* zk_events(PyObject* self, PyObject* args) {
+  PyArrayObject *opt = NULL, *p = NULL, *row = NULL;
+  PyObject* result = NULL;
+  int c;
+  (void)self;
+  if ((c = zk_controller_args(args, "events", 3, 2)) < 0) return NULL;
+  opt = zk_port(PyTuple_GET_ITEM(args, 1), "events", "opt", ZK_CONTROLLERS[c].n_opt);
+  p = opt ? zk_port(PyTuple_GET_ITEM(args, 2), "events", "p", ZK_CONTROLLERS[c].n_p) : NULL;
+  row = p ? zk_as_array(PyTuple_GET_ITEM(args, 3), "events", "row") : NULL;
+  if (row != NULL && !(PyArray_NDIM(row) == 1 && PyArray_DIM(row, 0) == ZK_CONTROLLERS[c].width)) {
+    PyErr_Format(PyExc_ValueError, "events: argument 'row' must have shape (%d,)", ZK_CONTROLLERS[c].width);
+  } else if (row != NULL) {
+    result = PyLong_FromLong(ZK_CONTROLLERS[c].events((const zk_real*)PyArray_DATA(opt), (const zk_real*)PyArray_DATA(p),
+                                                      (const zk_real*)PyArray_DATA(row)));
+  }
+  Py_XDECREF(opt);
+  Py_XDECREF(p);
+  Py_XDECREF(row);
+  return result;
+}
+
+/* A new float64 array of n values, or NULL with the error set. */
+static PyObject* zk_new(npy_intp n) {
+  return PyArray_SimpleNew(1, &n, NPY_DOUBLE);
+}
+
+/* defaults(name) -> (code, p, opt): NAME_defaults, the model's default parameters and packed options
+ * (the computed ones included); code 0, or the event that prevents the default start. */
+static PyObject* zk_defaults(PyObject* self, PyObject* args) {
+  PyObject *p, *opt;
+  int c, code;
+  (void)self;
+  if ((c = zk_controller_args(args, "defaults", 0, 2)) < 0) return NULL;
+  p = zk_new(ZK_CONTROLLERS[c].n_p);
+  opt = p ? zk_new(ZK_CONTROLLERS[c].n_opt) : NULL;
+  if (opt == NULL) {
+    Py_XDECREF(p);
     return NULL;
   }
-  if ((mem = zk_memory(mem_obj, ZK_CONTROLLERS[c].step_name, ZK_CONTROLLERS[c].n_mem)) == NULL) return NULL;
-  ZK_CONTROLLERS[c].begin(mem, foot, rear, x_start);
-  Py_RETURN_NONE;
+  code = ZK_CONTROLLERS[c].defaults((zk_real*)PyArray_DATA((PyArrayObject*)p), (zk_real*)PyArray_DATA((PyArrayObject*)opt));
+  return Py_BuildValue("iNN", code, p, opt);
+}
+
+/* An opt-sized argument as a float64 array (a new reference; NaN allowed: an option not yet given), or
+ * NULL with the error set. */
+static PyArrayObject* zk_opt(PyObject* obj, const char* fn, const char* name, int n_opt) {
+  PyArrayObject* a = zk_as_array(obj, fn, name);
+  if (a != NULL && !(PyArray_NDIM(a) == 1 && PyArray_DIM(a, 0) == n_opt)) {
+    PyErr_Format(PyExc_ValueError, "%s: argument '%s' must have shape (%d,)", fn, name, n_opt);
+    Py_CLEAR(a);
+  }
+  return a;
+}
+
+/* resolve(name, opt, given) -> opt with the options that default to another's value times a factor set
+ * where given is 0 (NAME_resolve; opt and given of the packed layout). */
+static PyObject* zk_resolve(PyObject* self, PyObject* args) {
+  PyArrayObject *opt, *given;
+  PyObject* out;
+  int c;
+  (void)self;
+  if ((c = zk_controller_args(args, "resolve", 2, 2)) < 0) return NULL;
+  opt = zk_opt(PyTuple_GET_ITEM(args, 1), "resolve", "opt", ZK_CONTROLLERS[c].n_opt);
+  given = opt ? zk_opt(PyTuple_GET_ITEM(args, 2), "resolve", "given", ZK_CONTROLLERS[c].n_opt) : NULL;
+  out = given ? zk_new(ZK_CONTROLLERS[c].n_opt) : NULL;
+  if (out != NULL) {
+    memcpy(PyArray_DATA((PyArrayObject*)out), PyArray_DATA(opt), sizeof(double) * (size_t)ZK_CONTROLLERS[c].n_opt);
+    ZK_CONTROLLERS[c].resolve((zk_real*)PyArray_DATA((PyArrayObject*)out), (const zk_real*)PyArray_DATA(given));
+  }
+  Py_XDECREF(opt);
+  Py_XDECREF(given);
+  return out;
+}
+
+/* initial_state(name, p, opt) -> (code, s): NAME_initial_state, the rollout's state at t = 0 from opt's
+ * start options; code 0, or the event that prevents it (s then as far as the solver got). */
+static PyObject* zk_initial_state(PyObject* self, PyObject* args) {
+  PyArrayObject *p, *opt = NULL;
+  PyObject* s = NULL;
+  int c, code = 0;
+  (void)self;
+  if ((c = zk_controller_args(args, "initial_state", 2, 2)) < 0) return NULL;
+  p = zk_port(PyTuple_GET_ITEM(args, 1), "initial_state", "p", ZK_CONTROLLERS[c].n_p);
+  opt = p ? zk_port(PyTuple_GET_ITEM(args, 2), "initial_state", "opt", ZK_CONTROLLERS[c].n_opt) : NULL;
+  s = opt ? zk_new(ZK_CONTROLLERS[c].n_state) : NULL;
+  if (s != NULL)
+    code = ZK_CONTROLLERS[c].initial_state((const zk_real*)PyArray_DATA(p), (const zk_real*)PyArray_DATA(opt),
+                                           (zk_real*)PyArray_DATA((PyArrayObject*)s));
+  Py_XDECREF(p);
+  Py_XDECREF(opt);
+  return s == NULL ? NULL : Py_BuildValue("iN", code, s);
+}
+
+/* place(name, chain, q, target, p) -> (code, q): NAME_place, the rollout's Newton putting chain 0's end (the
+ * trunk) or chain 1's (the swing foot) at target; q a new array (as far as Newton got when code is 1). */
+static PyObject* zk_place(PyObject* self, PyObject* args) {
+  const char* name;
+  int chain, c, code = 0;
+  PyObject *q_obj, *target_obj, *p_obj, *q_out = NULL;
+  PyArrayObject *q = NULL, *target = NULL, *p = NULL;
+  (void)self;
+  if (!PyArg_ParseTuple(args, "siOOO", &name, &chain, &q_obj, &target_obj, &p_obj)) return NULL;
+  if ((c = zk_controller(name)) < 0) return NULL;
+  if (ZK_CONTROLLERS[c].place == NULL || (chain != 0 && chain != 1)) {
+    PyErr_Format(PyExc_ValueError, "place: model %s has no chain %d (a biped has chains 0 and 1)", name, chain);
+    return NULL;
+  }
+  q = zk_port(q_obj, "place", "q", ZK_CONTROLLERS[c].n);
+  target = q ? zk_port(target_obj, "place", "target", 2) : NULL;
+  p = target ? zk_port(p_obj, "place", "p", ZK_CONTROLLERS[c].n_p) : NULL;
+  q_out = p ? zk_new(ZK_CONTROLLERS[c].n) : NULL;
+  if (q_out != NULL) {
+    memcpy(PyArray_DATA((PyArrayObject*)q_out), PyArray_DATA(q), sizeof(double) * (size_t)ZK_CONTROLLERS[c].n);
+    code = ZK_CONTROLLERS[c].place(chain, (zk_real*)PyArray_DATA((PyArrayObject*)q_out),
+                                   (const zk_real*)PyArray_DATA(target), (const zk_real*)PyArray_DATA(p));
+  }
+  Py_XDECREF(q);
+  Py_XDECREF(target);
+  Py_XDECREF(p);
+  return q_out == NULL ? NULL : Py_BuildValue("iN", code, q_out);
 }
 
 /* trunk_regularity(name, q, p) -> |det J| / (|J1| |J2|) of the trunk chain at q. */
@@ -985,6 +1238,10 @@ static PyObject* zk_trunk_regularity(PyObject* self, PyObject* args) {
   (void)self;
   if (!PyArg_ParseTuple(args, "sOO", &name, &q_obj, &p_obj)) return NULL;
   if ((c = zk_controller(name)) < 0) return NULL;
+  if (ZK_CONTROLLERS[c].regularity == NULL) {
+    PyErr_Format(PyExc_ValueError, "model %s has no trunk chain whose regularity ends a walk", name);
+    return NULL;
+  }
   q = zk_port(q_obj, "trunk_regularity", "q", ZK_CONTROLLERS[c].n);
   p = q ? zk_port(p_obj, "trunk_regularity", "p", ZK_CONTROLLERS[c].n_p) : NULL;
   if (p != NULL)
@@ -998,9 +1255,16 @@ static PyMethodDef zk_methods[] = {
   {"rollout", zk_rollout, METH_VARARGS, "rollout(name, p, opt, rec) -> (event, rows): a model's compiled rollout"},
   {"call", (PyCFunction)(void (*)(void))zk_call, METH_FASTCALL, "call(index, *inputs): a generated function"},
   {"controller_step", zk_controller_step, METH_VARARGS,
-   "controller_step(name, opt, mem, q, dq, t) -> (event, tau, delta, sigma, foot_ref): a biped's compiled controller step"},
+   "controller_step(name, opt, mem, *inputs) -> (event, *outputs): a model's compiled controller step"},
   {"controller_begin", zk_controller_begin, METH_VARARGS,
-   "controller_begin(name, mem, foot, rear, x_start): a biped's single-support phase begins"},
+   "controller_begin(name, mem, *values): a model's support phase begins"},
+  {"controller_start", zk_controller_start, METH_VARARGS,
+   "controller_start(name, opt, mem): a model's first support phase begins, as its rollout's"},
+  {"defaults", zk_defaults, METH_VARARGS, "defaults(name) -> (code, p, opt): a model's default parameters and options"},
+  {"resolve", zk_resolve, METH_VARARGS, "resolve(name, opt, given) -> opt: the options that default to another's"},
+  {"initial_state", zk_initial_state, METH_VARARGS, "initial_state(name, p, opt) -> (code, s): a rollout's start"},
+  {"events", zk_events, METH_VARARGS, "events(name, opt, p, row) -> the event a recorded row ends the rollout with"},
+  {"place", zk_place, METH_VARARGS, "place(name, chain, q, target, p) -> (code, q): a biped's chain placed by Newton"},
   {"trunk_regularity", zk_trunk_regularity, METH_VARARGS, "trunk_regularity(name, q, p): the trunk chain's regularity"},
   {NULL, NULL, 0, NULL}
 };
@@ -1019,6 +1283,6 @@ PyMODINIT_FUNC PyInit__zmpkit(void) {
   if (names == NULL) return NULL;
   for (i = 0; i < ZK_N_FUNCTIONS; ++i) PyTuple_SET_ITEM(names, i, PyUnicode_FromString(ZK_FUNCTIONS[i].name));
   PyModule_AddObject(m, "FUNCTIONS", names);
-  PyModule_AddStringConstant(m, "DIGEST", "4b7b8a9449ad58bc");
+  PyModule_AddStringConstant(m, "DIGEST", "928ee977d056538f");
   return m;
 }

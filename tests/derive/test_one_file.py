@@ -31,13 +31,13 @@ def test_every_option_a_model_without_a_gait_lacks_is_named_in_one_error(monkeyp
     """A declaration with no Gait has no default for any of the gait's options: simulate names them
     all in one line (issue 34: one a run took nine runs to learn them)."""
     from zmpkit import runtime
-    import copy
     from zmpkit.runtime import rollout_options, walk
-    manifest = copy.deepcopy(runtime.manifest())  # the runtime's own stays as loaded
+    manifest = runtime.manifest()
     name = next(n for n, e in manifest["models"].items() if (e["rollout"] or {}).get("kind") == "leg")
     gait = manifest["models"][name]["gait"]
-    manifest["models"][name]["gait"] = {}
-    monkeypatch.setattr(rollout_options, "_models", lambda: manifest["models"])
+    compiled = rollout_options.defaults(name)
+    # as a declaration without a Gait compiles: NAME_defaults leaves the gait's options NaN (None here)
+    monkeypatch.setattr(rollout_options, "defaults", lambda n: {k: None if k in gait else v for k, v in compiled.items()})
     given = {"v_ref": gait["v_ref"], "k_px": gait["k_px"]}
     with pytest.raises(ValueError) as info:
         walk.walk_options(name, **given)
