@@ -1,5 +1,5 @@
 """The ``zmpkit`` command. ``simulate`` uses the compiled runtime only (its models, options and
-their ranges come from the manifest); ``derive`` and ``regenerate`` are developer tools that
+their ranges come from the manifest); ``derive``, ``regenerate`` and ``new`` are developer tools that
 import zmpkit.derive (the ``derive`` extra), only when they run."""
 import argparse
 import os
@@ -259,8 +259,8 @@ class _Version(argparse.Action):
 
 def build_parser():
     parser = _Parser(prog="zmpkit", description="ZMP control of walking robots (Mitobe, Capi and Nasu, Robotica "
-                     "2000): walk the paper's robots in closed loop, map gaits, export MuJoCo models; derive and "
-                     "regenerate are developer tools (the derive extra)")
+                     "2000): walk the paper's robots in closed loop, map gaits, export MuJoCo models; derive, "
+                     "regenerate and new are developer tools (the derive extra)")
     parser.add_argument("--debug", action="store_true", help="show the traceback of an error (anywhere in the line)")
     parser.add_argument("--version", action=_Version, nargs=0,
                         help="print zmpkit's version and the digest of the generated code it runs, then exit")

@@ -31,10 +31,9 @@
 static inline int step(const zk_real* opt, zk_real* mem, const zk_real* row, zk_real* out) {
   return ZK_FN(_controller_step)(opt, mem, ZK_STEP_ARGS(row, out));
 }
-/* the step's first phase as the rollout begins it (NAME_rollout.h: "The rollout begins with
- * (0, -step_length, x0)") */
+/* the step's first phase as the rollout begins it: NAME_controller_start, every kind's */
 static inline void begin(zk_real* mem, const zk_real* opt) {
-  ZK_FN(_controller_begin)(mem, 0, -opt[ZK_ID(_OPT_STEP_LENGTH)], opt[ZK_ID(_OPT_X0)]);
+  ZK_FN(_controller_start)(opt, mem);
 }
 #endif
 

@@ -148,7 +148,7 @@ def test_csv_into_a_device_or_a_fifo_is_streamed_not_replaced(capsys, tmp_path):
     import stat
     import threading
 
-    from test_outputs import is_device, null_device
+    from support.devices import is_device, null_device
     device = null_device(tmp_path)
     before = os.stat(device)
     assert f"wrote {device}" in run(capsys, "simulate", "--steps", "1", "--csv", device)

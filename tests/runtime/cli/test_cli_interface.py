@@ -62,7 +62,7 @@ def test_every_command_and_option_has_help():
     parser = cli.build_parser()
     assert parser.prog == "zmpkit"
     helps = {c.dest: c.help for c in subparsers(parser)._choices_actions}
-    assert set(helps) == {"simulate", "derive", "regenerate", "export-mjcf", "sweep"} and all(helps.values())
+    assert set(helps) == {"simulate", "derive", "regenerate", "new", "export-mjcf", "sweep"} and all(helps.values())
     debug = next(a for a in parser._actions if "--debug" in a.option_strings)
     assert isinstance(debug, argparse._StoreTrueAction) and debug.help
     for name, sub in subparsers(parser).choices.items():
@@ -158,14 +158,14 @@ def test_the_commands_and_their_own_options_say_what_they_do():
     parser = cli.build_parser()
     assert parser.description == (
         "ZMP control of walking robots (Mitobe, Capi and Nasu, Robotica 2000): walk the paper's robots in closed "
-        "loop, map gaits, export MuJoCo models; derive and regenerate are developer tools (the derive extra)")
+        "loop, map gaits, export MuJoCo models; derive, regenerate and new are developer tools (the derive extra)")
     assert {a.option_strings[0]: a.help for a in parser._actions if a.option_strings[:1] not in ([], ["-h"])} == {
         "--debug": "show the traceback of an error (anywhere in the line)",
         "--version": "print zmpkit's version and the digest of the generated code it runs, then exit"}
     assert {c.dest: c.help for c in subparsers(parser)._choices_actions} == {
         "simulate": "walk a robot in closed loop (default: articulated, 20 steps)",
         "derive": cli.DERIVE_TOOLS["derive"], "regenerate": cli.DERIVE_TOOLS["regenerate"],
-        "export-mjcf": "write a model's MJCF (MuJoCo) file, generated from its declaration",
+        "new": cli.DERIVE_TOOLS["new"], "export-mjcf": "write a model's MJCF (MuJoCo) file, generated from its declaration",
         "sweep": "gait map: simulate over a grid of options, a summary row each"}
     commands = subparsers(parser).choices
     assert not commands["derive"].add_help and not commands["regenerate"].add_help  # their own parsers help
