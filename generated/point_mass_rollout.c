@@ -67,8 +67,9 @@ void point_mass_controller_start(const zk_real* opt, zk_real* mem) {
 /* delta by eq 14 (law 0, velocity) or eq 18 (law 1, regulation); f_y by eq 9; the controller's
  * parameters opt's p_ctl */
 int point_mass_controller_step(const zk_real* opt, zk_real* mem,
-                               const zk_real* state, zk_real* delta, zk_real* f_y) {
+                               const zk_real* x, const zk_real* y, const zk_real* vx, const zk_real* vy, zk_real* delta, zk_real* f_y) {
   const zk_real* pc = opt + ZK_POINT_MASS_OPT_P_CTL;
+  const zk_real state[4] = {x[0], y[0], vx[0], vy[0]};  /* (x, y, xd, yd), as the laws take it */
   (void)mem;
   if (opt[ZK_POINT_MASS_OPT_LAW] == 0) {
     if (point_mass_velocity_law_eval(state, &opt[ZK_POINT_MASS_OPT_V_REF], pc, delta) == ZK_ERR_INPUT) { zk_nan(delta, 1); }
@@ -94,7 +95,7 @@ typedef struct { const zk_real *opt, *p; } point_mass_plant;
 static void point_mass_deriv(const zk_real* s, const void* ctx, zk_real* ds) {
   const point_mass_plant* c = (const point_mass_plant*)ctx;
   zk_real delta, fy;
-  point_mass_controller_step(c->opt, NULL, s, &delta, &fy);
+  point_mass_controller_step(c->opt, NULL, s, s + 1, s + 2, s + 3, &delta, &fy);
   if (point_mass_dynamics_eval(s, &delta, &fy, c->p, ds + 2) == ZK_ERR_INPUT) { zk_nan(ds + 2, 2); }
   ds[0] = s[2]; ds[1] = s[3];
 }
@@ -136,7 +137,7 @@ int point_mass_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, zk_in
   point_mass_controller_start(opt, NULL);
   for (k = 0; k < n_max; ++k) {
     zk_real* row = rec + ZK_POINT_MASS_REC_WIDTH * k;
-    point_mass_controller_step(opt, NULL, s, &delta, &fy);  /* an output not finite ends the sample below */
+    point_mass_controller_step(opt, NULL, s, s + 1, s + 2, s + 3, &delta, &fy);  /* an output not finite ends the sample below */
     row[ZK_POINT_MASS_REC_T] = (zk_real)k * dt; row[ZK_POINT_MASS_REC_X] = s[0]; row[ZK_POINT_MASS_REC_Y] = s[1]; row[ZK_POINT_MASS_REC_VX] = s[2];
     row[ZK_POINT_MASS_REC_VY] = s[3]; row[ZK_POINT_MASS_REC_DELTA] = delta; row[ZK_POINT_MASS_REC_F_Y] = fy;
     *n_out = k + 1;

@@ -129,7 +129,10 @@ int point_mass_initial_state(const zk_real* p, const zk_real* opt, zk_real* s);
  * point_mass_controller_step(opt, mem, ports...) once per control period (NAME_rollout.c says what it
  * computes). Returns ZK_EVENT_NONE, ZK_EVENT_NOT_FINITE if an output is not finite (mem advanced), or the
  * event that leaves its outputs unwritten and mem unchanged (ZK_EVENT_UNREACHABLE, ZK_EVENT_SINGULAR). Ports:
- *   state[4]: the state (x, y, xd, yd)
+ *   x[1]: x [m]
+ *   y[1]: y [m]
+ *   vx[1]: x velocity [m/s]
+ *   vy[1]: y velocity [m/s]
  *   delta[1]: the ZMP [m]
  *   f_y[1]: vertical reaction [N]
  *
@@ -142,7 +145,7 @@ enum {
 void point_mass_controller_begin(zk_real* mem);
 void point_mass_controller_start(const zk_real* opt, zk_real* mem);
 int point_mass_controller_step(const zk_real* opt, zk_real* mem,
-                               const zk_real* state, zk_real* delta, zk_real* f_y);
+                               const zk_real* x, const zk_real* y, const zk_real* vx, const zk_real* vy, zk_real* delta, zk_real* f_y);
 int point_mass_events(const zk_real* opt, const zk_real* p, const zk_real* row);
 
 #endif

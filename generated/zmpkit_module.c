@@ -855,7 +855,7 @@ static void zk_begin_articulated_biped(zk_real* mem, const zk_real* values) {
 }
 
 static int zk_step_point_mass(const zk_real* opt, zk_real* mem, const zk_real* const* in, zk_real* const* out) {
-  return point_mass_controller_step(opt, mem, in[0], out[0], out[1]);
+  return point_mass_controller_step(opt, mem, in[0], in[1], in[2], in[3], out[0], out[1]);
 }
 
 static void zk_begin_point_mass(zk_real* mem, const zk_real* values) {
@@ -920,10 +920,10 @@ static const struct {
   {"point_mass", "point_mass_controller_step", zk_step_point_mass, zk_begin_point_mass, point_mass_controller_start,
    point_mass_events, NULL, point_mass_defaults, point_mass_resolve,
    point_mass_initial_state, NULL, 2, ZK_POINT_MASS_N_OPT, ZK_POINT_MASS_N_MEM, 4,
-   ZK_POINT_MASS_REC_WIDTH, 1, 2, 0,
+   ZK_POINT_MASS_REC_WIDTH, 4, 2, 0,
    ZK_POINT_MASS_N_STATE,
-   {"state"},
-   {4},
+   {"x", "y", "vx", "vy"},
+   {1, 1, 1, 1},
    {"delta", "f_y"},
    {1, 1},
    {}},
@@ -1283,6 +1283,6 @@ PyMODINIT_FUNC PyInit__zmpkit(void) {
   if (names == NULL) return NULL;
   for (i = 0; i < ZK_N_FUNCTIONS; ++i) PyTuple_SET_ITEM(names, i, PyUnicode_FromString(ZK_FUNCTIONS[i].name));
   PyModule_AddObject(m, "FUNCTIONS", names);
-  PyModule_AddStringConstant(m, "DIGEST", "928ee977d056538f");
+  PyModule_AddStringConstant(m, "DIGEST", "d76d8d58d662ca4f");
   return m;
 }

@@ -216,7 +216,10 @@ POINT_MASS = dict(
     behind=(),
     # NAME_controller_step: eq 14 or eq 18 (option law) and eq 9 at the state; it carries no memory
     controller=dict(
-        inputs=(Column("state", "the state (x, y, xd, yd)", size=4),),
+        # the state (x, y, xd, yd) as the record's columns of the same names, so that a step is
+        # replayed from a record by name, as every kind's is
+        inputs=(Column("x", "x [m]"), Column("y", "y [m]"), Column("vx", "x velocity [m/s]"),
+                Column("vy", "y velocity [m/s]")),
         outputs=(Column("delta", "the ZMP [m]"), Column("f_y", "vertical reaction [N]")),
         begin=(), memory=(),
     ),

@@ -144,6 +144,19 @@ def test_the_new_models_parametrised_tests_pass_in_the_copy(checkout, name):
     assert re.search(r"(\d+) passed", proc.stdout) and int(re.search(r"(\d+) passed", proc.stdout)[1]) >= 30
 
 
+@pytest.mark.parametrize("name", NEW_MODELS)
+def test_the_new_models_embedded_example_equals_the_runtime_in_the_copy(checkout, name):
+    """The double closed-loop example (examples/embedded) equals the runtime's walk for a geometry unlike
+    the shipped ones (tests/c/test_embedded_example.py, 1e-12, in the copy): offset_leg's was 7.3e-12 off
+    while its start was solved twice (numpy in walk.initial_state, zk_newton in C); now both take the
+    compiled NAME_initial_state."""
+    root, env, _ = checkout
+    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-m", "slow",
+                           "tests/c/test_embedded_example.py", "-k", f"double_example_equals_the_runtime and {name}"],
+                          cwd=root, env=env, capture_output=True, text=True)
+    assert proc.returncode == 0 and re.search(r"\b1 passed", proc.stdout), proc.stdout[-4000:]
+
+
 def test_zmpkit_new_s_file_walks_as_written(checkout):
     proc = run(checkout, "simulate", NEW)
     assert proc.returncode == 0, proc.stderr

@@ -46,7 +46,7 @@ int main(void) {
   ZK_FN(_defaults)(p, opt);
 #if ZK_ONLY == 1
   {
-    zk_real mem[ZK_ID(_N_MEM)], out[N_OUT], row[ZK_ID(_REC_WIDTH)];
+    zk_real mem[ZK_ID(_N_MEM) + 1], out[N_OUT], row[ZK_ID(_REC_WIDTH)];  /* + 1: a kind without memory (the point mass) has N_MEM 0, and C has no empty array */
     memset(row, 0, sizeof row);
     begin(mem, opt);
     zk_sink = (zk_real)step(opt, mem, row, out) + out[0];
@@ -110,7 +110,7 @@ int main(void) {
   printf("rollout %lld %llu %d\n", (long long)n_out, (unsigned long long)(ticks() - t0), event);
 #ifdef ZK_STEP_ARGS
   {
-    zk_real mem[ZK_ID(_N_MEM)], out[N_OUT];
+    zk_real mem[ZK_ID(_N_MEM) + 1], out[N_OUT];
     uint64_t total = 0, most = 0, dt;
     zk_index k, calls = 0;
     int differ = 0, used = 0;

@@ -172,10 +172,9 @@ def _rows(r):
 
 
 def _inputs(r, k, ports):
-    """The step's inputs at sample k, read from the record by the ports' names (a point mass's state:
-    x, y, vx, vy)."""
-    columns = {"state": lambda: [r.x[k], r.y[k], r.vx[k], r.vy[k]]}
-    return [columns[p["name"]]() if p["name"] in columns else r.columns[p["name"]][k] for p in ports]
+    """The step's inputs at sample k, read from the record by the ports' names (every kind's step
+    reads columns its record holds)."""
+    return [r.columns[p["name"]][k] for p in ports]
 
 
 @pytest.mark.parametrize("name, kind", _walking())
