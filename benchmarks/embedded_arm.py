@@ -55,7 +55,9 @@ def step_macros(name, layout):
     args += [f"out + {p['offset']}" for p in step["outputs"]]
     same = [f"memcmp(out + {p['offset']}, row + {column}{p['name'].upper()}, {p['size']} * sizeof(zk_real))"
             for p in step["outputs"] if p["name"] in record and record[p["name"]]["size"] == p["size"]]
-    return [f"-DZK_STEP_ARGS(row, out)={', '.join(args)}", f"-DZK_STEP_DIFFERS(row, out)=({' || '.join(same) or '0'})"]
+    lands = f"(row[{column}STEPPED] != 0)" if "stepped" in record else "0"  # the point mass never lands
+    return [f"-DZK_STEP_ARGS(row, out)={', '.join(args)}", f"-DZK_STEP_DIFFERS(row, out)=({' || '.join(same) or '0'})",
+            f"-DZK_STEP_PHASE_ENDS(row)={lands}"]
 
 
 def build(name, layout, out, only=None):

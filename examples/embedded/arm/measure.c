@@ -7,6 +7,7 @@
  *       read from a record row (by the rendered ZK_NAME_REC_* of the same names), its outputs into
  *       out; given by the script from the manifest when the model has a step (layout "controller")
  *   -DZK_STEP_DIFFERS(row, out)=...   nonzero when an output the record holds too (same name) differs
+ *   -DZK_STEP_PHASE_ENDS(row)=...   nonzero at a landing (the record's "stepped"; 0 for a kind that never lands)
  *   -DZK_ONLY=1 (the step alone), 2 (the rollout alone), 0 (neither): a minimal image that links only
  *       that and prints nothing, for its flash and RAM (arm-none-eabi-size, against ZK_ONLY=0)
  *
@@ -117,7 +118,7 @@ int main(void) {
     begin(mem, opt);
     for (k = 0; k < n_out; ++k) {
       const zk_real* row = rec + k * ZK_ID(_REC_WIDTH);
-      if (row[ZK_ID(_REC_STEPPED)] != 0) break; /* the first landing: a new phase */
+      if (ZK_STEP_PHASE_ENDS(row)) break; /* the first landing: a new phase */
       t0 = ticks();
       step(opt, mem, row, out);
       dt = ticks() - t0;
