@@ -321,6 +321,7 @@ def test_a_real_mismatch_names_a_seeded_point_where_the_forms_differ():
 
 
 def test_a_form_that_differs_is_shown_cut_at_200_characters():
+    """A form that differs is shown whole up to 200 characters and cut with ' ...' beyond the limit."""
     from zmpkit.derive.codegen.compact import _short
     assert _short("x" * 200) == "x" * 200 and _short("y") == "y"
     assert _short("x" * 201) == "x" * 200 + " ..."

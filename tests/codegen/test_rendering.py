@@ -24,6 +24,8 @@ QUICK = ["point_mass", "prismatic", "articulated"]  # 1-5 s each; the bipeds tak
 
 
 def test_the_quick_models_shared_wrappers_and_manifest_are_rendered_as_generated():
+    """Rendering the quick models, the shared wrappers and the sealed manifest here reproduces generated/ byte for
+    byte."""
     manifest = _manifest()
     files = {name: (GENERATED / name).read_text() for name in manifest["sources"]}
     entries = dict(manifest["models"])
@@ -75,6 +77,7 @@ def test_render_takes_the_entries_of_the_models_it_renders_and_the_manifests_of_
 
 
 def test_a_rendered_model_reports_its_function_count_and_the_seconds_it_took():
+    """A rendered model reports its own sources, its function count and a duration in seconds, not a clock reading."""
     sources, entry, count, seconds = generate._rendered("point_mass")
     assert sorted(sources) == ["point_mass.c", "point_mass.h"] and count == len(entry["functions"]) == 5
     assert 0 <= seconds < 60  # a duration, not a clock reading
@@ -173,6 +176,8 @@ def test_a_parameter_sized_option_gets_the_model_s_parameter_count():
 
 
 def test_offsets_lay_the_packed_options_and_the_columns_end_to_end_sized_1_n_or_n_p():
+    """offsets lays the packed options and columns end to end, sizing each 1, n, n_p or its literal size, and skips
+    unpacked ones."""
     from zmpkit.derive.codegen.layouts import Column, Option, offsets
     items = [Option("a", ""), Option("skip", "", packed=False), Column("q", "", size="n"), Option("p", "", size="n_p"),
              Column("b", "", size=2)]
@@ -245,6 +250,7 @@ def test_each_power_has_its_typed_c_and_any_other_is_refused_naming_it():
 
 
 def test_a_sin_or_cos_of_a_state_angle_is_read_from_the_state_trig_array_and_no_other():
+    """A sin or cos of a state angle is read from its own slot of the state trig array, and any other trig call is not."""
     import sympy as sp
 
     from zmpkit.derive.codegen import c_emit
@@ -330,6 +336,7 @@ def _spec(inputs, outputs):
 
 
 def test_function_body_refuses_port_names_that_repeat_or_are_the_batch_loops_own():
+    """Port names that repeat or clash with the batch loop's own C names are refused in one message listing them."""
     import sympy as sp
     from zmpkit.derive.codegen import c_emit
     x = sp.Symbol("x")
@@ -341,6 +348,8 @@ def test_function_body_refuses_port_names_that_repeat_or_are_the_batch_loops_own
 
 
 def test_function_body_writes_a_given_form_else_compacts_the_outputs_and_its_trig_is_in_the_inputs():
+    """function_body writes a given form as it is, else compacts the outputs into locals, and writes its trig calls in
+    the inputs alone."""
     import sympy as sp
     from zmpkit.derive.codegen import c_emit
     x, y = sp.symbols("x y")
@@ -375,6 +384,8 @@ def test_render_model_compacts_each_function_once_for_its_casadi_c_and_its_typed
 
 
 def test_a_casadi_function_with_no_form_given_is_compacted_from_its_outputs():
+    """A CasADi function with no form given is built from its outputs, keeps its port names and evaluates them to
+    1e-15."""
     import sympy as sp
     x, y = sp.symbols("x y")
     outputs = (sp.sin(x * y + 1) * (x * y + 1), sp.cos(x * y + 1) * (x * y + 1))
@@ -385,6 +396,8 @@ def test_a_casadi_function_with_no_form_given_is_compacted_from_its_outputs():
 
 
 def test_the_template_environment_refuses_a_name_its_context_does_not_hold():
+    """The template environment fails on a name missing from its context instead of rendering it empty, and keeps the
+    trailing newline."""
     import jinja2
     env = generate._environment()
     assert env.from_string("{{ a }}\n").render(a=1) == "1\n"  # and the trailing newline kept
@@ -410,6 +423,7 @@ def test_render_model_lays_out_the_rollout_for_the_models_coordinate_and_paramet
 
 
 def test_all_specs_refuses_an_unknown_model_naming_the_known_ones():
+    """An unknown model name is refused in one line naming every known model."""
     from zmpkit.derive import models
     with pytest.raises(ValueError, match="^" + re.escape(f"unknown model 'nope'; known models: {', '.join(models())}") + "$"):
         next(all_specs(["nope"]))
@@ -465,6 +479,8 @@ BIPED_FIXED_LABELS = {"massless_control": "29-30", "swing_path": "swing"}  # the
 
 @pytest.mark.parametrize("name", ["articulated_biped", "prismatic_biped"])
 def test_each_generated_biped_function_names_the_equations_its_declaration_labels_or_none(name):
+    """Each biped function carries the equation label its declaration gives it, or none when the declaration labels
+    nothing."""
     import dataclasses
 
     from zmpkit.derive.biped import Biped
@@ -480,6 +496,8 @@ def test_each_generated_biped_function_names_the_equations_its_declaration_label
 
 
 def test_a_generated_functions_doc_names_its_equations_and_ports():
+    """A generated function's Python doc names its equations and its ports with their sizes, leaving out the bound
+    parameter vector."""
     m = runtime.load("articulated")
     for spec in runtime.manifest()["models"]["articulated"]["functions"]:
         doc = getattr(m, spec["name"]).__doc__

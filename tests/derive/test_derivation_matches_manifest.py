@@ -24,6 +24,8 @@ def derived(request):
 
 
 def test_every_function_is_derived_as_generated(derived):
+    """Each model's functions derive with the names, docs, equation labels, port sizes and digests the manifest
+    records."""
     spec, entry = derived
     ours = [(f.name, f.doc, f.equations, [(p.name, p.size) for p in f.inputs], [(p.name, p.size) for p in f.outputs],
              f.digest) for f in spec.functions]
@@ -34,6 +36,8 @@ def test_every_function_is_derived_as_generated(derived):
 
 
 def test_the_declaration_is_described_as_generated(derived):
+    """Each declaration's section, coordinates, parameters, gait, MJCF and rollout kind are recorded in the manifest as
+    declared."""
     spec, entry = derived
     assert spec.section == entry["section"]
     assert plain([[n, u, list(lim) if lim else None, note, force] for n, u, lim, note, force in spec.coordinates]) == \

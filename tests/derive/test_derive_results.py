@@ -68,6 +68,8 @@ KEYS = {"inverse dynamics tau(q, dq, ddq)": "dynamics", "forward dynamics ddq(q,
 
 @pytest.mark.parametrize("name", ["articulated", "prismatic"])
 def test_derive_prints_each_leg_result_under_its_title_and_equations(name):
+    """Each leg result is printed under its own title with the equation label its declaration gives and the matching
+    expression."""
     leg = derive.model(name)
     results = leg.results()
     assert [title for title, _, _ in results] == LEG_TITLES
@@ -122,6 +124,7 @@ def test_derive_prints_each_biped_result_under_its_title_and_equations(name):
 
 
 def test_derive_prints_each_point_mass_result_under_its_title_and_equation():
+    """Each point-mass result is printed under its own title and the paper's equation number, in the paper's order."""
     results = derive.model("point_mass").results()
     assert [(title, eqs) for title, eqs, _ in results] == [
         ("ZMP of the point mass", "7"), ("ZMP at constant height", "8"),

@@ -259,9 +259,11 @@ k = sp.Symbol("k", positive=True)
 
 @pytest.mark.parametrize("unit", ["kg", "m", "m/s^2", "kg m^2"])
 def test_a_mass_length_acceleration_or_inertia_is_positive_by_default(unit):
+    """A parameter in kg, m, m/s^2 or kg m^2 is bounded positive unless told otherwise."""
     assert Parameter(k, unit, 1.0).bound == "positive"
 
 
 @pytest.mark.parametrize("unit", ["N m/rad", "", "rad"])
 def test_other_units_take_any_real_by_default(unit):
+    """A parameter in any other unit takes any real value unless told otherwise."""
     assert Parameter(k, unit, 1.0).bound == ""

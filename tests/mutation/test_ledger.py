@@ -37,6 +37,8 @@ def _ledger():
 
 
 def test_a_new_stage_gets_the_decided_results_of_the_functions_whose_source_is_unchanged(tmp_path):
+    """A new mutmut stage is seeded with the decided results of functions whose source hash is unchanged, and a changed
+    function's mutants are run again."""
     first, _ = _stage(tmp_path, "first", {"x_a__mutmut_1": 1, "x_a__mutmut_2": 0, "x_a__mutmut_3": 33,
                                           "x_a__mutmut_4": None, "x_b__mutmut_1": 1}, {"x_a": "h1", "x_b": "h2"})
     ledger = mutation.record(first, _ledger(), {"started": 0, "ended": 60, "decided_before": 0})
@@ -59,6 +61,8 @@ def test_a_new_stage_gets_the_decided_results_of_the_functions_whose_source_is_u
 
 
 def test_recording_keeps_the_ledgers_results_of_what_the_stage_did_not_run_and_drops_removed_functions(tmp_path):
+    """Recording keeps the ledger's results for mutants the stage did not run, drops functions that are gone, and
+    start_over forgets the old ones."""
     ledger = _ledger()
     ledger["functions"] = {f"{LEG}.x_a": {"hash": "h1", "exit": {"1": 1, "2": 0}},
                            f"{LEG}.x_b": {"hash": "h2", "exit": {"1": 1}},
@@ -77,6 +81,8 @@ def test_recording_keeps_the_ledgers_results_of_what_the_stage_did_not_run_and_d
 
 
 def test_the_ledger_is_written_a_function_a_line_and_read_back_only_for_the_pinned_mutmut(tmp_path):
+    """The ledger is written one function a line in numeric mutant order, atomically, and is refused when it holds
+    another mutmut version's results."""
     path = tmp_path / "mutation_results.json"
     ledger = _ledger()
     ledger["functions"] = {f"{LEG}.xǁLegǁresults": {"hash": "h", "exit": {"10": 1, "2": None, "1": 0}},
@@ -101,6 +107,8 @@ def _sleeper(seconds):
 
 
 def test_a_run_writes_the_ledger_while_mutmut_works_and_stops_it_on_sigterm(monkeypatch, tmp_path):
+    """A run saves the ledger periodically while mutmut works, and SIGTERM stops mutmut promptly and restores the
+    default handler."""
     monkeypatch.setattr(mutation, "_mutmut_command", _sleeper(1.0))
     calls = []
     assert mutation.mutmut_run(tmp_path, [], lambda: calls.append(time.monotonic()), every=0.2) == 0
@@ -117,6 +125,7 @@ def test_a_run_writes_the_ledger_while_mutmut_works_and_stops_it_on_sigterm(monk
 
 
 def test_a_meta_file_mutmut_is_rewriting_is_read_again(monkeypatch, tmp_path):
+    """A half-written mutmut meta file is read again after a pause, and one that stays broken raises."""
     meta = tmp_path / "leg.py.meta"
     meta.write_text('{"exit_code_by_key": {"a": ')  # half-written
     monkeypatch.setattr(mutation.time, "sleep", lambda s: meta.write_text('{"exit_code_by_key": {"a": 1}}'))
@@ -128,6 +137,8 @@ def test_a_meta_file_mutmut_is_rewriting_is_read_again(monkeypatch, tmp_path):
 
 
 def test_an_equivalent_mutant_counts_only_for_the_source_of_its_function_it_was_read_against():
+    """An equivalent mutant counts only while its function's hash matches the one it was judged against, and
+    docs/MUTATION.md's table parses whole."""
     text = ("| mutant | verdict | its function's hash | why |\n| --- | --- | --- | --- |\n"
             f"| `{LEG}.x_a__mutmut_2` | equivalent | `0123456789ab` | a reason |\n"
             f"| `{LEG}.xǁLegǁresults__mutmut_10` | equivalent | `ba9876543210` | another |\n"

@@ -22,6 +22,8 @@ from support.paths import GENERATED
 
 
 def test_differences_name_every_kind_and_diff_each_changed_text(tmp_path):
+    """--check names each differing entry by its kind (symlink, directory, binary, line endings, missing, stray) and
+    diffs a changed text as it is."""
     generated = tmp_path / "generated"
     (generated / "sub").mkdir(parents=True)
     (generated / "link").symlink_to("sub")
@@ -51,6 +53,8 @@ def test_differences_name_every_kind_and_diff_each_changed_text(tmp_path):
 
 
 def test_a_long_diff_is_cut_at_diff_lines_and_says_how_much_is_left():
+    """A diff longer than DIFF_LINES is cut there and says how many lines are left, while one of exactly DIFF_LINES is
+    shown whole."""
     old = b"".join(b"%d\n" % i for i in range(300))
     new = b"".join(b"%d!\n" % i for i in range(300))
     lines = regen.differences({"a.c": old}, [], {"a.c": new})
@@ -68,6 +72,8 @@ def test_a_long_diff_is_cut_at_diff_lines_and_says_how_much_is_left():
 
 
 def test_report_prints_the_differences_and_exits_1_else_0(tmp_path, capsys):
+    """The report prints every difference and exits 1 with one error line counting them, else says up to date with the
+    file count and the elapsed time and exits 0."""
     import re
     import time
 
@@ -88,6 +94,8 @@ def test_report_prints_the_differences_and_exits_1_else_0(tmp_path, capsys):
 
 
 def test_a_model_run_keeps_the_other_files_as_the_manifest_records_them():
+    """A --model run keeps the other models' files only if they match their manifest digests, and refuses, naming each
+    edited or missing one, otherwise."""
     from zmpkit.derive.codegen import generate
 
     texts = {"a.c": "int a;\n", "b.c": "int b;\n", "c.h": "int c;\n"}
@@ -112,6 +120,7 @@ def test_a_model_run_keeps_the_other_files_as_the_manifest_records_them():
 
 
 def test_the_child_gets_every_option_but_the_root():
+    """The child interpreter is handed every option given except --root, and parses them back to the same run."""
     args = regen.parser().parse_args(["--model", "prismatic", "--check", "--root", "/x", "--no-build", "--debug"])
     assert regen._child_argv(args) == ["--model", "prismatic", "--check", "--no-build", "--debug"]
     assert regen._child_argv(regen.parser().parse_args([])) == []
@@ -122,6 +131,8 @@ def test_the_child_gets_every_option_but_the_root():
 
 
 def test_the_command_hands_the_child_its_root_and_options(tmp_path, monkeypatch, capsys):
+    """The command resolves the root, hands the child its options, returns the child's status, and reads sys.argv when
+    given no arguments."""
     (tmp_path / "pyproject.toml").write_text('[project]\nname = "zmpkit"\n')
     (tmp_path / "derive").mkdir()
     (tmp_path / "derive" / "__init__.py").write_text("")
@@ -139,6 +150,7 @@ def test_the_command_hands_the_child_its_root_and_options(tmp_path, monkeypatch,
 
 
 def test_help_says_what_each_option_does():
+    """Each option's --help text is the one documented, not blank or swapped with another's."""
     helps = {a.option_strings[0]: a.help for a in regen.parser()._actions}
     assert helps == {
         "-h": "show this help message and exit",
@@ -151,6 +163,8 @@ def test_help_says_what_each_option_does():
 
 
 def test_help_names_the_command_and_every_option():
+    """--help shows the usage of zmpkit regenerate with every option and only the first paragraph of the module
+    docstring."""
     text = " ".join(regen.parser().format_help().split())  # as wrapped for any terminal width
     assert text.startswith("usage: zmpkit regenerate [-h] [--model MODEL] [--check] [--root ROOT] [--no-build] "
                            "[--debug] ")
@@ -163,6 +177,8 @@ def test_help_names_the_command_and_every_option():
 
 
 def test_bad_arguments_and_a_wrong_root_are_one_line_and_exit_2(tmp_path, capsys):
+    """An unknown argument or a directory that is not the zmpkit checkout is one error line and exit 2, and find_root
+    accepts only pyproject.toml naming zmpkit beside derive/."""
     assert regen.main(["--bogus"]) == 2
     assert capsys.readouterr().err.splitlines() == ["zmpkit regenerate: error: unrecognized arguments: --bogus"]
     assert regen.main(["--root", str(tmp_path)]) == 2
@@ -194,6 +210,8 @@ def _raise_in(root, relative, code, names=None):
 
 
 def test_every_error_is_one_line_naming_where_it_arose(tmp_path):
+    """Every kind of error becomes one line naming the checkout file and line where it arose (the declaration's frame
+    first), with the --debug hint only for unexpected types."""
     root = tmp_path
     assert regen.describe_error(regen.RegenerateError("as it is"), root) == "as it is"
     missing = ImportError("No module named 'casadi'", name="casadi")
@@ -256,6 +274,8 @@ def test_every_error_is_one_line_naming_where_it_arose(tmp_path):
 
 
 def test_read_tree_returns_the_regular_files_and_names_the_rest(tmp_path):
+    """read_tree returns the regular files' bytes and names everything else (journal, symlink, directory, fifo) by what
+    it is."""
     generated = tmp_path / "generated"
     assert regen.read_tree(generated) == ({}, [])  # none yet
     (generated / "sub").mkdir(parents=True)
@@ -271,6 +291,8 @@ def test_read_tree_returns_the_regular_files_and_names_the_rest(tmp_path):
 
 
 def test_an_unwritable_or_odd_generated_is_refused_before_anything_is_written(tmp_path):
+    """A generated/ that is a symlink, a file, or read-only (or a read-only runtime/ or checkout when building) is
+    refused with its mode before anything is written."""
     root = tmp_path
     (root / "elsewhere").mkdir()
     (root / "generated").symlink_to("elsewhere")
@@ -299,6 +321,7 @@ def test_an_unwritable_or_odd_generated_is_refused_before_anything_is_written(tm
 
 
 def test_a_read_only_filesystem_is_named(tmp_path, monkeypatch):
+    """A read-only filesystem is named as such, and a writable one is not."""
     class ReadOnly:
         f_flag = os.ST_RDONLY
     monkeypatch.setattr(os, "statvfs", lambda path: ReadOnly)
@@ -309,6 +332,8 @@ def test_a_read_only_filesystem_is_named(tmp_path, monkeypatch):
 
 @pytest.mark.parametrize("exchange", [True, False], ids=["exchange", "journal"])
 def test_swap_in_replaces_the_tree_keeping_modes_and_leaves_nothing(tmp_path, monkeypatch, exchange):
+    """swap_in replaces the whole tree by exchange or by journal, keeping the old files' and directory's modes, giving
+    new files the umask's, and leaving no staging behind."""
     generated = tmp_path / "generated"
     generated.mkdir()
     for name, data in {"a.c": b"old a", "b.h": b"old b", "manifest.json": b"{}"}.items():
@@ -339,6 +364,8 @@ def test_swap_in_replaces_the_tree_keeping_modes_and_leaves_nothing(tmp_path, mo
 
 
 def test_a_journaled_commit_interrupted_is_finished_before_swap_in_returns(tmp_path, monkeypatch):
+    """A journaled commit interrupted after its first file is rolled forward before swap_in returns, with the manifest
+    committed last."""
     generated = tmp_path / "generated"
     generated.mkdir()
     for name in ("a.c", "b.c", "manifest.json"):
@@ -361,6 +388,8 @@ def test_a_journaled_commit_interrupted_is_finished_before_swap_in_returns(tmp_p
 
 
 def test_the_exchange_swaps_two_directories_in_one_step(tmp_path, monkeypatch):
+    """The exchange swaps two directories' contents in one step, accepts relative paths, and reports a missing one as
+    ENOENT with its name."""
     (tmp_path / "a").mkdir()
     (tmp_path / "b").mkdir()
     (tmp_path / "a" / "in_a").write_text("")
@@ -378,6 +407,8 @@ def test_the_exchange_swaps_two_directories_in_one_step(tmp_path, monkeypatch):
 
 
 def test_recover_rolls_a_journaled_commit_forward_and_removes_other_leftovers(tmp_path, monkeypatch):
+    """recover rolls a journaled staging directory forward (manifest last), removes abandoned staging directories, and
+    leaves staging-named files and symlinks alone."""
     generated = tmp_path / "generated"
     generated.mkdir()
     for name in ("a.c", "old.c", "manifest.json"):
@@ -409,6 +440,8 @@ def test_recover_rolls_a_journaled_commit_forward_and_removes_other_leftovers(tm
 
 
 def test_a_runtime_imported_from_elsewhere_is_noted(monkeypatch):
+    """A run notes when this Python imports zmpkit.runtime from somewhere other than the checkout (or from nowhere),
+    and says nothing when it is the checkout's."""
     import importlib.util
 
     here = Path(importlib.util.find_spec("zmpkit.runtime").origin).resolve().parent
@@ -467,6 +500,8 @@ def _tree(path):
 
 
 def test_run_checks_a_model_against_generated_and_finds_it_up_to_date(checkout):
+    """A --check run of one model on a fresh checkout prints the checkout, the model's line and that generated/ is up
+    to date, nothing more."""
     lines = []
     assert regen.run(checkout, "point_mass", check=True, out=lines.append) == 0
     assert lines[0] == f"zmpkit regenerate: {checkout}"
@@ -476,6 +511,8 @@ def test_run_checks_a_model_against_generated_and_finds_it_up_to_date(checkout):
 
 
 def test_run_rewrites_a_model_byte_for_byte_and_says_what_it_wrote(checkout):
+    """A model run refuses an edited file of another model without changing anything, and rewrites its own byte for
+    byte, saying what it wrote and how long it took."""
     before = _tree(checkout / "generated")
     (checkout / "generated" / "point_mass.c").write_text("/* edited */\n")
     (checkout / "generated" / "manifest.json").write_bytes(before["manifest.json"])
@@ -492,6 +529,8 @@ def test_run_rewrites_a_model_byte_for_byte_and_says_what_it_wrote(checkout):
 
 
 def test_the_child_runs_its_arguments_and_makes_any_failure_one_line(checkout, capsys):
+    """The child runs the arguments it is given and turns a failure (an unknown model) into one error line saying
+    generated/ is unchanged."""
     assert regen.child(checkout, ["--check", "--model", "point_mass"]) == 0
     out = capsys.readouterr().out.splitlines()
     assert out[0] == f"zmpkit regenerate: {checkout}" and out[-1].startswith("generated/ is up to date (")
@@ -511,6 +550,7 @@ class _Flushes(io.StringIO):
 
 
 def test_the_child_hands_run_its_options_and_prints_each_line_as_it_comes(tmp_path, monkeypatch):
+    """The child passes model, check and build through to run and flushes each output line as it comes."""
     calls = []
 
     def fake_run(root, model, check, build, out):
@@ -527,6 +567,8 @@ def test_the_child_hands_run_its_options_and_prints_each_line_as_it_comes(tmp_pa
 
 
 def test_the_child_says_an_interrupt_in_one_line_and_shows_a_traceback_only_with_debug(tmp_path, monkeypatch, capsys):
+    """An interrupt is one line and exit 130, and an error is one line and exit 2, with its traceback shown only under
+    --debug."""
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
     monkeypatch.setattr(regen, "run", interrupted)
@@ -547,6 +589,7 @@ def test_the_child_says_an_interrupt_in_one_line_and_shows_a_traceback_only_with
 
 
 def test_spawn_derives_in_a_fresh_interpreter_on_the_checkouts_code(checkout, capfd):
+    """spawn runs the derivation in a fresh interpreter on the checkout's code and passes its output through."""
     assert regen.spawn(checkout, ["--check", "--model", "point_mass"]) == 0
     out = capfd.readouterr().out.splitlines()
     assert out[0] == f"zmpkit regenerate: {checkout}" and out[-1].startswith("generated/ is up to date (")
@@ -630,6 +673,8 @@ def test_run_hands_render_the_manifest_for_a_model_run_only_and_locks_shared_to_
 
 
 def test_run_refuses_to_delete_what_it_did_not_write_and_a_model_run_without_a_full_manifest(tmp_path, monkeypatch):
+    """A full run refuses to delete entries it did not write (and --check names them), and a --model run needs a full
+    run's manifest."""
     _stub_checkout(tmp_path, {"a.c": "int a;\n"}, monkeypatch)
     generated = tmp_path / "generated"
     (generated / "sub").mkdir()
@@ -655,6 +700,8 @@ def test_run_refuses_to_delete_what_it_did_not_write_and_a_model_run_without_a_f
 
 
 def test_run_says_what_it_removed_wrote_and_rebuilt_and_how_long_each_took(tmp_path, monkeypatch):
+    """A run says what it removed, wrote and rebuilt with each step's elapsed time, and by default writes every model
+    and rebuilds."""
     stub, _, _ = _stub_checkout(tmp_path, {"a.c": "int a;\n"}, monkeypatch)
     (tmp_path / "generated" / "stray.c").write_text("int s;\n")
     stub.files["a.c"] = "int a2;\n"
@@ -703,6 +750,8 @@ def _package(root, init, **modules):
 
 
 def test_load_derive_imports_the_checkouts_derive_once_and_refuses_one_from_elsewhere(tmp_path, no_derive):
+    """load_derive imports the checkout's zmpkit.derive and its submodules once, and refuses when one from another
+    checkout is already imported."""
     import importlib
 
     package = _package(tmp_path / "a", "MARK = 'checkout a'\n", sub="X = 1\n")
@@ -719,6 +768,8 @@ def test_load_derive_imports_the_checkouts_derive_once_and_refuses_one_from_else
 
 
 def test_load_derive_leaves_nothing_half_imported_and_needs_no_installed_zmpkit(tmp_path, no_derive, monkeypatch):
+    """A derive package that fails on import leaves nothing in sys.modules, and one loads even when zmpkit itself is
+    not installed."""
     _package(tmp_path / "broken", "from . import sub\nraise RuntimeError('a bad declaration')\n", sub="X = 1\n")
     with pytest.raises(RuntimeError, match="a bad declaration"):
         regen.load_derive(tmp_path / "broken")
@@ -731,6 +782,8 @@ def test_load_derive_leaves_nothing_half_imported_and_needs_no_installed_zmpkit(
 
 
 def test_generate_must_be_the_checkouts_own(tmp_path, no_derive, monkeypatch):
+    """A zmpkit.derive.codegen.generate imported from elsewhere is refused, naming both paths, and the checkout's own
+    is used."""
     installed = INSTALLED_GENERATE
     _package(tmp_path, "")
     monkeypatch.setitem(sys.modules, "zmpkit.derive.codegen.generate", installed)  # imported from elsewhere

@@ -303,6 +303,7 @@ def test_the_default_model_is_one_constant_every_entry_point_reads():
 
 
 def test_an_out_of_range_option_names_its_range():
+    """An out-of-range option is refused in one line naming its value and the range it must be in."""
     with pytest.raises(ValueError, match=r"^option 'v_ref' = -1 is out of range \(expected > 0 and <= 10\)$"):
         walk.simulate("articulated", v_ref=-1.0)
 
@@ -313,21 +314,26 @@ def test_an_out_of_range_option_names_its_range():
     (dict(y_ref=0.28, y0=0.25), r"^option 'y_ref' = 0.28 m: the leg cannot hold the trunk that high above the ankle"),
 ])
 def test_what_the_leg_cannot_do_is_refused_in_process_naming_the_option(options, says):
+    """A walk longer than the time limit, or a trunk higher than the leg can hold, is refused before running, naming
+    the option."""
     with pytest.raises(ValueError, match=says):
         walk.simulate("articulated", **options)
 
 
 def test_the_optional_modules_are_attributes_in_process():
+    """runtime.mujoco and runtime.sweeps are reachable as attributes of zmpkit.runtime."""
     from zmpkit import runtime
     assert runtime.mujoco.__name__ == "zmpkit.runtime.mujoco" and runtime.sweeps is sweeps
 
 
 def test_runtime_simulate_walks_the_articulated_leg_by_default():
+    """runtime.simulate with no model walks the articulated leg."""
     from zmpkit import runtime
     assert runtime.simulate(steps=1).name == "articulated"
 
 
 def test_a_model_without_a_rollout_is_refused_listing_those_that_run(monkeypatch):
+    """A model whose manifest has no compiled rollout is refused in one line listing the models that run."""
     models = {"a": {"rollout": {"kind": "leg"}}, "b": {"rollout": {"kind": "leg"}}, "still": {"rollout": None}}
     monkeypatch.setattr(rollout_options, "_models", lambda: models)
     with pytest.raises(ValueError) as err:

@@ -18,6 +18,8 @@ def test_digest_is_the_one_compiled_into_the_binding():
 
 
 def test_the_version_of_a_checkout_never_installed_says_so(monkeypatch):
+    """The version of a checkout never installed says '(not installed)' with the generated code's digest instead of
+    failing."""
     from importlib import metadata
 
     from zmpkit import runtime

@@ -195,6 +195,8 @@ def lines(ax):
 
 
 def test_figure9_plots_the_record_against_its_references(short_walk):
+    """Figure 9 plots x, y and delta against their dashed references with its labels, title, sole band, step marks and
+    legends."""
     import matplotlib.pyplot as plt
     r, o = short_walk, short_walk.options
     fig = plots.figure9(r)
@@ -296,6 +298,8 @@ def test_animation_draws_the_declared_skeleton_with_its_joints(short_walk, monke
 
 
 def test_feasibility_map_shares_one_colour_scale_and_marks_the_default_gait():
+    """The feasibility map puts all runs on one colour scale and marks the default gait with a cross larger than the
+    run markers."""
     import matplotlib.pyplot as plt
     from zmpkit.runtime import sweep_plot
     codes = walk.event_names()

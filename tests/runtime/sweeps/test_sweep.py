@@ -339,6 +339,7 @@ def test_integer_samples_beyond_64_bits_are_one_line_naming_the_option():
 
 
 def test_the_command_sweeps_the_named_model_and_reports_its_own_wall_time(capsys):
+    """zmpkit sweep runs the named model and reports the count and a wall time no longer than the command took."""
     start = time.perf_counter()
     assert cli.main(["sweep", "prismatic", "--grid", "v_ref=0.1,0.2", "--set", "steps=2", "--workers", "1"]) == 0
     elapsed = time.perf_counter() - start
@@ -350,6 +351,7 @@ def test_the_command_sweeps_the_named_model_and_reports_its_own_wall_time(capsys
 
 @pytest.mark.parametrize("chunk", [0, -1, 1.5, True])
 def test_a_chunk_that_is_not_a_whole_number_from_1_is_refused(chunk):
+    """A dask chunk of 0, a negative, a fraction or a bool is refused before the cluster is asked anything."""
     class Client:  # the refusal comes before the cluster is asked anything
         def map(self, *args, **kwargs):
             raise AssertionError("chunk not checked")
@@ -359,6 +361,7 @@ def test_a_chunk_that_is_not_a_whole_number_from_1_is_refused(chunk):
 
 
 def test_the_command_table_is_the_named_models_sweep(tmp_path):
+    """The command's CSV holds the same runs as sweeping the named model in Python."""
     out = tmp_path / "map.csv"
     assert cli.main(["sweep", "prismatic", "--grid", "v_ref=0.1,0.2", "--set", "steps=2", "--workers", "1",
                      "--csv", str(out)]) == 0
@@ -369,6 +372,7 @@ def test_the_command_table_is_the_named_models_sweep(tmp_path):
 
 
 def test_a_bad_run_of_a_sweep_is_named_by_its_index_and_values():
+    """A run whose options are out of range is named by its index and its values, with the option's own message."""
     with pytest.raises(ValueError) as info:
         sweeps.sweep("articulated", grid={"v_ref": [0.1, -1.0], "steps": [2]})
     assert str(info.value) == "run 1 (v_ref=-1.0, steps=2): option 'v_ref' = -1 is out of range (expected > 0 and <= 10)"
@@ -381,6 +385,7 @@ def test_a_bad_run_of_a_sweep_is_named_by_its_index_and_values():
      "--plot /nonexistent/x.png: the directory /nonexistent does not exist"),
 ])
 def test_the_commands_bad_flags_are_named_before_any_run(argv, says, capsys, monkeypatch):
+    """A malformed --set or an output file in a missing directory is refused in one line before anything is swept."""
     monkeypatch.setattr(sweeps, "sweep", lambda *a, **k: pytest.fail("swept before the flags were checked"))
     assert cli.main(["sweep", "prismatic", "--grid", "v_ref=0.1,0.2", *argv]) == 2
     assert capsys.readouterr().err.strip() == f"zmpkit: error: {says}"
@@ -410,6 +415,7 @@ def test_the_command_hands_sweep_its_options_and_prints_what_ended_how(capsys, m
 
 
 def test_the_command_connects_to_the_dask_scheduler_it_is_given_and_closes_it(capsys, monkeypatch):
+    """--dask connects a client to the given scheduler, hands it to the sweep and closes it afterwards."""
     import sys
     import types
 
@@ -459,6 +465,8 @@ class _Cluster:
     ({"a": 2}, 5, 1, [1] * 5),                    # a chunk given: 1 is a whole number >= 1
 ])
 def test_a_dask_sweep_is_cut_into_chunks_of_about_four_a_thread(nthreads, runs, chunk, sizes, monkeypatch):
+    """A dask sweep is cut into chunks of about four per cluster thread, at least one run each, unless a chunk is
+    given."""
     import sys
     import types
     monkeypatch.setitem(sys.modules, "distributed", types.SimpleNamespace(as_completed=None))
@@ -483,12 +491,15 @@ def test_a_dask_sweep_cancels_its_tasks_when_a_run_fails(monkeypatch):
 
 
 def test_runtime_sweep_sweeps_the_articulated_leg_by_default(monkeypatch):
+    """runtime.sweep with no model sweeps the articulated leg and passes its options on unchanged."""
     from zmpkit import runtime
     monkeypatch.setattr(sweeps, "sweep", lambda name, **options: (name, options))
     assert runtime.sweep(grid={"v_ref": [0.1]}) == ("articulated", {"grid": {"v_ref": [0.1]}})
 
 
 def test_a_walk_that_ended_on_a_nan_is_summarized_over_its_finite_samples():
+    """A walk that ended on a NaN is summarized over its finite samples, and one with none gets NaN ZMP error and
+    margin."""
     from types import SimpleNamespace
     nan = float("nan")
     result = SimpleNamespace(
@@ -505,6 +516,7 @@ def test_a_walk_that_ended_on_a_nan_is_summarized_over_its_finite_samples():
 
 
 def test_the_default_workers_are_the_cores_this_process_may_use(monkeypatch):
+    """The default workers are the cores in this process's affinity mask, else the machine's count, else 1."""
     import os
     monkeypatch.setattr(os, "cpu_count", lambda: 8)
     monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 2, 5}, raising=False)
@@ -525,6 +537,7 @@ def test_a_run_is_summarized_with_its_own_parameters():
 
 
 def test_runs_are_run_on_this_thread_for_one_worker_and_on_at_most_workers_threads(monkeypatch):
+    """One worker runs the sweep on the calling thread, and more run it in order on at most that many other threads."""
     import threading
     seen = []
 
@@ -542,6 +555,8 @@ def test_runs_are_run_on_this_thread_for_one_worker_and_on_at_most_workers_threa
 
 
 def test_the_progress_bar_shows_from_progress_from_runs_and_needs_tqdm_when_asked_for(monkeypatch):
+    """The progress bar shows from PROGRESS_FROM runs unless turned off, is skipped without tqdm, and progress=True
+    without tqdm is one line."""
     import sys
     assert sweeps._progress(None, sweeps.PROGRESS_FROM - 1) is None and sweeps._progress(False, 10 ** 6) is None
     bar = sweeps._progress(None, sweeps.PROGRESS_FROM)
@@ -555,6 +570,8 @@ def test_the_progress_bar_shows_from_progress_from_runs_and_needs_tqdm_when_aske
 
 
 def test_sweep_defaults_to_the_articulated_leg_and_seed_0_and_hands_dask_its_chunk_and_bar(monkeypatch):
+    """sweep defaults to the articulated leg and seed 0, hands dask its chunk and counts each run on the bar, and
+    refuses workers with a client."""
     import sys
     import types
     monkeypatch.setattr(sweeps, "run", lambda name, options: {c: name for c in sweeps.COLUMNS})
@@ -620,6 +637,7 @@ def test_the_command_maps_the_first_two_swept_options_with_their_default_gait_co
 
 
 def test_the_sweep_command_is_seeded_by_default(tmp_path, capsys):
+    """Two sampled zmpkit sweep runs with no seed give the same table."""
     tables = []
     for i in range(2):
         out = tmp_path / f"{i}.csv"

@@ -12,6 +12,7 @@ from zmpkit import runtime  # noqa: E402
 
 
 def test_a_bad_sample_spec_names_the_sample_flag():
+    """A --sample without OPTION=SPEC is refused naming the --sample flag."""
     with pytest.raises(ValueError, match=r"^--sample 'v_ref': expected OPTION=SPEC$"):
         sweeps.parse_sample("v_ref")
 
@@ -25,6 +26,8 @@ def test_a_bad_sample_spec_names_the_sample_flag():
     (("uniform", float("nan"), 0.2), "uniform takes LO, HI with LO < HI, got (nan, 0.2)"),
 ])
 def test_a_bad_sample_spec_is_refused_in_one_line_naming_it(spec, says):
+    """An unknown distribution, a string for a choice list, or a bool, string or NaN bound is refused in one line
+    naming the option."""
     with pytest.raises(ValueError) as info:
         sweeps.sweep("articulated", samples={"v_ref": spec}, n_samples=2)
     assert str(info.value) == f"sample option 'v_ref': {says}"
@@ -43,6 +46,8 @@ def test_each_kind_draws_from_its_range_and_the_bounds_are_checked_as_documented
 
 
 def test_a_grid_spec_of_one_value_or_an_infinite_bound_and_its_one_line():
+    """A LO:HI:N grid of one value is LO alone, and an infinite or NaN bound or a missing spec is one line naming the
+    --grid flag."""
     assert sweeps.parse_grid("v_ref=0.2:0.3:1") == ("v_ref", [0.2])  # N = 1: LO alone
     assert sweeps.parse_grid("v_ref=0.2:0.3:2") == ("v_ref", [0.2, 0.3])
     for text in ("v_ref=0.1:inf:3", "v_ref=nan:0.2:3"):
@@ -55,6 +60,7 @@ def test_a_grid_spec_of_one_value_or_an_infinite_bound_and_its_one_line():
 
 
 def test_an_assignment_splits_at_its_first_equals_and_needs_both_sides():
+    """OPTION=SPEC splits at its first equals sign, strips blanks and refuses an empty side."""
     assert sweeps.parse_assignment(" law = a=b ", "--set") == ("law", "a=b")
     for text in ("=0.1", "v_ref=", "v_ref", " = "):
         with pytest.raises(ValueError) as info:
@@ -63,6 +69,7 @@ def test_an_assignment_splits_at_its_first_equals_and_needs_both_sides():
 
 
 def test_a_swept_parameter_joins_the_fixed_overrides_which_must_be_a_dict():
+    """A swept params.NAME joins the fixed parameter overrides, which must be a dict."""
     options = sweeps._simulate_options("articulated", {"params": {"l": 0.15}}, {"params.m": 1.6}, 0)
     assert options["params"] == {"l": 0.15, "m": 1.6}
     with pytest.raises(ValueError) as info:
@@ -71,6 +78,7 @@ def test_a_swept_parameter_joins_the_fixed_overrides_which_must_be_a_dict():
 
 
 def test_drawn_values_are_plain_python_numbers():
+    """Drawn values are plain Python floats and ints, not NumPy scalars."""
     draws = sweeps._draws("articulated", {"v_ref": ("uniform", 0.1, 0.2), "steps": ("integers", 2, 5)}, 3, 0,
                           {"v_ref", "steps"})
     assert {type(v) for v in draws["v_ref"]} == {float} and {type(v) for v in draws["steps"]} == {int}
@@ -84,6 +92,8 @@ def test_drawn_values_are_plain_python_numbers():
     (dict(n_samples=1, seed=True), "option 'seed' must be a whole number >= 0, got True"),
 ])
 def test_a_bad_sample_count_or_seed_is_one_line_naming_it(options, says):
+    """A sample count with no samples, a count below 1, or a seed that is negative, a string or a bool is one line
+    naming it."""
     options = {"samples": {"v_ref": ("uniform", 0.1, 0.2)}, **options}
     with pytest.raises(ValueError) as info:
         sweeps._draws("articulated", options.pop("samples"), options.pop("n_samples"), options.pop("seed", 0),
@@ -92,10 +102,13 @@ def test_a_bad_sample_count_or_seed_is_one_line_naming_it(options, says):
 
 
 def test_one_sample_is_enough():
+    """A single sample is accepted and drawn once."""
     assert len(sweeps._draws("articulated", {"v_ref": ("uniform", 0.1, 0.2)}, 1, 0, {"v_ref"})["v_ref"]) == 1
 
 
 def test_a_sweep_plan_refuses_what_it_cannot_run_in_one_line_naming_it(monkeypatch):
+    """A plan with nothing to vary, unknown options or more than MAX_RUNS runs is one line naming it, and its draws are
+    seeded 0 unless told."""
     known = ", ".join(sorted(sweeps.sweepable("articulated")))
     cases = [
         (dict(), "sweep needs a grid (option -> values) or samples (option -> distribution)"),
@@ -124,6 +137,7 @@ def test_a_sweep_plan_refuses_what_it_cannot_run_in_one_line_naming_it(monkeypat
 
 
 def test_integer_samples_are_drawn_from_low_to_below_high():
+    """Integer samples are drawn from LOW up to but not including HIGH."""
     _, runs = sweeps.plan("articulated", samples={"steps": ("integers", 2, 4)}, n_samples=200)
     assert {run["steps"] for run in runs} == {2, 3}
 
@@ -134,6 +148,8 @@ def test_integer_samples_are_drawn_from_low_to_below_high():
     ({"speed": ("uniform", 0.1, 0.2)}, "unknown sample option 'speed' for articulated; sweepable: "),
 ])
 def test_bad_samples_are_one_line_naming_them(samples, match):
+    """Samples that are not a dict, an empty spec, or an unknown option are one line, the last listing the sweepable
+    options."""
     with pytest.raises(ValueError, match=match) as info:
         runtime.sweep("articulated", samples=samples, n_samples=2)
     message = str(info.value)

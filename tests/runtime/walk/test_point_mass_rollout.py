@@ -134,6 +134,8 @@ def independent(opts):
 
 @pytest.mark.parametrize("options", AWAY_CASES, ids=["velocity", "regulation"])
 def test_compiled_point_mass_rollout_is_the_point_mass_integrated_independently(options):
+    """The compiled point-mass rollout matches a tight scipy integration of the point mass's equations of motion under
+    both laws to 1e-8, catching an O(dt) integrator or a wrong parameter."""
     opts = walk.walk_options("point_mass", **options)
     r = walk.simulate("point_mass", **options)
     assert r.event is None

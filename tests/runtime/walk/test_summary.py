@@ -199,6 +199,7 @@ def test_a_run_that_recorded_no_sample_has_no_figures_and_says_so_in_one_line():
 
 
 def test_the_biped_summary_is_computed_from_its_record():
+    """The biped summary names its controller and takes the friction used as the record's peak |f_x|/f_y."""
     r = walk.simulate("articulated_biped", steps=2)
     s = r.summary
     assert s["controller"] == r.options["controller"]
@@ -206,6 +207,7 @@ def test_the_biped_summary_is_computed_from_its_record():
 
 
 def test_the_walk_summary_reports_the_record_extremes():
+    """The walk summary's delta_min and delta_max are the record's extremes."""
     r = walk.simulate("articulated", steps=3)
     assert (r.summary["delta_min"], r.summary["delta_max"]) == (r.delta.min(), r.delta.max())
 
