@@ -37,7 +37,7 @@ MANIFEST = GENERATED / "manifest.json"
 BINDING = "zmpkit_module.c"
 C_SOURCES = sorted(str(p) for p in GENERATED.glob("*.c") if p.name != BINDING)
 FLAGS = ["-std=c99", "-O2"]
-DIGEST_SYMBOL = "zmpkit_build_digest"  # read by zmpkit.runtime (_compiled_digest)
+DIGEST_SYMBOL = "zmpkit_build_digest"  # read by zmpkit.runtime (compiled_digest)
 
 
 def _load_sources():

@@ -137,7 +137,7 @@ class Leg:
     def _jacobian_factors(self):
         """Trig factors of det J: the candidates for common factors that the normal form
         hides (e.g. sin(theta1 - theta2) in the articulated leg)."""
-        num, _, _ = self.ring._fraction(self.jacobian.det())
+        num, _, _ = self.ring.fraction(self.jacobian.det())
         _, factors = num.factor_list()
         return [f.as_expr() for f, _ in factors if f.as_expr().free_symbols - set(self.parameters)]
 

@@ -46,13 +46,13 @@ def cancelled(expr):
     leading coefficient positive in the generator order cancel uses (``_sort_gens``). Anything
     else (a Float, sqrt, Min ...) goes to ``sympy.cancel`` itself."""
     expr = sp.sympify(expr)
-    f = _in_field(expr)
+    f = in_field(expr)
     if f is not None:
         return f.numer.as_expr() / f.denom.as_expr()
     return sp.cancel(sp.together(expr))
 
 
-def _in_field(expr, symbols=None, atoms=None):
+def in_field(expr, symbols=None, atoms=None):
     """``expr`` as an element of sympy's field of rational functions over ZZ in ``symbols`` (its
     free symbols by default; in ``_sort_gens`` order), cancelled, with each of ``atoms`` (a
     subexpression: the symbol standing for it) read as that symbol; None when it is no rational
@@ -147,9 +147,9 @@ class TrigRing:
         return symbols | set(atoms.values()), atoms
 
     def _in_field_directly(self, expr):
-        """The field element of ``to_poly(expr)`` (see :func:`_in_field`), or None (:meth:`_generators_of`)."""
+        """The field element of ``to_poly(expr)`` (see :func:`in_field`), or None (:meth:`_generators_of`)."""
         direct = self._generators_of(expr)
-        return None if direct is None else _in_field(expr, *direct)
+        return None if direct is None else in_field(expr, *direct)
 
     def _opaque(self, f):
         """The symbol standing for the function ``f`` of no angle (the same one every time)."""
@@ -265,13 +265,13 @@ class TrigRing:
         terms = dict(self._reduce_sparse(quotient).terms())
         return sp.Poly.from_dict(terms or {(0,) * len(num.gens): 0}, *num.gens, domain=sp.QQ)
 
-    def _fraction(self, expr, extra=()):
+    def fraction(self, expr, extra=()):
         """Numerator and denominator of ``expr`` as cancelled coprime Polys in normal form, on the
         generators :meth:`_gens` gives them and ``extra``."""
         f = self._in_field_directly(sp.sympify(expr))
         if f is None:
             expr = sp.sympify(self.to_poly(expr))
-            f = _in_field(expr)
+            f = in_field(expr)
         if f is None:
             num, den = sp.fraction(cancelled(expr))
             gens = self._gens(num, den, *extra)
@@ -299,7 +299,7 @@ class TrigRing:
     # -- public -------------------------------------------------------------------------
     def normal(self, expr):
         """The normal form of a polynomial expression, in sin/cos."""
-        num, den, _ = self._fraction(expr)
+        num, den, _ = self.fraction(expr)
         return self.from_poly(num.as_expr() / den.as_expr())
 
     def divide(self, num, den):
@@ -313,7 +313,7 @@ class TrigRing:
         """``expr`` as num/den in normal form with common trig factors divided out of both:
         the trig factors of the denominator, and each of ``candidates`` (generator form)
         that divides both. Returns an expression in sin/cos."""
-        num, den, gens = self._fraction(expr, candidates)
+        num, den, gens = self.fraction(expr, candidates)
         if num.is_zero:
             return sp.Integer(0)
         trig = set(self._s) | set(self._c)
@@ -334,7 +334,7 @@ class TrigRing:
 
     def is_zero(self, expr):
         """Exact test that ``expr`` vanishes identically (given sin**2 + cos**2 = 1)."""
-        num, _, _ = self._fraction(expr)
+        num, _, _ = self.fraction(expr)
         return num.is_zero
 
     def common_divide(self, row, candidates):

@@ -41,7 +41,7 @@ def _manifest_path():
     return _HERE / "manifest.json"
 
 
-def _compiled_digest(binary):
+def compiled_digest(binary):
     """The digest of the manifest that ``binary`` was built from (setup.py compiles it in)."""
     import ctypes
 
@@ -58,7 +58,7 @@ def _digest(text):
 
 def _check_built_from(binary, text):
     digest = _digest(text)
-    built = _compiled_digest(binary)
+    built = compiled_digest(binary)
     if built != digest:
         raise StaleBuildError(
             f"the compiled runtime {binary} was built from another generated/ than {_manifest_path()} "

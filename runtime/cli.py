@@ -62,11 +62,11 @@ def _cmd_simulate(args):
     if args.engine == "mujoco":
         from zmpkit.runtime import mujoco
         r = mujoco.simulate(args.name, **given)
-        print(_table({**_summary_rows(r, walking), **mujoco.summary_rows(r)}))
+        print(_table({**summary_rows(r, walking), **mujoco.summary_rows(r)}))
     else:
         r = walk.simulate(args.name, **given)
-        print(_table(_summary_rows(r, walking)))
-    writers = {"--csv": lambda path: _write_csv(r, path)}  # every sample, a failing last one too
+        print(_table(summary_rows(r, walking)))
+    writers = {"--csv": lambda path: write_csv(r, path)}  # every sample, a failing last one too
     if "--plot" in outputs or "--animate" in outputs:
         drawn = r.finite_part()  # a run that ended not_finite is drawn up to its last finite sample
         from zmpkit.runtime import load, plots
@@ -101,7 +101,7 @@ def _over(count, label):
     return label.format(count) if count else "whole run"
 
 
-def _summary_rows(r, walking):
+def summary_rows(r, walking):
     """The table of ``zmpkit simulate`` (both engines): the outcome in words (walk.outcome) first."""
     from zmpkit.runtime import walk
     s = r.summary
@@ -125,7 +125,7 @@ def _summary_rows(r, walking):
     }
 
 
-def _write_csv(r, path):
+def write_csv(r, path):
     """Every record column; a column per coordinate is headed by the coordinate's (or its
     force's) name: tau -> tau1, tau2 (or tau, f), q -> theta1, theta2, dq -> dtheta1, dtheta2."""
     import csv

@@ -61,7 +61,7 @@ def sweep(name=DEFAULT_MODEL, grid=None, samples=None, n_samples=None, seed=0, w
     if client is not None and workers is not None:
         raise ValueError("workers is for threads on this machine; with client, the cluster's workers run the sweep")
     _, runs = plan(name, grid, samples, n_samples, seed, progress=progress, **fixed)
-    bar = _progress(progress, len(runs))
+    bar = progress_bar(progress, len(runs))
     try:
         if client is not None:
             rows = _on_dask(client, name, runs, chunk, bar)
@@ -102,7 +102,7 @@ def plan(name, grid=None, samples=None, n_samples=None, seed=0, progress=None, *
         raise ValueError(_too_many(total))
     _check_overrides(name, grid)
     runs = Plan(name, fixed, grid, _draws(name, samples, n_samples, seed, known), n_draws)
-    bar = _progress(progress, total, "plan")
+    bar = progress_bar(progress, total, "plan")
     try:
         for index in range(total):
             _simulate_options(name, fixed, runs.values(index), index)
@@ -470,8 +470,10 @@ def _on_dask(client, name, runs, chunk, bar):
         client.cancel(futures)
 
 
-def _progress(progress, total, desc="sweep"):
-    """A tqdm bar counting ``total`` runs, named ``desc`` (the runs: "sweep"; checking them: "plan")."""
+def progress_bar(progress, total, desc="sweep"):
+    """The bar the ``progress`` option asks for: a tqdm bar counting ``total`` runs, named ``desc``
+    (the runs: "sweep"; checking them: "plan"), or None. None (the default) shows one from
+    PROGRESS_FROM runs when tqdm is installed, False never, True always (a ValueError without tqdm)."""
     if progress is False or (progress is None and total < PROGRESS_FROM):
         return None
     try:

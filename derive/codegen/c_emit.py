@@ -87,7 +87,7 @@ for _name in [n.removeprefix("_print_") for n in dir(C99CodePrinter) if n.starts
 
 TRIG_ARRAY = "zk_t"  # the values of a function's sin/cos calls, in model.c.jinja
 STATE_TRIG = "sc"  # the sin/cos of a state's angles (NAME_state_trig), in model.c.jinja
-_RESERVED = {TRIG_ARRAY, STATE_TRIG, "zk_k0", "zk_end", "k", "n", "arg", "res", "stride", "sum"}  # the batch loop's own names
+RESERVED = {TRIG_ARRAY, STATE_TRIG, "zk_k0", "zk_end", "k", "n", "arg", "res", "stride", "sum"}  # the batch loop's own names
 
 
 def function_body(spec, form=None, angles=None):
@@ -100,8 +100,8 @@ def function_body(spec, form=None, angles=None):
     ``trig`` with every sin/cos of an angle read from the state's table instead: ``sc[j]``, for
     ``angles`` {symbol: (j of its sin, j of its cos)}; the other calls as in ``trig``."""
     names = [p.name for p in spec.inputs + spec.outputs]
-    if len(set(names)) != len(names) or _RESERVED & set(names):
-        raise EmitError(f"{spec.name}: port names {names} must differ, and differ from {sorted(_RESERVED)}, "
+    if len(set(names)) != len(names) or RESERVED & set(names):
+        raise EmitError(f"{spec.name}: port names {names} must differ, and differ from {sorted(RESERVED)}, "
                         "to be C parameters")
     symbols = {s: f"{port.name}[{i}]" for port in spec.inputs for i, s in enumerate(port.symbols)}
     replacements, exprs = form or compact_function([e for port in spec.outputs for e in port.symbols])

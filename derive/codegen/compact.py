@@ -61,15 +61,15 @@ def candidates(outputs):
     factors of an LDL^T solve: small as a graph, huge as a tree) keep their derived form: expanding
     them into polynomials to refactor them would take minutes and undo the sharing."""
     outputs = [sp.sympify(e) for e in outputs]
-    if _tree_nodes(outputs, MAX_NODES) > MAX_NODES:
+    if tree_nodes(outputs, MAX_NODES) > MAX_NODES:
         return {"normal form, shared": _cse(outputs), "normal form": ([], outputs)}
-    compactor = _Compactor(TrigRing(_angles_of(outputs)))
-    sums = _economise_trig([_absorb_sign(compactor(e)) for e in outputs])
+    compactor = Compactor(TrigRing(_angles_of(outputs)))
+    sums = economise_trig([absorb_sign(compactor(e)) for e in outputs])
     singles = [e.xreplace({f: sp.expand_trig(f) for f in e.atoms(*_TRIG) if f.args[0].is_Add}) for e in sums]
     return {"angle sums": _cse(sums), "single angles": _cse(singles), "normal form": ([], outputs)}
 
 
-def _tree_nodes(exprs, limit):
+def tree_nodes(exprs, limit):
     """The number of nodes of the trees of ``exprs``, shared subtrees counted every time they occur
     (counting stops past ``limit``)."""
     count, stack = 0, list(exprs)
@@ -85,7 +85,7 @@ def check(form, outputs):
     CompactionError naming the first output that differs if not, and a seeded random point where
     the two differ numerically (:func:`_where_they_differ`; issue 35, defect 16)."""
     outputs = [sp.sympify(e) for e in outputs]
-    if _tree_nodes(outputs, MAX_NODES) > MAX_NODES:
+    if tree_nodes(outputs, MAX_NODES) > MAX_NODES:
         wrong, where = equal_as_graphs(form, outputs), "as a graph"
     else:
         wrong, where = equal_in_ring(form, outputs, TrigRing(_angles_of(outputs))), "in the trig ring"
@@ -147,7 +147,7 @@ def _cse(exprs):
     return sp.cse(exprs, symbols=sp.numbered_symbols("zk_", real=True), order="canonical")
 
 
-def _economise_trig(exprs):
+def economise_trig(exprs):
     """sin/cos of a sum by the addition formula wherever sin/cos of its terms are computed
     anyway: two products and a sum cost far less than one more trig call."""
     while True:
@@ -163,12 +163,12 @@ def _economise_trig(exprs):
         exprs = [e.xreplace(rules) for e in exprs]
 
 
-def _absorb_sign(expr):
+def absorb_sign(expr):
     """``expr`` with the signs of its products moved into sums, where they cost nothing
     (``-(a*(b - c)) -> a*(c - b)``); bottom up, so at most one negation is left per output."""
     if expr.is_Atom or expr.func in _TRIG:
         return expr
-    expr = expr.func(*[_absorb_sign(a) for a in expr.args])
+    expr = expr.func(*[absorb_sign(a) for a in expr.args])
     if not isinstance(expr, sp.Mul):
         return expr
     factors = list(expr.args)
@@ -204,7 +204,11 @@ def _angles_of(exprs):
     return sorted(set().union(*(_angles(e) for e in exprs)), key=str)
 
 
-class _Compactor:
+class Compactor:
+    """Steps 1 and 2 of the module doc, called on one expression: every sum in it rewritten as a
+    polynomial in its non-angle symbols whose trig coefficients are sin/cos of sums, then put in
+    Horner form; equal subexpressions compacted once (memoised). ``ring`` names the angles."""
+
     def __init__(self, ring):
         self.ring = ring
         self._memo = {}
@@ -263,7 +267,7 @@ class _Compactor:
         body = sp.expand(total.xreplace(trig))
         if not gens:
             return body
-        out = _horner(sp.Poly(body, *gens))
+        out = horner(sp.Poly(body, *gens))
         return out.xreplace({v: k for k, v in trig.items()})
 
     def _trig(self, coeff):
@@ -284,7 +288,7 @@ def _single_angles(expr):
     return expr.replace(lambda e: e.func in _TRIG, rule)
 
 
-def _horner(poly):
+def horner(poly):
     """Greedy multivariate Horner form of a Poly: pull out the monomial gcd and the numeric
     content, then factor the generator that occurs in the most terms out of those terms (none
     that occurs in one term only: a monomial is its own form)."""
@@ -302,8 +306,8 @@ def _horner(poly):
     x = gens[best]
     with_x = {tuple(k - (j == best) for j, k in enumerate(m)): c for m, c in terms if m[best]}
     rest = {m: c for m, c in terms if not m[best]}
-    inner = _horner(sp.Poly.from_dict(with_x, *gens, domain=poly.domain))
-    tail = _horner(sp.Poly.from_dict(rest, *gens, domain=poly.domain))  # not empty: no x divides every term now
+    inner = horner(sp.Poly.from_dict(with_x, *gens, domain=poly.domain))
+    tail = horner(sp.Poly.from_dict(rest, *gens, domain=poly.domain))  # not empty: no x divides every term now
     return head * (x * inner + tail)
 
 

@@ -47,7 +47,9 @@ def casadi_function(spec, form=None):
                        [p.name for p in spec.outputs])
 
 
-def _environment():
+def template_environment():
+    """The jinja2 environment of the templates: a name the context does not hold is an error (not
+    an empty string), block tags leave no blank lines, and a template's trailing newline is kept."""
     return jinja2.Environment(loader=jinja2.FileSystemLoader(str(TEMPLATES)), undefined=jinja2.StrictUndefined,
                               trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True)
 
@@ -79,7 +81,7 @@ def render_model(spec):
         "mjcf": spec.mjcf,
         "rollout": layouts.model_layout(spec.rollout, len(spec.coordinates), len(spec.parameters)),
     }
-    return typed.render(spec, entry, _environment(), forms, TEMPLATE_DIR), entry
+    return typed.render(spec, entry, template_environment(), forms, TEMPLATE_DIR), entry
 
 
 def _rollout_context(name, entry):
@@ -152,7 +154,7 @@ def render_shared(models):
         "kind_constants": [(kind, [(k, repr(v)) for k, v in sorted(layout["constants"].items())])
                            for kind, layout in sorted(layouts.KINDS.items())],
     }
-    env = _environment()
+    env = template_environment()
     files = {"manifest.json": manifest_text}
     for out, template in WRAPPERS:
         files[out] = env.get_template(template).render(template=f"{TEMPLATE_DIR}/{template}", **context)
@@ -205,7 +207,7 @@ def render(names=None, previous=None, progress=print):
     the others' manifest entries come from ``previous`` (the current manifest)."""
     files = {}
     entries = dict((previous or {}).get("models", {}))
-    for name, (sources, entries[name], count, seconds) in _render_models(list(names or models())):
+    for name, (sources, entries[name], count, seconds) in render_models(list(names or models())):
         files.update(sources)
         if progress:
             progress(f"  {name:12s} {count} functions derived and generated  {seconds:5.2f} s")
@@ -215,7 +217,7 @@ def render(names=None, previous=None, progress=print):
     return seal_manifest(files)
 
 
-def _rendered(name):
+def render_timed(name):
     """(sources, manifest entry, number of functions, seconds) of one model, derived here."""
     start = time.perf_counter()
     spec = next(all_specs([name]))
@@ -223,8 +225,8 @@ def _rendered(name):
     return sources, entry, len(spec.functions), time.perf_counter() - start
 
 
-def _render_models(names):
-    """(name, :func:`_rendered` of it) for each of ``names``, in order. With more than one core the
+def render_models(names):
+    """(name, :func:`render_timed` of it) for each of ``names``, in order. With more than one core the
     models are rendered in forked worker processes (the same code, modules and PYTHONHASHSEED; every
     result is in a canonical form, so it does not depend on what else a process derived), those with
     the most coordinates first. A model whose worker fails is rendered again in this process, so
@@ -232,18 +234,18 @@ def _render_models(names):
     jobs = min(len(names), os.cpu_count() or 1)
     if jobs < 2 or "fork" not in multiprocessing.get_all_start_methods():
         for name in names:
-            yield name, _rendered(name)
+            yield name, render_timed(name)
         return
     declared = geometries()  # a declaration's error is raised here, before any worker starts
     order = sorted(names, key=lambda n: -len(getattr(declared.get(n), "coordinates", ())))
     pool = ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("fork"))
     try:
-        futures = {name: pool.submit(_rendered, name) for name in order}
+        futures = {name: pool.submit(render_timed, name) for name in order}
         for name in names:
             try:
                 result = futures[name].result()
             except Exception:  # noqa: BLE001 - rendered again here, where its error keeps its traceback
-                result = _rendered(name)
+                result = render_timed(name)
             yield name, result
     finally:
         pool.shutdown(cancel_futures=True)

@@ -299,7 +299,7 @@ def run(root, model=None, check=False, build=True, out=print):
             generate = _generate(root)
             files = generate.render([model] if model else None, previous=previous, progress=out)
             if model:
-                files = generate.seal_manifest({**_kept(current, previous, files, generate), **files})
+                files = generate.seal_manifest({**kept_files(current, previous, files, generate), **files})
         except (RegenerateError, KeyboardInterrupt):
             raise
         except BaseException as exc:  # noqa: BLE001 - the checkout's code may raise SystemExit too: not a success
@@ -325,9 +325,10 @@ def run(root, model=None, check=False, build=True, out=print):
     return 0
 
 
-def _kept(current, previous, rendered, generate):
-    """The files a --model run keeps: the manifest's others than those ``rendered``, as it records
-    them (a hand edit is refused, not sealed into the new manifest)."""
+def kept_files(current, previous, rendered, generate):
+    """The files a --model run keeps ({name: text}): the manifest's others than those ``rendered``,
+    as it records them; a RegenerateError naming every one edited or missing (a hand edit is
+    refused, not sealed into the new manifest)."""
     names = [name for name in previous["sources"] if name not in rendered]
     kept = {name: current[name].decode(errors="replace") for name in names if name in current}
     edited = [name for name, text in kept.items() if generate.manifest_digest(text) != previous["sources"][name]]
@@ -498,8 +499,11 @@ def _mode(path):
     return stat.S_IMODE(path.stat().st_mode) if path.exists() else None
 
 
-def _exchange(a, b):
-    """Swap two directory entries in one atomic step: Linux renameat2(RENAME_EXCHANGE)."""
+def exchange(a, b):
+    """Swap two directory entries in one atomic step: Linux renameat2(RENAME_EXCHANGE), relative
+    paths from the current directory. An OSError if it cannot: ENOSYS off Linux or without
+    renameat2, else the kernel's errno naming ``b`` (swap_in falls back to its journal on those
+    in _CANNOT_EXCHANGE)."""
     if not sys.platform.startswith("linux"):
         raise OSError(errno.ENOSYS, "renameat2 is Linux only")
     import ctypes
@@ -531,7 +535,7 @@ def swap_in(generated, files):
             os.rename(staging, generated)  # nothing to replace: one atomic rename
         else:
             try:
-                _exchange(staging, generated)  # staging now holds the old tree
+                exchange(staging, generated)  # staging now holds the old tree
             except OSError as exc:
                 if exc.errno not in _CANNOT_EXCHANGE:
                     raise

@@ -1,12 +1,14 @@
 """The compact form of every generated function is checked exactly (derive/codegen/same_form.py):
 a right form passes, and a wrong one fails, including one wrong by far less than any numeric
 comparison at a few points would notice."""
+import re
+
 import pytest
 import sympy as sp
 
 from zmpkit import derive
 from zmpkit.derive.codegen import compact
-from zmpkit.derive.codegen.compact import MAX_NODES, CompactionError, _tree_nodes, check, compact_function
+from zmpkit.derive.codegen.compact import MAX_NODES, CompactionError, check, compact_function, tree_nodes
 
 TINY = sp.Rational(1, 10**15)  # a product changed by 1e-15: rounding, to a numeric check
 
@@ -20,7 +22,7 @@ def outputs(model, name):
 def small():
     """A function compacted by rewriting (angle sums, Horner), checked in the trig ring."""
     exprs = outputs("articulated", "forward_dynamics")
-    assert _tree_nodes(exprs, MAX_NODES) <= MAX_NODES
+    assert tree_nodes(exprs, MAX_NODES) <= MAX_NODES
     return exprs, compact_function(exprs)
 
 
@@ -36,7 +38,7 @@ def saturated():
 def big():
     """A biped graph past MAX_NODES, compacted by cse alone, checked as a canonical graph."""
     exprs = outputs("prismatic_biped", "forward_dynamics")
-    assert _tree_nodes(exprs, MAX_NODES) > MAX_NODES
+    assert tree_nodes(exprs, MAX_NODES) > MAX_NODES
     form = compact_function(exprs)
     assert form[0], "the biped's form shares subexpressions"
     return exprs, form
@@ -159,12 +161,12 @@ def test_a_sum_with_a_quotient_compacts_to_an_equal_sum_its_denominator_kept():
     square root) inside: each compacted sum equals the sum it was given, at seeded random points."""
     import random
 
-    from zmpkit.derive.codegen.compact import _Compactor
+    from zmpkit.derive.codegen.compact import Compactor
     from zmpkit.derive.trig import TrigRing
     a, x, y = sp.symbols("a x y", real=True)
     sums = [(x + y * sp.sin(a)) / 2 + y, (sp.sin(a) + x) / (x**2 + 1) + y * sp.cos(a),
             sp.Min(x, y) * sp.cos(a) + sp.sqrt(x**2 + 1) / (y + 3) + x]
-    compactor = _Compactor(TrigRing([a]))
+    compactor = Compactor(TrigRing([a]))
     rng = random.Random(7)
     for expr in sums:
         out = compactor(expr)
@@ -177,35 +179,35 @@ def test_each_coefficient_of_the_other_symbols_gets_its_own_trig_form():
     """_polynomial compacts the trig polynomial that multiplies each monomial of the other symbols on
     its own: m's coefficient becomes sin(a + b) although the whole polynomial's sum-to-product form
     (l sin(a)**3 with it) is no shorter, so the whole is not rewritten."""
-    from zmpkit.derive.codegen.compact import _Compactor
+    from zmpkit.derive.codegen.compact import Compactor
     from zmpkit.derive.trig import TrigRing
     a, b, m, l = sp.symbols("a b m l", real=True)
     expr = m * (sp.sin(a) * sp.cos(b) + sp.cos(a) * sp.sin(b)) + l * sp.sin(a)**3
-    assert _Compactor(TrigRing([a, b]))._polynomial(expr) == l * sp.sin(a)**3 + m * sp.sin(a + b)
+    assert Compactor(TrigRing([a, b]))._polynomial(expr) == l * sp.sin(a)**3 + m * sp.sin(a + b)
 
 
 def test_horner_pulls_out_the_gcd_and_content_then_the_generator_in_the_most_terms():
-    from zmpkit.derive.codegen.compact import _horner
+    from zmpkit.derive.codegen.compact import horner
     x, y, z, a = sp.symbols("x y z a")
-    assert _horner(sp.Poly(0, x, y)) == 0
-    assert _horner(sp.Poly(6 * x**2 * y, x, y)) == 6 * x**2 * y
+    assert horner(sp.Poly(0, x, y)) == 0
+    assert horner(sp.Poly(6 * x**2 * y, x, y)) == 6 * x**2 * y
     w = sp.Symbol("w")  # no generator in two terms: the sum as it is (not x*y + a*(z + w))
-    assert _horner(sp.Poly(x * y + a * z + a * w, x, y, z, w)) == x * y + a * z + a * w
-    assert _horner(sp.Poly(2 * x**2 * y + 4 * x * y + 6 * x, x, y)) == 2 * x * (y * (x + 2) + 3)
-    assert _horner(sp.Poly(x * y + x * z + y * z + z, x, y, z)) == z * (x + y + 1) + x * y  # z is in 3 terms
+    assert horner(sp.Poly(x * y + a * z + a * w, x, y, z, w)) == x * y + a * z + a * w
+    assert horner(sp.Poly(2 * x**2 * y + 4 * x * y + 6 * x, x, y)) == 2 * x * (y * (x + 2) + 3)
+    assert horner(sp.Poly(x * y + x * z + y * z + z, x, y, z)) == z * (x + y + 1) + x * y  # z is in 3 terms
     for coefficients in ((sp.Rational(1, 2), sp.Rational(1, 3), 5), (a, 2 * a, a**2)):  # over QQ, over ZZ[a]
         c1, c2, c3 = coefficients
         poly = sp.Poly(c1 * x * y + c2 * x * z + c3 * y * z + z, x, y, z)
-        assert sp.expand(_horner(poly) - poly.as_expr()) == 0
+        assert sp.expand(horner(poly) - poly.as_expr()) == 0
 
 
 def test_sin_cos_of_a_sum_is_expanded_only_where_the_calls_it_needs_are_made_anyway():
-    from zmpkit.derive.codegen.compact import _economise_trig
+    from zmpkit.derive.codegen.compact import economise_trig
     a, b, x = sp.symbols("a b x", real=True)
     alone = [sp.sin(a + b) * x, sp.sin(a)]  # cos(a), sin(b), cos(b) are not computed: one call is cheaper
-    assert _economise_trig(alone) == alone
+    assert economise_trig(alone) == alone
     made = [sp.sin(a + b) * x, sp.sin(a) * sp.cos(b), sp.cos(a) * sp.sin(b) + x]
-    assert _economise_trig(made) == [(sp.sin(a) * sp.cos(b) + sp.cos(a) * sp.sin(b)) * x, *made[1:]]
+    assert economise_trig(made) == [(sp.sin(a) * sp.cos(b) + sp.cos(a) * sp.sin(b)) * x, *made[1:]]
 
 
 def test_the_candidates_are_named_and_cse_names_real_symbols_in_canonical_order():
@@ -217,7 +219,7 @@ def test_the_candidates_are_named_and_cse_names_real_symbols_in_canonical_order(
     replacements, _ = compact._cse([sp.sin(x + y) * (x + y), sp.cos(x + y) * (x + y)])
     assert [s.name for s, _ in replacements] == ["zk_0"] and all(s.is_real for s, _ in replacements)
     at_limit = [x * y] * ((compact.MAX_NODES - 2) // 3) + [sp.Integer(2)] * 2
-    assert compact._tree_nodes(at_limit, compact.MAX_NODES) == compact.MAX_NODES
+    assert compact.tree_nodes(at_limit, compact.MAX_NODES) == compact.MAX_NODES
     assert "angle sums" in compact.candidates(at_limit)
 
 
@@ -231,10 +233,10 @@ def test_the_candidates_are_named_and_cse_names_real_symbols_in_canonical_order(
     ("3*x*(-a - b)**3*(y - z)**3", "3*x*(a + b)**3*(z - y)**3"),
 ])
 def test_the_sign_of_a_product_moves_into_a_sum_where_it_costs_nothing(expr, absorbed):
-    from zmpkit.derive.codegen.compact import _absorb_sign
+    from zmpkit.derive.codegen.compact import absorb_sign
     names = {n: sp.Symbol(n) for n in "abxyz"}
     expr, absorbed = sp.sympify(expr, locals=names), sp.sympify(absorbed, locals=names)
-    out = _absorb_sign(expr)
+    out = absorb_sign(expr)
     assert out == absorbed and sp.expand(out - expr) == 0
 
 
@@ -256,7 +258,7 @@ def test_exactly_max_nodes_tree_nodes_are_checked_in_the_ring_where_an_expanded_
     from zmpkit.derive.codegen import compact
     x, y = sp.symbols("x y", real=True)
     outputs = [x * y] * ((compact.MAX_NODES - 5) // 3) + [(x + 1) ** 2]  # 3 nodes each, and 5
-    assert compact._tree_nodes(outputs, compact.MAX_NODES) == compact.MAX_NODES
+    assert compact.tree_nodes(outputs, compact.MAX_NODES) == compact.MAX_NODES
     expanded = outputs[:-1] + [x**2 + 2 * x + 1]  # equal in the ring, not as a graph
     assert check(([], expanded), outputs) == ([], expanded)
     with pytest.raises(CompactionError, match="differs from it as a graph"):
@@ -322,7 +324,12 @@ def test_a_real_mismatch_names_a_seeded_point_where_the_forms_differ():
 
 def test_a_form_that_differs_is_shown_cut_at_200_characters():
     """A form that differs is shown whole up to 200 characters and cut with ' ...' beyond the limit."""
-    from zmpkit.derive.codegen.compact import _short
-    assert _short("x" * 200) == "x" * 200 and _short("y") == "y"
-    assert _short("x" * 201) == "x" * 200 + " ..."
-    assert _short(12345, limit=3) == "123 ..."
+    long, exact = sp.Symbol("a" * 201), sp.Symbol("b" * 200)
+    with pytest.raises(CompactionError) as err:
+        check(([], [long]), [exact])
+    message = str(err.value)
+    assert message.startswith("compact form of output 0 differs from it in the trig ring: "
+                              f"{'a' * 200} ... != {'b' * 200}; at ")  # 201 characters cut, 200 shown whole
+    # the point where they differ, cut at 400 characters
+    at = re.search(r"; at (.*) the compact form gives ", message).group(1)
+    assert len(at) == 404 and at.startswith(f"{'a' * 201}=") and at.endswith(" ...")

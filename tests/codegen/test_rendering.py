@@ -63,7 +63,7 @@ def test_render_rederives_the_models_named_in_workers_and_keeps_the_others_entri
 
 def test_render_takes_the_entries_of_the_models_it_renders_and_the_manifests_of_the_others(monkeypatch):
     """With no manifest (a full run), or one without models, every entry is of a model rendered."""
-    monkeypatch.setattr(generate, "_render_models",
+    monkeypatch.setattr(generate, "render_models",
                         lambda names: iter([(n, ({f"{n}.c": "x"}, {"e": n}, 3, 0.5)) for n in names]))
     seen = []
     monkeypatch.setattr(generate, "render_shared", lambda entries: seen.append(dict(entries)) or {})
@@ -78,7 +78,7 @@ def test_render_takes_the_entries_of_the_models_it_renders_and_the_manifests_of_
 
 def test_a_rendered_model_reports_its_function_count_and_the_seconds_it_took():
     """A rendered model reports its own sources, its function count and a duration in seconds, not a clock reading."""
-    sources, entry, count, seconds = generate._rendered("point_mass")
+    sources, entry, count, seconds = generate.render_timed("point_mass")
     assert sorted(sources) == ["point_mass.c", "point_mass.h"] and count == len(entry["functions"]) == 5
     assert 0 <= seconds < 60  # a duration, not a clock reading
 
@@ -199,7 +199,7 @@ def test_a_function_too_big_to_expand_keeps_its_derived_form_among_the_candidate
     for _ in range(10):  # a deep graph of shared subtrees: 8185 tree nodes, 52 distinct
         e = sp.sin(e) * y + sp.cos(e) * x
     outputs = [e, e * x]
-    assert compact._tree_nodes(outputs, compact.MAX_NODES) > compact.MAX_NODES
+    assert compact.tree_nodes(outputs, compact.MAX_NODES) > compact.MAX_NODES
     forms = compact.candidates(outputs)
     assert sorted(forms) == ["normal form", "normal form, shared"]
     assert forms["normal form"] == ([], outputs)
@@ -255,11 +255,12 @@ def test_a_sin_or_cos_of_a_state_angle_is_read_from_the_state_trig_array_and_no_
 
     from zmpkit.derive.codegen import c_emit
     x, y = sp.symbols("x y", real=True)
-    angles = {x: (4, 5)}  # sc[4] = sin(x), sc[5] = cos(x)
-    assert c_emit._state_trig(sp.sin(x), angles) == f"{c_emit.STATE_TRIG}[4]"
-    assert c_emit._state_trig(sp.cos(x), angles) == f"{c_emit.STATE_TRIG}[5]"
-    assert c_emit._state_trig(sp.sin(x + y), angles) is None and c_emit._state_trig(sp.cos(y), angles) is None
-    assert c_emit._state_trig(sp.sin(x), None) is None
+    outputs = (sp.sin(x), sp.cos(x), sp.sin(x + y), sp.cos(y))
+    spec = _spec(("q", (x, y)), ("out", outputs))
+    body = c_emit.function_body(spec, ([], list(outputs)), angles={x: (4, 5)})  # sc[4] = sin(x), sc[5] = cos(x)
+    assert body["trig"] == ["ZK_SIN(q[0])", "ZK_COS(q[0])", "ZK_SIN(q[0] + q[1])", "ZK_COS(q[1])"]
+    assert body["trig_at"] == [f"{c_emit.STATE_TRIG}[4]", f"{c_emit.STATE_TRIG}[5]", *body["trig"][2:]]
+    assert c_emit.function_body(spec, ([], list(outputs)))["trig_at"] == body["trig"]  # no angles: none read
 
 
 def test_form_counts_counts_a_forms_arithmetic_and_trig():
@@ -308,14 +309,14 @@ def test_render_models_farms_the_models_out_largest_first_and_renders_a_failed_o
         return f"{name} by {'a worker' if worker else 'this process'}"
     declared = {n: SimpleNamespace(coordinates=(0,) * k) for n, k in (("a", 1), ("bad", 3), ("c", 2))}
     monkeypatch.setattr(generate, "ProcessPoolExecutor", Pool)
-    monkeypatch.setattr(generate, "_rendered", rendered)
+    monkeypatch.setattr(generate, "render_timed", rendered)
     monkeypatch.setattr(generate, "geometries", lambda: declared)
     monkeypatch.setattr(generate.os, "cpu_count", lambda: 2)
     contexts, get_context = [], generate.multiprocessing.get_context
     # forked by name, not the platform's default (spawn on macOS: fresh interpreters, other modules)
     monkeypatch.setattr(generate.multiprocessing, "get_context", lambda method=None: contexts.append(method)
                         or get_context(method))
-    assert list(generate._render_models(["a", "bad", "c"])) == [
+    assert list(generate.render_models(["a", "bad", "c"])) == [
         ("a", "a by a worker"), ("bad", "bad by this process"), ("c", "c by a worker")]
     ((pool,),) = [pools]
     assert (pool.jobs, pool.method, pool.submitted, pool.cancelled) == (2, "fork", ["bad", "c", "a"], True)
@@ -325,7 +326,7 @@ def test_render_models_farms_the_models_out_largest_first_and_renders_a_failed_o
     calls.clear()
     for cores, names in ((1, ["a", "c"]), (None, ["a", "c"]), (4, ["a"])):  # None: os cannot tell
         monkeypatch.setattr(generate.os, "cpu_count", lambda: cores)
-        assert [n for n, _ in generate._render_models(names)] == names
+        assert [n for n, _ in generate.render_models(names)] == names
         assert not pools and all(not worker for _, worker in calls)
 
 
@@ -340,7 +341,7 @@ def test_function_body_refuses_port_names_that_repeat_or_are_the_batch_loops_own
     import sympy as sp
     from zmpkit.derive.codegen import c_emit
     x = sp.Symbol("x")
-    reserved = sorted(c_emit._RESERVED)
+    reserved = sorted(c_emit.RESERVED)
     for names in (("q", "q"), ("q", "n"), ("k", "out")):
         message = f"f: port names {list(names)} must differ, and differ from {reserved}, to be C parameters"
         with pytest.raises(c_emit.EmitError, match="^" + re.escape(message) + "$"):
@@ -399,7 +400,7 @@ def test_the_template_environment_refuses_a_name_its_context_does_not_hold():
     """The template environment fails on a name missing from its context instead of rendering it empty, and keeps the
     trailing newline."""
     import jinja2
-    env = generate._environment()
+    env = generate.template_environment()
     assert env.from_string("{{ a }}\n").render(a=1) == "1\n"  # and the trailing newline kept
     with pytest.raises(jinja2.UndefinedError, match="'b' is undefined"):
         env.from_string("{{ a }}{{ b }}").render(a=1)

@@ -169,9 +169,9 @@ def test_a_rational_function_is_cancelled_in_sympys_field_not_by_sympy_cancel(mo
         trig.cancelled(sp.sqrt(2) * (x ** 2 - 1) / (x - 1))
     monkeypatch.undo()
     assert trig.cancelled(sp.sqrt(2) * (x ** 2 - 1) / (x - 1)) == root
-    field = trig._in_field(expr)
+    field = trig.in_field(expr)
     assert field is not None and field.numer.as_expr() / field.denom.as_expr() == expected
-    assert trig._in_field(sp.Integer(3)) is None and trig._in_field(sp.sqrt(x)) is None
+    assert trig.in_field(sp.Integer(3)) is None and trig.in_field(sp.sqrt(x)) is None
 
 
 def test_a_polynomial_in_sin_cos_is_read_straight_into_the_field(monkeypatch):
@@ -186,25 +186,25 @@ def test_a_polynomial_in_sin_cos_is_read_straight_into_the_field(monkeypatch):
     assert symbols == {x, y, ring._s[0], ring._c[1]} and atoms == {sp.sin(a): ring._s[0], sp.cos(b): ring._c[1]}
     assert ring._generators_of(sp.tan(a)) is None and ring._generators_of(sp.cos(x) * sp.sin(a)) is None
     direct = ring._in_field_directly(expr)
-    assert direct is not None and direct == trig._in_field(ring.to_poly(expr))
-    expected = ring._fraction(expr)
+    assert direct is not None and direct == trig.in_field(ring.to_poly(expr))
+    expected = ring.fraction(expr)
     monkeypatch.setattr(ring, "to_poly", _refused)
     monkeypatch.setattr(trig, "cancelled", _refused)
-    assert ring._fraction(expr) == expected
+    assert ring.fraction(expr) == expected
     monkeypatch.undo()
     opaque = sp.cos(x) * sp.sin(a) ** 2
-    expected = ring._fraction(opaque)
+    expected = ring.fraction(opaque)
     monkeypatch.setattr(trig, "cancelled", _refused)
-    assert ring._fraction(opaque) == expected  # to_poly, then the field
+    assert ring.fraction(opaque) == expected  # to_poly, then the field
 
 
 def test_a_fraction_is_on_the_generators_of_both_sides_and_the_extra_ones(monkeypatch):
-    """_fraction's generators: the ring's s and c, then every other symbol of the numerator, the
+    """fraction's generators: the ring's s and c, then every other symbol of the numerator, the
     denominator and ``extra``, by name, on either route (the field's, and cancelled's for a Float)."""
     ring = TrigRing([a])
     c = ring._c[0]
     for expr in (x * sp.cos(a) / y, 0.5 * x * sp.cos(a) / y):
-        num, den, gens = ring._fraction(expr, extra=(b ** 2,))
+        num, den, gens = ring.fraction(expr, extra=(b ** 2,))
         assert gens == (ring._s[0], c, b, x, y) and num.gens == den.gens == gens
         assert sp.simplify(num.as_expr() / den.as_expr() - ring.to_poly(expr)) == 0
 

@@ -94,7 +94,7 @@ def test_a_wheel_carries_its_manifest_and_checks_its_checkout(tmp_path):
     manifest is a copy equal to the checkout's, its RECORD hash is the checkout manifest's, and both
     binaries carry that manifest's digest. (The one C build of this file's tests that pip does:
     ~60 s on the shared machine.)"""
-    from zmpkit.runtime import _compiled_digest
+    from zmpkit.runtime import compiled_digest
     root = copy_checkout(tmp_path / "clone", BUILD)
     dist = tmp_path / "dist"
     proc = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(dist), str(root)],
@@ -113,7 +113,7 @@ def test_a_wheel_carries_its_manifest_and_checks_its_checkout(tmp_path):
     assert f"zmpkit/runtime/manifest.json,sha256={sha},{len(expected)}" in record.splitlines()
     binaries = sorted((site / "zmpkit" / "runtime").glob("*.so"))
     assert {b.name.split(".")[0] for b in binaries} == {"_zmpkit", "libzmpkit"}
-    assert {_compiled_digest(b) for b in binaries} == {hashlib.sha256(expected).hexdigest()[:16]}
+    assert {compiled_digest(b) for b in binaries} == {hashlib.sha256(expected).hexdigest()[:16]}
     env = environment(PYTHONPATH=str(site))
     proc = regenerate(root, "--check", env=env, cwd=root)
     assert proc.returncode == 0, proc.stdout + proc.stderr

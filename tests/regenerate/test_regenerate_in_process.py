@@ -10,7 +10,6 @@ import json
 import os
 import re
 import sys
-from argparse import Namespace
 from pathlib import Path
 
 import pytest
@@ -102,31 +101,36 @@ def test_a_model_run_keeps_the_other_files_as_the_manifest_records_them():
     previous = {"sources": {name: generate.manifest_digest(text) for name, text in texts.items()}}
     current = {name: text.encode() for name, text in texts.items()}
     rendered = {"b.c": "int b2;\n"}
-    assert regen._kept(current, previous, rendered, generate) == {"a.c": "int a;\n", "c.h": "int c;\n"}
+    assert regen.kept_files(current, previous, rendered, generate) == {"a.c": "int a;\n", "c.h": "int c;\n"}
     edited = {**current, "a.c": b"int a; /* mine */\n"}
     del edited["c.h"]
     with pytest.raises(regen.RegenerateError) as err:
-        regen._kept(edited, previous, rendered, generate)
+        regen.kept_files(edited, previous, rendered, generate)
     assert str(err.value) == ("generated/a.c differs from its digest in the manifest, generated/c.h is missing: "
                               "--model keeps the other files as they are; run a full zmpkit regenerate "
                               "(nothing was changed)")
     for only in ({**current, "a.c": b"int a; /* mine */\n"}, {n: d for n, d in current.items() if n != "c.h"},
                  {**current, "c.h": b"int c;\xff\n"}):  # one edit alone is refused; not UTF-8: an edit
         with pytest.raises(regen.RegenerateError, match=r"^generated/(a\.c|c\.h) (differs from its digest|is missing)"):
-            regen._kept(only, previous, rendered, generate)
+            regen.kept_files(only, previous, rendered, generate)
     # the rendered file itself may differ: it is replaced, not kept
-    assert regen._kept({**current, "b.c": b"other\n"}, previous, rendered, generate) == \
+    assert regen.kept_files({**current, "b.c": b"other\n"}, previous, rendered, generate) == \
         {"a.c": "int a;\n", "c.h": "int c;\n"}
 
 
-def test_the_child_gets_every_option_but_the_root():
+def test_the_child_gets_every_option_but_the_root(tmp_path, monkeypatch):
     """The child interpreter is handed every option given except --root, and parses them back to the same run."""
-    args = regen.parser().parse_args(["--model", "prismatic", "--check", "--root", "/x", "--no-build", "--debug"])
-    assert regen._child_argv(args) == ["--model", "prismatic", "--check", "--no-build", "--debug"]
-    assert regen._child_argv(regen.parser().parse_args([])) == []
-    assert regen._child_argv(Namespace(model=None, check=False, no_build=True, debug=False)) == ["--no-build"]
+    (tmp_path / "pyproject.toml").write_text('[project]\nname = "zmpkit"\n')
+    (tmp_path / "derive").mkdir()
+    (tmp_path / "derive" / "__init__.py").write_text("")
+    handed = []
+    monkeypatch.setattr(regen, "spawn", lambda root, argv: handed.append(argv) or 0)
+    root = ["--root", str(tmp_path)]
+    for argv in (["--model", "prismatic", "--check", *root, "--no-build", "--debug"], root, [*root, "--no-build"]):
+        assert regen.main(argv) == 0
+    assert handed == [["--model", "prismatic", "--check", "--no-build", "--debug"], [], ["--no-build"]]
     # and the child parses them back to the same run
-    back = regen.parser().parse_args(regen._child_argv(args))
+    back = regen.parser().parse_args(handed[0])
     assert (back.model, back.check, back.no_build, back.debug, back.root) == ("prismatic", True, True, True, None)
 
 
@@ -343,10 +347,10 @@ def test_swap_in_replaces_the_tree_keeping_modes_and_leaves_nothing(tmp_path, mo
     if not exchange:
         def cannot(a, b):
             raise OSError(errno.EINVAL, "no RENAME_EXCHANGE here")
-        monkeypatch.setattr(regen, "_exchange", cannot)
+        monkeypatch.setattr(regen, "exchange", cannot)
     else:  # the exchange is called with a staging directory beside generated/ (where recover looks)
-        real, seen = regen._exchange, []
-        monkeypatch.setattr(regen, "_exchange", lambda a, b: seen.append((Path(a), Path(b))) or real(a, b))
+        real, seen = regen.exchange, []
+        monkeypatch.setattr(regen, "exchange", lambda a, b: seen.append((Path(a), Path(b))) or real(a, b))
     regen.swap_in(generated, {"a.c": b"new a", "c.c": b"new c", "manifest.json": b"{\"new\": 1}"})
     assert {p.name: p.read_bytes() for p in generated.iterdir()} == {
         "a.c": b"new a", "c.c": b"new c", "manifest.json": b"{\"new\": 1}"}
@@ -370,7 +374,7 @@ def test_a_journaled_commit_interrupted_is_finished_before_swap_in_returns(tmp_p
     generated.mkdir()
     for name in ("a.c", "b.c", "manifest.json"):
         (generated / name).write_bytes(b"old")
-    monkeypatch.setattr(regen, "_exchange", lambda a, b: (_ for _ in ()).throw(OSError(errno.EXDEV, "cross-device")))
+    monkeypatch.setattr(regen, "exchange", lambda a, b: (_ for _ in ()).throw(OSError(errno.EXDEV, "cross-device")))
     real, calls = os.replace, []
 
     def replace(a, b):
@@ -394,14 +398,14 @@ def test_the_exchange_swaps_two_directories_in_one_step(tmp_path, monkeypatch):
     (tmp_path / "b").mkdir()
     (tmp_path / "a" / "in_a").write_text("")
     (tmp_path / "b" / "in_b").write_text("")
-    regen._exchange(tmp_path / "a", tmp_path / "b")
+    regen.exchange(tmp_path / "a", tmp_path / "b")
     assert [p.name for p in (tmp_path / "a").iterdir()] == ["in_b"]
     assert [p.name for p in (tmp_path / "b").iterdir()] == ["in_a"]
     monkeypatch.chdir(tmp_path)  # relative names: from the current directory (AT_FDCWD)
-    regen._exchange("a", Path("b"))
+    regen.exchange("a", Path("b"))
     assert [p.name for p in (tmp_path / "a").iterdir()] == ["in_a"]
     with pytest.raises(OSError) as err:
-        regen._exchange(tmp_path / "a", tmp_path / "missing")
+        regen.exchange(tmp_path / "a", tmp_path / "missing")
     assert (err.value.errno, err.value.strerror, err.value.filename) == (
         errno.ENOENT, os.strerror(errno.ENOENT), str(tmp_path / "missing"))
 
@@ -461,7 +465,7 @@ def test_a_runtime_imported_from_elsewhere_is_noted(monkeypatch):
 
 @pytest.mark.parametrize("where", ["not Linux", "no renameat2"])
 def test_where_there_is_no_exchange_the_swap_commits_by_journal(tmp_path, monkeypatch, where):
-    """Off Linux, or with a C library without renameat2, _exchange fails with ENOSYS, one of the
+    """Off Linux, or with a C library without renameat2, exchange fails with ENOSYS, one of the
     errors swap_in takes for "cannot exchange here" (not a failure): the journal commits the tree."""
     import ctypes
 
@@ -470,7 +474,7 @@ def test_where_there_is_no_exchange_the_swap_commits_by_journal(tmp_path, monkey
     else:
         monkeypatch.setattr(ctypes, "CDLL", lambda *args, **kwargs: object())
     with pytest.raises(OSError) as err:
-        regen._exchange(tmp_path, tmp_path)
+        regen.exchange(tmp_path, tmp_path)
     assert err.value.errno == errno.ENOSYS
     generated = tmp_path / "generated"
     generated.mkdir()

@@ -40,7 +40,7 @@ def cannot_exchange(a, b):
     raise OSError(errno.EINVAL, "no RENAME_EXCHANGE here")
 for name in {mutations!r}:
     setattr(os, name, counted(getattr(os, name)))
-regen._exchange = counted(regen._exchange if exchange else cannot_exchange)
+regen.exchange = counted(regen.exchange if exchange else cannot_exchange)
 regen.swap_in(generated, {new!r})
 print(calls[0])
 """.format(tests=str(ROOT / "tests"), mutations=MUTATIONS, new=NEW)
@@ -102,7 +102,7 @@ def test_ctrl_c_at_every_step_leaves_the_old_or_the_new_tree(tmp_path, monkeypat
     def cannot_exchange(a, b):
         raise OSError(errno.EXDEV, "no RENAME_EXCHANGE here")
 
-    monkeypatch.setattr(regen, "_exchange", counted(regen._exchange if exchange else cannot_exchange))
+    monkeypatch.setattr(regen, "exchange", counted(regen.exchange if exchange else cannot_exchange))
     for name, fn in originals.items():
         monkeypatch.setattr(os, name, counted(fn))
     generated = fresh(tmp_path / "whole")

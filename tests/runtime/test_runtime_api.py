@@ -184,7 +184,7 @@ def test_a_binding_built_from_another_manifest_or_recording_none_is_stale_and_sa
 
     for library in (_ctypes.__file__, str(tmp_path / "missing.so")):
         with pytest.raises(runtime.StaleBuildError) as error:
-            runtime._compiled_digest(library)
+            runtime.compiled_digest(library)
         assert re.fullmatch(re.escape(library) + r" records no build digest \(.+\): it predates this runtime; "
                             r"rebuild it with: " + re.escape(runtime.REBUILD), str(error.value))
         assert isinstance(error.value.__cause__, (OSError, ValueError))

@@ -316,7 +316,7 @@ def test_the_summary_rows_are_the_summarys_figures_in_their_units_and_order():
                         delta_min=-0.0554, delta_max=0.0854, heel=-0.0654, toe=0.0954, time_saturated=0.01234,
                         event=None, wall_time=0.0123456)
     ran = SimpleNamespace(event=None, options={"steps": 12}, columns={"stepped": None}, steps=12)
-    rows = cli._summary_rows(SimpleNamespace(name="articulated", summary=walk_summary, **vars(ran)), True)
+    rows = cli.summary_rows(SimpleNamespace(name="articulated", summary=walk_summary, **vars(ran)), True)
     assert list(rows.items()) == [
         ("robot", "articulated"), ("outcome", "walked the 12 steps asked"),
         ("mean speed (last 10 steps) [m/s]", "0.2001 (v_ref 0.2000)"),
@@ -326,7 +326,7 @@ def test_the_summary_rows_are_the_summarys_figures_in_their_units_and_order():
     biped = dict(walk_summary, steps=0, speed_steps=0, event="fell at t = 0.512 s", controller="mass_aware",
                  zmp_min=-0.0564, zmp_max=0.0844, zmp_error_max=1.23456e-6, zmp_error_rms=9.87e-8)
     fell = SimpleNamespace(event=("fell", 0.512), options={"steps": 20}, columns={"stepped": None}, steps=0)
-    rows = cli._summary_rows(SimpleNamespace(name="articulated_biped", summary=biped, **vars(fell)), True)
+    rows = cli.summary_rows(SimpleNamespace(name="articulated_biped", summary=biped, **vars(fell)), True)
     assert rows["outcome"] == "stopped in step 1 of 20 at t = 0.512 s: fell (the trunk is below y_min)"
     assert list(rows.items())[2:4] == [("mean speed (whole run) [m/s]", "0.2001 (v_ref 0.2000)"),
                                        ("RMS height error (whole run) [mm]", "0.1235")]
@@ -336,12 +336,12 @@ def test_the_summary_rows_are_the_summarys_figures_in_their_units_and_order():
         ("wall time [ms]", "12.35")]
     point = dict(law="velocity", final_x=0.123456789, final_vx=0.2, final_y=0.3, event="fell", wall_time=0.001)
     stopped = SimpleNamespace(event=("not_finite", 1.5), options={"duration": 20.0}, columns={})
-    rows = cli._summary_rows(SimpleNamespace(name="point_mass", summary=point, **vars(stopped)), False)
+    rows = cli.summary_rows(SimpleNamespace(name="point_mass", summary=point, **vars(stopped)), False)
     assert list(rows.items()) == [("outcome", "stopped at t = 1.500 s: not_finite (a state or input is not finite)"),
                                   ("law", "velocity"), ("final x [m]", 0.123456789), ("final vx [m/s]", 0.2),
                                   ("final y [m]", 0.3), ("wall time [s]", 0.001)]
     ran = SimpleNamespace(name="point_mass", summary=dict(point, event=None), **dict(vars(stopped), event=None))
-    assert cli._summary_rows(ran, False)["outcome"] == "ran the 20 s asked"
+    assert cli.summary_rows(ran, False)["outcome"] == "ran the 20 s asked"
     assert cli._table({"a": 0.123456789, "longer label": "text", "n": 3}) == (
         "a             0.123457\nlonger label  text\nn             3")
 
@@ -490,7 +490,7 @@ def test_write_csv_heads_each_column_and_a_wide_one_without_names_by_its_index_f
     columns = {"t": np.array([0.0, 0.5]), "stepped": np.array([False, True]),
                "tau": np.array([[1.0, 2.0], [3.0, 4.0]]), "q": np.array([[0.1, 0.2], [0.3, 0.4]]),
                "dq": np.array([[5.0, 6.0], [7.0, 8.0]]), "wide": np.array([[9.0, 10.0, 11.0], [12.0, 13.0, 14.0]])}
-    cli._write_csv(SimpleNamespace(name="articulated", columns=columns), tmp_path / "r.csv")
+    cli.write_csv(SimpleNamespace(name="articulated", columns=columns), tmp_path / "r.csv")
     assert opened == [("w", {"newline": ""})]
     assert (tmp_path / "r.csv").read_bytes().decode().split("\r\n") == [
         "t,stepped,tau1,tau2,theta1,theta2,dtheta1,dtheta2,wide1,wide2,wide3",

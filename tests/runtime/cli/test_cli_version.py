@@ -3,6 +3,8 @@ import subprocess
 import sys
 from importlib import metadata
 
+import pytest
+
 from zmpkit import runtime
 from zmpkit.runtime import cli
 
@@ -14,10 +16,10 @@ def test_version_names_the_package_and_the_generated_code():
 
 
 def test_digest_is_the_one_compiled_into_the_binding():
-    assert runtime.digest() == runtime._compiled_digest(runtime._zmpkit.__file__)
+    assert runtime.digest() == runtime.compiled_digest(runtime._zmpkit.__file__)
 
 
-def test_the_version_of_a_checkout_never_installed_says_so(monkeypatch):
+def test_the_version_of_a_checkout_never_installed_says_so(monkeypatch, capsys):
     """The version of a checkout never installed says '(not installed)' with the generated code's digest instead of
     failing."""
     from importlib import metadata
@@ -27,4 +29,7 @@ def test_the_version_of_a_checkout_never_installed_says_so(monkeypatch):
     def missing(name):
         raise metadata.PackageNotFoundError(name)
     monkeypatch.setattr(metadata, "version", missing)
-    assert cli._version() == f"zmpkit (not installed) (generated code {runtime.digest()})"
+    with pytest.raises(SystemExit) as done:
+        cli.main(["--version"])
+    assert done.value.code == 0
+    assert capsys.readouterr().out == f"zmpkit (not installed) (generated code {runtime.digest()})\n"

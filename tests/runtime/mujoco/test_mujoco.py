@@ -777,7 +777,7 @@ def test_cli_simulate_engine_mujoco_prints_and_plots_the_mujoco_runs_cop(tmp_pat
     [(figure, r)] = drawn
     assert figure == "plot_cop" and r.name == "articulated" and r.options["engine"] == "mujoco"
     out = capsys.readouterr().out
-    rows = {**cli._summary_rows(r, True), **zm.summary_rows(r)}
+    rows = {**cli.summary_rows(r, True), **zm.summary_rows(r)}
     assert all(f"{value}" in out for value in rows.values()) and "CoP - delta" in out
     assert re.search(r"\noutcome +walked 1 single-support phase, as asked\n", out) and "none" not in out
 

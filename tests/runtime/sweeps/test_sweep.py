@@ -296,7 +296,7 @@ def test_a_plan_stores_no_run_and_is_the_product_in_order():
 
     grid = {"v_ref": [0.1, 0.2, 0.3], "steps": [1, 2], "params.m": [1.2, 1.5]}
     swept, runs = sweeps.plan("articulated", grid=grid, samples={"k_px": ("uniform", 0.18, 0.26)}, n_samples=2)
-    draws = sweeps._draws("articulated", {"k_px": ("uniform", 0.18, 0.26)}, 2, 0, {"k_px"})["k_px"]
+    draws = sweeps.plan("articulated", samples={"k_px": ("uniform", 0.18, 0.26)}, n_samples=2)[1].draws["k_px"]
     expected = [{"v_ref": v, "steps": s, "params": {"m": m}, "k_px": k}
                 for v, s, m in itertools.product(*grid.values()) for k in draws]
     assert list(runs) == expected and runs[-1] == expected[-1] and runs[3:5] == expected[3:5]
@@ -558,14 +558,14 @@ def test_the_progress_bar_shows_from_progress_from_runs_and_needs_tqdm_when_aske
     """The progress bar shows from PROGRESS_FROM runs unless turned off, is skipped without tqdm, and progress=True
     without tqdm is one line."""
     import sys
-    assert sweeps._progress(None, sweeps.PROGRESS_FROM - 1) is None and sweeps._progress(False, 10 ** 6) is None
-    bar = sweeps._progress(None, sweeps.PROGRESS_FROM)
+    assert sweeps.progress_bar(None, sweeps.PROGRESS_FROM - 1) is None and sweeps.progress_bar(False, 10 ** 6) is None
+    bar = sweeps.progress_bar(None, sweeps.PROGRESS_FROM)
     assert bar is not None and bar.total == sweeps.PROGRESS_FROM
     bar.close()
     monkeypatch.setitem(sys.modules, "tqdm.auto", None)  # not installed
-    assert sweeps._progress(None, sweeps.PROGRESS_FROM) is None
+    assert sweeps.progress_bar(None, sweeps.PROGRESS_FROM) is None
     with pytest.raises(ValueError) as info:
-        sweeps._progress(True, 3)
+        sweeps.progress_bar(True, 3)
     assert str(info.value) == "progress=True needs tqdm: pip install tqdm"
 
 
@@ -577,7 +577,8 @@ def test_sweep_defaults_to_the_articulated_leg_and_seed_0_and_hands_dask_its_chu
     monkeypatch.setattr(sweeps, "run", lambda name, options: {c: name for c in sweeps.COLUMNS})
     table = sweeps.sweep(samples={"v_ref": ("uniform", 0.1, 0.2)}, n_samples=3, workers=1, progress=False)
     assert list(table["event"]) == ["articulated"] * 3
-    assert list(table["v_ref"]) == sweeps._draws("articulated", {"v_ref": ("uniform", 0.1, 0.2)}, 3, 0, {"v_ref"})["v_ref"]
+    assert list(table["v_ref"]) == sweeps.plan("articulated", samples={"v_ref": ("uniform", 0.1, 0.2)}, n_samples=3,
+                                               seed=0)[1].draws["v_ref"]
     counted = []
 
     class Bar:
@@ -588,7 +589,7 @@ def test_sweep_defaults_to_the_articulated_leg_and_seed_0_and_hands_dask_its_chu
             pass
 
     # the runs' bar (the plan's, which checks them first, is another)
-    monkeypatch.setattr(sweeps, "_progress", lambda progress, total, desc="sweep": Bar() if desc == "sweep" else None)
+    monkeypatch.setattr(sweeps, "progress_bar", lambda progress, total, desc="sweep": Bar() if desc == "sweep" else None)
     monkeypatch.setitem(sys.modules, "distributed", types.SimpleNamespace(as_completed=iter))
     cluster = _Cluster({"a": 1})
     cluster.gather = lambda futures: [[{c: 0 for c in sweeps.COLUMNS}] * len(cluster.chunks[f.key]) for f in futures]

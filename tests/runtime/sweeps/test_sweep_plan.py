@@ -79,8 +79,8 @@ def test_a_swept_parameter_joins_the_fixed_overrides_which_must_be_a_dict():
 
 def test_drawn_values_are_plain_python_numbers():
     """Drawn values are plain Python floats and ints, not NumPy scalars."""
-    draws = sweeps._draws("articulated", {"v_ref": ("uniform", 0.1, 0.2), "steps": ("integers", 2, 5)}, 3, 0,
-                          {"v_ref", "steps"})
+    draws = sweeps.plan("articulated", samples={"v_ref": ("uniform", 0.1, 0.2), "steps": ("integers", 2, 5)},
+                        n_samples=3)[1].draws
     assert {type(v) for v in draws["v_ref"]} == {float} and {type(v) for v in draws["steps"]} == {int}
 
 
@@ -96,14 +96,14 @@ def test_a_bad_sample_count_or_seed_is_one_line_naming_it(options, says):
     naming it."""
     options = {"samples": {"v_ref": ("uniform", 0.1, 0.2)}, **options}
     with pytest.raises(ValueError) as info:
-        sweeps._draws("articulated", options.pop("samples"), options.pop("n_samples"), options.pop("seed", 0),
-                      {"v_ref"})
+        sweeps.plan("articulated", **options)
     assert str(info.value) == says
 
 
 def test_one_sample_is_enough():
     """A single sample is accepted and drawn once."""
-    assert len(sweeps._draws("articulated", {"v_ref": ("uniform", 0.1, 0.2)}, 1, 0, {"v_ref"})["v_ref"]) == 1
+    _, runs = sweeps.plan("articulated", samples={"v_ref": ("uniform", 0.1, 0.2)}, n_samples=1)
+    assert len(runs.draws["v_ref"]) == 1 and len(runs) == 1
 
 
 def test_a_sweep_plan_refuses_what_it_cannot_run_in_one_line_naming_it(monkeypatch):
