@@ -13,11 +13,10 @@ from support.paths import GENERATED
 from test_generated import float_tolerance
 from zmpkit import runtime
 
-pytestmark = pytest.mark.slow  # compiles every model's C, the bipeds' in 10-20 s each
+# compiles every model's C, the bipeds' in 10-20 s each: once per precision (the objects fixture)
+pytestmark = pytest.mark.slow
 
 MODELS = sorted(runtime.manifest()["models"])
-STRICT = ["gcc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic"]
-FLOAT = ["-DZK_REAL=float", "-Wdouble-promotion", "-Wfloat-conversion"]
 # libm's double routines (util.jinja's real_prelude maps each to its float twin, NAMEf, in float)
 DOUBLE_MATH = {"sin", "cos", "sincos", "tan", "asin", "acos", "atan", "exp", "log", "sqrt", "fabs", "sinh", "cosh",
                "tanh", "fmin", "fmax"}
@@ -64,14 +63,12 @@ def main_source(model, entry, nan_input=False):
     return "\n".join(lines) + "\n"
 
 
-def build_and_run(model, tmp_path, flags, nan_input=False):
+def build_and_run(model, tmp_path, objects, real, nan_input=False):
     entry = runtime.manifest()["models"][model]
     main = tmp_path / "main.c"
     main.write_text(main_source(model, entry, nan_input))
-    exe = tmp_path / model
     # NAME.c alone: linking needs nothing but libm
-    subprocess.run(STRICT + flags + ["-I", str(GENERATED), "-o", str(exe), str(main), str(GENERATED / f"{model}.c"),
-                                     "-lm"], check=True, capture_output=True, text=True)
+    exe = objects.link(main, tmp_path / model, [objects(model, real)], real)
     out = subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout
     return entry, {line.split()[0]: (int(line.split()[1]), np.array(line.split()[2:], dtype=float))
                    for line in out.splitlines()}
@@ -79,8 +76,8 @@ def build_and_run(model, tmp_path, flags, nan_input=False):
 
 @pytest.mark.parametrize("real", ["double", "float"])
 @pytest.mark.parametrize("model", MODELS)
-def test_one_model_alone_matches_runtime(model, real, tmp_path):
-    entry, got = build_and_run(model, tmp_path, FLOAT if real == "float" else [])
+def test_one_model_alone_matches_runtime(model, real, tmp_path, objects):
+    entry, got = build_and_run(model, tmp_path, objects, real)
     leg = runtime.load(model)
     for fn in entry["functions"]:
         want = getattr(leg, fn["name"])(*point(entry, fn))
@@ -137,15 +134,13 @@ def eval_at_source(model, entry):
 
 @pytest.mark.parametrize("real", ["double", "float"])
 @pytest.mark.parametrize("model", MODELS)
-def test_eval_at_the_state_trig_is_eval_bit_for_bit(model, real, tmp_path):
+def test_eval_at_the_state_trig_is_eval_bit_for_bit(model, real, tmp_path, objects):
     """The rollouts evaluate the functions at one state from one sin/cos table (NAME_state_trig): that
     gives NAME_FN_eval's outputs and codes exactly, and a NaN in q is refused alike."""
     entry = runtime.manifest()["models"][model]
-    main, exe = tmp_path / "main.c", tmp_path / model
+    main = tmp_path / "main.c"
     main.write_text(eval_at_source(model, entry))
-    subprocess.run(STRICT + (FLOAT if real == "float" else []) + ["-I", str(GENERATED), "-o", str(exe), str(main),
-                                                                   str(GENERATED / f"{model}.c"), "-lm"],
-                   check=True, capture_output=True, text=True)
+    exe = objects.link(main, tmp_path / model, [objects(model, real)], real)
     out = {}
     for line in subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout.splitlines():
         symbol, nan, how, rest = line.split(" ", 3)
@@ -161,31 +156,27 @@ def test_eval_at_the_state_trig_is_eval_bit_for_bit(model, real, tmp_path):
 
 
 @pytest.mark.parametrize("model", MODELS)
-def test_non_finite_input_is_refused(model, tmp_path):
-    entry, got = build_and_run(model, tmp_path, [], nan_input=True)
+def test_non_finite_input_is_refused(model, tmp_path, objects):
+    entry, got = build_and_run(model, tmp_path, objects, "double", nan_input=True)
     for fn in entry["functions"]:
         uses = any(port["used"] for port in fn["inputs"][:-1])
         assert got[fn["symbol"]][0] == (-1 if uses else 0), fn["symbol"]
 
 
-def test_non_finite_output_is_reported(tmp_path):
+def test_non_finite_output_is_reported(tmp_path, objects):
     # the articulated leg stretched straight (theta1 = theta2) is singular: ddq is not finite
     main = tmp_path / "main.c"
     main.write_text('#include <stdio.h>\n#include "articulated.h"\nint main(void) {\n'
                     "  const zk_real q[2] = {0.2, 0.2}, dq[2] = {0, 0}, tau[2] = {0.1, 0.0}, p[3] = {1.54, 0.138, 9.81};\n"
                     "  zk_real ddq[2];\n  printf(\"%d\\n\", articulated_forward_dynamics_eval(q, dq, tau, p, ddq));\n"
                     "  return 0;\n}\n")
-    exe = tmp_path / "singular"
-    subprocess.run(STRICT + ["-I", str(GENERATED), "-o", str(exe), str(main), str(GENERATED / "articulated.c"), "-lm"],
-                   check=True, capture_output=True, text=True)
+    exe = objects.link(main, tmp_path / "singular", [objects("articulated")])
     assert subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout.strip() == "-2"
 
 
 @pytest.mark.parametrize("model", MODELS)
-def test_no_globals_no_allocation_float_math(model, tmp_path):
-    obj = tmp_path / f"{model}.o"
-    subprocess.run(STRICT + FLOAT + ["-c", "-o", str(obj), str(GENERATED / f"{model}.c")], check=True,
-                   capture_output=True, text=True)
+def test_no_globals_no_allocation_float_math(model, objects):
+    obj = objects(model, "float")
     symbols = [line.split() for line in subprocess.run(["nm", str(obj)], check=True, capture_output=True,
                                                         text=True).stdout.splitlines()]
     writable = [s for s in symbols if len(s) == 3 and s[1] in "BbDdCc"]

@@ -16,26 +16,16 @@ import subprocess
 import numpy as np
 import pytest
 
+from support.compiled import REAL_FLAGS, SANITIZE, STRICT, compile_c
 from support.paths import GENERATED
 from zmpkit import runtime
 from zmpkit.runtime import walk
 
-pytestmark = pytest.mark.slow  # compiles and runs examples/embedded for every model
+# compiles and runs examples/embedded for every model, each build once a session (the examples fixture)
+pytestmark = pytest.mark.slow
 
-EXAMPLE = GENERATED.parent / "examples" / "embedded"
 MODELS = sorted(name for name, entry in runtime.manifest()["models"].items() if entry["rollout"])
-STRICT = "-std=c99 -O2 -Wall -Wextra -Werror -pedantic"
-FLOAT = "-DZK_REAL=float -Wdouble-promotion -Wfloat-conversion"
 SECONDS = 10.0
-
-
-def build(model, real, out, extra=""):
-    flags = STRICT + (" " + FLOAT if real == "float" else "")
-    proc = subprocess.run(["make", "-s", "-C", str(EXAMPLE), f"MODEL={model}", f"REAL={real}", f"OUT={out}",
-                           f"GENERATED={GENERATED}", f"CFLAGS={flags}", f"EXTRA_CFLAGS={extra}"],
-                          capture_output=True, text=True)
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    return out / f"walk_{model}_{real}"
 
 
 def run(exe):
@@ -63,8 +53,8 @@ def error(got, want):
 
 
 @pytest.mark.parametrize("model", MODELS)
-def test_double_example_equals_the_runtime(model, tmp_path):
-    names, got = run(build(model, "double", tmp_path))
+def test_double_example_equals_the_runtime(model, examples):
+    names, got = run(examples(model, "double"))
     want = reference(model, names)
     assert len(got) == min(len(want), round(SECONDS / 1e-3) + 1)  # 10 s at the default dt, or the walk's end
     assert np.max(error(got, want[:len(got)])) <= 1e-12  # measured 0: the runtime runs the same C
@@ -77,8 +67,8 @@ def within(got, want, real):
 
 
 @pytest.mark.parametrize("model", MODELS)
-def test_float_example_against_the_runtime(model, tmp_path):
-    names, got = run(build(model, "float", tmp_path))
+def test_float_example_against_the_runtime(model, examples):
+    names, got = run(examples(model, "float"))
     want = reference(model, names)[:len(got)]
     assert len(got) == round(SECONDS / 1e-3) + 1
     kinds = {c["name"]: c["kind"] for c in runtime.manifest()["rollouts"][
@@ -91,7 +81,7 @@ def test_float_example_against_the_runtime(model, tmp_path):
     assert np.max(error(got[first][:, real], want[first][:, real])) < 5e-5  # measured <= 4.5e-6
     # the floor: double arithmetic on the float build's inputs; float keeps 1e-4 about as long
     # (measured 0.91-1.27x; at the growth of ~3-7x a second, half the time is ~5x the error)
-    names_floor, floor = run(build(model, "double", tmp_path / "floor", "-DZK_FLOAT_INPUTS"))
+    names_floor, floor = run(examples(model, "double", ["-DZK_FLOAT_INPUTS"]))
     assert names_floor == names and len(floor) == len(got)
     assert within(got, want, real) >= 0.5 * within(floor, want, real)
     s = names.index("stepped")
@@ -103,17 +93,14 @@ def test_float_example_against_the_runtime(model, tmp_path):
     assert np.max(np.abs(got[:, y] - want[:, y])) < 2e-6  # m; measured 2.0e-7
 
 
-def test_example_is_clean_under_the_sanitizers(tmp_path):
-    exe = build("articulated", "double", tmp_path, "-fsanitize=address,undefined -fno-sanitize-recover=all -g")
-    names, got = run(exe)
+def test_example_is_clean_under_the_sanitizers(examples):
+    names, got = run(examples("articulated", "double", SANITIZE))  # the build test_embedded_hardening runs
     assert np.isfinite(got).all() and len(got) == round(SECONDS / 1e-3) + 1
 
 
 @pytest.mark.parametrize("model", MODELS)
-def test_rollout_has_no_globals_no_allocation(model, tmp_path):
-    obj = tmp_path / f"{model}_rollout.o"
-    subprocess.run(["gcc"] + STRICT.split() + FLOAT.split() + ["-c", "-o", str(obj), str(GENERATED / f"{model}_rollout.c")],
-                   check=True, capture_output=True, text=True)
+def test_rollout_has_no_globals_no_allocation(model, objects):
+    obj = objects(f"{model}_rollout", "float")
     symbols = [line.split() for line in subprocess.run(["nm", str(obj)], check=True, capture_output=True,
                                                         text=True).stdout.splitlines()]
     assert [s for s in symbols if len(s) == 3 and s[1] in "BbDdCc"] == [], "writable data (globals)"
@@ -133,6 +120,4 @@ def test_the_docs_control_loop_compiles(real, tmp_path):
     assert block, "docs/EMBEDDED.md shows no control-loop block"
     source = tmp_path / "control_step.c"
     source.write_text(block.group(1))
-    flags = STRICT.split() + (FLOAT.split() if real == "float" else [])
-    subprocess.run(["gcc"] + flags + ["-I", str(GENERATED), "-c", "-o", str(tmp_path / "control_step.o"), str(source)],
-                   check=True, capture_output=True, text=True)
+    compile_c([*STRICT, *REAL_FLAGS[real], "-c"], tmp_path / "control_step.o", [source], "the control-loop block")

@@ -20,8 +20,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from support.paths import GENERATED
-from test_embedded_example import STRICT, build
+from support.compiled import SANITIZE
 from zmpkit import runtime
 
 pytestmark = pytest.mark.slow
@@ -29,7 +28,6 @@ pytestmark = pytest.mark.slow
 MANIFEST = runtime.manifest()
 MODELS = sorted(name for name, entry in MANIFEST["models"].items() if entry["rollout"])
 MAX_SAMPLES = MANIFEST["max_samples"]
-SANITIZE = "-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -g"
 POISON = -12345
 
 
@@ -53,16 +51,10 @@ def accepted(seconds, dt):
     return math.isfinite(seconds) and seconds > 0 and seconds / dt + 1 <= MAX_SAMPLES
 
 
-@pytest.fixture(scope="module")
-def example(tmp_path_factory):
-    """examples/embedded built under the sanitizers, once per model and module: example(model) -> path."""
-    built = {}
-
-    def get(model):
-        if model not in built:
-            built[model] = build(model, "double", tmp_path_factory.mktemp(model), SANITIZE)
-        return built[model]
-    return get
+@pytest.fixture(scope="session")
+def example(examples):
+    """example(model) -> examples/embedded built under the sanitizers (once a session: conftest.py)."""
+    return lambda model: examples(model, "double", SANITIZE)
 
 
 def run(exe, *args):
@@ -119,13 +111,12 @@ def no_room_source(model):
 
 
 @pytest.mark.parametrize("model", MODELS)
-def test_rollout_with_no_room_writes_zero_rows(model, tmp_path):
+def test_rollout_with_no_room_writes_zero_rows(model, tmp_path, objects):
     """n_max <= 0: *n_out = 0 (not left as it was) and no row touched, for every model's rollout."""
-    main, exe = tmp_path / "no_room.c", tmp_path / "no_room"
+    main = tmp_path / "no_room.c"
     main.write_text(no_room_source(model))
-    subprocess.run(["gcc", *STRICT.split(), *SANITIZE.split(), "-I", str(GENERATED), "-o", str(exe), str(main),
-                    str(GENERATED / f"{model}.c"), str(GENERATED / f"{model}_rollout.c"), "-lm"],
-                   check=True, capture_output=True, text=True)
+    sanitized = [objects(model, "double", SANITIZE), objects(f"{model}_rollout", "double", SANITIZE)]
+    exe = objects.link(main, tmp_path / "no_room", sanitized, extra=SANITIZE)
     proc = run(exe)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert proc.stdout.split() == ["0", "0", "0"], \

@@ -13,6 +13,7 @@ from numpy.testing import assert_allclose
 from zmpkit import runtime
 from zmpkit.derive.codegen.functions import all_specs
 
+from support.compiled import compile_c
 from support.symbolic import sample
 from support.paths import GENERATED
 
@@ -179,10 +180,10 @@ def float_tolerance(function, table=FLOAT_TOL):
 
 
 @pytest.mark.slow
-def test_float_build_matches_double(tmp_path):
-    lib = tmp_path / "libzmpkit_float.so"
-    subprocess.run(STRICT + ["-Dcasadi_real=float", "-DZK_REAL=float", "-O2", "-shared", "-fPIC", "-o", str(lib)]
-                   + [str(c) for c in C_FILES] + ["-lm"], check=True, capture_output=True, text=True)
+def test_float_build_matches_double(tmp_path, objects):
+    # every model's NAME.c in float, the objects the other compiled-C tests share (position independent)
+    lib = compile_c(["-shared"], tmp_path / "libzmpkit_float.so", [*(objects(m, "float") for m in MODELS), "-lm"],
+                    "the float library")
     cdll = ctypes.CDLL(str(lib))
     for model in MODELS:
         spec = spec_of(model)
