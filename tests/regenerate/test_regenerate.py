@@ -13,9 +13,21 @@ def checkout(tmp_path_factory):
     return copy_checkout(tmp_path_factory.mktemp("repo"))
 
 
-def test_checked_in_generated_is_current(checkout):
-    proc = regenerate(checkout, "--check")
+@pytest.fixture(scope="module")
+def regenerated(tmp_path_factory):
+    """(checkout, its first full zmpkit regenerate, the tree it wrote) of a fresh copy: one full
+    derivation shared by the tests that regenerate the checked-in tree as it is."""
+    root = copy_checkout(tmp_path_factory.mktemp("regenerated"))
+    proc = regenerate(root)
+    return root, proc, tree(root / "generated")
+
+
+def test_checked_in_generated_is_current(regenerated):
+    """A full regenerate of the checkout changes no file: the committed generated/ is what it derives."""
+    _, proc, written = regenerated
     assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert f"  wrote generated/ ({len(written)} files, 0 changed)  " in proc.stdout, proc.stdout
+    assert written == tree(ROOT / "generated")
 
 
 def test_check_describes_every_kind_of_difference(checkout):
@@ -69,12 +81,11 @@ def test_check_describes_every_kind_of_difference(checkout):
             (generated / "sub").rmdir()
 
 
-def test_two_regenerations_are_byte_identical(checkout):
-    generated = checkout / "generated"
+def test_two_regenerations_are_byte_identical(regenerated):
+    checkout, proc, first = regenerated
+    assert proc.returncode == 0, proc.stdout + proc.stderr
     assert regenerate(checkout).returncode == 0
-    first = tree(generated)
-    assert regenerate(checkout).returncode == 0
-    assert tree(generated) == first
+    assert tree(checkout / "generated") == first
     assert first == tree(ROOT / "generated")
     assert not any(p.name.startswith(".generated") for p in checkout.iterdir())  # no leftovers
 
