@@ -31,12 +31,12 @@ def test_every_option_a_model_without_a_gait_lacks_is_named_in_one_error(monkeyp
     """A declaration with no Gait has no default for any of the gait's options: simulate names them
     all in one line (issue 34: one a run took nine runs to learn them)."""
     from zmpkit import runtime
-    from zmpkit.runtime import walk
+    from zmpkit.runtime import rollout_options, walk
     manifest = runtime.manifest()
     name = next(n for n, e in manifest["models"].items() if (e["rollout"] or {}).get("kind") == "leg")
     gait = manifest["models"][name]["gait"]
     manifest["models"][name]["gait"] = {}
-    monkeypatch.setattr(walk, "_models", lambda: manifest["models"])
+    monkeypatch.setattr(rollout_options, "_models", lambda: manifest["models"])
     given = {"v_ref": gait["v_ref"], "k_px": gait["k_px"]}
     with pytest.raises(ValueError) as info:
         walk.walk_options(name, **given)

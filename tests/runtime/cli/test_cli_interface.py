@@ -65,7 +65,7 @@ def test_every_command_and_option_has_help():
     parser = cli.build_parser()
     assert parser.prog == "zmpkit"
     helps = {c.dest: c.help for c in subparsers(parser)._choices_actions}
-    assert set(helps) == {"simulate", "derive", "regenerate", "export-mjcf", "sweep"} and all(helps.values())
+    assert set(helps) == {"simulate", "derive", "regenerate", "export-mjcf", "sweep", "new"} and all(helps.values())
     debug = next(a for a in parser._actions if "--debug" in a.option_strings)
     assert isinstance(debug, argparse._StoreTrueAction) and debug.help
     for name, sub in subparsers(parser).choices.items():
@@ -178,7 +178,8 @@ def test_the_commands_and_their_own_options_say_what_they_do():
         "simulate": "walk a robot in closed loop (default: articulated, 20 steps)",
         "derive": cli.DERIVE_TOOLS["derive"], "regenerate": cli.DERIVE_TOOLS["regenerate"],
         "export-mjcf": "write a model's MJCF (MuJoCo) file, generated from its declaration",
-        "sweep": "gait map: simulate over a grid of options, a summary row each"}
+        "sweep": "gait map: simulate over a grid of options, a summary row each",
+        "new": "write a commented declaration file derive/models/NAME.py, every optional part filled"}
     commands = subparsers(parser).choices
     assert not commands["derive"].add_help and not commands["regenerate"].add_help  # their own parsers help
     walking = sorted(name for name, e in runtime.manifest()["models"].items() if e["rollout"])
