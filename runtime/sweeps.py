@@ -66,7 +66,7 @@ def sweep(name=DEFAULT_MODEL, grid=None, samples=None, n_samples=None, seed=0, w
         if client is not None:
             rows = _on_dask(client, name, runs, chunk, bar)
         else:
-            rows = _on_threads(name, runs, _workers(workers), bar)
+            rows = on_threads(name, runs, worker_count(workers), bar)
     finally:
         if bar is not None:
             bar.close()
@@ -297,11 +297,13 @@ def _draws(name, samples, n_samples, seed, known):
     for key, spec in samples.items():
         if key not in known:
             raise ValueError(f"unknown sample option {key!r} for {name}; sweepable: {', '.join(sorted(known))}")
-        draws[key] = [_plain(v) for v in _draw(rng, key, spec, int(n_samples))]
+        draws[key] = [_plain(v) for v in draw(rng, key, spec, int(n_samples))]
     return draws
 
 
-def _draw(rng, key, spec, n):
+def draw(rng, key, spec, n):
+    """``n`` values of sample option ``key`` drawn from ``rng`` by ``spec`` ((kind, *args), kind one
+    of DISTRIBUTIONS), its arguments checked: a ValueError naming ``key`` and ``spec`` if not."""
     if not isinstance(spec, (tuple, list)) or not spec or spec[0] not in DISTRIBUTIONS:
         raise ValueError(f"sample option {key!r}: expected (kind, *args) with kind one of "
                          f"{', '.join(DISTRIBUTIONS)}, got {spec!r}")
@@ -418,7 +420,9 @@ def run_chunk(name, runs):
     return [run(name, options) for options in runs]
 
 
-def _workers(workers):
+def worker_count(workers):
+    """The threads a sweep runs on: ``workers`` checked (a whole number >= 1), or by default the
+    cores this process may use (its affinity mask, a container's share), else the machine's, else 1."""
     if workers is None:
         return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
     if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
@@ -426,7 +430,9 @@ def _workers(workers):
     return int(workers)
 
 
-def _on_threads(name, runs, workers, bar):
+def on_threads(name, runs, workers, bar):
+    """:func:`run` of each of ``runs``, the rows in their order: on this thread for one worker, else
+    on at most ``workers`` threads with a bounded window of runs in flight; ``bar`` (or None) counts them."""
     def one(options):
         row = run(name, options)
         if bar is not None:

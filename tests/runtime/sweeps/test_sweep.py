@@ -323,9 +323,9 @@ def test_planning_shows_its_own_progress_bar(capsys):
 def test_a_uniform_sample_over_all_of_float64_is_drawn_not_an_overflow():
     """Issue 35 #15: LO + (HI - LO) u overflowed (OverflowError); the weights LO (1 - u) + HI u do not.
     An ordinary range keeps rng.uniform's draws, to the bit (a seeded sweep is reproducible)."""
-    values = np.asarray(sweeps._draw(np.random.default_rng(3), "v_ref", ("uniform", -1e308, 1e308), 1000))
+    values = np.asarray(sweeps.draw(np.random.default_rng(3), "v_ref", ("uniform", -1e308, 1e308), 1000))
     assert np.all(np.isfinite(values)) and np.all((values >= -1e308) & (values < 1e308)) and (values / 1e308).std() > 0.1
-    ordinary = sweeps._draw(np.random.default_rng(3), "v_ref", ("uniform", 0.18, 0.26), 100)
+    ordinary = sweeps.draw(np.random.default_rng(3), "v_ref", ("uniform", 0.18, 0.26), 100)
     assert np.array_equal(ordinary, np.random.default_rng(3).uniform(0.18, 0.26, 100))
     with pytest.raises(ValueError) as info:  # the draws are then refused per run, as any value out of range
         runtime.sweep("articulated", samples={"v_ref": ("uniform", -1e308, 1e308)}, n_samples=3)
@@ -520,11 +520,11 @@ def test_the_default_workers_are_the_cores_this_process_may_use(monkeypatch):
     import os
     monkeypatch.setattr(os, "cpu_count", lambda: 8)
     monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 2, 5}, raising=False)
-    assert sweeps._workers(None) == 3  # the affinity mask (a container's share), not the machine's 8
+    assert sweeps.worker_count(None) == 3  # the affinity mask (a container's share), not the machine's 8
     monkeypatch.delattr(os, "sched_getaffinity")
-    assert sweeps._workers(None) == 8  # where there is no affinity (macOS, Windows): every core
+    assert sweeps.worker_count(None) == 8  # where there is no affinity (macOS, Windows): every core
     monkeypatch.setattr(os, "cpu_count", lambda: None)
-    assert sweeps._workers(None) == 1  # and 1 where even that is unknown
+    assert sweeps.worker_count(None) == 1  # and 1 where even that is unknown
 
 
 def test_a_run_is_summarized_with_its_own_parameters():
@@ -548,9 +548,9 @@ def test_runs_are_run_on_this_thread_for_one_worker_and_on_at_most_workers_threa
 
     monkeypatch.setattr(sweeps, "run", run)
     runs = [{"i": i} for i in range(12)]
-    assert sweeps._on_threads("articulated", runs, 1, None) == runs and set(seen) == {threading.get_ident()}
+    assert sweeps.on_threads("articulated", runs, 1, None) == runs and set(seen) == {threading.get_ident()}
     seen.clear()
-    assert sweeps._on_threads("articulated", runs, 2, None) == runs
+    assert sweeps.on_threads("articulated", runs, 2, None) == runs
     assert threading.get_ident() not in seen and len(set(seen)) <= 2
 
 

@@ -37,7 +37,7 @@ def test_each_kind_draws_from_its_range_and_the_bounds_are_checked_as_documented
     """loguniform: exp of a uniform draw between the logs of its bounds (any 0 < LO < HI); uniform:
     any LO < HI, negative ones too; LO = HI is refused."""
     def draw(spec, seed=7):
-        return np.asarray(sweeps._draw(np.random.default_rng(seed), "k", spec, 5))
+        return np.asarray(sweeps.draw(np.random.default_rng(seed), "k", spec, 5))
     expected = np.exp(np.random.default_rng(7).uniform(np.log(0.5), np.log(2.0), 5))
     np.testing.assert_allclose(draw(("loguniform", 0.5, 2.0)), expected, rtol=1e-15)
     np.testing.assert_allclose(draw(("uniform", -1.0, -0.5)), np.random.default_rng(7).uniform(-1.0, -0.5, 5), rtol=0)
@@ -70,10 +70,10 @@ def test_an_assignment_splits_at_its_first_equals_and_needs_both_sides():
 
 def test_a_swept_parameter_joins_the_fixed_overrides_which_must_be_a_dict():
     """A swept params.NAME joins the fixed parameter overrides, which must be a dict."""
-    options = sweeps._simulate_options("articulated", {"params": {"l": 0.15}}, {"params.m": 1.6}, 0)
-    assert options["params"] == {"l": 0.15, "m": 1.6}
+    _, runs = sweeps.plan("articulated", grid={"params.m": [1.6]}, params={"l": 0.15})
+    assert runs[0]["params"] == {"l": 0.15, "m": 1.6}
     with pytest.raises(ValueError) as info:
-        sweeps._simulate_options("articulated", {"params": 3}, {"params.m": 1.6}, 0)
+        sweeps.plan("articulated", grid={"params.m": [1.6]}, params=3)
     assert str(info.value) == "option 'params' must be a dict of parameter overrides, got 3"
 
 
