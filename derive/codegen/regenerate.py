@@ -265,7 +265,9 @@ def load_derive(root):
     return module
 
 
-def _generate(root):
+def load_generate(root):
+    """The checkout's zmpkit.derive.codegen.generate (through :func:`load_derive`); a RegenerateError
+    if the module that import resolves to is not the checkout's own file."""
     import importlib
 
     load_derive(root)
@@ -296,7 +298,7 @@ def run(root, model=None, check=False, build=True, out=print):
         start = time.perf_counter()
         out(f"zmpkit regenerate: {root}")
         try:
-            generate = _generate(root)
+            generate = load_generate(root)
             files = generate.render([model] if model else None, previous=previous, progress=out)
             if model:
                 files = generate.seal_manifest({**kept_files(current, previous, files, generate), **files})

@@ -328,10 +328,14 @@ def test_a_read_only_filesystem_is_named(tmp_path, monkeypatch):
     """A read-only filesystem is named as such, and a writable one is not."""
     class ReadOnly:
         f_flag = os.ST_RDONLY
+    (tmp_path / "generated").mkdir()
     monkeypatch.setattr(os, "statvfs", lambda path: ReadOnly)
-    assert regen._read_only(tmp_path) == "on a read-only filesystem"
+    with pytest.raises(regen.RegenerateError) as err:
+        regen.writable_or_raise(tmp_path, tmp_path / "generated", build=False)
+    assert str(err.value) == (f"the checkout {tmp_path} is on a read-only filesystem: zmpkit regenerate writes there; "
+                              "make it writable (nothing was changed)")
     monkeypatch.undo()
-    assert regen._read_only(tmp_path) is None
+    regen.writable_or_raise(tmp_path, tmp_path / "generated", build=False)  # writable: passes
 
 
 @pytest.mark.parametrize("exchange", [True, False], ids=["exchange", "journal"])
@@ -649,7 +653,7 @@ def _stub_checkout(root, files, monkeypatch):
         (root / "generated" / name).write_text(text)
     stub = _Generate({**files, "manifest.json": manifest})
     calls = {"lock": [], "recover": [], "writable": []}
-    monkeypatch.setattr(regen, "_generate", lambda r: stub)
+    monkeypatch.setattr(regen, "load_generate", lambda r: stub)
 
     @contextlib.contextmanager
     def lock(r, exclusive=True, out=print):
@@ -792,12 +796,12 @@ def test_generate_must_be_the_checkouts_own(tmp_path, no_derive, monkeypatch):
     _package(tmp_path, "")
     monkeypatch.setitem(sys.modules, "zmpkit.derive.codegen.generate", installed)  # imported from elsewhere
     with pytest.raises(regen.RegenerateError) as err:
-        regen._generate(tmp_path)
+        regen.load_generate(tmp_path)
     assert str(err.value) == (f"zmpkit.derive.codegen.generate resolves to {installed.__file__}, not the checkout "
                               f"{tmp_path}: cannot derive from the checkout's code")
     (tmp_path / "derive" / "codegen" / "generate.py").write_text("OWN = True\n")
     monkeypatch.delitem(sys.modules, "zmpkit.derive.codegen.generate")
-    assert regen._generate(tmp_path).OWN is True
+    assert regen.load_generate(tmp_path).OWN is True
 
 
 class _Proc:
