@@ -364,13 +364,17 @@ def test_simulate_refuses_what_does_not_apply_to_the_model_in_one_line(argv, say
 def test_simulate_animates_only_a_model_that_declares_a_skeleton(capsys, tmp_path, monkeypatch):
     """--animate is refused for a model that declares no skeleton function, and a model's functions are read from the
     manifest."""
+    import copy
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(cli, "_functions", lambda name: ["zmp", "trunk"])
+    declared = copy.deepcopy(runtime.manifest())  # the articulated leg as if it declared no joints to draw
+    entry = declared["models"]["articulated"]
+    assert "skeleton" in [f["name"] for f in entry["functions"]]
+    entry["functions"] = [f for f in entry["functions"] if f["name"] != "skeleton"]
+    monkeypatch.setattr(runtime, "manifest", lambda: declared)
     assert cli.main(["simulate", "articulated", "--animate", "a.gif"]) == 2
     assert capsys.readouterr().err == ("zmpkit: error: --animate is not available for articulated: it declares no "
                                        "skeleton to draw\n")
-    monkeypatch.undo()
-    assert "skeleton" in cli._functions("articulated") and "skeleton" not in cli._functions("point_mass")
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_simulate_hands_the_rollout_its_options_and_draws_a_failed_walk_up_to_its_last_finite_sample(
