@@ -10,7 +10,6 @@ import json
 import os
 import re
 import sys
-from argparse import Namespace
 from pathlib import Path
 
 import pytest
@@ -22,6 +21,8 @@ from support.paths import GENERATED
 
 
 def test_differences_name_every_kind_and_diff_each_changed_text(tmp_path):
+    """--check names each differing entry by its kind (symlink, directory, binary, line endings, missing, stray) and
+    diffs a changed text as it is."""
     generated = tmp_path / "generated"
     (generated / "sub").mkdir(parents=True)
     (generated / "link").symlink_to("sub")
@@ -51,6 +52,8 @@ def test_differences_name_every_kind_and_diff_each_changed_text(tmp_path):
 
 
 def test_a_long_diff_is_cut_at_diff_lines_and_says_how_much_is_left():
+    """A diff longer than DIFF_LINES is cut there and says how many lines are left, while one of exactly DIFF_LINES is
+    shown whole."""
     old = b"".join(b"%d\n" % i for i in range(300))
     new = b"".join(b"%d!\n" % i for i in range(300))
     lines = regen.differences({"a.c": old}, [], {"a.c": new})
@@ -68,6 +71,8 @@ def test_a_long_diff_is_cut_at_diff_lines_and_says_how_much_is_left():
 
 
 def test_report_prints_the_differences_and_exits_1_else_0(tmp_path, capsys):
+    """The report prints every difference and exits 1 with one error line counting them, else says up to date with the
+    file count and the elapsed time and exits 0."""
     import re
     import time
 
@@ -88,40 +93,50 @@ def test_report_prints_the_differences_and_exits_1_else_0(tmp_path, capsys):
 
 
 def test_a_model_run_keeps_the_other_files_as_the_manifest_records_them():
+    """A --model run keeps the other models' files only if they match their manifest digests, and refuses, naming each
+    edited or missing one, otherwise."""
     from zmpkit.derive.codegen import generate
 
     texts = {"a.c": "int a;\n", "b.c": "int b;\n", "c.h": "int c;\n"}
     previous = {"sources": {name: generate.manifest_digest(text) for name, text in texts.items()}}
     current = {name: text.encode() for name, text in texts.items()}
     rendered = {"b.c": "int b2;\n"}
-    assert regen._kept(current, previous, rendered, generate) == {"a.c": "int a;\n", "c.h": "int c;\n"}
+    assert regen.kept_files(current, previous, rendered, generate) == {"a.c": "int a;\n", "c.h": "int c;\n"}
     edited = {**current, "a.c": b"int a; /* mine */\n"}
     del edited["c.h"]
     with pytest.raises(regen.RegenerateError) as err:
-        regen._kept(edited, previous, rendered, generate)
+        regen.kept_files(edited, previous, rendered, generate)
     assert str(err.value) == ("generated/a.c differs from its digest in the manifest, generated/c.h is missing: "
                               "--model keeps the other files as they are; run a full zmpkit regenerate "
                               "(nothing was changed)")
     for only in ({**current, "a.c": b"int a; /* mine */\n"}, {n: d for n, d in current.items() if n != "c.h"},
                  {**current, "c.h": b"int c;\xff\n"}):  # one edit alone is refused; not UTF-8: an edit
         with pytest.raises(regen.RegenerateError, match=r"^generated/(a\.c|c\.h) (differs from its digest|is missing)"):
-            regen._kept(only, previous, rendered, generate)
+            regen.kept_files(only, previous, rendered, generate)
     # the rendered file itself may differ: it is replaced, not kept
-    assert regen._kept({**current, "b.c": b"other\n"}, previous, rendered, generate) == \
+    assert regen.kept_files({**current, "b.c": b"other\n"}, previous, rendered, generate) == \
         {"a.c": "int a;\n", "c.h": "int c;\n"}
 
 
-def test_the_child_gets_every_option_but_the_root():
-    args = regen.parser().parse_args(["--model", "prismatic", "--check", "--root", "/x", "--no-build", "--debug"])
-    assert regen._child_argv(args) == ["--model", "prismatic", "--check", "--no-build", "--debug"]
-    assert regen._child_argv(regen.parser().parse_args([])) == []
-    assert regen._child_argv(Namespace(model=None, check=False, no_build=True, debug=False)) == ["--no-build"]
+def test_the_child_gets_every_option_but_the_root(tmp_path, monkeypatch):
+    """The child interpreter is handed every option given except --root, and parses them back to the same run."""
+    (tmp_path / "pyproject.toml").write_text('[project]\nname = "zmpkit"\n')
+    (tmp_path / "derive").mkdir()
+    (tmp_path / "derive" / "__init__.py").write_text("")
+    handed = []
+    monkeypatch.setattr(regen, "spawn", lambda root, argv: handed.append(argv) or 0)
+    root = ["--root", str(tmp_path)]
+    for argv in (["--model", "prismatic", "--check", *root, "--no-build", "--debug"], root, [*root, "--no-build"]):
+        assert regen.main(argv) == 0
+    assert handed == [["--model", "prismatic", "--check", "--no-build", "--debug"], [], ["--no-build"]]
     # and the child parses them back to the same run
-    back = regen.parser().parse_args(regen._child_argv(args))
+    back = regen.parser().parse_args(handed[0])
     assert (back.model, back.check, back.no_build, back.debug, back.root) == ("prismatic", True, True, True, None)
 
 
 def test_the_command_hands_the_child_its_root_and_options(tmp_path, monkeypatch, capsys):
+    """The command resolves the root, hands the child its options, returns the child's status, and reads sys.argv when
+    given no arguments."""
     (tmp_path / "pyproject.toml").write_text('[project]\nname = "zmpkit"\n')
     (tmp_path / "derive").mkdir()
     (tmp_path / "derive" / "__init__.py").write_text("")
@@ -139,6 +154,7 @@ def test_the_command_hands_the_child_its_root_and_options(tmp_path, monkeypatch,
 
 
 def test_help_says_what_each_option_does():
+    """Each option's --help text is the one documented, not blank or swapped with another's."""
     helps = {a.option_strings[0]: a.help for a in regen.parser()._actions}
     assert helps == {
         "-h": "show this help message and exit",
@@ -151,6 +167,8 @@ def test_help_says_what_each_option_does():
 
 
 def test_help_names_the_command_and_every_option():
+    """--help shows the usage of zmpkit regenerate with every option and only the first paragraph of the module
+    docstring."""
     text = " ".join(regen.parser().format_help().split())  # as wrapped for any terminal width
     assert text.startswith("usage: zmpkit regenerate [-h] [--model MODEL] [--check] [--root ROOT] [--no-build] "
                            "[--debug] ")
@@ -163,6 +181,8 @@ def test_help_names_the_command_and_every_option():
 
 
 def test_bad_arguments_and_a_wrong_root_are_one_line_and_exit_2(tmp_path, capsys):
+    """An unknown argument or a directory that is not the zmpkit checkout is one error line and exit 2, and find_root
+    accepts only pyproject.toml naming zmpkit beside derive/."""
     assert regen.main(["--bogus"]) == 2
     assert capsys.readouterr().err.splitlines() == ["zmpkit regenerate: error: unrecognized arguments: --bogus"]
     assert regen.main(["--root", str(tmp_path)]) == 2
@@ -194,6 +214,8 @@ def _raise_in(root, relative, code, names=None):
 
 
 def test_every_error_is_one_line_naming_where_it_arose(tmp_path):
+    """Every kind of error becomes one line naming the checkout file and line where it arose (the declaration's frame
+    first), with the --debug hint only for unexpected types."""
     root = tmp_path
     assert regen.describe_error(regen.RegenerateError("as it is"), root) == "as it is"
     missing = ImportError("No module named 'casadi'", name="casadi")
@@ -256,6 +278,8 @@ def test_every_error_is_one_line_naming_where_it_arose(tmp_path):
 
 
 def test_read_tree_returns_the_regular_files_and_names_the_rest(tmp_path):
+    """read_tree returns the regular files' bytes and names everything else (journal, symlink, directory, fifo) by what
+    it is."""
     generated = tmp_path / "generated"
     assert regen.read_tree(generated) == ({}, [])  # none yet
     (generated / "sub").mkdir(parents=True)
@@ -271,6 +295,8 @@ def test_read_tree_returns_the_regular_files_and_names_the_rest(tmp_path):
 
 
 def test_an_unwritable_or_odd_generated_is_refused_before_anything_is_written(tmp_path):
+    """A generated/ that is a symlink, a file, or read-only (or a read-only runtime/ or checkout when building) is
+    refused with its mode before anything is written."""
     root = tmp_path
     (root / "elsewhere").mkdir()
     (root / "generated").symlink_to("elsewhere")
@@ -299,16 +325,23 @@ def test_an_unwritable_or_odd_generated_is_refused_before_anything_is_written(tm
 
 
 def test_a_read_only_filesystem_is_named(tmp_path, monkeypatch):
+    """A read-only filesystem is named as such, and a writable one is not."""
     class ReadOnly:
         f_flag = os.ST_RDONLY
+    (tmp_path / "generated").mkdir()
     monkeypatch.setattr(os, "statvfs", lambda path: ReadOnly)
-    assert regen._read_only(tmp_path) == "on a read-only filesystem"
+    with pytest.raises(regen.RegenerateError) as err:
+        regen.writable_or_raise(tmp_path, tmp_path / "generated", build=False)
+    assert str(err.value) == (f"the checkout {tmp_path} is on a read-only filesystem: zmpkit regenerate writes there; "
+                              "make it writable (nothing was changed)")
     monkeypatch.undo()
-    assert regen._read_only(tmp_path) is None
+    regen.writable_or_raise(tmp_path, tmp_path / "generated", build=False)  # writable: passes
 
 
 @pytest.mark.parametrize("exchange", [True, False], ids=["exchange", "journal"])
 def test_swap_in_replaces_the_tree_keeping_modes_and_leaves_nothing(tmp_path, monkeypatch, exchange):
+    """swap_in replaces the whole tree by exchange or by journal, keeping the old files' and directory's modes, giving
+    new files the umask's, and leaving no staging behind."""
     generated = tmp_path / "generated"
     generated.mkdir()
     for name, data in {"a.c": b"old a", "b.h": b"old b", "manifest.json": b"{}"}.items():
@@ -318,10 +351,10 @@ def test_swap_in_replaces_the_tree_keeping_modes_and_leaves_nothing(tmp_path, mo
     if not exchange:
         def cannot(a, b):
             raise OSError(errno.EINVAL, "no RENAME_EXCHANGE here")
-        monkeypatch.setattr(regen, "_exchange", cannot)
+        monkeypatch.setattr(regen, "exchange", cannot)
     else:  # the exchange is called with a staging directory beside generated/ (where recover looks)
-        real, seen = regen._exchange, []
-        monkeypatch.setattr(regen, "_exchange", lambda a, b: seen.append((Path(a), Path(b))) or real(a, b))
+        real, seen = regen.exchange, []
+        monkeypatch.setattr(regen, "exchange", lambda a, b: seen.append((Path(a), Path(b))) or real(a, b))
     regen.swap_in(generated, {"a.c": b"new a", "c.c": b"new c", "manifest.json": b"{\"new\": 1}"})
     assert {p.name: p.read_bytes() for p in generated.iterdir()} == {
         "a.c": b"new a", "c.c": b"new c", "manifest.json": b"{\"new\": 1}"}
@@ -339,11 +372,13 @@ def test_swap_in_replaces_the_tree_keeping_modes_and_leaves_nothing(tmp_path, mo
 
 
 def test_a_journaled_commit_interrupted_is_finished_before_swap_in_returns(tmp_path, monkeypatch):
+    """A journaled commit interrupted after its first file is rolled forward before swap_in returns, with the manifest
+    committed last."""
     generated = tmp_path / "generated"
     generated.mkdir()
     for name in ("a.c", "b.c", "manifest.json"):
         (generated / name).write_bytes(b"old")
-    monkeypatch.setattr(regen, "_exchange", lambda a, b: (_ for _ in ()).throw(OSError(errno.EXDEV, "cross-device")))
+    monkeypatch.setattr(regen, "exchange", lambda a, b: (_ for _ in ()).throw(OSError(errno.EXDEV, "cross-device")))
     real, calls = os.replace, []
 
     def replace(a, b):
@@ -361,23 +396,27 @@ def test_a_journaled_commit_interrupted_is_finished_before_swap_in_returns(tmp_p
 
 
 def test_the_exchange_swaps_two_directories_in_one_step(tmp_path, monkeypatch):
+    """The exchange swaps two directories' contents in one step, accepts relative paths, and reports a missing one as
+    ENOENT with its name."""
     (tmp_path / "a").mkdir()
     (tmp_path / "b").mkdir()
     (tmp_path / "a" / "in_a").write_text("")
     (tmp_path / "b" / "in_b").write_text("")
-    regen._exchange(tmp_path / "a", tmp_path / "b")
+    regen.exchange(tmp_path / "a", tmp_path / "b")
     assert [p.name for p in (tmp_path / "a").iterdir()] == ["in_b"]
     assert [p.name for p in (tmp_path / "b").iterdir()] == ["in_a"]
     monkeypatch.chdir(tmp_path)  # relative names: from the current directory (AT_FDCWD)
-    regen._exchange("a", Path("b"))
+    regen.exchange("a", Path("b"))
     assert [p.name for p in (tmp_path / "a").iterdir()] == ["in_a"]
     with pytest.raises(OSError) as err:
-        regen._exchange(tmp_path / "a", tmp_path / "missing")
+        regen.exchange(tmp_path / "a", tmp_path / "missing")
     assert (err.value.errno, err.value.strerror, err.value.filename) == (
         errno.ENOENT, os.strerror(errno.ENOENT), str(tmp_path / "missing"))
 
 
 def test_recover_rolls_a_journaled_commit_forward_and_removes_other_leftovers(tmp_path, monkeypatch):
+    """recover rolls a journaled staging directory forward (manifest last), removes abandoned staging directories, and
+    leaves staging-named files and symlinks alone."""
     generated = tmp_path / "generated"
     generated.mkdir()
     for name in ("a.c", "old.c", "manifest.json"):
@@ -409,6 +448,8 @@ def test_recover_rolls_a_journaled_commit_forward_and_removes_other_leftovers(tm
 
 
 def test_a_runtime_imported_from_elsewhere_is_noted(monkeypatch):
+    """A run notes when this Python imports zmpkit.runtime from somewhere other than the checkout (or from nowhere),
+    and says nothing when it is the checkout's."""
     import importlib.util
 
     here = Path(importlib.util.find_spec("zmpkit.runtime").origin).resolve().parent
@@ -428,7 +469,7 @@ def test_a_runtime_imported_from_elsewhere_is_noted(monkeypatch):
 
 @pytest.mark.parametrize("where", ["not Linux", "no renameat2"])
 def test_where_there_is_no_exchange_the_swap_commits_by_journal(tmp_path, monkeypatch, where):
-    """Off Linux, or with a C library without renameat2, _exchange fails with ENOSYS, one of the
+    """Off Linux, or with a C library without renameat2, exchange fails with ENOSYS, one of the
     errors swap_in takes for "cannot exchange here" (not a failure): the journal commits the tree."""
     import ctypes
 
@@ -437,7 +478,7 @@ def test_where_there_is_no_exchange_the_swap_commits_by_journal(tmp_path, monkey
     else:
         monkeypatch.setattr(ctypes, "CDLL", lambda *args, **kwargs: object())
     with pytest.raises(OSError) as err:
-        regen._exchange(tmp_path, tmp_path)
+        regen.exchange(tmp_path, tmp_path)
     assert err.value.errno == errno.ENOSYS
     generated = tmp_path / "generated"
     generated.mkdir()
@@ -467,6 +508,8 @@ def _tree(path):
 
 
 def test_run_checks_a_model_against_generated_and_finds_it_up_to_date(checkout):
+    """A --check run of one model on a fresh checkout prints the checkout, the model's line and that generated/ is up
+    to date, nothing more."""
     lines = []
     assert regen.run(checkout, "point_mass", check=True, out=lines.append) == 0
     assert lines[0] == f"zmpkit regenerate: {checkout}"
@@ -476,6 +519,8 @@ def test_run_checks_a_model_against_generated_and_finds_it_up_to_date(checkout):
 
 
 def test_run_rewrites_a_model_byte_for_byte_and_says_what_it_wrote(checkout):
+    """A model run refuses an edited file of another model without changing anything, and rewrites its own byte for
+    byte, saying what it wrote and how long it took."""
     before = _tree(checkout / "generated")
     (checkout / "generated" / "point_mass.c").write_text("/* edited */\n")
     (checkout / "generated" / "manifest.json").write_bytes(before["manifest.json"])
@@ -492,6 +537,8 @@ def test_run_rewrites_a_model_byte_for_byte_and_says_what_it_wrote(checkout):
 
 
 def test_the_child_runs_its_arguments_and_makes_any_failure_one_line(checkout, capsys):
+    """The child runs the arguments it is given and turns a failure (an unknown model) into one error line saying
+    generated/ is unchanged."""
     assert regen.child(checkout, ["--check", "--model", "point_mass"]) == 0
     out = capsys.readouterr().out.splitlines()
     assert out[0] == f"zmpkit regenerate: {checkout}" and out[-1].startswith("generated/ is up to date (")
@@ -511,6 +558,7 @@ class _Flushes(io.StringIO):
 
 
 def test_the_child_hands_run_its_options_and_prints_each_line_as_it_comes(tmp_path, monkeypatch):
+    """The child passes model, check and build through to run and flushes each output line as it comes."""
     calls = []
 
     def fake_run(root, model, check, build, out):
@@ -527,6 +575,8 @@ def test_the_child_hands_run_its_options_and_prints_each_line_as_it_comes(tmp_pa
 
 
 def test_the_child_says_an_interrupt_in_one_line_and_shows_a_traceback_only_with_debug(tmp_path, monkeypatch, capsys):
+    """An interrupt is one line and exit 130, and an error is one line and exit 2, with its traceback shown only under
+    --debug."""
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
     monkeypatch.setattr(regen, "run", interrupted)
@@ -547,6 +597,7 @@ def test_the_child_says_an_interrupt_in_one_line_and_shows_a_traceback_only_with
 
 
 def test_spawn_derives_in_a_fresh_interpreter_on_the_checkouts_code(checkout, capfd):
+    """spawn runs the derivation in a fresh interpreter on the checkout's code and passes its output through."""
     assert regen.spawn(checkout, ["--check", "--model", "point_mass"]) == 0
     out = capfd.readouterr().out.splitlines()
     assert out[0] == f"zmpkit regenerate: {checkout}" and out[-1].startswith("generated/ is up to date (")
@@ -602,7 +653,7 @@ def _stub_checkout(root, files, monkeypatch):
         (root / "generated" / name).write_text(text)
     stub = _Generate({**files, "manifest.json": manifest})
     calls = {"lock": [], "recover": [], "writable": []}
-    monkeypatch.setattr(regen, "_generate", lambda r: stub)
+    monkeypatch.setattr(regen, "load_generate", lambda r: stub)
 
     @contextlib.contextmanager
     def lock(r, exclusive=True, out=print):
@@ -630,6 +681,8 @@ def test_run_hands_render_the_manifest_for_a_model_run_only_and_locks_shared_to_
 
 
 def test_run_refuses_to_delete_what_it_did_not_write_and_a_model_run_without_a_full_manifest(tmp_path, monkeypatch):
+    """A full run refuses to delete entries it did not write (and --check names them), and a --model run needs a full
+    run's manifest."""
     _stub_checkout(tmp_path, {"a.c": "int a;\n"}, monkeypatch)
     generated = tmp_path / "generated"
     (generated / "sub").mkdir()
@@ -655,6 +708,8 @@ def test_run_refuses_to_delete_what_it_did_not_write_and_a_model_run_without_a_f
 
 
 def test_run_says_what_it_removed_wrote_and_rebuilt_and_how_long_each_took(tmp_path, monkeypatch):
+    """A run says what it removed, wrote and rebuilt with each step's elapsed time, and by default writes every model
+    and rebuilds."""
     stub, _, _ = _stub_checkout(tmp_path, {"a.c": "int a;\n"}, monkeypatch)
     (tmp_path / "generated" / "stray.c").write_text("int s;\n")
     stub.files["a.c"] = "int a2;\n"
@@ -703,6 +758,8 @@ def _package(root, init, **modules):
 
 
 def test_load_derive_imports_the_checkouts_derive_once_and_refuses_one_from_elsewhere(tmp_path, no_derive):
+    """load_derive imports the checkout's zmpkit.derive and its submodules once, and refuses when one from another
+    checkout is already imported."""
     import importlib
 
     package = _package(tmp_path / "a", "MARK = 'checkout a'\n", sub="X = 1\n")
@@ -719,6 +776,8 @@ def test_load_derive_imports_the_checkouts_derive_once_and_refuses_one_from_else
 
 
 def test_load_derive_leaves_nothing_half_imported_and_needs_no_installed_zmpkit(tmp_path, no_derive, monkeypatch):
+    """A derive package that fails on import leaves nothing in sys.modules, and one loads even when zmpkit itself is
+    not installed."""
     _package(tmp_path / "broken", "from . import sub\nraise RuntimeError('a bad declaration')\n", sub="X = 1\n")
     with pytest.raises(RuntimeError, match="a bad declaration"):
         regen.load_derive(tmp_path / "broken")
@@ -731,16 +790,18 @@ def test_load_derive_leaves_nothing_half_imported_and_needs_no_installed_zmpkit(
 
 
 def test_generate_must_be_the_checkouts_own(tmp_path, no_derive, monkeypatch):
+    """A zmpkit.derive.codegen.generate imported from elsewhere is refused, naming both paths, and the checkout's own
+    is used."""
     installed = INSTALLED_GENERATE
     _package(tmp_path, "")
     monkeypatch.setitem(sys.modules, "zmpkit.derive.codegen.generate", installed)  # imported from elsewhere
     with pytest.raises(regen.RegenerateError) as err:
-        regen._generate(tmp_path)
+        regen.load_generate(tmp_path)
     assert str(err.value) == (f"zmpkit.derive.codegen.generate resolves to {installed.__file__}, not the checkout "
                               f"{tmp_path}: cannot derive from the checkout's code")
     (tmp_path / "derive" / "codegen" / "generate.py").write_text("OWN = True\n")
     monkeypatch.delitem(sys.modules, "zmpkit.derive.codegen.generate")
-    assert regen._generate(tmp_path).OWN is True
+    assert regen.load_generate(tmp_path).OWN is True
 
 
 class _Proc:

@@ -296,7 +296,7 @@ def test_a_plan_stores_no_run_and_is_the_product_in_order():
 
     grid = {"v_ref": [0.1, 0.2, 0.3], "steps": [1, 2], "params.m": [1.2, 1.5]}
     swept, runs = sweeps.plan("articulated", grid=grid, samples={"k_px": ("uniform", 0.18, 0.26)}, n_samples=2)
-    draws = sweeps._draws("articulated", {"k_px": ("uniform", 0.18, 0.26)}, 2, 0, {"k_px"})["k_px"]
+    draws = sweeps.plan("articulated", samples={"k_px": ("uniform", 0.18, 0.26)}, n_samples=2)[1].draws["k_px"]
     expected = [{"v_ref": v, "steps": s, "params": {"m": m}, "k_px": k}
                 for v, s, m in itertools.product(*grid.values()) for k in draws]
     assert list(runs) == expected and runs[-1] == expected[-1] and runs[3:5] == expected[3:5]
@@ -323,9 +323,9 @@ def test_planning_shows_its_own_progress_bar(capsys):
 def test_a_uniform_sample_over_all_of_float64_is_drawn_not_an_overflow():
     """Issue 35 #15: LO + (HI - LO) u overflowed (OverflowError); the weights LO (1 - u) + HI u do not.
     An ordinary range keeps rng.uniform's draws, to the bit (a seeded sweep is reproducible)."""
-    values = np.asarray(sweeps._draw(np.random.default_rng(3), "v_ref", ("uniform", -1e308, 1e308), 1000))
+    values = np.asarray(sweeps.draw(np.random.default_rng(3), "v_ref", ("uniform", -1e308, 1e308), 1000))
     assert np.all(np.isfinite(values)) and np.all((values >= -1e308) & (values < 1e308)) and (values / 1e308).std() > 0.1
-    ordinary = sweeps._draw(np.random.default_rng(3), "v_ref", ("uniform", 0.18, 0.26), 100)
+    ordinary = sweeps.draw(np.random.default_rng(3), "v_ref", ("uniform", 0.18, 0.26), 100)
     assert np.array_equal(ordinary, np.random.default_rng(3).uniform(0.18, 0.26, 100))
     with pytest.raises(ValueError) as info:  # the draws are then refused per run, as any value out of range
         runtime.sweep("articulated", samples={"v_ref": ("uniform", -1e308, 1e308)}, n_samples=3)
@@ -339,6 +339,7 @@ def test_integer_samples_beyond_64_bits_are_one_line_naming_the_option():
 
 
 def test_the_command_sweeps_the_named_model_and_reports_its_own_wall_time(capsys):
+    """zmpkit sweep runs the named model and reports the count and a wall time no longer than the command took."""
     start = time.perf_counter()
     assert cli.main(["sweep", "prismatic", "--grid", "v_ref=0.1,0.2", "--set", "steps=2", "--workers", "1"]) == 0
     elapsed = time.perf_counter() - start
@@ -350,6 +351,7 @@ def test_the_command_sweeps_the_named_model_and_reports_its_own_wall_time(capsys
 
 @pytest.mark.parametrize("chunk", [0, -1, 1.5, True])
 def test_a_chunk_that_is_not_a_whole_number_from_1_is_refused(chunk):
+    """A dask chunk of 0, a negative, a fraction or a bool is refused before the cluster is asked anything."""
     class Client:  # the refusal comes before the cluster is asked anything
         def map(self, *args, **kwargs):
             raise AssertionError("chunk not checked")
@@ -359,6 +361,7 @@ def test_a_chunk_that_is_not_a_whole_number_from_1_is_refused(chunk):
 
 
 def test_the_command_table_is_the_named_models_sweep(tmp_path):
+    """The command's CSV holds the same runs as sweeping the named model in Python."""
     out = tmp_path / "map.csv"
     assert cli.main(["sweep", "prismatic", "--grid", "v_ref=0.1,0.2", "--set", "steps=2", "--workers", "1",
                      "--csv", str(out)]) == 0
@@ -369,6 +372,7 @@ def test_the_command_table_is_the_named_models_sweep(tmp_path):
 
 
 def test_a_bad_run_of_a_sweep_is_named_by_its_index_and_values():
+    """A run whose options are out of range is named by its index and its values, with the option's own message."""
     with pytest.raises(ValueError) as info:
         sweeps.sweep("articulated", grid={"v_ref": [0.1, -1.0], "steps": [2]})
     assert str(info.value) == "run 1 (v_ref=-1.0, steps=2): option 'v_ref' = -1 is out of range (expected > 0 and <= 10)"
@@ -381,6 +385,7 @@ def test_a_bad_run_of_a_sweep_is_named_by_its_index_and_values():
      "--plot /nonexistent/x.png: the directory /nonexistent does not exist"),
 ])
 def test_the_commands_bad_flags_are_named_before_any_run(argv, says, capsys, monkeypatch):
+    """A malformed --set or an output file in a missing directory is refused in one line before anything is swept."""
     monkeypatch.setattr(sweeps, "sweep", lambda *a, **k: pytest.fail("swept before the flags were checked"))
     assert cli.main(["sweep", "prismatic", "--grid", "v_ref=0.1,0.2", *argv]) == 2
     assert capsys.readouterr().err.strip() == f"zmpkit: error: {says}"
@@ -410,6 +415,7 @@ def test_the_command_hands_sweep_its_options_and_prints_what_ended_how(capsys, m
 
 
 def test_the_command_connects_to_the_dask_scheduler_it_is_given_and_closes_it(capsys, monkeypatch):
+    """--dask connects a client to the given scheduler, hands it to the sweep and closes it afterwards."""
     import sys
     import types
 
@@ -459,6 +465,8 @@ class _Cluster:
     ({"a": 2}, 5, 1, [1] * 5),                    # a chunk given: 1 is a whole number >= 1
 ])
 def test_a_dask_sweep_is_cut_into_chunks_of_about_four_a_thread(nthreads, runs, chunk, sizes, monkeypatch):
+    """A dask sweep is cut into chunks of about four per cluster thread, at least one run each, unless a chunk is
+    given."""
     import sys
     import types
     monkeypatch.setitem(sys.modules, "distributed", types.SimpleNamespace(as_completed=None))
@@ -483,12 +491,15 @@ def test_a_dask_sweep_cancels_its_tasks_when_a_run_fails(monkeypatch):
 
 
 def test_runtime_sweep_sweeps_the_articulated_leg_by_default(monkeypatch):
+    """runtime.sweep with no model sweeps the articulated leg and passes its options on unchanged."""
     from zmpkit import runtime
     monkeypatch.setattr(sweeps, "sweep", lambda name, **options: (name, options))
     assert runtime.sweep(grid={"v_ref": [0.1]}) == ("articulated", {"grid": {"v_ref": [0.1]}})
 
 
 def test_a_walk_that_ended_on_a_nan_is_summarized_over_its_finite_samples():
+    """A walk that ended on a NaN is summarized over its finite samples, and one with none gets NaN ZMP error and
+    margin."""
     from types import SimpleNamespace
     nan = float("nan")
     result = SimpleNamespace(
@@ -505,14 +516,15 @@ def test_a_walk_that_ended_on_a_nan_is_summarized_over_its_finite_samples():
 
 
 def test_the_default_workers_are_the_cores_this_process_may_use(monkeypatch):
+    """The default workers are the cores in this process's affinity mask, else the machine's count, else 1."""
     import os
     monkeypatch.setattr(os, "cpu_count", lambda: 8)
     monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 2, 5}, raising=False)
-    assert sweeps._workers(None) == 3  # the affinity mask (a container's share), not the machine's 8
+    assert sweeps.worker_count(None) == 3  # the affinity mask (a container's share), not the machine's 8
     monkeypatch.delattr(os, "sched_getaffinity")
-    assert sweeps._workers(None) == 8  # where there is no affinity (macOS, Windows): every core
+    assert sweeps.worker_count(None) == 8  # where there is no affinity (macOS, Windows): every core
     monkeypatch.setattr(os, "cpu_count", lambda: None)
-    assert sweeps._workers(None) == 1  # and 1 where even that is unknown
+    assert sweeps.worker_count(None) == 1  # and 1 where even that is unknown
 
 
 def test_a_run_is_summarized_with_its_own_parameters():
@@ -525,6 +537,7 @@ def test_a_run_is_summarized_with_its_own_parameters():
 
 
 def test_runs_are_run_on_this_thread_for_one_worker_and_on_at_most_workers_threads(monkeypatch):
+    """One worker runs the sweep on the calling thread, and more run it in order on at most that many other threads."""
     import threading
     seen = []
 
@@ -535,32 +548,37 @@ def test_runs_are_run_on_this_thread_for_one_worker_and_on_at_most_workers_threa
 
     monkeypatch.setattr(sweeps, "run", run)
     runs = [{"i": i} for i in range(12)]
-    assert sweeps._on_threads("articulated", runs, 1, None) == runs and set(seen) == {threading.get_ident()}
+    assert sweeps.on_threads("articulated", runs, 1, None) == runs and set(seen) == {threading.get_ident()}
     seen.clear()
-    assert sweeps._on_threads("articulated", runs, 2, None) == runs
+    assert sweeps.on_threads("articulated", runs, 2, None) == runs
     assert threading.get_ident() not in seen and len(set(seen)) <= 2
 
 
 def test_the_progress_bar_shows_from_progress_from_runs_and_needs_tqdm_when_asked_for(monkeypatch):
+    """The progress bar shows from PROGRESS_FROM runs unless turned off, is skipped without tqdm, and progress=True
+    without tqdm is one line."""
     import sys
-    assert sweeps._progress(None, sweeps.PROGRESS_FROM - 1) is None and sweeps._progress(False, 10 ** 6) is None
-    bar = sweeps._progress(None, sweeps.PROGRESS_FROM)
+    assert sweeps.progress_bar(None, sweeps.PROGRESS_FROM - 1) is None and sweeps.progress_bar(False, 10 ** 6) is None
+    bar = sweeps.progress_bar(None, sweeps.PROGRESS_FROM)
     assert bar is not None and bar.total == sweeps.PROGRESS_FROM
     bar.close()
     monkeypatch.setitem(sys.modules, "tqdm.auto", None)  # not installed
-    assert sweeps._progress(None, sweeps.PROGRESS_FROM) is None
+    assert sweeps.progress_bar(None, sweeps.PROGRESS_FROM) is None
     with pytest.raises(ValueError) as info:
-        sweeps._progress(True, 3)
+        sweeps.progress_bar(True, 3)
     assert str(info.value) == "progress=True needs tqdm: pip install tqdm"
 
 
 def test_sweep_defaults_to_the_articulated_leg_and_seed_0_and_hands_dask_its_chunk_and_bar(monkeypatch):
+    """sweep defaults to the articulated leg and seed 0, hands dask its chunk and counts each run on the bar, and
+    refuses workers with a client."""
     import sys
     import types
     monkeypatch.setattr(sweeps, "run", lambda name, options: {c: name for c in sweeps.COLUMNS})
     table = sweeps.sweep(samples={"v_ref": ("uniform", 0.1, 0.2)}, n_samples=3, workers=1, progress=False)
     assert list(table["event"]) == ["articulated"] * 3
-    assert list(table["v_ref"]) == sweeps._draws("articulated", {"v_ref": ("uniform", 0.1, 0.2)}, 3, 0, {"v_ref"})["v_ref"]
+    assert list(table["v_ref"]) == sweeps.plan("articulated", samples={"v_ref": ("uniform", 0.1, 0.2)}, n_samples=3,
+                                               seed=0)[1].draws["v_ref"]
     counted = []
 
     class Bar:
@@ -571,7 +589,7 @@ def test_sweep_defaults_to_the_articulated_leg_and_seed_0_and_hands_dask_its_chu
             pass
 
     # the runs' bar (the plan's, which checks them first, is another)
-    monkeypatch.setattr(sweeps, "_progress", lambda progress, total, desc="sweep": Bar() if desc == "sweep" else None)
+    monkeypatch.setattr(sweeps, "progress_bar", lambda progress, total, desc="sweep": Bar() if desc == "sweep" else None)
     monkeypatch.setitem(sys.modules, "distributed", types.SimpleNamespace(as_completed=iter))
     cluster = _Cluster({"a": 1})
     cluster.gather = lambda futures: [[{c: 0 for c in sweeps.COLUMNS}] * len(cluster.chunks[f.key]) for f in futures]
@@ -620,6 +638,7 @@ def test_the_command_maps_the_first_two_swept_options_with_their_default_gait_co
 
 
 def test_the_sweep_command_is_seeded_by_default(tmp_path, capsys):
+    """Two sampled zmpkit sweep runs with no seed give the same table."""
     tables = []
     for i in range(2):
         out = tmp_path / f"{i}.csv"
