@@ -64,7 +64,7 @@ def test_regenerate_says_which_optional_parts_a_leg_lacks_and_what_each_costs():
     declared = {"bare_leg": bare, **geometries()}
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(generate, "geometries", lambda: declared)
-        mp.setattr(generate, "_render_models", lambda names: [(n, ({}, {}, 3, 0.5)) for n in names])
+        mp.setattr(generate, "render_models", lambda names: [(n, ({}, {}, 3, 0.5)) for n in names])
         mp.setattr(generate, "render_shared", lambda entries: {"manifest.json": "{}"})
         mp.setattr(generate, "seal_manifest", lambda files: files)
         generate.render(["bare_leg", "articulated"], progress=lines.append)

@@ -43,6 +43,8 @@ def flagged_options():
 
 
 def test_every_flagged_rollout_option_is_a_documented_flag_of_simulate():
+    """Every flagged rollout option of the manifest is a simulate flag with its dest, doc, kind and choices, and
+    simulate has no flag beyond them and its own."""
     _, actions = simulate_flags()
     del actions["-h"]
     options = flagged_options()
@@ -59,10 +61,11 @@ def test_every_flagged_rollout_option_is_a_documented_flag_of_simulate():
 
 
 def test_every_command_and_option_has_help():
+    """Every command and every option of zmpkit, --debug included, has a help text."""
     parser = cli.build_parser()
     assert parser.prog == "zmpkit"
     helps = {c.dest: c.help for c in subparsers(parser)._choices_actions}
-    assert set(helps) == {"simulate", "derive", "regenerate", "new", "export-mjcf", "sweep"} and all(helps.values())
+    assert set(helps) == {"simulate", "derive", "regenerate", "export-mjcf", "sweep", "new"} and all(helps.values())
     debug = next(a for a in parser._actions if "--debug" in a.option_strings)
     assert isinstance(debug, argparse._StoreTrueAction) and debug.help
     for name, sub in subparsers(parser).choices.items():
@@ -71,12 +74,14 @@ def test_every_command_and_option_has_help():
 
 
 def test_derive_prints_each_result_under_its_equation(capsys):
+    """zmpkit derive prints each result under its equation label, followed by its expression."""
     assert cli.main(["derive", "point_mass"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert lines[lines.index("[eq 9] vertical law f_y:") + 1].strip() == "g*m + h_ref - y - yd"
 
 
 def test_a_derive_tool_error_is_one_line_naming_the_tool(capsys):
+    """A bad argument to zmpkit derive exits 2 with an error naming zmpkit derive."""
     with pytest.raises(SystemExit) as exit_:
         cli.main(["derive", "no_such_model", "--bogus"])
     assert exit_.value.code == 2
@@ -84,6 +89,7 @@ def test_a_derive_tool_error_is_one_line_naming_the_tool(capsys):
 
 
 def test_derive_help_names_the_command_what_it_does_and_its_argument(capsys):
+    """zmpkit derive --help shows its usage, what it does, its argument and each option's help."""
     with pytest.raises(SystemExit) as done:
         cli.main(["derive", "--help"])
     assert done.value.code == 0
@@ -96,6 +102,7 @@ def test_derive_help_names_the_command_what_it_does_and_its_argument(capsys):
 
 
 def test_derive_latex_prints_latex(capsys):
+    """--latex prints LaTeX, and the plain run does not."""
     assert cli.main(["derive", "point_mass", "--latex"]) == 0
     out = capsys.readouterr().out
     assert out.startswith("[eq 7] ZMP of the point mass:\n    ") and "\\frac{" in out
@@ -103,6 +110,7 @@ def test_derive_latex_prints_latex(capsys):
 
 
 def test_a_bad_argument_of_the_runtime_commands_exits_2_in_one_line(capsys):
+    """An unknown argument of simulate exits 2 with argparse's one line and nothing else."""
     with pytest.raises(SystemExit) as exit_:
         cli.main(["simulate", "--bogus"])
     assert exit_.value.code == 2
@@ -110,6 +118,7 @@ def test_a_bad_argument_of_the_runtime_commands_exits_2_in_one_line(capsys):
 
 
 def test_zmpkit_regenerate_hands_its_arguments_to_the_derivation_tool(monkeypatch):
+    """zmpkit regenerate hands its arguments unchanged to the derivation tool and returns its status."""
     from zmpkit.derive.codegen import regenerate
     calls = []
     monkeypatch.setattr(regenerate, "main", lambda argv: calls.append(argv) or 7)
@@ -128,6 +137,8 @@ def test_zmpkit_regenerate_hands_its_arguments_to_the_derivation_tool(monkeypatc
      "derive extra, pip install -e '.[derive]' in a checkout"),
 ])
 def test_a_derivation_tool_that_cannot_import_says_what_to_install(error, says, monkeypatch, capsys):
+    """A derivation tool that cannot import says in one line what to install, telling a missing derive extra from a
+    broken install."""
     def failing(argv):
         raise error
     monkeypatch.setattr(cli, "_cmd_regenerate", failing)
@@ -136,6 +147,7 @@ def test_a_derivation_tool_that_cannot_import_says_what_to_install(error, says, 
 
 
 def test_export_mjcf_prints_the_model_or_writes_it_to_an_xml_file(tmp_path, capsys):
+    """export-mjcf prints the model's MJCF as it is and refuses an -o file not ending in .xml without writing it."""
     from zmpkit.runtime import mujoco
     text = mujoco.model("articulated")
     assert cli.main(["export-mjcf", "articulated"]) == 0
@@ -165,8 +177,9 @@ def test_the_commands_and_their_own_options_say_what_they_do():
     assert {c.dest: c.help for c in subparsers(parser)._choices_actions} == {
         "simulate": "walk a robot in closed loop (default: articulated, 20 steps)",
         "derive": cli.DERIVE_TOOLS["derive"], "regenerate": cli.DERIVE_TOOLS["regenerate"],
-        "new": cli.DERIVE_TOOLS["new"], "export-mjcf": "write a model's MJCF (MuJoCo) file, generated from its declaration",
-        "sweep": "gait map: simulate over a grid of options, a summary row each"}
+        "export-mjcf": "write a model's MJCF (MuJoCo) file, generated from its declaration",
+        "sweep": "gait map: simulate over a grid of options, a summary row each",
+        "new": "write a commented declaration file derive/models/NAME.py, every optional part filled"}
     commands = subparsers(parser).choices
     assert not commands["derive"].add_help and not commands["regenerate"].add_help  # their own parsers help
     walking = sorted(name for name, e in runtime.manifest()["models"].items() if e["rollout"])
@@ -271,6 +284,7 @@ def test_an_option_without_a_flag_or_computed_is_no_flag_and_a_percent_in_a_doc_
 
 
 def test_zmpkit_without_a_command_is_one_line_naming_it(capsys):
+    """zmpkit with no command exits 2 with one line saying a command is required."""
     with pytest.raises(SystemExit) as exit_:
         cli.main([])
     assert exit_.value.code == 2
@@ -303,7 +317,7 @@ def test_the_summary_rows_are_the_summarys_figures_in_their_units_and_order():
                         delta_min=-0.0554, delta_max=0.0854, heel=-0.0654, toe=0.0954, time_saturated=0.01234,
                         event=None, wall_time=0.0123456)
     ran = SimpleNamespace(event=None, options={"steps": 12}, columns={"stepped": None}, steps=12)
-    rows = cli._summary_rows(SimpleNamespace(name="articulated", summary=walk_summary, **vars(ran)), True)
+    rows = cli.summary_rows(SimpleNamespace(name="articulated", summary=walk_summary, **vars(ran)), True)
     assert list(rows.items()) == [
         ("robot", "articulated"), ("outcome", "walked the 12 steps asked"),
         ("mean speed (last 10 steps) [m/s]", "0.2001 (v_ref 0.2000)"),
@@ -313,7 +327,7 @@ def test_the_summary_rows_are_the_summarys_figures_in_their_units_and_order():
     biped = dict(walk_summary, steps=0, speed_steps=0, event="fell at t = 0.512 s", controller="mass_aware",
                  zmp_min=-0.0564, zmp_max=0.0844, zmp_error_max=1.23456e-6, zmp_error_rms=9.87e-8)
     fell = SimpleNamespace(event=("fell", 0.512), options={"steps": 20}, columns={"stepped": None}, steps=0)
-    rows = cli._summary_rows(SimpleNamespace(name="articulated_biped", summary=biped, **vars(fell)), True)
+    rows = cli.summary_rows(SimpleNamespace(name="articulated_biped", summary=biped, **vars(fell)), True)
     assert rows["outcome"] == "stopped in step 1 of 20 at t = 0.512 s: fell (the trunk is below y_min)"
     assert list(rows.items())[2:4] == [("mean speed (whole run) [m/s]", "0.2001 (v_ref 0.2000)"),
                                        ("RMS height error (whole run) [mm]", "0.1235")]
@@ -323,12 +337,12 @@ def test_the_summary_rows_are_the_summarys_figures_in_their_units_and_order():
         ("wall time [ms]", "12.35")]
     point = dict(law="velocity", final_x=0.123456789, final_vx=0.2, final_y=0.3, event="fell", wall_time=0.001)
     stopped = SimpleNamespace(event=("not_finite", 1.5), options={"duration": 20.0}, columns={})
-    rows = cli._summary_rows(SimpleNamespace(name="point_mass", summary=point, **vars(stopped)), False)
+    rows = cli.summary_rows(SimpleNamespace(name="point_mass", summary=point, **vars(stopped)), False)
     assert list(rows.items()) == [("outcome", "stopped at t = 1.500 s: not_finite (a state or input is not finite)"),
                                   ("law", "velocity"), ("final x [m]", 0.123456789), ("final vx [m/s]", 0.2),
                                   ("final y [m]", 0.3), ("wall time [s]", 0.001)]
     ran = SimpleNamespace(name="point_mass", summary=dict(point, event=None), **dict(vars(stopped), event=None))
-    assert cli._summary_rows(ran, False)["outcome"] == "ran the 20 s asked"
+    assert cli.summary_rows(ran, False)["outcome"] == "ran the 20 s asked"
     assert cli._table({"a": 0.123456789, "longer label": "text", "n": 3}) == (
         "a             0.123457\nlonger label  text\nn             3")
 
@@ -340,19 +354,27 @@ def test_the_summary_rows_are_the_summarys_figures_in_their_units_and_order():
     (["articulated", "--plot", "a.svg"], "--plot a.svg: the file name must end in .png"),
 ])
 def test_simulate_refuses_what_does_not_apply_to_the_model_in_one_line(argv, says, capsys, tmp_path, monkeypatch):
+    """simulate refuses options and outputs that do not apply to the model, or a wrong file suffix, in one line,
+    writing nothing."""
     monkeypatch.chdir(tmp_path)
     assert cli.main(["simulate", *argv]) == 2
     assert capsys.readouterr().err == f"zmpkit: error: {says}\n" and list(tmp_path.iterdir()) == []
 
 
 def test_simulate_animates_only_a_model_that_declares_a_skeleton(capsys, tmp_path, monkeypatch):
+    """--animate is refused for a model that declares no skeleton function, and a model's functions are read from the
+    manifest."""
+    import copy
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(cli, "_functions", lambda name: ["zmp", "trunk"])
+    declared = copy.deepcopy(runtime.manifest())  # the articulated leg as if it declared no joints to draw
+    entry = declared["models"]["articulated"]
+    assert "skeleton" in [f["name"] for f in entry["functions"]]
+    entry["functions"] = [f for f in entry["functions"] if f["name"] != "skeleton"]
+    monkeypatch.setattr(runtime, "manifest", lambda: declared)
     assert cli.main(["simulate", "articulated", "--animate", "a.gif"]) == 2
     assert capsys.readouterr().err == ("zmpkit: error: --animate is not available for articulated: it declares no "
                                        "skeleton to draw\n")
-    monkeypatch.undo()
-    assert "skeleton" in cli._functions("articulated") and "skeleton" not in cli._functions("point_mass")
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_simulate_hands_the_rollout_its_options_and_draws_a_failed_walk_up_to_its_last_finite_sample(
@@ -420,6 +442,8 @@ def _failing_with(monkeypatch, exc):
     (KeyError(), "zmpkit: error: KeyError (KeyError; --debug shows where)"),
 ])
 def test_every_error_is_one_line_and_a_surprise_says_its_type_and_how_to_see_where(exc, says, monkeypatch, capsys):
+    """Every error is one line with its message flattened, an unexpected type adds its name and the --debug hint, and
+    --debug anywhere raises it."""
     _failing_with(monkeypatch, exc)
     assert cli.main(["simulate"]) == 2
     assert capsys.readouterr().err == says + "\n"
@@ -428,6 +452,8 @@ def test_every_error_is_one_line_and_a_surprise_says_its_type_and_how_to_see_whe
 
 
 def test_ctrl_c_is_one_line_and_exit_130_and_a_closed_pipe_is_quiet(monkeypatch, capsys):
+    """Ctrl-C is one line and exit 130 (raised with --debug), and a closed stdout pipe exits 0 quietly by pointing
+    stdout at /dev/null."""
     _failing_with(monkeypatch, KeyboardInterrupt())
     assert cli.main(["simulate"]) == 130
     assert capsys.readouterr().err == "zmpkit: interrupted; no output was written\n"
@@ -443,6 +469,7 @@ def test_ctrl_c_is_one_line_and_exit_130_and_a_closed_pipe_is_quiet(monkeypatch,
 
 
 def test_the_derive_tools_get_their_own_arguments_and_regenerate_its_debug(monkeypatch):
+    """The derive tools get their own arguments from sys.argv, regenerate keeps --debug and derive does not."""
     got = []
     monkeypatch.setattr(cli, "_run_tool", lambda tool, argv: got.append((tool, argv)) or 0)
     monkeypatch.setattr(sys, "argv", ["zmpkit", "derive", "articulated", "--latex"])
@@ -468,7 +495,7 @@ def test_write_csv_heads_each_column_and_a_wide_one_without_names_by_its_index_f
     columns = {"t": np.array([0.0, 0.5]), "stepped": np.array([False, True]),
                "tau": np.array([[1.0, 2.0], [3.0, 4.0]]), "q": np.array([[0.1, 0.2], [0.3, 0.4]]),
                "dq": np.array([[5.0, 6.0], [7.0, 8.0]]), "wide": np.array([[9.0, 10.0, 11.0], [12.0, 13.0, 14.0]])}
-    cli._write_csv(SimpleNamespace(name="articulated", columns=columns), tmp_path / "r.csv")
+    cli.write_csv(SimpleNamespace(name="articulated", columns=columns), tmp_path / "r.csv")
     assert opened == [("w", {"newline": ""})]
     assert (tmp_path / "r.csv").read_bytes().decode().split("\r\n") == [
         "t,stepped,tau1,tau2,theta1,theta2,dtheta1,dtheta2,wide1,wide2,wide3",
@@ -477,6 +504,7 @@ def test_write_csv_heads_each_column_and_a_wide_one_without_names_by_its_index_f
 
 
 def test_an_error_without_a_message_is_named_by_its_type(monkeypatch, capsys):
+    """An error raised without a message is named by its type rather than shown as an empty line."""
     def fail(*args, **kwargs):
         raise RuntimeError()
 
@@ -488,6 +516,7 @@ def test_an_error_without_a_message_is_named_by_its_type(monkeypatch, capsys):
 
 @pytest.mark.parametrize("flag, fmt", [("--csv", "CSV"), ("--plot", "PNG"), ("--animate", "GIF")])
 def test_an_output_files_help_names_its_format_as_the_readme_does(flag, fmt):
+    """Each output file option's help names its format (CSV, PNG, GIF) as the README does."""
     simulate = cli.build_parser()._subparsers._group_actions[0].choices["simulate"]
     (action,) = [a for a in simulate._actions if flag in a.option_strings]
     assert f"this {fmt} file" in action.help
