@@ -1,7 +1,8 @@
 """Wall time per simulated second: the compiled controller in MuJoCo (runtime.mujoco.simulate, a
 Python loop over MuJoCo steps) against zmpkit's compiled rollout (runtime.simulate), same model,
 same step (0.25 ms), side by side in one run: the massless legs' single-support phase, the bipeds'
-walk (mass-aware law, ``--steps`` steps; the MuJoCo run may end sooner, in an event: it is printed).
+walk (mass-aware law, ``--steps`` steps; the MuJoCo run may end sooner, in an event: it is printed),
+every walk at a 1 mm sole margin (MARGIN: at the sole's very edge MuJoCo's box foot rocks).
 
     python benchmarks/mujoco_speed.py [--steps 3] [--repeat 3]
 """
@@ -10,6 +11,8 @@ import time
 
 from zmpkit import runtime
 from zmpkit.runtime import mujoco as zm
+
+MARGIN = 1e-3  # m: the sole margin both runs of a model pass (the rollout's own default is 0)
 
 
 def per_second(run, repeat):
@@ -28,13 +31,11 @@ def cases(steps):
     for name in runtime.models():
         kind = (runtime.manifest()["models"][name]["rollout"] or {}).get("kind")
         if kind == "leg":
-            r = zm.simulate(name)
-            sole = dict(heel=r.options["heel"] + zm.MARGIN, toe=r.options["toe"] - zm.MARGIN)
-            yield name, lambda n=name: zm.simulate(n), lambda n=name: runtime.simulate(n, dt=zm.TIMESTEP, steps=1,
-                                                                                      **sole)
+            yield (name, lambda n=name: zm.simulate(n, margin=MARGIN),
+                   lambda n=name: runtime.simulate(n, dt=zm.TIMESTEP, steps=1, margin=MARGIN))
         elif kind == "biped":
-            yield (name, lambda n=name: zm.simulate(n, steps=steps),
-                   lambda n=name: runtime.simulate(n, dt=zm.TIMESTEP, margin=zm.MARGIN, steps=steps))
+            yield (name, lambda n=name: zm.simulate(n, steps=steps, margin=MARGIN),
+                   lambda n=name: runtime.simulate(n, dt=zm.TIMESTEP, margin=MARGIN, steps=steps))
 
 
 def main(argv=None):

@@ -2,9 +2,10 @@
 massless law: the step and time at which it tips or falls), CoP - delta (max over every sample; max,
 RMS and 99th percentile without the 20 ms after each landing; the max also without the 2 ms after
 each change of the contact set), the stance foot's pitch and slip, and the same walk in zmpkit's own
-rollout at the same step; then the sole margin against the foot's pitch.
+rollout at the same step and margin; then the sole margin against the foot's pitch. The walks pass
+``--margin`` (1 mm: at the sole's very edge MuJoCo's box foot rocks; the rollout's own default is 0).
 
-    python benchmarks/mujoco_walk.py [--model NAME ...] [--steps 20] [--margins 0 0.0005 0.001 0.002]
+    python benchmarks/mujoco_walk.py [--model NAME ...] [--steps 20] [--margin 0.001] [--margins 0 0.0005 0.001 0.002]
 """
 import argparse
 
@@ -25,6 +26,7 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--model", nargs="*", default=None, help="bipeds to walk (default: every biped)")
     parser.add_argument("--steps", type=int, default=20)
+    parser.add_argument("--margin", type=float, default=1e-3, help="sole margin of the walks [m] (default 1 mm)")
     parser.add_argument("--margins", type=float, nargs="*", default=[0.0, 0.0005, 0.001, 0.002],
                         help="sole margins [m] for the mass-aware law (4 steps each)")
     args = parser.parse_args(argv)
@@ -35,9 +37,9 @@ def main(argv=None):
     for name in models:
         print(f"{name}  ({runtime.load(name).parameter_text})", flush=True)
         for law in ("mass_aware", "massless"):
-            r = zm.simulate(name, controller=law, steps=args.steps)
+            r = zm.simulate(name, controller=law, steps=args.steps, margin=args.margin)
             print(row(f"{law}", r), flush=True)
-            own = runtime.simulate(name, controller=law, steps=args.steps, dt=zm.TIMESTEP, margin=zm.MARGIN)
+            own = runtime.simulate(name, controller=law, steps=args.steps, dt=zm.TIMESTEP, margin=r.options["margin"])
             ending = "none" if own.event is None else f"{own.event[0]} at {own.event[1]:.4f} s"
             print(f"{'  zmpkit rollout':24s} {own.steps:5d}  {ending:24s} (same step and margin)", flush=True)
         for margin in args.margins:

@@ -21,8 +21,10 @@ COMPILED = {"leg": [dict(law="printed"), dict(steps=3, k_px=0.3), dict(steps=2, 
             "biped": [dict(controller="massless", steps=2, margin=0.01), dict(steps=2, margin=0.01),
                       dict(steps=1, viscous=0.01, coulomb=0.002)],
             "point_mass": [dict(law="regulation", x_ref=0.05), dict(vx0=0.2)]}
-MUJOCO = {"leg": [dict(), dict(law="printed")],
-          "biped": [dict(steps=1), dict(steps=1, controller="massless"), dict(steps=3, margin=0.01)]}
+# the MuJoCo walks at a 1 mm sole margin, given (the rollout's one default is 0; MuJoCo had its own 1 mm)
+MUJOCO = {"leg": [dict(margin=1e-3), dict(law="printed", margin=1e-3)],
+          "biped": [dict(steps=1, margin=1e-3), dict(steps=1, controller="massless", margin=1e-3),
+                    dict(steps=3, margin=0.01)]}
 
 
 def walks():

@@ -46,9 +46,9 @@ from .figures import (after_changes, contact_changes, cop_errors, cop_summary, p
 from .leg_loop import single_support
 from .mjcf import compile_model, model
 from .settings import (BASE, CONTACT, CONTACT_SETTLE, FILLER_MASS, FOOT_MASS, INERTIA_FLOOR, INT_MAX, LANDING_LOAD,
-                       LANDING_PHASE, LANDING_SETTLE, LINK_MASS, MARGIN, MAX_IMPEDANCE, MIN_FRICTION, MIN_IMPEDANCE,
+                       LANDING_PHASE, LANDING_SETTLE, LINK_MASS, MAX_IMPEDANCE, MIN_FRICTION, MIN_IMPEDANCE,
                        SINK, SLIP, SOLE_HALF_WIDTH, SOLE_THICKNESS, SOLIMP_TAIL, SWING_ANKLE, SWING_FOOT_OMEGA,
                        TIMESTEP, TIP_PITCH)
 
 __all__ = ["model", "compile_model", "simulate", "set_state", "read_state", "contact_pressure", "cop_summary",
-           "CONTACT", "TIMESTEP", "MARGIN", "LINK_MASS", "FOOT_MASS", "INERTIA_FLOOR"]
+           "CONTACT", "TIMESTEP", "LINK_MASS", "FOOT_MASS", "INERTIA_FLOOR"]

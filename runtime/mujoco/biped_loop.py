@@ -15,7 +15,7 @@ from .engine import import_mujoco, unstable
 from .figures import cop_summary
 from .inputs import export_options, walk_rows
 from .mjcf import model
-from .settings import (LANDING_LOAD, LANDING_PHASE, MARGIN, SINK, SLIP, SWING_FOOT_OMEGA, TIMESTEP,
+from .settings import (LANDING_LOAD, LANDING_PHASE, SINK, SLIP, SWING_FOOT_OMEGA, TIMESTEP,
                        TIP_PITCH)
 
 
@@ -41,7 +41,6 @@ def walk_biped(name, entry, warned, **options):
     options.setdefault("sink", SINK)
     substeps = checks.whole("substeps", options.pop("substeps", 1), 1, 100)
     options.setdefault("dt", TIMESTEP * substeps)
-    options.setdefault("margin", MARGIN)
     opts = walk.walk_options(name, **options)
     table = walk.model_rollout(name)[1]
     rows = walk_rows(table, opts, substeps)  # before anything is built: a walk too long is refused at once

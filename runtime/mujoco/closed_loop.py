@@ -14,8 +14,8 @@ def simulate(name=DEFAULT_MODEL, **options):
     biped (kind ``biped``) its steps with landings and support exchange (:func:`walk_biped`).
 
     Options: those of :func:`zmpkit.runtime.simulate` for the model (checked the same way; ``dt`` is
-    MuJoCo's timestep and the control period, default 0.25 ms; ``margin`` default 1 mm) and the
-    MJCF's settings (:func:`model`). Returns a :class:`zmpkit.runtime.walk.Rollout` with the columns
+    MuJoCo's timestep and the control period, default 0.25 ms; ``margin``'s one default and range
+    are the manifest's) and the MJCF's settings (:func:`model`). Returns a :class:`zmpkit.runtime.walk.Rollout` with the columns
     of runtime.simulate plus ``cop`` (the centre of pressure from the ankle), ``foot_pitch``,
     ``foot_slip`` and ``contacts`` (the number of contact points); the summary adds the CoP error
     figures (:func:`cop_summary`)."""

@@ -14,7 +14,7 @@ from .engine import import_mujoco, unstable
 from .figures import cop_summary
 from .inputs import export_options, walk_rows
 from .mjcf import model
-from .settings import MARGIN, TIMESTEP
+from .settings import TIMESTEP
 
 
 def single_support(name, entry, warned, controller="massless", **options):
@@ -23,7 +23,8 @@ def single_support(name, entry, warned, controller="massless", **options):
     (until the trunk is ``step_trigger`` past the ankle: the leg has no swing leg to land). Each MuJoCo
     step reads (q, dq) from the joints, calls the step, applies the mapped joint forces J^-T tau and
     steps; each recorded sample is checked by the rollout's own event check (NAME_events), after
-    MuJoCo's instability. ``margin`` is the rollout's option, MARGIN by default here."""
+    MuJoCo's instability. ``margin`` is the rollout's option, its
+    default and range the manifest's (walk.walk_options)."""
     if controller != "massless":
         raise ValueError(f"option 'controller' must be 'massless' for {name} (its only law), got {controller!r}")
     steps = options.pop("steps", 1)
@@ -33,7 +34,6 @@ def single_support(name, entry, warned, controller="massless", **options):
                          "phase (it has no swing leg to land on); give steps=1")
     export = export_options(options)
     options.setdefault("dt", TIMESTEP)
-    options.setdefault("margin", MARGIN)
     opts = walk.walk_options(name, steps=1, **options)
     table = walk.model_rollout(name)[1]
     rows = walk_rows(table, opts)  # before anything is built: a walk too long is refused at once

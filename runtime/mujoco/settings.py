@@ -21,7 +21,6 @@ MIN_IMPEDANCE, MAX_IMPEDANCE, MIN_FRICTION = 1e-4, 0.9999, 1e-5
 SOLIMP_TAIL = (0.5, 2.0)  # MuJoCo's midpoint and power where solimp gives three values
 INT_MAX = 2 ** 31 - 1  # noslip_iterations is a C int in MuJoCo
 TIMESTEP = 2.5e-4  # s: MuJoCo's step, and the controller's period
-MARGIN = 1e-3  # m: the controller keeps delta this far inside the sole (at the edge the foot rocks)
 CONTACT_SETTLE = 2e-3  # s: the CoP figures are also given without this long after a change of contact set
 BASE = ("foot_x", "foot_z", "foot_pitch")
 SWING_ANKLE = "swing_ankle"  # a biped's MuJoCo-only joint: the swing foot's hinge, servoed level

@@ -11,10 +11,16 @@ import pytest
 mujoco = pytest.importorskip("mujoco", reason="the mujoco extra is in dev: pip install -e '.[dev]'")
 
 from zmpkit import runtime  # noqa: E402
+from zmpkit.runtime import walk  # noqa: E402
 from zmpkit.runtime import mujoco as zm  # noqa: E402
 from support.mujoco_patch import everywhere  # noqa: E402
 from zmpkit.runtime.controller import trunk_regularity  # noqa: E402
 
+# m: the sole margin these MuJoCo walks pass (the rollout's option; its one default, the manifest's,
+# is 0): at the sole's very edge MuJoCo's box foot rocks onto two corners (measured at margin 0: the
+# prismatic leg's contacts drop to 2, the articulated biped's 2-step trunk height 52 um off its
+# kinematics, its 20-step walk ends foot_lift at 4.24 s, the prismatic biped's foot pitches 2.7e-3 rad)
+FLAT_FOOT_MARGIN = 1e-3
 EXPORTED = [name for name, entry in runtime.manifest()["models"].items() if "error" not in entry["mjcf"]]  # every model with a skeleton
 
 
@@ -108,9 +114,8 @@ def test_mujoco_kinematics_and_dynamics_equal_zmpkits(name):
 @pytest.fixture(scope="module", params=["articulated", "prismatic"])
 def walked(request):
     name = request.param
-    r = zm.simulate(name)
-    ref = runtime.simulate(name, dt=zm.TIMESTEP, heel=r.options["heel"] + zm.MARGIN,
-                           toe=r.options["toe"] - zm.MARGIN, steps=1)
+    r = zm.simulate(name, margin=FLAT_FOOT_MARGIN)
+    ref = runtime.simulate(name, dt=zm.TIMESTEP, margin=r.options["margin"], steps=1)
     return r, ref
 
 
@@ -119,8 +124,7 @@ def test_single_support_in_mujoco_follows_the_printed_law_as_the_rollout_does():
     0.1 mm of runtime.simulate under the same law over the samples both have (measured 12 and
     38 um; the printed law ends the phase in under a second, at slightly different events)."""
     r = zm.simulate("articulated", law="printed")
-    ref = runtime.simulate("articulated", dt=zm.TIMESTEP, heel=r.options["heel"] + zm.MARGIN,
-                           toe=r.options["toe"] - zm.MARGIN, steps=1, law="printed")
+    ref = runtime.simulate("articulated", dt=zm.TIMESTEP, margin=r.options["margin"], steps=1, law="printed")
     m = min(len(ref.t), len(r.t))
     assert m > 3000 and r.options["law"] == "printed"
     assert max(np.abs(ref.x[:m] - r.x[:m]).max(), np.abs(ref.y[:m] - r.y[:m]).max()) < 1e-4
@@ -249,7 +253,8 @@ def test_single_support_in_mujoco_puts_the_cop_at_delta(walked):
     the trunk within 0.5 mm of runtime.simulate; the foot flat and still, on its four corners."""
     r, ref = walked
     assert r.event is None and r.x[-1] - r.foot[-1] >= r.options["step_trigger"]
-    assert (r.options["margin"], r.options["controller"], r.options["engine"]) == (zm.MARGIN, "massless", "mujoco")
+    assert r.options["margin"] == ref.options["margin"] == FLAT_FOOT_MARGIN
+    assert (r.options["controller"], r.options["engine"]) == ("massless", "mujoco")
     assert r.options["steps"] == 1  # one single-support phase: its rows are one step's
     shared = set(ref.columns) & set(r.columns)
     assert {k: r.columns[k].dtype for k in shared} == {k: ref.columns[k].dtype for k in shared}  # stepped is bool
@@ -555,6 +560,20 @@ def test_the_biped_walk_ends_where_the_state_or_the_controller_fails(monkeypatch
     assert r.event == ("singular", 9 * zm.TIMESTEP) and len(r.t) == 9
 
 
+WALKING = [name for name in EXPORTED if runtime.manifest()["models"][name]["rollout"]["kind"] in ("leg", "biped")]
+
+
+@pytest.mark.parametrize("name", WALKING)
+def test_a_mujoco_walk_given_no_margin_runs_at_the_manifests_one_default(name):
+    """One margin (issue 30): the MuJoCo loops have no default of their own; a walk given none runs
+    at the rollout's, as the compiled rollout does (the start below y_min: both end at the first sample)."""
+    y_ref = walk.walk_options(name)["y_ref"]
+    below = dict(y0=0.9 * y_ref, y_min=0.95 * y_ref)
+    r, compiled = zm.simulate(name, **below), runtime.simulate(name, **below)
+    assert r.event == compiled.event == ("fell", 0.0)
+    assert r.options["margin"] == compiled.options["margin"] == walk.walk_options(name)["margin"]
+
+
 def test_the_leg_loop_hands_mujoco_its_timestep_and_parameters(monkeypatch):
     """single_support's MJCF has the timestep dt, the overridden parameters and the export's own
     options (link_mass, friction), and its leg model the same parameters; its keyframe is the walk's
@@ -695,7 +714,7 @@ def test_the_biped_records_heights_and_the_zmp_from_the_stance_ankle_over_two_st
     and zmp, taken from it, is at delta (measured 4 nm; within 1 um in the median); each new stance
     foot slides from where it landed; the runtime's record columns come first, all of the run's
     length; the options say the engine and substeps, the summary the steps."""
-    r = zm.simulate("articulated_biped", steps=2)
+    r = zm.simulate("articulated_biped", steps=2, margin=FLAT_FOOT_MARGIN)
     plant = runtime.load("articulated_biped")
     landed = np.flatnonzero(r.stepped)
     assert r.event is None and len(landed) == 2
@@ -784,7 +803,8 @@ BIPED_BOUNDS = {"cop_error_rms": 0.3e-3, "cop_error_p99": 1e-3, "cop_error_max_s
 @pytest.fixture(scope="module", params=["articulated_biped", "prismatic_biped"])
 def biped_walks(request):
     """Each biped with the paper's masses (and 3 g feet), 20 steps in MuJoCo, under each controller."""
-    return request.param, {law: zm.simulate(request.param, controller=law) for law in ("mass_aware", "massless")}
+    return request.param, {law: zm.simulate(request.param, controller=law, margin=FLAT_FOOT_MARGIN)
+                           for law in ("mass_aware", "massless")}
 
 
 @pytest.mark.slow  # 20-step MuJoCo walks of each biped (the module fixture)
@@ -817,7 +837,7 @@ def test_the_massless_law_falls_in_its_first_step_in_mujoco(biped_walks):
         assert r.event[1] <= 1e-3
     else:
         assert r.summary["cop_error_rms"] > 20 * aware.summary["cop_error_rms"]
-    compiled = runtime.simulate(name, controller="massless", dt=zm.TIMESTEP, margin=zm.MARGIN)
+    compiled = runtime.simulate(name, controller="massless", dt=zm.TIMESTEP, margin=r.options["margin"])
     assert compiled.event[0] == "tip" and compiled.steps == r.steps
 
 
@@ -827,8 +847,8 @@ def test_a_biped_walk_in_mujoco_ends_singular_where_the_trunk_chain_is():
     MuJoCo one at the first sample whose measured coordinates are below it."""
     SINGULAR_MIN = 0.84
     r = zm.simulate("articulated_biped", singular_min=SINGULAR_MIN, steps=3)
-    compiled = runtime.simulate("articulated_biped", singular_min=SINGULAR_MIN, dt=zm.TIMESTEP, margin=zm.MARGIN,
-                                steps=3)
+    compiled = runtime.simulate("articulated_biped", singular_min=SINGULAR_MIN, dt=zm.TIMESTEP,
+                                margin=r.options["margin"], steps=3)
     assert r.event[0] == compiled.event[0] == "singular" and r.t[-1] > 0.1
     leg = runtime.load("articulated_biped")
     regularity = [trunk_regularity(leg, q) for q in r.q]
