@@ -324,19 +324,28 @@ int articulated_biped_controller_step(const zk_real* opt, zk_real* mem,
   return articulated_biped_controller_step_at(sc, opt, mem, q, dq, t, tau, delta, sigma, foot_ref);
 }
 
-int articulated_biped_events(const zk_real* opt, const zk_real* p, const zk_real* row) {
+/* the row's state: its trunk chain's regularity, its coordinates' ranges, its height */
+int articulated_biped_state_events(const zk_real* opt, const zk_real* p, const zk_real* row) {
   static const zk_real lo[4] = {ZK_C(-HUGE_VAL), ZK_C(-HUGE_VAL), ZK_C(-HUGE_VAL), ZK_C(-HUGE_VAL)};
   static const zk_real hi[4] = {ZK_C(HUGE_VAL), ZK_C(HUGE_VAL), ZK_C(HUGE_VAL), ZK_C(HUGE_VAL)};
-  const zk_real heel = opt[ZK_ARTICULATED_BIPED_OPT_HEEL], toe = opt[ZK_ARTICULATED_BIPED_OPT_TOE];
   int i;
+  for (i = 0; i < ZK_ARTICULATED_BIPED_REC_WIDTH; ++i) if (!isfinite(row[i])) return ZK_EVENT_NOT_FINITE;
+  if (articulated_biped_trunk_regularity(row + ZK_ARTICULATED_BIPED_REC_Q, p) < opt[ZK_ARTICULATED_BIPED_OPT_SINGULAR_MIN]) return ZK_EVENT_SINGULAR;
+  for (i = 0; i < 4; ++i) if (row[ZK_ARTICULATED_BIPED_REC_Q + i] < lo[i] || row[ZK_ARTICULATED_BIPED_REC_Q + i] > hi[i]) return ZK_EVENT_OUT_OF_RANGE;
+  if (row[ZK_ARTICULATED_BIPED_REC_Y] < opt[ZK_ARTICULATED_BIPED_OPT_Y_MIN]) return ZK_EVENT_FELL;
+  return ZK_EVENT_NONE;
+}
+
+/* the plant's reaction the rollout records (its ZMP, ground force, swing foot), around the state's */
+int articulated_biped_events(const zk_real* opt, const zk_real* p, const zk_real* row) {
+  const zk_real heel = opt[ZK_ARTICULATED_BIPED_OPT_HEEL], toe = opt[ZK_ARTICULATED_BIPED_OPT_TOE];
+  int i, event;
   for (i = 0; i < ZK_ARTICULATED_BIPED_REC_WIDTH; ++i) if (!isfinite(row[i])) return ZK_EVENT_NOT_FINITE;
   if (row[ZK_ARTICULATED_BIPED_REC_F_Y] <= 0) return ZK_EVENT_FOOT_LIFT;
   if (row[ZK_ARTICULATED_BIPED_REC_ZMP] < heel - ZK_TOLERANCE(ZK_BIPED_ZMP_TOLERANCE) || row[ZK_ARTICULATED_BIPED_REC_ZMP] > toe + ZK_TOLERANCE(ZK_BIPED_ZMP_TOLERANCE))
     return ZK_EVENT_TIP;
   if (ZK_FABS(row[ZK_ARTICULATED_BIPED_REC_F_X]) > opt[ZK_ARTICULATED_BIPED_OPT_MU] * row[ZK_ARTICULATED_BIPED_REC_F_Y]) return ZK_EVENT_SLIP;
-  if (articulated_biped_trunk_regularity(row + ZK_ARTICULATED_BIPED_REC_Q, p) < opt[ZK_ARTICULATED_BIPED_OPT_SINGULAR_MIN]) return ZK_EVENT_SINGULAR;
-  for (i = 0; i < 4; ++i) if (row[ZK_ARTICULATED_BIPED_REC_Q + i] < lo[i] || row[ZK_ARTICULATED_BIPED_REC_Q + i] > hi[i]) return ZK_EVENT_OUT_OF_RANGE;
-  if (row[ZK_ARTICULATED_BIPED_REC_Y] < opt[ZK_ARTICULATED_BIPED_OPT_Y_MIN]) return ZK_EVENT_FELL;
+  if ((event = articulated_biped_state_events(opt, p, row)) != ZK_EVENT_NONE) return event;
   if (row[ZK_ARTICULATED_BIPED_REC_SWING_Y] < -ZK_C(ZK_BIPED_GROUND_TOLERANCE)) return ZK_EVENT_SCUFF;
   return ZK_EVENT_NONE;
 }

@@ -191,7 +191,8 @@ int articulated_controller_step(const zk_real* opt, zk_real* mem,
   return ZK_EVENT_NONE;
 }
 
-int articulated_events(const zk_real* opt, const zk_real* p, const zk_real* row) {
+/* u is the law's output: every event of a leg is the state's and the controller's */
+int articulated_state_events(const zk_real* opt, const zk_real* p, const zk_real* row) {
   static const zk_real lo[2] = {ZK_C(-HUGE_VAL), ZK_C(-HUGE_VAL)};
   static const zk_real hi[2] = {ZK_C(HUGE_VAL), ZK_C(HUGE_VAL)};
   zk_real pos[2], J[4];
@@ -205,6 +206,8 @@ int articulated_events(const zk_real* opt, const zk_real* p, const zk_real* row)
   if (row[ZK_ARTICULATED_REC_Y] < opt[ZK_ARTICULATED_OPT_Y_MIN]) return ZK_EVENT_FELL;
   return ZK_EVENT_NONE;
 }
+
+int articulated_events(const zk_real* opt, const zk_real* p, const zk_real* row) { return articulated_state_events(opt, p, row); }
 
 zk_real articulated_trunk_regularity(const zk_real* q, const zk_real* p) {
   zk_real pos[2], J[4];

@@ -168,6 +168,9 @@ int articulated_initial_state(const zk_real* p, const zk_real* opt, zk_real* s);
  *
  * articulated_events(opt, p, row): the event a recorded row (ZK_ARTICULATED_REC_*) ends the rollout with, or
  * ZK_EVENT_NONE; p the plant's parameters. The one event check: the rollout's, after every sample.
+ * articulated_state_events(opt, p, row): its part that reads the row's state and the controller's
+ * outputs, not the plant's reaction (a biped's ZMP, ground force and swing height): what a loop whose
+ * plant measures its own contact (MuJoCo) checks after the plant's events.
  *
  * articulated_trunk_regularity(q, p): |det J| / (|J1| |J2|) of the trunk chain's Jacobian; the rollout
  * ends in ZK_EVENT_SINGULAR when it is below opt[ZK_ARTICULATED_OPT_SINGULAR_MIN].
@@ -182,6 +185,7 @@ void articulated_controller_start(const zk_real* opt, zk_real* mem);
 int articulated_controller_step(const zk_real* opt, zk_real* mem,
                                 const zk_real* q, const zk_real* dq, const zk_real* t, zk_real* tau, zk_real* delta, zk_real* u);
 int articulated_events(const zk_real* opt, const zk_real* p, const zk_real* row);
+int articulated_state_events(const zk_real* opt, const zk_real* p, const zk_real* row);
 zk_real articulated_trunk_regularity(const zk_real* q, const zk_real* p);
 
 #endif

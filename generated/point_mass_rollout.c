@@ -79,13 +79,16 @@ int point_mass_controller_step(const zk_real* opt, zk_real* mem,
   return isfinite(delta[0]) && isfinite(f_y[0]) ? ZK_EVENT_NONE : ZK_EVENT_NOT_FINITE;
 }
 
-int point_mass_events(const zk_real* opt, const zk_real* p, const zk_real* row) {
+/* f_y is the vertical law's output: every event of the point mass is the state's and the controller's */
+int point_mass_state_events(const zk_real* opt, const zk_real* p, const zk_real* row) {
   int i;
   (void)opt; (void)p;
   for (i = 0; i < ZK_POINT_MASS_REC_WIDTH; ++i) if (!isfinite(row[i])) return ZK_EVENT_NOT_FINITE;
   if (row[ZK_POINT_MASS_REC_F_Y] <= 0) return ZK_EVENT_FOOT_LIFT;
   return ZK_EVENT_NONE;
 }
+
+int point_mass_events(const zk_real* opt, const zk_real* p, const zk_real* row) { return point_mass_state_events(opt, p, row); }
 
 /* What the dynamics hold over an RK4 step: the options (the controller's) and the plant's parameters */
 typedef struct { const zk_real *opt, *p; } point_mass_plant;

@@ -135,6 +135,9 @@ int point_mass_initial_state(const zk_real* p, const zk_real* opt, zk_real* s);
  *
  * point_mass_events(opt, p, row): the event a recorded row (ZK_POINT_MASS_REC_*) ends the rollout with, or
  * ZK_EVENT_NONE; p the plant's parameters. The one event check: the rollout's, after every sample.
+ * point_mass_state_events(opt, p, row): its part that reads the row's state and the controller's
+ * outputs, not the plant's reaction (a biped's ZMP, ground force and swing height): what a loop whose
+ * plant measures its own contact (MuJoCo) checks after the plant's events.
  */
 enum {
   ZK_POINT_MASS_N_MEM = 0
@@ -144,5 +147,6 @@ void point_mass_controller_start(const zk_real* opt, zk_real* mem);
 int point_mass_controller_step(const zk_real* opt, zk_real* mem,
                                const zk_real* state, zk_real* delta, zk_real* f_y);
 int point_mass_events(const zk_real* opt, const zk_real* p, const zk_real* row);
+int point_mass_state_events(const zk_real* opt, const zk_real* p, const zk_real* row);
 
 #endif

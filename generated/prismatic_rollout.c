@@ -191,7 +191,8 @@ int prismatic_controller_step(const zk_real* opt, zk_real* mem,
   return ZK_EVENT_NONE;
 }
 
-int prismatic_events(const zk_real* opt, const zk_real* p, const zk_real* row) {
+/* u is the law's output: every event of a leg is the state's and the controller's */
+int prismatic_state_events(const zk_real* opt, const zk_real* p, const zk_real* row) {
   static const zk_real lo[2] = {ZK_C(-HUGE_VAL), ZK_C(0.2)};
   static const zk_real hi[2] = {ZK_C(HUGE_VAL), ZK_C(0.4)};
   zk_real pos[2], J[4];
@@ -205,6 +206,8 @@ int prismatic_events(const zk_real* opt, const zk_real* p, const zk_real* row) {
   if (row[ZK_PRISMATIC_REC_Y] < opt[ZK_PRISMATIC_OPT_Y_MIN]) return ZK_EVENT_FELL;
   return ZK_EVENT_NONE;
 }
+
+int prismatic_events(const zk_real* opt, const zk_real* p, const zk_real* row) { return prismatic_state_events(opt, p, row); }
 
 zk_real prismatic_trunk_regularity(const zk_real* q, const zk_real* p) {
   zk_real pos[2], J[4];

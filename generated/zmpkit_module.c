@@ -885,6 +885,7 @@ static const struct {
   zk_begin_fn begin;
   void (*start)(const zk_real*, zk_real*);
   int (*events)(const zk_real*, const zk_real*, const zk_real*);
+  int (*state_events)(const zk_real*, const zk_real*, const zk_real*);
   zk_real (*regularity)(const zk_real*, const zk_real*);  /* NULL: the kind ends no walk singular */
   int (*defaults)(zk_real*, zk_real*);
   void (*resolve)(zk_real*, const zk_real*);
@@ -898,7 +899,7 @@ static const struct {
   const char* begin_name[ZK_STEP_PORTS];
 } ZK_CONTROLLERS[] = {
   {"articulated", "articulated_controller_step", zk_step_articulated, zk_begin_articulated, articulated_controller_start,
-   articulated_events, articulated_trunk_regularity, articulated_defaults, articulated_resolve,
+   articulated_events, articulated_state_events, articulated_trunk_regularity, articulated_defaults, articulated_resolve,
    articulated_initial_state, NULL, 3, ZK_ARTICULATED_N_OPT, ZK_ARTICULATED_N_MEM, 2,
    ZK_ARTICULATED_REC_WIDTH, 3, 3, 1,
    ZK_ARTICULATED_N_STATE,
@@ -908,7 +909,7 @@ static const struct {
    {2, 1, 1},
    {"foot"}},
   {"articulated_biped", "articulated_biped_controller_step", zk_step_articulated_biped, zk_begin_articulated_biped, articulated_biped_controller_start,
-   articulated_biped_events, articulated_biped_trunk_regularity, articulated_biped_defaults, articulated_biped_resolve,
+   articulated_biped_events, articulated_biped_state_events, articulated_biped_trunk_regularity, articulated_biped_defaults, articulated_biped_resolve,
    articulated_biped_initial_state, articulated_biped_place, 5, ZK_ARTICULATED_BIPED_N_OPT, ZK_ARTICULATED_BIPED_N_MEM, 4,
    ZK_ARTICULATED_BIPED_REC_WIDTH, 3, 4, 3,
    ZK_ARTICULATED_BIPED_N_STATE,
@@ -918,7 +919,7 @@ static const struct {
    {4, 1, 1, 2},
    {"foot", "rear", "x_start"}},
   {"point_mass", "point_mass_controller_step", zk_step_point_mass, zk_begin_point_mass, point_mass_controller_start,
-   point_mass_events, NULL, point_mass_defaults, point_mass_resolve,
+   point_mass_events, point_mass_state_events, NULL, point_mass_defaults, point_mass_resolve,
    point_mass_initial_state, NULL, 2, ZK_POINT_MASS_N_OPT, ZK_POINT_MASS_N_MEM, 4,
    ZK_POINT_MASS_REC_WIDTH, 1, 2, 0,
    ZK_POINT_MASS_N_STATE,
@@ -928,7 +929,7 @@ static const struct {
    {1, 1},
    {}},
   {"prismatic", "prismatic_controller_step", zk_step_prismatic, zk_begin_prismatic, prismatic_controller_start,
-   prismatic_events, prismatic_trunk_regularity, prismatic_defaults, prismatic_resolve,
+   prismatic_events, prismatic_state_events, prismatic_trunk_regularity, prismatic_defaults, prismatic_resolve,
    prismatic_initial_state, NULL, 2, ZK_PRISMATIC_N_OPT, ZK_PRISMATIC_N_MEM, 2,
    ZK_PRISMATIC_REC_WIDTH, 3, 3, 1,
    ZK_PRISMATIC_N_STATE,
@@ -938,7 +939,7 @@ static const struct {
    {2, 1, 1},
    {"foot"}},
   {"prismatic_biped", "prismatic_biped_controller_step", zk_step_prismatic_biped, zk_begin_prismatic_biped, prismatic_biped_controller_start,
-   prismatic_biped_events, prismatic_biped_trunk_regularity, prismatic_biped_defaults, prismatic_biped_resolve,
+   prismatic_biped_events, prismatic_biped_state_events, prismatic_biped_trunk_regularity, prismatic_biped_defaults, prismatic_biped_resolve,
    prismatic_biped_initial_state, prismatic_biped_place, 4, ZK_PRISMATIC_BIPED_N_OPT, ZK_PRISMATIC_BIPED_N_MEM, 4,
    ZK_PRISMATIC_BIPED_REC_WIDTH, 3, 4, 3,
    ZK_PRISMATIC_BIPED_N_STATE,
@@ -1106,26 +1107,39 @@ static PyObject* zk_controller_start(PyObject* self, PyObject* args) {
   Py_RETURN_NONE;
 }
 
-/* events(name, opt, p, row) -> the event code (0: none) a recorded row ends the rollout with. */
-static PyObject* zk_events(PyObject* self, PyObject* args) {
+/* fn(name, opt, p, row) -> the event code (0: none) of a recorded row by NAME_events (state_only 0) or
+ * its part NAME_state_events (1). */
+static PyObject* zk_row_events(PyObject* args, const char* fn, int state_only) {
   PyArrayObject *opt = NULL, *p = NULL, *row = NULL;
   PyObject* result = NULL;
   int c;
-  (void)self;
-  if ((c = zk_controller_args(args, "events", 3, 2)) < 0) return NULL;
-  opt = zk_port(PyTuple_GET_ITEM(args, 1), "events", "opt", ZK_CONTROLLERS[c].n_opt);
-  p = opt ? zk_port(PyTuple_GET_ITEM(args, 2), "events", "p", ZK_CONTROLLERS[c].n_p) : NULL;
-  row = p ? zk_as_array(PyTuple_GET_ITEM(args, 3), "events", "row") : NULL;
+  if ((c = zk_controller_args(args, fn, 3, 2)) < 0) return NULL;
+  opt = zk_port(PyTuple_GET_ITEM(args, 1), fn, "opt", ZK_CONTROLLERS[c].n_opt);
+  p = opt ? zk_port(PyTuple_GET_ITEM(args, 2), fn, "p", ZK_CONTROLLERS[c].n_p) : NULL;
+  row = p ? zk_as_array(PyTuple_GET_ITEM(args, 3), fn, "row") : NULL;
   if (row != NULL && !(PyArray_NDIM(row) == 1 && PyArray_DIM(row, 0) == ZK_CONTROLLERS[c].width)) {
-    PyErr_Format(PyExc_ValueError, "events: argument 'row' must have shape (%d,)", ZK_CONTROLLERS[c].width);
+    PyErr_Format(PyExc_ValueError, "%s: argument 'row' must have shape (%d,)", fn, ZK_CONTROLLERS[c].width);
   } else if (row != NULL) {
-    result = PyLong_FromLong(ZK_CONTROLLERS[c].events((const zk_real*)PyArray_DATA(opt), (const zk_real*)PyArray_DATA(p),
-                                                      (const zk_real*)PyArray_DATA(row)));
+    result = PyLong_FromLong((state_only ? ZK_CONTROLLERS[c].state_events : ZK_CONTROLLERS[c].events)(
+        (const zk_real*)PyArray_DATA(opt), (const zk_real*)PyArray_DATA(p), (const zk_real*)PyArray_DATA(row)));
   }
   Py_XDECREF(opt);
   Py_XDECREF(p);
   Py_XDECREF(row);
   return result;
+}
+
+/* events(name, opt, p, row) -> the event code (0: none) a recorded row ends the rollout with. */
+static PyObject* zk_events(PyObject* self, PyObject* args) {
+  (void)self;
+  return zk_row_events(args, "events", 0);
+}
+
+/* state_events(name, opt, p, row) -> the code of NAME_state_events: the row's state and the
+ * controller's outputs, not the plant's reaction. */
+static PyObject* zk_state_events(PyObject* self, PyObject* args) {
+  (void)self;
+  return zk_row_events(args, "state_events", 1);
 }
 
 /* A new float64 array of n values, or NULL with the error set. */
@@ -1264,6 +1278,8 @@ static PyMethodDef zk_methods[] = {
   {"resolve", zk_resolve, METH_VARARGS, "resolve(name, opt, given) -> opt: the options that default to another's"},
   {"initial_state", zk_initial_state, METH_VARARGS, "initial_state(name, p, opt) -> (code, s): a rollout's start"},
   {"events", zk_events, METH_VARARGS, "events(name, opt, p, row) -> the event a recorded row ends the rollout with"},
+  {"state_events", zk_state_events, METH_VARARGS,
+   "state_events(name, opt, p, row) -> the event of a row's state and controller outputs (not the plant's reaction)"},
   {"place", zk_place, METH_VARARGS, "place(name, chain, q, target, p) -> (code, q): a biped's chain placed by Newton"},
   {"trunk_regularity", zk_trunk_regularity, METH_VARARGS, "trunk_regularity(name, q, p): the trunk chain's regularity"},
   {NULL, NULL, 0, NULL}

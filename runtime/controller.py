@@ -5,7 +5,8 @@ the compiled rollout calls every sample and an embedded loop calls on the robot 
 Every kind of rollout has one (a leg's law of eqs 29-30, a biped's swing path and law, the point
 mass's eqs 14/18 and 9). Its ports, the arguments that begin a support phase and the memory it
 carries between samples are the manifest's (the rollout's ``controller`` table); its options are the
-rollout's, packed as the rollout packs them. :func:`events` is the rollout's one event check.
+rollout's, packed as the rollout packs them. :func:`events` is the rollout's one event check,
+:func:`state_events` its part that reads no plant reaction.
 
 >>> from zmpkit import runtime
 >>> from zmpkit.runtime.controller import Controller
@@ -75,6 +76,13 @@ class Controller:
         rollout with, or None: NAME_events, the rollout's own check, at these options and the
         plant's parameters ``p``."""
         code = _zmpkit.events(self.name, self.opt, p, row)
+        return None if code == 0 else self._events[code]
+
+    def state_events(self, p, row):
+        """The event of a record row's state and the controller's outputs, or None: NAME_state_events,
+        the part of :meth:`events` that reads no plant reaction (a biped's ZMP, ground force and swing
+        height are its plant's, which a loop measuring its own contact checks itself)."""
+        code = _zmpkit.state_events(self.name, self.opt, p, row)
         return None if code == 0 else self._events[code]
 
 

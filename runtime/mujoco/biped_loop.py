@@ -7,7 +7,7 @@ import time
 import numpy as np
 
 from .. import load, options as checks, walk
-from ..controller import Controller, trunk_regularity
+from ..controller import Controller
 from ..rollout_options import narrowed_sole
 from .bridge import contact_pressure, hinges, joints, read_state, set_state, settle, swing_foot_pitch
 from .chains import Chains, reroot, start_state
@@ -15,8 +15,8 @@ from .engine import import_mujoco, unstable
 from .figures import cop_summary
 from .inputs import export_options, walk_rows
 from .mjcf import model
-from .settings import (LANDING_LOAD, LANDING_PHASE, SINK, SLIP, SWING_FOOT_OMEGA, TIMESTEP,
-                       TIP_PITCH)
+from .plant_events import plant_event
+from .settings import LANDING_LOAD, LANDING_PHASE, SINK, SWING_FOOT_OMEGA, TIMESTEP
 
 
 def walk_biped(name, entry, warned, **options):
@@ -33,10 +33,11 @@ def walk_biped(name, entry, warned, **options):
     contact's if given: the plant's ground then differs from the controller's ``mu``, recorded in
     the options as used. ``dt`` is the control period, ``substeps`` MuJoCo steps in each (default
     1: dt = TIMESTEP); the run's rows are the compiled rollout's (:func:`walk_rows`). Events: the
-    runtime's, measured in MuJoCo: tip (the stance foot pitches past TIP_PITCH), slip (it slides
-    SLIP in a step), foot_lift (its sole carries nothing), scuff (the swing sole touches the ground
-    with its path above ground_tolerance), fell, out_of_range, unreachable, singular (as the C rollout: the swing chain's Jacobian singular in the
-    controller, or the trunk chain's regularity below singular_min), not_finite, timeout."""
+    controller's (unreachable, singular: the swing chain's Jacobian, not_finite), MuJoCo's instability
+    (not_finite), the plant's measured at its contact (:func:`plant_event`: foot_lift, tip, slip,
+    scuff), then the rollout's own check of the sample's record row, its part that reads no plant
+    reaction (NAME_state_events: singular, the trunk chain's regularity below singular_min;
+    out_of_range, fell), timeout."""
     export = export_options(options)
     options.setdefault("sink", SINK)
     substeps = checks.whole("substeps", options.pop("substeps", 1), 1, 100)
@@ -70,12 +71,12 @@ def walk_biped(name, entry, warned, **options):
     servo_inertia = mj.body_inertia[swing_foot][1] + mj.body_mass[swing_foot] * (ipos[0] ** 2 + ipos[2] ** 2)
     hinge_addresses, addresses = hinges(mj), joints(mj, name)
     low, high = narrowed_sole(opts)
-    limits = np.array(list(plant.limits.values()))
     names = ["t", "x", "y", "vx", "vy", "foot", "delta", "zmp", "f_x", "f_y", "phase", "swing_x", "swing_y",
              "cop", "foot_pitch", "foot_slip", "contacts"]
     cols = {key: np.zeros(rows) for key in names}
     cols.update(delta_saturated=np.zeros(rows, bool), stepped=np.zeros(rows, bool), landing=np.zeros(rows, bool),
                 tau=np.zeros((rows, n)), q=np.zeros((rows, n)), dq=np.zeros((rows, n)))
+    record, row = entry["rollout"]["record"], np.zeros(entry["rollout"]["width"])
     event, steps, stepped, landing, k, kept = "timeout", 0, False, True, 0, 0
     planted = data.qpos[0]
     begun = time.perf_counter()
@@ -101,38 +102,23 @@ def walk_biped(name, entry, warned, **options):
                 ankle, trunk = data.xpos[stance_foot].copy(), data.site_xpos[trunk_site].copy()
                 swing = data.xpos[swing_foot].copy()
         vel = chains.trunk(q, dq)[1]
-        row = dict(t=t, x=trunk[0], y=trunk[2] - ankle[2], vx=vel[0], vy=vel[1], foot=ankle[0], delta=delta,
+        sample = dict(t=t, x=trunk[0], y=trunk[2] - ankle[2], vx=vel[0], vy=vel[1], foot=ankle[0], delta=delta,
                    zmp=cop - ankle[0], f_x=fx, f_y=fz, phase=sigma, swing_x=swing[0], swing_y=swing[2] - ankle[2],
                    cop=cop - ankle[0], foot_pitch=foot_pitch, foot_slip=foot_x - planted,
                    contacts=len(contact_set), delta_saturated=delta <= low or delta >= high, stepped=stepped,
                    landing=landing, tau=tau, q=q, dq=dq)
-        for key, value in row.items():
+        for key, value in sample.items():
             cols[key][k] = value
         kept = k + 1  # the samples recorded (a run that ends before recording sample k keeps k)
         stepped = landing = False
-        if unstable(warned) or not all(np.all(np.isfinite(v)) for v in (tau, delta, data.qpos, data.qvel)):
-            event = "not_finite"
-            break
-        if fz <= 0:
-            event = "foot_lift"
-            break
-        if abs(row["foot_pitch"]) > TIP_PITCH:
-            event = "tip"
-            break
-        if abs(row["foot_slip"]) > SLIP:
-            event = "slip"
-            break
-        if trunk_regularity(plant, q) < opts["singular_min"]:
-            event = "singular"
-            break
-        if np.any(q < limits[:, 0]) or np.any(q > limits[:, 1]):
-            event = "out_of_range"
-            break
-        if row["y"] < opts["y_min"]:
-            event = "fell"
-            break
-        if swing_load > 0 and foot_ref[1] > constants["ground_tolerance"]:
-            event = "scuff"
+        for slot in record:  # the sample as the rollout records it, for its event check
+            row[slot["offset"]:slot["offset"] + slot["size"]] = cols[slot["name"]][k]
+        failed = ("not_finite" if unstable(warned) or not (np.all(np.isfinite(data.qpos)) and
+                                                            np.all(np.isfinite(data.qvel)))
+                  else plant_event(fz, foot_pitch, foot_x - planted, swing_load, foot_ref[1],
+                                   constants["ground_tolerance"]) or controller.state_events(plant.p, row))
+        if failed:
+            event = failed
             break
         if steps >= opts["steps"]:
             event = "none"

@@ -22,7 +22,8 @@ def single_support(name, entry, warned, controller="massless", **options):
     eqs 29-30, delta saturated to the sole narrowed by ``margin``) in MuJoCo, one single support phase
     (until the trunk is ``step_trigger`` past the ankle: the leg has no swing leg to land). Each MuJoCo
     step reads (q, dq) from the joints, calls the step, applies the mapped joint forces J^-T tau and
-    steps; each recorded sample is checked by the rollout's own event check (NAME_events), after
+    steps; each recorded sample is checked by the rollout's own event check (NAME_state_events: a leg's
+    is all of NAME_events), after
     MuJoCo's instability. ``margin`` is the rollout's option, its
     default and range the manifest's (walk.walk_options)."""
     if controller != "massless":
@@ -83,7 +84,7 @@ def single_support(name, entry, warned, controller="massless", **options):
         kept = k + 1  # the samples recorded (a run that ends before recording sample k keeps k)
         for slot in record:  # the sample as the rollout records it, for its event check
             row[slot["offset"]:slot["offset"] + slot["size"]] = cols[slot["name"]][k]
-        failed = "not_finite" if unstable(warned) else step.events(leg.p, row)
+        failed = "not_finite" if unstable(warned) else step.state_events(leg.p, row)
         if failed:
             event = failed
             break

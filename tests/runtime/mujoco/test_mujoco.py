@@ -1023,3 +1023,21 @@ def test_the_leg_loop_ends_where_the_rollouts_own_event_check_says():
     regularity = [trunk_regularity(leg, q) for q in r.q]
     assert r.event[0] == "singular" and regularity[-1] < r.options["singular_min"] <= min(regularity[:-1])
     assert np.all(r.u < 0)
+
+
+@pytest.mark.parametrize("name", WALKING)
+def test_a_mujoco_walks_controller_side_events_are_the_compiled_checks(monkeypatch, name):
+    """One event check (issue 30): every MuJoCo sample's record row goes to NAME_state_events, the
+    rollout's compiled check less the plant reaction MuJoCo measures itself; the event it names at
+    sample 10 ends the walk there, with that row recorded as the loop filled it."""
+    from zmpkit.runtime.controller import Controller
+    real, rows = Controller.state_events, []
+
+    def spied(self, p, row):
+        rows.append(row.copy())
+        return "fell" if len(rows) == 11 else real(self, p, row)
+    monkeypatch.setattr(Controller, "state_events", spied)
+    r = zm.simulate(name, margin=FLAT_FOOT_MARGIN)
+    assert r.event == ("fell", 10 * zm.TIMESTEP) and len(r.t) == len(rows) == 11
+    offset = {slot["name"]: slot["offset"] for slot in runtime.manifest()["models"][name]["rollout"]["record"]}
+    assert [row[offset["y"]] for row in rows] == r.y.tolist() and [row[offset["t"]] for row in rows] == r.t.tolist()

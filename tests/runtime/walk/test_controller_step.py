@@ -221,6 +221,34 @@ def test_the_compiled_event_check_is_the_rollouts(name, kind):
     assert c.events(p, bad) == "not_finite"
 
 
+# per kind: (record column, its value from the walk's options, the event NAME_events ends at) of the
+# plant's reaction a rollout records (a biped's ZMP, ground force, swing height); NAME_state_events reads none
+REACTION = {"biped": [("zmp", lambda o: o["toe"] + 0.01, "tip"), ("f_y", lambda o: -1.0, "foot_lift"),
+                      ("f_x", lambda o: 1e6, "slip"), ("swing_y", lambda o: -1.0, "scuff")]}
+
+
+@pytest.mark.parametrize("name, kind", _walking())
+def test_the_state_part_of_the_event_check_reads_no_plant_reaction(name, kind):
+    """NAME_state_events (what the MuJoCo loops call, their plant measuring its own contact): over a
+    walk's rows the same as NAME_events; a row whose recorded plant reaction is pushed past an event
+    is that event to NAME_events only; a row below y_min or with a NaN is the same event to both."""
+    r = walk.simulate(name, duration=1.0) if kind == "point_mass" else walk.simulate(name, steps=1)
+    c, p = Controller(name, **r.options), runtime.load(name, **r.options["params"]).p
+    rows = _rows(r)
+    assert [c.state_events(p, row) for row in rows] == [c.events(p, row) for row in rows]
+    offset = {slot["name"]: slot["offset"] for slot in runtime.manifest()["models"][name]["rollout"]["record"]}
+    for column, value, event in REACTION.get(kind, []):
+        row = rows[1].copy()
+        row[offset[column]] = value(r.options)
+        assert (c.events(p, row), c.state_events(p, row)) == (event, None), column
+    row = rows[1].copy()
+    row[offset["y"]] = -1.0
+    if "y_min" in r.options:  # the point mass has no y_min: no fall
+        assert c.events(p, row) == c.state_events(p, row) == "fell"
+    row[-1] = np.nan
+    assert c.events(p, row) == c.state_events(p, row) == "not_finite"
+
+
 def test_a_legs_margin_narrows_the_sole_its_compiled_step_saturates_to():
     """margin, one packed option of every kind with a sole: a leg's delta stays in [heel + margin,
     toe - margin] and the record counts that as saturated."""
