@@ -22,9 +22,8 @@ def single_support(name, entry, warned, controller="massless", **options):
     eqs 29-30, delta saturated to the sole narrowed by ``margin``) in MuJoCo, one single support phase
     (until the trunk is ``step_trigger`` past the ankle: the leg has no swing leg to land). Each MuJoCo
     step reads (q, dq) from the joints, calls the step, applies the mapped joint forces J^-T tau and
-    steps; each recorded sample is checked by the rollout's own event check (NAME_state_events: a leg's
-    is all of NAME_events), after
-    MuJoCo's instability. ``margin`` is the rollout's option, its
+    steps; each recorded sample is checked by the rollout's own event check (NAME_state_events: a
+    leg's is all of NAME_events), after MuJoCo's instability. ``margin`` is the rollout's option, its
     default and range the manifest's (walk.walk_options)."""
     if controller != "massless":
         raise ValueError(f"option 'controller' must be 'massless' for {name} (its only law), got {controller!r}")
