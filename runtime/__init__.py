@@ -137,13 +137,14 @@ def digest():
 
 
 @lru_cache(maxsize=None)
-def _models():
+def model_entries():
+    """{name: manifest entry} of the compiled models, read once (cached: read only, never edit it)."""
     return manifest()["models"]
 
 
 def models():
     """Names of the compiled models."""
-    return sorted(_models())
+    return sorted(model_entries())
 
 
 def library_path():
@@ -275,7 +276,7 @@ class Model:
 
 def load(name, **overrides):
     """The compiled model ``name`` with the paper's parameters, any overridden by name."""
-    entries = _models()
+    entries = model_entries()
     if name not in entries:
         raise ValueError(f"unknown model {name!r}; known models: {', '.join(models())}")
     entry = entries[name]
@@ -324,5 +325,5 @@ def __getattr__(name):
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-__all__ = ["load", "models", "manifest", "library_path", "simulate", "sweep", "Model", "StaleBuildError",
+__all__ = ["load", "models", "model_entries", "manifest", "library_path", "simulate", "sweep", "Model", "StaleBuildError",
            "DEFAULT_MODEL"]

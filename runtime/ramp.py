@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _models, load, options as checks
+from . import load, model_entries, options as checks
 from .rollout_options import samples
 
 
@@ -22,7 +22,7 @@ def ramp_point_mass(x0=0.0, v0=0.0, delta_lo=-0.05, delta_hi=0.05, T=1.0, y=None
     for key, value in (("T", T), ("y", y), ("g", g)):
         if value is not None or key == "T":
             checks.number(key, value, 0.0, strict=True)
-    y = _models()["point_mass"]["gait"]["h_ref"] if y is None else y
+    y = model_entries()["point_mass"]["gait"]["h_ref"] if y is None else y
     mass = load("point_mass") if g is None else load("point_mass", g=g)
     dt = checks.number("dt", dt, 0.0, T, strict=True)
     n = samples(T, dt, "ramp_point_mass")

@@ -8,13 +8,13 @@ from functools import lru_cache
 
 import numpy as np
 
-from . import _models, _zmpkit, manifest, options as checks
+from . import _zmpkit, manifest, model_entries, options as checks
 
 
 def model_rollout(name):
     """(the manifest's entry of model ``name``, its rollout kind's table); an unknown model, or one
     without a compiled rollout, is one line naming those there are."""
-    models = _models()
+    models = model_entries()
     if name not in models:
         raise ValueError(f"unknown model {name!r}; known models: {', '.join(sorted(models))}")
     entry = models[name]

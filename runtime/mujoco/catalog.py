@@ -1,11 +1,11 @@
 """The models MuJoCo takes: a model's manifest entry, and what its rollout kind says of it."""
 from __future__ import annotations
 
-from .. import _models
+from .. import model_entries
 
 
 def model_entry(name):
-    models = _models()  # read only: the cached manifest's models
+    models = model_entries()  # read only: the cached manifest's models
     if name not in models:
         raise ValueError(f"unknown model {name!r}; known models: {', '.join(sorted(models))}")
     entry = models[name]

@@ -335,7 +335,7 @@ def test_runtime_simulate_walks_the_articulated_leg_by_default():
 def test_a_model_without_a_rollout_is_refused_listing_those_that_run(monkeypatch):
     """A model whose manifest has no compiled rollout is refused in one line listing the models that run."""
     models = {"a": {"rollout": {"kind": "leg"}}, "b": {"rollout": {"kind": "leg"}}, "still": {"rollout": None}}
-    monkeypatch.setattr(rollout_options, "_models", lambda: models)
+    monkeypatch.setattr(rollout_options, "model_entries", lambda: models)
     with pytest.raises(ValueError) as err:
         walk.model_rollout("still")
     assert str(err.value) == "model 'still' has no compiled rollout; models that run: a, b"
