@@ -15,7 +15,8 @@ STEP = "step (support exchange)"  # the legend's name of the grey lines at the s
 HEIGHT_SPAN_MM = 1.0  # the height panel spans at least y_ref +- this: a height held to a micrometre reads flat
 
 
-def _plt():
+def pyplot():
+    """``matplotlib.pyplot``, imported on first use: the runtime loads matplotlib only when it plots."""
     import matplotlib.pyplot as plt
     return plt
 
@@ -50,7 +51,7 @@ def legend(ax):
 
 def _walk_figure(r, zmp_label):
     """Three axes: trunk x and y with their references, and the ZMP axis with the sole shaded."""
-    plt = _plt()
+    plt = pyplot()
     o = r.options
     fig, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 7))
     axes[0].plot(r.t, r.x, label="trunk x")
@@ -100,7 +101,7 @@ def written(fig, path):
         try:
             outputs.write(path, lambda tmp: fig.savefig(tmp, dpi=100))
         finally:
-            _plt().close(fig)
+            pyplot().close(fig)
     return fig
 
 
@@ -140,7 +141,7 @@ def figure3(section2, simulated, path=None, title="point mass (Section 2, Figure
     follows the ramp. ``section2`` is (t, x_closed_form, delta_ramp), ``simulated`` (t, x). Without
     the closed form (``section2`` None: sympy derives it, and the runtime does not import sympy)
     ``simulated`` is (t, x, delta_ramp), as :func:`zmpkit.runtime.walk.ramp_point_mass` returns it."""
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 4))
     if section2 is None:
         t, _, ramp = simulated
@@ -172,7 +173,7 @@ def animate(r, path, model, fps=25):
     """A stick-figure GIF of the walk: the links as declared (``NAME_skeleton``: the stance leg,
     and a biped's swing leg, whose foot becomes the stance foot at each landing), the trunk, the
     sole, and the ZMP as a moving dot (a biped's: the plant's actual ZMP)."""
-    plt = _plt()
+    plt = pyplot()
     from matplotlib.animation import FuncAnimation, PillowWriter
 
     o = r.options

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .plots import _plt, written
+from .plots import pyplot, written
 from .walk import event_names, unit
 
 SHAPES = ["o", "X", "s", "^", "v", "D", "P", "*", "<", ">", "p", "h"]  # by event code: "none" (walked) a disc
@@ -23,7 +23,7 @@ def feasibility_map(table, x, y, color="steps", default=None, title=None, path=N
     ``color`` (a column, e.g. steps or zmp_margin_min), its marker the event that ended it;
     ``default``, the (x, y) of the default gait, is marked with a cross. With ``name``, the swept
     model, each axis names its option's unit (:func:`axis_label`)."""
-    plt = _plt()
+    plt = pyplot()
     for key in (x, y, color):
         if key not in table:
             raise ValueError(f"the table has no column {key!r}; columns: {', '.join(table)}")

@@ -75,7 +75,7 @@ def test_the_walk_figures_title_tells_the_outcome():
     fig = plots.figure9(r)
     assert fig._suptitle.get_text().startswith("articulated, Section 4.1: ZMP manipulation walk")
     assert fig._suptitle.get_text().endswith(": walked the 2 steps asked")
-    plots._plt().close("all")
+    plots.pyplot().close("all")
 
 
 def test_sweep_without_csv_prints_its_first_and_last_rows_and_the_count(capsys):
