@@ -15,7 +15,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from zmpkit import runtime  # noqa: E402
-from zmpkit.runtime import cli, sweeps, walk  # noqa: E402
+from zmpkit.runtime import cli, sweep_command, sweep_output, sweep_plan, sweep_run, sweeps, walk  # noqa: E402
 
 # short walks keep the suite fast; step_length 0.16 at v_ref 0.1 ends singular (a failing gait)
 GRID = {"v_ref": [0.1, 0.25], "step_length": [0.08, 0.16]}
@@ -270,7 +270,7 @@ def test_a_huge_grid_is_refused_by_its_count_before_any_value_is_made(capsys):
 def test_a_grid_of_an_endless_iterable_is_refused_after_max_runs_values(monkeypatch):
     import itertools
 
-    monkeypatch.setattr(sweeps, "MAX_RUNS", 10)
+    monkeypatch.setattr(sweep_plan, "MAX_RUNS", 10)
     with pytest.raises(ValueError) as info:
         runtime.sweep("articulated", grid={"steps": itertools.count(1)})
     assert str(info.value) == "grid option 'steps' has more than 10 values, the most a sweep runs: split it"
@@ -357,7 +357,7 @@ def test_a_chunk_that_is_not_a_whole_number_from_1_is_refused(chunk):
             raise AssertionError("chunk not checked")
 
     with pytest.raises(ValueError, match=r"chunk must be a whole number >= 1"):
-        sweeps._on_dask(Client(), "articulated", [{}], chunk, None)
+        sweep_run.on_dask(Client(), "articulated", [{}], chunk, None)
 
 
 def test_the_command_table_is_the_named_models_sweep(tmp_path):
@@ -386,7 +386,7 @@ def test_a_bad_run_of_a_sweep_is_named_by_its_index_and_values():
 ])
 def test_the_commands_bad_flags_are_named_before_any_run(argv, says, capsys, monkeypatch):
     """A malformed --set or an output file in a missing directory is refused in one line before anything is swept."""
-    monkeypatch.setattr(sweeps, "sweep", lambda *a, **k: pytest.fail("swept before the flags were checked"))
+    monkeypatch.setattr(sweep_command, "sweep", lambda *a, **k: pytest.fail("swept before the flags were checked"))
     assert cli.main(["sweep", "prismatic", "--grid", "v_ref=0.1,0.2", *argv]) == 2
     assert capsys.readouterr().err.strip() == f"zmpkit: error: {says}"
 
@@ -401,7 +401,7 @@ def test_the_command_hands_sweep_its_options_and_prints_what_ended_how(capsys, m
         time.sleep(0.2)
         return {"event": np.array(["none", "fall", "none"]), "v_ref": [0.1, 0.2, 0.3]}
 
-    monkeypatch.setattr(sweeps, "sweep", fake_sweep)
+    monkeypatch.setattr(sweep_command, "sweep", fake_sweep)
     assert cli.main(["sweep", "prismatic", "--grid", "v_ref=0.1:0.3:3", "--sample", "k_vx=uniform:0.1:0.2",
                      "--n-samples", "3", "--seed", "4", "--workers", "1", "--set", "steps=2"]) == 0
     assert calls == [("prismatic", {"grid": {"v_ref": [0.1, 0.2, 0.3]}, "samples": {"k_vx": ("uniform", 0.1, 0.2)},
@@ -430,7 +430,7 @@ def test_the_command_connects_to_the_dask_scheduler_it_is_given_and_closes_it(ca
             self.closed = True
 
     monkeypatch.setitem(sys.modules, "distributed", types.SimpleNamespace(Client=Client))
-    monkeypatch.setattr(sweeps, "sweep", lambda name, **o: made.append(o["client"]) or {"event": np.array(["none"])})
+    monkeypatch.setattr(sweep_command, "sweep", lambda name, **o: made.append(o["client"]) or {"event": np.array(["none"])})
     assert cli.main(["sweep", "prismatic", "--grid", "v_ref=0.1", "--dask", "tcp://scheduler:8786"]) == 0
     address, client = made
     assert address == "tcp://scheduler:8786" and isinstance(client, Client) and client.closed
@@ -471,7 +471,7 @@ def test_a_dask_sweep_is_cut_into_chunks_of_about_four_a_thread(nthreads, runs, 
     import types
     monkeypatch.setitem(sys.modules, "distributed", types.SimpleNamespace(as_completed=None))
     cluster = _Cluster(nthreads)
-    rows = sweeps._on_dask(cluster, "articulated", list(range(runs)), chunk, None)
+    rows = sweep_run.on_dask(cluster, "articulated", list(range(runs)), chunk, None)
     assert [len(c) for c in cluster.chunks] == sizes and rows == list(range(runs))
 
 
@@ -486,7 +486,7 @@ def test_a_dask_sweep_cancels_its_tasks_when_a_run_fails(monkeypatch):
         raise RuntimeError("a worker died")
     cluster.gather = failing
     with pytest.raises(RuntimeError, match="a worker died"):
-        sweeps._on_dask(cluster, "articulated", list(range(6)), 2, None)
+        sweep_run.on_dask(cluster, "articulated", list(range(6)), 2, None)
     assert cluster.cancelled is cluster.futures and len(cluster.futures) == 3
 
 
@@ -546,7 +546,7 @@ def test_runs_are_run_on_this_thread_for_one_worker_and_on_at_most_workers_threa
         time.sleep(0.01)
         return options
 
-    monkeypatch.setattr(sweeps, "run", run)
+    monkeypatch.setattr(sweep_run, "run", run)
     runs = [{"i": i} for i in range(12)]
     assert sweeps.on_threads("articulated", runs, 1, None) == runs and set(seen) == {threading.get_ident()}
     seen.clear()
@@ -574,7 +574,7 @@ def test_sweep_defaults_to_the_articulated_leg_and_seed_0_and_hands_dask_its_chu
     refuses workers with a client."""
     import sys
     import types
-    monkeypatch.setattr(sweeps, "run", lambda name, options: {c: name for c in sweeps.COLUMNS})
+    monkeypatch.setattr(sweep_run, "run", lambda name, options: {c: name for c in sweeps.COLUMNS})
     table = sweeps.sweep(samples={"v_ref": ("uniform", 0.1, 0.2)}, n_samples=3, workers=1, progress=False)
     assert list(table["event"]) == ["articulated"] * 3
     assert list(table["v_ref"]) == sweeps.plan("articulated", samples={"v_ref": ("uniform", 0.1, 0.2)}, n_samples=3,
@@ -589,7 +589,7 @@ def test_sweep_defaults_to_the_articulated_leg_and_seed_0_and_hands_dask_its_chu
             pass
 
     # the runs' bar (the plan's, which checks them first, is another)
-    monkeypatch.setattr(sweeps, "progress_bar", lambda progress, total, desc="sweep": Bar() if desc == "sweep" else None)
+    monkeypatch.setattr(sweep_run, "progress_bar", lambda progress, total, desc="sweep": Bar() if desc == "sweep" else None)
     monkeypatch.setitem(sys.modules, "distributed", types.SimpleNamespace(as_completed=iter))
     cluster = _Cluster({"a": 1})
     cluster.gather = lambda futures: [[{c: 0 for c in sweeps.COLUMNS}] * len(cluster.chunks[f.key]) for f in futures]
@@ -608,7 +608,7 @@ def test_write_csv_opens_its_file_with_newline_empty_as_the_csv_module_requires(
     def spy(path, mode="r", **kwargs):
         opened.append((mode, kwargs))
         return open(path, mode, **kwargs)
-    monkeypatch.setattr(sweeps, "open", spy, raising=False)
+    monkeypatch.setattr(sweep_output, "open", spy, raising=False)
     sweeps.write_csv({"a": [1, 2], "b": [0.5, 1.5]}, tmp_path / "t.csv")
     assert opened == [("w", {"newline": ""})]
     assert (tmp_path / "t.csv").read_bytes() == b"a,b\r\n1,0.5\r\n2,1.5\r\n"
@@ -621,7 +621,7 @@ def test_the_command_maps_the_first_two_swept_options_with_their_default_gait_co
     from zmpkit.runtime import sweep_plot
 
     table = {"v_ref": np.array([0.1, 0.2]), "event": np.array(["none", "fell"])}
-    monkeypatch.setattr(sweeps, "sweep", lambda name, **options: table)
+    monkeypatch.setattr(sweep_command, "sweep", lambda name, **options: table)
     calls = []
     monkeypatch.setattr(sweep_plot, "feasibility_map", lambda t, x, y, **kw: calls.append((t, x, y, kw)))
     out = tmp_path / "map.png"

@@ -1,5 +1,6 @@
-"""A sweep's plan before any run (runtime/sweeps.py): the --grid, --sample and --set grammar, the seeded
-draws of each distribution, and every request it cannot run refused in one line naming it."""
+"""A sweep's plan before any run (runtime/sweep_plan.py, sweep_samples.py, sweep_command.py): the
+--grid, --sample and --set grammar, the seeded draws of each distribution, and every request it
+cannot run refused in one line naming it."""
 import matplotlib
 
 matplotlib.use("Agg")
@@ -7,7 +8,7 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from zmpkit.runtime import sweeps  # noqa: E402
+from zmpkit.runtime import sweep_plan, sweeps  # noqa: E402
 from zmpkit import runtime  # noqa: E402
 
 
@@ -122,7 +123,7 @@ def test_a_sweep_plan_refuses_what_it_cannot_run_in_one_line_naming_it(monkeypat
             sweeps.plan("articulated", **options)
         assert str(info.value) == says
     # at most MAX_RUNS runs: the grid's points times the draws at each
-    monkeypatch.setattr(sweeps, "MAX_RUNS", 6)
+    monkeypatch.setattr(sweep_plan, "MAX_RUNS", 6)
     assert len(sweeps.plan("articulated", grid={"v_ref": [0.1, 0.2], "k_px": [0.2, 0.3, 0.4]})[1]) == 6
     grid, samples = {"v_ref": [0.1, 0.2]}, {"k_px": ("uniform", 0.2, 0.4)}
     assert len(sweeps.plan("articulated", grid=grid, samples=samples, n_samples=3)[1]) == 6
