@@ -46,8 +46,7 @@ def sweep(name=DEFAULT_MODEL, grid=None, samples=None, n_samples=None, seed=0, w
     return as_table(columns)
 
 
-@lru_cache(maxsize=None)
-@lru_cache(maxsize=256)
+@lru_cache(maxsize=256)  # bounded: a sweep over params loads one model per distinct set
 def _model(name, params):
     return load(name, **dict(params))
 
