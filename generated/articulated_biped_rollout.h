@@ -223,4 +223,12 @@ zk_real articulated_biped_trunk_regularity(const zk_real* q, const zk_real* p);
  * the swing foot by 2, 3, each from the stance ankle. 0 on success. */
 int articulated_biped_place(int chain, zk_real* q, const zk_real* target, const zk_real* p);
 
+/* articulated_biped_joint_state(q_guess, s, ds, p, q, dq): zmpkit's (q, dq) of the MuJoCo joint values s[4] and
+ * rates ds[4] (NAME_joint_map's order), by the rollout's Newton from q_guess on joint_map(q, p) = s, to
+ * ZK_BIPED_NEWTON_TOLERANCE (the sum of the errors; ZK_TOLERANCE's floor in float) in at most
+ * ZK_BIPED_NEWTON_ITERATIONS steps, then dq = J^-1 ds by the joint Jacobian at q. 0 on success; 1,
+ * q and dq all NaN, when s or ds is not finite, a Jacobian is singular or Newton does not converge. */
+int articulated_biped_joint_state(const zk_real* q_guess, const zk_real* s, const zk_real* ds, const zk_real* p,
+                                  zk_real* q, zk_real* dq);
+
 #endif

@@ -41,25 +41,59 @@ static int zk_solve2(const zk_real* A, zk_real* b, zk_real* det) {
   return 0;
 }
 
-/* A chain's end (x, y) and its 2 x 2 Jacobian over the two coordinates Newton solves for, at q; it is
- * the iteration (0 at the q Newton was given), ctx what the chain holds fixed */
+/* Solve A x = b in place for an n x n A, n <= 2 (row-major; b becomes x): zk_solve2 for n = 2 (the
+ * rollouts' chains), Gaussian elimination with partial pivoting otherwise (backward stable in practice,
+ * Higham s9.4); returns 1 if A is singular or not finite (a NaN or an infinity reaches a pivot), and
+ * *det receives det A. */
+static int zk_solve(int n, const zk_real* A, zk_real* b, zk_real* det) {
+  zk_real U[4], l, t;
+  int i, j, k, r;
+  if (n == 2) return zk_solve2(A, b, det);
+  for (i = 0; i < n * n; ++i) U[i] = A[i];
+  *det = 1;
+  for (k = 0; k < n; ++k) {
+    for (r = k, i = k + 1; i < n; ++i) if (ZK_FABS(U[i * n + k]) > ZK_FABS(U[r * n + k])) r = i;
+    if (r != k) {
+      for (j = 0; j < n; ++j) { t = U[k * n + j]; U[k * n + j] = U[r * n + j]; U[r * n + j] = t; }
+      t = b[k]; b[k] = b[r]; b[r] = t;
+      *det = -*det;
+    }
+    *det *= U[k * n + k];
+    if (U[k * n + k] == 0 || !isfinite(*det)) { *det = 0; return 1; }
+    for (i = k + 1; i < n; ++i) {
+      l = U[i * n + k] / U[k * n + k];
+      for (j = k; j < n; ++j) U[i * n + j] -= l * U[k * n + j];
+      b[i] -= l * b[k];
+    }
+  }
+  for (k = n - 1; k >= 0; --k) {
+    for (j = k + 1; j < n; ++j) b[k] -= U[k * n + j] * b[j];
+    b[k] /= U[k * n + k];
+  }
+  return 0;
+}
+
+/* The m values a chain puts at a target (a chain's end (x, y): m = 2; a joint map's values: m = n) and their
+ * m x m Jacobian over the m coordinates Newton solves for, at q; it is the iteration (0 at the q Newton was
+ * given), ctx what the chain holds fixed */
 typedef void (*zk_chain)(const zk_real* q, const void* ctx, int it, zk_real* pos, zk_real* J);
-/* Newton's method: q[at], q[at + 1] (in place) such that the chain's end is at target, to tolerance
- * tol (the sum of the two errors), then ZK_NEWTON_POLISH steps more, in at most iterations +
- * ZK_NEWTON_POLISH evaluations; 0 on success (the chain was last evaluated at the solution), 1 when
- * the error is not finite, a step is singular or it does not converge. */
-static int zk_newton(zk_real* q, int at, const zk_real* target, zk_real tol, int iterations, zk_chain f,
+/* Newton's method, the one of every rollout and of NAME_joint_state: q[at], ..., q[at + m - 1] (in place,
+ * m <= 2) such that the chain's values are at target, to tolerance tol (the sum of the m errors), then
+ * ZK_NEWTON_POLISH steps more, in at most iterations + ZK_NEWTON_POLISH evaluations; 0 on success (the
+ * chain was last evaluated at the solution), 1 when the error is not finite, a step is singular or it does
+ * not converge. */
+static int zk_newton(zk_real* q, int at, int m, const zk_real* target, zk_real tol, int iterations, zk_chain f,
                      const void* ctx) {
   zk_real pos[2], J[4], e[2], det, err;
   int it, i, past = 0;
   for (it = 0; it < iterations + ZK_NEWTON_POLISH; ++it) {
     f(q, ctx, it, pos, J);
     err = 0;
-    for (i = 0; i < 2; ++i) { e[i] = pos[i] - target[i]; err += ZK_FABS(e[i]); }
+    for (i = 0; i < m; ++i) { e[i] = pos[i] - target[i]; err += ZK_FABS(e[i]); }
     if (!isfinite(err)) return 1;
     if (err < tol && past++ >= ZK_NEWTON_POLISH) return 0;
-    if (zk_solve2(J, e, &det)) return 1;
-    for (i = 0; i < 2; ++i) q[at + i] -= e[i];
+    if (zk_solve(m, J, e, &det)) return 1;
+    for (i = 0; i < m; ++i) q[at + i] -= e[i];
   }
   return 1;
 }
@@ -156,7 +190,7 @@ static void articulated_ik_chain(const zk_real* q, const void* ctx, int it, zk_r
 
 /* Solve trunk(q) = target from q (in place) to tolerance tol; 0 on success */
 static int articulated_ik(zk_real* q, const zk_real* target, const zk_real* p, zk_real tol) {
-  return zk_newton(q, 0, target, tol, ZK_LEG_NEWTON_ITERATIONS, articulated_ik_chain, p);
+  return zk_newton(q, 0, 2, target, tol, ZK_LEG_NEWTON_ITERATIONS, articulated_ik_chain, p);
 }
 
 /* ---- articulated: the controller step (NAME_rollout.h documents it) ---------------------------------- */
@@ -302,4 +336,29 @@ int articulated_rollout(const zk_real* p, const zk_real* opt, zk_real* rec, zk_i
     }
   }
   return ZK_EVENT_TIMEOUT;
+}
+
+/* ---- articulated: MuJoCo's joint values read as (q, dq) (NAME_rollout.h documents it) ------------- */
+/* The joint map as the chain Newton solves: its values s and its n x n Jacobian ds/dq; ctx the parameters */
+static void articulated_joint_chain(const zk_real* q, const void* ctx, int it, zk_real* s, zk_real* J) {
+  const zk_real* p = (const zk_real*)ctx;
+  (void)it;
+  if (articulated_joint_map_eval(q, p, s) == ZK_ERR_INPUT) { zk_nan(s, 2); }
+  if (articulated_joint_jacobian_eval(q, p, J) == ZK_ERR_INPUT) { zk_nan(J, 4); }
+}
+
+int articulated_joint_state(const zk_real* q_guess, const zk_real* s, const zk_real* ds, const zk_real* p,
+                            zk_real* q, zk_real* dq) {
+  zk_real J[4], det;
+  int i, failed;
+  for (i = 0; i < 2; ++i) { q[i] = q_guess[i]; dq[i] = ds[i]; }
+  failed = zk_newton(q, 0, 2, s, ZK_TOLERANCE(ZK_LEG_NEWTON_TOLERANCE), ZK_LEG_NEWTON_ITERATIONS,
+                     articulated_joint_chain, p);
+  if (!failed) {  /* dq = J^-1 ds, by the Jacobian at the solution */
+    if (articulated_joint_jacobian_eval(q, p, J) == ZK_ERR_INPUT) { zk_nan(J, 4); }
+    failed = zk_solve(2, J, dq, &det);
+    for (i = 0; i < 2; ++i) failed |= !isfinite(dq[i]);
+  }
+  if (failed) { zk_nan(q, 2); zk_nan(dq, 2); }
+  return failed;
 }

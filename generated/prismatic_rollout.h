@@ -188,4 +188,12 @@ int prismatic_events(const zk_real* opt, const zk_real* p, const zk_real* row);
 int prismatic_state_events(const zk_real* opt, const zk_real* p, const zk_real* row);
 zk_real prismatic_trunk_regularity(const zk_real* q, const zk_real* p);
 
+/* prismatic_joint_state(q_guess, s, ds, p, q, dq): zmpkit's (q, dq) of the MuJoCo joint values s[2] and
+ * rates ds[2] (NAME_joint_map's order), by the rollout's Newton from q_guess on joint_map(q, p) = s, to
+ * ZK_LEG_NEWTON_TOLERANCE (the sum of the errors; ZK_TOLERANCE's floor in float) in at most
+ * ZK_LEG_NEWTON_ITERATIONS steps, then dq = J^-1 ds by the joint Jacobian at q. 0 on success; 1,
+ * q and dq all NaN, when s or ds is not finite, a Jacobian is singular or Newton does not converge. */
+int prismatic_joint_state(const zk_real* q_guess, const zk_real* s, const zk_real* ds, const zk_real* p,
+                          zk_real* q, zk_real* dq);
+
 #endif

@@ -891,6 +891,8 @@ static const struct {
   void (*resolve)(zk_real*, const zk_real*);
   int (*initial_state)(const zk_real*, const zk_real*, zk_real*);
   int (*place)(int, zk_real*, const zk_real*, const zk_real*);  /* NULL: no swing chain */
+  /* NULL: no MJCF joint map */
+  int (*joint_state)(const zk_real*, const zk_real*, const zk_real*, const zk_real*, zk_real*, zk_real*);
   int n_p, n_opt, n_mem, n, width, n_in, n_out, n_begin, n_state;
   const char* in_name[ZK_STEP_PORTS];
   int in_size[ZK_STEP_PORTS];
@@ -900,7 +902,8 @@ static const struct {
 } ZK_CONTROLLERS[] = {
   {"articulated", "articulated_controller_step", zk_step_articulated, zk_begin_articulated, articulated_controller_start,
    articulated_events, articulated_state_events, articulated_trunk_regularity, articulated_defaults, articulated_resolve,
-   articulated_initial_state, NULL, 3, ZK_ARTICULATED_N_OPT, ZK_ARTICULATED_N_MEM, 2,
+   articulated_initial_state, NULL,
+   articulated_joint_state, 3, ZK_ARTICULATED_N_OPT, ZK_ARTICULATED_N_MEM, 2,
    ZK_ARTICULATED_REC_WIDTH, 3, 3, 1,
    ZK_ARTICULATED_N_STATE,
    {"q", "dq", "t"},
@@ -910,7 +913,8 @@ static const struct {
    {"foot"}},
   {"articulated_biped", "articulated_biped_controller_step", zk_step_articulated_biped, zk_begin_articulated_biped, articulated_biped_controller_start,
    articulated_biped_events, articulated_biped_state_events, articulated_biped_trunk_regularity, articulated_biped_defaults, articulated_biped_resolve,
-   articulated_biped_initial_state, articulated_biped_place, 5, ZK_ARTICULATED_BIPED_N_OPT, ZK_ARTICULATED_BIPED_N_MEM, 4,
+   articulated_biped_initial_state, articulated_biped_place,
+   articulated_biped_joint_state, 5, ZK_ARTICULATED_BIPED_N_OPT, ZK_ARTICULATED_BIPED_N_MEM, 4,
    ZK_ARTICULATED_BIPED_REC_WIDTH, 3, 4, 3,
    ZK_ARTICULATED_BIPED_N_STATE,
    {"q", "dq", "t"},
@@ -920,7 +924,8 @@ static const struct {
    {"foot", "rear", "x_start"}},
   {"point_mass", "point_mass_controller_step", zk_step_point_mass, zk_begin_point_mass, point_mass_controller_start,
    point_mass_events, point_mass_state_events, NULL, point_mass_defaults, point_mass_resolve,
-   point_mass_initial_state, NULL, 2, ZK_POINT_MASS_N_OPT, ZK_POINT_MASS_N_MEM, 4,
+   point_mass_initial_state, NULL,
+   NULL, 2, ZK_POINT_MASS_N_OPT, ZK_POINT_MASS_N_MEM, 4,
    ZK_POINT_MASS_REC_WIDTH, 4, 2, 0,
    ZK_POINT_MASS_N_STATE,
    {"x", "y", "vx", "vy"},
@@ -930,7 +935,8 @@ static const struct {
    {}},
   {"prismatic", "prismatic_controller_step", zk_step_prismatic, zk_begin_prismatic, prismatic_controller_start,
    prismatic_events, prismatic_state_events, prismatic_trunk_regularity, prismatic_defaults, prismatic_resolve,
-   prismatic_initial_state, NULL, 2, ZK_PRISMATIC_N_OPT, ZK_PRISMATIC_N_MEM, 2,
+   prismatic_initial_state, NULL,
+   prismatic_joint_state, 2, ZK_PRISMATIC_N_OPT, ZK_PRISMATIC_N_MEM, 2,
    ZK_PRISMATIC_REC_WIDTH, 3, 3, 1,
    ZK_PRISMATIC_N_STATE,
    {"q", "dq", "t"},
@@ -940,7 +946,8 @@ static const struct {
    {"foot"}},
   {"prismatic_biped", "prismatic_biped_controller_step", zk_step_prismatic_biped, zk_begin_prismatic_biped, prismatic_biped_controller_start,
    prismatic_biped_events, prismatic_biped_state_events, prismatic_biped_trunk_regularity, prismatic_biped_defaults, prismatic_biped_resolve,
-   prismatic_biped_initial_state, prismatic_biped_place, 4, ZK_PRISMATIC_BIPED_N_OPT, ZK_PRISMATIC_BIPED_N_MEM, 4,
+   prismatic_biped_initial_state, prismatic_biped_place,
+   prismatic_biped_joint_state, 4, ZK_PRISMATIC_BIPED_N_OPT, ZK_PRISMATIC_BIPED_N_MEM, 4,
    ZK_PRISMATIC_BIPED_REC_WIDTH, 3, 4, 3,
    ZK_PRISMATIC_BIPED_N_STATE,
    {"q", "dq", "t"},
@@ -959,12 +966,10 @@ static int zk_controller(const char* name) {
   return -1;
 }
 
-/* An input of exactly size finite values (shape (size,), or a scalar when size is 1) as a float64
- * array (a new reference), or NULL with a one-line error naming fn's argument. */
-static PyArrayObject* zk_port(PyObject* obj, const char* fn, const char* name, npy_intp size) {
+/* An input of exactly size values (shape (size,), or a scalar when size is 1) as a float64 array (a new
+ * reference), or NULL with a one-line error naming fn's argument. */
+static PyArrayObject* zk_shaped(PyObject* obj, const char* fn, const char* name, npy_intp size) {
   PyArrayObject* a = zk_as_array(obj, fn, name);
-  npy_intp j;
-  const double* v;
   if (a == NULL) return NULL;
   if (!((PyArray_NDIM(a) == 1 && PyArray_DIM(a, 0) == size) || (PyArray_NDIM(a) == 0 && size == 1))) {
     PyErr_Format(PyExc_ValueError, "%s: argument '%s' must have shape (%zd,), got an array of %d dimension(s) "
@@ -972,6 +977,15 @@ static PyArrayObject* zk_port(PyObject* obj, const char* fn, const char* name, n
     Py_DECREF(a);
     return NULL;
   }
+  return a;
+}
+
+/* zk_shaped's input, its values finite. */
+static PyArrayObject* zk_port(PyObject* obj, const char* fn, const char* name, npy_intp size) {
+  PyArrayObject* a = zk_shaped(obj, fn, name, size);
+  npy_intp j;
+  const double* v;
+  if (a == NULL) return NULL;
   v = (const double*)PyArray_DATA(a);
   for (j = 0; j < size; ++j) {
     if (!isfinite(v[j])) {
@@ -1243,6 +1257,42 @@ static PyObject* zk_place(PyObject* self, PyObject* args) {
   return q_out == NULL ? NULL : Py_BuildValue("iN", code, q_out);
 }
 
+/* joint_state(name, q_guess, s, ds, p) -> (code, q, dq): NAME_joint_state, zmpkit's (q, dq) of MuJoCo's joint
+ * values s and rates ds by the rollout's Newton from q_guess; code 1 (q, dq NaN) when s or ds is not finite
+ * (a measurement, so no error), a Jacobian is singular or Newton does not converge. */
+static PyObject* zk_joint_state(PyObject* self, PyObject* args) {
+  const char* name;
+  int c, n, code = 0;
+  PyObject *guess_obj, *s_obj, *ds_obj, *p_obj, *q = NULL, *dq = NULL;
+  PyArrayObject *guess = NULL, *s = NULL, *ds = NULL, *p = NULL;
+  (void)self;
+  if (!PyArg_ParseTuple(args, "sOOOO", &name, &guess_obj, &s_obj, &ds_obj, &p_obj)) return NULL;
+  if ((c = zk_controller(name)) < 0) return NULL;
+  if (ZK_CONTROLLERS[c].joint_state == NULL) {
+    PyErr_Format(PyExc_ValueError, "joint_state: model %s has no MJCF joint map", name);
+    return NULL;
+  }
+  n = ZK_CONTROLLERS[c].n;
+  guess = zk_port(guess_obj, "joint_state", "q_guess", n);
+  s = guess ? zk_shaped(s_obj, "joint_state", "s", n) : NULL;
+  ds = s ? zk_shaped(ds_obj, "joint_state", "ds", n) : NULL;
+  p = ds ? zk_port(p_obj, "joint_state", "p", ZK_CONTROLLERS[c].n_p) : NULL;
+  q = p ? zk_new(n) : NULL;
+  dq = q ? zk_new(n) : NULL;
+  if (dq != NULL)
+    code = ZK_CONTROLLERS[c].joint_state((const zk_real*)PyArray_DATA(guess), (const zk_real*)PyArray_DATA(s),
+                                         (const zk_real*)PyArray_DATA(ds), (const zk_real*)PyArray_DATA(p),
+                                         (zk_real*)PyArray_DATA((PyArrayObject*)q),
+                                         (zk_real*)PyArray_DATA((PyArrayObject*)dq));
+  else
+    Py_XDECREF(q);
+  Py_XDECREF(guess);
+  Py_XDECREF(s);
+  Py_XDECREF(ds);
+  Py_XDECREF(p);
+  return dq == NULL ? NULL : Py_BuildValue("iNN", code, q, dq);
+}
+
 /* trunk_regularity(name, q, p) -> |det J| / (|J1| |J2|) of the trunk chain at q. */
 static PyObject* zk_trunk_regularity(PyObject* self, PyObject* args) {
   const char* name;
@@ -1281,6 +1331,8 @@ static PyMethodDef zk_methods[] = {
   {"state_events", zk_state_events, METH_VARARGS,
    "state_events(name, opt, p, row) -> the event of a row's state and controller outputs (not the plant's reaction)"},
   {"place", zk_place, METH_VARARGS, "place(name, chain, q, target, p) -> (code, q): a biped's chain placed by Newton"},
+  {"joint_state", zk_joint_state, METH_VARARGS,
+   "joint_state(name, q_guess, s, ds, p) -> (code, q, dq): MuJoCo's joint values read as (q, dq) by Newton"},
   {"trunk_regularity", zk_trunk_regularity, METH_VARARGS, "trunk_regularity(name, q, p): the trunk chain's regularity"},
   {NULL, NULL, 0, NULL}
 };

@@ -104,7 +104,9 @@ def _rollout_context(name, entry):
             # the kinds that end a walk singular have the trunk chain's regularity to bind
             "regularity": any(o["name"] == "singular_min" for o in layout["options"]),
             # a model with a swing chain (its functions say) has NAME_place, Newton over its two chains
-            "chains": any(f["name"] == "swing_chain" for f in entry["functions"])}
+            "chains": any(f["name"] == "swing_chain" for f in entry["functions"]),
+            # a model exported to MuJoCo (its joint map) has NAME_joint_state, Newton over the joint map
+            "joint_map": any(f["name"] == "joint_map" for f in entry["functions"])}
 
 
 def _controller_context(layout):

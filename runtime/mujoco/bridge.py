@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from .. import _zmpkit
 from .catalog import is_biped, model_entry
 from .engine import import_mujoco
 from .settings import SWING_ANKLE
@@ -103,24 +104,15 @@ def settle(mj, data, iterations=30):
 
 
 def read_state(data, leg, q_guess, addresses=None):
-    """zmpkit's (q, dq) of MuJoCo's joint values, by Newton's method on the joint map from ``q_guess``
-    (one step is exact for the linear maps of the paper's models), stopped at a residual under 1e-13.
-    No state (q and dq all NaN, which the loops end as not_finite) when 20 residuals are not enough,
-    the joint values are not finite or the Jacobian is singular. ``addresses``: :func:`joints`' of
-    the model, if known."""
-    n = len(q_guess)
+    """zmpkit's (q, dq) of MuJoCo's joint values: the compiled NAME_joint_state, the rollouts' Newton
+    (zk_newton) on the joint map from ``q_guess`` to the kind's newton_tolerance in newton_iterations
+    (one step is exact for the linear maps of the paper's models), then dq by the joint Jacobian. No
+    state (q and dq all NaN, which the loops end as not_finite) when it does not converge, the joint
+    values are not finite or the Jacobian is singular. ``addresses``: :func:`joints`' of the model, if
+    known."""
     qpos, dofs, _ = joints(data.model, leg.name) if addresses is None else addresses
-    s, ds = data.qpos[qpos], data.qvel[dofs]
-    q = np.array(q_guess, float)
-    try:
-        for _ in range(20):
-            err = leg.joint_map(q) - s
-            if np.abs(err).max() < 1e-13:
-                return q, np.linalg.solve(leg.joint_jacobian(q).reshape(n, n), ds)
-            q = q - np.linalg.solve(leg.joint_jacobian(q).reshape(n, n), err)
-    except np.linalg.LinAlgError:
-        pass
-    return np.full(n, np.nan), np.full(n, np.nan)
+    _, q, dq = _zmpkit.joint_state(leg.name, np.asarray(q_guess, float), data.qpos[qpos], data.qvel[dofs], leg.p)
+    return q, dq
 
 
 def contact_pressure(mj, data, geom, body=None):

@@ -177,46 +177,63 @@ def test_a_state_written_to_mujoco_reads_back_whatever_was_there_before(name):
             assert np.abs(got_q - q).max() < 1e-12 and np.abs(got_dq - dq).max() < 1e-12
 
 
-def _read(joint_map, joint_jacobian, values, rates, guess):
-    """read_state of a leg whose joint values are ``joint_map(q)``, MuJoCo at ``values``, ``rates``
-    (a number each for one joint)."""
-    leg = SimpleNamespace(joint_map=joint_map, joint_jacobian=joint_jacobian)
-    data = SimpleNamespace(qpos=np.atleast_1d(np.asarray(values, float)), qvel=np.atleast_1d(np.asarray(rates, float)))
+def _read(name, values, rates, guess):
+    """read_state of model ``name``'s compiled joint map, MuJoCo's joint values ``values`` and rates
+    ``rates`` (its data stood in: the joints at addresses 0, 1, ...)."""
+    data = SimpleNamespace(qpos=np.asarray(values, float), qvel=np.asarray(rates, float))
     joints = list(range(len(data.qpos)))
-    return zm.read_state(data, leg, np.atleast_1d(guess).tolist(), (joints, joints, []))
+    return zm.read_state(data, runtime.load(name), guess, (joints, joints, []))
 
 
-def test_read_state_solves_a_nonlinear_joint_map_by_newtons_method():
-    """The shipped maps are linear (one Newton step is exact); a leg whose joint values are
-    s = q + q^3 / 3 is read back from a guess 0.5 off to 1e-12 (iterated to convergence), its rates
-    through the Jacobian at the solution."""
-    q, dq = np.array([0.6, -0.9]), np.array([0.3, 2.0])
-    got_q, got_dq = _read(lambda q: q + q ** 3 / 3, lambda q: np.diag(1 + q ** 2).ravel(),
-                          q + q ** 3 / 3, (1 + q ** 2) * dq, q + 0.5)
-    assert np.abs(got_q - q).max() < 1e-12 and np.abs(got_dq - dq).max() < 1e-12
+def _newton_tolerance(name):
+    """The newton_tolerance of model ``name``'s rollout kind: the manifest's, which read_state's Newton uses."""
+    kind = runtime.manifest()["models"][name]["rollout"]["kind"]
+    return runtime.manifest()["rollouts"][kind]["constants"]["newton_tolerance"]
 
 
-def test_read_state_gives_no_state_when_twenty_residuals_do_not_reach_1e_13():
-    """s = q^2 read at s = 0 (a double root): each Newton step halves q, so the residual q^2 of the
-    k-th iterate is (q0 / 2^k)^2. From q0 = 0.125 the 20th residual (k = 19, 5.7e-14) is under 1e-13:
-    read back as that iterate. From q0 = 0.25 it is 2.3e-13: no state (NaN), as for a map with no
-    solution (s = q^2 read at -1), joint values not finite, or a singular Jacobian."""
-    square = (lambda q: q ** 2, lambda q: 2 * q)
-    got_q, got_dq = _read(*square, 0.0, 1.0, 0.125)
-    assert got_q[0] == 0.125 / 2 ** 19 and got_dq[0] == 1 / (2 * got_q[0])
-    for value, guess in ((0.0, 0.25), (-1.0, 0.3), (np.nan, 0.3), (0.0, 0.0)):
-        got_q, got_dq = _read(*square, value, 1.0, guess)
-        assert np.isnan(got_q).all() and np.isnan(got_dq).all(), (value, guess)
+@pytest.mark.parametrize("name", EXPORTED)
+def test_read_state_stops_at_the_rollouts_newton_tolerance(name):
+    """read_state is the rollouts' Newton (NAME_joint_state): converged when the errors of the joint
+    values sum to under the kind's newton_tolerance (1e-12), not before. A guess off by 0.4 of the
+    tolerance in its first coordinate (its errors sum to under 1e-12 even where the first coordinate
+    moves every joint after it by as much) is read back as it is; off by 1.2 tolerances, Newton steps
+    to the solution, exact for these linear maps."""
+    leg = runtime.load(name)
+    n, tol = len(leg.coordinates), _newton_tolerance(name)
+    q, dq = np.linspace(0.1, 0.3, n), np.linspace(-1.0, 1.0, n)
+    s, ds = leg.joint_map(q), leg.joint_jacobian(q).reshape(n, n) @ dq
+    off = np.zeros(n)
+    off[0] = 0.4 * tol / np.abs(leg.joint_jacobian(q).reshape(n, n)[:, 0]).sum()
+    got_q, got_dq = _read(name, s, ds, q + off)
+    assert np.array_equal(got_q, q + off) and np.abs(got_dq - dq).max() < 1e-12
+    got_q, _ = _read(name, s, ds, q + 3 * off)
+    assert np.abs(got_q - q).max() < 1e-15
 
 
-def test_read_state_stops_only_below_1e_13():
-    """A residual of exactly 1e-13 (s = q read at 0 from q = 1e-13) is not yet converged: one more
-    (exact) step is taken and q = 0 is read. A guess already at the solution is read back as it is,
-    as floats though given as an integer."""
-    got_q, got_dq = _read(lambda q: q, lambda q: np.ones(1), 0.0, 2.0, 1e-13)
-    assert got_q[0] == 0.0 and got_dq[0] == 2.0
-    got_q, _ = _read(lambda q: q, lambda q: np.ones(1), 0.0, 2.0, 0)
-    assert got_q.dtype == float and got_q[0] == 0.0
+@pytest.mark.parametrize("name", EXPORTED)
+def test_read_state_gives_no_state_when_the_joint_values_are_not_finite(name):
+    """No state (q and dq all NaN, which the loops end as not_finite) when a joint value or a rate is
+    NaN or infinite: a measurement, not an error."""
+    n = len(runtime.load(name).coordinates)
+    assert np.isfinite(np.concatenate(_read(name, np.zeros(n), np.zeros(n), np.zeros(n)))).all()
+    for bad in (math.nan, math.inf):
+        for values, rates in ((np.r_[bad, np.zeros(n - 1)], np.zeros(n)), (np.zeros(n), np.r_[np.zeros(n - 1), bad])):
+            got_q, got_dq = _read(name, values, rates, np.zeros(n))
+            assert np.isnan(got_q).all() and np.isnan(got_dq).all(), (values, rates)
+
+
+def test_read_state_gives_no_state_when_newton_does_not_converge():
+    """Every coupled joint map (one joint value of two coordinates) read at joint values 1e20 apart: no
+    q reproduces them in double (the small one is lost in the large one's rounding), so the error stays
+    about 1 in all newton_iterations: no state (NaN)."""
+    legs = [runtime.load(name) for name in EXPORTED]
+    coupled = [leg.name for leg in legs if np.count_nonzero(leg.joint_jacobian(np.zeros(len(leg.coordinates)))) >
+               len(leg.coordinates)]
+    assert coupled
+    for name in coupled:
+        n = len(runtime.load(name).coordinates)
+        got_q, got_dq = _read(name, np.r_[1e20, np.ones(n - 1)], np.zeros(n), np.zeros(n))
+        assert np.isnan(got_q).all() and np.isnan(got_dq).all(), name
 
 
 def _standing_leg():
