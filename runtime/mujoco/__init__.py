@@ -3,7 +3,8 @@
 Needs the ``mujoco`` extra (``pip install 'zmpkit[mujoco]'``); the rest of the runtime never imports
 it. Everything the export knows of a model comes from the manifest (its ``mjcf`` entry: the joint
 chain derived from the declared skeleton, derive/chain.py) and the generated functions
-``NAME_joint_map``, ``NAME_joint_jacobian``, ``NAME_joint_forces`` and ``NAME_mjcf_geometry``.
+``NAME_joint_map``, ``NAME_joint_jacobian``, ``NAME_joint_forces`` and ``NAME_mjcf_geometry``; the
+state is read back through the compiled ``NAME_joint_state`` (the rollouts' Newton on the joint map).
 
 The MJCF model, planar in MuJoCo's x-z plane (zmpkit's y is MuJoCo's z):
 
