@@ -61,3 +61,18 @@ def test_the_n_by_n_solve_is_gaussian_elimination_with_partial_pivoting(tmp_path
         assert code == 0 and abs(det - np.linalg.det(A)) < 1e-13 * abs(np.linalg.det(A))
         assert np.abs(x - expected).max() < 1e-13 * np.abs(expected).max()
     assert [(int(row[0]), float(row[1])) for row in rows[len(SYSTEMS):]] == [(1, 0.0)] * len(SINGULAR)
+
+
+def test_joint_state_refuses_a_model_without_a_joint_map_and_a_wrong_shape_in_one_line():
+    """_zmpkit.joint_state(name, q_guess, s, ds, p): a model whose mjcf entry is an error (no chain of
+    links) has no joint map; joint values of the wrong length are named. Each a ValueError of one line."""
+    from zmpkit.runtime import _zmpkit
+    without = next(name for name, entry in MODELS.items() if "error" in entry["mjcf"] and entry["rollout"])
+    p = runtime.load(without).p
+    n = len(MODELS[without]["coordinates"])
+    with pytest.raises(ValueError, match=f"^joint_state: model {without} has no MJCF joint map$"):
+        _zmpkit.joint_state(without, np.zeros(n), np.zeros(n), np.zeros(n), p)
+    p = runtime.load(NAME).p
+    with pytest.raises(ValueError, match=rf"^joint_state: argument 's' must have shape \({N},\), got an array "
+                                         rf"of 1 dimension\(s\) and {N + 1} values$"):
+        _zmpkit.joint_state(NAME, np.zeros(N), np.zeros(N + 1), np.zeros(N), p)
