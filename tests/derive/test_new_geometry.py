@@ -41,8 +41,10 @@ def checkout(tmp_path_factory):
     (pkg / "derive").symlink_to(root / "derive")
     (pkg / "runtime").symlink_to(root / "runtime")
     env = dict(os.environ, PYTHONPATH=str(root / "_path"))
-    new = subprocess.run([sys.executable, "-m", "zmpkit.runtime.cli", "new", NEW], cwd=root, env=env,
-                         capture_output=True, text=True)
+    # zmpkit new's own module: the copy has no compiled runtime (which the CLI imports) until regenerate
+    # builds it below; the CLI's `new` is tested in tests/derive/test_one_file.py
+    new = subprocess.run([sys.executable, "-c", "import sys; from zmpkit.derive import new; sys.exit(new.main(sys.argv[1:]))",
+                          NEW], cwd=root, env=env, capture_output=True, text=True)
     assert new.returncode == 0 and (root / "derive" / "models" / f"{NEW}.py").is_file(), new.stderr
     proc = subprocess.run([sys.executable, "-m", "zmpkit.derive.codegen.regenerate", "--root", str(root)],
                           cwd=root, env=env, capture_output=True, text=True)
