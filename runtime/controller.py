@@ -37,8 +37,14 @@ class Controller:
         self.opt = frozen(walk.pack(table, layout, values))  # read-only for good: the options stay checked
         self._layout = layout["controller"]
         self._inputs = [port["name"] for port in self._layout["inputs"]]
+        self.output_names = tuple(port["name"] for port in self._layout["outputs"])  # the outputs' order
         self._events = walk.event_names()
         self.memory = np.zeros(self._layout["n_memory"])
+        self.start()
+
+    def start(self):
+        """The walk's first support phase begins again, as the rollout begins it (NAME_controller_start:
+        a biped's is begin(0, -step_length, x0)), whatever samples were stepped since."""
         _zmpkit.controller_start(self.name, self.opt, self.memory)
 
     def begin(self, *values, **named):

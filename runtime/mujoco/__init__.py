@@ -34,16 +34,16 @@ The MJCF model, planar in MuJoCo's x-z plane (zmpkit's y is MuJoCo's z):
 
 The package, one job a module: settings (the fixed figures), engine (MuJoCo imported, its warnings),
 catalog (a model's entry), inputs (the options checked), mjcf (the MJCF), bridge (state, contact,
-sensors), chains (the start, a biped's chains, the support exchange), leg_loop and biped_loop (the
-drivers), closed_loop (the loop a kind runs), figures (the CoP figures, rows and plot).
+sensors), chains (the start, a biped's chains, the support exchange), driver (the one loop over the
+compiled step: what differs between models is the manifest's data), closed_loop (the models that walk),
+figures (the CoP figures, rows and plot).
 """
 from .bridge import contact_pressure, hinges, joints, pitch, read_state, set_state, settle, swing_foot_pitch
 from .chains import start_state
 from .closed_loop import simulate
-from .biped_loop import walk_biped
 from .figures import (after_changes, contact_changes, cop_errors, cop_summary, plot_cop, saturation_changes,
                       summary_rows)
-from .leg_loop import single_support
+from .driver import walk_in_mujoco
 from .mjcf import compile_model, model
 from .settings import (BASE, CONTACT, CONTACT_SETTLE, FILLER_MASS, FOOT_MASS, INERTIA_FLOOR, INT_MAX, LANDING_LOAD,
                        LANDING_PHASE, LANDING_SETTLE, LINK_MASS, MAX_IMPEDANCE, MIN_FRICTION, MIN_IMPEDANCE,

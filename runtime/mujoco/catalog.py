@@ -1,7 +1,9 @@
-"""The models MuJoCo takes: a model's manifest entry, and what its rollout kind says of it."""
+"""The models MuJoCo takes: a model's manifest entry, and what its data says of it."""
 from __future__ import annotations
 
 from .. import _models
+
+STATE_INPUTS = ["q", "dq", "t"]  # the ports of a controller step that reads the joints' state, as the bridge does
 
 
 def model_entry(name):
@@ -14,10 +16,17 @@ def model_entry(name):
     return entry
 
 
-def is_biped(entry):
-    return entry["rollout"] is not None and entry["rollout"]["kind"] == "biped"
+def has_swing_foot(entry):
+    """The MJCF hangs a swing foot at the chain's end (the manifest's ``mjcf.foot``, the declared body
+    centred there): the walk lands on it and exchanges support (its rollout has a swing chain)."""
+    return entry["mjcf"].get("foot") is not None
+
+
+is_biped = has_swing_foot  # the name mjcf.py and bridge.py import (edited by other helpers meanwhile)
 
 
 def walks(entry):
-    """The model has a MuJoCo closed loop (:func:`simulate`), hence a declared start."""
-    return entry["rollout"] is not None and entry["rollout"]["kind"] in ("leg", "biped")
+    """The model has a MuJoCo closed loop (:func:`simulate`), hence a declared start: a compiled
+    controller step whose inputs are the state the bridge reads."""
+    controller = (entry["rollout"] or {}).get("controller")
+    return controller is not None and [port["name"] for port in controller["inputs"]] == STATE_INPUTS

@@ -121,13 +121,17 @@ def walked(request):
 
 def test_single_support_in_mujoco_follows_the_printed_law_as_the_rollout_does():
     """law="printed" (eq 29 as printed: k_px negated, no v_ref in the reference): the trunk within
-    0.1 mm of runtime.simulate under the same law over the samples both have (measured 12 and
-    38 um; the printed law ends the phase in under a second, at slightly different events)."""
+    0.25 mm of runtime.simulate under the same law over the samples both have (measured 168 and
+    214 um, at the phase's end, the trunk falling back at 0.67 m/s towards the singular posture
+    both runs end at: MuJoCo's integration runs ahead of RK4 there by about a sample. The 12 and
+    38 um measured before the one driver were the leg's record taking its positions one sample late,
+    from the forward pass before, which cancelled that lead on this diverging phase only; the
+    forward walk's own figures tightened with it: test_single_support_in_mujoco_puts_the_cop_at_delta)."""
     r = zm.simulate("articulated", law="printed")
     ref = runtime.simulate("articulated", dt=zm.TIMESTEP, margin=r.options["margin"], steps=1, law="printed")
     m = min(len(ref.t), len(r.t))
     assert m > 3000 and r.options["law"] == "printed"
-    assert max(np.abs(ref.x[:m] - r.x[:m]).max(), np.abs(ref.y[:m] - r.y[:m]).max()) < 1e-4
+    assert max(np.abs(ref.x[:m] - r.x[:m]).max(), np.abs(ref.y[:m] - r.y[:m]).max()) < 2.5e-4
 
 
 def _calls(monkeypatch, name):
@@ -249,12 +253,16 @@ def test_the_change_masks_are_boolean_and_mark_the_first_sample():
 
 
 def test_single_support_in_mujoco_puts_the_cop_at_delta(walked):
-    """CoP within 0.1 mm of delta except within 5 ms of a change of saturation (the start counts);
-    the trunk within 0.5 mm of runtime.simulate; the foot flat and still, on its four corners."""
+    """CoP within 40 um of delta except within 5 ms of a change of saturation (the start counts; RMS
+    under 20 um); the trunk within 40 um of runtime.simulate; the foot flat and still, on its four
+    corners. (Measured 31 and 28 um, RMS 15 and 16, the trunk 16 and 34 um: each row's positions
+    and contact forces are MuJoCo's at the row's own state and torques. The leg's loop before the
+    one driver read them one sample late, from the previous forward pass: 75 and 90 um, RMS 50 and
+    60, the trunk 46 and 68 um.)"""
     r, ref = walked
     assert r.event is None and r.x[-1] - r.foot[-1] >= r.options["step_trigger"]
     assert r.options["margin"] == ref.options["margin"] == FLAT_FOOT_MARGIN
-    assert (r.options["controller"], r.options["engine"]) == ("massless", "mujoco")
+    assert r.options["engine"] == "mujoco" and r.options["single_support"]
     assert r.options["steps"] == 1  # one single-support phase: its rows are one step's
     shared = set(ref.columns) & set(r.columns)
     assert {k: r.columns[k].dtype for k in shared} == {k: ref.columns[k].dtype for k in shared}  # stepped is bool
@@ -263,15 +271,15 @@ def test_single_support_in_mujoco_puts_the_cop_at_delta(walked):
     assert np.all(r.contacts == 4)  # the flat foot box's four bottom corners on the floor
     near = zm.after_changes(r.t, zm.saturation_changes(r), 5e-3)
     assert near.mean() < 0.1
-    assert np.abs(r.cop - r.delta)[~near].max() < 1e-4
+    assert np.abs(r.cop - r.delta)[~near].max() < 4e-5
     m = min(len(ref.t), len(r.t))
-    assert max(np.abs(ref.x[:m] - r.x[:m]).max(), np.abs(ref.y[:m] - r.y[:m]).max()) < 5e-4
+    assert max(np.abs(ref.x[:m] - r.x[:m]).max(), np.abs(ref.y[:m] - r.y[:m]).max()) < 4e-5
     # y is the trunk's height over the ankle, as the leg's kinematics of the joints read puts it
     # (measured 3.6 and 4.4 um: the foot's pitch; over the floor the sole sinks into, 12.5 um)
     plant = runtime.load(r.name)
     assert np.abs(r.y - [plant.trunk(q)[1] for q in r.q]).max() < 8e-6
     assert r.summary["foot_pitch_max"] < 2e-4 and r.summary["foot_slip_max"] < 1e-6
-    assert r.summary["cop_error_rms"] < 1e-4 and r.summary["cop_error_p99_settled"] < 1e-4
+    assert r.summary["cop_error_rms"] < 2e-5 and r.summary["cop_error_p99_settled"] < 4e-5
     for key in ("cop", "foot_pitch", "foot_slip", "q", "tau", "delta", "x", "y"):
         assert len(getattr(r, key)) == len(r.t)
 
@@ -291,8 +299,6 @@ MUJOCO_ONLY = [  # refusals of what only the MuJoCo loop has or cannot do, each 
                                                     "[heel + margin, toe - margin] = [0, 0]"),
     (dict(margin=-0.001), "option 'margin' = -0.001 is out of range (expected >= 0 and <= 0.5)"),
     (dict(margin=0.6), "option 'margin' = 0.6 is out of range (expected >= 0 and <= 0.5)"),
-    (dict(controller="mass_aware"), "option 'controller' must be 'massless' for articulated (its only law), "
-                                    "got 'mass_aware'"),
     # a biped's feet are its declared ones (m_foot): the export's foot_mass is for a model without
     (dict(name="prismatic_biped", foot_mass=0.01), "option 'foot_mass': prismatic_biped declares its feet's mass, "
                                                    "a parameter of the model: set that"),
@@ -300,6 +306,7 @@ MUJOCO_ONLY = [  # refusals of what only the MuJoCo loop has or cannot do, each 
 SHARED = [  # refused by runtime.simulate too: the MuJoCo loop says the same
     dict(name="nope"),
     dict(name="articulated_biped", controller="bogus"),
+    dict(controller="massless"),  # a leg's rollout has one law: no option 'controller', in MuJoCo neither
     dict(name="articulated_biped", steps=0),
     dict(name="articulated_biped", margin=0.05),
     dict(name="articulated_biped", params={"m_link": -1.0}),
@@ -342,7 +349,7 @@ def test_the_walk_exports_the_sole_it_is_given(monkeypatch, name):
 
 
 def test_the_biped_walk_hands_mujoco_its_plant_options_and_the_plant_its_parameters(monkeypatch):
-    """walk_biped's MJCF has the timestep dt / substeps, the contact's friction mu, the joints' viscous
+    """A biped's MJCF has the timestep dt / substeps, the contact's friction mu, the joints' viscous
     and Coulomb friction and the overridden parameters; the plant model it maps torques with has the
     same parameters (and the export's own load too); its keyframe is the walk's start (the first
     sample's joints: settling moves only the foot)."""
@@ -575,7 +582,7 @@ def test_a_mujoco_walk_given_no_margin_runs_at_the_manifests_one_default(name):
 
 
 def test_the_leg_loop_hands_mujoco_its_timestep_and_parameters(monkeypatch):
-    """single_support's MJCF has the timestep dt, the overridden parameters and the export's own
+    """A leg's MJCF has the timestep dt, the overridden parameters and the export's own
     options (link_mass, friction), and its leg model the same parameters; its keyframe is the walk's
     start (the first sample's joints: settling moves only the foot)."""
     seen, loads = _calls(monkeypatch, "model"), _calls(monkeypatch, "load")

@@ -667,33 +667,33 @@ def test_a_segment_without_a_hinge_carries_its_bodies_without_a_joint(monkeypatc
     assert mujoco.MjModel.from_xml_string(zm.model("articulated")).body("link0").mass[0] == 0.0
 
 
-def test_the_closed_loop_is_the_rollout_kinds_and_hears_mujocos_warnings_only_while_it_runs(monkeypatch):
-    """zm.simulate runs a leg's single_support and a biped's walk_biped (name, entry, the list
-    MuJoCo's warnings go to, the options), refuses a model with no walking controller in one line,
-    and puts back the warning handler it found."""
-    def loop(kind):
-        def stood_in(name, entry, warned, **options):
-            m = mujoco.MjModel.from_xml_string(
-                '<mujoco><worldbody><body><joint type="slide"/><geom size="0.1"/></body></worldbody></mujoco>')
-            d = mujoco.MjData(m)
-            d.qvel[0] = np.nan
-            mujoco.mj_step(m, d)  # MuJoCo warns: unstable
-            return kind, name, entry, list(warned), options
-        return stood_in
-    everywhere(monkeypatch, "single_support", loop("leg"))
-    everywhere(monkeypatch, "walk_biped", loop("biped"))
+def test_the_closed_loop_is_the_one_driver_for_every_walking_model_and_hears_mujocos_warnings_only_while_it_runs(
+        monkeypatch):
+    """zm.simulate runs the one driver, walk_in_mujoco (name, entry, the list MuJoCo's warnings go to,
+    the options), for a leg and a biped alike; refuses in one line a model whose compiled controller
+    does not read the joints' state (no rollout, or the point mass's step of x, y, vx, vy); and puts
+    back the warning handler it found."""
+    def stood_in(name, entry, warned, **options):
+        m = mujoco.MjModel.from_xml_string(
+            '<mujoco><worldbody><body><joint type="slide"/><geom size="0.1"/></body></worldbody></mujoco>')
+        d = mujoco.MjData(m)
+        d.qvel[0] = np.nan
+        mujoco.mj_step(m, d)  # MuJoCo warns: unstable
+        return name, entry, list(warned), options
+    everywhere(monkeypatch, "walk_in_mujoco", stood_in)
     previous = []
     mujoco.set_mju_user_warning(previous.append)
     try:
-        kind, name, entry, warned, options = zm.simulate("prismatic", v_ref=0.1)
-        assert (kind, name, entry, options) == ("leg", "prismatic", zm.catalog.model_entry("prismatic"), {"v_ref": 0.1})
+        name, entry, warned, options = zm.simulate("prismatic", v_ref=0.1)
+        assert (name, entry, options) == ("prismatic", zm.catalog.model_entry("prismatic"), {"v_ref": 0.1})
         assert [w.split(".")[0] for w in warned] == ["Nan, Inf or huge value in QVEL at DOF 0"]
-        assert zm.simulate("articulated_biped")[:2] == ("biped", "articulated_biped")
+        assert zm.simulate("articulated_biped")[0] == "articulated_biped"
         assert mujoco.get_mju_user_warning() == previous.append and previous == []
     finally:
         mujoco.set_mju_user_warning(None)
-    assert zm.simulate()[:2] == ("leg", "articulated")  # the default model
-    for rollout in (None, {"kind": "point_mass"}):
+    assert zm.simulate()[0] == "articulated"  # the default model
+    point_mass = runtime.manifest()["models"]["point_mass"]["rollout"]
+    for rollout in (None, point_mass):
         entry = dict(copy.deepcopy(zm.catalog.model_entry("articulated")), rollout=rollout)
         everywhere(monkeypatch, "model_entry", lambda _, e=entry: e)
         with pytest.raises(ValueError) as error:
