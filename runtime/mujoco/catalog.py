@@ -1,13 +1,13 @@
 """The models MuJoCo takes: a model's manifest entry, and what its data says of it."""
 from __future__ import annotations
 
-from .. import _models
+from .. import model_entries
 
 STATE_INPUTS = ["q", "dq", "t"]  # the ports of a controller step that reads the joints' state, as the bridge does
 
 
 def model_entry(name):
-    models = _models()  # read only: the cached manifest's models
+    models = model_entries()  # read only: the cached manifest's models
     if name not in models:
         raise ValueError(f"unknown model {name!r}; known models: {', '.join(sorted(models))}")
     entry = models[name]
