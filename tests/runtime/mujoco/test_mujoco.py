@@ -327,11 +327,11 @@ def test_bad_input_to_the_mujoco_loop_is_one_clear_error(options, says):
 
 
 def test_each_sample_is_substeps_mujoco_steps_from_1_to_100():
-    """dt defaults to substeps MuJoCo steps of TIMESTEP; 100 substeps are
-    allowed (the walk goes on to check its other options), 101 are not."""
-    r = zm.simulate("articulated_biped", substeps=2, steps=1)
-    assert r.options["dt"] == 2 * zm.TIMESTEP and r.options["substeps"] == 2
-    np.testing.assert_allclose(np.diff(r.t), 2 * zm.TIMESTEP, rtol=1e-9, atol=0)
+    """dt defaults to substeps MuJoCo steps of TIMESTEP, for every model (the one driver: a leg's
+    phase too); 100 substeps are allowed (the walk goes on to check its other options), 101 are not."""
+    for r in (zm.simulate("articulated_biped", substeps=2, steps=1), zm.simulate("articulated", substeps=2)):
+        assert r.options["dt"] == 2 * zm.TIMESTEP and r.options["substeps"] == 2 and r.event is None
+        np.testing.assert_allclose(np.diff(r.t), 2 * zm.TIMESTEP, rtol=1e-9, atol=0)
     with pytest.raises(ValueError, match="^option 'sink' = -1 is out of range"):
         zm.simulate("articulated_biped", substeps=100, sink=-1.0)
     with pytest.raises(ValueError, match="^option 'substeps' must be a whole number from 1 to 100, got 101$"):
@@ -712,6 +712,25 @@ def test_the_biped_lifts_at_no_stance_load_and_scuffs_at_any_swing_load_in_the_a
     r = zm.simulate("articulated_biped", steps=1)
     assert r.event == (None if event is None else (event, at * zm.TIMESTEP))
     assert (len(r.t) == at + 1) is (event is not None)
+
+
+def test_a_leg_in_mujoco_ends_at_the_plants_events_as_a_biped_does(monkeypatch):
+    """The plant's checks of MuJoCo's contact (plant_event) end a leg's phase too: its foot pitching
+    or sliding past TIP_PITCH or SLIP (each set to its measure's largest value in the first 400
+    samples of the unperturbed phase) ends it tip or slip at the first sample past it; its stance
+    sole carrying nothing at sample 10 (contact_pressure stood in there) ends it foot_lift there."""
+    free = zm.simulate("articulated", margin=FLAT_FOOT_MARGIN)
+    assert free.event is None
+    for event, what, measure in (("tip", "TIP_PITCH", free.foot_pitch), ("slip", "SLIP", free.foot_slip)):
+        limit = np.abs(measure[:400]).max()
+        first = int(np.argmax(np.abs(measure) > limit))
+        with pytest.MonkeyPatch.context() as mp:
+            everywhere(mp, what, limit)
+            ended = zm.simulate("articulated", margin=FLAT_FOOT_MARGIN)
+        assert first >= 400 and ended.event == (event, first * zm.TIMESTEP) and len(ended.t) == first + 1
+    _load_at(monkeypatch, "sole", 10, 0.0)
+    lifted = zm.simulate("articulated", margin=FLAT_FOOT_MARGIN)
+    assert lifted.event == ("foot_lift", 10 * zm.TIMESTEP) and len(lifted.t) == 11
 
 
 def test_the_biped_records_heights_and_the_zmp_from_the_stance_ankle_over_two_steps():
