@@ -84,7 +84,7 @@ def walk_in_mujoco(name, entry, warned, **options):
     addresses = joints(mj, name)
     low, high = narrowed_sole(opts)
     record, row = entry["rollout"]["record"], np.zeros(entry["rollout"]["width"])
-    names = [slot["name"] for slot in record] + list(MEASURED) + (["landing"] if swings else [])
+    names = [slot["name"] for slot in record] + sorted([*MEASURED, *(["landing"] if swings else [])])
     wide = {column["name"] for column in table["record"] if column["size"] == "n"}
     flags = {column["name"] for column in table["record"] if column["kind"] == "bool"} | {"landing"}
     cols = {key: np.zeros((rows, n) if key in wide else rows, bool if key in flags else float) for key in names}

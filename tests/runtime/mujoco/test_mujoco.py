@@ -267,6 +267,8 @@ def test_single_support_in_mujoco_puts_the_cop_at_delta(walked):
     shared = set(ref.columns) & set(r.columns)
     assert {k: r.columns[k].dtype for k in shared} == {k: ref.columns[k].dtype for k in shared}  # stepped is bool
     assert "stepped" in shared and not r.stepped.any()
+    names = runtime.walk.record_names(r.name)  # the runtime's record columns first, in its order, as a biped's
+    assert list(r.columns) == names + ["contacts", "cop", "foot_pitch", "foot_slip"]
     assert (r.summary["heel"], r.summary["toe"]) == (r.options["heel"], r.options["toe"])
     assert np.all(r.contacts == 4)  # the flat foot box's four bottom corners on the floor
     near = zm.after_changes(r.t, zm.saturation_changes(r), 5e-3)
