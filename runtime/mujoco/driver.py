@@ -47,24 +47,10 @@ def walk_in_mujoco(name, entry, warned, **options):
     (unreachable); timeout."""
     swings = has_swing_foot(entry)
     table = walk.model_rollout(name)[1]
-    export = export_options(options)
-    if "sink" in (o["name"] for o in table["options"]):
-        options.setdefault("sink", SINK)  # MuJoCo's ground is soft: a path ending on it would not load it
-    if not swings:
-        options.setdefault("steps", 1)  # its one single-support phase
-    substeps = checks.whole("substeps", options.pop("substeps", 1), 1, 100)
-    options.setdefault("dt", TIMESTEP * substeps)
-    opts = walk.walk_options(name, **options)
-    if not swings and opts["steps"] != 1:
-        raise ValueError(f"option 'steps' = {opts['steps']}: in MuJoCo the massless leg {name} walks one "
-                         "single-support phase (it has no swing leg to land on); give steps=1")
+    opts, substeps, export, plant_options = walk_options_in_mujoco(name, table, swings, options)
     rows = walk_rows(table, opts, substeps)  # before anything is built: a walk too long is refused at once
     mujoco = import_mujoco()
     n = len(entry["coordinates"])
-    friction = export.pop("friction", opts.get("mu"))  # the ground's: the controller's mu unless given
-    # the plant's own options of the MJCF where the rollout has them (its contact's mu, its joints' friction)
-    plant_options = {key: value for key, value in (("friction", friction), ("damping", opts.get("viscous")),
-                                                   ("frictionloss", opts.get("coulomb"))) if value is not None}
     plant = load(name, **opts["params"])
     controller = Controller(name, **opts)
     q, dq = start_state(name, plant, opts)
@@ -156,14 +142,36 @@ def walk_in_mujoco(name, entry, warned, **options):
             stepped = True
     wall = time.perf_counter() - begun
     cols = {key: value[:kept] for key, value in cols.items()}
-    result = walk.Rollout(name, cols, None if event == "none" else (event, k * opts["dt"]),
-                          {**opts, "substeps": substeps, "friction": plant_options.get("friction", CONTACT["friction"]),
-                           "engine": "mujoco",
-                           **({} if swings else {"single_support": True})})  # walk.outcome: one phase, no landing
+    used = {**opts, "substeps": substeps, "friction": plant_options.get("friction", CONTACT["friction"]),
+            "engine": "mujoco", **({} if swings else {"single_support": True})}  # walk.outcome: one phase asked
+    result = walk.Rollout(name, cols, None if event == "none" else (event, k * opts["dt"]), used)
     # the runtime's figures over the samples with a centre of pressure (none once the foot carries nothing)
     kind = entry["rollout"]["kind"]
     result.summary = {**walk.SUMMARIES[kind](result.finite_part(), wall), **cop_summary(result)}
     return result
+
+
+def walk_options_in_mujoco(name, table, swings, options):
+    """(the walk options checked, substeps, the export's options, the MJCF's plant options) of a
+    MuJoCo walk of ``name`` (its rollout's ``table``; ``swings``: it has a swing foot). A path's
+    ``sink`` defaults to SINK where the rollout has one (MuJoCo's soft ground: a path ending on it
+    would not load it); a walk without a swing foot is its one single-support phase (steps 1)."""
+    export = export_options(options)
+    if "sink" in (o["name"] for o in table["options"]):
+        options.setdefault("sink", SINK)
+    if not swings:
+        options.setdefault("steps", 1)
+    substeps = checks.whole("substeps", options.pop("substeps", 1), 1, 100)
+    options.setdefault("dt", TIMESTEP * substeps)
+    opts = walk.walk_options(name, **options)
+    if not swings and opts["steps"] != 1:
+        raise ValueError(f"option 'steps' = {opts['steps']}: in MuJoCo the massless leg {name} walks one "
+                         "single-support phase (it has no swing leg to land on); give steps=1")
+    friction = export.pop("friction", opts.get("mu"))  # the ground's: the controller's mu unless given
+    # the plant's own options of the MJCF where the rollout has them (its contact's mu, its joints' friction)
+    plant_options = {key: value for key, value in (("friction", friction), ("damping", opts.get("viscous")),
+                                                   ("frictionloss", opts.get("coulomb"))) if value is not None}
+    return opts, substeps, export, plant_options
 
 
 class SwingFoot:
