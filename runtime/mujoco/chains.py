@@ -20,6 +20,13 @@ def start_state(name, plant, opts):
     return walk.initial_state(plant, opts)
 
 
+def trunk_velocity(model, q, dq):
+    """The trunk's velocity J dq in the stance foot's frame, J the bound ``model``'s trunk Jacobian
+    (2 rows, a column per stance-chain coordinate: a leg's every coordinate, a biped's first two)."""
+    J = model.trunk_jacobian(q)
+    return J.reshape(2, -1) @ np.asarray(dq)[:J.size // 2]
+
+
 class Chains:
     """A biped's two chains through its compiled kinematics (as the C rollout has them): the stance
     coordinates place the trunk, the swing coordinates the swing foot, by the rollout's Newton."""
@@ -28,11 +35,9 @@ class Chains:
         del constants  # the compiled Newton's own
         self.model = model
         self.n = len(model.coordinates)
-        self.k = 2  # the stance chain's coordinates, 0 and 1 (NAME_place's chain 0)
 
     def trunk(self, q, dq):
-        J = self.model.trunk_jacobian(q).reshape(2, self.k)
-        return self.model.trunk(q), J @ dq[:self.k]
+        return self.model.trunk(q), trunk_velocity(self.model, q, dq)
 
     def _place(self, chain, q, target):
         code, placed = _zmpkit.place(self.model.name, chain, np.asarray(q, float), np.asarray(target, float),

@@ -18,7 +18,7 @@ from ..controller import Controller
 from ..rollout_options import narrowed_sole
 from .bridge import contact_pressure, hinges, joints, read_state, set_state, settle, swing_foot_pitch
 from .catalog import has_swing_foot
-from .chains import Chains, reroot, start_state
+from .chains import Chains, reroot, start_state, trunk_velocity
 from .engine import import_mujoco, unstable
 from .figures import cop_summary
 from .inputs import export_options, walk_rows
@@ -98,8 +98,7 @@ def walk_in_mujoco(name, entry, warned, **options):
                 cop, fz, contact_set, fx = contact_pressure(mj, data, sole, stance_foot)
                 ankle, trunk = data.xpos[stance_foot].copy(), data.site_xpos[trunk_site].copy()
                 swing_load, swing_at = swing.measure(data) if swing else (0.0, None)  # no swing sole, no load
-        J = plant.trunk_jacobian(q)
-        vel = J.reshape(2, -1) @ dq[:J.size // 2]  # over the stance chain's coordinates
+        vel = trunk_velocity(plant, q, dq)
         sample = dict(outputs, t=t, x=trunk[0], y=trunk[2] - ankle[2], vx=vel[0], vy=vel[1], foot=ankle[0],
                       zmp=cop - ankle[0], f_x=fx, f_y=fz, phase=outputs.get("sigma"), cop=cop - ankle[0],
                       foot_pitch=foot_pitch, foot_slip=foot_x - planted, contacts=len(contact_set),
