@@ -91,6 +91,24 @@ def test_a_new_controller_begins_its_first_support_at_the_start_with_a_clear_mem
     assert not np.array_equal(light.opt, c.opt)  # the controller's parameters are packed
 
 
+@pytest.mark.parametrize("name", ["articulated", "articulated_biped"])
+def test_start_begins_the_first_support_again_whatever_was_stepped_since(name):
+    """start() puts the memory back at the rollout's start (NAME_controller_start, as a new
+    Controller's) after steps and a begin elsewhere: the MuJoCo driver settles under the first
+    sample's torques, then walks from the start; the steps after it are a new controller's."""
+    r = walk.simulate(name, steps=1)
+    fresh, c = Controller(name), Controller(name)
+    c(r.q[0], r.dq[0], 0.0)
+    c(r.q[5], r.dq[5], 5 * r.options["dt"])
+    c.begin(*[0.3] * len(walk.model_rollout(name)[0]["rollout"]["controller"]["begin"]))  # a phase elsewhere
+    assert not np.array_equal(c.memory, fresh.memory)
+    c.start()
+    assert np.array_equal(c.memory, fresh.memory)
+    for k in (0, 1, 2):
+        a, b = c(r.q[k], r.dq[k], k * r.options["dt"]), fresh(r.q[k], r.dq[k], k * r.options["dt"])
+        assert a[0] == b[0] is None and all(np.array_equal(x, y) for x, y in zip(a[1:], b[1:]))
+
+
 def test_an_unreachable_path_leaves_the_memory_and_writes_no_torque():
     r = walk.simulate("articulated_biped", steps=1)
     c = Controller("articulated_biped")
