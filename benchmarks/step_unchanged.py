@@ -1,5 +1,5 @@
 """Issue 30's check that moving the closed loop into one compiled step changed no walk: every model's
-compiled walk (its defaults and a few option sets of its kind) and the MuJoCo walks tests/test_mujoco.py
+compiled walk (its defaults and a few option sets of its kind) and the MuJoCo walks tests/runtime/mujoco/test_mujoco.py
 runs (a leg's single support, printed and derived law; a biped's one-step walk, each controller, and three
 steps with landings), saved as .npz, then compared with today's: the largest |difference| per record column, walk by walk.
 

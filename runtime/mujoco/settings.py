@@ -5,7 +5,7 @@ Contact defaults (the issue's prototype figures, verified by the tests): ``solre
 ``solimp`` (0.99, 0.999, width 1e-6), ``noslip_iterations`` 10, friction 1, timestep 0.25 ms, Euler.
 The impedance width is ours: the issue's prototype did not say it, and MuJoCo's default (1 mm, far
 more than the micrometre penetrations here) leaves the articulated foot pitching 8e-4 rad and the
-prismatic CoP 1 mm off; 1e-6 gives 7e-5 rad and 0.1 mm (see tests/test_mujoco.py).
+prismatic CoP 1 mm off; 1e-6 gives 7e-5 rad and 0.1 mm (see tests/runtime/mujoco/test_mujoco.py).
 """
 LINK_MASS = 1e-3  # kg: a massless leg's link (the issue's 1 g links; MuJoCo needs mass on every moving body)
 FOOT_MASS = 1e-3  # kg: the stance foot (its weight is taken off the CoP; MuJoCo's contact softness grows as it lightens)

@@ -82,8 +82,8 @@ def test_the_new_model_walks_20_steps_and_animates(checkout):
 
 def test_the_new_model_gets_the_parametrised_tests(checkout):
     root, env, _ = checkout
-    proc = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q", "tests/test_generated.py",
-                           "tests/test_walk.py"], cwd=root, env=env, capture_output=True, text=True)
+    proc = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q", "tests/c/test_generated.py",
+                           "tests/runtime/walk/test_walk.py"], cwd=root, env=env, capture_output=True, text=True)
     collected = [line for line in proc.stdout.splitlines() if "relative_leg" in line]
     assert len(collected) >= 12, proc.stdout[-2000:]
 
