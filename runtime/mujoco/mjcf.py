@@ -12,8 +12,8 @@ from .catalog import is_biped, model_entry, walks
 from .chains import start_state
 from .engine import import_mujoco
 from .inputs import contact_options, per_joint, sole_bounds
-from .settings import (CONTACT, FILLER_MASS, FOOT_MASS, INERTIA_FLOOR, LINK_MASS, SOLE_HALF_WIDTH, SOLE_THICKNESS,
-                       SWING_ANKLE, TIMESTEP)
+from .settings import (CONTACT, FILLER_MASS, FOOT_MASS, INERTIA_FLOOR, LIMIT_SOLIMP, LINK_MASS, SOLE_HALF_WIDTH,
+                       SOLE_THICKNESS, SWING_ANKLE, TIMESTEP)
 
 
 def _f(*values):
@@ -48,32 +48,49 @@ def _foot(body, geom, heel, toe, h, mass, at_ankle):
          size=_f((toe - heel) / 2, SOLE_HALF_WIDTH, SOLE_THICKNESS / 2))
 
 
-def joint_ranges(leg, joints, q):
-    """Per derived joint its (low, high) from the declared coordinate limits (``leg.limits``, the
-    manifest's ``coordinates``), or None. MuJoCo limits a joint, not zmpkit's coordinates: a joint
-    value affine in the coordinates (derive/chain.py: a relative angle, or a length minus its value
-    at q = 0, so a telescopic leg's slide is its length coordinate in metres) ranges over the image
-    of the limits' box, between its values at the box's corners (the coordinates it moves with at
-    their limits, from ``q``); a joint moving with an unlimited coordinate, or not affine (its row of
-    the Jacobian not the same at every corner), has none."""
+def coordinate_limits(leg, joints, q):
+    """How MuJoCo keeps every declared coordinate within its limits (``leg.limits``, the manifest's
+    ``coordinates``): (per derived joint its range (low, high) or None; fixed tendons [(coordinate,
+    {joint: coefficient}, (low, high))]). MuJoCo limits joints and tendons, zmpkit declares
+    coordinates. Where the joint map s(q) is affine (derive/chain.py: relative angles and lengths
+    minus their values at q = 0), each coordinate is affine in the joint values, q_i = row i of
+    J^-1 (s - s0) with s0 = s(q) - J q: a coordinate that is one joint's value (row i one entry:
+    an absolute shank angle, a relative knee, a telescopic leg's length) is limited by that joint's
+    range; any other (an absolute thigh angle, the sum of two hinges) by a fixed tendon of
+    coefficients J^-1[i] over the joints, its range shifted by J^-1[i] s0. So each limited
+    coordinate is bounded itself, absolute or relative; not the image of the limits' box in the
+    joints, which keeps no coordinate in its own limits. A coordinate whose row is not the same at
+    ``q`` and at every corner of the limits' box (a map not affine) gets neither."""
     n = len(q)
     limits = np.array(list(leg.limits.values()), float)
-    J = leg.joint_jacobian(q).reshape(n, n)
-    out = []
-    for k, _ in enumerate(joints):
-        used = np.flatnonzero(J[k])
-        if not used.size or not np.all(np.isfinite(limits[used])):
-            out.append(None)
+    limited = np.flatnonzero(np.isfinite(limits).all(axis=1))
+    if not limited.size:
+        return [None] * len(joints), []
+
+    def inverse(at):
+        inv = np.linalg.inv(leg.joint_jacobian(at).reshape(n, n))
+        snapped = np.round(inv)  # the sums of angles a chain of relative hinges makes read back exactly
+        return np.where(np.abs(inv - snapped) < 1e-12, snapped, inv)
+
+    Jinv = inverse(q)
+    s0 = np.asarray(leg.joint_map(q), float) - leg.joint_jacobian(q).reshape(n, n) @ q
+    corners = [q.copy() for _ in range(2 ** len(limited))]
+    for c, corner in enumerate(corners):
+        corner[limited] = [limits[i][(c >> b) & 1] for b, i in enumerate(limited)]
+    rows = [inverse(c) for c in corners]
+    ranges, tendons = [None] * len(joints), []
+    for i in limited:
+        if any(np.abs(r[i] - Jinv[i]).max() > 1e-12 for r in rows):
             continue
-        corners = [q.copy() for _ in range(2 ** len(used))]
-        for c, corner in enumerate(corners):
-            corner[used] = [limits[i][(c >> b) & 1] for b, i in enumerate(used)]
-        if any(np.abs(leg.joint_jacobian(c).reshape(n, n)[k] - J[k]).max() > 1e-12 for c in corners):
-            out.append(None)
-            continue
-        values = [float(leg.joint_map(c)[k]) for c in corners]
-        out.append((min(values), max(values)))
-    return out
+        row, shift = Jinv[i], float(Jinv[i] @ s0)
+        used = np.flatnonzero(row)
+        if len(used) == 1:  # the joint's value s_k = q_i / c + s0_k
+            (k,) = used
+            ranges[k] = tuple(sorted(float(v / row[k] + s0[k]) for v in limits[i]))
+        else:
+            tendons.append((list(leg.limits)[i], {joints[k]: float(row[k]) for k in used},
+                            (float(limits[i][0] + shift), float(limits[i][1] + shift))))
+    return ranges, tendons
 
 
 def model(name, **options):
@@ -92,8 +109,10 @@ def model(name, **options):
     A walking model's MJCF holds the keyframe ``stance``: ``stance`` = (q, dq) as MuJoCo's state
     (:func:`set_state`), by default the driver's start at the rollout's default options
     (:func:`start_state`); so MuJoCo's viewer (or mj_resetDataKeyframe) begins where the walk does, not
-    straight up at qpos = 0. Joints get MuJoCo's limits (range, as stiff as the contact) from the
-    declared coordinate limits (:func:`joint_ranges`)."""
+    straight up at qpos = 0; MuJoCo's qpos0 (the joints' ref) is that pose too. Every declared
+    coordinate's limits hold (the contact's solref, MuJoCo's hardest impedance LIMIT_SOLIMP): a
+    joint's range where the coordinate is the joint's value, else a fixed tendon
+    (:func:`coordinate_limits`)."""
     root, leg, stance = document(name, **options)
     if stance is not None:
         _compiled(root, leg, stance)  # MuJoCo's state at the stance, written into the key
@@ -161,7 +180,17 @@ def document(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, times
         if isinstance(stance, (str, bytes, dict)) or not hasattr(stance, "__len__") or len(stance) != 2:
             raise ValueError(f"option 'stance' must be (q, dq), {n} real numbers each, got {stance!r}")
         stance = (np.array(checks.vector("stance q", stance[0], n)), np.array(checks.vector("stance dq", stance[1], n)))
-    ranges = joint_ranges(leg, chain["joints"], np.zeros(len(entry["coordinates"])) if stance is None else stance[0])
+    q0 = np.zeros(len(entry["coordinates"])) if stance is None else stance[0]
+    ranges, tendons = coordinate_limits(leg, chain["joints"], q0)
+    # MuJoCo's qpos0 (each joint's ref, the bodies placed there) is the keyframe's pose where a limit
+    # acts on a hinge: MuJoCo softens every constraint by the inverse inertia at qpos0, which a chain
+    # of almost massless links straight up (qpos = 0, singular) has huge (the articulated leg's hinges
+    # 5e9 and 2e10, 1.6e6 at its stance), and a hinge's limit then gives way by radians. A slide's
+    # holds at qpos = 0 (the prismatic leg's 2 mm); elsewhere qpos0 stays 0, so the contact, also
+    # softened at qpos0, and every shipped walk are unchanged
+    hinged = [j for j, r in zip(chain["joints"], ranges) if r is not None] + [j for t in tendons for j in t[1]]
+    ref = np.asarray(leg.joint_map(q0), float) if stance is not None and any(j.startswith("hinge") for j in hinged) \
+        else np.zeros(len(chain["joints"]))
     angle, length, mass, inertia, offset, tilt, ankle_height, gravity = (
         np.atleast_1d(v) for v in leg.mjcf_geometry())
     h = float(ankle_height[0])
@@ -197,17 +226,21 @@ def document(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, times
 
     def body(parent, frame, pos, euler, joint):
         """Frame ``frame``'s body in ``parent``: link{k} at segment k's start (even), end{k} at its end."""
-        element = _add(parent, "body", name=f"{'link' if frame % 2 == 0 else 'end'}{frame // 2}", pos=_f(*pos),
-                       euler=_f(0, euler, 0))
+        jname = next(joint_names) if joint else None
+        k = chain["joints"].index(jname) if joint else None
+        hinge = joint and jname.startswith("hinge")
+        turn = float(ref[k]) if hinge else 0.0  # the body placed as at its joint's qpos0 = ref
+        lift = float(ref[k]) if joint and not hinge else 0.0
+        element = _add(parent, "body", name=f"{'link' if frame % 2 == 0 else 'end'}{frame // 2}",
+                       pos=_f(pos[0], pos[1], pos[2] + lift), euler=_f(0, euler + turn, 0))
         if joint:
-            jname = next(joint_names)
-            kind, axis = ("hinge", "0 1 0") if jname.startswith("hinge") else ("slide", "0 0 1")
-            k = chain["joints"].index(jname)
+            kind, axis = ("hinge", "0 1 0") if hinge else ("slide", "0 0 1")
             friction_of = {key: _f(v[k]) for key, v in (("damping", damping), ("frictionloss", frictionloss))
                            if v is not None and v[k] != 0}
-            limit = {} if ranges[k] is None else dict(  # the joint's limit as stiff as the contact: the declared range holds
-                limited="true", range=_f(*ranges[k]), solreflimit=_f(*solref), solimplimit=_f(*solimp))
-            _add(element, "joint", name=jname, type=kind, axis=axis, **friction_of, **limit)
+            limit = {} if ranges[k] is None else dict(  # the contact's timeconst, MuJoCo's hardest impedance
+                limited="true", range=_f(*ranges[k]), solreflimit=_f(*solref), solimplimit=_f(*LIMIT_SOLIMP))
+            _add(element, "joint", name=jname, type=kind, axis=axis, **({"ref": _f(ref[k])} if ref[k] else {}),
+                 **friction_of, **limit)
             element.append(inertial(frames.get(frame, []), link_mass))
         elif any(p[0] > 0 for p in frames.get(frame, [])):  # welded to its parent: massless, it needs none
             element.append(inertial(frames[frame]))
@@ -223,8 +256,9 @@ def document(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, times
                  conaffinity="0", group="1")
         for j, share in enumerate(chain["couplings"]):  # a body at a share of this telescopic segment
             if share["segment"] == k:
-                rider = _add(link, "body", name=share["name"], pos="0 0 0")
-                _add(rider, "joint", name=share["name"], type="slide", axis="0 0 1")
+                at = share["ratio"] * float(ref[chain["joints"].index(share["joint"])])  # its share of qpos0
+                rider = _add(link, "body", name=share["name"], pos=_f(0, 0, at))
+                _add(rider, "joint", name=share["name"], type="slide", axis="0 0 1", **({"ref": _f(at)} if at else {}))
                 rider.append(inertial(frames[2 * len(chain["segments"]) + j], link_mass))
         parent = body(link, 2 * k + 1, (0.0, 0.0, float(length[k])), 0.0, seg["slide"])
     actuated = list(chain["joints"])
@@ -238,6 +272,13 @@ def document(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, times
         for c in chain["couplings"]:
             _add(equality, "joint", joint1=c["name"], joint2=c["joint"], polycoef=f"0 {_f(c['ratio'])} 0 0 0",
                  solref=_f(*solref), solimp=_f(*solimp))
+    if tendons:  # a coordinate no joint's value is: a fixed tendon, limited as the joints are
+        tendon = _add(root, "tendon")
+        for coordinate, coefficients, bounds in tendons:
+            fixed = _add(tendon, "fixed", name=f"limit_{coordinate}", limited="true", range=_f(*bounds),
+                         solreflimit=_f(*solref), solimplimit=_f(*LIMIT_SOLIMP))
+            for joint, coefficient in coefficients.items():
+                _add(fixed, "joint", joint=joint, coef=_f(coefficient))
     actuator = _add(root, "actuator")
     for j in actuated:
         _add(actuator, "motor", name=j, joint=j)

@@ -19,6 +19,12 @@ CONTACT = dict(solref=(0.002, 1.0), solimp=(0.99, 0.999, 1e-6), noslip_iteration
 # contact's friction to MIN_FRICTION, so a value outside would run as another, silently: refused
 MIN_IMPEDANCE, MAX_IMPEDANCE, MIN_FRICTION = 1e-4, 0.9999, 1e-5
 SOLIMP_TAIL = (0.5, 2.0)  # MuJoCo's midpoint and power where solimp gives three values
+# A coordinate limit's impedance: MuJoCo's hardest (d = MAX_IMPEDANCE at every depth). Its softness
+# is (1 - d) / d times each limit row's inverse inertia at qpos0, which along almost massless links is
+# far more than the heavy trunk's that the limits hold: with the contact's dmax 0.999 a dropped
+# two-link leg locked by both limits sagged 0.16 rad, with 0.9999 0.04 rad (the relative knee alone
+# 29 -> 11 mrad at 13 rad/s)
+LIMIT_SOLIMP = (MAX_IMPEDANCE, MAX_IMPEDANCE, 1e-6, *SOLIMP_TAIL)
 INT_MAX = 2 ** 31 - 1  # noslip_iterations is a C int in MuJoCo
 TIMESTEP = 2.5e-4  # s: MuJoCo's step, and the controller's period
 CONTACT_SETTLE = 2e-3  # s: the CoP figures are also given without this long after a change of contact set

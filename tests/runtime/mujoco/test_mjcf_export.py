@@ -2,7 +2,6 @@
 ``stance`` at the MuJoCo driver's start and its declared coordinate limits as joint ranges; reset to
 the keyframe it stands 1 s under a gravity-compensating hold, and dropped it keeps its limits."""
 import json
-import pathlib
 import warnings
 import xml.etree.ElementTree as ET
 from types import SimpleNamespace
@@ -14,24 +13,23 @@ mujoco = pytest.importorskip("mujoco", reason="the mujoco extra is in dev: pip i
 
 from zmpkit import runtime  # noqa: E402
 from zmpkit.runtime import cli, mujoco as zm, walk  # noqa: E402
+from support import record_mjcf  # noqa: E402
+from support.mujoco_patch import everywhere  # noqa: E402
 
 MODELS = runtime.manifest()["models"]
 WALKING = sorted(n for n, e in MODELS.items() if e["rollout"] is not None and "error" not in e["mjcf"])
 LIMITED = [n for n in WALKING if any(c["limits"] for c in MODELS[n]["coordinates"])]
-# m: how far a limit (as stiff as the contact, timeconst 2 ms) gives way when the dropped trunk hits it
-# at ~1.8 m/s (v * timeconst = 3.6 mm, less with damping: the prismatic leg's slide 2.0 mm measured)
-GIVE = 3e-3
+# How far a limit (the contact's timeconst tc = 2 ms, MuJoCo's hardest impedance) gives way when the
+# dropped robot runs into it, per coordinate unit. m: the trunk hits it at ~1.8 m/s, v tc = 3.6 mm
+# (the prismatic leg's slide 2.0 mm measured). rad: a two-link leg's knee folds into it at ~13 rad/s,
+# v tc = 26 mrad (a relative knee alone 11 mrad measured, the critically damped stop's v tc / e); where
+# two limits lock the leg they carry the trunk's weight together through almost massless links,
+# and MuJoCo, which softens each limit by its own light row, lets the pair sag ~1.5 v tc (the
+# articulated leg's two absolute angles 33 and 38 mrad measured): 2 v tc
+GIVE = {"m": 3e-3, "rad": 2 * 13.0 * 2e-3}
 EXPORTED = sorted(n for n, e in MODELS.items() if "error" not in e["mjcf"])
-# the option sets the recorded models were exported with (a foot_mass only where the declaration has none)
-OPTION_SETS = {"defaults": {}, "sole": dict(heel=-0.02, toe=0.07), "masses": dict(link_mass=0.002, foot_mass=0.005),
-               "contact": dict(solref=(-1e4, -10), solimp=(0.9, 0.95, 1e-3, 0.4, 3), noslip_iterations=3,
-                               friction=0.6, timestep=1e-3),
-               "joint_friction": dict(damping=0.1, frictionloss=0.02)}
-RECORDED = pathlib.Path(__file__).parents[2] / "support" / "fixtures" / "mjcf_recorded.json"
-RECORDED_CASES = {f"{name}/{label}": (name, {k: v for k, v in options.items()
-                                              if k != "foot_mass" or MODELS[name]["mjcf"]["foot"] is None})
-                  for name in EXPORTED for label, options in OPTION_SETS.items()}
-RECORDED_NOW = sorted(set(RECORDED_CASES) & set(json.loads(RECORDED.read_text())["cases"]))
+RECORDED_CASES = record_mjcf.cases(MODELS)
+RECORDED_NOW = sorted(set(RECORDED_CASES) & set(json.loads(record_mjcf.RECORDED.read_text())["cases"]))
 # a model declared after the recording (one file added) has no record: reported, not failed; its export
 # is still checked against its declaration (test_the_compiled_bodies_weigh_sit_and_move_as_the_manifest_declares)
 UNRECORDED = sorted({RECORDED_CASES[c][0] for c in set(RECORDED_CASES) - set(RECORDED_NOW)})
@@ -117,69 +115,132 @@ def test_at_its_keyframe_the_export_stands_1_s_under_a_gravity_compensating_hold
     assert data.ncon > 0  # it stands on the floor, not held in the air
 
 
-@pytest.mark.parametrize("name", LIMITED)
-def test_dropped_from_its_keyframe_with_no_joint_force_every_coordinate_keeps_its_declared_limits(name):
-    """Without any joint force the robot falls from the keyframe (a telescopic leg collapses under the
-    trunk, or a swinging one is flung out): MuJoCo's joint limits, from the manifest's coordinate
-    limits, keep every coordinate zmpkit reads back within them (to GIVE), one of them reached, with no NaN
-    or warning."""
-    mj, data = _at_keyframe(name)
-    leg = runtime.load(name)
-    limits = np.array(list(leg.limits.values()))
-    q = np.array(walk.walk_options(name)["q_guess"], float)
+def _dropped(mj, data, leg, q, seconds=0.5):
+    """(lowest, highest) of each coordinate zmpkit reads back over ``seconds`` of MuJoCo from
+    ``data``'s state with no joint force, and the warnings MuJoCo gave."""
     low, high = np.full(len(q), np.inf), np.full(len(q), -np.inf)
     with zm.engine.warnings_kept([]) as warned:
-        for _ in range(round(0.5 / mj.opt.timestep)):
+        for _ in range(round(seconds / mj.opt.timestep)):
             mujoco.mj_step(mj, data)
             q, _ = zm.read_state(data, leg, q)
             low, high = np.minimum(low, q), np.maximum(high, q)
-    assert warned == [] and _warnings(data) == {} and np.all(np.isfinite(q))
+    assert np.all(np.isfinite(q))
+    return low, high, list(warned) + [w for w, n in _warnings(data).items() if n]
+
+
+def _assert_within_limits(low, high, limits, units):
+    """Every limited coordinate within its limits to its unit's GIVE, and one of them reached."""
+    limits = np.array(limits, float)
+    give = np.array([GIVE[u] for u in units])
     bounded = np.isfinite(limits).all(axis=1)
-    assert np.all(low[bounded] >= limits[bounded, 0] - GIVE) and np.all(high[bounded] <= limits[bounded, 1] + GIVE), \
-        (low, high, limits)
-    assert np.any(np.isclose(low, limits[:, 0], atol=GIVE) | np.isclose(high, limits[:, 1], atol=GIVE))  # one reached
+    assert np.all(low[bounded] >= limits[bounded, 0] - give[bounded]), (low, limits)
+    assert np.all(high[bounded] <= limits[bounded, 1] + give[bounded]), (high, limits)
+    assert np.any((low <= limits[:, 0] + give) | (high >= limits[:, 1] - give))  # one reached
+
+
+@pytest.mark.parametrize("name", LIMITED)
+def test_dropped_from_its_keyframe_with_no_joint_force_every_coordinate_keeps_its_declared_limits(name):
+    """Without any joint force the robot falls from the keyframe (a telescopic leg collapses under the
+    trunk, a two-link leg folds, or a swinging one is flung out): MuJoCo's limits, from the manifest's
+    coordinate limits, keep every coordinate zmpkit reads back within them (to its unit's GIVE), one
+    of them reached, with no NaN or warning."""
+    mj, data = _at_keyframe(name)
+    leg = runtime.load(name)
+    low, high, warned = _dropped(mj, data, leg, np.array(walk.walk_options(name)["q_guess"], float))
+    assert warned == []
+    _assert_within_limits(low, high, list(leg.limits.values()), [c["unit"] for c in MODELS[name]["coordinates"]])
+
+
+class _Declared:
+    """The shipped articulated leg (absolute angles theta1, theta2) as a declaration with ``limits``
+    would load, in coordinates q = T^-1 theta (T = identity: its own; T = ((1, 0), (1, 1)): theta1
+    and the relative knee kappa = theta2 - theta1, relative_leg's parametrisation): the same MuJoCo
+    chain, its joint map and Jacobian through theta = T q."""
+
+    def __init__(self, limits, T):
+        self.real, self.limits, self.T = runtime.load("articulated"), limits, np.array(T, float)
+
+    def __getattr__(self, key):
+        return getattr(self.real, key)
+
+    def joint_map(self, q):
+        return self.real.joint_map(self.T @ q)
+
+    def joint_jacobian(self, q):
+        return (self.real.joint_jacobian(self.T @ q).reshape(2, 2) @ self.T).ravel()
+
+
+@pytest.mark.parametrize("limits, T", [
+    ({"theta1": (-0.2, 1.6), "theta2": (-1.6, 0.3)}, ((1, 0), (0, 1))),  # absolute: theta2 by a fixed tendon
+    ({"theta1": (-0.2, 1.6), "kappa": (-2.5, -0.05)}, ((1, 0), (1, 1)))],  # relative knee: a hinge's range
+    ids=["absolute", "relative"])
+def test_a_two_link_leg_dropped_keeps_each_declared_angle_within_its_limits_absolute_or_relative(
+        monkeypatch, limits, T):
+    """A hinge limits a relative angle: an absolute thigh angle is held by a fixed tendon over the
+    hinges (its row of the inverse joint map), a relative knee by its hinge's range; from the
+    keyframe (MuJoCo's qpos0 there, so the limits are as stiff as at the stance) the leg folds with
+    no joint force and each coordinate stays within its limits to GIVE (once 0.12 rad beyond with
+    qpos0 straight, the knee's inverse inertia there 120x; the absolute angles' image box let theta2
+    out of its own range)."""
+    leg = _Declared(limits, T)
+    everywhere(monkeypatch, "load", lambda name, **params: leg)
+    theta, dtheta = zm.start_state("articulated", leg.real, walk.walk_options("articulated"))
+    q = np.linalg.solve(leg.T, theta)
+    mj, data = _at_keyframe("articulated", zm.model("articulated", stance=(q, np.linalg.solve(leg.T, dtheta))))
+    assert mj.ntendon == (1 if T[1][0] == 0 else 0)
+    assert mj.qpos0.tolist() == mj.key("stance").qpos.tolist()  # MuJoCo's reference pose: the keyframe's
+    low, high, warned = _dropped(mj, data, leg, q)
+    assert warned == []
+    _assert_within_limits(low, high, list(limits.values()), ["rad", "rad"])
 
 
 @pytest.mark.parametrize("name", WALKING)
-def test_only_joints_of_limited_coordinates_are_limited(name):
-    """A joint is limited where its value moves with a coordinate that declares limits: in the
-    shipped chains each such joint is that coordinate itself (a telescopic leg's length), its range
-    the declared one in metres; every other joint (angles, share slides, the feet's) is free."""
+def test_each_limited_coordinate_and_nothing_else_is_limited_in_mujoco(name):
+    """One MuJoCo limit per limited coordinate, none for any other: a fixed tendon limit_COORDINATE,
+    or the range of a joint whose value is that coordinate's alone (in the shipped chains a telescopic
+    leg's length, its range the declared one in metres), the joint's values at the coordinate's
+    limits; every other joint (angles, share slides, the feet's) is free."""
     mj = mujoco.MjModel.from_xml_string(zm.model(name))
-    coordinates = MODELS[name]["coordinates"]
-    joints = MODELS[name]["mjcf"]["joints"]
-    leg = runtime.load(name)
-    n = len(coordinates)
-    J = leg.joint_jacobian(np.zeros(n)).reshape(n, n)
-    for j in range(mj.njnt):
-        jname = mj.joint(j).name
-        expected = None
-        if jname in joints:
-            used = np.flatnonzero(J[joints.index(jname)])
-            if all(coordinates[i]["limits"] for i in used):
-                (i,) = used  # the shipped models' limited joints are one coordinate each
-                expected = coordinates[i]["limits"]
-        assert bool(mj.jnt_limited[j]) == (expected is not None), jname
-        if expected is not None:
-            assert mj.jnt_range[j].tolist() == expected
+    leg, chain = runtime.load(name), MODELS[name]["mjcf"]["joints"]
+    limited = [c["name"] for c in MODELS[name]["coordinates"] if c["limits"]]
+    ranged = {mj.joint(j).name: mj.jnt_range[j].tolist() for j in range(mj.njnt) if mj.jnt_limited[j]}
+    tendons = [mj.tendon(t).name.removeprefix("limit_") for t in range(mj.ntendon) if mj.tendon_limited[t]]
+    assert len(ranged) + len(tendons) == len(limited) and set(tendons) <= set(limited) and set(ranged) <= set(chain)
+    q = np.array(walk.walk_options(name)["q_guess"], float) if MODELS[name]["rollout"] else np.zeros(len(leg.limits))
+    for coordinate in sorted(set(limited) - set(tendons)):
+        i = list(leg.limits).index(coordinate)
+        at = [leg.joint_map(np.where(np.arange(len(q)) == i, bound, q)) for bound in leg.limits[coordinate]]
+        (joint,) = [j for j, r in ranged.items() if sorted(float(s[chain.index(j)]) for s in at) == pytest.approx(r)]
+        del ranged[joint]  # one joint per coordinate
 
 
 def _leg(limits, joint_map, jacobian):
-    return SimpleNamespace(limits=dict(zip("ab", limits)), joint_map=lambda q: np.array(joint_map(*q)),
+    return SimpleNamespace(limits=dict(zip("ab", limits)), joint_map=lambda q: np.array(joint_map(*q), float),
                            joint_jacobian=lambda q: np.array(jacobian(*q), float).ravel())
 
 
-def test_a_joints_range_is_the_image_of_the_coordinates_limits_where_its_value_is_affine_in_them():
-    """MuJoCo limits joints, zmpkit declares coordinates: a joint moving with limited coordinates only,
-    affinely, ranges over their box's image (a relative angle b - a: [low_b - high_a, high_b - low_a]);
-    one moving with an unlimited coordinate, or not affinely, gets none."""
+def test_a_coordinate_is_limited_by_its_joints_range_or_by_a_fixed_tendon_of_its_row_of_the_inverse_map():
+    """q = J^-1 (s - s0) where the joint map is affine: a coordinate that is one joint's value (its row
+    one entry c) gets that joint's range, s = q / c + s0; any other a fixed tendon of its row, the
+    range shifted by row . s0 (an absolute thigh b over hinges (a, b - a): b = hinge0 + hinge1); an
+    unlimited coordinate, or one whose row differs across the limits' box (not affine), neither."""
     inf = np.inf
-    leg = _leg([(-0.5, 0.5), (0.1, 0.3)], lambda a, b: (a, b - a), lambda a, b: ((1, 0), (-1, 1)))
-    assert zm.mjcf.joint_ranges(leg, ["hinge0", "hinge1"], np.array([0.2, 0.2])) == [(-0.5, 0.5), (0.1 - 0.5, 0.3 + 0.5)]
+    absolute = _leg([(-0.5, 0.5), (0.1, 0.3)], lambda a, b: (a, b - a), lambda a, b: ((1, 0), (-1, 1)))
+    assert zm.mjcf.coordinate_limits(absolute, ["hinge0", "hinge1"], np.array([0.2, 0.2])) == (
+        [(-0.5, 0.5), None], [("b", {"hinge0": 1.0, "hinge1": 1.0}, (0.1, 0.3))])
+    relative = _leg([(-0.5, 0.5), (0.1, 0.3)], lambda a, b: (a, b), lambda a, b: ((1, 0), (0, 1)))
+    assert zm.mjcf.coordinate_limits(relative, ["hinge0", "hinge1"], np.array([0.2, 0.2])) == (
+        [(-0.5, 0.5), (0.1, 0.3)], [])
+    shifted = _leg([(-0.5, 0.5), (0.1, 0.3)], lambda a, b: (2 * a + 0.1, b - a - 0.05),
+                   lambda a, b: ((2, 0), (-1, 1)))  # a = (slide0 - 0.1) / 2, b = slide0 / 2 + hinge1 (- 0.05 + 0.05)
+    ranges, tendons = zm.mjcf.coordinate_limits(shifted, ["slide0", "hinge1"], np.array([0.2, 0.2]))
+    assert ranges == [(-0.9, 1.1), None] and len(tendons) == 1
+    assert tendons[0][:2] == ("b", {"slide0": 0.5, "hinge1": 1.0}) and tendons[0][2] == pytest.approx((0.1, 0.3))
     free = _leg([(-inf, inf), (0.1, 0.3)], lambda a, b: (a, b - a), lambda a, b: ((1, 0), (-1, 1)))
-    assert zm.mjcf.joint_ranges(free, ["hinge0", "hinge1"], np.array([0.2, 0.2])) == [None, None]
+    assert zm.mjcf.coordinate_limits(free, ["hinge0", "hinge1"], np.array([0.2, 0.2])) == (
+        [None, None], [("b", {"hinge0": 1.0, "hinge1": 1.0}, (0.1, 0.3))])
     square = _leg([(-0.5, 0.5), (0.1, 0.3)], lambda a, b: (a, b ** 2), lambda a, b: ((1, 0), (0, 2 * b)))
-    assert zm.mjcf.joint_ranges(square, ["hinge0", "slide0"], np.array([0.2, 0.2])) == [(-0.5, 0.5), None]
+    assert zm.mjcf.coordinate_limits(square, ["hinge0", "slide0"], np.array([0.2, 0.2])) == ([(-0.5, 0.5), None], [])
 
 
 def test_a_stance_given_is_the_keyframe_and_a_default_start_out_of_reach_is_one_line():
@@ -205,29 +266,17 @@ def test_export_mjcf_prints_the_keyframe_and_the_ranges(capsys):
     assert out == zm.model("prismatic") and '<key name="stance"' in out and 'range="0.2 0.4"' in out
 
 
-def recorded_arrays(mj):
-    """Every numeric array of the compiled model's bodies, geoms, joints, dofs, sites, equalities,
-    actuators and keys, its sizes and every number of mj.opt, by name."""
-    prefixes = ("body_", "geom_", "jnt_", "dof_", "site_", "eq_", "actuator_", "key_")
-    out = {k: np.array(getattr(mj, k)) for k in dir(mj) if k.startswith(prefixes)
-           and isinstance(getattr(mj, k), np.ndarray) and getattr(mj, k).dtype.kind in "fiub"}
-    out.update({k: np.array(getattr(mj, k)) for k in ("nq", "nv", "nu", "nbody", "njnt", "ngeom", "nsite", "neq",
-                                                      "nkey")})
-    out.update({f"opt.{k}": np.array(getattr(mj.opt, k)) for k in dir(mj.opt) if not k.startswith("_")
-                and isinstance(getattr(mj.opt, k), (int, float, np.ndarray))})
-    return out
-
-
 @pytest.mark.parametrize("case", RECORDED_NOW)
 def test_the_mjcf_compiles_to_the_model_the_string_built_export_made(case):
-    """The MJCF built as an element tree compiles to the very model (every array of recorded_arrays,
-    exactly) that the export built by string concatenation made (tests/support/fixtures/mjcf_recorded.json,
-    recorded from 90c5d55's runtime/mujoco/mjcf.py loaded beside) for each exported model and option
-    set: the sole, the filler masses, the contact and the joints' friction; compile_model's too."""
-    recorded = json.loads(RECORDED.read_text())["cases"][case]
+    """The MJCF compiles to the very model (every array of record_mjcf.recorded_arrays, exactly) that
+    the record holds (tests/support/fixtures/mjcf_recorded.json, written by tests/support/record_mjcf.py;
+    first recorded from the export built by string concatenation, 90c5d55, then re-recorded at each
+    deliberate change) for each exported model and option set: the sole, the filler masses, the
+    contact and the joints' friction; compile_model's too."""
+    recorded = json.loads(record_mjcf.RECORDED.read_text())["cases"][case]
     name, options = RECORDED_CASES[case]
     for mj in (mujoco.MjModel.from_xml_string(zm.model(name, **options)), zm.compile_model(name, **options)[0]):
-        got = recorded_arrays(mj)
+        got = record_mjcf.recorded_arrays(mj)
         assert sorted(got) == sorted(recorded)
         for key, values in recorded.items():
             assert np.array_equal(got[key], np.array(values, dtype=got[key].dtype).reshape(got[key].shape),
@@ -235,8 +284,8 @@ def test_the_mjcf_compiles_to_the_model_the_string_built_export_made(case):
 
 
 def test_every_record_is_an_exported_model_with_its_option_set():
-    """No stale record: each recorded case is an exported model and one of OPTION_SETS."""
-    assert set(json.loads(RECORDED.read_text())["cases"]) <= set(RECORDED_CASES)
+    """No stale record: each recorded case is an exported model and one of record_mjcf.OPTION_SETS."""
+    assert set(json.loads(record_mjcf.RECORDED.read_text())["cases"]) <= set(RECORDED_CASES)
 
 
 @pytest.mark.parametrize("name", EXPORTED)
@@ -245,8 +294,8 @@ def test_the_compiled_bodies_weigh_sit_and_move_as_the_manifest_declares(name):
     mass on the MuJoCo body of its frame (link{k} at segment k's joint, end{k} at its end, then the
     share bodies), the filler link_mass on a jointed frame carrying none, the feet FOOT_MASS or the
     declared foot's; link{k} at its parent's end, end{k} its length along it, the foot its ankle
-    height up; the gravity and the step; the joints ranged by the declared limits (the shipped
-    limited joints are a coordinate each)."""
+    height up, link{k} turned by its segment's fixed angle from its parent, with every joint at zero;
+    the gravity and the step."""
     chain, leg = MODELS[name]["mjcf"], runtime.load(name)
     mj = zm.compile_model(name)[0]
     angle, length, mass, *_, ankle_height, gravity = (np.atleast_1d(v) for v in leg.mjcf_geometry())
@@ -266,13 +315,17 @@ def test_the_compiled_bodies_weigh_sit_and_move_as_the_manifest_declares(name):
     expected.update({"foot": feet, **({"swing_foot": feet} if biped else {})})
     assert {b: float(mj.body(b).mass[0]) for b in expected} == pytest.approx(expected, rel=1e-15, abs=0)
     assert mj.body("foot").pos.tolist() == [0.0, 0.0, float(ankle_height[0])]
-    for k in range(nseg):
-        assert mj.body(f"link{k}").pos.tolist() == [0.0, 0.0, 0.0]
-        assert mj.body(f"end{k}").pos.tolist() == [0.0, 0.0, float(length[k])]
+    data = mujoco.MjData(mj)
+    data.qpos[:] = 0  # every joint at zero (MjData starts at qpos0, the keyframe's pose): the declared chain
+    mujoco.mj_kinematics(mj, data)
+    for k, seg in enumerate(chain["segments"]):
+        link, end = mj.body(f"link{k}").id, mj.body(f"end{k}").id
+        parent = mj.body_parentid[link]
+        assert data.xpos[link] == pytest.approx(data.xpos[parent], abs=1e-12)
+        along = data.xmat[link].reshape(3, 3).T @ (data.xpos[end] - data.xpos[link])
+        assert along == pytest.approx([0.0, 0.0, float(length[k])], abs=1e-12)
+        assert zm.pitch(data, link) - zm.pitch(data, parent) == pytest.approx(float(angle[k]), abs=1e-12)
     assert mj.opt.gravity.tolist() == [0.0, 0.0, -float(gravity[0])] and mj.opt.timestep == zm.TIMESTEP
-    for c in MODELS[name]["coordinates"]:
-        if c["limits"] and c["name"] in chain["joints"]:
-            assert mj.joint(c["name"]).range.tolist() == c["limits"]
 
 
 def test_compile_model_compiles_the_mjcf_once(monkeypatch):
