@@ -1,5 +1,5 @@
 """``zmpkit new NAME``: a commented declaration file, derive/models/NAME.py, with every optional
-part filled (joints, ankle height, sample ranges, a whole Gait, labels), which derives
+part filled (joints, ankle height, sample ranges and limits, a whole Gait, labels), which derives
 and walks as written: the start of a new geometry (README, "Adding a geometry: one file")."""
 from __future__ import annotations
 
@@ -33,10 +33,10 @@ GEOMETRY = LegGeometry(
     description="shank phi from the vertical, knee kappa relative to the shank, trunk ahead of the hip",
     coordinates=(
         # unit "rad" or "m" says what is an angle; sample: the working range the tests sample, away
-        # from singular poses (the straight knee, kappa = 0); limits=(lo, hi), optional: the physical
-        # range (leaving it is the event out_of_range; MuJoCo's joint range)
-        Coordinate(phi, "rad", note="shank from the vertical", sample=(0.1, 0.9)),
-        Coordinate(kappa, "rad", note="knee, thigh relative to shank", sample=(-1.6, -0.4)),
+        # from singular poses (the straight knee, kappa = 0); limits=(lo, hi): the physical range
+        # (leaving it is the event out_of_range; MuJoCo holds it, a joint's range or a tendon)
+        Coordinate(phi, "rad", note="shank from the vertical", sample=(0.1, 0.9), limits=(-0.6, 1.5)),
+        Coordinate(kappa, "rad", note="knee, thigh relative to shank", sample=(-1.6, -0.4), limits=(-2.5, -0.05)),
     ),
     parameters=(  # symbol, unit, value, note
         Parameter(m, "kg", 1.2, "the whole robot, lumped at the trunk: the legs are massless"),

@@ -97,7 +97,7 @@ def test_zmpkit_new_writes_a_declaration_with_every_optional_part_and_refuses_to
     assert {"joints", "ankle_height", "gait", "section", "description", "equations"} <= fields
     coordinates = [n for n in ast.walk(call) if isinstance(n, ast.Call) and getattr(n.func, "id", "") == "Coordinate"]
     assert 'name="knee_leg"' in text and coordinates
-    assert all({"sample", "note"} <= {k.arg for k in c.keywords} for c in coordinates)
+    assert all({"sample", "note", "limits"} <= {k.arg for k in c.keywords} for c in coordinates)
     gait = next(n for n in ast.walk(call) if isinstance(n, ast.Call) and getattr(n.func, "id", "") == "Gait")
     from zmpkit.derive.geometry import GAIT_FIELDS
     assert sorted(k.arg for k in gait.keywords) == sorted(GAIT_FIELDS)
