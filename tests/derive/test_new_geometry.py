@@ -106,7 +106,7 @@ def test_a_leg_declared_with_no_gait_walks_with_every_walking_option_given_and_r
     def defaults(name):  # the body of NAME_defaults
         c = (root / "generated" / f"{name}_rollout.c").read_text()
         return c[c.index(f"int {name}_defaults("):].split("\n}\n")[0]
-    assert "opt[i] = opt0[i];\n  return ZK_EVENT_NOT_FINITE;" in defaults("gaitless_leg")
+    assert "\n  return ZK_EVENT_NOT_FINITE;  /* no gait declared" in defaults("gaitless_leg")  # before the start
     assert "ZK_C(NAN)" in defaults("gaitless_leg")
     assert "NOT_FINITE" not in defaults("relative_leg") and "NAN" not in defaults("relative_leg")
     for name in ("v_ref", "y_ref", "q_guess"):
