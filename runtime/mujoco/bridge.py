@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from .. import _zmpkit
-from .catalog import is_biped, model_entry
+from .catalog import has_swing_foot, model_entry
 from .engine import import_mujoco
 from .settings import SWING_ANKLE
 
@@ -39,7 +39,7 @@ def set_state(mj, data, leg, q, dq):
     data.qpos[:] = 0
     data.qvel[:] = 0
     set_joints(mj, data, leg.name, leg.joint_map(q), leg.joint_jacobian(q).reshape(n, n) @ np.asarray(dq, float))
-    if is_biped(model_entry(leg.name)):  # its swing foot: level, at rest
+    if has_swing_foot(model_entry(leg.name)):  # its swing foot: level, at rest
         turn, rate = swing_foot_pitch(data, hinges(mj))
         ankle = mj.joint(SWING_ANKLE)
         data.qpos[ankle.qposadr[0]] -= turn

@@ -22,7 +22,6 @@ def has_swing_foot(entry):
     return entry["mjcf"].get("foot") is not None
 
 
-is_biped = has_swing_foot  # the name mjcf.py and bridge.py import (edited by other helpers meanwhile)
 
 
 def walks(entry):

@@ -8,7 +8,7 @@ import numpy as np
 
 from .. import load, options as checks, walk
 from .bridge import set_state
-from .catalog import is_biped, model_entry, walks
+from .catalog import has_swing_foot, model_entry, walks
 from .chains import start_state
 from .engine import import_mujoco
 from .inputs import contact_options, per_joint, sole_bounds
@@ -164,7 +164,7 @@ def document(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, times
     if declared is not None and foot_mass is not None:
         raise ValueError(f"option 'foot_mass': {name} declares its feet's mass, a parameter of the model: set that")
     if link_mass is None:
-        link_mass = FILLER_MASS if is_biped(entry) else LINK_MASS
+        link_mass = FILLER_MASS if has_swing_foot(entry) else LINK_MASS
     for key, value in (("link_mass", link_mass), ("foot_mass", FOOT_MASS if foot_mass is None else foot_mass),
                        ("timestep", timestep)):
         checks.number(key, value, 0.0, 1.0, True)
@@ -262,7 +262,7 @@ def document(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, times
                 rider.append(inertial(frames[2 * len(chain["segments"]) + j], link_mass))
         parent = body(link, 2 * k + 1, (0.0, 0.0, float(length[k])), 0.0, seg["slide"])
     actuated = list(chain["joints"])
-    if is_biped(entry):  # its swing foot: the stance foot's twin on a hinge at the end of the chain, level at q = 0
+    if has_swing_foot(entry):  # its swing foot: the stance foot's twin on a hinge at the end of the chain, level at q = 0
         swing = _add(parent, "body", name="swing_foot", pos="0 0 0", euler=_f(0, -sum(float(a) for a in angle), 0))
         _add(swing, "joint", name=SWING_ANKLE, type="hinge", axis="0 1 0")
         _foot(swing, "swing_sole", heel, toe, h, foot_mass, declared is not None)
