@@ -115,14 +115,16 @@ def test_at_its_keyframe_the_export_stands_1_s_under_a_gravity_compensating_hold
     assert data.ncon > 0  # it stands on the floor, not held in the air
 
 
-def _dropped(mj, data, leg, q, seconds=0.5):
+def _dropped(mj, data, leg, q, seconds=0.5, T=None):
     """(lowest, highest) of each coordinate zmpkit reads back over ``seconds`` of MuJoCo from
-    ``data``'s state with no joint force, and the warnings MuJoCo gave."""
+    ``data``'s state with no joint force, and the warnings MuJoCo gave. ``T``: the coordinates are
+    T^-1 of the model's own, which read_state (the compiled model's joint_state) reads back."""
+    T = np.eye(len(q)) if T is None else T
     low, high = np.full(len(q), np.inf), np.full(len(q), -np.inf)
     with zm.engine.warnings_kept([]) as warned:
         for _ in range(round(seconds / mj.opt.timestep)):
             mujoco.mj_step(mj, data)
-            q, _ = zm.read_state(data, leg, q)
+            q = np.linalg.solve(T, zm.read_state(data, leg, T @ q)[0])
             low, high = np.minimum(low, q), np.maximum(high, q)
     assert np.all(np.isfinite(q))
     return low, high, list(warned) + [w for w, n in _warnings(data).items() if n]
@@ -189,7 +191,7 @@ def test_a_two_link_leg_dropped_keeps_each_declared_angle_within_its_limits_abso
     mj, data = _at_keyframe("articulated", zm.model("articulated", stance=(q, np.linalg.solve(leg.T, dtheta))))
     assert mj.ntendon == (1 if T[1][0] == 0 else 0)
     assert mj.qpos0.tolist() == mj.key("stance").qpos.tolist()  # MuJoCo's reference pose: the keyframe's
-    low, high, warned = _dropped(mj, data, leg, q)
+    low, high, warned = _dropped(mj, data, leg, q, T=leg.T)
     assert warned == []
     _assert_within_limits(low, high, list(limits.values()), ["rad", "rad"])
 
