@@ -16,7 +16,18 @@ from support.regenerate_checkout import ROOT, copy_checkout, load_regenerate_mod
 # reached; test_regenerate_in_process.py runs swap_in and recover in process for the mutation run.
 pytestmark = pytest.mark.no_mutation
 
-regen = load_regenerate_module()
+
+class _Loaded:
+    """derive/codegen/regenerate.py, loaded on first use, not at collection (mutmut collects this file
+    in a tree without derive/ before deselecting it by its no_mutation mark)."""
+
+    def __getattr__(self, name):
+        if "module" not in vars(self):
+            self.module = load_regenerate_module()
+        return getattr(self.module, name)
+
+
+regen = _Loaded()
 OLD = {"a.c": b"old a\n", "b.h": b"old b\n", "manifest.json": b'{"old": 1}\n'}
 NEW = {"a.c": b"new a\n", "c.c": b"new c\n", "manifest.json": b'{"new": 1}\n'}  # b.h removed, c.c added
 MUTATIONS = ("open", "mkdir", "chmod", "rename", "replace", "unlink", "rmdir")
