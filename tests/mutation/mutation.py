@@ -66,7 +66,7 @@ TEMPLATES = "derive/codegen/templates"
 CHECKOUT = ("pyproject.toml", "setup.py", "README.md", "derive/", "generated/", "runtime/", "tests/", "docs/", "examples/")
 # What the python stage copies beside src/ (mutmut copies tests/ and pyproject.toml itself, and
 # [tool.mutmut] also_copy from here into mutants/).
-STAGED = ("README.md", "generated/", "docs/", "tests/", "pyproject.toml", "benchmarks/", "examples/", ".gitattributes")
+STAGED = ("README.md", "generated/", "docs/", "tests/", "pyproject.toml", "benchmarks/", "examples/", "notebooks/", ".gitattributes")
 IGNORE = shutil.ignore_patterns("__pycache__", "*.pyc")
 # What mutmut's fork server imports before forking a worker per mutant ([tool.mutmut]
 # preload_modules_file): the heavy libraries, not zmpkit, whose models are declared at import
