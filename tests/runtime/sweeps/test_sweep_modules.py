@@ -5,6 +5,8 @@ import ast
 import importlib
 from pathlib import Path
 
+import pytest
+
 from zmpkit.runtime import sweeps
 
 RUNTIME = Path(sweeps.__file__).parent
@@ -32,12 +34,14 @@ def _private_names_used(path):
     return used
 
 
+@pytest.mark.no_mutation  # reads the modules' source text, which mutmut rewrites (trampolines)
 def test_the_sweep_modules_exist_and_each_is_at_most_300_lines():
     assert {"sweeps.py", "sweep_plan.py", "sweep_run.py", "sweep_plot.py"} <= {p.name for p in MODULES}
     long = {p.name: n for p in MODULES if (n := len(p.read_text().splitlines())) > MOST_LINES}
     assert long == {}, f"over {MOST_LINES} lines: {long}"
 
 
+@pytest.mark.no_mutation  # reads the modules' source text, which mutmut rewrites (trampolines)
 def test_no_sweep_module_uses_a_private_name_of_another_module():
     used = {p.name: names for p in MODULES if (names := _private_names_used(p))}
     assert used == {}, f"private names taken from other modules: {used}"
