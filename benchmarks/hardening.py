@@ -68,12 +68,12 @@ def first_load(repeat):
            "print(time.perf_counter() - t)"
     total = min(float(subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
                                      text=True).stdout) for _ in range(repeat))
-    folder = runtime._checkout_generated()
+    folder = runtime.checkout_generated()
     if folder is None:
         print(f"first load {total * 1e3:.1f} ms (an installed wheel: no checkout to compare)")
         return
-    text = runtime._manifest_text()
-    check = best(lambda: runtime._check_sources(text, folder), repeat)
+    text = runtime.manifest_text()
+    check = best(lambda: runtime.check_sources(text, folder), repeat)
     print(f"first load in a fresh interpreter {total * 1e3:.1f} ms, of which comparing {folder} with the "
           f"manifest's digests {check * 1e3:.1f} ms ({check / total * 100:.1f} %)")
 

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-_HERE = Path(__file__).resolve().parent
+PACKAGE_FOLDER = Path(__file__).resolve().parent  # where the binding, libzmpkit and the manifest are looked for
 REBUILD = "zmpkit regenerate (in a checkout installed with pip install -e .), or reinstall: pip install ."
 _DIGEST_SYMBOL = "zmpkit_build_digest"  # compiled in by setup.py (BuildExtWithDigest)
 
@@ -36,9 +36,9 @@ class StaleBuildError(RuntimeError):
     """The compiled library was built from another generated/ than the manifest beside it."""
 
 
-def _manifest_path():
+def manifest_path():
     """The manifest in this package: a copy in a wheel, a link to generated/ in an in-place build."""
-    return _HERE / "manifest.json"
+    return PACKAGE_FOLDER / "manifest.json"
 
 
 def compiled_digest(binary):
@@ -56,19 +56,21 @@ def _digest(text):
     return sources.digest(text.encode())
 
 
-def _check_built_from(binary, text):
+def check_built_from(binary, text):
+    """Raise StaleBuildError unless the compiled ``binary`` (the binding or libzmpkit) was built from
+    the manifest whose text is ``text``: the digest setup.py compiled in against ``text``'s own."""
     digest = _digest(text)
     built = compiled_digest(binary)
     if built != digest:
         raise StaleBuildError(
-            f"the compiled runtime {binary} was built from another generated/ than {_manifest_path()} "
+            f"the compiled runtime {binary} was built from another generated/ than {manifest_path()} "
             f"(built {built}, manifest {digest}): rebuild it with: {REBUILD}"
         )
 
 
 @lru_cache(maxsize=None)
 def _read_manifest():
-    path = _manifest_path()
+    path = manifest_path()
     try:
         return path.read_text()
     except OSError as exc:
@@ -76,21 +78,22 @@ def _read_manifest():
                               f"rebuild it with: {REBUILD}") from exc
 
 
-def _checkout_generated():
+def checkout_generated():
     """The checkout's generated/ that an in-place (editable) build compiled, or None (a wheel): the
     folder the package's manifest links to, else a generated/ beside the package with a manifest."""
-    link = _manifest_path()
+    link = manifest_path()
     if link.is_symlink():
         return link.resolve().parent
-    folder = _HERE.parent / "generated"
+    folder = PACKAGE_FOLDER.parent / "generated"
     return folder if (folder / sources.MANIFEST).is_file() else None
 
 
-def _check_sources(text, folder):
+def check_sources(text, folder):
     """``folder`` (a checkout's generated/) is what the runtime was built from: its manifest is
     ``text`` and every file matches the digest ``text`` records for it. setup.py compiles only a
     generated/ that matches its manifest, and compiles the manifest's digest in (checked by
-    _check_built_from), so a file that differs now was changed after the build."""
+    check_built_from), so a file that differs now was changed after the build: StaleBuildError names
+    the first (and counts the rest)."""
     import json
 
     folder = Path(folder)
@@ -112,14 +115,14 @@ def _check_sources(text, folder):
 
 
 @lru_cache(maxsize=None)
-def _manifest_text():
+def manifest_text():
     """The manifest, once checked to be the one the binding was built from, and, in a checkout,
     generated/ to be what it was built from."""
     text = _read_manifest()
-    _check_built_from(_zmpkit.__file__, text)
-    folder = _checkout_generated()
+    check_built_from(_zmpkit.__file__, text)
+    folder = checkout_generated()
     if folder is not None:
-        _check_sources(text, folder)
+        check_sources(text, folder)
     return text
 
 
@@ -127,13 +130,13 @@ def manifest():
     """The manifest of the generated code, as a dict (a fresh copy)."""
     import json
 
-    return json.loads(_manifest_text())
+    return json.loads(manifest_text())
 
 
 def digest():
     """The digest of the generated code this runtime runs (its manifest's sha256, 16 hex digits),
     the one compiled into the binding."""
-    return _digest(_manifest_text())
+    return _digest(manifest_text())
 
 
 @lru_cache(maxsize=None)
@@ -150,10 +153,10 @@ def models():
 def library_path():
     """The compiled shared library of every generated function, plain C: load one with
     ``casadi.external(symbol, runtime.library_path())``. Checked to be built from the manifest."""
-    found = sorted(_HERE.glob("libzmpkit*.so")) + sorted(_HERE.glob("libzmpkit*.pyd"))
+    found = sorted(PACKAGE_FOLDER.glob("libzmpkit*.so")) + sorted(PACKAGE_FOLDER.glob("libzmpkit*.pyd"))
     if not found:
         raise FileNotFoundError(f"no compiled libzmpkit beside {__file__}; rebuild it with: {REBUILD}")
-    _check_built_from(found[0], _read_manifest())
+    check_built_from(found[0], _read_manifest())
     return str(found[0])
 
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from zmpkit import runtime
-from zmpkit.runtime import rollout_options, sweeps, walk
+from zmpkit.runtime import rollout_options, sources, sweeps, walk
 
 from support.paths import GENERATED
 
@@ -107,12 +107,12 @@ def test_library_path_finds_the_library_beside_the_runtime_or_names_the_rebuild(
     """The .so (or, on Windows, .pyd) beside the runtime, checked against the manifest; none is a
     FileNotFoundError naming where it looked and the rebuild command."""
     assert Path(runtime.library_path()).parent == Path(runtime.__file__).parent
-    monkeypatch.setattr(runtime, "_HERE", tmp_path)
+    monkeypatch.setattr(runtime, "PACKAGE_FOLDER", tmp_path)
     with pytest.raises(FileNotFoundError) as raised:
         runtime.library_path()
     assert str(raised.value) == f"no compiled libzmpkit beside {runtime.__file__}; rebuild it with: {runtime.REBUILD}"
     checked = []
-    monkeypatch.setattr(runtime, "_check_built_from", lambda binary, text: checked.append(binary))
+    monkeypatch.setattr(runtime, "check_built_from", lambda binary, text: checked.append(binary))
     (tmp_path / "libzmpkit.cp311-win_amd64.pyd").write_bytes(b"")
     assert runtime.library_path() == str(tmp_path / "libzmpkit.cp311-win_amd64.pyd") and len(checked) == 1
 
@@ -171,15 +171,15 @@ def test_the_runtimes_submodules_load_on_first_use_and_a_missing_name_is_an_attr
 
 
 def test_a_binding_built_from_another_manifest_or_recording_none_is_stale_and_says_how_to_rebuild(tmp_path):
-    """_check_built_from passes the manifest the binding was built from and refuses another, naming
+    """check_built_from passes the manifest the binding was built from and refuses another, naming
     both digests; a library without the digest symbol (ctypes' own extension), or no library, records none."""
     binary = runtime._zmpkit.__file__
-    runtime._check_built_from(binary, runtime._manifest_text())
+    runtime.check_built_from(binary, runtime.manifest_text())
     with pytest.raises(runtime.StaleBuildError) as error:
-        runtime._check_built_from(binary, "another manifest")
+        runtime.check_built_from(binary, "another manifest")
     assert str(error.value) == (
-        f"the compiled runtime {binary} was built from another generated/ than {runtime._manifest_path()} "
-        f"(built {runtime.digest()}, manifest {runtime._digest('another manifest')}): rebuild it with: {runtime.REBUILD}")
+        f"the compiled runtime {binary} was built from another generated/ than {runtime.manifest_path()} "
+        f"(built {runtime.digest()}, manifest {sources.digest(b'another manifest')}): rebuild it with: {runtime.REBUILD}")
     import _ctypes
 
     for library in (_ctypes.__file__, str(tmp_path / "missing.so")):
@@ -213,7 +213,7 @@ def test_the_checkouts_generated_folder_is_the_one_the_in_place_build_links_to()
     """An editable install (its manifest a link into the checkout) compares the checkout's
     generated/ at load; an installed wheel (CI's pip install .) has no checkout to compare."""
     editable = (Path(runtime.__file__).parent / "manifest.json").is_symlink()
-    assert runtime._checkout_generated() == (GENERATED if editable else None)
+    assert runtime.checkout_generated() == (GENERATED if editable else None)
 
 
 @pytest.mark.parametrize("change, says", [
@@ -231,10 +231,10 @@ def test_a_generated_file_changed_after_the_build_is_stale_naming_the_file(tmp_p
     binding was built from; the first file that differs is named, with the rebuild."""
     copy = tmp_path / "generated"
     shutil.copytree(GENERATED, copy)
-    runtime._check_sources(runtime._manifest_text(), copy)  # as built: passes
+    runtime.check_sources(runtime.manifest_text(), copy)  # as built: passes
     change(copy)
     with pytest.raises(runtime.StaleBuildError) as error:
-        runtime._check_sources(runtime._manifest_text(), copy)
+        runtime.check_sources(runtime.manifest_text(), copy)
     name, _, rest = says.partition(" ")
     assert str(error.value) == (f"{copy / name} {rest} generated/ changed after the runtime was built from it "
                                 f"(never edit generated/); rebuild it with: {runtime.REBUILD}")
