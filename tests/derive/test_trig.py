@@ -176,23 +176,24 @@ def test_a_rational_function_is_cancelled_in_sympys_field_not_by_sympy_cancel(mo
 
 def test_a_polynomial_in_sin_cos_is_read_straight_into_the_field(monkeypatch):
     """sin/cos of the angles read as the ring's generators without rewriting the expression
-    (to_poly) or falling back to cancelled(); a function of a parameter is rewritten first, then
-    read into the field; the angles themselves are no generators."""
+    (to_poly) or falling back to cancelled(), to the same fraction as the field of to_poly's
+    polynomial; a function of a parameter is rewritten first, then read into the field."""
     from zmpkit.derive import trig
 
     ring = TrigRing([a, b])
+    s_a, s_b, c_a, c_b = (ring.to_poly(f(angle)) for f in (sp.sin, sp.cos) for angle in (a, b))
     expr = x * sp.sin(a) ** 2 / (sp.cos(b) + y)
-    symbols, atoms = ring._generators_of(expr)
-    assert symbols == {x, y, ring._s[0], ring._c[1]} and atoms == {sp.sin(a): ring._s[0], sp.cos(b): ring._c[1]}
-    assert ring._generators_of(sp.tan(a)) is None and ring._generators_of(sp.cos(x) * sp.sin(a)) is None
-    direct = ring._in_field_directly(expr)
-    assert direct is not None and direct == trig.in_field(ring.to_poly(expr))
-    expected = ring.fraction(expr)
+    field = trig.in_field(ring.to_poly(expr))  # the slower route, taken by hand
     monkeypatch.setattr(ring, "to_poly", _refused)
     monkeypatch.setattr(trig, "cancelled", _refused)
-    assert ring.fraction(expr) == expected
-    monkeypatch.undo()
+    num, den, gens = ring.fraction(expr)
+    assert gens == (s_a, s_b, c_a, c_b, x, y) and num.gens == gens
     opaque = sp.cos(x) * sp.sin(a) ** 2
+    with pytest.raises(AssertionError, match="slower route"):
+        ring.fraction(opaque)  # cos(x) is no generator: to_poly rewrites it first
+    monkeypatch.undo()
+    cross = num.as_expr() * field.denom.as_expr() - den.as_expr() * field.numer.as_expr()
+    assert den.as_expr() != 1 and ring.is_zero(ring.from_poly(cross))
     expected = ring.fraction(opaque)
     monkeypatch.setattr(trig, "cancelled", _refused)
     assert ring.fraction(opaque) == expected  # to_poly, then the field
@@ -202,10 +203,10 @@ def test_a_fraction_is_on_the_generators_of_both_sides_and_the_extra_ones(monkey
     """fraction's generators: the ring's s and c, then every other symbol of the numerator, the
     denominator and ``extra``, by name, on either route (the field's, and cancelled's for a Float)."""
     ring = TrigRing([a])
-    c = ring._c[0]
+    s, c = ring.to_poly(sp.sin(a)), ring.to_poly(sp.cos(a))
     for expr in (x * sp.cos(a) / y, 0.5 * x * sp.cos(a) / y):
         num, den, gens = ring.fraction(expr, extra=(b ** 2,))
-        assert gens == (ring._s[0], c, b, x, y) and num.gens == den.gens == gens
+        assert gens == (s, c, b, x, y) and num.gens == den.gens == gens
         assert sp.simplify(num.as_expr() / den.as_expr() - ring.to_poly(expr)) == 0
 
 
