@@ -216,7 +216,7 @@ def test_the_candidates_are_named_and_cse_names_real_symbols_in_canonical_order(
     from zmpkit.derive.codegen import compact
     x, y = sp.symbols("x y", real=True)
     assert sorted(compact.candidates([sp.sin(x) * y])) == ["angle sums", "normal form", "single angles"]
-    replacements, _ = compact._cse([sp.sin(x + y) * (x + y), sp.cos(x + y) * (x + y)])
+    replacements, _ = compact.candidates([sp.sin(x + y) * (x + y), sp.cos(x + y) * (x + y)])["angle sums"]
     assert [s.name for s, _ in replacements] == ["zk_0"] and all(s.is_real for s, _ in replacements)
     at_limit = [x * y] * ((compact.MAX_NODES - 2) // 3) + [sp.Integer(2)] * 2
     assert compact.tree_nodes(at_limit, compact.MAX_NODES) == compact.MAX_NODES
@@ -280,7 +280,7 @@ def test_a_condition_named_by_cse_is_the_condition_written_out():
     both checks take that symbol for the condition, so an equal form passes, in the ring and as a
     graph; one whose condition or branch really differs still fails."""
     exprs = _swing_like()
-    form = compact._cse(exprs)
+    form = compact.candidates(exprs)["angle sums"]  # cse of the compacted outputs
     assert any(isinstance(e, sp.core.relational.Relational) for _, e in form[0]), "cse names the condition"
     assert check(form, exprs) is form
     assert compact_function(exprs)  # each candidate (angle sums, single angles) passes its check

@@ -211,20 +211,26 @@ def test_a_function_too_big_to_expand_keeps_its_derived_form_among_the_candidate
     assert [s.subs(list(reversed(chosen[0]))) for s in chosen[1]] == outputs
 
 
+def _typed_c(expr, symbols):
+    """The typed C that function_body writes for ``expr``, its one output, read from the input port ``q``
+    holding ``symbols``."""
+    from zmpkit.derive.codegen import c_emit
+    (line,) = c_emit.function_body(_spec(("q", symbols), ("out", (expr,))), ([], [expr]))["assignments"]
+    return line.removeprefix("out[0] = ").removesuffix(";")
+
+
 def test_pi_e_and_every_other_number_symbol_is_a_zk_real_literal_in_the_typed_c():
     """Not C's M_PI or M_E (not C99), nor a `const double E = ...;` declared ahead of the
     expression (C99CodePrinter's way with a constant it has no macro for); and what C cannot
     write is refused (strict), not printed as a comment."""
     import sympy as sp
 
-    from zmpkit.derive.codegen import c_emit
     x = sp.Symbol("x", real=True)
-    printer = c_emit._Printer({x: "q[0]"})
-    assert printer.doprint(sp.pi * x) == "ZK_C(3.141592653589793)*q[0]"
+    assert _typed_c(sp.pi * x, (x,)) == "ZK_C(3.141592653589793)*q[0]"
     for constant in (sp.E, sp.GoldenRatio, sp.EulerGamma, sp.Catalan, sp.TribonacciConstant):
-        assert printer.doprint(constant) == f"ZK_C({float(constant)!r})"
+        assert _typed_c(constant, (x,)) == f"ZK_C({float(constant)!r})"
     with pytest.raises(sp.printing.codeprinter.PrintMethodNotImplementedError):
-        printer.doprint(sp.Integral(x, x))
+        _typed_c(sp.Integral(x, x), (x,))
 
 
 def test_each_power_has_its_typed_c_and_any_other_is_refused_naming_it():
@@ -234,19 +240,18 @@ def test_each_power_has_its_typed_c_and_any_other_is_refused_naming_it():
 
     from zmpkit.derive.codegen import c_emit
     x, y = sp.symbols("x y", real=True)
-    printer = c_emit._Printer({x: "q[0]", y: "q[1]"})
-    assert printer.doprint(sp.sqrt(x + y)) == "ZK_SQRT(q[0] + q[1])"
-    assert printer.doprint(x**3) == "(q[0]*q[0]*q[0])"
-    assert printer.doprint((x + y)**2) == "((q[0] + q[1])*(q[0] + q[1]))"
-    assert printer.doprint(1 / (x + y)**2) == "(ZK_C(1.0)/(((q[0] + q[1])*(q[0] + q[1]))))"
+    assert _typed_c(sp.sqrt(x + y), (x, y)) == "ZK_SQRT(q[0] + q[1])"
+    assert _typed_c(x**3, (x, y)) == "(q[0]*q[0]*q[0])"
+    assert _typed_c((x + y)**2, (x, y)) == "((q[0] + q[1])*(q[0] + q[1]))"
+    assert _typed_c(1 / (x + y)**2, (x, y)) == "(ZK_C(1.0)/(((q[0] + q[1])*(q[0] + q[1]))))"
     with pytest.raises(c_emit.EmitError, match=r"^no typed C for the power x\*\*\(1/3\)$"):
-        printer.doprint(x**sp.Rational(1, 3))
+        _typed_c(x**sp.Rational(1, 3), (x, y))
     for power in (x**y, x**sp.Rational(-1, 2)):  # a symbolic exponent, a negative root
         with pytest.raises(c_emit.EmitError, match=r"^no typed C for the power "):
-            printer.doprint(power)
-    assert printer.doprint(sp.tan(x)) == "ZK_TAN(q[0])"
+            _typed_c(power, (x, y))
+    assert _typed_c(sp.tan(x), (x, y)) == "ZK_TAN(q[0])"
     with pytest.raises(c_emit.EmitError, match=r"^no typed C for the function atan2 in atan2\(x, y\)$"):
-        printer.doprint(sp.atan2(x, y))
+        _typed_c(sp.atan2(x, y), (x, y))
 
 
 def test_a_sin_or_cos_of_a_state_angle_is_read_from_the_state_trig_array_and_no_other():
