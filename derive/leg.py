@@ -141,9 +141,10 @@ class Leg:
         _, factors = num.factor_list()
         return [f.as_expr() for f, _ in factors if f.as_expr().free_symbols - set(self.parameters)]
 
-    def _simplify(self, expr):
-        """``expr`` cancelled in the trig ring, det J's factors divided out where they divide both
-        numerator and denominator (sin**2 + cos**2 = 1 can hide them from the denominator's factors)."""
+    def simplify(self, expr):
+        """``expr`` in the form every derived result of this leg takes: cancelled in the trig ring,
+        det J's factors divided out where they divide both numerator and denominator (sin**2 + cos**2
+        = 1 can hide them from the denominator's factors). For expressions built from the results."""
         return self.ring.cancel(expr, self._jacobian_factors)
 
     # -- eqs 19-20, 31-32 ----------------------------------------------------------------
@@ -186,7 +187,7 @@ class Leg:
         M = self.mass_matrix
         rhs = sp.Matrix(self.torques) - self.bias
         sol = M.adjugate() * rhs / M.det()
-        return sol.applyfunc(self._simplify)
+        return sol.applyfunc(self.simplify)
 
     # -- eqs 7, 21-22 --------------------------------------------------------------------
     @cached_property
@@ -212,7 +213,7 @@ class Leg:
     @_shared()
     def zmp(self):
         """The ZMP as a function of the joint torques, delta(q, dq, tau) (eq 22)."""
-        return self._simplify(self._substitute_dynamics(self.zmp_motion, self.torques))
+        return self.simplify(self._substitute_dynamics(self.zmp_motion, self.torques))
 
     # -- eqs 23-26, 33 -------------------------------------------------------------------
     @_shared()
@@ -243,16 +244,18 @@ class Leg:
             return 1
         if (-scale).is_positive:
             return -1
-        values = [v for v in self._at_working_postures(scale) if math.isfinite(v)]
+        values = [v for v in self.at_working_postures(scale) if math.isfinite(v)]
         if values and all(v > 0 for v in values):
             return 1
         if values and all(v < 0 for v in values):
             return -1
         raise DerivationError(f"{self.name}: the vertical scale {scale} changes sign over the declared ranges")
 
-    def _at_working_postures(self, expr, per_axis=5):
+    def at_working_postures(self, expr, per_axis=5):
         """``expr`` at the declared parameter values and a grid of postures spanning each
-        coordinate's sample range (or limits, or [-1, 1])."""
+        coordinate's sample range (or limits, or [-1, 1]): the midpoints of ``per_axis`` equal parts
+        of each, every combination, a posture where ``expr`` is no real number skipped. The grid the
+        sign of the vertical scale (eq 30's y / c) is read on where SymPy cannot decide it."""
         params = {p.symbol: p.value for p in self.geometry.parameters}
         axes = []
         for c in self.geometry.coordinates:
@@ -292,7 +295,7 @@ class Leg:
         the other sign is the same with u -> -u, since tau is linear in u."""
         a = self._constraint_row
         tau = [a[1] * self.u, -a[0] * self.u]
-        acc = sp.Matrix([self._simplify(self._substitute_dynamics(e, tau)) for e in self.trunk_acceleration])
+        acc = sp.Matrix([self.simplify(self._substitute_dynamics(e, tau)) for e in self.trunk_acceleration])
         if acc.free_symbols & set(self.velocities):
             raise DerivationError(f"{self.name}: the reduced trunk dynamics depend on the joint velocities")
         return acc
@@ -305,7 +308,7 @@ class Leg:
     def _vertical_scale(self, acc):
         y = self.trunk[1] + self.ankle_height  # the trunk's height above the ground
         dydd_du = derivative(acc[1], self.u)
-        scale = self._simplify(-y / dydd_du)
+        scale = self.simplify(-y / dydd_du)
         if scale.has(self.delta, self.u):
             raise DerivationError(f"{self.name}: the vertical dynamics depend on delta: {scale}")
         return scale
@@ -328,12 +331,12 @@ class Leg:
         xdd, ydd = self.reduced_dynamics
         c = self.vertical_scale
         vertical = sp.expand(c * ydd + K_PY * (y - Y_REF) + K_VY * yd)
-        u_law = self._simplify(solve_linear(vertical, self.u))
-        beta_xdd = self._simplify((y + self.ankle_height) * xdd / (ydd + self.g))
+        u_law = self.simplify(solve_linear(vertical, self.u))
+        beta_xdd = self.simplify((y + self.ankle_height) * xdd / (ydd + self.g))
         if beta_xdd.has(self.u):
             raise DerivationError(f"{self.name}: beta * xdd depends on u: {beta_xdd}")
         horizontal = beta_xdd + K_PX * (x - X_REF) + K_VX * (xd - V_REF)
-        delta_law = self._simplify(solve_linear(sp.numer(sp.together(horizontal)), self.delta))
+        delta_law = self.simplify(solve_linear(sp.numer(sp.together(horizontal)), self.delta))
         # unevaluated: SymPy would ask its assumptions for an order of the arguments
         delta_sat = sp.Min(sp.Max(delta_law, HEEL, evaluate=False), TOE, evaluate=False)
         tau = self.input_map.xreplace({self.delta: delta_sat}) * u_law

@@ -40,7 +40,7 @@ def test_random_expressions_differentiate_as_sympy_does():
 @pytest.mark.parametrize("name", ["articulated_biped", "prismatic_biped"])
 def test_the_bipeds_expressions_differentiate_as_sympy_does(name):
     m = derive.model(name)
-    exprs = list(m._zmp_terms) + list(m.reaction_motion) + [e for b in m.bodies for e in (*b.position, b.angle)]
+    exprs = [m.zmp_motion] + list(m.reaction_motion) + [e for b in m.bodies for e in (*b.position, b.angle)]
     for e in exprs:
         for s in m.coordinates + m.velocities + m.accelerations:
             assert derivative(e, s) == sp.diff(e, s)

@@ -167,13 +167,13 @@ def test_the_sign_of_the_vertical_scale_is_read_on_a_5_by_5_grid_of_the_declared
     leg = derive.Leg(declare())
     mids = lambda lo, hi: [lo + (hi - lo) * (k + 0.5) / 5 for k in range(5)]  # noqa: E731
     expected = [pa + 10 * pb for pa in mids(0.1, 0.9) for pb in mids(-0.9, -0.1)]
-    assert leg._at_working_postures(a + 10 * b) == pytest.approx(expected, rel=0, abs=1e-15)
-    assert len(leg._at_working_postures(1 / (a - 0.18))) == 20  # a = 0.18: a division by zero
-    assert len(leg._at_working_postures(sp.sqrt(a - 0.5))) == 15  # a = 0.18, 0.34: no real root (skipped, not NaN)
+    assert leg.at_working_postures(a + 10 * b) == pytest.approx(expected, rel=0, abs=1e-15)
+    assert len(leg.at_working_postures(1 / (a - 0.18))) == 20  # a = 0.18: a division by zero
+    assert len(leg.at_working_postures(sp.sqrt(a - 0.5))) == 15  # a = 0.18, 0.34: no real root (skipped, not NaN)
     # a coordinate declared with neither a sample range nor limits is read over [-1, 1]
     free = derive.Leg(declare(coordinates=(Coordinate(a, "rad"), Coordinate(b, "rad", limits=(-0.5, 0.5)))))
     expected = [pa + 10 * pb for pa in mids(-1.0, 1.0) for pb in mids(-0.5, 0.5)]
-    assert free._at_working_postures(a + 10 * b) == pytest.approx(expected, rel=0, abs=1e-15)
+    assert free.at_working_postures(a + 10 * b) == pytest.approx(expected, rel=0, abs=1e-15)
 
 
 def test_reduced_dynamics_that_depend_on_velocities_are_named():
@@ -272,7 +272,7 @@ def test_a_body_at_a_share_of_a_later_telescopic_segment_is_found_past_the_segme
         hip = first + r * u(ph)
         c_ = Chain("mixed", q, (th, ph), (c, m_), [sp.zeros(2, 1), first, hip],
                    [Body("trunk", m_, tuple(hip)), Body("thigh", m_, tuple(first + r / 2 * u(ph)))], samples)
-        assert c_.attachments == [(3, 0, 0, 0), (4, 0, 0, 0)] and c_._couplings == share
+        assert c_.attachments == [(3, 0, 0, 0), (4, 0, 0, 0)] and c_.couplings == share
     alone = Chain("alone", (th, l), (th,), (c, m_), [sp.zeros(2, 1), (l + c) * u(th)],
                   [Body("trunk", m_, tuple((l + c) * u(th))), Body("mid", m_, tuple(l / 2 * u(th)))], samples)
     with pytest.raises(DerivationError, match="alone: body mid moves with no link of the MuJoCo chain"):
@@ -313,7 +313,7 @@ def test_a_rigid_body_at_a_share_of_a_telescopic_segment_rides_its_slide_tilted_
                                               bodies=(Body("trunk", mass, P.trunk), shank)))
     c = chain(leg(theta + sp.Rational(3, 10)))
     assert c.attachments == [(1, 0, 0, 0), (2, 0, 0, sp.Rational(3, 10))]
-    assert c._couplings == [{"name": "share0_0", "joint": "slide0", "segment": 0, "ratio": 0.5}]
+    assert c.couplings == [{"name": "share0_0", "joint": "slide0", "segment": 0, "ratio": 0.5}]
     with pytest.raises(DerivationError, match="prismatic: body shank moves with no link of the MuJoCo chain"):
         chain(leg(2 * theta)).attachments
 

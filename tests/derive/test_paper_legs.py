@@ -173,6 +173,6 @@ def test_the_legs_simplification_divides_out_a_jacobian_factor_the_normal_form_h
     t1, t2 = articulated.coordinates
     s1, c1, s2, c2 = sp.sin(t1), sp.cos(t1), sp.sin(t2), sp.cos(t2)
     quotient = (s1 * c2 - c1 * s2) / (c2**2 - c1**2)
-    assert articulated._simplify(quotient) == 1 / (s1 * c2 + s2 * c1)
+    assert articulated.simplify(quotient) == 1 / (s1 * c2 + s2 * c1)
     assert sp.simplify(articulated.ring.cancel(quotient) - quotient) == 0
     assert articulated.ring.cancel(quotient).has(c1**2)  # not divided out
