@@ -320,7 +320,7 @@ def run(root, model=None, check=False, build=True, out=print):
             t0 = time.perf_counter()
             rebuild(root)
             out(f"  rebuilt the runtime in place  {time.perf_counter() - t0:5.2f} s")
-            note = _runtime_elsewhere(root)
+            note = runtime_elsewhere_note(root)
             if note:
                 out(note)
     out(f"done in {time.perf_counter() - start:.2f} s")
@@ -621,8 +621,9 @@ def rebuild(root):
                               f"runtime is stale; the build's output is in {log}")
 
 
-def _runtime_elsewhere(root):
-    """A note when this Python imports zmpkit.runtime from elsewhere than ROOT/runtime."""
+def runtime_elsewhere_note(root):
+    """The line a run prints when this Python imports zmpkit.runtime from elsewhere than ROOT/runtime
+    (another install, or none), which would not see the build; None when it is ROOT's own."""
     import importlib.util
 
     try:

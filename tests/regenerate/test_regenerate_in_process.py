@@ -288,10 +288,12 @@ def test_read_tree_returns_the_regular_files_and_names_the_rest(tmp_path):
     (generated / regen.JOURNAL).write_text("[]")
     # a commit journal is never taken for a generated file (a run refuses it, naming it)
     assert regen.read_tree(generated) == ({"a.c": b"a"}, [regen.JOURNAL, "link.c", "sub"])
-    assert regen._kind(generated / "link.c") == "a symlink (to a.c)"
-    assert regen._kind(generated / "sub") == "a directory"
     os.mkfifo(generated / "fifo")
-    assert regen._kind(generated / "fifo") == "a special file"
+    _, others = regen.read_tree(generated)
+    assert regen.differences({}, others, {}, generated) == [  # each named by what it is
+        f"  generated/{name}: {kind} that zmpkit regenerate does not write"
+        for name, kind in [(regen.JOURNAL, "a special file"), ("fifo", "a special file"),
+                           ("link.c", "a symlink (to a.c)"), ("sub", "a directory")]]
 
 
 def test_an_unwritable_or_odd_generated_is_refused_before_anything_is_written(tmp_path):
@@ -355,12 +357,15 @@ def test_swap_in_replaces_the_tree_keeping_modes_and_leaves_nothing(tmp_path, mo
     else:  # the exchange is called with a staging directory beside generated/ (where recover looks)
         real, seen = regen.exchange, []
         monkeypatch.setattr(regen, "exchange", lambda a, b: seen.append((Path(a), Path(b))) or real(a, b))
-    regen.swap_in(generated, {"a.c": b"new a", "c.c": b"new c", "manifest.json": b"{\"new\": 1}"})
+    umask = os.umask(0o027)
+    try:
+        regen.swap_in(generated, {"a.c": b"new a", "c.c": b"new c", "manifest.json": b"{\"new\": 1}"})
+    finally:
+        os.umask(umask)
     assert {p.name: p.read_bytes() for p in generated.iterdir()} == {
         "a.c": b"new a", "c.c": b"new c", "manifest.json": b"{\"new\": 1}"}
-    umask = regen._umask()
     assert (generated / "a.c").stat().st_mode & 0o777 == 0o600 and generated.stat().st_mode & 0o777 == 0o750
-    assert (generated / "c.c").stat().st_mode & 0o777 == 0o666 & ~umask  # a new file: as open(2) makes it
+    assert (generated / "c.c").stat().st_mode & 0o777 == 0o640  # a new file: as open(2) makes it under umask 027
     assert [p.name for p in tmp_path.iterdir()] == ["generated"]
     if exchange:
         assert len(seen) == 1 and seen[0][1] == generated and seen[0][0].parent == tmp_path
@@ -453,8 +458,8 @@ def test_a_runtime_imported_from_elsewhere_is_noted(monkeypatch):
     import importlib.util
 
     here = Path(importlib.util.find_spec("zmpkit.runtime").origin).resolve().parent
-    assert regen._runtime_elsewhere(here.parent) is None
-    note = regen._runtime_elsewhere(Path("/nonexistent/checkout"))
+    assert regen.runtime_elsewhere_note(here.parent) is None
+    note = regen.runtime_elsewhere_note(Path("/nonexistent/checkout"))
     assert note == (f"  note: this Python imports zmpkit.runtime from {here}, not /nonexistent/checkout/runtime: "
                     "it does not see this build; to use it, install the checkout editable: pip install -e '.[dev]'")
     for found in (None, ImportError("no zmpkit")):
@@ -463,7 +468,7 @@ def test_a_runtime_imported_from_elsewhere_is_noted(monkeypatch):
                 raise found
             return found
         monkeypatch.setattr(importlib.util, "find_spec", find_spec)
-        assert regen._runtime_elsewhere(Path("/c")).startswith(
+        assert regen.runtime_elsewhere_note(Path("/c")).startswith(
             "  note: this Python imports zmpkit.runtime from nowhere, not /c/runtime: ")
 
 
@@ -715,7 +720,7 @@ def test_run_says_what_it_removed_wrote_and_rebuilt_and_how_long_each_took(tmp_p
     stub.files["a.c"] = "int a2;\n"
     rebuilt = []
     monkeypatch.setattr(regen, "rebuild", rebuilt.append)
-    monkeypatch.setattr(regen, "_runtime_elsewhere", lambda root: rebuilt.append(root) or "  note: elsewhere")
+    monkeypatch.setattr(regen, "runtime_elsewhere_note", lambda root: rebuilt.append(root) or "  note: elsewhere")
     out = []
     assert regen.run(tmp_path, None, check=False, build=True, out=out.append) == 0
     assert rebuilt == [tmp_path, tmp_path]
