@@ -12,7 +12,8 @@ DERIVE_TOOLS = {"derive": "print every derived result of a model, labelled with 
 MISSING_DERIVE = ("sympy", "casadi", "jinja2")
 
 
-def _cmd_derive(argv):
+def derive_command(argv):
+    """``zmpkit derive ARGV``: print a model's derived results (imports zmpkit.derive)."""
     def declared():
         from zmpkit.derive import models
         return models()
@@ -28,17 +29,21 @@ def _cmd_derive(argv):
     return 0
 
 
-def _cmd_regenerate(argv):
+def regenerate_command(argv):
+    """``zmpkit regenerate ARGV``: regenerate.main's exit status (imports zmpkit.derive)."""
     from zmpkit.derive.codegen import regenerate
     return regenerate.main(argv)
 
 
-def _cmd_new(argv):
+def new_command(argv):
+    """``zmpkit new ARGV``: write a declaration file (imports zmpkit.derive)."""
     from zmpkit.derive import new
     return new.main(argv)
 
 
-def _cmd_simulate(args):
+def simulate_command(args):
+    """What a parsed ``zmpkit simulate`` runs (``args`` from :func:`build_parser`): walk, print the
+    summary table, write the outputs asked; 0, or a ValueError naming what is wrong."""
     from zmpkit.runtime import walk
 
     table = {o["name"]: o for o in walk.option_table(args.name)}
@@ -62,10 +67,10 @@ def _cmd_simulate(args):
     if args.engine == "mujoco":
         from zmpkit.runtime import mujoco
         r = mujoco.simulate(args.name, **given)
-        print(_table({**summary_rows(r, walking), **mujoco.summary_rows(r)}))
+        print(summary_table({**summary_rows(r, walking), **mujoco.summary_rows(r)}))
     else:
         r = walk.simulate(args.name, **given)
-        print(_table(summary_rows(r, walking)))
+        print(summary_table(summary_rows(r, walking)))
     writers = {"--csv": lambda path: write_csv(r, path)}  # every sample, a failing last one too
     if "--plot" in outputs or "--animate" in outputs:
         drawn = r.finite_part()  # a run that ended not_finite is drawn up to its last finite sample
@@ -76,7 +81,8 @@ def _cmd_simulate(args):
     return 0
 
 
-def _cmd_export(args):
+def export_command(args):
+    """What a parsed ``zmpkit export-mjcf`` runs: print the MJCF or write it to ``args.output``."""
     from zmpkit.runtime import mujoco
     text = mujoco.model(args.name)
     if args.output is None:
@@ -148,7 +154,9 @@ def write_csv(r, path):
         w.writerows(zip(*[c.tolist() for c in cols]))
 
 
-def _table(rows):
+def summary_table(rows):
+    """{label: value} as ``zmpkit simulate`` prints it: labels padded to the longest, floats to 6
+    significant digits."""
     width = max(len(k) for k in rows)
     return "\n".join(f"{k:<{width}}  {v if not isinstance(v, float) else f'{v:.6g}'}" for k, v in rows.items())
 
@@ -159,6 +167,7 @@ _FLAGS = {}  # option name -> its manifest entry, for every option that is a fla
 def _simulate_arguments(p):
     from zmpkit.runtime import DEFAULT_MODEL, manifest
     m = manifest()
+    _FLAGS.clear()  # this parser's manifest alone: a second build neither keeps a flag gone nor repeats choices
     names = sorted(name for name, entry in m["models"].items() if entry["rollout"])
     p.add_argument("name", nargs="?", default=DEFAULT_MODEL, choices=names, help=f"the model (default: {DEFAULT_MODEL})")
     for kind in sorted(m["rollouts"]):
@@ -187,7 +196,7 @@ def _simulate_arguments(p):
     p.add_argument("--csv", help="write the samples to this CSV file")
     p.add_argument("--plot", help="write the model's figure to this PNG file (a walk's Figure 9 analog; point_mass: Figure 3)")
     p.add_argument("--animate", help="write a stick-figure animation to this GIF file (walking models)")
-    p.set_defaults(run=_cmd_simulate)
+    p.set_defaults(run=simulate_command)
 
 
 def _default_text(value):
@@ -272,15 +281,17 @@ def build_parser():
     export = sub.add_parser("export-mjcf", help="write a model's MJCF (MuJoCo) file, generated from its declaration")
     export.add_argument("name", help="a model with a joint chain (see the manifest's mjcf entries)")
     export.add_argument("-o", "--output", help="the file to write (default: print it)")
-    export.set_defaults(run=_cmd_export)
+    export.set_defaults(run=export_command)
     from zmpkit.runtime import sweeps
     sweeps.add_arguments(sub.add_parser("sweep", help="gait map: simulate over a grid of options, a summary row each"))
     return parser
 
 
-def _run_tool(tool, argv):
+def run_derive_tool(tool, argv):
+    """Run the developer tool ``tool`` (one of DERIVE_TOOLS) on its own arguments; a derivation that
+    cannot import is one line naming what to install, exit 2."""
     try:
-        return {"derive": _cmd_derive, "regenerate": _cmd_regenerate, "new": _cmd_new}[tool](argv)
+        return {"derive": derive_command, "regenerate": regenerate_command, "new": new_command}[tool](argv)
     except ImportError as exc:
         missing = getattr(exc, "name", None) or ""
         if isinstance(exc, ModuleNotFoundError) and missing.split(".")[0] in MISSING_DERIVE:
@@ -320,7 +331,7 @@ def main(argv=None):
     argv = [a for a in argv if a != "--debug"]
     try:
         if argv and argv[0] in DERIVE_TOOLS:
-            return _run_tool(argv[0], argv[1:] + (["--debug"] if debug and argv[0] == "regenerate" else []))
+            return run_derive_tool(argv[0], argv[1:] + (["--debug"] if debug and argv[0] == "regenerate" else []))
         args = build_parser().parse_args(argv)
         return args.run(args)
     except BrokenPipeError:  # the reader went away (| head): nothing more to say

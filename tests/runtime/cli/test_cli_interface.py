@@ -141,7 +141,7 @@ def test_a_derivation_tool_that_cannot_import_says_what_to_install(error, says, 
     broken install."""
     def failing(argv):
         raise error
-    monkeypatch.setattr(cli, "_cmd_regenerate", failing)
+    monkeypatch.setattr(cli, "regenerate_command", failing)
     assert cli.main(["regenerate", "--check"]) == 2
     assert capsys.readouterr().err == says + "\n"
 
@@ -219,8 +219,8 @@ def test_the_commands_and_their_own_options_say_what_they_do():
         "--color": ("what the map's colour shows (default steps)", "steps", None, None, ["steps", "zmp_margin_min"],
                     None, "_StoreAction")}
     assert commands["sweep"].get_default("run") is sweeps.command
-    assert commands["simulate"].get_default("run") is cli._cmd_simulate
-    assert commands["export-mjcf"].get_default("run") is cli._cmd_export
+    assert commands["simulate"].get_default("run") is cli.simulate_command
+    assert commands["export-mjcf"].get_default("run") is cli.export_command
 
 
 def test_a_rollout_options_flag_has_its_kinds_type_and_shows_its_unit_and_default():
@@ -274,8 +274,8 @@ def test_an_option_without_a_flag_or_computed_is_no_flag_and_a_percent_in_a_doc_
                 opt["flag"] = True
             if opt["name"] == "dt":
                 opt["doc"] = "time step, 1% of a step"
+    assert "--k-px" in simulate_flags()[1]  # a parser built before, from the real manifest
     monkeypatch.setattr(runtime, "manifest", lambda: m)
-    monkeypatch.setattr(cli, "_FLAGS", {})
     simulate, flags = simulate_flags()
     assert "--k-px" not in flags and "--k-py" in flags
     assert not {"--q0", "--dq0", "--p-ctl", "--state0"} & set(flags)
@@ -295,15 +295,12 @@ def test_zmpkit_without_a_command_is_one_line_naming_it(capsys):
 def test_a_param_that_is_not_name_equals_number_is_one_line_naming_it(text, capsys):
     """--param NAME=VALUE: the name an identifier, the value a number; anything else is refused with
     the form it expects and what it got (argparse's one line, exit 2)."""
-    with pytest.raises(argparse.ArgumentTypeError) as error:
-        cli._param(text)
-    assert str(error.value) == f"expected NAME=VALUE with a number, e.g. m=1.2, got {text!r}"
     with pytest.raises(SystemExit) as exit_:
         cli.main(["simulate", "--param", text])
     assert exit_.value.code == 2
     assert capsys.readouterr().err == (f"zmpkit simulate: error: argument --param: expected NAME=VALUE with a "
                                        f"number, e.g. m=1.2, got {text!r}\n")
-    assert cli._param("m_trunk=-1.5e-1") == ("m_trunk", -0.15)
+    assert cli.build_parser().parse_args(["simulate", "--param", "m_trunk=-1.5e-1"]).params == [("m_trunk", -0.15)]
 
 
 def test_the_summary_rows_are_the_summarys_figures_in_their_units_and_order():
@@ -343,7 +340,7 @@ def test_the_summary_rows_are_the_summarys_figures_in_their_units_and_order():
                                   ("final y [m]", 0.3), ("wall time [s]", 0.001)]
     ran = SimpleNamespace(name="point_mass", summary=dict(point, event=None), **dict(vars(stopped), event=None))
     assert cli.summary_rows(ran, False)["outcome"] == "ran the 20 s asked"
-    assert cli._table({"a": 0.123456789, "longer label": "text", "n": 3}) == (
+    assert cli.summary_table({"a": 0.123456789, "longer label": "text", "n": 3}) == (
         "a             0.123457\nlonger label  text\nn             3")
 
 
@@ -471,7 +468,7 @@ def test_ctrl_c_is_one_line_and_exit_130_and_a_closed_pipe_is_quiet(monkeypatch,
 def test_the_derive_tools_get_their_own_arguments_and_regenerate_its_debug(monkeypatch):
     """The derive tools get their own arguments from sys.argv, regenerate keeps --debug and derive does not."""
     got = []
-    monkeypatch.setattr(cli, "_run_tool", lambda tool, argv: got.append((tool, argv)) or 0)
+    monkeypatch.setattr(cli, "run_derive_tool", lambda tool, argv: got.append((tool, argv)) or 0)
     monkeypatch.setattr(sys, "argv", ["zmpkit", "derive", "articulated", "--latex"])
     assert cli.main() == 0
     assert cli.main(["regenerate", "--check", "--debug"]) == 0 and cli.main(["derive", "--debug", "prismatic"]) == 0
