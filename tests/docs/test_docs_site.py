@@ -153,9 +153,9 @@ def test_front_page_in_chromium_shows_title_navigation_and_a_figure(site, tmp_pa
 def _plots(path):
     """Whether notebook ``path`` plots (the cells tests/docs/test_notebooks.py requires an image of)."""
     import nbformat
-    from test_notebooks import PLOTS, _without_definitions
+    from test_notebooks import PLOTS, without_definitions
     nb = nbformat.read(path, as_version=4)
-    return any(PLOTS.search(_without_definitions(c.source)) for c in nb.cells if c.cell_type == "code")
+    return any(PLOTS.search(without_definitions(c.source)) for c in nb.cells if c.cell_type == "code")
 
 
 @pytest.mark.slow

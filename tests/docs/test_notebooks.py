@@ -40,7 +40,7 @@ def test_every_comparison_is_asserted(path):
             assert "assert " in cell.source, f"{path.name}: code cell {i} compares without asserting"
 
 
-def _without_definitions(source):
+def without_definitions(source):
     """The cell's source less its function definitions (a helper that would show is not a call)."""
     kept, inside = [], False
     for line in source.splitlines():
@@ -66,7 +66,7 @@ def test_notebook_runs_and_shows_its_figures_and_equations(path, tmp_path):
     errors = [o for c in code for o in c.outputs if o.output_type == "error"]
     assert not errors, errors[0].get("evalue") if errors else ""
     for i, cell in enumerate(code):
-        source = _without_definitions(cell.source)
+        source = without_definitions(cell.source)
         if PLOTS.search(source):
             assert _shown(cell, "image/png") >= 1, f"{path.name}: code cell {i} plots but shows no image"
         if EQUATIONS.search(source):
