@@ -67,14 +67,14 @@ def test_the_walk_figures_title_tells_the_outcome():
     from zmpkit.runtime import plots
     r = walk.simulate("articulated_biped", controller="massless", steps=5)
     fig = plots.zmp_figure(r)
-    title = fig._suptitle.get_text()
+    title = fig.get_suptitle()
     assert title.startswith("articulated_biped, Section") and "massless controller\n" in title
     assert title.endswith(f": {walk.outcome(r, explain=False)}") and "stopped in step 2 of 5" in title
-    assert "1 steps" not in fig._suptitle.get_text()
+    assert "1 steps" not in fig.get_suptitle()
     r = walk.simulate("articulated", steps=2)
     fig = plots.figure9(r)
-    assert fig._suptitle.get_text().startswith("articulated, Section 4.1: ZMP manipulation walk")
-    assert fig._suptitle.get_text().endswith(": walked the 2 steps asked")
+    assert fig.get_suptitle().startswith("articulated, Section 4.1: ZMP manipulation walk")
+    assert fig.get_suptitle().endswith(": walked the 2 steps asked")
     plots.pyplot().close("all")
 
 

@@ -59,7 +59,7 @@ def assert_walk_layout(fig, r, zmp_label):
     assert legend(fig.axes[1])[:2] == ["trunk y", f"y_ref = {o['y_ref'] * 1e3:g} mm"]
     assert "sole (heel to toe)" in legend(fig.axes[2])
     section = runtime.manifest()["models"][r.name]["section"]
-    title = fig._suptitle.get_text()
+    title = fig.get_suptitle()
     assert title.startswith(f"{r.name}") and f"Section {section}" in title
     assert title.endswith(walk.outcome(r, explain=False)) and f"v_ref {o['v_ref']:g} m/s" in title  # the steps asked, in words
     assert f"{r.steps} support exchange" in title
@@ -75,9 +75,9 @@ def test_walk_png_names_every_axis_the_steps_and_the_request(leg):
     assert_walk_layout(fig, leg, ZMP_LEG)
     assert legend(fig.axes[2])[:2] == ["sole (heel to toe)", "ZMP delta"]
     np.testing.assert_array_equal(curves(fig.axes[2])["ZMP delta"].get_ydata(), leg.delta * 1e3)
-    assert fig._suptitle.get_text().startswith("articulated, Section 4.1: ZMP manipulation walk (Figure 9)\n")
-    assert fig._suptitle.get_text().endswith(f"walked the {leg.options['steps']} steps asked")
-    assert "MuJoCo" not in fig._suptitle.get_text()
+    assert fig.get_suptitle().startswith("articulated, Section 4.1: ZMP manipulation walk (Figure 9)\n")
+    assert fig.get_suptitle().endswith(f"walked the {leg.options['steps']} steps asked")
+    assert "MuJoCo" not in fig.get_suptitle()
     plt.close(fig)
 
 
@@ -98,11 +98,11 @@ def test_the_biped_figure_names_the_commanded_and_the_actual_zmp_and_the_margin(
     assert legend(fig.axes[2])[:4] == ["sole (heel to toe)", "sole less the margin (5 mm)",
                                        "delta, the commanded ZMP", "the plant's actual ZMP"]
     np.testing.assert_array_equal(curves(fig.axes[2])["the plant's actual ZMP"].get_ydata(), biped.zmp * 1e3)
-    assert "mass_aware controller" in fig._suptitle.get_text()
+    assert "mass_aware controller" in fig.get_suptitle()
     plt.close(fig)
     monkeypatch.setattr(biped, "event", ("fell", 1.234), raising=False)
     fig = plots.zmp_figure(biped)
-    assert fig._suptitle.get_text().endswith("at t = 1.234 s: fell")
+    assert fig.get_suptitle().endswith("at t = 1.234 s: fell")
     plt.close(fig)
 
 
@@ -117,8 +117,8 @@ def test_the_mujoco_figure_is_the_compiled_engines_plus_the_measured_cop(tmp_pat
     assert [legend(ax) for ax in fig.axes[:2]] == [legend(ax) for ax in compiled.axes[:2]]
     assert legend(fig.axes[2]) == [*legend(compiled.axes[2]), "CoP measured (MuJoCo contact forces)"]
     np.testing.assert_array_equal(curves(fig.axes[2])["CoP measured (MuJoCo contact forces)"].get_ydata(), r.cop * 1e3)
-    assert fig._suptitle.get_text().startswith("articulated in MuJoCo, Section ")
-    assert fig._suptitle.get_text() == compiled._suptitle.get_text()
+    assert fig.get_suptitle().startswith("articulated in MuJoCo, Section ")
+    assert fig.get_suptitle() == compiled.get_suptitle()
     assert_walk_layout(fig, r, ZMP_LEG)
     plt.close(compiled)
     plt.close(fig)
@@ -209,7 +209,7 @@ def test_figure9_plots_the_record_against_its_references(short_walk):
     np.testing.assert_allclose(lines(bottom)["ZMP delta"].get_xydata(), np.column_stack([r.t, r.delta * 1e3]))
     assert [ax.get_ylabel() for ax in fig.axes] == ["trunk position x [m]", "trunk height y [mm]",
                                                     "ZMP position delta [mm],\nfrom the stance ankle"]
-    assert bottom.get_xlabel() == "time [s]" and fig._suptitle.get_text() == (
+    assert bottom.get_xlabel() == "time [s]" and fig.get_suptitle() == (
         f"{r.name}, Section 4.1: ZMP manipulation walk (Figure 9)\n"
         f"v_ref {o['v_ref']:g} m/s; ran {r.t[-1]:.2f} s, {r.steps} support exchanges: {walk.outcome(r, explain=False)}")
     # the references dashed, y_ref in the second colour of the cycle (y the first)
@@ -438,7 +438,7 @@ def test_zmp_figure_plots_the_actual_zmp_beside_delta_the_margin_dashed_and_titl
     assert [line.get_label() for line in dashed] == ["sole less the margin (5 mm)", "_margin"]
     asked = f"v_ref {o['v_ref']:g} m/s; ran {r.t[-1]:.2f} s, {r.steps} support exchanges"
     section = runtime.manifest()["models"]["articulated_biped"]["section"]
-    assert fig._suptitle.get_text() == (f"articulated_biped, Section {section}: mass_aware controller\n"
+    assert fig.get_suptitle() == (f"articulated_biped, Section {section}: mass_aware controller\n"
                                         f"{asked}: walked the 2 steps asked")
     plt.close(fig)
     monkeypatch.setattr(r, "event", ("fell", 1.234), raising=False)
@@ -446,7 +446,7 @@ def test_zmp_figure_plots_the_actual_zmp_beside_delta_the_margin_dashed_and_titl
     fig = plots.zmp_figure(r)
     assert not [line for line in fig.axes[2].get_lines() if line.get_linestyle() == "--"]
     # the step under way is one past the landings, at most the last asked
-    assert fig._suptitle.get_text() == (f"articulated_biped, Section {section}: mass_aware controller\n"
+    assert fig.get_suptitle() == (f"articulated_biped, Section {section}: mass_aware controller\n"
                                         f"{asked}: stopped in step 2 of 2 at t = 1.234 s: fell")
     plt.close(fig)
 
