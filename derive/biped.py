@@ -26,7 +26,8 @@ from functools import cached_property
 import sympy as sp
 
 from .differentiate import derivative
-from .geometry import Body, Coordinate, Declaration, Gait, GeometryError, LegGeometry, Parameter, check_units
+from .geometry import (Body, Coordinate, Declaration, Gait, GeometryError, LegGeometry, Parameter, check_units,
+                       missing_gait, missing_joints, missing_samples)
 from .leg import HEEL, K_PX, K_PY, K_VX, K_VY, TOE, V_REF, X_REF, Y_REF, DerivationError, Leg, _middle
 from .leg import dot, time_derivative
 from .spec import Port, Spec, equation
@@ -81,6 +82,14 @@ class BipedGeometry(Declaration):
     @property
     def coordinates(self):
         return tuple(self.stance) + tuple(self.swing)
+
+    def missing_parts(self, gait_options=()):
+        """:func:`zmpkit.derive.geometry.missing_parts` of a biped: its Gait, the joints of each leg
+        (stance ankle to trunk, trunk to swing foot), its samples."""
+        return (missing_gait(self.gait)
+                + missing_joints("joints", "the stance ankle to the trunk", self.stance, self.joints)
+                + missing_joints("swing_joints", "the trunk to the swing foot", self.swing, self.swing_joints)
+                + missing_samples(self.coordinates))
 
     def limbs(self):
         """The points of the skeleton, (x, y) each, one list per limb: the stance leg (ankle,

@@ -179,31 +179,49 @@ class LegGeometry(Declaration):
         from .leg import Leg
         return Leg(self)
 
+    def missing_parts(self, gait_options=()):
+        """:func:`missing_parts` of a leg: its Gait, its joints (ankle to trunk), its samples."""
+        return (missing_gait(self.gait) + missing_joints("joints", "ankle to trunk", self.coordinates, self.joints)
+                + missing_samples(self.coordinates))
+
     def limbs(self):
         """The points of the skeleton, (x, y) each, one list per limb: the leg, from the ankle
         through the declared joints to the trunk (drawn, and the MuJoCo chain's segments)."""
         return ([(sp.Integer(0), sp.Integer(0)), *map(tuple, self.joints), tuple(self.trunk)],)
 
 
-def missing_parts(declaration):
-    """(part, what its absence costs) for each optional part of a leg declaration left out, for
+def missing_parts(declaration, gait_options=()):
+    """(part, what its absence costs) for each optional part of ``declaration`` left out, for
     ``zmpkit regenerate`` to say: a declaration that derives may still not walk, draw or export.
-    Other declarations (a biped, the point mass) declare their parts in full: ()."""
-    if not isinstance(declaration, LegGeometry):
-        return ()
-    missing = []
-    if declaration.gait is None:
-        missing.append(("Gait", "no walk at the defaults: zmpkit simulate needs every walking option given "
-                                "(it names them)"))
-    angles = sum(c.unit == "rad" for c in declaration.coordinates)
-    if not declaration.joints and angles > 1:  # one segment, ankle to trunk, has one angle
-        missing.append(("joints", f"one segment from ankle to trunk for {angles} angles: the animation is one "
-                                  "stick, and there is no MuJoCo export"))
-    unsampled = [c.name for c in declaration.coordinates if c.sample is None and c.limits is None]
-    if unsampled:
-        missing.append((f"sample or limits of {', '.join(unsampled)}", "the tests sample [-1, 1], through any "
-                        "singular pose there (a straight knee)"))
-    return tuple(missing)
+    ``gait_options``: the options of its rollout whose default only its gait gives
+    (layouts.gait_options). Each kind of declaration says what its optional parts are."""
+    return tuple(declaration.missing_parts(gait_options))
+
+
+def missing_gait(gait):
+    """A Gait left out (a leg's, a biped's): no default for any walking option."""
+    if gait is not None:
+        return []
+    return [("Gait", "no walk at the defaults: zmpkit simulate needs every walking option given (it names them)")]
+
+
+def missing_joints(part, limb, coordinates, joints):
+    """The joints of one limb left out while its coordinates hold more than one angle: the limb is one
+    segment, which can neither be drawn bending nor exported (a MuJoCo segment turns with one angle)."""
+    angles = sum(c.unit == "rad" for c in coordinates)
+    if joints or angles < 2:  # one segment holds one angle
+        return []
+    return [(part, f"one segment from {limb} for {angles} angles: the animation is one stick, and there is no "
+                   "MuJoCo export")]
+
+
+def missing_samples(coordinates):
+    """Coordinates declared with neither a sample range nor limits."""
+    unsampled = [c.name for c in coordinates if c.sample is None and c.limits is None]
+    if not unsampled:
+        return []
+    return [(f"sample or limits of {', '.join(unsampled)}", "the tests sample [-1, 1], through any singular pose "
+             "there (a straight knee)")]
 
 
 def validate_symbols(name, coordinates, parameters, forces):

@@ -50,6 +50,15 @@ class PointMassGeometry:
     def derive(self):
         return PointMass(self)
 
+    def missing_parts(self, gait_options=()):
+        """:func:`zmpkit.derive.geometry.missing_parts` of the point mass: the entries of its gait
+        that its rollout's options need (it has no joints, and its coordinates are no angles)."""
+        lacking = [name for name in gait_options if name not in self.gait]
+        if not lacking:
+            return []
+        return [(f"gait entries {', '.join(lacking)}", "no run at the defaults: zmpkit simulate needs each given "
+                 "(it names them)")]
+
 
 class PointMass:
     """Derived results of Sections 2-3 for the point mass at (x, y) with ZMP delta. A system

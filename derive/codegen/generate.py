@@ -131,9 +131,10 @@ def default_options(kind, entry):
     binding), the one place that rule lives."""
     user = [o for o in layouts.KINDS[kind]["options"]
             if not o.computed and o.kind != "params" and not isinstance(o.default, tuple)]
+    from_gait = layouts.gait_options(kind)
     values = {}
     for o in user:
-        value = entry["gait"].get(o.name, _NO_DEFAULT) if o.default is None else o.default
+        value = entry["gait"].get(o.name, _NO_DEFAULT) if o.name in from_gait else o.default
         value = o.choices.index(value) if o.choices and value is not _NO_DEFAULT else value
         size = layouts.resolve_size(o.size, len(entry["coordinates"]), len(entry["parameters"]))
         values[o.name] = [float(v) for v in (value if isinstance(value, (list, tuple)) else [value] * size)]
@@ -227,7 +228,9 @@ def render(names=None, previous=None, progress=print):
         files.update(sources)
         if progress:
             progress(f"  {name:12s} {count} functions derived and generated  {seconds:5.2f} s")
-            for part, cost in missing_parts(geometries()[name]):
+            declaration = geometries()[name]
+            kind = declaration.derive().rollout  # the system's kind of rollout: a constructor, no derivation
+            for part, cost in missing_parts(declaration, layouts.gait_options(kind) if kind else ()):
                 progress(f"    {name}: no {part}: {cost}")
     files.update(render_shared(entries))
     return seal_manifest(files)

@@ -226,6 +226,12 @@ POINT_MASS = dict(
 )
 
 KINDS = {"leg": LEG, "biped": BIPED, "point_mass": POINT_MASS}
+
+
+def gait_options(kind):
+    """The options of rollout ``kind`` a user may give whose default is the model's gait's (they have
+    none of their own): a model whose gait lacks one cannot run at the defaults."""
+    return tuple(o.name for o in KINDS[kind]["options"] if not o.computed and o.kind != "params" and o.default is None)
 MAX_SAMPLES = 20_000_000  # about 2.5 GB of records for a leg: refuse more rather than exhaust memory
 
 

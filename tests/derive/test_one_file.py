@@ -48,32 +48,76 @@ def test_every_option_a_model_without_a_gait_lacks_is_named_in_one_error(monkeyp
     assert walk.walk_options(name, **gait)["k_vy"] == gait["k_vy"]
 
 
-def test_regenerate_says_which_optional_parts_a_leg_lacks_and_what_each_costs():
-    """A leg declared with only the required fields derives; render's progress names each optional
-    part it lacks (Gait, joints, sample) and its cost, one line each; a full declaration, none (nor
-    does a single-link telescopic leg without joints, or a coordinate whose limits serve as its sample)."""
-    from zmpkit.derive import Coordinate, LegGeometry, Parameter, geometries
+def _render_progress(declared, names):
+    """render's progress lines for ``names`` among ``declared`` declarations, through render's own loop
+    (the derivations stubbed: only the report is tested)."""
     from zmpkit.derive.codegen import generate
-
-    a, b, l, m, g = sp.symbols("a b l m g", positive=True)
-    bare = LegGeometry(name="bare_leg", coordinates=(Coordinate(a, "rad", limits=(0.1, 0.9)), Coordinate(b, "rad")),
-                       parameters=(Parameter(m, "kg", 1.0), Parameter(l, "m", 0.1), Parameter(g, "m/s^2", 9.81)),
-                       trunk=(l * (sp.sin(a) + sp.sin(b)), l * (sp.cos(a) + sp.cos(b))), mass=m, gravity=g)
     lines = []
-    # the progress of one model, through render's own loop (its derivation stubbed: only the report is tested)
-    declared = {"bare_leg": bare, **geometries()}
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(generate, "geometries", lambda: declared)
         mp.setattr(generate, "render_models", lambda names: [(n, ({}, {}, 3, 0.5)) for n in names])
         mp.setattr(generate, "render_shared", lambda entries: {"manifest.json": "{}"})
         mp.setattr(generate, "seal_manifest", lambda files: files)
-        generate.render(["bare_leg", "articulated"], progress=lines.append)
+        generate.render(names, progress=lines.append)
+    return lines
+
+
+def test_regenerate_says_which_optional_parts_a_leg_lacks_and_what_each_costs():
+    """A leg declared with only the required fields derives; render's progress names each optional
+    part it lacks (Gait, joints, sample) and its cost, one line each; a full declaration, none (nor
+    does a single-link telescopic leg without joints, or a coordinate whose limits serve as its sample)."""
+    from zmpkit.derive import Coordinate, LegGeometry, Parameter, geometries
+
+    a, b, l, m, g = sp.symbols("a b l m g", positive=True)
+    bare = LegGeometry(name="bare_leg", coordinates=(Coordinate(a, "rad", limits=(0.1, 0.9)), Coordinate(b, "rad")),
+                       parameters=(Parameter(m, "kg", 1.0), Parameter(l, "m", 0.1), Parameter(g, "m/s^2", 9.81)),
+                       trunk=(l * (sp.sin(a) + sp.sin(b)), l * (sp.cos(a) + sp.cos(b))), mass=m, gravity=g)
+    lines = _render_progress({"bare_leg": bare, **geometries()}, ["bare_leg", "articulated"])
     assert lines[1:4] == [
         "    bare_leg: no Gait: no walk at the defaults: zmpkit simulate needs every walking option given (it names them)",
         "    bare_leg: no joints: one segment from ankle to trunk for 2 angles: the animation is one stick, and "
         "there is no MuJoCo export",
         "    bare_leg: no sample or limits of b: the tests sample [-1, 1], through any singular pose there (a straight knee)"]
     assert lines[0].startswith("  bare_leg") and lines[4].startswith("  articulated") and len(lines) == 5
+
+
+def test_regenerate_says_which_optional_parts_a_biped_or_the_point_mass_lacks_and_what_each_costs():
+    """The report of every kind: a biped without its Gait, the joints of either leg or its samples is
+    told each, as a leg is (a leg's joints per leg: stance ankle to trunk, trunk to swing foot); the
+    point mass, each entry of its gait that one of its rollout's options needs. A shipped biped with
+    two angles a leg, and the shipped point mass, lack none."""
+    import dataclasses
+
+    from zmpkit.derive import geometries
+
+    shipped = geometries()
+    kind = {n: g.derive().rollout for n, g in shipped.items()}  # each system's kind: constructors only
+
+    def angles(coordinates):
+        return sum(c.unit == "rad" for c in coordinates)
+    biped = next(g for n, g in sorted(shipped.items())
+                 if kind[n] == "biped" and angles(g.stance) > 1 and angles(g.swing) > 1)
+    point = next(g for n, g in sorted(shipped.items()) if kind[n] == "point_mass")
+    bare = lambda group: tuple(dataclasses.replace(c, sample=None, limits=None) for c in group)  # noqa: E731
+    bare_biped = dataclasses.replace(biped, name="bare_biped", gait=None, joints=(), swing_joints=(),
+                                     stance=bare(biped.stance), swing=bare(biped.swing))
+    bare_point = dataclasses.replace(point, name="bare_point", gait=dict(law="velocity", v_ref=0.3))
+    declared = {**shipped, "bare_biped": bare_biped, "bare_point": bare_point}
+    lines = _render_progress(declared, ["bare_biped", biped.name, "bare_point", point.name])
+    unsampled = ", ".join(c.name for c in bare_biped.coordinates)
+    reported = [line.strip() for line in lines if line.startswith("    ")]
+    assert reported == [
+        "bare_biped: no Gait: no walk at the defaults: zmpkit simulate needs every walking option given (it names them)",
+        "bare_biped: no joints: one segment from the stance ankle to the trunk for 2 angles: the animation is one "
+        "stick, and there is no MuJoCo export",
+        "bare_biped: no swing_joints: one segment from the trunk to the swing foot for 2 angles: the animation is "
+        "one stick, and there is no MuJoCo export",
+        f"bare_biped: no sample or limits of {unsampled}: the tests sample [-1, 1], through any singular pose there "
+        "(a straight knee)",
+        "bare_point: no gait entries x_ref, h_ref, duration, y0: no run at the defaults: zmpkit simulate needs each "
+        "given (it names them)"]
+    assert [line.split()[0] for line in lines if not line.startswith("    ")] == [
+        "bare_biped", biped.name, "bare_point", point.name]
 
 
 def _checkout(tmp_path):
