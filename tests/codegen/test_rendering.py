@@ -14,6 +14,7 @@ from zmpkit.derive.codegen import generate
 from zmpkit.derive.codegen.functions import all_specs
 from zmpkit import derive, runtime
 
+from support import kinds
 from support.paths import GENERATED
 
 
@@ -485,7 +486,7 @@ BIPED_FUNCTION_KEYS = {"inverse_dynamics": "dynamics", "forward_dynamics": "dyna
 BIPED_FIXED_LABELS = {"massless_control": "29-30", "swing_path": "swing"}  # the rest: "kinematics"
 
 
-@pytest.mark.parametrize("name", ["articulated_biped", "prismatic_biped"])
+@pytest.mark.parametrize("name", kinds.declared("biped"))
 def test_each_generated_biped_function_names_the_equations_its_declaration_labels_or_none(name):
     """Each biped function carries the equation label its declaration gives it, or none when the declaration labels
     nothing."""

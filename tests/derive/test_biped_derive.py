@@ -14,6 +14,7 @@ from zmpkit.derive.biped import Biped, BipedGeometry, MASSLESS_MASS
 from zmpkit.derive.geometry import Coordinate, GeometryError
 from zmpkit.derive.models import articulated_biped, prismatic_biped
 
+from support import kinds
 from support.newton_euler_biped import NEWTON_EULER, close
 
 N = 200
@@ -109,6 +110,7 @@ def massless_substitution(biped):
     return {**masses, trunk: MASSLESS_MASS}
 
 
+# by name: each of the paper's bipeds against the paper's own leg it is built on (Section 4)
 @pytest.mark.parametrize("name, paper", [("articulated_biped", "articulated"), ("prismatic_biped", "prismatic")])
 def test_zero_leg_mass_recovers_massless_dynamics(bipeds, name, paper):
     b, leg = bipeds[name], derive.model(paper)
@@ -214,6 +216,7 @@ def test_law_puts_the_zmp_at_the_commanded_delta(bipeds, name):
     assert close(ddq[b.k:], target) < TOL
 
 
+# by name, as above: the paper's law of each paper leg
 @pytest.mark.parametrize("name, paper", [("articulated_biped", "articulated"), ("prismatic_biped", "prismatic")])
 def test_zero_leg_mass_law_is_the_paper_law(bipeds, name, paper):
     """With massless legs (m = m_trunk, margin 0) the stance torques and delta are those of the
@@ -268,7 +271,7 @@ def test_bad_declaration_is_named():
         BipedGeometry(**{**vars(geo), "swing": geo.swing + (Coordinate(theta3, "rad"),)})
 
 
-@pytest.mark.parametrize("name", ["articulated_biped", "prismatic_biped"])
+@pytest.mark.parametrize("name", kinds.declared("biped"))
 def test_the_derived_gait_is_the_manifests(name):
     """Biped.gait (the massless leg's gait, the swing servo's gains, the swing chain's guess) is what
     the runtime walks with by default."""

@@ -3,6 +3,7 @@ prints (the biped's constraint a . tau = c once raised ShapeError: a is a column
 import pytest
 import sympy as sp
 
+from support import kinds
 from zmpkit import derive
 
 
@@ -14,7 +15,7 @@ def test_every_result_of_every_model_is_an_expression(name):
         assert isinstance(expr, (sp.Basic, sp.MatrixBase)), title
 
 
-@pytest.mark.parametrize("name", [n for n in derive.models() if derive.model(n).rollout == "biped"])
+@pytest.mark.parametrize("name", kinds.declared("biped"))
 def test_biped_constraint_result_is_a_dot_tau_equals_c(name):
     system = derive.model(name)
     a, c = system.zmp_constraint
@@ -66,7 +67,7 @@ KEYS = {"inverse dynamics tau(q, dq, ddq)": "dynamics", "forward dynamics ddq(q,
         "feedback law: delta": "control", "feedback law: u": "control"}
 
 
-@pytest.mark.parametrize("name", ["articulated", "prismatic"])
+@pytest.mark.parametrize("name", kinds.declared("leg"))
 def test_derive_prints_each_leg_result_under_its_title_and_equations(name):
     """Each leg result is printed under its own title with the equation label its declaration gives and the matching
     expression."""
@@ -99,7 +100,7 @@ BIPED_KEYS = {"mass matrix M(q)": "dynamics", "bias b(q, dq): tau = M ddq + b": 
               "ZMP constraint a . tau = c": "constraint", "vertical scale c of the massless model": "control"}
 
 
-@pytest.mark.parametrize("name", ["articulated_biped", "prismatic_biped"])
+@pytest.mark.parametrize("name", kinds.declared("biped"))
 def test_derive_prints_each_biped_result_under_its_title_and_equations(name):
     """Each result under its title, labelled by the equations its declaration names ("derived"
     where it names none), the ZMP of the motion by eq 21, the kinematics by none."""

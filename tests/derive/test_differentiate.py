@@ -5,6 +5,7 @@ import random
 import pytest
 import sympy as sp
 
+from support import kinds
 from zmpkit import derive
 from zmpkit.derive.differentiate import derivative
 
@@ -37,7 +38,7 @@ def test_random_expressions_differentiate_as_sympy_does():
             assert derivative(e, s) == sp.diff(e, s), e
 
 
-@pytest.mark.parametrize("name", ["articulated_biped", "prismatic_biped"])
+@pytest.mark.parametrize("name", kinds.declared("biped"))
 def test_the_bipeds_expressions_differentiate_as_sympy_does(name):
     m = derive.model(name)
     exprs = [m.zmp_motion] + list(m.reaction_motion) + [e for b in m.bodies for e in (*b.position, b.angle)]

@@ -68,7 +68,7 @@ def test_readme_gait_table_is_the_manifests():
     """The README's table of the paper robots' gaits holds the defaults the runtime uses."""
     from zmpkit.runtime import walk
     rows = _table_rows("The paper robots' gaits")
-    header = ["articulated", "prismatic"]
+    header = ["articulated", "prismatic"]  # by name: the README prints the paper robots' own gaits
     for row in rows:
         keys = [k.strip() for k in row[0].split(",")]
         for name, cell in zip(header, row[1:]):

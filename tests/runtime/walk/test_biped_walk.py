@@ -11,6 +11,8 @@ from support import newton_euler_biped as hand
 from zmpkit import runtime
 from zmpkit.runtime import walk
 
+# the paper's two bipeds by name, not the manifest's kind: the bounds below are their achieved figures,
+# and support/newton_euler_biped.py writes their dynamics by hand
 BIPEDS = ("articulated_biped", "prismatic_biped")
 # achieved at the default gaits: |zmp - delta| 5.6e-17 m; speed error 6.5e-5 (articulated) and
 # 9.4e-5 (prismatic) of v_ref; height RMS 2.1e-6 m and 2.4e-7 m. Bounds ~25-200x that.
@@ -39,6 +41,7 @@ def test_mass_aware_law_walks_with_the_zmp_exactly_at_delta(mass_aware):
     assert np.all(r.swing_y[(r.phase > 0.4) & (r.phase < 0.6)] > 0.5 * o["clearance"])
 
 
+# by name: the step each paper biped tips in is its printed figure
 @pytest.mark.parametrize("name, tipped_in_step", [("articulated_biped", 1), ("prismatic_biped", 0)])
 def test_massless_law_on_the_real_plant_tips(name, tipped_in_step):
     """The paper's experiment: its law neglects the legs' masses (and the 3 g feet), the actual ZMP
@@ -49,6 +52,7 @@ def test_massless_law_on_the_real_plant_tips(name, tipped_in_step):
     assert r.summary["zmp_error_rms"] > 2e-3
 
 
+# by name: each paper biped, its paper leg and the masses that vanish in it
 @pytest.mark.parametrize("name, paper, masses", [("articulated_biped", "articulated", {"m_link": 4, "m_foot": 1}),
                                                  ("prismatic_biped", "prismatic", {"m_leg": 2, "m_foot": 1})])
 def test_vanishing_leg_masses_walk_as_the_massless_model(name, paper, masses):

@@ -11,12 +11,12 @@ by hand, agrees to <= 2.9e-15; the bound is 1e-13."""
 import numpy as np
 import pytest
 
-from support import reference_biped
+from support import kinds, reference_biped
 from zmpkit import runtime
 from zmpkit.runtime import walk
 from zmpkit.runtime.controller import Controller, trunk_regularity
 
-BIPEDS = ["articulated_biped", "prismatic_biped"]
+BIPEDS = kinds.compiled("biped")
 LAWS = ["mass_aware", "massless"]
 REL_TOL = 1e-9  # the replay past a landing
 REF_TOL = 1e-13  # the reference
@@ -91,7 +91,7 @@ def test_a_new_controller_begins_its_first_support_at_the_start_with_a_clear_mem
     assert not np.array_equal(light.opt, c.opt)  # the controller's parameters are packed
 
 
-@pytest.mark.parametrize("name", ["articulated", "articulated_biped"])
+@pytest.mark.parametrize("name", [kinds.compiled("leg")[0], kinds.compiled("biped")[0]])  # a model of each walking kind
 def test_start_begins_the_first_support_again_whatever_was_stepped_since(name):
     """start() puts the memory back at the rollout's start (NAME_controller_start, as a new
     Controller's) after steps and a begin elsewhere: the MuJoCo driver settles under the first

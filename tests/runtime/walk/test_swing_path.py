@@ -3,9 +3,10 @@ that the compiled biped rollout and the MuJoCo loop both follow."""
 import numpy as np
 import pytest
 
+from support import kinds
 from zmpkit import runtime
 
-BIPEDS = [n for n, e in runtime.manifest()["models"].items() if e["rollout"] and e["rollout"]["kind"] == "biped"]
+BIPEDS = kinds.compiled("biped")
 STEP = dict(x_start=-0.05, trigger=0.05, rear=-0.1, front=0.1, clearance=0.02, sink=3e-5)
 
 

@@ -9,12 +9,12 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from support import reference
+from support import kinds, reference
 from zmpkit import runtime
 from zmpkit.runtime import walk
 
 MANIFEST = runtime.manifest()
-ROBOTS = [name for name, entry in MANIFEST["models"].items() if (entry["rollout"] or {}).get("kind") == "leg"]
+ROBOTS = kinds.compiled("leg")
 
 
 @pytest.fixture(scope="module", params=ROBOTS)
