@@ -3,6 +3,7 @@ docstring for what it holds), and the model compiled by MuJoCo."""
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -113,9 +114,9 @@ def model(name, **options):
     coordinate's limits hold (the contact's solref, MuJoCo's hardest impedance LIMIT_SOLIMP): a
     joint's range where the coordinate is the joint's value, else a fixed tendon
     (:func:`coordinate_limits`)."""
-    root, leg, stance = document(name, **options)
+    root, leg, stance, setter = _document(name, **options)
     if stance is not None:
-        _compiled(root, leg, stance)  # MuJoCo's state at the stance, written into the key
+        _compiled(root, leg, stance, setter)  # MuJoCo's state at the stance, written into the key
     return _text(root)
 
 
@@ -123,23 +124,37 @@ def compile_model(name, **options):
     """(mujoco.MjModel, mujoco.MjData, the bound zmpkit model) of :func:`model`'s MJCF, compiled
     once: the keyframe's state is written into the compiled model as into the text."""
     mujoco = import_mujoco()
-    root, leg, stance = document(name, **options)
-    mj = mujoco.MjModel.from_xml_string(_text(root)) if stance is None else _compiled(root, leg, stance)
+    root, leg, stance, setter = _document(name, **options)
+    mj = mujoco.MjModel.from_xml_string(_text(root)) if stance is None else _compiled(root, leg, stance, setter)
     return mj, mujoco.MjData(mj), leg
+
+
+BASES = ("stance", "floating")
+
+
+def _document(name, base="stance", **options):
+    """(the <mujoco> element, the bound model, the keyframe's (q, dq), the function setting MuJoCo's
+    state of zmpkit's) of the export with base ``base``: "stance" (:func:`document`, rooted at the
+    stance foot) or "floating" (:func:`floating.document`, the free planar tree)."""
+    checks.choice("base", base, BASES)
+    if base == "floating":
+        from . import floating  # noqa: PLC0415 - it builds on this module
+        return (*floating.document(name, **options), floating.set_state)
+    return (*document(name, **options), set_state)
 
 
 def _text(root):
     return ET.tostring(root, encoding="unicode") + "\n"
 
 
-def _compiled(root, leg, stance):
+def _compiled(root, leg, stance, setter=set_state):
     """The MuJoCo model of ``root``, whose key ``stance`` is still empty, with that key set to
     MuJoCo's state at zmpkit's (q, dq) = ``stance`` (:func:`set_state`, on this compiled model), in
     the compiled model and in ``root``'s <key> (shortest decimals: the text reads back the same)."""
     mujoco = import_mujoco()
     mj = mujoco.MjModel.from_xml_string(_text(root))
     data = mujoco.MjData(mj)
-    set_state(mj, data, leg, *stance)
+    setter(mj, data, leg, *stance)
     key = mj.key("stance").id
     mj.key_qpos[key], mj.key_qvel[key] = data.qpos, data.qvel
     element = root.find("keyframe/key")
@@ -148,12 +163,12 @@ def _compiled(root, leg, stance):
     return mj
 
 
-def document(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, timestep=TIMESTEP,
-             solref=CONTACT["solref"], solimp=CONTACT["solimp"], noslip_iterations=CONTACT["noslip_iterations"],
-             friction=CONTACT["friction"], damping=None, frictionloss=None, stance=None, **params):
-    """(the <mujoco> element of :func:`model`, its key ``stance`` without a state yet; the bound
-    model; the keyframe's checked (q, dq), None for a model that does not walk and has none given):
-    a pure function of the manifest's entry and the parameters."""
+def checked(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, timestep=TIMESTEP,
+            solref=CONTACT["solref"], solimp=CONTACT["solimp"], noslip_iterations=CONTACT["noslip_iterations"],
+            friction=CONTACT["friction"], damping=None, frictionloss=None, stance=None, **params):
+    """The export's options of model ``name`` checked, both bases' (:func:`model`): a namespace of
+    them, with the manifest's ``entry``, its ``chain``, the bound model ``leg`` and the keyframe's
+    checked (q, dq) ``stance`` (None for a model that does not walk and has none given)."""
     entry = model_entry(name)
     heel, toe = sole_bounds(entry, heel, toe)
     chain = entry["mjcf"]
@@ -169,6 +184,10 @@ def document(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, times
                        ("timestep", timestep)):
         checks.number(key, value, 0.0, 1.0, True)
     leg = load(name, **params)
+    if declared is not None:  # MuJoCo refuses a massless moving body: a declared 0 gets the filler
+        foot_mass = max(float(np.atleast_1d(leg.mjcf_geometry()[2])[declared]), FILLER_MASS)
+    elif foot_mass is None:
+        foot_mass = FOOT_MASS
     if stance is None and walks(entry):
         try:
             stance = start_state(name, leg, walk.walk_options(name, params=params))
@@ -180,6 +199,38 @@ def document(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, times
         if isinstance(stance, (str, bytes, dict)) or not hasattr(stance, "__len__") or len(stance) != 2:
             raise ValueError(f"option 'stance' must be (q, dq), {n} real numbers each, got {stance!r}")
         stance = (np.array(checks.vector("stance q", stance[0], n)), np.array(checks.vector("stance dq", stance[1], n)))
+    return SimpleNamespace(entry=entry, heel=heel, toe=toe, chain=chain, solref=solref, solimp=solimp,
+                           noslip_iterations=noslip_iterations, friction=friction, damping=damping,
+                           frictionloss=frictionloss, declared=declared, link_mass=link_mass, foot_mass=foot_mass,
+                           timestep=timestep, leg=leg, stance=stance)
+
+
+def header(name, o, gravity, module="mjcf.py"):
+    """(the <mujoco> element, its <worldbody>) of either base: the compiler, the step, the contact's
+    defaults (``o``: :func:`checked`'s options) and the ground plane."""
+    root = ET.Element("mujoco", model=name)
+    root.append(ET.Comment(" DO NOT EDIT: written by zmpkit export-mjcf from the manifest's derived chain "
+                           f"(runtime/mujoco/{module}) "))
+    _add(root, "compiler", angle="radian", inertiafromgeom="false")
+    _add(root, "option", timestep=_f(o.timestep), integrator="Euler", noslip_iterations=str(int(o.noslip_iterations)),
+         gravity=_f(0, 0, -gravity))
+    default = _add(root, "default")
+    _add(default, "geom", solref=_f(*o.solref), solimp=_f(*o.solimp), friction=_f(o.friction, 0.005, 0.0001))
+    _add(default, "motor", ctrllimited="false")
+    world = _add(root, "worldbody")
+    _add(world, "geom", name="ground", type="plane", size="10 1 0.1")
+    return root, world
+
+
+def document(name, **options):
+    """(the <mujoco> element of :func:`model`, its key ``stance`` without a state yet; the bound
+    model; the keyframe's checked (q, dq), None for a model that does not walk and has none given):
+    a pure function of the manifest's entry and the parameters."""
+    o = checked(name, **options)
+    entry, heel, toe, chain, solref, solimp, noslip_iterations, friction, damping, frictionloss, declared, \
+        link_mass, foot_mass, timestep, leg, stance = (
+            o.entry, o.heel, o.toe, o.chain, o.solref, o.solimp, o.noslip_iterations, o.friction, o.damping,
+            o.frictionloss, o.declared, o.link_mass, o.foot_mass, o.timestep, o.leg, o.stance)
     q0 = np.zeros(len(entry["coordinates"])) if stance is None else stance[0]
     ranges, tendons = coordinate_limits(leg, chain["joints"], q0)
     # MuJoCo's qpos0 (each joint's ref, the bodies placed there) is the keyframe's pose where a limit
@@ -194,10 +245,6 @@ def document(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, times
     angle, length, mass, inertia, offset, tilt, ankle_height, gravity = (
         np.atleast_1d(v) for v in leg.mjcf_geometry())
     h = float(ankle_height[0])
-    if declared is not None:  # MuJoCo refuses a massless moving body: a declared 0 gets the filler
-        foot_mass = max(float(mass[declared]), FILLER_MASS)
-    elif foot_mass is None:
-        foot_mass = FOOT_MASS
     frames = {}
     for k, body in enumerate(chain["bodies"]):
         if k == declared:  # carried by MuJoCo's swing foot body, below
@@ -207,17 +254,7 @@ def document(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, times
     sites = {chain["trunk_frame"]: "trunk"}
     joint_names = iter(chain["joints"])
 
-    root = ET.Element("mujoco", model=name)
-    root.append(ET.Comment(" DO NOT EDIT: written by zmpkit export-mjcf from the manifest's derived chain "
-                           "(runtime/mujoco/mjcf.py) "))
-    _add(root, "compiler", angle="radian", inertiafromgeom="false")
-    _add(root, "option", timestep=_f(timestep), integrator="Euler", noslip_iterations=str(int(noslip_iterations)),
-         gravity=_f(0, 0, -gravity[0]))
-    default = _add(root, "default")
-    _add(default, "geom", solref=_f(*solref), solimp=_f(*solimp), friction=_f(friction, 0.005, 0.0001))
-    _add(default, "motor", ctrllimited="false")
-    world = _add(root, "worldbody")
-    _add(world, "geom", name="ground", type="plane", size="10 1 0.1")
+    root, world = header(name, o, gravity[0])
     foot = _add(world, "body", name="foot", pos=_f(0, 0, h))
     for joint, kind, axis in (("foot_x", "slide", "1 0 0"), ("foot_z", "slide", "0 0 1"),
                               ("foot_pitch", "hinge", "0 1 0")):
