@@ -66,32 +66,33 @@ def pitch(data, body):
     return math.atan2(R[0, 2], R[0, 0])
 
 
-def settle(mj, data, iterations=30):
+def settle(mj, data, iterations=30, dofs=(1, 2), eps=(1e-9, 1e-8)):
     """Sink and pitch the stance foot into the ground until, under the forces in ``data.ctrl``, it
-    does not accelerate (Newton's method on foot_z, foot_pitch): the walk then starts in contact
+    does not accelerate (Newton's method on ``dofs``, by default foot_z, foot_pitch, probed ``eps``
+    apart; the floating tree's root_z): the walk then starts in contact
     equilibrium instead of dropping the robot onto an unloaded contact. Where the contact set
     changes on the way (delta at the sole's edge) Newton may not converge: the best point found is
     kept, and the start counts as a change of the contact set in the CoP figures. Returns the
     residual foot acceleration."""
     mujoco = import_mujoco()
-    dofs = [1, 2]
+    dofs = list(dofs)
 
     def residual(x):
         data.qpos[dofs] = x
         mujoco.mj_forward(mj, data)
         return data.qacc[dofs].copy()
 
-    x = data.qpos[dofs] + [-1e-4, 0.0]  # in contact: an unloaded contact has no stiffness to solve with
+    x = data.qpos[dofs] + [-1e-4, 0.0][:len(dofs)]  # in contact: an unloaded contact has no stiffness to solve with
     r = residual(x)
     best = (np.abs(r).max(), x)
     for _ in range(iterations):
         if best[0] < 1e-9:
             break
-        J = np.empty((2, 2))
-        for j, eps in enumerate((1e-9, 1e-8)):
+        J = np.empty((len(dofs), len(dofs)))
+        for j, h in enumerate(eps):
             probe = x.copy()
-            probe[j] += eps
-            J[:, j] = (residual(probe) - r) / eps
+            probe[j] += h
+            J[:, j] = (residual(probe) - r) / h
         try:
             step = np.linalg.solve(J, r)
         except np.linalg.LinAlgError:

@@ -1,0 +1,217 @@
+"""The MuJoCo walk's two plants: what differs between the stance-rooted tree and the floating one
+(building it, reading the derived joint values, applying joint forces, touchdown and the support
+exchange) behind one face, so the driver (runtime/mujoco/driver.py) is one loop.
+
+- :class:`StanceRooted` (``base="stance"``): the model-exact plant. The tree hangs from the stance
+  foot; the joint forces are J^-T tau on the derived joints; a biped's swing ankle (MuJoCo's only
+  joint) is servoed level; at touchdown the tree is rerooted at the landing foot (:func:`chains.reroot`).
+- :class:`Floating` (``base="floating"``): the robot as one free planar tree (runtime/mujoco/floating.py).
+  The derived joint forces tau_s = J^-T tau go to the joints they act across: the stance leg's ankle
+  and knees (a relative hinge of the floating tree turns the other way from the derived one: the
+  leg is reversed), a biped's swing knees and slides, and its derived hip force f_h, which acts
+  between the two thighs, as +f_h on the swing hip and -f_h on the stance hip (no net torque on the
+  trunk). The trunk's pitch, which the paper's point-mass trunk does not have, is held by a
+  critically damped servo, -I_trunk (w^2 pitch + 2 w rate), applied at the stance hip: its reaction
+  turns the stance thigh, an internal torque of the robot above the foot, so the centre of pressure,
+  which the ankle torque sets (delta = -tau_ankle / f_y on a foot at rest), changes only through
+  the vertical force the motion it causes adds. The swing foot is servoed level by its own ankle.
+  Support passes by contact alone: at touchdown the legs swap roles and the controller begins its
+  next step from the state it measures; nothing is rerooted or copied. Double support exists
+  whenever both soles carry load (counted: ``double_support``).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .bridge import contact_pressure, hinges, joints, pitch, read_state, set_state, settle, swing_foot_pitch
+from .catalog import model_entry
+from .chains import Chains, reroot
+from .engine import import_mujoco
+from .floating import floating_map, set_state as set_floating_state
+from .floating_map import LEGS, leg_joints, other
+from .mjcf import compile_model
+from .settings import LANDING_LOAD, LANDING_PHASE, SWING_FOOT_OMEGA
+
+TRUNK_PITCH_OMEGA = 1000.0  # rad/s: the floating trunk's pitch servo at the stance hip (critically damped)
+
+
+class Measured:
+    """One sample's measurement of the plant after its first MuJoCo step (the contact's forces and
+    positions are that step's)."""
+
+    __slots__ = ("cop", "fz", "contacts", "fx", "ankle", "trunk", "swing_load", "swing_at", "both")
+
+
+class _Plant:
+    """What both plants share: the touchdown test and the measurement of the stance and swing soles."""
+
+    def __init__(self, mj, data, model, constants):
+        self.mj, self.data, self.model = mj, data, model
+        self.chains = Chains(model, constants)
+        self.ground_tolerance = constants.get("ground_tolerance", 0.0) if constants else 0.0
+        self.stance_index = 0  # 0: the left foot (the walk's first stance), 1: the right
+        self.mujoco = import_mujoco()
+
+    def touchdown(self, outputs, load):
+        """The legs swap roles: the path (the step's ``sigma``) is past LANDING_PHASE and the swing sole
+        carries LANDING_LOAD of the robot's weight."""
+        return outputs["sigma"] >= LANDING_PHASE and load >= LANDING_LOAD * self.weight
+
+    def path(self, outputs):
+        """(the swing path's height above the ground, the tolerance it may have there): for plant_event's scuff."""
+        return outputs["foot_ref"][1], self.ground_tolerance
+
+    def step(self, substeps):
+        """``substeps`` MuJoCo steps with the sample's joint forces held (the servos at every step);
+        the measurement of the first."""
+        m = Measured()
+        for sub in range(substeps):
+            self.servo()
+            self.mujoco.mj_step(self.mj, self.data)
+            if sub == 0:
+                stance, swing = self.soles()
+                m.cop, m.fz, m.contacts, m.fx = contact_pressure(self.mj, self.data, stance[0], stance[1])
+                m.ankle, m.trunk = self.data.xpos[stance[1]].copy(), self.data.site_xpos[self.trunk_site].copy()
+                m.swing_load, m.swing_at = ((contact_pressure(self.mj, self.data, swing[0])[1],
+                                             self.data.xpos[swing[1]].copy()) if swing else (0.0, None))
+                m.both = bool(swing) and m.swing_load > 0 and m.fz > 0
+        return m
+
+
+class StanceRooted(_Plant):
+    """The stance-rooted tree (runtime/mujoco/mjcf.py), rerooted at every landing."""
+
+    def __init__(self, name, model, q, dq, export, swings, constants):
+        mj, data, _ = compile_model(name, base="stance", stance=(q, dq), **export)
+        super().__init__(mj, data, model, constants)
+        set_state(mj, data, model, q, dq)
+        self.n, self.swings = len(q), swings
+        self.addresses = joints(mj, name)
+        self.trunk_site = mj.site("trunk").id
+        self.sole, self.foot = mj.geom("sole").id, mj.body("foot").id
+        if swings:
+            self.swing_sole, self.swing_body = mj.geom("swing_sole").id, mj.body("swing_foot").id
+            ipos = mj.body_ipos[self.swing_body]
+            self.foot_inertia = mj.body_inertia[self.swing_body][1] + mj.body_mass[self.swing_body] * (
+                ipos[0] ** 2 + ipos[2] ** 2)
+            self.hinges, self.ankle = hinges(mj), mj.joint("swing_ankle").dofadr[0]
+        self.weight = float(mj.body_subtreemass[self.foot] * -mj.opt.gravity[2])
+        self.planted = 0.0
+
+    def settle(self):
+        return settle(self.mj, self.data)
+
+    def read(self, q_guess):
+        return read_state(self.data, self.model, q_guess, self.addresses)
+
+    def apply(self, q, tau):
+        self.data.ctrl[:self.n] = self.model.joint_forces(q, tau)
+
+    def servo(self):
+        if self.swings:  # the swing ankle held level, critically damped on the foot's inertia about it
+            turn, rate = swing_foot_pitch(self.data, self.hinges)
+            self.data.ctrl[self.n] = -self.foot_inertia * (SWING_FOOT_OMEGA ** 2 * turn + 2 * SWING_FOOT_OMEGA * rate)
+
+    def soles(self):
+        return (self.sole, self.foot), ((self.swing_sole, self.swing_body) if self.swings else None)
+
+    def foot_state(self):
+        """(the stance foot's x, its pitch, the trunk's pitch) before the sample's step."""
+        return self.data.qpos[0], self.data.qpos[2], 0.0
+
+    def exchange(self, q_guess):
+        landed = reroot(self.mj, self.data, self.chains, q_guess, self.addresses)
+        if landed is not None:
+            self.planted, self.stance_index = self.data.qpos[0], 1 - self.stance_index
+        return landed
+
+
+class Floating(_Plant):
+    """The floating tree (runtime/mujoco/floating.py): support exchanged by contact alone."""
+
+    def __init__(self, name, model, q, dq, export, swings, constants):
+        mj, data, _ = compile_model(name, base="floating", stance=(q, dq), **export)
+        super().__init__(mj, data, model, constants)
+        self.map = floating_map(mj, model)
+        set_floating_state(mj, data, model, q, dq, mapping=self.map)
+        self.swings, self.trunk_site = swings, mj.site("trunk").id
+        self.legs = LEGS[:1 + swings]
+        self.body = {leg: mj.body(f"{leg}_foot").id for leg in self.legs}
+        self.sole = {leg: mj.geom(f"{leg}_sole").id for leg in self.legs}
+        self.motor = {mj.actuator(a).name: a for a in range(mj.nu)}
+        self.pitch_adr = (mj.joint("root_pitch").qposadr[0], mj.joint("root_pitch").dofadr[0])
+        trunk = mj.body("trunk").id
+        self.trunk_inertia = float(mj.body_inertia[trunk][1])
+        self.foot_inertia = {leg: float(mj.body_inertia[b][1] + mj.body_mass[b] * (mj.body_ipos[b][0] ** 2 +
+                                                                                 mj.body_ipos[b][2] ** 2))
+                             for leg, b in self.body.items()}
+        self.weight = float(mj.body_subtreemass[trunk] * -mj.opt.gravity[2])
+        self.planted = 0.0
+        self.derived = {j: k for k, j in enumerate(model_entry(name)["mjcf"]["joints"])}
+        self.n_stance = self.map.legs.count
+
+    @property
+    def stance(self):
+        return LEGS[self.stance_index]
+
+    def settle(self):
+        z = self.mj.joint("root_z").dofadr[0]
+        return settle(self.mj, self.data, dofs=[z], eps=[1e-9])
+
+    def read(self, q_guess):
+        return self.map.read(self.data.qpos, self.data.qvel, self.stance, q_guess)
+
+    def apply(self, q, tau):
+        """The derived joint forces on the joints they act across (the module's docstring)."""
+        tau_s = np.asarray(self.model.joint_forces(q, tau), float)
+        ctrl = self.data.ctrl
+        ctrl[:] = 0.0
+        stance, n = self.stance, self.n_stance
+        for name, kind, i, _ in leg_joints(self.map.legs, stance):
+            if kind == "hinge":
+                ctrl[self.motor[name]] = -tau_s[self.derived[f"hinge{i}"]]  # the reversed leg turns the other way
+            elif kind == "slide":
+                ctrl[self.motor[name]] = tau_s[self.derived[f"slide{i}"]]
+        if self.swings:
+            swing = other(stance)
+            f_hip = tau_s[self.derived[f"hinge{n}"]]
+            ctrl[self.motor[f"{swing}_hip"]], ctrl[self.motor[f"{stance}_hip"]] = f_hip, -f_hip
+            for name, kind, i, _ in leg_joints(self.map.legs, swing):
+                if kind == "hinge" and i > 0:
+                    ctrl[self.motor[name]] = tau_s[self.derived[f"hinge{2 * n - i}"]]
+                elif kind == "slide":
+                    ctrl[self.motor[name]] = tau_s[self.derived[f"slide{2 * n - 1 - i}"]]
+        self.held = ctrl.copy()
+
+    def servo(self):
+        data, ctrl = self.data, self.data.ctrl
+        ctrl[:] = self.held
+        turn, rate = data.qpos[self.pitch_adr[0]], data.qvel[self.pitch_adr[1]]
+        hold = -self.trunk_inertia * (TRUNK_PITCH_OMEGA ** 2 * turn + 2 * TRUNK_PITCH_OMEGA * rate)
+        ctrl[self.motor[f"{self.stance}_hip"]] -= hold  # a hinge's force turns its child, its reaction the trunk
+        if self.swings:
+            swing = other(self.stance)
+            body = self.body[swing]
+            turn = pitch(data, body)
+            rate = data.cvel[body][1]  # the foot's angular velocity about y, in the world
+            ctrl[self.motor[f"{swing}_hinge0"]] = -self.foot_inertia[swing] * (
+                SWING_FOOT_OMEGA ** 2 * turn + 2 * SWING_FOOT_OMEGA * rate)
+
+    def soles(self):
+        stance = self.stance
+        swing = ((self.sole[other(stance)], self.body[other(stance)]) if self.swings else None)
+        return (self.sole[stance], self.body[stance]), swing
+
+    def foot_state(self):
+        foot = self.body[self.stance]
+        return self.data.xpos[foot][0], pitch(self.data, foot), self.data.qpos[self.pitch_adr[0]]
+
+    def exchange(self, q_guess):
+        """The legs swap roles; the state read afresh in the new stance foot's frame."""
+        self.stance_index = 1 - self.stance_index
+        self.planted = self.data.xpos[self.body[self.stance]][0]
+        landed = self.read(q_guess)
+        return None if not np.all(np.isfinite(landed[0])) else landed
+
+
+PLANTS = {"stance": StanceRooted, "floating": Floating}
