@@ -29,10 +29,17 @@ from .chains import Chains, reroot
 from .engine import import_mujoco
 from .floating import floating_map, set_state as set_floating_state
 from .floating_map import LEGS, leg_joints, other
-from .mjcf import compile_model
+from .mjcf import model
 from .settings import LANDING_LOAD, LANDING_PHASE, SWING_FOOT_OMEGA
 
 TRUNK_PITCH_OMEGA = 1000.0  # rad/s: the floating trunk's pitch servo at the stance hip (critically damped)
+
+
+def _built(name, base, q, dq, export):
+    """(MjModel, MjData) of the export ``base`` of ``name`` with its keyframe at the walk's start."""
+    mujoco = import_mujoco()
+    mj = mujoco.MjModel.from_xml_string(model(name, base=base, stance=(q, dq), **export))
+    return mj, mujoco.MjData(mj)
 
 
 class Measured:
@@ -82,7 +89,7 @@ class StanceRooted(_Plant):
     """The stance-rooted tree (runtime/mujoco/mjcf.py), rerooted at every landing."""
 
     def __init__(self, name, model, q, dq, export, swings, constants):
-        mj, data, _ = compile_model(name, base="stance", stance=(q, dq), **export)
+        mj, data = _built(name, "stance", q, dq, export)
         super().__init__(mj, data, model, constants)
         set_state(mj, data, model, q, dq)
         self.n, self.swings = len(q), swings
@@ -130,7 +137,7 @@ class Floating(_Plant):
     """The floating tree (runtime/mujoco/floating.py): support exchanged by contact alone."""
 
     def __init__(self, name, model, q, dq, export, swings, constants):
-        mj, data, _ = compile_model(name, base="floating", stance=(q, dq), **export)
+        mj, data = _built(name, "floating", q, dq, export)
         super().__init__(mj, data, model, constants)
         self.map = floating_map(mj, model)
         set_floating_state(mj, data, model, q, dq, mapping=self.map)

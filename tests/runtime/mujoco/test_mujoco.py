@@ -268,7 +268,7 @@ def test_single_support_in_mujoco_puts_the_cop_at_delta(walked):
     assert {k: r.columns[k].dtype for k in shared} == {k: ref.columns[k].dtype for k in shared}  # stepped is bool
     assert "stepped" in shared and not r.stepped.any()
     names = runtime.walk.record_names(r.name)  # the runtime's record columns first, in its order, as a biped's
-    assert list(r.columns) == names + ["contacts", "cop", "foot_pitch", "foot_slip"]
+    assert list(r.columns) == names + ["contacts", "cop", "foot_pitch", "foot_slip", "stance", "trunk_pitch"]
     assert (r.summary["heel"], r.summary["toe"]) == (r.options["heel"], r.options["toe"])
     assert np.all(r.contacts == 4)  # the flat foot box's four bottom corners on the floor
     near = zm.after_changes(r.t, zm.saturation_changes(r), 5e-3)
@@ -361,7 +361,7 @@ def test_the_biped_walk_hands_mujoco_its_plant_options_and_the_plant_its_paramet
                     params={"m_link": 0.2})
     q, dq = seen[0].pop("stance")
     assert np.abs(q - r.q[0]).max() < 1e-12 and np.abs(dq - r.dq[0]).max() < 1e-12
-    assert seen == [dict(heel=-0.03, toe=0.05, timestep=3e-4, friction=0.9, damping=viscous, frictionloss=coulomb,
+    assert seen == [dict(base="stance", heel=-0.03, toe=0.05, timestep=3e-4, friction=0.9, damping=viscous, frictionloss=coulomb,
                          m_link=0.2)]
     assert loads == [{"m_link": 0.2}] * 2
 
@@ -591,7 +591,7 @@ def test_the_leg_loop_hands_mujoco_its_timestep_and_parameters(monkeypatch):
     r = zm.simulate("articulated", dt=5e-4, params={"m": 2.0}, link_mass=0.002, friction=0.9)
     q, dq = seen[0].pop("stance")
     assert np.abs(q - r.q[0]).max() < 1e-12 and np.abs(dq - r.dq[0]).max() < 1e-12
-    assert seen == [dict(heel=-0.03, toe=0.05, timestep=5e-4, link_mass=0.002, friction=0.9, m=2.0)]
+    assert seen == [dict(base="stance", heel=-0.03, toe=0.05, timestep=5e-4, link_mass=0.002, friction=0.9, m=2.0)]
     assert loads == [{"m": 2.0}] * 2
 
 
