@@ -14,10 +14,13 @@ def simulate(name=DEFAULT_MODEL, **options):
 
     Options: those of :func:`zmpkit.runtime.simulate` for the model (checked the same way; ``dt`` is
     the control period, default ``substeps`` MuJoCo steps of 0.25 ms; ``margin``'s one default and
-    range are the manifest's) and the MJCF's settings (:func:`model`). Returns a
+    range are the manifest's), the MJCF's settings (:func:`model`) and ``base``, the plant: "stance"
+    (default: the stance-rooted tree, model-exact) or "floating" (the free planar tree, support
+    passed through contact; runtime/mujoco/plants.py). Returns a
     :class:`zmpkit.runtime.walk.Rollout` with the columns of runtime.simulate plus ``cop`` (the centre
-    of pressure from the ankle), ``foot_pitch``, ``foot_slip`` and ``contacts`` (the number of contact
-    points), and with a swing foot ``landing``; the summary adds the CoP error figures
+    of pressure from the ankle), ``foot_pitch``, ``foot_slip``, ``contacts`` (the number of contact
+    points), ``stance`` (0 the left foot, 1 the right) and ``trunk_pitch``, and with a swing foot
+    ``landing``; the summary adds the CoP error figures
     (:func:`cop_summary`)."""
     entry = model_entry(name)
     if not walks(entry):
