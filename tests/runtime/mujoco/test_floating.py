@@ -8,6 +8,7 @@ mujoco = pytest.importorskip("mujoco", reason="the mujoco extra is in dev: pip i
 from zmpkit import runtime  # noqa: E402
 from zmpkit.runtime import mujoco as zm, walk  # noqa: E402
 from zmpkit.runtime.mujoco import floating, legs as legs_module  # noqa: E402
+from zmpkit.runtime.mujoco.engine import warnings_kept  # noqa: E402
 from zmpkit.runtime.mujoco.floating_map import LEGS  # noqa: E402
 
 MODELS = runtime.manifest()["models"]
@@ -69,7 +70,8 @@ def test_the_floating_dynamics_are_the_declarations_after_the_joint_map(name, st
         dq, ddq = rng.normal(0, 1.0, len(q0)), rng.normal(0, 5.0, len(q0))
         qpos, qvel, qacc = mapping.motion(q, dq, ddq, stance, planted=0.37)
         data.qpos[:], data.qvel[:] = qpos, qvel
-        mujoco.mj_forward(mj, data)
+        with warnings_kept([]):  # the fillers taken out, MuJoCo warns of a singular M (its qacc unused)
+            mujoco.mj_forward(mj, data)
         M = np.zeros((mj.nv, mj.nv))
         mujoco.mj_fullM(mj, data, M)
         J = mapping.jacobian(q, stance)
