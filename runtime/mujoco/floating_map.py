@@ -140,8 +140,15 @@ class FloatingMap:
 
     def read(self, qpos, qvel, stance, q_guess):
         """zmpkit's (q, dq) with stance leg ``stance`` of the floating tree's qpos/qvel, in the stance
-        foot's frame (the compiled NAME_joint_state's Newton from ``q_guess``, as the stance-rooted
-        plant reads it); all NaN where it does not converge."""
+        foot's frame (the compiled NAME_joint_state's Newton from ``q_guess`` on :meth:`joint_values`,
+        as the stance-rooted plant reads it); all NaN where it does not converge."""
+        s, ds = self.joint_values(qpos, qvel, stance)
+        _, q, dq = _zmpkit.joint_state(self.model.name, np.asarray(q_guess, float), s, ds, self.model.p)
+        return q, dq
+
+    def joint_values(self, qpos, qvel, stance):
+        """The derived chain's joint values s and rates ds (NAME_joint_map's order) of the floating
+        tree's qpos/qvel with stance leg ``stance``, measured from the stance foot's pitch."""
         psi, foot = {}, None
         sides = LEGS if LEGS.index(stance) == 0 else LEGS[::-1]
         pitch = (qpos[self.qpos["root_pitch"]], qvel[self.dof["root_pitch"]])
@@ -165,5 +172,4 @@ class FloatingMap:
                 ds[self.hinge_of[k]] = psi[k][1] - base[1]
             if k in self.slide_of:
                 s[self.slide_of[k]], ds[self.slide_of[k]] = psi[("L", k)]
-        _, q, dq = _zmpkit.joint_state(self.model.name, np.asarray(q_guess, float), s, ds, self.model.p)
-        return q, dq
+        return s, ds

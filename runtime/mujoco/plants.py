@@ -149,6 +149,7 @@ class Floating(_Plant):
         self.planted = 0.0
         self.derived = {j: k for k, j in enumerate(model_entry(name)["mjcf"]["joints"])}
         self.n_stance = self.map.legs.count
+        self.forces = {leg: self.force_map(leg) for leg in self.legs}
 
     @property
     def stance(self):
@@ -162,26 +163,34 @@ class Floating(_Plant):
         return self.map.read(self.data.qpos, self.data.qvel, self.stance, q_guess)
 
     def apply(self, q, tau):
-        """The derived joint forces on the joints they act across (the module's docstring)."""
+        """The derived joint forces on the joints they act across (:meth:`force_map`)."""
         tau_s = np.asarray(self.model.joint_forces(q, tau), float)
         ctrl = self.data.ctrl
         ctrl[:] = 0.0
-        stance, n = self.stance, self.n_stance
+        for motor, derived, sign in self.forces[self.stance]:
+            ctrl[motor] = sign * tau_s[derived]
+        self.held = ctrl.copy()
+
+    def force_map(self, stance):
+        """[(motor, derived joint, sign)] with leg ``stance`` the stance: each motor's force is sign
+        times the derived joint force tau_s (the module's docstring): the stance leg's hinges turned
+        (the reversed leg turns the other way), a biped's hip force +f_h on the swing hip and -f_h on
+        the stance hip, its swing leg's knees and slides as the chain's swing part's."""
+        out, n = [], self.n_stance
         for name, kind, i, _ in leg_joints(self.map.legs, stance):
             if kind == "hinge":
-                ctrl[self.motor[name]] = -tau_s[self.derived[f"hinge{i}"]]  # the reversed leg turns the other way
+                out.append((self.motor[name], self.derived[f"hinge{i}"], -1.0))
             elif kind == "slide":
-                ctrl[self.motor[name]] = tau_s[self.derived[f"slide{i}"]]
+                out.append((self.motor[name], self.derived[f"slide{i}"], 1.0))
         if self.swings:
-            swing = other(stance)
-            f_hip = tau_s[self.derived[f"hinge{n}"]]
-            ctrl[self.motor[f"{swing}_hip"]], ctrl[self.motor[f"{stance}_hip"]] = f_hip, -f_hip
+            swing, hip = other(stance), self.derived[f"hinge{n}"]
+            out += [(self.motor[f"{swing}_hip"], hip, 1.0), (self.motor[f"{stance}_hip"], hip, -1.0)]
             for name, kind, i, _ in leg_joints(self.map.legs, swing):
                 if kind == "hinge" and i > 0:
-                    ctrl[self.motor[name]] = tau_s[self.derived[f"hinge{2 * n - i}"]]
+                    out.append((self.motor[name], self.derived[f"hinge{2 * n - i}"], 1.0))
                 elif kind == "slide":
-                    ctrl[self.motor[name]] = tau_s[self.derived[f"slide{2 * n - 1 - i}"]]
-        self.held = ctrl.copy()
+                    out.append((self.motor[name], self.derived[f"slide{2 * n - 1 - i}"], 1.0))
+        return out
 
     def servo(self):
         data, ctrl = self.data, self.data.ctrl
