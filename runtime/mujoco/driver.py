@@ -21,6 +21,7 @@ from .chains import start_state, trunk_velocity
 from .engine import import_mujoco, unstable
 from .figures import cop_summary
 from .inputs import export_options, walk_rows
+from .native.walk import run as native_loop
 from .plant_events import plant_event
 from .plants import PLANTS
 from .settings import CONTACT, SINK, TIMESTEP
@@ -48,6 +49,7 @@ def walk_in_mujoco(name, entry, warned, **options):
     table = walk.model_rollout(name)[1]
     base = options.pop("base", "stance")
     checks.choice("base", base, tuple(PLANTS))
+    native = checks.choice("native", options.pop("native", base == "floating"), (True, False))
     opts, substeps, export, plant_options = walk_options_in_mujoco(name, table, swings, options)
     rows = walk_rows(table, opts, substeps)  # before anything is built: a walk too long is refused at once
     import_mujoco()
@@ -74,7 +76,9 @@ def walk_in_mujoco(name, entry, warned, **options):
     event, steps, stepped, k, kept, both = "timeout", 0, False, 0, 0, 0
     planted = plant.planted = plant.foot_state()[0]
     begun = time.perf_counter()
-    for k in range(rows):
+    if native:  # the loop below in C (runtime/mujoco/native/): the same columns, event and time
+        event, k, kept, both = native_loop(plant, controller, model_, opts, q, rows, substeps, swings, warned, cols)
+    for k in range(0 if native else rows):  # the reference loop
         t = k * opts["dt"]
         q, dq = plant.read(q)
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq))):
@@ -132,7 +136,7 @@ def walk_in_mujoco(name, entry, warned, **options):
             stepped = True
     wall = time.perf_counter() - begun
     cols = {key: value[:kept] for key, value in cols.items()}
-    used = {**opts, "substeps": substeps, "base": base, "double_support": both, "friction": plant_options.get("friction", CONTACT["friction"]),
+    used = {**opts, "substeps": substeps, "base": base, "native": native, "double_support": both, "friction": plant_options.get("friction", CONTACT["friction"]),
             "engine": "mujoco", **({} if swings else {"single_support": True})}  # walk.outcome: one phase asked
     result = walk.Rollout(name, cols, None if event == "none" else (event, k * opts["dt"]), used)
     # the runtime's figures over the samples with a centre of pressure (none once the foot carries nothing)

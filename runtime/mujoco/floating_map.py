@@ -67,6 +67,7 @@ class FloatingMap:
         self.qpos = {j: int(mj.joint(j).qposadr[0]) for j in names}
         self.dof = {j: int(mj.joint(j).dofadr[0]) for j in names}
         self.nq, self.nv = mj.nq, mj.nv
+        self.plans = {leg: self.read_plan(leg) for leg in LEGS[:1 + legs.biped]}
 
     # the chain's world angles and lengths of its joint values (and their rates, accelerations)
     def _chain(self, s, ds, dds):
@@ -146,30 +147,45 @@ class FloatingMap:
         _, q, dq = _zmpkit.joint_state(self.model.name, np.asarray(q_guess, float), s, ds, self.model.p)
         return q, dq
 
+    def read_plan(self, stance):
+        """How :meth:`joint_values` walks the tree with stance leg ``stance`` (the native loop,
+        runtime/mujoco/native/loop.c, runs the same plan, sum for sum): (the root pitch's (qpos, dof)
+        addresses; per leg, the stance one first, (its half turn, its hip's addresses, down the leg
+        [(chain segment k, its slide's addresses or None, the hinge below's addresses)]); per chain
+        segment (its parent, its derived hinge or None, its derived slide or None, its fixed turn))."""
+        at = lambda j: (self.qpos[j], self.dof[j])  # noqa: E731
+        sides = LEGS if LEGS.index(stance) == 0 else LEGS[::-1]
+        legs = [(0.0 if side == 0 else math.pi, at(f"{leg}_hip"),
+                 [(seg.index if side == 0 else seg.mirror, at(f"{leg}_slide{seg.index}") if seg.slide else None,
+                   at(f"{leg}_hinge{seg.index}")) for seg in reversed(self.legs.segments)])
+                for side, leg in enumerate(sides[:1 + self.legs.biped])]
+        segments = [(parent, self.hinge_of.get(k), self.slide_of.get(k), self.legs.angles[k])
+                    for k, parent in enumerate(self.parents)]
+        return at("root_pitch"), legs, segments
+
     def joint_values(self, qpos, qvel, stance):
         """The derived chain's joint values s and rates ds (NAME_joint_map's order) of the floating
-        tree's qpos/qvel with stance leg ``stance``, measured from the stance foot's pitch."""
-        psi, foot = {}, None
-        sides = LEGS if LEGS.index(stance) == 0 else LEGS[::-1]
-        pitch = (qpos[self.qpos["root_pitch"]], qvel[self.dof["root_pitch"]])
-        value = lambda j: (qpos[self.qpos[j]], qvel[self.dof[j]])  # noqa: E731
-        for side, leg in enumerate(sides[:1 + self.legs.biped]):
-            turn = 0.0 if side == 0 else math.pi
-            angle = tuple(a + b for a, b in zip(pitch, value(f"{leg}_hip")))
-            for seg in reversed(self.legs.segments):  # down the leg: every segment hinged to the one below
-                k = seg.index if side == 0 else seg.mirror
+        tree's qpos/qvel with stance leg ``stance``, measured from the stance foot's pitch
+        (:meth:`read_plan`)."""
+        pitch_at, legs, segments = self.plans[stance]
+        value = lambda a: (qpos[a[0]], qvel[a[1]])  # noqa: E731
+        psi, length, foot = {}, {}, None
+        pitch = value(pitch_at)
+        for side, (turn, hip, down) in enumerate(legs):
+            angle = tuple(a + b for a, b in zip(pitch, value(hip)))
+            for k, slide, hinge in down:  # down the leg: every segment hinged to the one below
                 psi[k] = (angle[0] + turn, angle[1])
-                if seg.slide:
-                    psi[("L", k)] = value(f"{leg}_slide{seg.index}")
-                angle = tuple(a + b for a, b in zip(angle, value(f"{leg}_hinge{seg.index}")))
+                if slide is not None:
+                    length[k] = value(slide)
+                angle = tuple(a + b for a, b in zip(angle, value(hinge)))
             if side == 0:
                 foot = angle  # the stance foot's pitch: zmpkit's frame
         s, ds = np.zeros(self.n), np.zeros(self.n)
-        for k, parent in enumerate(self.parents):
-            base = (psi[parent][0], psi[parent][1]) if parent >= 0 else foot
-            if k in self.hinge_of:
-                s[self.hinge_of[k]] = _wrap(psi[k][0] - base[0] - self.legs.angles[k])
-                ds[self.hinge_of[k]] = psi[k][1] - base[1]
-            if k in self.slide_of:
-                s[self.slide_of[k]], ds[self.slide_of[k]] = psi[("L", k)]
+        for k, (parent, hinge, slide, turn) in enumerate(segments):
+            base = psi[parent] if parent >= 0 else foot
+            if hinge is not None:
+                s[hinge] = _wrap(psi[k][0] - base[0] - turn)
+                ds[hinge] = psi[k][1] - base[1]
+            if slide is not None:
+                s[slide], ds[slide] = length[k]
         return s, ds

@@ -1,0 +1,60 @@
+"""The native MuJoCo loop (runtime/mujoco/native/loop.c, issue 31 "Speed"): the Python loop's walk,
+sample for sample, and its build's failures as one line."""
+import types
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mujoco")
+
+from zmpkit.runtime import mujoco as zm  # noqa: E402
+from zmpkit.runtime.mujoco import native  # noqa: E402
+
+# (model, walk options): the articulated biped until its floating walk ends (foot_lift at 0.237 s),
+# a massless leg's single-support phase, and the prismatic biped through a touchdown and support exchange
+WALKS = [("articulated_biped", dict(steps=1)), ("articulated", {}), ("prismatic_biped", dict(steps=1))]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name, options", WALKS, ids=[name for name, _ in WALKS])
+def test_the_native_loop_walks_as_the_python_loop_sample_for_sample(name, options):
+    python = zm.simulate(name, base="floating", native=False, **options)
+    c = zm.simulate(name, base="floating", native=True, **options)
+    assert c.options["native"] and not python.options["native"]
+    assert c.event == python.event and len(c.t) == len(python.t) > 100
+    assert c.steps == python.steps and c.options["double_support"] == python.options["double_support"]
+    if name == "prismatic_biped":
+        assert c.steps == 1 and (c.stance == 1).any()  # the exchange ran: the right foot took support
+    assert sorted(c.columns) == sorted(python.columns)
+    for key, column in python.columns.items():
+        np.testing.assert_allclose(np.asarray(c.columns[key], float), np.asarray(column, float), rtol=0, atol=1e-12,
+                                   err_msg=key)
+
+
+def test_a_missing_compiler_is_one_line_naming_it(monkeypatch):
+    monkeypatch.setenv("CC", "no-such-cc-zmpkit")
+    native.library.cache_clear()
+    try:
+        with pytest.raises(RuntimeError, match=r"'no-such-cc-zmpkit' is not on PATH.*native=False") as error:
+            native.library()
+    finally:
+        native.library.cache_clear()
+    assert "\n" not in str(error.value)
+
+
+def test_missing_mujoco_headers_are_one_line_naming_the_file(monkeypatch, tmp_path):
+    (tmp_path / "__init__.py").write_text("")
+    fake = types.SimpleNamespace(__file__=str(tmp_path / "__init__.py"), __version__="0")
+    monkeypatch.setattr(native, "import_mujoco", lambda: fake)
+    native.library.cache_clear()
+    try:
+        with pytest.raises(RuntimeError, match=r"C header .*mujoco\.h, which is missing") as error:
+            native.library()
+    finally:
+        native.library.cache_clear()
+    assert "\n" not in str(error.value)
+
+
+def test_the_native_loop_refuses_the_stance_rooted_plant():
+    with pytest.raises(ValueError, match=r"option 'native': the native loop runs the floating plant"):
+        zm.simulate("articulated", base="stance", native=True)
