@@ -69,7 +69,12 @@ def library():
             first = next((line for line in built.stderr.splitlines() if "error" in line), built.stderr.strip())
             raise RuntimeError(f"the native MuJoCo loop did not compile ({compiler}): {first}")
         os.replace(partial, target)
-    return ctypes.PyDLL(str(target))
+    lib = ctypes.PyDLL(str(target))
+    lib.zk_native_walk.restype = ctypes.c_int
+    lib.zk_native_walk.argtypes = [ctypes.c_void_p] * 17  # the model, its data and the 15 arrays of walk.run
+    lib.zk_native_bare.restype = None
+    lib.zk_native_bare.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int64]
+    return lib
 
 
 def names(lib, what):

@@ -23,9 +23,11 @@
  *   landing_phase, the swing sole carrying landing_load of the weight): the legs swap roles, the
  *   state read afresh in the new stance foot's frame (from q_guess; not finite: unreachable) and
  *   NAME_controller_begin(foot, rear, x_start). */
+#define _POSIX_C_SOURCE 199309L /* clock_gettime */
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
+#include <time.h>
 
 #include <mujoco/mujoco.h>
 
@@ -189,6 +191,12 @@ static void pressure(const mjModel* m, const mjData* d, int geom, int body, doub
   if (fx_out) *fx_out = fx;
 }
 
+static double seconds(void) {
+  struct timespec now;
+  clock_gettime(CLOCK_MONOTONIC, &now);
+  return (double)now.tv_sec + 1e-9 * (double)now.tv_nsec;
+}
+
 static int bad_numbers(const mjData* d) {
   return d->warning[mjWARN_BADQPOS].number + d->warning[mjWARN_BADQVEL].number +
          d->warning[mjWARN_BADQACC].number + d->warning[mjWARN_BADCTRL].number;
@@ -197,7 +205,7 @@ static int bad_numbers(const mjData* d) {
 /* The walk from MuJoCo's state in d (settled, the controller started, the left foot the stance),
  * q0 its zmpkit state; samples[rows][width] the sample rows, row_src[row_width] the sample column of
  * each record row value (for NAME_state_events). Returns the event's code; result: (the sample
- * index it ended at, samples kept, double-support samples, steps). */
+ * index it ended at, samples kept, double-support samples, steps, the nanoseconds spent in mj_step). */
 int zk_native_walk(const mjModel* m, mjData* d, const double* reals, const int64_t* ints, void* const* fns,
                    const double* opt, double* mem, const double* p, const double* q0, const double* q_guess,
                    const int64_t* plan, const double* turns, const int64_t* force, const int64_t* out_size,
@@ -206,7 +214,7 @@ int zk_native_walk(const mjModel* m, mjData* d, const double* reals, const int64
   const int64_t* I = ints;
   const int n = (int)I[ZK_n], swings = (int)I[ZK_swings], width = (int)I[ZK_width];
   const int outputs = 2 * n + ZK_N_SAMPLE;  /* the outputs' first column */
-  double q[ZK_MAX_N], dq[ZK_MAX_N], out[ZK_MAX_OUT], row[256], planted, t;
+  double q[ZK_MAX_N], dq[ZK_MAX_N], out[ZK_MAX_OUT], row[256], planted, t, stepping = 0;
   double* port[ZK_PORTS];
   int64_t k = 0, kept = 0, both = 0, steps = 0;
   int event = (int)I[ZK_event_timeout], stepped = 0, j, o;
@@ -241,8 +249,11 @@ int zk_native_walk(const mjModel* m, mjData* d, const double* reals, const int64
     trunk_pitch = d->qpos[I[ZK_pitch_qpos]];
     bad = bad_numbers(d);
     for (sub = 0; sub < I[ZK_substeps]; ++sub) {  /* the control held over the sample; the servos at every step */
+      double begun;
       servo(&L);
+      begun = seconds();
       mj_step(m, d);
+      stepping += seconds() - begun;
       if (sub == 0) {
         int swing_points;
         double swing_cop;
@@ -320,7 +331,7 @@ int zk_native_walk(const mjModel* m, mjData* d, const double* reals, const int64
     }
   }
   if (k == I[ZK_rows]) k = I[ZK_rows] - 1;  /* a walk that timed out ends at its last sample, as Python's loop */
-  result[0] = k, result[1] = kept, result[2] = both, result[3] = steps;
+  result[0] = k, result[1] = kept, result[2] = both, result[3] = steps, result[4] = (int64_t)(stepping * 1e9);
   return event;
 }
 

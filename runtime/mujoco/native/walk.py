@@ -108,15 +108,14 @@ def run(plant, controller, model, opts, q, rows, substeps, swings, warned, cols)
         _c(opts["q_guess"], float), _c(sum((plan for plan, _ in plans), []), np.int64),
         _c(sum((turns for _, turns in plans), []), float), _c(np.array(force).reshape(-1), np.int64),
         _c([port["size"] for port in outputs], np.int64), _c(row_src, np.int64), _c(np.zeros((rows, width)), float),
-        _c(np.zeros(4), np.int64)]
+        _c(np.zeros(5), np.int64)]
     pointer = lambda a: a[1] if isinstance(a, tuple) else a.ctypes.data  # noqa: E731
     if not controller.memory.flags.c_contiguous or controller.memory.dtype != np.float64:
         raise ValueError("the controller's memory must be a C-contiguous float64 array")
-    lib.zk_native_walk.restype = ctypes.c_int
-    lib.zk_native_walk.argtypes = [ctypes.c_void_p] * (2 + len(arrays))
     code = lib.zk_native_walk(mj._address, data._address, *(pointer(a) for a in arrays))
     samples, result = arrays[-2][0], arrays[-1][0]
-    k, kept, both, _ = (int(v) for v in result)
+    k, kept, both, _, stepping = (int(v) for v in result)
+    run.mj_step_time = stepping * 1e-9  # the last walk's seconds in mj_step (benchmarks/mujoco_native.py)
     for key, column in cols.items():
         at, size = slots[key]
         column[:kept] = samples[:kept, at] if size == 1 and column.ndim == 1 else samples[:kept, at:at + size]

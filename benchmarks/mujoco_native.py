@@ -1,0 +1,92 @@
+"""Wall time per sample of the MuJoCo closed loop on the floating plant (issue 31, "Speed"), side
+by side in one run: a bare mj_step loop in C (loop.c's zk_native_bare: the same model, as many
+MuJoCo steps as the walk made, from its keyframe with the motors holding the gravity torques, both
+soles in contact; and the time the native loop itself spent in mj_step, the same physics), the native closed loop (runtime/mujoco/native/loop.c) and the Python loop
+(``native=False``), and each walk's wall time (the loop's, and simulate's whole call with the
+model's export and settling). The goal: native <= 2x bare per sample, a 20-step walk <= 1 s.
+
+    python benchmarks/mujoco_native.py [--steps 20] [--repeat 3] [--python-steps 2]
+
+The Python loop walks ``--python-steps`` steps (it takes ~40x longer); each figure is the best of
+``--repeat`` runs. Models: every biped (its floating walk may end sooner, in an event: printed)
+and a massless leg's single-support phase.
+"""
+import argparse
+import time
+
+import numpy as np
+
+from zmpkit import runtime
+from zmpkit.runtime import mujoco as zm
+from zmpkit.runtime.mujoco.engine import warnings_kept
+from zmpkit.runtime.mujoco.native import library
+from zmpkit.runtime.mujoco.native.walk import run as native_run
+
+
+def bare_per_step(name, steps, repeat):
+    """(the best wall time per mj_step over ``repeat`` runs of ``steps`` steps of ``name``'s floating
+    export in C, from its keyframe, the motors holding the keyframe's gravity torques; whether
+    MuJoCo warned, as when the robot fell and went unstable)."""
+    import mujoco
+
+    mj, data, _ = zm.compile_model(name, base="floating")
+    lib = library()
+    best, warned = None, []
+    with warnings_kept(warned):  # the held torques do not hold every model: MuJoCo may reset it (said below)
+        for _ in range(repeat):
+            mujoco.mj_resetDataKeyframe(mj, data, 0)
+            mujoco.mj_forward(mj, data)
+            data.ctrl[:] = [data.qfrc_bias[mj.jnt_dofadr[mj.actuator_trnid[a, 0]]] for a in range(mj.nu)]
+            start = time.perf_counter()
+            lib.zk_native_bare(mj._address, data._address, steps)
+            wall = (time.perf_counter() - start) / steps
+            best = wall if best is None else min(best, wall)
+    return best, bool(warned)
+
+
+def walk(name, native, steps, repeat):
+    """(the best loop wall time per sample, the best whole call's wall time, the last run, the best
+    time per sample the native loop spent in mj_step)."""
+    per_sample = whole = r = stepping = None
+    for _ in range(repeat):
+        start = time.perf_counter()
+        r = zm.simulate(name, base="floating", native=native, **({} if steps is None else dict(steps=steps)))
+        call = time.perf_counter() - start
+        sample = r.summary["wall_time"] / len(r.t)
+        per_sample = sample if per_sample is None else min(per_sample, sample)
+        whole = call if whole is None else min(whole, call)
+        inside = native_run.mj_step_time / len(r.t)
+        stepping = inside if stepping is None else min(stepping, inside)
+    return per_sample, whole, r, stepping
+
+
+def ending(r):
+    return "none" if r.event is None else f"{r.event[0]} at {r.event[1]:.3f} s"
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=20, help="biped steps of the native walk (default 20)")
+    parser.add_argument("--python-steps", type=int, default=2, help="biped steps of the Python walk (default 2)")
+    parser.add_argument("--repeat", type=int, default=3, help="runs per figure, the best kept (default 3)")
+    args = parser.parse_args(argv)
+    zm.simulate("articulated", base="floating")  # the native loop built and loaded before any timing
+    print(f"{'model':18s} {'bare [us]':>9s} {'in walk [us]':>12s} {'native [us]':>11s} {'python [us]':>11s} "
+          f"{'native/bare':>11s} {'native/in walk':>14s} {'python/bare':>11s} {'loop [s]':>8s} {'call [s]':>8s}  native walk")
+    for name in runtime.models():
+        kind = (runtime.manifest()["models"][name]["rollout"] or {}).get("kind")
+        if kind not in ("leg", "biped"):
+            continue
+        biped = kind == "biped"
+        native, call, r, inside = walk(name, True, args.steps if biped else None, args.repeat)
+        python, _, _, _ = walk(name, False, args.python_steps if biped else None, 1)
+        substeps = r.options["substeps"]
+        bare, reset = bare_per_step(name, len(r.t) * substeps, args.repeat)
+        bare *= substeps
+        print(f"{name:18s} {bare * 1e6:9.2f} {inside * 1e6:12.2f} {native * 1e6:11.2f} {python * 1e6:11.1f} "
+              f"{native / bare:11.2f} {native / inside:14.2f} {python / bare:11.1f} {r.summary['wall_time']:8.3f} {call:8.3f}  {r.steps} steps, {len(r.t)} samples, "
+              f"event {ending(r)}{'; the bare loop went unstable (MuJoCo reset it)' if reset else ''}")
+
+
+if __name__ == "__main__":
+    main()
