@@ -37,8 +37,10 @@ The package, one job a module: settings (the fixed figures), engine (MuJoCo impo
 catalog (a model's entry), inputs (the options checked), mjcf (the MJCF), bridge (state, contact,
 sensors), chains (the start, a biped's chains, the support exchange), driver (the one loop over the
 compiled step: what differs between models is the manifest's data), closed_loop (the models that walk),
-figures (the CoP figures, rows and plot).
+figures (the CoP figures, rows and plot), declared_roles (the floating layout's roles and the declared
+parts) and attach (any user's MJCF mapped onto the roles and checked against the declaration).
 """
+from .attach import attach
 from .bridge import contact_pressure, hinges, joints, pitch, read_state, set_state, settle, swing_foot_pitch
 from .chains import start_state
 from .closed_loop import simulate
@@ -51,5 +53,5 @@ from .settings import (BASE, CONTACT, CONTACT_SETTLE, FILLER_MASS, FOOT_MASS, IN
                        SINK, SLIP, SOLE_HALF_WIDTH, SOLE_THICKNESS, SOLIMP_TAIL, SWING_ANKLE, SWING_FOOT_OMEGA,
                        TIMESTEP, TIP_PITCH)
 
-__all__ = ["model", "compile_model", "simulate", "set_state", "read_state", "contact_pressure", "cop_summary",
+__all__ = ["model", "compile_model", "simulate", "attach", "set_state", "read_state", "contact_pressure", "cop_summary",
            "CONTACT", "TIMESTEP", "LINK_MASS", "FOOT_MASS", "INERTIA_FLOOR"]
