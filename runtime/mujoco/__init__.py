@@ -37,8 +37,8 @@ The package, one job a module: settings (the fixed figures), engine (MuJoCo impo
 catalog (a model's entry), inputs (the options checked), mjcf (the MJCF), bridge (state, contact,
 sensors), chains (the start, a biped's chains, the support exchange), driver (the one loop over the
 compiled step: what differs between models is the manifest's data), closed_loop (the models that walk),
-figures (the CoP figures, rows and plot), declared_roles (the floating layout's roles and the declared
-parts) and attach (any user's MJCF mapped onto the roles and checked against the declaration).
+figures (the CoP figures, rows and plot), attach (any user's MJCF mapped onto the floating layout's roles
+and checked against the declaration).
 """
 from .attach import attach
 from .bridge import contact_pressure, hinges, joints, pitch, read_state, set_state, settle, swing_foot_pitch

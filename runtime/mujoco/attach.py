@@ -1,9 +1,11 @@
 """Any user's MJCF (issue 31): a robot file the user wrote, driven as model NAME's floating-base plant.
 
 ``attach(path, model=NAME, joints={role: joint}, feet={leg: sole geom}, sensors={role: sensor})``
-reads the file with MuJoCo, maps its names onto the floating layout's roles (declared_roles) and
-checks it against the declaration, each disagreement one ValueError naming the file, the role and
-the user's name:
+reads the file with MuJoCo, maps its names onto the floating layout's roles (the joints of the
+floating export, runtime/mujoco/floating.py: ``root_x``, ``root_z``, ``root_pitch`` and per leg its
+joints from the hip down, :func:`floating_map.leg_joints`) and checks it against the declaration
+(the legs the floating export is built from, :func:`legs.legs`), each disagreement one ValueError
+naming the file, the role and the user's name:
 
 - every role mapped to a joint of the file of the role's kind (the root's x and z slides, every
   other a hinge), no other moving joint in the file, and the layout's tree: the root's three joints
@@ -37,8 +39,10 @@ import numpy as np
 
 from .. import load
 from .bridge import pitch
-from .declared_roles import ROOT, declared
+from .catalog import model_entry
 from .engine import import_mujoco
+from .floating_map import LEGS, ROOT, leg_joints
+from .legs import legs as legs_of
 
 LENGTH_TOLERANCE = 1e-6  # m: a segment's length, a part's centre, the sole's height
 MASS_TOLERANCE = 1e-6  # kg: a part's mass
@@ -47,7 +51,7 @@ AXIS_TOLERANCE = 1e-9  # a joint's unit axis in the world from the role's
 
 @dataclass(frozen=True)
 class JointMap:
-    """The map between the user's MuJoCo state and the roles' (declared_roles), data computed once:
+    """The map between the user's MuJoCo state and the roles' (the floating export's joint values), data computed once:
     per role (``roles``' order) its joint's qpos and dof addresses, ``sign`` (+-1, the user's axis
     along the role's or against it) and ``offset``: value = sign * qpos + offset, rate = sign * qvel;
     per leg role (``roles[3:]``) its motor ``actuators`` and ``ctrl_scale``: ctrl = scale * the force."""
@@ -59,11 +63,12 @@ class JointMap:
     actuators: np.ndarray
     ctrl_scale: np.ndarray
 
-    def values(self, data):
-        return self.sign * data.qpos[self.qpos] + self.offset
+    def values(self, qpos):
+        """The roles' values of the user's ``qpos``."""
+        return self.sign * qpos[self.qpos] + self.offset
 
-    def rates(self, data):
-        return self.sign * data.qvel[self.dofs]
+    def rates(self, qvel):
+        return self.sign * qvel[self.dofs]
 
     def set(self, data, values, rates):
         """The user's qpos and qvel of the roles' ``values`` and ``rates`` (every other joint untouched)."""
@@ -86,8 +91,11 @@ class JointMap:
 @dataclass
 class Attached:
     """A user's robot file attached as model ``name``'s plant: the compiled ``mj`` and its ``data``,
-    the bound model ``leg``, the :class:`JointMap`, per leg its foot body and sole geom ids, the sole
-    (``heel``, ``toe`` from the ankle) and per sensor role (sensor address, dimension)."""
+    the bound model ``leg``, the :class:`JointMap`, per leg its foot body and sole geom ids
+    (``feet``) and ankle joint id (``ankles``), the trunk body and a hip joint (the trunk point is
+    its anchor), the sole (``heel``, ``toe`` from the ankle), per sensor role (sensor address,
+    dimension), and the inertias about y the servos hold (plants.Floating): the trunk's about its
+    centre, each foot's about its ankle."""
     name: str
     path: Path
     mj: object
@@ -95,9 +103,19 @@ class Attached:
     leg: object
     map: JointMap
     feet: dict
+    ankles: dict
+    trunk: int
+    hip: int
     heel: float
     toe: float
     sensors: dict
+    trunk_inertia: float
+    foot_inertia: dict
+
+    def plant(self, name, model, q, dq, export, swings, constants):
+        """The MuJoCo walk's plant of this file (the driver's, plants.PLANTS' signature)."""
+        from .attached_plant import AttachedPlant
+        return AttachedPlant(self, name, model, q, dq, export, swings, constants)
 
 
 def attach(mjcf_path, model, joints, feet, sensors=None, **params):
@@ -114,7 +132,7 @@ def attach(mjcf_path, model, joints, feet, sensors=None, **params):
     except ValueError as error:
         raise ValueError(f"{path.name}: MuJoCo cannot read it: {str(error).strip().splitlines()[0]}") from None
     leg = load(model, **params)
-    layout = declared(model, leg)
+    layout = _layout(model, leg)
     file = _File(mujoco, mj, path.name)
     ids = file.joints(layout.roles, joints)
     data = mujoco.MjData(mj)
@@ -129,9 +147,59 @@ def attach(mjcf_path, model, joints, feet, sensors=None, **params):
     mapping = JointMap(layout.roles, qpos, np.array([mj.jnt_dofadr[j] for j in ids]), sign,
                        zero - sign * mj.qpos0[qpos], actuators, sign[len(ROOT):] * scale)
     heel, toe = soles["left"][2:]
-    return Attached(model, path, mj, mujoco.MjData(mj), leg, mapping,
-                    {side: soles[side][:2] for side in soles}, heel, toe,
-                    {} if sensors is None else file.sensors(layout, ids, soles, sensors))
+    role_of = dict(zip(layout.roles, ids))
+    ankles = {side: role_of[segments[-1].lower] for side, segments in layout.legs.items()}
+    trunk = int(mj.jnt_bodyid[role_of["root_pitch"]])
+    return Attached(model, path, mj, mujoco.MjData(mj), leg, mapping, {side: soles[side][:2] for side in soles},
+                    ankles, trunk, role_of["left_hip"], heel, toe,
+                    {} if sensors is None else file.sensors(layout, ids, soles, sensors),
+                    file.inertia(trunk, data), {side: file.inertia(soles[side][0], data, data.xanchor[ankles[side]])
+                                                for side in soles})
+
+
+@dataclass(frozen=True)
+class _Segment:
+    """A leg segment from the hip down: its upper and lower joint roles, its length, and its
+    declared mass and the mass's centre (x, z) from its lower joint, z up the segment."""
+    upper: str
+    lower: str
+    length: float
+    mass: float
+    centre: tuple
+
+
+@dataclass(frozen=True)
+class _Layout:
+    roles: tuple
+    legs: dict  # leg -> its _Segments from the hip down
+    trunk_mass: float
+    foot_mass: float
+    ankle_height: float
+
+
+def _layout(name, leg):
+    """The floating layout of model ``name`` (``leg``: the bound model) as attach checks a file
+    against it, from :func:`legs.legs` (the export's own reading of the declaration). A model
+    whose legs slide or that declares no feet is refused in one line: attach maps hinged bipeds."""
+    chain = model_entry(name)["mjcf"]
+    geometry = [np.atleast_1d(np.asarray(v, float)) for v in leg.mjcf_geometry()]
+    legs = legs_of(name, chain, geometry)
+    if not legs.biped or legs.foot_mass is None:
+        raise ValueError(f"model {name!r}: attach maps a biped that declares its feet; {name} is none")
+    if any(seg.slide for seg in legs.segments):
+        raise ValueError(f"model {name!r}: attach maps hinged legs; {name}'s legs slide")
+    by_side, roles = {}, list(ROOT)
+    for side in LEGS:
+        joints = [j[0] for j in leg_joints(legs, side)]  # the hip, then each segment's lower hinge
+        roles += joints
+        segments = []
+        for upper, lower, seg in zip(joints, joints[1:], reversed(legs.segments)):
+            m = sum(p.mass for p in seg.parts)
+            centre = ((sum(p.mass * p.x for p in seg.parts) / m, sum(p.mass * p.a0 for p in seg.parts) / m)
+                      if m > 0 else (0.0, seg.length / 2))
+            segments.append(_Segment(upper, lower, seg.length, m, centre))
+        by_side[side] = tuple(segments)
+    return _Layout(tuple(roles), by_side, sum(p.mass for p in legs.trunk), legs.foot_mass, float(geometry[6][0]))
 
 
 def sensor_roles(roles, legs):
@@ -247,6 +315,9 @@ class _File:
                 self._fail(f"sole {feet[side]!r} ({side}) is not on the body of the ankle {mj.joint(ankle).name!r}")
             if mj.geom_type[g] != types.mjGEOM_BOX:
                 self._fail(f"sole {feet[side]!r} ({side}) is not a box")
+            if abs(pitch(data, foot) - math.atan2(*data.geom_xmat[g].reshape(3, 3)[0, [2, 0]])) > AXIS_TOLERANCE:
+                self._fail(f"sole {feet[side]!r} ({side}) is turned in its foot's frame: the foot body's frame "
+                           "must be the sole's (the foot's pitch is the sole's)")
             R = data.geom_xmat[g].reshape(3, 3)
             a = R.T @ (data.xanchor[ankle] - data.geom_xpos[g])  # the ankle in the sole's frame
             half = mj.geom_size[g]
@@ -267,6 +338,18 @@ class _File:
         members = [b for b in range(self.mj.nbody) if self.owner[b] == body]
         m = sum(self.mj.body_mass[b] for b in members)
         return m, sum(self.mj.body_mass[b] * data.xipos[b] for b in members) / m
+
+    def inertia(self, body, data, about=None):
+        """The rotational inertia about y of the rigid part of jointed ``body`` (it and its welded
+        bodies) about the point ``about`` (default its centre of mass), from the world frames at qpos0."""
+        members = [b for b in range(self.mj.nbody) if self.owner[b] == body]
+        about = self._part(body, data)[1] if about is None else about
+        total = 0.0
+        for b in members:
+            R = data.ximat[b].reshape(3, 3)
+            offset = (data.xipos[b] - about)[[0, 2]]
+            total += (R @ np.diag(self.mj.body_inertia[b]) @ R.T)[1, 1] + self.mj.body_mass[b] * offset @ offset
+        return float(total)
 
     def _mass(self, what, mass, want):
         if abs(mass - want) > MASS_TOLERANCE:

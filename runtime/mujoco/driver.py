@@ -46,8 +46,15 @@ def walk_in_mujoco(name, entry, warned, **options):
     (unreachable); timeout."""
     swings = has_swing_foot(entry)
     table = walk.model_rollout(name)[1]
-    base = options.pop("base", "stance")
-    checks.choice("base", base, tuple(PLANTS))
+    attached = options.pop("plant", None)  # a user's robot file (runtime/mujoco/attach.py): its own plant
+    if attached is not None:
+        if "base" in options:
+            raise ValueError("options 'base' and 'plant': an attached file is its own plant; give one of them")
+        options.setdefault("heel", attached.heel)  # the file's sole
+        options.setdefault("toe", attached.toe)
+    base = options.pop("base", "stance") if attached is None else "attached"
+    if attached is None:
+        checks.choice("base", base, tuple(PLANTS))
     opts, substeps, export, plant_options = walk_options_in_mujoco(name, table, swings, options)
     rows = walk_rows(table, opts, substeps)  # before anything is built: a walk too long is refused at once
     import_mujoco()
@@ -55,9 +62,10 @@ def walk_in_mujoco(name, entry, warned, **options):
     model_ = load(name, **opts["params"])
     controller = Controller(name, **opts)
     q, dq = start_state(name, model_, opts)
-    plant = PLANTS[base](name, model_, q, dq, dict(heel=opts["heel"], toe=opts["toe"], timestep=opts["dt"] / substeps,
-                                                   **plant_options, **export, **opts["params"]),
-                         swings, table["constants"])
+    build = PLANTS[base] if attached is None else attached.plant
+    plant = build(name, model_, q, dq, dict(heel=opts["heel"], toe=opts["toe"], timestep=opts["dt"] / substeps,
+                                            **plant_options, **export, **opts["params"]),
+                  swings, table["constants"])
     first = controller(q, dq, 0.0)  # the torques MuJoCo settles under; the walk's first sample begins afresh
     if first[0] is not None:
         raise ValueError(f"options 'x0', 'y0', 'q_guess': the controller cannot begin at the start ({first[0]})")

@@ -71,11 +71,19 @@ class _Plant:
             if sub == 0:
                 stance, swing = self.soles()
                 m.cop, m.fz, m.contacts, m.fx = contact_pressure(self.mj, self.data, stance[0], stance[1])
-                m.ankle, m.trunk = self.data.xpos[stance[1]].copy(), self.data.site_xpos[self.trunk_site].copy()
+                m.ankle, m.trunk = self.ankle_point(stance[1]), self.trunk_point()
                 m.swing_load, m.swing_at = ((contact_pressure(self.mj, self.data, swing[0])[1],
-                                             self.data.xpos[swing[1]].copy()) if swing else (0.0, None))
+                                             self.ankle_point(swing[1])) if swing else (0.0, None))
                 m.both = bool(swing) and m.swing_load > 0 and m.fz > 0
         return m
+
+    def ankle_point(self, foot):
+        """The ankle of foot body ``foot`` in the world: the body's origin (a user's file: its ankle hinge's anchor)."""
+        return self.data.xpos[foot].copy()
+
+    def trunk_point(self):
+        """The trunk point (the hip) in the world: the site ``trunk``."""
+        return self.data.site_xpos[self.trunk_site].copy()
 
 
 class StanceRooted(_Plant):
@@ -164,8 +172,7 @@ class Floating(_Plant):
     def apply(self, q, tau):
         """The derived joint forces on the joints they act across (the module's docstring)."""
         tau_s = np.asarray(self.model.joint_forces(q, tau), float)
-        ctrl = self.data.ctrl
-        ctrl[:] = 0.0
+        ctrl = np.zeros(self.mj.nu)  # the motors' joint forces (drive writes MuJoCo's ctrl of them)
         stance, n = self.stance, self.n_stance
         for name, kind, i, _ in leg_joints(self.map.legs, stance):
             if kind == "hinge":
@@ -181,12 +188,11 @@ class Floating(_Plant):
                     ctrl[self.motor[name]] = tau_s[self.derived[f"hinge{2 * n - i}"]]
                 elif kind == "slide":
                     ctrl[self.motor[name]] = tau_s[self.derived[f"slide{2 * n - 1 - i}"]]
-        self.held = ctrl.copy()
+        self.held = ctrl
 
     def servo(self):
-        data, ctrl = self.data, self.data.ctrl
-        ctrl[:] = self.held
-        turn, rate = data.qpos[self.pitch_adr[0]], data.qvel[self.pitch_adr[1]]
+        data, ctrl = self.data, self.held.copy()
+        turn, rate = self.trunk_pitch()
         hold = -self.trunk_inertia * (TRUNK_PITCH_OMEGA ** 2 * turn + 2 * TRUNK_PITCH_OMEGA * rate)
         ctrl[self.motor[f"{self.stance}_hip"]] -= hold  # a hinge's force turns its child, its reaction the trunk
         if self.swings:
@@ -196,6 +202,15 @@ class Floating(_Plant):
             rate = data.cvel[body][1]  # the foot's angular velocity about y, in the world
             ctrl[self.motor[f"{swing}_hinge0"]] = -self.foot_inertia[swing] * (
                 SWING_FOOT_OMEGA ** 2 * turn + 2 * SWING_FOOT_OMEGA * rate)
+        self.drive(ctrl)
+
+    def drive(self, forces):
+        """MuJoCo's ctrl of the motors' joint ``forces`` (the export's motors: ctrl = the force)."""
+        self.data.ctrl[:] = forces
+
+    def trunk_pitch(self):
+        """The trunk's (pitch, pitch rate): its root hinge's."""
+        return self.data.qpos[self.pitch_adr[0]], self.data.qvel[self.pitch_adr[1]]
 
     def soles(self):
         stance = self.stance
@@ -204,12 +219,12 @@ class Floating(_Plant):
 
     def foot_state(self):
         foot = self.body[self.stance]
-        return self.data.xpos[foot][0], pitch(self.data, foot), self.data.qpos[self.pitch_adr[0]]
+        return self.ankle_point(foot)[0], pitch(self.data, foot), self.trunk_pitch()[0]
 
     def exchange(self, q_guess):
         """The legs swap roles; the state read afresh in the new stance foot's frame."""
         self.stance_index = 1 - self.stance_index
-        self.planted = self.data.xpos[self.body[self.stance]][0]
+        self.planted = self.ankle_point(self.body[self.stance])[0]
         landed = self.read(q_guess)
         return None if not np.all(np.isfinite(landed[0])) else landed
 

@@ -9,6 +9,7 @@ import pytest
 
 mujoco = pytest.importorskip("mujoco", reason="the mujoco extra is in dev: pip install -e '.[dev]'")
 
+from zmpkit.runtime import mujoco as zm  # noqa: E402
 from zmpkit.runtime.mujoco.attach import attach  # noqa: E402
 from support.paths import ROOT  # noqa: E402
 
@@ -86,7 +87,7 @@ def test_the_hand_written_dynamics_are_the_declarations_after_the_joint_map(tmp_
         values, J, bend = held_roles(q, dq)
         jmap.set(data, values, J @ dq)
         mujoco.mj_forward(mj, data)
-        assert np.allclose(jmap.values(data), values, rtol=0, atol=1e-14)
+        assert np.allclose(jmap.values(data.qpos), values, rtol=0, atol=1e-14)
         mujoco.mj_fullM(mj, data, M)
         tau = J.T @ (jmap.matrix(M) @ (J @ ddq + bend) + jmap.vector(data.qfrc_bias))
         want = np.asarray(plant.leg.inverse_dynamics(q, dq, ddq))
@@ -112,7 +113,7 @@ def test_the_map_is_the_files_signs_offsets_motors_sole_and_sensors(tmp_path):
     turned = attach(_variant(tmp_path, TURNED), NAME, JOINTS, FEET)
     data = turned.data
     data.qpos[:] = turned.mj.qpos0
-    assert np.allclose(turned.map.values(data)[6:], [TURN, 0, 0], atol=1e-12)
+    assert np.allclose(turned.map.values(data.qpos)[6:], [TURN, 0, 0], atol=1e-12)
     assert turned.sensors == {}
 
 
@@ -144,3 +145,112 @@ def test_a_bad_file_or_map_is_one_line_naming_it(tmp_path, case, edits, joints, 
     assert "\n" not in text
     assert text.startswith(message), (case, text)
 
+
+
+# The declaration's trunk inertia as the hand-written file has it (a 0.1 m x 0.1 m box of its 0.9 kg)
+TRUNK_INERTIA = 0.9 * (0.1 ** 2 + 0.1 ** 2) / 12
+# MuJoCo's default contact (its XML reference: solref, solimp, noslip_iterations), the file's friction
+DEFAULT_CONTACT = dict(solref=(0.02, 1.0), solimp=(0.9, 0.95, 0.001), noslip_iterations=0, friction=0.6)
+
+
+def _export(**options):
+    """The floating export of the model compiled (runtime/mujoco/floating.py), its trunk given the
+    declared box's inertia where the declaration in this checkout gives it none (the export's floor)."""
+    mj, data, leg = zm.compile_model(NAME, base="floating", **options)
+    trunk = mj.body("trunk").id
+    if mj.body_inertia[trunk][1] == zm.INERTIA_FLOOR:
+        mj.body_inertia[trunk] = TRUNK_INERTIA
+    assert mj.body_inertia[trunk][1] == pytest.approx(TRUNK_INERTIA, rel=1e-12)
+    return mj, data, leg
+
+
+def test_the_hand_written_mass_matrix_and_bias_are_the_floating_exports_after_the_joint_map():
+    """At 20 seeded random states of the roles (both feet off the ground: the robot in the air, any
+    trunk pitch, any joint angles and rates), the hand-written model's mj_fullM and qfrc_bias,
+    mapped to the roles, equal the floating export's (whose joint values are the roles') to 1e-10
+    relative."""
+    plant = attach(HAND, NAME, JOINTS, FEET)
+    mj, data, jmap = plant.mj, plant.data, plant.map
+    ref, ref_data, _ = _export()
+    at = [ref.joint(role).dofadr[0] for role in jmap.roles]
+    assert at == [ref.joint(role).qposadr[0] for role in jmap.roles] == list(range(9))
+    rng = np.random.default_rng(31)
+    M, M_ref = np.zeros((mj.nv, mj.nv)), np.zeros((ref.nv, ref.nv))
+    worst = 0.0
+    for _ in range(20):
+        values = np.concatenate([[rng.uniform(-0.2, 0.2), rng.uniform(0.4, 0.6)], rng.uniform(-1.0, 1.0, 7)])
+        rates = rng.normal(0, 2, 9)
+        jmap.set(data, values, rates)
+        ref_data.qpos[at], ref_data.qvel[at] = values, rates
+        for m, d, full in ((mj, data, M), (ref, ref_data, M_ref)):
+            mujoco.mj_forward(m, d)
+            mujoco.mj_fullM(m, d, full)
+        scale = np.abs(M_ref).max(), np.abs(ref_data.qfrc_bias).max()
+        worst = max(worst, np.abs(jmap.matrix(M) - M_ref).max() / scale[0],
+                    np.abs(jmap.vector(data.qfrc_bias) - ref_data.qfrc_bias).max() / scale[1])
+    assert worst < 1e-10, worst
+
+
+def _plants(**contact):
+    """The attached hand-written file's plant and the floating export's at the walk's start, built
+    as the driver builds them (the same export options)."""
+    from zmpkit.runtime import walk
+    from zmpkit.runtime.mujoco.chains import start_state
+    from zmpkit.runtime.mujoco.plants import Floating
+    attached = attach(HAND, NAME, JOINTS, FEET)
+    opts = walk.walk_options(NAME, controller="mass_aware", dt=zm.TIMESTEP)
+    constants = walk.model_rollout(NAME)[1]["constants"]
+    q, dq = start_state(NAME, attached.leg, opts)
+    export = dict(heel=opts["heel"], toe=opts["toe"], timestep=opts["dt"], **contact)
+    return (attached.plant(NAME, attached.leg, q, dq, export, True, constants),
+            Floating(NAME, attached.leg, q, dq, export, True, constants), q, dq)
+
+
+def test_the_attached_plant_reads_and_drives_as_the_floating_exports():
+    """At the walk's start both plants read the same (q, dq), put the stance ankle and the hip at the
+    same place, and for the same controller forces (seeded random) drive every role with the same
+    joint force: the file's ctrl, through its signs, is the export's."""
+    mine, theirs, q, dq = _plants()
+    for plant in (mine, theirs):
+        read = plant.read(q)
+        assert np.abs(read[0] - q).max() < 1e-12 and np.abs(read[1] - dq).max() < 1e-12
+    assert np.allclose(mine.foot_state(), theirs.foot_state(), rtol=0, atol=1e-12)
+    foot = mine.soles()[0][1], theirs.soles()[0][1]
+    assert np.allclose(mine.ankle_point(foot[0])[[0, 2]], theirs.ankle_point(foot[1])[[0, 2]], rtol=0, atol=1e-12)
+    assert np.allclose(mine.trunk_point()[[0, 2]], theirs.trunk_point()[[0, 2]], rtol=0, atol=1e-12)
+    tau = np.random.default_rng(5).normal(0, 1, len(q))
+    for plant in (mine, theirs):
+        plant.apply(q, tau)
+        plant.servo()
+    jmap = mine.attached.map
+    roles = jmap.roles[3:]
+    forces = dict(zip(roles, mine.data.ctrl[jmap.actuators] / jmap.ctrl_scale))
+    for role in roles:
+        assert forces[role] == pytest.approx(theirs.data.ctrl[theirs.motor[role]], rel=1e-12, abs=1e-15), role
+
+
+@pytest.mark.slow
+def test_the_attached_file_walks_as_the_floating_export_under_the_same_contact():
+    """The mass-aware walk, 20 steps asked, on the attached hand-written file (MuJoCo's default
+    contact, friction 0.6) and on the floating export given the same contact: the same run, sample
+    for sample (the same end, the same centre of pressure and foot pitch to 1e-9). What the run
+    reaches is the issue's baseline (a failure is a result): this checkout walks 1 step, then slips
+    at 0.445 s."""
+    attached = attach(HAND, NAME, JOINTS, FEET, SENSORS)
+    mine = zm.simulate(NAME, controller="mass_aware", steps=20, plant=attached)
+    theirs = zm.simulate(NAME, controller="mass_aware", steps=20, base="floating", **DEFAULT_CONTACT)
+    assert mine.event[0] == theirs.event[0] and mine.event[1] == pytest.approx(theirs.event[1], abs=1e-12)
+    assert mine.summary["steps"] == theirs.summary["steps"]
+    assert mine.options["base"] == "attached"
+    for column in ("cop", "delta", "foot_pitch", "x"):
+        a, b = np.asarray(mine.columns[column]), np.asarray(theirs.columns[column])
+        assert a.shape == b.shape and np.allclose(a, b, rtol=0, atol=1e-9, equal_nan=True), column
+
+
+def test_a_plant_and_a_base_together_are_refused_in_one_line():
+    attached = attach(HAND, NAME, JOINTS, FEET)
+    with pytest.raises(ValueError, match=r"^options 'base' and 'plant': [^\n]*$"):
+        zm.simulate(NAME, plant=attached, base="floating")
+    with pytest.raises(ValueError, match=r"^option 'plant': the file articulated_biped_hand.xml steps 0.00025 s, "
+                                         r"the walk dt / substeps = 0.0005 s[^\n]*$"):
+        zm.simulate(NAME, plant=attached, dt=5e-4)
