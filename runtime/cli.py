@@ -59,9 +59,10 @@ def _cmd_simulate(args):
     files.check({flag: (path, SUFFIXES[flag]) for flag, path in outputs.items()})
     if "--animate" in outputs and "skeleton" not in _functions(args.name):
         raise ValueError(f"--animate is not available for {args.name}: it declares no skeleton to draw")
+    attached = _attached(args)
     if args.engine == "mujoco":
         from zmpkit.runtime import mujoco
-        r = mujoco.simulate(args.name, **given)
+        r = mujoco.simulate(args.name, **given, **({} if attached is None else {"plant": attached}))
         print(_table({**summary_rows(r, walking), **mujoco.summary_rows(r)}))
     else:
         r = walk.simulate(args.name, **given)
@@ -74,6 +75,30 @@ def _cmd_simulate(args):
         writers["--animate"] = lambda path: plots.animate(drawn, path, load(drawn.name, **drawn.options["params"]))
     files.write_all([(path, writers[flag]) for flag, path in outputs.items()])
     return 0
+
+
+MAP_KEYS = ("joints", "feet", "sensors")  # --map's JSON: attach's arguments (runtime/mujoco/attach.py)
+
+
+def _attached(args):
+    """The robot file of ``--mjcf FILE`` attached by the names of ``--map JSON`` (runtime.mujoco.attach),
+    or None without them; checked before anything runs."""
+    if args.mjcf is None and args.map is None:
+        return None
+    if args.mjcf is None or args.map is None:
+        raise ValueError("--mjcf FILE and --map JSON go together: the robot file and its names by role")
+    if args.engine != "mujoco":
+        raise ValueError("--mjcf and --map walk a robot file in MuJoCo: give --engine mujoco")
+    import json
+    try:
+        names = json.loads(Path(args.map).read_text())
+    except json.JSONDecodeError as error:
+        raise ValueError(f"--map {args.map}: not JSON ({error})") from None
+    if not isinstance(names, dict) or set(names) - set(MAP_KEYS) or not {"joints", "feet"} <= set(names):
+        raise ValueError(f"--map {args.map}: expected an object with keys joints and feet (and sensors), e.g. "
+                         '{"joints": {"left_hip": "l_hip", ...}, "feet": {"left": "l_sole", ...}}')
+    from zmpkit.runtime.mujoco.attach import attach
+    return attach(args.mjcf, args.name, **names)
 
 
 def _cmd_export(args):
@@ -184,6 +209,10 @@ def _simulate_arguments(p):
     p.add_argument("--engine", choices=("compiled", "mujoco"), default="compiled",
                    help="compiled: zmpkit's own rollout; mujoco: the compiled controller against MuJoCo's contact "
                         "(a biped walks its steps, a massless leg one single-support phase; needs the mujoco extra)")
+    p.add_argument("--mjcf", metavar="FILE", help="with --engine mujoco: walk this robot file, your own MJCF of the "
+                   "model, instead of the export (checked against the declaration; needs --map)")
+    p.add_argument("--map", metavar="JSON", help="the --mjcf file's names by role, a JSON file: {\"joints\": {role: "
+                   "joint}, \"feet\": {leg: sole geom}, \"sensors\": {role: sensor}} (runtime.mujoco.attach)")
     p.add_argument("--csv", help="write the samples to this CSV file")
     p.add_argument("--plot", help="write the model's figure to this PNG file (a walk's Figure 9 analog; point_mass: Figure 3)")
     p.add_argument("--animate", help="write a stick-figure animation to this GIF file (walking models)")

@@ -16,7 +16,7 @@ import pytest  # noqa: E402
 from zmpkit import runtime  # noqa: E402
 from zmpkit.runtime import cli, walk  # noqa: E402
 
-OWN = {"--engine", "--csv", "--plot", "--animate"}  # simulate's options that are not rollout options
+OWN = {"--engine", "--mjcf", "--map", "--csv", "--plot", "--animate"}  # simulate's options that are not rollout options
 
 
 def subparsers(parser):
@@ -190,6 +190,11 @@ def test_the_commands_and_their_own_options_say_what_they_do():
         "--engine": ("compiled: zmpkit's own rollout; mujoco: the compiled controller against MuJoCo's contact (a "
                      "biped walks its steps, a massless leg one single-support phase; needs the mujoco extra)",
                      "compiled", None, None, ["compiled", "mujoco"], None, "_StoreAction"),
+        "--mjcf": ("with --engine mujoco: walk this robot file, your own MJCF of the model, instead of the export "
+                   "(checked against the declaration; needs --map)", None, None, None, None, "FILE", "_StoreAction"),
+        "--map": ("the --mjcf file's names by role, a JSON file: {\"joints\": {role: joint}, \"feet\": {leg: sole "
+                  "geom}, \"sensors\": {role: sensor}} (runtime.mujoco.attach)", None, None, None, None, "JSON",
+                  "_StoreAction"),
         "--csv": ("write the samples to this CSV file", None, None, None, None, None, "_StoreAction"),
         "--plot": ("write the model's figure to this PNG file (a walk's Figure 9 analog; point_mass: Figure 3)", None, None, None, None, None,
                    "_StoreAction"),

@@ -2,7 +2,9 @@
 articulated_biped_hand.xml, its own body layout, names and axis signs) attached as the model's
 plant. Its dynamics agree with the declaration's after the joint map; a bad file or map is one line
 naming what is wrong."""
+import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -15,13 +17,8 @@ from support.paths import ROOT  # noqa: E402
 
 HAND = ROOT / "tests" / "support" / "fixtures" / "articulated_biped_hand.xml"
 NAME = "articulated_biped"
-JOINTS = dict(root_x="base_x", root_z="base_z", root_pitch="base_pitch", left_hip="l_hip", left_hinge1="l_knee",
-              left_hinge0="l_ankle", right_hip="r_hip", right_hinge1="r_knee", right_hinge0="r_ankle")
-FEET = dict(left="l_sole", right="r_sole")
-SENSORS = {"left_hip_pos": "enc_l_hip", "left_hinge1_pos": "enc_l_knee", "left_hinge0_pos": "enc_l_ankle",
-           "right_hip_pos": "enc_r_hip", "right_hinge1_pos": "enc_r_knee", "right_hinge0_pos": "enc_r_ankle",
-           "imu_quat": "imu_orientation", "imu_gyro": "imu_rate", "left_force": "l_ft_force",
-           "left_torque": "l_ft_torque", "right_force": "r_ft_force", "right_torque": "r_ft_torque"}
+MAP = ROOT / "tests" / "support" / "fixtures" / "articulated_biped_hand_map.json"  # its names by role
+JOINTS, FEET, SENSORS = (json.loads(MAP.read_text())[key] for key in ("joints", "feet", "sensors"))
 SAMPLE = [(0.1, 0.9), (-0.9, -0.1), (-0.9, -0.1), (0.1, 0.9)]  # the declaration's sample boxes of theta1..4
 L = 0.138  # the declaration's link length (derive/models/articulated_biped.py)
 # The right thigh written turned 0.3 rad forward about its hip (the lower leg with it, knee straight):
@@ -254,3 +251,63 @@ def test_a_plant_and_a_base_together_are_refused_in_one_line():
     with pytest.raises(ValueError, match=r"^option 'plant': the file articulated_biped_hand.xml steps 0.00025 s, "
                                          r"the walk dt / substeps = 0.0005 s[^\n]*$"):
         zm.simulate(NAME, plant=attached, dt=5e-4)
+
+
+def _cli(capsys, *argv):
+    from zmpkit.runtime import cli
+    code = cli.main(["simulate", NAME, "--engine", "mujoco", *argv])
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+@pytest.mark.parametrize("edits, message", [
+    ((), None),
+    ((('<inertial pos="0 0 0" mass="0.003"', '<inertial pos="0 0 0" mass="0.013"'),),
+     "zmpkit: error: variant.xml: the left foot (body 'l_foot') weighs 0.013 kg, the declaration's 0.003 kg"),
+    ((('name="l_knee" type="hinge" axis="0 -1 0"', 'name="l_knee" type="hinge" axis="0 0 1"'),),
+     "zmpkit: error: variant.xml: joint 'l_knee' (role left_hinge1): its axis at qpos0 is (0, 0, 1), not +-y"),
+])
+def test_the_cli_refuses_a_bad_file_in_one_line_before_it_walks(tmp_path, capsys, monkeypatch, edits, message):
+    """zmpkit simulate --engine mujoco --mjcf FILE --map JSON: the file attached (and checked) before
+    the walk; a bad file is one line on stderr, exit 2. (The walk itself is stubbed out here: the
+    slow test walks it.)"""
+    walked = []
+    monkeypatch.setattr(zm, "simulate", lambda name, **options: walked.append(options) or (_ for _ in ()).throw(
+        ValueError("stub: the walk")))
+    path = _variant(tmp_path, *edits) if edits else HAND
+    code, out, err = _cli(capsys, "--mjcf", str(path), "--map", str(MAP))
+    assert code == 2 and out == "" and err.count("\n") == 1
+    if message is None:
+        assert err == "zmpkit: error: stub: the walk\n" and walked[0]["plant"].path == HAND
+    else:
+        assert err.startswith(message) and not walked
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--mjcf", str(HAND)], "--mjcf FILE and --map JSON go together"),
+    (["--map", str(MAP)], "--mjcf FILE and --map JSON go together"),
+    (["--mjcf", str(HAND), "--map", str(HAND)], "--map " + str(HAND) + ": not JSON"),
+    (["--mjcf", str(HAND), "--map", str(HAND.with_name("mjcf_recorded.json"))],
+     "--map " + str(HAND.with_name("mjcf_recorded.json")) + ": expected an object with keys joints and feet"),
+])
+def test_the_cli_names_a_bad_mjcf_or_map_option(capsys, argv, message):
+    code, _, err = _cli(capsys, *argv)
+    assert code == 2 and err.startswith("zmpkit: error: " + message) and err.count("\n") == 1
+
+
+def test_the_cli_walks_a_robot_file_in_mujoco_only(capsys):
+    from zmpkit.runtime import cli
+    assert cli.main(["simulate", NAME, "--mjcf", str(HAND), "--map", str(MAP)]) == 2
+    assert capsys.readouterr().err == ("zmpkit: error: --mjcf and --map walk a robot file in MuJoCo: give --engine "
+                                       "mujoco\n")
+
+
+@pytest.mark.slow
+def test_the_cli_walks_the_hand_written_file(capsys):
+    """The CLI walks the attached file and prints its figures: the run the slow walk test checks."""
+    code, out, err = _cli(capsys, "--mjcf", str(HAND), "--map", str(MAP), "--controller", "mass_aware",
+                          "--steps", "20")
+    assert code == 0 and err == ""
+    assert re.search(r"^outcome\s+stopped in step 2 of 20 at t = 0\.445 s: slip ", out, re.M), out
+    assert re.search(r"^CoP - delta max / RMS / p99 \(without 20 ms after each landing\) \[mm\]\s+0\.1609 / 0\.0398 / "
+                     r"0\.0994$", out, re.M), out
