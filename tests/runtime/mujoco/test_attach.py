@@ -131,6 +131,14 @@ def test_the_map_is_the_files_signs_offsets_motors_sole_and_sensors(tmp_path):
              "root_z would not be the trunk point's"),
     ("role left out", (), {k: v for k, v in JOINTS.items() if k != "right_hip"},
      "articulated_biped_hand.xml: joints: role 'right_hip' is not mapped"),
+    ("joint in no role", (('<site name="imu" pos="0 0 0.02" size="0.005"/>',
+                           '<site name="imu" pos="0 0 0.02" size="0.005"/><body name="tail"><joint name="tail"/>'
+                           '<inertial pos="0 0 0" mass="0.01" diaginertia="1e-6 1e-6 1e-6"/></body>'),),
+     JOINTS, "variant.xml: joint 'tail' is in no role: the floating layout has only the roles' joints"),
+    ("body turned out of the plane", (('<site name="imu" pos="0 0 0.02" size="0.005"/>',
+                                       '<site name="imu" pos="0 0 0.02" size="0.005"/><body name="head" euler="0.2 0 0">'
+                                       '<geom type="sphere" size="0.01" mass="0" contype="0" conaffinity="0"/></body>'),),
+     JOINTS, "variant.xml: body 'head' is turned out of the x-z plane at qpos0: the layout is planar"),
 ])
 def test_a_bad_file_or_map_is_one_line_naming_it(tmp_path, case, edits, joints, message):
     """Each disagreement is a ValueError of one line naming the file, the role and the user's name
@@ -141,6 +149,27 @@ def test_a_bad_file_or_map_is_one_line_naming_it(tmp_path, case, edits, joints, 
     text = str(error.value)
     assert "\n" not in text
     assert text.startswith(message), (case, text)
+
+
+@pytest.mark.parametrize("feet, sensors, message", [
+    ({**FEET, "left": "l_sol"}, SENSORS, "feet: left -> 'l_sol': no geom of that name in the file"),
+    ({**FEET, "left": "r_sole"}, SENSORS, "sole 'r_sole' (left) is not on the body of the ankle 'l_ankle'"),
+    ({**FEET, "left": "torso"}, SENSORS, "sole 'torso' (left) is not on the body of the ankle 'l_ankle'"),
+    ({"left": "l_sole"}, SENSORS, "feet must be {leg: sole geom} for the legs left, right"),
+    (FEET, {k: v for k, v in SENSORS.items() if k != "imu_gyro"}, "sensors: role 'imu_gyro' is not mapped"),
+    (FEET, {**SENSORS, "imu_gyro": "imu_gyr"}, "sensors: role 'imu_gyro' -> 'imu_gyr': no sensor of that name"),
+    (FEET, {**SENSORS, "left_hip_pos": "enc_l_knee"}, "sensor 'enc_l_knee' (role left_hip_pos) is not a jointpos on "
+                                                      "joint 'l_hip'"),
+    (FEET, {**SENSORS, "imu_quat": "imu_rate"}, "sensor 'imu_rate' (role imu_quat) is not a framequat on body 'torso'"),
+    (FEET, {**SENSORS, "right_force": "l_ft_force"}, "sensor 'l_ft_force' (role right_force) is not a force on body "
+                                                     "'r_foot'"),
+    (FEET, {**SENSORS, "nose": "imu_rate"}, "sensors: no sensor role 'nose' in the floating layout"),
+])
+def test_a_bad_foot_or_sensor_map_is_one_line_naming_it(feet, sensors, message):
+    with pytest.raises(ValueError) as error:
+        attach(HAND, NAME, JOINTS, feet, sensors)
+    assert "\n" not in str(error.value) and str(error.value).startswith("articulated_biped_hand.xml: " + message), \
+        str(error.value)
 
 
 
