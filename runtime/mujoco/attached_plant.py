@@ -51,7 +51,9 @@ class AttachedPlant(Floating):
         if not np.array_equal(attached.leg.p, model.p):
             raise ValueError(f"option 'plant': the file {attached.path.name} was checked against {attached.leg!r}, "
                              f"the walk's parameters are {model!r}")
-        mj, data = attached.mj, attached.data
+        mujoco = import_mujoco()
+        mj = attached.mj
+        data = mujoco.MjData(mj)  # each walk its own, from MuJoCo's reset
         if abs(mj.opt.timestep - export["timestep"]) > 1e-15:
             raise ValueError(f"option 'plant': the file {attached.path.name} steps {mj.opt.timestep:g} s, the walk "
                              f"dt / substeps = {export['timestep']:g} s: give dt and substeps to match")
@@ -60,7 +62,7 @@ class AttachedPlant(Floating):
         self.attached, jmap = attached, attached.map
         self.map = _ThroughMap(floating_map(reference, model), jmap)
         jmap.set(data, *self.map.roles(q, dq))
-        import_mujoco().mj_forward(mj, data)
+        mujoco.mj_forward(mj, data)
         self.swings, self.legs = swings, LEGS
         self.body = {leg: int(attached.feet[leg][0]) for leg in LEGS}
         self.sole = {leg: int(attached.feet[leg][1]) for leg in LEGS}

@@ -264,7 +264,9 @@ def test_the_attached_file_walks_as_the_floating_export_under_the_same_contact()
     at 0.445 s."""
     attached = attach(HAND, NAME, JOINTS, FEET, SENSORS)
     mine = zm.simulate(NAME, controller="mass_aware", steps=20, plant=attached)
+    again = zm.simulate(NAME, controller="mass_aware", steps=20, plant=attached)  # each walk from MuJoCo's reset
     theirs = zm.simulate(NAME, controller="mass_aware", steps=20, base="floating", **DEFAULT_CONTACT)
+    assert np.array_equal(mine.cop, again.cop, equal_nan=True) and mine.event == again.event
     assert mine.event[0] == theirs.event[0] and mine.event[1] == pytest.approx(theirs.event[1], abs=1e-12)
     assert mine.summary["steps"] == theirs.summary["steps"]
     assert mine.options["base"] == "attached"
