@@ -19,10 +19,12 @@ naming the file, the role and the user's name:
   centre within LENGTH_TOLERANCE of the declared (a segment's in its link frame, the trunk's at the
   hips, a foot's at its ankle); rotational inertia is not checked: the declaration's point masses
   have none, which no user's body has (the dynamics agreement test compares it with the export's);
-- each sole a box on its foot, its underside the declared ankle height below the ankle, both soles
-  alike: their heel and toe (from the ankle, in the sole's frame) are the plant's sole;
+- each sole a box on its foot, not turned in the foot body's frame (the foot's pitch is the sole's),
+  its underside the declared ankle height below the ankle, both soles alike: their heel and toe
+  (from the ankle, in the sole's frame) are the plant's sole;
 - one motor (ctrl = gain x gear x the joint force, no bias or dynamics) on each leg joint, none on the root;
-- with ``sensors``, every sensor role of the layout (floating.md): ``{role}_pos`` a jointpos on each
+- with ``sensors``, every sensor role of the floating layout (the export's sensors, issue 31):
+  ``{role}_pos`` a jointpos on each
   leg joint, ``imu_quat`` a framequat and ``imu_gyro`` a gyro on the trunk, ``{leg}_force`` and
   ``{leg}_torque`` at a site on each foot.
 
@@ -51,8 +53,8 @@ AXIS_TOLERANCE = 1e-9  # a joint's unit axis in the world from the role's
 
 @dataclass(frozen=True)
 class JointMap:
-    """The map between the user's MuJoCo state and the roles' (the floating export's joint values), data computed once:
-    per role (``roles``' order) its joint's qpos and dof addresses, ``sign`` (+-1, the user's axis
+    """The map between the user's MuJoCo state and the roles' (the floating export's joint values),
+    data computed once: per role (``roles``' order) its joint's qpos and dof addresses, ``sign`` (+-1, the user's axis
     along the role's or against it) and ``offset``: value = sign * qpos + offset, rate = sign * qvel;
     per leg role (``roles[3:]``) its motor ``actuators`` and ``ctrl_scale``: ctrl = scale * the force."""
     roles: tuple
@@ -146,12 +148,12 @@ def attach(mjcf_path, model, joints, feet, sensors=None, **params):
     actuators, scale = file.motors(layout.roles, ids)
     mapping = JointMap(layout.roles, qpos, np.array([mj.jnt_dofadr[j] for j in ids]), sign,
                        zero - sign * mj.qpos0[qpos], actuators, sign[len(ROOT):] * scale)
-    heel, toe = soles["left"][2:]
+    heel, toe = soles[LEGS[0]][2:]  # both soles alike (checked)
     role_of = dict(zip(layout.roles, ids))
     ankles = {side: role_of[segments[-1].lower] for side, segments in layout.legs.items()}
     trunk = int(mj.jnt_bodyid[role_of["root_pitch"]])
     return Attached(model, path, mj, mujoco.MjData(mj), leg, mapping, {side: soles[side][:2] for side in soles},
-                    ankles, trunk, role_of["left_hip"], heel, toe,
+                    ankles, trunk, role_of[layout.legs[LEGS[0]][0].upper], heel, toe,
                     {} if sensors is None else file.sensors(layout, ids, soles, sensors),
                     file.inertia(trunk, data), {side: file.inertia(soles[side][0], data, data.xanchor[ankles[side]])
                                                 for side in soles})
@@ -369,7 +371,7 @@ class _File:
         role_of = dict(zip(layout.roles, ids))
         name = {r: mj.joint(j).name for r, j in role_of.items()}
         xz = lambda role: data.xanchor[role_of[role]][[0, 2]]  # noqa: E731
-        hip = xz("left_hip")
+        hip = xz(layout.legs[LEGS[0]][0].upper)  # the trunk point: the hips (checked together below)
         trunk = mj.jnt_bodyid[role_of["root_pitch"]]
         for side, segments in layout.legs.items():
             away = math.dist(xz(segments[0].upper), xz("root_pitch"))

@@ -35,7 +35,7 @@ class _ThroughMap:
         values[self.qpos], rates[self.dofs] = self.joint_map.values(qpos), self.joint_map.rates(qvel)
         return self.export.read(values, rates, stance, q_guess)
 
-    def roles(self, q, dq, stance="left", planted=0.0):
+    def roles(self, q, dq, stance=LEGS[0], planted=0.0):
         """The roles' (values, rates) at zmpkit's (q, dq), leg ``stance`` flat at x = ``planted``."""
         qpos, qvel, _ = self.export.motion(q, dq, np.zeros(len(q)), stance, planted)
         return qpos[self.qpos], qvel[self.dofs]
