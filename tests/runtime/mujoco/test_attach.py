@@ -139,6 +139,16 @@ def test_the_map_is_the_files_signs_offsets_motors_sole_and_sensors(tmp_path):
                                        '<site name="imu" pos="0 0 0.02" size="0.005"/><body name="head" euler="0.2 0 0">'
                                        '<geom type="sphere" size="0.01" mass="0" contype="0" conaffinity="0"/></body>'),),
      JOINTS, "variant.xml: body 'head' is turned out of the x-z plane at qpos0: the layout is planar"),
+    ("sole turned in its foot", (('<geom name="l_sole" class="sole" pos="0.01 0 0.005"/>',
+                                  '<geom name="l_sole" class="sole" pos="0.01 0 0.005" euler="0 0.1 0"/>'),),
+     JOINTS, "variant.xml: sole 'l_sole' (left) is turned in its foot's frame"),
+    ("a servo, not a motor", (('<motor name="m_l_knee" joint="l_knee"/>', '<position name="m_l_knee" joint="l_knee"/>'),),
+     JOINTS, "variant.xml: actuator 'm_l_knee' on joint 'l_knee' (role left_hinge1) is not a motor"),
+    ("a driven root", (('<motor name="m_l_hip" joint="l_hip"/>',
+                        '<motor name="m_l_hip" joint="l_hip"/><motor name="push" joint="base_x"/>'),),
+     JOINTS, "variant.xml: actuator 'push' drives the root joint 'base_x' (role root_x)"),
+    ("no motor", (('<motor name="m_r_ankle" joint="r_ankle"/>', ''),),
+     JOINTS, "variant.xml: joint 'r_ankle' (role right_hinge0) has 0 actuators: a leg joint has one motor"),
 ])
 def test_a_bad_file_or_map_is_one_line_naming_it(tmp_path, case, edits, joints, message):
     """Each disagreement is a ValueError of one line naming the file, the role and the user's name
