@@ -136,13 +136,15 @@ def test_the_map_is_the_files_signs_offsets_motors_sole_and_sensors(tmp_path):
                            '<inertial pos="0 0 0" mass="0.01" diaginertia="1e-6 1e-6 1e-6"/></body>'),),
      JOINTS, "variant.xml: joint 'tail' is in no role: the floating layout has only the roles' joints"),
     ("body turned out of the plane", (('<site name="imu" pos="0 0 0.02" size="0.005"/>',
-                                       '<site name="imu" pos="0 0 0.02" size="0.005"/><body name="head" euler="0.2 0 0">'
-                                       '<geom type="sphere" size="0.01" mass="0" contype="0" conaffinity="0"/></body>'),),
+                                       '<site name="imu" pos="0 0 0.02" size="0.005"/>'
+                                       '<body name="head" euler="0.2 0 0"><geom type="sphere" size="0.01" mass="0" '
+                                       'contype="0" conaffinity="0"/></body>'),),
      JOINTS, "variant.xml: body 'head' is turned out of the x-z plane at qpos0: the layout is planar"),
     ("sole turned in its foot", (('<geom name="l_sole" class="sole" pos="0.01 0 0.005"/>',
                                   '<geom name="l_sole" class="sole" pos="0.01 0 0.005" euler="0 0.1 0"/>'),),
      JOINTS, "variant.xml: sole 'l_sole' (left) is turned in its foot's frame"),
-    ("a servo, not a motor", (('<motor name="m_l_knee" joint="l_knee"/>', '<position name="m_l_knee" joint="l_knee"/>'),),
+    ("a servo, not a motor", (('<motor name="m_l_knee" joint="l_knee"/>',
+                               '<position name="m_l_knee" joint="l_knee"/>'),),
      JOINTS, "variant.xml: actuator 'm_l_knee' on joint 'l_knee' (role left_hinge1) is not a motor"),
     ("a driven root", (('<motor name="m_l_hip" joint="l_hip"/>',
                         '<motor name="m_l_hip" joint="l_hip"/><motor name="push" joint="base_x"/>'),),
