@@ -17,7 +17,7 @@ from ...rollout_options import narrowed_sole
 from ..catalog import model_entry
 from ..engine import unstable
 from ..floating_map import LEGS
-from ..plants import TRUNK_PITCH_OMEGA, Floating
+from ..plants import TRUNK_PITCH_OMEGA
 from ..settings import LANDING_LOAD, LANDING_PHASE, SLIP, SWING_FOOT_OMEGA, TIP_PITCH
 from . import library, names
 
@@ -51,9 +51,6 @@ def run(plant, controller, model, opts, q, rows, substeps, swings, warned, cols)
     """The driver's loop natively from its start (``plant`` settled, ``controller`` started, ``q``
     the start state): ``cols`` (the driver's columns, ``rows`` long) filled; returns (event name,
     the sample index it ended at, samples kept, double-support samples)."""
-    if not isinstance(plant, Floating):
-        raise ValueError("option 'native': the native loop runs the floating plant (base='floating'); "
-                         "give native=False for base='stance'")
     lib = library()
     name, entry = model.name, model_entry(model.name)
     layout = entry["rollout"]
