@@ -12,6 +12,7 @@ from .catalog import has_swing_foot, model_entry, walks
 from .chains import start_state
 from .engine import import_mujoco
 from .inputs import contact_options, per_joint, sole_bounds
+from .mjcf_sensors import add_sensors
 from .settings import (CONTACT, FILLER_MASS, FOOT_MASS, INERTIA_FLOOR, LIMIT_SOLIMP, LINK_MASS, SOLE_HALF_WIDTH,
                        SOLE_THICKNESS, SWING_ANKLE, TIMESTEP)
 
@@ -282,6 +283,8 @@ def document(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, times
     actuator = _add(root, "actuator")
     for j in actuated:
         _add(actuator, "motor", name=j, joint=j)
+    # the robot's senses: the body ``foot`` is always the stance foot (rerooted at each landing)
+    add_sensors(root, {"stance": "foot", **({"swing": "swing_foot"} if has_swing_foot(entry) else {})})
     if stance is not None:  # its state is MuJoCo's, written by _compiled
         _add(_add(root, "keyframe"), "key", name="stance")
     ET.indent(root, space="  ")

@@ -19,8 +19,9 @@ OPTION_SETS = {"defaults": {}, "sole": dict(heel=-0.02, toe=0.07), "masses": dic
                "contact": dict(solref=(-1e4, -10), solimp=(0.9, 0.95, 1e-3, 0.4, 3), noslip_iterations=3,
                                friction=0.6, timestep=1e-3),
                "joint_friction": dict(damping=0.1, frictionloss=0.02)}
-PREFIXES = ("body_", "geom_", "jnt_", "dof_", "site_", "eq_", "tendon_", "wrap_", "actuator_", "key_")
-SIZES = ("nq", "nv", "nu", "nbody", "njnt", "ngeom", "nsite", "neq", "ntendon", "nwrap", "nkey")
+PREFIXES = ("body_", "geom_", "jnt_", "dof_", "site_", "eq_", "tendon_", "wrap_", "actuator_", "key_", "sensor_")
+SIZES = ("nq", "nv", "nu", "nbody", "njnt", "ngeom", "nsite", "neq", "ntendon", "nwrap", "nkey", "nsensor",
+         "nsensordata")
 POSES = ("qpos0", "qpos_spring")  # the joints' reference values (ref) and their springs' rest
 
 
