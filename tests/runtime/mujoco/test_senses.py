@@ -67,3 +67,217 @@ def test_sensors_are_passive_a_walk_is_the_same_to_the_bit_without_them(monkeypa
     assert list(with_sensors.columns) == list(without.columns)
     for key, column in with_sensors.columns.items():
         assert np.array_equal(column, without.columns[key], equal_nan=True), key
+
+
+BAD_SPECS = [
+    (dict(encoder_bits=7), "option 'encoder_bits' must be a whole number from 8 to 24, got 7"),
+    (dict(encoder_bits=25), "option 'encoder_bits' must be a whole number from 8 to 24, got 25"),
+    (dict(encoder_bits=12.0), "option 'encoder_bits' must be a whole number from 8 to 24, got 12.0"),
+    (dict(latency=1.5), "option 'latency' must be a whole number from 0 to 10, got 1.5"),
+    (dict(latency=11), "option 'latency' must be a whole number from 0 to 10, got 11"),
+    (dict(latency=True), "option 'latency' must be a whole number from 0 to 10, got True"),
+    (dict(noise={"encoder": -1e-3}), "option 'noise encoder' = -0.001 is out of range (expected >= 0)"),
+    (dict(noise={"lidar": 0.1}), "option 'noise' must be one of ('encoder', 'slide', 'imu_pitch', 'imu_rate', "
+                                 "'force', 'torque'), got 'lidar'"),
+    (dict(noise=0.1), "option 'noise' must be a dict {sensor: sigma} of sensors ('encoder', 'slide', 'imu_pitch', "
+                      "'imu_rate', 'force', 'torque'), got 0.1"),
+    (dict(slide_resolution=0.0), "option 'slide_resolution' = 0 is out of range (expected > 0 and <= 1)"),
+    (dict(rate_cutoff=-5.0), "option 'rate_cutoff' = -5 is out of range (expected > 0)"),
+    (dict(seed=-1), "option 'seed' must be a whole number from 0 to 9223372036854775807, got -1"),
+]
+
+
+@pytest.mark.parametrize("spec,says", BAD_SPECS)
+def test_a_bad_sensor_spec_is_one_line_naming_it(spec, says):
+    with pytest.raises(ValueError, match=f"^{re.escape(says)}$"):
+        sensors.Sensors(**spec)
+
+
+def test_the_defaults_are_12_bit_encoders_one_sample_late_and_no_noise():
+    spec = sensors.Sensors()
+    assert (spec.encoder_bits, spec.latency, spec.seed) == (12, 1, 0)
+    assert spec.angle_resolution == 2 * math.pi / 4096
+    assert dict(spec.noise) == {key: 0.0 for key in sensors.NOISY}
+    assert dict(sensors.Sensors(noise={"force": 0.5}).noise)["force"] == 0.5
+
+
+def test_an_encoder_reads_the_nearest_count():
+    res = sensors.Sensors().angle_resolution
+    angles = np.linspace(-3, 3, 1001)
+    read = sensors.quantise(angles, res)
+    assert np.abs(read - angles).max() <= res / 2 + 1e-15
+    assert np.allclose(read / res, np.round(read / res), atol=1e-9)
+    assert sensors.quantise(0.7 * res, res) == res and sensors.quantise(0.3 * res, res) == 0.0
+    revolution = np.linspace(-res / 2, 2 * math.pi - res / 2, 100001)[1:-1]  # one turn, a count's width centred on 0
+    assert len(np.unique(sensors.quantise(revolution, res))) == 4096
+
+
+@pytest.mark.parametrize("angle", [-2.5, -0.3, 0.0, 0.7, 3.0])
+def test_the_imus_pitch_is_the_quaternions_turn_about_y_as_a_bodys_pitch(angle):
+    quat = np.zeros(4)
+    mujoco.mju_euler2Quat(quat, [0.0, angle, 0.0], "xyz")
+    assert sensors.quaternion_pitch(quat) == pytest.approx(angle, abs=1e-12)
+    data = type("Data", (), {"xmat": np.zeros((1, 9))})()
+    mujoco.mju_quat2Mat(data.xmat[0], quat)
+    assert sensors.quaternion_pitch(quat) == pytest.approx(zm.pitch(data, 0), abs=1e-12)
+
+
+def test_a_soles_load_and_centre_of_pressure_are_the_ankles_force_and_moment_on_a_static_foot():
+    """The leg pushes the foot down by 30 N and back by 2 N at the sole 3 cm ahead of the ankle,
+    h = 5 cm below it: at the ankle that is f = (-2, -30) and m_y = r_z f_x - r_x f_z with
+    r = (0.03, -0.05). The load is 30 N at 3 cm; the sole's normal force adds the foot's weight;
+    no load, no centre of pressure."""
+    f, r = np.array([-2.0, -30.0]), np.array([0.03, -0.05])
+    m = r[1] * f[0] - r[0] * f[1]
+    s = sensors.sole(f, m, 0.2, 9.81, 0.05)
+    assert s.load == 30.0 and s.cop == pytest.approx(0.03, abs=1e-15) and s.normal == pytest.approx(30 + 0.2 * 9.81)
+    lifted = sensors.sole([0.0, 0.5], 0.0, 0.2, 9.81, 0.05)
+    assert lifted.load == -0.5 and math.isnan(lifted.cop)
+
+
+def test_the_rate_filter_is_a_first_order_lowpass_of_the_backward_difference():
+    """On a ramp of slope v from rate v0 the backward difference is v at every sample, so the rate is
+    v + (v0 - v) a^k, a = exp(-2 pi f_c T); a step of the value by d is d / T into the filter once."""
+    T, fc, v, v0 = 1e-3, 50.0, 2.0, -1.0
+    a = math.exp(-2 * math.pi * fc * T)
+    rate = sensors.RateFilter(T, fc, [0.0], [v0])
+    got = [rate([v * T * k])[0] for k in range(1, 200)]
+    assert np.allclose(got, [v + (v0 - v) * a ** k for k in range(1, 200)], rtol=1e-12, atol=1e-12)
+    held = sensors.RateFilter(T, fc, [1.0], [0.0])
+    assert held([1.0 + 1e-3])[0] == pytest.approx((1 - a) * 1.0)
+    assert held([1.0 + 1e-3])[0] == pytest.approx(a * (1 - a))
+
+
+@pytest.mark.parametrize("samples", [0, 1, 3])
+def test_a_reading_comes_latency_samples_late_the_first_until_then(samples):
+    late = sensors.Delay(samples)
+    got = [late(k) for k in range(8)]
+    assert got == [max(k - samples, 0) for k in range(8)]
+
+
+def _standing(name):
+    """``name`` at its keyframe, every joint but the foot's held by qfrc_bias for 0.5 s, forward at the
+    end: a robot standing on its sole, at rest."""
+    mj, data, leg = zm.compile_model(name)
+    mujoco.mj_resetDataKeyframe(mj, data, 0)
+    mujoco.mj_forward(mj, data)
+    dofs = mj.jnt_dofadr[[j for j in range(mj.njnt) if mj.joint(j).name not in zm.BASE]]
+    data.qfrc_applied[dofs] = data.qfrc_bias[dofs]
+    zm.settle(mj, data)
+    for _ in range(2000):
+        mujoco.mj_step1(mj, data)
+        data.qfrc_applied[dofs] = data.qfrc_bias[dofs]
+        mujoco.mj_step2(mj, data)
+    mujoco.mj_forward(mj, data)
+    return mj, data, leg
+
+
+def _feet(mj, leg):
+    """The export's feet for Senses: {label: (body, its mass, the ankle height)}."""
+    height = float(np.atleast_1d(leg.mjcf_geometry()[6])[0])
+    bodies = {"stance": "foot", "swing": "swing_foot"}
+    return {label: (body, float(mj.body_mass[mj.body(body).id]), height) for label, body in bodies.items()
+            if label == "stance" or mj.nu > 2}
+
+
+@pytest.mark.parametrize("name", EXPORTED)
+def test_the_sole_sensors_give_contact_pressures_centre_and_load_on_a_standing_robot(name):
+    """Without noise, a standing robot's stance sole as its ankle force/torque sensor gives it: the
+    centre of pressure of contact_pressure (the foot's weight taken off), from the ankle, to 1e-9 m,
+    the load and the sole's normal force (contact_pressure without the body) to 1e-9 relative; a
+    swing sole in the air carries nothing (its normal force the foot's m a, under 1e-6 N)."""
+    mj, data, leg = _standing(name)
+    senses = sensors.Senses(sensors.Sensors(latency=0), mj, _feet(mj, leg), 1e-3)
+    senses.start(data)
+    measured, true = senses.read(data)
+    foot, sole = mj.body("foot").id, mj.geom("sole").id
+    cop, load, _, _ = zm.contact_pressure(mj, data, sole, foot)
+    normal = zm.contact_pressure(mj, data, sole)[1]
+    for reading in (measured, true):
+        got = reading.soles["stance"]
+        assert abs(got.cop - (cop - data.xpos[foot][0])) < 1e-9
+        assert got.load == pytest.approx(load, rel=1e-9) and got.normal == pytest.approx(normal, rel=1e-9)
+    if "swing" in true.soles:
+        assert zm.contact_pressure(mj, data, mj.geom("swing_sole").id)[1] == 0.0
+        assert abs(true.soles["swing"].normal) < 1e-6 and math.isnan(true.soles["swing"].cop)
+
+
+def test_the_encoders_read_counts_late_and_their_rates_are_the_filters_not_mujocos():
+    """12-bit encoders one sample late: the first reading is the start's counts; after the robot
+    moves, sample k delivers sample k - 1's counts, its rates the filter's of them; the true reading
+    is MuJoCo's joint values and qvel now, the IMU's pitch and rate the trunk site's."""
+    mj, data, leg = zm.compile_model("articulated_biped")
+    mujoco.mj_resetDataKeyframe(mj, data, 0)
+    v0 = np.array([0.3, -0.2, 0.5, 0.1, -0.4])
+    data.qvel[3:] = v0
+    mujoco.mj_forward(mj, data)
+    spec = sensors.Sensors()
+    senses = sensors.Senses(spec, mj, _feet(mj, leg), 1e-3)
+    assert senses.joints == ["hinge0", "hinge1", "hinge2", "hinge3", "swing_ankle"]
+    senses.start(data)
+    res, trunk = spec.angle_resolution, mj.site("trunk").id
+    readings, states = [], []
+    for _ in range(3):
+        readings.append(senses.read(data))
+        R = data.site_xmat[trunk].reshape(3, 3)
+        states.append((data.qpos[3:].copy(), data.qvel[3:].copy(), math.atan2(R[0, 2], R[0, 0]),
+                       (R.T @ data.cvel[mj.site_bodyid[trunk]][:3])[1]))
+        for _ in range(4):
+            mujoco.mj_step(mj, data)
+        mujoco.mj_forward(mj, data)
+    counts = [np.array(list(m.joints.values())) / res for m, _ in readings]
+    assert np.allclose(counts, np.round(counts), rtol=0, atol=1e-9)  # whole counts
+    counts = np.round(counts)
+    assert np.array_equal(counts[0], np.round(states[0][0] / res)) and np.array_equal(counts[1], counts[0])
+    assert np.array_equal(counts[2], np.round(states[1][0] / res)) and not np.array_equal(counts[2], counts[1])
+    a = math.exp(-2 * math.pi * spec.rate_cutoff * 1e-3)
+    rates = [np.array(list(m.rates.values())) for m, _ in readings]
+    assert np.allclose(rates[0], a * v0, atol=1e-12) and np.allclose(rates[1], a * a * v0, atol=1e-12)
+    assert np.allclose(rates[2], a ** 3 * v0 + (1 - a) * (counts[2] - counts[1]) * res / 1e-3, atol=1e-12)
+    for (_, true), (qpos, qvel, pitch, rate) in zip(readings, states):
+        assert np.array_equal(list(true.joints.values()), qpos) and np.array_equal(list(true.rates.values()), qvel)
+        assert true.pitch == pytest.approx(pitch, abs=1e-12) and true.pitch_rate == pytest.approx(rate, abs=1e-12)
+
+
+def test_a_model_without_a_sensor_the_spec_needs_is_named():
+    root = mjcf.document("articulated")[0]
+    sensor = root.find("sensor")
+    sensor.remove(sensor.find("gyro"))
+    mj = mujoco.MjModel.from_xml_string(mjcf._text(root))
+    with pytest.raises(ValueError, match=r"^missing sensor imu_gyro in the MJCF$"):
+        sensors.Senses(sensors.Sensors(), mj, {"stance": ("foot", 1e-3, 0.05)}, 1e-3)
+
+
+def _noisy_readings(spec, samples=5):
+    mj, data, leg = _standing("articulated_biped")
+    senses = sensors.Senses(spec, mj, _feet(mj, leg), 1e-3)
+    senses.start(data)
+    return [senses.read(data)[0] for _ in range(samples)]
+
+
+def test_the_noise_is_the_seeds_and_each_channels_own():
+    """The same seed reads the same noise; another seed other noise; a channel's sigma changes its
+    channel alone (every channel draws at every sample); noise on the encoders is then counted."""
+    noise = {"encoder": 1e-3, "imu_pitch": 1e-3, "imu_rate": 1e-2, "force": 0.1, "torque": 1e-3}
+    one, again = _noisy_readings(sensors.Sensors(noise=noise)), _noisy_readings(sensors.Sensors(noise=noise))
+    other = _noisy_readings(sensors.Sensors(noise=noise, seed=1))
+    assert one == again and one != other
+    quiet = _noisy_readings(sensors.Sensors(noise={**noise, "force": 0.0}))
+    assert [(r.joints, r.pitch, r.pitch_rate) for r in quiet] == [(r.joints, r.pitch, r.pitch_rate) for r in one]
+    assert [r.soles for r in quiet] != [r.soles for r in one]
+    res = sensors.Sensors().angle_resolution
+    values = np.array([list(r.joints.values()) for r in one]) / res
+    assert np.allclose(values, np.round(values), rtol=0, atol=1e-9) and len({tuple(v) for v in np.round(values)}) > 1
+
+
+def test_the_control_period_is_a_whole_number_of_mujoco_steps_to_1e_9():
+    assert control_substeps(2.5e-4, 1e-3) == 4 and control_substeps(2.5e-4, 2.5e-4) == 1
+    assert control_substeps(1e-4, 3e-4) == 3  # 3e-4 / 1e-4 is 2.9999999999999996 in floating point
+    assert control_substeps(2.5e-4, 1e-3 * (1 + 5e-10)) == 4
+    for dt, control_dt in ((2.5e-4, 1e-3 * (1 + 2e-9)), (2.5e-4, 1.1e-3), (1e-3, 2.5e-4)):
+        says = (f"options 'control_dt' ({control_dt:g}) and 'dt' ({dt:g}): the control period must be a whole "
+                "multiple of MuJoCo's step")
+        with pytest.raises(ValueError, match=f"^{re.escape(says)}$"):
+            control_substeps(dt, control_dt)
+    with pytest.raises(ValueError, match=r"^option 'control_dt' = 0 is out of range \(expected > 0 and <= 1\)$"):
+        control_substeps(2.5e-4, 0.0)
