@@ -37,7 +37,9 @@ The package, one job a module: settings (the fixed figures), engine (MuJoCo impo
 catalog (a model's entry), inputs (the options checked), mjcf (the MJCF), bridge (state, contact,
 sensors), chains (the start, a biped's chains, the support exchange), driver (the one loop over the
 compiled step: what differs between models is the manifest's data), closed_loop (the models that walk),
-figures (the CoP figures, rows and plot).
+figures (the CoP figures, rows and plot); the robot's senses (issue 31): mjcf_sensors (the MJCF's
+sensors), sensors (their models: resolution, noise, latency), measurement (what the controller reads
+each sample), control_rate (the controller's period in MuJoCo steps).
 """
 from .bridge import contact_pressure, hinges, joints, pitch, read_state, set_state, settle, swing_foot_pitch
 from .chains import start_state
@@ -46,10 +48,11 @@ from .figures import (after_changes, contact_changes, cop_errors, cop_summary, p
                       summary_rows)
 from .driver import walk_in_mujoco
 from .mjcf import compile_model, model
+from .sensors import Sensors
 from .settings import (BASE, CONTACT, CONTACT_SETTLE, FILLER_MASS, FOOT_MASS, INERTIA_FLOOR, INT_MAX, LANDING_LOAD,
                        LANDING_PHASE, LANDING_SETTLE, LINK_MASS, MAX_IMPEDANCE, MIN_FRICTION, MIN_IMPEDANCE,
                        SINK, SLIP, SOLE_HALF_WIDTH, SOLE_THICKNESS, SOLIMP_TAIL, SWING_ANKLE, SWING_FOOT_OMEGA,
                        TIMESTEP, TIP_PITCH)
 
-__all__ = ["model", "compile_model", "simulate", "set_state", "read_state", "contact_pressure", "cop_summary",
+__all__ = ["model", "compile_model", "simulate", "Sensors", "set_state", "read_state", "contact_pressure", "cop_summary",
            "CONTACT", "TIMESTEP", "LINK_MASS", "FOOT_MASS", "INERTIA_FLOOR"]

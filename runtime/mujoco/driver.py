@@ -20,9 +20,12 @@ from .catalog import has_swing_foot
 from .chains import start_state, trunk_velocity
 from .engine import import_mujoco, unstable
 from .figures import cop_summary
+from .control_rate import control_substeps
 from .inputs import export_options, walk_rows
+from .measurement import TRUE_STATE, measurement
 from .plant_events import plant_event
 from .plants import PLANTS
+from .sensors import sensors_option
 from .settings import CONTACT, SINK, TIMESTEP
 
 MEASURED = ("cop", "foot_pitch", "foot_slip", "contacts", "stance", "trunk_pitch")  # MuJoCo's own columns, after the record's
@@ -48,6 +51,7 @@ def walk_in_mujoco(name, entry, warned, **options):
     table = walk.model_rollout(name)[1]
     base = options.pop("base", "stance")
     checks.choice("base", base, tuple(PLANTS))
+    sensors = sensors_option(options.pop("sensors", None))
     opts, substeps, export, plant_options = walk_options_in_mujoco(name, table, swings, options)
     rows = walk_rows(table, opts, substeps)  # before anything is built: a walk too long is refused at once
     import_mujoco()
@@ -65,10 +69,13 @@ def walk_in_mujoco(name, entry, warned, **options):
     plant.apply(q, first[1])
     plant.servo()
     plant.settle()
+    reader = measurement(sensors, plant, opts["dt"])  # what the controller reads: the true state, or the senses
+    reader.start()
     low, high = narrowed_sole(opts)
     record, row = entry["rollout"]["record"], np.zeros(entry["rollout"]["width"])
-    names = [slot["name"] for slot in record] + sorted([*MEASURED, *(["landing"] if swings else [])])
-    wide = {column["name"] for column in table["record"] if column["size"] == "n"}
+    names = [slot["name"] for slot in record] + sorted([*MEASURED, *(["landing"] if swings else []),
+                                                        *reader.columns])
+    wide = {column["name"] for column in table["record"] if column["size"] == "n"} | set(TRUE_STATE)
     flags = {column["name"] for column in table["record"] if column["kind"] == "bool"} | {"landing"}
     cols = {key: np.zeros((rows, n) if key in wide else rows, bool if key in flags else float) for key in names}
     event, steps, stepped, k, kept, both = "timeout", 0, False, 0, 0, 0
@@ -76,7 +83,7 @@ def walk_in_mujoco(name, entry, warned, **options):
     begun = time.perf_counter()
     for k in range(rows):
         t = k * opts["dt"]
-        q, dq = plant.read(q)
+        q, dq, true = reader.sample(q)
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq))):
             event = "not_finite"
             break
@@ -87,7 +94,7 @@ def walk_in_mujoco(name, entry, warned, **options):
         outputs = dict(zip(controller.output_names, values))
         plant.apply(q, outputs["tau"])
         foot_x, foot_pitch, trunk_pitch = plant.foot_state()
-        m = plant.step(substeps)  # the control held over the sample; the servos at every MuJoCo step
+        m = plant.step(substeps, reader.sense)  # the control held over the sample; the servos at every MuJoCo step
         both += m.both
         vel = trunk_velocity(model_, q, dq)
         sample = dict(outputs, t=t, x=m.trunk[0], y=m.trunk[2] - m.ankle[2], vx=vel[0], vy=vel[1], foot=m.ankle[0],
@@ -97,6 +104,8 @@ def walk_in_mujoco(name, entry, warned, **options):
                       landing=stepped or k == 0, q=q, dq=dq, stance=plant.stance_index, trunk_pitch=trunk_pitch)
         if m.swing_at is not None:
             sample.update(swing_x=m.swing_at[0], swing_y=m.swing_at[2] - m.ankle[2])
+        if m.sensed is not None:  # the controller senses: its record's CoP is the sole sensor's, MuJoCo's beside it
+            sample.update(true, cop=m.sensed.cop, cop_true=sample["cop"])
         for key in names:
             cols[key][k] = sample[key]
         kept = k + 1  # the samples recorded (a run that ends before recording sample k keeps k)
@@ -119,11 +128,12 @@ def walk_in_mujoco(name, entry, warned, **options):
                 event = "none"
                 break
             continue
-        if plant.touchdown(outputs, m.swing_load):
+        if plant.touchdown(outputs, reader.swing_load(m)):
             landed = plant.exchange(opts["q_guess"])
             if landed is None:
                 event = "unreachable"
                 break
+            reader.exchanged()
             q = landed[0]
             planted = plant.planted
             controller.begin(foot=planted, rear=model_.swing_foot(q)[0],
@@ -132,7 +142,7 @@ def walk_in_mujoco(name, entry, warned, **options):
             stepped = True
     wall = time.perf_counter() - begun
     cols = {key: value[:kept] for key, value in cols.items()}
-    used = {**opts, "substeps": substeps, "base": base, "double_support": both, "friction": plant_options.get("friction", CONTACT["friction"]),
+    used = {**opts, "substeps": substeps, "base": base, "sensors": sensors, "double_support": both, "friction": plant_options.get("friction", CONTACT["friction"]),
             "engine": "mujoco", **({} if swings else {"single_support": True})}  # walk.outcome: one phase asked
     result = walk.Rollout(name, cols, None if event == "none" else (event, k * opts["dt"]), used)
     # the runtime's figures over the samples with a centre of pressure (none once the foot carries nothing)
@@ -151,7 +161,15 @@ def walk_options_in_mujoco(name, table, swings, options):
         options.setdefault("sink", SINK)
     if not swings:
         options.setdefault("steps", 1)
-    substeps = checks.whole("substeps", options.pop("substeps", 1), 1, 100)
+    if "control_dt" in options:  # the controller's period, dt MuJoCo's step (default TIMESTEP)
+        if "substeps" in options:
+            raise ValueError("options 'control_dt' and 'substeps': give one (control_dt is the controller's "
+                             "period, dt MuJoCo's step)")
+        control_dt = options.pop("control_dt")
+        substeps = control_substeps(options.pop("dt", TIMESTEP), control_dt)
+        options["dt"] = control_dt  # the rollout's dt: the controller's period
+    else:
+        substeps = checks.whole("substeps", options.pop("substeps", 1), 1, 100)
     options.setdefault("dt", TIMESTEP * substeps)
     opts = walk.walk_options(name, **options)
     if not swings and opts["steps"] != 1:

@@ -18,8 +18,9 @@ def after_changes(t, changed, window):
 
 
 def cop_errors(r, exclude=None):
-    """|cop - delta| [m] of a MuJoCo run, without the samples ``exclude`` marks."""
-    err = np.abs(r.cop - r.delta)
+    """|cop - delta| [m] of a MuJoCo run, without the samples ``exclude`` marks: MuJoCo's CoP, the
+    plant's (``cop_true`` where the controller sensed and ``cop`` is its sole sensor's)."""
+    err = np.abs(r.columns.get("cop_true", r.cop) - r.delta)
     return err if exclude is None else err[~exclude]
 
 

@@ -31,6 +31,7 @@ from .engine import import_mujoco
 from .floating_map import LEGS, FloatingMap, leg_joints
 from .legs import legs as legs_of
 from .mjcf import _add, _f, _foot, checked, coordinate_limits, header, inertial
+from .mjcf_sensors import add_sensors
 from .settings import FILLER_MASS, LIMIT_SOLIMP
 
 ROOT_JOINTS = (("root_x", "slide", "1 0 0"), ("root_z", "slide", "0 0 1"), ("root_pitch", "hinge", "0 1 0"))
@@ -112,6 +113,7 @@ def document(name, **options):
         for name_, kind, *_ in leg_joints(legs, leg):
             if kind != "rider":
                 _add(actuator, "motor", name=name_, joint=name_)
+    add_sensors(root, {leg: f"{leg}_foot" for leg in LEGS[:1 + legs.biped]})  # the robot's senses
     if o.stance is not None:
         _add(_add(root, "keyframe"), "key", name="stance")
     ET.indent(root, space="  ")

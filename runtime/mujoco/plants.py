@@ -29,6 +29,7 @@ from .chains import Chains, reroot
 from .engine import import_mujoco
 from .floating import floating_map, set_state as set_floating_state
 from .floating_map import LEGS, leg_joints, other
+from .measurement import stance_rooted_feet, stance_rooted_state
 from .mjcf import compile_model
 from .settings import LANDING_LOAD, LANDING_PHASE, SWING_FOOT_OMEGA
 
@@ -39,7 +40,7 @@ class Measured:
     """One sample's measurement of the plant after its first MuJoCo step (the contact's forces and
     positions are that step's)."""
 
-    __slots__ = ("cop", "fz", "contacts", "fx", "ankle", "trunk", "swing_load", "swing_at", "both")
+    __slots__ = ("cop", "fz", "contacts", "fx", "ankle", "trunk", "swing_load", "swing_at", "both", "sensed")
 
 
 class _Plant:
@@ -61,9 +62,9 @@ class _Plant:
         """(the swing path's height above the ground, the tolerance it may have there): for plant_event's scuff."""
         return outputs["foot_ref"][1], self.ground_tolerance
 
-    def step(self, substeps):
+    def step(self, substeps, sense=None):
         """``substeps`` MuJoCo steps with the sample's joint forces held (the servos at every step);
-        the measurement of the first."""
+        the measurement of the first, with what ``sense()`` reads then (the stance sole's sensor)."""
         m = Measured()
         for sub in range(substeps):
             self.servo()
@@ -75,6 +76,7 @@ class _Plant:
                 m.swing_load, m.swing_at = ((contact_pressure(self.mj, self.data, swing[0])[1],
                                              self.data.xpos[swing[1]].copy()) if swing else (0.0, None))
                 m.both = bool(swing) and m.swing_load > 0 and m.fz > 0
+                m.sensed = sense() if sense else None
         return m
 
 
@@ -87,6 +89,7 @@ class StanceRooted(_Plant):
         set_state(mj, data, model, q, dq)
         self.n, self.swings = len(q), swings
         self.addresses = joints(mj, name)
+        self.chain_joints = model_entry(name)["mjcf"]["joints"]
         self.trunk_site = mj.site("trunk").id
         self.sole, self.foot = mj.geom("sole").id, mj.body("foot").id
         if swings:
@@ -100,6 +103,16 @@ class StanceRooted(_Plant):
 
     def settle(self):
         return settle(self.mj, self.data)
+
+    # the robot's senses (runtime/mujoco/measurement.py): its feet labelled by role, as the bodies are
+    renames_joints = True  # rerooted, its joints are the other leg's: the senses begin again
+    sole_labels = ("stance", "swing")
+
+    def sensor_feet(self):
+        return stance_rooted_feet(self.mj, self.model, self.swings)
+
+    def sensed_state(self, values, rates, pitch, pitch_rate, q_guess):
+        return stance_rooted_state(self.model, self.chain_joints, values, rates, q_guess)
 
     def read(self, q_guess):
         return read_state(self.data, self.model, q_guess, self.addresses)
@@ -157,6 +170,24 @@ class Floating(_Plant):
     def settle(self):
         z = self.mj.joint("root_z").dofadr[0]
         return settle(self.mj, self.data, dofs=[z], eps=[1e-9])
+
+    # the robot's senses (runtime/mujoco/measurement.py): its feet labelled by leg
+    renames_joints = False
+
+    @property
+    def sole_labels(self):
+        return self.stance, other(self.stance)
+
+    def sensor_feet(self):
+        return {leg: (f"{leg}_foot", float(self.mj.body_mass[b]), self.map.h) for leg, b in self.body.items()}
+
+    def sensed_state(self, values, rates, pitch, pitch_rate, q_guess):
+        """(q, dq) of the encoders' joint values and rates and the IMU's trunk pitch, through the joint map."""
+        qpos, qvel = np.zeros(self.mj.nq), np.zeros(self.mj.nv)
+        for joint, value in values.items():
+            qpos[self.map.qpos[joint]], qvel[self.map.dof[joint]] = value, rates[joint]
+        qpos[self.pitch_adr[0]], qvel[self.pitch_adr[1]] = pitch, pitch_rate
+        return self.map.read(qpos, qvel, self.stance, q_guess)
 
     def read(self, q_guess):
         return self.map.read(self.data.qpos, self.data.qvel, self.stance, q_guess)

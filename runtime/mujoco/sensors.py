@@ -190,7 +190,7 @@ class Senses:
         self.delay = Delay(spec.latency)
         self.filter = None
 
-    def _wrench(self, data, foot):
+    def wrench(self, data, foot):
         """The leg's (force, moment) on the foot at the ankle in the foot's frame: (f_x, f_z), m_y."""
         force, torque, site, body, sign, _, _ = foot
         R = data.xmat[body].reshape(3, 3).T @ data.site_xmat[site].reshape(3, 3)  # site frame -> foot frame
@@ -202,7 +202,7 @@ class Senses:
         soles = {}
         wrenches = {}
         for label, foot in self.feet.items():
-            wrenches[label] = self._wrench(data, foot)
+            wrenches[label] = self.wrench(data, foot)
             soles[label] = sole(*wrenches[label], foot[5], self.gravity, foot[6])
         joints = data.sensordata[self.encoders].copy()
         quat = data.sensordata[self.quat:self.quat + 4]
@@ -227,11 +227,13 @@ class Senses:
         return joints, pitch, rate, soles
 
     def start(self, data):
-        """At the walk's start (``data`` forward at it): the latency's queue and the rate filter begin at
-        the start's reading and its true rates (the declared start the controller begins from)."""
+        """At the walk's start (``data`` forward at it): the latency's queue begins afresh and the rate
+        filter at the start's true rates v0 (the declared start the controller begins from), its last
+        value one period back along them (x0 - v0 T): read at the start, the rates are v0."""
         true, wrenches = self._true(data)
         joints = self._measured(true, wrenches)[0]
-        self.filter = RateFilter(self.period, self.spec.rate_cutoff, joints, list(true.rates.values()))
+        v0 = np.array(list(true.rates.values()))
+        self.filter = RateFilter(self.period, self.spec.rate_cutoff, joints - v0 * self.period, v0)
         self.delay = Delay(self.spec.latency)
 
     def read(self, data):

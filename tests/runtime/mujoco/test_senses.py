@@ -203,9 +203,10 @@ def test_the_sole_sensors_give_contact_pressures_centre_and_load_on_a_standing_r
 
 
 def test_the_encoders_read_counts_late_and_their_rates_are_the_filters_not_mujocos():
-    """12-bit encoders one sample late: the first reading is the start's counts; after the robot
-    moves, sample k delivers sample k - 1's counts, its rates the filter's of them; the true reading
-    is MuJoCo's joint values and qvel now, the IMU's pitch and rate the trunk site's."""
+    """12-bit encoders one sample late: the first reading is the start's counts and its rates the
+    start's; after the robot moves, sample k delivers sample k - 1's counts, its rates the filter's
+    of them; the true reading is MuJoCo's joint values and qvel now, the IMU's pitch and rate the
+    trunk site's."""
     mj, data, leg = zm.compile_model("articulated_biped")
     mujoco.mj_resetDataKeyframe(mj, data, 0)
     v0 = np.array([0.3, -0.2, 0.5, 0.1, -0.4])
@@ -232,8 +233,9 @@ def test_the_encoders_read_counts_late_and_their_rates_are_the_filters_not_mujoc
     assert np.array_equal(counts[2], np.round(states[1][0] / res)) and not np.array_equal(counts[2], counts[1])
     a = math.exp(-2 * math.pi * spec.rate_cutoff * 1e-3)
     rates = [np.array(list(m.rates.values())) for m, _ in readings]
-    assert np.allclose(rates[0], a * v0, atol=1e-12) and np.allclose(rates[1], a * a * v0, atol=1e-12)
-    assert np.allclose(rates[2], a ** 3 * v0 + (1 - a) * (counts[2] - counts[1]) * res / 1e-3, atol=1e-12)
+    # read at the start, the start's rates; then a sample late, no count moved: the filter decays
+    assert np.allclose(rates[0], v0, atol=1e-12) and np.allclose(rates[1], a * v0, atol=1e-12)
+    assert np.allclose(rates[2], a * a * v0 + (1 - a) * (counts[2] - counts[1]) * res / 1e-3, atol=1e-12)
     for (_, true), (qpos, qvel, pitch, rate) in zip(readings, states):
         assert np.array_equal(list(true.joints.values()), qpos) and np.array_equal(list(true.rates.values()), qvel)
         assert true.pitch == pytest.approx(pitch, abs=1e-12) and true.pitch_rate == pytest.approx(rate, abs=1e-12)
@@ -281,3 +283,111 @@ def test_the_control_period_is_a_whole_number_of_mujoco_steps_to_1e_9():
             control_substeps(dt, control_dt)
     with pytest.raises(ValueError, match=r"^option 'control_dt' = 0 is out of range \(expected > 0 and <= 1\)$"):
         control_substeps(2.5e-4, 0.0)
+
+
+WALK = dict(name="articulated_biped", steps=1, margin=1e-3)
+
+
+@pytest.mark.parametrize("options,says", [
+    (dict(control_dt=1.1e-3), "options 'control_dt' (0.0011) and 'dt' (0.00025): the control period must be a whole "
+                              "multiple of MuJoCo's step"),
+    (dict(control_dt=1e-3, dt=3e-4), "options 'control_dt' (0.001) and 'dt' (0.0003): the control period must be a "
+                                     "whole multiple of MuJoCo's step"),
+    (dict(control_dt=1e-3, substeps=4), "options 'control_dt' and 'substeps': give one (control_dt is the "
+                                        "controller's period, dt MuJoCo's step)"),
+    (dict(sensors=3), "option 'sensors' must be None or a runtime.mujoco.Sensors, got 3"),
+    (dict(sensors={"encoder_bits": 12}), "option 'sensors' must be None or a runtime.mujoco.Sensors, got "
+                                         "{'encoder_bits': 12}"),
+])
+def test_a_bad_control_rate_or_sensors_option_is_one_line(options, says):
+    with pytest.raises(ValueError, match=f"^{re.escape(says)}$"):
+        zm.simulate(**{**WALK, **options})
+
+
+def test_control_dt_runs_the_controller_at_its_period_and_mujoco_at_dt_the_forces_held(monkeypatch):
+    """control_dt = 1 ms over MuJoCo's 0.25 ms: the record's samples 1 ms apart, four MuJoCo steps of
+    0.25 ms each (the MJCF's timestep), the joint forces set once a sample and held over its steps."""
+    steps = []
+    real_step = mujoco.mj_step
+
+    def counted(mj, data):
+        steps.append((mj.opt.timestep, data.ctrl[:4].copy()))
+        real_step(mj, data)
+
+    monkeypatch.setattr(mujoco, "mj_step", counted)
+    r = zm.simulate(**WALK, control_dt=1e-3, dt=2.5e-4, controller="mass_aware")
+    assert r.options["dt"] == 1e-3 and r.options["substeps"] == 4
+    assert np.allclose(np.diff(r.t), 1e-3, rtol=0, atol=1e-12)
+    assert {t for t, _ in steps} == {2.5e-4} and len(steps) == 4 * len(r.t)
+    for k in range(len(r.t)):  # each sample's four steps under the same forces, the next sample's others
+        forces = [f for _, f in steps[4 * k:4 * k + 4]]
+        assert all(np.array_equal(f, forces[0]) for f in forces)
+        assert k == 0 or not np.array_equal(forces[0], steps[4 * k - 1][1])
+
+
+def _fine(**extra):
+    """Senses as good as the truth: 24-bit encoders, no latency, the raw backward difference."""
+    return sensors.Sensors(encoder_bits=24, latency=0, rate_cutoff=1e6, **extra)
+
+
+def test_the_controller_reads_only_the_sensors_and_the_true_state_is_recorded_beside(monkeypatch):
+    """With the default senses (12-bit encoders, a sample late, the 50 Hz rate filter) the controller's
+    every input is the measured state the record's q, dq hold: its joint values whole counts of 2 pi /
+    4096 (the joint map of q read back), not MuJoCo's; q_true and dq_true are MuJoCo's (read_state),
+    cop_true MuJoCo's contact, beside the sole sensor's cop; the summary's CoP figures are the true
+    CoP's."""
+    from zmpkit.runtime import controller as controller_module
+    seen = []
+    call = controller_module.Controller.__call__
+
+    def spy(self, q, dq, t):
+        seen.append((np.array(q), np.array(dq)))
+        return call(self, q, dq, t)
+
+    monkeypatch.setattr(controller_module.Controller, "__call__", spy)
+    r = zm.simulate(**WALK, control_dt=1e-3, sensors=sensors.Sensors())
+    assert r.options["sensors"] == sensors.Sensors()
+    inputs = seen[1:1 + len(r.t)]  # the first call is the start's torques, before the walk
+    assert np.array_equal([q for q, _ in inputs], r.q) and np.array_equal([dq for _, dq in inputs], r.dq)
+    leg = runtime.load("articulated_biped")
+    counts = np.array([leg.joint_map(q) for q in r.q]) / sensors.Sensors().angle_resolution
+    assert np.abs(counts - np.round(counts)).max() < 1e-6
+    assert r.q.shape == r.q_true.shape == r.dq_true.shape and np.abs(r.q - r.q_true).max() > 1e-5
+    true_counts = np.array([leg.joint_map(q) for q in r.q_true]) / sensors.Sensors().angle_resolution
+    assert np.abs(true_counts - np.round(true_counts)).max() > 0.1
+    assert len(r.t) > 50 and not np.array_equal(r.cop, r.cop_true, equal_nan=True)
+    assert r.summary["cop_error_max_all"] == pytest.approx(np.nanmax(np.abs(r.cop_true - r.delta)))
+
+
+@pytest.mark.parametrize("base", ["stance", "floating"])
+def test_senses_as_good_as_the_truth_give_the_controller_the_true_state_on_both_plants(base):
+    """24-bit encoders, no latency and no filter: the controller's q within 1e-6 of the true one and its
+    rates within the backward difference's (a few mrad/s at 0.25 ms) over the walk, both plants. The
+    sole sensor's CoP is a static foot's: MuJoCo's contact's to 1e-5 m at 95 % of the samples
+    (measured 1.2e-6 m stance-rooted, the foot's micro-motion in contact), within 0.2 mm outside 2 ms
+    after a change of the contact set (measured 3e-8 m floating; 0.1 mm where the stance-rooted swing
+    foot lands: the impact reaches the stance foot; the floating foot lifting at its last samples,
+    1.7 mm)."""
+    r = zm.simulate(**WALK, sensors=_fine(), base=base)
+    assert len(r.t) > 200
+    assert np.abs(r.q - r.q_true).max() < 1e-6 and np.abs(r.dq - r.dq_true).max() < 1e-2
+    error = np.abs(r.cop - r.cop_true)
+    assert np.percentile(error[np.isfinite(error)], 95) < 1e-5
+    assert np.nanmax(error[~zm.after_changes(r.t, zm.contact_changes(r), 2e-3)]) < 2e-4
+
+
+@pytest.mark.parametrize("base", ["stance", "floating"])
+def test_the_forward_pass_that_reads_the_sensors_changes_nothing_of_the_motion(base):
+    """Sensed reads MuJoCo's sensors by a forward pass before each sample's steps: 400 steps of a
+    biped under fixed joint forces end in the same state to the bit with and without it."""
+    mj, data, _ = zm.compile_model("articulated_biped", base=base)
+    states = []
+    for read in (False, True):
+        mujoco.mj_resetDataKeyframe(mj, data, 0)
+        data.ctrl[:] = 0.05 * np.arange(mj.nu)
+        for k in range(400):
+            if read and k % 4 == 0:
+                mujoco.mj_forward(mj, data)
+            mujoco.mj_step(mj, data)
+        states.append((data.qpos.copy(), data.qvel.copy(), data.qacc_warmstart.copy()))
+    assert all(np.array_equal(a, b) for a, b in zip(*states))

@@ -1,0 +1,115 @@
+"""What a MuJoCo walk's controller reads at each control sample (issue 31): the plant's true state
+(``sensors`` None, as before), or only what the robot's sensors measure (:class:`Sensed`), the
+true state recorded beside it. The driver calls one of them once per control sample; what differs
+between plants (the stance-rooted export, the floating one) is how joint values become zmpkit's
+(q, dq), a function the plant hands in."""
+from __future__ import annotations
+
+import numpy as np
+
+from .. import _zmpkit
+from .engine import import_mujoco
+from .sensors import Senses, sensors_option, sole
+
+TRUE_STATE = ("q_true", "dq_true")  # recorded beside q and dq where the controller senses (a value per coordinate) ...
+TRUE_COLUMNS = (*TRUE_STATE, "cop_true")  # ... and MuJoCo's CoP beside the sole sensor's
+
+
+def stance_rooted_state(leg, joints, values, rates, q_guess):
+    """The stance-rooted export's (q, dq) of measured joint ``values`` and ``rates`` {joint: value}: the
+    compiled NAME_joint_state (the rollouts' Newton on the joint map, as read_state) of the derived
+    chain's ``joints``. The IMU's pitch does not enter: that plant's stance foot is its frame."""
+    s, ds = np.array([values[j] for j in joints]), np.array([rates[j] for j in joints])
+    _, q, dq = _zmpkit.joint_state(leg.name, np.asarray(q_guess, float), s, ds, leg.p)
+    return q, dq
+
+
+def stance_rooted_feet(mj, leg, swings):
+    """The stance-rooted export's feet for :class:`Senses`: {label: (body, its mass, the ankle
+    height)}, labelled by role as its bodies are (``swings``: it has a swing foot)."""
+    height = float(np.atleast_1d(leg.mjcf_geometry()[6])[0])
+    bodies = {"stance": "foot", **({"swing": "swing_foot"} if swings else {})}
+    return {label: (body, float(mj.body_mass[mj.body(body).id]), height) for label, body in bodies.items()}
+
+
+class TrueState:
+    """The controller reads the ``plant``'s true state (its ``read``), as before issue 31."""
+    columns = ()
+
+    def __init__(self, plant):
+        self.plant = plant
+
+    def start(self):
+        pass
+
+    def exchanged(self):
+        pass
+
+    def sample(self, q_guess):
+        """(the controller's q, dq; the record's columns beside them)."""
+        return (*self.plant.read(q_guess), {})
+
+    def swing_load(self, m):
+        """The swing sole's load the touchdown reads: MuJoCo's contact (``m``: the plant's measurement)."""
+        return m.swing_load
+
+    def sense(self):
+        return None
+
+
+class Sensed:
+    """The controller reads the robot's sensors under the :class:`sensors.Sensors` ``spec`` every
+    ``period`` s (:class:`Senses` of the ``plant``'s ``sensor_feet``), the joint values made zmpkit's
+    (q, dq) by the plant's ``sensed_state``; the plant's ``read`` gives the true state for the record.
+
+    Each sample's readings are the plant's at the sample's start: MuJoCo evaluates the sensors in its
+    forward pass, which mj_step makes before it integrates, so :meth:`sample` makes one (under the
+    forces still held from the last sample: what the force sensors carry then). It changes nothing
+    of the motion: mj_step's own forward pass recomputes the same from the same state."""
+    columns = TRUE_COLUMNS
+
+    def __init__(self, spec, plant, period):
+        self.plant, self.mujoco = plant, import_mujoco()
+        self.senses = Senses(spec, plant.mj, plant.sensor_feet(), period)
+        self.record = np.random.default_rng([spec.seed, 1])  # the recorded CoP's noise: not the controller's draws
+        self.q_true, self.reading = None, None
+
+    def start(self):
+        self.mujoco.mj_forward(self.plant.mj, self.plant.data)
+        self.senses.start(self.plant.data)
+
+    def exchanged(self):
+        """After a support exchange: a plant that renames its joints there (the stance-rooted tree,
+        rerooted: its joints are the other leg's, its feet's roles swapped) begins the latency's
+        queue and the rate filter again at the state there; the floating plant's sensors go on."""
+        if self.plant.renames_joints:
+            self.start()
+
+    def sample(self, q_guess):
+        plant = self.plant
+        self.mujoco.mj_forward(plant.mj, plant.data)
+        self.reading, true = self.senses.read(plant.data)
+        r = self.reading
+        q, dq = plant.sensed_state(r.joints, r.rates, r.pitch, r.pitch_rate, q_guess)
+        q_true, dq_true = plant.read(q_guess if self.q_true is None else self.q_true)
+        self.q_true = q_true
+        return q, dq, {"q_true": q_true, "dq_true": dq_true}
+
+    def swing_load(self, m):
+        """The swing sole's normal force as its sensor delivered it this sample."""
+        return self.reading.soles[self.plant.sole_labels[1]].normal
+
+    def sense(self):
+        """The stance sole as its sensor reads it now (called after mj_step's forward pass: this
+        sample's forces), with its noise, undelayed: the CoP the robot records for the instant."""
+        foot = self.senses.feet[self.plant.sole_labels[0]]
+        sigma = self.senses.spec.noise
+        (fx, fz), m = self.senses.wrench(self.plant.data, foot)
+        f = np.array([fx, fz]) + sigma["force"] * self.record.standard_normal(2)
+        return sole(f, m + sigma["torque"] * self.record.standard_normal(), foot[5], self.senses.gravity, foot[6])
+
+
+def measurement(sensors, plant, period):
+    """The controller's reader for a walk's ``sensors`` option (None: the true state) on ``plant``."""
+    sensors = sensors_option(sensors)
+    return TrueState(plant) if sensors is None else Sensed(sensors, plant, period)
