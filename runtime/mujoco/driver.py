@@ -133,11 +133,10 @@ def walk_in_mujoco(name, entry, warned, **options):
             if landed is None:
                 event = "unreachable"
                 break
-            reader.exchanged()
-            q = landed[0]
+            q, landed_dq, foot = reader.landing(landed, q, opts["q_guess"])  # the state as the controller sees it
             planted = plant.planted
-            controller.begin(foot=planted, rear=model_.swing_foot(q)[0],
-                             x_start=plant.chains.trunk(q, landed[1])[0][0])
+            controller.begin(foot=foot, rear=model_.swing_foot(q)[0],
+                             x_start=plant.chains.trunk(q, landed_dq)[0][0])
             steps += 1
             stepped = True
     wall = time.perf_counter() - begun

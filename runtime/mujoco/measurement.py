@@ -42,8 +42,10 @@ class TrueState:
     def start(self):
         pass
 
-    def exchanged(self):
-        pass
+    def landing(self, landed, q_before, q_guess):
+        """(q, dq, the new stance ankle's world x) the controller begins a step from after a support
+        exchange: the plant's ``landed`` state and its foot."""
+        return (*landed, self.plant.planted)
 
     def sample(self, q_guess):
         """(the controller's q, dq; the record's columns beside them)."""
@@ -73,17 +75,24 @@ class Sensed:
         self.senses = Senses(spec, plant.mj, plant.sensor_feet(), period)
         self.record = np.random.default_rng([spec.seed, 1])  # the recorded CoP's noise: not the controller's draws
         self.q_true, self.reading = None, None
+        self.foot = plant.planted  # the stance ankle's world x as the robot knows it: the start's
 
     def start(self):
         self.mujoco.mj_forward(self.plant.mj, self.plant.data)
-        self.senses.start(self.plant.data)
+        return self.senses.start(self.plant.data)
 
-    def exchanged(self):
-        """After a support exchange: a plant that renames its joints there (the stance-rooted tree,
+    def landing(self, landed, q_before, q_guess):
+        """(q, dq, the new stance ankle's world x) the controller begins a step from, from its senses
+        alone: the foot by its own kinematics (the old stance ankle's x plus the swing foot's from it
+        at ``q_before``, the last measured state), the state from the last reading in the new stance
+        foot's frame. A plant that renames its joints at the exchange (the stance-rooted tree,
         rerooted: its joints are the other leg's, its feet's roles swapped) begins the latency's
-        queue and the rate filter again at the state there; the floating plant's sensors go on."""
-        if self.plant.renames_joints:
-            self.start()
+        queue and the rate filter again there, from its state (:meth:`Senses.start`); the floating
+        plant's sensors go on."""
+        del landed  # the plant's: not the controller's to read
+        self.foot += float(self.plant.model.swing_foot(q_before)[0])
+        r = self.start() if self.plant.renames_joints else self.reading
+        return (*self.plant.sensed_state(r.joints, r.rates, r.pitch, r.pitch_rate, q_guess), self.foot)
 
     def sample(self, q_guess):
         plant = self.plant

@@ -229,12 +229,14 @@ class Senses:
     def start(self, data):
         """At the walk's start (``data`` forward at it): the latency's queue begins afresh and the rate
         filter at the start's true rates v0 (the declared start the controller begins from), its last
-        value one period back along them (x0 - v0 T): read at the start, the rates are v0."""
+        value one period back along them (x0 - v0 T): read at the start, the rates are v0. Returns the
+        start's :class:`Reading` as the sensors give it, with those rates."""
         true, wrenches = self._true(data)
-        joints = self._measured(true, wrenches)[0]
+        joints, pitch, rate, soles = self._measured(true, wrenches)
         v0 = np.array(list(true.rates.values()))
         self.filter = RateFilter(self.period, self.spec.rate_cutoff, joints - v0 * self.period, v0)
         self.delay = Delay(self.spec.latency)
+        return Reading(dict(zip(self.joints, joints)), dict(zip(self.joints, v0)), pitch, rate, soles)
 
     def read(self, data):
         """(measured, true) :class:`Reading` of this control sample."""

@@ -391,3 +391,18 @@ def test_the_forward_pass_that_reads_the_sensors_changes_nothing_of_the_motion(b
             mujoco.mj_step(mj, data)
         states.append((data.qpos.copy(), data.qvel.copy(), data.qacc_warmstart.copy()))
     assert all(np.array_equal(a, b) for a, b in zip(*states))
+
+
+def test_a_sensing_controller_lands_at_the_foot_its_own_kinematics_put_down(monkeypatch):
+    """At a landing the controller begins its next step at the ankle its senses give: the swing
+    foot's x at the last measured state, from the stance ankle's (the start's, x = 0), within 0.1 mm
+    of MuJoCo's ankle (the foot's slip); its state the first reading after the exchange."""
+    from zmpkit.runtime import controller as controller_module
+    begun = []
+    begin = controller_module.Controller.begin
+    monkeypatch.setattr(controller_module.Controller, "begin",
+                        lambda self, **named: begun.append(named) or begin(self, **named))
+    r = zm.simulate(**WALK, sensors=_fine())
+    assert r.event is None and r.steps == 1 and len(begun) == 1
+    assert begun[0]["foot"] == pytest.approx(runtime.load(r.name).swing_foot(r.q[-2])[0], abs=1e-12)
+    assert begun[0]["foot"] == pytest.approx(r.foot[r.stepped][0], abs=1e-4) and begun[0]["foot"] != r.foot[-1]
