@@ -1,6 +1,7 @@
 """Today's mass-aware controller on a robot's senses and control rate (issue 31), one factor at a time:
 articulated_biped, 20 steps asked, the stiff tuned contact given explicitly (settings.CONTACT's
-solref, solimp, noslip_iterations and friction), on each plant (``--base``). Per run: steps walked,
+solref, solimp and noslip_iterations; the ground's friction the walk's own, the controller's mu = 0.6,
+unless ``--friction``: CONTACT's 1.0 walks further), on each plant (``--base``). Per run: steps walked,
 the event, CoP - delta (the plant's CoP, MuJoCo's contact, against the same sample's delta: max over
 every sample; RMS and 99th percentile without the 20 ms after each landing), the stance foot's
 largest pitch, and the wall time.
@@ -10,7 +11,7 @@ Runs: the reference (the controller at MuJoCo's 0.25 ms, the true state); the co
 12-bit encoders, one sample late, the 50 Hz rate filter); and, at 0.25 ms, each sensor factor alone
 against senses as good as the truth (24-bit, no latency, the raw backward difference).
 
-    python benchmarks/mujoco_senses.py [--steps 20] [--base stance floating] [--margin 0.001]
+    python benchmarks/mujoco_senses.py [--steps 20] [--base stance floating] [--margin 0.001] [--friction MU]
 """
 import argparse
 import time
@@ -19,7 +20,7 @@ from zmpkit.runtime import mujoco as zm
 from zmpkit.runtime.mujoco.settings import CONTACT
 
 NAME = "articulated_biped"
-STIFF = {key: CONTACT[key] for key in ("solref", "solimp", "noslip_iterations", "friction")}  # the tuned contact
+STIFF = {key: CONTACT[key] for key in ("solref", "solimp", "noslip_iterations")}  # the tuned contact
 FINE = dict(encoder_bits=24, latency=0, rate_cutoff=1e6)  # senses as good as the truth
 RUNS = [  # (label, options): one factor at a time
     ("reference: 0.25 ms, true state", {}),
@@ -45,8 +46,10 @@ def main(argv=None):
     parser.add_argument("--steps", type=int, default=20)
     parser.add_argument("--base", nargs="*", default=["stance", "floating"])
     parser.add_argument("--margin", type=float, default=1e-3, help="sole margin of the walks [m] (default 1 mm)")
+    parser.add_argument("--friction", type=float, default=None, help="the ground's friction (default: the walk's mu)")
     args = parser.parse_args(argv)
-    print(f"{NAME}, mass_aware, {args.steps} steps asked, contact {STIFF}, margin {args.margin * 1e3:g} mm")
+    contact = {**STIFF, **({} if args.friction is None else {"friction": args.friction})}
+    print(f"{NAME}, mass_aware, {args.steps} steps asked, contact {contact}, margin {args.margin * 1e3:g} mm")
     print(f"{'run':32s} {'steps':>5s}  {'event':26s} {'max':>9s} {'RMS':>9s} {'p99':>9s} {'pitch':>10s} {'wall s':>7s}"
           "   (CoP - delta in mm, foot pitch in rad)")
     for base in args.base:
@@ -54,7 +57,7 @@ def main(argv=None):
         for label, options in RUNS:
             begun = time.perf_counter()
             r = zm.simulate(NAME, controller="mass_aware", steps=args.steps, margin=args.margin, base=base,
-                            **STIFF, **options)
+                            **contact, **options)
             print(row(label, r, time.perf_counter() - begun), flush=True)
 
 
