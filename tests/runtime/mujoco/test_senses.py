@@ -12,6 +12,7 @@ from zmpkit import runtime  # noqa: E402
 from zmpkit.runtime import mujoco as zm  # noqa: E402
 from zmpkit.runtime.mujoco import mjcf, mjcf_sensors, sensors  # noqa: E402
 from zmpkit.runtime.mujoco.control_rate import control_substeps  # noqa: E402
+from zmpkit.runtime.mujoco.measurement import stance_rooted_feet  # noqa: E402
 
 EXPORTED = [name for name, entry in runtime.manifest()["models"].items() if "error" not in entry["mjcf"]]
 
@@ -174,10 +175,7 @@ def _standing(name):
 
 def _feet(mj, leg):
     """The export's feet for Senses: {label: (body, its mass, the ankle height)}."""
-    height = float(np.atleast_1d(leg.mjcf_geometry()[6])[0])
-    bodies = {"stance": "foot", "swing": "swing_foot"}
-    return {label: (body, float(mj.body_mass[mj.body(body).id]), height) for label, body in bodies.items()
-            if label == "stance" or mj.nu > 2}
+    return stance_rooted_feet(mj, leg, "swing_foot" in {mj.body(b).name for b in range(mj.nbody)})
 
 
 @pytest.mark.parametrize("name", EXPORTED)
