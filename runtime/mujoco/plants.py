@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import contact_bias
 from .bridge import contact_pressure, hinges, joints, pitch, read_state, set_state, settle, swing_foot_pitch
 from .catalog import model_entry
 from .chains import Chains, reroot
@@ -68,13 +69,17 @@ class _Plant:
         """(the swing path's height above the ground, the tolerance it may have there): for plant_event's scuff."""
         return outputs["foot_ref"][1], self.ground_tolerance
 
+    def advance(self):
+        """One MuJoCo step."""
+        self.mujoco.mj_step(self.mj, self.data)
+
     def step(self, substeps):
         """``substeps`` MuJoCo steps with the sample's joint forces held (the servos at every step);
         the measurement of the first."""
         m = Measured()
         for sub in range(substeps):
             self.servo()
-            self.mujoco.mj_step(self.mj, self.data)
+            self.advance()
             if sub == 0:
                 stance, swing = self.soles()
                 m.cop, m.fz, m.contacts, m.fx = contact_pressure(self.mj, self.data, stance[0], stance[1])
@@ -157,10 +162,16 @@ class Floating(_Plant):
         self.derived = {j: k for k, j in enumerate(model_entry(name)["mjcf"]["joints"])}
         self.n_stance = self.map.legs.count
         self.forces = {leg: self.force_map(leg) for leg in self.legs}
+        self.scratch = (np.zeros((3, mj.nv)), np.zeros((3, mj.nv)))
 
     @property
     def stance(self):
         return LEGS[self.stance_index]
+
+    def advance(self):
+        """One MuJoCo step with the contacts' velocity-product acceleration restored (:mod:`contact_bias`:
+        the leaf foot's contact would otherwise stand shallower by Jdot qdot / (k d) and its loaded heel open)."""
+        contact_bias.step(self.mj, self.data, self.scratch)
 
     def settle(self):
         z = self.mj.joint("root_z").dofadr[0]

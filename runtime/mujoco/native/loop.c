@@ -202,6 +202,41 @@ static int bad_numbers(const mjData* d) {
          d->warning[mjWARN_BADQACC].number + d->warning[mjWARN_BADCTRL].number;
 }
 
+/* contact_bias.restore_bias: each contact row's aref less its share of Jdot qdot, the relative
+ * acceleration of the two geoms' points at the contact in its frame (after mj_step1) */
+static void restore_bias(const mjModel* m, mjData* d) {
+  int c, g, j, r, nv = m->nv, pyramidal = m->opt.cone == mjCONE_PYRAMIDAL;
+  mjtNum *jacp, *jacr;
+  mj_markStack(d);
+  jacp = mj_stackAllocNum(d, 3 * nv), jacr = mj_stackAllocNum(d, 3 * nv);
+  for (c = 0; c < d->ncon; ++c) {
+    const mjContact* con = d->contact + c;
+    double acc[6] = {0}, v[6] = {0}, lin[3], ang[3];
+    double* aref = d->efc_aref + con->efc_address;
+    if (con->efc_address < 0) continue;
+    for (g = 0; g < 2; ++g) {
+      int body = m->geom_bodyid[g ? con->geom1 : con->geom2];
+      double sign = g ? -1.0 : 1.0;
+      if (!body) continue;
+      mj_jacDot(m, d, jacp, jacr, con->pos, body);
+      mju_mulMatVec(lin, jacp, d->qvel, 3, nv);
+      mju_mulMatVec(ang, jacr, d->qvel, 3, nv);
+      for (r = 0; r < 3; ++r) acc[r] += sign * lin[r], acc[3 + r] += sign * ang[r];
+    }
+    mju_mulMatVec(v, con->frame, acc, 3, 3);
+    mju_mulMatVec(v + 3, con->frame, acc + 3, 3, 3);
+    if (pyramidal) {
+      for (j = 1; j < con->dim; ++j) {
+        aref[2 * (j - 1)] -= v[0] + con->friction[j - 1] * v[j];
+        aref[2 * (j - 1) + 1] -= v[0] - con->friction[j - 1] * v[j];
+      }
+    } else {
+      for (j = 0; j < con->dim; ++j) aref[j] -= v[j];
+    }
+  }
+  mj_freeStack(d);
+}
+
 /* The walk from MuJoCo's state in d (settled, the controller started, the left foot the stance),
  * q0 its zmpkit state; samples[rows][width] the sample rows, row_src[row_width] the sample column of
  * each record row value (for NAME_state_events). Returns the event's code; result: (the sample
@@ -252,7 +287,9 @@ int zk_native_walk(const mjModel* m, mjData* d, const double* reals, const int64
       double begun;
       servo(&L);
       begun = seconds();
-      mj_step(m, d);
+      mj_step1(m, d);  /* mj_step with the contacts' Jdot qdot restored (contact_bias.step) */
+      restore_bias(m, d);
+      mj_step2(m, d);
       stepping += seconds() - begun;
       if (sub == 0) {
         int swing_points;

@@ -57,14 +57,16 @@ def test_at_the_trunk_inertia_floor_the_first_step_is_the_stance_rooted_plants()
 
 
 @pytest.mark.slow
-def test_the_mass_aware_articulated_biped_on_the_floating_plant_with_the_stiff_contact():
-    """Today's controller, 20 steps asked: the CoP follows delta to 1e-6 m (settled) for as long as it
-    walks. It does not walk a step: at 0.237 s the stance heel's contact, loaded but at zero depth
-    in the stiff contact, opens and the foot lifts (the issue's hand-written floating MJCF: 0 steps,
-    the foot lifting at 0.24 s). A result, the robust-walking issue's baseline; figures printed."""
-    r = zm.simulate("articulated_biped", base="floating", steps=20, controller="mass_aware")
+def test_the_mass_aware_articulated_biped_walks_20_steps_on_the_floating_plant_with_the_stiff_contact():
+    """Today's controller, 20 steps asked, delta kept 1 mm inside the sole: it walks them, as on the
+    stance-rooted plant (its figures there: CoP - delta 1.7e-4 m max settled, foot pitch 4.6e-5 rad).
+    Before the contacts' Jdot qdot was restored (runtime/mujoco/contact_bias.py) every stance contact
+    of the leaf foot stood 2.7e-7 m shallower than its load needs: at 0.237 s the loaded heel reached
+    zero depth, MuJoCo dropped it and the foot lifted (0 steps). Measured: CoP - delta 6.3e-5 m max
+    settled, foot pitch 3.2e-5 rad; figures printed."""
+    r = zm.simulate("articulated_biped", base="floating", steps=20, controller="mass_aware", margin=0.001)
     s = r.summary
     print({k: s[k] for k in ("steps", "cop_error_rms", "cop_error_p99", "cop_error_max", "cop_error_rms_settled",
                              "cop_error_p99_settled", "cop_error_max_settled", "foot_pitch_max")}, r.event)
-    assert s["cop_error_max_settled"] < 1e-6 and s["foot_pitch_max"] < 1e-4
-    assert r.event is not None and r.event[0] == "foot_lift"
+    assert r.event is None and s["steps"] == 20
+    assert s["cop_error_max_settled"] < 2e-4 and s["foot_pitch_max"] < 1e-4

@@ -10,7 +10,7 @@ pytest.importorskip("mujoco")
 from zmpkit.runtime import mujoco as zm  # noqa: E402
 from zmpkit.runtime.mujoco import native  # noqa: E402
 
-# (model, walk options): the articulated biped until its floating walk ends (foot_lift at 0.237 s),
+# (model, walk options): the articulated biped's first step (through its touchdown),
 # a massless leg's single-support phase, and the prismatic biped through a touchdown and support exchange
 WALKS = [("articulated_biped", dict(steps=1)), ("articulated", {}), ("prismatic_biped", dict(steps=1))]
 
