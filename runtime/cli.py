@@ -50,6 +50,9 @@ def _cmd_simulate(args):
     if foreign:
         raise ValueError(f"option(s) {', '.join('--' + k.replace('_', '-') for k in foreign)} do not apply to "
                          f"{args.name}")
+    plant = _plant_options(args)
+    if plant and args.engine != "mujoco":
+        raise ValueError(f"option(s) {', '.join('--' + k for k in plant)} set MuJoCo's contact: give --engine mujoco")
     walking = "stepped" in walk.record_names(args.name)
     outputs = {flag: path for flag, path in (("--csv", args.csv), ("--plot", args.plot), ("--animate", args.animate))
                if path is not None}
@@ -61,7 +64,7 @@ def _cmd_simulate(args):
         raise ValueError(f"--animate is not available for {args.name}: it declares no skeleton to draw")
     if args.engine == "mujoco":
         from zmpkit.runtime import mujoco
-        r = mujoco.simulate(args.name, **given)
+        r = mujoco.simulate(args.name, **given, **plant)
         print(_table({**summary_rows(r, walking), **mujoco.summary_rows(r)}))
     else:
         r = walk.simulate(args.name, **given)
@@ -78,7 +81,7 @@ def _cmd_simulate(args):
 
 def _cmd_export(args):
     from zmpkit.runtime import mujoco
-    text = mujoco.model(args.name)
+    text = mujoco.model(args.name, **_plant_options(args))
     if args.output is None:
         print(text, end="")
         return 0
@@ -86,6 +89,19 @@ def _cmd_export(args):
     files.check({"-o": (args.output, SUFFIXES["-o"])})
     files.write_all([(args.output, lambda path: Path(path).write_text(text))])
     return 0
+
+
+def _contact_arguments(p):
+    """--contact and --cone: MuJoCo's contact as the export writes it (runtime/mujoco/settings.py)."""
+    from zmpkit.runtime.mujoco.settings import CONES, CONTACTS, DEFAULT_CONTACT
+    p.add_argument("--contact", choices=list(CONTACTS), help=f"the contact in MuJoCo: default, MuJoCo's own (what a "
+                   f"robot file has); stiff, the tuned setting the walks are model-exact on (default: {DEFAULT_CONTACT})")
+    p.add_argument("--cone", choices=list(CONES), help=f"the friction cone in MuJoCo (default: {CONES[0]}, MuJoCo's)")
+
+
+def _plant_options(args):
+    """The MuJoCo contact's options given on the command line."""
+    return {k: getattr(args, k) for k in ("contact", "cone") if getattr(args, k) is not None}
 
 
 def _functions(name):
@@ -184,6 +200,7 @@ def _simulate_arguments(p):
     p.add_argument("--engine", choices=("compiled", "mujoco"), default="compiled",
                    help="compiled: zmpkit's own rollout; mujoco: the compiled controller against MuJoCo's contact "
                         "(a biped walks its steps, a massless leg one single-support phase; needs the mujoco extra)")
+    _contact_arguments(p)
     p.add_argument("--csv", help="write the samples to this CSV file")
     p.add_argument("--plot", help="write the model's figure to this PNG file (a walk's Figure 9 analog; point_mass: Figure 3)")
     p.add_argument("--animate", help="write a stick-figure animation to this GIF file (walking models)")
@@ -272,6 +289,7 @@ def build_parser():
     export = sub.add_parser("export-mjcf", help="write a model's MJCF (MuJoCo) file, generated from its declaration")
     export.add_argument("name", help="a model with a joint chain (see the manifest's mjcf entries)")
     export.add_argument("-o", "--output", help="the file to write (default: print it)")
+    _contact_arguments(export)
     export.set_defaults(run=_cmd_export)
     from zmpkit.runtime import sweeps
     sweeps.add_arguments(sub.add_parser("sweep", help="gait map: simulate over a grid of options, a summary row each"))

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import options as checks, walk
-from .settings import INT_MAX, MAX_IMPEDANCE, MIN_FRICTION, MIN_IMPEDANCE, SOLIMP_TAIL
+from .settings import CONES, CONTACTS, INT_MAX, MAX_IMPEDANCE, MIN_FRICTION, MIN_IMPEDANCE, SOLIMP_TAIL
 
 
 def sole_bounds(entry, heel, toe):
@@ -21,28 +21,40 @@ def sole_bounds(entry, heel, toe):
     return float(heel), float(toe)
 
 
-def contact_options(solref, solimp, noslip_iterations, friction):
-    """The contact's options checked against MuJoCo's ranges (its XML reference, option and geom
+def contact_options(contact, cone, solref, solimp, noslip_iterations, friction):
+    """The contact as the MJCF writes it: {solref, solimp, noslip_iterations, friction, cone}, the
+    named ``contact`` (CONTACTS: "default" writes none of the four, so MuJoCo's own defaults apply;
+    "stiff" the tuned CONTACT) with each one given (not None) in its place, and the friction ``cone``
+    (CONES). Each value is checked against MuJoCo's ranges (its XML reference, option and geom
     solref/solimp/friction, and the Computation chapter's solver parameters): ``solref``
     (timeconst, dampratio) both > 0, or the direct form (-stiffness, -damping) both < 0; ``solimp``
     (dmin, dmax, width[, midpoint, power]) with MIN_IMPEDANCE <= dmin <= dmax <= MAX_IMPEDANCE,
     width > 0, midpoint in [MIN_IMPEDANCE, MAX_IMPEDANCE], power >= 1; ``noslip_iterations`` a whole
-    number >= 0; ``friction`` (sliding) >= MIN_FRICTION. Returns them as written to the MJCF."""
-    solref = checks.vector("solref", solref, 2)
-    if not (min(solref) > 0 or max(solref) < 0):  # mixed signs: a negative damping or stiffness
-        raise ValueError(f"option 'solref' must be (timeconst, dampratio) both > 0 or (-stiffness, -damping) "
-                         f"both < 0, got {tuple(solref)}")
-    given = len(solimp) if isinstance(solimp, (list, tuple, np.ndarray)) else 0
-    solimp = checks.vector("solimp", solimp, 5 if given == 5 else 3)  # MuJoCo's midpoint and power, or its defaults
-    dmin, dmax, width, mid, power = (solimp + list(SOLIMP_TAIL))[:5]
-    checks.number("solimp dmin", dmin, MIN_IMPEDANCE, MAX_IMPEDANCE)
-    checks.number("solimp dmax", dmax, dmin, MAX_IMPEDANCE)  # the impedance grows with penetration
-    checks.number("solimp width", width, 0.0, None, strict=True)
-    checks.number("solimp midpoint", mid, MIN_IMPEDANCE, MAX_IMPEDANCE)
-    checks.number("solimp power", power, 1.0)
-    noslip_iterations = checks.whole("noslip_iterations", noslip_iterations, 0, INT_MAX)
-    friction = checks.number("friction", friction, MIN_FRICTION)
-    return solref, solimp, noslip_iterations, friction
+    number >= 0; ``friction`` (sliding) >= MIN_FRICTION. A value the MJCF leaves out is None."""
+    contact = checks.choice("contact", contact, tuple(CONTACTS))
+    cone = checks.choice("cone", cone, CONES)
+    given = dict(solref=solref, solimp=solimp, noslip_iterations=noslip_iterations, friction=friction)
+    out = {**dict.fromkeys(given), **CONTACTS[contact], **{k: v for k, v in given.items() if v is not None}}
+    if out["solref"] is not None:
+        solref = out["solref"] = checks.vector("solref", out["solref"], 2)
+        if not (min(solref) > 0 or max(solref) < 0):  # mixed signs: a negative damping or stiffness
+            raise ValueError(f"option 'solref' must be (timeconst, dampratio) both > 0 or (-stiffness, -damping) "
+                             f"both < 0, got {tuple(solref)}")
+    if out["solimp"] is not None:
+        solimp = out["solimp"]
+        given = len(solimp) if isinstance(solimp, (list, tuple, np.ndarray)) else 0
+        solimp = out["solimp"] = checks.vector("solimp", solimp, 5 if given == 5 else 3)  # MuJoCo's midpoint and power, or its defaults
+        dmin, dmax, width, mid, power = (solimp + list(SOLIMP_TAIL))[:5]
+        checks.number("solimp dmin", dmin, MIN_IMPEDANCE, MAX_IMPEDANCE)
+        checks.number("solimp dmax", dmax, dmin, MAX_IMPEDANCE)  # the impedance grows with penetration
+        checks.number("solimp width", width, 0.0, None, strict=True)
+        checks.number("solimp midpoint", mid, MIN_IMPEDANCE, MAX_IMPEDANCE)
+        checks.number("solimp power", power, 1.0)
+    if out["noslip_iterations"] is not None:
+        out["noslip_iterations"] = checks.whole("noslip_iterations", out["noslip_iterations"], 0, INT_MAX)
+    if out["friction"] is not None:
+        out["friction"] = checks.number("friction", out["friction"], MIN_FRICTION)
+    return {**out, "cone": cone}
 
 
 def per_joint(name, value, joints):
@@ -52,7 +64,7 @@ def per_joint(name, value, joints):
 
 
 def export_options(options):
-    keys = ("link_mass", "foot_mass", "solref", "solimp", "noslip_iterations", "friction")
+    keys = ("link_mass", "foot_mass", "contact", "cone", "solref", "solimp", "noslip_iterations", "friction")
     return {k: options.pop(k) for k in keys if k in options}
 
 

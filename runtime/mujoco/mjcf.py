@@ -12,7 +12,7 @@ from .catalog import has_swing_foot, model_entry, walks
 from .chains import start_state
 from .engine import import_mujoco
 from .inputs import contact_options, per_joint, sole_bounds
-from .settings import (CONTACT, FILLER_MASS, FOOT_MASS, INERTIA_FLOOR, LIMIT_SOLIMP, LINK_MASS, SOLE_HALF_WIDTH,
+from .settings import (CONES, CONTACT, DEFAULT_CONTACT, FILLER_MASS, FOOT_MASS, INERTIA_FLOOR, LIMIT_SOLIMP, LINK_MASS, SOLE_HALF_WIDTH,
                        SOLE_THICKNESS, SWING_ANKLE, TIMESTEP)
 
 
@@ -98,8 +98,10 @@ def model(name, **options):
     :func:`zmpkit.runtime.load`), deterministic. See the package's docstring for what it holds.
     Options (each checked first, runtime.options; the contact's against MuJoCo's ranges,
     :func:`contact_options`: a value out of range is a ValueError naming it): ``heel`` and ``toe``
-    (the sole, default the gait's), ``link_mass``, ``foot_mass``, ``timestep``, the contact's
-    ``solref``, ``solimp``, ``noslip_iterations`` and ``friction`` (default CONTACT), ``damping``
+    (the sole, default the gait's), ``link_mass``, ``foot_mass``, ``timestep``, the ``contact``
+    ("default": MuJoCo's own, none of its settings written; "stiff": the tuned CONTACT) and each of
+    its ``solref``, ``solimp``, ``noslip_iterations`` and ``friction`` given in its place, the
+    friction ``cone`` ("pyramidal", MuJoCo's default, or "elliptic"), ``damping``
     and ``frictionloss`` (one number >= 0 per derived joint, or one for all: MuJoCo's viscous and
     Coulomb joint friction; left out where zero) and ``stance``. ``foot_mass`` is the feet's mass
     where the declaration has none (default FOOT_MASS); a biped that declares its foot (a body
@@ -110,7 +112,8 @@ def model(name, **options):
     (:func:`set_state`), by default the driver's start at the rollout's default options
     (:func:`start_state`); so MuJoCo's viewer (or mj_resetDataKeyframe) begins where the walk does, not
     straight up at qpos = 0; MuJoCo's qpos0 (the joints' ref) is that pose too. Every declared
-    coordinate's limits hold (the contact's solref, MuJoCo's hardest impedance LIMIT_SOLIMP): a
+    coordinate's limits hold (the contact's solref, the stiff one's under MuJoCo's default contact:
+    they hold the declared robot, they are not its contact; MuJoCo's hardest impedance LIMIT_SOLIMP): a
     joint's range where the coordinate is the joint's value, else a fixed tendon
     (:func:`coordinate_limits`)."""
     root, leg, stance = document(name, **options)
@@ -148,16 +151,18 @@ def _compiled(root, leg, stance):
     return mj
 
 
-def document(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, timestep=TIMESTEP,
-             solref=CONTACT["solref"], solimp=CONTACT["solimp"], noslip_iterations=CONTACT["noslip_iterations"],
-             friction=CONTACT["friction"], damping=None, frictionloss=None, stance=None, **params):
+def document(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, timestep=TIMESTEP, contact=DEFAULT_CONTACT,
+             cone=CONES[0], solref=None, solimp=None, noslip_iterations=None, friction=None, damping=None,
+             frictionloss=None, stance=None, **params):
     """(the <mujoco> element of :func:`model`, its key ``stance`` without a state yet; the bound
     model; the keyframe's checked (q, dq), None for a model that does not walk and has none given):
     a pure function of the manifest's entry and the parameters."""
     entry = model_entry(name)
     heel, toe = sole_bounds(entry, heel, toe)
     chain = entry["mjcf"]
-    solref, solimp, noslip_iterations, friction = contact_options(solref, solimp, noslip_iterations, friction)
+    contact = contact_options(contact, cone, solref, solimp, noslip_iterations, friction)
+    # the declaration's own constraints (limits, couplings) as stiff as the tuned contact where it is MuJoCo's
+    solref, solimp = (CONTACT[k] if contact[k] is None else contact[k] for k in ("solref", "solimp"))
     damping, frictionloss = (per_joint(key, v, chain["joints"]) for key, v in
                              (("damping", damping), ("frictionloss", frictionloss)))
     declared = chain.get("foot")
@@ -211,10 +216,15 @@ def document(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, times
     root.append(ET.Comment(" DO NOT EDIT: written by zmpkit export-mjcf from the manifest's derived chain "
                            "(runtime/mujoco/mjcf.py) "))
     _add(root, "compiler", angle="radian", inertiafromgeom="false")
-    _add(root, "option", timestep=_f(timestep), integrator="Euler", noslip_iterations=str(int(noslip_iterations)),
+    written = {k: v for k, v in contact.items() if v is not None}  # MuJoCo's own defaults where None
+    _add(root, "option", timestep=_f(timestep), integrator="Euler", cone=written["cone"],
+         **({"noslip_iterations": str(written["noslip_iterations"])} if "noslip_iterations" in written else {}),
          gravity=_f(0, 0, -gravity[0]))
     default = _add(root, "default")
-    _add(default, "geom", solref=_f(*solref), solimp=_f(*solimp), friction=_f(friction, 0.005, 0.0001))
+    geom = {**{k: _f(*v) for k, v in written.items() if k in ("solref", "solimp")},
+            **({"friction": _f(written["friction"], 0.005, 0.0001)} if "friction" in written else {})}
+    if geom:
+        _add(default, "geom", **geom)
     _add(default, "motor", ctrllimited="false")
     world = _add(root, "worldbody")
     _add(world, "geom", name="ground", type="plane", size="10 1 0.1")

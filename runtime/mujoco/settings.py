@@ -1,11 +1,15 @@
 """The MuJoCo side's fixed figures: the bodies' least masses and inertia, the sole, the contact's
 defaults and MuJoCo's own limits, the step, and the thresholds of the closed loops' events.
 
-Contact defaults (the issue's prototype figures, verified by the tests): ``solref`` (0.002, 1),
-``solimp`` (0.99, 0.999, width 1e-6), ``noslip_iterations`` 10, friction 1, timestep 0.25 ms, Euler.
-The impedance width is ours: the issue's prototype did not say it, and MuJoCo's default (1 mm, far
-more than the micrometre penetrations here) leaves the articulated foot pitching 8e-4 rad and the
-prismatic CoP 1 mm off; 1e-6 gives 7e-5 rad and 0.1 mm (see tests/runtime/mujoco/test_mujoco.py).
+The contact (issue 31): by default MuJoCo's own, what a user's robot file has (the export writes no
+solref, solimp or noslip_iterations, so MuJoCo's defaults apply: solref (0.02, 1), solimp (0.9,
+0.95, 1 mm), no noslip; friction 1, MuJoCo's too), and its default pyramidal cone. The tuned stiff
+contact, ``contact="stiff"`` (CONTACT, the issue 10 prototype's figures, verified by the tests):
+``solref`` (0.002, 1), ``solimp`` (0.99, 0.999, width 1e-6), ``noslip_iterations`` 10, friction 1;
+on it the walks are model-exact. Its impedance width is ours: the issue's prototype did not say it,
+and MuJoCo's default (1 mm, far more than the micrometre penetrations here) leaves the articulated
+foot pitching 8e-4 rad and the prismatic CoP 1 mm off; 1e-6 gives 7e-5 rad and 0.1 mm (see
+tests/runtime/mujoco/test_mujoco.py). Timestep 0.25 ms, Euler, with either contact.
 """
 LINK_MASS = 1e-3  # kg: a massless leg's link (the issue's 1 g links; MuJoCo needs mass on every moving body)
 FOOT_MASS = 1e-3  # kg: the stance foot (its weight is taken off the CoP; MuJoCo's contact softness grows as it lightens)
@@ -13,7 +17,10 @@ FILLER_MASS = 1e-6  # kg: a biped's body without declared mass: negligible again
 INERTIA_FLOOR = 1e-10  # kg m^2: the least rotational inertia of a moving body (MuJoCo's check)
 SOLE_THICKNESS = 0.01  # m
 SOLE_HALF_WIDTH = 0.02  # m, across the plane of motion
-CONTACT = dict(solref=(0.002, 1.0), solimp=(0.99, 0.999, 1e-6), noslip_iterations=10, friction=1.0)
+CONTACT = dict(solref=(0.002, 1.0), solimp=(0.99, 0.999, 1e-6), noslip_iterations=10, friction=1.0)  # "stiff"
+CONTACTS = {"default": {}, "stiff": CONTACT}  # the named contacts: what each writes (MuJoCo's defaults the rest)
+DEFAULT_CONTACT = "default"
+CONES = ("pyramidal", "elliptic")  # MuJoCo's friction cones (<option cone>), its default first
 # MuJoCo's own limits (mjMINIMP, mjMAXIMP, mjMINMU in mjmodel.h; checked against the module by the
 # tests): it clamps solimp's dmin, dmax and midpoint into [MIN_IMPEDANCE, MAX_IMPEDANCE] and raises a
 # contact's friction to MIN_FRICTION, so a value outside would run as another, silently: refused

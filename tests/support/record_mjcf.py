@@ -15,10 +15,14 @@ import numpy as np
 
 RECORDED = Path(__file__).parent / "fixtures" / "mjcf_recorded.json"
 # the option sets the models are exported with (a foot_mass only where the declaration has none)
-OPTION_SETS = {"defaults": {}, "sole": dict(heel=-0.02, toe=0.07), "masses": dict(link_mass=0.002, foot_mass=0.005),
+# (the stiff contact, contact="stiff", where they were recorded on it before MuJoCo's own became the default)
+STIFF = dict(contact="stiff")
+OPTION_SETS = {"defaults": STIFF, "sole": dict(heel=-0.02, toe=0.07, **STIFF),
+               "masses": dict(link_mass=0.002, foot_mass=0.005, **STIFF),
                "contact": dict(solref=(-1e4, -10), solimp=(0.9, 0.95, 1e-3, 0.4, 3), noslip_iterations=3,
                                friction=0.6, timestep=1e-3),
-               "joint_friction": dict(damping=0.1, frictionloss=0.02)}
+               "joint_friction": dict(damping=0.1, frictionloss=0.02, **STIFF),
+               "mujoco_contact": {}, "elliptic": dict(cone="elliptic")}
 PREFIXES = ("body_", "geom_", "jnt_", "dof_", "site_", "eq_", "tendon_", "wrap_", "actuator_", "key_")
 SIZES = ("nq", "nv", "nu", "nbody", "njnt", "ngeom", "nsite", "neq", "ntendon", "nwrap", "nkey")
 POSES = ("qpos0", "qpos_spring")  # the joints' reference values (ref) and their springs' rest

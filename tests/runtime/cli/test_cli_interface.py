@@ -16,7 +16,7 @@ import pytest  # noqa: E402
 from zmpkit import runtime  # noqa: E402
 from zmpkit.runtime import cli, walk  # noqa: E402
 
-OWN = {"--engine", "--csv", "--plot", "--animate"}  # simulate's options that are not rollout options
+OWN = {"--engine", "--contact", "--cone", "--csv", "--plot", "--animate"}  # simulate's options that are not rollout options
 
 
 def subparsers(parser):
@@ -164,6 +164,14 @@ def _arguments(parser):
                                                  type(a).__name__) for a in parser._actions if a.dest != "help"}
 
 
+CONTACT_FLAGS = {  # simulate's and export-mjcf's: the MuJoCo export's contact
+    "--contact": ("the contact in MuJoCo: default, MuJoCo's own (what a robot file has); stiff, the tuned setting the "
+                  "walks are model-exact on (default: default)", None, None, None, ["default", "stiff"], None,
+                  "_StoreAction"),
+    "--cone": ("the friction cone in MuJoCo (default: pyramidal, MuJoCo's)", None, None, None,
+               ["pyramidal", "elliptic"], None, "_StoreAction")}
+
+
 def test_the_commands_and_their_own_options_say_what_they_do():
     """The help of zmpkit, its commands and the options that are the CLI's own (not the rollout
     tables', whose docs the test above checks), as `--help` shows them."""
@@ -190,6 +198,7 @@ def test_the_commands_and_their_own_options_say_what_they_do():
         "--engine": ("compiled: zmpkit's own rollout; mujoco: the compiled controller against MuJoCo's contact (a "
                      "biped walks its steps, a massless leg one single-support phase; needs the mujoco extra)",
                      "compiled", None, None, ["compiled", "mujoco"], None, "_StoreAction"),
+        **CONTACT_FLAGS,
         "--csv": ("write the samples to this CSV file", None, None, None, None, None, "_StoreAction"),
         "--plot": ("write the model's figure to this PNG file (a walk's Figure 9 analog; point_mass: Figure 3)", None, None, None, None, None,
                    "_StoreAction"),
@@ -198,7 +207,7 @@ def test_the_commands_and_their_own_options_say_what_they_do():
     assert _arguments(commands["export-mjcf"]) == {
         "name": ("a model with a joint chain (see the manifest's mjcf entries)", None, None, None, None, None,
                  "_StoreAction"),
-        "-o": ("the file to write (default: print it)", None, None, None, None, None, "_StoreAction")}
+        "-o": ("the file to write (default: print it)", None, None, None, None, None, "_StoreAction"), **CONTACT_FLAGS}
     from zmpkit.runtime import sweeps
     kinds = ", ".join(sweeps.DISTRIBUTIONS)
     assert _arguments(commands["sweep"]) == {

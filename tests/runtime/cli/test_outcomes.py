@@ -58,7 +58,7 @@ def test_the_cli_table_says_the_outcome_in_words_not_event_none(capsys):
 
 def test_the_massless_leg_in_mujoco_walked_its_one_single_support_phase(capsys):
     pytest.importorskip("mujoco")
-    out = run(capsys, "simulate", "articulated", "--engine", "mujoco")
+    out = run(capsys, "simulate", "articulated", "--engine", "mujoco", "--contact", "stiff")  # model-exact there
     assert re.search(r"\noutcome +walked 1 single-support phase, as asked\n", out)
     assert "steps walked" not in out and "none" not in out
 

@@ -92,8 +92,9 @@ def test_at_its_keyframe_the_export_stands_1_s_under_a_gravity_compensating_hold
     inverse-dynamics hold at rest), the foot free on the floor, sunk into contact equilibrium first
     as the driver starts (settle: dropped onto an unloaded contact, the 1 g foot of a massless leg
     spins under the hold's torques). No warning (no NaN or huge QACC), the trunk within 2 mm of its
-    start, no contact deeper than 1 mm and no sole below the floor by more."""
-    mj, data = _at_keyframe(name)
+    start, no contact deeper than 1 mm and no sole below the floor by more: on the stiff contact (on
+    MuJoCo's default one the 1 g feet of the massless legs sink far deeper)."""
+    mj, data = _at_keyframe(name, zm.model(name, contact="stiff"))
     held = [j for j in range(mj.njnt) if mj.joint(j).name not in zm.BASE]
     dofs = mj.jnt_dofadr[held]
     trunk = mj.site("trunk").id

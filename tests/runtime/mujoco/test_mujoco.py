@@ -114,7 +114,7 @@ def test_mujoco_kinematics_and_dynamics_equal_zmpkits(name):
 @pytest.fixture(scope="module", params=["articulated", "prismatic"])
 def walked(request):
     name = request.param
-    r = zm.simulate(name, margin=FLAT_FOOT_MARGIN)
+    r = zm.simulate(name, margin=FLAT_FOOT_MARGIN, contact="stiff")
     ref = runtime.simulate(name, dt=zm.TIMESTEP, margin=r.options["margin"], steps=1)
     return r, ref
 
@@ -127,7 +127,7 @@ def test_single_support_in_mujoco_follows_the_printed_law_as_the_rollout_does():
     38 um measured before the one driver were the leg's record taking its positions one sample late,
     from the forward pass before, which cancelled that lead on this diverging phase only; the
     forward walk's own figures tightened with it: test_single_support_in_mujoco_puts_the_cop_at_delta)."""
-    r = zm.simulate("articulated", law="printed")
+    r = zm.simulate("articulated", law="printed", contact="stiff")
     ref = runtime.simulate("articulated", dt=zm.TIMESTEP, margin=r.options["margin"], steps=1, law="printed")
     m = min(len(ref.t), len(r.t))
     assert m > 3000 and r.options["law"] == "printed"
@@ -183,26 +183,26 @@ def test_single_support_settles_under_the_first_samples_torques_and_ends_where_i
     got, settle = [], zm.settle
     with pytest.MonkeyPatch.context() as mp:
         everywhere(mp, "settle", lambda mj, data, *a: got.append(data.ctrl.copy()) or settle(mj, data, *a))
-        r = zm.simulate("articulated")
-        printed = zm.simulate("articulated", law="printed", v_ref=0.2)  # its reference: no velocity
+        r = zm.simulate("articulated", contact="stiff")
+        printed = zm.simulate("articulated", law="printed", v_ref=0.2, contact="stiff")  # its reference: no velocity
     leg = runtime.load("articulated")
     np.testing.assert_allclose(got[0], leg.joint_forces(r.q[0], r.tau[0]), rtol=1e-12, atol=0)
     np.testing.assert_allclose(got[1], leg.joint_forces(printed.q[0], printed.tau[0]), rtol=1e-12, atol=0)
     ahead = r.x - r.foot
     assert r.event is None and ahead[-1] >= r.options["step_trigger"] > ahead[:-1].max() and r.vx[-1] > 0
-    reached = zm.simulate("articulated", step_trigger=float(ahead[-1]))  # reached, not only passed
+    reached = zm.simulate("articulated", step_trigger=float(ahead[-1]), contact="stiff")  # reached, not only passed
     assert reached.event is None and len(reached.t) == len(r.t)
     # the trunk at rest at t = 0 (vx0 = 0) already past a step_trigger behind it: not moving forward
     # there, it ends at sample 1, as the compiled rollout does
-    behind = zm.simulate("articulated", step_trigger=-0.01)
+    behind = zm.simulate("articulated", step_trigger=-0.01, contact="stiff")
     assert r.vx[0] == 0.0 and behind.event is None and len(behind.t) == 2
     assert len(runtime.simulate("articulated", step_trigger=-0.01, dt=zm.TIMESTEP, steps=1).t) == 2
     low = int(np.argmin(r.y))
-    assert zm.simulate("articulated", y_min=r.y[low]).event is None
-    fell = zm.simulate("articulated", y_min=np.nextafter(r.y[low], 1.0))
+    assert zm.simulate("articulated", y_min=r.y[low], contact="stiff").event is None
+    fell = zm.simulate("articulated", y_min=np.nextafter(r.y[low], 1.0), contact="stiff")
     assert fell.event == ("fell", low * zm.TIMESTEP) and len(fell.t) == low + 1
     _law_changed_at(monkeypatch, lambda tau, delta, u: (None, tau, delta, 0.0))
-    lifted = zm.simulate("articulated")
+    lifted = zm.simulate("articulated", contact="stiff")
     assert lifted.event == ("foot_lift", 10 * zm.TIMESTEP) and len(lifted.t) == 11
 
 
@@ -331,13 +331,13 @@ def test_bad_input_to_the_mujoco_loop_is_one_clear_error(options, says):
 def test_each_sample_is_substeps_mujoco_steps_from_1_to_100():
     """dt defaults to substeps MuJoCo steps of TIMESTEP, for every model (the one driver: a leg's
     phase too); 100 substeps are allowed (the walk goes on to check its other options), 101 are not."""
-    for r in (zm.simulate("articulated_biped", substeps=2, steps=1), zm.simulate("articulated", substeps=2)):
+    for r in (zm.simulate("articulated_biped", substeps=2, steps=1, contact="stiff"), zm.simulate("articulated", substeps=2, contact="stiff")):
         assert r.options["dt"] == 2 * zm.TIMESTEP and r.options["substeps"] == 2 and r.event is None
         np.testing.assert_allclose(np.diff(r.t), 2 * zm.TIMESTEP, rtol=1e-9, atol=0)
     with pytest.raises(ValueError, match="^option 'sink' = -1 is out of range"):
-        zm.simulate("articulated_biped", substeps=100, sink=-1.0)
+        zm.simulate("articulated_biped", substeps=100, sink=-1.0, contact="stiff")
     with pytest.raises(ValueError, match="^option 'substeps' must be a whole number from 1 to 100, got 101$"):
-        zm.simulate("articulated_biped", substeps=101)
+        zm.simulate("articulated_biped", substeps=101, contact="stiff")
 
 
 @pytest.mark.parametrize("name", ["articulated", "articulated_biped"])
@@ -444,7 +444,7 @@ def test_the_biped_start_settles_under_the_first_samples_torques_and_marks_the_s
 @pytest.mark.parametrize("name", ["articulated", "articulated_biped"])
 def test_a_walk_that_runs_out_of_rows_times_out_at_its_last_sample(monkeypatch, name):
     monkeypatch.setattr(runtime.walk, "horizon", lambda table, opts: 100)
-    r = zm.simulate(name, steps=1)
+    r = zm.simulate(name, steps=1, contact="stiff")
     assert r.event == ("timeout", 99 * zm.TIMESTEP) and len(r.t) == 100
 
 
@@ -530,7 +530,7 @@ def test_the_biped_records_the_trunks_velocity_the_path_and_the_swing_foot():
     by finite differences of the record: measured 0.04 %; vy is too small in this walk for that);
     zmp is the centre of pressure; the phase rises from 0 past LANDING_PHASE before the landing; the
     swing foot starts a step behind on the ground, travels a step forward and lifts."""
-    r = zm.simulate("articulated_biped", steps=1)
+    r = zm.simulate("articulated_biped", steps=1, contact="stiff")
     dt, landed = r.options["dt"], int(np.flatnonzero(r.stepped)[0])
     inner = slice(100, landed - 100)
     assert np.median(np.abs(np.gradient(r.x, dt) - r.vx)[inner]) < 0.02 * np.median(np.abs(r.vx[inner]))
@@ -578,7 +578,7 @@ def test_a_mujoco_walk_given_no_margin_runs_at_the_manifests_one_default(name):
     at the rollout's, as the compiled rollout does (the start below y_min: both end at the first sample)."""
     y_ref = walk.walk_options(name)["y_ref"]
     below = dict(y0=0.9 * y_ref, y_min=0.95 * y_ref)
-    r, compiled = zm.simulate(name, **below), runtime.simulate(name, **below)
+    r, compiled = zm.simulate(name, **below, contact="stiff"), runtime.simulate(name, **below)
     assert r.event == compiled.event == ("fell", 0.0)
     assert r.options["margin"] == compiled.options["margin"] == walk.walk_options(name)["margin"]
 
@@ -598,7 +598,7 @@ def test_the_leg_loop_hands_mujoco_its_timestep_and_parameters(monkeypatch):
 def test_the_leg_loop_marks_the_soles_edges_and_slides_from_x_0():
     """delta_saturated (boolean) marks delta at heel + margin and toe - margin (the prismatic leg's
     phase reaches both); the foot slides from where it was planted, at x = 0."""
-    r = zm.simulate("prismatic")
+    r = zm.simulate("prismatic", contact="stiff")
     low, high = r.options["heel"] + r.options["margin"], r.options["toe"] - r.options["margin"]
     assert r.delta_saturated.dtype == bool and np.array_equal(r.delta_saturated, (r.delta <= low) | (r.delta >= high))
     assert (r.delta == low).any() and (r.delta == high).any()
@@ -609,7 +609,7 @@ def test_the_leg_loop_reads_its_columns_from_the_ankle_wherever_the_foot_stands(
     """The whole leg started 0.25 m forward (its foot's slide) walks the same phase, translated:
     x and foot 0.25 m on, the height, the CoP from the ankle and the law's outputs the same (measured
     to 1e-13: the contact is a plane's)."""
-    at_origin = zm.simulate("articulated")
+    at_origin = zm.simulate("articulated", contact="stiff")
     put = zm.set_state
 
     def put_forward(mj, data, leg, q, dq):
@@ -617,7 +617,7 @@ def test_the_leg_loop_reads_its_columns_from_the_ankle_wherever_the_foot_stands(
         data.qpos[mj.joint("foot_x").qposadr[0]] += 0.25
         mujoco.mj_forward(mj, data)
     everywhere(monkeypatch, "set_state", put_forward)
-    r = zm.simulate("articulated")
+    r = zm.simulate("articulated", contact="stiff")
     assert r.event == at_origin.event and len(r.t) == len(at_origin.t)
     for key, by in (("x", 0.25), ("foot", 0.25), ("y", 0), ("cop", 0), ("delta", 0), ("u", 0), ("tau", 0), ("q", 0)):
         assert np.abs(getattr(r, key) - getattr(at_origin, key) - by).max() < 1e-9, key
@@ -627,7 +627,7 @@ def test_the_leg_loop_ends_not_finite_where_its_law_is_undefined(monkeypatch):
     """The compiled step not finite at sample 10 ends the phase not_finite there, with the samples
     before kept."""
     _law_changed_at(monkeypatch, _undefined)
-    r = zm.simulate("articulated", steps=1)
+    r = zm.simulate("articulated", steps=1, contact="stiff")
     assert r.event == ("not_finite", 10 * zm.TIMESTEP) and len(r.t) == 10
     assert np.all(np.isfinite(r.tau)) and np.all(np.diff(r.t) > 0)
 
@@ -721,17 +721,17 @@ def test_a_leg_in_mujoco_ends_at_the_plants_events_as_a_biped_does(monkeypatch):
     or sliding past TIP_PITCH or SLIP (each set to its measure's largest value in the first 400
     samples of the unperturbed phase) ends it tip or slip at the first sample past it; its stance
     sole carrying nothing at sample 10 (contact_pressure stood in there) ends it foot_lift there."""
-    free = zm.simulate("articulated", margin=FLAT_FOOT_MARGIN)
+    free = zm.simulate("articulated", margin=FLAT_FOOT_MARGIN, contact="stiff")
     assert free.event is None
     for event, what, measure in (("tip", "TIP_PITCH", free.foot_pitch), ("slip", "SLIP", free.foot_slip)):
         limit = np.abs(measure[:400]).max()
         first = int(np.argmax(np.abs(measure) > limit))
         with pytest.MonkeyPatch.context() as mp:
             everywhere(mp, what, limit)
-            ended = zm.simulate("articulated", margin=FLAT_FOOT_MARGIN)
+            ended = zm.simulate("articulated", margin=FLAT_FOOT_MARGIN, contact="stiff")
         assert first >= 400 and ended.event == (event, first * zm.TIMESTEP) and len(ended.t) == first + 1
     _load_at(monkeypatch, "sole", 10, 0.0)
-    lifted = zm.simulate("articulated", margin=FLAT_FOOT_MARGIN)
+    lifted = zm.simulate("articulated", margin=FLAT_FOOT_MARGIN, contact="stiff")
     assert lifted.event == ("foot_lift", 10 * zm.TIMESTEP) and len(lifted.t) == 11
 
 
@@ -742,7 +742,7 @@ def test_the_biped_records_heights_and_the_zmp_from_the_stance_ankle_over_two_st
     and zmp, taken from it, is at delta (measured 4 nm; within 1 um in the median); each new stance
     foot slides from where it landed; the runtime's record columns come first, all of the run's
     length; the options say the engine and substeps, the summary the steps."""
-    r = zm.simulate("articulated_biped", steps=2, margin=FLAT_FOOT_MARGIN)
+    r = zm.simulate("articulated_biped", steps=2, margin=FLAT_FOOT_MARGIN, contact="stiff")
     plant = runtime.load("articulated_biped")
     landed = np.flatnonzero(r.stepped)
     assert r.event is None and len(landed) == 2
@@ -764,7 +764,7 @@ def test_mujoco_going_unstable_ends_the_walk_not_finite_after_recording_the_samp
     loop not_finite there, that sample recorded."""
     calls = []
     everywhere(monkeypatch, "unstable", lambda warned: calls.append(1) or len(calls) == 11)
-    r = zm.simulate(name, steps=1)
+    r = zm.simulate(name, steps=1, contact="stiff")
     assert r.event == ("not_finite", 10 * zm.TIMESTEP) and len(r.t) == 11
 
 
@@ -773,7 +773,7 @@ def test_a_biped_leg_out_of_its_declared_range_ends_the_walk_out_of_range(monkey
     """The prismatic biped's stance leg length read as ``length`` at sample 10 (read_state stood in):
     past its declared range [0.2, 0.4] the walk ends out_of_range there; at an end of it, it goes on."""
     _state_changed_at_sample_10(monkeypatch, lambda q, dq: q.__setitem__(1, length))
-    r = zm.simulate("prismatic_biped", steps=1)
+    r = zm.simulate("prismatic_biped", steps=1, contact="stiff")
     assert (r.event == ("out_of_range", 10 * zm.TIMESTEP)) is out and (len(r.t) == 11) is out
 
 
@@ -795,7 +795,7 @@ def test_cli_simulate_engine_mujoco_prints_and_plots_the_mujoco_runs_cop(tmp_pat
     everywhere(monkeypatch, "plot_cop", lambda r, path: drawn.append(("plot_cop", r)))
     monkeypatch.setattr(plots, "figure9", lambda r, path: drawn.append(("figure9", r)))
     monkeypatch.chdir(tmp_path)
-    assert cli.main(["simulate", "articulated", "--engine", "mujoco", "--plot", "c.png"]) == 0
+    assert cli.main(["simulate", "articulated", "--engine", "mujoco", "--contact", "stiff", "--plot", "c.png"]) == 0
     [(figure, r)] = drawn
     assert figure == "plot_cop" and r.name == "articulated" and r.options["engine"] == "mujoco"
     out = capsys.readouterr().out
@@ -831,7 +831,7 @@ BIPED_BOUNDS = {"cop_error_rms": 0.3e-3, "cop_error_p99": 1e-3, "cop_error_max_s
 @pytest.fixture(scope="module", params=["articulated_biped", "prismatic_biped"])
 def biped_walks(request):
     """Each biped with the paper's masses (and 3 g feet), 20 steps in MuJoCo, under each controller."""
-    return request.param, {law: zm.simulate(request.param, controller=law, margin=FLAT_FOOT_MARGIN)
+    return request.param, {law: zm.simulate(request.param, controller=law, margin=FLAT_FOOT_MARGIN, contact="stiff")
                            for law in ("mass_aware", "massless")}
 
 
@@ -874,7 +874,7 @@ def test_a_biped_walk_in_mujoco_ends_singular_where_the_trunk_chain_is():
     (the default walk's falls from 0.859 to 0.816 in its first steps) ends both runs singular, the
     MuJoCo one at the first sample whose measured coordinates are below it."""
     SINGULAR_MIN = 0.84
-    r = zm.simulate("articulated_biped", singular_min=SINGULAR_MIN, steps=3)
+    r = zm.simulate("articulated_biped", singular_min=SINGULAR_MIN, steps=3, contact="stiff")
     compiled = runtime.simulate("articulated_biped", singular_min=SINGULAR_MIN, dt=zm.TIMESTEP,
                                 margin=r.options["margin"], steps=3)
     assert r.event[0] == compiled.event[0] == "singular" and r.t[-1] > 0.1
@@ -1046,7 +1046,7 @@ def test_the_leg_loop_ends_where_the_rollouts_own_event_check_says():
     """Each MuJoCo sample of a leg is checked by NAME_events, the compiled rollout's check: the printed
     law's phase ends singular at the first sample whose trunk chain's regularity is below
     singular_min (as the compiled rollout would), not later at foot_lift as a loop of its own did."""
-    r = zm.simulate("articulated", law="printed")
+    r = zm.simulate("articulated", law="printed", contact="stiff")
     leg = runtime.load("articulated")
     regularity = [trunk_regularity(leg, q) for q in r.q]
     assert r.event[0] == "singular" and regularity[-1] < r.options["singular_min"] <= min(regularity[:-1])
@@ -1065,7 +1065,7 @@ def test_a_mujoco_walks_controller_side_events_are_the_compiled_checks(monkeypat
         rows.append(row.copy())
         return "fell" if len(rows) == 11 else real(self, p, row)
     monkeypatch.setattr(Controller, "state_events", spied)
-    r = zm.simulate(name, margin=FLAT_FOOT_MARGIN)
+    r = zm.simulate(name, margin=FLAT_FOOT_MARGIN, contact="stiff")
     assert r.event == ("fell", 10 * zm.TIMESTEP) and len(r.t) == len(rows) == 11
     offset = {slot["name"]: slot["offset"] for slot in runtime.manifest()["models"][name]["rollout"]["record"]}
     assert [row[offset["y"]] for row in rows] == r.y.tolist() and [row[offset["t"]] for row in rows] == r.t.tolist()

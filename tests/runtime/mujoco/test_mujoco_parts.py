@@ -239,8 +239,9 @@ def test_read_state_gives_no_state_when_newton_does_not_converge():
 def _standing_leg():
     """The articulated leg's MuJoCo model (its sole [-0.03, 0.05]) and ``stand(held=False)``, which
     puts it at rest at q = (0.1, -0.2), ``held``: under the joint forces of the torques that hold it
-    there (its inverse dynamics at rest)."""
-    mj, data, leg = zm.compile_model("articulated", heel=-0.03, toe=0.05)
+    there (its inverse dynamics at rest), on the stiff contact (on MuJoCo's default one the 1 g foot
+    under 1.54 kg has no rest near the surface: Newton ends 19 mm in, pitched 0.12 rad)."""
+    mj, data, leg = zm.compile_model("articulated", heel=-0.03, toe=0.05, contact="stiff")
     q, rest = np.array([0.1, -0.2]), np.zeros(2)
 
     def stand(held=False):
