@@ -215,7 +215,7 @@ def pinocchio_chain(p):
     and turn the other way: q_pin = -(theta1, theta2 - theta1); the torques map by T^T."""
     import pinocchio as pin
 
-    m, l, g = p
+    m, l, g = p[:3]  # then I_trunk: the trunk here is a point mass, as in the paper
     model = pin.Model()
     tiny = pin.Inertia(0.0, np.zeros(3), np.zeros((3, 3)))
     j1 = model.addJoint(0, pin.JointModelRZ(), pin.SE3.Identity(), "ankle")

@@ -26,7 +26,8 @@ from functools import cached_property
 import sympy as sp
 
 from .differentiate import derivative
-from .geometry import Body, Coordinate, Declaration, Gait, GeometryError, LegGeometry, Parameter, check_units
+from .geometry import (Body, Coordinate, Declaration, Gait, GeometryError, LegGeometry, Parameter, check_units,
+                       validate_losses)
 from .leg import HEEL, K_PX, K_PY, K_VX, K_VY, TOE, V_REF, X_REF, Y_REF, DerivationError, Leg, _middle
 from .leg import dot, time_derivative
 from .spec import Port, Spec, equation
@@ -64,6 +65,9 @@ class BipedGeometry(Declaration):
     # foot (e.g. the knees): the MuJoCo export derives its joint chain from them (derive/chain.py)
     joints: tuple = ()
     swing_joints: tuple = ()
+    # the joint losses the MuJoCo export writes, {joint of the derived chain: value} (geometry.validate_losses)
+    damping: dict = field(default_factory=dict)
+    frictionloss: dict = field(default_factory=dict)
 
     def __post_init__(self):
         # default force names tau1, tau2, ... resolved here, as a LegGeometry does
@@ -133,6 +137,7 @@ def validate(geometry):
         raise GeometryError(f"{name}: the trunk kinematics have a singular Jacobian everywhere")
     if geometry.gait is not None and not isinstance(geometry.gait, Gait):
         raise GeometryError(f"{name}: gait must be a Gait, got {geometry.gait!r}")
+    validate_losses(name, geometry)
     if len(geometry.swing) != 2:
         raise GeometryError(f"{name}: the swing chain places the swing foot (x, y): it needs 2 coordinates, "
                             f"got {len(geometry.swing)}")
@@ -346,7 +351,9 @@ class Biped:
         for body in self.bodies:
             J = sp.Matrix(body.position).jacobian(self.coordinates)
             checks = [dot(J[i, :], r) - t for i, t in enumerate(turn(body.position))]
-            if body.inertia != 0:  # a rigid body turns with the robot; a point mass has no orientation
+            # a rigid body turns with the robot; a point mass has no orientation, nor has an upright body
+            # (its angle fixed, as a trunk held level: its inertia is in neither side of the identity)
+            if body.inertia != 0 and not body.upright(self.coordinates):
                 checks.append(dot(sp.Matrix([body.angle]).jacobian(self.coordinates), r) - 1)
             if not all(self.ring.is_zero(e) for e in checks):
                 raise DerivationError(f"{self.name}: body {body.name} does not follow a rigid rotation about the ankle")
@@ -401,8 +408,12 @@ class Biped:
         keep = tuple(p for p in geo.parameters if p.symbol not in masses and p.symbol not in geo.leg_masses)
         total = float(self.total_mass.xreplace({p.symbol: p.value for p in geo.parameters}))
         mass = Parameter(MASSLESS_MASS, "kg", total, "whole robot lumped at the trunk: the legs are massless")
+        # the upright bodies' inertia (a trunk held level) stays the trunk's, as in the paper's leg declared
+        # alike (the same content, derived once: leg._SHARED); it is in none of the dynamics
+        upright = sp.Add(*(b.inertia for b in self.bodies if b.upright(self.coordinates)))
         return Leg(LegGeometry(name=f"{geo.name}_massless", section=geo.section, coordinates=tuple(geo.stance),
                                parameters=(mass,) + keep, trunk=tuple(geo.trunk), mass=MASSLESS_MASS,
+                               bodies=(Body("trunk", MASSLESS_MASS, tuple(geo.trunk), inertia=upright),),
                                gravity=geo.gravity, gait=geo.gait))
 
     @cached_property

@@ -12,7 +12,11 @@ from the stance ankle to the trunk, and on for a biped to the swing foot) this m
 - the joint map s(q), its Jacobian J = ds/dq (square: one joint per coordinate) and the joint
   forces by virtual work, tau . dq = tau_s . ds, so tau_s = J^-T tau;
 - every body with mass, attached to the first link frame in which its centre (and, for a body
-  with inertia, its angle) is constant: its offset (x, z) and tilt in that frame;
+  with inertia that turns, its angle) is constant: its offset (x, z) and tilt in that frame. An
+  upright body (its angle fixed: a trunk held level, issue 31) turns with no link: it is attached
+  by its centre, flagged ``upright``, its tilt its angle in the world; an export rooted at the
+  stance foot carries its mass there, not its inertia, which would turn with the link;
+- the declared joint losses (``damping``, ``frictionloss``: {joint: value}), one value a joint;
 - a biped's foot: the point mass centred at the chain's free end (the swing foot), which MuJoCo
   carries in a foot body of its own (the stance foot its twin).
 
@@ -28,6 +32,7 @@ from functools import cached_property
 
 import sympy as sp
 
+from .geometry import JOINT_LOSSES, GeometryError
 from .leg import DerivationError
 from .spec import Port, Spec
 from .trig import TrigRing
@@ -51,8 +56,9 @@ class Chain:
     """The joint chain of ``points`` (the skeleton) for coordinates ``q``,
     the stance ankle first."""
 
-    def __init__(self, name, q, angles, parameters, points, bodies, samples, foot=None):
+    def __init__(self, name, q, angles, parameters, points, bodies, samples, foot=None, losses=None):
         self.name = name
+        self.losses = losses or {}  # {"damping": {joint: value}, "frictionloss": ...}, as declared
         self.foot_point = None if foot is None else sp.Matrix(foot)  # a biped's swing foot: the free end
         self.q = tuple(q)
         self.parameters = tuple(parameters)
@@ -140,10 +146,15 @@ class Chain:
         return out
 
     def _local(self, body, origin, phi):
-        """(x, z, tilt) of a body in the frame at ``origin`` turned by ``phi``."""
+        """(x, z, tilt) of a body in the frame at ``origin`` turned by ``phi``; an upright body's
+        tilt is its angle in the world (it turns with no frame)."""
         r = sp.Matrix(body.position) - origin
         return (r[0] * sp.cos(phi) - r[1] * sp.sin(phi), r[0] * sp.sin(phi) + r[1] * sp.cos(phi),
-                sp.sympify(body.angle) - phi)
+                sp.sympify(body.angle) - (0 if body.upright(self.q) else phi))
+
+    def _turns(self, body):
+        """A rigid body whose angle the frame it rides in must carry."""
+        return body.inertia != 0 and not body.upright(self.q)
 
     @cached_property
     def attachments(self):
@@ -155,7 +166,7 @@ class Chain:
         for body in self.bodies:
             for f, (origin, phi) in enumerate(self.frames):
                 x, z, tilt = self._local(body, origin, phi)
-                checks = (x, z) + ((tilt,) if body.inertia != 0 else ())
+                checks = (x, z) + ((tilt,) if self._turns(body) else ())
                 if all(self._constant(e) for e in checks):
                     out.append((f, self._at_zero(x), self._at_zero(z), self._at_zero(tilt) if body.inertia != 0 else 0))
                     break
@@ -172,7 +183,7 @@ class Chain:
             if share is None or not self._constant(share):
                 continue
             rest = z - share * seg.length
-            checks = (x, rest, share) + ((tilt,) if body.inertia != 0 else ())
+            checks = (x, rest, share) + ((tilt,) if self._turns(body) else ())
             if all(self._constant(e) for e in checks):
                 index = 2 * len(self.segments) + len(self._couplings)
                 self._couplings.append({"name": f"share{k}_{len(self._couplings)}", "joint": f"slide{k}",
@@ -214,10 +225,24 @@ class Chain:
             "end_frame": 2 * len(self.segments) - 1,
             "segments": [{"hinge": s.hinge, "slide": s.slide, "parent": s.parent} for s in self.segments],
             "joints": names,
-            "bodies": [{"name": b.name, "frame": a[0]} for b, a in zip(self.bodies, self.attachments)],
+            "bodies": [{"name": b.name, "frame": a[0], "upright": b.upright(self.q)}
+                       for b, a in zip(self.bodies, self.attachments)],
             "couplings": self.couplings,
             "foot": self.foot,
+            **self.joint_losses,
         }
+
+    @cached_property
+    def joint_losses(self):
+        """{"damping": [...], "frictionloss": [...]}: per joint of the chain its declared loss, 0 where
+        none; a loss naming no joint of the chain is a GeometryError naming it and the joints."""
+        _, names = self.joint_values
+        for key in JOINT_LOSSES:
+            unknown = sorted(set(self.losses.get(key, {})) - set(names))
+            if unknown:
+                raise GeometryError(f"{self.name}: {key} of joint(s) {unknown}: the MuJoCo chain's joints are "
+                                    f"{', '.join(names)}")
+        return {key: [float(self.losses.get(key, {}).get(j, 0.0)) for j in names] for key in JOINT_LOSSES}
 
     def functions(self, prefix, tau_symbols, ankle_height, gravity):
         """The generated functions of the chain: joint map, its Jacobian, joint forces, MJCF geometry."""
@@ -273,7 +298,8 @@ def chain(system):
     points = first + [point for limb in others for point in limb[1:]]  # each further limb starts where one ended
     angles = [c.symbol for c in geo.coordinates if c.is_angle]
     return Chain(system.name, system.coordinates, angles, system.parameters, points, geo.bodies,
-                 working_samples(geo.coordinates, geo.parameters), foot=points[-1] if others else None)
+                 working_samples(geo.coordinates, geo.parameters), foot=points[-1] if others else None,
+                 losses={key: getattr(geo, key) for key in JOINT_LOSSES})
 
 
 def mjcf_functions(system):

@@ -23,6 +23,7 @@ zmpkit.derive.geometry.GeometryError: demo: missing required field 'trunk'
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 
 import sympy as sp
@@ -95,6 +96,37 @@ class Body:
     angle: sp.Expr = sp.Integer(0)
     inertia: sp.Expr = sp.Integer(0)
 
+    def upright(self, coordinates):
+        """Its angle is fixed, depending on none of the ``coordinates`` (a point mass's, or a trunk
+        held level, as the paper's robots have it): it turns with no link, its inertia enters no
+        dynamics (omega = 0)."""
+        return not sp.sympify(self.angle).free_symbols & set(coordinates)
+
+
+def box_inertia(mass, width, height):
+    """The central inertia of a uniform box of ``mass`` about the axis across its ``width`` x
+    ``height`` face, m (a^2 + b^2) / 12: a declared trunk's rotational inertia (issue 31; the
+    paper's trunks are point masses)."""
+    return mass * (width ** 2 + height ** 2) / 12
+
+
+JOINT_LOSSES = ("damping", "frictionloss")  # MJCF's names: viscous (N m s/rad, N s/m) and Coulomb (N m, N)
+
+
+def validate_losses(name, declaration):
+    """The declared joint losses (``damping``, ``frictionloss``: {joint of the derived MuJoCo chain:
+    a number >= 0}) are mappings of joint names to finite numbers >= 0; that each names a joint of
+    the chain is checked where the chain is derived (derive/chain.py)."""
+    for key in JOINT_LOSSES:
+        losses = getattr(declaration, key)
+        if not isinstance(losses, dict):
+            raise GeometryError(f"{name}: {key} must be a mapping {{joint: value}} over the MuJoCo chain's joints, "
+                                f"got {losses!r}")
+        for joint, value in losses.items():
+            if (not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value)
+                    or value < 0):
+                raise GeometryError(f"{name}: {key} of joint {joint!r} must be a finite number >= 0, got {value!r}")
+
 
 GAIT_FIELDS = ("v_ref", "y_ref", "step_length", "heel", "toe", "k_px", "k_vx", "k_py", "k_vy", "y_min",
                "singular_min", "q_guess")
@@ -144,7 +176,9 @@ class LegGeometry(Declaration):
     ``mass``; ``gravity`` is the parameter that is g. ``ankle_height`` is the ankle's height above
     the ground (the sole), a number or a parameter: the ZMP lies on the ground plane, y = -h.
     ``section`` and ``equations`` (result -> the paper's equation numbers) are optional labels;
-    without a ``gait`` the leg derives but every walking option must be given when it walks."""
+    without a ``gait`` the leg derives but every walking option must be given when it walks.
+    ``damping`` and ``frictionloss`` are the joint losses the MuJoCo export writes ({joint of the
+    derived chain, e.g. "hinge1": value}, MJCF's names and units; :func:`validate_losses`)."""
 
     name: str | None = None
     coordinates: tuple | None = None
@@ -159,6 +193,8 @@ class LegGeometry(Declaration):
     bodies: tuple | None = None
     joints: tuple = ()
     ankle_height: sp.Expr | float = 0
+    damping: dict = field(default_factory=dict)
+    frictionloss: dict = field(default_factory=dict)
 
     def __post_init__(self):
         for key in REQUIRED:
@@ -278,6 +314,7 @@ def validate(geometry):
             raise GeometryError(f"{name}: joint {j} must be a point (x, y), got {point!r}")
         _check_expressions(name, f"joint {j}", tuple(point), known)
     _check_expressions(name, "ankle_height", (geometry.ankle_height,), {p.symbol for p in geometry.parameters})
+    validate_losses(name, geometry)
     used = set().union(*(e.free_symbols for e in geometry.trunk))
     missing = [c.name for c in geometry.coordinates if c.symbol not in used]
     if missing:

@@ -1,5 +1,5 @@
 """``zmpkit new NAME``: a commented declaration file, derive/models/NAME.py, with every optional
-part filled (joints, ankle height, sample ranges and limits, a whole Gait, labels), which derives
+part filled (joints, ankle height, joint losses, sample ranges and limits, a whole Gait, labels), which derives
 and walks as written: the start of a new geometry (README, "Adding a geometry: one file")."""
 from __future__ import annotations
 
@@ -49,6 +49,10 @@ GEOMETRY = LegGeometry(
     trunk=(hip[0] + e * sp.cos(thigh), hip[1] - e * sp.sin(thigh)),
     joints=(knee, hip),  # the points between ankle and trunk: the animation's links, MuJoCo's chain
     ankle_height=h,  # the ZMP lies on the ground, h below the ankle (0: the ankle on the sole)
+    # the MuJoCo export's joint losses, per joint of the chain derived from the skeleton (the manifest's
+    # mjcf.joints: hinge0 the ankle, hinge1 the knee): viscous damping [N m s/rad], Coulomb friction [N m]
+    damping={{"hinge0": 0.0, "hinge1": 0.0}},
+    frictionloss={{"hinge0": 0.0, "hinge1": 0.0}},
     mass=m,
     gravity=g,
     # Walking defaults, every field given; any left out (None) is derived: k_px = 9 y_ref / g,

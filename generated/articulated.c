@@ -14,7 +14,7 @@
  *   articulated_joint_map: 5
  *   articulated_joint_jacobian: 7
  *   articulated_joint_forces: 5
- *   articulated_mjcf_geometry: 15
+ *   articulated_mjcf_geometry: 16
  */
 #include "articulated.h"
 
@@ -102,10 +102,11 @@ int articulated_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[3];
+    zk_real p_[4];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
     p_[2] = arg[1][2];
+    p_[3] = arg[1][3];
     sum = p_[1];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -212,10 +213,11 @@ int articulated_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[3];
+    zk_real p_[4];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
     p_[2] = arg[1][2];
+    p_[3] = arg[1][3];
     sum = p_[1];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -326,10 +328,11 @@ int articulated_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_r
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[3];
+    zk_real p_[4];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
     p_[2] = arg[1][2];
+    p_[3] = arg[1][3];
     sum = p_[1];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -449,10 +452,11 @@ int articulated_inverse_dynamics_batch(const zk_real** arg, const zk_index* stri
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[3];
+    zk_real p_[4];
     p_[0] = arg[3][0];
     p_[1] = arg[3][1];
     p_[2] = arg[3][2];
+    p_[3] = arg[3][3];
     sum = p_[0] + p_[1] + p_[2];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -587,10 +591,11 @@ int articulated_forward_dynamics_batch(const zk_real** arg, const zk_index* stri
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[3];
+    zk_real p_[4];
     p_[0] = arg[3][0];
     p_[1] = arg[3][1];
     p_[2] = arg[3][2];
+    p_[3] = arg[3][3];
     sum = p_[0] + p_[1] + p_[2];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -714,10 +719,11 @@ int articulated_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real**
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[3];
+    zk_real p_[4];
     p_[0] = arg[3][0];
     p_[1] = arg[3][1];
     p_[2] = arg[3][2];
+    p_[3] = arg[3][3];
     sum = p_[1];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -839,10 +845,11 @@ int articulated_zmp_constraint_batch(const zk_real** arg, const zk_index* stride
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[3];
+    zk_real p_[4];
     p_[0] = arg[2][0];
     p_[1] = arg[2][1];
     p_[2] = arg[2][2];
+    p_[3] = arg[2][3];
     sum = p_[1];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -960,10 +967,11 @@ int articulated_input_map_batch(const zk_real** arg, const zk_index* stride, zk_
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[3];
+    zk_real p_[4];
     p_[0] = arg[2][0];
     p_[1] = arg[2][1];
     p_[2] = arg[2][2];
+    p_[3] = arg[2][3];
     sum = p_[1];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -1083,10 +1091,11 @@ int articulated_reduced_dynamics_batch(const zk_real** arg, const zk_index* stri
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[3];
+    zk_real p_[4];
     p_[0] = arg[3][0];
     p_[1] = arg[3][1];
     p_[2] = arg[3][2];
+    p_[3] = arg[3][3];
     sum = p_[0] + p_[1] + p_[2];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -1234,10 +1243,11 @@ int articulated_control_batch(const zk_real** arg, const zk_index* stride, zk_re
   if (stride[5] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[3];
+    zk_real p_[4];
     p_[0] = arg[5][0];
     p_[1] = arg[5][1];
     p_[2] = arg[5][2];
+    p_[3] = arg[5][3];
     sum = p_[0] + p_[1] + p_[2];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -1342,10 +1352,11 @@ int articulated_joint_map_batch(const zk_real** arg, const zk_index* stride, zk_
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[3];
+    zk_real p_[4];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
     p_[2] = arg[1][2];
+    p_[3] = arg[1][3];
     for (k = 0; k < n; ++k) {
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* p = p_;
@@ -1406,10 +1417,11 @@ int articulated_joint_jacobian_batch(const zk_real** arg, const zk_index* stride
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[3];
+    zk_real p_[4];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
     p_[2] = arg[1][2];
+    p_[3] = arg[1][3];
     for (k = 0; k < n; ++k) {
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* p = p_;
@@ -1466,10 +1478,11 @@ int articulated_joint_forces_batch(const zk_real** arg, const zk_index* stride, 
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[3];
+    zk_real p_[4];
     p_[0] = arg[2][0];
     p_[1] = arg[2][1];
     p_[2] = arg[2][2];
+    p_[3] = arg[2][3];
     for (k = 0; k < n; ++k) {
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* tau = arg[1] + k * stride[1];
@@ -1500,14 +1513,14 @@ int articulated_joint_forces_batch(const zk_real** arg, const zk_index* stride, 
 }
 
 /* per segment its fixed turn and length at q = 0; per body mass, inertia, offset (x, z) and tilt in its link frame; the ankle's height above the sole; gravity (eq MuJoCo chain): the compact form, no checks
- * 15 operations: 0 arithmetic, 0 sin/cos (0 library calls) */
+ * 16 operations: 0 arithmetic, 0 sin/cos (0 library calls) */
 ZK_KERNEL void articulated_mjcf_geometry_kernel(const zk_real* p, zk_real* angle, zk_real* length, zk_real* mass, zk_real* inertia, zk_real* offset, zk_real* tilt, zk_real* ankle_height, zk_real* gravity) {
   angle[0] = ZK_C(0.0);
   angle[1] = ZK_C(0.0);
   length[0] = p[1];
   length[1] = p[1];
   mass[0] = p[0];
-  inertia[0] = ZK_C(0.0);
+  inertia[0] = p[3];
   offset[0] = ZK_C(0.0);
   offset[1] = p[1];
   tilt[0] = ZK_C(0.0);
@@ -1516,7 +1529,7 @@ ZK_KERNEL void articulated_mjcf_geometry_kernel(const zk_real* p, zk_real* angle
 }
 
 int articulated_mjcf_geometry_eval(const zk_real* p, zk_real* angle, zk_real* length, zk_real* mass, zk_real* inertia, zk_real* offset, zk_real* tilt, zk_real* ankle_height, zk_real* gravity) {
-  if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_ERR_INPUT;
   articulated_mjcf_geometry_kernel(p, angle, length, mass, inertia, offset, tilt, ankle_height, gravity);
   if (!(isfinite(angle[0]) && isfinite(angle[1]))) return ZK_ERR_OUTPUT;
   if (!(isfinite(length[0]) && isfinite(length[1]))) return ZK_ERR_OUTPUT;
@@ -1539,11 +1552,12 @@ int articulated_mjcf_geometry_batch(const zk_real** arg, const zk_index* stride,
   if (stride[0] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[3];
+    zk_real p_[4];
     p_[0] = arg[0][0];
     p_[1] = arg[0][1];
     p_[2] = arg[0][2];
-    sum = p_[0] + p_[1] + p_[2];
+    p_[3] = arg[0][3];
+    sum = p_[0] + p_[1] + p_[2] + p_[3];
     for (k = 0; k < n; ++k) {
       const zk_real* p = p_;
       articulated_mjcf_geometry_kernel(p, res[0] + k * 2, res[1] + k * 2, res[2] + k * 1, res[3] + k * 1, res[4] + k * 2, res[5] + k * 1, res[6] + k * 1, res[7] + k * 1);
@@ -1552,7 +1566,7 @@ int articulated_mjcf_geometry_batch(const zk_real** arg, const zk_index* stride,
   } else {
     for (k = 0; k < n; ++k) {
       const zk_real* p = arg[0] + k * stride[0];
-      sum += p[0] + p[1] + p[2];
+      sum += p[0] + p[1] + p[2] + p[3];
       articulated_mjcf_geometry_kernel(p, res[0] + k * 2, res[1] + k * 2, res[2] + k * 1, res[3] + k * 1, res[4] + k * 2, res[5] + k * 1, res[6] + k * 1, res[7] + k * 1);
       sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 2 + 0] + res[1][k * 2 + 1] + res[2][k * 1 + 0] + res[3][k * 1 + 0] + res[4][k * 2 + 0] + res[4][k * 2 + 1] + res[5][k * 1 + 0] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
     }
@@ -1560,7 +1574,7 @@ int articulated_mjcf_geometry_batch(const zk_real** arg, const zk_index* stride,
   if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* p = arg[0] + k * stride[0];
-    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
   }
   for (k = 0; k < n; ++k) {
     if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
@@ -1594,10 +1608,10 @@ static void zk_casadi_nan(zk_real* to, int n) {
 }
 
 int articulated_trunk(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[2], p[3], pos[2];
+  zk_real q[2], p[4], pos[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 2);
-  zk_casadi_in(p, arg[1], 3);
+  zk_casadi_in(p, arg[1], 4);
   if (articulated_trunk_eval(q, p, pos) == ZK_ERR_INPUT) {
     zk_casadi_nan(pos, 2);
   }
@@ -1607,7 +1621,7 @@ int articulated_trunk(const casadi_real** arg, casadi_real** res, casadi_int* zk
 
 casadi_int articulated_trunk_n_in(void) { return 2; }
 casadi_int articulated_trunk_n_out(void) { return 1; }
-static const casadi_int articulated_trunk_sparsity[][3] = {{2, 1, 1}, {3, 1, 1}, {2, 1, 1}};
+static const casadi_int articulated_trunk_sparsity[][3] = {{2, 1, 1}, {4, 1, 1}, {2, 1, 1}};
 const char* articulated_trunk_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -1622,10 +1636,10 @@ const casadi_int* articulated_trunk_sparsity_out(casadi_int i) {
 }
 
 int articulated_trunk_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[2], p[3], J[4];
+  zk_real q[2], p[4], J[4];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 2);
-  zk_casadi_in(p, arg[1], 3);
+  zk_casadi_in(p, arg[1], 4);
   if (articulated_trunk_jacobian_eval(q, p, J) == ZK_ERR_INPUT) {
     zk_casadi_nan(J, 4);
   }
@@ -1635,7 +1649,7 @@ int articulated_trunk_jacobian(const casadi_real** arg, casadi_real** res, casad
 
 casadi_int articulated_trunk_jacobian_n_in(void) { return 2; }
 casadi_int articulated_trunk_jacobian_n_out(void) { return 1; }
-static const casadi_int articulated_trunk_jacobian_sparsity[][3] = {{2, 1, 1}, {3, 1, 1}, {4, 1, 1}};
+static const casadi_int articulated_trunk_jacobian_sparsity[][3] = {{2, 1, 1}, {4, 1, 1}, {4, 1, 1}};
 const char* articulated_trunk_jacobian_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -1650,10 +1664,10 @@ const casadi_int* articulated_trunk_jacobian_sparsity_out(casadi_int i) {
 }
 
 int articulated_skeleton(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[2], p[3], points[6];
+  zk_real q[2], p[4], points[6];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 2);
-  zk_casadi_in(p, arg[1], 3);
+  zk_casadi_in(p, arg[1], 4);
   if (articulated_skeleton_eval(q, p, points) == ZK_ERR_INPUT) {
     zk_casadi_nan(points, 6);
   }
@@ -1663,7 +1677,7 @@ int articulated_skeleton(const casadi_real** arg, casadi_real** res, casadi_int*
 
 casadi_int articulated_skeleton_n_in(void) { return 2; }
 casadi_int articulated_skeleton_n_out(void) { return 1; }
-static const casadi_int articulated_skeleton_sparsity[][3] = {{2, 1, 1}, {3, 1, 1}, {6, 1, 1}};
+static const casadi_int articulated_skeleton_sparsity[][3] = {{2, 1, 1}, {4, 1, 1}, {6, 1, 1}};
 const char* articulated_skeleton_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -1678,12 +1692,12 @@ const casadi_int* articulated_skeleton_sparsity_out(casadi_int i) {
 }
 
 int articulated_inverse_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[2], dq[2], ddq[2], p[3], tau[2];
+  zk_real q[2], dq[2], ddq[2], p[4], tau[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 2);
   zk_casadi_in(dq, arg[1], 2);
   zk_casadi_in(ddq, arg[2], 2);
-  zk_casadi_in(p, arg[3], 3);
+  zk_casadi_in(p, arg[3], 4);
   if (articulated_inverse_dynamics_eval(q, dq, ddq, p, tau) == ZK_ERR_INPUT) {
     zk_casadi_nan(tau, 2);
   }
@@ -1693,7 +1707,7 @@ int articulated_inverse_dynamics(const casadi_real** arg, casadi_real** res, cas
 
 casadi_int articulated_inverse_dynamics_n_in(void) { return 4; }
 casadi_int articulated_inverse_dynamics_n_out(void) { return 1; }
-static const casadi_int articulated_inverse_dynamics_sparsity[][3] = {{2, 1, 1}, {2, 1, 1}, {2, 1, 1}, {3, 1, 1}, {2, 1, 1}};
+static const casadi_int articulated_inverse_dynamics_sparsity[][3] = {{2, 1, 1}, {2, 1, 1}, {2, 1, 1}, {4, 1, 1}, {2, 1, 1}};
 const char* articulated_inverse_dynamics_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "dq" : i == 2 ? "ddq" : i == 3 ? "p" : 0;
 }
@@ -1708,12 +1722,12 @@ const casadi_int* articulated_inverse_dynamics_sparsity_out(casadi_int i) {
 }
 
 int articulated_forward_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[2], dq[2], tau[2], p[3], ddq[2];
+  zk_real q[2], dq[2], tau[2], p[4], ddq[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 2);
   zk_casadi_in(dq, arg[1], 2);
   zk_casadi_in(tau, arg[2], 2);
-  zk_casadi_in(p, arg[3], 3);
+  zk_casadi_in(p, arg[3], 4);
   if (articulated_forward_dynamics_eval(q, dq, tau, p, ddq) == ZK_ERR_INPUT) {
     zk_casadi_nan(ddq, 2);
   }
@@ -1723,7 +1737,7 @@ int articulated_forward_dynamics(const casadi_real** arg, casadi_real** res, cas
 
 casadi_int articulated_forward_dynamics_n_in(void) { return 4; }
 casadi_int articulated_forward_dynamics_n_out(void) { return 1; }
-static const casadi_int articulated_forward_dynamics_sparsity[][3] = {{2, 1, 1}, {2, 1, 1}, {2, 1, 1}, {3, 1, 1}, {2, 1, 1}};
+static const casadi_int articulated_forward_dynamics_sparsity[][3] = {{2, 1, 1}, {2, 1, 1}, {2, 1, 1}, {4, 1, 1}, {2, 1, 1}};
 const char* articulated_forward_dynamics_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "dq" : i == 2 ? "tau" : i == 3 ? "p" : 0;
 }
@@ -1738,12 +1752,12 @@ const casadi_int* articulated_forward_dynamics_sparsity_out(casadi_int i) {
 }
 
 int articulated_zmp(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[2], dq[2], tau[2], p[3], delta[1];
+  zk_real q[2], dq[2], tau[2], p[4], delta[1];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 2);
   zk_casadi_in(dq, arg[1], 2);
   zk_casadi_in(tau, arg[2], 2);
-  zk_casadi_in(p, arg[3], 3);
+  zk_casadi_in(p, arg[3], 4);
   if (articulated_zmp_eval(q, dq, tau, p, delta) == ZK_ERR_INPUT) {
     zk_casadi_nan(delta, 1);
   }
@@ -1753,7 +1767,7 @@ int articulated_zmp(const casadi_real** arg, casadi_real** res, casadi_int* zk_i
 
 casadi_int articulated_zmp_n_in(void) { return 4; }
 casadi_int articulated_zmp_n_out(void) { return 1; }
-static const casadi_int articulated_zmp_sparsity[][3] = {{2, 1, 1}, {2, 1, 1}, {2, 1, 1}, {3, 1, 1}, {1, 1, 1}};
+static const casadi_int articulated_zmp_sparsity[][3] = {{2, 1, 1}, {2, 1, 1}, {2, 1, 1}, {4, 1, 1}, {1, 1, 1}};
 const char* articulated_zmp_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "dq" : i == 2 ? "tau" : i == 3 ? "p" : 0;
 }
@@ -1768,11 +1782,11 @@ const casadi_int* articulated_zmp_sparsity_out(casadi_int i) {
 }
 
 int articulated_zmp_constraint(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[2], delta[1], p[3], a[2];
+  zk_real q[2], delta[1], p[4], a[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 2);
   zk_casadi_in(delta, arg[1], 1);
-  zk_casadi_in(p, arg[2], 3);
+  zk_casadi_in(p, arg[2], 4);
   if (articulated_zmp_constraint_eval(q, delta, p, a) == ZK_ERR_INPUT) {
     zk_casadi_nan(a, 2);
   }
@@ -1782,7 +1796,7 @@ int articulated_zmp_constraint(const casadi_real** arg, casadi_real** res, casad
 
 casadi_int articulated_zmp_constraint_n_in(void) { return 3; }
 casadi_int articulated_zmp_constraint_n_out(void) { return 1; }
-static const casadi_int articulated_zmp_constraint_sparsity[][3] = {{2, 1, 1}, {1, 1, 1}, {3, 1, 1}, {2, 1, 1}};
+static const casadi_int articulated_zmp_constraint_sparsity[][3] = {{2, 1, 1}, {1, 1, 1}, {4, 1, 1}, {2, 1, 1}};
 const char* articulated_zmp_constraint_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "delta" : i == 2 ? "p" : 0;
 }
@@ -1797,11 +1811,11 @@ const casadi_int* articulated_zmp_constraint_sparsity_out(casadi_int i) {
 }
 
 int articulated_input_map(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[2], delta[1], p[3], b[2];
+  zk_real q[2], delta[1], p[4], b[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 2);
   zk_casadi_in(delta, arg[1], 1);
-  zk_casadi_in(p, arg[2], 3);
+  zk_casadi_in(p, arg[2], 4);
   if (articulated_input_map_eval(q, delta, p, b) == ZK_ERR_INPUT) {
     zk_casadi_nan(b, 2);
   }
@@ -1811,7 +1825,7 @@ int articulated_input_map(const casadi_real** arg, casadi_real** res, casadi_int
 
 casadi_int articulated_input_map_n_in(void) { return 3; }
 casadi_int articulated_input_map_n_out(void) { return 1; }
-static const casadi_int articulated_input_map_sparsity[][3] = {{2, 1, 1}, {1, 1, 1}, {3, 1, 1}, {2, 1, 1}};
+static const casadi_int articulated_input_map_sparsity[][3] = {{2, 1, 1}, {1, 1, 1}, {4, 1, 1}, {2, 1, 1}};
 const char* articulated_input_map_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "delta" : i == 2 ? "p" : 0;
 }
@@ -1826,12 +1840,12 @@ const casadi_int* articulated_input_map_sparsity_out(casadi_int i) {
 }
 
 int articulated_reduced_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[2], delta[1], u[1], p[3], acc[2];
+  zk_real q[2], delta[1], u[1], p[4], acc[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 2);
   zk_casadi_in(delta, arg[1], 1);
   zk_casadi_in(u, arg[2], 1);
-  zk_casadi_in(p, arg[3], 3);
+  zk_casadi_in(p, arg[3], 4);
   if (articulated_reduced_dynamics_eval(q, delta, u, p, acc) == ZK_ERR_INPUT) {
     zk_casadi_nan(acc, 2);
   }
@@ -1841,7 +1855,7 @@ int articulated_reduced_dynamics(const casadi_real** arg, casadi_real** res, cas
 
 casadi_int articulated_reduced_dynamics_n_in(void) { return 4; }
 casadi_int articulated_reduced_dynamics_n_out(void) { return 1; }
-static const casadi_int articulated_reduced_dynamics_sparsity[][3] = {{2, 1, 1}, {1, 1, 1}, {1, 1, 1}, {3, 1, 1}, {2, 1, 1}};
+static const casadi_int articulated_reduced_dynamics_sparsity[][3] = {{2, 1, 1}, {1, 1, 1}, {1, 1, 1}, {4, 1, 1}, {2, 1, 1}};
 const char* articulated_reduced_dynamics_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "delta" : i == 2 ? "u" : i == 3 ? "p" : 0;
 }
@@ -1856,14 +1870,14 @@ const casadi_int* articulated_reduced_dynamics_sparsity_out(casadi_int i) {
 }
 
 int articulated_control(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[2], dq[2], ref[3], gains[4], sole[2], p[3], tau[2], delta[1], u[1];
+  zk_real q[2], dq[2], ref[3], gains[4], sole[2], p[4], tau[2], delta[1], u[1];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 2);
   zk_casadi_in(dq, arg[1], 2);
   zk_casadi_in(ref, arg[2], 3);
   zk_casadi_in(gains, arg[3], 4);
   zk_casadi_in(sole, arg[4], 2);
-  zk_casadi_in(p, arg[5], 3);
+  zk_casadi_in(p, arg[5], 4);
   if (articulated_control_eval(q, dq, ref, gains, sole, p, tau, delta, u) == ZK_ERR_INPUT) {
     zk_casadi_nan(tau, 2);
     zk_casadi_nan(delta, 1);
@@ -1877,7 +1891,7 @@ int articulated_control(const casadi_real** arg, casadi_real** res, casadi_int* 
 
 casadi_int articulated_control_n_in(void) { return 6; }
 casadi_int articulated_control_n_out(void) { return 3; }
-static const casadi_int articulated_control_sparsity[][3] = {{2, 1, 1}, {2, 1, 1}, {3, 1, 1}, {4, 1, 1}, {2, 1, 1}, {3, 1, 1}, {2, 1, 1}, {1, 1, 1}, {1, 1, 1}};
+static const casadi_int articulated_control_sparsity[][3] = {{2, 1, 1}, {2, 1, 1}, {3, 1, 1}, {4, 1, 1}, {2, 1, 1}, {4, 1, 1}, {2, 1, 1}, {1, 1, 1}, {1, 1, 1}};
 const char* articulated_control_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "dq" : i == 2 ? "ref" : i == 3 ? "gains" : i == 4 ? "sole" : i == 5 ? "p" : 0;
 }
@@ -1892,10 +1906,10 @@ const casadi_int* articulated_control_sparsity_out(casadi_int i) {
 }
 
 int articulated_joint_map(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[2], p[3], s[2];
+  zk_real q[2], p[4], s[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 2);
-  zk_casadi_in(p, arg[1], 3);
+  zk_casadi_in(p, arg[1], 4);
   if (articulated_joint_map_eval(q, p, s) == ZK_ERR_INPUT) {
     zk_casadi_nan(s, 2);
   }
@@ -1905,7 +1919,7 @@ int articulated_joint_map(const casadi_real** arg, casadi_real** res, casadi_int
 
 casadi_int articulated_joint_map_n_in(void) { return 2; }
 casadi_int articulated_joint_map_n_out(void) { return 1; }
-static const casadi_int articulated_joint_map_sparsity[][3] = {{2, 1, 1}, {3, 1, 1}, {2, 1, 1}};
+static const casadi_int articulated_joint_map_sparsity[][3] = {{2, 1, 1}, {4, 1, 1}, {2, 1, 1}};
 const char* articulated_joint_map_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -1920,10 +1934,10 @@ const casadi_int* articulated_joint_map_sparsity_out(casadi_int i) {
 }
 
 int articulated_joint_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[2], p[3], J[4];
+  zk_real q[2], p[4], J[4];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 2);
-  zk_casadi_in(p, arg[1], 3);
+  zk_casadi_in(p, arg[1], 4);
   if (articulated_joint_jacobian_eval(q, p, J) == ZK_ERR_INPUT) {
     zk_casadi_nan(J, 4);
   }
@@ -1933,7 +1947,7 @@ int articulated_joint_jacobian(const casadi_real** arg, casadi_real** res, casad
 
 casadi_int articulated_joint_jacobian_n_in(void) { return 2; }
 casadi_int articulated_joint_jacobian_n_out(void) { return 1; }
-static const casadi_int articulated_joint_jacobian_sparsity[][3] = {{2, 1, 1}, {3, 1, 1}, {4, 1, 1}};
+static const casadi_int articulated_joint_jacobian_sparsity[][3] = {{2, 1, 1}, {4, 1, 1}, {4, 1, 1}};
 const char* articulated_joint_jacobian_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -1948,11 +1962,11 @@ const casadi_int* articulated_joint_jacobian_sparsity_out(casadi_int i) {
 }
 
 int articulated_joint_forces(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[2], tau[2], p[3], tau_s[2];
+  zk_real q[2], tau[2], p[4], tau_s[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 2);
   zk_casadi_in(tau, arg[1], 2);
-  zk_casadi_in(p, arg[2], 3);
+  zk_casadi_in(p, arg[2], 4);
   if (articulated_joint_forces_eval(q, tau, p, tau_s) == ZK_ERR_INPUT) {
     zk_casadi_nan(tau_s, 2);
   }
@@ -1962,7 +1976,7 @@ int articulated_joint_forces(const casadi_real** arg, casadi_real** res, casadi_
 
 casadi_int articulated_joint_forces_n_in(void) { return 3; }
 casadi_int articulated_joint_forces_n_out(void) { return 1; }
-static const casadi_int articulated_joint_forces_sparsity[][3] = {{2, 1, 1}, {2, 1, 1}, {3, 1, 1}, {2, 1, 1}};
+static const casadi_int articulated_joint_forces_sparsity[][3] = {{2, 1, 1}, {2, 1, 1}, {4, 1, 1}, {2, 1, 1}};
 const char* articulated_joint_forces_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "tau" : i == 2 ? "p" : 0;
 }
@@ -1977,9 +1991,9 @@ const casadi_int* articulated_joint_forces_sparsity_out(casadi_int i) {
 }
 
 int articulated_mjcf_geometry(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real p[3], angle[2], length[2], mass[1], inertia[1], offset[2], tilt[1], ankle_height[1], gravity[1];
+  zk_real p[4], angle[2], length[2], mass[1], inertia[1], offset[2], tilt[1], ankle_height[1], gravity[1];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
-  zk_casadi_in(p, arg[0], 3);
+  zk_casadi_in(p, arg[0], 4);
   if (articulated_mjcf_geometry_eval(p, angle, length, mass, inertia, offset, tilt, ankle_height, gravity) == ZK_ERR_INPUT) {
     zk_casadi_nan(angle, 2);
     zk_casadi_nan(length, 2);
@@ -2003,7 +2017,7 @@ int articulated_mjcf_geometry(const casadi_real** arg, casadi_real** res, casadi
 
 casadi_int articulated_mjcf_geometry_n_in(void) { return 1; }
 casadi_int articulated_mjcf_geometry_n_out(void) { return 8; }
-static const casadi_int articulated_mjcf_geometry_sparsity[][3] = {{3, 1, 1}, {2, 1, 1}, {2, 1, 1}, {1, 1, 1}, {1, 1, 1}, {2, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}};
+static const casadi_int articulated_mjcf_geometry_sparsity[][3] = {{4, 1, 1}, {2, 1, 1}, {2, 1, 1}, {1, 1, 1}, {1, 1, 1}, {2, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}};
 const char* articulated_mjcf_geometry_name_in(casadi_int i) {
   return i == 0 ? "p" : 0;
 }

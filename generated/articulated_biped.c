@@ -21,7 +21,7 @@
  *   articulated_biped_joint_map: 11
  *   articulated_biped_joint_jacobian: 19
  *   articulated_biped_joint_forces: 11
- *   articulated_biped_mjcf_geometry: 54
+ *   articulated_biped_mjcf_geometry: 55
  */
 #include "articulated_biped.h"
 
@@ -113,12 +113,13 @@ int articulated_biped_trunk_batch(const zk_real** arg, const zk_index* stride, z
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[5];
+    zk_real p_[6];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
     p_[2] = arg[1][2];
     p_[3] = arg[1][3];
     p_[4] = arg[1][4];
+    p_[5] = arg[1][5];
     sum = p_[0];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -225,12 +226,13 @@ int articulated_biped_trunk_jacobian_batch(const zk_real** arg, const zk_index* 
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[5];
+    zk_real p_[6];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
     p_[2] = arg[1][2];
     p_[3] = arg[1][3];
     p_[4] = arg[1][4];
+    p_[5] = arg[1][5];
     sum = p_[0];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -343,12 +345,13 @@ int articulated_biped_swing_foot_batch(const zk_real** arg, const zk_index* stri
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[5];
+    zk_real p_[6];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
     p_[2] = arg[1][2];
     p_[3] = arg[1][3];
     p_[4] = arg[1][4];
+    p_[5] = arg[1][5];
     sum = p_[0];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -467,12 +470,13 @@ int articulated_biped_swing_foot_jacobian_batch(const zk_real** arg, const zk_in
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[5];
+    zk_real p_[6];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
     p_[2] = arg[1][2];
     p_[3] = arg[1][3];
     p_[4] = arg[1][4];
+    p_[5] = arg[1][5];
     sum = p_[0];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -587,12 +591,13 @@ int articulated_biped_trunk_chain_batch(const zk_real** arg, const zk_index* str
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[5];
+    zk_real p_[6];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
     p_[2] = arg[1][2];
     p_[3] = arg[1][3];
     p_[4] = arg[1][4];
+    p_[5] = arg[1][5];
     sum = p_[0];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -724,12 +729,13 @@ int articulated_biped_swing_chain_batch(const zk_real** arg, const zk_index* str
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[5];
+    zk_real p_[6];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
     p_[2] = arg[1][2];
     p_[3] = arg[1][3];
     p_[4] = arg[1][4];
+    p_[5] = arg[1][5];
     sum = p_[0];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -899,12 +905,13 @@ int articulated_biped_inverse_dynamics_batch(const zk_real** arg, const zk_index
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[5];
+    zk_real p_[6];
     p_[0] = arg[3][0];
     p_[1] = arg[3][1];
     p_[2] = arg[3][2];
     p_[3] = arg[3][3];
     p_[4] = arg[3][4];
+    p_[5] = arg[3][5];
     sum = p_[0] + p_[1] + p_[2] + p_[3] + p_[4];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -1113,12 +1120,13 @@ int articulated_biped_forward_dynamics_batch(const zk_real** arg, const zk_index
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[5];
+    zk_real p_[6];
     p_[0] = arg[3][0];
     p_[1] = arg[3][1];
     p_[2] = arg[3][2];
     p_[3] = arg[3][3];
     p_[4] = arg[3][4];
+    p_[5] = arg[3][5];
     sum = p_[0] + p_[1] + p_[2] + p_[3] + p_[4];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -1343,12 +1351,13 @@ int articulated_biped_zmp_batch(const zk_real** arg, const zk_index* stride, zk_
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[5];
+    zk_real p_[6];
     p_[0] = arg[3][0];
     p_[1] = arg[3][1];
     p_[2] = arg[3][2];
     p_[3] = arg[3][3];
     p_[4] = arg[3][4];
+    p_[5] = arg[3][5];
     sum = p_[0] + p_[1] + p_[2] + p_[3] + p_[4];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -1594,12 +1603,13 @@ int articulated_biped_ground_reaction_batch(const zk_real** arg, const zk_index*
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[5];
+    zk_real p_[6];
     p_[0] = arg[3][0];
     p_[1] = arg[3][1];
     p_[2] = arg[3][2];
     p_[3] = arg[3][3];
     p_[4] = arg[3][4];
+    p_[5] = arg[3][5];
     sum = p_[0] + p_[1] + p_[2] + p_[3] + p_[4];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -1849,12 +1859,13 @@ int articulated_biped_zmp_reaction_batch(const zk_real** arg, const zk_index* st
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[5];
+    zk_real p_[6];
     p_[0] = arg[3][0];
     p_[1] = arg[3][1];
     p_[2] = arg[3][2];
     p_[3] = arg[3][3];
     p_[4] = arg[3][4];
+    p_[5] = arg[3][5];
     sum = p_[0] + p_[1] + p_[2] + p_[3] + p_[4];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -2085,12 +2096,13 @@ int articulated_biped_zmp_constraint_batch(const zk_real** arg, const zk_index* 
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[5];
+    zk_real p_[6];
     p_[0] = arg[3][0];
     p_[1] = arg[3][1];
     p_[2] = arg[3][2];
     p_[3] = arg[3][3];
     p_[4] = arg[3][4];
+    p_[5] = arg[3][5];
     sum = p_[0] + p_[1] + p_[2] + p_[3] + p_[4];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -2391,12 +2403,13 @@ int articulated_biped_control_batch(const zk_real** arg, const zk_index* stride,
   if (stride[7] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[5];
+    zk_real p_[6];
     p_[0] = arg[7][0];
     p_[1] = arg[7][1];
     p_[2] = arg[7][2];
     p_[3] = arg[7][3];
     p_[4] = arg[7][4];
+    p_[5] = arg[7][5];
     sum = p_[0] + p_[1] + p_[2] + p_[3] + p_[4];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -2619,12 +2632,13 @@ int articulated_biped_massless_control_batch(const zk_real** arg, const zk_index
   if (stride[8] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[5];
+    zk_real p_[6];
     p_[0] = arg[8][0];
     p_[1] = arg[8][1];
     p_[2] = arg[8][2];
     p_[3] = arg[8][3];
     p_[4] = arg[8][4];
+    p_[5] = arg[8][5];
     sum = p_[0] + p_[1] + p_[2] + p_[3] + p_[4];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -2999,12 +3013,13 @@ int articulated_biped_swing_path_batch(const zk_real** arg, const zk_index* stri
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[5];
+    zk_real p_[6];
     p_[0] = arg[2][0];
     p_[1] = arg[2][1];
     p_[2] = arg[2][2];
     p_[3] = arg[2][3];
     p_[4] = arg[2][4];
+    p_[5] = arg[2][5];
     for (k = 0; k < n; ++k) {
       const zk_real* trunk = arg[0] + k * stride[0];
       const zk_real* step = arg[1] + k * stride[1];
@@ -3113,12 +3128,13 @@ int articulated_biped_swing_foot_drift_batch(const zk_real** arg, const zk_index
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[5];
+    zk_real p_[6];
     p_[0] = arg[2][0];
     p_[1] = arg[2][1];
     p_[2] = arg[2][2];
     p_[3] = arg[2][3];
     p_[4] = arg[2][4];
+    p_[5] = arg[2][5];
     sum = p_[0];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -3257,12 +3273,13 @@ int articulated_biped_skeleton_batch(const zk_real** arg, const zk_index* stride
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[5];
+    zk_real p_[6];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
     p_[2] = arg[1][2];
     p_[3] = arg[1][3];
     p_[4] = arg[1][4];
+    p_[5] = arg[1][5];
     sum = p_[0];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -3344,12 +3361,13 @@ int articulated_biped_joint_map_batch(const zk_real** arg, const zk_index* strid
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[5];
+    zk_real p_[6];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
     p_[2] = arg[1][2];
     p_[3] = arg[1][3];
     p_[4] = arg[1][4];
+    p_[5] = arg[1][5];
     for (k = 0; k < n; ++k) {
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* p = p_;
@@ -3422,12 +3440,13 @@ int articulated_biped_joint_jacobian_batch(const zk_real** arg, const zk_index* 
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[5];
+    zk_real p_[6];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
     p_[2] = arg[1][2];
     p_[3] = arg[1][3];
     p_[4] = arg[1][4];
+    p_[5] = arg[1][5];
     for (k = 0; k < n; ++k) {
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* p = p_;
@@ -3488,12 +3507,13 @@ int articulated_biped_joint_forces_batch(const zk_real** arg, const zk_index* st
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[5];
+    zk_real p_[6];
     p_[0] = arg[2][0];
     p_[1] = arg[2][1];
     p_[2] = arg[2][2];
     p_[3] = arg[2][3];
     p_[4] = arg[2][4];
+    p_[5] = arg[2][5];
     for (k = 0; k < n; ++k) {
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* tau = arg[1] + k * stride[1];
@@ -3524,7 +3544,7 @@ int articulated_biped_joint_forces_batch(const zk_real** arg, const zk_index* st
 }
 
 /* per segment its fixed turn and length at q = 0; per body mass, inertia, offset (x, z) and tilt in its link frame; the ankle's height above the sole; gravity (eq MuJoCo chain): the compact form, no checks
- * 54 operations: 4 arithmetic, 0 sin/cos (0 library calls) */
+ * 55 operations: 4 arithmetic, 0 sin/cos (0 library calls) */
 ZK_KERNEL void articulated_biped_mjcf_geometry_kernel(const zk_real* p, zk_real* angle, zk_real* length, zk_real* mass, zk_real* inertia, zk_real* offset, zk_real* tilt, zk_real* ankle_height, zk_real* gravity) {
   const zk_real zk_0 = (ZK_C(0.08333333333333333))*(p[0]*p[0])*p[1];
   const zk_real zk_1 = (ZK_C(0.5))*p[0];
@@ -3545,7 +3565,7 @@ ZK_KERNEL void articulated_biped_mjcf_geometry_kernel(const zk_real* p, zk_real*
   mass[5] = p[2];
   inertia[0] = zk_0;
   inertia[1] = zk_0;
-  inertia[2] = ZK_C(0.0);
+  inertia[2] = p[5];
   inertia[3] = zk_0;
   inertia[4] = zk_0;
   inertia[5] = ZK_C(0.0);
@@ -3572,7 +3592,7 @@ ZK_KERNEL void articulated_biped_mjcf_geometry_kernel(const zk_real* p, zk_real*
 }
 
 int articulated_biped_mjcf_geometry_eval(const zk_real* p, zk_real* angle, zk_real* length, zk_real* mass, zk_real* inertia, zk_real* offset, zk_real* tilt, zk_real* ankle_height, zk_real* gravity) {
-  if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]) && isfinite(p[4]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]) && isfinite(p[4]) && isfinite(p[5]))) return ZK_ERR_INPUT;
   articulated_biped_mjcf_geometry_kernel(p, angle, length, mass, inertia, offset, tilt, ankle_height, gravity);
   if (!(isfinite(angle[0]) && isfinite(angle[1]) && isfinite(angle[2]) && isfinite(angle[3]))) return ZK_ERR_OUTPUT;
   if (!(isfinite(length[0]) && isfinite(length[1]) && isfinite(length[2]) && isfinite(length[3]))) return ZK_ERR_OUTPUT;
@@ -3595,13 +3615,14 @@ int articulated_biped_mjcf_geometry_batch(const zk_real** arg, const zk_index* s
   if (stride[0] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[5];
+    zk_real p_[6];
     p_[0] = arg[0][0];
     p_[1] = arg[0][1];
     p_[2] = arg[0][2];
     p_[3] = arg[0][3];
     p_[4] = arg[0][4];
-    sum = p_[0] + p_[1] + p_[2] + p_[3] + p_[4];
+    p_[5] = arg[0][5];
+    sum = p_[0] + p_[1] + p_[2] + p_[3] + p_[4] + p_[5];
     for (k = 0; k < n; ++k) {
       const zk_real* p = p_;
       articulated_biped_mjcf_geometry_kernel(p, res[0] + k * 4, res[1] + k * 4, res[2] + k * 6, res[3] + k * 6, res[4] + k * 12, res[5] + k * 6, res[6] + k * 1, res[7] + k * 1);
@@ -3610,7 +3631,7 @@ int articulated_biped_mjcf_geometry_batch(const zk_real** arg, const zk_index* s
   } else {
     for (k = 0; k < n; ++k) {
       const zk_real* p = arg[0] + k * stride[0];
-      sum += p[0] + p[1] + p[2] + p[3] + p[4];
+      sum += p[0] + p[1] + p[2] + p[3] + p[4] + p[5];
       articulated_biped_mjcf_geometry_kernel(p, res[0] + k * 4, res[1] + k * 4, res[2] + k * 6, res[3] + k * 6, res[4] + k * 12, res[5] + k * 6, res[6] + k * 1, res[7] + k * 1);
       sum += res[0][k * 4 + 0] + res[0][k * 4 + 1] + res[0][k * 4 + 2] + res[0][k * 4 + 3] + res[1][k * 4 + 0] + res[1][k * 4 + 1] + res[1][k * 4 + 2] + res[1][k * 4 + 3] + res[2][k * 6 + 0] + res[2][k * 6 + 1] + res[2][k * 6 + 2] + res[2][k * 6 + 3] + res[2][k * 6 + 4] + res[2][k * 6 + 5] + res[3][k * 6 + 0] + res[3][k * 6 + 1] + res[3][k * 6 + 2] + res[3][k * 6 + 3] + res[3][k * 6 + 4] + res[3][k * 6 + 5] + res[4][k * 12 + 0] + res[4][k * 12 + 1] + res[4][k * 12 + 2] + res[4][k * 12 + 3] + res[4][k * 12 + 4] + res[4][k * 12 + 5] + res[4][k * 12 + 6] + res[4][k * 12 + 7] + res[4][k * 12 + 8] + res[4][k * 12 + 9] + res[4][k * 12 + 10] + res[4][k * 12 + 11] + res[5][k * 6 + 0] + res[5][k * 6 + 1] + res[5][k * 6 + 2] + res[5][k * 6 + 3] + res[5][k * 6 + 4] + res[5][k * 6 + 5] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
     }
@@ -3618,7 +3639,7 @@ int articulated_biped_mjcf_geometry_batch(const zk_real** arg, const zk_index* s
   if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* p = arg[0] + k * stride[0];
-    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]) && isfinite(p[4]))) return ZK_BATCH_NONFINITE;
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]) && isfinite(p[4]) && isfinite(p[5]))) return ZK_BATCH_NONFINITE;
   }
   for (k = 0; k < n; ++k) {
     if (!(isfinite((res[0] + k * 4)[0]) && isfinite((res[0] + k * 4)[1]) && isfinite((res[0] + k * 4)[2]) && isfinite((res[0] + k * 4)[3]))) return ZK_BATCH_NONFINITE_OUTPUT;
@@ -3652,10 +3673,10 @@ static void zk_casadi_nan(zk_real* to, int n) {
 }
 
 int articulated_biped_trunk(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], p[5], pos[2];
+  zk_real q[4], p[6], pos[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
-  zk_casadi_in(p, arg[1], 5);
+  zk_casadi_in(p, arg[1], 6);
   if (articulated_biped_trunk_eval(q, p, pos) == ZK_ERR_INPUT) {
     zk_casadi_nan(pos, 2);
   }
@@ -3665,7 +3686,7 @@ int articulated_biped_trunk(const casadi_real** arg, casadi_real** res, casadi_i
 
 casadi_int articulated_biped_trunk_n_in(void) { return 2; }
 casadi_int articulated_biped_trunk_n_out(void) { return 1; }
-static const casadi_int articulated_biped_trunk_sparsity[][3] = {{4, 1, 1}, {5, 1, 1}, {2, 1, 1}};
+static const casadi_int articulated_biped_trunk_sparsity[][3] = {{4, 1, 1}, {6, 1, 1}, {2, 1, 1}};
 const char* articulated_biped_trunk_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -3680,10 +3701,10 @@ const casadi_int* articulated_biped_trunk_sparsity_out(casadi_int i) {
 }
 
 int articulated_biped_trunk_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], p[5], J[4];
+  zk_real q[4], p[6], J[4];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
-  zk_casadi_in(p, arg[1], 5);
+  zk_casadi_in(p, arg[1], 6);
   if (articulated_biped_trunk_jacobian_eval(q, p, J) == ZK_ERR_INPUT) {
     zk_casadi_nan(J, 4);
   }
@@ -3693,7 +3714,7 @@ int articulated_biped_trunk_jacobian(const casadi_real** arg, casadi_real** res,
 
 casadi_int articulated_biped_trunk_jacobian_n_in(void) { return 2; }
 casadi_int articulated_biped_trunk_jacobian_n_out(void) { return 1; }
-static const casadi_int articulated_biped_trunk_jacobian_sparsity[][3] = {{4, 1, 1}, {5, 1, 1}, {4, 1, 1}};
+static const casadi_int articulated_biped_trunk_jacobian_sparsity[][3] = {{4, 1, 1}, {6, 1, 1}, {4, 1, 1}};
 const char* articulated_biped_trunk_jacobian_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -3708,10 +3729,10 @@ const casadi_int* articulated_biped_trunk_jacobian_sparsity_out(casadi_int i) {
 }
 
 int articulated_biped_swing_foot(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], p[5], pos[2];
+  zk_real q[4], p[6], pos[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
-  zk_casadi_in(p, arg[1], 5);
+  zk_casadi_in(p, arg[1], 6);
   if (articulated_biped_swing_foot_eval(q, p, pos) == ZK_ERR_INPUT) {
     zk_casadi_nan(pos, 2);
   }
@@ -3721,7 +3742,7 @@ int articulated_biped_swing_foot(const casadi_real** arg, casadi_real** res, cas
 
 casadi_int articulated_biped_swing_foot_n_in(void) { return 2; }
 casadi_int articulated_biped_swing_foot_n_out(void) { return 1; }
-static const casadi_int articulated_biped_swing_foot_sparsity[][3] = {{4, 1, 1}, {5, 1, 1}, {2, 1, 1}};
+static const casadi_int articulated_biped_swing_foot_sparsity[][3] = {{4, 1, 1}, {6, 1, 1}, {2, 1, 1}};
 const char* articulated_biped_swing_foot_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -3736,10 +3757,10 @@ const casadi_int* articulated_biped_swing_foot_sparsity_out(casadi_int i) {
 }
 
 int articulated_biped_swing_foot_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], p[5], J[8];
+  zk_real q[4], p[6], J[8];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
-  zk_casadi_in(p, arg[1], 5);
+  zk_casadi_in(p, arg[1], 6);
   if (articulated_biped_swing_foot_jacobian_eval(q, p, J) == ZK_ERR_INPUT) {
     zk_casadi_nan(J, 8);
   }
@@ -3749,7 +3770,7 @@ int articulated_biped_swing_foot_jacobian(const casadi_real** arg, casadi_real**
 
 casadi_int articulated_biped_swing_foot_jacobian_n_in(void) { return 2; }
 casadi_int articulated_biped_swing_foot_jacobian_n_out(void) { return 1; }
-static const casadi_int articulated_biped_swing_foot_jacobian_sparsity[][3] = {{4, 1, 1}, {5, 1, 1}, {8, 1, 1}};
+static const casadi_int articulated_biped_swing_foot_jacobian_sparsity[][3] = {{4, 1, 1}, {6, 1, 1}, {8, 1, 1}};
 const char* articulated_biped_swing_foot_jacobian_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -3764,10 +3785,10 @@ const casadi_int* articulated_biped_swing_foot_jacobian_sparsity_out(casadi_int 
 }
 
 int articulated_biped_trunk_chain(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], p[5], pos[2], J[4];
+  zk_real q[4], p[6], pos[2], J[4];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
-  zk_casadi_in(p, arg[1], 5);
+  zk_casadi_in(p, arg[1], 6);
   if (articulated_biped_trunk_chain_eval(q, p, pos, J) == ZK_ERR_INPUT) {
     zk_casadi_nan(pos, 2);
     zk_casadi_nan(J, 4);
@@ -3779,7 +3800,7 @@ int articulated_biped_trunk_chain(const casadi_real** arg, casadi_real** res, ca
 
 casadi_int articulated_biped_trunk_chain_n_in(void) { return 2; }
 casadi_int articulated_biped_trunk_chain_n_out(void) { return 2; }
-static const casadi_int articulated_biped_trunk_chain_sparsity[][3] = {{4, 1, 1}, {5, 1, 1}, {2, 1, 1}, {4, 1, 1}};
+static const casadi_int articulated_biped_trunk_chain_sparsity[][3] = {{4, 1, 1}, {6, 1, 1}, {2, 1, 1}, {4, 1, 1}};
 const char* articulated_biped_trunk_chain_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -3794,10 +3815,10 @@ const casadi_int* articulated_biped_trunk_chain_sparsity_out(casadi_int i) {
 }
 
 int articulated_biped_swing_chain(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], p[5], pos[2], J[8];
+  zk_real q[4], p[6], pos[2], J[8];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
-  zk_casadi_in(p, arg[1], 5);
+  zk_casadi_in(p, arg[1], 6);
   if (articulated_biped_swing_chain_eval(q, p, pos, J) == ZK_ERR_INPUT) {
     zk_casadi_nan(pos, 2);
     zk_casadi_nan(J, 8);
@@ -3809,7 +3830,7 @@ int articulated_biped_swing_chain(const casadi_real** arg, casadi_real** res, ca
 
 casadi_int articulated_biped_swing_chain_n_in(void) { return 2; }
 casadi_int articulated_biped_swing_chain_n_out(void) { return 2; }
-static const casadi_int articulated_biped_swing_chain_sparsity[][3] = {{4, 1, 1}, {5, 1, 1}, {2, 1, 1}, {8, 1, 1}};
+static const casadi_int articulated_biped_swing_chain_sparsity[][3] = {{4, 1, 1}, {6, 1, 1}, {2, 1, 1}, {8, 1, 1}};
 const char* articulated_biped_swing_chain_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -3824,12 +3845,12 @@ const casadi_int* articulated_biped_swing_chain_sparsity_out(casadi_int i) {
 }
 
 int articulated_biped_inverse_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], dq[4], ddq[4], p[5], tau[4];
+  zk_real q[4], dq[4], ddq[4], p[6], tau[4];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
   zk_casadi_in(dq, arg[1], 4);
   zk_casadi_in(ddq, arg[2], 4);
-  zk_casadi_in(p, arg[3], 5);
+  zk_casadi_in(p, arg[3], 6);
   if (articulated_biped_inverse_dynamics_eval(q, dq, ddq, p, tau) == ZK_ERR_INPUT) {
     zk_casadi_nan(tau, 4);
   }
@@ -3839,7 +3860,7 @@ int articulated_biped_inverse_dynamics(const casadi_real** arg, casadi_real** re
 
 casadi_int articulated_biped_inverse_dynamics_n_in(void) { return 4; }
 casadi_int articulated_biped_inverse_dynamics_n_out(void) { return 1; }
-static const casadi_int articulated_biped_inverse_dynamics_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {5, 1, 1}, {4, 1, 1}};
+static const casadi_int articulated_biped_inverse_dynamics_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {6, 1, 1}, {4, 1, 1}};
 const char* articulated_biped_inverse_dynamics_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "dq" : i == 2 ? "ddq" : i == 3 ? "p" : 0;
 }
@@ -3854,12 +3875,12 @@ const casadi_int* articulated_biped_inverse_dynamics_sparsity_out(casadi_int i) 
 }
 
 int articulated_biped_forward_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], dq[4], tau[4], p[5], ddq[4];
+  zk_real q[4], dq[4], tau[4], p[6], ddq[4];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
   zk_casadi_in(dq, arg[1], 4);
   zk_casadi_in(tau, arg[2], 4);
-  zk_casadi_in(p, arg[3], 5);
+  zk_casadi_in(p, arg[3], 6);
   if (articulated_biped_forward_dynamics_eval(q, dq, tau, p, ddq) == ZK_ERR_INPUT) {
     zk_casadi_nan(ddq, 4);
   }
@@ -3869,7 +3890,7 @@ int articulated_biped_forward_dynamics(const casadi_real** arg, casadi_real** re
 
 casadi_int articulated_biped_forward_dynamics_n_in(void) { return 4; }
 casadi_int articulated_biped_forward_dynamics_n_out(void) { return 1; }
-static const casadi_int articulated_biped_forward_dynamics_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {5, 1, 1}, {4, 1, 1}};
+static const casadi_int articulated_biped_forward_dynamics_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {6, 1, 1}, {4, 1, 1}};
 const char* articulated_biped_forward_dynamics_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "dq" : i == 2 ? "tau" : i == 3 ? "p" : 0;
 }
@@ -3884,12 +3905,12 @@ const casadi_int* articulated_biped_forward_dynamics_sparsity_out(casadi_int i) 
 }
 
 int articulated_biped_zmp(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], dq[4], tau[4], p[5], delta[1];
+  zk_real q[4], dq[4], tau[4], p[6], delta[1];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
   zk_casadi_in(dq, arg[1], 4);
   zk_casadi_in(tau, arg[2], 4);
-  zk_casadi_in(p, arg[3], 5);
+  zk_casadi_in(p, arg[3], 6);
   if (articulated_biped_zmp_eval(q, dq, tau, p, delta) == ZK_ERR_INPUT) {
     zk_casadi_nan(delta, 1);
   }
@@ -3899,7 +3920,7 @@ int articulated_biped_zmp(const casadi_real** arg, casadi_real** res, casadi_int
 
 casadi_int articulated_biped_zmp_n_in(void) { return 4; }
 casadi_int articulated_biped_zmp_n_out(void) { return 1; }
-static const casadi_int articulated_biped_zmp_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {5, 1, 1}, {1, 1, 1}};
+static const casadi_int articulated_biped_zmp_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {6, 1, 1}, {1, 1, 1}};
 const char* articulated_biped_zmp_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "dq" : i == 2 ? "tau" : i == 3 ? "p" : 0;
 }
@@ -3914,12 +3935,12 @@ const casadi_int* articulated_biped_zmp_sparsity_out(casadi_int i) {
 }
 
 int articulated_biped_ground_reaction(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], dq[4], tau[4], p[5], f[2];
+  zk_real q[4], dq[4], tau[4], p[6], f[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
   zk_casadi_in(dq, arg[1], 4);
   zk_casadi_in(tau, arg[2], 4);
-  zk_casadi_in(p, arg[3], 5);
+  zk_casadi_in(p, arg[3], 6);
   if (articulated_biped_ground_reaction_eval(q, dq, tau, p, f) == ZK_ERR_INPUT) {
     zk_casadi_nan(f, 2);
   }
@@ -3929,7 +3950,7 @@ int articulated_biped_ground_reaction(const casadi_real** arg, casadi_real** res
 
 casadi_int articulated_biped_ground_reaction_n_in(void) { return 4; }
 casadi_int articulated_biped_ground_reaction_n_out(void) { return 1; }
-static const casadi_int articulated_biped_ground_reaction_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {5, 1, 1}, {2, 1, 1}};
+static const casadi_int articulated_biped_ground_reaction_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {6, 1, 1}, {2, 1, 1}};
 const char* articulated_biped_ground_reaction_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "dq" : i == 2 ? "tau" : i == 3 ? "p" : 0;
 }
@@ -3944,12 +3965,12 @@ const casadi_int* articulated_biped_ground_reaction_sparsity_out(casadi_int i) {
 }
 
 int articulated_biped_zmp_reaction(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], dq[4], tau[4], p[5], delta[1], f[2];
+  zk_real q[4], dq[4], tau[4], p[6], delta[1], f[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
   zk_casadi_in(dq, arg[1], 4);
   zk_casadi_in(tau, arg[2], 4);
-  zk_casadi_in(p, arg[3], 5);
+  zk_casadi_in(p, arg[3], 6);
   if (articulated_biped_zmp_reaction_eval(q, dq, tau, p, delta, f) == ZK_ERR_INPUT) {
     zk_casadi_nan(delta, 1);
     zk_casadi_nan(f, 2);
@@ -3961,7 +3982,7 @@ int articulated_biped_zmp_reaction(const casadi_real** arg, casadi_real** res, c
 
 casadi_int articulated_biped_zmp_reaction_n_in(void) { return 4; }
 casadi_int articulated_biped_zmp_reaction_n_out(void) { return 2; }
-static const casadi_int articulated_biped_zmp_reaction_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {5, 1, 1}, {1, 1, 1}, {2, 1, 1}};
+static const casadi_int articulated_biped_zmp_reaction_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {6, 1, 1}, {1, 1, 1}, {2, 1, 1}};
 const char* articulated_biped_zmp_reaction_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "dq" : i == 2 ? "tau" : i == 3 ? "p" : 0;
 }
@@ -3976,12 +3997,12 @@ const casadi_int* articulated_biped_zmp_reaction_sparsity_out(casadi_int i) {
 }
 
 int articulated_biped_zmp_constraint(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], dq[4], delta[1], p[5], a[4], c[1];
+  zk_real q[4], dq[4], delta[1], p[6], a[4], c[1];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
   zk_casadi_in(dq, arg[1], 4);
   zk_casadi_in(delta, arg[2], 1);
-  zk_casadi_in(p, arg[3], 5);
+  zk_casadi_in(p, arg[3], 6);
   if (articulated_biped_zmp_constraint_eval(q, dq, delta, p, a, c) == ZK_ERR_INPUT) {
     zk_casadi_nan(a, 4);
     zk_casadi_nan(c, 1);
@@ -3993,7 +4014,7 @@ int articulated_biped_zmp_constraint(const casadi_real** arg, casadi_real** res,
 
 casadi_int articulated_biped_zmp_constraint_n_in(void) { return 4; }
 casadi_int articulated_biped_zmp_constraint_n_out(void) { return 2; }
-static const casadi_int articulated_biped_zmp_constraint_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {1, 1, 1}, {5, 1, 1}, {4, 1, 1}, {1, 1, 1}};
+static const casadi_int articulated_biped_zmp_constraint_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {1, 1, 1}, {6, 1, 1}, {4, 1, 1}, {1, 1, 1}};
 const char* articulated_biped_zmp_constraint_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "dq" : i == 2 ? "delta" : i == 3 ? "p" : 0;
 }
@@ -4008,7 +4029,7 @@ const casadi_int* articulated_biped_zmp_constraint_sparsity_out(casadi_int i) {
 }
 
 int articulated_biped_control(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], dq[4], ref[3], gains[4], sole[3], swing_ref[6], swing_gains[2], p[5], tau[4], delta[1], ddq[4], acc[2];
+  zk_real q[4], dq[4], ref[3], gains[4], sole[3], swing_ref[6], swing_gains[2], p[6], tau[4], delta[1], ddq[4], acc[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
   zk_casadi_in(dq, arg[1], 4);
@@ -4017,7 +4038,7 @@ int articulated_biped_control(const casadi_real** arg, casadi_real** res, casadi
   zk_casadi_in(sole, arg[4], 3);
   zk_casadi_in(swing_ref, arg[5], 6);
   zk_casadi_in(swing_gains, arg[6], 2);
-  zk_casadi_in(p, arg[7], 5);
+  zk_casadi_in(p, arg[7], 6);
   if (articulated_biped_control_eval(q, dq, ref, gains, sole, swing_ref, swing_gains, p, tau, delta, ddq, acc) == ZK_ERR_INPUT) {
     zk_casadi_nan(tau, 4);
     zk_casadi_nan(delta, 1);
@@ -4033,7 +4054,7 @@ int articulated_biped_control(const casadi_real** arg, casadi_real** res, casadi
 
 casadi_int articulated_biped_control_n_in(void) { return 8; }
 casadi_int articulated_biped_control_n_out(void) { return 4; }
-static const casadi_int articulated_biped_control_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {3, 1, 1}, {4, 1, 1}, {3, 1, 1}, {6, 1, 1}, {2, 1, 1}, {5, 1, 1}, {4, 1, 1}, {1, 1, 1}, {4, 1, 1}, {2, 1, 1}};
+static const casadi_int articulated_biped_control_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {3, 1, 1}, {4, 1, 1}, {3, 1, 1}, {6, 1, 1}, {2, 1, 1}, {6, 1, 1}, {4, 1, 1}, {1, 1, 1}, {4, 1, 1}, {2, 1, 1}};
 const char* articulated_biped_control_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "dq" : i == 2 ? "ref" : i == 3 ? "gains" : i == 4 ? "sole" : i == 5 ? "swing_ref" : i == 6 ? "swing_gains" : i == 7 ? "p" : 0;
 }
@@ -4048,7 +4069,7 @@ const casadi_int* articulated_biped_control_sparsity_out(casadi_int i) {
 }
 
 int articulated_biped_massless_control(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], dq[4], ref[3], gains[4], sole[2], swing_ref[6], swing_gains[2], ddq_stance[2], p[5], tau[4], delta[1], u[1];
+  zk_real q[4], dq[4], ref[3], gains[4], sole[2], swing_ref[6], swing_gains[2], ddq_stance[2], p[6], tau[4], delta[1], u[1];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
   zk_casadi_in(dq, arg[1], 4);
@@ -4058,7 +4079,7 @@ int articulated_biped_massless_control(const casadi_real** arg, casadi_real** re
   zk_casadi_in(swing_ref, arg[5], 6);
   zk_casadi_in(swing_gains, arg[6], 2);
   zk_casadi_in(ddq_stance, arg[7], 2);
-  zk_casadi_in(p, arg[8], 5);
+  zk_casadi_in(p, arg[8], 6);
   if (articulated_biped_massless_control_eval(q, dq, ref, gains, sole, swing_ref, swing_gains, ddq_stance, p, tau, delta, u) == ZK_ERR_INPUT) {
     zk_casadi_nan(tau, 4);
     zk_casadi_nan(delta, 1);
@@ -4072,7 +4093,7 @@ int articulated_biped_massless_control(const casadi_real** arg, casadi_real** re
 
 casadi_int articulated_biped_massless_control_n_in(void) { return 9; }
 casadi_int articulated_biped_massless_control_n_out(void) { return 3; }
-static const casadi_int articulated_biped_massless_control_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {3, 1, 1}, {4, 1, 1}, {2, 1, 1}, {6, 1, 1}, {2, 1, 1}, {2, 1, 1}, {5, 1, 1}, {4, 1, 1}, {1, 1, 1}, {1, 1, 1}};
+static const casadi_int articulated_biped_massless_control_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {3, 1, 1}, {4, 1, 1}, {2, 1, 1}, {6, 1, 1}, {2, 1, 1}, {2, 1, 1}, {6, 1, 1}, {4, 1, 1}, {1, 1, 1}, {1, 1, 1}};
 const char* articulated_biped_massless_control_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "dq" : i == 2 ? "ref" : i == 3 ? "gains" : i == 4 ? "sole" : i == 5 ? "swing_ref" : i == 6 ? "swing_gains" : i == 7 ? "ddq_stance" : i == 8 ? "p" : 0;
 }
@@ -4087,11 +4108,11 @@ const casadi_int* articulated_biped_massless_control_sparsity_out(casadi_int i) 
 }
 
 int articulated_biped_swing_path(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real trunk[3], step[6], p[5], sigma[1], pos[2], vel[2], acc[2];
+  zk_real trunk[3], step[6], p[6], sigma[1], pos[2], vel[2], acc[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(trunk, arg[0], 3);
   zk_casadi_in(step, arg[1], 6);
-  zk_casadi_in(p, arg[2], 5);
+  zk_casadi_in(p, arg[2], 6);
   if (articulated_biped_swing_path_eval(trunk, step, p, sigma, pos, vel, acc) == ZK_ERR_INPUT) {
     zk_casadi_nan(sigma, 1);
     zk_casadi_nan(pos, 2);
@@ -4107,7 +4128,7 @@ int articulated_biped_swing_path(const casadi_real** arg, casadi_real** res, cas
 
 casadi_int articulated_biped_swing_path_n_in(void) { return 3; }
 casadi_int articulated_biped_swing_path_n_out(void) { return 4; }
-static const casadi_int articulated_biped_swing_path_sparsity[][3] = {{3, 1, 1}, {6, 1, 1}, {5, 1, 1}, {1, 1, 1}, {2, 1, 1}, {2, 1, 1}, {2, 1, 1}};
+static const casadi_int articulated_biped_swing_path_sparsity[][3] = {{3, 1, 1}, {6, 1, 1}, {6, 1, 1}, {1, 1, 1}, {2, 1, 1}, {2, 1, 1}, {2, 1, 1}};
 const char* articulated_biped_swing_path_name_in(casadi_int i) {
   return i == 0 ? "trunk" : i == 1 ? "step" : i == 2 ? "p" : 0;
 }
@@ -4122,11 +4143,11 @@ const casadi_int* articulated_biped_swing_path_sparsity_out(casadi_int i) {
 }
 
 int articulated_biped_swing_foot_drift(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], dq[4], p[5], a[2];
+  zk_real q[4], dq[4], p[6], a[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
   zk_casadi_in(dq, arg[1], 4);
-  zk_casadi_in(p, arg[2], 5);
+  zk_casadi_in(p, arg[2], 6);
   if (articulated_biped_swing_foot_drift_eval(q, dq, p, a) == ZK_ERR_INPUT) {
     zk_casadi_nan(a, 2);
   }
@@ -4136,7 +4157,7 @@ int articulated_biped_swing_foot_drift(const casadi_real** arg, casadi_real** re
 
 casadi_int articulated_biped_swing_foot_drift_n_in(void) { return 3; }
 casadi_int articulated_biped_swing_foot_drift_n_out(void) { return 1; }
-static const casadi_int articulated_biped_swing_foot_drift_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {5, 1, 1}, {2, 1, 1}};
+static const casadi_int articulated_biped_swing_foot_drift_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {6, 1, 1}, {2, 1, 1}};
 const char* articulated_biped_swing_foot_drift_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "dq" : i == 2 ? "p" : 0;
 }
@@ -4151,10 +4172,10 @@ const casadi_int* articulated_biped_swing_foot_drift_sparsity_out(casadi_int i) 
 }
 
 int articulated_biped_skeleton(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], p[5], points[6], swing_points[6];
+  zk_real q[4], p[6], points[6], swing_points[6];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
-  zk_casadi_in(p, arg[1], 5);
+  zk_casadi_in(p, arg[1], 6);
   if (articulated_biped_skeleton_eval(q, p, points, swing_points) == ZK_ERR_INPUT) {
     zk_casadi_nan(points, 6);
     zk_casadi_nan(swing_points, 6);
@@ -4166,7 +4187,7 @@ int articulated_biped_skeleton(const casadi_real** arg, casadi_real** res, casad
 
 casadi_int articulated_biped_skeleton_n_in(void) { return 2; }
 casadi_int articulated_biped_skeleton_n_out(void) { return 2; }
-static const casadi_int articulated_biped_skeleton_sparsity[][3] = {{4, 1, 1}, {5, 1, 1}, {6, 1, 1}, {6, 1, 1}};
+static const casadi_int articulated_biped_skeleton_sparsity[][3] = {{4, 1, 1}, {6, 1, 1}, {6, 1, 1}, {6, 1, 1}};
 const char* articulated_biped_skeleton_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -4181,10 +4202,10 @@ const casadi_int* articulated_biped_skeleton_sparsity_out(casadi_int i) {
 }
 
 int articulated_biped_joint_map(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], p[5], s[4];
+  zk_real q[4], p[6], s[4];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
-  zk_casadi_in(p, arg[1], 5);
+  zk_casadi_in(p, arg[1], 6);
   if (articulated_biped_joint_map_eval(q, p, s) == ZK_ERR_INPUT) {
     zk_casadi_nan(s, 4);
   }
@@ -4194,7 +4215,7 @@ int articulated_biped_joint_map(const casadi_real** arg, casadi_real** res, casa
 
 casadi_int articulated_biped_joint_map_n_in(void) { return 2; }
 casadi_int articulated_biped_joint_map_n_out(void) { return 1; }
-static const casadi_int articulated_biped_joint_map_sparsity[][3] = {{4, 1, 1}, {5, 1, 1}, {4, 1, 1}};
+static const casadi_int articulated_biped_joint_map_sparsity[][3] = {{4, 1, 1}, {6, 1, 1}, {4, 1, 1}};
 const char* articulated_biped_joint_map_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -4209,10 +4230,10 @@ const casadi_int* articulated_biped_joint_map_sparsity_out(casadi_int i) {
 }
 
 int articulated_biped_joint_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], p[5], J[16];
+  zk_real q[4], p[6], J[16];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
-  zk_casadi_in(p, arg[1], 5);
+  zk_casadi_in(p, arg[1], 6);
   if (articulated_biped_joint_jacobian_eval(q, p, J) == ZK_ERR_INPUT) {
     zk_casadi_nan(J, 16);
   }
@@ -4222,7 +4243,7 @@ int articulated_biped_joint_jacobian(const casadi_real** arg, casadi_real** res,
 
 casadi_int articulated_biped_joint_jacobian_n_in(void) { return 2; }
 casadi_int articulated_biped_joint_jacobian_n_out(void) { return 1; }
-static const casadi_int articulated_biped_joint_jacobian_sparsity[][3] = {{4, 1, 1}, {5, 1, 1}, {16, 1, 1}};
+static const casadi_int articulated_biped_joint_jacobian_sparsity[][3] = {{4, 1, 1}, {6, 1, 1}, {16, 1, 1}};
 const char* articulated_biped_joint_jacobian_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -4237,11 +4258,11 @@ const casadi_int* articulated_biped_joint_jacobian_sparsity_out(casadi_int i) {
 }
 
 int articulated_biped_joint_forces(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], tau[4], p[5], tau_s[4];
+  zk_real q[4], tau[4], p[6], tau_s[4];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
   zk_casadi_in(tau, arg[1], 4);
-  zk_casadi_in(p, arg[2], 5);
+  zk_casadi_in(p, arg[2], 6);
   if (articulated_biped_joint_forces_eval(q, tau, p, tau_s) == ZK_ERR_INPUT) {
     zk_casadi_nan(tau_s, 4);
   }
@@ -4251,7 +4272,7 @@ int articulated_biped_joint_forces(const casadi_real** arg, casadi_real** res, c
 
 casadi_int articulated_biped_joint_forces_n_in(void) { return 3; }
 casadi_int articulated_biped_joint_forces_n_out(void) { return 1; }
-static const casadi_int articulated_biped_joint_forces_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {5, 1, 1}, {4, 1, 1}};
+static const casadi_int articulated_biped_joint_forces_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {6, 1, 1}, {4, 1, 1}};
 const char* articulated_biped_joint_forces_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "tau" : i == 2 ? "p" : 0;
 }
@@ -4266,9 +4287,9 @@ const casadi_int* articulated_biped_joint_forces_sparsity_out(casadi_int i) {
 }
 
 int articulated_biped_mjcf_geometry(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real p[5], angle[4], length[4], mass[6], inertia[6], offset[12], tilt[6], ankle_height[1], gravity[1];
+  zk_real p[6], angle[4], length[4], mass[6], inertia[6], offset[12], tilt[6], ankle_height[1], gravity[1];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
-  zk_casadi_in(p, arg[0], 5);
+  zk_casadi_in(p, arg[0], 6);
   if (articulated_biped_mjcf_geometry_eval(p, angle, length, mass, inertia, offset, tilt, ankle_height, gravity) == ZK_ERR_INPUT) {
     zk_casadi_nan(angle, 4);
     zk_casadi_nan(length, 4);
@@ -4292,7 +4313,7 @@ int articulated_biped_mjcf_geometry(const casadi_real** arg, casadi_real** res, 
 
 casadi_int articulated_biped_mjcf_geometry_n_in(void) { return 1; }
 casadi_int articulated_biped_mjcf_geometry_n_out(void) { return 8; }
-static const casadi_int articulated_biped_mjcf_geometry_sparsity[][3] = {{5, 1, 1}, {4, 1, 1}, {4, 1, 1}, {6, 1, 1}, {6, 1, 1}, {12, 1, 1}, {6, 1, 1}, {1, 1, 1}, {1, 1, 1}};
+static const casadi_int articulated_biped_mjcf_geometry_sparsity[][3] = {{6, 1, 1}, {4, 1, 1}, {4, 1, 1}, {6, 1, 1}, {6, 1, 1}, {12, 1, 1}, {6, 1, 1}, {1, 1, 1}, {1, 1, 1}};
 const char* articulated_biped_mjcf_geometry_name_in(casadi_int i) {
   return i == 0 ? "p" : 0;
 }

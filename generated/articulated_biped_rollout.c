@@ -21,7 +21,7 @@
  *   articulated_biped_joint_map: 11
  *   articulated_biped_joint_jacobian: 19
  *   articulated_biped_joint_forces: 11
- *   articulated_biped_mjcf_geometry: 54
+ *   articulated_biped_mjcf_geometry: 55
  */
 /* The compiled rollout of articulated_biped (a biped rollout): it calls the model's typed functions
  * articulated_biped_FN_eval of articulated_biped.c, so articulated_biped.c, this file and their headers compile
@@ -401,14 +401,14 @@ void articulated_biped_resolve(zk_real* opt, const zk_real* given) {
 }
 
 int articulated_biped_defaults(zk_real* p, zk_real* opt) {
-  static const zk_real p0[5] = {ZK_C(0.138), ZK_C(0.16), ZK_C(0.003), ZK_C(0.9), ZK_C(9.81)};
-  static const zk_real opt0[42] = {ZK_C(0.001), ZK_C(20.0), ZK_C(0.15), ZK_C(0.24), ZK_C(0.1), ZK_C(-0.03), ZK_C(0.05), ZK_C(0.22), ZK_C(0.15), ZK_C(85.0), ZK_C(6.0), ZK_C(0.15), ZK_C(0.1), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.5), ZK_C(-0.5), ZK_C(-0.5), ZK_C(0.5), ZK_C(0.0), ZK_C(0.0), ZK_C(0.02), ZK_C(0.0), ZK_C(0.6), ZK_C(400.0), ZK_C(40.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0)};
+  static const zk_real p0[6] = {ZK_C(0.138), ZK_C(0.16), ZK_C(0.003), ZK_C(0.9), ZK_C(9.81), ZK_C(0.0015000000000000005)};
+  static const zk_real opt0[43] = {ZK_C(0.001), ZK_C(20.0), ZK_C(0.15), ZK_C(0.24), ZK_C(0.1), ZK_C(-0.03), ZK_C(0.05), ZK_C(0.22), ZK_C(0.15), ZK_C(85.0), ZK_C(6.0), ZK_C(0.15), ZK_C(0.1), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.5), ZK_C(-0.5), ZK_C(-0.5), ZK_C(0.5), ZK_C(0.0), ZK_C(0.0), ZK_C(0.02), ZK_C(0.0), ZK_C(0.6), ZK_C(400.0), ZK_C(40.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0)};
   zk_real s[ZK_ARTICULATED_BIPED_N_STATE];
   int i;
-  for (i = 0; i < 5; ++i) p[i] = p0[i];
-  for (i = 0; i < 42; ++i) opt[i] = opt0[i];
+  for (i = 0; i < 6; ++i) p[i] = p0[i];
+  for (i = 0; i < 43; ++i) opt[i] = opt0[i];
   articulated_biped_resolve(opt, NULL);
-  for (i = 0; i < 5; ++i) opt[ZK_ARTICULATED_BIPED_OPT_P_CTL + i] = p[i];  /* the controller's parameters: the plant's */
+  for (i = 0; i < 6; ++i) opt[ZK_ARTICULATED_BIPED_OPT_P_CTL + i] = p[i];  /* the controller's parameters: the plant's */
   return articulated_biped_initial_state(p, opt, s);  /* 0, or the event that prevents the default start */
 }
 

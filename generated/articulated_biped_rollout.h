@@ -21,7 +21,7 @@
  *   articulated_biped_joint_map: 11
  *   articulated_biped_joint_jacobian: 19
  *   articulated_biped_joint_forces: 11
- *   articulated_biped_mjcf_geometry: 54
+ *   articulated_biped_mjcf_geometry: 55
  */
 #ifndef ARTICULATED_BIPED_ROLLOUT_H
 #define ARTICULATED_BIPED_ROLLOUT_H
@@ -78,10 +78,10 @@ enum {
 #endif
 #endif
 
-/* articulated_biped: the biped rollout, 4 coordinates, 5 parameters, its controller and
+/* articulated_biped: the biped rollout, 4 coordinates, 6 parameters, its controller and
  * dynamics integrated together by fixed-step RK4.
  *
- * articulated_biped_rollout(p, opt, rec, n_max, &n_out, stop): p the 5 parameters (as NAME.h's
+ * articulated_biped_rollout(p, opt, rec, n_max, &n_out, stop): p the 6 parameters (as NAME.h's
  * functions take them), opt the ZK_ARTICULATED_BIPED_N_OPT packed options (offsets ZK_ARTICULATED_BIPED_OPT_*), rec room for
  * n_max rows of ZK_ARTICULATED_BIPED_REC_WIDTH values (columns ZK_ARTICULATED_BIPED_REC_*). Writes one row per sample, from
  * t = 0 every dt; returns the event code (ZK_EVENT_*: ZK_EVENT_TIMEOUT when n_max rows are written
@@ -128,8 +128,8 @@ enum {
   ZK_ARTICULATED_BIPED_OPT_K_VS = 28,
   ZK_ARTICULATED_BIPED_OPT_VISCOUS = 29,  /* 4 values */
   ZK_ARTICULATED_BIPED_OPT_COULOMB = 33,  /* 4 values */
-  ZK_ARTICULATED_BIPED_OPT_P_CTL = 37,  /* 5 values */
-  ZK_ARTICULATED_BIPED_N_OPT = 42
+  ZK_ARTICULATED_BIPED_OPT_P_CTL = 37,  /* 6 values */
+  ZK_ARTICULATED_BIPED_N_OPT = 43
 };
 enum {
   ZK_ARTICULATED_BIPED_REC_T = 0,
@@ -152,7 +152,7 @@ enum {
   ZK_ARTICULATED_BIPED_REC_DQ = 23,  /* 4 values */
   ZK_ARTICULATED_BIPED_REC_WIDTH = 27
 };
-#define ZK_ARTICULATED_BIPED_N_P 5
+#define ZK_ARTICULATED_BIPED_N_P 6
 #define ZK_ARTICULATED_BIPED_N_STATE 8
 /* the record's columns in order, as a CSV header (a column of k values: name[0], ..., name[k-1]) */
 #define ZK_ARTICULATED_BIPED_REC_HEADER "t,x,y,vx,vy,foot,delta,delta_saturated,stepped,zmp,f_x,f_y,phase,swing_x,swing_y,tau[0],tau[1],tau[2],tau[3],q[0],q[1],q[2],q[3],dq[0],dq[1],dq[2],dq[3]"

@@ -14,7 +14,7 @@
  *   articulated_joint_map: 5
  *   articulated_joint_jacobian: 7
  *   articulated_joint_forces: 5
- *   articulated_mjcf_geometry: 15
+ *   articulated_mjcf_geometry: 16
  */
 /* The compiled rollout of articulated (a leg rollout): it calls the model's typed functions
  * articulated_FN_eval of articulated.c, so articulated.c, this file and their headers compile
@@ -271,14 +271,14 @@ void articulated_resolve(zk_real* opt, const zk_real* given) {
 }
 
 int articulated_defaults(zk_real* p, zk_real* opt) {
-  static const zk_real p0[3] = {ZK_C(1.54), ZK_C(0.138), ZK_C(9.81)};
-  static const zk_real opt0[25] = {ZK_C(0.001), ZK_C(20.0), ZK_C(0.15), ZK_C(0.24), ZK_C(0.1), ZK_C(-0.03), ZK_C(0.05), ZK_C(0.22), ZK_C(0.15), ZK_C(85.0), ZK_C(6.0), ZK_C(0.0), ZK_C(0.15), ZK_C(0.1), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.5), ZK_C(-0.5)};
+  static const zk_real p0[4] = {ZK_C(1.54), ZK_C(0.138), ZK_C(9.81), ZK_C(0.002566666666666667)};
+  static const zk_real opt0[26] = {ZK_C(0.001), ZK_C(20.0), ZK_C(0.15), ZK_C(0.24), ZK_C(0.1), ZK_C(-0.03), ZK_C(0.05), ZK_C(0.22), ZK_C(0.15), ZK_C(85.0), ZK_C(6.0), ZK_C(0.0), ZK_C(0.15), ZK_C(0.1), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.5), ZK_C(-0.5)};
   zk_real s[ZK_ARTICULATED_N_STATE];
   int i;
-  for (i = 0; i < 3; ++i) p[i] = p0[i];
-  for (i = 0; i < 25; ++i) opt[i] = opt0[i];
+  for (i = 0; i < 4; ++i) p[i] = p0[i];
+  for (i = 0; i < 26; ++i) opt[i] = opt0[i];
   articulated_resolve(opt, NULL);
-  for (i = 0; i < 3; ++i) opt[ZK_ARTICULATED_OPT_P_CTL + i] = p[i];  /* the controller's parameters: the plant's */
+  for (i = 0; i < 4; ++i) opt[ZK_ARTICULATED_OPT_P_CTL + i] = p[i];  /* the controller's parameters: the plant's */
   return articulated_initial_state(p, opt, s);  /* 0, or the event that prevents the default start */
 }
 

@@ -14,7 +14,7 @@
  *   articulated_joint_map: 5
  *   articulated_joint_jacobian: 7
  *   articulated_joint_forces: 5
- *   articulated_mjcf_geometry: 15
+ *   articulated_mjcf_geometry: 16
  */
 #ifndef ARTICULATED_ROLLOUT_H
 #define ARTICULATED_ROLLOUT_H
@@ -71,10 +71,10 @@ enum {
 #endif
 #endif
 
-/* articulated: the leg rollout, 2 coordinates, 3 parameters, its controller and
+/* articulated: the leg rollout, 2 coordinates, 4 parameters, its controller and
  * dynamics integrated together by fixed-step RK4.
  *
- * articulated_rollout(p, opt, rec, n_max, &n_out, stop): p the 3 parameters (as NAME.h's
+ * articulated_rollout(p, opt, rec, n_max, &n_out, stop): p the 4 parameters (as NAME.h's
  * functions take them), opt the ZK_ARTICULATED_N_OPT packed options (offsets ZK_ARTICULATED_OPT_*), rec room for
  * n_max rows of ZK_ARTICULATED_REC_WIDTH values (columns ZK_ARTICULATED_REC_*). Writes one row per sample, from
  * t = 0 every dt; returns the event code (ZK_EVENT_*: ZK_EVENT_TIMEOUT when n_max rows are written
@@ -108,14 +108,14 @@ enum {
   ZK_ARTICULATED_OPT_Y_MIN = 12,
   ZK_ARTICULATED_OPT_SINGULAR_MIN = 13,
   ZK_ARTICULATED_OPT_STEP_TRIGGER = 14,
-  ZK_ARTICULATED_OPT_P_CTL = 15,  /* 3 values */
-  ZK_ARTICULATED_OPT_MARGIN = 18,
-  ZK_ARTICULATED_OPT_X0 = 19,
-  ZK_ARTICULATED_OPT_Y0 = 20,
-  ZK_ARTICULATED_OPT_VX0 = 21,
-  ZK_ARTICULATED_OPT_VY0 = 22,
-  ZK_ARTICULATED_OPT_Q_GUESS = 23,  /* 2 values */
-  ZK_ARTICULATED_N_OPT = 25
+  ZK_ARTICULATED_OPT_P_CTL = 15,  /* 4 values */
+  ZK_ARTICULATED_OPT_MARGIN = 19,
+  ZK_ARTICULATED_OPT_X0 = 20,
+  ZK_ARTICULATED_OPT_Y0 = 21,
+  ZK_ARTICULATED_OPT_VX0 = 22,
+  ZK_ARTICULATED_OPT_VY0 = 23,
+  ZK_ARTICULATED_OPT_Q_GUESS = 24,  /* 2 values */
+  ZK_ARTICULATED_N_OPT = 26
 };
 enum {
   ZK_ARTICULATED_REC_T = 0,
@@ -133,7 +133,7 @@ enum {
   ZK_ARTICULATED_REC_DQ = 14,  /* 2 values */
   ZK_ARTICULATED_REC_WIDTH = 16
 };
-#define ZK_ARTICULATED_N_P 3
+#define ZK_ARTICULATED_N_P 4
 #define ZK_ARTICULATED_N_STATE 4
 /* the record's columns in order, as a CSV header (a column of k values: name[0], ..., name[k-1]) */
 #define ZK_ARTICULATED_REC_HEADER "t,x,y,vx,vy,foot,delta,u,delta_saturated,stepped,tau[0],tau[1],q[0],q[1],dq[0],dq[1]"

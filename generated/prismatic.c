@@ -14,7 +14,7 @@
  *   prismatic_joint_map: 4
  *   prismatic_joint_jacobian: 6
  *   prismatic_joint_forces: 4
- *   prismatic_mjcf_geometry: 12
+ *   prismatic_mjcf_geometry: 13
  */
 #include "prismatic.h"
 
@@ -95,9 +95,10 @@ int prismatic_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real**
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[2];
+    zk_real p_[3];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
+    p_[2] = arg[1][2];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
       for (k = zk_k0; k < zk_end; ++k) {
@@ -197,9 +198,10 @@ int prismatic_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride, 
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[2];
+    zk_real p_[3];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
+    p_[2] = arg[1][2];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
       for (k = zk_k0; k < zk_end; ++k) {
@@ -297,9 +299,10 @@ int prismatic_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_rea
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[2];
+    zk_real p_[3];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
+    p_[2] = arg[1][2];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
       for (k = zk_k0; k < zk_end; ++k) {
@@ -405,9 +408,10 @@ int prismatic_inverse_dynamics_batch(const zk_real** arg, const zk_index* stride
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[2];
+    zk_real p_[3];
     p_[0] = arg[3][0];
     p_[1] = arg[3][1];
+    p_[2] = arg[3][2];
     sum = p_[0] + p_[1];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -529,9 +533,10 @@ int prismatic_forward_dynamics_batch(const zk_real** arg, const zk_index* stride
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[2];
+    zk_real p_[3];
     p_[0] = arg[3][0];
     p_[1] = arg[3][1];
+    p_[2] = arg[3][2];
     sum = p_[0] + p_[1];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -647,9 +652,10 @@ int prismatic_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** r
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[2];
+    zk_real p_[3];
     p_[0] = arg[3][0];
     p_[1] = arg[3][1];
+    p_[2] = arg[3][2];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
       for (k = zk_k0; k < zk_end; ++k) {
@@ -759,9 +765,10 @@ int prismatic_zmp_constraint_batch(const zk_real** arg, const zk_index* stride, 
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[2];
+    zk_real p_[3];
     p_[0] = arg[2][0];
     p_[1] = arg[2][1];
+    p_[2] = arg[2][2];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
       for (k = zk_k0; k < zk_end; ++k) {
@@ -867,9 +874,10 @@ int prismatic_input_map_batch(const zk_real** arg, const zk_index* stride, zk_re
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[2];
+    zk_real p_[3];
     p_[0] = arg[2][0];
     p_[1] = arg[2][1];
+    p_[2] = arg[2][2];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
       for (k = zk_k0; k < zk_end; ++k) {
@@ -982,9 +990,10 @@ int prismatic_reduced_dynamics_batch(const zk_real** arg, const zk_index* stride
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[2];
+    zk_real p_[3];
     p_[0] = arg[3][0];
     p_[1] = arg[3][1];
+    p_[2] = arg[3][2];
     sum = p_[0] + p_[1];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -1125,9 +1134,10 @@ int prismatic_control_batch(const zk_real** arg, const zk_index* stride, zk_real
   if (stride[5] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[2];
+    zk_real p_[3];
     p_[0] = arg[5][0];
     p_[1] = arg[5][1];
+    p_[2] = arg[5][2];
     sum = p_[0] + p_[1];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -1232,9 +1242,10 @@ int prismatic_joint_map_batch(const zk_real** arg, const zk_index* stride, zk_re
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[2];
+    zk_real p_[3];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
+    p_[2] = arg[1][2];
     for (k = 0; k < n; ++k) {
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* p = p_;
@@ -1295,9 +1306,10 @@ int prismatic_joint_jacobian_batch(const zk_real** arg, const zk_index* stride, 
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[2];
+    zk_real p_[3];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
+    p_[2] = arg[1][2];
     for (k = 0; k < n; ++k) {
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* p = p_;
@@ -1354,9 +1366,10 @@ int prismatic_joint_forces_batch(const zk_real** arg, const zk_index* stride, zk
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[2];
+    zk_real p_[3];
     p_[0] = arg[2][0];
     p_[1] = arg[2][1];
+    p_[2] = arg[2][2];
     for (k = 0; k < n; ++k) {
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* tau = arg[1] + k * stride[1];
@@ -1387,12 +1400,12 @@ int prismatic_joint_forces_batch(const zk_real** arg, const zk_index* stride, zk
 }
 
 /* per segment its fixed turn and length at q = 0; per body mass, inertia, offset (x, z) and tilt in its link frame; the ankle's height above the sole; gravity (eq MuJoCo chain): the compact form, no checks
- * 12 operations: 0 arithmetic, 0 sin/cos (0 library calls) */
+ * 13 operations: 0 arithmetic, 0 sin/cos (0 library calls) */
 ZK_KERNEL void prismatic_mjcf_geometry_kernel(const zk_real* p, zk_real* angle, zk_real* length, zk_real* mass, zk_real* inertia, zk_real* offset, zk_real* tilt, zk_real* ankle_height, zk_real* gravity) {
   angle[0] = ZK_C(0.0);
   length[0] = ZK_C(0.0);
   mass[0] = p[0];
-  inertia[0] = ZK_C(0.0);
+  inertia[0] = p[2];
   offset[0] = ZK_C(0.0);
   offset[1] = ZK_C(0.0);
   tilt[0] = ZK_C(0.0);
@@ -1401,7 +1414,7 @@ ZK_KERNEL void prismatic_mjcf_geometry_kernel(const zk_real* p, zk_real* angle, 
 }
 
 int prismatic_mjcf_geometry_eval(const zk_real* p, zk_real* angle, zk_real* length, zk_real* mass, zk_real* inertia, zk_real* offset, zk_real* tilt, zk_real* ankle_height, zk_real* gravity) {
-  if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_ERR_INPUT;
   prismatic_mjcf_geometry_kernel(p, angle, length, mass, inertia, offset, tilt, ankle_height, gravity);
   if (!(isfinite(angle[0]))) return ZK_ERR_OUTPUT;
   if (!(isfinite(length[0]))) return ZK_ERR_OUTPUT;
@@ -1424,10 +1437,11 @@ int prismatic_mjcf_geometry_batch(const zk_real** arg, const zk_index* stride, z
   if (stride[0] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[2];
+    zk_real p_[3];
     p_[0] = arg[0][0];
     p_[1] = arg[0][1];
-    sum = p_[0] + p_[1];
+    p_[2] = arg[0][2];
+    sum = p_[0] + p_[1] + p_[2];
     for (k = 0; k < n; ++k) {
       const zk_real* p = p_;
       prismatic_mjcf_geometry_kernel(p, res[0] + k * 1, res[1] + k * 1, res[2] + k * 1, res[3] + k * 1, res[4] + k * 2, res[5] + k * 1, res[6] + k * 1, res[7] + k * 1);
@@ -1436,7 +1450,7 @@ int prismatic_mjcf_geometry_batch(const zk_real** arg, const zk_index* stride, z
   } else {
     for (k = 0; k < n; ++k) {
       const zk_real* p = arg[0] + k * stride[0];
-      sum += p[0] + p[1];
+      sum += p[0] + p[1] + p[2];
       prismatic_mjcf_geometry_kernel(p, res[0] + k * 1, res[1] + k * 1, res[2] + k * 1, res[3] + k * 1, res[4] + k * 2, res[5] + k * 1, res[6] + k * 1, res[7] + k * 1);
       sum += res[0][k * 1 + 0] + res[1][k * 1 + 0] + res[2][k * 1 + 0] + res[3][k * 1 + 0] + res[4][k * 2 + 0] + res[4][k * 2 + 1] + res[5][k * 1 + 0] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
     }
@@ -1444,7 +1458,7 @@ int prismatic_mjcf_geometry_batch(const zk_real** arg, const zk_index* stride, z
   if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* p = arg[0] + k * stride[0];
-    if (!(isfinite(p[0]) && isfinite(p[1]))) return ZK_BATCH_NONFINITE;
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) return ZK_BATCH_NONFINITE;
   }
   for (k = 0; k < n; ++k) {
     if (!(isfinite((res[0] + k * 1)[0]))) return ZK_BATCH_NONFINITE_OUTPUT;
@@ -1478,10 +1492,10 @@ static void zk_casadi_nan(zk_real* to, int n) {
 }
 
 int prismatic_trunk(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[2], p[2], pos[2];
+  zk_real q[2], p[3], pos[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 2);
-  zk_casadi_in(p, arg[1], 2);
+  zk_casadi_in(p, arg[1], 3);
   if (prismatic_trunk_eval(q, p, pos) == ZK_ERR_INPUT) {
     zk_casadi_nan(pos, 2);
   }
@@ -1491,7 +1505,7 @@ int prismatic_trunk(const casadi_real** arg, casadi_real** res, casadi_int* zk_i
 
 casadi_int prismatic_trunk_n_in(void) { return 2; }
 casadi_int prismatic_trunk_n_out(void) { return 1; }
-static const casadi_int prismatic_trunk_sparsity[][3] = {{2, 1, 1}, {2, 1, 1}, {2, 1, 1}};
+static const casadi_int prismatic_trunk_sparsity[][3] = {{2, 1, 1}, {3, 1, 1}, {2, 1, 1}};
 const char* prismatic_trunk_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -1506,10 +1520,10 @@ const casadi_int* prismatic_trunk_sparsity_out(casadi_int i) {
 }
 
 int prismatic_trunk_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[2], p[2], J[4];
+  zk_real q[2], p[3], J[4];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 2);
-  zk_casadi_in(p, arg[1], 2);
+  zk_casadi_in(p, arg[1], 3);
   if (prismatic_trunk_jacobian_eval(q, p, J) == ZK_ERR_INPUT) {
     zk_casadi_nan(J, 4);
   }
@@ -1519,7 +1533,7 @@ int prismatic_trunk_jacobian(const casadi_real** arg, casadi_real** res, casadi_
 
 casadi_int prismatic_trunk_jacobian_n_in(void) { return 2; }
 casadi_int prismatic_trunk_jacobian_n_out(void) { return 1; }
-static const casadi_int prismatic_trunk_jacobian_sparsity[][3] = {{2, 1, 1}, {2, 1, 1}, {4, 1, 1}};
+static const casadi_int prismatic_trunk_jacobian_sparsity[][3] = {{2, 1, 1}, {3, 1, 1}, {4, 1, 1}};
 const char* prismatic_trunk_jacobian_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -1534,10 +1548,10 @@ const casadi_int* prismatic_trunk_jacobian_sparsity_out(casadi_int i) {
 }
 
 int prismatic_skeleton(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[2], p[2], points[4];
+  zk_real q[2], p[3], points[4];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 2);
-  zk_casadi_in(p, arg[1], 2);
+  zk_casadi_in(p, arg[1], 3);
   if (prismatic_skeleton_eval(q, p, points) == ZK_ERR_INPUT) {
     zk_casadi_nan(points, 4);
   }
@@ -1547,7 +1561,7 @@ int prismatic_skeleton(const casadi_real** arg, casadi_real** res, casadi_int* z
 
 casadi_int prismatic_skeleton_n_in(void) { return 2; }
 casadi_int prismatic_skeleton_n_out(void) { return 1; }
-static const casadi_int prismatic_skeleton_sparsity[][3] = {{2, 1, 1}, {2, 1, 1}, {4, 1, 1}};
+static const casadi_int prismatic_skeleton_sparsity[][3] = {{2, 1, 1}, {3, 1, 1}, {4, 1, 1}};
 const char* prismatic_skeleton_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -1562,12 +1576,12 @@ const casadi_int* prismatic_skeleton_sparsity_out(casadi_int i) {
 }
 
 int prismatic_inverse_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[2], dq[2], ddq[2], p[2], tau[2];
+  zk_real q[2], dq[2], ddq[2], p[3], tau[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 2);
   zk_casadi_in(dq, arg[1], 2);
   zk_casadi_in(ddq, arg[2], 2);
-  zk_casadi_in(p, arg[3], 2);
+  zk_casadi_in(p, arg[3], 3);
   if (prismatic_inverse_dynamics_eval(q, dq, ddq, p, tau) == ZK_ERR_INPUT) {
     zk_casadi_nan(tau, 2);
   }
@@ -1577,7 +1591,7 @@ int prismatic_inverse_dynamics(const casadi_real** arg, casadi_real** res, casad
 
 casadi_int prismatic_inverse_dynamics_n_in(void) { return 4; }
 casadi_int prismatic_inverse_dynamics_n_out(void) { return 1; }
-static const casadi_int prismatic_inverse_dynamics_sparsity[][3] = {{2, 1, 1}, {2, 1, 1}, {2, 1, 1}, {2, 1, 1}, {2, 1, 1}};
+static const casadi_int prismatic_inverse_dynamics_sparsity[][3] = {{2, 1, 1}, {2, 1, 1}, {2, 1, 1}, {3, 1, 1}, {2, 1, 1}};
 const char* prismatic_inverse_dynamics_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "dq" : i == 2 ? "ddq" : i == 3 ? "p" : 0;
 }
@@ -1592,12 +1606,12 @@ const casadi_int* prismatic_inverse_dynamics_sparsity_out(casadi_int i) {
 }
 
 int prismatic_forward_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[2], dq[2], tau[2], p[2], ddq[2];
+  zk_real q[2], dq[2], tau[2], p[3], ddq[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 2);
   zk_casadi_in(dq, arg[1], 2);
   zk_casadi_in(tau, arg[2], 2);
-  zk_casadi_in(p, arg[3], 2);
+  zk_casadi_in(p, arg[3], 3);
   if (prismatic_forward_dynamics_eval(q, dq, tau, p, ddq) == ZK_ERR_INPUT) {
     zk_casadi_nan(ddq, 2);
   }
@@ -1607,7 +1621,7 @@ int prismatic_forward_dynamics(const casadi_real** arg, casadi_real** res, casad
 
 casadi_int prismatic_forward_dynamics_n_in(void) { return 4; }
 casadi_int prismatic_forward_dynamics_n_out(void) { return 1; }
-static const casadi_int prismatic_forward_dynamics_sparsity[][3] = {{2, 1, 1}, {2, 1, 1}, {2, 1, 1}, {2, 1, 1}, {2, 1, 1}};
+static const casadi_int prismatic_forward_dynamics_sparsity[][3] = {{2, 1, 1}, {2, 1, 1}, {2, 1, 1}, {3, 1, 1}, {2, 1, 1}};
 const char* prismatic_forward_dynamics_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "dq" : i == 2 ? "tau" : i == 3 ? "p" : 0;
 }
@@ -1622,12 +1636,12 @@ const casadi_int* prismatic_forward_dynamics_sparsity_out(casadi_int i) {
 }
 
 int prismatic_zmp(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[2], dq[2], tau[2], p[2], delta[1];
+  zk_real q[2], dq[2], tau[2], p[3], delta[1];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 2);
   zk_casadi_in(dq, arg[1], 2);
   zk_casadi_in(tau, arg[2], 2);
-  zk_casadi_in(p, arg[3], 2);
+  zk_casadi_in(p, arg[3], 3);
   if (prismatic_zmp_eval(q, dq, tau, p, delta) == ZK_ERR_INPUT) {
     zk_casadi_nan(delta, 1);
   }
@@ -1637,7 +1651,7 @@ int prismatic_zmp(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw,
 
 casadi_int prismatic_zmp_n_in(void) { return 4; }
 casadi_int prismatic_zmp_n_out(void) { return 1; }
-static const casadi_int prismatic_zmp_sparsity[][3] = {{2, 1, 1}, {2, 1, 1}, {2, 1, 1}, {2, 1, 1}, {1, 1, 1}};
+static const casadi_int prismatic_zmp_sparsity[][3] = {{2, 1, 1}, {2, 1, 1}, {2, 1, 1}, {3, 1, 1}, {1, 1, 1}};
 const char* prismatic_zmp_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "dq" : i == 2 ? "tau" : i == 3 ? "p" : 0;
 }
@@ -1652,11 +1666,11 @@ const casadi_int* prismatic_zmp_sparsity_out(casadi_int i) {
 }
 
 int prismatic_zmp_constraint(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[2], delta[1], p[2], a[2];
+  zk_real q[2], delta[1], p[3], a[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 2);
   zk_casadi_in(delta, arg[1], 1);
-  zk_casadi_in(p, arg[2], 2);
+  zk_casadi_in(p, arg[2], 3);
   if (prismatic_zmp_constraint_eval(q, delta, p, a) == ZK_ERR_INPUT) {
     zk_casadi_nan(a, 2);
   }
@@ -1666,7 +1680,7 @@ int prismatic_zmp_constraint(const casadi_real** arg, casadi_real** res, casadi_
 
 casadi_int prismatic_zmp_constraint_n_in(void) { return 3; }
 casadi_int prismatic_zmp_constraint_n_out(void) { return 1; }
-static const casadi_int prismatic_zmp_constraint_sparsity[][3] = {{2, 1, 1}, {1, 1, 1}, {2, 1, 1}, {2, 1, 1}};
+static const casadi_int prismatic_zmp_constraint_sparsity[][3] = {{2, 1, 1}, {1, 1, 1}, {3, 1, 1}, {2, 1, 1}};
 const char* prismatic_zmp_constraint_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "delta" : i == 2 ? "p" : 0;
 }
@@ -1681,11 +1695,11 @@ const casadi_int* prismatic_zmp_constraint_sparsity_out(casadi_int i) {
 }
 
 int prismatic_input_map(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[2], delta[1], p[2], b[2];
+  zk_real q[2], delta[1], p[3], b[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 2);
   zk_casadi_in(delta, arg[1], 1);
-  zk_casadi_in(p, arg[2], 2);
+  zk_casadi_in(p, arg[2], 3);
   if (prismatic_input_map_eval(q, delta, p, b) == ZK_ERR_INPUT) {
     zk_casadi_nan(b, 2);
   }
@@ -1695,7 +1709,7 @@ int prismatic_input_map(const casadi_real** arg, casadi_real** res, casadi_int* 
 
 casadi_int prismatic_input_map_n_in(void) { return 3; }
 casadi_int prismatic_input_map_n_out(void) { return 1; }
-static const casadi_int prismatic_input_map_sparsity[][3] = {{2, 1, 1}, {1, 1, 1}, {2, 1, 1}, {2, 1, 1}};
+static const casadi_int prismatic_input_map_sparsity[][3] = {{2, 1, 1}, {1, 1, 1}, {3, 1, 1}, {2, 1, 1}};
 const char* prismatic_input_map_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "delta" : i == 2 ? "p" : 0;
 }
@@ -1710,12 +1724,12 @@ const casadi_int* prismatic_input_map_sparsity_out(casadi_int i) {
 }
 
 int prismatic_reduced_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[2], delta[1], u[1], p[2], acc[2];
+  zk_real q[2], delta[1], u[1], p[3], acc[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 2);
   zk_casadi_in(delta, arg[1], 1);
   zk_casadi_in(u, arg[2], 1);
-  zk_casadi_in(p, arg[3], 2);
+  zk_casadi_in(p, arg[3], 3);
   if (prismatic_reduced_dynamics_eval(q, delta, u, p, acc) == ZK_ERR_INPUT) {
     zk_casadi_nan(acc, 2);
   }
@@ -1725,7 +1739,7 @@ int prismatic_reduced_dynamics(const casadi_real** arg, casadi_real** res, casad
 
 casadi_int prismatic_reduced_dynamics_n_in(void) { return 4; }
 casadi_int prismatic_reduced_dynamics_n_out(void) { return 1; }
-static const casadi_int prismatic_reduced_dynamics_sparsity[][3] = {{2, 1, 1}, {1, 1, 1}, {1, 1, 1}, {2, 1, 1}, {2, 1, 1}};
+static const casadi_int prismatic_reduced_dynamics_sparsity[][3] = {{2, 1, 1}, {1, 1, 1}, {1, 1, 1}, {3, 1, 1}, {2, 1, 1}};
 const char* prismatic_reduced_dynamics_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "delta" : i == 2 ? "u" : i == 3 ? "p" : 0;
 }
@@ -1740,14 +1754,14 @@ const casadi_int* prismatic_reduced_dynamics_sparsity_out(casadi_int i) {
 }
 
 int prismatic_control(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[2], dq[2], ref[3], gains[4], sole[2], p[2], tau[2], delta[1], u[1];
+  zk_real q[2], dq[2], ref[3], gains[4], sole[2], p[3], tau[2], delta[1], u[1];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 2);
   zk_casadi_in(dq, arg[1], 2);
   zk_casadi_in(ref, arg[2], 3);
   zk_casadi_in(gains, arg[3], 4);
   zk_casadi_in(sole, arg[4], 2);
-  zk_casadi_in(p, arg[5], 2);
+  zk_casadi_in(p, arg[5], 3);
   if (prismatic_control_eval(q, dq, ref, gains, sole, p, tau, delta, u) == ZK_ERR_INPUT) {
     zk_casadi_nan(tau, 2);
     zk_casadi_nan(delta, 1);
@@ -1761,7 +1775,7 @@ int prismatic_control(const casadi_real** arg, casadi_real** res, casadi_int* zk
 
 casadi_int prismatic_control_n_in(void) { return 6; }
 casadi_int prismatic_control_n_out(void) { return 3; }
-static const casadi_int prismatic_control_sparsity[][3] = {{2, 1, 1}, {2, 1, 1}, {3, 1, 1}, {4, 1, 1}, {2, 1, 1}, {2, 1, 1}, {2, 1, 1}, {1, 1, 1}, {1, 1, 1}};
+static const casadi_int prismatic_control_sparsity[][3] = {{2, 1, 1}, {2, 1, 1}, {3, 1, 1}, {4, 1, 1}, {2, 1, 1}, {3, 1, 1}, {2, 1, 1}, {1, 1, 1}, {1, 1, 1}};
 const char* prismatic_control_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "dq" : i == 2 ? "ref" : i == 3 ? "gains" : i == 4 ? "sole" : i == 5 ? "p" : 0;
 }
@@ -1776,10 +1790,10 @@ const casadi_int* prismatic_control_sparsity_out(casadi_int i) {
 }
 
 int prismatic_joint_map(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[2], p[2], s[2];
+  zk_real q[2], p[3], s[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 2);
-  zk_casadi_in(p, arg[1], 2);
+  zk_casadi_in(p, arg[1], 3);
   if (prismatic_joint_map_eval(q, p, s) == ZK_ERR_INPUT) {
     zk_casadi_nan(s, 2);
   }
@@ -1789,7 +1803,7 @@ int prismatic_joint_map(const casadi_real** arg, casadi_real** res, casadi_int* 
 
 casadi_int prismatic_joint_map_n_in(void) { return 2; }
 casadi_int prismatic_joint_map_n_out(void) { return 1; }
-static const casadi_int prismatic_joint_map_sparsity[][3] = {{2, 1, 1}, {2, 1, 1}, {2, 1, 1}};
+static const casadi_int prismatic_joint_map_sparsity[][3] = {{2, 1, 1}, {3, 1, 1}, {2, 1, 1}};
 const char* prismatic_joint_map_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -1804,10 +1818,10 @@ const casadi_int* prismatic_joint_map_sparsity_out(casadi_int i) {
 }
 
 int prismatic_joint_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[2], p[2], J[4];
+  zk_real q[2], p[3], J[4];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 2);
-  zk_casadi_in(p, arg[1], 2);
+  zk_casadi_in(p, arg[1], 3);
   if (prismatic_joint_jacobian_eval(q, p, J) == ZK_ERR_INPUT) {
     zk_casadi_nan(J, 4);
   }
@@ -1817,7 +1831,7 @@ int prismatic_joint_jacobian(const casadi_real** arg, casadi_real** res, casadi_
 
 casadi_int prismatic_joint_jacobian_n_in(void) { return 2; }
 casadi_int prismatic_joint_jacobian_n_out(void) { return 1; }
-static const casadi_int prismatic_joint_jacobian_sparsity[][3] = {{2, 1, 1}, {2, 1, 1}, {4, 1, 1}};
+static const casadi_int prismatic_joint_jacobian_sparsity[][3] = {{2, 1, 1}, {3, 1, 1}, {4, 1, 1}};
 const char* prismatic_joint_jacobian_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -1832,11 +1846,11 @@ const casadi_int* prismatic_joint_jacobian_sparsity_out(casadi_int i) {
 }
 
 int prismatic_joint_forces(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[2], tau[2], p[2], tau_s[2];
+  zk_real q[2], tau[2], p[3], tau_s[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 2);
   zk_casadi_in(tau, arg[1], 2);
-  zk_casadi_in(p, arg[2], 2);
+  zk_casadi_in(p, arg[2], 3);
   if (prismatic_joint_forces_eval(q, tau, p, tau_s) == ZK_ERR_INPUT) {
     zk_casadi_nan(tau_s, 2);
   }
@@ -1846,7 +1860,7 @@ int prismatic_joint_forces(const casadi_real** arg, casadi_real** res, casadi_in
 
 casadi_int prismatic_joint_forces_n_in(void) { return 3; }
 casadi_int prismatic_joint_forces_n_out(void) { return 1; }
-static const casadi_int prismatic_joint_forces_sparsity[][3] = {{2, 1, 1}, {2, 1, 1}, {2, 1, 1}, {2, 1, 1}};
+static const casadi_int prismatic_joint_forces_sparsity[][3] = {{2, 1, 1}, {2, 1, 1}, {3, 1, 1}, {2, 1, 1}};
 const char* prismatic_joint_forces_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "tau" : i == 2 ? "p" : 0;
 }
@@ -1861,9 +1875,9 @@ const casadi_int* prismatic_joint_forces_sparsity_out(casadi_int i) {
 }
 
 int prismatic_mjcf_geometry(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real p[2], angle[1], length[1], mass[1], inertia[1], offset[2], tilt[1], ankle_height[1], gravity[1];
+  zk_real p[3], angle[1], length[1], mass[1], inertia[1], offset[2], tilt[1], ankle_height[1], gravity[1];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
-  zk_casadi_in(p, arg[0], 2);
+  zk_casadi_in(p, arg[0], 3);
   if (prismatic_mjcf_geometry_eval(p, angle, length, mass, inertia, offset, tilt, ankle_height, gravity) == ZK_ERR_INPUT) {
     zk_casadi_nan(angle, 1);
     zk_casadi_nan(length, 1);
@@ -1887,7 +1901,7 @@ int prismatic_mjcf_geometry(const casadi_real** arg, casadi_real** res, casadi_i
 
 casadi_int prismatic_mjcf_geometry_n_in(void) { return 1; }
 casadi_int prismatic_mjcf_geometry_n_out(void) { return 8; }
-static const casadi_int prismatic_mjcf_geometry_sparsity[][3] = {{2, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}, {2, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}};
+static const casadi_int prismatic_mjcf_geometry_sparsity[][3] = {{3, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}, {2, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}};
 const char* prismatic_mjcf_geometry_name_in(casadi_int i) {
   return i == 0 ? "p" : 0;
 }

@@ -14,7 +14,7 @@
  *   prismatic_joint_map: 4
  *   prismatic_joint_jacobian: 6
  *   prismatic_joint_forces: 4
- *   prismatic_mjcf_geometry: 12
+ *   prismatic_mjcf_geometry: 13
  */
 /* Usable alone: compile prismatic.c with this header, nothing else (libm). No allocation,
  * no globals, reentrant. Ports in manifest order, units SI where the declaration gives them.
@@ -95,98 +95,98 @@ extern "C" {
 void prismatic_state_trig(const zk_real* q, zk_real* sc);
 
 /* trunk position (x, y) in the stance-foot frame (eq kinematics)
- *   q[2] (theta rad, l m), p[2] (m kg, g m/s^2)
+ *   q[2] (theta rad, l m), p[3] (m kg, g m/s^2, I_trunk kg m^2)
  *   -> pos[2] */
 int prismatic_trunk_eval(const zk_real* q, const zk_real* p, zk_real* pos);
 int prismatic_trunk_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* pos);
 int prismatic_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* d(x, y)/dq, row-major (eq kinematics)
- *   q[2] (theta rad, l m), p[2] (m kg, g m/s^2)
+ *   q[2] (theta rad, l m), p[3] (m kg, g m/s^2, I_trunk kg m^2)
  *   -> J[4] */
 int prismatic_trunk_jacobian_eval(const zk_real* q, const zk_real* p, zk_real* J);
 int prismatic_trunk_jacobian_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* J);
 int prismatic_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* the points drawn from the ankle to the trunk, (x, y) each (eq kinematics)
- *   q[2] (theta rad, l m), p[2] (m kg, g m/s^2)
+ *   q[2] (theta rad, l m), p[3] (m kg, g m/s^2, I_trunk kg m^2)
  *   -> points[4] */
 int prismatic_skeleton_eval(const zk_real* q, const zk_real* p, zk_real* points);
 int prismatic_skeleton_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* points);
 int prismatic_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* tau(q, dq, ddq) by Lagrange (eq 31-32)
- *   q[2] (theta rad, l m), dq[2] (dtheta, dl), ddq[2] (ddtheta, ddl), p[2] (m kg, g m/s^2)
+ *   q[2] (theta rad, l m), dq[2] (dtheta, dl), ddq[2] (ddtheta, ddl), p[3] (m kg, g m/s^2, I_trunk kg m^2)
  *   -> tau[2] */
 int prismatic_inverse_dynamics_eval(const zk_real* q, const zk_real* dq, const zk_real* ddq, const zk_real* p, zk_real* tau);
 int prismatic_inverse_dynamics_eval_at(const zk_real* sc, const zk_real* q, const zk_real* dq, const zk_real* ddq, const zk_real* p, zk_real* tau);
 int prismatic_inverse_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* ddq(q, dq, tau) (eq 31-32)
- *   q[2] (theta rad, l m), dq[2] (dtheta, dl), tau[2] (tau, f), p[2] (m kg, g m/s^2)
+ *   q[2] (theta rad, l m), dq[2] (dtheta, dl), tau[2] (tau, f), p[3] (m kg, g m/s^2, I_trunk kg m^2)
  *   -> ddq[2] */
 int prismatic_forward_dynamics_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* ddq);
 int prismatic_forward_dynamics_eval_at(const zk_real* sc, const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* ddq);
 int prismatic_forward_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* the ZMP of the joint torques (eq 21)
- *   q[2] (theta rad, l m), dq[2] (dtheta, dl), tau[2] (tau, f), p[2] (m kg, g m/s^2)
+ *   q[2] (theta rad, l m), dq[2] (dtheta, dl), tau[2] (tau, f), p[3] (m kg, g m/s^2, I_trunk kg m^2)
  *   -> delta[1] */
 int prismatic_zmp_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta);
 int prismatic_zmp_eval_at(const zk_real* sc, const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta);
 int prismatic_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* row a with a . tau = 0 iff the ZMP is at delta (eq 33)
- *   q[2] (theta rad, l m), delta[1] (delta), p[2] (m kg, g m/s^2)
+ *   q[2] (theta rad, l m), delta[1] (delta), p[3] (m kg, g m/s^2, I_trunk kg m^2)
  *   -> a[2] */
 int prismatic_zmp_constraint_eval(const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* a);
 int prismatic_zmp_constraint_eval_at(const zk_real* sc, const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* a);
 int prismatic_zmp_constraint_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* tau = b u (eq 25-26 (by analogy))
- *   q[2] (theta rad, l m), delta[1] (delta), p[2] (m kg, g m/s^2)
+ *   q[2] (theta rad, l m), delta[1] (delta), p[3] (m kg, g m/s^2, I_trunk kg m^2)
  *   -> b[2] */
 int prismatic_input_map_eval(const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* b);
 int prismatic_input_map_eval_at(const zk_real* sc, const zk_real* q, const zk_real* delta, const zk_real* p, zk_real* b);
 int prismatic_input_map_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* trunk acceleration under the ZMP constraint (eq 27-28 (by analogy))
- *   q[2] (theta rad, l m), delta[1] (delta), u[1] (u), p[2] (m kg, g m/s^2)
+ *   q[2] (theta rad, l m), delta[1] (delta), u[1] (u), p[3] (m kg, g m/s^2, I_trunk kg m^2)
  *   -> acc[2] */
 int prismatic_reduced_dynamics_eval(const zk_real* q, const zk_real* delta, const zk_real* u, const zk_real* p, zk_real* acc);
 int prismatic_reduced_dynamics_eval_at(const zk_real* sc, const zk_real* q, const zk_real* delta, const zk_real* u, const zk_real* p, zk_real* acc);
 int prismatic_reduced_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* feedback law, delta saturated to the sole [heel, toe] (eq 29-30 (by analogy))
- *   q[2] (theta rad, l m), dq[2] (dtheta, dl), ref[3] (x_ref, v_ref, y_ref), gains[4] (k_px, k_vx, k_py, k_vy), sole[2] (heel, toe), p[2] (m kg, g m/s^2)
+ *   q[2] (theta rad, l m), dq[2] (dtheta, dl), ref[3] (x_ref, v_ref, y_ref), gains[4] (k_px, k_vx, k_py, k_vy), sole[2] (heel, toe), p[3] (m kg, g m/s^2, I_trunk kg m^2)
  *   -> tau[2], delta[1], u[1] */
 int prismatic_control_eval(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* u);
 int prismatic_control_eval_at(const zk_real* sc, const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* u);
 int prismatic_control_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* MuJoCo joint values of the coordinates (relative angles and lengths, from q = 0) (eq MuJoCo chain)
- *   q[2] (theta rad, l m), p[2] (m kg, g m/s^2)
+ *   q[2] (theta rad, l m), p[3] (m kg, g m/s^2, I_trunk kg m^2)
  *   -> s[2] */
 int prismatic_joint_map_eval(const zk_real* q, const zk_real* p, zk_real* s);
 int prismatic_joint_map_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* s);
 int prismatic_joint_map_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* ds/dq of the joint map, row-major 2 x 2 (eq MuJoCo chain)
- *   q[2] (theta rad, l m), p[2] (m kg, g m/s^2)
+ *   q[2] (theta rad, l m), p[3] (m kg, g m/s^2, I_trunk kg m^2)
  *   -> J[4] */
 int prismatic_joint_jacobian_eval(const zk_real* q, const zk_real* p, zk_real* J);
 int prismatic_joint_jacobian_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* J);
 int prismatic_joint_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* MuJoCo joint forces of the generalised forces, by virtual work: J^-T tau (eq MuJoCo chain)
- *   q[2] (theta rad, l m), tau[2] (tau, f), p[2] (m kg, g m/s^2)
+ *   q[2] (theta rad, l m), tau[2] (tau, f), p[3] (m kg, g m/s^2, I_trunk kg m^2)
  *   -> tau_s[2] */
 int prismatic_joint_forces_eval(const zk_real* q, const zk_real* tau, const zk_real* p, zk_real* tau_s);
 int prismatic_joint_forces_eval_at(const zk_real* sc, const zk_real* q, const zk_real* tau, const zk_real* p, zk_real* tau_s);
 int prismatic_joint_forces_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* per segment its fixed turn and length at q = 0; per body mass, inertia, offset (x, z) and tilt in its link frame; the ankle's height above the sole; gravity (eq MuJoCo chain)
- *   p[2] (m kg, g m/s^2)
+ *   p[3] (m kg, g m/s^2, I_trunk kg m^2)
  *   -> angle[1], length[1], mass[1], inertia[1], offset[2], tilt[1], ankle_height[1], gravity[1] */
 int prismatic_mjcf_geometry_eval(const zk_real* p, zk_real* angle, zk_real* length, zk_real* mass, zk_real* inertia, zk_real* offset, zk_real* tilt, zk_real* ankle_height, zk_real* gravity);
 int prismatic_mjcf_geometry_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);

@@ -21,7 +21,7 @@
  *   prismatic_biped_joint_map: 9
  *   prismatic_biped_joint_jacobian: 19
  *   prismatic_biped_joint_forces: 9
- *   prismatic_biped_mjcf_geometry: 32
+ *   prismatic_biped_mjcf_geometry: 33
  */
 #include "prismatic_biped.h"
 
@@ -105,11 +105,12 @@ int prismatic_biped_trunk_batch(const zk_real** arg, const zk_index* stride, zk_
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[4];
+    zk_real p_[5];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
     p_[2] = arg[1][2];
     p_[3] = arg[1][3];
+    p_[4] = arg[1][4];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
       for (k = zk_k0; k < zk_end; ++k) {
@@ -209,11 +210,12 @@ int prismatic_biped_trunk_jacobian_batch(const zk_real** arg, const zk_index* st
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[4];
+    zk_real p_[5];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
     p_[2] = arg[1][2];
     p_[3] = arg[1][3];
+    p_[4] = arg[1][4];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
       for (k = zk_k0; k < zk_end; ++k) {
@@ -313,11 +315,12 @@ int prismatic_biped_swing_foot_batch(const zk_real** arg, const zk_index* stride
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[4];
+    zk_real p_[5];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
     p_[2] = arg[1][2];
     p_[3] = arg[1][3];
+    p_[4] = arg[1][4];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
       for (k = zk_k0; k < zk_end; ++k) {
@@ -427,11 +430,12 @@ int prismatic_biped_swing_foot_jacobian_batch(const zk_real** arg, const zk_inde
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[4];
+    zk_real p_[5];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
     p_[2] = arg[1][2];
     p_[3] = arg[1][3];
+    p_[4] = arg[1][4];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
       for (k = zk_k0; k < zk_end; ++k) {
@@ -537,11 +541,12 @@ int prismatic_biped_trunk_chain_batch(const zk_real** arg, const zk_index* strid
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[4];
+    zk_real p_[5];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
     p_[2] = arg[1][2];
     p_[3] = arg[1][3];
+    p_[4] = arg[1][4];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
       for (k = zk_k0; k < zk_end; ++k) {
@@ -660,11 +665,12 @@ int prismatic_biped_swing_chain_batch(const zk_real** arg, const zk_index* strid
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[4];
+    zk_real p_[5];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
     p_[2] = arg[1][2];
     p_[3] = arg[1][3];
+    p_[4] = arg[1][4];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
       for (k = zk_k0; k < zk_end; ++k) {
@@ -808,11 +814,12 @@ int prismatic_biped_inverse_dynamics_batch(const zk_real** arg, const zk_index* 
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[4];
+    zk_real p_[5];
     p_[0] = arg[3][0];
     p_[1] = arg[3][1];
     p_[2] = arg[3][2];
     p_[3] = arg[3][3];
+    p_[4] = arg[3][4];
     sum = p_[0] + p_[1] + p_[2] + p_[3];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -1001,11 +1008,12 @@ int prismatic_biped_forward_dynamics_batch(const zk_real** arg, const zk_index* 
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[4];
+    zk_real p_[5];
     p_[0] = arg[3][0];
     p_[1] = arg[3][1];
     p_[2] = arg[3][2];
     p_[3] = arg[3][3];
+    p_[4] = arg[3][4];
     sum = p_[0] + p_[1] + p_[2] + p_[3];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -1206,11 +1214,12 @@ int prismatic_biped_zmp_batch(const zk_real** arg, const zk_index* stride, zk_re
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[4];
+    zk_real p_[5];
     p_[0] = arg[3][0];
     p_[1] = arg[3][1];
     p_[2] = arg[3][2];
     p_[3] = arg[3][3];
+    p_[4] = arg[3][4];
     sum = p_[0] + p_[1] + p_[2] + p_[3];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -1437,11 +1446,12 @@ int prismatic_biped_ground_reaction_batch(const zk_real** arg, const zk_index* s
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[4];
+    zk_real p_[5];
     p_[0] = arg[3][0];
     p_[1] = arg[3][1];
     p_[2] = arg[3][2];
     p_[3] = arg[3][3];
+    p_[4] = arg[3][4];
     sum = p_[0] + p_[1] + p_[2] + p_[3];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -1672,11 +1682,12 @@ int prismatic_biped_zmp_reaction_batch(const zk_real** arg, const zk_index* stri
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[4];
+    zk_real p_[5];
     p_[0] = arg[3][0];
     p_[1] = arg[3][1];
     p_[2] = arg[3][2];
     p_[3] = arg[3][3];
+    p_[4] = arg[3][4];
     sum = p_[0] + p_[1] + p_[2] + p_[3];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -1881,11 +1892,12 @@ int prismatic_biped_zmp_constraint_batch(const zk_real** arg, const zk_index* st
   if (stride[3] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[4];
+    zk_real p_[5];
     p_[0] = arg[3][0];
     p_[1] = arg[3][1];
     p_[2] = arg[3][2];
     p_[3] = arg[3][3];
+    p_[4] = arg[3][4];
     sum = p_[0] + p_[1] + p_[2] + p_[3];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -2144,11 +2156,12 @@ int prismatic_biped_control_batch(const zk_real** arg, const zk_index* stride, z
   if (stride[7] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[4];
+    zk_real p_[5];
     p_[0] = arg[7][0];
     p_[1] = arg[7][1];
     p_[2] = arg[7][2];
     p_[3] = arg[7][3];
+    p_[4] = arg[7][4];
     sum = p_[0] + p_[1] + p_[2] + p_[3];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -2352,11 +2365,12 @@ int prismatic_biped_massless_control_batch(const zk_real** arg, const zk_index* 
   if (stride[8] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[4];
+    zk_real p_[5];
     p_[0] = arg[8][0];
     p_[1] = arg[8][1];
     p_[2] = arg[8][2];
     p_[3] = arg[8][3];
+    p_[4] = arg[8][4];
     sum = p_[0] + p_[1] + p_[2] + p_[3];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
@@ -2731,11 +2745,12 @@ int prismatic_biped_swing_path_batch(const zk_real** arg, const zk_index* stride
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[4];
+    zk_real p_[5];
     p_[0] = arg[2][0];
     p_[1] = arg[2][1];
     p_[2] = arg[2][2];
     p_[3] = arg[2][3];
+    p_[4] = arg[2][4];
     for (k = 0; k < n; ++k) {
       const zk_real* trunk = arg[0] + k * stride[0];
       const zk_real* step = arg[1] + k * stride[1];
@@ -2837,11 +2852,12 @@ int prismatic_biped_swing_foot_drift_batch(const zk_real** arg, const zk_index* 
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[4];
+    zk_real p_[5];
     p_[0] = arg[2][0];
     p_[1] = arg[2][1];
     p_[2] = arg[2][2];
     p_[3] = arg[2][3];
+    p_[4] = arg[2][4];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
       for (k = zk_k0; k < zk_end; ++k) {
@@ -2957,11 +2973,12 @@ int prismatic_biped_skeleton_batch(const zk_real** arg, const zk_index* stride, 
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[4];
+    zk_real p_[5];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
     p_[2] = arg[1][2];
     p_[3] = arg[1][3];
+    p_[4] = arg[1][4];
     for (zk_k0 = 0; zk_k0 < n; zk_k0 += ZK_BLOCK) {
       const zk_index zk_end = n - zk_k0 < ZK_BLOCK ? n : zk_k0 + ZK_BLOCK;
       for (k = zk_k0; k < zk_end; ++k) {
@@ -3040,11 +3057,12 @@ int prismatic_biped_joint_map_batch(const zk_real** arg, const zk_index* stride,
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[4];
+    zk_real p_[5];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
     p_[2] = arg[1][2];
     p_[3] = arg[1][3];
+    p_[4] = arg[1][4];
     for (k = 0; k < n; ++k) {
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* p = p_;
@@ -3117,11 +3135,12 @@ int prismatic_biped_joint_jacobian_batch(const zk_real** arg, const zk_index* st
   if (stride[1] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[4];
+    zk_real p_[5];
     p_[0] = arg[1][0];
     p_[1] = arg[1][1];
     p_[2] = arg[1][2];
     p_[3] = arg[1][3];
+    p_[4] = arg[1][4];
     for (k = 0; k < n; ++k) {
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* p = p_;
@@ -3180,11 +3199,12 @@ int prismatic_biped_joint_forces_batch(const zk_real** arg, const zk_index* stri
   if (stride[2] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[4];
+    zk_real p_[5];
     p_[0] = arg[2][0];
     p_[1] = arg[2][1];
     p_[2] = arg[2][2];
     p_[3] = arg[2][3];
+    p_[4] = arg[2][4];
     for (k = 0; k < n; ++k) {
       const zk_real* q = arg[0] + k * stride[0];
       const zk_real* tau = arg[1] + k * stride[1];
@@ -3215,7 +3235,7 @@ int prismatic_biped_joint_forces_batch(const zk_real** arg, const zk_index* stri
 }
 
 /* per segment its fixed turn and length at q = 0; per body mass, inertia, offset (x, z) and tilt in its link frame; the ankle's height above the sole; gravity (eq MuJoCo chain): the compact form, no checks
- * 32 operations: 0 arithmetic, 0 sin/cos (0 library calls) */
+ * 33 operations: 0 arithmetic, 0 sin/cos (0 library calls) */
 ZK_KERNEL void prismatic_biped_mjcf_geometry_kernel(const zk_real* p, zk_real* angle, zk_real* length, zk_real* mass, zk_real* inertia, zk_real* offset, zk_real* tilt, zk_real* ankle_height, zk_real* gravity) {
   angle[0] = ZK_C(0.0);
   angle[1] = ZK_C(3.141592653589793);
@@ -3226,7 +3246,7 @@ ZK_KERNEL void prismatic_biped_mjcf_geometry_kernel(const zk_real* p, zk_real* a
   mass[2] = p[0];
   mass[3] = p[1];
   inertia[0] = ZK_C(0.0);
-  inertia[1] = ZK_C(0.0);
+  inertia[1] = p[4];
   inertia[2] = ZK_C(0.0);
   inertia[3] = ZK_C(0.0);
   offset[0] = ZK_C(0.0);
@@ -3246,7 +3266,7 @@ ZK_KERNEL void prismatic_biped_mjcf_geometry_kernel(const zk_real* p, zk_real* a
 }
 
 int prismatic_biped_mjcf_geometry_eval(const zk_real* p, zk_real* angle, zk_real* length, zk_real* mass, zk_real* inertia, zk_real* offset, zk_real* tilt, zk_real* ankle_height, zk_real* gravity) {
-  if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_ERR_INPUT;
+  if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]) && isfinite(p[4]))) return ZK_ERR_INPUT;
   prismatic_biped_mjcf_geometry_kernel(p, angle, length, mass, inertia, offset, tilt, ankle_height, gravity);
   if (!(isfinite(angle[0]) && isfinite(angle[1]))) return ZK_ERR_OUTPUT;
   if (!(isfinite(length[0]) && isfinite(length[1]))) return ZK_ERR_OUTPUT;
@@ -3269,12 +3289,13 @@ int prismatic_biped_mjcf_geometry_batch(const zk_real** arg, const zk_index* str
   if (stride[0] == 0) {
     /* the last port (p) is one value for all points: a local copy, checked once;
      * whatever the kernel computes from it alone is then loop-invariant */
-    zk_real p_[4];
+    zk_real p_[5];
     p_[0] = arg[0][0];
     p_[1] = arg[0][1];
     p_[2] = arg[0][2];
     p_[3] = arg[0][3];
-    sum = p_[0] + p_[1] + p_[2] + p_[3];
+    p_[4] = arg[0][4];
+    sum = p_[0] + p_[1] + p_[2] + p_[3] + p_[4];
     for (k = 0; k < n; ++k) {
       const zk_real* p = p_;
       prismatic_biped_mjcf_geometry_kernel(p, res[0] + k * 2, res[1] + k * 2, res[2] + k * 4, res[3] + k * 4, res[4] + k * 8, res[5] + k * 4, res[6] + k * 1, res[7] + k * 1);
@@ -3283,7 +3304,7 @@ int prismatic_biped_mjcf_geometry_batch(const zk_real** arg, const zk_index* str
   } else {
     for (k = 0; k < n; ++k) {
       const zk_real* p = arg[0] + k * stride[0];
-      sum += p[0] + p[1] + p[2] + p[3];
+      sum += p[0] + p[1] + p[2] + p[3] + p[4];
       prismatic_biped_mjcf_geometry_kernel(p, res[0] + k * 2, res[1] + k * 2, res[2] + k * 4, res[3] + k * 4, res[4] + k * 8, res[5] + k * 4, res[6] + k * 1, res[7] + k * 1);
       sum += res[0][k * 2 + 0] + res[0][k * 2 + 1] + res[1][k * 2 + 0] + res[1][k * 2 + 1] + res[2][k * 4 + 0] + res[2][k * 4 + 1] + res[2][k * 4 + 2] + res[2][k * 4 + 3] + res[3][k * 4 + 0] + res[3][k * 4 + 1] + res[3][k * 4 + 2] + res[3][k * 4 + 3] + res[4][k * 8 + 0] + res[4][k * 8 + 1] + res[4][k * 8 + 2] + res[4][k * 8 + 3] + res[4][k * 8 + 4] + res[4][k * 8 + 5] + res[4][k * 8 + 6] + res[4][k * 8 + 7] + res[5][k * 4 + 0] + res[5][k * 4 + 1] + res[5][k * 4 + 2] + res[5][k * 4 + 3] + res[6][k * 1 + 0] + res[7][k * 1 + 0];
     }
@@ -3291,7 +3312,7 @@ int prismatic_biped_mjcf_geometry_batch(const zk_real** arg, const zk_index* str
   if (sum - sum == ZK_C(0.0)) return 0;
   for (k = 0; k < n; ++k) {
     const zk_real* p = arg[0] + k * stride[0];
-    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]))) return ZK_BATCH_NONFINITE;
+    if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]) && isfinite(p[3]) && isfinite(p[4]))) return ZK_BATCH_NONFINITE;
   }
   for (k = 0; k < n; ++k) {
     if (!(isfinite((res[0] + k * 2)[0]) && isfinite((res[0] + k * 2)[1]))) return ZK_BATCH_NONFINITE_OUTPUT;
@@ -3325,10 +3346,10 @@ static void zk_casadi_nan(zk_real* to, int n) {
 }
 
 int prismatic_biped_trunk(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], p[4], pos[2];
+  zk_real q[4], p[5], pos[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
-  zk_casadi_in(p, arg[1], 4);
+  zk_casadi_in(p, arg[1], 5);
   if (prismatic_biped_trunk_eval(q, p, pos) == ZK_ERR_INPUT) {
     zk_casadi_nan(pos, 2);
   }
@@ -3338,7 +3359,7 @@ int prismatic_biped_trunk(const casadi_real** arg, casadi_real** res, casadi_int
 
 casadi_int prismatic_biped_trunk_n_in(void) { return 2; }
 casadi_int prismatic_biped_trunk_n_out(void) { return 1; }
-static const casadi_int prismatic_biped_trunk_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {2, 1, 1}};
+static const casadi_int prismatic_biped_trunk_sparsity[][3] = {{4, 1, 1}, {5, 1, 1}, {2, 1, 1}};
 const char* prismatic_biped_trunk_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -3353,10 +3374,10 @@ const casadi_int* prismatic_biped_trunk_sparsity_out(casadi_int i) {
 }
 
 int prismatic_biped_trunk_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], p[4], J[4];
+  zk_real q[4], p[5], J[4];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
-  zk_casadi_in(p, arg[1], 4);
+  zk_casadi_in(p, arg[1], 5);
   if (prismatic_biped_trunk_jacobian_eval(q, p, J) == ZK_ERR_INPUT) {
     zk_casadi_nan(J, 4);
   }
@@ -3366,7 +3387,7 @@ int prismatic_biped_trunk_jacobian(const casadi_real** arg, casadi_real** res, c
 
 casadi_int prismatic_biped_trunk_jacobian_n_in(void) { return 2; }
 casadi_int prismatic_biped_trunk_jacobian_n_out(void) { return 1; }
-static const casadi_int prismatic_biped_trunk_jacobian_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {4, 1, 1}};
+static const casadi_int prismatic_biped_trunk_jacobian_sparsity[][3] = {{4, 1, 1}, {5, 1, 1}, {4, 1, 1}};
 const char* prismatic_biped_trunk_jacobian_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -3381,10 +3402,10 @@ const casadi_int* prismatic_biped_trunk_jacobian_sparsity_out(casadi_int i) {
 }
 
 int prismatic_biped_swing_foot(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], p[4], pos[2];
+  zk_real q[4], p[5], pos[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
-  zk_casadi_in(p, arg[1], 4);
+  zk_casadi_in(p, arg[1], 5);
   if (prismatic_biped_swing_foot_eval(q, p, pos) == ZK_ERR_INPUT) {
     zk_casadi_nan(pos, 2);
   }
@@ -3394,7 +3415,7 @@ int prismatic_biped_swing_foot(const casadi_real** arg, casadi_real** res, casad
 
 casadi_int prismatic_biped_swing_foot_n_in(void) { return 2; }
 casadi_int prismatic_biped_swing_foot_n_out(void) { return 1; }
-static const casadi_int prismatic_biped_swing_foot_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {2, 1, 1}};
+static const casadi_int prismatic_biped_swing_foot_sparsity[][3] = {{4, 1, 1}, {5, 1, 1}, {2, 1, 1}};
 const char* prismatic_biped_swing_foot_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -3409,10 +3430,10 @@ const casadi_int* prismatic_biped_swing_foot_sparsity_out(casadi_int i) {
 }
 
 int prismatic_biped_swing_foot_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], p[4], J[8];
+  zk_real q[4], p[5], J[8];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
-  zk_casadi_in(p, arg[1], 4);
+  zk_casadi_in(p, arg[1], 5);
   if (prismatic_biped_swing_foot_jacobian_eval(q, p, J) == ZK_ERR_INPUT) {
     zk_casadi_nan(J, 8);
   }
@@ -3422,7 +3443,7 @@ int prismatic_biped_swing_foot_jacobian(const casadi_real** arg, casadi_real** r
 
 casadi_int prismatic_biped_swing_foot_jacobian_n_in(void) { return 2; }
 casadi_int prismatic_biped_swing_foot_jacobian_n_out(void) { return 1; }
-static const casadi_int prismatic_biped_swing_foot_jacobian_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {8, 1, 1}};
+static const casadi_int prismatic_biped_swing_foot_jacobian_sparsity[][3] = {{4, 1, 1}, {5, 1, 1}, {8, 1, 1}};
 const char* prismatic_biped_swing_foot_jacobian_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -3437,10 +3458,10 @@ const casadi_int* prismatic_biped_swing_foot_jacobian_sparsity_out(casadi_int i)
 }
 
 int prismatic_biped_trunk_chain(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], p[4], pos[2], J[4];
+  zk_real q[4], p[5], pos[2], J[4];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
-  zk_casadi_in(p, arg[1], 4);
+  zk_casadi_in(p, arg[1], 5);
   if (prismatic_biped_trunk_chain_eval(q, p, pos, J) == ZK_ERR_INPUT) {
     zk_casadi_nan(pos, 2);
     zk_casadi_nan(J, 4);
@@ -3452,7 +3473,7 @@ int prismatic_biped_trunk_chain(const casadi_real** arg, casadi_real** res, casa
 
 casadi_int prismatic_biped_trunk_chain_n_in(void) { return 2; }
 casadi_int prismatic_biped_trunk_chain_n_out(void) { return 2; }
-static const casadi_int prismatic_biped_trunk_chain_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {2, 1, 1}, {4, 1, 1}};
+static const casadi_int prismatic_biped_trunk_chain_sparsity[][3] = {{4, 1, 1}, {5, 1, 1}, {2, 1, 1}, {4, 1, 1}};
 const char* prismatic_biped_trunk_chain_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -3467,10 +3488,10 @@ const casadi_int* prismatic_biped_trunk_chain_sparsity_out(casadi_int i) {
 }
 
 int prismatic_biped_swing_chain(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], p[4], pos[2], J[8];
+  zk_real q[4], p[5], pos[2], J[8];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
-  zk_casadi_in(p, arg[1], 4);
+  zk_casadi_in(p, arg[1], 5);
   if (prismatic_biped_swing_chain_eval(q, p, pos, J) == ZK_ERR_INPUT) {
     zk_casadi_nan(pos, 2);
     zk_casadi_nan(J, 8);
@@ -3482,7 +3503,7 @@ int prismatic_biped_swing_chain(const casadi_real** arg, casadi_real** res, casa
 
 casadi_int prismatic_biped_swing_chain_n_in(void) { return 2; }
 casadi_int prismatic_biped_swing_chain_n_out(void) { return 2; }
-static const casadi_int prismatic_biped_swing_chain_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {2, 1, 1}, {8, 1, 1}};
+static const casadi_int prismatic_biped_swing_chain_sparsity[][3] = {{4, 1, 1}, {5, 1, 1}, {2, 1, 1}, {8, 1, 1}};
 const char* prismatic_biped_swing_chain_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -3497,12 +3518,12 @@ const casadi_int* prismatic_biped_swing_chain_sparsity_out(casadi_int i) {
 }
 
 int prismatic_biped_inverse_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], dq[4], ddq[4], p[4], tau[4];
+  zk_real q[4], dq[4], ddq[4], p[5], tau[4];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
   zk_casadi_in(dq, arg[1], 4);
   zk_casadi_in(ddq, arg[2], 4);
-  zk_casadi_in(p, arg[3], 4);
+  zk_casadi_in(p, arg[3], 5);
   if (prismatic_biped_inverse_dynamics_eval(q, dq, ddq, p, tau) == ZK_ERR_INPUT) {
     zk_casadi_nan(tau, 4);
   }
@@ -3512,7 +3533,7 @@ int prismatic_biped_inverse_dynamics(const casadi_real** arg, casadi_real** res,
 
 casadi_int prismatic_biped_inverse_dynamics_n_in(void) { return 4; }
 casadi_int prismatic_biped_inverse_dynamics_n_out(void) { return 1; }
-static const casadi_int prismatic_biped_inverse_dynamics_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {4, 1, 1}};
+static const casadi_int prismatic_biped_inverse_dynamics_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {5, 1, 1}, {4, 1, 1}};
 const char* prismatic_biped_inverse_dynamics_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "dq" : i == 2 ? "ddq" : i == 3 ? "p" : 0;
 }
@@ -3527,12 +3548,12 @@ const casadi_int* prismatic_biped_inverse_dynamics_sparsity_out(casadi_int i) {
 }
 
 int prismatic_biped_forward_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], dq[4], tau[4], p[4], ddq[4];
+  zk_real q[4], dq[4], tau[4], p[5], ddq[4];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
   zk_casadi_in(dq, arg[1], 4);
   zk_casadi_in(tau, arg[2], 4);
-  zk_casadi_in(p, arg[3], 4);
+  zk_casadi_in(p, arg[3], 5);
   if (prismatic_biped_forward_dynamics_eval(q, dq, tau, p, ddq) == ZK_ERR_INPUT) {
     zk_casadi_nan(ddq, 4);
   }
@@ -3542,7 +3563,7 @@ int prismatic_biped_forward_dynamics(const casadi_real** arg, casadi_real** res,
 
 casadi_int prismatic_biped_forward_dynamics_n_in(void) { return 4; }
 casadi_int prismatic_biped_forward_dynamics_n_out(void) { return 1; }
-static const casadi_int prismatic_biped_forward_dynamics_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {4, 1, 1}};
+static const casadi_int prismatic_biped_forward_dynamics_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {5, 1, 1}, {4, 1, 1}};
 const char* prismatic_biped_forward_dynamics_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "dq" : i == 2 ? "tau" : i == 3 ? "p" : 0;
 }
@@ -3557,12 +3578,12 @@ const casadi_int* prismatic_biped_forward_dynamics_sparsity_out(casadi_int i) {
 }
 
 int prismatic_biped_zmp(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], dq[4], tau[4], p[4], delta[1];
+  zk_real q[4], dq[4], tau[4], p[5], delta[1];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
   zk_casadi_in(dq, arg[1], 4);
   zk_casadi_in(tau, arg[2], 4);
-  zk_casadi_in(p, arg[3], 4);
+  zk_casadi_in(p, arg[3], 5);
   if (prismatic_biped_zmp_eval(q, dq, tau, p, delta) == ZK_ERR_INPUT) {
     zk_casadi_nan(delta, 1);
   }
@@ -3572,7 +3593,7 @@ int prismatic_biped_zmp(const casadi_real** arg, casadi_real** res, casadi_int* 
 
 casadi_int prismatic_biped_zmp_n_in(void) { return 4; }
 casadi_int prismatic_biped_zmp_n_out(void) { return 1; }
-static const casadi_int prismatic_biped_zmp_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {1, 1, 1}};
+static const casadi_int prismatic_biped_zmp_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {5, 1, 1}, {1, 1, 1}};
 const char* prismatic_biped_zmp_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "dq" : i == 2 ? "tau" : i == 3 ? "p" : 0;
 }
@@ -3587,12 +3608,12 @@ const casadi_int* prismatic_biped_zmp_sparsity_out(casadi_int i) {
 }
 
 int prismatic_biped_ground_reaction(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], dq[4], tau[4], p[4], f[2];
+  zk_real q[4], dq[4], tau[4], p[5], f[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
   zk_casadi_in(dq, arg[1], 4);
   zk_casadi_in(tau, arg[2], 4);
-  zk_casadi_in(p, arg[3], 4);
+  zk_casadi_in(p, arg[3], 5);
   if (prismatic_biped_ground_reaction_eval(q, dq, tau, p, f) == ZK_ERR_INPUT) {
     zk_casadi_nan(f, 2);
   }
@@ -3602,7 +3623,7 @@ int prismatic_biped_ground_reaction(const casadi_real** arg, casadi_real** res, 
 
 casadi_int prismatic_biped_ground_reaction_n_in(void) { return 4; }
 casadi_int prismatic_biped_ground_reaction_n_out(void) { return 1; }
-static const casadi_int prismatic_biped_ground_reaction_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {2, 1, 1}};
+static const casadi_int prismatic_biped_ground_reaction_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {5, 1, 1}, {2, 1, 1}};
 const char* prismatic_biped_ground_reaction_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "dq" : i == 2 ? "tau" : i == 3 ? "p" : 0;
 }
@@ -3617,12 +3638,12 @@ const casadi_int* prismatic_biped_ground_reaction_sparsity_out(casadi_int i) {
 }
 
 int prismatic_biped_zmp_reaction(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], dq[4], tau[4], p[4], delta[1], f[2];
+  zk_real q[4], dq[4], tau[4], p[5], delta[1], f[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
   zk_casadi_in(dq, arg[1], 4);
   zk_casadi_in(tau, arg[2], 4);
-  zk_casadi_in(p, arg[3], 4);
+  zk_casadi_in(p, arg[3], 5);
   if (prismatic_biped_zmp_reaction_eval(q, dq, tau, p, delta, f) == ZK_ERR_INPUT) {
     zk_casadi_nan(delta, 1);
     zk_casadi_nan(f, 2);
@@ -3634,7 +3655,7 @@ int prismatic_biped_zmp_reaction(const casadi_real** arg, casadi_real** res, cas
 
 casadi_int prismatic_biped_zmp_reaction_n_in(void) { return 4; }
 casadi_int prismatic_biped_zmp_reaction_n_out(void) { return 2; }
-static const casadi_int prismatic_biped_zmp_reaction_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {1, 1, 1}, {2, 1, 1}};
+static const casadi_int prismatic_biped_zmp_reaction_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {5, 1, 1}, {1, 1, 1}, {2, 1, 1}};
 const char* prismatic_biped_zmp_reaction_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "dq" : i == 2 ? "tau" : i == 3 ? "p" : 0;
 }
@@ -3649,12 +3670,12 @@ const casadi_int* prismatic_biped_zmp_reaction_sparsity_out(casadi_int i) {
 }
 
 int prismatic_biped_zmp_constraint(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], dq[4], delta[1], p[4], a[4], c[1];
+  zk_real q[4], dq[4], delta[1], p[5], a[4], c[1];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
   zk_casadi_in(dq, arg[1], 4);
   zk_casadi_in(delta, arg[2], 1);
-  zk_casadi_in(p, arg[3], 4);
+  zk_casadi_in(p, arg[3], 5);
   if (prismatic_biped_zmp_constraint_eval(q, dq, delta, p, a, c) == ZK_ERR_INPUT) {
     zk_casadi_nan(a, 4);
     zk_casadi_nan(c, 1);
@@ -3666,7 +3687,7 @@ int prismatic_biped_zmp_constraint(const casadi_real** arg, casadi_real** res, c
 
 casadi_int prismatic_biped_zmp_constraint_n_in(void) { return 4; }
 casadi_int prismatic_biped_zmp_constraint_n_out(void) { return 2; }
-static const casadi_int prismatic_biped_zmp_constraint_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {1, 1, 1}, {4, 1, 1}, {4, 1, 1}, {1, 1, 1}};
+static const casadi_int prismatic_biped_zmp_constraint_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {1, 1, 1}, {5, 1, 1}, {4, 1, 1}, {1, 1, 1}};
 const char* prismatic_biped_zmp_constraint_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "dq" : i == 2 ? "delta" : i == 3 ? "p" : 0;
 }
@@ -3681,7 +3702,7 @@ const casadi_int* prismatic_biped_zmp_constraint_sparsity_out(casadi_int i) {
 }
 
 int prismatic_biped_control(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], dq[4], ref[3], gains[4], sole[3], swing_ref[6], swing_gains[2], p[4], tau[4], delta[1], ddq[4], acc[2];
+  zk_real q[4], dq[4], ref[3], gains[4], sole[3], swing_ref[6], swing_gains[2], p[5], tau[4], delta[1], ddq[4], acc[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
   zk_casadi_in(dq, arg[1], 4);
@@ -3690,7 +3711,7 @@ int prismatic_biped_control(const casadi_real** arg, casadi_real** res, casadi_i
   zk_casadi_in(sole, arg[4], 3);
   zk_casadi_in(swing_ref, arg[5], 6);
   zk_casadi_in(swing_gains, arg[6], 2);
-  zk_casadi_in(p, arg[7], 4);
+  zk_casadi_in(p, arg[7], 5);
   if (prismatic_biped_control_eval(q, dq, ref, gains, sole, swing_ref, swing_gains, p, tau, delta, ddq, acc) == ZK_ERR_INPUT) {
     zk_casadi_nan(tau, 4);
     zk_casadi_nan(delta, 1);
@@ -3706,7 +3727,7 @@ int prismatic_biped_control(const casadi_real** arg, casadi_real** res, casadi_i
 
 casadi_int prismatic_biped_control_n_in(void) { return 8; }
 casadi_int prismatic_biped_control_n_out(void) { return 4; }
-static const casadi_int prismatic_biped_control_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {3, 1, 1}, {4, 1, 1}, {3, 1, 1}, {6, 1, 1}, {2, 1, 1}, {4, 1, 1}, {4, 1, 1}, {1, 1, 1}, {4, 1, 1}, {2, 1, 1}};
+static const casadi_int prismatic_biped_control_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {3, 1, 1}, {4, 1, 1}, {3, 1, 1}, {6, 1, 1}, {2, 1, 1}, {5, 1, 1}, {4, 1, 1}, {1, 1, 1}, {4, 1, 1}, {2, 1, 1}};
 const char* prismatic_biped_control_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "dq" : i == 2 ? "ref" : i == 3 ? "gains" : i == 4 ? "sole" : i == 5 ? "swing_ref" : i == 6 ? "swing_gains" : i == 7 ? "p" : 0;
 }
@@ -3721,7 +3742,7 @@ const casadi_int* prismatic_biped_control_sparsity_out(casadi_int i) {
 }
 
 int prismatic_biped_massless_control(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], dq[4], ref[3], gains[4], sole[2], swing_ref[6], swing_gains[2], ddq_stance[2], p[4], tau[4], delta[1], u[1];
+  zk_real q[4], dq[4], ref[3], gains[4], sole[2], swing_ref[6], swing_gains[2], ddq_stance[2], p[5], tau[4], delta[1], u[1];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
   zk_casadi_in(dq, arg[1], 4);
@@ -3731,7 +3752,7 @@ int prismatic_biped_massless_control(const casadi_real** arg, casadi_real** res,
   zk_casadi_in(swing_ref, arg[5], 6);
   zk_casadi_in(swing_gains, arg[6], 2);
   zk_casadi_in(ddq_stance, arg[7], 2);
-  zk_casadi_in(p, arg[8], 4);
+  zk_casadi_in(p, arg[8], 5);
   if (prismatic_biped_massless_control_eval(q, dq, ref, gains, sole, swing_ref, swing_gains, ddq_stance, p, tau, delta, u) == ZK_ERR_INPUT) {
     zk_casadi_nan(tau, 4);
     zk_casadi_nan(delta, 1);
@@ -3745,7 +3766,7 @@ int prismatic_biped_massless_control(const casadi_real** arg, casadi_real** res,
 
 casadi_int prismatic_biped_massless_control_n_in(void) { return 9; }
 casadi_int prismatic_biped_massless_control_n_out(void) { return 3; }
-static const casadi_int prismatic_biped_massless_control_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {3, 1, 1}, {4, 1, 1}, {2, 1, 1}, {6, 1, 1}, {2, 1, 1}, {2, 1, 1}, {4, 1, 1}, {4, 1, 1}, {1, 1, 1}, {1, 1, 1}};
+static const casadi_int prismatic_biped_massless_control_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {3, 1, 1}, {4, 1, 1}, {2, 1, 1}, {6, 1, 1}, {2, 1, 1}, {2, 1, 1}, {5, 1, 1}, {4, 1, 1}, {1, 1, 1}, {1, 1, 1}};
 const char* prismatic_biped_massless_control_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "dq" : i == 2 ? "ref" : i == 3 ? "gains" : i == 4 ? "sole" : i == 5 ? "swing_ref" : i == 6 ? "swing_gains" : i == 7 ? "ddq_stance" : i == 8 ? "p" : 0;
 }
@@ -3760,11 +3781,11 @@ const casadi_int* prismatic_biped_massless_control_sparsity_out(casadi_int i) {
 }
 
 int prismatic_biped_swing_path(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real trunk[3], step[6], p[4], sigma[1], pos[2], vel[2], acc[2];
+  zk_real trunk[3], step[6], p[5], sigma[1], pos[2], vel[2], acc[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(trunk, arg[0], 3);
   zk_casadi_in(step, arg[1], 6);
-  zk_casadi_in(p, arg[2], 4);
+  zk_casadi_in(p, arg[2], 5);
   if (prismatic_biped_swing_path_eval(trunk, step, p, sigma, pos, vel, acc) == ZK_ERR_INPUT) {
     zk_casadi_nan(sigma, 1);
     zk_casadi_nan(pos, 2);
@@ -3780,7 +3801,7 @@ int prismatic_biped_swing_path(const casadi_real** arg, casadi_real** res, casad
 
 casadi_int prismatic_biped_swing_path_n_in(void) { return 3; }
 casadi_int prismatic_biped_swing_path_n_out(void) { return 4; }
-static const casadi_int prismatic_biped_swing_path_sparsity[][3] = {{3, 1, 1}, {6, 1, 1}, {4, 1, 1}, {1, 1, 1}, {2, 1, 1}, {2, 1, 1}, {2, 1, 1}};
+static const casadi_int prismatic_biped_swing_path_sparsity[][3] = {{3, 1, 1}, {6, 1, 1}, {5, 1, 1}, {1, 1, 1}, {2, 1, 1}, {2, 1, 1}, {2, 1, 1}};
 const char* prismatic_biped_swing_path_name_in(casadi_int i) {
   return i == 0 ? "trunk" : i == 1 ? "step" : i == 2 ? "p" : 0;
 }
@@ -3795,11 +3816,11 @@ const casadi_int* prismatic_biped_swing_path_sparsity_out(casadi_int i) {
 }
 
 int prismatic_biped_swing_foot_drift(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], dq[4], p[4], a[2];
+  zk_real q[4], dq[4], p[5], a[2];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
   zk_casadi_in(dq, arg[1], 4);
-  zk_casadi_in(p, arg[2], 4);
+  zk_casadi_in(p, arg[2], 5);
   if (prismatic_biped_swing_foot_drift_eval(q, dq, p, a) == ZK_ERR_INPUT) {
     zk_casadi_nan(a, 2);
   }
@@ -3809,7 +3830,7 @@ int prismatic_biped_swing_foot_drift(const casadi_real** arg, casadi_real** res,
 
 casadi_int prismatic_biped_swing_foot_drift_n_in(void) { return 3; }
 casadi_int prismatic_biped_swing_foot_drift_n_out(void) { return 1; }
-static const casadi_int prismatic_biped_swing_foot_drift_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {2, 1, 1}};
+static const casadi_int prismatic_biped_swing_foot_drift_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {5, 1, 1}, {2, 1, 1}};
 const char* prismatic_biped_swing_foot_drift_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "dq" : i == 2 ? "p" : 0;
 }
@@ -3824,10 +3845,10 @@ const casadi_int* prismatic_biped_swing_foot_drift_sparsity_out(casadi_int i) {
 }
 
 int prismatic_biped_skeleton(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], p[4], points[4], swing_points[4];
+  zk_real q[4], p[5], points[4], swing_points[4];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
-  zk_casadi_in(p, arg[1], 4);
+  zk_casadi_in(p, arg[1], 5);
   if (prismatic_biped_skeleton_eval(q, p, points, swing_points) == ZK_ERR_INPUT) {
     zk_casadi_nan(points, 4);
     zk_casadi_nan(swing_points, 4);
@@ -3839,7 +3860,7 @@ int prismatic_biped_skeleton(const casadi_real** arg, casadi_real** res, casadi_
 
 casadi_int prismatic_biped_skeleton_n_in(void) { return 2; }
 casadi_int prismatic_biped_skeleton_n_out(void) { return 2; }
-static const casadi_int prismatic_biped_skeleton_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {4, 1, 1}};
+static const casadi_int prismatic_biped_skeleton_sparsity[][3] = {{4, 1, 1}, {5, 1, 1}, {4, 1, 1}, {4, 1, 1}};
 const char* prismatic_biped_skeleton_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -3854,10 +3875,10 @@ const casadi_int* prismatic_biped_skeleton_sparsity_out(casadi_int i) {
 }
 
 int prismatic_biped_joint_map(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], p[4], s[4];
+  zk_real q[4], p[5], s[4];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
-  zk_casadi_in(p, arg[1], 4);
+  zk_casadi_in(p, arg[1], 5);
   if (prismatic_biped_joint_map_eval(q, p, s) == ZK_ERR_INPUT) {
     zk_casadi_nan(s, 4);
   }
@@ -3867,7 +3888,7 @@ int prismatic_biped_joint_map(const casadi_real** arg, casadi_real** res, casadi
 
 casadi_int prismatic_biped_joint_map_n_in(void) { return 2; }
 casadi_int prismatic_biped_joint_map_n_out(void) { return 1; }
-static const casadi_int prismatic_biped_joint_map_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {4, 1, 1}};
+static const casadi_int prismatic_biped_joint_map_sparsity[][3] = {{4, 1, 1}, {5, 1, 1}, {4, 1, 1}};
 const char* prismatic_biped_joint_map_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -3882,10 +3903,10 @@ const casadi_int* prismatic_biped_joint_map_sparsity_out(casadi_int i) {
 }
 
 int prismatic_biped_joint_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], p[4], J[16];
+  zk_real q[4], p[5], J[16];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
-  zk_casadi_in(p, arg[1], 4);
+  zk_casadi_in(p, arg[1], 5);
   if (prismatic_biped_joint_jacobian_eval(q, p, J) == ZK_ERR_INPUT) {
     zk_casadi_nan(J, 16);
   }
@@ -3895,7 +3916,7 @@ int prismatic_biped_joint_jacobian(const casadi_real** arg, casadi_real** res, c
 
 casadi_int prismatic_biped_joint_jacobian_n_in(void) { return 2; }
 casadi_int prismatic_biped_joint_jacobian_n_out(void) { return 1; }
-static const casadi_int prismatic_biped_joint_jacobian_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {16, 1, 1}};
+static const casadi_int prismatic_biped_joint_jacobian_sparsity[][3] = {{4, 1, 1}, {5, 1, 1}, {16, 1, 1}};
 const char* prismatic_biped_joint_jacobian_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "p" : 0;
 }
@@ -3910,11 +3931,11 @@ const casadi_int* prismatic_biped_joint_jacobian_sparsity_out(casadi_int i) {
 }
 
 int prismatic_biped_joint_forces(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real q[4], tau[4], p[4], tau_s[4];
+  zk_real q[4], tau[4], p[5], tau_s[4];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
   zk_casadi_in(q, arg[0], 4);
   zk_casadi_in(tau, arg[1], 4);
-  zk_casadi_in(p, arg[2], 4);
+  zk_casadi_in(p, arg[2], 5);
   if (prismatic_biped_joint_forces_eval(q, tau, p, tau_s) == ZK_ERR_INPUT) {
     zk_casadi_nan(tau_s, 4);
   }
@@ -3924,7 +3945,7 @@ int prismatic_biped_joint_forces(const casadi_real** arg, casadi_real** res, cas
 
 casadi_int prismatic_biped_joint_forces_n_in(void) { return 3; }
 casadi_int prismatic_biped_joint_forces_n_out(void) { return 1; }
-static const casadi_int prismatic_biped_joint_forces_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {4, 1, 1}, {4, 1, 1}};
+static const casadi_int prismatic_biped_joint_forces_sparsity[][3] = {{4, 1, 1}, {4, 1, 1}, {5, 1, 1}, {4, 1, 1}};
 const char* prismatic_biped_joint_forces_name_in(casadi_int i) {
   return i == 0 ? "q" : i == 1 ? "tau" : i == 2 ? "p" : 0;
 }
@@ -3939,9 +3960,9 @@ const casadi_int* prismatic_biped_joint_forces_sparsity_out(casadi_int i) {
 }
 
 int prismatic_biped_mjcf_geometry(const casadi_real** arg, casadi_real** res, casadi_int* zk_iw, casadi_real* zk_w, int zk_mem) {
-  zk_real p[4], angle[2], length[2], mass[4], inertia[4], offset[8], tilt[4], ankle_height[1], gravity[1];
+  zk_real p[5], angle[2], length[2], mass[4], inertia[4], offset[8], tilt[4], ankle_height[1], gravity[1];
   (void)zk_iw; (void)zk_w; (void)zk_mem;
-  zk_casadi_in(p, arg[0], 4);
+  zk_casadi_in(p, arg[0], 5);
   if (prismatic_biped_mjcf_geometry_eval(p, angle, length, mass, inertia, offset, tilt, ankle_height, gravity) == ZK_ERR_INPUT) {
     zk_casadi_nan(angle, 2);
     zk_casadi_nan(length, 2);
@@ -3965,7 +3986,7 @@ int prismatic_biped_mjcf_geometry(const casadi_real** arg, casadi_real** res, ca
 
 casadi_int prismatic_biped_mjcf_geometry_n_in(void) { return 1; }
 casadi_int prismatic_biped_mjcf_geometry_n_out(void) { return 8; }
-static const casadi_int prismatic_biped_mjcf_geometry_sparsity[][3] = {{4, 1, 1}, {2, 1, 1}, {2, 1, 1}, {4, 1, 1}, {4, 1, 1}, {8, 1, 1}, {4, 1, 1}, {1, 1, 1}, {1, 1, 1}};
+static const casadi_int prismatic_biped_mjcf_geometry_sparsity[][3] = {{5, 1, 1}, {2, 1, 1}, {2, 1, 1}, {4, 1, 1}, {4, 1, 1}, {8, 1, 1}, {4, 1, 1}, {1, 1, 1}, {1, 1, 1}};
 const char* prismatic_biped_mjcf_geometry_name_in(casadi_int i) {
   return i == 0 ? "p" : 0;
 }

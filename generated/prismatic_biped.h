@@ -21,7 +21,7 @@
  *   prismatic_biped_joint_map: 9
  *   prismatic_biped_joint_jacobian: 19
  *   prismatic_biped_joint_forces: 9
- *   prismatic_biped_mjcf_geometry: 32
+ *   prismatic_biped_mjcf_geometry: 33
  */
 /* Usable alone: compile prismatic_biped.c with this header, nothing else (libm). No allocation,
  * no globals, reentrant. Ports in manifest order, units SI where the declaration gives them.
@@ -102,146 +102,146 @@ extern "C" {
 void prismatic_biped_state_trig(const zk_real* q, zk_real* sc);
 
 /* trunk (hip) position (x, y) in the stance-foot frame (eq kinematics)
- *   q[4] (theta rad, l m, theta_s rad, l_s m), p[4] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2)
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), p[5] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2, I_trunk kg m^2)
  *   -> pos[2] */
 int prismatic_biped_trunk_eval(const zk_real* q, const zk_real* p, zk_real* pos);
 int prismatic_biped_trunk_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* pos);
 int prismatic_biped_trunk_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* d(x, y)/d(stance coordinates), row-major 2 x 2 (eq kinematics)
- *   q[4] (theta rad, l m, theta_s rad, l_s m), p[4] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2)
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), p[5] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2, I_trunk kg m^2)
  *   -> J[4] */
 int prismatic_biped_trunk_jacobian_eval(const zk_real* q, const zk_real* p, zk_real* J);
 int prismatic_biped_trunk_jacobian_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* J);
 int prismatic_biped_trunk_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* swing foot position (x, y) in the stance-foot frame (eq kinematics)
- *   q[4] (theta rad, l m, theta_s rad, l_s m), p[4] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2)
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), p[5] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2, I_trunk kg m^2)
  *   -> pos[2] */
 int prismatic_biped_swing_foot_eval(const zk_real* q, const zk_real* p, zk_real* pos);
 int prismatic_biped_swing_foot_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* pos);
 int prismatic_biped_swing_foot_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* d(swing foot)/dq, row-major 2 x 4 (eq kinematics)
- *   q[4] (theta rad, l m, theta_s rad, l_s m), p[4] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2)
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), p[5] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2, I_trunk kg m^2)
  *   -> J[8] */
 int prismatic_biped_swing_foot_jacobian_eval(const zk_real* q, const zk_real* p, zk_real* J);
 int prismatic_biped_swing_foot_jacobian_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* J);
 int prismatic_biped_swing_foot_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* trunk position (x, y) and d(x, y)/d(stance coordinates), row-major 2 x 2 (eq kinematics)
- *   q[4] (theta rad, l m, theta_s rad, l_s m), p[4] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2)
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), p[5] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2, I_trunk kg m^2)
  *   -> pos[2], J[4] */
 int prismatic_biped_trunk_chain_eval(const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J);
 int prismatic_biped_trunk_chain_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J);
 int prismatic_biped_trunk_chain_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* swing foot position (x, y) and d(swing foot)/dq, row-major 2 x 4 (eq kinematics)
- *   q[4] (theta rad, l m, theta_s rad, l_s m), p[4] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2)
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), p[5] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2, I_trunk kg m^2)
  *   -> pos[2], J[8] */
 int prismatic_biped_swing_chain_eval(const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J);
 int prismatic_biped_swing_chain_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* pos, zk_real* J);
 int prismatic_biped_swing_chain_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* tau(q, dq, ddq) by Lagrange over every body (eq 31-32 (all bodies))
- *   q[4] (theta rad, l m, theta_s rad, l_s m), dq[4] (dtheta, dl, dtheta_s, dl_s), ddq[4] (ddtheta, ddl, ddtheta_s, ddl_s), p[4] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2)
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), dq[4] (dtheta, dl, dtheta_s, dl_s), ddq[4] (ddtheta, ddl, ddtheta_s, ddl_s), p[5] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2, I_trunk kg m^2)
  *   -> tau[4] */
 int prismatic_biped_inverse_dynamics_eval(const zk_real* q, const zk_real* dq, const zk_real* ddq, const zk_real* p, zk_real* tau);
 int prismatic_biped_inverse_dynamics_eval_at(const zk_real* sc, const zk_real* q, const zk_real* dq, const zk_real* ddq, const zk_real* p, zk_real* tau);
 int prismatic_biped_inverse_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* ddq(q, dq, tau) by the LDL^T of M (eq 31-32 (all bodies))
- *   q[4] (theta rad, l m, theta_s rad, l_s m), dq[4] (dtheta, dl, dtheta_s, dl_s), tau[4] (tau, f, tau_s, f_s), p[4] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2)
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), dq[4] (dtheta, dl, dtheta_s, dl_s), tau[4] (tau, f, tau_s, f_s), p[5] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2, I_trunk kg m^2)
  *   -> ddq[4] */
 int prismatic_biped_forward_dynamics_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* ddq);
 int prismatic_biped_forward_dynamics_eval_at(const zk_real* sc, const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* ddq);
 int prismatic_biped_forward_dynamics_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* the ZMP of the joint torques, every body's inertia included (eq 21 (all bodies))
- *   q[4] (theta rad, l m, theta_s rad, l_s m), dq[4] (dtheta, dl, dtheta_s, dl_s), tau[4] (tau, f, tau_s, f_s), p[4] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2)
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), dq[4] (dtheta, dl, dtheta_s, dl_s), tau[4] (tau, f, tau_s, f_s), p[5] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2, I_trunk kg m^2)
  *   -> delta[1] */
 int prismatic_biped_zmp_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta);
 int prismatic_biped_zmp_eval_at(const zk_real* sc, const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta);
 int prismatic_biped_zmp_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* ground reaction (f_x, f_y) on the stance foot (eq 21 (all bodies))
- *   q[4] (theta rad, l m, theta_s rad, l_s m), dq[4] (dtheta, dl, dtheta_s, dl_s), tau[4] (tau, f, tau_s, f_s), p[4] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2)
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), dq[4] (dtheta, dl, dtheta_s, dl_s), tau[4] (tau, f, tau_s, f_s), p[5] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2, I_trunk kg m^2)
  *   -> f[2] */
 int prismatic_biped_ground_reaction_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* f);
 int prismatic_biped_ground_reaction_eval_at(const zk_real* sc, const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* f);
 int prismatic_biped_ground_reaction_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* the ZMP of the joint torques and the ground reaction (f_x, f_y), computed together (eq 21 (all bodies))
- *   q[4] (theta rad, l m, theta_s rad, l_s m), dq[4] (dtheta, dl, dtheta_s, dl_s), tau[4] (tau, f, tau_s, f_s), p[4] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2)
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), dq[4] (dtheta, dl, dtheta_s, dl_s), tau[4] (tau, f, tau_s, f_s), p[5] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2, I_trunk kg m^2)
  *   -> delta[1], f[2] */
 int prismatic_biped_zmp_reaction_eval(const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta, zk_real* f);
 int prismatic_biped_zmp_reaction_eval_at(const zk_real* sc, const zk_real* q, const zk_real* dq, const zk_real* tau, const zk_real* p, zk_real* delta, zk_real* f);
 int prismatic_biped_zmp_reaction_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* a . tau = c exactly when the ZMP is at delta (eq 33 (affine))
- *   q[4] (theta rad, l m, theta_s rad, l_s m), dq[4] (dtheta, dl, dtheta_s, dl_s), delta[1] (delta), p[4] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2)
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), dq[4] (dtheta, dl, dtheta_s, dl_s), delta[1] (delta), p[5] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2, I_trunk kg m^2)
  *   -> a[4], c[1] */
 int prismatic_biped_zmp_constraint_eval(const zk_real* q, const zk_real* dq, const zk_real* delta, const zk_real* p, zk_real* a, zk_real* c);
 int prismatic_biped_zmp_constraint_eval_at(const zk_real* sc, const zk_real* q, const zk_real* dq, const zk_real* delta, const zk_real* p, zk_real* a, zk_real* c);
 int prismatic_biped_zmp_constraint_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* mass-aware law: ZMP at delta saturated to [heel + margin, toe - margin] (eq 29-30 (mass-aware, by analogy))
- *   q[4] (theta rad, l m, theta_s rad, l_s m), dq[4] (dtheta, dl, dtheta_s, dl_s), ref[3] (x_ref, v_ref, y_ref), gains[4] (k_px, k_vx, k_py, k_vy), sole[3] (heel, toe, margin), swing_ref[6] (theta_s_ref, l_s_ref, dtheta_s_ref, dl_s_ref, ddtheta_s_ref, ddl_s_ref), swing_gains[2] (k_ps, k_vs), p[4] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2)
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), dq[4] (dtheta, dl, dtheta_s, dl_s), ref[3] (x_ref, v_ref, y_ref), gains[4] (k_px, k_vx, k_py, k_vy), sole[3] (heel, toe, margin), swing_ref[6] (theta_s_ref, l_s_ref, dtheta_s_ref, dl_s_ref, ddtheta_s_ref, ddl_s_ref), swing_gains[2] (k_ps, k_vs), p[5] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2, I_trunk kg m^2)
  *   -> tau[4], delta[1], ddq[4], acc[2] */
 int prismatic_biped_control_eval(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* swing_ref, const zk_real* swing_gains, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* ddq, zk_real* acc);
 int prismatic_biped_control_eval_at(const zk_real* sc, const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* swing_ref, const zk_real* swing_gains, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* ddq, zk_real* acc);
 int prismatic_biped_control_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* the paper's massless law on the stance leg, the swing leg under its own computed-torque servo (eq 29-30)
- *   q[4] (theta rad, l m, theta_s rad, l_s m), dq[4] (dtheta, dl, dtheta_s, dl_s), ref[3] (x_ref, v_ref, y_ref), gains[4] (k_px, k_vx, k_py, k_vy), sole[2] (heel, toe), swing_ref[6] (theta_s_ref, l_s_ref, dtheta_s_ref, dl_s_ref, ddtheta_s_ref, ddl_s_ref), swing_gains[2] (k_ps, k_vs), ddq_stance[2] (ddtheta_est, ddl_est), p[4] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2)
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), dq[4] (dtheta, dl, dtheta_s, dl_s), ref[3] (x_ref, v_ref, y_ref), gains[4] (k_px, k_vx, k_py, k_vy), sole[2] (heel, toe), swing_ref[6] (theta_s_ref, l_s_ref, dtheta_s_ref, dl_s_ref, ddtheta_s_ref, ddl_s_ref), swing_gains[2] (k_ps, k_vs), ddq_stance[2] (ddtheta_est, ddl_est), p[5] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2, I_trunk kg m^2)
  *   -> tau[4], delta[1], u[1] */
 int prismatic_biped_massless_control_eval(const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* swing_ref, const zk_real* swing_gains, const zk_real* ddq_stance, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* u);
 int prismatic_biped_massless_control_eval_at(const zk_real* sc, const zk_real* q, const zk_real* dq, const zk_real* ref, const zk_real* gains, const zk_real* sole, const zk_real* swing_ref, const zk_real* swing_gains, const zk_real* ddq_stance, const zk_real* p, zk_real* tau, zk_real* delta, zk_real* u);
 int prismatic_biped_massless_control_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* the swing foot's path at the trunk's progress sigma through the step, and its time derivatives (eq swing)
- *   trunk[3] (x, xd, xdd), step[6] (x_start, trigger, rear, front, clearance, sink), p[4] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2)
+ *   trunk[3] (x, xd, xdd), step[6] (x_start, trigger, rear, front, clearance, sink), p[5] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2, I_trunk kg m^2)
  *   -> sigma[1], pos[2], vel[2], acc[2] */
 int prismatic_biped_swing_path_eval(const zk_real* trunk, const zk_real* step, const zk_real* p, zk_real* sigma, zk_real* pos, zk_real* vel, zk_real* acc);
 int prismatic_biped_swing_path_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* d/dt(swing foot Jacobian) dq: the swing foot's acceleration is J ddq + this (eq kinematics)
- *   q[4] (theta rad, l m, theta_s rad, l_s m), dq[4] (dtheta, dl, dtheta_s, dl_s), p[4] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2)
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), dq[4] (dtheta, dl, dtheta_s, dl_s), p[5] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2, I_trunk kg m^2)
  *   -> a[2] */
 int prismatic_biped_swing_foot_drift_eval(const zk_real* q, const zk_real* dq, const zk_real* p, zk_real* a);
 int prismatic_biped_swing_foot_drift_eval_at(const zk_real* sc, const zk_real* q, const zk_real* dq, const zk_real* p, zk_real* a);
 int prismatic_biped_swing_foot_drift_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* the points drawn, (x, y) each: the stance leg from the ankle to the trunk, the swing leg from the trunk to the swing foot (eq kinematics)
- *   q[4] (theta rad, l m, theta_s rad, l_s m), p[4] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2)
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), p[5] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2, I_trunk kg m^2)
  *   -> points[4], swing_points[4] */
 int prismatic_biped_skeleton_eval(const zk_real* q, const zk_real* p, zk_real* points, zk_real* swing_points);
 int prismatic_biped_skeleton_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* points, zk_real* swing_points);
 int prismatic_biped_skeleton_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* MuJoCo joint values of the coordinates (relative angles and lengths, from q = 0) (eq MuJoCo chain)
- *   q[4] (theta rad, l m, theta_s rad, l_s m), p[4] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2)
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), p[5] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2, I_trunk kg m^2)
  *   -> s[4] */
 int prismatic_biped_joint_map_eval(const zk_real* q, const zk_real* p, zk_real* s);
 int prismatic_biped_joint_map_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* s);
 int prismatic_biped_joint_map_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* ds/dq of the joint map, row-major 4 x 4 (eq MuJoCo chain)
- *   q[4] (theta rad, l m, theta_s rad, l_s m), p[4] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2)
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), p[5] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2, I_trunk kg m^2)
  *   -> J[16] */
 int prismatic_biped_joint_jacobian_eval(const zk_real* q, const zk_real* p, zk_real* J);
 int prismatic_biped_joint_jacobian_eval_at(const zk_real* sc, const zk_real* q, const zk_real* p, zk_real* J);
 int prismatic_biped_joint_jacobian_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* MuJoCo joint forces of the generalised forces, by virtual work: J^-T tau (eq MuJoCo chain)
- *   q[4] (theta rad, l m, theta_s rad, l_s m), tau[4] (tau, f, tau_s, f_s), p[4] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2)
+ *   q[4] (theta rad, l m, theta_s rad, l_s m), tau[4] (tau, f, tau_s, f_s), p[5] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2, I_trunk kg m^2)
  *   -> tau_s[4] */
 int prismatic_biped_joint_forces_eval(const zk_real* q, const zk_real* tau, const zk_real* p, zk_real* tau_s);
 int prismatic_biped_joint_forces_eval_at(const zk_real* sc, const zk_real* q, const zk_real* tau, const zk_real* p, zk_real* tau_s);
 int prismatic_biped_joint_forces_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);
 
 /* per segment its fixed turn and length at q = 0; per body mass, inertia, offset (x, z) and tilt in its link frame; the ankle's height above the sole; gravity (eq MuJoCo chain)
- *   p[4] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2)
+ *   p[5] (m_leg kg, m_foot kg, m_trunk kg, g m/s^2, I_trunk kg m^2)
  *   -> angle[2], length[2], mass[4], inertia[4], offset[8], tilt[4], ankle_height[1], gravity[1] */
 int prismatic_biped_mjcf_geometry_eval(const zk_real* p, zk_real* angle, zk_real* length, zk_real* mass, zk_real* inertia, zk_real* offset, zk_real* tilt, zk_real* ankle_height, zk_real* gravity);
 int prismatic_biped_mjcf_geometry_batch(const zk_real** arg, const zk_index* stride, zk_real** res, zk_index n);

@@ -21,7 +21,7 @@
  *   prismatic_biped_joint_map: 9
  *   prismatic_biped_joint_jacobian: 19
  *   prismatic_biped_joint_forces: 9
- *   prismatic_biped_mjcf_geometry: 32
+ *   prismatic_biped_mjcf_geometry: 33
  */
 /* The compiled rollout of prismatic_biped (a biped rollout): it calls the model's typed functions
  * prismatic_biped_FN_eval of prismatic_biped.c, so prismatic_biped.c, this file and their headers compile
@@ -401,14 +401,14 @@ void prismatic_biped_resolve(zk_real* opt, const zk_real* given) {
 }
 
 int prismatic_biped_defaults(zk_real* p, zk_real* opt) {
-  static const zk_real p0[4] = {ZK_C(0.16), ZK_C(0.003), ZK_C(1.43), ZK_C(9.81)};
-  static const zk_real opt0[41] = {ZK_C(0.001), ZK_C(20.0), ZK_C(0.2), ZK_C(0.36), ZK_C(0.12), ZK_C(-0.03), ZK_C(0.05), ZK_C(0.33), ZK_C(0.22), ZK_C(700.0), ZK_C(49.0), ZK_C(0.2), ZK_C(0.1), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.36), ZK_C(0.0), ZK_C(0.30000000000000004), ZK_C(0.0), ZK_C(0.0), ZK_C(0.02), ZK_C(0.0), ZK_C(0.6), ZK_C(400.0), ZK_C(40.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0)};
+  static const zk_real p0[5] = {ZK_C(0.16), ZK_C(0.003), ZK_C(1.43), ZK_C(9.81), ZK_C(0.0023833333333333337)};
+  static const zk_real opt0[42] = {ZK_C(0.001), ZK_C(20.0), ZK_C(0.2), ZK_C(0.36), ZK_C(0.12), ZK_C(-0.03), ZK_C(0.05), ZK_C(0.33), ZK_C(0.22), ZK_C(700.0), ZK_C(49.0), ZK_C(0.2), ZK_C(0.1), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.36), ZK_C(0.0), ZK_C(0.30000000000000004), ZK_C(0.0), ZK_C(0.0), ZK_C(0.02), ZK_C(0.0), ZK_C(0.6), ZK_C(400.0), ZK_C(40.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0)};
   zk_real s[ZK_PRISMATIC_BIPED_N_STATE];
   int i;
-  for (i = 0; i < 4; ++i) p[i] = p0[i];
-  for (i = 0; i < 41; ++i) opt[i] = opt0[i];
+  for (i = 0; i < 5; ++i) p[i] = p0[i];
+  for (i = 0; i < 42; ++i) opt[i] = opt0[i];
   prismatic_biped_resolve(opt, NULL);
-  for (i = 0; i < 4; ++i) opt[ZK_PRISMATIC_BIPED_OPT_P_CTL + i] = p[i];  /* the controller's parameters: the plant's */
+  for (i = 0; i < 5; ++i) opt[ZK_PRISMATIC_BIPED_OPT_P_CTL + i] = p[i];  /* the controller's parameters: the plant's */
   return prismatic_biped_initial_state(p, opt, s);  /* 0, or the event that prevents the default start */
 }
 

@@ -14,7 +14,7 @@
  *   prismatic_joint_map: 4
  *   prismatic_joint_jacobian: 6
  *   prismatic_joint_forces: 4
- *   prismatic_mjcf_geometry: 12
+ *   prismatic_mjcf_geometry: 13
  */
 /* The compiled rollout of prismatic (a leg rollout): it calls the model's typed functions
  * prismatic_FN_eval of prismatic.c, so prismatic.c, this file and their headers compile
@@ -271,14 +271,14 @@ void prismatic_resolve(zk_real* opt, const zk_real* given) {
 }
 
 int prismatic_defaults(zk_real* p, zk_real* opt) {
-  static const zk_real p0[2] = {ZK_C(1.75), ZK_C(9.81)};
-  static const zk_real opt0[24] = {ZK_C(0.001), ZK_C(20.0), ZK_C(0.2), ZK_C(0.36), ZK_C(0.12), ZK_C(-0.03), ZK_C(0.05), ZK_C(0.33), ZK_C(0.22), ZK_C(700.0), ZK_C(49.0), ZK_C(0.0), ZK_C(0.2), ZK_C(0.1), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.36)};
+  static const zk_real p0[3] = {ZK_C(1.75), ZK_C(9.81), ZK_C(0.002916666666666667)};
+  static const zk_real opt0[25] = {ZK_C(0.001), ZK_C(20.0), ZK_C(0.2), ZK_C(0.36), ZK_C(0.12), ZK_C(-0.03), ZK_C(0.05), ZK_C(0.33), ZK_C(0.22), ZK_C(700.0), ZK_C(49.0), ZK_C(0.0), ZK_C(0.2), ZK_C(0.1), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.36)};
   zk_real s[ZK_PRISMATIC_N_STATE];
   int i;
-  for (i = 0; i < 2; ++i) p[i] = p0[i];
-  for (i = 0; i < 24; ++i) opt[i] = opt0[i];
+  for (i = 0; i < 3; ++i) p[i] = p0[i];
+  for (i = 0; i < 25; ++i) opt[i] = opt0[i];
   prismatic_resolve(opt, NULL);
-  for (i = 0; i < 2; ++i) opt[ZK_PRISMATIC_OPT_P_CTL + i] = p[i];  /* the controller's parameters: the plant's */
+  for (i = 0; i < 3; ++i) opt[ZK_PRISMATIC_OPT_P_CTL + i] = p[i];  /* the controller's parameters: the plant's */
   return prismatic_initial_state(p, opt, s);  /* 0, or the event that prevents the default start */
 }
 

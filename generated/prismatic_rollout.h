@@ -14,7 +14,7 @@
  *   prismatic_joint_map: 4
  *   prismatic_joint_jacobian: 6
  *   prismatic_joint_forces: 4
- *   prismatic_mjcf_geometry: 12
+ *   prismatic_mjcf_geometry: 13
  */
 #ifndef PRISMATIC_ROLLOUT_H
 #define PRISMATIC_ROLLOUT_H
@@ -71,10 +71,10 @@ enum {
 #endif
 #endif
 
-/* prismatic: the leg rollout, 2 coordinates, 2 parameters, its controller and
+/* prismatic: the leg rollout, 2 coordinates, 3 parameters, its controller and
  * dynamics integrated together by fixed-step RK4.
  *
- * prismatic_rollout(p, opt, rec, n_max, &n_out, stop): p the 2 parameters (as NAME.h's
+ * prismatic_rollout(p, opt, rec, n_max, &n_out, stop): p the 3 parameters (as NAME.h's
  * functions take them), opt the ZK_PRISMATIC_N_OPT packed options (offsets ZK_PRISMATIC_OPT_*), rec room for
  * n_max rows of ZK_PRISMATIC_REC_WIDTH values (columns ZK_PRISMATIC_REC_*). Writes one row per sample, from
  * t = 0 every dt; returns the event code (ZK_EVENT_*: ZK_EVENT_TIMEOUT when n_max rows are written
@@ -108,14 +108,14 @@ enum {
   ZK_PRISMATIC_OPT_Y_MIN = 12,
   ZK_PRISMATIC_OPT_SINGULAR_MIN = 13,
   ZK_PRISMATIC_OPT_STEP_TRIGGER = 14,
-  ZK_PRISMATIC_OPT_P_CTL = 15,  /* 2 values */
-  ZK_PRISMATIC_OPT_MARGIN = 17,
-  ZK_PRISMATIC_OPT_X0 = 18,
-  ZK_PRISMATIC_OPT_Y0 = 19,
-  ZK_PRISMATIC_OPT_VX0 = 20,
-  ZK_PRISMATIC_OPT_VY0 = 21,
-  ZK_PRISMATIC_OPT_Q_GUESS = 22,  /* 2 values */
-  ZK_PRISMATIC_N_OPT = 24
+  ZK_PRISMATIC_OPT_P_CTL = 15,  /* 3 values */
+  ZK_PRISMATIC_OPT_MARGIN = 18,
+  ZK_PRISMATIC_OPT_X0 = 19,
+  ZK_PRISMATIC_OPT_Y0 = 20,
+  ZK_PRISMATIC_OPT_VX0 = 21,
+  ZK_PRISMATIC_OPT_VY0 = 22,
+  ZK_PRISMATIC_OPT_Q_GUESS = 23,  /* 2 values */
+  ZK_PRISMATIC_N_OPT = 25
 };
 enum {
   ZK_PRISMATIC_REC_T = 0,
@@ -133,7 +133,7 @@ enum {
   ZK_PRISMATIC_REC_DQ = 14,  /* 2 values */
   ZK_PRISMATIC_REC_WIDTH = 16
 };
-#define ZK_PRISMATIC_N_P 2
+#define ZK_PRISMATIC_N_P 3
 #define ZK_PRISMATIC_N_STATE 4
 /* the record's columns in order, as a CSV header (a column of k values: name[0], ..., name[k-1]) */
 #define ZK_PRISMATIC_REC_HEADER "t,x,y,vx,vy,foot,delta,u,delta_saturated,stepped,tau[0],tau[1],q[0],q[1],dq[0],dq[1]"

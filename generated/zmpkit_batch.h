@@ -14,7 +14,7 @@
  *   articulated_joint_map: 5
  *   articulated_joint_jacobian: 7
  *   articulated_joint_forces: 5
- *   articulated_mjcf_geometry: 15
+ *   articulated_mjcf_geometry: 16
  *   articulated_biped_trunk: 13
  *   articulated_biped_trunk_jacobian: 17
  *   articulated_biped_swing_foot: 23
@@ -35,7 +35,7 @@
  *   articulated_biped_joint_map: 11
  *   articulated_biped_joint_jacobian: 19
  *   articulated_biped_joint_forces: 11
- *   articulated_biped_mjcf_geometry: 54
+ *   articulated_biped_mjcf_geometry: 55
  *   point_mass_zmp: 11
  *   point_mass_dynamics: 14
  *   point_mass_vertical_law: 10
@@ -54,7 +54,7 @@
  *   prismatic_joint_map: 4
  *   prismatic_joint_jacobian: 6
  *   prismatic_joint_forces: 4
- *   prismatic_mjcf_geometry: 12
+ *   prismatic_mjcf_geometry: 13
  *   prismatic_biped_trunk: 8
  *   prismatic_biped_trunk_jacobian: 11
  *   prismatic_biped_swing_foot: 16
@@ -75,7 +75,7 @@
  *   prismatic_biped_joint_map: 9
  *   prismatic_biped_joint_jacobian: 19
  *   prismatic_biped_joint_forces: 9
- *   prismatic_biped_mjcf_geometry: 32
+ *   prismatic_biped_mjcf_geometry: 33
  */
 #ifndef ZMPKIT_BATCH_H
 #define ZMPKIT_BATCH_H

@@ -6,7 +6,7 @@ of :func:`load`'s result, with the parameter vector ``p`` bound:
 >>> from zmpkit import runtime
 >>> leg = runtime.load("articulated")
 >>> leg
-<zmpkit model articulated (m=1.54, l=0.138, g=9.81)>
+<zmpkit model articulated (m=1.54, l=0.138, g=9.81, I_trunk=0.00256667)>
 >>> round(leg.zmp([0.3, -0.3], [0.0, 0.0], [0.1, -0.2]), 6)     # eq 22 at one point: a float
 -0.027188
 >>> leg.zmp([[0.3, -0.3]] * 3, [0.0, 0.0], [0.1, -0.2]).shape    # a leading axis of N: a batch

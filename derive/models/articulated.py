@@ -1,10 +1,12 @@
 """Section 4.1: the biped with articulated joints (Figures 5-6)."""
 import sympy as sp
 
-from ..geometry import Coordinate, Gait, LegGeometry, Parameter
+from ..geometry import Body, Coordinate, Gait, LegGeometry, Parameter, box_inertia
 
 theta1, theta2 = sp.symbols("theta1 theta2", real=True)
-m, l, g = sp.symbols("m l g", positive=True)
+m, l, g, I_trunk = sp.symbols("m l g I_trunk", positive=True)
+M, TRUNK = 1.54, (0.1, 0.1)  # kg, the whole robot; m, the trunk's box (issue 31: the paper gives no size)
+trunk = (l * (sp.sin(theta1) + sp.sin(theta2)), l * (sp.cos(theta1) + sp.cos(theta2)))
 
 GEOMETRY = LegGeometry(
     name="articulated",
@@ -15,11 +17,15 @@ GEOMETRY = LegGeometry(
         Coordinate(theta2, "rad", note="upper link (knee to trunk), from the vertical", sample=(-0.9, -0.1)),
     ),
     parameters=(
-        Parameter(m, "kg", 1.54, "whole robot (1.54 kg) lumped at the trunk: the legs are massless"),
+        Parameter(m, "kg", M, "whole robot (1.54 kg) lumped at the trunk: the legs are massless"),
         Parameter(l, "m", 0.138, "link length, 138 mm"),
         Parameter(g, "m/s^2", 9.81, "gravity"),
+        Parameter(I_trunk, "kg m^2", box_inertia(M, *TRUNK),
+                  "trunk's central inertia, a 0.1 m x 0.1 m box of mass m (not the paper's: its trunk is a point); "
+                  "held upright, it is in none of the dynamics"),
     ),
-    trunk=(l * (sp.sin(theta1) + sp.sin(theta2)), l * (sp.cos(theta1) + sp.cos(theta2))),
+    trunk=trunk,
+    bodies=(Body("trunk", m, trunk, inertia=I_trunk),),  # upright: its angle fixed at 0
     joints=((l * sp.sin(theta1), l * sp.cos(theta1)),),  # the knee
     mass=m,
     gravity=g,

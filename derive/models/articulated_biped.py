@@ -2,11 +2,12 @@
 import sympy as sp
 
 from ..biped import BipedGeometry
-from ..geometry import Body, Coordinate, Parameter
+from ..geometry import Body, Coordinate, Parameter, box_inertia
 from .articulated import GEOMETRY as PAPER  # the paper's robot: its gait
 
 theta1, theta2, theta3, theta4 = sp.symbols("theta1 theta2 theta3 theta4", real=True)
-l, m_link, m_foot, m_trunk, g = sp.symbols("l m_link m_foot m_trunk g", positive=True)
+l, m_link, m_foot, m_trunk, g, I_trunk = sp.symbols("l m_link m_foot m_trunk g I_trunk", positive=True)
+M_TRUNK, TRUNK = 0.90, (0.1, 0.1)  # kg; m, the trunk's box (issue 31: the paper gives no size)
 
 
 def _up(angle):
@@ -46,8 +47,11 @@ GEOMETRY = BipedGeometry(
         # contact of a 1 g foot flickers and lets it flip under the ankle torque, and 5 g feet already
         # topple the paper's massless law at every sole margin (notebook 05)
         Parameter(m_foot, "kg", 0.003, "each foot, a point at its ankle (3 g)", bound="nonnegative"),
-        Parameter(m_trunk, "kg", 0.90, "trunk, a point mass at the hip (1.54 kg in all, feet aside)"),
+        Parameter(m_trunk, "kg", M_TRUNK, "trunk, a point mass at the hip (1.54 kg in all, feet aside)"),
         Parameter(g, "m/s^2", 9.81, "gravity"),
+        Parameter(I_trunk, "kg m^2", box_inertia(M_TRUNK, *TRUNK),
+                  "trunk's central inertia, a 0.1 m x 0.1 m box of mass m_trunk (not the paper's: its trunk is a "
+                  "point); held upright, it is in none of the dynamics"),
     ),
     trunk=tuple(hip),
     swing_foot=tuple(swing_foot),
@@ -56,7 +60,7 @@ GEOMETRY = BipedGeometry(
     bodies=(
         _link("stance_shank", sp.zeros(2, 1), theta1),
         _link("stance_thigh", knee, theta2),
-        Body("trunk", m_trunk, tuple(hip)),
+        Body("trunk", m_trunk, tuple(hip), inertia=I_trunk),  # upright: its angle fixed at 0
         _link("swing_thigh", swing_knee, theta3),
         _link("swing_shank", swing_foot, theta4),
         Body("swing_foot", m_foot, tuple(swing_foot)),

@@ -1,10 +1,12 @@
 """Section 4.2: the biped with a prismatic leg (Figures 10-11)."""
 import sympy as sp
 
-from ..geometry import Coordinate, Gait, LegGeometry, Parameter
+from ..geometry import Body, Coordinate, Gait, LegGeometry, Parameter, box_inertia
 
 theta, l = sp.symbols("theta l", real=True)
-m, g = sp.symbols("m g", positive=True)
+m, g, I_trunk = sp.symbols("m g I_trunk", positive=True)
+M, TRUNK = 1.75, (0.1, 0.1)  # kg, the whole robot; m, the trunk's box (issue 31: the paper gives no size)
+trunk = (l * sp.sin(theta), l * sp.cos(theta))
 
 GEOMETRY = LegGeometry(
     name="prismatic",
@@ -16,10 +18,14 @@ GEOMETRY = LegGeometry(
                    note="leg length: at most the 400 mm of the paper; the stroke (down to 200 mm) is assumed"),
     ),
     parameters=(
-        Parameter(m, "kg", 1.75, "whole robot (1.75 kg) lumped at the trunk: the legs are massless"),
+        Parameter(m, "kg", M, "whole robot (1.75 kg) lumped at the trunk: the legs are massless"),
         Parameter(g, "m/s^2", 9.81, "gravity"),
+        Parameter(I_trunk, "kg m^2", box_inertia(M, *TRUNK),
+                  "trunk's central inertia, a 0.1 m x 0.1 m box of mass m (not the paper's: its trunk is a point); "
+                  "held upright, it is in none of the dynamics"),
     ),
-    trunk=(l * sp.sin(theta), l * sp.cos(theta)),
+    trunk=trunk,
+    bodies=(Body("trunk", m, trunk, inertia=I_trunk),),  # upright: its angle fixed at 0
     mass=m,
     gravity=g,
     gait=Gait(v_ref=0.20, y_ref=0.36, step_length=0.12, heel=-0.03, toe=0.05,

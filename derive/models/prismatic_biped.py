@@ -2,11 +2,12 @@
 import sympy as sp
 
 from ..biped import BipedGeometry
-from ..geometry import Body, Coordinate, Parameter
+from ..geometry import Body, Coordinate, Parameter, box_inertia
 from .prismatic import GEOMETRY as PAPER  # the paper's robot: its gait
 
 theta, l, theta_s, l_s = sp.symbols("theta l theta_s l_s", real=True)
-m_leg, m_foot, m_trunk, g = sp.symbols("m_leg m_foot m_trunk g", positive=True)
+m_leg, m_foot, m_trunk, g, I_trunk = sp.symbols("m_leg m_foot m_trunk g I_trunk", positive=True)
+M_TRUNK, TRUNK = 1.43, (0.1, 0.1)  # kg; m, the trunk's box (issue 31: the paper gives no size)
 
 
 def _up(angle):
@@ -37,14 +38,17 @@ GEOMETRY = BipedGeometry(
         # MuJoCo contact of a 1 g foot flickers and lets it flip under the ankle torque, and 5 g feet
         # already topple the paper's massless law at every sole margin
         Parameter(m_foot, "kg", 0.003, "each foot, a point at its ankle (3 g)", bound="nonnegative"),
-        Parameter(m_trunk, "kg", 1.43, "trunk, a point mass at the hip (1.75 kg in all, feet aside)"),
+        Parameter(m_trunk, "kg", M_TRUNK, "trunk, a point mass at the hip (1.75 kg in all, feet aside)"),
         Parameter(g, "m/s^2", 9.81, "gravity"),
+        Parameter(I_trunk, "kg m^2", box_inertia(M_TRUNK, *TRUNK),
+                  "trunk's central inertia, a 0.1 m x 0.1 m box of mass m_trunk (not the paper's: its trunk is a "
+                  "point); held upright, it is in none of the dynamics"),
     ),
     trunk=tuple(hip),
     swing_foot=tuple(swing_foot),
     bodies=(
         Body("stance_leg", m_leg, tuple(l / 2 * _up(theta))),
-        Body("trunk", m_trunk, tuple(hip)),
+        Body("trunk", m_trunk, tuple(hip), inertia=I_trunk),  # upright: its angle fixed at 0
         Body("swing_leg", m_leg, tuple(hip - l_s / 2 * _up(theta_s))),
         Body("swing_foot", m_foot, tuple(swing_foot)),
     ),

@@ -103,7 +103,8 @@ def model(name, **options):
     its ``solref``, ``solimp``, ``noslip_iterations`` and ``friction`` given in its place, the
     friction ``cone`` ("pyramidal", MuJoCo's default, or "elliptic"), ``damping``
     and ``frictionloss`` (one number >= 0 per derived joint, or one for all: MuJoCo's viscous and
-    Coulomb joint friction; left out where zero) and ``stance``. ``foot_mass`` is the feet's mass
+    Coulomb joint friction, default the declaration's, the manifest's ``mjcf`` entry; left out where
+    zero) and ``stance``. ``foot_mass`` is the feet's mass
     where the declaration has none (default FOOT_MASS); a biped that declares its foot (a body
     centred at the swing foot) has both feet of its mass (they swap roles at every landing),
     centred at the ankle.
@@ -163,8 +164,8 @@ def document(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, times
     contact = contact_options(contact, cone, solref, solimp, noslip_iterations, friction)
     # the declaration's own constraints (limits, couplings) as stiff as the tuned contact where it is MuJoCo's
     solref, solimp = (CONTACT[k] if contact[k] is None else contact[k] for k in ("solref", "solimp"))
-    damping, frictionloss = (per_joint(key, v, chain["joints"]) for key, v in
-                             (("damping", damping), ("frictionloss", frictionloss)))
+    damping, frictionloss = (chain[key] if v is None else per_joint(key, v, chain["joints"]) for key, v in
+                             (("damping", damping), ("frictionloss", frictionloss)))  # the declared by default
     declared = chain.get("foot")
     if declared is not None and foot_mass is not None:
         raise ValueError(f"option 'foot_mass': {name} declares its feet's mass, a parameter of the model: set that")
@@ -207,8 +208,8 @@ def document(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, times
     for k, body in enumerate(chain["bodies"]):
         if k == declared:  # carried by MuJoCo's swing foot body, below
             continue
-        frames.setdefault(body["frame"], []).append(
-            (float(mass[k]), float(offset[2 * k]), float(offset[2 * k + 1]), float(inertia[k])))
+        frames.setdefault(body["frame"], []).append(  # an upright body's inertia would turn with the link: left out
+            (float(mass[k]), float(offset[2 * k]), float(offset[2 * k + 1]), 0.0 if body["upright"] else float(inertia[k])))
     sites = {chain["trunk_frame"]: "trunk"}
     joint_names = iter(chain["joints"])
 

@@ -466,7 +466,7 @@ def test_a_gaitless_model_defaults_its_gaits_options_to_nan_and_its_defaults_fun
         assert [float(w) for w in written if w != "NAN"] and written[0] == repr(full["dt"][0]) == "0.001"
     w = layouts.Option("w", "a weight per parameter", kind="vector", default=0.5, size="n_p")
     monkeypatch.setitem(layouts.KINDS, "leg", dict(layouts.KINDS["leg"], options=(*options.values(), w)))
-    assert generate.default_options("leg", shipped)["w"] == [0.5] * len(shipped["parameters"]) == [0.5] * 3
+    assert generate.default_options("leg", shipped)["w"] == [0.5] * len(shipped["parameters"]) == [0.5] * 4
 
 
 k = sp.Symbol("k", positive=True)

@@ -20,9 +20,10 @@ Q, DQ, TAU = np.array([0.3, -0.3]), np.zeros(2), np.array([0.1, -0.2])
 def test_models_and_parameters():
     assert runtime.models() == sorted(runtime.manifest()["models"]) and "articulated" in runtime.models()
     leg = runtime.load("articulated")
-    assert leg.parameters == {"m": 1.54, "l": 0.138, "g": 9.81}
+    # I_trunk: the trunk's declared inertia, a 0.1 m x 0.1 m box of the trunk's mass (issue 31)
+    assert leg.parameters == {"m": 1.54, "l": 0.138, "g": 9.81, "I_trunk": 1.54 * (0.1**2 + 0.1**2) / 12}
     assert runtime.load("articulated", m=1.2).parameters["m"] == 1.2
-    assert runtime.load("prismatic").parameters == {"m": 1.75, "g": 9.81}
+    assert runtime.load("prismatic").parameters == {"m": 1.75, "g": 9.81, "I_trunk": 1.75 * (0.1**2 + 0.1**2) / 12}
 
 
 def test_single_and_batch_shapes():
@@ -58,7 +59,7 @@ def test_missing_argument_is_named():
 def test_unknown_names():
     with pytest.raises(ValueError, match=f"known models: {', '.join(runtime.models())}$"):
         runtime.load("hopper")
-    with pytest.raises(ValueError, match="no parameter 'k'; its parameters: m, l, g"):
+    with pytest.raises(ValueError, match="no parameter 'k'; its parameters: m, l, g, I_trunk"):
         runtime.load("articulated", k=1.0)
     with pytest.raises(ValueError, match="'m' must be finite"):
         runtime.load("articulated", m=float("nan"))
@@ -84,10 +85,10 @@ def test_manifest_describes_every_function():
     manifest = runtime.manifest()
     art = manifest["models"]["articulated"]
     assert [c["name"] for c in art["coordinates"]] == ["theta1", "theta2"]
-    assert {p["name"]: p["unit"] for p in art["parameters"]} == {"m": "kg", "l": "m", "g": "m/s^2"}
+    assert {p["name"]: p["unit"] for p in art["parameters"]} == {"m": "kg", "l": "m", "g": "m/s^2", "I_trunk": "kg m^2"}
     control = next(f for f in art["functions"] if f["name"] == "control")
     assert [(p["name"], p["size"]) for p in control["inputs"]] == [
-        ("q", 2), ("dq", 2), ("ref", 3), ("gains", 4), ("sole", 2), ("p", 3)]
+        ("q", 2), ("dq", 2), ("ref", 3), ("gains", 4), ("sole", 2), ("p", 4)]
     assert [(p["name"], p["size"]) for p in control["outputs"]] == [("tau", 2), ("delta", 1), ("u", 1)]
     assert control["equations"] == "29-30" and len(control["derivation"]) == 16
 
@@ -120,7 +121,7 @@ def test_library_path_finds_the_library_beside_the_runtime_or_names_the_rebuild(
 @pytest.mark.parametrize("name, overrides, error, says", [
     ("hopper", {}, ValueError, "unknown model 'hopper'; known models: articulated, articulated_biped, point_mass, "
                                "prismatic, prismatic_biped"),
-    ("articulated", dict(k=1.0), ValueError, "articulated has no parameter 'k'; its parameters: m, l, g"),
+    ("articulated", dict(k=1.0), ValueError, "articulated has no parameter 'k'; its parameters: m, l, g, I_trunk"),
     ("articulated", dict(m="heavy"), TypeError, "parameter 'm' must be a real number, got str"),
     ("articulated", dict(m=True), TypeError, "parameter 'm' must be a real number, got bool"),
     ("articulated", dict(m=10 ** 400), ValueError, "parameter 'm' is too large for a float (401 digits)"),
@@ -276,7 +277,7 @@ def test_the_parameters_cannot_be_unlocked_behind_the_validation():
         leg.p.setflags(write=True)
     with pytest.raises(ValueError, match="read-only"):
         leg.p[0] = -1.54
-    assert leg.p.tolist() == [1.54, 0.138, 9.81] and leg.zmp(Q, DQ, TAU) == before
+    assert leg.p.tolist() == [1.54, 0.138, 9.81, leg.parameters["I_trunk"]] and leg.zmp(Q, DQ, TAU) == before
 
 
 def test_a_controllers_options_cannot_be_unlocked_either():

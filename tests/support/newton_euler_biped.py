@@ -33,7 +33,7 @@ def point_on(base, w, al, r, rd=0.0, rdd=0.0):
 
 def newton_euler_articulated(q, dq, ddq, p):
     """(generalised forces, ground force, ankle moment) of the articulated biped."""
-    l, m_link, m_foot, m_trunk, g = p
+    l, m_link, m_foot, m_trunk, g, _ = p  # the last, I_trunk: the trunk is held upright, it never turns
     N = np.shape(q)[-1]  # points
     w, al = -dq, -ddq  # the angles are clockwise; the recursion turns counter-clockwise
     inertia = m_link * l**2 / 12
@@ -59,7 +59,7 @@ def newton_euler_articulated(q, dq, ddq, p):
 
 def newton_euler_prismatic(q, dq, ddq, p):
     """(generalised forces, ground force, ankle moment) of the prismatic biped."""
-    m_leg, m_foot, m_trunk, g = p
+    m_leg, m_foot, m_trunk, g, _ = p  # the last, I_trunk: the trunk is held upright, it never turns
     N = np.shape(q)[-1]  # points
     th, l, th_s, l_s = q
     w, w_s = -dq[0], -dq[2]

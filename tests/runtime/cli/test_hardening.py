@@ -114,7 +114,7 @@ def test_simulate_refuses_what_the_leg_cannot_do_before_the_rollout(name, option
     with pytest.raises(ValueError, match=None) as info:
         runtime.simulate(name, **options)
     assert says in str(info.value)
-    assert "_trunk" not in str(info.value) and "\n" not in str(info.value)  # no internal function names
+    assert f"{name}_trunk" not in str(info.value) and "\n" not in str(info.value)  # no internal function names
 
 
 @pytest.mark.parametrize("value,says", [(-1.0, "must be positive"), (0.0, "must be positive"),

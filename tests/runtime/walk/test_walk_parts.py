@@ -195,9 +195,9 @@ def test_a_rollout_names_the_columns_it_has_when_asked_for_another():
 
 @pytest.mark.parametrize("name, options, says", [
     ("articulated", dict(x0=0.5), "options 'x0', 'y0': no stance from 'q_guess' (0.5, -0.5) puts the trunk at "
-                                  "(0.5, 0.24): out of the reach of the leg with m=1.54, l=0.138, g=9.81, or q_guess is singular"),
+                                  "(0.5, 0.24): out of the reach of the leg with m=1.54, l=0.138, g=9.81, I_trunk=0.00256667, or q_guess is singular"),
     ("articulated", dict(y0=0.2, y_ref=0.3), "option 'y_ref' = 0.3 m: the leg cannot hold the trunk that high above the "
-                                             "ankle with m=1.54, l=0.138, g=9.81 (out of its reach)"),
+                                             "ankle with m=1.54, l=0.138, g=9.81, I_trunk=0.00256667 (out of its reach)"),
     ("prismatic", dict(y_ref=0.5), "options 'x0', 'y0': the trunk at (0, 0.5) needs l = 0.5, outside its range [0.2, 0.4]"),
     ("prismatic", dict(y0=0.3, y_ref=0.45), "option 'y_ref': the trunk at (0, 0.45) needs l = 0.45, outside its range "
                                             "[0.2, 0.4]"),
