@@ -29,6 +29,8 @@ def _mostly(good):
 
 
 CONTACT = {
+    "contact": _mostly(st.sampled_from(["default", "stiff"])),
+    "cone": _mostly(st.sampled_from(["pyramidal", "elliptic"])),
     "solref": _mostly(st.tuples(st.floats(1e-4, 0.1), st.floats(0.1, 2.0))
                       | st.tuples(st.floats(-1e5, -1.0), st.floats(-100.0, 0.0))),
     "solimp": _mostly(st.tuples(st.floats(0.5, 0.9), st.floats(0.9, 0.9999), st.floats(1e-7, 1e-2))
@@ -81,6 +83,8 @@ def test_random_mjcf_options_build_and_step_as_given_or_are_refused_in_one_line(
     assert np.all(mj.dof_damping >= 0) and np.all(mj.dof_frictionloss >= 0)
     if "friction" in options:
         assert mj.geom_friction[sole][0] == options["friction"]
+    cones = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
+    assert mj.opt.cone == cones[options.get("cone", "pyramidal")]
 
 
 WALK = {**CONTACT,
