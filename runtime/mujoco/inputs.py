@@ -42,8 +42,9 @@ def contact_options(contact, cone, solref, solimp, noslip_iterations, friction):
                              f"both < 0, got {tuple(solref)}")
     if out["solimp"] is not None:
         solimp = out["solimp"]
-        given = len(solimp) if isinstance(solimp, (list, tuple, np.ndarray)) else 0
-        solimp = out["solimp"] = checks.vector("solimp", solimp, 5 if given == 5 else 3)  # MuJoCo's midpoint and power, or its defaults
+        count = len(solimp) if isinstance(solimp, (list, tuple, np.ndarray)) else 0
+        # MuJoCo's midpoint and power, or its defaults
+        solimp = out["solimp"] = checks.vector("solimp", solimp, 5 if count == 5 else 3)
         dmin, dmax, width, mid, power = (solimp + list(SOLIMP_TAIL))[:5]
         checks.number("solimp dmin", dmin, MIN_IMPEDANCE, MAX_IMPEDANCE)
         checks.number("solimp dmax", dmax, dmin, MAX_IMPEDANCE)  # the impedance grows with penetration

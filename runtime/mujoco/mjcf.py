@@ -208,8 +208,9 @@ def document(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, times
     for k, body in enumerate(chain["bodies"]):
         if k == declared:  # carried by MuJoCo's swing foot body, below
             continue
-        frames.setdefault(body["frame"], []).append(  # an upright body's inertia would turn with the link: left out
-            (float(mass[k]), float(offset[2 * k]), float(offset[2 * k + 1]), 0.0 if body["upright"] else float(inertia[k])))
+        turning = 0.0 if body["upright"] else float(inertia[k])  # an upright body's would turn with the link here
+        frames.setdefault(body["frame"], []).append(
+            (float(mass[k]), float(offset[2 * k]), float(offset[2 * k + 1]), turning))
     sites = {chain["trunk_frame"]: "trunk"}
     joint_names = iter(chain["joints"])
 
