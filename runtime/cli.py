@@ -55,6 +55,9 @@ def simulate_command(args):
     if foreign:
         raise ValueError(f"option(s) {', '.join('--' + k.replace('_', '-') for k in foreign)} do not apply to "
                          f"{args.name}")
+    contact = _plant_options(args)
+    if contact and args.engine != "mujoco":
+        raise ValueError(f"option(s) {', '.join('--' + k for k in contact)} set MuJoCo's contact: give --engine mujoco")
     walking = "stepped" in walk.record_names(args.name)
     outputs = {flag: path for flag, path in (("--csv", args.csv), ("--plot", args.plot), ("--animate", args.animate))
                if path is not None}
@@ -65,9 +68,12 @@ def simulate_command(args):
     if "--animate" in outputs and "skeleton" not in _functions(args.name):
         raise ValueError(f"--animate is not available for {args.name}: it declares no skeleton to draw")
     attached = _attached(args)
+    if attached is not None and contact:  # the file's own contact is the plant's
+        raise ValueError(f"option(s) {', '.join('--' + k for k in contact)} set the export's contact; a --mjcf file "
+                         "has its own: leave them out")
     if args.engine == "mujoco":
         from zmpkit.runtime import mujoco
-        r = mujoco.simulate(args.name, **given, **({} if attached is None else {"plant": attached}))
+        r = mujoco.simulate(args.name, **given, **contact, **({} if attached is None else {"plant": attached}))
         print(summary_table({**summary_rows(r, walking), **mujoco.summary_rows(r)}))
     else:
         r = walk.simulate(args.name, **given)
@@ -109,7 +115,7 @@ def _attached(args):
 def export_command(args):
     """What a parsed ``zmpkit export-mjcf`` runs: print the MJCF or write it to ``args.output``."""
     from zmpkit.runtime import mujoco
-    text = mujoco.model(args.name)
+    text = mujoco.model(args.name, **_plant_options(args))
     if args.output is None:
         print(text, end="")
         return 0
@@ -117,6 +123,19 @@ def export_command(args):
     files.check({"-o": (args.output, SUFFIXES["-o"])})
     files.write_all([(args.output, lambda path: Path(path).write_text(text))])
     return 0
+
+
+def _contact_arguments(p):
+    """--contact and --cone: MuJoCo's contact as the export writes it (runtime/mujoco/settings.py)."""
+    from zmpkit.runtime.mujoco.settings import CONES, CONTACTS, DEFAULT_CONTACT
+    p.add_argument("--contact", choices=list(CONTACTS), help=f"the contact in MuJoCo: default, MuJoCo's own (what a "
+                   f"robot file has); stiff, the tuned setting the walks are model-exact on (default: {DEFAULT_CONTACT})")
+    p.add_argument("--cone", choices=list(CONES), help=f"the friction cone in MuJoCo (default: {CONES[0]}, MuJoCo's)")
+
+
+def _plant_options(args):
+    """The MuJoCo contact's options given on the command line."""
+    return {k: getattr(args, k) for k in ("contact", "cone") if getattr(args, k) is not None}
 
 
 def _functions(name):
@@ -222,6 +241,7 @@ def _simulate_arguments(p):
                    "model, instead of the export (checked against the declaration; needs --map)")
     p.add_argument("--map", metavar="JSON", help="the --mjcf file's names by role, a JSON file: {\"joints\": {role: "
                    "joint}, \"feet\": {leg: sole geom}, \"sensors\": {role: sensor}} (runtime.mujoco.attach)")
+    _contact_arguments(p)
     p.add_argument("--csv", help="write the samples to this CSV file")
     p.add_argument("--plot", help="write the model's figure to this PNG file (a walk's Figure 9 analog; point_mass: Figure 3)")
     p.add_argument("--animate", help="write a stick-figure animation to this GIF file (walking models)")
@@ -310,6 +330,7 @@ def build_parser():
     export = sub.add_parser("export-mjcf", help="write a model's MJCF (MuJoCo) file, generated from its declaration")
     export.add_argument("name", help="a model with a joint chain (see the manifest's mjcf entries)")
     export.add_argument("-o", "--output", help="the file to write (default: print it)")
+    _contact_arguments(export)
     export.set_defaults(run=export_command)
     from zmpkit.runtime import sweeps
     sweeps.add_arguments(sub.add_parser("sweep", help="gait map: simulate over a grid of options, a summary row each"))

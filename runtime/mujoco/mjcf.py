@@ -14,7 +14,7 @@ from .chains import start_state
 from .engine import import_mujoco
 from .inputs import contact_options, per_joint, sole_bounds
 from .mjcf_sensors import add_sensors
-from .settings import (CONTACT, FILLER_MASS, FOOT_MASS, INERTIA_FLOOR, LIMIT_SOLIMP, LINK_MASS, SOLE_HALF_WIDTH,
+from .settings import (CONES, CONTACT, DEFAULT_CONTACT, FILLER_MASS, FOOT_MASS, INERTIA_FLOOR, LIMIT_SOLIMP, LINK_MASS, SOLE_HALF_WIDTH,
                        SOLE_THICKNESS, SWING_ANKLE, TIMESTEP)
 
 
@@ -100,10 +100,13 @@ def model(name, **options):
     :func:`zmpkit.runtime.load`), deterministic. See the package's docstring for what it holds.
     Options (each checked first, runtime.options; the contact's against MuJoCo's ranges,
     :func:`contact_options`: a value out of range is a ValueError naming it): ``heel`` and ``toe``
-    (the sole, default the gait's), ``link_mass``, ``foot_mass``, ``timestep``, the contact's
-    ``solref``, ``solimp``, ``noslip_iterations`` and ``friction`` (default CONTACT), ``damping``
+    (the sole, default the gait's), ``link_mass``, ``foot_mass``, ``timestep``, the ``contact``
+    ("default": MuJoCo's own, none of its settings written; "stiff": the tuned CONTACT) and each of
+    its ``solref``, ``solimp``, ``noslip_iterations`` and ``friction`` given in its place, the
+    friction ``cone`` ("pyramidal", MuJoCo's default, or "elliptic"), ``damping``
     and ``frictionloss`` (one number >= 0 per derived joint, or one for all: MuJoCo's viscous and
-    Coulomb joint friction; left out where zero) and ``stance``. ``foot_mass`` is the feet's mass
+    Coulomb joint friction, default the declaration's, the manifest's ``mjcf`` entry; left out where
+    zero) and ``stance``. ``foot_mass`` is the feet's mass
     where the declaration has none (default FOOT_MASS); a biped that declares its foot (a body
     centred at the swing foot) has both feet of its mass (they swap roles at every landing),
     centred at the ankle.
@@ -112,7 +115,8 @@ def model(name, **options):
     (:func:`set_state`), by default the driver's start at the rollout's default options
     (:func:`start_state`); so MuJoCo's viewer (or mj_resetDataKeyframe) begins where the walk does, not
     straight up at qpos = 0; MuJoCo's qpos0 (the joints' ref) is that pose too. Every declared
-    coordinate's limits hold (the contact's solref, MuJoCo's hardest impedance LIMIT_SOLIMP): a
+    coordinate's limits hold (the contact's solref, the stiff one's under MuJoCo's default contact:
+    they hold the declared robot, they are not its contact; MuJoCo's hardest impedance LIMIT_SOLIMP): a
     joint's range where the coordinate is the joint's value, else a fixed tendon
     (:func:`coordinate_limits`)."""
     root, leg, stance, setter = _document(name, **options)
@@ -164,18 +168,22 @@ def _compiled(root, leg, stance, setter=set_state):
     return mj
 
 
-def checked(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, timestep=TIMESTEP,
-            solref=CONTACT["solref"], solimp=CONTACT["solimp"], noslip_iterations=CONTACT["noslip_iterations"],
-            friction=CONTACT["friction"], damping=None, frictionloss=None, stance=None, **params):
+def checked(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, timestep=TIMESTEP, contact=DEFAULT_CONTACT,
+            cone=CONES[0], solref=None, solimp=None, noslip_iterations=None, friction=None, damping=None,
+            frictionloss=None, stance=None, **params):
     """The export's options of model ``name`` checked, both bases' (:func:`model`): a namespace of
-    them, with the manifest's ``entry``, its ``chain``, the bound model ``leg`` and the keyframe's
-    checked (q, dq) ``stance`` (None for a model that does not walk and has none given)."""
+    them, with the manifest's ``entry``, its ``chain``, the bound model ``leg``, the ``contact``
+    (:func:`contact_options`: None where MuJoCo's own default is meant), the ``solref`` and
+    ``solimp`` of the declaration's own constraints and the keyframe's checked (q, dq) ``stance``
+    (None for a model that does not walk and has none given)."""
     entry = model_entry(name)
     heel, toe = sole_bounds(entry, heel, toe)
     chain = entry["mjcf"]
-    solref, solimp, noslip_iterations, friction = contact_options(solref, solimp, noslip_iterations, friction)
-    damping, frictionloss = (per_joint(key, v, chain["joints"]) for key, v in
-                             (("damping", damping), ("frictionloss", frictionloss)))
+    contact = contact_options(contact, cone, solref, solimp, noslip_iterations, friction)
+    # the declaration's own constraints (limits, couplings) as stiff as the tuned contact where it is MuJoCo's
+    solref, solimp = (CONTACT[k] if contact[k] is None else contact[k] for k in ("solref", "solimp"))
+    damping, frictionloss = (chain[key] if v is None else per_joint(key, v, chain["joints"]) for key, v in
+                             (("damping", damping), ("frictionloss", frictionloss)))  # the declared by default
     declared = chain.get("foot")
     if declared is not None and foot_mass is not None:
         raise ValueError(f"option 'foot_mass': {name} declares its feet's mass, a parameter of the model: set that")
@@ -200,8 +208,8 @@ def checked(name, *, heel=None, toe=None, link_mass=None, foot_mass=None, timest
         if isinstance(stance, (str, bytes, dict)) or not hasattr(stance, "__len__") or len(stance) != 2:
             raise ValueError(f"option 'stance' must be (q, dq), {n} real numbers each, got {stance!r}")
         stance = (np.array(checks.vector("stance q", stance[0], n)), np.array(checks.vector("stance dq", stance[1], n)))
-    return SimpleNamespace(entry=entry, heel=heel, toe=toe, chain=chain, solref=solref, solimp=solimp,
-                           noslip_iterations=noslip_iterations, friction=friction, damping=damping,
+    return SimpleNamespace(entry=entry, heel=heel, toe=toe, chain=chain, contact=contact, solref=solref, solimp=solimp,
+                           damping=damping,
                            frictionloss=frictionloss, declared=declared, link_mass=link_mass, foot_mass=foot_mass,
                            timestep=timestep, leg=leg, stance=stance)
 
@@ -213,10 +221,15 @@ def header(name, o, gravity, module="mjcf.py"):
     root.append(ET.Comment(" DO NOT EDIT: written by zmpkit export-mjcf from the manifest's derived chain "
                            f"(runtime/mujoco/{module}) "))
     _add(root, "compiler", angle="radian", inertiafromgeom="false")
-    _add(root, "option", timestep=_f(o.timestep), integrator="Euler", noslip_iterations=str(int(o.noslip_iterations)),
+    written = {k: v for k, v in o.contact.items() if v is not None}  # MuJoCo's own defaults where None
+    _add(root, "option", timestep=_f(o.timestep), integrator="Euler", cone=written["cone"],
+         **({"noslip_iterations": str(written["noslip_iterations"])} if "noslip_iterations" in written else {}),
          gravity=_f(0, 0, -gravity))
     default = _add(root, "default")
-    _add(default, "geom", solref=_f(*o.solref), solimp=_f(*o.solimp), friction=_f(o.friction, 0.005, 0.0001))
+    geom = {**{k: _f(*v) for k, v in written.items() if k in ("solref", "solimp")},
+            **({"friction": _f(written["friction"], 0.005, 0.0001)} if "friction" in written else {})}
+    if geom:
+        _add(default, "geom", **geom)
     _add(default, "motor", ctrllimited="false")
     world = _add(root, "worldbody")
     _add(world, "geom", name="ground", type="plane", size="10 1 0.1")
@@ -228,10 +241,9 @@ def document(name, **options):
     model; the keyframe's checked (q, dq), None for a model that does not walk and has none given):
     a pure function of the manifest's entry and the parameters."""
     o = checked(name, **options)
-    entry, heel, toe, chain, solref, solimp, noslip_iterations, friction, damping, frictionloss, declared, \
-        link_mass, foot_mass, timestep, leg, stance = (
-            o.entry, o.heel, o.toe, o.chain, o.solref, o.solimp, o.noslip_iterations, o.friction, o.damping,
-            o.frictionloss, o.declared, o.link_mass, o.foot_mass, o.timestep, o.leg, o.stance)
+    entry, heel, toe, chain, solref, solimp, damping, frictionloss, declared, link_mass, foot_mass, leg, stance = (
+        o.entry, o.heel, o.toe, o.chain, o.solref, o.solimp, o.damping, o.frictionloss, o.declared, o.link_mass,
+        o.foot_mass, o.leg, o.stance)
     q0 = np.zeros(len(entry["coordinates"])) if stance is None else stance[0]
     ranges, tendons = coordinate_limits(leg, chain["joints"], q0)
     # MuJoCo's qpos0 (each joint's ref, the bodies placed there) is the keyframe's pose where a limit
@@ -250,8 +262,9 @@ def document(name, **options):
     for k, body in enumerate(chain["bodies"]):
         if k == declared:  # carried by MuJoCo's swing foot body, below
             continue
+        turning = 0.0 if body["upright"] else float(inertia[k])  # an upright body's would turn with the link here
         frames.setdefault(body["frame"], []).append(
-            (float(mass[k]), float(offset[2 * k]), float(offset[2 * k + 1]), float(inertia[k])))
+            (float(mass[k]), float(offset[2 * k]), float(offset[2 * k + 1]), turning))
     sites = {chain["trunk_frame"]: "trunk"}
     joint_names = iter(chain["joints"])
 

@@ -16,7 +16,7 @@ import pytest  # noqa: E402
 from zmpkit import runtime  # noqa: E402
 from zmpkit.runtime import cli, walk  # noqa: E402
 
-OWN = {"--engine", "--mjcf", "--map", "--csv", "--plot", "--animate"}  # simulate's options that are not rollout options
+OWN = {"--engine", "--mjcf", "--map", "--contact", "--cone", "--csv", "--plot", "--animate"}  # simulate's options that are not rollout options
 
 
 def subparsers(parser):
@@ -164,6 +164,14 @@ def _arguments(parser):
                                                  type(a).__name__) for a in parser._actions if a.dest != "help"}
 
 
+CONTACT_FLAGS = {  # simulate's and export-mjcf's: the MuJoCo export's contact
+    "--contact": ("the contact in MuJoCo: default, MuJoCo's own (what a robot file has); stiff, the tuned setting the "
+                  "walks are model-exact on (default: default)", None, None, None, ["default", "stiff"], None,
+                  "_StoreAction"),
+    "--cone": ("the friction cone in MuJoCo (default: pyramidal, MuJoCo's)", None, None, None,
+               ["pyramidal", "elliptic"], None, "_StoreAction")}
+
+
 def test_the_commands_and_their_own_options_say_what_they_do():
     """The help of zmpkit, its commands and the options that are the CLI's own (not the rollout
     tables', whose docs the test above checks), as `--help` shows them."""
@@ -195,6 +203,7 @@ def test_the_commands_and_their_own_options_say_what_they_do():
         "--map": ("the --mjcf file's names by role, a JSON file: {\"joints\": {role: joint}, \"feet\": {leg: sole "
                   "geom}, \"sensors\": {role: sensor}} (runtime.mujoco.attach)", None, None, None, None, "JSON",
                   "_StoreAction"),
+        **CONTACT_FLAGS,
         "--csv": ("write the samples to this CSV file", None, None, None, None, None, "_StoreAction"),
         "--plot": ("write the model's figure to this PNG file (a walk's Figure 9 analog; point_mass: Figure 3)", None, None, None, None, None,
                    "_StoreAction"),
@@ -203,7 +212,7 @@ def test_the_commands_and_their_own_options_say_what_they_do():
     assert _arguments(commands["export-mjcf"]) == {
         "name": ("a model with a joint chain (see the manifest's mjcf entries)", None, None, None, None, None,
                  "_StoreAction"),
-        "-o": ("the file to write (default: print it)", None, None, None, None, None, "_StoreAction")}
+        "-o": ("the file to write (default: print it)", None, None, None, None, None, "_StoreAction"), **CONTACT_FLAGS}
     from zmpkit.runtime import sweeps
     kinds = ", ".join(sweeps.DISTRIBUTIONS)
     assert _arguments(commands["sweep"]) == {
