@@ -24,7 +24,7 @@ GEOMETRY = BipedGeometry(
     description="two telescopic legs, (theta, l) stance and (theta_s, l_s) swing, each axis from the foot "
                 "end to the hip end; each leg's mass a point at mid-leg, each foot's a point at its ankle",
     stance=(
-        Coordinate(theta, "rad", force="tau", note="stance leg angle, from the vertical"),
+        Coordinate(theta, "rad", force="tau", note="stance leg angle, from the vertical", sample=(-0.5, 0.5)),
         Coordinate(l, "m", force="f", limits=(0.2, 0.4), note="stance leg length"),
     ),
     swing=(
