@@ -114,7 +114,7 @@ def walk_in_mujoco(name, entry, warned, **options):
         outputs = dict(zip(controller.output_names, values))
         plant.apply(q, outputs["tau"])
         foot_x, foot_pitch, trunk_pitch = plant.foot_state()
-        m = plant.step(substeps, reader.sense)  # the control held over the sample; the servos at every MuJoCo step
+        m = plant.step(substeps, reader.sense, reader.levels())  # the control and the servos' senses held over the sample
         both += m.both
         vel = trunk_velocity(model_, q, dq)
         sample = dict(outputs, t=t, x=m.trunk[0], y=m.trunk[2] - m.ankle[2], vx=vel[0], vy=vel[1], foot=m.ankle[0],

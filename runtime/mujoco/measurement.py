@@ -51,6 +51,10 @@ class TrueState:
         """(the controller's q, dq; the record's columns beside them)."""
         return (*self.plant.read(q_guess), {})
 
+    def levels(self):
+        """None: the plant's servos read MuJoCo's true state at every step, as before issue 31."""
+        return None
+
     def swing_load(self, m):
         """The swing sole's load the touchdown reads: MuJoCo's contact (``m``: the plant's measurement)."""
         return m.swing_load
@@ -103,6 +107,13 @@ class Sensed:
         q_true, dq_true = plant.read(q_guess if self.q_true is None else self.q_true)
         self.q_true = q_true
         return q, dq, {"q_true": q_true, "dq_true": dq_true}
+
+    def levels(self):
+        """(trunk pitch, its rate, the swing foot's pitch, its rate) the plant's servos hold over the
+        sample: the IMU's, and the swing foot's by the encoders' kinematics (:meth:`Senses.foot_pitch`)."""
+        r = self.reading
+        foot = self.senses.foot_pitch(r, self.plant.sole_labels[1]) if len(self.senses.feet) > 1 else (0.0, 0.0)
+        return (r.pitch, r.pitch_rate, *foot)
 
     def swing_load(self, m):
         """The swing sole's normal force as its sensor delivered it this sample."""

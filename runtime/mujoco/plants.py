@@ -69,12 +69,14 @@ class _Plant:
         """(the swing path's height above the ground, the tolerance it may have there): for plant_event's scuff."""
         return outputs["foot_ref"][1], self.ground_tolerance
 
-    def step(self, substeps, sense=None):
-        """``substeps`` MuJoCo steps with the sample's joint forces held (the servos at every step);
-        the measurement of the first, with what ``sense()`` reads then (the stance sole's sensor)."""
+    def step(self, substeps, sense=None, levels=None):
+        """``substeps`` MuJoCo steps with the sample's joint forces held; the measurement of the
+        first, with what ``sense()`` reads then (the stance sole's sensor). The servos read
+        ``levels`` (:meth:`servo`), held over the sample, or without them MuJoCo's true state at
+        every step."""
         m = Measured()
         for sub in range(substeps):
-            self.servo()
+            self.servo(levels)
             self.mujoco.mj_step(self.mj, self.data)
             if sub == 0:
                 stance, swing = self.soles()
@@ -135,10 +137,17 @@ class StanceRooted(_Plant):
     def apply(self, q, tau):
         self.data.ctrl[:self.n] = self.model.joint_forces(q, tau)
 
-    def servo(self):
-        if self.swings:  # the swing ankle held level, critically damped on the foot's inertia about it
-            turn, rate = swing_foot_pitch(self.data, self.hinges)
+    def servo(self, levels=None):
+        """The swing ankle held level, critically damped on the foot's inertia about it, on ``levels``
+        (the measured (trunk pitch, its rate, the swing foot's pitch, its rate)) or the true state."""
+        if self.swings:
+            turn, rate = (levels if levels is not None else self.true_levels())[2:]
             self.data.ctrl[self.n] = -self.foot_inertia * (SWING_FOOT_OMEGA ** 2 * turn + 2 * SWING_FOOT_OMEGA * rate)
+
+    def true_levels(self):
+        """MuJoCo's (trunk pitch, its rate, the swing foot's pitch, its rate) the servos hold without
+        sensors (this tree's trunk is the paper's point: its pitch does not enter)."""
+        return (0.0, 0.0, *swing_foot_pitch(self.data, self.hinges))
 
     def soles(self):
         return (self.sole, self.foot), ((self.swing_sole, self.swing_body) if self.swings else None)
@@ -237,19 +246,28 @@ class Floating(_Plant):
                     out.append((self.motor[name], self.derived[f"slide{2 * n - 1 - i}"], 1.0))
         return out
 
-    def servo(self):
-        data, ctrl = self.data, self.held.copy()
-        turn, rate = self.trunk_pitch()
+    def servo(self, levels=None):
+        """The held joint forces, the trunk's pitch servo at the stance hip and the swing foot's level
+        servo at its ankle, on ``levels`` (the measured (trunk pitch, its rate, the swing foot's
+        pitch, its rate)) or the true state (:meth:`true_levels`)."""
+        ctrl = self.held.copy()
+        turn, rate, foot, foot_rate = levels if levels is not None else self.true_levels()
         hold = -self.trunk_inertia * (TRUNK_PITCH_OMEGA ** 2 * turn + 2 * TRUNK_PITCH_OMEGA * rate)
         ctrl[self.motor[f"{self.stance}_hip"]] -= hold  # a hinge's force turns its child, its reaction the trunk
         if self.swings:
             swing = other(self.stance)
-            body = self.body[swing]
-            turn = pitch(data, body)
-            rate = data.cvel[body][1]  # the foot's angular velocity about y, in the world
             ctrl[self.motor[f"{swing}_hinge0"]] = -self.foot_inertia[swing] * (
-                SWING_FOOT_OMEGA ** 2 * turn + 2 * SWING_FOOT_OMEGA * rate)
+                SWING_FOOT_OMEGA ** 2 * foot + 2 * SWING_FOOT_OMEGA * foot_rate)
         self.drive(ctrl)
+
+    def true_levels(self):
+        """MuJoCo's (trunk pitch, its rate, the swing foot's pitch, its angular velocity about y in
+        the world) the servos hold without sensors."""
+        turn, rate = self.trunk_pitch()
+        if not self.swings:
+            return turn, rate, 0.0, 0.0
+        body = self.body[other(self.stance)]
+        return turn, rate, pitch(self.data, body), self.data.cvel[body][1]
 
     def drive(self, forces):
         """MuJoCo's ctrl of the motors' joint ``forces`` (the export's motors: ctrl = the force)."""

@@ -138,6 +138,30 @@ class Delay:
         return self.queue.popleft()
 
 
+def foot_path(mj, foot, site, encoders):
+    """How a planar tree's foot body ``foot`` is turned from the IMU at ``site``, the bodies between
+    them carrying the encoders' joints ``encoders`` (names): (the encoders' indices of the hinges on
+    the way, each its axis' sign about y, the fixed turns of the bodies and the site), so the foot's
+    pitch is the IMU's + offset + sum sign_j value_j. None where the foot does not hang below the
+    IMU's body (a root foot); a hinge on the way without an encoder: ValueError naming it."""
+    top, bodies, joints, signs = int(mj.site_bodyid[site]), [int(foot)], [], []
+    while bodies[-1] != top:
+        if bodies[-1] == 0:
+            return None
+        bodies.append(int(mj.body_parentid[bodies[-1]]))
+    offset = -quaternion_pitch(mj.site_quat[site])
+    for body in bodies[:-1]:
+        offset += quaternion_pitch(mj.body_quat[body])
+        for j in range(mj.njnt):
+            if mj.jnt_bodyid[j] == body and mj.jnt_type[j] == 3:  # mjJNT_HINGE
+                name = mj.joint(j).name
+                if name not in encoders:
+                    raise ValueError(f"the hinge {name} between the IMU and a foot has no encoder")
+                joints.append(encoders.index(name))
+                signs.append(float(np.sign(mj.jnt_axis[j][1])))
+    return joints, signs, math.remainder(offset, 2 * math.pi)  # the turns' sum in (-pi, pi]
+
+
 @dataclass(frozen=True)
 class Reading:
     """One control sample's senses: ``joints`` {motor joint: value} and ``rates`` {motor joint: rate},
@@ -186,6 +210,8 @@ class Senses:
             sign = 1.0 if mj.site_bodyid[site] == foot else -1.0
             self.feet[label] = (force, torque, site, foot, sign, float(mass), float(height))
         self.gravity = float(-mj.opt.gravity[2])
+        imu = int(mj.sensor_objid[mj.sensor(IMU[0]).id])  # the IMU's site
+        self.paths = {label: foot_path(mj, foot[3], imu, self.joints) for label, foot in self.feet.items()}
         self.rng = np.random.default_rng(spec.seed)
         self.delay = Delay(spec.latency)
         self.filter = None
@@ -225,6 +251,17 @@ class Senses:
             f = np.array([fx, fz]) + sigma["force"] * draw(2)
             soles[label] = sole(f, m + sigma["torque"] * draw(), foot[5], self.gravity, foot[6])
         return joints, pitch, rate, soles
+
+    def foot_pitch(self, reading, label):
+        """(pitch, pitch rate) in the world of foot ``label`` as the senses give it: the IMU's plus the
+        encoders' hinges from the IMU's body down to the foot (:func:`foot_path`), the rates the filter's."""
+        path = self.paths[label]
+        if path is None:
+            raise ValueError(f"the foot {label!r} does not hang below the IMU: its pitch is not the encoders'")
+        joints, signs, offset = path
+        values, rates = list(reading.joints.values()), list(reading.rates.values())
+        turn = reading.pitch + offset + sum(sign * values[j] for j, sign in zip(joints, signs))
+        return turn, reading.pitch_rate + sum(sign * rates[j] for j, sign in zip(joints, signs))
 
     def start(self, data):
         """At the walk's start (``data`` forward at it): the latency's queue begins afresh and the rate

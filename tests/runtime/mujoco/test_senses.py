@@ -404,3 +404,45 @@ def test_a_sensing_controller_lands_at_the_foot_its_own_kinematics_put_down(monk
     assert r.event is None and r.steps == 1 and len(begun) == 1
     assert begun[0]["foot"] == pytest.approx(runtime.load(r.name).swing_foot(r.q[-2])[0], abs=1e-12)
     assert begun[0]["foot"] == pytest.approx(r.foot[r.stepped][0], abs=1e-4) and begun[0]["foot"] != r.foot[-1]
+
+
+@pytest.mark.parametrize("base", ["stance", "floating"])
+def test_a_sensing_walks_servos_read_the_senses_at_the_control_rate_never_the_true_state(monkeypatch, base):
+    """On a sensing walk at 1 kHz over 0.25 ms steps the servos (the floating trunk's pitch, the swing
+    foot's level) read what the controller's measurement gives, once a sample: every motor's force is
+    the same over a sample's four MuJoCo steps, and the plants' true reading is never called once the
+    senses have started (the settling before the walk is the start's)."""
+    from zmpkit.runtime.mujoco import measurement, plants
+    started, truth, ctrls = [], [], []
+    start = measurement.Sensed.start
+    monkeypatch.setattr(measurement.Sensed, "start", lambda self: started.append(1) or start(self))
+    for plant in (plants.StanceRooted, plants.Floating):
+        read = plant.true_levels
+        monkeypatch.setattr(plant, "true_levels", lambda self, read=read: truth.append(bool(started)) or read(self))
+    real_step = mujoco.mj_step
+    monkeypatch.setattr(mujoco, "mj_step", lambda mj, data: ctrls.append(data.ctrl.copy()) or real_step(mj, data))
+    r = zm.simulate(**WALK, control_dt=1e-3, dt=2.5e-4, base=base, sensors=sensors.Sensors())
+    assert len(r.t) > 50 and started and truth == [False]  # the pre-walk servo only
+    walked = np.array(ctrls[-4 * len(r.t):]).reshape(len(r.t), 4, -1)
+    assert np.array_equal(walked, np.repeat(walked[:, :1], 4, axis=1))
+
+
+@pytest.mark.parametrize("base", ["stance", "floating"])
+def test_the_servos_senses_are_the_imus_pitch_and_the_swing_foots_by_the_encoders_kinematics(monkeypatch, base):
+    """Senses as good as the truth: the servos' trunk pitch and rate (the IMU's) and the swing foot's
+    pitch (the IMU's and the encoders' hinges down the swing leg, each tenths of a radian: a hinge
+    missed or turned the wrong way is seen) within 1e-6 rad of MuJoCo's, its
+    rate (the encoders' backward difference) within 1e-2 rad/s; on the stance-rooted tree, whose
+    trunk is the paper's point, the foot alone."""
+    from zmpkit.runtime.mujoco import measurement
+    pairs = []
+    levels = measurement.Sensed.levels
+    monkeypatch.setattr(measurement.Sensed, "levels",
+                        lambda self: pairs.append((levels(self), self.plant.true_levels())) or pairs[-1][0])
+    r = zm.simulate(**WALK, sensors=_fine(), base=base)
+    sensed, true = (np.array(side) for side in zip(*pairs))
+    assert len(pairs) == len(r.t) > 200
+    error = np.abs(sensed - true).max(axis=0)
+    assert error[2] < 1e-6 and error[3] < 1e-2
+    if base == "floating":
+        assert error[0] < 1e-6 and error[1] < 1e-2
