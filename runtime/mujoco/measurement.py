@@ -9,7 +9,7 @@ import numpy as np
 
 from .. import _zmpkit
 from .engine import import_mujoco
-from .sensors import Senses, sensors_option, sole
+from .sensors import Senses, sensors_option
 
 TRUE_STATE = ("q_true", "dq_true")  # recorded beside q and dq where the controller senses (a value per coordinate) ...
 TRUE_COLUMNS = (*TRUE_STATE, "cop_true")  # ... and MuJoCo's CoP beside the sole sensor's
@@ -77,7 +77,6 @@ class Sensed:
     def __init__(self, spec, plant, period):
         self.plant, self.mujoco = plant, import_mujoco()
         self.senses = Senses(spec, plant.mj, plant.sensor_feet(), period)
-        self.record = np.random.default_rng([spec.seed, 1])  # the recorded CoP's noise: not the controller's draws
         self.q_true, self.reading = None, None
         self.foot = plant.planted  # the stance ankle's world x as the robot knows it: the start's
 
@@ -122,11 +121,7 @@ class Sensed:
     def sense(self):
         """The stance sole as its sensor reads it now (called after mj_step's forward pass: this
         sample's forces), with its noise, undelayed: the CoP the robot records for the instant."""
-        foot = self.senses.feet[self.plant.sole_labels[0]]
-        sigma = self.senses.spec.noise
-        (fx, fz), m = self.senses.wrench(self.plant.data, foot)
-        f = np.array([fx, fz]) + sigma["force"] * self.record.standard_normal(2)
-        return sole(f, m + sigma["torque"] * self.record.standard_normal(), foot[5], self.senses.gravity, foot[6])
+        return self.senses.record(self.plant.data, self.plant.sole_labels[0])
 
 
 def measurement(sensors, plant, period):

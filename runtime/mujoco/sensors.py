@@ -1,6 +1,9 @@
 """The robot's senses (issue 31): what a robot measures of itself, each with its declared resolution,
 noise and latency, read from the MJCF's sensors (runtime/mujoco/mjcf_sensors.py) once per control
-sample.
+sample. This module is the spec (:class:`Sensors`, checked here) and the Python face of the models,
+which exist once, in C (runtime/mujoco/native/senses.c, which says each model): both MuJoCo loops run
+them, the native one directly and the Python one through :class:`Senses` (ctypes), so a sensing walk
+is the same, draw for draw, in either.
 
 - Encoders: a hinge's angle quantised to 2**encoder_bits counts a revolution, a slide's length to
   ``slide_resolution``, after Gaussian noise. Their rates are the controller's own estimate, not
@@ -15,12 +18,13 @@ sample.
   give the sole's normal force and centre of pressure (:func:`sole`, a static foot).
 - Latency: every reading is delivered ``latency`` control samples late (:class:`Delay`).
 
-The noise is a numpy Generator of ``seed``: one draw per channel and sample whatever the sigmas, so
-a run is reproduced exactly and one channel's sigma changes no other channel's draws."""
+The noise is senses.c's own seeded generator (xoshiro256** seeded by splitmix64, Box-Muller
+normals): one draw per channel and sample whatever the sigmas, so a run is reproduced exactly and
+one channel's sigma changes no other channel's draws."""
 from __future__ import annotations
 
+import ctypes
 import math
-from collections import deque
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
@@ -28,10 +32,12 @@ import numpy as np
 
 from .. import options as checks
 from .mjcf_sensors import IMU, ankle_site, encoder, foot_sensors
+from .native import library
 
 NOISY = ("encoder", "slide", "imu_pitch", "imu_rate", "force", "torque")  # the channels a noise sigma is given for
 ENCODER_BITS, LATENCY, RATE_CUTOFF = 12, 1, 50.0  # the defaults: 4096 counts a revolution, one sample late, Hz
 SLIDE_RESOLUTION = 1e-5  # m a count of a slide's encoder (a linear scale's 10 um)
+LIMITS = dict(joints=16, feet=2)  # senses.h's ZK_SENSE_JOINTS, ZK_SENSE_FEET
 
 
 @dataclass(frozen=True)
@@ -74,16 +80,30 @@ def sensors_option(value):
     raise ValueError(f"option 'sensors' must be None or a runtime.mujoco.Sensors, got {value!r}")
 
 
+
+def _c(values, dtype=float):
+    array = np.ascontiguousarray(values, dtype)
+    return array, array.ctypes.data
+
+
+def _sole(values):
+    """The :class:`Sole` of senses.c's (load, cop, normal); no load: its cop math.nan, as a Python
+    sole has it (one NaN, so equal readings compare equal)."""
+    load, cop, normal = map(float, values)
+    return Sole(load, math.nan if math.isnan(cop) else cop, normal)
+
+
 def quantise(value, resolution):
-    """``value`` read as a whole number of counts of ``resolution`` (the nearest)."""
-    return np.round(np.asarray(value, float) / resolution) * resolution
+    """``value`` read as a whole number of counts of ``resolution`` (the nearest; senses.c's zk_quantise)."""
+    quantised = library().zk_quantise
+    out = np.array([quantised(float(v), float(resolution)) for v in np.ravel(value)])
+    return out.reshape(np.shape(value)) if np.ndim(value) else float(out[0])
 
 
 def quaternion_pitch(quat):
     """The turn about y (zmpkit's angle sign: z turned towards +x) of the frame with unit quaternion
     (w, x, y, z): atan2(R[0, 2], R[0, 0]) of its rotation matrix, as runtime.mujoco.pitch reads a body."""
-    w, x, y, z = quat
-    return math.atan2(2 * (x * z + w * y), 1 - 2 * (y * y + z * z))
+    return library().zk_quaternion_pitch(_c(quat)[1])
 
 
 @dataclass(frozen=True)
@@ -103,10 +123,10 @@ def sole(force, moment, mass, gravity, ankle_height):
     The load is -f_z; its centre of pressure c on the sole, ``ankle_height`` h below the ankle, is
     where the leg's force has no moment: m_y + h f_x + c f_z = 0. ``mass`` and ``gravity`` [m/s^2]
     are the foot's declared mass and g: normal = -f_z + mass g. No load: the centre of pressure is NaN."""
-    fx, fz = force
-    load = -float(fz)
-    cop = -(float(moment) + ankle_height * float(fx)) / float(fz) if load > 0 else math.nan
-    return Sole(load, cop, load + mass * gravity)
+    out, at = _c(np.zeros(3))
+    library().zk_sole(float(force[0]), float(force[1]), float(moment), float(mass), float(gravity),
+                      float(ankle_height), at)
+    return _sole(out)
 
 
 class RateFilter:
@@ -116,26 +136,27 @@ class RateFilter:
 
     def __init__(self, period, cutoff, x0, v0):
         self.period, self.a = period, math.exp(-2 * math.pi * cutoff * period)
-        self.x, self.v = np.array(x0, float), np.array(v0, float)
+        (self.x, self._x), (self.v, self._v) = _c(np.array(x0, float).copy()), _c(np.array(v0, float).copy())
 
     def __call__(self, x):
-        x = np.asarray(x, float)
-        self.v = self.a * self.v + (1 - self.a) * (x - self.x) / self.period
-        self.x = x
-        return self.v
+        library().zk_rate_filter(len(self.x), self.a, self.period, self._x, self._v, _c(x)[1])
+        return self.v.copy()
 
 
 class Delay:
-    """A reading delivered ``samples`` calls late: until that many have come, the first one."""
+    """A reading (a number or a vector of them) delivered ``samples`` calls late: until that many
+    have come, the first one."""
 
     def __init__(self, samples):
-        self.samples, self.queue = samples, deque()
+        self.samples, self.queue, self.state = samples, None, _c(np.zeros(2, np.int64))
 
     def __call__(self, reading):
-        if not self.queue:
-            self.queue.extend([reading] * self.samples)
-        self.queue.append(reading)
-        return self.queue.popleft()
+        value = np.atleast_1d(np.asarray(reading, float))
+        if self.queue is None:
+            self.queue = _c(np.zeros((self.samples + 1) * value.size))
+        out = _c(np.zeros(value.size))
+        library().zk_delay(self.queue[1], value.size, self.samples, self.state[1], _c(value)[1], out[1])
+        return out[0] if np.ndim(reading) else float(out[0][0])
 
 
 def foot_path(mj, foot, site, encoders):
@@ -176,8 +197,9 @@ class Reading:
 class Senses:
     """The sensors of a compiled MJCF ``mj`` (with :func:`mjcf_sensors.add_sensors`' sensors) as a
     controller running every ``period`` s gets them under the :class:`Sensors` ``spec``, and as they
-    truly are. ``feet`` {label: (the foot body, its declared mass, its ankle height)}. A sensor the
-    spec needs that the MJCF lacks: ValueError "missing sensor NAME in the MJCF".
+    truly are: senses.c's models on a state of their own (:attr:`state`, which the native loop
+    carries on). ``feet`` {label: (the foot body, its declared mass, its ankle height)}. A sensor
+    the spec needs that the MJCF lacks: ValueError "missing sensor NAME in the MJCF".
 
     :meth:`start` at the walk's start, then :meth:`read` once per control sample: (measured, true)
     :class:`Reading`; the true one has MuJoCo's exact values, the joints' true rates (qvel) and no
@@ -193,92 +215,76 @@ class Senses:
             return int(mj.sensor(name).adr[0])
 
         motors = [mj.joint(int(mj.actuator_trnid[a][0])).name for a in range(mj.nu)]
-        self.joints = motors
-        self.encoders = np.array([address(encoder(j)) for j in motors], int)
-        # a hinge's qpos is an angle; the other encoders (slides) read a length
-        hinge = np.array([mj.jnt_type[mj.joint(j).id] == 3 for j in motors])  # mjJNT_HINGE
-        self.resolution = np.where(hinge, spec.angle_resolution, spec.slide_resolution)
-        self.hinge = hinge
-        self.dofs = np.array([mj.jnt_dofadr[mj.joint(j).id] for j in motors], int)
-        self.quat, self.gyro = (address(name) for name in IMU)
+        if len(motors) > LIMITS["joints"] or len(feet) > LIMITS["feet"]:
+            raise ValueError(f"the senses read at most {LIMITS['joints']} motor joints and {LIMITS['feet']} feet, "
+                             f"the MJCF has {len(motors)} and {len(feet)}")
+        self.joints, self.labels = motors, list(feet)
+        ids = [mj.joint(j).id for j in motors]
+        quat, gyro = (address(name) for name in IMU)
+        ints, reals = [len(motors), len(feet), spec.latency, quat, gyro], [
+            period, spec.rate_cutoff, float(-mj.opt.gravity[2]), *(spec.noise[key] for key in NOISY)]
+        for j, joint in zip(ids, motors):
+            hinge = mj.jnt_type[j] == 3  # mjJNT_HINGE: its qpos an angle; the other encoders (slides) a length
+            ints += [address(encoder(joint)), mj.jnt_dofadr[j], mj.jnt_qposadr[j], int(hinge)]
+            reals.append(spec.angle_resolution if hinge else spec.slide_resolution)
+        imu = int(mj.sensor_objid[mj.sensor(IMU[0]).id])  # the IMU's site
         self.feet = {}
         for label, (body, mass, height) in feet.items():
             force, torque = (address(name) for name in foot_sensors(label))
-            site = mj.site(ankle_site(label)).id
-            foot = mj.body(body).id
+            site, foot = mj.site(ankle_site(label)).id, mj.body(body).id
             # the site on the foot reads the leg's force on it; on the leg (a root foot) the foot's on the leg
             sign = 1.0 if mj.site_bodyid[site] == foot else -1.0
-            self.feet[label] = (force, torque, site, foot, sign, float(mass), float(height))
-        self.gravity = float(-mj.opt.gravity[2])
-        imu = int(mj.sensor_objid[mj.sensor(IMU[0]).id])  # the IMU's site
-        self.paths = {label: foot_path(mj, foot[3], imu, self.joints) for label, foot in self.feet.items()}
-        self.rng = np.random.default_rng(spec.seed)
-        self.delay = Delay(spec.latency)
-        self.filter = None
+            path = foot_path(mj, foot, imu, motors)
+            self.feet[label] = (foot, float(mass), float(height), path is not None)
+            ints += [force, torque, site, foot, -1 if path is None else len(path[0])]
+            reals += [sign, float(mass), float(height), 0.0 if path is None else path[2]]
+            for joint, turn in zip(*(path or ((), ()))[:2]):
+                ints.append(joint)
+                reals.append(turn)
+        lib = self.lib = library()
+        self.state = ctypes.create_string_buffer(lib.zk_senses_bytes())
+        lib.zk_senses_init(self.state, _c(ints, np.int64)[1], _c(reals)[1], spec.seed)
+        self.width = lib.zk_senses_width(self.state)
+        self.gravity = reals[2]
 
-    def wrench(self, data, foot):
-        """The leg's (force, moment) on the foot at the ankle in the foot's frame: (f_x, f_z), m_y."""
-        force, torque, site, body, sign, _, _ = foot
-        R = data.xmat[body].reshape(3, 3).T @ data.site_xmat[site].reshape(3, 3)  # site frame -> foot frame
-        f = sign * R @ data.sensordata[force:force + 3]
-        m = sign * R @ data.sensordata[torque:torque + 3]
-        return f[[0, 2]], m[1]
-
-    def _true(self, data):
-        soles = {}
-        wrenches = {}
-        for label, foot in self.feet.items():
-            wrenches[label] = self.wrench(data, foot)
-            soles[label] = sole(*wrenches[label], foot[5], self.gravity, foot[6])
-        joints = data.sensordata[self.encoders].copy()
-        quat = data.sensordata[self.quat:self.quat + 4]
-        reading = Reading(dict(zip(self.joints, joints)), dict(zip(self.joints, data.qvel[self.dofs].copy())),
-                          quaternion_pitch(quat), float(data.sensordata[self.gyro + 1]), soles)
-        return reading, wrenches
-
-    def _measured(self, true, wrenches):
-        """The true reading as the sensors deliver it now (before the latency): noise, then counts."""
-        sigma, draw = self.spec.noise, self.rng.standard_normal
+    def _reading(self, values):
+        """The :class:`Reading` of a senses.c reading (joints, rates, pitch, pitch rate, per foot (load, cop, normal))."""
         n = len(self.joints)
-        noise = draw(n)
-        joints = np.array(list(true.joints.values())) + noise * np.where(self.hinge, sigma["encoder"], sigma["slide"])
-        joints = quantise(joints, self.resolution)
-        pitch = true.pitch + sigma["imu_pitch"] * draw()
-        rate = true.pitch_rate + sigma["imu_rate"] * draw()
-        soles = {}
-        for label, foot in self.feet.items():
-            (fx, fz), m = wrenches[label]
-            f = np.array([fx, fz]) + sigma["force"] * draw(2)
-            soles[label] = sole(f, m + sigma["torque"] * draw(), foot[5], self.gravity, foot[6])
-        return joints, pitch, rate, soles
-
-    def foot_pitch(self, reading, label):
-        """(pitch, pitch rate) in the world of foot ``label`` as the senses give it: the IMU's plus the
-        encoders' hinges from the IMU's body down to the foot (:func:`foot_path`), the rates the filter's."""
-        path = self.paths[label]
-        if path is None:
-            raise ValueError(f"the foot {label!r} does not hang below the IMU: its pitch is not the encoders'")
-        joints, signs, offset = path
-        values, rates = list(reading.joints.values()), list(reading.rates.values())
-        turn = reading.pitch + offset + sum(sign * values[j] for j, sign in zip(joints, signs))
-        return turn, reading.pitch_rate + sum(sign * rates[j] for j, sign in zip(joints, signs))
+        soles = {label: _sole(values[2 * n + 2 + 3 * f:2 * n + 5 + 3 * f])
+                 for f, label in enumerate(self.labels)}
+        return Reading(dict(zip(self.joints, values[:n])), dict(zip(self.joints, values[n:2 * n])),
+                       float(values[2 * n]), float(values[2 * n + 1]), soles)
 
     def start(self, data):
         """At the walk's start (``data`` forward at it): the latency's queue begins afresh and the rate
         filter at the start's true rates v0 (the declared start the controller begins from), its last
         value one period back along them (x0 - v0 T): read at the start, the rates are v0. Returns the
         start's :class:`Reading` as the sensors give it, with those rates."""
-        true, wrenches = self._true(data)
-        joints, pitch, rate, soles = self._measured(true, wrenches)
-        v0 = np.array(list(true.rates.values()))
-        self.filter = RateFilter(self.period, self.spec.rate_cutoff, joints - v0 * self.period, v0)
-        self.delay = Delay(self.spec.latency)
-        return Reading(dict(zip(self.joints, joints)), dict(zip(self.joints, v0)), pitch, rate, soles)
+        out = _c(np.zeros(self.width))
+        self.lib.zk_senses_start(self.state, data._address, out[1])
+        return self._reading(out[0])
 
     def read(self, data):
         """(measured, true) :class:`Reading` of this control sample."""
-        true, wrenches = self._true(data)
-        joints, pitch, rate, soles = self.delay(self._measured(true, wrenches))
-        rates = self.filter(joints)
-        measured = Reading(dict(zip(self.joints, joints)), dict(zip(self.joints, rates)), pitch, rate, soles)
-        return measured, true
+        measured, true = _c(np.zeros(self.width)), _c(np.zeros(self.width))
+        self.lib.zk_senses_read(self.state, data._address, measured[1], true[1])
+        return self._reading(measured[0]), self._reading(true[0])
+
+    def record(self, data, label):
+        """Foot ``label``'s :class:`Sole` as its sensor reads it now, with its noise (the record's
+        own draws, not the controller's), undelayed: the CoP the robot records for the instant."""
+        out = _c(np.zeros(3))
+        self.lib.zk_senses_record(self.state, data._address, self.labels.index(label), out[1])
+        return _sole(out[0])
+
+    def foot_pitch(self, reading, label):
+        """(pitch, pitch rate) in the world of foot ``label`` as the senses give it: the IMU's plus the
+        encoders' hinges from the IMU's body down to the foot (:func:`foot_path`), the rates the filter's."""
+        if not self.feet[label][3]:
+            raise ValueError(f"the foot {label!r} does not hang below the IMU: its pitch is not the encoders'")
+        soles = [reading.soles[key] for key in self.labels]
+        values = [*reading.joints.values(), *reading.rates.values(), reading.pitch, reading.pitch_rate,
+                  *(v for s in soles for v in (s.load, s.cop, s.normal))]
+        out = _c(np.zeros(4))
+        self.lib.zk_senses_levels(self.state, _c(values)[1], self.labels.index(label), out[1])
+        return float(out[0][2]), float(out[0][3])

@@ -1,4 +1,5 @@
 """The MuJoCo closed loop in C (issue 31, "Speed"): loop.c, the driver's sample over MuJoCo's C API,
+and senses.c, the robot's sensor models both loops run (runtime/mujoco/sensors.py calls them),
 built on first use against the mujoco wheel's own headers and library.
 
 :func:`library` compiles loop.c once per (source, compiler, flags, MuJoCo) into ``_native/`` beside the
@@ -17,7 +18,9 @@ from pathlib import Path
 from ... import _zmpkit, sources
 from ..engine import import_mujoco
 
-SOURCE = Path(__file__).with_name("loop.c")
+HERE = Path(__file__).parent
+SOURCES = (HERE / "loop.c", HERE / "senses.c")
+HEADERS = (HERE / "senses.h",)
 # -ffp-contract=off: no fused multiply-add, so the arithmetic is the Python loop's, rounding for rounding
 FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-ffp-contract=off", "-Wall", "-Wextra", "-Werror")
 NO_NATIVE = "or give native=False (the Python loop)"
@@ -49,9 +52,9 @@ def library():
     :func:`engine.warnings_kept` installs), compiled first if it is not in :func:`cache_dir`."""
     version, include, mujoco_lib = _mujoco_parts()
     compiler = os.environ.get("CC", "gcc")
-    command = [compiler, *FLAGS, f"-I{include}", "-o", None, str(SOURCE), f"-L{mujoco_lib.parent}",
+    command = [compiler, *FLAGS, f"-I{include}", "-o", None, *map(str, SOURCES), f"-L{mujoco_lib.parent}",
                f"-l:{mujoco_lib.name}", f"-Wl,-rpath,{mujoco_lib.parent}", "-lm"]
-    key = sources.digest(SOURCE.read_bytes() + repr((command, version)).encode())
+    key = sources.digest(b"".join(f.read_bytes() for f in (*SOURCES, *HEADERS)) + repr((command, version)).encode())
     target = cache_dir() / f"zk_native_{key}.so"
     if not target.is_file():
         if shutil.which(compiler) is None:
@@ -71,9 +74,19 @@ def library():
         os.replace(partial, target)
     lib = ctypes.PyDLL(str(target))
     lib.zk_native_walk.restype = ctypes.c_int
-    lib.zk_native_walk.argtypes = [ctypes.c_void_p] * 17  # the model, its data and the 15 arrays of walk.run
+    lib.zk_native_walk.argtypes = [ctypes.c_void_p] * 19  # the model, its data, the 16 arrays of walk.run, the senses
     lib.zk_native_bare.restype = None
     lib.zk_native_bare.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int64]
+    p, i64, f64 = ctypes.c_void_p, ctypes.c_int64, ctypes.c_double
+    for fn, result, args in (("zk_senses_bytes", i64, []), ("zk_senses_init", None, [p, p, p, ctypes.c_uint64]),
+                             ("zk_senses_width", i64, [p]), ("zk_senses_start", None, [p, p, p]),
+                             ("zk_senses_read", None, [p, p, p, p]), ("zk_senses_record", None, [p, p, i64, p]),
+                             ("zk_senses_levels", None, [p, p, i64, p]), ("zk_seed", None, [p, ctypes.c_uint64, i64]),
+                             ("zk_normal", f64, [p]), ("zk_quantise", f64, [f64, f64]),
+                             ("zk_quaternion_pitch", f64, [p]), ("zk_sole", None, [f64] * 6 + [p]),
+                             ("zk_rate_filter", None, [i64, f64, f64, p, p, p]),
+                             ("zk_delay", None, [p, i64, i64, p, p, p])):
+        getattr(lib, fn).restype, getattr(lib, fn).argtypes = result, args
     return lib
 
 
