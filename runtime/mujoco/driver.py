@@ -62,13 +62,10 @@ def walk_in_mujoco(name, entry, warned, **options):
     # the native loop (runtime/mujoco/native/) runs the export's floating plant; an attached file's
     # own signs and gains, and the stance-rooted tree's rerooting, are the Python loop's
     sensors = sensors_option(options.pop("sensors", None))
-    native = checks.choice("native", options.pop("native", base == "floating" and sensors is None), (True, False))
+    native = checks.choice("native", options.pop("native", base == "floating"), (True, False))
     if native and base != "floating":
         raise ValueError(f"option 'native': the native loop runs the floating plant (base='floating'), not "
                          f"{'an attached file' if attached is not None else repr(base)}: give native=False")
-    if native and sensors is not None:  # the sensor models are measurement.py's, read by the Python loop
-        raise ValueError("options 'native' and 'sensors': the native loop reads the plant's true state; "
-                         "give native=False to walk on the sensors")
     opts, substeps, export, plant_options = walk_options_in_mujoco(name, table, swings, options)
     rows = walk_rows(table, opts, substeps)  # before anything is built: a walk too long is refused at once
     import_mujoco()
@@ -100,7 +97,8 @@ def walk_in_mujoco(name, entry, warned, **options):
     planted = plant.planted = plant.foot_state()[0]
     begun = time.perf_counter()
     if native:  # the loop below in C (runtime/mujoco/native/): the same columns, event and time
-        event, k, kept, both = native_loop(plant, controller, model_, opts, q, rows, substeps, swings, warned, cols)
+        event, k, kept, both = native_loop(plant, controller, model_, opts, q, rows, substeps, swings, warned, cols,
+                                           reader)
     for k in range(0 if native else rows):  # the reference loop
         t = k * opts["dt"]
         q, dq, true = reader.sample(q)

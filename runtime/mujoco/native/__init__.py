@@ -74,7 +74,7 @@ def library():
         os.replace(partial, target)
     lib = ctypes.PyDLL(str(target))
     lib.zk_native_walk.restype = ctypes.c_int
-    lib.zk_native_walk.argtypes = [ctypes.c_void_p] * 19  # the model, its data, the 16 arrays of walk.run, the senses
+    lib.zk_native_walk.argtypes = [ctypes.c_void_p] * 18  # the model, its data, the 15 arrays of walk.run, the senses
     lib.zk_native_bare.restype = None
     lib.zk_native_bare.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int64]
     p, i64, f64 = ctypes.c_void_p, ctypes.c_int64, ctypes.c_double

@@ -22,7 +22,13 @@
  *   the steps done: none; a leg past its step_trigger: none; a biped's touchdown (the path past
  *   landing_phase, the swing sole carrying landing_load of the weight): the legs swap roles, the
  *   state read afresh in the new stance foot's frame (from q_guess; not finite: unreachable) and
- *   NAME_controller_begin(foot, rear, x_start). */
+ *   NAME_controller_begin(foot, rear, x_start).
+ * A sensing walk (the senses S of senses.c, measurement.Sensed's own state carried on): each sample
+ * begins with a forward pass and the senses' reading; (q, dq) are the reading's (the encoders and
+ * the IMU's pitch as the tree's qpos/qvel, then the same read), the true state recorded beside; the
+ * servos hold the reading's levels over the sample; the record's CoP is the stance sole sensor's
+ * (MuJoCo's as cop_true); the touchdown reads the swing sole sensor's load, and the next step begins
+ * at the foot the controller's own kinematics put down, from the last reading (Sensed.landing). */
 #define _POSIX_C_SOURCE 199309L /* clock_gettime */
 #include <math.h>
 #include <stdint.h>
@@ -31,10 +37,12 @@
 
 #include <mujoco/mujoco.h>
 
+#include "senses.h"
+
 /* the settings, by name (walk.py packs them in this order, read from the names below) */
 #define ZK_REALS(X) X(dt) X(landing_phase) X(landing_load) X(weight) X(tip_pitch) X(slip) X(trunk_omega) \
   X(foot_omega) X(trunk_inertia) X(foot_inertia_0) X(foot_inertia_1) X(sole_low) X(sole_high) X(step_trigger) \
-  X(ground_tolerance)
+  X(ground_tolerance) X(sensed_foot)
 #define ZK_INTS(X) X(rows) X(substeps) X(steps) X(n) X(n_stance) X(swings) X(unstable) X(trunk_site) X(pitch_qpos) \
   X(pitch_dof) X(sole_0) X(sole_1) X(foot_0) X(foot_1) X(hip_0) X(hip_1) X(ankle_0) X(ankle_1) X(n_out) \
   X(out_tau) X(out_delta) X(out_sigma) X(out_foot_ref) X(n_force) X(row_width) X(width) X(event_none) \
@@ -43,9 +51,10 @@
 /* the compiled functions, by name (NAME_ prefixed: walk.py looks each up in libzmpkit) */
 #define ZK_FUNCTIONS(X) X(controller_step) X(controller_begin) X(state_events) X(joint_state) X(joint_forces_eval) \
   X(trunk_eval) X(trunk_jacobian_eval) X(swing_foot_eval)
-/* the sample's scalar columns, then q[n], dq[n] and the controller's outputs in the manifest's order */
+/* the sample's scalar columns, then q[n], dq[n], q_true[n], dq_true[n] (a sensing walk's) and the
+ * controller's outputs in the manifest's order */
 #define ZK_SAMPLE(X) X(t) X(x) X(y) X(vx) X(vy) X(foot) X(zmp) X(f_x) X(f_y) X(cop) X(foot_pitch) X(foot_slip) \
-  X(contacts) X(delta_saturated) X(stepped) X(landing) X(stance) X(trunk_pitch) X(swing_x) X(swing_y)
+  X(contacts) X(delta_saturated) X(stepped) X(landing) X(stance) X(trunk_pitch) X(swing_x) X(swing_y) X(cop_true)
 
 #define ZK_ENUM(name) ZK_##name,
 #define ZK_NAME(name) #name ","
@@ -59,6 +68,7 @@ const char zk_native_function_names[] = ZK_FUNCTIONS(ZK_NAME);
 const char zk_native_sample_names[] = ZK_SAMPLE(ZK_NAME);
 
 #define ZK_MAX_N 16    /* coordinates and derived joints (walk.py refuses more) */
+#define ZK_MAX_QPOS 64 /* the floating tree's qpos and qvel (walk.py refuses more) */
 #define ZK_MAX_OUT 32  /* the controller's output values */
 #define ZK_PORTS 4     /* the controller's output ports */
 
@@ -82,7 +92,8 @@ typedef struct {
   const double* turns;     /* per stance: its legs' half turns and the chain segments' fixed turns */
   const int64_t* force;    /* per stance: n_force (motor, derived joint, sign) */
   double held[64];
-  int stance;
+  double levels[4];        /* a sensing walk's servo inputs, held over the sample (zk_senses_levels) */
+  int stance, sensing;
 } loop;
 
 /* Python's (a + pi) % (2 pi) - pi (runtime/mujoco/floating_map.py, _wrap) */
@@ -102,9 +113,10 @@ static int all_finite(const double* v, int n) {
 /* zmpkit's (q, dq) in the stance foot's frame from q_guess: 0, or 1 with q, dq all NaN. The joint
  * values by FloatingMap.joint_values' plan, sum for sum (its read_plan; each stance's part led by its
  * length), then the compiled NAME_joint_state. */
-static int read_state(loop* L, const double* q_guess, const double* p, double* q, double* dq) {
+static int read_state(loop* L, const double* qpos, const double* qvel, const double* q_guess, const double* p,
+                      double* q, double* dq) {
   const int64_t* a = L->plan;
-  const double *turn = L->turns, *qpos = L->d->qpos, *qvel = L->d->qvel;
+  const double* turn = L->turns;
   double psi[ZK_MAX_N][2], length[ZK_MAX_N][2], foot[2] = {0, 0}, s[ZK_MAX_N] = {0}, ds[ZK_MAX_N] = {0};
   int64_t pitch_q, pitch_v, legs, side, down, k, segments;
   if (L->stance) turn += (int64_t)turn[0], a += a[0];
@@ -143,19 +155,32 @@ static double pitch(const mjData* d, int body) {
   return atan2(d->xmat[9 * body + 2], d->xmat[9 * body + 0]);
 }
 
-/* the held forces, the trunk pitch servo at the stance hip and the swing foot's level servo (Floating.servo) */
+/* (q, dq) of a sensing walk's reading: the encoders' values and rates and the IMU's pitch as the
+ * floating tree's qpos and qvel (Floating.sensed_state), read as the plant's (read_state) */
+static void sensed_state(loop* L, const zk_senses* S, const double* reading, const double* q_guess, const double* p,
+                         double* q, double* dq) {
+  double qpos[ZK_MAX_QPOS] = {0}, qvel[ZK_MAX_QPOS] = {0};
+  int64_t j;
+  for (j = 0; j < S->nj; ++j) qpos[S->qpos[j]] = reading[j], qvel[S->dof[j]] = reading[S->nj + j];
+  qpos[L->i[ZK_pitch_qpos]] = reading[2 * S->nj], qvel[L->i[ZK_pitch_dof]] = reading[2 * S->nj + 1];
+  read_state(L, qpos, qvel, q_guess, p, q, dq);
+}
+
+/* the held forces, the trunk pitch servo at the stance hip and the swing foot's level servo
+ * (Floating.servo), on MuJoCo's true state or, sensing, the sample's held levels */
 static void servo(loop* L) {
   const double* r = L->r;
   mjData* d = L->d;
   double turn = d->qpos[L->i[ZK_pitch_qpos]], rate = d->qvel[L->i[ZK_pitch_dof]], w = r[ZK_trunk_omega], hold;
+  if (L->sensing) turn = L->levels[0], rate = L->levels[1];
   memcpy(d->ctrl, L->held, sizeof(double) * (size_t)L->m->nu);
   hold = -r[ZK_trunk_inertia] * (w * w * turn + 2 * w * rate);
   d->ctrl[L->i[ZK_hip_0 + L->stance]] -= hold;
   if (L->i[ZK_swings]) {
     int swing = 1 - L->stance, body = (int)L->i[ZK_foot_0 + swing];
     w = r[ZK_foot_omega];
-    turn = pitch(d, body);
-    rate = d->cvel[6 * body + 1];
+    turn = L->sensing ? L->levels[2] : pitch(d, body);
+    rate = L->sensing ? L->levels[3] : d->cvel[6 * body + 1];
     d->ctrl[L->i[ZK_ankle_0 + swing]] = -r[ZK_foot_inertia_0 + swing] * (w * w * turn + 2 * w * rate);
   }
 }
@@ -204,24 +229,29 @@ static int bad_numbers(const mjData* d) {
 
 /* The walk from MuJoCo's state in d (settled, the controller started, the left foot the stance),
  * q0 its zmpkit state; samples[rows][width] the sample rows, row_src[row_width] the sample column of
- * each record row value (for NAME_state_events). Returns the event's code; result: (the sample
- * index it ended at, samples kept, double-support samples, steps, the nanoseconds spent in mj_step). */
+ * each record row value (for NAME_state_events). S: the senses (started; the controller reads only
+ * them, the servos their levels, the true state recorded beside) or NULL (the true state). Returns
+ * the event's code; result: (the sample index it ended at, samples kept, double-support samples,
+ * steps, the nanoseconds spent in mj_step). */
 int zk_native_walk(const mjModel* m, mjData* d, const double* reals, const int64_t* ints, void* const* fns,
                    const double* opt, double* mem, const double* p, const double* q0, const double* q_guess,
                    const int64_t* plan, const double* turns, const int64_t* force, const int64_t* out_size,
-                   const int64_t* row_src, double* samples, int64_t* result) {
+                   const int64_t* row_src, double* samples, int64_t* result, zk_senses* S) {
   loop L;
+  double reading[ZK_SENSE_WIDTH], truth[ZK_SENSE_WIDTH], q_true[ZK_MAX_N], dq_true[ZK_MAX_N];
+  double sensed_foot = reals[ZK_sensed_foot];
   const int64_t* I = ints;
   const int n = (int)I[ZK_n], swings = (int)I[ZK_swings], width = (int)I[ZK_width];
-  const int outputs = 2 * n + ZK_N_SAMPLE;  /* the outputs' first column */
+  const int outputs = 4 * n + ZK_N_SAMPLE;  /* the outputs' first column */
   double q[ZK_MAX_N], dq[ZK_MAX_N], out[ZK_MAX_OUT], row[256], planted, t, stepping = 0;
   double* port[ZK_PORTS];
   int64_t k = 0, kept = 0, both = 0, steps = 0;
   int event = (int)I[ZK_event_timeout], stepped = 0, j, o;
   L.m = m, L.d = d, L.r = reals, L.i = ints, L.fn = fns, L.plan = plan, L.turns = turns, L.force = force;
-  L.stance = 0;
+  L.stance = 0, L.sensing = S != NULL;
   for (j = 0, o = 0; j < I[ZK_n_out]; o += (int)out_size[j++]) port[j] = out + o;
   memcpy(q, q0, sizeof(double) * (size_t)n);
+  memcpy(q_true, q0, sizeof(double) * (size_t)n);
   planted = d->xpos[3 * I[ZK_foot_0]];
   for (k = 0; k < I[ZK_rows]; ++k) {
     double* s = samples + k * width;
@@ -230,7 +260,15 @@ int zk_native_walk(const mjModel* m, mjData* d, const double* reals, const int64
     double delta;
     int points, unstable, bad, sub, code, stance_body = (int)I[ZK_foot_0 + L.stance];
     t = (double)k * reals[ZK_dt];
-    read_state(&L, q, p, q, dq);
+    if (S) {  /* the senses at the sample's start (a forward pass: Sensed.sample), the true state beside */
+      mj_forward(m, d);
+      zk_senses_read(S, d, reading, truth);
+      sensed_state(&L, S, reading, q, p, q, dq);
+      read_state(&L, d->qpos, d->qvel, q_true, p, q_true, dq_true);
+      zk_senses_levels(S, reading, swings ? 1 - L.stance : -1, L.levels);
+    } else {
+      read_state(&L, d->qpos, d->qvel, q, p, q, dq);
+    }
     if (!(all_finite(q, n) && all_finite(dq, n))) {
       event = (int)I[ZK_event_not_finite];
       break;
@@ -263,6 +301,11 @@ int zk_native_walk(const mjModel* m, mjData* d, const double* reals, const int64
         memset(s, 0, sizeof(double) * (size_t)width);
         s[ZK_x] = trunk[0], s[ZK_y] = trunk[2] - ankle[2], s[ZK_foot] = ankle[0];
         s[ZK_zmp] = s[ZK_cop] = cop - ankle[0];
+        if (S) {  /* the record's CoP the stance sole sensor's, MuJoCo's beside it */
+          double sole[3];
+          zk_senses_record(S, d, L.stance, sole);
+          s[ZK_cop] = sole[1], s[ZK_cop_true] = cop - ankle[0];
+        }
         if (swings) {
           const double* at = d->xpos + 3 * I[ZK_foot_0 + 1 - L.stance];
           pressure(m, d, (int)I[ZK_sole_0 + 1 - L.stance], -1, &swing_cop, &swing_load, &swing_points, NULL);
@@ -285,6 +328,10 @@ int zk_native_walk(const mjModel* m, mjData* d, const double* reals, const int64
     s[ZK_trunk_pitch] = trunk_pitch;
     memcpy(s + ZK_N_SAMPLE, q, sizeof(double) * (size_t)n);
     memcpy(s + ZK_N_SAMPLE + n, dq, sizeof(double) * (size_t)n);
+    if (S) {
+      memcpy(s + ZK_N_SAMPLE + 2 * n, q_true, sizeof(double) * (size_t)n);
+      memcpy(s + ZK_N_SAMPLE + 3 * n, dq_true, sizeof(double) * (size_t)n);
+    }
     memcpy(s + outputs, out, sizeof(double) * (size_t)(width - outputs));
     kept = k + 1;
     stepped = 0;
@@ -314,18 +361,28 @@ int zk_native_walk(const mjModel* m, mjData* d, const double* reals, const int64
       }
       continue;
     }
+    /* the touchdown reads the swing sole's load: MuJoCo's contact, or its sensor's (the reading's normal) */
+    if (S) swing_load = reading[2 * S->nj + 2 + 3 * (1 - L.stance) + 2];
     if (out[I[ZK_out_sigma]] >= reals[ZK_landing_phase] && swing_load >= reals[ZK_landing_load] * reals[ZK_weight]) {
-      double rear[2], hip[2], landed_dq[ZK_MAX_N];
+      double rear[2], hip[2], landed[ZK_MAX_N], landed_dq[ZK_MAX_N], foot;
       L.stance = 1 - L.stance;  /* the legs swap roles; the state read afresh in the new stance foot's frame */
       planted = d->xpos[3 * I[ZK_foot_0 + L.stance]];
-      read_state(&L, q_guess, p, q, landed_dq);
-      if (!all_finite(q, n)) {
+      read_state(&L, d->qpos, d->qvel, q_guess, p, landed, landed_dq);
+      if (!all_finite(landed, n)) {
         event = (int)I[ZK_event_unreachable];
         break;
       }
+      if (S) {  /* the foot by the controller's own kinematics, the state from the last reading (Sensed.landing) */
+        ((kinematics_fn)fns[ZK_swing_foot_eval])(q, p, rear);
+        foot = sensed_foot += rear[0];
+        sensed_state(&L, S, reading, q_guess, p, q, landed_dq);
+      } else {
+        foot = planted;
+        memcpy(q, landed, sizeof(double) * (size_t)n);
+      }
       ((kinematics_fn)fns[ZK_swing_foot_eval])(q, p, rear);
       ((kinematics_fn)fns[ZK_trunk_eval])(q, p, hip);
-      ((begin_fn)fns[ZK_controller_begin])(mem, planted, rear[0], hip[0]);
+      ((begin_fn)fns[ZK_controller_begin])(mem, foot, rear[0], hip[0]);
       ++steps;
       stepped = 1;
     }
@@ -340,3 +397,4 @@ void zk_native_bare(const mjModel* m, mjData* d, int64_t n) {
   int64_t k;
   for (k = 0; k < n; ++k) mj_step(m, d);
 }
+

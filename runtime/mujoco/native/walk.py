@@ -21,7 +21,7 @@ from ..plants import TRUNK_PITCH_OMEGA
 from ..settings import LANDING_LOAD, LANDING_PHASE, SLIP, SWING_FOOT_OMEGA, TIP_PITCH
 from . import library, names
 
-LIMITS = dict(n=16, outputs=32, nu=64, row=256)  # loop.c's ZK_MAX_N, ZK_MAX_OUT, its held[] and row[]
+LIMITS = dict(n=16, outputs=32, nu=64, row=256, nq=64, nv=64)  # loop.c's ZK_MAX_N, ZK_MAX_OUT, held[], row[], ZK_MAX_QPOS
 ALIASES = {"phase": "sigma"}  # the driver's record names for a controller output (driver.walk_in_mujoco)
 
 
@@ -47,10 +47,11 @@ def packed_plan(fmap, stance):
     return [len(plan) + 1, *plan], [len(turns) + 1, *turns]
 
 
-def run(plant, controller, model, opts, q, rows, substeps, swings, warned, cols):
+def run(plant, controller, model, opts, q, rows, substeps, swings, warned, cols, reader):
     """The driver's loop natively from its start (``plant`` settled, ``controller`` started, ``q``
-    the start state): ``cols`` (the driver's columns, ``rows`` long) filled; returns (event name,
-    the sample index it ended at, samples kept, double-support samples)."""
+    the start state, ``reader`` the measurement started: the true state, or the senses, whose
+    models and state loop.c carries on): ``cols`` (the driver's columns, ``rows`` long) filled;
+    returns (event name, the sample index it ended at, samples kept, double-support samples)."""
     lib = library()
     name, entry = model.name, model_entry(model.name)
     layout = entry["rollout"]
@@ -60,15 +61,16 @@ def run(plant, controller, model, opts, q, rows, substeps, swings, warned, cols)
     width_out = sum(port["size"] for port in outputs)
     sample = names(lib, "sample")
     slots = {key: (k, 1) for k, key in enumerate(sample)}
-    slots.update(q=(len(sample), n), dq=(len(sample) + n, n))
-    slots.update({port["name"]: (len(sample) + 2 * n + port["offset"], port["size"]) for port in outputs})
+    slots.update(q=(len(sample), n), dq=(len(sample) + n, n), q_true=(len(sample) + 2 * n, n),
+                 dq_true=(len(sample) + 3 * n, n))
+    slots.update({port["name"]: (len(sample) + 4 * n + port["offset"], port["size"]) for port in outputs})
     slots.update({alias: slots[source] for alias, source in ALIASES.items() if source in slots})
-    width = len(sample) + 2 * n + width_out
+    width = len(sample) + 4 * n + width_out
     row_src = np.full(layout["width"], -1)
     for slot in layout["record"]:
         at, size = slots[slot["name"]]
         row_src[slot["offset"]:slot["offset"] + slot["size"]] = np.arange(at, at + size)
-    sizes = dict(n=n, outputs=width_out, nu=mj.nu, row=layout["width"])
+    sizes = dict(n=n, outputs=width_out, nu=mj.nu, row=layout["width"], nq=mj.nq, nv=mj.nv)
     over = [key for key, limit in LIMITS.items() if sizes[key] > limit]
     if over or (row_src < 0).any() or len(outputs) not in (3, 4):
         raise ValueError(f"model {name}: its layout is beyond the native loop's ({over or 'record or ports'}); "
@@ -80,7 +82,8 @@ def run(plant, controller, model, opts, q, rows, substeps, swings, warned, cols)
     reals = dict(dt=opts["dt"], landing_phase=LANDING_PHASE, landing_load=LANDING_LOAD, weight=plant.weight,
                  tip_pitch=TIP_PITCH, slip=SLIP, trunk_omega=TRUNK_PITCH_OMEGA, foot_omega=SWING_FOOT_OMEGA,
                  trunk_inertia=plant.trunk_inertia, sole_low=low, sole_high=high,
-                 step_trigger=opts.get("step_trigger", 0.0), ground_tolerance=plant.ground_tolerance)
+                 step_trigger=opts.get("step_trigger", 0.0), ground_tolerance=plant.ground_tolerance,
+                 sensed_foot=getattr(reader, "foot", 0.0))  # the stance ankle's x as the senses know it
     reals.update(zip(("foot_inertia_0", "foot_inertia_1"), side(plant.foot_inertia, 0.0)))
     jacobian = next(f for f in entry["functions"] if f["name"] == "trunk_jacobian")["outputs"][0]["size"]
     ints = dict(rows=rows, substeps=substeps, steps=opts["steps"], n=n, n_stance=jacobian // 2, swings=int(swings),
@@ -109,7 +112,9 @@ def run(plant, controller, model, opts, q, rows, substeps, swings, warned, cols)
     pointer = lambda a: a[1] if isinstance(a, tuple) else a.ctypes.data  # noqa: E731
     if not controller.memory.flags.c_contiguous or controller.memory.dtype != np.float64:
         raise ValueError("the controller's memory must be a C-contiguous float64 array")
-    code = lib.zk_native_walk(mj._address, data._address, *(pointer(a) for a in arrays))
+    senses = getattr(reader, "senses", None)  # measurement.Sensed's; the true state: none
+    code = lib.zk_native_walk(mj._address, data._address, *(pointer(a) for a in arrays),
+                              None if senses is None else ctypes.addressof(senses.state))
     samples, result = arrays[-2][0], arrays[-1][0]
     k, kept, both, _, stepping = (int(v) for v in result)
     run.mj_step_time = stepping * 1e-9  # the last walk's seconds in mj_step (benchmarks/mujoco_native.py)

@@ -31,6 +31,34 @@ def test_the_native_loop_walks_as_the_python_loop_sample_for_sample(name, option
                                    err_msg=key)
 
 
+NOISE = {"encoder": 1e-4, "imu_pitch": 1e-4, "imu_rate": 1e-3, "force": 0.05, "torque": 1e-3}
+# sensing walks: the default senses at 1 kHz (the floating articulated biped lifts its heel at 0.061 s,
+# its servos on the late, quantised senses), a massless leg's with noise on every channel, and the
+# prismatic biped's fine senses at 4 kHz through its touchdown and support exchange
+SENSING = [("articulated_biped", dict(steps=1, control_dt=1e-3), {}),
+           ("articulated", dict(control_dt=1e-3), dict(noise=NOISE, seed=7)),
+           ("prismatic_biped", dict(steps=1), dict(encoder_bits=24, latency=0, rate_cutoff=1e6))]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name, options, spec", SENSING, ids=[name for name, _, _ in SENSING])
+def test_the_native_loop_walks_on_the_senses_as_the_python_loop_sample_for_sample(name, options, spec):
+    """The senses' models are senses.c's in both loops (the Python one through sensors.py): the same
+    draws, readings, servo levels, landing and record, sample for sample."""
+    sensed = zm.Sensors(**spec)
+    python = zm.simulate(name, base="floating", native=False, sensors=sensed, **options)
+    c = zm.simulate(name, base="floating", native=True, sensors=sensed, **options)
+    assert c.options["native"] and not python.options["native"]
+    assert c.event == python.event and len(c.t) == len(python.t) > 40 and c.steps == python.steps
+    if name == "prismatic_biped":
+        assert c.steps == 1 and (c.stance == 1).any()  # the exchange ran: the right foot took support
+    assert sorted(c.columns) == sorted(python.columns) and {"q_true", "dq_true", "cop_true"} <= set(c.columns)
+    assert np.abs(c.q - c.q_true).max() > 0  # the controller read the senses, not the truth
+    for key, column in python.columns.items():
+        np.testing.assert_allclose(np.asarray(c.columns[key], float), np.asarray(column, float), rtol=0, atol=1e-12,
+                                   err_msg=key)
+
+
 def test_a_missing_compiler_is_one_line_naming_it(monkeypatch):
     monkeypatch.setenv("CC", "no-such-cc-zmpkit")
     native.library.cache_clear()

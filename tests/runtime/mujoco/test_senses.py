@@ -409,7 +409,8 @@ def test_a_sensing_controller_lands_at_the_foot_its_own_kinematics_put_down(monk
 @pytest.mark.parametrize("base", ["stance", "floating"])
 def test_a_sensing_walks_servos_read_the_senses_at_the_control_rate_never_the_true_state(monkeypatch, base):
     """On a sensing walk at 1 kHz over 0.25 ms steps the servos (the floating trunk's pitch, the swing
-    foot's level) read what the controller's measurement gives, once a sample: every motor's force is
+    foot's level) read what the controller's measurement gives, once a sample (the Python loop, whose
+    MuJoCo steps are seen here; the native one is equal to it, test_native): every motor's force is
     the same over a sample's four MuJoCo steps, and the plants' true reading is never called once the
     senses have started (the settling before the walk is the start's)."""
     from zmpkit.runtime.mujoco import measurement, plants
@@ -421,7 +422,7 @@ def test_a_sensing_walks_servos_read_the_senses_at_the_control_rate_never_the_tr
         monkeypatch.setattr(plant, "true_levels", lambda self, read=read: truth.append(bool(started)) or read(self))
     real_step = mujoco.mj_step
     monkeypatch.setattr(mujoco, "mj_step", lambda mj, data: ctrls.append(data.ctrl.copy()) or real_step(mj, data))
-    r = zm.simulate(**WALK, control_dt=1e-3, dt=2.5e-4, base=base, sensors=sensors.Sensors())
+    r = zm.simulate(**WALK, control_dt=1e-3, dt=2.5e-4, base=base, sensors=sensors.Sensors(), native=False)
     assert len(r.t) > 50 and started and truth == [False]  # the pre-walk servo only
     walked = np.array(ctrls[-4 * len(r.t):]).reshape(len(r.t), 4, -1)
     assert np.array_equal(walked, np.repeat(walked[:, :1], 4, axis=1))
@@ -439,7 +440,7 @@ def test_the_servos_senses_are_the_imus_pitch_and_the_swing_foots_by_the_encoder
     levels = measurement.Sensed.levels
     monkeypatch.setattr(measurement.Sensed, "levels",
                         lambda self: pairs.append((levels(self), self.plant.true_levels())) or pairs[-1][0])
-    r = zm.simulate(**WALK, sensors=_fine(), base=base)
+    r = zm.simulate(**WALK, sensors=_fine(), base=base, native=False)
     sensed, true = (np.array(side) for side in zip(*pairs))
     assert len(pairs) == len(r.t) > 200
     error = np.abs(sensed - true).max(axis=0)
