@@ -1,9 +1,14 @@
 """Wall time per sample of the MuJoCo closed loop on the floating plant (issue 31, "Speed"), side
 by side in one run: a bare mj_step loop in C (loop.c's zk_native_bare: the same model, as many
 MuJoCo steps as the walk made, from its keyframe with the motors holding the gravity torques, both
-soles in contact; and the time the native loop itself spent in mj_step, the same physics), the native closed loop (runtime/mujoco/native/loop.c) and the Python loop
-(``native=False``), and each walk's wall time (the loop's, and simulate's whole call with the
-model's export and settling). The goal: native <= 2x bare per sample, a 20-step walk <= 1 s.
+soles in contact); the walk's own replay (loop.c's zk_native_replay: mj_step alone from the walk's
+start, each step under the ctrl the walk applied, recorded from the Python loop, which is the native
+one's sample for sample: the fair baseline, the same physics and contacts); the time the native loop
+itself spent in mj_step; the native closed loop (runtime/mujoco/native/loop.c) on the true state and
+on the senses at their defaults (``sensors=Sensors()``, the controller at MuJoCo's step as the
+true-state walk, its own walk: it may end sooner); the Python loop (``native=False``); and each
+walk's wall time (the loop's, and simulate's whole call with the model's export and settling). The
+goal: native <= 2x bare per sample, a 20-step walk <= 1 s.
 
     python benchmarks/mujoco_native.py [--steps 20] [--repeat 3] [--python-steps 2]
 
@@ -12,6 +17,7 @@ The Python loop walks ``--python-steps`` steps (it takes ~40x longer); each figu
 and a massless leg's single-support phase.
 """
 import argparse
+import copy
 import time
 
 import numpy as np
@@ -44,13 +50,45 @@ def bare_per_step(name, steps, repeat):
     return best, bool(warned)
 
 
-def walk(name, native, steps, repeat):
+def replay_per_step(name, steps, repeat):
+    """(the best wall time per mj_step over ``repeat`` replays in C of ``name``'s floating walk of
+    ``steps`` steps (None: its one phase): from the walk's start, each step under the ctrl the walk
+    applied then; the MuJoCo steps replayed). The ctrl is recorded from the Python loop's mj_step."""
+    import mujoco
+
+    real, start, ctrl = mujoco.mj_step, [], []
+
+    def recorded(mj, data):
+        if not start:
+            start.append((mj, copy.deepcopy(data)))
+        ctrl.append(data.ctrl.copy())
+        real(mj, data)
+
+    mujoco.mj_step = recorded
+    try:
+        zm.simulate(name, base="floating", native=False, **({} if steps is None else dict(steps=steps)))
+    finally:
+        mujoco.mj_step = real
+    mj, first = start[0]
+    ctrl = np.ascontiguousarray(ctrl, float)
+    best = None
+    for _ in range(repeat):
+        data = copy.deepcopy(first)
+        begun = time.perf_counter()
+        library().zk_native_replay(mj._address, data._address, ctrl.ctypes.data, len(ctrl))
+        wall = (time.perf_counter() - begun) / len(ctrl)
+        best = wall if best is None else min(best, wall)
+    return best, len(ctrl)
+
+
+def walk(name, native, steps, repeat, **options):
     """(the best loop wall time per sample, the best whole call's wall time, the last run, the best
     time per sample the native loop spent in mj_step)."""
     per_sample = whole = r = stepping = None
     for _ in range(repeat):
         start = time.perf_counter()
-        r = zm.simulate(name, base="floating", native=native, **({} if steps is None else dict(steps=steps)))
+        r = zm.simulate(name, base="floating", native=native, **({} if steps is None else dict(steps=steps)),
+                        **options)
         call = time.perf_counter() - start
         sample = r.summary["wall_time"] / len(r.t)
         per_sample = sample if per_sample is None else min(per_sample, sample)
@@ -71,8 +109,10 @@ def main(argv=None):
     parser.add_argument("--repeat", type=int, default=3, help="runs per figure, the best kept (default 3)")
     args = parser.parse_args(argv)
     zm.simulate("articulated", base="floating")  # the native loop built and loaded before any timing
-    print(f"{'model':18s} {'bare [us]':>9s} {'in walk [us]':>12s} {'native [us]':>11s} {'python [us]':>11s} "
-          f"{'native/bare':>11s} {'native/in walk':>14s} {'python/bare':>11s} {'loop [s]':>8s} {'call [s]':>8s}  native walk")
+    print(f"{'model':18s} {'bare [us]':>9s} {'replay [us]':>11s} {'in walk [us]':>12s} {'native [us]':>11s} "
+          f"{'sensed [us]':>11s} {'python [us]':>11s} {'native/bare':>11s} {'native/replay':>13s} "
+          f"{'sensed/replay':>13s} {'native/in walk':>14s} {'python/replay':>13s} {'loop [s]':>8s} {'call [s]':>8s}"
+          "  native walk; sensed walk")
     for name in runtime.models():
         kind = (runtime.manifest()["models"][name]["rollout"] or {}).get("kind")
         if kind not in ("leg", "biped"):
@@ -81,11 +121,17 @@ def main(argv=None):
         native, call, r, inside = walk(name, True, args.steps if biped else None, args.repeat)
         python, _, _, _ = walk(name, False, args.python_steps if biped else None, 1)
         substeps = r.options["substeps"]
+        sensed, _, rs, _ = walk(name, True, args.steps if biped else None, args.repeat, sensors=zm.Sensors())
         bare, reset = bare_per_step(name, len(r.t) * substeps, args.repeat)
-        bare *= substeps
-        print(f"{name:18s} {bare * 1e6:9.2f} {inside * 1e6:12.2f} {native * 1e6:11.2f} {python * 1e6:11.1f} "
-              f"{native / bare:11.2f} {native / inside:14.2f} {python / bare:11.1f} {r.summary['wall_time']:8.3f} {call:8.3f}  {r.steps} steps, {len(r.t)} samples, "
-              f"event {ending(r)}{'; the bare loop went unstable (MuJoCo reset it)' if reset else ''}")
+        replay, replayed = replay_per_step(name, args.steps if biped else None, args.repeat)
+        assert replayed == len(r.t) * substeps, (replayed, len(r.t))  # the Python loop's walk is the native one's
+        bare, replay = bare * substeps, replay * substeps
+        print(f"{name:18s} {bare * 1e6:9.2f} {replay * 1e6:11.2f} {inside * 1e6:12.2f} {native * 1e6:11.2f} "
+              f"{sensed * 1e6:11.2f} {python * 1e6:11.1f} {native / bare:11.2f} {native / replay:13.2f} "
+              f"{sensed / replay:13.2f} {native / inside:14.2f} {python / replay:13.1f} {r.summary['wall_time']:8.3f} "
+              f"{call:8.3f}  {r.steps} steps, {len(r.t)} samples, event {ending(r)}"
+              f"{'; the bare loop went unstable (MuJoCo reset it)' if reset else ''}; "
+              f"{rs.steps} steps, {len(rs.t)} samples, event {ending(rs)}")
 
 
 if __name__ == "__main__":

@@ -398,3 +398,13 @@ void zk_native_bare(const mjModel* m, mjData* d, int64_t n) {
   for (k = 0; k < n; ++k) mj_step(m, d);
 }
 
+
+/* MuJoCo alone replaying a walk (the benchmark's fair baseline): n steps of the model from d's state,
+ * step k under the motors' ctrl[k][nu] the walk applied */
+void zk_native_replay(const mjModel* m, mjData* d, const double* ctrl, int64_t n) {
+  int64_t k;
+  for (k = 0; k < n; ++k) {
+    memcpy(d->ctrl, ctrl + k * m->nu, sizeof(double) * (size_t)m->nu);
+    mj_step(m, d);
+  }
+}
