@@ -11,7 +11,7 @@ from zmpkit.derive.chain import mjcf_functions
 from zmpkit.derive.geometry import box_inertia
 from zmpkit.derive.models import geometries
 
-CHAIN_MODELS = ("articulated", "prismatic", "articulated_biped", "prismatic_biped")
+SHIPPED_CHAINS = ("articulated", "prismatic", "articulated_biped", "prismatic_biped")
 
 
 def _declared(model, **changes):
@@ -49,7 +49,7 @@ def test_a_joint_loss_that_is_not_a_number_at_least_0_is_refused_at_declaration(
     assert str(error.value) == f"{name}: {says}"
 
 
-@pytest.mark.parametrize("name", CHAIN_MODELS)
+@pytest.mark.parametrize("name", SHIPPED_CHAINS)
 def test_each_chain_models_trunk_is_upright_with_the_inertia_of_its_declared_box(name):
     """I_trunk: a 0.1 m x 0.1 m box of the trunk body's mass; the trunk's angle fixed at 0, so it
     turns with no link (the manifest's upright) and its inertia is in none of the dynamics."""

@@ -13,7 +13,9 @@ from zmpkit import runtime  # noqa: E402
 from zmpkit.runtime import mujoco as zm  # noqa: E402
 from support.mujoco_patch import everywhere  # noqa: E402
 
-CHAIN_MODELS = [n for n, e in runtime.manifest()["models"].items() if "error" not in e["mjcf"]]
+# the models with a skeleton that declare a trunk inertia (the shipped ones do: tests/derive/test_declared_losses_and_trunk.py)
+HELD_TRUNKS = [n for n, e in runtime.manifest()["models"].items()
+               if "error" not in e["mjcf"] and "I_trunk" in [p["name"] for p in e["parameters"]]]
 
 
 def _joints(text):
@@ -38,7 +40,7 @@ def test_the_export_writes_the_declared_joint_losses_and_the_options_override_th
     assert zm.model("articulated") == shipped
 
 
-@pytest.mark.parametrize("name", CHAIN_MODELS)
+@pytest.mark.parametrize("name", HELD_TRUNKS)
 def test_the_trunks_inertia_is_declared_but_the_stance_rooted_export_leaves_it_out(name):
     """The manifest's parameters hold I_trunk and NAME_mjcf_geometry gives it as the trunk body's
     inertia (for an export whose trunk is a body of its own); the stance-rooted export is the same
@@ -55,7 +57,7 @@ def test_the_trunks_inertia_is_declared_but_the_stance_rooted_export_leaves_it_o
     assert zm.model(name, I_trunk=10 * leg.parameters["I_trunk"]) == zm.model(name)
 
 
-@pytest.mark.parametrize("name", CHAIN_MODELS)
+@pytest.mark.parametrize("name", HELD_TRUNKS)
 def test_the_trunks_inertia_changes_none_of_the_models_dynamics(name):
     """Held upright, the trunk does not turn: the ZMP of a state and torques is the same whatever
     I_trunk is (the compiled dynamics do not read it)."""
