@@ -159,7 +159,7 @@ def test_a_reading_comes_latency_samples_late_the_first_until_then(samples):
 def _standing(name):
     """``name`` at its keyframe, every joint but the foot's held by qfrc_bias for 0.5 s, forward at the
     end: a robot standing on its sole, at rest."""
-    mj, data, leg = zm.compile_model(name)
+    mj, data, leg = zm.compile_model(name, contact="stiff")  # a foot at rest, as the sole model assumes
     mujoco.mj_resetDataKeyframe(mj, data, 0)
     mujoco.mj_forward(mj, data)
     dofs = mj.jnt_dofadr[[j for j in range(mj.njnt) if mj.joint(j).name not in zm.BASE]]
@@ -283,7 +283,7 @@ def test_the_control_period_is_a_whole_number_of_mujoco_steps_to_1e_9():
         control_substeps(2.5e-4, 0.0)
 
 
-WALK = dict(name="articulated_biped", steps=1, margin=1e-3)
+WALK = dict(name="articulated_biped", steps=1, margin=1e-3, contact="stiff")  # the figures below are the stiff contact's
 
 
 @pytest.mark.parametrize("options,says", [
