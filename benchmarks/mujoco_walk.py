@@ -4,7 +4,7 @@ RMS and 99th percentile without the 20 ms after each landing; the max also witho
 each change of the contact set), the stance foot's pitch and slip, and the same walk in zmpkit's own
 rollout at the same step and margin; then the sole margin against the foot's pitch. The walks pass
 ``--margin`` (1 mm: at the sole's very edge MuJoCo's box foot rocks; the rollout's own default is 0),
-on the tuned stiff contact (contact="stiff"; MuJoCo's default contact: benchmarks/mujoco_contact.py).
+on the tuned stiff contact (contact="stiff"; MuJoCo's default contact: benchmarks/robot_baseline.py).
 
     python benchmarks/mujoco_walk.py [--model NAME ...] [--steps 20] [--margin 0.001] [--margins 0 0.0005 0.001 0.002]
 """

@@ -71,7 +71,7 @@ def test_a_contact_or_cone_not_known_is_refused_in_one_line(options, says):
 @pytest.mark.parametrize("cone", ["pyramidal", "elliptic"])
 def test_the_biped_steps_in_mujoco_on_either_cone_of_the_default_contact(cone):
     """Stepped at least 0.2 s, finite, on the cone asked (on MuJoCo's default contact the mass-aware
-    law walks 1 step, pyramidal, or ends scuff at 0.44 s, elliptic: benchmarks/mujoco_contact.py)."""
+    law walks 1 step, pyramidal, or ends scuff at 0.44 s, elliptic: benchmarks/robot_baseline.py)."""
     r = zm.simulate("articulated_biped", steps=1, cone=cone, margin=1e-3)
     assert r.t[-1] >= 0.2 and (r.event is None or r.event[0] != "not_finite")
     assert np.all(np.isfinite(r.cop[:-1]))
