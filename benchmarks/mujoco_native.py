@@ -24,6 +24,7 @@ import numpy as np
 
 from zmpkit import runtime
 from zmpkit.runtime import mujoco as zm
+from zmpkit.runtime.mujoco import contact_bias
 from zmpkit.runtime.mujoco.engine import warnings_kept
 from zmpkit.runtime.mujoco.native import library
 from zmpkit.runtime.mujoco.native.walk import run as native_run
@@ -53,22 +54,26 @@ def bare_per_step(name, steps, repeat):
 def replay_per_step(name, steps, repeat):
     """(the best wall time per mj_step over ``repeat`` replays in C of ``name``'s floating walk of
     ``steps`` steps (None: its one phase): from the walk's start, each step under the ctrl the walk
-    applied then; the MuJoCo steps replayed). The ctrl is recorded from the Python loop's mj_step."""
+    applied then; the MuJoCo steps replayed). The ctrl is recorded from the Python loop's
+    step (mj_step, or contact_bias.step where it restores the contacts' Jdot qdot); the replay is mj_step alone."""
     import mujoco
 
-    real, start, ctrl = mujoco.mj_step, [], []
+    real, biased, start, ctrl = mujoco.mj_step, contact_bias.step, [], []
 
-    def recorded(mj, data):
-        if not start:
-            start.append((mj, copy.deepcopy(data)))
-        ctrl.append(data.ctrl.copy())
-        real(mj, data)
+    def recording(step):
+        def recorded(mj, data, *scratch):
+            if not start:
+                start.append((mj, copy.deepcopy(data)))
+            ctrl.append(data.ctrl.copy())
+            step(mj, data, *scratch)
+        return recorded
 
-    mujoco.mj_step = recorded
+    # the Python loop steps by mj_step or, where it restores the contacts' Jdot qdot, by contact_bias.step
+    mujoco.mj_step, contact_bias.step = recording(real), recording(biased)
     try:
         zm.simulate(name, base="floating", native=False, **({} if steps is None else dict(steps=steps)))
     finally:
-        mujoco.mj_step = real
+        mujoco.mj_step, contact_bias.step = real, biased
     mj, first = start[0]
     ctrl = np.ascontiguousarray(ctrl, float)
     best = None
