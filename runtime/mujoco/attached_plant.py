@@ -4,7 +4,8 @@ pitch servo at the stance hip, the swing foot held level, support exchanged by c
 and driven through the file's joint map. The floating export of the same model is compiled for its
 joint map between zmpkit's (q, dq) and the roles' values (floating_map); the user's qpos and qvel
 are the roles' through the attached :class:`attach.JointMap`, its motors' ctrl the roles' forces
-times its signs and gains. The file's own timestep, contact and friction are the plant's."""
+times its signs and gains. The file's own timestep, contact and friction are the plant's, stepped by
+MuJoCo's own mj_step (the tuned contact's Jdot qdot restoration is the export's, not the user's)."""
 from __future__ import annotations
 
 import numpy as np
@@ -43,6 +44,8 @@ class _ThroughMap:
 
 class AttachedPlant(Floating):
     """:class:`plants.Floating` on a user's file (``attached``, :func:`attach.attach`)."""
+
+    restores_bias = False  # the user's file steps as MuJoCo's own mj_step, whatever its contact
 
     def __init__(self, attached, name, model, q, dq, export, swings, constants):
         if attached.name != name:

@@ -14,7 +14,9 @@ reaches zero depth, MuJoCo drops it and the foot lifts. A real foot's contact ha
 RK4) with each contact row's aref less the row's share of Jdot qdot (the relative acceleration of
 the two geoms' points at the contact, in the contact's frame), so the soft constraint acts on the
 contact point's true acceleration J qacc + Jdot qdot. runtime/mujoco/native/loop.c (restore_bias)
-does the same sum for sum."""
+does the same sum for sum. It is part of the tuned contact (settings.RESTORES_BIAS: the floating
+plant under ``contact="stiff"``), not of MuJoCo as users have it: under MuJoCo's default contact and
+on an attached user's file the plant steps by MuJoCo's own mj_step."""
 from __future__ import annotations
 
 import numpy as np

@@ -81,6 +81,8 @@ def walk_in_mujoco(name, entry, warned, **options):
     if first[0] is not None:
         raise ValueError(f"options 'x0', 'y0', 'q_guess': the controller cannot begin at the start ({first[0]})")
     controller.start()
+    if sensors is not None:  # the servos hold the senses' reading over each sample: their rates follow it
+        plant.hold_servos_every(opts["dt"])
     plant.apply(q, first[1])
     plant.servo()
     plant.settle()
@@ -159,7 +161,8 @@ def walk_in_mujoco(name, entry, warned, **options):
             stepped = True
     wall = time.perf_counter() - begun
     cols = {key: value[:kept] for key, value in cols.items()}
-    used = {**opts, "substeps": substeps, "base": base, "native": native, "sensors": sensors, "double_support": both, "friction": plant_options.get("friction", CONTACT["friction"]),
+    used = {**opts, "substeps": substeps, "base": base, "native": native, "sensors": sensors, "double_support": both,
+            "restores_bias": plant.restores_bias, "servo_omegas": (plant.trunk_omega, plant.foot_omega), "friction": plant_options.get("friction", CONTACT["friction"]),
             "engine": "mujoco", **({} if swings else {"single_support": True})}  # walk.outcome: one phase asked
     result = walk.Rollout(name, cols, None if event == "none" else (event, k * opts["dt"]), used)
     # the runtime's figures over the samples with a centre of pressure (none once the foot carries nothing)

@@ -17,7 +17,9 @@ exchange) behind one face, so the driver (runtime/mujoco/driver.py) is one loop.
   the vertical force the motion it causes adds. The swing foot is servoed level by its own ankle.
   Support passes by contact alone: at touchdown the legs swap roles and the controller begins its
   next step from the state it measures; nothing is rerooted or copied. Double support exists
-  whenever both soles carry load (counted: ``double_support``).
+  whenever both soles carry load (counted: ``double_support``). Under the tuned contact
+  (``contact="stiff"``, settings.RESTORES_BIAS) each MuJoCo step restores the contacts' Jdot qdot
+  (:mod:`contact_bias`); under MuJoCo's default contact it is MuJoCo's own mj_step, as a user has it.
 """
 from __future__ import annotations
 
@@ -32,9 +34,8 @@ from .floating import floating_map, set_state as set_floating_state
 from .floating_map import LEGS, leg_joints, other
 from .measurement import stance_rooted_feet, stance_rooted_state
 from .mjcf import model
-from .settings import LANDING_LOAD, LANDING_PHASE, SWING_FOOT_OMEGA
-
-TRUNK_PITCH_OMEGA = 1000.0  # rad/s: the floating trunk's pitch servo at the stance hip (critically damped)
+from .settings import (DEFAULT_CONTACT, LANDING_LOAD, LANDING_PHASE, RESTORES_BIAS, SERVO_RATE, SWING_FOOT_OMEGA,
+                       TRUNK_PITCH_OMEGA)
 
 
 def _built(name, base, q, dq, export):
@@ -52,14 +53,26 @@ class Measured:
 
 
 class _Plant:
-    """What both plants share: the touchdown test and the measurement of the stance and swing soles."""
+    """What both plants share: the touchdown test, the MuJoCo step and the measurement of the stance
+    and swing soles."""
+
+    restores_bias = False  # MuJoCo's own mj_step unless a plant's contact restores Jdot qdot (RESTORES_BIAS)
 
     def __init__(self, mj, data, model, constants):
         self.mj, self.data, self.model = mj, data, model
+        self.scratch = (np.zeros((3, mj.nv)), np.zeros((3, mj.nv)))  # contact_bias's Jacobians' derivatives
         self.chains = Chains(model, constants)
         self.ground_tolerance = constants.get("ground_tolerance", 0.0) if constants else 0.0
         self.stance_index = 0  # 0: the left foot (the walk's first stance), 1: the right
         self.mujoco = import_mujoco()
+        self.hold_servos_every(mj.opt.timestep)  # reading MuJoCo's state at every step (the driver's default)
+
+    def hold_servos_every(self, period):
+        """The servos' rates for an update every ``period`` s: ``trunk_omega``, ``foot_omega`` each
+        min(TRUNK_PITCH_OMEGA or SWING_FOOT_OMEGA, SERVO_RATE / period) (settings.py: tuned at the
+        0.25 ms step, a faster sampled servo is unstable)."""
+        self.trunk_omega, self.foot_omega = (min(omega, SERVO_RATE / period)
+                                             for omega in (TRUNK_PITCH_OMEGA, SWING_FOOT_OMEGA))
 
     def touchdown(self, outputs, load):
         """The legs swap roles: the path (the step's ``sigma``) is past LANDING_PHASE and the swing sole
@@ -71,8 +84,13 @@ class _Plant:
         return outputs["foot_ref"][1], self.ground_tolerance
 
     def advance(self):
-        """One MuJoCo step."""
-        self.mujoco.mj_step(self.mj, self.data)
+        """One MuJoCo step: mj_step, or with ``restores_bias`` the step with the contacts' velocity-product
+        acceleration restored (:mod:`contact_bias`: on the floating tree the leaf foot's contact would
+        otherwise stand shallower by Jdot qdot / (k d) and its loaded heel open)."""
+        if self.restores_bias:
+            contact_bias.step(self.mj, self.data, self.scratch)
+        else:
+            self.mujoco.mj_step(self.mj, self.data)
 
     def step(self, substeps, sense=None, levels=None):
         """``substeps`` MuJoCo steps with the sample's joint forces held; the measurement of the
@@ -147,7 +165,8 @@ class StanceRooted(_Plant):
         (the measured (trunk pitch, its rate, the swing foot's pitch, its rate)) or the true state."""
         if self.swings:
             turn, rate = (levels if levels is not None else self.true_levels())[2:]
-            self.data.ctrl[self.n] = -self.foot_inertia * (SWING_FOOT_OMEGA ** 2 * turn + 2 * SWING_FOOT_OMEGA * rate)
+            w = self.foot_omega
+            self.data.ctrl[self.n] = -self.foot_inertia * (w ** 2 * turn + 2 * w * rate)
 
     def true_levels(self):
         """MuJoCo's (trunk pitch, its rate, the swing foot's pitch, its rate) the servos hold without
@@ -192,16 +211,12 @@ class Floating(_Plant):
         self.derived = {j: k for k, j in enumerate(model_entry(name)["mjcf"]["joints"])}
         self.n_stance = self.map.legs.count
         self.forces = {leg: self.force_map(leg) for leg in self.legs}
-        self.scratch = (np.zeros((3, mj.nv)), np.zeros((3, mj.nv)))
+        # the tuned contact's restoration of Jdot qdot (the export's named contact; MuJoCo's own otherwise)
+        self.restores_bias = export.get("contact", DEFAULT_CONTACT) in RESTORES_BIAS
 
     @property
     def stance(self):
         return LEGS[self.stance_index]
-
-    def advance(self):
-        """One MuJoCo step with the contacts' velocity-product acceleration restored (:mod:`contact_bias`:
-        the leaf foot's contact would otherwise stand shallower by Jdot qdot / (k d) and its loaded heel open)."""
-        contact_bias.step(self.mj, self.data, self.scratch)
 
     def settle(self):
         z = self.mj.joint("root_z").dofadr[0]
@@ -263,12 +278,13 @@ class Floating(_Plant):
         pitch, its rate)) or the true state (:meth:`true_levels`)."""
         ctrl = self.held.copy()
         turn, rate, foot, foot_rate = levels if levels is not None else self.true_levels()
-        hold = -self.trunk_inertia * (TRUNK_PITCH_OMEGA ** 2 * turn + 2 * TRUNK_PITCH_OMEGA * rate)
+        w = self.trunk_omega
+        hold = -self.trunk_inertia * (w ** 2 * turn + 2 * w * rate)
         ctrl[self.motor[f"{self.stance}_hip"]] -= hold  # a hinge's force turns its child, its reaction the trunk
         if self.swings:
             swing = other(self.stance)
             ctrl[self.motor[f"{swing}_hinge0"]] = -self.foot_inertia[swing] * (
-                SWING_FOOT_OMEGA ** 2 * foot + 2 * SWING_FOOT_OMEGA * foot_rate)
+                self.foot_omega ** 2 * foot + 2 * self.foot_omega * foot_rate)
         self.drive(ctrl)
 
     def true_levels(self):

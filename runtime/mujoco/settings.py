@@ -20,6 +20,10 @@ SOLE_HALF_WIDTH = 0.02  # m, across the plane of motion
 CONTACT = dict(solref=(0.002, 1.0), solimp=(0.99, 0.999, 1e-6), noslip_iterations=10, friction=1.0)  # "stiff"
 CONTACTS = {"default": {}, "stiff": CONTACT}  # the named contacts: what each writes (MuJoCo's defaults the rest)
 DEFAULT_CONTACT = "default"
+# The named contacts whose MuJoCo step restores each contact's Jdot qdot (runtime/mujoco/contact_bias.py):
+# part of the tuned contact, not of MuJoCo as users have it (an explicit solref etc. over "stiff" keeps it;
+# contact="default" and an attached user's file step as MuJoCo's own mj_step)
+RESTORES_BIAS = ("stiff",)
 CONES = ("pyramidal", "elliptic")  # MuJoCo's friction cones (<option cone>), its default first
 # MuJoCo's own limits (mjMINIMP, mjMAXIMP, mjMINMU in mjmodel.h; checked against the module by the
 # tests): it clamps solimp's dmin, dmax and midpoint into [MIN_IMPEDANCE, MAX_IMPEDANCE] and raises a
@@ -38,6 +42,14 @@ CONTACT_SETTLE = 2e-3  # s: the CoP figures are also given without this long aft
 BASE = ("foot_x", "foot_z", "foot_pitch")
 SWING_ANKLE = "swing_ankle"  # a biped's MuJoCo-only joint: the swing foot's hinge, servoed level
 SWING_FOOT_OMEGA = 1000.0  # rad/s: the swing ankle's level-holding servo (critically damped)
+TRUNK_PITCH_OMEGA = 1000.0  # rad/s: the floating trunk's pitch servo at the stance hip (critically damped)
+# The servos' rates follow the interval at which they are updated (plants._Plant.hold_servos_every): each
+# runs at min(its omega above, SERVO_RATE / period), period MuJoCo's step where a servo reads MuJoCo's
+# state at every step, the control period where it holds the senses' reading over a sample. The two
+# omegas were tuned at the 0.25 ms step (omega period = 0.25, so every 0.25 ms walk is unchanged);
+# a sampled critically damped servo at 1000 rad/s held over 1 ms with a sample of latency is
+# unstable (articulated_biped, floating, the default senses at 1 kHz: its heel lifted at 0.061 s)
+SERVO_RATE = 0.25  # rad: the servos' omega times their update period, at most
 SINK = 3e-5  # m: the swing path ends this far below the ground, so that the landing foot takes load
 LANDING_PHASE = 0.9  # support is exchanged once the path is this far through the step ...
 LANDING_LOAD = 0.01  # ... and the swing sole carries this share of the robot's weight

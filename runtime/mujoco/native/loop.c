@@ -47,7 +47,7 @@
   X(pitch_dof) X(sole_0) X(sole_1) X(foot_0) X(foot_1) X(hip_0) X(hip_1) X(ankle_0) X(ankle_1) X(n_out) \
   X(out_tau) X(out_delta) X(out_sigma) X(out_foot_ref) X(n_force) X(row_width) X(width) X(event_none) \
   X(event_not_finite) X(event_unreachable) X(event_timeout) X(event_foot_lift) X(event_tip) X(event_slip) \
-  X(event_scuff)
+  X(event_scuff) X(restore_bias)
 /* the compiled functions, by name (NAME_ prefixed: walk.py looks each up in libzmpkit) */
 #define ZK_FUNCTIONS(X) X(controller_step) X(controller_begin) X(state_events) X(joint_state) X(joint_forces_eval) \
   X(trunk_eval) X(trunk_jacobian_eval) X(swing_foot_eval)
@@ -325,9 +325,13 @@ int zk_native_walk(const mjModel* m, mjData* d, const double* reals, const int64
       double begun;
       servo(&L);
       begun = seconds();
-      mj_step1(m, d);  /* mj_step with the contacts' Jdot qdot restored (contact_bias.step) */
-      restore_bias(m, d);
-      mj_step2(m, d);
+      if (I[ZK_restore_bias]) {  /* the tuned contact's: mj_step with the contacts' Jdot qdot restored */
+        mj_step1(m, d);
+        restore_bias(m, d);
+        mj_step2(m, d);
+      } else {
+        mj_step(m, d);  /* MuJoCo's own */
+      }
       stepping += seconds() - begun;
       if (sub == 0) {
         int swing_points;

@@ -17,8 +17,7 @@ from ...rollout_options import narrowed_sole
 from ..catalog import model_entry
 from ..engine import unstable
 from ..floating_map import LEGS
-from ..plants import TRUNK_PITCH_OMEGA
-from ..settings import LANDING_LOAD, LANDING_PHASE, SLIP, SWING_FOOT_OMEGA, TIP_PITCH
+from ..settings import LANDING_LOAD, LANDING_PHASE, SLIP, TIP_PITCH
 from . import library, names
 
 LIMITS = dict(n=16, outputs=32, nu=64, row=256, nq=64, nv=64)  # loop.c's ZK_MAX_N, ZK_MAX_OUT, held[], row[], ZK_MAX_QPOS
@@ -80,7 +79,7 @@ def run(plant, controller, model, opts, q, rows, substeps, swings, warned, cols,
     events = walk.event_names()
     low, high = narrowed_sole(opts)
     reals = dict(dt=opts["dt"], landing_phase=LANDING_PHASE, landing_load=LANDING_LOAD, weight=plant.weight,
-                 tip_pitch=TIP_PITCH, slip=SLIP, trunk_omega=TRUNK_PITCH_OMEGA, foot_omega=SWING_FOOT_OMEGA,
+                 tip_pitch=TIP_PITCH, slip=SLIP, trunk_omega=plant.trunk_omega, foot_omega=plant.foot_omega,
                  trunk_inertia=plant.trunk_inertia, sole_low=low, sole_high=high,
                  step_trigger=opts.get("step_trigger", 0.0), ground_tolerance=plant.ground_tolerance,
                  sensed_foot=getattr(reader, "foot", 0.0))  # the stance ankle's x as the senses know it
@@ -91,6 +90,7 @@ def run(plant, controller, model, opts, q, rows, substeps, swings, warned, cols,
                 pitch_dof=plant.pitch_adr[1], n_out=len(outputs), out_tau=out_at["tau"], out_delta=out_at["delta"],
                 out_sigma=out_at.get("sigma", -1), out_foot_ref=out_at.get("foot_ref", -1),
                 n_force=len(plant.forces[legs[0]]), row_width=layout["width"], width=width,
+                restore_bias=int(plant.restores_bias),
                 **{f"event_{e}": events.index(e) for e in ("none", "not_finite", "unreachable", "timeout",
                                                            "foot_lift", "tip", "slip", "scuff")})
     for key, values in (("sole", plant.sole), ("foot", plant.body),

@@ -267,6 +267,27 @@ def test_the_attached_plant_reads_and_drives_as_the_floating_exports():
         assert forces[role] == pytest.approx(theirs.data.ctrl[theirs.motor[role]], rel=1e-12, abs=1e-15), role
 
 
+def test_the_attached_plant_steps_as_mujocos_own_mj_step():
+    """The attached file's plant steps (it inherits the floating plant's step) as a plain mj_step
+    replay of the same file, bit for bit: the tuned contact's Jdot qdot restoration is the export's,
+    never a user's file's. (Before: an AttributeError at every attached walk's first step.)"""
+    mine, _, q, dq = _plants()
+    assert not mine.restores_bias
+    tau = np.random.default_rng(5).normal(0, 1, len(q))
+    replay = mujoco.MjData(mine.mj)
+    replay.qpos[:], replay.qvel[:] = mine.data.qpos, mine.data.qvel
+    mine.apply(q, tau)
+    for _ in range(5):
+        m = mine.step(1)
+        replay.ctrl[:] = mine.data.ctrl
+        mujoco.mj_step(mine.mj, replay)
+        assert m.fz is not None
+        np.testing.assert_array_equal(mine.data.qpos, replay.qpos)
+        np.testing.assert_array_equal(mine.data.qvel, replay.qvel)
+    read = mine.read(q)
+    assert np.all(np.isfinite(read[0])) and np.abs(read[0] - q).max() > 0  # it moved
+
+
 @pytest.mark.slow
 def test_the_attached_file_walks_as_the_floating_export_under_the_same_contact():
     """The mass-aware walk, 20 steps asked, on the attached hand-written file (MuJoCo's default

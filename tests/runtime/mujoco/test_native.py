@@ -10,18 +10,24 @@ pytest.importorskip("mujoco")
 from zmpkit.runtime import mujoco as zm  # noqa: E402
 from zmpkit.runtime.mujoco import native  # noqa: E402
 
-# (model, walk options): the articulated biped's first step (through its touchdown),
-# a massless leg's single-support phase, and the prismatic biped through a touchdown and support exchange
-WALKS = [("articulated_biped", dict(steps=1)), ("articulated", {}), ("prismatic_biped", dict(steps=1))]
+# (model, walk options, the least samples it walks): the articulated biped's first step (through its
+# touchdown), under MuJoCo's default contact (MuJoCo's own mj_step) and the tuned stiff one (its
+# contacts' Jdot qdot restored), a massless leg's single-support phase under each (under the default
+# contact it slips at 19.75 ms: a result, compared as far as it goes), and the prismatic biped through
+# a touchdown and support exchange (on the stiff contact: under the default one it scuffs at 15 ms)
+WALKS = [("articulated_biped", dict(steps=1), 100), ("articulated_biped", dict(steps=1, contact="stiff"), 100),
+         ("articulated", {}, 40), ("articulated", dict(contact="stiff"), 100), ("prismatic_biped", dict(steps=1, contact="stiff"), 100)]
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name, options", WALKS, ids=[name for name, _ in WALKS])
-def test_the_native_loop_walks_as_the_python_loop_sample_for_sample(name, options):
+@pytest.mark.parametrize("name, options, least", WALKS,
+                         ids=[f"{name}-{o.get('contact', 'default')}" for name, o, _ in WALKS])
+def test_the_native_loop_walks_as_the_python_loop_sample_for_sample(name, options, least):
     python = zm.simulate(name, base="floating", native=False, **options)
     c = zm.simulate(name, base="floating", native=True, **options)
     assert c.options["native"] and not python.options["native"]
-    assert c.event == python.event and len(c.t) == len(python.t) > 100
+    assert c.options["restores_bias"] == python.options["restores_bias"] == (options.get("contact") == "stiff")
+    assert c.event == python.event and len(c.t) == len(python.t) > least
     assert c.steps == python.steps and c.options["double_support"] == python.options["double_support"]
     if name == "prismatic_biped":
         assert c.steps == 1 and (c.stance == 1).any()  # the exchange ran: the right foot took support
@@ -34,10 +40,13 @@ def test_the_native_loop_walks_as_the_python_loop_sample_for_sample(name, option
 NOISE = {"encoder": 1e-4, "imu_pitch": 1e-4, "imu_rate": 1e-3, "force": 0.05, "torque": 1e-3}
 # sensing walks: the default senses at 1 kHz (the floating articulated biped lifts its heel at 0.061 s,
 # its servos on the late, quantised senses), a massless leg's with noise on every channel, and the
-# prismatic biped's fine senses at 4 kHz through its touchdown and support exchange
+# prismatic biped's fine senses at 4 kHz through its touchdown and support exchange (the last two on
+# the stiff contact: under the default one they tip at 14 ms and land on no step; the massless leg's
+# phase to 40 mm past its ankle: at 0.411 s, 45 mm, its true joint rates jump and the two loops'
+# round-off, 1e-16 from 14 ms on (restore_bias's sums in another order), is 3.5e-11 there)
 SENSING = [("articulated_biped", dict(steps=1, control_dt=1e-3), {}),
-           ("articulated", dict(control_dt=1e-3), dict(noise=NOISE, seed=7)),
-           ("prismatic_biped", dict(steps=1), dict(encoder_bits=24, latency=0, rate_cutoff=1e6))]
+           ("articulated", dict(control_dt=1e-3, contact="stiff", step_trigger=0.04), dict(noise=NOISE, seed=7)),
+           ("prismatic_biped", dict(steps=1, contact="stiff"), dict(encoder_bits=24, latency=0, rate_cutoff=1e6))]
 
 
 @pytest.mark.slow
