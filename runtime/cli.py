@@ -57,7 +57,7 @@ def simulate_command(args):
                          f"{args.name}")
     contact = _plant_options(args)
     if contact and args.engine != "mujoco":
-        raise ValueError(f"option(s) {', '.join('--' + k for k in contact)} set MuJoCo's contact: give --engine mujoco")
+        raise ValueError(f"option(s) {', '.join('--' + k for k in contact)} set MuJoCo's plant: give --engine mujoco")
     walking = "stepped" in walk.record_names(args.name)
     outputs = {flag: path for flag, path in (("--csv", args.csv), ("--plot", args.plot), ("--animate", args.animate))
                if path is not None}
@@ -69,8 +69,8 @@ def simulate_command(args):
         raise ValueError(f"--animate is not available for {args.name}: it declares no skeleton to draw")
     attached = _attached(args)
     if attached is not None and contact:  # the file's own contact is the plant's
-        raise ValueError(f"option(s) {', '.join('--' + k for k in contact)} set the export's contact; a --mjcf file "
-                         "has its own: leave them out")
+        raise ValueError(f"option(s) {', '.join('--' + k for k in contact)} set the export's plant; a --mjcf file "
+                         "is its own: leave them out")
     if args.engine == "mujoco":
         from zmpkit.runtime import mujoco
         r = mujoco.simulate(args.name, **given, **contact, **({} if attached is None else {"plant": attached}))
@@ -126,16 +126,21 @@ def export_command(args):
 
 
 def _contact_arguments(p):
-    """--contact and --cone: MuJoCo's contact as the export writes it (runtime/mujoco/settings.py)."""
+    """--base, --contact and --cone: MuJoCo's plant and contact as the export writes them
+    (runtime/mujoco/mjcf.py, settings.py)."""
+    from zmpkit.runtime.mujoco.mjcf import BASES
     from zmpkit.runtime.mujoco.settings import CONES, CONTACTS, DEFAULT_CONTACT
+    p.add_argument("--base", choices=list(BASES), help="the robot in MuJoCo: stance, rooted at the stance foot (the "
+                   "model-exact plant); floating, one free planar tree, support passed through contact (default: "
+                   f"{BASES[0]})")
     p.add_argument("--contact", choices=list(CONTACTS), help=f"the contact in MuJoCo: default, MuJoCo's own (what a "
                    f"robot file has); stiff, the tuned setting the walks are model-exact on (default: {DEFAULT_CONTACT})")
     p.add_argument("--cone", choices=list(CONES), help=f"the friction cone in MuJoCo (default: {CONES[0]}, MuJoCo's)")
 
 
 def _plant_options(args):
-    """The MuJoCo contact's options given on the command line."""
-    return {k: getattr(args, k) for k in ("contact", "cone") if getattr(args, k) is not None}
+    """The MuJoCo export's options (its base and contact) given on the command line."""
+    return {k: getattr(args, k) for k in ("base", "contact", "cone") if getattr(args, k) is not None}
 
 
 def _functions(name):

@@ -16,7 +16,7 @@ import pytest  # noqa: E402
 from zmpkit import runtime  # noqa: E402
 from zmpkit.runtime import cli, walk  # noqa: E402
 
-OWN = {"--engine", "--mjcf", "--map", "--contact", "--cone", "--csv", "--plot", "--animate"}  # simulate's options that are not rollout options
+OWN = {"--engine", "--mjcf", "--map", "--base", "--contact", "--cone", "--csv", "--plot", "--animate"}  # simulate's options that are not rollout options
 
 
 def subparsers(parser):
@@ -164,7 +164,10 @@ def _arguments(parser):
                                                  type(a).__name__) for a in parser._actions if a.dest != "help"}
 
 
-CONTACT_FLAGS = {  # simulate's and export-mjcf's: the MuJoCo export's contact
+CONTACT_FLAGS = {  # simulate's and export-mjcf's: the MuJoCo export's plant and contact
+    "--base": ("the robot in MuJoCo: stance, rooted at the stance foot (the model-exact plant); floating, one free "
+               "planar tree, support passed through contact (default: stance)", None, None, None,
+               ["stance", "floating"], None, "_StoreAction"),
     "--contact": ("the contact in MuJoCo: default, MuJoCo's own (what a robot file has); stiff, the tuned setting the "
                   "walks are model-exact on (default: default)", None, None, None, ["default", "stiff"], None,
                   "_StoreAction"),

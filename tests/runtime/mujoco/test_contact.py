@@ -87,8 +87,22 @@ def test_the_cli_exports_and_walks_on_the_contact_and_cone_asked(capsys, tmp_pat
     assert got["contact"] == "stiff" and got["cone"] == "elliptic"
     capsys.readouterr()
     assert cli.main(["simulate", "articulated_biped", "--contact", "stiff"]) == 2
-    assert capsys.readouterr().err == "zmpkit: error: option(s) --contact set MuJoCo's contact: give --engine mujoco\n"
+    assert capsys.readouterr().err == "zmpkit: error: option(s) --contact set MuJoCo's plant: give --engine mujoco\n"
     with pytest.raises(SystemExit):
         cli.main(["export-mjcf", "articulated", "--cone", "round"])
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--cone: invalid choice: 'round' (choose from 'pyramidal', 'elliptic')" in err
+
+
+def test_the_cli_exports_and_walks_the_base_asked(capsys, monkeypatch):
+    """--base: export-mjcf writes that plant's MJCF, simulate walks it; a --base without --engine
+    mujoco is one line."""
+    assert cli.main(["export-mjcf", "articulated_biped", "--base", "floating"]) == 0
+    assert capsys.readouterr().out == zm.model("articulated_biped", base="floating")
+    got = {}
+    monkeypatch.setattr(zm, "simulate", lambda name, **o: got.update(o) or (_ for _ in ()).throw(KeyboardInterrupt))
+    assert cli.main(["simulate", "articulated_biped", "--engine", "mujoco", "--base", "floating", "--steps", "1"]) == 130
+    assert got["base"] == "floating"
+    capsys.readouterr()
+    assert cli.main(["simulate", "articulated_biped", "--base", "stance"]) == 2
+    assert capsys.readouterr().err == "zmpkit: error: option(s) --base set MuJoCo's plant: give --engine mujoco\n"
