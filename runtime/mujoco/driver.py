@@ -62,16 +62,20 @@ def walk_in_mujoco(name, entry, warned, **options):
     # the native loop (runtime/mujoco/native/) runs the export's floating plant; an attached file's
     # own signs and gains, and the stance-rooted tree's rerooting, are the Python loop's
     sensors = sensors_option(options.pop("sensors", None))
-    native = checks.choice("native", options.pop("native", base == "floating"), (True, False))
+    make = controller_step_option(options.pop("controller_step", Controller))
+    native = checks.choice("native", options.pop("native", base == "floating" and make is Controller), (True, False))
     if native and base != "floating":
         raise ValueError(f"option 'native': the native loop runs the floating plant (base='floating'), not "
                          f"{'an attached file' if attached is not None else repr(base)}: give native=False")
+    if native and make is not Controller:
+        raise ValueError("options 'native' and 'controller_step': the native loop calls the compiled step; a "
+                         "controller of your own runs in the Python loop: give native=False")
     opts, substeps, export, plant_options = walk_options_in_mujoco(name, table, swings, options)
     rows = walk_rows(table, opts, substeps)  # before anything is built: a walk too long is refused at once
     import_mujoco()
     n = len(entry["coordinates"])
     model_ = load(name, **opts["params"])
-    controller = Controller(name, **opts)
+    controller = make(name, **opts)
     q, dq = start_state(name, model_, opts)
     build = PLANTS[base] if attached is None else attached.plant
     plant = build(name, model_, q, dq, dict(heel=opts["heel"], toe=opts["toe"], timestep=opts["dt"] / substeps,
@@ -169,6 +173,17 @@ def walk_in_mujoco(name, entry, warned, **options):
     kind = entry["rollout"]["kind"]
     result.summary = {**walk.SUMMARIES[kind](result.finite_part(), wall), **cop_summary(result)}
     return result
+
+
+def controller_step_option(make):
+    """``controller_step``: what builds the controller each sample calls, ``make(name, **options)`` (the walk's
+    checked options), an object with :class:`Controller`'s face (``start``, ``begin``, ``output_names``, the
+    call and ``state_events``); default the compiled step's :class:`Controller` itself. The hook for a
+    foreign controller driving the same plant (benchmarks/lipm_baseline.py); the Python loop runs it."""
+    if not callable(make):
+        raise ValueError(f"option 'controller_step': a callable make(name, **options) returning a controller, "
+                         f"got {type(make).__name__}")
+    return make
 
 
 def walk_options_in_mujoco(name, table, swings, options):
