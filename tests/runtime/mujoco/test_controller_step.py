@@ -36,7 +36,8 @@ def test_a_controller_given_drives_the_plant_and_the_walk_is_the_compiled_steps_
     built.clear()
     own = zm.simulate("articulated_biped", controller_step=Counting, **WALK)  # the Python loop by default
     compiled = zm.simulate("articulated_biped", native=False, **WALK)
-    assert own.options["native"] is False and len(built) == 1 and built[0].calls == len(own.t) + 1  # every sample, and the start's torques
+    assert own.options["native"] is False and len(built) == 1
+    assert built[0].calls == len(own.t) + 1  # every sample, and the start's torques
     assert built[0].begun == own.steps == 1 and built[0].built_with["dt"] == own.options["dt"]
     assert own.event == compiled.event and set(own.columns) == set(compiled.columns)
     for key, value in compiled.columns.items():
