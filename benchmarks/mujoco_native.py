@@ -5,12 +5,12 @@ soles in contact); the walk's own replay (loop.c's zk_native_replay: mj_step alo
 start, each step under the ctrl the walk applied, recorded from the Python loop, which is the native
 one's sample for sample: the fair baseline, the same physics and contacts); the time the native loop
 itself spent in mj_step; the native closed loop (runtime/mujoco/native/loop.c) on the true state and
-on the senses at their defaults (``sensors=Sensors()``, the controller at MuJoCo's step as the
-true-state walk, its own walk: it may end sooner); the Python loop (``native=False``); and each
+on the senses at their defaults (``sensors=Sensors()``, the controller at 1 kHz, MuJoCo at its
+0.25 ms step: its own walk, it may end sooner; its time per MuJoCo step); the Python loop (``native=False``); and each
 walk's wall time (the loop's, and simulate's whole call with the model's export and settling). The
-goal: native <= 2x bare per sample, a 20-step walk <= 1 s.
+goal: native <= 2x bare per MuJoCo step (the true-state walk steps MuJoCo once a sample), a 20-step walk <= 1 s.
 
-    python benchmarks/mujoco_native.py [--steps 20] [--repeat 3] [--python-steps 2]
+    python benchmarks/mujoco_native.py [--steps 20] [--repeat 3] [--python-steps 2] [--contact stiff]
 
 The Python loop walks ``--python-steps`` steps (it takes ~40x longer); each figure is the best of
 ``--repeat`` runs. Models: every biped (its floating walk may end sooner, in an event: printed)
@@ -28,14 +28,16 @@ from zmpkit.runtime.mujoco.engine import warnings_kept
 from zmpkit.runtime.mujoco.native import library
 from zmpkit.runtime.mujoco.native.walk import run as native_run
 
+SENSED_CONTROL_DT = 1e-3  # s: the sensing walk's control period (a robot's 1 kHz loop)
 
-def bare_per_step(name, steps, repeat):
+
+def bare_per_step(name, steps, repeat, **export):
     """(the best wall time per mj_step over ``repeat`` runs of ``steps`` steps of ``name``'s floating
     export in C, from its keyframe, the motors holding the keyframe's gravity torques; whether
     MuJoCo warned, as when the robot fell and went unstable)."""
     import mujoco
 
-    mj, data, _ = zm.compile_model(name, base="floating")
+    mj, data, _ = zm.compile_model(name, base="floating", **export)
     lib = library()
     best, warned = None, []
     with warnings_kept(warned):  # the held torques do not hold every model: MuJoCo may reset it (said below)
@@ -50,25 +52,28 @@ def bare_per_step(name, steps, repeat):
     return best, bool(warned)
 
 
-def replay_per_step(name, steps, repeat):
+def replay_per_step(name, steps, repeat, **options):
     """(the best wall time per mj_step over ``repeat`` replays in C of ``name``'s floating walk of
     ``steps`` steps (None: its one phase): from the walk's start, each step under the ctrl the walk
-    applied then; the MuJoCo steps replayed). The ctrl is recorded from the Python loop's mj_step."""
+    applied then; the MuJoCo steps replayed). The ctrl is recorded from the Python loop's mj_step2."""
     import mujoco
 
-    real, start, ctrl = mujoco.mj_step, [], []
+    real, start, ctrl = (mujoco.mj_step1, mujoco.mj_step2), [], []
 
-    def recorded(mj, data):
+    def begun(mj, data):  # the floating plant steps as mj_step1, its contacts' bias restored, mj_step2
         if not start:
             start.append((mj, copy.deepcopy(data)))
-        ctrl.append(data.ctrl.copy())
-        real(mj, data)
+        real[0](mj, data)
 
-    mujoco.mj_step = recorded
+    def recorded(mj, data):
+        ctrl.append(data.ctrl.copy())
+        real[1](mj, data)
+
+    mujoco.mj_step1, mujoco.mj_step2 = begun, recorded
     try:
-        zm.simulate(name, base="floating", native=False, **({} if steps is None else dict(steps=steps)))
+        zm.simulate(name, base="floating", native=False, **({} if steps is None else dict(steps=steps)), **options)
     finally:
-        mujoco.mj_step = real
+        mujoco.mj_step1, mujoco.mj_step2 = real
     mj, first = start[0]
     ctrl = np.ascontiguousarray(ctrl, float)
     best = None
@@ -107,7 +112,9 @@ def main(argv=None):
     parser.add_argument("--steps", type=int, default=20, help="biped steps of the native walk (default 20)")
     parser.add_argument("--python-steps", type=int, default=2, help="biped steps of the Python walk (default 2)")
     parser.add_argument("--repeat", type=int, default=3, help="runs per figure, the best kept (default 3)")
+    parser.add_argument("--contact", default=None, help="the export's contact, e.g. stiff (default: the export's)")
     args = parser.parse_args(argv)
+    export = {} if args.contact is None else dict(contact=args.contact)
     zm.simulate("articulated", base="floating")  # the native loop built and loaded before any timing
     print(f"{'model':18s} {'bare [us]':>9s} {'replay [us]':>11s} {'in walk [us]':>12s} {'native [us]':>11s} "
           f"{'sensed [us]':>11s} {'python [us]':>11s} {'native/bare':>11s} {'native/replay':>13s} "
@@ -118,12 +125,14 @@ def main(argv=None):
         if kind not in ("leg", "biped"):
             continue
         biped = kind == "biped"
-        native, call, r, inside = walk(name, True, args.steps if biped else None, args.repeat)
-        python, _, _, _ = walk(name, False, args.python_steps if biped else None, 1)
+        native, call, r, inside = walk(name, True, args.steps if biped else None, args.repeat, **export)
+        python, _, _, _ = walk(name, False, args.python_steps if biped else None, 1, **export)
         substeps = r.options["substeps"]
-        sensed, _, rs, _ = walk(name, True, args.steps if biped else None, args.repeat, sensors=zm.Sensors())
-        bare, reset = bare_per_step(name, len(r.t) * substeps, args.repeat)
-        replay, replayed = replay_per_step(name, args.steps if biped else None, args.repeat)
+        sensed, _, rs, _ = walk(name, True, args.steps if biped else None, args.repeat, sensors=zm.Sensors(),
+                                control_dt=SENSED_CONTROL_DT, **export)
+        sensed /= rs.options["substeps"]  # per MuJoCo step, as every other figure
+        bare, reset = bare_per_step(name, len(r.t) * substeps, args.repeat, **export)
+        replay, replayed = replay_per_step(name, args.steps if biped else None, args.repeat, **export)
         assert replayed == len(r.t) * substeps, (replayed, len(r.t))  # the Python loop's walk is the native one's
         bare, replay = bare * substeps, replay * substeps
         print(f"{name:18s} {bare * 1e6:9.2f} {replay * 1e6:11.2f} {inside * 1e6:12.2f} {native * 1e6:11.2f} "
@@ -131,7 +140,7 @@ def main(argv=None):
               f"{sensed / replay:13.2f} {native / inside:14.2f} {python / replay:13.1f} {r.summary['wall_time']:8.3f} "
               f"{call:8.3f}  {r.steps} steps, {len(r.t)} samples, event {ending(r)}"
               f"{'; the bare loop went unstable (MuJoCo reset it)' if reset else ''}; "
-              f"{rs.steps} steps, {len(rs.t)} samples, event {ending(rs)}")
+              f"{rs.steps} steps, {len(rs.t)} samples of {rs.options['substeps']} MuJoCo steps, event {ending(rs)}")
 
 
 if __name__ == "__main__":
