@@ -24,7 +24,8 @@
  *   state read afresh in the new stance foot's frame (from q_guess; not finite: unreachable) and
  *   NAME_controller_begin(foot, rear, x_start).
  * A sensing walk (the senses S of senses.c, measurement.Sensed's own state carried on): each sample
- * begins with a forward pass and the senses' reading; (q, dq) are the reading's (the encoders and
+ * begins with a forward pass and the senses' reading (the first step's mj_step1 reuses the pass's
+ * position and velocity stages: step1_after_forward); (q, dq) are the reading's (the encoders and
  * the IMU's pitch as the tree's qpos/qvel, then the same read), the true state recorded beside; the
  * servos hold the reading's levels over the sample; the record's CoP is the stance sole sensor's
  * (MuJoCo's as cop_true); the touchdown reads the swing sole sensor's load, and the next step begins
@@ -216,6 +217,10 @@ static void pressure(const mjModel* m, const mjData* d, int geom, int body, doub
   if (fx_out) *fx_out = fx;
 }
 
+/* set (from Python: benchmarks/mujoco_native.py) to time the walk's MuJoCo steps: two clock reads a
+ * step, a few per cent of the loop's time on a virtual machine's clock, so off unless asked */
+int zk_native_timing = 0;
+
 static double seconds(void) {
   struct timespec now;
   clock_gettime(CLOCK_MONOTONIC, &now);
@@ -262,12 +267,23 @@ static void restore_bias(const mjModel* m, mjData* d) {
   mj_freeStack(d);
 }
 
+/* mj_step1 of the state a forward pass (the senses' at the sample's start) has just computed: its
+ * position and velocity stages (and their sensors) are that pass's, of the same qpos and qvel, which
+ * the pass's acceleration stage leaves as they were (aref too), so only mj_step1's checks run; one
+ * that resets the state runs mj_step1 whole on it. The step is mj_step1's to the bit. */
+static void step1_after_forward(const mjModel* m, mjData* d) {
+  const int before = d->warning[mjWARN_BADQPOS].number + d->warning[mjWARN_BADQVEL].number;
+  mj_checkPos(m, d);
+  mj_checkVel(m, d);
+  if (d->warning[mjWARN_BADQPOS].number + d->warning[mjWARN_BADQVEL].number != before || mjcb_control) mj_step1(m, d);
+}
+
 /* The walk from MuJoCo's state in d (settled, the controller started, the left foot the stance),
  * q0 its zmpkit state; samples[rows][width] the sample rows, row_src[row_width] the sample column of
  * each record row value (for NAME_state_events). S: the senses (started; the controller reads only
  * them, the servos their levels, the true state recorded beside) or NULL (the true state). Returns
  * the event's code; result: (the sample index it ended at, samples kept, double-support samples,
- * steps, the nanoseconds spent in mj_step). */
+ * steps, the nanoseconds spent in mj_step if zk_native_timing is set, else 0). */
 int zk_native_walk(const mjModel* m, mjData* d, const double* reals, const int64_t* ints, void* const* fns,
                    const double* opt, double* mem, const double* p, const double* q0, const double* q_guess,
                    const int64_t* plan, const double* turns, const int64_t* force, const int64_t* out_size,
@@ -322,13 +338,14 @@ int zk_native_walk(const mjModel* m, mjData* d, const double* reals, const int64
     trunk_pitch = d->qpos[I[ZK_pitch_qpos]];
     bad = bad_numbers(d);
     for (sub = 0; sub < I[ZK_substeps]; ++sub) {  /* the control held over the sample; the servos at every step */
-      double begun;
+      double begun = 0;
       servo(&L);
-      begun = seconds();
-      mj_step1(m, d);  /* mj_step with the contacts' Jdot qdot restored (contact_bias.step) */
+      if (zk_native_timing) begun = seconds();
+      if (S && sub == 0) step1_after_forward(m, d);  /* mj_step with the contacts' Jdot qdot restored (contact_bias.step) */
+      else mj_step1(m, d);
       restore_bias(m, d);
       mj_step2(m, d);
-      stepping += seconds() - begun;
+      if (zk_native_timing) stepping += seconds() - begun;
       if (sub == 0) {
         int swing_points;
         double swing_cop;

@@ -117,7 +117,7 @@ def run(plant, controller, model, opts, q, rows, substeps, swings, warned, cols,
                               None if senses is None else ctypes.addressof(senses.state))
     samples, result = arrays[-2][0], arrays[-1][0]
     k, kept, both, _, stepping = (int(v) for v in result)
-    run.mj_step_time = stepping * 1e-9  # the last walk's seconds in mj_step (benchmarks/mujoco_native.py)
+    run.mj_step_time = stepping * 1e-9  # the last walk's seconds in mj_step if timed (benchmarks/mujoco_native.py)
     for key, column in cols.items():
         at, size = slots[key]
         column[:kept] = samples[:kept, at] if size == 1 and column.ndim == 1 else samples[:kept, at:at + size]

@@ -86,3 +86,22 @@ def test_missing_mujoco_headers_are_one_line_naming_the_file(monkeypatch, tmp_pa
 def test_the_native_loop_refuses_the_stance_rooted_plant():
     with pytest.raises(ValueError, match=r"option 'native': the native loop runs the floating plant"):
         zm.simulate("articulated", base="stance", native=True)
+
+
+@pytest.mark.slow
+def test_the_native_loop_times_its_mujoco_steps_only_when_asked():
+    """Timing each step costs two clock reads a step: the walk times them only with zk_native_timing set
+    (benchmarks/mujoco_native.py's "in walk" column)."""
+    import ctypes
+
+    from zmpkit.runtime.mujoco.native.walk import run
+
+    zm.simulate("articulated", base="floating", native=True)
+    assert run.mj_step_time == 0
+    timing = ctypes.c_int.in_dll(native.library(), "zk_native_timing")
+    timing.value = 1
+    try:
+        r = zm.simulate("articulated", base="floating", native=True)
+    finally:
+        timing.value = 0
+    assert 0 < run.mj_step_time < r.summary["wall_time"]
