@@ -18,6 +18,7 @@ and a massless leg's single-support phase.
 """
 import argparse
 import copy
+import ctypes
 import time
 
 import numpy as np
@@ -88,18 +89,28 @@ def replay_per_step(name, steps, repeat, **options):
 
 def walk(name, native, steps, repeat, **options):
     """(the best loop wall time per sample, the best whole call's wall time, the last run, the best
-    time per sample the native loop spent in mj_step)."""
+    time per sample the native loop spent in mj_step: its steps timed in one more run, as timing them
+    costs two clock reads a step)."""
     per_sample = whole = r = stepping = None
+    run = lambda: zm.simulate(name, base="floating", native=native,  # noqa: E731
+                              **({} if steps is None else dict(steps=steps)), **options)
     for _ in range(repeat):
         start = time.perf_counter()
-        r = zm.simulate(name, base="floating", native=native, **({} if steps is None else dict(steps=steps)),
-                        **options)
+        r = run()
         call = time.perf_counter() - start
         sample = r.summary["wall_time"] / len(r.t)
         per_sample = sample if per_sample is None else min(per_sample, sample)
         whole = call if whole is None else min(whole, call)
-        inside = native_run.mj_step_time / len(r.t)
-        stepping = inside if stepping is None else min(stepping, inside)
+    if native:
+        timing = ctypes.c_int.in_dll(library(), "zk_native_timing")
+        timing.value = 1
+        try:
+            for _ in range(repeat):
+                timed = run()
+                inside = native_run.mj_step_time / len(timed.t)
+                stepping = inside if stepping is None else min(stepping, inside)
+        finally:
+            timing.value = 0
     return per_sample, whole, r, stepping
 
 
