@@ -3,7 +3,9 @@ by side in one run: a bare mj_step loop in C (loop.c's zk_native_bare: the same 
 MuJoCo steps as the walk made, from its keyframe with the motors holding the gravity torques, both
 soles in contact); the walk's own replay (loop.c's zk_native_replay: mj_step alone from the walk's
 start, each step under the ctrl the walk applied, recorded from the Python loop, which is the native
-one's sample for sample: the fair baseline, the same physics and contacts); the time the native loop
+one's sample for sample), by mj_step and by the walk's own step (``restored``: mj_step1, the contacts'
+Jdot qdot restored, mj_step2: the fair baseline, the same physics and contacts, which mj_step's
+replay leaves as the heel opens); the time the native loop
 itself spent in mj_step; the native closed loop (runtime/mujoco/native/loop.c) on the true state and
 on the senses at their defaults (``sensors=Sensors()``, the controller at 1 kHz, MuJoCo at its
 0.25 ms step: its own walk, it may end sooner; its time per MuJoCo step); the Python loop (``native=False``); and each
@@ -54,9 +56,11 @@ def bare_per_step(name, steps, repeat, **export):
 
 
 def replay_per_step(name, steps, repeat, **options):
-    """(the best wall time per mj_step over ``repeat`` replays in C of ``name``'s floating walk of
-    ``steps`` steps (None: its one phase): from the walk's start, each step under the ctrl the walk
-    applied then; the MuJoCo steps replayed). The ctrl is recorded from the Python loop's mj_step2."""
+    """(the best wall time per step over ``repeat`` replays in C of ``name``'s floating walk of
+    ``steps`` steps (None: its one phase) by mj_step, the same by the walk's own step (mj_step1, the
+    contacts' bias restored, mj_step2: the walk's trajectory, which mj_step's leaves as the heel
+    opens), the MuJoCo steps replayed): from the walk's start, each step under the ctrl the walk
+    applied then, recorded from the Python loop's mj_step2."""
     import mujoco
 
     real, start, ctrl = (mujoco.mj_step1, mujoco.mj_step2), [], []
@@ -77,14 +81,15 @@ def replay_per_step(name, steps, repeat, **options):
         mujoco.mj_step1, mujoco.mj_step2 = real
     mj, first = start[0]
     ctrl = np.ascontiguousarray(ctrl, float)
-    best = None
+    best = [None, None]
     for _ in range(repeat):
-        data = copy.deepcopy(first)
-        begun = time.perf_counter()
-        library().zk_native_replay(mj._address, data._address, ctrl.ctypes.data, len(ctrl))
-        wall = (time.perf_counter() - begun) / len(ctrl)
-        best = wall if best is None else min(best, wall)
-    return best, len(ctrl)
+        for restored in (0, 1):
+            data = copy.deepcopy(first)
+            begun = time.perf_counter()
+            library().zk_native_replay(mj._address, data._address, ctrl.ctypes.data, len(ctrl), restored)
+            wall = (time.perf_counter() - begun) / len(ctrl)
+            best[restored] = wall if best[restored] is None else min(best[restored], wall)
+    return (*best, len(ctrl))
 
 
 def walk(name, native, steps, repeat, **options):
@@ -127,9 +132,9 @@ def main(argv=None):
     args = parser.parse_args(argv)
     export = {} if args.contact is None else dict(contact=args.contact)
     zm.simulate("articulated", base="floating")  # the native loop built and loaded before any timing
-    print(f"{'model':18s} {'bare [us]':>9s} {'replay [us]':>11s} {'in walk [us]':>12s} {'native [us]':>11s} "
-          f"{'sensed [us]':>11s} {'python [us]':>11s} {'native/bare':>11s} {'native/replay':>13s} "
-          f"{'sensed/replay':>13s} {'native/in walk':>14s} {'python/replay':>13s} {'loop [s]':>8s} {'call [s]':>8s}"
+    print(f"{'model':18s} {'bare [us]':>9s} {'replay [us]':>11s} {'restored [us]':>13s} {'in walk [us]':>12s} "
+          f"{'native [us]':>11s} {'sensed [us]':>11s} {'python [us]':>11s} {'native/bare':>11s} {'native/replay':>13s} "
+          f"{'sensed/replay':>13s} {'native/restored':>15s} {'sensed/restored':>15s} {'native/in walk':>14s} {'python/replay':>13s} {'loop [s]':>8s} {'call [s]':>8s}"
           "  native walk; sensed walk")
     for name in runtime.models():
         kind = (runtime.manifest()["models"][name]["rollout"] or {}).get("kind")
@@ -143,12 +148,13 @@ def main(argv=None):
                                 control_dt=SENSED_CONTROL_DT, **export)
         sensed /= rs.options["substeps"]  # per MuJoCo step, as every other figure
         bare, reset = bare_per_step(name, len(r.t) * substeps, args.repeat, **export)
-        replay, replayed = replay_per_step(name, args.steps if biped else None, args.repeat, **export)
+        replay, restored, replayed = replay_per_step(name, args.steps if biped else None, args.repeat, **export)
         assert replayed == len(r.t) * substeps, (replayed, len(r.t))  # the Python loop's walk is the native one's
-        bare, replay = bare * substeps, replay * substeps
-        print(f"{name:18s} {bare * 1e6:9.2f} {replay * 1e6:11.2f} {inside * 1e6:12.2f} {native * 1e6:11.2f} "
-              f"{sensed * 1e6:11.2f} {python * 1e6:11.1f} {native / bare:11.2f} {native / replay:13.2f} "
-              f"{sensed / replay:13.2f} {native / inside:14.2f} {python / replay:13.1f} {r.summary['wall_time']:8.3f} "
+        bare, replay, restored = bare * substeps, replay * substeps, restored * substeps
+        print(f"{name:18s} {bare * 1e6:9.2f} {replay * 1e6:11.2f} {restored * 1e6:13.2f} {inside * 1e6:12.2f} "
+              f"{native * 1e6:11.2f} {sensed * 1e6:11.2f} {python * 1e6:11.1f} {native / bare:11.2f} "
+              f"{native / replay:13.2f} {sensed / replay:13.2f} {native / restored:15.2f} {sensed / restored:15.2f} "
+              f"{native / inside:14.2f} {python / replay:13.1f} {r.summary['wall_time']:8.3f} "
               f"{call:8.3f}  {r.steps} steps, {len(r.t)} samples, event {ending(r)}"
               f"{'; the bare loop went unstable (MuJoCo reset it)' if reset else ''}; "
               f"{rs.steps} steps, {len(rs.t)} samples of {rs.options['substeps']} MuJoCo steps, event {ending(rs)}")

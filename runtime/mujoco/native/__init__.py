@@ -78,7 +78,7 @@ def library():
     lib.zk_native_bare.restype = None
     lib.zk_native_bare.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int64]
     lib.zk_native_replay.restype = None
-    lib.zk_native_replay.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int64]
+    lib.zk_native_replay.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int64, ctypes.c_int64]
     p, i64, f64 = ctypes.c_void_p, ctypes.c_int64, ctypes.c_double
     for fn, result, args in (("zk_senses_bytes", i64, []), ("zk_senses_init", None, [p, p, p, ctypes.c_uint64]),
                              ("zk_senses_width", i64, [p]), ("zk_senses_start", None, [p, p, p]),

@@ -453,12 +453,19 @@ void zk_native_bare(const mjModel* m, mjData* d, int64_t n) {
 }
 
 
-/* MuJoCo alone replaying a walk (the benchmark's fair baseline): n steps of the model from d's state,
- * step k under the motors' ctrl[k][nu] the walk applied */
-void zk_native_replay(const mjModel* m, mjData* d, const double* ctrl, int64_t n) {
+/* MuJoCo alone replaying a walk (the benchmark's baselines): n steps of the model from d's state,
+ * step k under the motors' ctrl[k][nu] the walk applied, by mj_step or, restored, by the walk's own
+ * step (mj_step1, restore_bias, mj_step2: the walk's trajectory and contacts, which mj_step's leaves) */
+void zk_native_replay(const mjModel* m, mjData* d, const double* ctrl, int64_t n, int64_t restored) {
   int64_t k;
   for (k = 0; k < n; ++k) {
     memcpy(d->ctrl, ctrl + k * m->nu, sizeof(double) * (size_t)m->nu);
-    mj_step(m, d);
+    if (restored) {
+      mj_step1(m, d);
+      restore_bias(m, d);
+      mj_step2(m, d);
+    } else {
+      mj_step(m, d);
+    }
   }
 }
