@@ -233,14 +233,15 @@ static int bad_numbers(const mjData* d) {
 }
 
 /* contact_bias.restore_bias: each contact row's aref less its share of Jdot qdot, the relative
- * acceleration of the two geoms' points at the contact in its frame (after mj_step1) */
+ * acceleration of the two geoms' points at the contact in its frame (after mj_step1). The angular
+ * part enters only a contact with torsion or rolling (dim > 3): without, its Jacobian is not made.
+ * The Jacobians are the loop's own arrays (nv <= ZK_MAX_QPOS, walk.py checks), not MuJoCo's stack. */
 static void restore_bias(const mjModel* m, mjData* d) {
   int c, g, j, r, nv = m->nv, pyramidal = m->opt.cone == mjCONE_PYRAMIDAL;
-  mjtNum *jacp, *jacr;
-  mj_markStack(d);
-  jacp = mj_stackAllocNum(d, 3 * nv), jacr = mj_stackAllocNum(d, 3 * nv);
+  mjtNum jacp[3 * ZK_MAX_QPOS], jacr[3 * ZK_MAX_QPOS];
   for (c = 0; c < d->ncon; ++c) {
     const mjContact* con = d->contact + c;
+    const int angular = con->dim > 3;
     double acc[6] = {0}, v[6] = {0}, lin[3], ang[3];
     double* aref = d->efc_aref + con->efc_address;
     if (con->efc_address < 0) continue;
@@ -248,13 +249,16 @@ static void restore_bias(const mjModel* m, mjData* d) {
       int body = m->geom_bodyid[g ? con->geom1 : con->geom2];
       double sign = g ? -1.0 : 1.0;
       if (!body) continue;
-      mj_jacDot(m, d, jacp, jacr, con->pos, body);
+      mj_jacDot(m, d, jacp, angular ? jacr : NULL, con->pos, body);
       mju_mulMatVec(lin, jacp, d->qvel, 3, nv);
-      mju_mulMatVec(ang, jacr, d->qvel, 3, nv);
-      for (r = 0; r < 3; ++r) acc[r] += sign * lin[r], acc[3 + r] += sign * ang[r];
+      for (r = 0; r < 3; ++r) acc[r] += sign * lin[r];
+      if (angular) {
+        mju_mulMatVec(ang, jacr, d->qvel, 3, nv);
+        for (r = 0; r < 3; ++r) acc[3 + r] += sign * ang[r];
+      }
     }
     mju_mulMatVec(v, con->frame, acc, 3, 3);
-    mju_mulMatVec(v + 3, con->frame, acc + 3, 3, 3);
+    if (angular) mju_mulMatVec(v + 3, con->frame, acc + 3, 3, 3);
     if (pyramidal) {
       for (j = 1; j < con->dim; ++j) {
         aref[2 * (j - 1)] -= v[0] + con->friction[j - 1] * v[j];
@@ -264,7 +268,6 @@ static void restore_bias(const mjModel* m, mjData* d) {
       for (j = 0; j < con->dim; ++j) aref[j] -= v[j];
     }
   }
-  mj_freeStack(d);
 }
 
 /* mj_step1 of the state a forward pass (the senses' at the sample's start) has just computed: its
