@@ -107,7 +107,7 @@ def run(plant, controller, model, opts, q, rows, substeps, swings, warned, cols,
         _c(pointers, np.uintp), controller.opt, controller.memory, _c(model.p, float), _c(q, float),
         _c(opts["q_guess"], float), _c(sum((plan for plan, _ in plans), []), np.int64),
         _c(sum((turns for _, turns in plans), []), float), _c(np.array(force).reshape(-1), np.int64),
-        _c([port["size"] for port in outputs], np.int64), _c(row_src, np.int64), _c(np.zeros((rows, width)), float),
+        _c([port["size"] for port in outputs], np.int64), _c(row_src, np.int64), _c(np.empty((rows, width)), float),
         _c(np.zeros(5), np.int64)]
     pointer = lambda a: a[1] if isinstance(a, tuple) else a.ctypes.data  # noqa: E731
     if not controller.memory.flags.c_contiguous or controller.memory.dtype != np.float64:
