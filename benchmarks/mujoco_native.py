@@ -5,7 +5,8 @@ soles in contact); the walk's own replay (loop.c's zk_native_replay: mj_step alo
 start, each step under the ctrl the walk applied, recorded from the Python loop, which is the native
 one's sample for sample), by mj_step and by the walk's own step (``restored``: mj_step1, the contacts'
 Jdot qdot restored, mj_step2: the fair baseline, the same physics and contacts, which mj_step's
-replay leaves as the heel opens); the time the native loop
+replay leaves as the heel opens; the sensing walk's ``sensed/restored`` against its own walk's
+replay so, ``sensed/replay`` against the true-state walk's); the time the native loop
 itself spent in mj_step; the native closed loop (runtime/mujoco/native/loop.c) on the true state and
 on the senses at their defaults (``sensors=Sensors()``, the controller at 1 kHz, MuJoCo at its
 0.25 ms step: its own walk, it may end sooner; its time per MuJoCo step); the Python loop (``native=False``); and each
@@ -134,8 +135,8 @@ def main(argv=None):
     zm.simulate("articulated", base="floating")  # the native loop built and loaded before any timing
     print(f"{'model':18s} {'bare [us]':>9s} {'replay [us]':>11s} {'restored [us]':>13s} {'in walk [us]':>12s} "
           f"{'native [us]':>11s} {'sensed [us]':>11s} {'python [us]':>11s} {'native/bare':>11s} {'native/replay':>13s} "
-          f"{'sensed/replay':>13s} {'native/restored':>15s} {'sensed/restored':>15s} {'native/in walk':>14s} {'python/replay':>13s} {'loop [s]':>8s} {'call [s]':>8s}"
-          "  native walk; sensed walk")
+          f"{'sensed/replay':>13s} {'native/restored':>15s} {'sensed/restored':>15s} {'native/in walk':>14s} "
+          f"{'python/replay':>13s} {'loop [s]':>8s} {'call [s]':>8s}  native walk; sensed walk")
     for name in runtime.models():
         kind = (runtime.manifest()["models"][name]["rollout"] or {}).get("kind")
         if kind not in ("leg", "biped"):
@@ -147,17 +148,21 @@ def main(argv=None):
         sensed, _, rs, _ = walk(name, True, args.steps if biped else None, args.repeat, sensors=zm.Sensors(),
                                 control_dt=SENSED_CONTROL_DT, **export)
         sensed /= rs.options["substeps"]  # per MuJoCo step, as every other figure
+        _, sensed_restored, sensed_replayed = replay_per_step(name, args.steps if biped else None, args.repeat,
+                                                              sensors=zm.Sensors(), control_dt=SENSED_CONTROL_DT,
+                                                              **export)  # the sensing walk's own steps
         bare, reset = bare_per_step(name, len(r.t) * substeps, args.repeat, **export)
         replay, restored, replayed = replay_per_step(name, args.steps if biped else None, args.repeat, **export)
         assert replayed == len(r.t) * substeps, (replayed, len(r.t))  # the Python loop's walk is the native one's
         bare, replay, restored = bare * substeps, replay * substeps, restored * substeps
         print(f"{name:18s} {bare * 1e6:9.2f} {replay * 1e6:11.2f} {restored * 1e6:13.2f} {inside * 1e6:12.2f} "
               f"{native * 1e6:11.2f} {sensed * 1e6:11.2f} {python * 1e6:11.1f} {native / bare:11.2f} "
-              f"{native / replay:13.2f} {sensed / replay:13.2f} {native / restored:15.2f} {sensed / restored:15.2f} "
+              f"{native / replay:13.2f} {sensed / replay:13.2f} {native / restored:15.2f} {sensed / sensed_restored:15.2f} "
               f"{native / inside:14.2f} {python / replay:13.1f} {r.summary['wall_time']:8.3f} "
               f"{call:8.3f}  {r.steps} steps, {len(r.t)} samples, event {ending(r)}"
               f"{'; the bare loop went unstable (MuJoCo reset it)' if reset else ''}; "
-              f"{rs.steps} steps, {len(rs.t)} samples of {rs.options['substeps']} MuJoCo steps, event {ending(rs)}")
+              f"{rs.steps} steps, {len(rs.t)} samples of {rs.options['substeps']} MuJoCo steps, event {ending(rs)}"
+              f" ({sensed_replayed} MuJoCo steps replayed)")
 
 
 if __name__ == "__main__":
