@@ -70,8 +70,12 @@ class Sensed:
 
     Each sample's readings are the plant's at the sample's start: MuJoCo evaluates the sensors in its
     forward pass, which mj_step makes before it integrates, so :meth:`sample` makes one (under the
-    forces still held from the last sample: what the force sensors carry then). It changes nothing
-    of the motion: mj_step's own forward pass recomputes the same from the same state."""
+    forces still held from the last sample: what the force sensors carry then). The reading is
+    therefore the state at the sample's instant t = k dt, before its first step: the encoders, the
+    IMU and the soles' wrenches of that qpos and qvel under the previous sample's ctrl. It changes
+    nothing of the motion: mj_step's own forward pass recomputes the same from the same state (the
+    native loop does not recompute it: its first step reuses the pass's position and velocity
+    stages, loop.c's step1_after_forward, to the bit)."""
     columns = TRUE_COLUMNS
 
     def __init__(self, spec, plant, period):
