@@ -9,6 +9,7 @@ manifest. The sample's columns are loop.c's (its names), gathered into the drive
 from __future__ import annotations
 
 import ctypes
+from functools import lru_cache
 
 import numpy as np
 
@@ -28,6 +29,16 @@ ALIASES = {"phase": "sigma"}  # the driver's record names for a controller outpu
 def _c(array, dtype):
     array = np.ascontiguousarray(array, dtype)
     return array, array.ctypes.data
+
+
+@lru_cache(maxsize=None)
+def compiled_functions(name):
+    """The addresses of model ``name``'s compiled functions loop.c calls, in its order (absent: 0),
+    from libzmpkit, looked up once a process: finding and checking the library (its digest against
+    the manifest, read once a process) and loading it cost ~1 ms, the whole loop of a short walk."""
+    compiled = ctypes.CDLL(library_path())
+    return [ctypes.cast(getattr(compiled, f"{name}_{fn}"), ctypes.c_void_p).value
+            if hasattr(compiled, f"{name}_{fn}") else 0 for fn in names(library(), "function")]
 
 
 def packed_plan(fmap, stance):
@@ -97,9 +108,7 @@ def run(plant, controller, model, opts, q, rows, substeps, swings, warned, cols,
                         ("hip", {leg: plant.motor[f"{leg}_hip"] for leg in legs}),
                         ("ankle", {leg: plant.motor[f"{leg}_hinge0"] for leg in legs})):
         ints.update(zip((f"{key}_0", f"{key}_1"), side(values)))
-    compiled = ctypes.CDLL(library_path())
-    pointers = [ctypes.cast(getattr(compiled, f"{name}_{fn}"), ctypes.c_void_p).value
-                if hasattr(compiled, f"{name}_{fn}") else 0 for fn in names(lib, "function")]
+    pointers = compiled_functions(name)
     plans = [packed_plan(plant.map, leg) for leg in legs]
     force = [plant.forces[leg] for leg in legs]
     arrays = [
