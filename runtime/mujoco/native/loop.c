@@ -24,7 +24,8 @@
  *   state read afresh in the new stance foot's frame (from q_guess; not finite: unreachable) and
  *   NAME_controller_begin(foot, rear, x_start).
  * A sensing walk (the senses S of senses.c, measurement.Sensed's own state carried on): each sample
- * begins with a forward pass and the senses' reading; (q, dq) are the reading's (the encoders and
+ * begins with a forward pass and the senses' reading (the first step's mj_step1 reuses the pass's
+ * position and velocity stages: step1_after_forward); (q, dq) are the reading's (the encoders and
  * the IMU's pitch as the tree's qpos/qvel, then the same read), the true state recorded beside; the
  * servos hold the reading's levels over the sample; the record's CoP is the stance sole sensor's
  * (MuJoCo's as cop_true); the touchdown reads the swing sole sensor's load, and the next step begins
@@ -216,6 +217,10 @@ static void pressure(const mjModel* m, const mjData* d, int geom, int body, doub
   if (fx_out) *fx_out = fx;
 }
 
+/* set (from Python: benchmarks/mujoco_native.py) to time the walk's MuJoCo steps: two clock reads a
+ * step, a few per cent of the loop's time on a virtual machine's clock, so off unless asked */
+int zk_native_timing = 0;
+
 static double seconds(void) {
   struct timespec now;
   clock_gettime(CLOCK_MONOTONIC, &now);
@@ -228,14 +233,15 @@ static int bad_numbers(const mjData* d) {
 }
 
 /* contact_bias.restore_bias: each contact row's aref less its share of Jdot qdot, the relative
- * acceleration of the two geoms' points at the contact in its frame (after mj_step1) */
+ * acceleration of the two geoms' points at the contact in its frame (after mj_step1). The angular
+ * part enters only a contact with torsion or rolling (dim > 3): without, its Jacobian is not made.
+ * The Jacobians are the loop's own arrays (nv <= ZK_MAX_QPOS, walk.py checks), not MuJoCo's stack. */
 static void restore_bias(const mjModel* m, mjData* d) {
   int c, g, j, r, nv = m->nv, pyramidal = m->opt.cone == mjCONE_PYRAMIDAL;
-  mjtNum *jacp, *jacr;
-  mj_markStack(d);
-  jacp = mj_stackAllocNum(d, 3 * nv), jacr = mj_stackAllocNum(d, 3 * nv);
+  mjtNum jacp[3 * ZK_MAX_QPOS], jacr[3 * ZK_MAX_QPOS];
   for (c = 0; c < d->ncon; ++c) {
     const mjContact* con = d->contact + c;
+    const int angular = con->dim > 3;
     double acc[6] = {0}, v[6] = {0}, lin[3], ang[3];
     double* aref = d->efc_aref + con->efc_address;
     if (con->efc_address < 0) continue;
@@ -243,13 +249,16 @@ static void restore_bias(const mjModel* m, mjData* d) {
       int body = m->geom_bodyid[g ? con->geom1 : con->geom2];
       double sign = g ? -1.0 : 1.0;
       if (!body) continue;
-      mj_jacDot(m, d, jacp, jacr, con->pos, body);
+      mj_jacDot(m, d, jacp, angular ? jacr : NULL, con->pos, body);
       mju_mulMatVec(lin, jacp, d->qvel, 3, nv);
-      mju_mulMatVec(ang, jacr, d->qvel, 3, nv);
-      for (r = 0; r < 3; ++r) acc[r] += sign * lin[r], acc[3 + r] += sign * ang[r];
+      for (r = 0; r < 3; ++r) acc[r] += sign * lin[r];
+      if (angular) {
+        mju_mulMatVec(ang, jacr, d->qvel, 3, nv);
+        for (r = 0; r < 3; ++r) acc[3 + r] += sign * ang[r];
+      }
     }
     mju_mulMatVec(v, con->frame, acc, 3, 3);
-    mju_mulMatVec(v + 3, con->frame, acc + 3, 3, 3);
+    if (angular) mju_mulMatVec(v + 3, con->frame, acc + 3, 3, 3);
     if (pyramidal) {
       for (j = 1; j < con->dim; ++j) {
         aref[2 * (j - 1)] -= v[0] + con->friction[j - 1] * v[j];
@@ -259,7 +268,17 @@ static void restore_bias(const mjModel* m, mjData* d) {
       for (j = 0; j < con->dim; ++j) aref[j] -= v[j];
     }
   }
-  mj_freeStack(d);
+}
+
+/* mj_step1 of the state a forward pass (the senses' at the sample's start) has just computed: its
+ * position and velocity stages (and their sensors) are that pass's, of the same qpos and qvel, which
+ * the pass's acceleration stage leaves as they were (aref too), so only mj_step1's checks run; one
+ * that resets the state runs mj_step1 whole on it. The step is mj_step1's to the bit. */
+static void step1_after_forward(const mjModel* m, mjData* d) {
+  const int before = d->warning[mjWARN_BADQPOS].number + d->warning[mjWARN_BADQVEL].number;
+  mj_checkPos(m, d);
+  mj_checkVel(m, d);
+  if (d->warning[mjWARN_BADQPOS].number + d->warning[mjWARN_BADQVEL].number != before || mjcb_control) mj_step1(m, d);
 }
 
 /* The walk from MuJoCo's state in d (settled, the controller started, the left foot the stance),
@@ -267,7 +286,7 @@ static void restore_bias(const mjModel* m, mjData* d) {
  * each record row value (for NAME_state_events). S: the senses (started; the controller reads only
  * them, the servos their levels, the true state recorded beside) or NULL (the true state). Returns
  * the event's code; result: (the sample index it ended at, samples kept, double-support samples,
- * steps, the nanoseconds spent in mj_step). */
+ * steps, the nanoseconds spent in mj_step if zk_native_timing is set, else 0). */
 int zk_native_walk(const mjModel* m, mjData* d, const double* reals, const int64_t* ints, void* const* fns,
                    const double* opt, double* mem, const double* p, const double* q0, const double* q_guess,
                    const int64_t* plan, const double* turns, const int64_t* force, const int64_t* out_size,
@@ -322,17 +341,18 @@ int zk_native_walk(const mjModel* m, mjData* d, const double* reals, const int64
     trunk_pitch = d->qpos[I[ZK_pitch_qpos]];
     bad = bad_numbers(d);
     for (sub = 0; sub < I[ZK_substeps]; ++sub) {  /* the control held over the sample; the servos at every step */
-      double begun;
+      double begun = 0;
       servo(&L);
-      begun = seconds();
-      if (I[ZK_restore_bias]) {  /* the tuned contact's: mj_step with the contacts' Jdot qdot restored */
-        mj_step1(m, d);
-        restore_bias(m, d);
+      if (zk_native_timing) begun = seconds();
+      if (I[ZK_restore_bias] || (S && sub == 0)) {  /* mj_step in its two halves */
+        if (S && sub == 0) step1_after_forward(m, d);  /* the sensing pass's position and velocity stages */
+        else mj_step1(m, d);
+        if (I[ZK_restore_bias]) restore_bias(m, d);  /* the tuned contact's: the contacts' Jdot qdot restored */
         mj_step2(m, d);
       } else {
         mj_step(m, d);  /* MuJoCo's own */
       }
-      stepping += seconds() - begun;
+      if (zk_native_timing) stepping += seconds() - begun;
       if (sub == 0) {
         int swing_points;
         double swing_cop;
@@ -440,12 +460,19 @@ void zk_native_bare(const mjModel* m, mjData* d, int64_t n) {
 }
 
 
-/* MuJoCo alone replaying a walk (the benchmark's fair baseline): n steps of the model from d's state,
- * step k under the motors' ctrl[k][nu] the walk applied */
-void zk_native_replay(const mjModel* m, mjData* d, const double* ctrl, int64_t n) {
+/* MuJoCo alone replaying a walk (the benchmark's baselines): n steps of the model from d's state,
+ * step k under the motors' ctrl[k][nu] the walk applied, by mj_step or, restored, by the walk's own
+ * step (mj_step1, restore_bias, mj_step2: the walk's trajectory and contacts, which mj_step's leaves) */
+void zk_native_replay(const mjModel* m, mjData* d, const double* ctrl, int64_t n, int64_t restored) {
   int64_t k;
   for (k = 0; k < n; ++k) {
     memcpy(d->ctrl, ctrl + k * m->nu, sizeof(double) * (size_t)m->nu);
-    mj_step(m, d);
+    if (restored) {
+      mj_step1(m, d);
+      restore_bias(m, d);
+      mj_step2(m, d);
+    } else {
+      mj_step(m, d);
+    }
   }
 }

@@ -9,6 +9,7 @@ manifest. The sample's columns are loop.c's (its names), gathered into the drive
 from __future__ import annotations
 
 import ctypes
+from functools import lru_cache
 
 import numpy as np
 
@@ -27,6 +28,16 @@ ALIASES = {"phase": "sigma"}  # the driver's record names for a controller outpu
 def _c(array, dtype):
     array = np.ascontiguousarray(array, dtype)
     return array, array.ctypes.data
+
+
+@lru_cache(maxsize=None)
+def compiled_functions(name):
+    """The addresses of model ``name``'s compiled functions loop.c calls, in its order (absent: 0),
+    from libzmpkit, looked up once a process: finding and checking the library (its digest against
+    the manifest, read once a process) and loading it cost ~1 ms, the whole loop of a short walk."""
+    compiled = ctypes.CDLL(library_path())
+    return [ctypes.cast(getattr(compiled, f"{name}_{fn}"), ctypes.c_void_p).value
+            if hasattr(compiled, f"{name}_{fn}") else 0 for fn in names(library(), "function")]
 
 
 def packed_plan(fmap, stance):
@@ -97,9 +108,7 @@ def run(plant, controller, model, opts, q, rows, substeps, swings, warned, cols,
                         ("hip", {leg: plant.motor[f"{leg}_hip"] for leg in legs}),
                         ("ankle", {leg: plant.motor[f"{leg}_hinge0"] for leg in legs})):
         ints.update(zip((f"{key}_0", f"{key}_1"), side(values)))
-    compiled = ctypes.CDLL(library_path())
-    pointers = [ctypes.cast(getattr(compiled, f"{name}_{fn}"), ctypes.c_void_p).value
-                if hasattr(compiled, f"{name}_{fn}") else 0 for fn in names(lib, "function")]
+    pointers = compiled_functions(name)
     plans = [packed_plan(plant.map, leg) for leg in legs]
     force = [plant.forces[leg] for leg in legs]
     arrays = [
@@ -107,7 +116,7 @@ def run(plant, controller, model, opts, q, rows, substeps, swings, warned, cols,
         _c(pointers, np.uintp), controller.opt, controller.memory, _c(model.p, float), _c(q, float),
         _c(opts["q_guess"], float), _c(sum((plan for plan, _ in plans), []), np.int64),
         _c(sum((turns for _, turns in plans), []), float), _c(np.array(force).reshape(-1), np.int64),
-        _c([port["size"] for port in outputs], np.int64), _c(row_src, np.int64), _c(np.zeros((rows, width)), float),
+        _c([port["size"] for port in outputs], np.int64), _c(row_src, np.int64), _c(np.empty((rows, width)), float),
         _c(np.zeros(5), np.int64)]
     pointer = lambda a: a[1] if isinstance(a, tuple) else a.ctypes.data  # noqa: E731
     if not controller.memory.flags.c_contiguous or controller.memory.dtype != np.float64:
@@ -117,7 +126,7 @@ def run(plant, controller, model, opts, q, rows, substeps, swings, warned, cols,
                               None if senses is None else ctypes.addressof(senses.state))
     samples, result = arrays[-2][0], arrays[-1][0]
     k, kept, both, _, stepping = (int(v) for v in result)
-    run.mj_step_time = stepping * 1e-9  # the last walk's seconds in mj_step (benchmarks/mujoco_native.py)
+    run.mj_step_time = stepping * 1e-9  # the last walk's seconds in mj_step if timed (benchmarks/mujoco_native.py)
     for key, column in cols.items():
         at, size = slots[key]
         column[:kept] = samples[:kept, at] if size == 1 and column.ndim == 1 else samples[:kept, at:at + size]
