@@ -3,7 +3,8 @@ Python loop over MuJoCo steps) against zmpkit's compiled rollout (runtime.simula
 same step (0.25 ms), side by side in one run: the massless legs' single-support phase, the bipeds'
 walk (mass-aware law, ``--steps`` steps; the MuJoCo run may end sooner, in an event: it is printed),
 every walk at a 1 mm sole margin (MARGIN: at the sole's very edge MuJoCo's box foot rocks), on the
-tuned stiff contact (contact="stiff": the walks these figures time are model-exact on it).
+tuned stiff contact and the stance-rooted plant (contact="stiff", base="stance": the walks these figures
+time are model-exact on them; the floating plant's native loop: benchmarks/mujoco_native.py).
 
     python benchmarks/mujoco_speed.py [--steps 3] [--repeat 3]
 """
@@ -32,10 +33,10 @@ def cases(steps):
     for name in runtime.models():
         kind = (runtime.manifest()["models"][name]["rollout"] or {}).get("kind")
         if kind == "leg":
-            yield (name, lambda n=name: zm.simulate(n, margin=MARGIN, contact="stiff"),
+            yield (name, lambda n=name: zm.simulate(n, margin=MARGIN, contact="stiff", base="stance"),
                    lambda n=name: runtime.simulate(n, dt=zm.TIMESTEP, steps=1, margin=MARGIN))
         elif kind == "biped":
-            yield (name, lambda n=name: zm.simulate(n, steps=steps, margin=MARGIN, contact="stiff"),
+            yield (name, lambda n=name: zm.simulate(n, steps=steps, margin=MARGIN, contact="stiff", base="stance"),
                    lambda n=name: runtime.simulate(n, dt=zm.TIMESTEP, margin=MARGIN, steps=steps))
 
 

@@ -4,7 +4,8 @@ RMS and 99th percentile without the 20 ms after each landing; the max also witho
 each change of the contact set), the stance foot's pitch and slip, and the same walk in zmpkit's own
 rollout at the same step and margin; then the sole margin against the foot's pitch. The walks pass
 ``--margin`` (1 mm: at the sole's very edge MuJoCo's box foot rocks; the rollout's own default is 0),
-on the tuned stiff contact (contact="stiff"; MuJoCo's default contact: benchmarks/robot_baseline.py).
+on the stance-rooted, model-exact plant (base="stance"; the floating robot, the default:
+benchmarks/robot_baseline.py) and the tuned stiff contact (contact="stiff"; MuJoCo's default contact: the same).
 
     python benchmarks/mujoco_walk.py [--model NAME ...] [--steps 20] [--margin 0.001] [--margins 0 0.0005 0.001 0.002]
 """
@@ -38,13 +39,13 @@ def main(argv=None):
     for name in models:
         print(f"{name}  ({runtime.load(name).parameter_text})", flush=True)
         for law in ("mass_aware", "massless"):
-            r = zm.simulate(name, controller=law, steps=args.steps, margin=args.margin, contact="stiff")
+            r = zm.simulate(name, controller=law, steps=args.steps, margin=args.margin, contact="stiff", base="stance")
             print(row(f"{law}", r), flush=True)
             own = runtime.simulate(name, controller=law, steps=args.steps, dt=zm.TIMESTEP, margin=r.options["margin"])
             ending = "none" if own.event is None else f"{own.event[0]} at {own.event[1]:.4f} s"
             print(f"{'  zmpkit rollout':24s} {own.steps:5d}  {ending:24s} (same step and margin)", flush=True)
         for margin in args.margins:
-            print(row(f"mass_aware margin {margin * 1e3:g} mm", zm.simulate(name, steps=4, margin=margin, contact="stiff")),
+            print(row(f"mass_aware margin {margin * 1e3:g} mm", zm.simulate(name, steps=4, margin=margin, contact="stiff", base="stance")),
                   flush=True)
 
 

@@ -130,8 +130,8 @@ def _contact_arguments(p):
     (runtime/mujoco/mjcf.py, settings.py)."""
     from zmpkit.runtime.mujoco.mjcf import BASES
     from zmpkit.runtime.mujoco.settings import CONES, CONTACTS, DEFAULT_CONTACT
-    p.add_argument("--base", choices=list(BASES), help="the robot in MuJoCo: stance, rooted at the stance foot (the "
-                   "model-exact plant); floating, one free planar tree, support passed through contact (default: "
+    p.add_argument("--base", choices=list(BASES), help="the robot in MuJoCo: floating, one free planar tree, support "
+                   "passed through contact; stance, rooted at the stance foot (the model-exact plant) (default: "
                    f"{BASES[0]})")
     p.add_argument("--contact", choices=list(CONTACTS), help=f"the contact in MuJoCo: default, MuJoCo's own (what a "
                    f"robot file has); stiff, the tuned setting the walks are model-exact on (default: {DEFAULT_CONTACT})")

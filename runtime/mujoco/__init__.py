@@ -33,13 +33,13 @@ The MJCF model, planar in MuJoCo's x-z plane (zmpkit's y is MuJoCo's z):
   each landing the tree is rerooted at the landing foot (:func:`chains.reroot`), so the
   stance foot is always the body ``foot``.
 
-The floating base (issue 31, ``base="floating"``): the robot as one free planar tree, the trunk on a
+The floating base (issue 31, ``base="floating"``, the default of model, compile_model and simulate): the robot as one free planar tree, the trunk on a
 planar root and both legs built from the chain's stance part (floating: the MJCF; legs: the leg read
 off the chain, the swing part checked its mirror; floating_map: zmpkit's (q, dq) with either stance
 leg <-> the tree's qpos/qvel). Support passes by contact alone; the trunk's pitch, which the paper's
 point-mass trunk lacks, is held by the hips (plants: the two plants behind the one driver loop; the
 pitch servo's reaction at the stance hip leaves the CoP, set by the ankle torque, changed only
-through the vertical force). ``base="stance"`` is the model-exact, stance-rooted plant.
+through the vertical force). ``base="stance"`` is the model-exact, stance-rooted plant (the layout above).
 
 The package, one job a module: settings (the fixed figures), engine (MuJoCo imported, its warnings),
 catalog (a model's entry), inputs (the options checked), mjcf (the MJCF), bridge (state, contact,

@@ -14,9 +14,13 @@ def simulate(name=DEFAULT_MODEL, **options):
 
     Options: those of :func:`zmpkit.runtime.simulate` for the model (checked the same way; ``dt`` is
     the control period, default ``substeps`` MuJoCo steps of 0.25 ms; ``margin``'s one default and
-    range are the manifest's), the MJCF's settings (:func:`model`) and ``base``, the plant: "stance"
-    (default: the stance-rooted tree, model-exact) or "floating" (the free planar tree, support
-    passed through contact; runtime/mujoco/plants.py). Returns a
+    range are the manifest's), the MJCF's settings (:func:`model`) and ``base``, the plant:
+    "floating" (default: the robot, one free planar tree, support passed through contact) or
+    "stance" (the stance-rooted tree, rerooted at each landing: the model-exact plant;
+    runtime/mujoco/plants.py). The senses stay opt-in: without ``sensors`` (default None) the
+    controller reads the plant's true state, and without ``control_dt`` it runs at every ``dt``
+    (default MuJoCo's step, TIMESTEP); ``sensors=Sensors()`` and ``control_dt=1e-3`` are the
+    robot's encoders, IMU and force sensors at 1 kHz (docs/ROBOT.md). Returns a
     :class:`zmpkit.runtime.walk.Rollout` with the columns of runtime.simulate plus ``cop`` (the centre
     of pressure from the ankle), ``foot_pitch``, ``foot_slip``, ``contacts`` (the number of contact
     points), ``stance`` (0 the left foot, 1 the right) and ``trunk_pitch``, and with a swing foot

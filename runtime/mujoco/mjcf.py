@@ -106,7 +106,9 @@ def model(name, **options):
     friction ``cone`` ("pyramidal", MuJoCo's default, or "elliptic"), ``damping``
     and ``frictionloss`` (one number >= 0 per derived joint, or one for all: MuJoCo's viscous and
     Coulomb joint friction, default the declaration's, the manifest's ``mjcf`` entry; left out where
-    zero) and ``stance``. ``foot_mass`` is the feet's mass
+    zero), ``stance`` and ``base`` (BASES: "floating", the default, the robot as one free planar
+    tree, runtime/mujoco/floating.py; "stance", the tree rooted at the stance foot, model-exact).
+    ``foot_mass`` is the feet's mass
     where the declaration has none (default FOOT_MASS); a biped that declares its foot (a body
     centred at the swing foot) has both feet of its mass (they swap roles at every landing),
     centred at the ankle.
@@ -134,13 +136,13 @@ def compile_model(name, **options):
     return mj, mujoco.MjData(mj), leg
 
 
-BASES = ("stance", "floating")
+BASES = ("floating", "stance")  # the export's plants, the default first: the robot; the model-exact tree
 
 
-def _document(name, base="stance", **options):
+def _document(name, base=BASES[0], **options):
     """(the <mujoco> element, the bound model, the keyframe's (q, dq), the function setting MuJoCo's
-    state of zmpkit's) of the export with base ``base``: "stance" (:func:`document`, rooted at the
-    stance foot) or "floating" (:func:`floating.document`, the free planar tree)."""
+    state of zmpkit's) of the export with base ``base``: "floating" (default, :func:`floating.document`,
+    the free planar tree) or "stance" (:func:`document`, rooted at the stance foot, model-exact)."""
     checks.choice("base", base, BASES)
     if base == "floating":
         from . import floating  # noqa: PLC0415 - it builds on this module

@@ -321,4 +321,4 @@ class Floating(_Plant):
         return None if not np.all(np.isfinite(landed[0])) else landed
 
 
-PLANTS = {"stance": StanceRooted, "floating": Floating}
+PLANTS = {"floating": Floating, "stance": StanceRooted}  # by base, mjcf.BASES' order

@@ -29,11 +29,15 @@ SIZES = ("nq", "nv", "nu", "nbody", "njnt", "ngeom", "nsite", "neq", "ntendon", 
 POSES = ("qpos0", "qpos_spring")  # the joints' reference values (ref) and their springs' rest
 
 
+BASE = "stance"  # the recorded export: the stance-rooted tree (as first recorded; not the default, the floating one)
+
+
 def cases(models):
-    """{"NAME/LABEL": (NAME, options)} of every exported model of the manifest's ``models`` and option set."""
+    """{"NAME/LABEL": (NAME, options)} of every exported model of the manifest's ``models`` and option
+    set, each with base BASE."""
     exported = sorted(n for n, e in models.items() if "error" not in e["mjcf"])
-    return {f"{name}/{label}": (name, {k: v for k, v in options.items()
-                                       if k != "foot_mass" or models[name]["mjcf"]["foot"] is None})
+    return {f"{name}/{label}": (name, {"base": BASE, **{k: v for k, v in options.items()
+                                                       if k != "foot_mass" or models[name]["mjcf"]["foot"] is None}})
             for name in exported for label, options in OPTION_SETS.items()}
 
 

@@ -165,9 +165,9 @@ def _arguments(parser):
 
 
 CONTACT_FLAGS = {  # simulate's and export-mjcf's: the MuJoCo export's plant and contact
-    "--base": ("the robot in MuJoCo: stance, rooted at the stance foot (the model-exact plant); floating, one free "
-               "planar tree, support passed through contact (default: stance)", None, None, None,
-               ["stance", "floating"], None, "_StoreAction"),
+    "--base": ("the robot in MuJoCo: floating, one free planar tree, support passed through contact; stance, rooted "
+               "at the stance foot (the model-exact plant) (default: floating)", None, None, None,
+               ["floating", "stance"], None, "_StoreAction"),
     "--contact": ("the contact in MuJoCo: default, MuJoCo's own (what a robot file has); stiff, the tuned setting the "
                   "walks are model-exact on (default: default)", None, None, None, ["default", "stiff"], None,
                   "_StoreAction"),

@@ -6,7 +6,7 @@ import pytest
 mujoco = pytest.importorskip("mujoco", reason="the mujoco extra is in dev: pip install -e '.[dev]'")
 
 from zmpkit import runtime  # noqa: E402
-from zmpkit.runtime import mujoco as zm, walk  # noqa: E402
+from zmpkit.runtime import cli, mujoco as zm, walk  # noqa: E402
 from zmpkit.runtime.mujoco import floating, legs as legs_module  # noqa: E402
 from zmpkit.runtime.mujoco.engine import warnings_kept  # noqa: E402
 from zmpkit.runtime.mujoco.floating_map import LEGS  # noqa: E402
@@ -126,3 +126,16 @@ def test_a_swing_part_that_is_not_the_stance_parts_mirror_is_refused_in_one_line
 def test_an_unknown_base_is_refused_in_one_line():
     with pytest.raises(ValueError, match="base"):
         zm.model("articulated_biped", base="hanging")
+
+
+def test_the_robot_is_the_default_plant_and_the_stance_rooted_tree_is_asked_for(capsys):
+    """The floating robot is the default of model, compile_model, export-mjcf and simulate (issue
+    31); base="stance" is the model-exact tree, given explicitly."""
+    text = zm.model("articulated_biped")
+    assert text == zm.model("articulated_biped", base="floating") != zm.model("articulated_biped", base="stance")
+    joints = set(_names(zm.compile_model("articulated_biped")[0], mujoco.mjtObj.mjOBJ_JOINT))
+    assert {"root_x", "root_z", "root_pitch"} <= joints and not {"foot_x", "swing_ankle"} & joints
+    assert {"foot_x", "swing_ankle"} <= set(_names(zm.compile_model("articulated_biped", base="stance")[0],
+                                                   mujoco.mjtObj.mjOBJ_JOINT))
+    assert cli.main(["export-mjcf", "articulated_biped"]) == 0 and capsys.readouterr().out == text
+    assert zm.simulate("articulated_biped", steps=1, contact="stiff").options["base"] == "floating"

@@ -1,4 +1,4 @@
-"""The MJCF export stands up (issue 33): every exported walking model carries the keyframe
+"""The stance-rooted MJCF export (base="stance") stands up (issue 33): every exported walking model carries the keyframe
 ``stance`` at the MuJoCo driver's start and its declared coordinate limits as joint ranges; reset to
 the keyframe it stands 1 s under a gravity-compensating hold, and dropped it keeps its limits."""
 import json
@@ -39,7 +39,7 @@ if UNRECORDED:
 
 
 def _at_keyframe(name, text=None):
-    mj = mujoco.MjModel.from_xml_string(zm.model(name) if text is None else text)
+    mj = mujoco.MjModel.from_xml_string(zm.model(name, base="stance") if text is None else text)
     data = mujoco.MjData(mj)
     mujoco.mj_resetDataKeyframe(mj, data, mj.key("stance").id)
     mujoco.mj_forward(mj, data)
@@ -94,7 +94,7 @@ def test_at_its_keyframe_the_export_stands_1_s_under_a_gravity_compensating_hold
     spins under the hold's torques). No warning (no NaN or huge QACC), the trunk within 2 mm of its
     start, no contact deeper than 1 mm and no sole below the floor by more: on the stiff contact (on
     MuJoCo's default one the 1 g feet of the massless legs sink far deeper)."""
-    mj, data = _at_keyframe(name, zm.model(name, contact="stiff"))
+    mj, data = _at_keyframe(name, zm.model(name, base="stance", contact="stiff"))
     held = [j for j in range(mj.njnt) if mj.joint(j).name not in zm.BASE]
     dofs = mj.jnt_dofadr[held]
     trunk = mj.site("trunk").id
@@ -189,7 +189,7 @@ def test_a_two_link_leg_dropped_keeps_each_declared_angle_within_its_limits_abso
     everywhere(monkeypatch, "load", lambda name, **params: leg)
     theta, dtheta = zm.start_state("articulated", leg.real, walk.walk_options("articulated"))
     q = np.linalg.solve(leg.T, theta)
-    mj, data = _at_keyframe("articulated", zm.model("articulated", stance=(q, np.linalg.solve(leg.T, dtheta))))
+    mj, data = _at_keyframe("articulated", zm.model("articulated", base="stance", stance=(q, np.linalg.solve(leg.T, dtheta))))
     assert mj.ntendon == (1 if T[1][0] == 0 else 0)
     assert mj.qpos0.tolist() == mj.key("stance").qpos.tolist()  # MuJoCo's reference pose: the keyframe's
     low, high, warned = _dropped(mj, data, leg, q, T=leg.T)
@@ -203,7 +203,7 @@ def test_each_limited_coordinate_and_nothing_else_is_limited_in_mujoco(name):
     or the range of a joint whose value is that coordinate's alone (in the shipped chains a telescopic
     leg's length, its range the declared one in metres), the joint's values at the coordinate's
     limits; every other joint (angles, share slides, the feet's) is free."""
-    mj = mujoco.MjModel.from_xml_string(zm.model(name))
+    mj = mujoco.MjModel.from_xml_string(zm.model(name, base="stance"))
     leg, chain = runtime.load(name), MODELS[name]["mjcf"]["joints"]
     limited = [c["name"] for c in MODELS[name]["coordinates"] if c["limits"]]
     ranged = {mj.joint(j).name: mj.jnt_range[j].tolist() for j in range(mj.njnt) if mj.jnt_limited[j]}
@@ -251,7 +251,7 @@ def test_a_stance_given_is_the_keyframe_and_a_default_start_out_of_reach_is_one_
     put the default start out of reach the export says so in one line; a bad stance is named."""
     leg = runtime.load("articulated")
     q, dq = np.array([0.4, -0.3]), np.array([0.1, -0.2])
-    mj, data = _at_keyframe("articulated", zm.model("articulated", stance=(q, dq)))
+    mj, data = _at_keyframe("articulated", zm.model("articulated", base="stance", stance=(q, dq)))
     fresh = mujoco.MjData(mj)
     zm.set_state(mj, fresh, leg, q, dq)
     assert data.qpos.tolist() == fresh.qpos.tolist() and data.qvel.tolist() == fresh.qvel.tolist()
@@ -300,7 +300,7 @@ def test_the_compiled_bodies_weigh_sit_and_move_as_the_manifest_declares(name):
     height up, link{k} turned by its segment's fixed angle from its parent, with every joint at zero;
     the gravity and the step."""
     chain, leg = MODELS[name]["mjcf"], runtime.load(name)
-    mj = zm.compile_model(name)[0]
+    mj = zm.compile_model(name, base="stance")[0]
     angle, length, mass, *_, ankle_height, gravity = (np.atleast_1d(v) for v in leg.mjcf_geometry())
     nseg = len(chain["segments"])
     frame_body = [f"{'link' if f % 2 == 0 else 'end'}{f // 2}" for f in range(2 * nseg)] + \
@@ -338,7 +338,7 @@ def test_compile_model_compiles_the_mjcf_once(monkeypatch):
     monkeypatch.setattr(mujoco.MjModel, "from_xml_string", lambda text: compiled.append(text) or real(text))
     for name in WALKING:
         compiled.clear()
-        mj, data, leg = zm.compile_model(name)
+        mj, data, leg = zm.compile_model(name, base="stance")
         assert len(compiled) == 1 and mj.nkey == 1 and leg.name == name
         fresh = mujoco.MjData(mj)
         zm.set_state(mj, fresh, leg, *zm.start_state(name, leg, walk.walk_options(name)))
@@ -349,7 +349,7 @@ def test_compile_model_compiles_the_mjcf_once(monkeypatch):
 def test_export_mjcf_prints_mjcf_that_parses_and_compiles(name, capsys):
     """zmpkit export-mjcf NAME prints one <mujoco> document of elements only (no text between them),
     which MuJoCo compiles, with the chain's joints and a motor each."""
-    assert cli.main(["export-mjcf", name]) == 0
+    assert cli.main(["export-mjcf", name, "--base", "stance"]) == 0
     out = capsys.readouterr().out
     root = ET.fromstring(out)
     assert root.tag == "mujoco" and root.get("model") == name

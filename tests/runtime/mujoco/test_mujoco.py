@@ -77,7 +77,7 @@ def test_mujoco_kinematics_and_dynamics_equal_zmpkits(name):
     level by its ankle, MuJoCo's only joint, as its servo holds it: ankle rate = -(sum of the chain's
     hinge rates); the inertia floor 1e-10 kg m^2 is the remaining difference). The stance foot is held."""
     biped = name.endswith("biped")
-    mj = mujoco.MjModel.from_xml_string(zm.model(name, heel=-0.03, toe=0.05, link_mass=1e-12,
+    mj = mujoco.MjModel.from_xml_string(zm.model(name, base="stance", heel=-0.03, toe=0.05, link_mass=1e-12,
                                                   **({} if biped else dict(foot_mass=1e-14))))
     data = mujoco.MjData(mj)
     n = len(runtime.manifest()["models"][name]["coordinates"])
@@ -114,7 +114,7 @@ def test_mujoco_kinematics_and_dynamics_equal_zmpkits(name):
 @pytest.fixture(scope="module", params=["articulated", "prismatic"])
 def walked(request):
     name = request.param
-    r = zm.simulate(name, margin=FLAT_FOOT_MARGIN, contact="stiff")
+    r = zm.simulate(name, base="stance", margin=FLAT_FOOT_MARGIN, contact="stiff")
     ref = runtime.simulate(name, dt=zm.TIMESTEP, margin=r.options["margin"], steps=1)
     return r, ref
 
@@ -127,7 +127,7 @@ def test_single_support_in_mujoco_follows_the_printed_law_as_the_rollout_does():
     38 um measured before the one driver were the leg's record taking its positions one sample late,
     from the forward pass before, which cancelled that lead on this diverging phase only; the
     forward walk's own figures tightened with it: test_single_support_in_mujoco_puts_the_cop_at_delta)."""
-    r = zm.simulate("articulated", law="printed", contact="stiff")
+    r = zm.simulate("articulated", base="stance", law="printed", contact="stiff")
     ref = runtime.simulate("articulated", dt=zm.TIMESTEP, margin=r.options["margin"], steps=1, law="printed")
     m = min(len(ref.t), len(r.t))
     assert m > 3000 and r.options["law"] == "printed"
@@ -183,26 +183,26 @@ def test_single_support_settles_under_the_first_samples_torques_and_ends_where_i
     got, settle = [], zm.settle
     with pytest.MonkeyPatch.context() as mp:
         everywhere(mp, "settle", lambda mj, data, *a: got.append(data.ctrl.copy()) or settle(mj, data, *a))
-        r = zm.simulate("articulated", contact="stiff")
-        printed = zm.simulate("articulated", law="printed", v_ref=0.2, contact="stiff")  # its reference: no velocity
+        r = zm.simulate("articulated", base="stance", contact="stiff")
+        printed = zm.simulate("articulated", base="stance", law="printed", v_ref=0.2, contact="stiff")  # its reference: no velocity
     leg = runtime.load("articulated")
     np.testing.assert_allclose(got[0], leg.joint_forces(r.q[0], r.tau[0]), rtol=1e-12, atol=0)
     np.testing.assert_allclose(got[1], leg.joint_forces(printed.q[0], printed.tau[0]), rtol=1e-12, atol=0)
     ahead = r.x - r.foot
     assert r.event is None and ahead[-1] >= r.options["step_trigger"] > ahead[:-1].max() and r.vx[-1] > 0
-    reached = zm.simulate("articulated", step_trigger=float(ahead[-1]), contact="stiff")  # reached, not only passed
+    reached = zm.simulate("articulated", base="stance", step_trigger=float(ahead[-1]), contact="stiff")  # reached, not only passed
     assert reached.event is None and len(reached.t) == len(r.t)
     # the trunk at rest at t = 0 (vx0 = 0) already past a step_trigger behind it: not moving forward
     # there, it ends at sample 1, as the compiled rollout does
-    behind = zm.simulate("articulated", step_trigger=-0.01, contact="stiff")
+    behind = zm.simulate("articulated", base="stance", step_trigger=-0.01, contact="stiff")
     assert r.vx[0] == 0.0 and behind.event is None and len(behind.t) == 2
     assert len(runtime.simulate("articulated", step_trigger=-0.01, dt=zm.TIMESTEP, steps=1).t) == 2
     low = int(np.argmin(r.y))
-    assert zm.simulate("articulated", y_min=r.y[low], contact="stiff").event is None
-    fell = zm.simulate("articulated", y_min=np.nextafter(r.y[low], 1.0), contact="stiff")
+    assert zm.simulate("articulated", base="stance", y_min=r.y[low], contact="stiff").event is None
+    fell = zm.simulate("articulated", base="stance", y_min=np.nextafter(r.y[low], 1.0), contact="stiff")
     assert fell.event == ("fell", low * zm.TIMESTEP) and len(fell.t) == low + 1
     _law_changed_at(monkeypatch, lambda tau, delta, u: (None, tau, delta, 0.0))
-    lifted = zm.simulate("articulated", contact="stiff")
+    lifted = zm.simulate("articulated", base="stance", contact="stiff")
     assert lifted.event == ("foot_lift", 10 * zm.TIMESTEP) and len(lifted.t) == 11
 
 
@@ -357,7 +357,7 @@ def test_the_biped_walk_hands_mujoco_its_plant_options_and_the_plant_its_paramet
     sample's joints: settling moves only the foot)."""
     seen, loads = _calls(monkeypatch, "model"), _calls(monkeypatch, "load")
     viscous, coulomb = [0.01, 0.02, 0.03, 0.04], [1e-3, 2e-3, 3e-3, 4e-3]
-    r = zm.simulate("articulated_biped", substeps=2, dt=6e-4, steps=1, mu=0.9, viscous=viscous, coulomb=coulomb,
+    r = zm.simulate("articulated_biped", base="stance", substeps=2, dt=6e-4, steps=1, mu=0.9, viscous=viscous, coulomb=coulomb,
                     params={"m_link": 0.2})
     q, dq = seen[0].pop("stance")
     assert np.abs(q - r.q[0]).max() < 1e-12 and np.abs(dq - r.dq[0]).max() < 1e-12
@@ -431,7 +431,7 @@ def test_the_biped_start_settles_under_the_first_samples_torques_and_marks_the_s
     got, settle = [], zm.settle
     with pytest.MonkeyPatch.context() as mp:
         everywhere(mp, "settle", lambda mj, data, *a: got.append(data.ctrl.copy()) or settle(mj, data, *a))
-        r = zm.simulate("articulated_biped", steps=1)
+        r = zm.simulate("articulated_biped", base="stance", steps=1)
     plant = runtime.load("articulated_biped")
     np.testing.assert_allclose(got[0][:4], plant.joint_forces(r.q[0], r.tau[0]), rtol=1e-12, atol=0)
     low, high = r.options["heel"] + r.options["margin"], r.options["toe"] - r.options["margin"]
@@ -474,13 +474,13 @@ def test_touchdown_is_a_share_of_the_robots_weight_on_the_swing_sole(monkeypatch
     loads = _swing_loads(monkeypatch)
     p = dict(runtime.load("articulated_biped").parameters)
     weight = (p["m_trunk"] + 4 * p["m_link"] + 2 * p["m_foot"]) * p["g"]
-    landed = np.flatnonzero(zm.simulate("articulated_biped", steps=1).stepped)
+    landed = np.flatnonzero(zm.simulate("articulated_biped", base="stance", steps=1).stepped)
     touch = loads[landed[0] - 1]
     assert touch > 0 and loads[landed[0] - 2] < zm.LANDING_LOAD * weight
     for share, lands in ((0.9, True), (1.1, False)):
         loads.clear()
         everywhere(monkeypatch, "LANDING_LOAD", share * touch / weight)
-        r = zm.simulate("articulated_biped", steps=1)
+        r = zm.simulate("articulated_biped", base="stance", steps=1)
         assert (len(r.t) > landed[0] and bool(r.stepped[landed[0]])) is lands, share
 
 
@@ -502,7 +502,7 @@ def test_the_swing_ankle_servo_is_critically_damped_on_the_foots_inertia_about_t
         seen.append((data.ctrl[-1], -column[dof] * (zm.SWING_FOOT_OMEGA**2 * turn + 2 * zm.SWING_FOOT_OMEGA * rate)))
         step(mj, data, *a)
     monkeypatch.setattr(mujoco, "mj_step", spied)
-    zm.simulate("articulated_biped", steps=1)
+    zm.simulate("articulated_biped", base="stance", steps=1)
     servo, expected = np.array(seen[:400]).T
     assert len(seen) >= 400 and np.abs(expected).max() > 0
     np.testing.assert_allclose(servo, expected, rtol=1e-9, atol=1e-15)
@@ -518,7 +518,7 @@ def test_the_biped_records_the_stance_soles_pressure_without_the_foots_own_weigh
             raw.append(pressure(mj, data, geom)[1::2])
         return pressure(mj, data, geom, *body)
     everywhere(monkeypatch, "contact_pressure", spied)
-    r = zm.simulate("articulated_biped", steps=1)
+    r = zm.simulate("articulated_biped", base="stance", steps=1)
     p = dict(runtime.load("articulated_biped").parameters)
     f_y, f_x = np.array(raw[:1000]).T
     np.testing.assert_allclose(r.f_y[:1000], f_y - p["m_foot"] * p["g"], rtol=1e-12, atol=1e-12)
@@ -530,7 +530,7 @@ def test_the_biped_records_the_trunks_velocity_the_path_and_the_swing_foot():
     by finite differences of the record: measured 0.04 %; vy is too small in this walk for that);
     zmp is the centre of pressure; the phase rises from 0 past LANDING_PHASE before the landing; the
     swing foot starts a step behind on the ground, travels a step forward and lifts."""
-    r = zm.simulate("articulated_biped", steps=1, contact="stiff")
+    r = zm.simulate("articulated_biped", base="stance", steps=1, contact="stiff")
     dt, landed = r.options["dt"], int(np.flatnonzero(r.stepped)[0])
     inner = slice(100, landed - 100)
     assert np.median(np.abs(np.gradient(r.x, dt) - r.vx)[inner]) < 0.02 * np.median(np.abs(r.vx[inner]))
@@ -562,10 +562,10 @@ def test_the_biped_walk_ends_where_the_state_or_the_controller_fails(monkeypatch
     for bad in (0, 1):
         with pytest.MonkeyPatch.context() as mp:
             _state_changed_at_sample_10(mp, lambda q, dq, bad=bad: (q, dq)[bad].__setitem__(0, np.nan))
-            r = zm.simulate("articulated_biped", steps=1)
+            r = zm.simulate("articulated_biped", base="stance", steps=1)
         assert r.event == ("not_finite", 10 * zm.TIMESTEP) and len(r.t) == 10
     everywhere(monkeypatch, "Controller", _FailingController)
-    r = zm.simulate("articulated_biped", steps=1)
+    r = zm.simulate("articulated_biped", base="stance", steps=1)
     assert r.event == ("singular", 9 * zm.TIMESTEP) and len(r.t) == 9
 
 
@@ -578,7 +578,7 @@ def test_a_mujoco_walk_given_no_margin_runs_at_the_manifests_one_default(name):
     at the rollout's, as the compiled rollout does (the start below y_min: both end at the first sample)."""
     y_ref = walk.walk_options(name)["y_ref"]
     below = dict(y0=0.9 * y_ref, y_min=0.95 * y_ref)
-    r, compiled = zm.simulate(name, **below, contact="stiff"), runtime.simulate(name, **below)
+    r, compiled = zm.simulate(name, base="stance", **below, contact="stiff"), runtime.simulate(name, **below)
     assert r.event == compiled.event == ("fell", 0.0)
     assert r.options["margin"] == compiled.options["margin"] == walk.walk_options(name)["margin"]
 
@@ -588,7 +588,7 @@ def test_the_leg_loop_hands_mujoco_its_timestep_and_parameters(monkeypatch):
     options (link_mass, friction), and its leg model the same parameters; its keyframe is the walk's
     start (the first sample's joints: settling moves only the foot)."""
     seen, loads = _calls(monkeypatch, "model"), _calls(monkeypatch, "load")
-    r = zm.simulate("articulated", dt=5e-4, params={"m": 2.0}, link_mass=0.002, friction=0.9)
+    r = zm.simulate("articulated", base="stance", dt=5e-4, params={"m": 2.0}, link_mass=0.002, friction=0.9)
     q, dq = seen[0].pop("stance")
     assert np.abs(q - r.q[0]).max() < 1e-12 and np.abs(dq - r.dq[0]).max() < 1e-12
     assert seen == [dict(base="stance", heel=-0.03, toe=0.05, timestep=5e-4, link_mass=0.002, friction=0.9, m=2.0)]
@@ -609,7 +609,7 @@ def test_the_leg_loop_reads_its_columns_from_the_ankle_wherever_the_foot_stands(
     """The whole leg started 0.25 m forward (its foot's slide) walks the same phase, translated:
     x and foot 0.25 m on, the height, the CoP from the ankle and the law's outputs the same (measured
     to 1e-13: the contact is a plane's)."""
-    at_origin = zm.simulate("articulated", contact="stiff")
+    at_origin = zm.simulate("articulated", base="stance", contact="stiff")
     put = zm.set_state
 
     def put_forward(mj, data, leg, q, dq):
@@ -617,7 +617,7 @@ def test_the_leg_loop_reads_its_columns_from_the_ankle_wherever_the_foot_stands(
         data.qpos[mj.joint("foot_x").qposadr[0]] += 0.25
         mujoco.mj_forward(mj, data)
     everywhere(monkeypatch, "set_state", put_forward)
-    r = zm.simulate("articulated", contact="stiff")
+    r = zm.simulate("articulated", base="stance", contact="stiff")
     assert r.event == at_origin.event and len(r.t) == len(at_origin.t)
     for key, by in (("x", 0.25), ("foot", 0.25), ("y", 0), ("cop", 0), ("delta", 0), ("u", 0), ("tau", 0), ("q", 0)):
         assert np.abs(getattr(r, key) - getattr(at_origin, key) - by).max() < 1e-9, key
@@ -627,7 +627,7 @@ def test_the_leg_loop_ends_not_finite_where_its_law_is_undefined(monkeypatch):
     """The compiled step not finite at sample 10 ends the phase not_finite there, with the samples
     before kept."""
     _law_changed_at(monkeypatch, _undefined)
-    r = zm.simulate("articulated", steps=1, contact="stiff")
+    r = zm.simulate("articulated", base="stance", steps=1, contact="stiff")
     assert r.event == ("not_finite", 10 * zm.TIMESTEP) and len(r.t) == 10
     assert np.all(np.isfinite(r.tau)) and np.all(np.diff(r.t) > 0)
 
@@ -638,13 +638,13 @@ def test_a_mujoco_run_that_ends_at_its_first_sample_says_so_in_one_line(monkeypa
     with pytest.MonkeyPatch.context() as mp:
         _law_changed_at(mp, _undefined, sample=0)
         with pytest.raises(ValueError) as error:
-            zm.simulate("articulated")
+            zm.simulate("articulated", base="stance")
     assert str(error.value) == ("rollout of articulated ended at its first sample (not_finite at t = 0 s), before "
                                 "recording it: no figures")
     read = zm.read_state
     everywhere(monkeypatch, "read_state", lambda *a: (np.full(4, np.nan), read(*a)[1]))
     with pytest.raises(ValueError) as error:
-        zm.simulate("articulated_biped", steps=1)
+        zm.simulate("articulated_biped", base="stance", steps=1)
     assert str(error.value) == ("rollout of articulated_biped ended at its first sample (not_finite at t = 0 s), "
                                 "before recording it: no figures")
 
@@ -711,7 +711,7 @@ def test_the_biped_lifts_at_no_stance_load_and_scuffs_at_any_swing_load_in_the_a
     0.5 N does not; the swing sole touching anything (1 nN) while its path is above the ground ends
     it scuff; at that sample, the one the load is read at (contact_pressure stood in there)."""
     _load_at(monkeypatch, sole, at, load)
-    r = zm.simulate("articulated_biped", steps=1)
+    r = zm.simulate("articulated_biped", base="stance", steps=1)
     assert r.event == (None if event is None else (event, at * zm.TIMESTEP))
     assert (len(r.t) == at + 1) is (event is not None)
 
@@ -721,17 +721,17 @@ def test_a_leg_in_mujoco_ends_at_the_plants_events_as_a_biped_does(monkeypatch):
     or sliding past TIP_PITCH or SLIP (each set to its measure's largest value in the first 400
     samples of the unperturbed phase) ends it tip or slip at the first sample past it; its stance
     sole carrying nothing at sample 10 (contact_pressure stood in there) ends it foot_lift there."""
-    free = zm.simulate("articulated", margin=FLAT_FOOT_MARGIN, contact="stiff")
+    free = zm.simulate("articulated", base="stance", margin=FLAT_FOOT_MARGIN, contact="stiff")
     assert free.event is None
     for event, what, measure in (("tip", "TIP_PITCH", free.foot_pitch), ("slip", "SLIP", free.foot_slip)):
         limit = np.abs(measure[:400]).max()
         first = int(np.argmax(np.abs(measure) > limit))
         with pytest.MonkeyPatch.context() as mp:
             everywhere(mp, what, limit)
-            ended = zm.simulate("articulated", margin=FLAT_FOOT_MARGIN, contact="stiff")
+            ended = zm.simulate("articulated", base="stance", margin=FLAT_FOOT_MARGIN, contact="stiff")
         assert first >= 400 and ended.event == (event, first * zm.TIMESTEP) and len(ended.t) == first + 1
     _load_at(monkeypatch, "sole", 10, 0.0)
-    lifted = zm.simulate("articulated", margin=FLAT_FOOT_MARGIN, contact="stiff")
+    lifted = zm.simulate("articulated", base="stance", margin=FLAT_FOOT_MARGIN, contact="stiff")
     assert lifted.event == ("foot_lift", 10 * zm.TIMESTEP) and len(lifted.t) == 11
 
 
@@ -764,7 +764,7 @@ def test_mujoco_going_unstable_ends_the_walk_not_finite_after_recording_the_samp
     loop not_finite there, that sample recorded."""
     calls = []
     everywhere(monkeypatch, "unstable", lambda warned: calls.append(1) or len(calls) == 11)
-    r = zm.simulate(name, steps=1, contact="stiff")
+    r = zm.simulate(name, base="stance", steps=1, contact="stiff")
     assert r.event == ("not_finite", 10 * zm.TIMESTEP) and len(r.t) == 11
 
 
@@ -773,7 +773,7 @@ def test_a_biped_leg_out_of_its_declared_range_ends_the_walk_out_of_range(monkey
     """The prismatic biped's stance leg length read as ``length`` at sample 10 (read_state stood in):
     past its declared range [0.2, 0.4] the walk ends out_of_range there; at an end of it, it goes on."""
     _state_changed_at_sample_10(monkeypatch, lambda q, dq: q.__setitem__(1, length))
-    r = zm.simulate("prismatic_biped", steps=1, contact="stiff")
+    r = zm.simulate("prismatic_biped", base="stance", steps=1, contact="stiff")
     assert (r.event == ("out_of_range", 10 * zm.TIMESTEP)) is out and (len(r.t) == 11) is out
 
 
@@ -831,7 +831,7 @@ BIPED_BOUNDS = {"cop_error_rms": 0.3e-3, "cop_error_p99": 1e-3, "cop_error_max_s
 @pytest.fixture(scope="module", params=["articulated_biped", "prismatic_biped"])
 def biped_walks(request):
     """Each biped with the paper's masses (and 3 g feet), 20 steps in MuJoCo, under each controller."""
-    return request.param, {law: zm.simulate(request.param, controller=law, margin=FLAT_FOOT_MARGIN, contact="stiff")
+    return request.param, {law: zm.simulate(request.param, base="stance", controller=law, margin=FLAT_FOOT_MARGIN, contact="stiff")
                            for law in ("mass_aware", "massless")}
 
 
@@ -893,7 +893,7 @@ def test_support_exchange_keeps_every_body_where_it_is_and_as_it_moves(name, q, 
     swap roles. Both bipeds (the prismatic one's slides move a body off its parent's origin). Also
     with the stance foot's body ``h`` above its root's slide joints (an ankle height: the export puts
     the foot at (0, 0, h); the shipped bipeds have h = 0): the new root goes h below the new stance ankle."""
-    mj, data, leg = zm.compile_model(name)
+    mj, data, leg = zm.compile_model(name, base="stance")
     mj.body_pos[mj.body("foot").id][2] = h
     chains = zm.chains.Chains(leg, runtime.walk.model_rollout(name)[1]["constants"])
     rng = np.random.default_rng(3)
@@ -917,7 +917,7 @@ def test_support_exchange_keeps_every_body_where_it_is_and_as_it_moves(name, q, 
 def test_support_exchange_out_of_reach_is_none_and_places_no_foot():
     """_reroot returns None when the new stance chain cannot reach the trunk, without placing the
     other foot from a trunk it has not placed."""
-    mj, data, leg = zm.compile_model("articulated_biped")
+    mj, data, leg = zm.compile_model("articulated_biped", base="stance")
     chains = zm.chains.Chains(leg, runtime.walk.model_rollout("articulated_biped")[1]["constants"])
     zm.set_state(mj, data, leg, np.array([0.3, -0.45, -0.2, 0.35]), np.zeros(4))
     placed = []
@@ -963,7 +963,7 @@ def test_cli_walks_a_biped_in_mujoco_with_its_options(tmp_path):
 def test_the_plants_joint_friction_and_mu_go_into_the_mjcf():
     """viscous/coulomb per coordinate become MuJoCo damping/frictionloss of the k-th derived joint,
     left out where zero; mu is the contact's friction."""
-    text = zm.model("articulated_biped", damping=[0.002, 0, 0, 0], frictionloss=[0, 0.01, 0, 0], friction=0.6)
+    text = zm.model("articulated_biped", base="stance", damping=[0.002, 0, 0, 0], frictionloss=[0, 0.01, 0, 0], friction=0.6)
     root = ET.fromstring(text)
     joint = {j: root.find(f".//joint[@name='{j}']").attrib for j in ("hinge0", "hinge1", "hinge2")}
     assert joint["hinge0"] == dict(name="hinge0", type="hinge", axis="0 1 0", damping="0.002")
@@ -985,21 +985,21 @@ def _at_exactly(value, scale):
     raise AssertionError(f"no float s with s * {scale!r} == {value!r}")
 
 
-def test_touchdown_takes_a_phase_and_a_load_reached_not_only_passed(biped_step, monkeypatch):
+def test_touchdown_takes_a_phase_and_a_load_reached_not_only_passed(monkeypatch):
     """Support is exchanged at LANDING_PHASE and LANDING_LOAD reached (>=): with either set to the
     very value it has at the landing sample (the load's share to the last bit of the weight the walk
     reads off MuJoCo, which is not the parameters' sum to the last bit), the walk lands at that sample
     as before."""
-    landed = int(np.flatnonzero(biped_step.stepped)[0])  # stepped marks the sample after the touchdown
     loads = _swing_loads(monkeypatch)
-    zm.simulate("articulated_biped", steps=1)
-    mj = zm.compile_model("articulated_biped")[0]
+    walked = zm.simulate("articulated_biped", base="stance", steps=1)
+    landed = int(np.flatnonzero(walked.stepped)[0])  # stepped marks the sample after the touchdown
+    mj = zm.compile_model("articulated_biped", base="stance")[0]
     weight = float(mj.body_subtreemass[mj.body("foot").id] * -mj.opt.gravity[2])  # as the walk reads it
-    for what, value in (("LANDING_PHASE", biped_step.phase[landed - 1]),
+    for what, value in (("LANDING_PHASE", walked.phase[landed - 1]),
                         ("LANDING_LOAD", _at_exactly(loads[landed - 1], weight))):
         with monkeypatch.context() as m:
             everywhere(m, what, value)
-            r = zm.simulate("articulated_biped", steps=1)
+            r = zm.simulate("articulated_biped", base="stance", steps=1)
         assert len(r.t) > landed and r.stepped[landed] and not r.stepped[:landed].any(), what
 
 
@@ -1016,18 +1016,19 @@ def test_a_swing_sole_touching_with_its_path_at_the_ground_tolerance_is_no_scuff
         with monkeypatch.context() as m:
             _load_at(m, "swing_sole", 500, 1e-9)
             everywhere(m, "Controller", AtHeight)
-            r = zm.simulate("articulated_biped", steps=1)
+            r = zm.simulate("articulated_biped", base="stance", steps=1)
         assert r.event == event and (len(r.t) == 501) is (event is not None), height
 
 
-def test_a_landing_the_biped_cannot_reroot_to_ends_the_walk_unreachable(biped_step, monkeypatch):
+def test_a_landing_the_biped_cannot_reroot_to_ends_the_walk_unreachable(monkeypatch):
     """Touchdown with no posture rooted at the new stance foot (_reroot stood in to find none) ends
     the walk unreachable at the touchdown sample, the samples up to it kept as they were."""
-    landed = int(np.flatnonzero(biped_step.stepped)[0])
+    rerooted = zm.simulate("articulated_biped", base="stance", steps=1)  # the stance-rooted plant's own step
+    landed = int(np.flatnonzero(rerooted.stepped)[0])
     everywhere(monkeypatch, "reroot", lambda *args: None)
-    r = zm.simulate("articulated_biped", steps=1)
+    r = zm.simulate("articulated_biped", base="stance", steps=1)
     assert r.event == ("unreachable", (landed - 1) * zm.TIMESTEP) and len(r.t) == landed
-    assert np.array_equal(r.q, biped_step.q[:landed])
+    assert np.array_equal(r.q, rerooted.q[:landed])
 
 
 @pytest.mark.parametrize("name", ["articulated", "articulated_biped"])
@@ -1046,7 +1047,7 @@ def test_the_leg_loop_ends_where_the_rollouts_own_event_check_says():
     """Each MuJoCo sample of a leg is checked by NAME_events, the compiled rollout's check: the printed
     law's phase ends singular at the first sample whose trunk chain's regularity is below
     singular_min (as the compiled rollout would), not later at foot_lift as a loop of its own did."""
-    r = zm.simulate("articulated", law="printed", contact="stiff")
+    r = zm.simulate("articulated", base="stance", law="printed", contact="stiff")
     leg = runtime.load("articulated")
     regularity = [trunk_regularity(leg, q) for q in r.q]
     assert r.event[0] == "singular" and regularity[-1] < r.options["singular_min"] <= min(regularity[:-1])
@@ -1065,7 +1066,7 @@ def test_a_mujoco_walks_controller_side_events_are_the_compiled_checks(monkeypat
         rows.append(row.copy())
         return "fell" if len(rows) == 11 else real(self, p, row)
     monkeypatch.setattr(Controller, "state_events", spied)
-    r = zm.simulate(name, margin=FLAT_FOOT_MARGIN, contact="stiff")
+    r = zm.simulate(name, base="stance", margin=FLAT_FOOT_MARGIN, contact="stiff")
     assert r.event == ("fell", 10 * zm.TIMESTEP) and len(r.t) == len(rows) == 11
     offset = {slot["name"]: slot["offset"] for slot in runtime.manifest()["models"][name]["rollout"]["record"]}
     assert [row[offset["y"]] for row in rows] == r.y.tolist() and [row[offset["t"]] for row in rows] == r.t.tolist()
