@@ -21,10 +21,12 @@ COMPILED = {"leg": [dict(law="printed"), dict(steps=3, k_px=0.3), dict(steps=2, 
             "biped": [dict(controller="massless", steps=2, margin=0.01), dict(steps=2, margin=0.01),
                       dict(steps=1, viscous=0.01, coulomb=0.002)],
             "point_mass": [dict(law="regulation", x_ref=0.05), dict(vx0=0.2)]}
-# the MuJoCo walks at a 1 mm sole margin, given (the rollout's one default is 0; MuJoCo had its own 1 mm)
+# the MuJoCo walks at a 1 mm sole margin, given (the rollout's one default is 0; MuJoCo had its own 1 mm), on
+# the stance-rooted plant they were saved on (base="stance"; the floating robot is the default since)
 MUJOCO = {"leg": [dict(margin=1e-3), dict(law="printed", margin=1e-3)],
           "biped": [dict(steps=1, margin=1e-3), dict(steps=1, controller="massless", margin=1e-3),
                     dict(steps=3, margin=0.01)]}
+MUJOCO = {kind: [dict(base="stance", **o) for o in sets] for kind, sets in MUJOCO.items()}
 
 
 def walks():

@@ -17,7 +17,7 @@ def _compiled(**options):
 
 
 def _sole(mj):
-    g = mj.geom("sole").id
+    g = mj.geom("left_sole").id  # the default plant's (the floating robot's) stance sole
     return mj.geom_solref[g].tolist(), mj.geom_solimp[g].tolist(), mj.geom_friction[g].tolist()
 
 
@@ -95,14 +95,14 @@ def test_the_cli_exports_and_walks_on_the_contact_and_cone_asked(capsys, tmp_pat
 
 
 def test_the_cli_exports_and_walks_the_base_asked(capsys, monkeypatch):
-    """--base: export-mjcf writes that plant's MJCF, simulate walks it; a --base without --engine
-    mujoco is one line."""
-    assert cli.main(["export-mjcf", "articulated_biped", "--base", "floating"]) == 0
-    assert capsys.readouterr().out == zm.model("articulated_biped", base="floating")
+    """--base: export-mjcf writes that plant's MJCF (the default's, floating, is not asked for), simulate
+    walks it; a --base without --engine mujoco is one line."""
+    assert cli.main(["export-mjcf", "articulated_biped", "--base", "stance"]) == 0
+    assert capsys.readouterr().out == zm.model("articulated_biped", base="stance") != zm.model("articulated_biped")
     got = {}
     monkeypatch.setattr(zm, "simulate", lambda name, **o: got.update(o) or (_ for _ in ()).throw(KeyboardInterrupt))
-    assert cli.main(["simulate", "articulated_biped", "--engine", "mujoco", "--base", "floating", "--steps", "1"]) == 130
-    assert got["base"] == "floating"
+    assert cli.main(["simulate", "articulated_biped", "--engine", "mujoco", "--base", "stance", "--steps", "1"]) == 130
+    assert got["base"] == "stance"
     capsys.readouterr()
     assert cli.main(["simulate", "articulated_biped", "--base", "stance"]) == 2
     assert capsys.readouterr().err == "zmpkit: error: option(s) --base set MuJoCo's plant: give --engine mujoco\n"

@@ -25,19 +25,19 @@ def _joints(text):
 def test_the_export_writes_the_declared_joint_losses_and_the_options_override_them(monkeypatch):
     entry = copy.deepcopy(zm.catalog.model_entry("articulated"))
     assert entry["mjcf"]["damping"] == entry["mjcf"]["frictionloss"] == [0.0, 0.0]  # declared none
-    shipped = zm.model("articulated")
+    shipped = zm.model("articulated", base="stance")
     entry["mjcf"].update(damping=[0.0, 0.01], frictionloss=[0.02, 0.0])
     everywhere(monkeypatch, "model_entry", lambda _: entry)
-    declared = _joints(zm.model("articulated"))
+    declared = _joints(zm.model("articulated", base="stance"))
     assert "damping" not in declared["hinge0"] and declared["hinge1"]["damping"] == "0.01"
     assert declared["hinge0"]["frictionloss"] == "0.02" and "frictionloss" not in declared["hinge1"]
-    given = _joints(zm.model("articulated", damping=[0.5, 0.0]))  # the option's vector in place of the declared
+    given = _joints(zm.model("articulated", base="stance", damping=[0.5, 0.0]))  # the option's vector in place of the declared
     assert given["hinge0"]["damping"] == "0.5" and "damping" not in given["hinge1"]
     assert given["hinge0"]["frictionloss"] == "0.02"
-    mj = mujoco.MjModel.from_xml_string(zm.model("articulated"))
+    mj = mujoco.MjModel.from_xml_string(zm.model("articulated", base="stance"))
     assert mj.dof_damping[mj.joint("hinge1").dofadr[0]] == 0.01
     monkeypatch.undo()
-    assert zm.model("articulated") == shipped
+    assert zm.model("articulated", base="stance") == shipped
 
 
 @pytest.mark.parametrize("name", HELD_TRUNKS)
@@ -54,7 +54,7 @@ def test_the_trunks_inertia_is_declared_but_the_stance_rooted_export_leaves_it_o
     assert inertia[k] == leg.parameters["I_trunk"]
     heavy = runtime.load(name, I_trunk=10 * leg.parameters["I_trunk"])
     assert np.atleast_1d(heavy.mjcf_geometry()[3])[k] == 10 * leg.parameters["I_trunk"]
-    assert zm.model(name, I_trunk=10 * leg.parameters["I_trunk"]) == zm.model(name)
+    assert zm.model(name, base="stance", I_trunk=10 * leg.parameters["I_trunk"]) == zm.model(name, base="stance")
 
 
 @pytest.mark.parametrize("name", HELD_TRUNKS)

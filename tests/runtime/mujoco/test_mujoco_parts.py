@@ -161,7 +161,7 @@ def test_a_state_written_to_mujoco_reads_back_whatever_was_there_before(name):
     """set_state over a MuJoCo state left anywhere puts the stance foot at the origin and the chain at
     (q, dq) (a biped's swing foot level and at rest); read_state gives (q, dq) back from a guess
     0.2 off (within 1e-12), whether or not it is handed joints()'s addresses."""
-    mj, data, leg = zm.compile_model(name, heel=-0.03, toe=0.05)
+    mj, data, leg = zm.compile_model(name, base="stance", heel=-0.03, toe=0.05)
     rng = np.random.default_rng(3)
     for _ in range(5):
         q, dq = _posture(name, rng)
@@ -241,7 +241,7 @@ def _standing_leg():
     puts it at rest at q = (0.1, -0.2), ``held``: under the joint forces of the torques that hold it
     there (its inverse dynamics at rest), on the stiff contact (on MuJoCo's default one the 1 g foot
     under 1.54 kg has no rest near the surface: Newton ends 19 mm in, pitched 0.12 rad)."""
-    mj, data, leg = zm.compile_model("articulated", heel=-0.03, toe=0.05, contact="stiff")
+    mj, data, leg = zm.compile_model("articulated", base="stance", heel=-0.03, toe=0.05, contact="stiff")
     q, rest = np.array([0.1, -0.2]), np.zeros(2)
 
     def stand(held=False):
@@ -444,7 +444,7 @@ def test_the_mjcf_bodies_are_named_by_segment_and_lie_in_the_plane(name):
     end), a biped's swing_foot last. At any state every body, site and joint axis stays in MuJoCo's
     x-z plane (gravity along -z); each link's capsule (seen, not colliding) runs from link{k} to
     end{k}."""
-    mj, data, leg = zm.compile_model(name)
+    mj, data, leg = zm.compile_model(name, base="stance")
     chain = _chain(name)
     expected = ["world", "foot"]
     for k, _ in enumerate(chain["segments"]):
@@ -472,7 +472,7 @@ def test_the_share_slides_are_held_at_their_ratio_of_the_segments_slide():
     """The prismatic biped's mid-leg bodies ride slides of their own, each held by an equality at
     the manifest's ratio of its segment's slide, as stiff as the contact: under random joint forces
     for 50 ms, the legs' slides moving by decimetres, they stay there within 0.1 mm (measured 5 um)."""
-    mj, data, leg = zm.compile_model("prismatic_biped")
+    mj, data, leg = zm.compile_model("prismatic_biped", base="stance")
     couplings = _chain("prismatic_biped")["couplings"]
     assert mj.neq == len(couplings) == 2
     for i, c in enumerate(couplings):
@@ -495,18 +495,18 @@ def test_the_mjcf_takes_its_sole_joint_friction_and_filler_masses_as_given():
     a joint may have both damping and Coulomb friction; a link with no declared mass weighs
     link_mass (default LINK_MASS for a leg, FILLER_MASS for a biped), a share body too when its
     mass is set to 0."""
-    mj = mujoco.MjModel.from_xml_string(zm.model("articulated_biped", heel=-0.02, toe=0.07))
+    mj = mujoco.MjModel.from_xml_string(zm.model("articulated_biped", base="stance", heel=-0.02, toe=0.07))
     for sole in ("sole", "swing_sole"):
         assert mj.geom_size[mj.geom(sole).id].tolist() == pytest.approx([0.045, zm.SOLE_HALF_WIDTH, 0.005])
         assert mj.geom_pos[mj.geom(sole).id][0] == pytest.approx(0.025)
-    text = zm.model("articulated", damping=[0.1, 0.0], frictionloss=[0.3, 0.0])
+    text = zm.model("articulated", base="stance", damping=[0.1, 0.0], frictionloss=[0.3, 0.0])
     assert ET.fromstring(text).find(".//joint[@name='hinge0']").attrib == dict(
         name="hinge0", type="hinge", axis="0 1 0", damping="0.1", frictionloss="0.3")
-    assert mujoco.MjModel.from_xml_string(zm.model("articulated")).body("link0").mass[0] == zm.LINK_MASS
-    assert mujoco.MjModel.from_xml_string(zm.model("articulated", link_mass=0.002)).body("link0").mass[0] == 0.002
-    biped = mujoco.MjModel.from_xml_string(zm.model("prismatic_biped"))
+    assert mujoco.MjModel.from_xml_string(zm.model("articulated", base="stance")).body("link0").mass[0] == zm.LINK_MASS
+    assert mujoco.MjModel.from_xml_string(zm.model("articulated", base="stance", link_mass=0.002)).body("link0").mass[0] == 0.002
+    biped = mujoco.MjModel.from_xml_string(zm.model("prismatic_biped", base="stance"))
     assert biped.body("link0").mass[0] == zm.FILLER_MASS and biped.body("share0_0").mass[0] == 0.16
-    light = mujoco.MjModel.from_xml_string(zm.model("prismatic_biped", m_leg=0.0, link_mass=0.002))
+    light = mujoco.MjModel.from_xml_string(zm.model("prismatic_biped", base="stance", m_leg=0.0, link_mass=0.002))
     assert light.body("share0_0").mass[0] == 0.002 and light.body("link0").mass[0] == 0.002
 
 
@@ -570,7 +570,7 @@ def test_the_contact_and_joint_options_at_their_bounds_reach_mujoco_as_given():
     direct form of solref, a five-value solimp at its bounds, the least friction, no noslip, and
     one damping for every joint (a number, or a list of one: the runtime's viscous, and the CLI's)."""
     solimp = (zm.MIN_IMPEDANCE, zm.MIN_IMPEDANCE, 1e-300, zm.MAX_IMPEDANCE, 1.0)
-    mj = mujoco.MjModel.from_xml_string(zm.model("articulated", solref=(-1e4, -10), solimp=solimp,
+    mj = mujoco.MjModel.from_xml_string(zm.model("articulated", base="stance", solref=(-1e4, -10), solimp=solimp,
                                                  friction=zm.MIN_FRICTION, noslip_iterations=0, damping=0.5,
                                                  frictionloss=[0.25]))
     sole = mj.geom("sole").id
@@ -578,7 +578,7 @@ def test_the_contact_and_joint_options_at_their_bounds_reach_mujoco_as_given():
     assert mj.geom_friction[sole][0] == zm.MIN_FRICTION and mj.opt.noslip_iterations == 0
     dofs = [mj.joint(j).dofadr[0] for j in ("hinge0", "hinge1")]
     assert mj.dof_damping[dofs].tolist() == [0.5, 0.5] and mj.dof_frictionloss[dofs].tolist() == [0.25, 0.25]
-    mj = mujoco.MjModel.from_xml_string(zm.model("articulated", solimp=np.array([0.9, 0.9, 1e-3]),
+    mj = mujoco.MjModel.from_xml_string(zm.model("articulated", base="stance", solimp=np.array([0.9, 0.9, 1e-3]),
                                                  noslip_iterations=np.int64(3)))
     assert mj.geom_solimp[sole].tolist() == [0.9, 0.9, 1e-3, *zm.SOLIMP_TAIL] and mj.opt.noslip_iterations == 3
 
@@ -586,18 +586,18 @@ def test_the_contact_and_joint_options_at_their_bounds_reach_mujoco_as_given():
 def test_the_sole_reaches_its_bounds_and_a_model_without_one_needs_heel_and_toe(monkeypatch):
     """heel and toe may be -1 and 1 m (the bounds are inclusive), given as integers; a model whose
     gait declares no sole exports only with both given, and says which it lacks."""
-    wide = mujoco.MjModel.from_xml_string(zm.model("articulated", heel=-1, toe=1))
+    wide = mujoco.MjModel.from_xml_string(zm.model("articulated", base="stance", heel=-1, toe=1))
     assert wide.geom("sole").size[0] == 1.0
-    entry, shipped = copy.deepcopy(zm.catalog.model_entry("articulated")), zm.model("articulated")
+    entry, shipped = copy.deepcopy(zm.catalog.model_entry("articulated")), zm.model("articulated", base="stance")
     assert (entry["gait"]["heel"], entry["gait"]["toe"]) == (-0.03, 0.05)
     for key in ("heel", "toe"):
         soleless = copy.deepcopy(entry)
         del soleless["gait"][key]
         everywhere(monkeypatch, "model_entry", lambda _, e=soleless: e)
         with pytest.raises(ValueError) as error:
-            zm.model("articulated")
+            zm.model("articulated", base="stance")
         assert str(error.value) == f"{key!r}: the model declares no sole; give heel and toe"
-        assert zm.model("articulated", heel=-0.03, toe=0.05) == shipped
+        assert zm.model("articulated", base="stance", heel=-0.03, toe=0.05) == shipped
 
 
 def test_a_biped_that_declares_its_feet_refuses_foot_mass():
@@ -640,7 +640,7 @@ def test_the_swing_foot_is_level_with_every_joint_at_zero_whatever_the_segments_
     """The shipped bipeds' segments turn by pi in all (a swing foot turned by -pi or +pi is the same);
     with their fixed tilts turned by ``turns`` too, the swing foot is still level at qpos = 0."""
     _declared(monkeypatch, name, lambda c: None, lambda v: [v[0] + turns, *v[1:]])
-    mj = mujoco.MjModel.from_xml_string(zm.model(name))
+    mj = mujoco.MjModel.from_xml_string(zm.model(name, base="stance"))
     data = mujoco.MjData(mj)
     mujoco.mj_forward(mj, data)
     tilted = data.xmat[mj.body("link1").id].reshape(3, 3)
@@ -674,15 +674,15 @@ def test_a_segment_without_a_hinge_carries_its_bodies_without_a_joint(monkeypatc
         c["segments"][0]["hinge"], c["joints"], c["bodies"][0]["frame"] = False, ["hinge1"], 0
 
     _declared(monkeypatch, "articulated", chain, lambda v: v, walks=False)
-    mj = mujoco.MjModel.from_xml_string(zm.model("articulated"))
+    mj = mujoco.MjModel.from_xml_string(zm.model("articulated", base="stance"))
     link0 = mj.body("link0")
     assert mj.nkey == 0  # declared without a walking rollout: no start, no keyframe
     assert link0.jntnum[0] == 0 and link0.mass[0] == 1.54 and mj.body_ipos[link0.id].tolist() == [0.0, 0.0, 0.138]
     assert mj.body("link1").mass[0] == zm.LINK_MASS and mj.nu == 1
     _declared(monkeypatch, "articulated", chain, lambda v: [*v[:2], 0.25 * v[2], *v[3:]], walks=False)  # under 1 kg too
-    assert mujoco.MjModel.from_xml_string(zm.model("articulated")).body("link0").mass[0] == 0.385
+    assert mujoco.MjModel.from_xml_string(zm.model("articulated", base="stance")).body("link0").mass[0] == 0.385
     _declared(monkeypatch, "articulated", chain, lambda v: [*v[:2], 0 * v[2], *v[3:]], walks=False)
-    assert mujoco.MjModel.from_xml_string(zm.model("articulated")).body("link0").mass[0] == 0.0
+    assert mujoco.MjModel.from_xml_string(zm.model("articulated", base="stance")).body("link0").mass[0] == 0.0
 
 
 def test_the_closed_loop_is_the_one_driver_for_every_walking_model_and_hears_mujocos_warnings_only_while_it_runs(
@@ -736,18 +736,18 @@ def test_the_foot_is_a_sole_box_under_the_ankle_weighing_at_its_centre_or_as_dec
     box = lambda m: [max(m * (0.08 ** 2 + t ** 2) / 12, zm.INERTIA_FLOOR)] * 3  # noqa: E731
     for kw, m in ((dict(foot_mass=0.05), 0.05), ({}, zm.FOOT_MASS), (dict(foot_mass=1e-9), 1e-9)):
         mass, com, inertia, centre, on_foot, contype, conaffinity = _foot_and_sole(
-            mujoco.MjModel.from_xml_string(zm.model("articulated", heel=-0.03, toe=0.05, **kw)))
+            mujoco.MjModel.from_xml_string(zm.model("articulated", base="stance", heel=-0.03, toe=0.05, **kw)))
         assert (mass, on_foot, contype, conaffinity) == (pytest.approx(m, rel=1e-15), True, 2, 1)
         assert com == centre == pytest.approx([0.01, 0.0, t / 2], abs=1e-15)
         assert inertia == pytest.approx(box(m), rel=1e-12)
     assert box(1e-9)[0] == zm.INERTIA_FLOOR
-    mj = mujoco.MjModel.from_xml_string(zm.model("prismatic_biped", m_foot=0.004))
+    mj = mujoco.MjModel.from_xml_string(zm.model("prismatic_biped", base="stance", m_foot=0.004))
     for foot, sole in (("foot", "sole"), ("swing_foot", "swing_sole")):
         mass, com, inertia, centre, on_foot, contype, conaffinity = _foot_and_sole(mj, foot, sole)
         assert (mass, com, on_foot, contype, conaffinity) == (pytest.approx(0.004, rel=1e-15), [0.0, 0.0, 0.0], True, 2, 1)
         assert centre == pytest.approx([0.01, 0.0, t / 2], abs=1e-15) and inertia == pytest.approx(box(0.004), rel=1e-12)
     _declared(monkeypatch, "articulated", lambda chain: None, lambda v: [*v[:6], v[6] + 0.02, *v[7:]])
-    mass, com, inertia, centre, *_ = _foot_and_sole(mujoco.MjModel.from_xml_string(zm.model("articulated")))
+    mass, com, inertia, centre, *_ = _foot_and_sole(mujoco.MjModel.from_xml_string(zm.model("articulated", base="stance")))
     assert com == centre == pytest.approx([0.01, 0.0, -0.02 + t / 2], abs=1e-15)
 
 

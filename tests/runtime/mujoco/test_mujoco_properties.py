@@ -75,7 +75,7 @@ def test_random_mjcf_options_build_and_step_as_given_or_are_refused_in_one_line(
         for _ in range(20):
             mujoco.mj_step(mj, data)
     assert _finite(data.qpos, data.qvel)
-    sole = mj.geom("sole").id
+    sole = mj.geom("left_sole").id  # the default plant's (the floating robot's) stance sole
     dmin, dmax, width, mid, power = mj.geom_solimp[sole]
     assert mujoco.mjMINIMP <= dmin <= dmax <= mujoco.mjMAXIMP and mujoco.mjMINIMP <= mid <= mujoco.mjMAXIMP
     assert width > 0 and power >= 1 and mj.geom_friction[sole][0] >= mujoco.mjMINMU

@@ -13,6 +13,7 @@ from zmpkit.runtime import mujoco as zm  # noqa: E402
 from zmpkit.runtime.mujoco import mjcf, mjcf_sensors, sensors  # noqa: E402
 from zmpkit.runtime.mujoco.control_rate import control_substeps  # noqa: E402
 from zmpkit.runtime.mujoco.measurement import stance_rooted_feet  # noqa: E402
+from support.mujoco_patch import everywhere  # noqa: E402
 
 EXPORTED = [name for name, entry in runtime.manifest()["models"].items() if "error" not in entry["mjcf"]]
 
@@ -34,7 +35,7 @@ def test_the_stance_rooted_export_carries_encoders_an_imu_and_an_ankle_force_tor
     at the trunk site, force and torque at {L}_ankle per foot (labels stance, swing), the ankle site at
     the foot's frame: on the leg's first body for the stance foot (the tree's root hangs from the
     world), on the swing foot itself."""
-    mj, _, _ = zm.compile_model(name)
+    mj, _, _ = zm.compile_model(name, base="stance")
     swings = mj.nu > len(runtime.manifest()["models"][name]["mjcf"]["joints"])
     motors = [mj.joint(int(mj.actuator_trnid[a][0])).name for a in range(mj.nu)]
     feet = ["stance", "swing"] if swings else ["stance"]
@@ -61,7 +62,7 @@ def test_sensors_are_passive_a_walk_is_the_same_to_the_bit_without_them(monkeypa
     """MuJoCo computes sensors beside the dynamics: a biped's step with the export's sensors and one
     without (add_sensors a no-op) record the same columns exactly."""
     with_sensors = zm.simulate("articulated_biped", steps=1, margin=1e-3)
-    monkeypatch.setattr(mjcf, "add_sensors", lambda root, feet: root)
+    everywhere(monkeypatch, "add_sensors", lambda root, feet: root)  # in both exports
     assert "<sensor" not in zm.model("articulated_biped")
     without = zm.simulate("articulated_biped", steps=1, margin=1e-3)
     assert with_sensors.event is None and with_sensors.steps == 1
@@ -159,7 +160,7 @@ def test_a_reading_comes_latency_samples_late_the_first_until_then(samples):
 def _standing(name):
     """``name`` at its keyframe, every joint but the foot's held by qfrc_bias for 0.5 s, forward at the
     end: a robot standing on its sole, at rest."""
-    mj, data, leg = zm.compile_model(name, contact="stiff")  # a foot at rest, as the sole model assumes
+    mj, data, leg = zm.compile_model(name, base="stance", contact="stiff")  # a foot at rest, as the sole model assumes
     mujoco.mj_resetDataKeyframe(mj, data, 0)
     mujoco.mj_forward(mj, data)
     dofs = mj.jnt_dofadr[[j for j in range(mj.njnt) if mj.joint(j).name not in zm.BASE]]
@@ -205,7 +206,7 @@ def test_the_encoders_read_counts_late_and_their_rates_are_the_filters_not_mujoc
     start's; after the robot moves, sample k delivers sample k - 1's counts, its rates the filter's
     of them; the true reading is MuJoCo's joint values and qvel now, the IMU's pitch and rate the
     trunk site's."""
-    mj, data, leg = zm.compile_model("articulated_biped")
+    mj, data, leg = zm.compile_model("articulated_biped", base="stance")
     mujoco.mj_resetDataKeyframe(mj, data, 0)
     v0 = np.array([0.3, -0.2, 0.5, 0.1, -0.4])
     data.qvel[3:] = v0
@@ -313,7 +314,7 @@ def test_control_dt_runs_the_controller_at_its_period_and_mujoco_at_dt_the_force
         real_step(mj, data)
 
     monkeypatch.setattr(mujoco, "mj_step", counted)
-    r = zm.simulate(**WALK, control_dt=1e-3, dt=2.5e-4, controller="mass_aware")
+    r = zm.simulate(**WALK, base="stance", control_dt=1e-3, dt=2.5e-4, controller="mass_aware")
     assert r.options["dt"] == 1e-3 and r.options["substeps"] == 4
     assert np.allclose(np.diff(r.t), 1e-3, rtol=0, atol=1e-12)
     assert {t for t, _ in steps} == {2.5e-4} and len(steps) == 4 * len(r.t)
@@ -343,7 +344,7 @@ def test_the_controller_reads_only_the_sensors_and_the_true_state_is_recorded_be
         return call(self, q, dq, t)
 
     monkeypatch.setattr(controller_module.Controller, "__call__", spy)
-    r = zm.simulate(**WALK, control_dt=1e-3, sensors=sensors.Sensors())
+    r = zm.simulate(**WALK, base="stance", control_dt=1e-3, sensors=sensors.Sensors())
     assert r.options["sensors"] == sensors.Sensors()
     inputs = seen[1:1 + len(r.t)]  # the first call is the start's torques, before the walk
     assert np.array_equal([q for q, _ in inputs], r.q) and np.array_equal([dq for _, dq in inputs], r.dq)
@@ -400,7 +401,7 @@ def test_a_sensing_controller_lands_at_the_foot_its_own_kinematics_put_down(monk
     begin = controller_module.Controller.begin
     monkeypatch.setattr(controller_module.Controller, "begin",
                         lambda self, **named: begun.append(named) or begin(self, **named))
-    r = zm.simulate(**WALK, sensors=_fine())
+    r = zm.simulate(**WALK, base="stance", sensors=_fine())
     assert r.event is None and r.steps == 1 and len(begun) == 1
     assert begun[0]["foot"] == pytest.approx(runtime.load(r.name).swing_foot(r.q[-2])[0], abs=1e-12)
     assert begun[0]["foot"] == pytest.approx(r.foot[r.stepped][0], abs=1e-4) and begun[0]["foot"] != r.foot[-1]
