@@ -45,8 +45,8 @@ def main(argv=None):
             ending = "none" if own.event is None else f"{own.event[0]} at {own.event[1]:.4f} s"
             print(f"{'  zmpkit rollout':24s} {own.steps:5d}  {ending:24s} (same step and margin)", flush=True)
         for margin in args.margins:
-            print(row(f"mass_aware margin {margin * 1e3:g} mm", zm.simulate(name, steps=4, margin=margin, contact="stiff", base="stance")),
-                  flush=True)
+            walked = zm.simulate(name, steps=4, margin=margin, contact="stiff", base="stance")
+            print(row(f"mass_aware margin {margin * 1e3:g} mm", walked), flush=True)
 
 
 if __name__ == "__main__":

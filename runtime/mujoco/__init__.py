@@ -33,7 +33,8 @@ The MJCF model, planar in MuJoCo's x-z plane (zmpkit's y is MuJoCo's z):
   each landing the tree is rerooted at the landing foot (:func:`chains.reroot`), so the
   stance foot is always the body ``foot``.
 
-The floating base (issue 31, ``base="floating"``, the default of model, compile_model and simulate): the robot as one free planar tree, the trunk on a
+The floating base (issue 31, ``base="floating"``, the default of model, compile_model and simulate):
+the robot as one free planar tree, the trunk on a
 planar root and both legs built from the chain's stance part (floating: the MJCF; legs: the leg read
 off the chain, the swing part checked its mirror; floating_map: zmpkit's (q, dq) with either stance
 leg <-> the tree's qpos/qvel). Support passes by contact alone; the trunk's pitch, which the paper's
