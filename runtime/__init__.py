@@ -319,6 +319,13 @@ def sweep(name=DEFAULT_MODEL, **options):
     return _sweep(name, **options)
 
 
+def robustness(name, **options):
+    """A biped walked in MuJoCo over the robustness grid of perturbed plants, a row a case; see
+    :mod:`zmpkit.runtime.robustness_run`."""
+    from .robustness_run import robustness as _robustness
+    return _robustness(name, **options)
+
+
 def __getattr__(name):
     """``runtime.mujoco`` and ``runtime.sweeps`` on first use (the mujoco package itself only loads when
     a MuJoCo function runs)."""
@@ -328,5 +335,5 @@ def __getattr__(name):
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-__all__ = ["load", "models", "model_entries", "manifest", "library_path", "simulate", "sweep", "Model", "StaleBuildError",
+__all__ = ["load", "models", "model_entries", "manifest", "library_path", "simulate", "sweep", "robustness", "Model", "StaleBuildError",
            "DEFAULT_MODEL"]

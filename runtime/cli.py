@@ -339,6 +339,9 @@ def build_parser():
     export.set_defaults(run=export_command)
     from zmpkit.runtime import sweeps
     sweeps.add_arguments(sub.add_parser("sweep", help="gait map: simulate over a grid of options, a summary row each"))
+    from zmpkit.runtime import robustness_command
+    robustness_command.add_arguments(sub.add_parser("robustness", help="walk a biped in MuJoCo over the robustness "
+                                                    "grid of perturbed plants: a table and a map"))
     return parser
 
 

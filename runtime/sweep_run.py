@@ -6,7 +6,7 @@ from __future__ import annotations
 import collections
 import math
 import os
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 from functools import lru_cache
 
 import numpy as np
@@ -60,9 +60,10 @@ def run(name, options):
     return summarize(result, _model(name, tuple(sorted(options.get("params", {}).items()))))
 
 
-def run_chunk(name, runs):
-    """The rows of a list of runs (a Dask task)."""
-    return [run(name, options) for options in runs]
+def run_chunk(name, runs, job=None):
+    """The rows of a list of runs (a Dask task): ``job(name, options)`` of each, by default :func:`run`."""
+    job = run if job is None else job
+    return [job(name, options) for options in runs]
 
 
 def worker_count(workers):
@@ -75,21 +76,37 @@ def worker_count(workers):
     return int(workers)
 
 
-def on_threads(name, runs, workers, bar):
-    """:func:`run` of each of ``runs``, the rows in their order: on this thread for one worker, else
-    on at most ``workers`` threads with a bounded window of runs in flight; ``bar`` (or None) counts them."""
-    def one(options):
-        row = run(name, options)
-        if bar is not None:
-            bar.update()
-        return row
+def on_threads(name, runs, workers, bar, job=None):
+    """``job(name, options)`` (default :func:`run`) of each of ``runs``, the rows in their order: on
+    this thread for one worker, else on at most ``workers`` threads with a bounded window of runs in
+    flight; ``bar`` (or None) counts them."""
+    return _on_pool(ThreadPoolExecutor, name, runs, workers, bar, job)
+
+
+def on_processes(name, runs, workers, bar, job=None):
+    """:func:`on_threads` on ``workers`` processes of this machine instead: for runs that hold the
+    GIL or a process-wide state (a MuJoCo walk: its warning handler is MuJoCo's one global);
+    ``job`` and the runs are pickled to the workers."""
+    return _on_pool(ProcessPoolExecutor, name, runs, workers, bar, job)
+
+
+def _on_pool(pool_class, name, runs, workers, bar, job):
+    job = run if job is None else job
     if workers == 1:
-        return [one(options) for options in runs]
+        rows = []
+        for options in runs:
+            rows.append(job(name, options))
+            if bar is not None:
+                bar.update()
+        return rows
     rows, pending = [], collections.deque()
-    with ThreadPoolExecutor(workers) as pool:
+    with pool_class(workers) as pool:
         try:  # a window of runs in flight, not a future per run: a plan's runs are made as they are run
             for options in runs:
-                pending.append(pool.submit(one, options))
+                future = pool.submit(job, name, options)
+                if bar is not None:
+                    future.add_done_callback(lambda _: bar.update())
+                pending.append(future)
                 if len(pending) >= 4 * workers:
                     rows.append(pending.popleft().result())
             while pending:
@@ -101,9 +118,9 @@ def on_threads(name, runs, workers, bar):
             raise
 
 
-def on_dask(client, name, runs, chunk, bar):
+def on_dask(client, name, runs, chunk, bar, job=None):
     """The rows of ``runs`` in their order, run on the Dask ``client`` as tasks of ``chunk`` runs
-    (:func:`run_chunk`; by default about four tasks a cluster thread), cancelled if any fails;
+    (:func:`run_chunk` of ``job``; by default about four tasks a cluster thread), cancelled if any fails;
     ``bar`` (or None) counts the runs as their tasks complete."""
     from distributed import as_completed
 
@@ -113,7 +130,8 @@ def on_dask(client, name, runs, chunk, bar):
     elif isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
         raise ValueError(f"chunk must be a whole number >= 1, got {chunk!r}")
     chunks = [runs[i:i + chunk] for i in range(0, len(runs), chunk)]
-    futures = client.map(run_chunk, [name] * len(chunks), chunks, pure=False)
+    jobs = [] if job is None else [[job] * len(chunks)]  # the default, run, is run_chunk's own
+    futures = client.map(run_chunk, [name] * len(chunks), chunks, *jobs, pure=False)
     sizes = {future.key: len(runs) for future, runs in zip(futures, chunks)}
     try:
         if bar is not None:

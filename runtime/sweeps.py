@@ -34,12 +34,12 @@ from .sweep_output import as_table, text_table, write_csv
 from .sweep_plan import MAX_RUNS, Column, Lazy, Linspace, Plan, plan
 from .sweep_progress import PROGRESS_FROM, progress_bar
 from .sweep_rows import COLUMNS, NEEDS, summarize
-from .sweep_run import on_dask, on_threads, run, run_chunk, sweep, worker_count
+from .sweep_run import on_dask, on_processes, on_threads, run, run_chunk, sweep, worker_count
 from .sweep_samples import DISTRIBUTIONS, draw, sample_count, seeded_draws
 
 __all__ = ["COLUMNS", "Column", "DISTRIBUTIONS", "Lazy", "Linspace", "MAX_RUNS", "NEEDS", "PROGRESS_FROM", "Plan",
            "add_arguments", "as_table", "check_overrides", "command", "default_gait", "describe_values", "draw",
-           "fold_options", "on_dask", "on_threads", "override_options", "parse_assignment", "parse_grid",
+           "fold_options", "on_dask", "on_processes", "on_threads", "override_options", "parse_assignment", "parse_grid",
            "parse_sample", "plain_scalar", "plan", "progress_bar", "run", "run_chunk", "sample_count",
            "seeded_draws", "simulate_options", "summarize", "sweep", "sweepable", "text_table", "worker_count",
            "write_csv"]

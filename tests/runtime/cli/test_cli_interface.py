@@ -65,7 +65,8 @@ def test_every_command_and_option_has_help():
     parser = cli.build_parser()
     assert parser.prog == "zmpkit"
     helps = {c.dest: c.help for c in subparsers(parser)._choices_actions}
-    assert set(helps) == {"simulate", "derive", "regenerate", "export-mjcf", "sweep", "new"} and all(helps.values())
+    assert set(helps) == {"simulate", "derive", "regenerate", "export-mjcf", "sweep", "robustness", "new"} and \
+        all(helps.values())
     debug = next(a for a in parser._actions if "--debug" in a.option_strings)
     assert isinstance(debug, argparse._StoreTrueAction) and debug.help
     for name, sub in subparsers(parser).choices.items():
@@ -190,6 +191,7 @@ def test_the_commands_and_their_own_options_say_what_they_do():
         "derive": cli.DERIVE_TOOLS["derive"], "regenerate": cli.DERIVE_TOOLS["regenerate"],
         "export-mjcf": "write a model's MJCF (MuJoCo) file, generated from its declaration",
         "sweep": "gait map: simulate over a grid of options, a summary row each",
+        "robustness": "walk a biped in MuJoCo over the robustness grid of perturbed plants: a table and a map",
         "new": "write a commented declaration file derive/models/NAME.py, every optional part filled"}
     commands = subparsers(parser).choices
     assert not commands["derive"].add_help and not commands["regenerate"].add_help  # their own parsers help
@@ -236,6 +238,29 @@ def test_the_commands_and_their_own_options_say_what_they_do():
         "--color": ("what the map's colour shows (default steps)", "steps", None, None, ["steps", "zmp_margin_min"],
                     None, "_StoreAction")}
     assert commands["sweep"].get_default("run") is sweeps.command
+    from zmpkit.runtime import robustness_command
+    axes = ", ".join(axis.name for axis in robustness_command.AXES)
+    assert _arguments(commands["robustness"]) == {
+        "name": ("a biped (the grid walks it in MuJoCo: needs the mujoco extra)", None, None, None, None, None,
+                 "_StoreAction"),
+        "--axes": (f"the axes varied (default every one): {axes}", None, None, "+", None, "AXIS", "_StoreAction"),
+        "--random": ("seeded random combinations of the axes (default 200)", 200, int, None, None, "N",
+                     "_StoreAction"),
+        "--seed": ("seed of the random combinations (default 0)", 0, int, None, None, None, "_StoreAction"),
+        "--steps": ("steps asked of each walk (default 20)", 20, int, None, None, None, "_StoreAction"),
+        "--controller": ("zmpkit's law the walks run (default mass_aware); the LIPM baseline is "
+                         "benchmarks/robustness_grid.py's (it is no part of the runtime)", None, None, None, None,
+                         None, "_StoreAction"),
+        "--mjcf": ("a robot file of the model: adds the axis plant=attached (needs --map)", None, None, None, None,
+                   "FILE", "_StoreAction"),
+        "--map": ("the --mjcf file's names by role, a JSON file (as for simulate)", None, None, None, None, "JSON",
+                  "_StoreAction"),
+        "--workers": ("processes (default: every core)", None, int, None, None, None, "_StoreAction"),
+        "--dask": ("run on the Dask scheduler at ADDRESS instead", None, None, None, None, "ADDRESS", "_StoreAction"),
+        "--csv": ("write the table to this CSV file", None, None, None, None, None, "_StoreAction"),
+        "--plot": ("write the map (cases x figures) to this PNG file", None, None, None, None, None,
+                   "_StoreAction")}
+    assert commands["robustness"].get_default("run") is robustness_command.command
     assert commands["simulate"].get_default("run") is cli.simulate_command
     assert commands["export-mjcf"].get_default("run") is cli.export_command
 
