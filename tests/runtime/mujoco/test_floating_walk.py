@@ -45,15 +45,22 @@ def test_the_massless_legs_single_support_cop_is_delta_on_the_floating_plant():
 
 @pytest.mark.slow
 def test_at_the_trunk_inertia_floor_the_first_step_is_the_stance_rooted_plants():
-    """The zero-inertia limit: with the trunk's inertia at INERTIA_FLOOR the floating plant's first
-    step (prismatic_biped, to its landing) puts the trunk where the stance-rooted plant does, within
-    0.15 mm, and within 50 um by the landing (measured 0.109 mm at 17 ms, the start's transient: the
-    floating robot also stands on its resting swing foot, the stance-rooted one's sole carries all
-    its weight; 39 um at 0.39 s)."""
-    paths = [zm.simulate("prismatic_biped", base=base, steps=1, contact="stiff") for base in ("stance", "floating")]
-    m = min(_first_step(r).stop for r in paths)
+    """The zero-inertia limit: the floating plant's first step (prismatic_biped, to its landing) with
+    the trunk's declared inertia (I_trunk, a 0.1 m box) is the same walk as with I_trunk at 1e-10 kg m^2
+    (within 1e-12 m: the hips' forces pass through the trunk's centre, so the pitch servo has almost
+    nothing to hold; measured 7.8e-14 m), and that limit puts the trunk where the stance-rooted plant
+    (the paper's point-mass trunk) does, within 0.15 mm, and within 50 um by the landing (measured
+    0.109 mm at 17 ms, the start's transient: the floating robot also stands on its resting swing foot,
+    the stance-rooted one's sole carries all its weight; 44 um at the landing)."""
+    stance, declared, limit = (zm.simulate("prismatic_biped", base=base, steps=1, contact="stiff", **extra)
+                               for base, extra in (("stance", {}), ("floating", {}),
+                                                   ("floating", {"params": {"I_trunk": 1e-10}})))
+    assert declared.options["params"].get("I_trunk") is None and limit.options["params"]["I_trunk"] == 1e-10
+    m = min(_first_step(r).stop for r in (stance, declared, limit))
     assert m > 1000
-    gap = np.max([np.abs(paths[0].columns[k][:m] - paths[1].columns[k][:m]) for k in ("x", "y")], axis=0)
+    for k in ("x", "y", "delta"):
+        assert np.abs(declared.columns[k][:m] - limit.columns[k][:m]).max() < 1e-12, k
+    gap = np.max([np.abs(stance.columns[k][:m] - limit.columns[k][:m]) for k in ("x", "y")], axis=0)
     assert gap.max() < 1.5e-4 and gap[-1] < 5e-5, (gap.max(), gap[-1])
 
 
