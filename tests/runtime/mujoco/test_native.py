@@ -114,3 +114,18 @@ def test_the_native_loop_times_its_mujoco_steps_only_when_asked():
     finally:
         timing.value = 0
     assert 0 < run.mj_step_time < r.summary["wall_time"]
+
+
+def test_every_file_the_native_build_reads_is_installed_as_package_data():
+    """A non-editable install carries what native/__init__.py compiles: each of its SOURCES and HEADERS
+    matches a pattern of pyproject's package-data for the package (a fresh-clone CI install once lacked
+    senses.c and every sensing walk failed)."""
+    import fnmatch
+    import tomllib
+
+    from support.paths import ROOT
+
+    data = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]
+    patterns = data["zmpkit.runtime.mujoco.native"]
+    for path in (*native.SOURCES, *native.HEADERS):
+        assert any(fnmatch.fnmatch(path.name, p) for p in patterns), path.name
