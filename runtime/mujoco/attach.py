@@ -25,8 +25,9 @@ naming the file, the role and the user's name:
 - one motor (ctrl = gain x gear x the joint force, no bias or dynamics) on each leg joint, none on the root;
 - with ``sensors``, every sensor role of the floating layout (the export's sensors, issue 31):
   ``{role}_pos`` a jointpos on each
-  leg joint, ``imu_quat`` a framequat and ``imu_gyro`` a gyro on the trunk, ``{leg}_force`` and
-  ``{leg}_torque`` at a site on each foot.
+  leg joint, ``imu_quat`` a framequat and ``imu_gyro`` a gyro on the trunk, their frames turned
+  about y alone, ``{leg}_force`` and ``{leg}_torque`` at a site at each ankle on the foot's body
+  (the senses read them by role: attached_plant.py).
 
 The user's joint zero need not be the layout's (legs straight down under an upright trunk, the feet
 level): each role's value is sign x qpos + offset, the offset the constant that makes it the layout's
@@ -97,7 +98,10 @@ class Attached:
     (``feet``) and ankle joint id (``ankles``), the trunk body and a hip joint (the trunk point is
     its anchor), the sole (``heel``, ``toe`` from the ankle), per sensor role (sensor address,
     dimension), and the inertias about y the servos hold (plants.Floating): the trunk's about its
-    centre, each foot's about its ankle."""
+    centre, each foot's about its ankle. For the senses (attached_plant): ``joints`` {role: the
+    file's joint}, ``sensor_names`` {sensor role: the file's sensor}, each foot's mass (its rigid
+    part's), the ankle's height above the soles, and ``imu_turn``, the IMU frame's fixed pitch on the
+    trunk (the trunk's pitch, root_pitch's value, is the IMU's less it)."""
     name: str
     path: Path
     mj: object
@@ -113,6 +117,11 @@ class Attached:
     sensors: dict
     trunk_inertia: float
     foot_inertia: dict
+    joints: dict
+    sensor_names: dict
+    foot_mass: dict
+    ankle_height: float
+    imu_turn: float
 
     def plant(self, name, model, q, dq, export, swings, constants):
         """The MuJoCo walk's plant of this file (the driver's, plants.PLANTS' signature)."""
@@ -148,15 +157,17 @@ def attach(mjcf_path, model, joints, feet, sensors=None, **params):
     actuators, scale = file.motors(layout.roles, ids)
     mapping = JointMap(layout.roles, qpos, np.array([mj.jnt_dofadr[j] for j in ids]), sign,
                        zero - sign * mj.qpos0[qpos], actuators, sign[len(ROOT):] * scale)
-    heel, toe = soles[LEGS[0]][2:]  # both soles alike (checked)
+    heel, toe, height = soles[LEGS[0]][2:]  # both soles alike (checked)
     role_of = dict(zip(layout.roles, ids))
     ankles = {side: role_of[segments[-1].lower] for side, segments in layout.legs.items()}
     trunk = int(mj.jnt_bodyid[role_of["root_pitch"]])
+    found, turn = ({}, 0.0) if sensors is None else file.sensors(layout, ids, soles, sensors)
     return Attached(model, path, mj, mujoco.MjData(mj), leg, mapping, {side: soles[side][:2] for side in soles},
-                    ankles, trunk, role_of[layout.legs[LEGS[0]][0].upper], heel, toe,
-                    {} if sensors is None else file.sensors(layout, ids, soles, sensors),
+                    ankles, trunk, role_of[layout.legs[LEGS[0]][0].upper], heel, toe, found,
                     file.inertia(trunk, data), {side: file.inertia(soles[side][0], data, data.xanchor[ankles[side]])
-                                                for side in soles})
+                                                for side in soles},
+                    {role: mj.joint(j).name for role, j in role_of.items()}, dict(sensors or {}),
+                    {side: float(file._part(soles[side][0], data)[0]) for side in soles}, height, turn)
 
 
 @dataclass(frozen=True)
@@ -299,8 +310,8 @@ class _File:
                            "the layout is planar")
 
     def soles(self, layout, ids, feet, data):
-        """Per leg (foot body, sole geom, heel, toe): the sole a box on the ankle's body, its underside
-        the declared ankle height below the ankle, both soles alike."""
+        """Per leg (foot body, sole geom, heel, toe, the ankle's height above the underside): the sole a
+        box on the ankle's body, its underside the declared ankle height below the ankle, both soles alike."""
         mj, types = self.mj, self.mujoco.mjtGeom
         if not isinstance(feet, dict) or sorted(feet) != sorted(layout.legs):
             self._fail(f"feet must be {{leg: sole geom}} for the legs {', '.join(layout.legs)}, got {feet!r}")
@@ -327,10 +338,10 @@ class _File:
             if abs(height - layout.ankle_height) > LENGTH_TOLERANCE:
                 self._fail(f"sole {feet[side]!r} ({side}): the ankle is {height:.6g} m above its underside, the "
                            f"declaration's {layout.ankle_height:.6g} m (tolerance {LENGTH_TOLERANCE:g} m)")
-            soles[side] = (foot, g, float(-half[0] - a[0]), float(half[0] - a[0]))
+            soles[side] = (foot, g, float(-half[0] - a[0]), float(half[0] - a[0]), float(height))
         first, *others = soles.values()
         for side, sole in zip(list(soles)[1:], others):
-            if max(abs(sole[2] - first[2]), abs(sole[3] - first[3])) > LENGTH_TOLERANCE:
+            if max(abs(sole[k] - first[k]) for k in (2, 3, 4)) > LENGTH_TOLERANCE:
                 self._fail(f"soles {feet['left']!r} and {feet[side]!r} differ: heel and toe {first[2]:.6g}, "
                            f"{first[3]:.6g} and {sole[2]:.6g}, {sole[3]:.6g} m from the ankle")
         return soles
@@ -439,8 +450,10 @@ class _File:
         return np.array(actuators, int), np.array(scale)
 
     def sensors(self, layout, ids, soles, given):
-        """Per sensor role (sensor_roles) its (address, dimension): each sensor of the role's type on
-        the role's object (an encoder its joint, the IMU the trunk, a 6-axis sensor its foot)."""
+        """(per sensor role (sensor_roles) its (address, dimension), the IMU's fixed pitch on the
+        trunk): each sensor of the role's type on the role's object (an encoder its joint, the IMU
+        the trunk, turned about y alone, a 6-axis sensor at its ankle, on the foot's body: MuJoCo's
+        force sensor reads the site's body's from its parent)."""
         mj, kinds, objs = self.mj, self.mujoco.mjtSensor, self.mujoco.mjtObj
         roles = sensor_roles(layout.roles, layout.legs)
         if not isinstance(given, dict):
@@ -450,6 +463,8 @@ class _File:
             self._fail(f"sensors: no sensor role {unknown[0]!r} in the floating layout (roles: {', '.join(roles)})")
         role_of = dict(zip(layout.roles, ids))
         trunk = mj.jnt_bodyid[role_of["root_x"]]
+        self._data = self.mujoco.MjData(mj)  # at qpos0, its sensors evaluated
+        self.mujoco.mj_forward(mj, self._data)
         found = {}
         for role in roles:
             if role not in given:
@@ -469,8 +484,33 @@ class _File:
             if mj.sensor_type[s] != kind or (where != on if isinstance(on, tuple) else self._body(*where) != on):
                 target = (f"joint {mj.joint(on[1]).name!r}" if isinstance(on, tuple) else f"body {mj.body(on).name!r}")
                 self._fail(f"sensor {given[role]!r} (role {role}) is not a {kind.name[7:].lower()} on {target}")
+            if not role.startswith("imu") and not role.endswith("_pos"):
+                site, ankle = int(mj.sensor_objid[s]), role_of[layout.legs[side][-1].lower]
+                if mj.site_bodyid[site] != on:
+                    self._fail(f"sensor {given[role]!r} (role {role}) is at site {mj.site(site).name!r} on a body "
+                               f"welded to {mj.body(on).name!r}, not on it: its force would be that body's")
+                away = math.dist(self._data.site_xpos[site], self._data.xanchor[ankle])
+                if away > LENGTH_TOLERANCE:
+                    self._fail(f"sensor {given[role]!r} (role {role}) is {away:.6g} m from the ankle "
+                               f"{mj.joint(ankle).name!r} (tolerance {LENGTH_TOLERANCE:g} m): the sole's wrench is "
+                               "read at the ankle")
             found[role] = (int(mj.sensor_adr[s]), int(mj.sensor_dim[s]))
-        return found
+        return found, self._imu_turn(given, trunk)
+
+    def _imu_turn(self, given, trunk):
+        """The IMU frame's pitch on the trunk at qpos0; its frames (the framequat's, the gyro's site)
+        turned about y alone, or the IMU's pitch and rate would not be the trunk's."""
+        data, mj = self._data, self.mj
+        quat = data.sensordata[mj.sensor(given["imu_quat"]).adr[0]:][:4]
+        R = np.zeros(9)
+        self.mujoco.mju_quat2Mat(R, quat)
+        for role, y in (("imu_quat", R.reshape(3, 3)[1, 1]),
+                        ("imu_gyro", data.site_xmat[mj.sensor(given["imu_gyro"]).objid[0]].reshape(3, 3)[1, 1])):
+            if abs(y - 1.0) > AXIS_TOLERANCE:
+                self._fail(f"sensor {given[role]!r} (role {role}) is turned out of the x-z plane at qpos0: its "
+                           "pitch would not be the trunk's")
+        R = R.reshape(3, 3)
+        return float(math.remainder(math.atan2(R[0, 2], R[0, 0]) - pitch(data, trunk), 2 * math.pi))
 
     def _body(self, objtype, objid):
         """The rigid part (its jointed body) an object of a sensor is on."""

@@ -15,8 +15,10 @@ from .catalog import model_entry
 from .engine import import_mujoco
 from .floating import floating_map
 from .floating_map import LEGS
+from .attach import sensor_roles
 from .mjcf import compile_model
 from .plants import Floating, _Plant
+from .sensors import SensorNames
 
 SINK = 1e-4  # m: the settling's first guess is this far into the ground (bridge.settle's)
 
@@ -32,9 +34,13 @@ class _ThroughMap:
 
     def read(self, qpos, qvel, stance, q_guess):
         """zmpkit's (q, dq) with stance leg ``stance`` of the user's ``qpos``, ``qvel``."""
-        values, rates = np.zeros(self.export.nq), np.zeros(self.export.nv)
-        values[self.qpos], rates[self.dofs] = self.joint_map.values(qpos), self.joint_map.rates(qvel)
-        return self.export.read(values, rates, stance, q_guess)
+        return self.read_roles(self.joint_map.values(qpos), self.joint_map.rates(qvel), stance, q_guess)
+
+    def read_roles(self, values, rates, stance, q_guess):
+        """zmpkit's (q, dq) with stance leg ``stance`` of the roles' ``values`` and ``rates``."""
+        qpos, qvel = np.zeros(self.export.nq), np.zeros(self.export.nv)
+        qpos[self.qpos], qvel[self.dofs] = values, rates
+        return self.export.read(qpos, qvel, stance, q_guess)
 
     def roles(self, q, dq, stance=LEGS[0], planted=0.0):
         """The roles' (values, rates) at zmpkit's (q, dq), leg ``stance`` flat at x = ``planted``."""
@@ -74,13 +80,46 @@ class AttachedPlant(Floating):
         self.scale = np.zeros(mj.nu)
         self.scale[jmap.actuators] = jmap.ctrl_scale
         self.pitch_role = jmap.roles.index("root_pitch")
-        self.trunk_inertia = attached.trunk_inertia
+        self.trunk_inertia, self.imu_turn = attached.trunk_inertia, attached.imu_turn
         self.foot_inertia = {leg: attached.foot_inertia[leg] for leg in LEGS}
         self.weight = float(mj.body_subtreemass[attached.trunk] * -mj.opt.gravity[2])
         self.planted = 0.0
         self.derived = {j: k for k, j in enumerate(model_entry(name)["mjcf"]["joints"])}
         self.n_stance = self.map.legs.count
         self.forces = {leg: self.force_map(leg) for leg in LEGS}
+
+    # the robot's senses (runtime/mujoco/measurement.py): the file's own sensors, mapped by role
+    def sensor_feet(self):
+        """Each foot as its sensor reads it: the file's foot body, its mass, the ankle's height above the sole."""
+        a = self.attached
+        return {leg: (int(a.feet[leg][0]), a.foot_mass[leg], a.ankle_height) for leg in LEGS}
+
+    def sensor_names(self):
+        """The file's sensors of the senses' roles (attach's ``sensors``): a role the map lacks is one line."""
+        a, mj = self.attached, self.mj
+        roles = sensor_roles(self.map.joint_map.roles, LEGS)
+        missing = [role for role in roles if role not in a.sensor_names]
+        if missing:
+            raise ValueError(f"option 'sensors': the file {a.path.name}'s sensor map lacks role {missing[0]!r} "
+                             f"(attach its sensors={{role: sensor}}: {', '.join(roles)})")
+        role_of = {joint: role for role, joint in a.joints.items()}
+        motors = [mj.joint(int(mj.actuator_trnid[k][0])).name for k in range(mj.nu)]  # Senses' encoders
+        return SensorNames({j: a.sensor_names[f"{role_of[j]}_pos"] for j in motors},
+                           (a.sensor_names["imu_quat"], a.sensor_names["imu_gyro"]),
+                           {leg: (a.sensor_names[f"{leg}_force"], a.sensor_names[f"{leg}_torque"]) for leg in LEGS})
+
+    def sensed_state(self, values, rates, pitch, pitch_rate, q_guess):
+        """(q, dq) of the encoders' readings of the file's joints (``values``, ``rates`` {joint: value}),
+        each role's value sign x reading + offset (the joint map's), and the trunk's ``pitch``: root_pitch's value."""
+        mj, jmap = self.mj, self.map.joint_map
+        qpos, qvel = np.zeros(mj.nq), np.zeros(mj.nv)
+        for joint, value in values.items():
+            j = mj.joint(joint)
+            qpos[j.qposadr[0]], qvel[j.dofadr[0]] = value, rates[joint]
+        roles, role_rates = jmap.values(qpos), jmap.rates(qvel)
+        roles[:self.pitch_role] = role_rates[:self.pitch_role] = 0.0  # the root's slides: no sensor, not read
+        roles[self.pitch_role], role_rates[self.pitch_role] = pitch, pitch_rate
+        return self.map.read_roles(roles, role_rates, self.stance, q_guess)
 
     def settle(self):
         """bridge.settle on the file's root_z (its first guess SINK into the ground, whichever way the slide points)."""

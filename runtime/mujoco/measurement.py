@@ -65,8 +65,9 @@ class TrueState:
 
 class Sensed:
     """The controller reads the robot's sensors under the :class:`sensors.Sensors` ``spec`` every
-    ``period`` s (:class:`Senses` of the ``plant``'s ``sensor_feet``), the joint values made zmpkit's
-    (q, dq) by the plant's ``sensed_state``; the plant's ``read`` gives the true state for the record.
+    ``period`` s (:class:`Senses` of the ``plant``'s ``sensor_feet`` and ``sensor_names``), the joint
+    values made zmpkit's (q, dq) by the plant's ``sensed_state``; the plant's ``read`` gives the true
+    state for the record.
 
     Each sample's readings are the plant's at the sample's start: MuJoCo evaluates the sensors in its
     forward pass, which mj_step makes before it integrates, so :meth:`sample` makes one (under the
@@ -80,7 +81,7 @@ class Sensed:
 
     def __init__(self, spec, plant, period):
         self.plant, self.mujoco = plant, import_mujoco()
-        self.senses = Senses(spec, plant.mj, plant.sensor_feet(), period)
+        self.senses = Senses(spec, plant.mj, plant.sensor_feet(), period, plant.sensor_names())
         self.q_true, self.reading = None, None
         self.foot = plant.planted  # the stance ankle's world x as the robot knows it: the start's
 
@@ -99,14 +100,18 @@ class Sensed:
         del landed  # the plant's: not the controller's to read
         self.foot += float(self.plant.model.swing_foot(q_before)[0])
         r = self.start() if self.plant.renames_joints else self.reading
-        return (*self.plant.sensed_state(r.joints, r.rates, r.pitch, r.pitch_rate, q_guess), self.foot)
+        return (*self.plant.sensed_state(r.joints, r.rates, self.trunk_pitch(r), r.pitch_rate, q_guess), self.foot)
+
+    def trunk_pitch(self, reading):
+        """The trunk's pitch of a reading: the IMU's less its frame's turn on the trunk (the plant's ``imu_turn``)."""
+        return reading.pitch - self.plant.imu_turn
 
     def sample(self, q_guess):
         plant = self.plant
         self.mujoco.mj_forward(plant.mj, plant.data)
         self.reading, true = self.senses.read(plant.data)
         r = self.reading
-        q, dq = plant.sensed_state(r.joints, r.rates, r.pitch, r.pitch_rate, q_guess)
+        q, dq = plant.sensed_state(r.joints, r.rates, self.trunk_pitch(r), r.pitch_rate, q_guess)
         q_true, dq_true = plant.read(q_guess if self.q_true is None else self.q_true)
         self.q_true = q_true
         return q, dq, {"q_true": q_true, "dq_true": dq_true}
@@ -116,7 +121,7 @@ class Sensed:
         sample: the IMU's, and the swing foot's by the encoders' kinematics (:meth:`Senses.foot_pitch`)."""
         r = self.reading
         foot = self.senses.foot_pitch(r, self.plant.sole_labels[1]) if len(self.senses.feet) > 1 else (0.0, 0.0)
-        return (r.pitch, r.pitch_rate, *foot)
+        return (self.trunk_pitch(r), r.pitch_rate, *foot)
 
     def swing_load(self, m):
         """The swing sole's normal force as its sensor delivered it this sample."""

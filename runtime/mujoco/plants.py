@@ -57,6 +57,7 @@ class _Plant:
     and swing soles."""
 
     restores_bias = False  # MuJoCo's own mj_step unless a plant's contact restores Jdot qdot (RESTORES_BIAS)
+    imu_turn = 0.0  # the IMU frame's fixed pitch on the trunk (a user's file's): the trunk's pitch is the IMU's less it
 
     def __init__(self, mj, data, model, constants):
         self.mj, self.data, self.model = mj, data, model
@@ -110,6 +111,10 @@ class _Plant:
                 m.both = bool(swing) and m.swing_load > 0 and m.fz > 0
                 m.sensed = sense() if sense else None
         return m
+
+    def sensor_names(self):
+        """The :class:`sensors.SensorNames` of the plant's sensors: None, the exports' (mjcf_sensors.py)."""
+        return None
 
     def ankle_point(self, foot):
         """The ankle of foot body ``foot`` in the world: the body's origin (a user's file: its ankle hinge's anchor)."""

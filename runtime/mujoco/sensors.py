@@ -31,13 +31,14 @@ from types import MappingProxyType
 import numpy as np
 
 from .. import options as checks
-from .mjcf_sensors import IMU, ankle_site, encoder, foot_sensors
+from .mjcf_sensors import IMU, encoder, foot_sensors
 from .native import library
 
 NOISY = ("encoder", "slide", "imu_pitch", "imu_rate", "force", "torque")  # the channels a noise sigma is given for
 ENCODER_BITS, LATENCY, RATE_CUTOFF = 12, 1, 50.0  # the defaults: 4096 counts a revolution, one sample late, Hz
 SLIDE_RESOLUTION = 1e-5  # m a count of a slide's encoder (a linear scale's 10 um)
 LIMITS = dict(joints=16, feet=2)  # senses.h's ZK_SENSE_JOINTS, ZK_SENSE_FEET
+OBJ_SITE = 6  # mjtObj's mjOBJ_SITE (the runtime imports MuJoCo only where a walk runs)
 
 
 @dataclass(frozen=True)
@@ -91,6 +92,23 @@ def _sole(values):
     sole has it (one NaN, so equal readings compare equal)."""
     load, cop, normal = map(float, values)
     return Sole(load, math.nan if math.isnan(cop) else cop, normal)
+
+
+@dataclass(frozen=True)
+class SensorNames:
+    """The names in an MJCF of the sensors :class:`Senses` reads: ``encoders`` {motor joint: its
+    jointpos sensor}, ``imu`` (its framequat, its gyro), ``feet`` {label: (force sensor, torque sensor)}."""
+    encoders: object  # a mapping, or None: every motor joint's the exports' (mjcf_sensors.encoder)
+    imu: tuple
+    feet: dict
+
+    def encoder(self, joint):
+        return encoder(joint) if self.encoders is None else self.encoders[joint]
+
+
+def export_names(feet):
+    """The exports' :class:`SensorNames` (runtime/mujoco/mjcf_sensors.py's naming) of the feet labelled ``feet``."""
+    return SensorNames(None, IMU, {label: foot_sensors(label) for label in feet})
 
 
 def quantise(value, resolution):
@@ -198,19 +216,21 @@ class Senses:
     """The sensors of a compiled MJCF ``mj`` (with :func:`mjcf_sensors.add_sensors`' sensors) as a
     controller running every ``period`` s gets them under the :class:`Sensors` ``spec``, and as they
     truly are: senses.c's models on a state of their own (:attr:`state`, which the native loop
-    carries on). ``feet`` {label: (the foot body, its declared mass, its ankle height)}. A sensor
+    carries on). ``feet`` {label: (the foot body, its mass, its ankle height)}; ``names`` the
+    :class:`SensorNames` of the MJCF's sensors (default the exports', :func:`export_names`). A sensor
     the spec needs that the MJCF lacks: ValueError "missing sensor NAME in the MJCF".
 
     :meth:`start` at the walk's start, then :meth:`read` once per control sample: (measured, true)
     :class:`Reading`; the true one has MuJoCo's exact values, the joints' true rates (qvel) and no
     latency. The readings are those of ``data`` as the last forward pass left it."""
 
-    def __init__(self, spec, mj, feet, period):
+    def __init__(self, spec, mj, feet, period, names=None):
         self.spec, self.period, self.mj = spec, period, mj
-        names = {mj.sensor(i).name for i in range(mj.nsensor)}
+        names = export_names(feet) if names is None else names
+        present = {mj.sensor(i).name for i in range(mj.nsensor)}
 
         def address(name):
-            if name not in names:
+            if name not in present:
                 raise ValueError(f"missing sensor {name} in the MJCF")
             return int(mj.sensor(name).adr[0])
 
@@ -220,18 +240,22 @@ class Senses:
                              f"the MJCF has {len(motors)} and {len(feet)}")
         self.joints, self.labels = motors, list(feet)
         ids = [mj.joint(j).id for j in motors]
-        quat, gyro = (address(name) for name in IMU)
+        quat, gyro = (address(name) for name in names.imu)
         ints, reals = [len(motors), len(feet), spec.latency, quat, gyro], [
             period, spec.rate_cutoff, float(-mj.opt.gravity[2]), *(spec.noise[key] for key in NOISY)]
         for j, joint in zip(ids, motors):
             hinge = mj.jnt_type[j] == 3  # mjJNT_HINGE: its qpos an angle; the other encoders (slides) a length
-            ints += [address(encoder(joint)), mj.jnt_dofadr[j], mj.jnt_qposadr[j], int(hinge)]
+            ints += [address(names.encoder(joint)), mj.jnt_dofadr[j], mj.jnt_qposadr[j], int(hinge)]
             reals.append(spec.angle_resolution if hinge else spec.slide_resolution)
-        imu = int(mj.sensor_objid[mj.sensor(IMU[0]).id])  # the IMU's site
+        imu = mj.sensor(names.imu[0])
+        if imu.objtype[0] != OBJ_SITE:  # the foot's pitch is the IMU's and the hinges' from its site down
+            raise ValueError(f"the IMU's framequat {names.imu[0]} is not at a site")
+        imu = int(imu.objid[0])
         self.feet = {}
         for label, (body, mass, height) in feet.items():
-            force, torque = (address(name) for name in foot_sensors(label))
-            site, foot = mj.site(ankle_site(label)).id, mj.body(body).id
+            force, torque = (address(name) for name in names.feet[label])
+            site = int(mj.sensor(names.feet[label][0]).objid[0])  # a force sensor is at a site: the ankle's
+            foot = body if isinstance(body, int) else mj.body(body).id
             # the site on the foot reads the leg's force on it; on the leg (a root foot) the foot's on the leg
             sign = 1.0 if mj.site_bodyid[site] == foot else -1.0
             path = foot_path(mj, foot, imu, motors)

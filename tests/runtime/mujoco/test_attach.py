@@ -151,6 +151,16 @@ def test_the_map_is_the_files_signs_offsets_motors_sole_and_sensors(tmp_path):
      JOINTS, "variant.xml: actuator 'push' drives the root joint 'base_x' (role root_x)"),
     ("no motor", (('<motor name="m_r_ankle" joint="r_ankle"/>', ''),),
      JOINTS, "variant.xml: joint 'r_ankle' (role right_hinge0) has 0 actuators: a leg joint has one motor"),
+    ("force sensor off the ankle", (('<site name="l_ft" size="0.005"/>',
+                                     '<site name="l_ft" pos="0.01 0 0" size="0.005"/>'),),
+     JOINTS, "variant.xml: sensor 'l_ft_force' (role left_force) is 0.01 m from the ankle 'l_ankle' "
+             "(tolerance 1e-06 m)"),
+    ("force sensor on a welded body", (('<site name="l_ft" size="0.005"/>',
+                                        '<body name="l_plate"><site name="l_ft" size="0.005"/></body>'),),
+     JOINTS, "variant.xml: sensor 'l_ft_force' (role left_force) is at site 'l_ft' on a body welded to 'l_foot'"),
+    ("IMU turned out of the plane", (('<site name="imu" pos="0 0 0.02" size="0.005"/>',
+                                      '<site name="imu" pos="0 0 0.02" euler="0.2 0 0" size="0.005"/>'),),
+     JOINTS, "variant.xml: sensor 'imu_orientation' (role imu_quat) is turned out of the x-z plane at qpos0"),
 ])
 def test_a_bad_file_or_map_is_one_line_naming_it(tmp_path, case, edits, joints, message):
     """Each disagreement is a ValueError of one line naming the file, the role and the user's name
@@ -229,13 +239,13 @@ def test_the_hand_written_mass_matrix_and_bias_are_the_floating_exports_after_th
     assert worst < 1e-10, worst
 
 
-def _plants(**contact):
-    """The attached hand-written file's plant and the floating export's at the walk's start, built
-    as the driver builds them (the same export options)."""
+def _plants(path=HAND, sensors=None, **contact):
+    """The attached hand-written file's plant (or the file at ``path``, its ``sensors`` mapped) and
+    the floating export's at the walk's start, built as the driver builds them (the same export options)."""
     from zmpkit.runtime import walk
     from zmpkit.runtime.mujoco.chains import start_state
     from zmpkit.runtime.mujoco.plants import Floating
-    attached = attach(HAND, NAME, JOINTS, FEET)
+    attached = attach(path, NAME, JOINTS, FEET, sensors)
     opts = walk.walk_options(NAME, controller="mass_aware", dt=zm.TIMESTEP)
     constants = walk.model_rollout(NAME)[1]["constants"]
     q, dq = start_state(NAME, attached.leg, opts)
@@ -306,6 +316,60 @@ def test_the_attached_file_walks_as_the_floating_export_under_the_same_contact()
     for column in ("cop", "delta", "foot_pitch", "x"):
         a, b = np.asarray(mine.columns[column]), np.asarray(theirs.columns[column])
         assert a.shape == b.shape and np.allclose(a, b, rtol=0, atol=1e-9, equal_nan=True), column
+
+
+def test_a_sensing_walk_of_the_attached_file_reads_as_the_floating_exports():
+    """The mass-aware walk, 20 steps asked, sensing at its defaults at 1 kHz (physics at 0.25 ms), on
+    the attached hand-written file and on the floating export given the same contact: the file's
+    sensors, read by role through its joint map (its -y axes' encoders read with sign -1), give the
+    controller the export's readings sample for sample (the measured state, the true one and the
+    sole sensor's CoP to 1e-9, the same end). (Before: an AttributeError at the walk's start.) What
+    it reaches is the issue's baseline: this checkout's foot lifts at 0.163 s, 0 steps."""
+    walk = dict(controller="mass_aware", steps=20, sensors=zm.Sensors(), control_dt=1e-3)
+    mine = zm.simulate(NAME, plant=attach(HAND, NAME, JOINTS, FEET, SENSORS), **walk)
+    theirs = zm.simulate(NAME, base="floating", **DEFAULT_CONTACT, **walk)
+    assert mine.event[0] == theirs.event[0] and mine.event[1] == pytest.approx(theirs.event[1], abs=1e-12)
+    assert mine.summary["steps"] == theirs.summary["steps"] and mine.options["sensors"] == zm.Sensors()
+    for column in ("q", "dq", "q_true", "cop", "cop_true", "delta", "foot_pitch", "x"):
+        a, b = np.asarray(mine.columns[column]), np.asarray(theirs.columns[column])
+        assert a.shape == b.shape and len(a) > 100 and np.allclose(a, b, rtol=0, atol=1e-9, equal_nan=True), column
+
+
+# The IMU written turned 0.2 rad on the trunk: the trunk's pitch is its reading less the turn
+IMU_TURNED = ('<site name="imu" pos="0 0 0.02" size="0.005"/>', '<site name="imu" pos="0 0 0.02" euler="0 0.2 0" '
+              'size="0.005"/>')
+
+
+@pytest.mark.parametrize("edits", [(), (TURNED,), (IMU_TURNED,)], ids=["as written", "thigh turned", "IMU turned"])
+def test_the_senses_read_the_roles_values_of_the_files_sensors(tmp_path, edits):
+    """At the walk's start the senses of the attached file (the right thigh's zero turned 0.3 rad
+    from the layout's, or its IMU turned 0.2 rad on the trunk) give the controller the roles' values:
+    the state within the encoders' counts of the true one and of the floating export's senses, the
+    servos' trunk pitch the true one and the swing foot's pitch its true one within the counts."""
+    from zmpkit.runtime.mujoco.measurement import Sensed
+    mine, theirs, q, dq = _plants(_variant(tmp_path, *edits), SENSORS, **DEFAULT_CONTACT)
+    spec, period = zm.Sensors(), 1e-3
+    counts = 4 * spec.angle_resolution  # q's absolute angles sum up to three joints' counts
+    read = {}
+    for plant in (mine, theirs):
+        reader = Sensed(spec, plant, period)
+        reader.start()
+        read[plant] = reader.sample(q)[:2], reader.levels()
+        assert np.abs(read[plant][0][0] - q).max() < counts
+        true = plant.true_levels()
+        assert read[plant][1][0] == pytest.approx(true[0], abs=1e-9)
+        assert read[plant][1][2] == pytest.approx(true[2], abs=counts)
+    assert np.abs(read[mine][0][0] - read[theirs][0][0]).max() < counts
+
+
+def test_a_sensing_walk_on_a_file_without_its_sensors_is_one_line_naming_the_role():
+    """The file attached without a sensor map: a sensing walk says which role the map lacks, in one line."""
+    with pytest.raises(ValueError) as error:
+        zm.simulate(NAME, controller="mass_aware", steps=1, plant=attach(HAND, NAME, JOINTS, FEET),
+                    sensors=zm.Sensors())
+    text = str(error.value)
+    assert "\n" not in text and text.startswith(
+        "option 'sensors': the file articulated_biped_hand.xml's sensor map lacks role 'left_hip_pos'"), text
 
 
 def test_a_plant_and_a_base_together_are_refused_in_one_line():
