@@ -128,7 +128,7 @@ def export_command(args):
 def _contact_arguments(p):
     """--base, --contact and --cone: MuJoCo's plant and contact as the export writes them
     (runtime/mujoco/mjcf.py, settings.py)."""
-    from zmpkit.runtime.mujoco.mjcf import BASES
+    from zmpkit.runtime.mujoco.export import BASES
     from zmpkit.runtime.mujoco.settings import CONES, CONTACTS, DEFAULT_CONTACT
     p.add_argument("--base", choices=list(BASES), help="the robot in MuJoCo: floating, one free planar tree, support "
                    "passed through contact; stance, rooted at the stance foot (the model-exact plant) (default: "

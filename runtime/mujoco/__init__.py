@@ -43,7 +43,9 @@ pitch servo's reaction at the stance hip leaves the CoP, set by the ankle torque
 through the vertical force). ``base="stance"`` is the model-exact, stance-rooted plant (the layout above).
 
 The package, one job a module: settings (the fixed figures), engine (MuJoCo imported, its warnings),
-catalog (a model's entry), inputs (the options checked), mjcf (the MJCF), bridge (state, contact,
+catalog (a model's entry), inputs (the options checked), export (either base's MJCF and compiled
+model), mjcf (the stance-rooted MJCF, and the options and helpers both bases share), floating (the
+floating base's MJCF), bridge (state, contact,
 sensors), chains (the start, a biped's chains, the support exchange), driver (the one loop over the
 compiled step: what differs between models is the manifest's data), closed_loop (the models that walk),
 figures (the CoP figures, rows and plot), attach (any user's MJCF mapped onto the floating layout's roles
@@ -59,7 +61,7 @@ from .closed_loop import simulate
 from .figures import (after_changes, contact_changes, cop_errors, cop_summary, plot_cop, saturation_changes,
                       summary_rows)
 from .driver import walk_in_mujoco
-from .mjcf import BASES, compile_model, model
+from .export import BASES, compile_model, model
 from .sensors import Sensors
 from .settings import (BASE, CONTACT, CONTACT_SETTLE, FILLER_MASS, FOOT_MASS, INERTIA_FLOOR, INT_MAX, LANDING_LOAD,
                        LANDING_PHASE, LANDING_SETTLE, LINK_MASS, MAX_IMPEDANCE, MIN_FRICTION, MIN_IMPEDANCE,

@@ -41,11 +41,13 @@ from pathlib import Path
 import numpy as np
 
 from .. import load
+from .attached_plant import AttachedPlant
 from .bridge import pitch
 from .catalog import model_entry
 from .engine import import_mujoco
 from .floating_map import LEGS, ROOT, leg_joints
 from .legs import legs as legs_of
+from .mjcf_sensors import sensor_roles
 
 LENGTH_TOLERANCE = 1e-6  # m: a segment's length, a part's centre, the sole's height
 MASS_TOLERANCE = 1e-6  # kg: a part's mass
@@ -125,7 +127,6 @@ class Attached:
 
     def plant(self, name, model, q, dq, export, swings, constants):
         """The MuJoCo walk's plant of this file (the driver's, plants.PLANTS' signature)."""
-        from .attached_plant import AttachedPlant
         return AttachedPlant(self, name, model, q, dq, export, swings, constants)
 
 
@@ -213,12 +214,6 @@ def _layout(name, leg):
             segments.append(_Segment(upper, lower, seg.length, m, centre))
         by_side[side] = tuple(segments)
     return _Layout(tuple(roles), by_side, sum(p.mass for p in legs.trunk), legs.foot_mass, float(geometry[6][0]))
-
-
-def sensor_roles(roles, legs):
-    """The layout's sensor roles (floating.md): an encoder per leg joint, the IMU, each ankle's 6-axis."""
-    return ([f"{r}_pos" for r in roles[len(ROOT):]] + ["imu_quat", "imu_gyro"]
-            + [f"{side}_{kind}" for side in legs for kind in ("force", "torque")])
 
 
 class _File:

@@ -15,8 +15,8 @@ from .catalog import model_entry
 from .engine import import_mujoco
 from .floating import floating_map
 from .floating_map import LEGS
-from .attach import sensor_roles
-from .mjcf import compile_model
+from .mjcf_sensors import sensor_roles
+from .export import compile_model
 from .plants import Floating, _Plant
 from .sensors import SensorNames
 

@@ -24,7 +24,7 @@ from .control_rate import control_substeps
 from .inputs import export_options, walk_rows
 from .native.walk import run as native_loop
 from .measurement import TRUE_STATE, measurement
-from .mjcf import BASES
+from .export import BASES
 from .plant_events import plant_event
 from .plants import PLANTS
 from .sensors import sensors_option

@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 
+from .floating_map import ROOT
+
 TRUNK_SITE = "trunk"
 IMU = ("imu_quat", "imu_gyro")
 
@@ -71,3 +73,11 @@ def add_sensors(root, feet, trunk_site=TRUNK_SITE):
         ET.SubElement(sensor, "force", name=force, site=ankle_site(label))
         ET.SubElement(sensor, "torque", name=torque, site=ankle_site(label))
     return root
+
+
+def sensor_roles(roles, legs):
+    """The floating layout's sensor roles (what :func:`add_sensors` names on the floating export, and
+    what a user's file maps by role: runtime/mujoco/attach.py) of its joint ``roles`` (the root's
+    first) and ``legs``: an encoder per leg joint, the IMU, each ankle's 6-axis force/torque sensor."""
+    return ([f"{r}_pos" for r in roles[len(ROOT):]] + ["imu_quat", "imu_gyro"]
+            + [f"{side}_{kind}" for side in legs for kind in ("force", "torque")])

@@ -33,7 +33,7 @@ from .engine import import_mujoco
 from .floating import floating_map, set_state as set_floating_state
 from .floating_map import LEGS, leg_joints, other
 from .measurement import stance_rooted_feet, stance_rooted_state
-from .mjcf import model
+from .export import model
 from .settings import (DEFAULT_CONTACT, LANDING_LOAD, LANDING_PHASE, RESTORES_BIAS, SERVO_RATE, SWING_FOOT_OMEGA,
                        TRUNK_PITCH_OMEGA)
 

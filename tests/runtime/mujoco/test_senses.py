@@ -2,6 +2,7 @@
 rate, and a walk whose controller sees only what they measure."""
 import math
 import re
+import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
@@ -244,7 +245,7 @@ def test_a_model_without_a_sensor_the_spec_needs_is_named():
     root = mjcf.document("articulated")[0]
     sensor = root.find("sensor")
     sensor.remove(sensor.find("gyro"))
-    mj = mujoco.MjModel.from_xml_string(mjcf._text(root))
+    mj = mujoco.MjModel.from_xml_string(ET.tostring(root, encoding="unicode"))
     with pytest.raises(ValueError, match=r"^missing sensor imu_gyro in the MJCF$"):
         sensors.Senses(sensors.Sensors(), mj, {"stance": ("foot", 1e-3, 0.05)}, 1e-3)
 
