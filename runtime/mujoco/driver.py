@@ -24,7 +24,7 @@ from .control_rate import control_substeps
 from .inputs import export_options, walk_rows
 from .native.walk import run as native_loop
 from .measurement import TRUE_STATE, measurement
-from .export import BASES
+from .export import default_base
 from .plant_events import plant_event
 from .plants import PLANTS
 from .sensors import sensors_option
@@ -57,7 +57,7 @@ def walk_in_mujoco(name, entry, warned, **options):
             raise ValueError("options 'base' and 'plant': an attached file is its own plant; give one of them")
         options.setdefault("heel", attached.heel)  # the file's sole
         options.setdefault("toe", attached.toe)
-    base = options.pop("base", BASES[0]) if attached is None else "attached"
+    base = (options.pop("base", None) or default_base(name)) if attached is None else "attached"
     if attached is None:
         checks.choice("base", base, tuple(PLANTS))
     # the native loop (runtime/mujoco/native/) runs the export's floating plant; an attached file's

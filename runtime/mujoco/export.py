@@ -25,7 +25,8 @@ def model(name, **options):
     friction ``cone`` ("pyramidal", MuJoCo's default, or "elliptic"), ``damping``
     and ``frictionloss`` (one number >= 0 per derived joint, or one for all: MuJoCo's viscous and
     Coulomb joint friction, default the declaration's, the manifest's ``mjcf`` entry; left out where
-    zero), ``stance`` and ``base`` (BASES: "floating", the default, the robot as one free planar
+    zero), ``stance`` and ``base`` (BASES: "floating", the default where its layout holds the chain
+    (:func:`default_base`), the robot as one free planar
     tree, runtime/mujoco/floating.py; "stance", the tree rooted at the stance foot, model-exact).
     ``foot_mass`` is the feet's mass
     where the declaration has none (default FOOT_MASS); a biped that declares its foot (a body
@@ -58,11 +59,19 @@ def compile_model(name, **options):
 BASES = ("floating", "stance")  # the export's plants, the default first: the robot; the model-exact tree
 
 
-def _document(name, base=BASES[0], **options):
+def default_base(name):
+    """The base model ``name`` is exported and walked on where none is given: the robot, "floating",
+    where the floating layout holds its chain (:func:`floating.holds`); else "stance", the tree rooted
+    at the stance foot, which holds every chain (a leg segment welded to the one below, as a trunk
+    offset from the hip, is one the floating layout does not build yet)."""
+    return BASES[0] if floating.holds(name) is None else BASES[1]
+
+
+def _document(name, base=None, **options):
     """(the <mujoco> element, the bound model, the keyframe's (q, dq), the function setting MuJoCo's
     state of zmpkit's) of the export with base ``base``: "floating" (default, :func:`floating.document`,
     the free planar tree) or "stance" (:func:`mjcf.document`, rooted at the stance foot, model-exact)."""
-    checks.choice("base", base, BASES)
+    base = default_base(name) if base is None else checks.choice("base", base, BASES)
     if base == "floating":
         return (*floating.document(name, **options), floating.set_state)
     return (*mjcf.document(name, **options), set_state)

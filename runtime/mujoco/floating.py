@@ -26,6 +26,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
+from .. import load
 from .catalog import model_entry
 from .engine import import_mujoco
 from .floating_map import LEGS, FloatingMap, leg_joints
@@ -39,6 +40,20 @@ ROOT_JOINTS = (("root_x", "slide", "1 0 0"), ("root_z", "slide", "0 0 1"), ("roo
 
 def _geometry(leg):
     return [np.atleast_1d(v) for v in leg.mjcf_geometry()]
+
+
+def holds(name):
+    """Why the floating layout cannot hold model ``name``'s chain at its declared parameters (the one
+    line :func:`legs.legs` refuses it with: a leg segment welded to the one below, a swing part that
+    is not the stance part's mirror; or the manifest's reason it has no chain), or None where it can."""
+    chain = model_entry(name)["mjcf"]
+    if "error" in chain:
+        return chain["error"]
+    try:
+        legs_of(name, chain, _geometry(load(name)))
+    except ValueError as error:
+        return str(error)
+    return None
 
 
 def document(name, **options):

@@ -69,14 +69,14 @@ KEYS = {"inverse dynamics tau(q, dq, ddq)": "dynamics", "forward dynamics ddq(q,
 
 @pytest.mark.parametrize("name", kinds.declared("leg"))
 def test_derive_prints_each_leg_result_under_its_title_and_equations(name):
-    """Each leg result is printed under its own title with the equation label its declaration gives and the matching
-    expression."""
+    """Each leg result is printed under its own title with the equation label its declaration gives ("derived"
+    where it gives none, as a new geometry's file may) and the matching expression."""
     leg = derive.model(name)
     results = leg.results()
     assert [title for title, _, _ in results] == LEG_TITLES
     labels = {title: label for title, label, _ in results}
     for title, key in KEYS.items():
-        assert labels[title] == leg.geometry.equations[key], title
+        assert labels[title] == leg.geometry.equations.get(key, "derived"), title
     assert labels["ZMP of the motion"] == "21"
     # every equation the declaration labels is printed under some result
     assert set(leg.geometry.equations) <= set(KEYS.values())

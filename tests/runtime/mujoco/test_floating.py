@@ -1,5 +1,7 @@
 """The floating-base export (issue 31): its layout (/work/prompts/floating.md), and its dynamics
 equal to the declaration's after the joint map (the issue's first bullet of "What it must show")."""
+import re
+
 import numpy as np
 import pytest
 
@@ -14,6 +16,7 @@ from zmpkit.runtime.mujoco.floating_map import LEGS  # noqa: E402
 MODELS = runtime.manifest()["models"]
 EXPORTED = sorted(n for n, e in MODELS.items() if "error" not in e["mjcf"])
 BIPEDS = sorted(n for n in EXPORTED if MODELS[n]["mjcf"]["foot"] is not None)
+HELD = [n for n in EXPORTED if floating.holds(n) is None]  # the chains the floating layout builds
 
 
 def _names(mj, kind):
@@ -26,7 +29,19 @@ def test_the_shipped_manifest_has_bipeds_and_legs_to_export():
     assert len(BIPEDS) == 2 and set(EXPORTED) - set(BIPEDS)
 
 
-@pytest.mark.parametrize("name", EXPORTED)
+def test_a_model_is_exported_on_the_floating_base_where_its_layout_holds_the_chain_else_stance_rooted():
+    """The default base is the robot where the floating layout builds the chain (every shipped model),
+    the stance-rooted tree where it does not (a leg segment welded to the one below, as a new geometry's
+    trunk offset may be), and asking for the floating base there is the one line naming the segment."""
+    for name in EXPORTED:
+        reason = floating.holds(name)
+        assert zm.model(name) == zm.model(name, base="stance" if reason else "floating")
+        if reason:
+            with pytest.raises(ValueError, match=f"^{re.escape(reason)}$"):
+                zm.model(name, base="floating")
+
+
+@pytest.mark.parametrize("name", HELD)
 def test_the_floating_layout_names_its_root_legs_feet_and_motors(name):
     """floating.md: trunk on root_x, root_z, root_pitch; per leg {L}_hip and {L}_{j} for each joint j
     of the chain's stance part; {L}_foot with {L}_sole; a motor per leg joint, none on the root."""

@@ -183,7 +183,8 @@ def _feet(mj, leg):
 @pytest.mark.parametrize("name", EXPORTED)
 def test_the_sole_sensors_give_contact_pressures_centre_and_load_on_a_standing_robot(name):
     """Without noise, a standing robot's stance sole as its ankle force/torque sensor gives it: the
-    centre of pressure of contact_pressure (the foot's weight taken off), from the ankle, to 1e-9 m,
+    centre of pressure of contact_pressure (the foot's weight taken off), from the ankle along the sole
+    (the foot's frame), to 1e-9 m,
     the load and the sole's normal force (contact_pressure without the body) to 1e-9 relative; a
     swing sole in the air carries nothing (its normal force the foot's m a, under 1e-6 N)."""
     mj, data, leg = _standing(name)
@@ -193,9 +194,12 @@ def test_the_sole_sensors_give_contact_pressures_centre_and_load_on_a_standing_r
     foot, sole = mj.body("foot").id, mj.geom("sole").id
     cop, load, _, _ = zm.contact_pressure(mj, data, sole, foot)
     normal = zm.contact_pressure(mj, data, sole)[1]
+    # the sensor's CoP is along the sole, in the foot's frame: MuJoCo's ground CoP there (the two differ by
+    # the ankle height times the foot's pitch, 2.6e-7 m for a 10 mm ankle at the stiff contact's 2.6e-5 rad)
+    along = (data.xmat[foot].reshape(3, 3).T @ (np.array([cop, 0.0, 0.0]) - data.xpos[foot]))[0]
     for reading in (measured, true):
         got = reading.soles["stance"]
-        assert abs(got.cop - (cop - data.xpos[foot][0])) < 1e-9
+        assert abs(got.cop - along) < 1e-9
         assert got.load == pytest.approx(load, rel=1e-9) and got.normal == pytest.approx(normal, rel=1e-9)
     if "swing" in true.soles:
         assert zm.contact_pressure(mj, data, mj.geom("swing_sole").id)[1] == 0.0
