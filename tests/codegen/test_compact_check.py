@@ -98,6 +98,7 @@ def test_a_wrong_argument_of_min_fails(saturated):
         check(mutated(form, wrong_bound), exprs)
 
 
+@pytest.mark.slow  # 4-7 s: the default tier keeps this file's quicker cases of the same behaviour
 def test_the_graph_check_accepts_what_cse_does_and_no_other_rewrite():
     a, b, g, m, t = sp.symbols("a b g m t", real=True)
     s = -a**2 * sp.cos(t) - b + g  # cse writes m*(...) as -m*(a**2*cos(t) + b - g)
@@ -275,6 +276,7 @@ def _swing_like():
     return [sigma, sigma**2 * (3 - 2 * sigma), moving * xd / (t - x0)]
 
 
+@pytest.mark.slow  # 4-7 s: the default tier keeps this file's quicker cases of the same behaviour
 def test_a_condition_named_by_cse_is_the_condition_written_out():
     """Issue 35, defect 16: cse names a condition the Piecewise share (zk_0 = trigger <= x_start);
     both checks take that symbol for the condition, so an equal form passes, in the ring and as a

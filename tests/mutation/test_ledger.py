@@ -180,6 +180,7 @@ def test_a_stage_refreshes_mutants_copies_of_the_non_python_files_that_changed_o
     assert (copies / "templates" / "same.jinja").stat().st_mtime == 1
 
 
+@pytest.mark.slow  # 4-7 s: the default tier keeps this file's quicker cases of the same behaviour
 def test_the_probe_runs_each_mutant_of_a_stage_against_the_tests_given_in_a_fresh_process(tmp_path, monkeypatch):
     """tests/mutation/mutation_probe.py on a stage of one function with three mutants, as mutmut's
     trampolines pick them (from MUTANT_UNDER_TEST): the one the test tells apart is killed, the one

@@ -18,6 +18,7 @@ def checkout(tmp_path_factory):
     return copy_checkout(tmp_path_factory.mktemp("repo"))
 
 
+@pytest.mark.slow  # 4-7 s: the default tier keeps this file's quicker cases of the same behaviour
 def test_code_in_the_current_directory_is_never_run(checkout, tmp_path):
     marker = tmp_path / "ran"
     for module in ("jinja2", "sympy", "casadi", "numpy", "zmpkit"):
@@ -27,6 +28,7 @@ def test_code_in_the_current_directory_is_never_run(checkout, tmp_path):
     assert not marker.exists(), f"imported from the current directory: {marker.read_text()}"
 
 
+@pytest.mark.slow  # 4-7 s: the default tier keeps this file's quicker cases of the same behaviour
 def test_derives_from_the_checkout_not_an_installed_copy(checkout, tmp_path):
     """With an installed (non-editable) copy of derive on the path, --check of a checkout whose
     declaration was edited fails: it derived from the checkout."""
@@ -49,6 +51,7 @@ def test_derives_from_the_checkout_not_an_installed_copy(checkout, tmp_path):
         declaration.write_text(original)
 
 
+@pytest.mark.slow  # 4-7 s: the default tier keeps this file's quicker cases of the same behaviour
 def test_a_syntax_error_in_a_geometry_is_one_line_and_writes_nothing(checkout):
     declaration = checkout / "derive" / "models" / "prismatic.py"
     original = declaration.read_text()
@@ -122,6 +125,7 @@ def test_importing_regenerate_imports_no_derivation_library():
 
 
 
+@pytest.mark.slow  # 4-7 s: the default tier keeps this file's quicker cases of the same behaviour
 def test_a_declaration_that_exits_is_one_line_naming_the_file(checkout):
     """Issue 35, defect 3: `import sys; sys.exit(0)` in a new declaration made --check exit 0 with
     nothing derived. It is exit 2 and one line naming the file and line, with --check and without;
