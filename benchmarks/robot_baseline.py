@@ -56,9 +56,13 @@ FACTORS = [
     ("default contact, elliptic", dict(contact="default", cone="elliptic"), None),
     ("control 1 ms, true state", dict(control_dt=1e-3, dt=2.5e-4), None),
     ("sensors at defaults (1 kHz)", lambda name: dict(control_dt=1e-3, dt=2.5e-4, sensors=zm.Sensors()), None),
+    ("sensors at defaults, no observer", lambda name: dict(control_dt=1e-3, dt=2.5e-4, sensors=zm.Sensors(),
+                                                           observer=0.0), None),
     ("damping 0.01 N m s/rad", lambda name: losses(name, "viscous"), None),
     ("frictionloss 0.01 N m", lambda name: losses(name, "coulomb"), None),
     ("hand-written MJCF (attach)", lambda name: hand_plant(), ("articulated_biped",)),
+    ("hand-written MJCF, sensors (1 kHz)", lambda name: dict(hand_plant(), control_dt=1e-3, sensors=zm.Sensors()),
+     ("articulated_biped",)),
     ("stance-rooted (model-exact)", dict(base="stance", native=False), None),
 ]
 SENSOR_FACTORS = [

@@ -56,6 +56,7 @@ enum {
 #define ZK_BIPED_GROUND_TOLERANCE 0.001
 #define ZK_BIPED_NEWTON_ITERATIONS 50
 #define ZK_BIPED_NEWTON_TOLERANCE 1e-12
+#define ZK_BIPED_OBSERVER_MAX 0.5
 #define ZK_BIPED_ZMP_TOLERANCE 1e-09
 #define ZK_LEG_NEWTON_ITERATIONS 50
 #define ZK_LEG_NEWTON_TOLERANCE 1e-12
@@ -126,10 +127,12 @@ enum {
   ZK_ARTICULATED_BIPED_OPT_MU = 26,
   ZK_ARTICULATED_BIPED_OPT_K_PS = 27,
   ZK_ARTICULATED_BIPED_OPT_K_VS = 28,
-  ZK_ARTICULATED_BIPED_OPT_VISCOUS = 29,  /* 4 values */
-  ZK_ARTICULATED_BIPED_OPT_COULOMB = 33,  /* 4 values */
-  ZK_ARTICULATED_BIPED_OPT_P_CTL = 37,  /* 6 values */
-  ZK_ARTICULATED_BIPED_N_OPT = 43
+  ZK_ARTICULATED_BIPED_OPT_OBSERVER = 29,
+  ZK_ARTICULATED_BIPED_OPT_LATENCY = 30,
+  ZK_ARTICULATED_BIPED_OPT_VISCOUS = 31,  /* 4 values */
+  ZK_ARTICULATED_BIPED_OPT_COULOMB = 35,  /* 4 values */
+  ZK_ARTICULATED_BIPED_OPT_P_CTL = 39,  /* 6 values */
+  ZK_ARTICULATED_BIPED_N_OPT = 45
 };
 enum {
   ZK_ARTICULATED_BIPED_REC_T = 0,
@@ -191,6 +194,10 @@ int articulated_biped_initial_state(const zk_real* p, const zk_real* opt, zk_rea
  *   foot[1]: the stance ankle's x, world frame [m]
  *   rear[1]: where the swing foot lifted, from the stance ankle [m]
  *   x_start[1]: the trunk's x at the phase's start, from the stance ankle [m]
+ *   q_hat[4]: the observer's coordinates, at the instant the measurement is of
+ *   dq_hat[4]: the observer's velocities, at the instant the measurement is of
+ *   tau_past[12]: the torques of the last three samples, the latest first
+ *   held[1]: how many of tau_past this support phase has filled (0 to 3)
  *
  * articulated_biped_events(opt, p, row): the event a recorded row (ZK_ARTICULATED_BIPED_REC_*) ends the rollout with, or
  * ZK_EVENT_NONE; p the plant's parameters. The one event check: the rollout's, after every sample.
@@ -208,7 +215,11 @@ enum {
   ZK_ARTICULATED_BIPED_MEM_FOOT = 6,
   ZK_ARTICULATED_BIPED_MEM_REAR = 7,
   ZK_ARTICULATED_BIPED_MEM_X_START = 8,
-  ZK_ARTICULATED_BIPED_N_MEM = 9
+  ZK_ARTICULATED_BIPED_MEM_Q_HAT = 9,  /* 4 values */
+  ZK_ARTICULATED_BIPED_MEM_DQ_HAT = 13,  /* 4 values */
+  ZK_ARTICULATED_BIPED_MEM_TAU_PAST = 17,  /* 12 values */
+  ZK_ARTICULATED_BIPED_MEM_HELD = 29,
+  ZK_ARTICULATED_BIPED_N_MEM = 30
 };
 void articulated_biped_controller_begin(zk_real* mem, zk_real foot, zk_real rear, zk_real x_start);
 void articulated_biped_controller_start(const zk_real* opt, zk_real* mem);

@@ -272,6 +272,7 @@ void prismatic_biped_controller_begin(zk_real* mem, zk_real foot, zk_real rear, 
   for (i = 0; i < 4; ++i) mem[ZK_PRISMATIC_BIPED_MEM_DQ_PREV + i] = 0;
   mem[ZK_PRISMATIC_BIPED_MEM_VX_PREV] = 0; mem[ZK_PRISMATIC_BIPED_MEM_FRESH] = 1;
   mem[ZK_PRISMATIC_BIPED_MEM_FOOT] = foot; mem[ZK_PRISMATIC_BIPED_MEM_REAR] = rear; mem[ZK_PRISMATIC_BIPED_MEM_X_START] = x_start;
+  mem[ZK_PRISMATIC_BIPED_MEM_HELD] = 0;  /* the observer begins again from the measurement: the frame is the new stance foot's */
 }
 
 void prismatic_biped_controller_start(const zk_real* opt, zk_real* mem) {
@@ -285,7 +286,59 @@ zk_real prismatic_biped_trunk_regularity(const zk_real* q, const zk_real* p) {
   return zk_regularity(2, J);
 }
 
-/* The controller step, the state measured in the stance foot's frame: the trunk's progress sigma drives the
+/* (q, dq) one sample dt on under the torque tau through the controller's model (NAME_forward_dynamics,
+ * parameters pc): q + dt dq + dt^2 / 2 ddq, dq + dt ddq, in place */
+static void prismatic_biped_predict(zk_real* q, zk_real* dq, const zk_real* tau, const zk_real* pc, zk_real dt) {
+  zk_real ddq[4];
+  int i;
+  if (prismatic_biped_forward_dynamics_eval(q, dq, tau, pc, ddq) == ZK_ERR_INPUT) { zk_nan(ddq, 4); }
+  for (i = 0; i < 4; ++i) {
+    q[i] += dt * dq[i] + ZK_C(0.5) * dt * dt * ddq[i];
+    dq[i] += dt * ddq[i];
+  }
+}
+
+/* The state observer (option observer, its bandwidth w; option latency, L samples): the measured (q, dq)
+ * are the state L samples ago. Its estimate of that instant (mem q_hat, dq_hat) is the last one
+ * predicted a sample on through the controller's model under the torque applied then (tau_past[L]),
+ * then corrected by the measured q alone, with the gains of a second-order estimator of bandwidth w and
+ * damping 1/sqrt(2): sqrt(2) w dt on the angle and (w dt)^2 / dt on the rate (the rate from the model,
+ * not from differences of a quantised angle). The state the law reads (q_o, dq_o) is the estimate carried
+ * forward over the L torques applied since. Until L + 1 torques of the support phase are held, the
+ * measurement as it is. */
+static void prismatic_biped_observe(const zk_real* opt, zk_real* mem, const zk_real* q, const zk_real* dq, const zk_real* pc,
+                                    zk_real* q_o, zk_real* dq_o) {
+  const zk_real dt = opt[ZK_PRISMATIC_BIPED_OPT_DT], w = opt[ZK_PRISMATIC_BIPED_OPT_OBSERVER] * dt;
+  const int late = (int)opt[ZK_PRISMATIC_BIPED_OPT_LATENCY];
+  zk_real *qh = mem + ZK_PRISMATIC_BIPED_MEM_Q_HAT, *vh = mem + ZK_PRISMATIC_BIPED_MEM_DQ_HAT;
+  const zk_real* past = mem + ZK_PRISMATIC_BIPED_MEM_TAU_PAST;
+  zk_real e;
+  int i, j;
+  if (mem[ZK_PRISMATIC_BIPED_MEM_HELD] <= late) {
+    for (i = 0; i < 4; ++i) { qh[i] = q_o[i] = q[i]; vh[i] = dq_o[i] = dq[i]; }
+    return;
+  }
+  prismatic_biped_predict(qh, vh, past + late * 4, pc, dt);
+  for (i = 0; i < 4; ++i) {
+    e = q[i] - qh[i];
+    qh[i] += ZK_SQRT(ZK_C(2.0)) * w * e;
+    vh[i] += w * w / dt * e;
+    q_o[i] = qh[i]; dq_o[i] = vh[i];
+  }
+  for (j = late - 1; j >= 0; --j) prismatic_biped_predict(q_o, dq_o, past + j * 4, pc, dt);
+}
+
+/* The torque of this sample the latest of tau_past (the observer's), the others one sample older */
+static void prismatic_biped_hold_torque(zk_real* mem, const zk_real* tau) {
+  zk_real* past = mem + ZK_PRISMATIC_BIPED_MEM_TAU_PAST;
+  int i;
+  for (i = 3 * 4 - 1; i >= 4; --i) past[i] = past[i - 4];
+  for (i = 0; i < 4; ++i) past[i] = tau[i];
+  if (mem[ZK_PRISMATIC_BIPED_MEM_HELD] < 3) mem[ZK_PRISMATIC_BIPED_MEM_HELD] += 1;
+}
+
+/* The controller step, the state measured in the stance foot's frame (with option observer, the
+ * observer's estimate of it, prismatic_biped_observe): the trunk's progress sigma drives the
  * swing foot's path (NAME_swing_path), the swing references follow by Newton inverse kinematics and the
  * foot Jacobian, the stance and trunk accelerations by finite difference of the last sample, then the
  * law: mass-aware (NAME_control, solved twice with the accelerations it commanded) or massless
@@ -301,7 +354,14 @@ static int prismatic_biped_controller_step_at(const zk_real* sc, const zk_real* 
   zk_real slope[2], acc[2], drift[2], trunk_acc[2], trunk_x[3], path[6], ddq[4], q_ref[4], dq_ref[4];
   zk_real again[5], u;  /* again: the outputs of the second path call that the first gave (sigma, pos, vel) */
   zk_real sc_ref[ZK_PRISMATIC_BIPED_N_SC];  /* the sin/cos of q_ref's angles */
+  zk_real q_o[4], dq_o[4], sc_o[ZK_PRISMATIC_BIPED_N_SC];  /* the observer's state and its sin/cos */
+  const int observing = opt[ZK_PRISMATIC_BIPED_OPT_OBSERVER] > 0;
   int i, pass;
+  if (observing) {
+    prismatic_biped_observe(opt, mem, q, dq, pc, q_o, dq_o);
+    prismatic_biped_state_trig(q_o, sc_o);
+    q = q_o; dq = dq_o; sc = sc_o;
+  }
   gains[0] = opt[ZK_PRISMATIC_BIPED_OPT_K_PX]; gains[1] = opt[ZK_PRISMATIC_BIPED_OPT_K_VX]; gains[2] = opt[ZK_PRISMATIC_BIPED_OPT_K_PY]; gains[3] = opt[ZK_PRISMATIC_BIPED_OPT_K_VY];
   swing_gains[0] = opt[ZK_PRISMATIC_BIPED_OPT_K_PS]; swing_gains[1] = opt[ZK_PRISMATIC_BIPED_OPT_K_VS];
   /* the massless law saturates to the sole narrowed by the margin; the mass-aware law takes the sole and
@@ -348,6 +408,7 @@ static int prismatic_biped_controller_step_at(const zk_real* sc, const zk_real* 
   if (!isfinite(delta[0]) || !isfinite(sigma[0]) || !isfinite(foot_ref[0]) || !isfinite(foot_ref[1]))
     return ZK_EVENT_NOT_FINITE;
   for (i = 0; i < 4; ++i) if (!isfinite(tau[i])) return ZK_EVENT_NOT_FINITE;
+  if (observing) prismatic_biped_hold_torque(mem, tau);
   return ZK_EVENT_NONE;
 }
 
@@ -402,11 +463,11 @@ void prismatic_biped_resolve(zk_real* opt, const zk_real* given) {
 
 int prismatic_biped_defaults(zk_real* p, zk_real* opt) {
   static const zk_real p0[5] = {ZK_C(0.16), ZK_C(0.003), ZK_C(1.43), ZK_C(9.81), ZK_C(0.0023833333333333337)};
-  static const zk_real opt0[42] = {ZK_C(0.001), ZK_C(20.0), ZK_C(0.2), ZK_C(0.36), ZK_C(0.12), ZK_C(-0.03), ZK_C(0.05), ZK_C(0.33), ZK_C(0.22), ZK_C(700.0), ZK_C(49.0), ZK_C(0.2), ZK_C(0.1), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.36), ZK_C(0.0), ZK_C(0.30000000000000004), ZK_C(0.0), ZK_C(0.0), ZK_C(0.02), ZK_C(0.0), ZK_C(0.6), ZK_C(400.0), ZK_C(40.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0)};
+  static const zk_real opt0[44] = {ZK_C(0.001), ZK_C(20.0), ZK_C(0.2), ZK_C(0.36), ZK_C(0.12), ZK_C(-0.03), ZK_C(0.05), ZK_C(0.33), ZK_C(0.22), ZK_C(700.0), ZK_C(49.0), ZK_C(0.2), ZK_C(0.1), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.36), ZK_C(0.0), ZK_C(0.30000000000000004), ZK_C(0.0), ZK_C(0.0), ZK_C(0.02), ZK_C(0.0), ZK_C(0.6), ZK_C(400.0), ZK_C(40.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0), ZK_C(0.0)};
   zk_real s[ZK_PRISMATIC_BIPED_N_STATE];
   int i;
   for (i = 0; i < 5; ++i) p[i] = p0[i];
-  for (i = 0; i < 42; ++i) opt[i] = opt0[i];
+  for (i = 0; i < 44; ++i) opt[i] = opt0[i];
   prismatic_biped_resolve(opt, NULL);
   for (i = 0; i < 5; ++i) opt[ZK_PRISMATIC_BIPED_OPT_P_CTL + i] = p[i];  /* the controller's parameters: the plant's */
   return prismatic_biped_initial_state(p, opt, s);  /* 0, or the event that prevents the default start */

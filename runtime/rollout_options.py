@@ -99,6 +99,10 @@ def walk_options(name, **options):
         if not low < high:
             raise ValueError(f"option 'margin' ({values['margin']}) leaves no sole: delta is kept in [heel + margin, "
                              f"toe - margin] = [{low:g}, {high:g}]")
+    limit = table["constants"].get("observer_max")
+    if limit is not None and values["observer"] * values["dt"] > limit:  # a biped's observer
+        raise ValueError(f"option 'observer' ({values['observer']:g} rad/s) must be at most observer_max / dt = "
+                         f"{limit / values['dt']:g} rad/s at dt = {values['dt']:g} s")
     return {o["name"]: values[o["name"]] for o in user}
 
 

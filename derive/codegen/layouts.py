@@ -11,7 +11,7 @@ runtime packs options, names events and reads records from the manifest alone.
 
 A default or bound is a number, ``None`` (the model's gait gives it), or ``(option, factor)``:
 that option's value times the factor (``step_trigger`` defaults to half the step length).
-Sizes are 1, ``"n"`` (the model's coordinate count), ``"2n"`` or ``"n_p"`` (its parameter count).
+Sizes are 1, ``"n"`` (the model's coordinate count), ``"2n"``, ``"3n"`` or ``"n_p"`` (its parameter count).
 """
 from __future__ import annotations
 
@@ -144,6 +144,11 @@ BIPED = dict(
         Option("k_ps", "swing servo position gain: ddq_s = ddq_s_ref + k_ps (q_s_ref - q_s) + k_vs (...)", low=0.0,
                strict=True),
         Option("k_vs", "swing servo velocity gain", low=0.0, strict=True),
+        Option("observer", "the state observer's bandwidth: the law reads the state predicted through the "
+               "controller's model and corrected by the measured q (0: the measurement as given; at most "
+               "observer_max / dt, the constant)", unit="rad/s", default=0.0, low=0.0, high=1e6),
+        Option("latency", "control samples the measured state is late: the observer carries its estimate "
+               "forward over the torques applied since (observer > 0)", kind="count", default=0, low=0, high=2),
         Option("viscous", "plant's viscous friction per coordinate", unit="force per unit velocity", kind="vector",
                size="n", default=0.0, low=0.0),
         Option("coulomb", "plant's Coulomb friction per coordinate", unit="force", kind="vector", size="n", default=0.0,
@@ -163,8 +168,10 @@ BIPED = dict(
         *(c for c in LEG["record"] if c.name in ("tau", "q", "dq")),
     ),
     # zmp_tolerance: how far past the sole's edge the actual ZMP may be (rounding) before it tips;
-    # ground_tolerance: how far below the ground the swing foot may be (tracking) before it scuffs
-    constants=dict(newton_iterations=50, newton_tolerance=1e-12, zmp_tolerance=1e-9, ground_tolerance=1e-3),
+    # ground_tolerance: how far below the ground the swing foot may be (tracking) before it scuffs;
+    # observer_max: the largest observer bandwidth times dt (the estimator's gain sqrt(2) w dt stays below 0.71)
+    constants=dict(newton_iterations=50, newton_tolerance=1e-12, zmp_tolerance=1e-9, ground_tolerance=1e-3,
+                   observer_max=0.5),
     state=LEG["state"],
     horizon=LEG["horizon"],
     behind=LEG["behind"],
@@ -186,7 +193,11 @@ BIPED = dict(
                 Column("fresh", "1 at a support phase's first sample (no last sample: accelerations 0)", kind="bool"),
                 Column("foot", "the stance ankle's x, world frame [m]"),
                 Column("rear", "where the swing foot lifted, from the stance ankle [m]"),
-                Column("x_start", "the trunk's x at the phase's start, from the stance ankle [m]")),
+                Column("x_start", "the trunk's x at the phase's start, from the stance ankle [m]"),
+                Column("q_hat", "the observer's coordinates, at the instant the measurement is of", size="n"),
+                Column("dq_hat", "the observer's velocities, at the instant the measurement is of", size="n"),
+                Column("tau_past", "the torques of the last three samples, the latest first", size="3n"),
+                Column("held", "how many of tau_past this support phase has filled (0 to 3)")),
     ),
 )
 
@@ -237,7 +248,7 @@ MAX_SAMPLES = 20_000_000  # about 2.5 GB of records for a leg: refuse more rathe
 
 def resolve_size(size, n, n_p):
     """An item's size: a number, or "n" or "n_p" for the model's (see the module's docstring)."""
-    return {"n": n, "2n": 2 * n, "n_p": n_p}.get(size, size)
+    return {"n": n, "2n": 2 * n, "3n": 3 * n, "n_p": n_p}.get(size, size)
 
 
 def offsets(items, n, n_p):

@@ -28,7 +28,7 @@ from .export import default_base
 from .plant_events import plant_event
 from .plants import PLANTS
 from .sensors import sensors_option
-from .settings import CONTACT, SINK, TIMESTEP
+from .settings import CONTACT, OBSERVER_BANDWIDTH, SINK, TIMESTEP
 
 MEASURED = ("cop", "foot_pitch", "foot_slip", "contacts", "stance", "trunk_pitch")  # MuJoCo's own columns, after the record's
 
@@ -71,7 +71,7 @@ def walk_in_mujoco(name, entry, warned, **options):
     if native and make is not Controller:
         raise ValueError("options 'native' and 'controller_step': the native loop calls the compiled step; a "
                          "controller of your own runs in the Python loop: give native=False")
-    opts, substeps, export, plant_options = walk_options_in_mujoco(name, table, swings, options)
+    opts, substeps, export, plant_options = walk_options_in_mujoco(name, table, swings, options, sensors)
     rows = walk_rows(table, opts, substeps)  # before anything is built: a walk too long is refused at once
     import_mujoco()
     n = len(entry["coordinates"])
@@ -87,7 +87,7 @@ def walk_in_mujoco(name, entry, warned, **options):
         raise ValueError(f"options 'x0', 'y0', 'q_guess': the controller cannot begin at the start ({first[0]})")
     controller.start()
     if sensors is not None:  # the servos hold the senses' reading over each sample: their rates follow it
-        plant.hold_servos_every(opts["dt"])
+        plant.hold_servos_every(opts["dt"], sensors.latency)
     plant.apply(q, first[1])
     plant.servo()
     plant.settle()
@@ -187,11 +187,13 @@ def controller_step_option(make):
     return make
 
 
-def walk_options_in_mujoco(name, table, swings, options):
+def walk_options_in_mujoco(name, table, swings, options, sensors=None):
     """(the walk options checked, substeps, the export's options, the MJCF's plant options) of a
     MuJoCo walk of ``name`` (its rollout's ``table``; ``swings``: it has a swing foot). A path's
     ``sink`` defaults to SINK where the rollout has one (MuJoCo's soft ground: a path ending on it
-    would not load it); a walk without a swing foot is its one single-support phase (steps 1)."""
+    would not load it); a walk without a swing foot is its one single-support phase (steps 1). Where
+    the controller reads ``sensors`` and its rollout has an observer, the observer is on by default
+    (OBSERVER_BANDWIDTH / dt) and its ``latency`` is the senses'."""
     export = export_options(options)
     if "sink" in (o["name"] for o in table["options"]):
         options.setdefault("sink", SINK)
@@ -207,6 +209,9 @@ def walk_options_in_mujoco(name, table, swings, options):
     else:
         substeps = checks.whole("substeps", options.pop("substeps", 1), 1, 100)
     options.setdefault("dt", TIMESTEP * substeps)
+    if sensors is not None and "observer" in (o["name"] for o in table["options"]):
+        options.setdefault("observer", OBSERVER_BANDWIDTH / options["dt"])
+        options.setdefault("latency", sensors.latency)
     opts = walk.walk_options(name, **options)
     if not swings and opts["steps"] != 1:
         raise ValueError(f"option 'steps' = {opts['steps']}: in MuJoCo the massless leg {name} walks one "

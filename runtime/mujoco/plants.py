@@ -34,7 +34,7 @@ from .floating import floating_map, set_state as set_floating_state
 from .floating_map import LEGS, leg_joints, other
 from .measurement import stance_rooted_feet, stance_rooted_state
 from .export import model
-from .settings import (DEFAULT_CONTACT, LANDING_LOAD, LANDING_PHASE, RESTORES_BIAS, SERVO_RATE, SWING_FOOT_OMEGA,
+from .settings import (DEFAULT_CONTACT, LANDING_LOAD, LANDING_PHASE, LATENCY_PERIODS, RESTORES_BIAS, SERVO_RATE, SWING_FOOT_OMEGA,
                        TRUNK_PITCH_OMEGA)
 
 
@@ -68,11 +68,13 @@ class _Plant:
         self.mujoco = import_mujoco()
         self.hold_servos_every(mj.opt.timestep)  # reading MuJoCo's state at every step (the driver's default)
 
-    def hold_servos_every(self, period):
-        """The servos' rates for an update every ``period`` s: ``trunk_omega``, ``foot_omega`` each
-        min(TRUNK_PITCH_OMEGA or SWING_FOOT_OMEGA, SERVO_RATE / period) (settings.py: tuned at the
-        0.25 ms step, a faster sampled servo is unstable)."""
-        self.trunk_omega, self.foot_omega = (min(omega, SERVO_RATE / period)
+    def hold_servos_every(self, period, latency=0):
+        """The servos' rates for an update every ``period`` s of a reading ``latency`` samples late:
+        ``trunk_omega``, ``foot_omega`` each min(TRUNK_PITCH_OMEGA or SWING_FOOT_OMEGA, SERVO_RATE /
+        (period (1 + LATENCY_PERIODS latency))) (settings.py: tuned at the 0.25 ms step, a faster sampled
+        servo is unstable)."""
+        delay = period * (1 + LATENCY_PERIODS * latency)
+        self.trunk_omega, self.foot_omega = (min(omega, SERVO_RATE / delay)
                                              for omega in (TRUNK_PITCH_OMEGA, SWING_FOOT_OMEGA))
 
     def touchdown(self, outputs, load):

@@ -44,12 +44,24 @@ SWING_ANKLE = "swing_ankle"  # a biped's MuJoCo-only joint: the swing foot's hin
 SWING_FOOT_OMEGA = 1000.0  # rad/s: the swing ankle's level-holding servo (critically damped)
 TRUNK_PITCH_OMEGA = 1000.0  # rad/s: the floating trunk's pitch servo at the stance hip (critically damped)
 # The servos' rates follow the interval at which they are updated (plants._Plant.hold_servos_every): each
-# runs at min(its omega above, SERVO_RATE / period), period MuJoCo's step where a servo reads MuJoCo's
+# runs at min(its omega above, SERVO_RATE / (period (1 + LATENCY_PERIODS latency))), period MuJoCo's step where a servo reads MuJoCo's
 # state at every step, the control period where it holds the senses' reading over a sample. The two
 # omegas were tuned at the 0.25 ms step (omega period = 0.25, so every 0.25 ms walk is unchanged);
 # a sampled critically damped servo at 1000 rad/s held over 1 ms with a sample of latency is
 # unstable (articulated_biped, floating, the default senses at 1 kHz: its heel lifted at 0.061 s)
 SERVO_RATE = 0.25  # rad: the servos' omega times their update period, at most
+# A sample of the senses' latency counts as LATENCY_PERIODS update periods more (issue 32): at 1 kHz with
+# the default one sample, 100 rad/s, under which articulated_biped's sensing walk (its observer on) walks
+# its 20 steps; at 250 rad/s its swing foot scuffed at 0.16 s, at 40 its trunk tipped the foot at 0.44 s
+LATENCY_PERIODS = 1.5
+# The controller's state observer under the senses (the rollout's option observer): its bandwidth times
+# the control period (100 rad/s at 1 kHz: its angle gain sqrt(2) w dt is 0.14, its rate gain (w dt)^2
+# 0.01), so that the encoders' quantum of 1.5 mrad moves the rate the law reads by about 0.015 rad/s,
+# not the rate filter's 0.4: on the filter's rates the law's feedback jumped delta across the sole.
+# Measured, articulated_biped's sensing walk at 1 kHz, stiff contact, 20 steps asked (benchmarks/
+# robot_baseline.py): 100 rad/s walks 20; 80, 120, 160, 200 fall at the 7th, 9th, 1st, 1st landing
+# (the estimate begins again from the measurement at each landing, issue 32 goes on from there)
+OBSERVER_BANDWIDTH = 0.1
 SINK = 3e-5  # m: the swing path ends this far below the ground, so that the landing foot takes load
 LANDING_PHASE = 0.9  # support is exchanged once the path is this far through the step ...
 LANDING_LOAD = 0.01  # ... and the swing sole carries this share of the robot's weight

@@ -319,20 +319,23 @@ def test_the_attached_file_walks_as_the_floating_export_under_the_same_contact()
 
 
 def test_a_sensing_walk_of_the_attached_file_reads_as_the_floating_exports():
-    """The mass-aware walk, 20 steps asked, sensing at its defaults at 1 kHz (physics at 0.25 ms), on
+    """The mass-aware walk, 2 steps asked, sensing at its defaults at 1 kHz (physics at 0.25 ms), on
     the attached hand-written file and on the floating export given the same contact: the file's
     sensors, read by role through its joint map (its -y axes' encoders read with sign -1), give the
-    controller the export's readings sample for sample (the measured state, the true one and the
-    sole sensor's CoP to 1e-9, the same end). (Before: an AttributeError at the walk's start.) What
-    it reaches is the issue's baseline: this checkout's foot lifts at 0.163 s, 0 steps."""
-    walk = dict(controller="mass_aware", steps=20, sensors=zm.Sensors(), control_dt=1e-3)
+    controller the export's readings sample for sample over the first second, two steps (the
+    measured state, the true one and the sole sensor's CoP to 1e-9; measured: the true state first
+    differs by 1e-9 at 1.3 s, the two files' rounding, and an encoder's count first differs at 2.0 s).
+    (Before: an AttributeError at the walk's start.) Both walk their steps, the controller's observer
+    on (issue 32; before it, this checkout's foot lifted at 0.163 s, 0 steps; 20 steps asked, both
+    walk them: benchmarks/robot_baseline.py's "hand-written MJCF, sensing" row)."""
+    walk = dict(controller="mass_aware", steps=2, sensors=zm.Sensors(), control_dt=1e-3)
     mine = zm.simulate(NAME, plant=attach(HAND, NAME, JOINTS, FEET, SENSORS), **walk)
     theirs = zm.simulate(NAME, base="floating", **DEFAULT_CONTACT, **walk)
-    assert mine.event[0] == theirs.event[0] and mine.event[1] == pytest.approx(theirs.event[1], abs=1e-12)
-    assert mine.summary["steps"] == theirs.summary["steps"] and mine.options["sensors"] == zm.Sensors()
+    assert mine.event is None and theirs.event is None, (mine.event, theirs.event)
+    assert mine.summary["steps"] == theirs.summary["steps"] == 2 and mine.options["sensors"] == zm.Sensors()
     for column in ("q", "dq", "q_true", "cop", "cop_true", "delta", "foot_pitch", "x"):
-        a, b = np.asarray(mine.columns[column]), np.asarray(theirs.columns[column])
-        assert a.shape == b.shape and len(a) > 100 and np.allclose(a, b, rtol=0, atol=1e-9, equal_nan=True), column
+        a, b = np.asarray(mine.columns[column])[:1000], np.asarray(theirs.columns[column])[:1000]
+        assert a.shape == b.shape and np.allclose(a, b, rtol=0, atol=1e-9, equal_nan=True), column
 
 
 # The IMU written turned 0.2 rad on the trunk: the trunk's pitch is its reading less the turn

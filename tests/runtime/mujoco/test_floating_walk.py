@@ -151,15 +151,19 @@ def test_under_the_stiff_contact_the_floating_walk_restores_the_contacts_bias(mo
 
 
 def test_the_servos_rates_follow_the_interval_they_are_updated_at():
-    """Each servo's omega is min(its tuned 1000 rad/s, SERVO_RATE / period): on a sensing walk at
-    1 kHz (the servos hold the senses' reading over the 1 ms sample) 250 rad/s, and the massless
-    leg's single-support phase, stiff contact, 1 mm margin, the default senses, walks to its end
-    (at 1000 rad/s its foot lifted at 0.089 s); reading MuJoCo's state at every 0.25 ms step they
-    stay 1000 rad/s (the walks tuned there unchanged), at every 1 ms step 250."""
+    """Each servo's omega is min(its tuned 1000 rad/s, SERVO_RATE / (period (1 + LATENCY_PERIODS
+    latency))): on a sensing walk at 1 kHz (the servos hold the senses' reading over the 1 ms sample)
+    100 rad/s with the default sample of latency, 250 without, and the massless leg's single-support
+    phase, stiff contact, 1 mm margin, the default senses, walks to its end (at 1000 rad/s its foot
+    lifted at 0.089 s); reading MuJoCo's state at every 0.25 ms step they stay 1000 rad/s (the walks
+    tuned there unchanged), at every 1 ms step 250."""
     sensed = zm.simulate("articulated", base="floating", contact="stiff", margin=0.001, sensors=zm.Sensors(),
                          control_dt=1e-3)
-    assert sensed.options["servo_omegas"] == (250.0, 250.0)
+    assert sensed.options["servo_omegas"] == (100.0, 100.0)
     assert sensed.event is None and sensed.summary["cop_error_max"] < 2e-4, (sensed.event, sensed.summary)
+    prompt = zm.simulate("articulated", base="floating", contact="stiff", margin=0.001,
+                         sensors=zm.Sensors(latency=0), control_dt=1e-3)
+    assert prompt.options["servo_omegas"] == (250.0, 250.0) and prompt.event is None
     fine = zm.simulate("articulated", base="floating", contact="stiff", step_trigger=-0.01)
     assert fine.options["servo_omegas"] == (1000.0, 1000.0) == (zm.settings.TRUNK_PITCH_OMEGA, zm.SWING_FOOT_OMEGA)
     coarse = zm.simulate("articulated", base="floating", contact="stiff", control_dt=1e-3, dt=1e-3, step_trigger=-0.01)
