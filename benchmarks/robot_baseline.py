@@ -66,10 +66,10 @@ FACTORS = [
     ("stance-rooted (model-exact)", dict(base="stance", native=False), None),
 ]
 SENSOR_FACTORS = [
-    ("0.25 ms, senses ~ truth", dict(sensors=zm.Sensors(**FINE))),
-    ("0.25 ms, 12-bit encoders", dict(sensors=zm.Sensors(**{**FINE, "encoder_bits": 12}))),
-    ("0.25 ms, 1 sample late", dict(sensors=zm.Sensors(**{**FINE, "latency": 1}))),
-    ("0.25 ms, 50 Hz rate filter", dict(sensors=zm.Sensors(**{**FINE, "rate_cutoff": 50.0}))),
+    ("0.25 ms, senses ~ truth", dict(sensors=zm.Sensors(**FINE), control_dt=2.5e-4)),
+    ("0.25 ms, 12-bit encoders", dict(sensors=zm.Sensors(**{**FINE, "encoder_bits": 12}), control_dt=2.5e-4)),
+    ("0.25 ms, 1 sample late", dict(sensors=zm.Sensors(**{**FINE, "latency": 1}), control_dt=2.5e-4)),
+    ("0.25 ms, 50 Hz rate filter", dict(sensors=zm.Sensors(**{**FINE, "rate_cutoff": 50.0}), control_dt=2.5e-4)),
 ]
 HEADER = (f"{'run':34s} {'steps':>8s}  {'event':24s} {'RMS':>7s} {'p99':>7s} {'max':>7s} {'max all':>7s} "
           f"{'pitch':>8s} {'double':>6s} {'wall s':>6s}")

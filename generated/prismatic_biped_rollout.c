@@ -304,28 +304,31 @@ static void prismatic_biped_predict(zk_real* q, zk_real* dq, const zk_real* tau,
  * then corrected by the measured q alone, with the gains of a second-order estimator of bandwidth w and
  * damping 1/sqrt(2): sqrt(2) w dt on the angle and (w dt)^2 / dt on the rate (the rate from the model,
  * not from differences of a quantised angle). The state the law reads (q_o, dq_o) is the estimate carried
- * forward over the L torques applied since. Until L + 1 torques of the support phase are held, the
- * measurement as it is. */
+ * forward over the L torques applied since. A support phase's first sample begins the estimate at the
+ * measurement (a landing's frame is the new stance foot's: the old estimate's coordinates are not the
+ * new ones; measured, beginning it instead at the rates that keep the trunk's velocity with both feet at
+ * rest walked no more: 659 steps of 50 walks of 20 against 682, docs/ROBUST.md). Until L + 1 torques of
+ * the phase are held, the oldest held stands for those not yet applied in it. */
 static void prismatic_biped_observe(const zk_real* opt, zk_real* mem, const zk_real* q, const zk_real* dq, const zk_real* pc,
                                     zk_real* q_o, zk_real* dq_o) {
   const zk_real dt = opt[ZK_PRISMATIC_BIPED_OPT_DT], w = opt[ZK_PRISMATIC_BIPED_OPT_OBSERVER] * dt;
-  const int late = (int)opt[ZK_PRISMATIC_BIPED_OPT_LATENCY];
+  const int late = (int)opt[ZK_PRISMATIC_BIPED_OPT_LATENCY], held = (int)mem[ZK_PRISMATIC_BIPED_MEM_HELD];
   zk_real *qh = mem + ZK_PRISMATIC_BIPED_MEM_Q_HAT, *vh = mem + ZK_PRISMATIC_BIPED_MEM_DQ_HAT;
   const zk_real* past = mem + ZK_PRISMATIC_BIPED_MEM_TAU_PAST;
   zk_real e;
   int i, j;
-  if (mem[ZK_PRISMATIC_BIPED_MEM_HELD] <= late) {
-    for (i = 0; i < 4; ++i) { qh[i] = q_o[i] = q[i]; vh[i] = dq_o[i] = dq[i]; }
-    return;
+  if (held == 0) {
+    for (i = 0; i < 4; ++i) { qh[i] = q[i]; vh[i] = dq[i]; }
+  } else {
+    prismatic_biped_predict(qh, vh, past + (held > late ? late : held - 1) * 4, pc, dt);
+    for (i = 0; i < 4; ++i) {
+      e = q[i] - qh[i];
+      qh[i] += ZK_SQRT(ZK_C(2.0)) * w * e;
+      vh[i] += w * w / dt * e;
+    }
   }
-  prismatic_biped_predict(qh, vh, past + late * 4, pc, dt);
-  for (i = 0; i < 4; ++i) {
-    e = q[i] - qh[i];
-    qh[i] += ZK_SQRT(ZK_C(2.0)) * w * e;
-    vh[i] += w * w / dt * e;
-    q_o[i] = qh[i]; dq_o[i] = vh[i];
-  }
-  for (j = late - 1; j >= 0; --j) prismatic_biped_predict(q_o, dq_o, past + j * 4, pc, dt);
+  for (i = 0; i < 4; ++i) { q_o[i] = qh[i]; dq_o[i] = vh[i]; }
+  for (j = (held < late ? held : late) - 1; j >= 0; --j) prismatic_biped_predict(q_o, dq_o, past + j * 4, pc, dt);
 }
 
 /* The torque of this sample the latest of tau_past (the observer's), the others one sample older */

@@ -9,7 +9,7 @@ from functools import lru_cache
 import numpy as np
 
 from . import load, manifest, options as checks
-from .robustness_grid import AXES, CONTROL_TIMESTEP, NOISE, STEPS
+from .robustness_grid import AXES, CONTROL_TIMESTEP, NOISE, PUSH_STEP, STEPS
 
 BY_NAME = {axis.name: axis for axis in AXES}
 ROLES = ("leg", "foot", "trunk", "trunk_inertia")
@@ -54,13 +54,13 @@ def nominal(overrides=None):
 
 def one_factor_cases(chosen, base):
     """[(label, {axis: value})]: "nominal", then each axis of ``chosen`` at each of its ends that is
-    not its nominal in ``base`` (its other values ``base``'s)."""
+    not its nominal in ``base`` (its other values ``base``'s but for its ``alongside``)."""
     cases = [("nominal", dict(base))]
     for axis in chosen:
         for end in axis.ends:
             if end != base[axis.name]:
                 cases.append((f"{axis.name}={end:g}" if not isinstance(end, str) else f"{axis.name}={end}",
-                              {**base, axis.name: end}))
+                              {**base, **dict(axis.alongside), axis.name: end}))
     return cases
 
 
@@ -125,7 +125,7 @@ def case_options(name, values, seed=0, steps=STEPS, attached=None, controller="m
     entry = manifest()["models"][name]
     declared = {p["name"]: p["value"] for p in entry["parameters"]}
     roles = mass_roles(name)
-    params, senses, options = {}, {}, {}
+    params, senses, options, push = {}, {}, {}, {}
     for axis in AXES:
         given = values[axis.name]
         kind, _, key = axis.target.partition(":")
@@ -146,10 +146,17 @@ def case_options(name, values, seed=0, steps=STEPS, attached=None, controller="m
             senses["noise"] = {channel: given * sigma for channel, sigma in NOISE.items()}
         elif kind == "senses":
             senses[key] = given
+        elif kind == "push":
+            push[key] = given
         elif kind == "plant" and given == "attached":
             if attached is None:
                 raise ValueError("axis 'plant' = 'attached' walks a robot file: give mjcf=(file, names by role)")
             options["plant"] = attached
+    if push.get("impulse"):  # t in the step's rhythm of the case's gait
+        gait = {key: options.get(key, entry["gait"][key]) for key in ("step_length", "v_ref")}
+        at = (PUSH_STEP + push["phase"]) * gait["step_length"] / gait["v_ref"]
+        sign = 1.0 if push["direction"] == "forward" else -1.0
+        options["push"] = (at, sign * push["impulse"], push["duration"])
     options = {"controller": controller, "steps": steps, "sensors": Sensors(**senses, seed=seed), **options}
     if "plant" in options:  # the file's own contact, cone and friction
         for key in ("contact", "cone", "friction"):

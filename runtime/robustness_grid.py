@@ -17,16 +17,21 @@ Targets:
 - ``rate``: the controller's rate [Hz] (``control_dt`` = 1 / rate over MuJoCo's 0.25 ms step);
 - ``senses:FIELD``: a field of :class:`~zmpkit.runtime.mujoco.Sensors`; ``noise`` scales :data:`NOISE`;
 - ``plant``: ``"attached"`` walks a robot file given to the grid (runtime.mujoco.attach) instead of
-  the export; only a one-factor case (the file has its own contact and friction).
+  the export; only a one-factor case (the file has its own contact and friction);
+- ``push:FIELD``: the walk's ``push`` (runtime.mujoco.simulate): its ``impulse`` (0: none), its
+  ``direction``, its ``duration`` (0: one MuJoCo step) and the ``phase`` of step PUSH_STEP it begins
+  at, in time: t = (PUSH_STEP + phase) step_length / v_ref, the case's gait.
 
-Pushes (0.05-0.3 N s, in one MuJoCo step or spread, at any phase) are not on the grid: the MuJoCo
-walk has no push option yet (the driver and the native loop would both need one).
+An axis that means nothing alone (a push's direction, duration or phase without a push) has its
+``alongside`` values in its one-factor cases: the largest push.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 STEPS = 20  # steps asked of every case's walk
+PUSH_STEP = 4  # a push lands in the fifth step (0-based 4), the walk well under way
+PUSH_MAX = 0.3  # N s: the largest push, beside a push's direction, duration or phase varied alone
 N_RANDOM = 200  # seeded random combinations by default
 CONTROL_TIMESTEP = 2.5e-4  # s: MuJoCo's step under the controller's period (settings.TIMESTEP)
 # The sensor noise profile the "sensor_noise" axis scales (Gaussian sigmas, Sensors.noise): the encoder's
@@ -50,6 +55,7 @@ class Axis:
     choices: tuple = ()
     nominal: object = None
     random: bool = True
+    alongside: tuple = ()  # (axis, value) pairs its one-factor cases set too
 
     @property
     def ends(self):
@@ -83,6 +89,14 @@ AXES = (
     Axis("v_ref", "the gait's speed over the model's", "x", "scale", "gait:v_ref", 0.8, 1.2, nominal=1.0),
     Axis("step_length", "the gait's step length over the model's", "x", "scale", "gait:step_length", 0.8, 1.2,
          nominal=1.0),
+    Axis("push", "a horizontal push on the trunk (0: none)", "N s", "value", "push:impulse", 0.05, PUSH_MAX,
+         nominal=0.0),
+    Axis("push_direction", "the push's direction", "", "choice", "push:direction", choices=("forward", "backward"),
+         nominal="forward", alongside=(("push", PUSH_MAX),)),
+    Axis("push_duration", "the push in one MuJoCo step (0) or spread over 20 ms", "s", "choice", "push:duration",
+         choices=(0.0, 0.02), nominal=0.0, alongside=(("push", PUSH_MAX),)),
+    Axis("push_phase", "when in its step the push begins (0 the step's start, 1 its end)", "", "value",
+         "push:phase", 0.0, 1.0, nominal=0.5, alongside=(("push", PUSH_MAX),)),
     Axis("plant", "the robot: the export, or a robot file given (attached)", "", "choice", "plant",
          choices=("export", "attached"), nominal="export", random=False),
 )

@@ -88,6 +88,11 @@ class AttachedPlant(Floating):
         self.n_stance = self.map.legs.count
         self.forces = {leg: self.force_map(leg) for leg in LEGS}
 
+    @property
+    def push_body(self):
+        """The body a push acts on: the file's trunk."""
+        return int(self.attached.trunk)
+
     # the robot's senses (runtime/mujoco/measurement.py): the file's own sensors, mapped by role
     def sensor_feet(self):
         """Each foot as its sensor reads it: the file's foot body, its mass, the ankle's height above the sole."""

@@ -18,9 +18,10 @@ def simulate(name=DEFAULT_MODEL, **options):
     "floating" (default: the robot, one free planar tree, support passed through contact) or
     "stance" (the stance-rooted tree, rerooted at each landing: the model-exact plant;
     runtime/mujoco/plants.py). The senses stay opt-in: without ``sensors`` (default None) the
-    controller reads the plant's true state, and without ``control_dt`` it runs at every ``dt``
-    (default MuJoCo's step, TIMESTEP); ``sensors=Sensors()`` and ``control_dt=1e-3`` are the
-    robot's encoders, IMU and force sensors at 1 kHz (docs/ROBOT.md). Returns a
+    controller reads the plant's true state at every ``dt`` (default MuJoCo's step, TIMESTEP) unless
+    ``control_dt`` is given; ``sensors=Sensors()`` are the robot's encoders, IMU and force sensors,
+    read at 1 kHz unless ``control_dt`` (or ``dt``) is given, the controller's observer on
+    (docs/ROBOT.md, docs/ROBUST.md). Returns a
     :class:`zmpkit.runtime.walk.Rollout` with the columns of runtime.simulate plus ``cop`` (the centre
     of pressure from the ankle), ``foot_pitch``, ``foot_slip``, ``contacts`` (the number of contact
     points), ``stance`` (0 the left foot, 1 the right) and ``trunk_pitch``, and with a swing foot

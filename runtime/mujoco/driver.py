@@ -26,9 +26,9 @@ from .native.walk import run as native_loop
 from .measurement import TRUE_STATE, measurement
 from .export import default_base
 from .plant_events import plant_event
-from .plants import PLANTS
+from .plants import PLANTS, push_force
 from .sensors import sensors_option
-from .settings import CONTACT, OBSERVER_BANDWIDTH, SINK, TIMESTEP
+from .settings import CONTACT, OBSERVER_BANDWIDTH, SENSING_PERIOD, SINK, TIMESTEP
 
 MEASURED = ("cop", "foot_pitch", "foot_slip", "contacts", "stance", "trunk_pitch")  # MuJoCo's own columns, after the record's
 
@@ -43,6 +43,9 @@ def walk_in_mujoco(name, entry, warned, **options):
     touchdown is the swing sole carrying LANDING_LOAD of the robot's weight with the path past
     LANDING_PHASE. ``mu``, where the rollout has it, is the contact's friction unless ``friction``
     (the MJCF's, :func:`model`) is given; ``viscous`` and ``coulomb`` act in MuJoCo's joints.
+
+    ``push`` = (t [s], impulse [N s], duration [s]) pushes the trunk forward (a negative impulse,
+    backward) over the MuJoCo steps from t (:func:`plants.push_force`; default None).
 
     Events, in order: a state read not finite; the step's own (unreachable, singular, not_finite);
     MuJoCo's instability (not_finite); the plant's measured at its contact (:func:`plant_event`:
@@ -63,6 +66,7 @@ def walk_in_mujoco(name, entry, warned, **options):
     # the native loop (runtime/mujoco/native/) runs the export's floating plant; an attached file's
     # own signs and gains, and the stance-rooted tree's rerooting, are the Python loop's
     sensors = sensors_option(options.pop("sensors", None))
+    push = options.pop("push", None)
     make = controller_step_option(options.pop("controller_step", Controller))
     native = checks.choice("native", options.pop("native", base == "floating" and make is Controller), (True, False))
     if native and base != "floating":
@@ -82,6 +86,7 @@ def walk_in_mujoco(name, entry, warned, **options):
     plant = build(name, model_, q, dq, dict(heel=opts["heel"], toe=opts["toe"], timestep=opts["dt"] / substeps,
                                             **plant_options, **export, **opts["params"]),
                   swings, table["constants"])
+    plant.push = push_force(push, plant.mj.opt.timestep)
     first = controller(q, dq, 0.0)  # the torques MuJoCo settles under; the walk's first sample begins afresh
     if first[0] is not None:
         raise ValueError(f"options 'x0', 'y0', 'q_guess': the controller cannot begin at the start ({first[0]})")
@@ -119,7 +124,7 @@ def walk_in_mujoco(name, entry, warned, **options):
         outputs = dict(zip(controller.output_names, values))
         plant.apply(q, outputs["tau"])
         foot_x, foot_pitch, trunk_pitch = plant.foot_state()
-        m = plant.step(substeps, reader.sense, reader.levels())  # the control and the servos' senses held over the sample
+        m = plant.step(substeps, reader.sense, reader.levels(), t)  # the control and the servos' senses held over the sample
         both += m.both
         vel = trunk_velocity(model_, q, dq)
         sample = dict(outputs, t=t, x=m.trunk[0], y=m.trunk[2] - m.ankle[2], vx=vel[0], vy=vel[1], foot=m.ankle[0],
@@ -192,13 +197,16 @@ def walk_options_in_mujoco(name, table, swings, options, sensors=None):
     MuJoCo walk of ``name`` (its rollout's ``table``; ``swings``: it has a swing foot). A path's
     ``sink`` defaults to SINK where the rollout has one (MuJoCo's soft ground: a path ending on it
     would not load it); a walk without a swing foot is its one single-support phase (steps 1). Where
-    the controller reads ``sensors`` and its rollout has an observer, the observer is on by default
-    (OBSERVER_BANDWIDTH / dt) and its ``latency`` is the senses'."""
+    the controller reads ``sensors`` it runs every SENSING_PERIOD (1 kHz) unless ``control_dt``,
+    ``substeps`` or ``dt`` is given, and where its rollout has an observer, the observer is on by
+    default (OBSERVER_BANDWIDTH / dt) and its ``latency`` is the senses'."""
     export = export_options(options)
     if "sink" in (o["name"] for o in table["options"]):
         options.setdefault("sink", SINK)
     if not swings:
         options.setdefault("steps", 1)
+    if sensors is not None and not {"control_dt", "substeps", "dt"} & set(options):
+        options["control_dt"] = SENSING_PERIOD  # a robot's controller reads its senses at 1 kHz
     if "control_dt" in options:  # the controller's period, dt MuJoCo's step (default TIMESTEP)
         if "substeps" in options:
             raise ValueError("options 'control_dt' and 'substeps': give one (control_dt is the controller's "

@@ -23,8 +23,11 @@ exchange) behind one face, so the driver (runtime/mujoco/driver.py) is one loop.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from .. import options as checks
 from . import contact_bias
 from .bridge import contact_pressure, hinges, joints, pitch, read_state, set_state, settle, swing_foot_pitch
 from .catalog import model_entry
@@ -95,14 +98,24 @@ class _Plant:
         else:
             self.mujoco.mj_step(self.mj, self.data)
 
-    def step(self, substeps, sense=None, levels=None):
-        """``substeps`` MuJoCo steps with the sample's joint forces held; the measurement of the
-        first, with what ``sense()`` reads then (the stance sole's sensor). The servos read
-        ``levels`` (:meth:`servo`), held over the sample, or without them MuJoCo's true state at
-        every step."""
+    push = (0.0, 0.0, 0.0)  # (start, end [s], force [N]): none (push_force)
+
+    @property
+    def push_body(self):
+        """The body a push acts on: the trunk site's."""
+        return int(self.mj.site_bodyid[self.trunk_site])
+
+    def step(self, substeps, sense=None, levels=None, t=0.0):
+        """``substeps`` MuJoCo steps with the sample's joint forces held, the sample beginning at the
+        walk's time ``t``; the measurement of the first, with what ``sense()`` reads then (the stance
+        sole's sensor). The servos read ``levels`` (:meth:`servo`), held over the sample, or without
+        them MuJoCo's true state at every step; the :attr:`push` acts over the steps begun in it."""
         m = Measured()
+        start, end, force = self.push
         for sub in range(substeps):
             self.servo(levels)
+            at = t + sub * self.mj.opt.timestep
+            self.data.xfrc_applied[self.push_body, 0] = force if start <= at < end else 0.0
             self.advance()
             if sub == 0:
                 stance, swing = self.soles()
@@ -192,6 +205,23 @@ class StanceRooted(_Plant):
         if landed is not None:
             self.planted, self.stance_index = self.data.qpos[0], 1 - self.stance_index
         return landed
+
+
+def push_force(push, timestep):
+    """(start, end, force) of the walk option ``push`` = (t [s], impulse [N s], duration [s]): a horizontal
+    force impulse / duration on the trunk (world x; negative, backward) over the MuJoCo steps begun in
+    [t, t + duration), duration rounded to whole steps of ``timestep`` and at least one (0: one step).
+    None: no push. Bad values: one line naming what is wrong."""
+    if push is None:
+        return (0.0, 0.0, 0.0)
+    if not (isinstance(push, (tuple, list)) and len(push) == 3):
+        raise ValueError(f"option 'push' must be (t [s], impulse [N s], duration [s]) or None, got {push!r}")
+    t, impulse, duration = (checks.number(key, value, low, high) for key, value, low, high in
+                            (("push t", push[0], 0.0, 1e4), ("push impulse", push[1], -10.0, 10.0),
+                             ("push duration", push[2], 0.0, 1.0)))
+    steps = max(1, round(duration / timestep))
+    start = math.ceil(t / timestep - 1e-9) * timestep  # the first MuJoCo step begun at or after t
+    return (start, start + (steps - 0.5) * timestep, impulse / (steps * timestep))
 
 
 class Floating(_Plant):

@@ -62,6 +62,7 @@ LATENCY_PERIODS = 1.5
 # robot_baseline.py): 100 rad/s walks 20; 80, 120, 160, 200 fall at the 7th, 9th, 1st, 1st landing
 # (the estimate begins again from the measurement at each landing, issue 32 goes on from there)
 OBSERVER_BANDWIDTH = 0.1
+SENSING_PERIOD = 1e-3  # s: a sensing walk's control period unless one is given (issue 31: 1 kHz by default)
 SINK = 3e-5  # m: the swing path ends this far below the ground, so that the landing foot takes load
 LANDING_PHASE = 0.9  # support is exchanged once the path is this far through the step ...
 LANDING_LOAD = 0.01  # ... and the swing sole carries this share of the robot's weight

@@ -43,12 +43,12 @@
 /* the settings, by name (walk.py packs them in this order, read from the names below) */
 #define ZK_REALS(X) X(dt) X(landing_phase) X(landing_load) X(weight) X(tip_pitch) X(slip) X(trunk_omega) \
   X(foot_omega) X(trunk_inertia) X(foot_inertia_0) X(foot_inertia_1) X(sole_low) X(sole_high) X(step_trigger) \
-  X(ground_tolerance) X(sensed_foot)
+  X(ground_tolerance) X(sensed_foot) X(push_start) X(push_end) X(push_force)
 #define ZK_INTS(X) X(rows) X(substeps) X(steps) X(n) X(n_stance) X(swings) X(unstable) X(trunk_site) X(pitch_qpos) \
   X(pitch_dof) X(sole_0) X(sole_1) X(foot_0) X(foot_1) X(hip_0) X(hip_1) X(ankle_0) X(ankle_1) X(n_out) \
   X(out_tau) X(out_delta) X(out_sigma) X(out_foot_ref) X(n_force) X(row_width) X(width) X(event_none) \
   X(event_not_finite) X(event_unreachable) X(event_timeout) X(event_foot_lift) X(event_tip) X(event_slip) \
-  X(event_scuff) X(restore_bias)
+  X(event_scuff) X(restore_bias) X(push_body)
 /* the compiled functions, by name (NAME_ prefixed: walk.py looks each up in libzmpkit) */
 #define ZK_FUNCTIONS(X) X(controller_step) X(controller_begin) X(state_events) X(joint_state) X(joint_forces_eval) \
   X(trunk_eval) X(trunk_jacobian_eval) X(swing_foot_eval)
@@ -341,8 +341,11 @@ int zk_native_walk(const mjModel* m, mjData* d, const double* reals, const int64
     trunk_pitch = d->qpos[I[ZK_pitch_qpos]];
     bad = bad_numbers(d);
     for (sub = 0; sub < I[ZK_substeps]; ++sub) {  /* the control held over the sample; the servos at every step */
-      double begun = 0;
+      double begun = 0, at = t + sub * m->opt.timestep;
       servo(&L);
+      /* the push (plants.push_force): a horizontal force on the trunk over the MuJoCo steps begun in it */
+      d->xfrc_applied[6 * I[ZK_push_body]] = at >= reals[ZK_push_start] && at < reals[ZK_push_end]
+                                                 ? reals[ZK_push_force] : 0;
       if (zk_native_timing) begun = seconds();
       if (I[ZK_restore_bias] || (S && sub == 0)) {  /* mj_step in its two halves */
         if (S && sub == 0) step1_after_forward(m, d);  /* the sensing pass's position and velocity stages */

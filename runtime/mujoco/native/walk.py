@@ -93,7 +93,8 @@ def run(plant, controller, model, opts, q, rows, substeps, swings, warned, cols,
                  tip_pitch=TIP_PITCH, slip=SLIP, trunk_omega=plant.trunk_omega, foot_omega=plant.foot_omega,
                  trunk_inertia=plant.trunk_inertia, sole_low=low, sole_high=high,
                  step_trigger=opts.get("step_trigger", 0.0), ground_tolerance=plant.ground_tolerance,
-                 sensed_foot=getattr(reader, "foot", 0.0))  # the stance ankle's x as the senses know it
+                 sensed_foot=getattr(reader, "foot", 0.0),  # the stance ankle's x as the senses know it
+                 **dict(zip(("push_start", "push_end", "push_force"), plant.push)))
     reals.update(zip(("foot_inertia_0", "foot_inertia_1"), side(plant.foot_inertia, 0.0)))
     jacobian = next(f for f in entry["functions"] if f["name"] == "trunk_jacobian")["outputs"][0]["size"]
     ints = dict(rows=rows, substeps=substeps, steps=opts["steps"], n=n, n_stance=jacobian // 2, swings=int(swings),
@@ -101,7 +102,7 @@ def run(plant, controller, model, opts, q, rows, substeps, swings, warned, cols,
                 pitch_dof=plant.pitch_adr[1], n_out=len(outputs), out_tau=out_at["tau"], out_delta=out_at["delta"],
                 out_sigma=out_at.get("sigma", -1), out_foot_ref=out_at.get("foot_ref", -1),
                 n_force=len(plant.forces[legs[0]]), row_width=layout["width"], width=width,
-                restore_bias=int(plant.restores_bias),
+                restore_bias=int(plant.restores_bias), push_body=plant.push_body,
                 **{f"event_{e}": events.index(e) for e in ("none", "not_finite", "unreachable", "timeout",
                                                            "foot_lift", "tip", "slip", "scuff")})
     for key, values in (("sole", plant.sole), ("foot", plant.body),

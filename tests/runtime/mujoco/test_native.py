@@ -46,7 +46,7 @@ NOISE = {"encoder": 1e-4, "imu_pitch": 1e-4, "imu_rate": 1e-3, "force": 0.05, "t
 # round-off, 1e-16 from 14 ms on (restore_bias's sums in another order), is 3.5e-11 there)
 SENSING = [("articulated_biped", dict(steps=1, control_dt=1e-3), {}),
            ("articulated", dict(control_dt=1e-3, contact="stiff", step_trigger=0.04), dict(noise=NOISE, seed=7)),
-           ("prismatic_biped", dict(steps=1, contact="stiff"), dict(encoder_bits=24, latency=0, rate_cutoff=1e6))]
+           ("prismatic_biped", dict(steps=1, contact="stiff", control_dt=2.5e-4), dict(encoder_bits=24, latency=0, rate_cutoff=1e6))]
 
 
 @pytest.mark.slow

@@ -104,6 +104,20 @@ def test_the_defaults_are_12_bit_encoders_one_sample_late_and_no_noise():
     assert dict(sensors.Sensors(noise={"force": 0.5}).noise)["force"] == 0.5
 
 
+def test_a_sensing_walk_runs_at_1_khz_its_observer_on_at_the_senses_latency_unless_told():
+    """sensors=Sensors() alone: the controller every 1 ms over MuJoCo's 0.25 ms steps, its observer on at
+    OBSERVER_BANDWIDTH / dt (100 rad/s) with the senses' latency; each given option is kept; without
+    senses, the plant's step and no observer, as before."""
+    r = zm.simulate("articulated_biped", steps=1, sensors=sensors.Sensors(latency=2))
+    assert (r.options["dt"], r.options["substeps"]) == (1e-3, 4)
+    assert r.options["observer"] == pytest.approx(100.0) and r.options["latency"] == 2
+    told = zm.simulate("articulated_biped", steps=1, sensors=sensors.Sensors(), control_dt=5e-4, observer=50.0,
+                       latency=0)
+    assert (told.options["dt"], told.options["observer"], told.options["latency"]) == (5e-4, 50.0, 0)
+    truth = zm.simulate("articulated_biped", steps=1)
+    assert (truth.options["dt"], truth.options["observer"], truth.options["latency"]) == (2.5e-4, 0.0, 0)
+
+
 def test_an_encoder_reads_the_nearest_count():
     res = sensors.Sensors().angle_resolution
     angles = np.linspace(-3, 3, 1001)
@@ -372,7 +386,7 @@ def test_senses_as_good_as_the_truth_give_the_controller_the_true_state_on_both_
     after a change of the contact set (measured 3e-8 m floating; 0.1 mm where the stance-rooted swing
     foot lands: the impact reaches the stance foot; the floating foot lifting at its last samples,
     1.7 mm)."""
-    r = zm.simulate(**WALK, sensors=_fine(), base=base)
+    r = zm.simulate(**WALK, sensors=_fine(), base=base, control_dt=2.5e-4)
     assert len(r.t) > 200
     assert np.abs(r.q - r.q_true).max() < 1e-6 and np.abs(r.dq - r.dq_true).max() < 1e-2
     error = np.abs(r.cop - r.cop_true)
@@ -406,7 +420,7 @@ def test_a_sensing_controller_lands_at_the_foot_its_own_kinematics_put_down(monk
     begin = controller_module.Controller.begin
     monkeypatch.setattr(controller_module.Controller, "begin",
                         lambda self, **named: begun.append(named) or begin(self, **named))
-    r = zm.simulate(**WALK, base="stance", sensors=_fine())
+    r = zm.simulate(**WALK, base="stance", sensors=_fine(), control_dt=2.5e-4)
     assert r.event is None and r.steps == 1 and len(begun) == 1
     assert begun[0]["foot"] == pytest.approx(runtime.load(r.name).swing_foot(r.q[-2])[0], abs=1e-12)
     assert begun[0]["foot"] == pytest.approx(r.foot[r.stepped][0], abs=1e-4) and begun[0]["foot"] != r.foot[-1]
@@ -446,7 +460,7 @@ def test_the_servos_senses_are_the_imus_pitch_and_the_swing_foots_by_the_encoder
     levels = measurement.Sensed.levels
     monkeypatch.setattr(measurement.Sensed, "levels",
                         lambda self: pairs.append((levels(self), self.plant.true_levels())) or pairs[-1][0])
-    r = zm.simulate(**WALK, sensors=_fine(), base=base, native=False)
+    r = zm.simulate(**WALK, sensors=_fine(), base=base, native=False, control_dt=2.5e-4)
     sensed, true = (np.array(side) for side in zip(*pairs))
     assert len(pairs) == len(r.t) > 200
     error = np.abs(sensed - true).max(axis=0)

@@ -20,18 +20,34 @@ BIPED = "articulated_biped"
 
 def test_the_one_factor_cases_set_every_declared_axis_at_each_end_and_nothing_else():
     """nominal first, then every axis (the robot file's too) at each end of its range that is not its
-    nominal, every other axis nominal."""
+    nominal, every other axis nominal but for the varied axis's ``alongside`` (a push's direction,
+    duration or phase beside the largest push)."""
     base = cases.nominal()
     found = cases.one_factor_cases(cases.axes(attached=True), base)
     assert found[0] == ("nominal", base)
     varied = {}
     for label, values in found[1:]:
+        axis = cases.BY_NAME[label.partition("=")[0]]
         changed = [key for key in values if values[key] != base[key]]
-        assert len(changed) == 1, (label, changed)
-        varied.setdefault(changed[0], set()).add(values[changed[0]])
+        assert sorted(changed) == sorted({axis.name, *dict(axis.alongside)}), (label, changed)
+        assert all(values[key] == value for key, value in axis.alongside), label
+        varied.setdefault(axis.name, set()).add(values[axis.name])
     assert set(varied) == {axis.name for axis in AXES}
     for axis in AXES:
         assert varied[axis.name] == {end for end in axis.ends if end != base[axis.name]}, axis.name
+
+
+def test_a_push_case_pushes_the_trunk_in_the_fifth_steps_rhythm():
+    """A push's case options: t = (PUSH_STEP + phase) step_length / v_ref of the case's gait, the
+    impulse signed by its direction, its duration; no push at the nominal (impulse 0)."""
+    base = cases.nominal()
+    assert "push" not in cases.case_options(BIPED, base)
+    values = {**base, "push": 0.2, "push_direction": "backward", "push_duration": 0.02, "push_phase": 0.25,
+              "v_ref": 1.2}
+    t, impulse, duration = cases.case_options(BIPED, values)["push"]
+    gait = runtime.manifest()["models"][BIPED]["gait"]
+    assert t == pytest.approx((4 + 0.25) * gait["step_length"] / (1.2 * gait["v_ref"]))
+    assert (impulse, duration) == (-0.2, 0.02)
 
 
 def test_the_random_combinations_are_seeded_and_within_every_axiss_range():

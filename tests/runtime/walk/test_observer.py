@@ -65,8 +65,10 @@ def test_quantised_angles_give_rates_far_closer_than_their_differences(phase):
 
 
 def test_a_landing_begins_the_estimate_again_from_the_measurement(phase):
+    """A support phase's first sample is the measurement itself (a landing's frame is the new stance
+    foot's); from its second the observer runs, the phase's first torque standing for the late ones."""
     name, r, first = phase
-    c = Controller(name, **{**r.options, "observer": 100.0})
+    c = Controller(name, **{**r.options, "observer": 100.0, "latency": 1})
     for k in range(3):
         c(r.q[k], r.dq[k], r.t[k])
     assert c.state["held"] == 3
@@ -74,6 +76,8 @@ def test_a_landing_begins_the_estimate_again_from_the_measurement(phase):
     assert c.state["held"] == 0
     c(r.q[5], r.dq[5], r.t[5])
     assert np.array_equal(c.state["q_hat"], r.q[5]) and np.array_equal(c.state["dq_hat"], r.dq[5])
+    c(r.q[6], r.dq[6], r.t[6])
+    assert c.state["held"] == 2 and not np.array_equal(c.state["q_hat"], r.q[6])
 
 
 def test_an_observer_too_fast_for_the_period_is_one_line():
