@@ -41,7 +41,9 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 from scipy.linalg import solve_discrete_are
@@ -50,6 +52,9 @@ from zmpkit import runtime
 from zmpkit.runtime import _zmpkit
 from zmpkit.runtime.controller import Controller
 from zmpkit.runtime.rollout_options import narrowed_sole
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # walk_row, beside this script wherever it is loaded from
+from walk_row import ending, millimetres  # noqa: E402
 
 PATTERN_PERIOD = 5e-3  # s: Kajita 2003's preview period
 PREVIEW = 1.6  # s: its horizon
@@ -330,11 +335,9 @@ HEADER = (f"{'controller':22s} {'steps':>7s}  {'event':26s} {'RMS':>7s} {'p99':>
 
 
 def row(label, r, asked, wall):
-    s = r.summary
-    ending = "none" if r.event is None else f"{r.event[0]} at {r.event[1]:.4f} s"
-    mm = lambda key: f"{s[key] * 1e3:7.4f}"  # noqa: E731
-    return (f"{label:22s} {f'{r.steps}/{asked}':>7s}  {ending:26s} {mm('cop_error_rms')} {mm('cop_error_p99')} "
-            f"{mm('cop_error_max')} {s['foot_pitch_max']:9.2e} {wall:7.2f}")
+    figures = millimetres(r, "cop_error_rms", "cop_error_p99", "cop_error_max")
+    return (f"{label:22s} {f'{r.steps}/{asked}':>7s}  {ending(r):26s} {figures} {r.summary['foot_pitch_max']:9.2e} "
+            f"{wall:7.2f}")
 
 
 def main(argv=None):

@@ -30,7 +30,6 @@ from zmpkit import runtime
 from zmpkit.runtime import mujoco as zm
 from zmpkit.runtime.mujoco.engine import warnings_kept
 from zmpkit.runtime.mujoco.native import library
-from zmpkit.runtime.mujoco.native.walk import run as native_run
 
 SENSED_CONTROL_DT = 1e-3  # s: the sensing walk's control period (a robot's 1 kHz loop)
 
@@ -121,7 +120,7 @@ def walk(name, native, steps, repeat, **options):
         try:
             for _ in range(repeat):
                 timed = run()
-                inside = native_run.mj_step_time / len(timed.t)
+                inside = timed.options["mj_step_time"] / len(timed.t)
                 stepping = inside if stepping is None else min(stepping, inside)
         finally:
             timing.value = 0

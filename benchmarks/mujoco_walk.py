@@ -10,18 +10,22 @@ benchmarks/robot_baseline.py) and the tuned stiff contact (contact="stiff"; MuJo
     python benchmarks/mujoco_walk.py [--model NAME ...] [--steps 20] [--margin 0.001] [--margins 0 0.0005 0.001 0.002]
 """
 import argparse
+import sys
+from pathlib import Path
 
 from zmpkit import runtime
 from zmpkit.runtime import mujoco as zm
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # walk_row, beside this script wherever it is loaded from
+from walk_row import ending, millimetres  # noqa: E402
+
 
 def row(label, r):
     s = r.summary
-    ending = "none" if r.event is None else f"{r.event[0]} at {r.event[1]:.4f} s"
-    mm = lambda key: f"{s[key] * 1e3:8.4f}"  # noqa: E731
-    return (f"{label:24s} {r.steps:5d}  {ending:24s} {mm('cop_error_max_all')} {mm('cop_error_max')} "
-            f"{mm('cop_error_rms')} {mm('cop_error_p99')} {mm('cop_error_max_settled')} "
-            f"{s['foot_pitch_max']:9.2e} {s['foot_slip_max'] * 1e3:8.4f}")
+    figures = millimetres(r, "cop_error_max_all", "cop_error_max", "cop_error_rms", "cop_error_p99",
+                          "cop_error_max_settled", width=8)
+    return (f"{label:24s} {r.steps:5d}  {ending(r):24s} {figures} {s['foot_pitch_max']:9.2e} "
+            f"{s['foot_slip_max'] * 1e3:8.4f}")
 
 
 def main(argv=None):

@@ -19,11 +19,15 @@ at 0.25 ms against senses as good as the truth (24-bit encoders, no latency, no 
 """
 import argparse
 import json
+import sys
 import time
 from pathlib import Path
 
 from zmpkit import runtime
 from zmpkit.runtime import mujoco as zm
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # walk_row, beside this script wherever it is loaded from
+from walk_row import ending, millimetres  # noqa: E402
 
 MODELS = ("articulated_biped", "prismatic_biped")
 ROOT = Path(__file__).resolve().parents[1]
@@ -84,11 +88,8 @@ def run_options(name, changed, margin, steps):
 
 
 def row(label, r, asked, wall):
-    s = r.summary
-    ending = "none" if r.event is None else f"{r.event[0]} at {r.event[1]:.4f} s"
-    mm = lambda key: f"{s[key] * 1e3:7.4f}"  # noqa: E731
-    return (f"{label:34s} {f'{r.steps}/{asked}':>8s}  {ending:24s} {mm('cop_error_rms')} {mm('cop_error_p99')} "
-            f"{mm('cop_error_max')} {mm('cop_error_max_all')} {s['foot_pitch_max']:8.2e} "
+    figures = millimetres(r, "cop_error_rms", "cop_error_p99", "cop_error_max", "cop_error_max_all")
+    return (f"{label:34s} {f'{r.steps}/{asked}':>8s}  {ending(r):24s} {figures} {r.summary['foot_pitch_max']:8.2e} "
             f"{r.options['double_support']:6d} {wall:6.2f}")
 
 

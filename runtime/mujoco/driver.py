@@ -105,12 +105,12 @@ def walk_in_mujoco(name, entry, warned, **options):
     wide = {column["name"] for column in table["record"] if column["size"] == "n"} | set(TRUE_STATE)
     flags = {column["name"] for column in table["record"] if column["kind"] == "bool"} | {"landing"}
     cols = {key: np.zeros((rows, n) if key in wide else rows, bool if key in flags else float) for key in names}
-    event, steps, stepped, k, kept, both = "timeout", 0, False, 0, 0, 0
+    event, steps, stepped, k, kept, both, stepping = "timeout", 0, False, 0, 0, 0, 0.0
     planted = plant.planted = plant.foot_state()[0]
     begun = time.perf_counter()
     if native:  # the loop below in C (runtime/mujoco/native/): the same columns, event and time
-        event, k, kept, both = native_loop(plant, controller, model_, opts, q, rows, substeps, swings, warned, cols,
-                                           reader)
+        event, k, kept, both, stepping = native_loop(plant, controller, model_, opts, q, rows, substeps, swings,
+                                                     warned, cols, reader)
     for k in range(0 if native else rows):  # the reference loop
         t = k * opts["dt"]
         q, dq, true = reader.sample(q)
@@ -172,6 +172,7 @@ def walk_in_mujoco(name, entry, warned, **options):
     wall = time.perf_counter() - begun
     cols = {key: value[:kept] for key, value in cols.items()}
     used = {**opts, "substeps": substeps, "base": base, "native": native, "sensors": sensors, "double_support": both,
+            "mj_step_time": stepping,  # the native loop's seconds in mj_step when timed (loop.c's zk_native_timing)
             "restores_bias": plant.restores_bias, "servo_omegas": (plant.trunk_omega, plant.foot_omega), "friction": plant_options.get("friction", CONTACT["friction"]),
             "engine": "mujoco", **({} if swings else {"single_support": True})}  # walk.outcome: one phase asked
     result = walk.Rollout(name, cols, None if event == "none" else (event, k * opts["dt"]), used)

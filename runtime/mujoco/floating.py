@@ -22,6 +22,8 @@ to foot through contact alone (the layout helpers S and A code against, /work/pr
 """
 from __future__ import annotations
 
+from functools import lru_cache
+
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -42,6 +44,7 @@ def _geometry(leg):
     return [np.atleast_1d(v) for v in leg.mjcf_geometry()]
 
 
+@lru_cache(maxsize=None)  # default_base asks it before the export builds the same legs
 def holds(name):
     """Why the floating layout cannot hold model ``name``'s chain at its declared parameters (the one
     line :func:`legs.legs` refuses it with: a leg segment welded to the one below, a swing part that

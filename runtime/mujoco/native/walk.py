@@ -61,7 +61,8 @@ def run(plant, controller, model, opts, q, rows, substeps, swings, warned, cols,
     """The driver's loop natively from its start (``plant`` settled, ``controller`` started, ``q``
     the start state, ``reader`` the measurement started: the true state, or the senses, whose
     models and state loop.c carries on): ``cols`` (the driver's columns, ``rows`` long) filled;
-    returns (event name, the sample index it ended at, samples kept, double-support samples)."""
+    returns (event name, the sample index it ended at, samples kept, double-support samples, the
+    seconds spent in mj_step: 0 unless loop.c's zk_native_timing is set, benchmarks/mujoco_native.py)."""
     lib = library()
     name, entry = model.name, model_entry(model.name)
     layout = entry["rollout"]
@@ -127,8 +128,7 @@ def run(plant, controller, model, opts, q, rows, substeps, swings, warned, cols,
                               None if senses is None else ctypes.addressof(senses.state))
     samples, result = arrays[-2][0], arrays[-1][0]
     k, kept, both, _, stepping = (int(v) for v in result)
-    run.mj_step_time = stepping * 1e-9  # the last walk's seconds in mj_step if timed (benchmarks/mujoco_native.py)
     for key, column in cols.items():
         at, size = slots[key]
         column[:kept] = samples[:kept, at] if size == 1 and column.ndim == 1 else samples[:kept, at:at + size]
-    return events[code], k, kept, both
+    return events[code], k, kept, both, stepping * 1e-9

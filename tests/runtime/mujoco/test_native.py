@@ -103,17 +103,15 @@ def test_the_native_loop_times_its_mujoco_steps_only_when_asked():
     (benchmarks/mujoco_native.py's "in walk" column)."""
     import ctypes
 
-    from zmpkit.runtime.mujoco.native.walk import run
-
-    zm.simulate("articulated", base="floating", native=True)
-    assert run.mj_step_time == 0
+    plain = zm.simulate("articulated", base="floating", native=True)
+    assert plain.options["mj_step_time"] == 0
     timing = ctypes.c_int.in_dll(native.library(), "zk_native_timing")
     timing.value = 1
     try:
         r = zm.simulate("articulated", base="floating", native=True)
     finally:
         timing.value = 0
-    assert 0 < run.mj_step_time < r.summary["wall_time"]
+    assert 0 < r.options["mj_step_time"] < r.summary["wall_time"]
 
 
 def test_every_file_the_native_build_reads_is_installed_as_package_data():
