@@ -71,9 +71,11 @@ def settle(mj, data, iterations=30, dofs=(1, 2), eps=(1e-9, 1e-8)):
     does not accelerate (Newton's method on ``dofs``, by default foot_z, foot_pitch, probed ``eps``
     apart; the floating tree's root_z): the walk then starts in contact
     equilibrium instead of dropping the robot onto an unloaded contact. Where the contact set
-    changes on the way (delta at the sole's edge) Newton may not converge: the best point found is
-    kept, and the start counts as a change of the contact set in the CoP figures. Returns the
-    residual foot acceleration."""
+    changes on the way (delta at the sole's edge) Newton may not converge: the best point found in
+    contact is kept, and the start counts as a change of the contact set in the CoP figures. (A plant
+    whose masses are not the controller's may have no equilibrium under its torques: lighter legs
+    under the model's push the trunk up even in the air, issue 32's grid. Its best point in the air
+    would start the walk with no load on its sole.) Returns the residual foot acceleration."""
     mujoco = import_mujoco()
     dofs = list(dofs)
 
@@ -99,7 +101,8 @@ def settle(mj, data, iterations=30, dofs=(1, 2), eps=(1e-9, 1e-8)):
             break
         x = x - step * min(1.0, 0.5 * abs(x[0]) / max(abs(step[0]), 1e-300))  # at most halfway out of the ground
         r = residual(x)
-        best = min(best, (np.abs(r).max(), x), key=lambda b: b[0])
+        if data.ncon:  # a point in the air is no start
+            best = min(best, (np.abs(r).max(), x), key=lambda b: b[0])
     residual(best[1])
     return best[0]
 

@@ -168,3 +168,13 @@ def test_the_servos_rates_follow_the_interval_they_are_updated_at():
     assert fine.options["servo_omegas"] == (1000.0, 1000.0) == (zm.settings.TRUNK_PITCH_OMEGA, zm.SWING_FOOT_OMEGA)
     coarse = zm.simulate("articulated", base="floating", contact="stiff", control_dt=1e-3, dt=1e-3, step_trigger=-0.01)
     assert coarse.options["servo_omegas"] == (250.0, 250.0)
+
+
+def test_a_plant_lighter_than_the_controllers_model_starts_in_contact():
+    """The legs 20 % lighter than the controller's model: under the model's first torques the plant has
+    no contact equilibrium (its trunk is pushed up even in the air, 1.18 m/s^2), and settle keeps its
+    best point in contact, not in the air: the walk begins with its stance sole loaded and walks into
+    its first step (before: the robot 30 um above the ground, foot_lift at t = 0, no figures)."""
+    r = zm.simulate("articulated_biped", steps=1, contact="stiff", params=dict(m_link=0.128),
+                     controller_params=dict(m_link=0.16), native=False)
+    assert r.f_y[0] > 0.5 * 15.1 and r.t[-1] > 0.1, (r.f_y[0], r.event)
