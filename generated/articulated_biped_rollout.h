@@ -54,6 +54,7 @@ enum {
 #define ZK_MAX_SAMPLES 20000000
 
 #define ZK_BIPED_GROUND_TOLERANCE 0.001
+#define ZK_BIPED_LATENCY_MAX 2
 #define ZK_BIPED_NEWTON_ITERATIONS 50
 #define ZK_BIPED_NEWTON_TOLERANCE 1e-12
 #define ZK_BIPED_OBSERVER_MAX 0.5
@@ -196,8 +197,8 @@ int articulated_biped_initial_state(const zk_real* p, const zk_real* opt, zk_rea
  *   x_start[1]: the trunk's x at the phase's start, from the stance ankle [m]
  *   q_hat[4]: the observer's coordinates, at the instant the measurement is of
  *   dq_hat[4]: the observer's velocities, at the instant the measurement is of
- *   tau_past[12]: the torques of the last three samples, the latest first
- *   held[1]: how many of tau_past this support phase has filled (0 to 3)
+ *   tau_past[12]: the torques of the last latency_max + 1 samples, the latest first
+ *   held[1]: how many of tau_past this support phase has filled (0 to latency_max + 1)
  *
  * articulated_biped_events(opt, p, row): the event a recorded row (ZK_ARTICULATED_BIPED_REC_*) ends the rollout with, or
  * ZK_EVENT_NONE; p the plant's parameters. The one event check: the rollout's, after every sample.

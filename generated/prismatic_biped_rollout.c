@@ -304,15 +304,18 @@ static void prismatic_biped_predict(zk_real* q, zk_real* dq, const zk_real* tau,
  * then corrected by the measured q alone, with the gains of a second-order estimator of bandwidth w and
  * damping 1/sqrt(2): sqrt(2) w dt on the angle and (w dt)^2 / dt on the rate (the rate from the model,
  * not from differences of a quantised angle). The state the law reads (q_o, dq_o) is the estimate carried
- * forward over the L torques applied since. A support phase's first sample begins the estimate at the
- * measurement (a landing's frame is the new stance foot's: the old estimate's coordinates are not the
- * new ones; measured, beginning it instead at the rates that keep the trunk's velocity with both feet at
- * rest walked no more: 659 steps of 50 walks of 20 against 682, docs/ROBUST.md). Until L + 1 torques of
- * the phase are held, the oldest held stands for those not yet applied in it. */
+ * forward over the L torques applied since, as many of them as the support phase holds. A phase's first
+ * sample begins the estimate at the measurement (a landing's frame is the new stance foot's: the old
+ * estimate's coordinates are not the new ones; measured, beginning it instead at the rates that keep
+ * the trunk's velocity with both feet at rest walked no more: 659 steps of 50 walks of 20 against 682,
+ * docs/ROBUST.md), so the law reads it as it is, L samples late, there: until the phase holds L + 1
+ * torques, its oldest stands for the one applied at the measurement's instant and the estimate is carried
+ * forward over those it holds. L is clamped to [0, ZK_BIPED_LATENCY_MAX] (tau_past's length less one). */
 static void prismatic_biped_observe(const zk_real* opt, zk_real* mem, const zk_real* q, const zk_real* dq, const zk_real* pc,
                                     zk_real* q_o, zk_real* dq_o) {
-  const zk_real dt = opt[ZK_PRISMATIC_BIPED_OPT_DT], w = opt[ZK_PRISMATIC_BIPED_OPT_OBSERVER] * dt;
-  const int late = (int)opt[ZK_PRISMATIC_BIPED_OPT_LATENCY], held = (int)mem[ZK_PRISMATIC_BIPED_MEM_HELD];
+  const zk_real dt = opt[ZK_PRISMATIC_BIPED_OPT_DT], w = opt[ZK_PRISMATIC_BIPED_OPT_OBSERVER] * dt, latency = opt[ZK_PRISMATIC_BIPED_OPT_LATENCY];
+  const int late = latency >= ZK_BIPED_LATENCY_MAX ? ZK_BIPED_LATENCY_MAX : (latency >= 1 ? (int)latency : 0);
+  const int held = (int)mem[ZK_PRISMATIC_BIPED_MEM_HELD];
   zk_real *qh = mem + ZK_PRISMATIC_BIPED_MEM_Q_HAT, *vh = mem + ZK_PRISMATIC_BIPED_MEM_DQ_HAT;
   const zk_real* past = mem + ZK_PRISMATIC_BIPED_MEM_TAU_PAST;
   zk_real e;
@@ -335,9 +338,9 @@ static void prismatic_biped_observe(const zk_real* opt, zk_real* mem, const zk_r
 static void prismatic_biped_hold_torque(zk_real* mem, const zk_real* tau) {
   zk_real* past = mem + ZK_PRISMATIC_BIPED_MEM_TAU_PAST;
   int i;
-  for (i = 3 * 4 - 1; i >= 4; --i) past[i] = past[i - 4];
+  for (i = (ZK_BIPED_LATENCY_MAX + 1) * 4 - 1; i >= 4; --i) past[i] = past[i - 4];
   for (i = 0; i < 4; ++i) past[i] = tau[i];
-  if (mem[ZK_PRISMATIC_BIPED_MEM_HELD] < 3) mem[ZK_PRISMATIC_BIPED_MEM_HELD] += 1;
+  if (mem[ZK_PRISMATIC_BIPED_MEM_HELD] < ZK_BIPED_LATENCY_MAX + 1) mem[ZK_PRISMATIC_BIPED_MEM_HELD] += 1;
 }
 
 /* The controller step, the state measured in the stance foot's frame (with option observer, the

@@ -11,7 +11,8 @@ runtime packs options, names events and reads records from the manifest alone.
 
 A default or bound is a number, ``None`` (the model's gait gives it), or ``(option, factor)``:
 that option's value times the factor (``step_trigger`` defaults to half the step length).
-Sizes are 1, ``"n"`` (the model's coordinate count), ``"2n"``, ``"3n"`` or ``"n_p"`` (its parameter count).
+Sizes are 1, ``"n"`` (the model's coordinate count), a multiple of it (``"2n"``) or ``"n_p"`` (its
+parameter count).
 """
 from __future__ import annotations
 
@@ -127,6 +128,7 @@ LEG = dict(
     ),
 )
 
+LATENCY_MAX = 2  # samples a biped's observer carries a late measurement forward, at most (its memory's torques)
 _NOT_BIPED = ("law", "p_ctl", "margin")  # the printed law is the massless leg's; p_ctl and margin come later in
 # a biped's opt
 BIPED = dict(
@@ -148,7 +150,8 @@ BIPED = dict(
                "controller's model and corrected by the measured q (0: the measurement as given; at most "
                "observer_max / dt, the constant)", unit="rad/s", default=0.0, low=0.0, high=1e6),
         Option("latency", "control samples the measured state is late: the observer carries its estimate "
-               "forward over the torques applied since (observer > 0)", kind="count", default=0, low=0, high=2),
+               "forward over the torques applied since (observer > 0; the compiled rollout's own state is never "
+               "late: there it only costs)", kind="count", default=0, low=0, high=LATENCY_MAX),
         Option("viscous", "plant's viscous friction per coordinate", unit="force per unit velocity", kind="vector",
                size="n", default=0.0, low=0.0),
         Option("coulomb", "plant's Coulomb friction per coordinate", unit="force", kind="vector", size="n", default=0.0,
@@ -169,9 +172,10 @@ BIPED = dict(
     ),
     # zmp_tolerance: how far past the sole's edge the actual ZMP may be (rounding) before it tips;
     # ground_tolerance: how far below the ground the swing foot may be (tracking) before it scuffs;
-    # observer_max: the largest observer bandwidth times dt (the estimator's gain sqrt(2) w dt stays below 0.71)
+    # observer_max: the largest observer bandwidth times dt (the estimator's gain sqrt(2) w dt stays below 0.71);
+    # latency_max: the largest latency (LATENCY_MAX), which NAME_observe clamps an opt's to
     constants=dict(newton_iterations=50, newton_tolerance=1e-12, zmp_tolerance=1e-9, ground_tolerance=1e-3,
-                   observer_max=0.5),
+                   observer_max=0.5, latency_max=LATENCY_MAX),
     state=LEG["state"],
     horizon=LEG["horizon"],
     behind=LEG["behind"],
@@ -196,8 +200,9 @@ BIPED = dict(
                 Column("x_start", "the trunk's x at the phase's start, from the stance ankle [m]"),
                 Column("q_hat", "the observer's coordinates, at the instant the measurement is of", size="n"),
                 Column("dq_hat", "the observer's velocities, at the instant the measurement is of", size="n"),
-                Column("tau_past", "the torques of the last three samples, the latest first", size="3n"),
-                Column("held", "how many of tau_past this support phase has filled (0 to 3)")),
+                Column("tau_past", "the torques of the last latency_max + 1 samples, the latest first",
+                       size=f"{LATENCY_MAX + 1}n"),
+                Column("held", "how many of tau_past this support phase has filled (0 to latency_max + 1)")),
     ),
 )
 
@@ -248,7 +253,9 @@ MAX_SAMPLES = 20_000_000  # about 2.5 GB of records for a leg: refuse more rathe
 
 def resolve_size(size, n, n_p):
     """An item's size: a number, or "n" or "n_p" for the model's (see the module's docstring)."""
-    return {"n": n, "2n": 2 * n, "3n": 3 * n, "n_p": n_p}.get(size, size)
+    if isinstance(size, str) and size[:-1].isdigit() and size.endswith("n"):  # "2n", "3n": a multiple of n
+        return int(size[:-1]) * n
+    return {"n": n, "n_p": n_p}.get(size, size)
 
 
 def offsets(items, n, n_p):

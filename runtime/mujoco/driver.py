@@ -28,7 +28,7 @@ from .export import default_base
 from .plant_events import plant_event
 from .plants import PLANTS, push_force
 from .sensors import sensors_option
-from .settings import CONTACT, OBSERVER_BANDWIDTH, SENSING_PERIOD, SINK, TIMESTEP
+from .settings import CONTACT, OBSERVER_W_DT, SENSING_PERIOD, SINK, TIMESTEP
 
 MEASURED = ("cop", "foot_pitch", "foot_slip", "contacts", "stance", "trunk_pitch")  # MuJoCo's own columns, after the record's
 
@@ -200,7 +200,7 @@ def walk_options_in_mujoco(name, table, swings, options, sensors=None):
     would not load it); a walk without a swing foot is its one single-support phase (steps 1). Where
     the controller reads ``sensors`` it runs every SENSING_PERIOD (1 kHz) unless ``control_dt``,
     ``substeps`` or ``dt`` is given, and where its rollout has an observer, the observer is on by
-    default (OBSERVER_BANDWIDTH / dt) and its ``latency`` is the senses'."""
+    default (OBSERVER_W_DT / dt) and its ``latency`` is the senses'."""
     export = export_options(options)
     if "sink" in (o["name"] for o in table["options"]):
         options.setdefault("sink", SINK)
@@ -218,9 +218,15 @@ def walk_options_in_mujoco(name, table, swings, options, sensors=None):
     else:
         substeps = checks.whole("substeps", options.pop("substeps", 1), 1, 100)
     options.setdefault("dt", TIMESTEP * substeps)
-    if sensors is not None and "observer" in (o["name"] for o in table["options"]):
-        options.setdefault("observer", OBSERVER_BANDWIDTH / options["dt"])
-        options.setdefault("latency", sensors.latency)
+    latency = next((o for o in table["options"] if o["name"] == "latency"), None)  # a biped's observer
+    if sensors is not None and latency is not None:
+        options.setdefault("observer", OBSERVER_W_DT / options["dt"])
+        if "latency" not in options:
+            if sensors.latency > latency["high"] and options["observer"]:
+                raise ValueError(f"Sensors(latency={sensors.latency}): the controller's observer carries a late "
+                                 f"measurement forward {latency['high']} samples at most (option 'latency'); give "
+                                 "observer=0 to read the senses as they come")
+            options["latency"] = min(sensors.latency, latency["high"])
     opts = walk.walk_options(name, **options)
     if not swings and opts["steps"] != 1:
         raise ValueError(f"option 'steps' = {opts['steps']}: in MuJoCo the massless leg {name} walks one "

@@ -221,7 +221,9 @@ def push_force(push, timestep):
                              ("push duration", push[2], 0.0, 1.0)))
     steps = max(1, round(duration / timestep))
     start = math.ceil(t / timestep - 1e-9) * timestep  # the first MuJoCo step begun at or after t
-    return (start, start + (steps - 0.5) * timestep, impulse / (steps * timestep))
+    # half a step of allowance at both ends: a step's time k dt + sub timestep rounds either side of
+    # start (at 1 kHz over 0.25 ms steps, 0.25025 against 0.25025000000000003: the push was lost)
+    return (start - 0.5 * timestep, start + (steps - 0.5) * timestep, impulse / (steps * timestep))
 
 
 class Floating(_Plant):

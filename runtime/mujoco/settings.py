@@ -51,17 +51,18 @@ TRUNK_PITCH_OMEGA = 1000.0  # rad/s: the floating trunk's pitch servo at the sta
 # unstable (articulated_biped, floating, the default senses at 1 kHz: its heel lifted at 0.061 s)
 SERVO_RATE = 0.25  # rad: the servos' omega times their update period, at most
 # A sample of the senses' latency counts as LATENCY_PERIODS update periods more (issue 32): at 1 kHz with
-# the default one sample, 100 rad/s, under which articulated_biped's sensing walk (its observer on) walks
-# its 20 steps; at 250 rad/s its swing foot scuffed at 0.16 s, at 40 its trunk tipped the foot at 0.44 s
+# the default one sample, 100 rad/s. Measured, articulated_biped's sensing walk (floating, stiff contact,
+# margin 0, its observer on, 20 steps asked): at 100 rad/s it walks 20; at 250 (no allowance) its swing
+# foot scuffed at 0.162 s; at 40 it tipped at 4.961 s. Such a walk lives at the sole's edge: it decides
+# between settings only as far as one walk can (docs/ROBUST.md judges by families of walks)
 LATENCY_PERIODS = 1.5
-# The controller's state observer under the senses (the rollout's option observer): its bandwidth times
-# the control period (100 rad/s at 1 kHz: its angle gain sqrt(2) w dt is 0.14, its rate gain (w dt)^2
-# 0.01), so that the encoders' quantum of 1.5 mrad moves the rate the law reads by about 0.015 rad/s,
-# not the rate filter's 0.4: on the filter's rates the law's feedback jumped delta across the sole.
-# Measured, articulated_biped's sensing walk at 1 kHz, stiff contact, 20 steps asked (benchmarks/
-# robot_baseline.py): 100 rad/s walks 20; 80, 120, 160, 200 fall at the 7th, 9th, 1st, 1st landing
-# (the estimate begins again from the measurement at each landing, issue 32 goes on from there)
-OBSERVER_BANDWIDTH = 0.1
+# The controller's state observer under the senses (the rollout's option observer): its bandwidth w
+# times the control period, w dt (100 rad/s at 1 kHz: its angle gain sqrt(2) w dt is 0.14, its rate
+# gain (w dt)^2 0.01), so that the encoders' quantum of 1.5 mrad moves the rate the law reads by about
+# 0.015 rad/s, not the rate filter's 0.4: on the filter's rates the law's feedback jumped delta across
+# the sole. Measured on the same walk: 100 and 120 rad/s walk 20; 80, 160 and 200 fall in the 5th, 2nd
+# and 2nd step (tip at 2.299 s, foot_lift at 0.440 s, tip at 0.473 s)
+OBSERVER_W_DT = 0.1
 SENSING_PERIOD = 1e-3  # s: a sensing walk's control period unless one is given (issue 31: 1 kHz by default)
 SINK = 3e-5  # m: the swing path ends this far below the ground, so that the landing foot takes load
 LANDING_PHASE = 0.9  # support is exchanged once the path is this far through the step ...

@@ -13,10 +13,13 @@ TS = 2.5e-4  # MuJoCo's step
 
 def test_a_push_is_its_impulse_over_whole_mujoco_steps_from_the_first_at_or_after_its_time():
     assert plants.push_force(None, TS) == (0.0, 0.0, 0.0)
+    # (start, end): half a step either side of the steps pushed, a step's rounded time inside
     start, end, force = plants.push_force((0.1001, 0.2, 0.0), TS)  # one step: the one begun at 0.10025 s
-    assert start == pytest.approx(0.10025) and end - start == pytest.approx(0.5 * TS) and force == pytest.approx(800.0)
+    assert start == pytest.approx(0.10025 - 0.5 * TS) and end - start == pytest.approx(TS)
+    assert force == pytest.approx(800.0)
     start, end, force = plants.push_force((0.1, -0.3, 0.02), TS)  # spread: 80 steps of 0.25 ms
-    assert start == pytest.approx(0.1) and end - start == pytest.approx(79.5 * TS) and force == pytest.approx(-15.0)
+    assert start == pytest.approx(0.1 - 0.5 * TS) and end - start == pytest.approx(80 * TS)
+    assert force == pytest.approx(-15.0)
 
 
 @pytest.mark.parametrize("push, says", [
@@ -53,6 +56,28 @@ def test_the_push_acts_on_the_trunk_over_its_steps_only(monkeypatch):
     before = int(round(0.2 / TS))
     assert np.array_equal(pushed.x[:before + 1], plain.x[:before + 1])
     assert np.abs(pushed.vx[before + 100] - plain.vx[before + 100]) > 1e-3
+
+
+def test_a_push_inside_a_control_sample_is_not_lost(monkeypatch):
+    """At 1 kHz over 0.25 ms steps a push may begin at a sample's second step: 0.25025 s is step 1 of
+    sample 250, whose time k dt + timestep rounds below the push's start (before: the push was lost,
+    the walk the unpushed one). It acts on exactly that one step, in both loops alike."""
+    applied = []
+    advance = plants.Floating.advance
+
+    def spy(self):
+        applied.append(self.data.xfrc_applied[self.push_body, 0])
+        advance(self)
+
+    monkeypatch.setattr(plants.Floating, "advance", spy)
+    options = dict(WALK, control_dt=1e-3, push=(0.25025, 0.1, 0.0))
+    pushed = zm.simulate(**options, native=False)
+    monkeypatch.undo()
+    forces = np.array(applied)[-4 * len(pushed.t):]
+    assert np.flatnonzero(forces).tolist() == [1001] and forces[1001] == pytest.approx(0.1 / TS)
+    native = zm.simulate(**options)
+    np.testing.assert_allclose(native.x, pushed.x, rtol=0, atol=1e-12)
+    assert not np.array_equal(pushed.x, zm.simulate(**dict(WALK, control_dt=1e-3)).x)
 
 
 @pytest.mark.slow

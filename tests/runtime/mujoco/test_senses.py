@@ -106,7 +106,7 @@ def test_the_defaults_are_12_bit_encoders_one_sample_late_and_no_noise():
 
 def test_a_sensing_walk_runs_at_1_khz_its_observer_on_at_the_senses_latency_unless_told():
     """sensors=Sensors() alone: the controller every 1 ms over MuJoCo's 0.25 ms steps, its observer on at
-    OBSERVER_BANDWIDTH / dt (100 rad/s) with the senses' latency; each given option is kept; without
+    OBSERVER_W_DT / dt (100 rad/s) with the senses' latency; each given option is kept; without
     senses, the plant's step and no observer, as before."""
     r = zm.simulate("articulated_biped", steps=1, sensors=sensors.Sensors(latency=2))
     assert (r.options["dt"], r.options["substeps"]) == (1e-3, 4)
@@ -116,6 +116,17 @@ def test_a_sensing_walk_runs_at_1_khz_its_observer_on_at_the_senses_latency_unle
     assert (told.options["dt"], told.options["observer"], told.options["latency"]) == (5e-4, 50.0, 0)
     truth = zm.simulate("articulated_biped", steps=1)
     assert (truth.options["dt"], truth.options["observer"], truth.options["latency"]) == (2.5e-4, 0.0, 0)
+
+
+def test_senses_later_than_the_observer_carries_are_one_line_unless_it_is_off():
+    """Sensors(latency=3): the observer carries a measurement forward 2 samples at most (the option's
+    latency_max), so the walk says so in one line; with observer=0 the senses come as they are."""
+    with pytest.raises(ValueError) as error:
+        zm.simulate("articulated_biped", steps=1, sensors=sensors.Sensors(latency=3))
+    assert "\n" not in str(error.value) and str(error.value).startswith(
+        "Sensors(latency=3): the controller's observer carries a late measurement forward 2 samples at most")
+    r = zm.simulate("articulated_biped", steps=1, sensors=sensors.Sensors(latency=3), observer=0.0)
+    assert r.options["observer"] == 0.0 and len(r.t) > 10
 
 
 def test_an_encoder_reads_the_nearest_count():
