@@ -13,7 +13,7 @@ on the senses at their defaults (``sensors=Sensors()``, the controller at 1 kHz,
 walk's wall time (the loop's, and simulate's whole call with the model's export and settling). The
 goal: native <= 2x bare per MuJoCo step (the true-state walk steps MuJoCo once a sample), a 20-step walk <= 1 s.
 
-    python benchmarks/mujoco_native.py [--steps 20] [--repeat 3] [--python-steps 2] [--contact stiff]
+    python benchmarks/mujoco_native.py [--steps 20] [--repeat 3] [--python-steps 2] [--contact stiff] [--margin 0.001]
 
 The Python loop walks ``--python-steps`` steps (it takes ~40x longer); each figure is the best of
 ``--repeat`` runs. Models: every biped (its floating walk may end sooner, in an event: printed)
@@ -137,8 +137,12 @@ def main(argv=None):
     parser.add_argument("--python-steps", type=int, default=2, help="biped steps of the Python walk (default 2)")
     parser.add_argument("--repeat", type=int, default=3, help="runs per figure, the best kept (default 3)")
     parser.add_argument("--contact", default=None, help="the export's contact, e.g. stiff (default: the export's)")
+    parser.add_argument("--margin", type=float, default=None,
+                        help="the sole margin [m] of every walk (default the walk's, 0; at 0 the stiff true-state "
+                             "articulated_biped walk falls at its 4th step, at 1 mm it walks 20)")
     args = parser.parse_args(argv)
     export = {} if args.contact is None else dict(contact=args.contact)
+    sole = {} if args.margin is None else dict(margin=args.margin)  # the walks', not the export's
     zm.simulate("articulated", base="floating")  # the native loop built and loaded before any timing
     print(f"{'model':18s} {'bare [us]':>9s} {'replay [us]':>11s} {'restored [us]':>13s} {'in walk [us]':>12s} "
           f"{'native [us]':>11s} {'sensed [us]':>11s} {'python [us]':>11s} {'native/bare':>11s} {'native/replay':>13s} "
@@ -149,17 +153,18 @@ def main(argv=None):
         if kind not in ("leg", "biped"):
             continue
         biped = kind == "biped"
-        native, call, r, inside = walk(name, True, args.steps if biped else None, args.repeat, **export)
-        python, _, _, _ = walk(name, False, args.python_steps if biped else None, 1, **export)
+        native, call, r, inside = walk(name, True, args.steps if biped else None, args.repeat, **export, **sole)
+        python, _, _, _ = walk(name, False, args.python_steps if biped else None, 1, **export, **sole)
         substeps = r.options["substeps"]
         sensed, _, rs, _ = walk(name, True, args.steps if biped else None, args.repeat, sensors=zm.Sensors(),
-                                control_dt=SENSED_CONTROL_DT, **export)
+                                control_dt=SENSED_CONTROL_DT, **export, **sole)
         sensed /= rs.options["substeps"]  # per MuJoCo step, as every other figure
         _, sensed_restored, sensed_replayed = replay_per_step(name, args.steps if biped else None, args.repeat,
                                                               sensors=zm.Sensors(), control_dt=SENSED_CONTROL_DT,
-                                                              **export)  # the sensing walk's own steps
+                                                              **export, **sole)  # the sensing walk's own steps
         bare, reset = bare_per_step(name, len(r.t) * substeps, args.repeat, **export)
-        replay, restored, replayed = replay_per_step(name, args.steps if biped else None, args.repeat, **export)
+        replay, restored, replayed = replay_per_step(name, args.steps if biped else None, args.repeat, **export,
+                                                     **sole)
         assert replayed == len(r.t) * substeps, (replayed, len(r.t))  # the Python loop's walk is the native one's
         bare, replay, restored = bare * substeps, replay * substeps, restored * substeps
         print(f"{name:18s} {bare * 1e6:9.2f} {replay * 1e6:11.2f} {restored * 1e6:13.2f} {inside * 1e6:12.2f} "
