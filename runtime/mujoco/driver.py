@@ -77,6 +77,7 @@ def walk_in_mujoco(name, entry, warned, **options):
                          "controller of your own runs in the Python loop: give native=False")
     opts, substeps, export, plant_options = walk_options_in_mujoco(name, table, swings, options, sensors)
     rows = walk_rows(table, opts, substeps)  # before anything is built: a walk too long is refused at once
+    push = push_force(push, opts["dt"] / substeps)  # and a bad push
     import_mujoco()
     n = len(entry["coordinates"])
     model_ = load(name, **opts["params"])
@@ -86,7 +87,7 @@ def walk_in_mujoco(name, entry, warned, **options):
     plant = build(name, model_, q, dq, dict(heel=opts["heel"], toe=opts["toe"], timestep=opts["dt"] / substeps,
                                             **plant_options, **export, **opts["params"]),
                   swings, table["constants"])
-    plant.push = push_force(push, plant.mj.opt.timestep)
+    plant.push = push
     first = controller(q, dq, 0.0)  # the torques MuJoCo settles under; the walk's first sample begins afresh
     if first[0] is not None:
         raise ValueError(f"options 'x0', 'y0', 'q_guess': the controller cannot begin at the start ({first[0]})")
@@ -218,15 +219,16 @@ def walk_options_in_mujoco(name, table, swings, options, sensors=None):
     else:
         substeps = checks.whole("substeps", options.pop("substeps", 1), 1, 100)
     options.setdefault("dt", TIMESTEP * substeps)
-    latency = next((o for o in table["options"] if o["name"] == "latency"), None)  # a biped's observer
-    if sensors is not None and latency is not None:
+    latency_option = next((o for o in table["options"] if o["name"] == "latency"), None)  # a biped's observer
+    if sensors is not None and latency_option is not None:
         options.setdefault("observer", OBSERVER_W_DT / options["dt"])
         if "latency" not in options:
-            if sensors.latency > latency["high"] and options["observer"]:
+            most = latency_option["high"]
+            if sensors.latency > most and options["observer"]:
                 raise ValueError(f"Sensors(latency={sensors.latency}): the controller's observer carries a late "
-                                 f"measurement forward {latency['high']} samples at most (option 'latency'); give "
+                                 f"measurement forward {most} samples at most (option 'latency'); give "
                                  "observer=0 to read the senses as they come")
-            options["latency"] = min(sensors.latency, latency["high"])
+            options["latency"] = min(sensors.latency, most)
     opts = walk.walk_options(name, **options)
     if not swings and opts["steps"] != 1:
         raise ValueError(f"option 'steps' = {opts['steps']}: in MuJoCo the massless leg {name} walks one "

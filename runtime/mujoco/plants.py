@@ -37,8 +37,8 @@ from .floating import floating_map, set_state as set_floating_state
 from .floating_map import LEGS, leg_joints, other
 from .measurement import stance_rooted_feet, stance_rooted_state
 from .export import model
-from .settings import (DEFAULT_CONTACT, LANDING_LOAD, LANDING_PHASE, LATENCY_PERIODS, RESTORES_BIAS, SERVO_RATE, SWING_FOOT_OMEGA,
-                       TRUNK_PITCH_OMEGA)
+from .settings import (DEFAULT_CONTACT, LANDING_LOAD, LANDING_PHASE, LATENCY_PERIODS, RESTORES_BIAS, SERVO_RATE,
+                       SWING_FOOT_OMEGA, TRUNK_PITCH_OMEGA)
 
 
 def _built(name, base, q, dq, export):
@@ -112,10 +112,12 @@ class _Plant:
         them MuJoCo's true state at every step; the :attr:`push` acts over the steps begun in it."""
         m = Measured()
         start, end, force = self.push
+        body = self.push_body if force else None  # no push: nothing to write at each step
         for sub in range(substeps):
             self.servo(levels)
-            at = t + sub * self.mj.opt.timestep
-            self.data.xfrc_applied[self.push_body, 0] = force if start <= at < end else 0.0
+            if body is not None:
+                at = t + sub * self.mj.opt.timestep
+                self.data.xfrc_applied[body, 0] = force if start <= at < end else 0.0
             self.advance()
             if sub == 0:
                 stance, swing = self.soles()

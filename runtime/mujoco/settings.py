@@ -44,8 +44,9 @@ SWING_ANKLE = "swing_ankle"  # a biped's MuJoCo-only joint: the swing foot's hin
 SWING_FOOT_OMEGA = 1000.0  # rad/s: the swing ankle's level-holding servo (critically damped)
 TRUNK_PITCH_OMEGA = 1000.0  # rad/s: the floating trunk's pitch servo at the stance hip (critically damped)
 # The servos' rates follow the interval at which they are updated (plants._Plant.hold_servos_every): each
-# runs at min(its omega above, SERVO_RATE / (period (1 + LATENCY_PERIODS latency))), period MuJoCo's step where a servo reads MuJoCo's
-# state at every step, the control period where it holds the senses' reading over a sample. The two
+# runs at min(its omega above, SERVO_RATE / (period (1 + LATENCY_PERIODS latency))), period MuJoCo's step
+# where a servo reads MuJoCo's state at every step, the control period where it holds the senses'
+# reading over a sample. The two
 # omegas were tuned at the 0.25 ms step (omega period = 0.25, so every 0.25 ms walk is unchanged);
 # a sampled critically damped servo at 1000 rad/s held over 1 ms with a sample of latency is
 # unstable (articulated_biped, floating, the default senses at 1 kHz: its heel lifted at 0.061 s)

@@ -344,8 +344,9 @@ int zk_native_walk(const mjModel* m, mjData* d, const double* reals, const int64
       double begun = 0, at = t + sub * m->opt.timestep;
       servo(&L);
       /* the push (plants.push_force): a horizontal force on the trunk over the MuJoCo steps begun in it */
-      d->xfrc_applied[6 * I[ZK_push_body]] = at >= reals[ZK_push_start] && at < reals[ZK_push_end]
-                                                 ? reals[ZK_push_force] : 0;
+      if (reals[ZK_push_force] != 0)
+        d->xfrc_applied[6 * I[ZK_push_body]] = at >= reals[ZK_push_start] && at < reals[ZK_push_end]
+                                                   ? reals[ZK_push_force] : 0;
       if (zk_native_timing) begun = seconds();
       if (I[ZK_restore_bias] || (S && sub == 0)) {  /* mj_step in its two halves */
         if (S && sub == 0) step1_after_forward(m, d);  /* the sensing pass's position and velocity stages */

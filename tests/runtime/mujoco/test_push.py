@@ -34,10 +34,9 @@ def test_a_bad_push_is_one_line(push, says):
     assert "\n" not in str(error.value) and str(error.value).startswith(says), str(error.value)
 
 
-def test_the_push_acts_on_the_trunk_over_its_steps_only(monkeypatch):
-    """The Python loop's MuJoCo steps: the trunk's applied force is the push's over exactly its 80
-    steps (20 ms spread) and zero at every other; the walk is the unpushed one to the bit until the
-    push, and differs after it."""
+def pushed_walk(monkeypatch, **options):
+    """(the Python loop's walk, the force on the trunk at each of its MuJoCo steps: the spatial force
+    MuJoCo applied, the settling before the walk left out)."""
     applied = []
     advance = plants.Floating.advance
 
@@ -46,9 +45,16 @@ def test_the_push_acts_on_the_trunk_over_its_steps_only(monkeypatch):
         advance(self)
 
     monkeypatch.setattr(plants.Floating, "advance", spy)
-    pushed = zm.simulate(**WALK, native=False, push=(0.2, 0.1, 0.02))
+    walk = zm.simulate(**options, native=False)
     monkeypatch.undo()
-    forces = np.array(applied)[-len(pushed.t):]  # the walk's steps (settling before it applies none)
+    return walk, np.array(applied)[-walk.options["substeps"] * len(walk.t):]
+
+
+def test_the_push_acts_on_the_trunk_over_its_steps_only(monkeypatch):
+    """The Python loop's MuJoCo steps: the trunk's applied force is the push's over exactly its 80
+    steps (20 ms spread) and zero at every other; the walk is the unpushed one to the bit until the
+    push, and differs after it."""
+    pushed, forces = pushed_walk(monkeypatch, **WALK, push=(0.2, 0.1, 0.02))
     on = np.flatnonzero(forces[:, 0])
     assert len(on) == 80 and np.all(forces[on, 0] == pytest.approx(5.0)) and not forces[:, 1:].any()
     assert on[0] == round(0.2 / TS) and np.all(np.diff(on) == 1)
@@ -62,19 +68,9 @@ def test_a_push_inside_a_control_sample_is_not_lost(monkeypatch):
     """At 1 kHz over 0.25 ms steps a push may begin at a sample's second step: 0.25025 s is step 1 of
     sample 250, whose time k dt + timestep rounds below the push's start (before: the push was lost,
     the walk the unpushed one). It acts on exactly that one step, in both loops alike."""
-    applied = []
-    advance = plants.Floating.advance
-
-    def spy(self):
-        applied.append(self.data.xfrc_applied[self.push_body, 0])
-        advance(self)
-
-    monkeypatch.setattr(plants.Floating, "advance", spy)
     options = dict(WALK, control_dt=1e-3, push=(0.25025, 0.1, 0.0))
-    pushed = zm.simulate(**options, native=False)
-    monkeypatch.undo()
-    forces = np.array(applied)[-4 * len(pushed.t):]
-    assert np.flatnonzero(forces).tolist() == [1001] and forces[1001] == pytest.approx(0.1 / TS)
+    pushed, forces = pushed_walk(monkeypatch, **options)
+    assert np.flatnonzero(forces[:, 0]).tolist() == [1001] and forces[1001, 0] == pytest.approx(0.1 / TS)
     native = zm.simulate(**options)
     np.testing.assert_allclose(native.x, pushed.x, rtol=0, atol=1e-12)
     assert not np.array_equal(pushed.x, zm.simulate(**dict(WALK, control_dt=1e-3)).x)
