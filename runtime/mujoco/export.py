@@ -52,7 +52,12 @@ def compile_model(name, **options):
     once: the keyframe's state is written into the compiled model as into the text."""
     mujoco = import_mujoco()
     root, leg, stance, setter = _document(name, **options)
-    mj = mujoco.MjModel.from_xml_string(_text(root)) if stance is None else _compiled(root, leg, stance, setter)
+    try:
+        mj = mujoco.MjModel.from_xml_string(_text(root)) if stance is None else _compiled(root, leg, stance, setter)
+    except ValueError as error:  # what zmpkit's checks let through and MuJoCo refuses (a mass below its mjMINVAL)
+        given = sorted(key for key, value in options.items() if value is not None)
+        raise ValueError(f"options {given}: MuJoCo refuses the model of {name}: "
+                         f"{' '.join(str(error).split())}") from None
     return mj, mujoco.MjData(mj), leg
 
 

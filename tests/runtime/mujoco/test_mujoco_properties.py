@@ -118,3 +118,12 @@ def test_random_mujoco_walk_options_run_finite_or_are_refused_in_one_line(name, 
     finite = np.isfinite(r.q).all(axis=1) & np.isfinite(r.dq).all(axis=1)
     assert finite[:-1].all() and (finite[-1] or r.event[0] == "not_finite")
     assert r.options["engine"] == "mujoco" and len(r.t) <= 400
+
+
+def test_a_link_mass_mujoco_refuses_is_one_line_naming_it():
+    """Hypothesis's find: link_mass 3.9e-63 kg passes zmpkit's range (> 0) and MuJoCo refuses a moving
+    body below its mjMINVAL in two lines; the export says so in one, naming the option given."""
+    with pytest.raises(ValueError) as error:
+        zm.compile_model("articulated", link_mass=3.923654355126816e-63)
+    _one_line_naming_one_of(error.value, ["link_mass"])
+    assert "MuJoCo refuses the model of articulated" in str(error.value)
